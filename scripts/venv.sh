@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Create (once) and reuse the Python venv the tests need: Blender as a module (bpy), pytest,
+# numpy and NVIDIA's FLIP. Prints the venv's python path on stdout.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+venv="${RAYTRACER_VENV:-$root/.venv}"
+stamp="$venv/.raytracer-deps-v1"
+if [ ! -f "$stamp" ]; then
+  python3 -m venv "$venv" >&2
+  "$venv/bin/python" -m pip install --quiet --upgrade pip >&2
+  "$venv/bin/python" -m pip install --quiet bpy==5.0.1 pytest numpy pillow flip-evaluator >&2
+  touch "$stamp"
+fi
+echo "$venv/bin/python"

@@ -1,0 +1,18 @@
+//! # raytracer
+//!
+//! A CPU raytracer for scenes exported from Blender. Data flows one way:
+//!
+//! ```text
+//! scene file --parse--> SceneDesc --build--> Scene --accel--> Bvh
+//!            --integrator (per pixel, in parallel tiles)--> Film --encode--> image file
+//! ```
+//!
+//! * [`scene`] reads the text format (`docs/scene-format.md`) into a plain description with
+//!   file locations, then builds the renderable scene.
+//! * [`shape`] holds the canonical object-space primitives, [`accel`] the BVH over them.
+//! * [`camera`] reproduces Blender's perspective camera.
+//! * [`integrator`] turns camera rays into radiance; [`render`] runs it over the image.
+
+pub mod math;
+pub mod scene;
+pub mod shape;

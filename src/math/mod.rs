@@ -1,0 +1,17 @@
+//! Vector maths shared by every stage: rays, bounding boxes, 4x4 transforms and the
+//! polynomial root finders the quadric and quartic shapes need.
+//!
+//! Vectors are `glam`'s `f32` SIMD types; the few places that need more precision (torus
+//! roots) switch to `f64` locally.
+
+mod aabb;
+mod frame;
+mod ray;
+pub mod roots;
+mod transform;
+
+pub use aabb::Aabb;
+pub use frame::Frame;
+pub use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A};
+pub use ray::{offset_ray_origin, Ray};
+pub use transform::Transform;

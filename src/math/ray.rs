@@ -1,0 +1,60 @@
+use glam::Vec3;
+
+/// A ray `origin + t * dir` valid for `t` in `(0, t_max)`.
+///
+/// `dir` is normalised for camera and secondary rays, so `t` is a distance in world units;
+/// shapes transform rays into object space without renormalising, which keeps `t` shared
+/// between the two spaces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    pub origin: Vec3,
+    pub dir: Vec3,
+    pub t_max: f32,
+}
+
+impl Ray {
+    pub fn new(origin: Vec3, dir: Vec3) -> Self {
+        Ray { origin, dir, t_max: f32::INFINITY }
+    }
+
+    pub fn segment(origin: Vec3, dir: Vec3, t_max: f32) -> Self {
+        Ray { origin, dir, t_max }
+    }
+
+    #[inline]
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.origin + self.dir * t
+    }
+}
+
+/// The one place where secondary rays get their origin moved off a surface.
+///
+/// The hit point is pushed along the geometric normal, to the side the new ray leaves
+/// towards, by an amount that scales with the magnitude of the point's coordinates: f32
+/// rounding error of an intersection grows with |p|, so a fixed epsilon either leaks at
+/// contacts near the origin or causes acne far from it.
+#[inline]
+pub fn offset_ray_origin(p: Vec3, geometric_normal: Vec3, dir: Vec3) -> Vec3 {
+    const REL: f32 = 1.0e-4;
+    const ABS: f32 = 1.0e-5;
+    let scale = ABS + REL * p.abs().max_element();
+    let n = if geometric_normal.dot(dir) < 0.0 { -geometric_normal } else { geometric_normal };
+    p + n * scale
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offset_moves_to_the_side_of_the_new_direction() {
+        let p = Vec3::new(100.0, 0.0, 0.0);
+        let n = Vec3::Z;
+        assert!(offset_ray_origin(p, n, Vec3::Z).z > 0.0);
+        assert!(offset_ray_origin(p, n, -Vec3::Z).z < 0.0);
+        // grows with the coordinates' magnitude
+        let near = offset_ray_origin(Vec3::ZERO, n, Vec3::Z).z;
+        let far = offset_ray_origin(p, n, Vec3::Z).z;
+        assert!(far > 10.0 * near);
+    }
+}

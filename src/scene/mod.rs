@@ -1,0 +1,3 @@
+//! Scene files: description, parsing, building.
+
+pub mod desc;

@@ -1,0 +1,88 @@
+use super::LocalSurface;
+use crate::math::{Aabb, Vec2, Vec3};
+
+/// The cube [-1, 1]³. UVs reproduce Blender's default cube unwrap (a cross of six
+/// quarter-width squares: −X, +Y, +X, −Y stacked in the column u ∈ [0.375, 0.625], −Z and +Z
+/// beside +X).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Cube;
+
+impl Cube {
+    #[inline]
+    pub fn intersect(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<f32> {
+        let inv = d.recip();
+        let t0 = (Vec3::splat(-1.0) - o) * inv;
+        let t1 = (Vec3::splat(1.0) - o) * inv;
+        let near = t0.min(t1).max_element();
+        let far = t0.max(t1).min_element();
+        if near > far {
+            return None;
+        }
+        super::nearest_root(near, far, t_max)
+    }
+
+    pub fn surface(&self, p: Vec3) -> LocalSurface {
+        let a = p.abs();
+        // Each face: (normal, tangent along +u, uv). Coordinates are clamped so that points a
+        // rounding error off the face still map inside their square.
+        let (x, y, z) = (p.x.clamp(-1.0, 1.0), p.y.clamp(-1.0, 1.0), p.z.clamp(-1.0, 1.0));
+        let q = 0.125;
+        let (normal, dpdu, uv) = if a.x >= a.y && a.x >= a.z {
+            if p.x < 0.0 {
+                (-Vec3::X, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), q * (y + 1.0)))
+            } else {
+                (Vec3::X, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.5 + q * (1.0 - y)))
+            }
+        } else if a.y >= a.z {
+            if p.y < 0.0 {
+                (-Vec3::Y, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.75 + q * (1.0 - x)))
+            } else {
+                (Vec3::Y, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.25 + q * (x + 1.0)))
+            }
+        } else if p.z < 0.0 {
+            (-Vec3::Z, Vec3::X, Vec2::new(0.125 + q * (x + 1.0), 0.5 + q * (1.0 - y)))
+        } else {
+            (Vec3::Z, -Vec3::X, Vec2::new(0.625 + q * (1.0 - x), 0.5 + q * (1.0 - y)))
+        };
+        LocalSurface { normal, dpdu, uv }
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        Aabb::new(Vec3::splat(-1.0), Vec3::splat(1.0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{test_util::*, Shape};
+    use super::*;
+
+    #[test]
+    fn slab_hits() {
+        let c = Cube;
+        assert_eq!(c.intersect(Vec3::new(-3.0, 0.2, 0.3), Vec3::X, f32::INFINITY), Some(2.0));
+        assert_eq!(c.intersect(Vec3::new(0.0, 0.0, 0.0), Vec3::X, f32::INFINITY), Some(1.0));
+        assert_eq!(c.intersect(Vec3::new(-3.0, 1.2, 0.3), Vec3::X, f32::INFINITY), None);
+        assert_eq!(c.intersect(Vec3::new(3.0, 0.0, 0.0), Vec3::X, f32::INFINITY), None);
+        // axis-parallel, inside the slab of the other axes
+        assert_eq!(c.intersect(Vec3::new(0.5, 0.5, 5.0), -Vec3::Z, f32::INFINITY), Some(4.0));
+    }
+
+    #[test]
+    fn faces_normals_and_blender_uvs() {
+        let s = Cube.surface(Vec3::new(-1.0, -1.0 + 1e-4, -1.0 + 2e-4));
+        assert_eq!(s.normal, -Vec3::X);
+        let check = |p: Vec3, uv: Vec2| {
+            let got = Cube.surface(p).uv;
+            assert!((got - uv).length() < 1e-5, "{p}: {got} vs {uv}");
+        };
+        // corners read off Blender 5.0's default cube
+        check(Vec3::new(-1.0, 1.0, 0.9999), Vec2::new(0.625, 0.25)); // -X face
+        check(Vec3::new(0.9999, 1.0, -1.0 + 1e-4), Vec2::new(0.375, 0.5)); // +Y face
+        check(Vec3::new(1.0, -0.9999, 0.9999), Vec2::new(0.625, 0.75)); // +X face
+        check(Vec3::new(-0.9999, -1.0, 0.9999), Vec2::new(0.625, 1.0)); // -Y face
+        check(Vec3::new(0.9999, -0.9999, -1.0), Vec2::new(0.375, 0.75)); // -Z face
+        check(Vec3::new(-0.9999, 0.9999, 1.0), Vec2::new(0.875, 0.5)); // +Z face
+        assert_unit_normal_points_outward(&Shape::Cube(Cube), Vec3::new(0.3, -0.2, 1.0));
+    }
+}

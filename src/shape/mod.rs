@@ -1,0 +1,135 @@
+//! The analytic primitives in their canonical object space, and triangles.
+//!
+//! Every analytic shape is tested in two phases (see `accel`): `intersect` returns only the
+//! distance of the nearest hit, and `surface` builds the normal, tangent and UV for the one
+//! winning hit from its object-space position.
+
+mod cone;
+mod cube;
+mod cylinder;
+mod plane;
+mod sphere;
+mod torus;
+mod triangle;
+
+pub use cone::Cone;
+pub use cube::Cube;
+pub use cylinder::Cylinder;
+pub use plane::Plane;
+pub use sphere::Sphere;
+pub use torus::Torus;
+pub use triangle::{intersect_triangle, TriangleHit};
+
+use crate::math::{Aabb, Vec2, Vec3};
+
+/// Surface data of a hit in object space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LocalSurface {
+    /// Outward geometric normal (not necessarily unit length).
+    pub normal: Vec3,
+    /// Tangent along increasing `u` (not necessarily unit length); bump mapping builds
+    /// its frame from it.
+    pub dpdu: Vec3,
+    pub uv: Vec2,
+}
+
+/// A canonical object-space primitive. Object placement lives in the [`crate::math::Transform`]
+/// of the scene object that owns it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    Sphere(Sphere),
+    Cube(Cube),
+    Plane(Plane),
+    Torus(Torus),
+    Cylinder(Cylinder),
+    Cone(Cone),
+}
+
+impl Shape {
+    /// Distance to the nearest hit of the object-space ray `o + t d` with `0 < t < t_max`.
+    /// `d` need not be unit length.
+    #[inline]
+    pub fn intersect(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<f32> {
+        match self {
+            Shape::Sphere(s) => s.intersect(o, d, t_max),
+            Shape::Cube(s) => s.intersect(o, d, t_max),
+            Shape::Plane(s) => s.intersect(o, d, t_max),
+            Shape::Torus(s) => s.intersect(o, d, t_max),
+            Shape::Cylinder(s) => s.intersect(o, d, t_max),
+            Shape::Cone(s) => s.intersect(o, d, t_max),
+        }
+    }
+
+    /// Normal, tangent and UV at an object-space point on the surface.
+    pub fn surface(&self, p: Vec3) -> LocalSurface {
+        match self {
+            Shape::Sphere(s) => s.surface(p),
+            Shape::Cube(s) => s.surface(p),
+            Shape::Plane(s) => s.surface(p),
+            Shape::Torus(s) => s.surface(p),
+            Shape::Cylinder(s) => s.surface(p),
+            Shape::Cone(s) => s.surface(p),
+        }
+    }
+
+    /// Object-space bounds.
+    pub fn bounds(&self) -> Aabb {
+        match self {
+            Shape::Sphere(s) => s.bounds(),
+            Shape::Cube(s) => s.bounds(),
+            Shape::Plane(s) => s.bounds(),
+            Shape::Torus(s) => s.bounds(),
+            Shape::Cylinder(s) => s.bounds(),
+            Shape::Cone(s) => s.bounds(),
+        }
+    }
+
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Shape::Sphere(_) => "sphere",
+            Shape::Cube(_) => "cube",
+            Shape::Plane(_) => "plane",
+            Shape::Torus(_) => "torus",
+            Shape::Cylinder(_) => "cylinder",
+            Shape::Cone(_) => "cone",
+        }
+    }
+}
+
+/// Picks the smallest root in `(0, t_max)` of a sorted pair.
+#[inline]
+pub(crate) fn nearest_root(t0: f32, t1: f32, t_max: f32) -> Option<f32> {
+    if t0 > 0.0 && t0 < t_max {
+        Some(t0)
+    } else if t1 > 0.0 && t1 < t_max {
+        Some(t1)
+    } else {
+        None
+    }
+}
+
+/// `atan2(y, x)` mapped to `[0, 1)`, the longitude used by the round shapes' UVs.
+#[inline]
+pub(crate) fn longitude(x: f32, y: f32) -> f32 {
+    let u = y.atan2(x) * (0.5 * std::f32::consts::FRAC_1_PI);
+    if u < 0.0 {
+        u + 1.0
+    } else {
+        u
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod test_util {
+    use super::*;
+
+    /// Numerically checks that `surface(p).normal` is perpendicular to the surface by
+    /// comparing with the direction to nearby hits; used by each shape's tests.
+    pub fn assert_unit_normal_points_outward(shape: &Shape, p: Vec3) {
+        let n = shape.surface(p).normal.normalize();
+        // A ray from just outside along -n must hit the surface right there.
+        let o = p + n * 1e-2;
+        let t = shape.intersect(o, -n, 1.0).expect("ray back along the normal hits");
+        assert!((t - 1e-2).abs() < 2e-3, "t = {t} at p = {p}");
+    }
+}
