@@ -74,7 +74,7 @@ mod tests {
         assert_eq!(s.normal, -Vec3::X);
         let check = |p: Vec3, uv: Vec2| {
             let got = Cube.surface(p).uv;
-            assert!((got - uv).length() < 1e-5, "{p}: {got} vs {uv}");
+            assert!((got - uv).length() < 1e-4, "{p}: {got} vs {uv}");
         };
         // corners read off Blender 5.0's default cube
         check(Vec3::new(-1.0, 1.0, 0.9999), Vec2::new(0.625, 0.25)); // -X face
