@@ -16,3 +16,5 @@
 pub mod math;
 pub mod scene;
 pub mod shape;
+pub mod accel;
+pub mod camera;

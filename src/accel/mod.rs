@@ -1,0 +1,227 @@
+//! Ray queries over the whole scene: a BVH (or, for comparison, a brute-force loop) over
+//! the scene's primitives, the closest-hit and any-hit queries, and the surface record of
+//! the winning hit.
+
+mod bvh;
+
+pub use bvh::{Bvh, SplitMethod, TraversalStats};
+
+use crate::math::{Aabb, Ray, Vec2, Vec3};
+use crate::shape::{intersect_triangle, Mesh, Object, Owner, SurfaceInteraction};
+use std::time::{Duration, Instant};
+
+/// Which acceleration structure to use (`--accel`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AccelKind {
+    Bvh(SplitMethod),
+    /// Test every primitive for every ray.
+    BruteForce,
+}
+
+/// One element of the acceleration structure. Triangles carry their vertex data inline so
+/// the inner loop touches one cache line per test.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Primitive {
+    Triangle { v0: Vec3, e1: Vec3, e2: Vec3, mesh: u32, triangle: u32 },
+    Object(u32),
+}
+
+/// The cheap result of the traversal phase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub t: f32,
+    pub prim: u32,
+}
+
+#[derive(Clone, Debug)]
+pub struct Accel {
+    kind: AccelKind,
+    bvh: Option<Bvh>,
+    prims: Vec<Primitive>,
+    pub build_time: Duration,
+}
+
+impl Accel {
+    pub fn build(objects: &[Object], meshes: &[Mesh], kind: AccelKind) -> Self {
+        let start = Instant::now();
+        let mut prims = Vec::with_capacity(objects.len() + meshes.iter().map(|m| m.triangles.len()).sum::<usize>());
+        let mut bounds = Vec::with_capacity(prims.capacity());
+        for (i, o) in objects.iter().enumerate() {
+            prims.push(Primitive::Object(i as u32));
+            bounds.push(o.world_bounds());
+        }
+        for (mi, m) in meshes.iter().enumerate() {
+            for ti in 0..m.triangles.len() {
+                let [a, b, c] = m.triangle(ti);
+                prims.push(Primitive::Triangle { v0: a, e1: b - a, e2: c - a, mesh: mi as u32, triangle: ti as u32 });
+                bounds.push(Aabb::from_points(&[a, b, c]));
+            }
+        }
+        let bvh = match kind {
+            AccelKind::Bvh(method) => {
+                let (bvh, order) = Bvh::build(&bounds, method);
+                prims = order.iter().map(|&i| prims[i as usize]).collect();
+                Some(bvh)
+            }
+            AccelKind::BruteForce => None,
+        };
+        Accel { kind, bvh, prims, build_time: start.elapsed() }
+    }
+
+    pub fn kind(&self) -> AccelKind {
+        self.kind
+    }
+
+    pub fn bvh(&self) -> Option<&Bvh> {
+        self.bvh.as_ref()
+    }
+
+    pub fn primitive_count(&self) -> usize {
+        self.prims.len()
+    }
+
+    #[inline(always)]
+    fn test(&self, objects: &[Object], prim: u32, ray: &Ray, t_max: f32) -> Option<f32> {
+        match self.prims[prim as usize] {
+            Primitive::Triangle { v0, e1, e2, .. } => intersect_triangle(ray.origin, ray.dir, t_max, v0, e1, e2).map(|h| h.t),
+            Primitive::Object(i) => objects[i as usize].intersect(ray, t_max),
+        }
+    }
+
+    /// The closest hit along `ray` within `(0, ray.t_max)`.
+    pub fn intersect(&self, objects: &[Object], ray: &Ray, stats: &mut TraversalStats) -> Option<Hit> {
+        match &self.bvh {
+            Some(bvh) => bvh.closest(ray, stats, |p, t_max| self.test(objects, p, ray, t_max)).map(|(t, prim)| Hit { t, prim }),
+            None => {
+                let mut best: Option<Hit> = None;
+                let mut t_max = ray.t_max;
+                for p in 0..self.prims.len() as u32 {
+                    stats.intersection_tests += 1;
+                    if let Some(t) = self.test(objects, p, ray, t_max) {
+                        t_max = t;
+                        best = Some(Hit { t, prim: p });
+                    }
+                }
+                best
+            }
+        }
+    }
+
+    /// Whether anything blocks `ray` within `(0, ray.t_max)`.
+    pub fn occluded(&self, objects: &[Object], ray: &Ray, stats: &mut TraversalStats) -> bool {
+        match &self.bvh {
+            Some(bvh) => bvh.any(ray, stats, |p, t_max| self.test(objects, p, ray, t_max).is_some()),
+            None => (0..self.prims.len() as u32).any(|p| {
+                stats.intersection_tests += 1;
+                self.test(objects, p, ray, ray.t_max).is_some()
+            }),
+        }
+    }
+
+    /// Builds the full surface record of a hit found by [`Accel::intersect`].
+    pub fn surface(&self, objects: &[Object], meshes: &[Mesh], ray: &Ray, hit: Hit) -> SurfaceInteraction {
+        match self.prims[hit.prim as usize] {
+            Primitive::Object(i) => {
+                let o = &objects[i as usize];
+                let (_, local) = o.local_surface(ray, hit.t);
+                let ng = o.transform.normal_to_world(local.normal);
+                let p = ray.at(hit.t);
+                SurfaceInteraction {
+                    t: hit.t,
+                    p,
+                    ng,
+                    ns: ng,
+                    uv: local.uv,
+                    dpdu: o.transform.vector_to_world(local.dpdu),
+                    front_face: ray.dir.dot(ng) < 0.0,
+                    material: o.material,
+                    owner: Owner::Object(i),
+                }
+            }
+            Primitive::Triangle { v0, e1, e2, mesh, triangle } => {
+                let m = &meshes[mesh as usize];
+                let h = intersect_triangle(ray.origin, ray.dir, f32::INFINITY, v0, e1, e2);
+                let (b1, b2) = h.map_or((0.0, 0.0), |h| (h.b1, h.b2));
+                let b0 = 1.0 - b1 - b2;
+                let [ia, ib, ic] = m.triangles[triangle as usize].map(|i| i as usize);
+                let mut ng = e1.cross(e2).normalize();
+                if m.mirrored {
+                    ng = -ng;
+                }
+                let ns = if m.normals.is_empty() {
+                    ng
+                } else {
+                    let n = (m.normals[ia] * b0 + m.normals[ib] * b1 + m.normals[ic] * b2).normalize_or(ng);
+                    // Keep the geometric normal on the side the vertex normals say is outside.
+                    if n.dot(ng) < 0.0 {
+                        ng = -ng;
+                    }
+                    n
+                };
+                let (uv, dpdu) = if m.uvs.is_empty() {
+                    (Vec2::new(b1, b2), e1)
+                } else {
+                    let (ua, ub, uc) = (m.uvs[ia], m.uvs[ib], m.uvs[ic]);
+                    (ua * b0 + ub * b1 + uc * b2, triangle_dpdu(e1, e2, ub - ua, uc - ua))
+                };
+                SurfaceInteraction {
+                    t: hit.t,
+                    p: ray.at(hit.t),
+                    ng,
+                    ns,
+                    uv,
+                    dpdu,
+                    front_face: ray.dir.dot(ng) < 0.0,
+                    material: m.material,
+                    owner: Owner::Mesh { mesh, triangle },
+                }
+            }
+        }
+    }
+}
+
+/// Tangent along +u from the UV parameterisation of a triangle (falls back to an edge when
+/// the UVs are degenerate).
+fn triangle_dpdu(e1: Vec3, e2: Vec3, duv1: Vec2, duv2: Vec2) -> Vec3 {
+    let det = duv1.x * duv2.y - duv1.y * duv2.x;
+    if det.abs() < 1e-12 {
+        return e1;
+    }
+    (e1 * duv2.y - e2 * duv1.y) / det
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Transform;
+    use crate::shape::{Shape, Sphere};
+
+    fn sphere(at: Vec3, r: f32) -> Object {
+        Object { name: "s".into(), shape: Shape::Sphere(Sphere), transform: Transform::from_trs(at, Vec3::ZERO, Vec3::splat(r)).unwrap(), material: 0 }
+    }
+
+    #[test]
+    fn bvh_brute_force_and_surface_agree() {
+        let objects: Vec<Object> = (0..50).map(|i| sphere(Vec3::new(i as f32 * 0.7, (i % 7) as f32, (i % 3) as f32), 0.4)).collect();
+        let mesh = Mesh { name: "tri".into(), positions: vec![Vec3::new(-5.0, -5.0, -2.0), Vec3::new(50.0, -5.0, -2.0), Vec3::new(-5.0, 50.0, -2.0)], triangles: vec![[0, 1, 2]], ..Default::default() };
+        let meshes = vec![mesh];
+        let bvh = Accel::build(&objects, &meshes, AccelKind::Bvh(SplitMethod::Sah));
+        let brute = Accel::build(&objects, &meshes, AccelKind::BruteForce);
+        let mut st = TraversalStats::default();
+        for i in 0..400 {
+            let a = i as f32 * 0.1;
+            let ray = Ray::new(Vec3::new(15.0, 3.0, 20.0), Vec3::new(a.sin() * 0.8, a.cos() * 0.5, -1.0).normalize());
+            let h1 = bvh.intersect(&objects, &ray, &mut st);
+            let h2 = brute.intersect(&objects, &ray, &mut st);
+            assert_eq!(h1.map(|h| h.t), h2.map(|h| h.t));
+            if let (Some(h1), Some(h2)) = (h1, h2) {
+                let s1 = bvh.surface(&objects, &meshes, &ray, h1);
+                let s2 = brute.surface(&objects, &meshes, &ray, h2);
+                assert_eq!(s1.owner, s2.owner);
+                assert!((s1.ng.length() - 1.0).abs() < 1e-4);
+                assert!(s1.front_face);
+            }
+            assert_eq!(bvh.occluded(&objects, &ray, &mut st), h2.is_some());
+        }
+    }
+}

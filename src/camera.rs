@@ -1,0 +1,153 @@
+//! Blender's perspective camera.
+//!
+//! The projection is the one measured in `shared/docs/blender-conventions.md` §6 (to 0.02 px):
+//! the sensor's fitted dimension spans `F` pixels (`AUTO` fits `sensor_width` to the larger
+//! image dimension), shift is in units of that dimension, and the camera looks along its
+//! local −Z with +Y up.
+
+use crate::math::{Ray, Vec2, Vec3};
+use crate::scene::desc::{CameraDesc, SensorFit};
+
+/// A ready-to-use camera for a given output resolution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    pub name: String,
+    pub position: Vec3,
+    /// Camera basis in world space: right, up, and the viewing direction.
+    right: Vec3,
+    up: Vec3,
+    forward: Vec3,
+    pub width: u32,
+    pub height: u32,
+    /// Image-plane units (tan of the angle) per pixel.
+    scale: f32,
+    /// Lens shift already converted to image-plane units.
+    shift: Vec2,
+    pub clip_start: f32,
+    pub clip_end: f32,
+}
+
+impl Camera {
+    /// Builds the camera; `resolution` overrides the file's resolution.
+    pub fn new(desc: &CameraDesc, resolution: Option<(u32, u32)>) -> Self {
+        let (width, height) = resolution.unwrap_or(desc.resolution);
+        let fit_horizontal = match desc.sensor_fit {
+            SensorFit::Horizontal => true,
+            SensorFit::Vertical => false,
+            SensorFit::Auto => width >= height,
+        };
+        let sensor = match desc.sensor_fit {
+            SensorFit::Vertical => desc.sensor_mm.1,
+            _ => desc.sensor_mm.0,
+        };
+        let fitted_px = if fit_horizontal { width } else { height } as f32;
+        let tan_per_fitted = sensor / desc.focal_mm; // image-plane extent of the fitted dimension
+        let forward = desc.gaze.normalize();
+        let right = forward.cross(desc.up).normalize();
+        let up = right.cross(forward);
+        Camera {
+            name: desc.name.clone(),
+            position: desc.location,
+            right,
+            up,
+            forward,
+            width,
+            height,
+            scale: tan_per_fitted / fitted_px,
+            shift: Vec2::new(desc.shift.0, desc.shift.1) * tan_per_fitted,
+            clip_start: desc.clip_start,
+            clip_end: desc.clip_end,
+        }
+    }
+
+    /// The ray through a point of the image given in pixels from the top-left corner
+    /// (pixel centres are at `i + 0.5`). Clipping follows Blender: distances are along the
+    /// view axis, so the ray's range is scaled by its obliquity.
+    #[inline]
+    pub fn ray(&self, film: Vec2) -> Ray {
+        let x = (film.x - 0.5 * self.width as f32) * self.scale + self.shift.x;
+        let y = (0.5 * self.height as f32 - film.y) * self.scale + self.shift.y;
+        let d = (self.right * x + self.up * y + self.forward).normalize();
+        let cos = d.dot(self.forward);
+        let start = self.clip_start / cos;
+        Ray::segment(self.position + d * start, d, (self.clip_end - self.clip_start) / cos)
+    }
+
+    /// Projects a world point to film coordinates (pixels from the top-left), or `None` when
+    /// it is behind the camera. The inverse of [`Camera::ray`]; used by tests.
+    pub fn project(&self, p: Vec3) -> Option<Vec2> {
+        let v = p - self.position;
+        let z = v.dot(self.forward);
+        if z <= 0.0 {
+            return None;
+        }
+        let x = (v.dot(self.right) / z - self.shift.x) / self.scale + 0.5 * self.width as f32;
+        let y = 0.5 * self.height as f32 - (v.dot(self.up) / z - self.shift.y) / self.scale;
+        Some(Vec2::new(x, y))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::desc::Span;
+
+    fn desc(res: (u32, u32), focal: f32, fit: SensorFit, shift: (f32, f32)) -> CameraDesc {
+        CameraDesc {
+            span: Span::default(),
+            name: "Camera".into(),
+            location: Vec3::ZERO,
+            gaze: -Vec3::Z,
+            up: Vec3::Y,
+            focal_mm: focal,
+            sensor_mm: (36.0, 24.0),
+            sensor_fit: fit,
+            shift,
+            resolution: res,
+            clip_start: 0.1,
+            clip_end: 100.0,
+            dof_enabled: false,
+            focus_distance: 10.0,
+            aperture_fstop: 2.8,
+            aperture_blades: 0,
+            camera_type: "PERSP".into(),
+        }
+    }
+
+    /// Blender's measured edge positions (conventions doc §6): a point at camera-space
+    /// (1, 0.5, −10) lands at x from the left and y from the BOTTOM.
+    #[test]
+    fn matches_blender_measurements() {
+        let cases = [
+            ((160, 90), 50.0, SensorFit::Auto, (0.0, 0.0), 102.222, 56.111),
+            ((90, 160), 50.0, SensorFit::Auto, (0.0, 0.0), 67.222, 91.111),
+            ((90, 160), 50.0, SensorFit::Horizontal, (0.0, 0.0), 57.500, 86.250),
+            ((160, 90), 50.0, SensorFit::Vertical, (0.0, 0.0), 98.750, 54.375),
+            ((90, 160), 35.0, SensorFit::Vertical, (0.0, 0.0), 68.333, 91.667),
+            ((160, 90), 50.0, SensorFit::Auto, (0.1, 0.05), 86.222, 48.111),
+            ((90, 160), 50.0, SensorFit::Auto, (0.1, 0.05), 51.222, 83.111),
+            ((160, 90), 50.0, SensorFit::Vertical, (0.1, 0.05), 89.750, 49.875),
+            ((128, 128), 20.0, SensorFit::Auto, (0.0, 0.0), 71.111, 67.556),
+        ];
+        for (res, focal, fit, shift, x, y_from_bottom) in cases {
+            let cam = Camera::new(&desc(res, focal, fit, shift), None);
+            let p = cam.project(Vec3::new(1.0, 0.5, -10.0)).unwrap();
+            let y = res.1 as f32 - p.y;
+            assert!((p.x - x).abs() < 0.01 && (y - y_from_bottom).abs() < 0.01, "{res:?} {fit:?} {shift:?}: {p}");
+            // ray through that film point goes back through the world point
+            let r = cam.ray(p);
+            let back = r.origin + r.dir * ((Vec3::new(1.0, 0.5, -10.0) - r.origin).length());
+            assert!((back - Vec3::new(1.0, 0.5, -10.0)).length() < 1e-3);
+        }
+    }
+
+    #[test]
+    fn clipping_is_along_the_view_axis() {
+        let cam = Camera::new(&desc((100, 100), 18.0, SensorFit::Auto, (0.0, 0.0)), None);
+        let r = cam.ray(Vec2::new(0.0, 0.0));
+        let start_depth = (r.origin - cam.position).dot(-Vec3::Z);
+        assert!((start_depth - 0.1).abs() < 1e-5);
+        let end_depth = (r.at(r.t_max) - cam.position).dot(-Vec3::Z);
+        assert!((end_depth - 100.0).abs() < 1e-2);
+    }
+}

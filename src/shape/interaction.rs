@@ -1,0 +1,38 @@
+use crate::math::{Vec2, Vec3};
+
+/// Which scene element a hit belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Owner {
+    Object(u32),
+    Mesh { mesh: u32, triangle: u32 },
+}
+
+/// The full surface record of the closest hit, in world space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceInteraction {
+    pub t: f32,
+    pub p: Vec3,
+    /// Unit geometric normal, on the shape's outward side.
+    pub ng: Vec3,
+    /// Unit shading normal (interpolated for smooth meshes), on the same side as `ng`.
+    pub ns: Vec3,
+    pub uv: Vec2,
+    /// Tangent along +u in world space (not unit).
+    pub dpdu: Vec3,
+    /// The ray arrived from the outward side.
+    pub front_face: bool,
+    pub material: u32,
+    pub owner: Owner,
+}
+
+impl SurfaceInteraction {
+    /// The shading normal turned towards the side the ray came from.
+    #[inline]
+    pub fn facing_normal(&self) -> Vec3 {
+        if self.front_face {
+            self.ns
+        } else {
+            -self.ns
+        }
+    }
+}
