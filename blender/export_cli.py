@@ -1,0 +1,117 @@
+"""Headless export of a .blend file to the raytracer's scene format.
+
+Inside Blender:
+    blender -b SCENE.blend --python-exit-code 1 --python blender/export_cli.py -- OUT.txt [options]
+With Blender as a Python module (bpy):
+    python blender/export_cli.py SCENE.blend OUT.txt [options]
+
+Options: --selection-only, --no-apply-modifiers, --copy-textures, --frame N.
+Warnings go to stderr as `warning: object 'X', material 'Y', node 'Z': ...`.
+Exit codes: 0 success, 1 export or write failure, 2 bad arguments or missing scene file.
+"""
+import argparse
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+class CliError(Exception):
+    def __init__(self, message, code):
+        super().__init__(message)
+        self.code = code
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise CliError(f"{self.prog}: {message}", 2)
+
+
+def make_parser(with_scene):
+    p = _Parser(prog="export_cli.py", description="Export a Blender scene for the raytracer.")
+    if with_scene:
+        p.add_argument("scene", help="the .blend file to export")
+    p.add_argument("output", help="the scene file to write (.txt)")
+    p.add_argument("--selection-only", action="store_true",
+                   help="export only the selected objects")
+    p.add_argument("--no-apply-modifiers", dest="apply_modifiers", action="store_false",
+                   help="export meshes without their modifiers")
+    p.add_argument("--copy-textures", action="store_true",
+                   help="copy image textures next to the output and refer to them by name")
+    p.add_argument("--frame", type=int, default=None, help="frame to export (default: current)")
+    return p
+
+
+def split_argv(argv):
+    """(inside_blender, our arguments).
+
+    Blender passes its own arguments first and ours after ``--``; a plain Python run
+    has the script name first.
+    """
+    if "--" in argv:
+        return True, argv[argv.index("--") + 1:]
+    return False, argv[1:]
+
+
+def check_output(path):
+    out_dir = os.path.dirname(os.path.abspath(path)) or "."
+    if not os.path.isdir(out_dir):
+        raise CliError(f"error: output directory does not exist: {out_dir}", 1)
+    if os.path.isdir(path):
+        raise CliError(f"error: output path is a directory: {path}", 1)
+    if not os.access(out_dir, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
+        raise CliError(f"error: output is not writable: {path}", 1)
+
+
+def run(argv):
+    inside, args_in = split_argv(argv)
+    args = make_parser(with_scene=not inside).parse_args(args_in)
+    if not inside:
+        if not os.path.isfile(args.scene):
+            raise CliError(f"error: scene file not found: {args.scene}", 2)
+    check_output(args.output)
+    try:
+        import bpy
+    except ImportError:
+        raise CliError("error: bpy is not available; run inside Blender or install the bpy "
+                       "module (scripts/venv.sh)", 1)
+    if not inside:
+        try:
+            bpy.ops.wm.open_mainfile(filepath=os.path.abspath(args.scene))
+        except RuntimeError as exc:
+            raise CliError(f"error: cannot open {args.scene}: {exc}", 2)
+    if HERE not in sys.path:
+        sys.path.insert(0, HERE)
+    from raytracer_export.context import ExportOptions
+    from raytracer_export.exporter import export_scene, write_file
+
+    options = ExportOptions(selection_only=args.selection_only,
+                            apply_modifiers=args.apply_modifiers,
+                            copy_textures=args.copy_textures, frame=args.frame)
+    ctx = export_scene(bpy.context, os.path.abspath(args.output), options)
+    try:
+        write_file(args.output, ctx)
+    except OSError as exc:
+        raise CliError(f"error: cannot write {args.output}: {exc}", 1)
+    for w in ctx.warnings:
+        print(w, file=sys.stderr)
+    print(f"exported {args.output} ({len(ctx.warnings)} warnings)")
+    return 0
+
+
+def main(argv=None):
+    argv = sys.argv if argv is None else argv
+    try:
+        code = run(argv)
+    except CliError as exc:
+        print(exc, file=sys.stderr)
+        code = exc.code
+    sys.stdout.flush()
+    sys.stderr.flush()
+    return code
+
+
+if __name__ == "__main__":
+    code = main()
+    if code:
+        sys.exit(code)

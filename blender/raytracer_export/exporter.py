@@ -1,0 +1,220 @@
+"""The export pipeline: walk the depsgraph, convert, write the scene file."""
+import math
+import os
+
+import bpy
+import numpy as np
+
+from . import camera, geometry, lights, materials, world
+from .context import FORMAT_LINE, ExportContext, ExportOptions
+
+GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD"}
+IGNORED_TYPES = {"EMPTY", "ARMATURE", "LATTICE", "SPEAKER", "LIGHT_PROBE", "CAMERA", "LIGHT"}
+
+
+class Item:
+    """One thing to export: an object or an instance, with its world matrix."""
+
+    __slots__ = ("name", "key", "ob", "matrix", "original")
+
+    def __init__(self, name, key, ob, matrix, original):
+        self.name, self.key, self.ob, self.matrix, self.original = name, key, ob, matrix, original
+
+
+def _visible(ob, view_layer):
+    if ob.hide_render:
+        return False
+    try:
+        return ob.visible_get(view_layer=view_layer)
+    except (TypeError, RuntimeError):
+        return not ob.hide_get()
+
+
+def collect(depsgraph, view_layer, options):
+    """Yield the visible objects and instances of the evaluated scene as Items.
+
+    Consume each item before the next: an instance's object is only valid while the
+    depsgraph iterator stands on it.
+    """
+    counts = {}
+    for inst in depsgraph.object_instances:
+        ob = inst.object
+        if inst.is_instance:
+            owner = inst.parent.original
+            if not _visible(owner, view_layer) or ob.original.hide_render:
+                continue
+            if options.selection_only and not owner.select_get(view_layer=view_layer):
+                continue
+            name = f"{owner.name}/{ob.name}"
+            key = (owner.name, ob.name, tuple(inst.persistent_id))
+        else:
+            owner = ob.original
+            if not inst.show_self or not _visible(owner, view_layer):
+                continue
+            if options.selection_only and not owner.select_get(view_layer=view_layer):
+                continue
+            name, key = owner.name, (owner.name,)
+        n = counts.get(name, 0)
+        counts[name] = n + 1
+        if n:
+            name = f"{name}.{n}"
+        yield Item(name, key, ob, inst.matrix_world.copy(), ob.original)
+
+
+def _set_time(scene, t):
+    frame = math.floor(t)
+    scene.frame_set(int(frame), subframe=float(t - frame))
+
+
+def shutter_matrices(scene, view_layer, options, frame):
+    """{key: (matrix_t0, matrix_t1)} for items that move during the shutter."""
+    shutter = scene.render.motion_blur_shutter
+    pos = getattr(scene.render, "motion_blur_position", "CENTER")
+    t0 = {"START": frame, "END": frame - shutter}.get(pos, frame - shutter / 2)
+    times = (t0, t0 + shutter)
+    mats = []
+    for t in times:
+        _set_time(scene, t)
+        dg = bpy.context.evaluated_depsgraph_get()
+        mats.append({it.key: it.matrix for it in collect(dg, view_layer, options)})
+    scene.frame_set(int(frame))
+    moving = {}
+    for key, m0 in mats[0].items():
+        m1 = mats[1].get(key)
+        if m1 is None:
+            continue
+        if any(abs(m0[r][c] - m1[r][c]) > 1e-7 for r in range(4) for c in range(4)):
+            moving[key] = (m0, m1)
+    return moving
+
+
+def _first_material(ob):
+    for slot in ob.material_slots:
+        if slot.material is not None:
+            return slot.material
+    return None
+
+
+class SceneExporter:
+    def __init__(self, ctx, scene, view_layer):
+        self.ctx, self.scene, self.view_layer = ctx, scene, view_layer
+        self.material_cache = {}
+        self.cameras, self.lights, self.meshes = [], [], []
+        self.primitives = {word: [] for word in geometry.PRIMITIVE_WORDS}
+
+    def material(self, object_name, material):
+        key = material.name if material is not None else None
+        if key not in self.material_cache:
+            self.material_cache[key] = materials.convert_material(self.ctx, object_name,
+                                                                  material)
+        return self.material_cache[key]
+
+    def add(self, item, motion):
+        ob = item.ob
+        kind = ob.type
+        if kind == "CAMERA":
+            self.cameras.append((item.name, ob, item.matrix))
+        elif kind == "LIGHT":
+            self.lights.append((item.name, ob, item.matrix))
+        elif kind in GEOMETRY_TYPES:
+            self.add_geometry(item, motion)
+        elif kind not in IGNORED_TYPES:
+            self.ctx.warn(f"object type {kind} is not exported", object=item.name)
+
+    def add_geometry(self, item, motion):
+        ob, opts = item.ob, self.ctx.options
+        use_original = (not opts.apply_modifiers and ob.type == "MESH"
+                        and item.original.type == "MESH")
+        if use_original:
+            mesh, owner = item.original.data, None
+        else:
+            mesh, owner = ob.to_mesh(), ob
+        try:
+            if mesh is None or len(mesh.vertices) == 0:
+                return
+            mesh_name = ob.data.name if ob.data is not None else ""
+            word = (geometry.named_primitive(item.original.name, mesh_name)
+                    if ob.type == "MESH" else None)
+            if word is not None:
+                verts = geometry.mesh_vertices(mesh)
+                params, reason = geometry.recognise(word, verts)
+                if params is not None:
+                    mat = self.material(item.name, _first_material(ob))
+                    self.primitives[word].append((item.name, item.matrix, params, verts, mat,
+                                                  motion))
+                    return
+                self.ctx.warn(f"the name says '{word}' but the mesh is not Blender's {word} "
+                              f"primitive ({reason}); exported as a mesh", object=item.name)
+            self.add_mesh(item, mesh, ob, motion)
+        finally:
+            if owner is not None:
+                owner.to_mesh_clear()
+
+    def add_mesh(self, item, mesh, ob, motion):
+        """Store the mesh's text now (the mesh is freed after this call)."""
+        slots = [s.material for s in ob.material_slots]
+        mesh.calc_loop_triangles()
+        ntri = len(mesh.loop_triangles)
+        if ntri == 0:
+            return
+        mat_index = np.zeros(ntri, dtype=np.int64)
+        mesh.loop_triangles.foreach_get("material_index", mat_index)
+        used = sorted(set(int(i) for i in mat_index)) if slots else [0]
+        for idx in used:
+            material = slots[idx] if idx < len(slots) else None
+            name = item.name if len(used) == 1 else f"{item.name}.{material.name if material else idx}"
+            desc = self.material(item.name, material)
+            sub = ExportContext(self.ctx.options, self.ctx.out_path, self.ctx.blend_dir)
+            if not geometry.write_mesh(sub, name, item.matrix, mesh,
+                                       None if len(used) == 1 else (mat_index == idx)):
+                continue
+            geometry.write_motion(sub, motion)
+            self.meshes.append((name, sub.lines, desc))
+
+    def write(self, frame):
+        ctx = self.ctx
+        ctx.lines.append(FORMAT_LINE)
+        world.write_scene_settings(ctx, self.scene, frame)
+        camera.write_cameras(ctx, self.scene, self.cameras)
+        lights.write_lights(ctx, self.lights)
+        for word in geometry.PRIMITIVE_WORDS:
+            entries = sorted(self.primitives[word], key=lambda e: e[0])
+            ctx.line(f"{geometry.SECTIONS[word]} {len(entries)}")
+            for name, matrix, params, verts, desc, motion in entries:
+                geometry.write_primitive(ctx, word, name, matrix, params, verts)
+                geometry.write_motion(ctx, motion)
+                materials.write_material(ctx, desc)
+        meshes = sorted(self.meshes, key=lambda e: e[0])
+        ctx.line(f"MESHES {len(meshes)}")
+        for name, lines, desc in meshes:
+            ctx.lines.extend(lines)
+            materials.write_material(ctx, desc)
+
+
+def export_scene(context, filepath, options=None):
+    """Convert the context's scene; returns the ExportContext (lines and warnings)."""
+    options = options or ExportOptions()
+    scene, view_layer = context.scene, context.view_layer
+    blend_dir = os.path.dirname(bpy.data.filepath) if bpy.data.filepath else ""
+    ctx = ExportContext(options, filepath, blend_dir)
+    frame = scene.frame_current if options.frame is None else int(options.frame)
+    original_frame = (scene.frame_current, scene.frame_subframe)
+    try:
+        motion = {}
+        if scene.render.use_motion_blur:
+            motion = shutter_matrices(scene, view_layer, options, frame)
+        scene.frame_set(frame)
+        depsgraph = context.evaluated_depsgraph_get()
+        exporter = SceneExporter(ctx, scene, view_layer)
+        for item in collect(depsgraph, view_layer, options):
+            exporter.add(item, motion.get(item.key))
+        exporter.write(frame)
+    finally:
+        if (scene.frame_current, scene.frame_subframe) != original_frame:
+            scene.frame_set(original_frame[0], subframe=original_frame[1])
+    return ctx
+
+
+def write_file(filepath, ctx):
+    with open(filepath, "w", encoding="utf-8", newline="\n") as f:
+        f.write(ctx.result())

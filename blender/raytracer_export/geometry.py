@@ -1,0 +1,234 @@
+"""Objects: analytic primitives (verified against the mesh) and triangle meshes."""
+import math
+import re
+
+import numpy as np
+from mathutils import Matrix
+
+from . import compat
+
+PRIMITIVE_WORDS = ("sphere", "cube", "plane", "torus", "cylinder", "cone")
+SECTIONS = {"sphere": "SPHERES", "cube": "CUBES", "plane": "PLANES", "torus": "TORUSES",
+            "cylinder": "CYLINDERS", "cone": "CONES"}
+REL_TOL = 1e-4
+
+
+def named_primitive(object_name, mesh_name):
+    """The primitive word in the object (first) or mesh name, as the seed matched it."""
+    for name in (object_name, mesh_name or ""):
+        low = name.lower()
+        for word in PRIMITIVE_WORDS:
+            if word in low:
+                return word
+    return None
+
+
+def mesh_vertices(mesh):
+    n = len(mesh.vertices)
+    co = np.empty(n * 3, dtype=np.float64)
+    mesh.vertices.foreach_get("co", co)
+    return co.reshape(n, 3)
+
+
+# ---- primitive recognition: (ok, params, reason) ----
+
+def _close(a, b, scale):
+    return np.all(np.abs(np.asarray(a) - np.asarray(b)) <= REL_TOL * max(scale, 1e-12))
+
+
+def verify_sphere(v):
+    if len(v) < 12:
+        return None, f"{len(v)} vertices is too few for a sphere"
+    radius = float(np.linalg.norm(v, axis=1).max())
+    if radius <= 0 or not _close(np.linalg.norm(v, axis=1), radius, radius):
+        return None, "vertices are not on a sphere centred at the origin"
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    if not _close(lo, -hi, radius) or not _close(hi[2], radius, radius):
+        return None, "bounding box is not that of a sphere"
+    return {"radius": radius}, None
+
+
+def verify_cube(v):
+    if len(v) != 8:
+        return None, f"{len(v)} vertices (a cube has 8)"
+    h = np.abs(v).max(axis=0)
+    if np.any(h <= 0) or not _close(np.abs(v), np.broadcast_to(h, v.shape), h.max()):
+        return None, "vertices are not the corners of a box centred at the origin"
+    if len({tuple(np.sign(p)) for p in v}) != 8:
+        return None, "vertices are not the 8 distinct corners of a box"
+    return {"half": tuple(float(x) for x in h)}, None
+
+
+def verify_plane(v):
+    if len(v) != 4:
+        return None, f"{len(v)} vertices (a plane has 4)"
+    h = np.abs(v[:, :2]).max(axis=0)
+    if np.any(h <= 0) or not _close(v[:, 2], 0.0, h.max()):
+        return None, "vertices are not in the local XY plane"
+    if not _close(np.abs(v[:, :2]), np.broadcast_to(h, (4, 2)), h.max()):
+        return None, "vertices are not the corners of a rectangle centred at the origin"
+    if len({tuple(np.sign(p[:2])) for p in v}) != 4:
+        return None, "vertices are not 4 distinct corners"
+    return {}, None
+
+
+def verify_torus(v):
+    if len(v) < 9:
+        return None, f"{len(v)} vertices is too few for a torus"
+    rho = np.hypot(v[:, 0], v[:, 1])
+    major = float(rho.mean())
+    dist = np.hypot(rho - major, v[:, 2])
+    minor = float(dist.mean())
+    if major <= 0 or minor <= 0 or minor >= major:
+        return None, "vertices do not form a ring torus"
+    if not _close(dist, minor, major + minor):
+        return None, "vertices are not on a torus around the local Z axis"
+    return {"major_radius": major, "minor_radius": minor}, None
+
+
+def verify_cylinder(v):
+    z = v[:, 2]
+    half = float(np.abs(z).max())
+    rho = np.hypot(v[:, 0], v[:, 1])
+    radius = float(rho.max())
+    size = max(half, radius)
+    if half <= 0 or radius <= 0:
+        return None, "degenerate cylinder"
+    ends = _close(np.abs(z), half, size)
+    rim = np.abs(rho - radius) <= REL_TOL * size
+    centre = rho <= REL_TOL * size
+    if not ends or not np.all(rim | centre):
+        return None, "vertices are not on two end circles centred on the local Z axis"
+    top, bottom = rim & (z > 0), rim & (z < 0)
+    if top.sum() < 3 or top.sum() != bottom.sum():
+        return None, "end circles do not match"
+    return {"radius": radius, "depth": 2.0 * half}, None
+
+
+def verify_cone(v):
+    z = v[:, 2]
+    half = float(np.abs(z).max())
+    rho = np.hypot(v[:, 0], v[:, 1])
+    radius = float(rho.max())
+    size = max(half, radius)
+    if half <= 0 or radius <= 0:
+        return None, "degenerate cone"
+    tol = REL_TOL * size
+    apex = (np.abs(z - half) <= tol) & (rho <= tol)
+    base_rim = (np.abs(z + half) <= tol) & (np.abs(rho - radius) <= tol)
+    base_centre = (np.abs(z + half) <= tol) & (rho <= tol)
+    if apex.sum() != 1 or not np.all(apex | base_rim | base_centre) or base_rim.sum() < 3:
+        return None, ("vertices are not a base circle at -depth/2 and one apex at "
+                      "+depth/2 on the local Z axis")
+    return {"radius": radius, "depth": 2.0 * half}, None
+
+
+VERIFIERS = {"sphere": verify_sphere, "cube": verify_cube, "plane": verify_plane,
+             "torus": verify_torus, "cylinder": verify_cylinder, "cone": verify_cone}
+
+
+def recognise(word, vertices):
+    return VERIFIERS[word](vertices)
+
+
+# ---- writers ----
+
+def _trs(matrix):
+    loc, quat, scale = matrix.decompose()
+    return loc, quat.to_euler("XYZ"), scale
+
+
+def write_motion(ctx, motion):
+    if motion is not None:
+        ctx.line("motion_blur", True)
+        ctx.matrix("matrix_t0", motion[0])
+        ctx.matrix("matrix_t1", motion[1])
+
+
+def write_primitive(ctx, word, name, matrix_world, params, vertices_obj):
+    """One analytic object: the seed's keys plus ``matrix``."""
+    ctx.text("name", name)
+    if word == "plane":
+        corners = [matrix_world @ _vec(p) for p in vertices_obj]
+        ctx.block("points", [tuple(c) for c in corners])
+        ctx.line("visible", True)
+        return
+    # Fold the primitive's size into the transform where the canonical shape is unit sized.
+    if word == "sphere":
+        fold = Matrix.Diagonal((params["radius"],) * 3 + (1.0,))
+    elif word == "cube":
+        fold = Matrix.Diagonal(params["half"] + (1.0,))
+    else:
+        fold = Matrix.Identity(4)
+    m = matrix_world @ fold
+    loc, rot, scale = _trs(m)
+    ctx.line("translation" if word == "cube" else "location", *loc)
+    ctx.line("rotation", *rot)
+    ctx.line("scale", *scale)
+    ctx.matrix("matrix", m)
+    for key in ("major_radius", "minor_radius", "radius", "depth"):
+        if key in params:
+            ctx.line(key, params[key])
+    ctx.line("visible", True)
+
+
+def _vec(p):
+    from mathutils import Vector
+    return Vector((float(p[0]), float(p[1]), float(p[2])))
+
+
+def triangulated_arrays(mesh, tri_mask=None):
+    """Split-vertex triangle arrays: positions, normals, uvs (or None), faces.
+
+    ``tri_mask`` (bool per loop triangle) keeps a subset, e.g. one material's faces.
+    """
+    mesh.calc_loop_triangles()
+    ntri = len(mesh.loop_triangles)
+    if ntri == 0:
+        return None
+    tri_loops = np.empty(ntri * 3, dtype=np.int64)
+    mesh.loop_triangles.foreach_get("loops", tri_loops)
+    if tri_mask is not None:
+        tri_loops = tri_loops.reshape(ntri, 3)[tri_mask].reshape(-1)
+        ntri = len(tri_loops) // 3
+        if ntri == 0:
+            return None
+    nloops = len(mesh.loops)
+    loop_vert = np.empty(nloops, dtype=np.int64)
+    mesh.loops.foreach_get("vertex_index", loop_vert)
+    normals = compat.corner_normals(mesh)
+    uv_layer = mesh.uv_layers.active
+    uvs = None
+    if uv_layer is not None:
+        uvs = np.empty(nloops * 2, dtype=np.float64)
+        uv_layer.data.foreach_get("uv", uvs)
+        uvs = uvs.reshape(nloops, 2)
+    positions = mesh_vertices(mesh)
+    # A corner's identity: its vertex, its normal and its UV (rounded to float32 precision).
+    key_cols = [loop_vert[:, None].astype(np.float64), np.round(normals, 6)]
+    if uvs is not None:
+        key_cols.append(np.round(uvs, 6))
+    keys = np.hstack(key_cols)[tri_loops]
+    uniq, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    corner = tri_loops[first]
+    out_pos = positions[loop_vert[corner]]
+    out_nrm = normals[corner]
+    out_uv = uvs[corner] if uvs is not None else None
+    faces = np.asarray(inverse).reshape(ntri, 3)
+    return out_pos, out_nrm, out_uv, faces
+
+
+def write_mesh(ctx, name, matrix_world, mesh, tri_mask=None):
+    arrays = triangulated_arrays(mesh, tri_mask)
+    if arrays is None:
+        return False
+    pos, nrm, uv, faces = arrays
+    ctx.text("name", name)
+    ctx.matrix("matrix", matrix_world)
+    ctx.line("visible", True)
+    ctx.block("vertices", pos.tolist())
+    ctx.block("normals", nrm.tolist())
+    if uv is not None:
+        ctx.block("uvs", uv.tolist())
+    ctx.block("faces", [tuple(int(i) for i in f) for f in faces])
+    return True

@@ -1,0 +1,416 @@
+"""Material keys: the node tree flattened into a weighted list of BSDF lobes.
+
+``convert_material`` walks the active Material Output's Surface input. Mix Shader and
+Add Shader nodes with constant factors are flattened, so the result is a list of leaf
+lobes with weights (``material_bsdfs``) that reproduces the tree exactly. The seed's
+Whitted keys are then derived from the lobes (``whitted_keys``); docs/exporter.md gives
+the formulas.
+"""
+from dataclasses import dataclass, field
+
+from . import compat
+from .textures import Texture, checker_texture, follow, image_texture
+
+DEFAULT_DIFFUSE = (0.8, 0.8, 0.8)  # Cycles' surface for objects without a material
+SHARP_ROUGHNESS = 1e-3
+ROUGH_REFLECTIVITY = 0.15  # the seed's mirror weight per unit of rough glossy
+
+
+@dataclass
+class Lobe:
+    kind: str
+    weight: float
+    color: tuple = (0.8, 0.8, 0.8)
+    roughness: float = 0.0
+    ior: float = 1.5
+    strength: float = 1.0
+    principled: dict = field(default_factory=dict)
+
+    def row(self):
+        """The numbers written after the kind word on its ``material_bsdfs`` line."""
+        k, w, c = self.kind, self.weight, tuple(self.color)
+        if k == "DIFFUSE" or k == "GLOSSY":
+            return (k, w, *c, self.roughness)
+        if k in ("GLASS", "REFRACTION"):
+            return (k, w, *c, self.roughness, self.ior)
+        if k == "EMISSION":
+            return (k, w, *c, self.strength)
+        if k == "TRANSPARENT":
+            return (k, w, *c)
+        p = self.principled
+        return (k, w, *c, p["metallic"], self.roughness, self.ior, p["transmission"],
+                p["specular_ior_level"], p["coat_weight"], p["coat_roughness"], p["coat_ior"],
+                *p["emission"], p["emission_strength"], p["alpha"])
+
+
+@dataclass
+class MaterialDesc:
+    name: str | None
+    lobes: list = field(default_factory=list)
+    texture: Texture | None = None
+    bump: dict | None = None
+
+
+class MaterialContext:
+    """Converter state for one material: where warnings point."""
+
+    def __init__(self, ctx, object_name, material_name):
+        self.ctx = ctx
+        self.object = object_name
+        self.material = material_name
+        self.desc = MaterialDesc(material_name)
+
+    def warn(self, message, node=None):
+        self.ctx.warn(message, object=self.object, material=self.material,
+                      node=node.name if node is not None else None)
+
+
+# ---- value inputs ----
+
+def eval_float(mctx, socket):
+    node, out = follow(socket)
+    if node is None:
+        return float(socket.default_value)
+    if node.bl_idname == "ShaderNodeValue":
+        return float(out.default_value)
+    mctx.warn(f"{node.bl_idname} connected to {socket.node.name}.{socket.name} cannot be "
+              f"exported; using the socket's value {socket.default_value:g}", node)
+    return float(socket.default_value)
+
+
+def eval_color(mctx, socket):
+    """(rgb, texture or None). A textured colour returns the texture's tint as rgb."""
+    node, out = follow(socket)
+    default = tuple(socket.default_value)[:3]
+    if node is None:
+        return default, None
+    idname = node.bl_idname
+    if idname == "ShaderNodeTexImage":
+        if out.name != "Color":
+            mctx.warn(f"Image Texture output {out.name} used as a colour", node)
+        tex = image_texture(mctx, node)
+        return ((1.0, 1.0, 1.0), tex) if tex is not None else ((1.0, 1.0, 1.0), None)
+    if idname == "ShaderNodeTexChecker":
+        tex = checker_texture(mctx, node)
+        return (1.0, 1.0, 1.0), tex
+    if idname == "ShaderNodeRGB":
+        return tuple(out.default_value)[:3], None
+    if idname in ("ShaderNodeMixRGB", "ShaderNodeMix"):
+        return _eval_mix_color(mctx, node, default)
+    if idname == "ShaderNodeValToRGB":
+        elements = node.color_ramp.elements
+        avg = tuple(sum(e.color[i] for e in elements) / len(elements) for i in range(3))
+        mctx.warn(f"ColorRamp is not supported; using the average colour of its stops "
+                  f"({avg[0]:.3g}, {avg[1]:.3g}, {avg[2]:.3g})", node)
+        return avg, None
+    mctx.warn(f"{idname} is not supported; using {socket.node.name}.{socket.name}'s value "
+              f"({default[0]:.3g}, {default[1]:.3g}, {default[2]:.3g})", node)
+    return default, None
+
+
+def _eval_mix_color(mctx, node, default):
+    if node.bl_idname == "ShaderNodeMix":
+        if node.data_type != "RGBA":
+            mctx.warn(f"Mix node of type {node.data_type} used as a colour", node)
+            return default, None
+        fac_s, a_s, b_s = (node.inputs["Factor_Float"], node.inputs["A_Color"],
+                           node.inputs["B_Color"])
+    else:
+        fac_s, a_s, b_s = node.inputs["Fac"], node.inputs["Color1"], node.inputs["Color2"]
+    fac = min(max(eval_float(mctx, fac_s), 0.0), 1.0)
+    (a, ta), (b, tb) = eval_color(mctx, a_s), eval_color(mctx, b_s)
+    blend = node.blend_type
+    if ta is not None and tb is not None:
+        mctx.warn("mixing two textures is not supported; using the first", node)
+        tb = None
+    tex = ta or tb
+    if blend == "MULTIPLY":
+        rgb = tuple(x * (1.0 - fac + fac * y) for x, y in zip(a, b))
+    elif blend == "MIX":
+        if tex is not None and 0.0 < fac < 1.0:
+            mctx.warn("a texture mixed with a colour at a partial factor is exported as "
+                      "the texture alone", node)
+            rgb = a if ta is not None else b
+        else:
+            rgb = tuple(x + fac * (y - x) for x, y in zip(a, b))
+            if tex is not None and (fac == 0.0) != (ta is not None):
+                tex = None  # the texture's side has weight 0
+    elif blend == "ADD" and tex is None:
+        rgb = tuple(x + fac * y for x, y in zip(a, b))
+    else:
+        mctx.warn(f"colour mix blend type {blend} is not supported; treated as MIX", node)
+        rgb = tuple(x + fac * (y - x) for x, y in zip(a, b))
+    if tex is not None:
+        tex.tint = tuple(rgb)
+    return rgb, tex
+
+
+# ---- surface shaders ----
+
+def _color_input(mctx, node, name, lobe_index):
+    rgb, tex = eval_color(mctx, node.inputs[name])
+    if tex is not None:
+        desc = mctx.desc
+        if desc.texture is None:
+            desc.texture = tex
+        elif (desc.texture.node != tex.node):
+            mctx.warn("only one colour texture per material is exported; this one is "
+                      "replaced by its fallback colour", node)
+            return tex.fallback_color()
+        desc.texture.lobes.append(lobe_index)
+    return rgb
+
+
+def _normal_input(mctx, node):
+    sock = node.inputs.get("Normal")
+    if sock is None:
+        return
+    src, _ = follow(sock)
+    if src is None:
+        return
+    if src.bl_idname != "ShaderNodeBump":
+        mctx.warn(f"{src.bl_idname} connected to Normal is not supported; ignored", src)
+        return
+    if mctx.desc.bump is not None:
+        return
+    height_node, _ = follow(src.inputs["Height"])
+    if height_node is None or height_node.bl_idname != "ShaderNodeTexImage":
+        mctx.warn("Bump height must come from an Image Texture; bump ignored", src)
+        return
+    tex = image_texture(mctx, height_node)
+    if tex is None:
+        return
+    if tex.coordinates != "UV" or tex.scale != (1.0, 1.0, 1.0) or tex.location != (0.0, 0.0, 0.0):
+        mctx.warn("bump image mapping other than plain UV is not exported", height_node)
+    if src.inputs["Normal"].is_linked:
+        mctx.warn("Bump node's Normal input is ignored", src)
+    mctx.desc.bump = dict(path=tex.path, strength=eval_float(mctx, src.inputs["Strength"]),
+                          distance=eval_float(mctx, src.inputs["Distance"]),
+                          invert=bool(src.invert), node=src.name)
+
+
+def flatten(mctx, socket, weight, lobes):
+    """Append the leaf lobes behind a shader socket, scaled by ``weight``."""
+    node, _ = follow(socket)
+    if node is None or weight == 0.0:
+        return
+    idname = node.bl_idname
+    if idname == "ShaderNodeMixShader":
+        fac = eval_float(mctx, node.inputs[0])
+        fac = min(max(fac, 0.0), 1.0)
+        flatten(mctx, node.inputs[1], weight * (1.0 - fac), lobes)
+        flatten(mctx, node.inputs[2], weight * fac, lobes)
+        return
+    if idname == "ShaderNodeAddShader":
+        flatten(mctx, node.inputs[0], weight, lobes)
+        flatten(mctx, node.inputs[1], weight, lobes)
+        return
+    converter = LEAF_CONVERTERS.get(idname)
+    if converter is None:
+        mctx.warn(f"shader {idname} is not supported; replaced by a grey diffuse", node)
+        lobes.append(Lobe("DIFFUSE", weight, DEFAULT_DIFFUSE, 0.0))
+        return
+    lobe = converter(mctx, node, weight, len(lobes))
+    _normal_input(mctx, node)
+    lobes.append(lobe)
+
+
+def _diffuse(mctx, node, w, i):
+    return Lobe("DIFFUSE", w, _color_input(mctx, node, "Color", i),
+                eval_float(mctx, node.inputs["Roughness"]))
+
+
+def _glossy(mctx, node, w, i):
+    if "Anisotropy" in node.inputs and eval_float(mctx, node.inputs["Anisotropy"]) != 0.0:
+        mctx.warn("glossy anisotropy is not exported", node)
+    return Lobe("GLOSSY", w, _color_input(mctx, node, "Color", i),
+                eval_float(mctx, node.inputs["Roughness"]))
+
+
+def _glass(kind):
+    def convert(mctx, node, w, i):
+        return Lobe(kind, w, _color_input(mctx, node, "Color", i),
+                    eval_float(mctx, node.inputs["Roughness"]),
+                    eval_float(mctx, node.inputs["IOR"]))
+    return convert
+
+
+def _emission(mctx, node, w, i):
+    return Lobe("EMISSION", w, _color_input(mctx, node, "Color", i),
+                strength=eval_float(mctx, node.inputs["Strength"]))
+
+
+def _transparent(mctx, node, w, i):
+    return Lobe("TRANSPARENT", w, _color_input(mctx, node, "Color", i))
+
+
+def _principled(mctx, node, w, i):
+    f = lambda name: eval_float(mctx, node.inputs[name])  # noqa: E731
+    emission, emission_tex = eval_color(mctx, node.inputs["Emission Color"])
+    if emission_tex is not None:
+        mctx.warn("a texture on Emission Color is not exported; using white", node)
+    p = dict(metallic=f("Metallic"), transmission=f("Transmission Weight"),
+             specular_ior_level=f("Specular IOR Level"), coat_weight=f("Coat Weight"),
+             coat_roughness=f("Coat Roughness"), coat_ior=f("Coat IOR"),
+             emission=tuple(emission), emission_strength=f("Emission Strength"),
+             alpha=f("Alpha"))
+    for name in ("Subsurface Weight", "Sheen Weight"):
+        if name in node.inputs and f(name) != 0.0:
+            mctx.warn(f"Principled {name} is not exported", node)
+    return Lobe("PRINCIPLED", w, _color_input(mctx, node, "Base Color", i),
+                f("Roughness"), f("IOR"), principled=p)
+
+
+LEAF_CONVERTERS = {
+    "ShaderNodeBsdfDiffuse": _diffuse,
+    "ShaderNodeBsdfAnisotropic": _glossy,
+    "ShaderNodeBsdfGlossy": _glossy,
+    "ShaderNodeBsdfGlass": _glass("GLASS"),
+    "ShaderNodeBsdfRefraction": _glass("REFRACTION"),
+    "ShaderNodeEmission": _emission,
+    "ShaderNodeBsdfTransparent": _transparent,
+    "ShaderNodeBsdfPrincipled": _principled,
+}
+
+
+def _active_output(tree):
+    outputs = [n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial"]
+    for n in outputs:
+        if n.is_active_output and n.target in ("ALL", "CYCLES"):
+            return n
+    for n in outputs:
+        if n.target in ("ALL", "CYCLES"):
+            return n
+    return outputs[0] if outputs else None
+
+
+def convert_material(ctx, object_name, material):
+    """A MaterialDesc for ``material`` (None = the object has no material)."""
+    if material is None:
+        return MaterialDesc(None, [Lobe("DIFFUSE", 1.0, DEFAULT_DIFFUSE, 0.0)])
+    mctx = MaterialContext(ctx, object_name, material.name)
+    tree = compat.node_tree(material)
+    if tree is None:
+        mctx.desc.lobes = [Lobe("DIFFUSE", 1.0, tuple(material.diffuse_color)[:3], 0.0)]
+        return mctx.desc
+    output = _active_output(tree)
+    if output is None:
+        mctx.warn("no Material Output node; the surface is black")
+        return mctx.desc
+    if output.inputs["Displacement"].is_linked:
+        mctx.warn("displacement is not exported", follow(output.inputs["Displacement"])[0])
+    lobes = []
+    flatten(mctx, output.inputs["Surface"], 1.0, lobes)
+    mctx.desc.lobes = lobes
+    return mctx.desc
+
+
+# ---- the seed's Whitted keys ----
+
+def _wmean(pairs, default):
+    total = sum(w for w, _ in pairs)
+    if total <= 0.0:
+        return default
+    n = len(pairs[0][1])
+    return tuple(sum(w * v[i] for w, v in pairs) / total for i in range(n))
+
+
+def whitted_keys(desc):
+    """Derive the seed dialect's material keys from the lobes (see docs/exporter.md)."""
+    diffuse, specular, rough, reflect = [], [], [], 0.0
+    transparency, ior, emission = 0.0, None, []
+    for lobe in desc.lobes:
+        w, c = lobe.weight, tuple(lobe.color)
+        if lobe.kind == "DIFFUSE":
+            diffuse.append((w, c))
+        elif lobe.kind == "GLOSSY":
+            specular.append((w, c))
+            rough.append((w, (lobe.roughness,)))
+            reflect += w * _mirror_factor(lobe.roughness)
+        elif lobe.kind in ("GLASS", "REFRACTION"):
+            transparency += w
+            ior = lobe.ior if ior is None else ior
+        elif lobe.kind == "EMISSION":
+            emission.append((w * lobe.strength, c))
+        elif lobe.kind == "PRINCIPLED":
+            p = lobe.principled
+            m, t = p["metallic"], p["transmission"]
+            if m < 1.0 and t < 1.0:
+                diffuse.append((w * (1.0 - m) * (1.0 - t), c))
+            spec_color = tuple(1.0 + m * (x - 1.0) for x in c)
+            specular.append((w, spec_color))
+            rough.append((w, (lobe.roughness,)))
+            reflect += w * m * _mirror_factor(lobe.roughness)
+            if t > 0.0 and m < 1.0:
+                transparency += w * t * (1.0 - m)
+                ior = lobe.ior if ior is None else ior
+            if p["emission_strength"] > 0.0:
+                emission.append((w * p["emission_strength"], p["emission"]))
+    has_lobes = bool(desc.lobes)
+    kd = _wmean(diffuse, (0.0, 0.0, 0.0) if has_lobes else DEFAULT_DIFFUSE)
+    if desc.texture is not None and any(i in desc.texture.lobes for i in
+                                        range(len(desc.lobes))
+                                        if desc.lobes[i].kind in ("DIFFUSE", "PRINCIPLED")):
+        kd = (1.0, 1.0, 1.0)  # as the seed: the texture gives the colour
+    keys = {"diffuse": kd, "specular": _wmean(specular, (1.0, 1.0, 1.0)),
+            "ambient": tuple(0.1 * x for x in kd)}
+    if rough:
+        r = _wmean(rough, (0.0,))[0]
+        keys["shininess"] = 120.0 * max(0.0, 1.0 - r) ** 2.5
+        keys["glossiness"] = 1.0 - r
+    else:
+        keys["shininess"], keys["glossiness"] = 32.0, 0.0
+    keys["reflectivity"] = min(reflect, 1.0)
+    keys["transparency"] = min(transparency, 1.0)
+    keys["refractive_index"] = ior if ior is not None else 1.0
+    strength = sum(s for s, _ in emission)
+    keys["emission"] = _wmean(emission, (0.0, 0.0, 0.0)) if strength > 0 else None
+    keys["emission_strength"] = strength
+    return keys
+
+
+def _mirror_factor(roughness):
+    return 1.0 if roughness < SHARP_ROUGHNESS else ROUGH_REFLECTIVITY
+
+
+def write_material(ctx, desc):
+    """Append the material keys of one object."""
+    k = whitted_keys(desc)
+    ctx.line("material_diffuse", *k["diffuse"])
+    ctx.line("material_specular", *k["specular"])
+    ctx.line("material_ambient", *k["ambient"])
+    ctx.line("material_shininess", k["shininess"])
+    ctx.line("material_glossiness", k["glossiness"])
+    ctx.line("material_reflectivity", k["reflectivity"])
+    ctx.line("material_transparency", k["transparency"])
+    ctx.line("material_refractive_index", k["refractive_index"])
+    if k["emission"] is not None:
+        ctx.line("material_emission", *k["emission"])
+        ctx.line("material_emission_strength", k["emission_strength"])
+    tex = desc.texture
+    if tex is not None:
+        if tex.kind == "IMAGE":
+            ctx.text("material_texture", tex.path)
+            ctx.text("material_texture_colorspace", tex.colorspace)
+            ctx.line("material_texture_interpolation", tex.interpolation)
+            ctx.line("material_texture_extension", tex.extension)
+        else:
+            ctx.line("material_checker_color1", *tex.color1)
+            ctx.line("material_checker_color2", *tex.color2)
+            ctx.line("material_checker_scale", tex.checker_scale)
+        ctx.line("material_texture_tint", *tex.tint)
+        ctx.line("material_texture_coordinates", tex.coordinates)
+        ctx.line("material_texture_mapping_location", *tex.location)
+        ctx.line("material_texture_mapping_rotation", *tex.rotation)
+        ctx.line("material_texture_mapping_scale", *tex.scale)
+        ctx.line("material_texture_bsdfs", *sorted(set(tex.lobes)))
+    if desc.bump is not None:
+        ctx.text("material_bump_map", desc.bump["path"])
+        ctx.line("material_bump_strength", desc.bump["strength"])
+        ctx.line("material_bump_distance", desc.bump["distance"])
+        ctx.line("material_bump_invert", desc.bump["invert"])
+    if desc.name is not None:
+        ctx.text("material_name", desc.name)
+    ctx.line(f"material_bsdfs {len(desc.lobes)}")
+    for lobe in desc.lobes:
+        ctx.line(*[str(lobe.kind)] + [x for x in lobe.row()[1:]])

@@ -1,0 +1,194 @@
+"""Texture nodes: Image Texture, Checker Texture, their coordinates and files."""
+import os
+import shutil
+from dataclasses import dataclass, field
+
+import bpy
+
+
+@dataclass
+class Texture:
+    """A colour texture as the renderer needs it."""
+
+    kind: str  # IMAGE or CHECKER
+    node: str
+    path: str | None = None  # written name of the image (IMAGE)
+    tint: tuple = (1.0, 1.0, 1.0)  # constant factor applied after lookup
+    coordinates: str = "UV"  # UV, GENERATED or OBJECT
+    location: tuple = (0.0, 0.0, 0.0)
+    rotation: tuple = (0.0, 0.0, 0.0)
+    scale: tuple = (1.0, 1.0, 1.0)
+    interpolation: str = "Linear"
+    extension: str = "REPEAT"
+    colorspace: str = "sRGB"
+    color1: tuple = (0.8, 0.8, 0.8)
+    color2: tuple = (0.2, 0.2, 0.2)
+    checker_scale: float = 5.0
+    lobes: list = field(default_factory=list)
+
+    def fallback_color(self):
+        if self.kind == "CHECKER":
+            return tuple(0.5 * (a + b) for a, b in zip(self.color1, self.color2))
+        return (1.0, 1.0, 1.0)
+
+
+def follow(socket):
+    """The (node, output socket) feeding ``socket``, skipping reroutes and mutes."""
+    if not socket.is_linked:
+        return None, None
+    link = socket.links[0]
+    node, out = link.from_node, link.from_socket
+    while node.bl_idname == "NodeReroute" or node.mute:
+        inputs = [i for i in node.inputs if i.is_linked]
+        if not inputs:
+            return None, None
+        link = inputs[0].links[0]
+        node, out = link.from_node, link.from_socket
+    return node, out
+
+
+def texture_coordinates(mctx, socket, default):
+    """Texture coordinates and POINT mapping feeding a texture's Vector input."""
+    coords = dict(coordinates=default, location=(0.0, 0.0, 0.0),
+                  rotation=(0.0, 0.0, 0.0), scale=(1.0, 1.0, 1.0))
+    node, out = follow(socket)
+    if node is not None and node.bl_idname == "ShaderNodeMapping":
+        if node.vector_type != "POINT":
+            mctx.warn(f"Mapping type {node.vector_type} is treated as POINT", node)
+        for key, name in (("location", "Location"), ("rotation", "Rotation"), ("scale", "Scale")):
+            sock = node.inputs.get(name)
+            if sock is not None:
+                if sock.is_linked:
+                    mctx.warn(f"linked Mapping {name} cannot be exported; using its value", node)
+                coords[key] = tuple(sock.default_value)
+        node, out = follow(node.inputs["Vector"])
+        if node is None:  # Mapping with nothing plugged in: Cycles uses (0,0,0)
+            coords["coordinates"] = default
+    if node is None:
+        return coords
+    if node.bl_idname == "ShaderNodeTexCoord":
+        kind = out.name.upper()
+        if kind in ("UV", "GENERATED", "OBJECT"):
+            coords["coordinates"] = kind
+            if kind == "OBJECT" and getattr(node, "object", None) is not None:
+                mctx.warn("Object coordinates of another object are exported as this object's",
+                          node)
+        else:
+            mctx.warn(f"texture coordinate output {out.name} is not supported; using UV", node)
+            coords["coordinates"] = "UV"
+    elif node.bl_idname == "ShaderNodeUVMap":
+        coords["coordinates"] = "UV"
+        if node.uv_map:
+            mctx.warn(f"UV Map '{node.uv_map}' is exported as the active UV map", node)
+    else:
+        mctx.warn(f"{node.bl_idname} as texture vector is not supported; using "
+                  f"{default} coordinates", node)
+    return coords
+
+
+def image_texture(mctx, node):
+    tex = Texture(kind="IMAGE", node=node.name)
+    tex.__dict__.update(texture_coordinates(mctx, node.inputs["Vector"], "UV"))
+    tex.interpolation = node.interpolation
+    tex.extension = node.extension
+    if node.projection != "FLAT":
+        mctx.warn(f"image projection {node.projection} is exported as FLAT", node)
+    image = node.image
+    if image is None:
+        mctx.warn("Image Texture has no image; using white", node)
+        return None
+    tex.colorspace = image.colorspace_settings.name
+    tex.path = export_image(mctx, node, image)
+    return tex if tex.path is not None else None
+
+
+def checker_texture(mctx, node):
+    tex = Texture(kind="CHECKER", node=node.name)
+    tex.__dict__.update(texture_coordinates(mctx, node.inputs["Vector"], "GENERATED"))
+    for attr, name in (("color1", "Color1"), ("color2", "Color2")):
+        sock = node.inputs[name]
+        if sock.is_linked:
+            mctx.warn(f"linked checker {name} cannot be exported; using its value", node)
+        setattr(tex, attr, tuple(sock.default_value)[:3])
+    sock = node.inputs["Scale"]
+    if sock.is_linked:
+        mctx.warn("linked checker Scale cannot be exported; using its value", node)
+    tex.checker_scale = float(sock.default_value)
+    return tex
+
+
+# ---- image files ----
+
+def resolve_image_path(image, blend_dir):
+    """The image file on disk, as Blender resolves it, else by name next to the .blend."""
+    raw = image.filepath_raw or image.filepath
+    if not raw:
+        return None
+    path = os.path.normpath(bpy.path.abspath(raw, library=image.library))
+    if os.path.isfile(path):
+        return path
+    name = os.path.basename(raw.replace("\\", "/"))
+    for base in (blend_dir,):
+        if base:
+            candidate = os.path.join(base, name)
+            if os.path.isfile(candidate):
+                return candidate
+    return None
+
+
+def export_image(mctx, node, image):
+    """The name to write for ``image`` (copying it when asked); None when missing."""
+    ctx = mctx.ctx
+    out_dir = os.path.dirname(os.path.abspath(ctx.out_path))
+    if image.source not in ("FILE",):
+        mctx.warn(f"image '{image.name}' has source {image.source}; only single image files "
+                  "are exported", node)
+        return None
+    if image.packed_file is not None:
+        key = ("packed", image.name)
+        if key not in ctx.textures:
+            name = os.path.basename((image.filepath_raw or image.name).replace("\\", "/"))
+            name = _unique_name(ctx, name or image.name)
+            with open(os.path.join(out_dir, name), "wb") as f:
+                f.write(image.packed_file.data)
+            ctx.textures[key] = name
+        return ctx.textures[key]
+    src = resolve_image_path(image, ctx.blend_dir)
+    if src is None:
+        mctx.warn(f"texture file not found: '{image.filepath}' (also looked for "
+                  f"'{os.path.basename(image.filepath.replace(chr(92), '/'))}' next to the "
+                  "blend file); the texture is left out", node)
+        return None
+    if src in ctx.textures:
+        return ctx.textures[src]
+    if ctx.options.copy_textures:
+        name = _unique_name(ctx, os.path.basename(src))
+        dst = os.path.join(out_dir, name)
+        if not (os.path.exists(dst) and os.path.samefile(src, dst)):
+            shutil.copyfile(src, dst)
+        written = name
+    else:
+        written = _portable_path(src, out_dir)
+    ctx.textures[src] = written
+    return written
+
+
+def _portable_path(src, out_dir):
+    """Relative to the output's directory when they share more than the root."""
+    try:
+        common = os.path.commonpath([os.path.abspath(src), os.path.abspath(out_dir)])
+        if os.path.dirname(common) == common:  # only the root (or drive) in common
+            return os.path.abspath(src)
+        return os.path.relpath(src, out_dir)
+    except ValueError:  # another drive on Windows
+        return os.path.abspath(src)
+
+
+def _unique_name(ctx, name):
+    used = set(ctx.textures.values())
+    stem, ext = os.path.splitext(name)
+    candidate, i = name, 1
+    while candidate in used:
+        candidate = f"{stem}_{i}{ext}"
+        i += 1
+    return candidate

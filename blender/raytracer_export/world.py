@@ -1,0 +1,86 @@
+"""SCENE_SETTINGS: world background, colour management and render settings."""
+from . import compat
+
+# The seed's exporter always wrote this ambient term; Blender has no equivalent.
+AMBIENT_LIGHT = (0.1, 0.1, 0.1)
+DEFAULT_BACKGROUND = (0.05087608844041824,) * 3
+
+
+def world_background(ctx, world):
+    """(colour, strength) of the world as Cycles sees it, warning about the rest."""
+    if world is None:
+        return (0.0, 0.0, 0.0), 0.0
+    tree = compat.node_tree(world)
+    if tree is None:
+        return tuple(world.color), 1.0
+    output = _active_output(tree)
+    if output is None:
+        ctx.warn("no World Output node; the background is black", world=world.name)
+        return (0.0, 0.0, 0.0), 0.0
+    surface = output.inputs.get("Surface")
+    if surface is None or not surface.is_linked:
+        return (0.0, 0.0, 0.0), 0.0
+    node = surface.links[0].from_node
+    if node.bl_idname != "ShaderNodeBackground":
+        ctx.warn(f"{node.bl_idname} drives the world surface; only a Background node is "
+                 "exported, the background falls back to the world colour",
+                 world=world.name, node=node.name)
+        return tuple(world.color), 1.0
+    color_in, strength_in = node.inputs["Color"], node.inputs["Strength"]
+    color = tuple(color_in.default_value)[:3]
+    strength = float(strength_in.default_value)
+    for sock in (color_in, strength_in):
+        if sock.is_linked:
+            src = sock.links[0].from_node
+            ctx.warn(f"{src.bl_idname} connected to Background {sock.name} cannot be "
+                     f"exported; using the socket's value instead",
+                     world=world.name, node=src.name)
+    return color, strength
+
+
+def _active_output(tree):
+    outputs = [n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputWorld"]
+    for n in outputs:
+        if n.is_active_output:
+            return n
+    return outputs[0] if outputs else None
+
+
+def write_scene_settings(ctx, scene, frame):
+    color, strength = world_background(ctx, scene.world)
+    r = scene.render
+    cycles = getattr(scene, "cycles", None)
+
+    def cy(name, default):
+        return getattr(cycles, name, default) if cycles is not None else default
+
+    vs = scene.view_settings
+    ctx.line("SCENE_SETTINGS")
+    ctx.line("background_color", *color)
+    ctx.line("background_strength", strength)
+    ctx.line("ambient_light", *AMBIENT_LIGHT)
+    ctx.line("frame_current", int(frame))
+    ctx.line("frame_start", int(scene.frame_start))
+    ctx.line("frame_end", int(scene.frame_end))
+    ctx.line("fps", int(r.fps) if r.fps_base == 1.0 else r.fps / r.fps_base)
+    ctx.line("max_bounces", int(cy("max_bounces", 12)))
+    ctx.line("diffuse_bounces", int(cy("diffuse_bounces", 4)))
+    ctx.line("glossy_bounces", int(cy("glossy_bounces", 4)))
+    ctx.line("transmission_bounces", int(cy("transmission_bounces", 12)))
+    ctx.line("transparent_bounces", int(cy("transparent_max_bounces", 8)))
+    ctx.text("view_transform", vs.view_transform)
+    ctx.text("look", vs.look)
+    ctx.line("exposure", float(vs.exposure))
+    ctx.line("gamma", float(vs.gamma))
+    ctx.line("samples", int(cy("samples", 64)))
+    ctx.line("clamp_direct", float(cy("sample_clamp_direct", 0.0)))
+    ctx.line("clamp_indirect", float(cy("sample_clamp_indirect", 10.0)))
+    ctx.line("filter_width", float(cy("filter_width", 1.5)))
+    ctx.line("blur_glossy", float(cy("blur_glossy", 1.0)))
+    ctx.line("caustics_reflective", bool(cy("caustics_reflective", True)))
+    ctx.line("caustics_refractive", bool(cy("caustics_refractive", True)))
+    ctx.line("motion_blur", bool(r.use_motion_blur))
+    ctx.line("motion_blur_shutter", float(r.motion_blur_shutter))
+    ctx.text("motion_blur_position", compat.motion_blur_position(scene))
+    ctx.line("film_exposure", float(cy("film_exposure", 1.0)))
+    ctx.lines.append("")
