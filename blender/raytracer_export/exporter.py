@@ -9,6 +9,9 @@ from . import camera, geometry, lights, materials, world
 from .context import FORMAT_LINE, ExportContext, ExportOptions
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD"}
+# Legacy object types whose evaluated mesh the depsgraph also lists as an instance of
+# the object itself.
+SELF_INSTANCING = {"CURVE", "SURFACE", "FONT"}
 IGNORED_TYPES = {"EMPTY", "ARMATURE", "LATTICE", "SPEAKER", "LIGHT_PROBE", "CAMERA", "LIGHT"}
 
 
@@ -41,6 +44,8 @@ def collect(depsgraph, view_layer, options):
         ob = inst.object
         if inst.is_instance:
             owner = inst.parent.original
+            if owner.type in SELF_INSTANCING and ob.original == owner:
+                continue  # a curve's own evaluated mesh; exported with the curve object
             if not _visible(owner, view_layer) or ob.original.hide_render:
                 continue
             if options.selection_only and not owner.select_get(view_layer=view_layer):

@@ -134,8 +134,32 @@ def recognise(word, vertices):
 # ---- writers ----
 
 def _trs(matrix):
-    loc, quat, scale = matrix.decompose()
-    return loc, quat.to_euler("XYZ"), scale
+    """Location, XYZ euler and scale with T*Rz*Ry*Rx*S = matrix, in double precision.
+
+    Like ``Matrix.decompose`` a negative determinant negates all three scales. Of the two
+    euler solutions, the one with the smaller sum of absolute angles is kept, as
+    Blender's ``to_euler`` does; computing in doubles keeps the angles exact near
+    gimbal lock, where mathutils' single precision loses digits.
+    """
+    m = np.array([[float(matrix[r][c]) for c in range(4)] for r in range(4)])
+    loc = m[:3, 3]
+    basis = m[:3, :3]
+    scale = np.linalg.norm(basis, axis=0)
+    if np.linalg.det(basis) < 0:
+        scale = -scale
+    rot = basis / np.where(scale == 0, 1.0, scale)
+    return tuple(loc), _euler_xyz(rot), tuple(scale)
+
+
+def _euler_xyz(r):
+    cy = math.hypot(r[0][0], r[1][0])
+    if cy > 16 * np.finfo(np.float32).eps:
+        e1 = (math.atan2(r[2][1], r[2][2]), math.atan2(-r[2][0], cy),
+              math.atan2(r[1][0], r[0][0]))
+        e2 = (math.atan2(-r[2][1], -r[2][2]), math.atan2(-r[2][0], -cy),
+              math.atan2(-r[1][0], -r[0][0]))
+        return min(e1, e2, key=lambda e: sum(abs(a) for a in e))
+    return (math.atan2(-r[1][2], r[1][1]), math.atan2(-r[2][0], cy), 0.0)
 
 
 def write_motion(ctx, motion):
