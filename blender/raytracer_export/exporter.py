@@ -5,7 +5,7 @@ import os
 import bpy
 import numpy as np
 
-from . import camera, geometry, lights, materials, world
+from . import camera, compat, geometry, lights, materials, world
 from .context import FORMAT_LINE, ExportContext, ExportOptions
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD"}
@@ -74,7 +74,7 @@ def _set_time(scene, t):
 def shutter_matrices(scene, view_layer, options, frame):
     """{key: (matrix_t0, matrix_t1)} for items that move during the shutter."""
     shutter = scene.render.motion_blur_shutter
-    pos = getattr(scene.render, "motion_blur_position", "CENTER")
+    pos = compat.motion_blur_position(scene)
     t0 = {"START": frame, "END": frame - shutter}.get(pos, frame - shutter / 2)
     times = (t0, t0 + shutter)
     mats = []

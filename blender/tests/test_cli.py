@@ -1,0 +1,109 @@
+"""The headless CLI (`python blender/export_cli.py ...`), its exit codes, the zip."""
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+
+import pytest
+from conftest import BLENDER_DIR, COURSE, bpy, empty_scene
+
+import scene_reader
+
+CLI = os.path.join(BLENDER_DIR, "export_cli.py")
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, CLI, *map(str, args)], capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_cli_exports_course_scene(tmp_path):
+    out = tmp_path / "Test2.txt"
+    proc = run_cli(os.path.join(COURSE, "Test2.blend"), out, "--copy-textures", "--frame", "1")
+    assert proc.returncode == 0, proc.stderr
+    scene = scene_reader.read(out)
+    assert scene.format == ["raytracer", "1"] and len(scene.entries("CUBES")) == 140
+    assert (tmp_path / "tex2.jpg").is_file()
+
+
+def test_cli_prints_warnings_to_stderr(tmp_path):
+    empty_scene()
+    bpy.ops.mesh.primitive_cube_add()
+    bpy.context.active_object.name = "Sphere_fake"
+    blend = tmp_path / "fake.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    proc = run_cli(blend, tmp_path / "fake.txt", "--no-apply-modifiers", "--selection-only")
+    assert proc.returncode == 0, proc.stderr
+    assert "warning: object 'Sphere_fake': the name says 'sphere'" in proc.stderr
+
+
+def test_cli_missing_scene_file(tmp_path):
+    proc = run_cli(tmp_path / "nope.blend", tmp_path / "out.txt")
+    assert proc.returncode == 2
+    assert "error: scene file not found" in proc.stderr
+    assert not (tmp_path / "out.txt").exists()
+
+
+@pytest.mark.parametrize("where", ["missing_dir", "is_directory"])
+def test_cli_unwritable_output(tmp_path, where):
+    out = tmp_path / "no" / "such" / "dir" / "out.txt" if where == "missing_dir" else tmp_path
+    proc = run_cli(os.path.join(COURSE, "def_scene.blend"), out)
+    assert proc.returncode == 1
+    assert proc.stderr.startswith("error: output")
+
+
+def test_cli_bad_arguments():
+    proc = run_cli("only_one_argument.blend")
+    assert proc.returncode == 2 and "usage" not in proc.stdout
+    assert "export_cli.py:" in proc.stderr
+
+
+def test_cli_inside_blender(tmp_path):
+    blender = shutil.which("blender")
+    if blender is None:
+        pytest.skip("the blender executable is not installed (bpy module only)")
+    out = tmp_path / "def.txt"
+    proc = subprocess.run([blender, "-b", os.path.join(COURSE, "def_scene.blend"),
+                           "--python-exit-code", "1", "--python", CLI, "--", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert len(scene_reader.read(out).entries("SPHERES")) == 1
+
+
+def test_build_zip(tmp_path):
+    proc = subprocess.run([sys.executable, os.path.join(BLENDER_DIR, "build_zip.py"),
+                           tmp_path], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    path = proc.stdout.strip()
+    assert os.path.basename(path) == "raytracer_export-1.0.0.zip"
+    names = zipfile.ZipFile(path).namelist()
+    for required in ("blender_manifest.toml", "__init__.py", "export_operator.py", "camera.py",
+                     "lights.py", "world.py", "materials.py", "geometry.py", "context.py"):
+        assert required in names
+    assert not any("__pycache__" in n for n in names)
+
+
+def test_addon_registers():
+    """The package registers its operator and File > Export entry (bpy as a module)."""
+    sys.path.insert(0, BLENDER_DIR)
+    import raytracer_export
+    raytracer_export.register()
+    try:
+        assert hasattr(bpy.ops.export_scene, "raytracer")
+        assert raytracer_export.bl_info["blender"] == (4, 2, 0)
+    finally:
+        raytracer_export.unregister()
+
+
+def test_operator_exports(tmp_path):
+    sys.path.insert(0, BLENDER_DIR)
+    import raytracer_export
+    bpy.ops.wm.open_mainfile(filepath=os.path.join(COURSE, "def_scene.blend"))
+    raytracer_export.register()
+    try:
+        out = tmp_path / "op.txt"
+        assert bpy.ops.export_scene.raytracer(filepath=str(out)) == {"FINISHED"}
+        assert len(scene_reader.read(out).entries("PLANES")) == 1
+    finally:
+        raytracer_export.unregister()

@@ -1,0 +1,223 @@
+"""Node materials flattened into lobes, texture mapping, world, motion blur, frame."""
+import math
+
+import pytest
+from conftest import bpy, empty_scene, export
+
+TOL = 1e-6
+
+
+def close(a, b, tol=TOL):
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(close(x, y, tol) for x, y in zip(a, b))
+    return abs(a - b) <= tol
+
+
+def node_material(name):
+    mat = bpy.data.materials.new(name)
+    if bpy.app.version < (5, 0, 0):
+        mat.use_nodes = True
+    tree = mat.node_tree
+    for n in list(tree.nodes):
+        if n.bl_idname != "ShaderNodeOutputMaterial":
+            tree.nodes.remove(n)
+    return mat, tree, tree.nodes["Material Output"]
+
+
+def mesh_object(name, material=None, location=(0, 0, 0)):
+    bpy.ops.mesh.primitive_cube_add(location=location)
+    ob = bpy.context.active_object
+    ob.name = name
+    ob.data.name = name + "Mesh"  # keeps "Thing" a mesh: the cube's data is named "Cube"
+    if material is not None:
+        ob.data.materials.append(material)
+    return ob
+
+
+def test_mix_add_principled_flattened(tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("Layered")
+    mix = tree.nodes.new("ShaderNodeMixShader")
+    mix.inputs[0].default_value = 0.25
+    add = tree.nodes.new("ShaderNodeAddShader")
+    diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (0.1, 0.2, 0.3, 1)
+    emit = tree.nodes.new("ShaderNodeEmission")
+    emit.inputs["Color"].default_value = (1, 0.5, 0, 1)
+    emit.inputs["Strength"].default_value = 4.0
+    pr = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    values = {"Base Color": (0.9, 0.5, 0.2, 1), "Metallic": 0.7, "Roughness": 0.2, "IOR": 1.45,
+              "Transmission Weight": 0.1, "Specular IOR Level": 0.4, "Coat Weight": 0.3,
+              "Coat Roughness": 0.05, "Coat IOR": 1.6, "Emission Strength": 0.0, "Alpha": 0.9}
+    for k, v in values.items():
+        pr.inputs[k].default_value = v
+    links = tree.links
+    links.new(diffuse.outputs[0], add.inputs[0])
+    links.new(emit.outputs[0], add.inputs[1])
+    links.new(add.outputs[0], mix.inputs[1])
+    links.new(pr.outputs[0], mix.inputs[2])
+    links.new(mix.outputs[0], out.inputs["Surface"])
+    mesh_object("Thing", mat)
+    f, warnings = export(tmp_path / "m.txt")
+    assert warnings == []
+    e = f.by_name("MESHES")["Thing"]
+    rows = e["material_bsdfs"]
+    assert [r[0] for r in rows] == ["DIFFUSE", "EMISSION", "PRINCIPLED"]
+    assert close([r[1] for r in rows], [0.75, 0.75, 0.25])
+    assert close(rows[0][2:], [0.1, 0.2, 0.3, 0.0])
+    assert close(rows[1][2:], [1.0, 0.5, 0.0, 4.0])
+    p = rows[2][2:]
+    assert close(p, [0.9, 0.5, 0.2, 0.7, 0.2, 1.45, 0.1, 0.4, 0.3, 0.05, 1.6,
+                     1.0, 1.0, 1.0, 0.0, 0.9], 1e-6)
+    # Whitted keys (docs/exporter.md)
+    assert close(e["material_emission_strength"], 3.0)
+    assert close(e["material_emission"], [1.0, 0.5, 0.0])
+    assert close(e["material_reflectivity"], 0.25 * 0.7 * 0.15)
+    assert close(e["material_glossiness"], 0.8)
+    assert close(e["material_shininess"], 120 * 0.8 ** 2.5, 1e-6)
+    assert e["material_name"] == "Layered"
+
+
+def test_sharp_glossy_and_glass_whitted_keys(tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("Mirrorish")
+    mix = tree.nodes.new("ShaderNodeMixShader")
+    mix.inputs[0].default_value = 0.6
+    glossy = tree.nodes.new("ShaderNodeBsdfAnisotropic")
+    glossy.inputs["Roughness"].default_value = 0.0
+    glossy.inputs["Color"].default_value = (0.9, 0.8, 0.7, 1)
+    glass = tree.nodes.new("ShaderNodeBsdfGlass")
+    glass.inputs["IOR"].default_value = 1.33
+    tree.links.new(glass.outputs[0], mix.inputs[1])
+    tree.links.new(glossy.outputs[0], mix.inputs[2])
+    tree.links.new(mix.outputs[0], out.inputs["Surface"])
+    mesh_object("Thing", mat)
+    e = export(tmp_path / "g.txt")[0].by_name("MESHES")["Thing"]
+    assert close(e["material_reflectivity"], 0.6)  # a sharp glossy is a mirror
+    assert close(e["material_specular"], [0.9, 0.8, 0.7])
+    assert close(e["material_transparency"], 0.4)
+    assert close(e["material_refractive_index"], 1.33)
+    assert close(e["material_diffuse"], [0.0, 0.0, 0.0])
+    assert [r[0] for r in e["material_bsdfs"]] == ["GLASS", "GLOSSY"]
+
+
+def test_checker_with_mapping_and_object_coordinates(tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("Checkers")
+    diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    checker = tree.nodes.new("ShaderNodeTexChecker")
+    checker.inputs["Scale"].default_value = 7.0
+    checker.inputs["Color1"].default_value = (1, 0, 0, 1)
+    checker.inputs["Color2"].default_value = (0, 0, 1, 1)
+    mapping = tree.nodes.new("ShaderNodeMapping")
+    mapping.inputs["Location"].default_value = (0.1, 0.2, 0.3)
+    mapping.inputs["Rotation"].default_value = (0.0, 0.0, 0.5)
+    mapping.inputs["Scale"].default_value = (2.0, 2.0, 1.0)
+    coords = tree.nodes.new("ShaderNodeTexCoord")
+    tree.links.new(coords.outputs["Object"], mapping.inputs["Vector"])
+    tree.links.new(mapping.outputs[0], checker.inputs["Vector"])
+    tree.links.new(checker.outputs["Color"], diffuse.inputs["Color"])
+    tree.links.new(diffuse.outputs[0], out.inputs["Surface"])
+    mesh_object("Thing", mat)
+    f, warnings = export(tmp_path / "c.txt")
+    assert warnings == []
+    e = f.by_name("MESHES")["Thing"]
+    assert close(e["material_checker_color1"], [1, 0, 0]) and \
+        close(e["material_checker_color2"], [0, 0, 1])
+    assert close(e["material_checker_scale"], 7.0)
+    assert e["material_texture_coordinates"] == "OBJECT"
+    assert close(e["material_texture_mapping_location"], [0.1, 0.2, 0.3])
+    assert close(e["material_texture_mapping_rotation"], [0.0, 0.0, 0.5])
+    assert close(e["material_texture_mapping_scale"], [2.0, 2.0, 1.0])
+    assert "material_texture" not in e
+
+
+def test_checker_default_coordinates_are_generated(tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("Checkers")
+    diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    checker = tree.nodes.new("ShaderNodeTexChecker")
+    tree.links.new(checker.outputs["Color"], diffuse.inputs["Color"])
+    tree.links.new(diffuse.outputs[0], out.inputs["Surface"])
+    mesh_object("Thing", mat)
+    e = export(tmp_path / "c.txt")[0].by_name("MESHES")["Thing"]
+    assert e["material_texture_coordinates"] == "GENERATED"
+
+
+def test_world_background_and_colour_management(tmp_path):
+    scene = empty_scene()
+    world = bpy.data.worlds.new("W")
+    scene.world = world
+    if bpy.app.version < (5, 0, 0):
+        world.use_nodes = True
+    tree = world.node_tree
+    if tree is None or "Background" not in tree.nodes:
+        pytest.skip("cannot build a world node tree in this Blender")
+    bg = tree.nodes["Background"]
+    bg.inputs["Color"].default_value = (0.2, 0.4, 0.8, 1)
+    bg.inputs["Strength"].default_value = 2.5
+    scene.view_settings.view_transform = "Standard"
+    scene.view_settings.exposure = 0.5
+    scene.view_settings.gamma = 1.2
+    scene.cycles.samples = 17
+    scene.cycles.glossy_bounces = 7
+    scene.cycles.sample_clamp_direct = 3.0
+    scene.cycles.filter_width = 2.0
+    scene.cycles.caustics_refractive = False
+    f, warnings = export(tmp_path / "w.txt")
+    s = f.settings
+    assert warnings == []
+    assert close(s["background_color"], [0.2, 0.4, 0.8]) and close(s["background_strength"], 2.5)
+    assert s["view_transform"] == "Standard" and close(s["exposure"], 0.5)
+    assert close(s["gamma"], 1.2) and s["samples"] == 17 and s["glossy_bounces"] == 7
+    assert close(s["clamp_direct"], 3.0) and close(s["filter_width"], 2.0)
+    assert s["caustics_refractive"] == 0 and s["caustics_reflective"] == 1
+
+
+def _animated_scene():
+    scene = empty_scene()
+    ob = mesh_object("Cube_moving")
+    ob.location = (0, 0, 0)
+    ob.keyframe_insert("location", frame=1)
+    ob.location = (4, 0, 0)
+    ob.keyframe_insert("location", frame=5)
+    _set_linear(ob)
+    mesh_object("Cube_still", location=(0, 3, 0))
+    return scene, ob
+
+
+def _set_linear(ob):
+    """Linear keys (Blender 5 moved F-curves into layered actions)."""
+    action = ob.animation_data.action
+    curves = getattr(action, "fcurves", None)
+    if curves is None or len(curves) == 0:
+        curves = [fc for layer in action.layers for strip in layer.strips
+                  for bag in strip.channelbags for fc in bag.fcurves]
+    for fc in curves:
+        for k in fc.keyframe_points:
+            k.interpolation = "LINEAR"
+
+
+def test_motion_blur_matrices(tmp_path):
+    scene, ob = _animated_scene()
+    scene.frame_set(3)
+    scene.render.use_motion_blur = True
+    scene.render.motion_blur_shutter = 0.5
+    f, warnings = export(tmp_path / "mb.txt")
+    cubes = f.by_name("CUBES")
+    moving, still = cubes["Cube_moving"], cubes["Cube_still"]
+    assert moving["motion_blur"] == 1
+    assert close(moving["matrix_t0"][0][3], (2.75 - 1) * 1.0, 1e-5)  # x = (t-1) m/frame
+    assert close(moving["matrix_t1"][0][3], (3.25 - 1) * 1.0, 1e-5)
+    assert close(moving["matrix"][0][3], 2.0, 1e-5)
+    assert "motion_blur" not in still
+    assert f.settings["motion_blur"] == 1 and scene.frame_current == 3
+
+
+def test_frame_option(tmp_path):
+    scene, ob = _animated_scene()
+    scene.frame_set(1)
+    f, _ = export(tmp_path / "f.txt", frame=5)
+    assert close(f.by_name("CUBES")["Cube_moving"]["translation"][0], 4.0, 1e-6)
+    assert f.settings["frame_current"] == 5
+    assert scene.frame_current == 1  # the scene's frame is restored

@@ -1,0 +1,147 @@
+"""Every warning path: a scene that triggers it, and the exported fallback."""
+import os
+
+from conftest import bpy, empty_scene, export
+from test_materials_motion import close, mesh_object, node_material
+
+
+def _diffuse_fed_by(tree, out, node, output="Color"):
+    diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    tree.links.new(node.outputs[output], diffuse.inputs["Color"])
+    tree.links.new(diffuse.outputs[0], out.inputs["Surface"])
+    return diffuse
+
+
+def test_unsupported_node_warns_with_object_material_node(tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("Noisy")
+    noise = tree.nodes.new("ShaderNodeTexNoise")
+    noise.name = "My Noise"
+    diffuse = _diffuse_fed_by(tree, out, noise)
+    diffuse.inputs["Color"].default_value = (0.3, 0.6, 0.9, 1)
+    mesh_object("Thing", mat)
+    f, warnings = export(tmp_path / "n.txt")
+    assert len(warnings) == 1
+    assert warnings[0].startswith("warning: object 'Thing', material 'Noisy', node 'My Noise': ")
+    e = f.by_name("MESHES")["Thing"]
+    assert close(e["material_diffuse"], [0.3, 0.6, 0.9])  # the socket's own value
+
+
+def test_color_ramp_falls_back_to_average(tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("Ramp")
+    ramp = tree.nodes.new("ShaderNodeValToRGB")  # black -> white
+    _diffuse_fed_by(tree, out, ramp)
+    mesh_object("Thing", mat)
+    f, warnings = export(tmp_path / "r.txt")
+    assert len(warnings) == 1 and "ColorRamp" in warnings[0] and "node 'Color Ramp'" in warnings[0]
+    assert close(f.by_name("MESHES")["Thing"]["material_diffuse"], [0.5, 0.5, 0.5])
+
+
+def test_unsupported_shader_and_linked_mix_factor(tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("Odd")
+    mix = tree.nodes.new("ShaderNodeMixShader")
+    fresnel = tree.nodes.new("ShaderNodeFresnel")
+    toon = tree.nodes.new("ShaderNodeBsdfToon")
+    diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    tree.links.new(fresnel.outputs[0], mix.inputs[0])
+    tree.links.new(diffuse.outputs[0], mix.inputs[1])
+    tree.links.new(toon.outputs[0], mix.inputs[2])
+    tree.links.new(mix.outputs[0], out.inputs["Surface"])
+    mesh_object("Thing", mat)
+    f, warnings = export(tmp_path / "o.txt")
+    text = "\n".join(warnings)
+    assert "node 'Fresnel'" in text and "node 'Toon BSDF'" in text
+    rows = f.by_name("MESHES")["Thing"]["material_bsdfs"]
+    assert [r[0] for r in rows] == ["DIFFUSE", "DIFFUSE"]
+    assert close([r[1] for r in rows], [0.5, 0.5])  # the factor socket's value 0.5
+
+
+def _image_material(name, filepath):
+    mat, tree, out = node_material(name)
+    tex = tree.nodes.new("ShaderNodeTexImage")
+    img = bpy.data.images.new("img", 4, 4)
+    img.source = "FILE"
+    img.filepath = filepath
+    tex.image = img
+    _diffuse_fed_by(tree, out, tex)
+    return mat
+
+
+def test_missing_texture(tmp_path):
+    empty_scene()
+    mat = _image_material("Textured", "/nonexistent/dir/missing_tex.png")
+    mesh_object("Thing", mat)
+    f, warnings = export(tmp_path / "t.txt")
+    assert len(warnings) == 1
+    assert warnings[0].startswith("warning: object 'Thing', material 'Textured', "
+                                  "node 'Image Texture': texture file not found")
+    assert "missing_tex.png" in warnings[0]
+    assert "material_texture" not in f.by_name("MESHES")["Thing"]
+
+
+def test_texture_found_by_name_next_to_blend_and_copied(tmp_path):
+    from PIL import Image
+    empty_scene()
+    Image.new("RGB", (4, 4), (200, 100, 50)).save(tmp_path / "wood.png")
+    mat = _image_material("Textured", "/Users/somebody/elsewhere/wood.png")
+    mesh_object("Thing", mat)
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "scene.blend"))
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    f, warnings = export(out_dir / "t.txt", copy_textures=True)
+    assert warnings == []
+    e = f.by_name("MESHES")["Thing"]
+    assert e["material_texture"] == "wood.png" and os.path.isfile(out_dir / "wood.png")
+    assert e["material_texture_coordinates"] == "UV" and e["material_texture_bsdfs"] == 0
+    f2, _ = export(out_dir / "t2.txt")  # without copying: a path relative to the output
+    assert f2.by_name("MESHES")["Thing"]["material_texture"] == os.path.join("..", "wood.png")
+
+
+def test_fake_sphere_exported_as_mesh(tmp_path):
+    empty_scene()
+    bpy.ops.mesh.primitive_cube_add()
+    ob = bpy.context.active_object
+    ob.name = "Sphere_fake"
+    bpy.ops.mesh.primitive_uv_sphere_add(location=(3, 0, 0))
+    real = bpy.context.active_object
+    real.name = "Sphere_real"
+    real.data.vertices[0].co.x += 0.5  # dented: no longer a sphere
+    real.name = "Sphere_dented"
+    f, warnings = export(tmp_path / "s.txt")
+    assert sorted(e["name"] for e in f.entries("MESHES")) == ["Sphere_dented", "Sphere_fake"]
+    assert f.entries("SPHERES") == []
+    assert len(warnings) == 2
+    assert all("the name says 'sphere' but the mesh is not Blender's sphere primitive" in w
+               for w in warnings)
+    assert any(w.startswith("warning: object 'Sphere_fake': ") for w in warnings)
+
+
+def test_modifier_breaks_primitive(tmp_path):
+    empty_scene()
+    bpy.ops.mesh.primitive_cube_add()
+    ob = bpy.context.active_object
+    ob.name = "Cube_bevelled"
+    ob.modifiers.new("bevel", "BEVEL")
+    f, warnings = export(tmp_path / "b.txt")
+    assert [e["name"] for e in f.entries("MESHES")] == ["Cube_bevelled"]
+    assert "8 vertices" not in warnings[0] and "cube" in warnings[0]
+    f, warnings = export(tmp_path / "b2.txt", apply_modifiers=False)
+    assert [e["name"] for e in f.entries("CUBES")] == ["Cube_bevelled"] and warnings == []
+
+
+def test_world_environment_texture_warns(tmp_path):
+    scene = empty_scene()
+    world = bpy.data.worlds.new("Sky")
+    scene.world = world
+    if bpy.app.version < (5, 0, 0):
+        world.use_nodes = True
+    tree = world.node_tree
+    env = tree.nodes.new("ShaderNodeTexEnvironment")
+    tree.links.new(env.outputs["Color"], tree.nodes["Background"].inputs["Color"])
+    f, warnings = export(tmp_path / "w.txt")
+    assert len(warnings) == 1
+    assert warnings[0].startswith("warning: world 'Sky', node 'Environment Texture': ")
+    assert close(f.settings["background_color"],
+                 list(tree.nodes["Background"].inputs["Color"].default_value)[:3])
