@@ -13,8 +13,14 @@
 //! * [`camera`] reproduces Blender's perspective camera.
 //! * [`integrator`] turns camera rays into radiance; [`render`] runs it over the image.
 
+pub mod color;
 pub mod math;
 pub mod scene;
 pub mod shape;
 pub mod accel;
 pub mod camera;
+pub mod film;
+pub mod integrator;
+pub mod render;
+pub mod sampler;
+pub mod image_io;

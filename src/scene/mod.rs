@@ -1,3 +1,12 @@
 //! Scene files: description, parsing, building.
 
 pub mod desc;
+pub mod error;
+mod lexer;
+mod parse;
+pub mod schema;
+mod build;
+
+pub use build::{not_found, resolve_path, BuildOptions, Scene};
+pub use error::{error_at, Diagnostic, SceneError};
+pub use parse::{load, parse_str, Parsed, FORMAT_VERSION, MAX_ERRORS};

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Runs every check and test of the project on a fresh machine or an existing checkout:
+# formatting, lints, the Rust test suite, and the Blender-backed Python tests (which need
+# the venv with bpy that scripts/venv.sh creates once and reuses).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if [ ! -d ../shared/scenes ]; then
+  echo "error: ../shared (the course scenes and references) is missing beside the checkout" >&2
+  exit 2
+fi
+
+echo "== venv (bpy, pytest, flip-evaluator)"
+PY=$(bash scripts/venv.sh)
+export RAYTRACER_PYTHON="$PY"
+
+echo "== cargo fmt --check"
+cargo fmt --check
+
+echo "== cargo clippy"
+cargo clippy --all-targets --quiet -- -D warnings
+
+echo "== cargo build --release (the binary the Python tests drive)"
+cargo build --release --quiet
+
+echo "== cargo test"
+cargo test --quiet
+
+if [ -d blender/tests ]; then
+  echo "== pytest blender/tests"
+  "$PY" -m pytest -q blender/tests
+fi

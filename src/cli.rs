@@ -1,0 +1,307 @@
+//! Argument parsing (clap) and the commands. Everything here is glue: loading, calling
+//! the library, printing; the library itself never prints.
+
+use anyhow::{anyhow, Context};
+use clap::{Args, Parser, Subcommand};
+use raytracer::accel::{AccelKind, SplitMethod};
+use raytracer::camera::Camera;
+use raytracer::image_io::{self, Format};
+use raytracer::integrator::{Integrator, IntegratorKind};
+use raytracer::math::{Ray, Vec3};
+use raytracer::render::{render, RenderSettings};
+use raytracer::scene::{self, BuildOptions, Parsed, Scene};
+use std::io::{BufRead, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+
+/// The scene rendered when `raytracer` runs without arguments.
+const DEFAULT_SCENE: &str = include_str!("../scenes/default.txt");
+const DEFAULT_SCENE_NAME: &str = "<built-in default scene>";
+
+pub enum Failure {
+    /// The user's input (arguments, scene file) is wrong: exit code 2.
+    BadInput(anyhow::Error),
+    /// Anything else (an output file cannot be written): exit code 1.
+    Other(anyhow::Error),
+}
+
+type Result<T> = std::result::Result<T, Failure>;
+
+fn bad(e: impl Into<anyhow::Error>) -> Failure {
+    Failure::BadInput(e.into())
+}
+
+fn other(e: impl Into<anyhow::Error>) -> Failure {
+    Failure::Other(e.into())
+}
+
+#[derive(Parser)]
+#[command(name = "raytracer", version, about = "Renders scenes exported from Blender", long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene to an image (.png, .ppm, .jpg, .exr).
+    Render(RenderArgs),
+    /// Print what a scene contains.
+    Info {
+        scene: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Cast the rays listed in a file and print the hits as JSON lines.
+    Probe {
+        scene: PathBuf,
+        /// Text file with one ray per line: `ox oy oz dx dy dz` (`#` starts a comment).
+        #[arg(long)]
+        rays: PathBuf,
+        #[arg(long, value_parser = parse_accel, default_value = "bvh")]
+        accel: AccelKind,
+    },
+}
+
+/// `raytracer` with no subcommand: `render` with every default.
+#[derive(Parser)]
+struct DefaultRender {
+    #[command(flatten)]
+    args: RenderArgs,
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// Scene file; the built-in default scene when absent.
+    scene: Option<PathBuf>,
+    /// Output image; the format follows the extension.
+    #[arg(short, long, default_value = "render.png")]
+    output: PathBuf,
+    /// Override the camera's resolution, e.g. 960x540.
+    #[arg(long, value_parser = parse_resolution)]
+    resolution: Option<(u32, u32)>,
+    /// Samples per pixel.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    spp: u32,
+    #[arg(long, value_parser = parse_integrator, default_value = "normals")]
+    integrator: IntegratorKind,
+    /// Acceleration structure: bvh (SAH), median (the report's median split) or none.
+    #[arg(long, value_parser = parse_accel, default_value = "bvh")]
+    accel: AccelKind,
+    /// Camera name (default: the first camera).
+    #[arg(long)]
+    camera: Option<String>,
+    /// Worker threads (default: all cores). The image does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    threads: Option<u32>,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Maximum recursion depth of secondary rays.
+    #[arg(long, default_value_t = 5)]
+    max_depth: u32,
+    /// Print render statistics on stderr.
+    #[arg(long)]
+    stats: bool,
+    /// Write render statistics as JSON.
+    #[arg(long)]
+    stats_json: Option<PathBuf>,
+    /// Write PPM as ASCII (P3) instead of binary (P6).
+    #[arg(long)]
+    ppm_ascii: bool,
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("expected WIDTHxHEIGHT, found `{s}`"))?;
+    let num = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| (1..=65536).contains(&n)).ok_or_else(|| format!("expected a size from 1 to 65536, found `{v}`"));
+    Ok((num(w)?, num(h)?))
+}
+
+fn parse_integrator(s: &str) -> std::result::Result<IntegratorKind, String> {
+    s.parse()
+}
+
+fn parse_accel(s: &str) -> std::result::Result<AccelKind, String> {
+    match s {
+        "bvh" | "sah" => Ok(AccelKind::Bvh(SplitMethod::Sah)),
+        "median" => Ok(AccelKind::Bvh(SplitMethod::Median)),
+        "none" => Ok(AccelKind::BruteForce),
+        _ => Err(format!("unknown acceleration structure `{s}` (expected bvh, median or none)")),
+    }
+}
+
+pub fn run() -> Result<()> {
+    let cli = Cli::try_parse().map_err(|e| {
+        // --help and --version are not failures.
+        if !e.use_stderr() {
+            let _ = e.print();
+            std::process::exit(0);
+        }
+        bad(anyhow!(e.to_string().trim_end().to_string()))
+    })?;
+    match cli.command {
+        None => render_command(DefaultRender::parse_from(["raytracer"]).args),
+        Some(Command::Render(args)) => render_command(args),
+        Some(Command::Info { scene, json }) => info_command(&scene, json),
+        Some(Command::Probe { scene, rays, accel }) => probe_command(&scene, &rays, accel),
+    }
+}
+
+/// Loads a scene file (or the built-in one) and prints its warnings unless `quiet`.
+fn load(path: Option<&Path>, quiet: bool) -> Result<Parsed> {
+    let parsed = match path {
+        Some(p) => scene::load(p),
+        None => scene::parse_str(DEFAULT_SCENE, Path::new(DEFAULT_SCENE_NAME)),
+    }
+    .map_err(|e| bad(anyhow!(e.all().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))))?;
+    if !quiet {
+        for w in &parsed.warnings {
+            eprintln!("{w}");
+        }
+    }
+    Ok(parsed)
+}
+
+fn render_command(args: RenderArgs) -> Result<()> {
+    let format = Format::from_path(&args.output, args.ppm_ascii).map_err(bad)?;
+    let parsed = load(args.scene.as_deref(), args.quiet)?;
+    let scene = Scene::build(&parsed.desc, BuildOptions { accel: args.accel }).map_err(bad)?;
+    let cam_desc = scene.camera(args.camera.as_deref()).ok_or_else(|| {
+        let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
+        bad(anyhow!("no camera named `{}` (the scene has: {})", args.camera.as_deref().unwrap_or(""), names.join(", ")))
+    })?;
+    let camera = Camera::new(cam_desc, args.resolution);
+    let integrator = Integrator::new(args.integrator, &scene).map_err(|e| bad(anyhow!(e)))?;
+    let settings = RenderSettings { spp: args.spp, seed: args.seed };
+
+    let pixels = camera.width as u64 * camera.height as u64;
+    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(pixels);
+        b.set_style(indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {elapsed_precise} eta {eta}").expect("static template"));
+        b
+    });
+    let progress = |done: u64| {
+        if let Some(b) = &bar {
+            b.set_position(done);
+        }
+    };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads.unwrap_or(0) as usize).build().map_err(other)?;
+    let (film, report) = pool.install(|| render(&scene, &camera, &integrator, &settings, &progress));
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+
+    let encode_start = std::time::Instant::now();
+    match format {
+        Format::Exr => image_io::write_exr(&args.output, film.width, film.height, &film.pixels),
+        _ => image_io::write_rgb8(&args.output, &raytracer::film::to_rgb8(&film), format),
+    }
+    .map_err(other)?;
+    let encode_ms = encode_start.elapsed().as_secs_f64() * 1e3;
+
+    let s = report.stats;
+    let build_ms = scene.accel().build_time.as_secs_f64() * 1e3;
+    let render_ms = report.render_time.as_secs_f64() * 1e3;
+    let per_ray = |v: u64| if s.rays > 0 { v as f64 / s.rays as f64 } else { 0.0 };
+    let stats = serde_json::json!({
+        "scene": args.scene.as_ref().map_or(DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string()),
+        "width": camera.width,
+        "height": camera.height,
+        "spp": args.spp,
+        "accel": format!("{:?}", args.accel),
+        "primitives": scene.accel().primitive_count(),
+        "bvh_nodes": scene.accel().bvh().map_or(0, |b| b.node_count()),
+        "rays": s.rays,
+        "hits": s.hits,
+        "intersection_tests": s.traversal.intersection_tests,
+        "node_visits": s.traversal.node_visits,
+        "tests_per_ray": per_ray(s.traversal.intersection_tests),
+        "nodes_per_ray": per_ray(s.traversal.node_visits),
+        "build_ms": build_ms,
+        "render_ms": render_ms,
+        "encode_ms": encode_ms,
+        "mrays_per_s": if render_ms > 0.0 { s.rays as f64 / render_ms / 1e3 } else { 0.0 },
+    });
+    if args.stats {
+        eprintln!("{:<20} {:>14}", "statistic", "value");
+        for (k, v) in stats.as_object().expect("json object") {
+            eprintln!("{k:<20} {v:>14}");
+        }
+    }
+    if let Some(p) = &args.stats_json {
+        let text = serde_json::to_string_pretty(&stats).map_err(other)?;
+        image_io::write_atomically(p, |w| w.write_all(text.as_bytes()).map_err(|source| image_io::ImageIoError::Io { path: p.clone(), source })).map_err(other)?;
+    }
+    if !args.quiet {
+        eprintln!("wrote {} ({}x{}, {} spp) in {:.0} ms", args.output.display(), camera.width, camera.height, args.spp, render_ms + encode_ms);
+    }
+    Ok(())
+}
+
+fn info_command(path: &Path, json: bool) -> Result<()> {
+    let parsed = load(Some(path), json)?;
+    let scene = Scene::build(&parsed.desc, BuildOptions::default()).map_err(bad)?;
+    let count = |kind: &str| scene.objects.iter().filter(|o| o.shape.kind_name() == kind).count();
+    let info = serde_json::json!({
+        "cameras": scene.cameras.len(),
+        "lights": scene.lights.len(),
+        "spheres": count("sphere"),
+        "cubes": count("cube"),
+        "planes": count("plane"),
+        "tori": count("torus"),
+        "cylinders": count("cylinder"),
+        "cones": count("cone"),
+        "meshes": scene.meshes.len(),
+        "triangles": scene.triangle_count(),
+        "warnings": parsed.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+    });
+    if json {
+        println!("{}", serde_json::to_string_pretty(&info).map_err(other)?);
+    } else {
+        for (k, v) in info.as_object().expect("json object") {
+            if k != "warnings" {
+                println!("{k:<10} {v}");
+            }
+        }
+        for c in &scene.cameras {
+            println!("camera `{}`: {}x{}, {} mm lens", c.name, c.resolution.0, c.resolution.1, c.focal_mm);
+        }
+    }
+    Ok(())
+}
+
+fn probe_command(path: &Path, rays: &Path, accel: AccelKind) -> Result<()> {
+    let parsed = load(Some(path), true)?;
+    let scene = Scene::build(&parsed.desc, BuildOptions { accel }).map_err(bad)?;
+    let file = std::fs::File::open(rays).with_context(|| format!("{}: cannot open", rays.display())).map_err(bad)?;
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut stats = Default::default();
+    for (n, line) in std::io::BufReader::new(file).lines().enumerate() {
+        let line = line.with_context(|| format!("{}: cannot read", rays.display())).map_err(bad)?;
+        let text = line.split('#').next().unwrap_or("").trim();
+        if text.is_empty() {
+            continue;
+        }
+        let v: Vec<f32> = text.split_whitespace().map(|t| t.parse::<f32>()).collect::<std::result::Result<_, _>>().map_err(|e| bad(anyhow!("{}:{}: {e}", rays.display(), n + 1)))?;
+        if v.len() != 6 || v.iter().any(|x| !x.is_finite()) {
+            return Err(bad(anyhow!("{}:{}: expected 6 finite numbers `ox oy oz dx dy dz`, found `{text}`", rays.display(), n + 1)));
+        }
+        let dir = Vec3::new(v[3], v[4], v[5]).normalize_or_zero();
+        if dir == Vec3::ZERO {
+            return Err(bad(anyhow!("{}:{}: the direction is zero", rays.display(), n + 1)));
+        }
+        let ray = Ray::new(Vec3::new(v[0], v[1], v[2]), dir);
+        let record = match scene.intersect(&ray, &mut stats) {
+            Some(hit) => {
+                let si = scene.surface(&ray, hit);
+                serde_json::json!({"hit": true, "object": scene.owner_name(si.owner), "t": si.t, "point": si.p.to_array(), "normal": si.ng.to_array()})
+            }
+            None => serde_json::json!({"hit": false}),
+        };
+        writeln!(out, "{record}").map_err(other)?;
+    }
+    out.flush().map_err(other)
+}

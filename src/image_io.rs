@@ -1,0 +1,167 @@
+//! Reading and writing image files. Formats are chosen by extension; every output is
+//! written to a temporary file beside the target and renamed over it, so an interrupted or
+//! failed write never leaves a truncated image behind.
+
+use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
+use image::{ImageEncoder, RgbImage};
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ImageIoError {
+    #[error("{path}: unsupported image extension (expected .png, .ppm, .jpg or .exr)")]
+    UnsupportedExtension { path: PathBuf },
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {source}")]
+    Image { path: PathBuf, source: image::ImageError },
+    #[error("{path}: {message}")]
+    Exr { path: PathBuf, message: String },
+}
+
+/// 8-bit output formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Png,
+    /// PPM P6 (binary) or, with `ascii`, P3.
+    Ppm { ascii: bool },
+    Jpeg,
+    /// Linear float OpenEXR.
+    Exr,
+}
+
+impl Format {
+    pub fn from_path(path: &Path, ppm_ascii: bool) -> Result<Format, ImageIoError> {
+        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+        match ext.as_deref() {
+            Some("png") => Ok(Format::Png),
+            Some("ppm") => Ok(Format::Ppm { ascii: ppm_ascii }),
+            Some("jpg") | Some("jpeg") => Ok(Format::Jpeg),
+            Some("exr") => Ok(Format::Exr),
+            _ => Err(ImageIoError::UnsupportedExtension { path: path.to_path_buf() }),
+        }
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory.
+pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<(), ImageIoError>) -> Result<(), ImageIoError> {
+    let io = |source| ImageIoError::Io { path: path.to_path_buf(), source };
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let file = fs::File::create(&tmp).map_err(io)?;
+        let mut w = BufWriter::new(file);
+        write(&mut w)?;
+        let file = w.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        fs::rename(&tmp, path).map_err(io)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Writes an 8-bit image in `format` (not EXR; see [`write_exr`]).
+pub fn write_rgb8(path: &Path, img: &RgbImage, format: Format) -> Result<(), ImageIoError> {
+    let err = |source| ImageIoError::Image { path: path.to_path_buf(), source };
+    write_atomically(path, |w| {
+        let (wd, ht) = img.dimensions();
+        match format {
+            Format::Png => image::codecs::png::PngEncoder::new(w).write_image(img.as_raw(), wd, ht, image::ExtendedColorType::Rgb8).map_err(err),
+            Format::Jpeg => image::codecs::jpeg::JpegEncoder::new_with_quality(w, 95).write_image(img.as_raw(), wd, ht, image::ExtendedColorType::Rgb8).map_err(err),
+            Format::Ppm { ascii } => {
+                let enc = if ascii { PnmSubtype::Pixmap(SampleEncoding::Ascii) } else { PnmSubtype::Pixmap(SampleEncoding::Binary) };
+                PnmEncoder::new(w).with_subtype(enc).write_image(img.as_raw(), wd, ht, image::ExtendedColorType::Rgb8).map_err(err)
+            }
+            Format::Exr => Err(ImageIoError::UnsupportedExtension { path: path.to_path_buf() }),
+        }
+    })
+}
+
+/// Writes linear RGB floats (row-major from the top-left) as an OpenEXR file.
+pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[glam::Vec3]) -> Result<(), ImageIoError> {
+    use exr::prelude::*;
+    let exr_err = |e: exr::error::Error| ImageIoError::Exr { path: path.to_path_buf(), message: e.to_string() };
+    let w = width as usize;
+    let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
+        let v = pixels[p.y() * w + p.x()];
+        (v.x, v.y, v.z)
+    });
+    let image = Image::from_channels((width as usize, height as usize), channels);
+    // The exr crate wants a seekable writer; encode into memory, then write atomically.
+    let mut buf = std::io::Cursor::new(Vec::new());
+    image.write().to_buffered(&mut buf).map_err(exr_err)?;
+    write_atomically(path, |out| out.write_all(buf.get_ref()).map_err(|source| ImageIoError::Io { path: path.to_path_buf(), source }))
+}
+
+/// Reads any image the `image` crate understands (PNG, JPEG, PPM P3/P6 with comments) as
+/// 8-bit RGB.
+pub fn read_rgb8(path: &Path) -> Result<RgbImage, ImageIoError> {
+    let reader = image::ImageReader::open(path).map_err(|source| ImageIoError::Io { path: path.to_path_buf(), source })?;
+    let reader = reader.with_guessed_format().map_err(|source| ImageIoError::Io { path: path.to_path_buf(), source })?;
+    let img = reader.decode().map_err(|source| ImageIoError::Image { path: path.to_path_buf(), source })?;
+    Ok(img.to_rgb8())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tmpdir(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("raytracer-imgio-{tag}-{}", std::process::id()));
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn sample() -> RgbImage {
+        RgbImage::from_fn(5, 3, |x, y| image::Rgb([(x * 50) as u8, (y * 100) as u8, 255 - (x * 10) as u8]))
+    }
+
+    #[test]
+    fn ppm_p6_and_p3_round_trip() {
+        let d = tmpdir("rt");
+        for ascii in [false, true] {
+            let p = d.join(format!("a{ascii}.ppm"));
+            write_rgb8(&p, &sample(), Format::Ppm { ascii }).unwrap();
+            let head = fs::read(&p).unwrap();
+            assert_eq!(&head[..2], if ascii { b"P3" } else { b"P6" });
+            assert_eq!(read_rgb8(&p).unwrap(), sample());
+        }
+    }
+
+    #[test]
+    fn ppm_with_comments_reads() {
+        let d = tmpdir("comments");
+        let p = d.join("c.ppm");
+        fs::write(&p, "P3\n# made by hand\n2 1 # width height\n# max next\n255\n255 0 0  0 0 255\n").unwrap();
+        let img = read_rgb8(&p).unwrap();
+        assert_eq!(img.get_pixel(0, 0).0, [255, 0, 0]);
+        assert_eq!(img.get_pixel(1, 0).0, [0, 0, 255]);
+        let mut bin = b"P6\n# binary with a comment\n2 1\n255\n".to_vec();
+        bin.extend_from_slice(&[1, 2, 3, 4, 5, 6]);
+        fs::write(&p, bin).unwrap();
+        assert_eq!(read_rgb8(&p).unwrap().get_pixel(1, 0).0, [4, 5, 6]);
+    }
+
+    #[test]
+    fn failed_write_leaves_no_file() {
+        let d = tmpdir("fail");
+        let p = d.join("x.png");
+        let r = write_atomically(&p, |_| Err(ImageIoError::UnsupportedExtension { path: p.clone() }));
+        assert!(r.is_err());
+        assert!(!p.exists());
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 0, "temporary file removed");
+    }
+
+    #[test]
+    fn exr_writes() {
+        let d = tmpdir("exr");
+        let p = d.join("x.exr");
+        write_exr(&p, 2, 2, &[glam::Vec3::new(0.5, 2.0, 100.0); 4]).unwrap();
+        let img = exr::prelude::read_first_rgba_layer_from_file(&p, |r, _| vec![(0.0f32, 0.0f32, 0.0f32); r.area()], |v: &mut Vec<(f32, f32, f32)>, pos, (r, g, b, _a): (f32, f32, f32, f32)| v[pos.y() * 2 + pos.x()] = (r, g, b)).unwrap();
+        assert_eq!(img.layer_data.channel_data.pixels[3], (0.5, 2.0, 100.0));
+    }
+}

@@ -1,0 +1,78 @@
+//! Integrators: from a camera ray to the value stored in the film.
+
+mod normals;
+
+pub use normals::Normals;
+
+use crate::accel::TraversalStats;
+use crate::math::{Ray, Vec3};
+use crate::sampler::Rng;
+use crate::scene::Scene;
+
+/// Which integrator `--integrator` names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IntegratorKind {
+    Normals,
+    Whitted,
+    Path,
+}
+
+impl std::str::FromStr for IntegratorKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "normals" => Ok(IntegratorKind::Normals),
+            "whitted" => Ok(IntegratorKind::Whitted),
+            "path" => Ok(IntegratorKind::Path),
+            _ => Err(format!("unknown integrator `{s}` (expected normals, whitted or path)")),
+        }
+    }
+}
+
+/// Counters one render thread accumulates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayStats {
+    pub rays: u64,
+    pub hits: u64,
+    pub traversal: TraversalStats,
+}
+
+impl RayStats {
+    pub fn add(&mut self, o: &RayStats) {
+        self.rays += o.rays;
+        self.hits += o.hits;
+        self.traversal.node_visits += o.traversal.node_visits;
+        self.traversal.intersection_tests += o.traversal.intersection_tests;
+    }
+}
+
+/// A ready integrator. An enum rather than a trait object: the set is closed and the call
+/// happens per camera ray.
+#[derive(Clone, Debug)]
+pub enum Integrator {
+    Normals(Normals),
+}
+
+impl Integrator {
+    /// Builds the integrator `kind` for `scene`, or explains why it is not available.
+    pub fn new(kind: IntegratorKind, scene: &Scene) -> Result<Self, String> {
+        match kind {
+            IntegratorKind::Normals => Ok(Integrator::Normals(Normals::new(scene))),
+            IntegratorKind::Whitted | IntegratorKind::Path => {
+                Err(format!("the {kind:?} integrator is not implemented yet; use --integrator normals").to_lowercase())
+            }
+        }
+    }
+
+    /// Whether the film holds display values rather than scene-linear radiance.
+    pub fn display_referred(&self) -> bool {
+        matches!(self, Integrator::Normals(_))
+    }
+
+    #[inline]
+    pub fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Rng, stats: &mut RayStats) -> Vec3 {
+        match self {
+            Integrator::Normals(n) => n.li(scene, ray, rng, stats),
+        }
+    }
+}

@@ -1,0 +1,42 @@
+use super::RayStats;
+use crate::math::{Ray, Vec3};
+use crate::sampler::Rng;
+use crate::scene::Scene;
+
+/// Shows the world-space shading normal as colour: `0.5·(n + 1)`, with `n` turned to face
+/// the camera (as Cycles' Normal pass does for back faces). Rays that miss show the
+/// background colour as the Standard view would display it.
+#[derive(Clone, Debug)]
+pub struct Normals {
+    background: Vec3,
+}
+
+impl Normals {
+    pub fn new(scene: &Scene) -> Self {
+        let bg = scene.background();
+        Normals { background: Vec3::new(srgb(bg.x), srgb(bg.y), srgb(bg.z)) }
+    }
+
+    #[inline]
+    pub fn li(&self, scene: &Scene, ray: &Ray, _rng: &mut Rng, stats: &mut RayStats) -> Vec3 {
+        stats.rays += 1;
+        match scene.intersect(ray, &mut stats.traversal) {
+            Some(hit) => {
+                stats.hits += 1;
+                let si = scene.surface(ray, hit);
+                0.5 * (si.facing_normal() + Vec3::ONE)
+            }
+            None => self.background,
+        }
+    }
+}
+
+/// The sRGB OETF of a linear value clipped to [0, 1].
+fn srgb(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}

@@ -1,0 +1,258 @@
+//! From a [`SceneDesc`] to a renderable [`Scene`]: object transforms, world-space meshes,
+//! the acceleration structure, and validation that needs more than one line of the file.
+
+use super::desc::{CameraDesc, LightDesc, MaterialDesc, MeshData, MeshDesc, ObjectDesc, PrimitiveKind, SceneDesc, SettingsDesc, Span};
+use super::error::SceneError;
+use crate::accel::{Accel, AccelKind, Hit, SplitMethod, TraversalStats};
+use crate::math::{Mat3, Mat4, Ray, Transform, Vec2, Vec3};
+use crate::shape::{Cone, Cube, Cylinder, Mesh, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, Torus};
+use std::path::{Path, PathBuf};
+
+/// Choices made when building, independent of the file.
+#[derive(Clone, Copy, Debug)]
+pub struct BuildOptions {
+    pub accel: AccelKind,
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        BuildOptions { accel: AccelKind::Bvh(SplitMethod::Sah) }
+    }
+}
+
+/// A scene ready to render: immutable and shared by all render threads.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub source: PathBuf,
+    pub settings: SettingsDesc,
+    pub cameras: Vec<CameraDesc>,
+    pub lights: Vec<LightDesc>,
+    pub objects: Vec<Object>,
+    pub meshes: Vec<Mesh>,
+    /// Indexed by `Object::material` / `Mesh::material`.
+    pub materials: Vec<MaterialDesc>,
+    accel: Accel,
+}
+
+impl Scene {
+    pub fn build(desc: &SceneDesc, options: BuildOptions) -> Result<Scene, SceneError> {
+        let mut materials = Vec::new();
+        let mut objects = Vec::new();
+        let mut meshes = Vec::new();
+        for o in desc.objects.iter().filter(|o| o.visible) {
+            let material = push_material(&mut materials, &o.material);
+            match object_geometry(o) {
+                Ok(Geometry::Shape(shape, transform)) => objects.push(Object { name: o.name.clone(), shape, transform, material }),
+                Ok(Geometry::Mesh(mut mesh)) => {
+                    mesh.material = material;
+                    meshes.push(mesh);
+                }
+                Err(msg) => return Err(SceneError::at(&desc.source, o.span, msg)),
+            }
+        }
+        for m in desc.meshes.iter().filter(|m| m.visible) {
+            let material = push_material(&mut materials, &m.material);
+            let mut mesh = load_mesh(desc, m)?;
+            mesh.material = material;
+            meshes.push(mesh);
+        }
+        if desc.cameras.is_empty() {
+            return Err(SceneError::at(&desc.source, Span { line: 1, col: 1 }, "the scene has no camera (a `CAMERAS 1` section with one entry is needed)".to_string()));
+        }
+        let accel = Accel::build(&objects, &meshes, options.accel);
+        Ok(Scene {
+            source: desc.source.clone(),
+            settings: desc.settings.clone(),
+            cameras: desc.cameras.clone(),
+            lights: desc.lights.clone(),
+            objects,
+            meshes,
+            materials,
+            accel,
+        })
+    }
+
+    pub fn accel(&self) -> &Accel {
+        &self.accel
+    }
+
+    /// Number of triangles over all meshes.
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.triangles.len()).sum()
+    }
+
+    /// The camera called `name`, or the first one.
+    pub fn camera(&self, name: Option<&str>) -> Option<&CameraDesc> {
+        match name {
+            Some(n) => self.cameras.iter().find(|c| c.name == n),
+            None => self.cameras.first(),
+        }
+    }
+
+    /// Light seen by rays that leave the scene: the world colour times its strength.
+    pub fn background(&self) -> Vec3 {
+        self.settings.background_color * self.settings.background_strength
+    }
+
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, stats: &mut TraversalStats) -> Option<Hit> {
+        self.accel.intersect(&self.objects, ray, stats)
+    }
+
+    #[inline]
+    pub fn occluded(&self, ray: &Ray, stats: &mut TraversalStats) -> bool {
+        self.accel.occluded(&self.objects, ray, stats)
+    }
+
+    #[inline]
+    pub fn surface(&self, ray: &Ray, hit: Hit) -> SurfaceInteraction {
+        self.accel.surface(&self.objects, &self.meshes, ray, hit)
+    }
+
+    /// The name of the object or mesh a hit belongs to.
+    pub fn owner_name(&self, owner: Owner) -> &str {
+        match owner {
+            Owner::Object(i) => &self.objects[i as usize].name,
+            Owner::Mesh { mesh, .. } => &self.meshes[mesh as usize].name,
+        }
+    }
+}
+
+fn push_material(materials: &mut Vec<MaterialDesc>, m: &MaterialDesc) -> u32 {
+    materials.push(m.clone());
+    (materials.len() - 1) as u32
+}
+
+enum Geometry {
+    Shape(Shape, Transform),
+    Mesh(Mesh),
+}
+
+fn object_geometry(o: &ObjectDesc) -> Result<Geometry, String> {
+    let singular = |e| format!("object `{}`: {e}", o.name);
+    let transform = || match o.matrix {
+        Some(m) => Transform::from_matrix(m).map_err(singular),
+        None => Transform::from_trs(o.location, o.rotation, o.scale).map_err(singular),
+    };
+    let positive = |what: &str, v: f32| if v > 0.0 { Ok(v) } else { Err(format!("object `{}`: {what} must be positive, found {v}", o.name)) };
+    let shape = match o.kind {
+        PrimitiveKind::Sphere => Shape::Sphere(Sphere),
+        PrimitiveKind::Cube => Shape::Cube(Cube),
+        PrimitiveKind::Plane { corners } => return plane_geometry(&o.name, corners),
+        PrimitiveKind::Torus { major_radius, minor_radius } => Shape::Torus(Torus::new(positive("major_radius", major_radius)?, positive("minor_radius", minor_radius)?)),
+        PrimitiveKind::Cylinder { radius, depth } => Shape::Cylinder(Cylinder::new(positive("radius", radius)?, positive("depth", depth)?)),
+        PrimitiveKind::Cone { radius, depth } => Shape::Cone(Cone::new(positive("radius", radius)?, positive("depth", depth)?)),
+    };
+    Ok(Geometry::Shape(shape, transform()?))
+}
+
+/// A plane's four corners in Blender's vertex order (−1,−1), (1,−1), (−1,1), (1,1) map the
+/// canonical square onto a parallelogram. Corners given in cyclic order are accepted too;
+/// any other quadrilateral becomes two triangles with the same corner UVs.
+fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
+    let size = (c[1] - c[0]).length().max((c[2] - c[0]).length()).max(1e-30);
+    let tol = 1e-4 * size;
+    let blender_order = if (c[1] + c[2] - c[0] - c[3]).length() <= tol {
+        Some([c[0], c[1], c[2]])
+    } else if (c[1] + c[3] - c[0] - c[2]).length() <= tol {
+        Some([c[0], c[1], c[3]])
+    } else {
+        None
+    };
+    if let Some([p0, p1, p2]) = blender_order {
+        let (x, y) = (0.5 * (p1 - p0), 0.5 * (p2 - p0));
+        let z = x.cross(y);
+        if z.length() <= 1e-12 * size * size {
+            return Err(format!("plane `{name}`: the corners are collinear"));
+        }
+        let m = Mat4::from_cols(x.extend(0.0), y.extend(0.0), z.normalize().extend(0.0), (0.5 * (p1 + p2)).extend(1.0));
+        let t = Transform::from_matrix(m).map_err(|e| format!("plane `{name}`: {e}"))?;
+        return Ok(Geometry::Shape(Shape::Plane(Plane), t));
+    }
+    Ok(Geometry::Mesh(Mesh {
+        name: name.to_string(),
+        positions: c.to_vec(),
+        normals: Vec::new(),
+        uvs: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0)],
+        triangles: vec![[0, 1, 3], [0, 3, 2]],
+        material: 0,
+        mirrored: false,
+    }))
+}
+
+fn load_mesh(desc: &SceneDesc, m: &MeshDesc) -> Result<Mesh, SceneError> {
+    let err = |msg: String| SceneError::at(&desc.source, m.span, msg);
+    let (positions, normals, uvs, triangles) = match &m.data {
+        MeshData::Inline { positions, normals, uvs, triangles } => (positions.clone(), normals.clone(), uvs.clone(), triangles.clone()),
+        MeshData::Obj { path } => {
+            let file = resolve_path(&desc.source, path).map_err(|tried| err(not_found("mesh file", path, &tried)))?;
+            read_obj(&file).map_err(|e| err(format!("mesh `{}`: cannot read OBJ file {}: {e}", m.name, file.display())))?
+        }
+    };
+    if let Some(bad) = triangles.iter().flatten().find(|&&i| i as usize >= positions.len()) {
+        return Err(err(format!("mesh `{}`: face index {bad} is out of range ({} vertices)", m.name, positions.len())));
+    }
+    let normal_matrix = Mat3::from_mat4(m.matrix).inverse().transpose();
+    Ok(Mesh {
+        name: m.name.clone(),
+        positions: positions.iter().map(|&p| m.matrix.transform_point3(p)).collect(),
+        normals: normals.iter().map(|&n| (normal_matrix * n).normalize_or_zero()).collect(),
+        uvs,
+        triangles,
+        material: 0,
+        mirrored: m.matrix.determinant() < 0.0,
+    })
+}
+
+type MeshArrays = (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<[u32; 3]>);
+
+/// Reads all models of an OBJ file into one vertex-indexed mesh (tobj's single-index mode
+/// splits vertices where normals or UVs differ).
+fn read_obj(path: &Path) -> Result<MeshArrays, String> {
+    let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
+    let (models, _) = tobj::load_obj(path, &opts).map_err(|e| e.to_string())?;
+    let (mut p, mut n, mut uv, mut tris) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let all_normals = models.iter().all(|m| m.mesh.normals.len() == m.mesh.positions.len());
+    let all_uvs = models.iter().all(|m| m.mesh.texcoords.len() / 2 == m.mesh.positions.len() / 3);
+    for model in &models {
+        let mesh = &model.mesh;
+        let base = p.len() as u32;
+        p.extend(mesh.positions.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
+        if all_normals {
+            n.extend(mesh.normals.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
+        }
+        if all_uvs {
+            uv.extend(mesh.texcoords.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])));
+        }
+        tris.extend(mesh.indices.chunks_exact(3).map(|c| [base + c[0], base + c[1], base + c[2]]));
+    }
+    Ok((p, n, uv, tris))
+}
+
+/// Finds a file named in a scene: as written (relative to the scene file's directory), then
+/// by its file name next to the scene file (Blender exports often carry absolute paths from
+/// another machine, possibly with Windows separators). Returns the places tried on failure.
+pub fn resolve_path(scene_file: &Path, written: &str) -> Result<PathBuf, Vec<PathBuf>> {
+    let dir = scene_file.parent().unwrap_or(Path::new("."));
+    let as_written = dir.join(written);
+    if as_written.is_file() {
+        return Ok(as_written);
+    }
+    let mut tried = vec![as_written];
+    if let Some(name) = written.rsplit(['/', '\\']).next().filter(|n| !n.is_empty()) {
+        let beside = dir.join(name);
+        if beside.is_file() {
+            return Ok(beside);
+        }
+        if !tried.contains(&beside) {
+            tried.push(beside);
+        }
+    }
+    Err(tried)
+}
+
+/// Message for a file that could not be found: what, as written, and where we looked.
+pub fn not_found(what: &str, written: &str, tried: &[PathBuf]) -> String {
+    let places: Vec<String> = tried.iter().map(|p| p.display().to_string()).collect();
+    format!("{what} `{written}` not found (looked in: {})", places.join(", "))
+}

@@ -1,0 +1,29 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use raytracer::accel::AccelKind;
+use raytracer::scene::{self, BuildOptions, Scene};
+use std::path::PathBuf;
+
+/// `../shared` beside the checkout: the course scenes, their seed exports and references.
+pub fn shared() -> PathBuf {
+    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared"));
+    assert!(p.is_dir(), "{} is missing: the tests need ../shared beside the checkout", p.display());
+    p
+}
+
+pub fn seed_scene(name: &str) -> PathBuf {
+    shared().join("scenes/seed-ascii").join(format!("{name}.txt"))
+}
+
+pub fn load_scene(name: &str, accel: AccelKind) -> Scene {
+    let parsed = scene::load(&seed_scene(name)).unwrap_or_else(|e| panic!("{e}"));
+    Scene::build(&parsed.desc, BuildOptions { accel }).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A directory for a test's output files under `target/`, kept for inspection.
+pub fn out_dir(test: &str) -> PathBuf {
+    let d = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/target/test-output")).join(test);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}

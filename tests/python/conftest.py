@@ -1,0 +1,35 @@
+"""Shared fixtures for the tests that compare the renderer with Blender itself.
+
+They run with the venv's python (bpy 5.0.1 as a module) and drive the release binary.
+"""
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SHARED = (ROOT / ".." / "shared").resolve()
+BIN = ROOT / "target" / "release" / "raytracer"
+
+
+@pytest.fixture(scope="session")
+def raytracer():
+    """Path of the release binary (built by scripts/test.sh before pytest runs)."""
+    if not BIN.exists():
+        subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
+    return BIN
+
+
+@pytest.fixture(scope="session")
+def shared():
+    assert SHARED.is_dir(), f"{SHARED} is missing: the tests need ../shared beside the checkout"
+    return SHARED
+
+
+def run(cmd, **kw):
+    """Runs a command, failing the test with its stderr when it fails."""
+    p = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, **kw)
+    if p.returncode != 0:
+        raise AssertionError(f"{cmd} exited {p.returncode}\n{p.stderr}")
+    return p
