@@ -43,9 +43,15 @@ def blender_hits(blend, grid):
     out = []
     rays = camera_rays(scene, grid)
     for o, d in rays:
-        hit, loc, normal, _index, obj, _m = scene.ray_cast(depsgraph, o, d)
+        hit, loc, _normal, index, obj, matrix = scene.ray_cast(depsgraph, o, d)
         if hit:
-            out.append({"hit": True, "object": obj.name, "t": (loc - o).length, "normal": list(normal)})
+            # scene.ray_cast's own normal is the object-space face normal rotated by the
+            # object matrix, which is wrong under non-uniform scale; transform the face
+            # normal by the inverse transpose instead.
+            mesh = obj.evaluated_get(depsgraph).data
+            n_obj = mesh.polygons[index].normal
+            n = (matrix.to_3x3().inverted().transposed() @ n_obj).normalized()
+            out.append({"hit": True, "object": obj.name, "t": (loc - o).length, "normal": list(n)})
         else:
             out.append({"hit": False})
     return rays, out
