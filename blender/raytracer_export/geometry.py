@@ -190,9 +190,12 @@ def write_primitive(ctx, word, name, matrix_world, params, vertices_obj):
     ctx.line("rotation", *rot)
     ctx.line("scale", *scale)
     ctx.matrix("matrix", m)
-    for key in ("major_radius", "minor_radius", "radius", "depth"):
-        if key in params:
-            ctx.line(key, params[key])
+    if word == "torus":
+        ctx.line("major_radius", params["major_radius"])
+        ctx.line("minor_radius", params["minor_radius"])
+    elif word in ("cylinder", "cone"):
+        ctx.line("radius", params["radius"])
+        ctx.line("depth", params["depth"])
     ctx.line("visible", True)
 
 

@@ -2,7 +2,7 @@
 
 ``convert_material`` walks the active Material Output's Surface input. Mix Shader and
 Add Shader nodes with constant factors are flattened, so the result is a list of leaf
-lobes with weights (``material_bsdfs``) that reproduces the tree exactly. The seed's
+lobes with weights (``material_bsdf_<kind>`` blocks) that reproduces the tree exactly. The seed's
 Whitted keys are then derived from the lobes (``whitted_keys``); docs/exporter.md gives
 the formulas.
 """
@@ -26,21 +26,28 @@ class Lobe:
     strength: float = 1.0
     principled: dict = field(default_factory=dict)
 
+    textured: bool = False  # the colour is a tint on the material's texture
+
     def row(self):
-        """The numbers written after the kind word on its ``material_bsdfs`` line."""
-        k, w, c = self.kind, self.weight, tuple(self.color)
-        if k == "DIFFUSE" or k == "GLOSSY":
-            return (k, w, *c, self.roughness)
+        """The values of this lobe's row in its ``material_bsdf_<kind>`` block."""
+        k, w, c, t = self.kind, self.weight, tuple(self.color), self.textured
+        if k in ("DIFFUSE", "GLOSSY"):
+            return (w, *c, self.roughness, t)
         if k in ("GLASS", "REFRACTION"):
-            return (k, w, *c, self.roughness, self.ior)
+            return (w, *c, self.roughness, self.ior, t)
         if k == "EMISSION":
-            return (k, w, *c, self.strength)
+            return (w, *c, self.strength, t)
         if k == "TRANSPARENT":
-            return (k, w, *c)
+            return (w, *c, t)
         p = self.principled
-        return (k, w, *c, p["metallic"], self.roughness, self.ior, p["transmission"],
+        return (w, *c, p["metallic"], self.roughness, self.ior, p["transmission"],
                 p["specular_ior_level"], p["coat_weight"], p["coat_roughness"], p["coat_ior"],
-                *p["emission"], p["emission_strength"], p["alpha"])
+                *p["emission"], p["emission_strength"], p["alpha"], t)
+
+
+# Lobe kinds in the order their blocks are written, and each row's width.
+LOBE_BLOCKS = (("DIFFUSE", 6), ("GLOSSY", 6), ("GLASS", 7), ("REFRACTION", 7),
+               ("TRANSPARENT", 5), ("EMISSION", 6), ("PRINCIPLED", 18))
 
 
 @dataclass
@@ -211,6 +218,8 @@ def flatten(mctx, socket, weight, lobes):
         lobes.append(Lobe("DIFFUSE", weight, DEFAULT_DIFFUSE, 0.0))
         return
     lobe = converter(mctx, node, weight, len(lobes))
+    tex = mctx.desc.texture
+    lobe.textured = tex is not None and len(lobes) in tex.lobes
     _normal_input(mctx, node)
     lobes.append(lobe)
 
@@ -403,7 +412,6 @@ def write_material(ctx, desc):
         ctx.line("material_texture_mapping_location", *tex.location)
         ctx.line("material_texture_mapping_rotation", *tex.rotation)
         ctx.line("material_texture_mapping_scale", *tex.scale)
-        ctx.line("material_texture_bsdfs", *sorted(set(tex.lobes)))
     if desc.bump is not None:
         ctx.text("material_bump_map", desc.bump["path"])
         ctx.line("material_bump_strength", desc.bump["strength"])
@@ -411,6 +419,7 @@ def write_material(ctx, desc):
         ctx.line("material_bump_invert", desc.bump["invert"])
     if desc.name is not None:
         ctx.text("material_name", desc.name)
-    ctx.line(f"material_bsdfs {len(desc.lobes)}")
-    for lobe in desc.lobes:
-        ctx.line(*[str(lobe.kind)] + [x for x in lobe.row()[1:]])
+    for kind, _width in LOBE_BLOCKS:
+        rows = [lobe.row() for lobe in desc.lobes if lobe.kind == kind]
+        if rows:
+            ctx.block(f"material_bsdf_{kind.lower()}", rows)

@@ -38,3 +38,78 @@ def empty_scene():
 @pytest.fixture
 def exporter():
     return export
+
+
+# ---- the documented keys ----
+
+DOCS = os.path.join(PROJECT, "docs")
+RAYTRACER = os.path.join(PROJECT, "target", "release", "raytracer")
+
+
+def _table_keys(path, start_heading=None, end_heading=None):
+    """Backticked keys in the first column of the markdown tables of a doc (a section of it)."""
+    import re
+    keys, active = set(), start_heading is None
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            if line.startswith("## "):
+                if start_heading is not None:
+                    active = line.strip() == start_heading
+            if active and line.startswith("| `"):
+                first = line.split("|")[1]
+                for k in re.findall(r"`([a-z_0-9]+)(?: n| 4)?`", first):
+                    keys.add(k)
+    return keys
+
+
+def spec_keys():
+    return _table_keys(os.path.join(DOCS, "scene-format.md"))
+
+
+def added_keys():
+    return _table_keys(os.path.join(DOCS, "exporter.md"), "## Keys this exporter adds")
+
+
+def written_keys(path):
+    """Every key at the start of a line of an exported file, except rows and headers."""
+    keys = set()
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            tok = line.split(None, 1)[0] if line.strip() else ""
+            if tok and tok[0].isalpha() and not tok[0].isupper():
+                keys.add(tok)
+    return keys
+
+
+def raytracer_info(path):
+    """`raytracer info PATH --json` as a dict, or skip when the renderer cannot say."""
+    import json
+    import subprocess
+    if not os.path.isfile(RAYTRACER):
+        pytest.skip("target/release/raytracer is not built")
+    proc = subprocess.run([RAYTRACER, "info", str(path), "--json"], capture_output=True,
+                          text=True, timeout=120)
+    if proc.returncode != 0 and ("unrecognized" in proc.stderr or "Usage" in proc.stderr):
+        pytest.skip(f"raytracer does not support `info --json`: {proc.stderr.strip()[:200]}")
+    assert proc.returncode == 0, proc.stderr
+    try:
+        return json.loads(proc.stdout)
+    except json.JSONDecodeError:
+        pytest.skip("raytracer info --json does not print JSON")
+
+
+def check_with_raytracer(path, scene):
+    """The renderer reads the export with the same counts, warning only about added keys."""
+    import re
+    info = raytracer_info(path)
+    names = {"CAMERAS": "cameras", "LIGHTS": "lights", "SPHERES": "spheres", "CUBES": "cubes",
+             "PLANES": "planes", "TORUSES": "tori", "CYLINDERS": "cylinders",
+             "CONES": "cones", "MESHES": "meshes"}
+    for section, key in names.items():
+        if key in info:
+            assert info[key] == len(scene.entries(section)), section
+    added = added_keys()
+    for w in info.get("warnings", []):
+        m = re.search(r"unknown key `([^`]+)`", w)
+        assert m is not None and m.group(1) in added, w
+    return info

@@ -2,13 +2,16 @@
 
 It follows docs/scene-format.md: sections with counts, entries starting at ``name``,
 N-line blocks (``points n``, ``vertices n``, ``normals n``, ``uvs n``, ``faces n``,
-``material_bsdfs n``) and 4-line matrices (``matrix``, ``matrix_t0``, ``matrix_t1``).
+``material_bsdf_<kind> n``) and 4-line matrices (``matrix``, ``matrix_t0``, ``matrix_t1``).
 """
 
 SECTIONS = ("SCENE_SETTINGS", "CAMERAS", "LIGHTS", "SPHERES", "CUBES", "PLANES", "TORUSES",
             "CYLINDERS", "CONES", "MESHES")
 MATRIX_KEYS = ("matrix", "matrix_t0", "matrix_t1")
-COUNTED_BLOCKS = ("points", "vertices", "normals", "uvs", "faces", "material_bsdfs")
+LOBE_KINDS = ("diffuse", "glossy", "glass", "refraction", "transparent", "emission",
+              "principled")
+COUNTED_BLOCKS = ("points", "vertices", "normals", "uvs", "faces") + tuple(
+    f"material_bsdf_{k}" for k in LOBE_KINDS)
 TEXT_KEYS = ("name", "view_transform", "look", "material_texture", "material_bump_map",
              "material_name", "material_texture_colorspace", "obj", "motion_blur_position")
 
@@ -95,6 +98,15 @@ def parse(text):
             raise ValueError(f"section {name}: count {count} but {len(scene.sections[name])} "
                              "entries")
     return scene
+
+
+def lobes(entry):
+    """[(KIND, row), ...] over the entry's material_bsdf_* blocks, in block order."""
+    out = []
+    for kind in LOBE_KINDS:
+        for row in entry.get(f"material_bsdf_{kind}", []):
+            out.append((kind.upper(), row))
+    return out
 
 
 def read(path):

@@ -4,7 +4,8 @@ import math
 import random
 
 import pytest
-from conftest import bpy, empty_scene, export
+from conftest import (added_keys, bpy, check_with_raytracer, empty_scene, export, spec_keys,
+                      written_keys)
 from mathutils import Euler, Matrix, Vector
 
 TOL = 1e-5
@@ -140,7 +141,7 @@ def built(tmp_path_factory):
     facts = {name: mat_rows(ob.matrix_world) for name, ob in objs.items()}
     path = tmp_path_factory.mktemp("built") / "built.txt"
     result, warnings = export(path)
-    return result, warnings, facts, objs
+    return result, warnings, facts, objs, path
 
 
 def test_no_warnings(built):
@@ -160,10 +161,11 @@ def test_recognised_types(built):
 
 
 def test_primitive_matrices_and_sizes(built):
-    f, _, facts, _ = built
+    f, _, facts, _, _ = built
     sphere = f.by_name("SPHERES")["Sphere_A"]
     expected = (Matrix(facts["Sphere_A"]) @ Matrix.Diagonal((1.7, 1.7, 1.7, 1.0)))
     assert close(sphere["matrix"], mat_rows(expected), 1e-5)
+    assert "radius" not in sphere  # the radius is folded into scale and matrix
     cube = f.by_name("CUBES")["Cube_A"]
     assert close(cube["matrix"], mat_rows(Matrix(facts["Cube_A"]) @
                                           Matrix.Diagonal((0.4, 0.4, 0.4, 1.0))), 1e-5)
@@ -192,7 +194,7 @@ def test_location_rotation_scale_reproduce_matrix(built):
 
 
 def test_plane_corners_world_space(built):
-    f, _, facts, objs = built
+    f, _, facts, objs, _ = built
     plane = f.by_name("PLANES")["Plane_A"]
     m = Matrix(facts["Plane_A"])
     expected = [list(m @ Vector((x * 1.5, y * 1.5, 0.0)))
@@ -212,7 +214,7 @@ def test_instances_expanded(built):
 
 
 def test_meshes(built):
-    f, _, facts, _ = built
+    f, _, facts, _, _ = built
     meshes = f.by_name("MESHES")
     for name, e in meshes.items():
         n = len(e["vertices"])
@@ -240,7 +242,7 @@ def test_hidden_objects_skipped(built):
 
 
 def test_lights(built):
-    f, _, facts, objs = built
+    f, _, facts, objs, _ = built
     lights = f.by_name("LIGHTS")
     assert [e["name"] for e in f.entries("LIGHTS")] == sorted(lights)
     p = lights["L_point"]
@@ -264,7 +266,7 @@ def test_lights(built):
 
 
 def test_cameras(built):
-    f, _, facts, objs = built
+    f, _, facts, objs, _ = built
     cams = f.entries("CAMERAS")
     assert [c["name"] for c in cams] == ["MainCam", "ACam"]
     main, other = cams
@@ -299,3 +301,13 @@ def test_selection_only(built, tmp_path):
     counts = {s: len(v) for s, v in result.sections.items() if s != "SCENE_SETTINGS"}
     assert counts == {"CAMERAS": 0, "LIGHTS": 1, "SPHERES": 0, "CUBES": 0, "PLANES": 0,
                       "TORUSES": 0, "CYLINDERS": 0, "CONES": 1, "MESHES": 0}
+
+
+def test_every_written_key_is_documented(built):
+    assert written_keys(built[4]) - (spec_keys() | added_keys()) == set()
+
+
+def test_raytracer_info_reads_built_scene(built):
+    info = check_with_raytracer(built[4], built[0])
+    if "triangles" in info:
+        assert info["triangles"] == sum(len(e["faces"]) for e in built[0].entries("MESHES"))

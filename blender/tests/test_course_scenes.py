@@ -3,14 +3,12 @@
 Every key the seed wrote is compared within 1e-5, except the intentional differences
 listed in INTENTIONAL below, each of which is checked against Blender's own data instead.
 """
-import json
 import math
 import os
-import shutil
-import subprocess
 
 import pytest
-from conftest import COURSE, PROJECT, SEED, bpy, export
+from conftest import (COURSE, SEED, added_keys, bpy, check_with_raytracer, export,
+                      spec_keys, written_keys)
 
 import scene_reader
 
@@ -196,38 +194,22 @@ def test_test2_texture_tint_and_weights(exported):
     """Test2 multiplies its texture by (0.8, 0.3, 0.1); Mix factor 0.4 weights the lobes."""
     cube = exported["Test2"][0].entries("CUBES")[0]
     assert close(cube["material_texture_tint"], [0.8, 0.3, 0.1], 1e-6)
-    kinds = [row[0] for row in cube["material_bsdfs"]]
-    weights = [row[1] for row in cube["material_bsdfs"]]
-    assert kinds == ["DIFFUSE", "GLOSSY"]
-    assert close(weights, [0.6, 0.4], 1e-6)
-    assert cube["material_texture_bsdfs"] == 0
-
-
-RAYTRACER = os.path.join(PROJECT, "target", "release", "raytracer")
+    lobes = scene_reader.lobes(cube)
+    assert [kind for kind, _ in lobes] == ["DIFFUSE", "GLOSSY"]
+    assert close([row[0] for _, row in lobes], [0.6, 0.4], 1e-6)
+    # the diffuse colour is the texture (tinted by the row's colour); the glossy is not
+    assert lobes[0][1][-1] == 1 and lobes[1][1][-1] == 0
+    assert close(lobes[0][1][1:4], [0.8, 0.3, 0.1], 1e-6)
 
 
 @pytest.mark.parametrize("name", SCENES)
 def test_raytracer_info_reads_export(exported, name):
-    if not os.path.isfile(RAYTRACER):
-        pytest.skip("target/release/raytracer is not built")
-    path = exported[name][2]
-    proc = subprocess.run([RAYTRACER, "info", str(path), "--json"], capture_output=True,
-                          text=True, timeout=60)
-    if proc.returncode != 0 and ("unrecognized" in proc.stderr or "unknown" in proc.stderr.lower()
-                                 or "Usage" in proc.stderr):
-        pytest.skip(f"raytracer does not support `info --json` yet: {proc.stderr.strip()[:200]}")
-    assert proc.returncode == 0, proc.stderr
-    try:
-        info = json.loads(proc.stdout)
-    except json.JSONDecodeError:
-        pytest.skip("raytracer info --json does not print JSON yet")
-    scene = exported[name][0]
-    text = json.dumps(info).lower()
-    # the exact JSON layout is the renderer's; check the counts it reports where it names them
-    for section in ("CAMERAS", "LIGHTS"):
-        key = section.lower()
-        if isinstance(info, dict) and key in info:
-            value = info[key]
-            count = value if isinstance(value, int) else len(value)
-            assert count == len(scene.entries(section)), section
-    assert text
+    """The Rust parser reads our file: same counts, and it only ignores documented keys."""
+    scene, _, path, _ = exported[name]
+    check_with_raytracer(path, scene)
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_every_written_key_is_documented(exported, name):
+    documented = spec_keys() | added_keys()
+    assert written_keys(exported[name][2]) - documented == set()

@@ -4,6 +4,8 @@ import math
 import pytest
 from conftest import bpy, empty_scene, export
 
+import scene_reader
+
 TOL = 1e-6
 
 
@@ -61,14 +63,14 @@ def test_mix_add_principled_flattened(tmp_path):
     f, warnings = export(tmp_path / "m.txt")
     assert warnings == []
     e = f.by_name("MESHES")["Thing"]
-    rows = e["material_bsdfs"]
-    assert [r[0] for r in rows] == ["DIFFUSE", "EMISSION", "PRINCIPLED"]
-    assert close([r[1] for r in rows], [0.75, 0.75, 0.25])
-    assert close(rows[0][2:], [0.1, 0.2, 0.3, 0.0])
-    assert close(rows[1][2:], [1.0, 0.5, 0.0, 4.0])
-    p = rows[2][2:]
-    assert close(p, [0.9, 0.5, 0.2, 0.7, 0.2, 1.45, 0.1, 0.4, 0.3, 0.05, 1.6,
-                     1.0, 1.0, 1.0, 0.0, 0.9], 1e-6)
+    lobes = scene_reader.lobes(e)
+    assert [kind for kind, _ in lobes] == ["DIFFUSE", "EMISSION", "PRINCIPLED"]
+    rows = [row for _, row in lobes]
+    assert close([r[0] for r in rows], [0.75, 0.75, 0.25])
+    assert close(rows[0][1:], [0.1, 0.2, 0.3, 0.0, 0])
+    assert close(rows[1][1:], [1.0, 0.5, 0.0, 4.0, 0])
+    assert close(rows[2][1:], [0.9, 0.5, 0.2, 0.7, 0.2, 1.45, 0.1, 0.4, 0.3, 0.05, 1.6,
+                               1.0, 1.0, 1.0, 0.0, 0.9, 0], 1e-6)
     # Whitted keys (docs/exporter.md)
     assert close(e["material_emission_strength"], 3.0)
     assert close(e["material_emission"], [1.0, 0.5, 0.0])
@@ -98,7 +100,7 @@ def test_sharp_glossy_and_glass_whitted_keys(tmp_path):
     assert close(e["material_transparency"], 0.4)
     assert close(e["material_refractive_index"], 1.33)
     assert close(e["material_diffuse"], [0.0, 0.0, 0.0])
-    assert [r[0] for r in e["material_bsdfs"]] == ["GLASS", "GLOSSY"]
+    assert [kind for kind, _ in scene_reader.lobes(e)] == ["GLOSSY", "GLASS"]
 
 
 def test_checker_with_mapping_and_object_coordinates(tmp_path):

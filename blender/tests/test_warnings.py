@@ -2,6 +2,8 @@
 import os
 
 from conftest import bpy, empty_scene, export
+
+import scene_reader
 from test_materials_motion import close, mesh_object, node_material
 
 
@@ -53,9 +55,9 @@ def test_unsupported_shader_and_linked_mix_factor(tmp_path):
     f, warnings = export(tmp_path / "o.txt")
     text = "\n".join(warnings)
     assert "node 'Fresnel'" in text and "node 'Toon BSDF'" in text
-    rows = f.by_name("MESHES")["Thing"]["material_bsdfs"]
-    assert [r[0] for r in rows] == ["DIFFUSE", "DIFFUSE"]
-    assert close([r[1] for r in rows], [0.5, 0.5])  # the factor socket's value 0.5
+    lobes = scene_reader.lobes(f.by_name("MESHES")["Thing"])
+    assert [kind for kind, _ in lobes] == ["DIFFUSE", "DIFFUSE"]
+    assert close([row[0] for _, row in lobes], [0.5, 0.5])  # the factor socket's value 0.5
 
 
 def _image_material(name, filepath):
@@ -94,7 +96,8 @@ def test_texture_found_by_name_next_to_blend_and_copied(tmp_path):
     assert warnings == []
     e = f.by_name("MESHES")["Thing"]
     assert e["material_texture"] == "wood.png" and os.path.isfile(out_dir / "wood.png")
-    assert e["material_texture_coordinates"] == "UV" and e["material_texture_bsdfs"] == 0
+    assert e["material_texture_coordinates"] == "UV"
+    assert e["material_bsdf_diffuse"][0][-1] == 1  # the diffuse colour is textured
     f2, _ = export(out_dir / "t2.txt")  # without copying: a path relative to the output
     assert f2.by_name("MESHES")["Thing"]["material_texture"] == os.path.join("..", "wood.png")
 
