@@ -339,6 +339,8 @@ def whitted_keys(desc):
         elif lobe.kind in ("GLASS", "REFRACTION"):
             transparency += w
             ior = lobe.ior if ior is None else ior
+        elif lobe.kind == "TRANSPARENT":
+            transparency += w  # straight through: no refraction
         elif lobe.kind == "EMISSION":
             emission.append((w * lobe.strength, c))
         elif lobe.kind == "PRINCIPLED":
@@ -353,6 +355,8 @@ def whitted_keys(desc):
             if t > 0.0 and m < 1.0:
                 transparency += w * t * (1.0 - m)
                 ior = lobe.ior if ior is None else ior
+            if p["alpha"] < 1.0:
+                transparency += w * (1.0 - p["alpha"])  # alpha blends with straight-through
             if p["emission_strength"] > 0.0:
                 emission.append((w * p["emission_strength"], p["emission"]))
     has_lobes = bool(desc.lobes)

@@ -107,3 +107,26 @@ def test_operator_exports(tmp_path):
         assert len(scene_reader.read(out).entries("PLANES")) == 1
     finally:
         raytracer_export.unregister()
+
+
+def test_cli_unreadable_blend(tmp_path):
+    bad = tmp_path / "broken.blend"
+    bad.write_text("this is not a blend file")
+    proc = run_cli(bad, tmp_path / "out.txt")
+    assert proc.returncode == 2 and "error: cannot open" in proc.stderr
+
+
+def test_cli_blender_style_arguments_in_process(tmp_path, capsys):
+    """`blender -b SCENE --python export_cli.py -- OUT [options]`: the scene is already open
+    and only the arguments after `--` are ours. Run main() as Blender would."""
+    sys.path.insert(0, BLENDER_DIR)
+    import export_cli
+    bpy.ops.wm.open_mainfile(filepath=os.path.join(COURSE, "Test3.blend"))
+    out = tmp_path / "t3.txt"
+    argv = ["blender", "-b", os.path.join(COURSE, "Test3.blend"), "--python", CLI, "--",
+            str(out), "--copy-textures"]
+    assert export_cli.main(argv) == 0
+    assert (tmp_path / "tex3.jpg").is_file()
+    assert scene_reader.read(out).entries("SPHERES")[0]["material_bump_map"] == "tex3.jpg"
+    assert export_cli.main(["blender", "-b", "--python", CLI, "--"]) == 2
+    assert "export_cli.py:" in capsys.readouterr().err

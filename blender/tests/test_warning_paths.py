@@ -1,0 +1,217 @@
+"""One small scene per remaining warning of the converters (test_warnings.py has the main ones).
+
+Each case builds a material (or a light, camera, world, object) that triggers exactly the
+situation, and checks the warning names the object, material and node.
+"""
+import pytest
+from conftest import bpy, empty_scene, export
+from test_materials_motion import mesh_object, node_material
+
+
+@pytest.fixture
+def png(tmp_path):
+    from PIL import Image
+    path = tmp_path / "t.png"
+    Image.new("RGB", (2, 2), (10, 20, 30)).save(path)
+    return str(path)
+
+
+def _image(tree, png):
+    node = tree.nodes.new("ShaderNodeTexImage")
+    node.image = bpy.data.images.load(png, check_existing=True)
+    return node
+
+
+def _diffuse(tree, out):
+    d = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    tree.links.new(d.outputs[0], out.inputs["Surface"])
+    return d
+
+
+def case_mapping_type(tree, out, png):
+    d, img = _diffuse(tree, out), _image(tree, png)
+    mapping = tree.nodes.new("ShaderNodeMapping")
+    mapping.vector_type = "TEXTURE"
+    tree.links.new(tree.nodes.new("ShaderNodeTexCoord").outputs["UV"], mapping.inputs["Vector"])
+    tree.links.new(mapping.outputs[0], img.inputs["Vector"])
+    tree.links.new(img.outputs["Color"], d.inputs["Color"])
+    return "Mapping", "Mapping type TEXTURE is treated as POINT"
+
+
+def case_uv_map_node(tree, out, png):
+    d, img = _diffuse(tree, out), _image(tree, png)
+    uv = tree.nodes.new("ShaderNodeUVMap")
+    uv.uv_map = "Second"
+    tree.links.new(uv.outputs[0], img.inputs["Vector"])
+    tree.links.new(img.outputs["Color"], d.inputs["Color"])
+    return "UV Map", "is exported as the active UV map"
+
+
+def case_vector_from_other_node(tree, out, png):
+    d, img = _diffuse(tree, out), _image(tree, png)
+    geo = tree.nodes.new("ShaderNodeNewGeometry")
+    tree.links.new(geo.outputs["Position"], img.inputs["Vector"])
+    tree.links.new(img.outputs["Color"], d.inputs["Color"])
+    return "Geometry", "as texture vector is not supported"
+
+
+def case_projection(tree, out, png):
+    d, img = _diffuse(tree, out), _image(tree, png)
+    img.projection = "BOX"
+    tree.links.new(img.outputs["Color"], d.inputs["Color"])
+    return "Image Texture", "image projection BOX is exported as FLAT"
+
+
+def case_no_image(tree, out, png):
+    d = _diffuse(tree, out)
+    img = tree.nodes.new("ShaderNodeTexImage")
+    tree.links.new(img.outputs["Color"], d.inputs["Color"])
+    return "Image Texture", "Image Texture has no image"
+
+
+def case_generated_image(tree, out, png):
+    d = _diffuse(tree, out)
+    img = tree.nodes.new("ShaderNodeTexImage")
+    img.image = bpy.data.images.new("gen", 4, 4)
+    tree.links.new(img.outputs["Color"], d.inputs["Color"])
+    return "Image Texture", "has source GENERATED"
+
+
+def case_two_textures(tree, out, png):
+    mix = tree.nodes.new("ShaderNodeMixShader")
+    d = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    g = tree.nodes.new("ShaderNodeBsdfAnisotropic")
+    tree.links.new(_image(tree, png).outputs["Color"], d.inputs["Color"])
+    tree.links.new(tree.nodes.new("ShaderNodeTexChecker").outputs["Color"], g.inputs["Color"])
+    tree.links.new(d.outputs[0], mix.inputs[1])
+    tree.links.new(g.outputs[0], mix.inputs[2])
+    tree.links.new(mix.outputs[0], out.inputs["Surface"])
+    return "Glossy BSDF", "only one colour texture per material"
+
+
+def _mix_color(tree, out, blend, fac, a, b):
+    d = _diffuse(tree, out)
+    mix = tree.nodes.new("ShaderNodeMixRGB")
+    mix.blend_type = blend
+    mix.inputs["Fac"].default_value = fac
+    for sock, src in (("Color1", a), ("Color2", b)):
+        if src is not None:
+            tree.links.new(src.outputs["Color"], mix.inputs[sock])
+    tree.links.new(mix.outputs[0], d.inputs["Color"])
+    return mix
+
+
+def case_mix_two_textures(tree, out, png):
+    _mix_color(tree, out, "MULTIPLY", 1.0, _image(tree, png),
+               tree.nodes.new("ShaderNodeTexChecker"))
+    return "Mix (Legacy)", "mixing two textures is not supported"
+
+
+def case_partial_mix(tree, out, png):
+    _mix_color(tree, out, "MIX", 0.5, _image(tree, png), None)
+    return "Mix (Legacy)", "exported as the texture alone"
+
+
+def case_blend_type(tree, out, png):
+    _mix_color(tree, out, "SCREEN", 0.5, None, None)
+    return "Mix (Legacy)", "colour mix blend type SCREEN is not supported"
+
+
+def case_bump_not_image(tree, out, png):
+    d = _diffuse(tree, out)
+    bump = tree.nodes.new("ShaderNodeBump")
+    tree.links.new(tree.nodes.new("ShaderNodeTexNoise").outputs[0], bump.inputs["Height"])
+    tree.links.new(bump.outputs[0], d.inputs["Normal"])
+    return "Bump", "Bump height must come from an Image Texture"
+
+
+def case_normal_map(tree, out, png):
+    d = _diffuse(tree, out)
+    nm = tree.nodes.new("ShaderNodeNormalMap")
+    tree.links.new(nm.outputs[0], d.inputs["Normal"])
+    return "Normal Map", "connected to Normal is not supported"
+
+
+def case_anisotropy(tree, out, png):
+    g = tree.nodes.new("ShaderNodeBsdfAnisotropic")
+    g.inputs["Anisotropy"].default_value = 0.5
+    tree.links.new(g.outputs[0], out.inputs["Surface"])
+    return "Glossy BSDF", "glossy anisotropy is not exported"
+
+
+def case_subsurface(tree, out, png):
+    p = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    p.inputs["Subsurface Weight"].default_value = 0.5
+    tree.links.new(p.outputs[0], out.inputs["Surface"])
+    return "Principled BSDF", "Principled Subsurface Weight is not exported"
+
+
+def case_emission_texture(tree, out, png):
+    p = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    tree.links.new(_image(tree, png).outputs["Color"], p.inputs["Emission Color"])
+    tree.links.new(p.outputs[0], out.inputs["Surface"])
+    return "Principled BSDF", "a texture on Emission Color is not exported"
+
+
+def case_displacement(tree, out, png):
+    _diffuse(tree, out)
+    disp = tree.nodes.new("ShaderNodeDisplacement")
+    tree.links.new(disp.outputs[0], out.inputs["Displacement"])
+    return "Displacement", "displacement is not exported"
+
+
+def case_linked_float(tree, out, png):
+    d = _diffuse(tree, out)
+    tree.links.new(tree.nodes.new("ShaderNodeMath").outputs[0], d.inputs["Roughness"])
+    return "Math", "connected to Diffuse BSDF.Roughness cannot be exported"
+
+
+def case_no_output(tree, out, png):
+    tree.nodes.remove(out)
+    return None, "no Material Output node"
+
+
+CASES = [case_mapping_type, case_uv_map_node, case_vector_from_other_node, case_projection,
+         case_no_image, case_generated_image, case_two_textures, case_mix_two_textures,
+         case_partial_mix, case_blend_type, case_bump_not_image, case_normal_map,
+         case_anisotropy, case_subsurface, case_emission_texture, case_displacement,
+         case_linked_float, case_no_output]
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.__name__[5:] for c in CASES])
+def test_material_warning(case, png, tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("M")
+    node, text = case(tree, out, png)
+    mesh_object("Thing", mat)
+    _, warnings = export(tmp_path / "w.txt")
+    where = "warning: object 'Thing', material 'M'" + (f", node '{node}'" if node else "") + ": "
+    assert any(w.startswith(where) and text in w for w in warnings), warnings
+
+
+def test_world_surface_not_background(tmp_path):
+    scene = empty_scene()
+    scene.world = world = bpy.data.worlds.new("W")
+    if bpy.app.version < (5, 0, 0):
+        world.use_nodes = True
+    tree = world.node_tree
+    emission = tree.nodes.new("ShaderNodeEmission")
+    tree.links.new(emission.outputs[0], tree.nodes["World Output"].inputs["Surface"])
+    _, warnings = export(tmp_path / "w.txt")
+    assert warnings and warnings[0].startswith("warning: world 'W', node 'Emission': ")
+
+
+def test_light_camera_and_object_type_warnings(tmp_path):
+    scene = empty_scene()
+    area = bpy.data.lights.new("Panel", "AREA")
+    area.spread = 1.0
+    scene.collection.objects.link(bpy.data.objects.new("Panel", area))
+    cam = bpy.data.cameras.new("Ortho")
+    cam.type = "ORTHO"
+    scene.collection.objects.link(bpy.data.objects.new("Ortho", cam))
+    scene.collection.objects.link(bpy.data.objects.new("Fog", bpy.data.volumes.new("Fog")))
+    _, warnings = export(tmp_path / "w.txt")
+    assert "warning: object 'Panel': area light spread below 180 degrees is not exported" \
+        in warnings
+    assert any(w.startswith("warning: object 'Ortho': camera type ORTHO") for w in warnings)
+    assert "warning: object 'Fog': object type VOLUME is not exported" in warnings
