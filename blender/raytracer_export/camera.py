@@ -43,12 +43,10 @@ def write_camera(ctx, scene, name, cam, matrix_world, focus_matrix=None):
                  object=name)
 
 
-def write_cameras(ctx, scene, cameras):
-    """``cameras``: list of (name, object, matrix_world) for visible cameras."""
+def write_cameras(ctx, scene, entries):
+    """``entries``: (name, lines) per camera; the scene camera first, then by name."""
     scene_cam = scene.camera.name if scene.camera is not None else None
-    cameras = sorted(cameras, key=lambda c: (c[0] != scene_cam, c[0]))
-    ctx.line(f"CAMERAS {len(cameras)}")
-    for name, ob, matrix in cameras:
-        focus = ob.data.dof.focus_object
-        focus_matrix = focus.matrix_world if focus is not None else None
-        write_camera(ctx, scene, name, ob.data, matrix, focus_matrix)
+    entries = sorted(entries, key=lambda e: (e[0] != scene_cam, e[0]))
+    ctx.line(f"CAMERAS {len(entries)}")
+    for _name, lines in entries:
+        ctx.lines.extend(lines)

@@ -70,6 +70,12 @@ class ExportContext:
             self.warnings.append(w)
         return w
 
+    def sub(self):
+        """A context for one entry: its own lines, this context's warnings and textures."""
+        return ExportContext(self.options, self.out_path, self.blend_dir, lines=[],
+                             warnings=self.warnings, textures=self.textures,
+                             _warned=self._warned)
+
     # ---- output ----
     def line(self, key, *values):
         """Append ``key v1 v2 ...``; floats are printed as Python prints them."""

@@ -11,7 +11,7 @@ from .context import FORMAT_LINE, ExportContext, ExportOptions
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD"}
 # Legacy object types whose evaluated mesh the depsgraph also lists as an instance of
 # the object itself.
-SELF_INSTANCING = {"CURVE", "SURFACE", "FONT"}
+SELF_INSTANCING = {"CURVE", "SURFACE", "FONT", "META"}
 IGNORED_TYPES = {"EMPTY", "ARMATURE", "LATTICE", "SPEAKER", "LIGHT_PROBE", "CAMERA", "LIGHT"}
 
 
@@ -45,7 +45,7 @@ def collect(depsgraph, view_layer, options):
         if inst.is_instance:
             owner = inst.parent.original
             if owner.type in SELF_INSTANCING and ob.original == owner:
-                continue  # a curve's own evaluated mesh; exported with the curve object
+                continue  # a curve's or metaball's own evaluated mesh, exported with it
             if not _visible(owner, view_layer) or ob.original.hide_render:
                 continue
             if options.selection_only and not owner.select_get(view_layer=view_layer):
@@ -117,10 +117,17 @@ class SceneExporter:
     def add(self, item, motion):
         ob = item.ob
         kind = ob.type
+        # Entries are converted now: an instance's object is only valid during iteration.
         if kind == "CAMERA":
-            self.cameras.append((item.name, ob, item.matrix))
+            sub = self.ctx.sub()
+            focus = ob.data.dof.focus_object
+            camera.write_camera(sub, self.scene, item.name, ob.data, item.matrix,
+                                focus.matrix_world if focus is not None else None)
+            self.cameras.append((item.name, sub.lines))
         elif kind == "LIGHT":
-            self.lights.append((item.name, ob, item.matrix))
+            sub = self.ctx.sub()
+            lights.write_light(sub, item.name, ob, item.matrix)
+            self.lights.append((item.name, sub.lines))
         elif kind in GEOMETRY_TYPES:
             self.add_geometry(item, motion)
         elif kind not in IGNORED_TYPES:
@@ -167,9 +174,12 @@ class SceneExporter:
         used = sorted(set(int(i) for i in mat_index)) if slots else [0]
         for idx in used:
             material = slots[idx] if idx < len(slots) else None
-            name = item.name if len(used) == 1 else f"{item.name}.{material.name if material else idx}"
+            if len(used) == 1:
+                name = item.name
+            else:
+                name = f"{item.name}.{material.name if material is not None else idx}"
             desc = self.material(item.name, material)
-            sub = ExportContext(self.ctx.options, self.ctx.out_path, self.ctx.blend_dir)
+            sub = self.ctx.sub()
             if not geometry.write_mesh(sub, name, item.matrix, mesh,
                                        None if len(used) == 1 else (mat_index == idx)):
                 continue

@@ -39,9 +39,9 @@ def write_light(ctx, name, ob, matrix_world):
     ctx.line("visible_camera", bool(getattr(ob, "visible_camera", False)))
 
 
-def write_lights(ctx, lights):
-    """``lights``: list of (name, object, matrix_world)."""
-    lights = sorted(lights, key=lambda l: l[0])
-    ctx.line(f"LIGHTS {len(lights)}")
-    for name, ob, matrix in lights:
-        write_light(ctx, name, ob, matrix)
+def write_lights(ctx, entries):
+    """``entries``: (name, lines) per light, written by name."""
+    entries = sorted(entries, key=lambda e: e[0])
+    ctx.line(f"LIGHTS {len(entries)}")
+    for _name, lines in entries:
+        ctx.lines.extend(lines)

@@ -223,3 +223,33 @@ def test_frame_option(tmp_path):
     assert close(f.by_name("CUBES")["Cube_moving"]["translation"][0], 4.0, 1e-6)
     assert f.settings["frame_current"] == 5
     assert scene.frame_current == 1  # the scene's frame is restored
+
+
+def test_multi_material_mesh_split(tmp_path):
+    empty_scene()
+    red, _, _ = node_material("Red")
+    blue, _, _ = node_material("Blue")
+    ob = mesh_object("Dual")
+    ob.data.materials.append(red)
+    ob.data.materials.append(blue)
+    for i, poly in enumerate(ob.data.polygons):
+        poly.material_index = 1 if i < 2 else 0
+    f, _ = export(tmp_path / "mm.txt")
+    meshes = f.by_name("MESHES")
+    assert sorted(meshes) == ["Dual.Blue", "Dual.Red"]
+    assert len(meshes["Dual.Blue"]["faces"]) == 4 and len(meshes["Dual.Red"]["faces"]) == 8
+    assert meshes["Dual.Blue"]["material_name"] == "Blue"
+
+
+def test_text_and_metaball_become_meshes(tmp_path):
+    scene = empty_scene()
+    text = bpy.data.objects.new("Title", bpy.data.curves.new("Title", "FONT"))
+    text.data.body = "Hi"
+    scene.collection.objects.link(text)
+    mball = bpy.data.metaballs.new("Blob")
+    mball.elements.new()
+    scene.collection.objects.link(bpy.data.objects.new("Blob", mball))
+    f, warnings = export(tmp_path / "tm.txt")
+    meshes = f.by_name("MESHES")
+    assert sorted(meshes) == ["Blob", "Title"], warnings
+    assert all(len(e["faces"]) > 10 for e in meshes.values())
