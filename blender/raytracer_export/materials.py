@@ -132,7 +132,13 @@ def _eval_mix_color(mctx, node, default):
         tb = None
     tex = ta or tb
     if blend == "MULTIPLY":
-        rgb = tuple(x * (1.0 - fac + fac * y) for x, y in zip(a, b))
+        # A·(1 − f + f·B): with the texture as A the tint is exact; as B only for f = 1.
+        if tb is not None and fac < 1.0:
+            mctx.warn("a texture in the second input of MULTIPLY at a factor below 1 is "
+                      "exported as texture × first colour", node)
+            rgb = a
+        else:
+            rgb = tuple(x * (1.0 - fac + fac * y) for x, y in zip(a, b))
     elif blend == "MIX":
         if tex is not None and 0.0 < fac < 1.0:
             mctx.warn("a texture mixed with a colour at a partial factor is exported as "

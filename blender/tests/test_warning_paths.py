@@ -112,6 +112,11 @@ def case_partial_mix(tree, out, png):
     return "Mix (Legacy)", "exported as the texture alone"
 
 
+def case_multiply_second_partial(tree, out, png):
+    _mix_color(tree, out, "MULTIPLY", 0.5, None, _image(tree, png))
+    return "Mix (Legacy)", "second input of MULTIPLY at a factor below 1"
+
+
 def case_blend_type(tree, out, png):
     _mix_color(tree, out, "SCREEN", 0.5, None, None)
     return "Mix (Legacy)", "colour mix blend type SCREEN is not supported"
@@ -173,7 +178,7 @@ def case_no_output(tree, out, png):
 
 CASES = [case_mapping_type, case_uv_map_node, case_vector_from_other_node, case_projection,
          case_no_image, case_generated_image, case_two_textures, case_mix_two_textures,
-         case_partial_mix, case_blend_type, case_bump_not_image, case_normal_map,
+         case_partial_mix, case_multiply_second_partial, case_blend_type, case_bump_not_image, case_normal_map,
          case_anisotropy, case_subsurface, case_emission_texture, case_displacement,
          case_linked_float, case_no_output]
 
