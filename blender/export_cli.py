@@ -12,6 +12,7 @@ Exit codes: 0 success, 1 export or write failure, 2 bad arguments or missing sce
 import argparse
 import os
 import sys
+import traceback
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -106,6 +107,10 @@ def main(argv=None):
     except CliError as exc:
         print(exc, file=sys.stderr)
         code = exc.code
+    except Exception as exc:  # a bug or an unexpected scene: say so, exit 1
+        traceback.print_exc()
+        print(f"error: export failed: {exc}", file=sys.stderr)
+        code = 1
     sys.stdout.flush()
     sys.stderr.flush()
     return code

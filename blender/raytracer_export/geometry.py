@@ -1,6 +1,5 @@
 """Objects: analytic primitives (verified against the mesh) and triangle meshes."""
 import math
-import re
 
 import numpy as np
 from mathutils import Matrix

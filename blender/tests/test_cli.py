@@ -130,3 +130,17 @@ def test_cli_blender_style_arguments_in_process(tmp_path, capsys):
     assert scene_reader.read(out).entries("SPHERES")[0]["material_bump_map"] == "tex3.jpg"
     assert export_cli.main(["blender", "-b", "--python", CLI, "--"]) == 2
     assert "export_cli.py:" in capsys.readouterr().err
+
+
+def test_cli_unexpected_error_exits_1(tmp_path, capsys, monkeypatch):
+    sys.path.insert(0, BLENDER_DIR)
+    import export_cli
+    import raytracer_export.exporter as exporter
+
+    def boom(*args, **kwargs):
+        raise ValueError("simulated failure")
+
+    monkeypatch.setattr(exporter, "export_scene", boom)
+    bpy.ops.wm.open_mainfile(filepath=os.path.join(COURSE, "def_scene.blend"))
+    assert export_cli.main(["blender", "--", str(tmp_path / "x.txt")]) == 1
+    assert "error: export failed: simulated failure" in capsys.readouterr().err

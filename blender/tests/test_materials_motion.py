@@ -1,5 +1,4 @@
 """Node materials flattened into lobes, texture mapping, world, motion blur, frame."""
-import math
 
 import pytest
 from conftest import bpy, empty_scene, export

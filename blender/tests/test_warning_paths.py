@@ -178,8 +178,8 @@ def case_no_output(tree, out, png):
 
 CASES = [case_mapping_type, case_uv_map_node, case_vector_from_other_node, case_projection,
          case_no_image, case_generated_image, case_two_textures, case_mix_two_textures,
-         case_partial_mix, case_multiply_second_partial, case_blend_type, case_bump_not_image, case_normal_map,
-         case_anisotropy, case_subsurface, case_emission_texture, case_displacement,
+         case_partial_mix, case_multiply_second_partial, case_blend_type,
+         case_bump_not_image, case_normal_map, case_anisotropy, case_subsurface, case_emission_texture, case_displacement,
          case_linked_float, case_no_output]
 
 
