@@ -50,7 +50,10 @@ def collect(depsgraph, view_layer, options):
                 continue
             if options.selection_only and not owner.select_get(view_layer=view_layer):
                 continue
-            name = f"{owner.name}/{ob.name}"
+            # Geometry-nodes instances of geometry are temporary objects named after
+            # their owner; their data names what they show.
+            part = ob.data.name if ob.original == owner and ob.data is not None else ob.name
+            name = f"{owner.name}/{part}"
             key = (owner.name, ob.name, tuple(inst.persistent_id))
         else:
             owner = ob.original

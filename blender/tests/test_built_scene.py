@@ -311,3 +311,39 @@ def test_raytracer_info_reads_built_scene(built):
     info = check_with_raytracer(built[4], built[0])
     if "triangles" in info:
         assert info["triangles"] == sum(len(e["faces"]) for e in built[0].entries("MESHES"))
+
+
+def test_geometry_nodes_instances(tmp_path):
+    """Instance on Points of an object: three spheres, expanded with their matrices."""
+    scene = empty_scene()
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5)
+    src = bpy.context.active_object
+    src.name = "Sphere_src"
+    src.hide_render = True  # only its instances render
+    owner = bpy.data.objects.new("Scatter", bpy.data.meshes.new("ScatterMesh"))
+    scene.collection.objects.link(owner)
+    owner.location = (0, 0, 2)
+    tree = bpy.data.node_groups.new("scatter", "GeometryNodeTree")
+    tree.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
+    line = tree.nodes.new("GeometryNodeMeshLine")
+    line.inputs["Count"].default_value = 3
+    line.inputs["Offset"].default_value = (2.0, 0.0, 0.0)
+    points = tree.nodes.new("GeometryNodeMeshToPoints")
+    info = tree.nodes.new("GeometryNodeObjectInfo")
+    info.inputs["Object"].default_value = src
+    inst = tree.nodes.new("GeometryNodeInstanceOnPoints")
+    out = tree.nodes.new("NodeGroupOutput")
+    tree.links.new(line.outputs["Mesh"], points.inputs["Mesh"])
+    tree.links.new(points.outputs["Points"], inst.inputs["Points"])
+    tree.links.new(info.outputs["Geometry"], inst.inputs["Instance"])
+    tree.links.new(inst.outputs["Instances"], out.inputs[0])
+    owner.modifiers.new("scatter", "NODES").node_group = tree
+    f, warnings = export(tmp_path / "gn.txt")
+    spheres = f.entries("SPHERES")
+    assert len(spheres) == 3, (warnings, [e["name"] for s in f.sections.values() for e in s])
+    assert sorted(e["name"] for e in spheres) == ["Scatter/Sphere", "Scatter/Sphere.1",
+                                                  "Scatter/Sphere.2"]
+    xs = sorted(e["location"][0] for e in spheres)
+    assert close(xs, [0.0, 2.0, 4.0], 1e-6)
+    assert all(close(e["location"][2], 2.0, 1e-6) and close(e["scale"], [0.5] * 3, 1e-6)
+               for e in spheres)
