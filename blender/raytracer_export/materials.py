@@ -199,7 +199,7 @@ def _normal_input(mctx, node):
         mctx.warn("Bump node's Normal input is ignored", src)
     mctx.desc.bump = dict(path=tex.path, strength=eval_float(mctx, src.inputs["Strength"]),
                           distance=eval_float(mctx, src.inputs["Distance"]),
-                          invert=bool(src.invert), node=src.name)
+                          invert=bool(src.invert), colorspace=tex.colorspace, node=src.name)
 
 
 def flatten(mctx, socket, weight, lobes):
@@ -427,6 +427,7 @@ def write_material(ctx, desc):
         ctx.line("material_bump_strength", desc.bump["strength"])
         ctx.line("material_bump_distance", desc.bump["distance"])
         ctx.line("material_bump_invert", desc.bump["invert"])
+        ctx.text("material_bump_colorspace", desc.bump["colorspace"])
     if desc.name is not None:
         ctx.text("material_name", desc.name)
     for kind, _width in LOBE_BLOCKS:

@@ -13,7 +13,8 @@ LOBE_KINDS = ("diffuse", "glossy", "glass", "refraction", "transparent", "emissi
 COUNTED_BLOCKS = ("points", "vertices", "normals", "uvs", "faces") + tuple(
     f"material_bsdf_{k}" for k in LOBE_KINDS)
 TEXT_KEYS = ("name", "view_transform", "look", "material_texture", "material_bump_map",
-             "material_name", "material_texture_colorspace", "obj", "motion_blur_position")
+             "material_name", "material_texture_colorspace", "material_bump_colorspace", "obj",
+             "motion_blur_position")
 
 
 class SceneFile:
