@@ -144,3 +144,38 @@ def test_cli_unexpected_error_exits_1(tmp_path, capsys, monkeypatch):
     bpy.ops.wm.open_mainfile(filepath=os.path.join(COURSE, "def_scene.blend"))
     assert export_cli.main(["blender", "--", str(tmp_path / "x.txt")]) == 1
     assert "error: export failed: simulated failure" in capsys.readouterr().err
+
+
+def _blender_ext():
+    """Blender's own extension tool (validate / install), shipped with the bpy scripts."""
+    scripts = os.path.dirname(os.path.dirname(os.path.dirname(bpy.__file__)))  # .../5.0/scripts
+    path = os.path.join(scripts, "addons_core", "bl_pkg", "cli", "blender_ext.py")
+    if not os.path.isfile(path):
+        pytest.skip("blender_ext.py is not part of this bpy installation")
+    return path
+
+
+def test_zip_validates_and_installs_for_4_2_and_5_0(tmp_path):
+    tool = _blender_ext()
+    zip_path = subprocess.run([sys.executable, os.path.join(BLENDER_DIR, "build_zip.py"),
+                               tmp_path], capture_output=True, text=True,
+                              check=True).stdout.strip()
+    proc = subprocess.run([sys.executable, tool, "validate", zip_path], capture_output=True,
+                          text=True)
+    assert proc.returncode == 0 and "Success" in proc.stdout, proc.stdout + proc.stderr
+    for version, ok in (("4.2.0", True), ("5.0.1", True), ("4.1.0", False)):
+        local = tmp_path / f"ext-{version}"
+        local.mkdir()
+        proc = subprocess.run([sys.executable, tool, "install-files", "--local-dir", local,
+                               "--blender-version", version, zip_path],
+                              capture_output=True, text=True)
+        installed = (local / "raytracer_export" / "__init__.py").is_file()
+        assert installed == ok, (version, proc.stdout, proc.stderr)
+    # the installed copy imports as a package and registers File > Export
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import bpy, raytracer_export as r; "
+            "r.register(); assert hasattr(bpy.ops.export_scene, 'raytracer'); "
+            "print(r.__file__)")
+    proc = subprocess.run([sys.executable, "-c", code, str(tmp_path / "ext-5.0.1")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().startswith(str(tmp_path / "ext-5.0.1"))
