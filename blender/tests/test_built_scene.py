@@ -54,6 +54,7 @@ def build_scene():
     }
     # a mesh with a modifier, and a flat-shaded box without one (no primitive word)
     rounded = _add(mesh_ops.primitive_cube_add, "Rounded", rng)
+    rounded.data.name = "RoundedMesh"  # not a cube once subdivided
     rounded.modifiers.new("subsurf", "SUBSURF").levels = 1
     objs["Rounded"] = rounded
     objs["Boxy"] = _add(mesh_ops.primitive_cube_add, "Boxy", rng)
@@ -105,7 +106,8 @@ def build_scene():
     for name, (kind, props_) in light_defs.items():
         data = bpy.data.lights.new(name, kind)
         for k, v in props_.items():
-            setattr(data, k, v)
+            if hasattr(data, k):  # Light.exposure is newer than Blender 4.2
+                setattr(data, k, v)
         ob = bpy.data.objects.new(name, data)
         _place(ob, rng)
         ob.scale = (1, 1, 1)
@@ -248,7 +250,9 @@ def test_lights(built):
     p = lights["L_point"]
     assert p["light_type"] == "POINT" and close(p["intensity"], 123.0)
     assert close(p["color"], [1.0, 0.5, 0.25]) and close(p["shadow_soft_size"], 0.25)
-    assert p["use_soft_falloff"] == 0 and close(p["exposure"], 1.5) and p["cast_shadows"] == 1
+    assert p["use_soft_falloff"] == 0 and p["cast_shadows"] == 1
+    # Light.exposure is newer than Blender 4.2: there the exporter writes 0
+    assert close(p["exposure"], getattr(objs["L_point"].data, "exposure", 0.0))
     s = lights["L_sun"]
     assert s["light_type"] == "SUN" and close(s["angle"], 0.1) and s["cast_shadows"] == 0
     sp = lights["L_spot"]

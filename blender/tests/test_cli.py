@@ -174,7 +174,7 @@ def test_zip_validates_and_installs_for_4_2_and_5_0(tmp_path):
     # the installed copy imports as a package and registers File > Export
     code = ("import sys; sys.path.insert(0, sys.argv[1]); import bpy, raytracer_export as r; "
             "r.register(); assert hasattr(bpy.ops.export_scene, 'raytracer'); "
-            "print(r.__file__)")
+            "r.unregister(); print(r.__file__)")
     proc = subprocess.run([sys.executable, "-c", code, str(tmp_path / "ext-5.0.1")],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
