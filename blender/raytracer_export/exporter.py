@@ -18,10 +18,11 @@ IGNORED_TYPES = {"EMPTY", "ARMATURE", "LATTICE", "SPEAKER", "LIGHT_PROBE", "CAME
 class Item:
     """One thing to export: an object or an instance, with its world matrix."""
 
-    __slots__ = ("name", "key", "ob", "matrix", "original")
+    __slots__ = ("name", "key", "ob", "matrix", "original", "data_name")
 
-    def __init__(self, name, key, ob, matrix, original):
+    def __init__(self, name, key, ob, matrix, original, data_name):
         self.name, self.key, self.ob, self.matrix, self.original = name, key, ob, matrix, original
+        self.data_name = data_name  # the name of the object's own data, for primitive words
 
 
 def _visible(ob, view_layer):
@@ -52,7 +53,8 @@ def collect(depsgraph, view_layer, options):
                 continue
             # Geometry-nodes instances of geometry are temporary objects named after
             # their owner; their data names what they show.
-            part = ob.data.name if ob.original == owner and ob.data is not None else ob.name
+            geometry_instance = ob.original == owner
+            part = ob.data.name if geometry_instance and ob.data is not None else ob.name
             name = f"{owner.name}/{part}"
             key = (owner.name, ob.name, tuple(inst.persistent_id))
         else:
@@ -62,11 +64,16 @@ def collect(depsgraph, view_layer, options):
             if options.selection_only and not owner.select_get(view_layer=view_layer):
                 continue
             name, key = owner.name, (owner.name,)
+            geometry_instance = False
         n = counts.get(name, 0)
         counts[name] = n + 1
         if n:
             name = f"{name}.{n}"
-        yield Item(name, key, ob, inst.matrix_world.copy(), ob.original)
+        # Evaluated meshes with modifiers are renamed ("Mesh" in Blender 5), so take the
+        # data name from the original object, except for geometry-nodes geometry.
+        data = ob.data if geometry_instance else ob.original.data
+        yield Item(name, key, ob, inst.matrix_world.copy(), ob.original,
+                   data.name if data is not None else "")
 
 
 def _set_time(scene, t):
@@ -147,8 +154,7 @@ class SceneExporter:
         try:
             if mesh is None or len(mesh.vertices) == 0:
                 return
-            mesh_name = ob.data.name if ob.data is not None else ""
-            word = (geometry.named_primitive(item.original.name, mesh_name)
+            word = (geometry.named_primitive(item.original.name, item.data_name)
                     if ob.type == "MESH" else None)
             if word is not None:
                 verts = geometry.mesh_vertices(mesh)

@@ -148,3 +148,20 @@ def test_world_environment_texture_warns(tmp_path):
     assert warnings[0].startswith("warning: world 'Sky', node 'Environment Texture': ")
     assert close(f.settings["background_color"],
                  list(tree.nodes["Background"].inputs["Color"].default_value)[:3])
+
+
+def test_primitive_word_in_mesh_name_with_modifier(tmp_path):
+    """The mesh (not the object) is named Sphere; a modifier makes it something else.
+    Blender 5 renames evaluated meshes, so the word must come from the original data."""
+    empty_scene()
+    bpy.ops.mesh.primitive_uv_sphere_add()
+    ob = bpy.context.active_object
+    ob.name = "Thing"
+    assert ob.data.name.startswith("Sphere")
+    f, warnings = export(tmp_path / "a.txt")
+    assert [e["name"] for e in f.entries("SPHERES")] == ["Thing"] and warnings == []
+    ob.modifiers.new("subsurf", "SUBSURF").levels = 1  # pulls vertices inside the sphere
+    bpy.context.view_layer.update()
+    f, warnings = export(tmp_path / "b.txt")
+    assert [e["name"] for e in f.entries("MESHES")] == ["Thing"]
+    assert len(warnings) == 1 and "the name says 'sphere'" in warnings[0]
