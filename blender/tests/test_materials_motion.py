@@ -252,3 +252,22 @@ def test_text_and_metaball_become_meshes(tmp_path):
     meshes = f.by_name("MESHES")
     assert sorted(meshes) == ["Blob", "Title"], warnings
     assert all(len(e["faces"]) > 10 for e in meshes.values())
+
+
+@pytest.mark.skipif(bpy.app.version >= (5, 0, 0),
+                    reason="Blender 5 always uses nodes for worlds and materials")
+def test_world_and_material_without_nodes(tmp_path):
+    """Blender 4.x: use_nodes off means world.color and material.diffuse_color."""
+    scene = empty_scene()
+    scene.world = world = bpy.data.worlds.new("Flat")
+    world.use_nodes = False
+    world.color = (0.1, 0.2, 0.3)
+    mat = bpy.data.materials.new("Plain")
+    mat.use_nodes = False
+    mat.diffuse_color = (0.7, 0.6, 0.5, 1.0)
+    mesh_object("Thing", mat)
+    f, warnings = export(tmp_path / "nn.txt")
+    assert warnings == []
+    assert close(f.settings["background_color"], [0.1, 0.2, 0.3])
+    assert close(f.settings["background_strength"], 1.0)
+    assert close(f.by_name("MESHES")["Thing"]["material_diffuse"], [0.7, 0.6, 0.5])
