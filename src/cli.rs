@@ -5,6 +5,7 @@ use anyhow::{anyhow, Context};
 use clap::{Args, Parser, Subcommand};
 use raytracer::accel::{AccelKind, SplitMethod};
 use raytracer::camera::Camera;
+use raytracer::color::{Display, ViewTransform};
 use raytracer::image_io::{self, Format};
 use raytracer::integrator::{Integrator, IntegratorKind};
 use raytracer::math::{Ray, Vec3};
@@ -83,8 +84,15 @@ struct RenderArgs {
     /// Samples per pixel.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     spp: u32,
-    #[arg(long, value_parser = parse_integrator, default_value = "normals")]
+    #[arg(long, value_parser = parse_integrator, default_value = "whitted")]
     integrator: IntegratorKind,
+    /// View transform: agx, standard, gamma (the report's 2.2 power) or raw. Default: the
+    /// scene's, else AgX (Blender's default).
+    #[arg(long)]
+    view: Option<ViewTransform>,
+    /// Exposure in stops, applied before the view transform (default: the scene's).
+    #[arg(long, allow_negative_numbers = true)]
+    exposure: Option<f32>,
     /// Acceleration structure: bvh (SAH), median (the report's median split) or none.
     #[arg(long, value_parser = parse_accel, default_value = "bvh")]
     accel: AccelKind,
@@ -173,7 +181,8 @@ fn render_command(args: RenderArgs) -> Result<()> {
         bad(anyhow!("no camera named `{}` (the scene has: {})", args.camera.as_deref().unwrap_or(""), names.join(", ")))
     })?;
     let camera = Camera::new(cam_desc, args.resolution);
-    let integrator = Integrator::new(args.integrator, &scene).map_err(|e| bad(anyhow!(e)))?;
+    let integrator = Integrator::new(args.integrator, &scene, args.max_depth).map_err(|e| bad(anyhow!(e)))?;
+    let display = display_for(&scene, args.view, args.exposure).map_err(bad)?;
     let settings = RenderSettings { spp: args.spp, seed: args.seed };
 
     let pixels = camera.width as u64 * camera.height as u64;
@@ -196,7 +205,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
     let encode_start = std::time::Instant::now();
     match format {
         Format::Exr => image_io::write_exr(&args.output, film.width, film.height, &film.pixels),
-        _ => image_io::write_rgb8(&args.output, &raytracer::film::to_rgb8(&film), format),
+        _ => image_io::write_rgb8(&args.output, &raytracer::film::encode(&film, &display), format),
     }
     .map_err(other)?;
     let encode_ms = encode_start.elapsed().as_secs_f64() * 1e3;
@@ -238,6 +247,20 @@ fn render_command(args: RenderArgs) -> Result<()> {
         eprintln!("wrote {} ({}x{}, {} spp) in {:.0} ms", args.output.display(), camera.width, camera.height, args.spp, render_ms + encode_ms);
     }
     Ok(())
+}
+
+/// The view transform and exposure: flags first, then the scene's settings, then AgX.
+fn display_for(scene: &Scene, view: Option<ViewTransform>, exposure: Option<f32>) -> anyhow::Result<Display> {
+    let s = &scene.settings;
+    let view = match (view, &s.view_transform) {
+        (Some(v), _) => v,
+        (None, Some(name)) => name.parse().map_err(|e| anyhow!("{}: {e}", scene.source.display()))?,
+        (None, None) => ViewTransform::AgX,
+    };
+    // Cycles' film exposure is a linear multiplier that reaches EXR too; fold it into
+    // the view exposure for 8-bit output.
+    let ev = exposure.unwrap_or(s.exposure) + s.film_exposure.max(1e-30).log2();
+    Ok(Display::new(view).with_exposure(ev).with_gamma(if s.gamma > 0.0 { s.gamma } else { 1.0 }))
 }
 
 fn info_command(path: &Path, json: bool) -> Result<()> {

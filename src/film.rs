@@ -24,6 +24,16 @@ impl Film {
     }
 }
 
+/// Encodes the film for an 8-bit file: through `display` (view transform, exposure), or
+/// directly when the film is already display-referred.
+pub fn encode(film: &Film, display: &crate::color::Display) -> image::RgbImage {
+    if film.display_referred {
+        to_rgb8(film)
+    } else {
+        display.encode_image(&film.pixels, film.width, film.height)
+    }
+}
+
 /// Encodes a display-referred film to 8 bits (clip, round to nearest).
 pub fn to_rgb8(film: &Film) -> image::RgbImage {
     let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;

@@ -15,6 +15,7 @@
 
 pub mod color;
 pub mod math;
+pub mod metrics;
 pub mod scene;
 pub mod shape;
 pub mod accel;
@@ -24,3 +25,7 @@ pub mod integrator;
 pub mod render;
 pub mod sampler;
 pub mod image_io;
+pub mod texture;
+pub mod light;
+pub mod material;
+pub mod bsdf;

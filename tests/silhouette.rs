@@ -49,7 +49,7 @@ fn iou(a: &[bool], b: &[bool]) -> f64 {
 fn check(name: &str) {
     let scene = load_scene(name, AccelKind::Bvh(SplitMethod::Sah));
     let camera = Camera::new(scene.camera(None).unwrap(), Some((W, H)));
-    let integrator = Integrator::new(IntegratorKind::Normals, &scene).unwrap();
+    let integrator = Integrator::new(IntegratorKind::Normals, &scene, 5).unwrap();
     let (film, _) = render(&scene, &camera, &integrator, &RenderSettings::default(), &|_| {});
     let ours = to_rgb8(&film);
     let score = iou(&mask(&ours), &expected_mask(name));

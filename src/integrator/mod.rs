@@ -1,8 +1,10 @@
 //! Integrators: from a camera ray to the value stored in the film.
 
 mod normals;
+mod whitted;
 
 pub use normals::Normals;
+pub use whitted::Whitted;
 
 use crate::accel::TraversalStats;
 use crate::math::{Ray, Vec3};
@@ -51,16 +53,16 @@ impl RayStats {
 #[derive(Clone, Debug)]
 pub enum Integrator {
     Normals(Normals),
+    Whitted(Whitted),
 }
 
 impl Integrator {
     /// Builds the integrator `kind` for `scene`, or explains why it is not available.
-    pub fn new(kind: IntegratorKind, scene: &Scene) -> Result<Self, String> {
+    pub fn new(kind: IntegratorKind, scene: &Scene, max_depth: u32) -> Result<Self, String> {
         match kind {
             IntegratorKind::Normals => Ok(Integrator::Normals(Normals::new(scene))),
-            IntegratorKind::Whitted | IntegratorKind::Path => {
-                Err(format!("the {kind:?} integrator is not implemented yet; use --integrator normals").to_lowercase())
-            }
+            IntegratorKind::Whitted => Ok(Integrator::Whitted(Whitted::new(scene, max_depth))),
+            IntegratorKind::Path => Err("the path integrator is not implemented yet; use --integrator whitted or normals".to_string()),
         }
     }
 
@@ -73,6 +75,7 @@ impl Integrator {
     pub fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Rng, stats: &mut RayStats) -> Vec3 {
         match self {
             Integrator::Normals(n) => n.li(scene, ray, rng, stats),
+            Integrator::Whitted(w) => w.li(scene, ray, stats),
         }
     }
 }

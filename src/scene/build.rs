@@ -1,9 +1,12 @@
 //! From a [`SceneDesc`] to a renderable [`Scene`]: object transforms, world-space meshes,
 //! the acceleration structure, and validation that needs more than one line of the file.
 
-use super::desc::{CameraDesc, LightDesc, MaterialDesc, MeshData, MeshDesc, ObjectDesc, PrimitiveKind, SceneDesc, SettingsDesc, Span};
+use super::desc::{CameraDesc, MaterialDesc, MeshData, MeshDesc, ObjectDesc, PrimitiveKind, SceneDesc, SettingsDesc, Span};
 use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, Hit, SplitMethod, TraversalStats};
+use crate::light::SceneLight;
+use crate::material::{load_image, Material};
+use crate::texture::{ImageTexture, TextureCache};
 use crate::math::{Mat3, Mat4, Ray, Transform, Vec2, Vec3};
 use crate::shape::{Cone, Cube, Cylinder, Mesh, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, Torus};
 use std::path::{Path, PathBuf};
@@ -26,21 +29,23 @@ pub struct Scene {
     pub source: PathBuf,
     pub settings: SettingsDesc,
     pub cameras: Vec<CameraDesc>,
-    pub lights: Vec<LightDesc>,
+    pub lights: Vec<SceneLight>,
     pub objects: Vec<Object>,
     pub meshes: Vec<Mesh>,
     /// Indexed by `Object::material` / `Mesh::material`.
-    pub materials: Vec<MaterialDesc>,
+    pub materials: Vec<Material>,
+    /// Images the materials refer to by index.
+    pub images: Vec<ImageTexture>,
     accel: Accel,
 }
 
 impl Scene {
     pub fn build(desc: &SceneDesc, options: BuildOptions) -> Result<Scene, SceneError> {
-        let mut materials = Vec::new();
+        let mut materials = Materials { list: Vec::new(), cache: TextureCache::default(), source: &desc.source };
         let mut objects = Vec::new();
         let mut meshes = Vec::new();
         for o in desc.objects.iter().filter(|o| o.visible) {
-            let material = push_material(&mut materials, &o.material);
+            let material = materials.push(&o.material).map_err(|e| SceneError::at(&desc.source, o.span, format!("object `{}`: {e}", o.name)))?;
             match object_geometry(o) {
                 Ok(Geometry::Shape(shape, transform)) => objects.push(Object { name: o.name.clone(), shape, transform, material }),
                 Ok(Geometry::Mesh(mut mesh)) => {
@@ -51,7 +56,7 @@ impl Scene {
             }
         }
         for m in desc.meshes.iter().filter(|m| m.visible) {
-            let material = push_material(&mut materials, &m.material);
+            let material = materials.push(&m.material).map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
             let mut mesh = load_mesh(desc, m)?;
             mesh.material = material;
             meshes.push(mesh);
@@ -64,10 +69,11 @@ impl Scene {
             source: desc.source.clone(),
             settings: desc.settings.clone(),
             cameras: desc.cameras.clone(),
-            lights: desc.lights.clone(),
+            lights: desc.lights.iter().map(SceneLight::from_desc).collect(),
             objects,
             meshes,
-            materials,
+            materials: materials.list,
+            images: materials.cache.images,
             accel,
         })
     }
@@ -118,9 +124,19 @@ impl Scene {
     }
 }
 
-fn push_material(materials: &mut Vec<MaterialDesc>, m: &MaterialDesc) -> u32 {
-    materials.push(m.clone());
-    (materials.len() - 1) as u32
+/// The materials being built, with the images they load.
+struct Materials<'a> {
+    list: Vec<Material>,
+    cache: TextureCache,
+    source: &'a Path,
+}
+
+impl Materials<'_> {
+    fn push(&mut self, d: &MaterialDesc) -> Result<u32, String> {
+        let (cache, source) = (&mut self.cache, self.source);
+        self.list.push(Material::from_desc(d, |path, srgb| load_image(cache, source, path, srgb))?);
+        Ok((self.list.len() - 1) as u32)
+    }
 }
 
 enum Geometry {

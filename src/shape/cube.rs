@@ -22,33 +22,66 @@ impl Cube {
     }
 
     pub fn surface(&self, p: Vec3) -> LocalSurface {
-        let a = p.abs();
         // Each face: (normal, tangent along +u, uv). Coordinates are clamped so that points a
         // rounding error off the face still map inside their square.
         let (x, y, z) = (p.x.clamp(-1.0, 1.0), p.y.clamp(-1.0, 1.0), p.z.clamp(-1.0, 1.0));
         let q = 0.125;
-        let (normal, dpdu, uv) = if a.x >= a.y && a.x >= a.z {
-            if p.x < 0.0 {
-                (-Vec3::X, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), q * (y + 1.0)))
-            } else {
-                (Vec3::X, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.5 + q * (1.0 - y)))
-            }
-        } else if a.y >= a.z {
-            if p.y < 0.0 {
-                (-Vec3::Y, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.75 + q * (1.0 - x)))
-            } else {
-                (Vec3::Y, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.25 + q * (x + 1.0)))
-            }
-        } else if p.z < 0.0 {
-            (-Vec3::Z, Vec3::X, Vec2::new(0.125 + q * (x + 1.0), 0.5 + q * (1.0 - y)))
-        } else {
-            (Vec3::Z, -Vec3::X, Vec2::new(0.625 + q * (1.0 - x), 0.5 + q * (1.0 - y)))
+        let (normal, dpdu, uv) = match face(p) {
+            Face::NegX => (-Vec3::X, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), q * (y + 1.0))),
+            Face::PosX => (Vec3::X, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.5 + q * (1.0 - y))),
+            Face::NegY => (-Vec3::Y, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.75 + q * (1.0 - x))),
+            Face::PosY => (Vec3::Y, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.25 + q * (x + 1.0))),
+            Face::NegZ => (-Vec3::Z, Vec3::X, Vec2::new(0.125 + q * (x + 1.0), 0.5 + q * (1.0 - y))),
+            Face::PosZ => (Vec3::Z, -Vec3::X, Vec2::new(0.625 + q * (1.0 - x), 0.5 + q * (1.0 - y))),
         };
-        LocalSurface { normal, dpdu, uv }
+        // A face spans 2 units of object space and 1/4 of the unwrap's width: |∂p/∂u| = 8.
+        LocalSurface { normal, dpdu: dpdu * 8.0, uv }
+    }
+
+    /// ∂p/∂v of the face containing `p` (|∂p/∂v| = 8, like ∂p/∂u).
+    pub fn dpdv(&self, p: Vec3) -> Vec3 {
+        8.0 * match face(p) {
+            Face::NegX => Vec3::Y,
+            Face::PosX => -Vec3::Y,
+            Face::NegY => -Vec3::X,
+            Face::PosY => Vec3::X,
+            Face::NegZ | Face::PosZ => -Vec3::Y,
+        }
     }
 
     pub fn bounds(&self) -> Aabb {
         Aabb::new(Vec3::splat(-1.0), Vec3::splat(1.0))
+    }
+}
+
+enum Face {
+    NegX,
+    PosX,
+    NegY,
+    PosY,
+    NegZ,
+    PosZ,
+}
+
+/// The face a surface point lies on: its largest coordinate.
+fn face(p: Vec3) -> Face {
+    let a = p.abs();
+    if a.x >= a.y && a.x >= a.z {
+        if p.x < 0.0 {
+            Face::NegX
+        } else {
+            Face::PosX
+        }
+    } else if a.y >= a.z {
+        if p.y < 0.0 {
+            Face::NegY
+        } else {
+            Face::PosY
+        }
+    } else if p.z < 0.0 {
+        Face::NegZ
+    } else {
+        Face::PosZ
     }
 }
 

@@ -17,8 +17,9 @@ pub struct SurfaceInteraction {
     /// Unit shading normal (interpolated for smooth meshes), on the same side as `ng`.
     pub ns: Vec3,
     pub uv: Vec2,
-    /// Tangent along +u in world space (not unit).
+    /// Tangents along +u and +v in world space (not unit; their lengths are |∂p/∂u|, |∂p/∂v|).
     pub dpdu: Vec3,
+    pub dpdv: Vec3,
     /// The ray arrived from the outward side.
     pub front_face: bool,
     pub material: u32,

@@ -78,6 +78,31 @@ impl Shape {
         }
     }
 
+    /// Tangent along increasing `v` at an object-space surface point (not unit length;
+    /// its length is `|∂p/∂v|`, which bump mapping needs to scale height gradients).
+    pub fn dpdv(&self, p: Vec3) -> Vec3 {
+        let rho = (p.x * p.x + p.y * p.y).sqrt().max(1e-12);
+        let (c, s) = (p.x / rho, p.y / rho);
+        match self {
+            Shape::Sphere(_) => std::f32::consts::PI * Vec3::new(-c * p.z, -s * p.z, rho),
+            Shape::Cube(cube) => cube.dpdv(p),
+            Shape::Plane(_) => Vec3::Y * 2.0,
+            Shape::Torus(t) => std::f32::consts::TAU * Vec3::new(-p.z * c, -p.z * s, rho - t.major_radius),
+            Shape::Cylinder(cyl) => match self.surface(p).normal.z {
+                z if z != 0.0 => Vec3::Y * 2.0 * cyl.radius,
+                _ => Vec3::Z * 2.0 * cyl.half_depth,
+            },
+            Shape::Cone(cone) => {
+                if self.surface(p).normal == -Vec3::Z {
+                    Vec3::Y * 2.0 * cone.radius
+                } else {
+                    let k = cone.radius / (2.0 * cone.half_depth);
+                    2.0 * cone.half_depth * Vec3::new(-k * c, -k * s, 1.0)
+                }
+            }
+        }
+    }
+
     /// Object-space bounds.
     pub fn bounds(&self) -> Aabb {
         match self {

@@ -1,0 +1,107 @@
+//! Materials: what a surface is made of, as the scene file describes it, with textures
+//! resolved. One material type serves every integrator.
+
+use crate::math::{Vec2, Vec3};
+use crate::scene::desc::MaterialDesc;
+use crate::shape::SurfaceInteraction;
+use crate::texture::{Extension, ImageTexture, TextureCache};
+use std::path::Path;
+
+/// A height map and how strongly it bends the shading normal (Blender's Bump node).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bump {
+    pub image: u32,
+    pub strength: f32,
+    pub distance: f32,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// Diffuse albedo; multiplied by the colour texture when there is one.
+    pub diffuse: Vec3,
+    pub specular: Vec3,
+    /// Blinn-Phong exponent.
+    pub shininess: f32,
+    /// Mirror weight k_r.
+    pub reflectivity: f32,
+    /// Transmission weight k_t.
+    pub transparency: f32,
+    pub ior: f32,
+    /// The file's ambient colour (used only when the world is black).
+    pub ambient: Vec3,
+    /// Emitted radiance (colour × strength), two-sided.
+    pub emission: Vec3,
+    pub texture: Option<u32>,
+    pub texture_extension: Extension,
+    pub bump: Option<Bump>,
+}
+
+impl Material {
+    /// Resolves a description; `load` finds and loads an image named in the file.
+    pub fn from_desc(d: &MaterialDesc, mut load: impl FnMut(&str, bool) -> Result<u32, String>) -> Result<Self, String> {
+        let texture = d.texture.as_deref().map(|t| load(t, true)).transpose()?;
+        let bump = match d.bump_map.as_deref() {
+            Some(b) => Some(Bump { image: load(b, false)?, strength: d.bump_strength, distance: 1.0 }),
+            None => None,
+        };
+        Ok(Material {
+            diffuse: d.diffuse,
+            specular: d.specular,
+            shininess: d.shininess.max(0.0),
+            reflectivity: d.reflectivity.clamp(0.0, 1.0),
+            transparency: d.transparency.clamp(0.0, 1.0),
+            ior: if d.refractive_index > 0.0 { d.refractive_index } else { 1.0 },
+            ambient: d.ambient,
+            emission: d.emission * d.emission_strength,
+            texture,
+            texture_extension: Extension::Repeat,
+            bump,
+        })
+    }
+
+    /// Diffuse albedo at the hit: texture × tint.
+    pub fn base_color(&self, si: &SurfaceInteraction, images: &[ImageTexture]) -> Vec3 {
+        match self.texture {
+            Some(t) => images[t as usize].sample(si.uv, self.texture_extension) * self.diffuse,
+            None => self.diffuse,
+        }
+    }
+
+    /// The shading normal after bump mapping, on the same side as `si.ns`.
+    ///
+    /// Like Blender's Bump node: the height's surface gradient (from central differences one
+    /// texel apart, converted to world space through ∂p/∂u and ∂p/∂v) tilts the normal,
+    /// `N' = normalize(N − distance·∇h)`, and `strength` blends between `N` and `N'`.
+    pub fn shading_normal(&self, si: &SurfaceInteraction, images: &[ImageTexture]) -> Vec3 {
+        let Some(b) = self.bump else { return si.ns };
+        let img = &images[b.image as usize];
+        let h = |uv: Vec2| luminance(img.sample(uv, Extension::Repeat));
+        let (du, dv) = (1.0 / img.width as f32, 1.0 / img.height as f32);
+        let dh_du = (h(si.uv + Vec2::new(du, 0.0)) - h(si.uv - Vec2::new(du, 0.0))) / (2.0 * du);
+        let dh_dv = (h(si.uv + Vec2::new(0.0, dv)) - h(si.uv - Vec2::new(0.0, dv))) / (2.0 * dv);
+        let n = si.ns;
+        // Surface gradient of h: solve for ∇h in the tangent plane from the chain rule
+        // dh/du = ∇h·∂p/∂u, dh/dv = ∇h·∂p/∂v.
+        let (pu, pv) = (si.dpdu - n * n.dot(si.dpdu), si.dpdv - n * n.dot(si.dpdv));
+        let (a, bb, c) = (pu.dot(pu), pu.dot(pv), pv.dot(pv));
+        let det = a * c - bb * bb;
+        if det.abs() < 1e-20 {
+            return n;
+        }
+        let (gu, gv) = ((dh_du * c - dh_dv * bb) / det, (dh_dv * a - dh_du * bb) / det);
+        let grad = pu * gu + pv * gv;
+        let bumped = (n - b.distance * grad).normalize_or(n);
+        n.lerp(bumped, b.strength.clamp(0.0, 1.0)).normalize_or(n)
+    }
+}
+
+/// Rec.709 luminance, Cycles' colour-to-float conversion.
+pub fn luminance(c: Vec3) -> f32 {
+    0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z
+}
+
+/// Loads the images a scene's materials name, resolving paths against the scene file.
+pub fn load_image(cache: &mut TextureCache, scene_file: &Path, written: &str, srgb: bool) -> Result<u32, String> {
+    let path = crate::scene::resolve_path(scene_file, written).map_err(|tried| crate::scene::not_found("texture", written, &tried))?;
+    cache.image(&path, srgb).map_err(|e| format!("texture `{written}`: {e}"))
+}

@@ -1,0 +1,201 @@
+//! Textures: images (PPM, PNG, JPEG) and Blender's Checker, evaluated at a surface point.
+//!
+//! Image lookups follow Blender (conventions doc §8): UV (0,0) is the bottom-left of the
+//! picture, texel centres are at ((i+½)/W, (j+½)/H), bilinear filtering, REPEAT wrapping by
+//! default, and 8-bit sRGB images are interpolated on their *encoded* values and decoded
+//! afterwards.
+
+use crate::color::srgb_to_linear;
+use crate::math::{Vec2, Vec3};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// What happens outside [0, 1]² (Blender's image extension).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Extension {
+    #[default]
+    Repeat,
+    Extend,
+    Clip,
+    Mirror,
+}
+
+impl std::str::FromStr for Extension {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_uppercase().as_str() {
+            "REPEAT" => Ok(Extension::Repeat),
+            "EXTEND" => Ok(Extension::Extend),
+            "CLIP" => Ok(Extension::Clip),
+            "MIRROR" => Ok(Extension::Mirror),
+            _ => Err(format!("unknown texture extension `{s}` (expected REPEAT, EXTEND, CLIP or MIRROR)")),
+        }
+    }
+}
+
+/// An 8-bit image kept as its stored values in [0, 1], rows from the bottom.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImageTexture {
+    pub width: u32,
+    pub height: u32,
+    texels: Vec<[f32; 3]>,
+    /// Decode with the sRGB EOTF after interpolation (Blender's `sRGB` colour space);
+    /// `false` is `Non-Color`.
+    pub srgb: bool,
+}
+
+impl ImageTexture {
+    pub fn load(path: &Path, srgb: bool) -> Result<Self, String> {
+        let img = crate::image_io::read_rgb8(path).map_err(|e| e.to_string())?;
+        Ok(Self::from_rgb8(&img, srgb))
+    }
+
+    pub fn from_rgb8(img: &image::RgbImage, srgb: bool) -> Self {
+        let (width, height) = img.dimensions();
+        let mut texels = Vec::with_capacity((width * height) as usize);
+        for row in (0..height).rev() {
+            for x in 0..width {
+                let p = img.get_pixel(x, row).0;
+                texels.push([p[0] as f32 / 255.0, p[1] as f32 / 255.0, p[2] as f32 / 255.0]);
+            }
+        }
+        ImageTexture { width, height, texels, srgb }
+    }
+
+    /// Bilinearly filtered colour (linear RGB) at `uv`.
+    pub fn sample(&self, uv: Vec2, ext: Extension) -> Vec3 {
+        if ext == Extension::Clip && !(0.0..=1.0).contains(&uv.x) || ext == Extension::Clip && !(0.0..=1.0).contains(&uv.y) {
+            return Vec3::ZERO;
+        }
+        let (w, h) = (self.width as i64, self.height as i64);
+        let x = uv.x * w as f32 - 0.5;
+        let y = uv.y * h as f32 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let texel = |i: i64, j: i64| {
+            let (i, j) = (wrap(i, w, ext), wrap(j, h, ext));
+            Vec3::from(self.texels[(j * w + i) as usize])
+        };
+        let top = texel(x0, y0 + 1).lerp(texel(x0 + 1, y0 + 1), fx);
+        let bottom = texel(x0, y0).lerp(texel(x0 + 1, y0), fx);
+        let v = bottom.lerp(top, fy);
+        if self.srgb {
+            Vec3::new(srgb_to_linear(v.x), srgb_to_linear(v.y), srgb_to_linear(v.z))
+        } else {
+            v
+        }
+    }
+}
+
+fn wrap(i: i64, n: i64, ext: Extension) -> i64 {
+    match ext {
+        Extension::Repeat => i.rem_euclid(n),
+        Extension::Extend | Extension::Clip => i.clamp(0, n - 1),
+        Extension::Mirror => {
+            let m = i.rem_euclid(2 * n);
+            if m < n {
+                m
+            } else {
+                2 * n - 1 - m
+            }
+        }
+    }
+}
+
+/// Blender's Checker texture (conventions doc §8): Color1 where ⌊x⌋+⌊y⌋+⌊z⌋ of the scaled
+/// point is odd, with Cycles' `(p·s + 1e-6)·0.999999` nudge.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Checker {
+    pub color1: Vec3,
+    pub color2: Vec3,
+    pub scale: f32,
+}
+
+impl Checker {
+    pub fn eval(&self, p: Vec3) -> Vec3 {
+        let q = (p * self.scale + Vec3::splat(1e-6)) * 0.999_999;
+        let sum = q.x.floor() as i64 + q.y.floor() as i64 + q.z.floor() as i64;
+        if sum.rem_euclid(2) == 1 {
+            self.color1
+        } else {
+            self.color2
+        }
+    }
+}
+
+/// Images loaded once per (file, colour space), shared by all materials that use them.
+#[derive(Debug, Default)]
+pub struct TextureCache {
+    index: HashMap<(PathBuf, bool), u32>,
+    pub images: Vec<ImageTexture>,
+}
+
+impl TextureCache {
+    /// Loads (or reuses) the image at `path`; returns its index in `images`.
+    pub fn image(&mut self, path: &Path, srgb: bool) -> Result<u32, String> {
+        let key = (path.to_path_buf(), srgb);
+        if let Some(&i) = self.index.get(&key) {
+            return Ok(i);
+        }
+        let img = ImageTexture::load(path, srgb)?;
+        self.images.push(img);
+        let i = (self.images.len() - 1) as u32;
+        self.index.insert(key, i);
+        Ok(i)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn two_by_two() -> ImageTexture {
+        // PNG rows top to bottom: top row red, green; bottom row blue, white.
+        let img = image::RgbImage::from_fn(2, 2, |x, y| match (x, y) {
+            (0, 0) => image::Rgb([255, 0, 0]),
+            (1, 0) => image::Rgb([0, 255, 0]),
+            (0, 1) => image::Rgb([0, 0, 255]),
+            _ => image::Rgb([255, 255, 255]),
+        });
+        ImageTexture::from_rgb8(&img, false)
+    }
+
+    #[test]
+    fn v_points_up_and_texel_centres_are_exact() {
+        let t = two_by_two();
+        assert_eq!(t.sample(Vec2::new(0.25, 0.25), Extension::Repeat), Vec3::new(0.0, 0.0, 1.0)); // bottom-left
+        assert_eq!(t.sample(Vec2::new(0.25, 0.75), Extension::Repeat), Vec3::new(1.0, 0.0, 0.0)); // top-left
+        assert_eq!(t.sample(Vec2::new(0.75, 0.25), Extension::Repeat), Vec3::ONE);
+        // halfway between the two bottom texels
+        let m = t.sample(Vec2::new(0.5, 0.25), Extension::Repeat);
+        assert!((m - Vec3::new(0.5, 0.5, 1.0)).length() < 1e-6);
+        // repeat: u = 0 sits between the last and first texel
+        let r = t.sample(Vec2::new(0.0, 0.25), Extension::Repeat);
+        assert!((r - Vec3::new(0.5, 0.5, 1.0)).length() < 1e-6);
+        assert_eq!(t.sample(Vec2::new(0.0, 0.25), Extension::Extend), Vec3::new(0.0, 0.0, 1.0));
+        assert_eq!(t.sample(Vec2::new(1.5, 0.25), Extension::Clip), Vec3::ZERO);
+    }
+
+    #[test]
+    fn srgb_is_decoded_after_interpolation() {
+        let img = image::RgbImage::from_fn(2, 1, |x, _| if x == 0 { image::Rgb([0, 0, 0]) } else { image::Rgb([255, 255, 255]) });
+        let t = ImageTexture::from_rgb8(&img, true);
+        let mid = t.sample(Vec2::new(0.5, 0.5), Extension::Extend).x;
+        // interpolate-then-decode gives EOTF(0.5) = 0.214, not 0.5
+        assert!((mid - srgb_to_linear(0.5)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn checker_parity_matches_blender() {
+        let c = Checker { color1: Vec3::ONE, color2: Vec3::ZERO, scale: 5.0 };
+        // UV (0,0) is in a Color2 cell (z = 0)
+        assert_eq!(c.eval(Vec3::new(0.01, 0.01, 0.0)), Vec3::ZERO);
+        assert_eq!(c.eval(Vec3::new(0.21, 0.01, 0.0)), Vec3::ONE);
+        // Generated coordinates on a flat plane have z = 0.5: with scale 4, k = 1 flips it
+        let c4 = Checker { scale: 4.0, ..c };
+        assert_eq!(c4.eval(Vec3::new(0.01, 0.01, 0.5)), Vec3::ONE);
+        // negative coordinates use floor
+        assert_eq!(c.eval(Vec3::new(-0.01, 0.01, 0.0)), Vec3::ONE);
+    }
+}
