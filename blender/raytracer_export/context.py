@@ -100,6 +100,18 @@ class ExportContext:
         for row in rows:
             self.lines.append(" ".join(fmt(v) for v in row))
 
+    def array_block(self, key, array):
+        """Like :meth:`block` for a 2-D numpy array of floats or integers (fast path)."""
+        import numpy as np
+
+        array = np.asarray(array)
+        self.lines.append(f"{key} {len(array)}")
+        if array.dtype.kind in "iu":
+            self.lines.extend(" ".join(map(str, row)) for row in array.tolist())
+            return
+        array = np.where(np.isfinite(array), array, 0.0).astype(np.float64)
+        self.lines.extend(" ".join(map(repr, row)) for row in array.tolist())
+
     def result(self):
         return "\n".join(self.lines) + "\n"
 

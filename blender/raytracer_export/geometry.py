@@ -252,9 +252,9 @@ def write_mesh(ctx, name, matrix_world, mesh, tri_mask=None):
     ctx.text("name", name)
     ctx.matrix("matrix", matrix_world)
     ctx.line("visible", True)
-    ctx.block("vertices", pos.tolist())
-    ctx.block("normals", nrm.tolist())
+    ctx.array_block("vertices", pos)
+    ctx.array_block("normals", nrm)
     if uv is not None:
-        ctx.block("uvs", uv.tolist())
-    ctx.block("faces", [tuple(int(i) for i in f) for f in faces])
+        ctx.array_block("uvs", uv)
+    ctx.array_block("faces", faces.astype(np.int64))
     return True
