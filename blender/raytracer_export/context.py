@@ -22,7 +22,7 @@ class ExportOptions:
 
 
 @dataclass
-class Warning_:
+class ExportWarning:
     """One problem found while converting; it names what it is about."""
 
     message: str
@@ -63,7 +63,7 @@ class ExportContext:
 
     # ---- warnings ----
     def warn(self, message, *, object=None, material=None, node=None, world=None):
-        w = Warning_(message, object, material, node, world)
+        w = ExportWarning(message, object, material, node, world)
         key = str(w)
         if key not in self._warned:  # one line per distinct problem
             self._warned.add(key)

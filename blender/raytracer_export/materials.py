@@ -2,9 +2,9 @@
 
 ``convert_material`` walks the active Material Output's Surface input. Mix Shader and
 Add Shader nodes with constant factors are flattened, so the result is a list of leaf
-lobes with weights (``material_bsdf_<kind>`` blocks) that reproduces the tree exactly. The seed's
-Whitted keys are then derived from the lobes (``whitted_keys``); docs/exporter.md gives
-the formulas.
+lobes with weights (written as ``material_bsdf_<kind>`` blocks) that reproduces the tree
+exactly. The seed's Whitted keys are then derived from the lobes (``whitted_keys``);
+docs/exporter.md gives the formulas.
 """
 from dataclasses import dataclass, field
 
@@ -18,6 +18,8 @@ ROUGH_REFLECTIVITY = 0.15  # the seed's mirror weight per unit of rough glossy
 
 @dataclass
 class Lobe:
+    """One leaf BSDF with its weight in the flattened Mix/Add tree."""
+
     kind: str
     weight: float
     color: tuple = (0.8, 0.8, 0.8)
@@ -25,7 +27,6 @@ class Lobe:
     ior: float = 1.5
     strength: float = 1.0
     principled: dict = field(default_factory=dict)
-
     textured: bool = False  # the colour is a tint on the material's texture
 
     def row(self):
@@ -365,8 +366,7 @@ def whitted_keys(desc):
                 transparency += w * (1.0 - p["alpha"])  # alpha blends with straight-through
             if p["emission_strength"] > 0.0:
                 emission.append((w * p["emission_strength"], p["emission"]))
-    has_lobes = bool(desc.lobes)
-    kd = _wmean(diffuse, (0.0, 0.0, 0.0) if has_lobes else DEFAULT_DIFFUSE)
+    kd = _wmean(diffuse, (0.0, 0.0, 0.0))  # no material: convert_material gave a grey lobe
     if desc.texture is not None and any(i in desc.texture.lobes for i in
                                         range(len(desc.lobes))
                                         if desc.lobes[i].kind in ("DIFFUSE", "PRINCIPLED")):
@@ -434,3 +434,5 @@ def write_material(ctx, desc):
         rows = [lobe.row() for lobe in desc.lobes if lobe.kind == kind]
         if rows:
             ctx.block(f"material_bsdf_{kind.lower()}", rows)
+    if not desc.lobes:  # a black surface: say so, rather than leave the lobes unknown
+        ctx.block("material_bsdf_diffuse", [])

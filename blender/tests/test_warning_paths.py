@@ -189,7 +189,10 @@ def test_material_warning(case, png, tmp_path):
     mat, tree, out = node_material("M")
     node, text = case(tree, out, png)
     mesh_object("Thing", mat)
-    _, warnings = export(tmp_path / "w.txt")
+    f, warnings = export(tmp_path / "w.txt")
+    if case is case_no_output:  # black: an empty lobe list, not the default grey
+        thing = f.by_name("MESHES")["Thing"]
+        assert thing["material_bsdf_diffuse"] == [] and thing["material_diffuse"] == [0.0] * 3
     where = "warning: object 'Thing', material 'M'" + (f", node '{node}'" if node else "") + ": "
     assert any(w.startswith(where) and text in w for w in warnings), warnings
 
