@@ -103,6 +103,11 @@ def shutter_matrices(scene, view_layer, options, frame):
     return moving
 
 
+def _blurs(ob):
+    """Cycles' per-object switch (Object > Visibility > Motion Blur)."""
+    return bool(getattr(getattr(ob, "cycles", None), "use_motion_blur", True))
+
+
 def _first_material(ob):
     for slot in ob.material_slots:
         if slot.material is not None:
@@ -231,7 +236,7 @@ def export_scene(context, filepath, options=None):
         depsgraph = context.evaluated_depsgraph_get()
         exporter = SceneExporter(ctx, scene, view_layer)
         for item in collect(depsgraph, view_layer, options):
-            exporter.add(item, motion.get(item.key))
+            exporter.add(item, motion.get(item.key) if _blurs(item.original) else None)
         exporter.write(frame)
     finally:
         if (scene.frame_current, scene.frame_subframe) != original_frame:

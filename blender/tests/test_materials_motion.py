@@ -213,6 +213,9 @@ def test_motion_blur_matrices(tmp_path):
     assert close(moving["matrix"][0][3], 2.0, 1e-5)
     assert "motion_blur" not in still
     assert f.settings["motion_blur"] == 1 and scene.frame_current == 3
+    ob.cycles.use_motion_blur = False  # the object's own switch
+    f, _ = export(tmp_path / "mb_off.txt")
+    assert "motion_blur" not in f.by_name("CUBES")["Cube_moving"]
 
 
 def test_frame_option(tmp_path):
