@@ -53,6 +53,18 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Compare two images: FLIP (mean, LDR), PSNR and SSIM. The reference is resized to
+    /// the test image's size when they differ.
+    Compare {
+        reference: PathBuf,
+        test: PathBuf,
+        /// Write the FLIP error map as a heat map image.
+        #[arg(long)]
+        diff: Option<PathBuf>,
+        /// Resize both images to this width first (keeping the aspect ratio).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        width: Option<u32>,
+    },
     /// Cast the rays listed in a file and print the hits as JSON lines.
     Probe {
         scene: PathBuf,
@@ -154,6 +166,7 @@ pub fn run() -> Result<()> {
         Some(Command::Render(args)) => render_command(args),
         Some(Command::Info { scene, json }) => info_command(&scene, json),
         Some(Command::Probe { scene, rays, accel }) => probe_command(&scene, &rays, accel),
+        Some(Command::Compare { reference, test, diff, width }) => compare_command(&reference, &test, diff.as_deref(), width),
     }
 }
 
@@ -291,6 +304,29 @@ fn info_command(path: &Path, json: bool) -> Result<()> {
         for c in &scene.cameras {
             println!("camera `{}`: {}x{}, {} mm lens", c.name, c.resolution.0, c.resolution.1, c.focal_mm);
         }
+    }
+    Ok(())
+}
+
+fn compare_command(reference: &Path, test: &Path, diff: Option<&Path>, width: Option<u32>) -> Result<()> {
+    use raytracer::metrics::{flip, flip_heatmap, psnr, ssim, RgbImage32, DEFAULT_PPD};
+    let open = |p: &Path| image_io::read_rgb8(p).map(|i| RgbImage32::from_rgb8(&i)).map_err(bad);
+    let (mut r, mut t) = (open(reference)?, open(test)?);
+    if let Some(w) = width {
+        let h = |img: &RgbImage32| ((img.height as f64 * w as f64 / img.width as f64).round() as u32).max(1);
+        r = r.resize(w, h(&r));
+        t = t.resize(w, h(&t));
+    }
+    if (r.width, r.height) != (t.width, t.height) {
+        r = r.resize(t.width, t.height);
+    }
+    let f = flip(&r, &t, DEFAULT_PPD);
+    println!("FLIP {:.4}", f.mean);
+    println!("PSNR {:.2} dB", psnr(&r, &t));
+    println!("SSIM {:.4}", ssim(&r, &t));
+    if let Some(d) = diff {
+        let format = Format::from_path(d, false).map_err(bad)?;
+        image_io::write_rgb8(d, &flip_heatmap(&f.error_map, t.width, t.height), format).map_err(other)?;
     }
     Ok(())
 }

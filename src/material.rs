@@ -1,11 +1,38 @@
 //! Materials: what a surface is made of, as the scene file describes it, with textures
 //! resolved. One material type serves every integrator.
 
-use crate::math::{Vec2, Vec3};
-use crate::scene::desc::MaterialDesc;
+use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
+use crate::scene::desc::{LobeDesc, MaterialDesc};
 use crate::shape::SurfaceInteraction;
-use crate::texture::{Extension, ImageTexture, TextureCache};
+use crate::texture::{Checker, Extension, ImageTexture, TextureCache};
 use std::path::Path;
+
+/// Where a texture is looked up (Blender's Texture Coordinate outputs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Coordinates {
+    #[default]
+    Uv,
+    /// Object-space position normalised to the object's bounding box.
+    Generated,
+    /// Object-space position.
+    Object,
+}
+
+/// What colours the surface: an image or a checker, looked up through a coordinate source
+/// and Blender's Mapping node (POINT: `R·(S ⊙ v) + T`), times a constant tint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColorTexture {
+    pub source: TextureSource,
+    pub coordinates: Coordinates,
+    pub mapping: Option<(Mat3, Vec3, Vec3)>,
+    pub tint: Vec3,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TextureSource {
+    Image { image: u32, extension: Extension },
+    Checker(Checker),
+}
 
 /// A height map and how strongly it bends the shading normal (Blender's Bump node).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,17 +58,36 @@ pub struct Material {
     pub ambient: Vec3,
     /// Emitted radiance (colour × strength), two-sided.
     pub emission: Vec3,
-    pub texture: Option<u32>,
-    pub texture_extension: Extension,
+    pub texture: Option<ColorTexture>,
     pub bump: Option<Bump>,
+    /// The exact BSDFs when the file gives them (our exporter); the path tracer uses them.
+    pub lobes: Vec<LobeDesc>,
 }
 
 impl Material {
     /// Resolves a description; `load` finds and loads an image named in the file.
     pub fn from_desc(d: &MaterialDesc, mut load: impl FnMut(&str, bool) -> Result<u32, String>) -> Result<Self, String> {
-        let texture = d.texture.as_deref().map(|t| load(t, true)).transpose()?;
+        let srgb = !d.texture_colorspace.as_deref().is_some_and(|c| c.eq_ignore_ascii_case("Non-Color"));
+        let extension = d.texture_extension.as_deref().map(str::parse).transpose()?.unwrap_or_default();
+        let source = match (&d.texture, d.checker) {
+            (Some(t), _) => Some(TextureSource::Image { image: load(t, srgb)?, extension }),
+            (None, Some((color1, color2, scale))) => Some(TextureSource::Checker(Checker { color1, color2, scale })),
+            (None, None) => None,
+        };
+        let coordinates = match d.texture_coordinates.as_deref().map(str::to_ascii_uppercase).as_deref() {
+            None | Some("UV") => Coordinates::Uv,
+            Some("GENERATED") => Coordinates::Generated,
+            Some("OBJECT") => Coordinates::Object,
+            Some(other) => return Err(format!("unknown texture coordinates `{other}` (expected UV, GENERATED or OBJECT)")),
+        };
+        let mapping = d.texture_mapping.map(|(loc, rot, scale)| (Mat3::from_euler(EulerRotation::ZYX, rot.z, rot.y, rot.x), scale, loc));
+        let texture = source.map(|source| ColorTexture { source, coordinates, mapping, tint: d.texture_tint });
         let bump = match d.bump_map.as_deref() {
-            Some(b) => Some(Bump { image: load(b, false)?, strength: d.bump_strength, distance: 1.0 }),
+            Some(b) => Some(Bump {
+                image: load(b, false)?,
+                strength: d.bump_strength,
+                distance: if d.bump_invert { -d.bump_distance } else { d.bump_distance },
+            }),
             None => None,
         };
         Ok(Material {
@@ -54,15 +100,40 @@ impl Material {
             ambient: d.ambient,
             emission: d.emission * d.emission_strength,
             texture,
-            texture_extension: Extension::Repeat,
             bump,
+            lobes: d.lobes.clone(),
         })
     }
 
-    /// Diffuse albedo at the hit: texture × tint.
-    pub fn base_color(&self, si: &SurfaceInteraction, images: &[ImageTexture]) -> Vec3 {
-        match self.texture {
-            Some(t) => images[t as usize].sample(si.uv, self.texture_extension) * self.diffuse,
+    /// The colour texture's value at the hit (tint included), if there is one.
+    /// `object_point` maps the hit to object space and gives the object's bounds, for
+    /// Object and Generated coordinates.
+    pub fn texture_color(&self, si: &SurfaceInteraction, images: &[ImageTexture], object_point: impl Fn() -> (Vec3, Vec3, Vec3)) -> Option<Vec3> {
+        let t = self.texture.as_ref()?;
+        let mut v = match t.coordinates {
+            Coordinates::Uv => si.uv.extend(0.0),
+            Coordinates::Object => object_point().0,
+            Coordinates::Generated => {
+                let (p, lo, hi) = object_point();
+                // A flat extent maps to the middle, as Blender's flat planes have z = 0.5.
+                let size = hi - lo;
+                Vec3::select(size.cmpgt(Vec3::ZERO), (p - lo) / size, Vec3::splat(0.5))
+            }
+        };
+        if let Some((r, s, l)) = t.mapping {
+            v = r * (v * s) + l;
+        }
+        let c = match t.source {
+            TextureSource::Image { image, extension } => images[image as usize].sample(Vec2::new(v.x, v.y), extension),
+            TextureSource::Checker(c) => c.eval(v),
+        };
+        Some(c * t.tint)
+    }
+
+    /// Diffuse albedo at the hit: the texture (times its tint) times the diffuse colour.
+    pub fn base_color(&self, si: &SurfaceInteraction, images: &[ImageTexture], object_point: impl Fn() -> (Vec3, Vec3, Vec3)) -> Vec3 {
+        match self.texture_color(si, images, object_point) {
+            Some(c) => c * self.diffuse,
             None => self.diffuse,
         }
     }

@@ -85,7 +85,7 @@ impl Whitted {
     /// Emission, ambient and direct light from every light (with shadows).
     #[allow(clippy::too_many_arguments)]
     fn local(&self, scene: &Scene, si: &SurfaceInteraction, m: &Material, n: Vec3, ng: Vec3, wo: Vec3, stats: &mut RayStats) -> Vec3 {
-        let albedo = m.base_color(si, &scene.images);
+        let albedo = m.base_color(si, &scene.images, || scene.object_space(si));
         let ambient = match self.world_ambient {
             Some(world) => albedo * world,
             None => m.ambient * self.ambient_light,

@@ -12,6 +12,6 @@ mod transform;
 
 pub use aabb::Aabb;
 pub use frame::Frame;
-pub use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A};
+pub use glam::{EulerRot as EulerRotation, Mat3, Mat4, Vec2, Vec3, Vec3A};
 pub use ray::{offset_ray_origin, Ray};
 pub use transform::Transform;

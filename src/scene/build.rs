@@ -115,6 +115,23 @@ impl Scene {
         self.accel.surface(&self.objects, &self.meshes, ray, hit)
     }
 
+    /// The hit point in its object's space with that object's bounds (for Object and
+    /// Generated texture coordinates). Meshes are stored in world space, so for them it is
+    /// the world point and the mesh's world bounds.
+    pub fn object_space(&self, si: &SurfaceInteraction) -> (Vec3, Vec3, Vec3) {
+        match si.owner {
+            Owner::Object(i) => {
+                let o = &self.objects[i as usize];
+                let b = o.shape.bounds();
+                (o.transform.point_to_object(si.p), b.min, b.max)
+            }
+            Owner::Mesh { mesh, .. } => {
+                let b = self.meshes[mesh as usize].bounds;
+                (si.p, b.min, b.max)
+            }
+        }
+    }
+
     /// The name of the object or mesh a hit belongs to.
     pub fn owner_name(&self, owner: Owner) -> &str {
         match owner {
@@ -193,6 +210,7 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
         triangles: vec![[0, 1, 3], [0, 3, 2]],
         material: 0,
         mirrored: false,
+        bounds: crate::math::Aabb::from_points(&c),
     }))
 }
 
@@ -209,9 +227,11 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc) -> Result<Mesh, SceneError> {
         return Err(err(format!("mesh `{}`: face index {bad} is out of range ({} vertices)", m.name, positions.len())));
     }
     let normal_matrix = Mat3::from_mat4(m.matrix).inverse().transpose();
+    let world: Vec<Vec3> = positions.iter().map(|&p| m.matrix.transform_point3(p)).collect();
     Ok(Mesh {
         name: m.name.clone(),
-        positions: positions.iter().map(|&p| m.matrix.transform_point3(p)).collect(),
+        bounds: crate::math::Aabb::from_points(&world),
+        positions: world,
         normals: normals.iter().map(|&n| (normal_matrix * n).normalize_or_zero()).collect(),
         uvs,
         triangles,

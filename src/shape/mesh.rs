@@ -15,6 +15,8 @@ pub struct Mesh {
     /// The object matrix mirrored space: the winding of the faces is reversed relative to
     /// their outward side.
     pub mirrored: bool,
+    /// World bounds of the vertices (Generated texture coordinates are relative to them).
+    pub bounds: Aabb,
 }
 
 impl Mesh {
