@@ -1,7 +1,11 @@
-//! Scattering helpers shared by the integrators: mirror and Snell directions and exact
-//! dielectric Fresnel. Directions point away from the surface; `n` is on the side of `wo`.
+//! Scattering: mirror and Snell directions, Fresnel, and the closures the path tracer
+//! samples and evaluates (conventions §7). Directions point away from the surface; `n` is on
+//! the side of `wo`. Closures work in the local frame where z is the shading normal.
 
-use crate::math::Vec3;
+use crate::math::{Vec2, Vec3};
+use crate::microfacet::{self as mf, SMOOTH_ALPHA};
+use crate::sampling::{cosine_hemisphere, cosine_hemisphere_pdf};
+use std::f32::consts::FRAC_1_PI;
 
 /// Mirror direction of `wo` about `n`.
 #[inline]
@@ -35,6 +39,349 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     let rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
     let rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
     0.5 * (rs * rs + rp * rp)
+}
+
+/// Schlick's approximation `F0 + (1 − F0)(1 − c)^5` per channel (Principled metal, §7.5).
+#[inline]
+pub fn fresnel_schlick(f0: Vec3, cos: f32) -> Vec3 {
+    let m = (1.0 - cos.clamp(0.0, 1.0)).powi(5);
+    f0 + (Vec3::ONE - f0) * m
+}
+
+/// How a microfacet reflection lobe weighs its facets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fresnel {
+    /// Glossy BSDF: F is the lobe colour, already in the weight.
+    One,
+    Schlick(Vec3),
+    Dielectric(f32),
+}
+
+impl Fresnel {
+    #[inline]
+    fn eval(self, cos: f32) -> Vec3 {
+        match self {
+            Fresnel::One => Vec3::ONE,
+            Fresnel::Schlick(f0) => fresnel_schlick(f0, cos),
+            Fresnel::Dielectric(eta) => Vec3::splat(fresnel_dielectric(cos, eta)),
+        }
+    }
+}
+
+/// One closure of a shading point, in the local frame (z = shading normal on `wo`'s side).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Closure {
+    Diffuse,
+    /// GGX reflection, α = roughness².
+    Reflect {
+        alpha: f32,
+        fresnel: Fresnel,
+    },
+    /// A dielectric interface of relative index `eta` (other side over `wo`'s side). `refl`
+    /// and `trans` tint the two parts; without `fresnel` (Refraction BSDF) all is transmitted.
+    Dielectric {
+        alpha: f32,
+        eta: f32,
+        refl: Vec3,
+        trans: Vec3,
+        fresnel: bool,
+    },
+    /// Straight through, unchanged direction.
+    Transparent,
+}
+
+/// What kind of bounce a sampled direction is, for Blender's per-type bounce limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BounceKind {
+    Diffuse,
+    Glossy,
+    Transmission,
+    Transparent,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lobe {
+    pub weight: Vec3,
+    pub closure: Closure,
+}
+
+/// A sampled direction with `weight = f·|cos θi|/pdf`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BsdfSample {
+    pub wi: Vec3,
+    pub weight: Vec3,
+    /// Solid-angle pdf; meaningless for `delta` samples.
+    pub pdf: f32,
+    pub delta: bool,
+    pub kind: BounceKind,
+}
+
+pub const MAX_LOBES: usize = 8;
+
+/// The closures of one shading point: a fixed array, so building one never allocates.
+#[derive(Clone, Copy, Debug)]
+pub struct Bsdf {
+    lobes: [Lobe; MAX_LOBES],
+    /// Selection probability of each lobe for sampling (sums to 1 when `n > 0`).
+    select: [f32; MAX_LOBES],
+    n: usize,
+}
+
+impl Default for Bsdf {
+    fn default() -> Self {
+        let empty = Lobe {
+            weight: Vec3::ZERO,
+            closure: Closure::Diffuse,
+        };
+        Bsdf {
+            lobes: [empty; MAX_LOBES],
+            select: [0.0; MAX_LOBES],
+            n: 0,
+        }
+    }
+}
+
+impl Bsdf {
+    /// Adds a lobe (ignored when black or when the array is full).
+    pub fn push(&mut self, weight: Vec3, closure: Closure) {
+        if self.n < MAX_LOBES && weight.max_element() > 0.0 {
+            self.lobes[self.n] = Lobe { weight, closure };
+            self.n += 1;
+        }
+    }
+
+    pub fn lobes(&self) -> &[Lobe] {
+        &self.lobes[..self.n]
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Whether every lobe is a delta distribution (no light sampling possible).
+    pub fn all_delta(&self) -> bool {
+        self.lobes().iter().all(|l| is_delta(&l.closure))
+    }
+
+    /// Fixes the lobe-selection probabilities: proportional to each lobe's weight.
+    pub fn finish(&mut self) {
+        let total: f32 = self.lobes().iter().map(|l| l.weight.element_sum()).sum();
+        for i in 0..self.n {
+            self.select[i] = self.lobes[i].weight.element_sum() / total;
+        }
+    }
+
+    /// `f(wo, wi)` summed over non-delta lobes, and the pdf of sampling `wi` with
+    /// [`Bsdf::sample`] (delta lobes excluded).
+    pub fn eval(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        let (mut f, mut pdf) = (Vec3::ZERO, 0.0);
+        for i in 0..self.n {
+            let l = &self.lobes[i];
+            let (fl, pl) = eval_closure(&l.closure, wo, wi);
+            f += l.weight * fl;
+            pdf += self.select[i] * pl;
+        }
+        (f, pdf)
+    }
+
+    /// Samples a direction: a lobe by `u_lobe`, a direction in it by `u`.
+    pub fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
+        if self.n == 0 {
+            return None;
+        }
+        let mut i = 0;
+        let mut acc = self.select[0];
+        while u_lobe >= acc && i + 1 < self.n {
+            i += 1;
+            acc += self.select[i];
+        }
+        let lobe = &self.lobes[i];
+        // Reuse the part of `u_lobe` inside the chosen interval for the R/T choice.
+        let u_rt = ((u_lobe - (acc - self.select[i])) / self.select[i]).clamp(0.0, 0.999_999);
+        let s = sample_closure(&lobe.closure, wo, u_rt, u)?;
+        if s.delta {
+            return Some(BsdfSample {
+                weight: lobe.weight * s.weight / self.select[i],
+                pdf: f32::INFINITY,
+                ..s
+            });
+        }
+        let (f, pdf) = self.eval(wo, s.wi);
+        if pdf <= 0.0 {
+            return None;
+        }
+        Some(BsdfSample {
+            weight: f * (s.wi.z.abs() / pdf),
+            pdf,
+            ..s
+        })
+    }
+}
+
+fn is_delta(c: &Closure) -> bool {
+    match *c {
+        Closure::Diffuse => false,
+        Closure::Reflect { alpha, .. } | Closure::Dielectric { alpha, .. } => alpha < SMOOTH_ALPHA,
+        Closure::Transparent => true,
+    }
+}
+
+/// Value (without cos) and pdf of one closure; 0 for delta closures.
+fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+    match *c {
+        Closure::Diffuse => {
+            if wi.z <= 0.0 || wo.z <= 0.0 {
+                return (Vec3::ZERO, 0.0);
+            }
+            (Vec3::splat(FRAC_1_PI), cosine_hemisphere_pdf(wi.z))
+        }
+        Closure::Reflect { alpha, fresnel } => {
+            if alpha < SMOOTH_ALPHA || wi.z <= 0.0 || wo.z <= 0.0 {
+                return (Vec3::ZERO, 0.0);
+            }
+            let h = (wi + wo).normalize();
+            let f = fresnel.eval(wo.dot(h)) * mf::reflection(wi, wo, alpha);
+            (f, mf::reflection_pdf(wi, wo, alpha))
+        }
+        Closure::Dielectric {
+            alpha,
+            eta,
+            refl,
+            trans,
+            fresnel,
+        } => {
+            if alpha < SMOOTH_ALPHA || wo.z <= 0.0 || wi.z == 0.0 {
+                return (Vec3::ZERO, 0.0);
+            }
+            eval_rough_dielectric(wo, wi, alpha, eta, refl, trans, fresnel)
+        }
+        Closure::Transparent => (Vec3::ZERO, 0.0),
+    }
+}
+
+/// Probability of choosing reflection at a facet with Fresnel `f`.
+#[inline]
+fn reflect_probability(f: f32, refl: Vec3, trans: Vec3) -> f32 {
+    let (r, t) = (f * refl.element_sum(), (1.0 - f) * trans.element_sum());
+    if r + t <= 0.0 {
+        0.0
+    } else {
+        r / (r + t)
+    }
+}
+
+#[inline]
+fn facet_fresnel(cos: f32, eta: f32, fresnel: bool) -> f32 {
+    if fresnel {
+        fresnel_dielectric(cos, eta)
+    } else {
+        0.0
+    }
+}
+
+/// Rough dielectric (Walter et al. 2007) without the 1/η² radiance scaling (§7.6): the
+/// transmission term is written so that `f·|cos θi|/pdf = (1−F)·G2/G1` under VNDF sampling.
+fn eval_rough_dielectric(
+    wo: Vec3,
+    wi: Vec3,
+    alpha: f32,
+    eta: f32,
+    refl: Vec3,
+    trans: Vec3,
+    fresnel: bool,
+) -> (Vec3, f32) {
+    if wi.z > 0.0 {
+        let h = (wi + wo).normalize();
+        let f = facet_fresnel(wo.dot(h), eta, fresnel);
+        let pr = reflect_probability(f, refl, trans);
+        let value = refl * (f * mf::reflection(wi, wo, alpha));
+        return (value, pr * mf::reflection_pdf(wi, wo, alpha));
+    }
+    let mut h = (wo + eta * wi).normalize();
+    if h.z < 0.0 {
+        h = -h;
+    }
+    let (oh, ih) = (wo.dot(h), wi.dot(h));
+    // Both directions must see the facet from their own side.
+    if oh <= 0.0 || ih >= 0.0 {
+        return (Vec3::ZERO, 0.0);
+    }
+    let f = facet_fresnel(oh, eta, fresnel);
+    let pt = 1.0 - reflect_probability(f, refl, trans);
+    let denom = (oh + eta * ih) * (oh + eta * ih);
+    let jacobian = eta * eta * ih.abs() / denom;
+    let dg = mf::d(h, alpha) * mf::g2(wi, wo, alpha);
+    let value = trans * ((1.0 - f) * dg * oh * ih.abs() * eta * eta / (wo.z * wi.z.abs() * denom));
+    (value, pt * mf::pdf_vndf(wo, h, alpha) * jacobian)
+}
+
+/// Samples one closure. For delta closures `weight` is `f·cos/pdf` of the closure alone.
+fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSample> {
+    let lobe = |wi: Vec3, kind| BsdfSample {
+        wi,
+        weight: Vec3::ZERO,
+        pdf: 0.0,
+        delta: false,
+        kind,
+    };
+    match *c {
+        Closure::Diffuse => Some(lobe(cosine_hemisphere(u), BounceKind::Diffuse)),
+        Closure::Reflect { alpha, fresnel } => {
+            if alpha < SMOOTH_ALPHA {
+                let wi = Vec3::new(-wo.x, -wo.y, wo.z);
+                return Some(BsdfSample {
+                    weight: fresnel.eval(wo.z),
+                    delta: true,
+                    ..lobe(wi, BounceKind::Glossy)
+                });
+            }
+            let h = mf::sample_vndf(wo, alpha, u);
+            let wi = reflect(wo, h);
+            (wi.z > 0.0).then(|| lobe(wi, BounceKind::Glossy))
+        }
+        Closure::Dielectric {
+            alpha,
+            eta,
+            refl,
+            trans,
+            fresnel,
+        } => {
+            let h = if alpha < SMOOTH_ALPHA {
+                Vec3::Z
+            } else {
+                mf::sample_vndf(wo, alpha, u)
+            };
+            let f = facet_fresnel(wo.dot(h), eta, fresnel);
+            let pr = reflect_probability(f, refl, trans);
+            let (wi, kind, w) = if u_rt < pr {
+                (reflect(wo, h), BounceKind::Glossy, refl * (f / pr))
+            } else {
+                (
+                    refract(wo, h, eta)?,
+                    BounceKind::Transmission,
+                    trans * ((1.0 - f) / (1.0 - pr)),
+                )
+            };
+            if alpha < SMOOTH_ALPHA {
+                return Some(BsdfSample {
+                    weight: w,
+                    delta: true,
+                    ..lobe(wi, kind)
+                });
+            }
+            let ok = if kind == BounceKind::Glossy {
+                wi.z > 0.0
+            } else {
+                wi.z < 0.0
+            };
+            ok.then(|| lobe(wi, kind))
+        }
+        Closure::Transparent => Some(BsdfSample {
+            weight: Vec3::ONE,
+            delta: true,
+            ..lobe(-wo, BounceKind::Transparent)
+        }),
+    }
 }
 
 #[cfg(test)]

@@ -29,3 +29,6 @@ pub mod texture;
 pub mod light;
 pub mod material;
 pub mod bsdf;
+pub mod lobe;
+pub mod microfacet;
+pub mod sampling;

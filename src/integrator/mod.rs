@@ -1,9 +1,11 @@
 //! Integrators: from a camera ray to the value stored in the film.
 
 mod normals;
+mod path;
 mod whitted;
 
 pub use normals::Normals;
+pub use path::{Bounces, PathTracer};
 pub use whitted::Whitted;
 
 use crate::accel::TraversalStats;
@@ -54,6 +56,7 @@ impl RayStats {
 pub enum Integrator {
     Normals(Normals),
     Whitted(Whitted),
+    Path(PathTracer),
 }
 
 impl Integrator {
@@ -62,7 +65,7 @@ impl Integrator {
         match kind {
             IntegratorKind::Normals => Ok(Integrator::Normals(Normals::new(scene))),
             IntegratorKind::Whitted => Ok(Integrator::Whitted(Whitted::new(scene, max_depth))),
-            IntegratorKind::Path => Err("the path integrator is not implemented yet; use --integrator whitted or normals".to_string()),
+            IntegratorKind::Path => Ok(Integrator::Path(PathTracer::new(scene))),
         }
     }
 
@@ -76,6 +79,7 @@ impl Integrator {
         match self {
             Integrator::Normals(n) => n.li(scene, ray, rng, stats),
             Integrator::Whitted(w) => w.li(scene, ray, stats),
+            Integrator::Path(p) => p.li(scene, ray, rng, stats),
         }
     }
 }

@@ -1,0 +1,267 @@
+//! Isotropic GGX microfacets as Cycles uses them (conventions §7): α = roughness²,
+//! height-correlated Smith masking, visible-normal sampling, and the directional-albedo
+//! tables behind the multiscatter energy compensation (§7.3) and Principled layering (§7.5).
+//! Directions are local (z = normal).
+
+use crate::bsdf::fresnel_dielectric;
+use crate::math::{Vec2, Vec3};
+use std::f32::consts::PI;
+use std::sync::OnceLock;
+
+/// Below this α a lobe is treated as a perfect mirror / smooth interface.
+pub const SMOOTH_ALPHA: f32 = 1e-4;
+
+#[inline]
+pub fn d(h: Vec3, alpha: f32) -> f32 {
+    let a2 = alpha * alpha;
+    let c2 = h.z * h.z;
+    let t = c2 * (a2 - 1.0) + 1.0;
+    a2 / (PI * t * t)
+}
+
+#[inline]
+pub fn lambda(w: Vec3, alpha: f32) -> f32 {
+    let c2 = w.z * w.z;
+    if c2 <= 0.0 {
+        return f32::INFINITY;
+    }
+    let tan2 = ((1.0 - c2) / c2).max(0.0);
+    0.5 * ((1.0 + alpha * alpha * tan2).sqrt() - 1.0)
+}
+
+#[inline]
+pub fn g1(w: Vec3, alpha: f32) -> f32 {
+    1.0 / (1.0 + lambda(w, alpha))
+}
+
+/// Height-correlated Smith G2.
+#[inline]
+pub fn g2(wi: Vec3, wo: Vec3, alpha: f32) -> f32 {
+    1.0 / (1.0 + lambda(wi, alpha) + lambda(wo, alpha))
+}
+
+/// A visible normal for `wo` (Heitz 2018, "Sampling the GGX Distribution of Visible
+/// Normals"); `wo.z > 0`.
+pub fn sample_vndf(wo: Vec3, alpha: f32, u: Vec2) -> Vec3 {
+    let vh = Vec3::new(alpha * wo.x, alpha * wo.y, wo.z).normalize();
+    let len2 = vh.x * vh.x + vh.y * vh.y;
+    let t1 = if len2 > 0.0 {
+        Vec3::new(-vh.y, vh.x, 0.0) / len2.sqrt()
+    } else {
+        Vec3::X
+    };
+    let t2 = vh.cross(t1);
+    let r = u.x.sqrt();
+    let phi = 2.0 * PI * u.y;
+    let p1 = r * phi.cos();
+    let s = 0.5 * (1.0 + vh.z);
+    let p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * r * phi.sin();
+    let nh = t1 * p1 + t2 * p2 + vh * (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
+    Vec3::new(alpha * nh.x, alpha * nh.y, nh.z.max(1e-6)).normalize()
+}
+
+/// Density of [`sample_vndf`] over half vectors.
+#[inline]
+pub fn pdf_vndf(wo: Vec3, h: Vec3, alpha: f32) -> f32 {
+    if wo.z <= 0.0 {
+        return 0.0;
+    }
+    g1(wo, alpha) * wo.dot(h).max(0.0) * d(h, alpha) / wo.z
+}
+
+/// Single-scatter reflection without Fresnel: `D·G2/(4 cos θi cos θo)`.
+#[inline]
+pub fn reflection(wi: Vec3, wo: Vec3, alpha: f32) -> f32 {
+    if wi.z <= 0.0 || wo.z <= 0.0 {
+        return 0.0;
+    }
+    let h = (wi + wo).normalize();
+    d(h, alpha) * g2(wi, wo, alpha) / (4.0 * wi.z * wo.z)
+}
+
+/// Solid-angle pdf of reflection directions from VNDF sampling.
+#[inline]
+pub fn reflection_pdf(wi: Vec3, wo: Vec3, alpha: f32) -> f32 {
+    if wi.z <= 0.0 || wo.z <= 0.0 {
+        return 0.0;
+    }
+    let h = (wi + wo).normalize();
+    pdf_vndf(wo, h, alpha) / (4.0 * wo.dot(h).abs().max(1e-8))
+}
+
+const N_MU: usize = 32;
+const N_ALPHA: usize = 32;
+const N_F0: usize = 8;
+/// √F0 spanned by the dielectric table (IOR up to ≈ 4).
+const MAX_SQRT_F0: f32 = 0.6;
+
+struct Tables {
+    /// E(μ, α), F = 1.
+    e: Vec<f32>,
+    /// E_avg(α) = 2∫E μ dμ.
+    e_avg: Vec<f32>,
+    /// E_F(μ, α, √F0): albedo with exact dielectric Fresnel at η(F0).
+    e_f: Vec<f32>,
+}
+
+fn axis(i: usize, n: usize) -> f32 {
+    i as f32 / (n - 1) as f32
+}
+
+fn eta_from_sqrt_f0(s: f32) -> f32 {
+    let s = s.min(0.999);
+    (1.0 + s) / (1.0 - s)
+}
+
+/// Monte Carlo directional albedo with stratified VNDF samples (f·cos/pdf = F·G2/G1).
+fn albedo(mu: f32, alpha: f32, eta: Option<f32>, n: usize) -> f32 {
+    let mu = mu.max(1e-3);
+    let alpha = alpha.max(SMOOTH_ALPHA);
+    let wo = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+    let mut sum = 0.0;
+    for i in 0..n * n {
+        let u = Vec2::new(((i % n) as f32 + 0.5) / n as f32, ((i / n) as f32 + 0.5) / n as f32);
+        let h = sample_vndf(wo, alpha, u);
+        let wi = 2.0 * wo.dot(h) * h - wo;
+        if wi.z <= 0.0 {
+            continue;
+        }
+        let f = eta.map_or(1.0, |e| fresnel_dielectric(wo.dot(h), e));
+        sum += f * g2(wi, wo, alpha) / g1(wo, alpha);
+    }
+    sum / (n * n) as f32
+}
+
+fn tables() -> &'static Tables {
+    static T: OnceLock<Tables> = OnceLock::new();
+    T.get_or_init(|| {
+        let mut e = vec![0.0; N_MU * N_ALPHA];
+        for a in 0..N_ALPHA {
+            for m in 0..N_MU {
+                e[a * N_MU + m] = albedo(axis(m, N_MU), axis(a, N_ALPHA), None, 32);
+            }
+        }
+        let e_avg = (0..N_ALPHA)
+            .map(|a| {
+                // 2∫E μ dμ by the trapezoid rule on the μ grid.
+                let f = |m: usize| e[a * N_MU + m] * axis(m, N_MU);
+                let s: f32 = (0..N_MU - 1).map(|m| 0.5 * (f(m) + f(m + 1))).sum();
+                2.0 * s / (N_MU - 1) as f32
+            })
+            .collect();
+        let mut e_f = vec![0.0; N_MU * N_ALPHA * N_F0];
+        for s in 0..N_F0 {
+            let eta = eta_from_sqrt_f0(axis(s, N_F0) * MAX_SQRT_F0);
+            for a in 0..N_ALPHA {
+                for m in 0..N_MU {
+                    e_f[(s * N_ALPHA + a) * N_MU + m] = albedo(axis(m, N_MU), axis(a, N_ALPHA), Some(eta), 16);
+                }
+            }
+        }
+        Tables { e, e_avg, e_f }
+    })
+}
+
+/// Position of `x ∈ [0,1]` on an `n`-point grid: lower index and weight of the upper one.
+#[inline]
+fn cell(x: f32, n: usize) -> (usize, f32) {
+    let t = x.clamp(0.0, 1.0) * (n - 1) as f32;
+    let i = (t as usize).min(n - 2);
+    (i, t - i as f32)
+}
+
+#[inline]
+fn bilinear(t: &[f32], mu: f32, alpha: f32) -> f32 {
+    let (m, fm) = cell(mu, N_MU);
+    let (a, fa) = cell(alpha, N_ALPHA);
+    let at = |a: usize, m: usize| t[a * N_MU + m];
+    let lo = at(a, m) * (1.0 - fm) + at(a, m + 1) * fm;
+    let hi = at(a + 1, m) * (1.0 - fm) + at(a + 1, m + 1) * fm;
+    lo * (1.0 - fa) + hi * fa
+}
+
+/// Directional albedo of single-scatter GGX with F = 1.
+pub fn albedo_e(mu: f32, alpha: f32) -> f32 {
+    bilinear(&tables().e, mu, alpha).clamp(1e-3, 1.0)
+}
+
+pub fn albedo_avg(alpha: f32) -> f32 {
+    let (a, fa) = cell(alpha, N_ALPHA);
+    let t = &tables().e_avg;
+    (t[a] * (1.0 - fa) + t[a + 1] * fa).clamp(1e-3, 1.0)
+}
+
+/// Directional albedo of single-scatter GGX reflection with dielectric Fresnel of `eta`.
+pub fn albedo_dielectric(mu: f32, alpha: f32, eta: f32) -> f32 {
+    let s = ((eta - 1.0) / (eta + 1.0)).abs() / MAX_SQRT_F0;
+    let (i, fs) = cell(s, N_F0);
+    let t = &tables().e_f;
+    let stride = N_MU * N_ALPHA;
+    let lo = bilinear(&t[i * stride..(i + 1) * stride], mu, alpha);
+    let hi = bilinear(&t[(i + 1) * stride..(i + 2) * stride], mu, alpha);
+    lo * (1.0 - fs) + hi * fs
+}
+
+/// Cycles' multiscatter factor `1 + F_ms·(1 − E(μo))/E(μo)` (§7.3) for mean Fresnel `f_avg`.
+#[inline]
+pub fn multiscatter(mu_o: f32, alpha: f32, f_avg: Vec3) -> Vec3 {
+    if alpha < SMOOTH_ALPHA {
+        return Vec3::ONE;
+    }
+    let e = albedo_e(mu_o, alpha);
+    let ea = albedo_avg(alpha);
+    let f_ms = f_avg * ea / (Vec3::ONE - f_avg * (1.0 - ea));
+    Vec3::ONE + f_ms * ((1.0 - e) / e)
+}
+
+/// Hemispherical average of dielectric Fresnel, `2∫F(μ)μ dμ` (midpoint rule in μ²).
+pub fn fresnel_avg(eta: f32) -> f32 {
+    const N: usize = 16;
+    (0..N)
+        .map(|i| fresnel_dielectric((((i as f32) + 0.5) / N as f32).sqrt(), eta))
+        .sum::<f32>()
+        / N as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn albedo_matches_the_measured_multiscatter_ratio() {
+        // §7.3: α = 0.25, white: ratio 1/E(μo) = 1.0919 / 1.1055 / 1.1586 at μo 1 / .871 / .541
+        for (mu, want) in [(1.0, 1.0919), (0.871, 1.1055), (0.541, 1.1586)] {
+            let got = multiscatter(mu, 0.25, Vec3::ONE).x;
+            assert!((got - want).abs() < 0.004, "μ {mu}: {got} vs {want}");
+        }
+        assert!((albedo_avg(0.25) - 0.8823).abs() < 0.004, "{}", albedo_avg(0.25));
+        let half = multiscatter(1.0, 0.25, Vec3::splat(0.5)).x;
+        assert!((half - 1.0431).abs() < 0.003, "{half}");
+    }
+
+    #[test]
+    fn vndf_pdf_integrates_to_one() {
+        let wo = Vec3::new(0.6, 0.0, 0.8);
+        let alpha = 0.3;
+        // ∫ pdf_h dω_h over the hemisphere by a uniform-hemisphere grid
+        let n = 400;
+        let mut s = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                let z = (i as f32 + 0.5) / n as f32;
+                let phi = 2.0 * PI * (j as f32 + 0.5) / n as f32;
+                let r = (1.0 - z * z).sqrt();
+                let h = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+                s += pdf_vndf(wo, h, alpha);
+            }
+        }
+        let integral = s * 2.0 * PI / (n * n) as f32;
+        assert!((integral - 1.0).abs() < 0.01, "{integral}");
+    }
+
+    #[test]
+    fn dielectric_average_fresnel() {
+        // §7.5: F_avg = 0.0918 for η = 1.5
+        assert!((fresnel_avg(1.5) - 0.0918).abs() < 0.001, "{}", fresnel_avg(1.5));
+    }
+}

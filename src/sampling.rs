@@ -1,0 +1,117 @@
+//! Pure warps from the unit square to directions and points, each paired with its pdf.
+//! Directions are in a local frame whose `z` is the normal (or cone axis).
+
+use crate::math::{Vec2, Vec3};
+use std::f32::consts::{FRAC_1_PI, PI};
+
+/// Shirley–Chiu concentric map of the square onto the unit disk (keeps strata compact).
+#[inline]
+pub fn concentric_disk(u: Vec2) -> Vec2 {
+    let (a, b) = (2.0 * u.x - 1.0, 2.0 * u.y - 1.0);
+    if a == 0.0 && b == 0.0 {
+        return Vec2::ZERO;
+    }
+    let (r, phi) = if a.abs() > b.abs() {
+        (a, PI / 4.0 * (b / a))
+    } else {
+        (b, PI / 2.0 - PI / 4.0 * (a / b))
+    };
+    Vec2::new(r * phi.cos(), r * phi.sin())
+}
+
+/// Cosine-weighted hemisphere (Malley's method); pdf `cos θ / π`.
+#[inline]
+pub fn cosine_hemisphere(u: Vec2) -> Vec3 {
+    let d = concentric_disk(u);
+    Vec3::new(d.x, d.y, (1.0 - d.length_squared()).max(0.0).sqrt())
+}
+
+#[inline]
+pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
+    cos_theta.max(0.0) * FRAC_1_PI
+}
+
+/// Uniform direction on the unit sphere; pdf `1/(4π)`.
+#[inline]
+pub fn uniform_sphere(u: Vec2) -> Vec3 {
+    let z = 1.0 - 2.0 * u.x;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = 2.0 * PI * u.y;
+    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+}
+
+pub const UNIFORM_SPHERE_PDF: f32 = 0.25 * FRAC_1_PI;
+
+/// Uniform direction in the cone `cos θ ≥ cos_max` around +z; pdf [`uniform_cone_pdf`].
+#[inline]
+pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
+    let z = 1.0 - u.x * (1.0 - cos_max);
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = 2.0 * PI * u.y;
+    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+}
+
+#[inline]
+pub fn uniform_cone_pdf(cos_max: f32) -> f32 {
+    1.0 / (2.0 * PI * (1.0 - cos_max))
+}
+
+/// Solid-angle pdf of a point sampled with area density `1/area` on a surface at distance
+/// `dist` whose normal makes cosine `cos_surface` with the direction.
+#[inline]
+pub fn area_to_solid_angle(area: f32, dist: f32, cos_surface: f32) -> f32 {
+    if cos_surface <= 0.0 || area <= 0.0 {
+        return 0.0;
+    }
+    dist * dist / (cos_surface * area)
+}
+
+/// Veach's power heuristic (β = 2) for two strategies with pdfs `a` (the one used) and `b`.
+#[inline]
+pub fn power_heuristic(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 <= 0.0 || !a2.is_finite() {
+        return 1.0;
+    }
+    a2 / (a2 + b2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(n: u32) -> impl Iterator<Item = Vec2> {
+        (0..n * n).map(move |i| Vec2::new(((i % n) as f32 + 0.5) / n as f32, ((i / n) as f32 + 0.5) / n as f32))
+    }
+
+    #[test]
+    fn warps_integrate_to_their_pdf() {
+        // ∫ 1/pdf over samples estimates the domain's solid angle.
+        let n = 256;
+        let count = (n * n) as f32;
+        let hemi: f32 = grid(n)
+            .map(|u| 1.0 / cosine_hemisphere_pdf(cosine_hemisphere(u).z))
+            .sum::<f32>()
+            / count;
+        assert!((hemi - 2.0 * PI).abs() < 0.05 * 2.0 * PI, "{hemi}");
+        let cos_max = 0.8;
+        let cone: f32 = grid(n)
+            .map(|u| uniform_cone(u, cos_max))
+            .filter(|d| d.z >= cos_max - 1e-5)
+            .count() as f32;
+        assert_eq!(cone, count);
+        assert!((1.0 / uniform_cone_pdf(cos_max) - 2.0 * PI * 0.2).abs() < 1e-5);
+        let mean_z: f32 = grid(n).map(|u| uniform_sphere(u).z).sum::<f32>() / count;
+        assert!(mean_z.abs() < 1e-3);
+        for u in grid(16) {
+            assert!((cosine_hemisphere(u).length() - 1.0).abs() < 1e-5);
+            assert!(concentric_disk(u).length() <= 1.0 + 1e-6);
+        }
+    }
+
+    #[test]
+    fn power_heuristic_is_a_partition() {
+        assert!((power_heuristic(1.0, 3.0) + power_heuristic(3.0, 1.0) - 1.0).abs() < 1e-6);
+        assert_eq!(power_heuristic(1.0, 0.0), 1.0);
+    }
+}
