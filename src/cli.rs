@@ -276,6 +276,15 @@ fn display_for(scene: &Scene, view: Option<ViewTransform>, exposure: Option<f32>
     Ok(Display::new(view).with_exposure(ev).with_gamma(if s.gamma > 0.0 { s.gamma } else { 1.0 }))
 }
 
+/// Prints a line on stdout. A closed pipe (`raytracer info … | head`) ends the output
+/// quietly instead of panicking as `println!` would.
+fn say(line: &str) -> Result<()> {
+    match writeln!(std::io::stdout(), "{line}") {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        r => r.map_err(other),
+    }
+}
+
 fn info_command(path: &Path, json: bool) -> Result<()> {
     let parsed = load(Some(path), json)?;
     let scene = Scene::build(&parsed.desc, BuildOptions::default()).map_err(bad)?;
@@ -294,15 +303,15 @@ fn info_command(path: &Path, json: bool) -> Result<()> {
         "warnings": parsed.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
     });
     if json {
-        println!("{}", serde_json::to_string_pretty(&info).map_err(other)?);
+        say(&serde_json::to_string_pretty(&info).map_err(other)?)?;
     } else {
         for (k, v) in info.as_object().expect("json object") {
             if k != "warnings" {
-                println!("{k:<10} {v}");
+                say(&format!("{k:<10} {v}"))?;
             }
         }
         for c in &scene.cameras {
-            println!("camera `{}`: {}x{}, {} mm lens", c.name, c.resolution.0, c.resolution.1, c.focal_mm);
+            say(&format!("camera `{}`: {}x{}, {} mm lens", c.name, c.resolution.0, c.resolution.1, c.focal_mm))?;
         }
     }
     Ok(())
@@ -321,9 +330,7 @@ fn compare_command(reference: &Path, test: &Path, diff: Option<&Path>, width: Op
         r = r.resize(t.width, t.height);
     }
     let f = flip(&r, &t, DEFAULT_PPD);
-    println!("FLIP {:.4}", f.mean);
-    println!("PSNR {:.2} dB", psnr(&r, &t));
-    println!("SSIM {:.4}", ssim(&r, &t));
+    say(&format!("FLIP {:.4}\nPSNR {:.2} dB\nSSIM {:.4}", f.mean, psnr(&r, &t), ssim(&r, &t)))?;
     if let Some(d) = diff {
         let format = Format::from_path(d, false).map_err(bad)?;
         image_io::write_rgb8(d, &flip_heatmap(&f.error_map, t.width, t.height), format).map_err(other)?;

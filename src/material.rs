@@ -46,6 +46,11 @@ pub struct Bump {
 pub struct Material {
     /// Diffuse albedo; multiplied by the colour texture when there is one.
     pub diffuse: Vec3,
+    /// Weights of the diffuse and specular terms of the local BRDF: the Mix shader factor
+    /// between Blender's Diffuse and Glossy (from the lobes, or recovered from the seed's
+    /// `reflectivity = 0.15 × factor`).
+    pub diffuse_weight: f32,
+    pub specular_weight: f32,
     pub specular: Vec3,
     /// Blinn-Phong exponent.
     pub shininess: f32,
@@ -90,10 +95,13 @@ impl Material {
             }),
             None => None,
         };
+        let (diffuse_weight, specular_weight) = lobe_weights(d);
         Ok(Material {
             diffuse: d.diffuse,
+            diffuse_weight,
+            specular_weight,
             specular: d.specular,
-            shininess: d.shininess.max(0.0),
+            shininess: blinn_phong_exponent(d),
             reflectivity: d.reflectivity.clamp(0.0, 1.0),
             transparency: d.transparency.clamp(0.0, 1.0),
             ior: if d.refractive_index > 0.0 { d.refractive_index } else { 1.0 },
@@ -164,6 +172,59 @@ impl Material {
         let bumped = (n - b.distance * grad).normalize_or(n);
         n.lerp(bumped, b.strength.clamp(0.0, 1.0)).normalize_or(n)
     }
+}
+
+/// Diffuse and specular weights of the Whitted BRDF. With lobes: the summed weights of
+/// the diffuse-like and glossy-like lobes. Without (the seed's files): the seed exporter
+/// wrote `reflectivity = 0.15 × mix factor` for its Diffuse/Glossy mix, so the factor is
+/// recovered from it; a file with no reflectivity keeps the report's full-weight BRDF.
+fn lobe_weights(d: &MaterialDesc) -> (f32, f32) {
+    use crate::scene::desc::LobeKind;
+    if d.lobes.is_empty() {
+        if d.reflectivity <= 0.0 {
+            return (1.0, 1.0);
+        }
+        let f = (d.reflectivity / 0.15).min(1.0);
+        return (1.0 - f, f);
+    }
+    let (mut wd, mut ws) = (0.0, 0.0);
+    for l in &d.lobes {
+        match &l.kind {
+            LobeKind::Diffuse { .. } => wd += l.weight,
+            LobeKind::Glossy { .. } => ws += l.weight,
+            LobeKind::Principled(p) => {
+                wd += l.weight * (1.0 - p.metallic) * (1.0 - p.transmission);
+                ws += l.weight;
+            }
+            _ => {}
+        }
+    }
+    (wd, ws)
+}
+
+/// The Blinn-Phong exponent. Blender's glossy lobe is GGX with α = roughness², and a
+/// normalised Blinn-Phong lobe has the same peak and width as a microfacet lobe of that α
+/// for `n = 2/α² − 2` (Walter et al. 2007). The roughness is the glossy lobes' (exporter) or
+/// `1 − material_glossiness` (the seed's exporter wrote glossiness = 1 − roughness); the
+/// file's `material_shininess` is used when neither says anything.
+fn blinn_phong_exponent(d: &MaterialDesc) -> f32 {
+    use crate::scene::desc::LobeKind;
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for l in &d.lobes {
+        if let LobeKind::Glossy { roughness } | LobeKind::Principled(crate::scene::desc::PrincipledDesc { roughness, .. }) = l.kind {
+            sum += l.weight * roughness;
+            weight += l.weight;
+        }
+    }
+    let roughness = if weight > 0.0 {
+        sum / weight
+    } else if d.glossiness > 0.0 {
+        1.0 - d.glossiness.min(1.0)
+    } else {
+        return d.shininess.max(0.0);
+    };
+    let alpha = (roughness * roughness).max(1e-3);
+    (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1e6)
 }
 
 /// Rec.709 luminance, Cycles' colour-to-float conversion.

@@ -104,7 +104,7 @@ impl Whitted {
             }
             let h = (inc.wi + wo).normalize();
             let specular = m.specular * ((m.shininess + 8.0) / (8.0 * PI) * n.dot(h).max(0.0).powf(m.shininess));
-            l += (albedo / PI + specular) * inc.irradiance * (cos * visibility);
+            l += (m.diffuse_weight * albedo / PI + m.specular_weight * specular) * inc.irradiance * (cos * visibility);
         }
         l
     }
