@@ -50,6 +50,33 @@ pub struct SettingsDesc {
     pub diffuse_bounces: u32,
     pub glossy_bounces: u32,
     pub transmission_bounces: u32,
+    pub transparent_bounces: u32,
+    /// View transform as written (`AgX`, `Standard`, `Filmic`, `Raw`, …); `None` when the
+    /// file does not say (the renderer then uses AgX, Blender's default).
+    pub view_transform: Option<String>,
+    /// View look as written (`None` for Blender's "None" look is kept as `Some("None")`).
+    pub look: Option<String>,
+    /// View exposure in stops.
+    pub exposure: f32,
+    /// Display gamma.
+    pub gamma: f32,
+    /// Samples per pixel.
+    pub samples: u32,
+    /// Cycles sample clamps; 0 disables a clamp.
+    pub clamp_direct: f32,
+    pub clamp_indirect: f32,
+    /// Pixel filter width in pixels (Blackman–Harris).
+    pub filter_width: f32,
+    /// Cycles "Filter Glossy".
+    pub blur_glossy: f32,
+    pub caustics_reflective: bool,
+    pub caustics_refractive: bool,
+    /// Render motion blur.
+    pub motion_blur: bool,
+    /// Shutter length in frames.
+    pub motion_blur_shutter: f32,
+    /// Cycles film exposure, a linear multiplier.
+    pub film_exposure: f32,
     /// Keys the renderer does not interpret yet but keeps (name, numbers or words).
     pub extra: Vec<(String, Vec<String>)>,
 }
@@ -69,6 +96,21 @@ impl Default for SettingsDesc {
             diffuse_bounces: 4,
             glossy_bounces: 4,
             transmission_bounces: 12,
+            transparent_bounces: 8,
+            view_transform: None,
+            look: None,
+            exposure: 0.0,
+            gamma: 1.0,
+            samples: 64,
+            clamp_direct: 0.0,
+            clamp_indirect: 10.0,
+            filter_width: 1.5,
+            blur_glossy: 1.0,
+            caustics_reflective: true,
+            caustics_refractive: true,
+            motion_blur: false,
+            motion_blur_shutter: 0.5,
+            film_exposure: 1.0,
             extra: Vec::new(),
         }
     }
@@ -144,6 +186,13 @@ pub struct LightDesc {
     pub soft_size: f32,
     /// Full object matrix when the file gives one (area light orientation).
     pub matrix: Option<Mat4>,
+    /// Sun angular diameter, radians, as written (`soft_size` of a sun holds the same).
+    pub angle: f32,
+    /// Power multiplier 2^exposure (not folded into `power`).
+    pub exposure: f32,
+    pub use_soft_falloff: bool,
+    /// The light's own surface is seen by camera rays.
+    pub visible_camera: bool,
 }
 
 /// The material keys every object section accepts (`material_*`).
@@ -162,8 +211,65 @@ pub struct MaterialDesc {
     pub bump_strength: f32,
     pub emission: Vec3,
     pub emission_strength: f32,
+    /// Our exporter's exact description: the leaves of the material's Mix/Add shader tree
+    /// with their weights (`material_bsdf_*` blocks). Empty for the seed dialect.
+    pub lobes: Vec<LobeDesc>,
+    /// Constant colour multiplying the colour texture (`material_texture_tint`).
+    pub texture_tint: Vec3,
+    /// `sRGB` (default) or `Non-Color` etc. (`material_texture_colorspace`).
+    pub texture_colorspace: Option<String>,
+    /// `REPEAT` (default), `EXTEND`, `CLIP`, `MIRROR` (`material_texture_extension`).
+    pub texture_extension: Option<String>,
+    /// `UV` (default), `GENERATED`, `OBJECT` (`material_texture_coordinates`).
+    pub texture_coordinates: Option<String>,
+    /// Mapping node: location, XYZ Euler rotation, scale (`material_texture_mapping_*`).
+    pub texture_mapping: Option<(Vec3, Vec3, Vec3)>,
+    /// Checker texture instead of an image: colour 1, colour 2, scale (`material_checker_*`).
+    pub checker: Option<(Vec3, Vec3, f32)>,
+    /// Bump node distance and invert (`material_bump_distance`, `material_bump_invert`).
+    pub bump_distance: f32,
+    pub bump_invert: bool,
     /// `material_*` keys of our exporter that no stage interprets yet.
     pub extra: Vec<(String, Vec<String>)>,
+}
+
+/// One BSDF of a material, with its weight in the flattened Mix/Add tree.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LobeDesc {
+    pub weight: f32,
+    /// The BSDF's colour (Principled: base colour; Emission: emission colour).
+    pub color: Vec3,
+    /// The material's colour texture drives `color` (the texture times `texture_tint`).
+    pub textured: bool,
+    pub kind: LobeKind,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum LobeKind {
+    Diffuse { roughness: f32 },
+    /// GGX with α = roughness², F = colour.
+    Glossy { roughness: f32 },
+    Glass { roughness: f32, ior: f32 },
+    Refraction { roughness: f32, ior: f32 },
+    Transparent,
+    Emission { strength: f32 },
+    Principled(PrincipledDesc),
+}
+
+/// The Principled BSDF inputs the exporter writes (besides weight, base colour, textured).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PrincipledDesc {
+    pub metallic: f32,
+    pub roughness: f32,
+    pub ior: f32,
+    pub transmission: f32,
+    pub specular_ior_level: f32,
+    pub coat_weight: f32,
+    pub coat_roughness: f32,
+    pub coat_ior: f32,
+    pub emission: Vec3,
+    pub emission_strength: f32,
+    pub alpha: f32,
 }
 
 impl Default for MaterialDesc {
@@ -182,6 +288,15 @@ impl Default for MaterialDesc {
             bump_strength: 0.0,
             emission: Vec3::ZERO,
             emission_strength: 0.0,
+            lobes: Vec::new(),
+            texture_tint: Vec3::ONE,
+            texture_colorspace: None,
+            texture_extension: None,
+            texture_coordinates: None,
+            texture_mapping: None,
+            checker: None,
+            bump_distance: 1.0,
+            bump_invert: false,
             extra: Vec::new(),
         }
     }
