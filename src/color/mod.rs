@@ -1,0 +1,19 @@
+//! Film colour pipeline: Blender's view transforms for the sRGB display and 8-bit encoding.
+//!
+//! * [`srgb`]: the piecewise sRGB OETF/EOTF and 8-bit helpers (also used for textures).
+//! * [`agx`]: Blender's AgX view, generated from the published AgX formula (no Blender data).
+//! * [`view`]: [`ViewTransform`] and [`Display`] (exposure, view, gamma, quantisation), with a
+//!   parallel bulk encoder.
+//!
+//! ```
+//! use raytracer::color::{Display, ViewTransform};
+//! let d = Display::new("AgX".parse::<ViewTransform>().unwrap());
+//! assert_eq!(d.encode(glam::Vec3::new(1.0, 0.0, 0.0)), [219, 57, 33]); // Blender 5.0.1
+//! ```
+
+pub mod agx;
+pub mod srgb;
+pub mod view;
+
+pub use srgb::{linear_to_srgb, linear_to_srgb8, quantize_u8, srgb8_to_linear, srgb_to_linear};
+pub use view::{Display, Encoder, ParseViewError, ViewTransform};
