@@ -164,6 +164,9 @@ class SceneExporter:
             if word is not None:
                 verts = geometry.mesh_vertices(mesh)
                 params, reason = geometry.recognise(word, verts)
+                # The analytic cube has Blender's default unwrap; other UVs travel along.
+                if word == "cube" and params is not None:
+                    params["face_uvs"] = geometry.cube_face_uvs(mesh, params["half"])
                 if params is not None:
                     mat = self.material(item.name, _first_material(ob))
                     self.primitives[word].append((item.name, item.matrix, params, verts, mat,

@@ -122,6 +122,47 @@ def verify_cone(v):
     return {"radius": radius, "depth": 2.0 * half}, None
 
 
+def _default_cube_uv(p, n):
+    """UV of Blender's default cube unwrap at corner p (each coordinate +-1) of the face
+    with axis normal n: the renderer's analytic cube uses exactly this layout."""
+    x, y, z = p
+    q = 0.125
+    axis = int(np.argmax(np.abs(n)))
+    if axis == 0:
+        return (0.375 + q * (z + 1), q * (y + 1)) if n[0] < 0 else (0.375 + q * (z + 1), 0.5 + q * (1 - y))
+    if axis == 1:
+        return (0.375 + q * (z + 1), 0.75 + q * (1 - x)) if n[1] < 0 else (0.375 + q * (z + 1), 0.25 + q * (x + 1))
+    return (0.125 + q * (x + 1), 0.5 + q * (1 - y)) if n[2] < 0 else (0.625 + q * (1 - x), 0.5 + q * (1 - y))
+
+
+def cube_face_uvs(mesh, half):
+    """The cube's UVs per face (-X, +X, -Y, +Y, -Z, +Z) at its corners (s, t) = (0,0), (1,0),
+    (0,1), (1,1), s and t along the face's other two axes in x, y, z order (the `face_uvs`
+    key), or None when the mesh has no UV map or uses Blender's default cube unwrap, which
+    the renderer's analytic cube already has."""
+    uv_layer = mesh.uv_layers.active
+    if uv_layer is None:
+        return None
+    h = np.asarray(half)
+    faces = [[None] * 4 for _ in range(6)]
+    default = True
+    for poly in mesh.polygons:
+        n = np.array(poly.normal)
+        axis = int(np.argmax(np.abs(n)))
+        face = 2 * axis + (1 if n[axis] > 0 else 0)
+        others = [a for a in range(3) if a != axis]
+        for li in poly.loop_indices:
+            p = np.sign(np.array(mesh.vertices[mesh.loops[li].vertex_index].co) / h)
+            got = tuple(float(c) for c in uv_layer.data[li].uv)
+            want = _default_cube_uv(p, n)
+            default &= abs(got[0] - want[0]) <= 1e-4 and abs(got[1] - want[1]) <= 1e-4
+            s, t = (p[others[0]] > 0), (p[others[1]] > 0)
+            faces[face][int(s) + 2 * int(t)] = got
+    if default or any(c is None for f in faces for c in f):
+        return None
+    return faces
+
+
 VERIFIERS = {"sphere": verify_sphere, "cube": verify_cube, "plane": verify_plane,
              "torus": verify_torus, "cylinder": verify_cylinder, "cone": verify_cone}
 
@@ -195,6 +236,8 @@ def write_primitive(ctx, word, name, matrix_world, params, vertices_obj):
     elif word in ("cylinder", "cone"):
         ctx.line("radius", params["radius"])
         ctx.line("depth", params["depth"])
+    elif word == "cube" and params.get("face_uvs") is not None:
+        ctx.block("face_uvs", [tuple(c for corner in face for c in corner) for face in params["face_uvs"]])
     ctx.line("visible", True)
 
 

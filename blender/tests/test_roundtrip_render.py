@@ -243,12 +243,6 @@ def _textured_cube_scene(blend_path, name, texture):
     bpy.ops.wm.save_as_mainfile(filepath=str(blend_path))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "exporter bug: a mesh named as a cube is exported as an analytic CUBES entry when its "
-    "vertices are a box, whatever its UV map; the renderer's analytic cube always has "
-    "Blender's default cross unwrap, so a cube with other UVs (Test2's 140 cubes: the whole "
-    "texture on every face) renders its texture ~3-4x magnified. geometry.verify_cube should "
-    "also check the UVs (else export a mesh)."))
 def test_analytic_cube_keeps_mesh_uvs(out_dir):
     texture = os.path.join(ru.COURSE, "tex2.jpg")
     renders = {}
@@ -257,8 +251,11 @@ def test_analytic_cube_keeps_mesh_uvs(out_dir):
         _textured_cube_scene(blend, name, texture)
         txt = os.path.join(out_dir, f"uv-{name}.txt")
         ru.export_blend(blend, txt)
-        section = "CUBES 1" if name == "Cube" else "MESHES 1"
-        assert section in open(txt, encoding="utf-8").read().splitlines()
+        # "Cube" stays an analytic cube and carries its own UVs (the whole texture on every
+        # face, like Test2's) in `face_uvs`; "Box" is a mesh: both must texture alike.
+        lines = open(txt, encoding="utf-8").read().splitlines()
+        assert ("CUBES 1" if name == "Cube" else "MESHES 1") in lines
+        assert ("face_uvs 6" in lines) == (name == "Cube")
         renders[name] = ru.render(txt, os.path.join(out_dir, f"uv-{name}.png"), (320, 180),
                                   spp=4)
     f = ru.compare(renders["Box"], renders["Cube"])

@@ -47,7 +47,10 @@ impl Scene {
         for o in desc.objects.iter().filter(|o| o.visible) {
             let material = materials.push(&o.material).map_err(|e| SceneError::at(&desc.source, o.span, format!("object `{}`: {e}", o.name)))?;
             match object_geometry(o) {
-                Ok(Geometry::Shape(shape, transform)) => objects.push(Object { name: o.name.clone(), shape, transform, material }),
+                Ok(Geometry::Shape(shape, transform)) => {
+                    let face_uvs = o.face_uvs.filter(|_| matches!(shape, Shape::Cube(_))).map(Box::new);
+                    objects.push(Object { name: o.name.clone(), shape, transform, material, face_uvs })
+                }
                 Ok(Geometry::Mesh(mut mesh)) => {
                     mesh.material = material;
                     meshes.push(mesh);

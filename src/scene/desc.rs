@@ -333,6 +333,9 @@ pub struct ObjectDesc {
     pub material: MaterialDesc,
     /// World matrices at shutter open and close (`motion_blur 1`).
     pub motion: Option<(Mat4, Mat4)>,
+    /// Cubes only: a UV map other than Blender's default unwrap, as the UVs of each face's
+    /// corners (`face_uvs`).
+    pub face_uvs: Option<[[glam::Vec2; 4]; 6]>,
 }
 
 /// One entry of `MESHES`.

@@ -1179,7 +1179,20 @@ fn object(e: &mut Entry, kind: PrimitiveKind) -> Res<ObjectDesc> {
         visible: e.flag("visible", true),
         motion: motion(e)?,
         material: material(e),
+        face_uvs: face_uvs(e),
     })
+}
+
+/// `face_uvs 6`: per face (−X, +X, −Y, +Y, −Z, +Z) the UVs of its corners.
+fn face_uvs(e: &mut Entry) -> Option<[[Vec2; 4]; 6]> {
+    let (v, _) = e.rows("face_uvs")?;
+    let mut faces = [[Vec2::ZERO; 4]; 6];
+    for (face, row) in faces.iter_mut().zip(v.chunks_exact(8)) {
+        for (corner, uv) in face.iter_mut().zip(row.chunks_exact(2)) {
+            *corner = Vec2::new(uv[0], uv[1]);
+        }
+    }
+    Some(faces)
 }
 
 fn mesh(e: &mut Entry) -> Res<MeshDesc> {

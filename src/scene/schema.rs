@@ -199,7 +199,10 @@ const OBJECT_KEYS: &[KeySpec] = &[
 ];
 
 /// The seed writes a cube's location as `translation`.
-const CUBE_KEYS: &[KeySpec] = &[alias("translation", "location", VEC3)];
+const CUBE_KEYS: &[KeySpec] = &[
+    alias("translation", "location", VEC3),
+    key("face_uvs", Rows { width: 8, integers: false, count: Some(6) }),
+];
 
 const PLANE_KEYS: &[KeySpec] = &[required(
     "points",

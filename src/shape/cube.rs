@@ -38,6 +38,24 @@ impl Cube {
         LocalSurface { normal, dpdu: dpdu * 8.0, uv }
     }
 
+    /// UV at `p` from a per-face table: face order −X, +X, −Y, +Y, −Z, +Z; corners at
+    /// face coordinates (s, t) = (0,0), (1,0), (0,1), (1,1), where s and t run along the
+    /// face's two other axes in x, y, z order (an X face: s along y, t along z), bilinearly
+    /// interpolated.
+    pub fn face_uv(faces: &[[Vec2; 4]; 6], p: Vec3) -> Vec2 {
+        let (index, a, b) = match face(p) {
+            Face::NegX => (0, p.y, p.z),
+            Face::PosX => (1, p.y, p.z),
+            Face::NegY => (2, p.x, p.z),
+            Face::PosY => (3, p.x, p.z),
+            Face::NegZ => (4, p.x, p.y),
+            Face::PosZ => (5, p.x, p.y),
+        };
+        let (s, t) = (0.5 * (a.clamp(-1.0, 1.0) + 1.0), 0.5 * (b.clamp(-1.0, 1.0) + 1.0));
+        let c = &faces[index];
+        c[0].lerp(c[1], s).lerp(c[2].lerp(c[3], s), t)
+    }
+
     /// ∂p/∂v of the face containing `p` (|∂p/∂v| = 8, like ∂p/∂u).
     pub fn dpdv(&self, p: Vec3) -> Vec3 {
         8.0 * match face(p) {

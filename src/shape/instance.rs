@@ -1,5 +1,5 @@
-use super::{LocalSurface, Shape};
-use crate::math::{Aabb, Ray, Transform, Vec3};
+use super::{Cube, LocalSurface, Shape};
+use crate::math::{Aabb, Ray, Transform, Vec2, Vec3};
 
 /// A scene object: a canonical shape placed by a transform, with its material.
 #[derive(Clone, Debug, PartialEq)]
@@ -8,6 +8,8 @@ pub struct Object {
     pub shape: Shape,
     pub transform: Transform,
     pub material: u32,
+    /// Cubes with their own UV map: the UVs of each face's corners (see [`Cube::face_uv`]).
+    pub face_uvs: Option<Box<[[Vec2; 4]; 6]>>,
 }
 
 impl Object {
@@ -27,6 +29,15 @@ impl Object {
         let d = self.transform.vector_to_object(ray.dir);
         let p = o + d * t;
         (p, self.shape.surface(p))
+    }
+
+    /// The UV at an object-space surface point: the shape's own layout unless the object
+    /// carries a UV map of its own.
+    pub fn uv(&self, p_obj: Vec3, shape_uv: Vec2) -> Vec2 {
+        match &self.face_uvs {
+            Some(faces) => Cube::face_uv(faces, p_obj),
+            None => shape_uv,
+        }
     }
 
     pub fn world_bounds(&self) -> Aabb {
