@@ -26,7 +26,5 @@ cargo build --release --quiet
 echo "== cargo test"
 cargo test --quiet
 
-if [ -d blender/tests ]; then
-  echo "== pytest blender/tests"
-  "$PY" -m pytest -q blender/tests
-fi
+echo "== pytest (Blender-backed: geometry and analytic scenes vs Blender, the exporter)"
+"$PY" -m pytest -q tests/python blender/tests
