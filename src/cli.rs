@@ -131,6 +131,18 @@ struct RenderArgs {
     /// Print nothing but errors.
     #[arg(short, long)]
     quiet: bool,
+    /// Path tracer: stop adding samples after this many seconds (at most --spp).
+    #[arg(long)]
+    time_limit: Option<f64>,
+    /// Path tracer: override the scene's total bounce limit.
+    #[arg(long)]
+    max_bounces: Option<u32>,
+    #[arg(long)]
+    diffuse_bounces: Option<u32>,
+    #[arg(long)]
+    glossy_bounces: Option<u32>,
+    #[arg(long)]
+    transmission_bounces: Option<u32>,
 }
 
 fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -185,10 +197,26 @@ fn load(path: Option<&Path>, quiet: bool) -> Result<Parsed> {
     Ok(parsed)
 }
 
+/// `--max-bounces` and friends replace the scene's Light Paths settings.
+fn override_bounces(scene: &mut Scene, args: &RenderArgs) {
+    let s = &mut scene.settings;
+    for (flag, field) in [
+        (args.max_bounces, &mut s.max_bounces),
+        (args.diffuse_bounces, &mut s.diffuse_bounces),
+        (args.glossy_bounces, &mut s.glossy_bounces),
+        (args.transmission_bounces, &mut s.transmission_bounces),
+    ] {
+        if let Some(v) = flag {
+            *field = v;
+        }
+    }
+}
+
 fn render_command(args: RenderArgs) -> Result<()> {
     let format = Format::from_path(&args.output, args.ppm_ascii).map_err(bad)?;
     let parsed = load(args.scene.as_deref(), args.quiet)?;
-    let scene = Scene::build(&parsed.desc, BuildOptions { accel: args.accel }).map_err(bad)?;
+    let mut scene = Scene::build(&parsed.desc, BuildOptions { accel: args.accel }).map_err(bad)?;
+    override_bounces(&mut scene, &args);
     let cam_desc = scene.camera(args.camera.as_deref()).ok_or_else(|| {
         let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
         bad(anyhow!("no camera named `{}` (the scene has: {})", args.camera.as_deref().unwrap_or(""), names.join(", ")))
@@ -196,7 +224,13 @@ fn render_command(args: RenderArgs) -> Result<()> {
     let camera = Camera::new(cam_desc, args.resolution);
     let integrator = Integrator::new(args.integrator, &scene, args.max_depth).map_err(|e| bad(anyhow!(e)))?;
     let display = display_for(&scene, args.view, args.exposure).map_err(bad)?;
-    let settings = RenderSettings { spp: args.spp, seed: args.seed };
+    let path = args.integrator == IntegratorKind::Path;
+    let settings = RenderSettings {
+        spp: args.spp,
+        seed: args.seed,
+        filter_width: if path { scene.settings.filter_width } else { 0.0 },
+        time_limit: args.time_limit.map(std::time::Duration::from_secs_f64),
+    };
 
     let pixels = camera.width as u64 * camera.height as u64;
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
@@ -232,6 +266,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
         "width": camera.width,
         "height": camera.height,
         "spp": args.spp,
+        "samples_done": report.samples,
         "accel": format!("{:?}", args.accel),
         "primitives": scene.accel().primitive_count(),
         "bvh_nodes": scene.accel().bvh().map_or(0, |b| b.node_count()),

@@ -95,13 +95,10 @@ const N_F0: usize = 8;
 /// √F0 spanned by the dielectric table (IOR up to ≈ 4).
 const MAX_SQRT_F0: f32 = 0.6;
 
-struct Tables {
-    /// E(μ, α), F = 1.
+/// E(μ, α) with F = 1 and E_avg(α) = 2∫E μ dμ.
+struct Albedo {
     e: Vec<f32>,
-    /// E_avg(α) = 2∫E μ dμ.
     e_avg: Vec<f32>,
-    /// E_F(μ, α, √F0): albedo with exact dielectric Fresnel at η(F0).
-    e_f: Vec<f32>,
 }
 
 fn axis(i: usize, n: usize) -> f32 {
@@ -113,11 +110,12 @@ fn eta_from_sqrt_f0(s: f32) -> f32 {
     (1.0 + s) / (1.0 - s)
 }
 
-/// Monte Carlo directional albedo with stratified VNDF samples (f·cos/pdf = F·G2/G1).
+/// Monte Carlo directional albedo with `n×n` stratified VNDF samples (f·cos/pdf = F·G2/G1).
 fn albedo(mu: f32, alpha: f32, eta: Option<f32>, n: usize) -> f32 {
     let mu = mu.max(1e-3);
     let alpha = alpha.max(SMOOTH_ALPHA);
     let wo = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+    let g1o = g1(wo, alpha);
     let mut sum = 0.0;
     for i in 0..n * n {
         let u = Vec2::new(((i % n) as f32 + 0.5) / n as f32, ((i / n) as f32 + 0.5) / n as f32);
@@ -127,20 +125,25 @@ fn albedo(mu: f32, alpha: f32, eta: Option<f32>, n: usize) -> f32 {
             continue;
         }
         let f = eta.map_or(1.0, |e| fresnel_dielectric(wo.dot(h), e));
-        sum += f * g2(wi, wo, alpha) / g1(wo, alpha);
+        sum += f * g2(wi, wo, alpha) / g1o;
     }
     sum / (n * n) as f32
 }
 
-fn tables() -> &'static Tables {
-    static T: OnceLock<Tables> = OnceLock::new();
+/// One α row of a table over μ, computed in parallel over rows at first use.
+fn table(rows: usize, row: impl Fn(usize, f32) -> f32 + Sync) -> Vec<f32> {
+    use rayon::prelude::*;
+    (0..rows)
+        .into_par_iter()
+        .flat_map_iter(|r| (0..N_MU).map(move |m| (r, m)).collect::<Vec<_>>())
+        .map(|(r, m)| row(r, axis(m, N_MU)))
+        .collect()
+}
+
+fn albedo_table() -> &'static Albedo {
+    static T: OnceLock<Albedo> = OnceLock::new();
     T.get_or_init(|| {
-        let mut e = vec![0.0; N_MU * N_ALPHA];
-        for a in 0..N_ALPHA {
-            for m in 0..N_MU {
-                e[a * N_MU + m] = albedo(axis(m, N_MU), axis(a, N_ALPHA), None, 32);
-            }
-        }
+        let e = table(N_ALPHA, |a, mu| albedo(mu, axis(a, N_ALPHA), None, 16));
         let e_avg = (0..N_ALPHA)
             .map(|a| {
                 // 2∫E μ dμ by the trapezoid rule on the μ grid.
@@ -149,16 +152,18 @@ fn tables() -> &'static Tables {
                 2.0 * s / (N_MU - 1) as f32
             })
             .collect();
-        let mut e_f = vec![0.0; N_MU * N_ALPHA * N_F0];
-        for s in 0..N_F0 {
-            let eta = eta_from_sqrt_f0(axis(s, N_F0) * MAX_SQRT_F0);
-            for a in 0..N_ALPHA {
-                for m in 0..N_MU {
-                    e_f[(s * N_ALPHA + a) * N_MU + m] = albedo(axis(m, N_MU), axis(a, N_ALPHA), Some(eta), 16);
-                }
-            }
-        }
-        Tables { e, e_avg, e_f }
+        Albedo { e, e_avg }
+    })
+}
+
+/// E_F(μ, α, √F0): albedo with exact dielectric Fresnel at η(F0), rows (√F0, α).
+fn dielectric_table() -> &'static [f32] {
+    static T: OnceLock<Vec<f32>> = OnceLock::new();
+    T.get_or_init(|| {
+        table(N_F0 * N_ALPHA, |r, mu| {
+            let eta = eta_from_sqrt_f0(axis(r / N_ALPHA, N_F0) * MAX_SQRT_F0);
+            albedo(mu, axis(r % N_ALPHA, N_ALPHA), Some(eta), 8)
+        })
     })
 }
 
@@ -182,12 +187,12 @@ fn bilinear(t: &[f32], mu: f32, alpha: f32) -> f32 {
 
 /// Directional albedo of single-scatter GGX with F = 1.
 pub fn albedo_e(mu: f32, alpha: f32) -> f32 {
-    bilinear(&tables().e, mu, alpha).clamp(1e-3, 1.0)
+    bilinear(&albedo_table().e, mu, alpha).clamp(1e-3, 1.0)
 }
 
 pub fn albedo_avg(alpha: f32) -> f32 {
     let (a, fa) = cell(alpha, N_ALPHA);
-    let t = &tables().e_avg;
+    let t = &albedo_table().e_avg;
     (t[a] * (1.0 - fa) + t[a + 1] * fa).clamp(1e-3, 1.0)
 }
 
@@ -195,7 +200,7 @@ pub fn albedo_avg(alpha: f32) -> f32 {
 pub fn albedo_dielectric(mu: f32, alpha: f32, eta: f32) -> f32 {
     let s = ((eta - 1.0) / (eta + 1.0)).abs() / MAX_SQRT_F0;
     let (i, fs) = cell(s, N_F0);
-    let t = &tables().e_f;
+    let t = dielectric_table();
     let stride = N_MU * N_ALPHA;
     let lo = bilinear(&t[i * stride..(i + 1) * stride], mu, alpha);
     let hi = bilinear(&t[(i + 1) * stride..(i + 2) * stride], mu, alpha);

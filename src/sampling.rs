@@ -76,6 +76,54 @@ pub fn power_heuristic(a: f32, b: f32) -> f32 {
     a2 / (a2 + b2)
 }
 
+/// Blackman–Harris window on `s ∈ [0, 1]` (Cycles' default pixel filter).
+#[inline]
+pub fn blackman_harris(s: f32) -> f32 {
+    use std::f32::consts::TAU;
+    0.35875 - 0.48829 * (TAU * s).cos() + 0.14128 * (2.0 * TAU * s).cos() - 0.01168 * (3.0 * TAU * s).cos()
+}
+
+const BH_TABLE: usize = 512;
+
+/// Inverse CDF of the Blackman–Harris window, tabulated once.
+fn blackman_harris_inverse() -> &'static [f32; BH_TABLE + 1] {
+    use std::f64::consts::TAU;
+    static T: std::sync::OnceLock<[f32; BH_TABLE + 1]> = std::sync::OnceLock::new();
+    T.get_or_init(|| {
+        let cdf = |s: f64| {
+            (0.35875 * s - 0.48829 * (TAU * s).sin() / TAU + 0.14128 * (2.0 * TAU * s).sin() / (2.0 * TAU)
+                - 0.01168 * (3.0 * TAU * s).sin() / (3.0 * TAU))
+                / 0.35875
+        };
+        let mut t = [0.0; BH_TABLE + 1];
+        for (i, v) in t.iter_mut().enumerate() {
+            let target = i as f64 / BH_TABLE as f64;
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                if cdf(mid) < target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            *v = (0.5 * (lo + hi)) as f32;
+        }
+        t
+    })
+}
+
+/// Warps `u ∈ [0, 1)` to `s ∈ [0, 1]` distributed as the Blackman–Harris window, so a pixel
+/// filter of total width `2w` is sampled by importance as `x = (2s − 1)·w` (§10).
+#[inline]
+pub fn sample_blackman_harris(u: f32) -> f32 {
+    let t = blackman_harris_inverse();
+    let x = u.clamp(0.0, 1.0) * BH_TABLE as f32;
+    let i = (x as usize).min(BH_TABLE - 1);
+    let f = x - i as f32;
+    t[i] * (1.0 - f) + t[i + 1] * f
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,6 +154,27 @@ mod tests {
         for u in grid(16) {
             assert!((cosine_hemisphere(u).length() - 1.0).abs() < 1e-5);
             assert!(concentric_disk(u).length() <= 1.0 + 1e-6);
+        }
+    }
+
+    #[test]
+    fn blackman_harris_warp_reproduces_the_window() {
+        // Histogram of warped uniform samples against the normalised window.
+        let n = 100_000;
+        let bins = 10;
+        let mut h = vec![0.0f32; bins];
+        for i in 0..n {
+            let s = sample_blackman_harris((i as f32 + 0.5) / n as f32);
+            h[((s * bins as f32) as usize).min(bins - 1)] += 1.0 / n as f32;
+        }
+        for (b, v) in h.iter().enumerate() {
+            let want: f32 = (0..100)
+                .map(|k| blackman_harris((b as f32 + (k as f32 + 0.5) / 100.0) / bins as f32))
+                .sum::<f32>()
+                / 100.0
+                / bins as f32
+                / 0.35875;
+            assert!((v - want).abs() < 2e-3, "bin {b}: {v} vs {want}");
         }
     }
 
