@@ -25,7 +25,7 @@ fn check(name: &str, threshold: f32) {
     let scene = load_scene(name, AccelKind::Bvh(SplitMethod::Sah));
     let camera = Camera::new(scene.camera(None).unwrap(), Some((W, H)));
     let integrator = Integrator::new(IntegratorKind::Whitted, &scene, 5).unwrap();
-    let (film, _) = render(&scene, &camera, &integrator, &RenderSettings { spp: 4, seed: 0 }, &|_| {});
+    let (film, _) = render(&scene, &camera, &integrator, &RenderSettings { spp: 4, seed: 0, ..Default::default() }, &|_| {});
     let ours = encode(&film, &Display::new(ViewTransform::AgX));
     let reference = RgbImage32::open(shared().join(format!("scenes/course/expected/{name}.png"))).unwrap().resize(W, H);
     let test = RgbImage32::from_rgb8(&ours);

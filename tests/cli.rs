@@ -1,0 +1,95 @@
+//! The command line as a user runs it: exit codes, messages, and no output file on failure.
+
+mod common;
+
+use common::*;
+use std::path::Path;
+use std::process::Command;
+
+fn raytracer(args: &[&str], dir: &Path) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_raytracer")).args(args).current_dir(dir).output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn no_arguments_renders_the_default_scene() {
+    let dir = out_dir("cli-default");
+    let _ = std::fs::remove_file(dir.join("render.png"));
+    let (code, _, err) = raytracer(&[], &dir);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("wrote render.png"), "{err}");
+    let img = image::open(dir.join("render.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (960, 540));
+}
+
+#[test]
+fn bad_scene_exits_2_with_location_and_writes_nothing() {
+    let dir = out_dir("cli-bad");
+    let scene = dir.join("bad.txt");
+    std::fs::write(&scene, "CAMERAS 1\nname Cam\nlocation 1 2\n").unwrap();
+    let _ = std::fs::remove_file(dir.join("out.png"));
+    let (code, _, err) = raytracer(&["render", "bad.txt", "-o", "out.png"], &dir);
+    assert_eq!(code, 2);
+    assert!(err.starts_with("bad.txt:3:"), "{err}");
+    assert!(err.contains("error: expected 3 numbers"), "{err}");
+    assert!(!dir.join("out.png").exists());
+}
+
+#[test]
+fn missing_texture_names_the_path_and_the_places_tried() {
+    let dir = out_dir("cli-texture");
+    let scene = dir.join("tex.txt");
+    std::fs::write(
+        &scene,
+        "CAMERAS 1\nname Cam\nlocation 0 -5 0\ngaze 0 1 0\nup 0 0 1\nSPHERES 1\nname Ball\nmaterial_texture C:\\textures\\gone.png\n",
+    )
+    .unwrap();
+    let (code, _, err) = raytracer(&["render", "tex.txt", "-o", "out.png"], &dir);
+    assert_eq!(code, 2);
+    assert!(err.starts_with("tex.txt:7:1: error: object `Ball`: texture `C:\\textures\\gone.png` not found (looked in: "), "{err}");
+    assert!(err.contains("gone.png)"), "{err}");
+}
+
+#[test]
+fn bad_arguments_exit_2() {
+    let dir = out_dir("cli-args");
+    for args in [&["render", "x.txt", "--resolution", "10"][..], &["render", "x.txt", "--spp", "0"], &["render", "x.txt", "--integrator", "magic"], &["render", "x.txt", "-o", "out.gif"]] {
+        let (code, _, err) = raytracer(args, &dir);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(!err.is_empty());
+    }
+    let (code, _, err) = raytracer(&["render", "does-not-exist.txt"], &dir);
+    assert_eq!(code, 2);
+    assert!(err.contains("does-not-exist.txt"), "{err}");
+}
+
+#[test]
+fn unwritable_output_exits_1() {
+    let dir = out_dir("cli-unwritable");
+    let seed = seed_scene("def_scene");
+    let (code, _, err) = raytracer(&["render", seed.to_str().unwrap(), "-o", "no/such/dir/out.png", "--resolution", "16x9"], &dir);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("no/such/dir"), "{err}");
+}
+
+#[test]
+fn info_json_counts_and_stats_json() {
+    let dir = out_dir("cli-info");
+    let seed = seed_scene("Test2");
+    let (code, out, _) = raytracer(&["info", seed.to_str().unwrap(), "--json"], &dir);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["cubes"], 140);
+    assert_eq!(v["planes"], 1);
+    assert_eq!(v["lights"], 2);
+    assert!(v["warnings"].as_array().unwrap().is_empty());
+    let (code, _, err) = raytracer(&["render", seed.to_str().unwrap(), "-o", "t2.ppm", "--resolution", "96x54", "--integrator", "normals", "--stats-json", "s.json", "--quiet"], &dir);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.is_empty(), "--quiet prints nothing: {err}");
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
+    for key in ["rays", "hits", "intersection_tests", "node_visits", "tests_per_ray", "build_ms", "render_ms"] {
+        assert!(s.get(key).is_some(), "{key}");
+    }
+    assert_eq!(s["rays"], 96 * 54);
+    assert_eq!(&std::fs::read(dir.join("t2.ppm")).unwrap()[..2], b"P6");
+}
