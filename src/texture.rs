@@ -64,7 +64,7 @@ impl ImageTexture {
 
     /// Bilinearly filtered colour (linear RGB) at `uv`.
     pub fn sample(&self, uv: Vec2, ext: Extension) -> Vec3 {
-        if ext == Extension::Clip && !(0.0..=1.0).contains(&uv.x) || ext == Extension::Clip && !(0.0..=1.0).contains(&uv.y) {
+        if ext == Extension::Clip && !((0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)) {
             return Vec3::ZERO;
         }
         let (w, h) = (self.width as i64, self.height as i64);
