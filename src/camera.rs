@@ -25,6 +25,10 @@ pub struct Camera {
     shift: Vec2,
     pub clip_start: f32,
     pub clip_end: f32,
+    /// Thin-lens aperture radius in metres (0 = pinhole), §6: `focal_mm·1e-3/(2·fstop)`.
+    pub lens_radius: f32,
+    /// Distance of the sharp plane along the view axis.
+    pub focus_distance: f32,
 }
 
 impl Camera {
@@ -57,7 +61,32 @@ impl Camera {
             shift: Vec2::new(desc.shift.0, desc.shift.1) * tan_per_fitted,
             clip_start: desc.clip_start,
             clip_end: desc.clip_end,
+            lens_radius: if desc.dof_enabled && desc.aperture_fstop > 0.0 {
+                desc.focal_mm * 1e-3 / (2.0 * desc.aperture_fstop)
+            } else {
+                0.0
+            },
+            focus_distance: desc.focus_distance,
         }
+    }
+
+    /// Like [`Camera::ray`], through the point `lens ∈ [0,1)²` of a thin lens: every ray
+    /// through the film point meets the pinhole ray on the focus plane (a plane along the
+    /// view axis, §6). A pinhole camera ignores `lens`.
+    #[inline]
+    pub fn ray_lens(&self, film: Vec2, lens: Vec2) -> Ray {
+        let pinhole = self.ray(film);
+        if self.lens_radius <= 0.0 {
+            return pinhole;
+        }
+        let cos = pinhole.dir.dot(self.forward);
+        let focus = self.position + pinhole.dir * (self.focus_distance / cos);
+        let q = crate::sampling::concentric_disk(lens) * self.lens_radius;
+        let origin = self.position + self.right * q.x + self.up * q.y;
+        let d = (focus - origin).normalize();
+        let cos = d.dot(self.forward);
+        let start = self.clip_start / cos;
+        Ray::segment(origin + d * start, d, (self.clip_end - self.clip_start) / cos)
     }
 
     /// The ray through a point of the image given in pixels from the top-left corner
@@ -133,12 +162,37 @@ mod tests {
             let cam = Camera::new(&desc(res, focal, fit, shift), None);
             let p = cam.project(Vec3::new(1.0, 0.5, -10.0)).unwrap();
             let y = res.1 as f32 - p.y;
-            assert!((p.x - x).abs() < 0.01 && (y - y_from_bottom).abs() < 0.01, "{res:?} {fit:?} {shift:?}: {p}");
+            assert!(
+                (p.x - x).abs() < 0.01 && (y - y_from_bottom).abs() < 0.01,
+                "{res:?} {fit:?} {shift:?}: {p}"
+            );
             // ray through that film point goes back through the world point
             let r = cam.ray(p);
             let back = r.origin + r.dir * ((Vec3::new(1.0, 0.5, -10.0) - r.origin).length());
             assert!((back - Vec3::new(1.0, 0.5, -10.0)).length() < 1e-3);
         }
+    }
+
+    #[test]
+    fn thin_lens_blur_matches_the_measured_radius() {
+        // §6: fstop 1, focus 10, depth 0.5, lens 50 → blur radius 8.444 px at 128 px wide.
+        let mut d = desc((128, 128), 50.0, SensorFit::Auto, (0.0, 0.0));
+        d.dof_enabled = true;
+        d.aperture_fstop = 1.0;
+        d.focus_distance = 10.0;
+        let cam = Camera::new(&d, None);
+        assert!((cam.lens_radius - 0.025).abs() < 1e-7);
+        let film = Vec2::new(64.0, 64.0);
+        // Rays from the lens edge hit depth 0.5 displaced by R·|1/z − 1/d_f|·(lens/sensor)·F.
+        let r = cam.ray_lens(film, Vec2::new(1.0, 0.5));
+        let p = r.origin + r.dir * ((0.5 - (r.origin - cam.position).dot(-Vec3::Z)) / r.dir.dot(-Vec3::Z));
+        let px = cam.project(p).unwrap();
+        let blur = (px - film).length();
+        assert!((blur - 8.444).abs() < 0.01, "{blur}");
+        // On the focus plane every lens point lands on the same film point.
+        let q = cam.ray_lens(film, Vec2::new(0.1, 0.9));
+        let at_focus = q.origin + q.dir * ((10.0 - (q.origin - cam.position).dot(-Vec3::Z)) / q.dir.dot(-Vec3::Z));
+        assert!((cam.project(at_focus).unwrap() - film).length() < 1e-3);
     }
 
     #[test]

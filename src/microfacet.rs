@@ -140,10 +140,14 @@ fn table(rows: usize, row: impl Fn(usize, f32) -> f32 + Sync) -> Vec<f32> {
         .collect()
 }
 
+/// Precomputed offline: at runtime 16² samples per entry leave a 0.5% bias (the stratified
+/// grid converges as 1/n through the VNDF warp), and 256² would take seconds.
+const E_TABLE: [f32; N_MU * N_ALPHA] = include!("ggx_albedo.in");
+
 fn albedo_table() -> &'static Albedo {
     static T: OnceLock<Albedo> = OnceLock::new();
     T.get_or_init(|| {
-        let e = table(N_ALPHA, |a, mu| albedo(mu, axis(a, N_ALPHA), None, 16));
+        let e = E_TABLE.to_vec();
         let e_avg = (0..N_ALPHA)
             .map(|a| {
                 // 2∫E μ dμ by the trapezoid rule on the μ grid.
@@ -219,13 +223,30 @@ pub fn multiscatter(mu_o: f32, alpha: f32, f_avg: Vec3) -> Vec3 {
     Vec3::ONE + f_ms * ((1.0 - e) / e)
 }
 
-/// Hemispherical average of dielectric Fresnel, `2∫F(μ)μ dμ` (midpoint rule in μ²).
+const N_ETA: usize = 128;
+/// log2 η spanned by the average-Fresnel table (η from 1/4 to 4).
+const LOG2_ETA_RANGE: f32 = 2.0;
+
+/// Hemispherical average of dielectric Fresnel, `2∫F(μ)μ dμ`, from a table over log η
+/// (the integrand is steep near grazing, so each entry uses 2048 points in μ).
 pub fn fresnel_avg(eta: f32) -> f32 {
-    const N: usize = 16;
-    (0..N)
-        .map(|i| fresnel_dielectric((((i as f32) + 0.5) / N as f32).sqrt(), eta))
-        .sum::<f32>()
-        / N as f32
+    static T: OnceLock<Vec<f32>> = OnceLock::new();
+    let t = T.get_or_init(|| {
+        (0..N_ETA)
+            .map(|i| {
+                let eta = (LOG2_ETA_RANGE * (2.0 * axis(i, N_ETA) - 1.0)).exp2();
+                const N: usize = 2048;
+                let sum: f32 = (0..N)
+                    .map(|j| (j as f32 + 0.5) / N as f32)
+                    .map(|mu| fresnel_dielectric(mu, eta) * mu)
+                    .sum();
+                2.0 * sum / N as f32
+            })
+            .collect()
+    });
+    let x = 0.5 * (eta.log2() / LOG2_ETA_RANGE + 1.0);
+    let (i, f) = cell(x, N_ETA);
+    t[i] * (1.0 - f) + t[i + 1] * f
 }
 
 #[cfg(test)]
@@ -268,5 +289,30 @@ mod tests {
     fn dielectric_average_fresnel() {
         // §7.5: F_avg = 0.0918 for η = 1.5
         assert!((fresnel_avg(1.5) - 0.0918).abs() < 0.001, "{}", fresnel_avg(1.5));
+    }
+}
+#[cfg(test)]
+mod table_maker {
+    /// Writes the body of `ggx_albedo.in`.
+    #[test]
+    #[ignore]
+    fn print_albedo_table() {
+        use rayon::prelude::*;
+        let v: Vec<f32> = (0..super::N_ALPHA * super::N_MU)
+            .into_par_iter()
+            .map(|i| {
+                super::albedo(
+                    super::axis(i % super::N_MU, super::N_MU),
+                    super::axis(i / super::N_MU, super::N_ALPHA),
+                    None,
+                    256,
+                )
+            })
+            .collect();
+        let body: Vec<String> = v
+            .chunks(8)
+            .map(|c| c.iter().map(|x| format!("{x:.6},")).collect::<Vec<_>>().join(" "))
+            .collect();
+        std::fs::write("ggx_albedo.txt", body.join("\n")).unwrap();
     }
 }

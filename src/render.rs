@@ -177,7 +177,12 @@ fn render_pixel(
             pixel_offset(s, spp, &mut rng)
         };
         let offset = filter_offset(u, settings.filter_width);
-        let ray = camera.ray(Vec2::new(x as f32, y as f32) + offset);
+        let film = Vec2::new(x as f32, y as f32) + offset;
+        let ray = if camera.lens_radius > 0.0 {
+            camera.ray_lens(film, rng.next_2d())
+        } else {
+            camera.ray(film)
+        };
         sum += integrator.li(scene, &ray, &mut rng, stats);
     }
     sum
