@@ -1,11 +1,15 @@
-//! A bounding volume hierarchy over anything with a bounding box.
+//! A 4-wide bounding volume hierarchy over anything with a bounding box.
 //!
-//! Built top-down (binned SAH, or the report's median split for comparison) straight into a
-//! flat depth-first array: a node's first child is the next node, only the second child's
-//! index is stored. Traversal is iterative with a small fixed stack and visits the nearer
-//! child first.
+//! `build.rs` makes a binary tree (binned SAH, or the report's median split for
+//! comparison); here it is collapsed into nodes of up to four children whose boxes are
+//! stored plane by plane, so one SIMD slab test checks all four. Traversal is iterative;
+//! the closest-hit query visits hit children nearest first and skips stacked nodes that
+//! start beyond the closest hit so far.
 
-use crate::math::{Aabb, Ray, Vec3};
+use super::build::{self, BinNode, Box4, Ref, MAX_LEAF};
+use crate::math::{Aabb, Ray};
+use glam::Vec4;
+use rayon::prelude::*;
 
 /// How the builder chooses splits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -16,69 +20,133 @@ pub enum SplitMethod {
     Median,
 }
 
-/// A flattened node, 32 bytes.
-#[derive(Clone, Copy, Debug)]
-#[repr(C)]
-pub struct Node {
-    min: [f32; 3],
-    /// Interior: index of the second child. Leaf: first primitive in `Bvh::order`.
-    offset: u32,
-    max: [f32; 3],
-    /// Number of primitives; 0 marks an interior node.
-    count: u32,
+/// A child reference: an interior child is its node index; a leaf is
+/// `LEAF | first << 2 | (count − 1)` (leaves hold at most [`MAX_LEAF`] = 4 primitives).
+const LEAF: u32 = 1 << 31;
+/// Primitive indices must fit the 29 bits a leaf reference leaves for them.
+const MAX_PRIMS: usize = 1 << 29;
+/// Traversal stack entries. A visit pushes at most three more entries than it pops, so a
+/// tree of depth `d` needs at most `3d + 1`; the builder bounds the depth by 40 SAH levels
+/// plus log2(2^29 / 4) median levels.
+const STACK: usize = 256;
+
+const _: () = assert!(MAX_LEAF <= 4);
+
+#[inline]
+fn leaf_ref(first: u32, count: u32) -> u32 {
+    LEAF | first << 2 | (count - 1)
+}
+
+#[inline(always)]
+fn leaf_range(r: u32) -> std::ops::Range<u32> {
+    let first = (r & !LEAF) >> 2;
+    first..first + (r & 3) + 1
+}
+
+/// Four children, 128 bytes: two cache lines, aligned to the pair that the L2 spatial
+/// prefetcher fetches together.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(128))]
+struct Node {
+    /// The children's boxes by plane: min x, min y, min z, max x, max y, max z; lane `i`
+    /// is child `i`. Unused lanes hold an inverted box, which the slab test never hits.
+    planes: [Vec4; 6],
+    child: [u32; 4],
+    /// Number of used lanes.
+    len: u32,
 }
 
 impl Node {
-    #[inline]
-    fn bounds(&self) -> Aabb {
-        Aabb::new(Vec3::from(self.min), Vec3::from(self.max))
+    const EMPTY: Node = Node {
+        planes: [
+            Vec4::INFINITY,
+            Vec4::INFINITY,
+            Vec4::INFINITY,
+            Vec4::NEG_INFINITY,
+            Vec4::NEG_INFINITY,
+            Vec4::NEG_INFINITY,
+        ],
+        child: [0; 4],
+        len: 0,
+    };
+
+    fn set(&mut self, lane: usize, b: Box4, child: u32) {
+        for axis in 0..3 {
+            self.planes[axis][lane] = b.lo[axis];
+            self.planes[axis + 3][lane] = b.hi[axis];
+        }
+        self.child[lane] = child;
+    }
+
+    #[cfg(test)]
+    fn child_bounds(&self, lane: usize) -> Aabb {
+        let p = |i: usize| self.planes[i][lane];
+        Aabb::new(
+            crate::math::Vec3::new(p(0), p(1), p(2)),
+            crate::math::Vec3::new(p(3), p(4), p(5)),
+        )
     }
 }
 
 /// Counters of one traversal; summed over a render by the caller.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct TraversalStats {
+    /// Node boxes tested (four per full 4-wide node).
     pub node_visits: u64,
+    /// Ray–primitive tests.
     pub intersection_tests: u64,
 }
 
 /// The node array. Leaves refer to ranges of the caller's primitive array, which the
 /// caller stores in the order [`Bvh::build`] returns, so that a leaf's primitives sit
 /// next to each other in memory.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Bvh {
+    /// Node 0 is the root.
     nodes: Vec<Node>,
     prim_count: usize,
-}
-
-const BINS: usize = 16;
-const MAX_LEAF: usize = 4;
-const STACK: usize = 64;
-
-struct BuildRef {
     bounds: Aabb,
-    centroid: Vec3,
-    index: u32,
 }
 
 impl Bvh {
     /// Builds over the primitives' bounding boxes (primitive `i` has `bounds[i]`). Returns
     /// the tree and the leaf order: position `k` of the reordered primitive array must hold
-    /// primitive `order[k]`.
+    /// primitive `order[k]`. The result does not depend on the number of threads.
     pub fn build(bounds: &[Aabb], method: SplitMethod) -> (Self, Vec<u32>) {
-        let mut refs: Vec<BuildRef> = bounds
-            .iter()
+        Self::build_for_cost(bounds, method, 1.0)
+    }
+
+    /// [`Bvh::build`] for primitives whose test costs `1 / traversal_cost` node visits: the
+    /// SAH then stops splitting small nodes later for expensive primitives (a shape behind
+    /// a transform) than for cheap ones (triangles), whose leaves may hold up to four.
+    pub fn build_for_cost(bounds: &[Aabb], method: SplitMethod, traversal_cost: f32) -> (Self, Vec<u32>) {
+        assert!(
+            bounds.len() < MAX_PRIMS,
+            "a BVH holds fewer than {MAX_PRIMS} primitives"
+        );
+        let mut refs: Vec<Ref> = bounds
+            .par_iter()
+            .with_min_len(4096)
             .enumerate()
-            .map(|(i, b)| BuildRef { bounds: *b, centroid: b.centroid(), index: i as u32 })
+            .map(|(i, b)| Ref::new(b, i as u32))
             .collect();
-        let mut bvh = Bvh { nodes: Vec::with_capacity(2 * bounds.len().max(1)), prim_count: bounds.len() };
-        let mut order = Vec::with_capacity(bounds.len());
-        if refs.is_empty() {
-            // An empty leaf whose inverted box no ray can hit.
-            bvh.nodes.push(Node { min: [f32::INFINITY; 3], offset: 0, max: [f32::NEG_INFINITY; 3], count: 0 });
-            return (bvh, order);
+        let bin = build::build(&mut refs, method, traversal_cost);
+        let order = refs.par_iter().with_min_len(4096).map(Ref::index).collect();
+        let mut bvh = Bvh {
+            nodes: Vec::with_capacity(bin.len() / 4 + 1),
+            prim_count: bounds.len(),
+            bounds: Aabb::EMPTY,
+        };
+        bvh.nodes.push(Node::EMPTY);
+        if let Some(root) = bin.first() {
+            bvh.bounds = root.bounds.to_aabb();
+            if root.count > 0 {
+                bvh.nodes[0].set(0, root.bounds, leaf_ref(root.offset, root.count));
+                bvh.nodes[0].len = 1;
+            } else {
+                collapse(&bin, 0, &mut bvh.nodes, 0);
+            }
         }
-        bvh.build_node(&mut refs, method, 0, &mut order);
         (bvh, order)
     }
 
@@ -87,51 +155,22 @@ impl Bvh {
     }
 
     pub fn bounds(&self) -> Aabb {
-        self.nodes[0].bounds()
+        self.bounds
     }
 
-    /// Depth of the deepest leaf (root = 1).
+    /// Depth of the deepest leaf in 4-wide nodes (a root holding only leaves = 1).
     pub fn depth(&self) -> usize {
         fn rec(b: &Bvh, i: usize) -> usize {
             let n = &b.nodes[i];
-            if n.count > 0 {
-                1
-            } else {
-                1 + rec(b, i + 1).max(rec(b, n.offset as usize))
-            }
+            let below = n.child[..n.len as usize]
+                .iter()
+                .map(|&c| if c & LEAF != 0 { 0 } else { rec(b, c as usize) });
+            1 + below.max().unwrap_or(0)
         }
         if self.prim_count == 0 {
             0
         } else {
             rec(self, 0)
-        }
-    }
-
-    fn build_node(&mut self, refs: &mut [BuildRef], method: SplitMethod, depth: usize, order: &mut Vec<u32>) {
-        let bounds = refs.iter().fold(Aabb::EMPTY, |b, r| b.union(r.bounds));
-        let index = self.nodes.len();
-        self.nodes.push(Node { min: bounds.min.into(), offset: 0, max: bounds.max.into(), count: 0 });
-
-        let split = if refs.len() <= 1 || depth >= STACK - 2 {
-            None
-        } else {
-            match method {
-                SplitMethod::Sah => sah_split(refs, &bounds),
-                SplitMethod::Median => median_split(refs),
-            }
-        };
-        match split {
-            None => {
-                self.nodes[index].offset = order.len() as u32;
-                self.nodes[index].count = refs.len() as u32;
-                order.extend(refs.iter().map(|r| r.index));
-            }
-            Some(mid) => {
-                let (left, right) = refs.split_at_mut(mid);
-                self.build_node(left, method, depth + 1, order);
-                self.nodes[index].offset = self.nodes.len() as u32;
-                self.build_node(right, method, depth + 1, order);
-            }
         }
     }
 
@@ -142,59 +181,59 @@ impl Bvh {
     where
         F: FnMut(u32, f32) -> Option<f32>,
     {
-        let inv = ray.dir.recip();
+        let slab = SlabRay::new(ray);
         let mut t_max = ray.t_max;
         let mut best = None;
-        let mut stack = [0u32; STACK];
+        // Counted locally: a store through `stats` per node would stay in the loop.
+        let (mut visits, mut tests) = (0u64, 0u64);
+        // Pending children and the distances at which the ray enters them.
+        let mut stack = [(0u32, 0f32); STACK];
         let mut sp = 0;
-        stats.node_visits += 1;
-        if self.prim_count == 0 || self.nodes[0].bounds().hit(ray.origin, inv, t_max).is_none() {
-            return None;
-        }
-        let mut node = 0usize;
+        let mut cur = 0u32;
         loop {
-            let n = &self.nodes[node];
-            if n.count > 0 {
-                for prim in n.offset..n.offset + n.count {
-                    stats.intersection_tests += 1;
+            if cur & LEAF == 0 {
+                let n = &self.nodes[cur as usize];
+                visits += u64::from(n.len);
+                let (mask, t_near) = slab.hit(n, t_max);
+                if mask.count_ones() == 1 {
+                    cur = n.child[mask.trailing_zeros() as usize];
+                    continue;
+                }
+                if mask != 0 {
+                    // Stack all hit children, farthest at the bottom, and go to the nearest.
+                    let base = sp;
+                    let t_near = t_near.to_array();
+                    let mut m = mask;
+                    while m != 0 {
+                        let i = m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        stack[sp] = (n.child[i], t_near[i]);
+                        sp += 1;
+                    }
+                    sort_farthest_first(&mut stack[base..sp]);
+                    sp -= 1;
+                    cur = stack[sp].0;
+                    continue;
+                }
+            } else {
+                for prim in leaf_range(cur) {
+                    tests += 1;
                     if let Some(t) = test(prim, t_max) {
                         t_max = t;
                         best = Some((t, prim));
                     }
                 }
-            } else {
-                let (a, b) = (node + 1, n.offset as usize);
-                stats.node_visits += 2;
-                let ta = self.nodes[a].bounds().hit(ray.origin, inv, t_max);
-                let tb = self.nodes[b].bounds().hit(ray.origin, inv, t_max);
-                match (ta, tb) {
-                    (Some(ta), Some(tb)) => {
-                        let (near, far) = if ta <= tb { (a, b) } else { (b, a) };
-                        stack[sp] = far as u32;
-                        sp += 1;
-                        node = near;
-                        continue;
-                    }
-                    (Some(_), None) => {
-                        node = a;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        node = b;
-                        continue;
-                    }
-                    (None, None) => {}
-                }
             }
-            // Pop, skipping nodes that a closer hit has made unreachable.
+            // Pop, skipping children that start beyond the closest hit so far.
             loop {
                 if sp == 0 {
+                    stats.node_visits += visits;
+                    stats.intersection_tests += tests;
                     return best;
                 }
                 sp -= 1;
-                let candidate = stack[sp] as usize;
-                if self.nodes[candidate].bounds().hit(ray.origin, inv, t_max).is_some() {
-                    node = candidate;
+                if stack[sp].1 <= t_max {
+                    cur = stack[sp].0;
                     break;
                 }
             }
@@ -207,117 +246,138 @@ impl Bvh {
     where
         F: FnMut(u32, f32) -> bool,
     {
-        let inv = ray.dir.recip();
+        let slab = SlabRay::new(ray);
+        let (mut visits, mut tests) = (0u64, 0u64);
         let mut stack = [0u32; STACK];
-        let mut sp = usize::from(self.prim_count > 0);
-        while sp > 0 {
-            sp -= 1;
-            let n = &self.nodes[stack[sp] as usize];
-            stats.node_visits += 1;
-            if n.bounds().hit(ray.origin, inv, ray.t_max).is_none() {
-                continue;
-            }
-            if n.count > 0 {
-                for prim in n.offset..n.offset + n.count {
-                    stats.intersection_tests += 1;
-                    if test(prim, ray.t_max) {
-                        return true;
+        let mut sp = 0;
+        let mut cur = 0u32;
+        let hit = 'walk: loop {
+            if cur & LEAF == 0 {
+                let n = &self.nodes[cur as usize];
+                visits += u64::from(n.len);
+                let (mut mask, _) = slab.hit(n, ray.t_max);
+                if mask != 0 {
+                    cur = n.child[mask.trailing_zeros() as usize];
+                    mask &= mask - 1;
+                    while mask != 0 {
+                        stack[sp] = n.child[mask.trailing_zeros() as usize];
+                        sp += 1;
+                        mask &= mask - 1;
                     }
+                    continue;
                 }
             } else {
-                let idx = stack[sp];
-                stack[sp] = n.offset;
-                stack[sp + 1] = idx + 1;
-                sp += 2;
+                for prim in leaf_range(cur) {
+                    tests += 1;
+                    if test(prim, ray.t_max) {
+                        break 'walk true;
+                    }
+                }
             }
-        }
-        false
+            if sp == 0 {
+                break false;
+            }
+            sp -= 1;
+            cur = stack[sp];
+        };
+        stats.node_visits += visits;
+        stats.intersection_tests += tests;
+        hit
     }
 }
 
-/// Binned SAH. Returns the partition point, or `None` when a leaf is cheaper.
-fn sah_split(refs: &mut [BuildRef], bounds: &Aabb) -> Option<usize> {
-    let cb = refs.iter().fold(Aabb::EMPTY, |b, r| b.grow(r.centroid));
-    let extent = cb.extent();
-    let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin boundary)
-    for axis in 0..3 {
-        if extent[axis] <= 0.0 {
-            continue;
-        }
-        let scale = BINS as f32 / extent[axis];
-        let bin_of = |c: Vec3| (((c[axis] - cb.min[axis]) * scale) as usize).min(BINS - 1);
-        let mut counts = [0usize; BINS];
-        let mut boxes = [Aabb::EMPTY; BINS];
-        for r in refs.iter() {
-            let b = bin_of(r.centroid);
-            counts[b] += 1;
-            boxes[b] = boxes[b].union(r.bounds);
-        }
-        // Sweep from the right to get the area and count of every right-hand side.
-        let mut right_area = [0.0f32; BINS];
-        let mut right_count = [0usize; BINS];
-        let (mut acc_box, mut acc_n) = (Aabb::EMPTY, 0);
-        for i in (1..BINS).rev() {
-            acc_box = acc_box.union(boxes[i]);
-            acc_n += counts[i];
-            right_area[i] = acc_box.half_area();
-            right_count[i] = acc_n;
-        }
-        let (mut left_box, mut left_n) = (Aabb::EMPTY, 0);
-        for i in 1..BINS {
-            left_box = left_box.union(boxes[i - 1]);
-            left_n += counts[i - 1];
-            if left_n == 0 || right_count[i] == 0 {
-                continue;
-            }
-            let cost = left_box.half_area() * left_n as f32 + right_area[i] * right_count[i] as f32;
-            if best.is_none_or(|(c, _, _)| cost < c) {
-                best = Some((cost, axis, i));
-            }
-        }
+/// Fills node `at` from binary interior node `slot`: its two children are opened, widest
+/// (largest surface, so most likely hit) first, until there are four or only leaves. The
+/// interior children get consecutive nodes, so that siblings sit next to each other.
+fn collapse(bin: &[BinNode], slot: usize, nodes: &mut Vec<Node>, at: usize) {
+    let mut kids = [slot + 1, bin[slot].offset as usize, 0, 0];
+    let mut k = 2;
+    while k < 4 {
+        let area = |i: usize| bin[kids[i]].bounds.half_area();
+        let Some(i) = (0..k)
+            .filter(|&i| bin[kids[i]].count == 0)
+            .max_by(|&a, &b| area(a).total_cmp(&area(b)))
+        else {
+            break;
+        };
+        let s = kids[i];
+        kids[i] = s + 1;
+        kids[k] = bin[s].offset as usize;
+        k += 1;
     }
-    let parent_area = bounds.half_area();
-    let leaf_cost = refs.len() as f32;
-    let Some((cost, axis, boundary)) = best else {
-        // All centroids coincide: split the list in half if it is too long for a leaf.
-        return (refs.len() > MAX_LEAF).then_some(refs.len() / 2);
-    };
-    // Traversal costs about one intersection test in these units.
-    let split_cost = 1.0 + if parent_area > 0.0 { cost / parent_area } else { leaf_cost };
-    if refs.len() <= MAX_LEAF && split_cost >= leaf_cost {
-        return None;
+    nodes[at].len = k as u32;
+    let mut interior = Vec::with_capacity(4);
+    for (lane, &s) in kids[..k].iter().enumerate() {
+        let b = &bin[s];
+        let child = if b.count > 0 {
+            leaf_ref(b.offset, b.count)
+        } else {
+            interior.push((nodes.len(), s));
+            nodes.push(Node::EMPTY);
+            (nodes.len() - 1) as u32
+        };
+        nodes[at].set(lane, b.bounds, child);
     }
-    let scale = BINS as f32 / extent[axis];
-    let mid = partition(refs, |r| ((((r.centroid[axis] - cb.min[axis]) * scale) as usize).min(BINS - 1)) < boundary);
-    Some(mid)
+    for (node, s) in interior {
+        collapse(bin, s, nodes, node);
+    }
 }
 
-fn median_split(refs: &mut [BuildRef]) -> Option<usize> {
-    if refs.len() <= MAX_LEAF {
-        return None;
-    }
-    let cb = refs.iter().fold(Aabb::EMPTY, |b, r| b.grow(r.centroid));
-    let axis = cb.largest_axis();
-    let mid = refs.len() / 2;
-    refs.select_nth_unstable_by(mid, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
-    Some(mid)
-}
-
-/// In-place partition; returns the number of elements for which `pred` holds.
-fn partition<T>(v: &mut [T], pred: impl Fn(&T) -> bool) -> usize {
-    let mut i = 0;
-    for j in 0..v.len() {
-        if pred(&v[j]) {
-            v.swap(i, j);
-            i += 1;
+/// Insertion sort of a few stack entries by decreasing entry distance.
+#[inline(always)]
+fn sort_farthest_first(entries: &mut [(u32, f32)]) {
+    for i in 1..entries.len() {
+        let mut j = i;
+        while j > 0 && entries[j - 1].1 < entries[j].1 {
+            entries.swap(j - 1, j);
+            j -= 1;
         }
     }
-    i
+}
+
+/// A ray set up for the 4-wide slab test: origin and reciprocal direction splatted per
+/// axis, and per axis which plane the ray enters through (the min plane when the direction
+/// is positive), so that each slab costs a subtract and a multiply and an inverted box
+/// gives entry > exit.
+struct SlabRay {
+    org: [Vec4; 3],
+    inv: [Vec4; 3],
+    near: [usize; 3],
+    far: [usize; 3],
+}
+
+impl SlabRay {
+    #[inline(always)]
+    fn new(ray: &Ray) -> SlabRay {
+        let inv = ray.dir.recip();
+        let near = |axis: usize| if inv[axis] < 0.0 { axis + 3 } else { axis };
+        SlabRay {
+            org: [
+                Vec4::splat(ray.origin.x),
+                Vec4::splat(ray.origin.y),
+                Vec4::splat(ray.origin.z),
+            ],
+            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            near: [near(0), near(1), near(2)],
+            far: [(near(0) + 3) % 6, (near(1) + 3) % 6, (near(2) + 3) % 6],
+        }
+    }
+
+    /// The lanes whose box the ray crosses within `(0, t_max)`, and the entry distances.
+    #[inline(always)]
+    fn hit(&self, n: &Node, t_max: f32) -> (u32, Vec4) {
+        let t = |plane: usize, axis: usize| (n.planes[plane] - self.org[axis]) * self.inv[axis];
+        let ([nx, ny, nz], [fx, fy, fz]) = (self.near, self.far);
+        let t_near = t(nx, 0).max(t(ny, 1)).max(t(nz, 2).max(Vec4::ZERO));
+        let t_far = t(fx, 0).min(t(fy, 1)).min(t(fz, 2).min(Vec4::splat(t_max)));
+        (t_near.cmple(t_far).bitmask(), t_near)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Vec3;
 
     /// Unit boxes on a grid; a ray must find the same nearest box as brute force.
     #[test]
@@ -344,7 +404,9 @@ mod tests {
                 let ray = Ray::new(o, d);
                 let inv = d.recip();
                 let test = |p: u32, t_max: f32| sorted[p as usize].hit(o, inv, t_max).filter(|&t| t > 0.0);
-                let brute = (0..sorted.len() as u32).filter_map(|p| test(p, f32::INFINITY).map(|t| (t, p))).min_by(|a, b| a.0.total_cmp(&b.0));
+                let brute = (0..sorted.len() as u32)
+                    .filter_map(|p| test(p, f32::INFINITY).map(|t| (t, p)))
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
                 let mut st = TraversalStats::default();
                 let got = bvh.closest(&ray, &mut st, test);
                 assert_eq!(got.map(|g| g.0), brute.map(|b| b.0), "{method:?}");
@@ -357,10 +419,68 @@ mod tests {
     fn empty_and_single() {
         let mut st = TraversalStats::default();
         let (bvh, _) = Bvh::build(&[], SplitMethod::Sah);
-        assert!(bvh.closest(&Ray::new(Vec3::ZERO, Vec3::X), &mut st, |_, _| Some(1.0)).is_none());
+        assert!(bvh
+            .closest(&Ray::new(Vec3::ZERO, Vec3::X), &mut st, |_, _| Some(1.0))
+            .is_none());
         let (bvh, _) = Bvh::build(&[Aabb::new(Vec3::splat(-1.0), Vec3::ONE)], SplitMethod::Sah);
         assert_eq!(bvh.depth(), 1);
-        assert_eq!(bvh.closest(&Ray::new(Vec3::new(-5.0, 0.0, 0.0), Vec3::X), &mut st, |_, _| Some(4.0)), Some((4.0, 0)));
+        assert_eq!(
+            bvh.closest(&Ray::new(Vec3::new(-5.0, 0.0, 0.0), Vec3::X), &mut st, |_, _| Some(4.0)),
+            Some((4.0, 0))
+        );
+    }
+
+    /// The same boxes give the same tree on 1, 2 and 3 threads; every primitive lands in
+    /// exactly one leaf, and leaves stay within `MAX_LEAF`.
+    #[test]
+    fn deterministic_and_complete() {
+        let mut seed = 777u32;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let boxes: Vec<Aabb> = (0..30_000)
+            .map(|_| {
+                let c = Vec3::new(rnd(), rnd(), rnd()) * 100.0;
+                Aabb::new(c, c + Vec3::new(rnd(), rnd(), rnd()))
+            })
+            .collect();
+        for method in [SplitMethod::Sah, SplitMethod::Median] {
+            let on = |threads: usize| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(|| Bvh::build(&boxes, method))
+            };
+            let (one, order) = on(1);
+            assert_eq!(on(2), (one.clone(), order.clone()));
+            assert_eq!(on(3), (one.clone(), order.clone()));
+            let mut seen = order.clone();
+            seen.sort_unstable();
+            assert!(seen.iter().enumerate().all(|(i, &p)| p == i as u32));
+            let mut covered = vec![0u32; boxes.len()];
+            for n in &one.nodes {
+                for (lane, &c) in n.child[..n.len as usize].iter().enumerate() {
+                    if c & LEAF != 0 {
+                        assert!(leaf_range(c).len() <= MAX_LEAF);
+                        for p in leaf_range(c) {
+                            covered[p as usize] += 1;
+                            let b = boxes[order[p as usize] as usize];
+                            assert_eq!(
+                                n.child_bounds(lane).union(b),
+                                n.child_bounds(lane),
+                                "leaf box contains its primitives"
+                            );
+                        }
+                    }
+                }
+            }
+            assert!(covered.iter().all(|&c| c == 1));
+            assert!(one.depth() < 40, "{method:?}: depth {}", one.depth());
+        }
     }
 
     #[test]

@@ -2,12 +2,14 @@
 //! the scene's primitives, the closest-hit and any-hit queries, and the surface record of
 //! the winning hit.
 
+mod build;
 mod bvh;
 
 pub use bvh::{Bvh, SplitMethod, TraversalStats};
 
 use crate::math::{Aabb, Ray, Vec2, Vec3};
 use crate::shape::{intersect_triangle, Mesh, Object, Owner, SurfaceInteraction};
+use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
 /// Which acceleration structure to use (`--accel`).
@@ -22,7 +24,13 @@ pub enum AccelKind {
 /// the inner loop touches one cache line per test.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Primitive {
-    Triangle { v0: Vec3, e1: Vec3, e2: Vec3, mesh: u32, triangle: u32 },
+    Triangle {
+        v0: Vec3,
+        e1: Vec3,
+        e2: Vec3,
+        mesh: u32,
+        triangle: u32,
+    },
     Object(u32),
 }
 
@@ -44,28 +52,51 @@ pub struct Accel {
 impl Accel {
     pub fn build(objects: &[Object], meshes: &[Mesh], kind: AccelKind) -> Self {
         let start = Instant::now();
-        let mut prims = Vec::with_capacity(objects.len() + meshes.iter().map(|m| m.triangles.len()).sum::<usize>());
-        let mut bounds = Vec::with_capacity(prims.capacity());
-        for (i, o) in objects.iter().enumerate() {
-            prims.push(Primitive::Object(i as u32));
-            bounds.push(o.world_bounds());
-        }
+        let mut prims: Vec<Primitive> = (0..objects.len() as u32).map(Primitive::Object).collect();
+        let mut bounds: Vec<Aabb> = objects.iter().map(Object::world_bounds).collect();
         for (mi, m) in meshes.iter().enumerate() {
-            for ti in 0..m.triangles.len() {
-                let [a, b, c] = m.triangle(ti);
-                prims.push(Primitive::Triangle { v0: a, e1: b - a, e2: c - a, mesh: mi as u32, triangle: ti as u32 });
-                bounds.push(Aabb::from_points(&[a, b, c]));
-            }
+            let (p, b): (Vec<Primitive>, Vec<Aabb>) = (0..m.triangles.len())
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|ti| {
+                    let [a, b, c] = m.triangle(ti);
+                    (
+                        Primitive::Triangle {
+                            v0: a,
+                            e1: b - a,
+                            e2: c - a,
+                            mesh: mi as u32,
+                            triangle: ti as u32,
+                        },
+                        Aabb::from_points(&[a, b, c]),
+                    )
+                })
+                .unzip();
+            prims.extend(p);
+            bounds.extend(b);
         }
         let bvh = match kind {
             AccelKind::Bvh(method) => {
-                let (bvh, order) = Bvh::build(&bounds, method);
-                prims = order.iter().map(|&i| prims[i as usize]).collect();
+                let (bvh, order) = Bvh::build_for_cost(
+                    &bounds,
+                    method,
+                    traversal_cost(objects.len(), prims.len() - objects.len()),
+                );
+                prims = order
+                    .par_iter()
+                    .with_min_len(4096)
+                    .map(|&i| prims[i as usize])
+                    .collect();
                 Some(bvh)
             }
             AccelKind::BruteForce => None,
         };
-        Accel { kind, bvh, prims, build_time: start.elapsed() }
+        Accel {
+            kind,
+            bvh,
+            prims,
+            build_time: start.elapsed(),
+        }
     }
 
     pub fn kind(&self) -> AccelKind {
@@ -83,7 +114,9 @@ impl Accel {
     #[inline(always)]
     fn test(&self, objects: &[Object], prim: u32, ray: &Ray, t_max: f32) -> Option<f32> {
         match self.prims[prim as usize] {
-            Primitive::Triangle { v0, e1, e2, .. } => intersect_triangle(ray.origin, ray.dir, t_max, v0, e1, e2).map(|h| h.t),
+            Primitive::Triangle { v0, e1, e2, .. } => {
+                intersect_triangle(ray.origin, ray.dir, t_max, v0, e1, e2).map(|h| h.t)
+            }
             Primitive::Object(i) => objects[i as usize].intersect(ray, t_max),
         }
     }
@@ -91,7 +124,9 @@ impl Accel {
     /// The closest hit along `ray` within `(0, ray.t_max)`.
     pub fn intersect(&self, objects: &[Object], ray: &Ray, stats: &mut TraversalStats) -> Option<Hit> {
         match &self.bvh {
-            Some(bvh) => bvh.closest(ray, stats, |p, t_max| self.test(objects, p, ray, t_max)).map(|(t, prim)| Hit { t, prim }),
+            Some(bvh) => bvh
+                .closest(ray, stats, |p, t_max| self.test(objects, p, ray, t_max))
+                .map(|(t, prim)| Hit { t, prim }),
             None => {
                 let mut best: Option<Hit> = None;
                 let mut t_max = ray.t_max;
@@ -138,7 +173,13 @@ impl Accel {
                     owner: Owner::Object(i),
                 }
             }
-            Primitive::Triangle { v0, e1, e2, mesh, triangle } => {
+            Primitive::Triangle {
+                v0,
+                e1,
+                e2,
+                mesh,
+                triangle,
+            } => {
                 let m = &meshes[mesh as usize];
                 let h = intersect_triangle(ray.origin, ray.dir, f32::INFINITY, v0, e1, e2);
                 let (b1, b2) = h.map_or((0.0, 0.0), |h| (h.b1, h.b2));
@@ -180,6 +221,16 @@ impl Accel {
     }
 }
 
+/// A 4-wide node visit measured against the scene's average primitive test: a triangle
+/// test costs about one visit, a shape (ray transform plus quadric or slab test) about four.
+/// Leaves of single shapes cut Test2's tests per ray from 3.6 to 2.1 and its render time by
+/// a third, while leaves that small slow the triangle mesh down.
+fn traversal_cost(shapes: usize, triangles: usize) -> f32 {
+    const SHAPE_COST: f32 = 4.0;
+    let n = (shapes + triangles).max(1) as f32;
+    n / (shapes as f32 * SHAPE_COST + triangles as f32).max(1.0)
+}
+
 /// Tangent along +u from the UV parameterisation of a triangle (falls back to an edge when
 /// the UVs are degenerate).
 fn triangle_dpdu(e1: Vec3, e2: Vec3, duv1: Vec2, duv2: Vec2) -> Vec3 {
@@ -197,20 +248,39 @@ mod tests {
     use crate::shape::{Shape, Sphere};
 
     fn sphere(at: Vec3, r: f32) -> Object {
-        Object { name: "s".into(), shape: Shape::Sphere(Sphere), transform: Transform::from_trs(at, Vec3::ZERO, Vec3::splat(r)).unwrap(), material: 0 }
+        Object {
+            name: "s".into(),
+            shape: Shape::Sphere(Sphere),
+            transform: Transform::from_trs(at, Vec3::ZERO, Vec3::splat(r)).unwrap(),
+            material: 0,
+        }
     }
 
     #[test]
     fn bvh_brute_force_and_surface_agree() {
-        let objects: Vec<Object> = (0..50).map(|i| sphere(Vec3::new(i as f32 * 0.7, (i % 7) as f32, (i % 3) as f32), 0.4)).collect();
-        let mesh = Mesh { name: "tri".into(), positions: vec![Vec3::new(-5.0, -5.0, -2.0), Vec3::new(50.0, -5.0, -2.0), Vec3::new(-5.0, 50.0, -2.0)], triangles: vec![[0, 1, 2]], ..Default::default() };
+        let objects: Vec<Object> = (0..50)
+            .map(|i| sphere(Vec3::new(i as f32 * 0.7, (i % 7) as f32, (i % 3) as f32), 0.4))
+            .collect();
+        let mesh = Mesh {
+            name: "tri".into(),
+            positions: vec![
+                Vec3::new(-5.0, -5.0, -2.0),
+                Vec3::new(50.0, -5.0, -2.0),
+                Vec3::new(-5.0, 50.0, -2.0),
+            ],
+            triangles: vec![[0, 1, 2]],
+            ..Default::default()
+        };
         let meshes = vec![mesh];
         let bvh = Accel::build(&objects, &meshes, AccelKind::Bvh(SplitMethod::Sah));
         let brute = Accel::build(&objects, &meshes, AccelKind::BruteForce);
         let mut st = TraversalStats::default();
         for i in 0..400 {
             let a = i as f32 * 0.1;
-            let ray = Ray::new(Vec3::new(15.0, 3.0, 20.0), Vec3::new(a.sin() * 0.8, a.cos() * 0.5, -1.0).normalize());
+            let ray = Ray::new(
+                Vec3::new(15.0, 3.0, 20.0),
+                Vec3::new(a.sin() * 0.8, a.cos() * 0.5, -1.0).normalize(),
+            );
             let h1 = bvh.intersect(&objects, &ray, &mut st);
             let h2 = brute.intersect(&objects, &ray, &mut st);
             assert_eq!(h1.map(|h| h.t), h2.map(|h| h.t));

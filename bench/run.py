@@ -1,0 +1,160 @@
+"""Benchmarks of the release binary: prints a table and appends it, dated, to
+bench/RESULTS.md. Medians of --runs runs (default 5). Run from the repository root:
+
+    cargo build --release && $(bash scripts/venv.sh) bench/run.py
+
+Cases (issue numbers in the table):
+  test1-normals   seed-ascii Test1 at 1920x1080, normals, 1 spp (render time, tests/ray)
+  test2-bvh/none  seed-ascii Test2 at 960x540, BVH against brute force
+  mesh            a 1.3M-triangle icosphere (bench/icosphere.py): BVH build time, and primary
+                  rays at 1920x1080 on one thread next to Embree (embreex) on the same rays
+"""
+import argparse
+import datetime
+import json
+import os
+import pathlib
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SHARED = (ROOT / ".." / "shared").resolve()
+BIN = ROOT / "target" / "release" / "raytracer"
+WORK = ROOT / "target" / "bench"
+
+
+def run_stats(args, runs):
+    """Runs `raytracer render ... --stats-json` `runs` times; returns the list of stats."""
+    out = []
+    for _ in range(runs):
+        with tempfile.TemporaryDirectory() as d:
+            js = pathlib.Path(d) / "s.json"
+            img = pathlib.Path(d) / "o.png"
+            cmd = [str(BIN), "render", *map(str, args), "-o", str(img), "--stats-json", str(js), "--quiet"]
+            subprocess.run(cmd, check=True)
+            out.append(json.loads(js.read_text()))
+    return out
+
+
+def med(stats, key):
+    return statistics.median(s[key] for s in stats)
+
+
+def mesh_case(runs):
+    WORK.mkdir(parents=True, exist_ok=True)
+    obj = WORK / "icosphere8.obj"
+    if not obj.exists():
+        subprocess.run([sys.executable, str(ROOT / "bench" / "icosphere.py"), str(obj), "--level", "8"], check=True)
+    W, H = 1920, 1080
+    loc, gaze, up, focal, sensor = np.array([0.0, -3.2, 0.0]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]), 50.0, 36.0
+    scene = WORK / "icosphere.txt"
+    scene.write_text(
+        "FORMAT raytracer 1\nSCENE_SETTINGS\nbackground_color 0 0 0\n"
+        f"CAMERAS 1\nname Cam\nlocation {loc[0]} {loc[1]} {loc[2]}\ngaze {gaze[0]} {gaze[1]} {gaze[2]}\n"
+        f"up {up[0]} {up[1]} {up[2]}\nfocal {focal}\nsensor {sensor} 24\nresolution {W} {H}\nclip_start 0.001\nclip_end 1000\n"
+        f"LIGHTS 0\nMESHES 1\nname Ico\nobj {obj.name}\n"
+    )
+    # The same primary rays (pixel centres, Blender's camera with AUTO fit), for Embree.
+    right = np.cross(gaze, up)
+    s = sensor / focal / W
+    xs = (np.arange(W) + 0.5 - W / 2) * s
+    ys = (H / 2 - (np.arange(H) + 0.5)) * s
+    X, Y = np.meshgrid(xs, ys)
+    d = X[..., None] * right + Y[..., None] * up + gaze
+    d = (d / np.linalg.norm(d, axis=-1, keepdims=True)).reshape(-1, 3).astype(np.float32)
+    o = np.broadcast_to(loc.astype(np.float32), d.shape).copy()
+
+    try:
+        from embreex import rtcore_scene as rtcs
+        from embreex.mesh_construction import TriangleMesh
+
+        v, f = [], []
+        for line in obj.read_text().splitlines():
+            if line.startswith("v "):
+                v.append(line.split()[1:4])
+            elif line.startswith("f "):
+                f.append(line.split()[1:4])
+        v = np.array(v, dtype=np.float32)
+        f = np.array(f, dtype=np.int32) - 1
+    except ImportError as e:
+        print(f"embreex not available ({e}); Embree column left empty", file=sys.stderr)
+        rtcs = None
+
+    # Ours and Embree alternate run by run, so that both see the same machine load.
+    ours, builds, traces, hits = [], [], [], 0
+    for _ in range(runs):
+        ours += run_stats([scene, "--threads", "1"], 1)
+        if rtcs is None:
+            continue
+        t0 = time.perf_counter()
+        sc = rtcs.EmbreeScene()
+        TriangleMesh(sc, v[f])
+        # Embree builds lazily on the first query: time a one-ray query as the build.
+        sc.run(o[:1], d[:1])
+        t1 = time.perf_counter()
+        ids = sc.run(o, d)
+        t2 = time.perf_counter()
+        builds.append(t1 - t0)
+        traces.append(t2 - t1)
+        hits = int((ids >= 0).sum())
+    embree = None
+    if rtcs is not None:
+        per_run = [len(d) / t / 1e6 for t in traces]
+        embree = {"build_ms": 1e3 * statistics.median(builds), "mrays": statistics.median(per_run), "per_run": per_run, "hits": hits}
+    return ours, embree, len(f) if embree else None
+
+
+def main():
+    global BIN
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--no-append", action="store_true")
+    ap.add_argument("--bin", default=str(BIN), help="the raytracer binary (e.g. a saved build, for a before/after pair)")
+    ap.add_argument("--label", default="", help="added to the table's heading")
+    a = ap.parse_args()
+    BIN = pathlib.Path(a.bin)
+    seed = SHARED / "scenes" / "seed-ascii"
+    rows = []
+
+    t1 = run_stats([seed / "Test1.txt", "--integrator", "normals"], a.runs)
+    rows.append(("test1-normals 1920x1080 1spp", f"{med(t1, 'render_ms'):.1f} ms", f"{med(t1, 'tests_per_ray'):.3f} tests/ray", "target <= 30 ms, <= 1.8 tests/ray; original C++ 316 ms, Mitsuba 3 45 ms"))
+
+    t2b = run_stats([seed / "Test2.txt", "--resolution", "960x540"], a.runs)
+    t2n = run_stats([seed / "Test2.txt", "--resolution", "960x540", "--accel", "none"], a.runs)
+    ratio = med(t2n, "render_ms") / med(t2b, "render_ms")
+    rows.append(("test2 960x540 bvh", f"{med(t2b, 'render_ms'):.1f} ms", f"{med(t2b, 'tests_per_ray'):.3f} tests/ray", f"none: {med(t2n, 'render_ms'):.1f} ms, {med(t2n, 'tests_per_ray'):.1f} tests/ray; BVH {ratio:.1f}x faster (target >= 10x, <= 2.0 tests/ray)"))
+
+    ours, embree, _ = mesh_case(a.runs)
+    mr = med(ours, "mrays_per_s")
+    if embree:
+        # Ratio of each run's pair (same load), then the median.
+        ratio = statistics.median(o["mrays_per_s"] / e for o, e in zip(ours, embree["per_run"]))
+        erow = (
+            f"Embree (embreex, 1 thread): build {embree['build_ms']:.0f} ms, {embree['mrays']:.2f} Mrays/s; "
+            f"ours/Embree {ratio:.2f}; hits {ours[0]['hits']} vs {embree['hits']}"
+        )
+    else:
+        erow = "Embree n/a"
+    rows.append((f"mesh {ours[0]['primitives']} tris 1920x1080 1 thread", f"build {med(ours, 'build_ms'):.0f} ms", f"{mr:.2f} Mrays/s", erow + " (targets: build <= 1 s, >= 50% of Embree)"))
+
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    load = " ".join(f"{x:.1f}" for x in os.getloadavg())
+    head = f"## {stamp} ({platform.machine()}, {os.cpu_count()} cores, load {load}, {a.runs} runs, medians){' ' + a.label if a.label else ''}\n\n| case | time | per ray | notes |\n|---|---|---|---|\n"
+    table = head + "".join(f"| {c} | {t} | {p} | {n} |\n" for c, t, p, n in rows)
+    print(table)
+    if not a.no_append:
+        res = ROOT / "bench" / "RESULTS.md"
+        if not res.exists():
+            res.write_text("# Benchmark results\n\nAppended by `bench/run.py`; newest last.\n\n")
+        with res.open("a") as f:
+            f.write(table + "\n")
+
+
+if __name__ == "__main__":
+    main()
