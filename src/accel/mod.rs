@@ -158,7 +158,7 @@ impl Accel {
         match self.prims[hit.prim as usize] {
             Primitive::Object(i) => {
                 let o = &objects[i as usize];
-                let (_, local) = o.local_surface(ray, hit.t);
+                let (p_obj, local) = o.local_surface(ray, hit.t);
                 let ng = o.transform.normal_to_world(local.normal);
                 let p = ray.at(hit.t);
                 SurfaceInteraction {
@@ -166,8 +166,9 @@ impl Accel {
                     p,
                     ng,
                     ns: ng,
-                    uv: local.uv,
+                    uv: o.uv(p_obj, local.uv),
                     dpdu: o.transform.vector_to_world(local.dpdu),
+                    dpdv: o.transform.vector_to_world(o.shape.dpdv(p_obj)),
                     front_face: ray.dir.dot(ng) < 0.0,
                     material: o.material,
                     owner: Owner::Object(i),
@@ -199,11 +200,11 @@ impl Accel {
                     }
                     n
                 };
-                let (uv, dpdu) = if m.uvs.is_empty() {
-                    (Vec2::new(b1, b2), e1)
+                let (uv, (dpdu, dpdv)) = if m.uvs.is_empty() {
+                    (Vec2::new(b1, b2), (e1, e2))
                 } else {
                     let (ua, ub, uc) = (m.uvs[ia], m.uvs[ib], m.uvs[ic]);
-                    (ua * b0 + ub * b1 + uc * b2, triangle_dpdu(e1, e2, ub - ua, uc - ua))
+                    (ua * b0 + ub * b1 + uc * b2, triangle_tangents(e1, e2, ub - ua, uc - ua))
                 };
                 SurfaceInteraction {
                     t: hit.t,
@@ -212,6 +213,7 @@ impl Accel {
                     ns,
                     uv,
                     dpdu,
+                    dpdv,
                     front_face: ray.dir.dot(ng) < 0.0,
                     material: m.material,
                     owner: Owner::Mesh { mesh, triangle },
@@ -231,14 +233,14 @@ fn traversal_cost(shapes: usize, triangles: usize) -> f32 {
     n / (shapes as f32 * SHAPE_COST + triangles as f32).max(1.0)
 }
 
-/// Tangent along +u from the UV parameterisation of a triangle (falls back to an edge when
-/// the UVs are degenerate).
-fn triangle_dpdu(e1: Vec3, e2: Vec3, duv1: Vec2, duv2: Vec2) -> Vec3 {
+/// ∂p/∂u and ∂p/∂v from the UV parameterisation of a triangle (the edges when the UVs are
+/// degenerate).
+fn triangle_tangents(e1: Vec3, e2: Vec3, duv1: Vec2, duv2: Vec2) -> (Vec3, Vec3) {
     let det = duv1.x * duv2.y - duv1.y * duv2.x;
     if det.abs() < 1e-12 {
-        return e1;
+        return (e1, e2);
     }
-    (e1 * duv2.y - e2 * duv1.y) / det
+    ((e1 * duv2.y - e2 * duv1.y) / det, (e2 * duv1.x - e1 * duv2.x) / det)
 }
 
 #[cfg(test)]
@@ -253,6 +255,7 @@ mod tests {
             shape: Shape::Sphere(Sphere),
             transform: Transform::from_trs(at, Vec3::ZERO, Vec3::splat(r)).unwrap(),
             material: 0,
+            face_uvs: None,
         }
     }
 
