@@ -5,7 +5,9 @@ bench/RESULTS.md. Medians of --runs runs (default 5). Run from the repository ro
 
 Cases (issue numbers in the table):
   test1-normals   seed-ascii Test1 at 1920x1080, normals, 1 spp (render time, tests/ray)
-  test2-bvh/none  seed-ascii Test2 at 960x540, BVH against brute force
+  test2-bvh/none  seed-ascii Test2 at 960x540, normals, BVH against brute force
+  test1-whitted   seed-ascii Test1 at 1920x1080, Whitted, 16 spp, depth 5
+  test2-whitted   seed-ascii Test2 at 1920x1080, Whitted, 4 spp
   mesh            a 1.3M-triangle icosphere (bench/icosphere.py): BVH build time, and primary
                   rays at 1920x1080 on one thread next to Embree (embreex) on the same rays
 """
@@ -125,10 +127,15 @@ def main():
     t1 = run_stats([seed / "Test1.txt", "--integrator", "normals"], a.runs)
     rows.append(("test1-normals 1920x1080 1spp", f"{med(t1, 'render_ms'):.1f} ms", f"{med(t1, 'tests_per_ray'):.3f} tests/ray", "target <= 30 ms, <= 1.8 tests/ray; original C++ 316 ms, Mitsuba 3 45 ms"))
 
-    t2b = run_stats([seed / "Test2.txt", "--resolution", "960x540"], a.runs)
-    t2n = run_stats([seed / "Test2.txt", "--resolution", "960x540", "--accel", "none"], a.runs)
+    t2b = run_stats([seed / "Test2.txt", "--resolution", "960x540", "--integrator", "normals"], a.runs)
+    t2n = run_stats([seed / "Test2.txt", "--resolution", "960x540", "--integrator", "normals", "--accel", "none"], a.runs)
     ratio = med(t2n, "render_ms") / med(t2b, "render_ms")
     rows.append(("test2 960x540 bvh", f"{med(t2b, 'render_ms'):.1f} ms", f"{med(t2b, 'tests_per_ray'):.3f} tests/ray", f"none: {med(t2n, 'render_ms'):.1f} ms, {med(t2n, 'tests_per_ray'):.1f} tests/ray; BVH {ratio:.1f}x faster (target >= 10x, <= 2.0 tests/ray)"))
+
+    w1 = run_stats([seed / "Test1.txt", "--spp", "16", "--max-depth", "5"], a.runs)
+    rows.append(("test1-whitted 1920x1080 16spp depth 5", f"{med(w1, 'render_ms'):.0f} ms", f"{med(w1, 'mrays_per_s'):.1f} Mrays/s", "target <= 500 ms; original C++ ~8 s, Mitsuba 3 direct 0.65 s"))
+    w2 = run_stats([seed / "Test2.txt", "--spp", "4"], a.runs)
+    rows.append(("test2-whitted 1920x1080 4spp", f"{med(w2, 'render_ms'):.0f} ms", f"{med(w2, 'mrays_per_s'):.1f} Mrays/s", "target <= 300 ms; original C++ ~3.5 s"))
 
     ours, embree, _ = mesh_case(a.runs)
     mr = med(ours, "mrays_per_s")
