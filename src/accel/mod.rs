@@ -153,6 +153,19 @@ impl Accel {
         }
     }
 
+    /// The unit shading normal of a hit (outward), for callers that need nothing else;
+    /// cheaper than [`Accel::surface`] for analytic shapes.
+    pub fn shading_normal(&self, objects: &[Object], meshes: &[Mesh], ray: &Ray, hit: Hit) -> Vec3 {
+        match self.prims[hit.prim as usize] {
+            Primitive::Object(i) => {
+                let o = &objects[i as usize];
+                let p = o.transform.point_to_object(ray.origin) + o.transform.vector_to_object(ray.dir) * hit.t;
+                o.transform.normal_to_world(o.shape.normal(p))
+            }
+            Primitive::Triangle { .. } => self.surface(objects, meshes, ray, hit).ns,
+        }
+    }
+
     /// Builds the full surface record of a hit found by [`Accel::intersect`].
     pub fn surface(&self, objects: &[Object], meshes: &[Mesh], ray: &Ray, hit: Hit) -> SurfaceInteraction {
         match self.prims[hit.prim as usize] {

@@ -23,8 +23,7 @@ impl Normals {
         match scene.intersect(ray, &mut stats.traversal) {
             Some(hit) => {
                 stats.hits += 1;
-                let si = scene.surface(ray, hit);
-                0.5 * (si.facing_normal() + Vec3::ONE)
+                0.5 * (scene.facing_normal(ray, hit) + Vec3::ONE)
             }
             None => self.background,
         }

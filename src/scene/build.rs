@@ -113,6 +113,17 @@ impl Scene {
         self.accel.occluded(&self.objects, ray, stats)
     }
 
+    /// The unit shading normal of a hit, on the side the ray came from.
+    #[inline]
+    pub fn facing_normal(&self, ray: &Ray, hit: Hit) -> Vec3 {
+        let n = self.accel.shading_normal(&self.objects, &self.meshes, ray, hit);
+        if n.dot(ray.dir) > 0.0 {
+            -n
+        } else {
+            n
+        }
+    }
+
     #[inline]
     pub fn surface(&self, ray: &Ray, hit: Hit) -> SurfaceInteraction {
         self.accel.surface(&self.objects, &self.meshes, ray, hit)

@@ -78,6 +78,17 @@ impl Shape {
         }
     }
 
+    /// Outward normal (not unit) at an object-space surface point, without the UV and
+    /// tangent work of [`Shape::surface`] where a shape can skip it.
+    #[inline]
+    pub fn normal(&self, p: Vec3) -> Vec3 {
+        match self {
+            Shape::Sphere(_) => p,
+            Shape::Plane(_) => Vec3::Z,
+            _ => self.surface(p).normal,
+        }
+    }
+
     /// Tangent along increasing `v` at an object-space surface point (not unit length;
     /// its length is `|∂p/∂v|`, which bump mapping needs to scale height gradients).
     pub fn dpdv(&self, p: Vec3) -> Vec3 {
