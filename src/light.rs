@@ -43,6 +43,8 @@ pub struct SceneLight {
     pub cast_shadows: bool,
     /// The shape the path tracer samples and BSDF rays can hit.
     pub emitter: Emitter,
+    /// Camera rays see the light's surface (off by default in Blender, §1).
+    pub visible_camera: bool,
 }
 
 impl SceneLight {
@@ -52,6 +54,7 @@ impl SceneLight {
             light: Light::from_desc(d),
             cast_shadows: d.cast_shadows,
             emitter: Emitter::from_desc(d),
+            visible_camera: d.visible_camera,
         }
     }
 }

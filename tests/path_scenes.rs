@@ -123,3 +123,22 @@ fn glass_slab_transmits_one_minus_fresnel_without_eta_squared() {
     let l = mean_radiance(&text, 256);
     assert!((l.x / want - 1.0).abs() < 0.01, "{l} vs {want}");
 }
+
+#[test]
+fn visible_area_light_and_sun_disk_radiance() {
+    // §3: a 2×2 square of 100 W seen directly has L = P/(πA) = 7.95775 at any angle.
+    let text = settings(0.0, "")
+        + &camera(0.0, 2000.0).replace("gaze 0 0 -1", "gaze 0 0 1")
+        + "LIGHTS 1\nname A\nlocation 0 0 3\nintensity 100\nlight_type AREA\narea_shape SQUARE\narea_size 2\ndirection 0 0 -1\nvisible_camera 1\n";
+    let l = mean_radiance(&text, 4);
+    assert!((l.x - 7.95775).abs() < 1e-3, "{l}");
+    // The same light with visible_camera 0 is not seen.
+    let hidden = mean_radiance(&text.replace("visible_camera 1", "visible_camera 0"), 4);
+    assert_eq!(hidden, Vec3::ZERO);
+    // §2: a sun of strength 100 and angle 0.2 seen directly: S/(π sin²(angle/2)) = 3193.76.
+    let sun = settings(0.0, "")
+        + &camera(0.0, 2000.0).replace("gaze 0 0 -1", "gaze 0 0 1")
+        + "LIGHTS 1\nname S\nlocation 0 0 3\nintensity 100\nlight_type SUN\nangle 0.2\ndirection 0 0 -1\nvisible_camera 1\n";
+    let l = mean_radiance(&sun, 4);
+    assert!((l.x / 3193.76 - 1.0).abs() < 1e-3, "{l}");
+}

@@ -66,8 +66,14 @@ pub struct PathTracer {
     /// Light-selection probability of each scene light (1 each when all are sampled).
     select: Vec<f32>,
     sample_all: bool,
+    /// Sample the world at every vertex; off when its light is negligible next to the
+    /// lights' (BSDF rays still find it, then with full weight).
+    sample_world: bool,
     any_transparent: bool,
 }
+
+/// The world gets next-event estimation when its share of the light power exceeds this.
+const WORLD_NEE_SHARE: f32 = 0.1;
 
 /// Scales `l` so the mean of its channels does not exceed `limit` (0 = off), §10.
 #[inline]
@@ -118,14 +124,19 @@ impl PathTracer {
                 _ => false,
             })
         });
+        let world = scene.background();
+        let world_power =
+            world.element_sum() / 3.0 * 4.0 * std::f32::consts::PI * std::f32::consts::PI * radius * radius;
+        let sample_world = world.max_element() > 0.0 && world_power > WORLD_NEE_SHARE * (world_power + total);
         PathTracer {
             bounces,
             clamp_direct: s.clamp_direct,
             clamp_indirect: s.clamp_indirect,
             blur_glossy: s.blur_glossy,
-            world: scene.background(),
+            world,
             select,
             sample_all,
+            sample_world,
             any_transparent,
         }
     }
@@ -161,11 +172,9 @@ impl PathTracer {
             let hit = scene.intersect(&ray, &mut stats.traversal);
             let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
             // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
-            if st.depth > 0 {
-                self.light_hits(scene, &ray, t_hit, &mut st);
-            }
+            self.light_hits(scene, &ray, t_hit, &mut st);
             let Some(hit) = hit else {
-                let w = if st.ray_pdf.is_finite() && self.world.max_element() > 0.0 {
+                let w = if st.ray_pdf.is_finite() && self.sample_world {
                     power_heuristic(st.ray_pdf, UNIFORM_SPHERE_PDF)
                 } else {
                     1.0
@@ -254,10 +263,15 @@ impl PathTracer {
     /// Emission of light surfaces in front of the closest hit, MIS-weighted against NEE.
     fn light_hits(&self, scene: &Scene, ray: &Ray, t_hit: f32, st: &mut PathState) {
         for (i, light) in scene.lights.iter().enumerate() {
+            // Lights are invisible to camera rays unless the file says otherwise.
+            if st.depth == 0 && !light.visible_camera {
+                continue;
+            }
             let Some(lh) = light.emitter.intersect(ray.origin, ray.dir) else {
                 continue;
             };
-            if lh.t >= t_hit {
+            // The sun is at infinity: only a miss reaches it.
+            if lh.t >= t_hit && t_hit.is_finite() {
                 continue;
             }
             let w = if st.ray_pdf.is_finite() {
@@ -324,7 +338,7 @@ impl PathTracer {
                 self.add(st, c, arrival);
             }
         }
-        if self.world.max_element() > 0.0 {
+        if self.sample_world {
             let wi = uniform_sphere(rng.next_2d());
             if let Some(c) = self.unoccluded(scene, si, ng, frame, wo_l, bsdf, wi, f32::INFINITY, true, stats) {
                 let (f, pdf) = c;
