@@ -1,6 +1,5 @@
-use super::{longitude, LocalSurface};
-use crate::math::{roots::solve_quadratic, Aabb, Vec2, Vec3};
-use std::f32::consts::TAU;
+use super::{disk_cap, disk_hit, round_side, LocalSurface};
+use crate::math::{roots::solve_quadratic, Aabb, Vec3};
 
 /// A capped cone around Z like Blender's cone primitive: base disk of `radius` at
 /// z = −depth/2, apex at z = +depth/2.
@@ -43,15 +42,8 @@ impl Cone {
                 }
             }
         }
-        // base cap
-        if d.z != 0.0 {
-            let t = (-h - o.z) / d.z;
-            if t > 0.0 && t < best {
-                let (x, y) = (o.x + t * d.x, o.y + t * d.y);
-                if x * x + y * y <= r * r {
-                    best = t;
-                }
-            }
+        if let Some(t) = disk_hit(o, d, -h, r, best) {
+            best = t;
         }
         (best < t_max).then_some(best)
     }
@@ -64,17 +56,9 @@ impl Cone {
         let side_dist = (radial - rho).abs() / (1.0 + k * k).sqrt();
         let cap_dist = (p.z + h).abs();
         if side_dist <= cap_dist {
-            LocalSurface {
-                normal: Vec3::new(p.x, p.y, k * radial),
-                dpdu: Vec3::new(-p.y, p.x, 0.0) * TAU,
-                uv: Vec2::new(longitude(p.x, p.y), 0.5 + p.z / (2.0 * h)),
-            }
+            round_side(p, k * radial, h)
         } else {
-            LocalSurface {
-                normal: -Vec3::Z,
-                dpdu: Vec3::new(2.0 * r, 0.0, 0.0),
-                uv: Vec2::new(0.5 * (p.x / r + 1.0), 0.5 * (p.y / r + 1.0)),
-            }
+            disk_cap(p, -1.0, r)
         }
     }
 

@@ -1,6 +1,5 @@
-use super::{longitude, LocalSurface};
-use crate::math::{roots::solve_quadratic, Aabb, Vec2, Vec3};
-use std::f32::consts::TAU;
+use super::{disk_cap, disk_hit, round_side, LocalSurface};
+use crate::math::{roots::solve_quadratic, Aabb, Vec3};
 
 /// A capped cylinder around Z: `x² + y² ≤ radius²`, `|z| ≤ depth/2`.
 ///
@@ -35,16 +34,9 @@ impl Cylinder {
                 }
             }
         }
-        // caps
-        if d.z != 0.0 {
-            for z in [-h, h] {
-                let t = (z - o.z) / d.z;
-                if t > 0.0 && t < best {
-                    let (x, y) = (o.x + t * d.x, o.y + t * d.y);
-                    if x * x + y * y <= r * r {
-                        best = t;
-                    }
-                }
+        for z in [-h, h] {
+            if let Some(t) = disk_hit(o, d, z, r, best) {
+                best = t;
             }
         }
         (best < t_max).then_some(best)
@@ -57,18 +49,9 @@ impl Cylinder {
         let side_dist = (radial - r).abs();
         let cap_dist = (p.z.abs() - h).abs();
         if side_dist <= cap_dist {
-            LocalSurface {
-                normal: Vec3::new(p.x, p.y, 0.0),
-                dpdu: Vec3::new(-p.y, p.x, 0.0) * TAU,
-                uv: Vec2::new(longitude(p.x, p.y), 0.5 + p.z / (2.0 * h)),
-            }
+            round_side(p, 0.0, h)
         } else {
-            let s = p.z.signum();
-            LocalSurface {
-                normal: Vec3::new(0.0, 0.0, s),
-                dpdu: Vec3::new(2.0 * r, 0.0, 0.0),
-                uv: Vec2::new(0.5 * (p.x / r + 1.0), 0.5 * (p.y / r + 1.0)),
-            }
+            disk_cap(p, p.z.signum(), r)
         }
     }
 

@@ -150,6 +150,40 @@ pub(crate) fn nearest_root(t0: f32, t1: f32, t_max: f32) -> Option<f32> {
     }
 }
 
+/// Distance in `(0, t_max)` at which the ray meets the disk of `radius` around the Z axis
+/// in the plane `z`.
+#[inline]
+pub(crate) fn disk_hit(o: Vec3, d: Vec3, z: f32, radius: f32, t_max: f32) -> Option<f32> {
+    let t = (z - o.z) / d.z;
+    if !(t > 0.0 && t < t_max) {
+        return None;
+    }
+    let (x, y) = (o.x + t * d.x, o.y + t * d.y);
+    (x * x + y * y <= radius * radius).then_some(t)
+}
+
+/// The round side of a cylinder or cone at `p`: outward normal `(x, y, nz)`, tangent
+/// along the longitude, `u` = longitude, `v = z/depth + 0.5`.
+#[inline]
+pub(crate) fn round_side(p: Vec3, nz: f32, half_depth: f32) -> LocalSurface {
+    LocalSurface {
+        normal: Vec3::new(p.x, p.y, nz),
+        dpdu: Vec3::new(-p.y, p.x, 0.0) * std::f32::consts::TAU,
+        uv: Vec2::new(longitude(p.x, p.y), 0.5 + p.z / (2.0 * half_depth)),
+    }
+}
+
+/// A disk cap of `radius` facing `normal_z` (±1), mapped planar:
+/// `u = (x/radius + 1)/2`, `v = (y/radius + 1)/2`.
+#[inline]
+pub(crate) fn disk_cap(p: Vec3, normal_z: f32, radius: f32) -> LocalSurface {
+    LocalSurface {
+        normal: Vec3::new(0.0, 0.0, normal_z),
+        dpdu: Vec3::new(2.0 * radius, 0.0, 0.0),
+        uv: Vec2::new(0.5 * (p.x / radius + 1.0), 0.5 * (p.y / radius + 1.0)),
+    }
+}
+
 /// `atan2(y, x)` mapped to `[0, 1)`, the longitude used by the round shapes' UVs.
 #[inline]
 pub(crate) fn longitude(x: f32, y: f32) -> f32 {
