@@ -183,3 +183,19 @@ def test_point_light_through_a_glass_cube(raytracer, tmp_path, blur):
     cyc, ours = render_both(scene, raytracer, tmp_path)
     # Without blur both are ~1e-4 (only the world-free indirect light); with it ~0.13.
     check(f"glass cube shadow, blur {blur}", cyc, ours, tol=0.05)
+
+
+@pytest.mark.parametrize(
+    "name,shader,inputs,tol",
+    [
+        ("rough glass", "ShaderNodeBsdfGlass", {"Color": (1, 1, 1, 1), "Roughness": 0.3, "IOR": 1.5}, 0.03),
+        ("principled glass", "ShaderNodeBsdfPrincipled", {"Transmission Weight": 1.0, "Roughness": 0.0}, 0.03),
+        ("principled coat", "ShaderNodeBsdfPrincipled", {"Base Color": (0.2, 0.4, 0.8, 1), "Coat Weight": 1.0}, 0.03),
+    ],
+    ids=["rough-glass", "principled-glass", "principled-coat"],
+)
+def test_more_bsdfs_under_world_and_sun(raytracer, tmp_path, name, shader, inputs, tol):
+    scene = new_scene((0.3, 0.4, 0.5), 1.0)
+    floor_and_ball(material(name, shader, **inputs))
+    add_light(scene, "SUN", (0, 0, 5), 2.0, rotation=(math.radians(30), 0, 0))
+    check(name, *render_both(scene, raytracer, tmp_path), tol=tol)
