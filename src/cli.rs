@@ -146,8 +146,16 @@ struct RenderArgs {
 }
 
 fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("expected WIDTHxHEIGHT, found `{s}`"))?;
-    let num = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| (1..=65536).contains(&n)).ok_or_else(|| format!("expected a size from 1 to 65536, found `{v}`"));
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT, found `{s}`"))?;
+    let num = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| (1..=65536).contains(&n))
+            .ok_or_else(|| format!("expected a size from 1 to 65536, found `{v}`"))
+    };
     Ok((num(w)?, num(h)?))
 }
 
@@ -160,7 +168,9 @@ fn parse_accel(s: &str) -> std::result::Result<AccelKind, String> {
         "bvh" | "sah" => Ok(AccelKind::Bvh(SplitMethod::Sah)),
         "median" => Ok(AccelKind::Bvh(SplitMethod::Median)),
         "none" => Ok(AccelKind::BruteForce),
-        _ => Err(format!("unknown acceleration structure `{s}` (expected bvh, median or none)")),
+        _ => Err(format!(
+            "unknown acceleration structure `{s}` (expected bvh, median or none)"
+        )),
     }
 }
 
@@ -178,7 +188,12 @@ pub fn run() -> Result<()> {
         Some(Command::Render(args)) => render_command(args),
         Some(Command::Info { scene, json }) => info_command(&scene, json),
         Some(Command::Probe { scene, rays, accel }) => probe_command(&scene, &rays, accel),
-        Some(Command::Compare { reference, test, diff, width }) => compare_command(&reference, &test, diff.as_deref(), width),
+        Some(Command::Compare {
+            reference,
+            test,
+            diff,
+            width,
+        }) => compare_command(&reference, &test, diff.as_deref(), width),
     }
 }
 
@@ -219,7 +234,11 @@ fn render_command(args: RenderArgs) -> Result<()> {
     override_bounces(&mut scene, &args);
     let cam_desc = scene.camera(args.camera.as_deref()).ok_or_else(|| {
         let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
-        bad(anyhow!("no camera named `{}` (the scene has: {})", args.camera.as_deref().unwrap_or(""), names.join(", ")))
+        bad(anyhow!(
+            "no camera named `{}` (the scene has: {})",
+            args.camera.as_deref().unwrap_or(""),
+            names.join(", ")
+        ))
     })?;
     let camera = Camera::new(cam_desc, args.resolution);
     let integrator = Integrator::new(args.integrator, &scene, args.max_depth).map_err(|e| bad(anyhow!(e)))?;
@@ -235,7 +254,10 @@ fn render_command(args: RenderArgs) -> Result<()> {
     let pixels = camera.width as u64 * camera.height as u64;
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(pixels);
-        b.set_style(indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {elapsed_precise} eta {eta}").expect("static template"));
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {elapsed_precise} eta {eta}")
+                .expect("static template"),
+        );
         b
     });
     let progress = |done: u64| {
@@ -243,7 +265,10 @@ fn render_command(args: RenderArgs) -> Result<()> {
             b.set_position(done);
         }
     };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads.unwrap_or(0) as usize).build().map_err(other)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0) as usize)
+        .build()
+        .map_err(other)?;
     let (film, report) = pool.install(|| render(&scene, &camera, &integrator, &settings, &progress));
     if let Some(b) = bar {
         b.finish_and_clear();
@@ -289,10 +314,24 @@ fn render_command(args: RenderArgs) -> Result<()> {
     }
     if let Some(p) = &args.stats_json {
         let text = serde_json::to_string_pretty(&stats).map_err(other)?;
-        image_io::write_atomically(p, |w| w.write_all(text.as_bytes()).map_err(|source| image_io::ImageIoError::Io { path: p.clone(), source })).map_err(other)?;
+        image_io::write_atomically(p, |w| {
+            w.write_all(text.as_bytes())
+                .map_err(|source| image_io::ImageIoError::Io {
+                    path: p.clone(),
+                    source,
+                })
+        })
+        .map_err(other)?;
     }
     if !args.quiet {
-        eprintln!("wrote {} ({}x{}, {} spp) in {:.0} ms", args.output.display(), camera.width, camera.height, args.spp, render_ms + encode_ms);
+        eprintln!(
+            "wrote {} ({}x{}, {} spp) in {:.0} ms",
+            args.output.display(),
+            camera.width,
+            camera.height,
+            args.spp,
+            render_ms + encode_ms
+        );
     }
     Ok(())
 }
@@ -308,7 +347,9 @@ fn display_for(scene: &Scene, view: Option<ViewTransform>, exposure: Option<f32>
     // Cycles' film exposure is a linear multiplier that reaches EXR too; fold it into
     // the view exposure for 8-bit output.
     let ev = exposure.unwrap_or(s.exposure) + s.film_exposure.max(1e-30).log2();
-    Ok(Display::new(view).with_exposure(ev).with_gamma(if s.gamma > 0.0 { s.gamma } else { 1.0 }))
+    Ok(Display::new(view)
+        .with_exposure(ev)
+        .with_gamma(if s.gamma > 0.0 { s.gamma } else { 1.0 }))
 }
 
 /// Prints a line on stdout. A closed pipe (`raytracer info … | head`) ends the output
@@ -346,7 +387,10 @@ fn info_command(path: &Path, json: bool) -> Result<()> {
             }
         }
         for c in &scene.cameras {
-            say(&format!("camera `{}`: {}x{}, {} mm lens", c.name, c.resolution.0, c.resolution.1, c.focal_mm))?;
+            say(&format!(
+                "camera `{}`: {}x{}, {} mm lens",
+                c.name, c.resolution.0, c.resolution.1, c.focal_mm
+            ))?;
         }
     }
     Ok(())
@@ -365,7 +409,12 @@ fn compare_command(reference: &Path, test: &Path, diff: Option<&Path>, width: Op
         r = r.resize(t.width, t.height);
     }
     let f = flip(&r, &t, DEFAULT_PPD);
-    say(&format!("FLIP {:.4}\nPSNR {:.2} dB\nSSIM {:.4}", f.mean, psnr(&r, &t), ssim(&r, &t)))?;
+    say(&format!(
+        "FLIP {:.4}\nPSNR {:.2} dB\nSSIM {:.4}",
+        f.mean,
+        psnr(&r, &t),
+        ssim(&r, &t)
+    ))?;
     if let Some(d) = diff {
         let format = Format::from_path(d, false).map_err(bad)?;
         image_io::write_rgb8(d, &flip_heatmap(&f.error_map, t.width, t.height), format).map_err(other)?;
@@ -376,19 +425,31 @@ fn compare_command(reference: &Path, test: &Path, diff: Option<&Path>, width: Op
 fn probe_command(path: &Path, rays: &Path, accel: AccelKind) -> Result<()> {
     let parsed = load(Some(path), true)?;
     let scene = Scene::build(&parsed.desc, BuildOptions { accel }).map_err(bad)?;
-    let file = std::fs::File::open(rays).with_context(|| format!("{}: cannot open", rays.display())).map_err(bad)?;
+    let file = std::fs::File::open(rays)
+        .with_context(|| format!("{}: cannot open", rays.display()))
+        .map_err(bad)?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let mut stats = Default::default();
     for (n, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.with_context(|| format!("{}: cannot read", rays.display())).map_err(bad)?;
+        let line = line
+            .with_context(|| format!("{}: cannot read", rays.display()))
+            .map_err(bad)?;
         let text = line.split('#').next().unwrap_or("").trim();
         if text.is_empty() {
             continue;
         }
-        let v: Vec<f32> = text.split_whitespace().map(|t| t.parse::<f32>()).collect::<std::result::Result<_, _>>().map_err(|e| bad(anyhow!("{}:{}: {e}", rays.display(), n + 1)))?;
+        let v: Vec<f32> = text
+            .split_whitespace()
+            .map(|t| t.parse::<f32>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|e| bad(anyhow!("{}:{}: {e}", rays.display(), n + 1)))?;
         if v.len() != 6 || v.iter().any(|x| !x.is_finite()) {
-            return Err(bad(anyhow!("{}:{}: expected 6 finite numbers `ox oy oz dx dy dz`, found `{text}`", rays.display(), n + 1)));
+            return Err(bad(anyhow!(
+                "{}:{}: expected 6 finite numbers `ox oy oz dx dy dz`, found `{text}`",
+                rays.display(),
+                n + 1
+            )));
         }
         let dir = Vec3::new(v[3], v[4], v[5]).normalize_or_zero();
         if dir == Vec3::ZERO {

@@ -15,7 +15,12 @@ pub struct Film {
 
 impl Film {
     pub fn new(width: u32, height: u32) -> Self {
-        Film { width, height, pixels: vec![Vec3::ZERO; width as usize * height as usize], display_referred: false }
+        Film {
+            width,
+            height,
+            pixels: vec![Vec3::ZERO; width as usize * height as usize],
+            display_referred: false,
+        }
     }
 
     #[inline]

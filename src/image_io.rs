@@ -25,7 +25,9 @@ pub enum ImageIoError {
 pub enum Format {
     Png,
     /// PPM P6 (binary) or, with `ascii`, P3.
-    Ppm { ascii: bool },
+    Ppm {
+        ascii: bool,
+    },
     Jpeg,
     /// Linear float OpenEXR.
     Exr,
@@ -33,22 +35,39 @@ pub enum Format {
 
 impl Format {
     pub fn from_path(path: &Path, ppm_ascii: bool) -> Result<Format, ImageIoError> {
-        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase());
         match ext.as_deref() {
             Some("png") => Ok(Format::Png),
             Some("ppm") => Ok(Format::Ppm { ascii: ppm_ascii }),
             Some("jpg") | Some("jpeg") => Ok(Format::Jpeg),
             Some("exr") => Ok(Format::Exr),
-            _ => Err(ImageIoError::UnsupportedExtension { path: path.to_path_buf() }),
+            _ => Err(ImageIoError::UnsupportedExtension {
+                path: path.to_path_buf(),
+            }),
         }
     }
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same directory.
-pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<(), ImageIoError>) -> Result<(), ImageIoError> {
-    let io = |source| ImageIoError::Io { path: path.to_path_buf(), source };
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> Result<(), ImageIoError>,
+) -> Result<(), ImageIoError> {
+    let io = |source| ImageIoError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
         let file = fs::File::create(&tmp).map_err(io)?;
@@ -66,17 +85,33 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> Resul
 
 /// Writes an 8-bit image in `format` (not EXR; see [`write_exr`]).
 pub fn write_rgb8(path: &Path, img: &RgbImage, format: Format) -> Result<(), ImageIoError> {
-    let err = |source| ImageIoError::Image { path: path.to_path_buf(), source };
+    let err = |source| ImageIoError::Image {
+        path: path.to_path_buf(),
+        source,
+    };
     write_atomically(path, |w| {
         let (wd, ht) = img.dimensions();
         match format {
-            Format::Png => image::codecs::png::PngEncoder::new(w).write_image(img.as_raw(), wd, ht, image::ExtendedColorType::Rgb8).map_err(err),
-            Format::Jpeg => image::codecs::jpeg::JpegEncoder::new_with_quality(w, 95).write_image(img.as_raw(), wd, ht, image::ExtendedColorType::Rgb8).map_err(err),
+            Format::Png => image::codecs::png::PngEncoder::new(w)
+                .write_image(img.as_raw(), wd, ht, image::ExtendedColorType::Rgb8)
+                .map_err(err),
+            Format::Jpeg => image::codecs::jpeg::JpegEncoder::new_with_quality(w, 95)
+                .write_image(img.as_raw(), wd, ht, image::ExtendedColorType::Rgb8)
+                .map_err(err),
             Format::Ppm { ascii } => {
-                let enc = if ascii { PnmSubtype::Pixmap(SampleEncoding::Ascii) } else { PnmSubtype::Pixmap(SampleEncoding::Binary) };
-                PnmEncoder::new(w).with_subtype(enc).write_image(img.as_raw(), wd, ht, image::ExtendedColorType::Rgb8).map_err(err)
+                let enc = if ascii {
+                    PnmSubtype::Pixmap(SampleEncoding::Ascii)
+                } else {
+                    PnmSubtype::Pixmap(SampleEncoding::Binary)
+                };
+                PnmEncoder::new(w)
+                    .with_subtype(enc)
+                    .write_image(img.as_raw(), wd, ht, image::ExtendedColorType::Rgb8)
+                    .map_err(err)
             }
-            Format::Exr => Err(ImageIoError::UnsupportedExtension { path: path.to_path_buf() }),
+            Format::Exr => Err(ImageIoError::UnsupportedExtension {
+                path: path.to_path_buf(),
+            }),
         }
     })
 }
@@ -84,7 +119,10 @@ pub fn write_rgb8(path: &Path, img: &RgbImage, format: Format) -> Result<(), Ima
 /// Writes linear RGB floats (row-major from the top-left) as an OpenEXR file.
 pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[glam::Vec3]) -> Result<(), ImageIoError> {
     use exr::prelude::*;
-    let exr_err = |e: exr::error::Error| ImageIoError::Exr { path: path.to_path_buf(), message: e.to_string() };
+    let exr_err = |e: exr::error::Error| ImageIoError::Exr {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     let w = width as usize;
     let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
         let v = pixels[p.y() * w + p.x()];
@@ -94,15 +132,29 @@ pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[glam::Vec3]) ->
     // The exr crate wants a seekable writer; encode into memory, then write atomically.
     let mut buf = std::io::Cursor::new(Vec::new());
     image.write().to_buffered(&mut buf).map_err(exr_err)?;
-    write_atomically(path, |out| out.write_all(buf.get_ref()).map_err(|source| ImageIoError::Io { path: path.to_path_buf(), source }))
+    write_atomically(path, |out| {
+        out.write_all(buf.get_ref()).map_err(|source| ImageIoError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
 }
 
 /// Reads any image the `image` crate understands (PNG, JPEG, PPM P3/P6 with comments) as
 /// 8-bit RGB.
 pub fn read_rgb8(path: &Path) -> Result<RgbImage, ImageIoError> {
-    let reader = image::ImageReader::open(path).map_err(|source| ImageIoError::Io { path: path.to_path_buf(), source })?;
-    let reader = reader.with_guessed_format().map_err(|source| ImageIoError::Io { path: path.to_path_buf(), source })?;
-    let img = reader.decode().map_err(|source| ImageIoError::Image { path: path.to_path_buf(), source })?;
+    let reader = image::ImageReader::open(path).map_err(|source| ImageIoError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let reader = reader.with_guessed_format().map_err(|source| ImageIoError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let img = reader.decode().map_err(|source| ImageIoError::Image {
+        path: path.to_path_buf(),
+        source,
+    })?;
     Ok(img.to_rgb8())
 }
 
@@ -117,7 +169,9 @@ mod tests {
     }
 
     fn sample() -> RgbImage {
-        RgbImage::from_fn(5, 3, |x, y| image::Rgb([(x * 50) as u8, (y * 100) as u8, 255 - (x * 10) as u8]))
+        RgbImage::from_fn(5, 3, |x, y| {
+            image::Rgb([(x * 50) as u8, (y * 100) as u8, 255 - (x * 10) as u8])
+        })
     }
 
     #[test]
@@ -136,7 +190,11 @@ mod tests {
     fn ppm_with_comments_reads() {
         let d = tmpdir("comments");
         let p = d.join("c.ppm");
-        fs::write(&p, "P3\n# made by hand\n2 1 # width height\n# max next\n255\n255 0 0  0 0 255\n").unwrap();
+        fs::write(
+            &p,
+            "P3\n# made by hand\n2 1 # width height\n# max next\n255\n255 0 0  0 0 255\n",
+        )
+        .unwrap();
         let img = read_rgb8(&p).unwrap();
         assert_eq!(img.get_pixel(0, 0).0, [255, 0, 0]);
         assert_eq!(img.get_pixel(1, 0).0, [0, 0, 255]);
@@ -161,7 +219,14 @@ mod tests {
         let d = tmpdir("exr");
         let p = d.join("x.exr");
         write_exr(&p, 2, 2, &[glam::Vec3::new(0.5, 2.0, 100.0); 4]).unwrap();
-        let img = exr::prelude::read_first_rgba_layer_from_file(&p, |r, _| vec![(0.0f32, 0.0f32, 0.0f32); r.area()], |v: &mut Vec<(f32, f32, f32)>, pos, (r, g, b, _a): (f32, f32, f32, f32)| v[pos.y() * 2 + pos.x()] = (r, g, b)).unwrap();
+        let img = exr::prelude::read_first_rgba_layer_from_file(
+            &p,
+            |r, _| vec![(0.0f32, 0.0f32, 0.0f32); r.area()],
+            |v: &mut Vec<(f32, f32, f32)>, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+                v[pos.y() * 2 + pos.x()] = (r, g, b)
+            },
+        )
+        .unwrap();
         assert_eq!(img.layer_data.channel_data.pixels[3], (0.5, 2.0, 100.0));
     }
 }

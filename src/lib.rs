@@ -13,22 +13,22 @@
 //! * [`camera`] reproduces Blender's perspective camera.
 //! * [`integrator`] turns camera rays into radiance; [`render`] runs it over the image.
 
+pub mod accel;
+pub mod bsdf;
+pub mod camera;
 pub mod color;
+pub mod film;
+pub mod image_io;
+pub mod integrator;
+pub mod light;
+pub mod lobe;
+pub mod material;
 pub mod math;
 pub mod metrics;
-pub mod scene;
-pub mod shape;
-pub mod accel;
-pub mod camera;
-pub mod film;
-pub mod integrator;
+pub mod microfacet;
 pub mod render;
 pub mod sampler;
-pub mod image_io;
-pub mod texture;
-pub mod light;
-pub mod material;
-pub mod bsdf;
-pub mod lobe;
-pub mod microfacet;
 pub mod sampling;
+pub mod scene;
+pub mod shape;
+pub mod texture;

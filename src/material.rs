@@ -71,11 +71,25 @@ pub struct Material {
 
 impl Material {
     /// Resolves a description; `load` finds and loads an image named in the file.
-    pub fn from_desc(d: &MaterialDesc, mut load: impl FnMut(&str, bool) -> Result<u32, String>) -> Result<Self, String> {
-        let srgb = !d.texture_colorspace.as_deref().is_some_and(|c| c.eq_ignore_ascii_case("Non-Color"));
-        let extension = d.texture_extension.as_deref().map(str::parse).transpose()?.unwrap_or_default();
+    pub fn from_desc(
+        d: &MaterialDesc,
+        mut load: impl FnMut(&str, bool) -> Result<u32, String>,
+    ) -> Result<Self, String> {
+        let srgb = !d
+            .texture_colorspace
+            .as_deref()
+            .is_some_and(|c| c.eq_ignore_ascii_case("Non-Color"));
+        let extension = d
+            .texture_extension
+            .as_deref()
+            .map(str::parse)
+            .transpose()?
+            .unwrap_or_default();
         let source = match (&d.texture, d.checker) {
-            (Some(t), _) => Some(TextureSource::Image { image: load(t, srgb)?, extension }),
+            (Some(t), _) => Some(TextureSource::Image {
+                image: load(t, srgb)?,
+                extension,
+            }),
             (None, Some((color1, color2, scale))) => Some(TextureSource::Checker(Checker { color1, color2, scale })),
             (None, None) => None,
         };
@@ -83,15 +97,30 @@ impl Material {
             None | Some("UV") => Coordinates::Uv,
             Some("GENERATED") => Coordinates::Generated,
             Some("OBJECT") => Coordinates::Object,
-            Some(other) => return Err(format!("unknown texture coordinates `{other}` (expected UV, GENERATED or OBJECT)")),
+            Some(other) => {
+                return Err(format!(
+                    "unknown texture coordinates `{other}` (expected UV, GENERATED or OBJECT)"
+                ))
+            }
         };
-        let mapping = d.texture_mapping.map(|(loc, rot, scale)| (Mat3::from_euler(EulerRotation::ZYX, rot.z, rot.y, rot.x), scale, loc));
-        let texture = source.map(|source| ColorTexture { source, coordinates, mapping, tint: d.texture_tint });
+        let mapping = d
+            .texture_mapping
+            .map(|(loc, rot, scale)| (Mat3::from_euler(EulerRotation::ZYX, rot.z, rot.y, rot.x), scale, loc));
+        let texture = source.map(|source| ColorTexture {
+            source,
+            coordinates,
+            mapping,
+            tint: d.texture_tint,
+        });
         let bump = match d.bump_map.as_deref() {
             Some(b) => Some(Bump {
                 image: load(b, false)?,
                 strength: d.bump_strength,
-                distance: if d.bump_invert { -d.bump_distance } else { d.bump_distance },
+                distance: if d.bump_invert {
+                    -d.bump_distance
+                } else {
+                    d.bump_distance
+                },
             }),
             None => None,
         };
@@ -104,7 +133,11 @@ impl Material {
             shininess: blinn_phong_exponent(d),
             reflectivity: d.reflectivity.clamp(0.0, 1.0),
             transparency: d.transparency.clamp(0.0, 1.0),
-            ior: if d.refractive_index > 0.0 { d.refractive_index } else { 1.0 },
+            ior: if d.refractive_index > 0.0 {
+                d.refractive_index
+            } else {
+                1.0
+            },
             ambient: d.ambient,
             emission: d.emission * d.emission_strength,
             texture,
@@ -116,7 +149,12 @@ impl Material {
     /// The colour texture's value at the hit (tint included), if there is one.
     /// `object_point` maps the hit to object space and gives the object's bounds, for
     /// Object and Generated coordinates.
-    pub fn texture_color(&self, si: &SurfaceInteraction, images: &[ImageTexture], object_point: impl Fn() -> (Vec3, Vec3, Vec3)) -> Option<Vec3> {
+    pub fn texture_color(
+        &self,
+        si: &SurfaceInteraction,
+        images: &[ImageTexture],
+        object_point: impl Fn() -> (Vec3, Vec3, Vec3),
+    ) -> Option<Vec3> {
         let t = self.texture.as_ref()?;
         let mut v = match t.coordinates {
             Coordinates::Uv => si.uv.extend(0.0),
@@ -139,7 +177,12 @@ impl Material {
     }
 
     /// Diffuse albedo at the hit: the texture (times its tint) times the diffuse colour.
-    pub fn base_color(&self, si: &SurfaceInteraction, images: &[ImageTexture], object_point: impl Fn() -> (Vec3, Vec3, Vec3)) -> Vec3 {
+    pub fn base_color(
+        &self,
+        si: &SurfaceInteraction,
+        images: &[ImageTexture],
+        object_point: impl Fn() -> (Vec3, Vec3, Vec3),
+    ) -> Vec3 {
         match self.texture_color(si, images, object_point) {
             Some(c) => c * self.diffuse,
             None => self.diffuse,
@@ -211,7 +254,9 @@ fn blinn_phong_exponent(d: &MaterialDesc) -> f32 {
     use crate::scene::desc::LobeKind;
     let (mut sum, mut weight) = (0.0, 0.0);
     for l in &d.lobes {
-        if let LobeKind::Glossy { roughness } | LobeKind::Principled(crate::scene::desc::PrincipledDesc { roughness, .. }) = l.kind {
+        if let LobeKind::Glossy { roughness }
+        | LobeKind::Principled(crate::scene::desc::PrincipledDesc { roughness, .. }) = l.kind
+        {
             sum += l.weight * roughness;
             weight += l.weight;
         }
@@ -234,6 +279,9 @@ pub fn luminance(c: Vec3) -> f32 {
 
 /// Loads the images a scene's materials name, resolving paths against the scene file.
 pub fn load_image(cache: &mut TextureCache, scene_file: &Path, written: &str, srgb: bool) -> Result<u32, String> {
-    let path = crate::scene::resolve_path(scene_file, written).map_err(|tried| crate::scene::not_found("texture", written, &tried))?;
-    cache.image(&path, srgb).map_err(|e| format!("texture `{written}`: {e}"))
+    let path = crate::scene::resolve_path(scene_file, written)
+        .map_err(|tried| crate::scene::not_found("texture", written, &tried))?;
+    cache
+        .image(&path, srgb)
+        .map_err(|e| format!("texture `{written}`: {e}"))
 }

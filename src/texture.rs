@@ -28,7 +28,9 @@ impl std::str::FromStr for Extension {
             "EXTEND" => Ok(Extension::Extend),
             "CLIP" => Ok(Extension::Clip),
             "MIRROR" => Ok(Extension::Mirror),
-            _ => Err(format!("unknown texture extension `{s}` (expected REPEAT, EXTEND, CLIP or MIRROR)")),
+            _ => Err(format!(
+                "unknown texture extension `{s}` (expected REPEAT, EXTEND, CLIP or MIRROR)"
+            )),
         }
     }
 }
@@ -59,7 +61,12 @@ impl ImageTexture {
                 texels.push([p[0] as f32 / 255.0, p[1] as f32 / 255.0, p[2] as f32 / 255.0]);
             }
         }
-        ImageTexture { width, height, texels, srgb }
+        ImageTexture {
+            width,
+            height,
+            texels,
+            srgb,
+        }
     }
 
     /// Bilinearly filtered colour (linear RGB) at `uv`.
@@ -164,8 +171,14 @@ mod tests {
     #[test]
     fn v_points_up_and_texel_centres_are_exact() {
         let t = two_by_two();
-        assert_eq!(t.sample(Vec2::new(0.25, 0.25), Extension::Repeat), Vec3::new(0.0, 0.0, 1.0)); // bottom-left
-        assert_eq!(t.sample(Vec2::new(0.25, 0.75), Extension::Repeat), Vec3::new(1.0, 0.0, 0.0)); // top-left
+        assert_eq!(
+            t.sample(Vec2::new(0.25, 0.25), Extension::Repeat),
+            Vec3::new(0.0, 0.0, 1.0)
+        ); // bottom-left
+        assert_eq!(
+            t.sample(Vec2::new(0.25, 0.75), Extension::Repeat),
+            Vec3::new(1.0, 0.0, 0.0)
+        ); // top-left
         assert_eq!(t.sample(Vec2::new(0.75, 0.25), Extension::Repeat), Vec3::ONE);
         // halfway between the two bottom texels
         let m = t.sample(Vec2::new(0.5, 0.25), Extension::Repeat);
@@ -173,13 +186,22 @@ mod tests {
         // repeat: u = 0 sits between the last and first texel
         let r = t.sample(Vec2::new(0.0, 0.25), Extension::Repeat);
         assert!((r - Vec3::new(0.5, 0.5, 1.0)).length() < 1e-6);
-        assert_eq!(t.sample(Vec2::new(0.0, 0.25), Extension::Extend), Vec3::new(0.0, 0.0, 1.0));
+        assert_eq!(
+            t.sample(Vec2::new(0.0, 0.25), Extension::Extend),
+            Vec3::new(0.0, 0.0, 1.0)
+        );
         assert_eq!(t.sample(Vec2::new(1.5, 0.25), Extension::Clip), Vec3::ZERO);
     }
 
     #[test]
     fn srgb_is_decoded_after_interpolation() {
-        let img = image::RgbImage::from_fn(2, 1, |x, _| if x == 0 { image::Rgb([0, 0, 0]) } else { image::Rgb([255, 255, 255]) });
+        let img = image::RgbImage::from_fn(2, 1, |x, _| {
+            if x == 0 {
+                image::Rgb([0, 0, 0])
+            } else {
+                image::Rgb([255, 255, 255])
+            }
+        });
         let t = ImageTexture::from_rgb8(&img, true);
         let mid = t.sample(Vec2::new(0.5, 0.5), Extension::Extend).x;
         // interpolate-then-decode gives EOTF(0.5) = 0.214, not 0.5
@@ -188,7 +210,11 @@ mod tests {
 
     #[test]
     fn checker_parity_matches_blender() {
-        let c = Checker { color1: Vec3::ONE, color2: Vec3::ZERO, scale: 5.0 };
+        let c = Checker {
+            color1: Vec3::ONE,
+            color2: Vec3::ZERO,
+            scale: 5.0,
+        };
         // UV (0,0) is in a Color2 cell (z = 0)
         assert_eq!(c.eval(Vec3::new(0.01, 0.01, 0.0)), Vec3::ZERO);
         assert_eq!(c.eval(Vec3::new(0.21, 0.01, 0.0)), Vec3::ONE);

@@ -10,7 +10,10 @@ use raytracer::sampler::Rng;
 
 fn check(name: &str) {
     let brute = load_scene(name, AccelKind::BruteForce);
-    let bounds = brute.objects.iter().fold(raytracer::math::Aabb::EMPTY, |b, o| b.union(o.world_bounds()));
+    let bounds = brute
+        .objects
+        .iter()
+        .fold(raytracer::math::Aabb::EMPTY, |b, o| b.union(o.world_bounds()));
     let (c, e) = (bounds.centroid(), bounds.extent().max_element());
     for method in [SplitMethod::Sah, SplitMethod::Median] {
         let bvh = load_scene(name, AccelKind::Bvh(method));
@@ -21,7 +24,11 @@ fn check(name: &str) {
             // Origins in a box twice the scene's size, directions uniform on the sphere;
             // every tenth ray starts at the camera, so the tested rays include views a
             // render makes.
-            let origin = if i % 10 == 0 { brute.cameras[0].location } else { c + (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - Vec3::splat(0.5)) * 2.0 * e };
+            let origin = if i % 10 == 0 {
+                brute.cameras[0].location
+            } else {
+                c + (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - Vec3::splat(0.5)) * 2.0 * e
+            };
             let z = 1.0 - 2.0 * rng.next_f32();
             let phi = std::f32::consts::TAU * rng.next_f32();
             let r = (1.0 - z * z).max(0.0).sqrt();
@@ -34,7 +41,12 @@ fn check(name: &str) {
                     hits += 1;
                     let (sa, sb) = (brute.surface(&ray, a), bvh.surface(&ray, b));
                     assert_eq!(sa.owner, sb.owner, "{name} {method:?}: ray {i} {ray:?}");
-                    assert!((a.t - b.t).abs() <= 1e-4 * a.t, "{name} {method:?}: t {} vs {}", a.t, b.t);
+                    assert!(
+                        (a.t - b.t).abs() <= 1e-4 * a.t,
+                        "{name} {method:?}: t {} vs {}",
+                        a.t,
+                        b.t
+                    );
                 }
                 _ => panic!("{name} {method:?}: ray {i} {ray:?}: brute force {a:?}, bvh {b:?}"),
             }

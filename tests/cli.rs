@@ -7,8 +7,16 @@ use std::path::Path;
 use std::process::Command;
 
 fn raytracer(args: &[&str], dir: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_raytracer")).args(args).current_dir(dir).output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_raytracer"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 #[test]
@@ -46,14 +54,22 @@ fn missing_texture_names_the_path_and_the_places_tried() {
     .unwrap();
     let (code, _, err) = raytracer(&["render", "tex.txt", "-o", "out.png"], &dir);
     assert_eq!(code, 2);
-    assert!(err.starts_with("tex.txt:7:1: error: object `Ball`: texture `C:\\textures\\gone.png` not found (looked in: "), "{err}");
+    assert!(
+        err.starts_with("tex.txt:7:1: error: object `Ball`: texture `C:\\textures\\gone.png` not found (looked in: "),
+        "{err}"
+    );
     assert!(err.contains("gone.png)"), "{err}");
 }
 
 #[test]
 fn bad_arguments_exit_2() {
     let dir = out_dir("cli-args");
-    for args in [&["render", "x.txt", "--resolution", "10"][..], &["render", "x.txt", "--spp", "0"], &["render", "x.txt", "--integrator", "magic"], &["render", "x.txt", "-o", "out.gif"]] {
+    for args in [
+        &["render", "x.txt", "--resolution", "10"][..],
+        &["render", "x.txt", "--spp", "0"],
+        &["render", "x.txt", "--integrator", "magic"],
+        &["render", "x.txt", "-o", "out.gif"],
+    ] {
         let (code, _, err) = raytracer(args, &dir);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(!err.is_empty());
@@ -67,7 +83,17 @@ fn bad_arguments_exit_2() {
 fn unwritable_output_exits_1() {
     let dir = out_dir("cli-unwritable");
     let seed = seed_scene("def_scene");
-    let (code, _, err) = raytracer(&["render", seed.to_str().unwrap(), "-o", "no/such/dir/out.png", "--resolution", "16x9"], &dir);
+    let (code, _, err) = raytracer(
+        &[
+            "render",
+            seed.to_str().unwrap(),
+            "-o",
+            "no/such/dir/out.png",
+            "--resolution",
+            "16x9",
+        ],
+        &dir,
+    );
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("no/such/dir"), "{err}");
 }
@@ -83,11 +109,34 @@ fn info_json_counts_and_stats_json() {
     assert_eq!(v["planes"], 1);
     assert_eq!(v["lights"], 2);
     assert!(v["warnings"].as_array().unwrap().is_empty());
-    let (code, _, err) = raytracer(&["render", seed.to_str().unwrap(), "-o", "t2.ppm", "--resolution", "96x54", "--integrator", "normals", "--stats-json", "s.json", "--quiet"], &dir);
+    let (code, _, err) = raytracer(
+        &[
+            "render",
+            seed.to_str().unwrap(),
+            "-o",
+            "t2.ppm",
+            "--resolution",
+            "96x54",
+            "--integrator",
+            "normals",
+            "--stats-json",
+            "s.json",
+            "--quiet",
+        ],
+        &dir,
+    );
     assert_eq!(code, 0, "{err}");
     assert!(err.is_empty(), "--quiet prints nothing: {err}");
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
-    for key in ["rays", "hits", "intersection_tests", "node_visits", "tests_per_ray", "build_ms", "render_ms"] {
+    for key in [
+        "rays",
+        "hits",
+        "intersection_tests",
+        "node_visits",
+        "tests_per_ray",
+        "build_ms",
+        "render_ms",
+    ] {
         assert!(s.get(key).is_some(), "{key}");
     }
     assert_eq!(s["rays"], 96 * 54);

@@ -16,7 +16,11 @@ fn image_does_not_depend_on_thread_count() {
     let scene = load_scene("Test1", AccelKind::Bvh(SplitMethod::Sah));
     let camera = Camera::new(scene.camera(None).unwrap(), Some((160, 90)));
     let integrator = Integrator::new(IntegratorKind::Whitted, &scene, 5).unwrap();
-    let settings = RenderSettings { spp: 4, seed: 7, ..Default::default() };
+    let settings = RenderSettings {
+        spp: 4,
+        seed: 7,
+        ..Default::default()
+    };
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| render(&scene, &camera, &integrator, &settings, &|_| {}).0)
@@ -25,7 +29,18 @@ fn image_does_not_depend_on_thread_count() {
     assert_eq!(one, run(2));
     assert_eq!(one, run(3));
     // and the seed matters
-    let other = render(&scene, &camera, &integrator, &RenderSettings { spp: 4, seed: 8, ..Default::default() }, &|_| {}).0;
+    let other = render(
+        &scene,
+        &camera,
+        &integrator,
+        &RenderSettings {
+            spp: 4,
+            seed: 8,
+            ..Default::default()
+        },
+        &|_| {},
+    )
+    .0;
     assert_ne!(one, other);
 }
 
@@ -43,7 +58,9 @@ fn spawned_rays_do_not_hit_their_own_surface() {
         for y in 0..36 {
             for x in 0..64 {
                 let ray = cam.ray(raytracer::math::Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
-                let Some(hit) = scene.intersect(&ray, &mut st) else { continue };
+                let Some(hit) = scene.intersect(&ray, &mut st) else {
+                    continue;
+                };
                 let si = scene.surface(&ray, hit);
                 let n = if si.front_face { si.ng } else { -si.ng };
                 for _ in 0..8 {
@@ -54,7 +71,12 @@ fn spawned_rays_do_not_hit_their_own_surface() {
                     if let Some(h2) = scene.intersect(&spawned, &mut st) {
                         let s2 = scene.surface(&spawned, h2);
                         // all shapes in these scenes are convex: leaving outward cannot meet the same one
-                        assert!(s2.owner != si.owner || !si.front_face, "{name}: self-hit at t = {} from {:?}", h2.t, si.p);
+                        assert!(
+                            s2.owner != si.owner || !si.front_face,
+                            "{name}: self-hit at t = {} from {:?}",
+                            h2.t,
+                            si.p
+                        );
                     }
                     checked += 1;
                 }

@@ -25,17 +25,35 @@ fn check(name: &str, threshold: f32) {
     let scene = load_scene(name, AccelKind::Bvh(SplitMethod::Sah));
     let camera = Camera::new(scene.camera(None).unwrap(), Some((W, H)));
     let integrator = Integrator::new(IntegratorKind::Whitted, &scene, 5).unwrap();
-    let (film, _) = render(&scene, &camera, &integrator, &RenderSettings { spp: 4, seed: 0, ..Default::default() }, &|_| {});
+    let (film, _) = render(
+        &scene,
+        &camera,
+        &integrator,
+        &RenderSettings {
+            spp: 4,
+            seed: 0,
+            ..Default::default()
+        },
+        &|_| {},
+    );
     let ours = encode(&film, &Display::new(ViewTransform::AgX));
-    let reference = RgbImage32::open(shared().join(format!("scenes/course/expected/{name}.png"))).unwrap().resize(W, H);
+    let reference = RgbImage32::open(shared().join(format!("scenes/course/expected/{name}.png")))
+        .unwrap()
+        .resize(W, H);
     let test = RgbImage32::from_rgb8(&ours);
     let f = flip(&reference, &test, DEFAULT_PPD);
     println!("{name}: FLIP {:.4} (threshold {threshold})", f.mean);
     if f.mean > threshold {
         let dir = out_dir("golden");
         ours.save(dir.join(format!("{name}-whitted.png"))).unwrap();
-        flip_heatmap(&f.error_map, W, H).save(dir.join(format!("{name}-flip.png"))).unwrap();
-        panic!("{name}: FLIP {:.4} > {threshold}; render and heat map in {}", f.mean, dir.display());
+        flip_heatmap(&f.error_map, W, H)
+            .save(dir.join(format!("{name}-flip.png")))
+            .unwrap();
+        panic!(
+            "{name}: FLIP {:.4} > {threshold}; render and heat map in {}",
+            f.mean,
+            dir.display()
+        );
     }
 }
 

@@ -16,12 +16,16 @@ const H: u32 = 270;
 /// Pixels that differ from the top-left (background) pixel by more than 3/255 in a channel.
 fn mask(img: &image::RgbImage) -> Vec<bool> {
     let bg = img.get_pixel(0, 0).0;
-    img.pixels().map(|p| p.0.iter().zip(bg).any(|(&a, b)| a.abs_diff(b) > 3)).collect()
+    img.pixels()
+        .map(|p| p.0.iter().zip(bg).any(|(&a, b)| a.abs_diff(b) > 3))
+        .collect()
 }
 
 /// The expected image's mask at 1920x1080, reduced to our size by majority vote per block.
 fn expected_mask(name: &str) -> Vec<bool> {
-    let img = image::open(shared().join(format!("scenes/course/expected/{name}.png"))).unwrap().to_rgb8();
+    let img = image::open(shared().join(format!("scenes/course/expected/{name}.png")))
+        .unwrap()
+        .to_rgb8();
     let full = mask(&img);
     let (fw, fh) = img.dimensions();
     let (bx, by) = (fw / W, fh / H);
@@ -56,7 +60,11 @@ fn check(name: &str) {
     let dir = out_dir("silhouette");
     ours.save(dir.join(format!("{name}-normals.png"))).unwrap();
     println!("{name}: silhouette IoU {score:.4}");
-    assert!(score >= 0.98, "{name}: silhouette IoU {score:.4} < 0.98 (render in {})", dir.display());
+    assert!(
+        score >= 0.98,
+        "{name}: silhouette IoU {score:.4} < 0.98 (render in {})",
+        dir.display()
+    );
 }
 
 #[test]

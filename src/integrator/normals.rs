@@ -14,7 +14,9 @@ pub struct Normals {
 impl Normals {
     pub fn new(scene: &Scene) -> Self {
         let bg = scene.background();
-        Normals { background: Vec3::new(srgb(bg.x), srgb(bg.y), srgb(bg.z)) }
+        Normals {
+            background: Vec3::new(srgb(bg.x), srgb(bg.y), srgb(bg.z)),
+        }
     }
 
     #[inline]

@@ -84,7 +84,16 @@ impl Whitted {
 
     /// Emission, ambient and direct light from every light (with shadows).
     #[allow(clippy::too_many_arguments)]
-    fn local(&self, scene: &Scene, si: &SurfaceInteraction, m: &Material, n: Vec3, ng: Vec3, wo: Vec3, stats: &mut RayStats) -> Vec3 {
+    fn local(
+        &self,
+        scene: &Scene,
+        si: &SurfaceInteraction,
+        m: &Material,
+        n: Vec3,
+        ng: Vec3,
+        wo: Vec3,
+        stats: &mut RayStats,
+    ) -> Vec3 {
         let albedo = m.base_color(si, &scene.images, || scene.object_space(si));
         let ambient = match self.world_ambient {
             Some(world) => albedo * world,
@@ -92,13 +101,19 @@ impl Whitted {
         };
         let mut l = m.emission + ambient;
         for light in &scene.lights {
-            let Some(inc) = light.light.incident(si.p) else { continue };
+            let Some(inc) = light.light.incident(si.p) else {
+                continue;
+            };
             let cos = n.dot(inc.wi);
             // Light from below the geometric surface cannot arrive, whatever the bump says.
             if cos <= 0.0 || ng.dot(inc.wi) <= 0.0 {
                 continue;
             }
-            let visibility = if light.cast_shadows { self.transmittance(scene, si.p, ng, &inc, stats) } else { 1.0 };
+            let visibility = if light.cast_shadows {
+                self.transmittance(scene, si.p, ng, &inc, stats)
+            } else {
+                1.0
+            };
             if visibility <= 0.0 {
                 continue;
             }
@@ -118,11 +133,17 @@ impl Whitted {
         let mut ray = Ray::segment(origin, inc.wi, remaining);
         stats.rays += 1;
         if !self.any_transparent {
-            return if scene.occluded(&ray, &mut stats.traversal) { 0.0 } else { 1.0 };
+            return if scene.occluded(&ray, &mut stats.traversal) {
+                0.0
+            } else {
+                1.0
+            };
         }
         let mut t = 1.0;
         for _ in 0..MAX_TRANSPARENT_HITS {
-            let Some(hit) = scene.intersect(&ray, &mut stats.traversal) else { return t };
+            let Some(hit) = scene.intersect(&ray, &mut stats.traversal) else {
+                return t;
+            };
             let si = scene.surface(&ray, hit);
             let m = &scene.materials[si.material as usize];
             if m.transparency <= 0.0 {

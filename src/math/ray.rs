@@ -14,7 +14,11 @@ pub struct Ray {
 
 impl Ray {
     pub fn new(origin: Vec3, dir: Vec3) -> Self {
-        Ray { origin, dir, t_max: f32::INFINITY }
+        Ray {
+            origin,
+            dir,
+            t_max: f32::INFINITY,
+        }
     }
 
     pub fn segment(origin: Vec3, dir: Vec3, t_max: f32) -> Self {
@@ -38,7 +42,11 @@ pub fn offset_ray_origin(p: Vec3, geometric_normal: Vec3, dir: Vec3) -> Vec3 {
     const REL: f32 = 1.0e-4;
     const ABS: f32 = 1.0e-5;
     let scale = ABS + REL * p.abs().max_element();
-    let n = if geometric_normal.dot(dir) < 0.0 { -geometric_normal } else { geometric_normal };
+    let n = if geometric_normal.dot(dir) < 0.0 {
+        -geometric_normal
+    } else {
+        geometric_normal
+    };
     p + n * scale
 }
 

@@ -134,14 +134,7 @@ fn crosses(fa: f64, fb: f64) -> bool {
 /// Halley steps (cubic convergence, and derivatives of a polynomial are cheap) that leave
 /// the bracket or stop shrinking fast fall back to bisection, as in Numerical Recipes'
 /// `rtsafe`, so a flat stretch near a double root still terminates.
-fn bracketed_halley(
-    f: impl Fn(f64) -> (f64, f64, f64),
-    a: f64,
-    fa: f64,
-    b: f64,
-    fb: f64,
-    tol: f64,
-) -> f64 {
+fn bracketed_halley(f: impl Fn(f64) -> (f64, f64, f64), a: f64, fa: f64, b: f64, fb: f64, tol: f64) -> f64 {
     if fb == 0.0 {
         return b;
     }
@@ -286,11 +279,7 @@ mod tests {
             }
             let (lo, hi) = (4.0 * next() - 3.0, 1.0 + 2.0 * next());
             let c = quartic_with_roots(r);
-            let expect = r
-                .iter()
-                .copied()
-                .filter(|&x| x > lo && x <= hi)
-                .reduce(f64::min);
+            let expect = r.iter().copied().filter(|&x| x > lo && x <= hi).reduce(f64::min);
             let got = first_root(c, lo, hi);
             match (got, expect) {
                 (Some(g), Some(e)) => {
@@ -304,9 +293,7 @@ mod tests {
                 (None, None) => {}
                 // roots within rounding of an end may land on either side
                 (g, e) => {
-                    let near_end = r
-                        .iter()
-                        .any(|&x| (x - lo).abs() < 1e-9 || (x - hi).abs() < 1e-9);
+                    let near_end = r.iter().any(|&x| (x - lo).abs() < 1e-9 || (x - hi).abs() < 1e-9);
                     assert!(near_end, "{r:?} in ({lo}, {hi}]: {g:?} vs {e:?}");
                 }
             }

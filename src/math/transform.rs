@@ -24,7 +24,11 @@ impl Default for Transform {
 pub struct SingularTransform(pub f32);
 
 impl Transform {
-    pub const IDENTITY: Transform = Transform { to_world: Mat4::IDENTITY, to_object: Mat4::IDENTITY, normal: Mat3::IDENTITY };
+    pub const IDENTITY: Transform = Transform {
+        to_world: Mat4::IDENTITY,
+        to_object: Mat4::IDENTITY,
+        normal: Mat3::IDENTITY,
+    };
 
     /// Builds `T·R·S` from a location, Blender's XYZ Euler rotation in radians (applied X
     /// first, so `R = Rz·Ry·Rx`) and a per-axis scale.
@@ -41,7 +45,11 @@ impl Transform {
             return Err(SingularTransform(det));
         }
         let inv = m.inverse();
-        Ok(Transform { to_world: m, to_object: inv, normal: Mat3::from_mat4(inv).transpose() })
+        Ok(Transform {
+            to_world: m,
+            to_object: inv,
+            normal: Mat3::from_mat4(inv).transpose(),
+        })
     }
 
     #[inline]
@@ -77,7 +85,9 @@ impl Transform {
 
     /// World bounds of an object-space box: the box of its eight transformed corners.
     pub fn bounds_to_world(&self, b: Aabb) -> Aabb {
-        b.corners().iter().fold(Aabb::EMPTY, |acc, &c| acc.grow(self.point_to_world(c)))
+        b.corners()
+            .iter()
+            .fold(Aabb::EMPTY, |acc, &c| acc.grow(self.point_to_world(c)))
     }
 }
 
@@ -92,7 +102,12 @@ mod tests {
     #[test]
     fn blender_euler_applies_x_then_y_then_z() {
         // 90 deg about X then 90 deg about Z: +Y -> +Z (by X) -> +Z (Z leaves it)
-        let t = Transform::from_trs(Vec3::ZERO, Vec3::new(std::f32::consts::FRAC_PI_2, 0.0, std::f32::consts::FRAC_PI_2), Vec3::ONE).unwrap();
+        let t = Transform::from_trs(
+            Vec3::ZERO,
+            Vec3::new(std::f32::consts::FRAC_PI_2, 0.0, std::f32::consts::FRAC_PI_2),
+            Vec3::ONE,
+        )
+        .unwrap();
         assert!(close(t.vector_to_world(Vec3::Y), Vec3::Z));
         // +X -> +X (by X) -> +Y (by Z)
         assert!(close(t.vector_to_world(Vec3::X), Vec3::Y));
@@ -100,7 +115,12 @@ mod tests {
 
     #[test]
     fn trs_order_and_inverse() {
-        let t = Transform::from_trs(Vec3::new(1.0, 2.0, 3.0), Vec3::new(0.0, 0.0, std::f32::consts::FRAC_PI_2), Vec3::new(2.0, 1.0, 1.0)).unwrap();
+        let t = Transform::from_trs(
+            Vec3::new(1.0, 2.0, 3.0),
+            Vec3::new(0.0, 0.0, std::f32::consts::FRAC_PI_2),
+            Vec3::new(2.0, 1.0, 1.0),
+        )
+        .unwrap();
         // scale first (x2 on X), then rotate X->Y, then translate
         assert!(close(t.point_to_world(Vec3::X), Vec3::new(1.0, 4.0, 3.0)));
         assert!(close(t.point_to_object(Vec3::new(1.0, 4.0, 3.0)), Vec3::X));

@@ -1,14 +1,16 @@
 //! From a [`SceneDesc`] to a renderable [`Scene`]: object transforms, world-space meshes,
 //! the acceleration structure, and validation that needs more than one line of the file.
 
-use super::desc::{CameraDesc, MaterialDesc, MeshData, MeshDesc, ObjectDesc, PrimitiveKind, SceneDesc, SettingsDesc, Span};
+use super::desc::{
+    CameraDesc, MaterialDesc, MeshData, MeshDesc, ObjectDesc, PrimitiveKind, SceneDesc, SettingsDesc, Span,
+};
 use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, Hit, SplitMethod, TraversalStats};
 use crate::light::SceneLight;
 use crate::material::{load_image, Material};
-use crate::texture::{ImageTexture, TextureCache};
 use crate::math::{Mat3, Mat4, Ray, Transform, Vec2, Vec3};
 use crate::shape::{Cone, Cube, Cylinder, Mesh, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, Torus};
+use crate::texture::{ImageTexture, TextureCache};
 use std::path::{Path, PathBuf};
 
 /// Choices made when building, independent of the file.
@@ -19,7 +21,9 @@ pub struct BuildOptions {
 
 impl Default for BuildOptions {
     fn default() -> Self {
-        BuildOptions { accel: AccelKind::Bvh(SplitMethod::Sah) }
+        BuildOptions {
+            accel: AccelKind::Bvh(SplitMethod::Sah),
+        }
     }
 }
 
@@ -41,15 +45,27 @@ pub struct Scene {
 
 impl Scene {
     pub fn build(desc: &SceneDesc, options: BuildOptions) -> Result<Scene, SceneError> {
-        let mut materials = Materials { list: Vec::new(), cache: TextureCache::default(), source: &desc.source };
+        let mut materials = Materials {
+            list: Vec::new(),
+            cache: TextureCache::default(),
+            source: &desc.source,
+        };
         let mut objects = Vec::new();
         let mut meshes = Vec::new();
         for o in desc.objects.iter().filter(|o| o.visible) {
-            let material = materials.push(&o.material).map_err(|e| SceneError::at(&desc.source, o.span, format!("object `{}`: {e}", o.name)))?;
+            let material = materials
+                .push(&o.material)
+                .map_err(|e| SceneError::at(&desc.source, o.span, format!("object `{}`: {e}", o.name)))?;
             match object_geometry(o) {
                 Ok(Geometry::Shape(shape, transform)) => {
                     let face_uvs = o.face_uvs.filter(|_| matches!(shape, Shape::Cube(_))).map(Box::new);
-                    objects.push(Object { name: o.name.clone(), shape, transform, material, face_uvs })
+                    objects.push(Object {
+                        name: o.name.clone(),
+                        shape,
+                        transform,
+                        material,
+                        face_uvs,
+                    })
                 }
                 Ok(Geometry::Mesh(mut mesh)) => {
                     mesh.material = material;
@@ -59,13 +75,19 @@ impl Scene {
             }
         }
         for m in desc.meshes.iter().filter(|m| m.visible) {
-            let material = materials.push(&m.material).map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
+            let material = materials
+                .push(&m.material)
+                .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
             let mut mesh = load_mesh(desc, m)?;
             mesh.material = material;
             meshes.push(mesh);
         }
         if desc.cameras.is_empty() {
-            return Err(SceneError::at(&desc.source, Span { line: 1, col: 1 }, "the scene has no camera (a `CAMERAS 1` section with one entry is needed)".to_string()));
+            return Err(SceneError::at(
+                &desc.source,
+                Span { line: 1, col: 1 },
+                "the scene has no camera (a `CAMERAS 1` section with one entry is needed)".to_string(),
+            ));
         }
         let accel = Accel::build(&objects, &meshes, options.accel);
         Ok(Scene {
@@ -165,7 +187,9 @@ struct Materials<'a> {
 impl Materials<'_> {
     fn push(&mut self, d: &MaterialDesc) -> Result<u32, String> {
         let (cache, source) = (&mut self.cache, self.source);
-        self.list.push(Material::from_desc(d, |path, srgb| load_image(cache, source, path, srgb))?);
+        self.list.push(Material::from_desc(d, |path, srgb| {
+            load_image(cache, source, path, srgb)
+        })?);
         Ok((self.list.len() - 1) as u32)
     }
 }
@@ -181,14 +205,30 @@ fn object_geometry(o: &ObjectDesc) -> Result<Geometry, String> {
         Some(m) => Transform::from_matrix(m).map_err(singular),
         None => Transform::from_trs(o.location, o.rotation, o.scale).map_err(singular),
     };
-    let positive = |what: &str, v: f32| if v > 0.0 { Ok(v) } else { Err(format!("object `{}`: {what} must be positive, found {v}", o.name)) };
+    let positive = |what: &str, v: f32| {
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(format!("object `{}`: {what} must be positive, found {v}", o.name))
+        }
+    };
     let shape = match o.kind {
         PrimitiveKind::Sphere => Shape::Sphere(Sphere),
         PrimitiveKind::Cube => Shape::Cube(Cube),
         PrimitiveKind::Plane { corners } => return plane_geometry(&o.name, corners),
-        PrimitiveKind::Torus { major_radius, minor_radius } => Shape::Torus(Torus::new(positive("major_radius", major_radius)?, positive("minor_radius", minor_radius)?)),
-        PrimitiveKind::Cylinder { radius, depth } => Shape::Cylinder(Cylinder::new(positive("radius", radius)?, positive("depth", depth)?)),
-        PrimitiveKind::Cone { radius, depth } => Shape::Cone(Cone::new(positive("radius", radius)?, positive("depth", depth)?)),
+        PrimitiveKind::Torus {
+            major_radius,
+            minor_radius,
+        } => Shape::Torus(Torus::new(
+            positive("major_radius", major_radius)?,
+            positive("minor_radius", minor_radius)?,
+        )),
+        PrimitiveKind::Cylinder { radius, depth } => {
+            Shape::Cylinder(Cylinder::new(positive("radius", radius)?, positive("depth", depth)?))
+        }
+        PrimitiveKind::Cone { radius, depth } => {
+            Shape::Cone(Cone::new(positive("radius", radius)?, positive("depth", depth)?))
+        }
     };
     Ok(Geometry::Shape(shape, transform()?))
 }
@@ -212,7 +252,12 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
         if z.length() <= 1e-12 * size * size {
             return Err(format!("plane `{name}`: the corners are collinear"));
         }
-        let m = Mat4::from_cols(x.extend(0.0), y.extend(0.0), z.normalize().extend(0.0), (0.5 * (p1 + p2)).extend(1.0));
+        let m = Mat4::from_cols(
+            x.extend(0.0),
+            y.extend(0.0),
+            z.normalize().extend(0.0),
+            (0.5 * (p1 + p2)).extend(1.0),
+        );
         let t = Transform::from_matrix(m).map_err(|e| format!("plane `{name}`: {e}"))?;
         return Ok(Geometry::Shape(Shape::Plane(Plane), t));
     }
@@ -220,7 +265,12 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
         name: name.to_string(),
         positions: c.to_vec(),
         normals: Vec::new(),
-        uvs: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0)],
+        uvs: vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 1.0),
+        ],
         triangles: vec![[0, 1, 3], [0, 3, 2]],
         material: 0,
         mirrored: false,
@@ -231,14 +281,29 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
 fn load_mesh(desc: &SceneDesc, m: &MeshDesc) -> Result<Mesh, SceneError> {
     let err = |msg: String| SceneError::at(&desc.source, m.span, msg);
     let (positions, normals, uvs, triangles) = match &m.data {
-        MeshData::Inline { positions, normals, uvs, triangles } => (positions.clone(), normals.clone(), uvs.clone(), triangles.clone()),
+        MeshData::Inline {
+            positions,
+            normals,
+            uvs,
+            triangles,
+        } => (positions.clone(), normals.clone(), uvs.clone(), triangles.clone()),
         MeshData::Obj { path } => {
             let file = resolve_path(&desc.source, path).map_err(|tried| err(not_found("mesh file", path, &tried)))?;
-            read_obj(&file).map_err(|e| err(format!("mesh `{}`: cannot read OBJ file {}: {e}", m.name, file.display())))?
+            read_obj(&file).map_err(|e| {
+                err(format!(
+                    "mesh `{}`: cannot read OBJ file {}: {e}",
+                    m.name,
+                    file.display()
+                ))
+            })?
         }
     };
     if let Some(bad) = triangles.iter().flatten().find(|&&i| i as usize >= positions.len()) {
-        return Err(err(format!("mesh `{}`: face index {bad} is out of range ({} vertices)", m.name, positions.len())));
+        return Err(err(format!(
+            "mesh `{}`: face index {bad} is out of range ({} vertices)",
+            m.name,
+            positions.len()
+        )));
     }
     let normal_matrix = Mat3::from_mat4(m.matrix).inverse().transpose();
     let world: Vec<Vec3> = positions.iter().map(|&p| m.matrix.transform_point3(p)).collect();
@@ -246,7 +311,10 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc) -> Result<Mesh, SceneError> {
         name: m.name.clone(),
         bounds: crate::math::Aabb::from_points(&world),
         positions: world,
-        normals: normals.iter().map(|&n| (normal_matrix * n).normalize_or_zero()).collect(),
+        normals: normals
+            .iter()
+            .map(|&n| (normal_matrix * n).normalize_or_zero())
+            .collect(),
         uvs,
         triangles,
         material: 0,
@@ -259,11 +327,17 @@ type MeshArrays = (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<[u32; 3]>);
 /// Reads all models of an OBJ file into one vertex-indexed mesh (tobj's single-index mode
 /// splits vertices where normals or UVs differ).
 fn read_obj(path: &Path) -> Result<MeshArrays, String> {
-    let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
+    let opts = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ..Default::default()
+    };
     let (models, _) = tobj::load_obj(path, &opts).map_err(|e| e.to_string())?;
     let (mut p, mut n, mut uv, mut tris) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let all_normals = models.iter().all(|m| m.mesh.normals.len() == m.mesh.positions.len());
-    let all_uvs = models.iter().all(|m| m.mesh.texcoords.len() / 2 == m.mesh.positions.len() / 3);
+    let all_uvs = models
+        .iter()
+        .all(|m| m.mesh.texcoords.len() / 2 == m.mesh.positions.len() / 3);
     for model in &models {
         let mesh = &model.mesh;
         let base = p.len() as u32;
@@ -274,7 +348,11 @@ fn read_obj(path: &Path) -> Result<MeshArrays, String> {
         if all_uvs {
             uv.extend(mesh.texcoords.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])));
         }
-        tris.extend(mesh.indices.chunks_exact(3).map(|c| [base + c[0], base + c[1], base + c[2]]));
+        tris.extend(
+            mesh.indices
+                .chunks_exact(3)
+                .map(|c| [base + c[0], base + c[1], base + c[2]]),
+        );
     }
     Ok((p, n, uv, tris))
 }

@@ -156,9 +156,15 @@ pub enum LightKind {
     Point,
     Sun,
     /// Full cone angle (radians) and blend in [0, 1].
-    Spot { size: f32, blend: f32 },
+    Spot {
+        size: f32,
+        blend: f32,
+    },
     /// Shape and size (x, y) in metres.
-    Area { shape: AreaShape, size: (f32, f32) },
+    Area {
+        shape: AreaShape,
+        size: (f32, f32),
+    },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -246,13 +252,25 @@ pub struct LobeDesc {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum LobeKind {
-    Diffuse { roughness: f32 },
+    Diffuse {
+        roughness: f32,
+    },
     /// GGX with α = roughness², F = colour.
-    Glossy { roughness: f32 },
-    Glass { roughness: f32, ior: f32 },
-    Refraction { roughness: f32, ior: f32 },
+    Glossy {
+        roughness: f32,
+    },
+    Glass {
+        roughness: f32,
+        ior: f32,
+    },
+    Refraction {
+        roughness: f32,
+        ior: f32,
+    },
     Transparent,
-    Emission { strength: f32 },
+    Emission {
+        strength: f32,
+    },
     Principled(PrincipledDesc),
 }
 
@@ -310,11 +328,22 @@ pub enum PrimitiveKind {
     /// The cube [-1, 1]³; `scale` gives half the size per axis.
     Cube,
     /// A parallelogram given by four world-space corners in Blender's vertex order.
-    Plane { corners: [Vec3; 4] },
-    Torus { major_radius: f32, minor_radius: f32 },
-    Cylinder { radius: f32, depth: f32 },
+    Plane {
+        corners: [Vec3; 4],
+    },
+    Torus {
+        major_radius: f32,
+        minor_radius: f32,
+    },
+    Cylinder {
+        radius: f32,
+        depth: f32,
+    },
     /// Base of `radius` at z = −depth/2, apex at z = +depth/2.
-    Cone { radius: f32, depth: f32 },
+    Cone {
+        radius: f32,
+        depth: f32,
+    },
 }
 
 /// One object of `SPHERES`, `CUBES`, `PLANES`, `TORUSES`, `CYLINDERS` or `CONES`.

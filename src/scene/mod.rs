@@ -1,11 +1,11 @@
 //! Scene files: description, parsing, building.
 
+mod build;
 pub mod desc;
 pub mod error;
 mod lexer;
 mod parse;
 pub mod schema;
-mod build;
 
 pub use build::{not_found, resolve_path, BuildOptions, Scene};
 pub use error::{error_at, Diagnostic, SceneError};

@@ -201,7 +201,14 @@ const OBJECT_KEYS: &[KeySpec] = &[
 /// The seed writes a cube's location as `translation`.
 const CUBE_KEYS: &[KeySpec] = &[
     alias("translation", "location", VEC3),
-    key("face_uvs", Rows { width: 8, integers: false, count: Some(6) }),
+    key(
+        "face_uvs",
+        Rows {
+            width: 8,
+            integers: false,
+            count: Some(6),
+        },
+    ),
 ];
 
 const PLANE_KEYS: &[KeySpec] = &[required(

@@ -14,7 +14,10 @@ pub struct Cone {
 
 impl Cone {
     pub fn new(radius: f32, depth: f32) -> Self {
-        Cone { radius, half_depth: 0.5 * depth }
+        Cone {
+            radius,
+            half_depth: 0.5 * depth,
+        }
     }
 
     /// Radius shrinks linearly: `ρ(z) = k (h − z)` with `k = radius / depth`.

@@ -29,13 +29,21 @@ impl Cube {
         let (normal, dpdu, uv) = match face(p) {
             Face::NegX => (-Vec3::X, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), q * (y + 1.0))),
             Face::PosX => (Vec3::X, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.5 + q * (1.0 - y))),
-            Face::NegY => (-Vec3::Y, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.75 + q * (1.0 - x))),
+            Face::NegY => (
+                -Vec3::Y,
+                Vec3::Z,
+                Vec2::new(0.375 + q * (z + 1.0), 0.75 + q * (1.0 - x)),
+            ),
             Face::PosY => (Vec3::Y, Vec3::Z, Vec2::new(0.375 + q * (z + 1.0), 0.25 + q * (x + 1.0))),
             Face::NegZ => (-Vec3::Z, Vec3::X, Vec2::new(0.125 + q * (x + 1.0), 0.5 + q * (1.0 - y))),
             Face::PosZ => (Vec3::Z, -Vec3::X, Vec2::new(0.625 + q * (1.0 - x), 0.5 + q * (1.0 - y))),
         };
         // A face spans 2 units of object space and 1/4 of the unwrap's width: |∂p/∂u| = 8.
-        LocalSurface { normal, dpdu: dpdu * 8.0, uv }
+        LocalSurface {
+            normal,
+            dpdu: dpdu * 8.0,
+            uv,
+        }
     }
 
     /// UV at `p` from a per-face table: face order −X, +X, −Y, +Y, −Z, +Z; corners at
@@ -111,12 +119,18 @@ mod tests {
     #[test]
     fn slab_hits() {
         let c = Cube;
-        assert_eq!(c.intersect(Vec3::new(-3.0, 0.2, 0.3), Vec3::X, f32::INFINITY), Some(2.0));
+        assert_eq!(
+            c.intersect(Vec3::new(-3.0, 0.2, 0.3), Vec3::X, f32::INFINITY),
+            Some(2.0)
+        );
         assert_eq!(c.intersect(Vec3::new(0.0, 0.0, 0.0), Vec3::X, f32::INFINITY), Some(1.0));
         assert_eq!(c.intersect(Vec3::new(-3.0, 1.2, 0.3), Vec3::X, f32::INFINITY), None);
         assert_eq!(c.intersect(Vec3::new(3.0, 0.0, 0.0), Vec3::X, f32::INFINITY), None);
         // axis-parallel, inside the slab of the other axes
-        assert_eq!(c.intersect(Vec3::new(0.5, 0.5, 5.0), -Vec3::Z, f32::INFINITY), Some(4.0));
+        assert_eq!(
+            c.intersect(Vec3::new(0.5, 0.5, 5.0), -Vec3::Z, f32::INFINITY),
+            Some(4.0)
+        );
     }
 
     #[test]

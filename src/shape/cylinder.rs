@@ -13,7 +13,10 @@ pub struct Cylinder {
 
 impl Cylinder {
     pub fn new(radius: f32, depth: f32) -> Self {
-        Cylinder { radius, half_depth: 0.5 * depth }
+        Cylinder {
+            radius,
+            half_depth: 0.5 * depth,
+        }
     }
 
     #[inline]

@@ -19,7 +19,11 @@ impl Plane {
     }
 
     pub fn surface(&self, p: Vec3) -> LocalSurface {
-        LocalSurface { normal: Vec3::Z, dpdu: Vec3::X * 2.0, uv: Vec2::new(0.5 * (p.x + 1.0), 0.5 * (p.y + 1.0)) }
+        LocalSurface {
+            normal: Vec3::Z,
+            dpdu: Vec3::X * 2.0,
+            uv: Vec2::new(0.5 * (p.x + 1.0), 0.5 * (p.y + 1.0)),
+        }
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -34,8 +38,14 @@ mod tests {
     #[test]
     fn hits_inside_square_only() {
         let p = Plane;
-        assert_eq!(p.intersect(Vec3::new(0.5, 0.5, 2.0), -Vec3::Z, f32::INFINITY), Some(2.0));
-        assert_eq!(p.intersect(Vec3::new(0.5, 0.5, -2.0), Vec3::Z, f32::INFINITY), Some(2.0));
+        assert_eq!(
+            p.intersect(Vec3::new(0.5, 0.5, 2.0), -Vec3::Z, f32::INFINITY),
+            Some(2.0)
+        );
+        assert_eq!(
+            p.intersect(Vec3::new(0.5, 0.5, -2.0), Vec3::Z, f32::INFINITY),
+            Some(2.0)
+        );
         assert_eq!(p.intersect(Vec3::new(1.5, 0.5, 2.0), -Vec3::Z, f32::INFINITY), None);
         assert_eq!(p.intersect(Vec3::new(0.5, 0.5, 2.0), Vec3::X, f32::INFINITY), None);
         assert_eq!(p.surface(Vec3::new(-1.0, 1.0, 0.0)).uv, Vec2::new(0.0, 1.0));

@@ -26,7 +26,11 @@ impl Sphere {
     pub fn surface(&self, p: Vec3) -> LocalSurface {
         let u = (longitude(p.x, p.y) + 0.5).fract();
         let v = 0.5 + p.z.clamp(-1.0, 1.0).asin() * FRAC_1_PI;
-        LocalSurface { normal: p, dpdu: Vec3::new(-p.y, p.x, 0.0) * TAU, uv: Vec2::new(u, v) }
+        LocalSurface {
+            normal: p,
+            dpdu: Vec3::new(-p.y, p.x, 0.0) * TAU,
+            uv: Vec2::new(u, v),
+        }
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -44,15 +48,25 @@ mod tests {
         let s = Sphere;
         assert!((s.intersect(Vec3::new(0.0, 0.0, -5.0), Vec3::Z, f32::INFINITY).unwrap() - 4.0).abs() < 1e-5);
         // non-unit direction: t scales
-        assert!((s.intersect(Vec3::new(0.0, 0.0, -5.0), Vec3::Z * 2.0, f32::INFINITY).unwrap() - 2.0).abs() < 1e-5);
+        assert!(
+            (s.intersect(Vec3::new(0.0, 0.0, -5.0), Vec3::Z * 2.0, f32::INFINITY)
+                .unwrap()
+                - 2.0)
+                .abs()
+                < 1e-5
+        );
         // from inside: the far root
         assert!((s.intersect(Vec3::ZERO, Vec3::X, f32::INFINITY).unwrap() - 1.0).abs() < 1e-6);
         // behind, beyond t_max, and a miss
         assert!(s.intersect(Vec3::new(0.0, 0.0, 5.0), Vec3::Z, f32::INFINITY).is_none());
         assert!(s.intersect(Vec3::new(0.0, 0.0, -5.0), Vec3::Z, 3.9).is_none());
-        assert!(s.intersect(Vec3::new(0.0, 1.01, -5.0), Vec3::Z, f32::INFINITY).is_none());
+        assert!(s
+            .intersect(Vec3::new(0.0, 1.01, -5.0), Vec3::Z, f32::INFINITY)
+            .is_none());
         // far away origin keeps precision
-        let t = s.intersect(Vec3::new(0.0, 0.0, -1.0e4), Vec3::Z, f32::INFINITY).unwrap();
+        let t = s
+            .intersect(Vec3::new(0.0, 0.0, -1.0e4), Vec3::Z, f32::INFINITY)
+            .unwrap();
         assert!((t - 9999.0).abs() < 1e-2);
     }
 

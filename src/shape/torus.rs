@@ -178,21 +178,9 @@ mod tests {
     fn hits_the_hole_and_from_inside() {
         let t = Torus::new(1.0, 0.25);
         // along X through both sides of the ring
-        assert!(close(
-            t.intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, INF),
-            3.75,
-            1e-5
-        ));
-        assert!(close(
-            t.intersect(Vec3::new(-1.0, 0.0, 0.0), Vec3::X, INF),
-            0.25,
-            1e-6
-        ));
-        assert!(close(
-            t.intersect(Vec3::new(0.0, 0.0, 0.0), Vec3::X, INF),
-            0.75,
-            1e-6
-        ));
+        assert!(close(t.intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, INF), 3.75, 1e-5));
+        assert!(close(t.intersect(Vec3::new(-1.0, 0.0, 0.0), Vec3::X, INF), 0.25, 1e-6));
+        assert!(close(t.intersect(Vec3::new(0.0, 0.0, 0.0), Vec3::X, INF), 0.75, 1e-6));
         // non-unit direction: t scales
         assert!(close(
             t.intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::X * 2.0, INF),
@@ -205,34 +193,15 @@ mod tests {
             1e-3
         ));
         // down onto the top of the tube
-        assert!(close(
-            t.intersect(Vec3::new(0.0, 1.0, 5.0), -Vec3::Z, INF),
-            4.75,
-            1e-5
-        ));
+        assert!(close(t.intersect(Vec3::new(0.0, 1.0, 5.0), -Vec3::Z, INF), 4.75, 1e-5));
         // the hole: down the axis, and off-axis but inside the hole
-        assert!(t
-            .intersect(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z, INF)
-            .is_none());
-        assert!(t
-            .intersect(Vec3::new(0.5, -0.4, 5.0), -Vec3::Z, INF)
-            .is_none());
-        assert!(t
-            .intersect(Vec3::new(0.0, 0.0, 0.0), Vec3::Z, INF)
-            .is_none());
+        assert!(t.intersect(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z, INF).is_none());
+        assert!(t.intersect(Vec3::new(0.5, -0.4, 5.0), -Vec3::Z, INF).is_none());
+        assert!(t.intersect(Vec3::new(0.0, 0.0, 0.0), Vec3::Z, INF).is_none());
         // from inside the tube: the exit, whichever way
         let core = Vec3::new(0.0, 1.0, 0.0);
-        for d in [
-            Vec3::Y,
-            -Vec3::Y,
-            Vec3::Z,
-            -Vec3::Z,
-            Vec3::new(0.0, -0.5, 0.8),
-        ] {
-            assert!(
-                close(t.intersect(core, d, INF), 0.25 / d.length(), 1e-6),
-                "{d}"
-            );
+        for d in [Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z, Vec3::new(0.0, -0.5, 0.8)] {
+            assert!(close(t.intersect(core, d, INF), 0.25 / d.length(), 1e-6), "{d}");
         }
         // along the ring's tangent the exit is where x² + 1 = 1.25²
         assert!(close(t.intersect(core, -Vec3::X, INF), 0.75, 1e-6));
@@ -240,26 +209,12 @@ mod tests {
         assert!(close(t.intersect(inside, -Vec3::Y, INF), 0.05, 1e-6));
         assert!(close(t.intersect(inside, Vec3::Y, INF), 0.45, 1e-6));
         // t_max, behind, far miss, degenerate direction
-        assert!(t
-            .intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, 3.74)
-            .is_none());
-        assert!(close(
-            t.intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, 3.76),
-            3.75,
-            1e-5
-        ));
-        assert!(t
-            .intersect(Vec3::new(-5.0, 0.0, 0.0), -Vec3::X, INF)
-            .is_none());
-        assert!(t
-            .intersect(Vec3::new(-5.0, 0.0, 0.3), Vec3::X, INF)
-            .is_none());
-        assert!(t
-            .intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::ZERO, INF)
-            .is_none());
-        assert!(t
-            .intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, 0.0)
-            .is_none());
+        assert!(t.intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, 3.74).is_none());
+        assert!(close(t.intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, 3.76), 3.75, 1e-5));
+        assert!(t.intersect(Vec3::new(-5.0, 0.0, 0.0), -Vec3::X, INF).is_none());
+        assert!(t.intersect(Vec3::new(-5.0, 0.0, 0.3), Vec3::X, INF).is_none());
+        assert!(t.intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::ZERO, INF).is_none());
+        assert!(t.intersect(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, 0.0).is_none());
         // a far origin keeps its precision
         let far = t.intersect(Vec3::new(1.0, 0.0, 1.0e4), -Vec3::Z, INF);
         assert!(close(far, 1.0e4 - 0.25, 2e-3), "{far:?}");
@@ -277,9 +232,7 @@ mod tests {
                 .expect("just under the top");
             let half_chord = (0.25f32 * 0.25 - z * z).sqrt();
             assert!((hit - (4.0 - half_chord)).abs() < 2e-4, "dz {dz}: {hit}");
-            assert!(t
-                .intersect(Vec3::new(-5.0, 0.0, 0.25 + dz), Vec3::X, INF)
-                .is_none());
+            assert!(t.intersect(Vec3::new(-5.0, 0.0, 0.25 + dz), Vec3::X, INF).is_none());
         }
     }
 
@@ -317,11 +270,7 @@ mod tests {
                         s.uv
                     );
                     let (phi, theta) = (TAU64 * u, TAU64 * v);
-                    let n = DVec3::new(
-                        theta.cos() * phi.cos(),
-                        theta.cos() * phi.sin(),
-                        theta.sin(),
-                    );
+                    let n = DVec3::new(theta.cos() * phi.cos(), theta.cos() * phi.sin(), theta.sin());
                     let got = s.normal.as_dvec3();
                     assert!((got.normalize() - n).length() < 1e-5, "normal at {u} {v}");
                     assert!((got.length() - small as f64).abs() < 1e-5);
@@ -459,9 +408,9 @@ mod tests {
         } else {
             tally.failures += 1;
             if tally.examples.len() < 20 {
-                tally.examples.push(format!(
-                    "{label}: o {o} d {d} t_max {t_max}: {ours:?} vs {exact:?}"
-                ));
+                tally
+                    .examples
+                    .push(format!("{label}: o {o} d {d} t_max {t_max}: {ours:?} vs {exact:?}"));
             }
         }
     }
@@ -506,20 +455,12 @@ mod tests {
                 total.examples.extend(tally.examples);
             };
             let ortho = |w: DVec3, e1: DVec3, e2: DVec3, a, b, d_len: f64, t_max: f64| {
-                move |emit: &mut Emit| {
-                    grid(N, a, b, |x, y| {
-                        emit(e1 * x + e2 * y - w * (3.0 * e), w * d_len, t_max)
-                    })
-                }
+                move |emit: &mut Emit| grid(N, a, b, |x, y| emit(e1 * x + e2 * y - w * (3.0 * e), w * d_len, t_max))
             };
             let (x, y, z) = (DVec3::X, DVec3::Y, DVec3::Z);
             let inf = f64::INFINITY;
             let full = (-1.05 * e, 1.05 * e);
-            run(
-                "down the axis",
-                &mut total,
-                &mut ortho(-z, x, y, full, full, 0.7, inf),
-            );
+            run("down the axis", &mut total, &mut ortho(-z, x, y, full, full, 0.7, inf));
             run(
                 "edge-on",
                 &mut total,
@@ -528,11 +469,7 @@ mod tests {
             let w = DVec3::new(-1.0, -0.3, -1.0).normalize();
             let e1 = w.cross(z).normalize();
             let e2 = e1.cross(w);
-            run(
-                "45 degrees",
-                &mut total,
-                &mut ortho(w, e1, e2, full, full, 2.3, inf),
-            );
+            run("45 degrees", &mut total, &mut ortho(w, e1, e2, full, full, 2.3, inf));
             run(
                 "45 degrees, t_max at the centre",
                 &mut total,

@@ -8,7 +8,11 @@ use std::path::PathBuf;
 /// `../shared` beside the checkout: the course scenes, their seed exports and references.
 pub fn shared() -> PathBuf {
     let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared"));
-    assert!(p.is_dir(), "{} is missing: the tests need ../shared beside the checkout", p.display());
+    assert!(
+        p.is_dir(),
+        "{} is missing: the tests need ../shared beside the checkout",
+        p.display()
+    );
     p
 }
 
