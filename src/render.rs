@@ -6,7 +6,7 @@ use crate::camera::Camera;
 use crate::film::Film;
 use crate::integrator::{Integrator, RayStats};
 use crate::math::{Vec2, Vec3};
-use crate::sampler::{pixel_offset, Rng};
+use crate::sampler::{pixel_offset, PathRandom, Rng, Sobol};
 use crate::sampling::sample_blackman_harris;
 use crate::scene::Scene;
 use rayon::prelude::*;
@@ -170,14 +170,26 @@ fn render_pixel(
     let mut sum = Vec3::ZERO;
     for s in samples {
         let mut rng = Rng::for_sample(x, y, s, settings.seed);
+        if integrator.uses_sobol() {
+            // The filter, the lens and the path take successive Sobol dimensions.
+            let mut sobol = Sobol::new(x, y, s, settings.seed);
+            let film = Vec2::new(x as f32, y as f32) + filter_offset(sobol.next_2d(), settings.filter_width);
+            let lens = sobol.next_2d();
+            let ray = if camera.lens_radius > 0.0 {
+                camera.ray_lens(film, lens)
+            } else {
+                camera.ray(film)
+            };
+            sum += integrator.li_sobol(scene, &ray, &mut sobol, &mut rng, stats);
+            continue;
+        }
         // Strata need the final count; a time-limited render may stop early, so it jitters.
         let u = if settings.time_limit.is_some() && spp > 1 {
             rng.next_2d()
         } else {
             pixel_offset(s, spp, &mut rng)
         };
-        let offset = filter_offset(u, settings.filter_width);
-        let film = Vec2::new(x as f32, y as f32) + offset;
+        let film = Vec2::new(x as f32, y as f32) + filter_offset(u, settings.filter_width);
         let ray = if camera.lens_radius > 0.0 {
             camera.ray_lens(film, rng.next_2d())
         } else {

@@ -70,6 +70,110 @@ pub fn pixel_offset(index: u32, count: u32, rng: &mut Rng) -> Vec2 {
     }
 }
 
+/// What the path tracer draws its random numbers from: a plain stream or a low-discrepancy
+/// sequence (static dispatch; the integrator is generic over it).
+pub trait PathRandom {
+    fn next_f32(&mut self) -> f32;
+    fn next_2d(&mut self) -> Vec2;
+}
+
+impl PathRandom for Rng {
+    #[inline]
+    fn next_f32(&mut self) -> f32 {
+        Rng::next_f32(self)
+    }
+    #[inline]
+    fn next_2d(&mut self) -> Vec2 {
+        Rng::next_2d(self)
+    }
+}
+
+/// Owen-scrambled Sobol points (Burley 2020, "Practical Hash-based Owen Scrambling"): every
+/// call takes the next dimension pair of the (0,2)-sequence, with the sample index shuffled
+/// and the digits scrambled by hashes of the pixel and the dimension, so the first 2^m
+/// samples of each pair form a stratified (0,m,2)-net and dimensions are decorrelated.
+#[derive(Clone, Debug)]
+pub struct Sobol {
+    seed: u32,
+    index: u32,
+    dim: u32,
+}
+
+impl Sobol {
+    pub fn new(x: u32, y: u32, sample: u32, seed: u64) -> Self {
+        let pixel = mix64((((y as u64) << 32) | x as u64) ^ mix64(seed.wrapping_add(0x5eed)));
+        Sobol {
+            seed: pixel as u32,
+            index: sample,
+            dim: 0,
+        }
+    }
+
+    #[inline]
+    fn pair(&mut self) -> (u32, u32) {
+        let s = hash32(self.seed ^ hash32(self.dim));
+        self.dim += 1;
+        let i = owen_scramble(self.index, s);
+        let x = owen_scramble(i.reverse_bits(), hash32(s ^ 0x68bc_21eb));
+        let y = owen_scramble(sobol_second(i), hash32(s ^ 0x02e5_be93));
+        (x, y)
+    }
+}
+
+impl PathRandom for Sobol {
+    #[inline]
+    fn next_f32(&mut self) -> f32 {
+        to_unit(self.pair().0)
+    }
+    #[inline]
+    fn next_2d(&mut self) -> Vec2 {
+        let (x, y) = self.pair();
+        Vec2::new(to_unit(x), to_unit(y))
+    }
+}
+
+#[inline]
+fn to_unit(v: u32) -> f32 {
+    (v >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+}
+
+#[inline]
+fn hash32(mut x: u32) -> u32 {
+    // lowbias32 (Wellons)
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^ (x >> 16)
+}
+
+/// Second Sobol dimension (primitive polynomial x + 1) as a 32-bit radical-inverse value.
+#[inline]
+fn sobol_second(mut i: u32) -> u32 {
+    let (mut v, mut r) = (1u32 << 31, 0u32);
+    while i != 0 {
+        if i & 1 != 0 {
+            r ^= v;
+        }
+        i >>= 1;
+        v ^= v >> 1;
+    }
+    r
+}
+
+/// Nested uniform (Owen) scrambling of a radical-inverse value: each digit is flipped by a
+/// hash of the more significant ones (Laine–Karras permutation on the reversed bits).
+#[inline]
+fn owen_scramble(x: u32, seed: u32) -> u32 {
+    let mut v = x.reverse_bits();
+    v = v.wrapping_add(seed);
+    v ^= v.wrapping_mul(0x6c50_b47c);
+    v ^= v.wrapping_mul(0xb82f_1e52);
+    v ^= v.wrapping_mul(0xc7af_e638);
+    v ^= v.wrapping_mul(0x8d22_f6e6);
+    v.reverse_bits()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -82,6 +186,32 @@ mod tests {
         let c = Rng::for_sample(4, 3, 0, 7).next_u32();
         let d = Rng::for_sample(3, 4, 0, 8).next_u32();
         assert!(a[0] != b && a[0] != c && a[0] != d);
+    }
+
+    #[test]
+    fn sobol_pairs_are_stratified_nets() {
+        // The first 16 points of any dimension pair fill each of the 4×4 strata once, and
+        // 1D projections fill each of 16 intervals once ((0,4,2)-net).
+        for dim in 0..6 {
+            let mut cells = [0; 16];
+            let (mut xs, mut ys) = ([0; 16], [0; 16]);
+            for i in 0..16 {
+                let mut s = Sobol::new(3, 7, i, 1);
+                for _ in 0..dim {
+                    s.next_2d();
+                }
+                let p = PathRandom::next_2d(&mut s);
+                cells[(p.y * 4.0) as usize * 4 + (p.x * 4.0) as usize] += 1;
+                xs[(p.x * 16.0) as usize] += 1;
+                ys[(p.y * 16.0) as usize] += 1;
+            }
+            assert!(cells.iter().all(|&c| c == 1), "dim {dim}: {cells:?}");
+            assert!(xs.iter().all(|&c| c == 1) && ys.iter().all(|&c| c == 1), "dim {dim}");
+        }
+        // Different pixels get different points.
+        let a = PathRandom::next_2d(&mut Sobol::new(0, 0, 0, 0));
+        let b = PathRandom::next_2d(&mut Sobol::new(1, 0, 0, 0));
+        assert_ne!(a, b);
     }
 
     #[test]

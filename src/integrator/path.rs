@@ -7,7 +7,7 @@ use crate::bsdf::{BounceKind, Bsdf};
 use crate::light::Emitter;
 use crate::lobe::{shade, ShadingContext};
 use crate::math::{offset_ray_origin, Frame, Ray, Vec3};
-use crate::sampler::Rng;
+use crate::sampler::PathRandom;
 use crate::sampling::{power_heuristic, uniform_sphere, UNIFORM_SPHERE_PDF};
 use crate::scene::Scene;
 use crate::shape::SurfaceInteraction;
@@ -156,7 +156,7 @@ impl PathTracer {
         st.l += clamp_mean(st.throughput * radiance, limit);
     }
 
-    pub fn li(&self, scene: &Scene, camera_ray: &Ray, rng: &mut Rng, stats: &mut RayStats) -> Vec3 {
+    pub fn li<R: PathRandom>(&self, scene: &Scene, camera_ray: &Ray, rng: &mut R, stats: &mut RayStats) -> Vec3 {
         let mut st = PathState {
             l: Vec3::ZERO,
             throughput: Vec3::ONE,
@@ -286,7 +286,7 @@ impl PathTracer {
 
     /// Next-event estimation at a vertex: the lights and the world, MIS-weighted.
     #[allow(clippy::too_many_arguments)]
-    fn direct(
+    fn direct<R: PathRandom>(
         &self,
         scene: &Scene,
         si: &SurfaceInteraction,
@@ -294,7 +294,7 @@ impl PathTracer {
         frame: &Frame,
         wo_l: Vec3,
         bsdf: &Bsdf,
-        rng: &mut Rng,
+        rng: &mut R,
         st: &mut PathState,
         stats: &mut RayStats,
     ) {
