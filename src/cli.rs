@@ -329,7 +329,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
             args.output.display(),
             camera.width,
             camera.height,
-            args.spp,
+            report.samples,
             render_ms + encode_ms
         );
     }
