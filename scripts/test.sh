@@ -26,5 +26,8 @@ cargo build --release --quiet
 echo "== cargo test"
 cargo test --quiet
 
-echo "== pytest (Blender-backed: geometry and analytic scenes vs Blender, the exporter)"
-"$PY" -m pytest -q tests/python blender/tests
+# Two runs: each directory has its own conftest.py.
+echo "== pytest tests/python (the renderer against Blender: geometry, analytic scenes vs Cycles)"
+"$PY" -m pytest -q tests/python
+echo "== pytest blender/tests (the exporter, in Blender)"
+"$PY" -m pytest -q blender/tests
