@@ -50,8 +50,10 @@ impl Counts {
     }
 }
 
-/// Up to this many lights every vertex samples them all; beyond, one is picked by power.
-const SAMPLE_ALL_LIGHTS: usize = 8;
+/// Up to this many lights every vertex samples them all; beyond, one is picked by power
+/// (as Cycles does). Picking one measured better per ray: Test1 16 spp FLIP 0.0224 with 15%
+/// fewer rays (0.0221 sampling both lights), Test3 0.0470 vs 0.0476 with 22% fewer rays.
+const SAMPLE_ALL_LIGHTS: usize = 1;
 /// Russian roulette starts at this vertex.
 const RR_DEPTH: u32 = 3;
 const SHADOW_TRANSPARENT_HITS: u32 = 16;
