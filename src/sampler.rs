@@ -147,18 +147,46 @@ fn hash32(mut x: u32) -> u32 {
     x ^ (x >> 16)
 }
 
-/// Second Sobol dimension (primitive polynomial x + 1) as a 32-bit radical-inverse value.
+/// Second Sobol dimension (primitive polynomial x + 1) as a 32-bit radical-inverse value:
+/// the generator matrix is linear over GF(2), so it is applied a byte at a time from tables
+/// (the shuffled index has all 32 bits set, and a bit loop was 15% of the render).
 #[inline]
-fn sobol_second(mut i: u32) -> u32 {
-    let (mut v, mut r) = (1u32 << 31, 0u32);
-    while i != 0 {
-        if i & 1 != 0 {
-            r ^= v;
-        }
-        i >>= 1;
-        v ^= v >> 1;
+fn sobol_second(i: u32) -> u32 {
+    let t = &SOBOL_SECOND_TABLES;
+    t[0][(i & 255) as usize] ^ t[1][((i >> 8) & 255) as usize] ^ t[2][((i >> 16) & 255) as usize] ^ t[3][(i >> 24) as usize]
+}
+
+/// `SOBOL_SECOND_TABLES[k][b]` is the image of byte `b` at bit offset `8k`.
+static SOBOL_SECOND_TABLES: [[u32; 256]; 4] = sobol_second_tables();
+
+const fn sobol_second_tables() -> [[u32; 256]; 4] {
+    // Direction numbers: v_0 = 2^31, v_{j+1} = v_j ^ (v_j >> 1).
+    let mut v = [0u32; 32];
+    v[0] = 1 << 31;
+    let mut j = 1;
+    while j < 32 {
+        v[j] = v[j - 1] ^ (v[j - 1] >> 1);
+        j += 1;
     }
-    r
+    let mut t = [[0u32; 256]; 4];
+    let mut k = 0;
+    while k < 4 {
+        let mut b = 0;
+        while b < 256 {
+            let mut r = 0;
+            let mut bit = 0;
+            while bit < 8 {
+                if b & (1 << bit) != 0 {
+                    r ^= v[8 * k + bit];
+                }
+                bit += 1;
+            }
+            t[k][b] = r;
+            b += 1;
+        }
+        k += 1;
+    }
+    t
 }
 
 /// Nested uniform (Owen) scrambling of a radical-inverse value: each digit is flipped by a
@@ -186,6 +214,24 @@ mod tests {
         let c = Rng::for_sample(4, 3, 0, 7).next_u32();
         let d = Rng::for_sample(3, 4, 0, 8).next_u32();
         assert!(a[0] != b && a[0] != c && a[0] != d);
+    }
+
+    #[test]
+    fn sobol_tables_match_the_bit_loop() {
+        let slow = |mut i: u32| {
+            let (mut v, mut r) = (1u32 << 31, 0u32);
+            while i != 0 {
+                if i & 1 != 0 {
+                    r ^= v;
+                }
+                i >>= 1;
+                v ^= v >> 1;
+            }
+            r
+        };
+        for i in [0u32, 1, 2, 3, 255, 256, 0xdead_beef, u32::MAX, 12345678] {
+            assert_eq!(sobol_second(i), slow(i), "{i}");
+        }
     }
 
     #[test]
