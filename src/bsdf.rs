@@ -239,9 +239,13 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
             if alpha < SMOOTH_ALPHA || wi.z <= 0.0 || wo.z <= 0.0 {
                 return (Vec3::ZERO, 0.0);
             }
-            let h = (wi + wo).normalize();
-            let f = fresnel.eval(wo.dot(h)) * mf::reflection(wi, wo, alpha);
-            (f, mf::reflection_pdf(wi, wo, alpha))
+            let (f, pdf) = mf::reflection_eval(wi, wo, alpha);
+            let fr = if fresnel == Fresnel::One {
+                Vec3::ONE
+            } else {
+                fresnel.eval(wo.dot((wi + wo).normalize()))
+            };
+            (fr * f, pdf)
         }
         Closure::Dielectric {
             alpha,

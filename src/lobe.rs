@@ -32,13 +32,13 @@ pub struct Shading {
 const SEED_REFLECTIVITY_SCALE: f32 = 0.15;
 
 pub fn shade(m: &Material, ctx: &ShadingContext) -> Shading {
-    let mut s = Shading {
-        emission: m.emission,
-        ..Default::default()
-    };
+    let mut s = Shading::default();
     if m.lobes.is_empty() {
+        s.emission = m.emission;
         whitted_lobes(m, ctx, &mut s);
     } else {
+        // The lobes carry the emission too (Emission leaves, Principled emission), so the
+        // summary `material_emission` would count it twice.
         for l in &m.lobes {
             push_lobe(l, ctx, m.texture.is_some(), &mut s);
         }

@@ -89,6 +89,22 @@ pub fn reflection_pdf(wi: Vec3, wo: Vec3, alpha: f32) -> f32 {
     pdf_vndf(wo, h, alpha) / (4.0 * wo.dot(h).abs().max(1e-8))
 }
 
+/// Both of the above in one pass (the light-sampling hot path): with VNDF sampling the
+/// reflection pdf reduces to `G1(wo)·D/(4 cos θo)`.
+#[inline]
+pub fn reflection_eval(wi: Vec3, wo: Vec3, alpha: f32) -> (f32, f32) {
+    if wi.z <= 0.0 || wo.z <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let h = (wi + wo).normalize();
+    let dh = d(h, alpha);
+    let (li, lo) = (lambda(wi, alpha), lambda(wo, alpha));
+    (
+        dh / (4.0 * wi.z * wo.z * (1.0 + li + lo)),
+        dh / (4.0 * wo.z * (1.0 + lo)),
+    )
+}
+
 const N_MU: usize = 32;
 const N_ALPHA: usize = 32;
 const N_F0: usize = 8;
