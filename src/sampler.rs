@@ -153,7 +153,10 @@ fn hash32(mut x: u32) -> u32 {
 #[inline]
 fn sobol_second(i: u32) -> u32 {
     let t = &SOBOL_SECOND_TABLES;
-    t[0][(i & 255) as usize] ^ t[1][((i >> 8) & 255) as usize] ^ t[2][((i >> 16) & 255) as usize] ^ t[3][(i >> 24) as usize]
+    t[0][(i & 255) as usize]
+        ^ t[1][((i >> 8) & 255) as usize]
+        ^ t[2][((i >> 16) & 255) as usize]
+        ^ t[3][(i >> 24) as usize]
 }
 
 /// `SOBOL_SECOND_TABLES[k][b]` is the image of byte `b` at bit offset `8k`.
