@@ -112,9 +112,15 @@ impl Material {
             mapping,
             tint: d.texture_tint,
         });
+        // Blender reads 8-bit images as sRGB unless told Non-Color, and the Bump node's
+        // height is the decoded colour's luminance.
+        let bump_srgb = !d
+            .extra
+            .iter()
+            .any(|(k, v)| k == "material_bump_colorspace" && v.join(" ").eq_ignore_ascii_case("Non-Color"));
         let bump = match d.bump_map.as_deref() {
             Some(b) => Some(Bump {
-                image: load(b, false)?,
+                image: load(b, bump_srgb)?,
                 strength: d.bump_strength,
                 distance: if d.bump_invert {
                     -d.bump_distance
