@@ -301,29 +301,18 @@ impl PathTracer {
         stats: &mut RayStats,
     ) {
         let arrival = st.depth as i32;
-        if self.sample_all {
-            for light in &scene.lights {
-                let u = rng.next_2d();
-                if let Some(c) = self.light_sample(
-                    scene,
-                    si,
-                    ng,
-                    frame,
-                    wo_l,
-                    bsdf,
-                    &light.emitter,
-                    light.cast_shadows,
-                    1.0,
-                    u,
-                    stats,
-                ) {
-                    self.add(st, c, arrival);
-                }
-            }
-        } else if !scene.lights.is_empty() {
+        // Every light (pdf 1), or one chosen by power with its selection probability.
+        let (first, count, p) = if self.sample_all {
+            (0, scene.lights.len(), 1.0)
+        } else if scene.lights.is_empty() {
+            (0, 0, 1.0)
+        } else {
             let (i, p) = self.pick(rng.next_f32());
-            let light = &scene.lights[i];
+            (i, 1, p)
+        };
+        for light in &scene.lights[first..first + count] {
             let u = rng.next_2d();
+            let emitter = &light.emitter;
             if let Some(c) = self.light_sample(
                 scene,
                 si,
@@ -331,7 +320,7 @@ impl PathTracer {
                 frame,
                 wo_l,
                 bsdf,
-                &light.emitter,
+                emitter,
                 light.cast_shadows,
                 p,
                 u,
