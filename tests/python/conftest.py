@@ -33,3 +33,19 @@ def run(cmd, **kw):
     if p.returncode != 0:
         raise AssertionError(f"{cmd} exited {p.returncode}\n{p.stderr}")
     return p
+
+
+def material(name, shader, **inputs):
+    """A Blender material whose output is one shader node with the given input values."""
+    import bpy
+
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    node = nt.nodes.new(shader)
+    for k, v in inputs.items():
+        node.inputs[k].default_value = v
+    nt.links.new(node.outputs[0], out.inputs["Surface"])
+    return mat

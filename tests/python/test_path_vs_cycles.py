@@ -14,7 +14,7 @@ import bpy
 import numpy as np
 import pytest
 
-from conftest import ROOT, run
+from conftest import ROOT, material, run
 
 RES = 48
 CYCLES_SPP = 256
@@ -56,19 +56,6 @@ def new_scene(world=(0.0, 0.0, 0.0), strength=0.0):
     scene.collection.objects.link(obj)
     scene.camera = obj
     return scene
-
-
-def material(name, shader, **inputs):
-    mat = bpy.data.materials.new(name)
-    mat.use_nodes = True
-    nt = mat.node_tree
-    nt.nodes.clear()
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
-    node = nt.nodes.new(shader)
-    for k, v in inputs.items():
-        node.inputs[k].default_value = v
-    nt.links.new(node.outputs[0], out.inputs["Surface"])
-    return mat
 
 
 def floor_and_ball(ball_mat, floor_color=(0.8, 0.8, 0.8, 1)):

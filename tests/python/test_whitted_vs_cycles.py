@@ -10,7 +10,7 @@ import bpy
 import numpy as np
 import pytest
 
-from conftest import run
+from conftest import material, run
 
 RES = 32
 
@@ -62,19 +62,6 @@ def look_down_camera_text(z, lens=200.0, clip_end=100.0):
         f"CAMERAS 1\nname Camera\nlocation 0 0 {z}\ngaze 0 0 -1\nup 0 1 0\nfocal {lens}\n"
         f"sensor 36 24\nresolution {RES} {RES}\nclip_start 0.01\nclip_end {clip_end}\n"
     )
-
-
-def material(name, shader, **inputs):
-    mat = bpy.data.materials.new(name)
-    mat.use_nodes = True
-    nt = mat.node_tree
-    nt.nodes.clear()
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
-    node = nt.nodes.new(shader)
-    for k, v in inputs.items():
-        node.inputs[k].default_value = v
-    nt.links.new(node.outputs[0], out.inputs["Surface"])
-    return mat
 
 
 def add_plane(scene, name, size, location, mat, rotation=(0, 0, 0)):
