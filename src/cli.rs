@@ -251,12 +251,18 @@ fn render_command(args: RenderArgs) -> Result<()> {
         time_limit: args.time_limit.map(std::time::Duration::from_secs_f64),
     };
 
-    let pixels = camera.width as u64 * camera.height as u64;
+    // Counted in pixel samples, so the rate reads as samples/s.
+    let total = camera.width as u64 * camera.height as u64 * args.spp as u64;
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(pixels);
+        let b = indicatif::ProgressBar::new(total);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {elapsed_precise} eta {eta}")
-                .expect("static template"),
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {percent:>3}% {human_pos}/{human_len} samples, {rate}, {elapsed_precise}, eta {eta}",
+            )
+            .expect("static template")
+            .with_key("rate", |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.2} Msamples/s", s.per_sec() / 1e6);
+            }),
         );
         b
     });

@@ -50,7 +50,7 @@ pub struct RenderReport {
 }
 
 /// Renders the whole image. `progress` is called from worker threads with the number of
-/// pixels finished so far (per pass when progressive).
+/// pixel samples finished so far, over all passes.
 pub fn render(
     scene: &Scene,
     camera: &Camera,
@@ -118,6 +118,9 @@ fn render_pass(
         .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
         .collect();
     let done = AtomicU64::new(0);
+    // Samples of earlier passes, and samples per pixel in this one.
+    let base = samples.start as u64 * w as u64 * h as u64;
+    let per_pixel = samples.len() as u64;
     let results: Vec<(Vec<Vec3>, RayStats)> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
@@ -138,7 +141,8 @@ fn render_pass(
                     ));
                 }
             }
-            progress(done.fetch_add(out.len() as u64, Ordering::Relaxed) + out.len() as u64);
+            let finished = done.fetch_add(out.len() as u64, Ordering::Relaxed) + out.len() as u64;
+            progress(base + finished * per_pixel);
             (out, stats)
         })
         .collect();
