@@ -100,7 +100,8 @@ impl Light {
                 Light::Area {
                     position: d.location,
                     normal: d.direction.normalize(),
-                    power: color,
+                    // Without Normalize the radiance is P/π, so the emitted power is P·A.
+                    power: if d.area_normalize { color } else { color * area },
                     area,
                 }
             }
@@ -270,8 +271,13 @@ impl Emitter {
                 let disk = matches!(shape, AreaShape::Disk | AreaShape::Ellipse);
                 let full = 4.0 * ax.cross(ay).length();
                 let area = if disk { full * PI / 4.0 } else { full };
-                // Blender's default Normalize: the power is spread over the area (§3).
-                let radiance = power / (PI * area);
+                // Blender's default Normalize spreads the power over the area (§3); without it
+                // the radiance is P/π whatever the size.
+                let radiance = if d.area_normalize {
+                    power / (PI * area)
+                } else {
+                    power / PI
+                };
                 Emitter::Area {
                     position: d.location,
                     ax,
@@ -537,6 +543,7 @@ mod tests {
             exposure: 0.0,
             use_soft_falloff: true,
             visible_camera: false,
+            area_normalize: true,
         }
     }
 
@@ -581,5 +588,30 @@ mod tests {
         ));
         assert!(a.incident(Vec3::ZERO).is_some());
         assert!(a.incident(Vec3::new(0.0, 0.0, 4.0)).is_none());
+    }
+
+    /// Conventions doc §3: a 2x2 square of 100 W has radiance P/(πA) = 7.95775 with
+    /// Normalize, P/π = 31.831 without.
+    #[test]
+    fn area_light_radiance_with_and_without_normalize() {
+        let square = LightKind::Area {
+            shape: AreaShape::Square,
+            size: (2.0, 2.0),
+        };
+        for (normalize, expected) in [(true, 100.0 / (PI * 4.0)), (false, 100.0 / PI)] {
+            let d = LightDesc {
+                area_normalize: normalize,
+                ..desc(square.clone(), 100.0)
+            };
+            // The light sits at z = 2 pointing down: look up at it from the origin.
+            let hit = Emitter::from_desc(&d)
+                .intersect(Vec3::ZERO, Vec3::Z)
+                .expect("the ray meets the light");
+            assert!(
+                (hit.radiance.x - expected).abs() < 1e-3 * expected,
+                "{normalize}: {}",
+                hit.radiance.x
+            );
+        }
     }
 }

@@ -199,6 +199,9 @@ pub struct LightDesc {
     pub use_soft_falloff: bool,
     /// The light's own surface is seen by camera rays.
     pub visible_camera: bool,
+    /// Area lights spread their power over their area (Blender's Normalize, default on):
+    /// radiance P/(πA); off: P/π (`area_normalize`).
+    pub area_normalize: bool,
 }
 
 /// The material keys every object section accepts (`material_*`).

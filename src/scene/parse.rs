@@ -790,21 +790,7 @@ impl<'a> Parser<'a> {
                 Ok(())
             }
             Section::Cameras => camera(&mut entry).map(|c| self.desc.cameras.push(c)),
-            Section::Lights => {
-                // `LightDesc` has no field for it yet: area lights are always normalised.
-                if let Some(Field {
-                    value: Value::Bool(false),
-                    span,
-                    ..
-                }) = entry.take("area_normalize")
-                {
-                    self.warn(
-                        span,
-                        "`area_normalize 0` is not supported; the light is normalised (radiance P/(πA))",
-                    );
-                }
-                light(&mut entry).map(|l| self.desc.lights.push(l))
-            }
+            Section::Lights => light(&mut entry).map(|l| self.desc.lights.push(l)),
             Section::Spheres => object(&mut entry, PrimitiveKind::Sphere).map(|o| self.desc.objects.push(o)),
             Section::Cubes => object(&mut entry, PrimitiveKind::Cube).map(|o| self.desc.objects.push(o)),
             Section::Planes => {
@@ -1009,6 +995,7 @@ fn light(e: &mut Entry) -> Res<LightDesc> {
         exposure: e.number("exposure", 0.0),
         use_soft_falloff: e.flag("use_soft_falloff", true),
         visible_camera: e.flag("visible_camera", false),
+        area_normalize: e.flag("area_normalize", true),
     })
 }
 
@@ -2143,11 +2130,9 @@ material_bump_strength 0.5
             p.desc.settings.extra,
             [("motion_blur_position".to_string(), vec!["START".to_string()])]
         );
-        assert_eq!(
-            warnings(&format!("{src}area_normalize 0\n")),
-            ["t.txt:7:1: warning: `area_normalize 0` is not supported; the light is normalised (radiance P/(πA))"]
-        );
-        assert!(warnings(&format!("{src}area_normalize 1\n")).is_empty());
+        assert!(p.desc.lights[0].area_normalize);
+        let off = ok(&format!("{src}area_normalize 0\n"));
+        assert!(!off.desc.lights[0].area_normalize && off.warnings.is_empty());
     }
 
     #[test]
