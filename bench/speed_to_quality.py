@@ -1,0 +1,83 @@
+"""Speed to quality on Test1 at 960x540: wall time until FLIP against a converged Cycles
+reference falls to 0.05, ours (path tracer, from our exporter's file) against Cycles (bpy, CPU,
+2 threads), measured in one run. Prints the curves and appends them to bench/RESULTS.md.
+
+    cargo build --release && $(bash scripts/venv.sh) bench/speed_to_quality.py [--ref-spp 256]
+"""
+import argparse
+import datetime
+import os
+import pathlib
+import re
+import subprocess
+import sys
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SHARED = (ROOT / ".." / "shared").resolve()
+BIN = ROOT / "target" / "release" / "raytracer"
+WORK = ROOT / "target" / "bench" / "stq"
+BLEND = SHARED / "scenes" / "course" / "Test1.blend"
+TOOL = SHARED / "tools" / "cycles_reference.py"
+
+
+def flip(ref, test):
+    out = subprocess.run([str(BIN), "compare", str(ref), str(test)], check=True, capture_output=True, text=True).stdout
+    return float(re.search(r"FLIP ([0-9.]+)", out).group(1))
+
+
+def cycles(out, spp):
+    p = subprocess.run([sys.executable, str(TOOL), str(BLEND), str(out), "--width", "960", "--samples", str(spp),
+                        "--threads", "2"], check=True, capture_output=True, text=True)
+    return float(re.search(r"cycles: .* ([0-9.]+) s", p.stdout).group(1))
+
+
+def ours(scene, out, spp):
+    start = time.perf_counter()
+    subprocess.run([str(BIN), "render", str(scene), "-o", str(out), "--integrator", "path", "--spp", str(spp),
+                    "--resolution", "960x540", "--quiet"], check=True)
+    return time.perf_counter() - start
+
+
+def first_below(curve, level):
+    return next((t for spp, t, f in curve if f <= level), None)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--ref-spp", type=int, default=256)
+    a = ap.parse_args()
+    WORK.mkdir(parents=True, exist_ok=True)
+    scene = WORK / "Test1.txt"
+    subprocess.run([sys.executable, str(ROOT / "blender" / "export_cli.py"), str(BLEND), str(scene)], check=True,
+                   capture_output=True)
+    ref = WORK / "reference.png"
+    ref_time = cycles(ref, a.ref_spp)
+    curves = {"cycles": [], "ours": []}
+    for spp in (1, 2, 4, 8, 16, 32):
+        img = WORK / f"cycles-{spp}.png"
+        t = cycles(img, spp)
+        curves["cycles"].append((spp, t, flip(ref, img)))
+    for spp in (1, 2, 4, 8, 16, 32, 64):
+        img = WORK / f"ours-{spp}.png"
+        t = ours(scene, img, spp)
+        curves["ours"].append((spp, t, flip(ref, img)))
+    tc, to = first_below(curves["cycles"], 0.05), first_below(curves["ours"], 0.05)
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    load = " ".join(f"{x:.1f}" for x in os.getloadavg())
+    lines = [f"## {stamp} speed to quality, Test1 960x540 (load {load}); reference: Cycles {a.ref_spp} spp "
+             f"({ref_time:.1f} s), no denoising", "", "| renderer | spp | wall s | FLIP vs reference |", "|---|---|---|---|"]
+    for name, curve in curves.items():
+        lines += [f"| {name} | {spp} | {t:.2f} | {f:.4f} |" for spp, t, f in curve]
+    ratio = f"{to / tc:.2f}" if tc and to else "n/a"
+    show = lambda t: "not reached" if t is None else f"{t:.2f} s"  # noqa: E731
+    lines += ["", f"Time to FLIP <= 0.05: Cycles {show(tc)}, ours {show(to)}, ours/Cycles {ratio} (target <= 0.33). "
+              "Ours is the whole process (parse, BVH, render, PNG); Cycles' is its render call.", ""]
+    text = "\n".join(lines)
+    print(text)
+    with (ROOT / "bench" / "RESULTS.md").open("a") as f:
+        f.write(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
