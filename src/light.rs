@@ -330,11 +330,7 @@ impl Emitter {
                 soft,
                 spot,
             } => {
-                let (to_c, d) = toward(position, p)?;
-                if d <= radius {
-                    return None;
-                }
-                let f = spot.map_or(1.0, |(axis, c, b)| spot_falloff(-to_c.dot(axis), c, b));
+                let (to_c, d, f) = sphere_seen_from(position, radius, spot, p)?;
                 if f <= 0.0 {
                     return None;
                 }
@@ -420,11 +416,7 @@ impl Emitter {
                 soft,
                 spot,
             } => {
-                let (to_c, d) = toward(position, o)?;
-                if d <= radius {
-                    return None;
-                }
-                let f = spot.map_or(1.0, |(axis, c, b)| spot_falloff(-to_c.dot(axis), c, b));
+                let (to_c, d, f) = sphere_seen_from(position, radius, spot, o)?;
                 if soft {
                     // The disk through the centre facing `o`.
                     let cos = dir.dot(to_c);
@@ -501,6 +493,17 @@ fn sphere_hit(o: Vec3, dir: Vec3, c: Vec3, r: f32) -> Option<f32> {
     }
     let t = -b - disc.sqrt();
     (t > 0.0).then_some(t)
+}
+
+/// A sphere light seen from `p`: the unit direction to its centre, the distance, and the
+/// spot falloff in that direction; `None` from inside the sphere.
+fn sphere_seen_from(position: Vec3, radius: f32, spot: Option<(Vec3, f32, f32)>, p: Vec3) -> Option<(Vec3, f32, f32)> {
+    let (to_c, d) = toward(position, p)?;
+    if d <= radius {
+        return None;
+    }
+    let f = spot.map_or(1.0, |(axis, c, b)| spot_falloff(-to_c.dot(axis), c, b));
+    Some((to_c, d, f))
 }
 
 fn toward(light: Vec3, p: Vec3) -> Option<(Vec3, f32)> {
