@@ -29,6 +29,10 @@ const MAX_PRIMS: usize = 1 << 29;
 /// tree of depth `d` needs at most `3d + 1`; the builder bounds the depth by 40 SAH levels
 /// plus log2(2^29 / 4) median levels.
 const STACK: usize = 256;
+/// The stack that almost every tree fits (depth up to 21). Traversal zeroes its stack on
+/// every ray, and 2 KB of zeroes cost more than a whole node visit, so trees that fit use
+/// this one.
+const SMALL_STACK: usize = 64;
 
 const _: () = assert!(MAX_LEAF <= 4);
 
@@ -106,6 +110,8 @@ pub struct Bvh {
     nodes: Vec<Node>,
     prim_count: usize,
     bounds: Aabb,
+    /// Whether traversal fits in [`SMALL_STACK`] entries.
+    small_stack: bool,
 }
 
 impl Bvh {
@@ -136,6 +142,7 @@ impl Bvh {
             nodes: Vec::with_capacity(bin.len() / 4 + 1),
             prim_count: bounds.len(),
             bounds: Aabb::EMPTY,
+            small_stack: true,
         };
         bvh.nodes.push(Node::EMPTY);
         if let Some(root) = bin.first() {
@@ -147,6 +154,7 @@ impl Bvh {
                 collapse(&bin, 0, &mut bvh.nodes, 0);
             }
         }
+        bvh.small_stack = 3 * bvh.depth() < SMALL_STACK;
         (bvh, order)
     }
 
@@ -177,7 +185,19 @@ impl Bvh {
     /// Closest hit: `test(prim, t_max)` returns the primitive's hit distance below `t_max`.
     /// Returns the winning distance and primitive.
     #[inline]
-    pub fn closest<F>(&self, ray: &Ray, stats: &mut TraversalStats, mut test: F) -> Option<(f32, u32)>
+    pub fn closest<F>(&self, ray: &Ray, stats: &mut TraversalStats, test: F) -> Option<(f32, u32)>
+    where
+        F: FnMut(u32, f32) -> Option<f32>,
+    {
+        if self.small_stack {
+            self.closest_with::<SMALL_STACK, F>(ray, stats, test)
+        } else {
+            self.closest_with::<STACK, F>(ray, stats, test)
+        }
+    }
+
+    #[inline(always)]
+    fn closest_with<const N: usize, F>(&self, ray: &Ray, stats: &mut TraversalStats, mut test: F) -> Option<(f32, u32)>
     where
         F: FnMut(u32, f32) -> Option<f32>,
     {
@@ -187,7 +207,7 @@ impl Bvh {
         // Counted locally: a store through `stats` per node would stay in the loop.
         let (mut visits, mut tests) = (0u64, 0u64);
         // Pending children and the distances at which the ray enters them.
-        let mut stack = [(0u32, 0f32); STACK];
+        let mut stack = [(0u32, 0f32); N];
         let mut sp = 0;
         let mut cur = 0u32;
         loop {
@@ -242,13 +262,25 @@ impl Bvh {
 
     /// Any hit (shadow rays): stops at the first primitive for which `test` returns true.
     #[inline]
-    pub fn any<F>(&self, ray: &Ray, stats: &mut TraversalStats, mut test: F) -> bool
+    pub fn any<F>(&self, ray: &Ray, stats: &mut TraversalStats, test: F) -> bool
+    where
+        F: FnMut(u32, f32) -> bool,
+    {
+        if self.small_stack {
+            self.any_with::<SMALL_STACK, F>(ray, stats, test)
+        } else {
+            self.any_with::<STACK, F>(ray, stats, test)
+        }
+    }
+
+    #[inline(always)]
+    fn any_with<const N: usize, F>(&self, ray: &Ray, stats: &mut TraversalStats, mut test: F) -> bool
     where
         F: FnMut(u32, f32) -> bool,
     {
         let slab = SlabRay::new(ray);
         let (mut visits, mut tests) = (0u64, 0u64);
-        let mut stack = [0u32; STACK];
+        let mut stack = [0u32; N];
         let mut sp = 0;
         let mut cur = 0u32;
         let hit = 'walk: loop {
