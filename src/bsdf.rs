@@ -163,6 +163,13 @@ impl Bsdf {
         self.lobes().iter().all(|l| is_delta(&l.closure))
     }
 
+    /// Whether some lobe sends light through the surface (so light from below counts).
+    pub fn transmits(&self) -> bool {
+        self.lobes()
+            .iter()
+            .any(|l| matches!(l.closure, Closure::Dielectric { .. } | Closure::Transparent))
+    }
+
     /// Fixes the lobe-selection probabilities: proportional to each lobe's weight.
     pub fn finish(&mut self) {
         let total: f32 = self.lobes().iter().map(|l| l.weight.element_sum()).sum();

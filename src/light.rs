@@ -305,6 +305,85 @@ impl Emitter {
         }
     }
 
+    /// How much light this emitter can bring to a shading point at `p` with normal `n`
+    /// (`None` when the surface also transmits, so both sides count): an estimate of the
+    /// unoccluded irradiance, used to choose which light to sample there, as the leaves of
+    /// Cycles' light tree do. The angle terms are bounded over the emitter's extent, so it
+    /// is 0 only where the light cannot contribute at all (behind the surface, outside a
+    /// spot cone, on the back of an area light); choosing by it is therefore unbiased.
+    pub fn importance(&self, p: Vec3, n: Option<Vec3>) -> f32 {
+        let lum = |c: Vec3| c.element_sum() / 3.0;
+        // cos of the angle between `n` and the cone of directions within `spread` (the
+        // emitter's angular radius, as a sine) around `wi`.
+        let facing = |wi: Vec3, sin_spread: f32| match n {
+            None => 1.0,
+            Some(n) => cos_within(n.dot(wi), sin_spread),
+        };
+        match *self {
+            Emitter::Point {
+                position,
+                intensity,
+                spot,
+            } => {
+                let Some((wi, d)) = toward(position, p) else {
+                    return 0.0;
+                };
+                let f = spot.map_or(1.0, |(axis, c, b)| spot_falloff(-wi.dot(axis), c, b));
+                lum(intensity) * f * facing(wi, 0.0) / (d * d)
+            }
+            Emitter::Sphere {
+                position,
+                radius,
+                radiance,
+                spot,
+                ..
+            } => {
+                let Some((wi, d)) = toward(position, p) else {
+                    return 0.0;
+                };
+                if d <= radius {
+                    // Inside the light, which sends nothing inwards.
+                    return 0.0;
+                }
+                let f = spot.map_or(1.0, |(axis, c, b)| spot_falloff(-wi.dot(axis), c, b));
+                lum(radiance) * PI * radius * radius * f * facing(wi, radius / d) / (d * d + radius * radius)
+            }
+            Emitter::Sun {
+                to_light,
+                radiance,
+                cos_max,
+            } => {
+                let (solid, sin_spread) = if cos_max < 1.0 {
+                    (2.0 * PI * (1.0 - cos_max), (1.0 - cos_max * cos_max).max(0.0).sqrt())
+                } else {
+                    (1.0, 0.0)
+                };
+                lum(radiance) * solid * facing(to_light, sin_spread)
+            }
+            Emitter::Area {
+                position,
+                ax,
+                ay,
+                normal,
+                radiance,
+                area,
+                ..
+            } => {
+                let v = p - position;
+                // Every point of the (planar) light sees `p` on the same side.
+                if v.dot(normal) <= 0.0 {
+                    return 0.0;
+                }
+                let d2 = v.length_squared();
+                let d = d2.sqrt();
+                let r = (ax.length_squared() + ay.length_squared()).sqrt();
+                let sin_spread = (r / d).min(1.0);
+                let emit = cos_within(v.dot(normal) / d, sin_spread);
+                lum(radiance) * area * emit * facing(-v / d, sin_spread) / (d2 + r * r)
+            }
+        }
+    }
+
     /// Samples light arriving at `p`; `None` when `p` gets nothing from this light.
     pub fn sample(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
         match *self {
@@ -506,6 +585,23 @@ fn sphere_seen_from(position: Vec3, radius: f32, spot: Option<(Vec3, f32, f32)>,
     Some((to_c, d, f))
 }
 
+/// The largest cosine between a unit normal and any direction within the angular radius
+/// `asin(sin_spread)` of a direction at cosine `cos` to it (clamped at 0).
+fn cos_within(cos: f32, sin_spread: f32) -> f32 {
+    if sin_spread >= 1.0 {
+        return 1.0;
+    }
+    let cos = cos.clamp(-1.0, 1.0);
+    let sin = (1.0 - cos * cos).max(0.0).sqrt();
+    let cos_spread = (1.0 - sin_spread * sin_spread).max(0.0).sqrt();
+    // cos(θ − θs) when θ > θs, else 1 (the cone contains the normal).
+    if cos >= cos_spread {
+        1.0
+    } else {
+        (cos * cos_spread + sin * sin_spread).max(0.0)
+    }
+}
+
 fn toward(light: Vec3, p: Vec3) -> Option<(Vec3, f32)> {
     let v = light - p;
     let d = v.length();
@@ -616,5 +712,75 @@ mod tests {
                 hit.radiance.x
             );
         }
+    }
+
+    /// Importance may be 0 only where the light cannot contribute: every light sample seen
+    /// from such a point is below the surface (or carries nothing). Checked for each light
+    /// type from random points and normals around it.
+    #[test]
+    fn importance_is_zero_only_where_no_light_arrives() {
+        let mut rng = crate::sampler::Rng::for_sample(1, 2, 3, 4);
+        let mut lights = Vec::new();
+        for soft in [0.0, 0.3] {
+            let mut point = desc(LightKind::Point, 50.0);
+            point.soft_size = soft;
+            lights.push(point);
+            let mut spot = desc(LightKind::Spot { size: 1.0, blend: 0.2 }, 50.0);
+            spot.soft_size = soft;
+            lights.push(spot);
+        }
+        let mut sun = desc(LightKind::Sun, 3.0);
+        sun.angle = 0.3;
+        lights.push(sun);
+        for shape in [AreaShape::Rectangle, AreaShape::Disk] {
+            lights.push(desc(
+                LightKind::Area {
+                    shape,
+                    size: (1.5, 0.5),
+                },
+                50.0,
+            ));
+        }
+        let (mut zeros, mut positives) = (0, 0);
+        for d in &lights {
+            let e = Emitter::from_desc(d);
+            for _ in 0..2000 {
+                let p = (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - Vec3::splat(0.5)) * 6.0;
+                let n = crate::sampling::uniform_sphere(rng.next_2d());
+                let imp = e.importance(p, Some(n));
+                assert!(imp >= 0.0 && imp.is_finite(), "{d:?} at {p}: {imp}");
+                assert!(e.importance(p, None) >= imp);
+                if imp > 0.0 {
+                    positives += 1;
+                    continue;
+                }
+                zeros += 1;
+                for _ in 0..64 {
+                    if let Some(ls) = e.sample(p, rng.next_2d()) {
+                        let arrives = ls.radiance.max_element() > 0.0 && ls.wi.dot(n) > 0.0;
+                        assert!(
+                            !arrives,
+                            "{:?}: importance 0 at {p} (n {n}) but light arrives along {}",
+                            d.kind, ls.wi
+                        );
+                    }
+                }
+            }
+        }
+        // Both cases really occur.
+        assert!(zeros > 1000 && positives > 1000, "{zeros} {positives}");
+    }
+
+    /// A closer light of the same power is more important; a point light's importance is
+    /// its irradiance on the surface.
+    #[test]
+    fn importance_of_a_point_light_is_its_irradiance() {
+        let e = Emitter::from_desc(&desc(LightKind::Point, 100.0));
+        let up = Some(Vec3::Z);
+        let at = |z: f32| e.importance(Vec3::new(0.0, 0.0, z), up);
+        // 100 W / 4π sr at 1 m: 7.958 W/m².
+        assert!((at(1.0) - 100.0 / (4.0 * PI)).abs() < 1e-3, "{}", at(1.0));
+        assert!((at(1.0) / at(0.0) - 4.0).abs() < 1e-4);
+        assert_eq!(e.importance(Vec3::new(0.0, 0.0, 1.0), Some(-Vec3::Z)), 0.0);
     }
 }

@@ -8,7 +8,7 @@ use crate::light::Emitter;
 use crate::lobe::{shade, ShadingContext};
 use crate::math::{offset_ray_origin, Frame, Ray, Vec3};
 use crate::sampler::PathRandom;
-use crate::sampling::{power_heuristic, uniform_sphere, UNIFORM_SPHERE_PDF};
+use crate::sampling::power_heuristic;
 use crate::scene::Scene;
 use crate::shape::SurfaceInteraction;
 
@@ -50,10 +50,11 @@ impl Counts {
     }
 }
 
-/// Up to this many lights every vertex samples them all; beyond, one is picked by power
-/// (as Cycles does). Picking one measured better per ray: Test1 16 spp FLIP 0.0224 with 15%
-/// fewer rays (0.0221 sampling both lights), Test3 0.0470 vs 0.0476 with 22% fewer rays.
-const SAMPLE_ALL_LIGHTS: usize = 1;
+/// Up to this many lights, each vertex picks the one light it samples by the lights'
+/// importance there ([`Emitter::importance`], like the leaves of Cycles' light tree): a light
+/// behind the surface is never picked. Beyond, one is picked by power alone, which costs
+/// nothing per vertex.
+const LOCAL_SELECTION_MAX: usize = 64;
 /// Russian roulette starts at this vertex.
 const RR_DEPTH: u32 = 3;
 const SHADOW_TRANSPARENT_HITS: u32 = 16;
@@ -65,17 +66,12 @@ pub struct PathTracer {
     clamp_indirect: f32,
     blur_glossy: f32,
     world: Vec3,
-    /// Light-selection probability of each scene light (1 each when all are sampled).
+    /// Light-selection probability of each scene light by power (when not `local`).
     select: Vec<f32>,
-    sample_all: bool,
-    /// Sample the world at every vertex; off when its light is negligible next to the
-    /// lights' (BSDF rays still find it, then with full weight).
-    sample_world: bool,
+    /// Pick lights by their importance at each vertex.
+    local: bool,
     any_transparent: bool,
 }
-
-/// The world gets next-event estimation when its share of the light power exceeds this.
-const WORLD_NEE_SHARE: f32 = 0.1;
 
 /// Scales `l` so the mean of its channels does not exceed `limit` (0 = off), §10.
 #[inline]
@@ -88,6 +84,50 @@ fn clamp_mean(l: Vec3, limit: f32) -> Vec3 {
     }
 }
 
+/// A scattering vertex as light selection sees it: its position, and its shading normal
+/// unless the BSDF also transmits (then light from both sides counts).
+#[derive(Clone, Copy, Debug)]
+struct Shaded {
+    p: Vec3,
+    n: Option<Vec3>,
+}
+
+impl Shaded {
+    #[inline]
+    fn importance(&self, e: &Emitter) -> f32 {
+        e.importance(self.p, self.n)
+    }
+}
+
+/// Picks a light in proportion to its importance at `at`: the light and its probability,
+/// or `None` when no light can reach the point. At most [`LOCAL_SELECTION_MAX`] lights.
+fn pick_local(scene: &Scene, at: Shaded, u: f32) -> Option<(usize, f32)> {
+    let mut weights = [0.0f32; LOCAL_SELECTION_MAX];
+    let weights = &mut weights[..scene.lights.len()];
+    let mut total = 0.0;
+    for (w, l) in weights.iter_mut().zip(&scene.lights) {
+        *w = at.importance(&l.emitter);
+        total += *w;
+    }
+    if total <= 0.0 {
+        return None;
+    }
+    let target = u * total;
+    let mut acc = 0.0;
+    let mut last = None;
+    for (i, &w) in weights.iter().enumerate() {
+        if w <= 0.0 {
+            continue;
+        }
+        acc += w;
+        last = Some((i, w / total));
+        if target < acc {
+            break;
+        }
+    }
+    last
+}
+
 /// The state of one path between vertices.
 struct PathState {
     l: Vec3,
@@ -98,6 +138,9 @@ struct PathState {
     min_ray_pdf: f32,
     /// Scattering vertices so far (transparent ones excluded).
     depth: u32,
+    /// Where the current ray's BSDF sample was taken: the light-selection pdf there weighs
+    /// a light the ray hits against next-event estimation.
+    vertex: Shaded,
     counts: Counts,
 }
 
@@ -112,13 +155,10 @@ impl PathTracer {
             transparent: s.transparent_bounces,
         };
         let radius = scene_radius(scene);
-        let sample_all = scene.lights.len() <= SAMPLE_ALL_LIGHTS;
+        let local = scene.lights.len() <= LOCAL_SELECTION_MAX;
         let powers: Vec<f32> = scene.lights.iter().map(|l| l.emitter.power(radius).max(1e-6)).collect();
         let total: f32 = powers.iter().sum();
-        let select = powers
-            .iter()
-            .map(|p| if sample_all { 1.0 } else { p / total })
-            .collect();
+        let select = powers.iter().map(|p| p / total).collect();
         let any_transparent = scene.materials.iter().any(|m| {
             m.lobes.iter().any(|l| match &l.kind {
                 crate::scene::desc::LobeKind::Transparent => true,
@@ -127,9 +167,6 @@ impl PathTracer {
             })
         });
         let world = scene.background();
-        let world_power =
-            world.element_sum() / 3.0 * 4.0 * std::f32::consts::PI * std::f32::consts::PI * radius * radius;
-        let sample_world = world.max_element() > 0.0 && world_power > WORLD_NEE_SHARE * (world_power + total);
         PathTracer {
             bounces,
             clamp_direct: s.clamp_direct,
@@ -137,8 +174,7 @@ impl PathTracer {
             blur_glossy: s.blur_glossy,
             world,
             select,
-            sample_all,
-            sample_world,
+            local,
             any_transparent,
         }
     }
@@ -166,6 +202,7 @@ impl PathTracer {
             min_ray_pdf: f32::INFINITY,
             depth: 0,
             counts: Counts::default(),
+            vertex: Shaded { p: Vec3::ZERO, n: None },
         };
         let mut ray = *camera_ray;
         let mut scatter_ok = true;
@@ -176,13 +213,11 @@ impl PathTracer {
             // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
             self.light_hits(scene, &ray, t_hit, &mut st);
             let Some(hit) = hit else {
-                let w = if st.ray_pdf.is_finite() && self.sample_world {
-                    power_heuristic(st.ray_pdf, UNIFORM_SPHERE_PDF)
-                } else {
-                    1.0
-                };
+                // A constant world gets no next-event estimation (Cycles disables its
+                // background light unless the shader varies over directions), so BSDF rays
+                // carry all of it: cosine sampling is close to ideal for it.
                 let arrival = st.depth as i32 - 1;
-                self.add(&mut st, self.world * w, arrival);
+                self.add(&mut st, self.world, arrival);
                 break;
             };
             stats.hits += 1;
@@ -214,8 +249,12 @@ impl PathTracer {
                 break;
             }
             let bsdf = &shading.bsdf;
+            let here = Shaded {
+                p: si.p,
+                n: (!bsdf.transmits()).then_some(n),
+            };
             if !bsdf.all_delta() {
-                self.direct(scene, &si, ng, &frame, wo_l, bsdf, rng, &mut st, stats);
+                self.direct(scene, &si, here, ng, &frame, wo_l, bsdf, rng, &mut st, stats);
             }
             let u_lobe = rng.next_f32();
             let Some(s) = bsdf.sample(wo_l, u_lobe, rng.next_2d()) else {
@@ -232,6 +271,7 @@ impl PathTracer {
             if s.kind != BounceKind::Transparent {
                 st.depth += 1;
                 st.ray_pdf = s.pdf;
+                st.vertex = here;
                 if !s.delta {
                     st.min_ray_pdf = st.min_ray_pdf.min(s.pdf);
                 }
@@ -277,7 +317,7 @@ impl PathTracer {
                 continue;
             }
             let w = if st.ray_pdf.is_finite() {
-                power_heuristic(st.ray_pdf, self.select[i] * lh.pdf)
+                power_heuristic(st.ray_pdf, self.selection_pdf(scene, i, st.vertex) * lh.pdf)
             } else {
                 1.0
             };
@@ -292,6 +332,7 @@ impl PathTracer {
         &self,
         scene: &Scene,
         si: &SurfaceInteraction,
+        here: Shaded,
         ng: Vec3,
         frame: &Frame,
         wo_l: Vec3,
@@ -301,17 +342,19 @@ impl PathTracer {
         stats: &mut RayStats,
     ) {
         let arrival = st.depth as i32;
-        // Every light (pdf 1), or one chosen by power with its selection probability.
-        let (first, count, p) = if self.sample_all {
-            (0, scene.lights.len(), 1.0)
+        // One light and the probability of having chosen it (none when no light can reach
+        // this point).
+        let u_pick = rng.next_f32();
+        let chosen = if self.local {
+            pick_local(scene, here, u_pick)
         } else if scene.lights.is_empty() {
-            (0, 0, 1.0)
+            None
         } else {
-            let (i, p) = self.pick(rng.next_f32());
-            (i, 1, p)
+            Some(self.pick(u_pick))
         };
-        for light in &scene.lights[first..first + count] {
-            let u = rng.next_2d();
+        let u = rng.next_2d();
+        if let Some((i, p)) = chosen {
+            let light = &scene.lights[i];
             let emitter = &light.emitter;
             if let Some(c) = self.light_sample(
                 scene,
@@ -329,13 +372,18 @@ impl PathTracer {
                 self.add(st, c, arrival);
             }
         }
-        if self.sample_world {
-            let wi = uniform_sphere(rng.next_2d());
-            if let Some(c) = self.unoccluded(scene, si, ng, frame, wo_l, bsdf, wi, f32::INFINITY, true, stats) {
-                let (f, pdf) = c;
-                let w = power_heuristic(UNIFORM_SPHERE_PDF, pdf);
-                self.add(st, f * self.world * (w / UNIFORM_SPHERE_PDF), arrival);
-            }
+    }
+
+    /// The probability that next-event estimation at `at` picks light `i`.
+    fn selection_pdf(&self, scene: &Scene, i: usize, at: Shaded) -> f32 {
+        if !self.local {
+            return self.select[i];
+        }
+        let total: f32 = scene.lights.iter().map(|l| at.importance(&l.emitter)).sum();
+        if total > 0.0 {
+            at.importance(&scene.lights[i].emitter) / total
+        } else {
+            0.0
         }
     }
 
@@ -477,4 +525,43 @@ fn scene_radius(scene: &Scene) -> f32 {
         return 1.0;
     }
     (0.5 * (hi - lo).length()).clamp(1e-3, 1e6)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{self, BuildOptions};
+
+    /// Picking by importance chooses each light as often as the probability it reports (the
+    /// one BSDF-hit MIS weights use), and never one behind the surface.
+    #[test]
+    fn local_pick_frequencies_match_its_pdf() {
+        let text = "FORMAT raytracer 1\nCAMERAS 1\nname Cam\nlocation 0 -5 0\ngaze 0 1 0\nup 0 0 1\nfocal 50\n\
+            sensor 36 24\nresolution 8 8\nclip_start 0.1\nclip_end 100\nLIGHTS 3\n\
+            name A\nlocation 0 0 1\nintensity 10\nlight_type POINT\n\
+            name B\nlocation 3 0 2\nintensity 40\nlight_type POINT\nshadow_soft_size 0.5\n\
+            name C\nlocation 0 0 -1\nintensity 100\nlight_type POINT\n";
+        let parsed = scene::parse_str(text, std::path::Path::new("t.txt")).unwrap();
+        let scene = Scene::build(&parsed.desc, BuildOptions::default()).unwrap();
+        let tracer = PathTracer::new(&scene);
+        let at = Shaded {
+            p: Vec3::ZERO,
+            n: Some(Vec3::Z),
+        };
+        let n = 100_000;
+        let mut counts = [0u32; 3];
+        for k in 0..n {
+            let (i, p) = pick_local(&scene, at, (k as f32 + 0.5) / n as f32).unwrap();
+            assert!((p - tracer.selection_pdf(&scene, i, at)).abs() < 1e-6);
+            counts[i] += 1;
+        }
+        assert_eq!(counts[2], 0, "light C is below the surface");
+        for (i, &count) in counts.iter().enumerate().take(2) {
+            let freq = count as f32 / n as f32;
+            assert!((freq - tracer.selection_pdf(&scene, i, at)).abs() < 1e-3, "{i}: {freq}");
+        }
+        // Seen from a surface that also transmits, C counts too.
+        let both = Shaded { n: None, ..at };
+        assert!(tracer.selection_pdf(&scene, 2, both) > 0.0);
+    }
 }
