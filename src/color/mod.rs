@@ -1,7 +1,8 @@
 //! Film colour pipeline: Blender's view transforms for the sRGB display and 8-bit encoding.
 //!
 //! * [`srgb`]: the piecewise sRGB OETF/EOTF and 8-bit helpers (also used for textures).
-//! * [`agx`]: Blender's AgX view, generated from the published AgX formula (no Blender data).
+//! * [`agx`]: Blender's AgX view, generated from the published AgX formula (no Blender data);
+//!   the formula (`agx_formula.rs`) is also compiled into `build.rs`, which bakes the table.
 //! * [`view`]: [`ViewTransform`] and [`Display`] (exposure, view, gamma, quantisation), with a
 //!   parallel bulk encoder.
 //!
@@ -12,6 +13,8 @@
 //! ```
 
 pub mod agx;
+// Also `#[path]`-included by build.rs, so it may use only std and glam.
+mod agx_formula;
 pub mod srgb;
 pub mod view;
 

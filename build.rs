@@ -1,0 +1,26 @@
+//! Bakes Blender's AgX LUT at compile time (see `src/color/agx.rs`): evaluates the AgX
+//! formation formula on the 57³ grid and writes it to `$OUT_DIR/agx_lut.bin` as little-endian
+//! f32 (r, g, b, 0 pad) per entry, red fastest, which the library embeds with `include_bytes!`.
+//! Done at run time this cost ~40 ms of wall time at the start of every AgX encode.
+
+// The library's copy of the formula; it uses only std and glam so that it compiles here too.
+// The items only the library needs (`config_709_to_egamut`) are unused here.
+#[allow(dead_code)]
+#[path = "src/color/agx_formula.rs"]
+mod agx_formula;
+
+use std::path::PathBuf;
+
+fn main() {
+    println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=src/color/agx_formula.rs");
+    let table = agx_formula::table();
+    // r, g, b and a zero pad lane: the library uses the bytes in place as `Vec3A`s (16 bytes).
+    let bytes: Vec<u8> = table
+        .iter()
+        .flat_map(|&[r, g, b]| [r, g, b, 0.0])
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR")).join("agx_lut.bin");
+    std::fs::write(&out, bytes).unwrap_or_else(|e| panic!("writing {}: {e}", out.display()));
+}
