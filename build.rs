@@ -15,7 +15,7 @@ fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=src/color/agx_formula.rs");
     let table = agx_formula::table();
-    // r, g, b and a zero pad lane: the library uses the bytes in place as `Vec3A`s (16 bytes).
+    // r, g, b and a zero pad lane, the layout of the library's `Vec3A` entries.
     let bytes: Vec<u8> = table
         .iter()
         .flat_map(|&[r, g, b]| [r, g, b, 0.0])

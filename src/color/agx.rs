@@ -43,28 +43,21 @@ pub use super::agx_formula::LUT_SIZE;
 
 const LUT_LEN: usize = LUT_SIZE * LUT_SIZE * LUT_SIZE;
 
-#[repr(C, align(16))]
-struct Aligned<T>(T);
-
 /// The table as `build.rs` wrote it: `LUT_LEN` entries of four little-endian f32 (r, g, b, 0),
-/// in `.cube` order (red fastest). The fourth lane pads each entry to a `Vec3A` so that the
-/// bytes are used in place: unpacking them into a fresh 3 MB `Vec` cost 1.2–1.6 ms at first
-/// use, most of it page faults on the new memory; used in place, the pages come from the
-/// binary's read-only mapping as the sampler touches them (~0.1 ms for all of them).
-static LUT_BYTES: Aligned<[u8; LUT_LEN * 16]> = Aligned(*include_bytes!(concat!(env!("OUT_DIR"), "/agx_lut.bin")));
+/// in `.cube` order (red fastest).
+static LUT_BYTES: &[u8; LUT_LEN * 16] = include_bytes!(concat!(env!("OUT_DIR"), "/agx_lut.bin"));
 
-/// [`LUT_BYTES`] as the table's entries.
-fn embedded_table() -> &'static [Vec3A] {
-    const _: () = assert!(std::mem::size_of::<Vec3A>() == 16 && std::mem::align_of::<Vec3A>() == 16);
-    const _: () = assert!(
-        cfg!(target_endian = "little"),
-        "build.rs writes the AgX table little-endian"
-    );
-    // SAFETY: the bytes are 16-byte aligned (`Aligned`), exactly `LUT_LEN` · 16 long (the array
-    // type; `include_bytes!` fails to type-check otherwise), immutable and 'static. `Vec3A` is
-    // 16 bytes, 16-aligned (asserted above), and made of f32 lanes (x, y, z, then a lane or
-    // padding that glam never reads as a value), so every bit pattern is a valid `Vec3A`.
-    unsafe { std::slice::from_raw_parts(LUT_BYTES.0.as_ptr().cast::<Vec3A>(), LUT_LEN) }
+/// [`LUT_BYTES`] decoded into the table's entries. Decoding costs ~1.5 ms once per process
+/// (mostly page faults on the new 3 MB); using the bytes in place would need `unsafe`,
+/// which nothing else in the crate does, for a saving that is lost in any render.
+fn embedded_table() -> Vec<Vec3A> {
+    LUT_BYTES
+        .chunks_exact(16)
+        .map(|e| {
+            let f = |k: usize| f32::from_le_bytes([e[4 * k], e[4 * k + 1], e[4 * k + 2], e[4 * k + 3]]);
+            Vec3A::new(f(0), f(1), f(2))
+        })
+        .collect()
 }
 
 /// OCIO `AllocationTransform lg2` range in front of the LUT (log2 of E-Gamut values):
@@ -86,7 +79,7 @@ pub fn formation(t: [f64; 3]) -> [f64; 3] {
 pub struct AgxLut {
     /// `data[(b·N + g)·N + r]`, as in a `.cube` file (red fastest); 16-byte entries for
     /// single-load SIMD fetches. Baked by `build.rs`, embedded in the binary.
-    data: &'static [Vec3A],
+    data: Vec<Vec3A>,
     /// E-Gamut-from-linear-Rec.709 matrix, f32.
     to_egamut: glam::Mat3,
 }
@@ -98,7 +91,7 @@ impl std::fmt::Debug for AgxLut {
 }
 
 impl AgxLut {
-    /// The embedded table (no formula evaluation, no copy) and the input matrix.
+    /// The embedded table (no formula evaluation) and the input matrix.
     fn build() -> Self {
         AgxLut {
             data: embedded_table(),
