@@ -96,10 +96,17 @@ impl Camera {
     pub fn ray(&self, film: Vec2) -> Ray {
         let x = (film.x - 0.5 * self.width as f32) * self.scale + self.shift.x;
         let y = (0.5 * self.height as f32 - film.y) * self.scale + self.shift.y;
-        let d = (self.right * x + self.up * y + self.forward).normalize();
-        let cos = d.dot(self.forward);
-        let start = self.clip_start / cos;
-        Ray::segment(self.position + d * start, d, (self.clip_end - self.clip_start) / cos)
+        // `right` and `up` are orthogonal to the unit `forward`, so the unnormalised
+        // direction has length 1/cos of its angle to the view axis: one square root and one
+        // division serve both the normalisation and the obliquity.
+        let v = self.right * x + self.up * y + self.forward;
+        let len = v.length();
+        let d = v * (1.0 / len);
+        Ray::segment(
+            self.position + d * (self.clip_start * len),
+            d,
+            (self.clip_end - self.clip_start) * len,
+        )
     }
 
     /// Projects a world point to film coordinates (pixels from the top-left), or `None` when
