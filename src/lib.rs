@@ -17,6 +17,7 @@ pub mod accel;
 pub mod bsdf;
 pub mod camera;
 pub mod color;
+pub mod emissive;
 pub mod film;
 pub mod image_io;
 pub mod integrator;

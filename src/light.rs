@@ -587,7 +587,7 @@ fn sphere_seen_from(position: Vec3, radius: f32, spot: Option<(Vec3, f32, f32)>,
 
 /// The largest cosine between a unit normal and any direction within the angular radius
 /// `asin(sin_spread)` of a direction at cosine `cos` to it (clamped at 0).
-fn cos_within(cos: f32, sin_spread: f32) -> f32 {
+pub(crate) fn cos_within(cos: f32, sin_spread: f32) -> f32 {
     if sin_spread >= 1.0 {
         return 1.0;
     }
