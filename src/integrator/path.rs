@@ -4,7 +4,8 @@
 
 use super::RayStats;
 use crate::bsdf::{BounceKind, Bsdf};
-use crate::light::Emitter;
+use crate::emissive::EmissiveSurfaces;
+use crate::light::{Emitter, LightSample};
 use crate::lobe::{shade, ShadingContext};
 use crate::math::{offset_ray_origin, Frame, Ray, Vec3};
 use crate::sampler::PathRandom;
@@ -50,7 +51,7 @@ impl Counts {
     }
 }
 
-/// Up to this many lights, each vertex picks the one light it samples by the lights'
+/// Up to this many lights (lamps and emissive surfaces together), each vertex picks the one light it samples by the lights'
 /// importance there ([`Emitter::importance`], like the leaves of Cycles' light tree): a light
 /// behind the surface is never picked. Beyond, one is picked by power alone, which costs
 /// nothing per vertex.
@@ -66,8 +67,12 @@ pub struct PathTracer {
     clamp_indirect: f32,
     blur_glossy: f32,
     world: Vec3,
-    /// Light-selection probability of each scene light by power (when not `local`).
+    /// Light-selection probability of each emitter by power (when not `local`): the scene
+    /// lights, then the emissive surfaces.
     select: Vec<f32>,
+    /// Emissive objects and meshes sampled as lights; emitter `scene.lights.len() + k` is
+    /// `emissive.emitters[k]`.
+    emissive: EmissiveSurfaces,
     /// Pick lights by their importance at each vertex.
     local: bool,
     any_transparent: bool,
@@ -99,34 +104,6 @@ impl Shaded {
     }
 }
 
-/// Picks a light in proportion to its importance at `at`: the light and its probability,
-/// or `None` when no light can reach the point. At most [`LOCAL_SELECTION_MAX`] lights.
-fn pick_local(scene: &Scene, at: Shaded, u: f32) -> Option<(usize, f32)> {
-    let mut weights = [0.0f32; LOCAL_SELECTION_MAX];
-    let weights = &mut weights[..scene.lights.len()];
-    let mut total = 0.0;
-    for (w, l) in weights.iter_mut().zip(&scene.lights) {
-        *w = at.importance(&l.emitter);
-        total += *w;
-    }
-    if total <= 0.0 {
-        return None;
-    }
-    let target = u * total;
-    let mut acc = 0.0;
-    let mut last = None;
-    for (i, &w) in weights.iter().enumerate() {
-        if w <= 0.0 {
-            continue;
-        }
-        acc += w;
-        last = Some((i, w / total));
-        if target < acc {
-            break;
-        }
-    }
-    last
-}
 
 /// The state of one path between vertices.
 struct PathState {
@@ -155,8 +132,12 @@ impl PathTracer {
             transparent: s.transparent_bounces,
         };
         let radius = scene_radius(scene);
-        let local = scene.lights.len() <= LOCAL_SELECTION_MAX;
-        let powers: Vec<f32> = scene.lights.iter().map(|l| l.emitter.power(radius).max(1e-6)).collect();
+        let emissive = EmissiveSurfaces::new(scene);
+        let local = scene.lights.len() + emissive.len() <= LOCAL_SELECTION_MAX;
+        let powers: Vec<f32> = (scene.lights.iter().map(|l| l.emitter.power(radius)))
+            .chain(emissive.emitters.iter().map(|e| e.power()))
+            .map(|p| p.max(1e-6))
+            .collect();
         let total: f32 = powers.iter().sum();
         let select = powers.iter().map(|p| p / total).collect();
         let any_transparent = scene.materials.iter().any(|m| {
@@ -174,6 +155,7 @@ impl PathTracer {
             blur_glossy: s.blur_glossy,
             world,
             select,
+            emissive,
             local,
             any_transparent,
         }
@@ -243,7 +225,8 @@ impl PathTracer {
             let shading = shade(m, &ctx);
             if shading.emission.max_element() > 0.0 {
                 let arrival = st.depth as i32 - 1;
-                self.add(&mut st, shading.emission, arrival);
+                let w = self.emission_weight(scene, &si, &st);
+                self.add(&mut st, shading.emission * w, arrival);
             }
             if !scatter_ok {
                 break;
@@ -346,45 +329,95 @@ impl PathTracer {
         // this point).
         let u_pick = rng.next_f32();
         let chosen = if self.local {
-            pick_local(scene, here, u_pick)
-        } else if scene.lights.is_empty() {
+            self.pick_local(scene, here, u_pick)
+        } else if self.select.is_empty() {
             None
         } else {
             Some(self.pick(u_pick))
         };
         let u = rng.next_2d();
         if let Some((i, p)) = chosen {
-            let light = &scene.lights[i];
-            let emitter = &light.emitter;
-            if let Some(c) = self.light_sample(
-                scene,
-                si,
-                ng,
-                frame,
-                wo_l,
-                bsdf,
-                emitter,
-                light.cast_shadows,
-                p,
-                u,
-                stats,
-            ) {
+            let (ls, shadows) = match scene.lights.get(i) {
+                Some(light) => (light.emitter.sample(si.p, u), light.cast_shadows),
+                None => (self.emissive.sample(scene, i - scene.lights.len(), si.p, u), true),
+            };
+            if let Some(c) =
+                ls.and_then(|ls| self.light_sample(scene, si, ng, frame, wo_l, bsdf, &ls, shadows, p, stats))
+            {
                 self.add(st, c, arrival);
             }
         }
     }
 
-    /// The probability that next-event estimation at `at` picks light `i`.
+    /// The probability that next-event estimation at `at` picks emitter `i`.
     fn selection_pdf(&self, scene: &Scene, i: usize, at: Shaded) -> f32 {
         if !self.local {
             return self.select[i];
         }
-        let total: f32 = scene.lights.iter().map(|l| at.importance(&l.emitter)).sum();
+        let total: f32 = (0..self.select.len()).map(|k| self.importance(scene, k, at)).sum();
         if total > 0.0 {
-            at.importance(&scene.lights[i].emitter) / total
+            self.importance(scene, i, at) / total
         } else {
             0.0
         }
+    }
+
+    /// Importance of emitter `k` at `at`: a scene light, or past them an emissive surface.
+    #[inline]
+    fn importance(&self, scene: &Scene, k: usize, at: Shaded) -> f32 {
+        match scene.lights.get(k) {
+            Some(l) => at.importance(&l.emitter),
+            None => self.emissive.emitters[k - scene.lights.len()].importance(at.p, at.n),
+        }
+    }
+
+    /// Picks an emitter in proportion to its importance at `at`: the emitter and its
+    /// probability, or `None` when none can reach the point. At most
+    /// [`LOCAL_SELECTION_MAX`] emitters.
+    fn pick_local(&self, scene: &Scene, at: Shaded, u: f32) -> Option<(usize, f32)> {
+        let mut weights = [0.0f32; LOCAL_SELECTION_MAX];
+        let weights = &mut weights[..self.select.len()];
+        let mut total = 0.0;
+        for (k, w) in weights.iter_mut().enumerate() {
+            *w = self.importance(scene, k, at);
+            total += *w;
+        }
+        if total <= 0.0 {
+            return None;
+        }
+        let target = u * total;
+        let mut acc = 0.0;
+        let mut last = None;
+        for (i, &w) in weights.iter().enumerate() {
+            if w <= 0.0 {
+                continue;
+            }
+            acc += w;
+            last = Some((i, w / total));
+            if target < acc {
+                break;
+            }
+        }
+        last
+    }
+
+    /// MIS weight of emission met by a BSDF ray: against the chance that next-event
+    /// estimation at the ray's vertex sampled the same point. Camera rays, delta bounces and
+    /// surfaces that are not sampled as lights (textured emission, tori) keep weight 1.
+    fn emission_weight(&self, scene: &Scene, si: &SurfaceInteraction, st: &PathState) -> f32 {
+        if !st.ray_pdf.is_finite() {
+            return 1.0;
+        }
+        let Some(k) = self.emissive.index_of(si.owner) else {
+            return 1.0;
+        };
+        let select = self.selection_pdf(scene, scene.lights.len() + k, st.vertex);
+        if select <= 0.0 {
+            return 1.0;
+        }
+        // From the vertex, not the ray origin: transparent hits in between do not move it.
+        let light_pdf = select * self.emissive.pdf_hit(scene, k, si, st.vertex.p);
+        power_heuristic(st.ray_pdf, light_pdf)
     }
 
     fn pick(&self, u: f32) -> (usize, f32) {
@@ -409,13 +442,11 @@ impl PathTracer {
         frame: &Frame,
         wo_l: Vec3,
         bsdf: &Bsdf,
-        e: &Emitter,
+        ls: &LightSample,
         shadows: bool,
         select: f32,
-        u: crate::math::Vec2,
         stats: &mut RayStats,
     ) -> Option<Vec3> {
-        let ls = e.sample(si.p, u)?;
         let (f, bsdf_pdf) = self.unoccluded(scene, si, ng, frame, wo_l, bsdf, ls.wi, ls.distance, shadows, stats)?;
         let light_pdf = select * ls.pdf;
         let w = if ls.delta {
@@ -551,7 +582,7 @@ mod tests {
         let n = 100_000;
         let mut counts = [0u32; 3];
         for k in 0..n {
-            let (i, p) = pick_local(&scene, at, (k as f32 + 0.5) / n as f32).unwrap();
+            let (i, p) = tracer.pick_local(&scene, at, (k as f32 + 0.5) / n as f32).unwrap();
             assert!((p - tracer.selection_pdf(&scene, i, at)).abs() < 1e-6);
             counts[i] += 1;
         }
