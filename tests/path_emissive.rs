@@ -63,7 +63,10 @@ const FLOOR: &str = "PLANES 1\nname Floor\npoints 4\n-50 -50 0\n50 -50 0\n-50 50
 /// A black emitter of radiance `l`; `textured` routes the emission through a (white) checker
 /// texture, which keeps it out of next-event estimation: the old BSDF-only estimator.
 fn emission(l: f32, textured: bool) -> String {
-    let mut s = format!("material_diffuse 0 0 0\nmaterial_specular 0 0 0\nmaterial_bsdf_emission 1\n1 1 1 1 {l} {}\n", textured as u8);
+    let mut s = format!(
+        "material_diffuse 0 0 0\nmaterial_specular 0 0 0\nmaterial_bsdf_emission 1\n1 1 1 1 {l} {}\n",
+        textured as u8
+    );
     if textured {
         s += "material_checker_color1 1 1 1\nmaterial_checker_color2 1 1 1\n";
     }
@@ -94,6 +97,21 @@ fn emissive_sphere_lights_the_floor_as_the_closed_form() {
     let got = mean(&pixels(&sphere_scene(l, false), 16, 1));
     let want = l as f64 * (0.5f64 / 2.0).powi(2);
     println!("sphere: {got} vs {want} ({:+.3}%)", 100.0 * (got / want - 1.0));
+    assert!((got / want - 1.0).abs() < 0.01, "{got} vs {want}");
+    // 1.5 m to the side: E = πL(r/D)²·cos θ with D = 2.5, cos θ = 0.8. Seen at an angle the
+    // sphere's samples need shadow rays aimed exactly at them (they used to shadow
+    // themselves, 4% too dark here).
+    let side = HEAD.to_string()
+        + &camera(Vec3::new(2.0, 0.0, 2.0)).replace("location 2 0 2", "location 3.5 0 2")
+        + "SPHERES 1\nname Ball\nlocation 0 0 2\nscale 0.5 0.5 0.5\n"
+        + &emission(l, false)
+        + FLOOR;
+    let got = mean(&pixels(&side, 64, 1));
+    let want = l as f64 * (0.5f64 / 2.5).powi(2) * 0.8;
+    println!(
+        "sphere, off axis: {got} vs {want} ({:+.3}%)",
+        100.0 * (got / want - 1.0)
+    );
     assert!((got / want - 1.0).abs() < 0.01, "{got} vs {want}");
 }
 

@@ -140,13 +140,19 @@ mod tests {
             );
             // The sampler's normal is the shape's.
             let shape_n = shape.normal(p).normalize();
-            assert!(shape_n.dot(n_obj) > 0.999 || p.abs().max_element() > 0.999, "{shape:?} {p}");
+            assert!(
+                shape_n.dot(n_obj) > 0.999 || p.abs().max_element() > 0.999,
+                "{shape:?} {p}"
+            );
             // The world point, from the world side, is on the world surface too.
             let pw = t.point_to_world(p);
             let nw = t.normal_to_world(n_obj);
             let ow = t.point_to_object(pw + nw * 1e-3);
             let dw = t.vector_to_object(-nw);
-            assert!(shape.intersect(ow, dw, 1.0).is_some(), "{shape:?}: world point off the surface");
+            assert!(
+                shape.intersect(ow, dw, 1.0).is_some(),
+                "{shape:?}: world point off the surface"
+            );
             let pdf = 1.0 / (a * area_stretch(t, n_obj));
             sum += 1.0 / pdf as f64;
         }
@@ -156,9 +162,13 @@ mod tests {
     fn skewed() -> Transform {
         // Rotation, non-uniform scale and a shear (rotation after scale after rotation).
         let r = Mat4::from_rotation_x(0.6) * Mat4::from_rotation_y(-0.3);
-        let m = Transform::from_trs(Vec3::new(1.0, -2.0, 3.0), Vec3::new(1.1, -0.7, 0.4), Vec3::new(2.0, 0.5, 1.3))
-            .unwrap()
-            .to_world
+        let m = Transform::from_trs(
+            Vec3::new(1.0, -2.0, 3.0),
+            Vec3::new(1.1, -0.7, 0.4),
+            Vec3::new(2.0, 0.5, 1.3),
+        )
+        .unwrap()
+        .to_world
             * r;
         Transform::from_matrix(m).unwrap()
     }
@@ -199,23 +209,46 @@ mod tests {
         let face = |a: Vec3, b: Vec3| (m * a).cross(m * b).length() as f64;
         let plane = face(2.0 * Vec3::X, 2.0 * Vec3::Y);
         close(mc_area(&Shape::Plane(Plane), &t, n), plane, 0.01, "plane");
-        let cube = 2.0 * (face(2.0 * Vec3::X, 2.0 * Vec3::Y) + face(2.0 * Vec3::Y, 2.0 * Vec3::Z) + face(2.0 * Vec3::X, 2.0 * Vec3::Z));
+        let cube = 2.0
+            * (face(2.0 * Vec3::X, 2.0 * Vec3::Y)
+                + face(2.0 * Vec3::Y, 2.0 * Vec3::Z)
+                + face(2.0 * Vec3::X, 2.0 * Vec3::Z));
         close(mc_area(&Shape::Cube(Cube), &t, n), cube, 0.01, "cube");
-        close(world_area(&Shape::Cube(Cube), &t).unwrap() as f64, cube, 1e-4, "cube, stratified");
+        close(
+            world_area(&Shape::Cube(Cube), &t).unwrap() as f64,
+            cube,
+            1e-4,
+            "cube, stratified",
+        );
         // Under a uniform scale s the curved shapes' areas are s² times the closed forms.
         let s = 1.7f32;
         let u = Transform::from_trs(Vec3::new(0.5, 0.0, -1.0), Vec3::new(0.3, 0.2, 0.1), Vec3::splat(s)).unwrap();
         let (r, depth) = (0.6f32, 1.8f32);
         let cyl = (2.0 * PI * r * depth + 2.0 * PI * r * r) * s * s;
-        close(mc_area(&Shape::Cylinder(Cylinder::new(r, depth)), &u, n), cyl as f64, 0.01, "cylinder");
+        close(
+            mc_area(&Shape::Cylinder(Cylinder::new(r, depth)), &u, n),
+            cyl as f64,
+            0.01,
+            "cylinder",
+        );
         let cone = (PI * r * (r * r + depth * depth).sqrt() + PI * r * r) * s * s;
-        close(mc_area(&Shape::Cone(Cone::new(r, depth)), &u, n), cone as f64, 0.01, "cone");
+        close(
+            mc_area(&Shape::Cone(Cone::new(r, depth)), &u, n),
+            cone as f64,
+            0.01,
+            "cone",
+        );
         // Non-uniformly scaled: the side of a cylinder scaled (a, a, c) is 2π·a·r·depth·c
         // plus caps π(ar)².
         let (a, c) = (1.5f32, 0.4f32);
         let v = Transform::from_trs(Vec3::ZERO, Vec3::new(0.0, 0.0, 0.9), Vec3::new(a, a, c)).unwrap();
         let cyl2 = 2.0 * PI * a * r * depth * c + 2.0 * PI * (a * r) * (a * r);
-        close(mc_area(&Shape::Cylinder(Cylinder::new(r, depth)), &v, n), cyl2 as f64, 0.01, "scaled cylinder");
+        close(
+            mc_area(&Shape::Cylinder(Cylinder::new(r, depth)), &v, n),
+            cyl2 as f64,
+            0.01,
+            "scaled cylinder",
+        );
     }
 
     #[test]
@@ -227,7 +260,12 @@ mod tests {
         let e = (1.0 - c * c / (a * a)).sqrt();
         let want = 2.0 * std::f64::consts::PI * a * a * (1.0 + (1.0 - e * e) / e * e.atanh());
         close(mc_area(&Shape::Sphere(Sphere), &t, n), want, 0.01, "spheroid");
-        close(world_area(&Shape::Sphere(Sphere), &t).unwrap() as f64, want, 1e-3, "spheroid, stratified");
+        close(
+            world_area(&Shape::Sphere(Sphere), &t).unwrap() as f64,
+            want,
+            1e-3,
+            "spheroid, stratified",
+        );
         // A rotated triaxial ellipsoid against a fine triangulation of it.
         let t = skewed();
         let want = ellipsoid_area_by_triangles(&t);

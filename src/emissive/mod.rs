@@ -387,7 +387,9 @@ mod tests {
             if in_first {
                 first += 1;
             } else {
-                assert!(q.x <= 2.0 && q.y <= 3.0 && q.y >= 1.0 - q.x / 2.0 && 3.0 * q.x >= 2.0 * (q.y - 1.0) * 1.0 - 1e-4);
+                assert!(
+                    q.x <= 2.0 && q.y <= 3.0 && q.y >= 1.0 - q.x / 2.0 && 3.0 * q.x >= 2.0 * (q.y - 1.0) * 1.0 - 1e-4
+                );
             }
             inv_pdf += 1.0 / pdf as f64;
         }

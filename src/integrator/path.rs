@@ -104,7 +104,6 @@ impl Shaded {
     }
 }
 
-
 /// The state of one path between vertices.
 struct PathState {
     l: Vec3,
@@ -493,10 +492,14 @@ impl PathTracer {
     /// the Transparent colour through transparent ones.
     fn transmittance(&self, scene: &Scene, p: Vec3, ng: Vec3, wi: Vec3, dist: f32, stats: &mut RayStats) -> Vec3 {
         let origin = offset_ray_origin(p, ng, wi);
-        let mut remaining = if dist.is_finite() {
-            dist * (1.0 - 1e-4) - (origin - p).length()
+        // Aim at the light's point from the offset origin: along `wi` the segment would end
+        // beside it, inside an emissive surface seen at an angle, which then shadows itself.
+        let (wi, mut remaining) = if dist.is_finite() {
+            let v = p + wi * dist - origin;
+            let len = v.length();
+            (v / len, len * (1.0 - 1e-4))
         } else {
-            f32::INFINITY
+            (wi, f32::INFINITY)
         };
         let mut ray = Ray::segment(origin, wi, remaining);
         stats.rays += 1;
