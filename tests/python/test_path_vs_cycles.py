@@ -149,6 +149,21 @@ def test_glossy_and_emission(raytracer, tmp_path):
     check("glossy+emission", *render_both(scene, raytracer, tmp_path))
 
 
+def test_emissive_plane_and_sphere_light_a_diffuse_floor(raytracer, tmp_path):
+    """Emissive objects are lights in Cycles (Emission Sampling: Auto): an emissive plane and
+    an emissive sphere, both seen by the camera, are the only light on a diffuse floor and a
+    diffuse ball. Ours samples them by next-event estimation (docs/scene-format.md)."""
+    scene = new_scene()
+    floor_and_ball(material("Ball", "ShaderNodeBsdfDiffuse", Color=(0.8, 0.3, 0.2, 1)))
+    bpy.ops.mesh.primitive_plane_add(size=2, location=(-1.5, 0.5, 3), rotation=(math.radians(160), 0, 0))
+    bpy.context.object.name = "Panel"  # no primitive word: exported as a triangle mesh
+    bpy.context.object.data.materials.append(material("Panel", "ShaderNodeEmission", Color=(1, 0.9, 0.8, 1), Strength=6.0))
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.4, location=(2, -1, 0.8), segments=32, ring_count=16)
+    bpy.ops.object.shade_smooth()
+    bpy.context.object.data.materials.append(material("Bulb", "ShaderNodeEmission", Color=(0.6, 0.8, 1, 1), Strength=12.0))
+    check("emissive plane + sphere", *render_both(scene, raytracer, tmp_path))
+
+
 @pytest.mark.parametrize("blur", [0.0, 1.0])
 def test_point_light_through_a_glass_cube(raytracer, tmp_path, blur):
     """§10: a radius-0 point light lights the floor under a glass cube only through Filter
