@@ -40,7 +40,7 @@ pub fn sample_canonical(shape: &Shape, u: Vec2) -> Option<(Vec3, Vec3)> {
             let f = ((u.x * 6.0) as usize).min(5);
             let s = 2.0 * (u.x * 6.0 - f as f32) - 1.0;
             let t = 2.0 * u.y - 1.0;
-            let sign = if f % 2 == 0 { -1.0 } else { 1.0 };
+            let sign = if f.is_multiple_of(2) { -1.0 } else { 1.0 };
             let (p, n) = match f / 2 {
                 0 => (Vec3::new(sign, s, t), Vec3::X * sign),
                 1 => (Vec3::new(s, sign, t), Vec3::Y * sign),

@@ -183,7 +183,7 @@ impl EmissiveSurfaces {
         let v = q - p;
         let d2 = v.length_squared();
         let dist = d2.sqrt();
-        if !(dist > 0.0) {
+        if dist <= 0.0 || dist.is_nan() {
             return None;
         }
         let wi = v / dist;
