@@ -1,4 +1,4 @@
-//! Vector maths shared by every stage: rays, bounding boxes, 4x4 transforms and the
+//! Vector maths shared by every stage: rays, bounding boxes, 4x4 transforms, object motion and the
 //! polynomial root finders the quadric and quartic shapes need.
 //!
 //! Vectors are `glam`'s `f32` SIMD types; the few places that need more precision (torus
@@ -6,6 +6,7 @@
 
 mod aabb;
 mod frame;
+mod motion;
 mod ray;
 pub mod roots;
 mod transform;
@@ -13,5 +14,6 @@ mod transform;
 pub use aabb::Aabb;
 pub use frame::Frame;
 pub use glam::{EulerRot as EulerRotation, Mat3, Mat4, Vec2, Vec3, Vec3A};
+pub use motion::Motion;
 pub use ray::{offset_ray_origin, Ray};
 pub use transform::Transform;
