@@ -185,6 +185,7 @@ impl Accel {
                     front_face: ray.dir.dot(ng) < 0.0,
                     material: o.material,
                     owner: Owner::Object(i),
+                    time: ray.time,
                 }
             }
             Primitive::Triangle {
@@ -230,6 +231,7 @@ impl Accel {
                     front_face: ray.dir.dot(ng) < 0.0,
                     material: m.material,
                     owner: Owner::Mesh { mesh, triangle },
+                    time: ray.time,
                 }
             }
         }

@@ -6,7 +6,7 @@ use super::RayStats;
 use crate::bsdf::{BounceKind, Bsdf};
 use crate::light::Emitter;
 use crate::lobe::{shade, ShadingContext};
-use crate::math::{offset_ray_origin, Frame, Ray, Vec3};
+use crate::math::{Frame, Ray, Vec3};
 use crate::sampler::PathRandom;
 use crate::sampling::{power_heuristic, uniform_sphere, UNIFORM_SPHERE_PDF};
 use crate::scene::Scene;
@@ -243,7 +243,7 @@ impl PathTracer {
                 }
                 st.throughput /= q;
             }
-            ray = Ray::new(offset_ray_origin(si.p, ng, wi), wi);
+            ray = si.spawn_ray(wi);
         }
         st.l
     }
@@ -406,20 +406,27 @@ impl PathTracer {
         if !shadows {
             return Some((fc, pdf));
         }
-        let t = self.transmittance(scene, si.p, ng, wi, dist, stats);
+        let t = self.transmittance(scene, si, wi, dist, stats);
         (t.max_element() > 0.0).then_some((fc * t, pdf))
     }
 
     /// What reaches `p` from distance `dist` along `wi`: 0 behind an opaque surface,
     /// the Transparent colour through transparent ones.
-    fn transmittance(&self, scene: &Scene, p: Vec3, ng: Vec3, wi: Vec3, dist: f32, stats: &mut RayStats) -> Vec3 {
-        let origin = offset_ray_origin(p, ng, wi);
+    fn transmittance(
+        &self,
+        scene: &Scene,
+        from: &SurfaceInteraction,
+        wi: Vec3,
+        dist: f32,
+        stats: &mut RayStats,
+    ) -> Vec3 {
+        let mut ray = from.spawn_ray(wi);
         let mut remaining = if dist.is_finite() {
-            dist * (1.0 - 1e-4) - (origin - p).length()
+            dist * (1.0 - 1e-4) - (ray.origin - from.p).length()
         } else {
             f32::INFINITY
         };
-        let mut ray = Ray::segment(origin, wi, remaining);
+        ray.t_max = remaining;
         stats.rays += 1;
         if !self.any_transparent {
             return if scene.occluded(&ray, &mut stats.traversal) {
@@ -453,8 +460,7 @@ impl PathTracer {
                 return Vec3::ZERO;
             }
             remaining -= hit.t;
-            let n = if si.front_face { -si.ng } else { si.ng };
-            ray = Ray::segment(offset_ray_origin(si.p, n, wi), wi, remaining);
+            ray = si.spawn_segment(wi, remaining);
         }
         Vec3::ZERO
     }

@@ -2,7 +2,7 @@ use super::RayStats;
 use crate::bsdf::{fresnel_dielectric, reflect, refract};
 use crate::light::Incident;
 use crate::material::Material;
-use crate::math::{offset_ray_origin, Ray, Vec3};
+use crate::math::{Ray, Vec3};
 use crate::scene::Scene;
 use crate::shape::SurfaceInteraction;
 use std::f32::consts::PI;
@@ -74,10 +74,10 @@ impl Whitted {
         let mut l = w_local * local;
         if refl_w > 0.0 {
             let d = reflect(wo, n);
-            l += refl_w * self.trace(scene, &Ray::new(offset_ray_origin(si.p, ng, d), d), depth + 1, stats);
+            l += refl_w * self.trace(scene, &si.spawn_ray(d), depth + 1, stats);
         }
         if let Some((w, d)) = refr {
-            l += w * self.trace(scene, &Ray::new(offset_ray_origin(si.p, ng, d), d), depth + 1, stats);
+            l += w * self.trace(scene, &si.spawn_ray(d), depth + 1, stats);
         }
         l
     }
@@ -110,7 +110,7 @@ impl Whitted {
                 continue;
             }
             let visibility = if light.cast_shadows {
-                self.transmittance(scene, si.p, ng, &inc, stats)
+                self.transmittance(scene, si, &inc, stats)
             } else {
                 1.0
             };
@@ -126,11 +126,11 @@ impl Whitted {
 
     /// Fraction of the light that reaches `p` along `inc.wi`: 0 behind an opaque occluder,
     /// reduced by each transparent one (its transparency times its Fresnel transmission).
-    fn transmittance(&self, scene: &Scene, p: Vec3, ng: Vec3, inc: &Incident, stats: &mut RayStats) -> f32 {
-        let origin = offset_ray_origin(p, ng, inc.wi);
+    fn transmittance(&self, scene: &Scene, from: &SurfaceInteraction, inc: &Incident, stats: &mut RayStats) -> f32 {
+        let mut ray = from.spawn_ray(inc.wi);
         // Stop just short of the light so a light on a surface is not shadowed by it.
-        let mut remaining = inc.distance * (1.0 - 1e-4) - (origin - p).length();
-        let mut ray = Ray::segment(origin, inc.wi, remaining);
+        let mut remaining = inc.distance * (1.0 - 1e-4) - (ray.origin - from.p).length();
+        ray.t_max = remaining;
         stats.rays += 1;
         if !self.any_transparent {
             return if scene.occluded(&ray, &mut stats.traversal) {
@@ -153,8 +153,7 @@ impl Whitted {
             let cos = inc.wi.dot(si.ng).abs();
             t *= m.transparency * (1.0 - fresnel_dielectric(cos, eta));
             remaining -= hit.t;
-            let ng = if si.front_face { -si.ng } else { si.ng };
-            ray = Ray::segment(offset_ray_origin(si.p, ng, inc.wi), inc.wi, remaining);
+            ray = si.spawn_segment(inc.wi, remaining);
         }
         0.0
     }

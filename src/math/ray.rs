@@ -1,28 +1,45 @@
 use glam::Vec3;
 
-/// A ray `origin + t * dir` valid for `t` in `(0, t_max)`.
+/// A ray `origin + t * dir` valid for `t` in `(0, t_max)`, at `time` in the shutter.
 ///
 /// `dir` is normalised for camera and secondary rays, so `t` is a distance in world units;
 /// shapes transform rays into object space without renormalising, which keeps `t` shared
 /// between the two spaces.
+///
+/// `time ∈ [0, 1)` is the fraction of the shutter interval (0 = open) at which the ray
+/// sees the scene; moving objects are placed where they are at that time. A camera ray
+/// gets its time from the sampler; every ray spawned from a surface must carry the time of
+/// the ray that found the surface, which is why secondary rays are made only by
+/// [`SurfaceInteraction::spawn_ray`](crate::shape::SurfaceInteraction::spawn_ray) (the
+/// constructors here start at time 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
     pub origin: Vec3,
     pub dir: Vec3,
     pub t_max: f32,
+    pub time: f32,
 }
 
 impl Ray {
+    /// An unbounded ray at shutter open (camera rays before their time is drawn, tools, tests).
     pub fn new(origin: Vec3, dir: Vec3) -> Self {
+        Ray::segment(origin, dir, f32::INFINITY)
+    }
+
+    /// A ray limited to `(0, t_max)` at shutter open.
+    pub fn segment(origin: Vec3, dir: Vec3, t_max: f32) -> Self {
         Ray {
             origin,
             dir,
-            t_max: f32::INFINITY,
+            t_max,
+            time: 0.0,
         }
     }
 
-    pub fn segment(origin: Vec3, dir: Vec3, t_max: f32) -> Self {
-        Ray { origin, dir, t_max }
+    /// The same ray at shutter time `time`.
+    #[inline]
+    pub fn at_time(self, time: f32) -> Self {
+        Ray { time, ..self }
     }
 
     #[inline]

@@ -1,4 +1,4 @@
-use crate::math::{Vec2, Vec3};
+use crate::math::{offset_ray_origin, Ray, Vec2, Vec3};
 
 /// Which scene element a hit belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,9 +24,28 @@ pub struct SurfaceInteraction {
     pub front_face: bool,
     pub material: u32,
     pub owner: Owner,
+    /// Shutter time of the ray that found the hit; rays leaving the surface inherit it.
+    pub time: f32,
 }
 
 impl SurfaceInteraction {
+    /// A ray leaving the surface along `dir`: its origin moved off the surface to the side
+    /// `dir` goes (see [`offset_ray_origin`]), at the time of the ray that arrived. The
+    /// only way integrators make secondary rays, so none forgets the time.
+    #[inline]
+    pub fn spawn_ray(&self, dir: Vec3) -> Ray {
+        Ray::new(offset_ray_origin(self.p, self.ng, dir), dir).at_time(self.time)
+    }
+
+    /// Like [`SurfaceInteraction::spawn_ray`], limited to `(0, t_max)`.
+    #[inline]
+    pub fn spawn_segment(&self, dir: Vec3, t_max: f32) -> Ray {
+        Ray {
+            t_max,
+            ..self.spawn_ray(dir)
+        }
+    }
+
     /// The shading normal turned towards the side the ray came from.
     #[inline]
     pub fn facing_normal(&self) -> Vec3 {
