@@ -1,14 +1,21 @@
 //! Ray queries over the whole scene: a BVH (or, for comparison, a brute-force loop) over
 //! the scene's primitives, the closest-hit and any-hit queries, and the surface record of
 //! the winning hit.
+//!
+//! Moving geometry (motion blur) is found at each ray's time: a moving analytic object is
+//! an ordinary [`Primitive::Object`] whose test uses its transform at that time; a moving
+//! mesh is one [`Primitive::Instance`] over its own object-space BVH. Both are bounded in
+//! the top level by everything they cover during the shutter.
 
 mod build;
 mod bvh;
+mod instance;
 
 pub use bvh::{Bvh, SplitMethod, TraversalStats};
 
-use crate::math::{Aabb, Ray, Vec2, Vec3};
+use crate::math::{Aabb, Ray, Transform, Vec2, Vec3};
 use crate::shape::{intersect_triangle, Mesh, Object, Owner, SurfaceInteraction};
+use instance::MeshInstance;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -32,6 +39,8 @@ pub enum Primitive {
         triangle: u32,
     },
     Object(u32),
+    /// A moving mesh: index into the accelerator's instances.
+    Instance(u32),
 }
 
 /// The cheap result of the traversal phase.
@@ -46,6 +55,7 @@ pub struct Accel {
     kind: AccelKind,
     bvh: Option<Bvh>,
     prims: Vec<Primitive>,
+    instances: Vec<MeshInstance>,
     pub build_time: Duration,
 }
 
@@ -54,7 +64,15 @@ impl Accel {
         let start = Instant::now();
         let mut prims: Vec<Primitive> = (0..objects.len() as u32).map(Primitive::Object).collect();
         let mut bounds: Vec<Aabb> = objects.iter().map(Object::world_bounds).collect();
+        let mut instances = Vec::new();
         for (mi, m) in meshes.iter().enumerate() {
+            if let Some(mm) = &m.motion {
+                let inst = MeshInstance::build(m, mi as u32, &mm.motion, kind);
+                bounds.push(inst.world_bounds());
+                prims.push(Primitive::Instance(instances.len() as u32));
+                instances.push(inst);
+                continue;
+            }
             let (p, b): (Vec<Primitive>, Vec<Aabb>) = (0..m.triangles.len())
                 .into_par_iter()
                 .with_min_len(4096)
@@ -75,13 +93,11 @@ impl Accel {
             prims.extend(p);
             bounds.extend(b);
         }
+        // Instances cost at least as much as a shape behind a transform.
+        let shapes = objects.len() + instances.len();
         let bvh = match kind {
             AccelKind::Bvh(method) => {
-                let (bvh, order) = Bvh::build_for_cost(
-                    &bounds,
-                    method,
-                    traversal_cost(objects.len(), prims.len() - objects.len()),
-                );
+                let (bvh, order) = Bvh::build_for_cost(&bounds, method, traversal_cost(shapes, prims.len() - shapes));
                 prims = order
                     .par_iter()
                     .with_min_len(4096)
@@ -95,6 +111,7 @@ impl Accel {
             kind,
             bvh,
             prims,
+            instances,
             build_time: start.elapsed(),
         }
     }
@@ -118,6 +135,7 @@ impl Accel {
                 intersect_triangle(ray.origin, ray.dir, t_max, v0, e1, e2).map(|h| h.t)
             }
             Primitive::Object(i) => objects[i as usize].intersect(ray, t_max),
+            Primitive::Instance(i) => self.instances[i as usize].intersect(ray, t_max).map(|h| h.hit.t),
         }
     }
 
@@ -159,10 +177,11 @@ impl Accel {
         match self.prims[hit.prim as usize] {
             Primitive::Object(i) => {
                 let o = &objects[i as usize];
-                let p = o.transform.point_to_object(ray.origin) + o.transform.vector_to_object(ray.dir) * hit.t;
-                o.transform.normal_to_world(o.shape.normal(p))
+                let xf = o.transform_at(ray.time);
+                let p = xf.point_to_object(ray.origin) + xf.vector_to_object(ray.dir) * hit.t;
+                xf.normal_to_world(o.shape.normal(p))
             }
-            Primitive::Triangle { .. } => self.surface(objects, meshes, ray, hit).ns,
+            Primitive::Triangle { .. } | Primitive::Instance(_) => self.surface(objects, meshes, ray, hit).ns,
         }
     }
 
@@ -172,7 +191,8 @@ impl Accel {
             Primitive::Object(i) => {
                 let o = &objects[i as usize];
                 let (p_obj, local) = o.local_surface(ray, hit.t);
-                let ng = o.transform.normal_to_world(local.normal);
+                let xf = o.transform_at(ray.time);
+                let ng = xf.normal_to_world(local.normal);
                 let p = ray.at(hit.t);
                 SurfaceInteraction {
                     t: hit.t,
@@ -180,8 +200,8 @@ impl Accel {
                     ng,
                     ns: ng,
                     uv: o.uv(p_obj, local.uv),
-                    dpdu: o.transform.vector_to_world(local.dpdu),
-                    dpdv: o.transform.vector_to_world(o.shape.dpdv(p_obj)),
+                    dpdu: xf.vector_to_world(local.dpdu),
+                    dpdv: xf.vector_to_world(o.shape.dpdv(p_obj)),
                     front_face: ray.dir.dot(ng) < 0.0,
                     material: o.material,
                     owner: Owner::Object(i),
@@ -195,46 +215,84 @@ impl Accel {
                 mesh,
                 triangle,
             } => {
-                let m = &meshes[mesh as usize];
                 let h = intersect_triangle(ray.origin, ray.dir, f32::INFINITY, v0, e1, e2);
-                let (b1, b2) = h.map_or((0.0, 0.0), |h| (h.b1, h.b2));
-                let b0 = 1.0 - b1 - b2;
-                let [ia, ib, ic] = m.triangles[triangle as usize].map(|i| i as usize);
-                let mut ng = e1.cross(e2).normalize();
-                if m.mirrored {
-                    ng = -ng;
-                }
-                let ns = if m.normals.is_empty() {
-                    ng
-                } else {
-                    let n = (m.normals[ia] * b0 + m.normals[ib] * b1 + m.normals[ic] * b2).normalize_or(ng);
-                    // Keep the geometric normal on the side the vertex normals say is outside.
-                    if n.dot(ng) < 0.0 {
-                        ng = -ng;
+                let b = h.map_or((0.0, 0.0), |h| (h.b1, h.b2));
+                triangle_surface(&meshes[mesh as usize], ray, hit.t, b, e1, e2, mesh, triangle, None)
+            }
+            Primitive::Instance(i) => {
+                let inst = &self.instances[i as usize];
+                let xf = inst.motion.transform_at(ray.time);
+                let (b, e1, e2, triangle) = match inst.intersect(ray, f32::INFINITY) {
+                    Some(l) => ((l.hit.b1, l.hit.b2), l.e1, l.e2, l.triangle),
+                    None => {
+                        // Not reached for a hit the query returned; any triangle keeps it total.
+                        let [a, b, c] = meshes[inst.mesh as usize].triangle(0);
+                        ((0.0, 0.0), b - a, c - a, 0)
                     }
-                    n
                 };
-                let (uv, (dpdu, dpdv)) = if m.uvs.is_empty() {
-                    (Vec2::new(b1, b2), (e1, e2))
-                } else {
-                    let (ua, ub, uc) = (m.uvs[ia], m.uvs[ib], m.uvs[ic]);
-                    (ua * b0 + ub * b1 + uc * b2, triangle_tangents(e1, e2, ub - ua, uc - ua))
-                };
-                SurfaceInteraction {
-                    t: hit.t,
-                    p: ray.at(hit.t),
-                    ng,
-                    ns,
-                    uv,
-                    dpdu,
-                    dpdv,
-                    front_face: ray.dir.dot(ng) < 0.0,
-                    material: m.material,
-                    owner: Owner::Mesh { mesh, triangle },
-                    time: ray.time,
-                }
+                let (e1, e2) = (xf.vector_to_world(e1), xf.vector_to_world(e2));
+                let m = &meshes[inst.mesh as usize];
+                triangle_surface(m, ray, hit.t, b, e1, e2, inst.mesh, triangle, Some(&xf))
             }
         }
+    }
+}
+
+/// The surface record of a triangle hit at barycentrics `(b1, b2)`, with the triangle's
+/// world-space edges. `placement` is the transform of a moving mesh at the ray's time
+/// (its normals are in object space); static meshes are in world space already.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn triangle_surface(
+    m: &Mesh,
+    ray: &Ray,
+    t: f32,
+    (b1, b2): (f32, f32),
+    e1: Vec3,
+    e2: Vec3,
+    mesh: u32,
+    triangle: u32,
+    placement: Option<&Transform>,
+) -> SurfaceInteraction {
+    let b0 = 1.0 - b1 - b2;
+    let [ia, ib, ic] = m.triangles[triangle as usize].map(|i| i as usize);
+    let mut ng = e1.cross(e2).normalize();
+    if m.mirrored {
+        ng = -ng;
+    }
+    let ns = if m.normals.is_empty() {
+        ng
+    } else {
+        let n = m.normals[ia] * b0 + m.normals[ib] * b1 + m.normals[ic] * b2;
+        let n = match placement {
+            None => n,
+            Some(xf) => xf.normal * n,
+        };
+        let n = n.normalize_or(ng);
+        // Keep the geometric normal on the side the vertex normals say is outside.
+        if n.dot(ng) < 0.0 {
+            ng = -ng;
+        }
+        n
+    };
+    let (uv, (dpdu, dpdv)) = if m.uvs.is_empty() {
+        (Vec2::new(b1, b2), (e1, e2))
+    } else {
+        let (ua, ub, uc) = (m.uvs[ia], m.uvs[ib], m.uvs[ic]);
+        (ua * b0 + ub * b1 + uc * b2, triangle_tangents(e1, e2, ub - ua, uc - ua))
+    };
+    SurfaceInteraction {
+        t,
+        p: ray.at(t),
+        ng,
+        ns,
+        uv,
+        dpdu,
+        dpdv,
+        front_face: ray.dir.dot(ng) < 0.0,
+        material: m.material,
+        owner: Owner::Mesh { mesh, triangle },
+        time: ray.time,
     }
 }
 
@@ -261,7 +319,6 @@ fn triangle_tangents(e1: Vec3, e2: Vec3, duv1: Vec2, duv2: Vec2) -> (Vec3, Vec3)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::Transform;
     use crate::shape::{Shape, Sphere};
 
     fn sphere(at: Vec3, r: f32) -> Object {
@@ -269,6 +326,7 @@ mod tests {
             name: "s".into(),
             shape: Shape::Sphere(Sphere),
             transform: Transform::from_trs(at, Vec3::ZERO, Vec3::splat(r)).unwrap(),
+            motion: None,
             material: 0,
             face_uvs: None,
         }

@@ -1,5 +1,6 @@
 //! From a [`SceneDesc`] to a renderable [`Scene`]: object transforms, world-space meshes,
-//! the acceleration structure, and validation that needs more than one line of the file.
+//! object motion (when the scene renders motion blur), the acceleration structure, and
+//! validation that needs more than one line of the file.
 
 use super::desc::{
     CameraDesc, MaterialDesc, MeshData, MeshDesc, ObjectDesc, PrimitiveKind, SceneDesc, SettingsDesc, Span,
@@ -8,8 +9,10 @@ use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, Hit, SplitMethod, TraversalStats};
 use crate::light::SceneLight;
 use crate::material::{load_image, Material};
-use crate::math::{Mat3, Mat4, Ray, Transform, Vec2, Vec3};
-use crate::shape::{Cone, Cube, Cylinder, Mesh, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, Torus};
+use crate::math::{Mat3, Mat4, Motion, Ray, Transform, Vec2, Vec3};
+use crate::shape::{
+    Cone, Cube, Cylinder, Mesh, MeshMotion, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, Torus,
+};
 use crate::texture::{ImageTexture, TextureCache};
 use std::path::{Path, PathBuf};
 
@@ -41,6 +44,8 @@ pub struct Scene {
     /// Images the materials refer to by index.
     pub images: Vec<ImageTexture>,
     accel: Accel,
+    /// Some object or mesh moves during the shutter: camera rays then draw a time.
+    moving: bool,
 }
 
 impl Scene {
@@ -52,17 +57,22 @@ impl Scene {
         };
         let mut objects = Vec::new();
         let mut meshes = Vec::new();
+        // Objects move only when the scene renders motion blur (Blender's render setting);
+        // otherwise they stay where they are at the frame.
+        let blur = desc.settings.motion_blur;
         for o in desc.objects.iter().filter(|o| o.visible) {
             let material = materials
                 .push(&o.material)
                 .map_err(|e| SceneError::at(&desc.source, o.span, format!("object `{}`: {e}", o.name)))?;
-            match object_geometry(o) {
-                Ok(Geometry::Shape(shape, transform)) => {
+            let motion = o.motion.filter(|_| blur);
+            match object_geometry(o, motion) {
+                Ok(Geometry::Shape(shape, transform, motion)) => {
                     let face_uvs = o.face_uvs.filter(|_| matches!(shape, Shape::Cube(_))).map(Box::new);
                     objects.push(Object {
                         name: o.name.clone(),
                         shape,
                         transform,
+                        motion: motion.map(Box::new),
                         material,
                         face_uvs,
                     })
@@ -78,7 +88,7 @@ impl Scene {
             let material = materials
                 .push(&m.material)
                 .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
-            let mut mesh = load_mesh(desc, m)?;
+            let mut mesh = load_mesh(desc, m, m.motion.filter(|_| blur))?;
             mesh.material = material;
             meshes.push(mesh);
         }
@@ -90,6 +100,7 @@ impl Scene {
             ));
         }
         let accel = Accel::build(&objects, &meshes, options.accel);
+        let moving = objects.iter().any(|o| o.motion.is_some()) || meshes.iter().any(|m| m.motion.is_some());
         Ok(Scene {
             source: desc.source.clone(),
             settings: desc.settings.clone(),
@@ -100,7 +111,14 @@ impl Scene {
             materials: materials.list,
             images: materials.cache.images,
             accel,
+            moving,
         })
+    }
+
+    /// Whether anything moves during the shutter (motion blur on and an object with motion).
+    /// A static scene draws no ray times, so its images do not change with motion support.
+    pub fn has_motion(&self) -> bool {
+        self.moving
     }
 
     pub fn accel(&self) -> &Accel {
@@ -152,18 +170,27 @@ impl Scene {
     }
 
     /// The hit point in its object's space with that object's bounds (for Object and
-    /// Generated texture coordinates). Meshes are stored in world space, so for them it is
-    /// the world point and the mesh's world bounds.
+    /// Generated texture coordinates), at the hit's time for a moving object. Meshes are
+    /// stored in world space, so for them it is the world point and the mesh's world
+    /// bounds; for a moving mesh, the world point the hit has at the frame, so the texture
+    /// moves with the surface.
     pub fn object_space(&self, si: &SurfaceInteraction) -> (Vec3, Vec3, Vec3) {
         match si.owner {
             Owner::Object(i) => {
                 let o = &self.objects[i as usize];
                 let b = o.shape.bounds();
-                (o.transform.point_to_object(si.p), b.min, b.max)
+                (o.transform_at(si.time).point_to_object(si.p), b.min, b.max)
             }
             Owner::Mesh { mesh, .. } => {
-                let b = self.meshes[mesh as usize].bounds;
-                (si.p, b.min, b.max)
+                let m = &self.meshes[mesh as usize];
+                let b = m.bounds;
+                let p = match &m.motion {
+                    None => si.p,
+                    Some(mm) => mm
+                        .frame
+                        .transform_point3(mm.motion.to_object_at(si.time).transform_point3(si.p)),
+                };
+                (p, b.min, b.max)
             }
         }
     }
@@ -195,12 +222,62 @@ impl Materials<'_> {
 }
 
 enum Geometry {
-    Shape(Shape, Transform),
+    /// A shape, its static transform (at the frame) and its motion over the shutter.
+    Shape(Shape, Transform, Option<Motion>),
     Mesh(Mesh),
 }
 
-fn object_geometry(o: &ObjectDesc) -> Result<Geometry, String> {
+/// Checks a shutter matrix: finite (a zero scale is allowed, the object then has no size
+/// at that end of the shutter).
+fn shutter_matrix(name: &str, key: &str, m: Mat4) -> Result<Mat4, String> {
+    if m.is_finite() {
+        Ok(m)
+    } else {
+        Err(format!("{name}: `{key}` has a non-finite entry"))
+    }
+}
+
+/// The motion of an entry with `matrix_t0`/`matrix_t1`; `None` when they are equal.
+fn shutter_motion(name: &str, (m0, m1): (Mat4, Mat4)) -> Result<Option<Motion>, String> {
+    Ok(Motion::new(
+        shutter_matrix(name, "matrix_t0", m0)?,
+        shutter_matrix(name, "matrix_t1", m1)?,
+    ))
+}
+
+/// `motion`: the shutter matrices when the object moves (motion blur on). They map the
+/// canonical shape to world like `matrix` (for a plane, the square [−1, 1]² at z = 0);
+/// equal matrices leave the object static there.
+fn object_geometry(o: &ObjectDesc, motion: Option<(Mat4, Mat4)>) -> Result<Geometry, String> {
     let singular = |e| format!("object `{}`: {e}", o.name);
+    if let Some((m0, m1)) = motion {
+        let name = format!("object `{}`", o.name);
+        let Some(moving) = shutter_motion(&name, (m0, m1))? else {
+            // Not moving during the shutter: static where it is then.
+            let mut still = o.clone();
+            still.matrix = Some(m0);
+            still.kind = match o.kind {
+                PrimitiveKind::Plane { .. } => {
+                    let c = |x: f32, y: f32| m0.transform_point3(Vec3::new(x, y, 0.0));
+                    PrimitiveKind::Plane {
+                        corners: [c(-1.0, -1.0), c(1.0, -1.0), c(-1.0, 1.0), c(1.0, 1.0)],
+                    }
+                }
+                k => k,
+            };
+            return object_geometry(&still, None);
+        };
+        let (shape, frame) = match object_geometry(o, None)? {
+            Geometry::Shape(shape, frame, _) => (shape, frame),
+            // A plane whose corners are not a parallelogram: moving, it is the square
+            // the matrices place.
+            Geometry::Mesh(_) => (
+                Shape::Plane(Plane),
+                Transform::from_matrix(moving.matrix_at(0.5)).unwrap_or_default(),
+            ),
+        };
+        return Ok(Geometry::Shape(shape, frame, Some(moving)));
+    }
     let transform = || match o.matrix {
         Some(m) => Transform::from_matrix(m).map_err(singular),
         None => Transform::from_trs(o.location, o.rotation, o.scale).map_err(singular),
@@ -230,7 +307,7 @@ fn object_geometry(o: &ObjectDesc) -> Result<Geometry, String> {
             Shape::Cone(Cone::new(positive("radius", radius)?, positive("depth", depth)?))
         }
     };
-    Ok(Geometry::Shape(shape, transform()?))
+    Ok(Geometry::Shape(shape, transform()?, None))
 }
 
 /// A plane's four corners in Blender's vertex order (−1,−1), (1,−1), (−1,1), (1,1) map the
@@ -259,7 +336,7 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
             (0.5 * (p1 + p2)).extend(1.0),
         );
         let t = Transform::from_matrix(m).map_err(|e| format!("plane `{name}`: {e}"))?;
-        return Ok(Geometry::Shape(Shape::Plane(Plane), t));
+        return Ok(Geometry::Shape(Shape::Plane(Plane), t, None));
     }
     Ok(Geometry::Mesh(Mesh {
         name: name.to_string(),
@@ -275,10 +352,13 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
         material: 0,
         mirrored: false,
         bounds: crate::math::Aabb::from_points(&c),
+        motion: None,
     }))
 }
 
-fn load_mesh(desc: &SceneDesc, m: &MeshDesc) -> Result<Mesh, SceneError> {
+/// `motion`: the shutter matrices when the mesh moves (motion blur on); the mesh then keeps
+/// its vertices in object space.
+fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<(Mat4, Mat4)>) -> Result<Mesh, SceneError> {
     let err = |msg: String| SceneError::at(&desc.source, m.span, msg);
     let (positions, normals, uvs, triangles) = match &m.data {
         MeshData::Inline {
@@ -305,8 +385,39 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc) -> Result<Mesh, SceneError> {
             positions.len()
         )));
     }
-    let normal_matrix = Mat3::from_mat4(m.matrix).inverse().transpose();
+    // Where the mesh is when it does not move: at the frame, or where it stays during the
+    // shutter when both shutter matrices are equal.
+    let (matrix, motion) = match motion {
+        None => (m.matrix, None),
+        Some(pair) => match shutter_motion(&format!("mesh `{}`", m.name), pair).map_err(err)? {
+            None => (pair.0, None),
+            Some(motion) => (pair.0, Some(motion)),
+        },
+    };
     let world: Vec<Vec3> = positions.iter().map(|&p| m.matrix.transform_point3(p)).collect();
+    if let Some(motion) = motion {
+        return Ok(Mesh {
+            name: m.name.clone(),
+            // at the frame, like a static mesh's (Generated texture coordinates)
+            bounds: crate::math::Aabb::from_points(&world),
+            positions,
+            normals: normals.iter().map(|&n| n.normalize_or_zero()).collect(),
+            uvs,
+            triangles,
+            material: 0,
+            mirrored: matrix.determinant() < 0.0,
+            motion: Some(Box::new(MeshMotion {
+                motion,
+                frame: m.matrix,
+            })),
+        });
+    }
+    let world: Vec<Vec3> = if matrix == m.matrix {
+        world
+    } else {
+        positions.iter().map(|&p| matrix.transform_point3(p)).collect()
+    };
+    let normal_matrix = Mat3::from_mat4(matrix).inverse().transpose();
     Ok(Mesh {
         name: m.name.clone(),
         bounds: crate::math::Aabb::from_points(&world),
@@ -318,7 +429,8 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc) -> Result<Mesh, SceneError> {
         uvs,
         triangles,
         material: 0,
-        mirrored: m.matrix.determinant() < 0.0,
+        mirrored: matrix.determinant() < 0.0,
+        motion: None,
     })
 }
 

@@ -1,12 +1,18 @@
 use super::{Cube, LocalSurface, Shape};
-use crate::math::{Aabb, Ray, Transform, Vec2, Vec3};
+use crate::math::{Aabb, Motion, Ray, Transform, Vec2, Vec3};
+use std::borrow::Cow;
 
 /// A scene object: a canonical shape placed by a transform, with its material.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Object {
     pub name: String,
     pub shape: Shape,
+    /// Where a static object is. A moving object is placed by [`Object::motion`] instead
+    /// (this is then its pose at the frame, for reference only): code that needs the
+    /// placement of a hit uses [`Object::transform_at`] with the ray's time.
     pub transform: Transform,
+    /// Canonical-shape-to-world over the shutter for an object that moves (motion blur).
+    pub motion: Option<Box<Motion>>,
     pub material: u32,
     /// Cubes with their own UV map: the UVs of each face's corners (see [`Cube::face_uv`]).
     pub face_uvs: Option<Box<[[Vec2; 4]; 6]>>,
@@ -14,19 +20,46 @@ pub struct Object {
 
 impl Object {
     /// Nearest hit distance along the world ray; `t` is shared between spaces because the
-    /// object-space direction is not renormalised.
+    /// object-space direction is not renormalised. A moving object is tested where it is
+    /// at the ray's time.
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let o = self.transform.point_to_object(ray.origin);
-        let d = self.transform.vector_to_object(ray.dir);
+        let (o, d) = self.ray_to_object(ray);
         self.shape.intersect(o, d, t_max)
+    }
+
+    /// The ray's origin and direction in object space (at the ray's time when moving).
+    #[inline]
+    fn ray_to_object(&self, ray: &Ray) -> (Vec3, Vec3) {
+        match &self.motion {
+            None => (
+                self.transform.point_to_object(ray.origin),
+                self.transform.vector_to_object(ray.dir),
+            ),
+            Some(m) => {
+                let to_object = m.to_object_at(ray.time);
+                (
+                    to_object.transform_point3(ray.origin),
+                    to_object.transform_vector3(ray.dir),
+                )
+            }
+        }
+    }
+
+    /// The object's placement at shutter time `time` (the static transform when it does
+    /// not move).
+    #[inline]
+    pub fn transform_at(&self, time: f32) -> Cow<'_, Transform> {
+        match &self.motion {
+            None => Cow::Borrowed(&self.transform),
+            Some(m) => Cow::Owned(m.transform_at(time)),
+        }
     }
 
     /// Object-space surface data at world distance `t` along `ray`, and the object-space
     /// point.
     pub fn local_surface(&self, ray: &Ray, t: f32) -> (Vec3, LocalSurface) {
-        let o = self.transform.point_to_object(ray.origin);
-        let d = self.transform.vector_to_object(ray.dir);
+        let (o, d) = self.ray_to_object(ray);
         let p = o + d * t;
         (p, self.shape.surface(p))
     }
@@ -40,7 +73,11 @@ impl Object {
         }
     }
 
+    /// World bounds; for a moving object, of everything it covers during the shutter.
     pub fn world_bounds(&self) -> Aabb {
-        self.transform.bounds_to_world(self.shape.bounds())
+        match &self.motion {
+            None => self.transform.bounds_to_world(self.shape.bounds()),
+            Some(m) => m.swept_bounds(self.shape.bounds()),
+        }
     }
 }

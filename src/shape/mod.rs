@@ -20,7 +20,7 @@ pub use cube::Cube;
 pub use cylinder::Cylinder;
 pub use instance::Object;
 pub use interaction::{Owner, SurfaceInteraction};
-pub use mesh::Mesh;
+pub use mesh::{Mesh, MeshMotion};
 pub use plane::Plane;
 pub use sphere::Sphere;
 pub use torus::Torus;

@@ -1,0 +1,288 @@
+//! A moving mesh as one primitive of the scene's BVH (a two-level structure): its triangles
+//! stay in object space under a BVH of their own, and a ray is brought into object space
+//! with the inverse of the mesh's transform at the ray's time. Static meshes do not come
+//! here; their world-space triangles sit directly in the top-level BVH.
+
+use super::{AccelKind, Bvh, TraversalStats};
+use crate::math::{Aabb, Motion, Ray, Vec3};
+use crate::shape::{intersect_triangle, Mesh, TriangleHit};
+
+/// An object-space triangle with its edges precomputed, as in the top level.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LocalTriangle {
+    v0: Vec3,
+    e1: Vec3,
+    e2: Vec3,
+    /// Index in the mesh's triangle list.
+    triangle: u32,
+}
+
+#[derive(Clone, Debug)]
+pub(super) struct MeshInstance {
+    /// Index of the mesh in the scene's mesh list.
+    pub mesh: u32,
+    /// A copy of the mesh's motion: the ray test has no access to the meshes.
+    pub motion: Motion,
+    /// `None` for the brute-force accelerator (every triangle tested).
+    bvh: Option<Bvh>,
+    /// In the BVH's leaf order.
+    tris: Vec<LocalTriangle>,
+    object_bounds: Aabb,
+}
+
+/// Where a ray meets an instance: the hit in object space and the local triangle.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct LocalHit {
+    pub hit: TriangleHit,
+    pub e1: Vec3,
+    pub e2: Vec3,
+    pub triangle: u32,
+}
+
+impl MeshInstance {
+    /// `mesh` must be a moving mesh (object-space vertices).
+    pub fn build(mesh: &Mesh, index: u32, motion: &Motion, kind: AccelKind) -> MeshInstance {
+        let mut tris: Vec<LocalTriangle> = (0..mesh.triangles.len())
+            .map(|ti| {
+                let [a, b, c] = mesh.triangle(ti);
+                LocalTriangle {
+                    v0: a,
+                    e1: b - a,
+                    e2: c - a,
+                    triangle: ti as u32,
+                }
+            })
+            .collect();
+        let bounds: Vec<Aabb> = (0..mesh.triangles.len()).map(|ti| mesh.triangle_bounds(ti)).collect();
+        let object_bounds = bounds.iter().fold(Aabb::EMPTY, |acc, b| acc.union(*b));
+        let bvh = match kind {
+            AccelKind::Bvh(method) => {
+                let (bvh, order) = Bvh::build(&bounds, method);
+                tris = order.iter().map(|&i| tris[i as usize]).collect();
+                Some(bvh)
+            }
+            AccelKind::BruteForce => None,
+        };
+        MeshInstance {
+            mesh: index,
+            motion: motion.clone(),
+            bvh,
+            tris,
+            object_bounds,
+        }
+    }
+
+    /// Everything the mesh covers during the shutter (see [`Motion::swept_bounds`]).
+    pub fn world_bounds(&self) -> Aabb {
+        if self.object_bounds.is_empty() {
+            return Aabb::EMPTY;
+        }
+        self.motion.swept_bounds(self.object_bounds)
+    }
+
+    /// The nearest triangle hit below `t_max` of the world ray, at the ray's time. The
+    /// object-space direction is not renormalised, so `t` is the world distance.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<LocalHit> {
+        let to_object = self.motion.to_object_at(ray.time);
+        let o = to_object.transform_point3(ray.origin);
+        let d = to_object.transform_vector3(ray.dir);
+        let test = |i: u32, t_max: f32| {
+            let tri = &self.tris[i as usize];
+            intersect_triangle(o, d, t_max, tri.v0, tri.e1, tri.e2)
+        };
+        let found = match &self.bvh {
+            Some(bvh) => {
+                // Node visits inside an instance are not counted in the render's statistics.
+                let mut stats = TraversalStats::default();
+                let local = Ray {
+                    origin: o,
+                    dir: d,
+                    t_max,
+                    time: ray.time,
+                };
+                bvh.closest(&local, &mut stats, |i, t_max| test(i, t_max).map(|h| h.t))
+                    .map(|(_, i)| i)
+            }
+            None => {
+                let mut best = None;
+                let mut t_best = t_max;
+                for i in 0..self.tris.len() as u32 {
+                    if let Some(h) = test(i, t_best) {
+                        t_best = h.t;
+                        best = Some(i);
+                    }
+                }
+                best
+            }
+        }?;
+        let tri = &self.tris[found as usize];
+        Some(LocalHit {
+            hit: test(found, f32::INFINITY)?,
+            e1: tri.e1,
+            e2: tri.e2,
+            triangle: tri.triangle,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Accel, SplitMethod};
+    use super::*;
+    use crate::math::{Mat4, Transform};
+    use crate::shape::{MeshMotion, Object, Owner, Shape, Sphere};
+    use glam::Quat;
+
+    struct Rnd(u32);
+    impl Rnd {
+        fn f(&mut self) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 17;
+            self.0 ^= self.0 << 5;
+            self.0 as f32 / u32::MAX as f32
+        }
+        fn v(&mut self, s: f32) -> Vec3 {
+            (Vec3::new(self.f(), self.f(), self.f()) - Vec3::splat(0.5)) * s
+        }
+        fn pose(&mut self, at: Vec3) -> Mat4 {
+            let axis = self.v(1.0).normalize_or(Vec3::Z);
+            Mat4::from_scale_rotation_translation(
+                Vec3::splat(0.3) + self.v(0.4).abs(),
+                Quat::from_axis_angle(axis, self.f() * 6.0),
+                at + self.v(2.0),
+            )
+        }
+    }
+
+    /// Moving and static spheres and meshes: the BVH and brute force find the same hits at
+    /// random times, every hit lies inside its primitive's swept bounds, and a moving
+    /// object's hit and normal are those of a static copy placed where it is at that time.
+    #[test]
+    fn moving_geometry_bvh_brute_force_and_bounds_agree() {
+        let mut r = Rnd(2024);
+        let mut objects = Vec::new();
+        for i in 0..40 {
+            let at = Vec3::new((i % 8) as f32 * 1.5, (i / 8) as f32 * 1.5, 0.0);
+            let m0 = r.pose(at);
+            let moving = i % 3 != 0;
+            let m1 = if moving { r.pose(at) } else { m0 };
+            objects.push(Object {
+                name: format!("s{i}"),
+                shape: Shape::Sphere(Sphere),
+                transform: Transform::from_matrix(m0).unwrap(),
+                motion: Motion::new(m0, m1).map(Box::new),
+                material: 0,
+                face_uvs: None,
+            });
+        }
+        let soup = |r: &mut Rnd, n: usize| {
+            let positions: Vec<Vec3> = (0..3 * n).map(|_| r.v(2.0)).collect();
+            let triangles = (0..n as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+            (positions, triangles)
+        };
+        let mut meshes = Vec::new();
+        for k in 0..3 {
+            let (positions, triangles) = soup(&mut r, 150);
+            let at = Vec3::new(3.0 + 3.0 * k as f32, 3.0, 0.5);
+            let (m0, m1) = (r.pose(at), r.pose(at));
+            let mut mesh = Mesh {
+                name: format!("m{k}"),
+                normals: positions.iter().map(|p| p.normalize_or(Vec3::Z)).collect(),
+                positions,
+                triangles,
+                ..Default::default()
+            };
+            if k < 2 {
+                mesh.motion = Some(Box::new(MeshMotion {
+                    motion: Motion::new(m0, m1).unwrap(),
+                    frame: m0,
+                }));
+            } else {
+                mesh.positions = mesh.positions.iter().map(|&p| m0.transform_point3(p)).collect();
+            }
+            meshes.push(mesh);
+        }
+        let bvh = Accel::build(&objects, &meshes, AccelKind::Bvh(SplitMethod::Sah));
+        let brute = Accel::build(&objects, &meshes, AccelKind::BruteForce);
+        assert_eq!(bvh.instances.len(), 2);
+        let mut st = TraversalStats::default();
+        let (mut hits, mut moving_hits) = (0, 0);
+        for _ in 0..10_000 {
+            let target = Vec3::new(r.f() * 13.0 - 1.0, r.f() * 9.0 - 1.5, r.f() * 2.0 - 1.0);
+            let origin = Vec3::new(5.0, 3.0, 12.0) + r.v(4.0);
+            let ray = Ray::new(origin, (target - origin).normalize()).at_time(r.f());
+            let h1 = bvh.intersect(&objects, &ray, &mut st);
+            let h2 = brute.intersect(&objects, &ray, &mut st);
+            assert_eq!(h1.map(|h| h.t), h2.map(|h| h.t), "time {}", ray.time);
+            assert_eq!(bvh.occluded(&objects, &ray, &mut st), h2.is_some());
+            let (Some(h1), Some(h2)) = (h1, h2) else {
+                continue;
+            };
+            hits += 1;
+            let s1 = bvh.surface(&objects, &meshes, &ray, h1);
+            let s2 = brute.surface(&objects, &meshes, &ray, h2);
+            assert_eq!((s1.owner, s1.time), (s2.owner, ray.time));
+            assert!((s1.ns - s2.ns).length() < 1e-5);
+            // a hit on moving geometry lies inside the bounds it has in the top level
+            let p = ray.at(h2.t);
+            let swept = match s2.owner {
+                Owner::Object(i) => objects[i as usize]
+                    .motion
+                    .as_ref()
+                    .map(|_| objects[i as usize].world_bounds()),
+                Owner::Mesh { mesh, .. } => brute
+                    .instances
+                    .iter()
+                    .find(|m| m.mesh == mesh)
+                    .map(|m| m.world_bounds()),
+            };
+            if let Some(b) = swept {
+                assert!(p.cmpge(b.min).all() && p.cmple(b.max).all(), "{p} outside {b:?}");
+            }
+            // the same hit on a static copy placed where the object is at that time
+            let placed = match s2.owner {
+                Owner::Object(i) => objects[i as usize].motion.as_ref().map(|m| m.matrix_at(ray.time)),
+                Owner::Mesh { mesh, .. } => meshes[mesh as usize]
+                    .motion
+                    .as_ref()
+                    .map(|m| m.motion.matrix_at(ray.time)),
+            };
+            let Some(matrix) = placed else {
+                continue;
+            };
+            moving_hits += 1;
+            let xf = Transform::from_matrix(matrix).unwrap();
+            let (t, n) = match s2.owner {
+                Owner::Object(i) => {
+                    let o = Object {
+                        transform: xf,
+                        motion: None,
+                        ..objects[i as usize].clone()
+                    };
+                    let t = o.intersect(&ray, f32::INFINITY).expect("static copy is hit");
+                    let (p, _) = o.local_surface(&ray, t);
+                    (t, xf.normal_to_world(p))
+                }
+                Owner::Mesh { mesh, triangle } => {
+                    let [a, b, c] = meshes[mesh as usize]
+                        .triangle(triangle as usize)
+                        .map(|v| xf.point_to_world(v));
+                    let h = intersect_triangle(ray.origin, ray.dir, f32::INFINITY, a, b - a, c - a).expect("hit");
+                    let [na, nb, nc] = meshes[mesh as usize].triangles[triangle as usize]
+                        .map(|v| meshes[mesh as usize].normals[v as usize]);
+                    (
+                        h.t,
+                        xf.normal_to_world(na * (1.0 - h.b1 - h.b2) + nb * h.b1 + nc * h.b2),
+                    )
+                }
+            };
+            assert!((t - h2.t).abs() < 1e-3 * t.max(1.0), "{t} vs {}", h2.t);
+            assert!((n - s2.ns).length() < 1e-3, "{n} vs {}", s2.ns);
+        }
+        assert!(
+            hits > 1500 && moving_hits > 1000,
+            "{hits} hits, {moving_hits} on moving geometry"
+        );
+    }
+}
