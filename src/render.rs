@@ -6,7 +6,7 @@ use crate::camera::Camera;
 use crate::film::Film;
 use crate::integrator::{Integrator, RayStats};
 use crate::math::{Vec2, Vec3};
-use crate::sampler::{pixel_offset, PathRandom, Rng, Sobol};
+use crate::sampler::{pixel_offset, shutter_time, PathRandom, Rng, Sobol};
 use crate::sampling::sample_blackman_harris;
 use crate::scene::Scene;
 use rayon::prelude::*;
@@ -171,19 +171,25 @@ fn render_pixel(
     stats: &mut RayStats,
 ) -> Vec3 {
     let spp = settings.spp.max(1);
+    // Ray times are drawn only when something moves, so static images stay as they were.
+    let moving = scene.has_motion();
     let mut sum = Vec3::ZERO;
     for s in samples {
         let mut rng = Rng::for_sample(x, y, s, settings.seed);
         if integrator.uses_sobol() {
-            // The filter, the lens and the path take successive Sobol dimensions.
+            // The filter, the lens, the shutter time (moving scenes) and the path take
+            // successive Sobol dimensions.
             let mut sobol = Sobol::new(x, y, s, settings.seed);
             let film = Vec2::new(x as f32, y as f32) + filter_offset(sobol.next_2d(), settings.filter_width);
             let lens = sobol.next_2d();
-            let ray = if camera.lens_radius > 0.0 {
+            let mut ray = if camera.lens_radius > 0.0 {
                 camera.ray_lens(film, lens)
             } else {
                 camera.ray(film)
             };
+            if moving {
+                ray.time = sobol.next_f32();
+            }
             sum += integrator.li_sobol(scene, &ray, &mut sobol, &mut rng, stats);
             continue;
         }
@@ -194,11 +200,15 @@ fn render_pixel(
             pixel_offset(s, spp, &mut rng)
         };
         let film = Vec2::new(x as f32, y as f32) + filter_offset(u, settings.filter_width);
-        let ray = if camera.lens_radius > 0.0 {
+        let mut ray = if camera.lens_radius > 0.0 {
             camera.ray_lens(film, rng.next_2d())
         } else {
             camera.ray(film)
         };
+        if moving {
+            let count = if settings.time_limit.is_some() { 1 } else { spp };
+            ray.time = shutter_time(x, y, settings.seed, s, count, &mut rng);
+        }
         sum += integrator.li(scene, &ray, &mut rng, stats);
     }
     sum

@@ -70,6 +70,58 @@ pub fn pixel_offset(index: u32, count: u32, rng: &mut Rng) -> Vec2 {
     }
 }
 
+/// Shutter time of sample `index` out of `count` of pixel `(x, y)` (Whitted and normals;
+/// the path tracer takes a Sobol dimension): jittered in `count` strata of [0, 1), each
+/// sample of the pixel in its own, which stratum by a permutation of the pixel's own so that
+/// the time does not follow the order of the position strata ([`pixel_offset`]). Without a
+/// final count (`count ≤ 1`: one sample, or a time-limited render) it is uniform.
+pub fn shutter_time(x: u32, y: u32, seed: u64, index: u32, count: u32, rng: &mut Rng) -> f32 {
+    let j = rng.next_f32();
+    if count <= 1 || index >= count {
+        return j;
+    }
+    let key = mix64((((y as u64) << 32) | x as u64) ^ mix64(seed ^ 0x7133_5eed)) as u32;
+    let stratum = permute(index, count, key);
+    // the largest float below 1 bounds the rounding of the last stratum
+    ((stratum as f32 + j) / count as f32).min(1.0 - f32::EPSILON / 2.0)
+}
+
+/// A pseudo-random permutation of `[0, n)` chosen by `key` (Kensler 2013, "Correlated
+/// Multi-Jittered Sampling": a hash that is a bijection on the next power of two, walked
+/// until it lands below `n`).
+fn permute(mut i: u32, n: u32, key: u32) -> u32 {
+    let mut w = n - 1;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
+    let p = key;
+    loop {
+        i ^= p;
+        i = i.wrapping_mul(0xe170_893d);
+        i ^= p >> 16;
+        i ^= (i & w) >> 4;
+        i ^= p >> 8;
+        i = i.wrapping_mul(0x0929_eb3f);
+        i ^= p >> 23;
+        i ^= (i & w) >> 1;
+        i = i.wrapping_mul(1 | p >> 27);
+        i = i.wrapping_mul(0x6935_fa69);
+        i ^= (i & w) >> 11;
+        i = i.wrapping_mul(0x74dc_b303);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0x9e50_1cc3);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0xc860_a3df);
+        i &= w;
+        i ^= i >> 5;
+        if i < n {
+            return (i.wrapping_add(p)) % n;
+        }
+    }
+}
+
 /// What the path tracer draws its random numbers from: a plain stream or a low-discrepancy
 /// sequence (static dispatch; the integrator is generic over it).
 pub trait PathRandom {
@@ -261,6 +313,26 @@ mod tests {
         let a = PathRandom::next_2d(&mut Sobol::new(0, 0, 0, 0));
         let b = PathRandom::next_2d(&mut Sobol::new(1, 0, 0, 0));
         assert_ne!(a, b);
+    }
+
+    #[test]
+    fn shutter_times_fill_their_strata() {
+        for count in [1u32, 5, 16, 64] {
+            let mut seen = vec![0; count as usize];
+            for i in 0..count {
+                let mut rng = Rng::for_sample(2, 9, i, 3);
+                let t = shutter_time(2, 9, 3, i, count, &mut rng);
+                assert!((0.0..1.0).contains(&t));
+                seen[(t * count as f32) as usize] += 1;
+            }
+            assert!(seen.iter().all(|&c| c == 1), "{count}: {seen:?}");
+        }
+        // the permutation differs between pixels
+        let order = |x| (0..16).map(|i| permute(i, 16, x)).collect::<Vec<_>>();
+        assert_ne!(order(1), order(2));
+        let mut sorted = order(7);
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..16).collect::<Vec<_>>());
     }
 
     #[test]
