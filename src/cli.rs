@@ -68,7 +68,8 @@ enum Command {
     /// Cast the rays listed in a file and print the hits as JSON lines.
     Probe {
         scene: PathBuf,
-        /// Text file with one ray per line: `ox oy oz dx dy dz` (`#` starts a comment).
+        /// Text file with one ray per line: `ox oy oz dx dy dz [time]` (`#` starts a comment);
+        /// `time` in [0, 1) is the shutter time for moving objects (default 0).
         #[arg(long)]
         rays: PathBuf,
         #[arg(long, value_parser = parse_accel, default_value = "bvh")]
@@ -450,9 +451,9 @@ fn probe_command(path: &Path, rays: &Path, accel: AccelKind) -> Result<()> {
             .map(|t| t.parse::<f32>())
             .collect::<std::result::Result<_, _>>()
             .map_err(|e| bad(anyhow!("{}:{}: {e}", rays.display(), n + 1)))?;
-        if v.len() != 6 || v.iter().any(|x| !x.is_finite()) {
+        if !(6..=7).contains(&v.len()) || v.iter().any(|x| !x.is_finite()) {
             return Err(bad(anyhow!(
-                "{}:{}: expected 6 finite numbers `ox oy oz dx dy dz`, found `{text}`",
+                "{}:{}: expected 6 or 7 finite numbers `ox oy oz dx dy dz [time]`, found `{text}`",
                 rays.display(),
                 n + 1
             )));
@@ -461,7 +462,7 @@ fn probe_command(path: &Path, rays: &Path, accel: AccelKind) -> Result<()> {
         if dir == Vec3::ZERO {
             return Err(bad(anyhow!("{}:{}: the direction is zero", rays.display(), n + 1)));
         }
-        let ray = Ray::new(Vec3::new(v[0], v[1], v[2]), dir);
+        let ray = Ray::new(Vec3::new(v[0], v[1], v[2]), dir).at_time(v.get(6).copied().unwrap_or(0.0));
         let record = match scene.intersect(&ray, &mut stats) {
             Some(hit) => {
                 let si = scene.surface(&ray, hit);

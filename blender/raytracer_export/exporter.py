@@ -214,7 +214,7 @@ class SceneExporter:
             ctx.line(f"{geometry.SECTIONS[word]} {len(entries)}")
             for name, matrix, params, verts, desc, motion in entries:
                 geometry.write_primitive(ctx, word, name, matrix, params, verts)
-                geometry.write_motion(ctx, motion)
+                geometry.write_motion(ctx, motion, geometry.primitive_fold(word, params, verts))
                 materials.write_material(ctx, desc)
         meshes = sorted(self.meshes, key=lambda e: e[0])
         ctx.line(f"MESHES {len(meshes)}")

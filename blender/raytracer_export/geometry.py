@@ -202,11 +202,37 @@ def _euler_xyz(r):
     return (math.atan2(-r[1][2], r[1][1]), math.atan2(-r[2][0], cy), 0.0)
 
 
-def write_motion(ctx, motion):
+def write_motion(ctx, motion, fold=None):
+    """``matrix_t0``/``matrix_t1``: the world matrices at shutter open and close, times
+    ``fold`` (the canonical shape's placement in object space) for analytic primitives, so
+    that they map what the entry describes to world as ``matrix`` does."""
     if motion is not None:
+        fold = Matrix.Identity(4) if fold is None else fold
         ctx.line("motion_blur", True)
-        ctx.matrix("matrix_t0", motion[0])
-        ctx.matrix("matrix_t1", motion[1])
+        ctx.matrix("matrix_t0", motion[0] @ fold)
+        ctx.matrix("matrix_t1", motion[1] @ fold)
+
+
+def primitive_fold(word, params, vertices_obj):
+    """The canonical shape in object space: the primitive's size where the canonical shape
+    is unit sized; for a plane, the square [-1, 1]^2 (z = 0) onto its four vertices, with
+    the corner roles the renderer gives the plane's ``points``."""
+    if word == "sphere":
+        return Matrix.Diagonal((params["radius"],) * 3 + (1.0,))
+    if word == "cube":
+        return Matrix.Diagonal(params["half"] + (1.0,))
+    if word == "plane":
+        v = [_vec(p) for p in vertices_obj]
+        size = max((v[1] - v[0]).length, (v[2] - v[0]).length, 1e-30)
+        if (v[1] + v[2] - v[0] - v[3]).length <= 1e-4 * size:
+            p0, p1, p2 = v[0], v[1], v[2]
+        else:
+            p0, p1, p2 = v[0], v[1], v[3]
+        x, y = 0.5 * (p1 - p0), 0.5 * (p2 - p0)
+        z, c = x.cross(y).normalized(), 0.5 * (p1 + p2)
+        return Matrix(((x[0], y[0], z[0], c[0]), (x[1], y[1], z[1], c[1]),
+                       (x[2], y[2], z[2], c[2]), (0.0, 0.0, 0.0, 1.0)))
+    return Matrix.Identity(4)
 
 
 def write_primitive(ctx, word, name, matrix_world, params, vertices_obj):
@@ -218,13 +244,7 @@ def write_primitive(ctx, word, name, matrix_world, params, vertices_obj):
         ctx.line("visible", True)
         return
     # Fold the primitive's size into the transform where the canonical shape is unit sized.
-    if word == "sphere":
-        fold = Matrix.Diagonal((params["radius"],) * 3 + (1.0,))
-    elif word == "cube":
-        fold = Matrix.Diagonal(params["half"] + (1.0,))
-    else:
-        fold = Matrix.Identity(4)
-    m = matrix_world @ fold
+    m = matrix_world @ primitive_fold(word, params, vertices_obj)
     loc, rot, scale = _trs(m)
     ctx.line("translation" if word == "cube" else "location", *loc)
     ctx.line("rotation", *rot)
