@@ -85,3 +85,47 @@ fn spawned_rays_do_not_hit_their_own_surface() {
         assert!(checked > 1000);
     }
 }
+
+/// With moving objects (a sphere and a mesh under motion blur) the image still does not
+/// depend on the thread count, for the per-sample stream and for the Sobol path tracer.
+#[test]
+fn moving_scene_does_not_depend_on_thread_count() {
+    // shutter matrices: scale k, turned by rz about z, at (x, 0, 0.5)
+    let m = |x: f32, rz: f32, k: f32| {
+        let (c, s) = (k * rz.cos(), k * rz.sin());
+        format!("{c} {} 0 {x}\n{s} {c} 0 0\n0 0 {k} 0.5\n0 0 0 1\n", -s)
+    };
+    let text = format!(
+        "FORMAT raytracer 1\nSCENE_SETTINGS\nbackground_color 0.2 0.2 0.2\nmotion_blur 1\n\
+         CAMERAS 1\nname Camera\nlocation 0 -6 3\ngaze 0 1 -0.5\nup 0 0 1\nfocal 35\nsensor 36 24\nresolution 64 36\nclip_start 0.1\nclip_end 100\n\
+         LIGHTS 1\nname L\nlocation 2 -2 5\nintensity 500\nlight_type POINT\nshadow_soft_size 0.5\n\
+         SPHERES 1\nname Ball\nlocation 0 0 0.5\nscale 0.5 0.5 0.5\nmotion_blur 1\nmatrix_t0\n{}matrix_t1\n{}\
+         PLANES 1\nname Floor\npoints 4\n-9 -9 0\n9 -9 0\n-9 9 0\n9 9 0\n\
+         MESHES 1\nname Tet\nmatrix\n{}motion_blur 1\nmatrix_t0\n{}matrix_t1\n{}\
+         vertices 4\n0 0 0.8\n0.7 0 -0.4\n-0.4 0.6 -0.4\n-0.4 -0.6 -0.4\nfaces 4\n0 1 2\n0 2 3\n0 3 1\n1 3 2\n",
+        m(-1.5, 0.0, 0.5),
+        m(-0.5, 0.0, 0.5),
+        m(1.5, 0.0, 1.0),
+        m(1.5, 0.0, 1.0),
+        m(2.0, 1.2, 1.0),
+    );
+    let parsed =
+        raytracer::scene::parse_str(&text, std::path::Path::new("moving.txt")).unwrap_or_else(|e| panic!("{e}"));
+    let scene = raytracer::scene::Scene::build(&parsed.desc, Default::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert!(scene.has_motion());
+    let camera = Camera::new(scene.camera(None).unwrap(), None);
+    for (kind, spp) in [(IntegratorKind::Whitted, 4), (IntegratorKind::Path, 8)] {
+        let integrator = Integrator::new(kind, &scene, 5).unwrap();
+        let settings = RenderSettings {
+            spp,
+            seed: 11,
+            ..Default::default()
+        };
+        let run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| render(&scene, &camera, &integrator, &settings, &|_| {}).0)
+        };
+        let one = run(1);
+        assert_eq!(one, run(2), "{kind:?}");
+    }
+}
