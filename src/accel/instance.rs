@@ -4,7 +4,7 @@
 //! here; their world-space triangles sit directly in the top-level BVH.
 
 use super::{AccelKind, Bvh, TraversalStats};
-use crate::math::{Aabb, Motion, Ray, Vec3};
+use crate::math::{Aabb, Motion, Ray, Transform, Vec3};
 use crate::shape::{intersect_triangle, Mesh, TriangleHit};
 
 /// An object-space triangle with its edges precomputed, as in the top level.
@@ -30,12 +30,15 @@ pub(super) struct MeshInstance {
     object_bounds: Aabb,
 }
 
-/// Where a ray meets an instance: the hit in object space and the local triangle.
+/// A triangle of an instance in world space at a ray's time, for the surface record.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct LocalHit {
-    pub hit: TriangleHit,
+pub(super) struct PlacedTriangle {
+    /// Barycentrics of the hit (weights of vertices 1 and 2).
+    pub b1: f32,
+    pub b2: f32,
     pub e1: Vec3,
     pub e2: Vec3,
+    /// Index in the mesh's triangle list.
     pub triangle: u32,
 }
 
@@ -80,18 +83,29 @@ impl MeshInstance {
         self.motion.swept_bounds(self.object_bounds)
     }
 
-    /// The nearest triangle hit below `t_max` of the world ray, at the ray's time. The
-    /// object-space direction is not renormalised, so `t` is the world distance.
+    /// The ray's origin and direction in object space at its time. The direction is not
+    /// renormalised, so distances along it are world distances.
     #[inline]
-    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<LocalHit> {
+    fn to_object(&self, ray: &Ray) -> (Vec3, Vec3) {
         let to_object = self.motion.to_object_at(ray.time);
-        let o = to_object.transform_point3(ray.origin);
-        let d = to_object.transform_vector3(ray.dir);
-        let test = |i: u32, t_max: f32| {
-            let tri = &self.tris[i as usize];
-            intersect_triangle(o, d, t_max, tri.v0, tri.e1, tri.e2)
-        };
-        let found = match &self.bvh {
+        (
+            to_object.transform_point3(ray.origin),
+            to_object.transform_vector3(ray.dir),
+        )
+    }
+
+    #[inline(always)]
+    fn test(&self, o: Vec3, d: Vec3, i: u32, t_max: f32) -> Option<TriangleHit> {
+        let tri = &self.tris[i as usize];
+        intersect_triangle(o, d, t_max, tri.v0, tri.e1, tri.e2)
+    }
+
+    /// The nearest hit below `t_max` of the world ray at its time: the distance and the
+    /// instance's own index of the triangle (for [`MeshInstance::placed`]).
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, u32)> {
+        let (o, d) = self.to_object(ray);
+        match &self.bvh {
             Some(bvh) => {
                 // Node visits inside an instance are not counted in the render's statistics.
                 let mut stats = TraversalStats::default();
@@ -101,28 +115,54 @@ impl MeshInstance {
                     t_max,
                     time: ray.time,
                 };
-                bvh.closest(&local, &mut stats, |i, t_max| test(i, t_max).map(|h| h.t))
-                    .map(|(_, i)| i)
+                bvh.closest(&local, &mut stats, |i, t_max| self.test(o, d, i, t_max).map(|h| h.t))
             }
             None => {
                 let mut best = None;
                 let mut t_best = t_max;
                 for i in 0..self.tris.len() as u32 {
-                    if let Some(h) = test(i, t_best) {
+                    if let Some(h) = self.test(o, d, i, t_best) {
                         t_best = h.t;
-                        best = Some(i);
+                        best = Some((h.t, i));
                     }
                 }
                 best
             }
-        }?;
-        let tri = &self.tris[found as usize];
-        Some(LocalHit {
-            hit: test(found, f32::INFINITY)?,
-            e1: tri.e1,
-            e2: tri.e2,
+        }
+    }
+
+    /// Whether anything of the instance blocks the world ray below `t_max` at its time.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        let (o, d) = self.to_object(ray);
+        match &self.bvh {
+            Some(bvh) => {
+                let mut stats = TraversalStats::default();
+                let local = Ray {
+                    origin: o,
+                    dir: d,
+                    t_max,
+                    time: ray.time,
+                };
+                bvh.any(&local, &mut stats, |i, t_max| self.test(o, d, i, t_max).is_some())
+            }
+            None => (0..self.tris.len() as u32).any(|i| self.test(o, d, i, t_max).is_some()),
+        }
+    }
+
+    /// Triangle `local` (as [`MeshInstance::intersect`] numbers it) placed at the ray's time
+    /// by `xf`, with the ray's barycentrics on it.
+    pub fn placed(&self, ray: &Ray, local: u32, xf: &Transform) -> PlacedTriangle {
+        let (o, d) = (xf.point_to_object(ray.origin), xf.vector_to_object(ray.dir));
+        let h = self.test(o, d, local, f32::INFINITY);
+        let tri = &self.tris[local as usize];
+        PlacedTriangle {
+            b1: h.map_or(0.0, |h| h.b1),
+            b2: h.map_or(0.0, |h| h.b2),
+            e1: xf.vector_to_world(tri.e1),
+            e2: xf.vector_to_world(tri.e2),
             triangle: tri.triangle,
-        })
+        }
     }
 }
 
@@ -130,7 +170,7 @@ impl MeshInstance {
 mod tests {
     use super::super::{Accel, SplitMethod};
     use super::*;
-    use crate::math::{Mat4, Transform};
+    use crate::math::Mat4;
     use crate::shape::{MeshMotion, Object, Owner, Shape, Sphere};
     use glam::Quat;
 

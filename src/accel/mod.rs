@@ -48,6 +48,9 @@ pub enum Primitive {
 pub struct Hit {
     pub t: f32,
     pub prim: u32,
+    /// For a moving mesh ([`Primitive::Instance`]), which of its triangles (the instance's
+    /// own numbering); 0 otherwise.
+    pub sub: u32,
 }
 
 #[derive(Clone, Debug)]
@@ -128,31 +131,48 @@ impl Accel {
         self.prims.len()
     }
 
+    /// The primitive's hit distance below `t_max`; a moving mesh's hit also sets `sub` to
+    /// its triangle (a later, closer hit of another primitive leaves a stale value, which
+    /// only an instance's hit reads).
     #[inline(always)]
-    fn test(&self, objects: &[Object], prim: u32, ray: &Ray, t_max: f32) -> Option<f32> {
+    fn test(&self, objects: &[Object], prim: u32, ray: &Ray, t_max: f32, sub: &mut u32) -> Option<f32> {
         match self.prims[prim as usize] {
             Primitive::Triangle { v0, e1, e2, .. } => {
                 intersect_triangle(ray.origin, ray.dir, t_max, v0, e1, e2).map(|h| h.t)
             }
             Primitive::Object(i) => objects[i as usize].intersect(ray, t_max),
-            Primitive::Instance(i) => self.instances[i as usize].intersect(ray, t_max).map(|h| h.hit.t),
+            Primitive::Instance(i) => self.instances[i as usize].intersect(ray, t_max).map(|(t, local)| {
+                *sub = local;
+                t
+            }),
+        }
+    }
+
+    /// Whether the primitive blocks the ray below `t_max` (an any-hit query inside a moving
+    /// mesh).
+    #[inline(always)]
+    fn occludes(&self, objects: &[Object], prim: u32, ray: &Ray, t_max: f32) -> bool {
+        match self.prims[prim as usize] {
+            Primitive::Instance(i) => self.instances[i as usize].occluded(ray, t_max),
+            _ => self.test(objects, prim, ray, t_max, &mut 0).is_some(),
         }
     }
 
     /// The closest hit along `ray` within `(0, ray.t_max)`.
     pub fn intersect(&self, objects: &[Object], ray: &Ray, stats: &mut TraversalStats) -> Option<Hit> {
+        let mut sub = 0;
         match &self.bvh {
             Some(bvh) => bvh
-                .closest(ray, stats, |p, t_max| self.test(objects, p, ray, t_max))
-                .map(|(t, prim)| Hit { t, prim }),
+                .closest(ray, stats, |p, t_max| self.test(objects, p, ray, t_max, &mut sub))
+                .map(|(t, prim)| Hit { t, prim, sub }),
             None => {
                 let mut best: Option<Hit> = None;
                 let mut t_max = ray.t_max;
                 for p in 0..self.prims.len() as u32 {
                     stats.intersection_tests += 1;
-                    if let Some(t) = self.test(objects, p, ray, t_max) {
+                    if let Some(t) = self.test(objects, p, ray, t_max, &mut sub) {
                         t_max = t;
-                        best = Some(Hit { t, prim: p });
+                        best = Some(Hit { t, prim: p, sub });
                     }
                 }
                 best
@@ -163,10 +183,10 @@ impl Accel {
     /// Whether anything blocks `ray` within `(0, ray.t_max)`.
     pub fn occluded(&self, objects: &[Object], ray: &Ray, stats: &mut TraversalStats) -> bool {
         match &self.bvh {
-            Some(bvh) => bvh.any(ray, stats, |p, t_max| self.test(objects, p, ray, t_max).is_some()),
+            Some(bvh) => bvh.any(ray, stats, |p, t_max| self.occludes(objects, p, ray, t_max)),
             None => (0..self.prims.len() as u32).any(|p| {
                 stats.intersection_tests += 1;
-                self.test(objects, p, ray, ray.t_max).is_some()
+                self.occludes(objects, p, ray, ray.t_max)
             }),
         }
     }
@@ -222,17 +242,10 @@ impl Accel {
             Primitive::Instance(i) => {
                 let inst = &self.instances[i as usize];
                 let xf = inst.motion.transform_at(ray.time);
-                let (b, e1, e2, triangle) = match inst.intersect(ray, f32::INFINITY) {
-                    Some(l) => ((l.hit.b1, l.hit.b2), l.e1, l.e2, l.triangle),
-                    None => {
-                        // Not reached for a hit the query returned; any triangle keeps it total.
-                        let [a, b, c] = meshes[inst.mesh as usize].triangle(0);
-                        ((0.0, 0.0), b - a, c - a, 0)
-                    }
-                };
-                let (e1, e2) = (xf.vector_to_world(e1), xf.vector_to_world(e2));
+                let tri = inst.placed(ray, hit.sub, &xf);
                 let m = &meshes[inst.mesh as usize];
-                triangle_surface(m, ray, hit.t, b, e1, e2, inst.mesh, triangle, Some(&xf))
+                let b = (tri.b1, tri.b2);
+                triangle_surface(m, ray, hit.t, b, tri.e1, tri.e2, inst.mesh, tri.triangle, Some(&xf))
             }
         }
     }

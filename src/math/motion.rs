@@ -66,17 +66,37 @@ impl Decomposed {
     }
 }
 
-/// Cycles' `quat_interpolate` (CPU): slerp, or normalised lerp for nearly equal rotations.
-/// The quaternions must already be in the same hemisphere.
-fn quat_interpolate(q0: Quat, q1: Quat, t: f32) -> Quat {
-    let cos = q0.dot(q1);
-    if cos > 0.9995 {
-        return Quat::from_vec4(Vec4::from(q0).lerp(Vec4::from(q1), t)).normalize();
+/// Cycles' `quat_interpolate` (CPU) with its angle and perpendicular precomputed (the
+/// optimisation its comment suggests): slerp, or normalised lerp for nearly equal rotations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum QuatPath {
+    Nlerp(Vec4, Vec4),
+    /// `q0`, the unit quaternion perpendicular to it towards `q1`, and their angle.
+    Slerp(Vec4, Vec4, f32),
+}
+
+impl QuatPath {
+    /// The quaternions must already be in the same hemisphere.
+    fn new(q0: Quat, q1: Quat) -> QuatPath {
+        let cos = q0.dot(q1);
+        if cos > 0.9995 {
+            return QuatPath::Nlerp(q0.into(), q1.into());
+        }
+        let theta = cos.clamp(-1.0, 1.0).acos();
+        let perp = (Vec4::from(q1) - Vec4::from(q0) * cos).normalize();
+        QuatPath::Slerp(q0.into(), perp, theta)
     }
-    let theta = cos.clamp(-1.0, 1.0).acos();
-    let perp = Quat::from_vec4((Vec4::from(q1) - Vec4::from(q0) * cos).normalize());
-    let a = theta * t;
-    Quat::from_vec4(Vec4::from(q0) * a.cos() + Vec4::from(perp) * a.sin())
+
+    #[inline]
+    fn at(&self, t: f32) -> Quat {
+        match *self {
+            QuatPath::Nlerp(a, b) => Quat::from_vec4(a.lerp(b, t).normalize()),
+            QuatPath::Slerp(a, perp, theta) => {
+                let (sin, cos) = (theta * t).sin_cos();
+                Quat::from_vec4(a * cos + perp * sin)
+            }
+        }
+    }
 }
 
 /// The motion of one object over the shutter: its object-to-world matrix at any time
@@ -84,6 +104,7 @@ fn quat_interpolate(q0: Quat, q1: Quat, t: f32) -> Quat {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Motion {
     steps: [Decomposed; 2],
+    rotation: QuatPath,
 }
 
 impl Motion {
@@ -106,15 +127,19 @@ impl Motion {
         if a.rotation.dot(b.rotation) < 0.0 {
             b.rotation = -b.rotation;
         }
-        Some(Motion { steps: [a, b] })
+        Some(Motion {
+            steps: [a, b],
+            rotation: QuatPath::new(a.rotation, b.rotation),
+        })
     }
 
+    #[inline]
     fn decomposed_at(&self, t: f32) -> (Vec3, Quat, Mat3) {
         let [a, b] = &self.steps;
         let s = |x: Vec3, y: Vec3| x + (y - x) * t;
         (
             s(a.translation, b.translation),
-            quat_interpolate(a.rotation, b.rotation, t),
+            self.rotation.at(t),
             Mat3::from_cols(
                 s(a.scale.x_axis, b.scale.x_axis),
                 s(a.scale.y_axis, b.scale.y_axis),
