@@ -158,7 +158,9 @@ fn render_pass(
     stats
 }
 
-#[inline]
+// Not inlined into the tile loop: when it was (after the motion-blur changes grew its
+// callees), the normals integrator on an 80k-triangle mesh lost 7% and Whitted 4%.
+#[inline(never)]
 #[allow(clippy::too_many_arguments)]
 fn render_pixel(
     scene: &Scene,

@@ -101,8 +101,10 @@ impl MeshInstance {
     }
 
     /// The nearest hit below `t_max` of the world ray at its time: the distance and the
-    /// instance's own index of the triangle (for [`MeshInstance::placed`]).
-    #[inline]
+    /// instance's own index of the triangle (for [`MeshInstance::placed`]). Out of line:
+    /// the top-level traversal loop of static scenes stays as compact as before.
+    #[cold]
+    #[inline(never)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, u32)> {
         let (o, d) = self.to_object(ray);
         match &self.bvh {
@@ -132,7 +134,8 @@ impl MeshInstance {
     }
 
     /// Whether anything of the instance blocks the world ray below `t_max` at its time.
-    #[inline]
+    #[cold]
+    #[inline(never)]
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
         let (o, d) = self.to_object(ray);
         match &self.bvh {

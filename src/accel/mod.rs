@@ -239,15 +239,22 @@ impl Accel {
                 let b = h.map_or((0.0, 0.0), |h| (h.b1, h.b2));
                 triangle_surface(&meshes[mesh as usize], ray, hit.t, b, e1, e2, mesh, triangle, None)
             }
-            Primitive::Instance(i) => {
-                let inst = &self.instances[i as usize];
-                let xf = inst.motion.transform_at(ray.time);
-                let tri = inst.placed(ray, hit.sub, &xf);
-                let m = &meshes[inst.mesh as usize];
-                let b = (tri.b1, tri.b2);
-                triangle_surface(m, ray, hit.t, b, tri.e1, tri.e2, inst.mesh, tri.triangle, Some(&xf))
-            }
+            Primitive::Instance(i) => self.instance_surface(meshes, i, ray, hit),
         }
+    }
+}
+
+impl Accel {
+    /// The surface record of a hit on a moving mesh (out of line, to keep it out of the
+    /// static meshes' path).
+    #[inline(never)]
+    fn instance_surface(&self, meshes: &[Mesh], i: u32, ray: &Ray, hit: Hit) -> SurfaceInteraction {
+        let inst = &self.instances[i as usize];
+        let xf = inst.motion.transform_at(ray.time);
+        let tri = inst.placed(ray, hit.sub, &xf);
+        let m = &meshes[inst.mesh as usize];
+        let b = (tri.b1, tri.b2);
+        triangle_surface(m, ray, hit.t, b, tri.e1, tri.e2, inst.mesh, tri.triangle, Some(&xf))
     }
 }
 
@@ -255,7 +262,7 @@ impl Accel {
 /// world-space edges. `placement` is the transform of a moving mesh at the ray's time
 /// (its normals are in object space); static meshes are in world space already.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn triangle_surface(
     m: &Mesh,
     ray: &Ray,

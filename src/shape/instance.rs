@@ -18,6 +18,17 @@ pub struct Object {
     pub face_uvs: Option<Box<[[Vec2; 4]; 6]>>,
 }
 
+/// Out of line, so the interpolation's code stays out of the static shapes' test in the
+/// top-level traversal loop.
+#[inline(never)]
+fn moving_ray_to_object(m: &Motion, ray: &Ray) -> (Vec3, Vec3) {
+    let to_object = m.to_object_at(ray.time);
+    (
+        to_object.transform_point3(ray.origin),
+        to_object.transform_vector3(ray.dir),
+    )
+}
+
 impl Object {
     /// Nearest hit distance along the world ray; `t` is shared between spaces because the
     /// object-space direction is not renormalised. A moving object is tested where it is
@@ -36,13 +47,7 @@ impl Object {
                 self.transform.point_to_object(ray.origin),
                 self.transform.vector_to_object(ray.dir),
             ),
-            Some(m) => {
-                let to_object = m.to_object_at(ray.time);
-                (
-                    to_object.transform_point3(ray.origin),
-                    to_object.transform_vector3(ray.dir),
-                )
-            }
+            Some(m) => moving_ray_to_object(m, ray),
         }
     }
 
