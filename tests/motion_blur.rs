@@ -213,3 +213,68 @@ fn secondary_rays_see_the_scene_at_their_camera_rays_time() {
         );
     }
 }
+
+/// Texture coordinates stay on a moving surface: the same surface point hit at different
+/// shutter times has the same Object coordinates (analytic shape) and the same frame-pose
+/// world point (mesh); equal shutter matrices make a static object there.
+#[test]
+fn texture_space_moves_with_the_object_and_equal_matrices_are_static() {
+    // the triangle moves along x at y = −3, z = −3 (beside the ball's path)
+    let mesh_rows = |x: f32| {
+        rows([
+            [1.0, 0.0, 0.0, x],
+            [0.0, 1.0, 0.0, -3.0],
+            [0.0, 0.0, 1.0, -3.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ])
+    };
+    let text = format!(
+        "FORMAT raytracer 1\nSCENE_SETTINGS\nmotion_blur 1\n\
+         CAMERAS 1\nname Camera\nlocation 0 0 10\ngaze 0 0 -1\nup 0 1 0\nresolution 8 8\n\
+         LIGHTS 0\nSPHERES 2\nname Ball\nmatrix\n{}motion_blur 1\nmatrix_t0\n{}matrix_t1\n{}\
+         name Still\nlocation 0 5 0\nmotion_blur 1\nmatrix_t0\n{}matrix_t1\n{}\
+         MESHES 1\nname Tri\nmatrix\n{}motion_blur 1\nmatrix_t0\n{}matrix_t1\n{}\
+         vertices 3\n-1 -1 0\n1 -1 0\n0 1 0\nfaces 1\n0 1 2\n",
+        translate_scale(0.0, R),
+        translate_scale(X0, R),
+        translate_scale(X1, R),
+        translate_scale(7.0, 2.0),
+        translate_scale(7.0, 2.0),
+        mesh_rows(0.0),
+        mesh_rows(-2.0),
+        mesh_rows(2.0),
+    );
+    let scene = build(&text);
+    assert!(scene.has_motion());
+    assert!(scene.objects[0].motion.is_some() && scene.meshes[0].motion.is_some());
+    // equal matrices: static at matrix_t0 (x = 7, radius 2), not at location (0, 5, 0)
+    let still = &scene.objects[1];
+    assert!(still.motion.is_none());
+    assert_eq!(still.transform.point_to_world(Vec3::ZERO), Vec3::new(7.0, 0.0, 0.0));
+    let mut st = TraversalStats::default();
+    let (mut ball, mut tri) = (Vec::new(), Vec::new());
+    for k in 0..9 {
+        let time = k as f32 / 9.0;
+        // straight down onto the ball's top at its position at `time`
+        let x = X0 + (X1 - X0) * time;
+        let ray = Ray::new(Vec3::new(x, 0.0, 10.0), -Vec3::Z).at_time(time);
+        let hit = scene.intersect(&ray, &mut st).expect("the ball's top");
+        let si = scene.surface(&ray, hit);
+        assert_eq!(scene.owner_name(si.owner), "Ball");
+        assert!((si.p.x - x).abs() < 1e-4 && (si.ns - Vec3::Z).length() < 1e-4, "{si:?}");
+        ball.push(scene.object_space(&si).0);
+        // and onto the triangle's point (0.2, 0.1) in object space, which moves from x −2 to 2
+        let ray = Ray::new(Vec3::new(0.2 - 2.0 + 4.0 * time, 0.1 - 3.0, 10.0), -Vec3::Z).at_time(time);
+        let Some(hit) = scene.intersect(&ray, &mut st) else {
+            panic!("no triangle hit at time {time}");
+        };
+        let si = scene.surface(&ray, hit);
+        assert_eq!(scene.owner_name(si.owner), "Tri");
+        tri.push(scene.object_space(&si).0);
+    }
+    for (b, t) in ball.iter().zip(&tri) {
+        assert!((*b - Vec3::Z).length() < 1e-4, "{b}");
+        // the frame pose: the matrix puts the point at (0.2, 0.1 − 3, −3)
+        assert!((*t - Vec3::new(0.2, -2.9, -3.0)).length() < 1e-4, "{t}");
+    }
+}

@@ -304,7 +304,15 @@ mod tests {
                         ..objects[i as usize].clone()
                     };
                     let t = o.intersect(&ray, f32::INFINITY).expect("static copy is hit");
-                    let (p, _) = o.local_surface(&ray, t);
+                    let (p, local) = o.local_surface(&ray, t);
+                    // UV and tangent too
+                    assert!((local.uv - s2.uv).length() < 1e-3, "{} vs {}", local.uv, s2.uv);
+                    let dpdu = xf.vector_to_world(local.dpdu);
+                    assert!(
+                        (dpdu - s2.dpdu).length() < 1e-3 * dpdu.length().max(1.0),
+                        "{dpdu} vs {}",
+                        s2.dpdu
+                    );
                     (t, xf.normal_to_world(p))
                 }
                 Owner::Mesh { mesh, triangle } => {

@@ -72,7 +72,7 @@ impl Scene {
                         name: o.name.clone(),
                         shape,
                         transform,
-                        motion: motion.map(Box::new),
+                        motion,
                         material,
                         face_uvs,
                     })
@@ -223,7 +223,7 @@ impl Materials<'_> {
 
 enum Geometry {
     /// A shape, its static transform (at the frame) and its motion over the shutter.
-    Shape(Shape, Transform, Option<Motion>),
+    Shape(Shape, Transform, Option<Box<Motion>>),
     Mesh(Mesh),
 }
 
@@ -276,7 +276,7 @@ fn object_geometry(o: &ObjectDesc, motion: Option<(Mat4, Mat4)>) -> Result<Geome
                 Transform::from_matrix(moving.matrix_at(0.5)).unwrap_or_default(),
             ),
         };
-        return Ok(Geometry::Shape(shape, frame, Some(moving)));
+        return Ok(Geometry::Shape(shape, frame, Some(Box::new(moving))));
     }
     let transform = || match o.matrix {
         Some(m) => Transform::from_matrix(m).map_err(singular),
