@@ -7,8 +7,9 @@
 //! surface by area and converts with the exact area stretch of its transform
 //! ([`area::area_stretch`]). Emission is two-sided, like Blender's Emission shader.
 //!
-//! Left to BSDF rays only: emission driven by a texture (not constant over the surface) and
-//! the torus (no uniform area sampler).
+//! Left to BSDF rays only: emission driven by a texture (not constant over the surface),
+//! the torus (no uniform area sampler) and objects that move during the shutter (their
+//! samples would have to follow the ray's time).
 
 pub mod area;
 
@@ -91,6 +92,9 @@ impl EmissiveSurfaces {
             let Some(radiance) = emission[o.material as usize] else {
                 continue;
             };
+            if o.motion.is_some() {
+                continue;
+            }
             let (Some(canonical_area), Some(area)) =
                 (area::canonical_area(&o.shape), area::world_area(&o.shape, &o.transform))
             else {
@@ -119,6 +123,9 @@ impl EmissiveSurfaces {
             let Some(radiance) = emission[m.material as usize] else {
                 continue;
             };
+            if m.motion.is_some() {
+                continue;
+            }
             let mut cdf = Vec::with_capacity(m.triangles.len());
             let mut acc = 0.0f64;
             for t in 0..m.triangles.len() {

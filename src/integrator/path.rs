@@ -7,7 +7,7 @@ use crate::bsdf::{BounceKind, Bsdf};
 use crate::emissive::EmissiveSurfaces;
 use crate::light::{Emitter, LightSample};
 use crate::lobe::{shade, ShadingContext};
-use crate::math::{offset_ray_origin, Frame, Ray, Vec3};
+use crate::math::{Frame, Ray, Vec3};
 use crate::sampler::PathRandom;
 use crate::sampling::power_heuristic;
 use crate::scene::Scene;
@@ -265,7 +265,7 @@ impl PathTracer {
                 }
                 st.throughput /= q;
             }
-            ray = Ray::new(offset_ray_origin(si.p, ng, wi), wi);
+            ray = si.spawn_ray(wi);
         }
         st.l
     }
@@ -484,24 +484,33 @@ impl PathTracer {
         if !shadows {
             return Some((fc, pdf));
         }
-        let t = self.transmittance(scene, si.p, ng, wi, dist, stats);
+        let t = self.transmittance(scene, si, wi, dist, stats);
         (t.max_element() > 0.0).then_some((fc * t, pdf))
     }
 
     /// What reaches `p` from distance `dist` along `wi`: 0 behind an opaque surface,
     /// the Transparent colour through transparent ones.
-    fn transmittance(&self, scene: &Scene, p: Vec3, ng: Vec3, wi: Vec3, dist: f32, stats: &mut RayStats) -> Vec3 {
-        let origin = offset_ray_origin(p, ng, wi);
+    fn transmittance(
+        &self,
+        scene: &Scene,
+        from: &SurfaceInteraction,
+        wi: Vec3,
+        dist: f32,
+        stats: &mut RayStats,
+    ) -> Vec3 {
+        let mut ray = from.spawn_ray(wi);
         // Aim at the light's point from the offset origin: along `wi` the segment would end
         // beside it, inside an emissive surface seen at an angle, which then shadows itself.
-        let (wi, mut remaining) = if dist.is_finite() {
-            let v = p + wi * dist - origin;
+        let mut remaining = if dist.is_finite() {
+            let v = from.p + wi * dist - ray.origin;
             let len = v.length();
-            (v / len, len * (1.0 - 1e-4))
+            ray.dir = v / len;
+            len * (1.0 - 1e-4)
         } else {
-            (wi, f32::INFINITY)
+            f32::INFINITY
         };
-        let mut ray = Ray::segment(origin, wi, remaining);
+        let wi = ray.dir;
+        ray.t_max = remaining;
         stats.rays += 1;
         if !self.any_transparent {
             return if scene.occluded(&ray, &mut stats.traversal) {
@@ -535,8 +544,7 @@ impl PathTracer {
                 return Vec3::ZERO;
             }
             remaining -= hit.t;
-            let n = if si.front_face { -si.ng } else { si.ng };
-            ray = Ray::segment(offset_ray_origin(si.p, n, wi), wi, remaining);
+            ray = si.spawn_segment(wi, remaining);
         }
         Vec3::ZERO
     }
