@@ -470,7 +470,14 @@ fn probe_command(path: &Path, rays: &Path, accel: AccelKind) -> Result<()> {
             }
             None => serde_json::json!({"hit": false}),
         };
-        writeln!(out, "{record}").map_err(other)?;
+        match writeln!(out, "{record}") {
+            // The reader has what it wanted (`probe … | head`): stop quietly, as Unix tools do.
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
+            r => r.map_err(other)?,
+        }
     }
-    out.flush().map_err(other)
+    match out.flush() {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.map_err(other),
+    }
 }

@@ -142,3 +142,31 @@ fn info_json_counts_and_stats_json() {
     assert_eq!(s["rays"], 96 * 54);
     assert_eq!(&std::fs::read(dir.join("t2.ppm")).unwrap()[..2], b"P6");
 }
+
+/// `raytracer probe … | head -1` is normal use: a reader that stops early is not an error.
+#[test]
+fn probe_stops_quietly_when_the_reader_closes_the_pipe() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let dir = out_dir("probe_pipe");
+    let rays = dir.join("rays.txt");
+    std::fs::write(&rays, "0 -10 1 0 1 0\n".repeat(200_000)).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_raytracer"))
+        .args([
+            "probe",
+            seed_scene("Test1").to_str().unwrap(),
+            "--rays",
+            rays.to_str().unwrap(),
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 64];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // Dropping the read end closes the pipe while probe still has lines to write.
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
+}
