@@ -177,8 +177,7 @@ fn render_pixel(
     let moving = scene.has_motion();
     let mut sum = Vec3::ZERO;
     for s in samples {
-        let mut rng = Rng::for_sample(x, y, s, settings.seed);
-        if integrator.uses_sobol() {
+        if let Integrator::Path(path) = integrator {
             // The filter, the lens, the shutter time (moving scenes) and the path take
             // successive Sobol dimensions.
             let mut sobol = Sobol::new(x, y, s, settings.seed);
@@ -192,9 +191,10 @@ fn render_pixel(
             if moving {
                 ray.time = sobol.next_f32();
             }
-            sum += integrator.li_sobol(scene, &ray, &mut sobol, &mut rng, stats);
+            sum += path.li(scene, &ray, &mut sobol, stats);
             continue;
         }
+        let mut rng = Rng::for_sample(x, y, s, settings.seed);
         // Strata need the final count; a time-limited render may stop early, so it jitters.
         let u = if settings.time_limit.is_some() && spp > 1 {
             rng.next_2d()

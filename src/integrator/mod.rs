@@ -10,7 +10,7 @@ pub use whitted::Whitted;
 
 use crate::accel::TraversalStats;
 use crate::math::{Ray, Vec3};
-use crate::sampler::{Rng, Sobol};
+use crate::sampler::Rng;
 use crate::scene::Scene;
 
 /// Which integrator `--integrator` names.
@@ -80,20 +80,6 @@ impl Integrator {
             Integrator::Normals(n) => n.li(scene, ray, rng, stats),
             Integrator::Whitted(w) => w.li(scene, ray, stats),
             Integrator::Path(p) => p.li(scene, ray, rng, stats),
-        }
-    }
-
-    /// Whether [`Integrator::li_sobol`] uses the low-discrepancy sampler.
-    pub fn uses_sobol(&self) -> bool {
-        matches!(self, Integrator::Path(_))
-    }
-
-    /// Like [`Integrator::li`], drawing the path tracer's numbers from `sobol`.
-    #[inline]
-    pub fn li_sobol(&self, scene: &Scene, ray: &Ray, sobol: &mut Sobol, rng: &mut Rng, stats: &mut RayStats) -> Vec3 {
-        match self {
-            Integrator::Path(p) => p.li(scene, ray, sobol, stats),
-            _ => self.li(scene, ray, rng, stats),
         }
     }
 }
