@@ -1,38 +1,21 @@
 //! Emissive objects and meshes as lights: next-event estimation of their surfaces against
 //! closed forms for a white diffuse floor, and the variance it saves over BSDF rays alone.
 
-use raytracer::camera::Camera;
-use raytracer::integrator::{Integrator, IntegratorKind};
+mod common;
+
+use common::render_path;
 use raytracer::math::Vec3;
-use raytracer::render::{render, RenderSettings};
-use raytracer::scene::{self, BuildOptions, Scene};
 use std::f64::consts::PI;
-use std::path::Path;
 
 const RES: u32 = 16;
 
-fn build(text: &str) -> Scene {
-    let parsed = scene::parse_str(text, Path::new("test.txt")).unwrap_or_else(|e| panic!("{e}"));
-    Scene::build(&parsed.desc, BuildOptions::default()).unwrap_or_else(|e| panic!("{e}"))
-}
-
 /// The pixels of a render (red channel; the scenes are grey).
 fn pixels(text: &str, spp: u32, seed: u64) -> Vec<f64> {
-    let scene = build(text);
-    let camera = Camera::new(scene.camera(None).unwrap(), Some((RES, RES)));
-    let integrator = Integrator::new(IntegratorKind::Path, &scene, 0).unwrap();
-    let (film, _) = render(
-        &scene,
-        &camera,
-        &integrator,
-        &RenderSettings {
-            spp,
-            seed,
-            ..Default::default()
-        },
-        &|_| {},
-    );
-    film.pixels.iter().map(|p| p.x as f64).collect()
+    render_path(text, RES, spp, seed)
+        .pixels
+        .iter()
+        .map(|p| p.x as f64)
+        .collect()
 }
 
 fn mean(v: &[f64]) -> f64 {

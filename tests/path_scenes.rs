@@ -1,36 +1,16 @@
 //! The path tracer on small analytic scenes: values against closed forms from the
 //! conventions doc (point light §1, world §5, glass §7.6, bounces and clamps §10).
 
-use raytracer::camera::Camera;
-use raytracer::integrator::{Integrator, IntegratorKind};
+mod common;
+
+use common::render_path;
 use raytracer::math::Vec3;
-use raytracer::render::{render, RenderSettings};
-use raytracer::scene::{self, BuildOptions, Scene};
-use std::path::Path;
 
 const RES: u32 = 16;
 
-fn build(text: &str) -> Scene {
-    let parsed = scene::parse_str(text, Path::new("test.txt")).unwrap_or_else(|e| panic!("{e}"));
-    Scene::build(&parsed.desc, BuildOptions::default()).unwrap_or_else(|e| panic!("{e}"))
-}
-
 /// Mean radiance over the whole (small) image.
 fn mean_radiance(text: &str, spp: u32) -> Vec3 {
-    let scene = build(text);
-    let camera = Camera::new(scene.camera(None).unwrap(), Some((RES, RES)));
-    let integrator = Integrator::new(IntegratorKind::Path, &scene, 0).unwrap();
-    let (film, _) = render(
-        &scene,
-        &camera,
-        &integrator,
-        &RenderSettings {
-            spp,
-            seed: 1,
-            ..Default::default()
-        },
-        &|_| {},
-    );
+    let film = render_path(text, RES, spp, 1);
     film.pixels.iter().copied().sum::<Vec3>() / film.pixels.len() as f32
 }
 

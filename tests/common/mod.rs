@@ -31,3 +31,25 @@ pub fn out_dir(test: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// Builds a scene written inline in a test.
+pub fn scene_from_text(text: &str) -> Scene {
+    let parsed = scene::parse_str(text, std::path::Path::new("test.txt")).unwrap_or_else(|e| panic!("{e}"));
+    Scene::build(&parsed.desc, BuildOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The path tracer's linear film of an inline scene at `res`×`res`.
+pub fn render_path(text: &str, res: u32, spp: u32, seed: u64) -> raytracer::film::Film {
+    use raytracer::camera::Camera;
+    use raytracer::integrator::{Integrator, IntegratorKind};
+    use raytracer::render::{render, RenderSettings};
+    let scene = scene_from_text(text);
+    let camera = Camera::new(scene.camera(None).unwrap(), Some((res, res)));
+    let integrator = Integrator::new(IntegratorKind::Path, &scene, 0).unwrap();
+    let settings = RenderSettings {
+        spp,
+        seed,
+        ..Default::default()
+    };
+    render(&scene, &camera, &integrator, &settings, &|_| {}).0
+}
