@@ -1,7 +1,7 @@
 """Node materials flattened into lobes, texture mapping, world, motion blur, frame."""
 
 import pytest
-from conftest import bpy, empty_scene, export
+from conftest import bpy, empty_scene, export, linear_keys
 
 import scene_reader
 
@@ -182,21 +182,9 @@ def _animated_scene():
     ob.keyframe_insert("location", frame=1)
     ob.location = (4, 0, 0)
     ob.keyframe_insert("location", frame=5)
-    _set_linear(ob)
+    linear_keys(ob)
     mesh_object("Cube_still", location=(0, 3, 0))
     return scene, ob
-
-
-def _set_linear(ob):
-    """Linear keys (Blender 5 moved F-curves into layered actions)."""
-    action = ob.animation_data.action
-    curves = getattr(action, "fcurves", None)
-    if curves is None or len(curves) == 0:
-        curves = [fc for layer in action.layers for strip in layer.strips
-                  for bag in strip.channelbags for fc in bag.fcurves]
-    for fc in curves:
-        for k in fc.keyframe_points:
-            k.interpolation = "LINEAR"
 
 
 def test_motion_blur_matrices(tmp_path):

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import bpy, empty_scene
+from conftest import bpy, empty_scene, linear_keys
 from mathutils import Vector
 
 import render_util as ru
@@ -37,24 +37,13 @@ DELTA = {"Sphere": 0.5 * SPHERE_DELTA, "Cube": 0.0, "Cube.Mirror": 0.0, "Plane":
 MOVING = {"Sphere", "Cube", "Cube.Mirror", "Plane", "Gem"}
 
 
-def _linear(ob):
-    action = ob.animation_data.action
-    curves = getattr(action, "fcurves", None)
-    if curves is None or len(curves) == 0:
-        curves = [fc for layer in action.layers for strip in layer.strips
-                  for bag in strip.channelbags for fc in bag.fcurves]
-    for fc in curves:
-        for k in fc.keyframe_points:
-            k.interpolation = "LINEAR"
-
-
 def _keys(ob, frame_a, frame_b, **values):
     """Keys at two frames: values are (at frame_a, at frame_b) per property."""
     for frame, i in ((frame_a, 0), (frame_b, 1)):
         for prop, pair in values.items():
             setattr(ob, prop, pair[i])
             ob.keyframe_insert(prop, frame=frame)
-    _linear(ob)
+    linear_keys(ob)
 
 
 def _add(op, name, data_name=None, **kwargs):

@@ -14,7 +14,7 @@ import bpy
 import numpy as np
 import pytest
 
-from conftest import ROOT, material, run
+from conftest import ROOT, linear_keys, material, run
 from test_path_vs_cycles import add_light, exr_pixels, new_scene
 
 W, H = 96, 48
@@ -25,24 +25,13 @@ FRAME = 5
 TOL_MAX, TOL_MEAN = 0.02, 0.005
 
 
-def _linear(ob):
-    action = ob.animation_data.action
-    curves = getattr(action, "fcurves", None)
-    if curves is None or len(curves) == 0:
-        curves = [fc for layer in action.layers for strip in layer.strips
-                  for bag in strip.channelbags for fc in bag.fcurves]
-    for fc in curves:
-        for k in fc.keyframe_points:
-            k.interpolation = "LINEAR"
-
-
 def _keys(ob, **values):
     """Keys at frames 4 and 6: values are (at 4, at 6) per property."""
     for frame, i in ((FRAME - 1, 0), (FRAME + 1, 1)):
         for prop, pair in values.items():
             setattr(ob, prop, pair[i])
             ob.keyframe_insert(prop, frame=frame)
-    _linear(ob)
+    linear_keys(ob)
 
 
 def build(shutter):
