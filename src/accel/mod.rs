@@ -201,6 +201,15 @@ impl Accel {
                 let p = xf.point_to_object(ray.origin) + xf.vector_to_object(ray.dir) * hit.t;
                 xf.normal_to_world(o.shape.normal(p))
             }
+            // A flat triangle's normal needs neither the hit's barycentrics nor the mesh.
+            Primitive::Triangle { e1, e2, mesh, .. } if meshes[mesh as usize].normals.is_empty() => {
+                let n = e1.cross(e2).normalize();
+                if meshes[mesh as usize].mirrored {
+                    -n
+                } else {
+                    n
+                }
+            }
             Primitive::Triangle { .. } | Primitive::Instance(_) => self.surface(objects, meshes, ray, hit).ns,
         }
     }
@@ -275,7 +284,9 @@ fn triangle_surface(
     placement: Option<&Transform>,
 ) -> SurfaceInteraction {
     let b0 = 1.0 - b1 - b2;
-    let [ia, ib, ic] = m.triangles[triangle as usize].map(|i| i as usize);
+    // Only smooth or UV-mapped meshes need the vertex indices: on a large flat mesh this
+    // load is a cache miss per hit.
+    let corners = || m.triangles[triangle as usize].map(|i| i as usize);
     let mut ng = e1.cross(e2).normalize();
     if m.mirrored {
         ng = -ng;
@@ -283,6 +294,7 @@ fn triangle_surface(
     let ns = if m.normals.is_empty() {
         ng
     } else {
+        let [ia, ib, ic] = corners();
         let n = m.normals[ia] * b0 + m.normals[ib] * b1 + m.normals[ic] * b2;
         let n = match placement {
             None => n,
@@ -298,6 +310,7 @@ fn triangle_surface(
     let (uv, (dpdu, dpdv)) = if m.uvs.is_empty() {
         (Vec2::new(b1, b2), (e1, e2))
     } else {
+        let [ia, ib, ic] = corners();
         let (ua, ub, uc) = (m.uvs[ia], m.uvs[ib], m.uvs[ic]);
         (ua * b0 + ub * b1 + uc * b2, triangle_tangents(e1, e2, ub - ua, uc - ua))
     };
@@ -349,6 +362,32 @@ mod tests {
             motion: None,
             material: 0,
             face_uvs: None,
+        }
+    }
+
+    /// The shortcut for flat triangles gives the normal of the full surface record.
+    #[test]
+    fn flat_triangle_shading_normal_matches_the_surface() {
+        for mirrored in [false, true] {
+            let mesh = Mesh {
+                name: "tri".into(),
+                positions: vec![
+                    Vec3::new(-1.0, -1.0, 0.5),
+                    Vec3::new(2.0, -1.0, 0.0),
+                    Vec3::new(-1.0, 2.0, 0.2),
+                ],
+                triangles: vec![[0, 1, 2]],
+                mirrored,
+                ..Default::default()
+            };
+            let meshes = vec![mesh];
+            let accel = Accel::build(&[], &meshes, AccelKind::Bvh(SplitMethod::Sah));
+            let ray = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
+            let mut st = TraversalStats::default();
+            let hit = accel.intersect(&[], &ray, &mut st).expect("hits the triangle");
+            let fast = accel.shading_normal(&[], &meshes, &ray, hit);
+            let full = accel.surface(&[], &meshes, &ray, hit).ns;
+            assert!((fast - full).length() < 1e-6, "{fast} vs {full}");
         }
     }
 
