@@ -216,7 +216,40 @@ impl Accel {
 
     /// Builds the full surface record of a hit found by [`Accel::intersect`].
     pub fn surface(&self, objects: &[Object], meshes: &[Mesh], ray: &Ray, hit: Hit) -> SurfaceInteraction {
+        self.surface_for(objects, meshes, ray, hit, &[])
+    }
+
+    /// [`Accel::surface`], skipping the UV and tangents of analytic objects whose material
+    /// index is `false` in `uses_uv` (materials beyond the slice get them): without a
+    /// texture or bump map nothing reads them, and a sphere's UV costs an atan2 and an asin.
+    pub fn surface_for(
+        &self,
+        objects: &[Object],
+        meshes: &[Mesh],
+        ray: &Ray,
+        hit: Hit,
+        uses_uv: &[bool],
+    ) -> SurfaceInteraction {
         match self.prims[hit.prim as usize] {
+            Primitive::Object(i) if !uses_uv.get(objects[i as usize].material as usize).unwrap_or(&true) => {
+                let o = &objects[i as usize];
+                let xf = o.transform_at(ray.time);
+                let p_obj = xf.point_to_object(ray.origin) + xf.vector_to_object(ray.dir) * hit.t;
+                let ng = xf.normal_to_world(o.shape.normal(p_obj));
+                SurfaceInteraction {
+                    t: hit.t,
+                    p: ray.at(hit.t),
+                    ng,
+                    ns: ng,
+                    uv: Vec2::ZERO,
+                    dpdu: Vec3::ZERO,
+                    dpdv: Vec3::ZERO,
+                    front_face: ray.dir.dot(ng) < 0.0,
+                    material: o.material,
+                    owner: Owner::Object(i),
+                    time: ray.time,
+                }
+            }
             Primitive::Object(i) => {
                 let o = &objects[i as usize];
                 let (p_obj, local) = o.local_surface(ray, hit.t);

@@ -46,6 +46,9 @@ pub struct Scene {
     accel: Accel,
     /// Some object or mesh moves during the shutter: camera rays then draw a time.
     moving: bool,
+    /// Per material: whether shading reads the surface's UV and tangents (a texture or a
+    /// bump map); hits on other materials skip computing them.
+    uses_uv: Vec<bool>,
 }
 
 impl Scene {
@@ -108,6 +111,11 @@ impl Scene {
             lights: desc.lights.iter().map(SceneLight::from_desc).collect(),
             objects,
             meshes,
+            uses_uv: materials
+                .list
+                .iter()
+                .map(|m| m.texture.is_some() || m.bump.is_some())
+                .collect(),
             materials: materials.list,
             images: materials.cache.images,
             accel,
@@ -166,7 +174,8 @@ impl Scene {
 
     #[inline]
     pub fn surface(&self, ray: &Ray, hit: Hit) -> SurfaceInteraction {
-        self.accel.surface(&self.objects, &self.meshes, ray, hit)
+        self.accel
+            .surface_for(&self.objects, &self.meshes, ray, hit, &self.uses_uv)
     }
 
     /// The hit point in its object's space with that object's bounds (for Object and
