@@ -338,14 +338,10 @@ impl Emitter {
                 spot,
                 ..
             } => {
-                let Some((wi, d)) = toward(position, p) else {
+                // None inside the light, which sends nothing inwards.
+                let Some((wi, d, f)) = sphere_seen_from(position, radius, spot, p) else {
                     return 0.0;
                 };
-                if d <= radius {
-                    // Inside the light, which sends nothing inwards.
-                    return 0.0;
-                }
-                let f = spot.map_or(1.0, |(axis, c, b)| spot_falloff(-wi.dot(axis), c, b));
                 lum(radiance) * PI * radius * radius * f * facing(wi, radius / d) / (d * d + radius * radius)
             }
             Emitter::Sun {

@@ -83,15 +83,17 @@ impl MeshInstance {
         self.motion.swept_bounds(self.object_bounds)
     }
 
-    /// The ray's origin and direction in object space at its time. The direction is not
+    /// The ray in object space at its time, limited to `t_max`. The direction is not
     /// renormalised, so distances along it are world distances.
     #[inline]
-    fn to_object(&self, ray: &Ray) -> (Vec3, Vec3) {
+    fn to_object(&self, ray: &Ray, t_max: f32) -> Ray {
         let to_object = self.motion.to_object_at(ray.time);
-        (
-            to_object.transform_point3(ray.origin),
-            to_object.transform_vector3(ray.dir),
-        )
+        Ray {
+            origin: to_object.transform_point3(ray.origin),
+            dir: to_object.transform_vector3(ray.dir),
+            t_max,
+            time: ray.time,
+        }
     }
 
     #[inline(always)]
@@ -106,17 +108,12 @@ impl MeshInstance {
     #[cold]
     #[inline(never)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, u32)> {
-        let (o, d) = self.to_object(ray);
+        let local = self.to_object(ray, t_max);
+        let (o, d) = (local.origin, local.dir);
         match &self.bvh {
             Some(bvh) => {
                 // Node visits inside an instance are not counted in the render's statistics.
                 let mut stats = TraversalStats::default();
-                let local = Ray {
-                    origin: o,
-                    dir: d,
-                    t_max,
-                    time: ray.time,
-                };
                 bvh.closest(&local, &mut stats, |i, t_max| self.test(o, d, i, t_max).map(|h| h.t))
             }
             None => {
@@ -137,18 +134,12 @@ impl MeshInstance {
     #[cold]
     #[inline(never)]
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
-        let (o, d) = self.to_object(ray);
+        let local = self.to_object(ray, t_max);
+        let (o, d) = (local.origin, local.dir);
         match &self.bvh {
-            Some(bvh) => {
-                let mut stats = TraversalStats::default();
-                let local = Ray {
-                    origin: o,
-                    dir: d,
-                    t_max,
-                    time: ray.time,
-                };
-                bvh.any(&local, &mut stats, |i, t_max| self.test(o, d, i, t_max).is_some())
-            }
+            Some(bvh) => bvh.any(&local, &mut TraversalStats::default(), |i, t_max| {
+                self.test(o, d, i, t_max).is_some()
+            }),
             None => (0..self.tris.len() as u32).any(|i| self.test(o, d, i, t_max).is_some()),
         }
     }

@@ -5,7 +5,7 @@
 use super::RayStats;
 use crate::bsdf::{BounceKind, Bsdf};
 use crate::emissive::EmissiveSurfaces;
-use crate::light::{Emitter, LightSample};
+use crate::light::LightSample;
 use crate::lobe::{shade, ShadingContext};
 use crate::math::{Frame, Ray, Vec3};
 use crate::sampler::PathRandom;
@@ -51,10 +51,10 @@ impl Counts {
     }
 }
 
-/// Up to this many lights (lamps and emissive surfaces together), each vertex picks the one light it samples by the lights'
-/// importance there ([`Emitter::importance`], like the leaves of Cycles' light tree): a light
-/// behind the surface is never picked. Beyond, one is picked by power alone, which costs
-/// nothing per vertex.
+/// Up to this many lights (lamps and emissive surfaces together), each vertex picks the one
+/// light it samples by the lights' importance there ([`crate::light::Emitter::importance`],
+/// like the leaves of Cycles' light tree): a light behind the surface is never picked.
+/// Beyond, one is picked by power alone, which costs nothing per vertex.
 const LOCAL_SELECTION_MAX: usize = 64;
 /// Russian roulette starts at this vertex.
 const RR_DEPTH: u32 = 3;
@@ -95,13 +95,6 @@ fn clamp_mean(l: Vec3, limit: f32) -> Vec3 {
 struct Shaded {
     p: Vec3,
     n: Option<Vec3>,
-}
-
-impl Shaded {
-    #[inline]
-    fn importance(&self, e: &Emitter) -> f32 {
-        e.importance(self.p, self.n)
-    }
 }
 
 /// The state of one path between vertices.
@@ -365,7 +358,7 @@ impl PathTracer {
     #[inline]
     fn importance(&self, scene: &Scene, k: usize, at: Shaded) -> f32 {
         match scene.lights.get(k) {
-            Some(l) => at.importance(&l.emitter),
+            Some(l) => l.emitter.importance(at.p, at.n),
             None => self.emissive.emitters[k - scene.lights.len()].importance(at.p, at.n),
         }
     }
