@@ -1,6 +1,7 @@
 //! The image being rendered: linear radiance per pixel in f32, encoded only when written.
 
 use crate::math::Vec3;
+use rayon::prelude::*;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
@@ -15,10 +16,13 @@ pub struct Film {
 
 impl Film {
     pub fn new(width: u32, height: u32) -> Self {
+        // Filled in parallel: a 1080p film is 25 MB, and writing it (page faults included)
+        // from one thread took 6 ms, a fifth of a normals render.
+        let n = width as usize * height as usize;
         Film {
             width,
             height,
-            pixels: vec![Vec3::ZERO; width as usize * height as usize],
+            pixels: (0..n).into_par_iter().map(|_| Vec3::ZERO).collect(),
             display_referred: false,
         }
     }

@@ -2,10 +2,11 @@
 //! samples from their own deterministic stream, so the result is the same for any number
 //! of threads.
 
+use crate::accel::{CoherentScratch, Hit};
 use crate::camera::Camera;
 use crate::film::Film;
 use crate::integrator::{Integrator, RayStats};
-use crate::math::{Vec2, Vec3};
+use crate::math::{Ray, Vec2, Vec3};
 use crate::sampler::{pixel_offset, shutter_time, PathRandom, Rng, Sobol};
 use crate::sampling::sample_blackman_harris;
 use crate::scene::Scene;
@@ -103,7 +104,8 @@ pub fn render(
     )
 }
 
-/// Adds the sum of samples `samples` of every pixel to `film`, tile by tile in parallel.
+/// Adds samples `samples` of every pixel to `film`: bands of [`TILE`] rows in parallel,
+/// each written in place tile by tile.
 fn render_pass(
     scene: &Scene,
     camera: &Camera,
@@ -114,70 +116,103 @@ fn render_pass(
     progress: &(dyn Fn(u64) + Sync),
 ) -> RayStats {
     let (w, h) = (camera.width, camera.height);
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
-        .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
-        .collect();
     let done = AtomicU64::new(0);
     // Samples of earlier passes, and samples per pixel in this one.
     let base = samples.start as u64 * w as u64 * h as u64;
     let per_pixel = samples.len() as u64;
-    let results: Vec<(Vec<Vec3>, RayStats)> = tiles
-        .par_iter()
-        .map(|&(x0, y0)| {
-            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+    let pass = Pass {
+        scene,
+        camera,
+        integrator,
+        settings,
+        samples,
+        moving: scene.has_motion(),
+    };
+    film.pixels
+        .par_chunks_mut((w * TILE) as usize)
+        .enumerate()
+        .map(|(band, rows)| {
+            let ys = band as u32 * TILE..((band as u32 + 1) * TILE).min(h);
             let mut stats = RayStats::default();
-            let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    out.push(render_pixel(
-                        scene,
-                        camera,
-                        integrator,
-                        settings,
-                        samples.clone(),
-                        x,
-                        y,
-                        &mut stats,
-                    ));
-                }
+            let mut batch = Batch::default();
+            for x0 in (0..w).step_by(TILE as usize) {
+                let xs = x0..(x0 + TILE).min(w);
+                let pixels = xs.len() as u64 * ys.len() as u64;
+                pass.tile(xs, ys.clone(), rows, &mut batch, &mut stats);
+                let finished = done.fetch_add(pixels, Ordering::Relaxed) + pixels;
+                progress(base + finished * per_pixel);
             }
-            let finished = done.fetch_add(out.len() as u64, Ordering::Relaxed) + out.len() as u64;
-            progress(base + finished * per_pixel);
-            (out, stats)
+            stats
         })
-        .collect();
-    let mut stats = RayStats::default();
-    for (&(x0, y0), (pixels, s)) in tiles.iter().zip(&results) {
-        stats.add(s);
-        let tw = (x0 + TILE).min(w) - x0;
-        for (i, p) in pixels.iter().enumerate() {
-            let (x, y) = (x0 + i as u32 % tw, y0 + i as u32 / tw);
-            film.pixels[(y * w + x) as usize] += *p;
-        }
-    }
-    stats
+        .reduce(RayStats::default, |mut a, b| {
+            a.add(&b);
+            a
+        })
 }
 
-// Not inlined into the tile loop: when it was (after the motion-blur changes grew its
-// callees), the normals integrator on an 80k-triangle mesh lost 7% and Whitted 4%.
-#[inline(never)]
-#[allow(clippy::too_many_arguments)]
-fn render_pixel(
-    scene: &Scene,
-    camera: &Camera,
-    integrator: &Integrator,
-    settings: &RenderSettings,
+/// What every tile of a pass shares.
+struct Pass<'a> {
+    scene: &'a Scene,
+    camera: &'a Camera,
+    integrator: &'a Integrator,
+    settings: &'a RenderSettings,
     samples: Range<u32>,
-    x: u32,
-    y: u32,
-    stats: &mut RayStats,
-) -> Vec3 {
-    let spp = settings.spp.max(1);
-    // Ray times are drawn only when something moves, so static images stay as they were.
-    let moving = scene.has_motion();
-    let mut sum = Vec3::ZERO;
-    for s in samples {
-        if let Integrator::Path(path) = integrator {
+    /// Ray times are drawn only when something moves, so static images stay as they were.
+    moving: bool,
+}
+
+/// One sample of every pixel of a tile: the camera rays, their closest hits (found
+/// together, see [`Scene::intersect_coherent`]) and each sample's random stream. Reused
+/// from tile to tile, so rendering allocates nothing per tile.
+#[derive(Default)]
+struct Batch {
+    rays: Vec<Ray>,
+    hits: Vec<Option<Hit>>,
+    scratch: CoherentScratch,
+    sobols: Vec<Sobol>,
+}
+
+impl Pass<'_> {
+    /// Adds the pass's samples of the pixels `xs × ys` to `rows`, the band of the film
+    /// that starts at row `ys.start`. A pixel's samples are added in index order.
+    fn tile(&self, xs: Range<u32>, ys: Range<u32>, rows: &mut [Vec3], batch: &mut Batch, stats: &mut RayStats) {
+        let w = self.camera.width;
+        for s in self.samples.clone() {
+            batch.rays.clear();
+            batch.sobols.clear();
+            for y in ys.clone() {
+                for x in xs.clone() {
+                    self.camera_sample(x, y, s, batch);
+                }
+            }
+            let Batch {
+                rays, hits, scratch, ..
+            } = batch;
+            self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
+            let mut i = 0;
+            for y in ys.clone() {
+                let row = &mut rows[((y - ys.start) * w) as usize..][..w as usize];
+                for x in xs.clone() {
+                    let (ray, hit) = (&batch.rays[i], batch.hits[i]);
+                    row[x as usize] += match self.integrator {
+                        Integrator::Path(path) => path.li_hit(self.scene, ray, hit, &mut batch.sobols[i], stats),
+                        Integrator::Whitted(whitted) => whitted.li_hit(self.scene, ray, hit, stats),
+                        Integrator::Normals(normals) => normals.li_hit(self.scene, ray, hit, stats),
+                    };
+                    i += 1;
+                }
+            }
+        }
+    }
+
+    /// Appends the camera ray of sample `s` of pixel `(x, y)` and, for the path tracer, the
+    /// stream that the rest of the sample draws from (the other integrators are
+    /// deterministic once the ray is chosen).
+    #[inline]
+    fn camera_sample(&self, x: u32, y: u32, s: u32, batch: &mut Batch) {
+        let (camera, settings) = (self.camera, self.settings);
+        let spp = settings.spp.max(1);
+        if let Integrator::Path(_) = self.integrator {
             // The filter, the lens, the shutter time (moving scenes) and the path take
             // successive Sobol dimensions.
             let mut sobol = Sobol::new(x, y, s, settings.seed);
@@ -188,11 +223,19 @@ fn render_pixel(
             } else {
                 camera.ray(film)
             };
-            if moving {
+            if self.moving {
                 ray.time = sobol.next_f32();
             }
-            sum += path.li(scene, &ray, &mut sobol, stats);
-            continue;
+            batch.rays.push(ray);
+            batch.sobols.push(sobol);
+            return;
+        }
+        // A pinhole camera's one sample per pixel of a static scene is the pixel centre and
+        // draws nothing.
+        if spp == 1 && camera.lens_radius <= 0.0 && !self.moving {
+            let film = Vec2::new(x as f32, y as f32) + filter_offset(Vec2::splat(0.5), settings.filter_width);
+            batch.rays.push(camera.ray(film));
+            return;
         }
         let mut rng = Rng::for_sample(x, y, s, settings.seed);
         // Strata need the final count; a time-limited render may stop early, so it jitters.
@@ -207,13 +250,12 @@ fn render_pixel(
         } else {
             camera.ray(film)
         };
-        if moving {
+        if self.moving {
             let count = if settings.time_limit.is_some() { 1 } else { spp };
             ray.time = shutter_time(x, y, settings.seed, s, count, &mut rng);
         }
-        sum += integrator.li(scene, &ray, &mut rng, stats);
+        batch.rays.push(ray);
     }
-    sum
 }
 
 /// Moves a stratified point of the pixel square to a filter-distributed offset from the

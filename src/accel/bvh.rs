@@ -22,7 +22,7 @@ pub enum SplitMethod {
 
 /// A child reference: an interior child is its node index; a leaf is
 /// `LEAF | first << 2 | (count − 1)` (leaves hold at most [`MAX_LEAF`] = 4 primitives).
-const LEAF: u32 = 1 << 31;
+pub(super) const LEAF: u32 = 1 << 31;
 /// Primitive indices must fit the 29 bits a leaf reference leaves for them.
 const MAX_PRIMS: usize = 1 << 29;
 /// Traversal stack entries. A visit pushes at most three more entries than it pops, so a
@@ -42,7 +42,7 @@ fn leaf_ref(first: u32, count: u32) -> u32 {
 }
 
 #[inline(always)]
-fn leaf_range(r: u32) -> std::ops::Range<u32> {
+pub(super) fn leaf_range(r: u32) -> std::ops::Range<u32> {
     let first = (r & !LEAF) >> 2;
     first..first + (r & 3) + 1
 }
@@ -51,17 +51,17 @@ fn leaf_range(r: u32) -> std::ops::Range<u32> {
 /// prefetcher fetches together.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(128))]
-struct Node {
+pub(super) struct Node {
     /// The children's boxes by plane: min x, min y, min z, max x, max y, max z; lane `i`
     /// is child `i`. Unused lanes hold an inverted box, which the slab test never hits.
-    planes: [Vec4; 6],
-    child: [u32; 4],
+    pub(super) planes: [Vec4; 6],
+    pub(super) child: [u32; 4],
     /// Number of used lanes.
-    len: u32,
+    pub(super) len: u32,
 }
 
 impl Node {
-    const EMPTY: Node = Node {
+    pub(super) const EMPTY: Node = Node {
         planes: [
             Vec4::INFINITY,
             Vec4::INFINITY,
@@ -156,6 +156,11 @@ impl Bvh {
         }
         bvh.small_stack = 3 * bvh.depth() < SMALL_STACK;
         (bvh, order)
+    }
+
+    #[inline]
+    pub(super) fn node(&self, i: usize) -> &Node {
+        &self.nodes[i]
     }
 
     pub fn node_count(&self) -> usize {

@@ -9,9 +9,11 @@
 
 mod build;
 mod bvh;
+mod coherent;
 mod instance;
 
 pub use bvh::{Bvh, SplitMethod, TraversalStats};
+pub use coherent::RayLanes;
 
 use crate::math::{Aabb, Ray, Transform, Vec2, Vec3};
 use crate::shape::{intersect_triangle, Mesh, Object, Owner, SurfaceInteraction};
@@ -51,6 +53,14 @@ pub struct Hit {
     /// For a moving mesh ([`Primitive::Instance`]), which of its triangles (the instance's
     /// own numbering); 0 otherwise.
     pub sub: u32,
+}
+
+/// Buffers of [`Accel::intersect_coherent`], kept by the caller between calls.
+#[derive(Clone, Debug, Default)]
+pub struct CoherentScratch {
+    lanes: coherent::RayLanes,
+    closest: Vec<Option<(f32, u32)>>,
+    subs: Vec<u32>,
 }
 
 #[derive(Clone, Debug)]
@@ -178,6 +188,37 @@ impl Accel {
                 best
             }
         }
+    }
+
+    /// The closest hits of `rays` (`hits[i]` for `rays[i]`), the same as
+    /// [`Accel::intersect`] ray by ray, for rays that go the same way: see
+    /// [`Bvh::closest_coherent`].
+    pub fn intersect_coherent(
+        &self,
+        objects: &[Object],
+        rays: &[Ray],
+        hits: &mut Vec<Option<Hit>>,
+        scratch: &mut CoherentScratch,
+        stats: &mut TraversalStats,
+    ) {
+        hits.clear();
+        let Some(bvh) = &self.bvh else {
+            hits.extend(rays.iter().map(|r| self.intersect(objects, r, stats)));
+            return;
+        };
+        let subs = &mut scratch.subs;
+        subs.clear();
+        subs.resize(rays.len(), 0);
+        bvh.closest_coherent(rays, stats, &mut scratch.lanes, &mut scratch.closest, |i, p, t_max| {
+            let mut sub = 0;
+            let t = self.test(objects, p, &rays[i], t_max, &mut sub);
+            if t.is_some() {
+                subs[i] = sub;
+            }
+            t
+        });
+        let found = scratch.closest.iter().zip(subs.iter());
+        hits.extend(found.map(|(h, &sub)| h.map(|(t, prim)| Hit { t, prim, sub })));
     }
 
     /// Whether anything blocks `ray` within `(0, ray.t_max)`.

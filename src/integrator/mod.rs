@@ -8,7 +8,7 @@ pub use normals::Normals;
 pub use path::{Bounces, PathTracer};
 pub use whitted::Whitted;
 
-use crate::accel::TraversalStats;
+use crate::accel::{Hit, TraversalStats};
 use crate::math::{Ray, Vec3};
 use crate::sampler::Rng;
 use crate::scene::Scene;
@@ -80,6 +80,17 @@ impl Integrator {
             Integrator::Normals(n) => n.li(scene, ray, rng, stats),
             Integrator::Whitted(w) => w.li(scene, ray, stats),
             Integrator::Path(p) => p.li(scene, ray, rng, stats),
+        }
+    }
+
+    /// [`Integrator::li`] for a camera ray whose closest hit is already known (the renderer
+    /// finds the hits of a tile's camera rays together).
+    #[inline]
+    pub fn li_hit(&self, scene: &Scene, ray: &Ray, hit: Option<Hit>, rng: &mut Rng, stats: &mut RayStats) -> Vec3 {
+        match self {
+            Integrator::Normals(n) => n.li_hit(scene, ray, hit, stats),
+            Integrator::Whitted(w) => w.li_hit(scene, ray, hit, stats),
+            Integrator::Path(p) => p.li_hit(scene, ray, hit, rng, stats),
         }
     }
 }

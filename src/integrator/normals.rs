@@ -1,4 +1,5 @@
 use super::RayStats;
+use crate::accel::Hit;
 use crate::math::{Ray, Vec3};
 use crate::sampler::Rng;
 use crate::scene::Scene;
@@ -21,8 +22,15 @@ impl Normals {
 
     #[inline]
     pub fn li(&self, scene: &Scene, ray: &Ray, _rng: &mut Rng, stats: &mut RayStats) -> Vec3 {
+        let hit = scene.intersect(ray, &mut stats.traversal);
+        self.li_hit(scene, ray, hit, stats)
+    }
+
+    /// [`Normals::li`] for a ray whose closest hit is already known.
+    #[inline]
+    pub fn li_hit(&self, scene: &Scene, ray: &Ray, hit: Option<Hit>, stats: &mut RayStats) -> Vec3 {
         stats.rays += 1;
-        match scene.intersect(ray, &mut stats.traversal) {
+        match hit {
             Some(hit) => {
                 stats.hits += 1;
                 0.5 * (scene.facing_normal(ray, hit) + Vec3::ONE)

@@ -3,6 +3,7 @@
 //! Blender's bounce semantics and limits, sample clamping and Filter Glossy (conventions §10).
 
 use super::RayStats;
+use crate::accel::Hit;
 use crate::bsdf::{BounceKind, Bsdf};
 use crate::emissive::EmissiveSurfaces;
 use crate::light::LightSample;
@@ -169,6 +170,19 @@ impl PathTracer {
     }
 
     pub fn li<R: PathRandom>(&self, scene: &Scene, camera_ray: &Ray, rng: &mut R, stats: &mut RayStats) -> Vec3 {
+        let hit = scene.intersect(camera_ray, &mut stats.traversal);
+        self.li_hit(scene, camera_ray, hit, rng, stats)
+    }
+
+    /// [`PathTracer::li`] for a camera ray whose closest hit is already known.
+    pub fn li_hit<R: PathRandom>(
+        &self,
+        scene: &Scene,
+        camera_ray: &Ray,
+        camera_hit: Option<Hit>,
+        rng: &mut R,
+        stats: &mut RayStats,
+    ) -> Vec3 {
         let mut st = PathState {
             l: Vec3::ZERO,
             throughput: Vec3::ONE,
@@ -180,9 +194,13 @@ impl PathTracer {
         };
         let mut ray = *camera_ray;
         let mut scatter_ok = true;
+        let mut known = Some(camera_hit);
         loop {
             stats.rays += 1;
-            let hit = scene.intersect(&ray, &mut stats.traversal);
+            let hit = match known.take() {
+                Some(hit) => hit,
+                None => scene.intersect(&ray, &mut stats.traversal),
+            };
             let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
             // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
             self.light_hits(scene, &ray, t_hit, &mut st);

@@ -1,4 +1,5 @@
 use super::RayStats;
+use crate::accel::Hit;
 use crate::bsdf::{fresnel_dielectric, reflect, refract};
 use crate::light::Incident;
 use crate::material::Material;
@@ -44,9 +45,21 @@ impl Whitted {
         self.trace(scene, ray, 0, stats)
     }
 
+    /// [`Whitted::li`] for a camera ray whose closest hit is already known.
+    #[inline]
+    pub fn li_hit(&self, scene: &Scene, ray: &Ray, hit: Option<Hit>, stats: &mut RayStats) -> Vec3 {
+        self.shade(scene, ray, hit, 0, stats)
+    }
+
     fn trace(&self, scene: &Scene, ray: &Ray, depth: u32, stats: &mut RayStats) -> Vec3 {
+        let hit = scene.intersect(ray, &mut stats.traversal);
+        self.shade(scene, ray, hit, depth, stats)
+    }
+
+    /// The radiance along `ray`, which first meets `hit`.
+    fn shade(&self, scene: &Scene, ray: &Ray, hit: Option<Hit>, depth: u32, stats: &mut RayStats) -> Vec3 {
         stats.rays += 1;
-        let Some(hit) = scene.intersect(ray, &mut stats.traversal) else {
+        let Some(hit) = hit else {
             return self.background;
         };
         stats.hits += 1;

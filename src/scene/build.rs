@@ -6,7 +6,7 @@ use super::desc::{
     CameraDesc, MaterialDesc, MeshData, MeshDesc, ObjectDesc, PrimitiveKind, SceneDesc, SettingsDesc, Span,
 };
 use super::error::SceneError;
-use crate::accel::{Accel, AccelKind, Hit, SplitMethod, TraversalStats};
+use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, SplitMethod, TraversalStats};
 use crate::light::SceneLight;
 use crate::material::{load_image, Material};
 use crate::math::{Mat3, Mat4, Motion, Ray, Transform, Vec2, Vec3};
@@ -154,6 +154,18 @@ impl Scene {
     #[inline]
     pub fn intersect(&self, ray: &Ray, stats: &mut TraversalStats) -> Option<Hit> {
         self.accel.intersect(&self.objects, ray, stats)
+    }
+
+    /// The closest hits of `rays` into `hits` (cleared first), for rays that mostly meet
+    /// the same objects, such as the camera rays of a tile: they are culled together.
+    pub fn intersect_coherent(
+        &self,
+        rays: &[Ray],
+        hits: &mut Vec<Option<Hit>>,
+        scratch: &mut CoherentScratch,
+        stats: &mut TraversalStats,
+    ) {
+        self.accel.intersect_coherent(&self.objects, rays, hits, scratch, stats)
     }
 
     #[inline]

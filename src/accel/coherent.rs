@@ -1,0 +1,310 @@
+//! Closest hits of many rays at once, for rays that go the same way (the camera rays of a
+//! tile): the tree is walked once for all of them with interval arithmetic, which leaves
+//! the few leaves that any of them can reach, and then each ray is tested against just
+//! those leaves. The hits are exactly those of [`Bvh::closest`] (the same primitive tests
+//! on the same rays); what is saved is every ray walking the tree on its own.
+
+use super::bvh::{leaf_range, Bvh, Node, TraversalStats, LEAF};
+use crate::math::Ray;
+use glam::Vec4;
+
+/// Most leaves a set of rays may share before [`Bvh::closest_coherent`] gives up and
+/// traverses ray by ray (scattered rays, or a tile that sees many small triangles).
+const MAX_LEAVES: usize = 32;
+
+/// Bounds on a set of rays: a box around their origins and, per axis, the range of their
+/// inverse directions, so that one interval product bounds where all of them cross a
+/// plane. An axis along which the directions change sign (or are zero) bounds nothing.
+struct RayInterval {
+    org: [(f32, f32); 3],
+    inv: [Option<(f32, f32)>; 3],
+    t_max: f32,
+}
+
+impl RayInterval {
+    /// The bounds of the rays held in `lanes`.
+    fn new(lanes: &RayLanes) -> RayInterval {
+        // Plain loops over the lanes, which the compiler turns into packed min/max.
+        let lo = |v: &[f32]| v.iter().fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
+        let hi = |v: &[f32]| v.iter().fold(f32::NEG_INFINITY, |m, &x| if x > m { x } else { m });
+        let org = |k: usize| (lo(&lanes.org[k]), hi(&lanes.org[k]));
+        // The inverse directions of an axis bound something only when they all have the
+        // same sign (then 1/d is monotonic between them); an infinite one means d = 0.
+        let inv = |k: usize| {
+            let (a, b) = (lo(&lanes.inv[k]), hi(&lanes.inv[k]));
+            (a.is_finite() && b.is_finite() && (a > 0.0 || b < 0.0)).then_some((a, b))
+        };
+        RayInterval {
+            org: [org(0), org(1), org(2)],
+            inv: [inv(0), inv(1), inv(2)],
+            t_max: hi(&lanes.t_max),
+        }
+    }
+
+    /// For each of the node's four boxes: a lower bound on the distance at which any of
+    /// the rays enters it, and whether some ray may cross it within `(0, t_max)`.
+    fn cull(&self, n: &Node) -> (u32, Vec4) {
+        let mut enter = Vec4::ZERO;
+        let mut exit = Vec4::splat(self.t_max);
+        for k in 0..3 {
+            let Some((i0, i1)) = self.inv[k] else { continue };
+            let (o0, o1) = self.org[k];
+            let (i0, i1) = (Vec4::splat(i0), Vec4::splat(i1));
+            // (plane − origin) · inverse direction over both intervals.
+            let span = |plane: Vec4| {
+                let (a, b) = (plane - Vec4::splat(o1), plane - Vec4::splat(o0));
+                let (p, q, r, s) = (a * i0, a * i1, b * i0, b * i1);
+                (p.min(q).min(r.min(s)), p.max(q).max(r.max(s)))
+            };
+            let (lo_a, hi_a) = span(n.planes[k]);
+            let (lo_b, hi_b) = span(n.planes[k + 3]);
+            // Rays enter a slab at its nearer plane and leave at the farther one.
+            enter = enter.max(lo_a.min(lo_b));
+            exit = exit.min(hi_a.max(hi_b));
+        }
+        // `!(enter > exit)` keeps a box whose bounds came out NaN.
+        let lanes = (1u32 << n.len) - 1;
+        (!enter.cmpgt(exit).bitmask() & lanes, enter)
+    }
+}
+
+/// A leaf that some ray of the set may reach: its box, its child reference and a lower
+/// bound on where the rays enter it.
+#[derive(Clone, Copy, Debug, Default)]
+struct SharedLeaf {
+    lo: [f32; 3],
+    hi: [f32; 3],
+    child: u32,
+    enter: f32,
+}
+
+/// The rays of one query split by component, so that testing all of them against one
+/// box is a loop the compiler vectorises; kept by the caller between queries.
+#[derive(Clone, Debug, Default)]
+pub struct RayLanes {
+    org: [Vec<f32>; 3],
+    inv: [Vec<f32>; 3],
+    t_max: Vec<f32>,
+    crosses: Vec<bool>,
+}
+
+impl RayLanes {
+    fn load(&mut self, rays: &[Ray]) {
+        for k in 0..3 {
+            self.org[k].clear();
+            self.org[k].extend(rays.iter().map(|r| r.origin[k]));
+            self.inv[k].clear();
+            self.inv[k].extend(rays.iter().map(|r| 1.0 / r.dir[k]));
+        }
+        self.t_max.clear();
+        self.t_max.extend(rays.iter().map(|r| r.t_max));
+        self.crosses.clear();
+        self.crosses.resize(rays.len(), false);
+    }
+
+    /// Marks in `crosses` the rays that cross the box within `(0, t_max)`: the slab test
+    /// of [`Bvh::closest`], ray by ray.
+    fn cross(&mut self, leaf: &SharedLeaf) {
+        // `if` rather than `f32::min`: no NaN handling, so this compiles to packed min/max.
+        let min = |a: f32, b: f32| if a < b { a } else { b };
+        let max = |a: f32, b: f32| if a > b { a } else { b };
+        let [ox, oy, oz] = &self.org;
+        let [ix, iy, iz] = &self.inv;
+        let n = self.t_max.len();
+        let (ox, oy, oz, ix, iy, iz) = (&ox[..n], &oy[..n], &oz[..n], &ix[..n], &iy[..n], &iz[..n]);
+        let (lo, hi) = (leaf.lo, leaf.hi);
+        for i in 0..n {
+            let (x0, x1) = ((lo[0] - ox[i]) * ix[i], (hi[0] - ox[i]) * ix[i]);
+            let (y0, y1) = ((lo[1] - oy[i]) * iy[i], (hi[1] - oy[i]) * iy[i]);
+            let (z0, z1) = ((lo[2] - oz[i]) * iz[i], (hi[2] - oz[i]) * iz[i]);
+            let near = max(max(min(x0, x1), min(y0, y1)), max(min(z0, z1), 0.0));
+            let far = min(min(max(x0, x1), max(y0, y1)), min(max(z0, z1), self.t_max[i]));
+            self.crosses[i] = near <= far;
+        }
+    }
+}
+
+impl Bvh {
+    /// The closest hit of every ray (`out[i]` for `rays[i]`), as [`Bvh::closest`] would
+    /// find it; `test(i, prim, t_max)` tests ray `i` against a primitive.
+    pub fn closest_coherent<F>(
+        &self,
+        rays: &[Ray],
+        stats: &mut TraversalStats,
+        lanes: &mut RayLanes,
+        out: &mut Vec<Option<(f32, u32)>>,
+        mut test: F,
+    ) where
+        F: FnMut(usize, u32, f32) -> Option<f32>,
+    {
+        out.clear();
+        lanes.load(rays);
+        let mut leaves = [SharedLeaf::default(); MAX_LEAVES];
+        let Some(count) = self.shared_leaves(lanes, &mut leaves) else {
+            out.extend(
+                rays.iter()
+                    .enumerate()
+                    .map(|(i, r)| self.closest(r, stats, |p, t| test(i, p, t))),
+            );
+            return;
+        };
+        out.resize(rays.len(), None);
+        let mut tests = 0u64;
+        // Nearest leaves first, so that the farther ones are mostly cut off by `t_max`.
+        for leaf in &leaves[..count] {
+            lanes.cross(leaf);
+            for (i, best) in out.iter_mut().enumerate() {
+                if !lanes.crosses[i] {
+                    continue;
+                }
+                for prim in leaf_range(leaf.child) {
+                    tests += 1;
+                    if let Some(t) = test(i, prim, lanes.t_max[i]) {
+                        lanes.t_max[i] = t;
+                        *best = Some((t, prim));
+                    }
+                }
+            }
+        }
+        stats.node_visits += (count * rays.len()) as u64;
+        stats.intersection_tests += tests;
+    }
+
+    /// Collects into `leaves`, nearest first, the leaves that some ray of `rays` may
+    /// reach, and returns how many; `None` when there are more than fit.
+    fn shared_leaves(&self, lanes: &RayLanes, leaves: &mut [SharedLeaf; MAX_LEAVES]) -> Option<usize> {
+        if lanes.t_max.is_empty() {
+            return Some(0);
+        }
+        let bounds = RayInterval::new(lanes);
+        let mut count = 0;
+        let mut stack = [0u32; 64];
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let n = self.node(stack[sp] as usize);
+            let (mut mask, enter) = bounds.cull(n);
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let child = n.child[lane];
+                if child & LEAF != 0 {
+                    if count == MAX_LEAVES {
+                        return None;
+                    }
+                    let plane = |i: usize| n.planes[i][lane];
+                    leaves[count] = SharedLeaf {
+                        lo: [plane(0), plane(1), plane(2)],
+                        hi: [plane(3), plane(4), plane(5)],
+                        child,
+                        enter: enter[lane],
+                    };
+                    count += 1;
+                } else {
+                    if sp == stack.len() {
+                        return None;
+                    }
+                    stack[sp] = child;
+                    sp += 1;
+                }
+            }
+        }
+        leaves[..count].sort_unstable_by(|a, b| a.enter.total_cmp(&b.enter));
+        Some(count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Aabb, Vec3};
+    use crate::sampler::Rng;
+
+    fn boxes(rng: &mut Rng) -> Vec<Aabb> {
+        (0..300)
+            .map(|_| {
+                let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 20.0;
+                let h = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 0.6 + Vec3::splat(0.01);
+                Aabb::new(c - h, c + h)
+            })
+            .collect()
+    }
+
+    /// Every leaf box that some ray of a bundle crosses is among the shared leaves: the
+    /// interval bounds never cull what a ray reaches.
+    #[test]
+    fn shared_leaves_hold_every_leaf_a_ray_reaches() {
+        let mut rng = Rng::for_sample(3, 1, 4, 1);
+        let boxes = boxes(&mut rng);
+        let (bvh, order) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
+        let sorted: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
+        let (mut culled_some, mut shared) = (0, 0);
+        for k in 0..400 {
+            let spread = [0.0005, 0.005, 0.05][k % 3];
+            let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 30.0 - Vec3::splat(5.0);
+            let axis = (Vec3::splat(10.0) - o).normalize();
+            let jitter = |rng: &mut Rng| Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - Vec3::splat(0.5);
+            let rays: Vec<Ray> = (0..64)
+                .map(|_| {
+                    Ray::new(
+                        o + jitter(&mut rng) * spread,
+                        (axis + jitter(&mut rng) * spread).normalize(),
+                    )
+                })
+                .collect();
+            let mut lanes = RayLanes::default();
+            lanes.load(&rays);
+            let mut leaves = [SharedLeaf::default(); MAX_LEAVES];
+            let Some(count) = bvh.shared_leaves(&lanes, &mut leaves) else {
+                continue;
+            };
+            shared += 1;
+            let listed: Vec<u32> = leaves[..count].iter().flat_map(|l| leaf_range(l.child)).collect();
+            if listed.len() < sorted.len() {
+                culled_some += 1;
+            }
+            for r in &rays {
+                let inv = r.dir.recip();
+                for (p, b) in sorted.iter().enumerate() {
+                    if b.hit(r.origin, inv, r.t_max).is_some() {
+                        assert!(listed.contains(&(p as u32)), "bundle {k}: box {p} reached but culled");
+                    }
+                }
+            }
+            // and the hits are those of ray-by-ray traversal
+            let test = |i: usize, p: u32, t: f32| {
+                let r = &rays[i];
+                sorted[p as usize].hit(r.origin, r.dir.recip(), t).filter(|&t| t > 0.0)
+            };
+            let mut out = Vec::new();
+            let mut st = TraversalStats::default();
+            bvh.closest_coherent(&rays, &mut st, &mut lanes, &mut out, test);
+            for (i, r) in rays.iter().enumerate() {
+                let one = bvh.closest(r, &mut st, |p, t| test(i, p, t));
+                assert_eq!(out[i].map(|h| h.0), one.map(|h| h.0), "bundle {k} ray {i}");
+            }
+        }
+        assert!(
+            shared > 200 && culled_some > 200,
+            "{shared} bundles shared, {culled_some} culled"
+        );
+    }
+
+    /// Rays that scatter over many leaves fall back to one traversal each.
+    #[test]
+    fn scattered_rays_fall_back() {
+        let mut rng = Rng::for_sample(2, 7, 1, 8);
+        let boxes = boxes(&mut rng);
+        let (bvh, _) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
+        let rays: Vec<Ray> = (0..64)
+            .map(|_| {
+                let d = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - Vec3::splat(0.5);
+                Ray::new(Vec3::splat(10.0), d.normalize())
+            })
+            .collect();
+        let mut lanes = RayLanes::default();
+        lanes.load(&rays);
+        let mut leaves = [SharedLeaf::default(); MAX_LEAVES];
+        assert!(bvh.shared_leaves(&lanes, &mut leaves).is_none());
+    }
+}
