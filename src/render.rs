@@ -91,8 +91,9 @@ pub fn render(
             }
         }
     }
-    for p in &mut film.pixels {
-        *p /= done as f32;
+    if done > 1 {
+        let n = done as f32;
+        film.pixels.par_iter_mut().for_each(|p| *p /= n);
     }
     (
         film,
@@ -170,13 +171,17 @@ struct Batch {
     hits: Vec<Option<Hit>>,
     scratch: CoherentScratch,
     sobols: Vec<Sobol>,
+    /// The sums of the pass's samples of each pixel of the tile, row by row.
+    sums: Vec<Vec3>,
 }
 
 impl Pass<'_> {
-    /// Adds the pass's samples of the pixels `xs × ys` to `rows`, the band of the film
-    /// that starts at row `ys.start`. A pixel's samples are added in index order.
+    /// Adds the sum of the pass's samples of the pixels `xs × ys` (in index order) to
+    /// `rows`, the band of the film that starts at row `ys.start`.
     fn tile(&self, xs: Range<u32>, ys: Range<u32>, rows: &mut [Vec3], batch: &mut Batch, stats: &mut RayStats) {
-        let w = self.camera.width;
+        let w = self.camera.width as usize;
+        batch.sums.clear();
+        batch.sums.resize(xs.len() * ys.len(), Vec3::ZERO);
         for s in self.samples.clone() {
             batch.rays.clear();
             batch.sobols.clear();
@@ -186,21 +191,27 @@ impl Pass<'_> {
                 }
             }
             let Batch {
-                rays, hits, scratch, ..
+                rays,
+                hits,
+                scratch,
+                sobols,
+                sums,
             } = batch;
             self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
-            let mut i = 0;
-            for y in ys.clone() {
-                let row = &mut rows[((y - ys.start) * w) as usize..][..w as usize];
-                for x in xs.clone() {
-                    let (ray, hit) = (&batch.rays[i], batch.hits[i]);
-                    row[x as usize] += match self.integrator {
-                        Integrator::Path(path) => path.li_hit(self.scene, ray, hit, &mut batch.sobols[i], stats),
-                        Integrator::Whitted(whitted) => whitted.li_hit(self.scene, ray, hit, stats),
-                        Integrator::Normals(normals) => normals.li_hit(self.scene, ray, hit, stats),
-                    };
-                    i += 1;
-                }
+            for (i, ((ray, &hit), sum)) in rays.iter().zip(hits.iter()).zip(sums.iter_mut()).enumerate() {
+                *sum += match self.integrator {
+                    Integrator::Path(path) => path.li_hit(self.scene, ray, hit, &mut sobols[i], stats),
+                    Integrator::Whitted(whitted) => whitted.li_hit(self.scene, ray, hit, stats),
+                    Integrator::Normals(normals) => normals.li_hit(self.scene, ray, hit, stats),
+                };
+            }
+        }
+        // The film is written once per tile: its lines are far from the cache by now.
+        let x0 = xs.start as usize;
+        for (j, sums) in batch.sums.chunks_exact(xs.len()).enumerate() {
+            let row = &mut rows[j * w + x0..][..xs.len()];
+            for (p, &s) in row.iter_mut().zip(sums) {
+                *p += s;
             }
         }
     }

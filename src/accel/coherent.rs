@@ -6,6 +6,7 @@
 
 use super::bvh::{leaf_range, Bvh, Node, TraversalStats, LEAF};
 use crate::math::Ray;
+use crate::shape::RayArrays;
 use glam::Vec4;
 
 /// Most leaves a set of rays may share before [`Bvh::closest_coherent`] gives up and
@@ -24,9 +25,8 @@ struct RayInterval {
 impl RayInterval {
     /// The bounds of the rays held in `lanes`.
     fn new(lanes: &RayLanes) -> RayInterval {
-        // Plain loops over the lanes, which the compiler turns into packed min/max.
-        let lo = |v: &[f32]| v.iter().fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
-        let hi = |v: &[f32]| v.iter().fold(f32::NEG_INFINITY, |m, &x| if x > m { x } else { m });
+        let lo = |v: &[f32]| reduce(v, f32::INFINITY, |a, b| if a < b { a } else { b });
+        let hi = |v: &[f32]| reduce(v, f32::NEG_INFINITY, |a, b| if a > b { a } else { b });
         let org = |k: usize| (lo(&lanes.org[k]), hi(&lanes.org[k]));
         // The inverse directions of an axis bound something only when they all have the
         // same sign (then 1/d is monotonic between them); an infinite one means d = 0.
@@ -68,6 +68,23 @@ impl RayInterval {
     }
 }
 
+/// Folds `v` with `f` (min or max) in 16 independent lanes, which the compiler keeps in
+/// vector registers; one running value would be a chain of dependent compares as long as
+/// the slice, and took a sixth of a normals render.
+#[inline]
+fn reduce(v: &[f32], init: f32, f: impl Fn(f32, f32) -> f32) -> f32 {
+    let mut acc = [init; 16];
+    let chunks = v.chunks_exact(16);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, &x) in acc.iter_mut().zip(c) {
+            *a = f(*a, x);
+        }
+    }
+    let m = rest.iter().fold(init, |m, &x| f(m, x));
+    acc.iter().fold(m, |m, &x| f(m, x))
+}
+
 /// A leaf that some ray of the set may reach: its box, its child reference and a lower
 /// bound on where the rays enter it.
 #[derive(Clone, Copy, Debug, Default)]
@@ -83,9 +100,12 @@ struct SharedLeaf {
 #[derive(Clone, Debug, Default)]
 pub struct RayLanes {
     org: [Vec<f32>; 3],
+    dir: [Vec<f32>; 3],
     inv: [Vec<f32>; 3],
     t_max: Vec<f32>,
     crosses: Vec<bool>,
+    /// Hit distances of the last many-ray primitive test.
+    t: Vec<f32>,
 }
 
 impl RayLanes {
@@ -93,13 +113,29 @@ impl RayLanes {
         for k in 0..3 {
             self.org[k].clear();
             self.org[k].extend(rays.iter().map(|r| r.origin[k]));
+            self.dir[k].clear();
+            self.dir[k].extend(rays.iter().map(|r| r.dir[k]));
             self.inv[k].clear();
-            self.inv[k].extend(rays.iter().map(|r| 1.0 / r.dir[k]));
+            self.inv[k].extend(self.dir[k].iter().map(|&d| 1.0 / d));
         }
         self.t_max.clear();
         self.t_max.extend(rays.iter().map(|r| r.t_max));
         self.crosses.clear();
         self.crosses.resize(rays.len(), false);
+        self.t.clear();
+        self.t.resize(rays.len(), f32::INFINITY);
+    }
+
+    /// The rays that cross the current leaf, for a many-ray primitive test.
+    fn arrays(&self) -> RayArrays<'_> {
+        let [ox, oy, oz] = &self.org;
+        let [dx, dy, dz] = &self.dir;
+        RayArrays {
+            org: [ox, oy, oz],
+            dir: [dx, dy, dz],
+            t_max: &self.t_max,
+            active: &self.crosses,
+        }
     }
 
     /// Marks in `crosses` the rays that cross the box within `(0, t_max)`: the slab test
@@ -124,19 +160,28 @@ impl RayLanes {
     }
 }
 
+/// How [`Bvh::closest_coherent`] tests primitives.
+pub trait PrimitiveTests {
+    /// Ray `i` against primitive `prim`: its hit distance below `t_max`.
+    fn one(&mut self, i: usize, prim: u32, t_max: f32) -> Option<f32>;
+
+    /// All the `rays.active` rays against `prim` at once: sets `t[i]` to ray `i`'s hit
+    /// distance below `rays.t_max[i]` or to infinity, exactly as [`PrimitiveTests::one`]
+    /// would. Returns false for primitives without such a test.
+    fn all(&mut self, prim: u32, rays: &RayArrays, t: &mut [f32]) -> bool;
+}
+
 impl Bvh {
     /// The closest hit of every ray (`out[i]` for `rays[i]`), as [`Bvh::closest`] would
-    /// find it; `test(i, prim, t_max)` tests ray `i` against a primitive.
-    pub fn closest_coherent<F>(
+    /// find it with `tests.one` as its test.
+    pub fn closest_coherent<T: PrimitiveTests>(
         &self,
         rays: &[Ray],
         stats: &mut TraversalStats,
         lanes: &mut RayLanes,
         out: &mut Vec<Option<(f32, u32)>>,
-        mut test: F,
-    ) where
-        F: FnMut(usize, u32, f32) -> Option<f32>,
-    {
+        tests: &mut T,
+    ) {
         out.clear();
         lanes.load(rays);
         let mut leaves = [SharedLeaf::default(); MAX_LEAVES];
@@ -144,30 +189,42 @@ impl Bvh {
             out.extend(
                 rays.iter()
                     .enumerate()
-                    .map(|(i, r)| self.closest(r, stats, |p, t| test(i, p, t))),
+                    .map(|(i, r)| self.closest(r, stats, |p, t| tests.one(i, p, t))),
             );
             return;
         };
         out.resize(rays.len(), None);
-        let mut tests = 0u64;
+        let mut counted = 0u64;
         // Nearest leaves first, so that the farther ones are mostly cut off by `t_max`.
         for leaf in &leaves[..count] {
             lanes.cross(leaf);
-            for (i, best) in out.iter_mut().enumerate() {
-                if !lanes.crosses[i] {
-                    continue;
-                }
-                for prim in leaf_range(leaf.child) {
-                    tests += 1;
-                    if let Some(t) = test(i, prim, lanes.t_max[i]) {
-                        lanes.t_max[i] = t;
-                        *best = Some((t, prim));
+            let crossing = lanes.crosses.iter().filter(|&&c| c).count() as u64;
+            for prim in leaf_range(leaf.child) {
+                counted += crossing;
+                let mut t = std::mem::take(&mut lanes.t);
+                if tests.all(prim, &lanes.arrays(), &mut t) {
+                    for (i, &t) in t.iter().enumerate() {
+                        if t < lanes.t_max[i] {
+                            lanes.t_max[i] = t;
+                            out[i] = Some((t, prim));
+                        }
+                    }
+                } else {
+                    for (i, best) in out.iter_mut().enumerate() {
+                        if !lanes.crosses[i] {
+                            continue;
+                        }
+                        if let Some(t) = tests.one(i, prim, lanes.t_max[i]) {
+                            lanes.t_max[i] = t;
+                            *best = Some((t, prim));
+                        }
                     }
                 }
+                lanes.t = t;
             }
         }
         stats.node_visits += (count * rays.len()) as u64;
-        stats.intersection_tests += tests;
+        stats.intersection_tests += counted;
     }
 
     /// Collects into `leaves`, nearest first, the leaves that some ray of `rays` may
@@ -230,6 +287,25 @@ mod tests {
             .collect()
     }
 
+    /// Boxes as the primitives, tested one ray at a time.
+    struct BoxTests<'a> {
+        boxes: &'a [Aabb],
+        rays: &'a [Ray],
+    }
+
+    impl PrimitiveTests for BoxTests<'_> {
+        fn one(&mut self, i: usize, prim: u32, t_max: f32) -> Option<f32> {
+            let r = &self.rays[i];
+            self.boxes[prim as usize]
+                .hit(r.origin, r.dir.recip(), t_max)
+                .filter(|&t| t > 0.0)
+        }
+
+        fn all(&mut self, _: u32, _: &RayArrays, _: &mut [f32]) -> bool {
+            false
+        }
+    }
+
     /// Every leaf box that some ray of a bundle crosses is among the shared leaves: the
     /// interval bounds never cull what a ray reaches.
     #[test]
@@ -272,15 +348,15 @@ mod tests {
                 }
             }
             // and the hits are those of ray-by-ray traversal
-            let test = |i: usize, p: u32, t: f32| {
-                let r = &rays[i];
-                sorted[p as usize].hit(r.origin, r.dir.recip(), t).filter(|&t| t > 0.0)
+            let mut tests = BoxTests {
+                boxes: &sorted,
+                rays: &rays,
             };
             let mut out = Vec::new();
             let mut st = TraversalStats::default();
-            bvh.closest_coherent(&rays, &mut st, &mut lanes, &mut out, test);
+            bvh.closest_coherent(&rays, &mut st, &mut lanes, &mut out, &mut tests);
             for (i, r) in rays.iter().enumerate() {
-                let one = bvh.closest(r, &mut st, |p, t| test(i, p, t));
+                let one = bvh.closest(r, &mut st, |p, t| tests.one(i, p, t));
                 assert_eq!(out[i].map(|h| h.0), one.map(|h| h.0), "bundle {k} ray {i}");
             }
         }

@@ -13,10 +13,10 @@ mod coherent;
 mod instance;
 
 pub use bvh::{Bvh, SplitMethod, TraversalStats};
-pub use coherent::RayLanes;
+pub use coherent::{PrimitiveTests, RayLanes};
 
 use crate::math::{Aabb, Ray, Transform, Vec2, Vec3};
-use crate::shape::{intersect_triangle, Mesh, Object, Owner, SurfaceInteraction};
+use crate::shape::{intersect_triangle, Mesh, Object, Owner, RayArrays, SurfaceInteraction};
 use instance::MeshInstance;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
@@ -53,6 +53,37 @@ pub struct Hit {
     /// For a moving mesh ([`Primitive::Instance`]), which of its triangles (the instance's
     /// own numbering); 0 otherwise.
     pub sub: u32,
+}
+
+/// The primitive tests of [`Accel::intersect_coherent`].
+struct CoherentTests<'a> {
+    accel: &'a Accel,
+    objects: &'a [Object],
+    rays: &'a [Ray],
+    /// The triangle of a moving mesh that each ray hit last.
+    subs: &'a mut [u32],
+}
+
+impl PrimitiveTests for CoherentTests<'_> {
+    #[inline]
+    fn one(&mut self, i: usize, prim: u32, t_max: f32) -> Option<f32> {
+        let mut sub = 0;
+        let t = self.accel.test(self.objects, prim, &self.rays[i], t_max, &mut sub);
+        if t.is_some() {
+            self.subs[i] = sub;
+        }
+        t
+    }
+
+    fn all(&mut self, prim: u32, rays: &RayArrays, t: &mut [f32]) -> bool {
+        match self.accel.prims[prim as usize] {
+            Primitive::Object(i) => {
+                let o = &self.objects[i as usize];
+                o.motion.is_none() && crate::shape::lanes::intersect(&o.shape, &o.transform.to_object, rays, t)
+            }
+            _ => false,
+        }
+    }
 }
 
 /// Buffers of [`Accel::intersect_coherent`], kept by the caller between calls.
@@ -168,13 +199,25 @@ impl Accel {
         }
     }
 
+    /// The hit record of primitive `prim` at `t`; `sub` is the triangle that the last
+    /// successful test of a moving mesh reported, which belongs to the hit only when the
+    /// mesh is the winner.
+    #[inline]
+    fn hit(&self, t: f32, prim: u32, sub: u32) -> Hit {
+        let sub = match self.prims[prim as usize] {
+            Primitive::Instance(_) => sub,
+            _ => 0,
+        };
+        Hit { t, prim, sub }
+    }
+
     /// The closest hit along `ray` within `(0, ray.t_max)`.
     pub fn intersect(&self, objects: &[Object], ray: &Ray, stats: &mut TraversalStats) -> Option<Hit> {
         let mut sub = 0;
         match &self.bvh {
             Some(bvh) => bvh
                 .closest(ray, stats, |p, t_max| self.test(objects, p, ray, t_max, &mut sub))
-                .map(|(t, prim)| Hit { t, prim, sub }),
+                .map(|(t, prim)| self.hit(t, prim, sub)),
             None => {
                 let mut best: Option<Hit> = None;
                 let mut t_max = ray.t_max;
@@ -182,7 +225,7 @@ impl Accel {
                     stats.intersection_tests += 1;
                     if let Some(t) = self.test(objects, p, ray, t_max, &mut sub) {
                         t_max = t;
-                        best = Some(Hit { t, prim: p, sub });
+                        best = Some(self.hit(t, p, sub));
                     }
                 }
                 best
@@ -206,19 +249,18 @@ impl Accel {
             hits.extend(rays.iter().map(|r| self.intersect(objects, r, stats)));
             return;
         };
-        let subs = &mut scratch.subs;
-        subs.clear();
-        subs.resize(rays.len(), 0);
-        bvh.closest_coherent(rays, stats, &mut scratch.lanes, &mut scratch.closest, |i, p, t_max| {
-            let mut sub = 0;
-            let t = self.test(objects, p, &rays[i], t_max, &mut sub);
-            if t.is_some() {
-                subs[i] = sub;
-            }
-            t
-        });
+        scratch.subs.clear();
+        scratch.subs.resize(rays.len(), 0);
+        let mut tests = CoherentTests {
+            accel: self,
+            objects,
+            rays,
+            subs: &mut scratch.subs,
+        };
+        bvh.closest_coherent(rays, stats, &mut scratch.lanes, &mut scratch.closest, &mut tests);
+        let subs = &scratch.subs;
         let found = scratch.closest.iter().zip(subs.iter());
-        hits.extend(found.map(|(h, &sub)| h.map(|(t, prim)| Hit { t, prim, sub })));
+        hits.extend(found.map(|(h, &sub)| h.map(|(t, prim)| self.hit(t, prim, sub))));
     }
 
     /// Whether anything blocks `ray` within `(0, ray.t_max)`.

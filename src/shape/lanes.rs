@@ -1,0 +1,162 @@
+//! Shape tests of many rays at once, for the camera rays of a tile. The rays are given as
+//! separate arrays of components and each test is a plain loop over them that the compiler
+//! vectorises, so the divisions and square roots of 16 rays overlap instead of following
+//! one another. Every lane performs exactly the operations of the one-ray test
+//! ([`Object::intersect`](super::Object::intersect)), in the same order, so the distances
+//! are bit-identical to it (the coherent-query tests compare them for equality).
+
+use super::Shape;
+use crate::math::Mat4;
+
+/// Rays as component arrays (all of the same length), and which of them to test.
+pub struct RayArrays<'a> {
+    pub org: [&'a [f32]; 3],
+    pub dir: [&'a [f32]; 3],
+    pub t_max: &'a [f32],
+    pub active: &'a [bool],
+}
+
+/// Tests the active rays against a static object `shape` placed by `to_object` (its
+/// world-to-object matrix): `t[i]` becomes ray `i`'s hit distance in `(0, t_max[i])`, or
+/// infinity. Returns false, and leaves `t` alone, for shapes without a many-ray test.
+pub fn intersect(shape: &Shape, to_object: &Mat4, rays: &RayArrays, t: &mut [f32]) -> bool {
+    match shape {
+        Shape::Sphere(_) => sphere(to_object, rays, t),
+        Shape::Plane(_) => plane(to_object, rays, t),
+        _ => return false,
+    }
+    true
+}
+
+/// The world-to-object columns as plain numbers: `[x, y, z, w][row]`.
+fn columns(m: &Mat4) -> [[f32; 3]; 4] {
+    [m.x_axis, m.y_axis, m.z_axis, m.w_axis].map(|c| [c.x, c.y, c.z])
+}
+
+/// `Mat4::transform_point3` and `transform_vector3` of one lane, in glam's order of
+/// operations: `w + (z·p.z + (y·p.y + x·p.x))`.
+#[inline(always)]
+fn to_object(c: &[[f32; 3]; 4], p: [f32; 3], point: bool) -> [f32; 3] {
+    std::array::from_fn(|k| {
+        let r = c[2][k] * p[2] + (c[1][k] * p[1] + c[0][k] * p[0]);
+        if point {
+            c[3][k] + r
+        } else {
+            r
+        }
+    })
+}
+
+#[inline(always)]
+fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// [`Sphere::intersect`](super::sphere::Sphere::intersect) lane by lane.
+fn sphere(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
+    let c = columns(m);
+    let n = t.len();
+    let ([ox, oy, oz], [dx, dy, dz]) = (rays.org, rays.dir);
+    let (ox, oy, oz, dx, dy, dz) = (&ox[..n], &oy[..n], &oz[..n], &dx[..n], &dy[..n], &dz[..n]);
+    let (t_max, active) = (&rays.t_max[..n], &rays.active[..n]);
+    for i in 0..n {
+        let o = to_object(&c, [ox[i], oy[i], oz[i]], true);
+        let d = to_object(&c, [dx[i], dy[i], dz[i]], false);
+        let a = dot(d, d);
+        let b = -dot(o, d) / a;
+        let perp = [o[0] + d[0] * b, o[1] + d[1] * b, o[2] + d[2] * b];
+        let disc = 1.0 - dot(perp, perp);
+        let h = (disc / a).sqrt();
+        let (t0, t1) = (b - h, b + h);
+        let root = if t0 > 0.0 && t0 < t_max[i] {
+            t0
+        } else if t1 > 0.0 && t1 < t_max[i] {
+            t1
+        } else {
+            f32::INFINITY
+        };
+        t[i] = if active[i] && disc >= 0.0 { root } else { f32::INFINITY };
+    }
+}
+
+/// [`Plane::intersect`](super::plane::Plane::intersect) lane by lane.
+fn plane(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
+    let c = columns(m);
+    let n = t.len();
+    let ([ox, oy, oz], [dx, dy, dz]) = (rays.org, rays.dir);
+    let (ox, oy, oz, dx, dy, dz) = (&ox[..n], &oy[..n], &oz[..n], &dx[..n], &dy[..n], &dz[..n]);
+    let (t_max, active) = (&rays.t_max[..n], &rays.active[..n]);
+    for i in 0..n {
+        let o = to_object(&c, [ox[i], oy[i], oz[i]], true);
+        let d = to_object(&c, [dx[i], dy[i], dz[i]], false);
+        let s = -o[2] / d[2];
+        let (px, py) = (o[0] + d[0] * s, o[1] + d[1] * s);
+        let inside = s > 0.0 && s < t_max[i] && px.abs() <= 1.0 && py.abs() <= 1.0;
+        t[i] = if active[i] && inside { s } else { f32::INFINITY };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Ray, Transform, Vec3};
+    use crate::sampler::Rng;
+    use crate::shape::{Object, Plane, Sphere};
+
+    /// Bit-identical to the one-ray test for random placements (rotated, non-uniformly and
+    /// negatively scaled) and rays from outside, inside and along the surface, with and
+    /// without a `t_max` below the hit.
+    #[test]
+    fn equals_the_one_ray_test() {
+        let mut rng = Rng::for_sample(5, 4, 3, 2);
+        let mut r3 = |s: f32| Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * s - Vec3::splat(s / 2.0);
+        let mut hits = 0;
+        for k in 0..200 {
+            let scale = r3(4.0);
+            let scale = scale.signum() * (scale.abs() + Vec3::splat(0.05));
+            let transform = Transform::from_trs(r3(2.0), r3(6.0), scale).unwrap();
+            let shape = if k % 2 == 0 {
+                Shape::Sphere(Sphere)
+            } else {
+                Shape::Plane(Plane)
+            };
+            let object = Object {
+                name: String::new(),
+                shape,
+                transform,
+                motion: None,
+                material: 0,
+                face_uvs: None,
+            };
+            let rays: Vec<Ray> = (0..64)
+                .map(|i| {
+                    let o = r3(if i % 4 == 0 { 1.0 } else { 12.0 });
+                    let mut ray = Ray::new(o, (r3(2.0) - o).normalize());
+                    if i % 3 == 0 {
+                        ray.t_max = r3(1.0).x.abs() * 10.0;
+                    }
+                    ray
+                })
+                .collect();
+            let comp = |f: fn(&Ray) -> Vec3, k: usize| rays.iter().map(|r| f(r)[k]).collect::<Vec<f32>>();
+            let org: Vec<Vec<f32>> = (0..3).map(|k| comp(|r| r.origin, k)).collect();
+            let dir: Vec<Vec<f32>> = (0..3).map(|k| comp(|r| r.dir, k)).collect();
+            let t_max: Vec<f32> = rays.iter().map(|r| r.t_max).collect();
+            let active: Vec<bool> = (0..rays.len()).map(|i| i % 7 != 3).collect();
+            let arrays = RayArrays {
+                org: [&org[0], &org[1], &org[2]],
+                dir: [&dir[0], &dir[1], &dir[2]],
+                t_max: &t_max,
+                active: &active,
+            };
+            let mut t = vec![0.0; rays.len()];
+            assert!(intersect(&object.shape, &object.transform.to_object, &arrays, &mut t));
+            for (i, r) in rays.iter().enumerate() {
+                let one = if active[i] { object.intersect(r, r.t_max) } else { None };
+                assert_eq!(t[i].to_bits(), one.unwrap_or(f32::INFINITY).to_bits(), "{k} ray {i}");
+                hits += one.is_some() as u32;
+            }
+        }
+        assert!(hits > 1000, "{hits}");
+    }
+}
