@@ -109,6 +109,32 @@ impl Camera {
         )
     }
 
+    /// [`Camera::ray`] of each film position, appended to `out`: the same numbers, computed
+    /// sixteen at a time so that the square roots and divisions overlap.
+    pub fn rays(&self, films: &[Vec2], out: &mut Vec<Ray>) {
+        const N: usize = 16;
+        let (r, u, f, pos) = (self.right, self.up, self.forward, self.position);
+        let (half_w, half_h) = (0.5 * self.width as f32, 0.5 * self.height as f32);
+        let range = self.clip_end - self.clip_start;
+        for chunk in films.chunks(N) {
+            let mut x = [0.0f32; N];
+            let mut y = [0.0f32; N];
+            for (i, film) in chunk.iter().enumerate() {
+                x[i] = (film.x - half_w) * self.scale + self.shift.x;
+                y[i] = (half_h - film.y) * self.scale + self.shift.y;
+            }
+            // The operations of `ray`, in its order, lane by lane.
+            let v: [[f32; N]; 3] = std::array::from_fn(|k| std::array::from_fn(|i| r[k] * x[i] + u[k] * y[i] + f[k]));
+            let len: [f32; N] =
+                std::array::from_fn(|i| (v[0][i] * v[0][i] + v[1][i] * v[1][i] + v[2][i] * v[2][i]).sqrt());
+            let inv: [f32; N] = std::array::from_fn(|i| 1.0 / len[i]);
+            for i in 0..chunk.len() {
+                let d = Vec3::new(v[0][i] * inv[i], v[1][i] * inv[i], v[2][i] * inv[i]);
+                out.push(Ray::segment(pos + d * (self.clip_start * len[i]), d, range * len[i]));
+            }
+        }
+    }
+
     /// Projects a world point to film coordinates (pixels from the top-left), or `None` when
     /// it is behind the camera. The inverse of [`Camera::ray`]; used by tests.
     pub fn project(&self, p: Vec3) -> Option<Vec2> {
@@ -177,6 +203,26 @@ mod tests {
             let r = cam.ray(p);
             let back = r.origin + r.dir * ((Vec3::new(1.0, 0.5, -10.0) - r.origin).length());
             assert!((back - Vec3::new(1.0, 0.5, -10.0)).length() < 1e-3);
+        }
+    }
+
+    /// The batched rays are bit for bit those of `ray`, partial chunks included.
+    #[test]
+    fn batched_rays_equal_single_rays() {
+        let mut d = desc((97, 61), 35.0, SensorFit::Auto, (0.07, -0.03));
+        d.location = Vec3::new(2.5, -2.5, 1.5);
+        d.gaze = Vec3::new(-0.53, 0.8, -0.27).normalize();
+        d.clip_start = 0.1;
+        let cam = Camera::new(&d, None);
+        let films: Vec<Vec2> = (0..97 * 61)
+            .map(|i| Vec2::new((i % 97) as f32 + 0.37, (i / 97) as f32 + 0.81))
+            .collect();
+        let mut rays = Vec::new();
+        cam.rays(&films[..1000 - 7], &mut rays);
+        cam.rays(&films[1000 - 7..], &mut rays);
+        assert_eq!(rays.len(), films.len());
+        for (f, r) in films.iter().zip(&rays) {
+            assert_eq!(*r, cam.ray(*f), "{f}");
         }
     }
 

@@ -162,11 +162,15 @@ struct Pass<'a> {
     moving: bool,
 }
 
-/// One sample of every pixel of a tile: the camera rays, their closest hits (found
+/// One sample of every pixel of a tile: where each looks, the camera rays, their closest hits (found
 /// together, see [`Scene::intersect_coherent`]) and each sample's random stream. Reused
 /// from tile to tile, so rendering allocates nothing per tile.
 #[derive(Default)]
 struct Batch {
+    /// Film positions, lens positions (thin lens only) and times (moving scenes only).
+    films: Vec<Vec2>,
+    lens: Vec<Vec2>,
+    times: Vec<f32>,
     rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
     scratch: CoherentScratch,
@@ -183,19 +187,23 @@ impl Pass<'_> {
         batch.sums.clear();
         batch.sums.resize(xs.len() * ys.len(), Vec3::ZERO);
         for s in self.samples.clone() {
-            batch.rays.clear();
+            batch.films.clear();
+            batch.lens.clear();
+            batch.times.clear();
             batch.sobols.clear();
             for y in ys.clone() {
                 for x in xs.clone() {
                     self.camera_sample(x, y, s, batch);
                 }
             }
+            self.camera_rays(batch);
             let Batch {
                 rays,
                 hits,
                 scratch,
                 sobols,
                 sums,
+                ..
             } = batch;
             self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
             for (i, ((ray, &hit), sum)) in rays.iter().zip(hits.iter()).zip(sums.iter_mut()).enumerate() {
@@ -216,36 +224,39 @@ impl Pass<'_> {
         }
     }
 
-    /// Appends the camera ray of sample `s` of pixel `(x, y)` and, for the path tracer, the
-    /// stream that the rest of the sample draws from (the other integrators are
+    /// Appends where sample `s` of pixel `(x, y)` looks: its film position, its lens
+    /// position (thin-lens cameras) and its time (moving scenes), and for the path tracer
+    /// the stream that the rest of the sample draws from (the other integrators are
     /// deterministic once the ray is chosen).
     #[inline]
     fn camera_sample(&self, x: u32, y: u32, s: u32, batch: &mut Batch) {
         let (camera, settings) = (self.camera, self.settings);
         let spp = settings.spp.max(1);
+        let pixel = Vec2::new(x as f32, y as f32);
+        let lens = camera.lens_radius > 0.0;
         if let Integrator::Path(_) = self.integrator {
             // The filter, the lens, the shutter time (moving scenes) and the path take
             // successive Sobol dimensions.
             let mut sobol = Sobol::new(x, y, s, settings.seed);
-            let film = Vec2::new(x as f32, y as f32) + filter_offset(sobol.next_2d(), settings.filter_width);
-            let lens = sobol.next_2d();
-            let mut ray = if camera.lens_radius > 0.0 {
-                camera.ray_lens(film, lens)
-            } else {
-                camera.ray(film)
-            };
-            if self.moving {
-                ray.time = sobol.next_f32();
+            batch
+                .films
+                .push(pixel + filter_offset(sobol.next_2d(), settings.filter_width));
+            let u = sobol.next_2d();
+            if lens {
+                batch.lens.push(u);
             }
-            batch.rays.push(ray);
+            if self.moving {
+                batch.times.push(sobol.next_f32());
+            }
             batch.sobols.push(sobol);
             return;
         }
         // A pinhole camera's one sample per pixel of a static scene is the pixel centre and
         // draws nothing.
-        if spp == 1 && camera.lens_radius <= 0.0 && !self.moving {
-            let film = Vec2::new(x as f32, y as f32) + filter_offset(Vec2::splat(0.5), settings.filter_width);
-            batch.rays.push(camera.ray(film));
+        if spp == 1 && !lens && !self.moving {
+            batch
+                .films
+                .push(pixel + filter_offset(Vec2::splat(0.5), settings.filter_width));
             return;
         }
         let mut rng = Rng::for_sample(x, y, s, settings.seed);
@@ -255,17 +266,34 @@ impl Pass<'_> {
         } else {
             pixel_offset(s, spp, &mut rng)
         };
-        let film = Vec2::new(x as f32, y as f32) + filter_offset(u, settings.filter_width);
-        let mut ray = if camera.lens_radius > 0.0 {
-            camera.ray_lens(film, rng.next_2d())
-        } else {
-            camera.ray(film)
-        };
+        batch.films.push(pixel + filter_offset(u, settings.filter_width));
+        if lens {
+            batch.lens.push(rng.next_2d());
+        }
         if self.moving {
             let count = if settings.time_limit.is_some() { 1 } else { spp };
-            ray.time = shutter_time(x, y, settings.seed, s, count, &mut rng);
+            batch.times.push(shutter_time(x, y, settings.seed, s, count, &mut rng));
         }
-        batch.rays.push(ray);
+    }
+
+    /// The camera rays of the samples in `batch`.
+    fn camera_rays(&self, batch: &mut Batch) {
+        let Batch {
+            films,
+            lens,
+            times,
+            rays,
+            ..
+        } = batch;
+        rays.clear();
+        if self.camera.lens_radius > 0.0 {
+            rays.extend(films.iter().zip(lens.iter()).map(|(&f, &l)| self.camera.ray_lens(f, l)));
+        } else {
+            self.camera.rays(films, rays);
+        }
+        for (ray, &t) in rays.iter_mut().zip(times.iter()) {
+            ray.time = t;
+        }
     }
 }
 
