@@ -5,7 +5,7 @@
 use crate::accel::{CoherentScratch, Hit};
 use crate::camera::Camera;
 use crate::film::Film;
-use crate::integrator::{Integrator, RayStats};
+use crate::integrator::{Integrator, RayStats, WhittedBatch};
 use crate::math::{Ray, Vec2, Vec3};
 use crate::sampler::{pixel_offset, shutter_time, PathRandom, Rng, Sobol};
 use crate::sampling::sample_blackman_harris;
@@ -177,6 +177,7 @@ struct Batch {
     sobols: Vec<Sobol>,
     /// The sums of the pass's samples of each pixel of the tile, row by row.
     sums: Vec<Vec3>,
+    whitted: WhittedBatch,
 }
 
 impl Pass<'_> {
@@ -203,13 +204,18 @@ impl Pass<'_> {
                 scratch,
                 sobols,
                 sums,
+                whitted,
                 ..
             } = batch;
             self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
+            if let Integrator::Whitted(w) = self.integrator {
+                w.li_batch(self.scene, rays, hits, sums, whitted, stats);
+                continue;
+            }
             for (i, ((ray, &hit), sum)) in rays.iter().zip(hits.iter()).zip(sums.iter_mut()).enumerate() {
                 *sum += match self.integrator {
                     Integrator::Path(path) => path.li_hit(self.scene, ray, hit, &mut sobols[i], stats),
-                    Integrator::Whitted(whitted) => whitted.li_hit(self.scene, ray, hit, stats),
+                    Integrator::Whitted(_) => unreachable!("traced above"),
                     Integrator::Normals(normals) => normals.li_hit(self.scene, ray, hit, stats),
                 };
             }

@@ -1,6 +1,7 @@
 //! The renderer finds the closest hits of a tile's camera rays together
 //! (`Scene::intersect_coherent`); those hits must be the ones `Scene::intersect` finds ray by
-//! ray: the same primitive (and triangle of a moving mesh) at the same distance. Checked on
+//! ray: the same primitive (and triangle of a moving mesh) at the same distance. Likewise
+//! for shadow rays (`Scene::occluded_coherent` against `Scene::occluded`). Checked on
 //! every shared scene with camera tiles (pinhole and thin lens, jittered) and with bundles of
 //! random rays from tight to scattered, including axis-aligned directions and short segments,
 //! and on a moving mesh.
@@ -19,6 +20,11 @@ fn same(scene: &Scene, rays: &[Ray], what: &str) -> usize {
     let mut st = TraversalStats::default();
     scene.intersect_coherent(rays, &mut hits, &mut scratch, &mut st);
     assert_eq!(hits.len(), rays.len());
+    let mut blocked = Vec::new();
+    scene.occluded_coherent(rays, &mut blocked, &mut scratch, &mut st);
+    for (i, (ray, &b)) in rays.iter().zip(&blocked).enumerate() {
+        assert_eq!(b, scene.occluded(ray, &mut st), "{what}: shadow ray {i} {ray:?}");
+    }
     let mut found = 0;
     for (i, (ray, got)) in rays.iter().zip(&hits).enumerate() {
         let want = scene.intersect(ray, &mut st);
@@ -84,6 +90,11 @@ fn check(scene: &Scene, name: &str) {
                 let mut ray = Ray::new(o, d.normalize());
                 if k % 5 == 1 {
                     ray.t_max = rng.next_f32() * 2.0 * e;
+                }
+                if k % 7 == 2 {
+                    // shadow rays: from spread points to one light point, stopping short
+                    let to = target - o;
+                    ray = Ray::segment(o, to.normalize(), to.length() * 0.999);
                 }
                 ray
             })

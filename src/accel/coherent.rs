@@ -160,7 +160,7 @@ impl RayLanes {
     }
 }
 
-/// How [`Bvh::closest_coherent`] tests primitives.
+/// How [`Bvh::closest_coherent`] and [`Bvh::any_coherent`] test primitives.
 pub trait PrimitiveTests {
     /// Ray `i` against primitive `prim`: its hit distance below `t_max`.
     fn one(&mut self, i: usize, prim: u32, t_max: f32) -> Option<f32>;
@@ -169,6 +169,11 @@ pub trait PrimitiveTests {
     /// distance below `rays.t_max[i]` or to infinity, exactly as [`PrimitiveTests::one`]
     /// would. Returns false for primitives without such a test.
     fn all(&mut self, prim: u32, rays: &RayArrays, t: &mut [f32]) -> bool;
+
+    /// Whether primitive `prim` blocks ray `i` below `t_max` (any hit).
+    fn any(&mut self, i: usize, prim: u32, t_max: f32) -> bool {
+        self.one(i, prim, t_max).is_some()
+    }
 }
 
 impl Bvh {
@@ -182,40 +187,82 @@ impl Bvh {
         out: &mut Vec<Option<(f32, u32)>>,
         tests: &mut T,
     ) {
+        self.coherent::<T, false>(rays, stats, lanes, out, tests);
+    }
+
+    /// Whether each ray is blocked (`out[i]` for `rays[i]`), as [`Bvh::any`] would find
+    /// with `tests.any` as its test.
+    pub fn any_coherent<T: PrimitiveTests>(
+        &self,
+        rays: &[Ray],
+        stats: &mut TraversalStats,
+        lanes: &mut RayLanes,
+        found: &mut Vec<Option<(f32, u32)>>,
+        out: &mut Vec<bool>,
+        tests: &mut T,
+    ) {
+        self.coherent::<T, true>(rays, stats, lanes, found, tests);
+        out.clear();
+        out.extend(found.iter().map(Option::is_some));
+    }
+
+    /// Both queries: with `ANY`, a ray stops at its first hit (its `t_max` becomes −∞, so
+    /// that no further box is crossed), and `out[i]` is that hit rather than the closest.
+    fn coherent<T: PrimitiveTests, const ANY: bool>(
+        &self,
+        rays: &[Ray],
+        stats: &mut TraversalStats,
+        lanes: &mut RayLanes,
+        out: &mut Vec<Option<(f32, u32)>>,
+        tests: &mut T,
+    ) {
         out.clear();
         lanes.load(rays);
         let mut leaves = [SharedLeaf::default(); MAX_LEAVES];
         let Some(count) = self.shared_leaves(lanes, &mut leaves) else {
-            out.extend(
-                rays.iter()
-                    .enumerate()
-                    .map(|(i, r)| self.closest(r, stats, |p, t| tests.one(i, p, t))),
-            );
+            out.extend(rays.iter().enumerate().map(|(i, r)| {
+                if ANY {
+                    self.any(r, stats, |p, t| tests.any(i, p, t)).then_some((0.0, u32::MAX))
+                } else {
+                    self.closest(r, stats, |p, t| tests.one(i, p, t))
+                }
+            }));
             return;
         };
         out.resize(rays.len(), None);
         let mut counted = 0u64;
+        let found = |t: f32| if ANY { f32::NEG_INFINITY } else { t };
         // Nearest leaves first, so that the farther ones are mostly cut off by `t_max`.
         for leaf in &leaves[..count] {
             lanes.cross(leaf);
             let crossing = lanes.crosses.iter().filter(|&&c| c).count() as u64;
+            if crossing == 0 {
+                continue;
+            }
             for prim in leaf_range(leaf.child) {
                 counted += crossing;
                 let mut t = std::mem::take(&mut lanes.t);
                 if tests.all(prim, &lanes.arrays(), &mut t) {
                     for (i, &t) in t.iter().enumerate() {
                         if t < lanes.t_max[i] {
-                            lanes.t_max[i] = t;
+                            lanes.t_max[i] = found(t);
                             out[i] = Some((t, prim));
                         }
                     }
                 } else {
                     for (i, best) in out.iter_mut().enumerate() {
-                        if !lanes.crosses[i] {
+                        // A ray stopped by an earlier primitive of this leaf is done.
+                        if !lanes.crosses[i] || (ANY && best.is_some()) {
                             continue;
                         }
-                        if let Some(t) = tests.one(i, prim, lanes.t_max[i]) {
-                            lanes.t_max[i] = t;
+                        let t_max = lanes.t_max[i];
+                        let hit = if ANY {
+                            tests.any(i, prim, t_max).then_some(0.0)
+                        } else {
+                            tests.one(i, prim, t_max)
+                        };
+                        if let Some(t) = hit {
+                            lanes.t_max[i] = found(t);
                             *best = Some((t, prim));
                         }
                     }

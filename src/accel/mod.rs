@@ -75,6 +75,11 @@ impl PrimitiveTests for CoherentTests<'_> {
         t
     }
 
+    #[inline]
+    fn any(&mut self, i: usize, prim: u32, t_max: f32) -> bool {
+        self.accel.occludes(self.objects, prim, &self.rays[i], t_max)
+    }
+
     fn all(&mut self, prim: u32, rays: &RayArrays, t: &mut [f32]) -> bool {
         match self.accel.prims[prim as usize] {
             Primitive::Object(i) => {
@@ -261,6 +266,40 @@ impl Accel {
         let subs = &scratch.subs;
         let found = scratch.closest.iter().zip(subs.iter());
         hits.extend(found.map(|(h, &sub)| h.map(|(t, prim)| self.hit(t, prim, sub))));
+    }
+
+    /// Whether anything blocks each of `rays` (`blocked[i]` for `rays[i]`), the same as
+    /// [`Accel::occluded`] ray by ray, for rays that go the same way (shadow rays of a
+    /// tile towards one light).
+    pub fn occluded_coherent(
+        &self,
+        objects: &[Object],
+        rays: &[Ray],
+        blocked: &mut Vec<bool>,
+        scratch: &mut CoherentScratch,
+        stats: &mut TraversalStats,
+    ) {
+        let Some(bvh) = &self.bvh else {
+            blocked.clear();
+            blocked.extend(rays.iter().map(|r| self.occluded(objects, r, stats)));
+            return;
+        };
+        scratch.subs.clear();
+        scratch.subs.resize(rays.len(), 0);
+        let mut tests = CoherentTests {
+            accel: self,
+            objects,
+            rays,
+            subs: &mut scratch.subs,
+        };
+        bvh.any_coherent(
+            rays,
+            stats,
+            &mut scratch.lanes,
+            &mut scratch.closest,
+            blocked,
+            &mut tests,
+        );
     }
 
     /// Whether anything blocks `ray` within `(0, ray.t_max)`.

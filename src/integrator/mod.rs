@@ -6,7 +6,7 @@ mod whitted;
 
 pub use normals::Normals;
 pub use path::{Bounces, PathTracer};
-pub use whitted::Whitted;
+pub use whitted::{Whitted, WhittedBatch};
 
 use crate::accel::{Hit, TraversalStats};
 use crate::math::{Ray, Vec3};
@@ -89,7 +89,11 @@ impl Integrator {
     pub fn li_hit(&self, scene: &Scene, ray: &Ray, hit: Option<Hit>, rng: &mut Rng, stats: &mut RayStats) -> Vec3 {
         match self {
             Integrator::Normals(n) => n.li_hit(scene, ray, hit, stats),
-            Integrator::Whitted(w) => w.li_hit(scene, ray, hit, stats),
+            Integrator::Whitted(w) => {
+                let mut l = [Vec3::ZERO];
+                w.li_batch(scene, &[*ray], &[hit], &mut l, &mut WhittedBatch::default(), stats);
+                l[0]
+            }
             Integrator::Path(p) => p.li_hit(scene, ray, hit, rng, stats),
         }
     }

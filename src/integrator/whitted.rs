@@ -1,5 +1,5 @@
 use super::RayStats;
-use crate::accel::Hit;
+use crate::accel::{CoherentScratch, Hit};
 use crate::bsdf::{fresnel_dielectric, reflect, refract};
 use crate::light::Incident;
 use crate::material::Material;
@@ -25,6 +25,35 @@ pub struct Whitted {
     any_transparent: bool,
 }
 
+/// A segment of the ray tree: the pixel (index into the batch) it adds to and its weight
+/// there, the product of the reflection and transmission weights above it.
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    pixel: u32,
+    weight: f32,
+}
+
+/// Shadow rays towards one light and, for each, the pixel and the term it adds when
+/// nothing blocks it.
+#[derive(Clone, Debug, Default)]
+struct ShadowRays {
+    rays: Vec<Ray>,
+    terms: Vec<(u32, Vec3)>,
+}
+
+/// The buffers of [`Whitted::li_batch`], kept by the caller from tile to tile.
+#[derive(Clone, Debug, Default)]
+pub struct WhittedBatch {
+    level: Vec<Segment>,
+    level_rays: Vec<Ray>,
+    next: Vec<Segment>,
+    next_rays: Vec<Ray>,
+    hits: Vec<Option<Hit>>,
+    shadows: Vec<ShadowRays>,
+    blocked: Vec<bool>,
+    scratch: CoherentScratch,
+}
+
 /// Shadow rays pass through at most this many transparent surfaces.
 const MAX_TRANSPARENT_HITS: u32 = 16;
 
@@ -40,27 +69,104 @@ impl Whitted {
         }
     }
 
-    #[inline]
+    /// The radiance along one ray (tools and tests; the renderer traces whole tiles with
+    /// [`Whitted::li_batch`]).
     pub fn li(&self, scene: &Scene, ray: &Ray, stats: &mut RayStats) -> Vec3 {
-        self.trace(scene, ray, 0, stats)
-    }
-
-    /// [`Whitted::li`] for a camera ray whose closest hit is already known.
-    #[inline]
-    pub fn li_hit(&self, scene: &Scene, ray: &Ray, hit: Option<Hit>, stats: &mut RayStats) -> Vec3 {
-        self.shade(scene, ray, hit, 0, stats)
-    }
-
-    fn trace(&self, scene: &Scene, ray: &Ray, depth: u32, stats: &mut RayStats) -> Vec3 {
         let hit = scene.intersect(ray, &mut stats.traversal);
-        self.shade(scene, ray, hit, depth, stats)
+        let mut l = [Vec3::ZERO];
+        self.li_batch(scene, &[*ray], &[hit], &mut l, &mut WhittedBatch::default(), stats);
+        l[0]
     }
 
-    /// The radiance along `ray`, which first meets `hit`.
-    fn shade(&self, scene: &Scene, ray: &Ray, hit: Option<Hit>, depth: u32, stats: &mut RayStats) -> Vec3 {
+    /// Adds to `out[i]` the radiance along `rays[i]`, whose closest hit is `hits[i]`.
+    ///
+    /// The ray tree is walked level by level rather than depth first: every radiance term
+    /// is a product of weights down the tree, so the terms can be summed in any order.
+    /// That lets each level's reflected and refracted rays, and its shadow rays towards
+    /// each light, be traced together by the coherent queries of the scene.
+    pub fn li_batch(
+        &self,
+        scene: &Scene,
+        rays: &[Ray],
+        hits: &[Option<Hit>],
+        out: &mut [Vec3],
+        work: &mut WhittedBatch,
+        stats: &mut RayStats,
+    ) {
+        work.next.clear();
+        work.next_rays.clear();
+        for (i, ray) in rays.iter().enumerate() {
+            work.next.push(Segment {
+                pixel: i as u32,
+                weight: 1.0,
+            });
+            work.next_rays.push(*ray);
+        }
+        work.hits.clear();
+        work.hits.extend_from_slice(hits);
+        work.shadows.resize_with(scene.lights.len(), ShadowRays::default);
+        for depth in 0..=self.max_depth {
+            if work.next.is_empty() {
+                break;
+            }
+            std::mem::swap(&mut work.level, &mut work.next);
+            std::mem::swap(&mut work.level_rays, &mut work.next_rays);
+            work.next.clear();
+            work.next_rays.clear();
+            if depth > 0 {
+                scene.intersect_coherent(
+                    &work.level_rays,
+                    &mut work.hits,
+                    &mut work.scratch,
+                    &mut stats.traversal,
+                );
+            }
+            for shadows in &mut work.shadows {
+                shadows.rays.clear();
+                shadows.terms.clear();
+            }
+            for k in 0..work.level.len() {
+                let (seg, ray, hit) = (work.level[k], work.level_rays[k], work.hits[k]);
+                self.shade(scene, &ray, hit, seg, depth, out, work, stats);
+            }
+            for shadows in &mut work.shadows {
+                if shadows.rays.is_empty() {
+                    continue;
+                }
+                scene.occluded_coherent(
+                    &shadows.rays,
+                    &mut work.blocked,
+                    &mut work.scratch,
+                    &mut stats.traversal,
+                );
+                for (&(pixel, term), &blocked) in shadows.terms.iter().zip(&work.blocked) {
+                    if !blocked {
+                        out[pixel as usize] += term;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds what one segment of the ray tree sees directly to `out`, queues its shadow
+    /// rays, and queues its reflected and refracted rays for the next level.
+    #[allow(clippy::too_many_arguments)]
+    fn shade(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        hit: Option<Hit>,
+        seg: Segment,
+        depth: u32,
+        out: &mut [Vec3],
+        work: &mut WhittedBatch,
+        stats: &mut RayStats,
+    ) {
         stats.rays += 1;
+        let pixel = seg.pixel as usize;
         let Some(hit) = hit else {
-            return self.background;
+            out[pixel] += seg.weight * self.background;
+            return;
         };
         stats.hits += 1;
         let si = scene.surface(ray, hit);
@@ -70,11 +176,12 @@ impl Whitted {
         let (n, ng) = if si.front_face { (ns, si.ng) } else { (-ns, -si.ng) };
         let wo = -ray.dir;
 
-        let local = self.local(scene, &si, m, n, ng, wo, stats);
         let (kr, kt) = (m.reflectivity, m.transparency);
         let w_local = (1.0 - kr - kt).max(0.0);
+        let w = seg.weight * w_local;
+        out[pixel] += w * self.local(scene, &si, m, n, ng, wo, seg.pixel, w, &mut work.shadows, stats);
         if depth >= self.max_depth || kr + kt <= 0.0 {
-            return w_local * local;
+            return;
         }
         // Transmission splits by Fresnel; what the interface reflects joins the mirror term.
         let eta = if si.front_face { m.ior } else { 1.0 / m.ior };
@@ -84,19 +191,28 @@ impl Whitted {
         } else {
             (kr, None)
         };
-        let mut l = w_local * local;
         if refl_w > 0.0 {
-            let d = reflect(wo, n);
-            l += refl_w * self.trace(scene, &si.spawn_ray(d), depth + 1, stats);
+            work.next.push(Segment {
+                pixel: seg.pixel,
+                weight: seg.weight * refl_w,
+            });
+            work.next_rays.push(si.spawn_ray(reflect(wo, n)));
         }
-        if let Some((w, d)) = refr {
-            l += w * self.trace(scene, &si.spawn_ray(d), depth + 1, stats);
+        if let Some((wt, d)) = refr {
+            work.next.push(Segment {
+                pixel: seg.pixel,
+                weight: seg.weight * wt,
+            });
+            work.next_rays.push(si.spawn_ray(d));
         }
-        l
     }
 
     /// Emission, ambient and direct light from every light (with shadows).
     #[allow(clippy::too_many_arguments)]
+    ///
+    /// Light that needs an opaque-only shadow test is not included: its shadow ray and its
+    /// term (times `weight`, the segment's weight in the pixel) go to `shadows`, one list
+    /// per light, for pixel `pixel`.
     fn local(
         &self,
         scene: &Scene,
@@ -105,6 +221,9 @@ impl Whitted {
         n: Vec3,
         ng: Vec3,
         wo: Vec3,
+        pixel: u32,
+        weight: f32,
+        shadows: &mut [ShadowRays],
         stats: &mut RayStats,
     ) -> Vec3 {
         let albedo = m.base_color(si, &scene.images, || scene.object_space(si));
@@ -113,7 +232,7 @@ impl Whitted {
             None => m.ambient * self.ambient_light,
         };
         let mut l = m.emission + ambient;
-        for light in &scene.lights {
+        for (light, queue) in scene.lights.iter().zip(shadows) {
             let Some(inc) = light.light.incident(si.p) else {
                 continue;
             };
@@ -122,36 +241,41 @@ impl Whitted {
             if cos <= 0.0 || ng.dot(inc.wi) <= 0.0 {
                 continue;
             }
-            let visibility = if light.cast_shadows {
-                self.transmittance(scene, si, &inc, stats)
-            } else {
-                1.0
-            };
-            if visibility <= 0.0 {
-                continue;
-            }
             let h = (inc.wi + wo).normalize();
             let specular = m.specular * ((m.shininess + 8.0) / (8.0 * PI) * n.dot(h).max(0.0).powf(m.shininess));
-            l += (m.diffuse_weight * albedo / PI + m.specular_weight * specular) * inc.irradiance * (cos * visibility);
+            let term = |visibility: f32| {
+                (m.diffuse_weight * albedo / PI + m.specular_weight * specular) * inc.irradiance * (cos * visibility)
+            };
+            if !light.cast_shadows {
+                l += term(1.0);
+            } else if self.any_transparent {
+                let visibility = self.transmittance(scene, si, &inc, stats);
+                if visibility > 0.0 {
+                    l += term(visibility);
+                }
+            } else {
+                stats.rays += 1;
+                queue.rays.push(self.shadow_ray(si, &inc));
+                queue.terms.push((pixel, weight * term(1.0)));
+            }
         }
         l
+    }
+
+    /// The shadow ray from `from` towards a light seen as `inc`.
+    fn shadow_ray(&self, from: &SurfaceInteraction, inc: &Incident) -> Ray {
+        let mut ray = from.spawn_ray(inc.wi);
+        // Stop just short of the light so a light on a surface is not shadowed by it.
+        ray.t_max = inc.distance * (1.0 - 1e-4) - (ray.origin - from.p).length();
+        ray
     }
 
     /// Fraction of the light that reaches `p` along `inc.wi`: 0 behind an opaque occluder,
     /// reduced by each transparent one (its transparency times its Fresnel transmission).
     fn transmittance(&self, scene: &Scene, from: &SurfaceInteraction, inc: &Incident, stats: &mut RayStats) -> f32 {
-        let mut ray = from.spawn_ray(inc.wi);
-        // Stop just short of the light so a light on a surface is not shadowed by it.
-        let mut remaining = inc.distance * (1.0 - 1e-4) - (ray.origin - from.p).length();
-        ray.t_max = remaining;
+        let mut ray = self.shadow_ray(from, inc);
+        let mut remaining = ray.t_max;
         stats.rays += 1;
-        if !self.any_transparent {
-            return if scene.occluded(&ray, &mut stats.traversal) {
-                0.0
-            } else {
-                1.0
-            };
-        }
         let mut t = 1.0;
         for _ in 0..MAX_TRANSPARENT_HITS {
             let Some(hit) = scene.intersect(&ray, &mut stats.traversal) else {

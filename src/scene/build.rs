@@ -168,6 +168,19 @@ impl Scene {
         self.accel.intersect_coherent(&self.objects, rays, hits, scratch, stats)
     }
 
+    /// Whether anything blocks each of `rays` (`blocked[i]` for `rays[i]`), for rays that
+    /// go the same way, such as a tile's shadow rays towards one light.
+    pub fn occluded_coherent(
+        &self,
+        rays: &[Ray],
+        blocked: &mut Vec<bool>,
+        scratch: &mut CoherentScratch,
+        stats: &mut TraversalStats,
+    ) {
+        self.accel
+            .occluded_coherent(&self.objects, rays, blocked, scratch, stats)
+    }
+
     #[inline]
     pub fn occluded(&self, ray: &Ray, stats: &mut TraversalStats) -> bool {
         self.accel.occluded(&self.objects, ray, stats)
