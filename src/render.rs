@@ -5,7 +5,7 @@
 use crate::accel::{CoherentScratch, Hit};
 use crate::camera::Camera;
 use crate::film::Film;
-use crate::integrator::{Integrator, RayStats, WhittedBatch};
+use crate::integrator::{Integrator, PathBatch, RayStats, WhittedBatch};
 use crate::math::{Ray, Vec2, Vec3};
 use crate::sampler::{pixel_offset, shutter_time, PathRandom, Rng, Sobol};
 use crate::sampling::sample_blackman_harris;
@@ -178,6 +178,7 @@ struct Batch {
     /// The sums of the pass's samples of each pixel of the tile, row by row.
     sums: Vec<Vec3>,
     whitted: WhittedBatch,
+    path: PathBatch,
 }
 
 impl Pass<'_> {
@@ -205,19 +206,18 @@ impl Pass<'_> {
                 sobols,
                 sums,
                 whitted,
+                path,
                 ..
             } = batch;
             self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
-            if let Integrator::Whitted(w) = self.integrator {
-                w.li_batch(self.scene, rays, hits, sums, whitted, stats);
-                continue;
-            }
-            for (i, ((ray, &hit), sum)) in rays.iter().zip(hits.iter()).zip(sums.iter_mut()).enumerate() {
-                *sum += match self.integrator {
-                    Integrator::Path(path) => path.li_hit(self.scene, ray, hit, &mut sobols[i], stats),
-                    Integrator::Whitted(_) => unreachable!("traced above"),
-                    Integrator::Normals(normals) => normals.li_hit(self.scene, ray, hit, stats),
-                };
+            match self.integrator {
+                Integrator::Path(p) => p.li_batch(self.scene, rays, hits, sobols, sums, path, stats),
+                Integrator::Whitted(w) => w.li_batch(self.scene, rays, hits, sums, whitted, stats),
+                Integrator::Normals(normals) => {
+                    for ((ray, &hit), sum) in rays.iter().zip(hits.iter()).zip(sums.iter_mut()) {
+                        *sum += normals.li_hit(self.scene, ray, hit, stats);
+                    }
+                }
             }
         }
         // The film is written once per tile: its lines are far from the cache by now.

@@ -5,10 +5,11 @@ mod path;
 mod whitted;
 
 pub use normals::Normals;
+pub use path::PathBatch;
 pub use path::{Bounces, PathTracer};
 pub use whitted::{Whitted, WhittedBatch};
 
-use crate::accel::{Hit, TraversalStats};
+use crate::accel::TraversalStats;
 use crate::math::{Ray, Vec3};
 use crate::sampler::Rng;
 use crate::scene::Scene;
@@ -80,21 +81,6 @@ impl Integrator {
             Integrator::Normals(n) => n.li(scene, ray, rng, stats),
             Integrator::Whitted(w) => w.li(scene, ray, stats),
             Integrator::Path(p) => p.li(scene, ray, rng, stats),
-        }
-    }
-
-    /// [`Integrator::li`] for a camera ray whose closest hit is already known (the renderer
-    /// finds the hits of a tile's camera rays together).
-    #[inline]
-    pub fn li_hit(&self, scene: &Scene, ray: &Ray, hit: Option<Hit>, rng: &mut Rng, stats: &mut RayStats) -> Vec3 {
-        match self {
-            Integrator::Normals(n) => n.li_hit(scene, ray, hit, stats),
-            Integrator::Whitted(w) => {
-                let mut l = [Vec3::ZERO];
-                w.li_batch(scene, &[*ray], &[hit], &mut l, &mut WhittedBatch::default(), stats);
-                l[0]
-            }
-            Integrator::Path(p) => p.li_hit(scene, ray, hit, rng, stats),
         }
     }
 }

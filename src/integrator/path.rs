@@ -3,7 +3,7 @@
 //! Blender's bounce semantics and limits, sample clamping and Filter Glossy (conventions §10).
 
 use super::RayStats;
-use crate::accel::Hit;
+use crate::accel::{CoherentScratch, Hit};
 use crate::bsdf::{BounceKind, Bsdf};
 use crate::emissive::EmissiveSurfaces;
 use crate::light::LightSample;
@@ -99,7 +99,11 @@ struct Shaded {
 }
 
 /// The state of one path between vertices.
+#[derive(Clone, Copy, Debug)]
 struct PathState {
+    /// Which of the batch's camera rays the path started from.
+    pixel: u32,
+    /// Light gathered so far (shadow-tested terms go straight to the pixel).
     l: Vec3,
     throughput: Vec3,
     /// Pdf of the BSDF sample that made the current ray (infinite for delta or camera).
@@ -112,6 +116,43 @@ struct PathState {
     /// a light the ray hits against next-event estimation.
     vertex: Shaded,
     counts: Counts,
+    /// Whether the bounce limits allow another scattering event.
+    scatter_ok: bool,
+}
+
+impl PathState {
+    fn new(pixel: u32) -> Self {
+        PathState {
+            pixel,
+            l: Vec3::ZERO,
+            throughput: Vec3::ONE,
+            ray_pdf: f32::INFINITY,
+            min_ray_pdf: f32::INFINITY,
+            depth: 0,
+            vertex: Shaded { p: Vec3::ZERO, n: None },
+            counts: Counts::default(),
+            scatter_ok: true,
+        }
+    }
+}
+
+/// Where next-event estimation puts the terms that wait for an opaque shadow test: the
+/// shadow ray, and the pixel with the (clamped, throughput-weighted) term.
+struct Shadows<'a> {
+    rays: &'a mut Vec<Ray>,
+    terms: &'a mut Vec<(u32, Vec3)>,
+}
+
+/// The buffers of [`PathTracer::li_batch`], kept by the caller from tile to tile.
+#[derive(Clone, Debug, Default)]
+pub struct PathBatch {
+    paths: Vec<PathState>,
+    rays: Vec<Ray>,
+    hits: Vec<Option<Hit>>,
+    shadow_rays: Vec<Ray>,
+    shadow_terms: Vec<(u32, Vec3)>,
+    blocked: Vec<bool>,
+    scratch: CoherentScratch,
 }
 
 impl PathTracer {
@@ -161,124 +202,199 @@ impl PathTracer {
     /// Adds light arriving at vertex `arrival` (−1 for the camera) with clamping.
     #[inline]
     fn add(&self, st: &mut PathState, radiance: Vec3, arrival: i32) {
+        st.l += self.clamped(st, radiance, arrival);
+    }
+
+    /// What [`PathTracer::add`] adds.
+    #[inline]
+    fn clamped(&self, st: &PathState, radiance: Vec3, arrival: i32) -> Vec3 {
         let limit = if arrival <= 0 {
             self.clamp_direct
         } else {
             self.clamp_indirect
         };
-        st.l += clamp_mean(st.throughput * radiance, limit);
+        clamp_mean(st.throughput * radiance, limit)
     }
 
+    /// The radiance along one camera ray (tools and tests; the renderer traces whole
+    /// tiles with [`PathTracer::li_batch`]).
     pub fn li<R: PathRandom>(&self, scene: &Scene, camera_ray: &Ray, rng: &mut R, stats: &mut RayStats) -> Vec3 {
         let hit = scene.intersect(camera_ray, &mut stats.traversal);
-        self.li_hit(scene, camera_ray, hit, rng, stats)
+        let mut l = [Vec3::ZERO];
+        let rngs = std::slice::from_mut(rng);
+        self.li_batch(
+            scene,
+            &[*camera_ray],
+            &[hit],
+            rngs,
+            &mut l,
+            &mut PathBatch::default(),
+            stats,
+        );
+        l[0]
     }
 
-    /// [`PathTracer::li`] for a camera ray whose closest hit is already known.
-    pub fn li_hit<R: PathRandom>(
+    /// Adds to `out[i]` the radiance of a path from camera ray `rays[i]`, whose closest
+    /// hit is `hits[i]`, drawing from `rngs[i]`.
+    ///
+    /// The paths advance together, one vertex per round: each round's shadow rays and
+    /// then its continuation rays are traced by the scene's coherent queries. A path draws
+    /// the same numbers in the same order as it would alone (a shadow ray's outcome only
+    /// decides whether its term is added), so only the order of the additions differs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn li_batch<R: PathRandom>(
         &self,
         scene: &Scene,
-        camera_ray: &Ray,
-        camera_hit: Option<Hit>,
-        rng: &mut R,
+        rays: &[Ray],
+        hits: &[Option<Hit>],
+        rngs: &mut [R],
+        out: &mut [Vec3],
+        work: &mut PathBatch,
         stats: &mut RayStats,
-    ) -> Vec3 {
-        let mut st = PathState {
-            l: Vec3::ZERO,
-            throughput: Vec3::ONE,
-            ray_pdf: f32::INFINITY,
-            min_ray_pdf: f32::INFINITY,
-            depth: 0,
-            counts: Counts::default(),
-            vertex: Shaded { p: Vec3::ZERO, n: None },
-        };
-        let mut ray = *camera_ray;
-        let mut scatter_ok = true;
-        let mut known = Some(camera_hit);
-        loop {
-            stats.rays += 1;
-            let hit = match known.take() {
-                Some(hit) => hit,
-                None => scene.intersect(&ray, &mut stats.traversal),
-            };
-            let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
-            // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
-            self.light_hits(scene, &ray, t_hit, &mut st);
-            let Some(hit) = hit else {
-                // A constant world gets no next-event estimation (Cycles disables its
-                // background light unless the shader varies over directions), so BSDF rays
-                // carry all of it: cosine sampling is close to ideal for it.
-                let arrival = st.depth as i32 - 1;
-                self.add(&mut st, self.world, arrival);
-                break;
-            };
-            stats.hits += 1;
-            let si = scene.surface(&ray, hit);
-            let m = &scene.materials[si.material as usize];
-            let wo = -ray.dir;
-            let ng = if si.front_face { si.ng } else { -si.ng };
-            let mut n = m.shading_normal(&si, &scene.images);
-            n = if si.front_face { n } else { -n };
-            if n.dot(wo) <= 1e-4 {
-                n = ng;
-            }
-            let frame = Frame::from_normal(n);
-            let wo_l = frame.to_local(wo);
-            let alpha_min = self.blur_alpha(st.min_ray_pdf);
-            let texture = m.texture_color(&si, &scene.images, || scene.object_space(&si));
-            let ctx = ShadingContext {
-                mu_o: wo_l.z.clamp(0.0, 1.0),
-                front_face: si.front_face,
-                alpha_min,
-                texture,
-            };
-            let shading = shade(m, &ctx);
-            if shading.emission.max_element() > 0.0 {
-                let arrival = st.depth as i32 - 1;
-                let w = self.emission_weight(scene, &si, &st);
-                self.add(&mut st, shading.emission * w, arrival);
-            }
-            if !scatter_ok {
-                break;
-            }
-            let bsdf = &shading.bsdf;
-            let here = Shaded {
-                p: si.p,
-                n: (!bsdf.transmits()).then_some(n),
-            };
-            if !bsdf.all_delta() {
-                self.direct(scene, &si, here, ng, &frame, wo_l, bsdf, rng, &mut st, stats);
-            }
-            let u_lobe = rng.next_f32();
-            let Some(s) = bsdf.sample(wo_l, u_lobe, rng.next_2d()) else {
-                break;
-            };
-            let wi = frame.to_world(s.wi);
-            // The sampled side must agree with the geometry (no light leaks through bumps).
-            let transmit = s.kind == BounceKind::Transmission || s.kind == BounceKind::Transparent;
-            if (wi.dot(ng) < 0.0) != transmit || s.weight.max_element() <= 0.0 {
-                break;
-            }
-            st.throughput *= s.weight;
-            scatter_ok = st.counts.bump(s.kind, &self.bounces);
-            if s.kind != BounceKind::Transparent {
-                st.depth += 1;
-                st.ray_pdf = s.pdf;
-                st.vertex = here;
-                if !s.delta {
-                    st.min_ray_pdf = st.min_ray_pdf.min(s.pdf);
-                }
-            }
-            if st.depth >= RR_DEPTH {
-                let q = st.throughput.max_element().sqrt().min(1.0);
-                if rng.next_f32() >= q {
-                    break;
-                }
-                st.throughput /= q;
-            }
-            ray = si.spawn_ray(wi);
+    ) {
+        work.paths.clear();
+        work.rays.clear();
+        for (i, ray) in rays.iter().enumerate() {
+            work.paths.push(PathState::new(i as u32));
+            work.rays.push(*ray);
         }
-        st.l
+        work.hits.clear();
+        work.hits.extend_from_slice(hits);
+        let mut first = true;
+        while !work.paths.is_empty() {
+            if !first {
+                scene.intersect_coherent(&work.rays, &mut work.hits, &mut work.scratch, &mut stats.traversal);
+            }
+            first = false;
+            work.shadow_rays.clear();
+            work.shadow_terms.clear();
+            let mut alive = 0;
+            for k in 0..work.paths.len() {
+                let mut st = work.paths[k];
+                let mut ray = work.rays[k];
+                let rng = &mut rngs[st.pixel as usize];
+                let shadows = Shadows {
+                    rays: &mut work.shadow_rays,
+                    terms: &mut work.shadow_terms,
+                };
+                if self.vertex(scene, &mut st, &mut ray, work.hits[k], rng, shadows, stats) {
+                    work.paths[alive] = st;
+                    work.rays[alive] = ray;
+                    alive += 1;
+                } else {
+                    out[st.pixel as usize] += st.l;
+                }
+            }
+            work.paths.truncate(alive);
+            work.rays.truncate(alive);
+            if !work.shadow_rays.is_empty() {
+                scene.occluded_coherent(
+                    &work.shadow_rays,
+                    &mut work.blocked,
+                    &mut work.scratch,
+                    &mut stats.traversal,
+                );
+                for (&(pixel, term), &blocked) in work.shadow_terms.iter().zip(&work.blocked) {
+                    if !blocked {
+                        out[pixel as usize] += term;
+                    }
+                }
+            }
+        }
+    }
+
+    /// One vertex of a path: what its ray (which first meets `hit`) sees, next-event
+    /// estimation there (opaque shadow tests queued in `shadows`), and the next ray.
+    /// Returns whether the path goes on, along the new `ray`.
+    #[allow(clippy::too_many_arguments)]
+    fn vertex<R: PathRandom>(
+        &self,
+        scene: &Scene,
+        st: &mut PathState,
+        ray: &mut Ray,
+        hit: Option<Hit>,
+        rng: &mut R,
+        shadows: Shadows,
+        stats: &mut RayStats,
+    ) -> bool {
+        stats.rays += 1;
+        let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
+        // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
+        self.light_hits(scene, ray, t_hit, st);
+        let Some(hit) = hit else {
+            // A constant world gets no next-event estimation (Cycles disables its
+            // background light unless the shader varies over directions), so BSDF rays
+            // carry all of it: cosine sampling is close to ideal for it.
+            let arrival = st.depth as i32 - 1;
+            self.add(st, self.world, arrival);
+            return false;
+        };
+        stats.hits += 1;
+        let si = scene.surface(ray, hit);
+        let m = &scene.materials[si.material as usize];
+        let wo = -ray.dir;
+        let ng = if si.front_face { si.ng } else { -si.ng };
+        let mut n = m.shading_normal(&si, &scene.images);
+        n = if si.front_face { n } else { -n };
+        if n.dot(wo) <= 1e-4 {
+            n = ng;
+        }
+        let frame = Frame::from_normal(n);
+        let wo_l = frame.to_local(wo);
+        let alpha_min = self.blur_alpha(st.min_ray_pdf);
+        let texture = m.texture_color(&si, &scene.images, || scene.object_space(&si));
+        let ctx = ShadingContext {
+            mu_o: wo_l.z.clamp(0.0, 1.0),
+            front_face: si.front_face,
+            alpha_min,
+            texture,
+        };
+        let shading = shade(m, &ctx);
+        if shading.emission.max_element() > 0.0 {
+            let arrival = st.depth as i32 - 1;
+            let w = self.emission_weight(scene, &si, st);
+            self.add(st, shading.emission * w, arrival);
+        }
+        if !st.scatter_ok {
+            return false;
+        }
+        let bsdf = &shading.bsdf;
+        let here = Shaded {
+            p: si.p,
+            n: (!bsdf.transmits()).then_some(n),
+        };
+        if !bsdf.all_delta() {
+            self.direct(scene, &si, here, ng, &frame, wo_l, bsdf, rng, st, shadows, stats);
+        }
+        let u_lobe = rng.next_f32();
+        let Some(s) = bsdf.sample(wo_l, u_lobe, rng.next_2d()) else {
+            return false;
+        };
+        let wi = frame.to_world(s.wi);
+        // The sampled side must agree with the geometry (no light leaks through bumps).
+        let transmit = s.kind == BounceKind::Transmission || s.kind == BounceKind::Transparent;
+        if (wi.dot(ng) < 0.0) != transmit || s.weight.max_element() <= 0.0 {
+            return false;
+        }
+        st.throughput *= s.weight;
+        st.scatter_ok = st.counts.bump(s.kind, &self.bounces);
+        if s.kind != BounceKind::Transparent {
+            st.depth += 1;
+            st.ray_pdf = s.pdf;
+            st.vertex = here;
+            if !s.delta {
+                st.min_ray_pdf = st.min_ray_pdf.min(s.pdf);
+            }
+        }
+        if st.depth >= RR_DEPTH {
+            let q = st.throughput.max_element().sqrt().min(1.0);
+            if rng.next_f32() >= q {
+                return false;
+            }
+            st.throughput /= q;
+        }
+        *ray = si.spawn_ray(wi);
+        true
     }
 
     /// Filter Glossy (§10): after a rough bounce every microfacet α is at least
@@ -332,6 +448,7 @@ impl PathTracer {
         bsdf: &Bsdf,
         rng: &mut R,
         st: &mut PathState,
+        shadows: Shadows,
         stats: &mut RayStats,
     ) {
         let arrival = st.depth as i32;
@@ -347,14 +464,18 @@ impl PathTracer {
         };
         let u = rng.next_2d();
         if let Some((i, p)) = chosen {
-            let (ls, shadows) = match scene.lights.get(i) {
+            let (ls, casts) = match scene.lights.get(i) {
                 Some(light) => (light.emitter.sample(si.p, u), light.cast_shadows),
                 None => (self.emissive.sample(scene, i - scene.lights.len(), si.p, u), true),
             };
-            if let Some(c) =
-                ls.and_then(|ls| self.light_sample(scene, si, ng, frame, wo_l, bsdf, &ls, shadows, p, stats))
-            {
-                self.add(st, c, arrival);
+            let sample = ls.and_then(|ls| self.light_sample(scene, si, ng, frame, wo_l, bsdf, &ls, casts, p, stats));
+            match sample {
+                Some((c, None)) => self.add(st, c, arrival),
+                Some((c, Some(shadow_ray))) => {
+                    shadows.rays.push(shadow_ray);
+                    shadows.terms.push((st.pixel, self.clamped(st, c, arrival)));
+                }
+                None => {}
             }
         }
     }
@@ -442,7 +563,8 @@ impl PathTracer {
         (last, self.select[last])
     }
 
-    /// One light sample's contribution `f·cos·L/pdf·w_MIS` (before the path throughput).
+    /// One light sample's contribution `f·cos·L/pdf·w_MIS` (before the path throughput),
+    /// and the opaque shadow ray it still waits for, if any.
     #[allow(clippy::too_many_arguments)]
     fn light_sample(
         &self,
@@ -456,18 +578,21 @@ impl PathTracer {
         shadows: bool,
         select: f32,
         stats: &mut RayStats,
-    ) -> Option<Vec3> {
-        let (f, bsdf_pdf) = self.unoccluded(scene, si, ng, frame, wo_l, bsdf, ls.wi, ls.distance, shadows, stats)?;
+    ) -> Option<(Vec3, Option<Ray>)> {
+        let (f, bsdf_pdf, shadow_ray) =
+            self.unoccluded(scene, si, ng, frame, wo_l, bsdf, ls.wi, ls.distance, shadows, stats)?;
         let light_pdf = select * ls.pdf;
         let w = if ls.delta {
             1.0
         } else {
             power_heuristic(light_pdf, bsdf_pdf)
         };
-        Some(f * ls.radiance * (w / light_pdf))
+        Some((f * ls.radiance * (w / light_pdf), shadow_ray))
     }
 
-    /// `f·|cos|` and the BSDF pdf towards `wi`, or `None` when it is black or blocked.
+    /// `f·|cos|` and the BSDF pdf towards `wi`, or `None` when it is black or blocked;
+    /// with only opaque occluders in the scene the shadow test is left to the caller, as
+    /// the returned ray.
     #[allow(clippy::too_many_arguments)]
     fn unoccluded(
         &self,
@@ -481,7 +606,7 @@ impl PathTracer {
         dist: f32,
         shadows: bool,
         stats: &mut RayStats,
-    ) -> Option<(Vec3, f32)> {
+    ) -> Option<(Vec3, f32, Option<Ray>)> {
         let wi_l = frame.to_local(wi);
         // Shading and geometric normals must agree on the side of `wi`.
         if (wi_l.z > 0.0) != (wi.dot(ng) > 0.0) {
@@ -493,26 +618,23 @@ impl PathTracer {
             return None;
         }
         if !shadows {
-            return Some((fc, pdf));
+            return Some((fc, pdf, None));
         }
-        let t = self.transmittance(scene, si, wi, dist, stats);
-        (t.max_element() > 0.0).then_some((fc * t, pdf))
+        let ray = self.shadow_ray(si, wi, dist);
+        stats.rays += 1;
+        if !self.any_transparent {
+            return Some((fc, pdf, Some(ray)));
+        }
+        let t = self.transmittance(scene, ray, stats);
+        (t.max_element() > 0.0).then_some((fc * t, pdf, None))
     }
 
-    /// What reaches `p` from distance `dist` along `wi`: 0 behind an opaque surface,
-    /// the Transparent colour through transparent ones.
-    fn transmittance(
-        &self,
-        scene: &Scene,
-        from: &SurfaceInteraction,
-        wi: Vec3,
-        dist: f32,
-        stats: &mut RayStats,
-    ) -> Vec3 {
+    /// The shadow ray from `from` towards the light point at distance `dist` along `wi`.
+    fn shadow_ray(&self, from: &SurfaceInteraction, wi: Vec3, dist: f32) -> Ray {
         let mut ray = from.spawn_ray(wi);
         // Aim at the light's point from the offset origin: along `wi` the segment would end
         // beside it, inside an emissive surface seen at an angle, which then shadows itself.
-        let mut remaining = if dist.is_finite() {
+        ray.t_max = if dist.is_finite() {
             let v = from.p + wi * dist - ray.origin;
             let len = v.length();
             ray.dir = v / len;
@@ -520,16 +642,14 @@ impl PathTracer {
         } else {
             f32::INFINITY
         };
+        ray
+    }
+
+    /// What passes along the shadow ray `ray`: 0 behind an opaque surface, the
+    /// Transparent colour through transparent ones.
+    fn transmittance(&self, scene: &Scene, mut ray: Ray, stats: &mut RayStats) -> Vec3 {
+        let mut remaining = ray.t_max;
         let wi = ray.dir;
-        ray.t_max = remaining;
-        stats.rays += 1;
-        if !self.any_transparent {
-            return if scene.occluded(&ray, &mut stats.traversal) {
-                Vec3::ZERO
-            } else {
-                Vec3::ONE
-            };
-        }
         let mut t = Vec3::ONE;
         for _ in 0..SHADOW_TRANSPARENT_HITS {
             let Some(hit) = scene.intersect(&ray, &mut stats.traversal) else {
