@@ -23,6 +23,7 @@ pub fn intersect(shape: &Shape, to_object: &Mat4, rays: &RayArrays, t: &mut [f32
     match shape {
         Shape::Sphere(_) => sphere(to_object, rays, t),
         Shape::Plane(_) => plane(to_object, rays, t),
+        Shape::Cube(_) => cube(to_object, rays, t),
         _ => return false,
     }
     true
@@ -96,12 +97,44 @@ fn plane(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
     }
 }
 
+/// [`Cube::intersect`](super::cube::Cube::intersect) lane by lane (glam's `min`, `max`
+/// and `*_element` are these comparisons).
+fn cube(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
+    let c = columns(m);
+    let n = t.len();
+    let ([ox, oy, oz], [dx, dy, dz]) = (rays.org, rays.dir);
+    let (ox, oy, oz, dx, dy, dz) = (&ox[..n], &oy[..n], &oz[..n], &dx[..n], &dy[..n], &dz[..n]);
+    let (t_max, active) = (&rays.t_max[..n], &rays.active[..n]);
+    let min = |a: f32, b: f32| if a < b { a } else { b };
+    let max = |a: f32, b: f32| if a > b { a } else { b };
+    for i in 0..n {
+        let o = to_object(&c, [ox[i], oy[i], oz[i]], true);
+        let d = to_object(&c, [dx[i], dy[i], dz[i]], false);
+        let slab = |k: usize| {
+            let inv = 1.0 / d[k];
+            let (t0, t1) = ((-1.0 - o[k]) * inv, (1.0 - o[k]) * inv);
+            (min(t0, t1), max(t0, t1))
+        };
+        let ((n0, f0), (n1, f1), (n2, f2)) = (slab(0), slab(1), slab(2));
+        let near = max(n0, max(n1, n2));
+        let far = min(f0, min(f1, f2));
+        let root = if near > 0.0 && near < t_max[i] {
+            near
+        } else if far > 0.0 && far < t_max[i] {
+            far
+        } else {
+            f32::INFINITY
+        };
+        t[i] = if active[i] && near <= far { root } else { f32::INFINITY };
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::math::{Ray, Transform, Vec3};
     use crate::sampler::Rng;
-    use crate::shape::{Object, Plane, Sphere};
+    use crate::shape::{Cube, Object, Plane, Sphere};
 
     /// Bit-identical to the one-ray test for random placements (rotated, non-uniformly and
     /// negatively scaled) and rays from outside, inside and along the surface, with and
@@ -115,10 +148,10 @@ mod tests {
             let scale = r3(4.0);
             let scale = scale.signum() * (scale.abs() + Vec3::splat(0.05));
             let transform = Transform::from_trs(r3(2.0), r3(6.0), scale).unwrap();
-            let shape = if k % 2 == 0 {
-                Shape::Sphere(Sphere)
-            } else {
-                Shape::Plane(Plane)
+            let shape = match k % 3 {
+                0 => Shape::Sphere(Sphere),
+                1 => Shape::Plane(Plane),
+                _ => Shape::Cube(Cube),
             };
             let object = Object {
                 name: String::new(),
