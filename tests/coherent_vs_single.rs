@@ -4,7 +4,7 @@
 //! for shadow rays (`Scene::occluded_coherent` against `Scene::occluded`). Checked on
 //! every shared scene with camera tiles (pinhole and thin lens, jittered) and with bundles of
 //! random rays from tight to scattered, including axis-aligned directions and short segments,
-//! and on a moving mesh.
+//! and on a mesh, still and moving.
 
 mod common;
 
@@ -115,8 +115,15 @@ fn shared_scenes() {
 }
 
 #[test]
-fn moving_mesh_reports_its_triangle() {
-    // A 6x6 grid of quads that slides during the shutter, behind a sphere.
+fn meshes_moving_and_still() {
+    for moving in [true, false] {
+        mesh_grid(moving);
+    }
+}
+
+/// A 6x6 grid of quads behind a sphere, sliding during the shutter when `moving` (then a
+/// hit must name the mesh's own triangle).
+fn mesh_grid(moving: bool) {
     let n = 6;
     let mut verts = String::new();
     for j in 0..=n {
@@ -143,13 +150,13 @@ fn moving_mesh_reports_its_triangle() {
          MESHES 1\nname Grid\nmatrix\n{}motion_blur 1\nmatrix_t0\n{}matrix_t1\n{}\
          vertices {}\n{verts}faces {}\n{faces}",
         rows(0.0),
-        rows(-0.5),
-        rows(0.5),
+        rows(if moving { -0.5 } else { 0.0 }),
+        rows(if moving { 0.5 } else { 0.0 }),
         (n + 1) * (n + 1),
         2 * n * n,
     );
     let scene = scene_from_text(&text);
-    assert!(scene.has_motion());
+    assert_eq!(scene.has_motion(), moving);
     let camera = Camera::new(scene.camera(None).unwrap(), Some((64, 64)));
     let mut rng = Rng::for_sample(1, 1, 1, 1);
     let mut found = 0;
@@ -161,7 +168,7 @@ fn moving_mesh_reports_its_triangle() {
                 camera.ray(film).at_time(rng.next_f32())
             })
             .collect();
-        found += same(&scene, &rays, &format!("moving mesh tile {tile}"));
+        found += same(&scene, &rays, &format!("mesh (moving: {moving}) tile {tile}"));
     }
     assert!(found > 1000, "only {found} hits");
 }

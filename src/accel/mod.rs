@@ -86,7 +86,11 @@ impl PrimitiveTests for CoherentTests<'_> {
                 let o = &self.objects[i as usize];
                 o.motion.is_none() && crate::shape::lanes::intersect(&o.shape, &o.transform.to_object, rays, t)
             }
-            _ => false,
+            Primitive::Triangle { v0, e1, e2, .. } => {
+                crate::shape::lanes::triangle(v0, e1, e2, rays, t);
+                true
+            }
+            Primitive::Instance(_) => false,
         }
     }
 }

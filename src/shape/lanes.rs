@@ -6,7 +6,7 @@
 //! are bit-identical to it (the coherent-query tests compare them for equality).
 
 use super::Shape;
-use crate::math::Mat4;
+use crate::math::{Mat4, Vec3};
 
 /// Rays as component arrays (all of the same length), and which of them to test.
 pub struct RayArrays<'a> {
@@ -129,6 +129,41 @@ fn cube(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
     }
 }
 
+/// [`intersect_triangle`](super::intersect_triangle) lane by lane, for a world-space
+/// triangle `v0`, `e1 = v1 − v0`, `e2 = v2 − v0`.
+pub fn triangle(v0: Vec3, e1: Vec3, e2: Vec3, rays: &RayArrays, t: &mut [f32]) {
+    let n = t.len();
+    let ([ox, oy, oz], [dx, dy, dz]) = (rays.org, rays.dir);
+    let (ox, oy, oz, dx, dy, dz) = (&ox[..n], &oy[..n], &oz[..n], &dx[..n], &dy[..n], &dz[..n]);
+    let (t_max, active) = (&rays.t_max[..n], &rays.active[..n]);
+    // glam's cross product, component by component.
+    let cross = |a: [f32; 3], b: [f32; 3]| {
+        [
+            a[1] * b[2] - b[1] * a[2],
+            a[2] * b[0] - b[2] * a[0],
+            a[0] * b[1] - b[0] * a[1],
+        ]
+    };
+    let (e1, e2) = (e1.to_array(), e2.to_array());
+    for i in 0..n {
+        let d = [dx[i], dy[i], dz[i]];
+        let p = cross(d, e2);
+        let det = dot(e1, p);
+        let inv = 1.0 / det;
+        let s = [ox[i] - v0.x, oy[i] - v0.y, oz[i] - v0.z];
+        let b1 = dot(s, p) * inv;
+        let q = cross(s, e1);
+        let b2 = dot(d, q) * inv;
+        let h = dot(e2, q) * inv;
+        let inside = det != 0.0 && (0.0..=1.0).contains(&b1) && !(b2 < 0.0 || b1 + b2 > 1.0);
+        t[i] = if active[i] && inside && h > 0.0 && h < t_max[i] {
+            h
+        } else {
+            f32::INFINITY
+        };
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,5 +226,53 @@ mod tests {
             }
         }
         assert!(hits > 1000, "{hits}");
+    }
+
+    #[test]
+    fn triangles_equal_the_one_ray_test() {
+        let mut rng = Rng::for_sample(9, 9, 9, 9);
+        let mut r3 = |s: f32| Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * s - Vec3::splat(s / 2.0);
+        let mut hits = 0;
+        for k in 0..300 {
+            let (v0, v1, v2) = (r3(4.0), r3(4.0), r3(4.0));
+            let (e1, e2) = (v1 - v0, v2 - v0);
+            let rays: Vec<(Vec3, Vec3, f32)> = (0..64)
+                .map(|i| {
+                    let o = r3(10.0);
+                    let target = v0 + e1 * r3(1.0).x.abs() + e2 * r3(1.0).y.abs();
+                    let t_max = if i % 3 == 0 {
+                        r3(1.0).z.abs() * 10.0
+                    } else {
+                        f32::INFINITY
+                    };
+                    (o, (target - o).normalize(), t_max)
+                })
+                .collect();
+            let comp = |k: usize, dir: bool| {
+                rays.iter()
+                    .map(|r| if dir { r.1[k] } else { r.0[k] })
+                    .collect::<Vec<f32>>()
+            };
+            let (org, dir): (Vec<_>, Vec<_>) = (
+                (0..3).map(|k| comp(k, false)).collect(),
+                (0..3).map(|k| comp(k, true)).collect(),
+            );
+            let t_max: Vec<f32> = rays.iter().map(|r| r.2).collect();
+            let active = vec![true; rays.len()];
+            let arrays = RayArrays {
+                org: [&org[0], &org[1], &org[2]],
+                dir: [&dir[0], &dir[1], &dir[2]],
+                t_max: &t_max,
+                active: &active,
+            };
+            let mut t = vec![0.0; rays.len()];
+            triangle(v0, e1, e2, &arrays, &mut t);
+            for (i, &(o, d, t_max)) in rays.iter().enumerate() {
+                let one = crate::shape::intersect_triangle(o, d, t_max, v0, e1, e2).map(|h| h.t);
+                assert_eq!(t[i].to_bits(), one.unwrap_or(f32::INFINITY).to_bits(), "{k} ray {i}");
+                hits += one.is_some() as u32;
+            }
+        }
+        assert!(hits > 5000, "{hits}");
     }
 }
