@@ -1,0 +1,77 @@
+//! The renderer traces a tile's samples together: camera rays through the coherent query,
+//! Whitted's ray trees level by level and the path tracer's paths round by round. Each
+//! pixel must come out exactly as its one ray traced alone (`Integrator::li`), bit for bit:
+//! per pixel the terms are added in the same order either way. One sample per pixel, so the
+//! film holds each sample's value undivided.
+
+mod common;
+
+use common::*;
+use raytracer::accel::AccelKind;
+use raytracer::accel::SplitMethod;
+use raytracer::camera::Camera;
+use raytracer::integrator::{Integrator, IntegratorKind, RayStats};
+use raytracer::math::Vec2;
+use raytracer::render::{render, RenderSettings};
+use raytracer::sampler::{PathRandom, Rng, Sobol};
+
+fn check(name: &str, kind: IntegratorKind) {
+    let scene = load_scene(name, AccelKind::Bvh(SplitMethod::Sah));
+    let camera = Camera::new(&scene.cameras[0], Some((72, 40)));
+    let integrator = Integrator::new(kind, &scene, 5).unwrap();
+    let settings = RenderSettings {
+        spp: 1,
+        seed: 3,
+        ..Default::default()
+    };
+    let (film, _) = render(&scene, &camera, &integrator, &settings, &|_| {});
+    let mut stats = RayStats::default();
+    let (mut differ, mut lit) = (0, 0);
+    for y in 0..camera.height {
+        for x in 0..camera.width {
+            let pixel = Vec2::new(x as f32, y as f32);
+            let alone = match &integrator {
+                Integrator::Path(path) => {
+                    // the renderer's Sobol dimensions: filter (box: the pixel square), lens
+                    let mut sobol = Sobol::new(x, y, 0, settings.seed);
+                    let film = pixel + sobol.next_2d();
+                    sobol.next_2d();
+                    path.li(&scene, &camera.ray(film), &mut sobol, &mut stats)
+                }
+                other => {
+                    let ray = camera.ray(pixel + Vec2::splat(0.5));
+                    other.li(&scene, &ray, &mut Rng::for_sample(x, y, 0, 0), &mut stats)
+                }
+            };
+            lit += (alone.max_element() > 0.01) as u32;
+            if film.get(x, y) != alone {
+                differ += 1;
+                eprintln!("{name} {kind:?} ({x}, {y}): batched {} alone {alone}", film.get(x, y));
+            }
+        }
+    }
+    assert_eq!(differ, 0, "{name} {kind:?}: {differ} pixels differ");
+    assert!(
+        lit > camera.width * camera.height / 4,
+        "{name} {kind:?}: only {lit} lit pixels"
+    );
+}
+
+#[test]
+fn whitted() {
+    for name in ["def_scene", "Test1", "Test2", "Test3"] {
+        check(name, IntegratorKind::Whitted);
+    }
+}
+
+#[test]
+fn path() {
+    for name in ["def_scene", "Test1", "Test3"] {
+        check(name, IntegratorKind::Path);
+    }
+}
+
+#[test]
+fn normals() {
+    check("Test2", IntegratorKind::Normals);
+}
