@@ -9,14 +9,18 @@ use crate::math::Ray;
 use crate::shape::RayArrays;
 use glam::Vec4;
 
-/// Most leaves a set of rays may share before [`Bvh::closest_coherent`] gives up and
-/// traverses ray by ray (scattered rays, or a tile that sees many small triangles).
-const MAX_LEAVES: usize = 32;
+/// Most leaves a set of rays may share before [`Bvh::closest_coherent`] splits it (a tile
+/// that sees many small triangles) and at last traverses ray by ray (scattered rays).
+const MAX_LEAVES: usize = 128;
+/// The fewest rays tried together; fewer share too little work to pay for the walk.
+const MIN_CHUNK: usize = 16;
 
 /// Bounds on a set of rays: a box around their origins and, per axis, the range of their
 /// inverse directions, so that one interval product bounds where all of them cross a
 /// plane. An axis along which the directions change sign (or are zero) bounds nothing.
 struct RayInterval {
+    /// No rays at all.
+    empty: bool,
     org: [(f32, f32); 3],
     inv: [Option<(f32, f32)>; 3],
     t_max: f32,
@@ -35,6 +39,7 @@ impl RayInterval {
             (a.is_finite() && b.is_finite() && (a > 0.0 || b < 0.0)).then_some((a, b))
         };
         RayInterval {
+            empty: lanes.t_max.is_empty(),
             org: [org(0), org(1), org(2)],
             inv: [inv(0), inv(1), inv(2)],
             t_max: hi(&lanes.t_max),
@@ -106,6 +111,8 @@ pub struct RayLanes {
     crosses: Vec<bool>,
     /// Hit distances of the last many-ray primitive test.
     t: Vec<f32>,
+    /// The leaves the rays share, nearest first.
+    leaves: Vec<SharedLeaf>,
 }
 
 impl RayLanes {
@@ -217,10 +224,34 @@ impl Bvh {
         tests: &mut T,
     ) {
         out.clear();
+        self.chunk::<T, ANY>(rays, 0, stats, lanes, out, tests);
+    }
+
+    /// Appends to `out` the hits of `rays`, which are the rays `first..` of the query.
+    /// When they share more leaves than fit, quarters of them are tried (a tile that sees
+    /// many small triangles often still has strips that see few), down to
+    /// [`MIN_CHUNK`] rays, and below that each ray traverses alone.
+    fn chunk<T: PrimitiveTests, const ANY: bool>(
+        &self,
+        rays: &[Ray],
+        first: usize,
+        stats: &mut TraversalStats,
+        lanes: &mut RayLanes,
+        out: &mut Vec<Option<(f32, u32)>>,
+        tests: &mut T,
+    ) {
         lanes.load(rays);
-        let mut leaves = [SharedLeaf::default(); MAX_LEAVES];
-        let Some(count) = self.shared_leaves(lanes, &mut leaves) else {
+        let bounds = RayInterval::new(lanes);
+        if !self.shared_leaves(&bounds, &mut lanes.leaves) {
+            if rays.len() > MIN_CHUNK {
+                let size = rays.len().div_ceil(4).max(MIN_CHUNK);
+                for (k, part) in rays.chunks(size).enumerate() {
+                    self.chunk::<T, ANY>(part, first + k * size, stats, lanes, out, tests);
+                }
+                return;
+            }
             out.extend(rays.iter().enumerate().map(|(i, r)| {
+                let i = first + i;
                 if ANY {
                     self.any(r, stats, |p, t| tests.any(i, p, t)).then_some((0.0, u32::MAX))
                 } else {
@@ -228,13 +259,17 @@ impl Bvh {
                 }
             }));
             return;
-        };
-        out.resize(rays.len(), None);
+        }
+        let count = lanes.leaves.len();
+        let base = out.len();
+        out.resize(base + rays.len(), None);
+        let out = &mut out[base..];
         let mut counted = 0u64;
         let found = |t: f32| if ANY { f32::NEG_INFINITY } else { t };
         // Nearest leaves first, so that the farther ones are mostly cut off by `t_max`.
-        for leaf in &leaves[..count] {
-            lanes.cross(leaf);
+        for k in 0..count {
+            let leaf = lanes.leaves[k];
+            lanes.cross(&leaf);
             let crossing = lanes.crosses.iter().filter(|&&c| c).count() as u64;
             if crossing == 0 {
                 continue;
@@ -257,9 +292,9 @@ impl Bvh {
                         }
                         let t_max = lanes.t_max[i];
                         let hit = if ANY {
-                            tests.any(i, prim, t_max).then_some(0.0)
+                            tests.any(first + i, prim, t_max).then_some(0.0)
                         } else {
-                            tests.one(i, prim, t_max)
+                            tests.one(first + i, prim, t_max)
                         };
                         if let Some(t) = hit {
                             lanes.t_max[i] = found(t);
@@ -274,14 +309,13 @@ impl Bvh {
         stats.intersection_tests += counted;
     }
 
-    /// Collects into `leaves`, nearest first, the leaves that some ray of `rays` may
-    /// reach, and returns how many; `None` when there are more than fit.
-    fn shared_leaves(&self, lanes: &RayLanes, leaves: &mut [SharedLeaf; MAX_LEAVES]) -> Option<usize> {
-        if lanes.t_max.is_empty() {
-            return Some(0);
+    /// Collects into `leaves`, nearest first, the leaves that some ray within `bounds`
+    /// may reach; false when there are more than [`MAX_LEAVES`].
+    fn shared_leaves(&self, bounds: &RayInterval, leaves: &mut Vec<SharedLeaf>) -> bool {
+        leaves.clear();
+        if bounds.empty {
+            return true;
         }
-        let bounds = RayInterval::new(lanes);
-        let mut count = 0;
         let mut stack = [0u32; 64];
         let mut sp = 1;
         while sp > 0 {
@@ -293,28 +327,27 @@ impl Bvh {
                 mask &= mask - 1;
                 let child = n.child[lane];
                 if child & LEAF != 0 {
-                    if count == MAX_LEAVES {
-                        return None;
+                    if leaves.len() == MAX_LEAVES {
+                        return false;
                     }
                     let plane = |i: usize| n.planes[i][lane];
-                    leaves[count] = SharedLeaf {
+                    leaves.push(SharedLeaf {
                         lo: [plane(0), plane(1), plane(2)],
                         hi: [plane(3), plane(4), plane(5)],
                         child,
                         enter: enter[lane],
-                    };
-                    count += 1;
+                    });
                 } else {
                     if sp == stack.len() {
-                        return None;
+                        return false;
                     }
                     stack[sp] = child;
                     sp += 1;
                 }
             }
         }
-        leaves[..count].sort_unstable_by(|a, b| a.enter.total_cmp(&b.enter));
-        Some(count)
+        leaves.sort_unstable_by(|a, b| a.enter.total_cmp(&b.enter));
+        true
     }
 }
 
@@ -324,8 +357,8 @@ mod tests {
     use crate::math::{Aabb, Vec3};
     use crate::sampler::Rng;
 
-    fn boxes(rng: &mut Rng) -> Vec<Aabb> {
-        (0..300)
+    fn boxes(rng: &mut Rng, n: usize) -> Vec<Aabb> {
+        (0..n)
             .map(|_| {
                 let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 20.0;
                 let h = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 0.6 + Vec3::splat(0.01);
@@ -358,7 +391,7 @@ mod tests {
     #[test]
     fn shared_leaves_hold_every_leaf_a_ray_reaches() {
         let mut rng = Rng::for_sample(3, 1, 4, 1);
-        let boxes = boxes(&mut rng);
+        let boxes = boxes(&mut rng, 300);
         let (bvh, order) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
         let sorted: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
         let (mut culled_some, mut shared) = (0, 0);
@@ -377,12 +410,12 @@ mod tests {
                 .collect();
             let mut lanes = RayLanes::default();
             lanes.load(&rays);
-            let mut leaves = [SharedLeaf::default(); MAX_LEAVES];
-            let Some(count) = bvh.shared_leaves(&lanes, &mut leaves) else {
+            let mut leaves = Vec::new();
+            if !bvh.shared_leaves(&RayInterval::new(&lanes), &mut leaves) {
                 continue;
-            };
+            }
             shared += 1;
-            let listed: Vec<u32> = leaves[..count].iter().flat_map(|l| leaf_range(l.child)).collect();
+            let listed: Vec<u32> = leaves.iter().flat_map(|l| leaf_range(l.child)).collect();
             if listed.len() < sorted.len() {
                 culled_some += 1;
             }
@@ -413,11 +446,48 @@ mod tests {
         );
     }
 
+    /// Bundles too wide to share at most [`MAX_LEAVES`] leaves are split (and at last
+    /// traverse ray by ray); both queries still give each ray's own result.
+    #[test]
+    fn split_bundles_give_each_rays_result() {
+        let mut rng = Rng::for_sample(6, 2, 8, 3);
+        let boxes = boxes(&mut rng, 3000);
+        let (bvh, order) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
+        let sorted: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
+        for (k, spread) in [0.01f32, 0.05, 0.2, 1.0, 4.0].into_iter().enumerate() {
+            let o = Vec3::new(-8.0, 10.0, 10.0);
+            let axis = (Vec3::splat(10.0) - o).normalize();
+            let rays: Vec<Ray> = (0..256)
+                .map(|i| {
+                    let (u, v) = ((i % 16) as f32 / 15.0 - 0.5, (i / 16) as f32 / 15.0 - 0.5);
+                    let d = axis + Vec3::new(u, v, 0.3 * u * v) * spread;
+                    let mut r = Ray::new(o, d.normalize());
+                    r.t_max = if i % 5 == 0 { 12.0 } else { f32::INFINITY };
+                    r
+                })
+                .collect();
+            let mut tests = BoxTests {
+                boxes: &sorted,
+                rays: &rays,
+            };
+            let (mut lanes, mut out, mut blocked) = (RayLanes::default(), Vec::new(), Vec::new());
+            let mut st = TraversalStats::default();
+            bvh.closest_coherent(&rays, &mut st, &mut lanes, &mut out, &mut tests);
+            let mut found = Vec::new();
+            bvh.any_coherent(&rays, &mut st, &mut lanes, &mut found, &mut blocked, &mut tests);
+            for (i, r) in rays.iter().enumerate() {
+                let one = bvh.closest(r, &mut st, |p, t| tests.one(i, p, t));
+                assert_eq!(out[i].map(|h| h.0), one.map(|h| h.0), "spread {k} ray {i}");
+                assert_eq!(blocked[i], one.is_some(), "spread {k} ray {i}");
+            }
+        }
+    }
+
     /// Rays that scatter over many leaves fall back to one traversal each.
     #[test]
     fn scattered_rays_fall_back() {
         let mut rng = Rng::for_sample(2, 7, 1, 8);
-        let boxes = boxes(&mut rng);
+        let boxes = boxes(&mut rng, 3000);
         let (bvh, _) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
         let rays: Vec<Ray> = (0..64)
             .map(|_| {
@@ -427,7 +497,7 @@ mod tests {
             .collect();
         let mut lanes = RayLanes::default();
         lanes.load(&rays);
-        let mut leaves = [SharedLeaf::default(); MAX_LEAVES];
-        assert!(bvh.shared_leaves(&lanes, &mut leaves).is_none());
+        let mut leaves = Vec::new();
+        assert!(!bvh.shared_leaves(&RayInterval::new(&lanes), &mut leaves));
     }
 }
