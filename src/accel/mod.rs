@@ -64,6 +64,19 @@ struct CoherentTests<'a> {
     subs: &'a mut [u32],
 }
 
+impl<'a> CoherentTests<'a> {
+    fn new(accel: &'a Accel, objects: &'a [Object], rays: &'a [Ray], subs: &'a mut Vec<u32>) -> Self {
+        subs.clear();
+        subs.resize(rays.len(), 0);
+        CoherentTests {
+            accel,
+            objects,
+            rays,
+            subs,
+        }
+    }
+}
+
 impl PrimitiveTests for CoherentTests<'_> {
     #[inline]
     fn one(&mut self, i: usize, prim: u32, t_max: f32) -> Option<f32> {
@@ -258,14 +271,7 @@ impl Accel {
             hits.extend(rays.iter().map(|r| self.intersect(objects, r, stats)));
             return;
         };
-        scratch.subs.clear();
-        scratch.subs.resize(rays.len(), 0);
-        let mut tests = CoherentTests {
-            accel: self,
-            objects,
-            rays,
-            subs: &mut scratch.subs,
-        };
+        let mut tests = CoherentTests::new(self, objects, rays, &mut scratch.subs);
         bvh.closest_coherent(rays, stats, &mut scratch.lanes, &mut scratch.closest, &mut tests);
         let subs = &scratch.subs;
         let found = scratch.closest.iter().zip(subs.iter());
@@ -288,14 +294,7 @@ impl Accel {
             blocked.extend(rays.iter().map(|r| self.occluded(objects, r, stats)));
             return;
         };
-        scratch.subs.clear();
-        scratch.subs.resize(rays.len(), 0);
-        let mut tests = CoherentTests {
-            accel: self,
-            objects,
-            rays,
-            subs: &mut scratch.subs,
-        };
+        let mut tests = CoherentTests::new(self, objects, rays, &mut scratch.subs);
         bvh.any_coherent(
             rays,
             stats,

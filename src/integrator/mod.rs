@@ -2,6 +2,7 @@
 
 mod normals;
 mod path;
+mod shadows;
 mod whitted;
 
 pub use normals::Normals;

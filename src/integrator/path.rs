@@ -2,6 +2,7 @@
 //! next-event estimation at every vertex, MIS (power heuristic) against BSDF sampling,
 //! Blender's bounce semantics and limits, sample clamping and Filter Glossy (conventions §10).
 
+use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
 use crate::bsdf::{BounceKind, Bsdf};
@@ -136,22 +137,15 @@ impl PathState {
     }
 }
 
-/// Where next-event estimation puts the terms that wait for an opaque shadow test: the
-/// shadow ray, and the pixel with the (clamped, throughput-weighted) term.
-struct Shadows<'a> {
-    rays: &'a mut Vec<Ray>,
-    terms: &'a mut Vec<(u32, Vec3)>,
-}
-
 /// The buffers of [`PathTracer::li_batch`], kept by the caller from tile to tile.
 #[derive(Clone, Debug, Default)]
 pub struct PathBatch {
     paths: Vec<PathState>,
     rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
-    shadow_rays: Vec<Ray>,
-    shadow_terms: Vec<(u32, Vec3)>,
-    blocked: Vec<bool>,
+    /// This round's next-event terms that wait for an opaque shadow test (clamped and
+    /// weighted by the path throughput already).
+    shadows: ShadowQueue,
     scratch: CoherentScratch,
 }
 
@@ -266,18 +260,13 @@ impl PathTracer {
                 scene.intersect_coherent(&work.rays, &mut work.hits, &mut work.scratch, &mut stats.traversal);
             }
             first = false;
-            work.shadow_rays.clear();
-            work.shadow_terms.clear();
+            work.shadows.clear();
             let mut alive = 0;
             for k in 0..work.paths.len() {
                 let mut st = work.paths[k];
                 let mut ray = work.rays[k];
                 let rng = &mut rngs[st.pixel as usize];
-                let shadows = Shadows {
-                    rays: &mut work.shadow_rays,
-                    terms: &mut work.shadow_terms,
-                };
-                if self.vertex(scene, &mut st, &mut ray, work.hits[k], rng, shadows, stats) {
+                if self.vertex(scene, &mut st, &mut ray, work.hits[k], rng, &mut work.shadows, stats) {
                     work.paths[alive] = st;
                     work.rays[alive] = ray;
                     alive += 1;
@@ -287,19 +276,7 @@ impl PathTracer {
             }
             work.paths.truncate(alive);
             work.rays.truncate(alive);
-            if !work.shadow_rays.is_empty() {
-                scene.occluded_coherent(
-                    &work.shadow_rays,
-                    &mut work.blocked,
-                    &mut work.scratch,
-                    &mut stats.traversal,
-                );
-                for (&(pixel, term), &blocked) in work.shadow_terms.iter().zip(&work.blocked) {
-                    if !blocked {
-                        out[pixel as usize] += term;
-                    }
-                }
-            }
+            work.shadows.resolve(scene, out, &mut work.scratch, stats);
         }
     }
 
@@ -314,7 +291,7 @@ impl PathTracer {
         ray: &mut Ray,
         hit: Option<Hit>,
         rng: &mut R,
-        shadows: Shadows,
+        shadows: &mut ShadowQueue,
         stats: &mut RayStats,
     ) -> bool {
         stats.rays += 1;
@@ -448,7 +425,7 @@ impl PathTracer {
         bsdf: &Bsdf,
         rng: &mut R,
         st: &mut PathState,
-        shadows: Shadows,
+        shadows: &mut ShadowQueue,
         stats: &mut RayStats,
     ) {
         let arrival = st.depth as i32;
@@ -471,10 +448,7 @@ impl PathTracer {
             let sample = ls.and_then(|ls| self.light_sample(scene, si, ng, frame, wo_l, bsdf, &ls, casts, p, stats));
             match sample {
                 Some((c, None)) => self.add(st, c, arrival),
-                Some((c, Some(shadow_ray))) => {
-                    shadows.rays.push(shadow_ray);
-                    shadows.terms.push((st.pixel, self.clamped(st, c, arrival)));
-                }
+                Some((c, Some(shadow_ray))) => shadows.push(shadow_ray, st.pixel, self.clamped(st, c, arrival)),
                 None => {}
             }
         }

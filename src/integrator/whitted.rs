@@ -1,3 +1,4 @@
+use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
 use crate::bsdf::{fresnel_dielectric, reflect, refract};
@@ -33,14 +34,6 @@ struct Segment {
     weight: f32,
 }
 
-/// Shadow rays towards one light and, for each, the pixel and the term it adds when
-/// nothing blocks it.
-#[derive(Clone, Debug, Default)]
-struct ShadowRays {
-    rays: Vec<Ray>,
-    terms: Vec<(u32, Vec3)>,
-}
-
 /// The buffers of [`Whitted::li_batch`], kept by the caller from tile to tile.
 #[derive(Clone, Debug, Default)]
 pub struct WhittedBatch {
@@ -49,8 +42,8 @@ pub struct WhittedBatch {
     next: Vec<Segment>,
     next_rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
-    shadows: Vec<ShadowRays>,
-    blocked: Vec<bool>,
+    /// Shadow rays towards each light.
+    shadows: Vec<ShadowQueue>,
     scratch: CoherentScratch,
 }
 
@@ -104,7 +97,7 @@ impl Whitted {
         }
         work.hits.clear();
         work.hits.extend_from_slice(hits);
-        work.shadows.resize_with(scene.lights.len(), ShadowRays::default);
+        work.shadows.resize_with(scene.lights.len(), ShadowQueue::default);
         for depth in 0..=self.max_depth {
             if work.next.is_empty() {
                 break;
@@ -122,28 +115,14 @@ impl Whitted {
                 );
             }
             for shadows in &mut work.shadows {
-                shadows.rays.clear();
-                shadows.terms.clear();
+                shadows.clear();
             }
             for k in 0..work.level.len() {
                 let (seg, ray, hit) = (work.level[k], work.level_rays[k], work.hits[k]);
                 self.shade(scene, &ray, hit, seg, depth, out, work, stats);
             }
             for shadows in &mut work.shadows {
-                if shadows.rays.is_empty() {
-                    continue;
-                }
-                scene.occluded_coherent(
-                    &shadows.rays,
-                    &mut work.blocked,
-                    &mut work.scratch,
-                    &mut stats.traversal,
-                );
-                for (&(pixel, term), &blocked) in shadows.terms.iter().zip(&work.blocked) {
-                    if !blocked {
-                        out[pixel as usize] += term;
-                    }
-                }
+                shadows.resolve(scene, out, &mut work.scratch, stats);
             }
         }
     }
@@ -223,7 +202,7 @@ impl Whitted {
         wo: Vec3,
         pixel: u32,
         weight: f32,
-        shadows: &mut [ShadowRays],
+        shadows: &mut [ShadowQueue],
         stats: &mut RayStats,
     ) -> Vec3 {
         let albedo = m.base_color(si, &scene.images, || scene.object_space(si));
@@ -255,8 +234,7 @@ impl Whitted {
                 }
             } else {
                 stats.rays += 1;
-                queue.rays.push(self.shadow_ray(si, &inc));
-                queue.terms.push((pixel, weight * term(1.0)));
+                queue.push(self.shadow_ray(si, &inc), pixel, weight * term(1.0));
             }
         }
         l

@@ -29,6 +29,38 @@ pub fn intersect(shape: &Shape, to_object: &Mat4, rays: &RayArrays, t: &mut [f32
     true
 }
 
+impl<'a> RayArrays<'a> {
+    /// The same arrays cut to `n` rays, so that loops up to `n` need no bounds checks.
+    #[inline(always)]
+    fn cut(&self, n: usize) -> RayArrays<'a> {
+        RayArrays {
+            org: self.org.map(|a| &a[..n]),
+            dir: self.dir.map(|a| &a[..n]),
+            t_max: &self.t_max[..n],
+            active: &self.active[..n],
+        }
+    }
+
+    #[inline(always)]
+    fn origin(&self, i: usize) -> [f32; 3] {
+        [self.org[0][i], self.org[1][i], self.org[2][i]]
+    }
+
+    #[inline(always)]
+    fn dir(&self, i: usize) -> [f32; 3] {
+        [self.dir[0][i], self.dir[1][i], self.dir[2][i]]
+    }
+
+    /// Ray `i` in the object space of the world-to-object `columns`.
+    #[inline(always)]
+    fn to_object(&self, columns: &[[f32; 3]; 4], i: usize) -> ([f32; 3], [f32; 3]) {
+        (
+            to_object(columns, self.origin(i), true),
+            to_object(columns, self.dir(i), false),
+        )
+    }
+}
+
 /// The world-to-object columns as plain numbers: `[x, y, z, w][row]`.
 fn columns(m: &Mat4) -> [[f32; 3]; 4] {
     [m.x_axis, m.y_axis, m.z_axis, m.w_axis].map(|c| [c.x, c.y, c.z])
@@ -56,44 +88,40 @@ fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
 /// [`Sphere::intersect`](super::sphere::Sphere::intersect) lane by lane.
 fn sphere(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
     let c = columns(m);
-    let n = t.len();
-    let ([ox, oy, oz], [dx, dy, dz]) = (rays.org, rays.dir);
-    let (ox, oy, oz, dx, dy, dz) = (&ox[..n], &oy[..n], &oz[..n], &dx[..n], &dy[..n], &dz[..n]);
-    let (t_max, active) = (&rays.t_max[..n], &rays.active[..n]);
-    for i in 0..n {
-        let o = to_object(&c, [ox[i], oy[i], oz[i]], true);
-        let d = to_object(&c, [dx[i], dy[i], dz[i]], false);
+    let r = rays.cut(t.len());
+    for (i, t) in t.iter_mut().enumerate() {
+        let (o, d) = r.to_object(&c, i);
         let a = dot(d, d);
         let b = -dot(o, d) / a;
         let perp = [o[0] + d[0] * b, o[1] + d[1] * b, o[2] + d[2] * b];
         let disc = 1.0 - dot(perp, perp);
         let h = (disc / a).sqrt();
         let (t0, t1) = (b - h, b + h);
-        let root = if t0 > 0.0 && t0 < t_max[i] {
+        let root = if t0 > 0.0 && t0 < r.t_max[i] {
             t0
-        } else if t1 > 0.0 && t1 < t_max[i] {
+        } else if t1 > 0.0 && t1 < r.t_max[i] {
             t1
         } else {
             f32::INFINITY
         };
-        t[i] = if active[i] && disc >= 0.0 { root } else { f32::INFINITY };
+        *t = if r.active[i] && disc >= 0.0 {
+            root
+        } else {
+            f32::INFINITY
+        };
     }
 }
 
 /// [`Plane::intersect`](super::plane::Plane::intersect) lane by lane.
 fn plane(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
     let c = columns(m);
-    let n = t.len();
-    let ([ox, oy, oz], [dx, dy, dz]) = (rays.org, rays.dir);
-    let (ox, oy, oz, dx, dy, dz) = (&ox[..n], &oy[..n], &oz[..n], &dx[..n], &dy[..n], &dz[..n]);
-    let (t_max, active) = (&rays.t_max[..n], &rays.active[..n]);
-    for i in 0..n {
-        let o = to_object(&c, [ox[i], oy[i], oz[i]], true);
-        let d = to_object(&c, [dx[i], dy[i], dz[i]], false);
+    let r = rays.cut(t.len());
+    for (i, t) in t.iter_mut().enumerate() {
+        let (o, d) = r.to_object(&c, i);
         let s = -o[2] / d[2];
         let (px, py) = (o[0] + d[0] * s, o[1] + d[1] * s);
-        let inside = s > 0.0 && s < t_max[i] && px.abs() <= 1.0 && py.abs() <= 1.0;
-        t[i] = if active[i] && inside { s } else { f32::INFINITY };
+        let inside = s > 0.0 && s < r.t_max[i] && px.abs() <= 1.0 && py.abs() <= 1.0;
+        *t = if r.active[i] && inside { s } else { f32::INFINITY };
     }
 }
 
@@ -101,15 +129,11 @@ fn plane(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
 /// and `*_element` are these comparisons).
 fn cube(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
     let c = columns(m);
-    let n = t.len();
-    let ([ox, oy, oz], [dx, dy, dz]) = (rays.org, rays.dir);
-    let (ox, oy, oz, dx, dy, dz) = (&ox[..n], &oy[..n], &oz[..n], &dx[..n], &dy[..n], &dz[..n]);
-    let (t_max, active) = (&rays.t_max[..n], &rays.active[..n]);
+    let r = rays.cut(t.len());
     let min = |a: f32, b: f32| if a < b { a } else { b };
     let max = |a: f32, b: f32| if a > b { a } else { b };
-    for i in 0..n {
-        let o = to_object(&c, [ox[i], oy[i], oz[i]], true);
-        let d = to_object(&c, [dx[i], dy[i], dz[i]], false);
+    for (i, t) in t.iter_mut().enumerate() {
+        let (o, d) = r.to_object(&c, i);
         let slab = |k: usize| {
             let inv = 1.0 / d[k];
             let (t0, t1) = ((-1.0 - o[k]) * inv, (1.0 - o[k]) * inv);
@@ -118,24 +142,25 @@ fn cube(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
         let ((n0, f0), (n1, f1), (n2, f2)) = (slab(0), slab(1), slab(2));
         let near = max(n0, max(n1, n2));
         let far = min(f0, min(f1, f2));
-        let root = if near > 0.0 && near < t_max[i] {
+        let root = if near > 0.0 && near < r.t_max[i] {
             near
-        } else if far > 0.0 && far < t_max[i] {
+        } else if far > 0.0 && far < r.t_max[i] {
             far
         } else {
             f32::INFINITY
         };
-        t[i] = if active[i] && near <= far { root } else { f32::INFINITY };
+        *t = if r.active[i] && near <= far {
+            root
+        } else {
+            f32::INFINITY
+        };
     }
 }
 
 /// [`intersect_triangle`](super::intersect_triangle) lane by lane, for a world-space
 /// triangle `v0`, `e1 = v1 − v0`, `e2 = v2 − v0`.
 pub fn triangle(v0: Vec3, e1: Vec3, e2: Vec3, rays: &RayArrays, t: &mut [f32]) {
-    let n = t.len();
-    let ([ox, oy, oz], [dx, dy, dz]) = (rays.org, rays.dir);
-    let (ox, oy, oz, dx, dy, dz) = (&ox[..n], &oy[..n], &oz[..n], &dx[..n], &dy[..n], &dz[..n]);
-    let (t_max, active) = (&rays.t_max[..n], &rays.active[..n]);
+    let r = rays.cut(t.len());
     // glam's cross product, component by component.
     let cross = |a: [f32; 3], b: [f32; 3]| {
         [
@@ -145,18 +170,18 @@ pub fn triangle(v0: Vec3, e1: Vec3, e2: Vec3, rays: &RayArrays, t: &mut [f32]) {
         ]
     };
     let (e1, e2) = (e1.to_array(), e2.to_array());
-    for i in 0..n {
-        let d = [dx[i], dy[i], dz[i]];
+    for (i, t) in t.iter_mut().enumerate() {
+        let (o, d) = (r.origin(i), r.dir(i));
         let p = cross(d, e2);
         let det = dot(e1, p);
         let inv = 1.0 / det;
-        let s = [ox[i] - v0.x, oy[i] - v0.y, oz[i] - v0.z];
+        let s = [o[0] - v0.x, o[1] - v0.y, o[2] - v0.z];
         let b1 = dot(s, p) * inv;
         let q = cross(s, e1);
         let b2 = dot(d, q) * inv;
         let h = dot(e2, q) * inv;
         let inside = det != 0.0 && (0.0..=1.0).contains(&b1) && !(b2 < 0.0 || b1 + b2 > 1.0);
-        t[i] = if active[i] && inside && h > 0.0 && h < t_max[i] {
+        *t = if r.active[i] && inside && h > 0.0 && h < r.t_max[i] {
             h
         } else {
             f32::INFINITY
