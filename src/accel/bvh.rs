@@ -112,6 +112,8 @@ pub struct Bvh {
     bounds: Aabb,
     /// Whether traversal fits in [`SMALL_STACK`] entries.
     small_stack: bool,
+    /// Number of leaves.
+    leaves: usize,
 }
 
 impl Bvh {
@@ -143,6 +145,7 @@ impl Bvh {
             prim_count: bounds.len(),
             bounds: Aabb::EMPTY,
             small_stack: true,
+            leaves: 0,
         };
         bvh.nodes.push(Node::EMPTY);
         if let Some(root) = bin.first() {
@@ -155,12 +158,21 @@ impl Bvh {
             }
         }
         bvh.small_stack = 3 * bvh.depth() < SMALL_STACK;
+        bvh.leaves = bvh
+            .nodes
+            .iter()
+            .map(|n| n.child[..n.len as usize].iter().filter(|&&c| c & LEAF != 0).count())
+            .sum();
         (bvh, order)
     }
 
     #[inline]
     pub(super) fn node(&self, i: usize) -> &Node {
         &self.nodes[i]
+    }
+
+    pub fn leaf_count(&self) -> usize {
+        self.leaves
     }
 
     pub fn node_count(&self) -> usize {

@@ -9,11 +9,9 @@ use crate::math::Ray;
 use crate::shape::RayArrays;
 use glam::Vec4;
 
-/// Most leaves a set of rays may share before [`Bvh::closest_coherent`] splits it (a tile
-/// that sees many small triangles) and at last traverses ray by ray (scattered rays).
+/// Most leaves a set of rays may share before [`Bvh::closest_coherent`] gives up and
+/// traverses ray by ray (scattered rays, or a tile that sees many small triangles).
 const MAX_LEAVES: usize = 128;
-/// The fewest rays tried together; fewer share too little work to pay for the walk.
-const MIN_CHUNK: usize = 16;
 
 /// Bounds on a set of rays: a box around their origins and, per axis, the range of their
 /// inverse directions, so that one interval product bounds where all of them cross a
@@ -44,6 +42,11 @@ impl RayInterval {
             inv: [inv(0), inv(1), inv(2)],
             t_max: hi(&lanes.t_max),
         }
+    }
+
+    /// Whether the directions bound where the rays go along some axis.
+    fn bounds_directions(&self) -> bool {
+        self.inv.iter().any(Option::is_some)
     }
 
     /// For each of the node's four boxes: a lower bound on the distance at which any of
@@ -224,34 +227,16 @@ impl Bvh {
         tests: &mut T,
     ) {
         out.clear();
-        self.chunk::<T, ANY>(rays, 0, stats, lanes, out, tests);
-    }
-
-    /// Appends to `out` the hits of `rays`, which are the rays `first..` of the query.
-    /// When they share more leaves than fit, quarters of them are tried (a tile that sees
-    /// many small triangles often still has strips that see few), down to
-    /// [`MIN_CHUNK`] rays, and below that each ray traverses alone.
-    fn chunk<T: PrimitiveTests, const ANY: bool>(
-        &self,
-        rays: &[Ray],
-        first: usize,
-        stats: &mut TraversalStats,
-        lanes: &mut RayLanes,
-        out: &mut Vec<Option<(f32, u32)>>,
-        tests: &mut T,
-    ) {
         lanes.load(rays);
         let bounds = RayInterval::new(lanes);
-        if !self.shared_leaves(&bounds, &mut lanes.leaves) {
-            if rays.len() > MIN_CHUNK {
-                let size = rays.len().div_ceil(4).max(MIN_CHUNK);
-                for (k, part) in rays.chunks(size).enumerate() {
-                    self.chunk::<T, ANY>(part, first + k * size, stats, lanes, out, tests);
-                }
-                return;
-            }
+        // Rays whose directions change sign on every axis bound nothing but their length:
+        // sharing pays only when the whole tree fits (a small scene tested like brute force).
+        let bounded = bounds.bounds_directions() || self.leaf_count() <= MAX_LEAVES;
+        if !bounded || !self.shared_leaves(&bounds, &mut lanes.leaves) {
+            // Splitting the rays into smaller sets that share fewer leaves paid at 1080p on
+            // a 1.3M-triangle mesh (-10%) but cost twice as much at lower resolutions, where
+            // most of the smaller sets fail too; so the rays traverse one by one.
             out.extend(rays.iter().enumerate().map(|(i, r)| {
-                let i = first + i;
                 if ANY {
                     self.any(r, stats, |p, t| tests.any(i, p, t)).then_some((0.0, u32::MAX))
                 } else {
@@ -261,9 +246,7 @@ impl Bvh {
             return;
         }
         let count = lanes.leaves.len();
-        let base = out.len();
-        out.resize(base + rays.len(), None);
-        let out = &mut out[base..];
+        out.resize(rays.len(), None);
         let mut counted = 0u64;
         let found = |t: f32| if ANY { f32::NEG_INFINITY } else { t };
         // Nearest leaves first, so that the farther ones are mostly cut off by `t_max`.
@@ -292,9 +275,9 @@ impl Bvh {
                         }
                         let t_max = lanes.t_max[i];
                         let hit = if ANY {
-                            tests.any(first + i, prim, t_max).then_some(0.0)
+                            tests.any(i, prim, t_max).then_some(0.0)
                         } else {
-                            tests.one(first + i, prim, t_max)
+                            tests.one(i, prim, t_max)
                         };
                         if let Some(t) = hit {
                             lanes.t_max[i] = found(t);
@@ -446,10 +429,10 @@ mod tests {
         );
     }
 
-    /// Bundles too wide to share at most [`MAX_LEAVES`] leaves are split (and at last
-    /// traverse ray by ray); both queries still give each ray's own result.
+    /// Bundles too wide to share at most [`MAX_LEAVES`] leaves traverse ray by ray; both
+    /// queries give each ray's own result either way.
     #[test]
-    fn split_bundles_give_each_rays_result() {
+    fn wide_bundles_give_each_rays_result() {
         let mut rng = Rng::for_sample(6, 2, 8, 3);
         let boxes = boxes(&mut rng, 3000);
         let (bvh, order) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
