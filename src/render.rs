@@ -1,6 +1,8 @@
-//! Runs an integrator over the image: square tiles in parallel (rayon), each pixel's
+//! Runs an integrator over the image: bands of tiles in parallel (rayon), each pixel's
 //! samples from their own deterministic stream, so the result is the same for any number
-//! of threads.
+//! of threads. A tile's samples of one index are traced together (a batch): the camera
+//! rays are made and intersected at once, and the integrators advance the whole batch,
+//! which lets the scene answer coherent rays together.
 
 use crate::accel::{CoherentScratch, Hit};
 use crate::camera::Camera;
@@ -15,6 +17,7 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
+/// Tile side in pixels; a band is this many rows.
 const TILE: u32 = 16;
 
 /// Settings of one render that do not come from the scene file.
@@ -162,9 +165,10 @@ struct Pass<'a> {
     moving: bool,
 }
 
-/// One sample of every pixel of a tile: where each looks, the camera rays, their closest hits (found
-/// together, see [`Scene::intersect_coherent`]) and each sample's random stream. Reused
-/// from tile to tile, so rendering allocates nothing per tile.
+/// One sample of every pixel of a tile: where each looks, the camera rays, their closest
+/// hits (found together, see [`Scene::intersect_coherent`]), each sample's random stream
+/// and the integrators' buffers. Reused from tile to tile, so rendering allocates nothing
+/// per tile.
 #[derive(Default)]
 struct Batch {
     /// Film positions, lens positions (thin lens only) and times (moving scenes only).

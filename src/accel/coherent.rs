@@ -1,8 +1,11 @@
-//! Closest hits of many rays at once, for rays that go the same way (the camera rays of a
-//! tile): the tree is walked once for all of them with interval arithmetic, which leaves
-//! the few leaves that any of them can reach, and then each ray is tested against just
-//! those leaves. The hits are exactly those of [`Bvh::closest`] (the same primitive tests
-//! on the same rays); what is saved is every ray walking the tree on its own.
+//! Closest and any hits of many rays at once, for rays that go the same way (the camera
+//! rays of a tile, its shadow rays towards one light): the tree is walked once for all of
+//! them with interval arithmetic, which leaves the few leaves that any of them can reach,
+//! and then each leaf's box is tested against all the rays in a vectorised loop and its
+//! primitives against those that cross it (16 at a time where the shape has a many-ray
+//! test, `shape::lanes`). The results are exactly those of [`Bvh::closest`] and
+//! [`Bvh::any`] (the same primitive tests on the same rays); what is saved is every ray
+//! walking the tree on its own.
 
 use super::bvh::{leaf_range, Bvh, Node, TraversalStats, LEAF};
 use crate::math::Ray;
