@@ -196,6 +196,33 @@ mod tests {
     use crate::sampler::Rng;
     use crate::shape::{Cube, Object, Plane, Sphere};
 
+    /// Rays split into component arrays.
+    struct Split {
+        org: [Vec<f32>; 3],
+        dir: [Vec<f32>; 3],
+        t_max: Vec<f32>,
+    }
+
+    impl Split {
+        fn new(rays: &[Ray]) -> Split {
+            let comp = |f: fn(&Ray) -> Vec3, k: usize| rays.iter().map(|r| f(r)[k]).collect::<Vec<f32>>();
+            Split {
+                org: std::array::from_fn(|k| comp(|r| r.origin, k)),
+                dir: std::array::from_fn(|k| comp(|r| r.dir, k)),
+                t_max: rays.iter().map(|r| r.t_max).collect(),
+            }
+        }
+
+        fn arrays<'a>(&'a self, active: &'a [bool]) -> RayArrays<'a> {
+            RayArrays {
+                org: [&self.org[0], &self.org[1], &self.org[2]],
+                dir: [&self.dir[0], &self.dir[1], &self.dir[2]],
+                t_max: &self.t_max,
+                active,
+            }
+        }
+    }
+
     /// Bit-identical to the one-ray test for random placements (rotated, non-uniformly and
     /// negatively scaled) and rays from outside, inside and along the surface, with and
     /// without a `t_max` below the hit.
@@ -231,19 +258,15 @@ mod tests {
                     ray
                 })
                 .collect();
-            let comp = |f: fn(&Ray) -> Vec3, k: usize| rays.iter().map(|r| f(r)[k]).collect::<Vec<f32>>();
-            let org: Vec<Vec<f32>> = (0..3).map(|k| comp(|r| r.origin, k)).collect();
-            let dir: Vec<Vec<f32>> = (0..3).map(|k| comp(|r| r.dir, k)).collect();
-            let t_max: Vec<f32> = rays.iter().map(|r| r.t_max).collect();
             let active: Vec<bool> = (0..rays.len()).map(|i| i % 7 != 3).collect();
-            let arrays = RayArrays {
-                org: [&org[0], &org[1], &org[2]],
-                dir: [&dir[0], &dir[1], &dir[2]],
-                t_max: &t_max,
-                active: &active,
-            };
+            let split = Split::new(&rays);
             let mut t = vec![0.0; rays.len()];
-            assert!(intersect(&object.shape, &object.transform.to_object, &arrays, &mut t));
+            assert!(intersect(
+                &object.shape,
+                &object.transform.to_object,
+                &split.arrays(&active),
+                &mut t
+            ));
             for (i, r) in rays.iter().enumerate() {
                 let one = if active[i] { object.intersect(r, r.t_max) } else { None };
                 assert_eq!(t[i].to_bits(), one.unwrap_or(f32::INFINITY).to_bits(), "{k} ray {i}");
@@ -261,7 +284,7 @@ mod tests {
         for k in 0..300 {
             let (v0, v1, v2) = (r3(4.0), r3(4.0), r3(4.0));
             let (e1, e2) = (v1 - v0, v2 - v0);
-            let rays: Vec<(Vec3, Vec3, f32)> = (0..64)
+            let rays: Vec<Ray> = (0..64)
                 .map(|i| {
                     let o = r3(10.0);
                     let target = v0 + e1 * r3(1.0).x.abs() + e2 * r3(1.0).y.abs();
@@ -270,30 +293,15 @@ mod tests {
                     } else {
                         f32::INFINITY
                     };
-                    (o, (target - o).normalize(), t_max)
+                    Ray::segment(o, (target - o).normalize(), t_max)
                 })
                 .collect();
-            let comp = |k: usize, dir: bool| {
-                rays.iter()
-                    .map(|r| if dir { r.1[k] } else { r.0[k] })
-                    .collect::<Vec<f32>>()
-            };
-            let (org, dir): (Vec<_>, Vec<_>) = (
-                (0..3).map(|k| comp(k, false)).collect(),
-                (0..3).map(|k| comp(k, true)).collect(),
-            );
-            let t_max: Vec<f32> = rays.iter().map(|r| r.2).collect();
             let active = vec![true; rays.len()];
-            let arrays = RayArrays {
-                org: [&org[0], &org[1], &org[2]],
-                dir: [&dir[0], &dir[1], &dir[2]],
-                t_max: &t_max,
-                active: &active,
-            };
+            let split = Split::new(&rays);
             let mut t = vec![0.0; rays.len()];
-            triangle(v0, e1, e2, &arrays, &mut t);
-            for (i, &(o, d, t_max)) in rays.iter().enumerate() {
-                let one = crate::shape::intersect_triangle(o, d, t_max, v0, e1, e2).map(|h| h.t);
+            triangle(v0, e1, e2, &split.arrays(&active), &mut t);
+            for (i, r) in rays.iter().enumerate() {
+                let one = crate::shape::intersect_triangle(r.origin, r.dir, r.t_max, v0, e1, e2).map(|h| h.t);
                 assert_eq!(t[i].to_bits(), one.unwrap_or(f32::INFINITY).to_bits(), "{k} ray {i}");
                 hits += one.is_some() as u32;
             }
