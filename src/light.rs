@@ -328,7 +328,7 @@ impl Emitter {
                 let Some((wi, d)) = toward(position, p) else {
                     return 0.0;
                 };
-                let f = spot.map_or(1.0, |(axis, c, b)| spot_falloff(-wi.dot(axis), c, b));
+                let f = spot_factor(spot, wi);
                 lum(intensity) * f * facing(wi, 0.0) / (d * d)
             }
             Emitter::Sphere {
@@ -389,7 +389,7 @@ impl Emitter {
                 spot,
             } => {
                 let (wi, d) = toward(position, p)?;
-                let f = spot.map_or(1.0, |(axis, c, b)| spot_falloff(-wi.dot(axis), c, b));
+                let f = spot_factor(spot, wi);
                 (f > 0.0).then(|| LightSample {
                     wi,
                     distance: d,
@@ -577,7 +577,7 @@ fn sphere_seen_from(position: Vec3, radius: f32, spot: Option<(Vec3, f32, f32)>,
     if d <= radius {
         return None;
     }
-    let f = spot.map_or(1.0, |(axis, c, b)| spot_falloff(-to_c.dot(axis), c, b));
+    let f = spot_factor(spot, to_c);
     Some((to_c, d, f))
 }
 
@@ -602,6 +602,13 @@ fn toward(light: Vec3, p: Vec3) -> Option<(Vec3, f32)> {
     let v = light - p;
     let d = v.length();
     (d > 0.0).then(|| (v / d, d))
+}
+
+/// The spot cone's falloff for light leaving towards `-wi` (`wi` points from the shading
+/// point to the light); 1 without a cone. `spot` is (axis, cos of the half angle, blend).
+#[inline]
+fn spot_factor(spot: Option<(Vec3, f32, f32)>, wi: Vec3) -> f32 {
+    spot.map_or(1.0, |(axis, c, b)| spot_falloff(-wi.dot(axis), c, b))
 }
 
 /// `smoothstep(0, 1, (cos θ − cos(φ/2)) / ((1 − cos(φ/2))·blend))`; a hard edge for blend 0.

@@ -254,12 +254,7 @@ impl PathTracer {
         }
         work.hits.clear();
         work.hits.extend_from_slice(hits);
-        let mut first = true;
-        while !work.paths.is_empty() {
-            if !first {
-                scene.intersect_coherent(&work.rays, &mut work.hits, &mut work.scratch, &mut stats.traversal);
-            }
-            first = false;
+        loop {
             work.shadows.clear();
             let mut alive = 0;
             for k in 0..work.paths.len() {
@@ -277,6 +272,10 @@ impl PathTracer {
             work.paths.truncate(alive);
             work.rays.truncate(alive);
             work.shadows.resolve(scene, out, &mut work.scratch, stats);
+            if work.paths.is_empty() {
+                break;
+            }
+            scene.intersect_coherent(&work.rays, &mut work.hits, &mut work.scratch, &mut stats.traversal);
         }
     }
 
