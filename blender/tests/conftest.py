@@ -21,6 +21,7 @@ from raytracer_export.context import ExportOptions  # noqa: E402
 from raytracer_export.exporter import export_scene, write_file  # noqa: E402
 
 import scene_reader  # noqa: E402
+from keyframes import linear_keys  # noqa: E402,F401 (re-exported for the tests)
 
 
 def export(out_path, **options):
@@ -113,15 +114,3 @@ def check_with_raytracer(path, scene):
         m = re.search(r"unknown key `([^`]+)`", w)
         assert m is not None and m.group(1) in added, w
     return info
-
-
-def linear_keys(ob):
-    """Makes an object's keyframes linear (Blender 5 moved F-curves into layered actions)."""
-    action = ob.animation_data.action
-    curves = getattr(action, "fcurves", None)
-    if curves is None or len(curves) == 0:
-        curves = [fc for layer in action.layers for strip in layer.strips
-                  for bag in strip.channelbags for fc in bag.fcurves]
-    for fc in curves:
-        for k in fc.keyframe_points:
-            k.interpolation = "LINEAR"

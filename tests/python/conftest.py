@@ -5,12 +5,17 @@ They run with the venv's python (bpy 5.0.1 as a module) and drive the release bi
 import os
 import pathlib
 import subprocess
+import sys
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SHARED = (ROOT / ".." / "shared").resolve()
 BIN = ROOT / "target" / "release" / "raytracer"
+
+# Keyframe helpers are shared with the exporter's tests.
+sys.path.append(str(ROOT / "blender" / "tests"))
+from keyframes import linear_keys  # noqa: E402,F401 (re-exported for the tests)
 
 
 @pytest.fixture(scope="session")
@@ -49,15 +54,3 @@ def material(name, shader, **inputs):
         node.inputs[k].default_value = v
     nt.links.new(node.outputs[0], out.inputs["Surface"])
     return mat
-
-
-def linear_keys(ob):
-    """Makes an object's keyframes linear (Blender 5 moved F-curves into layered actions)."""
-    action = ob.animation_data.action
-    curves = getattr(action, "fcurves", None)
-    if curves is None or len(curves) == 0:
-        curves = [fc for layer in action.layers for strip in layer.strips
-                  for bag in strip.channelbags for fc in bag.fcurves]
-    for fc in curves:
-        for k in fc.keyframe_points:
-            k.interpolation = "LINEAR"
