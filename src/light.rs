@@ -110,23 +110,67 @@ impl Light {
 
     /// The light arriving at `p`, or `None` when `p` gets nothing (behind an area light,
     /// outside a spot cone).
+    #[inline]
     pub fn incident(&self, p: Vec3) -> Option<Incident> {
+        let (inc, lit) = self.incident_unchecked(p);
+        lit.then_some(inc)
+    }
+
+    /// [`Light::incident`] at `L` points at once, as component arrays: the light's kind is
+    /// matched once and each arm is a straight loop over the lanes, which vectorises.
+    #[inline]
+    pub fn incident_lanes<const L: usize>(&self, p: &[[f32; L]; 3]) -> IncidentLanes<L> {
+        let fill = |r: &mut IncidentLanes<L>| {
+            for i in 0..L {
+                let (inc, lit) = self.incident_unchecked(Vec3::new(p[0][i], p[1][i], p[2][i]));
+                for k in 0..3 {
+                    r.wi[k][i] = inc.wi[k];
+                    r.irradiance[k][i] = inc.irradiance[k];
+                }
+                r.distance[i] = inc.distance;
+                r.lit[i] = lit;
+            }
+        };
+        let mut r = IncidentLanes {
+            wi: [[0.0; L]; 3],
+            distance: [0.0; L],
+            irradiance: [[0.0; L]; 3],
+            lit: [false; L],
+        };
+        // The same call in every arm: inside an arm the compiler knows the kind.
+        match self {
+            Light::Point { .. } => fill(&mut r),
+            Light::Sun { .. } => fill(&mut r),
+            Light::Spot { .. } => fill(&mut r),
+            Light::Area { .. } => fill(&mut r),
+        }
+        r
+    }
+
+    /// The light arriving at `p` and whether there is any, computed without branches
+    /// (what it holds when there is none is meaningless).
+    #[inline(always)]
+    fn incident_unchecked(&self, p: Vec3) -> (Incident, bool) {
         match *self {
             Light::Point {
                 position, intensity, ..
             } => {
-                let (wi, d) = toward(position, p)?;
-                Some(Incident {
+                let (wi, d) = toward_unchecked(position, p);
+                let inc = Incident {
                     wi,
                     distance: d,
                     irradiance: intensity / (d * d),
-                })
+                };
+                (inc, d > 0.0)
             }
-            Light::Sun { to_light, irradiance } => Some(Incident {
-                wi: to_light,
-                distance: f32::INFINITY,
-                irradiance,
-            }),
+            Light::Sun { to_light, irradiance } => {
+                let inc = Incident {
+                    wi: to_light,
+                    distance: f32::INFINITY,
+                    irradiance,
+                };
+                (inc, true)
+            }
             Light::Spot {
                 position,
                 direction,
@@ -134,13 +178,14 @@ impl Light {
                 cos_half_angle,
                 blend,
             } => {
-                let (wi, d) = toward(position, p)?;
+                let (wi, d) = toward_unchecked(position, p);
                 let f = spot_falloff(-wi.dot(direction), cos_half_angle, blend);
-                (f > 0.0).then(|| Incident {
+                let inc = Incident {
                     wi,
                     distance: d,
                     irradiance: intensity * f / (d * d),
-                })
+                };
+                (inc, d > 0.0 && f > 0.0)
             }
             Light::Area {
                 position,
@@ -148,16 +193,28 @@ impl Light {
                 power,
                 ..
             } => {
-                let (wi, d) = toward(position, p)?;
+                let (wi, d) = toward_unchecked(position, p);
                 let cos = -wi.dot(normal);
-                (cos > 0.0).then(|| Incident {
+                let inc = Incident {
                     wi,
                     distance: d,
                     irradiance: power * (cos / PI) / (d * d),
-                })
+                };
+                (inc, d > 0.0 && cos > 0.0)
             }
         }
     }
+}
+
+/// [`Light::incident`] of `L` points: lane `i` of each array is point `i`'s value, and
+/// `lit[i]` says whether it gets any light (the other values of an unlit lane are
+/// meaningless).
+#[derive(Clone, Copy, Debug)]
+pub struct IncidentLanes<const L: usize> {
+    pub wi: [[f32; L]; 3],
+    pub distance: [f32; L],
+    pub irradiance: [[f32; L]; 3],
+    pub lit: [bool; L],
 }
 
 /// The emitting shape of a light as the path tracer samples it and as BSDF rays hit it.
@@ -599,9 +656,16 @@ pub(crate) fn cos_within(cos: f32, sin_spread: f32) -> f32 {
 }
 
 fn toward(light: Vec3, p: Vec3) -> Option<(Vec3, f32)> {
+    let (wi, d) = toward_unchecked(light, p);
+    (d > 0.0).then_some((wi, d))
+}
+
+/// The unit direction from `p` to `light` and the distance; not finite when they coincide.
+#[inline(always)]
+fn toward_unchecked(light: Vec3, p: Vec3) -> (Vec3, f32) {
     let v = light - p;
     let d = v.length();
-    (d > 0.0).then(|| (v / d, d))
+    (v / d, d)
 }
 
 /// The spot cone's falloff for light leaving towards `-wi` (`wi` points from the shading

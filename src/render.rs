@@ -9,7 +9,7 @@ use crate::camera::Camera;
 use crate::film::Film;
 use crate::integrator::{Integrator, PathBatch, RayStats, WhittedBatch};
 use crate::math::{Ray, Vec2, Vec3};
-use crate::sampler::{pixel_offset, shutter_time, PathRandom, Rng, Sobol};
+use crate::sampler::{shutter_time, PathRandom, PixelStratum, Rng, Sobol};
 use crate::sampling::sample_blackman_harris;
 use crate::scene::Scene;
 use rayon::prelude::*;
@@ -197,9 +197,10 @@ impl Pass<'_> {
             batch.lens.clear();
             batch.times.clear();
             batch.sobols.clear();
+            let stream = SampleStream::new(self.settings, s);
             for y in ys.clone() {
                 for x in xs.clone() {
-                    self.camera_sample(x, y, s, batch);
+                    self.camera_sample(x, y, s, &stream, batch);
                 }
             }
             self.camera_rays(batch);
@@ -239,7 +240,7 @@ impl Pass<'_> {
     /// the stream that the rest of the sample draws from (the other integrators are
     /// deterministic once the ray is chosen).
     #[inline]
-    fn camera_sample(&self, x: u32, y: u32, s: u32, batch: &mut Batch) {
+    fn camera_sample(&self, x: u32, y: u32, s: u32, stream: &SampleStream, batch: &mut Batch) {
         let (camera, settings) = (self.camera, self.settings);
         let spp = settings.spp.max(1);
         let pixel = Vec2::new(x as f32, y as f32);
@@ -269,13 +270,8 @@ impl Pass<'_> {
                 .push(pixel + filter_offset(Vec2::splat(0.5), settings.filter_width));
             return;
         }
-        let mut rng = Rng::for_sample(x, y, s, settings.seed);
-        // Strata need the final count; a time-limited render may stop early, so it jitters.
-        let u = if settings.time_limit.is_some() && spp > 1 {
-            rng.next_2d()
-        } else {
-            pixel_offset(s, spp, &mut rng)
-        };
+        let mut rng = Rng::from_keys(Rng::pixel_key(x, y, settings.seed), stream.key);
+        let u = stream.stratum.sample(&mut rng);
         batch.films.push(pixel + filter_offset(u, settings.filter_width));
         if lens {
             batch.lens.push(rng.next_2d());
@@ -303,6 +299,28 @@ impl Pass<'_> {
         }
         for (ray, &t) in rays.iter_mut().zip(times.iter()) {
             ray.time = t;
+        }
+    }
+}
+
+/// What the random streams of sample `s` share across pixels (Whitted and normals).
+struct SampleStream {
+    key: u64,
+    stratum: PixelStratum,
+}
+
+impl SampleStream {
+    fn new(settings: &RenderSettings, s: u32) -> Self {
+        let spp = settings.spp.max(1);
+        SampleStream {
+            key: Rng::sample_key(s, settings.seed),
+            // Strata need the final count; a time-limited render may stop early, so it
+            // jitters over the whole pixel.
+            stratum: if settings.time_limit.is_some() && spp > 1 {
+                PixelStratum::Uniform
+            } else {
+                PixelStratum::new(s, spp)
+            },
         }
     }
 }

@@ -22,12 +22,29 @@ fn mix64(mut z: u64) -> u64 {
 impl Rng {
     /// The stream of sample `sample` of pixel `(x, y)` for `seed`.
     pub fn for_sample(x: u32, y: u32, sample: u32, seed: u64) -> Self {
+        Self::from_keys(Self::pixel_key(x, y, seed), Self::sample_key(sample, seed))
+    }
+
+    /// The part of [`Rng::for_sample`] that depends on the pixel, and the part that
+    /// depends on the sample index, so a loop over many pixels of one sample index (or the
+    /// other way round) computes each once.
+    #[inline]
+    pub fn pixel_key(x: u32, y: u32, seed: u64) -> u64 {
         let pixel = ((y as u64) << 32) | x as u64;
-        let state = mix64(pixel ^ mix64(seed));
-        let inc = (mix64(sample as u64 ^ seed.rotate_left(17)) << 1) | 1;
-        let mut r = Rng { state: 0, inc };
+        mix64(pixel ^ mix64(seed))
+    }
+
+    #[inline]
+    pub fn sample_key(sample: u32, seed: u64) -> u64 {
+        (mix64(sample as u64 ^ seed.rotate_left(17)) << 1) | 1
+    }
+
+    /// The stream of [`Rng::pixel_key`] and [`Rng::sample_key`].
+    #[inline]
+    pub fn from_keys(pixel: u64, sample: u64) -> Self {
+        let mut r = Rng { state: 0, inc: sample };
         r.next_u32();
-        r.state = r.state.wrapping_add(state);
+        r.state = r.state.wrapping_add(pixel);
         r.next_u32();
         r
     }
@@ -57,16 +74,46 @@ impl Rng {
 /// sample, otherwise jittered in a `k×k` grid of strata (`k = ⌊√count⌋`), and uniformly
 /// jittered for the samples beyond `k²`.
 pub fn pixel_offset(index: u32, count: u32, rng: &mut Rng) -> Vec2 {
-    if count <= 1 {
-        return Vec2::splat(0.5);
+    PixelStratum::new(index, count).sample(rng)
+}
+
+/// The stratum of [`pixel_offset`] for sample `index` out of `count`, which is the same in
+/// every pixel: found once per sample index, then jittered per pixel.
+#[derive(Clone, Copy, Debug)]
+pub enum PixelStratum {
+    Centre,
+    /// Cell `corner` (in cells) of a `k×k` grid.
+    Cell {
+        corner: Vec2,
+        k: f32,
+    },
+    Uniform,
+}
+
+impl PixelStratum {
+    pub fn new(index: u32, count: u32) -> Self {
+        if count <= 1 {
+            return PixelStratum::Centre;
+        }
+        let k = (count as f32).sqrt() as u32;
+        if index < k * k {
+            let (sx, sy) = (index % k, index / k);
+            PixelStratum::Cell {
+                corner: Vec2::new(sx as f32, sy as f32),
+                k: k as f32,
+            }
+        } else {
+            PixelStratum::Uniform
+        }
     }
-    let k = (count as f32).sqrt() as u32;
-    let j = rng.next_2d();
-    if index < k * k {
-        let (sx, sy) = (index % k, index / k);
-        (Vec2::new(sx as f32, sy as f32) + j) / k as f32
-    } else {
-        j
+
+    #[inline]
+    pub fn sample(self, rng: &mut Rng) -> Vec2 {
+        match self {
+            PixelStratum::Centre => Vec2::splat(0.5),
+            PixelStratum::Cell { corner, k } => (corner + rng.next_2d()) / k,
+            PixelStratum::Uniform => rng.next_2d(),
+        }
     }
 }
 

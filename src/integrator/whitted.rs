@@ -2,9 +2,9 @@ use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
 use crate::bsdf::{fresnel_dielectric, reflect, refract};
-use crate::light::Incident;
+use crate::light::SceneLight;
 use crate::material::Material;
-use crate::math::{Ray, Vec3};
+use crate::math::{fast, ray_offset, Ray, Vec3};
 use crate::scene::Scene;
 use crate::shape::SurfaceInteraction;
 use std::f32::consts::PI;
@@ -42,9 +42,64 @@ pub struct WhittedBatch {
     next: Vec<Segment>,
     next_rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
+    /// The level's lit points, and their surface records for the shadow rays.
+    lit: Vec<LitLanes>,
+    surfaces: Vec<SurfaceInteraction>,
     /// Shadow rays towards each light.
     shadows: Vec<ShadowQueue>,
     scratch: CoherentScratch,
+}
+
+/// Points lit per [`LitLanes`].
+const LANES: usize = 8;
+
+/// Up to [`LANES`] points of one level that lights shine on, with what the light loop
+/// needs of each as component arrays, so that loop runs over all of them at once.
+#[derive(Clone, Copy, Debug, Default)]
+struct LitLanes {
+    p: [[f32; LANES]; 3],
+    /// The shading normal and the geometric one, both on the side the ray arrived from.
+    n: [[f32; LANES]; 3],
+    ng: [[f32; LANES]; 3],
+    wo: [[f32; LANES]; 3],
+    /// The Lambertian term `diffuse_weight · albedo / π`, and the Blinn-Phong factor
+    /// `specular_weight · specular · (s + 8)/(8π)` of `(n·h)^s`.
+    kd: [[f32; LANES]; 3],
+    ks: [[f32; LANES]; 3],
+    shininess: [f32; LANES],
+    /// The weight of the point's local light in its pixel, and which pixel.
+    weight: [f32; LANES],
+    pixel: [u32; LANES],
+    len: usize,
+}
+
+impl LitLanes {
+    fn push(
+        &mut self,
+        p: Vec3,
+        n: Vec3,
+        ng: Vec3,
+        wo: Vec3,
+        kd: Vec3,
+        ks: Vec3,
+        shininess: f32,
+        weight: f32,
+        pixel: u32,
+    ) {
+        let i = self.len;
+        for k in 0..3 {
+            self.p[k][i] = p[k];
+            self.n[k][i] = n[k];
+            self.ng[k][i] = ng[k];
+            self.wo[k][i] = wo[k];
+            self.kd[k][i] = kd[k];
+            self.ks[k][i] = ks[k];
+        }
+        self.shininess[i] = shininess;
+        self.weight[i] = weight;
+        self.pixel[i] = pixel;
+        self.len += 1;
+    }
 }
 
 /// Shadow rays pass through at most this many transparent surfaces.
@@ -114,14 +169,18 @@ impl Whitted {
                     &mut stats.traversal,
                 );
             }
-            for shadows in &mut work.shadows {
-                shadows.clear();
-            }
+            work.lit.clear();
+            work.surfaces.clear();
             for k in 0..work.level.len() {
                 let (seg, ray, hit) = (work.level[k], work.level_rays[k], work.hits[k]);
                 self.shade(scene, &ray, hit, seg, depth, out, work, stats);
             }
-            for shadows in &mut work.shadows {
+            for (light, shadows) in scene.lights.iter().zip(&mut work.shadows) {
+                shadows.clear();
+                for (c, lanes) in work.lit.iter().enumerate() {
+                    let surfaces = &work.surfaces[c * LANES..][..lanes.len];
+                    self.direct(scene, light, lanes, surfaces, out, shadows, stats);
+                }
                 shadows.resolve(scene, out, &mut work.scratch, stats);
             }
         }
@@ -158,7 +217,7 @@ impl Whitted {
         let (kr, kt) = (m.reflectivity, m.transparency);
         let w_local = (1.0 - kr - kt).max(0.0);
         let w = seg.weight * w_local;
-        out[pixel] += w * self.local(scene, &si, m, n, ng, wo, seg.pixel, w, &mut work.shadows, stats);
+        out[pixel] += w * self.local(scene, &si, m, n, ng, wo, seg.pixel, w, work);
         if depth >= self.max_depth || kr + kt <= 0.0 {
             return;
         }
@@ -186,12 +245,9 @@ impl Whitted {
         }
     }
 
-    /// Emission, ambient and direct light from every light (with shadows).
+    /// Emission and ambient light; the point goes to `work.lit` for the light loop
+    /// ([`Whitted::direct`]), with `weight`, its local light's weight in pixel `pixel`.
     #[allow(clippy::too_many_arguments)]
-    ///
-    /// Light that needs an opaque-only shadow test is not included: its shadow ray and its
-    /// term (times `weight`, the segment's weight in the pixel) go to `shadows`, one list
-    /// per light, for pixel `pixel`.
     fn local(
         &self,
         scene: &Scene,
@@ -202,56 +258,98 @@ impl Whitted {
         wo: Vec3,
         pixel: u32,
         weight: f32,
-        shadows: &mut [ShadowQueue],
-        stats: &mut RayStats,
+        work: &mut WhittedBatch,
     ) -> Vec3 {
         let albedo = m.base_color(si, &scene.images, || scene.object_space(si));
         let ambient = match self.world_ambient {
             Some(world) => albedo * world,
             None => m.ambient * self.ambient_light,
         };
-        let mut l = m.emission + ambient;
-        for (light, queue) in scene.lights.iter().zip(shadows) {
-            let Some(inc) = light.light.incident(si.p) else {
-                continue;
-            };
-            let cos = n.dot(inc.wi);
+        if !scene.lights.is_empty() && weight > 0.0 {
+            if work.lit.last().is_none_or(|l| l.len == LANES) {
+                work.lit.push(LitLanes::default());
+            }
+            let kd = m.diffuse_weight * albedo / PI;
+            let ks = m.specular_weight * m.specular * ((m.shininess + 8.0) / (8.0 * PI));
+            let lanes = work.lit.last_mut().expect("pushed above");
+            lanes.push(si.p, n, ng, wo, kd, ks, m.shininess, weight, pixel);
+            work.surfaces.push(*si);
+        }
+        m.emission + ambient
+    }
+
+    /// Adds the light of `light` on the points `lanes` (whose surface records are
+    /// `surfaces`) to their pixels: at once where the light casts no shadow or where
+    /// shadow rays may pass transparent surfaces, otherwise through `shadows`, which tests
+    /// all their shadow rays together.
+    #[allow(clippy::too_many_arguments)]
+    fn direct(
+        &self,
+        scene: &Scene,
+        light: &SceneLight,
+        lanes: &LitLanes,
+        surfaces: &[SurfaceInteraction],
+        out: &mut [Vec3],
+        shadows: &mut ShadowQueue,
+        stats: &mut RayStats,
+    ) {
+        let inc = light.light.incident_lanes(&lanes.p);
+        let mut term = [[0.0f32; LANES]; 3];
+        let mut lit = [false; LANES];
+        for i in 0..LANES {
+            let at = |a: &[[f32; LANES]; 3]| Vec3::new(a[0][i], a[1][i], a[2][i]);
+            let (n, ng, wo, wi) = (at(&lanes.n), at(&lanes.ng), at(&lanes.wo), at(&inc.wi));
+            let cos = n.dot(wi);
             // Light from below the geometric surface cannot arrive, whatever the bump says.
-            if cos <= 0.0 || ng.dot(inc.wi) <= 0.0 {
+            lit[i] = inc.lit[i] && cos > 0.0 && ng.dot(wi) > 0.0;
+            let h = (wi + wo).normalize();
+            let specular = fast::pow(n.dot(h).max(0.0), lanes.shininess[i]);
+            let t = (at(&lanes.kd) + at(&lanes.ks) * specular) * at(&inc.irradiance) * (cos * lanes.weight[i]);
+            for k in 0..3 {
+                term[k][i] = t[k];
+            }
+        }
+        for (i, si) in surfaces.iter().enumerate() {
+            if !lit[i] {
                 continue;
             }
-            let h = (inc.wi + wo).normalize();
-            let specular = m.specular * ((m.shininess + 8.0) / (8.0 * PI) * n.dot(h).max(0.0).powf(m.shininess));
-            let term = |visibility: f32| {
-                (m.diffuse_weight * albedo / PI + m.specular_weight * specular) * inc.irradiance * (cos * visibility)
-            };
+            let pixel = lanes.pixel[i];
+            let term = Vec3::new(term[0][i], term[1][i], term[2][i]);
+            let wi = Vec3::new(inc.wi[0][i], inc.wi[1][i], inc.wi[2][i]);
+            let distance = inc.distance[i];
             if !light.cast_shadows {
-                l += term(1.0);
+                out[pixel as usize] += term;
             } else if self.any_transparent {
-                let visibility = self.transmittance(scene, si, &inc, stats);
+                let visibility = self.transmittance(scene, si, wi, distance, stats);
                 if visibility > 0.0 {
-                    l += term(visibility);
+                    out[pixel as usize] += term * visibility;
                 }
             } else {
                 stats.rays += 1;
-                queue.push(self.shadow_ray(si, &inc), pixel, weight * term(1.0));
+                shadows.push(self.shadow_ray(si, wi, distance), pixel, term);
             }
         }
-        l
     }
 
-    /// The shadow ray from `from` towards a light seen as `inc`.
-    fn shadow_ray(&self, from: &SurfaceInteraction, inc: &Incident) -> Ray {
-        let mut ray = from.spawn_ray(inc.wi);
+    /// The shadow ray from `from` towards a light in direction `wi` at `distance`.
+    fn shadow_ray(&self, from: &SurfaceInteraction, wi: Vec3, distance: f32) -> Ray {
+        let mut ray = from.spawn_ray(wi);
         // Stop just short of the light so a light on a surface is not shadowed by it.
-        ray.t_max = inc.distance * (1.0 - 1e-4) - (ray.origin - from.p).length();
+        ray.t_max = distance * (1.0 - 1e-4) - ray_offset(from.p);
         ray
     }
 
-    /// Fraction of the light that reaches `p` along `inc.wi`: 0 behind an opaque occluder,
+    /// Fraction of the light that reaches `from` along `wi`: 0 behind an opaque occluder,
     /// reduced by each transparent one (its transparency times its Fresnel transmission).
-    fn transmittance(&self, scene: &Scene, from: &SurfaceInteraction, inc: &Incident, stats: &mut RayStats) -> f32 {
-        let mut ray = self.shadow_ray(from, inc);
+    fn transmittance(
+        &self,
+        scene: &Scene,
+        from: &SurfaceInteraction,
+        wi: Vec3,
+        distance: f32,
+        stats: &mut RayStats,
+    ) -> f32 {
+        let mut ray = self.shadow_ray(from, wi, distance);
         let mut remaining = ray.t_max;
         stats.rays += 1;
         let mut t = 1.0;
@@ -265,10 +363,10 @@ impl Whitted {
                 return 0.0;
             }
             let eta = if si.front_face { m.ior } else { 1.0 / m.ior };
-            let cos = inc.wi.dot(si.ng).abs();
+            let cos = wi.dot(si.ng).abs();
             t *= m.transparency * (1.0 - fresnel_dielectric(cos, eta));
             remaining -= hit.t;
-            ray = si.spawn_segment(inc.wi, remaining);
+            ray = si.spawn_segment(wi, remaining);
         }
         0.0
     }

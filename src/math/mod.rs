@@ -5,6 +5,7 @@
 //! roots) switch to `f64` locally.
 
 mod aabb;
+pub mod fast;
 mod frame;
 mod motion;
 mod ray;
@@ -15,5 +16,5 @@ pub use aabb::Aabb;
 pub use frame::Frame;
 pub use glam::{EulerRot as EulerRotation, Mat3, Mat4, Vec2, Vec3, Vec3A};
 pub use motion::Motion;
-pub use ray::{offset_ray_origin, Ray};
+pub use ray::{offset_ray_origin, ray_offset, Ray};
 pub use transform::Transform;

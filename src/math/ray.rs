@@ -56,15 +56,21 @@ impl Ray {
 /// contacts near the origin or causes acne far from it.
 #[inline]
 pub fn offset_ray_origin(p: Vec3, geometric_normal: Vec3, dir: Vec3) -> Vec3 {
-    const REL: f32 = 1.0e-4;
-    const ABS: f32 = 1.0e-5;
-    let scale = ABS + REL * p.abs().max_element();
+    let scale = ray_offset(p);
     let n = if geometric_normal.dot(dir) < 0.0 {
         -geometric_normal
     } else {
         geometric_normal
     };
     p + n * scale
+}
+
+/// How far [`offset_ray_origin`] moves a ray leaving `p`.
+#[inline]
+pub fn ray_offset(p: Vec3) -> f32 {
+    const REL: f32 = 1.0e-4;
+    const ABS: f32 = 1.0e-5;
+    ABS + REL * p.abs().max_element()
 }
 
 #[cfg(test)]

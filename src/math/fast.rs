@@ -1,0 +1,94 @@
+//! `pow` for shading loops: branch-free, so a loop over many lanes vectorises, and without
+//! the slow underflow path of libm's `powf` (a Blinn-Phong lobe of exponent 100 underflows
+//! for most half vectors, and libm then spends longer than on the result itself).
+
+/// `x^y` for `x ≥ 0` and `y > 0`, as `2^(y·log2 x)`. Relative error about
+/// `1e-7·|y·log2 x|`, so below 1e-5 wherever the result is above 1e-30; 0 when the result
+/// is below f32's normal range or `x ≤ 0`.
+#[inline(always)]
+pub fn pow(x: f32, y: f32) -> f32 {
+    let e = y * log2(x.max(f32::MIN_POSITIVE));
+    let r = exp2(e.max(-126.0));
+    if x > 0.0 && e > -126.0 {
+        r
+    } else {
+        0.0
+    }
+}
+
+/// `log2 x` for normal positive `x`: the exponent plus `ln m / ln 2` of the mantissa
+/// `m ∈ [√½, √2)` by the series `ln m = 2·atanh t`, `t = (m − 1)/(m + 1)`, `|t| < 0.172`,
+/// whose terms after `t⁹/9` are below 3e-10.
+#[inline(always)]
+pub fn log2(x: f32) -> f32 {
+    let bits = x.to_bits();
+    // Split so that the mantissa lands in [√½, √2): subtracting the bits of √½ first moves
+    // the exponent boundary to √2.
+    let offset = bits.wrapping_sub(0x3f35_04f3);
+    let exponent = (offset as i32) >> 23;
+    let m = f32::from_bits(bits.wrapping_sub((exponent as u32) << 23));
+    let t = (m - 1.0) / (m + 1.0);
+    let t2 = t * t;
+    let series = t * (2.0 + t2 * (2.0 / 3.0 + t2 * (2.0 / 5.0 + t2 * (2.0 / 7.0 + t2 * (2.0 / 9.0)))));
+    exponent as f32 + series * std::f32::consts::LOG2_E
+}
+
+/// `2^x` for `x ∈ [-126, 128)`: the integer part goes to the exponent bits, `2^f` of the
+/// rest `f ∈ [-½, ½]` by its Taylor series to degree 7 (error below 1e-8).
+#[inline(always)]
+pub fn exp2(x: f32) -> f32 {
+    let i = x.round();
+    let f = (x - i) * std::f32::consts::LN_2;
+    let p = 1.0
+        + f * (1.0
+            + f * (1.0 / 2.0
+                + f * (1.0 / 6.0 + f * (1.0 / 24.0 + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f * (1.0 / 5040.0)))))));
+    p * f32::from_bits(((i as i32 + 127) as u32) << 23)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log2_and_exp2_match_std_over_their_ranges() {
+        for k in 0..100_000 {
+            let x = f32::MIN_POSITIVE * 1.000_37f32.powi(k * 2);
+            if !x.is_finite() {
+                break;
+            }
+            let (ours, std) = (log2(x), x.log2());
+            assert!(
+                (ours - std).abs() <= 2e-6 * std.abs().max(1.0),
+                "log2 {x}: {ours} vs {std}"
+            );
+        }
+        for k in -126_000..127_000 {
+            let x = k as f32 * 1e-3;
+            let (ours, std) = (exp2(x), x.exp2());
+            assert!((ours / std - 1.0).abs() < 1e-6, "exp2 {x}: {ours} vs {std}");
+        }
+    }
+
+    #[test]
+    fn pow_matches_std_for_shading_exponents() {
+        for &y in &[0.5f32, 1.0, 2.0, 8.0, 50.0, 96.4, 500.0] {
+            for k in 0..=10_000 {
+                let x = k as f32 / 10_000.0;
+                let (ours, std) = (pow(x, y), x.powf(y));
+                if std < 1e-37 {
+                    assert!(ours < 1e-37, "pow({x}, {y}) = {ours}, std {std}");
+                } else {
+                    let tolerance = 2e-7 * (y * x.log2()).abs().max(8.0);
+                    assert!(
+                        (ours / std - 1.0).abs() < tolerance,
+                        "pow({x}, {y}) = {ours}, std {std}"
+                    );
+                }
+            }
+        }
+        assert_eq!(pow(0.0, 3.0), 0.0);
+        assert_eq!(pow(-1.0, 3.0), 0.0);
+        assert_eq!(pow(1.0, 77.0), 1.0);
+    }
+}
