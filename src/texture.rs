@@ -79,19 +79,28 @@ impl ImageTexture {
         let y = uv.y * h as f32 - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
-        let (x0, y0) = (x0 as i64, y0 as i64);
-        let texel = |i: i64, j: i64| {
-            let (i, j) = (wrap(i, w, ext), wrap(j, h, ext));
-            Vec3::from(self.texels[(j * w + i) as usize])
-        };
-        let top = texel(x0, y0 + 1).lerp(texel(x0 + 1, y0 + 1), fx);
-        let bottom = texel(x0, y0).lerp(texel(x0 + 1, y0), fx);
+        let (x0, x1) = wrap_pair(x0 as i64, w, ext);
+        let (y0, y1) = wrap_pair(y0 as i64, h, ext);
+        let texel = |i: i64, j: i64| Vec3::from(self.texels[(j * w + i) as usize]);
+        let top = texel(x0, y1).lerp(texel(x1, y1), fx);
+        let bottom = texel(x0, y0).lerp(texel(x1, y0), fx);
         let v = bottom.lerp(top, fy);
         if self.srgb {
             Vec3::new(srgb_to_linear(v.x), srgb_to_linear(v.y), srgb_to_linear(v.z))
         } else {
             v
         }
+    }
+}
+
+/// The texels `i` and `i + 1` of a row or column of `n` under `ext`; without a division
+/// when both are inside, as they are for most lookups.
+#[inline]
+fn wrap_pair(i: i64, n: i64, ext: Extension) -> (i64, i64) {
+    if i >= 0 && i + 1 < n {
+        (i, i + 1)
+    } else {
+        (wrap(i, n, ext), wrap(i + 1, n, ext))
     }
 }
 

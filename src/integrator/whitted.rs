@@ -42,9 +42,9 @@ pub struct WhittedBatch {
     next: Vec<Segment>,
     next_rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
-    /// The level's lit points, and their surface records for the shadow rays.
-    lit: Vec<LitLanes>,
+    /// The surface records of the level's hits, in order, and its lit points.
     surfaces: Vec<SurfaceInteraction>,
+    lit: Vec<LitLanes>,
     /// Shadow rays towards each light.
     shadows: Vec<ShadowQueue>,
     scratch: CoherentScratch,
@@ -67,37 +67,43 @@ struct LitLanes {
     kd: [[f32; LANES]; 3],
     ks: [[f32; LANES]; 3],
     shininess: [f32; LANES],
-    /// The weight of the point's local light in its pixel, and which pixel.
+    /// The weight of the point's local light in its pixel, which pixel, and the point's
+    /// surface record (an index into the level's).
     weight: [f32; LANES],
     pixel: [u32; LANES],
+    surface: [u32; LANES],
     len: usize,
 }
 
+/// One point of [`LitLanes`].
+struct LitPoint {
+    p: Vec3,
+    n: Vec3,
+    ng: Vec3,
+    wo: Vec3,
+    kd: Vec3,
+    ks: Vec3,
+    shininess: f32,
+    weight: f32,
+    pixel: u32,
+    surface: u32,
+}
+
 impl LitLanes {
-    fn push(
-        &mut self,
-        p: Vec3,
-        n: Vec3,
-        ng: Vec3,
-        wo: Vec3,
-        kd: Vec3,
-        ks: Vec3,
-        shininess: f32,
-        weight: f32,
-        pixel: u32,
-    ) {
+    fn push(&mut self, q: LitPoint) {
         let i = self.len;
         for k in 0..3 {
-            self.p[k][i] = p[k];
-            self.n[k][i] = n[k];
-            self.ng[k][i] = ng[k];
-            self.wo[k][i] = wo[k];
-            self.kd[k][i] = kd[k];
-            self.ks[k][i] = ks[k];
+            self.p[k][i] = q.p[k];
+            self.n[k][i] = q.n[k];
+            self.ng[k][i] = q.ng[k];
+            self.wo[k][i] = q.wo[k];
+            self.kd[k][i] = q.kd[k];
+            self.ks[k][i] = q.ks[k];
         }
-        self.shininess[i] = shininess;
-        self.weight[i] = weight;
-        self.pixel[i] = pixel;
+        self.shininess[i] = q.shininess;
+        self.weight[i] = q.weight;
+        self.pixel[i] = q.pixel;
+        self.surface[i] = q.surface;
         self.len += 1;
     }
 }
@@ -169,45 +175,54 @@ impl Whitted {
                     &mut stats.traversal,
                 );
             }
-            work.lit.clear();
+            // All surface records first: one short loop whose iterations overlap.
             work.surfaces.clear();
+            for (ray, hit) in work.level_rays.iter().zip(&work.hits) {
+                if let Some(hit) = *hit {
+                    work.surfaces.push(scene.surface(ray, hit));
+                }
+            }
+            work.lit.clear();
+            let mut surface = 0;
             for k in 0..work.level.len() {
-                let (seg, ray, hit) = (work.level[k], work.level_rays[k], work.hits[k]);
-                self.shade(scene, &ray, hit, seg, depth, out, work, stats);
+                let (seg, ray) = (work.level[k], work.level_rays[k]);
+                if work.hits[k].is_some() {
+                    self.shade(scene, &ray, seg, surface, depth, out, work, stats);
+                    surface += 1;
+                } else {
+                    stats.rays += 1;
+                    out[seg.pixel as usize] += seg.weight * self.background;
+                }
             }
             for (light, shadows) in scene.lights.iter().zip(&mut work.shadows) {
                 shadows.clear();
-                for (c, lanes) in work.lit.iter().enumerate() {
-                    let surfaces = &work.surfaces[c * LANES..][..lanes.len];
-                    self.direct(scene, light, lanes, surfaces, out, shadows, stats);
+                for lanes in &work.lit {
+                    self.direct(scene, light, lanes, &work.surfaces, out, shadows, stats);
                 }
                 shadows.resolve(scene, out, &mut work.scratch, stats);
             }
         }
     }
 
-    /// Adds what one segment of the ray tree sees directly to `out`, queues its shadow
-    /// rays, and queues its reflected and refracted rays for the next level.
+    /// Adds what one segment of the ray tree sees at its hit (surface record
+    /// `work.surfaces[surface]`) directly to `out`, queues the point for the light loop,
+    /// and queues its reflected and refracted rays for the next level.
     #[allow(clippy::too_many_arguments)]
     fn shade(
         &self,
         scene: &Scene,
         ray: &Ray,
-        hit: Option<Hit>,
         seg: Segment,
+        surface: u32,
         depth: u32,
         out: &mut [Vec3],
         work: &mut WhittedBatch,
         stats: &mut RayStats,
     ) {
         stats.rays += 1;
-        let pixel = seg.pixel as usize;
-        let Some(hit) = hit else {
-            out[pixel] += seg.weight * self.background;
-            return;
-        };
         stats.hits += 1;
-        let si = scene.surface(ray, hit);
+        let pixel = seg.pixel as usize;
+        let si = work.surfaces[surface as usize];
         let m = &scene.materials[si.material as usize];
         let ns = m.shading_normal(&si, &scene.images);
         // Shade the side the ray arrived on.
@@ -217,7 +232,7 @@ impl Whitted {
         let (kr, kt) = (m.reflectivity, m.transparency);
         let w_local = (1.0 - kr - kt).max(0.0);
         let w = seg.weight * w_local;
-        out[pixel] += w * self.local(scene, &si, m, n, ng, wo, seg.pixel, w, work);
+        out[pixel] += w * self.local(scene, (&si, surface), m, n, ng, wo, seg.pixel, w, &mut work.lit);
         if depth >= self.max_depth || kr + kt <= 0.0 {
             return;
         }
@@ -245,40 +260,49 @@ impl Whitted {
         }
     }
 
-    /// Emission and ambient light; the point goes to `work.lit` for the light loop
-    /// ([`Whitted::direct`]), with `weight`, its local light's weight in pixel `pixel`.
+    /// Emission and ambient light; the point (surface record `si.0`, number `si.1` of the
+    /// level) goes to `lit` for the light loop ([`Whitted::direct`]), with `weight`, its
+    /// local light's weight in pixel `pixel`.
     #[allow(clippy::too_many_arguments)]
     fn local(
         &self,
         scene: &Scene,
-        si: &SurfaceInteraction,
+        si: (&SurfaceInteraction, u32),
         m: &Material,
         n: Vec3,
         ng: Vec3,
         wo: Vec3,
         pixel: u32,
         weight: f32,
-        work: &mut WhittedBatch,
+        lit: &mut Vec<LitLanes>,
     ) -> Vec3 {
+        let (si, index) = si;
         let albedo = m.base_color(si, &scene.images, || scene.object_space(si));
         let ambient = match self.world_ambient {
             Some(world) => albedo * world,
             None => m.ambient * self.ambient_light,
         };
         if !scene.lights.is_empty() && weight > 0.0 {
-            if work.lit.last().is_none_or(|l| l.len == LANES) {
-                work.lit.push(LitLanes::default());
+            if lit.last().is_none_or(|l| l.len == LANES) {
+                lit.push(LitLanes::default());
             }
-            let kd = m.diffuse_weight * albedo / PI;
-            let ks = m.specular_weight * m.specular * ((m.shininess + 8.0) / (8.0 * PI));
-            let lanes = work.lit.last_mut().expect("pushed above");
-            lanes.push(si.p, n, ng, wo, kd, ks, m.shininess, weight, pixel);
-            work.surfaces.push(*si);
+            lit.last_mut().expect("pushed above").push(LitPoint {
+                p: si.p,
+                n,
+                ng,
+                wo,
+                kd: m.diffuse_weight * albedo / PI,
+                ks: m.specular_weight * m.specular * ((m.shininess + 8.0) / (8.0 * PI)),
+                shininess: m.shininess,
+                weight,
+                pixel,
+                surface: index,
+            });
         }
         m.emission + ambient
     }
 
-    /// Adds the light of `light` on the points `lanes` (whose surface records are
+    /// Adds the light of `light` on the points `lanes` (whose surface records are in
     /// `surfaces`) to their pixels: at once where the light casts no shadow or where
     /// shadow rays may pass transparent surfaces, otherwise through `shadows`, which tests
     /// all their shadow rays together.
@@ -309,10 +333,11 @@ impl Whitted {
                 term[k][i] = t[k];
             }
         }
-        for (i, si) in surfaces.iter().enumerate() {
+        for i in 0..lanes.len {
             if !lit[i] {
                 continue;
             }
+            let si = &surfaces[lanes.surface[i] as usize];
             let pixel = lanes.pixel[i];
             let term = Vec3::new(term[0][i], term[1][i], term[2][i]);
             let wi = Vec3::new(inc.wi[0][i], inc.wi[1][i], inc.wi[2][i]);
