@@ -194,7 +194,8 @@ impl PathRandom for Rng {
 #[derive(Clone, Debug)]
 pub struct Sobol {
     seed: u32,
-    index: u32,
+    /// The sample index, bit-reversed (the form the scrambling starts from).
+    index_reversed: u32,
     dim: u32,
 }
 
@@ -203,18 +204,25 @@ impl Sobol {
         let pixel = mix64((((y as u64) << 32) | x as u64) ^ mix64(seed.wrapping_add(0x5eed)));
         Sobol {
             seed: pixel as u32,
-            index: sample,
+            index_reversed: sample.reverse_bits(),
             dim: 0,
         }
     }
 
+    /// The next dimension pair:
+    /// `i = owen(index)`, `x = owen(reverse(i))`, `y = owen(sobol_second(i))`, with
+    /// [`owen_scramble`] written out as `reverse ∘ laine_karras ∘ reverse` so that
+    /// back-to-back reversals cancel: `x = reverse(laine_karras(i))`, the index is kept
+    /// reversed, and `sobol_second` comes out of its tables reversed.
+    /// Three bit reversals instead of seven, same values.
     #[inline]
     fn pair(&mut self) -> (u32, u32) {
         let s = hash32(self.seed ^ hash32(self.dim));
         self.dim += 1;
-        let i = owen_scramble(self.index, s);
-        let x = owen_scramble(i.reverse_bits(), hash32(s ^ 0x68bc_21eb));
-        let y = owen_scramble(sobol_second(i), hash32(s ^ 0x02e5_be93));
+        let i_reversed = laine_karras(self.index_reversed, s);
+        let i = i_reversed.reverse_bits();
+        let x = laine_karras(i, hash32(s ^ 0x68bc_21eb)).reverse_bits();
+        let y = laine_karras(sobol_second_reversed(i), hash32(s ^ 0x02e5_be93)).reverse_bits();
         (x, y)
     }
 }
@@ -249,8 +257,15 @@ fn hash32(mut x: u32) -> u32 {
 /// Second Sobol dimension (primitive polynomial x + 1) as a 32-bit radical-inverse value:
 /// the generator matrix is linear over GF(2), so it is applied a byte at a time from tables
 /// (the shuffled index has all 32 bits set, and a bit loop was 15% of the render).
-#[inline]
+#[cfg(test)]
 fn sobol_second(i: u32) -> u32 {
+    sobol_second_reversed(i).reverse_bits()
+}
+
+/// `sobol_second(i).reverse_bits()`: bit reversal is linear over GF(2) too, so the tables
+/// hold reversed images.
+#[inline]
+fn sobol_second_reversed(i: u32) -> u32 {
     let t = &SOBOL_SECOND_TABLES;
     t[0][(i & 255) as usize]
         ^ t[1][((i >> 8) & 255) as usize]
@@ -258,7 +273,7 @@ fn sobol_second(i: u32) -> u32 {
         ^ t[3][(i >> 24) as usize]
 }
 
-/// `SOBOL_SECOND_TABLES[k][b]` is the image of byte `b` at bit offset `8k`.
+/// `SOBOL_SECOND_TABLES[k][b]` is the bit-reversed image of byte `b` at bit offset `8k`.
 static SOBOL_SECOND_TABLES: [[u32; 256]; 4] = sobol_second_tables();
 
 const fn sobol_second_tables() -> [[u32; 256]; 4] {
@@ -283,7 +298,7 @@ const fn sobol_second_tables() -> [[u32; 256]; 4] {
                 }
                 bit += 1;
             }
-            t[k][b] = r;
+            t[k][b] = r.reverse_bits();
             b += 1;
         }
         k += 1;
@@ -293,15 +308,21 @@ const fn sobol_second_tables() -> [[u32; 256]; 4] {
 
 /// Nested uniform (Owen) scrambling of a radical-inverse value: each digit is flipped by a
 /// hash of the more significant ones (Laine–Karras permutation on the reversed bits).
-#[inline]
+#[cfg(test)]
 fn owen_scramble(x: u32, seed: u32) -> u32 {
-    let mut v = x.reverse_bits();
+    laine_karras(x.reverse_bits(), seed).reverse_bits()
+}
+
+/// The Laine–Karras permutation: on bit-reversed values it flips each digit by a hash of
+/// the digits above it.
+#[inline]
+fn laine_karras(mut v: u32, seed: u32) -> u32 {
     v = v.wrapping_add(seed);
     v ^= v.wrapping_mul(0x6c50_b47c);
     v ^= v.wrapping_mul(0xb82f_1e52);
     v ^= v.wrapping_mul(0xc7af_e638);
     v ^= v.wrapping_mul(0x8d22_f6e6);
-    v.reverse_bits()
+    v
 }
 
 #[cfg(test)]
@@ -333,6 +354,25 @@ mod tests {
         };
         for i in [0u32, 1, 2, 3, 255, 256, 0xdead_beef, u32::MAX, 12345678] {
             assert_eq!(sobol_second(i), slow(i), "{i}");
+        }
+    }
+
+    /// `pair` is the textbook composition of Owen scramblings, with the reversals merged.
+    #[test]
+    fn sobol_pairs_equal_the_unmerged_scrambling() {
+        let mut rng = Rng::for_sample(5, 6, 7, 8);
+        for _ in 0..2000 {
+            let (index, seed, dim) = (rng.next_u32(), rng.next_u32(), rng.next_u32() % 64);
+            let mut sobol = Sobol {
+                seed,
+                index_reversed: index.reverse_bits(),
+                dim,
+            };
+            let s = hash32(seed ^ hash32(dim));
+            let i = owen_scramble(index, s);
+            let x = owen_scramble(i.reverse_bits(), hash32(s ^ 0x68bc_21eb));
+            let y = owen_scramble(sobol_second(i), hash32(s ^ 0x02e5_be93));
+            assert_eq!(sobol.pair(), (x, y));
         }
     }
 
