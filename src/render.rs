@@ -171,18 +171,28 @@ struct Pass<'a> {
 /// per tile.
 #[derive(Default)]
 struct Batch {
-    /// Film positions, lens positions (thin lens only) and times (moving scenes only).
-    films: Vec<Vec2>,
-    lens: Vec<Vec2>,
-    times: Vec<f32>,
+    /// Each pixel's part of its samples' random streams ([`Rng::pixel_key`] or
+    /// [`Sobol::pixel_key`]), found once per tile.
+    keys: Vec<u64>,
+    samples: CameraSamples,
     rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
     scratch: CoherentScratch,
-    sobols: Vec<Sobol>,
     /// The sums of the pass's samples of each pixel of the tile, row by row.
     sums: Vec<Vec3>,
     whitted: WhittedBatch,
     path: PathBatch,
+}
+
+/// Where the camera samples of a batch look.
+#[derive(Default)]
+struct CameraSamples {
+    /// Film positions, lens positions (thin lens only) and times (moving scenes only).
+    films: Vec<Vec2>,
+    lens: Vec<Vec2>,
+    times: Vec<f32>,
+    /// The path tracer's stream of each sample, past the dimensions the camera took.
+    sobols: Vec<Sobol>,
 }
 
 impl Pass<'_> {
@@ -192,28 +202,38 @@ impl Pass<'_> {
         let w = self.camera.width as usize;
         batch.sums.clear();
         batch.sums.resize(xs.len() * ys.len(), Vec3::ZERO);
+        batch.keys.clear();
+        let seed = self.settings.seed;
+        for y in ys.clone() {
+            batch.keys.extend(xs.clone().map(|x| match self.integrator {
+                Integrator::Path(_) => Sobol::pixel_key(x, y, seed) as u64,
+                _ => Rng::pixel_key(x, y, seed),
+            }));
+        }
         for s in self.samples.clone() {
-            batch.films.clear();
-            batch.lens.clear();
-            batch.times.clear();
-            batch.sobols.clear();
+            let samples = &mut batch.samples;
+            samples.films.clear();
+            samples.lens.clear();
+            samples.times.clear();
+            samples.sobols.clear();
             let stream = SampleStream::new(self.settings, s);
-            for y in ys.clone() {
-                for x in xs.clone() {
-                    self.camera_sample(x, y, s, &stream, batch);
+            for (y, keys) in ys.clone().zip(batch.keys.chunks_exact(xs.len())) {
+                for (x, &key) in xs.clone().zip(keys) {
+                    self.camera_sample(x, y, s, key, &stream, samples);
                 }
             }
             self.camera_rays(batch);
             let Batch {
+                samples,
                 rays,
                 hits,
                 scratch,
-                sobols,
                 sums,
                 whitted,
                 path,
                 ..
             } = batch;
+            let sobols = &mut samples.sobols;
             self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
             match self.integrator {
                 Integrator::Path(p) => p.li_batch(self.scene, rays, hits, sobols, sums, path, stats),
@@ -238,9 +258,9 @@ impl Pass<'_> {
     /// Appends where sample `s` of pixel `(x, y)` looks: its film position, its lens
     /// position (thin-lens cameras) and its time (moving scenes), and for the path tracer
     /// the stream that the rest of the sample draws from (the other integrators are
-    /// deterministic once the ray is chosen).
+    /// deterministic once the ray is chosen). `key` is the pixel's part of the stream.
     #[inline]
-    fn camera_sample(&self, x: u32, y: u32, s: u32, stream: &SampleStream, batch: &mut Batch) {
+    fn camera_sample(&self, x: u32, y: u32, s: u32, key: u64, stream: &SampleStream, out: &mut CameraSamples) {
         let (camera, settings) = (self.camera, self.settings);
         let spp = settings.spp.max(1);
         let pixel = Vec2::new(x as f32, y as f32);
@@ -248,56 +268,49 @@ impl Pass<'_> {
         if let Integrator::Path(_) = self.integrator {
             // The filter, the lens, the shutter time (moving scenes) and the path take
             // successive Sobol dimensions.
-            let mut sobol = Sobol::new(x, y, s, settings.seed);
-            batch
-                .films
+            let mut sobol = Sobol::from_key(key as u32, s);
+            out.films
                 .push(pixel + filter_offset(sobol.next_2d(), settings.filter_width));
             let u = sobol.next_2d();
             if lens {
-                batch.lens.push(u);
+                out.lens.push(u);
             }
             if self.moving {
-                batch.times.push(sobol.next_f32());
+                out.times.push(sobol.next_f32());
             }
-            batch.sobols.push(sobol);
+            out.sobols.push(sobol);
             return;
         }
         // A pinhole camera's one sample per pixel of a static scene is the pixel centre and
         // draws nothing.
         if spp == 1 && !lens && !self.moving {
-            batch
-                .films
+            out.films
                 .push(pixel + filter_offset(Vec2::splat(0.5), settings.filter_width));
             return;
         }
-        let mut rng = Rng::from_keys(Rng::pixel_key(x, y, settings.seed), stream.key);
+        let mut rng = Rng::from_keys(key, stream.key);
         let u = stream.stratum.sample(&mut rng);
-        batch.films.push(pixel + filter_offset(u, settings.filter_width));
+        out.films.push(pixel + filter_offset(u, settings.filter_width));
         if lens {
-            batch.lens.push(rng.next_2d());
+            out.lens.push(rng.next_2d());
         }
         if self.moving {
             let count = if settings.time_limit.is_some() { 1 } else { spp };
-            batch.times.push(shutter_time(x, y, settings.seed, s, count, &mut rng));
+            out.times.push(shutter_time(x, y, settings.seed, s, count, &mut rng));
         }
     }
 
     /// The camera rays of the samples in `batch`.
     fn camera_rays(&self, batch: &mut Batch) {
-        let Batch {
-            films,
-            lens,
-            times,
-            rays,
-            ..
-        } = batch;
+        let Batch { samples, rays, .. } = batch;
         rays.clear();
         if self.camera.lens_radius > 0.0 {
-            rays.extend(films.iter().zip(lens.iter()).map(|(&f, &l)| self.camera.ray_lens(f, l)));
+            let lenses = samples.films.iter().zip(samples.lens.iter());
+            rays.extend(lenses.map(|(&f, &l)| self.camera.ray_lens(f, l)));
         } else {
-            self.camera.rays(films, rays);
+            self.camera.rays(&samples.films, rays);
         }
-        for (ray, &t) in rays.iter_mut().zip(times.iter()) {
+        for (ray, &t) in rays.iter_mut().zip(samples.times.iter()) {
             ray.time = t;
         }
     }

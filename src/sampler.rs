@@ -82,10 +82,11 @@ pub fn pixel_offset(index: u32, count: u32, rng: &mut Rng) -> Vec2 {
 #[derive(Clone, Copy, Debug)]
 pub enum PixelStratum {
     Centre,
-    /// Cell `corner` (in cells) of a `k×k` grid.
+    /// Cell `corner` (in cells) of a grid of cells of side `size` (`1/k`; exact for the
+    /// powers of two `k` of 4, 16, 64... samples).
     Cell {
         corner: Vec2,
-        k: f32,
+        size: f32,
     },
     Uniform,
 }
@@ -100,7 +101,7 @@ impl PixelStratum {
             let (sx, sy) = (index % k, index / k);
             PixelStratum::Cell {
                 corner: Vec2::new(sx as f32, sy as f32),
-                k: k as f32,
+                size: 1.0 / k as f32,
             }
         } else {
             PixelStratum::Uniform
@@ -111,7 +112,7 @@ impl PixelStratum {
     pub fn sample(self, rng: &mut Rng) -> Vec2 {
         match self {
             PixelStratum::Centre => Vec2::splat(0.5),
-            PixelStratum::Cell { corner, k } => (corner + rng.next_2d()) / k,
+            PixelStratum::Cell { corner, size } => (corner + rng.next_2d()) * size,
             PixelStratum::Uniform => rng.next_2d(),
         }
     }
@@ -201,9 +202,20 @@ pub struct Sobol {
 
 impl Sobol {
     pub fn new(x: u32, y: u32, sample: u32, seed: u64) -> Self {
-        let pixel = mix64((((y as u64) << 32) | x as u64) ^ mix64(seed.wrapping_add(0x5eed)));
+        Self::from_key(Self::pixel_key(x, y, seed), sample)
+    }
+
+    /// What [`Sobol::new`] takes from the pixel and the seed, for loops that reuse it over
+    /// many samples.
+    #[inline]
+    pub fn pixel_key(x: u32, y: u32, seed: u64) -> u32 {
+        mix64((((y as u64) << 32) | x as u64) ^ mix64(seed.wrapping_add(0x5eed))) as u32
+    }
+
+    #[inline]
+    pub fn from_key(pixel: u32, sample: u32) -> Self {
         Sobol {
-            seed: pixel as u32,
+            seed: pixel,
             index_reversed: sample.reverse_bits(),
             dim: 0,
         }
