@@ -119,6 +119,7 @@ impl Light {
     /// [`Light::incident`] at `L` points at once, as component arrays: the light's kind is
     /// matched once and each arm is a straight loop over the lanes, which vectorises.
     #[inline]
+    #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
     pub fn incident_lanes<const L: usize>(&self, p: &[[f32; L]; 3]) -> IncidentLanes<L> {
         let fill = |r: &mut IncidentLanes<L>| {
             for i in 0..L {

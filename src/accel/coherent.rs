@@ -16,6 +16,10 @@ use glam::Vec4;
 /// traverses ray by ray (scattered rays, or a tile that sees many small triangles).
 const MAX_LEAVES: usize = 128;
 
+/// Fewest rays of one octant of directions that [`Bvh::closest_coherent`] walks together
+/// when it splits a set of rays that go every way.
+const OCTANT_MIN: usize = 8;
+
 /// Bounds on a set of rays: a box around their origins and, per axis, the range of their
 /// inverse directions, so that one interval product bounds where all of them cross a
 /// plane. An axis along which the directions change sign (or are zero) bounds nothing.
@@ -119,6 +123,16 @@ pub struct RayLanes {
     t: Vec<f32>,
     /// The leaves the rays share, nearest first.
     leaves: Vec<SharedLeaf>,
+    split: OctantSplit,
+}
+
+/// The rays of a query sorted by the octant of their directions: their indices, a copy of
+/// one octant's rays, and its results.
+#[derive(Clone, Debug, Default)]
+struct OctantSplit {
+    ids: Vec<u32>,
+    rays: Vec<Ray>,
+    out: Vec<Option<(f32, u32)>>,
 }
 
 impl RayLanes {
@@ -234,19 +248,110 @@ impl Bvh {
         let bounds = RayInterval::new(lanes);
         // Rays whose directions change sign on every axis bound nothing but their length:
         // sharing pays only when the whole tree fits (a small scene tested like brute force).
+        if !bounds.bounds_directions() && self.leaf_count() > MAX_LEAVES && rays.len() >= 2 * OCTANT_MIN {
+            self.by_octant::<T, ANY>(rays, stats, lanes, out, tests);
+            return;
+        }
+        self.walk::<T, ANY>(rays, None, &bounds, stats, lanes, out, tests);
+    }
+
+    /// [`Bvh::coherent`] of rays that go every way (reflections off differently turned
+    /// faces): each octant of directions is bounded, so its rays are walked together, and
+    /// octants with too few rays to share a walk go ray by ray.
+    fn by_octant<T: PrimitiveTests, const ANY: bool>(
+        &self,
+        rays: &[Ray],
+        stats: &mut TraversalStats,
+        lanes: &mut RayLanes,
+        out: &mut Vec<Option<(f32, u32)>>,
+        tests: &mut T,
+    ) {
+        let octant =
+            |r: &Ray| (r.dir.x < 0.0) as usize | ((r.dir.y < 0.0) as usize) << 1 | ((r.dir.z < 0.0) as usize) << 2;
+        let mut start = [0usize; 9];
+        for r in rays {
+            start[octant(r) + 1] += 1;
+        }
+        for o in 0..8 {
+            start[o + 1] += start[o];
+        }
+        let mut split = std::mem::take(&mut lanes.split);
+        split.ids.clear();
+        split.ids.resize(rays.len(), 0);
+        let mut fill = start;
+        for (i, r) in rays.iter().enumerate() {
+            let o = octant(r);
+            split.ids[fill[o]] = i as u32;
+            fill[o] += 1;
+        }
+        out.clear();
+        out.resize(rays.len(), None);
+        // Once one octant's rays turn out to share too many leaves (diffuse bounces), the
+        // others are unlikely to share fewer, and each failed walk costs a partial one.
+        let mut walks = true;
+        for o in 0..8 {
+            let ids = &split.ids[start[o]..start[o + 1]];
+            if ids.len() < OCTANT_MIN || !walks {
+                for &i in ids {
+                    out[i as usize] = self.one_ray::<T, ANY>(&rays[i as usize], i as usize, stats, tests);
+                }
+                continue;
+            }
+            split.rays.clear();
+            split.rays.extend(ids.iter().map(|&i| rays[i as usize]));
+            lanes.load(&split.rays);
+            let bounds = RayInterval::new(lanes);
+            walks = self.walk::<T, ANY>(&split.rays, Some(ids), &bounds, stats, lanes, &mut split.out, tests);
+            for (&i, &found) in ids.iter().zip(&split.out) {
+                out[i as usize] = found;
+            }
+        }
+        lanes.split = split;
+    }
+
+    /// The query of one ray on its own.
+    #[inline]
+    fn one_ray<T: PrimitiveTests, const ANY: bool>(
+        &self,
+        r: &Ray,
+        i: usize,
+        stats: &mut TraversalStats,
+        tests: &mut T,
+    ) -> Option<(f32, u32)> {
+        if ANY {
+            self.any(r, stats, |p, t| tests.any(i, p, t)).then_some((0.0, u32::MAX))
+        } else {
+            self.closest(r, stats, |p, t| tests.one(i, p, t))
+        }
+    }
+
+    /// The shared walk of `rays`, loaded in `lanes` and bounded by `bounds`; the rays are
+    /// `ids` of the query (all of it for `None`), which is how `tests` knows them. False
+    /// when the rays could not share a walk and went one by one.
+    #[allow(clippy::too_many_arguments)]
+    fn walk<T: PrimitiveTests, const ANY: bool>(
+        &self,
+        rays: &[Ray],
+        ids: Option<&[u32]>,
+        bounds: &RayInterval,
+        stats: &mut TraversalStats,
+        lanes: &mut RayLanes,
+        out: &mut Vec<Option<(f32, u32)>>,
+        tests: &mut T,
+    ) -> bool {
+        out.clear();
+        let id = |i: usize| ids.map_or(i, |ids| ids[i] as usize);
         let bounded = bounds.bounds_directions() || self.leaf_count() <= MAX_LEAVES;
-        if !bounded || !self.shared_leaves(&bounds, &mut lanes.leaves) {
+        if !bounded || !self.shared_leaves(bounds, &mut lanes.leaves) {
             // Splitting the rays into smaller sets that share fewer leaves paid at 1080p on
             // a 1.3M-triangle mesh (-10%) but cost twice as much at lower resolutions, where
             // most of the smaller sets fail too; so the rays traverse one by one.
-            out.extend(rays.iter().enumerate().map(|(i, r)| {
-                if ANY {
-                    self.any(r, stats, |p, t| tests.any(i, p, t)).then_some((0.0, u32::MAX))
-                } else {
-                    self.closest(r, stats, |p, t| tests.one(i, p, t))
-                }
-            }));
-            return;
+            out.extend(
+                rays.iter()
+                    .enumerate()
+                    .map(|(i, r)| self.one_ray::<T, ANY>(r, id(i), stats, tests)),
+            );
+            return false;
         }
         let count = lanes.leaves.len();
         out.resize(rays.len(), None);
@@ -278,9 +383,9 @@ impl Bvh {
                         }
                         let t_max = lanes.t_max[i];
                         let hit = if ANY {
-                            tests.any(i, prim, t_max).then_some(0.0)
+                            tests.any(id(i), prim, t_max).then_some(0.0)
                         } else {
-                            tests.one(i, prim, t_max)
+                            tests.one(id(i), prim, t_max)
                         };
                         if let Some(t) = hit {
                             lanes.t_max[i] = found(t);
@@ -293,6 +398,7 @@ impl Bvh {
         }
         stats.node_visits += (count * rays.len()) as u64;
         stats.intersection_tests += counted;
+        true
     }
 
     /// Collects into `leaves`, nearest first, the leaves that some ray within `bounds`
@@ -466,6 +572,58 @@ mod tests {
                 assert_eq!(out[i].map(|h| h.0), one.map(|h| h.0), "spread {k} ray {i}");
                 assert_eq!(blocked[i], one.is_some(), "spread {k} ray {i}");
             }
+        }
+    }
+
+    /// Rays whose directions span every octant (reflections off differently turned faces)
+    /// are walked octant by octant; each ray still gets its own result, whether its octant
+    /// holds a coherent cluster, a few stray rays, or rays spread over it.
+    #[test]
+    fn rays_going_every_way_give_each_rays_result() {
+        let mut rng = Rng::for_sample(4, 4, 2, 9);
+        let boxes = boxes(&mut rng, 3000);
+        let (bvh, order) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
+        assert!(bvh.leaf_count() > MAX_LEAVES);
+        let sorted: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
+        for (k, spread) in [0.02f32, 0.2, 1.0].into_iter().enumerate() {
+            let o = Vec3::new(12.0, 8.0, 11.0);
+            let rays: Vec<Ray> = (0..256)
+                .map(|i| {
+                    // Most rays in four tight clusters of different octants, a few strays.
+                    let cluster = [
+                        Vec3::new(-1.0, -0.4, -0.3),
+                        Vec3::new(0.3, -1.0, 0.5),
+                        Vec3::new(-0.5, 0.6, -1.0),
+                        Vec3::new(0.7, 0.7, 0.2),
+                    ];
+                    let jitter = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - Vec3::splat(0.5);
+                    let d = if i % 37 == 0 {
+                        jitter
+                    } else {
+                        cluster[i % 4] + jitter * spread
+                    };
+                    let mut r = Ray::new(o + jitter * 0.1, d.normalize());
+                    r.t_max = if i % 7 == 0 { 9.0 } else { f32::INFINITY };
+                    r
+                })
+                .collect();
+            let mut tests = BoxTests {
+                boxes: &sorted,
+                rays: &rays,
+            };
+            let (mut lanes, mut out, mut blocked) = (RayLanes::default(), Vec::new(), Vec::new());
+            let mut st = TraversalStats::default();
+            bvh.closest_coherent(&rays, &mut st, &mut lanes, &mut out, &mut tests);
+            let mut found = Vec::new();
+            bvh.any_coherent(&rays, &mut st, &mut lanes, &mut found, &mut blocked, &mut tests);
+            let mut hits = 0;
+            for (i, r) in rays.iter().enumerate() {
+                let one = bvh.closest(r, &mut st, |p, t| tests.one(i, p, t));
+                assert_eq!(out[i], one, "spread {k} ray {i}");
+                assert_eq!(blocked[i], one.is_some(), "spread {k} ray {i}");
+                hits += one.is_some() as u32;
+            }
+            assert!(hits > 20, "spread {k}: only {hits} hits");
         }
     }
 
