@@ -44,6 +44,19 @@ def run_stats(args, runs):
     return out
 
 
+def cpu_model():
+    """The processor's name, family and model: machines of this kind differ (the same build
+    measured 1.4x apart on two of them)."""
+    info = {}
+    try:
+        for line in open("/proc/cpuinfo"):
+            key, _, value = line.partition(":")
+            info.setdefault(key.strip(), value.strip())
+    except OSError:
+        return platform.processor() or "unknown CPU"
+    return f"{info.get('model name', '?')} family {info.get('cpu family', '?')} model {info.get('model', '?')}"
+
+
 def med(stats, key):
     return statistics.median(s[key] for s in stats)
 
@@ -152,7 +165,7 @@ def main():
 
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     load = " ".join(f"{x:.1f}" for x in os.getloadavg())
-    head = f"## {stamp} ({platform.machine()}, {os.cpu_count()} cores, load {load}, {a.runs} runs, medians){' ' + a.label if a.label else ''}\n\n| case | time | per ray | notes |\n|---|---|---|---|\n"
+    head = f"## {stamp} ({platform.machine()} {cpu_model()}, {os.cpu_count()} cores, load {load}, {a.runs} runs, medians){' ' + a.label if a.label else ''}\n\n| case | time | per ray | notes |\n|---|---|---|---|\n"
     table = head + "".join(f"| {c} | {t} | {p} | {n} |\n" for c, t, p, n in rows)
     print(table)
     if not a.no_append:
