@@ -131,6 +131,7 @@ fn render_pass(
         settings,
         samples,
         moving: scene.has_motion(),
+        draws: settings.spp > 1 || camera.lens_radius > 0.0 || scene.has_motion(),
     };
     film.pixels
         .par_chunks_mut((w * TILE) as usize)
@@ -163,6 +164,9 @@ struct Pass<'a> {
     samples: Range<u32>,
     /// Ray times are drawn only when something moves, so static images stay as they were.
     moving: bool,
+    /// Whether Whitted and normals samples draw random numbers at all (a pinhole camera's
+    /// one sample per pixel of a static scene is the pixel centre).
+    draws: bool,
 }
 
 /// One sample of every pixel of a tile: where each looks, the camera rays, their closest
@@ -204,11 +208,20 @@ impl Pass<'_> {
         batch.sums.resize(xs.len() * ys.len(), Vec3::ZERO);
         batch.keys.clear();
         let seed = self.settings.seed;
-        for y in ys.clone() {
-            batch.keys.extend(xs.clone().map(|x| match self.integrator {
-                Integrator::Path(_) => Sobol::pixel_key(x, y, seed) as u64,
-                _ => Rng::pixel_key(x, y, seed),
-            }));
+        match self.integrator {
+            Integrator::Path(_) => {
+                for y in ys.clone() {
+                    batch
+                        .keys
+                        .extend(xs.clone().map(|x| Sobol::pixel_key(x, y, seed) as u64));
+                }
+            }
+            _ if self.draws => {
+                for y in ys.clone() {
+                    batch.keys.extend(xs.clone().map(|x| Rng::pixel_key(x, y, seed)));
+                }
+            }
+            _ => batch.keys.resize(xs.len() * ys.len(), 0),
         }
         for s in self.samples.clone() {
             let samples = &mut batch.samples;
@@ -281,9 +294,7 @@ impl Pass<'_> {
             out.sobols.push(sobol);
             return;
         }
-        // A pinhole camera's one sample per pixel of a static scene is the pixel centre and
-        // draws nothing.
-        if spp == 1 && !lens && !self.moving {
+        if !self.draws {
             out.films
                 .push(pixel + filter_offset(Vec2::splat(0.5), settings.filter_width));
             return;
