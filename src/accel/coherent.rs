@@ -16,6 +16,10 @@ use glam::Vec4;
 /// traverses ray by ray (scattered rays, or a tile that sees many small triangles).
 const MAX_LEAVES: usize = 128;
 
+/// A leaf crossed by fewer than one in this many rays of a set has its primitives tested
+/// ray by ray rather than by a many-ray test over the whole set.
+const SPARSE_FRACTION: u64 = 4;
+
 /// Fewest rays of one octant of directions that [`Bvh::closest_coherent`] walks together
 /// when it splits a set of rays that go every way.
 const OCTANT_MIN: usize = 8;
@@ -365,10 +369,13 @@ impl Bvh {
             if crossing == 0 {
                 continue;
             }
+            // A many-ray test costs every ray of the set; when few cross the leaf (small
+            // triangles of a dense mesh), testing those one by one is cheaper.
+            let dense = crossing * SPARSE_FRACTION >= rays.len() as u64;
             for prim in leaf_range(leaf.child) {
                 counted += crossing;
                 let mut t = std::mem::take(&mut lanes.t);
-                if tests.all(prim, &lanes.arrays(), &mut t) {
+                if dense && tests.all(prim, &lanes.arrays(), &mut t) {
                     for (i, &t) in t.iter().enumerate() {
                         if t < lanes.t_max[i] {
                             lanes.t_max[i] = found(t);
