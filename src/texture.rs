@@ -5,7 +5,7 @@
 //! default, and 8-bit sRGB images are interpolated on their *encoded* values and decoded
 //! afterwards.
 
-use crate::color::srgb_to_linear;
+use crate::color::srgb_to_linear_interpolated;
 use crate::math::{Vec2, Vec3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -35,12 +35,13 @@ impl std::str::FromStr for Extension {
     }
 }
 
-/// An 8-bit image kept as its stored values in [0, 1], rows from the bottom.
+/// An 8-bit image kept as its stored codes (a quarter of the memory of floats, which
+/// matters for the cache), rows from the bottom; lookups scale them to [0, 1].
 #[derive(Clone, Debug, PartialEq)]
 pub struct ImageTexture {
     pub width: u32,
     pub height: u32,
-    texels: Vec<[f32; 3]>,
+    texels: Vec<[u8; 3]>,
     /// Decode with the sRGB EOTF after interpolation (Blender's `sRGB` colour space);
     /// `false` is `Non-Color`.
     pub srgb: bool,
@@ -58,7 +59,7 @@ impl ImageTexture {
         for row in (0..height).rev() {
             for x in 0..width {
                 let p = img.get_pixel(x, row).0;
-                texels.push([p[0] as f32 / 255.0, p[1] as f32 / 255.0, p[2] as f32 / 255.0]);
+                texels.push([p[0], p[1], p[2]]);
             }
         }
         ImageTexture {
@@ -81,12 +82,12 @@ impl ImageTexture {
         let (fx, fy) = (x - x0, y - y0);
         let (x0, x1) = wrap_pair(x0 as i64, w, ext);
         let (y0, y1) = wrap_pair(y0 as i64, h, ext);
-        let texel = |i: i64, j: i64| Vec3::from(self.texels[(j * w + i) as usize]);
+        let texel = |i: i64, j: i64| Vec3::from(self.texels[(j * w + i) as usize].map(f32::from));
         let top = texel(x0, y1).lerp(texel(x1, y1), fx);
         let bottom = texel(x0, y0).lerp(texel(x1, y0), fx);
-        let v = bottom.lerp(top, fy);
+        let v = bottom.lerp(top, fy) * (1.0 / 255.0);
         if self.srgb {
-            Vec3::new(srgb_to_linear(v.x), srgb_to_linear(v.y), srgb_to_linear(v.z))
+            v.to_array().map(srgb_to_linear_interpolated).into()
         } else {
             v
         }
@@ -214,7 +215,7 @@ mod tests {
         let t = ImageTexture::from_rgb8(&img, true);
         let mid = t.sample(Vec2::new(0.5, 0.5), Extension::Extend).x;
         // interpolate-then-decode gives EOTF(0.5) = 0.214, not 0.5
-        assert!((mid - srgb_to_linear(0.5)).abs() < 1e-6);
+        assert!((mid - crate::color::srgb_to_linear(0.5)).abs() < 1e-6);
     }
 
     #[test]

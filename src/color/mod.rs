@@ -18,5 +18,7 @@ mod agx_formula;
 pub mod srgb;
 pub mod view;
 
-pub use srgb::{linear_to_srgb, linear_to_srgb8, quantize_u8, srgb8_to_linear, srgb_to_linear};
+pub use srgb::{
+    linear_to_srgb, linear_to_srgb8, quantize_u8, srgb8_to_linear, srgb_to_linear, srgb_to_linear_interpolated,
+};
 pub use view::{Display, Encoder, ParseViewError, ViewTransform};
