@@ -34,13 +34,30 @@ struct Segment {
     weight: f32,
 }
 
+/// The segments of one level of the ray tree and their rays.
+#[derive(Clone, Debug, Default)]
+struct Level {
+    segments: Vec<Segment>,
+    rays: Vec<Ray>,
+}
+
+impl Level {
+    fn clear(&mut self) {
+        self.segments.clear();
+        self.rays.clear();
+    }
+
+    fn push(&mut self, segment: Segment, ray: Ray) {
+        self.segments.push(segment);
+        self.rays.push(ray);
+    }
+}
+
 /// The buffers of [`Whitted::li_batch`], kept by the caller from tile to tile.
 #[derive(Clone, Debug, Default)]
 pub struct WhittedBatch {
-    level: Vec<Segment>,
-    level_rays: Vec<Ray>,
-    next: Vec<Segment>,
-    next_rays: Vec<Ray>,
+    level: Level,
+    next: Level,
     hits: Vec<Option<Hit>>,
     /// The surface records of the level's hits, in order, and its lit points.
     surfaces: Vec<SurfaceInteraction>,
@@ -148,28 +165,25 @@ impl Whitted {
         stats: &mut RayStats,
     ) {
         work.next.clear();
-        work.next_rays.clear();
         for (i, ray) in rays.iter().enumerate() {
-            work.next.push(Segment {
+            let segment = Segment {
                 pixel: i as u32,
                 weight: 1.0,
-            });
-            work.next_rays.push(*ray);
+            };
+            work.next.push(segment, *ray);
         }
         work.hits.clear();
         work.hits.extend_from_slice(hits);
         work.shadows.resize_with(scene.lights.len(), ShadowQueue::default);
         for depth in 0..=self.max_depth {
-            if work.next.is_empty() {
+            if work.next.segments.is_empty() {
                 break;
             }
             std::mem::swap(&mut work.level, &mut work.next);
-            std::mem::swap(&mut work.level_rays, &mut work.next_rays);
             work.next.clear();
-            work.next_rays.clear();
             if depth > 0 {
                 scene.intersect_coherent(
-                    &work.level_rays,
+                    &work.level.rays,
                     &mut work.hits,
                     &mut work.scratch,
                     &mut stats.traversal,
@@ -177,17 +191,18 @@ impl Whitted {
             }
             // All surface records first: one short loop whose iterations overlap.
             work.surfaces.clear();
-            for (ray, hit) in work.level_rays.iter().zip(&work.hits) {
+            for (ray, hit) in work.level.rays.iter().zip(&work.hits) {
                 if let Some(hit) = *hit {
                     work.surfaces.push(scene.surface(ray, hit));
                 }
             }
             work.lit.clear();
             let mut surface = 0;
-            for k in 0..work.level.len() {
-                let (seg, ray) = (work.level[k], work.level_rays[k]);
+            let level = &work.level;
+            for (k, (&seg, ray)) in level.segments.iter().zip(&level.rays).enumerate() {
                 if work.hits[k].is_some() {
-                    self.shade(scene, &ray, seg, surface, depth, out, work, stats);
+                    let si = (&work.surfaces[surface as usize], surface);
+                    self.shade(scene, ray, seg, si, depth, out, (&mut work.lit, &mut work.next), stats);
                     surface += 1;
                 } else {
                     stats.rays += 1;
@@ -204,27 +219,27 @@ impl Whitted {
         }
     }
 
-    /// Adds what one segment of the ray tree sees at its hit (surface record
-    /// `work.surfaces[surface]`) directly to `out`, queues the point for the light loop,
-    /// and queues its reflected and refracted rays for the next level.
+    /// Adds what one segment of the ray tree sees at its hit (surface record `si.0`,
+    /// number `si.1` of the level) directly to `out`, queues the point for the light loop
+    /// in `queues.0`, and queues its reflected and refracted rays in `queues.1`.
     #[allow(clippy::too_many_arguments)]
     fn shade(
         &self,
         scene: &Scene,
         ray: &Ray,
         seg: Segment,
-        surface: u32,
+        si: (&SurfaceInteraction, u32),
         depth: u32,
         out: &mut [Vec3],
-        work: &mut WhittedBatch,
+        queues: (&mut Vec<LitLanes>, &mut Level),
         stats: &mut RayStats,
     ) {
         stats.rays += 1;
         stats.hits += 1;
         let pixel = seg.pixel as usize;
-        let si = work.surfaces[surface as usize];
+        let ((si, surface), (lit, next)) = (si, queues);
         let m = &scene.materials[si.material as usize];
-        let ns = m.shading_normal(&si, &scene.images);
+        let ns = m.shading_normal(si, &scene.images);
         // Shade the side the ray arrived on.
         let (n, ng) = if si.front_face { (ns, si.ng) } else { (-ns, -si.ng) };
         let wo = -ray.dir;
@@ -232,7 +247,7 @@ impl Whitted {
         let (kr, kt) = (m.reflectivity, m.transparency);
         let w_local = (1.0 - kr - kt).max(0.0);
         let w = seg.weight * w_local;
-        out[pixel] += w * self.local(scene, (&si, surface), m, n, ng, wo, seg.pixel, w, &mut work.lit);
+        out[pixel] += w * self.local(scene, (si, surface), m, n, ng, wo, seg.pixel, w, lit);
         if depth >= self.max_depth || kr + kt <= 0.0 {
             return;
         }
@@ -245,18 +260,18 @@ impl Whitted {
             (kr, None)
         };
         if refl_w > 0.0 {
-            work.next.push(Segment {
+            let segment = Segment {
                 pixel: seg.pixel,
                 weight: seg.weight * refl_w,
-            });
-            work.next_rays.push(si.spawn_ray(reflect(wo, n)));
+            };
+            next.push(segment, si.spawn_ray(reflect(wo, n)));
         }
         if let Some((wt, d)) = refr {
-            work.next.push(Segment {
+            let segment = Segment {
                 pixel: seg.pixel,
                 weight: seg.weight * wt,
-            });
-            work.next_rays.push(si.spawn_ray(d));
+            };
+            next.push(segment, si.spawn_ray(d));
         }
     }
 
