@@ -565,21 +565,27 @@ mod tests {
                     r
                 })
                 .collect();
-            let mut tests = BoxTests {
-                boxes: &sorted,
-                rays: &rays,
-            };
-            let (mut lanes, mut out, mut blocked) = (RayLanes::default(), Vec::new(), Vec::new());
-            let mut st = TraversalStats::default();
-            bvh.closest_coherent(&rays, &mut st, &mut lanes, &mut out, &mut tests);
-            let mut found = Vec::new();
-            bvh.any_coherent(&rays, &mut st, &mut lanes, &mut found, &mut blocked, &mut tests);
-            for (i, r) in rays.iter().enumerate() {
-                let one = bvh.closest(r, &mut st, |p, t| tests.one(i, p, t));
-                assert_eq!(out[i].map(|h| h.0), one.map(|h| h.0), "spread {k} ray {i}");
-                assert_eq!(blocked[i], one.is_some(), "spread {k} ray {i}");
-            }
+            queries_match_ray_by_ray(&bvh, &sorted, &rays, &format!("spread {k}"));
         }
+    }
+
+    /// Checks that the closest and any-hit queries of `rays` as a set give every ray its
+    /// own result; returns how many rays hit.
+    fn queries_match_ray_by_ray(bvh: &Bvh, sorted: &[Aabb], rays: &[Ray], what: &str) -> usize {
+        let mut tests = BoxTests { boxes: sorted, rays };
+        let (mut lanes, mut out, mut blocked) = (RayLanes::default(), Vec::new(), Vec::new());
+        let mut st = TraversalStats::default();
+        bvh.closest_coherent(rays, &mut st, &mut lanes, &mut out, &mut tests);
+        let mut found = Vec::new();
+        bvh.any_coherent(rays, &mut st, &mut lanes, &mut found, &mut blocked, &mut tests);
+        let mut hits = 0;
+        for (i, r) in rays.iter().enumerate() {
+            let one = bvh.closest(r, &mut st, |p, t| tests.one(i, p, t));
+            assert_eq!(out[i], one, "{what} ray {i}");
+            assert_eq!(blocked[i], one.is_some(), "{what} ray {i}");
+            hits += one.is_some() as usize;
+        }
+        hits
     }
 
     /// Rays whose directions span every octant (reflections off differently turned faces)
@@ -614,22 +620,7 @@ mod tests {
                     r
                 })
                 .collect();
-            let mut tests = BoxTests {
-                boxes: &sorted,
-                rays: &rays,
-            };
-            let (mut lanes, mut out, mut blocked) = (RayLanes::default(), Vec::new(), Vec::new());
-            let mut st = TraversalStats::default();
-            bvh.closest_coherent(&rays, &mut st, &mut lanes, &mut out, &mut tests);
-            let mut found = Vec::new();
-            bvh.any_coherent(&rays, &mut st, &mut lanes, &mut found, &mut blocked, &mut tests);
-            let mut hits = 0;
-            for (i, r) in rays.iter().enumerate() {
-                let one = bvh.closest(r, &mut st, |p, t| tests.one(i, p, t));
-                assert_eq!(out[i], one, "spread {k} ray {i}");
-                assert_eq!(blocked[i], one.is_some(), "spread {k} ray {i}");
-                hits += one.is_some() as u32;
-            }
+            let hits = queries_match_ray_by_ray(&bvh, &sorted, &rays, &format!("spread {k}"));
             assert!(hits > 20, "spread {k}: only {hits} hits");
         }
     }
