@@ -485,14 +485,20 @@ mod tests {
         }
     }
 
+    /// A tree over `n` random boxes and the boxes in the tree's primitive order.
+    fn tree_of_boxes(rng: &mut Rng, n: usize) -> (Bvh, Vec<Aabb>) {
+        let boxes = boxes(rng, n);
+        let (bvh, order) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
+        let sorted = order.iter().map(|&i| boxes[i as usize]).collect();
+        (bvh, sorted)
+    }
+
     /// Every leaf box that some ray of a bundle crosses is among the shared leaves: the
     /// interval bounds never cull what a ray reaches.
     #[test]
     fn shared_leaves_hold_every_leaf_a_ray_reaches() {
         let mut rng = Rng::for_sample(3, 1, 4, 1);
-        let boxes = boxes(&mut rng, 300);
-        let (bvh, order) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
-        let sorted: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
+        let (bvh, sorted) = tree_of_boxes(&mut rng, 300);
         let (mut culled_some, mut shared) = (0, 0);
         for k in 0..400 {
             let spread = [0.0005, 0.005, 0.05][k % 3];
@@ -550,9 +556,7 @@ mod tests {
     #[test]
     fn wide_bundles_give_each_rays_result() {
         let mut rng = Rng::for_sample(6, 2, 8, 3);
-        let boxes = boxes(&mut rng, 3000);
-        let (bvh, order) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
-        let sorted: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
+        let (bvh, sorted) = tree_of_boxes(&mut rng, 3000);
         for (k, spread) in [0.01f32, 0.05, 0.2, 1.0, 4.0].into_iter().enumerate() {
             let o = Vec3::new(-8.0, 10.0, 10.0);
             let axis = (Vec3::splat(10.0) - o).normalize();
@@ -594,10 +598,8 @@ mod tests {
     #[test]
     fn rays_going_every_way_give_each_rays_result() {
         let mut rng = Rng::for_sample(4, 4, 2, 9);
-        let boxes = boxes(&mut rng, 3000);
-        let (bvh, order) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
+        let (bvh, sorted) = tree_of_boxes(&mut rng, 3000);
         assert!(bvh.leaf_count() > MAX_LEAVES);
-        let sorted: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
         for (k, spread) in [0.02f32, 0.2, 1.0].into_iter().enumerate() {
             let o = Vec3::new(12.0, 8.0, 11.0);
             let rays: Vec<Ray> = (0..256)
