@@ -250,8 +250,10 @@ impl Bvh {
         out.clear();
         lanes.load(rays);
         let bounds = RayInterval::new(lanes);
-        // Rays whose directions change sign on every axis bound nothing but their length:
-        // sharing pays only when the whole tree fits (a small scene tested like brute force).
+        // Rays whose directions change sign on every axis bound nothing but their length.
+        // In a tree of more leaves than a walk may share they are split by octant; a small
+        // tree is walked whole, like brute force with vectorised tests (splitting there too
+        // cost the path tracer 2% on Test1).
         if !bounds.bounds_directions() && self.leaf_count() > MAX_LEAVES && rays.len() >= 2 * OCTANT_MIN {
             self.by_octant::<T, ANY>(rays, stats, lanes, out, tests);
             return;
