@@ -61,6 +61,22 @@ def med(stats, key):
     return statistics.median(s[key] for s in stats)
 
 
+def lit_mesh_scene():
+    """The benchmark's icosphere (written by `mesh_case`) over a floor under a soft point light."""
+    scene = WORK / "icosphere-lit.txt"
+    scene.write_text(
+        "FORMAT raytracer 1\nSCENE_SETTINGS\nbackground_color 0.05 0.05 0.05\n"
+        "CAMERAS 1\nname Cam\nlocation 0 -3.2 0\ngaze 0 1 0\nup 0 0 1\nfocal 50\nsensor 36 24\n"
+        "resolution 1920 1080\nclip_start 0.001\nclip_end 1000\n"
+        "LIGHTS 1\nname L\nlocation 1 -2 2\nintensity 100\ncolor 1 1 1\nlight_type POINT\ncast_shadows 1\n"
+        "shadow_soft_size 0.1\n"
+        "PLANES 1\nname Floor\npoints 4\n-5 -5 -1\n5 -5 -1\n-5 5 -1\n5 5 -1\nvisible 1\n"
+        "material_diffuse 0.8 0.8 0.8\nmaterial_reflectivity 0.1\n"
+        "MESHES 1\nname Ico\nobj icosphere8.obj\n"
+    )
+    return scene
+
+
 def mesh_case(runs):
     WORK.mkdir(parents=True, exist_ok=True)
     obj = WORK / "icosphere8.obj"
@@ -162,6 +178,11 @@ def main():
     else:
         erow = "Embree n/a"
     rows.append((f"mesh {ours[0]['primitives']} tris 1920x1080 1 thread", f"build {med(ours, 'build_ms'):.0f} ms", f"{mr:.2f} Mrays/s", erow + " (targets: build <= 1 s, >= 50% of Embree)"))
+
+    lit = lit_mesh_scene()
+    for integrator in ("whitted", "path"):
+        m = run_stats([lit, "--integrator", integrator, "--spp", "2"], a.runs)
+        rows.append((f"mesh-lit {integrator} 1920x1080 2spp", f"{med(m, 'render_ms'):.0f} ms", f"{med(m, 'mrays_per_s'):.1f} Mrays/s", "the same mesh over a floor under a point light: shadow and bounce rays on a dense mesh"))
 
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     load = " ".join(f"{x:.1f}" for x in os.getloadavg())
