@@ -150,6 +150,11 @@ impl Bsdf {
         }
     }
 
+    /// No lobes (what the slots beyond the count hold is never read).
+    pub fn clear(&mut self) {
+        self.n = 0;
+    }
+
     pub fn lobes(&self) -> &[Lobe] {
         &self.lobes[..self.n]
     }

@@ -33,18 +33,26 @@ const SEED_REFLECTIVITY_SCALE: f32 = 0.15;
 
 pub fn shade(m: &Material, ctx: &ShadingContext) -> Shading {
     let mut s = Shading::default();
+    shade_into(m, ctx, &mut s);
+    s
+}
+
+/// [`shade`] into `s`, which is overwritten: a path vertex reuses one, since filling a
+/// fresh one (eight lobes) and copying it out was a quarter of building the BSDF.
+pub fn shade_into(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
+    s.bsdf.clear();
+    s.emission = Vec3::ZERO;
     if m.lobes.is_empty() {
         s.emission = m.emission;
-        whitted_lobes(m, ctx, &mut s);
+        whitted_lobes(m, ctx, s);
     } else {
         // The lobes carry the emission too (Emission leaves, Principled emission), so the
         // summary `material_emission` would count it twice.
         for l in &m.lobes {
-            push_lobe(l, ctx, m.texture.is_some(), &mut s);
+            push_lobe(l, ctx, m.texture.is_some(), s);
         }
     }
     s.bsdf.finish();
-    s
 }
 
 fn alpha(roughness: f32, ctx: &ShadingContext) -> f32 {

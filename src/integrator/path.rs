@@ -8,7 +8,7 @@ use crate::accel::{CoherentScratch, Hit};
 use crate::bsdf::{BounceKind, Bsdf};
 use crate::emissive::EmissiveSurfaces;
 use crate::light::LightSample;
-use crate::lobe::{shade, ShadingContext};
+use crate::lobe::{shade, shade_into, Shading, ShadingContext};
 use crate::math::{Frame, Ray, Vec3};
 use crate::sampler::PathRandom;
 use crate::sampling::power_heuristic;
@@ -146,6 +146,8 @@ pub struct PathBatch {
     /// This round's next-event terms that wait for an opaque shadow test (clamped and
     /// weighted by the path throughput already).
     shadows: ShadowQueue,
+    /// The BSDF of the vertex being shaded, reused from vertex to vertex.
+    shading: Shading,
     scratch: CoherentScratch,
 }
 
@@ -261,7 +263,8 @@ impl PathTracer {
                 let mut st = work.paths[k];
                 let mut ray = work.rays[k];
                 let rng = &mut rngs[st.pixel as usize];
-                if self.vertex(scene, &mut st, &mut ray, work.hits[k], rng, &mut work.shadows, stats) {
+                let queues = (&mut work.shadows, &mut work.shading);
+                if self.vertex(scene, &mut st, &mut ray, work.hits[k], rng, queues, stats) {
                     work.paths[alive] = st;
                     work.rays[alive] = ray;
                     alive += 1;
@@ -280,7 +283,8 @@ impl PathTracer {
     }
 
     /// One vertex of a path: what its ray (which first meets `hit`) sees, next-event
-    /// estimation there (opaque shadow tests queued in `shadows`), and the next ray.
+    /// estimation there (opaque shadow tests queued in `queues.0`), and the next ray;
+    /// `queues.1` is where the vertex's BSDF is built.
     /// Returns whether the path goes on, along the new `ray`.
     #[allow(clippy::too_many_arguments)]
     fn vertex<R: PathRandom>(
@@ -290,9 +294,10 @@ impl PathTracer {
         ray: &mut Ray,
         hit: Option<Hit>,
         rng: &mut R,
-        shadows: &mut ShadowQueue,
+        queues: (&mut ShadowQueue, &mut Shading),
         stats: &mut RayStats,
     ) -> bool {
+        let (shadows, shading) = queues;
         stats.rays += 1;
         let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
         // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
@@ -325,7 +330,7 @@ impl PathTracer {
             alpha_min,
             texture,
         };
-        let shading = shade(m, &ctx);
+        shade_into(m, &ctx, shading);
         if shading.emission.max_element() > 0.0 {
             let arrival = st.depth as i32 - 1;
             let w = self.emission_weight(scene, &si, st);
