@@ -247,7 +247,6 @@ impl Bvh {
         out: &mut Vec<Option<(f32, u32)>>,
         tests: &mut T,
     ) {
-        out.clear();
         lanes.load(rays);
         let bounds = RayInterval::new(lanes);
         // Rays whose directions change sign on every axis bound nothing but their length.
