@@ -141,20 +141,38 @@ struct OctantSplit {
 
 impl RayLanes {
     fn load(&mut self, rays: &[Ray]) {
-        for k in 0..3 {
-            self.org[k].clear();
-            self.org[k].extend(rays.iter().map(|r| r.origin[k]));
-            self.dir[k].clear();
-            self.dir[k].extend(rays.iter().map(|r| r.dir[k]));
-            self.inv[k].clear();
-            self.inv[k].extend(self.dir[k].iter().map(|&d| 1.0 / d));
+        let n = rays.len();
+        // One pass over the rays (their fields are strided), then one vectorised pass for
+        // the inverse directions.
+        for v in self.org.iter_mut().chain(&mut self.dir).chain(&mut self.inv) {
+            v.resize(n, 0.0);
         }
-        self.t_max.clear();
-        self.t_max.extend(rays.iter().map(|r| r.t_max));
+        self.t_max.resize(n, 0.0);
+        let [ox, oy, oz] = &mut self.org;
+        let [dx, dy, dz] = &mut self.dir;
+        let (ox, oy, oz, dx, dy, dz) = (
+            &mut ox[..n],
+            &mut oy[..n],
+            &mut oz[..n],
+            &mut dx[..n],
+            &mut dy[..n],
+            &mut dz[..n],
+        );
+        let t_max = &mut self.t_max[..n];
+        for (i, r) in rays.iter().enumerate() {
+            (ox[i], oy[i], oz[i]) = (r.origin.x, r.origin.y, r.origin.z);
+            (dx[i], dy[i], dz[i]) = (r.dir.x, r.dir.y, r.dir.z);
+            t_max[i] = r.t_max;
+        }
+        for (inv, dir) in self.inv.iter_mut().zip(&self.dir) {
+            for (v, &d) in inv.iter_mut().zip(dir) {
+                *v = 1.0 / d;
+            }
+        }
         self.crosses.clear();
-        self.crosses.resize(rays.len(), false);
+        self.crosses.resize(n, false);
         self.t.clear();
-        self.t.resize(rays.len(), f32::INFINITY);
+        self.t.resize(n, f32::INFINITY);
     }
 
     /// The rays that cross the current leaf, for a many-ray primitive test.
