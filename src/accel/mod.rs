@@ -341,12 +341,16 @@ impl Accel {
 
     /// Builds the full surface record of a hit found by [`Accel::intersect`].
     pub fn surface(&self, objects: &[Object], meshes: &[Mesh], ray: &Ray, hit: Hit) -> SurfaceInteraction {
-        self.surface_for(objects, meshes, ray, hit, &[])
+        let mut si = SurfaceInteraction::EMPTY;
+        self.surface_for(objects, meshes, ray, hit, &[], &mut si);
+        si
     }
 
     /// [`Accel::surface`], skipping the UV and tangents of analytic objects whose material
     /// index is `false` in `uses_uv` (materials beyond the slice get them): without a
     /// texture or bump map nothing reads them, and a sphere's UV costs an atan2 and an asin.
+    /// Writes the record to `out`: one returned by value was built on the stack and copied,
+    /// and the copy's wide loads stalled on the narrow stores just made.
     pub fn surface_for(
         &self,
         objects: &[Object],
@@ -354,14 +358,17 @@ impl Accel {
         ray: &Ray,
         hit: Hit,
         uses_uv: &[bool],
-    ) -> SurfaceInteraction {
+        out: &mut SurfaceInteraction,
+    ) {
+        // Each arm stores its record into `out` itself: a record chosen by the `match` was
+        // built on the stack and copied, stalling as above.
         match self.prims[hit.prim as usize] {
             Primitive::Object(i) if !uses_uv.get(objects[i as usize].material as usize).unwrap_or(&true) => {
                 let o = &objects[i as usize];
                 let xf = o.transform_at(ray.time);
                 let p_obj = xf.point_to_object(ray.origin) + xf.vector_to_object(ray.dir) * hit.t;
                 let ng = xf.normal_to_world(o.shape.normal(p_obj));
-                SurfaceInteraction {
+                *out = SurfaceInteraction {
                     t: hit.t,
                     p: ray.at(hit.t),
                     ng,
@@ -373,7 +380,7 @@ impl Accel {
                     material: o.material,
                     owner: Owner::Object(i),
                     time: ray.time,
-                }
+                };
             }
             Primitive::Object(i) => {
                 let o = &objects[i as usize];
@@ -381,7 +388,7 @@ impl Accel {
                 let xf = o.transform_at(ray.time);
                 let ng = xf.normal_to_world(local.normal);
                 let p = ray.at(hit.t);
-                SurfaceInteraction {
+                *out = SurfaceInteraction {
                     t: hit.t,
                     p,
                     ng,
@@ -393,7 +400,7 @@ impl Accel {
                     material: o.material,
                     owner: Owner::Object(i),
                     time: ray.time,
-                }
+                };
             }
             Primitive::Triangle {
                 v0,
@@ -404,9 +411,9 @@ impl Accel {
             } => {
                 let h = intersect_triangle(ray.origin, ray.dir, f32::INFINITY, v0, e1, e2);
                 let b = h.map_or((0.0, 0.0), |h| (h.b1, h.b2));
-                triangle_surface(&meshes[mesh as usize], ray, hit.t, b, e1, e2, mesh, triangle, None)
+                *out = triangle_surface(&meshes[mesh as usize], ray, hit.t, b, e1, e2, mesh, triangle, None);
             }
-            Primitive::Instance(i) => self.instance_surface(meshes, i, ray, hit),
+            Primitive::Instance(i) => *out = self.instance_surface(meshes, i, ray, hit),
         }
     }
 }

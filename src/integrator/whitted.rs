@@ -59,7 +59,8 @@ pub struct WhittedBatch {
     level: Level,
     next: Level,
     hits: Vec<Option<Hit>>,
-    /// The surface records of the level's hits, in order, and its lit points.
+    /// The surface records of the level's hits, in order (the first as many as it has
+    /// hits; the rest are left from earlier levels), and its lit points.
     surfaces: Vec<SurfaceInteraction>,
     lit: Vec<LitLanes>,
     /// Shadow rays towards each light.
@@ -189,12 +190,16 @@ impl Whitted {
                     &mut stats.traversal,
                 );
             }
-            // All surface records first: one short loop whose iterations overlap.
-            work.surfaces.clear();
-            for (ray, hit) in work.level.rays.iter().zip(&work.hits) {
-                if let Some(hit) = *hit {
-                    work.surfaces.push(scene.surface(ray, hit));
-                }
+            // All surface records first: one short loop whose iterations overlap, each
+            // record written in place (see `Accel::surface_for`).
+            let count = work.hits.iter().filter(|h| h.is_some()).count();
+            if work.surfaces.len() < count {
+                work.surfaces.resize(count, SurfaceInteraction::EMPTY);
+            }
+            let hits = work.level.rays.iter().zip(&work.hits);
+            let hits = hits.filter_map(|(ray, hit)| hit.map(|hit| (ray, hit)));
+            for ((ray, hit), slot) in hits.zip(&mut work.surfaces) {
+                scene.surface_into(ray, hit, slot);
             }
             work.lit.clear();
             let mut surface = 0;

@@ -199,8 +199,16 @@ impl Scene {
 
     #[inline]
     pub fn surface(&self, ray: &Ray, hit: Hit) -> SurfaceInteraction {
+        let mut si = SurfaceInteraction::EMPTY;
+        self.surface_into(ray, hit, &mut si);
+        si
+    }
+
+    /// [`Scene::surface`] written to `out`, for loops that fill a buffer of records.
+    #[inline]
+    pub fn surface_into(&self, ray: &Ray, hit: Hit, out: &mut SurfaceInteraction) {
         self.accel
-            .surface_for(&self.objects, &self.meshes, ray, hit, &self.uses_uv)
+            .surface_for(&self.objects, &self.meshes, ray, hit, &self.uses_uv, out)
     }
 
     /// The hit point in its object's space with that object's bounds (for Object and

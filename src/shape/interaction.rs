@@ -29,6 +29,21 @@ pub struct SurfaceInteraction {
 }
 
 impl SurfaceInteraction {
+    /// A record with every field zero, to fill buffers that are then written in place.
+    pub const EMPTY: SurfaceInteraction = SurfaceInteraction {
+        t: 0.0,
+        p: Vec3::ZERO,
+        ng: Vec3::ZERO,
+        ns: Vec3::ZERO,
+        uv: Vec2::ZERO,
+        dpdu: Vec3::ZERO,
+        dpdv: Vec3::ZERO,
+        front_face: false,
+        material: 0,
+        owner: Owner::Object(0),
+        time: 0.0,
+    };
+
     /// A ray leaving the surface along `dir`: its origin moved off the surface to the side
     /// `dir` goes (see [`offset_ray_origin`]), at the time of the ray that arrived. The
     /// only way integrators make secondary rays, so none forgets the time.
