@@ -229,7 +229,7 @@ impl Sobol {
     /// Three bit reversals instead of seven, same values.
     #[inline]
     fn pair(&mut self) -> (u32, u32) {
-        let s = hash32(self.seed ^ hash32(self.dim));
+        let s = hash32(self.seed ^ dimension_hash(self.dim));
         self.dim += 1;
         let i_reversed = laine_karras(self.index_reversed, s);
         let i = i_reversed.reverse_bits();
@@ -256,8 +256,27 @@ fn to_unit(v: u32) -> f32 {
     (v >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
 }
 
+/// `hash32(dim)`, from a table for the dimensions paths use.
 #[inline]
-fn hash32(mut x: u32) -> u32 {
+fn dimension_hash(dim: u32) -> u32 {
+    match DIMENSION_HASHES.get(dim as usize) {
+        Some(&h) => h,
+        None => hash32(dim),
+    }
+}
+
+static DIMENSION_HASHES: [u32; 256] = {
+    let mut t = [0u32; 256];
+    let mut d = 0;
+    while d < 256 {
+        t[d] = hash32(d as u32);
+        d += 1;
+    }
+    t
+};
+
+#[inline]
+const fn hash32(mut x: u32) -> u32 {
     // lowbias32 (Wellons)
     x ^= x >> 16;
     x = x.wrapping_mul(0x7feb_352d);
