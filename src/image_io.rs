@@ -128,7 +128,14 @@ pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[glam::Vec3]) ->
         let v = pixels[p.y() * w + p.x()];
         (v.x, v.y, v.z)
     });
-    let image = Image::from_channels((width as usize, height as usize), channels);
+    // Blocks are compressed in parallel; written in the order they finish, two runs of
+    // the same render gave different files. Increasing order makes the file a function
+    // of the pixels.
+    let encoding = Encoding {
+        line_order: LineOrder::Increasing,
+        ..Encoding::FAST_LOSSLESS
+    };
+    let image = Image::from_encoded_channels((width as usize, height as usize), encoding, channels);
     // The exr crate wants a seekable writer; encode into memory, then write atomically.
     let mut buf = std::io::Cursor::new(Vec::new());
     image.write().to_buffered(&mut buf).map_err(exr_err)?;
@@ -228,5 +235,24 @@ mod tests {
         )
         .unwrap();
         assert_eq!(img.layer_data.channel_data.pixels[3], (0.5, 2.0, 100.0));
+    }
+
+    /// The same pixels give the same bytes, though the blocks are compressed in parallel
+    /// (an image of many 64x64 blocks, written several times).
+    #[test]
+    fn exr_files_are_deterministic() {
+        let d = tmpdir("exr-det");
+        let (w, h) = (700, 450);
+        let pixels: Vec<glam::Vec3> = (0..w * h)
+            .map(|i| glam::Vec3::new((i % 977) as f32 * 0.01, (i % 13) as f32, (i / w) as f32 * 0.5))
+            .collect();
+        let bytes: Vec<Vec<u8>> = (0..4)
+            .map(|k| {
+                let p = d.join(format!("x{k}.exr"));
+                write_exr(&p, w as u32, h as u32, &pixels).unwrap();
+                fs::read(&p).unwrap()
+            })
+            .collect();
+        assert!(bytes.windows(2).all(|b| b[0] == b[1]));
     }
 }
