@@ -63,6 +63,8 @@ pub struct WhittedBatch {
     /// hits; the rest are left from earlier levels), and its lit points.
     surfaces: Vec<SurfaceInteraction>,
     lit: Vec<LitLanes>,
+    /// The diffuse albedo at each surface record (texture included).
+    albedos: Vec<Vec3>,
     /// Shadow rays towards each light.
     shadows: Vec<ShadowQueue>,
     scratch: CoherentScratch,
@@ -201,13 +203,31 @@ impl Whitted {
             for ((ray, hit), slot) in hits.zip(&mut work.surfaces) {
                 scene.surface_into(ray, hit, slot);
             }
+            // Then the albedos: a texture larger than the cache misses on most lookups, and
+            // in a loop of their own the lookups of many hits wait for memory together.
+            work.albedos.clear();
+            work.albedos.extend(work.surfaces[..count].iter().map(|si| {
+                let m = &scene.materials[si.material as usize];
+                m.base_color(si, &scene.images, || scene.object_space(si))
+            }));
             work.lit.clear();
             let mut surface = 0;
             let level = &work.level;
             for (k, (&seg, ray)) in level.segments.iter().zip(&level.rays).enumerate() {
                 if work.hits[k].is_some() {
                     let si = (&work.surfaces[surface as usize], surface);
-                    self.shade(scene, ray, seg, si, depth, out, (&mut work.lit, &mut work.next), stats);
+                    let albedo = work.albedos[surface as usize];
+                    self.shade(
+                        scene,
+                        ray,
+                        seg,
+                        si,
+                        albedo,
+                        depth,
+                        out,
+                        (&mut work.lit, &mut work.next),
+                        stats,
+                    );
                     surface += 1;
                 } else {
                     stats.rays += 1;
@@ -225,7 +245,7 @@ impl Whitted {
     }
 
     /// Adds what one segment of the ray tree sees at its hit (surface record `si.0`,
-    /// number `si.1` of the level) directly to `out`, queues the point for the light loop
+    /// number `si.1` of the level, with diffuse albedo `albedo`) directly to `out`, queues the point for the light loop
     /// in `queues.0`, and queues its reflected and refracted rays in `queues.1`.
     #[allow(clippy::too_many_arguments)]
     fn shade(
@@ -234,6 +254,7 @@ impl Whitted {
         ray: &Ray,
         seg: Segment,
         si: (&SurfaceInteraction, u32),
+        albedo: Vec3,
         depth: u32,
         out: &mut [Vec3],
         queues: (&mut Vec<LitLanes>, &mut Level),
@@ -252,7 +273,7 @@ impl Whitted {
         let (kr, kt) = (m.reflectivity, m.transparency);
         let w_local = (1.0 - kr - kt).max(0.0);
         let w = seg.weight * w_local;
-        out[pixel] += w * self.local(scene, (si, surface), m, n, ng, wo, seg.pixel, w, lit);
+        out[pixel] += w * self.local(scene, (si, surface), m, albedo, (n, ng, wo), seg.pixel, w, lit);
         if depth >= self.max_depth || kr + kt <= 0.0 {
             return;
         }
@@ -281,23 +302,22 @@ impl Whitted {
     }
 
     /// Emission and ambient light; the point (surface record `si.0`, number `si.1` of the
-    /// level) goes to `lit` for the light loop ([`Whitted::direct`]), with `weight`, its
-    /// local light's weight in pixel `pixel`.
+    /// level, with diffuse albedo `albedo`, shading and geometric normals and outgoing
+    /// direction `frame`) goes to `lit` for the light loop ([`Whitted::direct`]), with
+    /// `weight`, its local light's weight in pixel `pixel`.
     #[allow(clippy::too_many_arguments)]
     fn local(
         &self,
         scene: &Scene,
         si: (&SurfaceInteraction, u32),
         m: &Material,
-        n: Vec3,
-        ng: Vec3,
-        wo: Vec3,
+        albedo: Vec3,
+        frame: (Vec3, Vec3, Vec3),
         pixel: u32,
         weight: f32,
         lit: &mut Vec<LitLanes>,
     ) -> Vec3 {
-        let (si, index) = si;
-        let albedo = m.base_color(si, &scene.images, || scene.object_space(si));
+        let ((si, index), (n, ng, wo)) = (si, frame);
         let ambient = match self.world_ambient {
             Some(world) => albedo * world,
             None => m.ambient * self.ambient_light,
