@@ -143,6 +143,8 @@ pub struct PathBatch {
     paths: Vec<PathState>,
     rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
+    /// Whether each path of the round goes on.
+    going_on: Vec<bool>,
     /// This round's next-event terms that wait for an opaque shadow test (clamped and
     /// weighted by the path throughput already).
     shadows: ShadowQueue,
@@ -248,28 +250,38 @@ impl PathTracer {
         work: &mut PathBatch,
         stats: &mut RayStats,
     ) {
+        // Copies of one state, then the pixels: states built one by one were assembled on
+        // the stack through narrow stores and copied out with wide loads that waited.
         work.paths.clear();
-        work.rays.clear();
-        for (i, ray) in rays.iter().enumerate() {
-            work.paths.push(PathState::new(i as u32));
-            work.rays.push(*ray);
+        work.paths.resize(rays.len(), PathState::new(0));
+        for (i, st) in work.paths.iter_mut().enumerate() {
+            st.pixel = i as u32;
         }
+        work.rays.clear();
+        work.rays.extend_from_slice(rays);
         work.hits.clear();
         work.hits.extend_from_slice(hits);
         loop {
             work.shadows.clear();
-            let mut alive = 0;
-            for k in 0..work.paths.len() {
-                let mut st = work.paths[k];
-                let mut ray = work.rays[k];
+            work.going_on.clear();
+            // Each path advances in place ...
+            for (k, (st, ray)) in work.paths.iter_mut().zip(&mut work.rays).enumerate() {
                 let rng = &mut rngs[st.pixel as usize];
                 let queues = (&mut work.shadows, &mut work.shading);
-                if self.vertex(scene, &mut st, &mut ray, work.hits[k], rng, queues, stats) {
-                    work.paths[alive] = st;
-                    work.rays[alive] = ray;
-                    alive += 1;
-                } else {
+                let goes_on = self.vertex(scene, st, ray, work.hits[k], rng, queues, stats);
+                if !goes_on {
                     out[st.pixel as usize] += st.l;
+                }
+                work.going_on.push(goes_on);
+            }
+            // ... and the survivors move up in a pass of their own: a state copied right
+            // after `vertex` wrote it field by field waited for those stores.
+            let mut alive = 0;
+            for k in 0..work.paths.len() {
+                if work.going_on[k] {
+                    work.paths[alive] = work.paths[k];
+                    work.rays[alive] = work.rays[k];
+                    alive += 1;
                 }
             }
             work.paths.truncate(alive);
