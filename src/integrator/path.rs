@@ -323,7 +323,10 @@ impl PathTracer {
             return false;
         };
         stats.hits += 1;
-        let si = scene.surface(ray, hit);
+        // Filled in place: a record returned by value was copied, stalling (see
+        // `Accel::surface_for`).
+        let mut si = SurfaceInteraction::EMPTY;
+        scene.surface_into(ray, hit, &mut si);
         let m = &scene.materials[si.material as usize];
         let wo = -ray.dir;
         let ng = if si.front_face { si.ng } else { -si.ng };
@@ -461,10 +464,15 @@ impl PathTracer {
                 Some(light) => (light.emitter.sample(si.p, u), light.cast_shadows),
                 None => (self.emissive.sample(scene, i - scene.lights.len(), si.p, u), true),
             };
-            let sample = ls.and_then(|ls| self.light_sample(scene, si, ng, frame, wo_l, bsdf, &ls, casts, p, stats));
-            match sample {
-                Some((c, None)) => self.add(st, c, arrival),
-                Some((c, Some(shadow_ray))) => shadows.push(shadow_ray, st.pixel, self.clamped(st, c, arrival)),
+            let Some(ls) = ls else { return };
+            match self.light_sample(scene, si, ng, frame, wo_l, bsdf, &ls, casts, p, stats) {
+                Some((c, false)) => self.add(st, c, arrival),
+                // The ray is built where it is queued: one built inside and returned was
+                // copied through the stack, and the copy stalled on its narrow stores.
+                Some((c, true)) => {
+                    let term = self.clamped(st, c, arrival);
+                    shadows.push(self.shadow_ray(si, ls.wi, ls.distance), st.pixel, term)
+                }
                 None => {}
             }
         }
@@ -554,7 +562,7 @@ impl PathTracer {
     }
 
     /// One light sample's contribution `f·cos·L/pdf·w_MIS` (before the path throughput),
-    /// and the opaque shadow ray it still waits for, if any.
+    /// and whether it still waits for an opaque shadow test ([`PathTracer::shadow_ray`]).
     #[allow(clippy::too_many_arguments)]
     fn light_sample(
         &self,
@@ -568,8 +576,8 @@ impl PathTracer {
         shadows: bool,
         select: f32,
         stats: &mut RayStats,
-    ) -> Option<(Vec3, Option<Ray>)> {
-        let (f, bsdf_pdf, shadow_ray) =
+    ) -> Option<(Vec3, bool)> {
+        let (f, bsdf_pdf, test) =
             self.unoccluded(scene, si, ng, frame, wo_l, bsdf, ls.wi, ls.distance, shadows, stats)?;
         let light_pdf = select * ls.pdf;
         let w = if ls.delta {
@@ -577,12 +585,12 @@ impl PathTracer {
         } else {
             power_heuristic(light_pdf, bsdf_pdf)
         };
-        Some((f * ls.radiance * (w / light_pdf), shadow_ray))
+        Some((f * ls.radiance * (w / light_pdf), test))
     }
 
     /// `f·|cos|` and the BSDF pdf towards `wi`, or `None` when it is black or blocked;
-    /// with only opaque occluders in the scene the shadow test is left to the caller, as
-    /// the returned ray.
+    /// with only opaque occluders in the scene the shadow test is left to the caller (the
+    /// flag: true when it must still trace [`PathTracer::shadow_ray`]).
     #[allow(clippy::too_many_arguments)]
     fn unoccluded(
         &self,
@@ -596,7 +604,7 @@ impl PathTracer {
         dist: f32,
         shadows: bool,
         stats: &mut RayStats,
-    ) -> Option<(Vec3, f32, Option<Ray>)> {
+    ) -> Option<(Vec3, f32, bool)> {
         let wi_l = frame.to_local(wi);
         // Shading and geometric normals must agree on the side of `wi`.
         if (wi_l.z > 0.0) != (wi.dot(ng) > 0.0) {
@@ -608,15 +616,14 @@ impl PathTracer {
             return None;
         }
         if !shadows {
-            return Some((fc, pdf, None));
+            return Some((fc, pdf, false));
         }
-        let ray = self.shadow_ray(si, wi, dist);
         stats.rays += 1;
         if !self.any_transparent {
-            return Some((fc, pdf, Some(ray)));
+            return Some((fc, pdf, true));
         }
-        let t = self.transmittance(scene, ray, stats);
-        (t.max_element() > 0.0).then_some((fc * t, pdf, None))
+        let t = self.transmittance(scene, self.shadow_ray(si, wi, dist), stats);
+        (t.max_element() > 0.0).then_some((fc * t, pdf, false))
     }
 
     /// The shadow ray from `from` towards the light point at distance `dist` along `wi`.
