@@ -646,6 +646,10 @@ pub(crate) fn cos_within(cos: f32, sin_spread: f32) -> f32 {
         return 1.0;
     }
     let cos = cos.clamp(-1.0, 1.0);
+    // A point (no spread), as for every point light: the same value without the roots.
+    if sin_spread <= 0.0 {
+        return cos.max(0.0);
+    }
     let sin = (1.0 - cos * cos).max(0.0).sqrt();
     let cos_spread = (1.0 - sin_spread * sin_spread).max(0.0).sqrt();
     // cos(θ − θs) when θ > θs, else 1 (the cone contains the normal).
@@ -837,6 +841,27 @@ mod tests {
         }
         // Both cases really occur.
         assert!(zeros > 1000 && positives > 1000, "{zeros} {positives}");
+    }
+
+    /// Without spread the cosine is the clamped cosine itself, bit for bit what the cone
+    /// formula gives there; with spread the cone can only raise it.
+    #[test]
+    fn cos_within_a_point_is_the_clamped_cosine() {
+        let cone = |cos: f32, sin_spread: f32| {
+            let cos = cos.clamp(-1.0, 1.0);
+            let sin = (1.0 - cos * cos).max(0.0).sqrt();
+            let cos_spread = (1.0 - sin_spread * sin_spread).max(0.0).sqrt();
+            if cos >= cos_spread {
+                1.0
+            } else {
+                (cos * cos_spread + sin * sin_spread).max(0.0)
+            }
+        };
+        for i in 0..=2000 {
+            let c = -1.1 + 2.2 * i as f32 / 2000.0;
+            assert_eq!(cos_within(c, 0.0).to_bits(), cone(c, 0.0).to_bits(), "cos {c}");
+            assert!(cos_within(c, 0.2) >= cos_within(c, 0.0));
+        }
     }
 
     /// A closer light of the same power is more important; a point light's importance is
