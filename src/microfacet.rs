@@ -91,18 +91,27 @@ pub fn reflection_pdf(wi: Vec3, wo: Vec3, alpha: f32) -> f32 {
 
 /// Both of the above in one pass (the light-sampling hot path): with VNDF sampling the
 /// reflection pdf reduces to `G1(wo)·D/(4 cos θo)`.
+///
+/// Written with two divisions and two square roots instead of six and three, a chain
+/// that every light sample waited on. With `v = wi + wo` (so `cos²θh = (zi+zo)²/|v|²`),
+/// `D = α²|v|⁴ / (π((zi+zo)²(α²−1) + |v|²)²)`; with `S(w) = √(z² + α²(1−z²))`,
+/// `1 + 2Λ(w) = S(w)/z`, so `4 zi zo (1 + Λi + Λo) = 2(zo·S(wi) + zi·S(wo))` and
+/// `4 zo (1 + Λo) = 2(zo + S(wo))`.
 #[inline]
 pub fn reflection_eval(wi: Vec3, wo: Vec3, alpha: f32) -> (f32, f32) {
     if wi.z <= 0.0 || wo.z <= 0.0 {
         return (0.0, 0.0);
     }
-    let h = (wi + wo).normalize();
-    let dh = d(h, alpha);
-    let (li, lo) = (lambda(wi, alpha), lambda(wo, alpha));
-    (
-        dh / (4.0 * wi.z * wo.z * (1.0 + li + lo)),
-        dh / (4.0 * wo.z * (1.0 + lo)),
-    )
+    let a2 = alpha * alpha;
+    let v = wi + wo;
+    let l2 = v.length_squared();
+    let zh = wi.z + wo.z;
+    let t = zh * zh * (a2 - 1.0) + l2;
+    let dh = a2 * l2 * l2 / (PI * t * t);
+    let s = |z: f32| (z * z + a2 * (1.0 - z * z)).max(0.0).sqrt();
+    let (si, so) = (s(wi.z), s(wo.z));
+    let half_dh = 0.5 * dh;
+    (half_dh / (wo.z * si + wi.z * so), half_dh / (wo.z + so))
 }
 
 const N_MU: usize = 32;
@@ -268,6 +277,24 @@ pub fn fresnel_avg(eta: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The one-pass form agrees with the textbook `D·G2/(4 cos cos)` and VNDF pdf.
+    #[test]
+    fn reflection_eval_matches_its_parts() {
+        let mut rng = crate::sampler::Rng::for_sample(5, 6, 7, 8);
+        for _ in 0..20000 {
+            let alpha = 0.01 + 0.99 * rng.next_f32();
+            let wi = crate::sampling::uniform_sphere(rng.next_2d());
+            let wo = crate::sampling::uniform_sphere(rng.next_2d());
+            let (f, pdf) = reflection_eval(wi, wo, alpha);
+            let (f0, pdf0) = (reflection(wi, wo, alpha), reflection_pdf(wi, wo, alpha));
+            let close = |a: f32, b: f32| (a - b).abs() <= 2e-4 * b.abs().max(1e-3);
+            assert!(
+                close(f, f0) && close(pdf, pdf0),
+                "α {alpha} wi {wi} wo {wo}: {f} vs {f0}, {pdf} vs {pdf0}"
+            );
+        }
+    }
 
     #[test]
     fn albedo_matches_the_measured_multiscatter_ratio() {
