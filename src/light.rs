@@ -650,6 +650,11 @@ pub(crate) fn cos_within(cos: f32, sin_spread: f32) -> f32 {
     if sin_spread <= 0.0 {
         return cos.max(0.0);
     }
+    cone_bound(cos, sin_spread)
+}
+
+/// [`cos_within`] for `cos` in [-1, 1] and `sin_spread` below 1, by the cone formula.
+fn cone_bound(cos: f32, sin_spread: f32) -> f32 {
     let sin = (1.0 - cos * cos).max(0.0).sqrt();
     let cos_spread = (1.0 - sin_spread * sin_spread).max(0.0).sqrt();
     // cos(θ − θs) when θ > θs, else 1 (the cone contains the normal).
@@ -847,19 +852,10 @@ mod tests {
     /// formula gives there; with spread the cone can only raise it.
     #[test]
     fn cos_within_a_point_is_the_clamped_cosine() {
-        let cone = |cos: f32, sin_spread: f32| {
-            let cos = cos.clamp(-1.0, 1.0);
-            let sin = (1.0 - cos * cos).max(0.0).sqrt();
-            let cos_spread = (1.0 - sin_spread * sin_spread).max(0.0).sqrt();
-            if cos >= cos_spread {
-                1.0
-            } else {
-                (cos * cos_spread + sin * sin_spread).max(0.0)
-            }
-        };
         for i in 0..=2000 {
             let c = -1.1 + 2.2 * i as f32 / 2000.0;
-            assert_eq!(cos_within(c, 0.0).to_bits(), cone(c, 0.0).to_bits(), "cos {c}");
+            let cone = cone_bound(c.clamp(-1.0, 1.0), 0.0);
+            assert_eq!(cos_within(c, 0.0).to_bits(), cone.to_bits(), "cos {c}");
             assert!(cos_within(c, 0.2) >= cos_within(c, 0.0));
         }
     }

@@ -245,8 +245,9 @@ impl Whitted {
     }
 
     /// Adds what one segment of the ray tree sees at its hit (surface record `si.0`,
-    /// number `si.1` of the level, with diffuse albedo `albedo`) directly to `out`, queues the point for the light loop
-    /// in `queues.0`, and queues its reflected and refracted rays in `queues.1`.
+    /// number `si.1` of the level, with diffuse albedo `albedo`) directly to `out`, queues
+    /// the point for the light loop in `queues.0`, and queues its reflected and refracted
+    /// rays in `queues.1`.
     #[allow(clippy::too_many_arguments)]
     fn shade(
         &self,
