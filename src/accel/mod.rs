@@ -16,7 +16,7 @@ pub use bvh::{Bvh, SplitMethod, TraversalStats};
 pub use coherent::{PrimitiveTests, RayLanes};
 
 use crate::math::{Aabb, Ray, Transform, Vec2, Vec3};
-use crate::shape::{intersect_triangle, Mesh, Object, Owner, RayArrays, SurfaceInteraction};
+use crate::shape::{intersect_triangle, AffineNormal, Mesh, Object, Owner, RayArrays, SurfaceInteraction};
 use instance::MeshInstance;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
@@ -122,6 +122,8 @@ pub struct Accel {
     bvh: Option<Bvh>,
     prims: Vec<Primitive>,
     instances: Vec<MeshInstance>,
+    /// Each object's [`Object::affine_normal`].
+    affine_normals: Vec<Option<AffineNormal>>,
     pub build_time: Duration,
 }
 
@@ -178,6 +180,7 @@ impl Accel {
             bvh,
             prims,
             instances,
+            affine_normals: objects.iter().map(Object::affine_normal).collect(),
             build_time: start.elapsed(),
         }
     }
@@ -351,7 +354,48 @@ impl Accel {
     /// texture or bump map nothing reads them, and a sphere's UV costs an atan2 and an asin.
     /// Writes the record to `out`: one returned by value was built on the stack and copied,
     /// and the copy's wide loads stalled on the narrow stores just made.
+    ///
+    /// The commonest record, an untextured static sphere or plane, is inlined into the
+    /// caller's loop over hits: behind a call its normalisation was a latency chain that
+    /// the next hit's could not overlap. Everything else is out of line.
+    #[inline(always)]
     pub fn surface_for(
+        &self,
+        objects: &[Object],
+        meshes: &[Mesh],
+        ray: &Ray,
+        hit: Hit,
+        uses_uv: &[bool],
+        out: &mut SurfaceInteraction,
+    ) {
+        if let Primitive::Object(i) = self.prims[hit.prim as usize] {
+            let o = &objects[i as usize];
+            let plain = !uses_uv.get(o.material as usize).unwrap_or(&true);
+            if let (Some(affine), true) = (&self.affine_normals[i as usize], plain) {
+                let p = ray.at(hit.t);
+                let ng = affine.at(p).normalize();
+                *out = SurfaceInteraction {
+                    t: hit.t,
+                    p,
+                    ng,
+                    ns: ng,
+                    uv: Vec2::ZERO,
+                    dpdu: Vec3::ZERO,
+                    dpdv: Vec3::ZERO,
+                    front_face: ray.dir.dot(ng) < 0.0,
+                    material: o.material,
+                    owner: Owner::Object(i),
+                    time: ray.time,
+                };
+                return;
+            }
+        }
+        self.general_surface(objects, meshes, ray, hit, uses_uv, out);
+    }
+
+    /// [`Accel::surface_for`] of every other hit.
+    #[inline(never)]
+    fn general_surface(
         &self,
         objects: &[Object],
         meshes: &[Mesh],
@@ -554,6 +598,58 @@ mod tests {
             let full = accel.surface(&[], &meshes, &ray, hit).ns;
             assert!((fast - full).length() < 1e-6, "{fast} vs {full}");
         }
+    }
+
+    /// The affine world normal of static spheres and planes (the record without UVs) is
+    /// the normal of the full record, which takes the hit to object space, under rotation,
+    /// non-uniform and negative scale.
+    #[test]
+    fn affine_normals_match_the_object_space_normal() {
+        use crate::sampler::Rng;
+        use crate::shape::Plane;
+        let mut rng = Rng::for_sample(1, 2, 3, 4);
+        let mut u = |lo: f32, hi: f32| lo + (hi - lo) * rng.next_f32();
+        let mut checked = 0;
+        for k in 0..200 {
+            let shape = if k % 2 == 0 {
+                Shape::Sphere(Sphere)
+            } else {
+                Shape::Plane(Plane)
+            };
+            let sign = if k % 3 == 0 { -1.0 } else { 1.0 };
+            let scale = Vec3::new(u(0.2, 3.0) * sign, u(0.2, 3.0), u(0.2, 3.0));
+            let rotation = Vec3::new(u(-3.0, 3.0), u(-3.0, 3.0), u(-3.0, 3.0));
+            let at = Vec3::new(u(-20.0, 20.0), u(-20.0, 20.0), u(-20.0, 20.0));
+            let object = Object {
+                name: "o".into(),
+                shape,
+                transform: Transform::from_trs(at, rotation, scale).unwrap(),
+                motion: None,
+                material: 0,
+                face_uvs: None,
+            };
+            assert!(object.affine_normal().is_some());
+            let objects = [object];
+            let accel = Accel::build(&objects, &[], AccelKind::Bvh(SplitMethod::Sah));
+            let mut st = TraversalStats::default();
+            for _ in 0..20 {
+                let target = objects[0]
+                    .transform
+                    .point_to_world(Vec3::new(u(-0.9, 0.9), u(-0.9, 0.9), 0.0));
+                let origin = target + Vec3::new(u(-30.0, 30.0), u(-30.0, 30.0), u(-30.0, 30.0));
+                let ray = Ray::new(origin, (target - origin).normalize());
+                let Some(hit) = accel.intersect(&objects, &ray, &mut st) else {
+                    continue;
+                };
+                let (mut fast, mut full) = (SurfaceInteraction::EMPTY, SurfaceInteraction::EMPTY);
+                accel.surface_for(&objects, &[], &ray, hit, &[false], &mut fast);
+                accel.surface_for(&objects, &[], &ray, hit, &[true], &mut full);
+                assert!((fast.ng - full.ng).length() < 2e-4, "{k}: {} vs {}", fast.ng, full.ng);
+                assert_eq!(fast.front_face, full.front_face);
+                checked += 1;
+            }
+        }
+        assert!(checked > 2000, "only {checked} hits");
     }
 
     #[test]

@@ -205,7 +205,7 @@ impl Scene {
     }
 
     /// [`Scene::surface`] written to `out`, for loops that fill a buffer of records.
-    #[inline]
+    #[inline(always)]
     pub fn surface_into(&self, ray: &Ray, hit: Hit, out: &mut SurfaceInteraction) {
         self.accel
             .surface_for(&self.objects, &self.meshes, ray, hit, &self.uses_uv, out)

@@ -1,5 +1,5 @@
 use super::{Cube, LocalSurface, Shape};
-use crate::math::{Aabb, Motion, Ray, Transform, Vec2, Vec3};
+use crate::math::{Aabb, Mat3, Motion, Ray, Transform, Vec2, Vec3};
 use std::borrow::Cow;
 
 /// A scene object: a canonical shape placed by a transform, with its material.
@@ -29,6 +29,22 @@ fn moving_ray_to_object(m: &Motion, ray: &Ray) -> (Vec3, Vec3) {
     )
 }
 
+/// A world normal that is an affine function of the world hit point, `m·p + c` (not unit
+/// length): true of static spheres and planes, whose surface record then needs neither the
+/// hit taken back to object space nor a branch on the shape.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AffineNormal {
+    pub m: Mat3,
+    pub c: Vec3,
+}
+
+impl AffineNormal {
+    #[inline]
+    pub fn at(&self, p: Vec3) -> Vec3 {
+        self.m * p + self.c
+    }
+}
+
 impl Object {
     /// Nearest hit distance along the world ray; `t` is shared between spaces because the
     /// object-space direction is not renormalised. A moving object is tested where it is
@@ -37,6 +53,28 @@ impl Object {
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
         let (o, d) = self.ray_to_object(ray);
         self.shape.intersect(o, d, t_max)
+    }
+
+    /// The object's world normal as an affine function of the world point, where it is one.
+    ///
+    /// With world-to-object `p_o = A·p + b`, normals go to world by `Aᵀ` (the inverse
+    /// transpose of object-to-world). A unit sphere's object normal is `p_o`, so its world
+    /// normal is `Aᵀ(A·p + b) = (AᵀA)·p + Aᵀb`; a plane's is `Aᵀ·z` everywhere.
+    pub fn affine_normal(&self) -> Option<AffineNormal> {
+        if self.motion.is_some() {
+            return None;
+        }
+        let a = Mat3::from_mat4(self.transform.to_object);
+        let b = self.transform.to_object.w_axis.truncate();
+        let at = a.transpose();
+        match self.shape {
+            Shape::Sphere(_) => Some(AffineNormal { m: at * a, c: at * b }),
+            Shape::Plane(_) => Some(AffineNormal {
+                m: Mat3::ZERO,
+                c: at * Vec3::Z,
+            }),
+            _ => None,
+        }
     }
 
     /// The ray's origin and direction in object space (at the ray's time when moving).

@@ -19,7 +19,7 @@ mod triangle;
 pub use cone::Cone;
 pub use cube::Cube;
 pub use cylinder::Cylinder;
-pub use instance::Object;
+pub use instance::{AffineNormal, Object};
 pub use interaction::{Owner, SurfaceInteraction};
 pub use lanes::RayArrays;
 pub use mesh::{Mesh, MeshMotion};
