@@ -9,7 +9,7 @@ use crate::camera::Camera;
 use crate::film::Film;
 use crate::integrator::{Integrator, PathBatch, RayStats, WhittedBatch};
 use crate::math::{Ray, Vec2, Vec3};
-use crate::sampler::{shutter_time, PathRandom, PixelStratum, Rng, Sobol};
+use crate::sampler::{jitter, shutter_time, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
 use crate::sampling::sample_blackman_harris;
 use crate::scene::Scene;
 use rayon::prelude::*;
@@ -231,9 +231,7 @@ impl Pass<'_> {
             samples.sobols.clear();
             let stream = SampleStream::new(self.settings, s);
             for (y, keys) in ys.clone().zip(batch.keys.chunks_exact(xs.len())) {
-                for (x, &key) in xs.clone().zip(keys) {
-                    self.camera_sample(x, y, s, key, &stream, samples);
-                }
+                self.camera_samples(xs.clone(), y, s, keys, &stream, samples);
             }
             self.camera_rays(batch);
             let Batch {
@@ -268,47 +266,77 @@ impl Pass<'_> {
         }
     }
 
-    /// Appends where sample `s` of pixel `(x, y)` looks: its film position, its lens
-    /// position (thin-lens cameras) and its time (moving scenes), and for the path tracer
-    /// the stream that the rest of the sample draws from (the other integrators are
-    /// deterministic once the ray is chosen). `key` is the pixel's part of the stream.
+    /// Appends where sample `s` of the pixels `xs` of row `y` looks: each one's film
+    /// position, lens position (thin-lens cameras) and time (moving scenes), and for the
+    /// path tracer the stream that the rest of the sample draws from (the other
+    /// integrators are deterministic once the ray is chosen). `keys` are the pixels' parts
+    /// of their streams.
     #[inline]
-    fn camera_sample(&self, x: u32, y: u32, s: u32, key: u64, stream: &SampleStream, out: &mut CameraSamples) {
-        let (camera, settings) = (self.camera, self.settings);
-        let spp = settings.spp.max(1);
-        let pixel = Vec2::new(x as f32, y as f32);
-        let lens = camera.lens_radius > 0.0;
+    fn camera_samples(
+        &self,
+        xs: Range<u32>,
+        y: u32,
+        s: u32,
+        keys: &[u64],
+        stream: &SampleStream,
+        out: &mut CameraSamples,
+    ) {
         if let Integrator::Path(_) = self.integrator {
-            // The filter, the lens, the shutter time (moving scenes) and the path take
-            // successive Sobol dimensions.
-            let mut sobol = Sobol::from_key(key as u32, s);
+            for (x, &key) in xs.zip(keys) {
+                self.path_camera_sample(x, y, s, key as u32, out);
+            }
+            return;
+        }
+        let width = self.settings.filter_width;
+        let at = |x: u32, u: Vec2| Vec2::new(x as f32, y as f32) + filter_offset(u, width);
+        if !self.draws {
+            out.films.extend(xs.map(|x| at(x, Vec2::splat(0.5))));
+            return;
+        }
+        // Stateless jitter, so that these loops run in vector lanes.
+        let (stratum, jitter_keys) = (stream.stratum, stream.jitter);
+        let jittered = |key: u64| stratum.place(jitter(key as u32, jitter_keys));
+        let pixels = xs.clone().zip(keys);
+        if width <= 0.0 {
             out.films
-                .push(pixel + filter_offset(sobol.next_2d(), settings.filter_width));
-            let u = sobol.next_2d();
+                .extend(pixels.map(|(x, &key)| Vec2::new(x as f32, y as f32) + jittered(key)));
+        } else {
+            out.films.extend(pixels.map(|(x, &key)| at(x, jittered(key))));
+        }
+        let lens = self.camera.lens_radius > 0.0;
+        if !lens && !self.moving {
+            return;
+        }
+        let spp = self.settings.spp.max(1);
+        for (x, &key) in xs.zip(keys) {
+            let mut rng = Rng::from_keys(key, stream.key);
             if lens {
-                out.lens.push(u);
+                out.lens.push(rng.next_2d());
             }
             if self.moving {
-                out.times.push(sobol.next_f32());
+                let count = if self.settings.time_limit.is_some() { 1 } else { spp };
+                out.times
+                    .push(shutter_time(x, y, self.settings.seed, s, count, &mut rng));
             }
-            out.sobols.push(sobol);
-            return;
         }
-        if !self.draws {
-            out.films
-                .push(pixel + filter_offset(Vec2::splat(0.5), settings.filter_width));
-            return;
-        }
-        let mut rng = Rng::from_keys(key, stream.key);
-        let u = stream.stratum.sample(&mut rng);
-        out.films.push(pixel + filter_offset(u, settings.filter_width));
-        if lens {
-            out.lens.push(rng.next_2d());
+    }
+
+    /// [`Pass::camera_samples`] of one pixel for the path tracer: the filter, the lens,
+    /// the shutter time (moving scenes) and the path take successive Sobol dimensions.
+    #[inline]
+    fn path_camera_sample(&self, x: u32, y: u32, s: u32, key: u32, out: &mut CameraSamples) {
+        let pixel = Vec2::new(x as f32, y as f32);
+        let mut sobol = Sobol::from_key(key, s);
+        out.films
+            .push(pixel + filter_offset(sobol.next_2d(), self.settings.filter_width));
+        let u = sobol.next_2d();
+        if self.camera.lens_radius > 0.0 {
+            out.lens.push(u);
         }
         if self.moving {
-            let count = if settings.time_limit.is_some() { 1 } else { spp };
-            out.times.push(shutter_time(x, y, settings.seed, s, count, &mut rng));
+            out.times.push(sobol.next_f32());
         }
+        out.sobols.push(sobol);
     }
 
     /// The camera rays of the samples in `batch`.
@@ -329,7 +357,9 @@ impl Pass<'_> {
 
 /// What the random streams of sample `s` share across pixels (Whitted and normals).
 struct SampleStream {
+    /// The sample's part of its [`Rng`] streams (lens and time) and of its jitter.
     key: u64,
+    jitter: JitterKeys,
     stratum: PixelStratum,
 }
 
@@ -338,10 +368,11 @@ impl SampleStream {
         let spp = settings.spp.max(1);
         SampleStream {
             key: Rng::sample_key(s, settings.seed),
+            jitter: JitterKeys::new(s, settings.seed),
             // Strata need the final count; a time-limited render may stop early, so it
             // jitters over the whole pixel.
             stratum: if settings.time_limit.is_some() && spp > 1 {
-                PixelStratum::Uniform
+                PixelStratum::UNIFORM
             } else {
                 PixelStratum::new(s, spp)
             },

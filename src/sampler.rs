@@ -78,44 +78,73 @@ pub fn pixel_offset(index: u32, count: u32, rng: &mut Rng) -> Vec2 {
 }
 
 /// The stratum of [`pixel_offset`] for sample `index` out of `count`, which is the same in
-/// every pixel: found once per sample index, then jittered per pixel.
-#[derive(Clone, Copy, Debug)]
-pub enum PixelStratum {
-    Centre,
-    /// Cell `corner` (in cells) of a grid of cells of side `size` (`1/k`; exact for the
-    /// powers of two `k` of 4, 16, 64... samples).
-    Cell {
-        corner: Vec2,
-        size: f32,
-    },
-    Uniform,
+/// every pixel: found once per sample index, then jittered per pixel. A point `u` of the
+/// unit square goes to `origin + u·size`, so the centre, a cell of the grid and the whole
+/// pixel are one formula without a branch (loops over pixels vectorise).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PixelStratum {
+    origin: Vec2,
+    size: f32,
 }
 
 impl PixelStratum {
+    /// The whole pixel.
+    pub const UNIFORM: PixelStratum = PixelStratum {
+        origin: Vec2::ZERO,
+        size: 1.0,
+    };
+
     pub fn new(index: u32, count: u32) -> Self {
         if count <= 1 {
-            return PixelStratum::Centre;
+            return PixelStratum {
+                origin: Vec2::splat(0.5),
+                size: 0.0,
+            };
         }
         let k = (count as f32).sqrt() as u32;
         if index < k * k {
+            // Exact for the powers of two `k` of 4, 16, 64... samples.
+            let size = 1.0 / k as f32;
             let (sx, sy) = (index % k, index / k);
-            PixelStratum::Cell {
-                corner: Vec2::new(sx as f32, sy as f32),
-                size: 1.0 / k as f32,
+            PixelStratum {
+                origin: Vec2::new(sx as f32, sy as f32) * size,
+                size,
             }
         } else {
-            PixelStratum::Uniform
+            PixelStratum::UNIFORM
         }
+    }
+
+    /// The point of the stratum at `u` in the unit square.
+    #[inline(always)]
+    pub fn place(self, u: Vec2) -> Vec2 {
+        self.origin + u * self.size
     }
 
     #[inline]
     pub fn sample(self, rng: &mut Rng) -> Vec2 {
-        match self {
-            PixelStratum::Centre => Vec2::splat(0.5),
-            PixelStratum::Cell { corner, size } => (corner + rng.next_2d()) * size,
-            PixelStratum::Uniform => rng.next_2d(),
-        }
+        self.place(rng.next_2d())
     }
+}
+
+/// Keys of sample `s` for [`jitter`]: found once per sample index and seed.
+#[derive(Clone, Copy, Debug)]
+pub struct JitterKeys([u32; 2]);
+
+impl JitterKeys {
+    pub fn new(sample: u32, seed: u64) -> Self {
+        let k = mix64(sample as u64 ^ seed.rotate_left(29) ^ 0x6a09_e667_f3bc_c908);
+        JitterKeys([k as u32, (k >> 32) as u32])
+    }
+}
+
+/// A uniform point of the unit square for the pixel with key `pixel` ([`Rng::pixel_key`],
+/// truncated) and the sample of `keys`. Stateless: each coordinate is one 32-bit hash, so
+/// a loop over a row of pixels runs in vector lanes. A PCG stream per sample is a chain of
+/// 64-bit multiplies that no vector unit here has, and took a tenth of a Whitted render.
+#[inline(always)]
+pub fn jitter(pixel: u32, keys: JitterKeys) -> Vec2 {
+    Vec2::new(to_unit(hash32(pixel ^ keys.0[0])), to_unit(hash32(pixel ^ keys.0[1])))
 }
 
 /// Shutter time of sample `index` out of `count` of pixel `(x, y)` (Whitted and normals;
@@ -466,5 +495,32 @@ mod tests {
             seen[cell] = true;
         }
         assert!(seen.iter().all(|&s| s));
+    }
+
+    /// The stateless jitter is uniform over the square, its coordinates are uncorrelated,
+    /// and it differs between pixels and between samples.
+    #[test]
+    fn jitter_is_uniform_and_independent() {
+        let n = 200_000u32;
+        let keys = JitterKeys::new(3, 11);
+        let pts: Vec<Vec2> = (0..n)
+            .map(|i| jitter(Rng::pixel_key(i % 640, i / 640, 11) as u32, keys))
+            .collect();
+        let mean = pts.iter().fold(Vec2::ZERO, |a, &p| a + p) / n as f32;
+        assert!((mean - Vec2::splat(0.5)).abs().max_element() < 0.005, "{mean}");
+        let cov = pts.iter().map(|p| (p.x - 0.5) * (p.y - 0.5)).sum::<f32>() / n as f32;
+        assert!(cov.abs() < 0.002, "covariance {cov}");
+        // a 16x16 histogram of the points is flat within a few standard deviations
+        let mut bins = [0u32; 256];
+        for p in &pts {
+            bins[(p.y * 16.0) as usize * 16 + (p.x * 16.0) as usize] += 1;
+        }
+        let expect = n as f32 / 256.0;
+        let worst = bins.iter().map(|&b| (b as f32 - expect).abs()).fold(0.0, f32::max);
+        assert!(worst < 5.0 * expect.sqrt(), "worst bin off by {worst}");
+        let other = JitterKeys::new(4, 11);
+        let same = (0..1000).filter(|&i| jitter(i, keys) == jitter(i, other)).count();
+        assert_eq!(same, 0);
+        assert_ne!(jitter(1, keys), jitter(2, keys));
     }
 }
