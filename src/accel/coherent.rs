@@ -20,6 +20,9 @@ const MAX_LEAVES: usize = 128;
 /// ray by ray rather than by a many-ray test over the whole set.
 const SPARSE_FRACTION: u64 = 4;
 
+/// [`RayLanes::best`] of a ray that has hit nothing.
+const NO_HIT: u32 = u32::MAX;
+
 /// Fewest rays of one octant of directions that [`Bvh::closest_coherent`] walks together
 /// when it splits a set of rays that go every way.
 const OCTANT_MIN: usize = 8;
@@ -123,6 +126,9 @@ pub struct RayLanes {
     inv: [Vec<f32>; 3],
     t_max: Vec<f32>,
     crosses: Vec<bool>,
+    /// The primitive each ray hits so far ([`NO_HIT`] for none); its distance is then the
+    /// ray's `t_max`.
+    best: Vec<u32>,
     /// Hit distances of the last many-ray primitive test.
     t: Vec<f32>,
     /// The leaves the rays share, nearest first.
@@ -171,6 +177,8 @@ impl RayLanes {
         }
         self.crosses.clear();
         self.crosses.resize(n, false);
+        self.best.clear();
+        self.best.resize(n, NO_HIT);
         self.t.clear();
         self.t.resize(n, f32::INFINITY);
     }
@@ -188,8 +196,8 @@ impl RayLanes {
     }
 
     /// Marks in `crosses` the rays that cross the box within `(0, t_max)`: the slab test
-    /// of [`Bvh::closest`], ray by ray.
-    fn cross(&mut self, leaf: &SharedLeaf) {
+    /// of [`Bvh::closest`], ray by ray. Returns how many do.
+    fn cross(&mut self, leaf: &SharedLeaf) -> usize {
         // `if` rather than `f32::min`: no NaN handling, so this compiles to packed min/max.
         let min = |a: f32, b: f32| if a < b { a } else { b };
         let max = |a: f32, b: f32| if a > b { a } else { b };
@@ -198,14 +206,18 @@ impl RayLanes {
         let n = self.t_max.len();
         let (ox, oy, oz, ix, iy, iz) = (&ox[..n], &oy[..n], &oz[..n], &ix[..n], &iy[..n], &iz[..n]);
         let (lo, hi) = (leaf.lo, leaf.hi);
+        let crosses = &mut self.crosses[..n];
+        let t_max = &self.t_max[..n];
         for i in 0..n {
             let (x0, x1) = ((lo[0] - ox[i]) * ix[i], (hi[0] - ox[i]) * ix[i]);
             let (y0, y1) = ((lo[1] - oy[i]) * iy[i], (hi[1] - oy[i]) * iy[i]);
             let (z0, z1) = ((lo[2] - oz[i]) * iz[i], (hi[2] - oz[i]) * iz[i]);
             let near = max(max(min(x0, x1), min(y0, y1)), max(min(z0, z1), 0.0));
-            let far = min(min(max(x0, x1), max(y0, y1)), min(max(z0, z1), self.t_max[i]));
-            self.crosses[i] = near <= far;
+            let far = min(min(max(x0, x1), max(y0, y1)), min(max(z0, z1), t_max[i]));
+            crosses[i] = near <= far;
         }
+        // Counted in a loop of its own: inside the one above it kept that from vectorising.
+        crosses.iter().map(|&c| c as u32).sum::<u32>() as usize
     }
 }
 
@@ -377,34 +389,35 @@ impl Bvh {
             return false;
         }
         let count = lanes.leaves.len();
-        out.resize(rays.len(), None);
+        let n = rays.len();
         let mut counted = 0u64;
         let found = |t: f32| if ANY { f32::NEG_INFINITY } else { t };
         // Nearest leaves first, so that the farther ones are mostly cut off by `t_max`.
         for k in 0..count {
             let leaf = lanes.leaves[k];
-            lanes.cross(&leaf);
-            let crossing = lanes.crosses.iter().filter(|&&c| c).count() as u64;
+            let crossing = lanes.cross(&leaf) as u64;
             if crossing == 0 {
                 continue;
             }
             // A many-ray test costs every ray of the set; when few cross the leaf (small
             // triangles of a dense mesh), testing those one by one is cheaper.
-            let dense = crossing * SPARSE_FRACTION >= rays.len() as u64;
+            let dense = crossing * SPARSE_FRACTION >= n as u64;
             for prim in leaf_range(leaf.child) {
                 counted += crossing;
                 let mut t = std::mem::take(&mut lanes.t);
                 if dense && tests.all(prim, &lanes.arrays(), &mut t) {
-                    for (i, &t) in t.iter().enumerate() {
-                        if t < lanes.t_max[i] {
-                            lanes.t_max[i] = found(t);
-                            out[i] = Some((t, prim));
-                        }
+                    // Without branches, so that it runs in vector lanes: which ray hits
+                    // is as good as random to the branch predictor.
+                    let (t_max, best) = (&mut lanes.t_max[..n], &mut lanes.best[..n]);
+                    for (i, &t) in t[..n].iter().enumerate() {
+                        let hit = t < t_max[i];
+                        t_max[i] = if hit { found(t) } else { t_max[i] };
+                        best[i] = if hit { prim } else { best[i] };
                     }
                 } else {
-                    for (i, best) in out.iter_mut().enumerate() {
+                    for i in 0..n {
                         // A ray stopped by an earlier primitive of this leaf is done.
-                        if !lanes.crosses[i] || (ANY && best.is_some()) {
+                        if !lanes.crosses[i] || (ANY && lanes.best[i] != NO_HIT) {
                             continue;
                         }
                         let t_max = lanes.t_max[i];
@@ -415,13 +428,16 @@ impl Bvh {
                         };
                         if let Some(t) = hit {
                             lanes.t_max[i] = found(t);
-                            *best = Some((t, prim));
+                            lanes.best[i] = prim;
                         }
                     }
                 }
                 lanes.t = t;
             }
         }
+        // A closest hit's distance is the ray's `t_max` now; an any-hit query needs none.
+        let hits = lanes.best[..n].iter().zip(&lanes.t_max[..n]);
+        out.extend(hits.map(|(&prim, &t)| (prim != NO_HIT).then_some((if ANY { 0.0 } else { t }, prim))));
         stats.node_visits += (count * rays.len()) as u64;
         stats.intersection_tests += counted;
         true
