@@ -329,9 +329,10 @@ impl Pass<'_> {
         let mut sobol = Sobol::from_key(key, s);
         out.films
             .push(pixel + filter_offset(sobol.next_2d(), self.settings.filter_width));
-        let u = sobol.next_2d();
         if self.camera.lens_radius > 0.0 {
-            out.lens.push(u);
+            out.lens.push(sobol.next_2d());
+        } else {
+            sobol.skip_2d();
         }
         if self.moving {
             out.times.push(sobol.next_f32());

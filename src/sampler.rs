@@ -204,6 +204,25 @@ fn permute(mut i: u32, n: u32, key: u32) -> u32 {
 pub trait PathRandom {
     fn next_f32(&mut self) -> f32;
     fn next_2d(&mut self) -> Vec2;
+
+    /// The numbers of one scattering vertex, drawn together.
+    #[inline]
+    fn vertex(&mut self) -> VertexRandom {
+        VertexRandom {
+            pick_lobe: self.next_2d(),
+            light: self.next_2d(),
+            bsdf: self.next_2d(),
+        }
+    }
+}
+
+/// What a path vertex draws: the light to sample and the BSDF lobe (two numbers of one
+/// pair, each stratified on its own), a point on that light, and a direction of that lobe.
+#[derive(Clone, Copy, Debug)]
+pub struct VertexRandom {
+    pub pick_lobe: Vec2,
+    pub light: Vec2,
+    pub bsdf: Vec2,
 }
 
 impl PathRandom for Rng {
@@ -258,14 +277,28 @@ impl Sobol {
     /// Three bit reversals instead of seven, same values.
     #[inline]
     fn pair(&mut self) -> (u32, u32) {
-        let s = hash32(self.seed ^ dimension_hash(self.dim));
+        let p = pair_at(self.seed, self.index_reversed, self.dim);
         self.dim += 1;
-        let i_reversed = laine_karras(self.index_reversed, s);
-        let i = i_reversed.reverse_bits();
-        let x = laine_karras(i, hash32(s ^ 0x68bc_21eb)).reverse_bits();
-        let y = laine_karras(sobol_second_reversed(i), hash32(s ^ 0x02e5_be93)).reverse_bits();
-        (x, y)
+        p
     }
+
+    /// Moves past the next pair without computing it (a thin lens's pair when there is
+    /// none, so that the later pairs keep their dimensions).
+    #[inline]
+    pub fn skip_2d(&mut self) {
+        self.dim += 1;
+    }
+}
+
+/// [`Sobol::pair`] of dimension pair `dim` for pixel seed `seed` and reversed index.
+#[inline(always)]
+fn pair_at(seed: u32, index_reversed: u32, dim: u32) -> (u32, u32) {
+    let s = hash32(seed ^ dimension_hash(dim));
+    let i_reversed = laine_karras(index_reversed, s);
+    let i = i_reversed.reverse_bits();
+    let x = laine_karras(i, hash32(s ^ 0x68bc_21eb)).reverse_bits();
+    let y = laine_karras(sobol_second_reversed(i), hash32(s ^ 0x02e5_be93)).reverse_bits();
+    (x, y)
 }
 
 impl PathRandom for Sobol {
@@ -277,6 +310,23 @@ impl PathRandom for Sobol {
     fn next_2d(&mut self) -> Vec2 {
         let (x, y) = self.pair();
         Vec2::new(to_unit(x), to_unit(y))
+    }
+
+    /// The three pairs in one straight run: each is a chain of a dozen dependent
+    /// multiplies, and apart, at the places that use them, every chain stalled the vertex
+    /// (a fifth of a path-traced render). Together their latencies overlap.
+    #[inline]
+    fn vertex(&mut self) -> VertexRandom {
+        let [a, b, c] = std::array::from_fn(|k| {
+            let (x, y) = pair_at(self.seed, self.index_reversed, self.dim + k as u32);
+            Vec2::new(to_unit(x), to_unit(y))
+        });
+        self.dim += 3;
+        VertexRandom {
+            pick_lobe: a,
+            light: b,
+            bsdf: c,
+        }
     }
 }
 

@@ -9,7 +9,7 @@ use crate::bsdf::{BounceKind, Bsdf};
 use crate::emissive::EmissiveSurfaces;
 use crate::light::LightSample;
 use crate::lobe::{shade, shade_into, Shading, ShadingContext};
-use crate::math::{Frame, Ray, Vec3};
+use crate::math::{Frame, Ray, Vec2, Vec3};
 use crate::sampler::PathRandom;
 use crate::sampling::power_heuristic;
 use crate::scene::Scene;
@@ -359,11 +359,12 @@ impl PathTracer {
             p: si.p,
             n: (!bsdf.transmits()).then_some(n),
         };
+        let u = rng.vertex();
         if !bsdf.all_delta() {
-            self.direct(scene, &si, here, ng, &frame, wo_l, bsdf, rng, st, shadows, stats);
+            let light = (u.pick_lobe.x, u.light);
+            self.direct(scene, &si, here, ng, &frame, wo_l, bsdf, light, st, shadows, stats);
         }
-        let u_lobe = rng.next_f32();
-        let Some(s) = bsdf.sample(wo_l, u_lobe, rng.next_2d()) else {
+        let Some(s) = bsdf.sample(wo_l, u.pick_lobe.y, u.bsdf) else {
             return false;
         };
         let wi = frame.to_world(s.wi);
@@ -433,7 +434,7 @@ impl PathTracer {
 
     /// Next-event estimation at a vertex: the lights and the world, MIS-weighted.
     #[allow(clippy::too_many_arguments)]
-    fn direct<R: PathRandom>(
+    fn direct(
         &self,
         scene: &Scene,
         si: &SurfaceInteraction,
@@ -442,15 +443,14 @@ impl PathTracer {
         frame: &Frame,
         wo_l: Vec3,
         bsdf: &Bsdf,
-        rng: &mut R,
+        (u_pick, u): (f32, Vec2),
         st: &mut PathState,
         shadows: &mut ShadowQueue,
         stats: &mut RayStats,
     ) {
         let arrival = st.depth as i32;
         // One light and the probability of having chosen it (none when no light can reach
-        // this point).
-        let u_pick = rng.next_f32();
+        // this point), by `u_pick`; `u` places the sample on it.
         let chosen = if self.local {
             self.pick_local(scene, here, u_pick)
         } else if self.select.is_empty() {
@@ -458,7 +458,6 @@ impl PathTracer {
         } else {
             Some(self.pick(u_pick))
         };
-        let u = rng.next_2d();
         if let Some((i, p)) = chosen {
             let (ls, casts) = match scene.lights.get(i) {
                 Some(light) => (light.emitter.sample(si.p, u), light.cast_shadows),
