@@ -200,27 +200,37 @@ impl Material {
     /// Like Blender's Bump node: the height's surface gradient (from central differences one
     /// texel apart, converted to world space through ∂p/∂u and ∂p/∂v) tilts the normal,
     /// `N' = normalize(N − distance·∇h)`, and `strength` blends between `N` and `N'`.
+    #[inline]
     pub fn shading_normal(&self, si: &SurfaceInteraction, images: &[ImageTexture]) -> Vec3 {
-        let Some(b) = self.bump else { return si.ns };
-        let img = &images[b.image as usize];
-        let h = |uv: Vec2| luminance(img.sample(uv, Extension::Repeat));
-        let (du, dv) = (1.0 / img.width as f32, 1.0 / img.height as f32);
-        let dh_du = (h(si.uv + Vec2::new(du, 0.0)) - h(si.uv - Vec2::new(du, 0.0))) / (2.0 * du);
-        let dh_dv = (h(si.uv + Vec2::new(0.0, dv)) - h(si.uv - Vec2::new(0.0, dv))) / (2.0 * dv);
-        let n = si.ns;
-        // Surface gradient of h: solve for ∇h in the tangent plane from the chain rule
-        // dh/du = ∇h·∂p/∂u, dh/dv = ∇h·∂p/∂v.
-        let (pu, pv) = (si.dpdu - n * n.dot(si.dpdu), si.dpdv - n * n.dot(si.dpdv));
-        let (a, bb, c) = (pu.dot(pu), pu.dot(pv), pv.dot(pv));
-        let det = a * c - bb * bb;
-        if det.abs() < 1e-20 {
-            return n;
+        match &self.bump {
+            None => si.ns,
+            Some(b) => bumped_normal(si, images, b),
         }
-        let (gu, gv) = ((dh_du * c - dh_dv * bb) / det, (dh_dv * a - dh_du * bb) / det);
-        let grad = pu * gu + pv * gv;
-        let bumped = (n - b.distance * grad).normalize_or(n);
-        n.lerp(bumped, b.strength.clamp(0.0, 1.0)).normalize_or(n)
     }
+}
+
+/// [`Material::shading_normal`] with a bump map (out of line: the inlined check is all
+/// that materials without one pay).
+#[inline(never)]
+fn bumped_normal(si: &SurfaceInteraction, images: &[ImageTexture], b: &Bump) -> Vec3 {
+    let img = &images[b.image as usize];
+    let h = |uv: Vec2| luminance(img.sample(uv, Extension::Repeat));
+    let (du, dv) = (1.0 / img.width as f32, 1.0 / img.height as f32);
+    let dh_du = (h(si.uv + Vec2::new(du, 0.0)) - h(si.uv - Vec2::new(du, 0.0))) / (2.0 * du);
+    let dh_dv = (h(si.uv + Vec2::new(0.0, dv)) - h(si.uv - Vec2::new(0.0, dv))) / (2.0 * dv);
+    let n = si.ns;
+    // Surface gradient of h: solve for ∇h in the tangent plane from the chain rule
+    // dh/du = ∇h·∂p/∂u, dh/dv = ∇h·∂p/∂v.
+    let (pu, pv) = (si.dpdu - n * n.dot(si.dpdu), si.dpdv - n * n.dot(si.dpdv));
+    let (a, bb, c) = (pu.dot(pu), pu.dot(pv), pv.dot(pv));
+    let det = a * c - bb * bb;
+    if det.abs() < 1e-20 {
+        return n;
+    }
+    let (gu, gv) = ((dh_du * c - dh_dv * bb) / det, (dh_dv * a - dh_du * bb) / det);
+    let grad = pu * gu + pv * gv;
+    let bumped = (n - b.distance * grad).normalize_or(n);
+    n.lerp(bumped, b.strength.clamp(0.0, 1.0)).normalize_or(n)
 }
 
 /// Diffuse and specular weights of the Whitted BRDF. With lobes: the summed weights of
