@@ -37,11 +37,18 @@ impl std::str::FromStr for Extension {
 
 /// An 8-bit image kept as its stored codes (a quarter of the memory of floats, which
 /// matters for the cache), rows from the bottom; lookups scale them to [0, 1].
+///
+/// The texels are stored in blocks of 4×4 (see [`Block`]), so that the four texels of a
+/// bilinear lookup are usually in one cache line, and lookups of neighbouring pixels that
+/// step over a heavily minified texture land in few lines; row by row, every lookup
+/// touched two lines a row apart, and large textures missed the cache on most lookups.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ImageTexture {
     pub width: u32,
     pub height: u32,
-    texels: Vec<[u8; 3]>,
+    /// Blocks row by row, `blocks_per_row` of them to a row of blocks.
+    blocks: Vec<Block>,
+    blocks_per_row: usize,
     /// Decode with the sRGB EOTF after interpolation (Blender's `sRGB` colour space);
     /// `false` is `Non-Color`.
     pub srgb: bool,
@@ -55,19 +62,33 @@ impl ImageTexture {
 
     pub fn from_rgb8(img: &image::RgbImage, srgb: bool) -> Self {
         let (width, height) = img.dimensions();
-        let mut texels = Vec::with_capacity((width * height) as usize);
-        for row in (0..height).rev() {
+        let blocks_per_row = (width as usize).div_ceil(BLOCK);
+        let rows = (height as usize).div_ceil(BLOCK);
+        let mut blocks = vec![Block::default(); blocks_per_row * rows];
+        for y in 0..height {
+            // Row 0 of the texture is the bottom of the picture.
+            let j = (height - 1 - y) as usize;
             for x in 0..width {
-                let p = img.get_pixel(x, row).0;
-                texels.push([p[0], p[1], p[2]]);
+                let p = img.get_pixel(x, y).0;
+                let (block, k) = block_index(x as usize, j, blocks_per_row);
+                blocks[block].0[k] = [p[0], p[1], p[2], 0];
             }
         }
         ImageTexture {
             width,
             height,
-            texels,
+            blocks,
+            blocks_per_row,
             srgb,
         }
+    }
+
+    /// Texel `(i, j)` (column, row from the bottom), both inside the image.
+    #[inline(always)]
+    fn texel(&self, i: usize, j: usize) -> Vec3 {
+        let (block, k) = block_index(i, j, self.blocks_per_row);
+        let [r, g, b, _] = self.blocks[block].0[k];
+        Vec3::new(r as f32, g as f32, b as f32)
     }
 
     /// Bilinearly filtered colour (linear RGB) at `uv`.
@@ -82,7 +103,7 @@ impl ImageTexture {
         let (fx, fy) = (x - x0, y - y0);
         let (x0, x1) = wrap_pair(x0 as i64, w, ext);
         let (y0, y1) = wrap_pair(y0 as i64, h, ext);
-        let texel = |i: i64, j: i64| Vec3::from(self.texels[(j * w + i) as usize].map(f32::from));
+        let texel = |i: i64, j: i64| self.texel(i as usize, j as usize);
         let top = texel(x0, y1).lerp(texel(x1, y1), fx);
         let bottom = texel(x0, y0).lerp(texel(x1, y0), fx);
         let v = bottom.lerp(top, fy) * (1.0 / 255.0);
@@ -92,6 +113,22 @@ impl ImageTexture {
             v
         }
     }
+}
+
+/// Side of a block of texels.
+const BLOCK: usize = 4;
+
+/// 4×4 texels, row by row within the block, as RGB plus a pad byte: 64 bytes, one cache
+/// line.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(align(64))]
+struct Block([[u8; 4]; BLOCK * BLOCK]);
+
+/// The block of texel `(i, j)` and its place in the block.
+#[inline(always)]
+fn block_index(i: usize, j: usize, blocks_per_row: usize) -> (usize, usize) {
+    let block = (j / BLOCK) * blocks_per_row + i / BLOCK;
+    (block, (j % BLOCK) * BLOCK + i % BLOCK)
 }
 
 /// The texels `i` and `i + 1` of a row or column of `n` under `ext`; without a division
@@ -201,6 +238,28 @@ mod tests {
             Vec3::new(0.0, 0.0, 1.0)
         );
         assert_eq!(t.sample(Vec2::new(1.5, 0.25), Extension::Clip), Vec3::ZERO);
+    }
+
+    /// Every texel centre of an image whose sides are not multiples of the block side
+    /// gives that pixel back (rows counted from the bottom), across blocks and at the
+    /// padded edges.
+    #[test]
+    fn texel_centres_give_the_pixels_back_across_blocks() {
+        let (w, h) = (7u32, 5u32);
+        let code = |x: u32, y: u32| [(x * 30) as u8, (y * 50) as u8, (x * 7 + y * 11) as u8];
+        let img = image::RgbImage::from_fn(w, h, |x, y| image::Rgb(code(x, y)));
+        let t = ImageTexture::from_rgb8(&img, false);
+        for y in 0..h {
+            for x in 0..w {
+                let uv = Vec2::new((x as f32 + 0.5) / w as f32, 1.0 - (y as f32 + 0.5) / h as f32);
+                let expect = Vec3::from(code(x, y).map(|c| c as f32 / 255.0));
+                let got = t.sample(uv, Extension::Extend);
+                assert!(
+                    (got - expect).abs().max_element() < 1e-6,
+                    "({x}, {y}): {got} vs {expect}"
+                );
+            }
+        }
     }
 
     #[test]
