@@ -373,20 +373,7 @@ impl Accel {
             let plain = !uses_uv.get(o.material as usize).unwrap_or(&true);
             if let (Some(affine), true) = (&self.affine_normals[i as usize], plain) {
                 let p = ray.at(hit.t);
-                let ng = affine.at(p).normalize();
-                *out = SurfaceInteraction {
-                    t: hit.t,
-                    p,
-                    ng,
-                    ns: ng,
-                    uv: Vec2::ZERO,
-                    dpdu: Vec3::ZERO,
-                    dpdv: Vec3::ZERO,
-                    front_face: ray.dir.dot(ng) < 0.0,
-                    material: o.material,
-                    owner: Owner::Object(i),
-                    time: ray.time,
-                };
+                write_plain(out, ray, hit.t, p, affine.at(p).normalize(), (o.material, i));
                 return;
             }
         }
@@ -412,19 +399,7 @@ impl Accel {
                 let xf = o.transform_at(ray.time);
                 let p_obj = xf.point_to_object(ray.origin) + xf.vector_to_object(ray.dir) * hit.t;
                 let ng = xf.normal_to_world(o.shape.normal(p_obj));
-                *out = SurfaceInteraction {
-                    t: hit.t,
-                    p: ray.at(hit.t),
-                    ng,
-                    ns: ng,
-                    uv: Vec2::ZERO,
-                    dpdu: Vec3::ZERO,
-                    dpdv: Vec3::ZERO,
-                    front_face: ray.dir.dot(ng) < 0.0,
-                    material: o.material,
-                    owner: Owner::Object(i),
-                    time: ray.time,
-                };
+                write_plain(out, ray, hit.t, ray.at(hit.t), ng, (o.material, i));
             }
             Primitive::Object(i) => {
                 let o = &objects[i as usize];
@@ -536,6 +511,25 @@ fn triangle_surface(
         owner: Owner::Mesh { mesh, triangle },
         time: ray.time,
     }
+}
+
+/// Writes the record of a hit at `t`, point `p`, on object `object.1` with material
+/// `object.0` and unit normal `ng`, without UV and tangents (see [`Accel::surface_for`]).
+#[inline(always)]
+fn write_plain(out: &mut SurfaceInteraction, ray: &Ray, t: f32, p: Vec3, ng: Vec3, object: (u32, u32)) {
+    *out = SurfaceInteraction {
+        t,
+        p,
+        ng,
+        ns: ng,
+        uv: Vec2::ZERO,
+        dpdu: Vec3::ZERO,
+        dpdv: Vec3::ZERO,
+        front_face: ray.dir.dot(ng) < 0.0,
+        material: object.0,
+        owner: Owner::Object(object.1),
+        time: ray.time,
+    };
 }
 
 /// A 4-wide node visit measured against the scene's average primitive test: a triangle
