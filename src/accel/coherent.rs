@@ -179,7 +179,7 @@ impl RayLanes {
         self.crosses.resize(n, false);
         self.best.clear();
         self.best.resize(n, NO_HIT);
-        self.t.clear();
+        // Every many-ray test writes all of `t` before it is read.
         self.t.resize(n, f32::INFINITY);
     }
 

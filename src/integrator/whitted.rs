@@ -168,13 +168,9 @@ impl Whitted {
         stats: &mut RayStats,
     ) {
         work.next.clear();
-        for (i, ray) in rays.iter().enumerate() {
-            let segment = Segment {
-                pixel: i as u32,
-                weight: 1.0,
-            };
-            work.next.push(segment, *ray);
-        }
+        work.next.rays.extend_from_slice(rays);
+        let first = (0..rays.len() as u32).map(|pixel| Segment { pixel, weight: 1.0 });
+        work.next.segments.extend(first);
         work.hits.clear();
         work.hits.extend_from_slice(hits);
         work.shadows.resize_with(scene.lights.len(), ShadowQueue::default);
