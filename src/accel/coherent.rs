@@ -175,7 +175,7 @@ impl RayLanes {
                 *v = 1.0 / d;
             }
         }
-        self.crosses.clear();
+        // `cross` writes all of `crosses` before anything reads it.
         self.crosses.resize(n, false);
         self.best.clear();
         self.best.resize(n, NO_HIT);
