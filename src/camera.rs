@@ -128,10 +128,10 @@ impl Camera {
             let len: [f32; N] =
                 std::array::from_fn(|i| (v[0][i] * v[0][i] + v[1][i] * v[1][i] + v[2][i] * v[2][i]).sqrt());
             let inv: [f32; N] = std::array::from_fn(|i| 1.0 / len[i]);
-            for i in 0..chunk.len() {
+            out.extend((0..chunk.len()).map(|i| {
                 let d = Vec3::new(v[0][i] * inv[i], v[1][i] * inv[i], v[2][i] * inv[i]);
-                out.push(Ray::segment(pos + d * (self.clip_start * len[i]), d, range * len[i]));
-            }
+                Ray::segment(pos + d * (self.clip_start * len[i]), d, range * len[i])
+            }));
         }
     }
 
