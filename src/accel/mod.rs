@@ -323,12 +323,7 @@ impl Accel {
     /// cheaper than [`Accel::surface`] for analytic shapes.
     pub fn shading_normal(&self, objects: &[Object], meshes: &[Mesh], ray: &Ray, hit: Hit) -> Vec3 {
         match self.prims[hit.prim as usize] {
-            Primitive::Object(i) => {
-                let o = &objects[i as usize];
-                let xf = o.transform_at(ray.time);
-                let p = xf.point_to_object(ray.origin) + xf.vector_to_object(ray.dir) * hit.t;
-                xf.normal_to_world(o.shape.normal(p))
-            }
+            Primitive::Object(i) => objects[i as usize].world_normal(ray, hit.t),
             // A flat triangle's normal needs neither the hit's barycentrics nor the mesh.
             Primitive::Triangle { e1, e2, mesh, .. } if meshes[mesh as usize].normals.is_empty() => {
                 let n = e1.cross(e2).normalize();
@@ -370,8 +365,7 @@ impl Accel {
     ) {
         if let Primitive::Object(i) = self.prims[hit.prim as usize] {
             let o = &objects[i as usize];
-            let plain = !uses_uv.get(o.material as usize).unwrap_or(&true);
-            if let (Some(affine), true) = (&self.affine_normals[i as usize], plain) {
+            if let (Some(affine), false) = (&self.affine_normals[i as usize], wants_uv(uses_uv, o.material)) {
                 let p = ray.at(hit.t);
                 write_plain(out, ray, hit.t, p, affine.at(p).normalize(), (o.material, i));
                 return;
@@ -394,12 +388,16 @@ impl Accel {
         // Each arm stores its record into `out` itself: a record chosen by the `match` was
         // built on the stack and copied, stalling as above.
         match self.prims[hit.prim as usize] {
-            Primitive::Object(i) if !uses_uv.get(objects[i as usize].material as usize).unwrap_or(&true) => {
+            Primitive::Object(i) if !wants_uv(uses_uv, objects[i as usize].material) => {
                 let o = &objects[i as usize];
-                let xf = o.transform_at(ray.time);
-                let p_obj = xf.point_to_object(ray.origin) + xf.vector_to_object(ray.dir) * hit.t;
-                let ng = xf.normal_to_world(o.shape.normal(p_obj));
-                write_plain(out, ray, hit.t, ray.at(hit.t), ng, (o.material, i));
+                write_plain(
+                    out,
+                    ray,
+                    hit.t,
+                    ray.at(hit.t),
+                    o.world_normal(ray, hit.t),
+                    (o.material, i),
+                );
             }
             Primitive::Object(i) => {
                 let o = &objects[i as usize];
@@ -511,6 +509,13 @@ fn triangle_surface(
         owner: Owner::Mesh { mesh, triangle },
         time: ray.time,
     }
+}
+
+/// Whether records on material `material` need UVs and tangents (see
+/// [`Accel::surface_for`]): materials beyond `uses_uv` get them.
+#[inline(always)]
+fn wants_uv(uses_uv: &[bool], material: u32) -> bool {
+    *uses_uv.get(material as usize).unwrap_or(&true)
 }
 
 /// Writes the record of a hit at `t`, point `p`, on object `object.1` with material

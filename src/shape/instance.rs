@@ -55,6 +55,15 @@ impl Object {
         self.shape.intersect(o, d, t_max)
     }
 
+    /// The unit world normal at distance `t` along `ray`, through object space (at the
+    /// ray's time when moving).
+    #[inline(always)]
+    pub fn world_normal(&self, ray: &Ray, t: f32) -> Vec3 {
+        let xf = self.transform_at(ray.time);
+        let p = xf.point_to_object(ray.origin) + xf.vector_to_object(ray.dir) * t;
+        xf.normal_to_world(self.shape.normal(p))
+    }
+
     /// The object's world normal as an affine function of the world point, where it is one.
     ///
     /// With world-to-object `p_o = A·p + b`, normals go to world by `Aᵀ` (the inverse
