@@ -20,6 +20,9 @@ use std::time::{Duration, Instant};
 /// Tile side in pixels; a band is this many rows.
 const TILE: u32 = 16;
 
+/// Most samples of a tile traced as one batch.
+const SAMPLES_PER_BATCH: u32 = 4;
+
 /// Settings of one render that do not come from the scene file.
 #[derive(Clone, Copy, Debug)]
 pub struct RenderSettings {
@@ -205,7 +208,6 @@ impl Pass<'_> {
     fn tile(&self, xs: Range<u32>, ys: Range<u32>, rows: &mut [Vec3], batch: &mut Batch, stats: &mut RayStats) {
         let w = self.camera.width as usize;
         batch.sums.clear();
-        batch.sums.resize(xs.len() * ys.len(), Vec3::ZERO);
         batch.keys.clear();
         let seed = self.settings.seed;
         match self.integrator {
@@ -223,15 +225,22 @@ impl Pass<'_> {
             }
             _ => batch.keys.resize(xs.len() * ys.len(), 0),
         }
-        for s in self.samples.clone() {
+        // Several samples of the tile make one batch: their rays have the same bounds as
+        // one sample's, so each coherent query's fixed cost is shared by more rays.
+        let pixels = xs.len() * ys.len();
+        let per_batch = self.samples.len().min(SAMPLES_PER_BATCH as usize);
+        batch.sums.resize(pixels * per_batch, Vec3::ZERO);
+        for first in self.samples.clone().step_by(per_batch) {
             let samples = &mut batch.samples;
             samples.films.clear();
             samples.lens.clear();
             samples.times.clear();
             samples.sobols.clear();
-            let stream = SampleStream::new(self.settings, s);
-            for (y, keys) in ys.clone().zip(batch.keys.chunks_exact(xs.len())) {
-                self.camera_samples(xs.clone(), y, s, keys, &stream, samples);
+            for s in first..(first + per_batch as u32).min(self.samples.end) {
+                let stream = SampleStream::new(self.settings, s);
+                for (y, keys) in ys.clone().zip(batch.keys.chunks_exact(xs.len())) {
+                    self.camera_samples(xs.clone(), y, s, keys, &stream, samples);
+                }
             }
             self.camera_rays(batch);
             let Batch {
@@ -256,9 +265,16 @@ impl Pass<'_> {
                 }
             }
         }
+        // Each sample of a batch added to its own copy of the tile's sums.
+        let (tile_sums, rest) = batch.sums.split_at_mut(pixels);
+        for copy in rest.chunks_exact(pixels) {
+            for (sum, &s) in tile_sums.iter_mut().zip(copy) {
+                *sum += s;
+            }
+        }
         // The film is written once per tile: its lines are far from the cache by now.
         let x0 = xs.start as usize;
-        for (j, sums) in batch.sums.chunks_exact(xs.len()).enumerate() {
+        for (j, sums) in batch.sums[..pixels].chunks_exact(xs.len()).enumerate() {
             let row = &mut rows[j * w + x0..][..xs.len()];
             for (p, &s) in row.iter_mut().zip(sums) {
                 *p += s;
