@@ -62,7 +62,7 @@ pub struct WhittedBatch {
     /// The surface records of the level's hits, in order (the first as many as it has
     /// hits; the rest are left from earlier levels), and its lit points.
     surfaces: Vec<SurfaceInteraction>,
-    lit: Vec<LitLanes>,
+    lit: LitQueue,
     /// The diffuse albedo at each surface record (texture included).
     albedos: Vec<Vec3>,
     /// Shadow rays towards each light.
@@ -93,6 +93,36 @@ struct LitLanes {
     pixel: [u32; LANES],
     surface: [u32; LANES],
     len: usize,
+}
+
+/// The lit points of a level in groups of [`LANES`]. The groups are kept from level to
+/// level and refilled without being cleared: lanes past a group's `len` hold old points,
+/// which the light loop computes and ignores.
+#[derive(Clone, Debug, Default)]
+struct LitQueue {
+    groups: Vec<LitLanes>,
+    used: usize,
+}
+
+impl LitQueue {
+    fn clear(&mut self) {
+        self.used = 0;
+    }
+
+    fn push(&mut self, q: LitPoint) {
+        if self.used == 0 || self.groups[self.used - 1].len == LANES {
+            if self.groups.len() == self.used {
+                self.groups.push(LitLanes::default());
+            }
+            self.groups[self.used].len = 0;
+            self.used += 1;
+        }
+        self.groups[self.used - 1].push(q);
+    }
+
+    fn groups(&self) -> &[LitLanes] {
+        &self.groups[..self.used]
+    }
 }
 
 /// One point of [`LitLanes`].
@@ -191,6 +221,8 @@ impl Whitted {
             // All surface records first: one short loop whose iterations overlap, each
             // record written in place (see `Accel::surface_for`).
             let count = work.hits.iter().filter(|h| h.is_some()).count();
+            stats.rays += work.level.segments.len() as u64;
+            stats.hits += count as u64;
             if work.surfaces.len() < count {
                 work.surfaces.resize(count, SurfaceInteraction::EMPTY);
             }
@@ -213,26 +245,15 @@ impl Whitted {
                 if work.hits[k].is_some() {
                     let si = (&work.surfaces[surface as usize], surface);
                     let albedo = work.albedos[surface as usize];
-                    self.shade(
-                        scene,
-                        ray,
-                        seg,
-                        si,
-                        albedo,
-                        depth,
-                        out,
-                        (&mut work.lit, &mut work.next),
-                        stats,
-                    );
+                    self.shade(scene, ray, seg, si, albedo, depth, out, (&mut work.lit, &mut work.next));
                     surface += 1;
                 } else {
-                    stats.rays += 1;
                     out[seg.pixel as usize] += seg.weight * self.background;
                 }
             }
             for (light, shadows) in scene.lights.iter().zip(&mut work.shadows) {
                 shadows.clear();
-                for lanes in &work.lit {
+                for lanes in work.lit.groups() {
                     self.direct(scene, light, lanes, &work.surfaces, out, shadows, stats);
                 }
                 shadows.resolve(scene, out, &mut work.scratch, stats);
@@ -254,11 +275,8 @@ impl Whitted {
         albedo: Vec3,
         depth: u32,
         out: &mut [Vec3],
-        queues: (&mut Vec<LitLanes>, &mut Level),
-        stats: &mut RayStats,
+        queues: (&mut LitQueue, &mut Level),
     ) {
-        stats.rays += 1;
-        stats.hits += 1;
         let pixel = seg.pixel as usize;
         let ((si, surface), (lit, next)) = (si, queues);
         let m = &scene.materials[si.material as usize];
@@ -312,7 +330,7 @@ impl Whitted {
         frame: (Vec3, Vec3, Vec3),
         pixel: u32,
         weight: f32,
-        lit: &mut Vec<LitLanes>,
+        lit: &mut LitQueue,
     ) -> Vec3 {
         let ((si, index), (n, ng, wo)) = (si, frame);
         let ambient = match self.world_ambient {
@@ -320,10 +338,7 @@ impl Whitted {
             None => m.ambient * self.ambient_light,
         };
         if !scene.lights.is_empty() && weight > 0.0 {
-            if lit.last().is_none_or(|l| l.len == LANES) {
-                lit.push(LitLanes::default());
-            }
-            lit.last_mut().expect("pushed above").push(LitPoint {
+            lit.push(LitPoint {
                 p: si.p,
                 n,
                 ng,
