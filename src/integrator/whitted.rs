@@ -92,6 +92,9 @@ struct LitLanes {
     weight: [f32; LANES],
     pixel: [u32; LANES],
     surface: [u32; LANES],
+    /// What its shadow rays need of the record: [`ray_offset`] of the point, and the time.
+    offset: [f32; LANES],
+    time: [f32; LANES],
     len: usize,
 }
 
@@ -137,6 +140,7 @@ struct LitPoint {
     weight: f32,
     pixel: u32,
     surface: u32,
+    time: f32,
 }
 
 impl LitLanes {
@@ -154,6 +158,8 @@ impl LitLanes {
         self.weight[i] = q.weight;
         self.pixel[i] = q.pixel;
         self.surface[i] = q.surface;
+        self.offset[i] = ray_offset(q.p);
+        self.time[i] = q.time;
         self.len += 1;
     }
 }
@@ -349,6 +355,7 @@ impl Whitted {
                 weight,
                 pixel,
                 surface: index,
+                time: si.time,
             });
         }
         m.emission + ambient
@@ -389,7 +396,6 @@ impl Whitted {
             if !lit[i] {
                 continue;
             }
-            let si = &surfaces[lanes.surface[i] as usize];
             let pixel = lanes.pixel[i];
             let term = Vec3::new(term[0][i], term[1][i], term[2][i]);
             let wi = Vec3::new(inc.wi[0][i], inc.wi[1][i], inc.wi[2][i]);
@@ -397,13 +403,25 @@ impl Whitted {
             if !light.cast_shadows {
                 out[pixel as usize] += term;
             } else if self.any_transparent {
+                let si = &surfaces[lanes.surface[i] as usize];
                 let visibility = self.transmittance(scene, si, wi, distance, stats);
                 if visibility > 0.0 {
                     out[pixel as usize] += term * visibility;
                 }
             } else {
                 stats.rays += 1;
-                shadows.push(self.shadow_ray(si, wi, distance), pixel, term);
+                // `shadow_ray` from the lanes: a lit point sees the light on the side of its
+                // facing geometric normal, the side `offset_ray_origin` moves it to.
+                let s = lanes.offset[i];
+                let origin = Vec3::new(lanes.p[0][i], lanes.p[1][i], lanes.p[2][i])
+                    + Vec3::new(lanes.ng[0][i], lanes.ng[1][i], lanes.ng[2][i]) * s;
+                let ray = Ray {
+                    origin,
+                    dir: wi,
+                    t_max: distance * (1.0 - 1e-4) - s,
+                    time: lanes.time[i],
+                };
+                shadows.push(ray, pixel, term);
             }
         }
     }
