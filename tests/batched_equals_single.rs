@@ -13,7 +13,7 @@ use raytracer::camera::Camera;
 use raytracer::integrator::{Integrator, IntegratorKind, RayStats};
 use raytracer::math::Vec2;
 use raytracer::render::{render, RenderSettings};
-use raytracer::sampler::{PathRandom, Rng, Sobol};
+use raytracer::sampler::{jitter, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
 
 fn check(name: &str, kind: IntegratorKind) {
     let scene = load_scene(name, AccelKind::Bvh(SplitMethod::Sah));
@@ -74,4 +74,57 @@ fn path() {
 #[test]
 fn normals() {
     check("Test2", IntegratorKind::Normals);
+}
+
+/// Several samples of a tile are traced as one batch (here one of four and then one of
+/// two): each pixel is still the mean of its samples, each traced alone. Only the order of
+/// the sum differs, so they agree to rounding.
+#[test]
+fn samples_batched_together_give_each_pixels_mean() {
+    let scene = load_scene("Test1", AccelKind::Bvh(SplitMethod::Sah));
+    let camera = Camera::new(&scene.cameras[0], Some((48, 27)));
+    let settings = RenderSettings {
+        spp: 6,
+        seed: 5,
+        ..Default::default()
+    };
+    for kind in [IntegratorKind::Whitted, IntegratorKind::Path] {
+        let integrator = Integrator::new(kind, &scene, 5).unwrap();
+        let (film, _) = render(&scene, &camera, &integrator, &settings, &|_| {});
+        let mut stats = RayStats::default();
+        let mut lit = 0;
+        for y in 0..camera.height {
+            for x in 0..camera.width {
+                let pixel = Vec2::new(x as f32, y as f32);
+                let sum: raytracer::math::Vec3 = (0..settings.spp)
+                    .map(|s| match &integrator {
+                        Integrator::Path(path) => {
+                            let mut sobol = Sobol::new(x, y, s, settings.seed);
+                            let film = pixel + sobol.next_2d();
+                            sobol.next_2d();
+                            path.li(&scene, &camera.ray(film), &mut sobol, &mut stats)
+                        }
+                        other => {
+                            // the renderer's stratified jitter (box filter)
+                            let key = Rng::pixel_key(x, y, settings.seed) as u32;
+                            let u = jitter(key, JitterKeys::new(s, settings.seed));
+                            let film = pixel + PixelStratum::new(s, settings.spp).place(u);
+                            other.li(&scene, &camera.ray(film), &mut Rng::for_sample(x, y, s, 0), &mut stats)
+                        }
+                    })
+                    .sum();
+                let mean = sum / settings.spp as f32;
+                let got = film.get(x, y);
+                lit += (mean.max_element() > 0.01) as u32;
+                assert!(
+                    (got - mean).abs().max_element() <= 1e-5 * mean.max_element().max(1.0),
+                    "{kind:?} ({x}, {y}): rendered {got}, mean of samples alone {mean}"
+                );
+            }
+        }
+        assert!(
+            lit > camera.width * camera.height / 4,
+            "{kind:?}: only {lit} lit pixels"
+        );
+    }
 }
