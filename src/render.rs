@@ -1,8 +1,8 @@
 //! Runs an integrator over the image: bands of tiles in parallel (rayon), each pixel's
 //! samples from their own deterministic stream, so the result is the same for any number
-//! of threads. A tile's samples of one index are traced together (a batch): the camera
-//! rays are made and intersected at once, and the integrators advance the whole batch,
-//! which lets the scene answer coherent rays together.
+//! of threads. Up to [`SAMPLES_PER_BATCH`] samples of every pixel of a tile are traced
+//! together (a batch): the camera rays are made and intersected at once, and the
+//! integrators advance the whole batch, which lets the scene answer coherent rays together.
 
 use crate::accel::{CoherentScratch, Hit};
 use crate::camera::Camera;
@@ -172,7 +172,7 @@ struct Pass<'a> {
     draws: bool,
 }
 
-/// One sample of every pixel of a tile: where each looks, the camera rays, their closest
+/// A few samples of every pixel of a tile: where each looks, the camera rays, their closest
 /// hits (found together, see [`Scene::intersect_coherent`]), each sample's random stream
 /// and the integrators' buffers. Reused from tile to tile, so rendering allocates nothing
 /// per tile.
@@ -185,7 +185,8 @@ struct Batch {
     rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
     scratch: CoherentScratch,
-    /// The sums of the pass's samples of each pixel of the tile, row by row.
+    /// The sums of the pass's samples of each pixel of the tile, row by row, one copy per
+    /// sample of a batch (the batch's rays are sample by sample).
     sums: Vec<Vec3>,
     whitted: WhittedBatch,
     path: PathBatch,
