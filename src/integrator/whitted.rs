@@ -4,7 +4,7 @@ use crate::accel::{CoherentScratch, Hit};
 use crate::bsdf::{fresnel_dielectric, reflect, refract};
 use crate::light::SceneLight;
 use crate::material::Material;
-use crate::math::{fast, ray_offset, Ray, Vec3};
+use crate::math::{fast, offset_ray_origin, ray_offset, Ray, Vec3};
 use crate::scene::Scene;
 use crate::shape::SurfaceInteraction;
 use std::f32::consts::PI;
@@ -161,6 +161,19 @@ impl LitLanes {
         self.offset[i] = ray_offset(q.p);
         self.time[i] = q.time;
         self.len += 1;
+    }
+}
+
+/// The shadow ray towards a light in direction `wi` at `distance` from a surface point,
+/// whose origin `origin` is the point moved off the surface by `offset`: it stops just
+/// short of the light, so a light on a surface is not shadowed by it.
+#[inline]
+fn shadow_segment(origin: Vec3, offset: f32, wi: Vec3, distance: f32, time: f32) -> Ray {
+    Ray {
+        origin,
+        dir: wi,
+        t_max: distance * (1.0 - 1e-4) - offset,
+        time,
     }
 }
 
@@ -415,23 +428,15 @@ impl Whitted {
                 let s = lanes.offset[i];
                 let origin = Vec3::new(lanes.p[0][i], lanes.p[1][i], lanes.p[2][i])
                     + Vec3::new(lanes.ng[0][i], lanes.ng[1][i], lanes.ng[2][i]) * s;
-                let ray = Ray {
-                    origin,
-                    dir: wi,
-                    t_max: distance * (1.0 - 1e-4) - s,
-                    time: lanes.time[i],
-                };
-                shadows.push(ray, pixel, term);
+                shadows.push(shadow_segment(origin, s, wi, distance, lanes.time[i]), pixel, term);
             }
         }
     }
 
     /// The shadow ray from `from` towards a light in direction `wi` at `distance`.
     fn shadow_ray(&self, from: &SurfaceInteraction, wi: Vec3, distance: f32) -> Ray {
-        let mut ray = from.spawn_ray(wi);
-        // Stop just short of the light so a light on a surface is not shadowed by it.
-        ray.t_max = distance * (1.0 - 1e-4) - ray_offset(from.p);
-        ray
+        let origin = offset_ray_origin(from.p, from.ng, wi);
+        shadow_segment(origin, ray_offset(from.p), wi, distance, from.time)
     }
 
     /// Fraction of the light that reaches `from` along `wi`: 0 behind an opaque occluder,

@@ -9,9 +9,10 @@ use glam::Vec3;
 /// `time ∈ [0, 1)` is the fraction of the shutter interval (0 = open) at which the ray
 /// sees the scene; moving objects are placed where they are at that time. A camera ray
 /// gets its time from the sampler; every ray spawned from a surface must carry the time of
-/// the ray that found the surface, which is why secondary rays are made only by
+/// the ray that found the surface, which is why secondary rays are made by
 /// [`SurfaceInteraction::spawn_ray`](crate::shape::SurfaceInteraction::spawn_ray) (the
-/// constructors here start at time 0).
+/// constructors here start at time 0); Whitted's opaque shadow rays, built from its lanes
+/// of lit points, take the time those lanes copied from the record.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
     pub origin: Vec3,

@@ -45,8 +45,9 @@ impl SurfaceInteraction {
     };
 
     /// A ray leaving the surface along `dir`: its origin moved off the surface to the side
-    /// `dir` goes (see [`offset_ray_origin`]), at the time of the ray that arrived. The
-    /// only way integrators make secondary rays, so none forgets the time.
+    /// `dir` goes (see [`offset_ray_origin`]), at the time of the ray that arrived. How
+    /// integrators make secondary rays, so none forgets the time (Whitted's opaque shadow
+    /// rays, built from its lanes of lit points, take the time the lanes copied from here).
     #[inline]
     pub fn spawn_ray(&self, dir: Vec3) -> Ray {
         Ray::new(offset_ray_origin(self.p, self.ng, dir), dir).at_time(self.time)
