@@ -222,8 +222,8 @@ impl PathTracer {
         let rngs = std::slice::from_mut(rng);
         self.li_batch(
             scene,
-            &[*camera_ray],
-            &[hit],
+            &mut vec![*camera_ray],
+            &mut vec![hit],
             rngs,
             &mut l,
             &mut PathBatch::default(),
@@ -233,7 +233,8 @@ impl PathTracer {
     }
 
     /// Adds to `out[i]` the radiance of a path from camera ray `rays[i]`, whose closest
-    /// hit is `hits[i]`, drawing from `rngs[i]`.
+    /// hit is `hits[i]`, drawing from `rngs[i]`. The two buffers are taken over as the
+    /// first round's, not copied; what they hold afterwards is unspecified.
     ///
     /// The paths advance together, one vertex per round: each round's shadow rays and
     /// then its continuation rays are traced by the scene's coherent queries. A path draws
@@ -243,8 +244,8 @@ impl PathTracer {
     pub fn li_batch<R: PathRandom>(
         &self,
         scene: &Scene,
-        rays: &[Ray],
-        hits: &[Option<Hit>],
+        rays: &mut Vec<Ray>,
+        hits: &mut Vec<Option<Hit>>,
         rngs: &mut [R],
         out: &mut [Vec3],
         work: &mut PathBatch,
@@ -257,10 +258,8 @@ impl PathTracer {
         for (i, st) in work.paths.iter_mut().enumerate() {
             st.pixel = i as u32;
         }
-        work.rays.clear();
-        work.rays.extend_from_slice(rays);
-        work.hits.clear();
-        work.hits.extend_from_slice(hits);
+        std::mem::swap(&mut work.rays, rays);
+        std::mem::swap(&mut work.hits, hits);
         loop {
             work.shadows.clear();
             work.going_on.clear();

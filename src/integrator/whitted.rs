@@ -197,11 +197,14 @@ impl Whitted {
     pub fn li(&self, scene: &Scene, ray: &Ray, stats: &mut RayStats) -> Vec3 {
         let hit = scene.intersect(ray, &mut stats.traversal);
         let mut l = [Vec3::ZERO];
-        self.li_batch(scene, &[*ray], &[hit], &mut l, &mut WhittedBatch::default(), stats);
+        let (mut rays, mut hits) = (vec![*ray], vec![hit]);
+        self.li_batch(scene, &mut rays, &mut hits, &mut l, &mut WhittedBatch::default(), stats);
         l[0]
     }
 
     /// Adds to `out[i]` the radiance along `rays[i]`, whose closest hit is `hits[i]`.
+    /// The two buffers are taken over as the first level's, not copied; what they hold
+    /// afterwards is unspecified (the caller refills them).
     ///
     /// The ray tree is walked level by level rather than depth first: every radiance term
     /// is a product of weights down the tree, so the terms can be summed in any order.
@@ -210,18 +213,17 @@ impl Whitted {
     pub fn li_batch(
         &self,
         scene: &Scene,
-        rays: &[Ray],
-        hits: &[Option<Hit>],
+        rays: &mut Vec<Ray>,
+        hits: &mut Vec<Option<Hit>>,
         out: &mut [Vec3],
         work: &mut WhittedBatch,
         stats: &mut RayStats,
     ) {
         work.next.clear();
-        work.next.rays.extend_from_slice(rays);
-        let first = (0..rays.len() as u32).map(|pixel| Segment { pixel, weight: 1.0 });
+        std::mem::swap(&mut work.next.rays, rays);
+        let first = (0..work.next.rays.len() as u32).map(|pixel| Segment { pixel, weight: 1.0 });
         work.next.segments.extend(first);
-        work.hits.clear();
-        work.hits.extend_from_slice(hits);
+        std::mem::swap(&mut work.hits, hits);
         work.shadows.resize_with(scene.lights.len(), ShadowQueue::default);
         for depth in 0..=self.max_depth {
             if work.next.segments.is_empty() {
