@@ -5,8 +5,9 @@
 //! default, and 8-bit sRGB images are interpolated on their *encoded* values and decoded
 //! afterwards.
 
-use crate::color::srgb_to_linear_interpolated;
+use crate::color::srgb_to_linear_interpolated3;
 use crate::math::{Vec2, Vec3};
+use glam::Vec4;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -83,12 +84,13 @@ impl ImageTexture {
         }
     }
 
-    /// Texel `(i, j)` (column, row from the bottom), both inside the image.
+    /// Texel `(i, j)` (column, row from the bottom), both inside the image, with 0 in the
+    /// fourth lane: the filter's lerps then take one vector operation each.
     #[inline(always)]
-    fn texel(&self, i: usize, j: usize) -> Vec3 {
+    fn texel(&self, i: usize, j: usize) -> Vec4 {
         let (block, k) = block_index(i, j, self.blocks_per_row);
         let [r, g, b, _] = self.blocks[block].0[k];
-        Vec3::new(r as f32, g as f32, b as f32)
+        Vec4::new(r as f32, g as f32, b as f32, 0.0)
     }
 
     /// Bilinearly filtered colour (linear RGB) at `uv`.
@@ -106,9 +108,9 @@ impl ImageTexture {
         let texel = |i: i64, j: i64| self.texel(i as usize, j as usize);
         let top = texel(x0, y1).lerp(texel(x1, y1), fx);
         let bottom = texel(x0, y0).lerp(texel(x1, y0), fx);
-        let v = bottom.lerp(top, fy) * (1.0 / 255.0);
+        let v = (bottom.lerp(top, fy) * (1.0 / 255.0)).truncate();
         if self.srgb {
-            v.to_array().map(srgb_to_linear_interpolated).into()
+            srgb_to_linear_interpolated3(v)
         } else {
             v
         }

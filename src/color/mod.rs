@@ -20,5 +20,6 @@ pub mod view;
 
 pub use srgb::{
     linear_to_srgb, linear_to_srgb8, quantize_u8, srgb8_to_linear, srgb_to_linear, srgb_to_linear_interpolated,
+    srgb_to_linear_interpolated3,
 };
 pub use view::{Display, Encoder, ParseViewError, ViewTransform};

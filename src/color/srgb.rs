@@ -7,6 +7,7 @@
 //! Blender's "Standard" view is exactly `linear_to_srgb(clamp(x, 0, 1))`, and 8-bit files
 //! round to nearest (`floor(255·v + 0.5)`), see `docs/blender-conventions.md` §9.
 
+use crate::math::Vec3;
 use std::sync::OnceLock;
 
 /// sRGB OETF: scene/display-linear value to the sRGB-encoded value. Not clamped: values above
@@ -63,17 +64,41 @@ const DECODE_STEPS: usize = 4096;
 /// `powf` for each was a sixth of a textured render.
 #[inline]
 pub fn srgb_to_linear_interpolated(v: f32) -> f32 {
-    static TABLE: OnceLock<Vec<f32>> = OnceLock::new();
+    decode_interpolated(decode_table(), v)
+}
+
+/// [`srgb_to_linear_interpolated`] of each channel, with one look at the table.
+#[inline]
+pub fn srgb_to_linear_interpolated3(v: Vec3) -> Vec3 {
+    let t = decode_table();
+    Vec3::new(
+        decode_interpolated(t, v.x),
+        decode_interpolated(t, v.y),
+        decode_interpolated(t, v.z),
+    )
+}
+
+/// The table of [`srgb_to_linear_interpolated`]: its length is part of the type, so
+/// lookups need no bounds checks.
+fn decode_table() -> &'static [f32; DECODE_STEPS + 1] {
+    static TABLE: OnceLock<Box<[f32; DECODE_STEPS + 1]>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut t = Box::new([0.0f32; DECODE_STEPS + 1]);
+        for (i, e) in t.iter_mut().enumerate() {
+            *e = srgb_to_linear_f64(i as f64 / DECODE_STEPS as f64) as f32;
+        }
+        t
+    })
+}
+
+#[inline(always)]
+fn decode_interpolated(t: &[f32; DECODE_STEPS + 1], v: f32) -> f32 {
     if !(0.0..=1.0).contains(&v) {
         return srgb_to_linear(v);
     }
-    let t = TABLE.get_or_init(|| {
-        (0..=DECODE_STEPS)
-            .map(|i| srgb_to_linear_f64(i as f64 / DECODE_STEPS as f64) as f32)
-            .collect()
-    });
     let x = v * DECODE_STEPS as f32;
-    let i = (x as usize).min(DECODE_STEPS - 1);
+    // Through `i32`: its saturating conversion is a third of `usize`'s.
+    let i = (x as i32).clamp(0, DECODE_STEPS as i32 - 1) as usize;
     let f = x - i as f32;
     t[i] + (t[i + 1] - t[i]) * f
 }
