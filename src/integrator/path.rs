@@ -7,7 +7,7 @@ use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
 use crate::bsdf::{BounceKind, Bsdf};
 use crate::emissive::EmissiveSurfaces;
-use crate::light::LightSample;
+use crate::light::{Emitter, LightSample};
 use crate::lobe::{shade, shade_into, Shading, ShadingContext};
 use crate::math::{Frame, Ray, Vec2, Vec3};
 use crate::sampler::PathRandom;
@@ -58,6 +58,8 @@ impl Counts {
 /// like the leaves of Cycles' light tree): a light behind the surface is never picked.
 /// Beyond, one is picked by power alone, which costs nothing per vertex.
 const LOCAL_SELECTION_MAX: usize = 64;
+/// Light counts up to which [`PathTracer::pick_local`] keeps its weights in a short array.
+const FEW_LIGHTS: usize = 8;
 /// Russian roulette starts at this vertex.
 const RR_DEPTH: u32 = 3;
 const SHADOW_TRANSPARENT_HITS: u32 = 16;
@@ -78,6 +80,8 @@ pub struct PathTracer {
     /// Pick lights by their importance at each vertex.
     local: bool,
     any_transparent: bool,
+    /// Whether any scene light has a shape that rays can meet (not all are points).
+    hittable_lights: bool,
 }
 
 /// Scales `l` so the mean of its channels does not exceed `limit` (0 = off), §10.
@@ -190,6 +194,7 @@ impl PathTracer {
             emissive,
             local,
             any_transparent,
+            hittable_lights: scene.lights.iter().any(|l| !matches!(l.emitter, Emitter::Point { .. })),
         }
     }
 
@@ -409,6 +414,9 @@ impl PathTracer {
 
     /// Emission of light surfaces in front of the closest hit, MIS-weighted against NEE.
     fn light_hits(&self, scene: &Scene, ray: &Ray, t_hit: f32, st: &mut PathState) {
+        if !self.hittable_lights {
+            return;
+        }
         for (i, light) in scene.lights.iter().enumerate() {
             // Lights are invisible to camera rays unless the file says otherwise.
             if st.depth == 0 && !light.visible_camera {
@@ -502,7 +510,18 @@ impl PathTracer {
     /// probability, or `None` when none can reach the point. At most
     /// [`LOCAL_SELECTION_MAX`] emitters.
     fn pick_local(&self, scene: &Scene, at: Shaded, u: f32) -> Option<(usize, f32)> {
-        let mut weights = [0.0f32; LOCAL_SELECTION_MAX];
+        // The weights' buffer is zeroed at every vertex: most scenes need only a few.
+        if self.select.len() <= FEW_LIGHTS {
+            self.pick_local_among::<FEW_LIGHTS>(scene, at, u)
+        } else {
+            self.pick_local_among::<LOCAL_SELECTION_MAX>(scene, at, u)
+        }
+    }
+
+    /// [`PathTracer::pick_local`] with room for `N` weights.
+    #[inline(always)]
+    fn pick_local_among<const N: usize>(&self, scene: &Scene, at: Shaded, u: f32) -> Option<(usize, f32)> {
+        let mut weights = [0.0f32; N];
         let weights = &mut weights[..self.select.len()];
         let mut total = 0.0;
         for (k, w) in weights.iter_mut().enumerate() {
