@@ -16,7 +16,9 @@ pub use bvh::{Bvh, SplitMethod, TraversalStats};
 pub use coherent::{PrimitiveTests, RayLanes};
 
 use crate::math::{Aabb, Ray, Transform, Vec2, Vec3};
-use crate::shape::{intersect_triangle, AffineNormal, Mesh, Object, Owner, RayArrays, SurfaceInteraction};
+use crate::shape::{
+    intersect_triangle, AffineNormal, Mesh, Object, Owner, RayArrays, SurfaceInteraction, SurfaceNeeds,
+};
 use instance::MeshInstance;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
@@ -344,9 +346,10 @@ impl Accel {
         si
     }
 
-    /// [`Accel::surface`], skipping the UV and tangents of analytic objects whose material
-    /// index is `false` in `uses_uv` (materials beyond the slice get them): without a
-    /// texture or bump map nothing reads them, and a sphere's UV costs an atan2 and an asin.
+    /// [`Accel::surface`], skipping for analytic objects what `needs` says their material
+    /// does not read (materials beyond the slice get everything): without a texture or bump
+    /// map nothing reads the UV, and a sphere's costs an atan2 and an asin; only a bump map
+    /// reads the tangents, two more transformed vectors.
     /// Writes the record to `out`: one returned by value was built on the stack and copied,
     /// and the copy's wide loads stalled on the narrow stores just made.
     ///
@@ -360,18 +363,18 @@ impl Accel {
         meshes: &[Mesh],
         ray: &Ray,
         hit: Hit,
-        uses_uv: &[bool],
+        needs: &[SurfaceNeeds],
         out: &mut SurfaceInteraction,
     ) {
         if let Primitive::Object(i) = self.prims[hit.prim as usize] {
             let o = &objects[i as usize];
-            if let (Some(affine), false) = (&self.affine_normals[i as usize], wants_uv(uses_uv, o.material)) {
+            if let (Some(affine), SurfaceNeeds::Plain) = (&self.affine_normals[i as usize], need(needs, o.material)) {
                 let p = ray.at(hit.t);
                 write_plain(out, ray, hit.t, p, affine.at(p).normalize(), (o.material, i));
                 return;
             }
         }
-        self.general_surface(objects, meshes, ray, hit, uses_uv, out);
+        self.general_surface(objects, meshes, ray, hit, needs, out);
     }
 
     /// [`Accel::surface_for`] of every other hit.
@@ -382,13 +385,13 @@ impl Accel {
         meshes: &[Mesh],
         ray: &Ray,
         hit: Hit,
-        uses_uv: &[bool],
+        needs: &[SurfaceNeeds],
         out: &mut SurfaceInteraction,
     ) {
         // Each arm stores its record into `out` itself: a record chosen by the `match` was
         // built on the stack and copied, stalling as above.
         match self.prims[hit.prim as usize] {
-            Primitive::Object(i) if !wants_uv(uses_uv, objects[i as usize].material) => {
+            Primitive::Object(i) if need(needs, objects[i as usize].material) == SurfaceNeeds::Plain => {
                 let o = &objects[i as usize];
                 write_plain(
                     out,
@@ -405,14 +408,18 @@ impl Accel {
                 let xf = o.transform_at(ray.time);
                 let ng = xf.normal_to_world(local.normal);
                 let p = ray.at(hit.t);
+                let (dpdu, dpdv) = match need(needs, o.material) {
+                    SurfaceNeeds::Tangents => (xf.vector_to_world(local.dpdu), xf.vector_to_world(o.shape.dpdv(p_obj))),
+                    _ => (Vec3::ZERO, Vec3::ZERO),
+                };
                 *out = SurfaceInteraction {
                     t: hit.t,
                     p,
                     ng,
                     ns: ng,
                     uv: o.uv(p_obj, local.uv),
-                    dpdu: xf.vector_to_world(local.dpdu),
-                    dpdv: xf.vector_to_world(o.shape.dpdv(p_obj)),
+                    dpdu,
+                    dpdv,
                     front_face: ray.dir.dot(ng) < 0.0,
                     material: o.material,
                     owner: Owner::Object(i),
@@ -511,11 +518,11 @@ fn triangle_surface(
     }
 }
 
-/// Whether records on material `material` need UVs and tangents (see
-/// [`Accel::surface_for`]): materials beyond `uses_uv` get them.
+/// What records on material `material` need (see [`Accel::surface_for`]): materials
+/// beyond `needs` get everything.
 #[inline(always)]
-fn wants_uv(uses_uv: &[bool], material: u32) -> bool {
-    *uses_uv.get(material as usize).unwrap_or(&true)
+fn need(needs: &[SurfaceNeeds], material: u32) -> SurfaceNeeds {
+    *needs.get(material as usize).unwrap_or(&SurfaceNeeds::Tangents)
 }
 
 /// Writes the record of a hit at `t`, point `p`, on object `object.1` with material
@@ -601,7 +608,8 @@ mod tests {
 
     /// The affine world normal of static spheres and planes (the record without UVs) is
     /// the normal of the full record, which takes the hit to object space, under rotation,
-    /// non-uniform and negative scale.
+    /// non-uniform and negative scale; the record with UVs but no tangents is the full one
+    /// with its tangents zeroed.
     #[test]
     fn affine_normals_match_the_object_space_normal() {
         use crate::sampler::Rng;
@@ -640,11 +648,24 @@ mod tests {
                 let Some(hit) = accel.intersect(&objects, &ray, &mut st) else {
                     continue;
                 };
-                let (mut fast, mut full) = (SurfaceInteraction::EMPTY, SurfaceInteraction::EMPTY);
-                accel.surface_for(&objects, &[], &ray, hit, &[false], &mut fast);
-                accel.surface_for(&objects, &[], &ray, hit, &[true], &mut full);
+                let mut records = [SurfaceInteraction::EMPTY; 3];
+                for (needs, si) in [SurfaceNeeds::Plain, SurfaceNeeds::Uv, SurfaceNeeds::Tangents]
+                    .iter()
+                    .zip(&mut records)
+                {
+                    accel.surface_for(&objects, &[], &ray, hit, std::slice::from_ref(needs), si);
+                }
+                let [fast, uv, full] = records;
                 assert!((fast.ng - full.ng).length() < 2e-4, "{k}: {} vs {}", fast.ng, full.ng);
                 assert_eq!(fast.front_face, full.front_face);
+                // Without tangents the record is the full one with them zeroed.
+                let zeroed = SurfaceInteraction {
+                    dpdu: Vec3::ZERO,
+                    dpdv: Vec3::ZERO,
+                    ..full
+                };
+                assert_eq!(uv, zeroed, "{k}");
+                assert!(full.dpdu.length() > 0.0 && full.dpdv.length() > 0.0, "{k}");
                 checked += 1;
             }
         }

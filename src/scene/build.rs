@@ -11,7 +11,8 @@ use crate::light::SceneLight;
 use crate::material::{load_image, Material};
 use crate::math::{Mat3, Mat4, Motion, Ray, Transform, Vec2, Vec3};
 use crate::shape::{
-    Cone, Cube, Cylinder, Mesh, MeshMotion, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, Torus,
+    Cone, Cube, Cylinder, Mesh, MeshMotion, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, SurfaceNeeds,
+    Torus,
 };
 use crate::texture::{ImageTexture, TextureCache};
 use std::path::{Path, PathBuf};
@@ -46,9 +47,9 @@ pub struct Scene {
     accel: Accel,
     /// Some object or mesh moves during the shutter: camera rays then draw a time.
     moving: bool,
-    /// Per material: whether shading reads the surface's UV and tangents (a texture or a
-    /// bump map); hits on other materials skip computing them.
-    uses_uv: Vec<bool>,
+    /// Per material: what shading reads of a surface record beyond its point and normals;
+    /// hits on it skip computing the rest.
+    needs: Vec<SurfaceNeeds>,
 }
 
 impl Scene {
@@ -111,10 +112,12 @@ impl Scene {
             lights: desc.lights.iter().map(SceneLight::from_desc).collect(),
             objects,
             meshes,
-            uses_uv: materials
-                .list
-                .iter()
-                .map(|m| m.texture.is_some() || m.bump.is_some())
+            needs: (materials.list.iter())
+                .map(|m| match (&m.texture, &m.bump) {
+                    (_, Some(_)) => SurfaceNeeds::Tangents,
+                    (Some(_), None) => SurfaceNeeds::Uv,
+                    (None, None) => SurfaceNeeds::Plain,
+                })
                 .collect(),
             materials: materials.list,
             images: materials.cache.images,
@@ -208,7 +211,7 @@ impl Scene {
     #[inline(always)]
     pub fn surface_into(&self, ray: &Ray, hit: Hit, out: &mut SurfaceInteraction) {
         self.accel
-            .surface_for(&self.objects, &self.meshes, ray, hit, &self.uses_uv, out)
+            .surface_for(&self.objects, &self.meshes, ray, hit, &self.needs, out)
     }
 
     /// The hit point in its object's space with that object's bounds (for Object and

@@ -7,6 +7,18 @@ pub enum Owner {
     Mesh { mesh: u32, triangle: u32 },
 }
 
+/// What shading reads of a surface record on a material besides the point, the normals and
+/// the side, so that records can skip the rest for materials that do not read it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum SurfaceNeeds {
+    /// Nothing more (no texture, no bump map).
+    Plain,
+    /// The UV (a texture).
+    Uv,
+    /// The UV and the tangents `dpdu`, `dpdv` (a bump map).
+    Tangents,
+}
+
 /// The full surface record of the closest hit, in world space.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceInteraction {
@@ -18,6 +30,7 @@ pub struct SurfaceInteraction {
     pub ns: Vec3,
     pub uv: Vec2,
     /// Tangents along +u and +v in world space (not unit; their lengths are |∂p/∂u|, |∂p/∂v|).
+    /// Zero in records made for a material that does not read them ([`SurfaceNeeds`]).
     pub dpdu: Vec3,
     pub dpdv: Vec3,
     /// The ray arrived from the outward side.

@@ -20,7 +20,7 @@ pub use cone::Cone;
 pub use cube::Cube;
 pub use cylinder::Cylinder;
 pub use instance::{AffineNormal, Object};
-pub use interaction::{Owner, SurfaceInteraction};
+pub use interaction::{Owner, SurfaceInteraction, SurfaceNeeds};
 pub use lanes::RayArrays;
 pub use mesh::{Mesh, MeshMotion};
 pub use plane::Plane;
