@@ -58,6 +58,13 @@ impl RayInterval {
         }
     }
 
+    /// Which direction components are negative, when every axis has one sign for all the
+    /// rays.
+    fn signs(&self) -> Option<[bool; 3]> {
+        let [x, y, z] = self.inv;
+        Some([x?.1 < 0.0, y?.1 < 0.0, z?.1 < 0.0])
+    }
+
     /// Whether the directions bound where the rays go along some axis.
     fn bounds_directions(&self) -> bool {
         self.inv.iter().any(Option::is_some)
@@ -197,23 +204,47 @@ impl RayLanes {
 
     /// Marks in `crosses` the rays that cross the box within `(0, t_max)`: the slab test
     /// of [`Bvh::closest`], ray by ray. Returns how many do.
-    fn cross(&mut self, leaf: &SharedLeaf) -> usize {
+    ///
+    /// With `negative`, every ray's direction has that sign pattern (see
+    /// [`RayInterval::signs`]), so each axis's nearer plane is known for all of them and
+    /// the per-ray ordering of the two slab distances is left out: along a positive
+    /// direction `(lo − o)/d ≤ (hi − o)/d` exactly (rounding is monotonic), so the result
+    /// is the same.
+    fn cross(&mut self, leaf: &SharedLeaf, negative: Option<[bool; 3]>) -> usize {
+        match negative {
+            Some(neg) => {
+                let (mut near, mut far) = (leaf.lo, leaf.hi);
+                for k in 0..3 {
+                    if neg[k] {
+                        (near[k], far[k]) = (far[k], near[k]);
+                    }
+                }
+                self.cross_with::<true>(near, far)
+            }
+            None => self.cross_with::<false>(leaf.lo, leaf.hi),
+        }
+    }
+
+    /// [`RayLanes::cross`] of the planes `a`, `b` of each axis: ordered per ray, or with
+    /// `ORDERED`, `a` the nearer for every ray.
+    #[inline(always)]
+    fn cross_with<const ORDERED: bool>(&mut self, a: [f32; 3], b: [f32; 3]) -> usize {
         // `if` rather than `f32::min`: no NaN handling, so this compiles to packed min/max.
         let min = |a: f32, b: f32| if a < b { a } else { b };
         let max = |a: f32, b: f32| if a > b { a } else { b };
+        let order = |t0: f32, t1: f32| if ORDERED { (t0, t1) } else { (min(t0, t1), max(t0, t1)) };
         let [ox, oy, oz] = &self.org;
         let [ix, iy, iz] = &self.inv;
         let n = self.t_max.len();
         let (ox, oy, oz, ix, iy, iz) = (&ox[..n], &oy[..n], &oz[..n], &ix[..n], &iy[..n], &iz[..n]);
-        let (lo, hi) = (leaf.lo, leaf.hi);
         let crosses = &mut self.crosses[..n];
         let t_max = &self.t_max[..n];
         for i in 0..n {
-            let (x0, x1) = ((lo[0] - ox[i]) * ix[i], (hi[0] - ox[i]) * ix[i]);
-            let (y0, y1) = ((lo[1] - oy[i]) * iy[i], (hi[1] - oy[i]) * iy[i]);
-            let (z0, z1) = ((lo[2] - oz[i]) * iz[i], (hi[2] - oz[i]) * iz[i]);
-            let near = max(max(min(x0, x1), min(y0, y1)), max(min(z0, z1), 0.0));
-            let far = min(min(max(x0, x1), max(y0, y1)), min(max(z0, z1), t_max[i]));
+            let (x0, x1) = order((a[0] - ox[i]) * ix[i], (b[0] - ox[i]) * ix[i]);
+            let (y0, y1) = order((a[1] - oy[i]) * iy[i], (b[1] - oy[i]) * iy[i]);
+            let (z0, z1) = order((a[2] - oz[i]) * iz[i], (b[2] - oz[i]) * iz[i]);
+            let near = max(max(x0, y0), max(z0, 0.0));
+            let far = min(min(x1, y1), min(z1, t_max[i]));
             crosses[i] = near <= far;
         }
         // Counted in a loop of its own: inside the one above it kept that from vectorising.
@@ -390,12 +421,13 @@ impl Bvh {
         }
         let count = lanes.leaves.len();
         let n = rays.len();
+        let negative = bounds.signs();
         let mut counted = 0u64;
         let found = |t: f32| if ANY { f32::NEG_INFINITY } else { t };
         // Nearest leaves first, so that the farther ones are mostly cut off by `t_max`.
         for k in 0..count {
             let leaf = lanes.leaves[k];
-            let crossing = lanes.cross(&leaf) as u64;
+            let crossing = lanes.cross(&leaf, negative) as u64;
             if crossing == 0 {
                 continue;
             }
