@@ -62,14 +62,18 @@ struct CoherentTests<'a> {
     accel: &'a Accel,
     objects: &'a [Object],
     rays: &'a [Ray],
-    /// The triangle of a moving mesh that each ray hit last.
+    /// The triangle of a moving mesh that each ray hit last; empty when there are no
+    /// moving meshes (no hit then has a triangle of its own).
     subs: &'a mut [u32],
 }
 
 impl<'a> CoherentTests<'a> {
     fn new(accel: &'a Accel, objects: &'a [Object], rays: &'a [Ray], subs: &'a mut Vec<u32>) -> Self {
         subs.clear();
-        subs.resize(rays.len(), 0);
+        // Only moving meshes report which of their triangles was hit.
+        if !accel.instances.is_empty() {
+            subs.resize(rays.len(), 0);
+        }
         CoherentTests {
             accel,
             objects,
@@ -84,8 +88,8 @@ impl PrimitiveTests for CoherentTests<'_> {
     fn one(&mut self, i: usize, prim: u32, t_max: f32) -> Option<f32> {
         let mut sub = 0;
         let t = self.accel.test(self.objects, prim, &self.rays[i], t_max, &mut sub);
-        if t.is_some() {
-            self.subs[i] = sub;
+        if let (Some(_), Some(slot)) = (t, self.subs.get_mut(i)) {
+            *slot = sub;
         }
         t
     }
@@ -278,6 +282,16 @@ impl Accel {
         };
         let mut tests = CoherentTests::new(self, objects, rays, &mut scratch.subs);
         bvh.closest_coherent(rays, stats, &mut scratch.lanes, &mut scratch.closest, &mut tests);
+        // Without moving meshes no hit has a triangle of its own to report.
+        if self.instances.is_empty() {
+            hits.extend(
+                scratch
+                    .closest
+                    .iter()
+                    .map(|h| h.map(|(t, prim)| Hit { t, prim, sub: 0 })),
+            );
+            return;
+        }
         let subs = &scratch.subs;
         let found = scratch.closest.iter().zip(subs.iter());
         hits.extend(found.map(|(h, &sub)| h.map(|(t, prim)| self.hit(t, prim, sub))));
