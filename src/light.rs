@@ -537,6 +537,12 @@ impl Emitter {
         }
     }
 
+    /// Whether any ray can meet the light ([`Emitter::intersect`]): all but a point of
+    /// radius 0.
+    pub fn can_be_hit(&self) -> bool {
+        !matches!(self, Emitter::Point { .. })
+    }
+
     /// The light's surface along a ray from `o` in direction `dir` (unit), if it is there.
     /// The sun is "hit" by any ray inside its cone; its `t` is infinite.
     pub fn intersect(&self, o: Vec3, dir: Vec3) -> Option<LightHit> {

@@ -3,7 +3,7 @@
 
 use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
 use crate::scene::desc::{LobeDesc, MaterialDesc};
-use crate::shape::SurfaceInteraction;
+use crate::shape::{SurfaceInteraction, SurfaceNeeds};
 use crate::texture::{Checker, Extension, ImageTexture, TextureCache};
 use std::path::Path;
 
@@ -180,6 +180,16 @@ impl Material {
             TextureSource::Checker(c) => c.eval(v),
         };
         Some(c * t.tint)
+    }
+
+    /// What shading of this material reads of a surface record beyond its point and
+    /// normals: the UV for a texture, and the tangents too for a bump map.
+    pub fn surface_needs(&self) -> SurfaceNeeds {
+        match (&self.texture, &self.bump) {
+            (_, Some(_)) => SurfaceNeeds::Tangents,
+            (Some(_), None) => SurfaceNeeds::Uv,
+            (None, None) => SurfaceNeeds::Plain,
+        }
     }
 
     /// Diffuse albedo at the hit: the texture (times its tint) times the diffuse colour.

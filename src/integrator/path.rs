@@ -7,7 +7,7 @@ use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
 use crate::bsdf::{BounceKind, Bsdf};
 use crate::emissive::EmissiveSurfaces;
-use crate::light::{Emitter, LightSample};
+use crate::light::LightSample;
 use crate::lobe::{shade, shade_into, Shading, ShadingContext};
 use crate::math::{Frame, Ray, Vec2, Vec3};
 use crate::sampler::PathRandom;
@@ -194,7 +194,7 @@ impl PathTracer {
             emissive,
             local,
             any_transparent,
-            hittable_lights: scene.lights.iter().any(|l| !matches!(l.emitter, Emitter::Point { .. })),
+            hittable_lights: scene.lights.iter().any(|l| l.emitter.can_be_hit()),
         }
     }
 

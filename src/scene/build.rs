@@ -112,13 +112,7 @@ impl Scene {
             lights: desc.lights.iter().map(SceneLight::from_desc).collect(),
             objects,
             meshes,
-            needs: (materials.list.iter())
-                .map(|m| match (&m.texture, &m.bump) {
-                    (_, Some(_)) => SurfaceNeeds::Tangents,
-                    (Some(_), None) => SurfaceNeeds::Uv,
-                    (None, None) => SurfaceNeeds::Plain,
-                })
-                .collect(),
+            needs: materials.list.iter().map(Material::surface_needs).collect(),
             materials: materials.list,
             images: materials.cache.images,
             accel,

@@ -9,7 +9,7 @@ pub enum Owner {
 
 /// What shading reads of a surface record on a material besides the point, the normals and
 /// the side, so that records can skip the rest for materials that do not read it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SurfaceNeeds {
     /// Nothing more (no texture, no bump map).
     Plain,
