@@ -120,6 +120,11 @@ struct RenderArgs {
     /// Maximum recursion depth of secondary rays.
     #[arg(long, default_value_t = 5)]
     max_depth: u32,
+    /// Whitted: reflected and refracted rays of less weight in their pixel than this go on
+    /// by Russian roulette (default 1/255, one display step; 0 traces every ray down to
+    /// --max-depth).
+    #[arg(long, value_parser = parse_min_weight)]
+    min_weight: Option<f32>,
     /// Print render statistics on stderr.
     #[arg(long)]
     stats: bool,
@@ -158,6 +163,13 @@ fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
             .ok_or_else(|| format!("expected a size from 1 to 65536, found `{v}`"))
     };
     Ok((num(w)?, num(h)?))
+}
+
+fn parse_min_weight(s: &str) -> std::result::Result<f32, String> {
+    s.parse::<f32>()
+        .ok()
+        .filter(|w| (0.0..=1.0).contains(w))
+        .ok_or_else(|| format!("expected a weight from 0 to 1, found `{s}`"))
 }
 
 fn parse_integrator(s: &str) -> std::result::Result<IntegratorKind, String> {
@@ -242,7 +254,10 @@ fn render_command(args: RenderArgs) -> Result<()> {
         ))
     })?;
     let camera = Camera::new(cam_desc, args.resolution);
-    let integrator = Integrator::new(args.integrator, &scene, args.max_depth).map_err(|e| bad(anyhow!(e)))?;
+    let mut integrator = Integrator::new(args.integrator, &scene, args.max_depth).map_err(|e| bad(anyhow!(e)))?;
+    if let (Integrator::Whitted(w), Some(min)) = (&mut integrator, args.min_weight) {
+        *w = w.clone().with_min_weight(min);
+    }
     let display = display_for(&scene, args.view, args.exposure).map_err(bad)?;
     let path = args.integrator == IntegratorKind::Path;
     let settings = RenderSettings {

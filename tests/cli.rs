@@ -69,6 +69,8 @@ fn bad_arguments_exit_2() {
         &["render", "x.txt", "--spp", "0"],
         &["render", "x.txt", "--integrator", "magic"],
         &["render", "x.txt", "-o", "out.gif"],
+        &["render", "x.txt", "--min-weight", "2"],
+        &["render", "x.txt", "--min-weight", "-0.1"],
     ] {
         let (code, _, err) = raytracer(args, &dir);
         assert_eq!(code, 2, "{args:?}: {err}");

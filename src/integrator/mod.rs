@@ -8,7 +8,7 @@ mod whitted;
 pub use normals::Normals;
 pub use path::PathBatch;
 pub use path::{Bounces, PathTracer};
-pub use whitted::{Whitted, WhittedBatch};
+pub use whitted::{Whitted, WhittedBatch, DEFAULT_MIN_WEIGHT};
 
 use crate::accel::TraversalStats;
 use crate::math::{Ray, Vec3};

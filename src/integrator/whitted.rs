@@ -5,6 +5,7 @@ use crate::bsdf::{fresnel_dielectric, reflect, refract};
 use crate::light::SceneLight;
 use crate::material::Material;
 use crate::math::{fast, offset_ray_origin, ray_offset, Ray, Vec3};
+use crate::sampler::hash_to_unit;
 use crate::scene::Scene;
 use crate::shape::SurfaceInteraction;
 use std::f32::consts::PI;
@@ -17,6 +18,9 @@ use std::f32::consts::PI;
 #[derive(Clone, Debug)]
 pub struct Whitted {
     max_depth: u32,
+    /// Reflected and refracted rays whose weight in their pixel is below this go on by
+    /// Russian roulette ([`Whitted::roulette`]).
+    min_weight: f32,
     background: Vec3,
     /// Light of a uniform world on an unoccluded diffuse surface is `albedo × world`;
     /// with a black world the file's ambient colours stand in for it.
@@ -180,16 +184,30 @@ fn shadow_segment(origin: Vec3, offset: f32, wi: Vec3, distance: f32, time: f32)
 /// Shadow rays pass through at most this many transparent surfaces.
 const MAX_TRANSPARENT_HITS: u32 = 16;
 
+/// [`Whitted::min_weight`] by default: one step of an 8-bit display (POV-Ray's
+/// `adc_bailout`, which cuts such rays off; here they play roulette, which keeps the image
+/// unbiased). Deep rays of the course scenes weigh less (Test2's second reflections
+/// 0.0036), and the roulette leaves most of them untraced: 5% of a Test1 or Test2 render.
+/// `tests/whitted_roulette.rs` measures what it changes in the image.
+pub const DEFAULT_MIN_WEIGHT: f32 = 1.0 / 255.0;
+
 impl Whitted {
     pub fn new(scene: &Scene, max_depth: u32) -> Self {
         let bg = scene.background();
         Whitted {
             max_depth,
+            min_weight: DEFAULT_MIN_WEIGHT,
             background: bg,
             world_ambient: (bg.max_element() > 0.0).then_some(bg),
             ambient_light: scene.settings.ambient_light,
             any_transparent: scene.materials.iter().any(|m| m.transparency > 0.0),
         }
+    }
+
+    /// The same with Russian roulette for rays of weight below `min_weight` (0 traces the
+    /// whole tree down to the maximum depth).
+    pub fn with_min_weight(self, min_weight: f32) -> Self {
+        Whitted { min_weight, ..self }
     }
 
     /// The radiance along one ray (tools and tests; the renderer traces whole tiles with
@@ -321,20 +339,38 @@ impl Whitted {
         } else {
             (kr, None)
         };
+        let mut spawn = |weight: f32, dir: Vec3| {
+            let ray = si.spawn_ray(dir);
+            if let Some(weight) = self.roulette(weight, &ray) {
+                next.push(
+                    Segment {
+                        pixel: seg.pixel,
+                        weight,
+                    },
+                    ray,
+                );
+            }
+        };
         if refl_w > 0.0 {
-            let segment = Segment {
-                pixel: seg.pixel,
-                weight: seg.weight * refl_w,
-            };
-            next.push(segment, si.spawn_ray(reflect(wo, n)));
+            spawn(seg.weight * refl_w, reflect(wo, n));
         }
         if let Some((wt, d)) = refr {
-            let segment = Segment {
-                pixel: seg.pixel,
-                weight: seg.weight * wt,
-            };
-            next.push(segment, si.spawn_ray(d));
+            spawn(seg.weight * wt, d);
         }
+    }
+
+    /// The weight `ray`, of weight `w` in its pixel, is traced with, if at all: `w` itself
+    /// at or above [`Whitted::min_weight`]; below it, Russian roulette keeps it with
+    /// probability `w / min_weight` at weight `min_weight`, so that its expected weight
+    /// is still `w`. The choice is a hash of the ray, which depends only on its pixel
+    /// and sample: the same on any thread.
+    fn roulette(&self, w: f32, ray: &Ray) -> Option<f32> {
+        if w >= self.min_weight {
+            return (w > 0.0).then_some(w);
+        }
+        let (o, d) = (ray.origin, ray.dir);
+        let u = hash_to_unit(&[o.x, o.y, o.z, d.x, d.y, d.z].map(f32::to_bits));
+        (u * self.min_weight < w).then_some(self.min_weight)
     }
 
     /// Emission and ambient light; the point (surface record `si.0`, number `si.1` of the
@@ -471,5 +507,64 @@ impl Whitted {
             ray = si.spawn_segment(wi, remaining);
         }
         0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::Rng;
+    use crate::scene::{self, BuildOptions};
+
+    fn whitted(min_weight: f32) -> Whitted {
+        let text = include_str!("../../scenes/default.txt");
+        let parsed = scene::parse_str(text, std::path::Path::new("default.txt")).unwrap();
+        let scene = Scene::build(&parsed.desc, BuildOptions::default()).unwrap();
+        Whitted::new(&scene, 5).with_min_weight(min_weight)
+    }
+
+    fn random_ray(rng: &mut Rng) -> Ray {
+        let v = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+        Ray::new(v * 10.0, (v - Vec3::splat(0.5)).normalize())
+    }
+
+    /// Weights at or above the cut-off are traced as they are; below it the roulette keeps
+    /// the expected weight, so the image stays unbiased.
+    #[test]
+    fn roulette_keeps_the_expected_weight() {
+        let w = whitted(DEFAULT_MIN_WEIGHT);
+        let mut rng = Rng::for_sample(1, 2, 3, 4);
+        for weight in [DEFAULT_MIN_WEIGHT, 0.01, 0.5, 1.0] {
+            assert_eq!(w.roulette(weight, &random_ray(&mut rng)), Some(weight));
+        }
+        assert_eq!(w.roulette(0.0, &random_ray(&mut rng)), None);
+        for weight in [0.0036f32, 0.001, 0.0002] {
+            let n = 200_000;
+            let mut sum = 0.0f64;
+            for _ in 0..n {
+                sum += w.roulette(weight, &random_ray(&mut rng)).unwrap_or(0.0) as f64;
+            }
+            // Each ray's weight is min_weight with probability p = weight/min_weight.
+            let p = (weight / DEFAULT_MIN_WEIGHT) as f64;
+            let sigma = DEFAULT_MIN_WEIGHT as f64 * (p * (1.0 - p) / n as f64).sqrt();
+            let mean = sum / n as f64;
+            assert!(
+                (mean - weight as f64).abs() < 4.0 * sigma,
+                "weight {weight}: mean {mean}, sigma {sigma}"
+            );
+        }
+    }
+
+    /// Without a cut-off every ray of positive weight is traced; the same ray always gets
+    /// the same answer.
+    #[test]
+    fn roulette_is_off_at_zero_and_repeatable() {
+        let (off, on) = (whitted(0.0), whitted(DEFAULT_MIN_WEIGHT));
+        let mut rng = Rng::for_sample(5, 6, 7, 8);
+        for _ in 0..1000 {
+            let ray = random_ray(&mut rng);
+            assert_eq!(off.roulette(1e-6, &ray), Some(1e-6));
+            assert_eq!(on.roulette(0.002, &ray), on.roulette(0.002, &ray));
+        }
     }
 }
