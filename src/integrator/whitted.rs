@@ -339,23 +339,21 @@ impl Whitted {
         } else {
             (kr, None)
         };
-        let mut spawn = |weight: f32, dir: Vec3| {
-            let ray = si.spawn_ray(dir);
-            if let Some(weight) = self.roulette(weight, &ray) {
-                next.push(
-                    Segment {
-                        pixel: seg.pixel,
-                        weight,
-                    },
-                    ray,
-                );
-            }
-        };
         if refl_w > 0.0 {
-            spawn(seg.weight * refl_w, reflect(wo, n));
+            self.spawn(si, seg.pixel, seg.weight * refl_w, reflect(wo, n), next);
         }
         if let Some((wt, d)) = refr {
-            spawn(seg.weight * wt, d);
+            self.spawn(si, seg.pixel, seg.weight * wt, d, next);
+        }
+    }
+
+    /// Queues the ray from `si` along `dir`, of weight `weight` in pixel `pixel`, unless
+    /// the roulette ends it.
+    #[inline(always)]
+    fn spawn(&self, si: &SurfaceInteraction, pixel: u32, weight: f32, dir: Vec3, next: &mut Level) {
+        let ray = si.spawn_ray(dir);
+        if let Some(weight) = self.roulette(weight, &ray) {
+            next.push(Segment { pixel, weight }, ray);
         }
     }
 
