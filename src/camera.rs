@@ -5,7 +5,7 @@
 //! image dimension), shift is in units of that dimension, and the camera looks along its
 //! local −Z with +Y up.
 
-use crate::math::{Ray, Vec2, Vec3};
+use crate::math::{Aabb, Ray, Vec2, Vec3};
 use crate::scene::desc::{CameraDesc, SensorFit};
 
 /// A ready-to-use camera for a given output resolution.
@@ -135,6 +135,41 @@ impl Camera {
         }
     }
 
+    /// The frustum that holds every pinhole ray through the film rectangle `lo`..`hi`
+    /// (pixels from the top-left) between the clipping distances, or `None` for a thin
+    /// lens, whose rays start anywhere on the lens.
+    pub fn frustum(&self, lo: Vec2, hi: Vec2) -> Option<Frustum> {
+        if self.lens_radius > 0.0 {
+            return None;
+        }
+        // The unnormalised direction of [`Camera::ray`] is affine in the film point, so the
+        // rays through a rectangle fill the pyramid over its four corner rays.
+        let v = |f: Vec2| {
+            let x = (f.x - 0.5 * self.width as f32) * self.scale + self.shift.x;
+            let y = (0.5 * self.height as f32 - f.y) * self.scale + self.shift.y;
+            self.right * x + self.up * y + self.forward
+        };
+        let c = [v(lo), v(Vec2::new(hi.x, lo.y)), v(hi), v(Vec2::new(lo.x, hi.y))];
+        let inside = c[0] + c[2];
+        let sides = std::array::from_fn(|i| {
+            let n = c[i].cross(c[(i + 1) % 4]);
+            if n.dot(inside) < 0.0 {
+                -n
+            } else {
+                n
+            }
+        });
+        // A ray of `Camera::ray` spans exactly the clipping distances along the view axis;
+        // the slack covers the rounding of its end points.
+        Some(Frustum {
+            apex: self.position,
+            sides,
+            forward: self.forward,
+            near: self.clip_start * (1.0 - 1e-3),
+            far: self.clip_end * (1.0 + 1e-3),
+        })
+    }
+
     /// Projects a world point to film coordinates (pixels from the top-left), or `None` when
     /// it is behind the camera. The inverse of [`Camera::ray`]; used by tests.
     pub fn project(&self, p: Vec3) -> Option<Vec2> {
@@ -146,6 +181,34 @@ impl Camera {
         let x = (v.dot(self.right) / z - self.shift.x) / self.scale + 0.5 * self.width as f32;
         let y = 0.5 * self.height as f32 - (v.dot(self.up) / z - self.shift.y) / self.scale;
         Some(Vec2::new(x, y))
+    }
+}
+
+/// A pyramid of camera rays cut by the clipping distances: four side planes through the
+/// camera, and the near and far distances along the view axis.
+#[derive(Clone, Copy, Debug)]
+pub struct Frustum {
+    apex: Vec3,
+    /// Normals of the side planes, pointing inwards.
+    sides: [Vec3; 4],
+    forward: Vec3,
+    near: f32,
+    far: f32,
+}
+
+impl Frustum {
+    /// Whether the box may hold a point of the frustum: false only when the box lies wholly
+    /// outside one of its planes (a box that straddles several may still miss it). NaN
+    /// from an unbounded box counts as inside.
+    pub fn may_meet(&self, b: &Aabb) -> bool {
+        // The box corner farthest along `n`, relative to the apex, and the nearest.
+        let (lo, hi) = (b.min - self.apex, b.max - self.apex);
+        let farthest = |n: Vec3| Vec3::select(n.cmpge(Vec3::ZERO), hi, lo).dot(n);
+        let nearest = |n: Vec3| Vec3::select(n.cmpge(Vec3::ZERO), lo, hi).dot(n);
+        let outside = self.sides.iter().any(|&n| farthest(n) < 0.0)
+            || farthest(self.forward) < self.near
+            || nearest(self.forward) > self.far;
+        !outside
     }
 }
 
@@ -256,5 +319,53 @@ mod tests {
         assert!((start_depth - 0.1).abs() < 1e-5);
         let end_depth = (r.at(r.t_max) - cam.position).dot(-Vec3::Z);
         assert!((end_depth - 100.0).abs() < 1e-2);
+    }
+
+    /// Every box that a camera ray through the film rectangle meets within its clipping
+    /// range is kept by the rectangle's frustum (with shift and a turned camera too), and
+    /// boxes off to the side, behind the camera and beyond the far clip are not.
+    #[test]
+    fn frustum_keeps_every_box_its_rays_meet() {
+        let mut rng = crate::sampler::Rng::for_sample(9, 8, 7, 6);
+        let mut d = desc((160, 90), 35.0, SensorFit::Auto, (0.05, -0.03));
+        d.location = Vec3::new(1.0, -2.0, 0.5);
+        d.gaze = Vec3::new(0.3, 1.0, -0.2).normalize();
+        d.up = Vec3::Z;
+        let cam = Camera::new(&d, None);
+        let (lo, hi) = (Vec2::new(32.0, 16.0), Vec2::new(48.0, 32.0));
+        let f = cam.frustum(lo, hi).unwrap();
+        let (mut kept, mut rejected) = (0, 0);
+        for _ in 0..4000 {
+            // A small box around a point of a ray through the rectangle, and one around a
+            // point of a ray through a rectangle three times as wide around it.
+            let mut point = |lo: Vec2, hi: Vec2| {
+                let u = Vec2::new(rng.next_f32(), rng.next_f32());
+                let ray = cam.ray(lo + (hi - lo) * u);
+                ray.origin + ray.dir * (ray.t_max * rng.next_f32().powi(4))
+            };
+            let inside = point(lo, hi);
+            let around = point(lo - (hi - lo), hi + (hi - lo));
+            let half = Vec3::splat(0.001 + 0.01 * rng.next_f32());
+            let b = Aabb::new(inside - half, inside + half);
+            assert!(f.may_meet(&b), "box around {inside} on a ray of the rectangle culled");
+            if f.may_meet(&Aabb::new(around - half, around + half)) {
+                kept += 1;
+            } else {
+                rejected += 1;
+            }
+        }
+        // A ninth of the wider rectangle is the frustum's own.
+        assert!(rejected > 2500 && kept > 300, "kept {kept}, rejected {rejected}");
+        // Behind the camera, beyond the far clip, and an unbounded box.
+        let around = |p: Vec3| Aabb::new(p - Vec3::splat(0.1), p + Vec3::splat(0.1));
+        let centre = cam.ray((lo + hi) * 0.5);
+        assert!(!f.may_meet(&around(cam.position - centre.dir)));
+        assert!(!f.may_meet(&around(cam.position + centre.dir * 150.0)));
+        assert!(f.may_meet(&around(cam.position + centre.dir * 50.0)));
+        assert!(f.may_meet(&Aabb::new(Vec3::splat(f32::NEG_INFINITY), Vec3::splat(f32::INFINITY))));
+        // A thin lens has none.
+        let mut d = desc((160, 90), 50.0, SensorFit::Auto, (0.0, 0.0));
+        d.dof_enabled = true;
+        assert!(Camera::new(&d, None).frustum(lo, hi).is_none());
     }
 }

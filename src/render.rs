@@ -135,6 +135,7 @@ fn render_pass(
         samples,
         moving: scene.has_motion(),
         draws: settings.spp > 1 || camera.lens_radius > 0.0 || scene.has_motion(),
+        miss: integrator.camera_miss(scene),
     };
     film.pixels
         .par_chunks_mut((w * TILE) as usize)
@@ -170,6 +171,9 @@ struct Pass<'a> {
     /// Whether Whitted and normals samples draw random numbers at all (a pinhole camera's
     /// one sample per pixel of a static scene is the pixel centre).
     draws: bool,
+    /// What a camera ray that meets nothing adds, when that does not depend on the ray
+    /// ([`Integrator::camera_miss`]).
+    miss: Option<Vec3>,
 }
 
 /// A few samples of every pixel of a tile: where each looks, the camera rays, their closest
@@ -231,7 +235,16 @@ impl Pass<'_> {
         let pixels = xs.len() * ys.len();
         let per_batch = self.samples.len().min(SAMPLES_PER_BATCH as usize);
         batch.sums.resize(pixels * per_batch, Vec3::ZERO);
+        let miss = self.miss.filter(|_| self.sees_nothing(&xs, &ys));
         for first in self.samples.clone().step_by(per_batch) {
+            if let Some(miss) = miss {
+                // The sums the batch's rays would have made, each of them missing.
+                let rays = (first + per_batch as u32).min(self.samples.end) - first;
+                let rays = rays as usize * pixels;
+                batch.sums[..rays].iter_mut().for_each(|sum| *sum += miss);
+                stats.rays += rays as u64;
+                continue;
+            }
             let samples = &mut batch.samples;
             samples.films.clear();
             samples.lens.clear();
@@ -280,6 +293,19 @@ impl Pass<'_> {
             for (p, &s) in row.iter_mut().zip(sums) {
                 *p += s;
             }
+        }
+    }
+
+    /// Whether no camera ray of the pixels `xs × ys` can meet anything: the frustum of the
+    /// film rectangle they sample, widened by the pixel filter and a pixel of slack, meets
+    /// no box of the scene's tree.
+    fn sees_nothing(&self, xs: &Range<u32>, ys: &Range<u32>) -> bool {
+        let margin = 1.0 + self.settings.filter_width.max(0.0);
+        let lo = Vec2::new(xs.start as f32, ys.start as f32) - Vec2::splat(margin);
+        let hi = Vec2::new(xs.end as f32, ys.end as f32) + Vec2::splat(margin);
+        match self.camera.frustum(lo, hi) {
+            Some(frustum) => !self.scene.may_meet(|b| frustum.may_meet(b)),
+            None => false,
         }
     }
 

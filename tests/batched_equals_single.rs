@@ -128,3 +128,67 @@ fn samples_batched_together_give_each_pixels_mean() {
         );
     }
 }
+
+/// A small sphere in the middle of a wide view: most tiles see nothing, and the renderer
+/// fills those with the integrator's miss radiance without tracing them
+/// (`Integrator::camera_miss`). Every pixel must still be its ray traced alone, bit for
+/// bit, including a light that camera rays can see, which turns the shortcut off for the
+/// path tracer.
+#[test]
+fn tiles_that_see_nothing_match_rays_traced_alone() {
+    for visible in [0, 1] {
+        let text = format!(
+            "CAMERAS 1\nname Camera\nlocation 0 -10 0\ngaze 0 1 0\nup 0 0 1\nfocal 50\nsensor 36 24\n\
+             resolution 96 64\n\
+             LIGHTS 1\nname Lamp\nlocation 1.5 -1 1.2\nintensity 200\nlight_type POINT\n\
+             shadow_soft_size 0.3\nvisible_camera {visible}\n\
+             SPHERES 1\nname Ball\nlocation 0 0 0\nscale 0.6 0.6 0.6\nmaterial_diffuse 0.8 0.3 0.2\n\
+             material_reflectivity 0.2\n\
+             SCENE_SETTINGS\nbackground_color 0.2 0.3 0.4\nbackground_strength 1.0\n"
+        );
+        let scene = scene_from_text(&text);
+        let camera = Camera::new(&scene.cameras[0], None);
+        // Most of the 6 x 4 tiles see nothing.
+        let empty = (0..4)
+            .flat_map(|ty| (0..6).map(move |tx| (tx, ty)))
+            .filter(|&(tx, ty)| {
+                let lo = Vec2::new(tx as f32, ty as f32) * 16.0 - Vec2::ONE;
+                let f = camera.frustum(lo, lo + Vec2::splat(18.0)).unwrap();
+                !scene.may_meet(|b| f.may_meet(b))
+            })
+            .count();
+        assert!(empty >= 16, "only {empty} of 24 tiles see nothing");
+        for kind in [IntegratorKind::Whitted, IntegratorKind::Normals, IntegratorKind::Path] {
+            let integrator = Integrator::new(kind, &scene, 5).unwrap();
+            assert_eq!(
+                integrator.camera_miss(&scene).is_none(),
+                visible == 1 && kind == IntegratorKind::Path
+            );
+            let settings = RenderSettings {
+                spp: 1,
+                seed: 3,
+                ..Default::default()
+            };
+            let (film, _) = render(&scene, &camera, &integrator, &settings, &|_| {});
+            let mut stats = RayStats::default();
+            for y in 0..camera.height {
+                for x in 0..camera.width {
+                    let pixel = Vec2::new(x as f32, y as f32);
+                    let alone = match &integrator {
+                        Integrator::Path(path) => {
+                            let mut sobol = Sobol::new(x, y, 0, settings.seed);
+                            let film = pixel + sobol.next_2d();
+                            sobol.next_2d();
+                            path.li(&scene, &camera.ray(film), &mut sobol, &mut stats)
+                        }
+                        other => {
+                            let ray = camera.ray(pixel + Vec2::splat(0.5));
+                            other.li(&scene, &ray, &mut Rng::for_sample(x, y, 0, 0), &mut stats)
+                        }
+                    };
+                    assert_eq!(film.get(x, y), alone, "{kind:?} visible {visible} ({x}, {y})");
+                }
+            }
+        }
+    }
+}

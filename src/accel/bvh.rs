@@ -183,6 +183,35 @@ impl Bvh {
         self.bounds
     }
 
+    /// Whether some leaf's box passes `keep` with every box above it: a region whose
+    /// test rejects the boxes it cannot meet holds no primitive when this is false.
+    pub fn any_leaf(&self, keep: impl Fn(&Aabb) -> bool) -> bool {
+        let mut stack = [0u32; SMALL_STACK];
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let n = &self.nodes[stack[sp] as usize];
+            for lane in 0..n.len as usize {
+                let plane = |k: usize| n.planes[k][lane];
+                let b = Aabb::new(
+                    glam::Vec3::new(plane(0), plane(1), plane(2)),
+                    glam::Vec3::new(plane(3), plane(4), plane(5)),
+                );
+                if !keep(&b) {
+                    continue;
+                }
+                let child = n.child[lane];
+                // A stack too small for the tree answers as a leaf would: "maybe".
+                if child & LEAF != 0 || sp == stack.len() {
+                    return true;
+                }
+                stack[sp] = child;
+                sp += 1;
+            }
+        }
+        false
+    }
+
     /// Depth of the deepest leaf in 4-wide nodes (a root holding only leaves = 1).
     pub fn depth(&self) -> usize {
         fn rec(b: &Bvh, i: usize) -> usize {
@@ -427,6 +456,39 @@ impl SlabRay {
 mod tests {
     use super::*;
     use crate::math::Vec3;
+
+    /// A region that overlaps some primitive's box always has a leaf; a region that
+    /// overlaps none of the leaves' boxes has none.
+    #[test]
+    fn any_leaf_finds_every_region_that_holds_a_primitive() {
+        let mut rng = crate::sampler::Rng::for_sample(1, 1, 2, 3);
+        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+        let boxes: Vec<Aabb> = (0..400)
+            .map(|_| {
+                let (c, h) = (v() * 20.0, v() * 0.3 + Vec3::splat(0.01));
+                Aabb::new(c - h, c + h)
+            })
+            .collect();
+        let (bvh, _) = Bvh::build(&boxes, SplitMethod::Sah);
+        let overlap = |a: &Aabb, b: &Aabb| a.min.cmple(b.max).all() && b.min.cmple(a.max).all();
+        let (mut found, mut none) = (0, 0);
+        for _ in 0..2000 {
+            let (c, h) = (v() * 24.0 - Vec3::splat(2.0), v() * 2.0);
+            let region = Aabb::new(c - h, c + h);
+            let some = bvh.any_leaf(|b| overlap(b, &region));
+            if boxes.iter().any(|b| overlap(b, &region)) {
+                assert!(some, "region {region:?} holds a box but no leaf was found");
+                found += 1;
+            } else {
+                none += !some as u32;
+            }
+        }
+        assert!(
+            found > 200 && none > 200,
+            "{found} regions held a box, {none} had no leaf"
+        );
+        assert!(!bvh.any_leaf(|_| false));
+    }
 
     /// Unit boxes on a grid; a ray must find the same nearest box as brute force.
     #[test]

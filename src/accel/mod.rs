@@ -203,6 +203,13 @@ impl Accel {
         self.prims.len()
     }
 
+    /// Whether a region may hold part of a primitive, by `keep`, a test of bounding boxes
+    /// that is false only for boxes wholly outside the region. Without a tree every
+    /// region may.
+    pub fn may_meet(&self, keep: impl Fn(&Aabb) -> bool) -> bool {
+        self.bvh.as_ref().is_none_or(|bvh| bvh.any_leaf(keep))
+    }
+
     /// The primitive's hit distance below `t_max`; a moving mesh's hit also sets `sub` to
     /// its triangle (a later, closer hit of another primitive leaves a stale value, which
     /// only an instance's hit reads).

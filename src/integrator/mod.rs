@@ -71,6 +71,17 @@ impl Integrator {
         }
     }
 
+    /// What every camera ray that meets nothing adds to its pixel, exactly as tracing it
+    /// would, when that is the same for all of them: the renderer then skips tracing the
+    /// tiles whose rays cannot meet anything.
+    pub fn camera_miss(&self, scene: &Scene) -> Option<Vec3> {
+        match self {
+            Integrator::Normals(n) => Some(n.camera_miss()),
+            Integrator::Whitted(w) => Some(w.camera_miss()),
+            Integrator::Path(p) => p.camera_miss(scene),
+        }
+    }
+
     /// Whether the film holds display values rather than scene-linear radiance.
     pub fn display_referred(&self) -> bool {
         matches!(self, Integrator::Normals(_))

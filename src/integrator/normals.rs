@@ -26,6 +26,11 @@ impl Normals {
         self.li_hit(scene, ray, hit, stats)
     }
 
+    /// [`Normals::li_hit`] of a ray that meets nothing.
+    pub fn camera_miss(&self) -> Vec3 {
+        self.background
+    }
+
     /// [`Normals::li`] for a ray whose closest hit is already known.
     #[inline]
     pub fn li_hit(&self, scene: &Scene, ray: &Ray, hit: Option<Hit>, stats: &mut RayStats) -> Vec3 {

@@ -202,6 +202,18 @@ impl PathTracer {
         self.bounces
     }
 
+    /// What [`PathTracer::li_batch`] adds for a camera ray that meets nothing: the world,
+    /// clamped as direct light, unless a light that camera rays can see may be met (then it
+    /// depends on the ray).
+    pub fn camera_miss(&self, scene: &Scene) -> Option<Vec3> {
+        let seen = |l: &crate::light::SceneLight| l.visible_camera && l.emitter.can_be_hit();
+        if scene.lights.iter().any(seen) {
+            return None;
+        }
+        let st = PathState::new(0);
+        Some(Vec3::ZERO + self.clamped(&st, self.world, -1))
+    }
+
     /// Adds light arriving at vertex `arrival` (−1 for the camera) with clamping.
     #[inline]
     fn add(&self, st: &mut PathState, radiance: Vec3, arrival: i32) {

@@ -210,6 +210,12 @@ impl Whitted {
         Whitted { min_weight, ..self }
     }
 
+    /// What [`Whitted::li_batch`] adds for a camera ray that meets nothing: the background
+    /// at the camera ray's weight of 1.
+    pub fn camera_miss(&self) -> Vec3 {
+        1.0 * self.background
+    }
+
     /// The radiance along one ray (tools and tests; the renderer traces whole tiles with
     /// [`Whitted::li_batch`]).
     pub fn li(&self, scene: &Scene, ray: &Ray, stats: &mut RayStats) -> Vec3 {

@@ -9,7 +9,7 @@ use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, SplitMethod, TraversalStats};
 use crate::light::SceneLight;
 use crate::material::{load_image, Material};
-use crate::math::{Mat3, Mat4, Motion, Ray, Transform, Vec2, Vec3};
+use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Transform, Vec2, Vec3};
 use crate::shape::{
     Cone, Cube, Cylinder, Mesh, MeshMotion, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, SurfaceNeeds,
     Torus,
@@ -151,6 +151,13 @@ impl Scene {
     #[inline]
     pub fn intersect(&self, ray: &Ray, stats: &mut TraversalStats) -> Option<Hit> {
         self.accel.intersect(&self.objects, ray, stats)
+    }
+
+    /// Whether a region of space may hold part of an object, by `keep`, a test of bounding
+    /// boxes that is false only for boxes wholly outside the region (see
+    /// [`Accel::may_meet`]).
+    pub fn may_meet(&self, keep: impl Fn(&Aabb) -> bool) -> bool {
+        self.accel.may_meet(keep)
     }
 
     /// The closest hits of `rays` into `hits` (cleared first), for rays that mostly meet
