@@ -8,7 +8,7 @@ use crate::accel::{CoherentScratch, Hit};
 use crate::camera::Camera;
 use crate::film::Film;
 use crate::integrator::{Integrator, PathBatch, RayStats, WhittedBatch};
-use crate::math::{Ray, Vec2, Vec3};
+use crate::math::{Aabb, Ray, Vec2, Vec3};
 use crate::sampler::{jitter, shutter_time, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
 use crate::sampling::sample_blackman_harris;
 use crate::scene::Scene;
@@ -136,6 +136,7 @@ fn render_pass(
         moving: scene.has_motion(),
         draws: settings.spp > 1 || camera.lens_radius > 0.0 || scene.has_motion(),
         miss: integrator.camera_miss(scene),
+        bounds: scene.bounds(),
     };
     film.pixels
         .par_chunks_mut((w * TILE) as usize)
@@ -174,6 +175,8 @@ struct Pass<'a> {
     /// What a camera ray that meets nothing adds, when that does not depend on the ray
     /// ([`Integrator::camera_miss`]).
     miss: Option<Vec3>,
+    /// The scene's bounds, where tile frusta end.
+    bounds: Aabb,
 }
 
 /// A few samples of every pixel of a tile: where each looks, the camera rays, their closest
@@ -303,8 +306,8 @@ impl Pass<'_> {
         let margin = 1.0 + self.settings.filter_width.max(0.0);
         let lo = Vec2::new(xs.start as f32, ys.start as f32) - Vec2::splat(margin);
         let hi = Vec2::new(xs.end as f32, ys.end as f32) + Vec2::splat(margin);
-        match self.camera.frustum(lo, hi) {
-            Some(frustum) => !self.scene.may_meet(|b| frustum.may_meet(b)),
+        match self.camera.frustum(lo, hi, &self.bounds) {
+            Some(frustum) => !self.scene.may_meet(&frustum),
             None => false,
         }
     }

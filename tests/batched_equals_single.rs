@@ -153,8 +153,8 @@ fn tiles_that_see_nothing_match_rays_traced_alone() {
             .flat_map(|ty| (0..6).map(move |tx| (tx, ty)))
             .filter(|&(tx, ty)| {
                 let lo = Vec2::new(tx as f32, ty as f32) * 16.0 - Vec2::ONE;
-                let f = camera.frustum(lo, lo + Vec2::splat(18.0)).unwrap();
-                !scene.may_meet(|b| f.may_meet(b))
+                let f = camera.frustum(lo, lo + Vec2::splat(18.0), &scene.bounds()).unwrap();
+                !scene.may_meet(&f)
             })
             .count();
         assert!(empty >= 16, "only {empty} of 24 tiles see nothing");

@@ -183,9 +183,10 @@ impl Bvh {
         self.bounds
     }
 
-    /// Whether some leaf's box passes `keep` with every box above it: a region whose
-    /// test rejects the boxes it cannot meet holds no primitive when this is false.
-    pub fn any_leaf(&self, keep: impl Fn(&Aabb) -> bool) -> bool {
+    /// Whether some leaf passes `leaf` (given its primitives) after its box and every box
+    /// above it passed `keep`: a region whose tests reject what it cannot meet holds no
+    /// primitive when this is false.
+    pub fn any_leaf(&self, keep: impl Fn(&Aabb) -> bool, leaf: impl Fn(std::ops::Range<u32>) -> bool) -> bool {
         let mut stack = [0u32; SMALL_STACK];
         let mut sp = 1;
         while sp > 0 {
@@ -201,8 +202,14 @@ impl Bvh {
                     continue;
                 }
                 let child = n.child[lane];
-                // A stack too small for the tree answers as a leaf would: "maybe".
-                if child & LEAF != 0 || sp == stack.len() {
+                if child & LEAF != 0 {
+                    if leaf(leaf_range(child)) {
+                        return true;
+                    }
+                    continue;
+                }
+                // A stack too small for the tree answers "maybe".
+                if sp == stack.len() {
                     return true;
                 }
                 stack[sp] = child;
@@ -475,7 +482,7 @@ mod tests {
         for _ in 0..2000 {
             let (c, h) = (v() * 24.0 - Vec3::splat(2.0), v() * 2.0);
             let region = Aabb::new(c - h, c + h);
-            let some = bvh.any_leaf(|b| overlap(b, &region));
+            let some = bvh.any_leaf(|b| overlap(b, &region), |_| true);
             if boxes.iter().any(|b| overlap(b, &region)) {
                 assert!(some, "region {region:?} holds a box but no leaf was found");
                 found += 1;
@@ -487,7 +494,8 @@ mod tests {
             found > 200 && none > 200,
             "{found} regions held a box, {none} had no leaf"
         );
-        assert!(!bvh.any_leaf(|_| false));
+        assert!(!bvh.any_leaf(|_| false, |_| true));
+        assert!(!bvh.any_leaf(|_| true, |_| false));
     }
 
     /// Unit boxes on a grid; a ray must find the same nearest box as brute force.

@@ -15,7 +15,7 @@ mod instance;
 pub use bvh::{Bvh, SplitMethod, TraversalStats};
 pub use coherent::{PrimitiveTests, RayLanes};
 
-use crate::math::{Aabb, Ray, Transform, Vec2, Vec3};
+use crate::math::{Aabb, Ray, Region, Transform, Vec2, Vec3};
 use crate::shape::{
     intersect_triangle, AffineNormal, Mesh, Object, Owner, RayArrays, SurfaceInteraction, SurfaceNeeds,
 };
@@ -203,11 +203,27 @@ impl Accel {
         self.prims.len()
     }
 
-    /// Whether a region may hold part of a primitive, by `keep`, a test of bounding boxes
-    /// that is false only for boxes wholly outside the region. Without a tree every
-    /// region may.
-    pub fn may_meet(&self, keep: impl Fn(&Aabb) -> bool) -> bool {
-        self.bvh.as_ref().is_none_or(|bvh| bvh.any_leaf(keep))
+    /// Whether `region` may hold part of a primitive: the tree's boxes by
+    /// [`Region::may_meet_box`], then in the leaves each primitive's own bounds by
+    /// [`Region::may_meet_solid`] (a placed shape's box under its transform, which is
+    /// tighter than its world box). Without a tree every region may.
+    pub fn may_meet(&self, objects: &[Object], region: &impl Region) -> bool {
+        let Some(bvh) = &self.bvh else { return true };
+        let solid = |p: &Primitive| match *p {
+            Primitive::Triangle { v0, e1, e2, .. } => Aabb::from_points(&[v0, v0 + e1, v0 + e2]).as_solid(),
+            Primitive::Object(i) => objects[i as usize].solid(),
+            Primitive::Instance(i) => self.instances[i as usize].world_bounds().as_solid(),
+        };
+        let meets = |p: u32| {
+            let (centre, half) = solid(&self.prims[p as usize]);
+            region.may_meet_solid(centre, half)
+        };
+        bvh.any_leaf(|b| region.may_meet_box(b), |prims| prims.into_iter().any(meets))
+    }
+
+    /// The bounds of everything in the tree (empty without one).
+    pub fn bounds(&self) -> Aabb {
+        self.bvh.as_ref().map_or(Aabb::EMPTY, Bvh::bounds)
     }
 
     /// The primitive's hit distance below `t_max`; a moving mesh's hit also sets `sub` to

@@ -9,6 +9,7 @@ pub mod fast;
 mod frame;
 mod motion;
 mod ray;
+mod region;
 pub mod roots;
 mod transform;
 
@@ -17,4 +18,5 @@ pub use frame::Frame;
 pub use glam::{EulerRot as EulerRotation, Mat3, Mat4, Vec2, Vec3, Vec3A};
 pub use motion::Motion;
 pub use ray::{offset_ray_origin, ray_offset, Ray};
+pub use region::Region;
 pub use transform::Transform;

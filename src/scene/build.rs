@@ -9,7 +9,7 @@ use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, SplitMethod, TraversalStats};
 use crate::light::SceneLight;
 use crate::material::{load_image, Material};
-use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Transform, Vec2, Vec3};
+use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Region, Transform, Vec2, Vec3};
 use crate::shape::{
     Cone, Cube, Cylinder, Mesh, MeshMotion, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, SurfaceNeeds,
     Torus,
@@ -153,11 +153,14 @@ impl Scene {
         self.accel.intersect(&self.objects, ray, stats)
     }
 
-    /// Whether a region of space may hold part of an object, by `keep`, a test of bounding
-    /// boxes that is false only for boxes wholly outside the region (see
-    /// [`Accel::may_meet`]).
-    pub fn may_meet(&self, keep: impl Fn(&Aabb) -> bool) -> bool {
-        self.accel.may_meet(keep)
+    /// Whether a region of space may hold part of an object (see [`Accel::may_meet`]).
+    pub fn may_meet(&self, region: &impl Region) -> bool {
+        self.accel.may_meet(&self.objects, region)
+    }
+
+    /// The bounds of every object and mesh (empty without an acceleration tree).
+    pub fn bounds(&self) -> Aabb {
+        self.accel.bounds()
     }
 
     /// The closest hits of `rays` into `hits` (cleared first), for rays that mostly meet

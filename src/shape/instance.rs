@@ -126,6 +126,19 @@ impl Object {
     }
 
     /// World bounds; for a moving object, of everything it covers during the shutter.
+    /// Where the object can be, as a parallelepiped (centre and half edges) for
+    /// [`crate::math::Region::may_meet_solid`]: a static object's canonical box under its
+    /// transform, a moving one's swept world box.
+    pub fn solid(&self) -> (Vec3, [Vec3; 3]) {
+        if self.motion.is_some() {
+            return self.world_bounds().as_solid();
+        }
+        let (c, [x, y, z]) = self.shape.bounds().as_solid();
+        let m = &self.transform.to_world;
+        let axis = |v: Vec3| m.transform_vector3(v);
+        (m.transform_point3(c), [axis(x), axis(y), axis(z)])
+    }
+
     pub fn world_bounds(&self) -> Aabb {
         match &self.motion {
             None => self.transform.bounds_to_world(self.shape.bounds()),
