@@ -10,39 +10,54 @@ use common::*;
 use raytracer::accel::AccelKind;
 use raytracer::accel::SplitMethod;
 use raytracer::camera::Camera;
+use raytracer::film::Film;
 use raytracer::integrator::{Integrator, IntegratorKind, RayStats};
-use raytracer::math::Vec2;
+use raytracer::math::{Vec2, Vec3};
 use raytracer::render::{render, RenderSettings};
 use raytracer::sampler::{jitter, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
+use raytracer::scene::Scene;
+
+/// The seed of the one-sample renders.
+const SEED: u64 = 3;
+
+/// One sample per pixel of the whole image, as the renderer traces it.
+fn render_one_sample(scene: &Scene, camera: &Camera, integrator: &Integrator) -> Film {
+    let settings = RenderSettings {
+        spp: 1,
+        seed: SEED,
+        ..Default::default()
+    };
+    render(scene, camera, integrator, &settings, &|_| {}).0
+}
+
+/// The first sample of pixel `(x, y)` traced on its own (`Integrator::li`).
+fn sample_alone(scene: &Scene, camera: &Camera, integrator: &Integrator, x: u32, y: u32) -> Vec3 {
+    let mut stats = RayStats::default();
+    let pixel = Vec2::new(x as f32, y as f32);
+    match integrator {
+        Integrator::Path(path) => {
+            // the renderer's Sobol dimensions: filter (box: the pixel square), lens
+            let mut sobol = Sobol::new(x, y, 0, SEED);
+            let film = pixel + sobol.next_2d();
+            sobol.next_2d();
+            path.li(scene, &camera.ray(film), &mut sobol, &mut stats)
+        }
+        other => {
+            let ray = camera.ray(pixel + Vec2::splat(0.5));
+            other.li(scene, &ray, &mut Rng::for_sample(x, y, 0, 0), &mut stats)
+        }
+    }
+}
 
 fn check(name: &str, kind: IntegratorKind) {
     let scene = load_scene(name, AccelKind::Bvh(SplitMethod::Sah));
     let camera = Camera::new(&scene.cameras[0], Some((72, 40)));
     let integrator = Integrator::new(kind, &scene, 5).unwrap();
-    let settings = RenderSettings {
-        spp: 1,
-        seed: 3,
-        ..Default::default()
-    };
-    let (film, _) = render(&scene, &camera, &integrator, &settings, &|_| {});
-    let mut stats = RayStats::default();
+    let film = render_one_sample(&scene, &camera, &integrator);
     let (mut differ, mut lit) = (0, 0);
     for y in 0..camera.height {
         for x in 0..camera.width {
-            let pixel = Vec2::new(x as f32, y as f32);
-            let alone = match &integrator {
-                Integrator::Path(path) => {
-                    // the renderer's Sobol dimensions: filter (box: the pixel square), lens
-                    let mut sobol = Sobol::new(x, y, 0, settings.seed);
-                    let film = pixel + sobol.next_2d();
-                    sobol.next_2d();
-                    path.li(&scene, &camera.ray(film), &mut sobol, &mut stats)
-                }
-                other => {
-                    let ray = camera.ray(pixel + Vec2::splat(0.5));
-                    other.li(&scene, &ray, &mut Rng::for_sample(x, y, 0, 0), &mut stats)
-                }
-            };
+            let alone = sample_alone(&scene, &camera, &integrator, x, y);
             lit += (alone.max_element() > 0.01) as u32;
             if film.get(x, y) != alone {
                 differ += 1;
@@ -96,7 +111,7 @@ fn samples_batched_together_give_each_pixels_mean() {
         for y in 0..camera.height {
             for x in 0..camera.width {
                 let pixel = Vec2::new(x as f32, y as f32);
-                let sum: raytracer::math::Vec3 = (0..settings.spp)
+                let sum: Vec3 = (0..settings.spp)
                     .map(|s| match &integrator {
                         Integrator::Path(path) => {
                             let mut sobol = Sobol::new(x, y, s, settings.seed);
@@ -164,28 +179,10 @@ fn tiles_that_see_nothing_match_rays_traced_alone() {
                 integrator.camera_miss(&scene).is_none(),
                 visible == 1 && kind == IntegratorKind::Path
             );
-            let settings = RenderSettings {
-                spp: 1,
-                seed: 3,
-                ..Default::default()
-            };
-            let (film, _) = render(&scene, &camera, &integrator, &settings, &|_| {});
-            let mut stats = RayStats::default();
+            let film = render_one_sample(&scene, &camera, &integrator);
             for y in 0..camera.height {
                 for x in 0..camera.width {
-                    let pixel = Vec2::new(x as f32, y as f32);
-                    let alone = match &integrator {
-                        Integrator::Path(path) => {
-                            let mut sobol = Sobol::new(x, y, 0, settings.seed);
-                            let film = pixel + sobol.next_2d();
-                            sobol.next_2d();
-                            path.li(&scene, &camera.ray(film), &mut sobol, &mut stats)
-                        }
-                        other => {
-                            let ray = camera.ray(pixel + Vec2::splat(0.5));
-                            other.li(&scene, &ray, &mut Rng::for_sample(x, y, 0, 0), &mut stats)
-                        }
-                    };
+                    let alone = sample_alone(&scene, &camera, &integrator, x, y);
                     assert_eq!(film.get(x, y), alone, "{kind:?} visible {visible} ({x}, {y})");
                 }
             }
