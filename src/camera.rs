@@ -137,8 +137,8 @@ impl Camera {
 
     /// The frustum that holds every pinhole ray through the film rectangle `lo`..`hi`
     /// (pixels from the top-left) between the clipping distances, cut off beyond the
-    /// farthest point of `within` (the scene's bounds), or `None` for a thin lens, whose
-    /// rays start anywhere on the lens.
+    /// farthest point of `within` (the scene's bounds). `None` for a thin lens, whose rays
+    /// start anywhere on the lens, and for empty bounds, which leave no depth to cut at.
     pub fn frustum(&self, lo: Vec2, hi: Vec2, within: &Aabb) -> Option<Frustum> {
         if within.is_empty() {
             return None;

@@ -301,7 +301,8 @@ impl Pass<'_> {
 
     /// Whether no camera ray of the pixels `xs × ys` can meet anything: the frustum of the
     /// film rectangle they sample, widened by the pixel filter and a pixel of slack, meets
-    /// no box of the scene's tree.
+    /// no shape of the scene ([`Scene::may_meet`]). Never for a thin lens or a scene
+    /// without a tree.
     fn sees_nothing(&self, xs: &Range<u32>, ys: &Range<u32>) -> bool {
         let margin = 1.0 + self.settings.filter_width.max(0.0);
         let lo = Vec2::new(xs.start as f32, ys.start as f32) - Vec2::splat(margin);
