@@ -254,10 +254,11 @@ fn render_command(args: RenderArgs) -> Result<()> {
         ))
     })?;
     let camera = Camera::new(cam_desc, args.resolution);
-    let mut integrator = Integrator::new(args.integrator, &scene, args.max_depth).map_err(|e| bad(anyhow!(e)))?;
-    if let (Integrator::Whitted(w), Some(min)) = (&mut integrator, args.min_weight) {
-        *w = w.clone().with_min_weight(min);
-    }
+    let integrator = Integrator::new(args.integrator, &scene, args.max_depth).map_err(|e| bad(anyhow!(e)))?;
+    let integrator = match (integrator, args.min_weight) {
+        (Integrator::Whitted(w), Some(min)) => Integrator::Whitted(w.with_min_weight(min)),
+        (other, _) => other,
+    };
     let display = display_for(&scene, args.view, args.exposure).map_err(bad)?;
     let path = args.integrator == IntegratorKind::Path;
     let settings = RenderSettings {

@@ -330,13 +330,14 @@ impl PathRandom for Sobol {
     }
 }
 
-#[inline]
 /// A uniform number in [0, 1) that depends only on `words` (the bits of a ray, say): for
 /// random choices that must come out the same on any thread where no stream is at hand.
+#[inline]
 pub fn hash_to_unit(words: &[u32]) -> f32 {
     to_unit(words.iter().fold(0x9e37_79b9, |h, &w| hash32(h ^ w)))
 }
 
+#[inline]
 fn to_unit(v: u32) -> f32 {
     (v >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
 }

@@ -82,7 +82,6 @@ impl Node {
         self.child[lane] = child;
     }
 
-    #[cfg(test)]
     fn child_bounds(&self, lane: usize) -> Aabb {
         let p = |i: usize| self.planes[i][lane];
         Aabb::new(
@@ -193,12 +192,7 @@ impl Bvh {
             sp -= 1;
             let n = &self.nodes[stack[sp] as usize];
             for lane in 0..n.len as usize {
-                let plane = |k: usize| n.planes[k][lane];
-                let b = Aabb::new(
-                    glam::Vec3::new(plane(0), plane(1), plane(2)),
-                    glam::Vec3::new(plane(3), plane(4), plane(5)),
-                );
-                if !keep(&b) {
+                if !keep(&n.child_bounds(lane)) {
                     continue;
                 }
                 let child = n.child[lane];

@@ -15,6 +15,8 @@ pub struct Frustum {
     pub(super) far: f32,
     /// The corners relative to the apex: the near four, then the far four.
     pub(super) corners: [Vec3; 8],
+    /// How far the farthest corner is from the apex: the scale of the projections.
+    pub(super) reach: f32,
     /// The directions of its edges: the four corner rays, then the two of the near and far
     /// rectangles.
     pub(super) edges: [Vec3; 6],
@@ -41,9 +43,7 @@ impl Region for Frustum {
     /// far above the rounding of the projections.
     fn may_meet_solid(&self, centre: Vec3, half: [Vec3; 3]) -> bool {
         let centre = centre - self.apex;
-        let reach = self.corners[4..].iter().map(|c| c.length()).fold(0.0, f32::max)
-            + centre.length()
-            + half.iter().map(|h| h.length()).sum::<f32>();
+        let reach = self.reach + centre.length() + half.iter().map(|h| h.length()).sum::<f32>();
         let apart = |n: Vec3| {
             let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
             for c in &self.corners {

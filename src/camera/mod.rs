@@ -97,12 +97,10 @@ impl Camera {
     /// view axis, so the ray's range is scaled by its obliquity.
     #[inline]
     pub fn ray(&self, film: Vec2) -> Ray {
-        let x = (film.x - 0.5 * self.width as f32) * self.scale + self.shift.x;
-        let y = (0.5 * self.height as f32 - film.y) * self.scale + self.shift.y;
         // `right` and `up` are orthogonal to the unit `forward`, so the unnormalised
         // direction has length 1/cos of its angle to the view axis: one square root and one
         // division serve both the normalisation and the obliquity.
-        let v = self.right * x + self.up * y + self.forward;
+        let v = self.through(film);
         let len = v.length();
         let d = v * (1.0 / len);
         Ray::segment(
@@ -110,6 +108,15 @@ impl Camera {
             d,
             (self.clip_end - self.clip_start) * len,
         )
+    }
+
+    /// The unnormalised direction through a film point: its image-plane point at depth 1
+    /// along the view axis, relative to the camera.
+    #[inline(always)]
+    fn through(&self, film: Vec2) -> Vec3 {
+        let x = (film.x - 0.5 * self.width as f32) * self.scale + self.shift.x;
+        let y = (0.5 * self.height as f32 - film.y) * self.scale + self.shift.y;
+        self.right * x + self.up * y + self.forward
     }
 
     /// [`Camera::ray`] of each film position, appended to `out`: the same numbers, computed
@@ -143,20 +150,13 @@ impl Camera {
     /// farthest point of `within` (the scene's bounds). `None` for a thin lens, whose rays
     /// start anywhere on the lens, and for empty bounds, which leave no depth to cut at.
     pub fn frustum(&self, lo: Vec2, hi: Vec2, within: &Aabb) -> Option<Frustum> {
-        if within.is_empty() {
-            return None;
-        }
-        if self.lens_radius > 0.0 {
+        if within.is_empty() || self.lens_radius > 0.0 {
             return None;
         }
         // The unnormalised direction of [`Camera::ray`] is affine in the film point, so the
         // rays through a rectangle fill the pyramid over its four corner rays. Each has a
         // component of 1 along the view axis: `c·t` is the point at depth `t`.
-        let v = |f: Vec2| {
-            let x = (f.x - 0.5 * self.width as f32) * self.scale + self.shift.x;
-            let y = (0.5 * self.height as f32 - f.y) * self.scale + self.shift.y;
-            self.right * x + self.up * y + self.forward
-        };
+        let v = |f: Vec2| self.through(f);
         let c = [v(lo), v(Vec2::new(hi.x, lo.y)), v(hi), v(Vec2::new(lo.x, hi.y))];
         let inside = c[0] + c[2];
         let sides = std::array::from_fn(|i| {
@@ -173,13 +173,15 @@ impl Camera {
         let far = deepest.into_iter().fold(f32::NEG_INFINITY, f32::max).min(self.clip_end);
         let (near, far) = (self.clip_start * (1.0 - 1e-3), far * (1.0 + 1e-3));
         let far = far.max(near);
+        let corners: [Vec3; 8] = std::array::from_fn(|i| c[i % 4] * if i < 4 { near } else { far });
         Some(Frustum {
             apex: self.position,
             sides,
             forward: self.forward,
             near,
             far,
-            corners: std::array::from_fn(|i| c[i % 4] * if i < 4 { near } else { far }),
+            corners,
+            reach: corners[4..].iter().map(|c| c.length()).fold(0.0, f32::max),
             edges: [c[0], c[1], c[2], c[3], self.right, self.up],
         })
     }

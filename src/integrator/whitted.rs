@@ -211,9 +211,9 @@ impl Whitted {
     }
 
     /// What [`Whitted::li_batch`] adds for a camera ray that meets nothing: the background
-    /// at the camera ray's weight of 1.
+    /// (at the camera ray's weight of 1, which leaves it as it is).
     pub fn camera_miss(&self) -> Vec3 {
-        1.0 * self.background
+        self.background
     }
 
     /// The radiance along one ray (tools and tests; the renderer traces whole tiles with

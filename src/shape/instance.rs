@@ -125,7 +125,6 @@ impl Object {
         }
     }
 
-    /// World bounds; for a moving object, of everything it covers during the shutter.
     /// Where the object can be, as a parallelepiped (centre and half edges) for
     /// [`crate::math::Region::may_meet_solid`]: a static object's canonical box under its
     /// transform, a moving one's swept world box.
@@ -139,6 +138,7 @@ impl Object {
         (m.transform_point3(c), [axis(x), axis(y), axis(z)])
     }
 
+    /// World bounds; for a moving object, of everything it covers during the shutter.
     pub fn world_bounds(&self) -> Aabb {
         match &self.motion {
             None => self.transform.bounds_to_world(self.shape.bounds()),
