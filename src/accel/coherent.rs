@@ -43,18 +43,19 @@ impl RayInterval {
     fn new(lanes: &RayLanes) -> RayInterval {
         let lo = |v: &[f32]| reduce(v, f32::INFINITY, |a, b| if a < b { a } else { b });
         let hi = |v: &[f32]| reduce(v, f32::NEG_INFINITY, |a, b| if a > b { a } else { b });
-        let org = |k: usize| (lo(&lanes.org[k]), hi(&lanes.org[k]));
+        let n = lanes.n;
+        let org = |k: usize| (lo(&lanes.org[k][..n]), hi(&lanes.org[k][..n]));
         // The inverse directions of an axis bound something only when they all have the
         // same sign (then 1/d is monotonic between them); an infinite one means d = 0.
         let inv = |k: usize| {
-            let (a, b) = (lo(&lanes.inv[k]), hi(&lanes.inv[k]));
+            let (a, b) = (lo(&lanes.inv[k][..n]), hi(&lanes.inv[k][..n]));
             (a.is_finite() && b.is_finite() && (a > 0.0 || b < 0.0)).then_some((a, b))
         };
         RayInterval {
-            empty: lanes.t_max.is_empty(),
+            empty: n == 0,
             org: [org(0), org(1), org(2)],
             inv: [inv(0), inv(1), inv(2)],
-            t_max: hi(&lanes.t_max),
+            t_max: hi(&lanes.t_max[..n]),
         }
     }
 
@@ -128,6 +129,9 @@ struct SharedLeaf {
 /// box is a loop the compiler vectorises; kept by the caller between queries.
 #[derive(Clone, Debug, Default)]
 pub struct RayLanes {
+    /// How many rays are loaded: the buffers below keep the length of the largest query
+    /// so far, so that loading a larger query after a smaller one fills nothing twice.
+    n: usize,
     org: [Vec<f32>; 3],
     dir: [Vec<f32>; 3],
     inv: [Vec<f32>; 3],
@@ -155,12 +159,21 @@ struct OctantSplit {
 impl RayLanes {
     fn load(&mut self, rays: &[Ray]) {
         let n = rays.len();
+        self.n = n;
+        // Grown, never shrunk: every lane below `n` is written here (or, for `crosses` and
+        // `t`, by the test that reads it) before anything reads it, so a fill on each load
+        // would be wasted stores (2% of a Whitted render's instructions went to it).
+        if self.t_max.len() < n {
+            for v in self.org.iter_mut().chain(&mut self.dir).chain(&mut self.inv) {
+                v.resize(n, 0.0);
+            }
+            self.t_max.resize(n, 0.0);
+            self.crosses.resize(n, false);
+            self.best.resize(n, NO_HIT);
+            self.t.resize(n, f32::INFINITY);
+        }
         // One pass over the rays (their fields are strided), then one vectorised pass for
         // the inverse directions.
-        for v in self.org.iter_mut().chain(&mut self.dir).chain(&mut self.inv) {
-            v.resize(n, 0.0);
-        }
-        self.t_max.resize(n, 0.0);
         let [ox, oy, oz] = &mut self.org;
         let [dx, dy, dz] = &mut self.dir;
         let (ox, oy, oz, dx, dy, dz) = (
@@ -178,27 +191,23 @@ impl RayLanes {
             t_max[i] = r.t_max;
         }
         for (inv, dir) in self.inv.iter_mut().zip(&self.dir) {
-            for (v, &d) in inv.iter_mut().zip(dir) {
+            for (v, &d) in inv[..n].iter_mut().zip(&dir[..n]) {
                 *v = 1.0 / d;
             }
         }
-        // `cross` writes all of `crosses` before anything reads it.
-        self.crosses.resize(n, false);
-        self.best.clear();
-        self.best.resize(n, NO_HIT);
-        // Every many-ray test writes all of `t` before it is read.
-        self.t.resize(n, f32::INFINITY);
+        self.best[..n].fill(NO_HIT);
     }
 
     /// The rays that cross the current leaf, for a many-ray primitive test.
     fn arrays(&self) -> RayArrays<'_> {
+        let n = self.n;
         let [ox, oy, oz] = &self.org;
         let [dx, dy, dz] = &self.dir;
         RayArrays {
-            org: [ox, oy, oz],
-            dir: [dx, dy, dz],
-            t_max: &self.t_max,
-            active: &self.crosses,
+            org: [&ox[..n], &oy[..n], &oz[..n]],
+            dir: [&dx[..n], &dy[..n], &dz[..n]],
+            t_max: &self.t_max[..n],
+            active: &self.crosses[..n],
         }
     }
 
@@ -235,7 +244,7 @@ impl RayLanes {
         let order = |t0: f32, t1: f32| if ORDERED { (t0, t1) } else { (min(t0, t1), max(t0, t1)) };
         let [ox, oy, oz] = &self.org;
         let [ix, iy, iz] = &self.inv;
-        let n = self.t_max.len();
+        let n = self.n;
         let (ox, oy, oz, ix, iy, iz) = (&ox[..n], &oy[..n], &oz[..n], &ix[..n], &iy[..n], &iz[..n]);
         let crosses = &mut self.crosses[..n];
         let t_max = &self.t_max[..n];
@@ -437,7 +446,7 @@ impl Bvh {
             for prim in leaf_range(leaf.child) {
                 counted += crossing;
                 let mut t = std::mem::take(&mut lanes.t);
-                if dense && tests.all(prim, &lanes.arrays(), &mut t) {
+                if dense && tests.all(prim, &lanes.arrays(), &mut t[..n]) {
                     // Without branches, so that it runs in vector lanes: which ray hits
                     // is as good as random to the branch predictor.
                     let (t_max, best) = (&mut lanes.t_max[..n], &mut lanes.best[..n]);
