@@ -64,9 +64,8 @@ pub struct WhittedBatch {
     next: Level,
     hits: Vec<Option<Hit>>,
     /// The surface records of the level's hits, in order (the first as many as it has
-    /// hits; the rest are left from earlier levels), and its lit points.
+    /// hits; the rest are left from earlier levels).
     surfaces: Vec<SurfaceInteraction>,
-    lit: LitQueue,
     /// The diffuse albedo at each surface record (texture included).
     albedos: Vec<Vec3>,
     /// Shadow rays towards each light.
@@ -78,7 +77,9 @@ pub struct WhittedBatch {
 const LANES: usize = 8;
 
 /// Up to [`LANES`] points of one level that lights shine on, with what the light loop
-/// needs of each as component arrays, so that loop runs over all of them at once.
+/// needs of each as component arrays, so that loop runs over all of them at once. One group
+/// is refilled without being cleared: lanes past `len` hold old points, which the light loop
+/// computes and ignores.
 #[derive(Clone, Copy, Debug, Default)]
 struct LitLanes {
     p: [[f32; LANES]; 3],
@@ -100,36 +101,6 @@ struct LitLanes {
     offset: [f32; LANES],
     time: [f32; LANES],
     len: usize,
-}
-
-/// The lit points of a level in groups of [`LANES`]. The groups are kept from level to
-/// level and refilled without being cleared: lanes past a group's `len` hold old points,
-/// which the light loop computes and ignores.
-#[derive(Clone, Debug, Default)]
-struct LitQueue {
-    groups: Vec<LitLanes>,
-    used: usize,
-}
-
-impl LitQueue {
-    fn clear(&mut self) {
-        self.used = 0;
-    }
-
-    fn push(&mut self, q: LitPoint) {
-        if self.used == 0 || self.groups[self.used - 1].len == LANES {
-            if self.groups.len() == self.used {
-                self.groups.push(LitLanes::default());
-            }
-            self.groups[self.used].len = 0;
-            self.used += 1;
-        }
-        self.groups[self.used - 1].push(q);
-    }
-
-    fn groups(&self) -> &[LitLanes] {
-        &self.groups[..self.used]
-    }
 }
 
 /// One point of [`LitLanes`].
@@ -283,24 +254,31 @@ impl Whitted {
                 let m = &scene.materials[si.material as usize];
                 m.base_color(si, &scene.images, || scene.object_space(si))
             }));
-            work.lit.clear();
+            work.shadows.iter_mut().for_each(ShadowQueue::clear);
+            // The lit points gather in one group on the stack, and every light shines on a
+            // full group before the next one starts: the group stays in the L1 cache, and the
+            // shadow rays still reach each light's queue in the order of the points.
+            let mut group = LitLanes::default();
             let mut surface = 0;
             let level = &work.level;
             for (k, (&seg, ray)) in level.segments.iter().zip(&level.rays).enumerate() {
                 if work.hits[k].is_some() {
                     let si = (&work.surfaces[surface as usize], surface);
                     let albedo = work.albedos[surface as usize];
-                    self.shade(scene, ray, seg, si, albedo, depth, out, (&mut work.lit, &mut work.next));
+                    self.shade(scene, ray, seg, si, albedo, depth, out, (&mut group, &mut work.next));
                     surface += 1;
+                    if group.len == LANES {
+                        self.light_group(scene, &group, &work.surfaces, out, &mut work.shadows, stats);
+                        group.len = 0;
+                    }
                 } else {
                     out[seg.pixel as usize] += seg.weight * self.background;
                 }
             }
-            for (light, shadows) in scene.lights.iter().zip(&mut work.shadows) {
-                shadows.clear();
-                for lanes in work.lit.groups() {
-                    self.direct(scene, light, lanes, &work.surfaces, out, shadows, stats);
-                }
+            if group.len > 0 {
+                self.light_group(scene, &group, &work.surfaces, out, &mut work.shadows, stats);
+            }
+            for shadows in &mut work.shadows {
                 shadows.resolve(scene, out, &mut work.scratch, stats);
             }
         }
@@ -320,7 +298,7 @@ impl Whitted {
         albedo: Vec3,
         depth: u32,
         out: &mut [Vec3],
-        queues: (&mut LitQueue, &mut Level),
+        queues: (&mut LitLanes, &mut Level),
     ) {
         let pixel = seg.pixel as usize;
         let ((si, surface), (lit, next)) = (si, queues);
@@ -391,7 +369,7 @@ impl Whitted {
         frame: (Vec3, Vec3, Vec3),
         pixel: u32,
         weight: f32,
-        lit: &mut LitQueue,
+        lit: &mut LitLanes,
     ) -> Vec3 {
         let ((si, index), (n, ng, wo)) = (si, frame);
         let ambient = match self.world_ambient {
@@ -414,6 +392,22 @@ impl Whitted {
             });
         }
         m.emission + ambient
+    }
+
+    /// Every light on the points `lanes` ([`Whitted::direct`]), each light's shadow rays
+    /// queued in its own of `shadows`.
+    fn light_group(
+        &self,
+        scene: &Scene,
+        lanes: &LitLanes,
+        surfaces: &[SurfaceInteraction],
+        out: &mut [Vec3],
+        shadows: &mut [ShadowQueue],
+        stats: &mut RayStats,
+    ) {
+        for (light, shadows) in scene.lights.iter().zip(shadows) {
+            self.direct(scene, light, lanes, surfaces, out, shadows, stats);
+        }
     }
 
     /// Adds the light of `light` on the points `lanes` (whose surface records are in
