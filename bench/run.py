@@ -8,6 +8,8 @@ Cases (issue numbers in the table):
   test2-bvh/none  seed-ascii Test2 at 960x540, normals, BVH against brute force
   test1-whitted   seed-ascii Test1 at 1920x1080, Whitted, 16 spp, depth 5
   test2-whitted   seed-ascii Test2 at 1920x1080, Whitted, 4 spp
+  test1-path      course Test1.blend through our exporter, path tracer at 1920x1080, 16 spp,
+                  the scene's bounce limits (issue 5's throughput target)
   mesh            a 1.3M-triangle icosphere (bench/icosphere.py): BVH build time, and primary
                   rays at 1920x1080 on one thread next to Embree (embreex) on the same rays
 """
@@ -59,6 +61,18 @@ def cpu_model():
 
 def med(stats, key):
     return statistics.median(s[key] for s in stats)
+
+
+def exported_test1():
+    """Test1.blend as our exporter writes it (the path tracer needs what the seed's files lose:
+    the scene's bounce limits, glossy colours, light falloff). Exported on every run, so that a
+    changed exporter is measured too."""
+    scene = WORK / "stq" / "Test1.txt"
+    scene.parent.mkdir(parents=True, exist_ok=True)
+    blend = SHARED / "scenes" / "course" / "Test1.blend"
+    subprocess.run([sys.executable, str(ROOT / "blender" / "export_cli.py"), str(blend), str(scene)], check=True,
+                   capture_output=True)
+    return scene
 
 
 def lit_mesh_scene():
@@ -165,6 +179,9 @@ def main():
     rows.append(("test1-whitted 1920x1080 16spp depth 5", f"{med(w1, 'render_ms'):.0f} ms", f"{med(w1, 'mrays_per_s'):.1f} Mrays/s", "target <= 500 ms; original C++ ~8 s, Mitsuba 3 direct 0.65 s"))
     w2 = run_stats([seed / "Test2.txt", "--spp", "4"], a.runs)
     rows.append(("test2-whitted 1920x1080 4spp", f"{med(w2, 'render_ms'):.0f} ms", f"{med(w2, 'mrays_per_s'):.1f} Mrays/s", "target <= 300 ms; original C++ ~3.5 s"))
+
+    p1 = run_stats([exported_test1(), "--integrator", "path", "--spp", "16"], a.runs)
+    rows.append(("test1-path 1920x1080 16spp", f"{med(p1, 'render_ms'):.0f} ms", f"{med(p1, 'mrays_per_s'):.1f} Mrays/s", "our exporter's file, its bounce limits; target <= 1.5 s; Mitsuba 3 path (depth 5) 2.0 s, Cycles 12.8 s"))
 
     ours, embree, _ = mesh_case(a.runs)
     mr = med(ours, "mrays_per_s")
