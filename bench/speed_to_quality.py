@@ -13,6 +13,9 @@ import subprocess
 import sys
 import time
 
+# The same exported Test1 as run.py's path-tracer case (this script's folder is on sys.path).
+from run import exported_test1
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SHARED = (ROOT / ".." / "shared").resolve()
 BIN = ROOT / "target" / "release" / "raytracer"
@@ -48,9 +51,7 @@ def main():
     ap.add_argument("--ref-spp", type=int, default=256)
     a = ap.parse_args()
     WORK.mkdir(parents=True, exist_ok=True)
-    scene = WORK / "Test1.txt"
-    subprocess.run([sys.executable, str(ROOT / "blender" / "export_cli.py"), str(BLEND), str(scene)], check=True,
-                   capture_output=True)
+    scene = exported_test1()
     ref = WORK / "reference.png"
     ref_time = cycles(ref, a.ref_spp)
     curves = {"cycles": [], "ours": []}
