@@ -28,22 +28,58 @@ pub fn log2(x: f32) -> f32 {
     let exponent = (offset as i32) >> 23;
     let m = f32::from_bits(bits.wrapping_sub((exponent as u32) << 23));
     let t = (m - 1.0) / (m + 1.0);
-    let t2 = t * t;
-    let series = t * (2.0 + t2 * (2.0 / 3.0 + t2 * (2.0 / 5.0 + t2 * (2.0 / 7.0 + t2 * (2.0 / 9.0)))));
-    exponent as f32 + series * std::f32::consts::LOG2_E
+    // `2·atanh t / ln 2`: the series' coefficients `2/(2k + 1)` carry the `1/ln 2`.
+    const C: [f32; 5] = {
+        let s = 2.0 * std::f32::consts::LOG2_E;
+        [s, s / 3.0, s / 5.0, s / 7.0, s / 9.0]
+    };
+    mul_add(t, horner(t * t, &C), exponent as f32)
 }
 
 /// `2^x` for `x ∈ [-126, 128)`: the integer part goes to the exponent bits, `2^f` of the
 /// rest `f ∈ [-½, ½]` by its Taylor series to degree 7 (error below 1e-8).
 #[inline(always)]
 pub fn exp2(x: f32) -> f32 {
-    let i = x.round();
-    let f = (x - i) * std::f32::consts::LN_2;
-    let p = 1.0
-        + f * (1.0
-            + f * (1.0 / 2.0
-                + f * (1.0 / 6.0 + f * (1.0 / 24.0 + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f * (1.0 / 5040.0)))))));
-    p * f32::from_bits(((i as i32 + 127) as u32) << 23)
+    // Adding 1.5·2^23 rounds `x` to an integer held in the low mantissa bits (the sum stays
+    // in [2^23, 2^24), where the spacing is 1). `x.round() as i32` would do the same, but
+    // the cast saturates, and its checks were compiled lane by lane, scalar, in the middle
+    // of the vectorised Blinn-Phong loop.
+    const ROUNDER: f32 = 12_582_912.0;
+    let shifted = x + ROUNDER;
+    let i = shifted - ROUNDER;
+    let exponent = shifted.to_bits().wrapping_sub(ROUNDER.to_bits()) as i32;
+    // `2^g = e^(g·ln 2)`, the Taylor coefficients carrying the powers of `ln 2`.
+    const C: [f32; 8] = {
+        let l = std::f32::consts::LN_2;
+        let mut c = [1.0f32; 8];
+        let mut k = 1;
+        while k < 8 {
+            c[k] = c[k - 1] * l / k as f32;
+            k += 1;
+        }
+        c
+    };
+    horner(x - i, &C) * f32::from_bits(((exponent + 127) as u32) << 23)
+}
+
+/// `Σ c[k]·x^k` by Horner's rule.
+#[inline(always)]
+fn horner<const N: usize>(x: f32, c: &[f32; N]) -> f32 {
+    c.iter().rev().fold(0.0, |acc, &ck| mul_add(acc, x, ck))
+}
+
+/// `a·b + c`, fused where the CPU has FMA: a polynomial's chain of dependent steps is what
+/// the vectorised shading loops wait on, and a fused step takes half as long.
+#[inline(always)]
+fn mul_add(a: f32, b: f32, c: f32) -> f32 {
+    #[cfg(target_feature = "fma")]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(target_feature = "fma"))]
+    {
+        a * b + c
+    }
 }
 
 #[cfg(test)]
