@@ -112,65 +112,45 @@ impl Light {
     /// outside a spot cone).
     #[inline]
     pub fn incident(&self, p: Vec3) -> Option<Incident> {
-        let (inc, lit) = self.incident_unchecked(p);
-        lit.then_some(inc)
+        let r = self.incident_lanes::<1>(&[[p.x], [p.y], [p.z]]);
+        let at = |a: &[[f32; 1]; 3]| Vec3::new(a[0][0], a[1][0], a[2][0]);
+        r.lit[0].then_some(Incident {
+            wi: at(&r.wi),
+            distance: r.distance[0],
+            irradiance: at(&r.irradiance),
+        })
     }
 
-    /// [`Light::incident`] at `L` points at once, as component arrays: the light's kind is
-    /// matched once and each arm is a straight loop over the lanes, which vectorises.
+    /// [`Light::incident`] at `L` points at once, as component arrays, computed without
+    /// branches (what an unlit lane holds is meaningless). The light's kind is matched once
+    /// and each arm is a straight loop over the lanes, written component by component:
+    /// with a `Vec3` per lane the compiler vectorised the three components of one lane
+    /// instead of the lanes, and left the divisions scalar.
     #[inline]
     #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
     pub fn incident_lanes<const L: usize>(&self, p: &[[f32; L]; 3]) -> IncidentLanes<L> {
-        let fill = |r: &mut IncidentLanes<L>| {
-            for i in 0..L {
-                let (inc, lit) = self.incident_unchecked(Vec3::new(p[0][i], p[1][i], p[2][i]));
+        let mut r = IncidentLanes::default();
+        // Each lane's irradiance on a surface facing the light is `power × scale[i]`.
+        let (power, scale) = match *self {
+            Light::Sun { to_light, irradiance } => {
                 for k in 0..3 {
-                    r.wi[k][i] = inc.wi[k];
-                    r.irradiance[k][i] = inc.irradiance[k];
+                    r.wi[k] = [to_light[k]; L];
+                    r.irradiance[k] = [irradiance[k]; L];
                 }
-                r.distance[i] = inc.distance;
-                r.lit[i] = lit;
+                r.distance = [f32::INFINITY; L];
+                r.lit = [true; L];
+                return r;
             }
-        };
-        let mut r = IncidentLanes {
-            wi: [[0.0; L]; 3],
-            distance: [0.0; L],
-            irradiance: [[0.0; L]; 3],
-            lit: [false; L],
-        };
-        // The same call in every arm: inside an arm the compiler knows the kind.
-        match self {
-            Light::Point { .. } => fill(&mut r),
-            Light::Sun { .. } => fill(&mut r),
-            Light::Spot { .. } => fill(&mut r),
-            Light::Area { .. } => fill(&mut r),
-        }
-        r
-    }
-
-    /// The light arriving at `p` and whether there is any, computed without branches
-    /// (what it holds when there is none is meaningless).
-    #[inline(always)]
-    fn incident_unchecked(&self, p: Vec3) -> (Incident, bool) {
-        match *self {
             Light::Point {
                 position, intensity, ..
             } => {
-                let (wi, d) = toward_unchecked(position, p);
-                let inc = Incident {
-                    wi,
-                    distance: d,
-                    irradiance: intensity / (d * d),
-                };
-                (inc, d > 0.0)
-            }
-            Light::Sun { to_light, irradiance } => {
-                let inc = Incident {
-                    wi: to_light,
-                    distance: f32::INFINITY,
-                    irradiance,
-                };
-                (inc, true)
+                let inv_d = toward_lanes(position, p, &mut r);
+                let mut scale = [0.0; L];
+                for i in 0..L {
+                    scale[i] = inv_d[i] * inv_d[i];
+                    r.lit[i] = r.distance[i] > 0.0;
+                }
+                (intensity, scale)
             }
             Light::Spot {
                 position,
@@ -179,14 +159,15 @@ impl Light {
                 cos_half_angle,
                 blend,
             } => {
-                let (wi, d) = toward_unchecked(position, p);
-                let f = spot_falloff(-wi.dot(direction), cos_half_angle, blend);
-                let inc = Incident {
-                    wi,
-                    distance: d,
-                    irradiance: intensity * f / (d * d),
-                };
-                (inc, d > 0.0 && f > 0.0)
+                let inv_d = toward_lanes(position, p, &mut r);
+                let mut scale = [0.0; L];
+                for i in 0..L {
+                    let cos = -(r.wi[0][i] * direction.x + r.wi[1][i] * direction.y + r.wi[2][i] * direction.z);
+                    let f = spot_falloff(cos, cos_half_angle, blend);
+                    scale[i] = f * inv_d[i] * inv_d[i];
+                    r.lit[i] = r.distance[i] > 0.0 && f > 0.0;
+                }
+                (intensity, scale)
             }
             Light::Area {
                 position,
@@ -194,17 +175,42 @@ impl Light {
                 power,
                 ..
             } => {
-                let (wi, d) = toward_unchecked(position, p);
-                let cos = -wi.dot(normal);
-                let inc = Incident {
-                    wi,
-                    distance: d,
-                    irradiance: power * (cos / PI) / (d * d),
-                };
-                (inc, d > 0.0 && cos > 0.0)
+                let inv_d = toward_lanes(position, p, &mut r);
+                let mut scale = [0.0; L];
+                for i in 0..L {
+                    let cos = -(r.wi[0][i] * normal.x + r.wi[1][i] * normal.y + r.wi[2][i] * normal.z);
+                    scale[i] = cos / PI * inv_d[i] * inv_d[i];
+                    r.lit[i] = r.distance[i] > 0.0 && cos > 0.0;
+                }
+                (power, scale)
+            }
+        };
+        for k in 0..3 {
+            for i in 0..L {
+                r.irradiance[k][i] = power[k] * scale[i];
             }
         }
+        r
     }
+}
+
+/// Fills `r.wi` and `r.distance` with the unit directions from the points `p` to `light`
+/// and their distances, and returns the distances' reciprocals: one division for all three
+/// (in the vectorised light loop each division is a long step of the chain it waits on).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn toward_lanes<const L: usize>(light: Vec3, p: &[[f32; L]; 3], r: &mut IncidentLanes<L>) -> [f32; L] {
+    let mut inv_d = [0.0; L];
+    for i in 0..L {
+        let v = [light.x - p[0][i], light.y - p[1][i], light.z - p[2][i]];
+        let d = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        inv_d[i] = 1.0 / d;
+        r.distance[i] = d;
+        for k in 0..3 {
+            r.wi[k][i] = v[k] * inv_d[i];
+        }
+    }
+    inv_d
 }
 
 /// [`Light::incident`] of `L` points: lane `i` of each array is point `i`'s value, and
@@ -216,6 +222,17 @@ pub struct IncidentLanes<const L: usize> {
     pub distance: [f32; L],
     pub irradiance: [[f32; L]; 3],
     pub lit: [bool; L],
+}
+
+impl<const L: usize> Default for IncidentLanes<L> {
+    fn default() -> Self {
+        IncidentLanes {
+            wi: [[0.0; L]; 3],
+            distance: [0.0; L],
+            irradiance: [[0.0; L]; 3],
+            lit: [false; L],
+        }
+    }
 }
 
 /// The emitting shape of a light as the path tracer samples it and as BSDF rays hit it.

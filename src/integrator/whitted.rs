@@ -2,7 +2,7 @@ use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
 use crate::bsdf::{fresnel_dielectric, reflect, refract};
-use crate::light::SceneLight;
+use crate::light::{IncidentLanes, SceneLight};
 use crate::material::Material;
 use crate::math::{fast, offset_ray_origin, ray_offset, Ray, Vec3};
 use crate::sampler::hash_to_unit;
@@ -137,6 +137,60 @@ impl LitLanes {
         self.time[i] = q.time;
         self.len += 1;
     }
+}
+
+/// Lights whose terms on a [`LitLanes`] group are computed together.
+const LIGHTS_AT_ONCE: usize = 4;
+
+/// What one light gives the points of a [`LitLanes`] group before shadows: the light
+/// arriving at each, whether it can arrive at all, and its Blinn-Phong term.
+#[derive(Clone, Copy, Debug)]
+struct LightTerms {
+    incident: IncidentLanes<LANES>,
+    lit: [bool; LANES],
+    term: [[f32; LANES]; 3],
+}
+
+impl Default for LightTerms {
+    fn default() -> Self {
+        LightTerms {
+            incident: IncidentLanes::default(),
+            lit: [false; LANES],
+            term: [[0.0; LANES]; 3],
+        }
+    }
+}
+
+/// The terms of `light` on every lane of `lanes` (stale lanes included): straight-line
+/// vector code with no branch, written component by component so that it vectorises
+/// across the lanes (see [`crate::light::Light::incident_lanes`]).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
+fn light_terms(light: &SceneLight, lanes: &LitLanes) -> LightTerms {
+    let inc = light.light.incident_lanes(&lanes.p);
+    let mut r = LightTerms {
+        incident: inc,
+        ..LightTerms::default()
+    };
+    let dot = |a: &[[f32; LANES]; 3], b: &[[f32; LANES]; 3], i: usize| {
+        a[0][i] * b[0][i] + a[1][i] * b[1][i] + a[2][i] * b[2][i]
+    };
+    for i in 0..LANES {
+        let cos = dot(&lanes.n, &inc.wi, i);
+        // Light from below the geometric surface cannot arrive, whatever the bump says.
+        r.lit[i] = inc.lit[i] && cos > 0.0 && dot(&lanes.ng, &inc.wi, i) > 0.0;
+        // `(n·h)^s` with `h` the unit half vector, as `((n·h')² / |h'|²)^(s/2)` of the
+        // unnormalised one: no square root in the chain.
+        let half = [0, 1, 2].map(|k| inc.wi[k][i] + lanes.wo[k][i]);
+        let cos_h = (lanes.n[0][i] * half[0] + lanes.n[1][i] * half[1] + lanes.n[2][i] * half[2]).max(0.0);
+        let len2 = half[0] * half[0] + half[1] * half[1] + half[2] * half[2];
+        let specular = fast::pow(cos_h * cos_h / len2, 0.5 * lanes.shininess[i]);
+        let scale = cos * lanes.weight[i];
+        for k in 0..3 {
+            r.term[k][i] = (lanes.kd[k][i] + lanes.ks[k][i] * specular) * inc.irradiance[k][i] * scale;
+        }
+    }
+    r
 }
 
 /// The shadow ray towards a light in direction `wi` at `distance` from a surface point,
@@ -394,8 +448,11 @@ impl Whitted {
         m.emission + ambient
     }
 
-    /// Every light on the points `lanes` ([`Whitted::direct`]), each light's shadow rays
-    /// queued in its own of `shadows`.
+    /// Every light on the points `lanes`, each light's shadow rays queued in its own of
+    /// `shadows`. The lights' terms are computed [`LIGHTS_AT_ONCE`] at a time before any of
+    /// them is queued: each light's term is one long chain of dependent vector steps (two
+    /// square roots, three divisions, a `pow`), and the chains of different lights overlap
+    /// only when no branchy queueing loop stands between them.
     fn light_group(
         &self,
         scene: &Scene,
@@ -405,44 +462,37 @@ impl Whitted {
         shadows: &mut [ShadowQueue],
         stats: &mut RayStats,
     ) {
-        for (light, shadows) in scene.lights.iter().zip(shadows) {
-            self.direct(scene, light, lanes, surfaces, out, shadows, stats);
+        let lights = scene.lights.chunks(LIGHTS_AT_ONCE);
+        for (lights, shadows) in lights.zip(shadows.chunks_mut(LIGHTS_AT_ONCE)) {
+            let mut terms = [LightTerms::default(); LIGHTS_AT_ONCE];
+            for (light, terms) in lights.iter().zip(&mut terms) {
+                *terms = light_terms(light, lanes);
+            }
+            for ((light, terms), shadows) in lights.iter().zip(&terms).zip(shadows) {
+                self.direct(scene, light, lanes, terms, surfaces, out, shadows, stats);
+            }
         }
     }
 
     /// Adds the light of `light` on the points `lanes` (whose surface records are in
-    /// `surfaces`) to their pixels: at once where the light casts no shadow or where
-    /// shadow rays may pass transparent surfaces, otherwise through `shadows`, which tests
-    /// all their shadow rays together.
+    /// `surfaces`, and whose terms from it are `terms`) to their pixels: at once where the
+    /// light casts no shadow or where shadow rays may pass transparent surfaces, otherwise
+    /// through `shadows`, which tests all their shadow rays together.
     #[allow(clippy::too_many_arguments)]
     fn direct(
         &self,
         scene: &Scene,
         light: &SceneLight,
         lanes: &LitLanes,
+        terms: &LightTerms,
         surfaces: &[SurfaceInteraction],
         out: &mut [Vec3],
         shadows: &mut ShadowQueue,
         stats: &mut RayStats,
     ) {
-        let inc = light.light.incident_lanes(&lanes.p);
-        let mut term = [[0.0f32; LANES]; 3];
-        let mut lit = [false; LANES];
-        for i in 0..LANES {
-            let at = |a: &[[f32; LANES]; 3]| Vec3::new(a[0][i], a[1][i], a[2][i]);
-            let (n, ng, wo, wi) = (at(&lanes.n), at(&lanes.ng), at(&lanes.wo), at(&inc.wi));
-            let cos = n.dot(wi);
-            // Light from below the geometric surface cannot arrive, whatever the bump says.
-            lit[i] = inc.lit[i] && cos > 0.0 && ng.dot(wi) > 0.0;
-            let h = (wi + wo).normalize();
-            let specular = fast::pow(n.dot(h).max(0.0), lanes.shininess[i]);
-            let t = (at(&lanes.kd) + at(&lanes.ks) * specular) * at(&inc.irradiance) * (cos * lanes.weight[i]);
-            for k in 0..3 {
-                term[k][i] = t[k];
-            }
-        }
+        let (inc, term) = (&terms.incident, &terms.term);
         for i in 0..lanes.len {
-            if !lit[i] {
+            if !terms.lit[i] {
                 continue;
             }
             let pixel = lanes.pixel[i];
