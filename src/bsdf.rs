@@ -255,7 +255,11 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
             let fr = if fresnel == Fresnel::One {
                 Vec3::ONE
             } else {
-                fresnel.eval(wo.dot((wi + wo).normalize()))
+                // `wo·h` of the unit half vector without building it: for unit `wi`, `wo`,
+                // `|wi + wo|² = 2(1 + wo·wi)`, so `wo·h = √((1 + wo·wi)/2)`. The
+                // normalisation was a square root and a division that every light sample
+                // waited on.
+                fresnel.eval((0.5 + 0.5 * wo.dot(wi)).max(0.0).sqrt())
             };
             (fr * f, pdf)
         }

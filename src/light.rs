@@ -400,11 +400,24 @@ impl Emitter {
                 intensity,
                 spot,
             } => {
-                let Some((wi, d)) = toward(position, p) else {
+                // `cos θ / d²` as `(n·v) / d³` of the unnormalised `v`, and the direction
+                // only for a spot: each vertex weighs every light, and the normalisation's
+                // division was one more step of the chain it waited on.
+                let v = position - p;
+                let d2 = v.length_squared();
+                if d2 <= 0.0 {
                     return 0.0;
+                }
+                let d = d2.sqrt();
+                let f = match spot {
+                    None => 1.0,
+                    Some(_) => spot_factor(spot, v / d),
                 };
-                let f = spot_factor(spot, wi);
-                lum(intensity) * f * facing(wi, 0.0) / (d * d)
+                let cos_d = match n {
+                    None => d,
+                    Some(n) => n.dot(v).clamp(0.0, d),
+                };
+                lum(intensity) * f * cos_d / (d2 * d)
             }
             Emitter::Sphere {
                 position,
