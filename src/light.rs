@@ -162,8 +162,7 @@ impl Light {
                 let inv_d = toward_lanes(position, p, &mut r);
                 let mut scale = [0.0; L];
                 for i in 0..L {
-                    let cos = -(r.wi[0][i] * direction.x + r.wi[1][i] * direction.y + r.wi[2][i] * direction.z);
-                    let f = spot_falloff(cos, cos_half_angle, blend);
+                    let f = spot_falloff(-lane_dot(&r.wi, i, direction), cos_half_angle, blend);
                     scale[i] = f * inv_d[i] * inv_d[i];
                     r.lit[i] = r.distance[i] > 0.0 && f > 0.0;
                 }
@@ -178,7 +177,7 @@ impl Light {
                 let inv_d = toward_lanes(position, p, &mut r);
                 let mut scale = [0.0; L];
                 for i in 0..L {
-                    let cos = -(r.wi[0][i] * normal.x + r.wi[1][i] * normal.y + r.wi[2][i] * normal.z);
+                    let cos = -lane_dot(&r.wi, i, normal);
                     scale[i] = cos / PI * inv_d[i] * inv_d[i];
                     r.lit[i] = r.distance[i] > 0.0 && cos > 0.0;
                 }
@@ -192,6 +191,12 @@ impl Light {
         }
         r
     }
+}
+
+/// The dot product of lane `i` of the component arrays `a` with `v`.
+#[inline(always)]
+fn lane_dot<const L: usize>(a: &[[f32; L]; 3], i: usize, v: Vec3) -> f32 {
+    a[0][i] * v.x + a[1][i] * v.y + a[2][i] * v.z
 }
 
 /// Fills `r.wi` and `r.distance` with the unit directions from the points `p` to `light`
@@ -701,17 +706,11 @@ fn cone_bound(cos: f32, sin_spread: f32) -> f32 {
     }
 }
 
+/// The unit direction from `p` to `light` and the distance, unless they coincide.
 fn toward(light: Vec3, p: Vec3) -> Option<(Vec3, f32)> {
-    let (wi, d) = toward_unchecked(light, p);
-    (d > 0.0).then_some((wi, d))
-}
-
-/// The unit direction from `p` to `light` and the distance; not finite when they coincide.
-#[inline(always)]
-fn toward_unchecked(light: Vec3, p: Vec3) -> (Vec3, f32) {
     let v = light - p;
     let d = v.length();
-    (v / d, d)
+    (d > 0.0).then_some((v / d, d))
 }
 
 /// The spot cone's falloff for light leaving towards `-wi` (`wi` points from the shading
