@@ -214,6 +214,16 @@ pub trait PathRandom {
             bsdf: self.next_2d(),
         }
     }
+
+    /// `out[k]` = `streams[pixels[k]].vertex()` for every `k` (no pixel twice): a round of
+    /// paths draws its vertices' numbers in one pass, which a sequence can run in lanes.
+    fn vertices(streams: &mut [Self], pixels: &[u32], out: &mut Vec<VertexRandom>)
+    where
+        Self: Sized,
+    {
+        out.clear();
+        out.extend(pixels.iter().map(|&p| streams[p as usize].vertex()));
+    }
 }
 
 /// What a path vertex draws: the light to sample and the BSDF lobe (two numbers of one
@@ -293,7 +303,13 @@ impl Sobol {
 /// [`Sobol::pair`] of dimension pair `dim` for pixel seed `seed` and reversed index.
 #[inline(always)]
 fn pair_at(seed: u32, index_reversed: u32, dim: u32) -> (u32, u32) {
-    let s = hash32(seed ^ dimension_hash(dim));
+    scrambled_pair(seed, index_reversed, dimension_hash(dim))
+}
+
+/// [`pair_at`] given `hash32(dim)`.
+#[inline(always)]
+fn scrambled_pair(seed: u32, index_reversed: u32, dim_hash: u32) -> (u32, u32) {
+    let s = hash32(seed ^ dim_hash);
     let i_reversed = laine_karras(index_reversed, s);
     let i = i_reversed.reverse_bits();
     let x = laine_karras(i, hash32(s ^ 0x68bc_21eb)).reverse_bits();
@@ -326,6 +342,37 @@ impl PathRandom for Sobol {
             pick_lobe: a,
             light: b,
             bsdf: c,
+        }
+    }
+
+    /// Sixteen streams at a time, one lane each: the scrambling is integer multiplies,
+    /// shifts and bit reversals, which run in vector registers once the streams' state is
+    /// gathered into arrays (a vertex's three pairs, drawn one path at a time, were a
+    /// tenth of a path-traced render).
+    fn vertices(streams: &mut [Self], pixels: &[u32], out: &mut Vec<VertexRandom>) {
+        const LANES: usize = 16;
+        out.clear();
+        for chunk in pixels.chunks(LANES) {
+            let (mut seed, mut index, mut dim) = ([0u32; LANES], [0u32; LANES], [0u32; LANES]);
+            for (k, &p) in chunk.iter().enumerate() {
+                let s = &mut streams[p as usize];
+                (seed[k], index[k], dim[k]) = (s.seed, s.index_reversed, s.dim);
+                s.dim += 3;
+            }
+            let mut u = [[0.0f32; LANES]; 6];
+            for pair in 0..3 {
+                for k in 0..LANES {
+                    let d = dim[k] + pair as u32;
+                    let (x, y) = scrambled_pair(seed[k], index[k], hash32(d));
+                    u[2 * pair][k] = to_unit(x);
+                    u[2 * pair + 1][k] = to_unit(y);
+                }
+            }
+            out.extend((0..chunk.len()).map(|k| VertexRandom {
+                pick_lobe: Vec2::new(u[0][k], u[1][k]),
+                light: Vec2::new(u[2][k], u[3][k]),
+                bsdf: Vec2::new(u[4][k], u[5][k]),
+            }));
         }
     }
 }
@@ -371,56 +418,25 @@ const fn hash32(mut x: u32) -> u32 {
     x ^ (x >> 16)
 }
 
-/// Second Sobol dimension (primitive polynomial x + 1) as a 32-bit radical-inverse value:
-/// the generator matrix is linear over GF(2), so it is applied a byte at a time from tables
-/// (the shuffled index has all 32 bits set, and a bit loop was 15% of the render).
+/// Second Sobol dimension (primitive polynomial x + 1) as a 32-bit radical-inverse value.
 #[cfg(test)]
 fn sobol_second(i: u32) -> u32 {
     sobol_second_reversed(i).reverse_bits()
 }
 
-/// `sobol_second(i).reverse_bits()`: bit reversal is linear over GF(2) too, so the tables
-/// hold reversed images.
-#[inline]
+/// `sobol_second(i).reverse_bits()` in five shift-and-xor steps. The direction numbers are
+/// the rows of Pascal's triangle mod 2, so by Lucas' theorem bit `k` of the reversed value
+/// is the XOR of the index bits `j` whose positions are supersets of `k`'s (`j & k == k`):
+/// a superset-XOR transform over the five bits of the position. No table lookups, so it runs
+/// in vector lanes ([`PathRandom::vertices`]).
+#[inline(always)]
 fn sobol_second_reversed(i: u32) -> u32 {
-    let t = &SOBOL_SECOND_TABLES;
-    t[0][(i & 255) as usize]
-        ^ t[1][((i >> 8) & 255) as usize]
-        ^ t[2][((i >> 16) & 255) as usize]
-        ^ t[3][(i >> 24) as usize]
-}
-
-/// `SOBOL_SECOND_TABLES[k][b]` is the bit-reversed image of byte `b` at bit offset `8k`.
-static SOBOL_SECOND_TABLES: [[u32; 256]; 4] = sobol_second_tables();
-
-const fn sobol_second_tables() -> [[u32; 256]; 4] {
-    // Direction numbers: v_0 = 2^31, v_{j+1} = v_j ^ (v_j >> 1).
-    let mut v = [0u32; 32];
-    v[0] = 1 << 31;
-    let mut j = 1;
-    while j < 32 {
-        v[j] = v[j - 1] ^ (v[j - 1] >> 1);
-        j += 1;
-    }
-    let mut t = [[0u32; 256]; 4];
-    let mut k = 0;
-    while k < 4 {
-        let mut b = 0;
-        while b < 256 {
-            let mut r = 0;
-            let mut bit = 0;
-            while bit < 8 {
-                if b & (1 << bit) != 0 {
-                    r ^= v[8 * k + bit];
-                }
-                bit += 1;
-            }
-            t[k][b] = r.reverse_bits();
-            b += 1;
-        }
-        k += 1;
-    }
-    t
+    let mut a = i;
+    a ^= (a >> 1) & 0x5555_5555;
+    a ^= (a >> 2) & 0x3333_3333;
+    a ^= (a >> 4) & 0x0f0f_0f0f;
+    a ^= (a >> 8) & 0x00ff_00ff;
+    a ^ (a >> 16)
 }
 
 /// Nested uniform (Owen) scrambling of a radical-inverse value: each digit is flipped by a
@@ -457,7 +473,7 @@ mod tests {
     }
 
     #[test]
-    fn sobol_tables_match_the_bit_loop() {
+    fn sobol_second_matches_the_bit_loop() {
         let slow = |mut i: u32| {
             let (mut v, mut r) = (1u32 << 31, 0u32);
             while i != 0 {
@@ -470,6 +486,11 @@ mod tests {
             r
         };
         for i in [0u32, 1, 2, 3, 255, 256, 0xdead_beef, u32::MAX, 12345678] {
+            assert_eq!(sobol_second(i), slow(i), "{i}");
+        }
+        let mut rng = Rng::for_sample(1, 2, 3, 4);
+        for _ in 0..10_000 {
+            let i = rng.next_u32();
             assert_eq!(sobol_second(i), slow(i), "{i}");
         }
     }
@@ -490,6 +511,32 @@ mod tests {
             let x = owen_scramble(i.reverse_bits(), hash32(s ^ 0x68bc_21eb));
             let y = owen_scramble(sobol_second(i), hash32(s ^ 0x02e5_be93));
             assert_eq!(sobol.pair(), (x, y));
+        }
+    }
+
+    /// The batched draw gives each stream what its own `vertex` gives, and moves it on alike.
+    #[test]
+    fn batched_vertices_equal_one_at_a_time() {
+        let make = || -> Vec<Sobol> { (0..37).map(|i| Sobol::new(i % 7, i / 7, i * 3, 9)).collect() };
+        let (mut batched, mut single) = (make(), make());
+        for k in (0..37).step_by(3) {
+            batched[k].skip_2d();
+            single[k].skip_2d();
+        }
+        let pixels: Vec<u32> = (0..37).rev().filter(|i| i % 5 != 2).collect();
+        let mut out = Vec::new();
+        for _ in 0..3 {
+            Sobol::vertices(&mut batched, &pixels, &mut out);
+            for (&p, got) in pixels.iter().zip(&out) {
+                let want = single[p as usize].vertex();
+                assert_eq!(
+                    (got.pick_lobe, got.light, got.bsdf),
+                    (want.pick_lobe, want.light, want.bsdf)
+                );
+            }
+        }
+        for (a, b) in batched.iter_mut().zip(&mut single) {
+            assert_eq!(PathRandom::next_2d(a), PathRandom::next_2d(b));
         }
     }
 

@@ -10,7 +10,7 @@ use crate::emissive::EmissiveSurfaces;
 use crate::light::LightSample;
 use crate::lobe::{shade, shade_into, Shading, ShadingContext};
 use crate::math::{Frame, Ray, Vec2, Vec3};
-use crate::sampler::PathRandom;
+use crate::sampler::{PathRandom, VertexRandom};
 use crate::sampling::power_heuristic;
 use crate::scene::Scene;
 use crate::shape::SurfaceInteraction;
@@ -154,6 +154,9 @@ pub struct PathBatch {
     shadows: ShadowQueue,
     /// The BSDF of the vertex being shaded, reused from vertex to vertex.
     shading: Shading,
+    /// Each path's stream (`pixel`) and the numbers its vertex this round draws from it.
+    pixels: Vec<u32>,
+    randoms: Vec<VertexRandom>,
     scratch: CoherentScratch,
 }
 
@@ -280,11 +283,17 @@ impl PathTracer {
         loop {
             work.shadows.clear();
             work.going_on.clear();
+            // Drawn for every path, also those that end before they scatter: those never
+            // draw again, so each path still sees the numbers it would alone.
+            work.pixels.clear();
+            work.pixels.extend(work.paths.iter().map(|st| st.pixel));
+            R::vertices(rngs, &work.pixels, &mut work.randoms);
             // Each path advances in place ...
             for (k, (st, ray)) in work.paths.iter_mut().zip(&mut work.rays).enumerate() {
                 let rng = &mut rngs[st.pixel as usize];
                 let queues = (&mut work.shadows, &mut work.shading);
-                let goes_on = self.vertex(scene, st, ray, work.hits[k], rng, queues, stats);
+                let u = work.randoms[k];
+                let goes_on = self.vertex(scene, st, ray, work.hits[k], u, rng, queues, stats);
                 if !goes_on {
                     out[st.pixel as usize] += st.l;
                 }
@@ -312,7 +321,8 @@ impl PathTracer {
 
     /// One vertex of a path: what its ray (which first meets `hit`) sees, next-event
     /// estimation there (opaque shadow tests queued in `queues.0`), and the next ray;
-    /// `queues.1` is where the vertex's BSDF is built.
+    /// `queues.1` is where the vertex's BSDF is built. `u` is the vertex's draw from `rng`
+    /// ([`PathRandom::vertex`]), made for the whole round beforehand.
     /// Returns whether the path goes on, along the new `ray`.
     #[allow(clippy::too_many_arguments)]
     fn vertex<R: PathRandom>(
@@ -321,6 +331,7 @@ impl PathTracer {
         st: &mut PathState,
         ray: &mut Ray,
         hit: Option<Hit>,
+        u: VertexRandom,
         rng: &mut R,
         queues: (&mut ShadowQueue, &mut Shading),
         stats: &mut RayStats,
@@ -375,7 +386,6 @@ impl PathTracer {
             p: si.p,
             n: (!bsdf.transmits()).then_some(n),
         };
-        let u = rng.vertex();
         if !bsdf.all_delta() {
             let light = (u.pick_lobe.x, u.light);
             self.direct(scene, &si, here, ng, &frame, wo_l, bsdf, light, st, shadows, stats);
