@@ -12,6 +12,12 @@ Cases (issue numbers in the table):
                   the scene's bounce limits (issue 5's throughput target)
   mesh            a 1.3M-triangle icosphere (bench/icosphere.py): BVH build time, and primary
                   rays at 1920x1080 on one thread next to Embree (embreex) on the same rays
+
+The issues' time targets were set on one machine, where Cycles renders Test1 at 1920x1080,
+16 spp in 12.8 s. Machines here differ by up to 1.8x, so the path case also runs Cycles
+(bpy, 2 threads) on the same scene, alternating with ours, and the table gives every target
+case's time scaled to that machine as well: time x 12.8 s / Cycles' time here (--no-cycles
+skips it).
 """
 import argparse
 import datetime
@@ -19,6 +25,7 @@ import json
 import os
 import pathlib
 import platform
+import re
 import statistics
 import subprocess
 import sys
@@ -31,6 +38,21 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 SHARED = (ROOT / ".." / "shared").resolve()
 BIN = ROOT / "target" / "release" / "raytracer"
 WORK = ROOT / "target" / "bench"
+
+
+# Cycles' time for Test1 at 1920x1080, 16 spp, on the machine where the targets were set.
+CYCLES_TARGET_MACHINE_S = 12.8
+
+
+def cycles_seconds():
+    """Cycles (bpy, CPU, 2 threads) rendering course Test1.blend at 1920x1080, 16 spp: the
+    seconds of `cycles_reference.py`'s render call (scene sync, BVH build and render)."""
+    with tempfile.TemporaryDirectory() as d:
+        p = subprocess.run([sys.executable, str(SHARED / "tools" / "cycles_reference.py"),
+                            str(SHARED / "scenes" / "course" / "Test1.blend"), str(pathlib.Path(d) / "c.png"),
+                            "--width", "1920", "--samples", "16", "--threads", "2"],
+                           check=True, capture_output=True, text=True)
+    return float(re.search(r"cycles: .* ([0-9.]+) s", p.stdout).group(1))
 
 
 def run_stats(args, runs):
@@ -162,6 +184,7 @@ def main():
     ap.add_argument("--no-append", action="store_true")
     ap.add_argument("--bin", default=str(BIN), help="the raytracer binary (e.g. a saved build, for a before/after pair)")
     ap.add_argument("--label", default="", help="added to the table's heading")
+    ap.add_argument("--no-cycles", action="store_true", help="skip the Cycles yardstick (about 20 s a run)")
     a = ap.parse_args()
     BIN = pathlib.Path(a.bin)
     seed = SHARED / "scenes" / "seed-ascii"
@@ -180,8 +203,24 @@ def main():
     w2 = run_stats([seed / "Test2.txt", "--spp", "4"], a.runs)
     rows.append(("test2-whitted 1920x1080 4spp", f"{med(w2, 'render_ms'):.0f} ms", f"{med(w2, 'mrays_per_s'):.1f} Mrays/s", "target <= 300 ms; original C++ ~3.5 s"))
 
-    p1 = run_stats([exported_test1(), "--integrator", "path", "--spp", "16"], a.runs)
-    rows.append(("test1-path 1920x1080 16spp", f"{med(p1, 'render_ms'):.0f} ms", f"{med(p1, 'mrays_per_s'):.1f} Mrays/s", "our exporter's file, its bounce limits; target <= 1.5 s; Mitsuba 3 path (depth 5) 2.0 s, Cycles 12.8 s"))
+    # Ours and Cycles alternate, so that both see the same machine load; at most 3 Cycles runs.
+    test1 = exported_test1()
+    p1, cyc = [], []
+    for k in range(a.runs):
+        p1 += run_stats([test1, "--integrator", "path", "--spp", "16"], 1)
+        if not a.no_cycles and k < 3:
+            cyc.append(cycles_seconds())
+    note = "our exporter's file, its bounce limits; target <= 1.5 s; Mitsuba 3 path (depth 5) 2.0 s, Cycles 12.8 s"
+    if cyc:
+        ratio = statistics.median(p["render_ms"] / 1e3 / c for p, c in zip(p1, cyc))
+        note += f"; Cycles here {statistics.median(cyc):.1f} s, ours/Cycles {ratio:.3f} (target 1.5/12.8 = 0.117)"
+    rows.append(("test1-path 1920x1080 16spp", f"{med(p1, 'render_ms'):.0f} ms", f"{med(p1, 'mrays_per_s'):.1f} Mrays/s", note))
+    if cyc:
+        # Every time target, scaled to the machine where the targets were set.
+        scale = CYCLES_TARGET_MACHINE_S / statistics.median(cyc)
+        scaled = [("test1-normals", t1, 30), ("test1-whitted", w1, 500), ("test2-whitted", w2, 300), ("test1-path", p1, 1500)]
+        cells = ", ".join(f"{name} {med(st, 'render_ms') * scale:.0f} ms (target {target})" for name, st, target in scaled)
+        rows.append(("scaled to the targets' machine", f"x{scale:.2f}", "", f"time x 12.8 s / Cycles' {statistics.median(cyc):.1f} s here: {cells}"))
 
     ours, embree, _ = mesh_case(a.runs)
     mr = med(ours, "mrays_per_s")

@@ -127,9 +127,17 @@ impl Light {
     /// with a `Vec3` per lane the compiler vectorised the three components of one lane
     /// instead of the lanes, and left the divisions scalar.
     #[inline]
-    #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
     pub fn incident_lanes<const L: usize>(&self, p: &[[f32; L]; 3]) -> IncidentLanes<L> {
         let mut r = IncidentLanes::default();
+        self.incident_lanes_into(p, &mut r);
+        r
+    }
+
+    /// [`Light::incident_lanes`] written over every field of `r`, for callers that keep the
+    /// lanes in a buffer of their own (a fresh one is zeroed first).
+    #[inline]
+    #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
+    pub fn incident_lanes_into<const L: usize>(&self, p: &[[f32; L]; 3], r: &mut IncidentLanes<L>) {
         // Each lane's irradiance on a surface facing the light is `power × scale[i]`.
         let (power, scale) = match *self {
             Light::Sun { to_light, irradiance } => {
@@ -139,12 +147,12 @@ impl Light {
                 }
                 r.distance = [f32::INFINITY; L];
                 r.lit = [true; L];
-                return r;
+                return;
             }
             Light::Point {
                 position, intensity, ..
             } => {
-                let inv_d = toward_lanes(position, p, &mut r);
+                let inv_d = toward_lanes(position, p, r);
                 let mut scale = [0.0; L];
                 for i in 0..L {
                     scale[i] = inv_d[i] * inv_d[i];
@@ -159,7 +167,7 @@ impl Light {
                 cos_half_angle,
                 blend,
             } => {
-                let inv_d = toward_lanes(position, p, &mut r);
+                let inv_d = toward_lanes(position, p, r);
                 let mut scale = [0.0; L];
                 for i in 0..L {
                     let f = spot_falloff(-lane_dot(&r.wi, i, direction), cos_half_angle, blend);
@@ -174,7 +182,7 @@ impl Light {
                 power,
                 ..
             } => {
-                let inv_d = toward_lanes(position, p, &mut r);
+                let inv_d = toward_lanes(position, p, r);
                 let mut scale = [0.0; L];
                 for i in 0..L {
                     let cos = -lane_dot(&r.wi, i, normal);
@@ -189,7 +197,6 @@ impl Light {
                 r.irradiance[k][i] = power[k] * scale[i];
             }
         }
-        r
     }
 }
 

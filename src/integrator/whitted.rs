@@ -70,6 +70,10 @@ pub struct WhittedBatch {
     albedos: Vec<Vec3>,
     /// Shadow rays towards each light.
     shadows: Vec<ShadowQueue>,
+    /// The terms of the lights [`Whitted::light_group`] computes together. Kept here and
+    /// overwritten: a fresh array was zeroed for every group of points (a `memset` of
+    /// 1.5 KB, 2% of a Test1 render, for slots a two-light scene never reads).
+    terms: [LightTerms; LIGHTS_AT_ONCE],
     scratch: CoherentScratch,
 }
 
@@ -161,24 +165,24 @@ impl Default for LightTerms {
     }
 }
 
-/// The terms of `light` on every lane of `lanes` (stale lanes included): straight-line
-/// vector code with no branch, written component by component so that it vectorises
-/// across the lanes (see [`crate::light::Light::incident_lanes`]).
+/// The terms of `light` on every lane of `lanes` (stale lanes included), written over all
+/// of `r`: straight-line vector code with no branch, written component by component so
+/// that it vectorises across the lanes (see [`crate::light::Light::incident_lanes`]).
+/// The lit flags and terms are built in local arrays and stored at the end: written into
+/// `r` lane by lane, beside the `r.incident` they read, the loop stayed scalar.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
-fn light_terms(light: &SceneLight, lanes: &LitLanes) -> LightTerms {
-    let inc = light.light.incident_lanes(&lanes.p);
-    let mut r = LightTerms {
-        incident: inc,
-        ..LightTerms::default()
-    };
+fn light_terms(light: &SceneLight, lanes: &LitLanes, r: &mut LightTerms) {
+    light.light.incident_lanes_into(&lanes.p, &mut r.incident);
+    let inc = &r.incident;
+    let (mut lit, mut term) = ([false; LANES], [[0.0; LANES]; 3]);
     let dot = |a: &[[f32; LANES]; 3], b: &[[f32; LANES]; 3], i: usize| {
         a[0][i] * b[0][i] + a[1][i] * b[1][i] + a[2][i] * b[2][i]
     };
     for i in 0..LANES {
         let cos = dot(&lanes.n, &inc.wi, i);
         // Light from below the geometric surface cannot arrive, whatever the bump says.
-        r.lit[i] = inc.lit[i] && cos > 0.0 && dot(&lanes.ng, &inc.wi, i) > 0.0;
+        lit[i] = inc.lit[i] && cos > 0.0 && dot(&lanes.ng, &inc.wi, i) > 0.0;
         // `(n·h)^s` with `h` the unit half vector, as `((n·h')² / |h'|²)^(s/2)` of the
         // unnormalised one: no square root in the chain.
         let half = [0, 1, 2].map(|k| inc.wi[k][i] + lanes.wo[k][i]);
@@ -187,10 +191,10 @@ fn light_terms(light: &SceneLight, lanes: &LitLanes) -> LightTerms {
         let specular = fast::pow(cos_h * cos_h / len2, 0.5 * lanes.shininess[i]);
         let scale = cos * lanes.weight[i];
         for k in 0..3 {
-            r.term[k][i] = (lanes.kd[k][i] + lanes.ks[k][i] * specular) * inc.irradiance[k][i] * scale;
+            term[k][i] = (lanes.kd[k][i] + lanes.ks[k][i] * specular) * inc.irradiance[k][i] * scale;
         }
     }
-    r
+    (r.lit, r.term) = (lit, term);
 }
 
 /// The shadow ray towards a light in direction `wi` at `distance` from a surface point,
@@ -322,7 +326,14 @@ impl Whitted {
                     self.shade(scene, ray, seg, si, albedo, depth, out, (&mut group, &mut work.next));
                     surface += 1;
                     if group.len == LANES {
-                        self.light_group(scene, &group, &work.surfaces, out, &mut work.shadows, stats);
+                        self.light_group(
+                            scene,
+                            &group,
+                            &work.surfaces,
+                            out,
+                            (&mut work.shadows, &mut work.terms),
+                            stats,
+                        );
                         group.len = 0;
                     }
                 } else {
@@ -330,7 +341,14 @@ impl Whitted {
                 }
             }
             if group.len > 0 {
-                self.light_group(scene, &group, &work.surfaces, out, &mut work.shadows, stats);
+                self.light_group(
+                    scene,
+                    &group,
+                    &work.surfaces,
+                    out,
+                    (&mut work.shadows, &mut work.terms),
+                    stats,
+                );
             }
             for shadows in &mut work.shadows {
                 shadows.resolve(scene, out, &mut work.scratch, stats);
@@ -459,16 +477,15 @@ impl Whitted {
         lanes: &LitLanes,
         surfaces: &[SurfaceInteraction],
         out: &mut [Vec3],
-        shadows: &mut [ShadowQueue],
+        (shadows, terms): (&mut [ShadowQueue], &mut [LightTerms; LIGHTS_AT_ONCE]),
         stats: &mut RayStats,
     ) {
         let lights = scene.lights.chunks(LIGHTS_AT_ONCE);
         for (lights, shadows) in lights.zip(shadows.chunks_mut(LIGHTS_AT_ONCE)) {
-            let mut terms = [LightTerms::default(); LIGHTS_AT_ONCE];
-            for (light, terms) in lights.iter().zip(&mut terms) {
-                *terms = light_terms(light, lanes);
+            for (light, terms) in lights.iter().zip(terms.iter_mut()) {
+                light_terms(light, lanes, terms);
             }
-            for ((light, terms), shadows) in lights.iter().zip(&terms).zip(shadows) {
+            for ((light, terms), shadows) in lights.iter().zip(terms.iter()).zip(shadows) {
                 self.direct(scene, light, lanes, terms, surfaces, out, shadows, stats);
             }
         }
