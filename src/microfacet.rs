@@ -120,12 +120,6 @@ const N_F0: usize = 8;
 /// √F0 spanned by the dielectric table (IOR up to ≈ 4).
 const MAX_SQRT_F0: f32 = 0.6;
 
-/// E(μ, α) with F = 1 and E_avg(α) = 2∫E μ dμ.
-struct Albedo {
-    e: Vec<f32>,
-    e_avg: Vec<f32>,
-}
-
 fn axis(i: usize, n: usize) -> f32 {
     i as f32 / (n - 1) as f32
 }
@@ -169,21 +163,26 @@ fn table(rows: usize, row: impl Fn(usize, f32) -> f32 + Sync) -> Vec<f32> {
 /// grid converges as 1/n through the VNDF warp), and 256² would take seconds.
 const E_TABLE: [f32; N_MU * N_ALPHA] = include!("ggx_albedo.in");
 
-fn albedo_table() -> &'static Albedo {
-    static T: OnceLock<Albedo> = OnceLock::new();
-    T.get_or_init(|| {
-        let e = E_TABLE.to_vec();
-        let e_avg = (0..N_ALPHA)
-            .map(|a| {
-                // 2∫E μ dμ by the trapezoid rule on the μ grid.
-                let f = |m: usize| e[a * N_MU + m] * axis(m, N_MU);
-                let s: f32 = (0..N_MU - 1).map(|m| 0.5 * (f(m) + f(m + 1))).sum();
-                2.0 * s / (N_MU - 1) as f32
-            })
-            .collect();
-        Albedo { e, e_avg }
-    })
-}
+/// E_avg(α) = 2∫E μ dμ by the trapezoid rule on the μ grid, evaluated at compile time: a
+/// table built at first use cost every lookup a check of its `OnceLock`, one more step in
+/// the chain of building a BSDF.
+const E_AVG_TABLE: [f32; N_ALPHA] = {
+    let mut t = [0.0; N_ALPHA];
+    let mut a = 0;
+    while a < N_ALPHA {
+        let mut s = 0.0;
+        let mut m = 0;
+        while m < N_MU - 1 {
+            let f0 = E_TABLE[a * N_MU + m] * (m as f32 / (N_MU - 1) as f32);
+            let f1 = E_TABLE[a * N_MU + m + 1] * ((m + 1) as f32 / (N_MU - 1) as f32);
+            s += 0.5 * (f0 + f1);
+            m += 1;
+        }
+        t[a] = 2.0 * s / (N_MU - 1) as f32;
+        a += 1;
+    }
+    t
+};
 
 /// E_F(μ, α, √F0): albedo with exact dielectric Fresnel at η(F0), rows (√F0, α).
 fn dielectric_table() -> &'static [f32] {
@@ -216,12 +215,12 @@ fn bilinear(t: &[f32], mu: f32, alpha: f32) -> f32 {
 
 /// Directional albedo of single-scatter GGX with F = 1.
 pub fn albedo_e(mu: f32, alpha: f32) -> f32 {
-    bilinear(&albedo_table().e, mu, alpha).clamp(1e-3, 1.0)
+    bilinear(&E_TABLE, mu, alpha).clamp(1e-3, 1.0)
 }
 
 pub fn albedo_avg(alpha: f32) -> f32 {
     let (a, fa) = cell(alpha, N_ALPHA);
-    let t = &albedo_table().e_avg;
+    let t = &E_AVG_TABLE;
     (t[a] * (1.0 - fa) + t[a + 1] * fa).clamp(1e-3, 1.0)
 }
 
