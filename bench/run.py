@@ -15,9 +15,10 @@ Cases (issue numbers in the table):
 
 The issues' time targets were set on one machine, where Cycles renders Test1 at 1920x1080,
 16 spp in 12.8 s. Machines here differ by up to 1.8x, so the path case also runs Cycles
-(bpy, 2 threads) on the same scene, alternating with ours, and the table gives every target
-case's time scaled to that machine as well: time x 12.8 s / Cycles' time here (--no-cycles
-skips it).
+(bpy, 2 threads) on the same scene, alternating with ours and with Whitted Test1 runs, and
+the table gives every target case's time scaled to that machine as well: time x 12.8 s /
+Cycles' time here, paired run by run where the runs alternate (--no-cycles skips it). The
+machines also change speed within minutes, so a scaled time is good to about 10%.
 """
 import argparse
 import datetime
@@ -203,23 +204,32 @@ def main():
     w2 = run_stats([seed / "Test2.txt", "--spp", "4"], a.runs)
     rows.append(("test2-whitted 1920x1080 4spp", f"{med(w2, 'render_ms'):.0f} ms", f"{med(w2, 'mrays_per_s'):.1f} Mrays/s", "target <= 300 ms; original C++ ~3.5 s"))
 
-    # Ours and Cycles alternate, so that both see the same machine load; at most 3 Cycles runs.
+    # Ours and Cycles alternate, so that both see the same machine load; at most 3 Cycles
+    # runs, each between a path-tracer run and a Whitted Test1 run (the target nearest).
     test1 = exported_test1()
-    p1, cyc = [], []
+    p1, cyc, w1_beside = [], [], []
     for k in range(a.runs):
         p1 += run_stats([test1, "--integrator", "path", "--spp", "16"], 1)
         if not a.no_cycles and k < 3:
             cyc.append(cycles_seconds())
+            w1_beside += run_stats([seed / "Test1.txt", "--spp", "16", "--max-depth", "5"], 1)
     note = "our exporter's file, its bounce limits; target <= 1.5 s; Mitsuba 3 path (depth 5) 2.0 s, Cycles 12.8 s"
     if cyc:
         ratio = statistics.median(p["render_ms"] / 1e3 / c for p, c in zip(p1, cyc))
         note += f"; Cycles here {statistics.median(cyc):.1f} s, ours/Cycles {ratio:.3f} (target 1.5/12.8 = 0.117)"
     rows.append(("test1-path 1920x1080 16spp", f"{med(p1, 'render_ms'):.0f} ms", f"{med(p1, 'mrays_per_s'):.1f} Mrays/s", note))
     if cyc:
-        # Every time target, scaled to the machine where the targets were set.
+        # Every time target, scaled to the machine where the targets were set: the path and
+        # Whitted Test1 cases by their runs beside each Cycles run (median of the paired
+        # ratios), the others by the median Cycles time, minutes apart from their own runs.
         scale = CYCLES_TARGET_MACHINE_S / statistics.median(cyc)
-        scaled = [("test1-normals", t1, 30), ("test1-whitted", w1, 500), ("test2-whitted", w2, 300), ("test1-path", p1, 1500)]
-        cells = ", ".join(f"{name} {med(st, 'render_ms') * scale:.0f} ms (target {target})" for name, st, target in scaled)
+
+        def paired(st):
+            return 1e3 * CYCLES_TARGET_MACHINE_S * statistics.median(s["render_ms"] / 1e3 / c for s, c in zip(st, cyc))
+
+        scaled = [("test1-normals", med(t1, "render_ms") * scale, 30), ("test1-whitted (paired)", paired(w1_beside), 500),
+                  ("test2-whitted", med(w2, "render_ms") * scale, 300), ("test1-path (paired)", paired(p1), 1500)]
+        cells = ", ".join(f"{name} {t:.0f} ms (target {target})" for name, t, target in scaled)
         rows.append(("scaled to the targets' machine", f"x{scale:.2f}", "", f"time x 12.8 s / Cycles' {statistics.median(cyc):.1f} s here: {cells}"))
 
     ours, embree, _ = mesh_case(a.runs)
