@@ -68,13 +68,18 @@ pub struct WhittedBatch {
     surfaces: Vec<SurfaceInteraction>,
     /// The diffuse albedo at each surface record (texture included).
     albedos: Vec<Vec3>,
-    /// Shadow rays towards each light.
-    shadows: Vec<ShadowQueue>,
-    /// The terms of the lights [`Whitted::light_group`] computes together. Kept here and
-    /// overwritten: a fresh array was zeroed for every group of points (a `memset` of
-    /// 1.5 KB, 2% of a Test1 render, for slots a two-light scene never reads).
-    terms: [LightTerms; LIGHTS_AT_ONCE],
+    lights: LightQueues,
     scratch: CoherentScratch,
+}
+
+/// What [`Whitted::light_group`] writes to: each light's shadow rays, and the terms of the
+/// lights it computes together.
+#[derive(Clone, Debug, Default)]
+struct LightQueues {
+    shadows: Vec<ShadowQueue>,
+    /// Kept here and overwritten: a fresh array was zeroed for every group of points (a
+    /// `memset` of 1.5 KB, 2% of a Test1 render, for slots a two-light scene never reads).
+    terms: [LightTerms; LIGHTS_AT_ONCE],
 }
 
 /// Points lit per [`LitLanes`].
@@ -277,7 +282,9 @@ impl Whitted {
         let first = (0..work.next.rays.len() as u32).map(|pixel| Segment { pixel, weight: 1.0 });
         work.next.segments.extend(first);
         std::mem::swap(&mut work.hits, hits);
-        work.shadows.resize_with(scene.lights.len(), ShadowQueue::default);
+        work.lights
+            .shadows
+            .resize_with(scene.lights.len(), ShadowQueue::default);
         for depth in 0..=self.max_depth {
             if work.next.segments.is_empty() {
                 break;
@@ -312,7 +319,7 @@ impl Whitted {
                 let m = &scene.materials[si.material as usize];
                 m.base_color(si, &scene.images, || scene.object_space(si))
             }));
-            work.shadows.iter_mut().for_each(ShadowQueue::clear);
+            work.lights.shadows.iter_mut().for_each(ShadowQueue::clear);
             // The lit points gather in one group on the stack, and every light shines on a
             // full group before the next one starts: the group stays in the L1 cache, and the
             // shadow rays still reach each light's queue in the order of the points.
@@ -326,14 +333,7 @@ impl Whitted {
                     self.shade(scene, ray, seg, si, albedo, depth, out, (&mut group, &mut work.next));
                     surface += 1;
                     if group.len == LANES {
-                        self.light_group(
-                            scene,
-                            &group,
-                            &work.surfaces,
-                            out,
-                            (&mut work.shadows, &mut work.terms),
-                            stats,
-                        );
+                        self.light_group(scene, &group, &work.surfaces, out, &mut work.lights, stats);
                         group.len = 0;
                     }
                 } else {
@@ -341,16 +341,9 @@ impl Whitted {
                 }
             }
             if group.len > 0 {
-                self.light_group(
-                    scene,
-                    &group,
-                    &work.surfaces,
-                    out,
-                    (&mut work.shadows, &mut work.terms),
-                    stats,
-                );
+                self.light_group(scene, &group, &work.surfaces, out, &mut work.lights, stats);
             }
-            for shadows in &mut work.shadows {
+            for shadows in &mut work.lights.shadows {
                 shadows.resolve(scene, out, &mut work.scratch, stats);
             }
         }
@@ -467,7 +460,7 @@ impl Whitted {
     }
 
     /// Every light on the points `lanes`, each light's shadow rays queued in its own of
-    /// `shadows`. The lights' terms are computed [`LIGHTS_AT_ONCE`] at a time before any of
+    /// `queues.shadows`. The lights' terms are computed [`LIGHTS_AT_ONCE`] at a time before any of
     /// them is queued: each light's term is one long chain of dependent vector steps (a
     /// square root, three divisions, a `pow`), and the chains of different lights overlap
     /// only when no branchy queueing loop stands between them.
@@ -477,9 +470,10 @@ impl Whitted {
         lanes: &LitLanes,
         surfaces: &[SurfaceInteraction],
         out: &mut [Vec3],
-        (shadows, terms): (&mut [ShadowQueue], &mut [LightTerms; LIGHTS_AT_ONCE]),
+        queues: &mut LightQueues,
         stats: &mut RayStats,
     ) {
+        let LightQueues { shadows, terms } = queues;
         let lights = scene.lights.chunks(LIGHTS_AT_ONCE);
         for (lights, shadows) in lights.zip(shadows.chunks_mut(LIGHTS_AT_ONCE)) {
             for (light, terms) in lights.iter().zip(terms.iter_mut()) {
