@@ -106,6 +106,11 @@ struct RenderArgs {
     /// Exposure in stops, applied before the view transform (default: the scene's).
     #[arg(long, allow_negative_numbers = true)]
     exposure: Option<f32>,
+    /// Dither intensity for 8-bit output, as Blender's `dither_intensity`: noise of up to
+    /// ±0.84 levels times this before rounding; 0 = off (default: the scene's, else 1,
+    /// Blender's default).
+    #[arg(long)]
+    dither: Option<f32>,
     /// Acceleration structure: bvh (SAH), median (the report's median split) or none.
     #[arg(long, value_parser = parse_accel, default_value = "bvh")]
     accel: AccelKind,
@@ -260,6 +265,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
         (other, _) => other,
     };
     let display = display_for(&scene, args.view, args.exposure).map_err(bad)?;
+    let display = display.with_dither(args.dither.unwrap_or(scene.settings.dither));
     let path = args.integrator == IntegratorKind::Path;
     let settings = RenderSettings {
         spp: args.spp,

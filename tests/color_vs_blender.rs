@@ -72,6 +72,8 @@ fn views_match_blender_within_two_levels() {
             view,
             exposure_ev: out["exposure"].as_f64().unwrap() as f32,
             gamma: out["gamma"].as_f64().unwrap() as f32,
+            // Blender's output here was made with dither 0.
+            dither: 0.0,
         };
         let want: Vec<i32> = out["rgb8"]
             .as_array()

@@ -83,4 +83,5 @@ def write_scene_settings(ctx, scene, frame):
     ctx.line("motion_blur_shutter", float(r.motion_blur_shutter))
     ctx.text("motion_blur_position", compat.motion_blur_position(scene))
     ctx.line("film_exposure", float(cy("film_exposure", 1.0)))
+    ctx.line("dither_intensity", float(r.dither_intensity))
     ctx.lines.append("")

@@ -73,7 +73,8 @@ def _blender_facts():
     cy = bpy.context.scene.cycles
     facts = {"__cycles__": {k: getattr(cy, k) for k in ("max_bounces", "diffuse_bounces",
                                                         "glossy_bounces",
-                                                        "transmission_bounces")}}
+                                                        "transmission_bounces")},
+             "__render__": {"dither_intensity": bpy.context.scene.render.dither_intensity}}
     for ob in bpy.context.scene.objects:
         facts[ob.name] = {"matrix": [list(r) for r in ob.matrix_world]}
         mat = ob.active_material
@@ -108,6 +109,14 @@ def test_scene_settings_match_seed(exported, name):
             assert scene.settings[key] == cycles[key], key
             continue
         assert close(scene.settings[key], value), key
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_dither_intensity_is_the_scenes(exported, name):
+    """The course's expected images are dithered (Blender's default, 1), and the renderer
+    dithers 8-bit output as the file says."""
+    scene, _, _, facts = exported[name]
+    assert close(scene.settings["dither_intensity"], facts["__render__"]["dither_intensity"])
 
 
 @pytest.mark.parametrize("name", SCENES)

@@ -3,8 +3,9 @@
 //!
 //! Order of operations, as in Blender (`docs/blender-conventions.md` §9):
 //! `x · 2^exposure` → view transform → `v^(1/gamma)` → `round(255·v)`.
-//! Blender's dither (`render.dither_intensity`, noise of about ±1 level before quantisation)
-//! is not applied.
+//! Blender's dither (`render.dither_intensity`) adds noise of up to ±0.84 levels before the
+//! rounding ([`Display::with_dither`]), so that smooth gradients and flat areas keep their
+//! mean level instead of snapping to the nearest one.
 
 use super::agx;
 use super::srgb::{linear_to_srgb, quantize_u8, srgb_to_linear_f64};
@@ -74,13 +75,15 @@ impl FromStr for ViewTransform {
     }
 }
 
-/// Film-to-display settings: Blender's view transform, view exposure (stops) and display
-/// gamma (`view_settings.gamma`, 1 by default).
+/// Film-to-display settings: Blender's view transform, view exposure (stops), display
+/// gamma (`view_settings.gamma`, 1 by default) and dither intensity (0 here; Blender's
+/// default, 1, comes with the scene).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Display {
     pub view: ViewTransform,
     pub exposure_ev: f32,
     pub gamma: f32,
+    pub dither: f32,
 }
 
 impl Default for Display {
@@ -89,8 +92,24 @@ impl Default for Display {
             view: ViewTransform::AgX,
             exposure_ev: 0.0,
             gamma: 1.0,
+            dither: 0.0,
         }
     }
+}
+
+/// Blender's dither amplitude at intensity 1, in display units (`0.0033`, about 0.84 of an
+/// 8-bit level; `imbuf`'s `float_to_byte_dither`).
+const DITHER_SCALE: f32 = 0.0033;
+
+/// Blender's dither noise for pixel `index`: a triangular distribution on (−1, 1) (from a
+/// uniform one by `sign(o)·(√|o| − 1)`), the same for the three channels. Blender hashes
+/// the pixel's coordinates; any well-mixed hash of the position gives the same statistics,
+/// and a pure function of it keeps the image independent of the thread count.
+#[inline]
+fn dither_noise(index: u32) -> f32 {
+    let u = crate::sampler::hash_to_unit(&[index, 0x6469_7468]);
+    let o = 2.0 * u - 1.0;
+    (o.abs().sqrt() - 1.0).copysign(o)
 }
 
 impl Display {
@@ -108,6 +127,14 @@ impl Display {
 
     pub fn with_gamma(mut self, gamma: f32) -> Self {
         self.gamma = gamma;
+        self
+    }
+
+    /// Blender's `render.dither_intensity` (0 = off, 1 = Blender's default): the bulk
+    /// encoders ([`Display::encoder`]) add its noise before rounding. [`Display::encode`],
+    /// which has no pixel position, does not.
+    pub fn with_dither(mut self, intensity: f32) -> Self {
+        self.dither = intensity.max(0.0);
         self
     }
 
@@ -129,7 +156,7 @@ impl Display {
         }
     }
 
-    /// One linear Rec.709 colour to 8-bit display RGB (round to nearest).
+    /// One linear Rec.709 colour to 8-bit display RGB (round to nearest, no dither).
     pub fn encode(&self, linear_rgb: Vec3) -> [u8; 3] {
         let v = self.apply(linear_rgb);
         [quantize_u8(v.x), quantize_u8(v.y), quantize_u8(v.z)]
@@ -179,6 +206,8 @@ pub struct Encoder {
     agx: Option<&'static agx::AgxLut>,
     scale: f32,
     levels: LevelTable,
+    /// Dither amplitude in levels (0 = off).
+    dither_levels: f32,
 }
 
 /// Monotonic scalar -> 8-bit level, from sorted decision thresholds.
@@ -193,7 +222,14 @@ struct LevelTable {
     start: Vec<u8>,
     /// Most thresholds inside one bucket (usually 1).
     steps: usize,
+    /// `low[j]`: the input whose display value is `j/64` of a level, up to `low[32]` =
+    /// `thresholds[0]`. Inside level 0 the transfer curve is far from straight (AgX's
+    /// `d^2.4`), and the dither needs the value there ([`LevelTable::dithered`]).
+    low: [f32; LOW_STEPS + 1],
 }
+
+/// Steps of [`LevelTable::low`] across the lower half of level 0.
+const LOW_STEPS: usize = 32;
 
 /// Keep 10 mantissa bits: buckets are 2^-10 wide relative to the value.
 const BUCKET_SHIFT: u32 = 13;
@@ -201,7 +237,7 @@ const BUCKET_SHIFT: u32 = 13;
 const TABLE_FLOOR: f32 = 1e-18;
 
 impl LevelTable {
-    fn new(th: [f32; 255]) -> Self {
+    fn new(th: [f32; 255], low: [f32; LOW_STEPS + 1]) -> Self {
         let lo = th[0].max(TABLE_FLOOR);
         let lo_key = lo.to_bits() >> BUCKET_SHIFT;
         let hi_key = th[254].max(lo).to_bits() >> BUCKET_SHIFT;
@@ -231,6 +267,7 @@ impl LevelTable {
             hi_key,
             start,
             steps,
+            low,
         }
     }
 
@@ -248,27 +285,60 @@ impl LevelTable {
         }
         l as u8
     }
+
+    /// The level of `s` after adding `noise` levels (|noise| < 1) to its exact display
+    /// value. That value comes from where `s` sits between the two decision thresholds
+    /// around its level (the transfer curve is as good as straight across one level); at
+    /// the ends the neighbouring level's width stands in for the missing threshold.
+    #[allow(clippy::manual_clamp)] // as in `level`: NaN to 0
+    #[inline]
+    fn dithered(&self, s: f32, noise: f32) -> u8 {
+        let s = s.max(0.0).min(f32::MAX);
+        let l = self.level(s) as usize;
+        let th = &self.thresholds;
+        // The display value, in levels.
+        let v = if l == 0 {
+            let j = (self.low.partition_point(|&t| t <= s).max(1) - 1).min(LOW_STEPS - 1);
+            let (lo, hi) = (self.low[j], self.low[j + 1]);
+            let frac = if hi > lo {
+                ((s - lo) / (hi - lo)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (j as f32 + frac) / (2 * LOW_STEPS) as f32
+        } else {
+            let (lo, hi) = match l {
+                255 => (th[254], th[254] + (th[254] - th[253])),
+                _ => (th[l - 1], th[l]),
+            };
+            l as f32 - 0.5 + ((s - lo) / (hi - lo)).clamp(0.0, 1.0)
+        };
+        (v + noise + 0.5).floor().clamp(0.0, 255.0) as u8
+    }
 }
 
 impl Encoder {
     pub fn new(display: Display) -> Self {
         let g = display.gamma as f64;
-        let mut thresholds = [0.0f32; 255];
-        for (k, t) in thresholds.iter_mut().enumerate() {
-            // Display value at which the output rounds up to level k+1, before display gamma.
-            let y = ((k as f64 + 0.5) / 255.0).powf(g);
-            *t = match display.view {
-                // Threshold on the LUT output d, where out = OETF(d^2.4).
+        // The input of the last stage at which the display shows `level` (of 255).
+        let input_at = |level: f64| {
+            let y = (level / 255.0).powf(g);
+            (match display.view {
+                // On the LUT output d, where out = OETF(d^2.4).
                 ViewTransform::AgX => srgb_to_linear_f64(y).powf(1.0 / 2.4),
                 ViewTransform::Standard => srgb_to_linear_f64(y),
                 ViewTransform::Gamma(vg) => y.powf(vg as f64),
                 ViewTransform::Raw => y,
-            } as f32;
-        }
+            }) as f32
+        };
+        // The output rounds up to level k+1 at k + ½.
+        let thresholds = std::array::from_fn(|k| input_at(k as f64 + 0.5));
+        let low = std::array::from_fn(|j| input_at(j as f64 / (2 * LOW_STEPS) as f64));
         Encoder {
             agx: matches!(display.view, ViewTransform::AgX).then(agx::lut),
             scale: display.exposure_ev.exp2(),
-            levels: LevelTable::new(thresholds),
+            levels: LevelTable::new(thresholds, low),
+            dither_levels: DITHER_SCALE * 255.0 * display.dither,
         }
     }
 
@@ -289,6 +359,7 @@ impl Encoder {
     }
 
     /// Encode `pixels` into `out` (interleaved RGB8, `3·pixels.len()` bytes), in parallel.
+    /// With dither, pixel `i`'s noise depends on `i` only.
     ///
     /// Panics if `out` has the wrong length.
     pub fn encode_into(&self, pixels: &[Vec3], out: &mut [u8]) {
@@ -296,7 +367,8 @@ impl Encoder {
         const CHUNK: usize = 8192;
         out.par_chunks_mut(CHUNK * 3)
             .zip(pixels.par_chunks(CHUNK))
-            .for_each(|(o, p)| self.encode_serial(p, o));
+            .enumerate()
+            .for_each(|(k, (o, p))| self.encode_run(k * CHUNK, p, o));
     }
 
     /// Single-threaded bulk encode (what each thread of [`Self::encode_into`] runs).
@@ -307,10 +379,16 @@ impl Encoder {
     ///
     /// Panics if `out` has the wrong length.
     pub fn encode_serial(&self, pixels: &[Vec3], out: &mut [u8]) {
+        self.encode_run(0, pixels, out)
+    }
+
+    /// [`Encoder::encode_serial`] of pixels numbered from `first` (for the dither).
+    fn encode_run(&self, first: usize, pixels: &[Vec3], out: &mut [u8]) {
         assert_eq!(out.len(), pixels.len() * 3, "output must hold 3 bytes per pixel");
         const BLOCK: usize = 64;
         let mut tmp = [Vec3::ZERO; BLOCK];
-        for (p, o) in pixels.chunks(BLOCK).zip(out.chunks_mut(BLOCK * 3)) {
+        let blocks = pixels.chunks(BLOCK).zip(out.chunks_mut(BLOCK * 3));
+        for (b, (p, o)) in blocks.enumerate() {
             let tmp = &mut tmp[..p.len()];
             match self.agx {
                 Some(lut) => {
@@ -327,6 +405,16 @@ impl Encoder {
                     }
                 }
             }
+            if self.dither_levels > 0.0 {
+                let first = first + b * BLOCK;
+                for (i, (dst, s)) in o.chunks_exact_mut(3).zip(tmp.iter()).enumerate() {
+                    let noise = self.dither_levels * dither_noise((first + i) as u32);
+                    dst[0] = self.levels.dithered(s.x, noise);
+                    dst[1] = self.levels.dithered(s.y, noise);
+                    dst[2] = self.levels.dithered(s.z, noise);
+                }
+                continue;
+            }
             for (dst, s) in o.chunks_exact_mut(3).zip(tmp.iter()) {
                 dst[0] = self.level(s.x);
                 dst[1] = self.level(s.y);
@@ -340,6 +428,52 @@ impl Encoder {
 mod tests {
     use super::*;
     use crate::color::srgb::linear_to_srgb8;
+
+    /// Dither keeps the mean of a flat area at its exact display level (Blender measured
+    /// 123.56 against an exact 123.55, conventions §9), spreads it over the two or three
+    /// levels around it, and is off at intensity 0.
+    #[test]
+    fn dither_keeps_the_mean_level() {
+        for view in [ViewTransform::AgX, ViewTransform::Standard] {
+            let display = Display::new(view);
+            for x in [0.0f32, 0.002, 0.0509, 0.18, 0.7] {
+                let exact = 255.0 * display.apply(Vec3::splat(x)).x;
+                let pixels = vec![Vec3::splat(x); 200_000];
+                let plain = display.encode_buffer(&pixels);
+                assert!(plain.iter().all(|&b| b == plain[0]), "no dither by default");
+                let out = display.with_dither(1.0).encode_buffer(&pixels);
+                let mean = out.iter().map(|&b| b as f64).sum::<f64>() / out.len() as f64;
+                if x > 0.0 {
+                    assert!(
+                        (mean - exact as f64).abs() < 0.02,
+                        "{view} {x}: mean {mean}, exact {exact}"
+                    );
+                }
+                let (lo, hi) = (out.iter().min().unwrap(), out.iter().max().unwrap());
+                assert!(
+                    *hi as f32 - exact < 1.4 && exact - *lo as f32 <= 1.4,
+                    "{view} {x}: {lo}..{hi}"
+                );
+                assert!(lo < hi, "{view} {x}: the noise shows");
+                // One noise value per pixel: the three channels of a grey stay equal (AgX's
+                // table leaves greys a hair off neutral, so only for Standard).
+                if view == ViewTransform::Standard {
+                    assert!(out.chunks(3).all(|c| c[0] == c[1] && c[1] == c[2]));
+                }
+            }
+        }
+    }
+
+    /// A pixel's dither depends on its position alone, so the parallel encoder gives the
+    /// serial one's bytes.
+    #[test]
+    fn dither_is_independent_of_the_chunking() {
+        let display = Display::new(ViewTransform::AgX).with_dither(1.0);
+        let pixels: Vec<Vec3> = (0..20_000).map(|i| Vec3::splat(i as f32 / 20_000.0)).collect();
+        let mut serial = vec![0u8; pixels.len() * 3];
+        display.encoder().encode_serial(&pixels, &mut serial);
+        assert_eq!(display.encode_buffer(&pixels), serial);
+    }
 
     #[test]
     fn parse_names() {

@@ -77,6 +77,8 @@ pub struct SettingsDesc {
     pub motion_blur_shutter: f32,
     /// Cycles film exposure, a linear multiplier.
     pub film_exposure: f32,
+    /// Blender's `render.dither_intensity`: noise added before 8-bit quantisation.
+    pub dither: f32,
     /// Keys the renderer does not interpret yet but keeps (name, numbers or words).
     pub extra: Vec<(String, Vec<String>)>,
 }
@@ -111,6 +113,8 @@ impl Default for SettingsDesc {
             motion_blur: false,
             motion_blur_shutter: 0.5,
             film_exposure: 1.0,
+            // Blender's default, which the course's scenes keep.
+            dither: 1.0,
             extra: Vec::new(),
         }
     }

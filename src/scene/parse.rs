@@ -863,6 +863,7 @@ fn settings(e: &mut Entry) -> SettingsDesc {
         motion_blur: e.flag("motion_blur", d.motion_blur),
         motion_blur_shutter: e.number("motion_blur_shutter", d.motion_blur_shutter),
         film_exposure: e.number("film_exposure", d.film_exposure),
+        dither: e.number("dither_intensity", d.dither),
         extra: e
             .text("motion_blur_position")
             .map(|p| ("motion_blur_position".to_string(), vec![p]))
@@ -1834,7 +1835,7 @@ mod tests {
     fn settings_and_extensions() {
         let src = "SCENE_SETTINGS\nbackground_color 0.1 0.2 0.3\nmax_bounces 3\nview_transform Standard\nlook AgX - High Contrast\n\
                    exposure -1\ngamma 2.2\nsamples 256\nclamp_direct 0\nclamp_indirect 5\nfilter_width 2\nblur_glossy 0.5\n\
-                   caustics_reflective 0\ncaustics_refractive 1\nmotion_blur 1\nmotion_blur_shutter 0.25\nfilm_exposure 2\ntransparent_bounces 4\n";
+                   caustics_reflective 0\ncaustics_refractive 1\nmotion_blur 1\nmotion_blur_shutter 0.25\nfilm_exposure 2\ntransparent_bounces 4\ndither_intensity 0.5\n";
         let p = ok(src);
         assert!(p.warnings.is_empty(), "{:?}", p.warnings);
         let s = p.desc.settings;
@@ -1868,7 +1869,9 @@ mod tests {
             ),
             (true, 0.25, 2.0, 4)
         );
+        assert_eq!(s.dither, 0.5);
         assert_eq!(ok("").desc.settings, SettingsDesc::default());
+        assert_eq!(SettingsDesc::default().dither, 1.0, "Blender's default");
     }
 
     #[test]

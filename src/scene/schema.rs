@@ -141,6 +141,7 @@ const SETTINGS_KEYS: &[KeySpec] = &[
     key("motion_blur_shutter", NUMBER),
     key("motion_blur_position", Word(&["START", "CENTER", "END"])),
     key("film_exposure", NUMBER),
+    key("dither_intensity", NUMBER),
 ];
 
 const CAMERA_KEYS: &[KeySpec] = &[
