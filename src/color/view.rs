@@ -226,6 +226,10 @@ struct LevelTable {
     /// `thresholds[0]`. Inside level 0 the transfer curve is far from straight (AgX's
     /// `d^2.4`), and the dither needs the value there ([`LevelTable::dithered`]).
     low: [f32; LOW_STEPS + 1],
+    /// For level `l ≥ 1`: the decision threshold below it and the reciprocal of the
+    /// level's width in the input, so that the dither's interpolation needs no division.
+    below: Vec<f32>,
+    inv_width: Vec<f32>,
 }
 
 /// Steps of [`LevelTable::low`] across the lower half of level 0.
@@ -261,6 +265,12 @@ impl LevelTable {
         steps = steps.max(start.get(1).map_or(255, |&n| n as usize));
         let mut thresholds = vec![f32::INFINITY; 255 + steps];
         thresholds[..255].copy_from_slice(&th);
+        // Level 255 has no upper threshold: the width of the level below stands in.
+        let above = |l: usize| if l < 255 { th[l] } else { th[254] + (th[254] - th[253]) };
+        let below: Vec<f32> = (0..256).map(|l| if l == 0 { 0.0 } else { th[l - 1] }).collect();
+        let inv_width = (0..256)
+            .map(|l| if l == 0 { 0.0 } else { 1.0 / (above(l) - below[l]) })
+            .collect();
         LevelTable {
             thresholds,
             lo_key,
@@ -268,6 +278,8 @@ impl LevelTable {
             start,
             steps,
             low,
+            below,
+            inv_width,
         }
     }
 
@@ -295,7 +307,6 @@ impl LevelTable {
     fn dithered(&self, s: f32, noise: f32) -> u8 {
         let s = s.max(0.0).min(f32::MAX);
         let l = self.level(s) as usize;
-        let th = &self.thresholds;
         // The display value, in levels.
         let v = if l == 0 {
             let j = (self.low.partition_point(|&t| t <= s).max(1) - 1).min(LOW_STEPS - 1);
@@ -307,11 +318,7 @@ impl LevelTable {
             };
             (j as f32 + frac) / (2 * LOW_STEPS) as f32
         } else {
-            let (lo, hi) = match l {
-                255 => (th[254], th[254] + (th[254] - th[253])),
-                _ => (th[l - 1], th[l]),
-            };
-            l as f32 - 0.5 + ((s - lo) / (hi - lo)).clamp(0.0, 1.0)
+            l as f32 - 0.5 + ((s - self.below[l]) * self.inv_width[l]).clamp(0.0, 1.0)
         };
         (v + noise + 0.5).floor().clamp(0.0, 255.0) as u8
     }
