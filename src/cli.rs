@@ -109,7 +109,7 @@ struct RenderArgs {
     /// Dither intensity for 8-bit output, as Blender's `dither_intensity`: noise of up to
     /// ±0.84 levels times this before rounding; 0 = off (default: the scene's, else 1,
     /// Blender's default).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_dither)]
     dither: Option<f32>,
     /// Acceleration structure: bvh (SAH), median (the report's median split) or none.
     #[arg(long, value_parser = parse_accel, default_value = "bvh")]
@@ -175,6 +175,13 @@ fn parse_min_weight(s: &str) -> std::result::Result<f32, String> {
         .ok()
         .filter(|w| (0.0..=1.0).contains(w))
         .ok_or_else(|| format!("expected a weight from 0 to 1, found `{s}`"))
+}
+
+fn parse_dither(s: &str) -> std::result::Result<f32, String> {
+    s.parse::<f32>()
+        .ok()
+        .filter(|d| d.is_finite() && *d >= 0.0)
+        .ok_or_else(|| format!("expected a dither intensity of 0 or more, found `{s}`"))
 }
 
 fn parse_integrator(s: &str) -> std::result::Result<IntegratorKind, String> {
@@ -264,8 +271,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
         (Integrator::Whitted(w), Some(min)) => Integrator::Whitted(w.with_min_weight(min)),
         (other, _) => other,
     };
-    let display = display_for(&scene, args.view, args.exposure).map_err(bad)?;
-    let display = display.with_dither(args.dither.unwrap_or(scene.settings.dither));
+    let display = display_for(&scene, args.view, args.exposure, args.dither).map_err(bad)?;
     let path = args.integrator == IntegratorKind::Path;
     let settings = RenderSettings {
         spp: args.spp,
@@ -365,8 +371,14 @@ fn render_command(args: RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// The view transform and exposure: flags first, then the scene's settings, then AgX.
-fn display_for(scene: &Scene, view: Option<ViewTransform>, exposure: Option<f32>) -> anyhow::Result<Display> {
+/// The view transform, exposure and dither: flags first, then the scene's settings, then
+/// AgX (and Blender's default dither, which the scene's settings carry).
+fn display_for(
+    scene: &Scene,
+    view: Option<ViewTransform>,
+    exposure: Option<f32>,
+    dither: Option<f32>,
+) -> anyhow::Result<Display> {
     let s = &scene.settings;
     let view = match (view, &s.view_transform) {
         (Some(v), _) => v,
@@ -378,7 +390,8 @@ fn display_for(scene: &Scene, view: Option<ViewTransform>, exposure: Option<f32>
     let ev = exposure.unwrap_or(s.exposure) + s.film_exposure.max(1e-30).log2();
     Ok(Display::new(view)
         .with_exposure(ev)
-        .with_gamma(if s.gamma > 0.0 { s.gamma } else { 1.0 }))
+        .with_gamma(if s.gamma > 0.0 { s.gamma } else { 1.0 })
+        .with_dither(dither.unwrap_or(s.dither)))
 }
 
 /// Prints a line on stdout. A closed pipe (`raytracer info … | head`) ends the output

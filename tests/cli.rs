@@ -71,6 +71,8 @@ fn bad_arguments_exit_2() {
         &["render", "x.txt", "-o", "out.gif"],
         &["render", "x.txt", "--min-weight", "2"],
         &["render", "x.txt", "--min-weight", "-0.1"],
+        &["render", "x.txt", "--dither=-1"],
+        &["render", "x.txt", "--dither", "inf"],
     ] {
         let (code, _, err) = raytracer(args, &dir);
         assert_eq!(code, 2, "{args:?}: {err}");

@@ -226,9 +226,8 @@ struct LevelTable {
     /// `thresholds[0]`. Inside level 0 the transfer curve is far from straight (AgX's
     /// `d^2.4`), and the dither needs the value there ([`LevelTable::dithered`]).
     low: [f32; LOW_STEPS + 1],
-    /// For level `l ≥ 1`: the decision threshold below it and the reciprocal of the
-    /// level's width in the input, so that the dither's interpolation needs no division.
-    below: Vec<f32>,
+    /// For level `l ≥ 1`: the reciprocal of the level's width in the input (from
+    /// `thresholds[l - 1]` up), so that the dither's interpolation needs no division.
     inv_width: Vec<f32>,
 }
 
@@ -267,9 +266,8 @@ impl LevelTable {
         thresholds[..255].copy_from_slice(&th);
         // Level 255 has no upper threshold: the width of the level below stands in.
         let above = |l: usize| if l < 255 { th[l] } else { th[254] + (th[254] - th[253]) };
-        let below: Vec<f32> = (0..256).map(|l| if l == 0 { 0.0 } else { th[l - 1] }).collect();
         let inv_width = (0..256)
-            .map(|l| if l == 0 { 0.0 } else { 1.0 / (above(l) - below[l]) })
+            .map(|l| if l == 0 { 0.0 } else { 1.0 / (above(l) - th[l - 1]) })
             .collect();
         LevelTable {
             thresholds,
@@ -278,7 +276,6 @@ impl LevelTable {
             start,
             steps,
             low,
-            below,
             inv_width,
         }
     }
@@ -318,7 +315,7 @@ impl LevelTable {
             };
             (j as f32 + frac) / (2 * LOW_STEPS) as f32
         } else {
-            l as f32 - 0.5 + ((s - self.below[l]) * self.inv_width[l]).clamp(0.0, 1.0)
+            l as f32 - 0.5 + ((s - self.thresholds[l - 1]) * self.inv_width[l]).clamp(0.0, 1.0)
         };
         (v + noise + 0.5).floor().clamp(0.0, 255.0) as u8
     }
