@@ -328,23 +328,6 @@ impl PathRandom for Sobol {
         Vec2::new(to_unit(x), to_unit(y))
     }
 
-    /// The three pairs in one straight run: each is a chain of a dozen dependent
-    /// multiplies, and apart, at the places that use them, every chain stalled the vertex
-    /// (a fifth of a path-traced render). Together their latencies overlap.
-    #[inline]
-    fn vertex(&mut self) -> VertexRandom {
-        let [a, b, c] = std::array::from_fn(|k| {
-            let (x, y) = pair_at(self.seed, self.index_reversed, self.dim + k as u32);
-            Vec2::new(to_unit(x), to_unit(y))
-        });
-        self.dim += 3;
-        VertexRandom {
-            pick_lobe: a,
-            light: b,
-            bsdf: c,
-        }
-    }
-
     /// Sixteen streams at a time, one lane each: the scrambling is integer multiplies,
     /// shifts and bit reversals, which run in vector registers once the streams' state is
     /// gathered into arrays (a vertex's three pairs, drawn one path at a time, were a
@@ -514,7 +497,8 @@ mod tests {
         }
     }
 
-    /// The batched draw gives each stream what its own `vertex` gives, and moves it on alike.
+    /// The batched draw gives each stream what its own `vertex` (three `next_2d`) gives,
+    /// and moves it on alike.
     #[test]
     fn batched_vertices_equal_one_at_a_time() {
         let make = || -> Vec<Sobol> { (0..37).map(|i| Sobol::new(i % 7, i / 7, i * 3, 9)).collect() };
