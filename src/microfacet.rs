@@ -120,7 +120,7 @@ const N_F0: usize = 8;
 /// √F0 spanned by the dielectric table (IOR up to ≈ 4).
 const MAX_SQRT_F0: f32 = 0.6;
 
-fn axis(i: usize, n: usize) -> f32 {
+const fn axis(i: usize, n: usize) -> f32 {
     i as f32 / (n - 1) as f32
 }
 
@@ -173,8 +173,8 @@ const E_AVG_TABLE: [f32; N_ALPHA] = {
         let mut s = 0.0;
         let mut m = 0;
         while m < N_MU - 1 {
-            let f0 = E_TABLE[a * N_MU + m] * (m as f32 / (N_MU - 1) as f32);
-            let f1 = E_TABLE[a * N_MU + m + 1] * ((m + 1) as f32 / (N_MU - 1) as f32);
+            let f0 = E_TABLE[a * N_MU + m] * axis(m, N_MU);
+            let f1 = E_TABLE[a * N_MU + m + 1] * axis(m + 1, N_MU);
             s += 0.5 * (f0 + f1);
             m += 1;
         }

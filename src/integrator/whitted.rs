@@ -460,10 +460,10 @@ impl Whitted {
     }
 
     /// Every light on the points `lanes`, each light's shadow rays queued in its own of
-    /// `queues.shadows`. The lights' terms are computed [`LIGHTS_AT_ONCE`] at a time before any of
-    /// them is queued: each light's term is one long chain of dependent vector steps (a
-    /// square root, three divisions, a `pow`), and the chains of different lights overlap
-    /// only when no branchy queueing loop stands between them.
+    /// `queues.shadows`. The lights' terms are computed [`LIGHTS_AT_ONCE`] at a time before
+    /// any of them is queued: each light's term is one long chain of dependent vector steps
+    /// (a square root, three divisions, a `pow`), and the chains of different lights
+    /// overlap only when no branchy queueing loop stands between them.
     fn light_group(
         &self,
         scene: &Scene,
