@@ -199,7 +199,8 @@ def main():
     ratio = med(t2n, "render_ms") / med(t2b, "render_ms")
     rows.append(("test2 960x540 bvh", f"{med(t2b, 'render_ms'):.1f} ms", f"{med(t2b, 'tests_per_ray'):.3f} tests/ray", f"none: {med(t2n, 'render_ms'):.1f} ms, {med(t2n, 'tests_per_ray'):.1f} tests/ray; BVH {ratio:.1f}x faster (target >= 10x, <= 2.0 tests/ray)"))
 
-    w1 = run_stats([seed / "Test1.txt", "--spp", "16", "--max-depth", "5"], a.runs)
+    w1_args = [seed / "Test1.txt", "--spp", "16", "--max-depth", "5"]
+    w1 = run_stats(w1_args, a.runs)
     rows.append(("test1-whitted 1920x1080 16spp depth 5", f"{med(w1, 'render_ms'):.0f} ms", f"{med(w1, 'mrays_per_s'):.1f} Mrays/s", "target <= 500 ms; original C++ ~8 s, Mitsuba 3 direct 0.65 s"))
     w2 = run_stats([seed / "Test2.txt", "--spp", "4"], a.runs)
     rows.append(("test2-whitted 1920x1080 4spp", f"{med(w2, 'render_ms'):.0f} ms", f"{med(w2, 'mrays_per_s'):.1f} Mrays/s", "target <= 300 ms; original C++ ~3.5 s"))
@@ -212,7 +213,7 @@ def main():
         p1 += run_stats([test1, "--integrator", "path", "--spp", "16"], 1)
         if not a.no_cycles and k < 3:
             cyc.append(cycles_seconds())
-            w1_beside += run_stats([seed / "Test1.txt", "--spp", "16", "--max-depth", "5"], 1)
+            w1_beside += run_stats(w1_args, 1)
     note = "our exporter's file, its bounce limits; target <= 1.5 s; Mitsuba 3 path (depth 5) 2.0 s, Cycles 12.8 s"
     if cyc:
         ratio = statistics.median(p["render_ms"] / 1e3 / c for p, c in zip(p1, cyc))
