@@ -183,6 +183,51 @@ impl Bsdf {
         }
     }
 
+    /// The BSDF as a [`Standard`] one, when it is one: one Diffuse lobe and one rough
+    /// Glossy (Fresnel-free GGX) lobe, or either alone. Most exported materials are.
+    pub fn standard(&self) -> Option<Standard> {
+        let mut s = Standard {
+            diffuse: Vec3::ZERO,
+            glossy: Vec3::ZERO,
+            // A stand-in that keeps the absent lobe's value finite (it is weighed by 0).
+            alpha: 1.0,
+            select_diffuse: 0.0,
+            select_glossy: 0.0,
+            second_from: f32::INFINITY,
+            first_glossy: false,
+            second_glossy: false,
+        };
+        let (mut diffuse, mut glossy) = (false, false);
+        for (i, l) in self.lobes().iter().enumerate() {
+            let is_glossy = match l.closure {
+                Closure::Diffuse if !diffuse => {
+                    diffuse = true;
+                    s.diffuse = l.weight;
+                    s.select_diffuse = self.select[i];
+                    false
+                }
+                Closure::Reflect {
+                    alpha,
+                    fresnel: Fresnel::One,
+                } if !glossy && alpha >= SMOOTH_ALPHA => {
+                    glossy = true;
+                    s.glossy = l.weight;
+                    s.alpha = alpha;
+                    s.select_glossy = self.select[i];
+                    true
+                }
+                _ => return None,
+            };
+            if i == 0 {
+                s.first_glossy = is_glossy;
+            } else {
+                s.second_from = self.select[0];
+                s.second_glossy = is_glossy;
+            }
+        }
+        (self.n > 0).then_some(s)
+    }
+
     /// `f(wo, wi)` summed over non-delta lobes, and the pdf of sampling `wi` with
     /// [`Bsdf::sample`] (delta lobes excluded).
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
@@ -227,6 +272,49 @@ impl Bsdf {
             pdf,
             ..s
         })
+    }
+}
+
+/// A BSDF of at most one Diffuse and one rough Glossy lobe ([`Bsdf::standard`]), as plain
+/// numbers: evaluating and sampling it has no branches on the closure kinds, so loops over
+/// many shading points vectorise. Each gives the same bits as the [`Bsdf`] it came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Standard {
+    /// Lobe weights (zero for an absent lobe).
+    pub diffuse: Vec3,
+    pub glossy: Vec3,
+    pub alpha: f32,
+    pub select_diffuse: f32,
+    pub select_glossy: f32,
+    /// [`Bsdf::sample`] takes the second lobe when `u_lobe` is at least this.
+    pub second_from: f32,
+    pub first_glossy: bool,
+    pub second_glossy: bool,
+}
+
+impl Standard {
+    /// [`Bsdf::eval`]. The two lobes' sum does not depend on their order, and an absent
+    /// lobe adds an exact 0.
+    #[inline(always)]
+    pub fn eval(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        let below = wi.z <= 0.0 || wo.z <= 0.0;
+        let fd = if below { 0.0 } else { FRAC_1_PI };
+        let pd = if below { 0.0 } else { cosine_hemisphere_pdf(wi.z) };
+        let (fg, pg) = mf::reflection_eval(wi, wo, self.alpha);
+        (
+            self.diffuse * Vec3::splat(fd) + self.glossy * fg,
+            self.select_diffuse * pd + self.select_glossy * pg,
+        )
+    }
+
+    /// Whether [`Bsdf::sample`] with `u_lobe` takes the Glossy lobe.
+    #[inline(always)]
+    pub fn samples_glossy(&self, u_lobe: f32) -> bool {
+        if u_lobe >= self.second_from {
+            self.second_glossy
+        } else {
+            self.first_glossy
+        }
     }
 }
 
@@ -407,6 +495,68 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A Diffuse + rough Glossy BSDF, in either order or alone, is [`Standard`], whose
+    /// eval and lobe choice give the bits of [`Bsdf`]'s; anything else is not.
+    #[test]
+    fn standard_bsdfs_evaluate_and_choose_as_bsdf_does() {
+        let glossy = Closure::Reflect {
+            alpha: 0.09,
+            fresnel: Fresnel::One,
+        };
+        let (wd, wg) = (Vec3::new(0.5, 0.3, 0.2), Vec3::new(0.2, 0.25, 0.3));
+        let lobe_sets: [&[(Vec3, Closure)]; 4] = [
+            &[(wd, Closure::Diffuse), (wg, glossy)],
+            &[(wg, glossy), (wd, Closure::Diffuse)],
+            &[(wd, Closure::Diffuse)],
+            &[(wg, glossy)],
+        ];
+        let mut rng = crate::sampler::Rng::for_sample(1, 2, 3, 4);
+        for lobes in lobe_sets {
+            let mut b = Bsdf::default();
+            for &(w, c) in lobes {
+                b.push(w, c);
+            }
+            b.finish();
+            let s = b.standard().expect("standard");
+            for _ in 0..500 {
+                let d = |r: &mut crate::sampler::Rng| {
+                    Vec3::new(r.next_f32() - 0.5, r.next_f32() - 0.5, r.next_f32() - 0.2).normalize()
+                };
+                let (wo, wi) = (d(&mut rng), d(&mut rng));
+                let (fa, pa) = b.eval(wo, wi);
+                let (fb, pb) = s.eval(wo, wi);
+                assert_eq!((fa, pa.to_bits()), (fb, pb.to_bits()), "{lobes:?}");
+                let u = rng.next_f32();
+                let chosen = b.sample(Vec3::Z, u, Vec2::new(0.3, 0.6)).unwrap().kind;
+                assert_eq!(chosen == BounceKind::Glossy, s.samples_glossy(u), "{lobes:?} u {u}");
+            }
+        }
+        let not_standard = [
+            Closure::Reflect {
+                alpha: 1e-5,
+                fresnel: Fresnel::One,
+            },
+            Closure::Reflect {
+                alpha: 0.09,
+                fresnel: Fresnel::Dielectric(1.5),
+            },
+            Closure::Transparent,
+        ];
+        for c in not_standard {
+            let mut b = Bsdf::default();
+            b.push(wd, Closure::Diffuse);
+            b.push(wg, c);
+            b.finish();
+            assert!(b.standard().is_none(), "{c:?}");
+        }
+        let mut two_diffuse = Bsdf::default();
+        two_diffuse.push(wd, Closure::Diffuse);
+        two_diffuse.push(wg, Closure::Diffuse);
+        two_diffuse.finish();
+        assert!(two_diffuse.standard().is_none());
+        assert!(Bsdf::default().standard().is_none());
+    }
 
     #[test]
     fn fresnel_matches_the_measured_glass_table() {

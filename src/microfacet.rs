@@ -43,6 +43,20 @@ pub fn g2(wi: Vec3, wo: Vec3, alpha: f32) -> f32 {
 /// A visible normal for `wo` (Heitz 2018, "Sampling the GGX Distribution of Visible
 /// Normals"); `wo.z > 0`.
 pub fn sample_vndf(wo: Vec3, alpha: f32, u: Vec2) -> Vec3 {
+    let phi = vndf_angle(u);
+    sample_vndf_at(wo, alpha, u, phi.cos(), phi.sin())
+}
+
+/// The angle whose cosine and sine [`sample_vndf_at`] takes.
+#[inline(always)]
+pub fn vndf_angle(u: Vec2) -> f32 {
+    2.0 * PI * u.y
+}
+
+/// [`sample_vndf`] with the trigonometry of [`vndf_angle`] done by the caller (a loop over
+/// many samples takes it apart, so that the rest vectorises).
+#[inline(always)]
+pub fn sample_vndf_at(wo: Vec3, alpha: f32, u: Vec2, cos_phi: f32, sin_phi: f32) -> Vec3 {
     let vh = Vec3::new(alpha * wo.x, alpha * wo.y, wo.z).normalize();
     let len2 = vh.x * vh.x + vh.y * vh.y;
     let t1 = if len2 > 0.0 {
@@ -52,10 +66,9 @@ pub fn sample_vndf(wo: Vec3, alpha: f32, u: Vec2) -> Vec3 {
     };
     let t2 = vh.cross(t1);
     let r = u.x.sqrt();
-    let phi = 2.0 * PI * u.y;
-    let p1 = r * phi.cos();
+    let p1 = r * cos_phi;
     let s = 0.5 * (1.0 + vh.z);
-    let p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * r * phi.sin();
+    let p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * r * sin_phi;
     let nh = t1 * p1 + t2 * p2 + vh * (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
     Vec3::new(alpha * nh.x, alpha * nh.y, nh.z.max(1e-6)).normalize()
 }

@@ -7,22 +7,36 @@ use std::f32::consts::{FRAC_1_PI, PI};
 /// Shirley–Chiu concentric map of the square onto the unit disk (keeps strata compact).
 #[inline]
 pub fn concentric_disk(u: Vec2) -> Vec2 {
+    let (r, phi) = concentric_polar(u);
+    Vec2::new(r * phi.cos(), r * phi.sin())
+}
+
+/// The signed radius and the angle of [`concentric_disk`]'s point, so that loops over many
+/// samples can take the sines and cosines apart from the rest (angle 0 at the centre).
+#[inline(always)]
+pub fn concentric_polar(u: Vec2) -> (f32, f32) {
     let (a, b) = (2.0 * u.x - 1.0, 2.0 * u.y - 1.0);
-    if a == 0.0 && b == 0.0 {
-        return Vec2::ZERO;
-    }
     let (r, phi) = if a.abs() > b.abs() {
         (a, PI / 4.0 * (b / a))
     } else {
         (b, PI / 2.0 - PI / 4.0 * (a / b))
     };
-    Vec2::new(r * phi.cos(), r * phi.sin())
+    if a == 0.0 && b == 0.0 {
+        (0.0, 0.0)
+    } else {
+        (r, phi)
+    }
 }
 
 /// Cosine-weighted hemisphere (Malley's method); pdf `cos θ / π`.
 #[inline]
 pub fn cosine_hemisphere(u: Vec2) -> Vec3 {
-    let d = concentric_disk(u);
+    lift_to_hemisphere(concentric_disk(u))
+}
+
+/// The point of the hemisphere above the disk point `d`.
+#[inline(always)]
+pub fn lift_to_hemisphere(d: Vec2) -> Vec3 {
     Vec3::new(d.x, d.y, (1.0 - d.length_squared()).max(0.0).sqrt())
 }
 

@@ -189,3 +189,51 @@ fn tiles_that_see_nothing_match_rays_traced_alone() {
         }
     }
 }
+
+/// The path tracer shades vertices with a Diffuse + Glossy BSDF in lanes, and the rest one
+/// by one. Both routes run the same arithmetic, so the image must not depend on which a
+/// vertex takes, bit for bit: here every vertex takes the scalar route in one render. The
+/// last scene mixes both kinds of vertex in every round: a transparent occluder (shadow
+/// rays then test transmittance one by one), glass, a rough-glossy-only and a
+/// diffuse-only material, a Principled one, a soft and a shadowless light and a sun.
+#[test]
+fn path_lanes_match_the_scalar_route() {
+    let mixed = "CAMERAS 1\nname Camera\nlocation 0 -6 1.5\ngaze 0 1 -0.2\nup 0 0 1\nfocal 35\n\
+        sensor 36 24\nresolution 64 40\n\
+        LIGHTS 3\nname Soft\nlocation 1.5 -1 2.5\nintensity 300\nlight_type POINT\nshadow_soft_size 0.4\n\
+        name Flat\nlocation -2 -1 1\nintensity 100\nlight_type POINT\ncast_shadows 0\n\
+        name Sun\nlocation 0 0 5\nrotation 0.4 0.2 0\nintensity 2\nlight_type SUN\n\
+        SPHERES 4\nname Veil\nlocation -0.6 -1.5 0.6\nscale 0.5 0.5 0.5\n\
+        material_bsdf_transparent 1\n1 0.6 0.8 0.9 0\n\
+        name Glass\nlocation 0.8 0 0.6\nscale 0.6 0.6 0.6\nmaterial_bsdf_glass 1\n1 1 1 1 0.05 1.45 0\n\
+        name Shiny\nlocation -1 0.5 0.7\nscale 0.7 0.7 0.7\nmaterial_bsdf_glossy 1\n1 0.9 0.7 0.3 0.3 0\n\
+        name Plastic\nlocation 2 1 0.5\nscale 0.5 0.5 0.5\nmaterial_bsdf_principled 1\n\
+        1 0.2 0.4 0.8 0 0.4 1.5 0 0.5 0 0.03 1.5 0 0 0 0 1 0\n\
+        PLANES 1\nname Floor\npoints 4\n-8 -8 0\n8 -8 0\n-8 8 0\n8 8 0\nmaterial_bsdf_diffuse 1\n1 0.8 0.8 0.8 0 0\n\
+        SCENE_SETTINGS\nbackground_color 0.1 0.1 0.15\nbackground_strength 1.0\n";
+    let settings = RenderSettings {
+        spp: 3,
+        seed: 7,
+        ..Default::default()
+    };
+    let scenes = ["def_scene", "Test1", "Test2", "Test3"]
+        .map(|name| (name, load_scene(name, AccelKind::Bvh(SplitMethod::Sah))))
+        .into_iter()
+        .chain([("mixed", scene_from_text(mixed))]);
+    for (name, scene) in scenes {
+        let camera = Camera::new(&scene.cameras[0], Some((64, 40)));
+        let tracer = raytracer::integrator::PathTracer::new(&scene);
+        let lanes = Integrator::Path(tracer.clone());
+        let scalar = Integrator::Path(tracer.with_lanes(false));
+        let (a, _) = render(&scene, &camera, &lanes, &settings, &|_| {});
+        let (b, _) = render(&scene, &camera, &scalar, &settings, &|_| {});
+        let mut lit = 0;
+        for y in 0..camera.height {
+            for x in 0..camera.width {
+                assert_eq!(a.get(x, y), b.get(x, y), "{name} ({x}, {y})");
+                lit += (a.get(x, y).max_element() > 0.01) as u32;
+            }
+        }
+        assert!(lit > camera.width * camera.height / 4, "{name}: only {lit} lit pixels");
+    }
+}

@@ -2,6 +2,7 @@
 
 mod normals;
 mod path;
+mod path_lanes;
 mod shadows;
 mod whitted;
 

@@ -2,10 +2,11 @@
 //! next-event estimation at every vertex, MIS (power heuristic) against BSDF sampling,
 //! Blender's bounce semantics and limits, sample clamping and Filter Glossy (conventions §10).
 
+use super::path_lanes::{LaneQueue, LaneResult, LaneVertex};
 use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
-use crate::bsdf::{BounceKind, Bsdf};
+use crate::bsdf::{BounceKind, Bsdf, Standard};
 use crate::emissive::EmissiveSurfaces;
 use crate::light::LightSample;
 use crate::lobe::{shade, shade_into, Shading, ShadingContext};
@@ -82,6 +83,9 @@ pub struct PathTracer {
     any_transparent: bool,
     /// Whether any scene light has a shape that rays can meet (not all are points).
     hittable_lights: bool,
+    /// Whether vertices with a [`Standard`] BSDF go through the lanes (the same image
+    /// either way; off only to test that).
+    lanes: bool,
 }
 
 /// Scales `l` so the mean of its channels does not exceed `limit` (0 = off), §10.
@@ -101,6 +105,25 @@ fn clamp_mean(l: Vec3, limit: f32) -> Vec3 {
 struct Shaded {
     p: Vec3,
     n: Option<Vec3>,
+}
+
+/// A hit that scatters, as [`PathTracer::begin`] leaves it: the shading normal and the
+/// geometric one (both on the side of `wo`), the shading frame, and `wo` in it.
+#[derive(Clone, Copy, Debug)]
+struct At {
+    n: Vec3,
+    ng: Vec3,
+    frame: Frame,
+    wo_l: Vec3,
+}
+
+/// A vertex waiting for the lanes: its path, where it is, and its light sample (with
+/// whether the light casts shadows).
+#[derive(Clone, Copy, Debug)]
+struct Pending {
+    path: u32,
+    here: Shaded,
+    light: Option<(LightSample, bool)>,
 }
 
 /// The state of one path between vertices.
@@ -158,6 +181,11 @@ pub struct PathBatch {
     pixels: Vec<u32>,
     randoms: Vec<VertexRandom>,
     scratch: CoherentScratch,
+    /// This round's vertices with a [`Standard`] BSDF, their surface records (in the
+    /// same order) and what their second part needs.
+    lanes: LaneQueue,
+    surfaces: Vec<SurfaceInteraction>,
+    pending: Vec<Pending>,
 }
 
 impl PathTracer {
@@ -198,7 +226,14 @@ impl PathTracer {
             local,
             any_transparent,
             hittable_lights: scene.lights.iter().any(|l| l.emitter.can_be_hit()),
+            lanes: true,
         }
+    }
+
+    /// The tracer with the lanes of [`Standard`] vertices turned off or on (for tests:
+    /// both give the same image).
+    pub fn with_lanes(self, lanes: bool) -> Self {
+        PathTracer { lanes, ..self }
     }
 
     pub fn bounces(&self) -> Bounces {
@@ -288,16 +323,49 @@ impl PathTracer {
             work.pixels.clear();
             work.pixels.extend(work.paths.iter().map(|st| st.pixel));
             R::vertices(rngs, &work.pixels, &mut work.randoms);
-            // Each path advances in place ...
+            work.lanes.clear();
+            work.pending.clear();
+            // Each path advances in place: a vertex with a standard BSDF as far as its
+            // light sample, to be finished from the lanes' results, any other to the end.
             for (k, (st, ray)) in work.paths.iter_mut().zip(&mut work.rays).enumerate() {
-                let rng = &mut rngs[st.pixel as usize];
-                let queues = (&mut work.shadows, &mut work.shading);
+                let slot = work.pending.len();
+                if slot == work.surfaces.len() {
+                    work.surfaces.push(SurfaceInteraction::EMPTY);
+                }
+                let si = &mut work.surfaces[slot];
                 let u = work.randoms[k];
-                let goes_on = self.vertex(scene, st, ray, work.hits[k], u, rng, queues, stats);
+                let at = self.begin(scene, st, ray, work.hits[k], si, &mut work.shading, stats);
+                let goes_on = match (at, work.shading.bsdf.standard()) {
+                    (Some(at), Some(bsdf)) if self.lanes => {
+                        let p = self.queue_lanes(scene, k, si, &at, bsdf, u, &mut work.lanes);
+                        work.pending.push(p);
+                        work.going_on.push(true);
+                        continue;
+                    }
+                    (Some(at), _) => {
+                        let rng = &mut rngs[st.pixel as usize];
+                        let bsdf = &work.shading.bsdf;
+                        self.scatter(scene, st, ray, si, &at, bsdf, u, rng, &mut work.shadows, stats)
+                    }
+                    (None, _) => false,
+                };
                 if !goes_on {
                     out[st.pixel as usize] += st.l;
                 }
                 work.going_on.push(goes_on);
+            }
+            work.lanes.run();
+            for (slot, p) in work.pending.iter().enumerate() {
+                let k = p.path as usize;
+                let st = &mut work.paths[k];
+                let rng = &mut rngs[st.pixel as usize];
+                let (si, r) = (&work.surfaces[slot], work.lanes.result(slot));
+                let ray = &mut work.rays[k];
+                let goes_on = self.finish_lanes(scene, st, ray, si, p, r, rng, &mut work.shadows, stats);
+                if !goes_on {
+                    out[st.pixel as usize] += st.l;
+                }
+                work.going_on[k] = goes_on;
             }
             // ... and the survivors move up in a pass of their own: a state copied right
             // after `vertex` wrote it field by field waited for those stores.
@@ -319,24 +387,20 @@ impl PathTracer {
         }
     }
 
-    /// One vertex of a path: what its ray (which first meets `hit`) sees, next-event
-    /// estimation there (opaque shadow tests queued in `queues.0`), and the next ray;
-    /// `queues.1` is where the vertex's BSDF is built. `u` is the vertex's draw from `rng`
-    /// ([`PathRandom::vertex`]), made for the whole round beforehand.
-    /// Returns whether the path goes on, along the new `ray`.
+    /// The part of a vertex before it scatters: the light its ray meets (lights, the world,
+    /// emission), the surface record in `si` and the BSDF in `shading`. `None` when the
+    /// path ends here.
     #[allow(clippy::too_many_arguments)]
-    fn vertex<R: PathRandom>(
+    fn begin(
         &self,
         scene: &Scene,
         st: &mut PathState,
-        ray: &mut Ray,
+        ray: &Ray,
         hit: Option<Hit>,
-        u: VertexRandom,
-        rng: &mut R,
-        queues: (&mut ShadowQueue, &mut Shading),
+        si: &mut SurfaceInteraction,
+        shading: &mut Shading,
         stats: &mut RayStats,
-    ) -> bool {
-        let (shadows, shading) = queues;
+    ) -> Option<At> {
         stats.rays += 1;
         let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
         // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
@@ -347,17 +411,16 @@ impl PathTracer {
             // carry all of it: cosine sampling is close to ideal for it.
             let arrival = st.depth as i32 - 1;
             self.add(st, self.world, arrival);
-            return false;
+            return None;
         };
         stats.hits += 1;
         // Filled in place: a record returned by value was copied, stalling (see
         // `Accel::surface_for`).
-        let mut si = SurfaceInteraction::EMPTY;
-        scene.surface_into(ray, hit, &mut si);
+        scene.surface_into(ray, hit, si);
         let m = &scene.materials[si.material as usize];
         let wo = -ray.dir;
         let ng = if si.front_face { si.ng } else { -si.ng };
-        let mut n = m.shading_normal(&si, &scene.images);
+        let mut n = m.shading_normal(si, &scene.images);
         n = if si.front_face { n } else { -n };
         if n.dot(wo) <= 1e-4 {
             n = ng;
@@ -365,7 +428,7 @@ impl PathTracer {
         let frame = Frame::from_normal(n);
         let wo_l = frame.to_local(wo);
         let alpha_min = self.blur_alpha(st.min_ray_pdf);
-        let texture = m.texture_color(&si, &scene.images, || scene.object_space(&si));
+        let texture = m.texture_color(si, &scene.images, || scene.object_space(si));
         let ctx = ShadingContext {
             mu_o: wo_l.z.clamp(0.0, 1.0),
             front_face: si.front_face,
@@ -375,20 +438,35 @@ impl PathTracer {
         shade_into(m, &ctx, shading);
         if shading.emission.max_element() > 0.0 {
             let arrival = st.depth as i32 - 1;
-            let w = self.emission_weight(scene, &si, st);
+            let w = self.emission_weight(scene, si, st);
             self.add(st, shading.emission * w, arrival);
         }
-        if !st.scatter_ok {
-            return false;
-        }
-        let bsdf = &shading.bsdf;
+        st.scatter_ok.then_some(At { n, ng, frame, wo_l })
+    }
+
+    /// The rest of a vertex for any BSDF: next-event estimation, then the next ray.
+    #[allow(clippy::too_many_arguments)]
+    fn scatter<R: PathRandom>(
+        &self,
+        scene: &Scene,
+        st: &mut PathState,
+        ray: &mut Ray,
+        si: &SurfaceInteraction,
+        at: &At,
+        bsdf: &Bsdf,
+        u: VertexRandom,
+        rng: &mut R,
+        shadows: &mut ShadowQueue,
+        stats: &mut RayStats,
+    ) -> bool {
+        let At { n, ng, frame, wo_l } = *at;
         let here = Shaded {
             p: si.p,
             n: (!bsdf.transmits()).then_some(n),
         };
         if !bsdf.all_delta() {
             let light = (u.pick_lobe.x, u.light);
-            self.direct(scene, &si, here, ng, &frame, wo_l, bsdf, light, st, shadows, stats);
+            self.direct(scene, si, here, ng, &frame, wo_l, bsdf, light, st, shadows, stats);
         }
         let Some(s) = bsdf.sample(wo_l, u.pick_lobe.y, u.bsdf) else {
             return false;
@@ -399,14 +477,35 @@ impl PathTracer {
         if (wi.dot(ng) < 0.0) != transmit || s.weight.max_element() <= 0.0 {
             return false;
         }
-        st.throughput *= s.weight;
-        st.scatter_ok = st.counts.bump(s.kind, &self.bounces);
-        if s.kind != BounceKind::Transparent {
+        if !self.bounce(st, rng, here, s.weight, s.pdf, s.delta, s.kind) {
+            return false;
+        }
+        *ray = si.spawn_ray(wi);
+        true
+    }
+
+    /// Moves the path's state past a BSDF sample (its weight, pdf and kind) taken at
+    /// `here`; false when Russian roulette ends the path.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn bounce<R: PathRandom>(
+        &self,
+        st: &mut PathState,
+        rng: &mut R,
+        here: Shaded,
+        weight: Vec3,
+        pdf: f32,
+        delta: bool,
+        kind: BounceKind,
+    ) -> bool {
+        st.throughput *= weight;
+        st.scatter_ok = st.counts.bump(kind, &self.bounces);
+        if kind != BounceKind::Transparent {
             st.depth += 1;
-            st.ray_pdf = s.pdf;
+            st.ray_pdf = pdf;
             st.vertex = here;
-            if !s.delta {
-                st.min_ray_pdf = st.min_ray_pdf.min(s.pdf);
+            if !delta {
+                st.min_ray_pdf = st.min_ray_pdf.min(pdf);
             }
         }
         if st.depth >= RR_DEPTH {
@@ -415,6 +514,85 @@ impl PathTracer {
                 return false;
             }
             st.throughput /= q;
+        }
+        true
+    }
+
+    /// The part of a [`Standard`]-BSDF vertex before the lanes: its light sample, and
+    /// what the lanes need queued in `lanes`. Returns the vertex's [`Pending`] record.
+    #[allow(clippy::too_many_arguments)]
+    fn queue_lanes(
+        &self,
+        scene: &Scene,
+        path: usize,
+        si: &SurfaceInteraction,
+        at: &At,
+        bsdf: Standard,
+        u: VertexRandom,
+        lanes: &mut LaneQueue,
+    ) -> Pending {
+        // A standard BSDF does not transmit and is never all delta.
+        let here = Shaded { p: si.p, n: Some(at.n) };
+        let light = self.choose_light(scene, si, here, (u.pick_lobe.x, u.light));
+        lanes.push(&LaneVertex {
+            frame: at.frame,
+            ng: at.ng,
+            wo: at.wo_l,
+            bsdf,
+            u_lobe: u.pick_lobe.y,
+            u: u.bsdf,
+            light: light.map(|(ls, _, select)| (ls.wi, select * ls.pdf, ls.delta)),
+        });
+        Pending {
+            path: path as u32,
+            here,
+            light: light.map(|(ls, casts, _)| (ls, casts)),
+        }
+    }
+
+    /// The part of a [`Standard`]-BSDF vertex after the lanes: `scatter` with the lanes'
+    /// results `r`.
+    #[allow(clippy::too_many_arguments)]
+    fn finish_lanes<R: PathRandom>(
+        &self,
+        scene: &Scene,
+        st: &mut PathState,
+        ray: &mut Ray,
+        si: &SurfaceInteraction,
+        p: &Pending,
+        r: LaneResult,
+        rng: &mut R,
+        shadows: &mut ShadowQueue,
+        stats: &mut RayStats,
+    ) -> bool {
+        if let (Some((ls, casts)), Some((fc, scale))) = (p.light, r.light) {
+            let arrival = st.depth as i32;
+            if !casts {
+                self.add(st, fc * ls.radiance * scale, arrival);
+            } else {
+                stats.rays += 1;
+                let ray = self.shadow_ray(si, ls.wi, ls.distance);
+                if !self.any_transparent {
+                    let term = self.clamped(st, fc * ls.radiance * scale, arrival);
+                    shadows.push(ray, st.pixel, term);
+                } else {
+                    let t = self.transmittance(scene, ray, stats);
+                    if t.max_element() > 0.0 {
+                        self.add(st, (fc * t) * ls.radiance * scale, arrival);
+                    }
+                }
+            }
+        }
+        let Some((wi, weight, pdf, glossy)) = r.sample else {
+            return false;
+        };
+        let kind = if glossy {
+            BounceKind::Glossy
+        } else {
+            BounceKind::Diffuse
+        };
+        if !self.bounce(st, rng, p.here, weight, pdf, false, kind) {
+            return false;
         }
         *ray = si.spawn_ray(wi);
         true
@@ -478,32 +656,43 @@ impl PathTracer {
         stats: &mut RayStats,
     ) {
         let arrival = st.depth as i32;
-        // One light and the probability of having chosen it (none when no light can reach
-        // this point), by `u_pick`; `u` places the sample on it.
-        let chosen = if self.local {
-            self.pick_local(scene, here, u_pick)
-        } else if self.select.is_empty() {
-            None
-        } else {
-            Some(self.pick(u_pick))
+        let Some((ls, casts, p)) = self.choose_light(scene, si, here, (u_pick, u)) else {
+            return;
         };
-        if let Some((i, p)) = chosen {
-            let (ls, casts) = match scene.lights.get(i) {
-                Some(light) => (light.emitter.sample(si.p, u), light.cast_shadows),
-                None => (self.emissive.sample(scene, i - scene.lights.len(), si.p, u), true),
-            };
-            let Some(ls) = ls else { return };
-            match self.light_sample(scene, si, ng, frame, wo_l, bsdf, &ls, casts, p, stats) {
-                Some((c, false)) => self.add(st, c, arrival),
-                // The ray is built where it is queued: one built inside and returned was
-                // copied through the stack, and the copy stalled on its narrow stores.
-                Some((c, true)) => {
-                    let term = self.clamped(st, c, arrival);
-                    shadows.push(self.shadow_ray(si, ls.wi, ls.distance), st.pixel, term)
-                }
-                None => {}
+        match self.light_sample(scene, si, ng, frame, wo_l, bsdf, &ls, casts, p, stats) {
+            Some((c, false)) => self.add(st, c, arrival),
+            // The ray is built where it is queued: one built inside and returned was
+            // copied through the stack, and the copy stalled on its narrow stores.
+            Some((c, true)) => {
+                let term = self.clamped(st, c, arrival);
+                shadows.push(self.shadow_ray(si, ls.wi, ls.distance), st.pixel, term)
             }
+            None => {}
         }
+    }
+
+    /// Next-event estimation's light sample at `here`: one light picked by `u_pick`
+    /// (none when no light can reach the point), a point on it placed by `u`, whether it
+    /// casts shadows, and the probability of having picked it.
+    fn choose_light(
+        &self,
+        scene: &Scene,
+        si: &SurfaceInteraction,
+        here: Shaded,
+        (u_pick, u): (f32, Vec2),
+    ) -> Option<(LightSample, bool, f32)> {
+        let (i, p) = if self.local {
+            self.pick_local(scene, here, u_pick)?
+        } else if self.select.is_empty() {
+            return None;
+        } else {
+            self.pick(u_pick)
+        };
+        let (ls, casts) = match scene.lights.get(i) {
+            Some(light) => (light.emitter.sample(si.p, u), light.cast_shadows),
+            None => (self.emissive.sample(scene, i - scene.lights.len(), si.p, u), true),
+        };
+        ls.map(|ls| (ls, casts, p))
     }
 
     /// The probability that next-event estimation at `at` picks emitter `i`.

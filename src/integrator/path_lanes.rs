@@ -1,0 +1,267 @@
+//! The path tracer's vertices whose BSDF is [`Standard`] (a Diffuse and a rough Glossy
+//! lobe, the material of most exported scenes), evaluated and sampled [`LANES`] at a time
+//! from component arrays, so that the arithmetic vectorises. The scalar path spent a
+//! thousand instructions on a vertex, most of them in these two steps.
+//!
+//! Every lane runs the scalar functions that [`crate::bsdf::Bsdf`] runs, in the same order,
+//! so a vertex gets the same bits from here as from the scalar path; only the sines and
+//! cosines are taken in a loop of their own (libm's calls do not vectorise).
+
+use crate::bsdf::{reflect, Standard};
+use crate::math::{Frame, Vec2, Vec3};
+use crate::microfacet as mf;
+use crate::sampling::{concentric_polar, lift_to_hemisphere, power_heuristic};
+
+pub const LANES: usize = 8;
+
+type Lanes = [f32; LANES];
+type Lanes3 = [[f32; LANES]; 3];
+
+/// What a vertex brings to the lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneVertex {
+    pub frame: Frame,
+    /// The geometric normal on the side of `wo`.
+    pub ng: Vec3,
+    /// The direction to the previous vertex, in `frame`.
+    pub wo: Vec3,
+    pub bsdf: Standard,
+    pub u_lobe: f32,
+    pub u: Vec2,
+    /// The light sample's direction (world), its pdf including the light's selection, and
+    /// whether it is a delta light; `None` when the vertex samples no light.
+    pub light: Option<(Vec3, f32, bool)>,
+}
+
+/// What the lanes give back for one vertex.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneResult {
+    /// Light sample: `f·|cos θ|` and the factor `w_MIS / pdf` that, with the light's
+    /// radiance (and a transmittance), make its term; `None` when it adds nothing.
+    pub light: Option<(Vec3, f32)>,
+    /// BSDF sample: the world direction, `f·|cos θ|/pdf`, the pdf and whether it is the
+    /// Glossy lobe; `None` when the path ends here.
+    pub sample: Option<(Vec3, Vec3, f32, bool)>,
+}
+
+/// [`LANES`] vertices as component arrays. Lanes past the queue's length hold older
+/// vertices (or zeros), which are computed and ignored.
+#[derive(Clone, Copy, Debug, Default)]
+struct Group {
+    frame: [Lanes3; 3],
+    ng: Lanes3,
+    wo: Lanes3,
+    diffuse: Lanes3,
+    glossy: Lanes3,
+    alpha: Lanes,
+    select_diffuse: Lanes,
+    select_glossy: Lanes,
+    second_from: Lanes,
+    first_glossy: [bool; LANES],
+    second_glossy: [bool; LANES],
+    u_lobe: Lanes,
+    u: [Lanes; 2],
+    light_wi: Lanes3,
+    light_pdf: Lanes,
+    delta: [bool; LANES],
+    has_light: [bool; LANES],
+    out: Out,
+}
+
+/// The results of a [`Group`]. The passes build them in local arrays and store them at
+/// the end: written into the group lane by lane, the loops stayed scalar.
+#[derive(Clone, Copy, Debug, Default)]
+struct Out {
+    fc: Lanes3,
+    scale: Lanes,
+    light_ok: [bool; LANES],
+    glossy: [bool; LANES],
+    wi: Lanes3,
+    weight: Lanes3,
+    pdf: Lanes,
+    sample_ok: [bool; LANES],
+}
+
+#[inline(always)]
+fn get(a: &Lanes3, i: usize) -> Vec3 {
+    Vec3::new(a[0][i], a[1][i], a[2][i])
+}
+
+#[inline(always)]
+fn set(a: &mut Lanes3, i: usize, v: Vec3) {
+    a[0][i] = v.x;
+    a[1][i] = v.y;
+    a[2][i] = v.z;
+}
+
+impl Group {
+    fn put(&mut self, i: usize, v: &LaneVertex) {
+        set(&mut self.frame[0], i, v.frame.x);
+        set(&mut self.frame[1], i, v.frame.y);
+        set(&mut self.frame[2], i, v.frame.z);
+        set(&mut self.ng, i, v.ng);
+        set(&mut self.wo, i, v.wo);
+        let b = &v.bsdf;
+        set(&mut self.diffuse, i, b.diffuse);
+        set(&mut self.glossy, i, b.glossy);
+        self.alpha[i] = b.alpha;
+        self.select_diffuse[i] = b.select_diffuse;
+        self.select_glossy[i] = b.select_glossy;
+        self.second_from[i] = b.second_from;
+        self.first_glossy[i] = b.first_glossy;
+        self.second_glossy[i] = b.second_glossy;
+        self.u_lobe[i] = v.u_lobe;
+        self.u[0][i] = v.u.x;
+        self.u[1][i] = v.u.y;
+        let (wi, pdf, delta) = v.light.unwrap_or((Vec3::Z, 1.0, true));
+        set(&mut self.light_wi, i, wi);
+        self.light_pdf[i] = pdf;
+        self.delta[i] = delta;
+        self.has_light[i] = v.light.is_some();
+    }
+
+    #[inline(always)]
+    fn bsdf(&self, i: usize) -> Standard {
+        Standard {
+            diffuse: get(&self.diffuse, i),
+            glossy: get(&self.glossy, i),
+            alpha: self.alpha[i],
+            select_diffuse: self.select_diffuse[i],
+            select_glossy: self.select_glossy[i],
+            second_from: self.second_from[i],
+            first_glossy: self.first_glossy[i],
+            second_glossy: self.second_glossy[i],
+        }
+    }
+
+    #[inline(always)]
+    fn frame(&self, i: usize) -> Frame {
+        Frame {
+            x: get(&self.frame[0], i),
+            y: get(&self.frame[1], i),
+            z: get(&self.frame[2], i),
+        }
+    }
+
+    fn run(&mut self) {
+        let mut out = Out::default();
+        // The lobe each lane samples and the angle it needs, ...
+        let (mut radius, mut phi) = ([0.0; LANES], [0.0; LANES]);
+        for i in 0..LANES {
+            let u = Vec2::new(self.u[0][i], self.u[1][i]);
+            let glossy = self.bsdf(i).samples_glossy(self.u_lobe[i]);
+            let (r, angle) = concentric_polar(u);
+            out.glossy[i] = glossy;
+            radius[i] = r;
+            phi[i] = if glossy { mf::vndf_angle(u) } else { angle };
+        }
+        // ... its cosine and sine, ...
+        let (mut cos, mut sin) = ([0.0; LANES], [0.0; LANES]);
+        for i in 0..LANES {
+            cos[i] = phi[i].cos();
+            sin[i] = phi[i].sin();
+        }
+        // ... and the rest.
+        self.light_lanes(&mut out);
+        self.sample_lanes(&radius, &cos, &sin, &mut out);
+        self.out = out;
+    }
+
+    /// `PathTracer::unoccluded` and `light_sample` up to the shadow test.
+    fn light_lanes(&self, out: &mut Out) {
+        let (mut fc, mut scale, mut ok) = ([[0.0; LANES]; 3], [0.0; LANES], [false; LANES]);
+        for i in 0..LANES {
+            let frame = self.frame(i);
+            let (wo, ng, wi) = (get(&self.wo, i), get(&self.ng, i), get(&self.light_wi, i));
+            let wi_l = frame.to_local(wi);
+            let same_side = (wi_l.z > 0.0) == (wi.dot(ng) > 0.0);
+            let (f, pdf) = self.bsdf(i).eval(wo, wi_l);
+            let c = f * wi_l.z.abs();
+            let light_pdf = self.light_pdf[i];
+            let w = if self.delta[i] {
+                1.0
+            } else {
+                power_heuristic(light_pdf, pdf)
+            };
+            set(&mut fc, i, c);
+            scale[i] = w / light_pdf;
+            let black = c.max_element() <= 0.0;
+            ok[i] = self.has_light[i] && same_side && !black;
+        }
+        (out.fc, out.scale, out.light_ok) = (fc, scale, ok);
+    }
+
+    /// `Bsdf::sample` for each lane's lobe, and the checks of `PathTracer::scatter`.
+    fn sample_lanes(&self, radius: &Lanes, cos: &Lanes, sin: &Lanes, out: &mut Out) {
+        let (mut wis, mut weights) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+        let (mut pdfs, mut ok) = ([0.0; LANES], [false; LANES]);
+        for i in 0..LANES {
+            let frame = self.frame(i);
+            let bsdf = self.bsdf(i);
+            let (wo, ng) = (get(&self.wo, i), get(&self.ng, i));
+            let u = Vec2::new(self.u[0][i], self.u[1][i]);
+            let r = radius[i];
+            let diffuse_wi = lift_to_hemisphere(Vec2::new(r * cos[i], r * sin[i]));
+            let h = mf::sample_vndf_at(wo, bsdf.alpha, u, cos[i], sin[i]);
+            let glossy_wi = reflect(wo, h);
+            let glossy = out.glossy[i];
+            let wi = if glossy { glossy_wi } else { diffuse_wi };
+            let (f, pdf) = bsdf.eval(wo, wi);
+            let weight = f * (wi.z.abs() / pdf);
+            let world = frame.to_world(wi);
+            set(&mut wis, i, world);
+            set(&mut weights, i, weight);
+            pdfs[i] = pdf;
+            // The scalar route's tests as it writes them, so that NaNs fail alike.
+            let below = glossy_wi.z.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater);
+            let fails = (glossy && below) || pdf <= 0.0 || world.dot(ng) < 0.0 || weight.max_element() <= 0.0;
+            ok[i] = !fails;
+        }
+        (out.wi, out.weight, out.pdf, out.sample_ok) = (wis, weights, pdfs, ok);
+    }
+
+    fn result(&self, i: usize) -> LaneResult {
+        let o = &self.out;
+        LaneResult {
+            light: o.light_ok[i].then(|| (get(&o.fc, i), o.scale[i])),
+            sample: o.sample_ok[i].then(|| (get(&o.wi, i), get(&o.weight, i), o.pdf[i], o.glossy[i])),
+        }
+    }
+}
+
+/// A round's [`Standard`] vertices, in the order they were pushed. The groups are kept
+/// from round to round and overwritten, not cleared.
+#[derive(Clone, Debug, Default)]
+pub struct LaneQueue {
+    groups: Vec<Group>,
+    len: usize,
+}
+
+impl LaneQueue {
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Queues a vertex; its results are at index [`LaneQueue::len`] before the push.
+    pub fn push(&mut self, v: &LaneVertex) {
+        let (g, i) = (self.len / LANES, self.len % LANES);
+        if g == self.groups.len() {
+            self.groups.push(Group::default());
+        }
+        self.groups[g].put(i, v);
+        self.len += 1;
+    }
+
+    /// Evaluates and samples every queued vertex.
+    pub fn run(&mut self) {
+        let used = self.len.div_ceil(LANES);
+        for g in &mut self.groups[..used] {
+            g.run();
+        }
+    }
+
+    /// The results of vertex `k` (after [`LaneQueue::run`]).
+    pub fn result(&self, k: usize) -> LaneResult {
+        self.groups[k / LANES].result(k % LANES)
+    }
+}
