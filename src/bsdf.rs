@@ -293,6 +293,18 @@ pub struct Standard {
 }
 
 impl Standard {
+    /// No lobes (what lanes without a BSDF compute with; their results are not used).
+    pub const BLACK: Standard = Standard {
+        diffuse: Vec3::ZERO,
+        glossy: Vec3::ZERO,
+        alpha: 1.0,
+        select_diffuse: 0.0,
+        select_glossy: 0.0,
+        second_from: f32::INFINITY,
+        first_glossy: false,
+        second_glossy: false,
+    };
+
     /// [`Bsdf::eval`]. The two lobes' sum does not depend on their order, and an absent
     /// lobe adds an exact 0.
     #[inline(always)]

@@ -2,7 +2,7 @@
 //! with their Mix/Add weights (`Material::lobes`), or, for files without them, lobes derived
 //! from the Whitted parameters. Principled v2 is layered as measured (conventions §7.5).
 
-use crate::bsdf::{Bsdf, Closure, Fresnel};
+use crate::bsdf::{Bsdf, Closure, Fresnel, Standard};
 use crate::material::Material;
 use crate::math::Vec3;
 use crate::microfacet::{self as mf};
@@ -206,9 +206,267 @@ fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32,
     a_spec.clamp(0.0, 1.0)
 }
 
+/// How a material whose closures are always one Diffuse and one rough Glossy lobe (or
+/// either alone, and no emission) makes them at a hit, as plain numbers: the path tracer
+/// builds the [`Standard`] BSDF of many hits at once from it ([`Recipe::build`]) instead
+/// of walking the material's lobe list at each. [`shade_into`] gives the same bits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Recipe {
+    pub diffuse: Option<RecipeLobe>,
+    /// The Glossy lobe and its roughness (α = roughness², at least [`mf::SMOOTH_ALPHA`]).
+    pub glossy: Option<(RecipeLobe, f32)>,
+    /// The Glossy lobe comes first in the material's list (which lobe a sample takes
+    /// depends on the order).
+    pub glossy_first: bool,
+}
+
+/// A lobe's weight before the hit's texture: `colour × weight`, where the colour is
+/// replaced by the texture, or tinted by it, or left as it is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecipeLobe {
+    pub color: Vec3,
+    pub weight: f32,
+    pub texture: TextureUse,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TextureUse {
+    Ignore,
+    /// Node-described lobes: the texture is the colour.
+    Replace,
+    /// Whitted-derived diffuse: the texture times the colour.
+    Tint,
+}
+
+impl RecipeLobe {
+    #[inline]
+    fn weight(&self, texture: Option<Vec3>) -> Vec3 {
+        match (self.texture, texture) {
+            (TextureUse::Replace, Some(t)) => t * self.weight,
+            (TextureUse::Tint, Some(t)) => (t * self.color) * self.weight,
+            _ => self.color * self.weight,
+        }
+    }
+}
+
+/// What [`Recipe::build`] needs of one hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecipeInputs {
+    /// The lobes' weights before multiscatter (zero for an absent lobe).
+    pub diffuse: Vec3,
+    pub glossy: Vec3,
+    /// The Glossy lobe's roughness (1 when it has none: a finite stand-in).
+    pub roughness: f32,
+    pub glossy_first: bool,
+    pub mu_o: f32,
+    pub alpha_min: f32,
+}
+
+impl Recipe {
+    /// The recipe of `m`, when its closures are always [`Standard`].
+    pub fn of(m: &Material) -> Option<Recipe> {
+        let smooth = |r: f32| r * r < mf::SMOOTH_ALPHA;
+        if m.lobes.is_empty() {
+            // `whitted_lobes`: a Diffuse and, with some reflectivity, a Glossy lobe.
+            let k_glossy = (m.reflectivity / SEED_REFLECTIVITY_SCALE).min(1.0 - m.transparency);
+            let k_diffuse = (1.0 - k_glossy - m.transparency).max(0.0);
+            let roughness = 1.0 - (m.shininess / 120.0).clamp(0.0, 1.0).powf(0.4);
+            if m.transparency > 0.0 || m.emission.max_element() > 0.0 || (k_glossy > 0.0 && smooth(roughness)) {
+                return None;
+            }
+            let diffuse = RecipeLobe {
+                color: m.diffuse,
+                weight: k_diffuse,
+                texture: TextureUse::Tint,
+            };
+            let specular = RecipeLobe {
+                color: m.specular,
+                weight: k_glossy,
+                texture: TextureUse::Ignore,
+            };
+            return Some(Recipe {
+                diffuse: Some(diffuse),
+                glossy: (k_glossy > 0.0).then_some((specular, roughness)),
+                glossy_first: false,
+            });
+        }
+        let mut r = Recipe {
+            diffuse: None,
+            glossy: None,
+            glossy_first: false,
+        };
+        for l in &m.lobes {
+            let lobe = RecipeLobe {
+                color: l.color,
+                weight: l.weight,
+                texture: if l.textured && m.texture.is_some() {
+                    TextureUse::Replace
+                } else {
+                    TextureUse::Ignore
+                },
+            };
+            match l.kind {
+                LobeKind::Diffuse { .. } if r.diffuse.is_none() => r.diffuse = Some(lobe),
+                LobeKind::Glossy { roughness } if r.glossy.is_none() && !smooth(roughness) => {
+                    r.glossy_first = r.diffuse.is_none();
+                    r.glossy = Some((lobe, roughness));
+                }
+                _ => return None,
+            }
+        }
+        Some(r)
+    }
+
+    /// The inputs of [`Recipe::build`] at a hit with colour texture `texture`, `mu_o`
+    /// and Filter Glossy's `alpha_min` ([`ShadingContext`]).
+    #[inline]
+    pub fn inputs(&self, texture: Option<Vec3>, mu_o: f32, alpha_min: f32) -> RecipeInputs {
+        let (glossy, roughness) = match self.glossy {
+            Some((l, r)) => (l.weight(texture), r),
+            None => (Vec3::ZERO, 1.0),
+        };
+        RecipeInputs {
+            diffuse: self.diffuse.map_or(Vec3::ZERO, |l| l.weight(texture)),
+            glossy,
+            roughness,
+            glossy_first: self.glossy_first,
+            mu_o,
+            alpha_min,
+        }
+    }
+
+    /// The BSDF [`shade_into`] builds (as [`Bsdf::standard`] gives it), or `None` when
+    /// both lobes are black. Branch-free, for loops over many hits.
+    #[inline(always)]
+    pub fn build(x: &RecipeInputs) -> Option<Standard> {
+        let a = (x.roughness * x.roughness).max(x.alpha_min);
+        let g = x.glossy * mf::multiscatter(x.mu_o, a, x.glossy);
+        // `Bsdf::push` drops black lobes.
+        let has_d = x.diffuse.max_element() > 0.0;
+        let has_g = g.max_element() > 0.0;
+        let d = if has_d { x.diffuse } else { Vec3::ZERO };
+        let g = if has_g { g } else { Vec3::ZERO };
+        // `Bsdf::finish`: the sum in either order is the same.
+        let (sum_d, sum_g) = (d.element_sum(), g.element_sum());
+        let total = sum_d + sum_g;
+        let (select_diffuse, select_glossy) = (sum_d / total, sum_g / total);
+        let both = has_d && has_g;
+        let first_glossy = if both { x.glossy_first } else { has_g };
+        let first_select = if first_glossy { select_glossy } else { select_diffuse };
+        let s = Standard {
+            diffuse: d,
+            glossy: g,
+            alpha: if has_g { a } else { 1.0 },
+            select_diffuse: if has_d { select_diffuse } else { 0.0 },
+            select_glossy: if has_g { select_glossy } else { 0.0 },
+            second_from: if both { first_select } else { f32::INFINITY },
+            first_glossy,
+            second_glossy: both && !first_glossy,
+        };
+        (has_d || has_g).then_some(s)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A recipe builds the BSDF `shade_into` builds, field for field, for seed-style and
+    /// node-style materials, textured or not, over the hit's angle and Filter Glossy.
+    fn plain() -> Material {
+        Material {
+            diffuse: Vec3::splat(0.8),
+            diffuse_weight: 1.0,
+            specular_weight: 0.0,
+            specular: Vec3::ONE,
+            shininess: 50.0,
+            reflectivity: 0.0,
+            transparency: 0.0,
+            ior: 1.45,
+            ambient: Vec3::ZERO,
+            emission: Vec3::ZERO,
+            texture: None,
+            bump: None,
+            lobes: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn recipes_build_what_shade_into_builds() {
+        use crate::material::{ColorTexture, Coordinates, TextureSource};
+        use crate::texture::Checker;
+        let mut seed = plain();
+        seed.diffuse = Vec3::new(0.6, 0.3, 0.2);
+        seed.specular = Vec3::new(0.9, 0.8, 0.7);
+        seed.reflectivity = 0.05;
+        seed.shininess = 60.0;
+        let mut matte = seed.clone();
+        matte.reflectivity = 0.0;
+        let lobe = |kind, color: Vec3, weight, textured| LobeDesc {
+            weight,
+            color,
+            textured,
+            kind,
+        };
+        let mut nodes = plain();
+        nodes.lobes = vec![
+            lobe(
+                LobeKind::Glossy { roughness: 0.3 },
+                Vec3::new(0.8, 0.7, 0.6),
+                0.25,
+                false,
+            ),
+            lobe(
+                LobeKind::Diffuse { roughness: 0.0 },
+                Vec3::new(0.2, 0.5, 0.3),
+                0.75,
+                true,
+            ),
+        ];
+        let mut textured = nodes.clone();
+        textured.texture = Some(ColorTexture {
+            source: TextureSource::Checker(Checker {
+                color1: Vec3::ZERO,
+                color2: Vec3::ONE,
+                scale: 5.0,
+            }),
+            coordinates: Coordinates::Uv,
+            mapping: None,
+            tint: Vec3::ONE,
+        });
+        let mut seed_textured = seed.clone();
+        seed_textured.texture = textured.texture.clone();
+        let mut black_glossy = nodes.clone();
+        black_glossy.lobes[0].color = Vec3::ZERO;
+        for m in [seed, seed_textured, matte, nodes, textured, black_glossy] {
+            let recipe = Recipe::of(&m).expect("a recipe");
+            for (k, mu_o) in [0.05f32, 0.4, 0.93, 1.0].into_iter().enumerate() {
+                for alpha_min in [0.0, 0.2] {
+                    let texture = m.texture.as_ref().map(|_| Vec3::new(0.1, 0.9, 0.4 * k as f32));
+                    let ctx = ShadingContext {
+                        mu_o,
+                        front_face: true,
+                        alpha_min,
+                        texture,
+                    };
+                    let mut s = Shading::default();
+                    shade_into(&m, &ctx, &mut s);
+                    let built = Recipe::build(&recipe.inputs(texture, mu_o, alpha_min));
+                    assert_eq!(built, s.bsdf.standard(), "{m:?} mu {mu_o} alpha_min {alpha_min}");
+                }
+            }
+        }
+        // No recipe for glass, emission or a mirror.
+        let mut glass = plain();
+        glass.transparency = 0.5;
+        let mut lamp = plain();
+        lamp.emission = Vec3::ONE;
+        let mut mirror = plain();
+        mirror.lobes = vec![lobe(LobeKind::Glossy { roughness: 0.0 }, Vec3::ONE, 1.0, false)];
+        for m in [glass, lamp, mirror] {
+            assert!(Recipe::of(&m).is_none(), "{m:?}");
+        }
+    }
 
     #[test]
     fn white_principled_loses_the_measured_specular_albedo() {

@@ -6,10 +6,10 @@ use super::path_lanes::{LaneQueue, LaneResult, LaneVertex};
 use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
-use crate::bsdf::{BounceKind, Bsdf, Standard};
+use crate::bsdf::{BounceKind, Bsdf};
 use crate::emissive::EmissiveSurfaces;
 use crate::light::LightSample;
-use crate::lobe::{shade, shade_into, Shading, ShadingContext};
+use crate::lobe::{shade, shade_into, Recipe, RecipeInputs, Shading, ShadingContext};
 use crate::math::{Frame, Ray, Vec2, Vec3};
 use crate::sampler::{PathRandom, VertexRandom};
 use crate::sampling::power_heuristic;
@@ -83,8 +83,10 @@ pub struct PathTracer {
     any_transparent: bool,
     /// Whether any scene light has a shape that rays can meet (not all are points).
     hittable_lights: bool,
-    /// Whether vertices with a [`Standard`] BSDF go through the lanes (the same image
-    /// either way; off only to test that).
+    /// The materials' [`Recipe`]s, by material index: vertices with one go through the
+    /// lanes ([`super::path_lanes`]), when `lanes` (the same image either way; off only to
+    /// test that).
+    recipes: Vec<Option<Recipe>>,
     lanes: bool,
 }
 
@@ -115,6 +117,15 @@ struct At {
     ng: Vec3,
     frame: Frame,
     wo_l: Vec3,
+}
+
+/// How [`PathTracer::begin`] leaves a vertex that scatters.
+#[derive(Clone, Copy, Debug)]
+enum Begun {
+    /// With its BSDF built in [`PathBatch::shading`].
+    Shaded(At),
+    /// For the lanes, with what they build its BSDF from.
+    Lanes(At, RecipeInputs),
 }
 
 /// A vertex waiting for the lanes: its path, where it is, and its light sample (with
@@ -181,7 +192,7 @@ pub struct PathBatch {
     pixels: Vec<u32>,
     randoms: Vec<VertexRandom>,
     scratch: CoherentScratch,
-    /// This round's vertices with a [`Standard`] BSDF, their surface records (in the
+    /// This round's vertices with a [`Recipe`], their surface records (in the
     /// same order) and what their second part needs.
     lanes: LaneQueue,
     surfaces: Vec<SurfaceInteraction>,
@@ -226,11 +237,12 @@ impl PathTracer {
             local,
             any_transparent,
             hittable_lights: scene.lights.iter().any(|l| l.emitter.can_be_hit()),
+            recipes: scene.materials.iter().map(Recipe::of).collect(),
             lanes: true,
         }
     }
 
-    /// The tracer with the lanes of [`Standard`] vertices turned off or on (for tests:
+    /// The tracer with the lanes of [`Recipe`] vertices turned off or on (for tests:
     /// both give the same image).
     pub fn with_lanes(self, lanes: bool) -> Self {
         PathTracer { lanes, ..self }
@@ -334,20 +346,19 @@ impl PathTracer {
                 }
                 let si = &mut work.surfaces[slot];
                 let u = work.randoms[k];
-                let at = self.begin(scene, st, ray, work.hits[k], si, &mut work.shading, stats);
-                let goes_on = match (at, work.shading.bsdf.standard()) {
-                    (Some(at), Some(bsdf)) if self.lanes => {
+                let goes_on = match self.begin(scene, st, ray, work.hits[k], si, &mut work.shading, stats) {
+                    Some(Begun::Lanes(at, bsdf)) => {
                         let p = self.queue_lanes(scene, k, si, &at, bsdf, u, &mut work.lanes);
                         work.pending.push(p);
                         work.going_on.push(true);
                         continue;
                     }
-                    (Some(at), _) => {
+                    Some(Begun::Shaded(at)) => {
                         let rng = &mut rngs[st.pixel as usize];
                         let bsdf = &work.shading.bsdf;
                         self.scatter(scene, st, ray, si, &at, bsdf, u, rng, &mut work.shadows, stats)
                     }
-                    (None, _) => false,
+                    None => false,
                 };
                 if !goes_on {
                     out[st.pixel as usize] += st.l;
@@ -388,8 +399,8 @@ impl PathTracer {
     }
 
     /// The part of a vertex before it scatters: the light its ray meets (lights, the world,
-    /// emission), the surface record in `si` and the BSDF in `shading`. `None` when the
-    /// path ends here.
+    /// emission), the surface record in `si`, and the BSDF in `shading` or, for a material
+    /// with a [`Recipe`], what the lanes build it from. `None` when the path ends here.
     #[allow(clippy::too_many_arguments)]
     fn begin(
         &self,
@@ -400,7 +411,7 @@ impl PathTracer {
         si: &mut SurfaceInteraction,
         shading: &mut Shading,
         stats: &mut RayStats,
-    ) -> Option<At> {
+    ) -> Option<Begun> {
         stats.rays += 1;
         let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
         // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
@@ -429,8 +440,16 @@ impl PathTracer {
         let wo_l = frame.to_local(wo);
         let alpha_min = self.blur_alpha(st.min_ray_pdf);
         let texture = m.texture_color(si, &scene.images, || scene.object_space(si));
+        let mu_o = wo_l.z.clamp(0.0, 1.0);
+        let at = At { n, ng, frame, wo_l };
+        if let Some(recipe) = self.recipes[si.material as usize].filter(|_| self.lanes) {
+            // No emission, and the BSDF is built in the lanes.
+            return st
+                .scatter_ok
+                .then(|| Begun::Lanes(at, recipe.inputs(texture, mu_o, alpha_min)));
+        }
         let ctx = ShadingContext {
-            mu_o: wo_l.z.clamp(0.0, 1.0),
+            mu_o,
             front_face: si.front_face,
             alpha_min,
             texture,
@@ -441,7 +460,7 @@ impl PathTracer {
             let w = self.emission_weight(scene, si, st);
             self.add(st, shading.emission * w, arrival);
         }
-        st.scatter_ok.then_some(At { n, ng, frame, wo_l })
+        st.scatter_ok.then_some(Begun::Shaded(at))
     }
 
     /// The rest of a vertex for any BSDF: next-event estimation, then the next ray.
@@ -518,7 +537,7 @@ impl PathTracer {
         true
     }
 
-    /// The part of a [`Standard`]-BSDF vertex before the lanes: its light sample, and
+    /// The part of a vertex with a [`Recipe`] before the lanes: its light sample, and
     /// what the lanes need queued in `lanes`. Returns the vertex's [`Pending`] record.
     #[allow(clippy::too_many_arguments)]
     fn queue_lanes(
@@ -527,11 +546,12 @@ impl PathTracer {
         path: usize,
         si: &SurfaceInteraction,
         at: &At,
-        bsdf: Standard,
+        bsdf: RecipeInputs,
         u: VertexRandom,
         lanes: &mut LaneQueue,
     ) -> Pending {
-        // A standard BSDF does not transmit and is never all delta.
+        // A standard BSDF does not transmit and is never all delta (an empty one takes
+        // a light sample it does not use).
         let here = Shaded { p: si.p, n: Some(at.n) };
         let light = self.choose_light(scene, si, here, (u.pick_lobe.x, u.light));
         lanes.push(&LaneVertex {
@@ -550,7 +570,7 @@ impl PathTracer {
         }
     }
 
-    /// The part of a [`Standard`]-BSDF vertex after the lanes: `scatter` with the lanes'
+    /// The part of a [`Recipe`] vertex after the lanes: `scatter` with the lanes'
     /// results `r`.
     #[allow(clippy::too_many_arguments)]
     fn finish_lanes<R: PathRandom>(

@@ -8,6 +8,7 @@
 //! cosines are taken in a loop of their own (libm's calls do not vectorise).
 
 use crate::bsdf::{reflect, Standard};
+use crate::lobe::{Recipe, RecipeInputs};
 use crate::math::{Frame, Vec2, Vec3};
 use crate::microfacet as mf;
 use crate::sampling::{concentric_polar, lift_to_hemisphere, power_heuristic};
@@ -25,7 +26,8 @@ pub struct LaneVertex {
     pub ng: Vec3,
     /// The direction to the previous vertex, in `frame`.
     pub wo: Vec3,
-    pub bsdf: Standard,
+    /// What the lanes build the vertex's BSDF from.
+    pub bsdf: RecipeInputs,
     pub u_lobe: f32,
     pub u: Vec2,
     /// The light sample's direction (world), its pdf including the light's selection, and
@@ -53,12 +55,10 @@ struct Group {
     wo: Lanes3,
     diffuse: Lanes3,
     glossy: Lanes3,
-    alpha: Lanes,
-    select_diffuse: Lanes,
-    select_glossy: Lanes,
-    second_from: Lanes,
-    first_glossy: [bool; LANES],
-    second_glossy: [bool; LANES],
+    roughness: Lanes,
+    glossy_first: [bool; LANES],
+    mu_o: Lanes,
+    alpha_min: Lanes,
     u_lobe: Lanes,
     u: [Lanes; 2],
     light_wi: Lanes3,
@@ -80,6 +80,36 @@ struct Out {
     weight: Lanes3,
     pdf: Lanes,
     sample_ok: [bool; LANES],
+}
+
+/// The [`Standard`] BSDFs of a group's lanes, and whether each has a lobe at all.
+#[derive(Clone, Copy, Debug, Default)]
+struct Bsdfs {
+    diffuse: Lanes3,
+    glossy: Lanes3,
+    alpha: Lanes,
+    select_diffuse: Lanes,
+    select_glossy: Lanes,
+    second_from: Lanes,
+    first_glossy: [bool; LANES],
+    second_glossy: [bool; LANES],
+    scatters: [bool; LANES],
+}
+
+impl Bsdfs {
+    #[inline(always)]
+    fn get(&self, i: usize) -> Standard {
+        Standard {
+            diffuse: get(&self.diffuse, i),
+            glossy: get(&self.glossy, i),
+            alpha: self.alpha[i],
+            select_diffuse: self.select_diffuse[i],
+            select_glossy: self.select_glossy[i],
+            second_from: self.second_from[i],
+            first_glossy: self.first_glossy[i],
+            second_glossy: self.second_glossy[i],
+        }
+    }
 }
 
 #[inline(always)]
@@ -104,12 +134,10 @@ impl Group {
         let b = &v.bsdf;
         set(&mut self.diffuse, i, b.diffuse);
         set(&mut self.glossy, i, b.glossy);
-        self.alpha[i] = b.alpha;
-        self.select_diffuse[i] = b.select_diffuse;
-        self.select_glossy[i] = b.select_glossy;
-        self.second_from[i] = b.second_from;
-        self.first_glossy[i] = b.first_glossy;
-        self.second_glossy[i] = b.second_glossy;
+        self.roughness[i] = b.roughness;
+        self.glossy_first[i] = b.glossy_first;
+        self.mu_o[i] = b.mu_o;
+        self.alpha_min[i] = b.alpha_min;
         self.u_lobe[i] = v.u_lobe;
         self.u[0][i] = v.u.x;
         self.u[1][i] = v.u.y;
@@ -120,18 +148,31 @@ impl Group {
         self.has_light[i] = v.light.is_some();
     }
 
-    #[inline(always)]
-    fn bsdf(&self, i: usize) -> Standard {
-        Standard {
-            diffuse: get(&self.diffuse, i),
-            glossy: get(&self.glossy, i),
-            alpha: self.alpha[i],
-            select_diffuse: self.select_diffuse[i],
-            select_glossy: self.select_glossy[i],
-            second_from: self.second_from[i],
-            first_glossy: self.first_glossy[i],
-            second_glossy: self.second_glossy[i],
+    /// `Recipe::build` for every lane.
+    fn build(&self) -> Bsdfs {
+        let mut b = Bsdfs::default();
+        for i in 0..LANES {
+            let inputs = RecipeInputs {
+                diffuse: get(&self.diffuse, i),
+                glossy: get(&self.glossy, i),
+                roughness: self.roughness[i],
+                glossy_first: self.glossy_first[i],
+                mu_o: self.mu_o[i],
+                alpha_min: self.alpha_min[i],
+            };
+            let built = Recipe::build(&inputs);
+            let s = built.unwrap_or(Standard::BLACK);
+            set(&mut b.diffuse, i, s.diffuse);
+            set(&mut b.glossy, i, s.glossy);
+            b.alpha[i] = s.alpha;
+            b.select_diffuse[i] = s.select_diffuse;
+            b.select_glossy[i] = s.select_glossy;
+            b.second_from[i] = s.second_from;
+            b.first_glossy[i] = s.first_glossy;
+            b.second_glossy[i] = s.second_glossy;
+            b.scatters[i] = built.is_some();
         }
+        b
     }
 
     #[inline(always)]
@@ -145,11 +186,12 @@ impl Group {
 
     fn run(&mut self) {
         let mut out = Out::default();
-        // The lobe each lane samples and the angle it needs, ...
+        // The BSDFs, the lobe each lane samples and the angle it needs, ...
+        let bsdfs = self.build();
         let (mut radius, mut phi) = ([0.0; LANES], [0.0; LANES]);
         for i in 0..LANES {
             let u = Vec2::new(self.u[0][i], self.u[1][i]);
-            let glossy = self.bsdf(i).samples_glossy(self.u_lobe[i]);
+            let glossy = bsdfs.get(i).samples_glossy(self.u_lobe[i]);
             let (r, angle) = concentric_polar(u);
             out.glossy[i] = glossy;
             radius[i] = r;
@@ -162,20 +204,20 @@ impl Group {
             sin[i] = phi[i].sin();
         }
         // ... and the rest.
-        self.light_lanes(&mut out);
-        self.sample_lanes(&radius, &cos, &sin, &mut out);
+        self.light_lanes(&bsdfs, &mut out);
+        self.sample_lanes(&bsdfs, &radius, &cos, &sin, &mut out);
         self.out = out;
     }
 
     /// `PathTracer::unoccluded` and `light_sample` up to the shadow test.
-    fn light_lanes(&self, out: &mut Out) {
+    fn light_lanes(&self, bsdfs: &Bsdfs, out: &mut Out) {
         let (mut fc, mut scale, mut ok) = ([[0.0; LANES]; 3], [0.0; LANES], [false; LANES]);
         for i in 0..LANES {
             let frame = self.frame(i);
             let (wo, ng, wi) = (get(&self.wo, i), get(&self.ng, i), get(&self.light_wi, i));
             let wi_l = frame.to_local(wi);
             let same_side = (wi_l.z > 0.0) == (wi.dot(ng) > 0.0);
-            let (f, pdf) = self.bsdf(i).eval(wo, wi_l);
+            let (f, pdf) = bsdfs.get(i).eval(wo, wi_l);
             let c = f * wi_l.z.abs();
             let light_pdf = self.light_pdf[i];
             let w = if self.delta[i] {
@@ -186,18 +228,18 @@ impl Group {
             set(&mut fc, i, c);
             scale[i] = w / light_pdf;
             let black = c.max_element() <= 0.0;
-            ok[i] = self.has_light[i] && same_side && !black;
+            ok[i] = bsdfs.scatters[i] && self.has_light[i] && same_side && !black;
         }
         (out.fc, out.scale, out.light_ok) = (fc, scale, ok);
     }
 
     /// `Bsdf::sample` for each lane's lobe, and the checks of `PathTracer::scatter`.
-    fn sample_lanes(&self, radius: &Lanes, cos: &Lanes, sin: &Lanes, out: &mut Out) {
+    fn sample_lanes(&self, bsdfs: &Bsdfs, radius: &Lanes, cos: &Lanes, sin: &Lanes, out: &mut Out) {
         let (mut wis, mut weights) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
         let (mut pdfs, mut ok) = ([0.0; LANES], [false; LANES]);
         for i in 0..LANES {
             let frame = self.frame(i);
-            let bsdf = self.bsdf(i);
+            let bsdf = bsdfs.get(i);
             let (wo, ng) = (get(&self.wo, i), get(&self.ng, i));
             let u = Vec2::new(self.u[0][i], self.u[1][i]);
             let r = radius[i];
@@ -215,7 +257,7 @@ impl Group {
             // The scalar route's tests as it writes them, so that NaNs fail alike.
             let below = glossy_wi.z.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater);
             let fails = (glossy && below) || pdf <= 0.0 || world.dot(ng) < 0.0 || weight.max_element() <= 0.0;
-            ok[i] = !fails;
+            ok[i] = bsdfs.scatters[i] && !fails;
         }
         (out.wi, out.weight, out.pdf, out.sample_ok) = (wis, weights, pdfs, ok);
     }
