@@ -295,6 +295,29 @@ pub struct LightSample {
     pub delta: bool,
 }
 
+/// [`Emitter::importance`] of a point light (with its cone, if a spot).
+#[inline(always)]
+fn point_importance(position: Vec3, intensity: Vec3, spot: Option<(Vec3, f32, f32)>, p: Vec3, n: Option<Vec3>) -> f32 {
+    // `cos θ / d²` as `(n·v) / d³` of the unnormalised `v`, and the direction only for a
+    // spot: each vertex weighs every light, and the normalisation's division was one more
+    // step of the chain it waited on.
+    let v = position - p;
+    let d2 = v.length_squared();
+    if d2 <= 0.0 {
+        return 0.0;
+    }
+    let d = d2.sqrt();
+    let f = match spot {
+        None => 1.0,
+        Some(_) => spot_factor(spot, v / d),
+    };
+    let cos_d = match n {
+        None => d,
+        Some(n) => n.dot(v).clamp(0.0, d),
+    };
+    (intensity.element_sum() / 3.0) * f * cos_d / (d2 * d)
+}
+
 /// What a BSDF ray sees when it reaches a light's surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LightHit {
@@ -398,6 +421,31 @@ impl Emitter {
     /// Cycles' light tree do. The angle terms are bounded over the emitter's extent, so it
     /// is 0 only where the light cannot contribute at all (behind the surface, outside a
     /// spot cone, on the back of an area light); choosing by it is therefore unbiased.
+    /// [`Emitter::importance`] at [`LANES`]-many points `p` with normals `n`, into `out`.
+    /// The same bits; for a point light without a cone the loop vectorises.
+    #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
+    pub fn importance_lanes<const L: usize>(&self, p: &[[f32; L]; 3], n: &[[f32; L]; 3], out: &mut [f32; L]) {
+        let at = |a: &[[f32; L]; 3], i: usize| Vec3::new(a[0][i], a[1][i], a[2][i]);
+        let mut r = [0.0; L];
+        match *self {
+            Emitter::Point {
+                position,
+                intensity,
+                spot: None,
+            } => {
+                for i in 0..L {
+                    r[i] = point_importance(position, intensity, None, at(p, i), Some(at(n, i)));
+                }
+            }
+            _ => {
+                for i in 0..L {
+                    r[i] = self.importance(at(p, i), Some(at(n, i)));
+                }
+            }
+        }
+        *out = r;
+    }
+
     pub fn importance(&self, p: Vec3, n: Option<Vec3>) -> f32 {
         let lum = |c: Vec3| c.element_sum() / 3.0;
         // cos of the angle between `n` and the cone of directions within `spread` (the
@@ -411,26 +459,7 @@ impl Emitter {
                 position,
                 intensity,
                 spot,
-            } => {
-                // `cos θ / d²` as `(n·v) / d³` of the unnormalised `v`, and the direction
-                // only for a spot: each vertex weighs every light, and the normalisation's
-                // division was one more step of the chain it waited on.
-                let v = position - p;
-                let d2 = v.length_squared();
-                if d2 <= 0.0 {
-                    return 0.0;
-                }
-                let d = d2.sqrt();
-                let f = match spot {
-                    None => 1.0,
-                    Some(_) => spot_factor(spot, v / d),
-                };
-                let cos_d = match n {
-                    None => d,
-                    Some(n) => n.dot(v).clamp(0.0, d),
-                };
-                lum(intensity) * f * cos_d / (d2 * d)
-            }
+            } => point_importance(position, intensity, spot, p, n),
             Emitter::Sphere {
                 position,
                 radius,

@@ -195,7 +195,8 @@ fn tiles_that_see_nothing_match_rays_traced_alone() {
 /// vertex takes, bit for bit: here every vertex takes the scalar route in one render. The
 /// last scene mixes both kinds of vertex in every round: a transparent occluder (shadow
 /// rays then test transmittance one by one), glass, a rough-glossy-only and a
-/// diffuse-only material, a Principled one, a soft and a shadowless light and a sun.
+/// diffuse-only material, a Principled one, a soft and a shadowless light, a sun and an
+/// emissive sphere. Another has more point lights than are weighed at each vertex.
 #[test]
 fn path_lanes_match_the_scalar_route() {
     let mixed = "CAMERAS 1\nname Camera\nlocation 0 -6 1.5\ngaze 0 1 -0.2\nup 0 0 1\nfocal 35\n\
@@ -203,7 +204,8 @@ fn path_lanes_match_the_scalar_route() {
         LIGHTS 3\nname Soft\nlocation 1.5 -1 2.5\nintensity 300\nlight_type POINT\nshadow_soft_size 0.4\n\
         name Flat\nlocation -2 -1 1\nintensity 100\nlight_type POINT\ncast_shadows 0\n\
         name Sun\nlocation 0 0 5\nrotation 0.4 0.2 0\nintensity 2\nlight_type SUN\n\
-        SPHERES 4\nname Veil\nlocation -0.6 -1.5 0.6\nscale 0.5 0.5 0.5\n\
+        SPHERES 5\nname Lamp\nlocation 2.5 -0.5 2\nscale 0.3 0.3 0.3\nmaterial_bsdf_emission 1\n1 1 0.8 0.6 20 0\n\
+        name Veil\nlocation -0.6 -1.5 0.6\nscale 0.5 0.5 0.5\n\
         material_bsdf_transparent 1\n1 0.6 0.8 0.9 0\n\
         name Glass\nlocation 0.8 0 0.6\nscale 0.6 0.6 0.6\nmaterial_bsdf_glass 1\n1 1 1 1 0.05 1.45 0\n\
         name Shiny\nlocation -1 0.5 0.7\nscale 0.7 0.7 0.7\nmaterial_bsdf_glossy 1\n1 0.9 0.7 0.3 0.3 0\n\
@@ -216,10 +218,28 @@ fn path_lanes_match_the_scalar_route() {
         seed: 7,
         ..Default::default()
     };
+    // More lights than each vertex weighs by importance: one is picked by power alone.
+    let mut many = String::from(
+        "CAMERAS 1\nname Camera\nlocation 0 -6 1.5\ngaze 0 1 -0.2\nup 0 0 1\nfocal 35\n\
+        sensor 36 24\nresolution 64 40\nLIGHTS 70\n",
+    );
+    for k in 0..70 {
+        let (x, y) = ((k % 10) as f32 - 4.5, (k / 10) as f32 - 3.0);
+        many += &format!(
+            "name L{k}\nlocation {x} {y} 3\nintensity {}\nlight_type POINT\n",
+            5 + k % 7
+        );
+    }
+    many += "SPHERES 1\nname Ball\nlocation 0 0 0.8\nscale 0.8 0.8 0.8\nmaterial_bsdf_diffuse 1\n1 0.7 0.5 0.3 0 0\n\
+        material_bsdf_glossy 1\n0.3 0.9 0.9 0.9 0.2 0\n\
+        PLANES 1\nname Floor\npoints 4\n-8 -8 0\n8 -8 0\n-8 8 0\n8 8 0\nmaterial_bsdf_diffuse 1\n1 0.8 0.8 0.8 0 0\n";
     let scenes = ["def_scene", "Test1", "Test2", "Test3"]
         .map(|name| (name, load_scene(name, AccelKind::Bvh(SplitMethod::Sah))))
         .into_iter()
-        .chain([("mixed", scene_from_text(mixed))]);
+        .chain([
+            ("mixed", scene_from_text(mixed)),
+            ("many lights", scene_from_text(&many)),
+        ]);
     for (name, scene) in scenes {
         let camera = Camera::new(&scene.cameras[0], Some((64, 40)));
         let tracer = raytracer::integrator::PathTracer::new(&scene);

@@ -2,7 +2,7 @@
 //! next-event estimation at every vertex, MIS (power heuristic) against BSDF sampling,
 //! Blender's bounce semantics and limits, sample clamping and Filter Glossy (conventions §10).
 
-use super::path_lanes::{LaneQueue, LaneResult, LaneVertex};
+use super::path_lanes::{LaneQueue, LaneResult, LaneVertex, Lanes, Lanes3, LightChoice};
 use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
@@ -88,6 +88,9 @@ pub struct PathTracer {
     /// test that).
     recipes: Vec<Option<Recipe>>,
     lanes: bool,
+    /// When every emitter is a point light without a cone: each one's position, intensity
+    /// and whether it casts shadows ([`LightChoice::points`]).
+    points: Option<Vec<(Vec3, Vec3, bool)>>,
 }
 
 /// Scales `l` so the mean of its channels does not exceed `limit` (0 = off), §10.
@@ -128,13 +131,49 @@ enum Begun {
     Lanes(At, RecipeInputs),
 }
 
-/// A vertex waiting for the lanes: its path, where it is, and its light sample (with
-/// whether the light casts shadows).
+/// A vertex waiting for the lanes: its path and where it is.
 #[derive(Clone, Copy, Debug)]
 struct Pending {
     path: u32,
     here: Shaded,
-    light: Option<(LightSample, bool)>,
+}
+
+/// The path tracer's light selection, for the lanes.
+struct Lights<'a> {
+    tracer: &'a PathTracer,
+    scene: &'a Scene,
+}
+
+impl LightChoice for Lights<'_> {
+    fn weighed(&self) -> Option<usize> {
+        self.tracer.local.then_some(self.tracer.select.len())
+    }
+
+    fn importance_lanes(&self, k: usize, p: &Lanes3, n: &Lanes3, out: &mut Lanes) {
+        let lights = &self.scene.lights;
+        match lights.get(k) {
+            Some(l) => l.emitter.importance_lanes(p, n, out),
+            None => {
+                let e = &self.tracer.emissive.emitters[k - lights.len()];
+                for (i, w) in out.iter_mut().enumerate() {
+                    let at = |a: &Lanes3| Vec3::new(a[0][i], a[1][i], a[2][i]);
+                    *w = e.importance(at(p), Some(at(n)));
+                }
+            }
+        }
+    }
+
+    fn pick(&self, u: f32) -> Option<(usize, f32)> {
+        (!self.tracer.select.is_empty()).then(|| self.tracer.pick(u))
+    }
+
+    fn sample(&self, k: usize, p: Vec3, u: Vec2) -> Option<(LightSample, bool)> {
+        self.tracer.sample_light(self.scene, k, p, u)
+    }
+
+    fn points(&self) -> Option<&[(Vec3, Vec3, bool)]> {
+        self.tracer.points.as_deref()
+    }
 }
 
 /// The state of one path between vertices.
@@ -211,6 +250,10 @@ impl PathTracer {
         };
         let radius = scene_radius(scene);
         let emissive = EmissiveSurfaces::new(scene);
+        let points = emissive
+            .is_empty()
+            .then(|| scene.lights.iter().map(spotless_point).collect())
+            .flatten();
         let local = scene.lights.len() + emissive.len() <= LOCAL_SELECTION_MAX;
         let powers: Vec<f32> = (scene.lights.iter().map(|l| l.emitter.power(radius)))
             .chain(emissive.emitters.iter().map(|e| e.power()))
@@ -238,6 +281,7 @@ impl PathTracer {
             any_transparent,
             hittable_lights: scene.lights.iter().any(|l| l.emitter.can_be_hit()),
             recipes: scene.materials.iter().map(Recipe::of).collect(),
+            points,
             lanes: true,
         }
     }
@@ -348,7 +392,7 @@ impl PathTracer {
                 let u = work.randoms[k];
                 let goes_on = match self.begin(scene, st, ray, work.hits[k], si, &mut work.shading, stats) {
                     Some(Begun::Lanes(at, bsdf)) => {
-                        let p = self.queue_lanes(scene, k, si, &at, bsdf, u, &mut work.lanes);
+                        let p = self.queue_lanes(k, si, &at, bsdf, u, &mut work.lanes);
                         work.pending.push(p);
                         work.going_on.push(true);
                         continue;
@@ -365,7 +409,7 @@ impl PathTracer {
                 }
                 work.going_on.push(goes_on);
             }
-            work.lanes.run();
+            work.lanes.run(&Lights { tracer: self, scene });
             for (slot, p) in work.pending.iter().enumerate() {
                 let k = p.path as usize;
                 let st = &mut work.paths[k];
@@ -542,7 +586,6 @@ impl PathTracer {
     #[allow(clippy::too_many_arguments)]
     fn queue_lanes(
         &self,
-        scene: &Scene,
         path: usize,
         si: &SurfaceInteraction,
         at: &At,
@@ -552,8 +595,6 @@ impl PathTracer {
     ) -> Pending {
         // A standard BSDF does not transmit and is never all delta (an empty one takes
         // a light sample it does not use).
-        let here = Shaded { p: si.p, n: Some(at.n) };
-        let light = self.choose_light(scene, si, here, (u.pick_lobe.x, u.light));
         lanes.push(&LaneVertex {
             frame: at.frame,
             ng: at.ng,
@@ -561,12 +602,13 @@ impl PathTracer {
             bsdf,
             u_lobe: u.pick_lobe.y,
             u: u.bsdf,
-            light: light.map(|(ls, _, select)| (ls.wi, select * ls.pdf, ls.delta)),
+            p: si.p,
+            u_pick: u.pick_lobe.x,
+            u_light: u.light,
         });
         Pending {
             path: path as u32,
-            here,
-            light: light.map(|(ls, casts, _)| (ls, casts)),
+            here: Shaded { p: si.p, n: Some(at.n) },
         }
     }
 
@@ -585,7 +627,7 @@ impl PathTracer {
         shadows: &mut ShadowQueue,
         stats: &mut RayStats,
     ) -> bool {
-        if let (Some((ls, casts)), Some((fc, scale))) = (p.light, r.light) {
+        if let Some((ls, casts, fc, scale)) = r.light {
             let arrival = st.depth as i32;
             if !casts {
                 self.add(st, fc * ls.radiance * scale, arrival);
@@ -708,11 +750,18 @@ impl PathTracer {
         } else {
             self.pick(u_pick)
         };
+        let (ls, casts) = self.sample_light(scene, i, si.p, u)?;
+        Some((ls, casts, p))
+    }
+
+    /// A sample of emitter `i` seen from `p`, placed by `u`, and whether it casts shadows.
+    #[inline]
+    fn sample_light(&self, scene: &Scene, i: usize, p: Vec3, u: Vec2) -> Option<(LightSample, bool)> {
         let (ls, casts) = match scene.lights.get(i) {
-            Some(light) => (light.emitter.sample(si.p, u), light.cast_shadows),
-            None => (self.emissive.sample(scene, i - scene.lights.len(), si.p, u), true),
+            Some(light) => (light.emitter.sample(p, u), light.cast_shadows),
+            None => (self.emissive.sample(scene, i - scene.lights.len(), p, u), true),
         };
-        ls.map(|ls| (ls, casts, p))
+        ls.map(|ls| (ls, casts))
     }
 
     /// The probability that next-event estimation at `at` picks emitter `i`.
@@ -923,6 +972,18 @@ impl PathTracer {
             ray = si.spawn_segment(wi, remaining);
         }
         Vec3::ZERO
+    }
+}
+
+/// A point light without a cone as [`LightChoice::points`] gives it.
+fn spotless_point(l: &crate::light::SceneLight) -> Option<(Vec3, Vec3, bool)> {
+    match l.emitter {
+        crate::light::Emitter::Point {
+            position,
+            intensity,
+            spot: None,
+        } => Some((position, intensity, l.cast_shadows)),
+        _ => None,
     }
 }
 

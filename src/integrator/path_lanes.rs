@@ -8,6 +8,7 @@
 //! cosines are taken in a loop of their own (libm's calls do not vectorise).
 
 use crate::bsdf::{reflect, Standard};
+use crate::light::LightSample;
 use crate::lobe::{Recipe, RecipeInputs};
 use crate::math::{Frame, Vec2, Vec3};
 use crate::microfacet as mf;
@@ -15,8 +16,8 @@ use crate::sampling::{concentric_polar, lift_to_hemisphere, power_heuristic};
 
 pub const LANES: usize = 8;
 
-type Lanes = [f32; LANES];
-type Lanes3 = [[f32; LANES]; 3];
+pub type Lanes = [f32; LANES];
+pub type Lanes3 = [[f32; LANES]; 3];
 
 /// What a vertex brings to the lanes.
 #[derive(Clone, Copy, Debug)]
@@ -30,17 +31,36 @@ pub struct LaneVertex {
     pub bsdf: RecipeInputs,
     pub u_lobe: f32,
     pub u: Vec2,
-    /// The light sample's direction (world), its pdf including the light's selection, and
-    /// whether it is a delta light; `None` when the vertex samples no light.
-    pub light: Option<(Vec3, f32, bool)>,
+    /// The hit point, and the numbers that pick a light and place a sample on it.
+    pub p: Vec3,
+    pub u_pick: f32,
+    pub u_light: Vec2,
+}
+
+/// Next-event estimation's choice of a light, as the lanes ask for it.
+pub trait LightChoice {
+    /// The number of emitters when each vertex weighs them all by their importance there
+    /// ([`LightChoice::importance_lanes`]); `None` when one is picked by power alone
+    /// ([`LightChoice::pick`]).
+    fn weighed(&self) -> Option<usize>;
+    /// Emitter `k`'s importance at the points `p` with normals `n`.
+    fn importance_lanes(&self, k: usize, p: &Lanes3, n: &Lanes3, out: &mut Lanes);
+    /// An emitter picked by `u` and its probability, by power.
+    fn pick(&self, u: f32) -> Option<(usize, f32)>;
+    /// A sample of emitter `k` seen from `p`, placed by `u`, and whether it casts shadows.
+    fn sample(&self, k: usize, p: Vec3, u: Vec2) -> Option<(LightSample, bool)>;
+    /// When every emitter is a point light without a cone: their positions, intensities
+    /// and whether they cast shadows (their samples are then taken in lanes).
+    fn points(&self) -> Option<&[(Vec3, Vec3, bool)]>;
 }
 
 /// What the lanes give back for one vertex.
 #[derive(Clone, Copy, Debug)]
 pub struct LaneResult {
-    /// Light sample: `f·|cos θ|` and the factor `w_MIS / pdf` that, with the light's
-    /// radiance (and a transmittance), make its term; `None` when it adds nothing.
-    pub light: Option<(Vec3, f32)>,
+    /// Light sample: the sample, whether its light casts shadows, `f·|cos θ|` and the
+    /// factor `w_MIS / pdf` that, with the light's radiance (and a transmittance), make
+    /// its term; `None` when it adds nothing.
+    pub light: Option<(LightSample, bool, Vec3, f32)>,
     /// BSDF sample: the world direction, `f·|cos θ|/pdf`, the pdf and whether it is the
     /// Glossy lobe; `None` when the path ends here.
     pub sample: Option<(Vec3, Vec3, f32, bool)>,
@@ -61,17 +81,55 @@ struct Group {
     alpha_min: Lanes,
     u_lobe: Lanes,
     u: [Lanes; 2],
-    light_wi: Lanes3,
-    light_pdf: Lanes,
-    delta: [bool; LANES],
-    has_light: [bool; LANES],
+    p: Lanes3,
+    u_pick: Lanes,
+    u_light: [Lanes; 2],
     out: Out,
+}
+
+/// Each lane's light sample, as [`Group::choose_lights`] leaves them: a [`LightSample`]
+/// in components, its pdf including the light's selection, whether the light casts
+/// shadows, and whether there is a sample at all.
+#[derive(Clone, Copy, Debug, Default)]
+struct Chosen {
+    wi: Lanes3,
+    distance: Lanes,
+    radiance: Lanes3,
+    pdf: Lanes,
+    delta: [bool; LANES],
+    select_pdf: Lanes,
+    casts: [bool; LANES],
+    some: [bool; LANES],
+}
+
+impl Chosen {
+    fn put(&mut self, i: usize, ls: &LightSample, select: f32, casts: bool) {
+        set(&mut self.wi, i, ls.wi);
+        self.distance[i] = ls.distance;
+        set(&mut self.radiance, i, ls.radiance);
+        self.pdf[i] = ls.pdf;
+        self.delta[i] = ls.delta;
+        self.select_pdf[i] = select * ls.pdf;
+        self.casts[i] = casts;
+        self.some[i] = true;
+    }
+
+    fn get(&self, i: usize) -> LightSample {
+        LightSample {
+            wi: get(&self.wi, i),
+            distance: self.distance[i],
+            radiance: get(&self.radiance, i),
+            pdf: self.pdf[i],
+            delta: self.delta[i],
+        }
+    }
 }
 
 /// The results of a [`Group`]. The passes build them in local arrays and store them at
 /// the end: written into the group lane by lane, the loops stayed scalar.
 #[derive(Clone, Copy, Debug, Default)]
 struct Out {
+    lights: Chosen,
     fc: Lanes3,
     scale: Lanes,
     light_ok: [bool; LANES],
@@ -141,11 +199,95 @@ impl Group {
         self.u_lobe[i] = v.u_lobe;
         self.u[0][i] = v.u.x;
         self.u[1][i] = v.u.y;
-        let (wi, pdf, delta) = v.light.unwrap_or((Vec3::Z, 1.0, true));
-        set(&mut self.light_wi, i, wi);
-        self.light_pdf[i] = pdf;
-        self.delta[i] = delta;
-        self.has_light[i] = v.light.is_some();
+        set(&mut self.p, i, v.p);
+        self.u_pick[i] = v.u_pick;
+        self.u_light[0][i] = v.u_light.x;
+        self.u_light[1][i] = v.u_light.y;
+    }
+
+    /// `PathTracer::choose_light` for the first `len` lanes: weights by importance (or a
+    /// pick by power), the pick, then each lane's sample of its light, into `out.lights`.
+    /// `weights` is room for one row of lanes per emitter.
+    fn choose_lights(&self, len: usize, lights: &impl LightChoice, weights: &mut Vec<Lanes>, out: &mut Out) -> Chosen {
+        let (mut index, mut select, mut some) = ([0usize; LANES], [0.0f32; LANES], [false; LANES]);
+        match lights.weighed() {
+            Some(count) => {
+                weights.resize(count, [0.0; LANES]);
+                for (k, w) in weights.iter_mut().enumerate() {
+                    lights.importance_lanes(k, &self.p, &self.frame[2], w);
+                }
+                let mut total = [0.0f32; LANES];
+                for w in weights.iter() {
+                    for i in 0..LANES {
+                        total[i] += w[i];
+                    }
+                }
+                // `PathTracer::pick_local_among`, lane by lane: the last positive weight
+                // up to the one whose running sum passes `u × total`.
+                let (mut acc, mut done) = ([0.0f32; LANES], [false; LANES]);
+                for (k, w) in weights.iter().enumerate() {
+                    for i in 0..LANES {
+                        let skip = w[i] <= 0.0;
+                        if !done[i] && !skip {
+                            acc[i] += w[i];
+                            index[i] = k;
+                            select[i] = w[i] / total[i];
+                            some[i] = true;
+                            done[i] = self.u_pick[i] * total[i] < acc[i];
+                        }
+                    }
+                }
+                for i in 0..LANES {
+                    let none = total[i] <= 0.0;
+                    some[i] &= !none;
+                }
+            }
+            None => {
+                for i in 0..len {
+                    if let Some((k, p)) = lights.pick(self.u_pick[i]) {
+                        (index[i], select[i], some[i]) = (k, p, true);
+                    }
+                }
+            }
+        }
+        let mut chosen = Chosen::default();
+        match lights.points() {
+            Some(points) => {
+                // Spotless point lights: each one's sample for every lane, kept where the
+                // lane picked it. `Emitter::sample`'s arithmetic, vectorised.
+                let c = &mut chosen;
+                (c.pdf, c.delta) = ([1.0; LANES], [true; LANES]);
+                for (k, &(position, intensity, casts)) in points.iter().enumerate() {
+                    for i in 0..LANES {
+                        let v = position - get(&self.p, i);
+                        let d = v.length();
+                        let (wi, radiance) = (v / d, intensity * (1.0 / (d * d)));
+                        let picked = some[i] && index[i] == k && d > 0.0;
+                        let keep = |new: f32, old: f32| if picked { new } else { old };
+                        for a in 0..3 {
+                            c.wi[a][i] = keep(wi[a], c.wi[a][i]);
+                            c.radiance[a][i] = keep(radiance[a], c.radiance[a][i]);
+                        }
+                        c.distance[i] = keep(d, c.distance[i]);
+                        c.select_pdf[i] = keep(select[i] * 1.0, c.select_pdf[i]);
+                        c.casts[i] = if picked { casts } else { c.casts[i] };
+                        c.some[i] |= picked;
+                    }
+                }
+            }
+            None => {
+                for i in 0..len {
+                    let u = Vec2::new(self.u_light[0][i], self.u_light[1][i]);
+                    if some[i] {
+                        if let Some((ls, casts)) = lights.sample(index[i], get(&self.p, i), u) {
+                            chosen.put(i, &ls, select[i], casts);
+                        }
+                    }
+                }
+            }
+        }
+        out.lights = chosen;
+        chosen
     }
 
     /// `Recipe::build` for every lane.
@@ -184,8 +326,10 @@ impl Group {
         }
     }
 
-    fn run(&mut self) {
+    /// Everything for the first `len` lanes (the rest compute and are ignored).
+    fn run(&mut self, len: usize, lights: &impl LightChoice, weights: &mut Vec<Lanes>) {
         let mut out = Out::default();
+        let chosen = self.choose_lights(len, lights, weights, &mut out);
         // The BSDFs, the lobe each lane samples and the angle it needs, ...
         let bsdfs = self.build();
         let (mut radius, mut phi) = ([0.0; LANES], [0.0; LANES]);
@@ -204,23 +348,23 @@ impl Group {
             sin[i] = phi[i].sin();
         }
         // ... and the rest.
-        self.light_lanes(&bsdfs, &mut out);
+        self.light_lanes(&bsdfs, &chosen, &mut out);
         self.sample_lanes(&bsdfs, &radius, &cos, &sin, &mut out);
         self.out = out;
     }
 
     /// `PathTracer::unoccluded` and `light_sample` up to the shadow test.
-    fn light_lanes(&self, bsdfs: &Bsdfs, out: &mut Out) {
+    fn light_lanes(&self, bsdfs: &Bsdfs, chosen: &Chosen, out: &mut Out) {
         let (mut fc, mut scale, mut ok) = ([[0.0; LANES]; 3], [0.0; LANES], [false; LANES]);
         for i in 0..LANES {
             let frame = self.frame(i);
-            let (wo, ng, wi) = (get(&self.wo, i), get(&self.ng, i), get(&self.light_wi, i));
+            let (wo, ng, wi) = (get(&self.wo, i), get(&self.ng, i), get(&chosen.wi, i));
             let wi_l = frame.to_local(wi);
             let same_side = (wi_l.z > 0.0) == (wi.dot(ng) > 0.0);
             let (f, pdf) = bsdfs.get(i).eval(wo, wi_l);
             let c = f * wi_l.z.abs();
-            let light_pdf = self.light_pdf[i];
-            let w = if self.delta[i] {
+            let light_pdf = chosen.select_pdf[i];
+            let w = if chosen.delta[i] {
                 1.0
             } else {
                 power_heuristic(light_pdf, pdf)
@@ -228,7 +372,7 @@ impl Group {
             set(&mut fc, i, c);
             scale[i] = w / light_pdf;
             let black = c.max_element() <= 0.0;
-            ok[i] = bsdfs.scatters[i] && self.has_light[i] && same_side && !black;
+            ok[i] = bsdfs.scatters[i] && chosen.some[i] && same_side && !black;
         }
         (out.fc, out.scale, out.light_ok) = (fc, scale, ok);
     }
@@ -265,7 +409,7 @@ impl Group {
     fn result(&self, i: usize) -> LaneResult {
         let o = &self.out;
         LaneResult {
-            light: o.light_ok[i].then(|| (get(&o.fc, i), o.scale[i])),
+            light: o.light_ok[i].then(|| (o.lights.get(i), o.lights.casts[i], get(&o.fc, i), o.scale[i])),
             sample: o.sample_ok[i].then(|| (get(&o.wi, i), get(&o.weight, i), o.pdf[i], o.glossy[i])),
         }
     }
@@ -277,6 +421,8 @@ impl Group {
 pub struct LaneQueue {
     groups: Vec<Group>,
     len: usize,
+    /// Light weights of one group, one row per emitter.
+    weights: Vec<Lanes>,
 }
 
 impl LaneQueue {
@@ -294,11 +440,13 @@ impl LaneQueue {
         self.len += 1;
     }
 
-    /// Evaluates and samples every queued vertex.
-    pub fn run(&mut self) {
+    /// Samples a light, evaluates both directions and samples the BSDF for every queued
+    /// vertex.
+    pub fn run(&mut self, lights: &impl LightChoice) {
         let used = self.len.div_ceil(LANES);
-        for g in &mut self.groups[..used] {
-            g.run();
+        for (k, g) in self.groups[..used].iter_mut().enumerate() {
+            let len = (self.len - k * LANES).min(LANES);
+            g.run(len, lights, &mut self.weights);
         }
     }
 
