@@ -86,8 +86,7 @@ fn whitted_lobes(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
     let k_diffuse = (1.0 - k_glossy - m.transparency).max(0.0);
     s.bsdf.push(albedo * k_diffuse, Closure::Diffuse);
     if k_glossy > 0.0 {
-        // shininess = 120·(1 − r)^2.5 (docs/exporter.md), so r follows from it exactly.
-        let roughness = 1.0 - (m.shininess / 120.0).clamp(0.0, 1.0).powf(0.4);
+        let roughness = seed_roughness(m.shininess);
         glossy(s, m.specular * k_glossy, roughness, ctx);
     }
     if m.transparency > 0.0 {
@@ -101,6 +100,12 @@ fn whitted_lobes(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
         };
         s.bsdf.push(w, closure);
     }
+}
+
+/// The Glossy roughness behind a material's Blinn-Phong exponent `n`: the inverse of
+/// `material::blinn_phong_exponent`, `n = 2/α² − 2` with α = roughness².
+fn seed_roughness(n: f32) -> f32 {
+    (2.0 / (n.max(0.0) + 2.0)).sqrt().sqrt()
 }
 
 fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shading) {
@@ -270,7 +275,7 @@ impl Recipe {
             // `whitted_lobes`: a Diffuse and, with some reflectivity, a Glossy lobe.
             let k_glossy = (m.reflectivity / SEED_REFLECTIVITY_SCALE).min(1.0 - m.transparency);
             let k_diffuse = (1.0 - k_glossy - m.transparency).max(0.0);
-            let roughness = 1.0 - (m.shininess / 120.0).clamp(0.0, 1.0).powf(0.4);
+            let roughness = seed_roughness(m.shininess);
             if m.transparency > 0.0 || m.emission.max_element() > 0.0 || (k_glossy > 0.0 && smooth(roughness)) {
                 return None;
             }
@@ -388,6 +393,35 @@ mod tests {
             texture: None,
             bump: None,
             lobes: Vec::new(),
+        }
+    }
+
+    /// A seed file's glossy lobe (glossiness = 1 − roughness) keeps its roughness in the
+    /// path tracer: the material holds the Blinn-Phong exponent, which the lobe inverts.
+    #[test]
+    fn seed_glossiness_gives_the_glossy_lobe_its_roughness() {
+        for roughness in [0.1f32, 0.14, 0.3, 0.6] {
+            let d = crate::scene::desc::MaterialDesc {
+                glossiness: 1.0 - roughness,
+                reflectivity: 0.05,
+                ..Default::default()
+            };
+            let m = Material::from_desc(&d, |_, _| unreachable!()).unwrap();
+            let ctx = ShadingContext {
+                mu_o: 1.0,
+                front_face: true,
+                alpha_min: 0.0,
+                texture: None,
+            };
+            let glossy = shade(&m, &ctx).bsdf.lobes().iter().find_map(|l| match l.closure {
+                Closure::Reflect { alpha, .. } => Some(alpha),
+                _ => None,
+            });
+            let alpha = glossy.expect("a glossy lobe");
+            assert!(
+                (alpha - roughness * roughness).abs() < 1e-4 * roughness,
+                "{roughness}: α {alpha}"
+            );
         }
     }
 
