@@ -186,17 +186,7 @@ impl Bsdf {
     /// The BSDF as a [`Standard`] one, when it is one: one Diffuse lobe and one rough
     /// Glossy (Fresnel-free GGX) lobe, or either alone. Most exported materials are.
     pub fn standard(&self) -> Option<Standard> {
-        let mut s = Standard {
-            diffuse: Vec3::ZERO,
-            glossy: Vec3::ZERO,
-            // A stand-in that keeps the absent lobe's value finite (it is weighed by 0).
-            alpha: 1.0,
-            select_diffuse: 0.0,
-            select_glossy: 0.0,
-            second_from: f32::INFINITY,
-            first_glossy: false,
-            second_glossy: false,
-        };
+        let mut s = Standard::BLACK;
         let (mut diffuse, mut glossy) = (false, false);
         for (i, l) in self.lobes().iter().enumerate() {
             let is_glossy = match l.closure {
@@ -293,10 +283,12 @@ pub struct Standard {
 }
 
 impl Standard {
-    /// No lobes (what lanes without a BSDF compute with; their results are not used).
+    /// No lobes: what [`Bsdf::standard`] starts from, and what lanes without a BSDF
+    /// compute with (their results are not used).
     pub const BLACK: Standard = Standard {
         diffuse: Vec3::ZERO,
         glossy: Vec3::ZERO,
+        // A stand-in that keeps an absent Glossy lobe's value finite (it is weighed by 0).
         alpha: 1.0,
         select_diffuse: 0.0,
         select_glossy: 0.0,
