@@ -184,7 +184,8 @@ impl Bsdf {
     }
 
     /// The BSDF as a [`Standard`] one, when it is one: one Diffuse lobe and one rough
-    /// Glossy (Fresnel-free GGX) lobe, or either alone. Most exported materials are.
+    /// Glossy (Fresnel-free GGX) lobe, or either alone. The path tracer builds its
+    /// standard BSDFs from a [`crate::lobe::Recipe`]; this is what those are tested against.
     pub fn standard(&self) -> Option<Standard> {
         let mut s = Standard::BLACK;
         let (mut diffuse, mut glossy) = (false, false);

@@ -423,7 +423,7 @@ impl PathTracer {
                 work.going_on[k] = goes_on;
             }
             // ... and the survivors move up in a pass of their own: a state copied right
-            // after `vertex` wrote it field by field waited for those stores.
+            // after a vertex wrote it field by field waited for those stores.
             let mut alive = 0;
             for k in 0..work.paths.len() {
                 if work.going_on[k] {

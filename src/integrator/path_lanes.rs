@@ -1,11 +1,13 @@
-//! The path tracer's vertices whose BSDF is [`Standard`] (a Diffuse and a rough Glossy
-//! lobe, the material of most exported scenes), evaluated and sampled [`LANES`] at a time
-//! from component arrays, so that the arithmetic vectorises. The scalar path spent a
-//! thousand instructions on a vertex, most of them in these two steps.
+//! The path tracer's vertices whose material has a [`Recipe`] (a Diffuse and a rough
+//! Glossy lobe, the material of most exported scenes), [`LANES`] at a time from component
+//! arrays, so that the arithmetic vectorises: the BSDF is built, a light picked and
+//! sampled, the light's direction evaluated and the BSDF sampled. The scalar route spent a
+//! thousand instructions on a vertex, most of them in these steps.
 //!
-//! Every lane runs the scalar functions that [`crate::bsdf::Bsdf`] runs, in the same order,
-//! so a vertex gets the same bits from here as from the scalar path; only the sines and
-//! cosines are taken in a loop of their own (libm's calls do not vectorise).
+//! Every lane runs the scalar route's functions ([`Recipe::build`], [`Standard`], the
+//! lights' importance and samples) in the same order, so a vertex gets the same bits from
+//! here as from the scalar route; only the sines and cosines are taken in a loop of their
+//! own (libm's calls do not vectorise).
 
 use crate::bsdf::{reflect, Standard};
 use crate::light::LightSample;
