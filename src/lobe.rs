@@ -82,11 +82,9 @@ fn glossy(s: &mut Shading, weight: Vec3, roughness: f32, ctx: &ShadingContext) {
 
 fn whitted_lobes(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
     let albedo = ctx.texture.map_or(m.diffuse, |t| t * m.diffuse);
-    let k_glossy = (m.reflectivity / SEED_REFLECTIVITY_SCALE).min(1.0 - m.transparency);
-    let k_diffuse = (1.0 - k_glossy - m.transparency).max(0.0);
+    let (k_diffuse, k_glossy, roughness) = seed_lobes(m);
     s.bsdf.push(albedo * k_diffuse, Closure::Diffuse);
     if k_glossy > 0.0 {
-        let roughness = seed_roughness(m.shininess);
         glossy(s, m.specular * k_glossy, roughness, ctx);
     }
     if m.transparency > 0.0 {
@@ -102,10 +100,15 @@ fn whitted_lobes(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
     }
 }
 
-/// The Glossy roughness behind a material's Blinn-Phong exponent `n`: the inverse of
+/// The Diffuse and Glossy weights and the Glossy roughness of a material without lobes
+/// (the seed's files), for [`whitted_lobes`] and [`Recipe::of`]. The roughness is the one
+/// behind the material's Blinn-Phong exponent `n`: the inverse of
 /// `material::blinn_phong_exponent`, `n = 2/α² − 2` with α = roughness².
-fn seed_roughness(n: f32) -> f32 {
-    (2.0 / (n.max(0.0) + 2.0)).sqrt().sqrt()
+fn seed_lobes(m: &Material) -> (f32, f32, f32) {
+    let k_glossy = (m.reflectivity / SEED_REFLECTIVITY_SCALE).min(1.0 - m.transparency);
+    let k_diffuse = (1.0 - k_glossy - m.transparency).max(0.0);
+    let roughness = (2.0 / (m.shininess.max(0.0) + 2.0)).sqrt().sqrt();
+    (k_diffuse, k_glossy, roughness)
 }
 
 fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shading) {
@@ -273,9 +276,7 @@ impl Recipe {
         let smooth = |r: f32| r * r < mf::SMOOTH_ALPHA;
         if m.lobes.is_empty() {
             // `whitted_lobes`: a Diffuse and, with some reflectivity, a Glossy lobe.
-            let k_glossy = (m.reflectivity / SEED_REFLECTIVITY_SCALE).min(1.0 - m.transparency);
-            let k_diffuse = (1.0 - k_glossy - m.transparency).max(0.0);
-            let roughness = seed_roughness(m.shininess);
+            let (k_diffuse, k_glossy, roughness) = seed_lobes(m);
             if m.transparency > 0.0 || m.emission.max_element() > 0.0 || (k_glossy > 0.0 && smooth(roughness)) {
                 return None;
             }
@@ -376,8 +377,7 @@ impl Recipe {
 mod tests {
     use super::*;
 
-    /// A recipe builds the BSDF `shade_into` builds, field for field, for seed-style and
-    /// node-style materials, textured or not, over the hit's angle and Filter Glossy.
+    /// A material with every field set, for the tests to change.
     fn plain() -> Material {
         Material {
             diffuse: Vec3::splat(0.8),
@@ -425,6 +425,8 @@ mod tests {
         }
     }
 
+    /// A recipe builds the BSDF `shade_into` builds, field for field, for seed-style and
+    /// node-style materials, textured or not, over the hit's angle and Filter Glossy.
     #[test]
     fn recipes_build_what_shade_into_builds() {
         use crate::material::{ColorTexture, Coordinates, TextureSource};
