@@ -2,7 +2,7 @@
 //! next-event estimation at every vertex, MIS (power heuristic) against BSDF sampling,
 //! Blender's bounce semantics and limits, sample clamping and Filter Glossy (conventions §10).
 
-use super::path_lanes::{LaneQueue, LaneResult, LaneVertex, Lanes, Lanes3, LightChoice};
+use super::path_lanes::{get as lane, LaneQueue, LaneResult, LaneVertex, Lanes, Lanes3, LightChoice};
 use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
@@ -156,8 +156,7 @@ impl LightChoice for Lights<'_> {
             None => {
                 let e = &self.tracer.emissive.emitters[k - lights.len()];
                 for (i, w) in out.iter_mut().enumerate() {
-                    let at = |a: &Lanes3| Vec3::new(a[0][i], a[1][i], a[2][i]);
-                    *w = e.importance(at(p), Some(at(n)));
+                    *w = e.importance(lane(p, i), Some(lane(n, i)));
                 }
             }
         }
@@ -381,8 +380,8 @@ impl PathTracer {
             R::vertices(rngs, &work.pixels, &mut work.randoms);
             work.lanes.clear();
             work.pending.clear();
-            // Each path advances in place: a vertex with a standard BSDF as far as its
-            // light sample, to be finished from the lanes' results, any other to the end.
+            // Each path advances in place: a vertex whose material has a recipe up to its
+            // BSDF, to be finished from the lanes' results, any other to the end.
             for (k, (st, ray)) in work.paths.iter_mut().zip(&mut work.rays).enumerate() {
                 let slot = work.pending.len();
                 if slot == work.surfaces.len() {
@@ -581,8 +580,8 @@ impl PathTracer {
         true
     }
 
-    /// The part of a vertex with a [`Recipe`] before the lanes: its light sample, and
-    /// what the lanes need queued in `lanes`. Returns the vertex's [`Pending`] record.
+    /// Queues in `lanes` what they need of a vertex with a [`Recipe`], and returns the
+    /// vertex's [`Pending`] record.
     #[allow(clippy::too_many_arguments)]
     fn queue_lanes(
         &self,

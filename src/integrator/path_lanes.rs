@@ -158,6 +158,19 @@ struct Bsdfs {
 
 impl Bsdfs {
     #[inline(always)]
+    fn put(&mut self, i: usize, s: &Standard, scatters: bool) {
+        set(&mut self.diffuse, i, s.diffuse);
+        set(&mut self.glossy, i, s.glossy);
+        self.alpha[i] = s.alpha;
+        self.select_diffuse[i] = s.select_diffuse;
+        self.select_glossy[i] = s.select_glossy;
+        self.second_from[i] = s.second_from;
+        self.first_glossy[i] = s.first_glossy;
+        self.second_glossy[i] = s.second_glossy;
+        self.scatters[i] = scatters;
+    }
+
+    #[inline(always)]
     fn get(&self, i: usize) -> Standard {
         Standard {
             diffuse: get(&self.diffuse, i),
@@ -172,8 +185,9 @@ impl Bsdfs {
     }
 }
 
+/// Lane `i` of `a` as a vector.
 #[inline(always)]
-fn get(a: &Lanes3, i: usize) -> Vec3 {
+pub fn get(a: &Lanes3, i: usize) -> Vec3 {
     Vec3::new(a[0][i], a[1][i], a[2][i])
 }
 
@@ -208,9 +222,9 @@ impl Group {
     }
 
     /// `PathTracer::choose_light` for the first `len` lanes: weights by importance (or a
-    /// pick by power), the pick, then each lane's sample of its light, into `out.lights`.
-    /// `weights` is room for one row of lanes per emitter.
-    fn choose_lights(&self, len: usize, lights: &impl LightChoice, weights: &mut Vec<Lanes>, out: &mut Out) -> Chosen {
+    /// pick by power), the pick, then each lane's sample of its light. `weights` is room
+    /// for one row of lanes per emitter.
+    fn choose_lights(&self, len: usize, lights: &impl LightChoice, weights: &mut Vec<Lanes>) -> Chosen {
         let (mut index, mut select, mut some) = ([0usize; LANES], [0.0f32; LANES], [false; LANES]);
         match lights.weighed() {
             Some(count) => {
@@ -271,6 +285,7 @@ impl Group {
                             c.radiance[a][i] = keep(radiance[a], c.radiance[a][i]);
                         }
                         c.distance[i] = keep(d, c.distance[i]);
+                        // `select × ls.pdf`, whose pdf is 1, as `Chosen::put` writes it.
                         c.select_pdf[i] = keep(select[i] * 1.0, c.select_pdf[i]);
                         c.casts[i] = if picked { casts } else { c.casts[i] };
                         c.some[i] |= picked;
@@ -288,7 +303,6 @@ impl Group {
                 }
             }
         }
-        out.lights = chosen;
         chosen
     }
 
@@ -305,16 +319,7 @@ impl Group {
                 alpha_min: self.alpha_min[i],
             };
             let built = Recipe::build(&inputs);
-            let s = built.unwrap_or(Standard::BLACK);
-            set(&mut b.diffuse, i, s.diffuse);
-            set(&mut b.glossy, i, s.glossy);
-            b.alpha[i] = s.alpha;
-            b.select_diffuse[i] = s.select_diffuse;
-            b.select_glossy[i] = s.select_glossy;
-            b.second_from[i] = s.second_from;
-            b.first_glossy[i] = s.first_glossy;
-            b.second_glossy[i] = s.second_glossy;
-            b.scatters[i] = built.is_some();
+            b.put(i, &built.unwrap_or(Standard::BLACK), built.is_some());
         }
         b
     }
@@ -330,8 +335,10 @@ impl Group {
 
     /// Everything for the first `len` lanes (the rest compute and are ignored).
     fn run(&mut self, len: usize, lights: &impl LightChoice, weights: &mut Vec<Lanes>) {
-        let mut out = Out::default();
-        let chosen = self.choose_lights(len, lights, weights, &mut out);
+        let mut out = Out {
+            lights: self.choose_lights(len, lights, weights),
+            ..Out::default()
+        };
         // The BSDFs, the lobe each lane samples and the angle it needs, ...
         let bsdfs = self.build();
         let (mut radius, mut phi) = ([0.0; LANES], [0.0; LANES]);
@@ -350,13 +357,14 @@ impl Group {
             sin[i] = phi[i].sin();
         }
         // ... and the rest.
-        self.light_lanes(&bsdfs, &chosen, &mut out);
+        self.light_lanes(&bsdfs, &mut out);
         self.sample_lanes(&bsdfs, &radius, &cos, &sin, &mut out);
         self.out = out;
     }
 
     /// `PathTracer::unoccluded` and `light_sample` up to the shadow test.
-    fn light_lanes(&self, bsdfs: &Bsdfs, chosen: &Chosen, out: &mut Out) {
+    fn light_lanes(&self, bsdfs: &Bsdfs, out: &mut Out) {
+        let chosen = &out.lights;
         let (mut fc, mut scale, mut ok) = ([[0.0; LANES]; 3], [0.0; LANES], [false; LANES]);
         for i in 0..LANES {
             let frame = self.frame(i);
@@ -417,8 +425,8 @@ impl Group {
     }
 }
 
-/// A round's [`Standard`] vertices, in the order they were pushed. The groups are kept
-/// from round to round and overwritten, not cleared.
+/// A round's vertices with a [`Recipe`], in the order they were pushed. The groups are
+/// kept from round to round and overwritten, not cleared.
 #[derive(Clone, Debug, Default)]
 pub struct LaneQueue {
     groups: Vec<Group>,
@@ -432,7 +440,7 @@ impl LaneQueue {
         self.len = 0;
     }
 
-    /// Queues a vertex; its results are at index [`LaneQueue::len`] before the push.
+    /// Queues a vertex; its results are at the index of how many were queued before it.
     pub fn push(&mut self, v: &LaneVertex) {
         let (g, i) = (self.len / LANES, self.len % LANES);
         if g == self.groups.len() {
