@@ -228,7 +228,7 @@ pub trait PathRandom {
 
 /// What a path vertex draws: the light to sample and the BSDF lobe (two numbers of one
 /// pair, each stratified on its own), a point on that light, and a direction of that lobe.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct VertexRandom {
     pub pick_lobe: Vec2,
     pub light: Vec2,

@@ -373,11 +373,15 @@ impl PathTracer {
         loop {
             work.shadows.clear();
             work.going_on.clear();
-            // Drawn for every path, also those that end before they scatter: those never
-            // draw again, so each path still sees the numbers it would alone.
+            // Drawn for every path whose ray met a surface, also those that then end before
+            // they scatter: those never draw again, so each path still sees the numbers it
+            // would alone. A path whose ray met nothing ends without drawing (most camera
+            // rays of the course scenes see only the world).
             work.pixels.clear();
-            work.pixels.extend(work.paths.iter().map(|st| st.pixel));
+            let met = work.paths.iter().zip(&work.hits).filter(|(_, h)| h.is_some());
+            work.pixels.extend(met.map(|(st, _)| st.pixel));
             R::vertices(rngs, &work.pixels, &mut work.randoms);
+            let mut drawn = 0;
             work.lanes.clear();
             work.pending.clear();
             // Each path advances in place: a vertex whose material has a recipe up to its
@@ -388,7 +392,9 @@ impl PathTracer {
                     work.surfaces.push(SurfaceInteraction::EMPTY);
                 }
                 let si = &mut work.surfaces[slot];
-                let u = work.randoms[k];
+                // Read only where there is a hit (a placeholder elsewhere, unused).
+                let u = work.randoms.get(drawn).copied().unwrap_or_default();
+                drawn += work.hits[k].is_some() as usize;
                 let goes_on = match self.begin(scene, st, ray, work.hits[k], si, &mut work.shading, stats) {
                     Some(Begun::Lanes(at, bsdf)) => {
                         let p = self.queue_lanes(k, si, &at, bsdf, u, &mut work.lanes);
