@@ -254,6 +254,10 @@ fn override_bounces(scene: &mut Scene, args: &RenderArgs) {
 
 fn render_command(args: RenderArgs) -> Result<()> {
     let format = Format::from_path(&args.output, args.ppm_ascii).map_err(bad)?;
+    // Outputs that cannot be written are refused before the render, not after it.
+    for path in std::iter::once(&args.output).chain(&args.stats_json) {
+        image_io::check_writable(path).map_err(bad)?;
+    }
     let parsed = load(args.scene.as_deref(), args.quiet)?;
     let mut scene = Scene::build(&parsed.desc, BuildOptions { accel: args.accel }).map_err(bad)?;
     override_bounces(&mut scene, &args);
@@ -351,10 +355,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
         let text = serde_json::to_string_pretty(&stats).map_err(other)?;
         image_io::write_atomically(p, |w| {
             w.write_all(text.as_bytes())
-                .map_err(|source| image_io::ImageIoError::Io {
-                    path: p.clone(),
-                    source,
-                })
+                .map_err(|error| image_io::ImageIoError::Io { path: p.clone(), error })
         })
         .map_err(other)?;
     }
@@ -442,6 +443,9 @@ fn compare_command(reference: &Path, test: &Path, diff: Option<&Path>, width: Op
     use raytracer::metrics::{flip, flip_heatmap, psnr, ssim, RgbImage32, DEFAULT_PPD};
     let open = |p: &Path| image_io::read_rgb8(p).map(|i| RgbImage32::from_rgb8(&i)).map_err(bad);
     let (mut r, mut t) = (open(reference)?, open(test)?);
+    if let Some(d) = diff {
+        image_io::check_writable(d).map_err(bad)?;
+    }
     if let Some(w) = width {
         let h = |img: &RgbImage32| ((img.height as f64 * w as f64 / img.width as f64).round() as u32).max(1);
         r = r.resize(w, h(&r));

@@ -8,16 +8,22 @@ use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+/// What went wrong reading or writing an image. Each message is whole: the underlying
+/// error is part of it rather than a `source`, which reporters that print the chain
+/// (`anyhow`'s `{:#}`) would print a second time.
 #[derive(Debug, thiserror::Error)]
 pub enum ImageIoError {
     #[error("{path}: unsupported image extension (expected .png, .ppm, .jpg or .exr)")]
     UnsupportedExtension { path: PathBuf },
-    #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
-    #[error("{path}: {source}")]
-    Image { path: PathBuf, source: image::ImageError },
+    #[error("{path}: {error}")]
+    Io { path: PathBuf, error: std::io::Error },
+    #[error("{path}: {error}")]
+    Image { path: PathBuf, error: image::ImageError },
     #[error("{path}: {message}")]
     Exr { path: PathBuf, message: String },
+    /// Found before a render starts ([`check_writable`]).
+    #[error("{path}: cannot be written: {reason}")]
+    Unwritable { path: PathBuf, reason: String },
 }
 
 /// 8-bit output formats.
@@ -51,24 +57,59 @@ impl Format {
     }
 }
 
+/// The directory `path` is written into (`.` for a bare file name).
+fn directory_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// The temporary file [`write_atomically`] writes before renaming it to `path`.
+fn temporary_for(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    directory_of(path).join(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// Checks that [`write_atomically`] can write `path`, so that a render stops at once
+/// rather than after its work when the output is not writable: the directory must exist,
+/// `path` must not be one, and a file must be creatable beside it (the temporary file is
+/// created and removed).
+pub fn check_writable(path: &Path) -> Result<(), ImageIoError> {
+    let unwritable = |reason: String| ImageIoError::Unwritable {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let dir = directory_of(path);
+    if !dir.is_dir() {
+        let what = if dir.exists() {
+            "is not a directory"
+        } else {
+            "does not exist"
+        };
+        return Err(unwritable(format!("the directory `{}` {what}", dir.display())));
+    }
+    if path.is_dir() {
+        return Err(unwritable("it is a directory".into()));
+    }
+    let tmp = temporary_for(path);
+    fs::File::create(&tmp).map_err(|e| unwritable(format!("cannot create a file in `{}`: {e}", dir.display())))?;
+    let _ = fs::remove_file(&tmp);
+    Ok(())
+}
+
 /// Writes `bytes` to `path` through a temporary file in the same directory.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> Result<(), ImageIoError>,
 ) -> Result<(), ImageIoError> {
-    let io = |source| ImageIoError::Io {
+    let io = |error| ImageIoError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     };
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let tmp = temporary_for(path);
     let result = (|| {
         let file = fs::File::create(&tmp).map_err(io)?;
         let mut w = BufWriter::new(file);
@@ -85,9 +126,9 @@ pub fn write_atomically(
 
 /// Writes an 8-bit image in `format` (not EXR; see [`write_exr`]).
 pub fn write_rgb8(path: &Path, img: &RgbImage, format: Format) -> Result<(), ImageIoError> {
-    let err = |source| ImageIoError::Image {
+    let err = |error| ImageIoError::Image {
         path: path.to_path_buf(),
-        source,
+        error,
     };
     write_atomically(path, |w| {
         let (wd, ht) = img.dimensions();
@@ -140,9 +181,9 @@ pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[glam::Vec3]) ->
     let mut buf = std::io::Cursor::new(Vec::new());
     image.write().to_buffered(&mut buf).map_err(exr_err)?;
     write_atomically(path, |out| {
-        out.write_all(buf.get_ref()).map_err(|source| ImageIoError::Io {
+        out.write_all(buf.get_ref()).map_err(|error| ImageIoError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })
     })
 }
@@ -150,17 +191,17 @@ pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[glam::Vec3]) ->
 /// Reads any image the `image` crate understands (PNG, JPEG, PPM P3/P6 with comments) as
 /// 8-bit RGB.
 pub fn read_rgb8(path: &Path) -> Result<RgbImage, ImageIoError> {
-    let reader = image::ImageReader::open(path).map_err(|source| ImageIoError::Io {
+    let reader = image::ImageReader::open(path).map_err(|error| ImageIoError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
-    let reader = reader.with_guessed_format().map_err(|source| ImageIoError::Io {
+    let reader = reader.with_guessed_format().map_err(|error| ImageIoError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
-    let img = reader.decode().map_err(|source| ImageIoError::Image {
+    let img = reader.decode().map_err(|error| ImageIoError::Image {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     Ok(img.to_rgb8())
 }

@@ -83,23 +83,55 @@ fn bad_arguments_exit_2() {
     assert!(err.contains("does-not-exist.txt"), "{err}");
 }
 
+/// An output that cannot be written is a bad argument, found before the render: a long
+/// render is not thrown away at the end for a mistyped directory.
 #[test]
-fn unwritable_output_exits_1() {
+fn unwritable_output_is_refused_before_rendering() {
     let dir = out_dir("cli-unwritable");
     let seed = seed_scene("def_scene");
-    let (code, _, err) = raytracer(
-        &[
-            "render",
-            seed.to_str().unwrap(),
-            "-o",
+    let seed = seed.to_str().unwrap();
+    std::fs::create_dir_all(dir.join("taken.png")).unwrap();
+    std::fs::write(dir.join("file"), "").unwrap();
+    for (output, stats, message) in [
+        (
             "no/such/dir/out.png",
-            "--resolution",
-            "16x9",
-        ],
-        &dir,
-    );
-    assert_eq!(code, 1, "{err}");
-    assert!(err.contains("no/such/dir"), "{err}");
+            None,
+            "no/such/dir/out.png: cannot be written: the directory `no/such/dir` does not exist",
+        ),
+        ("taken.png", None, "taken.png: cannot be written: it is a directory"),
+        (
+            "file/out.png",
+            None,
+            "file/out.png: cannot be written: the directory `file` is not a directory",
+        ),
+        (
+            "out.png",
+            Some("gone/stats.json"),
+            "gone/stats.json: cannot be written: the directory `gone` does not exist",
+        ),
+    ] {
+        let _ = std::fs::remove_file(dir.join("out.png"));
+        let mut args = vec!["render", seed, "-o", output, "--resolution", "16x9"];
+        args.extend(stats.iter().flat_map(|s| ["--stats-json", s]));
+        let (code, _, err) = raytracer(&args, &dir);
+        assert_eq!(code, 2, "{output}: {err}");
+        assert_eq!(err.trim_end(), message);
+        assert!(!dir.join("out.png").exists(), "{output}: rendered anyway");
+    }
+    // The check leaves no temporary file behind (`.NAME.PID.tmp`).
+    let names = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name());
+    let left: Vec<_> = names.filter(|n| n.to_string_lossy().ends_with(".tmp")).collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
+/// A message names the file once and says what is wrong once (no repeated cause).
+#[test]
+fn image_errors_are_said_once() {
+    let dir = out_dir("cli-said-once");
+    let (code, _, err) = raytracer(&["compare", "a.png", "b.png"], &dir);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(err.matches("No such file").count(), 1, "{err}");
+    assert!(err.contains("a.png"), "{err}");
 }
 
 #[test]
