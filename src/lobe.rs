@@ -266,7 +266,6 @@ pub struct RecipeInputs {
     /// The Glossy lobe's roughness (1 when it has none: a finite stand-in).
     pub roughness: f32,
     pub glossy_first: bool,
-    pub mu_o: f32,
     pub alpha_min: f32,
 }
 
@@ -323,10 +322,10 @@ impl Recipe {
         Some(r)
     }
 
-    /// The inputs of [`Recipe::build`] at a hit with colour texture `texture`, `mu_o`
-    /// and Filter Glossy's `alpha_min` ([`ShadingContext`]).
+    /// The inputs of [`Recipe::build`] at a hit with colour texture `texture` and Filter
+    /// Glossy's `alpha_min` ([`ShadingContext`]).
     #[inline]
-    pub fn inputs(&self, texture: Option<Vec3>, mu_o: f32, alpha_min: f32) -> RecipeInputs {
+    pub fn inputs(&self, texture: Option<Vec3>, alpha_min: f32) -> RecipeInputs {
         let (glossy, roughness) = match self.glossy {
             Some((l, r)) => (l.weight(texture), r),
             None => (Vec3::ZERO, 1.0),
@@ -336,17 +335,17 @@ impl Recipe {
             glossy,
             roughness,
             glossy_first: self.glossy_first,
-            mu_o,
             alpha_min,
         }
     }
 
-    /// The BSDF [`shade_into`] builds (as [`Bsdf::standard`] gives it), or `None` when
-    /// both lobes are black. Branch-free, for loops over many hits.
+    /// The BSDF [`shade_into`] builds (as [`Bsdf::standard`] gives it) where `wo` makes
+    /// the cosine `mu_o` with the shading normal ([`ShadingContext`]), or `None` when both
+    /// lobes are black. Branch-free, for loops over many hits.
     #[inline(always)]
-    pub fn build(x: &RecipeInputs) -> Option<Standard> {
+    pub fn build(x: &RecipeInputs, mu_o: f32) -> Option<Standard> {
         let a = (x.roughness * x.roughness).max(x.alpha_min);
-        let g = x.glossy * mf::multiscatter(x.mu_o, a, x.glossy);
+        let g = x.glossy * mf::multiscatter(mu_o, a, x.glossy);
         // `Bsdf::push` drops black lobes.
         let has_d = x.diffuse.max_element() > 0.0;
         let has_g = g.max_element() > 0.0;
@@ -487,7 +486,7 @@ mod tests {
                     };
                     let mut s = Shading::default();
                     shade_into(&m, &ctx, &mut s);
-                    let built = Recipe::build(&recipe.inputs(texture, mu_o, alpha_min));
+                    let built = Recipe::build(&recipe.inputs(texture, alpha_min), mu_o);
                     assert_eq!(built, s.bsdf.standard(), "{m:?} mu {mu_o} alpha_min {alpha_min}");
                 }
             }

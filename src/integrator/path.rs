@@ -122,13 +122,22 @@ struct At {
     wo_l: Vec3,
 }
 
+/// A hit for the lanes, as [`PathTracer::begin`] leaves it: the shading normal and the
+/// geometric one (both on the side of `wo`), and `wo` (the lanes build the frame).
+#[derive(Clone, Copy, Debug)]
+struct Facing {
+    n: Vec3,
+    ng: Vec3,
+    wo: Vec3,
+}
+
 /// How [`PathTracer::begin`] leaves a vertex that scatters.
 #[derive(Clone, Copy, Debug)]
 enum Begun {
     /// With its BSDF built in [`PathBatch::shading`].
     Shaded(At),
     /// For the lanes, with what they build its BSDF from.
-    Lanes(At, RecipeInputs),
+    Lanes(Facing, RecipeInputs),
 }
 
 /// A vertex waiting for the lanes: its path and where it is.
@@ -485,18 +494,19 @@ impl PathTracer {
         if n.dot(wo) <= 1e-4 {
             n = ng;
         }
-        let frame = Frame::from_normal(n);
-        let wo_l = frame.to_local(wo);
         let alpha_min = self.blur_alpha(st.min_ray_pdf);
         let texture = m.texture_color(si, &scene.images, || scene.object_space(si));
-        let mu_o = wo_l.z.clamp(0.0, 1.0);
-        let at = At { n, ng, frame, wo_l };
         if let Some(recipe) = self.recipes[si.material as usize].filter(|_| self.lanes) {
-            // No emission, and the BSDF is built in the lanes.
+            // No emission, and the frame and the BSDF are built in the lanes.
+            let facing = Facing { n, ng, wo };
             return st
                 .scatter_ok
-                .then(|| Begun::Lanes(at, recipe.inputs(texture, mu_o, alpha_min)));
+                .then(|| Begun::Lanes(facing, recipe.inputs(texture, alpha_min)));
         }
+        let frame = Frame::from_normal(n);
+        let wo_l = frame.to_local(wo);
+        let mu_o = wo_l.z.clamp(0.0, 1.0);
+        let at = At { n, ng, frame, wo_l };
         let ctx = ShadingContext {
             mu_o,
             front_face: si.front_face,
@@ -593,7 +603,7 @@ impl PathTracer {
         &self,
         path: usize,
         si: &SurfaceInteraction,
-        at: &At,
+        at: &Facing,
         bsdf: RecipeInputs,
         u: VertexRandom,
         lanes: &mut LaneQueue,
@@ -601,9 +611,9 @@ impl PathTracer {
         // A standard BSDF does not transmit and is never all delta (an empty one takes
         // a light sample it does not use).
         lanes.push(&LaneVertex {
-            frame: at.frame,
+            n: at.n,
             ng: at.ng,
-            wo: at.wo_l,
+            wo: at.wo,
             bsdf,
             u_lobe: u.pick_lobe.y,
             u: u.bsdf,

@@ -24,10 +24,10 @@ pub type Lanes3 = [[f32; LANES]; 3];
 /// What a vertex brings to the lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct LaneVertex {
-    pub frame: Frame,
-    /// The geometric normal on the side of `wo`.
+    /// The shading normal and the geometric one, on the side of `wo`.
+    pub n: Vec3,
     pub ng: Vec3,
-    /// The direction to the previous vertex, in `frame`.
+    /// The direction to the previous vertex.
     pub wo: Vec3,
     /// What the lanes build the vertex's BSDF from.
     pub bsdf: RecipeInputs,
@@ -72,14 +72,13 @@ pub struct LaneResult {
 /// vertices (or zeros), which are computed and ignored.
 #[derive(Clone, Copy, Debug, Default)]
 struct Group {
-    frame: [Lanes3; 3],
+    n: Lanes3,
     ng: Lanes3,
     wo: Lanes3,
     diffuse: Lanes3,
     glossy: Lanes3,
     roughness: Lanes,
     glossy_first: [bool; LANES],
-    mu_o: Lanes,
     alpha_min: Lanes,
     u_lobe: Lanes,
     u: [Lanes; 2],
@@ -142,6 +141,15 @@ struct Out {
     sample_ok: [bool; LANES],
 }
 
+/// The shading frames of a group's lanes (their `z` is the group's `n`) and `wo` in them
+/// ([`Group::frames`]).
+#[derive(Clone, Copy, Debug, Default)]
+struct Frames {
+    x: Lanes3,
+    y: Lanes3,
+    wo: Lanes3,
+}
+
 /// The [`Standard`] BSDFs of a group's lanes, and whether each has a lobe at all.
 #[derive(Clone, Copy, Debug, Default)]
 struct Bsdfs {
@@ -200,9 +208,7 @@ fn set(a: &mut Lanes3, i: usize, v: Vec3) {
 
 impl Group {
     fn put(&mut self, i: usize, v: &LaneVertex) {
-        set(&mut self.frame[0], i, v.frame.x);
-        set(&mut self.frame[1], i, v.frame.y);
-        set(&mut self.frame[2], i, v.frame.z);
+        set(&mut self.n, i, v.n);
         set(&mut self.ng, i, v.ng);
         set(&mut self.wo, i, v.wo);
         let b = &v.bsdf;
@@ -210,7 +216,6 @@ impl Group {
         set(&mut self.glossy, i, b.glossy);
         self.roughness[i] = b.roughness;
         self.glossy_first[i] = b.glossy_first;
-        self.mu_o[i] = b.mu_o;
         self.alpha_min[i] = b.alpha_min;
         self.u_lobe[i] = v.u_lobe;
         self.u[0][i] = v.u.x;
@@ -230,7 +235,7 @@ impl Group {
             Some(count) => {
                 weights.resize(count, [0.0; LANES]);
                 for (k, w) in weights.iter_mut().enumerate() {
-                    lights.importance_lanes(k, &self.p, &self.frame[2], w);
+                    lights.importance_lanes(k, &self.p, &self.n, w);
                 }
                 let mut total = [0.0f32; LANES];
                 for w in weights.iter() {
@@ -307,7 +312,7 @@ impl Group {
     }
 
     /// `Recipe::build` for every lane.
-    fn build(&self) -> Bsdfs {
+    fn build(&self, frames: &Frames) -> Bsdfs {
         let mut b = Bsdfs::default();
         for i in 0..LANES {
             let inputs = RecipeInputs {
@@ -315,21 +320,35 @@ impl Group {
                 glossy: get(&self.glossy, i),
                 roughness: self.roughness[i],
                 glossy_first: self.glossy_first[i],
-                mu_o: self.mu_o[i],
                 alpha_min: self.alpha_min[i],
             };
-            let built = Recipe::build(&inputs);
+            let mu_o = frames.wo[2][i].clamp(0.0, 1.0);
+            let built = Recipe::build(&inputs, mu_o);
             b.put(i, &built.unwrap_or(Standard::BLACK), built.is_some());
         }
         b
     }
 
+    /// Each lane's shading frame (`Frame::from_normal`, as the scalar route builds it) and
+    /// `wo` in it. Built here rather than by `PathTracer::begin`: its nine components,
+    /// stored into the group lane by lane, cost more than computing them in the lanes.
+    fn frames(&self) -> Frames {
+        let (mut x, mut y, mut wo) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+        for i in 0..LANES {
+            let f = Frame::from_normal(get(&self.n, i));
+            set(&mut x, i, f.x);
+            set(&mut y, i, f.y);
+            set(&mut wo, i, f.to_local(get(&self.wo, i)));
+        }
+        Frames { x, y, wo }
+    }
+
     #[inline(always)]
-    fn frame(&self, i: usize) -> Frame {
+    fn frame(&self, frames: &Frames, i: usize) -> Frame {
         Frame {
-            x: get(&self.frame[0], i),
-            y: get(&self.frame[1], i),
-            z: get(&self.frame[2], i),
+            x: get(&frames.x, i),
+            y: get(&frames.y, i),
+            z: get(&self.n, i),
         }
     }
 
@@ -339,8 +358,9 @@ impl Group {
             lights: self.choose_lights(len, lights, weights),
             ..Out::default()
         };
-        // The BSDFs, the lobe each lane samples and the angle it needs, ...
-        let bsdfs = self.build();
+        // The frames, the BSDFs, the lobe each lane samples and the angle it needs, ...
+        let frames = self.frames();
+        let bsdfs = self.build(&frames);
         let (mut radius, mut phi) = ([0.0; LANES], [0.0; LANES]);
         for i in 0..LANES {
             let u = Vec2::new(self.u[0][i], self.u[1][i]);
@@ -357,18 +377,18 @@ impl Group {
             sin[i] = phi[i].sin();
         }
         // ... and the rest.
-        self.light_lanes(&bsdfs, &mut out);
-        self.sample_lanes(&bsdfs, &radius, &cos, &sin, &mut out);
+        self.light_lanes(&bsdfs, &frames, &mut out);
+        self.sample_lanes(&bsdfs, &frames, &radius, &cos, &sin, &mut out);
         self.out = out;
     }
 
     /// `PathTracer::unoccluded` and `light_sample` up to the shadow test.
-    fn light_lanes(&self, bsdfs: &Bsdfs, out: &mut Out) {
+    fn light_lanes(&self, bsdfs: &Bsdfs, frames: &Frames, out: &mut Out) {
         let chosen = &out.lights;
         let (mut fc, mut scale, mut ok) = ([[0.0; LANES]; 3], [0.0; LANES], [false; LANES]);
         for i in 0..LANES {
-            let frame = self.frame(i);
-            let (wo, ng, wi) = (get(&self.wo, i), get(&self.ng, i), get(&chosen.wi, i));
+            let frame = self.frame(frames, i);
+            let (wo, ng, wi) = (get(&frames.wo, i), get(&self.ng, i), get(&chosen.wi, i));
             let wi_l = frame.to_local(wi);
             let same_side = (wi_l.z > 0.0) == (wi.dot(ng) > 0.0);
             let (f, pdf) = bsdfs.get(i).eval(wo, wi_l);
@@ -388,13 +408,14 @@ impl Group {
     }
 
     /// `Bsdf::sample` for each lane's lobe, and the checks of `PathTracer::scatter`.
-    fn sample_lanes(&self, bsdfs: &Bsdfs, radius: &Lanes, cos: &Lanes, sin: &Lanes, out: &mut Out) {
+    #[allow(clippy::too_many_arguments)]
+    fn sample_lanes(&self, bsdfs: &Bsdfs, frames: &Frames, radius: &Lanes, cos: &Lanes, sin: &Lanes, out: &mut Out) {
         let (mut wis, mut weights) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
         let (mut pdfs, mut ok) = ([0.0; LANES], [false; LANES]);
         for i in 0..LANES {
-            let frame = self.frame(i);
+            let frame = self.frame(frames, i);
             let bsdf = bsdfs.get(i);
-            let (wo, ng) = (get(&self.wo, i), get(&self.ng, i));
+            let (wo, ng) = (get(&frames.wo, i), get(&self.ng, i));
             let u = Vec2::new(self.u[0][i], self.u[1][i]);
             let r = radius[i];
             let diffuse_wi = lift_to_hemisphere(Vec2::new(r * cos[i], r * sin[i]));
