@@ -112,8 +112,9 @@ struct Shaded {
     n: Option<Vec3>,
 }
 
-/// A hit that scatters, as [`PathTracer::begin`] leaves it: the shading normal and the
-/// geometric one (both on the side of `wo`), the shading frame, and `wo` in it.
+/// A hit that scatters on the scalar route, as [`PathTracer::begin`] leaves it: the
+/// shading normal and the geometric one (both on the side of `wo`), the shading frame, and
+/// `wo` in it.
 #[derive(Clone, Copy, Debug)]
 struct At {
     n: Vec3,

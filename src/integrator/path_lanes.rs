@@ -1,7 +1,7 @@
 //! The path tracer's vertices whose material has a [`Recipe`] (a Diffuse and a rough
 //! Glossy lobe, the material of most exported scenes), [`LANES`] at a time from component
-//! arrays, so that the arithmetic vectorises: the BSDF is built, a light picked and
-//! sampled, the light's direction evaluated and the BSDF sampled. The scalar route spent a
+//! arrays, so that the arithmetic vectorises: the shading frame and the BSDF are built, a
+//! light picked and sampled, the light's direction evaluated and the BSDF sampled. The scalar route spent a
 //! thousand instructions on a vertex, most of them in these steps.
 //!
 //! Every lane runs the scalar route's functions ([`Recipe::build`], [`Standard`], the
