@@ -402,9 +402,14 @@ impl PathTracer {
                     work.surfaces.push(SurfaceInteraction::EMPTY);
                 }
                 let si = &mut work.surfaces[slot];
-                // Read only where there is a hit (a placeholder elsewhere, unused).
-                let u = work.randoms.get(drawn).copied().unwrap_or_default();
-                drawn += work.hits[k].is_some() as usize;
+                // A path that met nothing drew nothing, and ends without reading `u`.
+                let u = match work.hits[k] {
+                    Some(_) => {
+                        drawn += 1;
+                        work.randoms[drawn - 1]
+                    }
+                    None => VertexRandom::default(),
+                };
                 let goes_on = match self.begin(scene, st, ray, work.hits[k], si, &mut work.shading, stats) {
                     Some(Begun::Lanes(at, bsdf)) => {
                         let p = self.queue_lanes(k, si, &at, bsdf, u, &mut work.lanes);

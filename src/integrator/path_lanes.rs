@@ -1,8 +1,8 @@
 //! The path tracer's vertices whose material has a [`Recipe`] (a Diffuse and a rough
 //! Glossy lobe, the material of most exported scenes), [`LANES`] at a time from component
 //! arrays, so that the arithmetic vectorises: the shading frame and the BSDF are built, a
-//! light picked and sampled, the light's direction evaluated and the BSDF sampled. The scalar route spent a
-//! thousand instructions on a vertex, most of them in these steps.
+//! light picked and sampled, the light's direction evaluated and the BSDF sampled. The
+//! scalar route spent a thousand instructions on a vertex, most of them in these steps.
 //!
 //! Every lane runs the scalar route's functions ([`Recipe::build`], [`Standard`], the
 //! lights' importance and samples) in the same order, so a vertex gets the same bits from
@@ -408,7 +408,6 @@ impl Group {
     }
 
     /// `Bsdf::sample` for each lane's lobe, and the checks of `PathTracer::scatter`.
-    #[allow(clippy::too_many_arguments)]
     fn sample_lanes(&self, bsdfs: &Bsdfs, frames: &Frames, radius: &Lanes, cos: &Lanes, sin: &Lanes, out: &mut Out) {
         let (mut wis, mut weights) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
         let (mut pdfs, mut ok) = ([0.0; LANES], [false; LANES]);
