@@ -184,8 +184,9 @@ impl Bsdf {
     }
 
     /// The BSDF as a [`Standard`] one, when it is one: one Diffuse lobe and one rough
-    /// Glossy (Fresnel-free GGX) lobe, or either alone. The path tracer builds its
-    /// standard BSDFs from a [`crate::lobe::Recipe`]; this is what those are tested against.
+    /// GGX reflection lobe without Fresnel (Glossy) or with dielectric Fresnel
+    /// (Principled's specular), or either alone. The path tracer builds its standard BSDFs
+    /// from a [`crate::lobe::Recipe`]; this is what those are tested against.
     pub fn standard(&self) -> Option<Standard> {
         let mut s = Standard::BLACK;
         let (mut diffuse, mut glossy) = (false, false);
@@ -197,10 +198,12 @@ impl Bsdf {
                     s.select_diffuse = self.select[i];
                     false
                 }
-                Closure::Reflect {
-                    alpha,
-                    fresnel: Fresnel::One,
-                } if !glossy && alpha >= SMOOTH_ALPHA => {
+                Closure::Reflect { alpha, fresnel } if !glossy && alpha >= SMOOTH_ALPHA => {
+                    s.eta = match fresnel {
+                        Fresnel::One => 0.0,
+                        Fresnel::Dielectric(eta) => eta,
+                        Fresnel::Schlick(_) => return None,
+                    };
                     glossy = true;
                     s.glossy = l.weight;
                     s.alpha = alpha;
@@ -266,7 +269,8 @@ impl Bsdf {
     }
 }
 
-/// A BSDF of at most one Diffuse and one rough Glossy lobe ([`Bsdf::standard`]), as plain
+/// A BSDF of at most one Diffuse and one rough GGX lobe, with dielectric Fresnel or
+/// without ([`Bsdf::standard`]), as plain
 /// numbers: evaluating and sampling it has no branches on the closure kinds, so loops over
 /// many shading points vectorise. Each gives the same bits as the [`Bsdf`] it came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -275,6 +279,9 @@ pub struct Standard {
     pub diffuse: Vec3,
     pub glossy: Vec3,
     pub alpha: f32,
+    /// The Glossy lobe's facets weigh by dielectric Fresnel of this relative index
+    /// (Principled's specular layer), or by 1 when it is 0 (the Glossy BSDF).
+    pub eta: f32,
     pub select_diffuse: f32,
     pub select_glossy: f32,
     /// [`Bsdf::sample`] takes the second lobe when `u_lobe` is at least this.
@@ -291,6 +298,7 @@ impl Standard {
         glossy: Vec3::ZERO,
         // A stand-in that keeps an absent Glossy lobe's value finite (it is weighed by 0).
         alpha: 1.0,
+        eta: 0.0,
         select_diffuse: 0.0,
         select_glossy: 0.0,
         second_from: f32::INFINITY,
@@ -302,12 +310,24 @@ impl Standard {
     /// lobe adds an exact 0.
     #[inline(always)]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        self.eval_with::<true>(wo, wi)
+    }
+
+    /// [`Standard::eval`], where `FRESNEL = false` promises `eta == 0`: loops over many
+    /// BSDFs of which none has a Fresnel term leave its arithmetic out.
+    #[inline(always)]
+    pub fn eval_with<const FRESNEL: bool>(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
         let below = wi.z <= 0.0 || wo.z <= 0.0;
         let fd = if below { 0.0 } else { FRAC_1_PI };
         let pd = if below { 0.0 } else { cosine_hemisphere_pdf(wi.z) };
         let (fg, pg) = mf::reflection_eval(wi, wo, self.alpha);
+        let fr = if FRESNEL && self.eta > 0.0 {
+            fresnel_dielectric(half_cos(wo, wi), self.eta)
+        } else {
+            1.0
+        };
         (
-            self.diffuse * Vec3::splat(fd) + self.glossy * fg,
+            self.diffuse * Vec3::splat(fd) + self.glossy * (fr * fg),
             self.select_diffuse * pd + self.select_glossy * pg,
         )
     }
@@ -321,6 +341,14 @@ impl Standard {
             self.first_glossy
         }
     }
+}
+
+/// `wo·h` for the unit half vector `h` of the unit directions `wo` and `wi`, without
+/// building it: `|wi + wo|² = 2(1 + wo·wi)`, so `wo·h = √((1 + wo·wi)/2)`. The
+/// normalisation was a square root and a division that every light sample waited on.
+#[inline(always)]
+fn half_cos(wo: Vec3, wi: Vec3) -> f32 {
+    (0.5 + 0.5 * wo.dot(wi)).max(0.0).sqrt()
 }
 
 fn is_delta(c: &Closure) -> bool {
@@ -348,11 +376,7 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
             let fr = if fresnel == Fresnel::One {
                 Vec3::ONE
             } else {
-                // `wo·h` of the unit half vector without building it: for unit `wi`, `wo`,
-                // `|wi + wo|² = 2(1 + wo·wi)`, so `wo·h = √((1 + wo·wi)/2)`. The
-                // normalisation was a square root and a division that every light sample
-                // waited on.
-                fresnel.eval((0.5 + 0.5 * wo.dot(wi)).max(0.0).sqrt())
+                fresnel.eval(half_cos(wo, wi))
             };
             (fr * f, pdf)
         }
@@ -501,20 +525,28 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
 mod tests {
     use super::*;
 
-    /// A Diffuse + rough Glossy BSDF, in either order or alone, is [`Standard`], whose
-    /// eval and lobe choice give the bits of [`Bsdf`]'s; anything else is not.
+    /// A Diffuse + rough Glossy BSDF (with dielectric Fresnel or without), in either
+    /// order or alone, is [`Standard`], whose eval and lobe choice give the bits of
+    /// [`Bsdf`]'s; anything else is not.
     #[test]
     fn standard_bsdfs_evaluate_and_choose_as_bsdf_does() {
         let glossy = Closure::Reflect {
             alpha: 0.09,
             fresnel: Fresnel::One,
         };
+        let layer = |eta| Closure::Reflect {
+            alpha: 0.16,
+            fresnel: Fresnel::Dielectric(eta),
+        };
         let (wd, wg) = (Vec3::new(0.5, 0.3, 0.2), Vec3::new(0.2, 0.25, 0.3));
-        let lobe_sets: [&[(Vec3, Closure)]; 4] = [
+        let lobe_sets: [&[(Vec3, Closure)]; 7] = [
             &[(wd, Closure::Diffuse), (wg, glossy)],
             &[(wg, glossy), (wd, Closure::Diffuse)],
             &[(wd, Closure::Diffuse)],
             &[(wg, glossy)],
+            &[(wg, layer(1.5)), (wd, Closure::Diffuse)],
+            &[(wg, layer(1.0 / 1.5)), (wd, Closure::Diffuse)],
+            &[(wg, layer(2.2))],
         ];
         let mut rng = crate::sampler::Rng::for_sample(1, 2, 3, 4);
         for lobes in lobe_sets {
@@ -532,6 +564,10 @@ mod tests {
                 let (fa, pa) = b.eval(wo, wi);
                 let (fb, pb) = s.eval(wo, wi);
                 assert_eq!((fa, pa.to_bits()), (fb, pb.to_bits()), "{lobes:?}");
+                if s.eta == 0.0 {
+                    let (fc, pc) = s.eval_with::<false>(wo, wi);
+                    assert_eq!((fc, pc.to_bits()), (fb, pb.to_bits()), "{lobes:?}");
+                }
                 let u = rng.next_f32();
                 let chosen = b.sample(Vec3::Z, u, Vec2::new(0.3, 0.6)).unwrap().kind;
                 assert_eq!(chosen == BounceKind::Glossy, s.samples_glossy(u), "{lobes:?} u {u}");
@@ -544,7 +580,7 @@ mod tests {
             },
             Closure::Reflect {
                 alpha: 0.09,
-                fresnel: Fresnel::Dielectric(1.5),
+                fresnel: Fresnel::Schlick(Vec3::splat(0.9)),
             },
             Closure::Transparent,
         ];

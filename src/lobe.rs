@@ -192,12 +192,10 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
 /// Pushes the dielectric specular lobe with Specular IOR Level's F0 scaling and returns its
 /// directional albedo A_spec(μo), which the diffuse underneath loses.
 fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32, s: &mut Shading) -> f32 {
-    let f0 = ((p.ior - 1.0) / (p.ior + 1.0)).powi(2) * 2.0 * p.specular_ior_level.max(0.0);
-    if f0 <= 0.0 || weight <= 0.0 {
+    let Some(ior) = specular_ior(p).filter(|_| weight > 0.0) else {
         return 0.0;
-    }
-    let sf0 = f0.sqrt().min(0.99);
-    let eta_eff = eta((1.0 + sf0) / (1.0 - sf0), ctx);
+    };
+    let eta_eff = eta(ior, ctx);
     let ms = mf::multiscatter(ctx.mu_o, a, Vec3::splat(mf::fresnel_avg(eta_eff)));
     s.bsdf.push(
         ms * weight,
@@ -214,10 +212,22 @@ fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32,
     a_spec.clamp(0.0, 1.0)
 }
 
+/// The IOR of the dielectric whose F0 is Principled's: the IOR's F0 scaled by
+/// `2 × Specular IOR Level`; `None` when that F0 is 0 (no specular layer).
+fn specular_ior(p: &PrincipledDesc) -> Option<f32> {
+    let f0 = ((p.ior - 1.0) / (p.ior + 1.0)).powi(2) * 2.0 * p.specular_ior_level.max(0.0);
+    if f0 <= 0.0 {
+        return None;
+    }
+    let sf0 = f0.sqrt().min(0.99);
+    Some((1.0 + sf0) / (1.0 - sf0))
+}
+
 /// How a material whose closures are always one Diffuse and one rough Glossy lobe (or
-/// either alone, and no emission) makes them at a hit, as plain numbers: the path tracer
-/// builds the [`Standard`] BSDF of many hits at once from it ([`Recipe::build`]) instead
-/// of walking the material's lobe list at each. [`shade_into`] gives the same bits.
+/// either alone, and no emission), or a Principled BSDF that is a rough dielectric
+/// specular layer over diffuse alone, makes them at a hit, as plain numbers: the path
+/// tracer builds the [`Standard`] BSDF of many hits at once from it ([`Recipe::build`])
+/// instead of walking the material's lobe list at each. [`shade_into`] gives the same bits.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Recipe {
     pub diffuse: Option<RecipeLobe>,
@@ -226,6 +236,20 @@ pub struct Recipe {
     /// The Glossy lobe comes first in the material's list (which lobe a sample takes
     /// depends on the order).
     pub glossy_first: bool,
+    /// Principled's specular layer: the Glossy lobe's Fresnel, and the share of the
+    /// diffuse it leaves (`1 − A_spec`).
+    pub specular: Option<SpecularLayer>,
+    /// The diffuse weight's factor besides `1 − A_spec`: Principled's opaque share with a
+    /// specular layer, 1 otherwise (without a layer, the diffuse lobe's weight holds it).
+    pub diffuse_scale: f32,
+}
+
+/// A dielectric specular layer's relative index and its hemispherical average Fresnel,
+/// seen from the front face and from the back.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpecularLayer {
+    pub eta: [f32; 2],
+    pub f_avg: [f32; 2],
 }
 
 /// A lobe's weight before the hit's texture: `colour × weight`, where the colour is
@@ -267,6 +291,11 @@ pub struct RecipeInputs {
     pub roughness: f32,
     pub glossy_first: bool,
     pub alpha_min: f32,
+    /// [`Recipe::diffuse_scale`], and the specular layer's relative index on this side
+    /// and its average Fresnel (both 0 without one).
+    pub diffuse_scale: f32,
+    pub eta: f32,
+    pub f_avg: f32,
 }
 
 impl Recipe {
@@ -293,12 +322,21 @@ impl Recipe {
                 diffuse: Some(diffuse),
                 glossy: (k_glossy > 0.0).then_some((specular, roughness)),
                 glossy_first: false,
+                specular: None,
+                diffuse_scale: 1.0,
             });
+        }
+        if let [l] = m.lobes.as_slice() {
+            if let LobeKind::Principled(p) = &l.kind {
+                return principled_recipe(p, l, m.texture.is_some());
+            }
         }
         let mut r = Recipe {
             diffuse: None,
             glossy: None,
             glossy_first: false,
+            specular: None,
+            diffuse_scale: 1.0,
         };
         for l in &m.lobes {
             let lobe = RecipeLobe {
@@ -323,33 +361,83 @@ impl Recipe {
     }
 
     /// The inputs of [`Recipe::build`] at a hit with colour texture `texture` and Filter
-    /// Glossy's `alpha_min` ([`ShadingContext`]).
+    /// Glossy's `alpha_min`, seen from the front face or not ([`ShadingContext`]).
     #[inline]
-    pub fn inputs(&self, texture: Option<Vec3>, alpha_min: f32) -> RecipeInputs {
+    pub fn inputs(&self, texture: Option<Vec3>, alpha_min: f32, front_face: bool) -> RecipeInputs {
         let (glossy, roughness) = match self.glossy {
             Some((l, r)) => (l.weight(texture), r),
             None => (Vec3::ZERO, 1.0),
         };
+        let side = if front_face { 0 } else { 1 };
+        let (eta, f_avg) = self.specular.map_or((0.0, 0.0), |l| (l.eta[side], l.f_avg[side]));
         RecipeInputs {
             diffuse: self.diffuse.map_or(Vec3::ZERO, |l| l.weight(texture)),
             glossy,
             roughness,
             glossy_first: self.glossy_first,
             alpha_min,
+            diffuse_scale: self.diffuse_scale,
+            eta,
+            f_avg,
         }
+    }
+
+    /// The directional albedo of the single-scattering specular layer at `mu_o`, which
+    /// [`Recipe::build_with`] takes (0 without a layer). Apart so that loops over hits of
+    /// which none has a layer can leave out its table lookups.
+    #[inline(always)]
+    pub fn layer_albedo(x: &RecipeInputs, mu_o: f32) -> f32 {
+        if x.eta > 0.0 {
+            mf::albedo_dielectric(mu_o, Self::alpha(x), x.eta)
+        } else {
+            0.0
+        }
+    }
+
+    #[inline(always)]
+    fn alpha(x: &RecipeInputs) -> f32 {
+        (x.roughness * x.roughness).max(x.alpha_min)
     }
 
     /// The BSDF [`shade_into`] builds (as [`Bsdf::standard`] gives it) where `wo` makes
     /// the cosine `mu_o` with the shading normal ([`ShadingContext`]), or `None` when both
-    /// lobes are black. Branch-free, for loops over many hits.
+    /// lobes are black.
     #[inline(always)]
     pub fn build(x: &RecipeInputs, mu_o: f32) -> Option<Standard> {
-        let a = (x.roughness * x.roughness).max(x.alpha_min);
-        let g = x.glossy * mf::multiscatter(mu_o, a, x.glossy);
+        if x.eta > 0.0 {
+            Self::build_with::<true>(x, mu_o, Self::layer_albedo(x, mu_o))
+        } else {
+            Self::build_with::<false>(x, mu_o, 0.0)
+        }
+    }
+
+    /// [`Recipe::build`] given [`Recipe::layer_albedo`]. `LAYERED = false` promises that
+    /// `x` has no specular layer (`eta == 0`, hence `diffuse_scale == 1`), and leaves the
+    /// layer's arithmetic out. Branch-free, for loops over many hits.
+    #[inline(always)]
+    pub fn build_with<const LAYERED: bool>(x: &RecipeInputs, mu_o: f32, layer_albedo: f32) -> Option<Standard> {
+        let a = Self::alpha(x);
+        // Cycles' multiscatter takes the lobe colour as F_avg for Glossy, the dielectric's
+        // average Fresnel for Principled (`specular_layer`).
+        let layered = LAYERED && x.eta > 0.0;
+        let f_avg = if layered { Vec3::splat(x.f_avg) } else { x.glossy };
+        let ms = mf::multiscatter(mu_o, a, f_avg);
+        let g = x.glossy * ms;
+        let diffuse = if LAYERED {
+            // Without a layer, `diffuse_scale` is 1 and `a_spec` 0, which leave the bits.
+            let a_spec = if layered {
+                (layer_albedo * ms.x).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            x.diffuse * (x.diffuse_scale * (1.0 - a_spec))
+        } else {
+            x.diffuse
+        };
         // `Bsdf::push` drops black lobes.
-        let has_d = x.diffuse.max_element() > 0.0;
+        let has_d = diffuse.max_element() > 0.0;
         let has_g = g.max_element() > 0.0;
-        let d = if has_d { x.diffuse } else { Vec3::ZERO };
+        let d = if has_d { diffuse } else { Vec3::ZERO };
         let g = if has_g { g } else { Vec3::ZERO };
         // `Bsdf::finish`: the sum in either order is the same.
         let (sum_d, sum_g) = (d.element_sum(), g.element_sum());
@@ -362,6 +450,7 @@ impl Recipe {
             diffuse: d,
             glossy: g,
             alpha: if has_g { a } else { 1.0 },
+            eta: if has_g { x.eta } else { 0.0 },
             select_diffuse: if has_d { select_diffuse } else { 0.0 },
             select_glossy: if has_g { select_glossy } else { 0.0 },
             second_from: if both { first_select } else { f32::INFINITY },
@@ -370,6 +459,57 @@ impl Recipe {
         };
         (has_d || has_g).then_some(s)
     }
+}
+
+/// The recipe of a material that is one Principled BSDF `p` (lobe `l`), when it is a rough
+/// specular layer over diffuse alone: opaque, without metal, transmission, coat or
+/// emission. Its weights are those of [`principled`] and [`specular_layer`].
+fn principled_recipe(p: &PrincipledDesc, l: &LobeDesc, has_texture: bool) -> Option<Recipe> {
+    let opacity = p.alpha.clamp(0.0, 1.0);
+    let (metallic, transmission) = (p.metallic.clamp(0.0, 1.0), p.transmission.clamp(0.0, 1.0));
+    let emits = (p.emission * (p.emission_strength * l.weight)).max_element() > 0.0;
+    let smooth = p.roughness * p.roughness < mf::SMOOTH_ALPHA;
+    if opacity < 1.0 || metallic > 0.0 || transmission > 0.0 || p.coat_weight > 0.0 || emits || smooth {
+        return None;
+    }
+    let opaque = l.weight * opacity * (1.0 - metallic) * (1.0 - transmission);
+    let texture = if l.textured && has_texture {
+        TextureUse::Replace
+    } else {
+        TextureUse::Ignore
+    };
+    let specular = specular_ior(p).filter(|_| opaque > 0.0).map(|ior| {
+        // `eta`, seen from either side.
+        let front = ior.max(1.0 + 1e-4);
+        let eta = [front, 1.0 / front];
+        SpecularLayer {
+            eta,
+            f_avg: eta.map(mf::fresnel_avg),
+        }
+    });
+    let white = RecipeLobe {
+        color: Vec3::ONE,
+        weight: opaque,
+        texture: TextureUse::Ignore,
+    };
+    // `base × (opaque × (1 − A_spec))`: without a layer, `base × opaque` (× 1 is exact).
+    let (base_weight, diffuse_scale) = if specular.is_some() {
+        (1.0, opaque)
+    } else {
+        (opaque, 1.0)
+    };
+    let base = RecipeLobe {
+        color: l.color,
+        weight: base_weight,
+        texture,
+    };
+    Some(Recipe {
+        diffuse: Some(base),
+        glossy: specular.map(|_| (white, p.roughness)),
+        glossy_first: true,
+        specular,
+        diffuse_scale,
+    })
 }
 
 #[cfg(test)]
@@ -424,8 +564,26 @@ mod tests {
         }
     }
 
-    /// A recipe builds the BSDF `shade_into` builds, field for field, for seed-style and
-    /// node-style materials, textured or not, over the hit's angle and Filter Glossy.
+    /// Blender's default Principled BSDF with base colour `base`.
+    fn default_principled() -> PrincipledDesc {
+        PrincipledDesc {
+            metallic: 0.0,
+            roughness: 0.5,
+            ior: 1.5,
+            transmission: 0.0,
+            specular_ior_level: 0.5,
+            coat_weight: 0.0,
+            coat_roughness: 0.03,
+            coat_ior: 1.5,
+            emission: Vec3::ONE,
+            emission_strength: 0.0,
+            alpha: 1.0,
+        }
+    }
+
+    /// A recipe builds the BSDF `shade_into` builds, field for field, for seed-style,
+    /// node-style and Principled materials, textured or not, over the hit's angle, both
+    /// faces and Filter Glossy.
     #[test]
     fn recipes_build_what_shade_into_builds() {
         use crate::material::{ColorTexture, Coordinates, TextureSource};
@@ -473,32 +631,99 @@ mod tests {
         seed_textured.texture = textured.texture.clone();
         let mut black_glossy = nodes.clone();
         black_glossy.lobes[0].color = Vec3::ZERO;
-        for m in [seed, seed_textured, matte, nodes, textured, black_glossy] {
+        let checker = textured.texture.clone();
+        let base = Vec3::new(0.7, 0.4, 0.1);
+        let principled = |p: PrincipledDesc, weight, textured: bool| {
+            let mut m = plain();
+            m.lobes = vec![lobe(LobeKind::Principled(p), base, weight, textured)];
+            m.texture = checker.clone().filter(|_| textured);
+            m
+        };
+        let plastic = principled(default_principled(), 1.0, false);
+        let mixed_in = principled(default_principled(), 0.6, true);
+        let rough_ior = principled(
+            PrincipledDesc {
+                roughness: 0.8,
+                ior: 1.33,
+                specular_ior_level: 0.9,
+                ..default_principled()
+            },
+            1.0,
+            false,
+        );
+        // Specular IOR Level 0: no layer, and the lobe weight scales the diffuse alone.
+        let no_layer = principled(
+            PrincipledDesc {
+                specular_ior_level: 0.0,
+                ..default_principled()
+            },
+            0.7,
+            false,
+        );
+        let materials = [
+            seed,
+            seed_textured,
+            matte,
+            nodes,
+            textured,
+            black_glossy,
+            plastic.clone(),
+            mixed_in,
+            rough_ior,
+            no_layer,
+        ];
+        for m in materials {
             let recipe = Recipe::of(&m).expect("a recipe");
             for (k, mu_o) in [0.05f32, 0.4, 0.93, 1.0].into_iter().enumerate() {
-                for alpha_min in [0.0, 0.2] {
+                for (alpha_min, front_face) in [(0.0, true), (0.2, true), (0.0, false), (0.3, false)] {
                     let texture = m.texture.as_ref().map(|_| Vec3::new(0.1, 0.9, 0.4 * k as f32));
                     let ctx = ShadingContext {
                         mu_o,
-                        front_face: true,
+                        front_face,
                         alpha_min,
                         texture,
                     };
                     let mut s = Shading::default();
                     shade_into(&m, &ctx, &mut s);
-                    let built = Recipe::build(&recipe.inputs(texture, alpha_min), mu_o);
-                    assert_eq!(built, s.bsdf.standard(), "{m:?} mu {mu_o} alpha_min {alpha_min}");
+                    let built = Recipe::build(&recipe.inputs(texture, alpha_min, front_face), mu_o);
+                    let what = format!("{m:?} mu {mu_o} alpha_min {alpha_min} front {front_face}");
+                    assert_eq!(built, s.bsdf.standard(), "{what}");
+                    // The Principled layer's Fresnel and its albedo's toll on the diffuse.
+                    if let Some(layer) = recipe.specular {
+                        let side = if front_face { 0 } else { 1 };
+                        let built = built.unwrap();
+                        assert_eq!(built.eta, layer.eta[side], "{what}");
+                        let unlayered = texture.unwrap_or(base).x * m.lobes[0].weight;
+                        assert!(built.diffuse.x < unlayered, "{what}: {}", built.diffuse);
+                    }
                 }
             }
         }
-        // No recipe for glass, emission or a mirror.
+        // No recipe for glass, emission, a mirror, or a Principled BSDF with a lobe that is
+        // not a rough specular layer over diffuse.
         let mut glass = plain();
         glass.transparency = 0.5;
         let mut lamp = plain();
         lamp.emission = Vec3::ONE;
         let mut mirror = plain();
         mirror.lobes = vec![lobe(LobeKind::Glossy { roughness: 0.0 }, Vec3::ONE, 1.0, false)];
-        for m in [glass, lamp, mirror] {
+        let d = default_principled();
+        let principled_others = [
+            PrincipledDesc { metallic: 0.5, ..d },
+            PrincipledDesc { transmission: 1.0, ..d },
+            PrincipledDesc { coat_weight: 0.2, ..d },
+            PrincipledDesc {
+                emission_strength: 1.0,
+                ..d
+            },
+            PrincipledDesc { alpha: 0.5, ..d },
+            PrincipledDesc { roughness: 0.0, ..d },
+        ]
+        .map(|p| principled(p, 1.0, false));
+        let mut two = plastic;
+        two.lobes
+            .push(lobe(LobeKind::Diffuse { roughness: 0.0 }, Vec3::ONE, 0.5, false));
+        for m in [glass, lamp, mirror, two].into_iter().chain(principled_others) {
             assert!(Recipe::of(&m).is_none(), "{m:?}");
         }
     }

@@ -196,7 +196,8 @@ fn tiles_that_see_nothing_match_rays_traced_alone() {
 /// last scene mixes both kinds of vertex in every round: a transparent occluder (shadow
 /// rays then test transmittance one by one), glass, a rough-glossy-only and a
 /// diffuse-only material, a Principled one, a soft and a shadowless light, a sun and an
-/// emissive sphere. Another has more point lights than are weighed at each vertex.
+/// emissive sphere; Principled ones (a textured one, one without a specular layer, one
+/// seen from its back). Another has more point lights than are weighed at each vertex.
 #[test]
 fn path_lanes_match_the_scalar_route() {
     let mixed = "CAMERAS 1\nname Camera\nlocation 0 -6 1.5\ngaze 0 1 -0.2\nup 0 0 1\nfocal 35\n\
@@ -204,14 +205,20 @@ fn path_lanes_match_the_scalar_route() {
         LIGHTS 3\nname Soft\nlocation 1.5 -1 2.5\nintensity 300\nlight_type POINT\nshadow_soft_size 0.4\n\
         name Flat\nlocation -2 -1 1\nintensity 100\nlight_type POINT\ncast_shadows 0\n\
         name Sun\nlocation 0 0 5\nrotation 0.4 0.2 0\nintensity 2\nlight_type SUN\n\
-        SPHERES 5\nname Lamp\nlocation 2.5 -0.5 2\nscale 0.3 0.3 0.3\nmaterial_bsdf_emission 1\n1 1 0.8 0.6 20 0\n\
+        SPHERES 6\nname Lamp\nlocation 2.5 -0.5 2\nscale 0.3 0.3 0.3\nmaterial_bsdf_emission 1\n1 1 0.8 0.6 20 0\n\
         name Veil\nlocation -0.6 -1.5 0.6\nscale 0.5 0.5 0.5\n\
         material_bsdf_transparent 1\n1 0.6 0.8 0.9 0\n\
         name Glass\nlocation 0.8 0 0.6\nscale 0.6 0.6 0.6\nmaterial_bsdf_glass 1\n1 1 1 1 0.05 1.45 0\n\
         name Shiny\nlocation -1 0.5 0.7\nscale 0.7 0.7 0.7\nmaterial_bsdf_glossy 1\n1 0.9 0.7 0.3 0.3 0\n\
         name Plastic\nlocation 2 1 0.5\nscale 0.5 0.5 0.5\nmaterial_bsdf_principled 1\n\
         1 0.2 0.4 0.8 0 0.4 1.5 0 0.5 0 0.03 1.5 0 0 0 0 1 0\n\
-        PLANES 1\nname Floor\npoints 4\n-8 -8 0\n8 -8 0\n-8 8 0\n8 8 0\nmaterial_bsdf_diffuse 1\n1 0.8 0.8 0.8 0 0\n\
+        name Tiled\nlocation 0.2 1.5 1.4\nscale 0.6 0.6 0.6\nmaterial_checker_scale 4\n\
+        material_bsdf_principled 1\n0.8 0.9 0.9 0.9 0 0.3 1.45 0 0.8 0 0.03 1.5 0 0 0 0 1 1\n\
+        PLANES 3\nname Front\npoints 4\n-3 2 0\n-2 2 0\n-3 2 2\n-2 2 2\n\
+        material_bsdf_principled 1\n0.9 0.7 0.6 0.2 0 0.5 1.5 0 0 0 0.03 1.5 0 0 0 0 1 0\n\
+        name Back\npoints 4\n-2 2 0\n-2 2 2\n-1 2 0\n-1 2 2\n\
+        material_bsdf_principled 1\n1 0.3 0.7 0.3 0 0.35 1.5 0 0.5 0 0.03 1.5 0 0 0 0 1 0\n\
+        name Floor\npoints 4\n-8 -8 0\n8 -8 0\n-8 8 0\n8 8 0\nmaterial_bsdf_diffuse 1\n1 0.8 0.8 0.8 0 0\n\
         SCENE_SETTINGS\nbackground_color 0.1 0.1 0.15\nbackground_strength 1.0\n";
     let settings = RenderSettings {
         spp: 3,

@@ -502,12 +502,12 @@ impl PathTracer {
         }
         let alpha_min = self.blur_alpha(st.min_ray_pdf);
         let texture = m.texture_color(si, &scene.images, || scene.object_space(si));
-        if let Some(recipe) = self.recipes[si.material as usize].filter(|_| self.lanes) {
+        if let Some(recipe) = self.recipes[si.material as usize].as_ref().filter(|_| self.lanes) {
             // No emission, and the frame and the BSDF are built in the lanes.
             let facing = Facing { n, ng, wo };
             return st
                 .scatter_ok
-                .then(|| Begun::Lanes(facing, recipe.inputs(texture, alpha_min)));
+                .then(|| Begun::Lanes(facing, recipe.inputs(texture, alpha_min, si.front_face)));
         }
         let frame = Frame::from_normal(n);
         let wo_l = frame.to_local(wo);

@@ -1,5 +1,6 @@
 //! The path tracer's vertices whose material has a [`Recipe`] (a Diffuse and a rough
-//! Glossy lobe, the material of most exported scenes), [`LANES`] at a time from component
+//! Glossy lobe, the material of most exported scenes, or Blender's default: a Principled
+//! BSDF that is a rough specular layer over diffuse), [`LANES`] at a time from component
 //! arrays, so that the arithmetic vectorises: the shading frame and the BSDF are built, a
 //! light picked and sampled, the light's direction evaluated and the BSDF sampled. The
 //! scalar route spent a thousand instructions on a vertex, most of them in these steps.
@@ -80,6 +81,9 @@ struct Group {
     roughness: Lanes,
     glossy_first: [bool; LANES],
     alpha_min: Lanes,
+    diffuse_scale: Lanes,
+    eta: Lanes,
+    f_avg: Lanes,
     u_lobe: Lanes,
     u: [Lanes; 2],
     p: Lanes3,
@@ -156,6 +160,7 @@ struct Bsdfs {
     diffuse: Lanes3,
     glossy: Lanes3,
     alpha: Lanes,
+    eta: Lanes,
     select_diffuse: Lanes,
     select_glossy: Lanes,
     second_from: Lanes,
@@ -170,6 +175,7 @@ impl Bsdfs {
         set(&mut self.diffuse, i, s.diffuse);
         set(&mut self.glossy, i, s.glossy);
         self.alpha[i] = s.alpha;
+        self.eta[i] = s.eta;
         self.select_diffuse[i] = s.select_diffuse;
         self.select_glossy[i] = s.select_glossy;
         self.second_from[i] = s.second_from;
@@ -184,6 +190,7 @@ impl Bsdfs {
             diffuse: get(&self.diffuse, i),
             glossy: get(&self.glossy, i),
             alpha: self.alpha[i],
+            eta: self.eta[i],
             select_diffuse: self.select_diffuse[i],
             select_glossy: self.select_glossy[i],
             second_from: self.second_from[i],
@@ -217,6 +224,9 @@ impl Group {
         self.roughness[i] = b.roughness;
         self.glossy_first[i] = b.glossy_first;
         self.alpha_min[i] = b.alpha_min;
+        self.diffuse_scale[i] = b.diffuse_scale;
+        self.eta[i] = b.eta;
+        self.f_avg[i] = b.f_avg;
         self.u_lobe[i] = v.u_lobe;
         self.u[0][i] = v.u.x;
         self.u[1][i] = v.u.y;
@@ -311,19 +321,47 @@ impl Group {
         chosen
     }
 
-    /// `Recipe::build` for every lane.
-    fn build(&self, frames: &Frames) -> Bsdfs {
+    fn inputs(&self, i: usize) -> RecipeInputs {
+        RecipeInputs {
+            diffuse: get(&self.diffuse, i),
+            glossy: get(&self.glossy, i),
+            roughness: self.roughness[i],
+            glossy_first: self.glossy_first[i],
+            alpha_min: self.alpha_min[i],
+            diffuse_scale: self.diffuse_scale[i],
+            eta: self.eta[i],
+            f_avg: self.f_avg[i],
+        }
+    }
+
+    /// Whether some lane's BSDF has a specular layer (a Fresnel term, and a diffuse
+    /// weight that depends on it).
+    fn layered(&self) -> bool {
+        self.eta.iter().any(|&eta| eta > 0.0)
+    }
+
+    /// `Recipe::build` for every lane; the layers' albedo tables are read only when some
+    /// lane has a layer.
+    fn build(&self, frames: &Frames, layered: bool) -> Bsdfs {
+        let mu_o: Lanes = std::array::from_fn(|i| frames.wo[2][i].clamp(0.0, 1.0));
+        let mut albedo = [0.0; LANES];
+        if layered {
+            for (i, a) in albedo.iter_mut().enumerate() {
+                *a = Recipe::layer_albedo(&self.inputs(i), mu_o[i]);
+            }
+        }
+        if layered {
+            self.build_lanes::<true>(&mu_o, &albedo)
+        } else {
+            self.build_lanes::<false>(&mu_o, &albedo)
+        }
+    }
+
+    #[inline(always)]
+    fn build_lanes<const LAYERED: bool>(&self, mu_o: &Lanes, albedo: &Lanes) -> Bsdfs {
         let mut b = Bsdfs::default();
         for i in 0..LANES {
-            let inputs = RecipeInputs {
-                diffuse: get(&self.diffuse, i),
-                glossy: get(&self.glossy, i),
-                roughness: self.roughness[i],
-                glossy_first: self.glossy_first[i],
-                alpha_min: self.alpha_min[i],
-            };
-            let mu_o = frames.wo[2][i].clamp(0.0, 1.0);
-            let built = Recipe::build(&inputs, mu_o);
+            let built = Recipe::build_with::<LAYERED>(&self.inputs(i), mu_o[i], albedo[i]);
             b.put(i, &built.unwrap_or(Standard::BLACK), built.is_some());
         }
         b
@@ -360,7 +398,8 @@ impl Group {
         };
         // The frames, the BSDFs, the lobe each lane samples and the angle it needs, ...
         let frames = self.frames();
-        let bsdfs = self.build(&frames);
+        let layered = self.layered();
+        let bsdfs = self.build(&frames, layered);
         let (mut radius, mut phi) = ([0.0; LANES], [0.0; LANES]);
         for i in 0..LANES {
             let u = Vec2::new(self.u[0][i], self.u[1][i]);
@@ -377,13 +416,19 @@ impl Group {
             sin[i] = phi[i].sin();
         }
         // ... and the rest.
-        self.light_lanes(&bsdfs, &frames, &mut out);
-        self.sample_lanes(&bsdfs, &frames, &radius, &cos, &sin, &mut out);
+        // Two copies of each loop: lanes without a Fresnel term leave its arithmetic out.
+        if layered {
+            self.light_lanes::<true>(&bsdfs, &frames, &mut out);
+            self.sample_lanes::<true>(&bsdfs, &frames, &radius, &cos, &sin, &mut out);
+        } else {
+            self.light_lanes::<false>(&bsdfs, &frames, &mut out);
+            self.sample_lanes::<false>(&bsdfs, &frames, &radius, &cos, &sin, &mut out);
+        }
         self.out = out;
     }
 
     /// `PathTracer::unoccluded` and `light_sample` up to the shadow test.
-    fn light_lanes(&self, bsdfs: &Bsdfs, frames: &Frames, out: &mut Out) {
+    fn light_lanes<const FRESNEL: bool>(&self, bsdfs: &Bsdfs, frames: &Frames, out: &mut Out) {
         let chosen = &out.lights;
         let (mut fc, mut scale, mut ok) = ([[0.0; LANES]; 3], [0.0; LANES], [false; LANES]);
         for i in 0..LANES {
@@ -391,7 +436,7 @@ impl Group {
             let (wo, ng, wi) = (get(&frames.wo, i), get(&self.ng, i), get(&chosen.wi, i));
             let wi_l = frame.to_local(wi);
             let same_side = (wi_l.z > 0.0) == (wi.dot(ng) > 0.0);
-            let (f, pdf) = bsdfs.get(i).eval(wo, wi_l);
+            let (f, pdf) = bsdfs.get(i).eval_with::<FRESNEL>(wo, wi_l);
             let c = f * wi_l.z.abs();
             let light_pdf = chosen.select_pdf[i];
             let w = if chosen.delta[i] {
@@ -408,7 +453,16 @@ impl Group {
     }
 
     /// `Bsdf::sample` for each lane's lobe, and the checks of `PathTracer::scatter`.
-    fn sample_lanes(&self, bsdfs: &Bsdfs, frames: &Frames, radius: &Lanes, cos: &Lanes, sin: &Lanes, out: &mut Out) {
+    #[allow(clippy::too_many_arguments)]
+    fn sample_lanes<const FRESNEL: bool>(
+        &self,
+        bsdfs: &Bsdfs,
+        frames: &Frames,
+        radius: &Lanes,
+        cos: &Lanes,
+        sin: &Lanes,
+        out: &mut Out,
+    ) {
         let (mut wis, mut weights) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
         let (mut pdfs, mut ok) = ([0.0; LANES], [false; LANES]);
         for i in 0..LANES {
@@ -422,7 +476,7 @@ impl Group {
             let glossy_wi = reflect(wo, h);
             let glossy = out.glossy[i];
             let wi = if glossy { glossy_wi } else { diffuse_wi };
-            let (f, pdf) = bsdf.eval(wo, wi);
+            let (f, pdf) = bsdf.eval_with::<FRESNEL>(wo, wi);
             let weight = f * (wi.z.abs() / pdf);
             let world = frame.to_world(wi);
             set(&mut wis, i, world);
