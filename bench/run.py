@@ -10,6 +10,7 @@ Cases (issue numbers in the table):
   test2-whitted   seed-ascii Test2 at 1920x1080, Whitted, 4 spp
   test1-path      course Test1.blend through our exporter, path tracer at 1920x1080, 16 spp,
                   the scene's bounce limits (issue 5's throughput target)
+  test1-principled  the same with Blender's default Principled BSDF for every material
   mesh            a 1.3M-triangle icosphere (bench/icosphere.py): BVH build time, and primary
                   rays at 1920x1080 on one thread next to Embree (embreex) on the same rays
 
@@ -208,9 +209,12 @@ def main():
     # Ours and Cycles alternate, so that both see the same machine load; at most 3 Cycles
     # runs, each between a path-tracer run and a Whitted Test1 run (the target nearest).
     test1 = exported_test1()
-    p1, cyc, w1_beside = [], [], []
+    principled = WORK / "Test1-principled.txt"
+    subprocess.run([sys.executable, str(ROOT / "bench" / "principled_variant.py"), str(test1), str(principled)], check=True)
+    p1, p1p, cyc, w1_beside = [], [], [], []
     for k in range(a.runs):
         p1 += run_stats([test1, "--integrator", "path", "--spp", "16"], 1)
+        p1p += run_stats([principled, "--integrator", "path", "--spp", "16"], 1)
         if not a.no_cycles and k < 3:
             cyc.append(cycles_seconds())
             w1_beside += run_stats(w1_args, 1)
@@ -219,6 +223,9 @@ def main():
         ratio = statistics.median(p["render_ms"] / 1e3 / c for p, c in zip(p1, cyc))
         note += f"; Cycles here {statistics.median(cyc):.1f} s, ours/Cycles {ratio:.3f} (target 1.5/12.8 = 0.117)"
     rows.append(("test1-path 1920x1080 16spp", f"{med(p1, 'render_ms'):.0f} ms", f"{med(p1, 'mrays_per_s'):.1f} Mrays/s", note))
+    ratio = statistics.median(q["render_ms"] / p["render_ms"] for p, q in zip(p1, p1p))
+    rows.append(("test1-principled path 1920x1080 16spp", f"{med(p1p, 'render_ms'):.0f} ms", f"{med(p1p, 'mrays_per_s'):.1f} Mrays/s",
+                 f"the same file with Blender's default Principled BSDF for every material (bench/principled_variant.py); {ratio:.2f}x the test1-path time, run by run"))
     if cyc:
         # Every time target, scaled to the machine where the targets were set: the path and
         # Whitted Test1 cases by their runs beside each Cycles run (median of the paired
