@@ -564,7 +564,7 @@ mod tests {
         }
     }
 
-    /// Blender's default Principled BSDF with base colour `base`.
+    /// Blender's default Principled BSDF (its base colour is the lobe's).
     fn default_principled() -> PrincipledDesc {
         PrincipledDesc {
             metallic: 0.0,
@@ -732,19 +732,7 @@ mod tests {
     fn white_principled_loses_the_measured_specular_albedo() {
         // §7.5: white, Metallic 0, Roughness 0.5, IOR 1.5, level 0.5, normal incidence:
         // A_spec = 0.0374, so the diffuse weight is 0.9626.
-        let p = PrincipledDesc {
-            metallic: 0.0,
-            roughness: 0.5,
-            ior: 1.5,
-            transmission: 0.0,
-            specular_ior_level: 0.5,
-            coat_weight: 0.0,
-            coat_roughness: 0.03,
-            coat_ior: 1.5,
-            emission: Vec3::ZERO,
-            emission_strength: 0.0,
-            alpha: 1.0,
-        };
+        let p = default_principled();
         let ctx = ShadingContext {
             mu_o: 1.0,
             front_face: true,

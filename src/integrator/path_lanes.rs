@@ -321,6 +321,7 @@ impl Group {
         chosen
     }
 
+    /// Lane `i`'s [`RecipeInputs`], as `LaneVertex::bsdf` brought them.
     fn inputs(&self, i: usize) -> RecipeInputs {
         RecipeInputs {
             diffuse: get(&self.diffuse, i),
