@@ -292,7 +292,8 @@ pub struct RecipeInputs {
     pub glossy_first: bool,
     pub alpha_min: f32,
     /// [`Recipe::diffuse_scale`], and the specular layer's relative index on this side
-    /// and its average Fresnel (both 0 without one).
+    /// and its average Fresnel (both 0 without one; the Fresnel average is the material's,
+    /// looked up once rather than per vertex).
     pub diffuse_scale: f32,
     pub eta: f32,
     pub f_avg: f32,
@@ -472,7 +473,9 @@ fn principled_recipe(p: &PrincipledDesc, l: &LobeDesc, has_texture: bool) -> Opt
     if opacity < 1.0 || metallic > 0.0 || transmission > 0.0 || p.coat_weight > 0.0 || emits || smooth {
         return None;
     }
-    let opaque = l.weight * opacity * (1.0 - metallic) * (1.0 - transmission);
+    // `principled`'s `weight · opacity · (1 − metallic) · (1 − transmission)`, each factor
+    // past the weight exactly 1 here.
+    let opaque = l.weight;
     let texture = if l.textured && has_texture {
         TextureUse::Replace
     } else {

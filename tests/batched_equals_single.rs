@@ -195,9 +195,9 @@ fn tiles_that_see_nothing_match_rays_traced_alone() {
 /// vertex takes, bit for bit: here every vertex takes the scalar route in one render. The
 /// last scene mixes both kinds of vertex in every round: a transparent occluder (shadow
 /// rays then test transmittance one by one), glass, a rough-glossy-only and a
-/// diffuse-only material, a Principled one, a soft and a shadowless light, a sun and an
-/// emissive sphere; Principled ones (a textured one, one without a specular layer, one
-/// seen from its back). Another has more point lights than are weighed at each vertex.
+/// diffuse-only material, Principled ones (plain, textured, without a specular layer, seen
+/// from its back), a soft and a shadowless light, a sun and an emissive sphere. Another
+/// has more point lights than are weighed at each vertex.
 #[test]
 fn path_lanes_match_the_scalar_route() {
     let mixed = "CAMERAS 1\nname Camera\nlocation 0 -6 1.5\ngaze 0 1 -0.2\nup 0 0 1\nfocal 35\n\

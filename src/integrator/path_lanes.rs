@@ -345,16 +345,11 @@ impl Group {
     /// lane has a layer.
     fn build(&self, frames: &Frames, layered: bool) -> Bsdfs {
         let mu_o: Lanes = std::array::from_fn(|i| frames.wo[2][i].clamp(0.0, 1.0));
-        let mut albedo = [0.0; LANES];
         if layered {
-            for (i, a) in albedo.iter_mut().enumerate() {
-                *a = Recipe::layer_albedo(&self.inputs(i), mu_o[i]);
-            }
-        }
-        if layered {
+            let albedo = std::array::from_fn(|i| Recipe::layer_albedo(&self.inputs(i), mu_o[i]));
             self.build_lanes::<true>(&mu_o, &albedo)
         } else {
-            self.build_lanes::<false>(&mu_o, &albedo)
+            self.build_lanes::<false>(&mu_o, &[0.0; LANES])
         }
     }
 
