@@ -43,8 +43,8 @@ pub fn g2(wi: Vec3, wo: Vec3, alpha: f32) -> f32 {
 /// A visible normal for `wo` (Heitz 2018, "Sampling the GGX Distribution of Visible
 /// Normals"); `wo.z > 0`.
 pub fn sample_vndf(wo: Vec3, alpha: f32, u: Vec2) -> Vec3 {
-    let phi = vndf_angle(u);
-    sample_vndf_at(wo, alpha, u, phi.cos(), phi.sin())
+    let (sin, cos) = crate::math::fast::sin_cos(vndf_angle(u));
+    sample_vndf_at(wo, alpha, u, cos, sin)
 }
 
 /// The angle whose cosine and sine [`sample_vndf_at`] takes.

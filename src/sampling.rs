@@ -1,14 +1,15 @@
 //! Pure warps from the unit square to directions and points, each paired with its pdf.
 //! Directions are in a local frame whose `z` is the normal (or cone axis).
 
-use crate::math::{Vec2, Vec3};
+use crate::math::{fast, Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
 /// Shirley–Chiu concentric map of the square onto the unit disk (keeps strata compact).
 #[inline]
 pub fn concentric_disk(u: Vec2) -> Vec2 {
     let (r, phi) = concentric_polar(u);
-    Vec2::new(r * phi.cos(), r * phi.sin())
+    let (sin, cos) = fast::sin_cos(phi);
+    Vec2::new(r * cos, r * sin)
 }
 
 /// The signed radius and the angle of [`concentric_disk`]'s point, so that loops over many
@@ -50,8 +51,8 @@ pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
 pub fn uniform_sphere(u: Vec2) -> Vec3 {
     let z = 1.0 - 2.0 * u.x;
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = 2.0 * PI * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    let (sin, cos) = fast::sin_cos(2.0 * PI * u.y);
+    Vec3::new(r * cos, r * sin, z)
 }
 
 pub const UNIFORM_SPHERE_PDF: f32 = 0.25 * FRAC_1_PI;
@@ -61,8 +62,8 @@ pub const UNIFORM_SPHERE_PDF: f32 = 0.25 * FRAC_1_PI;
 pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
     let z = 1.0 - u.x * (1.0 - cos_max);
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = 2.0 * PI * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    let (sin, cos) = fast::sin_cos(2.0 * PI * u.y);
+    Vec3::new(r * cos, r * sin, z)
 }
 
 #[inline]

@@ -13,7 +13,7 @@
 use crate::bsdf::{reflect, Standard};
 use crate::light::LightSample;
 use crate::lobe::{Recipe, RecipeInputs};
-use crate::math::{Frame, Vec2, Vec3};
+use crate::math::{fast, Frame, Vec2, Vec3};
 use crate::microfacet as mf;
 use crate::sampling::{concentric_polar, lift_to_hemisphere, power_heuristic};
 
@@ -408,8 +408,7 @@ impl Group {
         // ... its cosine and sine, ...
         let (mut cos, mut sin) = ([0.0; LANES], [0.0; LANES]);
         for i in 0..LANES {
-            cos[i] = phi[i].cos();
-            sin[i] = phi[i].sin();
+            (sin[i], cos[i]) = fast::sin_cos(phi[i]);
         }
         // ... and the rest.
         // Two copies of each loop: lanes without a Fresnel term leave its arithmetic out.

@@ -62,6 +62,38 @@ pub fn exp2(x: f32) -> f32 {
     horner(x - i, &C) * f32::from_bits(((exponent + 127) as u32) << 23)
 }
 
+/// `(sin x, cos x)` for `|x| ≤ 1e5`, within 2e-7 of the exact values: branch-free, so
+/// that a loop over many sample angles vectorises (libm's `sinf`/`cosf` are calls, one
+/// lane at a time, 3% of a path-traced render). `x` is reduced to `r ∈ [-π/4, π/4]` about
+/// the nearest multiple `q` of π/2 (π/2 split in two parts, Cody and Waite), and the
+/// quadrant `q mod 4` swaps and negates the minimax polynomials of `r` (Cephes'
+/// `sinf`/`cosf` coefficients).
+#[inline(always)]
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    const ROUNDER: f32 = 12_582_912.0;
+    const PIO2_HI: f32 = 1.570_796_4;
+    const PIO2_LO: f32 = -4.371_139e-8;
+    let shifted = mul_add(x, std::f32::consts::FRAC_2_PI, ROUNDER);
+    let q = shifted - ROUNDER;
+    let quadrant = shifted.to_bits().wrapping_sub(ROUNDER.to_bits());
+    let r = mul_add(-q, PIO2_LO, mul_add(-q, PIO2_HI, x));
+    let r2 = r * r;
+    let s = mul_add(r * r2, horner(r2, &[-1.666_665_5e-1, 8.332_161e-3, -1.951_529_6e-4]), r);
+    let c = mul_add(
+        r2 * r2,
+        horner(r2, &[4.166_664_6e-2, -1.388_731_6e-3, 2.443_315_7e-5]),
+        mul_add(-0.5, r2, 1.0),
+    );
+    // Quadrant 1 is (c, −s), 2 is (−s, −c), 3 is (−c, s).
+    let (sin, cos) = if quadrant & 1 == 0 { (s, c) } else { (c, s) };
+    let sin_sign = (quadrant & 2) << 30;
+    let cos_sign = (quadrant.wrapping_add(1) & 2) << 30;
+    (
+        f32::from_bits(sin.to_bits() ^ sin_sign),
+        f32::from_bits(cos.to_bits() ^ cos_sign),
+    )
+}
+
 /// `Σ c[k]·x^k` by Horner's rule.
 #[inline(always)]
 fn horner<const N: usize>(x: f32, c: &[f32; N]) -> f32 {
@@ -104,6 +136,24 @@ mod tests {
             let (ours, std) = (exp2(x), x.exp2());
             assert!((ours / std - 1.0).abs() < 1e-6, "exp2 {x}: {ours} vs {std}");
         }
+    }
+
+    #[test]
+    fn sin_cos_matches_std() {
+        let mut worst = 0.0f32;
+        for k in -2_000_000..=2_000_000 {
+            let x = k as f32 * 1e-5;
+            let (s, c) = sin_cos(x);
+            let (es, ec) = (x as f64).sin_cos();
+            worst = worst.max((s as f64 - es).abs().max((c as f64 - ec).abs()) as f32);
+        }
+        for &x in &[1e3f32, -4321.5, 1e5, 12345.678] {
+            let (s, c) = sin_cos(x);
+            let (es, ec) = (x as f64).sin_cos();
+            worst = worst.max((s as f64 - es).abs().max((c as f64 - ec).abs()) as f32);
+        }
+        assert!(worst < 2e-7, "worst error {worst}");
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
     }
 
     #[test]
