@@ -137,6 +137,9 @@ pub struct RayLanes {
     inv: [Vec<f32>; 3],
     t_max: Vec<f32>,
     crosses: Vec<bool>,
+    /// The indices of the rays marked in `crosses`, for the leaves whose primitives are
+    /// tested ray by ray ([`RayLanes::list_crossing`]).
+    crossing: Vec<u32>,
     /// The primitive each ray hits so far ([`NO_HIT`] for none); its distance is then the
     /// ray's `t_max`.
     best: Vec<u32>,
@@ -169,6 +172,7 @@ impl RayLanes {
             }
             self.t_max.resize(n, 0.0);
             self.crosses.resize(n, false);
+            self.crossing.resize(n, 0);
             self.best.resize(n, NO_HIT);
             self.t.resize(n, f32::INFINITY);
         }
@@ -196,6 +200,26 @@ impl RayLanes {
             }
         }
         self.best[..n].fill(NO_HIT);
+    }
+
+    /// The indices of the rays that cross the current leaf, in order, in the first
+    /// entries of `crossing`; returns how many. Which rays cross is as good as random, and
+    /// a loop over all the rays that skipped the others mispredicted its branch on a good
+    /// share of them, once for each primitive of the leaf; here the flags become one bit
+    /// mask per 64 rays, and only the set bits are visited.
+    fn list_crossing(&mut self) -> usize {
+        let n = self.n;
+        let (crosses, crossing) = (&self.crosses[..n], &mut self.crossing[..n]);
+        let mut k = 0;
+        for (c, flags) in crosses.chunks(64).enumerate() {
+            let mut mask = flags.iter().enumerate().fold(0u64, |m, (j, &f)| m | (f as u64) << j);
+            while mask != 0 {
+                crossing[k] = (c * 64) as u32 + mask.trailing_zeros();
+                k += 1;
+                mask &= mask - 1;
+            }
+        }
+        k
     }
 
     /// The rays that cross the current leaf, for a many-ray primitive test.
@@ -443,6 +467,7 @@ impl Bvh {
             // A many-ray test costs every ray of the set; when few cross the leaf (small
             // triangles of a dense mesh), testing those one by one is cheaper.
             let dense = crossing * SPARSE_FRACTION >= n as u64;
+            let mut listed = None;
             for prim in leaf_range(leaf.child) {
                 counted += crossing;
                 let mut t = std::mem::take(&mut lanes.t);
@@ -456,9 +481,11 @@ impl Bvh {
                         best[i] = if hit { prim } else { best[i] };
                     }
                 } else {
-                    for i in 0..n {
+                    let listed = *listed.get_or_insert_with(|| lanes.list_crossing());
+                    for k in 0..listed {
+                        let i = lanes.crossing[k] as usize;
                         // A ray stopped by an earlier primitive of this leaf is done.
-                        if !lanes.crosses[i] || (ANY && lanes.best[i] != NO_HIT) {
+                        if ANY && lanes.best[i] != NO_HIT {
                             continue;
                         }
                         let t_max = lanes.t_max[i];
