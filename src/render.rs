@@ -141,14 +141,16 @@ fn render_pass(
     film.pixels
         .par_chunks_mut((w * TILE) as usize)
         .enumerate()
-        .map(|(band, rows)| {
+        // One batch for each of rayon's jobs rather than one per band: every band's fresh
+        // buffers grew again through all their sizes (1.5k reallocations in a 480x270 path
+        // render). A tile overwrites what it reads of them, so the image does not change.
+        .map_init(Batch::default, |batch, (band, rows)| {
             let ys = band as u32 * TILE..((band as u32 + 1) * TILE).min(h);
             let mut stats = RayStats::default();
-            let mut batch = Batch::default();
             for x0 in (0..w).step_by(TILE as usize) {
                 let xs = x0..(x0 + TILE).min(w);
                 let pixels = xs.len() as u64 * ys.len() as u64;
-                pass.tile(xs, ys.clone(), rows, &mut batch, &mut stats);
+                pass.tile(xs, ys.clone(), rows, batch, &mut stats);
                 let finished = done.fetch_add(pixels, Ordering::Relaxed) + pixels;
                 progress(base + finished * per_pixel);
             }
