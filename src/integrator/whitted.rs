@@ -502,10 +502,17 @@ impl Whitted {
         stats: &mut RayStats,
     ) {
         let (inc, term) = (&terms.incident, &terms.term);
-        for i in 0..lanes.len {
-            if !terms.lit[i] {
-                continue;
-            }
+        // The lit lanes as the set bits of a mask: whether a point faces a light is as
+        // good as random from one to the next, and a branch on each lane mispredicted.
+        let lit = terms
+            .lit
+            .iter()
+            .enumerate()
+            .fold(0u32, |m, (i, &l)| m | (l as u32) << i);
+        let mut lit = lit & ((1u32 << lanes.len) - 1);
+        while lit != 0 {
+            let i = lit.trailing_zeros() as usize;
+            lit &= lit - 1;
             let pixel = lanes.pixel[i];
             let term = Vec3::new(term[0][i], term[1][i], term[2][i]);
             let wi = Vec3::new(inc.wi[0][i], inc.wi[1][i], inc.wi[2][i]);
