@@ -10,7 +10,7 @@ use crate::film::Film;
 use crate::integrator::{Integrator, PathBatch, RayStats, WhittedBatch};
 use crate::math::{Aabb, Ray, Vec2, Vec3};
 use crate::sampler::{jitter, shutter_time, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
-use crate::sampling::sample_blackman_harris;
+use crate::sampling::BlackmanHarrisWarp;
 use crate::scene::Scene;
 use rayon::prelude::*;
 use std::ops::Range;
@@ -137,6 +137,7 @@ fn render_pass(
         draws: settings.spp > 1 || camera.lens_radius > 0.0 || scene.has_motion(),
         miss: integrator.camera_miss(scene),
         bounds: scene.bounds(),
+        filter: BlackmanHarrisWarp::new(),
     };
     film.pixels
         .par_chunks_mut((w * TILE) as usize)
@@ -179,6 +180,7 @@ struct Pass<'a> {
     miss: Option<Vec3>,
     /// The scene's bounds, where tile frusta end.
     bounds: Aabb,
+    filter: BlackmanHarrisWarp,
 }
 
 /// A few samples of every pixel of a tile: where each looks, the camera rays, their closest
@@ -331,13 +333,12 @@ impl Pass<'_> {
         out: &mut CameraSamples,
     ) {
         if let Integrator::Path(_) = self.integrator {
-            for (x, &key) in xs.zip(keys) {
-                self.path_camera_sample(x, y, s, key as u32, out);
-            }
+            self.path_camera_samples(xs, y, s, keys, out);
             return;
         }
         let width = self.settings.filter_width;
-        let at = |x: u32, u: Vec2| Vec2::new(x as f32, y as f32) + filter_offset(u, width);
+        let filter = self.filter;
+        let at = |x: u32, u: Vec2| Vec2::new(x as f32, y as f32) + filter_offset(filter, u, width);
         if !self.draws {
             out.films.extend(xs.map(|x| at(x, Vec2::splat(0.5))));
             return;
@@ -372,14 +373,37 @@ impl Pass<'_> {
         }
     }
 
-    /// [`Pass::camera_samples`] of one pixel for the path tracer: the filter, the lens,
-    /// the shutter time (moving scenes) and the path take successive Sobol dimensions.
+    /// [`Pass::camera_samples`] for the path tracer: the filter, the lens, the shutter
+    /// time (moving scenes) and the path take successive Sobol dimensions. The film
+    /// positions come first, in a loop of their own that runs in vector lanes.
     #[inline]
-    fn path_camera_sample(&self, x: u32, y: u32, s: u32, key: u32, out: &mut CameraSamples) {
-        let pixel = Vec2::new(x as f32, y as f32);
+    fn path_camera_samples(&self, xs: Range<u32>, y: u32, s: u32, keys: &[u64], out: &mut CameraSamples) {
+        let (filter, width) = (self.filter, self.settings.filter_width);
+        out.films.extend(xs.clone().zip(keys).map(|(x, &key)| {
+            let u = Sobol::from_key(key as u32, s).next_2d();
+            Vec2::new(x as f32, y as f32) + filter_offset(filter, u, width)
+        }));
+        if self.camera.lens_radius <= 0.0 && !self.moving {
+            // A pinhole camera of a static scene draws nothing more: its streams start
+            // past the filter's pair and the lens's.
+            out.sobols.extend(keys.iter().map(|&key| {
+                let mut sobol = Sobol::from_key(key as u32, s);
+                sobol.skip_2d();
+                sobol.skip_2d();
+                sobol
+            }));
+            return;
+        }
+        for &key in keys {
+            self.path_camera_stream(s, key as u32, out);
+        }
+    }
+
+    /// The rest of [`Pass::path_camera_samples`] for one pixel, past the filter's pair.
+    #[inline]
+    fn path_camera_stream(&self, s: u32, key: u32, out: &mut CameraSamples) {
         let mut sobol = Sobol::from_key(key, s);
-        out.films
-            .push(pixel + filter_offset(sobol.next_2d(), self.settings.filter_width));
+        sobol.skip_2d();
         if self.camera.lens_radius > 0.0 {
             out.lens.push(sobol.next_2d());
         } else {
@@ -435,10 +459,10 @@ impl SampleStream {
 /// Moves a stratified point of the pixel square to a filter-distributed offset from the
 /// pixel corner: Cycles samples the filter by importance, separably in x and y.
 #[inline]
-fn filter_offset(u: Vec2, width: f32) -> Vec2 {
+fn filter_offset(filter: BlackmanHarrisWarp, u: Vec2, width: f32) -> Vec2 {
     if width <= 0.0 {
         return u;
     }
-    let warp = |u: f32| 0.5 + (2.0 * sample_blackman_harris(u) - 1.0) * width;
+    let warp = |u: f32| 0.5 + (2.0 * filter.sample(u) - 1.0) * width;
     Vec2::new(warp(u.x), warp(u.y))
 }

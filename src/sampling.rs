@@ -132,11 +132,43 @@ fn blackman_harris_inverse() -> &'static [f32; BH_TABLE + 1] {
 /// filter of total width `2w` is sampled by importance as `x = (2s − 1)·w` (§10).
 #[inline]
 pub fn sample_blackman_harris(u: f32) -> f32 {
-    let t = blackman_harris_inverse();
-    let x = u.clamp(0.0, 1.0) * BH_TABLE as f32;
-    let i = (x as usize).min(BH_TABLE - 1);
-    let f = x - i as f32;
-    t[i] * (1.0 - f) + t[i + 1] * f
+    BlackmanHarrisWarp::new().sample(u)
+}
+
+/// [`sample_blackman_harris`] with its table fetched once, for loops that warp many
+/// samples: the lazy table's check on every call was 4% of a path-traced render, and its
+/// atomic load kept the camera-sample loops from running in vector lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct BlackmanHarrisWarp(&'static [f32; BH_TABLE + 1]);
+
+impl BlackmanHarrisWarp {
+    pub fn new() -> Self {
+        BlackmanHarrisWarp(blackman_harris_inverse())
+    }
+
+    #[inline(always)]
+    pub fn sample(self, u: f32) -> f32 {
+        let t = self.0;
+        let x = u.clamp(0.0, 1.0) * BH_TABLE as f32;
+        // `floor(x)` as `x − ½` rounded to an integer in the low mantissa bits of a sum
+        // with 1.5·2^23 (`fast::exp2`'s trick): `x as usize` saturates, and its checks
+        // were a third of this function. At an integer `x` the tie may round down, which
+        // gives `f = 1` and the same value.
+        const ROUNDER: f32 = 12_582_912.0;
+        let i = ((x - 0.5) + ROUNDER)
+            .to_bits()
+            .wrapping_sub(ROUNDER.to_bits())
+            .min(BH_TABLE as u32 - 1);
+        let f = x - i as f32;
+        let i = i as usize;
+        t[i] * (1.0 - f) + t[i + 1] * f
+    }
+}
+
+impl Default for BlackmanHarrisWarp {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 #[cfg(test)]
@@ -190,6 +222,25 @@ mod tests {
                 / bins as f32
                 / 0.35875;
             assert!((v - want).abs() < 2e-3, "bin {b}: {v} vs {want}");
+        }
+    }
+
+    /// The table lookup's integer part by rounding is the floor, or at an integer the
+    /// cell below with weight 1: the same values as interpolating at `floor(x)`.
+    #[test]
+    fn blackman_harris_lookup_interpolates_at_the_floor() {
+        let t = blackman_harris_inverse();
+        let by_floor = |u: f32| {
+            let x = u.clamp(0.0, 1.0) * BH_TABLE as f32;
+            let i = (x.floor() as usize).min(BH_TABLE - 1);
+            let f = x - i as f32;
+            t[i] * (1.0 - f) + t[i + 1] * f
+        };
+        let warp = BlackmanHarrisWarp::new();
+        let cells = (0..=BH_TABLE).map(|k| k as f32 / BH_TABLE as f32);
+        let spread = (0..200_000).map(|k| k as f32 / 200_000.0);
+        for u in cells.chain(spread).chain([0.999_999_9, 1.0, 1.5, -0.25]) {
+            assert_eq!(warp.sample(u), by_floor(u), "u = {u}");
         }
     }
 
