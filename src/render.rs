@@ -375,7 +375,7 @@ impl Pass<'_> {
 
     /// [`Pass::camera_samples`] for the path tracer: the filter, the lens, the shutter
     /// time (moving scenes) and the path take successive Sobol dimensions. The film
-    /// positions come first, in a loop of their own that runs in vector lanes.
+    /// positions come first, in a loop of their own that pushes nothing.
     #[inline]
     fn path_camera_samples(&self, xs: Range<u32>, y: u32, s: u32, keys: &[u64], out: &mut CameraSamples) {
         let (filter, width) = (self.filter, self.settings.filter_width);

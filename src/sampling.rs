@@ -136,8 +136,8 @@ pub fn sample_blackman_harris(u: f32) -> f32 {
 }
 
 /// [`sample_blackman_harris`] with its table fetched once, for loops that warp many
-/// samples: the lazy table's check on every call was 4% of a path-traced render, and its
-/// atomic load kept the camera-sample loops from running in vector lanes.
+/// samples: with the lazy table checked on every call and a saturating cast for the cell,
+/// the warp was 4.5% of a path-traced render.
 #[derive(Clone, Copy, Debug)]
 pub struct BlackmanHarrisWarp(&'static [f32; BH_TABLE + 1]);
 

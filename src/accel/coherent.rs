@@ -676,6 +676,26 @@ mod tests {
         }
     }
 
+    /// A set whose size is not a multiple of the 64 rays of a crossing mask, tested ray
+    /// by ray in every leaf ([`BoxTests`] has no many-ray test): the last, partial mask
+    /// lists its rays too.
+    #[test]
+    fn odd_sized_sets_test_every_crossing_ray() {
+        let mut rng = Rng::for_sample(9, 1, 3, 5);
+        let (bvh, sorted) = tree_of_boxes(&mut rng, 3000);
+        for n in [1usize, 63, 65, 150] {
+            let o = Vec3::new(-6.0, 9.0, 10.0);
+            let rays: Vec<Ray> = (0..n)
+                .map(|i| {
+                    let (u, v) = ((i % 13) as f32 / 12.0 - 0.5, (i / 13) as f32 / 12.0 - 0.5);
+                    Ray::new(o, (Vec3::splat(10.0) - o + Vec3::new(u, v, 0.0) * 8.0).normalize())
+                })
+                .collect();
+            let hits = queries_match_ray_by_ray(&bvh, &sorted, &rays, &format!("{n} rays"));
+            assert!(n < 60 || hits > 0, "{n} rays: no hits");
+        }
+    }
+
     /// Checks that the closest and any-hit queries of `rays` as a set give every ray its
     /// own result; returns how many rays hit.
     fn queries_match_ray_by_ray(bvh: &Bvh, sorted: &[Aabb], rays: &[Ray], what: &str) -> usize {
