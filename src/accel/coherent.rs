@@ -299,6 +299,13 @@ pub trait PrimitiveTests {
     fn any(&mut self, i: usize, prim: u32, t_max: f32) -> bool {
         self.one(i, prim, t_max).is_some()
     }
+
+    /// [`PrimitiveTests::all`] of the rays `ids` only: sets `t[i]` for `i` in `ids` to ray
+    /// `i`'s hit distance, where it is below `rays.t_max[i]`, or to something at or above
+    /// that (infinity for no hit). False for primitives without such a test.
+    fn listed(&mut self, _prim: u32, _rays: &RayArrays, _ids: &[u32], _t: &mut [f32]) -> bool {
+        false
+    }
 }
 
 impl Bvh {
@@ -478,6 +485,19 @@ impl Bvh {
                     for (i, &t) in t[..n].iter().enumerate() {
                         let hit = t < t_max[i];
                         t_max[i] = if hit { found(t) } else { t_max[i] };
+                        best[i] = if hit { prim } else { best[i] };
+                    }
+                } else if let Some(ids) = {
+                    let listed = *listed.get_or_insert_with(|| lanes.list_crossing());
+                    let ids = &lanes.crossing[..listed];
+                    tests.listed(prim, &lanes.arrays(), ids, &mut t[..n]).then_some(ids)
+                } {
+                    // A ray already stopped (any-hit) has `t_max` −∞ and keeps it.
+                    let (t_max, best) = (&mut lanes.t_max[..n], &mut lanes.best[..n]);
+                    for &i in ids {
+                        let i = i as usize;
+                        let hit = t[i] < t_max[i];
+                        t_max[i] = if hit { found(t[i]) } else { t_max[i] };
                         best[i] = if hit { prim } else { best[i] };
                     }
                 } else {

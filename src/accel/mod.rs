@@ -112,6 +112,17 @@ impl PrimitiveTests for CoherentTests<'_> {
             Primitive::Instance(_) => false,
         }
     }
+
+    fn listed(&mut self, prim: u32, rays: &RayArrays, ids: &[u32], t: &mut [f32]) -> bool {
+        match self.accel.prims[prim as usize] {
+            Primitive::Object(i) => {
+                let o = &self.objects[i as usize];
+                o.motion.is_none()
+                    && crate::shape::lanes::intersect_listed(&o.shape, &o.transform.to_object, rays, ids, t)
+            }
+            _ => false,
+        }
+    }
 }
 
 /// Buffers of [`Accel::intersect_coherent`], kept by the caller between calls.

@@ -20,13 +20,49 @@ pub struct RayArrays<'a> {
 /// world-to-object matrix): `t[i]` becomes ray `i`'s hit distance in `(0, t_max[i])`, or
 /// infinity. Returns false, and leaves `t` alone, for shapes without a many-ray test.
 pub fn intersect(shape: &Shape, to_object: &Mat4, rays: &RayArrays, t: &mut [f32]) -> bool {
+    let c = columns(to_object);
+    let r = rays.cut(t.len());
     match shape {
-        Shape::Sphere(_) => sphere(to_object, rays, t),
-        Shape::Plane(_) => plane(to_object, rays, t),
-        Shape::Cube(_) => cube(to_object, rays, t),
+        Shape::Sphere(_) => every(&r, t, |i| sphere(&c, &r, i)),
+        Shape::Plane(_) => every(&r, t, |i| plane(&c, &r, i)),
+        Shape::Cube(_) => every(&r, t, |i| cube(&c, &r, i)),
         _ => return false,
     }
     true
+}
+
+/// [`intersect`] of the rays `ids` only (those that cross a leaf few rays cross): `t[i]`
+/// is written for `i` in `ids`, the rest left alone. The same arithmetic, so the same
+/// distances; what it saves over [`Shape::intersect`] ray by ray is the dispatch and the
+/// call for each ray.
+pub fn intersect_listed(shape: &Shape, to_object: &Mat4, rays: &RayArrays, ids: &[u32], t: &mut [f32]) -> bool {
+    let c = columns(to_object);
+    match shape {
+        Shape::Sphere(_) => listed(ids, t, |i| sphere(&c, rays, i)),
+        Shape::Plane(_) => listed(ids, t, |i| plane(&c, rays, i)),
+        Shape::Cube(_) => listed(ids, t, |i| cube(&c, rays, i)),
+        _ => return false,
+    }
+    true
+}
+
+/// `t[i] = hit(i)` for every active ray, infinity for the others: one branch-free loop
+/// over all of them, which runs in vector lanes.
+#[inline(always)]
+fn every(r: &RayArrays, t: &mut [f32], hit: impl Fn(usize) -> f32) {
+    for (i, t) in t.iter_mut().enumerate() {
+        let h = hit(i);
+        *t = if r.active[i] { h } else { f32::INFINITY };
+    }
+}
+
+/// `t[i] = hit(i)` for `i` in `ids`.
+#[inline(always)]
+fn listed(ids: &[u32], t: &mut [f32], hit: impl Fn(usize) -> f32) {
+    for &i in ids {
+        let i = i as usize;
+        t[i] = hit(i);
+    }
 }
 
 impl<'a> RayArrays<'a> {
@@ -85,75 +121,71 @@ fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// [`Sphere::intersect`](super::sphere::Sphere::intersect) lane by lane.
-fn sphere(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
-    let c = columns(m);
-    let r = rays.cut(t.len());
-    for (i, t) in t.iter_mut().enumerate() {
-        let (o, d) = r.to_object(&c, i);
-        let a = dot(d, d);
-        let b = -dot(o, d) / a;
-        let perp = [o[0] + d[0] * b, o[1] + d[1] * b, o[2] + d[2] * b];
-        let disc = 1.0 - dot(perp, perp);
-        let h = (disc / a).sqrt();
-        let (t0, t1) = (b - h, b + h);
-        let root = if t0 > 0.0 && t0 < r.t_max[i] {
-            t0
-        } else if t1 > 0.0 && t1 < r.t_max[i] {
-            t1
-        } else {
-            f32::INFINITY
-        };
-        *t = if r.active[i] && disc >= 0.0 {
-            root
-        } else {
-            f32::INFINITY
-        };
+/// [`Sphere::intersect`](super::sphere::Sphere::intersect) of ray `i`, world-to-object
+/// columns `c` (infinity for no hit).
+#[inline(always)]
+fn sphere(c: &[[f32; 3]; 4], r: &RayArrays, i: usize) -> f32 {
+    let (o, d) = r.to_object(c, i);
+    let a = dot(d, d);
+    let b = -dot(o, d) / a;
+    let perp = [o[0] + d[0] * b, o[1] + d[1] * b, o[2] + d[2] * b];
+    let disc = 1.0 - dot(perp, perp);
+    let h = (disc / a).sqrt();
+    let (t0, t1) = (b - h, b + h);
+    let root = if t0 > 0.0 && t0 < r.t_max[i] {
+        t0
+    } else if t1 > 0.0 && t1 < r.t_max[i] {
+        t1
+    } else {
+        f32::INFINITY
+    };
+    if disc >= 0.0 {
+        root
+    } else {
+        f32::INFINITY
     }
 }
 
-/// [`Plane::intersect`](super::plane::Plane::intersect) lane by lane.
-fn plane(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
-    let c = columns(m);
-    let r = rays.cut(t.len());
-    for (i, t) in t.iter_mut().enumerate() {
-        let (o, d) = r.to_object(&c, i);
-        let s = -o[2] / d[2];
-        let (px, py) = (o[0] + d[0] * s, o[1] + d[1] * s);
-        let inside = s > 0.0 && s < r.t_max[i] && px.abs() <= 1.0 && py.abs() <= 1.0;
-        *t = if r.active[i] && inside { s } else { f32::INFINITY };
+/// [`Plane::intersect`](super::plane::Plane::intersect) of ray `i`.
+#[inline(always)]
+fn plane(c: &[[f32; 3]; 4], r: &RayArrays, i: usize) -> f32 {
+    let (o, d) = r.to_object(c, i);
+    let s = -o[2] / d[2];
+    let (px, py) = (o[0] + d[0] * s, o[1] + d[1] * s);
+    let inside = s > 0.0 && s < r.t_max[i] && px.abs() <= 1.0 && py.abs() <= 1.0;
+    if inside {
+        s
+    } else {
+        f32::INFINITY
     }
 }
 
-/// [`Cube::intersect`](super::cube::Cube::intersect) lane by lane (glam's `min`, `max`
-/// and `*_element` are these comparisons).
-fn cube(m: &Mat4, rays: &RayArrays, t: &mut [f32]) {
-    let c = columns(m);
-    let r = rays.cut(t.len());
+/// [`Cube::intersect`](super::cube::Cube::intersect) of ray `i` (glam's `min`, `max` and
+/// `*_element` are these comparisons).
+#[inline(always)]
+fn cube(c: &[[f32; 3]; 4], r: &RayArrays, i: usize) -> f32 {
     let min = |a: f32, b: f32| if a < b { a } else { b };
     let max = |a: f32, b: f32| if a > b { a } else { b };
-    for (i, t) in t.iter_mut().enumerate() {
-        let (o, d) = r.to_object(&c, i);
-        let slab = |k: usize| {
-            let inv = 1.0 / d[k];
-            let (t0, t1) = ((-1.0 - o[k]) * inv, (1.0 - o[k]) * inv);
-            (min(t0, t1), max(t0, t1))
-        };
-        let ((n0, f0), (n1, f1), (n2, f2)) = (slab(0), slab(1), slab(2));
-        let near = max(n0, max(n1, n2));
-        let far = min(f0, min(f1, f2));
-        let root = if near > 0.0 && near < r.t_max[i] {
-            near
-        } else if far > 0.0 && far < r.t_max[i] {
-            far
-        } else {
-            f32::INFINITY
-        };
-        *t = if r.active[i] && near <= far {
-            root
-        } else {
-            f32::INFINITY
-        };
+    let (o, d) = r.to_object(c, i);
+    let slab = |k: usize| {
+        let inv = 1.0 / d[k];
+        let (t0, t1) = ((-1.0 - o[k]) * inv, (1.0 - o[k]) * inv);
+        (min(t0, t1), max(t0, t1))
+    };
+    let ((n0, f0), (n1, f1), (n2, f2)) = (slab(0), slab(1), slab(2));
+    let near = max(n0, max(n1, n2));
+    let far = min(f0, min(f1, f2));
+    let root = if near > 0.0 && near < r.t_max[i] {
+        near
+    } else if far > 0.0 && far < r.t_max[i] {
+        far
+    } else {
+        f32::INFINITY
+    };
+    if near <= far {
+        root
+    } else {
+        f32::INFINITY
     }
 }
 
@@ -271,6 +303,25 @@ mod tests {
                 let one = if active[i] { object.intersect(r, r.t_max) } else { None };
                 assert_eq!(t[i].to_bits(), one.unwrap_or(f32::INFINITY).to_bits(), "{k} ray {i}");
                 hits += one.is_some() as u32;
+            }
+            // The listed form writes the listed rays alone, with the same bits.
+            let ids: Vec<u32> = (0..rays.len() as u32).filter(|i| i % 5 != 1).collect();
+            let mut listed = vec![-1.0; rays.len()];
+            let all = vec![true; rays.len()];
+            let arrays = split.arrays(&all);
+            assert!(intersect_listed(
+                &object.shape,
+                &object.transform.to_object,
+                &arrays,
+                &ids,
+                &mut listed
+            ));
+            for (i, r) in rays.iter().enumerate() {
+                let want = match i % 5 {
+                    1 => -1.0,
+                    _ => object.intersect(r, r.t_max).unwrap_or(f32::INFINITY),
+                };
+                assert_eq!(listed[i].to_bits(), want.to_bits(), "{k} listed ray {i}");
             }
         }
         assert!(hits > 1000, "{hits}");
