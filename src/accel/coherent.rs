@@ -472,7 +472,7 @@ impl Bvh {
                 continue;
             }
             // A many-ray test costs every ray of the set; when few cross the leaf (small
-            // triangles of a dense mesh), testing those one by one is cheaper.
+            // triangles of a dense mesh), testing only those is cheaper.
             let dense = crossing * SPARSE_FRACTION >= n as u64;
             let mut listed = None;
             for prim in leaf_range(leaf.child) {
@@ -487,36 +487,35 @@ impl Bvh {
                         t_max[i] = if hit { found(t) } else { t_max[i] };
                         best[i] = if hit { prim } else { best[i] };
                     }
-                } else if let Some(ids) = {
-                    let listed = *listed.get_or_insert_with(|| lanes.list_crossing());
-                    let ids = &lanes.crossing[..listed];
-                    tests.listed(prim, &lanes.arrays(), ids, &mut t[..n]).then_some(ids)
-                } {
-                    // A ray already stopped (any-hit) has `t_max` −∞ and keeps it.
-                    let (t_max, best) = (&mut lanes.t_max[..n], &mut lanes.best[..n]);
-                    for &i in ids {
-                        let i = i as usize;
-                        let hit = t[i] < t_max[i];
-                        t_max[i] = if hit { found(t[i]) } else { t_max[i] };
-                        best[i] = if hit { prim } else { best[i] };
-                    }
                 } else {
-                    let listed = *listed.get_or_insert_with(|| lanes.list_crossing());
-                    for k in 0..listed {
-                        let i = lanes.crossing[k] as usize;
-                        // A ray stopped by an earlier primitive of this leaf is done.
-                        if ANY && lanes.best[i] != NO_HIT {
-                            continue;
+                    let count = *listed.get_or_insert_with(|| lanes.list_crossing());
+                    let ids = &lanes.crossing[..count];
+                    if tests.listed(prim, &lanes.arrays(), ids, &mut t[..n]) {
+                        // A ray already stopped (any-hit) has `t_max` −∞ and keeps it.
+                        let (t_max, best) = (&mut lanes.t_max[..n], &mut lanes.best[..n]);
+                        for &i in ids {
+                            let i = i as usize;
+                            let hit = t[i] < t_max[i];
+                            t_max[i] = if hit { found(t[i]) } else { t_max[i] };
+                            best[i] = if hit { prim } else { best[i] };
                         }
-                        let t_max = lanes.t_max[i];
-                        let hit = if ANY {
-                            tests.any(id(i), prim, t_max).then_some(0.0)
-                        } else {
-                            tests.one(id(i), prim, t_max)
-                        };
-                        if let Some(t) = hit {
-                            lanes.t_max[i] = found(t);
-                            lanes.best[i] = prim;
+                    } else {
+                        for &i in ids {
+                            let i = i as usize;
+                            // A ray stopped by an earlier primitive of this leaf is done.
+                            if ANY && lanes.best[i] != NO_HIT {
+                                continue;
+                            }
+                            let t_max = lanes.t_max[i];
+                            let hit = if ANY {
+                                tests.any(id(i), prim, t_max).then_some(0.0)
+                            } else {
+                                tests.one(id(i), prim, t_max)
+                            };
+                            if let Some(t) = hit {
+                                lanes.t_max[i] = found(t);
+                                lanes.best[i] = prim;
+                            }
                         }
                     }
                 }
