@@ -433,8 +433,19 @@ impl Emitter {
                 intensity,
                 spot: None,
             } => {
+                // `point_importance` of each lane without its branches (an early return
+                // and `clamp`'s assertion kept the loop scalar): the same operations in
+                // the same order, so the same bits.
+                let lum = intensity.element_sum() / 3.0;
                 for i in 0..L {
-                    r[i] = point_importance(position, intensity, None, at(p, i), Some(at(n, i)));
+                    let v = [0, 1, 2].map(|k| position[k] - p[k][i]);
+                    let d2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+                    let d = d2.sqrt();
+                    let cos = n[0][i] * v[0] + n[1][i] * v[1] + n[2][i] * v[2];
+                    let cos = if cos < 0.0 { 0.0 } else { cos };
+                    let cos_d = if cos > d { d } else { cos };
+                    let w = lum * 1.0 * cos_d / (d2 * d);
+                    r[i] = if d2 <= 0.0 { 0.0 } else { w };
                 }
             }
             _ => {

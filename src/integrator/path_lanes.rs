@@ -240,7 +240,7 @@ impl Group {
     /// pick by power), the pick, then each lane's sample of its light. `weights` is room
     /// for one row of lanes per emitter.
     fn choose_lights(&self, len: usize, lights: &impl LightChoice, weights: &mut Vec<Lanes>) -> Chosen {
-        let (mut index, mut select, mut some) = ([0usize; LANES], [0.0f32; LANES], [false; LANES]);
+        let (mut index, mut select, mut some) = ([0u32; LANES], [0.0f32; LANES], [false; LANES]);
         match lights.weighed() {
             Some(count) => {
                 weights.resize(count, [0.0; LANES]);
@@ -254,18 +254,18 @@ impl Group {
                     }
                 }
                 // `PathTracer::pick_local_among`, lane by lane: the last positive weight
-                // up to the one whose running sum passes `u × total`.
+                // up to the one whose running sum passes `u × total`. Selects, not
+                // branches, so that the lanes run together.
                 let (mut acc, mut done) = ([0.0f32; LANES], [false; LANES]);
                 for (k, w) in weights.iter().enumerate() {
                     for i in 0..LANES {
-                        let skip = w[i] <= 0.0;
-                        if !done[i] && !skip {
-                            acc[i] += w[i];
-                            index[i] = k;
-                            select[i] = w[i] / total[i];
-                            some[i] = true;
-                            done[i] = self.u_pick[i] * total[i] < acc[i];
-                        }
+                        let take = !done[i] && !(w[i] <= 0.0);
+                        let sum = acc[i] + w[i];
+                        acc[i] = if take { sum } else { acc[i] };
+                        index[i] = if take { k as u32 } else { index[i] };
+                        select[i] = if take { w[i] / total[i] } else { select[i] };
+                        some[i] |= take;
+                        done[i] = if take { self.u_pick[i] * total[i] < sum } else { done[i] };
                     }
                 }
                 for i in 0..LANES {
@@ -276,7 +276,7 @@ impl Group {
             None => {
                 for i in 0..len {
                     if let Some((k, p)) = lights.pick(self.u_pick[i]) {
-                        (index[i], select[i], some[i]) = (k, p, true);
+                        (index[i], select[i], some[i]) = (k as u32, p, true);
                     }
                 }
             }
@@ -285,19 +285,20 @@ impl Group {
         match lights.points() {
             Some(points) => {
                 // Spotless point lights: each one's sample for every lane, kept where the
-                // lane picked it. `Emitter::sample`'s arithmetic, vectorised.
+                // lane picked it. `Emitter::sample`'s arithmetic (glam's, component by
+                // component), vectorised.
                 let c = &mut chosen;
                 (c.pdf, c.delta) = ([1.0; LANES], [true; LANES]);
                 for (k, &(position, intensity, casts)) in points.iter().enumerate() {
                     for i in 0..LANES {
-                        let v = position - get(&self.p, i);
-                        let d = v.length();
-                        let (wi, radiance) = (v / d, intensity * (1.0 / (d * d)));
-                        let picked = some[i] && index[i] == k && d > 0.0;
+                        let v = [0, 1, 2].map(|a| position[a] - self.p[a][i]);
+                        let d = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                        let falloff = 1.0 / (d * d);
+                        let picked = some[i] && index[i] == k as u32 && d > 0.0;
                         let keep = |new: f32, old: f32| if picked { new } else { old };
                         for a in 0..3 {
-                            c.wi[a][i] = keep(wi[a], c.wi[a][i]);
-                            c.radiance[a][i] = keep(radiance[a], c.radiance[a][i]);
+                            c.wi[a][i] = keep(v[a] / d, c.wi[a][i]);
+                            c.radiance[a][i] = keep(intensity[a] * falloff, c.radiance[a][i]);
                         }
                         c.distance[i] = keep(d, c.distance[i]);
                         // `select × ls.pdf`, whose pdf is 1, as `Chosen::put` writes it.
@@ -311,7 +312,7 @@ impl Group {
                 for i in 0..len {
                     let u = Vec2::new(self.u_light[0][i], self.u_light[1][i]);
                     if some[i] {
-                        if let Some((ls, casts)) = lights.sample(index[i], get(&self.p, i), u) {
+                        if let Some((ls, casts)) = lights.sample(index[i] as usize, get(&self.p, i), u) {
                             chosen.put(i, &ls, select[i], casts);
                         }
                     }
