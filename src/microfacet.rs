@@ -4,7 +4,7 @@
 //! Directions are local (z = normal).
 
 use crate::bsdf::fresnel_dielectric;
-use crate::math::{Vec2, Vec3};
+use crate::math::{fast, Vec2, Vec3};
 use std::f32::consts::PI;
 use std::sync::OnceLock;
 
@@ -211,9 +211,7 @@ fn dielectric_table() -> &'static [f32] {
 /// Position of `x ∈ [0,1]` on an `n`-point grid: lower index and weight of the upper one.
 #[inline]
 fn cell(x: f32, n: usize) -> (usize, f32) {
-    let t = x.clamp(0.0, 1.0) * (n - 1) as f32;
-    let i = (t as usize).min(n - 2);
-    (i, t - i as f32)
+    fast::table_cell(x.clamp(0.0, 1.0) * (n - 1) as f32, n as u32 - 2)
 }
 
 #[inline]

@@ -150,17 +150,7 @@ impl BlackmanHarrisWarp {
     pub fn sample(self, u: f32) -> f32 {
         let t = self.0;
         let x = u.clamp(0.0, 1.0) * BH_TABLE as f32;
-        // `floor(x)` as `x − ½` rounded to an integer in the low mantissa bits of a sum
-        // with 1.5·2^23 (`fast::exp2`'s trick): `x as usize` saturates, and its checks
-        // were a third of this function. At an integer `x` the tie may round down, which
-        // gives `f = 1` and the same value.
-        const ROUNDER: f32 = 12_582_912.0;
-        let i = ((x - 0.5) + ROUNDER)
-            .to_bits()
-            .wrapping_sub(ROUNDER.to_bits())
-            .min(BH_TABLE as u32 - 1);
-        let f = x - i as f32;
-        let i = i as usize;
+        let (i, f) = fast::table_cell(x, BH_TABLE as u32 - 1);
         t[i] * (1.0 - f) + t[i + 1] * f
     }
 }

@@ -62,6 +62,21 @@ pub fn exp2(x: f32) -> f32 {
     horner(x - i, &C) * f32::from_bits(((exponent + 127) as u32) << 23)
 }
 
+/// `(i, f)` with `i = min(floor x, last)` and `f = x − i`, for `x ∈ [0, last + 1]`: the
+/// cell of a table lookup at `x` and the weight of its upper entry. `floor x` is `x − ½`
+/// rounded to an integer in the low mantissa bits of a sum with 1.5·2^23 (the trick of
+/// [`exp2`]): `x as usize` saturates, and its checks were a third of a lookup. At an
+/// integer `x` the tie may round down, which gives `f = 1`, the same interpolated value.
+#[inline(always)]
+pub fn table_cell(x: f32, last: u32) -> (usize, f32) {
+    const ROUNDER: f32 = 12_582_912.0;
+    let i = ((x - 0.5) + ROUNDER)
+        .to_bits()
+        .wrapping_sub(ROUNDER.to_bits())
+        .min(last);
+    (i as usize, x - i as f32)
+}
+
 /// `(sin x, cos x)` for `|x| ≤ 1e5`, within 2e-7 of the exact values: branch-free, so
 /// that a loop over many sample angles vectorises (libm's `sinf`/`cosf` are calls, one
 /// lane at a time, 3% of a path-traced render). `x` is reduced to `r ∈ [-π/4, π/4]` about
@@ -135,6 +150,38 @@ mod tests {
             let x = k as f32 * 1e-3;
             let (ours, std) = (exp2(x), x.exp2());
             assert!((ours / std - 1.0).abs() < 1e-6, "exp2 {x}: {ours} vs {std}");
+        }
+    }
+
+    /// A lookup through `table_cell` interpolates to the bits of one through `floor`, at
+    /// every integer (where the tie may round down), next to them, and in between.
+    #[test]
+    fn table_cell_interpolates_as_the_floor_does() {
+        let last = 63u32;
+        let table: Vec<f32> = (0..=last + 1).map(|k| ((k * 7919) % 101) as f32 / 37.0).collect();
+        let lerp = |(i, f): (usize, f32)| table[i] * (1.0 - f) + table[i + 1] * f;
+        let by_floor = |x: f32| {
+            let i = (x.floor() as u32).min(last);
+            (i as usize, x - i as f32)
+        };
+        let mut xs: Vec<f32> = (0..=200_000)
+            .map(|k| k as f32 * (last + 1) as f32 / 200_000.0)
+            .collect();
+        for k in 0..=last + 1 {
+            let x = k as f32;
+            xs.extend([
+                x,
+                f32::from_bits(x.to_bits().saturating_sub(1)),
+                f32::from_bits(x.to_bits() + 1),
+            ]);
+        }
+        for x in xs.into_iter().filter(|&x| (0.0..=(last + 1) as f32).contains(&x)) {
+            let (i, f) = table_cell(x, last);
+            assert!(
+                i as u32 <= last && (0.0..=1.0).contains(&f),
+                "{x}: cell {i}, weight {f}"
+            );
+            assert_eq!(lerp((i, f)).to_bits(), lerp(by_floor(x)).to_bits(), "{x}");
         }
     }
 
