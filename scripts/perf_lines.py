@@ -49,8 +49,14 @@ def leaf_addresses(data, binary, starts):
     return counts, total
 
 
-def innermost_frames(binary, addresses):
-    """The innermost inlined (function, file:line) of each address."""
+def foreign(location):
+    """Whether a source location is the standard library's or a dependency's."""
+    return "/rustc/" in location or "/.cargo/registry/" in location
+
+
+def innermost_frames(binary, addresses, own):
+    """The innermost inlined (function, file:line) of each address; with `own`, the innermost
+    one in this project's sources (so `f32::mul` counts for the function that multiplies)."""
     out = subprocess.run(["addr2line", "-a", "-i", "-f", "-C", "-e", binary, *map(hex, addresses)],
                          capture_output=True, text=True, check=True).stdout.splitlines()
     frames, current, i = {}, None, 0
@@ -59,7 +65,9 @@ def innermost_frames(binary, addresses):
             current = int(out[i], 16)
             i += 1
             continue
-        frames.setdefault(current, (out[i], out[i + 1].split(" ")[0]))
+        location = out[i + 1].split(" ")[0]
+        if not (own and foreign(location)):
+            frames.setdefault(current, (out[i], location))
         i += 2
     return frames
 
@@ -70,9 +78,11 @@ def main():
     ap.add_argument("binary")
     ap.add_argument("--by", choices=["line", "func", "file"], default="line")
     ap.add_argument("--top", type=int, default=40)
+    ap.add_argument("--own", action="store_true",
+                    help="attribute inlined std and dependency code to the project frame that called it")
     args = ap.parse_args()
     counts, total = leaf_addresses(args.data, args.binary, symbol_addresses(args.binary))
-    frames = innermost_frames(args.binary, list(counts))
+    frames = innermost_frames(args.binary, list(counts), args.own)
     shares = collections.Counter()
     for address, n in counts.items():
         function, location = frames.get(address, ("?", "?:?"))
