@@ -626,6 +626,7 @@ impl PathTracer {
             p: si.p,
             u_pick: u.pick_lobe.x,
             u_light: u.light,
+            front_face: si.front_face,
         });
         Pending {
             path: path as u32,
@@ -654,7 +655,7 @@ impl PathTracer {
                 self.add(st, fc * ls.radiance * scale, arrival);
             } else {
                 stats.rays += 1;
-                let ray = self.shadow_ray(si, ls.wi, ls.distance);
+                let ray = r.shadow.at_time(si.time);
                 if !self.any_transparent {
                     let term = self.clamped(st, fc * ls.radiance * scale, arrival);
                     shadows.push(ray, st.pixel, term);
@@ -677,7 +678,7 @@ impl PathTracer {
         if !self.bounce(st, rng, p.here, weight, pdf, false, kind) {
             return false;
         }
-        *ray = si.spawn_ray(wi);
+        *ray = Ray::new(r.origin, wi).at_time(si.time);
         true
     }
 

@@ -13,7 +13,7 @@
 use crate::bsdf::{reflect, Standard};
 use crate::light::LightSample;
 use crate::lobe::{Recipe, RecipeInputs};
-use crate::math::{fast, Frame, Vec2, Vec3};
+use crate::math::{fast, offset_ray_origin, Frame, Ray, Vec2, Vec3};
 use crate::microfacet as mf;
 use crate::sampling::{concentric_polar, lift_to_hemisphere, power_heuristic};
 
@@ -41,6 +41,9 @@ pub struct LaneVertex {
     pub p: Vec3,
     pub u_pick: f32,
     pub u_light: Vec2,
+    /// Whether `ng` is the surface's own normal rather than its negation (the record's
+    /// `front_face`): rays leave the surface by the record's normal.
+    pub front_face: bool,
 }
 
 /// Next-event estimation's choice of a light, as the lanes ask for it.
@@ -67,9 +70,13 @@ pub struct LaneResult {
     /// factor `w_MIS / pdf` that, with the light's radiance (and a transmittance), make
     /// its term; `None` when it adds nothing.
     pub light: Option<(LightSample, bool, Vec3, f32)>,
+    /// The shadow ray towards the light sample (`PathTracer::shadow_ray`, at time 0).
+    pub shadow: Ray,
     /// BSDF sample: the world direction, `f·|cos θ|/pdf`, the pdf and whether it is the
     /// Glossy lobe; `None` when the path ends here.
     pub sample: Option<(Vec3, Vec3, f32, bool)>,
+    /// Where the BSDF sample's ray starts (`SurfaceInteraction::spawn_ray`'s origin).
+    pub origin: Vec3,
 }
 
 /// [`LANES`] vertices as component arrays. Lanes past the queue's length hold older
@@ -92,6 +99,7 @@ struct Group {
     p: Lanes3,
     u_pick: Lanes,
     u_light: [Lanes; 2],
+    front_face: [bool; LANES],
     out: Out,
 }
 
@@ -146,6 +154,10 @@ struct Out {
     weight: Lanes3,
     pdf: Lanes,
     sample_ok: [bool; LANES],
+    shadow_origin: Lanes3,
+    shadow_dir: Lanes3,
+    shadow_t_max: Lanes,
+    origin: Lanes3,
 }
 
 /// The shading frames of a group's lanes (their `z` is the group's `n`) and `wo` in them
@@ -237,6 +249,7 @@ impl Group {
         self.u_pick[i] = v.u_pick;
         self.u_light[0][i] = v.u_light.x;
         self.u_light[1][i] = v.u_light.y;
+        self.front_face[i] = v.front_face;
     }
 
     /// `PathTracer::choose_light` for the first `len` lanes: weights by importance (or a
@@ -423,7 +436,31 @@ impl Group {
             self.light_lanes::<false>(&bsdfs, &frames, &mut out);
             self.sample_lanes::<false>(&bsdfs, &frames, &radius, &cos, &sin, &mut out);
         }
+        self.ray_lanes(&mut out);
         self.out = out;
+    }
+
+    /// The rays that leave each lane's point: `PathTracer::shadow_ray` towards its light
+    /// sample and the origin `SurfaceInteraction::spawn_ray` gives its BSDF sample, with
+    /// the record's own normal. A square root and three divisions a vertex, taken one
+    /// vertex at a time after the lanes, were 4% of a render.
+    fn ray_lanes(&self, out: &mut Out) {
+        let (mut origin, mut dir, mut t_max, mut next) =
+            ([[0.0; LANES]; 3], [[0.0; LANES]; 3], [0.0; LANES], [[0.0; LANES]; 3]);
+        for i in 0..LANES {
+            let (p, ng) = (get(&self.p, i), get(&self.ng, i));
+            let ng = if self.front_face[i] { ng } else { -ng };
+            let (wi, dist) = (get(&out.lights.wi, i), out.lights.distance[i]);
+            let o = offset_ray_origin(p, ng, wi);
+            let v = p + wi * dist - o;
+            let len = v.length();
+            let finite = dist.is_finite();
+            set(&mut origin, i, o);
+            set(&mut dir, i, if finite { v / len } else { wi });
+            t_max[i] = if finite { len * (1.0 - 1e-4) } else { f32::INFINITY };
+            set(&mut next, i, offset_ray_origin(p, ng, get(&out.wi, i)));
+        }
+        (out.shadow_origin, out.shadow_dir, out.shadow_t_max, out.origin) = (origin, dir, t_max, next);
     }
 
     /// `PathTracer::unoccluded` and `light_sample` up to the shadow test.
@@ -494,6 +531,8 @@ impl Group {
         LaneResult {
             light: o.light_ok[i].then(|| (o.lights.get(i), o.lights.casts[i], get(&o.fc, i), o.scale[i])),
             sample: o.sample_ok[i].then(|| (get(&o.wi, i), get(&o.weight, i), o.pdf[i], o.glossy[i])),
+            shadow: Ray::segment(get(&o.shadow_origin, i), get(&o.shadow_dir, i), o.shadow_t_max[i]),
+            origin: get(&o.origin, i),
         }
     }
 }
