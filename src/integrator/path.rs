@@ -146,6 +146,8 @@ enum Begun {
 struct Pending {
     path: u32,
     here: Shaded,
+    /// The shutter time of the vertex's record, which its rays inherit.
+    time: f32,
 }
 
 /// The path tracer's light selection, for the lanes.
@@ -240,10 +242,11 @@ pub struct PathBatch {
     pixels: Vec<u32>,
     randoms: Vec<VertexRandom>,
     scratch: CoherentScratch,
-    /// This round's vertices with a [`Recipe`], their surface records (in the
-    /// same order) and what their second part needs.
+    /// The surface record of the vertex being shaded.
+    surface: SurfaceInteraction,
+    /// This round's vertices with a [`Recipe`], and what their second part needs (in the
+    /// same order).
     lanes: LaneQueue,
-    surfaces: Vec<SurfaceInteraction>,
     pending: Vec<Pending>,
 }
 
@@ -397,11 +400,10 @@ impl PathTracer {
             // Each path advances in place: a vertex whose material has a recipe up to its
             // BSDF, to be finished from the lanes' results, any other to the end.
             for (k, (st, ray)) in work.paths.iter_mut().zip(&mut work.rays).enumerate() {
-                let slot = work.pending.len();
-                if slot == work.surfaces.len() {
-                    work.surfaces.push(SurfaceInteraction::EMPTY);
-                }
-                let si = &mut work.surfaces[slot];
+                // One record, rewritten for every vertex: what the lanes need of it goes
+                // with them, and a buffer of records, one per pending vertex, was stored
+                // to and read back from beyond the L1 cache.
+                let si = &mut work.surface;
                 // A path that met nothing drew nothing, and ends without reading `u`.
                 let u = match work.hits[k] {
                     Some(_) => {
@@ -434,9 +436,9 @@ impl PathTracer {
                 let k = p.path as usize;
                 let st = &mut work.paths[k];
                 let rng = &mut rngs[st.pixel as usize];
-                let (si, r) = (&work.surfaces[slot], work.lanes.result(slot));
+                let r = work.lanes.result(slot);
                 let ray = &mut work.rays[k];
-                let goes_on = self.finish_lanes(scene, st, ray, si, p, r, rng, &mut work.shadows, stats);
+                let goes_on = self.finish_lanes(scene, st, ray, p, r, rng, &mut work.shadows, stats);
                 if !goes_on {
                     out[st.pixel as usize] += st.l;
                 }
@@ -631,6 +633,7 @@ impl PathTracer {
         Pending {
             path: path as u32,
             here: Shaded { p: si.p, n: Some(at.n) },
+            time: si.time,
         }
     }
 
@@ -642,7 +645,6 @@ impl PathTracer {
         scene: &Scene,
         st: &mut PathState,
         ray: &mut Ray,
-        si: &SurfaceInteraction,
         p: &Pending,
         r: LaneResult,
         rng: &mut R,
@@ -655,7 +657,7 @@ impl PathTracer {
                 self.add(st, fc * ls.radiance * scale, arrival);
             } else {
                 stats.rays += 1;
-                let ray = r.shadow.at_time(si.time);
+                let ray = r.shadow.at_time(p.time);
                 if !self.any_transparent {
                     let term = self.clamped(st, fc * ls.radiance * scale, arrival);
                     shadows.push(ray, st.pixel, term);
@@ -678,7 +680,7 @@ impl PathTracer {
         if !self.bounce(st, rng, p.here, weight, pdf, false, kind) {
             return false;
         }
-        *ray = Ray::new(r.origin, wi).at_time(si.time);
+        *ray = Ray::new(r.origin, wi).at_time(p.time);
         true
     }
 

@@ -41,6 +41,12 @@ pub struct SurfaceInteraction {
     pub time: f32,
 }
 
+impl Default for SurfaceInteraction {
+    fn default() -> Self {
+        SurfaceInteraction::EMPTY
+    }
+}
+
 impl SurfaceInteraction {
     /// A record with every field zero, to fill buffers that are then written in place.
     pub const EMPTY: SurfaceInteraction = SurfaceInteraction {
