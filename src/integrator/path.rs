@@ -94,14 +94,25 @@ pub struct PathTracer {
 }
 
 /// Scales `l` so the mean of its channels does not exceed `limit` (0 = off), §10.
+///
+/// The scaling is out of line so that this is a branch, which is rarely taken and so
+/// well predicted: inlined, it became a select that always waited for both divisions
+/// before the light could be added (4% of a path render on the add after them).
 #[inline]
 fn clamp_mean(l: Vec3, limit: f32) -> Vec3 {
-    let mean = l.element_sum() / 3.0;
-    if limit > 0.0 && mean > limit {
-        l * (limit / mean)
-    } else {
-        l
+    if limit > 0.0 {
+        let mean = l.element_sum() / 3.0;
+        if mean > limit {
+            return scale_to_mean(l, limit, mean);
+        }
     }
+    l
+}
+
+#[cold]
+#[inline(never)]
+fn scale_to_mean(l: Vec3, limit: f32, mean: f32) -> Vec3 {
+    l * (limit / mean)
 }
 
 /// A scattering vertex as light selection sees it: its position, and its shading normal
