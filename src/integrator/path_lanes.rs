@@ -275,7 +275,8 @@ impl Group {
                 let (mut acc, mut done) = ([0.0f32; LANES], [false; LANES]);
                 for (k, w) in weights.iter().enumerate() {
                     for i in 0..LANES {
-                        let take = !done[i] && !(w[i] <= 0.0);
+                        let skip = w[i] <= 0.0;
+                        let take = !done[i] && !skip;
                         let sum = acc[i] + w[i];
                         acc[i] = if take { sum } else { acc[i] };
                         index[i] = if take { k as u32 } else { index[i] };
@@ -444,6 +445,7 @@ impl Group {
     /// sample and the origin `SurfaceInteraction::spawn_ray` gives its BSDF sample, with
     /// the record's own normal. A square root and three divisions a vertex, taken one
     /// vertex at a time after the lanes, were 4% of a render.
+    #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
     fn ray_lanes(&self, out: &mut Out) {
         let (mut origin, mut dir, mut t_max, mut next) =
             ([[0.0; LANES]; 3], [[0.0; LANES]; 3], [0.0; LANES], [[0.0; LANES]; 3]);
