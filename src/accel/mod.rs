@@ -418,7 +418,7 @@ impl Accel {
             let o = &objects[i as usize];
             if let (Some(affine), SurfaceNeeds::Plain) = (&self.affine_normals[i as usize], need(needs, o.material)) {
                 let p = ray.at(hit.t);
-                write_plain(out, ray, hit.t, p, affine.at(p).normalize(), (o.material, i));
+                write_plain(out, ray, hit.t, p, affine.unit_at(p), (o.material, i));
                 return;
             }
         }

@@ -36,12 +36,24 @@ fn moving_ray_to_object(m: &Motion, ray: &Ray) -> (Vec3, Vec3) {
 pub struct AffineNormal {
     pub m: Mat3,
     pub c: Vec3,
+    /// The unit normal when it is the same everywhere (`m = 0`, a plane), normalised once
+    /// here rather than at every hit.
+    pub constant: Option<Vec3>,
 }
 
 impl AffineNormal {
     #[inline]
     pub fn at(&self, p: Vec3) -> Vec3 {
         self.m * p + self.c
+    }
+
+    /// The unit normal at `p`.
+    #[inline(always)]
+    pub fn unit_at(&self, p: Vec3) -> Vec3 {
+        match self.constant {
+            Some(n) => n,
+            None => self.at(p).normalize(),
+        }
     }
 }
 
@@ -77,11 +89,19 @@ impl Object {
         let b = self.transform.to_object.w_axis.truncate();
         let at = a.transpose();
         match self.shape {
-            Shape::Sphere(_) => Some(AffineNormal { m: at * a, c: at * b }),
-            Shape::Plane(_) => Some(AffineNormal {
-                m: Mat3::ZERO,
-                c: at * Vec3::Z,
+            Shape::Sphere(_) => Some(AffineNormal {
+                m: at * a,
+                c: at * b,
+                constant: None,
             }),
+            Shape::Plane(_) => {
+                let c = at * Vec3::Z;
+                Some(AffineNormal {
+                    m: Mat3::ZERO,
+                    c,
+                    constant: Some(c.normalize()),
+                })
+            }
             _ => None,
         }
     }
