@@ -313,9 +313,21 @@ fn point_importance(position: Vec3, intensity: Vec3, spot: Option<(Vec3, f32, f3
     };
     let cos_d = match n {
         None => d,
-        Some(n) => n.dot(v).clamp(0.0, d),
+        Some(n) => clamp_to_distance(n.dot(v), d),
     };
     (intensity.element_sum() / 3.0) * f * cos_d / (d2 * d)
+}
+
+/// `x.clamp(0.0, d)` without `clamp`'s assertion, which panics when `d` is NaN (a NaN
+/// hit point) and keeps a loop of lanes from vectorising.
+#[inline(always)]
+fn clamp_to_distance(x: f32, d: f32) -> f32 {
+    let x = if x < 0.0 { 0.0 } else { x };
+    if x > d {
+        d
+    } else {
+        x
+    }
 }
 
 /// What a BSDF ray sees when it reaches a light's surface.
@@ -433,18 +445,16 @@ impl Emitter {
                 intensity,
                 spot: None,
             } => {
-                // `point_importance` of each lane without its branches (an early return
-                // and `clamp`'s assertion kept the loop scalar): the same operations in
-                // the same order, so the same bits.
+                // `point_importance` of each lane without its early return (a branch kept
+                // the loop scalar): the same operations in the same order, so the same
+                // bits (its factor 1 of a spotless light leaves them as they are).
                 let lum = intensity.element_sum() / 3.0;
                 for i in 0..L {
                     let v = [0, 1, 2].map(|k| position[k] - p[k][i]);
                     let d2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
                     let d = d2.sqrt();
-                    let cos = n[0][i] * v[0] + n[1][i] * v[1] + n[2][i] * v[2];
-                    let cos = if cos < 0.0 { 0.0 } else { cos };
-                    let cos_d = if cos > d { d } else { cos };
-                    let w = lum * 1.0 * cos_d / (d2 * d);
+                    let cos_d = clamp_to_distance(n[0][i] * v[0] + n[1][i] * v[1] + n[2][i] * v[2], d);
+                    let w = lum * cos_d / (d2 * d);
                     r[i] = if d2 <= 0.0 { 0.0 } else { w };
                 }
             }
@@ -953,5 +963,29 @@ mod tests {
         assert!((at(1.0) - 100.0 / (4.0 * PI)).abs() < 1e-3, "{}", at(1.0));
         assert!((at(1.0) / at(0.0) - 4.0).abs() < 1e-4);
         assert_eq!(e.importance(Vec3::new(0.0, 0.0, 1.0), Some(-Vec3::Z)), 0.0);
+    }
+
+    /// The lanes weigh a point light as the one-point form does, bit for bit, at the
+    /// light itself too; and a NaN point (a degenerate hit) gives NaN, not a positive
+    /// weight and not a panic, in either form.
+    #[test]
+    fn point_importance_lanes_match_and_survive_nan() {
+        let e = Emitter::from_desc(&desc(LightKind::Point, 100.0));
+        let points = [
+            Vec3::new(0.3, -0.2, 0.5),
+            Vec3::new(0.0, 0.0, 2.0),
+            Vec3::new(-4.0, 7.0, 2.5),
+            Vec3::new(1.0, 1.0, 1.0) * 1e-3,
+            Vec3::splat(f32::NAN),
+        ];
+        let normals = [Vec3::Z, -Vec3::Z, Vec3::new(0.6, 0.0, 0.8), Vec3::X, Vec3::Z];
+        let lanes = |v: &[Vec3]| [0, 1, 2].map(|k| std::array::from_fn::<f32, 5, _>(|i| v[i][k]));
+        let mut out = [0.0; 5];
+        e.importance_lanes(&lanes(&points), &lanes(&normals), &mut out);
+        for i in 0..5 {
+            let one = e.importance(points[i], Some(normals[i]));
+            assert_eq!(out[i].to_bits(), one.to_bits(), "point {i}");
+        }
+        assert!(out[4].is_nan() || out[4] == 0.0, "{}", out[4]);
     }
 }
