@@ -300,12 +300,10 @@ pub struct LightSample {
 fn point_importance(position: Vec3, intensity: Vec3, spot: Option<(Vec3, f32, f32)>, p: Vec3, n: Option<Vec3>) -> f32 {
     // `cos θ / d²` as `(n·v) / d³` of the unnormalised `v`, and the direction only for a
     // spot: each vertex weighs every light, and the normalisation's division was one more
-    // step of the chain it waited on.
+    // step of the chain it waited on. No early return at the light itself, a select at
+    // the end: a branch kept the lanes' loop over this from vectorising.
     let v = position - p;
     let d2 = v.length_squared();
-    if d2 <= 0.0 {
-        return 0.0;
-    }
     let d = d2.sqrt();
     let f = match spot {
         None => 1.0,
@@ -315,7 +313,12 @@ fn point_importance(position: Vec3, intensity: Vec3, spot: Option<(Vec3, f32, f3
         None => d,
         Some(n) => clamp_to_distance(n.dot(v), d),
     };
-    (intensity.element_sum() / 3.0) * f * cos_d / (d2 * d)
+    let w = (intensity.element_sum() / 3.0) * f * cos_d / (d2 * d);
+    if d2 <= 0.0 {
+        0.0
+    } else {
+        w
+    }
 }
 
 /// `x.clamp(0.0, d)` without `clamp`'s assertion, which panics when `d` is NaN (a NaN
@@ -445,17 +448,8 @@ impl Emitter {
                 intensity,
                 spot: None,
             } => {
-                // `point_importance` of each lane without its early return (a branch kept
-                // the loop scalar): the same operations in the same order, so the same
-                // bits (its factor 1 of a spotless light leaves them as they are).
-                let lum = intensity.element_sum() / 3.0;
                 for i in 0..L {
-                    let v = [0, 1, 2].map(|k| position[k] - p[k][i]);
-                    let d2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-                    let d = d2.sqrt();
-                    let cos_d = clamp_to_distance(n[0][i] * v[0] + n[1][i] * v[1] + n[2][i] * v[2], d);
-                    let w = lum * cos_d / (d2 * d);
-                    r[i] = if d2 <= 0.0 { 0.0 } else { w };
+                    r[i] = point_importance(position, intensity, None, at(p, i), Some(at(n, i)));
                 }
             }
             _ => {

@@ -10,7 +10,7 @@ use crate::bsdf::{BounceKind, Bsdf};
 use crate::emissive::EmissiveSurfaces;
 use crate::light::LightSample;
 use crate::lobe::{shade, shade_into, Recipe, RecipeInputs, Shading, ShadingContext};
-use crate::math::{Frame, Ray, Vec2, Vec3};
+use crate::math::{shadow_ray_to, Frame, Ray, Vec2, Vec3};
 use crate::sampler::{PathRandom, VertexRandom};
 use crate::sampling::power_heuristic;
 use crate::scene::Scene;
@@ -960,18 +960,7 @@ impl PathTracer {
 
     /// The shadow ray from `from` towards the light point at distance `dist` along `wi`.
     fn shadow_ray(&self, from: &SurfaceInteraction, wi: Vec3, dist: f32) -> Ray {
-        let mut ray = from.spawn_ray(wi);
-        // Aim at the light's point from the offset origin: along `wi` the segment would end
-        // beside it, inside an emissive surface seen at an angle, which then shadows itself.
-        ray.t_max = if dist.is_finite() {
-            let v = from.p + wi * dist - ray.origin;
-            let len = v.length();
-            ray.dir = v / len;
-            len * (1.0 - 1e-4)
-        } else {
-            f32::INFINITY
-        };
-        ray
+        shadow_ray_to(from.p, from.ng, wi, dist).at_time(from.time)
     }
 
     /// What passes along the shadow ray `ray`: 0 behind an opaque surface, the

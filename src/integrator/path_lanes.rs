@@ -13,7 +13,7 @@
 use crate::bsdf::{reflect, Standard};
 use crate::light::LightSample;
 use crate::lobe::{Recipe, RecipeInputs};
-use crate::math::{fast, offset_ray_origin, Frame, Ray, Vec2, Vec3};
+use crate::math::{fast, offset_ray_origin, shadow_ray_to, Frame, Ray, Vec2, Vec3};
 use crate::microfacet as mf;
 use crate::sampling::{concentric_polar, lift_to_hemisphere, power_heuristic};
 
@@ -70,7 +70,7 @@ pub struct LaneResult {
     /// factor `w_MIS / pdf` that, with the light's radiance (and a transmittance), make
     /// its term; `None` when it adds nothing.
     pub light: Option<(LightSample, bool, Vec3, f32)>,
-    /// The shadow ray towards the light sample (`PathTracer::shadow_ray`, at time 0).
+    /// The shadow ray towards the light sample (`shadow_ray_to`, at time 0).
     pub shadow: Ray,
     /// BSDF sample: the world direction, `f·|cos θ|/pdf`, the pdf and whether it is the
     /// Glossy lobe; `None` when the path ends here.
@@ -441,7 +441,7 @@ impl Group {
         self.out = out;
     }
 
-    /// The rays that leave each lane's point: `PathTracer::shadow_ray` towards its light
+    /// The rays that leave each lane's point: `shadow_ray_to` towards its light
     /// sample and the origin `SurfaceInteraction::spawn_ray` gives its BSDF sample, with
     /// the record's own normal. A square root and three divisions a vertex, taken one
     /// vertex at a time after the lanes, were 4% of a render.
@@ -452,14 +452,10 @@ impl Group {
         for i in 0..LANES {
             let (p, ng) = (get(&self.p, i), get(&self.ng, i));
             let ng = if self.front_face[i] { ng } else { -ng };
-            let (wi, dist) = (get(&out.lights.wi, i), out.lights.distance[i]);
-            let o = offset_ray_origin(p, ng, wi);
-            let v = p + wi * dist - o;
-            let len = v.length();
-            let finite = dist.is_finite();
-            set(&mut origin, i, o);
-            set(&mut dir, i, if finite { v / len } else { wi });
-            t_max[i] = if finite { len * (1.0 - 1e-4) } else { f32::INFINITY };
+            let shadow = shadow_ray_to(p, ng, get(&out.lights.wi, i), out.lights.distance[i]);
+            set(&mut origin, i, shadow.origin);
+            set(&mut dir, i, shadow.dir);
+            t_max[i] = shadow.t_max;
             set(&mut next, i, offset_ray_origin(p, ng, get(&out.wi, i)));
         }
         (out.shadow_origin, out.shadow_dir, out.shadow_t_max, out.origin) = (origin, dir, t_max, next);

@@ -17,6 +17,6 @@ pub use aabb::Aabb;
 pub use frame::Frame;
 pub use glam::{EulerRot as EulerRotation, Mat3, Mat4, Vec2, Vec3, Vec3A};
 pub use motion::Motion;
-pub use ray::{offset_ray_origin, ray_offset, Ray};
+pub use ray::{offset_ray_origin, ray_offset, shadow_ray_to, Ray};
 pub use region::Region;
 pub use transform::Transform;

@@ -66,6 +66,26 @@ pub fn offset_ray_origin(p: Vec3, geometric_normal: Vec3, dir: Vec3) -> Vec3 {
     p + n * scale
 }
 
+/// The shadow ray from surface point `p` (geometric normal `ng`) towards the point at
+/// `dist` along the unit direction `wi`, at time 0: its origin moved off the surface by
+/// [`offset_ray_origin`], then aimed from there at that point and ending just short of it
+/// (along `wi` the segment would end beside it, inside an emissive surface seen at an
+/// angle, which then shadows itself). An infinite `dist` gives the unbounded ray along
+/// `wi`. Written with selects, so that a loop of lanes over it vectorises.
+#[inline(always)]
+pub fn shadow_ray_to(p: Vec3, ng: Vec3, wi: Vec3, dist: f32) -> Ray {
+    let origin = offset_ray_origin(p, ng, wi);
+    let v = p + wi * dist - origin;
+    let len = v.length();
+    let finite = dist.is_finite();
+    Ray {
+        origin,
+        dir: if finite { v / len } else { wi },
+        t_max: if finite { len * (1.0 - 1e-4) } else { f32::INFINITY },
+        time: 0.0,
+    }
+}
+
 /// How far [`offset_ray_origin`] moves a ray leaving `p`.
 #[inline]
 pub fn ray_offset(p: Vec3) -> f32 {
