@@ -23,11 +23,47 @@ pub struct Whitted {
     min_weight: f32,
     background: Vec3,
     /// Light of a uniform world on an unoccluded diffuse surface is `albedo × world`;
-    /// with a black world the file's ambient colours stand in for it.
+    /// with a black world the file's ambient colours stand in for it (in
+    /// [`Coefficients::glow`]).
     world_ambient: Option<Vec3>,
-    ambient_light: Vec3,
     /// Shadow rays can skip the loop through transparent occluders when there are none.
     any_transparent: bool,
+    /// What shading reads of each material, by material index.
+    coefficients: Vec<Coefficients>,
+}
+
+/// The constants of one material's shading, found once per scene rather than at every hit.
+#[derive(Clone, Copy, Debug)]
+struct Coefficients {
+    /// The Lambertian weight (the term is `diffuse_weight · albedo / π`).
+    diffuse_weight: f32,
+    /// The Blinn-Phong factor `specular_weight · specular · (s + 8)/(8π)` of `(n·h)^s`.
+    ks: Vec3,
+    shininess: f32,
+    /// k_r and k_t.
+    reflectivity: f32,
+    transparency: f32,
+    /// Emission, plus the file's ambient term when the world is black (the part of the
+    /// local light that does not depend on the albedo).
+    glow: Vec3,
+    bumped: bool,
+}
+
+impl Coefficients {
+    fn new(m: &Material, world_ambient: Option<Vec3>, ambient_light: Vec3) -> Self {
+        Coefficients {
+            diffuse_weight: m.diffuse_weight,
+            ks: m.specular_weight * m.specular * ((m.shininess + 8.0) / (8.0 * PI)),
+            shininess: m.shininess,
+            reflectivity: m.reflectivity,
+            transparency: m.transparency,
+            glow: match world_ambient {
+                Some(_) => m.emission,
+                None => m.emission + m.ambient * ambient_light,
+            },
+            bumped: m.bump.is_some(),
+        }
+    }
 }
 
 /// A segment of the ray tree: the pixel (index into the batch) it adds to and its weight
@@ -68,6 +104,11 @@ pub struct WhittedBatch {
     surfaces: Vec<SurfaceInteraction>,
     /// The diffuse albedo at each surface record (texture included).
     albedos: Vec<Vec3>,
+    /// The indices of the level's segments that hit something, in order (those of its
+    /// surface records).
+    hit_segments: Vec<u32>,
+    group: LitLanes,
+    shading: ShadeLanes,
     lights: LightQueues,
     scratch: CoherentScratch,
 }
@@ -85,10 +126,10 @@ struct LightQueues {
 /// Points lit per [`LitLanes`].
 const LANES: usize = 8;
 
-/// Up to [`LANES`] points of one level that lights shine on, with what the light loop
-/// needs of each as component arrays, so that loop runs over all of them at once. One group
-/// is refilled without being cleared: lanes past `len` hold old points, which the light loop
-/// computes and ignores.
+/// Up to [`LANES`] hits of one level, with what shading and the light loop need of each
+/// as component arrays, so that those loops run over all of them at once. One group is
+/// refilled without being cleared: lanes past `len` hold old points, which the loops
+/// compute and ignore.
 #[derive(Clone, Copy, Debug, Default)]
 struct LitLanes {
     p: [[f32; LANES]; 3],
@@ -101,8 +142,8 @@ struct LitLanes {
     kd: [[f32; LANES]; 3],
     ks: [[f32; LANES]; 3],
     shininess: [f32; LANES],
-    /// The weight of the point's local light in its pixel, which pixel, and the point's
-    /// surface record (an index into the level's).
+    /// The weight of the point's local light in its pixel (0: no light is computed for
+    /// it), which pixel, and the point's surface record (an index into the level's).
     weight: [f32; LANES],
     pixel: [u32; LANES],
     surface: [u32; LANES],
@@ -112,40 +153,35 @@ struct LitLanes {
     len: usize,
 }
 
-/// One point of [`LitLanes`].
-struct LitPoint {
-    p: Vec3,
-    n: Vec3,
-    ng: Vec3,
-    wo: Vec3,
-    kd: Vec3,
-    ks: Vec3,
-    shininess: f32,
-    weight: f32,
-    pixel: u32,
-    surface: u32,
-    time: f32,
+/// Up to [`LANES`] consecutive hits of a level: their segments' indices, and the index of
+/// the first one's surface record (the others follow it).
+#[derive(Clone, Copy, Debug)]
+struct HitGroup<'a> {
+    segments: &'a [u32],
+    first: usize,
 }
 
-impl LitLanes {
-    fn push(&mut self, q: LitPoint) {
-        let i = self.len;
-        for k in 0..3 {
-            self.p[k][i] = q.p[k];
-            self.n[k][i] = q.n[k];
-            self.ng[k][i] = q.ng[k];
-            self.wo[k][i] = q.wo[k];
-            self.kd[k][i] = q.kd[k];
-            self.ks[k][i] = q.ks[k];
-        }
-        self.shininess[i] = q.shininess;
-        self.weight[i] = q.weight;
-        self.pixel[i] = q.pixel;
-        self.surface[i] = q.surface;
-        self.offset[i] = ray_offset(q.p);
-        self.time[i] = q.time;
-        self.len += 1;
-    }
+/// What [`Whitted::shade`] works with besides its [`LitLanes`]: each hit's material
+/// weights and local light, and its mirror ray (origin, direction, the weight it is traced
+/// with and whether it is traced at all, see [`Whitted::roulette`]). Kept from group to
+/// group and overwritten, like the group.
+#[derive(Clone, Copy, Debug, Default)]
+struct ShadeLanes {
+    /// +1 where the ray arrived on the outward side, −1 elsewhere.
+    sign: [f32; LANES],
+    /// The segment's weight in its pixel, k_r, k_t and the Lambertian weight.
+    weight: [f32; LANES],
+    kr: [f32; LANES],
+    kt: [f32; LANES],
+    diffuse_weight: [f32; LANES],
+    albedo: [[f32; LANES]; 3],
+    /// [`Coefficients::glow`], then the local light the hit adds to its pixel.
+    glow: [[f32; LANES]; 3],
+    local: [[f32; LANES]; 3],
+    origin: [[f32; LANES]; 3],
+    dir: [[f32; LANES]; 3],
+    mirror_weight: [f32; LANES],
+    mirror_kept: [bool; LANES],
 }
 
 /// Lights whose terms on a [`LitLanes`] group are computed together.
@@ -187,7 +223,7 @@ fn light_terms(light: &SceneLight, lanes: &LitLanes, r: &mut LightTerms) {
     for i in 0..LANES {
         let cos = dot(&lanes.n, &inc.wi, i);
         // Light from below the geometric surface cannot arrive, whatever the bump says.
-        lit[i] = inc.lit[i] && cos > 0.0 && dot(&lanes.ng, &inc.wi, i) > 0.0;
+        lit[i] = inc.lit[i] && cos > 0.0 && dot(&lanes.ng, &inc.wi, i) > 0.0 && lanes.weight[i] > 0.0;
         // `(n·h)^s` with `h` the unit half vector, as `((n·h')² / |h'|²)^(s/2)` of the
         // unnormalised one: no square root in the chain.
         let half = [0, 1, 2].map(|k| inc.wi[k][i] + lanes.wo[k][i]);
@@ -228,13 +264,17 @@ pub const DEFAULT_MIN_WEIGHT: f32 = 1.0 / 255.0;
 impl Whitted {
     pub fn new(scene: &Scene, max_depth: u32) -> Self {
         let bg = scene.background();
+        let world_ambient = (bg.max_element() > 0.0).then_some(bg);
+        let ambient_light = scene.settings.ambient_light;
         Whitted {
             max_depth,
             min_weight: DEFAULT_MIN_WEIGHT,
             background: bg,
-            world_ambient: (bg.max_element() > 0.0).then_some(bg),
-            ambient_light: scene.settings.ambient_light,
+            world_ambient,
             any_transparent: scene.materials.iter().any(|m| m.transparency > 0.0),
+            coefficients: (scene.materials.iter())
+                .map(|m| Coefficients::new(m, world_ambient, ambient_light))
+                .collect(),
         }
     }
 
@@ -299,14 +339,18 @@ impl Whitted {
                     &mut stats.traversal,
                 );
             }
-            // All surface records first: one short loop whose iterations overlap, each
-            // record written in place (see `Accel::surface_for`).
-            let count = work.hits.iter().filter(|h| h.is_some()).count();
+            // The segments that hit something, whose records follow in this order.
+            work.hit_segments.clear();
+            let hit_segments = (work.hits.iter().enumerate()).filter(|(_, h)| h.is_some());
+            work.hit_segments.extend(hit_segments.map(|(k, _)| k as u32));
+            let count = work.hit_segments.len();
             stats.rays += work.level.segments.len() as u64;
             stats.hits += count as u64;
             if work.surfaces.len() < count {
                 work.surfaces.resize(count, SurfaceInteraction::EMPTY);
             }
+            // All surface records first: one short loop whose iterations overlap, each
+            // record written in place (see `Accel::surface_for`).
             let hits = work.level.rays.iter().zip(&work.hits);
             let hits = hits.filter_map(|(ray, hit)| hit.map(|hit| (ray, hit)));
             for ((ray, hit), slot) in hits.zip(&mut work.surfaces) {
@@ -320,28 +364,35 @@ impl Whitted {
                 m.base_color(si, &scene.images, || scene.object_space(si))
             }));
             work.lights.shadows.iter_mut().for_each(ShadowQueue::clear);
-            // The lit points gather in one group on the stack, and every light shines on a
-            // full group before the next one starts: the group stays in the L1 cache, and the
-            // shadow rays still reach each light's queue in the order of the points.
-            let mut group = LitLanes::default();
-            let mut surface = 0;
             let level = &work.level;
-            for (k, (&seg, ray)) in level.segments.iter().zip(&level.rays).enumerate() {
-                if work.hits[k].is_some() {
-                    let si = (&work.surfaces[surface as usize], surface);
-                    let albedo = work.albedos[surface as usize];
-                    self.shade(scene, ray, seg, si, albedo, depth, out, (&mut group, &mut work.next));
-                    surface += 1;
-                    if group.len == LANES {
-                        self.light_group(scene, &group, &work.surfaces, out, &mut work.lights, stats);
-                        group.len = 0;
-                    }
-                } else {
+            for (seg, hit) in level.segments.iter().zip(&work.hits) {
+                if hit.is_none() {
                     out[seg.pixel as usize] += seg.weight * self.background;
                 }
             }
-            if group.len > 0 {
-                self.light_group(scene, &group, &work.surfaces, out, &mut work.lights, stats);
+            // The hits in groups of [`LANES`] on the stack: each is shaded, then every light
+            // shines on it before the next one starts. The group stays in the L1 cache, and
+            // the shadow rays still reach each light's queue in the order of the points.
+            let (group, shading) = (&mut work.group, &mut work.shading);
+            let records = (&work.surfaces[..count], &work.albedos[..]);
+            for (c, ks) in work.hit_segments.chunks(LANES).enumerate() {
+                let hits = HitGroup {
+                    segments: ks,
+                    first: c * LANES,
+                };
+                self.shade(
+                    scene,
+                    level,
+                    hits,
+                    records,
+                    depth,
+                    out,
+                    (group, shading),
+                    &mut work.next,
+                );
+                if !scene.lights.is_empty() {
+                    self.light_group(scene, group, &work.surfaces, out, &mut work.lights, stats);
+                }
             }
             for shadows in &mut work.lights.shadows {
                 shadows.resolve(scene, out, &mut work.scratch, stats);
@@ -349,50 +400,137 @@ impl Whitted {
         }
     }
 
-    /// Adds what one segment of the ray tree sees at its hit (surface record `si.0`,
-    /// number `si.1` of the level, with diffuse albedo `albedo`) directly to `out`, queues
-    /// the point for the light loop in `queues.0`, and queues its reflected and refracted
-    /// rays in `queues.1`.
+    /// Shades the hits `hits` of `level` (their surface records and albedos from
+    /// `records`): adds emission and ambient light to `out`, fills `lanes.0` with the
+    /// points for the light loop, and queues their reflected and refracted rays in `next`.
+    /// The arithmetic runs over all [`LANES`] at once; only what varies from hit to hit in
+    /// kind (a bump map, refraction, which rays survive) is decided one by one.
     #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
     fn shade(
         &self,
         scene: &Scene,
-        ray: &Ray,
-        seg: Segment,
-        si: (&SurfaceInteraction, u32),
-        albedo: Vec3,
+        level: &Level,
+        hits: HitGroup,
+        records: (&[SurfaceInteraction], &[Vec3]),
         depth: u32,
         out: &mut [Vec3],
-        queues: (&mut LitLanes, &mut Level),
+        lanes: (&mut LitLanes, &mut ShadeLanes),
+        next: &mut Level,
     ) {
-        let pixel = seg.pixel as usize;
-        let ((si, surface), (lit, next)) = (si, queues);
-        let m = &scene.materials[si.material as usize];
-        let ns = m.shading_normal(si, &scene.images);
-        // Shade the side the ray arrived on.
-        let (n, ng) = if si.front_face { (ns, si.ng) } else { (-ns, -si.ng) };
-        let wo = -ray.dir;
+        let ((surfaces, albedos), (g, h)) = (records, lanes);
+        let n = hits.segments.len();
+        // Gather: each hit's record, ray and material into the lanes, as they are.
+        for (i, &k) in hits.segments.iter().enumerate() {
+            let s = hits.first + i;
+            let si = &surfaces[s];
+            let c = &self.coefficients[si.material as usize];
+            let ns = if c.bumped {
+                scene.materials[si.material as usize].shading_normal(si, &scene.images)
+            } else {
+                si.ns
+            };
+            let (d, a) = (level.rays[k as usize].dir, albedos[s]);
+            for j in 0..3 {
+                g.p[j][i] = si.p[j];
+                g.n[j][i] = ns[j];
+                g.ng[j][i] = si.ng[j];
+                g.wo[j][i] = d[j];
+                g.ks[j][i] = c.ks[j];
+                h.albedo[j][i] = a[j];
+                h.glow[j][i] = c.glow[j];
+            }
+            h.sign[i] = if si.front_face { 1.0 } else { -1.0 };
+            h.weight[i] = level.segments[k as usize].weight;
+            (h.kr[i], h.kt[i], h.diffuse_weight[i]) = (c.reflectivity, c.transparency, c.diffuse_weight);
+            g.shininess[i] = c.shininess;
+            g.pixel[i] = level.segments[k as usize].pixel;
+            g.surface[i] = s as u32;
+            g.time[i] = si.time;
+        }
+        g.len = n;
+        // The lanes: the side the ray arrived on, the weights, the local light and the
+        // mirror ray.
+        let world = self.world_ambient.unwrap_or(Vec3::ZERO);
+        for i in 0..LANES {
+            let ng_raw = [0, 1, 2].map(|j| g.ng[j][i]);
+            let w = h.weight[i] * (1.0 - h.kr[i] - h.kt[i]).max(0.0);
+            g.weight[i] = w;
+            for j in 0..3 {
+                g.n[j][i] *= h.sign[i];
+                g.ng[j][i] *= h.sign[i];
+                g.wo[j][i] = -g.wo[j][i];
+                g.kd[j][i] = h.diffuse_weight[i] * h.albedo[j][i] / PI;
+                h.local[j][i] = w * (h.glow[j][i] + h.albedo[j][i] * world[j]);
+            }
+            let p = [0, 1, 2].map(|j| g.p[j][i]);
+            let offset = ray_offset(Vec3::from(p));
+            g.offset[i] = offset;
+            // `reflect(wo, n)` and `offset_ray_origin(p, ng, dir)` of the record.
+            let (n, wo) = ([0, 1, 2].map(|j| g.n[j][i]), [0, 1, 2].map(|j| g.wo[j][i]));
+            let cos = 2.0 * (wo[0] * n[0] + wo[1] * n[1] + wo[2] * n[2]);
+            let dir = [0, 1, 2].map(|j| cos * n[j] - wo[j]);
+            let below = ng_raw[0] * dir[0] + ng_raw[1] * dir[1] + ng_raw[2] * dir[2] < 0.0;
+            for j in 0..3 {
+                let side = if below { -ng_raw[j] } else { ng_raw[j] };
+                h.origin[j][i] = p[j] + side * offset;
+                h.dir[j][i] = dir[j];
+            }
+            let origin = [0, 1, 2].map(|j| h.origin[j][i]);
+            (h.mirror_weight[i], h.mirror_kept[i]) = self.roulette_lane(h.weight[i] * h.kr[i], origin, dir);
+        }
+        let secondary = depth < self.max_depth;
+        let lane = |v: &[[f32; LANES]; 3], i: usize| Vec3::new(v[0][i], v[1][i], v[2][i]);
+        for i in 0..n {
+            let pixel = g.pixel[i];
+            out[pixel as usize] += lane(&h.local, i);
+            if !secondary || h.kr[i] + h.kt[i] <= 0.0 {
+                continue;
+            }
+            if h.kt[i] > 0.0 {
+                let si = &surfaces[g.surface[i] as usize];
+                self.transmit(scene, si, h.weight[i], pixel, (lane(&g.n, i), lane(&g.wo, i)), next);
+            } else if h.mirror_kept[i] {
+                let ray = Ray {
+                    origin: lane(&h.origin, i),
+                    dir: lane(&h.dir, i),
+                    t_max: f32::INFINITY,
+                    time: g.time[i],
+                };
+                next.push(
+                    Segment {
+                        pixel,
+                        weight: h.mirror_weight[i],
+                    },
+                    ray,
+                );
+            }
+        }
+    }
 
+    /// The secondary rays of a transparent hit `si` of segment weight `weight` in pixel
+    /// `pixel`, with shading normal and outgoing direction `frame` on the arriving side:
+    /// transmission splits by Fresnel, and what the interface reflects joins the mirror term.
+    fn transmit(
+        &self,
+        scene: &Scene,
+        si: &SurfaceInteraction,
+        weight: f32,
+        pixel: u32,
+        frame: (Vec3, Vec3),
+        next: &mut Level,
+    ) {
+        let (n, wo) = frame;
+        let m = &scene.materials[si.material as usize];
         let (kr, kt) = (m.reflectivity, m.transparency);
-        let w_local = (1.0 - kr - kt).max(0.0);
-        let w = seg.weight * w_local;
-        out[pixel] += w * self.local(scene, (si, surface), m, albedo, (n, ng, wo), seg.pixel, w, lit);
-        if depth >= self.max_depth || kr + kt <= 0.0 {
-            return;
-        }
-        // Transmission splits by Fresnel; what the interface reflects joins the mirror term.
         let eta = if si.front_face { m.ior } else { 1.0 / m.ior };
-        let (refl_w, refr) = if kt > 0.0 {
-            let f = fresnel_dielectric(wo.dot(n), eta);
-            (kr + kt * f, refract(wo, n, eta).map(|d| (kt * (1.0 - f), d)))
-        } else {
-            (kr, None)
-        };
+        let f = fresnel_dielectric(wo.dot(n), eta);
+        let refl_w = kr + kt * f;
         if refl_w > 0.0 {
-            self.spawn(si, seg.pixel, seg.weight * refl_w, reflect(wo, n), next);
+            self.spawn(si, pixel, weight * refl_w, reflect(wo, n), next);
         }
-        if let Some((wt, d)) = refr {
-            self.spawn(si, seg.pixel, seg.weight * wt, d, next);
+        if let Some(d) = refract(wo, n, eta) {
+            self.spawn(si, pixel, weight * (kt * (1.0 - f)), d, next);
         }
     }
 
@@ -412,51 +550,20 @@ impl Whitted {
     /// is still `w`. The choice is a hash of the ray, which depends only on its pixel
     /// and sample: the same on any thread.
     fn roulette(&self, w: f32, ray: &Ray) -> Option<f32> {
-        if w >= self.min_weight {
-            return (w > 0.0).then_some(w);
-        }
-        let (o, d) = (ray.origin, ray.dir);
-        let u = hash_to_unit(&[o.x, o.y, o.z, d.x, d.y, d.z].map(f32::to_bits));
-        (u * self.min_weight < w).then_some(self.min_weight)
+        let (weight, kept) = self.roulette_lane(w, ray.origin.to_array(), ray.dir.to_array());
+        kept.then_some(weight)
     }
 
-    /// Emission and ambient light; the point (surface record `si.0`, number `si.1` of the
-    /// level, with diffuse albedo `albedo`, shading and geometric normals and outgoing
-    /// direction `frame`) goes to `lit` for the light loop ([`Whitted::direct`]), with
-    /// `weight`, its local light's weight in pixel `pixel`.
-    #[allow(clippy::too_many_arguments)]
-    fn local(
-        &self,
-        scene: &Scene,
-        si: (&SurfaceInteraction, u32),
-        m: &Material,
-        albedo: Vec3,
-        frame: (Vec3, Vec3, Vec3),
-        pixel: u32,
-        weight: f32,
-        lit: &mut LitLanes,
-    ) -> Vec3 {
-        let ((si, index), (n, ng, wo)) = (si, frame);
-        let ambient = match self.world_ambient {
-            Some(world) => albedo * world,
-            None => m.ambient * self.ambient_light,
-        };
-        if !scene.lights.is_empty() && weight > 0.0 {
-            lit.push(LitPoint {
-                p: si.p,
-                n,
-                ng,
-                wo,
-                kd: m.diffuse_weight * albedo / PI,
-                ks: m.specular_weight * m.specular * ((m.shininess + 8.0) / (8.0 * PI)),
-                shininess: m.shininess,
-                weight,
-                pixel,
-                surface: index,
-                time: si.time,
-            });
-        }
-        m.emission + ambient
+    /// [`Whitted::roulette`] as a weight and whether the ray is traced, with selects
+    /// rather than branches, for loops over lanes.
+    #[inline(always)]
+    fn roulette_lane(&self, w: f32, origin: [f32; 3], dir: [f32; 3]) -> (f32, bool) {
+        let [ox, oy, oz] = origin.map(f32::to_bits);
+        let [dx, dy, dz] = dir.map(f32::to_bits);
+        let u = hash_to_unit(&[ox, oy, oz, dx, dy, dz]);
+        let heavy = w >= self.min_weight;
+        let kept = if heavy { w > 0.0 } else { u * self.min_weight < w };
+        (if heavy { w } else { self.min_weight }, kept)
     }
 
     /// Every light on the points `lanes`, each light's shadow rays queued in its own of
