@@ -6,7 +6,8 @@ bench/RESULTS.md. Medians of --runs runs (default 5). Run from the repository ro
 Cases (issue numbers in the table):
   test1-normals   seed-ascii Test1 at 1920x1080, normals, 1 spp (render time, tests/ray)
   test2-bvh/none  seed-ascii Test2 at 960x540, normals, BVH against brute force
-  test1-whitted   seed-ascii Test1 at 1920x1080, Whitted, 16 spp, depth 5
+  test1-whitted   seed-ascii Test1 at 1920x1080, Whitted, 16 spp, depth 5, and Mitsuba 3 on the
+                  same scene (bench/mitsuba_test1.py), alternating with it run by run
   test2-whitted   seed-ascii Test2 at 1920x1080, Whitted, 4 spp
   test1-path      course Test1.blend through our exporter, path tracer at 1920x1080, 16 spp,
                   the scene's bounce limits (issue 5's throughput target)
@@ -55,6 +56,20 @@ def cycles_seconds():
                             "--width", "1920", "--samples", "16", "--threads", "2"],
                            check=True, capture_output=True, text=True)
     return float(re.search(r"cycles: .* ([0-9.]+) s", p.stdout).group(1))
+
+
+# Mitsuba 3's time for a Test1-like scene at 1920x1080, 16 spp (llvm_ad_rgb, direct
+# integrator), measured where the Whitted target (500 ms) was set.
+MITSUBA_TARGET_MACHINE_S = 0.65
+
+
+def mitsuba_seconds(scene):
+    """Mitsuba 3 rendering the seed scene's spheres, planes and point lights (bench/
+    mitsuba_test1.py) at 1920x1080, 16 spp: the seconds of one render after a warm-up."""
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "mitsuba_test1.py"), str(scene),
+                        "--width", "1920", "--spp", "16", "--runs", "1"],
+                       check=True, capture_output=True, text=True, errors="replace")
+    return float(re.search(r"mitsuba: render ([0-9.]+) s", p.stdout).group(1))
 
 
 def run_stats(args, runs):
@@ -187,6 +202,7 @@ def main():
     ap.add_argument("--bin", default=str(BIN), help="the raytracer binary (e.g. a saved build, for a before/after pair)")
     ap.add_argument("--label", default="", help="added to the table's heading")
     ap.add_argument("--no-cycles", action="store_true", help="skip the Cycles yardstick (about 20 s a run)")
+    ap.add_argument("--no-mitsuba", action="store_true", help="skip the Mitsuba 3 yardstick (about 5 s a run)")
     a = ap.parse_args()
     BIN = pathlib.Path(a.bin)
     seed = SHARED / "scenes" / "seed-ascii"
@@ -201,8 +217,18 @@ def main():
     rows.append(("test2 960x540 bvh", f"{med(t2b, 'render_ms'):.1f} ms", f"{med(t2b, 'tests_per_ray'):.3f} tests/ray", f"none: {med(t2n, 'render_ms'):.1f} ms, {med(t2n, 'tests_per_ray'):.1f} tests/ray; BVH {ratio:.1f}x faster (target >= 10x, <= 2.0 tests/ray)"))
 
     w1_args = [seed / "Test1.txt", "--spp", "16", "--max-depth", "5"]
-    w1 = run_stats(w1_args, a.runs)
-    rows.append(("test1-whitted 1920x1080 16spp depth 5", f"{med(w1, 'render_ms'):.0f} ms", f"{med(w1, 'mrays_per_s'):.1f} Mrays/s", "target <= 500 ms; original C++ ~8 s, Mitsuba 3 direct 0.65 s"))
+    # Ours and Mitsuba alternate, run by run.
+    w1, mit = [], []
+    for _ in range(a.runs):
+        w1 += run_stats(w1_args, 1)
+        if not a.no_mitsuba:
+            mit.append(mitsuba_seconds(seed / "Test1.txt"))
+    note = "target <= 500 ms; original C++ ~8 s, Mitsuba 3 direct 0.65 s"
+    if mit:
+        ratio = statistics.median(w["render_ms"] / 1e3 / m for w, m in zip(w1, mit))
+        note += (f"; Mitsuba here {statistics.median(mit):.2f} s (bench/mitsuba_test1.py), ours/Mitsuba {ratio:.2f} "
+                 f"(target 0.5/0.65 = 0.77), i.e. {1e3 * MITSUBA_TARGET_MACHINE_S * ratio:.0f} ms on the targets' machine")
+    rows.append(("test1-whitted 1920x1080 16spp depth 5", f"{med(w1, 'render_ms'):.0f} ms", f"{med(w1, 'mrays_per_s'):.1f} Mrays/s", note))
     w2 = run_stats([seed / "Test2.txt", "--spp", "4"], a.runs)
     rows.append(("test2-whitted 1920x1080 4spp", f"{med(w2, 'render_ms'):.0f} ms", f"{med(w2, 'mrays_per_s'):.1f} Mrays/s", "target <= 300 ms; original C++ ~3.5 s"))
 
@@ -235,9 +261,11 @@ def main():
         def paired(st):
             return 1e3 * CYCLES_TARGET_MACHINE_S * statistics.median(s["render_ms"] / 1e3 / c for s, c in zip(st, cyc))
 
-        scaled = [("test1-normals", med(t1, "render_ms") * scale, 30), ("test1-whitted (paired)", paired(w1_beside), 500),
-                  ("test2-whitted", med(w2, "render_ms") * scale, 300), ("test1-path (paired)", paired(p1), 1500)]
-        cells = ", ".join(f"{name} {t:.0f} ms (target {target})" for name, t, target in scaled)
+        # With the original C++ program's times there (0 where it has none), as speed-ups.
+        scaled = [("test1-normals", med(t1, "render_ms") * scale, 30, 316), ("test1-whitted (paired)", paired(w1_beside), 500, 8000),
+                  ("test2-whitted", med(w2, "render_ms") * scale, 300, 3500), ("test1-path (paired)", paired(p1), 1500, 0)]
+        cells = ", ".join(f"{name} {t:.0f} ms (target {target}{f'; {cpp / t:.0f}x the original C++' if cpp else ''})"
+                          for name, t, target, cpp in scaled)
         rows.append(("scaled to the targets' machine", f"x{scale:.2f}", "", f"time x 12.8 s / Cycles' {statistics.median(cyc):.1f} s here: {cells}"))
 
     ours, embree, _ = mesh_case(a.runs)
