@@ -463,21 +463,17 @@ impl Whitted {
                 g.kd[j][i] = h.diffuse_weight[i] * h.albedo[j][i] / PI;
                 h.local[j][i] = w * (h.glow[j][i] + h.albedo[j][i] * world[j]);
             }
-            let p = [0, 1, 2].map(|j| g.p[j][i]);
-            let offset = ray_offset(Vec3::from(p));
-            g.offset[i] = offset;
-            // `reflect(wo, n)` and `offset_ray_origin(p, ng, dir)` of the record.
-            let (n, wo) = ([0, 1, 2].map(|j| g.n[j][i]), [0, 1, 2].map(|j| g.wo[j][i]));
-            let cos = 2.0 * (wo[0] * n[0] + wo[1] * n[1] + wo[2] * n[2]);
-            let dir = [0, 1, 2].map(|j| cos * n[j] - wo[j]);
-            let below = ng_raw[0] * dir[0] + ng_raw[1] * dir[1] + ng_raw[2] * dir[2] < 0.0;
+            let lane = |v: &[[f32; LANES]; 3]| Vec3::new(v[0][i], v[1][i], v[2][i]);
+            let p = lane(&g.p);
+            g.offset[i] = ray_offset(p);
+            // The mirror ray as `SurfaceInteraction::spawn_ray` makes it.
+            let dir = reflect(lane(&g.wo), lane(&g.n));
+            let origin = offset_ray_origin(p, Vec3::from(ng_raw), dir);
             for j in 0..3 {
-                let side = if below { -ng_raw[j] } else { ng_raw[j] };
-                h.origin[j][i] = p[j] + side * offset;
-                h.dir[j][i] = dir[j];
+                (h.origin[j][i], h.dir[j][i]) = (origin[j], dir[j]);
             }
-            let origin = [0, 1, 2].map(|j| h.origin[j][i]);
-            (h.mirror_weight[i], h.mirror_kept[i]) = self.roulette_lane(h.weight[i] * h.kr[i], origin, dir);
+            let w = h.weight[i] * h.kr[i];
+            (h.mirror_weight[i], h.mirror_kept[i]) = self.roulette_lane(w, origin.to_array(), dir.to_array());
         }
         let secondary = depth < self.max_depth;
         let lane = |v: &[[f32; LANES]; 3], i: usize| Vec3::new(v[0][i], v[1][i], v[2][i]);
