@@ -414,15 +414,43 @@ impl Accel {
         needs: &[SurfaceNeeds],
         out: &mut SurfaceInteraction,
     ) {
-        if let Primitive::Object(i) = self.prims[hit.prim as usize] {
-            let o = &objects[i as usize];
-            if let (Some(affine), SurfaceNeeds::Plain) = (&self.affine_normals[i as usize], need(needs, o.material)) {
-                let p = ray.at(hit.t);
-                write_plain(out, ray, hit.t, p, affine.unit_at(p), (o.material, i));
-                return;
-            }
+        if let Some((affine, material, i)) = self.plain(objects, hit, needs) {
+            let p = ray.at(hit.t);
+            write_plain(out, ray, hit.t, p, affine.unit_at(p), (material, i));
+            return;
         }
         self.general_surface(objects, meshes, ray, hit, needs, out);
+    }
+
+    /// For a hit of [`Accel::surface_for`]'s inlined case (an analytic object with an
+    /// affine normal whose material reads nothing more): that normal, the material and
+    /// the object.
+    #[inline(always)]
+    fn plain(&self, objects: &[Object], hit: Hit, needs: &[SurfaceNeeds]) -> Option<(&AffineNormal, u32, u32)> {
+        let Primitive::Object(i) = self.prims[hit.prim as usize] else {
+            return None;
+        };
+        let material = objects[i as usize].material;
+        match (&self.affine_normals[i as usize], need(needs, material)) {
+            (Some(affine), SurfaceNeeds::Plain) => Some((affine, material, i)),
+            _ => None,
+        }
+    }
+
+    /// The point, unit geometric normal (outward) and material of a hit of
+    /// [`Accel::surface_for`]'s inlined case, for callers that need no more than that;
+    /// `None` for every other hit.
+    #[inline(always)]
+    pub fn plain_point(
+        &self,
+        objects: &[Object],
+        ray: &Ray,
+        hit: Hit,
+        needs: &[SurfaceNeeds],
+    ) -> Option<(Vec3, Vec3, u32)> {
+        let (affine, material, _) = self.plain(objects, hit, needs)?;
+        let p = ray.at(hit.t);
+        Some((p, affine.unit_at(p), material))
     }
 
     /// [`Accel::surface_for`] of every other hit.

@@ -28,6 +28,10 @@ pub struct Whitted {
     world_ambient: Option<Vec3>,
     /// Shadow rays can skip the loop through transparent occluders when there are none.
     any_transparent: bool,
+    /// Some material has a colour texture: the records and albedos of a level are then
+    /// made before its hits are gathered, each in one loop over all of them (see
+    /// [`Whitted::li_batch`]).
+    textured: bool,
     /// What shading reads of each material, by material index.
     coefficients: Vec<Coefficients>,
 }
@@ -46,7 +50,10 @@ struct Coefficients {
     /// Emission, plus the file's ambient term when the world is black (the part of the
     /// local light that does not depend on the albedo).
     glow: Vec3,
-    bumped: bool,
+    /// The diffuse colour, and whether it is the albedo everywhere and nothing else of
+    /// the material needs a full surface record (no texture, no bump map, opaque).
+    diffuse: Vec3,
+    plain: bool,
 }
 
 impl Coefficients {
@@ -61,7 +68,8 @@ impl Coefficients {
                 Some(_) => m.emission,
                 None => m.emission + m.ambient * ambient_light,
             },
-            bumped: m.bump.is_some(),
+            diffuse: m.diffuse,
+            plain: m.texture.is_none() && m.bump.is_none() && m.transparency <= 0.0,
         }
     }
 }
@@ -99,10 +107,10 @@ pub struct WhittedBatch {
     level: Level,
     next: Level,
     hits: Vec<Option<Hit>>,
-    /// The surface records of the level's hits, in order (the first as many as it has
-    /// hits; the rest are left from earlier levels).
+    /// The surface records of the level's hits, in order (one slot for each, written
+    /// for the hits that need a full record, see [`Whitted::gather`]; the rest hold older
+    /// ones), and in a textured scene their albedos.
     surfaces: Vec<SurfaceInteraction>,
-    /// The diffuse albedo at each surface record (texture included).
     albedos: Vec<Vec3>,
     /// The indices of the level's segments that hit something, in order (those of its
     /// surface records).
@@ -272,6 +280,7 @@ impl Whitted {
             background: bg,
             world_ambient,
             any_transparent: scene.materials.iter().any(|m| m.transparency > 0.0),
+            textured: scene.materials.iter().any(|m| m.texture.is_some()),
             coefficients: (scene.materials.iter())
                 .map(|m| Coefficients::new(m, world_ambient, ambient_light))
                 .collect(),
@@ -349,20 +358,23 @@ impl Whitted {
             if work.surfaces.len() < count {
                 work.surfaces.resize(count, SurfaceInteraction::EMPTY);
             }
-            // All surface records first: one short loop whose iterations overlap, each
-            // record written in place (see `Accel::surface_for`).
-            let hits = work.level.rays.iter().zip(&work.hits);
-            let hits = hits.filter_map(|(ray, hit)| hit.map(|hit| (ray, hit)));
-            for ((ray, hit), slot) in hits.zip(&mut work.surfaces) {
-                scene.surface_into(ray, hit, slot);
+            if self.textured {
+                // All surface records first: one short loop whose iterations overlap, each
+                // record written in place (see `Accel::surface_for`).
+                let hits = work.level.rays.iter().zip(&work.hits);
+                let hits = hits.filter_map(|(ray, hit)| hit.map(|hit| (ray, hit)));
+                for ((ray, hit), slot) in hits.zip(&mut work.surfaces) {
+                    scene.surface_into(ray, hit, slot);
+                }
+                // Then the albedos: a texture larger than the cache misses on most lookups,
+                // and in a loop of their own the lookups of many hits wait for memory
+                // together (in groups of eight, Test2 took 5% longer).
+                work.albedos.clear();
+                work.albedos.extend(work.surfaces[..count].iter().map(|si| {
+                    let m = &scene.materials[si.material as usize];
+                    m.base_color(si, &scene.images, || scene.object_space(si))
+                }));
             }
-            // Then the albedos: a texture larger than the cache misses on most lookups, and
-            // in a loop of their own the lookups of many hits wait for memory together.
-            work.albedos.clear();
-            work.albedos.extend(work.surfaces[..count].iter().map(|si| {
-                let m = &scene.materials[si.material as usize];
-                m.base_color(si, &scene.images, || scene.object_space(si))
-            }));
             work.lights.shadows.iter_mut().for_each(ShadowQueue::clear);
             let level = &work.level;
             for (seg, hit) in level.segments.iter().zip(&work.hits) {
@@ -370,26 +382,21 @@ impl Whitted {
                     out[seg.pixel as usize] += seg.weight * self.background;
                 }
             }
-            // The hits in groups of [`LANES`] on the stack: each is shaded, then every light
+            // The hits in groups of [`LANES`]: each is gathered and shaded, then every light
             // shines on it before the next one starts. The group stays in the L1 cache, and
             // the shadow rays still reach each light's queue in the order of the points.
             let (group, shading) = (&mut work.group, &mut work.shading);
-            let records = (&work.surfaces[..count], &work.albedos[..]);
             for (c, ks) in work.hit_segments.chunks(LANES).enumerate() {
                 let hits = HitGroup {
                     segments: ks,
                     first: c * LANES,
                 };
-                self.shade(
-                    scene,
-                    level,
-                    hits,
-                    records,
-                    depth,
-                    out,
-                    (group, shading),
-                    &mut work.next,
-                );
+                if self.textured {
+                    self.gather_records(scene, level, hits, (&work.surfaces, &work.albedos), (group, shading));
+                } else {
+                    self.gather(scene, (level, &work.hits), hits, &mut work.surfaces, (group, shading));
+                }
+                self.shade(scene, depth, &work.surfaces, out, (group, shading), &mut work.next);
                 if !scene.lights.is_empty() {
                     self.light_group(scene, group, &work.surfaces, out, &mut work.lights, stats);
                 }
@@ -400,55 +407,143 @@ impl Whitted {
         }
     }
 
-    /// Shades the hits `hits` of `level` (their surface records and albedos from
-    /// `records`): adds emission and ambient light to `out`, fills `lanes.0` with the
-    /// points for the light loop, and queues their reflected and refracted rays in `next`.
-    /// The arithmetic runs over all [`LANES`] at once; only what varies from hit to hit in
-    /// kind (a bump map, refraction, which rays survive) is decided one by one.
-    #[allow(clippy::too_many_arguments)]
-    #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
-    fn shade(
+    /// Gathers the hits `hits` of `level` (rays and closest hits) into `lanes`, as they
+    /// are, for [`Whitted::shade`]: the commonest hits (a plain point, see
+    /// [`Scene::plain_point`], of a [`Coefficients::plain`] material) straight from the
+    /// hit, every other one through its full surface record, written to `surfaces` at its
+    /// index in the level. Only refraction and shadow rays through transparent surfaces
+    /// read the records later, and neither meets a plain hit: with transparent materials
+    /// in the scene, every hit gets a record.
+    fn gather(
+        &self,
+        scene: &Scene,
+        (level, found): (&Level, &[Option<Hit>]),
+        hits: HitGroup,
+        surfaces: &mut [SurfaceInteraction],
+        lanes: (&mut LitLanes, &mut ShadeLanes),
+    ) {
+        let (g, h) = lanes;
+        // The lanes whose hits get a full record.
+        let mut full = 0u32;
+        for (i, &k) in hits.segments.iter().enumerate() {
+            let s = hits.first + i;
+            let (ray, Some(hit)) = (&level.rays[k as usize], found[k as usize]) else {
+                continue;
+            };
+            let plain = scene
+                .plain_point(ray, hit)
+                .filter(|&(_, _, m)| !self.any_transparent && self.coefficients[m as usize].plain);
+            match plain {
+                // What `Accel::surface_for` and `Material::base_color` give it.
+                Some((p, ng, m)) => {
+                    let point = (p, ng, ng, ray.dir.dot(ng) < 0.0);
+                    self.lane(
+                        g,
+                        h,
+                        i,
+                        (level, k),
+                        (point, m, self.coefficients[m as usize].diffuse),
+                        s,
+                    );
+                }
+                None => {
+                    scene.surface_into(ray, hit, &mut surfaces[s]);
+                    full |= 1 << i;
+                }
+            }
+        }
+        // Then the records' albedos, in a loop of their own: a texture larger than the
+        // cache misses on most lookups, and here the lookups of the group wait together.
+        while full != 0 {
+            let i = full.trailing_zeros() as usize;
+            full &= full - 1;
+            let (s, k) = (hits.first + i, hits.segments[i]);
+            let si = &surfaces[s];
+            let m = &scene.materials[si.material as usize];
+            let albedo = m.base_color(si, &scene.images, || scene.object_space(si));
+            let point = (si.p, si.ng, m.shading_normal(si, &scene.images), si.front_face);
+            self.lane(g, h, i, (level, k), (point, si.material, albedo), s);
+        }
+        g.len = hits.segments.len();
+    }
+
+    /// [`Whitted::gather`] of hits whose records and albedos are ready in `records`.
+    fn gather_records(
         &self,
         scene: &Scene,
         level: &Level,
         hits: HitGroup,
-        records: (&[SurfaceInteraction], &[Vec3]),
+        (surfaces, albedos): (&[SurfaceInteraction], &[Vec3]),
+        lanes: (&mut LitLanes, &mut ShadeLanes),
+    ) {
+        let (g, h) = lanes;
+        for (i, &k) in hits.segments.iter().enumerate() {
+            let s = hits.first + i;
+            let si = &surfaces[s];
+            let ns = scene.materials[si.material as usize].shading_normal(si, &scene.images);
+            self.lane(
+                g,
+                h,
+                i,
+                (level, k),
+                ((si.p, si.ng, ns, si.front_face), si.material, albedos[s]),
+                s,
+            );
+        }
+        g.len = hits.segments.len();
+    }
+
+    /// Writes lane `i` of `g` and `h`: segment `k` of `level`, whose hit has point,
+    /// geometric and shading normals (outward) and side `hit.0`, material `hit.1` and
+    /// albedo `hit.2`, and surface record `s` of the level.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn lane(
+        &self,
+        g: &mut LitLanes,
+        h: &mut ShadeLanes,
+        i: usize,
+        (level, k): (&Level, u32),
+        hit: ((Vec3, Vec3, Vec3, bool), u32, Vec3),
+        s: usize,
+    ) {
+        let (((p, ng, ns, front_face), material, albedo), k) = (hit, k as usize);
+        let (c, dir) = (&self.coefficients[material as usize], level.rays[k].dir);
+        for j in 0..3 {
+            g.p[j][i] = p[j];
+            g.n[j][i] = ns[j];
+            g.ng[j][i] = ng[j];
+            g.wo[j][i] = dir[j];
+            g.ks[j][i] = c.ks[j];
+            h.albedo[j][i] = albedo[j];
+            h.glow[j][i] = c.glow[j];
+        }
+        h.sign[i] = if front_face { 1.0 } else { -1.0 };
+        h.weight[i] = level.segments[k].weight;
+        (h.kr[i], h.kt[i], h.diffuse_weight[i]) = (c.reflectivity, c.transparency, c.diffuse_weight);
+        g.shininess[i] = c.shininess;
+        g.pixel[i] = level.segments[k].pixel;
+        g.surface[i] = s as u32;
+        g.time[i] = level.rays[k].time;
+    }
+
+    /// Shades a group of hits gathered in `lanes` (the full surface records in
+    /// `surfaces`): adds emission and ambient light to `out`, makes `lanes.0` the points
+    /// for the light loop, and queues their reflected and refracted rays in `next`. The
+    /// arithmetic runs over all [`LANES`] at once; only what varies from hit to hit in kind
+    /// (refraction, which rays survive) is decided one by one.
+    #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
+    fn shade(
+        &self,
+        scene: &Scene,
         depth: u32,
+        surfaces: &[SurfaceInteraction],
         out: &mut [Vec3],
         lanes: (&mut LitLanes, &mut ShadeLanes),
         next: &mut Level,
     ) {
-        let ((surfaces, albedos), (g, h)) = (records, lanes);
-        let n = hits.segments.len();
-        // Gather: each hit's record, ray and material into the lanes, as they are.
-        for (i, &k) in hits.segments.iter().enumerate() {
-            let s = hits.first + i;
-            let si = &surfaces[s];
-            let c = &self.coefficients[si.material as usize];
-            let ns = if c.bumped {
-                scene.materials[si.material as usize].shading_normal(si, &scene.images)
-            } else {
-                si.ns
-            };
-            let (d, a) = (level.rays[k as usize].dir, albedos[s]);
-            for j in 0..3 {
-                g.p[j][i] = si.p[j];
-                g.n[j][i] = ns[j];
-                g.ng[j][i] = si.ng[j];
-                g.wo[j][i] = d[j];
-                g.ks[j][i] = c.ks[j];
-                h.albedo[j][i] = a[j];
-                h.glow[j][i] = c.glow[j];
-            }
-            h.sign[i] = if si.front_face { 1.0 } else { -1.0 };
-            h.weight[i] = level.segments[k as usize].weight;
-            (h.kr[i], h.kt[i], h.diffuse_weight[i]) = (c.reflectivity, c.transparency, c.diffuse_weight);
-            g.shininess[i] = c.shininess;
-            g.pixel[i] = level.segments[k as usize].pixel;
-            g.surface[i] = s as u32;
-            g.time[i] = si.time;
-        }
-        g.len = n;
+        let (g, h) = lanes;
+        let n = g.len;
         // The lanes: the side the ray arrived on, the weights, the local light and the
         // mirror ray.
         let world = self.world_ambient.unwrap_or(Vec3::ZERO);

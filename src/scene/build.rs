@@ -218,6 +218,13 @@ impl Scene {
             .surface_for(&self.objects, &self.meshes, ray, hit, &self.needs, out)
     }
 
+    /// [`Accel::plain_point`](crate::accel::Accel::plain_point): the point, unit outward
+    /// normal and material of the commonest hits, `None` for those that need a full record.
+    #[inline(always)]
+    pub fn plain_point(&self, ray: &Ray, hit: Hit) -> Option<(Vec3, Vec3, u32)> {
+        self.accel.plain_point(&self.objects, ray, hit, &self.needs)
+    }
+
     /// The hit point in its object's space with that object's bounds (for Object and
     /// Generated texture coordinates), at the hit's time for a moving object. Meshes are
     /// stored in world space, so for them it is the world point and the mesh's world
