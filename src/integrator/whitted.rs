@@ -464,8 +464,7 @@ impl Whitted {
             let si = &surfaces[s];
             let m = &scene.materials[si.material as usize];
             let albedo = m.base_color(si, &scene.images, || scene.object_space(si));
-            let point = (si.p, si.ng, m.shading_normal(si, &scene.images), si.front_face);
-            self.lane(g, h, i, (level, k), (point, si.material, albedo), s);
+            self.record_lane(scene, (g, h, i), (level, k), (si, albedo), s);
         }
         g.len = hits.segments.len();
     }
@@ -482,18 +481,31 @@ impl Whitted {
         let (g, h) = lanes;
         for (i, &k) in hits.segments.iter().enumerate() {
             let s = hits.first + i;
-            let si = &surfaces[s];
-            let ns = scene.materials[si.material as usize].shading_normal(si, &scene.images);
-            self.lane(
-                g,
-                h,
-                i,
-                (level, k),
-                ((si.p, si.ng, ns, si.front_face), si.material, albedos[s]),
-                s,
-            );
+            self.record_lane(scene, (g, &mut *h, i), (level, k), (&surfaces[s], albedos[s]), s);
         }
         g.len = hits.segments.len();
+    }
+
+    /// [`Whitted::lane`] of a hit with the full surface record `hit.0` and albedo `hit.1`
+    /// (its shading normal after any bump map).
+    #[inline(always)]
+    fn record_lane(
+        &self,
+        scene: &Scene,
+        (g, h, i): (&mut LitLanes, &mut ShadeLanes, usize),
+        segment: (&Level, u32),
+        (si, albedo): (&SurfaceInteraction, Vec3),
+        s: usize,
+    ) {
+        let ns = scene.materials[si.material as usize].shading_normal(si, &scene.images);
+        self.lane(
+            g,
+            h,
+            i,
+            segment,
+            ((si.p, si.ng, ns, si.front_face), si.material, albedo),
+            s,
+        );
     }
 
     /// Writes lane `i` of `g` and `h`: segment `k` of `level`, whose hit has point,
