@@ -5,8 +5,9 @@ Inside Blender:
 With Blender as a Python module (bpy):
     python blender/export_cli.py SCENE.blend OUT.txt [options]
 
-Options: --selection-only, --no-apply-modifiers, --copy-textures, --frame N.
-Warnings go to stderr as `warning: object 'X', material 'Y', node 'Z': ...`.
+Options: --selection-only, --no-apply-modifiers, --copy-textures, --frame N, --verbose.
+Warnings go to stderr as `warning: object 'X', material 'Y', node 'Z': ...`, one line per
+kind of problem with a count and a few names (``--verbose``: one line per warning).
 Exit codes: 0 success, 1 export or write failure, 2 bad arguments or missing scene file.
 """
 import argparse
@@ -40,6 +41,8 @@ def make_parser(with_scene):
     p.add_argument("--copy-textures", action="store_true",
                    help="copy image textures next to the output and refer to them by name")
     p.add_argument("--frame", type=int, default=None, help="frame to export (default: current)")
+    p.add_argument("--verbose", action="store_true",
+                   help="print every warning, not one line per kind of problem")
     return p
 
 
@@ -83,7 +86,7 @@ def run(argv):
             raise CliError(f"error: cannot open {args.scene}: {exc}", 2)
     if HERE not in sys.path:
         sys.path.insert(0, HERE)
-    from raytracer_export.context import ExportOptions
+    from raytracer_export.context import ExportOptions, summarize
     from raytracer_export.exporter import export_scene, write_file
 
     options = ExportOptions(selection_only=args.selection_only,
@@ -94,9 +97,11 @@ def run(argv):
         write_file(args.output, ctx)
     except OSError as exc:
         raise CliError(f"error: cannot write {args.output}: {exc}", 1)
-    for w in ctx.warnings:
-        print(w, file=sys.stderr)
-    print(f"exported {args.output} ({len(ctx.warnings)} warnings)")
+    lines = [str(w) for w in ctx.warnings] if args.verbose else summarize(ctx.warnings)
+    for line in lines:
+        print(line, file=sys.stderr)
+    kinds = "" if args.verbose else f" of {len(lines)} kinds"
+    print(f"exported {args.output} ({len(ctx.warnings)} warnings{kinds})")
     return 0
 
 

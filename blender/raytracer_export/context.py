@@ -6,6 +6,7 @@ The caller (operator or CLI) decides what to do with both.
 """
 import math
 import numbers
+import re
 from dataclasses import dataclass, field
 
 FORMAT_LINE = "FORMAT raytracer 1"
@@ -43,6 +44,36 @@ class ExportWarning:
             parts.append(f"node '{self.node}'")
         where = ", ".join(parts)
         return f"warning: {where}: {self.message}" if where else f"warning: {self.message}"
+
+
+def _kind(warning):
+    """What makes two warnings the same problem: the message with names and numbers taken
+    out, so that 240 meshes that are not cubes make one kind."""
+    text = re.sub(r"'[^']*'", "''", warning.message)
+    return re.sub(r"\d+(\.\d+)?(e-?\d+)?", "N", text)
+
+
+def _subject(warning):
+    return warning.object or warning.material or warning.world or warning.node or "?"
+
+
+def summarize(warnings, names=3):
+    """One line per kind of problem: the first warning of the kind in full, then how many
+    more there are and a few of the objects they are about (``--verbose`` lists each)."""
+    kinds = {}
+    for w in warnings:
+        kinds.setdefault(_kind(w), []).append(w)
+    lines = []
+    for group in kinds.values():
+        line = str(group[0])
+        if len(group) > 1:
+            others = list(dict.fromkeys(_subject(w) for w in group[1:]))
+            shown = ", ".join(f"'{n}'" for n in others[:names])
+            more = len(group) - 1 - min(names, len(others))
+            tail = f" and {more} more" if more > 0 else ""
+            line += f" [{len(group)} times; also {shown}{tail}]"
+        lines.append(line)
+    return lines
 
 
 @dataclass

@@ -120,6 +120,7 @@ class SceneExporter:
         self.ctx, self.scene, self.view_layer = ctx, scene, view_layer
         self.material_cache = {}
         self.cameras, self.lights, self.meshes = [], [], []
+        self.camera_objects = set()  # names of the original camera objects exported
         self.primitives = {word: [] for word in geometry.PRIMITIVE_WORDS}
 
     def material(self, object_name, material):
@@ -139,6 +140,7 @@ class SceneExporter:
             camera.write_camera(sub, self.scene, item.name, ob.data, item.matrix,
                                 focus.matrix_world if focus is not None else None)
             self.cameras.append((item.name, sub.lines))
+            self.camera_objects.add(item.original.name)
         elif kind == "LIGHT":
             sub = self.ctx.sub()
             lights.write_light(sub, item.name, ob, item.matrix)
@@ -147,6 +149,18 @@ class SceneExporter:
             self.add_geometry(item, motion)
         elif kind not in IGNORED_TYPES:
             self.ctx.warn(f"object type {kind} is not exported", object=item.name)
+
+    def add_scene_camera(self, depsgraph):
+        """Blender renders through ``scene.camera`` wherever it sits: in a collection that
+        is excluded, hidden or disabled for rendering, or hidden itself. Export it even then."""
+        cam = self.scene.camera
+        if cam is None or cam.type != "CAMERA" or cam.name in self.camera_objects:
+            return
+        if self.ctx.options.selection_only and not cam.select_get(view_layer=self.view_layer):
+            return
+        ob = cam.evaluated_get(depsgraph)
+        self.add(Item(cam.name, (cam.name,), ob, ob.matrix_world.copy(), cam, cam.data.name),
+                 None)
 
     def add_geometry(self, item, motion):
         ob, opts = item.ob, self.ctx.options
@@ -240,6 +254,7 @@ def export_scene(context, filepath, options=None):
         exporter = SceneExporter(ctx, scene, view_layer)
         for item in collect(depsgraph, view_layer, options):
             exporter.add(item, motion.get(item.key) if _blurs(item.original) else None)
+        exporter.add_scene_camera(depsgraph)
         exporter.write(frame)
     finally:
         if (scene.frame_current, scene.frame_subframe) != original_frame:

@@ -9,7 +9,8 @@ docs/exporter.md gives the formulas.
 from dataclasses import dataclass, field
 
 from . import compat
-from .textures import Texture, checker_texture, follow, image_texture
+from .sockets import follow, inp, inp_get
+from .textures import Texture, checker_texture, image_texture
 
 DEFAULT_DIFFUSE = (0.8, 0.8, 0.8)  # Cycles' surface for objects without a material
 SHARP_ROUGHNESS = 1e-3
@@ -68,9 +69,32 @@ class MaterialContext:
         self.material = material_name
         self.desc = MaterialDesc(material_name)
 
+        self.read = {}  # node name -> (node, identifiers of the inputs the converters read)
+
     def warn(self, message, node=None):
         self.ctx.warn(message, object=self.object, material=self.material,
                       node=node.name if node is not None else None)
+
+    def input(self, node, identifier):
+        """``node``'s input socket ``identifier``, noted as read by a converter."""
+        self.read.setdefault(node.name, (node, set()))[1].add(identifier)
+        return inp(node, identifier)
+
+    def input_get(self, node, identifier):
+        """Like :meth:`input`, None when the node has no such socket."""
+        self.read.setdefault(node.name, (node, set()))[1].add(identifier)
+        return inp_get(node, identifier)
+
+    def warn_unread_links(self):
+        """One warning per linked input that no converter read: what feeds it is dropped."""
+        for node, read in self.read.values():
+            for sock in node.inputs:
+                if not sock.enabled or sock.identifier in read:
+                    continue
+                src, _ = follow(sock)
+                if src is not None:
+                    self.warn(f"{src.bl_idname} connected to {node.name}.{sock.name} is not "
+                              "exported; that input is left at its default", src)
 
 
 # ---- value inputs ----
@@ -121,10 +145,10 @@ def _eval_mix_color(mctx, node, default):
         if node.data_type != "RGBA":
             mctx.warn(f"Mix node of type {node.data_type} used as a colour", node)
             return default, None
-        fac_s, a_s, b_s = (node.inputs["Factor_Float"], node.inputs["A_Color"],
-                           node.inputs["B_Color"])
+        fac_s, a_s, b_s = (mctx.input(node, "Factor_Float"), mctx.input(node, "A_Color"),
+                           mctx.input(node, "B_Color"))
     else:
-        fac_s, a_s, b_s = node.inputs["Fac"], node.inputs["Color1"], node.inputs["Color2"]
+        fac_s, a_s, b_s = mctx.input(node, "Fac"), mctx.input(node, "Color1"), mctx.input(node, "Color2")
     fac = min(max(eval_float(mctx, fac_s), 0.0), 1.0)
     (a, ta), (b, tb) = eval_color(mctx, a_s), eval_color(mctx, b_s)
     blend = node.blend_type
@@ -162,7 +186,7 @@ def _eval_mix_color(mctx, node, default):
 # ---- surface shaders ----
 
 def _color_input(mctx, node, name, lobe_index):
-    rgb, tex = eval_color(mctx, node.inputs[name])
+    rgb, tex = eval_color(mctx, mctx.input(node, name))
     if tex is not None:
         desc = mctx.desc
         if desc.texture is None:
@@ -176,7 +200,7 @@ def _color_input(mctx, node, name, lobe_index):
 
 
 def _normal_input(mctx, node):
-    sock = node.inputs.get("Normal")
+    sock = mctx.input_get(node, "Normal")
     if sock is None:
         return
     src, _ = follow(sock)
@@ -187,19 +211,22 @@ def _normal_input(mctx, node):
         return
     if mctx.desc.bump is not None:
         return
-    height_node, _ = follow(src.inputs["Height"])
-    if height_node is None or height_node.bl_idname != "ShaderNodeTexImage":
-        mctx.warn("Bump height must come from an Image Texture; bump ignored", src)
+    height_node, _ = follow(mctx.input(src, "Height"))
+    if height_node is None:
+        return  # an unlinked Height is flat: the bump does nothing
+    if height_node.bl_idname != "ShaderNodeTexImage":
+        mctx.warn(f"{height_node.bl_idname} as Bump height is not supported (only an Image "
+                  "Texture is); bump ignored", height_node)
         return
     tex = image_texture(mctx, height_node)
     if tex is None:
         return
     if tex.coordinates != "UV" or tex.scale != (1.0, 1.0, 1.0) or tex.location != (0.0, 0.0, 0.0):
         mctx.warn("bump image mapping other than plain UV is not exported", height_node)
-    if src.inputs["Normal"].is_linked:
+    if mctx.input(src, "Normal").is_linked:
         mctx.warn("Bump node's Normal input is ignored", src)
-    mctx.desc.bump = dict(path=tex.path, strength=eval_float(mctx, src.inputs["Strength"]),
-                          distance=eval_float(mctx, src.inputs["Distance"]),
+    mctx.desc.bump = dict(path=tex.path, strength=eval_float(mctx, mctx.input(src, "Strength")),
+                          distance=eval_float(mctx, mctx.input(src, "Distance")),
                           invert=bool(src.invert), colorspace=tex.colorspace, node=src.name)
 
 
@@ -210,14 +237,14 @@ def flatten(mctx, socket, weight, lobes):
         return
     idname = node.bl_idname
     if idname == "ShaderNodeMixShader":
-        fac = eval_float(mctx, node.inputs[0])
+        fac = eval_float(mctx, mctx.input(node, "Fac"))
         fac = min(max(fac, 0.0), 1.0)
-        flatten(mctx, node.inputs[1], weight * (1.0 - fac), lobes)
-        flatten(mctx, node.inputs[2], weight * fac, lobes)
+        flatten(mctx, mctx.input(node, "Shader"), weight * (1.0 - fac), lobes)
+        flatten(mctx, mctx.input(node, "Shader_001"), weight * fac, lobes)
         return
     if idname == "ShaderNodeAddShader":
-        flatten(mctx, node.inputs[0], weight, lobes)
-        flatten(mctx, node.inputs[1], weight, lobes)
+        flatten(mctx, mctx.input(node, "Shader"), weight, lobes)
+        flatten(mctx, mctx.input(node, "Shader_001"), weight, lobes)
         return
     converter = LEAF_CONVERTERS.get(idname)
     if converter is None:
@@ -233,27 +260,28 @@ def flatten(mctx, socket, weight, lobes):
 
 def _diffuse(mctx, node, w, i):
     return Lobe("DIFFUSE", w, _color_input(mctx, node, "Color", i),
-                eval_float(mctx, node.inputs["Roughness"]))
+                eval_float(mctx, mctx.input(node, "Roughness")))
 
 
 def _glossy(mctx, node, w, i):
-    if "Anisotropy" in node.inputs and eval_float(mctx, node.inputs["Anisotropy"]) != 0.0:
+    aniso = mctx.input_get(node, "Anisotropy")
+    if aniso is not None and eval_float(mctx, aniso) != 0.0:
         mctx.warn("glossy anisotropy is not exported", node)
     return Lobe("GLOSSY", w, _color_input(mctx, node, "Color", i),
-                eval_float(mctx, node.inputs["Roughness"]))
+                eval_float(mctx, mctx.input(node, "Roughness")))
 
 
 def _glass(kind):
     def convert(mctx, node, w, i):
         return Lobe(kind, w, _color_input(mctx, node, "Color", i),
-                    eval_float(mctx, node.inputs["Roughness"]),
-                    eval_float(mctx, node.inputs["IOR"]))
+                    eval_float(mctx, mctx.input(node, "Roughness")),
+                    eval_float(mctx, mctx.input(node, "IOR")))
     return convert
 
 
 def _emission(mctx, node, w, i):
     return Lobe("EMISSION", w, _color_input(mctx, node, "Color", i),
-                strength=eval_float(mctx, node.inputs["Strength"]))
+                strength=eval_float(mctx, mctx.input(node, "Strength")))
 
 
 def _transparent(mctx, node, w, i):
@@ -261,8 +289,8 @@ def _transparent(mctx, node, w, i):
 
 
 def _principled(mctx, node, w, i):
-    f = lambda name: eval_float(mctx, node.inputs[name])  # noqa: E731
-    emission, emission_tex = eval_color(mctx, node.inputs["Emission Color"])
+    f = lambda name: eval_float(mctx, mctx.input(node, name))  # noqa: E731
+    emission, emission_tex = eval_color(mctx, mctx.input(node, "Emission Color"))
     if emission_tex is not None:
         mctx.warn("a texture on Emission Color is not exported; using white", node)
     p = dict(metallic=f("Metallic"), transmission=f("Transmission Weight"),
@@ -271,7 +299,7 @@ def _principled(mctx, node, w, i):
              emission=tuple(emission), emission_strength=f("Emission Strength"),
              alpha=f("Alpha"))
     for name in ("Subsurface Weight", "Sheen Weight"):
-        if name in node.inputs and f(name) != 0.0:
+        if mctx.input_get(node, name) is not None and f(name) != 0.0:
             mctx.warn(f"Principled {name} is not exported", node)
     return Lobe("PRINCIPLED", w, _color_input(mctx, node, "Base Color", i),
                 f("Roughness"), f("IOR"), principled=p)
@@ -301,24 +329,50 @@ def _active_output(tree):
 
 
 def convert_material(ctx, object_name, material):
-    """A MaterialDesc for ``material`` (None = the object has no material)."""
+    """A MaterialDesc for ``material`` (None = the object has no material).
+
+    Never raises on what a node tree holds: a node or socket the converters did not expect
+    becomes one warning, and the material falls back to Cycles' grey default surface.
+    """
     if material is None:
         return MaterialDesc(None, [Lobe("DIFFUSE", 1.0, DEFAULT_DIFFUSE, 0.0)])
     mctx = MaterialContext(ctx, object_name, material.name)
+    try:
+        _convert_tree(mctx, material)
+        mctx.warn_unread_links()
+    except Exception as exc:  # noqa: BLE001 - an unknown graph must not end the export
+        mctx.warn(f"the node tree could not be converted ({type(exc).__name__}: {exc}); "
+                  "using a grey diffuse surface")
+        mctx.desc = MaterialDesc(material.name, [Lobe("DIFFUSE", 1.0, DEFAULT_DIFFUSE, 0.0)])
+    return mctx.desc
+
+
+def _convert_tree(mctx, material):
     tree = compat.node_tree(material)
     if tree is None:
         mctx.desc.lobes = [Lobe("DIFFUSE", 1.0, tuple(material.diffuse_color)[:3], 0.0)]
-        return mctx.desc
+        return
     output = _active_output(tree)
     if output is None:
         mctx.warn("no Material Output node; the surface is black")
-        return mctx.desc
-    if output.inputs["Displacement"].is_linked:
-        mctx.warn("displacement is not exported", follow(output.inputs["Displacement"])[0])
+        return
+    displacement, _ = follow(mctx.input(output, "Displacement"))
+    if displacement is not None:
+        mctx.warn("displacement is not exported", displacement)
+    surface, _ = follow(mctx.input(output, "Surface"))
+    volume, _ = follow(mctx.input(output, "Volume"))
+    if volume is not None:
+        if surface is None:
+            # Cycles traces straight through the boundary of a volume-only material.
+            mctx.warn(f"volume shader {volume.bl_idname} is not rendered (no volumes yet); "
+                      "the object's boundary is left transparent", volume)
+            mctx.desc.lobes = [Lobe("TRANSPARENT", 1.0, (1.0, 1.0, 1.0))]
+            return
+        mctx.warn(f"volume shader {volume.bl_idname} is not rendered (no volumes yet); "
+                  "only the surface is exported", volume)
     lobes = []
-    flatten(mctx, output.inputs["Surface"], 1.0, lobes)
+    flatten(mctx, mctx.input(output, "Surface"), 1.0, lobes)
     mctx.desc.lobes = lobes
-    return mctx.desc
 
 
 # ---- the seed's Whitted keys ----

@@ -5,6 +5,8 @@ from dataclasses import dataclass, field
 
 import bpy
 
+from .sockets import follow, inp, inp_get
+
 
 @dataclass
 class Texture:
@@ -32,21 +34,6 @@ class Texture:
         return (1.0, 1.0, 1.0)
 
 
-def follow(socket):
-    """The (node, output socket) feeding ``socket``, skipping reroutes and mutes."""
-    if not socket.is_linked:
-        return None, None
-    link = socket.links[0]
-    node, out = link.from_node, link.from_socket
-    while node.bl_idname == "NodeReroute" or node.mute:
-        inputs = [i for i in node.inputs if i.is_linked]
-        if not inputs:
-            return None, None
-        link = inputs[0].links[0]
-        node, out = link.from_node, link.from_socket
-    return node, out
-
-
 def texture_coordinates(mctx, socket, default):
     """Texture coordinates and POINT mapping feeding a texture's Vector input."""
     coords = dict(coordinates=default, location=(0.0, 0.0, 0.0),
@@ -56,12 +43,14 @@ def texture_coordinates(mctx, socket, default):
         if node.vector_type != "POINT":
             mctx.warn(f"Mapping type {node.vector_type} is treated as POINT", node)
         for key, name in (("location", "Location"), ("rotation", "Rotation"), ("scale", "Scale")):
-            sock = node.inputs.get(name)
+            sock = mctx.input_get(node, name)
             if sock is not None:
-                if sock.is_linked:
-                    mctx.warn(f"linked Mapping {name} cannot be exported; using its value", node)
+                src, _ = follow(sock)
+                if src is not None:
+                    mctx.warn(f"{src.bl_idname} connected to Mapping {name} cannot be "
+                              "exported; using the socket's value", src)
                 coords[key] = tuple(sock.default_value)
-        node, out = follow(node.inputs["Vector"])
+        node, out = follow(mctx.input(node, "Vector"))
         if node is None:  # Mapping with nothing plugged in: Cycles uses (0,0,0)
             coords["coordinates"] = default
     if node is None:
@@ -88,7 +77,7 @@ def texture_coordinates(mctx, socket, default):
 
 def image_texture(mctx, node):
     tex = Texture(kind="IMAGE", node=node.name)
-    tex.__dict__.update(texture_coordinates(mctx, node.inputs["Vector"], "UV"))
+    tex.__dict__.update(texture_coordinates(mctx, mctx.input(node, "Vector"), "UV"))
     tex.interpolation = node.interpolation
     tex.extension = node.extension
     if node.projection != "FLAT":
@@ -104,17 +93,22 @@ def image_texture(mctx, node):
 
 def checker_texture(mctx, node):
     tex = Texture(kind="CHECKER", node=node.name)
-    tex.__dict__.update(texture_coordinates(mctx, node.inputs["Vector"], "GENERATED"))
+    tex.__dict__.update(texture_coordinates(mctx, mctx.input(node, "Vector"), "GENERATED"))
     for attr, name in (("color1", "Color1"), ("color2", "Color2")):
-        sock = node.inputs[name]
-        if sock.is_linked:
-            mctx.warn(f"linked checker {name} cannot be exported; using its value", node)
+        sock = mctx.input(node, name)
+        _warn_linked_checker(mctx, sock)
         setattr(tex, attr, tuple(sock.default_value)[:3])
-    sock = node.inputs["Scale"]
-    if sock.is_linked:
-        mctx.warn("linked checker Scale cannot be exported; using its value", node)
+    sock = mctx.input(node, "Scale")
+    _warn_linked_checker(mctx, sock)
     tex.checker_scale = float(sock.default_value)
     return tex
+
+
+def _warn_linked_checker(mctx, sock):
+    src, _ = follow(sock)
+    if src is not None:
+        mctx.warn(f"{src.bl_idname} connected to Checker Texture {sock.name} cannot be "
+                  "exported; using the socket's value", src)
 
 
 # ---- image files ----

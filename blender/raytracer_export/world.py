@@ -1,5 +1,6 @@
 """SCENE_SETTINGS: world background, colour management and render settings."""
 from . import compat
+from .sockets import follow, inp
 
 # The seed's exporter always wrote this ambient term; Blender has no equivalent.
 AMBIENT_LIGHT = (0.1, 0.1, 0.1)
@@ -17,21 +18,24 @@ def world_background(ctx, world):
     if output is None:
         ctx.warn("no World Output node; the background is black", world=world.name)
         return (0.0, 0.0, 0.0), 0.0
-    surface = output.inputs.get("Surface")
-    if surface is None or not surface.is_linked:
+    volume, _ = follow(inp(output, "Volume"))
+    if volume is not None:
+        ctx.warn(f"world volume {volume.bl_idname} is not rendered (no volumes yet)",
+                 world=world.name, node=volume.name)
+    node, _ = follow(inp(output, "Surface"))
+    if node is None:
         return (0.0, 0.0, 0.0), 0.0
-    node = surface.links[0].from_node
     if node.bl_idname != "ShaderNodeBackground":
         ctx.warn(f"{node.bl_idname} drives the world surface; only a Background node is "
                  "exported, the background falls back to the world colour",
                  world=world.name, node=node.name)
         return tuple(world.color), 1.0
-    color_in, strength_in = node.inputs["Color"], node.inputs["Strength"]
+    color_in, strength_in = inp(node, "Color"), inp(node, "Strength")
     color = tuple(color_in.default_value)[:3]
     strength = float(strength_in.default_value)
     for sock in (color_in, strength_in):
-        if sock.is_linked:
-            src = sock.links[0].from_node
+        src, _ = follow(sock)
+        if src is not None:
             ctx.warn(f"{src.bl_idname} connected to Background {sock.name} cannot be "
                      f"exported; using the socket's value instead",
                      world=world.name, node=src.name)

@@ -127,7 +127,7 @@ def case_bump_not_image(tree, out, png):
     bump = tree.nodes.new("ShaderNodeBump")
     tree.links.new(tree.nodes.new("ShaderNodeTexNoise").outputs[0], bump.inputs["Height"])
     tree.links.new(bump.outputs[0], d.inputs["Normal"])
-    return "Bump", "Bump height must come from an Image Texture"
+    return "Noise Texture", "as Bump height is not supported"
 
 
 def case_normal_map(tree, out, png):
