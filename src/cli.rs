@@ -5,7 +5,7 @@ use anyhow::{anyhow, Context};
 use clap::{Args, Parser, Subcommand};
 use raytracer::accel::{AccelKind, SplitMethod};
 use raytracer::camera::Camera;
-use raytracer::color::{Display, ViewTransform};
+use raytracer::color::{select_view, Display};
 use raytracer::image_io::{self, Format};
 use raytracer::integrator::{Integrator, IntegratorKind};
 use raytracer::math::{Ray, Vec3};
@@ -65,6 +65,9 @@ enum Command {
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
         width: Option<u32>,
     },
+    /// Encode a linear EXR (a render's `.exr` output) for display with any view transform,
+    /// look and display of Blender's, as Blender saves a render: no re-render needed.
+    Encode(EncodeArgs),
     /// Cast the rays listed in a file and print the hits as JSON lines.
     Probe {
         scene: PathBuf,
@@ -75,6 +78,33 @@ enum Command {
         #[arg(long, value_parser = parse_accel, default_value = "bvh")]
         accel: AccelKind,
     },
+}
+
+#[derive(Args)]
+struct EncodeArgs {
+    /// A linear (scene-referred) OpenEXR image.
+    input: PathBuf,
+    /// The display image to write (.png, .jpg, .ppm).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// View transform, as `render --view` (default AgX).
+    #[arg(long, default_value = "AgX")]
+    view: String,
+    /// Look ("None": none).
+    #[arg(long)]
+    look: Option<String>,
+    /// Display device (default sRGB).
+    #[arg(long)]
+    display: Option<String>,
+    /// Exposure in stops, before the view transform.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
+    exposure: f32,
+    /// Display gamma, after it.
+    #[arg(long, default_value_t = 1.0)]
+    gamma: f32,
+    /// Dither intensity (Blender's default is 1; 0 = off).
+    #[arg(long, value_parser = parse_dither, default_value_t = 0.0)]
+    dither: f32,
 }
 
 /// `raytracer` with no subcommand: `render` with every default.
@@ -99,10 +129,18 @@ struct RenderArgs {
     spp: u32,
     #[arg(long, value_parser = parse_integrator, default_value = "whitted")]
     integrator: IntegratorKind,
-    /// View transform: agx, standard, gamma (the report's 2.2 power) or raw. Default: the
-    /// scene's, else AgX (Blender's default).
+    /// View transform: agx, standard, raw, gamma (the report's 2.2 power), or any other
+    /// view of Blender's config ("Filmic", "Khronos PBR Neutral", "False Color", ...).
+    /// Default: the scene's, else AgX (Blender's default).
     #[arg(long)]
-    view: Option<ViewTransform>,
+    view: Option<String>,
+    /// Look, as Blender names it ("AgX - Punchy", "Medium High Contrast"; "None": none).
+    /// Default: the scene's.
+    #[arg(long)]
+    look: Option<String>,
+    /// Display device ("sRGB", "Display P3", "Rec.1886", ...). Default: the scene's, else sRGB.
+    #[arg(long)]
+    display: Option<String>,
     /// Exposure in stops, applied before the view transform (default: the scene's).
     #[arg(long, allow_negative_numbers = true)]
     exposure: Option<f32>,
@@ -219,7 +257,30 @@ pub fn run() -> Result<()> {
             diff,
             width,
         }) => compare_command(&reference, &test, diff.as_deref(), width),
+        Some(Command::Encode(args)) => encode_command(&args),
     }
+}
+
+fn encode_command(args: &EncodeArgs) -> Result<()> {
+    let format = Format::from_path(&args.output, false).map_err(bad)?;
+    if matches!(format, Format::Exr) {
+        return Err(bad(anyhow!(
+            "{}: encode writes display images (.png, .jpg, .ppm), not EXR",
+            args.output.display()
+        )));
+    }
+    image_io::check_writable(&args.output).map_err(other)?;
+    let (w, h, pixels) = image_io::read_exr(&args.input).map_err(bad)?;
+    let view = select_view(args.display.as_deref(), &args.view, args.look.as_deref(), None).map_err(bad)?;
+    if args.gamma.is_nan() || args.gamma <= 0.0 {
+        return Err(bad(anyhow!("--gamma must be positive, found {}", args.gamma)));
+    }
+    let display = Display::new(view)
+        .with_exposure(args.exposure)
+        .with_gamma(args.gamma)
+        .with_dither(args.dither);
+    let img = display.encode_image(&pixels, w, h);
+    image_io::write_rgb8(&args.output, &img, format).map_err(other)
 }
 
 /// Loads a scene file (or the built-in one) and prints its warnings unless `quiet`.
@@ -275,7 +336,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
         (Integrator::Whitted(w), Some(min)) => Integrator::Whitted(w.with_min_weight(min)),
         (other, _) => other,
     };
-    let display = display_for(&scene, args.view, args.exposure, args.dither).map_err(bad)?;
+    let display = display_for(&scene, &args).map_err(bad)?;
     let path = args.integrator == IntegratorKind::Path;
     let settings = RenderSettings {
         spp: args.spp,
@@ -373,26 +434,21 @@ fn render_command(args: RenderArgs) -> Result<()> {
 }
 
 /// The view transform, exposure and dither: flags first, then the scene's settings, then
-/// AgX (and Blender's default dither, which the scene's settings carry).
-fn display_for(
-    scene: &Scene,
-    view: Option<ViewTransform>,
-    exposure: Option<f32>,
-    dither: Option<f32>,
-) -> anyhow::Result<Display> {
+/// AgX on sRGB (and Blender's default dither, which the scene's settings carry).
+fn display_for(scene: &Scene, args: &RenderArgs) -> anyhow::Result<Display> {
     let s = &scene.settings;
-    let view = match (view, &s.view_transform) {
-        (Some(v), _) => v,
-        (None, Some(name)) => name.parse().map_err(|e| anyhow!("{}: {e}", scene.source.display()))?,
-        (None, None) => ViewTransform::AgX,
-    };
+    let view = args.view.as_deref().or(s.view_transform.as_deref()).unwrap_or("AgX");
+    let look = args.look.as_deref().or(s.look.as_deref());
+    let device = args.display.as_deref().or(s.display_device.as_deref());
+    let view = select_view(device, view, look, s.ocio_config.as_deref())
+        .map_err(|e| anyhow!("{}: {e}", scene.source.display()))?;
     // Cycles' film exposure is a linear multiplier that reaches EXR too; fold it into
     // the view exposure for 8-bit output.
-    let ev = exposure.unwrap_or(s.exposure) + s.film_exposure.max(1e-30).log2();
+    let ev = args.exposure.unwrap_or(s.exposure) + s.film_exposure.max(1e-30).log2();
     Ok(Display::new(view)
         .with_exposure(ev)
         .with_gamma(if s.gamma > 0.0 { s.gamma } else { 1.0 })
-        .with_dither(dither.unwrap_or(s.dither)))
+        .with_dither(args.dither.unwrap_or(s.dither)))
 }
 
 /// Prints a line on stdout. A closed pipe (`raytracer info … | head`) ends the output

@@ -188,6 +188,25 @@ pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[glam::Vec3]) ->
     })
 }
 
+/// Reads the first RGB(A) layer of an OpenEXR file as linear floats (row-major from the
+/// top-left of its data window): `(width, height, pixels)`.
+pub fn read_exr(path: &Path) -> Result<(u32, u32, Vec<glam::Vec3>), ImageIoError> {
+    use exr::prelude::*;
+    let exr_err = |e: exr::error::Error| ImageIoError::Exr {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let image = read_first_rgba_layer_from_file(
+        path,
+        |resolution, _| (resolution.width(), vec![glam::Vec3::ZERO; resolution.area()]),
+        |(w, pixels), p, (r, g, b, _a): (f32, f32, f32, f32)| pixels[p.y() * *w + p.x()] = glam::Vec3::new(r, g, b),
+    )
+    .map_err(exr_err)?;
+    let size = image.layer_data.size;
+    let (_, pixels) = image.layer_data.channel_data.pixels;
+    Ok((size.width() as u32, size.height() as u32, pixels))
+}
+
 /// Reads any image the `image` crate understands (PNG, JPEG, PPM P3/P6 with comments) as
 /// 8-bit RGB.
 pub fn read_rgb8(path: &Path) -> Result<RgbImage, ImageIoError> {

@@ -69,7 +69,7 @@ fn views_match_blender_within_two_levels() {
     for out in doc["outputs"].as_array().unwrap() {
         let view: ViewTransform = out["view"].as_str().unwrap().parse().unwrap();
         let display = Display {
-            view,
+            view: view.clone(),
             exposure_ev: out["exposure"].as_f64().unwrap() as f32,
             gamma: out["gamma"].as_f64().unwrap() as f32,
             // Blender's output here was made with dither 0.
@@ -152,7 +152,7 @@ fn encode_speed_1080p() {
         })
         .collect();
     for view in [ViewTransform::AgX, ViewTransform::Standard] {
-        let display = Display::new(view);
+        let display = Display::new(view.clone());
         let enc = display.encoder(); // builds the AgX table once (not timed below)
         let mut out = vec![0u8; w * h * 3];
         let mut best = f64::INFINITY;

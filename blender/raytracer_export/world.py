@@ -1,4 +1,8 @@
 """SCENE_SETTINGS: world background, colour management and render settings."""
+import os
+
+import bpy
+
 from . import compat
 from .sockets import follow, inp
 
@@ -50,6 +54,17 @@ def _active_output(tree):
     return outputs[0] if outputs else None
 
 
+def ocio_config_path():
+    """The OCIO config this Blender uses: ``$OCIO`` when set (Blender honours it), else
+    the one it ships. None when neither is a file."""
+    env = os.environ.get("OCIO")
+    if env and os.path.isfile(env):
+        return os.path.abspath(env)
+    datafiles = bpy.utils.system_resource("DATAFILES") or ""
+    path = os.path.join(datafiles, "colormanagement", "config.ocio")
+    return os.path.abspath(path) if datafiles and os.path.isfile(path) else None
+
+
 def write_scene_settings(ctx, scene, frame):
     color, strength = world_background(ctx, scene.world)
     r = scene.render
@@ -74,6 +89,10 @@ def write_scene_settings(ctx, scene, frame):
     ctx.line("transparent_bounces", int(cy("transparent_max_bounces", 8)))
     ctx.text("view_transform", vs.view_transform)
     ctx.text("look", vs.look)
+    ctx.text("display_device", scene.display_settings.display_device)
+    config = ocio_config_path()
+    if config is not None:
+        ctx.text("ocio_config", config)
     ctx.line("exposure", float(vs.exposure))
     ctx.line("gamma", float(vs.gamma))
     ctx.line("samples", int(cy("samples", 64)))

@@ -8,14 +8,16 @@
 //! mean level instead of snapping to the nearest one.
 
 use super::agx;
+use super::ocio::Processor;
 use super::srgb::{linear_to_srgb, quantize_u8, srgb_to_linear_f64};
 use glam::Vec3;
 use rayon::prelude::*;
 use std::fmt;
 use std::str::FromStr;
+use std::sync::Arc;
 
 /// How scene-linear Rec.709 values become display values.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub enum ViewTransform {
     /// Blender's default "AgX" (AgX Base, sRGB display).
     #[default]
@@ -26,6 +28,19 @@ pub enum ViewTransform {
     Gamma(f32),
     /// Blender's "Raw": the clipped value, no encoding.
     Raw,
+    /// Any display, view and look of an OCIO config (Filmic, Khronos PBR Neutral, False
+    /// Color, the looks, Display P3, ...): see [`super::ocio`].
+    Config(Arc<Processor>),
+}
+
+impl PartialEq for ViewTransform {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (ViewTransform::Config(a), ViewTransform::Config(b)) => Arc::ptr_eq(a, b),
+            (ViewTransform::Gamma(a), ViewTransform::Gamma(b)) => a == b,
+            (a, b) => std::mem::discriminant(a) == std::mem::discriminant(b),
+        }
+    }
 }
 
 impl ViewTransform {
@@ -40,6 +55,7 @@ impl fmt::Display for ViewTransform {
             ViewTransform::Standard => write!(f, "Standard"),
             ViewTransform::Gamma(g) => write!(f, "gamma={g}"),
             ViewTransform::Raw => write!(f, "Raw"),
+            ViewTransform::Config(p) => write!(f, "{}", p.name),
         }
     }
 }
@@ -78,7 +94,7 @@ impl FromStr for ViewTransform {
 /// Film-to-display settings: Blender's view transform, view exposure (stops), display
 /// gamma (`view_settings.gamma`, 1 by default) and dither intensity (0 here; Blender's
 /// default, 1, comes with the scene).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Display {
     pub view: ViewTransform,
     pub exposure_ev: f32,
@@ -142,11 +158,12 @@ impl Display {
     pub fn apply(&self, linear_rgb: Vec3) -> Vec3 {
         let x = linear_rgb * self.exposure_ev.exp2();
         let clip = |x: Vec3| Vec3::new(clip01(x.x), clip01(x.y), clip01(x.z));
-        let v = match self.view {
+        let v = match &self.view {
             ViewTransform::AgX => agx::agx_srgb(x),
             ViewTransform::Standard => clip(x).map(linear_to_srgb),
-            ViewTransform::Gamma(g) => clip(x).map(|c| c.powf(1.0 / g)),
+            ViewTransform::Gamma(g) => clip(x).map(|c| c.powf(1.0 / *g)),
             ViewTransform::Raw => clip(x),
+            ViewTransform::Config(p) => p.apply(x),
         };
         if self.gamma != 1.0 {
             let inv = 1.0 / self.gamma;
@@ -164,7 +181,7 @@ impl Display {
 
     /// Precomputed encoder for many pixels (see [`Encoder`]).
     pub fn encoder(&self) -> Encoder {
-        Encoder::new(*self)
+        Encoder::new(self.clone())
     }
 
     /// A whole buffer to interleaved RGB8 (`3·pixels.len()` bytes), in parallel.
@@ -204,6 +221,8 @@ fn clip01(x: f32) -> f32 {
 pub struct Encoder {
     /// The AgX table, for the AgX view.
     agx: Option<&'static agx::AgxLut>,
+    /// The compiled OCIO view, for [`ViewTransform::Config`].
+    config: Option<Arc<Processor>>,
     scale: f32,
     levels: LevelTable,
     /// Dither amplitude in levels (0 = off).
@@ -332,7 +351,7 @@ impl Encoder {
                 ViewTransform::AgX => srgb_to_linear_f64(y).powf(1.0 / 2.4),
                 ViewTransform::Standard => srgb_to_linear_f64(y),
                 ViewTransform::Gamma(vg) => y.powf(vg as f64),
-                ViewTransform::Raw => y,
+                ViewTransform::Raw | ViewTransform::Config(_) => y,
             }) as f32
         };
         // The output rounds up to level k+1 at k + ½.
@@ -340,6 +359,10 @@ impl Encoder {
         let low = std::array::from_fn(|j| input_at(j as f64 / (2 * LOW_STEPS) as f64));
         Encoder {
             agx: matches!(display.view, ViewTransform::AgX).then(agx::lut),
+            config: match &display.view {
+                ViewTransform::Config(p) => Some(p.clone()),
+                _ => None,
+            },
             scale: display.exposure_ev.exp2(),
             levels: LevelTable::new(thresholds, low),
             dither_levels: DITHER_SCALE * 255.0 * display.dither,
@@ -355,9 +378,10 @@ impl Encoder {
     #[inline]
     pub fn encode(&self, linear_rgb: Vec3) -> [u8; 3] {
         let x = linear_rgb * self.scale;
-        let s = match self.agx {
-            Some(lut) => lut.apply_encoded(x),
-            None => x,
+        let s = match (self.agx, &self.config) {
+            (Some(lut), _) => lut.apply_encoded(x),
+            (None, Some(p)) => p.apply(x),
+            (None, None) => x,
         };
         [self.level(s.x), self.level(s.y), self.level(s.z)]
     }
@@ -394,8 +418,8 @@ impl Encoder {
         let blocks = pixels.chunks(BLOCK).zip(out.chunks_mut(BLOCK * 3));
         for (b, (p, o)) in blocks.enumerate() {
             let tmp = &mut tmp[..p.len()];
-            match self.agx {
-                Some(lut) => {
+            match (self.agx, &self.config) {
+                (Some(lut), _) => {
                     for (t, &x) in tmp.iter_mut().zip(p) {
                         *t = lut.log_encode(x * self.scale);
                     }
@@ -403,7 +427,12 @@ impl Encoder {
                         *t = lut.sample(*t);
                     }
                 }
-                None => {
+                (None, Some(proc)) => {
+                    for (t, &x) in tmp.iter_mut().zip(p) {
+                        *t = proc.apply(x * self.scale);
+                    }
+                }
+                (None, None) => {
                     for (t, &x) in tmp.iter_mut().zip(p) {
                         *t = x * self.scale;
                     }
@@ -439,13 +468,13 @@ mod tests {
     #[test]
     fn dither_keeps_the_mean_level() {
         for view in [ViewTransform::AgX, ViewTransform::Standard] {
-            let display = Display::new(view);
+            let display = Display::new(view.clone());
             for x in [0.0f32, 0.002, 0.0509, 0.18, 0.7] {
                 let exact = 255.0 * display.apply(Vec3::splat(x)).x;
                 let pixels = vec![Vec3::splat(x); 200_000];
                 let plain = display.encode_buffer(&pixels);
                 assert!(plain.iter().all(|&b| b == plain[0]), "no dither by default");
-                let out = display.with_dither(1.0).encode_buffer(&pixels);
+                let out = display.clone().with_dither(1.0).encode_buffer(&pixels);
                 let mean = out.iter().map(|&b| b as f64).sum::<f64>() / out.len() as f64;
                 if x > 0.0 {
                     assert!(

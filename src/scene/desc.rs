@@ -56,6 +56,11 @@ pub struct SettingsDesc {
     pub view_transform: Option<String>,
     /// View look as written (`None` for Blender's "None" look is kept as `Some("None")`).
     pub look: Option<String>,
+    /// Blender's display device (`sRGB`, `Display P3`, `Rec.1886`, …); `None`: sRGB.
+    pub display_device: Option<String>,
+    /// The OCIO config of the Blender that exported the scene (views other than AgX,
+    /// Standard and Raw are read from it unless `$OCIO` names another).
+    pub ocio_config: Option<String>,
     /// View exposure in stops.
     pub exposure: f32,
     /// Display gamma.
@@ -101,6 +106,8 @@ impl Default for SettingsDesc {
             transparent_bounces: 8,
             view_transform: None,
             look: None,
+            display_device: None,
+            ocio_config: None,
             exposure: 0.0,
             gamma: 1.0,
             samples: 64,

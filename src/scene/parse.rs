@@ -851,6 +851,8 @@ fn settings(e: &mut Entry) -> SettingsDesc {
         transparent_bounces: e.count("transparent_bounces", d.transparent_bounces),
         view_transform: e.text("view_transform").or(d.view_transform),
         look: e.text("look").or(d.look),
+        display_device: e.text("display_device").or(d.display_device),
+        ocio_config: e.text("ocio_config").or(d.ocio_config),
         exposure: e.number("exposure", d.exposure),
         gamma: e.number("gamma", d.gamma),
         samples: e.count("samples", d.samples),

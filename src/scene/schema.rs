@@ -128,6 +128,8 @@ const SETTINGS_KEYS: &[KeySpec] = &[
     key("transparent_bounces", COUNT),
     key("view_transform", Text),
     key("look", Text),
+    key("display_device", Text),
+    key("ocio_config", Text),
     key("exposure", NUMBER),
     key("gamma", NUMBER),
     key("samples", COUNT),
