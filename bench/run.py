@@ -105,12 +105,13 @@ def med(stats, key):
 def exported_test1():
     """Test1.blend as our exporter writes it (the path tracer needs what the seed's files lose:
     the scene's bounce limits, glossy colours, light falloff). Exported on every run, so that a
-    changed exporter is measured too."""
+    changed exporter is measured too. With the analytic primitives, the course's shapes, as in
+    every table before the exporter's default became meshes."""
     scene = WORK / "stq" / "Test1.txt"
     scene.parent.mkdir(parents=True, exist_ok=True)
     blend = SHARED / "scenes" / "course" / "Test1.blend"
-    subprocess.run([sys.executable, str(ROOT / "blender" / "export_cli.py"), str(blend), str(scene)], check=True,
-                   capture_output=True)
+    subprocess.run([sys.executable, str(ROOT / "blender" / "export_cli.py"), str(blend), str(scene),
+                    "--primitives", "analytic"], check=True, capture_output=True)
     return scene
 
 

@@ -5,7 +5,8 @@ Inside Blender:
 With Blender as a Python module (bpy):
     python blender/export_cli.py SCENE.blend OUT.txt [options]
 
-Options: --selection-only, --no-apply-modifiers, --copy-textures, --frame N, --verbose.
+Options: --selection-only, --no-apply-modifiers, --copy-textures, --frame N,
+--primitives analytic|mesh, --verbose.
 Warnings go to stderr as `warning: object 'X', material 'Y', node 'Z': ...`, one line per
 kind of problem with a count and a few names (``--verbose``: one line per warning).
 Exit codes: 0 success, 1 export or write failure, 2 bad arguments or missing scene file.
@@ -41,6 +42,10 @@ def make_parser(with_scene):
     p.add_argument("--copy-textures", action="store_true",
                    help="copy image textures next to the output and refer to them by name")
     p.add_argument("--frame", type=int, default=None, help="frame to export (default: current)")
+    p.add_argument("--primitives", choices=("analytic", "mesh"), default="mesh",
+                   help="analytic: meshes that are exactly a named primitive become that "
+                        "shape (the seed's format); mesh: every mesh as its triangles, as "
+                        "Blender renders it")
     p.add_argument("--verbose", action="store_true",
                    help="print every warning, not one line per kind of problem")
     return p
@@ -91,7 +96,8 @@ def run(argv):
 
     options = ExportOptions(selection_only=args.selection_only,
                             apply_modifiers=args.apply_modifiers,
-                            copy_textures=args.copy_textures, frame=args.frame)
+                            copy_textures=args.copy_textures, frame=args.frame,
+                            primitives=args.primitives)
     ctx = export_scene(bpy.context, os.path.abspath(args.output), options)
     try:
         write_file(args.output, ctx)

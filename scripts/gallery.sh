@@ -15,7 +15,7 @@ work=target/gallery
 mkdir -p "$work" "$out"
 size=480x270
 for t in Test1 Test2 Test3; do
-  "$python" blender/export_cli.py "../shared/scenes/course/$t.blend" "$work/$t.txt" >/dev/null
+  "$python" blender/export_cli.py "../shared/scenes/course/$t.blend" "$work/$t.txt" --primitives analytic >/dev/null
   "$rt" render "$work/$t.txt" --integrator path --spp 64 --resolution $size -o "$out/$t-path.png" --quiet
   "$rt" render "$work/$t.txt" --integrator whitted --spp 16 --resolution $size -o "$out/$t-whitted.png" --quiet
   "$rt" render "$work/$t.txt" --integrator normals --resolution $size -o "$out/$t-normals.png" --quiet

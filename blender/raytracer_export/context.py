@@ -20,6 +20,9 @@ class ExportOptions:
     apply_modifiers: bool = True
     copy_textures: bool = False
     frame: int | None = None  # None = the scene's current frame
+    # "analytic": a mesh that is exactly a named primitive becomes that analytic shape (the
+    # seed's format); "mesh": every mesh is exported as the triangles Blender renders.
+    primitives: str = "mesh"
 
 
 @dataclass

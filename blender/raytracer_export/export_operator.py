@@ -1,6 +1,6 @@
 """The File > Export operator and its menu entry."""
 import bpy
-from bpy.props import BoolProperty, IntProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
 from .context import ExportOptions
@@ -25,6 +25,13 @@ class EXPORT_SCENE_OT_raytracer(bpy.types.Operator, ExportHelper):
     copy_textures: BoolProperty(name="Copy Textures",
                                 description="Copy image textures next to the scene file and "
                                             "refer to them by name", default=False)
+    primitives: EnumProperty(
+        name="Primitives",
+        description="How meshes that are exactly a primitive named in their name are exported",
+        items=(("ANALYTIC", "Analytic", "The exact sphere, cube, plane, torus, cylinder or cone "
+                                        "(the seed's format and the course work)"),
+               ("MESH", "Mesh", "The triangles Blender renders (smooth shading, facets)")),
+        default="MESH")
     use_current_frame: BoolProperty(name="Current Frame",
                                     description="Export the current frame", default=True)
     frame: IntProperty(name="Frame", description="Frame to export when not the current one",
@@ -34,7 +41,8 @@ class EXPORT_SCENE_OT_raytracer(bpy.types.Operator, ExportHelper):
         options = ExportOptions(selection_only=self.use_selection,
                                 apply_modifiers=self.apply_modifiers,
                                 copy_textures=self.copy_textures,
-                                frame=None if self.use_current_frame else self.frame)
+                                frame=None if self.use_current_frame else self.frame,
+                                primitives=self.primitives.lower())
         try:
             ctx = export_scene(context, self.filepath, options)
             write_file(self.filepath, ctx)
@@ -52,6 +60,7 @@ class EXPORT_SCENE_OT_raytracer(bpy.types.Operator, ExportHelper):
         layout.prop(self, "use_selection")
         layout.prop(self, "apply_modifiers")
         layout.prop(self, "copy_textures")
+        layout.prop(self, "primitives")
         layout.prop(self, "use_current_frame")
         row = layout.row()
         row.enabled = not self.use_current_frame

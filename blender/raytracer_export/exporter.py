@@ -174,7 +174,7 @@ class SceneExporter:
             if mesh is None or len(mesh.vertices) == 0:
                 return
             word = (geometry.named_primitive(item.original.name, item.data_name)
-                    if ob.type == "MESH" else None)
+                    if ob.type == "MESH" and opts.primitives == "analytic" else None)
             if word is not None:
                 verts = geometry.mesh_vertices(mesh)
                 params, reason = geometry.recognise(word, verts)

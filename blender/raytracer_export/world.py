@@ -5,6 +5,7 @@ import bpy
 
 from . import compat
 from .sockets import follow, inp
+from .textures import resolve_image_path
 
 # The seed's exporter always wrote this ambient term; Blender has no equivalent.
 AMBIENT_LIGHT = (0.1, 0.1, 0.1)
@@ -39,11 +40,30 @@ def world_background(ctx, world):
     strength = float(strength_in.default_value)
     for sock in (color_in, strength_in):
         src, _ = follow(sock)
-        if src is not None:
-            ctx.warn(f"{src.bl_idname} connected to Background {sock.name} cannot be "
-                     f"exported; using the socket's value instead",
-                     world=world.name, node=src.name)
+        if src is None:
+            continue
+        missing = _missing_image(ctx, src)
+        if missing is not None:
+            ctx.warn(f"environment texture file not found: '{missing}' (Blender renders the "
+                     "world magenta, its missing-texture colour); using the Background "
+                     f"{sock.name} value instead", world=world.name, node=src.name)
+            continue
+        ctx.warn(f"{src.bl_idname} connected to Background {sock.name} cannot be "
+                 f"exported; using the socket's value instead",
+                 world=world.name, node=src.name)
     return color, strength
+
+
+def _missing_image(ctx, node):
+    """The stored path of an Environment Texture's image file when it cannot be found."""
+    image = getattr(node, "image", None)
+    if node.bl_idname != "ShaderNodeTexEnvironment" or image is None:
+        return None
+    if image.source != "FILE" or image.packed_file is not None:
+        return None
+    if resolve_image_path(image, ctx.blend_dir) is not None:
+        return None
+    return image.filepath
 
 
 def _active_output(tree):

@@ -25,7 +25,13 @@ from keyframes import linear_keys  # noqa: E402,F401 (re-exported for the tests)
 
 
 def export(out_path, **options):
-    """Export the current bpy scene to ``out_path``; returns (SceneFile, warnings)."""
+    """Export the current bpy scene to ``out_path``; returns (SceneFile, warnings).
+
+    Most exporter tests are about the analytic primitives (recognition, matrices, the
+    seed's sections), so they export with ``primitives="analytic"`` unless they say
+    otherwise; the exporter's own default, ``mesh``, is what the CLI tests and the corpus
+    test (test_wild.py) use."""
+    options.setdefault("primitives", "analytic")
     ctx = export_scene(bpy.context, str(out_path), ExportOptions(**options))
     write_file(str(out_path), ctx)
     return scene_reader.read(str(out_path)), [str(w) for w in ctx.warnings]

@@ -20,11 +20,24 @@ def run_cli(*args):
 
 def test_cli_exports_course_scene(tmp_path):
     out = tmp_path / "Test2.txt"
-    proc = run_cli(os.path.join(COURSE, "Test2.blend"), out, "--copy-textures", "--frame", "1")
+    proc = run_cli(os.path.join(COURSE, "Test2.blend"), out, "--copy-textures", "--frame", "1",
+                   "--primitives", "analytic")
     assert proc.returncode == 0, proc.stderr
     scene = scene_reader.read(out)
     assert scene.format == ["raytracer", "1"] and len(scene.entries("CUBES")) == 140
     assert (tmp_path / "tex2.jpg").is_file()
+
+
+def test_cli_exports_meshes_by_default(tmp_path):
+    """The default is the geometry Blender renders: the course's 140 cubes as 141 meshes
+    (with the floor plane), no analytic shapes."""
+    out = tmp_path / "Test2.txt"
+    proc = run_cli(os.path.join(COURSE, "Test2.blend"), out)
+    assert proc.returncode == 0, proc.stderr
+    scene = scene_reader.read(out)
+    assert len(scene.entries("MESHES")) == 141
+    assert all(not scene.entries(s) for s in ("SPHERES", "CUBES", "PLANES", "TORUSES",
+                                              "CYLINDERS", "CONES"))
 
 
 def test_cli_prints_warnings_to_stderr(tmp_path):
@@ -33,7 +46,8 @@ def test_cli_prints_warnings_to_stderr(tmp_path):
     bpy.context.active_object.name = "Sphere_fake"
     blend = tmp_path / "fake.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-    proc = run_cli(blend, tmp_path / "fake.txt", "--no-apply-modifiers", "--selection-only")
+    proc = run_cli(blend, tmp_path / "fake.txt", "--no-apply-modifiers", "--selection-only",
+                   "--primitives", "analytic")
     assert proc.returncode == 0, proc.stderr
     assert "warning: object 'Sphere_fake': the name says 'sphere'" in proc.stderr
 
@@ -103,7 +117,8 @@ def test_operator_exports(tmp_path):
     raytracer_export.register()
     try:
         out = tmp_path / "op.txt"
-        assert bpy.ops.export_scene.raytracer(filepath=str(out)) == {"FINISHED"}
+        assert bpy.ops.export_scene.raytracer(filepath=str(out),
+                                              primitives="ANALYTIC") == {"FINISHED"}
         assert len(scene_reader.read(out).entries("PLANES")) == 1
     finally:
         raytracer_export.unregister()
@@ -124,7 +139,7 @@ def test_cli_blender_style_arguments_in_process(tmp_path, capsys):
     bpy.ops.wm.open_mainfile(filepath=os.path.join(COURSE, "Test3.blend"))
     out = tmp_path / "t3.txt"
     argv = ["blender", "-b", os.path.join(COURSE, "Test3.blend"), "--python", CLI, "--",
-            str(out), "--copy-textures"]
+            str(out), "--copy-textures", "--primitives", "analytic"]
     assert export_cli.main(argv) == 0
     assert (tmp_path / "tex3.jpg").is_file()
     assert scene_reader.read(out).entries("SPHERES")[0]["material_bump_map"] == "tex3.jpg"

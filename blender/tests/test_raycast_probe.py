@@ -268,7 +268,7 @@ def probed(tmp_path_factory):
     blend = str(tmp / "probe_scene.blend")
     bpy.ops.wm.save_as_mainfile(filepath=blend)
     txt = str(tmp / "probe_scene.txt")
-    warnings = ru.export_blend(blend, txt)
+    warnings = ru.export_blend(blend, txt, "--primitives", "analytic")
     bpy.ops.wm.open_mainfile(filepath=blend)
     scene = bpy.context.scene
     sets = {"camera": camera_rays(scene, GRID), "random": random_rays(N_RANDOM, SEED)}

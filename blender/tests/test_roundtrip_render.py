@@ -129,7 +129,7 @@ def build_scene(blend_path):
 def _render_set(blend, out_dir, name, course):
     out = {}
     txt = os.path.join(out_dir, f"{name}.txt")
-    out["warnings"] = ru.export_blend(blend, txt)
+    out["warnings"] = ru.export_blend(blend, txt, "--primitives", "analytic")
     out["txt"] = txt
     out["cycles160"] = ru.cycles(blend, os.path.join(out_dir, f"{name}-cycles160.png"),
                                  width=SMALL[0], samples=32)
@@ -250,7 +250,7 @@ def test_analytic_cube_keeps_mesh_uvs(out_dir):
         blend = os.path.join(out_dir, f"uv-{name}.blend")
         _textured_cube_scene(blend, name, texture)
         txt = os.path.join(out_dir, f"uv-{name}.txt")
-        ru.export_blend(blend, txt)
+        ru.export_blend(blend, txt, "--primitives", "analytic")
         # "Cube" stays an analytic cube and carries its own UVs (the whole texture on every
         # face, like Test2's) in `face_uvs`; "Box" is a mesh: both must texture alike.
         lines = open(txt, encoding="utf-8").read().splitlines()
