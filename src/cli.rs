@@ -9,7 +9,7 @@ use raytracer::color::{select_view, Display};
 use raytracer::image_io::{self, Format};
 use raytracer::integrator::{Integrator, IntegratorKind};
 use raytracer::math::{Ray, Vec3};
-use raytracer::render::{render, RenderSettings};
+use raytracer::render::{render, PixelRegion, RenderSettings};
 use raytracer::scene::{self, BuildOptions, Parsed, Scene};
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -124,9 +124,10 @@ struct RenderArgs {
     /// Override the camera's resolution, e.g. 960x540.
     #[arg(long, value_parser = parse_resolution)]
     resolution: Option<(u32, u32)>,
-    /// Samples per pixel.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
-    spp: u32,
+    /// Samples per pixel (default: the path tracer takes the scene's Render > Samples, the
+    /// other integrators 1).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    spp: Option<u32>,
     #[arg(long, value_parser = parse_integrator, default_value = "whitted")]
     integrator: IntegratorKind,
     /// View transform: agx, standard, raw, gamma (the report's 2.2 power), or any other
@@ -158,8 +159,21 @@ struct RenderArgs {
     /// Worker threads (default: all cores). The image does not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     threads: Option<u32>,
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    /// Seed of the sample streams (default: the scene's Cycles seed, changing with the frame
+    /// when the scene animates it; else 0).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Leave the world out of what the camera sees and write alpha (Film > Transparent);
+    /// the default is the scene's setting.
+    #[arg(long)]
+    transparent: bool,
+    /// Render only the pixels x0,y0,x1,y1 (full-resolution pixel bounds, rows from the top;
+    /// default: the scene's render region, if it has one).
+    #[arg(long, value_parser = parse_region)]
+    region: Option<PixelRegion>,
+    /// Write only the region (Blender's "Crop to Render Region"; default: the scene's).
+    #[arg(long)]
+    crop: bool,
     /// Maximum recursion depth of secondary rays.
     #[arg(long, default_value_t = 5)]
     max_depth: u32,
@@ -180,7 +194,8 @@ struct RenderArgs {
     /// Print nothing but errors.
     #[arg(short, long)]
     quiet: bool,
-    /// Path tracer: stop adding samples after this many seconds (at most --spp).
+    /// Path tracer: stop adding samples after this many seconds (at most --spp; default:
+    /// the scene's Cycles time limit, if any).
     #[arg(long)]
     time_limit: Option<f64>,
     /// Path tracer: override the scene's total bounce limit.
@@ -206,6 +221,21 @@ fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
             .ok_or_else(|| format!("expected a size from 1 to 65536, found `{v}`"))
     };
     Ok((num(w)?, num(h)?))
+}
+
+fn parse_region(s: &str) -> std::result::Result<PixelRegion, String> {
+    let v: Vec<u32> = s
+        .split(',')
+        .map(|t| t.trim().parse::<u32>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| format!("expected x0,y0,x1,y1 (whole pixels), found `{s}`"))?;
+    match *v.as_slice() {
+        [x0, y0, x1, y1] if x1 > x0 && y1 > y0 => Ok(PixelRegion { x0, y0, x1, y1 }),
+        [_, _, _, _] => Err(format!(
+            "the region `{s}` is empty (x1 must exceed x0, y1 must exceed y0)"
+        )),
+        _ => Err(format!("expected x0,y0,x1,y1 (four whole pixels), found `{s}`")),
+    }
 }
 
 fn parse_min_weight(s: &str) -> std::result::Result<f32, String> {
@@ -337,16 +367,15 @@ fn render_command(args: RenderArgs) -> Result<()> {
         (other, _) => other,
     };
     let display = display_for(&scene, &args).map_err(bad)?;
-    let path = args.integrator == IntegratorKind::Path;
-    let settings = RenderSettings {
-        spp: args.spp,
-        seed: args.seed,
-        filter_width: if path { scene.settings.filter_width } else { 0.0 },
-        time_limit: args.time_limit.map(std::time::Duration::from_secs_f64),
-    };
+    let settings = render_settings(&scene, &camera, &args).map_err(bad)?;
+    if !args.quiet {
+        for w in ignored_settings(&scene, Some(args.integrator), args.spp.is_some()) {
+            eprintln!("warning: {}: {w}", scene.source.display());
+        }
+    }
 
     // Counted in pixel samples, so the rate reads as samples/s.
-    let total = camera.width as u64 * camera.height as u64 * args.spp as u64;
+    let total = camera.width as u64 * camera.height as u64 * settings.spp as u64;
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(total);
         b.set_style(
@@ -374,9 +403,18 @@ fn render_command(args: RenderArgs) -> Result<()> {
         b.finish_and_clear();
     }
 
+    let film = match settings.region {
+        Some(r) if args.crop || (args.region.is_none() && scene.settings.crop_to_region) => {
+            film.crop(r.x0, r.y0, r.width(), r.height())
+        }
+        _ => film,
+    };
     let encode_start = std::time::Instant::now();
-    match format {
-        Format::Exr => image_io::write_exr(&args.output, film.width, film.height, &film.pixels),
+    match (format, &film.alpha) {
+        (Format::Exr, alpha) => {
+            image_io::write_exr(&args.output, film.width, film.height, &film.pixels, alpha.as_deref())
+        }
+        (Format::Png, Some(_)) => image_io::write_rgba8(&args.output, &raytracer::film::encode_rgba(&film, &display)),
         _ => image_io::write_rgb8(&args.output, &raytracer::film::encode(&film, &display), format),
     }
     .map_err(other)?;
@@ -390,7 +428,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
         "scene": args.scene.as_ref().map_or(DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string()),
         "width": camera.width,
         "height": camera.height,
-        "spp": args.spp,
+        "spp": settings.spp,
         "samples_done": report.samples,
         "accel": format!("{:?}", args.accel),
         "primitives": scene.accel().primitive_count(),
@@ -431,6 +469,107 @@ fn render_command(args: RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Samples, seed, time limit, pixel filter, transparency and region: flags first, then the
+/// scene's Blender settings.
+fn render_settings(scene: &Scene, camera: &Camera, args: &RenderArgs) -> anyhow::Result<RenderSettings> {
+    let s = &scene.settings;
+    let path = args.integrator == IntegratorKind::Path;
+    let spp = args.spp.or(if path { s.samples } else { None }).unwrap_or(1).max(1);
+    let seed = args.seed.unwrap_or_else(|| {
+        let seed = s.seed.unwrap_or(0);
+        // Cycles' animated seed: a different noise pattern on every frame.
+        if s.animated_seed {
+            seed ^ (s.frame_current as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+        } else {
+            seed
+        }
+    });
+    let time_limit = args
+        .time_limit
+        .or((path && s.time_limit > 0.0).then_some(s.time_limit as f64))
+        .map(std::time::Duration::from_secs_f64);
+    let region = match (args.region, s.render_region) {
+        (Some(r), _) => {
+            if r.x1 > camera.width || r.y1 > camera.height {
+                return Err(anyhow!(
+                    "--region {},{},{},{} reaches outside the {}x{} frame",
+                    r.x0,
+                    r.y0,
+                    r.x1,
+                    r.y1,
+                    camera.width,
+                    camera.height
+                ));
+            }
+            Some(r)
+        }
+        (None, Some(border)) => Some(
+            PixelRegion::from_border(border, camera.width, camera.height).ok_or_else(|| {
+                anyhow!(
+                    "{}: the scene's render region is empty at {}x{}",
+                    scene.source.display(),
+                    camera.width,
+                    camera.height
+                )
+            })?,
+        ),
+        (None, None) => None,
+    };
+    Ok(RenderSettings {
+        spp,
+        seed,
+        filter_width: if path { s.filter_width } else { 0.0 },
+        time_limit,
+        transparent: args.transparent || s.film_transparent,
+        region,
+    })
+}
+
+/// What the scene asks for that a render will not do, one line each. `integrator` is the
+/// render's (None: any, as `info` reports), `spp_given` whether `--spp` overrides the
+/// scene's samples.
+fn ignored_settings(scene: &Scene, integrator: Option<IntegratorKind>, spp_given: bool) -> Vec<String> {
+    let s = &scene.settings;
+    let path = integrator.is_none_or(|k| k == IntegratorKind::Path);
+    let mut out = Vec::new();
+    if path && s.adaptive_sampling && !spp_given {
+        out.push(format!(
+            "adaptive sampling (noise threshold {}) is not implemented: all {} samples are taken (--spp to take fewer)",
+            s.adaptive_threshold,
+            s.samples.unwrap_or(1)
+        ));
+    }
+    if s.denoising {
+        out.push("denoising is not implemented: the image is rendered without it".into());
+    }
+    if s.film_transparent_glass {
+        out.push("Film > Transparent Glass is not implemented: glass shows what is behind it".into());
+    }
+    match s.pixel_filter_type.as_deref() {
+        Some(f) if path && f != "BLACKMAN_HARRIS" => out.push(format!(
+            "pixel filter {f} is not implemented: Blackman-Harris of width {} is used",
+            s.filter_width
+        )),
+        _ => {}
+    }
+    if integrator.is_some() && !path && !spp_given && s.samples.is_some_and(|n| n > 1) {
+        out.push(format!(
+            "the scene's {} samples are path-tracer samples; this integrator takes 1 (--spp N for more)",
+            s.samples.unwrap_or(1)
+        ));
+    }
+    let view = s.view_transform.as_deref().unwrap_or("AgX");
+    if let Err(e) = select_view(
+        s.display_device.as_deref(),
+        view,
+        s.look.as_deref(),
+        s.ocio_config.as_deref(),
+    ) {
+        out.push(format!("the view cannot be had: {e}"));
+    }
+    out
 }
 
 /// The view transform, exposure and dither: flags first, then the scene's settings, then
@@ -476,14 +615,18 @@ fn info_command(path: &Path, json: bool) -> Result<()> {
         "meshes": scene.meshes.len(),
         "triangles": scene.triangle_count(),
         "warnings": parsed.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+        "not_rendered": ignored_settings(&scene, None, false),
     });
     if json {
         say(&serde_json::to_string_pretty(&info).map_err(other)?)?;
     } else {
         for (k, v) in info.as_object().expect("json object") {
-            if k != "warnings" {
+            if k != "warnings" && k != "not_rendered" {
                 say(&format!("{k:<10} {v}"))?;
             }
+        }
+        for w in ignored_settings(&scene, None, false) {
+            say(&format!("not rendered: {w}"))?;
         }
         for c in &scene.cameras {
             say(&format!(

@@ -12,6 +12,9 @@ pub struct Film {
     /// The values are already display-referred (normals, debugging views) and are
     /// written without a view transform.
     pub display_referred: bool,
+    /// Coverage of each pixel (a transparent film only): the share of its samples whose
+    /// camera ray met something. The pixels are then premultiplied by it, as Cycles'.
+    pub alpha: Option<Vec<f32>>,
 }
 
 impl Film {
@@ -24,6 +27,29 @@ impl Film {
             height,
             pixels: (0..n).into_par_iter().map(|_| Vec3::ZERO).collect(),
             display_referred: false,
+            alpha: None,
+        }
+    }
+
+    /// The film's rectangle `[x0, x0 + w) × [y0, y0 + h)` as a film of its own (Blender's
+    /// "Crop to Render Region").
+    pub fn crop(&self, x0: u32, y0: u32, w: u32, h: u32) -> Film {
+        let rows = |v: &[Vec3]| -> Vec<Vec3> {
+            (y0..y0 + h)
+                .flat_map(|y| v[(y * self.width + x0) as usize..][..w as usize].iter().copied())
+                .collect()
+        };
+        let alpha = self.alpha.as_ref().map(|a| {
+            (y0..y0 + h)
+                .flat_map(|y| a[(y * self.width + x0) as usize..][..w as usize].iter().copied())
+                .collect()
+        });
+        Film {
+            width: w,
+            height: h,
+            pixels: rows(&self.pixels),
+            display_referred: self.display_referred,
+            alpha,
         }
     }
 
@@ -41,6 +67,38 @@ pub fn encode(film: &Film, display: &crate::color::Display) -> image::RgbImage {
     } else {
         display.encode_image(&film.pixels, film.width, film.height)
     }
+}
+
+/// Encodes a transparent film for an 8-bit RGBA file as Blender saves one: the colour of
+/// each pixel is un-premultiplied before the view transform (the display sees the covered
+/// part's colour) and the alpha is stored straight, rounded to 8 bits.
+pub fn encode_rgba(film: &Film, display: &crate::color::Display) -> image::RgbaImage {
+    let alpha = film.alpha.as_deref().unwrap_or(&[]);
+    let straight: Vec<Vec3> = film
+        .pixels
+        .par_iter()
+        .enumerate()
+        .map(|(i, &p)| match alpha.get(i) {
+            Some(&a) if a > 0.0 => p / a,
+            Some(_) => Vec3::ZERO,
+            None => p,
+        })
+        .collect();
+    let rgb = if film.display_referred {
+        to_rgb8(&Film {
+            pixels: straight,
+            alpha: None,
+            ..film.clone()
+        })
+    } else {
+        display.encode_image(&straight, film.width, film.height)
+    };
+    let q = |a: f32| (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+    image::RgbaImage::from_fn(film.width, film.height, |x, y| {
+        let [r, g, b] = rgb.get_pixel(x, y).0;
+        let a = alpha.get((y * film.width + x) as usize).map_or(255, |&a| q(a));
+        image::Rgba([r, g, b, a])
+    })
 }
 
 /// Encodes a display-referred film to 8 bits (clip, round to nearest).

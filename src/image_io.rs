@@ -157,18 +157,36 @@ pub fn write_rgb8(path: &Path, img: &RgbImage, format: Format) -> Result<(), Ima
     })
 }
 
-/// Writes linear RGB floats (row-major from the top-left) as an OpenEXR file.
-pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[glam::Vec3]) -> Result<(), ImageIoError> {
+/// Writes an 8-bit RGBA PNG (straight alpha, as PNG defines it).
+pub fn write_rgba8(path: &Path, img: &image::RgbaImage) -> Result<(), ImageIoError> {
+    let err = |error| ImageIoError::Image {
+        path: path.to_path_buf(),
+        error,
+    };
+    write_atomically(path, |w| {
+        let (wd, ht) = img.dimensions();
+        image::codecs::png::PngEncoder::new(w)
+            .write_image(img.as_raw(), wd, ht, image::ExtendedColorType::Rgba8)
+            .map_err(err)
+    })
+}
+
+/// Writes linear RGB floats (row-major from the top-left) as an OpenEXR file, with an
+/// alpha channel when `alpha` is given (the colours are then premultiplied by it, as
+/// Cycles writes them).
+pub fn write_exr(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[glam::Vec3],
+    alpha: Option<&[f32]>,
+) -> Result<(), ImageIoError> {
     use exr::prelude::*;
     let exr_err = |e: exr::error::Error| ImageIoError::Exr {
         path: path.to_path_buf(),
         message: e.to_string(),
     };
     let w = width as usize;
-    let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
-        let v = pixels[p.y() * w + p.x()];
-        (v.x, v.y, v.z)
-    });
     // Blocks are compressed in parallel; written in the order they finish, two runs of
     // the same render gave different files. Increasing order makes the file a function
     // of the pixels.
@@ -176,10 +194,28 @@ pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[glam::Vec3]) ->
         line_order: LineOrder::Increasing,
         ..Encoding::FAST_LOSSLESS
     };
-    let image = Image::from_encoded_channels((width as usize, height as usize), encoding, channels);
+    let size = (width as usize, height as usize);
     // The exr crate wants a seekable writer; encode into memory, then write atomically.
     let mut buf = std::io::Cursor::new(Vec::new());
-    image.write().to_buffered(&mut buf).map_err(exr_err)?;
+    match alpha {
+        None => {
+            let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
+                let v = pixels[p.y() * w + p.x()];
+                (v.x, v.y, v.z)
+            });
+            let image = Image::from_encoded_channels(size, encoding, channels);
+            image.write().to_buffered(&mut buf).map_err(exr_err)?;
+        }
+        Some(alpha) => {
+            let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
+                let i = p.y() * w + p.x();
+                let v = pixels[i];
+                (v.x, v.y, v.z, alpha[i])
+            });
+            let image = Image::from_encoded_channels(size, encoding, channels);
+            image.write().to_buffered(&mut buf).map_err(exr_err)?;
+        }
+    }
     write_atomically(path, |out| {
         out.write_all(buf.get_ref()).map_err(|error| ImageIoError::Io {
             path: path.to_path_buf(),
@@ -285,7 +321,7 @@ mod tests {
     fn exr_writes() {
         let d = tmpdir("exr");
         let p = d.join("x.exr");
-        write_exr(&p, 2, 2, &[glam::Vec3::new(0.5, 2.0, 100.0); 4]).unwrap();
+        write_exr(&p, 2, 2, &[glam::Vec3::new(0.5, 2.0, 100.0); 4], None).unwrap();
         let img = exr::prelude::read_first_rgba_layer_from_file(
             &p,
             |r, _| vec![(0.0f32, 0.0f32, 0.0f32); r.area()],
@@ -309,7 +345,7 @@ mod tests {
         let bytes: Vec<Vec<u8>> = (0..4)
             .map(|k| {
                 let p = d.join(format!("x{k}.exr"));
-                write_exr(&p, w as u32, h as u32, &pixels).unwrap();
+                write_exr(&p, w as u32, h as u32, &pixels, None).unwrap();
                 fs::read(&p).unwrap()
             })
             .collect();

@@ -34,6 +34,47 @@ pub struct RenderSettings {
     /// Progressive rendering: passes of doubling sample counts until the next pass would
     /// end after this limit (at least one sample, at most `spp`).
     pub time_limit: Option<Duration>,
+    /// Blender's Film > Transparent: what camera rays that meet nothing would add from the
+    /// world is left out, and the film gets an alpha channel (the share of samples that
+    /// met something).
+    pub transparent: bool,
+    /// Render only these pixels (Blender's render region); the rest of the film stays 0.
+    /// The pixels are exactly those of a render of the whole frame.
+    pub region: Option<PixelRegion>,
+}
+
+/// Pixel bounds `[x0, x1) × [y0, y1)` of the film, rows from the top.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixelRegion {
+    pub x0: u32,
+    pub y0: u32,
+    pub x1: u32,
+    pub y1: u32,
+}
+
+impl PixelRegion {
+    /// Blender's border (`min_x, min_y, max_x, max_y` fractions, y from the bottom) on a
+    /// `width × height` frame, truncated to pixels as Blender does; `None` if it is empty.
+    pub fn from_border(border: [f32; 4], width: u32, height: u32) -> Option<PixelRegion> {
+        let px = |f: f32, n: u32| ((f.clamp(0.0, 1.0) * n as f32) as u32).min(n);
+        let (x0, x1) = (px(border[0], width), px(border[2], width));
+        let (yb0, yb1) = (px(border[1], height), px(border[3], height));
+        let r = PixelRegion {
+            x0,
+            x1,
+            y0: height - yb1,
+            y1: height - yb0,
+        };
+        (r.x1 > r.x0 && r.y1 > r.y0).then_some(r)
+    }
+
+    pub fn width(&self) -> u32 {
+        self.x1 - self.x0
+    }
+
+    pub fn height(&self) -> u32 {
+        self.y1 - self.y0
+    }
 }
 
 impl Default for RenderSettings {
@@ -43,6 +84,8 @@ impl Default for RenderSettings {
             seed: 0,
             filter_width: 0.0,
             time_limit: None,
+            transparent: false,
+            region: None,
         }
     }
 }
@@ -70,6 +113,9 @@ pub fn render(
     let spp = settings.spp.max(1);
     let mut film = Film::new(w, h);
     film.display_referred = integrator.display_referred();
+    if settings.transparent {
+        film.alpha = Some(vec![0.0; film.pixels.len()]);
+    }
     let mut stats = RayStats::default();
     let mut done = 0;
     let mut pass = 1;
@@ -100,6 +146,9 @@ pub fn render(
     if done > 1 {
         let n = done as f32;
         film.pixels.par_iter_mut().for_each(|p| *p /= n);
+        if let Some(alpha) = &mut film.alpha {
+            alpha.par_iter_mut().for_each(|a| *a /= n);
+        }
     }
     (
         film,
@@ -136,31 +185,55 @@ fn render_pass(
         moving: scene.has_motion(),
         draws: settings.spp > 1 || camera.lens_radius > 0.0 || scene.has_motion(),
         miss: integrator.camera_miss(scene),
+        world: integrator.camera_world(),
         bounds: scene.bounds(),
         filter: BlackmanHarrisWarp::new(),
     };
-    film.pixels
-        .par_chunks_mut((w * TILE) as usize)
-        .enumerate()
-        // One batch for each of rayon's jobs rather than one per band: every band's fresh
-        // buffers grew again through all their sizes (1.5k reallocations in a 480x270 path
-        // render). A tile overwrites what it reads of them, so the image does not change.
-        .map_init(Batch::default, |batch, (band, rows)| {
-            let ys = band as u32 * TILE..((band as u32 + 1) * TILE).min(h);
-            let mut stats = RayStats::default();
-            for x0 in (0..w).step_by(TILE as usize) {
-                let xs = x0..(x0 + TILE).min(w);
-                let pixels = xs.len() as u64 * ys.len() as u64;
-                pass.tile(xs, ys.clone(), rows, batch, &mut stats);
-                let finished = done.fetch_add(pixels, Ordering::Relaxed) + pixels;
-                progress(base + finished * per_pixel);
-            }
-            stats
-        })
-        .reduce(RayStats::default, |mut a, b| {
-            a.add(&b);
-            a
-        })
+    let region = settings.region.unwrap_or(PixelRegion {
+        x0: 0,
+        y0: 0,
+        x1: w,
+        y1: h,
+    });
+    let band = (w * TILE) as usize;
+    let band_job = |batch: &mut Batch, index: usize, rows: &mut [Vec3], alpha: &mut [f32]| {
+        let ys = index as u32 * TILE..((index as u32 + 1) * TILE).min(h);
+        let ys = ys.start.max(region.y0)..ys.end.min(region.y1);
+        let mut stats = RayStats::default();
+        if ys.is_empty() {
+            return stats;
+        }
+        for x0 in (region.x0..region.x1).step_by(TILE as usize) {
+            let xs = x0..(x0 + TILE).min(region.x1);
+            let pixels = xs.len() as u64 * ys.len() as u64;
+            pass.tile(xs, ys.clone(), index as u32 * TILE, rows, alpha, batch, &mut stats);
+            let finished = done.fetch_add(pixels, Ordering::Relaxed) + pixels;
+            progress(base + finished * per_pixel);
+        }
+        stats
+    };
+    let sum = |mut a: RayStats, b: RayStats| {
+        a.add(&b);
+        a
+    };
+    // One batch for each of rayon's jobs rather than one per band: every band's fresh
+    // buffers grew again through all their sizes (1.5k reallocations in a 480x270 path
+    // render). A tile overwrites what it reads of them, so the image does not change.
+    match &mut film.alpha {
+        Some(alpha) => film
+            .pixels
+            .par_chunks_mut(band)
+            .zip(alpha.par_chunks_mut(band))
+            .enumerate()
+            .map_init(Batch::default, |batch, (i, (rows, a))| band_job(batch, i, rows, a))
+            .reduce(RayStats::default, sum),
+        None => film
+            .pixels
+            .par_chunks_mut(band)
+            .enumerate()
+            .map_init(Batch::default, |batch, (i, rows)| band_job(batch, i, rows, &mut []))
+            .reduce(RayStats::default, sum),
+    }
 }
 
 /// What every tile of a pass shares.
@@ -178,6 +251,8 @@ struct Pass<'a> {
     /// What a camera ray that meets nothing adds, when that does not depend on the ray
     /// ([`Integrator::camera_miss`]).
     miss: Option<Vec3>,
+    /// What such a ray adds from the world, which a transparent film leaves out.
+    world: Vec3,
     /// The scene's bounds, where tile frusta end.
     bounds: Aabb,
     filter: BlackmanHarrisWarp,
@@ -199,6 +274,8 @@ struct Batch {
     /// The sums of the pass's samples of each pixel of the tile, row by row, one copy per
     /// sample of a batch (the batch's rays are sample by sample).
     sums: Vec<Vec3>,
+    /// With a transparent film: how many of those samples' camera rays met nothing.
+    misses: Vec<u32>,
     whitted: WhittedBatch,
     path: PathBatch,
 }
@@ -216,10 +293,23 @@ struct CameraSamples {
 
 impl Pass<'_> {
     /// Adds the sum of the pass's samples of the pixels `xs × ys` (in index order) to
-    /// `rows`, the band of the film that starts at row `ys.start`.
-    fn tile(&self, xs: Range<u32>, ys: Range<u32>, rows: &mut [Vec3], batch: &mut Batch, stats: &mut RayStats) {
+    /// `rows`, the band of the film that starts at row `band_y`, and with a transparent film
+    /// the count of samples that met something to `alpha`, the same band of the alpha.
+    #[allow(clippy::too_many_arguments)] // the tile, its band of the film, and the buffers
+    fn tile(
+        &self,
+        xs: Range<u32>,
+        ys: Range<u32>,
+        band_y: u32,
+        rows: &mut [Vec3],
+        alpha: &mut [f32],
+        batch: &mut Batch,
+        stats: &mut RayStats,
+    ) {
         let w = self.camera.width as usize;
+        let transparent = self.settings.transparent;
         batch.sums.clear();
+        batch.misses.clear();
         batch.keys.clear();
         let seed = self.settings.seed;
         match self.integrator {
@@ -242,6 +332,9 @@ impl Pass<'_> {
         let pixels = xs.len() * ys.len();
         let per_batch = self.samples.len().min(SAMPLES_PER_BATCH as usize);
         batch.sums.resize(pixels * per_batch, Vec3::ZERO);
+        if transparent {
+            batch.misses.resize(pixels * per_batch, 0);
+        }
         let miss = self.miss.filter(|_| self.sees_nothing(&xs, &ys));
         for first in self.samples.clone().step_by(per_batch) {
             if let Some(miss) = miss {
@@ -249,6 +342,7 @@ impl Pass<'_> {
                 let rays = (first + per_batch as u32).min(self.samples.end) - first;
                 let rays = rays as usize * pixels;
                 batch.sums[..rays].iter_mut().for_each(|sum| *sum += miss);
+                batch.misses.iter_mut().take(rays).for_each(|m| *m += 1);
                 stats.rays += rays as u64;
                 continue;
             }
@@ -270,12 +364,16 @@ impl Pass<'_> {
                 hits,
                 scratch,
                 sums,
+                misses,
                 whitted,
                 path,
                 ..
             } = batch;
             let sobols = &mut samples.sobols;
             self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
+            for (m, hit) in misses.iter_mut().zip(hits.iter()) {
+                *m += hit.is_none() as u32;
+            }
             match self.integrator {
                 Integrator::Path(p) => p.li_batch(self.scene, rays, hits, sobols, sums, path, stats),
                 Integrator::Whitted(w) => w.li_batch(self.scene, rays, hits, sums, whitted, stats),
@@ -295,10 +393,50 @@ impl Pass<'_> {
         }
         // The film is written once per tile: its lines are far from the cache by now.
         let x0 = xs.start as usize;
+        let first_row = (ys.start - band_y) as usize;
         for (j, sums) in batch.sums[..pixels].chunks_exact(xs.len()).enumerate() {
-            let row = &mut rows[j * w + x0..][..xs.len()];
+            let row = &mut rows[(first_row + j) * w + x0..][..xs.len()];
             for (p, &s) in row.iter_mut().zip(sums) {
                 *p += s;
+            }
+        }
+        if transparent {
+            self.leave_out_the_world(&xs, pixels, first_row, rows, alpha, &mut batch.misses);
+        }
+    }
+
+    /// For a transparent film: takes out of the tile's pixels what their camera rays that
+    /// met nothing added from the world, and adds the samples that met something to the
+    /// alpha. A pixel none of whose samples met anything stays exactly 0.
+    fn leave_out_the_world(
+        &self,
+        xs: &Range<u32>,
+        pixels: usize,
+        first_row: usize,
+        rows: &mut [Vec3],
+        alpha: &mut [f32],
+        misses: &mut [u32],
+    ) {
+        let w = self.camera.width as usize;
+        let (tile, rest) = misses.split_at_mut(pixels);
+        for copy in rest.chunks_exact(pixels) {
+            for (m, &c) in tile.iter_mut().zip(copy) {
+                *m += c;
+            }
+        }
+        let n = self.samples.len() as u32;
+        let x0 = xs.start as usize;
+        for (j, ms) in tile.chunks_exact(xs.len()).enumerate() {
+            let at = (first_row + j) * w + x0;
+            let row = &mut rows[at..][..xs.len()];
+            let a = &mut alpha[at..][..xs.len()];
+            for ((p, a), &m) in row.iter_mut().zip(a.iter_mut()).zip(ms) {
+                *p = if m == n && *a == 0.0 {
+                    Vec3::ZERO
+                } else {
+                    (*p - self.world * m as f32).max(Vec3::ZERO)
+                };
+                *a += (n - m) as f32;
             }
         }
     }

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 from . import compat
 from .sockets import follow, inp, inp_get
-from .textures import Texture, checker_texture, image_texture
+from .textures import MISSING_COLOR, Missing, Texture, checker_texture, image_texture
 
 DEFAULT_DIFFUSE = (0.8, 0.8, 0.8)  # Cycles' surface for objects without a material
 SHARP_ROUGHNESS = 1e-3
@@ -121,7 +121,9 @@ def eval_color(mctx, socket):
         if out.name != "Color":
             mctx.warn(f"Image Texture output {out.name} used as a colour", node)
         tex = image_texture(mctx, node)
-        return ((1.0, 1.0, 1.0), tex) if tex is not None else ((1.0, 1.0, 1.0), None)
+        if tex is Missing:
+            return MISSING_COLOR, None
+        return (1.0, 1.0, 1.0), tex
     if idname == "ShaderNodeTexChecker":
         tex = checker_texture(mctx, node)
         return (1.0, 1.0, 1.0), tex
@@ -219,7 +221,7 @@ def _normal_input(mctx, node):
                   "Texture is); bump ignored", height_node)
         return
     tex = image_texture(mctx, height_node)
-    if tex is None:
+    if tex is None or tex is Missing:  # a missing height image is flat magenta: no bump
         return
     if tex.coordinates != "UV" or tex.scale != (1.0, 1.0, 1.0) or tex.location != (0.0, 0.0, 0.0):
         mctx.warn("bump image mapping other than plain UV is not exported", height_node)

@@ -75,7 +75,18 @@ def texture_coordinates(mctx, socket, default):
     return coords
 
 
+# Cycles' colour for an image it cannot load (or an Image Texture without an image).
+MISSING_COLOR = (1.0, 0.0, 1.0)
+
+
+class Missing:
+    """What :func:`image_texture` returns when Cycles would render the missing-image
+    magenta: the node has no image, or its file is not found."""
+
+
 def image_texture(mctx, node):
+    """The node's Texture; :class:`Missing` where Cycles shows magenta; None when the image
+    cannot be exported (a sequence, a movie, a generated image)."""
     tex = Texture(kind="IMAGE", node=node.name)
     tex.__dict__.update(texture_coordinates(mctx, mctx.input(node, "Vector"), "UV"))
     tex.interpolation = node.interpolation
@@ -84,10 +95,13 @@ def image_texture(mctx, node):
         mctx.warn(f"image projection {node.projection} is exported as FLAT", node)
     image = node.image
     if image is None:
-        mctx.warn("Image Texture has no image; using white", node)
-        return None
+        mctx.warn("Image Texture has no image; Cycles renders it magenta, and so does this "
+                  "export", node)
+        return Missing
     tex.colorspace = image.colorspace_settings.name
     tex.path = export_image(mctx, node, image)
+    if tex.path is Missing:
+        return Missing
     return tex if tex.path is not None else None
 
 
@@ -151,8 +165,8 @@ def export_image(mctx, node, image):
     if src is None:
         mctx.warn(f"texture file not found: '{image.filepath}' (also looked for "
                   f"'{os.path.basename(image.filepath.replace(chr(92), '/'))}' next to the "
-                  "blend file); the texture is left out", node)
-        return None
+                  "blend file); Cycles renders it magenta, and so does this export", node)
+        return Missing
     if src in ctx.textures:
         return ctx.textures[src]
     if ctx.options.copy_textures:

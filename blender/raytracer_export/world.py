@@ -5,7 +5,7 @@ import bpy
 
 from . import compat
 from .sockets import follow, inp
-from .textures import resolve_image_path
+from .textures import MISSING_COLOR, resolve_image_path
 
 # The seed's exporter always wrote this ambient term; Blender has no equivalent.
 AMBIENT_LIGHT = (0.1, 0.1, 0.1)
@@ -44,9 +44,11 @@ def world_background(ctx, world):
             continue
         missing = _missing_image(ctx, src)
         if missing is not None:
-            ctx.warn(f"environment texture file not found: '{missing}' (Blender renders the "
-                     "world magenta, its missing-texture colour); using the Background "
-                     f"{sock.name} value instead", world=world.name, node=src.name)
+            ctx.warn(f"environment texture file not found: '{missing}'; Cycles renders the "
+                     "world magenta, its missing-image colour, and so does this export",
+                     world=world.name, node=src.name)
+            if sock is color_in:
+                color = MISSING_COLOR
             continue
         ctx.warn(f"{src.bl_idname} connected to Background {sock.name} cannot be "
                  f"exported; using the socket's value instead",
@@ -56,9 +58,11 @@ def world_background(ctx, world):
 
 def _missing_image(ctx, node):
     """The stored path of an Environment Texture's image file when it cannot be found."""
-    image = getattr(node, "image", None)
-    if node.bl_idname != "ShaderNodeTexEnvironment" or image is None:
+    if node.bl_idname != "ShaderNodeTexEnvironment":
         return None
+    image = node.image
+    if image is None:
+        return "(no image)"
     if image.source != "FILE" or image.packed_file is not None:
         return None
     if resolve_image_path(image, ctx.blend_dir) is not None:
@@ -127,4 +131,17 @@ def write_scene_settings(ctx, scene, frame):
     ctx.text("motion_blur_position", compat.motion_blur_position(scene))
     ctx.line("film_exposure", float(cy("film_exposure", 1.0)))
     ctx.line("dither_intensity", float(r.dither_intensity))
+    ctx.line("film_transparent", bool(r.film_transparent))
+    ctx.line("film_transparent_glass", bool(cy("film_transparent_glass", False)))
+    if r.use_border:
+        ctx.line("render_region", float(r.border_min_x), float(r.border_min_y),
+                 float(r.border_max_x), float(r.border_max_y))
+        ctx.line("crop_to_region", bool(r.use_crop_to_border))
+    ctx.line("seed", int(cy("seed", 0)))
+    ctx.line("animated_seed", bool(cy("use_animated_seed", False)))
+    ctx.line("time_limit", float(cy("time_limit", 0.0)))
+    ctx.line("adaptive_sampling", bool(cy("use_adaptive_sampling", False)))
+    ctx.line("adaptive_threshold", float(cy("adaptive_threshold", 0.01)))
+    ctx.line("denoising", bool(cy("use_denoising", False)))
+    ctx.line("pixel_filter_type", str(cy("pixel_filter_type", "BLACKMAN_HARRIS")))
     ctx.lines.append("")

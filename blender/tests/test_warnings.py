@@ -143,9 +143,18 @@ def test_world_environment_texture_warns(tmp_path):
     tree = world.node_tree
     env = tree.nodes.new("ShaderNodeTexEnvironment")
     tree.links.new(env.outputs["Color"], tree.nodes["Background"].inputs["Color"])
+    # No image: Cycles shows its missing-image magenta, and so does the export.
     f, warnings = export(tmp_path / "w.txt")
     assert len(warnings) == 1
     assert warnings[0].startswith("warning: world 'Sky', node 'Environment Texture': ")
+    assert "magenta" in warnings[0]
+    assert close(f.settings["background_color"], [1.0, 0.0, 1.0])
+    # An image that exists but cannot be exported yet: the Background colour stands in.
+    from PIL import Image
+    Image.new("RGB", (4, 2), (10, 20, 30)).save(tmp_path / "sky.png")
+    env.image = bpy.data.images.load(str(tmp_path / "sky.png"))
+    f, warnings = export(tmp_path / "w2.txt")
+    assert len(warnings) == 1 and "cannot be exported" in warnings[0]
     assert close(f.settings["background_color"],
                  list(tree.nodes["Background"].inputs["Color"].default_value)[:3])
 

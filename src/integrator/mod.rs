@@ -83,6 +83,16 @@ impl Integrator {
         }
     }
 
+    /// What a camera ray that meets nothing adds from the world alone (a transparent film
+    /// leaves it out; lights that camera rays may meet are not part of it).
+    pub fn camera_world(&self) -> Vec3 {
+        match self {
+            Integrator::Normals(n) => n.camera_miss(),
+            Integrator::Whitted(w) => w.camera_miss(),
+            Integrator::Path(p) => p.camera_world(),
+        }
+    }
+
     /// Whether the film holds display values rather than scene-linear radiance.
     pub fn display_referred(&self) -> bool {
         matches!(self, Integrator::Normals(_))

@@ -327,8 +327,13 @@ impl PathTracer {
         if scene.lights.iter().any(seen) {
             return None;
         }
+        Some(self.camera_world())
+    }
+
+    /// What the world adds to a camera ray that meets nothing, clamped as direct light.
+    pub fn camera_world(&self) -> Vec3 {
         let st = PathState::new(0);
-        Some(Vec3::ZERO + self.clamped(&st, self.world, -1))
+        Vec3::ZERO + self.clamped(&st, self.world, -1)
     }
 
     /// Adds light arriving at vertex `arrival` (−1 for the camera) with clamping.

@@ -65,8 +65,8 @@ pub struct SettingsDesc {
     pub exposure: f32,
     /// Display gamma.
     pub gamma: f32,
-    /// Samples per pixel.
-    pub samples: u32,
+    /// Samples per pixel (Cycles' Render > Samples); `None` when the file does not say.
+    pub samples: Option<u32>,
     /// Cycles sample clamps; 0 disables a clamp.
     pub clamp_direct: f32,
     pub clamp_indirect: f32,
@@ -84,6 +84,27 @@ pub struct SettingsDesc {
     pub film_exposure: f32,
     /// Blender's `render.dither_intensity`: noise added before 8-bit quantisation.
     pub dither: f32,
+    /// Film > Transparent: camera rays that meet nothing leave the pixel transparent.
+    pub film_transparent: bool,
+    /// Film > Transparent Glass (not rendered yet; reported).
+    pub film_transparent_glass: bool,
+    /// Render region as Blender's border: `[min_x, min_y, max_x, max_y]` in fractions of
+    /// the frame, y from the bottom; `None`: the whole frame.
+    pub render_region: Option<[f32; 4]>,
+    /// Output only the region (Blender's "Crop to Render Region").
+    pub crop_to_region: bool,
+    /// Cycles' seed, and whether it changes with the frame.
+    pub seed: Option<u64>,
+    pub animated_seed: bool,
+    /// Cycles' time limit in seconds (0: none).
+    pub time_limit: f32,
+    /// Cycles' adaptive sampling and its noise threshold (not implemented yet; reported).
+    pub adaptive_sampling: bool,
+    pub adaptive_threshold: f32,
+    /// Render > Denoise (not implemented yet; reported).
+    pub denoising: bool,
+    /// Cycles' pixel filter: `BLACKMAN_HARRIS` (rendered), `GAUSSIAN` or `BOX` (reported).
+    pub pixel_filter_type: Option<String>,
     /// Keys the renderer does not interpret yet but keeps (name, numbers or words).
     pub extra: Vec<(String, Vec<String>)>,
 }
@@ -110,7 +131,18 @@ impl Default for SettingsDesc {
             ocio_config: None,
             exposure: 0.0,
             gamma: 1.0,
-            samples: 64,
+            samples: None,
+            film_transparent: false,
+            film_transparent_glass: false,
+            render_region: None,
+            crop_to_region: false,
+            seed: None,
+            animated_seed: false,
+            time_limit: 0.0,
+            adaptive_sampling: false,
+            adaptive_threshold: 0.0,
+            denoising: false,
+            pixel_filter_type: None,
             clamp_direct: 0.0,
             clamp_indirect: 10.0,
             filter_width: 1.5,

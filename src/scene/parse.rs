@@ -855,7 +855,24 @@ fn settings(e: &mut Entry) -> SettingsDesc {
         ocio_config: e.text("ocio_config").or(d.ocio_config),
         exposure: e.number("exposure", d.exposure),
         gamma: e.number("gamma", d.gamma),
-        samples: e.count("samples", d.samples),
+        samples: e.has("samples").then(|| e.count("samples", 1)).or(d.samples),
+        film_transparent: e.flag("film_transparent", d.film_transparent),
+        film_transparent_glass: e.flag("film_transparent_glass", d.film_transparent_glass),
+        render_region: e
+            .numbers("render_region")
+            .and_then(|(v, _)| <[f32; 4]>::try_from(v.as_slice()).ok())
+            .or(d.render_region),
+        crop_to_region: e.flag("crop_to_region", d.crop_to_region),
+        seed: e
+            .integers("seed")
+            .and_then(|(v, _)| v.first().map(|&s| s as u64))
+            .or(d.seed),
+        animated_seed: e.flag("animated_seed", d.animated_seed),
+        time_limit: e.number("time_limit", d.time_limit),
+        adaptive_sampling: e.flag("adaptive_sampling", d.adaptive_sampling),
+        adaptive_threshold: e.number("adaptive_threshold", d.adaptive_threshold),
+        denoising: e.flag("denoising", d.denoising),
+        pixel_filter_type: e.text("pixel_filter_type").or(d.pixel_filter_type),
         clamp_direct: e.number("clamp_direct", d.clamp_direct),
         clamp_indirect: e.number("clamp_indirect", d.clamp_indirect),
         filter_width: e.number("filter_width", d.filter_width),
@@ -1850,7 +1867,13 @@ mod tests {
             (Some("Standard"), Some("AgX - High Contrast"))
         );
         assert_eq!(
-            (s.exposure, s.gamma, s.samples, s.clamp_direct, s.clamp_indirect),
+            (
+                s.exposure,
+                s.gamma,
+                s.samples.unwrap_or(0),
+                s.clamp_direct,
+                s.clamp_indirect
+            ),
             (-1.0, 2.2, 256, 0.0, 5.0)
         );
         assert_eq!(
@@ -1975,7 +1998,7 @@ material_bump_strength 0.5
             (d.source.as_path(), d.dialect),
             (Path::new("dir/scene.txt"), Dialect::Raytracer(1))
         );
-        assert_eq!((d.settings.samples, d.settings.motion_blur), (16, true));
+        assert_eq!((d.settings.samples, d.settings.motion_blur), (Some(16), true));
 
         let c = &d.cameras[0];
         assert_eq!(

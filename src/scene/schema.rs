@@ -144,6 +144,17 @@ const SETTINGS_KEYS: &[KeySpec] = &[
     key("motion_blur_position", Word(&["START", "CENTER", "END"])),
     key("film_exposure", NUMBER),
     key("dither_intensity", NUMBER),
+    key("film_transparent", Bool),
+    key("film_transparent_glass", Bool),
+    key("render_region", Numbers(4)),
+    key("crop_to_region", Bool),
+    key("seed", Integers(1)),
+    key("animated_seed", Bool),
+    key("time_limit", NUMBER),
+    key("adaptive_sampling", Bool),
+    key("adaptive_threshold", NUMBER),
+    key("denoising", Bool),
+    key("pixel_filter_type", Word(&["BLACKMAN_HARRIS", "GAUSSIAN", "BOX"])),
 ];
 
 const CAMERA_KEYS: &[KeySpec] = &[
