@@ -182,9 +182,11 @@ fn render_pass(
         integrator,
         settings,
         samples,
-        moving: scene.has_motion(),
-        draws: settings.spp > 1 || camera.lens_radius > 0.0 || scene.has_motion(),
-        miss: integrator.camera_miss(scene),
+        moving: scene.has_motion() || camera.moves(),
+        draws: settings.spp > 1 || camera.lens_radius > 0.0 || scene.has_motion() || camera.moves(),
+        // A moving camera's rays leave the frame's frustum, which the culling of tiles
+        // that see nothing relies on.
+        miss: integrator.camera_miss(scene).filter(|_| !camera.moves()),
         world: integrator.camera_world(),
         bounds: scene.bounds(),
         filter: BlackmanHarrisWarp::new(),
@@ -563,8 +565,20 @@ impl Pass<'_> {
         } else {
             self.camera.rays(&samples.films, rays);
         }
-        for (ray, &t) in rays.iter_mut().zip(samples.times.iter()) {
-            ray.time = t;
+        match &self.scene.shutter {
+            None => {
+                for (ray, &t) in rays.iter_mut().zip(samples.times.iter()) {
+                    ray.time = t;
+                }
+            }
+            Some(curve) => {
+                for (ray, &t) in rays.iter_mut().zip(samples.times.iter()) {
+                    ray.time = curve.warp(t);
+                }
+            }
+        }
+        if self.camera.moves() {
+            rays.iter_mut().for_each(|ray| self.camera.move_ray(ray));
         }
     }
 }

@@ -161,6 +161,46 @@ impl Default for BlackmanHarrisWarp {
     }
 }
 
+/// Blender's shutter curve (Render > Motion Blur > Shutter Curve): how open the shutter is
+/// over its time. Times are drawn with a density proportional to that openness, as Cycles
+/// does with its inverted-CDF table: `warp` maps a uniform number to a shutter time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShutterCurve {
+    /// The CDF at `k / (n − 1)`, from 0 to 1 (the openness integrated piecewise linearly).
+    cdf: Vec<f32>,
+}
+
+impl ShutterCurve {
+    /// `openness` at evenly spaced times from shutter open to close; `None` when it is flat
+    /// (every time equally likely) or has no area.
+    pub fn new(openness: &[f32]) -> Option<ShutterCurve> {
+        if openness.len() < 2 || openness.iter().all(|&v| v == openness[0]) {
+            return None;
+        }
+        let v: Vec<f64> = openness.iter().map(|&x| (x as f64).max(0.0)).collect();
+        let mut cdf = vec![0.0f64; v.len()];
+        for i in 1..v.len() {
+            cdf[i] = cdf[i - 1] + 0.5 * (v[i - 1] + v[i]);
+        }
+        let total = *cdf.last()?;
+        if total <= 0.0 || !total.is_finite() {
+            return None;
+        }
+        Some(ShutterCurve {
+            cdf: cdf.iter().map(|c| (c / total) as f32).collect(),
+        })
+    }
+
+    /// The shutter time (0 open, 1 close) of the uniform number `u`.
+    pub fn warp(&self, u: f32) -> f32 {
+        let n = self.cdf.len();
+        let k = self.cdf.partition_point(|&c| c <= u).clamp(1, n - 1);
+        let (a, b) = (self.cdf[k - 1], self.cdf[k]);
+        let f = if b > a { (u - a) / (b - a) } else { 0.0 };
+        ((k - 1) as f32 + f.clamp(0.0, 1.0)) / (n - 1) as f32
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -232,6 +272,18 @@ mod tests {
         for u in cells.chain(spread).chain([0.999_999_9, 1.0, 1.5, -0.25]) {
             assert_eq!(warp.sample(u), by_floor(u), "u = {u}");
         }
+    }
+
+    #[test]
+    fn shutter_curve_draws_times_where_the_shutter_is_open() {
+        assert!(ShutterCurve::new(&[1.0, 1.0, 1.0]).is_none());
+        // Open only in the second half: no time before 0.5.
+        let c = ShutterCurve::new(&[0.0, 0.0, 1.0, 1.0, 1.0]).unwrap();
+        let times: Vec<f32> = (0..1000).map(|i| c.warp((i as f32 + 0.5) / 1000.0)).collect();
+        assert!(times.iter().all(|&t| (0.25..=1.0).contains(&t)));
+        assert!(times.iter().filter(|&&t| t < 0.5).count() < 100); // the ramp from 0.25 to 0.5
+        let mean = times.iter().sum::<f32>() / 1000.0;
+        assert!((mean - 0.6389).abs() < 0.01, "{mean}"); // centroid of the trapezoid
     }
 
     #[test]

@@ -81,25 +81,45 @@ def _set_time(scene, t):
     scene.frame_set(int(frame), subframe=float(t - frame))
 
 
-def shutter_matrices(scene, view_layer, options, frame):
-    """{key: (matrix_t0, matrix_t1)} for items that move during the shutter."""
+def motion_samples(ob):
+    """How many times Cycles samples an object's transform over the shutter: 2^steps + 1
+    (Object > Motion Blur > Steps, 1 by default: shutter open, middle and close), so that
+    objects with more or fewer steps share their sample times."""
+    steps = max(1, int(getattr(getattr(ob, "cycles", None), "motion_steps", 1)))
+    return (2 << (steps - 1)) + 1
+
+
+def shutter_times(scene, frame, count):
+    """``count`` evenly spaced times from shutter open to close, in frames."""
     shutter = scene.render.motion_blur_shutter
     pos = compat.motion_blur_position(scene)
     t0 = {"START": frame, "END": frame - shutter}.get(pos, frame - shutter / 2)
-    times = (t0, t0 + shutter)
+    return [t0 + shutter * i / (count - 1) for i in range(count)]
+
+
+def shutter_matrices(scene, view_layer, options, frame):
+    """{key: [matrix at each motion step]} for the items (and the scene camera, under the
+    key ``("camera",)``) that move during the shutter. Every item is sampled at the finest
+    steps any object asks for, then keeps the subset of its own steps (the times nest)."""
+    finest = max([motion_samples(ob) for ob in scene.objects] + [3])
     mats = []
-    for t in times:
+    for t in shutter_times(scene, frame, finest):
         _set_time(scene, t)
         dg = bpy.context.evaluated_depsgraph_get()
-        mats.append({it.key: it.matrix for it in collect(dg, view_layer, options)})
+        at = {it.key: (it.matrix, it.original) for it in collect(dg, view_layer, options)}
+        if scene.camera is not None:
+            cam = scene.camera.evaluated_get(dg)
+            at[("camera",)] = (cam.matrix_world.copy(), scene.camera)
+        mats.append(at)
     scene.frame_set(int(frame))
     moving = {}
-    for key, m0 in mats[0].items():
-        m1 = mats[1].get(key)
-        if m1 is None:
+    for key, (m0, original) in mats[0].items():
+        stride = (finest - 1) // (motion_samples(original) - 1)
+        steps = [mats[i].get(key, (None, None))[0] for i in range(0, finest, stride)]
+        if any(m is None for m in steps):
             continue
-        if any(abs(m0[r][c] - m1[r][c]) > 1e-7 for r in range(4) for c in range(4)):
-            moving[key] = (m0, m1)
+        if any(abs(m0[r][c] - m[r][c]) > 1e-7 for m in steps for r in range(4) for c in range(4)):
+            moving[key] = steps
     return moving
 
 
@@ -149,6 +169,19 @@ class SceneExporter:
             self.add_geometry(item, motion)
         elif kind not in IGNORED_TYPES:
             self.ctx.warn(f"object type {kind} is not exported", object=item.name)
+
+    def add_camera_motion(self, motion):
+        """Camera motion blur: the scene camera's matrix at the frame and over the shutter
+        (Cycles blurs the camera's own motion as well as the objects')."""
+        cam = self.scene.camera
+        if motion is None or cam is None or not _blurs(cam):
+            return
+        for i, (name, lines) in enumerate(self.cameras):
+            if name == cam.name:
+                sub = self.ctx.sub()
+                sub.matrix("matrix", cam.matrix_world)
+                geometry.write_motion(sub, motion)
+                self.cameras[i] = (name, lines + sub.lines)
 
     def add_scene_camera(self, depsgraph):
         """Blender renders through ``scene.camera`` wherever it sits: in a collection that
@@ -255,6 +288,7 @@ def export_scene(context, filepath, options=None):
         for item in collect(depsgraph, view_layer, options):
             exporter.add(item, motion.get(item.key) if _blurs(item.original) else None)
         exporter.add_scene_camera(depsgraph)
+        exporter.add_camera_motion(motion.get(("camera",)))
         exporter.write(frame)
     finally:
         if (scene.frame_current, scene.frame_subframe) != original_frame:

@@ -203,14 +203,19 @@ def _euler_xyz(r):
 
 
 def write_motion(ctx, motion, fold=None):
-    """``matrix_t0``/``matrix_t1``: the world matrices at shutter open and close, times
-    ``fold`` (the canonical shape's placement in object space) for analytic primitives, so
-    that they map what the entry describes to world as ``matrix`` does."""
+    """``matrix_t0``/``matrix_t1``: the world matrices at shutter open and close, and
+    ``matrix_steps`` those of the motion steps between (row-major, one a row), times ``fold``
+    (the canonical shape's placement in object space) for analytic primitives, so that they
+    map what the entry describes to world as ``matrix`` does."""
     if motion is not None:
         fold = Matrix.Identity(4) if fold is None else fold
         ctx.line("motion_blur", True)
         ctx.matrix("matrix_t0", motion[0] @ fold)
-        ctx.matrix("matrix_t1", motion[1] @ fold)
+        ctx.matrix("matrix_t1", motion[-1] @ fold)
+        between = [m @ fold for m in motion[1:-1]]
+        if between:
+            ctx.block("matrix_steps", [[float(m[r][c]) for r in range(4) for c in range(4)]
+                                       for m in between])
 
 
 def primitive_fold(word, params, vertices_obj):

@@ -89,6 +89,20 @@ def ocio_config_path():
     return os.path.abspath(path) if datafiles and os.path.isfile(path) else None
 
 
+SHUTTER_CURVE_SAMPLES = 65
+
+
+def write_shutter_curve(ctx, render):
+    """``shutter_curve``: the shutter's openness at evenly spaced times, when it is not fully
+    open throughout (Blender's default curve)."""
+    curve = render.motion_blur_shutter_curve
+    curve.initialize()
+    values = [max(0.0, float(curve.evaluate(curve.curves[0], i / (SHUTTER_CURVE_SAMPLES - 1))))
+              for i in range(SHUTTER_CURVE_SAMPLES)]
+    if any(abs(v - values[0]) > 1e-6 for v in values):
+        ctx.block("shutter_curve", [(v,) for v in values])
+
+
 def write_scene_settings(ctx, scene, frame):
     color, strength = world_background(ctx, scene.world)
     r = scene.render
@@ -129,6 +143,10 @@ def write_scene_settings(ctx, scene, frame):
     ctx.line("motion_blur", bool(r.use_motion_blur))
     ctx.line("motion_blur_shutter", float(r.motion_blur_shutter))
     ctx.text("motion_blur_position", compat.motion_blur_position(scene))
+    if r.use_motion_blur:
+        write_shutter_curve(ctx, r)
+        if cy("rolling_shutter_type", "NONE") != "NONE":
+            ctx.warn("rolling shutter is not exported; the whole frame is exposed at once")
     ctx.line("film_exposure", float(cy("film_exposure", 1.0)))
     ctx.line("dither_intensity", float(r.dither_intensity))
     ctx.line("film_transparent", bool(r.film_transparent))

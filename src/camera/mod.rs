@@ -5,8 +5,9 @@
 //! image dimension), shift is in units of that dimension, and the camera looks along its
 //! local −Z with +Y up. `frustum` bounds the rays of a film rectangle.
 
-use crate::math::{Aabb, Ray, Vec2, Vec3};
+use crate::math::{Aabb, Motion, Ray, Vec2, Vec3};
 use crate::scene::desc::{CameraDesc, SensorFit};
+use glam::Mat4;
 
 mod frustum;
 pub use frustum::Frustum;
@@ -32,6 +33,17 @@ pub struct Camera {
     pub lens_radius: f32,
     /// Distance of the sharp plane along the view axis.
     pub focus_distance: f32,
+    /// Camera motion blur: how the camera moves over the shutter.
+    motion: Option<CameraMotion>,
+}
+
+/// The camera's motion, as a change of the rays it makes at the frame.
+#[derive(Clone, Debug, PartialEq)]
+struct CameraMotion {
+    motion: Motion,
+    /// World to camera at the frame: a ray of the frame's camera, taken to camera space and
+    /// back out with the matrix at time `t`, is that time's ray.
+    frame_inverse: Mat4,
 }
 
 impl Camera {
@@ -70,6 +82,32 @@ impl Camera {
                 0.0
             },
             focus_distance: desc.focus_distance,
+            motion: match (&desc.motion, desc.matrix) {
+                (Some(steps), Some(frame)) if frame.determinant().abs() > 0.0 => {
+                    Motion::from_steps(steps).map(|motion| CameraMotion {
+                        motion,
+                        frame_inverse: frame.inverse(),
+                    })
+                }
+                _ => None,
+            },
+        }
+    }
+
+    /// Whether the camera moves during the shutter (camera motion blur).
+    pub fn moves(&self) -> bool {
+        self.motion.is_some()
+    }
+
+    /// Moves a ray of the camera at the frame to where the camera is at the ray's time.
+    #[inline]
+    pub fn move_ray(&self, ray: &mut Ray) {
+        if let Some(m) = &self.motion {
+            let delta = m.motion.matrix_at(ray.time) * m.frame_inverse;
+            ray.origin = delta.transform_point3(ray.origin);
+            // The clip range is a distance along the ray: keep the direction's length.
+            let len = ray.dir.length();
+            ray.dir = delta.transform_vector3(ray.dir).normalize_or_zero() * len;
         }
     }
 
@@ -224,7 +262,42 @@ mod tests {
             aperture_fstop: 2.8,
             aperture_blades: 0,
             camera_type: "PERSP".into(),
+            matrix: None,
+            motion: None,
         }
+    }
+
+    /// A camera moving along x: its rays at time t start from where it is then, in the
+    /// directions it looks then.
+    #[test]
+    fn a_moving_camera_moves_its_rays() {
+        let mut d = desc((64, 32), 50.0, SensorFit::Auto, (0.0, 0.0));
+        let frame = Mat4::IDENTITY;
+        d.matrix = Some(frame);
+        d.motion = Some(vec![
+            Mat4::from_translation(Vec3::new(-1.0, 0.0, 0.0)),
+            frame,
+            Mat4::from_translation(Vec3::new(1.0, 0.0, 0.0)) * Mat4::from_rotation_y(0.2),
+        ]);
+        let cam = Camera::new(&d, None);
+        assert!(cam.moves());
+        let still = cam.ray(Vec2::new(20.0, 10.0));
+        for (t, origin) in [(0.0, -1.0), (0.25, -0.5), (0.5, 0.0)] {
+            let mut r = still;
+            r.time = t;
+            cam.move_ray(&mut r);
+            // Camera rays start at the clip distance: the whole ray moves with the camera.
+            let want = still.origin + Vec3::new(origin, 0.0, 0.0);
+            assert!((r.origin - want).length() < 1e-6, "{t}: {}", r.origin);
+            assert!((r.dir - still.dir).length() < 1e-6);
+        }
+        let mut r = still;
+        r.time = 1.0;
+        cam.move_ray(&mut r);
+        let want = Mat4::from_rotation_y(0.2).transform_vector3(still.dir);
+        let origin = Vec3::X + Mat4::from_rotation_y(0.2).transform_vector3(still.origin);
+        assert!((r.dir - want).length() < 1e-5 && (r.origin - origin).length() < 1e-6);
+        assert!(!Camera::new(&desc((64, 32), 50.0, SensorFit::Auto, (0.0, 0.0)), None).moves());
     }
 
     /// Blender's measured edge positions (conventions doc §6): a point at camera-space

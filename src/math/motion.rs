@@ -1,5 +1,6 @@
-//! Object motion over the shutter: two world matrices (shutter open and close) interpolated
-//! the way Cycles interpolates object motion steps.
+//! Object motion over the shutter: world matrices at evenly spaced times from shutter open to
+//! close (two, or Cycles' 2^steps + 1 motion steps), interpolated the way Cycles
+//! interpolates them.
 //!
 //! Cycles (`transform_motion_decompose`, `transform_motion_array_interpolate`) splits each
 //! matrix into a translation, a rotation quaternion and an upper-triangular scale/shear
@@ -24,6 +25,7 @@ struct Decomposed {
 
 impl Decomposed {
     fn new(m: &Mat4) -> (Self, bool) {
+        let m = *m;
         let div = |v: Vec3, s: f32| if s != 0.0 { v / s } else { Vec3::ZERO };
         let (mut x, mut y, mut z) = (m.x_axis.truncate(), m.y_axis.truncate(), m.z_axis.truncate());
         let sx = x.length();
@@ -103,43 +105,74 @@ impl QuatPath {
 /// `t ∈ [0, 1]` (0 = shutter open, 1 = close).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Motion {
-    steps: [Decomposed; 2],
-    rotation: QuatPath,
+    /// The decomposed matrices at `k / (n − 1)`, `n ≥ 2`.
+    steps: Vec<Decomposed>,
+    /// The rotation path of each segment between consecutive steps.
+    rotations: Vec<QuatPath>,
 }
 
 impl Motion {
     /// The motion from `m0` (shutter open) to `m1` (close), or `None` when the matrices are
     /// equal: such an object does not move, and the caller places it statically at `m0`.
     pub fn new(m0: Mat4, m1: Mat4) -> Option<Motion> {
-        if m0 == m1 {
+        Motion::from_steps(&[m0, m1])
+    }
+
+    /// The motion through `steps` (at least two matrices at evenly spaced times from
+    /// shutter open to close), or `None` when they are all equal or fewer than two.
+    pub fn from_steps(steps: &[Mat4]) -> Option<Motion> {
+        if steps.len() < 2 || steps.iter().all(|m| *m == steps[0]) {
             return None;
         }
-        let (a, a_bad) = Decomposed::new(&m0);
-        let (mut b, b_bad) = Decomposed::new(&m1);
-        let mut a = a;
-        // Cycles copies the rotation of a degenerate (zero scale) step from its neighbour.
-        if a_bad && !b_bad {
-            a.rotation = b.rotation;
-        } else if b_bad && !a_bad {
-            b.rotation = a.rotation;
+        let mut d: Vec<(Decomposed, bool)> = steps.iter().map(Decomposed::new).collect();
+        // Cycles copies the rotation of a degenerate (zero scale) step from a neighbour.
+        for i in 0..d.len() {
+            if d[i].1 {
+                let near = (1..d.len()).find_map(|k| {
+                    [i.checked_sub(k), Some(i + k)]
+                        .into_iter()
+                        .flatten()
+                        .find(|&j| j < d.len() && !d[j].1)
+                });
+                if let Some(j) = near {
+                    d[i].0.rotation = d[j].0.rotation;
+                }
+            }
         }
+        let mut steps: Vec<Decomposed> = d.into_iter().map(|(s, _)| s).collect();
         // q and −q are the same rotation: interpolate the short way round.
-        if a.rotation.dot(b.rotation) < 0.0 {
-            b.rotation = -b.rotation;
+        for i in 1..steps.len() {
+            if steps[i - 1].rotation.dot(steps[i].rotation) < 0.0 {
+                steps[i].rotation = -steps[i].rotation;
+            }
         }
-        Some(Motion {
-            steps: [a, b],
-            rotation: QuatPath::new(a.rotation, b.rotation),
-        })
+        let rotations = steps
+            .windows(2)
+            .map(|w| QuatPath::new(w[0].rotation, w[1].rotation))
+            .collect();
+        Some(Motion { steps, rotations })
+    }
+
+    /// The segment of `t` and the time within it (Cycles' `transform_motion_array_interpolate`).
+    #[inline]
+    fn segment(&self, t: f32) -> (usize, f32) {
+        let last = self.steps.len() - 2;
+        if last == 0 {
+            return (0, t);
+        }
+        let x = t * (last + 1) as f32;
+        let i = (x.max(0.0) as usize).min(last);
+        (i, x - i as f32)
     }
 
     #[inline]
     fn decomposed_at(&self, t: f32) -> (Vec3, Quat, Mat3) {
-        let [a, b] = &self.steps;
+        let (i, t) = self.segment(t);
+        let (a, b) = (&self.steps[i], &self.steps[i + 1]);
         let s = |x: Vec3, y: Vec3| x + (y - x) * t;
         (
             s(a.translation, b.translation),
-            self.rotation.at(t),
+            self.rotations[i].at(t),
             Mat3::from_cols(
                 s(a.scale.x_axis, b.scale.x_axis),
                 s(a.scale.y_axis, b.scale.y_axis),
@@ -195,8 +228,19 @@ impl Motion {
     /// so the union of those corners' boxes grown by `v·h/2` (plus a relative margin for
     /// rounding) contains the swept object.
     pub fn swept_bounds(&self, b: Aabb) -> Aabb {
+        let mut out = Aabb::EMPTY;
+        let segments = self.rotations.len();
+        for i in 0..segments {
+            let part = self.segment_bounds(i, b);
+            out = Aabb::new(out.min.min(part.min), out.max.max(part.max));
+        }
+        out
+    }
+
+    /// [`Motion::swept_bounds`] over segment `i` alone (from step `i` to step `i + 1`).
+    fn segment_bounds(&self, i: usize, b: Aabb) -> Aabb {
         const N: usize = 64;
-        let [s0, s1] = &self.steps;
+        let (s0, s1) = (&self.steps[i], &self.steps[i + 1]);
         let corners = b.corners();
         let ds = Mat3::from_cols(
             s1.scale.x_axis - s0.scale.x_axis,
@@ -209,9 +253,11 @@ impl Motion {
         let half_theta = s0.rotation.dot(s1.rotation).clamp(-1.0, 1.0).acos() * 0.5;
         let omega = 4.0 * half_theta.tan();
         let v = (s1.translation - s0.translation).length() + omega * reach + stretch;
+        let segments = self.rotations.len() as f32;
         let mut out = Aabb::EMPTY;
         for k in 0..=N {
-            let m = self.matrix_at(k as f32 / N as f32);
+            let t = (i as f32 + k as f32 / N as f32) / segments;
+            let m = self.matrix_at(t.min(1.0));
             for &c in &corners {
                 out = out.grow(m.transform_point3(c));
             }
@@ -304,6 +350,31 @@ mod tests {
         let mid = m.matrix_at(0.5);
         assert!((mid.transform_point3(Vec3::ZERO) - Vec3::new(2.0, 0.0, 0.0)).length() < 1e-6);
         assert!((mid.transform_vector3(Vec3::X) - Vec3::new(1.0, 1.0, 0.0).normalize()).length() < 1e-6);
+    }
+
+    /// Three steps (Cycles' default): each matrix at its time, each segment interpolated
+    /// on its own (an object that starts moving at the shutter's middle is still before).
+    #[test]
+    fn three_steps_are_three_keys() {
+        let m0 = Mat4::from_translation(Vec3::ZERO);
+        let m2 = trs(Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 0.0, 1.0), Vec3::splat(1.5));
+        let m = Motion::from_steps(&[m0, m0, m2]).unwrap();
+        assert!(close(m.matrix_at(0.0), m0, 1e-6));
+        assert!(close(m.matrix_at(0.25), m0, 1e-6));
+        assert!(close(m.matrix_at(0.5), m0, 1e-6));
+        assert!(close(m.matrix_at(1.0), m2, 1e-5));
+        let half = Motion::new(m0, m2).unwrap();
+        assert!(close(m.matrix_at(0.75), half.matrix_at(0.5), 1e-5));
+        let b = Aabb::new(Vec3::splat(-1.0), Vec3::ONE);
+        let sb = m.swept_bounds(b);
+        for k in 0..=100 {
+            let w = m.matrix_at(k as f32 / 100.0);
+            for c in b.corners() {
+                let p = w.transform_point3(c);
+                assert!(p.cmpge(sb.min).all() && p.cmple(sb.max).all());
+            }
+        }
+        assert!(Motion::from_steps(&[m2, m2, m2]).is_none());
     }
 
     #[test]

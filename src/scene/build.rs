@@ -10,6 +10,7 @@ use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, SplitMethod, Traversa
 use crate::light::SceneLight;
 use crate::material::{load_image, Material};
 use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Region, Transform, Vec2, Vec3};
+use crate::sampling::ShutterCurve;
 use crate::shape::{
     Cone, Cube, Cylinder, Mesh, MeshMotion, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, SurfaceNeeds,
     Torus,
@@ -47,6 +48,8 @@ pub struct Scene {
     accel: Accel,
     /// Some object or mesh moves during the shutter: camera rays then draw a time.
     moving: bool,
+    /// Blender's shutter curve, when motion blur is on and the curve is not flat.
+    pub shutter: Option<ShutterCurve>,
     /// Per material: what shading reads of a surface record beyond its point and normals;
     /// hits on it skip computing the rest.
     needs: Vec<SurfaceNeeds>,
@@ -68,7 +71,7 @@ impl Scene {
             let material = materials
                 .push(&o.material)
                 .map_err(|e| SceneError::at(&desc.source, o.span, format!("object `{}`: {e}", o.name)))?;
-            let motion = o.motion.filter(|_| blur);
+            let motion = o.motion.as_deref().filter(|_| blur);
             match object_geometry(o, motion) {
                 Ok(Geometry::Shape(shape, transform, motion)) => {
                     let face_uvs = o.face_uvs.filter(|_| matches!(shape, Shape::Cube(_))).map(Box::new);
@@ -92,7 +95,7 @@ impl Scene {
             let material = materials
                 .push(&m.material)
                 .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
-            let mut mesh = load_mesh(desc, m, m.motion.filter(|_| blur))?;
+            let mut mesh = load_mesh(desc, m, m.motion.as_deref().filter(|_| blur))?;
             mesh.material = material;
             meshes.push(mesh);
         }
@@ -108,7 +111,15 @@ impl Scene {
         Ok(Scene {
             source: desc.source.clone(),
             settings: desc.settings.clone(),
-            cameras: desc.cameras.clone(),
+            // Cameras move only when the scene renders motion blur, as objects.
+            cameras: desc
+                .cameras
+                .iter()
+                .map(|c| CameraDesc {
+                    motion: c.motion.clone().filter(|_| blur),
+                    ..c.clone()
+                })
+                .collect(),
             lights: desc.lights.iter().map(SceneLight::from_desc).collect(),
             objects,
             meshes,
@@ -117,6 +128,12 @@ impl Scene {
             images: materials.cache.images,
             accel,
             moving,
+            shutter: desc
+                .settings
+                .shutter_curve
+                .as_deref()
+                .filter(|_| blur)
+                .and_then(ShutterCurve::new),
         })
     }
 
@@ -293,22 +310,34 @@ fn shutter_matrix(name: &str, key: &str, m: Mat4) -> Result<Mat4, String> {
     }
 }
 
-/// The motion of an entry with `matrix_t0`/`matrix_t1`; `None` when they are equal.
-fn shutter_motion(name: &str, (m0, m1): (Mat4, Mat4)) -> Result<Option<Motion>, String> {
-    Ok(Motion::new(
-        shutter_matrix(name, "matrix_t0", m0)?,
-        shutter_matrix(name, "matrix_t1", m1)?,
-    ))
+/// The motion of an entry with `matrix_t0`, `matrix_steps`, `matrix_t1`; `None` when they
+/// are all equal.
+fn shutter_motion(name: &str, steps: &[Mat4]) -> Result<Option<Motion>, String> {
+    let last = steps.len() - 1;
+    let checked = steps
+        .iter()
+        .enumerate()
+        .map(|(i, &m)| {
+            let key = match i {
+                0 => "matrix_t0",
+                i if i == last => "matrix_t1",
+                _ => "matrix_steps",
+            };
+            shutter_matrix(name, key, m)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Motion::from_steps(&checked))
 }
 
 /// `motion`: the shutter matrices when the object moves (motion blur on). They map the
 /// canonical shape to world like `matrix` (for a plane, the square [−1, 1]² at z = 0);
 /// equal matrices leave the object static there.
-fn object_geometry(o: &ObjectDesc, motion: Option<(Mat4, Mat4)>) -> Result<Geometry, String> {
+fn object_geometry(o: &ObjectDesc, motion: Option<&[Mat4]>) -> Result<Geometry, String> {
     let singular = |e| format!("object `{}`: {e}", o.name);
-    if let Some((m0, m1)) = motion {
+    if let Some(steps) = motion {
         let name = format!("object `{}`", o.name);
-        let Some(moving) = shutter_motion(&name, (m0, m1))? else {
+        let m0 = steps[0];
+        let Some(moving) = shutter_motion(&name, steps)? else {
             // Not moving during the shutter: static where it is then.
             let mut still = o.clone();
             still.matrix = Some(m0);
@@ -414,7 +443,7 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
 
 /// `motion`: the shutter matrices when the mesh moves (motion blur on); the mesh then keeps
 /// its vertices in object space.
-fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<(Mat4, Mat4)>) -> Result<Mesh, SceneError> {
+fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<Mesh, SceneError> {
     let err = |msg: String| SceneError::at(&desc.source, m.span, msg);
     let (positions, normals, uvs, triangles) = match &m.data {
         MeshData::Inline {
@@ -445,9 +474,9 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<(Mat4, Mat4)>) -> Re
     // shutter when both shutter matrices are equal.
     let (matrix, motion) = match motion {
         None => (m.matrix, None),
-        Some(pair) => match shutter_motion(&format!("mesh `{}`", m.name), pair).map_err(err)? {
-            None => (pair.0, None),
-            Some(motion) => (pair.0, Some(motion)),
+        Some(steps) => match shutter_motion(&format!("mesh `{}`", m.name), steps).map_err(err)? {
+            None => (steps[0], None),
+            Some(motion) => (steps[0], Some(motion)),
         },
     };
     let world: Vec<Vec3> = positions.iter().map(|&p| m.matrix.transform_point3(p)).collect();

@@ -84,6 +84,9 @@ pub struct SettingsDesc {
     pub film_exposure: f32,
     /// Blender's `render.dither_intensity`: noise added before 8-bit quantisation.
     pub dither: f32,
+    /// Blender's shutter curve: the shutter's openness at evenly spaced times from open to
+    /// close (`None`: fully open throughout).
+    pub shutter_curve: Option<Vec<f32>>,
     /// Film > Transparent: camera rays that meet nothing leave the pixel transparent.
     pub film_transparent: bool,
     /// Film > Transparent Glass (not rendered yet; reported).
@@ -132,6 +135,7 @@ impl Default for SettingsDesc {
             exposure: 0.0,
             gamma: 1.0,
             samples: None,
+            shutter_curve: None,
             film_transparent: false,
             film_transparent_glass: false,
             render_region: None,
@@ -192,6 +196,10 @@ pub struct CameraDesc {
     pub aperture_blades: u32,
     /// `PERSP` for the seed's files; kept for `ORTHO`/`PANO` which are refused at build.
     pub camera_type: String,
+    /// Camera motion blur: the camera object's world matrix at the frame (what `location`,
+    /// `gaze` and `up` describe) and its matrices over the shutter, as for objects.
+    pub matrix: Option<Mat4>,
+    pub motion: Option<Vec<Mat4>>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -406,8 +414,9 @@ pub struct ObjectDesc {
     pub matrix: Option<Mat4>,
     pub visible: bool,
     pub material: MaterialDesc,
-    /// World matrices at shutter open and close (`motion_blur 1`).
-    pub motion: Option<(Mat4, Mat4)>,
+    /// World matrices at evenly spaced times from shutter open to close (`motion_blur 1`):
+    /// `matrix_t0`, the `matrix_steps` between, `matrix_t1`.
+    pub motion: Option<Vec<Mat4>>,
     /// Cubes only: a UV map other than Blender's default unwrap, as the UVs of each face's
     /// corners (`face_uvs`).
     pub face_uvs: Option<[[glam::Vec2; 4]; 6]>,
@@ -423,7 +432,8 @@ pub struct MeshDesc {
     pub matrix: Mat4,
     pub visible: bool,
     pub material: MaterialDesc,
-    pub motion: Option<(Mat4, Mat4)>,
+    /// As [`ObjectDesc::motion`].
+    pub motion: Option<Vec<Mat4>>,
 }
 
 #[derive(Clone, Debug, PartialEq)]

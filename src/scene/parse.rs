@@ -856,6 +856,7 @@ fn settings(e: &mut Entry) -> SettingsDesc {
         exposure: e.number("exposure", d.exposure),
         gamma: e.number("gamma", d.gamma),
         samples: e.has("samples").then(|| e.count("samples", 1)).or(d.samples),
+        shutter_curve: e.rows("shutter_curve").map(|(v, _)| v).or(d.shutter_curve),
         film_transparent: e.flag("film_transparent", d.film_transparent),
         film_transparent_glass: e.flag("film_transparent_glass", d.film_transparent_glass),
         render_region: e
@@ -954,6 +955,8 @@ fn camera(e: &mut Entry) -> Res<CameraDesc> {
         aperture_fstop: e.number("aperture_fstop", 2.8),
         aperture_blades: e.count("aperture_blades", 0),
         camera_type: e.text("camera_type").unwrap_or_else(|| "PERSP".to_string()),
+        matrix: e.matrix("matrix"),
+        motion: motion(e)?,
     })
 }
 
@@ -1144,15 +1147,23 @@ fn lobe(kind: &str, row: &[f32]) -> Option<LobeDesc> {
     })
 }
 
-/// `motion_blur 1` with `matrix_t0` and `matrix_t1`; the matrices alone do not make an
-/// object move.
-fn motion(e: &mut Entry) -> Res<Option<(Mat4, Mat4)>> {
+/// `motion_blur 1` with `matrix_t0`, `matrix_t1` and optionally the `matrix_steps` between
+/// them (row-major, in time order); the matrices alone do not make an object move.
+fn motion(e: &mut Entry) -> Res<Option<Vec<Mat4>>> {
     let moving = e.flag("motion_blur", false);
     let t0 = e.matrix("matrix_t0");
     let t1 = e.matrix("matrix_t1");
+    let between: Vec<Mat4> = e
+        .rows("matrix_steps")
+        .map(|(v, _)| {
+            v.chunks_exact(16)
+                .map(|r| Mat4::from_cols_slice(r).transpose())
+                .collect()
+        })
+        .unwrap_or_default();
     match (moving, t0, t1) {
         (false, _, _) => Ok(None),
-        (true, Some(a), Some(b)) => Ok(Some((a, b))),
+        (true, Some(a), Some(b)) => Ok(Some(std::iter::once(a).chain(between).chain([b]).collect())),
         (true, t0, _) => {
             let key = if t0.is_none() { "matrix_t0" } else { "matrix_t1" };
             let mut p = e.missing(key);
@@ -1689,7 +1700,7 @@ mod tests {
         );
         let s = &ok("SPHERES 1\nname S\n").desc.objects[0];
         assert_eq!(
-            (s.location, s.rotation, s.scale, s.visible, s.matrix, s.motion),
+            (s.location, s.rotation, s.scale, s.visible, s.matrix, s.motion.clone()),
             (Vec3::ZERO, Vec3::ZERO, Vec3::ONE, true, None, None)
         );
         assert_eq!(s.material, MaterialDesc::default());
@@ -2039,7 +2050,9 @@ material_bump_strength 0.5
         assert!(close(sun.direction, Vec3::new(1.0, 0.0, -1.0).normalize()));
 
         let ball = &d.objects[0];
-        let (t0, t1) = ball.motion.expect("moving");
+        let steps = ball.motion.clone().expect("moving");
+        let (t0, t1) = (steps[0], steps[1]);
+        assert_eq!(steps.len(), 2);
         assert_eq!(
             (t0.transform_point3(Vec3::ZERO), t1.transform_point3(Vec3::ZERO)),
             (Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.5, 0.0, 1.0))
@@ -2052,7 +2065,7 @@ material_bump_strength 0.5
 
         let tri = &d.meshes[0];
         assert_eq!(
-            (tri.name.as_str(), tri.span, tri.visible, tri.motion),
+            (tri.name.as_str(), tri.span, tri.visible, tri.motion.clone()),
             ("Tri", Span { line: 66, col: 1 }, true, None)
         );
         assert_eq!(tri.matrix, Mat4::from_scale(Vec3::splat(2.0)));

@@ -144,6 +144,14 @@ const SETTINGS_KEYS: &[KeySpec] = &[
     key("motion_blur_position", Word(&["START", "CENTER", "END"])),
     key("film_exposure", NUMBER),
     key("dither_intensity", NUMBER),
+    key(
+        "shutter_curve",
+        Rows {
+            width: 1,
+            integers: false,
+            count: None,
+        },
+    ),
     key("film_transparent", Bool),
     key("film_transparent_glass", Bool),
     key("render_region", Numbers(4)),
@@ -175,6 +183,12 @@ const CAMERA_KEYS: &[KeySpec] = &[
     key("camera_type", Word(&[])),
     key("clip_start", NUMBER),
     key("clip_end", NUMBER),
+    // Camera motion blur: the camera object's world matrix at the frame and over the shutter.
+    key("matrix", Matrix),
+    key("motion_blur", Bool),
+    key("matrix_t0", Matrix),
+    key("matrix_t1", Matrix),
+    key("matrix_steps", MATRIX_ROWS),
 ];
 
 const LIGHT_KEYS: &[KeySpec] = &[
@@ -199,6 +213,13 @@ const LIGHT_KEYS: &[KeySpec] = &[
     key("area_normalize", Bool),
 ];
 
+/// Matrices one per row, row-major (16 numbers).
+const MATRIX_ROWS: ValueKind = Rows {
+    width: 16,
+    integers: false,
+    count: None,
+};
+
 /// Keys of every analytic object section.
 const OBJECT_KEYS: &[KeySpec] = &[
     required("name", Text),
@@ -210,6 +231,7 @@ const OBJECT_KEYS: &[KeySpec] = &[
     key("motion_blur", Bool),
     key("matrix_t0", Matrix),
     key("matrix_t1", Matrix),
+    key("matrix_steps", MATRIX_ROWS),
 ];
 
 /// The seed writes a cube's location as `translation`.
@@ -246,6 +268,7 @@ const MESH_KEYS: &[KeySpec] = &[
     key("motion_blur", Bool),
     key("matrix_t0", Matrix),
     key("matrix_t1", Matrix),
+    key("matrix_steps", MATRIX_ROWS),
     key("obj", Text),
     key(
         "vertices",

@@ -114,3 +114,100 @@ def test_motion_blur_matches_cycles(raytracer, tmp_path, shutter):
     assert err_sharp > 3 * TOL_MAX and mean_sharp > 3 * TOL_MEAN
     assert abs(blurred.mean() / cyc.mean() - 1) < 0.02
     assert flip_blur < 0.5 * flip_sharp
+
+
+def _render_cycles(scene, tmp, tag):
+    scene.render.image_settings.file_format = "OPEN_EXR"
+    scene.render.image_settings.color_depth = "32"
+    scene.render.filepath = str(tmp / f"{tag}.exr")
+    bpy.ops.render.render(write_still=True)
+    return exr_pixels(tmp / f"{tag}.exr")
+
+
+def _ours_text(raytracer, text, tmp, tag):
+    out = tmp / f"{tag}.exr"
+    run([raytracer, "render", text, "-o", out, "--integrator", "path", "--spp", SPP, "--quiet"])
+    return exr_pixels(out)
+
+
+def _without_middle_steps(text):
+    """The export as two shutter ends only (what the exporter wrote before it sampled
+    Cycles' motion steps)."""
+    lines, out, skip = text.splitlines(), [], 0
+    for line in lines:
+        if skip:
+            skip -= 1
+            continue
+        if line.startswith("matrix_steps "):
+            skip = int(line.split()[1])
+            continue
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def test_animation_starting_at_the_frame_blurs_over_half_the_shutter(raytracer, tmp_path):
+    """A cube whose first key is on the current frame: over a centred shutter of a whole
+    frame Cycles (3 motion steps) shows it still for the first half and moving for the
+    second; two shutter ends alone would smear it over the whole shutter."""
+    scene = new_scene((0.3, 0.4, 0.6), 1.0)
+    scene.render.resolution_x, scene.render.resolution_y = W, H
+    scene.cycles.samples = SPP
+    scene.render.use_motion_blur = True
+    scene.render.motion_blur_shutter = 1.0
+    bpy.ops.mesh.primitive_plane_add(size=30, location=(0, 0, 0))
+    bpy.context.object.data.materials.append(material("Floor", "ShaderNodeBsdfDiffuse", Color=(0.8, 0.8, 0.8, 1)))
+    bpy.ops.mesh.primitive_cube_add(size=1.2)
+    cube = bpy.context.object
+    cube.data.materials.append(material("Red", "ShaderNodeBsdfDiffuse", Color=(0.8, 0.15, 0.1, 1)))
+    for frame, x in ((FRAME, -2.5), (FRAME + 1, 3.5)):
+        cube.location = (x, 0.0, 0.8)
+        cube.keyframe_insert("location", frame=frame)
+    linear_keys(cube)
+    add_light(scene, "SUN", (0, 0, 5), 3.0, rotation=(math.radians(35), 0, math.radians(20)), angle=math.radians(5))
+    scene.frame_set(FRAME)
+    blend = tmp_path / "start.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    cyc = _render_cycles(scene, tmp_path, "cycles")
+    text = tmp_path / "start.txt"
+    run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text])
+    assert "matrix_steps 1" in text.read_text()
+    steps = _ours_text(raytracer, text, tmp_path, "steps")
+    ends = tmp_path / "ends.txt"
+    ends.write_text(_without_middle_steps(text.read_text()))
+    two = _ours_text(raytracer, ends, tmp_path, "ends")
+    c, s, e = profile(cyc), profile(steps), profile(two)
+    scale = c.mean()
+    err_steps, err_ends = np.abs(s - c).max() / scale, np.abs(e - c).max() / scale
+    print(f"\nanimation starting at the frame: column profile max |diff| vs Cycles "
+          f"{err_steps:.4f} with 3 steps, {err_ends:.4f} with the 2 ends")
+    assert err_steps < TOL_MAX
+    assert err_ends > 2 * TOL_MAX
+
+
+def test_camera_motion_blur_matches_cycles(raytracer, tmp_path):
+    """A camera panning along x over still objects: the whole picture blurs as in Cycles."""
+    scene = build(0.5)
+    for ob in list(scene.objects):
+        if ob.animation_data is not None:
+            ob.animation_data_clear()
+    cam = scene.camera
+    for frame, x in ((FRAME - 1, -0.8), (FRAME + 1, 0.8)):
+        cam.location = (x, -6, 3)
+        cam.keyframe_insert("location", frame=frame)
+    linear_keys(cam)
+    scene.frame_set(FRAME)
+    blend = tmp_path / "pan.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    cyc = _render_cycles(scene, tmp_path, "cycles")
+    blurred, text = ours(raytracer, blend, tmp_path, "pan")
+    assert text.count("motion_blur 1") == 2  # the settings and the camera
+    scene.render.use_motion_blur = False
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    sharp, _ = ours(raytracer, blend, tmp_path, "still")
+    c, b, s = profile(cyc), profile(blurred), profile(sharp)
+    scale = c.mean()
+    err_blur, err_sharp = np.abs(b - c).max() / scale, np.abs(s - c).max() / scale
+    print(f"\ncamera motion blur: column profile max |diff| vs Cycles {err_blur:.4f} blurred, "
+          f"{err_sharp:.4f} without blur")
+    assert err_blur < TOL_MAX
+    assert err_sharp > 2 * TOL_MAX
