@@ -124,50 +124,44 @@ def _check(convert, tree, role_label, ident, types, failures, counts):
         sock = next(s for s in _role_node(tree, role_label).inputs if s.identifier == ident)
 
 
-def test_every_node_type_in_every_material_role():
+def _run_roles(new_idblock, output_idname, role_nodes, convert_one):
+    """Every node type into every role of ``role_nodes`` in the tree of a new material or
+    world (``new_idblock()``, emptied to its output); returns (failures, conversions)."""
     empty_scene()
+    idblock = new_idblock()
     types = _shader_node_types()
     assert len(types) > 90  # bpy 5.0.1 offers about a hundred
-    mat = bpy.data.materials.new("M")
     if bpy.app.version < (5, 0, 0):
-        mat.use_nodes = True
-    tree = mat.node_tree
+        idblock.use_nodes = True
+    tree = idblock.node_tree
     for n in list(tree.nodes):
-        if n.bl_idname != "ShaderNodeOutputMaterial":
+        if n.bl_idname != output_idname:
             tree.nodes.remove(n)
 
     def convert():
         ctx = ExportContext(ExportOptions(), "/tmp/unused.txt")
-        materials.convert_material(ctx, "Obj", mat)
+        convert_one(ctx, idblock)
         return ctx.warnings
 
     failures, counts = [], {"conversions": 0}
-    for role_idname, ident in _roles(tree, MATERIAL_ROLE_NODES):
+    for role_idname, ident in _roles(tree, role_nodes):
         _check(convert, tree, role_idname, ident, types, failures, counts)
-    assert counts["conversions"] > 10000
-    assert not failures, f"{len(failures)} of {counts['conversions']}:\n" + "\n".join(failures)
+    return failures, counts["conversions"]
+
+
+def test_every_node_type_in_every_material_role():
+    failures, n = _run_roles(lambda: bpy.data.materials.new("M"), "ShaderNodeOutputMaterial",
+                             MATERIAL_ROLE_NODES,
+                             lambda ctx, m: materials.convert_material(ctx, "Obj", m))
+    assert n > 10000
+    assert not failures, f"{len(failures)} of {n}:\n" + "\n".join(failures)
 
 
 def test_every_node_type_in_every_world_role():
-    empty_scene()
-    types = _shader_node_types()
-    w = bpy.data.worlds.new("W")
-    if bpy.app.version < (5, 0, 0):
-        w.use_nodes = True
-    tree = w.node_tree
-    for n in list(tree.nodes):
-        if n.bl_idname != "ShaderNodeOutputWorld":
-            tree.nodes.remove(n)
-
-    def convert():
-        ctx = ExportContext(ExportOptions(), "/tmp/unused.txt")
-        world.world_background(ctx, w)
-        return ctx.warnings
-
-    failures, counts = [], {"conversions": 0}
-    for role_idname, ident in _roles(tree, WORLD_ROLE_NODES):
-        _check(convert, tree, role_idname, ident, types, failures, counts)
-    assert not failures, f"{len(failures)} of {counts['conversions']}:\n" + "\n".join(failures)
+    failures, n = _run_roles(lambda: bpy.data.worlds.new("W"), "ShaderNodeOutputWorld",
+                             WORLD_ROLE_NODES, world.world_background)
+    assert n > 100
+    assert not failures, f"{len(failures)} of {n}:\n" + "\n".join(failures)
 
 
 @pytest.mark.parametrize("data_type", ["FLOAT", "VECTOR", "RGBA"])

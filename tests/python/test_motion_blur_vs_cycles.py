@@ -130,6 +130,12 @@ def _ours_text(raytracer, text, tmp, tag):
     return exr_pixels(out)
 
 
+def _profile_error(cycles, ours_px):
+    """Largest difference of the column profiles, relative to Cycles' mean."""
+    c = profile(cycles)
+    return np.abs(profile(ours_px) - c).max() / c.mean()
+
+
 def _without_middle_steps(text):
     """The export as two shutter ends only (what the exporter wrote before it sampled
     Cycles' motion steps)."""
@@ -175,9 +181,7 @@ def test_animation_starting_at_the_frame_blurs_over_half_the_shutter(raytracer, 
     ends = tmp_path / "ends.txt"
     ends.write_text(_without_middle_steps(text.read_text()))
     two = _ours_text(raytracer, ends, tmp_path, "ends")
-    c, s, e = profile(cyc), profile(steps), profile(two)
-    scale = c.mean()
-    err_steps, err_ends = np.abs(s - c).max() / scale, np.abs(e - c).max() / scale
+    err_steps, err_ends = _profile_error(cyc, steps), _profile_error(cyc, two)
     print(f"\nanimation starting at the frame: column profile max |diff| vs Cycles "
           f"{err_steps:.4f} with 3 steps, {err_ends:.4f} with the 2 ends")
     assert err_steps < TOL_MAX
@@ -204,9 +208,7 @@ def test_camera_motion_blur_matches_cycles(raytracer, tmp_path):
     scene.render.use_motion_blur = False
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     sharp, _ = ours(raytracer, blend, tmp_path, "still")
-    c, b, s = profile(cyc), profile(blurred), profile(sharp)
-    scale = c.mean()
-    err_blur, err_sharp = np.abs(b - c).max() / scale, np.abs(s - c).max() / scale
+    err_blur, err_sharp = _profile_error(cyc, blurred), _profile_error(cyc, sharp)
     print(f"\ncamera motion blur: column profile max |diff| vs Cycles {err_blur:.4f} blurred, "
           f"{err_sharp:.4f} without blur")
     assert err_blur < TOL_MAX

@@ -17,6 +17,7 @@ import pytest
 from PIL import Image
 
 from conftest import ROOT, material, run
+from test_path_vs_cycles import new_scene as path_scene
 
 W, H = 256, 144
 SPP = 64
@@ -24,23 +25,15 @@ FLIP_MAX = 0.05
 
 
 def new_scene():
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    sc = bpy.context.scene
-    sc.render.engine = "CYCLES"
-    sc.cycles.device = "CPU"
+    sc = path_scene((0.3, 0.4, 0.6), 1.0)
     sc.cycles.samples = SPP
-    sc.cycles.use_denoising = False
-    sc.cycles.use_adaptive_sampling = False
     sc.render.resolution_x, sc.render.resolution_y = W, H
-    sc.render.resolution_percentage = 100
     sc.render.dither_intensity = 0.0
     sc.render.image_settings.file_format = "PNG"
     sc.render.image_settings.color_mode = "RGBA"
-    w = bpy.data.worlds.new("World")
-    bg = w.node_tree.nodes["Background"]
-    bg.inputs["Color"].default_value = (0.3, 0.4, 0.6, 1.0)
-    bg.inputs["Strength"].default_value = 1.0
-    sc.world = w
+    cam = sc.camera
+    cam.location = (0, -7, 2.5)
+    cam.rotation_euler = (math.radians(78), 0, 0)
     bpy.ops.mesh.primitive_uv_sphere_add(radius=1, location=(-1.3, 0, 1), segments=48,
                                          ring_count=24)
     bpy.ops.object.shade_smooth()
@@ -55,12 +48,6 @@ def new_scene():
     so = bpy.data.objects.new("Sun", sun)
     so.rotation_euler = (math.radians(40), math.radians(20), 0)
     sc.collection.objects.link(so)
-    cam = bpy.data.cameras.new("Camera")
-    co = bpy.data.objects.new("Camera", cam)
-    co.location = (0, -7, 2.5)
-    co.rotation_euler = (math.radians(78), 0, 0)
-    sc.collection.objects.link(co)
-    sc.camera = co
     return sc
 
 

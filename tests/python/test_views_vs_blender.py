@@ -16,15 +16,19 @@ Blender's value must lie within 1/255 of the range ours covers over the input ±
 (exposure ±3e-5 stops), and the test counts such pixels.
 """
 import os
+import sys
 
 import numpy as np
 import pytest
 
-from conftest import run
+from conftest import ROOT, run
 
 bpy = pytest.importorskip("bpy")
 
-N = 32
+sys.path.insert(0, str(ROOT / "scripts" / "color"))
+import blender_views  # noqa: E402  (the generator of tests/data/color/blender_views.json)
+
+N = blender_views.N
 
 # (display, view, look, exposure, gamma)
 CASES = [
@@ -72,53 +76,9 @@ def _inputs():
 
 
 def _scene(tex):
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    sc = bpy.context.scene
-    sc.render.engine = "CYCLES"
-    sc.cycles.device = "CPU"
-    sc.cycles.samples = 1
-    sc.cycles.use_denoising = False
-    sc.cycles.use_adaptive_sampling = False
-    sc.cycles.max_bounces = 0
-    sc.cycles.filter_width = 0.01
-    sc.render.threads_mode = "FIXED"
-    sc.render.threads = 2
-    sc.render.resolution_x = sc.render.resolution_y = N
-    sc.render.resolution_percentage = 100
-    sc.render.dither_intensity = 0.0
-    w = bpy.data.worlds.new("W")
-    sc.world = w
-    w.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
-    cam = bpy.data.cameras.new("Cam")
-    cam.type = "ORTHO"
-    cam.ortho_scale = 2.0
-    co = bpy.data.objects.new("Cam", cam)
-    sc.collection.objects.link(co)
-    co.location = (0, 0, 5)
-    sc.camera = co
-    img = bpy.data.images.new("vals", N, N, alpha=True, float_buffer=True)
-    img.colorspace_settings.name = "Linear Rec.709"
-    rgba = np.ones((N, N, 4), np.float32)
-    rgba[..., :3] = tex[::-1]  # Blender's image rows start at the bottom
-    img.pixels.foreach_set(rgba.ravel())
-    m = bpy.data.materials.new("T")
-    nt = m.node_tree
-    nt.nodes.clear()
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
-    em = nt.nodes.new("ShaderNodeEmission")
-    it = nt.nodes.new("ShaderNodeTexImage")
-    it.image = img
-    it.interpolation = "Closest"
-    nt.links.new(it.outputs["Color"], em.inputs["Color"])
-    nt.links.new(em.outputs[0], out.inputs["Surface"])
-    me = bpy.data.meshes.new("P")
-    me.from_pydata([(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)], [], [(0, 1, 2, 3)])
-    uvl = me.uv_layers.new(name="UVMap")
-    for li, loop in enumerate(me.loops):
-        uvl.data[li].uv = [(0, 0), (1, 0), (1, 1), (0, 1)][loop.vertex_index]
-    me.materials.append(m)
-    sc.collection.objects.link(bpy.data.objects.new("P", me))
-    return sc
+    """The fixture generator's scene: the texture on an emission plane that exactly fills
+    an orthographic camera, 1 spp, dither 0."""
+    return blender_views.setup_scene(tex, "AgX", 0.0, 1.0)
 
 
 def _render(sc, path, exr):

@@ -330,36 +330,35 @@ impl Config {
             .ok_or_else(|| self.error(0, format!("no colour space {name:?}")))
     }
 
-    fn reference_from(&self, cs: &ColorSpace, out: &mut Vec<Pending>) -> Result<(), OcioError> {
-        match (&cs.to_ref, &cs.from_ref) {
+    /// `forward`, else the inverse of `backward`, else nothing: how OCIO goes one way
+    /// between a space and its reference when a config defines only the other way.
+    fn either_way(
+        &self,
+        forward: &Option<Transform>,
+        backward: &Option<Transform>,
+        out: &mut Vec<Pending>,
+    ) -> Result<(), OcioError> {
+        match (forward, backward) {
             (Some(t), _) => self.emit(t, false, out),
             (None, Some(t)) => self.emit(t, true, out),
             (None, None) => Ok(()),
         }
+    }
+
+    fn reference_from(&self, cs: &ColorSpace, out: &mut Vec<Pending>) -> Result<(), OcioError> {
+        self.either_way(&cs.to_ref, &cs.from_ref, out)
     }
 
     fn reference_to(&self, cs: &ColorSpace, out: &mut Vec<Pending>) -> Result<(), OcioError> {
-        match (&cs.from_ref, &cs.to_ref) {
-            (Some(t), _) => self.emit(t, false, out),
-            (None, Some(t)) => self.emit(t, true, out),
-            (None, None) => Ok(()),
-        }
+        self.either_way(&cs.from_ref, &cs.to_ref, out)
     }
 
     fn view_from_scene(&self, vt: &ViewTransformDef, out: &mut Vec<Pending>) -> Result<(), OcioError> {
-        match (&vt.from_scene, &vt.to_scene) {
-            (Some(t), _) => self.emit(t, false, out),
-            (None, Some(t)) => self.emit(t, true, out),
-            (None, None) => Ok(()),
-        }
+        self.either_way(&vt.from_scene, &vt.to_scene, out)
     }
 
     fn view_to_scene(&self, vt: &ViewTransformDef, out: &mut Vec<Pending>) -> Result<(), OcioError> {
-        match (&vt.to_scene, &vt.from_scene) {
-            (Some(t), _) => self.emit(t, false, out),
-            (None, Some(t)) => self.emit(t, true, out),
-            (None, None) => Ok(()),
-        }
+        self.either_way(&vt.to_scene, &vt.from_scene, out)
     }
 
     /// `src` → `dst` through the reference spaces; between a scene-referred and a

@@ -30,6 +30,14 @@ fn rgbm(n: Option<&Node>, default: f64) -> Result<(Vec3, f32), ParseError> {
     }
 }
 
+/// Both grading transforms default to the log style, the only one implemented here.
+fn log_style(n: &Node, what: &str) -> Result<(), ParseError> {
+    match n.get("style").and_then(Node::as_str).unwrap_or("log") {
+        "log" => Ok(()),
+        style => Err((n.line, format!("{what} style {style:?} is not supported (only log)"))),
+    }
+}
+
 /// `GradingPrimaryTransform`, style log, forward: brightness, contrast about a pivot, gamma
 /// between the black and white pivots, saturation, clamp.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,13 +56,7 @@ pub struct PrimaryLog {
 
 impl PrimaryLog {
     pub fn parse(n: &Node) -> Result<Self, ParseError> {
-        let style = n.get("style").and_then(Node::as_str).unwrap_or("log");
-        if style != "log" {
-            return Err((
-                n.line,
-                format!("GradingPrimaryTransform style {style:?} is not supported (only log)"),
-            ));
-        }
+        log_style(n, "GradingPrimaryTransform")?;
         if let Some(dir) = n.get("direction").and_then(Node::as_str) {
             if dir != "forward" && dir != "inverse" {
                 return Err((n.line, format!("unknown direction {dir:?}")));
@@ -191,13 +193,7 @@ impl Shadow {
 
 impl Tone {
     pub fn parse(n: &Node) -> Result<Self, ParseError> {
-        let style = n.get("style").and_then(Node::as_str).unwrap_or("log");
-        if style != "log" {
-            return Err((
-                n.line,
-                format!("GradingToneTransform style {style:?} is not supported (only log)"),
-            ));
-        }
+        log_style(n, "GradingToneTransform")?;
         if let Value::Map(entries) = &n.value {
             for (k, v) in entries {
                 let identity = match k.as_str() {
@@ -241,15 +237,20 @@ impl Tone {
 mod tests {
     use super::*;
 
+    /// The transform under the key `t` of a YAML snippet.
+    fn transform(yaml: &str) -> Node {
+        let doc = super::super::yaml::parse(yaml).unwrap();
+        doc.get("t").unwrap().clone()
+    }
+
     /// OCIO's values for AgX Punchy's shadows (rgb 0.2, then master 0.35, start 0.4,
     /// pivot 0.1): 0 → 0.093, 0.2 → 0.1327, 0.25 → 0.1888, 0.3 → 0.2728, 0.4 unchanged.
     #[test]
     fn punchy_shadows_match_ocio() {
-        let doc = super::super::yaml::parse(
+        let t = transform(
             "t: !<GradingToneTransform>\n  shadows: {rgb: [0.2, 0.2, 0.2], master: 0.35, start: 0.4, pivot: 0.1}\n",
-        )
-        .unwrap();
-        let tone = Tone::parse(doc.get("t").unwrap()).unwrap();
+        );
+        let tone = Tone::parse(&t).unwrap();
         for (x, want) in [
             (0.0, 0.093),
             (0.2, 0.1327),
@@ -265,11 +266,10 @@ mod tests {
 
     #[test]
     fn primary_log_contrast_about_the_pivot() {
-        let doc = super::super::yaml::parse(
+        let t = transform(
             "t: !<GradingPrimaryTransform>\n  style: log\n  contrast: {rgb: [1.4, 1.4, 1.4], master: 1}\n  saturation: 0.95\n  pivot: {contrast: -0.2}\n",
-        )
-        .unwrap();
-        let g = PrimaryLog::parse(doc.get("t").unwrap()).unwrap();
+        );
+        let g = PrimaryLog::parse(&t).unwrap();
         // Grey: saturation does nothing; 1.4·x − 0.16.
         assert!((g.apply(Vec3::splat(0.5)).x - 0.54).abs() < 1e-6);
         assert!((g.apply(Vec3::splat(0.4)).x - 0.4).abs() < 1e-6);

@@ -258,13 +258,17 @@ impl Lut3d {
         self.data[(b * self.n + g) * self.n + r]
     }
 
+    /// The lower corner of the cell that holds `t` ∈ [0,1]³ (clamped; NaN to 0) and the
+    /// fractions within it.
+    fn cell(&self, t: Vec3) -> ((usize, usize, usize), Vec3) {
+        let p = t.max(Vec3::ZERO).min(Vec3::ONE) * (self.n - 1) as f32;
+        let i = p.as_uvec3().min(glam::UVec3::splat(self.n as u32 - 2));
+        ((i.x as usize, i.y as usize, i.z as usize), p - i.as_vec3())
+    }
+
     /// Tetrahedral interpolation at `t` ∈ [0,1]³ (clamped), as OCIO's CPU renderer.
     pub fn tetrahedral(&self, t: Vec3) -> Vec3 {
-        let n = self.n;
-        let p = t.max(Vec3::ZERO).min(Vec3::ONE) * (n - 1) as f32;
-        let i = p.as_uvec3().min(glam::UVec3::splat(n as u32 - 2));
-        let f = p - i.as_vec3();
-        let (r, g, b) = (i.x as usize, i.y as usize, i.z as usize);
+        let ((r, g, b), f) = self.cell(t);
         let c000 = self.at(r, g, b);
         let c111 = self.at(r + 1, g + 1, b + 1);
         let (fr, fg, fb) = (f.x, f.y, f.z);
@@ -299,11 +303,7 @@ impl Lut3d {
 
     /// Trilinear interpolation at `t` ∈ [0,1]³ (clamped).
     pub fn trilinear(&self, t: Vec3) -> Vec3 {
-        let n = self.n;
-        let p = t.max(Vec3::ZERO).min(Vec3::ONE) * (n - 1) as f32;
-        let i = p.as_uvec3().min(glam::UVec3::splat(n as u32 - 2));
-        let f = p - i.as_vec3();
-        let (r, g, b) = (i.x as usize, i.y as usize, i.z as usize);
+        let ((r, g, b), f) = self.cell(t);
         let lerp = |a: Vec3, b: Vec3, t: f32| a + (b - a) * t;
         let x00 = lerp(self.at(r, g, b), self.at(r + 1, g, b), f.x);
         let x10 = lerp(self.at(r, g + 1, b), self.at(r + 1, g + 1, b), f.x);
