@@ -599,6 +599,17 @@ fn say(line: &str) -> Result<()> {
     }
 }
 
+/// The exporter's warnings, which it writes as `# warning: …` comment lines after the
+/// FORMAT line: what the Blender scene had that the file does not carry.
+fn export_warnings(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    text.lines()
+        .take_while(|l| l.starts_with('#') || l.starts_with("FORMAT") || l.trim().is_empty())
+        .filter_map(|l| l.strip_prefix("# warning: "))
+        .map(str::to_string)
+        .collect()
+}
+
 fn info_command(path: &Path, json: bool) -> Result<()> {
     let parsed = load(Some(path), json)?;
     let scene = Scene::build(&parsed.desc, BuildOptions::default()).map_err(bad)?;
@@ -616,17 +627,21 @@ fn info_command(path: &Path, json: bool) -> Result<()> {
         "triangles": scene.triangle_count(),
         "warnings": parsed.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
         "not_rendered": ignored_settings(&scene, None, false),
+        "export_warnings": export_warnings(path),
     });
     if json {
         say(&serde_json::to_string_pretty(&info).map_err(other)?)?;
     } else {
         for (k, v) in info.as_object().expect("json object") {
-            if k != "warnings" && k != "not_rendered" {
+            if !matches!(k.as_str(), "warnings" | "not_rendered" | "export_warnings") {
                 say(&format!("{k:<10} {v}"))?;
             }
         }
         for w in ignored_settings(&scene, None, false) {
             say(&format!("not rendered: {w}"))?;
+        }
+        for w in export_warnings(path) {
+            say(&format!("lost in export: {w}"))?;
         }
         for c in &scene.cameras {
             say(&format!(

@@ -6,7 +6,7 @@ import bpy
 import numpy as np
 
 from . import camera, compat, geometry, lights, materials, world
-from .context import FORMAT_LINE, ExportContext, ExportOptions
+from .context import FORMAT_LINE, ExportContext, ExportOptions, summarize
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD"}
 # Legacy object types whose evaluated mesh the depsgraph also lists as an instance of
@@ -268,6 +268,9 @@ class SceneExporter:
         for name, lines, desc in meshes:
             ctx.lines.extend(lines)
             materials.write_material(ctx, desc)
+        # What was lost on the way, where `raytracer info` shows it: one comment line per
+        # kind of problem, right after the FORMAT line.
+        ctx.lines[1:1] = [f"# {line}" for line in summarize(ctx.warnings)]
 
 
 def export_scene(context, filepath, options=None):

@@ -194,3 +194,32 @@ def test_zip_validates_and_installs_for_4_2_and_5_0(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().startswith(str(tmp_path / "ext-5.0.1"))
+
+
+def test_info_shows_what_the_export_lost(tmp_path):
+    """The exporter's warnings travel in the file as comment lines; `raytracer info` lists
+    them with what the renderer itself will not do."""
+    import json
+
+    from conftest import RAYTRACER
+    empty_scene()
+    bpy.ops.mesh.primitive_cube_add()
+    mat = bpy.data.materials.new("Noisy")
+    tree = mat.node_tree
+    noise = tree.nodes.new("ShaderNodeTexNoise")
+    tree.links.new(noise.outputs["Color"], tree.nodes["Principled BSDF"].inputs["Base Color"])
+    bpy.context.active_object.data.materials.append(mat)
+    bpy.context.scene.cycles.use_denoising = True
+    cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
+    bpy.context.scene.collection.objects.link(cam)
+    bpy.context.scene.camera = cam
+    blend = tmp_path / "lost.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    out = tmp_path / "lost.txt"
+    assert run_cli(blend, out).returncode == 0
+    assert out.read_text().splitlines()[1].startswith("# warning: object 'Cube', material 'Noisy'")
+    info = subprocess.run([RAYTRACER, "info", str(out), "--json"], capture_output=True, text=True)
+    assert info.returncode == 0, info.stderr
+    doc = json.loads(info.stdout)
+    assert any("ShaderNodeTexNoise" in w for w in doc["export_warnings"])
+    assert any("denoising" in w for w in doc["not_rendered"])

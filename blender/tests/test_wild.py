@@ -1,6 +1,9 @@
-"""The corpus of real .blend files nobody on the project wrote (../shared/scenes/wild): every
-file exports with exit 0, every file with a camera renders, and the warnings are the ones
-committed in data/wild_warnings.txt, so that a new warning or a lost one fails here.
+"""The corpus of real .blend files nobody on the project wrote: ../shared/scenes/wild, and the
+.blend files Blender itself ships in the bpy module (its app templates: 2D animation with
+grease pencil, sculpting, VFX, video editing, storyboarding; its brush and node asset
+libraries). Every file exports with exit 0, every file with a camera renders, and the
+warnings are the ones committed in data/wild_warnings.txt, so that a new warning or a lost
+one fails here.
 
 After a change that is meant to alter the warnings, regenerate the list and review its diff:
     WILD_UPDATE=1 .venv/bin/python -m pytest blender/tests/test_wild.py
@@ -11,18 +14,27 @@ import sys
 
 import pytest
 
-from conftest import BLENDER_DIR, PROJECT, RAYTRACER, SHARED
+from conftest import BLENDER_DIR, PROJECT, RAYTRACER, SHARED, bpy
 
 WILD = os.path.join(SHARED, "scenes", "wild")
+# Blender's own files, under the bpy module of the venv ("bpy/<path below bpy/5.0>").
+BPY_ROOT = os.path.dirname(bpy.utils.system_resource("DATAFILES"))
 EXPECTED = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "wild_warnings.txt")
 
 
 def _files():
     found = []
-    for root, _dirs, names in os.walk(WILD):
-        found += [os.path.relpath(os.path.join(root, n), WILD) for n in names
-                  if n.endswith(".blend")]
+    for base, prefix in ((WILD, ""), (BPY_ROOT, "bpy/")):
+        for root, _dirs, names in os.walk(base):
+            found += [prefix + os.path.relpath(os.path.join(root, n), base) for n in names
+                      if n.endswith(".blend")]
     return sorted(found)
+
+
+def _path(blend):
+    if blend.startswith("bpy/"):
+        return os.path.join(BPY_ROOT, blend[len("bpy/"):])
+    return os.path.join(WILD, blend)
 
 
 FILES = _files()
@@ -31,7 +43,7 @@ FILES = _files()
 def _export(blend, out):
     """The CLI, in its own process, as a user runs it: (exit code, warning lines)."""
     p = subprocess.run([sys.executable, os.path.join(BLENDER_DIR, "export_cli.py"),
-                        os.path.join(WILD, blend), str(out), "--verbose"],
+                        _path(blend), str(out), "--verbose"],
                        capture_output=True, text=True, cwd=PROJECT, timeout=600)
     warnings = [line for line in p.stderr.splitlines() if line.startswith("warning: ")]
     return p, warnings
@@ -42,14 +54,15 @@ def exported(tmp_path_factory):
     d = tmp_path_factory.mktemp("wild")
     results = {}
     for blend in FILES:
-        out = d / (blend.replace(os.sep, "_").replace(".blend", ".txt"))
+        out = d / (blend.replace("/", "_").replace(os.sep, "_").replace(".blend", ".txt"))
         p, warnings = _export(blend, out)
         results[blend] = (p, warnings, out)
     return results
 
 
 def test_corpus_is_there():
-    assert len(FILES) >= 17, FILES
+    assert len([f for f in FILES if not f.startswith("bpy/")]) >= 17, FILES
+    assert len([f for f in FILES if f.startswith("bpy/")]) >= 18, FILES
 
 
 @pytest.mark.parametrize("blend", FILES)
