@@ -544,6 +544,9 @@ fn ignored_settings(scene: &Scene, integrator: Option<IntegratorKind>, spp_given
     if s.denoising {
         out.push("denoising is not implemented: the image is rendered without it".into());
     }
+    if path && !(s.caustics_reflective && s.caustics_refractive) {
+        out.push("Light Paths > Caustics off is not implemented: caustic paths are rendered".into());
+    }
     if s.film_transparent_glass {
         out.push("Film > Transparent Glass is not implemented: glass shows what is behind it".into());
     }

@@ -166,7 +166,7 @@ impl Default for BlackmanHarrisWarp {
 /// does with its inverted-CDF table: `warp` maps a uniform number to a shutter time.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShutterCurve {
-    /// The CDF at `k / (n − 1)`, from 0 to 1 (the openness integrated piecewise linearly).
+    /// The CDF at `k / (n − 1)`, from 0 to 1 (the openness, resampled, integrated).
     cdf: Vec<f32>,
 }
 
@@ -177,7 +177,19 @@ impl ShutterCurve {
         if openness.len() < 2 || openness.iter().all(|&v| v == openness[0]) {
             return None;
         }
-        let v: Vec<f64> = openness.iter().map(|&x| (x as f64).max(0.0)).collect();
+        // Resampled finely, as Cycles tabulates its curve (256 entries): within a cell the
+        // inverse CDF is linear, which is exact only where the openness is flat.
+        const FINE: usize = 1024;
+        let last = (openness.len() - 1) as f64;
+        let v: Vec<f64> = (0..=FINE)
+            .map(|k| {
+                let x = k as f64 / FINE as f64 * last;
+                let i = (x as usize).min(openness.len() - 2);
+                let f = x - i as f64;
+                let (a, b) = (openness[i] as f64, openness[i + 1] as f64);
+                (a + (b - a) * f).max(0.0)
+            })
+            .collect();
         let mut cdf = vec![0.0f64; v.len()];
         for i in 1..v.len() {
             cdf[i] = cdf[i - 1] + 0.5 * (v[i - 1] + v[i]);
@@ -281,9 +293,11 @@ mod tests {
         let c = ShutterCurve::new(&[0.0, 0.0, 1.0, 1.0, 1.0]).unwrap();
         let times: Vec<f32> = (0..1000).map(|i| c.warp((i as f32 + 0.5) / 1000.0)).collect();
         assert!(times.iter().all(|&t| (0.25..=1.0).contains(&t)));
-        assert!(times.iter().filter(|&&t| t < 0.5).count() < 100); // the ramp from 0.25 to 0.5
+        // The ramp from 0.25 to 0.5 holds 0.125 of the area 0.625: a fifth of the times.
+        let early = times.iter().filter(|&&t| t < 0.5).count();
+        assert!((195..=205).contains(&early), "{early}");
         let mean = times.iter().sum::<f32>() / 1000.0;
-        assert!((mean - 0.6389).abs() < 0.01, "{mean}"); // centroid of the trapezoid
+        assert!((mean - 0.6833).abs() < 0.002, "{mean}"); // the area's centroid
     }
 
     #[test]
