@@ -20,6 +20,9 @@ cargo fmt --check
 echo "== cargo clippy"
 cargo clippy --all-targets --quiet -- -D warnings
 
+echo "== cargo doc (no warnings: broken or private links fail)"
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet
+
 echo "== cargo build --release (the binary the Python tests drive)"
 cargo build --release --quiet
 

@@ -6,7 +6,7 @@ use clap::{Args, Parser, Subcommand};
 use raytracer::accel::{AccelKind, SplitMethod};
 use raytracer::camera::Camera;
 use raytracer::color::{select_view, Display};
-use raytracer::image_io::{self, Format};
+use raytracer::film::image_io::{self, Format};
 use raytracer::integrator::{Integrator, IntegratorKind};
 use raytracer::math::{Ray, Vec3};
 use raytracer::render::{render, PixelRegion, RenderSettings};

@@ -14,22 +14,15 @@
 //! * [`integrator`] turns camera rays into radiance; [`render`] runs it over the image.
 
 pub mod accel;
-pub mod bsdf;
 pub mod camera;
 pub mod color;
-pub mod emissive;
 pub mod film;
-pub mod image_io;
 pub mod integrator;
 pub mod light;
-pub mod lobe;
 pub mod material;
 pub mod math;
 pub mod metrics;
-pub mod microfacet;
 pub mod render;
-pub mod sampler;
 pub mod sampling;
 pub mod scene;
 pub mod shape;
-pub mod texture;

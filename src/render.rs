@@ -1,6 +1,6 @@
 //! Runs an integrator over the image: bands of tiles in parallel (rayon), each pixel's
 //! samples from their own deterministic stream, so the result is the same for any number
-//! of threads. Up to [`SAMPLES_PER_BATCH`] samples of every pixel of a tile are traced
+//! of threads. Up to `SAMPLES_PER_BATCH` samples of every pixel of a tile are traced
 //! together (a batch): the camera rays are made and intersected at once, and the
 //! integrators advance the whole batch, which lets the scene answer coherent rays together.
 
@@ -9,7 +9,7 @@ use crate::camera::Camera;
 use crate::film::Film;
 use crate::integrator::{Integrator, PathBatch, RayStats, WhittedBatch};
 use crate::math::{Aabb, Ray, Vec2, Vec3};
-use crate::sampler::{jitter, shutter_time, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
+use crate::sampling::sampler::{jitter, shutter_time, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
 use crate::sampling::BlackmanHarrisWarp;
 use crate::scene::Scene;
 use rayon::prelude::*;

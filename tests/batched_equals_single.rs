@@ -14,7 +14,7 @@ use raytracer::film::Film;
 use raytracer::integrator::{Integrator, IntegratorKind, RayStats};
 use raytracer::math::{Vec2, Vec3};
 use raytracer::render::{render, RenderSettings};
-use raytracer::sampler::{jitter, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
+use raytracer::sampling::sampler::{jitter, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
 use raytracer::scene::Scene;
 
 /// The seed of the one-sample renders.

@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use raytracer::accel::{AccelKind, SplitMethod, TraversalStats};
 use raytracer::math::{Ray, Vec3};
-use raytracer::sampler::Rng;
+use raytracer::sampling::sampler::Rng;
 
 fn check(name: &str) {
     let brute = load_scene(name, AccelKind::BruteForce);

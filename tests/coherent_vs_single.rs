@@ -12,7 +12,7 @@ use common::*;
 use raytracer::accel::{AccelKind, CoherentScratch, Hit, SplitMethod, TraversalStats};
 use raytracer::camera::Camera;
 use raytracer::math::{Ray, Vec2, Vec3};
-use raytracer::sampler::Rng;
+use raytracer::sampling::sampler::Rng;
 use raytracer::scene::Scene;
 
 fn same(scene: &Scene, rays: &[Ray], what: &str) -> usize {

@@ -9,7 +9,7 @@ use raytracer::camera::Camera;
 use raytracer::integrator::{Integrator, IntegratorKind};
 use raytracer::math::{offset_ray_origin, Ray, Vec3};
 use raytracer::render::{render, RenderSettings};
-use raytracer::sampler::Rng;
+use raytracer::sampling::sampler::Rng;
 
 #[test]
 fn image_does_not_depend_on_thread_count() {

@@ -9,7 +9,7 @@ use raytracer::film::Film;
 use raytracer::integrator::{Integrator, IntegratorKind, RayStats};
 use raytracer::math::{Ray, Vec2, Vec3};
 use raytracer::render::{render, RenderSettings};
-use raytracer::sampler::Rng;
+use raytracer::sampling::sampler::Rng;
 use raytracer::scene::{self, BuildOptions, Scene};
 use std::path::Path;
 

@@ -1,11 +1,11 @@
 //! The path tracer's closures: white furnace (energy), χ² of sampled directions against
 //! the pdf, and reciprocity. All in the local frame (z = normal).
 
-use raytracer::bsdf::{Bsdf, Closure, Fresnel};
-use raytracer::lobe::{shade, ShadingContext};
+use raytracer::material::bsdf::{Bsdf, Closure, Fresnel};
+use raytracer::material::closures::{shade, ShadingContext};
 use raytracer::material::Material;
 use raytracer::math::{Vec2, Vec3};
-use raytracer::sampler::Rng;
+use raytracer::sampling::sampler::Rng;
 use raytracer::scene::desc::{LobeDesc, LobeKind, MaterialDesc, PrincipledDesc};
 use std::f32::consts::PI;
 

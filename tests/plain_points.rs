@@ -7,7 +7,7 @@ use common::load_scene;
 use raytracer::accel::{AccelKind, SplitMethod, TraversalStats};
 use raytracer::camera::Camera;
 use raytracer::math::{Ray, Vec2, Vec3};
-use raytracer::sampler::Rng;
+use raytracer::sampling::sampler::Rng;
 
 /// For camera rays and random rays through the shared scenes, every hit that
 /// `plain_point` answers has the point, normal, material and side of its full surface

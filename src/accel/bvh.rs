@@ -462,7 +462,7 @@ mod tests {
     /// overlaps none of the leaves' boxes has none.
     #[test]
     fn any_leaf_finds_every_region_that_holds_a_primitive() {
-        let mut rng = crate::sampler::Rng::for_sample(1, 1, 2, 3);
+        let mut rng = crate::sampling::sampler::Rng::for_sample(1, 1, 2, 3);
         let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
         let boxes: Vec<Aabb> = (0..400)
             .map(|_| {

@@ -576,7 +576,7 @@ impl Bvh {
 mod tests {
     use super::*;
     use crate::math::{Aabb, Vec3};
-    use crate::sampler::Rng;
+    use crate::sampling::sampler::Rng;
 
     fn boxes(rng: &mut Rng, n: usize) -> Vec<Aabb> {
         (0..n)

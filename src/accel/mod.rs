@@ -688,7 +688,7 @@ mod tests {
     /// with its tangents zeroed.
     #[test]
     fn affine_normals_match_the_object_space_normal() {
-        use crate::sampler::Rng;
+        use crate::sampling::sampler::Rng;
         use crate::shape::Plane;
         let mut rng = Rng::for_sample(1, 2, 3, 4);
         let mut u = |lo: f32, hi: f32| lo + (hi - lo) * rng.next_f32();

@@ -100,7 +100,7 @@ mod tests {
     fn frustum_keeps_every_solid_its_rays_meet() {
         let big = Aabb::new(Vec3::splat(-500.0), Vec3::splat(500.0));
         let (cam, lo, hi, f) = tile_frustum(big);
-        let mut rng = crate::sampler::Rng::for_sample(9, 8, 7, 6);
+        let mut rng = crate::sampling::sampler::Rng::for_sample(9, 8, 7, 6);
         let rays: Vec<Ray> = (0..256)
             .map(|i| cam.ray(lo + (hi - lo) * Vec2::new((i % 16) as f32 + 0.5, (i / 16) as f32 + 0.5) / 16.0))
             .collect();

@@ -111,7 +111,7 @@ impl Camera {
         }
     }
 
-    /// Like [`Camera::ray`], through the point `lens ∈ [0,1)²` of a thin lens: every ray
+    /// Like [`Camera::ray`], through the point `lens ∈ [0, 1)²` of a thin lens: every ray
     /// through the film point meets the pinhole ray on the focus plane (a plane along the
     /// view axis, §6). A pinhole camera ignores `lens`.
     #[inline]

@@ -66,8 +66,8 @@ pub const LG2_MIN: f32 = -12.473_93;
 pub const LG2_MAX: f32 = 12.526_069;
 
 /// The AgX formation formula evaluated exactly (no table): LUT-domain input `t` (E-Gamut,
-/// log2 over −10..+15 stops around 0.18, each in [0,1]) to the Rec.1886-encoded (2.4 power)
-/// Rec.709 display value in [0,1]. This is what each entry of Blender's LUT holds.
+/// log2 over −10..+15 stops around 0.18, each in [0, 1]) to the Rec.1886-encoded (2.4 power)
+/// Rec.709 display value in [0, 1]. This is what each entry of Blender's LUT holds.
 pub fn formation(t: [f64; 3]) -> [f64; 3] {
     static GEN: OnceLock<Generator> = OnceLock::new();
     GEN.get_or_init(Generator::new)
@@ -117,7 +117,7 @@ impl AgxLut {
         ((l - Vec3A::splat(LG2_MIN)) * inv_range).into()
     }
 
-    /// Tetrahedral interpolation of the table at `t` ∈ [0,1]³ (clamped).
+    /// Tetrahedral interpolation of the table at `t` ∈ [0, 1]³ (clamped).
     #[inline(always)]
     pub fn sample(&self, t: Vec3) -> Vec3 {
         const N: usize = LUT_SIZE;
@@ -195,7 +195,7 @@ pub fn lut() -> &'static AgxLut {
     LUT.get_or_init(AgxLut::build)
 }
 
-/// Blender's AgX view for the sRGB display: linear Rec.709 to the sRGB-encoded value in [0,1]
+/// Blender's AgX view for the sRGB display: linear Rec.709 to the sRGB-encoded value in [0, 1]
 /// (before 8-bit quantisation).
 #[inline]
 pub fn agx_srgb(rgb: Vec3) -> Vec3 {

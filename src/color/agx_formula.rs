@@ -200,7 +200,7 @@ fn sigmoid_scale(dx: f64, dy: f64) -> f64 {
     ((s * dx).powf(-p) * ((s * dx / dy).powf(p) - 1.0)).powf(-1.0 / p)
 }
 
-/// HSV as `colour.RGB_to_HSV` computes it (hue in [0,1]).
+/// HSV as `colour.RGB_to_HSV` computes it (hue in [0, 1]).
 fn rgb_to_hsv(c: DVec3) -> DVec3 {
     let mx = c.max_element();
     let d = mx - c.min_element();

@@ -21,7 +21,7 @@ pub fn linear_to_srgb(x: f32) -> f32 {
     }
 }
 
-/// sRGB EOTF: sRGB-encoded value (nominally in [0,1]) to linear. Not clamped.
+/// sRGB EOTF: sRGB-encoded value (nominally in [0, 1]) to linear. Not clamped.
 #[inline]
 pub fn srgb_to_linear(v: f32) -> f32 {
     if v <= 0.040_45 {
@@ -103,7 +103,7 @@ fn decode_interpolated(t: &[f32; DECODE_STEPS + 1], v: f32) -> f32 {
     t[i] + (t[i + 1] - t[i]) * f
 }
 
-/// Round an encoded value in [0,1] to the nearest 8-bit code (clamped; NaN gives 0).
+/// Round an encoded value in [0, 1] to the nearest 8-bit code (clamped; NaN gives 0).
 #[inline]
 pub fn quantize_u8(v: f32) -> u8 {
     // `as u8` saturates and maps NaN to 0.

@@ -123,7 +123,7 @@ const DITHER_SCALE: f32 = 0.0033;
 /// and a pure function of it keeps the image independent of the thread count.
 #[inline]
 fn dither_noise(index: u32) -> f32 {
-    let u = crate::sampler::hash_to_unit(&[index, 0x6469_7468]);
+    let u = crate::sampling::sampler::hash_to_unit(&[index, 0x6469_7468]);
     let o = 2.0 * u - 1.0;
     (o.abs().sqrt() - 1.0).copysign(o)
 }
@@ -154,7 +154,7 @@ impl Display {
         self
     }
 
-    /// The display value in [0,1] of one linear Rec.709 colour, before quantisation.
+    /// The display value in [0, 1] of one linear Rec.709 colour, before quantisation.
     pub fn apply(&self, linear_rgb: Vec3) -> Vec3 {
         let x = linear_rgb * self.exposure_ev.exp2();
         let clip = |x: Vec3| Vec3::new(clip01(x.x), clip01(x.y), clip01(x.z));

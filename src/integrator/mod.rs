@@ -13,7 +13,7 @@ pub use whitted::{Whitted, WhittedBatch, DEFAULT_MIN_WEIGHT};
 
 use crate::accel::TraversalStats;
 use crate::math::{Ray, Vec3};
-use crate::sampler::Rng;
+use crate::sampling::sampler::Rng;
 use crate::scene::Scene;
 
 /// Which integrator `--integrator` names.

@@ -1,7 +1,7 @@
 use super::RayStats;
 use crate::accel::Hit;
 use crate::math::{Ray, Vec3};
-use crate::sampler::Rng;
+use crate::sampling::sampler::Rng;
 use crate::scene::Scene;
 
 /// Shows the world-space shading normal as colour: `0.5·(n + 1)`, with `n` turned to face

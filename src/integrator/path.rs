@@ -6,13 +6,13 @@ use super::path_lanes::{get as lane, LaneQueue, LaneResult, LaneVertex, Lanes, L
 use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
-use crate::bsdf::{BounceKind, Bsdf};
-use crate::emissive::EmissiveSurfaces;
+use crate::light::emissive::EmissiveSurfaces;
 use crate::light::LightSample;
-use crate::lobe::{shade, shade_into, Recipe, RecipeInputs, Shading, ShadingContext};
+use crate::material::bsdf::{BounceKind, Bsdf};
+use crate::material::closures::{shade, shade_into, Recipe, RecipeInputs, Shading, ShadingContext};
 use crate::math::{shadow_ray_to, Frame, Ray, Vec2, Vec3};
-use crate::sampler::{PathRandom, VertexRandom};
 use crate::sampling::power_heuristic;
+use crate::sampling::sampler::{PathRandom, VertexRandom};
 use crate::scene::Scene;
 use crate::shape::SurfaceInteraction;
 
@@ -990,7 +990,7 @@ impl PathTracer {
                 .bsdf
                 .lobes()
                 .iter()
-                .filter(|l| l.closure == crate::bsdf::Closure::Transparent)
+                .filter(|l| l.closure == crate::material::bsdf::Closure::Transparent)
                 .map(|l| l.weight)
                 .sum();
             t *= pass;

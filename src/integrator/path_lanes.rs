@@ -10,11 +10,11 @@
 //! here as from the scalar route; only the sines and cosines are taken in a loop of their
 //! own (libm's calls do not vectorise).
 
-use crate::bsdf::{reflect, Standard};
 use crate::light::LightSample;
-use crate::lobe::{Recipe, RecipeInputs};
+use crate::material::bsdf::{reflect, Standard};
+use crate::material::closures::{Recipe, RecipeInputs};
+use crate::material::microfacet as mf;
 use crate::math::{fast, offset_ray_origin, shadow_ray_to, Frame, Ray, Vec2, Vec3};
-use crate::microfacet as mf;
 use crate::sampling::{concentric_polar, lift_to_hemisphere, power_heuristic};
 
 /// Vertices per group: one 512-bit register of `f32`s where the CPU has AVX-512 (two of

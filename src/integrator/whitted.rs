@@ -1,11 +1,11 @@
 use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};
-use crate::bsdf::{fresnel_dielectric, reflect, refract};
 use crate::light::{IncidentLanes, SceneLight};
+use crate::material::bsdf::{fresnel_dielectric, reflect, refract};
 use crate::material::Material;
 use crate::math::{fast, offset_ray_origin, ray_offset, Ray, Vec3};
-use crate::sampler::hash_to_unit;
+use crate::sampling::sampler::hash_to_unit;
 use crate::scene::Scene;
 use crate::shape::SurfaceInteraction;
 use std::f32::consts::PI;
@@ -265,7 +265,7 @@ fn shadow_segment(origin: Vec3, offset: f32, wi: Vec3, distance: f32, time: f32)
 /// Shadow rays pass through at most this many transparent surfaces.
 const MAX_TRANSPARENT_HITS: u32 = 16;
 
-/// [`Whitted::min_weight`] by default: one step of an 8-bit display (POV-Ray's
+/// `Whitted::min_weight` by default: one step of an 8-bit display (POV-Ray's
 /// `adc_bailout`, which cuts such rays off; here they play roulette, which keeps the image
 /// unbiased). Deep rays of the course scenes weigh less (Test2's second reflections
 /// 0.0036), and the roulette leaves most of them untraced: 5% of a Test1 or Test2 render.
@@ -792,7 +792,7 @@ impl Whitted {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampler::Rng;
+    use crate::sampling::sampler::Rng;
     use crate::scene::{self, BuildOptions};
 
     fn whitted(min_weight: f32) -> Whitted {

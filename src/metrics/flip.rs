@@ -2,7 +2,7 @@
 //! following NVIDIA's reference implementation (`flip-evaluator`, FLIP.h v1.x) step by step and
 //! in f32, so that the numbers agree with it (see `tests/flip_vs_nvidia.rs`):
 //!
-//! 1. sRGB-encoded input → linear RGB (clamped to [0,1]) → XYZ → YCxCz (opponent space).
+//! 1. sRGB-encoded input → linear RGB (clamped to [0, 1]) → XYZ → YCxCz (opponent space).
 //! 2. Colour pipeline: contrast-sensitivity filtering (separable Gaussians in degrees of visual
 //!    angle; the blue-yellow CSF is a sum of two Gaussians, filtered as two separable parts),
 //!    back to linear RGB and clamp, CIELAB, Hunt adjustment (`a, b ·= L/100`), HyAB distance,
@@ -28,7 +28,7 @@ pub fn ppd(distance_m: f32, resolution_x: f32, monitor_width_m: f32) -> f32 {
 /// Output of [`flip`].
 #[derive(Clone, Debug)]
 pub struct FlipResult {
-    /// Mean FLIP error over all pixels, in [0,1] (0 = identical).
+    /// Mean FLIP error over all pixels, in [0, 1] (0 = identical).
     pub mean: f32,
     /// Per-pixel FLIP error, row-major, top row first.
     pub error_map: Vec<f32>,
@@ -269,7 +269,7 @@ fn convolve_y<const N: usize, R: Send + Default + Clone>(
     out
 }
 
-/// LDR-FLIP between two sRGB-encoded images with values in [0,1] (values outside are clamped
+/// LDR-FLIP between two sRGB-encoded images with values in [0, 1] (values outside are clamped
 /// after linearisation, as NVIDIA's tool does). `ppd`: pixels per degree of visual angle, use
 /// [`DEFAULT_PPD`] to match `flip-evaluator`'s default.
 ///

@@ -1,5 +1,5 @@
-//! Image comparison metrics for matching Blender renders: NVIDIA's LDR-FLIP ([`flip`]), SSIM
-//! ([`ssim`]) and PSNR ([`psnr`]), on a small float RGB image type.
+//! Image comparison metrics for matching Blender renders: NVIDIA's LDR-FLIP ([`fn@flip`]), SSIM
+//! ([`fn@ssim`]) and PSNR ([`psnr`]), on a small float RGB image type.
 //!
 //! All metrics take display-encoded images (e.g. 8-bit PNGs divided by 255), which is what
 //! FLIP's LDR mode expects.
@@ -14,7 +14,7 @@ use image::imageops::FilterType;
 use std::path::Path;
 
 /// A float RGB image, row-major, top row first. For the metrics the values are display
-/// encoded (sRGB) in [0,1].
+/// encoded (sRGB) in [0, 1].
 #[derive(Clone, Debug, PartialEq)]
 pub struct RgbImage32 {
     pub width: u32,
@@ -95,7 +95,7 @@ impl RgbImage32 {
         self.resize_with(width, height, FilterType::Triangle)
     }
 
-    /// Resize with any of `image`'s filters (results clamped to [0,1]).
+    /// Resize with any of `image`'s filters (results clamped to [0, 1]).
     pub fn resize_with(&self, width: u32, height: u32, filter: FilterType) -> Self {
         let flat: Vec<f32> = self.data.iter().flatten().copied().collect();
         let src = image::Rgb32FImage::from_raw(self.width, self.height, flat).expect("buffer size matches");
@@ -133,7 +133,7 @@ pub fn mse(a: &RgbImage32, b: &RgbImage32) -> f64 {
     s / n as f64
 }
 
-/// PSNR in dB over all pixels and channels, for values in [0,1] (peak 1). For images read
+/// PSNR in dB over all pixels and channels, for values in [0, 1] (peak 1). For images read
 /// from 8-bit files ([`RgbImage32::from_rgb8`]) this equals the usual 8-bit PSNR with peak
 /// 255. Identical images give `f32::INFINITY`.
 pub fn psnr(a: &RgbImage32, b: &RgbImage32) -> f32 {

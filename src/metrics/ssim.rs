@@ -21,7 +21,7 @@ fn window() -> [f64; 2 * RADIUS + 1] {
     w.map(|v| v / s)
 }
 
-/// Mean SSIM of two single-channel images (values nominally in [0,1]), row-major.
+/// Mean SSIM of two single-channel images (values nominally in [0, 1]), row-major.
 ///
 /// Panics if the slices do not hold `width·height` values.
 pub fn ssim_gray(a: &[f32], b: &[f32], width: usize, height: usize) -> f32 {
@@ -85,7 +85,7 @@ pub fn ssim_gray(a: &[f32], b: &[f32], width: usize, height: usize) -> f32 {
 }
 
 /// Mean SSIM of the Rec.601 luma (`0.299 R + 0.587 G + 0.114 B`) of two images, computed on
-/// their stored (sRGB-encoded) values in [0,1].
+/// their stored (sRGB-encoded) values in [0, 1].
 ///
 /// Panics if the images differ in size.
 pub fn ssim(a: &RgbImage32, b: &RgbImage32) -> f32 {

@@ -8,6 +8,7 @@ use super::desc::{
 use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, SplitMethod, TraversalStats};
 use crate::light::SceneLight;
+use crate::material::texture::{ImageTexture, TextureCache};
 use crate::material::{load_image, Material};
 use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Region, Transform, Vec2, Vec3};
 use crate::sampling::ShutterCurve;
@@ -15,7 +16,6 @@ use crate::shape::{
     Cone, Cube, Cylinder, Mesh, MeshMotion, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, SurfaceNeeds,
     Torus,
 };
-use crate::texture::{ImageTexture, TextureCache};
 use std::path::{Path, PathBuf};
 
 /// Choices made when building, independent of the file.

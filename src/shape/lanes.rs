@@ -225,7 +225,7 @@ pub fn triangle(v0: Vec3, e1: Vec3, e2: Vec3, rays: &RayArrays, t: &mut [f32]) {
 mod tests {
     use super::*;
     use crate::math::{Ray, Transform, Vec3};
-    use crate::sampler::Rng;
+    use crate::sampling::sampler::Rng;
     use crate::shape::{Cube, Object, Plane, Sphere};
 
     /// Rays split into component arrays.

@@ -258,7 +258,7 @@ impl Lut3d {
         self.data[(b * self.n + g) * self.n + r]
     }
 
-    /// The lower corner of the cell that holds `t` ∈ [0,1]³ (clamped; NaN to 0) and the
+    /// The lower corner of the cell that holds `t` ∈ [0, 1]³ (clamped; NaN to 0) and the
     /// fractions within it.
     fn cell(&self, t: Vec3) -> ((usize, usize, usize), Vec3) {
         let p = t.max(Vec3::ZERO).min(Vec3::ONE) * (self.n - 1) as f32;
@@ -266,7 +266,7 @@ impl Lut3d {
         ((i.x as usize, i.y as usize, i.z as usize), p - i.as_vec3())
     }
 
-    /// Tetrahedral interpolation at `t` ∈ [0,1]³ (clamped), as OCIO's CPU renderer.
+    /// Tetrahedral interpolation at `t` ∈ [0, 1]³ (clamped), as OCIO's CPU renderer.
     pub fn tetrahedral(&self, t: Vec3) -> Vec3 {
         let ((r, g, b), f) = self.cell(t);
         let c000 = self.at(r, g, b);
@@ -301,7 +301,7 @@ impl Lut3d {
         }
     }
 
-    /// Trilinear interpolation at `t` ∈ [0,1]³ (clamped).
+    /// Trilinear interpolation at `t` ∈ [0, 1]³ (clamped).
     pub fn trilinear(&self, t: Vec3) -> Vec3 {
         let ((r, g, b), f) = self.cell(t);
         let lerp = |a: Vec3, b: Vec3, t: f32| a + (b - a) * t;

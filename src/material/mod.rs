@@ -1,10 +1,23 @@
 //! Materials: what a surface is made of, as the scene file describes it, with textures
 //! resolved. One material type serves every integrator.
+//!
+//! * [`texture`]: images and Blender's Checker, evaluated at a surface point;
+//! * [`closures`]: from a material at a hit to the weighted BSDF closures the path tracer
+//!   samples (Blender's shader leaves with their Mix/Add weights);
+//! * [`bsdf`]: the closures themselves, with sample, eval and pdf, and Fresnel;
+//! * [`microfacet`]: GGX as Cycles uses it, and its albedo tables.
+//!
+//! The shader-node evaluator of the shader-nodes issue goes here too.
 
+pub mod bsdf;
+pub mod closures;
+pub mod microfacet;
+pub mod texture;
+
+use crate::material::texture::{Checker, Extension, ImageTexture, TextureCache};
 use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
 use crate::scene::desc::{LobeDesc, MaterialDesc};
 use crate::shape::{SurfaceInteraction, SurfaceNeeds};
-use crate::texture::{Checker, Extension, ImageTexture, TextureCache};
 use std::path::Path;
 
 /// Where a texture is looked up (Blender's Texture Coordinate outputs).

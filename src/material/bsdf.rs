@@ -2,8 +2,8 @@
 //! samples and evaluates (conventions §7). Directions point away from the surface; `n` is on
 //! the side of `wo`. Closures work in the local frame where z is the shading normal.
 
+use crate::material::microfacet::{self as mf, SMOOTH_ALPHA};
 use crate::math::{Vec2, Vec3};
-use crate::microfacet::{self as mf, SMOOTH_ALPHA};
 use crate::sampling::{cosine_hemisphere, cosine_hemisphere_pdf};
 use std::f32::consts::FRAC_1_PI;
 
@@ -186,7 +186,7 @@ impl Bsdf {
     /// The BSDF as a [`Standard`] one, when it is one: one Diffuse lobe and one rough
     /// GGX reflection lobe without Fresnel (Glossy) or with dielectric Fresnel
     /// (Principled's specular), or either alone. The path tracer builds its standard BSDFs
-    /// from a [`crate::lobe::Recipe`]; this is what those are tested against.
+    /// from a [`crate::material::closures::Recipe`]; this is what those are tested against.
     pub fn standard(&self) -> Option<Standard> {
         let mut s = Standard::BLACK;
         let (mut diffuse, mut glossy) = (false, false);
@@ -548,7 +548,7 @@ mod tests {
             &[(wg, layer(1.0 / 1.5)), (wd, Closure::Diffuse)],
             &[(wg, layer(2.2))],
         ];
-        let mut rng = crate::sampler::Rng::for_sample(1, 2, 3, 4);
+        let mut rng = crate::sampling::sampler::Rng::for_sample(1, 2, 3, 4);
         for lobes in lobe_sets {
             let mut b = Bsdf::default();
             for &(w, c) in lobes {
@@ -557,7 +557,7 @@ mod tests {
             b.finish();
             let s = b.standard().expect("standard");
             for _ in 0..500 {
-                let d = |r: &mut crate::sampler::Rng| {
+                let d = |r: &mut crate::sampling::sampler::Rng| {
                     Vec3::new(r.next_f32() - 0.5, r.next_f32() - 0.5, r.next_f32() - 0.2).normalize()
                 };
                 let (wo, wi) = (d(&mut rng), d(&mut rng));

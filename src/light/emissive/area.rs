@@ -119,7 +119,7 @@ pub fn world_area(shape: &Shape, t: &Transform) -> Option<f32> {
 mod tests {
     use super::*;
     use crate::math::Mat4;
-    use crate::sampler::Rng;
+    use crate::sampling::sampler::Rng;
     use crate::shape::{Cone, Cube, Cylinder, Plane, Sphere};
 
     /// Monte Carlo estimate of the world area as E[1/pdf] with pdf = 1/(A_obj·stretch),

@@ -3,7 +3,7 @@
 //! tables behind the multiscatter energy compensation (§7.3) and Principled layering (§7.5).
 //! Directions are local (z = normal).
 
-use crate::bsdf::fresnel_dielectric;
+use crate::material::bsdf::fresnel_dielectric;
 use crate::math::{fast, Vec2, Vec3};
 use std::f32::consts::PI;
 use std::sync::OnceLock;
@@ -208,7 +208,7 @@ fn dielectric_table() -> &'static [f32] {
     })
 }
 
-/// Position of `x ∈ [0,1]` on an `n`-point grid: lower index and weight of the upper one.
+/// Position of `x ∈ [0, 1]` on an `n`-point grid: lower index and weight of the upper one.
 #[inline]
 fn cell(x: f32, n: usize) -> (usize, f32) {
     fast::table_cell(x.clamp(0.0, 1.0) * (n - 1) as f32, n as u32 - 2)
@@ -291,7 +291,7 @@ mod tests {
     /// The one-pass form agrees with the textbook `D·G2/(4 cos cos)` and VNDF pdf.
     #[test]
     fn reflection_eval_matches_its_parts() {
-        let mut rng = crate::sampler::Rng::for_sample(5, 6, 7, 8);
+        let mut rng = crate::sampling::sampler::Rng::for_sample(5, 6, 7, 8);
         for _ in 0..20000 {
             let alpha = 0.01 + 0.99 * rng.next_f32();
             let wi = crate::sampling::uniform_sphere(rng.next_2d());

@@ -1,4 +1,7 @@
-//! The image being rendered: linear radiance per pixel in f32, encoded only when written.
+//! The image being rendered: linear radiance (and, for a transparent film, coverage) per
+//! pixel in f32, encoded only when written, through [`image_io`] to files.
+
+pub mod image_io;
 
 use crate::math::Vec3;
 use rayon::prelude::*;

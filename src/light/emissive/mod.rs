@@ -14,7 +14,7 @@
 pub mod area;
 
 use crate::light::{cos_within, LightSample};
-use crate::lobe::{shade, ShadingContext};
+use crate::material::closures::{shade, ShadingContext};
 use crate::material::Material;
 use crate::math::{Aabb, Vec2, Vec3};
 use crate::scene::desc::LobeKind;
@@ -333,7 +333,7 @@ mod tests {
         let set = EmissiveSurfaces::new(&scene);
         assert_eq!(set.len(), 1, "only the ball emits");
         let from = Vec3::new(0.3, -4.0, 0.5);
-        let mut rng = crate::sampler::Rng::for_sample(3, 4, 5, 6);
+        let mut rng = crate::sampling::sampler::Rng::for_sample(3, 4, 5, 6);
         let mut checked = 0;
         for _ in 0..2000 {
             let Some(ls) = set.sample(&scene, 0, from, rng.next_2d()) else {
@@ -384,7 +384,7 @@ mod tests {
         let areas = [1.0f32, 2.0];
         let cdf = vec![areas[0], areas[0] + areas[1]];
         assert_eq!(planar_normal(&m).map(|n| n.z.abs()), Some(1.0));
-        let mut rng = crate::sampler::Rng::for_sample(1, 1, 1, 1);
+        let mut rng = crate::sampling::sampler::Rng::for_sample(1, 1, 1, 1);
         let (n, mut first, mut inv_pdf) = (100_000, 0, 0.0f64);
         for _ in 0..n {
             let (q, normal, pdf) = sample_mesh(&m, &cdf, rng.next_2d()).unwrap();

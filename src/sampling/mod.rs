@@ -1,5 +1,9 @@
-//! Pure warps from the unit square to directions and points, each paired with its pdf.
-//! Directions are in a local frame whose `z` is the normal (or cone axis).
+//! Sampling: pure warps from the unit square to directions and points, each paired with its
+//! pdf (here; directions are in a local frame whose `z` is the normal or cone axis), the
+//! pixel filter's warp, the shutter curve, and in [`sampler`] the deterministic random
+//! numbers every pixel sample draws them with.
+
+pub mod sampler;
 
 use crate::math::{fast, Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};

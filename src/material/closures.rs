@@ -2,10 +2,10 @@
 //! with their Mix/Add weights (`Material::lobes`), or, for files without them, lobes derived
 //! from the Whitted parameters. Principled v2 is layered as measured (conventions §7.5).
 
-use crate::bsdf::{Bsdf, Closure, Fresnel, Standard};
+use crate::material::bsdf::{Bsdf, Closure, Fresnel, Standard};
+use crate::material::microfacet::{self as mf};
 use crate::material::Material;
 use crate::math::Vec3;
-use crate::microfacet::{self as mf};
 use crate::scene::desc::{LobeDesc, LobeKind, PrincipledDesc};
 
 /// The shading point's view of the hit, as the lobe builder needs it.
@@ -205,7 +205,7 @@ fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32,
         },
     );
     let a_spec = if a < mf::SMOOTH_ALPHA {
-        crate::bsdf::fresnel_dielectric(ctx.mu_o, eta_eff)
+        crate::material::bsdf::fresnel_dielectric(ctx.mu_o, eta_eff)
     } else {
         mf::albedo_dielectric(ctx.mu_o, a, eta_eff) * ms.x
     };
@@ -589,8 +589,8 @@ mod tests {
     /// faces and Filter Glossy.
     #[test]
     fn recipes_build_what_shade_into_builds() {
+        use crate::material::texture::Checker;
         use crate::material::{ColorTexture, Coordinates, TextureSource};
-        use crate::texture::Checker;
         let mut seed = plain();
         seed.diffuse = Vec3::new(0.6, 0.3, 0.2);
         seed.specular = Vec3::new(0.9, 0.8, 0.7);

@@ -39,7 +39,7 @@ impl std::str::FromStr for Extension {
 /// An 8-bit image kept as its stored codes (a quarter of the memory of floats, which
 /// matters for the cache), rows from the bottom; lookups scale them to [0, 1].
 ///
-/// The texels are stored in blocks of 4×4 (see [`Block`]), so that the four texels of a
+/// The texels are stored in blocks of 4×4 (see `Block`), so that the four texels of a
 /// bilinear lookup are usually in one cache line, and lookups of neighbouring pixels that
 /// step over a heavily minified texture land in few lines; row by row, every lookup
 /// touched two lines a row apart, and large textures missed the cache on most lookups.
@@ -57,7 +57,7 @@ pub struct ImageTexture {
 
 impl ImageTexture {
     pub fn load(path: &Path, srgb: bool) -> Result<Self, String> {
-        let img = crate::image_io::read_rgb8(path).map_err(|e| e.to_string())?;
+        let img = crate::film::image_io::read_rgb8(path).map_err(|e| e.to_string())?;
         Ok(Self::from_rgb8(&img, srgb))
     }
 

@@ -1,6 +1,8 @@
 //! Lights in Blender's units (conventions doc §1-3). Whitted shading sees every light as a
 //! point or a direction; the soft versions (sphere, disk, area sampling) belong to the path
-//! tracer.
+//! tracer. [`emissive`] makes emissive objects and meshes lights too.
+
+pub mod emissive;
 
 use crate::math::{Frame, Vec2, Vec3};
 use crate::sampling::{area_to_solid_angle, concentric_disk, uniform_cone, uniform_cone_pdf};
@@ -436,7 +438,7 @@ impl Emitter {
     /// Cycles' light tree do. The angle terms are bounded over the emitter's extent, so it
     /// is 0 only where the light cannot contribute at all (behind the surface, outside a
     /// spot cone, on the back of an area light); choosing by it is therefore unbiased.
-    /// [`Emitter::importance`] at [`LANES`]-many points `p` with normals `n`, into `out`.
+    /// [`Emitter::importance`] at `LANES`-many points `p` with normals `n`, into `out`.
     /// The same bits; for a point light without a cone the loop vectorises.
     #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
     pub fn importance_lanes<const L: usize>(&self, p: &[[f32; L]; 3], n: &[[f32; L]; 3], out: &mut [f32; L]) {
@@ -882,7 +884,7 @@ mod tests {
     /// type from random points and normals around it.
     #[test]
     fn importance_is_zero_only_where_no_light_arrives() {
-        let mut rng = crate::sampler::Rng::for_sample(1, 2, 3, 4);
+        let mut rng = crate::sampling::sampler::Rng::for_sample(1, 2, 3, 4);
         let mut lights = Vec::new();
         for soft in [0.0, 0.3] {
             let mut point = desc(LightKind::Point, 50.0);
