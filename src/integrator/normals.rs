@@ -1,3 +1,5 @@
+//! The normals integrator: the shading normal as a colour (a debugging view, display-referred).
+
 use super::RayStats;
 use crate::accel::Hit;
 use crate::math::{Ray, Vec3};

@@ -127,7 +127,7 @@ struct Shaded {
 /// shading normal and the geometric one (both on the side of `wo`), the shading frame, and
 /// `wo` in it.
 #[derive(Clone, Copy, Debug)]
-struct At {
+struct ScalarVertex {
     n: Vec3,
     ng: Vec3,
     frame: Frame,
@@ -137,7 +137,7 @@ struct At {
 /// A hit for the lanes, as [`PathTracer::begin`] leaves it: the shading normal and the
 /// geometric one (both on the side of `wo`), and `wo` (the lanes build the frame).
 #[derive(Clone, Copy, Debug)]
-struct Facing {
+struct LaneHit {
     n: Vec3,
     ng: Vec3,
     wo: Vec3,
@@ -145,11 +145,11 @@ struct Facing {
 
 /// How [`PathTracer::begin`] leaves a vertex that scatters.
 #[derive(Clone, Copy, Debug)]
-enum Begun {
+enum Scattering {
     /// With its BSDF built in [`PathBatch::shading`].
-    Shaded(At),
+    Shaded(ScalarVertex),
     /// For the lanes, with what they build its BSDF from.
-    Lanes(Facing, RecipeInputs),
+    Lanes(LaneHit, RecipeInputs),
 }
 
 /// A vertex waiting for the lanes: its path and where it is.
@@ -429,13 +429,13 @@ impl PathTracer {
                     None => VertexRandom::default(),
                 };
                 let goes_on = match self.begin(scene, st, ray, work.hits[k], si, &mut work.shading, stats) {
-                    Some(Begun::Lanes(at, bsdf)) => {
+                    Some(Scattering::Lanes(at, bsdf)) => {
                         let p = self.queue_lanes(k, si, &at, bsdf, u, &mut work.lanes);
                         work.pending.push(p);
                         work.going_on.push(true);
                         continue;
                     }
-                    Some(Begun::Shaded(at)) => {
+                    Some(Scattering::Shaded(at)) => {
                         let rng = &mut rngs[st.pixel as usize];
                         let bsdf = &work.shading.bsdf;
                         self.scatter(scene, st, ray, si, &at, bsdf, u, rng, &mut work.shadows, stats)
@@ -493,7 +493,7 @@ impl PathTracer {
         si: &mut SurfaceInteraction,
         shading: &mut Shading,
         stats: &mut RayStats,
-    ) -> Option<Begun> {
+    ) -> Option<Scattering> {
         stats.rays += 1;
         let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
         // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
@@ -522,15 +522,15 @@ impl PathTracer {
         let texture = m.texture_color(si, &scene.images, || scene.object_space(si));
         if let Some(recipe) = self.recipes[si.material as usize].as_ref().filter(|_| self.lanes) {
             // No emission, and the frame and the BSDF are built in the lanes.
-            let facing = Facing { n, ng, wo };
+            let facing = LaneHit { n, ng, wo };
             return st
                 .scatter_ok
-                .then(|| Begun::Lanes(facing, recipe.inputs(texture, alpha_min, si.front_face)));
+                .then(|| Scattering::Lanes(facing, recipe.inputs(texture, alpha_min, si.front_face)));
         }
         let frame = Frame::from_normal(n);
         let wo_l = frame.to_local(wo);
         let mu_o = wo_l.z.clamp(0.0, 1.0);
-        let at = At { n, ng, frame, wo_l };
+        let at = ScalarVertex { n, ng, frame, wo_l };
         let ctx = ShadingContext {
             mu_o,
             front_face: si.front_face,
@@ -543,7 +543,7 @@ impl PathTracer {
             let w = self.emission_weight(scene, si, st);
             self.add(st, shading.emission * w, arrival);
         }
-        st.scatter_ok.then_some(Begun::Shaded(at))
+        st.scatter_ok.then_some(Scattering::Shaded(at))
     }
 
     /// The rest of a vertex for any BSDF: next-event estimation, then the next ray.
@@ -554,14 +554,14 @@ impl PathTracer {
         st: &mut PathState,
         ray: &mut Ray,
         si: &SurfaceInteraction,
-        at: &At,
+        at: &ScalarVertex,
         bsdf: &Bsdf,
         u: VertexRandom,
         rng: &mut R,
         shadows: &mut ShadowQueue,
         stats: &mut RayStats,
     ) -> bool {
-        let At { n, ng, frame, wo_l } = *at;
+        let ScalarVertex { n, ng, frame, wo_l } = *at;
         let here = Shaded {
             p: si.p,
             n: (!bsdf.transmits()).then_some(n),
@@ -627,7 +627,7 @@ impl PathTracer {
         &self,
         path: usize,
         si: &SurfaceInteraction,
-        at: &Facing,
+        at: &LaneHit,
         bsdf: RecipeInputs,
         u: VertexRandom,
         lanes: &mut LaneQueue,

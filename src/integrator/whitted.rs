@@ -1,3 +1,7 @@
+//! The Whitted integrator of the course report: Blinn-Phong direct light with shadows,
+//! mirror reflection and refraction, ray trees walked level by level with their hits shaded
+//! in lanes, Russian roulette below a weight.
+
 use super::shadows::ShadowQueue;
 use super::RayStats;
 use crate::accel::{CoherentScratch, Hit};

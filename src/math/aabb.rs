@@ -1,3 +1,5 @@
+//! Axis-aligned bounding boxes.
+
 use glam::Vec3;
 
 /// An axis-aligned bounding box. The empty box has `min = +inf`, `max = -inf`, so that

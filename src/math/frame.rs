@@ -1,3 +1,5 @@
+//! Orthonormal shading frames around a normal.
+
 use glam::Vec3;
 
 /// An orthonormal basis around a unit normal, for moving directions into and out of the

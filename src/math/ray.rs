@@ -1,3 +1,5 @@
+//! Rays: origin, direction, extent and the shutter time they see the scene at.
+
 use glam::Vec3;
 
 /// A ray `origin + t * dir` valid for `t` in `(0, t_max)`, at `time` in the shutter.

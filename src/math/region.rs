@@ -1,3 +1,5 @@
+//! Convex regions (a tile's camera frustum) that can rule bounding boxes out.
+
 use super::{Aabb, Vec3};
 
 /// A convex region of space that can tell which bounding volumes it may meet, such as the

@@ -1,3 +1,5 @@
+//! Affine object-to-world transforms with their inverse and normal matrix precomputed.
+
 use super::Aabb;
 use glam::{EulerRot, Mat3, Mat4, Quat, Vec3};
 

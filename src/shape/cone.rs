@@ -1,3 +1,5 @@
+//! The canonical capped cone (Blender's cone primitive): side and base tests, normals, UVs.
+
 use super::{disk_cap, disk_hit, round_side, LocalSurface};
 use crate::math::{roots::solve_quadratic, Aabb, Vec3};
 

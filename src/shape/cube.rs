@@ -1,3 +1,5 @@
+//! The canonical cube: slab test, face normals and Blender's default cube unwrap.
+
 use super::LocalSurface;
 use crate::math::{Aabb, Vec2, Vec3};
 

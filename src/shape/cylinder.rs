@@ -1,3 +1,5 @@
+//! The canonical capped cylinder: side and cap tests, normals and UVs.
+
 use super::{disk_cap, disk_hit, round_side, LocalSurface};
 use crate::math::{roots::solve_quadratic, Aabb, Vec3};
 

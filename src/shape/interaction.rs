@@ -1,3 +1,6 @@
+//! The surface record of a hit in world space (point, normals, UVs, tangents, owner), and
+//! what a material needs of it.
+
 use crate::math::{offset_ray_origin, Ray, Vec2, Vec3};
 
 /// Which scene element a hit belongs to.

@@ -1,3 +1,6 @@
+//! Triangle meshes: vertices, normals, UVs and triangles, static in world space or moving
+//! with their object over the shutter.
+
 use crate::math::{Aabb, Mat4, Motion, Vec2, Vec3};
 
 /// A triangle mesh. A static mesh has its vertices already in world space (transforming

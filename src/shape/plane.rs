@@ -1,3 +1,5 @@
+//! The canonical plane square: its ray test and Blender's plane UVs.
+
 use super::LocalSurface;
 use crate::math::{Aabb, Vec2, Vec3};
 

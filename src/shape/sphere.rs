@@ -1,3 +1,5 @@
+//! The canonical unit sphere: its ray test, normal and Blender's UV-sphere UVs.
+
 use super::{longitude, nearest_root, LocalSurface};
 use crate::math::{Aabb, Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, TAU};

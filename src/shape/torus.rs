@@ -1,3 +1,5 @@
+//! The canonical torus (Blender's torus primitive): its quartic ray test, normal and UVs.
+
 use super::{longitude, LocalSurface};
 use crate::math::{roots::first_quartic_root_in, Aabb, Vec2, Vec3};
 use std::f32::consts::TAU;

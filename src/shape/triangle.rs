@@ -1,3 +1,5 @@
+//! The ray–triangle test of the mesh leaves (Möller–Trumbore on precomputed edges).
+
 use crate::math::Vec3;
 
 /// Barycentric hit of a triangle: `t` and the weights of vertices 1 and 2.

@@ -1,3 +1,6 @@
+//! A scene object: a canonical shape placed by a (possibly moving) transform, with its
+//! material, and the object-to-world maps of its hits.
+
 use super::{Cube, LocalSurface, Shape};
 use crate::math::{Aabb, Mat3, Motion, Ray, Transform, Vec2, Vec3};
 use std::borrow::Cow;
