@@ -312,23 +312,7 @@ impl Pass<'_> {
         let transparent = self.settings.transparent;
         batch.sums.clear();
         batch.misses.clear();
-        batch.keys.clear();
-        let seed = self.settings.seed;
-        match self.integrator {
-            Integrator::Path(_) => {
-                for y in ys.clone() {
-                    batch
-                        .keys
-                        .extend(xs.clone().map(|x| Sobol::pixel_key(x, y, seed) as u64));
-                }
-            }
-            _ if self.draws => {
-                for y in ys.clone() {
-                    batch.keys.extend(xs.clone().map(|x| Rng::pixel_key(x, y, seed)));
-                }
-            }
-            _ => batch.keys.resize(xs.len() * ys.len(), 0),
-        }
+        self.pixel_keys(&xs, &ys, &mut batch.keys);
         // Several samples of the tile make one batch: their rays have the same bounds as
         // one sample's, so each coherent query's fixed cost is shared by more rays.
         let pixels = xs.len() * ys.len();
@@ -348,43 +332,13 @@ impl Pass<'_> {
                 stats.rays += rays as u64;
                 continue;
             }
-            let samples = &mut batch.samples;
-            samples.films.clear();
-            samples.lens.clear();
-            samples.times.clear();
-            samples.sobols.clear();
-            for s in first..(first + per_batch as u32).min(self.samples.end) {
-                let stream = SampleStream::new(self.settings, s);
-                for (y, keys) in ys.clone().zip(batch.keys.chunks_exact(xs.len())) {
-                    self.camera_samples(xs.clone(), y, s, keys, &stream, samples);
-                }
-            }
-            self.camera_rays(batch);
-            let Batch {
-                samples,
-                rays,
-                hits,
-                scratch,
-                sums,
-                misses,
-                whitted,
-                path,
-                ..
-            } = batch;
-            let sobols = &mut samples.sobols;
-            self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
-            for (m, hit) in misses.iter_mut().zip(hits.iter()) {
-                *m += hit.is_none() as u32;
-            }
-            match self.integrator {
-                Integrator::Path(p) => p.li_batch(self.scene, rays, hits, sobols, sums, path, stats),
-                Integrator::Whitted(w) => w.li_batch(self.scene, rays, hits, sums, whitted, stats),
-                Integrator::Normals(normals) => {
-                    for ((ray, &hit), sum) in rays.iter().zip(hits.iter()).zip(sums.iter_mut()) {
-                        *sum += normals.li_hit(self.scene, ray, hit, stats);
-                    }
-                }
-            }
+            self.trace(
+                &xs,
+                &ys,
+                first..(first + per_batch as u32).min(self.samples.end),
+                batch,
+                stats,
+            );
         }
         // Each sample of a batch added to its own copy of the tile's sums.
         let (tile_sums, rest) = batch.sums.split_at_mut(pixels);
@@ -404,6 +358,75 @@ impl Pass<'_> {
         }
         if transparent {
             self.leave_out_the_world(&xs, pixels, first_row, rows, alpha, &mut batch.misses);
+        }
+    }
+
+    /// Each pixel's part of its samples' random streams, for the tile `xs × ys`.
+    fn pixel_keys(&self, xs: &Range<u32>, ys: &Range<u32>, keys: &mut Vec<u64>) {
+        keys.clear();
+        let seed = self.settings.seed;
+        match self.integrator {
+            Integrator::Path(_) => {
+                for y in ys.clone() {
+                    keys.extend(xs.clone().map(|x| Sobol::pixel_key(x, y, seed) as u64));
+                }
+            }
+            _ if self.draws => {
+                for y in ys.clone() {
+                    keys.extend(xs.clone().map(|x| Rng::pixel_key(x, y, seed)));
+                }
+            }
+            _ => keys.resize(xs.len() * ys.len(), 0),
+        }
+    }
+
+    /// Traces the samples `samples_of_batch` of the tile `xs × ys` as one batch: their
+    /// camera rays, the rays' closest hits found together, and the integrator, which adds
+    /// to the batch's sums (and, for a transparent film, counts the rays that met nothing).
+    fn trace(
+        &self,
+        xs: &Range<u32>,
+        ys: &Range<u32>,
+        samples_of_batch: Range<u32>,
+        batch: &mut Batch,
+        stats: &mut RayStats,
+    ) {
+        let samples = &mut batch.samples;
+        samples.films.clear();
+        samples.lens.clear();
+        samples.times.clear();
+        samples.sobols.clear();
+        for s in samples_of_batch {
+            let stream = SampleStream::new(self.settings, s);
+            for (y, keys) in ys.clone().zip(batch.keys.chunks_exact(xs.len())) {
+                self.camera_samples(xs.clone(), y, s, keys, &stream, samples);
+            }
+        }
+        self.camera_rays(batch);
+        let Batch {
+            samples,
+            rays,
+            hits,
+            scratch,
+            sums,
+            misses,
+            whitted,
+            path,
+            ..
+        } = batch;
+        let sobols = &mut samples.sobols;
+        self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
+        for (m, hit) in misses.iter_mut().zip(hits.iter()) {
+            *m += hit.is_none() as u32;
+        }
+        match self.integrator {
+            Integrator::Path(p) => p.li_batch(self.scene, rays, hits, sobols, sums, path, stats),
+            Integrator::Whitted(w) => w.li_batch(self.scene, rays, hits, sums, whitted, stats),
+            Integrator::Normals(normals) => {
+                for ((ray, &hit), sum) in rays.iter().zip(hits.iter()).zip(sums.iter_mut()) {
+                    *sum += normals.li_hit(self.scene, ray, hit, stats);
+                }
+            }
         }
     }
 

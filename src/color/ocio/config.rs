@@ -249,34 +249,11 @@ impl Config {
                 )
             })?;
         let mut out = Vec::new();
-        let mut input = self.role("scene_linear").unwrap_or("Linear Rec.709").to_string();
-        if let Some(look) = look.filter(|l| !l.is_empty() && !l.eq_ignore_ascii_case("none")) {
-            for name in look.split(',').map(str::trim).filter(|n| !n.is_empty()) {
-                let (name, inverse) = match name.strip_prefix('-') {
-                    Some(n) => (n, true),
-                    None => (name.trim_start_matches('+'), false),
-                };
-                let l = self
-                    .looks
-                    .iter()
-                    .find(|l| l.name.eq_ignore_ascii_case(name))
-                    .ok_or_else(|| {
-                        self.error(
-                            0,
-                            format!("no look {name:?} (the config has {})", self.looks().join(", ")),
-                        )
-                    })?;
-                self.convert(&input, &l.process_space, &mut out)?;
-                match (inverse, &l.transform, &l.inverse_transform) {
-                    (false, Some(t), _) => self.emit(t, false, &mut out)?,
-                    (false, None, Some(t)) => self.emit(t, true, &mut out)?,
-                    (true, _, Some(t)) => self.emit(t, false, &mut out)?,
-                    (true, Some(t), None) => self.emit(t, true, &mut out)?,
-                    (_, None, None) => {}
-                }
-                input = l.process_space.clone();
-            }
-        }
+        let scene_linear = self.role("scene_linear").unwrap_or("Linear Rec.709").to_string();
+        let input = match look.filter(|l| !l.is_empty() && !l.eq_ignore_ascii_case("none")) {
+            Some(looks) => self.emit_looks(&scene_linear, looks, &mut out)?,
+            None => scene_linear,
+        };
         match (&v.view_transform, &v.colorspace) {
             (Some(vt_name), _) => {
                 let vt = self
@@ -310,6 +287,38 @@ impl Config {
             ops: ops::finish(out),
             name: format!("{display_name} / {} / {}", v.name, look.unwrap_or("None")),
         })
+    }
+
+    /// Blender's look step: from `input` to each look's process space and through the look
+    /// (several looks: comma separated, `-` for an inverse). Returns the space it ends in.
+    fn emit_looks(&self, input: &str, looks: &str, out: &mut Vec<Pending>) -> Result<String, OcioError> {
+        let mut input = input.to_string();
+        for name in looks.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+            let (name, inverse) = match name.strip_prefix('-') {
+                Some(n) => (n, true),
+                None => (name.trim_start_matches('+'), false),
+            };
+            let l = self
+                .looks
+                .iter()
+                .find(|l| l.name.eq_ignore_ascii_case(name))
+                .ok_or_else(|| {
+                    self.error(
+                        0,
+                        format!("no look {name:?} (the config has {})", self.looks().join(", ")),
+                    )
+                })?;
+            self.convert(&input, &l.process_space, out)?;
+            match (inverse, &l.transform, &l.inverse_transform) {
+                (false, Some(t), _) => self.emit(t, false, out)?,
+                (false, None, Some(t)) => self.emit(t, true, out)?,
+                (true, _, Some(t)) => self.emit(t, false, out)?,
+                (true, Some(t), None) => self.emit(t, true, out)?,
+                (_, None, None) => {}
+            }
+            input = l.process_space.clone();
+        }
+        Ok(input)
     }
 
     fn role(&self, role: &str) -> Option<&str> {
@@ -415,22 +424,7 @@ impl Config {
 
     fn emit(&self, t: &Transform, inverse: bool, out: &mut Vec<Pending>) -> Result<(), OcioError> {
         let inv = t.inverse != inverse;
-        let affine = |out: &mut Vec<Pending>, m: DMat3, o: DVec3| {
-            if inv {
-                let mi = m.inverse();
-                ops::push(out, Pending::Affine(mi, -(mi * o)));
-            } else {
-                ops::push(out, Pending::Affine(m, o));
-            }
-        };
         let op = |out: &mut Vec<Pending>, op: Op| ops::push(out, Pending::Op(op));
-        let forward_only = |what: &str| {
-            if inv {
-                Err(self.error(t.line, format!("the inverse of a {what} is not supported")))
-            } else {
-                Ok(())
-            }
-        };
         match &t.kind {
             Kind::Group(children) => {
                 if inv {
@@ -450,55 +444,14 @@ impl Config {
                     self.convert(src, dst, out)?
                 }
             }
-            Kind::File { src, interpolation } => match &*self.file(src, t.line)? {
-                LutFile::Matrix { m, offset } => {
-                    let m = DMat3::from_cols_array_2d(m).transpose();
-                    affine(out, m, DVec3::from_array(*offset));
-                }
-                LutFile::OneD(l) => op(
-                    out,
-                    Op::Lut1d {
-                        lut: Arc::new(l.clone()),
-                        inverse: inv,
-                    },
-                ),
-                LutFile::ThreeD(l) => {
-                    forward_only("3D LUT")?;
-                    op(
-                        out,
-                        Op::Lut3d {
-                            lut: Arc::new(l.clone()),
-                            // OCIO: trilinear unless tetrahedral (or "best") is asked for.
-                            tetrahedral: matches!(interpolation.as_str(), "tetrahedral" | "best"),
-                        },
-                    )
-                }
-            },
-            &Kind::Lg2 { min, max, offset } => {
-                let scale = 1.0 / (max - min);
-                if inv {
-                    affine_plain(out, DVec3::splat(max - min), DVec3::splat(min));
-                    op(out, Op::Exp2);
-                    if offset != 0.0 {
-                        affine_plain(out, DVec3::ONE, DVec3::splat(-offset));
-                    }
-                } else {
-                    if offset != 0.0 {
-                        affine_plain(out, DVec3::ONE, DVec3::splat(offset));
-                    }
-                    op(out, Op::Log2);
-                    affine_plain(out, DVec3::splat(scale), DVec3::splat(-min * scale));
-                }
-            }
+            Kind::File { src, interpolation } => self.emit_file(t, src, interpolation, inv, out)?,
+            &Kind::Lg2 { min, max, offset } => emit_lg2(out, min, max, offset, inv),
             &Kind::Uniform { min, max } => {
                 let scale = 1.0 / (max - min);
-                affine(
-                    out,
-                    DMat3::from_diagonal(DVec3::splat(scale)),
-                    DVec3::splat(-min * scale),
-                );
+                let m = DMat3::from_diagonal(DVec3::splat(scale));
+                affine(out, m, DVec3::splat(-min * scale), inv);
             }
-            &Kind::Matrix { m, offset } => affine(out, m, offset),
+            &Kind::Matrix { m, offset } => affine(out, m, offset, inv),
             &Kind::Exponent(e) => {
                 let e = if inv { DVec3::ONE / e } else { e };
                 op(out, Op::Power(e.as_vec3()));
@@ -517,7 +470,7 @@ impl Config {
                 power,
                 saturation,
             } => {
-                forward_only("CDLTransform")?;
+                self.forward_only(t, inv, "CDLTransform")?;
                 op(
                     out,
                     Op::Cdl {
@@ -529,11 +482,11 @@ impl Config {
                 )
             }
             Kind::GradingPrimary(g) => {
-                forward_only("GradingPrimaryTransform")?;
+                self.forward_only(t, inv, "GradingPrimaryTransform")?;
                 op(out, Op::GradingLog(g.clone()))
             }
             Kind::GradingTone(g) => {
-                forward_only("GradingToneTransform")?;
+                self.forward_only(t, inv, "GradingToneTransform")?;
                 op(out, Op::GradingTone(g.clone()))
             }
             Kind::Unsupported(tag) => {
@@ -541,6 +494,80 @@ impl Config {
             }
         }
         Ok(())
+    }
+
+    /// A transform this reader applies in its forward direction only.
+    fn forward_only(&self, t: &Transform, inv: bool, what: &str) -> Result<(), OcioError> {
+        if inv {
+            Err(self.error(t.line, format!("the inverse of a {what} is not supported")))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// A `FileTransform`: a matrix, a 1D LUT (either way) or a 3D LUT (forward).
+    fn emit_file(
+        &self,
+        t: &Transform,
+        src: &str,
+        interpolation: &str,
+        inv: bool,
+        out: &mut Vec<Pending>,
+    ) -> Result<(), OcioError> {
+        match &*self.file(src, t.line)? {
+            LutFile::Matrix { m, offset } => {
+                let m = DMat3::from_cols_array_2d(m).transpose();
+                affine(out, m, DVec3::from_array(*offset), inv);
+            }
+            LutFile::OneD(l) => ops::push(
+                out,
+                Pending::Op(Op::Lut1d {
+                    lut: Arc::new(l.clone()),
+                    inverse: inv,
+                }),
+            ),
+            LutFile::ThreeD(l) => {
+                self.forward_only(t, inv, "3D LUT")?;
+                ops::push(
+                    out,
+                    Pending::Op(Op::Lut3d {
+                        lut: Arc::new(l.clone()),
+                        // OCIO: trilinear unless tetrahedral (or "best") is asked for.
+                        tetrahedral: matches!(interpolation, "tetrahedral" | "best"),
+                    }),
+                )
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `m·x + o`, or its inverse.
+fn affine(out: &mut Vec<Pending>, m: DMat3, o: DVec3, inv: bool) {
+    if inv {
+        let mi = m.inverse();
+        ops::push(out, Pending::Affine(mi, -(mi * o)));
+    } else {
+        ops::push(out, Pending::Affine(m, o));
+    }
+}
+
+/// The lg2 `AllocationTransform`: `log2(x + offset)` fitted from `[min, max]` to `[0, 1]`,
+/// or back.
+fn emit_lg2(out: &mut Vec<Pending>, min: f64, max: f64, offset: f64, inv: bool) {
+    let scale = 1.0 / (max - min);
+    if inv {
+        affine_plain(out, DVec3::splat(max - min), DVec3::splat(min));
+        ops::push(out, Pending::Op(Op::Exp2));
+        if offset != 0.0 {
+            affine_plain(out, DVec3::ONE, DVec3::splat(-offset));
+        }
+    } else {
+        if offset != 0.0 {
+            affine_plain(out, DVec3::ONE, DVec3::splat(offset));
+        }
+        ops::push(out, Pending::Op(Op::Log2));
+        affine_plain(out, DVec3::splat(scale), DVec3::splat(-min * scale));
     }
 }
 
@@ -585,6 +612,46 @@ fn vec3_of(n: Option<&Node>, default: f64) -> DVec3 {
     }
 }
 
+/// An `AllocationTransform` (OCIO's defaults: lg2 over [−10, 6], uniform over [0, 1]).
+fn allocation(n: &Node, kind: &str) -> Result<Kind, ParseError> {
+    let vars = n.get("vars").map(numbers).unwrap_or_default();
+    Ok(match (kind, vars.as_slice()) {
+        ("lg2", &[min, max]) => Kind::Lg2 { min, max, offset: 0.0 },
+        ("lg2", &[min, max, offset]) => Kind::Lg2 { min, max, offset },
+        ("lg2", []) => Kind::Lg2 {
+            min: -10.0,
+            max: 6.0,
+            offset: 0.0,
+        },
+        ("uniform", &[min, max, ..]) => Kind::Uniform { min, max },
+        ("uniform", []) => Kind::Uniform { min: 0.0, max: 1.0 },
+        (a, v) => {
+            return Err((
+                n.line,
+                format!("AllocationTransform {a:?} with {} vars is not supported", v.len()),
+            ))
+        }
+    })
+}
+
+/// A `MatrixTransform`: 16 numbers row by row (the 4th row and column are the affine part
+/// and alpha), and an offset of 4.
+fn matrix_transform(n: &Node) -> Result<Kind, ParseError> {
+    let m = n.get("matrix").map(numbers).unwrap_or_default();
+    let o = n.get("offset").map(numbers).unwrap_or_default();
+    let m = match m.len() {
+        16 => DMat3::from_cols_array(&[m[0], m[4], m[8], m[1], m[5], m[9], m[2], m[6], m[10]]),
+        0 => DMat3::IDENTITY,
+        k => return Err((n.line, format!("a MatrixTransform matrix has 16 numbers, this one {k}"))),
+    };
+    let offset = match o.len() {
+        0 => DVec3::ZERO,
+        k if k >= 3 => DVec3::new(o[0], o[1], o[2]),
+        k => return Err((n.line, format!("a MatrixTransform offset has 4 numbers, this one {k}"))),
+    };
+    Ok(Kind::Matrix { m, offset })
+}
+
 fn transform(n: &Node) -> Result<Transform, ParseError> {
     let tag = n.tag.clone().unwrap_or_default();
     let inverse = n.get("direction").and_then(Node::as_str) == Some("inverse");
@@ -606,49 +673,8 @@ fn transform(n: &Node) -> Result<Transform, ParseError> {
             src: s("src"),
             interpolation: s("interpolation"),
         },
-        "AllocationTransform" => {
-            let vars = n.get("vars").map(numbers).unwrap_or_default();
-            match (s("allocation").as_str(), vars.as_slice()) {
-                ("lg2", [min, max]) => Kind::Lg2 {
-                    min: *min,
-                    max: *max,
-                    offset: 0.0,
-                },
-                ("lg2", [min, max, offset]) => Kind::Lg2 {
-                    min: *min,
-                    max: *max,
-                    offset: *offset,
-                },
-                ("lg2", []) => Kind::Lg2 {
-                    min: -10.0,
-                    max: 6.0,
-                    offset: 0.0,
-                },
-                ("uniform", [min, max, ..]) => Kind::Uniform { min: *min, max: *max },
-                ("uniform", []) => Kind::Uniform { min: 0.0, max: 1.0 },
-                (a, v) => {
-                    return Err((
-                        n.line,
-                        format!("AllocationTransform {a:?} with {} vars is not supported", v.len()),
-                    ))
-                }
-            }
-        }
-        "MatrixTransform" => {
-            let m = n.get("matrix").map(numbers).unwrap_or_default();
-            let o = n.get("offset").map(numbers).unwrap_or_default();
-            let m = match m.len() {
-                16 => DMat3::from_cols_array(&[m[0], m[4], m[8], m[1], m[5], m[9], m[2], m[6], m[10]]),
-                0 => DMat3::IDENTITY,
-                k => return Err((n.line, format!("a MatrixTransform matrix has 16 numbers, this one {k}"))),
-            };
-            let offset = match o.len() {
-                0 => DVec3::ZERO,
-                k if k >= 3 => DVec3::new(o[0], o[1], o[2]),
-                k => return Err((n.line, format!("a MatrixTransform offset has 4 numbers, this one {k}"))),
-            };
-            Kind::Matrix { m, offset }
-        }
+        "AllocationTransform" => allocation(n, &s("allocation"))?,
+        "MatrixTransform" => matrix_transform(n)?,
         "ExponentTransform" => Kind::Exponent(vec3_of(n.get("value"), 1.0)),
         "ExponentWithLinearTransform" => Kind::ExponentWithLinear {
             gamma: vec3_of(n.get("gamma"), 1.0),
