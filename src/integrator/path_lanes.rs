@@ -17,10 +17,8 @@ use crate::material::microfacet as mf;
 use crate::math::{fast, offset_ray_origin, shadow_ray_to, Frame, Ray, Vec2, Vec3};
 use crate::sampling::{concentric_polar, lift_to_hemisphere, power_heuristic};
 
-/// Vertices per group: one 512-bit register of `f32`s where the CPU has AVX-512 (two of
-/// AVX2's). Twice the 8 of an AVX2 register, it rendered path Test1 3.7% faster here
-/// (paired runs, 11 rounds, middle half 0.944-0.976); the same bits either way.
-pub const LANES: usize = 16;
+/// Vertices per group.
+pub use crate::math::lanes::LANES;
 
 pub type Lanes = [f32; LANES];
 pub type Lanes3 = [[f32; LANES]; 3];

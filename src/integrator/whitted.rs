@@ -135,11 +135,8 @@ struct LightQueues {
     terms: [LightTerms; LIGHTS_AT_ONCE],
 }
 
-/// Hits per [`LitLanes`] group: one 512-bit register of `f32`s where the CPU has AVX-512
-/// (two of AVX2's), as in the path tracer. Since the group is shaded in lanes too, 16
-/// rendered Test1 6-9% faster here than 8 (paired medians 0.909, 0.915, 0.934 over 15-21
-/// rounds); with only the light loop in lanes it had measured 1.012 and 0.978.
-const LANES: usize = 16;
+// Hits per [`LitLanes`] group.
+use crate::math::lanes::LANES;
 
 /// Up to [`LANES`] hits of one level, with what shading and the light loop need of each
 /// as component arrays, so that those loops run over all of them at once. One group is

@@ -7,6 +7,7 @@
 mod aabb;
 pub mod fast;
 mod frame;
+pub mod lanes;
 mod motion;
 mod ray;
 mod region;

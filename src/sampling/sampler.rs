@@ -333,7 +333,7 @@ impl PathRandom for Sobol {
     /// gathered into arrays (a vertex's three pairs, drawn one path at a time, were a
     /// tenth of a path-traced render).
     fn vertices(streams: &mut [Self], pixels: &[u32], out: &mut Vec<VertexRandom>) {
-        const LANES: usize = 16;
+        use crate::math::lanes::LANES;
         out.clear();
         for chunk in pixels.chunks(LANES) {
             let (mut seed, mut index, mut dim) = ([0u32; LANES], [0u32; LANES], [0u32; LANES]);
