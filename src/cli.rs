@@ -299,12 +299,12 @@ fn encode_command(args: &EncodeArgs) -> Result<()> {
             args.output.display()
         )));
     }
-    image_io::check_writable(&args.output).map_err(other)?;
-    let (w, h, pixels) = image_io::read_exr(&args.input).map_err(bad)?;
-    let view = select_view(args.display.as_deref(), &args.view, args.look.as_deref(), None).map_err(bad)?;
     if args.gamma.is_nan() || args.gamma <= 0.0 {
         return Err(bad(anyhow!("--gamma must be positive, found {}", args.gamma)));
     }
+    image_io::check_writable(&args.output).map_err(bad)?;
+    let view = select_view(args.display.as_deref(), &args.view, args.look.as_deref(), None).map_err(bad)?;
+    let (w, h, pixels) = image_io::read_exr(&args.input).map_err(bad)?;
     let display = Display::new(view)
         .with_exposure(args.exposure)
         .with_gamma(args.gamma)
@@ -375,7 +375,10 @@ fn render_command(args: RenderArgs) -> Result<()> {
     }
 
     // Counted in pixel samples, so the rate reads as samples/s.
-    let total = camera.width as u64 * camera.height as u64 * settings.spp as u64;
+    let (w, h) = settings
+        .region
+        .map_or((camera.width, camera.height), |r| (r.width(), r.height()));
+    let total = w as u64 * h as u64 * settings.spp as u64;
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(total);
         b.set_style(
@@ -563,6 +566,14 @@ fn ignored_settings(scene: &Scene, integrator: Option<IntegratorKind>, spp_given
             s.samples.unwrap_or(1)
         ));
     }
+    out
+}
+
+/// What `info` reports beyond [`ignored_settings`]: a view that cannot be had (`render`
+/// compiles the view itself and stops on that error instead).
+fn not_rendered(scene: &Scene) -> Vec<String> {
+    let s = &scene.settings;
+    let mut out = ignored_settings(scene, None, false);
     let view = s.view_transform.as_deref().unwrap_or("AgX");
     if let Err(e) = select_view(
         s.display_device.as_deref(),
@@ -617,6 +628,8 @@ fn info_command(path: &Path, json: bool) -> Result<()> {
     let parsed = load(Some(path), json)?;
     let scene = Scene::build(&parsed.desc, BuildOptions::default()).map_err(bad)?;
     let count = |kind: &str| scene.objects.iter().filter(|o| o.shape.kind_name() == kind).count();
+    let not_rendered = not_rendered(&scene);
+    let lost = export_warnings(path);
     let info = serde_json::json!({
         "cameras": scene.cameras.len(),
         "lights": scene.lights.len(),
@@ -629,8 +642,8 @@ fn info_command(path: &Path, json: bool) -> Result<()> {
         "meshes": scene.meshes.len(),
         "triangles": scene.triangle_count(),
         "warnings": parsed.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
-        "not_rendered": ignored_settings(&scene, None, false),
-        "export_warnings": export_warnings(path),
+        "not_rendered": not_rendered,
+        "export_warnings": lost,
     });
     if json {
         say(&serde_json::to_string_pretty(&info).map_err(other)?)?;
@@ -640,10 +653,10 @@ fn info_command(path: &Path, json: bool) -> Result<()> {
                 say(&format!("{k:<10} {v}"))?;
             }
         }
-        for w in ignored_settings(&scene, None, false) {
+        for w in &not_rendered {
             say(&format!("not rendered: {w}"))?;
         }
-        for w in export_warnings(path) {
+        for w in &lost {
             say(&format!("lost in export: {w}"))?;
         }
         for c in &scene.cameras {

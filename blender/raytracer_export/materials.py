@@ -9,7 +9,7 @@ docs/exporter.md gives the formulas.
 from dataclasses import dataclass, field
 
 from . import compat
-from .sockets import follow, inp, inp_get
+from .sockets import MissingSocket, follow, inp_get
 from .textures import MISSING_COLOR, Missing, Texture, checker_texture, image_texture
 
 DEFAULT_DIFFUSE = (0.8, 0.8, 0.8)  # Cycles' surface for objects without a material
@@ -77,8 +77,10 @@ class MaterialContext:
 
     def input(self, node, identifier):
         """``node``'s input socket ``identifier``, noted as read by a converter."""
-        self.read.setdefault(node.name, (node, set()))[1].add(identifier)
-        return inp(node, identifier)
+        sock = self.input_get(node, identifier)
+        if sock is None:
+            raise MissingSocket(node, identifier)
+        return sock
 
     def input_get(self, node, identifier):
         """Like :meth:`input`, None when the node has no such socket."""

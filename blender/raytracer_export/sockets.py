@@ -57,7 +57,7 @@ def follow(socket):
     while True:
         links = [link for link in socket.links
                  if link.is_valid and not getattr(link, "is_muted", False)]
-        if not socket.is_linked or not links:
+        if not links:
             return None, None
         node, out = links[0].from_node, links[0].from_socket
         if node.bl_idname == "NodeReroute":

@@ -37,22 +37,17 @@ impl Film {
     /// The film's rectangle `[x0, x0 + w) × [y0, y0 + h)` as a film of its own (Blender's
     /// "Crop to Render Region").
     pub fn crop(&self, x0: u32, y0: u32, w: u32, h: u32) -> Film {
-        let rows = |v: &[Vec3]| -> Vec<Vec3> {
+        fn rows<T: Copy>(v: &[T], stride: u32, x0: u32, y0: u32, w: u32, h: u32) -> Vec<T> {
             (y0..y0 + h)
-                .flat_map(|y| v[(y * self.width + x0) as usize..][..w as usize].iter().copied())
+                .flat_map(|y| v[(y * stride + x0) as usize..][..w as usize].iter().copied())
                 .collect()
-        };
-        let alpha = self.alpha.as_ref().map(|a| {
-            (y0..y0 + h)
-                .flat_map(|y| a[(y * self.width + x0) as usize..][..w as usize].iter().copied())
-                .collect()
-        });
+        }
         Film {
             width: w,
             height: h,
-            pixels: rows(&self.pixels),
+            pixels: rows(&self.pixels, self.width, x0, y0, w, h),
             display_referred: self.display_referred,
-            alpha,
+            alpha: self.alpha.as_ref().map(|a| rows(a, self.width, x0, y0, w, h)),
         }
     }
 
@@ -88,11 +83,7 @@ pub fn encode_rgba(film: &Film, display: &crate::color::Display) -> image::RgbaI
         })
         .collect();
     let rgb = if film.display_referred {
-        to_rgb8(&Film {
-            pixels: straight,
-            alpha: None,
-            ..film.clone()
-        })
+        clipped_rgb8(&straight, film.width, film.height)
     } else {
         display.encode_image(&straight, film.width, film.height)
     };
@@ -106,9 +97,14 @@ pub fn encode_rgba(film: &Film, display: &crate::color::Display) -> image::RgbaI
 
 /// Encodes a display-referred film to 8 bits (clip, round to nearest).
 pub fn to_rgb8(film: &Film) -> image::RgbImage {
+    clipped_rgb8(&film.pixels, film.width, film.height)
+}
+
+/// Display values (row-major from the top-left) to 8 bits: clip, round to nearest.
+fn clipped_rgb8(pixels: &[Vec3], width: u32, height: u32) -> image::RgbImage {
     let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-    image::RgbImage::from_fn(film.width, film.height, |x, y| {
-        let p = film.get(x, y);
+    image::RgbImage::from_fn(width, height, |x, y| {
+        let p = pixels[(y * width + x) as usize];
         image::Rgb([q(p.x), q(p.y), q(p.z)])
     })
 }
