@@ -4,15 +4,16 @@
 use anyhow::{anyhow, Context};
 use clap::{Args, Parser, Subcommand};
 use raytracer::accel::{AccelKind, SplitMethod};
-use raytracer::camera::Camera;
 use raytracer::color::{select_view, Display};
 use raytracer::film::image_io::{self, Format};
-use raytracer::integrator::{Integrator, IntegratorKind};
+use raytracer::integrator::IntegratorKind;
+use raytracer::job::{unrendered_settings, Bounces, JobError, RenderJob, RenderOptions, Rendered};
 use raytracer::math::{Ray, Vec3};
-use raytracer::render::{render, PixelRegion, RenderSettings};
+use raytracer::render::{PixelRegion, RenderReport};
 use raytracer::scene::{self, BuildOptions, Parsed, Scene};
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 /// The scene rendered when `raytracer` runs without arguments.
 const DEFAULT_SCENE: &str = include_str!("../scenes/default.txt");
@@ -328,18 +329,43 @@ fn load(path: Option<&Path>, quiet: bool) -> Result<Parsed> {
     Ok(parsed)
 }
 
-/// `--max-bounces` and friends replace the scene's Light Paths settings.
-fn override_bounces(scene: &mut Scene, args: &RenderArgs) {
-    let s = &mut scene.settings;
-    for (flag, field) in [
-        (args.max_bounces, &mut s.max_bounces),
-        (args.diffuse_bounces, &mut s.diffuse_bounces),
-        (args.glossy_bounces, &mut s.glossy_bounces),
-        (args.transmission_bounces, &mut s.transmission_bounces),
-    ] {
-        if let Some(v) = flag {
-            *field = v;
+impl RenderArgs {
+    /// The flags as the library's render options.
+    fn options(&self) -> RenderOptions {
+        RenderOptions {
+            integrator: self.integrator,
+            accel: self.accel,
+            camera: self.camera.clone(),
+            resolution: self.resolution,
+            spp: self.spp,
+            seed: self.seed,
+            time_limit: self.time_limit.map(Duration::from_secs_f64),
+            max_depth: self.max_depth,
+            min_weight: self.min_weight,
+            bounces: Bounces {
+                max: self.max_bounces,
+                diffuse: self.diffuse_bounces,
+                glossy: self.glossy_bounces,
+                transmission: self.transmission_bounces,
+            },
+            transparent: self.transparent,
+            region: self.region,
+            crop: self.crop,
+            threads: self.threads.map(|t| t as usize),
+            view: self.view.clone(),
+            look: self.look.clone(),
+            display: self.display.clone(),
+            exposure: self.exposure,
+            dither: self.dither,
         }
+    }
+}
+
+/// A job's errors are the user's input, but for threads that cannot start.
+fn job_failure(e: JobError) -> Failure {
+    match e {
+        JobError::Threads { .. } => other(e),
+        e => bad(e),
     }
 }
 
@@ -350,68 +376,23 @@ fn render_command(args: RenderArgs) -> Result<()> {
         image_io::check_writable(path).map_err(bad)?;
     }
     let parsed = load(args.scene.as_deref(), args.quiet)?;
-    let mut scene = Scene::build(&parsed.desc, BuildOptions { accel: args.accel }).map_err(bad)?;
-    override_bounces(&mut scene, &args);
-    let cam_desc = scene.camera(args.camera.as_deref()).ok_or_else(|| {
-        let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
-        bad(anyhow!(
-            "no camera named `{}` (the scene has: {})",
-            args.camera.as_deref().unwrap_or(""),
-            names.join(", ")
-        ))
-    })?;
-    let camera = Camera::new(cam_desc, args.resolution);
-    let integrator = Integrator::new(args.integrator, &scene, args.max_depth).map_err(|e| bad(anyhow!(e)))?;
-    let integrator = match (integrator, args.min_weight) {
-        (Integrator::Whitted(w), Some(min)) => Integrator::Whitted(w.with_min_weight(min)),
-        (other, _) => other,
-    };
-    let display = display_for(&scene, &args).map_err(bad)?;
-    let settings = render_settings(&scene, &camera, &args).map_err(bad)?;
+    let job = RenderJob::new(&parsed.desc, args.options()).map_err(job_failure)?;
+    let display = job.display().map_err(job_failure)?;
     if !args.quiet {
-        for w in ignored_settings(&scene, Some(args.integrator), args.spp.is_some()) {
-            eprintln!("warning: {}: {w}", scene.source.display());
+        for w in job.warnings() {
+            eprintln!("warning: {}: {w}", job.scene.source.display());
         }
     }
-
-    // Counted in pixel samples, so the rate reads as samples/s.
-    let (w, h) = settings
-        .region
-        .map_or((camera.width, camera.height), |r| (r.width(), r.height()));
-    let total = w as u64 * h as u64 * settings.spp as u64;
-    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(total);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {percent:>3}% {human_pos}/{human_len} samples, {rate}, {elapsed_precise}, eta {eta}",
-            )
-            .expect("static template")
-            .with_key("rate", |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                let _ = write!(w, "{:.2} Msamples/s", s.per_sec() / 1e6);
-            }),
-        );
-        b
-    });
+    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| progress_bar(job.total_samples()));
     let progress = |done: u64| {
         if let Some(b) = &bar {
             b.set_position(done);
         }
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0) as usize)
-        .build()
-        .map_err(other)?;
-    let (film, report) = pool.install(|| render(&scene, &camera, &integrator, &settings, &progress));
+    let Rendered { film, report } = job.run(&progress).map_err(job_failure)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-
-    let film = match settings.region {
-        Some(r) if args.crop || (args.region.is_none() && scene.settings.crop_to_region) => {
-            film.crop(r.x0, r.y0, r.width(), r.height())
-        }
-        _ => film,
-    };
     let encode_start = std::time::Instant::now();
     match (format, &film.alpha) {
         (Format::Exr, alpha) => {
@@ -421,21 +402,56 @@ fn render_command(args: RenderArgs) -> Result<()> {
         _ => image_io::write_rgb8(&args.output, &raytracer::film::encode(&film, &display), format),
     }
     .map_err(other)?;
-    let encode_ms = encode_start.elapsed().as_secs_f64() * 1e3;
+    let encode = encode_start.elapsed();
+    write_statistics(&args, &job, &report, encode)?;
+    if !args.quiet {
+        eprintln!(
+            "wrote {} ({}x{}, {} spp) in {:.0} ms",
+            args.output.display(),
+            job.camera.width,
+            job.camera.height,
+            report.samples,
+            (report.render_time + encode).as_secs_f64() * 1e3
+        );
+    }
+    Ok(())
+}
 
+/// The progress bar on a terminal, counted in pixel samples so that the rate reads as
+/// samples/s.
+fn progress_bar(total: u64) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(total);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {percent:>3}% {human_pos}/{human_len} samples, {rate}, {elapsed_precise}, eta {eta}",
+        )
+        .expect("static template")
+        .with_key("rate", |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+            let _ = write!(w, "{:.2} Msamples/s", s.per_sec() / 1e6);
+        }),
+    );
+    b
+}
+
+/// `--stats` (a table on stderr) and `--stats-json` (a file).
+fn write_statistics(args: &RenderArgs, job: &RenderJob, report: &RenderReport, encode: Duration) -> Result<()> {
+    if !args.stats && args.stats_json.is_none() {
+        return Ok(());
+    }
     let s = report.stats;
-    let build_ms = scene.accel().build_time.as_secs_f64() * 1e3;
+    let accel = job.scene.accel();
+    let build_ms = accel.build_time.as_secs_f64() * 1e3;
     let render_ms = report.render_time.as_secs_f64() * 1e3;
     let per_ray = |v: u64| if s.rays > 0 { v as f64 / s.rays as f64 } else { 0.0 };
     let stats = serde_json::json!({
         "scene": args.scene.as_ref().map_or(DEFAULT_SCENE_NAME.to_string(), |p| p.display().to_string()),
-        "width": camera.width,
-        "height": camera.height,
-        "spp": settings.spp,
+        "width": job.camera.width,
+        "height": job.camera.height,
+        "spp": job.settings.spp,
         "samples_done": report.samples,
         "accel": format!("{:?}", args.accel),
-        "primitives": scene.accel().primitive_count(),
-        "bvh_nodes": scene.accel().bvh().map_or(0, |b| b.node_count()),
+        "primitives": accel.primitive_count(),
+        "bvh_nodes": accel.bvh().map_or(0, |b| b.node_count()),
         "rays": s.rays,
         "hits": s.hits,
         "intersection_tests": s.traversal.intersection_tests,
@@ -444,7 +460,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
         "nodes_per_ray": per_ray(s.traversal.node_visits),
         "build_ms": build_ms,
         "render_ms": render_ms,
-        "encode_ms": encode_ms,
+        "encode_ms": encode.as_secs_f64() * 1e3,
         "mrays_per_s": if render_ms > 0.0 { s.rays as f64 / render_ms / 1e3 } else { 0.0 },
     });
     if args.stats {
@@ -461,119 +477,14 @@ fn render_command(args: RenderArgs) -> Result<()> {
         })
         .map_err(other)?;
     }
-    if !args.quiet {
-        eprintln!(
-            "wrote {} ({}x{}, {} spp) in {:.0} ms",
-            args.output.display(),
-            camera.width,
-            camera.height,
-            report.samples,
-            render_ms + encode_ms
-        );
-    }
     Ok(())
 }
 
-/// Samples, seed, time limit, pixel filter, transparency and region: flags first, then the
-/// scene's Blender settings.
-fn render_settings(scene: &Scene, camera: &Camera, args: &RenderArgs) -> anyhow::Result<RenderSettings> {
-    let s = &scene.settings;
-    let path = args.integrator == IntegratorKind::Path;
-    let spp = args.spp.or(if path { s.samples } else { None }).unwrap_or(1).max(1);
-    let seed = args.seed.unwrap_or_else(|| {
-        let seed = s.seed.unwrap_or(0);
-        // Cycles' animated seed: a different noise pattern on every frame.
-        if s.animated_seed {
-            seed ^ (s.frame_current as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
-        } else {
-            seed
-        }
-    });
-    let time_limit = args
-        .time_limit
-        .or((path && s.time_limit > 0.0).then_some(s.time_limit as f64))
-        .map(std::time::Duration::from_secs_f64);
-    let region = match (args.region, s.render_region) {
-        (Some(r), _) => {
-            if r.x1 > camera.width || r.y1 > camera.height {
-                return Err(anyhow!(
-                    "--region {},{},{},{} reaches outside the {}x{} frame",
-                    r.x0,
-                    r.y0,
-                    r.x1,
-                    r.y1,
-                    camera.width,
-                    camera.height
-                ));
-            }
-            Some(r)
-        }
-        (None, Some(border)) => Some(
-            PixelRegion::from_border(border, camera.width, camera.height).ok_or_else(|| {
-                anyhow!(
-                    "{}: the scene's render region is empty at {}x{}",
-                    scene.source.display(),
-                    camera.width,
-                    camera.height
-                )
-            })?,
-        ),
-        (None, None) => None,
-    };
-    Ok(RenderSettings {
-        spp,
-        seed,
-        filter_width: if path { s.filter_width } else { 0.0 },
-        time_limit,
-        transparent: args.transparent || s.film_transparent,
-        region,
-    })
-}
-
-/// What the scene asks for that a render will not do, one line each. `integrator` is the
-/// render's (None: any, as `info` reports), `spp_given` whether `--spp` overrides the
-/// scene's samples.
-fn ignored_settings(scene: &Scene, integrator: Option<IntegratorKind>, spp_given: bool) -> Vec<String> {
-    let s = &scene.settings;
-    let path = integrator.is_none_or(|k| k == IntegratorKind::Path);
-    let mut out = Vec::new();
-    if path && s.adaptive_sampling && !spp_given {
-        out.push(format!(
-            "adaptive sampling (noise threshold {}) is not implemented: all {} samples are taken (--spp to take fewer)",
-            s.adaptive_threshold,
-            s.samples.unwrap_or(1)
-        ));
-    }
-    if s.denoising {
-        out.push("denoising is not implemented: the image is rendered without it".into());
-    }
-    if path && !(s.caustics_reflective && s.caustics_refractive) {
-        out.push("Light Paths > Caustics off is not implemented: caustic paths are rendered".into());
-    }
-    if s.film_transparent_glass {
-        out.push("Film > Transparent Glass is not implemented: glass shows what is behind it".into());
-    }
-    match s.pixel_filter_type.as_deref() {
-        Some(f) if path && f != "BLACKMAN_HARRIS" => out.push(format!(
-            "pixel filter {f} is not implemented: Blackman-Harris of width {} is used",
-            s.filter_width
-        )),
-        _ => {}
-    }
-    if integrator.is_some() && !path && !spp_given && s.samples.is_some_and(|n| n > 1) {
-        out.push(format!(
-            "the scene's {} samples are path-tracer samples; this integrator takes 1 (--spp N for more)",
-            s.samples.unwrap_or(1)
-        ));
-    }
-    out
-}
-
-/// What `info` reports beyond [`ignored_settings`]: a view that cannot be had (`render`
+/// What `info` reports beyond [`unrendered_settings`]: a view that cannot be had (`render`
 /// compiles the view itself and stops on that error instead).
 fn not_rendered(scene: &Scene) -> Vec<String> {
     let s = &scene.settings;
-    let mut out = ignored_settings(scene, None, false);
+    let mut out = unrendered_settings(scene, None, false);
     let view = s.view_transform.as_deref().unwrap_or("AgX");
     if let Err(e) = select_view(
         s.display_device.as_deref(),
@@ -584,24 +495,6 @@ fn not_rendered(scene: &Scene) -> Vec<String> {
         out.push(format!("the view cannot be had: {e}"));
     }
     out
-}
-
-/// The view transform, exposure and dither: flags first, then the scene's settings, then
-/// AgX on sRGB (and Blender's default dither, which the scene's settings carry).
-fn display_for(scene: &Scene, args: &RenderArgs) -> anyhow::Result<Display> {
-    let s = &scene.settings;
-    let view = args.view.as_deref().or(s.view_transform.as_deref()).unwrap_or("AgX");
-    let look = args.look.as_deref().or(s.look.as_deref());
-    let device = args.display.as_deref().or(s.display_device.as_deref());
-    let view = select_view(device, view, look, s.ocio_config.as_deref())
-        .map_err(|e| anyhow!("{}: {e}", scene.source.display()))?;
-    // Cycles' film exposure is a linear multiplier that reaches EXR too; fold it into
-    // the view exposure for 8-bit output.
-    let ev = args.exposure.unwrap_or(s.exposure) + s.film_exposure.max(1e-30).log2();
-    Ok(Display::new(view)
-        .with_exposure(ev)
-        .with_gamma(if s.gamma > 0.0 { s.gamma } else { 1.0 })
-        .with_dither(args.dither.unwrap_or(s.dither)))
 }
 
 /// Prints a line on stdout. A closed pipe (`raytracer info … | head`) ends the output

@@ -12,12 +12,15 @@
 //! * [`shape`] holds the canonical object-space primitives, [`accel`] the BVH over them.
 //! * [`camera`] reproduces Blender's perspective camera.
 //! * [`integrator`] turns camera rays into radiance; [`render`] runs it over the image.
+//! * [`job`] is the one call from a scene description and render options to a film:
+//!   the CLI, the tests and the Blender engine all use it.
 
 pub mod accel;
 pub mod camera;
 pub mod color;
 pub mod film;
 pub mod integrator;
+pub mod job;
 pub mod light;
 pub mod material;
 pub mod math;

@@ -7,7 +7,7 @@
 use crate::accel::{CoherentScratch, Hit};
 use crate::camera::Camera;
 use crate::film::Film;
-use crate::integrator::{Integrator, PathBatch, RayStats, WhittedBatch};
+use crate::integrator::{BatchBuffers, CameraRays, Integrator, RayStats, SampleSequence};
 use crate::math::{Aabb, Ray, Vec2, Vec3};
 use crate::sampling::sampler::{jitter, shutter_time, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
 use crate::sampling::BlackmanHarrisWarp;
@@ -182,6 +182,7 @@ fn render_pass(
         integrator,
         settings,
         samples,
+        sequence: integrator.sequence(),
         moving: scene.has_motion() || camera.moves(),
         draws: settings.spp > 1 || camera.lens_radius > 0.0 || scene.has_motion() || camera.moves(),
         // A moving camera's rays leave the frame's frustum, which the culling of tiles
@@ -245,6 +246,7 @@ struct Pass<'a> {
     integrator: &'a Integrator,
     settings: &'a RenderSettings,
     samples: Range<u32>,
+    sequence: SampleSequence,
     /// Ray times are drawn only when something moves, so static images stay as they were.
     moving: bool,
     /// Whether Whitted and normals samples draw random numbers at all (a pinhole camera's
@@ -278,8 +280,7 @@ struct Batch {
     sums: Vec<Vec3>,
     /// With a transparent film: how many of those samples' camera rays met nothing.
     misses: Vec<u32>,
-    whitted: WhittedBatch,
-    path: PathBatch,
+    buffers: BatchBuffers,
 }
 
 /// Where the camera samples of a batch look.
@@ -365,8 +366,8 @@ impl Pass<'_> {
     fn pixel_keys(&self, xs: &Range<u32>, ys: &Range<u32>, keys: &mut Vec<u64>) {
         keys.clear();
         let seed = self.settings.seed;
-        match self.integrator {
-            Integrator::Path(_) => {
+        match self.sequence {
+            SampleSequence::Sobol => {
                 for y in ys.clone() {
                     keys.extend(xs.clone().map(|x| Sobol::pixel_key(x, y, seed) as u64));
                 }
@@ -410,24 +411,17 @@ impl Pass<'_> {
             scratch,
             sums,
             misses,
-            whitted,
-            path,
+            buffers,
             ..
         } = batch;
-        let sobols = &mut samples.sobols;
         self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
         for (m, hit) in misses.iter_mut().zip(hits.iter()) {
             *m += hit.is_none() as u32;
         }
-        match self.integrator {
-            Integrator::Path(p) => p.li_batch(self.scene, rays, hits, sobols, sums, path, stats),
-            Integrator::Whitted(w) => w.li_batch(self.scene, rays, hits, sums, whitted, stats),
-            Integrator::Normals(normals) => {
-                for ((ray, &hit), sum) in rays.iter().zip(hits.iter()).zip(sums.iter_mut()) {
-                    *sum += normals.li_hit(self.scene, ray, hit, stats);
-                }
-            }
-        }
+        let camera = CameraRays { rays, hits };
+        let sobols = &mut samples.sobols;
+        self.integrator
+            .li_batch(self.scene, camera, sobols, sums, buffers, stats);
     }
 
     /// For a transparent film: takes out of the tile's pixels what their camera rays that
@@ -495,7 +489,7 @@ impl Pass<'_> {
         stream: &SampleStream,
         out: &mut CameraSamples,
     ) {
-        if let Integrator::Path(_) = self.integrator {
+        if self.sequence == SampleSequence::Sobol {
             self.path_camera_samples(xs, y, s, keys, out);
             return;
         }

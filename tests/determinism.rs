@@ -6,42 +6,31 @@ mod common;
 use common::*;
 use raytracer::accel::{AccelKind, SplitMethod, TraversalStats};
 use raytracer::camera::Camera;
-use raytracer::integrator::{Integrator, IntegratorKind};
+use raytracer::integrator::IntegratorKind;
+use raytracer::job::RenderOptions;
 use raytracer::math::{offset_ray_origin, Ray, Vec3};
-use raytracer::render::{render, RenderSettings};
 use raytracer::sampling::sampler::Rng;
 
 #[test]
 fn image_does_not_depend_on_thread_count() {
-    let scene = load_scene("Test1", AccelKind::Bvh(SplitMethod::Sah));
-    let camera = Camera::new(scene.camera(None).unwrap(), Some((160, 90)));
-    let integrator = Integrator::new(IntegratorKind::Whitted, &scene, 5).unwrap();
-    let settings = RenderSettings {
-        spp: 4,
-        seed: 7,
-        ..Default::default()
+    let run = |threads, seed| {
+        film(&seed_job(
+            "Test1",
+            RenderOptions {
+                integrator: IntegratorKind::Whitted,
+                resolution: Some((160, 90)),
+                spp: Some(4),
+                seed: Some(seed),
+                threads: Some(threads),
+                ..Default::default()
+            },
+        ))
     };
-    let run = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| render(&scene, &camera, &integrator, &settings, &|_| {}).0)
-    };
-    let one = run(1);
-    assert_eq!(one, run(2));
-    assert_eq!(one, run(3));
+    let one = run(1, 7);
+    assert_eq!(one, run(2, 7));
+    assert_eq!(one, run(3, 7));
     // and the seed matters
-    let other = render(
-        &scene,
-        &camera,
-        &integrator,
-        &RenderSettings {
-            spp: 4,
-            seed: 8,
-            ..Default::default()
-        },
-        &|_| {},
-    )
-    .0;
-    assert_ne!(one, other);
+    assert_ne!(one, run(2, 8));
 }
 
 /// pbrt's "reintersect" check: rays spawned from a hit through the one offset function, in
@@ -109,21 +98,19 @@ fn moving_scene_does_not_depend_on_thread_count() {
         m(1.5, 0.0, 1.0),
         m(2.0, 1.2, 1.0),
     );
-    let parsed =
-        raytracer::scene::parse_str(&text, std::path::Path::new("moving.txt")).unwrap_or_else(|e| panic!("{e}"));
-    let scene = raytracer::scene::Scene::build(&parsed.desc, Default::default()).unwrap_or_else(|e| panic!("{e}"));
-    assert!(scene.has_motion());
-    let camera = Camera::new(scene.camera(None).unwrap(), None);
+    assert!(scene_from_text(&text).has_motion());
     for (kind, spp) in [(IntegratorKind::Whitted, 4), (IntegratorKind::Path, 8)] {
-        let integrator = Integrator::new(kind, &scene, 5).unwrap();
-        let settings = RenderSettings {
-            spp,
-            seed: 11,
-            ..Default::default()
-        };
         let run = |threads| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| render(&scene, &camera, &integrator, &settings, &|_| {}).0)
+            film(&text_job(
+                &text,
+                RenderOptions {
+                    integrator: kind,
+                    spp: Some(spp),
+                    seed: Some(11),
+                    threads: Some(threads),
+                    ..Default::default()
+                },
+            ))
         };
         let one = run(1);
         assert_eq!(one, run(2), "{kind:?}");

@@ -10,32 +10,26 @@
 mod common;
 
 use common::*;
-use raytracer::accel::{AccelKind, SplitMethod};
-use raytracer::camera::Camera;
 use raytracer::color::{Display, ViewTransform};
 use raytracer::film::encode;
-use raytracer::integrator::{Integrator, IntegratorKind};
+use raytracer::integrator::IntegratorKind;
+use raytracer::job::RenderOptions;
 use raytracer::metrics::{flip, flip_heatmap, RgbImage32, DEFAULT_PPD};
-use raytracer::render::{render, RenderSettings};
 
 const W: u32 = 480;
 const H: u32 = 270;
 
 fn check(name: &str, threshold: f32) {
-    let scene = load_scene(name, AccelKind::Bvh(SplitMethod::Sah));
-    let camera = Camera::new(scene.camera(None).unwrap(), Some((W, H)));
-    let integrator = Integrator::new(IntegratorKind::Whitted, &scene, 5).unwrap();
-    let (film, _) = render(
-        &scene,
-        &camera,
-        &integrator,
-        &RenderSettings {
-            spp: 4,
-            seed: 0,
+    let film = film(&seed_job(
+        name,
+        RenderOptions {
+            integrator: IntegratorKind::Whitted,
+            resolution: Some((W, H)),
+            spp: Some(4),
+            seed: Some(0),
             ..Default::default()
         },
-        &|_| {},
-    );
+    ));
     let ours = encode(&film, &Display::new(ViewTransform::AgX));
     let reference = RgbImage32::open(shared().join(format!("scenes/course/expected/{name}.png")))
         .unwrap()

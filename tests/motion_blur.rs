@@ -7,8 +7,8 @@ use raytracer::accel::TraversalStats;
 use raytracer::camera::Camera;
 use raytracer::film::Film;
 use raytracer::integrator::{Integrator, IntegratorKind, RayStats};
+use raytracer::job::{RenderJob, RenderOptions};
 use raytracer::math::{Ray, Vec2, Vec3};
-use raytracer::render::{render, RenderSettings};
 use raytracer::sampling::sampler::Rng;
 use raytracer::scene::{self, BuildOptions, Scene};
 use std::path::Path;
@@ -89,16 +89,17 @@ fn expected(camera: &Camera) -> Vec<f32> {
     out
 }
 
-fn render_with(scene: &Scene, kind: IntegratorKind, spp: u32, threads: usize) -> Film {
-    let camera = Camera::new(scene.camera(None).unwrap(), None);
-    let integrator = Integrator::new(kind, scene, 5).unwrap();
-    let settings = RenderSettings {
-        spp,
-        seed: 3,
+fn render_with(text: &str, kind: IntegratorKind, spp: u32, threads: usize) -> Film {
+    let parsed = scene::parse_str(text, Path::new("motion.txt")).unwrap_or_else(|e| panic!("{e}"));
+    let options = RenderOptions {
+        integrator: kind,
+        spp: Some(spp),
+        seed: Some(3),
+        threads: Some(threads),
         ..Default::default()
     };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    pool.install(|| render(scene, &camera, &integrator, &settings, &|_| {}).0)
+    let job = RenderJob::new(&parsed.desc, options).unwrap_or_else(|e| panic!("{e}"));
+    job.run(&|_| {}).unwrap().film
 }
 
 /// Per-column means over the rows through the sphere's path, of the image and of the
@@ -128,7 +129,7 @@ fn moving_sphere_is_the_box_blur_of_its_path() {
     let centre = want[(H / 2 * W + W / 2) as usize];
     assert!((centre - 2.0 * R / (X1 - X0)).abs() < 0.02, "{centre}");
     for (kind, spp, tol) in [(IntegratorKind::Whitted, 64, 0.02), (IntegratorKind::Path, 64, 0.02)] {
-        let film = render_with(&scene, kind, spp, 2);
+        let film = render_with(&moving_sphere(true), kind, spp, 2);
         let (got, exp, worst) = column_profile(&film, &want);
         let mid = W as usize / 2;
         println!(
@@ -153,7 +154,7 @@ fn moving_sphere_is_the_box_blur_of_its_path() {
 fn without_motion_blur_objects_stay_at_the_frame() {
     let still = build(&moving_sphere(false));
     assert!(!still.has_motion());
-    let film = render_with(&still, IntegratorKind::Whitted, 4, 1);
+    let film = render_with(&moving_sphere(false), IntegratorKind::Whitted, 4, 1);
     // the sphere sits at x = 0 (its `matrix`), sharp: the centre is fully covered...
     assert!((film.pixels[(H / 2 * W + W / 2) as usize].x - 1.0).abs() < 1e-6);
     // ...and the blur test's profile fails on it.
@@ -162,7 +163,7 @@ fn without_motion_blur_objects_stay_at_the_frame() {
     assert!(worst > 0.5, "{worst}");
     // The moving scene renders differently, and a static scene draws no times: the same
     // image as before motion blur existed (the golden tests hold it to that).
-    let moving = render_with(&build(&moving_sphere(true)), IntegratorKind::Whitted, 4, 1);
+    let moving = render_with(&moving_sphere(true), IntegratorKind::Whitted, 4, 1);
     assert_ne!(film, moving);
 }
 

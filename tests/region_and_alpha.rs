@@ -4,26 +4,29 @@
 
 mod common;
 
-use common::load_scene;
-use raytracer::accel::{AccelKind, SplitMethod};
-use raytracer::camera::Camera;
+use common::seed_job;
 use raytracer::film::Film;
-use raytracer::integrator::{Integrator, IntegratorKind};
-use raytracer::render::{render, PixelRegion, RenderSettings};
-use raytracer::scene::Scene;
+use raytracer::integrator::IntegratorKind;
+use raytracer::job::RenderOptions;
+use raytracer::render::PixelRegion;
 
-fn film(scene: &Scene, kind: IntegratorKind, settings: &RenderSettings, threads: usize) -> Film {
-    let camera = Camera::new(scene.camera(None).unwrap(), Some((96, 54)));
-    let integrator = Integrator::new(kind, scene, 4).unwrap();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    pool.install(|| render(scene, &camera, &integrator, settings, &|_| {}).0)
+/// Test1 at 96x54, 4 spp, with `threads` threads and the rest of `options`.
+fn film(kind: IntegratorKind, options: &RenderOptions, threads: usize) -> Film {
+    let options = RenderOptions {
+        integrator: kind,
+        resolution: Some((96, 54)),
+        spp: Some(4),
+        max_depth: 4,
+        threads: Some(threads),
+        ..options.clone()
+    };
+    common::film(&seed_job("Test1", options))
 }
 
 const KINDS: [IntegratorKind; 3] = [IntegratorKind::Normals, IntegratorKind::Whitted, IntegratorKind::Path];
 
 #[test]
 fn a_region_is_the_same_pixels_as_the_whole_frame() {
-    let scene = load_scene("Test1", AccelKind::Bvh(SplitMethod::Sah));
     // Edges that cut through tiles (16 px) on every side.
     let region = PixelRegion {
         x0: 13,
@@ -32,21 +35,17 @@ fn a_region_is_the_same_pixels_as_the_whole_frame() {
         y1: 41,
     };
     for kind in KINDS {
-        let base = RenderSettings {
-            spp: 4,
-            seed: 3,
+        let base = RenderOptions {
+            seed: Some(3),
             ..Default::default()
         };
-        let full = film(&scene, kind, &base, 2);
-        let part = film(
-            &scene,
-            kind,
-            &RenderSettings {
-                region: Some(region),
-                ..base
-            },
-            1,
-        );
+        let full = film(kind, &base, 2);
+        let region_of = |crop| RenderOptions {
+            region: Some(region),
+            crop,
+            ..base.clone()
+        };
+        let part = film(kind, &region_of(false), 1);
         for y in 0..full.height {
             for x in 0..full.width {
                 let inside = (region.x0..region.x1).contains(&x) && (region.y0..region.y1).contains(&y);
@@ -61,6 +60,7 @@ fn a_region_is_the_same_pixels_as_the_whole_frame() {
         let cropped = part.crop(region.x0, region.y0, region.width(), region.height());
         assert_eq!(cropped.get(0, 0), full.get(region.x0, region.y0));
         assert_eq!((cropped.width, cropped.height), (57, 34));
+        assert_eq!(film(kind, &region_of(true), 2).pixels, cropped.pixels);
     }
 }
 
@@ -75,20 +75,27 @@ fn blenders_border_becomes_pixels_as_blender_truncates_them() {
 
 #[test]
 fn a_transparent_film_leaves_out_the_world_seen_by_the_camera() {
-    let scene = load_scene("Test1", AccelKind::Bvh(SplitMethod::Sah));
     for kind in [IntegratorKind::Whitted, IntegratorKind::Path] {
-        let base = RenderSettings {
-            spp: 4,
+        let base = RenderOptions {
+            seed: Some(0),
             ..Default::default()
         };
-        let opaque = film(&scene, kind, &base, 2);
-        let clear = RenderSettings {
+        let opaque = film(kind, &base, 2);
+        let clear = RenderOptions {
             transparent: true,
             ..base
         };
-        let transparent = film(&scene, kind, &clear, 2);
+        let transparent = film(kind, &clear, 2);
         let alpha = transparent.alpha.as_ref().expect("a transparent film has alpha");
-        let world = Integrator::new(kind, &scene, 4).unwrap().camera_world();
+        let world = seed_job(
+            "Test1",
+            RenderOptions {
+                integrator: kind,
+                ..Default::default()
+            },
+        )
+        .integrator
+        .camera_world();
         let (mut empty, mut full) = (0, 0);
         for (i, (&a, (&t, &o))) in alpha
             .iter()
@@ -113,7 +120,7 @@ fn a_transparent_film_leaves_out_the_world_seen_by_the_camera() {
         }
         assert!(empty > 100 && full > 100, "{kind:?}: {empty} empty, {full} covered");
         // The same image with another thread count.
-        let again = film(&scene, kind, &clear, 1);
+        let again = film(kind, &clear, 1);
         assert_eq!(again.pixels, transparent.pixels);
         assert_eq!(again.alpha, transparent.alpha);
     }

@@ -4,11 +4,9 @@
 mod common;
 
 use common::*;
-use raytracer::accel::{AccelKind, SplitMethod};
-use raytracer::camera::Camera;
 use raytracer::film::to_rgb8;
-use raytracer::integrator::{Integrator, IntegratorKind};
-use raytracer::render::{render, RenderSettings};
+use raytracer::integrator::IntegratorKind;
+use raytracer::job::RenderOptions;
 
 const W: u32 = 480;
 const H: u32 = 270;
@@ -51,10 +49,15 @@ fn iou(a: &[bool], b: &[bool]) -> f64 {
 }
 
 fn check(name: &str) {
-    let scene = load_scene(name, AccelKind::Bvh(SplitMethod::Sah));
-    let camera = Camera::new(scene.camera(None).unwrap(), Some((W, H)));
-    let integrator = Integrator::new(IntegratorKind::Normals, &scene, 5).unwrap();
-    let (film, _) = render(&scene, &camera, &integrator, &RenderSettings::default(), &|_| {});
+    let film = film(&seed_job(
+        name,
+        RenderOptions {
+            integrator: IntegratorKind::Normals,
+            resolution: Some((W, H)),
+            spp: Some(1),
+            ..Default::default()
+        },
+    ));
     let ours = to_rgb8(&film);
     let score = iou(&mask(&ours), &expected_mask(name));
     let dir = out_dir("silhouette");

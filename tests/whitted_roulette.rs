@@ -6,23 +6,25 @@
 mod common;
 
 use common::*;
-use raytracer::accel::{AccelKind, SplitMethod};
-use raytracer::camera::Camera;
 use raytracer::color::{Display, ViewTransform};
 use raytracer::film::{encode, Film};
-use raytracer::integrator::{Integrator, RayStats, Whitted, DEFAULT_MIN_WEIGHT};
+use raytracer::integrator::{IntegratorKind, RayStats, DEFAULT_MIN_WEIGHT};
+use raytracer::job::{RenderOptions, Rendered};
 use raytracer::metrics::{flip, RgbImage32, DEFAULT_PPD};
-use raytracer::render::{render, RenderSettings};
 
 fn render_with(name: &str, max_depth: u32, min_weight: f32) -> (Film, RayStats) {
-    let scene = load_scene(name, AccelKind::Bvh(SplitMethod::Sah));
-    let camera = Camera::new(scene.camera(None).unwrap(), Some((320, 180)));
-    let integrator = Integrator::Whitted(Whitted::new(&scene, max_depth).with_min_weight(min_weight));
-    let settings = RenderSettings {
-        spp: 4,
-        ..Default::default()
-    };
-    let (film, report) = render(&scene, &camera, &integrator, &settings, &|_| {});
+    let job = seed_job(
+        name,
+        RenderOptions {
+            integrator: IntegratorKind::Whitted,
+            resolution: Some((320, 180)),
+            spp: Some(4),
+            max_depth,
+            min_weight: Some(min_weight),
+            ..Default::default()
+        },
+    );
+    let Rendered { film, report } = job.run(&|_| {}).unwrap();
     (film, report.stats)
 }
 

@@ -31,6 +31,12 @@ pub enum AccelKind {
     BruteForce,
 }
 
+impl Default for AccelKind {
+    fn default() -> Self {
+        AccelKind::Bvh(SplitMethod::Sah)
+    }
+}
+
 /// One element of the acceleration structure. Triangles carry their vertex data inline so
 /// the inner loop touches one cache line per test.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -11,9 +11,9 @@ pub use path::PathBatch;
 pub use path::{Bounces, PathTracer};
 pub use whitted::{Whitted, WhittedBatch, DEFAULT_MIN_WEIGHT};
 
-use crate::accel::TraversalStats;
+use crate::accel::{Hit, TraversalStats};
 use crate::math::{Ray, Vec3};
-use crate::sampling::sampler::Rng;
+use crate::sampling::sampler::{Rng, Sobol};
 use crate::scene::Scene;
 
 /// Which integrator `--integrator` names.
@@ -51,6 +51,33 @@ impl RayStats {
         self.traversal.node_visits += o.traversal.node_visits;
         self.traversal.intersection_tests += o.traversal.intersection_tests;
     }
+}
+
+/// A batch of camera rays and their closest hits, found together, as the renderer hands
+/// them to an integrator. The integrator may take the two buffers over as its own: what they
+/// hold afterwards is unspecified.
+pub struct CameraRays<'a> {
+    pub rays: &'a mut Vec<Ray>,
+    pub hits: &'a mut Vec<Option<Hit>>,
+}
+
+/// The integrators' buffers for batches of camera rays, kept by the caller from batch to
+/// batch so that rendering allocates nothing per tile.
+#[derive(Default)]
+pub struct BatchBuffers {
+    whitted: WhittedBatch,
+    path: PathBatch,
+}
+
+/// Where an integrator's samples draw their random numbers from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SampleSequence {
+    /// Stateless hashed jitter per pixel and sample, and an [`Rng`] stream for the lens
+    /// and the shutter (Whitted, normals: deterministic once the ray is chosen).
+    Jitter,
+    /// An Owen-scrambled Sobol stream per pixel and sample, which the whole path draws
+    /// from (the path tracer).
+    Sobol,
 }
 
 /// A ready integrator. An enum rather than a trait object: the set is closed and the call
@@ -96,6 +123,37 @@ impl Integrator {
     /// Whether the film holds display values rather than scene-linear radiance.
     pub fn display_referred(&self) -> bool {
         matches!(self, Integrator::Normals(_))
+    }
+
+    /// Where the integrator's samples draw from.
+    pub fn sequence(&self) -> SampleSequence {
+        match self {
+            Integrator::Path(_) => SampleSequence::Sobol,
+            Integrator::Normals(_) | Integrator::Whitted(_) => SampleSequence::Jitter,
+        }
+    }
+
+    /// Adds to `sums[i]` the radiance along camera ray `i` of the batch. `sobols` are the
+    /// samples' streams past the camera's dimensions ([`SampleSequence::Sobol`] only).
+    pub fn li_batch(
+        &self,
+        scene: &Scene,
+        camera: CameraRays,
+        sobols: &mut [Sobol],
+        sums: &mut [Vec3],
+        buffers: &mut BatchBuffers,
+        stats: &mut RayStats,
+    ) {
+        match self {
+            Integrator::Path(p) => p.li_batch(scene, camera, sobols, sums, &mut buffers.path, stats),
+            Integrator::Whitted(w) => w.li_batch(scene, camera, sums, &mut buffers.whitted, stats),
+            Integrator::Normals(normals) => {
+                let rays = camera.rays.iter().zip(camera.hits.iter());
+                for ((ray, &hit), sum) in rays.zip(sums.iter_mut()) {
+                    *sum += normals.li_hit(scene, ray, hit, stats);
+                }
+            }
+        }
     }
 
     #[inline]

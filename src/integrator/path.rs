@@ -4,7 +4,7 @@
 
 use super::path_lanes::{get as lane, LaneQueue, LaneResult, LaneVertex, Lanes, Lanes3, LightChoice};
 use super::shadows::ShadowQueue;
-use super::RayStats;
+use super::{CameraRays, RayStats};
 use crate::accel::{CoherentScratch, Hit};
 use crate::light::emissive::EmissiveSurfaces;
 use crate::light::LightSample;
@@ -358,33 +358,27 @@ impl PathTracer {
     pub fn li<R: PathRandom>(&self, scene: &Scene, camera_ray: &Ray, rng: &mut R, stats: &mut RayStats) -> Vec3 {
         let hit = scene.intersect(camera_ray, &mut stats.traversal);
         let mut l = [Vec3::ZERO];
+        let camera = CameraRays {
+            rays: &mut vec![*camera_ray],
+            hits: &mut vec![hit],
+        };
         let rngs = std::slice::from_mut(rng);
-        self.li_batch(
-            scene,
-            &mut vec![*camera_ray],
-            &mut vec![hit],
-            rngs,
-            &mut l,
-            &mut PathBatch::default(),
-            stats,
-        );
+        self.li_batch(scene, camera, rngs, &mut l, &mut PathBatch::default(), stats);
         l[0]
     }
 
-    /// Adds to `out[i]` the radiance of a path from camera ray `rays[i]`, whose closest
-    /// hit is `hits[i]`, drawing from `rngs[i]`. The two buffers are taken over as the
-    /// first round's, not copied; what they hold afterwards is unspecified.
+    /// Adds to `out[i]` the radiance of a path from the camera ray `i` of `camera`,
+    /// drawing from `rngs[i]`. The camera's buffers are taken over as the first round's,
+    /// not copied.
     ///
     /// The paths advance together, one vertex per round: each round's shadow rays and
     /// then its continuation rays are traced by the scene's coherent queries. A path draws
     /// the same numbers in the same order as it would alone (a shadow ray's outcome only
     /// decides whether its term is added), so only the order of the additions differs.
-    #[allow(clippy::too_many_arguments)]
     pub fn li_batch<R: PathRandom>(
         &self,
         scene: &Scene,
-        rays: &mut Vec<Ray>,
-        hits: &mut Vec<Option<Hit>>,
+        camera: CameraRays,
         rngs: &mut [R],
         out: &mut [Vec3],
         work: &mut PathBatch,
@@ -393,12 +387,12 @@ impl PathTracer {
         // Copies of one state, then the pixels: states built one by one were assembled on
         // the stack through narrow stores and copied out with wide loads that waited.
         work.paths.clear();
-        work.paths.resize(rays.len(), PathState::new(0));
+        work.paths.resize(camera.rays.len(), PathState::new(0));
         for (i, st) in work.paths.iter_mut().enumerate() {
             st.pixel = i as u32;
         }
-        std::mem::swap(&mut work.rays, rays);
-        std::mem::swap(&mut work.hits, hits);
+        std::mem::swap(&mut work.rays, camera.rays);
+        std::mem::swap(&mut work.hits, camera.hits);
         loop {
             work.shadows.clear();
             work.going_on.clear();

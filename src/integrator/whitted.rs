@@ -3,7 +3,7 @@
 //! in lanes, Russian roulette below a weight.
 
 use super::shadows::ShadowQueue;
-use super::RayStats;
+use super::{CameraRays, RayStats};
 use crate::accel::{CoherentScratch, Hit};
 use crate::light::{IncidentLanes, SceneLight};
 use crate::material::bsdf::{fresnel_dielectric, reflect, refract};
@@ -308,14 +308,16 @@ impl Whitted {
     pub fn li(&self, scene: &Scene, ray: &Ray, stats: &mut RayStats) -> Vec3 {
         let hit = scene.intersect(ray, &mut stats.traversal);
         let mut l = [Vec3::ZERO];
-        let (mut rays, mut hits) = (vec![*ray], vec![hit]);
-        self.li_batch(scene, &mut rays, &mut hits, &mut l, &mut WhittedBatch::default(), stats);
+        let camera = CameraRays {
+            rays: &mut vec![*ray],
+            hits: &mut vec![hit],
+        };
+        self.li_batch(scene, camera, &mut l, &mut WhittedBatch::default(), stats);
         l[0]
     }
 
-    /// Adds to `out[i]` the radiance along `rays[i]`, whose closest hit is `hits[i]`.
-    /// The two buffers are taken over as the first level's, not copied; what they hold
-    /// afterwards is unspecified (the caller refills them).
+    /// Adds to `out[i]` the radiance along the camera ray `i` of `camera`. Its buffers are
+    /// taken over as the first level's, not copied.
     ///
     /// The ray tree is walked level by level rather than depth first: every radiance term
     /// is a product of weights down the tree, so the terms can be summed in any order.
@@ -324,17 +326,16 @@ impl Whitted {
     pub fn li_batch(
         &self,
         scene: &Scene,
-        rays: &mut Vec<Ray>,
-        hits: &mut Vec<Option<Hit>>,
+        camera: CameraRays,
         out: &mut [Vec3],
         work: &mut WhittedBatch,
         stats: &mut RayStats,
     ) {
         work.next.clear();
-        std::mem::swap(&mut work.next.rays, rays);
+        std::mem::swap(&mut work.next.rays, camera.rays);
         let first = (0..work.next.rays.len() as u32).map(|pixel| Segment { pixel, weight: 1.0 });
         work.next.segments.extend(first);
-        std::mem::swap(&mut work.hits, hits);
+        std::mem::swap(&mut work.hits, camera.hits);
         work.lights
             .shadows
             .resize_with(scene.lights.len(), ShadowQueue::default);

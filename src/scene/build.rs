@@ -6,7 +6,7 @@ use super::desc::{
     CameraDesc, MaterialDesc, MeshData, MeshDesc, ObjectDesc, PrimitiveKind, SceneDesc, SettingsDesc, Span,
 };
 use super::error::SceneError;
-use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, SplitMethod, TraversalStats};
+use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, TraversalStats};
 use crate::light::SceneLight;
 use crate::material::texture::{ImageTexture, TextureCache};
 use crate::material::{load_image, Material};
@@ -27,7 +27,7 @@ pub struct BuildOptions {
 impl Default for BuildOptions {
     fn default() -> Self {
         BuildOptions {
-            accel: AccelKind::Bvh(SplitMethod::Sah),
+            accel: AccelKind::default(),
         }
     }
 }

@@ -2,6 +2,8 @@
 #![allow(dead_code)]
 
 use raytracer::accel::AccelKind;
+use raytracer::film::Film;
+use raytracer::job::{RenderJob, RenderOptions};
 use raytracer::scene::{self, BuildOptions, Scene};
 use std::path::PathBuf;
 
@@ -38,18 +40,32 @@ pub fn scene_from_text(text: &str) -> Scene {
     Scene::build(&parsed.desc, BuildOptions::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The render job of a course scene (the seed's export) with these options.
+pub fn seed_job(name: &str, options: RenderOptions) -> RenderJob {
+    let parsed = scene::load(&seed_scene(name)).unwrap_or_else(|e| panic!("{e}"));
+    RenderJob::new(&parsed.desc, options).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// The render job of a scene written inline in a test.
+pub fn text_job(text: &str, options: RenderOptions) -> RenderJob {
+    let parsed = scene::parse_str(text, std::path::Path::new("test.txt")).unwrap_or_else(|e| panic!("{e}"));
+    RenderJob::new(&parsed.desc, options).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The job's linear film.
+pub fn film(job: &RenderJob) -> Film {
+    job.run(&|_| {}).unwrap_or_else(|e| panic!("{e}")).film
+}
+
 /// The path tracer's linear film of an inline scene at `res`×`res`.
-pub fn render_path(text: &str, res: u32, spp: u32, seed: u64) -> raytracer::film::Film {
-    use raytracer::camera::Camera;
-    use raytracer::integrator::{Integrator, IntegratorKind};
-    use raytracer::render::{render, RenderSettings};
-    let scene = scene_from_text(text);
-    let camera = Camera::new(scene.camera(None).unwrap(), Some((res, res)));
-    let integrator = Integrator::new(IntegratorKind::Path, &scene, 0).unwrap();
-    let settings = RenderSettings {
-        spp,
-        seed,
-        ..Default::default()
-    };
-    render(&scene, &camera, &integrator, &settings, &|_| {}).0
+pub fn render_path(text: &str, res: u32, spp: u32, seed: u64) -> Film {
+    film(&text_job(
+        text,
+        RenderOptions {
+            resolution: Some((res, res)),
+            spp: Some(spp),
+            seed: Some(seed),
+            ..Default::default()
+        },
+    ))
 }

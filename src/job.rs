@@ -1,0 +1,336 @@
+//! The one call from a scene to an image. A [`RenderJob`] joins what the scene file asks
+//! for (its Blender settings) with what the caller overrides ([`RenderOptions`]: the CLI's
+//! flags, a test's settings, the Blender engine's panel), builds the camera, the integrator
+//! and the render settings once, and [`RenderJob::run`] returns the film with its
+//! statistics. The CLI, the tests, the benchmarks and the Blender engine all go through it,
+//! so a setting means the same everywhere; encoding the film is the caller's (see
+//! [`RenderJob::display`]).
+
+use crate::accel::AccelKind;
+use crate::camera::Camera;
+use crate::color::{select_view, Display, SelectViewError};
+use crate::film::Film;
+use crate::integrator::{Integrator, IntegratorKind};
+use crate::render::{render, PixelRegion, RenderReport, RenderSettings};
+use crate::scene::desc::SceneDesc;
+use crate::scene::{BuildOptions, Scene, SceneError};
+use std::time::Duration;
+
+/// What a render overrides of the scene's own settings; `None` (or `false`) keeps the
+/// scene's.
+#[derive(Clone, Debug)]
+pub struct RenderOptions {
+    pub integrator: IntegratorKind,
+    pub accel: AccelKind,
+    /// The camera's name (default: the scene's first camera).
+    pub camera: Option<String>,
+    pub resolution: Option<(u32, u32)>,
+    /// Samples per pixel (default: the path tracer takes the scene's, the others 1).
+    pub spp: Option<u32>,
+    /// Seed of the sample streams (default: the scene's Cycles seed, animated with the
+    /// frame when the scene says so).
+    pub seed: Option<u64>,
+    /// Path tracer: stop adding samples after this long (default: the scene's limit).
+    pub time_limit: Option<Duration>,
+    /// Whitted and normals: the recursion depth of secondary rays.
+    pub max_depth: u32,
+    /// Whitted: the weight below which rays go on by Russian roulette.
+    pub min_weight: Option<f32>,
+    /// Path tracer: the Light Paths bounce limits.
+    pub bounces: Bounces,
+    /// Film > Transparent, whatever the scene says.
+    pub transparent: bool,
+    /// Full-resolution pixel bounds to render (default: the scene's render region).
+    pub region: Option<PixelRegion>,
+    /// Return only the region's pixels (default: the scene's "Crop to Render Region",
+    /// which applies to the scene's own region only).
+    pub crop: bool,
+    /// Worker threads (default: rayon's pool, all cores). The image does not depend on it.
+    pub threads: Option<usize>,
+    /// View transform, look and display device by Blender's names, exposure in stops
+    /// and dither intensity (defaults: the scene's, else AgX on sRGB).
+    pub view: Option<String>,
+    pub look: Option<String>,
+    pub display: Option<String>,
+    pub exposure: Option<f32>,
+    pub dither: Option<f32>,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            integrator: IntegratorKind::Path,
+            accel: AccelKind::default(),
+            camera: None,
+            resolution: None,
+            spp: None,
+            seed: None,
+            time_limit: None,
+            max_depth: 5,
+            min_weight: None,
+            bounces: Bounces::default(),
+            transparent: false,
+            region: None,
+            crop: false,
+            threads: None,
+            view: None,
+            look: None,
+            display: None,
+            exposure: None,
+            dither: None,
+        }
+    }
+}
+
+/// Overrides of the scene's Light Paths limits.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Bounces {
+    pub max: Option<u32>,
+    pub diffuse: Option<u32>,
+    pub glossy: Option<u32>,
+    pub transmission: Option<u32>,
+}
+
+/// Why a job cannot be made. Every case is a fault of the scene or of the options.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error("the scene has no camera")]
+    NoCamera,
+    #[error("no camera named `{wanted}` (the scene has: {})", available.join(", "))]
+    UnknownCamera { wanted: String, available: Vec<String> },
+    #[error("{0}")]
+    Integrator(String),
+    #[error("--region {},{},{},{} reaches outside the {width}x{height} frame", region.x0, region.y0, region.x1, region.y1)]
+    RegionOutside {
+        region: PixelRegion,
+        width: u32,
+        height: u32,
+    },
+    #[error("{file}: the scene's render region is empty at {width}x{height}")]
+    EmptySceneRegion { file: String, width: u32, height: u32 },
+    #[error("{file}: {error}")]
+    View { file: String, error: SelectViewError },
+    #[error("cannot start {threads} worker threads: {error}")]
+    Threads {
+        threads: usize,
+        error: rayon::ThreadPoolBuildError,
+    },
+}
+
+/// A scene ready to render with its camera, integrator and settings.
+pub struct RenderJob {
+    pub scene: Scene,
+    pub camera: Camera,
+    pub integrator: Integrator,
+    pub settings: RenderSettings,
+    options: RenderOptions,
+    /// The region to crop the film to once rendered.
+    crop: Option<PixelRegion>,
+}
+
+/// A finished render: the linear film (cropped if the job asked) and what it took.
+pub struct Rendered {
+    pub film: Film,
+    pub report: RenderReport,
+}
+
+impl RenderJob {
+    /// Builds the scene of `desc` (its acceleration structure too) and the job.
+    pub fn new(desc: &SceneDesc, options: RenderOptions) -> Result<RenderJob, JobError> {
+        let scene = Scene::build(desc, BuildOptions { accel: options.accel })?;
+        RenderJob::for_scene(scene, options)
+    }
+
+    /// The job for a scene already built.
+    pub fn for_scene(mut scene: Scene, options: RenderOptions) -> Result<RenderJob, JobError> {
+        override_bounces(&mut scene, &options.bounces);
+        let cam_desc = scene
+            .camera(options.camera.as_deref())
+            .ok_or_else(|| match &options.camera {
+                Some(wanted) if !scene.cameras.is_empty() => JobError::UnknownCamera {
+                    wanted: wanted.clone(),
+                    available: scene.cameras.iter().map(|c| c.name.clone()).collect(),
+                },
+                _ => JobError::NoCamera,
+            })?;
+        let camera = Camera::new(cam_desc, options.resolution);
+        let integrator = match Integrator::new(options.integrator, &scene, options.max_depth) {
+            Ok(Integrator::Whitted(w)) if options.min_weight.is_some() => {
+                Integrator::Whitted(w.with_min_weight(options.min_weight.unwrap_or_default()))
+            }
+            Ok(other) => other,
+            Err(e) => return Err(JobError::Integrator(e)),
+        };
+        let settings = render_settings(&scene, &camera, &options)?;
+        let crop = settings
+            .region
+            .filter(|_| options.crop || (options.region.is_none() && scene.settings.crop_to_region));
+        Ok(RenderJob {
+            scene,
+            camera,
+            integrator,
+            settings,
+            options,
+            crop,
+        })
+    }
+
+    /// What the scene asks for that this render will not do, one line each.
+    pub fn warnings(&self) -> Vec<String> {
+        unrendered_settings(&self.scene, Some(self.options.integrator), self.options.spp.is_some())
+    }
+
+    /// The view transform, exposure, gamma and dither that turn the film into a picture.
+    /// Compiling a view of Blender's OCIO config reads it from disk, so callers that
+    /// encode ask for this before rendering, to fail early.
+    pub fn display(&self) -> Result<Display, JobError> {
+        let s = &self.scene.settings;
+        let o = &self.options;
+        let view = o.view.as_deref().or(s.view_transform.as_deref()).unwrap_or("AgX");
+        let look = o.look.as_deref().or(s.look.as_deref());
+        let device = o.display.as_deref().or(s.display_device.as_deref());
+        let view = select_view(device, view, look, s.ocio_config.as_deref()).map_err(|error| JobError::View {
+            file: self.scene.source.display().to_string(),
+            error,
+        })?;
+        // Cycles' film exposure is a linear multiplier that reaches EXR too; fold it into
+        // the view exposure for 8-bit output.
+        let ev = o.exposure.unwrap_or(s.exposure) + s.film_exposure.max(1e-30).log2();
+        Ok(Display::new(view)
+            .with_exposure(ev)
+            .with_gamma(if s.gamma > 0.0 { s.gamma } else { 1.0 })
+            .with_dither(o.dither.unwrap_or(s.dither)))
+    }
+
+    /// The pixel samples the render takes in all (its progress counts up to this).
+    pub fn total_samples(&self) -> u64 {
+        let (w, h) = self
+            .settings
+            .region
+            .map_or((self.camera.width, self.camera.height), |r| (r.width(), r.height()));
+        w as u64 * h as u64 * self.settings.spp as u64
+    }
+
+    /// Renders. `progress` is called from worker threads with the pixel samples done.
+    pub fn run(&self, progress: &(dyn Fn(u64) + Sync)) -> Result<Rendered, JobError> {
+        let go = || render(&self.scene, &self.camera, &self.integrator, &self.settings, progress);
+        let (film, report) = match self.options.threads {
+            None => go(),
+            Some(threads) => rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|error| JobError::Threads { threads, error })?
+                .install(go),
+        };
+        let film = match self.crop {
+            Some(r) => film.crop(r.x0, r.y0, r.width(), r.height()),
+            None => film,
+        };
+        Ok(Rendered { film, report })
+    }
+}
+
+/// The bounce flags replace the scene's Light Paths settings.
+fn override_bounces(scene: &mut Scene, bounces: &Bounces) {
+    let s = &mut scene.settings;
+    for (flag, field) in [
+        (bounces.max, &mut s.max_bounces),
+        (bounces.diffuse, &mut s.diffuse_bounces),
+        (bounces.glossy, &mut s.glossy_bounces),
+        (bounces.transmission, &mut s.transmission_bounces),
+    ] {
+        if let Some(v) = flag {
+            *field = v;
+        }
+    }
+}
+
+/// Samples, seed, time limit, pixel filter, transparency and region: options first, then
+/// the scene's Blender settings.
+fn render_settings(scene: &Scene, camera: &Camera, options: &RenderOptions) -> Result<RenderSettings, JobError> {
+    let s = &scene.settings;
+    let path = options.integrator == IntegratorKind::Path;
+    let spp = options.spp.or(if path { s.samples } else { None }).unwrap_or(1).max(1);
+    let seed = options.seed.unwrap_or_else(|| {
+        let seed = s.seed.unwrap_or(0);
+        // Cycles' animated seed: a different noise pattern on every frame.
+        if s.animated_seed {
+            seed ^ (s.frame_current as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+        } else {
+            seed
+        }
+    });
+    let time_limit = options
+        .time_limit
+        .or((path && s.time_limit > 0.0).then(|| Duration::from_secs_f64(s.time_limit as f64)));
+    Ok(RenderSettings {
+        spp,
+        seed,
+        filter_width: if path { s.filter_width } else { 0.0 },
+        time_limit,
+        transparent: options.transparent || s.film_transparent,
+        region: region(scene, camera, options.region)?,
+    })
+}
+
+/// The pixels to render: the option's region, else the scene's render region.
+fn region(scene: &Scene, camera: &Camera, asked: Option<PixelRegion>) -> Result<Option<PixelRegion>, JobError> {
+    let (width, height) = (camera.width, camera.height);
+    match (asked, scene.settings.render_region) {
+        (Some(r), _) if r.x1 > width || r.y1 > height => Err(JobError::RegionOutside {
+            region: r,
+            width,
+            height,
+        }),
+        (Some(r), _) => Ok(Some(r)),
+        (None, Some(border)) => PixelRegion::from_border(border, width, height)
+            .map(Some)
+            .ok_or_else(|| JobError::EmptySceneRegion {
+                file: scene.source.display().to_string(),
+                width,
+                height,
+            }),
+        (None, None) => Ok(None),
+    }
+}
+
+/// What the scene asks for that a render will not do, one line each. `integrator` is the
+/// render's (None: any, as `info` reports), `spp_given` whether the caller overrides the
+/// scene's samples.
+pub fn unrendered_settings(scene: &Scene, integrator: Option<IntegratorKind>, spp_given: bool) -> Vec<String> {
+    let s = &scene.settings;
+    let path = integrator.is_none_or(|k| k == IntegratorKind::Path);
+    let mut out = Vec::new();
+    if path && s.adaptive_sampling && !spp_given {
+        out.push(format!(
+            "adaptive sampling (noise threshold {}) is not implemented: all {} samples are taken (--spp to take fewer)",
+            s.adaptive_threshold,
+            s.samples.unwrap_or(1)
+        ));
+    }
+    if s.denoising {
+        out.push("denoising is not implemented: the image is rendered without it".into());
+    }
+    if path && !(s.caustics_reflective && s.caustics_refractive) {
+        out.push("Light Paths > Caustics off is not implemented: caustic paths are rendered".into());
+    }
+    if s.film_transparent_glass {
+        out.push("Film > Transparent Glass is not implemented: glass shows what is behind it".into());
+    }
+    match s.pixel_filter_type.as_deref() {
+        Some(f) if path && f != "BLACKMAN_HARRIS" => out.push(format!(
+            "pixel filter {f} is not implemented: Blackman-Harris of width {} is used",
+            s.filter_width
+        )),
+        _ => {}
+    }
+    if integrator.is_some() && !path && !spp_given && s.samples.is_some_and(|n| n > 1) {
+        out.push(format!(
+            "the scene's {} samples are path-tracer samples; this integrator takes 1 (--spp N for more)",
+            s.samples.unwrap_or(1)
+        ));
+    }
+    out
+}
