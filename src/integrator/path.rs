@@ -134,6 +134,33 @@ struct ScalarVertex {
     wo_l: Vec3,
 }
 
+/// What the steps of a vertex share within a round: the scene, the round's next-event
+/// terms that wait for an opaque shadow test, and the counters.
+struct Round<'a> {
+    scene: &'a Scene,
+    shadows: &'a mut ShadowQueue,
+    stats: &'a mut RayStats,
+}
+
+/// A vertex on the scalar route with its BSDF built: its record, normals and frame
+/// ([`ScalarVertex`]), and the BSDF.
+#[derive(Clone, Copy)]
+struct Surface<'a> {
+    si: &'a SurfaceInteraction,
+    at: &'a ScalarVertex,
+    bsdf: &'a Bsdf,
+}
+
+/// A BSDF sample as the path's state takes it.
+#[derive(Clone, Copy, Debug)]
+struct Step {
+    /// `f·|cos θ|/pdf`.
+    weight: Vec3,
+    pdf: f32,
+    delta: bool,
+    kind: BounceKind,
+}
+
 /// A hit for the lanes, as [`PathTracer::begin`] leaves it: the shading normal and the
 /// geometric one (both on the side of `wo`), and `wo` (the lanes build the frame).
 #[derive(Clone, Copy, Debug)]
@@ -407,6 +434,11 @@ impl PathTracer {
             let mut drawn = 0;
             work.lanes.clear();
             work.pending.clear();
+            let mut round = Round {
+                scene,
+                shadows: &mut work.shadows,
+                stats,
+            };
             // Each path advances in place: a vertex whose material has a recipe up to its
             // BSDF, to be finished from the lanes' results, any other to the end.
             for (k, (st, ray)) in work.paths.iter_mut().zip(&mut work.rays).enumerate() {
@@ -422,7 +454,7 @@ impl PathTracer {
                     }
                     None => VertexRandom::default(),
                 };
-                let goes_on = match self.begin(scene, st, ray, work.hits[k], si, &mut work.shading, stats) {
+                let goes_on = match self.begin(&mut round, st, ray, work.hits[k], si, &mut work.shading) {
                     Some(Scattering::Lanes(at, bsdf)) => {
                         let p = self.queue_lanes(k, si, &at, bsdf, u, &mut work.lanes);
                         work.pending.push(p);
@@ -432,7 +464,7 @@ impl PathTracer {
                     Some(Scattering::Shaded(at)) => {
                         let rng = &mut rngs[st.pixel as usize];
                         let bsdf = &work.shading.bsdf;
-                        self.scatter(scene, st, ray, si, &at, bsdf, u, rng, &mut work.shadows, stats)
+                        self.scatter(&mut round, st, ray, Surface { si, at: &at, bsdf }, u, rng)
                     }
                     None => false,
                 };
@@ -448,7 +480,7 @@ impl PathTracer {
                 let rng = &mut rngs[st.pixel as usize];
                 let r = work.lanes.result(slot);
                 let ray = &mut work.rays[k];
-                let goes_on = self.finish_lanes(scene, st, ray, p, r, rng, &mut work.shadows, stats);
+                let goes_on = self.finish_lanes(&mut round, st, ray, p, r, rng);
                 if !goes_on {
                     out[st.pixel as usize] += st.l;
                 }
@@ -477,17 +509,17 @@ impl PathTracer {
     /// The part of a vertex before it scatters: the light its ray meets (lights, the world,
     /// emission), the surface record in `si`, and the BSDF in `shading` or, for a material
     /// with a [`Recipe`], what the lanes build it from. `None` when the path ends here.
-    #[allow(clippy::too_many_arguments)]
     fn begin(
         &self,
-        scene: &Scene,
+        cx: &mut Round,
         st: &mut PathState,
         ray: &Ray,
         hit: Option<Hit>,
         si: &mut SurfaceInteraction,
         shading: &mut Shading,
-        stats: &mut RayStats,
     ) -> Option<Scattering> {
+        let scene = cx.scene;
+        let stats = &mut *cx.stats;
         stats.rays += 1;
         let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
         // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
@@ -541,28 +573,23 @@ impl PathTracer {
     }
 
     /// The rest of a vertex for any BSDF: next-event estimation, then the next ray.
-    #[allow(clippy::too_many_arguments)]
     fn scatter<R: PathRandom>(
         &self,
-        scene: &Scene,
+        cx: &mut Round,
         st: &mut PathState,
         ray: &mut Ray,
-        si: &SurfaceInteraction,
-        at: &ScalarVertex,
-        bsdf: &Bsdf,
+        v: Surface,
         u: VertexRandom,
         rng: &mut R,
-        shadows: &mut ShadowQueue,
-        stats: &mut RayStats,
     ) -> bool {
-        let ScalarVertex { n, ng, frame, wo_l } = *at;
+        let (si, bsdf) = (v.si, v.bsdf);
+        let ScalarVertex { n, ng, frame, wo_l } = *v.at;
         let here = Shaded {
             p: si.p,
             n: (!bsdf.transmits()).then_some(n),
         };
         if !bsdf.all_delta() {
-            let light = (u.pick_lobe.x, u.light);
-            self.direct(scene, si, here, ng, &frame, wo_l, bsdf, light, st, shadows, stats);
+            self.direct(cx, v, here, u.pick_lobe.x, u.light, st);
         }
         let Some(s) = bsdf.sample(wo_l, u.pick_lobe.y, u.bsdf) else {
             return false;
@@ -573,27 +600,29 @@ impl PathTracer {
         if (wi.dot(ng) < 0.0) != transmit || s.weight.max_element() <= 0.0 {
             return false;
         }
-        if !self.bounce(st, rng, here, s.weight, s.pdf, s.delta, s.kind) {
+        let step = Step {
+            weight: s.weight,
+            pdf: s.pdf,
+            delta: s.delta,
+            kind: s.kind,
+        };
+        if !self.bounce(st, rng, here, step) {
             return false;
         }
         *ray = si.spawn_ray(wi);
         true
     }
 
-    /// Moves the path's state past a BSDF sample (its weight, pdf and kind) taken at
-    /// `here`; false when Russian roulette ends the path.
-    #[allow(clippy::too_many_arguments)]
+    /// Moves the path's state past a BSDF sample taken at `here`; false when Russian
+    /// roulette ends the path.
     #[inline]
-    fn bounce<R: PathRandom>(
-        &self,
-        st: &mut PathState,
-        rng: &mut R,
-        here: Shaded,
-        weight: Vec3,
-        pdf: f32,
-        delta: bool,
-        kind: BounceKind,
-    ) -> bool {
+    fn bounce<R: PathRandom>(&self, st: &mut PathState, rng: &mut R, here: Shaded, step: Step) -> bool {
+        let Step {
+            weight,
+            pdf,
+            delta,
+            kind,
+        } = step;
         st.throughput *= weight;
         st.scatter_ok = st.counts.bump(kind, &self.bounces);
         if kind != BounceKind::Transparent {
@@ -616,7 +645,6 @@ impl PathTracer {
 
     /// Queues in `lanes` what they need of a vertex with a [`Recipe`], and returns the
     /// vertex's [`Pending`] record.
-    #[allow(clippy::too_many_arguments)]
     fn queue_lanes(
         &self,
         path: usize,
@@ -649,30 +677,27 @@ impl PathTracer {
 
     /// The part of a [`Recipe`] vertex after the lanes: `scatter` with the lanes'
     /// results `r`.
-    #[allow(clippy::too_many_arguments)]
     fn finish_lanes<R: PathRandom>(
         &self,
-        scene: &Scene,
+        cx: &mut Round,
         st: &mut PathState,
         ray: &mut Ray,
         p: &Pending,
         r: LaneResult,
         rng: &mut R,
-        shadows: &mut ShadowQueue,
-        stats: &mut RayStats,
     ) -> bool {
         if let Some((ls, casts, fc, scale)) = r.light {
             let arrival = st.depth as i32;
             if !casts {
                 self.add(st, fc * ls.radiance * scale, arrival);
             } else {
-                stats.rays += 1;
+                cx.stats.rays += 1;
                 let ray = r.shadow.at_time(p.time);
                 if !self.any_transparent {
                     let term = self.clamped(st, fc * ls.radiance * scale, arrival);
-                    shadows.push(ray, st.pixel, term);
+                    cx.shadows.push(ray, st.pixel, term);
                 } else {
-                    let t = self.transmittance(scene, ray, stats);
+                    let t = self.transmittance(cx.scene, ray, cx.stats);
                     if t.max_element() > 0.0 {
                         self.add(st, (fc * t) * ls.radiance * scale, arrival);
                     }
@@ -687,7 +712,13 @@ impl PathTracer {
         } else {
             BounceKind::Diffuse
         };
-        if !self.bounce(st, rng, p.here, weight, pdf, false, kind) {
+        let step = Step {
+            weight,
+            pdf,
+            delta: false,
+            kind,
+        };
+        if !self.bounce(st, rng, p.here, step) {
             return false;
         }
         *ray = Ray::new(r.origin, wi).at_time(p.time);
@@ -736,32 +767,19 @@ impl PathTracer {
     }
 
     /// Next-event estimation at a vertex: the lights and the world, MIS-weighted.
-    #[allow(clippy::too_many_arguments)]
-    fn direct(
-        &self,
-        scene: &Scene,
-        si: &SurfaceInteraction,
-        here: Shaded,
-        ng: Vec3,
-        frame: &Frame,
-        wo_l: Vec3,
-        bsdf: &Bsdf,
-        (u_pick, u): (f32, Vec2),
-        st: &mut PathState,
-        shadows: &mut ShadowQueue,
-        stats: &mut RayStats,
-    ) {
+    fn direct(&self, cx: &mut Round, v: Surface, here: Shaded, u_pick: f32, u: Vec2, st: &mut PathState) {
         let arrival = st.depth as i32;
-        let Some((ls, casts, p)) = self.choose_light(scene, si, here, (u_pick, u)) else {
+        let Some((ls, casts, p)) = self.choose_light(cx.scene, here, u_pick, u) else {
             return;
         };
-        match self.light_sample(scene, si, ng, frame, wo_l, bsdf, &ls, casts, p, stats) {
+        match self.light_sample(cx, v, &ls, casts, p) {
             Some((c, false)) => self.add(st, c, arrival),
             // The ray is built where it is queued: one built inside and returned was
             // copied through the stack, and the copy stalled on its narrow stores.
             Some((c, true)) => {
                 let term = self.clamped(st, c, arrival);
-                shadows.push(self.shadow_ray(si, ls.wi, ls.distance), st.pixel, term)
+                cx.shadows
+                    .push(self.shadow_ray(v.si, ls.wi, ls.distance), st.pixel, term)
             }
             None => {}
         }
@@ -770,13 +788,7 @@ impl PathTracer {
     /// Next-event estimation's light sample at `here`: one light picked by `u_pick`
     /// (none when no light can reach the point), a point on it placed by `u`, whether it
     /// casts shadows, and the probability of having picked it.
-    fn choose_light(
-        &self,
-        scene: &Scene,
-        si: &SurfaceInteraction,
-        here: Shaded,
-        (u_pick, u): (f32, Vec2),
-    ) -> Option<(LightSample, bool, f32)> {
+    fn choose_light(&self, scene: &Scene, here: Shaded, u_pick: f32, u: Vec2) -> Option<(LightSample, bool, f32)> {
         let (i, p) = if self.local {
             self.pick_local(scene, here, u_pick)?
         } else if self.select.is_empty() {
@@ -784,7 +796,7 @@ impl PathTracer {
         } else {
             self.pick(u_pick)
         };
-        let (ls, casts) = self.sample_light(scene, i, si.p, u)?;
+        let (ls, casts) = self.sample_light(scene, i, here.p, u)?;
         Some((ls, casts, p))
     }
 
@@ -894,22 +906,15 @@ impl PathTracer {
 
     /// One light sample's contribution `f·cos·L/pdf·w_MIS` (before the path throughput),
     /// and whether it still waits for an opaque shadow test ([`PathTracer::shadow_ray`]).
-    #[allow(clippy::too_many_arguments)]
     fn light_sample(
         &self,
-        scene: &Scene,
-        si: &SurfaceInteraction,
-        ng: Vec3,
-        frame: &Frame,
-        wo_l: Vec3,
-        bsdf: &Bsdf,
+        cx: &mut Round,
+        v: Surface,
         ls: &LightSample,
         shadows: bool,
         select: f32,
-        stats: &mut RayStats,
     ) -> Option<(Vec3, bool)> {
-        let (f, bsdf_pdf, test) =
-            self.unoccluded(scene, si, ng, frame, wo_l, bsdf, ls.wi, ls.distance, shadows, stats)?;
+        let (f, bsdf_pdf, test) = self.unoccluded(cx, v, ls.wi, ls.distance, shadows)?;
         let light_pdf = select * ls.pdf;
         let w = if ls.delta {
             1.0
@@ -922,26 +927,14 @@ impl PathTracer {
     /// `f·|cos|` and the BSDF pdf towards `wi`, or `None` when it is black or blocked;
     /// with only opaque occluders in the scene the shadow test is left to the caller (the
     /// flag: true when it must still trace [`PathTracer::shadow_ray`]).
-    #[allow(clippy::too_many_arguments)]
-    fn unoccluded(
-        &self,
-        scene: &Scene,
-        si: &SurfaceInteraction,
-        ng: Vec3,
-        frame: &Frame,
-        wo_l: Vec3,
-        bsdf: &Bsdf,
-        wi: Vec3,
-        dist: f32,
-        shadows: bool,
-        stats: &mut RayStats,
-    ) -> Option<(Vec3, f32, bool)> {
+    fn unoccluded(&self, cx: &mut Round, v: Surface, wi: Vec3, dist: f32, shadows: bool) -> Option<(Vec3, f32, bool)> {
+        let ScalarVertex { ng, frame, wo_l, .. } = *v.at;
         let wi_l = frame.to_local(wi);
         // Shading and geometric normals must agree on the side of `wi`.
         if (wi_l.z > 0.0) != (wi.dot(ng) > 0.0) {
             return None;
         }
-        let (f, pdf) = bsdf.eval(wo_l, wi_l);
+        let (f, pdf) = v.bsdf.eval(wo_l, wi_l);
         let fc = f * wi_l.z.abs();
         if fc.max_element() <= 0.0 {
             return None;
@@ -949,11 +942,11 @@ impl PathTracer {
         if !shadows {
             return Some((fc, pdf, false));
         }
-        stats.rays += 1;
+        cx.stats.rays += 1;
         if !self.any_transparent {
             return Some((fc, pdf, true));
         }
-        let t = self.transmittance(scene, self.shadow_ray(si, wi, dist), stats);
+        let t = self.transmittance(cx.scene, self.shadow_ray(v.si, wi, dist), cx.stats);
         (t.max_element() > 0.0).then_some((fc * t, pdf, false))
     }
 

@@ -19,17 +19,9 @@ use crate::shape::{
 use std::path::{Path, PathBuf};
 
 /// Choices made when building, independent of the file.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct BuildOptions {
     pub accel: AccelKind,
-}
-
-impl Default for BuildOptions {
-    fn default() -> Self {
-        BuildOptions {
-            accel: AccelKind::default(),
-        }
-    }
 }
 
 /// A scene ready to render: immutable and shared by all render threads.
