@@ -2,14 +2,16 @@
 //! next-event estimation at every vertex, MIS (power heuristic) against BSDF sampling,
 //! Blender's bounce semantics and limits, sample clamping and Filter Glossy (conventions §10).
 
-use super::path_lanes::{get as lane, LaneQueue, LaneResult, LaneVertex, Lanes, Lanes3, LightChoice};
+use super::path_lanes::{LaneQueue, LaneResult, LaneSample, LaneVertex, LightChoice, LitTerm, PointLight};
 use super::shadows::ShadowQueue;
 use super::{CameraRays, RayStats};
 use crate::accel::{CoherentScratch, Hit};
 use crate::light::emissive::EmissiveSurfaces;
+use crate::light::pick::{pick_weighted, LightSelection, LOCAL_SELECTION_MAX};
 use crate::light::LightSample;
 use crate::material::bsdf::{BounceKind, Bsdf};
 use crate::material::closures::{shade, shade_into, Recipe, RecipeInputs, Shading, ShadingContext};
+use crate::math::lanes::{get as lane, Lanes, Lanes3};
 use crate::math::{shadow_ray_to, Frame, Ray, Vec2, Vec3};
 use crate::sampling::power_heuristic;
 use crate::sampling::sampler::{PathRandom, VertexRandom};
@@ -54,11 +56,6 @@ impl Counts {
     }
 }
 
-/// Up to this many lights (lamps and emissive surfaces together), each vertex picks the one
-/// light it samples by the lights' importance there ([`crate::light::Emitter::importance`],
-/// like the leaves of Cycles' light tree): a light behind the surface is never picked.
-/// Beyond, one is picked by power alone, which costs nothing per vertex.
-const LOCAL_SELECTION_MAX: usize = 64;
 /// Light counts up to which [`PathTracer::pick_local`] keeps its weights in a short array.
 const FEW_LIGHTS: usize = 8;
 /// Russian roulette starts at this vertex.
@@ -72,14 +69,12 @@ pub struct PathTracer {
     clamp_indirect: f32,
     blur_glossy: f32,
     world: Vec3,
-    /// Light-selection probability of each emitter by power (when not `local`): the scene
-    /// lights, then the emissive surfaces.
-    select: Vec<f32>,
+    /// How next-event estimation picks an emitter: the scene lights, then the emissive
+    /// surfaces.
+    lights: LightSelection,
     /// Emissive objects and meshes sampled as lights; emitter `scene.lights.len() + k` is
     /// `emissive.emitters[k]`.
     emissive: EmissiveSurfaces,
-    /// Pick lights by their importance at each vertex.
-    local: bool,
     any_transparent: bool,
     /// Whether any scene light has a shape that rays can meet (not all are points).
     hittable_lights: bool,
@@ -90,7 +85,7 @@ pub struct PathTracer {
     lanes: bool,
     /// When every emitter is a point light without a cone: each one's position, intensity
     /// and whether it casts shadows ([`LightChoice::points`]).
-    points: Option<Vec<(Vec3, Vec3, bool)>>,
+    points: Option<Vec<PointLight>>,
 }
 
 /// Scales `l` so the mean of its channels does not exceed `limit` (0 = off), §10.
@@ -196,7 +191,8 @@ struct Lights<'a> {
 
 impl LightChoice for Lights<'_> {
     fn weighed(&self) -> Option<usize> {
-        self.tracer.local.then_some(self.tracer.select.len())
+        let lights = &self.tracer.lights;
+        lights.local().then_some(lights.len())
     }
 
     fn importance_lanes(&self, k: usize, p: &Lanes3, n: &Lanes3, out: &mut Lanes) {
@@ -213,14 +209,14 @@ impl LightChoice for Lights<'_> {
     }
 
     fn pick(&self, u: f32) -> Option<(usize, f32)> {
-        (!self.tracer.select.is_empty()).then(|| self.tracer.pick(u))
+        self.tracer.lights.by_power(u)
     }
 
     fn sample(&self, k: usize, p: Vec3, u: Vec2) -> Option<(LightSample, bool)> {
         self.tracer.sample_light(self.scene, k, p, u)
     }
 
-    fn points(&self) -> Option<&[(Vec3, Vec3, bool)]> {
+    fn points(&self) -> Option<&[PointLight]> {
         self.tracer.points.as_deref()
     }
 }
@@ -304,13 +300,9 @@ impl PathTracer {
             .is_empty()
             .then(|| scene.lights.iter().map(spotless_point).collect())
             .flatten();
-        let local = scene.lights.len() + emissive.len() <= LOCAL_SELECTION_MAX;
-        let powers: Vec<f32> = (scene.lights.iter().map(|l| l.emitter.power(radius)))
-            .chain(emissive.emitters.iter().map(|e| e.power()))
-            .map(|p| p.max(1e-6))
-            .collect();
-        let total: f32 = powers.iter().sum();
-        let select = powers.iter().map(|p| p / total).collect();
+        let powers =
+            (scene.lights.iter().map(|l| l.emitter.power(radius))).chain(emissive.emitters.iter().map(|e| e.power()));
+        let lights = LightSelection::new(powers);
         let any_transparent = scene.materials.iter().any(|m| {
             m.lobes.iter().any(|l| match &l.kind {
                 crate::scene::desc::LobeKind::Transparent => true,
@@ -325,9 +317,8 @@ impl PathTracer {
             clamp_indirect: s.clamp_indirect,
             blur_glossy: s.blur_glossy,
             world,
-            select,
+            lights,
             emissive,
-            local,
             any_transparent,
             hittable_lights: scene.lights.iter().any(|l| l.emitter.can_be_hit()),
             recipes: scene.materials.iter().map(Recipe::of).collect(),
@@ -686,7 +677,13 @@ impl PathTracer {
         r: LaneResult,
         rng: &mut R,
     ) -> bool {
-        if let Some((ls, casts, fc, scale)) = r.light {
+        if let Some(LitTerm {
+            sample: ls,
+            casts,
+            fc,
+            scale,
+        }) = r.light
+        {
             let arrival = st.depth as i32;
             if !casts {
                 self.add(st, fc * ls.radiance * scale, arrival);
@@ -704,7 +701,13 @@ impl PathTracer {
                 }
             }
         }
-        let Some((wi, weight, pdf, glossy)) = r.sample else {
+        let Some(LaneSample {
+            wi,
+            weight,
+            pdf,
+            glossy,
+        }) = r.sample
+        else {
             return false;
         };
         let kind = if glossy {
@@ -789,12 +792,10 @@ impl PathTracer {
     /// (none when no light can reach the point), a point on it placed by `u`, whether it
     /// casts shadows, and the probability of having picked it.
     fn choose_light(&self, scene: &Scene, here: Shaded, u_pick: f32, u: Vec2) -> Option<(LightSample, bool, f32)> {
-        let (i, p) = if self.local {
+        let (i, p) = if self.lights.local() {
             self.pick_local(scene, here, u_pick)?
-        } else if self.select.is_empty() {
-            return None;
         } else {
-            self.pick(u_pick)
+            self.lights.by_power(u_pick)?
         };
         let (ls, casts) = self.sample_light(scene, i, here.p, u)?;
         Some((ls, casts, p))
@@ -812,10 +813,10 @@ impl PathTracer {
 
     /// The probability that next-event estimation at `at` picks emitter `i`.
     fn selection_pdf(&self, scene: &Scene, i: usize, at: Shaded) -> f32 {
-        if !self.local {
-            return self.select[i];
+        if !self.lights.local() {
+            return self.lights.power_pdf(i);
         }
-        let total: f32 = (0..self.select.len()).map(|k| self.importance(scene, k, at)).sum();
+        let total: f32 = (0..self.lights.len()).map(|k| self.importance(scene, k, at)).sum();
         if total > 0.0 {
             self.importance(scene, i, at) / total
         } else {
@@ -837,7 +838,7 @@ impl PathTracer {
     /// [`LOCAL_SELECTION_MAX`] emitters.
     fn pick_local(&self, scene: &Scene, at: Shaded, u: f32) -> Option<(usize, f32)> {
         // The weights' buffer is zeroed at every vertex: most scenes need only a few.
-        if self.select.len() <= FEW_LIGHTS {
+        if self.lights.len() <= FEW_LIGHTS {
             self.pick_local_among::<FEW_LIGHTS>(scene, at, u)
         } else {
             self.pick_local_among::<LOCAL_SELECTION_MAX>(scene, at, u)
@@ -847,30 +848,13 @@ impl PathTracer {
     /// [`PathTracer::pick_local`] with room for `N` weights.
     #[inline(always)]
     fn pick_local_among<const N: usize>(&self, scene: &Scene, at: Shaded, u: f32) -> Option<(usize, f32)> {
-        let mut weights = [0.0f32; N];
-        let weights = &mut weights[..self.select.len()];
-        let mut total = 0.0;
+        let mut weights = [[0.0f32; 1]; N];
+        let weights = &mut weights[..self.lights.len()];
         for (k, w) in weights.iter_mut().enumerate() {
-            *w = self.importance(scene, k, at);
-            total += *w;
+            w[0] = self.importance(scene, k, at);
         }
-        if total <= 0.0 {
-            return None;
-        }
-        let target = u * total;
-        let mut acc = 0.0;
-        let mut last = None;
-        for (i, &w) in weights.iter().enumerate() {
-            if w <= 0.0 {
-                continue;
-            }
-            acc += w;
-            last = Some((i, w / total));
-            if target < acc {
-                break;
-            }
-        }
-        last
+        let picked = pick_weighted(weights, &[u]);
+        picked.some[0].then_some((picked.index[0] as usize, picked.select[0]))
     }
 
     /// MIS weight of emission met by a BSDF ray: against the chance that next-event
@@ -890,18 +874,6 @@ impl PathTracer {
         // From the vertex, not the ray origin: transparent hits in between do not move it.
         let light_pdf = select * self.emissive.pdf_hit(scene, k, si, st.vertex.p);
         power_heuristic(st.ray_pdf, light_pdf)
-    }
-
-    fn pick(&self, u: f32) -> (usize, f32) {
-        let mut acc = 0.0;
-        for (i, &p) in self.select.iter().enumerate() {
-            acc += p;
-            if u < acc {
-                return (i, p);
-            }
-        }
-        let last = self.select.len() - 1;
-        (last, self.select[last])
     }
 
     /// One light sample's contribution `f·cos·L/pdf·w_MIS` (before the path throughput),
@@ -992,13 +964,17 @@ impl PathTracer {
 }
 
 /// A point light without a cone as [`LightChoice::points`] gives it.
-fn spotless_point(l: &crate::light::SceneLight) -> Option<(Vec3, Vec3, bool)> {
+fn spotless_point(l: &crate::light::SceneLight) -> Option<PointLight> {
     match l.emitter {
         crate::light::Emitter::Point {
             position,
             intensity,
             spot: None,
-        } => Some((position, intensity, l.cast_shadows)),
+        } => Some(PointLight {
+            position,
+            intensity,
+            casts: l.cast_shadows,
+        }),
         _ => None,
     }
 }

@@ -10,6 +10,7 @@
 //! here as from the scalar route; only the sines and cosines are taken in a loop of their
 //! own (libm's calls do not vectorise).
 
+use crate::light::pick::{pick_weighted, Picked};
 use crate::light::LightSample;
 use crate::material::bsdf::{reflect, Standard};
 use crate::material::closures::{Recipe, RecipeInputs};
@@ -17,11 +18,7 @@ use crate::material::microfacet as mf;
 use crate::math::{fast, offset_ray_origin, shadow_ray_to, Frame, Ray, Vec2, Vec3};
 use crate::sampling::{concentric_polar, lift_to_hemisphere, power_heuristic};
 
-/// Vertices per group.
-pub use crate::math::lanes::LANES;
-
-pub type Lanes = [f32; LANES];
-pub type Lanes3 = [[f32; LANES]; 3];
+pub use crate::math::lanes::{get, set, Lanes, Lanes3, LANES};
 
 /// What a vertex brings to the lanes.
 #[derive(Clone, Copy, Debug)]
@@ -58,23 +55,54 @@ pub trait LightChoice {
     fn sample(&self, k: usize, p: Vec3, u: Vec2) -> Option<(LightSample, bool)>;
     /// When every emitter is a point light without a cone: their positions, intensities
     /// and whether they cast shadows (their samples are then taken in lanes).
-    fn points(&self) -> Option<&[(Vec3, Vec3, bool)]>;
+    fn points(&self) -> Option<&[PointLight]>;
+}
+
+/// A point light without a cone, whose samples the lanes take themselves.
+#[derive(Clone, Copy, Debug)]
+pub struct PointLight {
+    pub position: Vec3,
+    /// Radiant intensity, W/sr per channel.
+    pub intensity: Vec3,
+    pub casts: bool,
 }
 
 /// What the lanes give back for one vertex.
 #[derive(Clone, Copy, Debug)]
 pub struct LaneResult {
-    /// Light sample: the sample, whether its light casts shadows, `f·|cos θ|` and the
-    /// factor `w_MIS / pdf` that, with the light's radiance (and a transmittance), make
-    /// its term; `None` when it adds nothing.
-    pub light: Option<(LightSample, bool, Vec3, f32)>,
+    /// The light sample's term; `None` when it adds nothing.
+    pub light: Option<LitTerm>,
     /// The shadow ray towards the light sample (`shadow_ray_to`, at time 0).
     pub shadow: Ray,
-    /// BSDF sample: the world direction, `f·|cos θ|/pdf`, the pdf and whether it is the
-    /// Glossy lobe; `None` when the path ends here.
-    pub sample: Option<(Vec3, Vec3, f32, bool)>,
+    /// The BSDF sample; `None` when the path ends here.
+    pub sample: Option<LaneSample>,
     /// Where the BSDF sample's ray starts (`SurfaceInteraction::spawn_ray`'s origin).
     pub origin: Vec3,
+}
+
+/// A light sample of the lanes and what makes its term: with the light's radiance (and a
+/// transmittance) `fc · radiance · scale`.
+#[derive(Clone, Copy, Debug)]
+pub struct LitTerm {
+    pub sample: LightSample,
+    /// Whether the light casts shadows.
+    pub casts: bool,
+    /// `f·|cos θ|` towards the light.
+    pub fc: Vec3,
+    /// `w_MIS / pdf`.
+    pub scale: f32,
+}
+
+/// A BSDF sample of the lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneSample {
+    /// The world direction.
+    pub wi: Vec3,
+    /// `f·|cos θ|/pdf`.
+    pub weight: Vec3,
+    pub pdf: f32,
+    /// Whether the Glossy lobe was sampled (else the Diffuse one).
+    pub glossy: bool,
 }
 
 /// [`LANES`] vertices as component arrays. Lanes past the queue's length hold older
@@ -213,19 +241,6 @@ impl Bsdfs {
     }
 }
 
-/// Lane `i` of `a` as a vector.
-#[inline(always)]
-pub fn get(a: &Lanes3, i: usize) -> Vec3 {
-    Vec3::new(a[0][i], a[1][i], a[2][i])
-}
-
-#[inline(always)]
-fn set(a: &mut Lanes3, i: usize, v: Vec3) {
-    a[0][i] = v.x;
-    a[1][i] = v.y;
-    a[2][i] = v.z;
-}
-
 impl Group {
     fn put(&mut self, i: usize, v: &LaneVertex) {
         set(&mut self.n, i, v.n);
@@ -254,84 +269,78 @@ impl Group {
     /// pick by power), the pick, then each lane's sample of its light. `weights` is room
     /// for one row of lanes per emitter.
     fn choose_lights(&self, len: usize, lights: &impl LightChoice, weights: &mut Vec<Lanes>) -> Chosen {
-        let (mut index, mut select, mut some) = ([0u32; LANES], [0.0f32; LANES], [false; LANES]);
-        match lights.weighed() {
+        let picked = match lights.weighed() {
             Some(count) => {
                 weights.resize(count, [0.0; LANES]);
                 for (k, w) in weights.iter_mut().enumerate() {
                     lights.importance_lanes(k, &self.p, &self.n, w);
                 }
-                let mut total = [0.0f32; LANES];
-                for w in weights.iter() {
-                    for i in 0..LANES {
-                        total[i] += w[i];
-                    }
-                }
-                // `PathTracer::pick_local_among`, lane by lane: the last positive weight
-                // up to the one whose running sum passes `u × total`. Selects, not
-                // branches, so that the lanes run together.
-                let (mut acc, mut done) = ([0.0f32; LANES], [false; LANES]);
-                for (k, w) in weights.iter().enumerate() {
-                    for i in 0..LANES {
-                        let skip = w[i] <= 0.0;
-                        let take = !done[i] && !skip;
-                        let sum = acc[i] + w[i];
-                        acc[i] = if take { sum } else { acc[i] };
-                        index[i] = if take { k as u32 } else { index[i] };
-                        select[i] = if take { w[i] / total[i] } else { select[i] };
-                        some[i] |= take;
-                        done[i] = if take { self.u_pick[i] * total[i] < sum } else { done[i] };
-                    }
-                }
-                for i in 0..LANES {
-                    let none = total[i] <= 0.0;
-                    some[i] &= !none;
-                }
+                pick_weighted(weights, &self.u_pick)
             }
             None => {
+                let mut picked = Picked {
+                    index: [0; LANES],
+                    select: [0.0; LANES],
+                    some: [false; LANES],
+                };
                 for i in 0..len {
                     if let Some((k, p)) = lights.pick(self.u_pick[i]) {
-                        (index[i], select[i], some[i]) = (k as u32, p, true);
+                        (picked.index[i], picked.select[i], picked.some[i]) = (k as u32, p, true);
                     }
                 }
+                picked
             }
-        }
-        let mut chosen = Chosen::default();
+        };
         match lights.points() {
-            Some(points) => {
-                // Spotless point lights: each one's sample for every lane, kept where the
-                // lane picked it. `Emitter::sample`'s arithmetic (glam's, component by
-                // component), vectorised.
-                let c = &mut chosen;
-                (c.pdf, c.delta) = ([1.0; LANES], [true; LANES]);
-                for (k, &(position, intensity, casts)) in points.iter().enumerate() {
-                    for i in 0..LANES {
-                        let v = [0, 1, 2].map(|a| position[a] - self.p[a][i]);
-                        let d = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                        let falloff = 1.0 / (d * d);
-                        let picked = some[i] && index[i] == k as u32 && d > 0.0;
-                        let keep = |new: f32, old: f32| if picked { new } else { old };
-                        for a in 0..3 {
-                            c.wi[a][i] = keep(v[a] / d, c.wi[a][i]);
-                            c.radiance[a][i] = keep(intensity[a] * falloff, c.radiance[a][i]);
-                        }
-                        c.distance[i] = keep(d, c.distance[i]);
-                        // `select × ls.pdf`, whose pdf is 1, as `Chosen::put` writes it.
-                        c.select_pdf[i] = keep(select[i] * 1.0, c.select_pdf[i]);
-                        c.casts[i] = if picked { casts } else { c.casts[i] };
-                        c.some[i] |= picked;
-                    }
-                }
-            }
+            Some(points) => self.sample_points(points, &picked),
             None => {
+                let mut chosen = Chosen::default();
                 for i in 0..len {
                     let u = Vec2::new(self.u_light[0][i], self.u_light[1][i]);
-                    if some[i] {
-                        if let Some((ls, casts)) = lights.sample(index[i] as usize, get(&self.p, i), u) {
-                            chosen.put(i, &ls, select[i], casts);
+                    if picked.some[i] {
+                        let k = picked.index[i] as usize;
+                        if let Some((ls, casts)) = lights.sample(k, get(&self.p, i), u) {
+                            chosen.put(i, &ls, picked.select[i], casts);
                         }
                     }
                 }
+                chosen
+            }
+        }
+    }
+
+    /// The samples of spotless point lights `points` that the lanes picked: each light's
+    /// sample for every lane, kept where the lane picked it. `Emitter::sample`'s
+    /// arithmetic (glam's, component by component), vectorised.
+    #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
+    fn sample_points(&self, points: &[PointLight], picked: &Picked<LANES>) -> Chosen {
+        let mut chosen = Chosen::default();
+        let c = &mut chosen;
+        (c.pdf, c.delta) = ([1.0; LANES], [true; LANES]);
+        for (
+            k,
+            &PointLight {
+                position,
+                intensity,
+                casts,
+            },
+        ) in points.iter().enumerate()
+        {
+            for i in 0..LANES {
+                let v = [0, 1, 2].map(|a| position[a] - self.p[a][i]);
+                let d = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                let falloff = 1.0 / (d * d);
+                let picked_here = picked.some[i] && picked.index[i] == k as u32 && d > 0.0;
+                let keep = |new: f32, old: f32| if picked_here { new } else { old };
+                for a in 0..3 {
+                    c.wi[a][i] = keep(v[a] / d, c.wi[a][i]);
+                    c.radiance[a][i] = keep(intensity[a] * falloff, c.radiance[a][i]);
+                }
+                c.distance[i] = keep(d, c.distance[i]);
+                // `select × ls.pdf`, whose pdf is 1, as `Chosen::put` writes it.
+                c.select_pdf[i] = keep(picked.select[i] * 1.0, c.select_pdf[i]);
+                c.casts[i] = if picked_here { casts } else { c.casts[i] };
+                c.some[i] |= picked_here;
             }
         }
         chosen
@@ -525,8 +534,18 @@ impl Group {
     fn result(&self, i: usize) -> LaneResult {
         let o = &self.out;
         LaneResult {
-            light: o.light_ok[i].then(|| (o.lights.get(i), o.lights.casts[i], get(&o.fc, i), o.scale[i])),
-            sample: o.sample_ok[i].then(|| (get(&o.wi, i), get(&o.weight, i), o.pdf[i], o.glossy[i])),
+            light: o.light_ok[i].then(|| LitTerm {
+                sample: o.lights.get(i),
+                casts: o.lights.casts[i],
+                fc: get(&o.fc, i),
+                scale: o.scale[i],
+            }),
+            sample: o.sample_ok[i].then(|| LaneSample {
+                wi: get(&o.wi, i),
+                weight: get(&o.weight, i),
+                pdf: o.pdf[i],
+                glossy: o.glossy[i],
+            }),
             shadow: Ray::segment(get(&o.shadow_origin, i), get(&o.shadow_dir, i), o.shadow_t_max[i]),
             origin: get(&o.origin, i),
         }

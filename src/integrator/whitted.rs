@@ -119,8 +119,7 @@ pub struct WhittedBatch {
     /// The indices of the level's segments that hit something, in order (those of its
     /// surface records).
     hit_segments: Vec<u32>,
-    group: LitLanes,
-    shading: ShadeLanes,
+    lanes: HitLanes,
     lights: LightQueues,
     scratch: CoherentScratch,
 }
@@ -136,7 +135,7 @@ struct LightQueues {
 }
 
 // Hits per [`LitLanes`] group.
-use crate::math::lanes::LANES;
+use crate::math::lanes::{get, Lanes3, LANES};
 
 /// Up to [`LANES`] hits of one level, with what shading and the light loop need of each
 /// as component arrays, so that those loops run over all of them at once. One group is
@@ -144,15 +143,15 @@ use crate::math::lanes::LANES;
 /// compute and ignore.
 #[derive(Clone, Copy, Debug, Default)]
 struct LitLanes {
-    p: [[f32; LANES]; 3],
+    p: Lanes3,
     /// The shading normal and the geometric one, both on the side the ray arrived from.
-    n: [[f32; LANES]; 3],
-    ng: [[f32; LANES]; 3],
-    wo: [[f32; LANES]; 3],
+    n: Lanes3,
+    ng: Lanes3,
+    wo: Lanes3,
     /// The Lambertian term `diffuse_weight · albedo / π`, and the Blinn-Phong factor
     /// `specular_weight · specular · (s + 8)/(8π)` of `(n·h)^s`.
-    kd: [[f32; LANES]; 3],
-    ks: [[f32; LANES]; 3],
+    kd: Lanes3,
+    ks: Lanes3,
     shininess: [f32; LANES],
     /// The weight of the point's local light in its pixel (0: no light is computed for
     /// it), which pixel, and the point's surface record (an index into the level's).
@@ -186,14 +185,43 @@ struct ShadeLanes {
     kr: [f32; LANES],
     kt: [f32; LANES],
     diffuse_weight: [f32; LANES],
-    albedo: [[f32; LANES]; 3],
+    albedo: Lanes3,
     /// [`Coefficients::glow`], then the local light the hit adds to its pixel.
-    glow: [[f32; LANES]; 3],
-    local: [[f32; LANES]; 3],
-    origin: [[f32; LANES]; 3],
-    dir: [[f32; LANES]; 3],
+    glow: Lanes3,
+    local: Lanes3,
+    origin: Lanes3,
+    dir: Lanes3,
     mirror_weight: [f32; LANES],
     mirror_kept: [bool; LANES],
+}
+
+/// A group of hits in lanes: what the light loop reads ([`LitLanes`]) and what only
+/// shading does ([`ShadeLanes`]).
+#[derive(Clone, Copy, Debug, Default)]
+struct HitLanes {
+    lit: LitLanes,
+    shade: ShadeLanes,
+}
+
+/// Where a hit goes in a group: its lane, its segment of the level, and its surface record
+/// (its index among the level's hits).
+#[derive(Clone, Copy, Debug)]
+struct Slot {
+    lane: usize,
+    segment: u32,
+    record: usize,
+}
+
+/// A hit as a lane takes it: the point, the geometric and shading normals (outward), the
+/// side the ray met, the material and the albedo.
+#[derive(Clone, Copy, Debug)]
+struct LaneInput {
+    p: Vec3,
+    ng: Vec3,
+    ns: Vec3,
+    front_face: bool,
+    material: u32,
+    albedo: Vec3,
 }
 
 /// Lights whose terms on a [`LitLanes`] group are computed together.
@@ -205,7 +233,7 @@ const LIGHTS_AT_ONCE: usize = 4;
 struct LightTerms {
     incident: IncidentLanes<LANES>,
     lit: [bool; LANES],
-    term: [[f32; LANES]; 3],
+    term: Lanes3,
 }
 
 impl Default for LightTerms {
@@ -229,9 +257,7 @@ fn light_terms(light: &SceneLight, lanes: &LitLanes, r: &mut LightTerms) {
     light.light.incident_lanes_into(&lanes.p, &mut r.incident);
     let inc = &r.incident;
     let (mut lit, mut term) = ([false; LANES], [[0.0; LANES]; 3]);
-    let dot = |a: &[[f32; LANES]; 3], b: &[[f32; LANES]; 3], i: usize| {
-        a[0][i] * b[0][i] + a[1][i] * b[1][i] + a[2][i] * b[2][i]
-    };
+    let dot = |a: &Lanes3, b: &Lanes3, i: usize| a[0][i] * b[0][i] + a[1][i] * b[1][i] + a[2][i] * b[2][i];
     for i in 0..LANES {
         let cos = dot(&lanes.n, &inc.wi, i);
         // Light from below the geometric surface cannot arrive, whatever the bump says.
@@ -390,20 +416,20 @@ impl Whitted {
             // The hits in groups of [`LANES`]: each is gathered and shaded, then every light
             // shines on it before the next one starts. The group stays in the L1 cache, and
             // the shadow rays still reach each light's queue in the order of the points.
-            let (group, shading) = (&mut work.group, &mut work.shading);
+            let lanes = &mut work.lanes;
             for (c, ks) in work.hit_segments.chunks(LANES).enumerate() {
                 let hits = HitGroup {
                     segments: ks,
                     first: c * LANES,
                 };
                 if self.textured {
-                    self.gather_records(scene, level, hits, (&work.surfaces, &work.albedos), (group, shading));
+                    self.gather_records(scene, level, hits, &work.surfaces, &work.albedos, lanes);
                 } else {
-                    self.gather(scene, (level, &work.hits), hits, &mut work.surfaces, (group, shading));
+                    self.gather(scene, level, &work.hits, hits, &mut work.surfaces, lanes);
                 }
-                self.shade(scene, depth, &work.surfaces, out, (group, shading), &mut work.next);
+                self.shade(scene, depth, &work.surfaces, out, lanes, &mut work.next);
                 if !scene.lights.is_empty() {
-                    self.light_group(scene, group, &work.surfaces, out, &mut work.lights, stats);
+                    self.light_group(scene, &lanes.lit, &work.surfaces, out, &mut work.lights, stats);
                 }
             }
             for shadows in &mut work.lights.shadows {
@@ -422,16 +448,21 @@ impl Whitted {
     fn gather(
         &self,
         scene: &Scene,
-        (level, found): (&Level, &[Option<Hit>]),
+        level: &Level,
+        found: &[Option<Hit>],
         hits: HitGroup,
         surfaces: &mut [SurfaceInteraction],
-        lanes: (&mut LitLanes, &mut ShadeLanes),
+        lanes: &mut HitLanes,
     ) {
-        let (g, h) = lanes;
         // The lanes whose hits get a full record.
         let mut full = 0u32;
         for (i, &k) in hits.segments.iter().enumerate() {
             let s = hits.first + i;
+            let at = Slot {
+                lane: i,
+                segment: k,
+                record: s,
+            };
             let (ray, Some(hit)) = (&level.rays[k as usize], found[k as usize]) else {
                 continue;
             };
@@ -441,15 +472,15 @@ impl Whitted {
             match plain {
                 // What `Accel::surface_for` and `Material::base_color` give it.
                 Some((p, ng, m)) => {
-                    let point = (p, ng, ng, ray.dir.dot(ng) < 0.0);
-                    self.lane(
-                        g,
-                        h,
-                        i,
-                        (level, k),
-                        (point, m, self.coefficients[m as usize].diffuse),
-                        s,
-                    );
+                    let hit = LaneInput {
+                        p,
+                        ng,
+                        ns: ng,
+                        front_face: ray.dir.dot(ng) < 0.0,
+                        material: m,
+                        albedo: self.coefficients[m as usize].diffuse,
+                    };
+                    self.lane(lanes, level, at, hit);
                 }
                 None => {
                     scene.surface_into(ray, hit, &mut surfaces[s]);
@@ -462,13 +493,17 @@ impl Whitted {
         while full != 0 {
             let i = full.trailing_zeros() as usize;
             full &= full - 1;
-            let (s, k) = (hits.first + i, hits.segments[i]);
-            let si = &surfaces[s];
+            let at = Slot {
+                lane: i,
+                segment: hits.segments[i],
+                record: hits.first + i,
+            };
+            let si = &surfaces[at.record];
             let m = &scene.materials[si.material as usize];
             let albedo = m.base_color(si, &scene.images, || scene.object_space(si));
-            self.record_lane(scene, (g, h, i), (level, k), (si, albedo), s);
+            self.record_lane(scene, lanes, level, at, si, albedo);
         }
-        g.len = hits.segments.len();
+        lanes.lit.len = hits.segments.len();
     }
 
     /// [`Whitted::gather`] of hits whose records and albedos are ready in `records`.
@@ -477,54 +512,64 @@ impl Whitted {
         scene: &Scene,
         level: &Level,
         hits: HitGroup,
-        (surfaces, albedos): (&[SurfaceInteraction], &[Vec3]),
-        lanes: (&mut LitLanes, &mut ShadeLanes),
+        surfaces: &[SurfaceInteraction],
+        albedos: &[Vec3],
+        lanes: &mut HitLanes,
     ) {
-        let (g, h) = lanes;
         for (i, &k) in hits.segments.iter().enumerate() {
-            let s = hits.first + i;
-            self.record_lane(scene, (g, &mut *h, i), (level, k), (&surfaces[s], albedos[s]), s);
+            let at = Slot {
+                lane: i,
+                segment: k,
+                record: hits.first + i,
+            };
+            self.record_lane(scene, lanes, level, at, &surfaces[at.record], albedos[at.record]);
         }
-        g.len = hits.segments.len();
+        lanes.lit.len = hits.segments.len();
     }
 
-    /// [`Whitted::lane`] of a hit with the full surface record `hit.0` and albedo `hit.1`
-    /// (its shading normal after any bump map).
+    /// [`Whitted::lane`] of a hit with its full surface record and albedo (its shading
+    /// normal after any bump map).
     #[inline(always)]
     fn record_lane(
         &self,
         scene: &Scene,
-        (g, h, i): (&mut LitLanes, &mut ShadeLanes, usize),
-        segment: (&Level, u32),
-        (si, albedo): (&SurfaceInteraction, Vec3),
-        s: usize,
+        lanes: &mut HitLanes,
+        level: &Level,
+        at: Slot,
+        si: &SurfaceInteraction,
+        albedo: Vec3,
     ) {
         let ns = scene.materials[si.material as usize].shading_normal(si, &scene.images);
-        self.lane(
-            g,
-            h,
-            i,
-            segment,
-            ((si.p, si.ng, ns, si.front_face), si.material, albedo),
-            s,
-        );
+        let hit = LaneInput {
+            p: si.p,
+            ng: si.ng,
+            ns,
+            front_face: si.front_face,
+            material: si.material,
+            albedo,
+        };
+        self.lane(lanes, level, at, hit);
     }
 
-    /// Writes lane `i` of `g` and `h`: segment `k` of `level`, whose hit has point,
-    /// geometric and shading normals (outward) and side `hit.0`, material `hit.1` and
-    /// albedo `hit.2`, and surface record `s` of the level.
+    /// Writes the lane `at.lane` of `lanes`: the hit `hit` of segment `at.segment` of
+    /// `level`, whose surface record is `at.record`.
     #[inline(always)]
-    #[allow(clippy::type_complexity)]
-    fn lane(
-        &self,
-        g: &mut LitLanes,
-        h: &mut ShadeLanes,
-        i: usize,
-        (level, k): (&Level, u32),
-        hit: ((Vec3, Vec3, Vec3, bool), u32, Vec3),
-        s: usize,
-    ) {
-        let (((p, ng, ns, front_face), material, albedo), k) = (hit, k as usize);
+    fn lane(&self, lanes: &mut HitLanes, level: &Level, at: Slot, hit: LaneInput) {
+        let LaneInput {
+            p,
+            ng,
+            ns,
+            front_face,
+            material,
+            albedo,
+        } = hit;
+        let (g, h, i, k, s) = (
+            &mut lanes.lit,
+            &mut lanes.shade,
+            at.lane,
+            at.segment as usize,
+            at.record,
+        );
         let (c, dir) = (&self.coefficients[material as usize], level.rays[k].dir);
         for j in 0..3 {
             g.p[j][i] = p[j];
@@ -545,7 +590,7 @@ impl Whitted {
     }
 
     /// Shades a group of hits gathered in `lanes` (the full surface records in
-    /// `surfaces`): adds emission and ambient light to `out`, makes `lanes.0` the points
+    /// `surfaces`): adds emission and ambient light to `out`, makes `lanes.lit` the points
     /// for the light loop, and queues their reflected and refracted rays in `next`. The
     /// arithmetic runs over all [`LANES`] at once; only what varies from hit to hit in kind
     /// (refraction, which rays survive) is decided one by one.
@@ -556,10 +601,10 @@ impl Whitted {
         depth: u32,
         surfaces: &[SurfaceInteraction],
         out: &mut [Vec3],
-        lanes: (&mut LitLanes, &mut ShadeLanes),
+        lanes: &mut HitLanes,
         next: &mut Level,
     ) {
-        let (g, h) = lanes;
+        let (g, h) = (&mut lanes.lit, &mut lanes.shade);
         let n = g.len;
         // The lanes: the side the ray arrived on, the weights, the local light and the
         // mirror ray.
@@ -575,11 +620,10 @@ impl Whitted {
                 g.kd[j][i] = h.diffuse_weight[i] * h.albedo[j][i] / PI;
                 h.local[j][i] = w * (h.glow[j][i] + h.albedo[j][i] * world[j]);
             }
-            let lane = |v: &[[f32; LANES]; 3]| Vec3::new(v[0][i], v[1][i], v[2][i]);
-            let p = lane(&g.p);
+            let p = get(&g.p, i);
             g.offset[i] = ray_offset(p);
             // The mirror ray as `SurfaceInteraction::spawn_ray` makes it.
-            let dir = reflect(lane(&g.wo), lane(&g.n));
+            let dir = reflect(get(&g.wo, i), get(&g.n, i));
             let origin = offset_ray_origin(p, Vec3::from(ng_raw), dir);
             for j in 0..3 {
                 (h.origin[j][i], h.dir[j][i]) = (origin[j], dir[j]);
@@ -588,20 +632,24 @@ impl Whitted {
             (h.mirror_weight[i], h.mirror_kept[i]) = self.roulette_lane(w, origin.to_array(), dir.to_array());
         }
         let secondary = depth < self.max_depth;
-        let lane = |v: &[[f32; LANES]; 3], i: usize| Vec3::new(v[0][i], v[1][i], v[2][i]);
         for i in 0..n {
             let pixel = g.pixel[i];
-            out[pixel as usize] += lane(&h.local, i);
+            out[pixel as usize] += get(&h.local, i);
             if !secondary || h.kr[i] + h.kt[i] <= 0.0 {
                 continue;
             }
             if h.kt[i] > 0.0 {
                 let si = &surfaces[g.surface[i] as usize];
-                self.transmit(scene, si, h.weight[i], pixel, (lane(&g.n, i), lane(&g.wo, i)), next);
+                let (n, wo) = (get(&g.n, i), get(&g.wo, i));
+                let seg = Segment {
+                    pixel,
+                    weight: h.weight[i],
+                };
+                self.transmit(scene, si, seg, n, wo, next);
             } else if h.mirror_kept[i] {
                 let ray = Ray {
-                    origin: lane(&h.origin, i),
-                    dir: lane(&h.dir, i),
+                    origin: get(&h.origin, i),
+                    dir: get(&h.dir, i),
                     t_max: f32::INFINITY,
                     time: g.time[i],
                 };
@@ -616,19 +664,11 @@ impl Whitted {
         }
     }
 
-    /// The secondary rays of a transparent hit `si` of segment weight `weight` in pixel
-    /// `pixel`, with shading normal and outgoing direction `frame` on the arriving side:
-    /// transmission splits by Fresnel, and what the interface reflects joins the mirror term.
-    fn transmit(
-        &self,
-        scene: &Scene,
-        si: &SurfaceInteraction,
-        weight: f32,
-        pixel: u32,
-        frame: (Vec3, Vec3),
-        next: &mut Level,
-    ) {
-        let (n, wo) = frame;
+    /// The secondary rays of a transparent hit `si` of the segment `seg`, with shading
+    /// normal `n` and outgoing direction `wo` on the arriving side: transmission splits by
+    /// Fresnel, and what the interface reflects joins the mirror term.
+    fn transmit(&self, scene: &Scene, si: &SurfaceInteraction, seg: Segment, n: Vec3, wo: Vec3, next: &mut Level) {
+        let Segment { pixel, weight } = seg;
         let m = &scene.materials[si.material as usize];
         let (kr, kt) = (m.reflectivity, m.transparency);
         let eta = if si.front_face { m.ior } else { 1.0 / m.ior };

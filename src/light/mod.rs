@@ -1,8 +1,10 @@
 //! Lights in Blender's units (conventions doc §1-3). Whitted shading sees every light as a
 //! point or a direction; the soft versions (sphere, disk, area sampling) belong to the path
-//! tracer. [`emissive`] makes emissive objects and meshes lights too.
+//! tracer. [`emissive`] makes emissive objects and meshes lights too, and [`pick`] chooses the
+//! light that next-event estimation samples at a vertex.
 
 pub mod emissive;
+pub mod pick;
 
 use crate::math::{Frame, Vec2, Vec3};
 use crate::sampling::{area_to_solid_angle, concentric_disk, uniform_cone, uniform_cone_pdf};
@@ -249,14 +251,25 @@ impl<const L: usize> Default for IncidentLanes<L> {
     }
 }
 
+/// A spot light's cone: where its light goes, and Blender's smoothstep edge.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spot {
+    /// The unit direction the spot points along.
+    pub axis: Vec3,
+    /// The cosine of half the cone's angle.
+    pub cos_half_angle: f32,
+    /// Blender's Spot Blend: the soft share of the cone's edge.
+    pub blend: f32,
+}
+
 /// The emitting shape of a light as the path tracer samples it and as BSDF rays hit it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Emitter {
-    /// Radius 0: a true point (a delta light). `spot` = (axis, cos half-angle, blend).
+    /// Radius 0: a true point (a delta light).
     Point {
         position: Vec3,
         intensity: Vec3,
-        spot: Option<(Vec3, f32, f32)>,
+        spot: Option<Spot>,
     },
     /// Radius > 0: uniform radiance `P/(4π²r²)`. With soft falloff (Blender's default) it
     /// acts as a disk facing the shading point (§1: irradiance × d²/(d²+r²)).
@@ -265,7 +278,7 @@ pub enum Emitter {
         radius: f32,
         radiance: Vec3,
         soft: bool,
-        spot: Option<(Vec3, f32, f32)>,
+        spot: Option<Spot>,
     },
     /// `cos_max = cos(angle/2)`; 1 makes it a delta direction with irradiance `radiance`.
     Sun {
@@ -299,7 +312,7 @@ pub struct LightSample {
 
 /// [`Emitter::importance`] of a point light (with its cone, if a spot).
 #[inline(always)]
-fn point_importance(position: Vec3, intensity: Vec3, spot: Option<(Vec3, f32, f32)>, p: Vec3, n: Option<Vec3>) -> f32 {
+fn point_importance(position: Vec3, intensity: Vec3, spot: Option<Spot>, p: Vec3, n: Option<Vec3>) -> f32 {
     // `cos θ / d²` as `(n·v) / d³` of the unnormalised `v`, and the direction only for a
     // spot: each vertex weighs every light, and the normalisation's division was one more
     // step of the chain it waited on. No early return at the light itself, a select at
@@ -348,7 +361,11 @@ impl Emitter {
     pub fn from_desc(d: &LightDesc) -> Emitter {
         let power = d.color * d.power * 2f32.powf(d.exposure);
         let spot = match d.kind {
-            LightKind::Spot { size, blend } => Some((d.direction.normalize(), (0.5 * size).cos(), blend)),
+            LightKind::Spot { size, blend } => Some(Spot {
+                axis: d.direction.normalize(),
+                cos_half_angle: (0.5 * size).cos(),
+                blend,
+            }),
             _ => None,
         };
         match d.kind {
@@ -724,7 +741,7 @@ fn sphere_hit(o: Vec3, dir: Vec3, c: Vec3, r: f32) -> Option<f32> {
 
 /// A sphere light seen from `p`: the unit direction to its centre, the distance, and the
 /// spot falloff in that direction; `None` from inside the sphere.
-fn sphere_seen_from(position: Vec3, radius: f32, spot: Option<(Vec3, f32, f32)>, p: Vec3) -> Option<(Vec3, f32, f32)> {
+fn sphere_seen_from(position: Vec3, radius: f32, spot: Option<Spot>, p: Vec3) -> Option<(Vec3, f32, f32)> {
     let (to_c, d) = toward(position, p)?;
     if d <= radius {
         return None;
@@ -767,10 +784,10 @@ fn toward(light: Vec3, p: Vec3) -> Option<(Vec3, f32)> {
 }
 
 /// The spot cone's falloff for light leaving towards `-wi` (`wi` points from the shading
-/// point to the light); 1 without a cone. `spot` is (axis, cos of the half angle, blend).
+/// point to the light); 1 without a cone.
 #[inline]
-fn spot_factor(spot: Option<(Vec3, f32, f32)>, wi: Vec3) -> f32 {
-    spot.map_or(1.0, |(axis, c, b)| spot_falloff(-wi.dot(axis), c, b))
+fn spot_factor(spot: Option<Spot>, wi: Vec3) -> f32 {
+    spot.map_or(1.0, |s| spot_falloff(-wi.dot(s.axis), s.cos_half_angle, s.blend))
 }
 
 /// `smoothstep(0, 1, (cos θ − cos(φ/2)) / ((1 − cos(φ/2))·blend))`; a hard edge for blend 0.
