@@ -520,7 +520,7 @@ fn export_warnings(path: &Path) -> Vec<String> {
 fn info_command(path: &Path, json: bool) -> Result<()> {
     let parsed = load(Some(path), json)?;
     let scene = Scene::build(&parsed.desc, BuildOptions::default()).map_err(bad)?;
-    let count = |kind: &str| scene.objects.iter().filter(|o| o.shape.kind_name() == kind).count();
+    let count = |kind: &str| scene.objects().iter().filter(|o| o.shape.kind_name() == kind).count();
     let not_rendered = not_rendered(&scene);
     let lost = export_warnings(path);
     let info = serde_json::json!({
@@ -532,7 +532,7 @@ fn info_command(path: &Path, json: bool) -> Result<()> {
         "tori": count("torus"),
         "cylinders": count("cylinder"),
         "cones": count("cone"),
-        "meshes": scene.meshes.len(),
+        "meshes": scene.meshes().len(),
         "triangles": scene.triangle_count(),
         "warnings": parsed.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
         "not_rendered": not_rendered,

@@ -11,7 +11,7 @@ use raytracer::sampling::sampler::Rng;
 fn check(name: &str) {
     let brute = load_scene(name, AccelKind::BruteForce);
     let bounds = brute
-        .objects
+        .objects()
         .iter()
         .fold(raytracer::math::Aabb::EMPTY, |b, o| b.union(o.world_bounds()));
     let (c, e) = (bounds.centroid(), bounds.extent().max_element());

@@ -70,7 +70,7 @@ fn check(scene: &Scene, name: &str) {
     }
     // Bundles around random rays through the scene, from nearly parallel to scattered.
     let bounds = scene
-        .objects
+        .objects()
         .iter()
         .fold(raytracer::math::Aabb::EMPTY, |b, o| b.union(o.world_bounds()));
     let (c, e) = (bounds.centroid(), bounds.extent().max_element());

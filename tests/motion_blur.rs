@@ -247,9 +247,9 @@ fn texture_space_moves_with_the_object_and_equal_matrices_are_static() {
     );
     let scene = build(&text);
     assert!(scene.has_motion());
-    assert!(scene.objects[0].motion.is_some() && scene.meshes[0].motion.is_some());
+    assert!(scene.objects()[0].motion.is_some() && scene.meshes()[0].motion.is_some());
     // equal matrices: static at matrix_t0 (x = 7, radius 2), not at location (0, 5, 0)
-    let still = &scene.objects[1];
+    let still = &scene.objects()[1];
     assert!(still.motion.is_none());
     assert_eq!(still.transform.point_to_world(Vec3::ZERO), Vec3::new(7.0, 0.0, 0.0));
     let mut st = TraversalStats::default();

@@ -8,6 +8,7 @@
 //! walking the tree on its own.
 
 use super::bvh::{leaf_range, Bvh, Node, TraversalStats, LEAF};
+use super::{Accel, Primitive};
 use crate::math::Ray;
 use crate::shape::RayArrays;
 use glam::Vec4;
@@ -569,6 +570,68 @@ impl Bvh {
         }
         leaves.sort_unstable_by(|a, b| a.enter.total_cmp(&b.enter));
         true
+    }
+}
+
+/// The primitive tests of [`Accel::intersect_coherent`].
+pub(super) struct CoherentTests<'a> {
+    accel: &'a Accel,
+    rays: &'a [Ray],
+    /// The triangle of a moving mesh that each ray hit last; empty when there are no
+    /// moving meshes (no hit then has a triangle of its own).
+    subs: &'a mut [u32],
+}
+
+impl<'a> CoherentTests<'a> {
+    pub(super) fn new(accel: &'a Accel, rays: &'a [Ray], subs: &'a mut Vec<u32>) -> Self {
+        subs.clear();
+        // Only moving meshes report which of their triangles was hit.
+        if !accel.instances.is_empty() {
+            subs.resize(rays.len(), 0);
+        }
+        CoherentTests { accel, rays, subs }
+    }
+}
+
+impl PrimitiveTests for CoherentTests<'_> {
+    #[inline]
+    fn one(&mut self, i: usize, prim: u32, t_max: f32) -> Option<f32> {
+        let mut sub = 0;
+        let t = self.accel.test(prim, &self.rays[i], t_max, &mut sub);
+        if let (Some(_), Some(slot)) = (t, self.subs.get_mut(i)) {
+            *slot = sub;
+        }
+        t
+    }
+
+    #[inline]
+    fn any(&mut self, i: usize, prim: u32, t_max: f32) -> bool {
+        self.accel.occludes(prim, &self.rays[i], t_max)
+    }
+
+    fn all(&mut self, prim: u32, rays: &RayArrays, t: &mut [f32]) -> bool {
+        match self.accel.prims[prim as usize] {
+            Primitive::Object(i) => {
+                let o = &self.accel.objects[i as usize];
+                o.motion.is_none() && crate::shape::lanes::intersect(&o.shape, &o.transform.to_object, rays, t)
+            }
+            Primitive::Triangle { v0, e1, e2, .. } => {
+                crate::shape::lanes::triangle(v0, e1, e2, rays, t);
+                true
+            }
+            Primitive::Instance(_) => false,
+        }
+    }
+
+    fn listed(&mut self, prim: u32, rays: &RayArrays, ids: &[u32], t: &mut [f32]) -> bool {
+        match self.accel.prims[prim as usize] {
+            Primitive::Object(i) => {
+                let o = &self.accel.objects[i as usize];
+                o.motion.is_none()
+                    && crate::shape::lanes::intersect_listed(&o.shape, &o.transform.to_object, rays, ids, t)
+            }
+            _ => false,
+        }
     }
 }
 

@@ -237,8 +237,8 @@ mod tests {
             }
             meshes.push(mesh);
         }
-        let bvh = Accel::build(&objects, &meshes, AccelKind::Bvh(SplitMethod::Sah));
-        let brute = Accel::build(&objects, &meshes, AccelKind::BruteForce);
+        let bvh = Accel::build(objects.clone(), meshes.clone(), AccelKind::Bvh(SplitMethod::Sah));
+        let brute = Accel::build(objects.clone(), meshes.clone(), AccelKind::BruteForce);
         assert_eq!(bvh.instances.len(), 2);
         let mut st = TraversalStats::default();
         let (mut hits, mut moving_hits) = (0, 0);
@@ -246,16 +246,16 @@ mod tests {
             let target = Vec3::new(r.f() * 13.0 - 1.0, r.f() * 9.0 - 1.5, r.f() * 2.0 - 1.0);
             let origin = Vec3::new(5.0, 3.0, 12.0) + r.v(4.0);
             let ray = Ray::new(origin, (target - origin).normalize()).at_time(r.f());
-            let h1 = bvh.intersect(&objects, &ray, &mut st);
-            let h2 = brute.intersect(&objects, &ray, &mut st);
+            let h1 = bvh.intersect(&ray, &mut st);
+            let h2 = brute.intersect(&ray, &mut st);
             assert_eq!(h1.map(|h| h.t), h2.map(|h| h.t), "time {}", ray.time);
-            assert_eq!(bvh.occluded(&objects, &ray, &mut st), h2.is_some());
+            assert_eq!(bvh.occluded(&ray, &mut st), h2.is_some());
             let (Some(h1), Some(h2)) = (h1, h2) else {
                 continue;
             };
             hits += 1;
-            let s1 = bvh.surface(&objects, &meshes, &ray, h1);
-            let s2 = brute.surface(&objects, &meshes, &ray, h2);
+            let s1 = bvh.surface(&ray, h1);
+            let s2 = brute.surface(&ray, h2);
             assert_eq!((s1.owner, s1.time), (s2.owner, ray.time));
             assert!((s1.ns - s2.ns).length() < 1e-5);
             // a hit on moving geometry lies inside the bounds it has in the top level

@@ -1,6 +1,7 @@
 //! Ray queries over the whole scene: a BVH (or, for comparison, a brute-force loop) over
-//! the scene's primitives, the closest-hit and any-hit queries, and the surface record of
-//! the winning hit.
+//! the scene's primitives, which it owns (the analytic objects and the meshes), and the
+//! closest-hit and any-hit queries. For the winning hit it finds the primitive, and
+//! [`crate::shape::surface`] builds its surface record.
 //!
 //! Moving geometry (motion blur) is found at each ray's time: a moving analytic object is
 //! an ordinary [`Primitive::Object`] whose test uses its transform at that time; a moving
@@ -13,12 +14,12 @@ mod coherent;
 mod instance;
 
 pub use bvh::{Bvh, SplitMethod, TraversalStats};
+use coherent::CoherentTests;
 pub use coherent::{PrimitiveTests, RayLanes};
 
-use crate::math::{Aabb, Ray, Region, Transform, Vec2, Vec3};
-use crate::shape::{
-    intersect_triangle, AffineNormal, Mesh, Object, Owner, RayArrays, SurfaceInteraction, SurfaceNeeds,
-};
+use crate::math::{Aabb, Ray, Region, Vec3};
+use crate::shape::surface::{need, object_surface, triangle_surface, write_plain, TrianglePoint};
+use crate::shape::{intersect_triangle, AffineNormal, Mesh, Object, SurfaceInteraction, SurfaceNeeds};
 use instance::MeshInstance;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
@@ -63,74 +64,6 @@ pub struct Hit {
     pub sub: u32,
 }
 
-/// The primitive tests of [`Accel::intersect_coherent`].
-struct CoherentTests<'a> {
-    accel: &'a Accel,
-    objects: &'a [Object],
-    rays: &'a [Ray],
-    /// The triangle of a moving mesh that each ray hit last; empty when there are no
-    /// moving meshes (no hit then has a triangle of its own).
-    subs: &'a mut [u32],
-}
-
-impl<'a> CoherentTests<'a> {
-    fn new(accel: &'a Accel, objects: &'a [Object], rays: &'a [Ray], subs: &'a mut Vec<u32>) -> Self {
-        subs.clear();
-        // Only moving meshes report which of their triangles was hit.
-        if !accel.instances.is_empty() {
-            subs.resize(rays.len(), 0);
-        }
-        CoherentTests {
-            accel,
-            objects,
-            rays,
-            subs,
-        }
-    }
-}
-
-impl PrimitiveTests for CoherentTests<'_> {
-    #[inline]
-    fn one(&mut self, i: usize, prim: u32, t_max: f32) -> Option<f32> {
-        let mut sub = 0;
-        let t = self.accel.test(self.objects, prim, &self.rays[i], t_max, &mut sub);
-        if let (Some(_), Some(slot)) = (t, self.subs.get_mut(i)) {
-            *slot = sub;
-        }
-        t
-    }
-
-    #[inline]
-    fn any(&mut self, i: usize, prim: u32, t_max: f32) -> bool {
-        self.accel.occludes(self.objects, prim, &self.rays[i], t_max)
-    }
-
-    fn all(&mut self, prim: u32, rays: &RayArrays, t: &mut [f32]) -> bool {
-        match self.accel.prims[prim as usize] {
-            Primitive::Object(i) => {
-                let o = &self.objects[i as usize];
-                o.motion.is_none() && crate::shape::lanes::intersect(&o.shape, &o.transform.to_object, rays, t)
-            }
-            Primitive::Triangle { v0, e1, e2, .. } => {
-                crate::shape::lanes::triangle(v0, e1, e2, rays, t);
-                true
-            }
-            Primitive::Instance(_) => false,
-        }
-    }
-
-    fn listed(&mut self, prim: u32, rays: &RayArrays, ids: &[u32], t: &mut [f32]) -> bool {
-        match self.accel.prims[prim as usize] {
-            Primitive::Object(i) => {
-                let o = &self.objects[i as usize];
-                o.motion.is_none()
-                    && crate::shape::lanes::intersect_listed(&o.shape, &o.transform.to_object, rays, ids, t)
-            }
-            _ => false,
-        }
-    }
-}
-
 /// Buffers of [`Accel::intersect_coherent`], kept by the caller between calls.
 #[derive(Clone, Debug, Default)]
 pub struct CoherentScratch {
@@ -141,6 +74,10 @@ pub struct CoherentScratch {
 
 #[derive(Clone, Debug)]
 pub struct Accel {
+    /// The analytic objects and the meshes the tree is over (primitives refer to them by
+    /// index).
+    objects: Vec<Object>,
+    meshes: Vec<Mesh>,
     kind: AccelKind,
     bvh: Option<Bvh>,
     prims: Vec<Primitive>,
@@ -151,7 +88,7 @@ pub struct Accel {
 }
 
 impl Accel {
-    pub fn build(objects: &[Object], meshes: &[Mesh], kind: AccelKind) -> Self {
+    pub fn build(objects: Vec<Object>, meshes: Vec<Mesh>, kind: AccelKind) -> Self {
         let start = Instant::now();
         let mut prims: Vec<Primitive> = (0..objects.len() as u32).map(Primitive::Object).collect();
         let mut bounds: Vec<Aabb> = objects.iter().map(Object::world_bounds).collect();
@@ -199,13 +136,25 @@ impl Accel {
             AccelKind::BruteForce => None,
         };
         Accel {
+            affine_normals: objects.iter().map(Object::affine_normal).collect(),
+            objects,
+            meshes,
             kind,
             bvh,
             prims,
             instances,
-            affine_normals: objects.iter().map(Object::affine_normal).collect(),
             build_time: start.elapsed(),
         }
+    }
+
+    /// The analytic objects, as primitives refer to them.
+    pub fn objects(&self) -> &[Object] {
+        &self.objects
+    }
+
+    /// The meshes, as triangles refer to them.
+    pub fn meshes(&self) -> &[Mesh] {
+        &self.meshes
     }
 
     pub fn kind(&self) -> AccelKind {
@@ -224,11 +173,11 @@ impl Accel {
     /// [`Region::may_meet_box`], then in the leaves each primitive's own bounds by
     /// [`Region::may_meet_solid`] (a placed shape's box under its transform, which is
     /// tighter than its world box). Without a tree every region may.
-    pub fn may_meet(&self, objects: &[Object], region: &impl Region) -> bool {
+    pub fn may_meet(&self, region: &impl Region) -> bool {
         let Some(bvh) = &self.bvh else { return true };
         let solid = |p: &Primitive| match *p {
             Primitive::Triangle { v0, e1, e2, .. } => Aabb::from_points(&[v0, v0 + e1, v0 + e2]).as_solid(),
-            Primitive::Object(i) => objects[i as usize].solid(),
+            Primitive::Object(i) => self.objects[i as usize].solid(),
             Primitive::Instance(i) => self.instances[i as usize].world_bounds().as_solid(),
         };
         let meets = |p: u32| {
@@ -247,12 +196,12 @@ impl Accel {
     /// its triangle (a later, closer hit of another primitive leaves a stale value, which
     /// only an instance's hit reads).
     #[inline(always)]
-    fn test(&self, objects: &[Object], prim: u32, ray: &Ray, t_max: f32, sub: &mut u32) -> Option<f32> {
+    fn test(&self, prim: u32, ray: &Ray, t_max: f32, sub: &mut u32) -> Option<f32> {
         match self.prims[prim as usize] {
             Primitive::Triangle { v0, e1, e2, .. } => {
                 intersect_triangle(ray.origin, ray.dir, t_max, v0, e1, e2).map(|h| h.t)
             }
-            Primitive::Object(i) => objects[i as usize].intersect(ray, t_max),
+            Primitive::Object(i) => self.objects[i as usize].intersect(ray, t_max),
             Primitive::Instance(i) => self.instances[i as usize].intersect(ray, t_max).map(|(t, local)| {
                 *sub = local;
                 t
@@ -263,10 +212,10 @@ impl Accel {
     /// Whether the primitive blocks the ray below `t_max` (an any-hit query inside a moving
     /// mesh).
     #[inline(always)]
-    fn occludes(&self, objects: &[Object], prim: u32, ray: &Ray, t_max: f32) -> bool {
+    fn occludes(&self, prim: u32, ray: &Ray, t_max: f32) -> bool {
         match self.prims[prim as usize] {
             Primitive::Instance(i) => self.instances[i as usize].occluded(ray, t_max),
-            _ => self.test(objects, prim, ray, t_max, &mut 0).is_some(),
+            _ => self.test(prim, ray, t_max, &mut 0).is_some(),
         }
     }
 
@@ -283,18 +232,18 @@ impl Accel {
     }
 
     /// The closest hit along `ray` within `(0, ray.t_max)`.
-    pub fn intersect(&self, objects: &[Object], ray: &Ray, stats: &mut TraversalStats) -> Option<Hit> {
+    pub fn intersect(&self, ray: &Ray, stats: &mut TraversalStats) -> Option<Hit> {
         let mut sub = 0;
         match &self.bvh {
             Some(bvh) => bvh
-                .closest(ray, stats, |p, t_max| self.test(objects, p, ray, t_max, &mut sub))
+                .closest(ray, stats, |p, t_max| self.test(p, ray, t_max, &mut sub))
                 .map(|(t, prim)| self.hit(t, prim, sub)),
             None => {
                 let mut best: Option<Hit> = None;
                 let mut t_max = ray.t_max;
                 for p in 0..self.prims.len() as u32 {
                     stats.intersection_tests += 1;
-                    if let Some(t) = self.test(objects, p, ray, t_max, &mut sub) {
+                    if let Some(t) = self.test(p, ray, t_max, &mut sub) {
                         t_max = t;
                         best = Some(self.hit(t, p, sub));
                     }
@@ -309,7 +258,6 @@ impl Accel {
     /// [`Bvh::closest_coherent`].
     pub fn intersect_coherent(
         &self,
-        objects: &[Object],
         rays: &[Ray],
         hits: &mut Vec<Option<Hit>>,
         scratch: &mut CoherentScratch,
@@ -317,10 +265,10 @@ impl Accel {
     ) {
         hits.clear();
         let Some(bvh) = &self.bvh else {
-            hits.extend(rays.iter().map(|r| self.intersect(objects, r, stats)));
+            hits.extend(rays.iter().map(|r| self.intersect(r, stats)));
             return;
         };
-        let mut tests = CoherentTests::new(self, objects, rays, &mut scratch.subs);
+        let mut tests = CoherentTests::new(self, rays, &mut scratch.subs);
         bvh.closest_coherent(rays, stats, &mut scratch.lanes, &mut scratch.closest, &mut tests);
         // Without moving meshes no hit has a triangle of its own to report.
         if self.instances.is_empty() {
@@ -342,7 +290,6 @@ impl Accel {
     /// tile towards one light).
     pub fn occluded_coherent(
         &self,
-        objects: &[Object],
         rays: &[Ray],
         blocked: &mut Vec<bool>,
         scratch: &mut CoherentScratch,
@@ -350,10 +297,10 @@ impl Accel {
     ) {
         let Some(bvh) = &self.bvh else {
             blocked.clear();
-            blocked.extend(rays.iter().map(|r| self.occluded(objects, r, stats)));
+            blocked.extend(rays.iter().map(|r| self.occluded(r, stats)));
             return;
         };
-        let mut tests = CoherentTests::new(self, objects, rays, &mut scratch.subs);
+        let mut tests = CoherentTests::new(self, rays, &mut scratch.subs);
         bvh.any_coherent(
             rays,
             stats,
@@ -365,38 +312,38 @@ impl Accel {
     }
 
     /// Whether anything blocks `ray` within `(0, ray.t_max)`.
-    pub fn occluded(&self, objects: &[Object], ray: &Ray, stats: &mut TraversalStats) -> bool {
+    pub fn occluded(&self, ray: &Ray, stats: &mut TraversalStats) -> bool {
         match &self.bvh {
-            Some(bvh) => bvh.any(ray, stats, |p, t_max| self.occludes(objects, p, ray, t_max)),
+            Some(bvh) => bvh.any(ray, stats, |p, t_max| self.occludes(p, ray, t_max)),
             None => (0..self.prims.len() as u32).any(|p| {
                 stats.intersection_tests += 1;
-                self.occludes(objects, p, ray, ray.t_max)
+                self.occludes(p, ray, ray.t_max)
             }),
         }
     }
 
     /// The unit shading normal of a hit (outward), for callers that need nothing else;
     /// cheaper than [`Accel::surface`] for analytic shapes.
-    pub fn shading_normal(&self, objects: &[Object], meshes: &[Mesh], ray: &Ray, hit: Hit) -> Vec3 {
+    pub fn shading_normal(&self, ray: &Ray, hit: Hit) -> Vec3 {
         match self.prims[hit.prim as usize] {
-            Primitive::Object(i) => objects[i as usize].world_normal(ray, hit.t),
+            Primitive::Object(i) => self.objects[i as usize].world_normal(ray, hit.t),
             // A flat triangle's normal needs neither the hit's barycentrics nor the mesh.
-            Primitive::Triangle { e1, e2, mesh, .. } if meshes[mesh as usize].normals.is_empty() => {
+            Primitive::Triangle { e1, e2, mesh, .. } if self.meshes[mesh as usize].normals.is_empty() => {
                 let n = e1.cross(e2).normalize();
-                if meshes[mesh as usize].mirrored {
+                if self.meshes[mesh as usize].mirrored {
                     -n
                 } else {
                     n
                 }
             }
-            Primitive::Triangle { .. } | Primitive::Instance(_) => self.surface(objects, meshes, ray, hit).ns,
+            Primitive::Triangle { .. } | Primitive::Instance(_) => self.surface(ray, hit).ns,
         }
     }
 
     /// Builds the full surface record of a hit found by [`Accel::intersect`].
-    pub fn surface(&self, objects: &[Object], meshes: &[Mesh], ray: &Ray, hit: Hit) -> SurfaceInteraction {
+    pub fn surface(&self, ray: &Ray, hit: Hit) -> SurfaceInteraction {
         let mut si = SurfaceInteraction::EMPTY;
-        self.surface_for(objects, meshes, ray, hit, &[], &mut si);
+        self.surface_for(ray, hit, &[], &mut si);
         si
     }
 
@@ -411,32 +358,24 @@ impl Accel {
     /// caller's loop over hits: behind a call its normalisation was a latency chain that
     /// the next hit's could not overlap. Everything else is out of line.
     #[inline(always)]
-    pub fn surface_for(
-        &self,
-        objects: &[Object],
-        meshes: &[Mesh],
-        ray: &Ray,
-        hit: Hit,
-        needs: &[SurfaceNeeds],
-        out: &mut SurfaceInteraction,
-    ) {
-        if let Some((affine, material, i)) = self.plain(objects, hit, needs) {
+    pub fn surface_for(&self, ray: &Ray, hit: Hit, needs: &[SurfaceNeeds], out: &mut SurfaceInteraction) {
+        if let Some((affine, material, i)) = self.plain(hit, needs) {
             let p = ray.at(hit.t);
-            write_plain(out, ray, hit.t, p, affine.unit_at(p), (material, i));
+            write_plain(out, ray, hit.t, p, affine.unit_at(p), material, i);
             return;
         }
-        self.general_surface(objects, meshes, ray, hit, needs, out);
+        self.general_surface(ray, hit, needs, out);
     }
 
     /// For a hit of [`Accel::surface_for`]'s inlined case (an analytic object with an
     /// affine normal whose material reads nothing more): that normal, the material and
     /// the object.
     #[inline(always)]
-    fn plain(&self, objects: &[Object], hit: Hit, needs: &[SurfaceNeeds]) -> Option<(&AffineNormal, u32, u32)> {
+    fn plain(&self, hit: Hit, needs: &[SurfaceNeeds]) -> Option<(&AffineNormal, u32, u32)> {
         let Primitive::Object(i) = self.prims[hit.prim as usize] else {
             return None;
         };
-        let material = objects[i as usize].material;
+        let material = self.objects[i as usize].material;
         match (&self.affine_normals[i as usize], need(needs, material)) {
             (Some(affine), SurfaceNeeds::Plain) => Some((affine, material, i)),
             _ => None,
@@ -447,66 +386,21 @@ impl Accel {
     /// [`Accel::surface_for`]'s inlined case, for callers that need no more than that;
     /// `None` for every other hit.
     #[inline(always)]
-    pub fn plain_point(
-        &self,
-        objects: &[Object],
-        ray: &Ray,
-        hit: Hit,
-        needs: &[SurfaceNeeds],
-    ) -> Option<(Vec3, Vec3, u32)> {
-        let (affine, material, _) = self.plain(objects, hit, needs)?;
+    pub fn plain_point(&self, ray: &Ray, hit: Hit, needs: &[SurfaceNeeds]) -> Option<(Vec3, Vec3, u32)> {
+        let (affine, material, _) = self.plain(hit, needs)?;
         let p = ray.at(hit.t);
         Some((p, affine.unit_at(p), material))
     }
 
     /// [`Accel::surface_for`] of every other hit.
     #[inline(never)]
-    fn general_surface(
-        &self,
-        objects: &[Object],
-        meshes: &[Mesh],
-        ray: &Ray,
-        hit: Hit,
-        needs: &[SurfaceNeeds],
-        out: &mut SurfaceInteraction,
-    ) {
+    fn general_surface(&self, ray: &Ray, hit: Hit, needs: &[SurfaceNeeds], out: &mut SurfaceInteraction) {
         // Each arm stores its record into `out` itself: a record chosen by the `match` was
         // built on the stack and copied, stalling as above.
         match self.prims[hit.prim as usize] {
-            Primitive::Object(i) if need(needs, objects[i as usize].material) == SurfaceNeeds::Plain => {
-                let o = &objects[i as usize];
-                write_plain(
-                    out,
-                    ray,
-                    hit.t,
-                    ray.at(hit.t),
-                    o.world_normal(ray, hit.t),
-                    (o.material, i),
-                );
-            }
             Primitive::Object(i) => {
-                let o = &objects[i as usize];
-                let (p_obj, local) = o.local_surface(ray, hit.t);
-                let xf = o.transform_at(ray.time);
-                let ng = xf.normal_to_world(local.normal);
-                let p = ray.at(hit.t);
-                let (dpdu, dpdv) = match need(needs, o.material) {
-                    SurfaceNeeds::Tangents => (xf.vector_to_world(local.dpdu), xf.vector_to_world(o.shape.dpdv(p_obj))),
-                    _ => (Vec3::ZERO, Vec3::ZERO),
-                };
-                *out = SurfaceInteraction {
-                    t: hit.t,
-                    p,
-                    ng,
-                    ns: ng,
-                    uv: o.uv(p_obj, local.uv),
-                    dpdu,
-                    dpdv,
-                    front_face: ray.dir.dot(ng) < 0.0,
-                    material: o.material,
-                    owner: Owner::Object(i),
-                    time: ray.time,
-                };
+                let o = &self.objects[i as usize];
+                object_surface(o, i, ray, hit.t, need(needs, o.material), out);
             }
             Primitive::Triangle {
                 v0,
@@ -516,10 +410,18 @@ impl Accel {
                 triangle,
             } => {
                 let h = intersect_triangle(ray.origin, ray.dir, f32::INFINITY, v0, e1, e2);
-                let b = h.map_or((0.0, 0.0), |h| (h.b1, h.b2));
-                *out = triangle_surface(&meshes[mesh as usize], ray, hit.t, b, e1, e2, mesh, triangle, None);
+                let (b1, b2) = h.map_or((0.0, 0.0), |h| (h.b1, h.b2));
+                let at = TrianglePoint {
+                    b1,
+                    b2,
+                    e1,
+                    e2,
+                    mesh,
+                    triangle,
+                };
+                *out = triangle_surface(&self.meshes[mesh as usize], ray, hit.t, at, None);
             }
-            Primitive::Instance(i) => *out = self.instance_surface(meshes, i, ray, hit),
+            Primitive::Instance(i) => *out = self.instance_surface(i, ray, hit),
         }
     }
 }
@@ -528,102 +430,20 @@ impl Accel {
     /// The surface record of a hit on a moving mesh (out of line, to keep it out of the
     /// static meshes' path).
     #[inline(never)]
-    fn instance_surface(&self, meshes: &[Mesh], i: u32, ray: &Ray, hit: Hit) -> SurfaceInteraction {
+    fn instance_surface(&self, i: u32, ray: &Ray, hit: Hit) -> SurfaceInteraction {
         let inst = &self.instances[i as usize];
         let xf = inst.motion.transform_at(ray.time);
         let tri = inst.placed(ray, hit.sub, &xf);
-        let m = &meshes[inst.mesh as usize];
-        let b = (tri.b1, tri.b2);
-        triangle_surface(m, ray, hit.t, b, tri.e1, tri.e2, inst.mesh, tri.triangle, Some(&xf))
-    }
-}
-
-/// The surface record of a triangle hit at barycentrics `(b1, b2)`, with the triangle's
-/// world-space edges. `placement` is the transform of a moving mesh at the ray's time
-/// (its normals are in object space); static meshes are in world space already.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn triangle_surface(
-    m: &Mesh,
-    ray: &Ray,
-    t: f32,
-    (b1, b2): (f32, f32),
-    e1: Vec3,
-    e2: Vec3,
-    mesh: u32,
-    triangle: u32,
-    placement: Option<&Transform>,
-) -> SurfaceInteraction {
-    let b0 = 1.0 - b1 - b2;
-    // Only smooth or UV-mapped meshes need the vertex indices: on a large flat mesh this
-    // load is a cache miss per hit.
-    let corners = || m.triangles[triangle as usize].map(|i| i as usize);
-    let mut ng = e1.cross(e2).normalize();
-    if m.mirrored {
-        ng = -ng;
-    }
-    let ns = if m.normals.is_empty() {
-        ng
-    } else {
-        let [ia, ib, ic] = corners();
-        let n = m.normals[ia] * b0 + m.normals[ib] * b1 + m.normals[ic] * b2;
-        let n = match placement {
-            None => n,
-            Some(xf) => xf.normal * n,
+        let at = TrianglePoint {
+            b1: tri.b1,
+            b2: tri.b2,
+            e1: tri.e1,
+            e2: tri.e2,
+            mesh: inst.mesh,
+            triangle: tri.triangle,
         };
-        let n = n.normalize_or(ng);
-        // Keep the geometric normal on the side the vertex normals say is outside.
-        if n.dot(ng) < 0.0 {
-            ng = -ng;
-        }
-        n
-    };
-    let (uv, (dpdu, dpdv)) = if m.uvs.is_empty() {
-        (Vec2::new(b1, b2), (e1, e2))
-    } else {
-        let [ia, ib, ic] = corners();
-        let (ua, ub, uc) = (m.uvs[ia], m.uvs[ib], m.uvs[ic]);
-        (ua * b0 + ub * b1 + uc * b2, triangle_tangents(e1, e2, ub - ua, uc - ua))
-    };
-    SurfaceInteraction {
-        t,
-        p: ray.at(t),
-        ng,
-        ns,
-        uv,
-        dpdu,
-        dpdv,
-        front_face: ray.dir.dot(ng) < 0.0,
-        material: m.material,
-        owner: Owner::Mesh { mesh, triangle },
-        time: ray.time,
+        triangle_surface(&self.meshes[inst.mesh as usize], ray, hit.t, at, Some(&xf))
     }
-}
-
-/// What records on material `material` need (see [`Accel::surface_for`]): materials
-/// beyond `needs` get everything.
-#[inline(always)]
-fn need(needs: &[SurfaceNeeds], material: u32) -> SurfaceNeeds {
-    *needs.get(material as usize).unwrap_or(&SurfaceNeeds::Tangents)
-}
-
-/// Writes the record of a hit at `t`, point `p`, on object `object.1` with material
-/// `object.0` and unit normal `ng`, without UV and tangents (see [`Accel::surface_for`]).
-#[inline(always)]
-fn write_plain(out: &mut SurfaceInteraction, ray: &Ray, t: f32, p: Vec3, ng: Vec3, object: (u32, u32)) {
-    *out = SurfaceInteraction {
-        t,
-        p,
-        ng,
-        ns: ng,
-        uv: Vec2::ZERO,
-        dpdu: Vec3::ZERO,
-        dpdv: Vec3::ZERO,
-        front_face: ray.dir.dot(ng) < 0.0,
-        material: object.0,
-        owner: Owner::Object(object.1),
-        time: ray.time,
-    };
 }
 
 /// A 4-wide node visit measured against the scene's average primitive test: a triangle
@@ -636,19 +456,10 @@ fn traversal_cost(shapes: usize, triangles: usize) -> f32 {
     n / (shapes as f32 * SHAPE_COST + triangles as f32).max(1.0)
 }
 
-/// ∂p/∂u and ∂p/∂v from the UV parameterisation of a triangle (the edges when the UVs are
-/// degenerate).
-fn triangle_tangents(e1: Vec3, e2: Vec3, duv1: Vec2, duv2: Vec2) -> (Vec3, Vec3) {
-    let det = duv1.x * duv2.y - duv1.y * duv2.x;
-    if det.abs() < 1e-12 {
-        return (e1, e2);
-    }
-    ((e1 * duv2.y - e2 * duv1.y) / det, (e2 * duv1.x - e1 * duv2.x) / det)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Transform;
     use crate::shape::{Shape, Sphere};
 
     fn sphere(at: Vec3, r: f32) -> Object {
@@ -678,12 +489,12 @@ mod tests {
                 ..Default::default()
             };
             let meshes = vec![mesh];
-            let accel = Accel::build(&[], &meshes, AccelKind::Bvh(SplitMethod::Sah));
+            let accel = Accel::build(Vec::new(), meshes.clone(), AccelKind::Bvh(SplitMethod::Sah));
             let ray = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
             let mut st = TraversalStats::default();
-            let hit = accel.intersect(&[], &ray, &mut st).expect("hits the triangle");
-            let fast = accel.shading_normal(&[], &meshes, &ray, hit);
-            let full = accel.surface(&[], &meshes, &ray, hit).ns;
+            let hit = accel.intersect(&ray, &mut st).expect("hits the triangle");
+            let fast = accel.shading_normal(&ray, hit);
+            let full = accel.surface(&ray, hit).ns;
             assert!((fast - full).length() < 1e-6, "{fast} vs {full}");
         }
     }
@@ -719,7 +530,7 @@ mod tests {
             };
             assert!(object.affine_normal().is_some());
             let objects = [object];
-            let accel = Accel::build(&objects, &[], AccelKind::Bvh(SplitMethod::Sah));
+            let accel = Accel::build(objects.to_vec(), Vec::new(), AccelKind::Bvh(SplitMethod::Sah));
             let mut st = TraversalStats::default();
             for _ in 0..20 {
                 let target = objects[0]
@@ -727,7 +538,7 @@ mod tests {
                     .point_to_world(Vec3::new(u(-0.9, 0.9), u(-0.9, 0.9), 0.0));
                 let origin = target + Vec3::new(u(-30.0, 30.0), u(-30.0, 30.0), u(-30.0, 30.0));
                 let ray = Ray::new(origin, (target - origin).normalize());
-                let Some(hit) = accel.intersect(&objects, &ray, &mut st) else {
+                let Some(hit) = accel.intersect(&ray, &mut st) else {
                     continue;
                 };
                 let mut records = [SurfaceInteraction::EMPTY; 3];
@@ -735,7 +546,7 @@ mod tests {
                     .iter()
                     .zip(&mut records)
                 {
-                    accel.surface_for(&objects, &[], &ray, hit, std::slice::from_ref(needs), si);
+                    accel.surface_for(&ray, hit, std::slice::from_ref(needs), si);
                 }
                 let [fast, uv, full] = records;
                 assert!((fast.ng - full.ng).length() < 2e-4, "{k}: {} vs {}", fast.ng, full.ng);
@@ -770,8 +581,8 @@ mod tests {
             ..Default::default()
         };
         let meshes = vec![mesh];
-        let bvh = Accel::build(&objects, &meshes, AccelKind::Bvh(SplitMethod::Sah));
-        let brute = Accel::build(&objects, &meshes, AccelKind::BruteForce);
+        let bvh = Accel::build(objects.clone(), meshes.clone(), AccelKind::Bvh(SplitMethod::Sah));
+        let brute = Accel::build(objects.clone(), meshes.clone(), AccelKind::BruteForce);
         let mut st = TraversalStats::default();
         for i in 0..400 {
             let a = i as f32 * 0.1;
@@ -779,17 +590,17 @@ mod tests {
                 Vec3::new(15.0, 3.0, 20.0),
                 Vec3::new(a.sin() * 0.8, a.cos() * 0.5, -1.0).normalize(),
             );
-            let h1 = bvh.intersect(&objects, &ray, &mut st);
-            let h2 = brute.intersect(&objects, &ray, &mut st);
+            let h1 = bvh.intersect(&ray, &mut st);
+            let h2 = brute.intersect(&ray, &mut st);
             assert_eq!(h1.map(|h| h.t), h2.map(|h| h.t));
             if let (Some(h1), Some(h2)) = (h1, h2) {
-                let s1 = bvh.surface(&objects, &meshes, &ray, h1);
-                let s2 = brute.surface(&objects, &meshes, &ray, h2);
+                let s1 = bvh.surface(&ray, h1);
+                let s2 = brute.surface(&ray, h2);
                 assert_eq!(s1.owner, s2.owner);
                 assert!((s1.ng.length() - 1.0).abs() < 1e-4);
                 assert!(s1.front_face);
             }
-            assert_eq!(bvh.occluded(&objects, &ray, &mut st), h2.is_some());
+            assert_eq!(bvh.occluded(&ray, &mut st), h2.is_some());
         }
     }
 }

@@ -983,12 +983,12 @@ fn spotless_point(l: &crate::light::SceneLight) -> Option<PointLight> {
 fn scene_radius(scene: &Scene) -> f32 {
     let mut lo = Vec3::splat(f32::INFINITY);
     let mut hi = Vec3::splat(f32::NEG_INFINITY);
-    for o in &scene.objects {
+    for o in scene.objects() {
         let b = o.world_bounds();
         lo = lo.min(b.min);
         hi = hi.max(b.max);
     }
-    for m in &scene.meshes {
+    for m in scene.meshes() {
         lo = lo.min(m.bounds.min);
         hi = hi.max(m.bounds.max);
     }

@@ -31,8 +31,6 @@ pub struct Scene {
     pub settings: SettingsDesc,
     pub cameras: Vec<CameraDesc>,
     pub lights: Vec<SceneLight>,
-    pub objects: Vec<Object>,
-    pub meshes: Vec<Mesh>,
     /// Indexed by `Object::material` / `Mesh::material`.
     pub materials: Vec<Material>,
     /// Images the materials refer to by index.
@@ -98,8 +96,8 @@ impl Scene {
                 "the scene has no camera (a `CAMERAS 1` section with one entry is needed)".to_string(),
             ));
         }
-        let accel = Accel::build(&objects, &meshes, options.accel);
         let moving = objects.iter().any(|o| o.motion.is_some()) || meshes.iter().any(|m| m.motion.is_some());
+        let accel = Accel::build(objects, meshes, options.accel);
         Ok(Scene {
             source: desc.source.clone(),
             settings: desc.settings.clone(),
@@ -113,8 +111,6 @@ impl Scene {
                 })
                 .collect(),
             lights: desc.lights.iter().map(SceneLight::from_desc).collect(),
-            objects,
-            meshes,
             needs: materials.list.iter().map(Material::surface_needs).collect(),
             materials: materials.list,
             images: materials.cache.images,
@@ -139,9 +135,19 @@ impl Scene {
         &self.accel
     }
 
+    /// The analytic objects (owned by the accelerator, whose primitives refer to them).
+    pub fn objects(&self) -> &[Object] {
+        self.accel.objects()
+    }
+
+    /// The meshes (owned by the accelerator, as the objects).
+    pub fn meshes(&self) -> &[Mesh] {
+        self.accel.meshes()
+    }
+
     /// Number of triangles over all meshes.
     pub fn triangle_count(&self) -> usize {
-        self.meshes.iter().map(|m| m.triangles.len()).sum()
+        self.meshes().iter().map(|m| m.triangles.len()).sum()
     }
 
     /// The camera called `name`, or the first one.
@@ -159,12 +165,12 @@ impl Scene {
 
     #[inline]
     pub fn intersect(&self, ray: &Ray, stats: &mut TraversalStats) -> Option<Hit> {
-        self.accel.intersect(&self.objects, ray, stats)
+        self.accel.intersect(ray, stats)
     }
 
     /// Whether a region of space may hold part of an object (see [`Accel::may_meet`]).
     pub fn may_meet(&self, region: &impl Region) -> bool {
-        self.accel.may_meet(&self.objects, region)
+        self.accel.may_meet(region)
     }
 
     /// The bounds of every object and mesh (empty without an acceleration tree).
@@ -181,7 +187,7 @@ impl Scene {
         scratch: &mut CoherentScratch,
         stats: &mut TraversalStats,
     ) {
-        self.accel.intersect_coherent(&self.objects, rays, hits, scratch, stats)
+        self.accel.intersect_coherent(rays, hits, scratch, stats)
     }
 
     /// Whether anything blocks each of `rays` (`blocked[i]` for `rays[i]`), for rays that
@@ -193,19 +199,18 @@ impl Scene {
         scratch: &mut CoherentScratch,
         stats: &mut TraversalStats,
     ) {
-        self.accel
-            .occluded_coherent(&self.objects, rays, blocked, scratch, stats)
+        self.accel.occluded_coherent(rays, blocked, scratch, stats)
     }
 
     #[inline]
     pub fn occluded(&self, ray: &Ray, stats: &mut TraversalStats) -> bool {
-        self.accel.occluded(&self.objects, ray, stats)
+        self.accel.occluded(ray, stats)
     }
 
     /// The unit shading normal of a hit, on the side the ray came from.
     #[inline]
     pub fn facing_normal(&self, ray: &Ray, hit: Hit) -> Vec3 {
-        let n = self.accel.shading_normal(&self.objects, &self.meshes, ray, hit);
+        let n = self.accel.shading_normal(ray, hit);
         if n.dot(ray.dir) > 0.0 {
             -n
         } else {
@@ -223,15 +228,14 @@ impl Scene {
     /// [`Scene::surface`] written to `out`, for loops that fill a buffer of records.
     #[inline(always)]
     pub fn surface_into(&self, ray: &Ray, hit: Hit, out: &mut SurfaceInteraction) {
-        self.accel
-            .surface_for(&self.objects, &self.meshes, ray, hit, &self.needs, out)
+        self.accel.surface_for(ray, hit, &self.needs, out)
     }
 
     /// [`Accel::plain_point`](crate::accel::Accel::plain_point): the point, unit outward
     /// normal and material of the commonest hits, `None` for those that need a full record.
     #[inline(always)]
     pub fn plain_point(&self, ray: &Ray, hit: Hit) -> Option<(Vec3, Vec3, u32)> {
-        self.accel.plain_point(&self.objects, ray, hit, &self.needs)
+        self.accel.plain_point(ray, hit, &self.needs)
     }
 
     /// The hit point in its object's space with that object's bounds (for Object and
@@ -242,12 +246,12 @@ impl Scene {
     pub fn object_space(&self, si: &SurfaceInteraction) -> (Vec3, Vec3, Vec3) {
         match si.owner {
             Owner::Object(i) => {
-                let o = &self.objects[i as usize];
+                let o = &self.objects()[i as usize];
                 let b = o.shape.bounds();
                 (o.transform_at(si.time).point_to_object(si.p), b.min, b.max)
             }
             Owner::Mesh { mesh, .. } => {
-                let m = &self.meshes[mesh as usize];
+                let m = &self.meshes()[mesh as usize];
                 let b = m.bounds;
                 let p = match &m.motion {
                     None => si.p,
@@ -263,8 +267,8 @@ impl Scene {
     /// The name of the object or mesh a hit belongs to.
     pub fn owner_name(&self, owner: Owner) -> &str {
         match owner {
-            Owner::Object(i) => &self.objects[i as usize].name,
-            Owner::Mesh { mesh, .. } => &self.meshes[mesh as usize].name,
+            Owner::Object(i) => &self.objects()[i as usize].name,
+            Owner::Mesh { mesh, .. } => &self.meshes()[mesh as usize].name,
         }
     }
 }

@@ -2,7 +2,8 @@
 //!
 //! Every analytic shape is tested in two phases (see `accel`): `intersect` returns only the
 //! distance of the nearest hit, and `surface` builds the normal, tangent and UV for the one
-//! winning hit from its object-space position.
+//! winning hit from its object-space position; [`surface`] turns any hit, on an object or
+//! a triangle, into its world-space record.
 
 mod cone;
 mod cube;
@@ -13,6 +14,7 @@ mod mesh;
 mod object;
 mod plane;
 mod sphere;
+pub mod surface;
 mod torus;
 mod triangle;
 

@@ -84,11 +84,11 @@ impl EmissiveSurfaces {
     pub fn new(scene: &Scene) -> Self {
         let mut set = EmissiveSurfaces {
             emitters: Vec::new(),
-            object_map: vec![NONE; scene.objects.len()],
-            mesh_map: vec![NONE; scene.meshes.len()],
+            object_map: vec![NONE; scene.objects().len()],
+            mesh_map: vec![NONE; scene.meshes().len()],
         };
         let emission: Vec<Option<Vec3>> = scene.materials.iter().map(constant_emission).collect();
-        for (i, o) in scene.objects.iter().enumerate() {
+        for (i, o) in scene.objects().iter().enumerate() {
             let Some(radiance) = emission[o.material as usize] else {
                 continue;
             };
@@ -119,7 +119,7 @@ impl EmissiveSurfaces {
                 projected_area: if plane_normal.is_some() { area } else { 0.25 * area },
             });
         }
-        for (i, m) in scene.meshes.iter().enumerate() {
+        for (i, m) in scene.meshes().iter().enumerate() {
             let Some(radiance) = emission[m.material as usize] else {
                 continue;
             };
@@ -175,9 +175,9 @@ impl EmissiveSurfaces {
     pub fn sample(&self, scene: &Scene, k: usize, p: Vec3, u: Vec2) -> Option<LightSample> {
         let e = &self.emitters[k];
         let (q, n, pdf_area) = match &e.geometry {
-            EmitterGeometry::Mesh { mesh, cdf } => sample_mesh(&scene.meshes[*mesh as usize], cdf, u)?,
+            EmitterGeometry::Mesh { mesh, cdf } => sample_mesh(&scene.meshes()[*mesh as usize], cdf, u)?,
             EmitterGeometry::Object { object, canonical_area } => {
-                let o = &scene.objects[*object as usize];
+                let o = &scene.objects()[*object as usize];
                 let (q, n_obj) = area::sample_canonical(&o.shape, u)?;
                 let stretch = area::area_stretch(&o.transform, n_obj);
                 (
@@ -212,7 +212,7 @@ impl EmissiveSurfaces {
         let pdf_area = match &e.geometry {
             EmitterGeometry::Mesh { .. } => 1.0 / e.area,
             EmitterGeometry::Object { object, canonical_area } => {
-                let o = &scene.objects[*object as usize];
+                let o = &scene.objects()[*object as usize];
                 let n_obj = o.shape.normal(o.transform.point_to_object(si.p)).normalize();
                 1.0 / (canonical_area * area::area_stretch(&o.transform, n_obj))
             }
