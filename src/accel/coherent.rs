@@ -464,7 +464,6 @@ impl Bvh {
         let n = rays.len();
         let negative = bounds.signs();
         let mut counted = 0u64;
-        let found = |t: f32| if ANY { f32::NEG_INFINITY } else { t };
         // Nearest leaves first, so that the farther ones are mostly cut off by `t_max`.
         for k in 0..count {
             let leaf = lanes.leaves[k];
@@ -480,44 +479,16 @@ impl Bvh {
                 counted += crossing;
                 let mut t = std::mem::take(&mut lanes.t);
                 if dense && tests.all(prim, &lanes.arrays(), &mut t[..n]) {
-                    // Without branches, so that it runs in vector lanes: which ray hits
-                    // is as good as random to the branch predictor.
-                    let (t_max, best) = (&mut lanes.t_max[..n], &mut lanes.best[..n]);
-                    for (i, &t) in t[..n].iter().enumerate() {
-                        let hit = t < t_max[i];
-                        t_max[i] = if hit { found(t) } else { t_max[i] };
-                        best[i] = if hit { prim } else { best[i] };
-                    }
+                    keep_closer::<ANY>(&t[..n], prim, &mut lanes.t_max[..n], &mut lanes.best[..n]);
                 } else {
                     let count = *listed.get_or_insert_with(|| lanes.list_crossing());
-                    let ids = &lanes.crossing[..count];
-                    if tests.listed(prim, &lanes.arrays(), ids, &mut t[..n]) {
-                        // A ray already stopped (any-hit) has `t_max` −∞ and keeps it.
-                        let (t_max, best) = (&mut lanes.t_max[..n], &mut lanes.best[..n]);
-                        for &i in ids {
-                            let i = i as usize;
-                            let hit = t[i] < t_max[i];
-                            t_max[i] = if hit { found(t[i]) } else { t_max[i] };
-                            best[i] = if hit { prim } else { best[i] };
-                        }
+                    let crossing = &lanes.crossing[..count];
+                    let listed_test = tests.listed(prim, &lanes.arrays(), crossing, &mut t[..n]);
+                    let (t_max, best) = (&mut lanes.t_max[..n], &mut lanes.best[..n]);
+                    if listed_test {
+                        keep_closer_listed::<ANY>(&t[..n], crossing, prim, t_max, best);
                     } else {
-                        for &i in ids {
-                            let i = i as usize;
-                            // A ray stopped by an earlier primitive of this leaf is done.
-                            if ANY && lanes.best[i] != NO_HIT {
-                                continue;
-                            }
-                            let t_max = lanes.t_max[i];
-                            let hit = if ANY {
-                                tests.any(id(i), prim, t_max).then_some(0.0)
-                            } else {
-                                tests.one(id(i), prim, t_max)
-                            };
-                            if let Some(t) = hit {
-                                lanes.t_max[i] = found(t);
-                                lanes.best[i] = prim;
-                            }
-                        }
+                        test_one_by_one::<T, ANY>(tests, prim, crossing, ids, t_max, best);
                     }
                 }
                 lanes.t = t;
@@ -570,6 +541,72 @@ impl Bvh {
         }
         leaves.sort_unstable_by(|a, b| a.enter.total_cmp(&b.enter));
         true
+    }
+}
+
+/// What a hit at `t` leaves as the ray's `t_max`: the distance for a closest-hit query,
+/// −∞ for an any-hit query, whose ray is then done.
+#[inline(always)]
+fn found<const ANY: bool>(t: f32) -> f32 {
+    if ANY {
+        f32::NEG_INFINITY
+    } else {
+        t
+    }
+}
+
+/// A leaf's first strategy, after a many-ray test of `prim` for every ray (`t[i]`): each
+/// ray keeps the hit if it is closer. Without branches, so that it runs in vector lanes:
+/// which ray hits is as good as random to the branch predictor.
+#[inline(always)]
+fn keep_closer<const ANY: bool>(t: &[f32], prim: u32, t_max: &mut [f32], best: &mut [u32]) {
+    for (i, &t) in t.iter().enumerate() {
+        let hit = t < t_max[i];
+        t_max[i] = if hit { found::<ANY>(t) } else { t_max[i] };
+        best[i] = if hit { prim } else { best[i] };
+    }
+}
+
+/// The second strategy, after a test of `prim` for the rays `crossing` only (those that
+/// cross the leaf, when few do): the same for them. A ray already stopped (any-hit) has
+/// `t_max` −∞ and keeps it.
+#[inline(always)]
+fn keep_closer_listed<const ANY: bool>(t: &[f32], crossing: &[u32], prim: u32, t_max: &mut [f32], best: &mut [u32]) {
+    for &i in crossing {
+        let i = i as usize;
+        let hit = t[i] < t_max[i];
+        t_max[i] = if hit { found::<ANY>(t[i]) } else { t_max[i] };
+        best[i] = if hit { prim } else { best[i] };
+    }
+}
+
+/// The third strategy, for primitives without a many-ray test (moving ones, instances):
+/// `prim` tested ray by ray for the rays `crossing`, which `ids` maps to the query's.
+#[inline(always)]
+fn test_one_by_one<T: PrimitiveTests, const ANY: bool>(
+    tests: &mut T,
+    prim: u32,
+    crossing: &[u32],
+    ids: Option<&[u32]>,
+    t_max: &mut [f32],
+    best: &mut [u32],
+) {
+    for &i in crossing {
+        let i = i as usize;
+        // A ray stopped by an earlier primitive of this leaf is done.
+        if ANY && best[i] != NO_HIT {
+            continue;
+        }
+        let id = ids.map_or(i, |ids| ids[i] as usize);
+        let hit = if ANY {
+            tests.any(id, prim, t_max[i]).then_some(0.0)
+        } else {
+            tests.one(id, prim, t_max[i])
+        };
+        if let Some(t) = hit {
+            t_max[i] = found::<ANY>(t);
+            best[i] = prim;
+        }
     }
 }
 
