@@ -284,6 +284,34 @@ pub struct PathBatch {
     pending: Vec<Pending>,
 }
 
+impl PathBatch {
+    /// Draws this round's numbers for every path whose ray met a surface, also those that
+    /// then end before they scatter: those never draw again, so each path still sees the
+    /// numbers it would alone. A path whose ray met nothing ends without drawing (most
+    /// camera rays of the course scenes see only the world).
+    fn draw<R: PathRandom>(&mut self, rngs: &mut [R]) {
+        self.pixels.clear();
+        let met = self.paths.iter().zip(&self.hits).filter(|(_, h)| h.is_some());
+        self.pixels.extend(met.map(|(st, _)| st.pixel));
+        R::vertices(rngs, &self.pixels, &mut self.randoms);
+    }
+
+    /// The paths that go on move up, in a pass of their own: a state copied right after a
+    /// vertex wrote it field by field waited for those stores.
+    fn compact(&mut self) {
+        let mut alive = 0;
+        for k in 0..self.paths.len() {
+            if self.going_on[k] {
+                self.paths[alive] = self.paths[k];
+                self.rays[alive] = self.rays[k];
+                alive += 1;
+            }
+        }
+        self.paths.truncate(alive);
+        self.rays.truncate(alive);
+    }
+}
+
 impl PathTracer {
     pub fn new(scene: &Scene) -> Self {
         let s = &scene.settings;
@@ -414,86 +442,98 @@ impl PathTracer {
         loop {
             work.shadows.clear();
             work.going_on.clear();
-            // Drawn for every path whose ray met a surface, also those that then end before
-            // they scatter: those never draw again, so each path still sees the numbers it
-            // would alone. A path whose ray met nothing ends without drawing (most camera
-            // rays of the course scenes see only the world).
-            work.pixels.clear();
-            let met = work.paths.iter().zip(&work.hits).filter(|(_, h)| h.is_some());
-            work.pixels.extend(met.map(|(st, _)| st.pixel));
-            R::vertices(rngs, &work.pixels, &mut work.randoms);
-            let mut drawn = 0;
-            work.lanes.clear();
-            work.pending.clear();
-            let mut round = Round {
-                scene,
-                shadows: &mut work.shadows,
-                stats,
-            };
-            // Each path advances in place: a vertex whose material has a recipe up to its
-            // BSDF, to be finished from the lanes' results, any other to the end.
-            for (k, (st, ray)) in work.paths.iter_mut().zip(&mut work.rays).enumerate() {
-                // One record, rewritten for every vertex: what the lanes need of it goes
-                // with them, and a buffer of records, one per pending vertex, was stored
-                // to and read back from beyond the L1 cache.
-                let si = &mut work.surface;
-                // A path that met nothing drew nothing, and ends without reading `u`.
-                let u = match work.hits[k] {
-                    Some(_) => {
-                        drawn += 1;
-                        work.randoms[drawn - 1]
-                    }
-                    None => VertexRandom::default(),
-                };
-                let goes_on = match self.begin(&mut round, st, ray, work.hits[k], si, &mut work.shading) {
-                    Some(Scattering::Lanes(at, bsdf)) => {
-                        let p = self.queue_lanes(k, si, &at, bsdf, u, &mut work.lanes);
-                        work.pending.push(p);
-                        work.going_on.push(true);
-                        continue;
-                    }
-                    Some(Scattering::Shaded(at)) => {
-                        let rng = &mut rngs[st.pixel as usize];
-                        let bsdf = &work.shading.bsdf;
-                        self.scatter(&mut round, st, ray, Surface { si, at: &at, bsdf }, u, rng)
-                    }
-                    None => false,
-                };
-                if !goes_on {
-                    out[st.pixel as usize] += st.l;
-                }
-                work.going_on.push(goes_on);
-            }
-            work.lanes.run(&Lights { tracer: self, scene });
-            for (slot, p) in work.pending.iter().enumerate() {
-                let k = p.path as usize;
-                let st = &mut work.paths[k];
-                let rng = &mut rngs[st.pixel as usize];
-                let r = work.lanes.result(slot);
-                let ray = &mut work.rays[k];
-                let goes_on = self.finish_lanes(&mut round, st, ray, p, r, rng);
-                if !goes_on {
-                    out[st.pixel as usize] += st.l;
-                }
-                work.going_on[k] = goes_on;
-            }
-            // ... and the survivors move up in a pass of their own: a state copied right
-            // after a vertex wrote it field by field waited for those stores.
-            let mut alive = 0;
-            for k in 0..work.paths.len() {
-                if work.going_on[k] {
-                    work.paths[alive] = work.paths[k];
-                    work.rays[alive] = work.rays[k];
-                    alive += 1;
-                }
-            }
-            work.paths.truncate(alive);
-            work.rays.truncate(alive);
+            work.draw(rngs);
+            self.advance(scene, work, rngs, out, stats);
+            self.finish_pending(scene, work, rngs, out, stats);
+            work.compact();
             work.shadows.resolve(scene, out, &mut work.scratch, stats);
             if work.paths.is_empty() {
                 break;
             }
             scene.intersect_coherent(&work.rays, &mut work.hits, &mut work.scratch, &mut stats.traversal);
+        }
+    }
+
+    /// Each path of the round advances in place: a vertex whose material has a recipe up
+    /// to its BSDF (queued for the lanes), any other to the end. A path that ends adds its
+    /// light to its pixel.
+    fn advance<R: PathRandom>(
+        &self,
+        scene: &Scene,
+        work: &mut PathBatch,
+        rngs: &mut [R],
+        out: &mut [Vec3],
+        stats: &mut RayStats,
+    ) {
+        let mut drawn = 0;
+        work.lanes.clear();
+        work.pending.clear();
+        let mut round = Round {
+            scene,
+            shadows: &mut work.shadows,
+            stats,
+        };
+        for (k, (st, ray)) in work.paths.iter_mut().zip(&mut work.rays).enumerate() {
+            // One record, rewritten for every vertex: what the lanes need of it goes
+            // with them, and a buffer of records, one per pending vertex, was stored
+            // to and read back from beyond the L1 cache.
+            let si = &mut work.surface;
+            // A path that met nothing drew nothing, and ends without reading `u`.
+            let u = match work.hits[k] {
+                Some(_) => {
+                    drawn += 1;
+                    work.randoms[drawn - 1]
+                }
+                None => VertexRandom::default(),
+            };
+            let goes_on = match self.begin(&mut round, st, ray, work.hits[k], si, &mut work.shading) {
+                Some(Scattering::Lanes(at, bsdf)) => {
+                    let p = self.queue_lanes(k, si, &at, bsdf, u, &mut work.lanes);
+                    work.pending.push(p);
+                    work.going_on.push(true);
+                    continue;
+                }
+                Some(Scattering::Shaded(at)) => {
+                    let rng = &mut rngs[st.pixel as usize];
+                    let bsdf = &work.shading.bsdf;
+                    self.scatter(&mut round, st, ray, Surface { si, at: &at, bsdf }, u, rng)
+                }
+                None => false,
+            };
+            if !goes_on {
+                out[st.pixel as usize] += st.l;
+            }
+            work.going_on.push(goes_on);
+        }
+    }
+
+    /// The lanes shade the round's queued vertices, and each one's path takes what they
+    /// found: the light sample's term and the next ray.
+    fn finish_pending<R: PathRandom>(
+        &self,
+        scene: &Scene,
+        work: &mut PathBatch,
+        rngs: &mut [R],
+        out: &mut [Vec3],
+        stats: &mut RayStats,
+    ) {
+        work.lanes.run(&Lights { tracer: self, scene });
+        let mut round = Round {
+            scene,
+            shadows: &mut work.shadows,
+            stats,
+        };
+        for (slot, p) in work.pending.iter().enumerate() {
+            let k = p.path as usize;
+            let st = &mut work.paths[k];
+            let rng = &mut rngs[st.pixel as usize];
+            let r = work.lanes.result(slot);
+            let ray = &mut work.rays[k];
+            let goes_on = self.finish_lanes(&mut round, st, ray, p, r, rng);
+            if !goes_on {
+                out[st.pixel as usize] += st.l;
+            }
+            work.going_on[k] = goes_on;
         }
     }
 

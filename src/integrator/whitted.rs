@@ -124,6 +124,26 @@ pub struct WhittedBatch {
     scratch: CoherentScratch,
 }
 
+impl WhittedBatch {
+    /// A textured scene's surface records and albedos of the level's `count` hits, in the
+    /// order of the hits. All records first: one short loop whose iterations overlap, each
+    /// record written in place (see `Accel::surface_for`). Then the albedos: a texture
+    /// larger than the cache misses on most lookups, and in a loop of their own the lookups
+    /// of many hits wait for memory together (in groups of eight, Test2 took 5% longer).
+    fn records(&mut self, scene: &Scene, count: usize) {
+        let hits = self.level.rays.iter().zip(&self.hits);
+        let hits = hits.filter_map(|(ray, hit)| hit.map(|hit| (ray, hit)));
+        for ((ray, hit), slot) in hits.zip(&mut self.surfaces) {
+            scene.surface_into(ray, hit, slot);
+        }
+        self.albedos.clear();
+        self.albedos.extend(self.surfaces[..count].iter().map(|si| {
+            let m = &scene.materials[si.material as usize];
+            m.base_color(si, &scene.images, || scene.object_space(si))
+        }));
+    }
+}
+
 /// What [`Whitted::light_group`] writes to: each light's shadow rays, and the terms of the
 /// lights it computes together.
 #[derive(Clone, Debug, Default)]
@@ -390,21 +410,7 @@ impl Whitted {
                 work.surfaces.resize(count, SurfaceInteraction::EMPTY);
             }
             if self.textured {
-                // All surface records first: one short loop whose iterations overlap, each
-                // record written in place (see `Accel::surface_for`).
-                let hits = work.level.rays.iter().zip(&work.hits);
-                let hits = hits.filter_map(|(ray, hit)| hit.map(|hit| (ray, hit)));
-                for ((ray, hit), slot) in hits.zip(&mut work.surfaces) {
-                    scene.surface_into(ray, hit, slot);
-                }
-                // Then the albedos: a texture larger than the cache misses on most lookups,
-                // and in a loop of their own the lookups of many hits wait for memory
-                // together (in groups of eight, Test2 took 5% longer).
-                work.albedos.clear();
-                work.albedos.extend(work.surfaces[..count].iter().map(|si| {
-                    let m = &scene.materials[si.material as usize];
-                    m.base_color(si, &scene.images, || scene.object_space(si))
-                }));
+                work.records(scene, count);
             }
             work.lights.shadows.iter_mut().for_each(ShadowQueue::clear);
             let level = &work.level;

@@ -568,57 +568,14 @@ impl Emitter {
                 soft,
                 spot,
             } => {
-                let (to_c, d, f) = sphere_seen_from(position, radius, spot, p)?;
-                if f <= 0.0 {
-                    return None;
-                }
-                let frame = Frame::from_normal(to_c);
-                let (wi, dist, pdf) = if soft {
-                    let q = concentric_disk(u) * radius;
-                    let v = position + frame.x * q.x + frame.y * q.y - p;
-                    let dist = v.length();
-                    let wi = v / dist;
-                    (wi, dist, area_to_solid_angle(PI * radius * radius, dist, wi.dot(to_c)))
-                } else {
-                    let cos_max = (1.0 - (radius / d).powi(2)).max(0.0).sqrt();
-                    let wi = frame.to_world(uniform_cone(u, cos_max));
-                    (
-                        wi,
-                        sphere_hit(p, wi, position, radius).unwrap_or(d - radius),
-                        uniform_cone_pdf(cos_max),
-                    )
-                };
-                (pdf > 0.0).then(|| LightSample {
-                    wi,
-                    distance: dist,
-                    radiance: radiance * f,
-                    pdf,
-                    delta: false,
-                })
+                let sphere = SphereSeen::from(position, radius, spot, p)?;
+                sphere.sample(position, radius, radiance, soft, p, u)
             }
             Emitter::Sun {
                 to_light,
                 radiance,
                 cos_max,
-            } => {
-                if cos_max >= 1.0 {
-                    return Some(LightSample {
-                        wi: to_light,
-                        distance: f32::INFINITY,
-                        radiance,
-                        pdf: 1.0,
-                        delta: true,
-                    });
-                }
-                let wi = Frame::from_normal(to_light).to_world(uniform_cone(u, cos_max));
-                Some(LightSample {
-                    wi,
-                    distance: f32::INFINITY,
-                    radiance,
-                    pdf: uniform_cone_pdf(cos_max),
-                    delta: false,
-                })
-            }
+            } => Some(sun_sample(to_light, radiance, cos_max, u)),
             Emitter::Area {
                 position,
                 ax,
@@ -737,6 +694,73 @@ fn sphere_hit(o: Vec3, dir: Vec3, c: Vec3, r: f32) -> Option<f32> {
     }
     let t = -b - disc.sqrt();
     (t > 0.0).then_some(t)
+}
+
+/// A sphere light as a shading point sees it, when it lies outside: the unit direction to
+/// its centre, the distance and the spot falloff that way (positive).
+struct SphereSeen {
+    to_c: Vec3,
+    d: f32,
+    f: f32,
+}
+
+impl SphereSeen {
+    fn from(position: Vec3, radius: f32, spot: Option<Spot>, p: Vec3) -> Option<SphereSeen> {
+        let (to_c, d, f) = sphere_seen_from(position, radius, spot, p)?;
+        (f > 0.0).then_some(SphereSeen { to_c, d, f })
+    }
+
+    /// A sample of the sphere: of the disk facing `p` with soft falloff (Blender's
+    /// default), else of the cone it subtends.
+    #[inline]
+    fn sample(&self, position: Vec3, radius: f32, radiance: Vec3, soft: bool, p: Vec3, u: Vec2) -> Option<LightSample> {
+        let SphereSeen { to_c, d, f } = *self;
+        let frame = Frame::from_normal(to_c);
+        let (wi, dist, pdf) = if soft {
+            let q = concentric_disk(u) * radius;
+            let v = position + frame.x * q.x + frame.y * q.y - p;
+            let dist = v.length();
+            let wi = v / dist;
+            (wi, dist, area_to_solid_angle(PI * radius * radius, dist, wi.dot(to_c)))
+        } else {
+            let cos_max = (1.0 - (radius / d).powi(2)).max(0.0).sqrt();
+            let wi = frame.to_world(uniform_cone(u, cos_max));
+            (
+                wi,
+                sphere_hit(p, wi, position, radius).unwrap_or(d - radius),
+                uniform_cone_pdf(cos_max),
+            )
+        };
+        (pdf > 0.0).then(|| LightSample {
+            wi,
+            distance: dist,
+            radiance: radiance * f,
+            pdf,
+            delta: false,
+        })
+    }
+}
+
+/// A sample of the sun: its direction when it is a delta light (`cos_max` 1), else a
+/// direction in its cone.
+#[inline]
+fn sun_sample(to_light: Vec3, radiance: Vec3, cos_max: f32, u: Vec2) -> LightSample {
+    if cos_max >= 1.0 {
+        return LightSample {
+            wi: to_light,
+            distance: f32::INFINITY,
+            radiance,
+            pdf: 1.0,
+            delta: true,
+        };
+    }
+    LightSample {
+        wi: Frame::from_normal(to_light).to_world(uniform_cone(u, cos_max)),
+        distance: f32::INFINITY,
+        radiance,
+        pdf: uniform_cone_pdf(cos_max),
+        delta: false,
+    }
 }
 
 /// A sphere light seen from `p`: the unit direction to its centre, the distance, and the

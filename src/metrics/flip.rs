@@ -296,16 +296,27 @@ pub fn flip(reference: &RgbImage32, test: &RgbImage32, ppd: f32) -> FlipResult {
             })
             .collect()
     };
-    let r = to_ycxcz(reference);
-    let t = to_ycxcz(test);
+    // Reference and test interleaved, so that one pass filters both.
+    let both: Vec<[[f32; 3]; 2]> = to_ycxcz(reference)
+        .into_iter()
+        .zip(to_ycxcz(test))
+        .map(|(a, b)| [a, b])
+        .collect();
+    let color_diff = color_differences(&both, w, h, ppd);
+    let error_map = feature_errors(&both, &color_diff, w, h, ppd);
+    let mean = (error_map.iter().map(|&e| e as f64).sum::<f64>() / (w * h) as f64) as f32;
+    FlipResult { mean, error_map }
+}
 
-    // Colour pipeline: interleave reference and test so that one pass filters both.
-    let both: Vec<[[f32; 3]; 2]> = r.iter().zip(&t).map(|(a, b)| [*a, *b]).collect();
+/// FLIP's colour pipeline: both images filtered by the contrast sensitivity functions
+/// (separably, x then y), then per pixel the HyAB difference in Hunt-adjusted L*a*b*,
+/// compressed to [0, 1].
+fn color_differences(both: &[[[f32; 3]; 2]], w: usize, h: usize, ppd: f32) -> Vec<f32> {
     let sf = spatial_filters(ppd);
     let sr = spatial_filter_radius(ppd);
     let cmax = max_distance();
     let pccmax = GPC * cmax;
-    let pass_x = convolve_x::<8, _>(&both, w, h, sr, |k, p| {
+    let pass_x = convolve_x::<8, _>(both, w, h, sr, |k, p| {
         let f = sf[k];
         let [a, b] = *p;
         [
@@ -319,7 +330,7 @@ pub fn flip(reference: &RgbImage32, test: &RgbImage32, ppd: f32) -> FlipResult {
             f[3] * b[2],
         ]
     });
-    let color_diff: Vec<f32> = convolve_y(
+    convolve_y(
         &pass_x,
         w,
         h,
@@ -351,12 +362,16 @@ pub fn flip(reference: &RgbImage32, test: &RgbImage32, ppd: f32) -> FlipResult {
                 GPT + ((d - pccmax) / (cmax - pccmax)) * (1.0 - GPT)
             }
         },
-    );
+    )
+}
 
-    // Feature pipeline on the normalised achromatic channel.
+/// FLIP's feature pipeline on the normalised achromatic channel: edges and points of both
+/// images (first and second derivatives of a Gaussian), whose difference raises the colour
+/// difference `color_diff` to the final error of each pixel.
+fn feature_errors(both: &[[[f32; 3]; 2]], color_diff: &[f32], w: usize, h: usize, ppd: f32) -> Vec<f32> {
     let ff = feature_filter(ppd);
     let fr = ff.len() / 2;
-    let pass_x = convolve_x::<6, _>(&both, w, h, fr, |k, p| {
+    let pass_x = convolve_x::<6, _>(both, w, h, fr, |k, p| {
         let f = ff[k];
         let a = p[0][0] * (1.0 / 116.0) + 16.0 / 116.0;
         let b = p[1][0] * (1.0 / 116.0) + 16.0 / 116.0;
@@ -372,12 +387,11 @@ pub fn flip(reference: &RgbImage32, test: &RgbImage32, ppd: f32) -> FlipResult {
             for (k, f) in ff.iter().enumerate() {
                 let yy = (y as isize + k as isize - fr as isize).clamp(0, h as isize - 1);
                 let v = pass_x[yy as usize * w + x];
-                // reference
-                s[0] += f[0] * v[0]; // dx
-                s[1] += f[0] * v[1]; // ddx
-                s[2] += f[1] * v[2]; // dy
-                s[3] += f[2] * v[2]; // ddy
-                                     // test
+                // reference: dx, ddx, dy, ddy; then the test's
+                s[0] += f[0] * v[0];
+                s[1] += f[0] * v[1];
+                s[2] += f[1] * v[2];
+                s[3] += f[2] * v[2];
                 s[4] += f[0] * v[3];
                 s[5] += f[0] * v[4];
                 s[6] += f[1] * v[5];
@@ -392,8 +406,7 @@ pub fn flip(reference: &RgbImage32, test: &RgbImage32, ppd: f32) -> FlipResult {
             *o = cd.powf(1.0 - fd);
         }
     });
-    let mean = (error_map.iter().map(|&e| e as f64).sum::<f64>() / (w * h) as f64) as f32;
-    FlipResult { mean, error_map }
+    error_map
 }
 
 /// FLIP's magma colour map (matplotlib's "magma", CC0; the table NVIDIA's tool uses).

@@ -2,6 +2,7 @@
 
 use super::{longitude, LocalSurface};
 use crate::math::{roots::first_quartic_root_in, Aabb, Vec2, Vec3};
+use glam::DVec3;
 use std::f32::consts::TAU;
 
 /// A torus around the Z axis, as Blender's torus primitive: the circle of radius
@@ -54,40 +55,7 @@ impl Torus {
         let d = d * inv_len;
         let o = o.as_dvec3() * inv_extent;
 
-        // Bounds: the slab |z| <= r and the cylinder x² + y² <= (R + r)², tighter than the
-        // box for oblique rays and as cheap.
-        let (z0, z1) = if d.z != 0.0 {
-            let inv = 1.0 / d.z;
-            let (a, b) = ((-small_r - o.z) * inv, (small_r - o.z) * inv);
-            (a.min(b), a.max(b))
-        } else if o.z.abs() <= small_r {
-            (f64::NEG_INFINITY, f64::INFINITY)
-        } else {
-            return None;
-        };
-        let a = d.x * d.x + d.y * d.y;
-        let (c0, c1) = if a > 1e-20 {
-            // From the point of closest approach to the axis, so that a far origin loses no
-            // precision to cancellation (Ray Tracing Gems ch. 7, as for the sphere).
-            let inv_a = 1.0 / a;
-            let b = -(o.x * d.x + o.y * d.y) * inv_a;
-            let (px, py) = (o.x + d.x * b, o.y + d.y * b);
-            let disc = 1.0 - (px * px + py * py);
-            if disc < 0.0 {
-                return None;
-            }
-            let h = (disc * inv_a).sqrt();
-            (b - h, b + h)
-        } else if o.x * o.x + o.y * o.y <= 1.0 {
-            (f64::NEG_INFINITY, f64::INFINITY)
-        } else {
-            return None;
-        };
-        let enter = z0.max(c0).max(0.0);
-        let exit = z1.min(c1).min(s_max);
-        if enter >= exit {
-            return None;
-        }
+        let (enter, exit) = bounds_along(o, d, small_r, s_max)?;
 
         // The squared distance from the Z axis is convex along the ray, so a clipped segment
         // whose two ends are inside the hole (ρ < R − r) stays there and can hit nothing. This
@@ -113,6 +81,7 @@ impl Torus {
         let b = q.dot(d);
         let k = q.length_squared() + big_r * big_r - small_r * small_r;
         let four_r2 = 4.0 * big_r * big_r;
+        let a = d.x * d.x + d.y * d.y;
         // (u² + 2bu + k)² − 4R²(a u² + 2(q_xy·d_xy) u + |q_xy|²), u = s − s0
         let c3 = 4.0 * b;
         let c2 = 4.0 * b * b + 2.0 * k - four_r2 * a;
@@ -155,6 +124,43 @@ fn turns(x: f32, y: f32) -> f32 {
     } else {
         0.0
     }
+}
+
+/// Where the unit-direction ray `o + s d` (in units of R + r) is inside the torus's
+/// bounds within `[0, s_max]`: the slab |z| <= r and the cylinder x² + y² <= 1, tighter
+/// than the box for oblique rays and as cheap. `None` when it misses them.
+#[inline]
+fn bounds_along(o: DVec3, d: DVec3, small_r: f64, s_max: f64) -> Option<(f64, f64)> {
+    let (z0, z1) = if d.z != 0.0 {
+        let inv = 1.0 / d.z;
+        let (a, b) = ((-small_r - o.z) * inv, (small_r - o.z) * inv);
+        (a.min(b), a.max(b))
+    } else if o.z.abs() <= small_r {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    } else {
+        return None;
+    };
+    let a = d.x * d.x + d.y * d.y;
+    let (c0, c1) = if a > 1e-20 {
+        // From the point of closest approach to the axis, so that a far origin loses no
+        // precision to cancellation (Ray Tracing Gems ch. 7, as for the sphere).
+        let inv_a = 1.0 / a;
+        let b = -(o.x * d.x + o.y * d.y) * inv_a;
+        let (px, py) = (o.x + d.x * b, o.y + d.y * b);
+        let disc = 1.0 - (px * px + py * py);
+        if disc < 0.0 {
+            return None;
+        }
+        let h = (disc * inv_a).sqrt();
+        (b - h, b + h)
+    } else if o.x * o.x + o.y * o.y <= 1.0 {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    } else {
+        return None;
+    };
+    let enter = z0.max(c0).max(0.0);
+    let exit = z1.min(c1).min(s_max);
+    (enter < exit).then_some((enter, exit))
 }
 
 #[cfg(test)]

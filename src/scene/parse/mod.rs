@@ -559,21 +559,33 @@ impl<'a> Parser<'a> {
         }
         self.seen.push((section, head.span));
 
-        if !section.has_entries() {
-            if let Some(t) = line.values().first() {
-                self.error(problem(
-                    t.span,
-                    format!("expected nothing after `{}`, found `{}`", head.text, t.text),
-                ));
-            }
-            let mut entry = Entry::new(section, String::new(), head.span);
-            while let Some(line) = self.next_in_section() {
-                self.field(&mut entry, &line);
-            }
-            self.finish(entry);
-            return;
+        if section.has_entries() {
+            self.entries(section, line);
+        } else {
+            self.settings_block(section, line);
         }
+    }
 
+    /// A section without entries (its header, then key lines): one entry of all of them.
+    fn settings_block(&mut self, section: Section, line: &Line<'a>) {
+        let head = line.first();
+        if let Some(t) = line.values().first() {
+            self.error(problem(
+                t.span,
+                format!("expected nothing after `{}`, found `{}`", head.text, t.text),
+            ));
+        }
+        let mut entry = Entry::new(section, String::new(), head.span);
+        while let Some(line) = self.next_in_section() {
+            self.field(&mut entry, &line);
+        }
+        self.finish(entry);
+    }
+
+    /// A section of entries (`CAMERAS 2`, ...): each starts with its `name` line; the count
+    /// in the header must match.
+    fn entries(&mut self, section: Section, line: &Line<'a>) {
+        let head = line.first();
         let declared = match single(head, line.values(), "1 integer").and_then(count) {
             Ok(n) => Some(n),
             Err(p) => {
