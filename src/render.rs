@@ -505,7 +505,7 @@ impl Pass<'_> {
         let jittered = |key: u64| stratum.place(jitter(key as u32, jitter_keys));
         let pixels = xs.clone().zip(keys);
         // The box filter in a loop of its own: the compiler keeps the width test inside one
-        // loop for both, and that loop costs 2.6% more instructions of a Whitted render.
+        // loop for both, which costs instructions (bench/RESULTS.md).
         if width <= 0.0 {
             out.films
                 .extend(pixels.map(|(x, &key)| Vec2::new(x as f32, y as f32) + jittered(key)));

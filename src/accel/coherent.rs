@@ -166,7 +166,7 @@ impl RayLanes {
         self.n = n;
         // Grown, never shrunk: every lane below `n` is written here (or, for `crosses` and
         // `t`, by the test that reads it) before anything reads it, so a fill on each load
-        // would be wasted stores (2% of a Whitted render's instructions went to it).
+        // would be wasted stores (measured in bench/RESULTS.md).
         if self.t_max.len() < n {
             for v in self.org.iter_mut().chain(&mut self.dir).chain(&mut self.inv) {
                 v.resize(n, 0.0);
@@ -354,7 +354,7 @@ impl Bvh {
         // Rays whose directions change sign on every axis bound nothing but their length.
         // In a tree of more leaves than a walk may share they are split by octant; a small
         // tree is walked whole, like brute force with vectorised tests (splitting there too
-        // cost the path tracer 2% on Test1).
+        // slowed the path tracer down: bench/RESULTS.md).
         if !bounds.bounds_directions() && self.leaf_count() > MAX_LEAVES && rays.len() >= 2 * OCTANT_MIN {
             self.by_octant::<T, ANY>(rays, stats, lanes, out, tests);
             return;
@@ -451,8 +451,8 @@ impl Bvh {
         let bounded = bounds.bounds_directions() || self.leaf_count() <= MAX_LEAVES;
         if !bounded || !self.shared_leaves(bounds, &mut lanes.leaves) {
             // Splitting the rays into smaller sets that share fewer leaves paid at 1080p on
-            // a 1.3M-triangle mesh (-10%) but cost twice as much at lower resolutions, where
-            // most of the smaller sets fail too; so the rays traverse one by one.
+            // a large mesh but cost more at lower resolutions, where most of the smaller
+            // sets fail too (bench/RESULTS.md); so the rays traverse one by one.
             out.extend(
                 rays.iter()
                     .enumerate()

@@ -23,7 +23,7 @@ pub struct Film {
 impl Film {
     pub fn new(width: u32, height: u32) -> Self {
         // Filled in parallel: a 1080p film is 25 MB, and writing it (page faults included)
-        // from one thread took 6 ms, a fifth of a normals render.
+        // from one thread was a large share of a normals render (bench/RESULTS.md).
         let n = width as usize * height as usize;
         Film {
             width,

@@ -92,7 +92,7 @@ pub struct PathTracer {
 ///
 /// The scaling is out of line so that this is a branch, which is rarely taken and so
 /// well predicted: inlined, it became a select that always waited for both divisions
-/// before the light could be added (4% of a path render on the add after them).
+/// before the light could be added (the add after them stalled: bench/RESULTS.md).
 #[inline]
 fn clamp_mean(l: Vec3, limit: f32) -> Vec3 {
     if limit > 0.0 {

@@ -450,8 +450,8 @@ impl Group {
 
     /// The rays that leave each lane's point: `shadow_ray_to` towards its light
     /// sample and the origin `SurfaceInteraction::spawn_ray` gives its BSDF sample, with
-    /// the record's own normal. A square root and three divisions a vertex, taken one
-    /// vertex at a time after the lanes, were 4% of a render.
+    /// the record's own normal: a square root and three divisions a vertex, which cost
+    /// more taken one vertex at a time after the lanes (bench/RESULTS.md).
     #[allow(clippy::needless_range_loop)] // lane `i` of several arrays at once
     fn ray_lanes(&self, out: &mut Out) {
         let (mut origin, mut dir, mut t_max, mut next) =

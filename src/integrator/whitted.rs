@@ -129,7 +129,7 @@ impl WhittedBatch {
     /// order of the hits. All records first: one short loop whose iterations overlap, each
     /// record written in place (see `Accel::surface_for`). Then the albedos: a texture
     /// larger than the cache misses on most lookups, and in a loop of their own the lookups
-    /// of many hits wait for memory together (in groups of eight, Test2 took 5% longer).
+    /// of many hits wait for memory together (groups of eight were slower: bench/RESULTS.md).
     fn records(&mut self, scene: &Scene, count: usize) {
         let hits = self.level.rays.iter().zip(&self.hits);
         let hits = hits.filter_map(|(ray, hit)| hit.map(|hit| (ray, hit)));
@@ -150,7 +150,7 @@ impl WhittedBatch {
 struct LightQueues {
     shadows: Vec<ShadowQueue>,
     /// Kept here and overwritten: a fresh array was zeroed for every group of points (a
-    /// `memset` of 1.5 KB, 2% of a Test1 render, for slots a two-light scene never reads).
+    /// `memset` of 1.5 KB for slots a two-light scene never reads; bench/RESULTS.md).
     terms: [LightTerms; LIGHTS_AT_ONCE],
 }
 
@@ -315,7 +315,7 @@ const MAX_TRANSPARENT_HITS: u32 = 16;
 /// `Whitted::min_weight` by default: one step of an 8-bit display (POV-Ray's
 /// `adc_bailout`, which cuts such rays off; here they play roulette, which keeps the image
 /// unbiased). Deep rays of the course scenes weigh less (Test2's second reflections
-/// 0.0036), and the roulette leaves most of them untraced: 5% of a Test1 or Test2 render.
+/// 0.0036), and the roulette leaves most of them untraced (the saving: bench/RESULTS.md).
 /// `tests/whitted_roulette.rs` measures what it changes in the image.
 pub const DEFAULT_MIN_WEIGHT: f32 = 1.0 / 255.0;
 

@@ -79,7 +79,7 @@ pub fn table_cell(x: f32, last: u32) -> (usize, f32) {
 
 /// `(sin x, cos x)` for `|x| ≤ 1e5`, within 2e-7 of the exact values: branch-free, so
 /// that a loop over many sample angles vectorises (libm's `sinf`/`cosf` are calls, one
-/// lane at a time, 3% of a path-traced render). `x` is reduced to `r ∈ [-π/4, π/4]` about
+/// lane at a time, a measurable share of a path render: bench/RESULTS.md). `x` is reduced to `r ∈ [-π/4, π/4]` about
 /// the nearest multiple `q` of π/2 (π/2 split in two parts, Cody and Waite), and the
 /// quadrant `q mod 4` swaps and negates the minimax polynomials of `r` (Cephes'
 /// `sinf`/`cosf` coefficients).

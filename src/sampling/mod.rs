@@ -140,8 +140,8 @@ pub fn sample_blackman_harris(u: f32) -> f32 {
 }
 
 /// [`sample_blackman_harris`] with its table fetched once, for loops that warp many
-/// samples: with the lazy table checked on every call and a saturating cast for the cell,
-/// the warp was 4.5% of a path-traced render.
+/// samples: the lazy table checked on every call and a saturating cast for the cell made
+/// the warp a visible share of a path render (bench/RESULTS.md).
 #[derive(Clone, Copy, Debug)]
 pub struct BlackmanHarrisWarp(&'static [f32; BH_TABLE + 1]);
 
