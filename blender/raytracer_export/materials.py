@@ -8,7 +8,7 @@ docs/exporter.md gives the formulas.
 """
 from dataclasses import dataclass, field
 
-from . import compat
+from . import compat, nodes
 from .sockets import MissingSocket, follow, inp_get
 from .textures import MISSING_COLOR, Missing, Texture, checker_texture, image_texture
 
@@ -118,6 +118,8 @@ def eval_color(mctx, socket):
     default = tuple(socket.default_value)[:3]
     if node is None:
         return default, None
+    if nodes.wanted(socket):
+        return (1.0, 1.0, 1.0), Texture("NODES", node.name, nodes=nodes.GraphWriter(mctx).write(socket))
     idname = node.bl_idname
     if idname == "ShaderNodeTexImage":
         if out.name != "Color":
@@ -294,9 +296,12 @@ def _transparent(mctx, node, w, i):
 
 def _principled(mctx, node, w, i):
     f = lambda name: eval_float(mctx, mctx.input(node, name))  # noqa: E731
-    emission, emission_tex = eval_color(mctx, mctx.input(node, "Emission Color"))
+    emission_socket = mctx.input(node, "Emission Color")
+    emission, emission_tex = eval_color(mctx, emission_socket)
     if emission_tex is not None:
-        mctx.warn("a texture on Emission Color is not exported; using white", node)
+        src, _ = follow(emission_socket)
+        mctx.warn(f"{src.bl_idname} on Principled Emission Color is not exported; using white",
+                  src)
     p = dict(metallic=f("Metallic"), transmission=f("Transmission Weight"),
              specular_ior_level=f("Specular IOR Level"), coat_weight=f("Coat Weight"),
              coat_roughness=f("Coat Roughness"), coat_ior=f("Coat IOR"),
@@ -465,7 +470,11 @@ def write_material(ctx, desc):
         ctx.line("material_emission", *k["emission"])
         ctx.line("material_emission_strength", k["emission_strength"])
     tex = desc.texture
-    if tex is not None:
+    if tex is not None and tex.kind == "NODES":
+        ctx.lines.append(f"material_nodes {len(tex.nodes)}")
+        ctx.lines.extend(tex.nodes)
+        ctx.line("material_texture_tint", *tex.tint)
+    elif tex is not None:
         if tex.kind == "IMAGE":
             ctx.text("material_texture", tex.path)
             ctx.text("material_texture_colorspace", tex.colorspace)

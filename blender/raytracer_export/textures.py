@@ -12,7 +12,7 @@ from .sockets import follow, inp, inp_get
 class Texture:
     """A colour texture as the renderer needs it."""
 
-    kind: str  # IMAGE or CHECKER
+    kind: str  # IMAGE, CHECKER or NODES
     node: str
     path: str | None = None  # written name of the image (IMAGE)
     tint: tuple = (1.0, 1.0, 1.0)  # constant factor applied after lookup
@@ -26,9 +26,12 @@ class Texture:
     color1: tuple = (0.8, 0.8, 0.8)
     color2: tuple = (0.2, 0.2, 0.2)
     checker_scale: float = 5.0
+    nodes: list = field(default_factory=list)  # NODES: the lines of its material_nodes block
     lobes: list = field(default_factory=list)
 
     def fallback_color(self):
+        if self.kind == "NODES":
+            return (0.8, 0.8, 0.8)
         if self.kind == "CHECKER":
             return tuple(0.5 * (a + b) for a, b in zip(self.color1, self.color2))
         return (1.0, 1.0, 1.0)

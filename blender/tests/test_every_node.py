@@ -6,8 +6,9 @@ of a BSDF, of a Mix node, of a texture's vector chain, of the world's Background
 of each node type is linked into each role, in turn, and the material (or world) converted.
 A conversion passes when it
 - ends normally, without the catch-all fallback ("could not be converted"), and
-- either warns about the node by name, or the link is one Blender itself ignores (an invalid
-  link), or the node type is one the exporter reads in that kind of socket (KNOWN below).
+- either warns about the node by name, or writes it into the material's node graph
+  (``material_nodes``), or the link is one Blender itself ignores (an invalid link), or the
+  node type is one the exporter reads in that kind of socket (KNOWN below).
 """
 import pytest
 
@@ -110,13 +111,14 @@ def _check(convert, tree, role_label, ident, types, failures, counts):
                 continue
             link = tree.links.new(output, sock)
             valid = link.is_valid
-            warnings = convert()
+            warnings, graph = convert()
             counts["conversions"] += 1
             text = "\n".join(str(w) for w in warnings)
             where = f"{idname}.{output.identifier} -> {role_label}.{sock.identifier}"
             if "could not be converted" in text:
                 failures.append(f"{where}: fell back: {text}")
             elif (valid and f"node '{node.name}'" not in text
+                  and f" {idname[len('ShaderNode'):]} " not in graph
                   and idname not in KNOWN.get(sock.type, ())):
                 failures.append(f"{where}: dropped without a warning")
             tree.links.remove(link)
@@ -139,9 +141,13 @@ def _run_roles(new_idblock, output_idname, role_nodes, convert_one):
             tree.nodes.remove(n)
 
     def convert():
+        """The warnings, and the lines of the material's node graph (with spaces around
+        each line's words, to look node types up in)."""
         ctx = ExportContext(ExportOptions(), "/tmp/unused.txt")
-        convert_one(ctx, idblock)
-        return ctx.warnings
+        desc = convert_one(ctx, idblock)
+        tex = getattr(desc, "texture", None)
+        lines = tex.nodes if tex is not None and tex.kind == "NODES" else []
+        return ctx.warnings, "".join(f" {line} \n" for line in lines)
 
     failures, counts = [], {"conversions": 0}
     for role_idname, ident in _roles(tree, role_nodes):
@@ -184,8 +190,9 @@ def test_mix_node_of_every_data_type_exports(tmp_path, data_type):
     mesh_object("Thing", mat)
     f, warnings = export(tmp_path / "m.txt")
     entry = f.by_name("MESHES")["Thing"]
+    assert not warnings
     if data_type == "RGBA":
-        assert not warnings
         assert entry["material_diffuse"] == pytest.approx([0.5, 0.0, 0.5])
     else:
-        assert any("node 'Mix'" in w for w in warnings)
+        # A float or vector mix into a colour: the renderer evaluates it as a node graph.
+        assert f"Mix data_type={data_type}" in (tmp_path / "m.txt").read_text()

@@ -118,7 +118,9 @@ def case_multiply_second_partial(tree, out, png):
 
 
 def case_blend_type(tree, out, png):
-    _mix_color(tree, out, "SCREEN", 0.5, None, None)
+    # With constants or nodes the renderer evaluates, the graph is exported as nodes; with
+    # an image (not a node the renderer evaluates yet) the one-texture path warns.
+    _mix_color(tree, out, "SCREEN", 0.5, _image(tree, png), None)
     return "Mix (Legacy)", "colour mix blend type SCREEN is not supported"
 
 
@@ -155,7 +157,7 @@ def case_emission_texture(tree, out, png):
     p = tree.nodes.new("ShaderNodeBsdfPrincipled")
     tree.links.new(_image(tree, png).outputs["Color"], p.inputs["Emission Color"])
     tree.links.new(p.outputs[0], out.inputs["Surface"])
-    return "Principled BSDF", "a texture on Emission Color is not exported"
+    return "Image Texture", "ShaderNodeTexImage on Principled Emission Color is not exported"
 
 
 def case_displacement(tree, out, png):

@@ -595,7 +595,8 @@ impl PathTracer {
             texture,
         };
         shade_into(m, &ctx, shading);
-        if shading.emission.max_element() > 0.0 {
+        // Any emission, also a negative one (a node graph can make it): Cycles adds it too.
+        if shading.emission != Vec3::ZERO {
             let arrival = st.depth as i32 - 1;
             let w = self.emission_weight(scene, si, st);
             self.add(st, shading.emission * w, arrival);

@@ -7,18 +7,22 @@
 //! * [`bsdf`]: the closures themselves, with sample, eval and pdf, and Fresnel;
 //! * [`microfacet`]: GGX as Cycles uses it, and its albedo tables.
 //!
-//! The shader-node evaluator of the shader-nodes issue goes here too.
+//! * [`nodes`]: Blender's shader nodes, compiled once per material and evaluated at each
+//!   shading point.
 
 pub mod bsdf;
 pub mod closures;
 pub mod microfacet;
+pub mod nodes;
 pub mod texture;
 
+use crate::material::nodes::{NodeProgram, ShadingPoint};
 use crate::material::texture::{Checker, Extension, ImageTexture, TextureCache};
 use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
 use crate::scene::desc::{LobeDesc, MaterialDesc};
 use crate::shape::{SurfaceInteraction, SurfaceNeeds};
 use std::path::Path;
+use std::sync::Arc;
 
 /// Where a texture is looked up (Blender's Texture Coordinate outputs).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -41,10 +45,15 @@ pub struct ColorTexture {
     pub tint: Vec3,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum TextureSource {
-    Image { image: u32, extension: Extension },
+    Image {
+        image: u32,
+        extension: Extension,
+    },
     Checker(Checker),
+    /// A shader-node graph, which reads its own coordinates.
+    Nodes(Arc<NodeProgram>),
 }
 
 /// A height map and how strongly it bends the shading normal (Blender's Bump node).
@@ -98,13 +107,14 @@ impl Material {
             .map(str::parse)
             .transpose()?
             .unwrap_or_default();
-        let source = match (&d.texture, d.checker) {
-            (Some(t), _) => Some(TextureSource::Image {
+        let source = match (&d.texture, d.checker, d.nodes.is_empty()) {
+            (_, _, false) => Some(TextureSource::Nodes(Arc::new(NodeProgram::compile(&d.nodes)?))),
+            (Some(t), _, _) => Some(TextureSource::Image {
                 image: load(t, srgb)?,
                 extension,
             }),
-            (None, Some((color1, color2, scale))) => Some(TextureSource::Checker(Checker { color1, color2, scale })),
-            (None, None) => None,
+            (None, Some((color1, color2, scale)), _) => Some(TextureSource::Checker(Checker { color1, color2, scale })),
+            (None, None, _) => None,
         };
         let coordinates = match d.texture_coordinates.as_deref().map(str::to_ascii_uppercase).as_deref() {
             None | Some("UV") => Coordinates::Uv,
@@ -175,22 +185,32 @@ impl Material {
         object_point: impl Fn() -> (Vec3, Vec3, Vec3),
     ) -> Option<Vec3> {
         let t = self.texture.as_ref()?;
+        if let TextureSource::Nodes(program) = &t.source {
+            let (object, lo, hi) = object_point();
+            let at = ShadingPoint {
+                uv: si.uv.extend(0.0),
+                generated: generated(object, lo, hi),
+                object,
+            };
+            return Some(program.eval(&at) * t.tint);
+        }
         let mut v = match t.coordinates {
             Coordinates::Uv => si.uv.extend(0.0),
             Coordinates::Object => object_point().0,
             Coordinates::Generated => {
                 let (p, lo, hi) = object_point();
-                // A flat extent maps to the middle, as Blender's flat planes have z = 0.5.
-                let size = hi - lo;
-                Vec3::select(size.cmpgt(Vec3::ZERO), (p - lo) / size, Vec3::splat(0.5))
+                generated(p, lo, hi)
             }
         };
         if let Some((r, s, l)) = t.mapping {
             v = r * (v * s) + l;
         }
-        let c = match t.source {
-            TextureSource::Image { image, extension } => images[image as usize].sample(Vec2::new(v.x, v.y), extension),
+        let c = match &t.source {
+            TextureSource::Image { image, extension } => {
+                images[*image as usize].sample(Vec2::new(v.x, v.y), *extension)
+            }
             TextureSource::Checker(c) => c.eval(v),
+            TextureSource::Nodes(_) => unreachable!("evaluated above"),
         };
         Some(c * t.tint)
     }
@@ -323,4 +343,10 @@ pub fn load_image(cache: &mut TextureCache, scene_file: &Path, written: &str, sr
     cache
         .image(&path, srgb)
         .map_err(|e| format!("texture `{written}`: {e}"))
+}
+/// Blender's Generated coordinates: the object-space point over the object's bounds. A flat
+/// extent maps to the middle, as Blender's flat planes have z = 0.5.
+fn generated(p: Vec3, lo: Vec3, hi: Vec3) -> Vec3 {
+    let size = hi - lo;
+    Vec3::select(size.cmpgt(Vec3::ZERO), (p - lo) / size, Vec3::splat(0.5))
 }

@@ -170,13 +170,18 @@ pub struct Checker {
 
 impl Checker {
     pub fn eval(&self, p: Vec3) -> Vec3 {
-        let q = (p * self.scale + Vec3::splat(1e-6)) * 0.999_999;
-        let sum = q.x.floor() as i64 + q.y.floor() as i64 + q.z.floor() as i64;
-        if sum.rem_euclid(2) == 1 {
+        if self.is_first(p) {
             self.color1
         } else {
             self.color2
         }
+    }
+
+    /// Whether `p` falls on a square of colour 1 (the node's Fac output is 1 there).
+    pub fn is_first(&self, p: Vec3) -> bool {
+        let q = (p * self.scale + Vec3::splat(1e-6)) * 0.999_999;
+        let sum = q.x.floor() as i64 + q.y.floor() as i64 + q.z.floor() as i64;
+        sum.rem_euclid(2) == 1
     }
 }
 

@@ -289,8 +289,18 @@ pub struct MaterialDesc {
     /// Bump node distance and invert (`material_bump_distance`, `material_bump_invert`).
     pub bump_distance: f32,
     pub bump_invert: bool,
+    /// The shader-node graph behind the textured lobes' colour (`material_nodes`), one
+    /// node a line; empty without one.
+    pub nodes: Vec<NodeLine>,
     /// `material_*` keys of our exporter that no stage interprets yet.
     pub extra: Vec<(String, Vec<String>)>,
+}
+
+/// One line of a `material_nodes` block: its tokens with their locations.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NodeLine {
+    pub span: Span,
+    pub tokens: Vec<(String, Span)>,
 }
 
 /// One BSDF of a material, with its weight in the flattened Mix/Add tree.
@@ -369,6 +379,7 @@ impl Default for MaterialDesc {
             checker: None,
             bump_distance: 1.0,
             bump_invert: false,
+            nodes: Vec::new(),
             extra: Vec::new(),
         }
     }

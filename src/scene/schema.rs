@@ -42,6 +42,9 @@ pub enum ValueKind {
     },
     /// The key alone, then 4 lines of 4 numbers: a matrix written row by row.
     Matrix,
+    /// `key n`, then n lines of words, each starting with a number (a shader node each:
+    /// docs/scene-format.md, "Shader nodes").
+    Lines,
 }
 
 /// One key of a section.
@@ -89,7 +92,7 @@ const fn alias(name: &'static str, of: &'static str, kind: ValueKind) -> KeySpec
     }
 }
 
-use ValueKind::{Bool, Counts, Integers, Matrix, Numbers, Rows, Text, Word};
+use ValueKind::{Bool, Counts, Integers, Lines, Matrix, Numbers, Rows, Text, Word};
 
 const NUMBER: ValueKind = Numbers(1);
 const VEC2: ValueKind = Numbers(2);
@@ -328,6 +331,7 @@ const MATERIAL_KEYS: &[KeySpec] = &[
     key("material_bsdf_transparent", lobe_rows(5)),
     key("material_bsdf_emission", lobe_rows(6)),
     key("material_bsdf_principled", lobe_rows(18)),
+    key("material_nodes", Lines),
     key("material_texture_tint", VEC3),
     key("material_texture_colorspace", Text),
     key(
@@ -447,11 +451,23 @@ mod tests {
 
     const DOC: &str = include_str!("../../docs/scene-format.md");
 
-    /// The key names written in backticks in the first column of the doc's tables
-    /// (`vertices n` counts as `vertices`).
+    /// The key names written in backticks in the first column of the doc's tables of keys
+    /// (those whose header starts `| key`; `vertices n` counts as `vertices`).
     fn documented_keys() -> BTreeSet<&'static str> {
         let mut keys = BTreeSet::new();
-        for line in DOC.lines().filter(|l| l.starts_with("| `")) {
+        let mut in_key_table = false;
+        for line in DOC.lines() {
+            if !line.starts_with('|') {
+                in_key_table = false;
+                continue;
+            }
+            if !line.starts_with("| `") {
+                in_key_table |= line.starts_with("| key");
+                continue;
+            }
+            if !in_key_table {
+                continue;
+            }
             let first_cell = line.split('|').nth(1).unwrap_or("");
             for quoted in first_cell.split('`').skip(1).step_by(2) {
                 if let Some(name) = quoted.split_whitespace().next() {

@@ -255,6 +255,7 @@ pub(super) fn material(e: &mut Entry) -> MaterialDesc {
         checker,
         bump_distance: e.number("material_bump_distance", d.bump_distance),
         bump_invert: e.flag("material_bump_invert", d.bump_invert),
+        nodes: e.lines("material_nodes").unwrap_or_default(),
         extra,
         ..d
     }

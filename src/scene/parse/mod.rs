@@ -19,7 +19,7 @@
 
 use super::desc::{
     AreaShape, CameraDesc, Dialect, LightDesc, LightKind, LobeDesc, LobeKind, MaterialDesc, MeshData, MeshDesc,
-    ObjectDesc, PrimitiveKind, PrincipledDesc, SceneDesc, SensorFit, SettingsDesc, Span,
+    NodeLine, ObjectDesc, PrimitiveKind, PrincipledDesc, SceneDesc, SensorFit, SettingsDesc, Span,
 };
 use super::error::{Diagnostic, SceneError};
 use super::lexer::{is_header_word, is_word, Lexer, Line, Token};
@@ -118,6 +118,8 @@ enum Value {
     /// Rows of indices, flattened, with the location of each index.
     Indices(Vec<u32>, Vec<Span>),
     Matrix(Mat4),
+    /// Lines of tokens with their locations.
+    Lines(Vec<NodeLine>),
 }
 
 fn number(t: &Token) -> Res<f32> {
@@ -351,6 +353,15 @@ impl Entry {
                 value: Value::Matrix(m),
                 ..
             } => Some(m),
+            _ => None,
+        }
+    }
+
+    fn lines(&mut self, key: &str) -> Option<Vec<NodeLine>> {
+        match self.take(key)? {
+            Field {
+                value: Value::Lines(v), ..
+            } => Some(v),
             _ => None,
         }
     }
@@ -710,7 +721,25 @@ impl<'a> Parser<'a> {
                 count: fixed,
             } => self.row_block(key, values, width, integers, fixed),
             ValueKind::Matrix => self.matrix(key, values),
+            ValueKind::Lines => self.word_lines(key, values),
         }
+    }
+
+    /// `key n` and its n lines of tokens, each starting with a number (a node's index).
+    fn word_lines(&mut self, key: &Token, values: &[Token]) -> Res<Value> {
+        let n = count(single(key, values, "1 integer")?)? as usize;
+        let mut lines = Vec::with_capacity(n);
+        for i in 0..n {
+            let Some(line) = self.lines.next_if(|l| !is_word(l.first().text)) else {
+                let message = format!("expected {} after `{} {n}`, found {i}", count_of(n, "line"), key.text);
+                return Err(problem(key.span, message));
+            };
+            lines.push(NodeLine {
+                span: line.first().span,
+                tokens: line.tokens.iter().map(|t| (t.text.to_string(), t.span)).collect(),
+            });
+        }
+        Ok(Value::Lines(lines))
     }
 
     /// `key n` and its n lines of `width` values (non-negative integers when `integers`);

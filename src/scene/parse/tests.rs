@@ -810,6 +810,7 @@ fn every_schema_key_is_used_by_the_description() {
                 format!("{n}{}", format!("\n{}", vec!["0"; width].join(" ")).repeat(n))
             }
             ValueKind::Matrix => "\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1".into(),
+            ValueKind::Lines => "1\n0 RGB color=1,0,0".into(),
         }
     };
     for section in Section::ALL {

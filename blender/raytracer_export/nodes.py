@@ -1,0 +1,208 @@
+"""Shader-node graphs written as ``material_nodes`` blocks (docs/scene-format.md, "Shader
+nodes"): one node a line, each after the nodes it reads, so the renderer compiles the block
+in one pass. Reroutes and muted nodes are followed as Blender evaluates them (``follow``).
+
+A colour input goes through this writer when every node behind it is one the renderer
+evaluates and the older one-texture path would not be exact (a Math node, a blend mode other
+than Mix/Multiply/Add, a linked factor, two textures mixed...). Otherwise the older path is
+kept, so the files it wrote stay as they were.
+"""
+from .sockets import follow
+
+# Blender output socket names as the block names them (only Mix renames: Result_Color ->
+# Result); a node type's supported outputs.
+_OUTPUTS = {
+    "ShaderNodeTexCoord": ("UV", "Generated", "Object"),
+    "ShaderNodeValue": ("Value",),
+    "ShaderNodeRGB": ("Color",),
+    "ShaderNodeMath": ("Value",),
+    "ShaderNodeMix": ("Result",),
+    "ShaderNodeMixRGB": ("Color",),
+    "ShaderNodeInvert": ("Color",),
+    "ShaderNodeSeparateXYZ": ("X", "Y", "Z"),
+    "ShaderNodeCombineXYZ": ("Vector",),
+    "ShaderNodeSeparateColor": ("Red", "Green", "Blue"),
+    "ShaderNodeCombineColor": ("Color",),
+    "ShaderNodeRGBToBW": ("Val",),
+    "ShaderNodeClamp": ("Result",),
+    "ShaderNodeTexChecker": ("Color", "Fac"),
+}
+
+# The node types the renderer evaluates (a colour input fed by them is written as a graph).
+EVALUATED = frozenset(_OUTPUTS)
+
+# The older path is exact for these blends of constants and one texture.
+_SIMPLE_BLENDS = ("MIX", "MULTIPLY", "ADD")
+
+
+def _fmt(v):
+    return f"{float(v):.9g}"
+
+
+def _output_name(node, out):
+    return "Result" if node.bl_idname == "ShaderNodeMix" else out.name
+
+
+def _mix_sockets(node):
+    """The Mix node's factor, A and B identifiers for its data type."""
+    kind = {"FLOAT": "Float", "VECTOR": "Vector", "RGBA": "Color"}[node.data_type]
+    return "Factor_Float", f"A_{kind}", f"B_{kind}"
+
+
+def _supported_node(node):
+    idname = node.bl_idname
+    if idname not in _OUTPUTS:
+        return False
+    if idname == "ShaderNodeMix" and node.data_type == "VECTOR" and node.factor_mode != "UNIFORM":
+        return False
+    if idname in ("ShaderNodeSeparateColor", "ShaderNodeCombineColor") and node.mode == "HSL":
+        return False
+    return True
+
+
+def _upstream(socket, seen=None):
+    """Every (node, output) that feeds ``socket``, directly or not."""
+    seen = set() if seen is None else seen
+    node, out = follow(socket)
+    if node is None:
+        return []
+    found = [(node, out)]
+    if node.name in seen:
+        return found
+    seen.add(node.name)
+    for sock in node.inputs:
+        if sock.enabled:
+            found.extend(_upstream(sock, seen))
+    return found
+
+
+def _old_path_exact(socket):
+    """Whether the one-texture path renders this colour exactly (see the module's text)."""
+    node, _ = follow(socket)
+    leaf = lambda n: n is None or n.bl_idname in (  # noqa: E731
+        "ShaderNodeRGB", "ShaderNodeTexImage", "ShaderNodeTexChecker")
+    if leaf(node):
+        return True
+    if node.bl_idname not in ("ShaderNodeMix", "ShaderNodeMixRGB"):
+        return False
+    if node.bl_idname == "ShaderNodeMix":
+        if node.data_type != "RGBA":
+            return False
+        fac, a, b = (node.inputs[i] for i in _ids(node, _mix_sockets(node)))
+    else:
+        fac, a, b = (node.inputs[i] for i in _ids(node, ("Fac", "Color1", "Color2")))
+    if node.blend_type not in _SIMPLE_BLENDS or follow(fac)[0] is not None:
+        return False
+    (na, _), (nb, _) = follow(a), follow(b)
+    textures = [n for n in (na, nb) if n is not None and n.bl_idname != "ShaderNodeRGB"]
+    return leaf(na) and leaf(nb) and len(textures) <= 1
+
+
+def _ids(node, identifiers):
+    index = {s.identifier: i for i, s in enumerate(node.inputs)}
+    return [index[i] for i in identifiers]
+
+
+def wanted(socket):
+    """Whether ``socket``'s colour should be written as a node graph."""
+    if follow(socket)[0] is None or _old_path_exact(socket):
+        return False
+    return all(_supported_node(n) and _output_name(n, o) in _OUTPUTS[n.bl_idname]
+               for n, o in _upstream(socket))
+
+
+class GraphWriter:
+    """Writes the nodes behind one socket, each once, inputs first."""
+
+    def __init__(self, mctx):
+        self.mctx = mctx
+        self.lines = []
+        self.index = {}  # node name -> line number
+        self.tex_coord = None  # the line of a Texture Coordinate node, once there is one
+
+    def write(self, socket):
+        """The lines of the graph that gives ``socket``'s colour, ending with its Output."""
+        value = self.value(socket)
+        self.lines.append(f"{len(self.lines)} Output color={value}")
+        return self.lines
+
+    def value(self, socket):
+        """``@n.Output`` for a linked socket (writing its node first), else its value."""
+        node, out = follow(socket)
+        if node is None:
+            return self.constant(socket.default_value)
+        n = self.node(node)
+        return f"@{n}.{_output_name(node, out)}"
+
+    @staticmethod
+    def constant(v):
+        try:
+            items = list(v)[:3]
+        except TypeError:
+            return _fmt(v)
+        return ",".join(_fmt(x) for x in items)
+
+    def generated(self):
+        """A Texture Coordinate node's Generated output (for an unlinked texture vector)."""
+        if self.tex_coord is None:
+            self.tex_coord = len(self.lines)
+            self.lines.append(f"{self.tex_coord} TexCoord")
+        return f"@{self.tex_coord}.Generated"
+
+    def node(self, node):
+        if node.name in self.index:
+            return self.index[node.name]
+        args = self.args(node)  # writes the inputs first
+        n = len(self.lines)
+        self.index[node.name] = n
+        kind = node.bl_idname[len("ShaderNode"):]
+        if kind == "TexCoord":
+            self.tex_coord = n if self.tex_coord is None else self.tex_coord
+        self.lines.append(" ".join([str(n), kind, *args]))
+        return n
+
+    def inputs(self, node, pairs):
+        """``name=value`` for each (our name, Blender identifier) pair."""
+        return [f"{name}={self.value(self.mctx.input(node, ident))}" for name, ident in pairs]
+
+    def args(self, node):
+        idname = node.bl_idname
+        if idname == "ShaderNodeTexCoord":
+            return []
+        if idname == "ShaderNodeValue":
+            return [f"value={_fmt(node.outputs[0].default_value)}"]
+        if idname == "ShaderNodeRGB":
+            return [f"color={self.constant(node.outputs[0].default_value)}"]
+        if idname == "ShaderNodeMath":
+            return [f"operation={node.operation}", f"use_clamp={int(node.use_clamp)}",
+                    *self.inputs(node, (("a", "Value"), ("b", "Value_001"), ("c", "Value_002")))]
+        if idname == "ShaderNodeMix":
+            fac, a, b = _mix_sockets(node)
+            return [f"data_type={node.data_type}", f"blend_type={node.blend_type}",
+                    f"clamp_factor={int(node.clamp_factor)}", f"clamp_result={int(node.clamp_result)}",
+                    *self.inputs(node, (("factor", fac), ("a", a), ("b", b)))]
+        if idname == "ShaderNodeMixRGB":
+            return [f"blend_type={node.blend_type}", f"use_clamp={int(node.use_clamp)}",
+                    *self.inputs(node, (("fac", "Fac"), ("color1", "Color1"), ("color2", "Color2")))]
+        if idname == "ShaderNodeInvert":
+            return self.inputs(node, (("fac", "Fac"), ("color", "Color")))
+        if idname == "ShaderNodeSeparateXYZ":
+            return self.inputs(node, (("vector", "Vector"),))
+        if idname == "ShaderNodeCombineXYZ":
+            return self.inputs(node, (("x", "X"), ("y", "Y"), ("z", "Z")))
+        if idname == "ShaderNodeSeparateColor":
+            return [f"mode={node.mode}", *self.inputs(node, (("color", "Color"),))]
+        if idname == "ShaderNodeCombineColor":
+            return [f"mode={node.mode}",
+                    *self.inputs(node, (("red", "Red"), ("green", "Green"), ("blue", "Blue")))]
+        if idname == "ShaderNodeRGBToBW":
+            return self.inputs(node, (("color", "Color"),))
+        if idname == "ShaderNodeClamp":
+            return [f"clamp_type={node.clamp_type}",
+                    *self.inputs(node, (("value", "Value"), ("min", "Min"), ("max", "Max")))]
+        if idname == "ShaderNodeTexChecker":
+            vector = self.mctx.input(node, "Vector")
+            v = self.value(vector) if follow(vector)[0] is not None else self.generated()
+            return [f"vector={v}",
+                    *self.inputs(node, (("color1", "Color1"), ("color2", "Color2"), ("scale", "Scale")))]
+        raise AssertionError(f"{idname} passed wanted() but has no writer")

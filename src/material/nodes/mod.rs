@@ -1,0 +1,600 @@
+//! Blender's shader nodes, evaluated at render time. The scene file lists a material's
+//! graph one node a line, in an order where every link points to an earlier node
+//! (docs/scene-format.md, "Shader nodes"); [`NodeProgram::compile`] turns the lines into a
+//! flat program once per material, as Cycles' SVM compiles its graphs: each node becomes
+//! one [`Op`] that reads constants or the registers earlier ops wrote, converts between
+//! kinds of sockets as Blender does, and writes its outputs to registers of its own. At a
+//! shading point [`NodeProgram::eval`] runs the ops in order; nothing is allocated there.
+//!
+//! Today the program gives the colour of the material's textured lobes (where an image or a
+//! checker used to be the only choice); the node evaluator issue extends it to every input.
+
+mod ops;
+mod spec;
+
+pub use ops::{hsv_to_rgb, rgb_to_hsv, Blend, MathOp};
+use spec::{Kind, NodeKind, NodeSpec, Prop};
+
+use crate::material::texture::Checker;
+use crate::math::Vec3;
+use crate::scene::desc::{NodeLine, Span};
+
+/// Most registers a program may use (a register per node output): evaluation keeps them
+/// on the stack.
+pub const MAX_REGISTERS: usize = 256;
+
+/// Where an op reads a value: a constant, or a register, converted as Blender converts
+/// between the kinds of sockets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Operand {
+    Const(Vec3),
+    Reg(u16, Conversion),
+}
+
+/// Blender's implicit conversions between sockets: a colour into a float input reads its
+/// luminance, a vector its average; a float into a colour or vector input is grey (floats
+/// are kept in all three components, so that costs nothing).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Conversion {
+    None,
+    Luminance,
+    Average,
+}
+
+/// Linear Rec.709 luminance weights, Blender's scene-linear default (`rgb_to_bw`).
+const LUMINANCE: Vec3 = Vec3::new(0.2126729, 0.7151522, 0.072175);
+
+/// What a program reads of the shading point.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ShadingPoint {
+    /// Texture Coordinate outputs: UV (z = 0), Generated (object space over its bounds),
+    /// Object (object space).
+    pub uv: Vec3,
+    pub generated: Vec3,
+    pub object: Vec3,
+}
+
+/// One compiled node.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Op {
+    /// Texture Coordinate: writes UV, Generated and Object to `out..out + 3`.
+    TexCoord {
+        out: u16,
+    },
+    Math {
+        op: MathOp,
+        clamp: bool,
+        a: Operand,
+        b: Operand,
+        c: Operand,
+        out: u16,
+    },
+    /// Mix (colour) and MixRGB: `blend` of `a` and `b` by `factor`.
+    MixColor {
+        blend: Blend,
+        clamp_factor: bool,
+        clamp_result: bool,
+        factor: Operand,
+        a: Operand,
+        b: Operand,
+        out: u16,
+    },
+    /// Mix (float and vector): linear interpolation.
+    MixLinear {
+        clamp_factor: bool,
+        factor: Operand,
+        a: Operand,
+        b: Operand,
+        out: u16,
+    },
+    Invert {
+        factor: Operand,
+        color: Operand,
+        out: u16,
+    },
+    /// Separate XYZ and Separate Color (RGB, or HSV when `hsv`): three outputs.
+    Separate {
+        value: Operand,
+        hsv: bool,
+        out: u16,
+    },
+    /// Combine XYZ and Combine Color.
+    Combine {
+        x: Operand,
+        y: Operand,
+        z: Operand,
+        hsv: bool,
+        out: u16,
+    },
+    RgbToBw {
+        color: Operand,
+        out: u16,
+    },
+    /// Clamp between `min` and `max` (with `range`, whichever order they come in).
+    Clamp {
+        range: bool,
+        value: Operand,
+        min: Operand,
+        max: Operand,
+        out: u16,
+    },
+    /// Checker texture: Color to `out`, Fac to `out + 1`.
+    Checker {
+        vector: Operand,
+        color1: Operand,
+        color2: Operand,
+        scale: Operand,
+        out: u16,
+    },
+    /// A constant output (RGB, Value), copied once per evaluation.
+    Constant {
+        value: Vec3,
+        out: u16,
+    },
+}
+
+/// A material's compiled graph and the operand that is its colour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NodeProgram {
+    ops: Vec<Op>,
+    registers: usize,
+    output: Operand,
+}
+
+impl NodeProgram {
+    /// Compiles the lines of a `material_nodes` block. Errors name the line.
+    pub fn compile(lines: &[NodeLine]) -> Result<NodeProgram, String> {
+        let mut c = Compiler::default();
+        for (index, line) in lines.iter().enumerate() {
+            c.node(index, line)
+                .map_err(|e| format!("material_nodes line {}: {e}", line.span.line))?;
+        }
+        let output = c.output.ok_or("material_nodes has no Output node")?;
+        Ok(NodeProgram {
+            ops: c.ops,
+            registers: c.registers,
+            output,
+        })
+    }
+
+    /// The graph's colour at a shading point.
+    pub fn eval(&self, at: &ShadingPoint) -> Vec3 {
+        let mut regs = [Vec3::ZERO; MAX_REGISTERS];
+        let regs = &mut regs[..self.registers];
+        for op in &self.ops {
+            run(op, at, regs);
+        }
+        read(self.output, regs)
+    }
+}
+
+#[inline]
+fn read(o: Operand, regs: &[Vec3]) -> Vec3 {
+    match o {
+        Operand::Const(v) => v,
+        Operand::Reg(r, Conversion::None) => regs[r as usize],
+        Operand::Reg(r, Conversion::Luminance) => Vec3::splat(regs[r as usize].dot(LUMINANCE)),
+        Operand::Reg(r, Conversion::Average) => Vec3::splat(regs[r as usize].element_sum() / 3.0),
+    }
+}
+
+/// Runs one op: reads its operands, writes its outputs.
+fn run(op: &Op, at: &ShadingPoint, regs: &mut [Vec3]) {
+    let f = |o: &Operand, regs: &[Vec3]| read(*o, regs).x;
+    match op {
+        Op::TexCoord { out } => {
+            let o = *out as usize;
+            regs[o..o + 3].copy_from_slice(&[at.uv, at.generated, at.object]);
+        }
+        Op::Math {
+            op,
+            clamp,
+            a,
+            b,
+            c,
+            out,
+        } => {
+            let v = op.eval(f(a, regs), f(b, regs), f(c, regs));
+            regs[*out as usize] = Vec3::splat(if *clamp { v.clamp(0.0, 1.0) } else { v });
+        }
+        Op::MixColor {
+            blend,
+            clamp_factor,
+            clamp_result,
+            factor,
+            a,
+            b,
+            out,
+        } => {
+            let t = f(factor, regs);
+            let t = if *clamp_factor { t.clamp(0.0, 1.0) } else { t };
+            let c = blend.eval(t, read(*a, regs), read(*b, regs));
+            regs[*out as usize] = if *clamp_result {
+                c.clamp(Vec3::ZERO, Vec3::ONE)
+            } else {
+                c
+            };
+        }
+        Op::MixLinear {
+            clamp_factor,
+            factor,
+            a,
+            b,
+            out,
+        } => {
+            let t = f(factor, regs);
+            let t = if *clamp_factor { t.clamp(0.0, 1.0) } else { t };
+            let (a, b) = (read(*a, regs), read(*b, regs));
+            regs[*out as usize] = a * (1.0 - t) + b * t;
+        }
+        Op::Invert { factor, color, out } => {
+            let (t, c) = (f(factor, regs), read(*color, regs));
+            regs[*out as usize] = c + (Vec3::ONE - c - c) * t;
+        }
+        Op::Separate { value, hsv, out } => {
+            let v = read(*value, regs);
+            let v = if *hsv { rgb_to_hsv(v) } else { v };
+            let o = *out as usize;
+            regs[o..o + 3].copy_from_slice(&[Vec3::splat(v.x), Vec3::splat(v.y), Vec3::splat(v.z)]);
+        }
+        Op::Combine { x, y, z, hsv, out } => {
+            let v = Vec3::new(f(x, regs), f(y, regs), f(z, regs));
+            regs[*out as usize] = if *hsv { hsv_to_rgb(v) } else { v };
+        }
+        Op::RgbToBw { color, out } => regs[*out as usize] = Vec3::splat(read(*color, regs).dot(LUMINANCE)),
+        Op::Clamp {
+            range,
+            value,
+            min,
+            max,
+            out,
+        } => {
+            let (v, lo, hi) = (f(value, regs), f(min, regs), f(max, regs));
+            let (lo, hi) = if *range && lo > hi { (hi, lo) } else { (lo, hi) };
+            regs[*out as usize] = Vec3::splat(v.max(lo).min(hi));
+        }
+        Op::Checker {
+            vector,
+            color1,
+            color2,
+            scale,
+            out,
+        } => {
+            let checker = Checker {
+                color1: read(*color1, regs),
+                color2: read(*color2, regs),
+                scale: f(scale, regs),
+            };
+            let first = checker.is_first(read(*vector, regs));
+            let (c, fac) = if first {
+                (checker.color1, 1.0)
+            } else {
+                (checker.color2, 0.0)
+            };
+            let o = *out as usize;
+            regs[o..o + 2].copy_from_slice(&[c, Vec3::splat(fac)]);
+        }
+        Op::Constant { value, out } => regs[*out as usize] = *value,
+    }
+}
+
+/// The state of compiling a block: the ops so far and where each node's outputs went.
+#[derive(Default)]
+struct Compiler {
+    ops: Vec<Op>,
+    registers: usize,
+    /// Per node: its spec and its first register.
+    nodes: Vec<(&'static NodeSpec, u16)>,
+    output: Option<Operand>,
+}
+
+impl Compiler {
+    fn node(&mut self, index: usize, line: &NodeLine) -> Result<(), String> {
+        let tokens = &line.tokens;
+        let number = tokens.first().map(|t| t.0.as_str()).unwrap_or("");
+        if number.parse::<usize>().ok() != Some(index) {
+            return Err(format!("expected the node number {index} first, found `{number}`"));
+        }
+        let Some((type_name, _)) = tokens.get(1) else {
+            return Err("expected a node type after the number".into());
+        };
+        let spec = spec::find(type_name)?;
+        let mut given: Vec<(&str, &str, Span)> = Vec::new();
+        for (token, span) in &tokens[2..] {
+            let Some((name, value)) = token.split_once('=') else {
+                return Err(format!("expected name=value, found `{token}`"));
+            };
+            if given.iter().any(|g| g.0 == name) {
+                return Err(format!("`{name}` is given twice"));
+            }
+            given.push((name, value, *span));
+        }
+        for (name, _, _) in &given {
+            let known = spec.inputs.iter().any(|i| i.0 == *name) || spec.props.iter().any(|p| p.name() == *name);
+            if !known {
+                return Err(format!(
+                    "{} has no input or setting `{name}` ({})",
+                    spec.name,
+                    spec.describe()
+                ));
+            }
+        }
+        let out = self.registers;
+        if out + spec.outputs.len() > MAX_REGISTERS {
+            return Err(format!("the graph needs more than {MAX_REGISTERS} registers"));
+        }
+        let node = NodeArgs {
+            spec,
+            given: &given,
+            compiler: self,
+        };
+        let op = node.op(out as u16)?;
+        self.registers += spec.outputs.len();
+        self.nodes.push((spec, out as u16));
+        match op {
+            Some(op) => self.ops.push(op),
+            None => {
+                // The Output node: its colour is the program's.
+                let args = NodeArgs {
+                    spec,
+                    given: &given,
+                    compiler: self,
+                };
+                self.output = Some(args.input("color")?);
+            }
+        }
+        Ok(())
+    }
+
+    /// The register of `@node.Output` and the conversion into an input of kind `want`.
+    fn link(&self, link: &str, want: Kind) -> Result<Operand, String> {
+        let (node, output) = link
+            .split_once('.')
+            .ok_or_else(|| format!("expected @node.Output, found `@{link}`"))?;
+        let node: usize = node
+            .parse()
+            .map_err(|_| format!("expected a node number in `@{link}`"))?;
+        let Some(&(spec, first)) = self.nodes.get(node) else {
+            return Err(format!("`@{link}` links to node {node}, which is not an earlier line"));
+        };
+        let Some(k) = spec.outputs.iter().position(|o| o.0 == output) else {
+            let names: Vec<_> = spec.outputs.iter().map(|o| o.0).collect();
+            return Err(format!(
+                "{} has no output `{output}` (it has {})",
+                spec.name,
+                names.join(", ")
+            ));
+        };
+        let from = spec.outputs[k].1;
+        let conversion = match (from, want) {
+            (Kind::Color, Kind::Float) => Conversion::Luminance,
+            (Kind::Vector, Kind::Float) => Conversion::Average,
+            _ => Conversion::None,
+        };
+        Ok(Operand::Reg(first + k as u16, conversion))
+    }
+}
+
+/// One node line being compiled: its spec and the name=value pairs it gave.
+struct NodeArgs<'a> {
+    spec: &'static NodeSpec,
+    given: &'a [(&'a str, &'a str, Span)],
+    compiler: &'a Compiler,
+}
+
+impl NodeArgs<'_> {
+    fn value(&self, name: &str) -> Option<&str> {
+        self.given.iter().find(|g| g.0 == name).map(|g| g.1)
+    }
+
+    /// Input `name`: a link, a constant, or its default.
+    fn input(&self, name: &str) -> Result<Operand, String> {
+        let &(_, kind, default) = self
+            .spec
+            .inputs
+            .iter()
+            .find(|i| i.0 == name)
+            .ok_or_else(|| format!("{} has no input `{name}`", self.spec.name))?;
+        match self.value(name) {
+            None => match default {
+                spec::Default::Value(v) => Ok(Operand::Const(Vec3::from(v))),
+                // Textures read Generated coordinates when their Vector is not linked.
+                spec::Default::Generated => Ok(Operand::Reg(self.generated()?, Conversion::None)),
+            },
+            Some(v) if v.starts_with('@') => self.compiler.link(&v[1..], kind),
+            Some(v) => constant(v, kind)
+                .map(Operand::Const)
+                .map_err(|e| format!("{name}: {e}")),
+        }
+    }
+
+    /// A register holding Generated coordinates (an unlinked texture vector): reuses a
+    /// Texture Coordinate node of the graph, so the exporter writes one when it needs it.
+    fn generated(&self) -> Result<u16, String> {
+        let tex_coord = self.compiler.nodes.iter().find(|(s, _)| s.kind == NodeKind::TexCoord);
+        tex_coord.map(|&(_, first)| first + 1).ok_or_else(|| {
+            format!(
+                "{}'s vector is not linked: a Texture Coordinate node must come before it",
+                self.spec.name
+            )
+        })
+    }
+
+    /// Setting `name`: one of its words, or its default.
+    fn word(&self, name: &str) -> Result<&'static str, String> {
+        let prop = self
+            .spec
+            .props
+            .iter()
+            .find(|p| p.name() == name)
+            .expect("a known setting");
+        let Prop::Word(_, choices) = prop else {
+            unreachable!("{name} is a flag")
+        };
+        match self.value(name) {
+            None => Ok(choices[0]),
+            Some(v) => choices
+                .iter()
+                .find(|c| **c == v)
+                .copied()
+                .ok_or_else(|| format!("{name} must be one of {}, found `{v}`", choices.join(", "))),
+        }
+    }
+
+    fn flag(&self, name: &str) -> Result<bool, String> {
+        let prop = self
+            .spec
+            .props
+            .iter()
+            .find(|p| p.name() == name)
+            .expect("a known setting");
+        let Prop::Flag(_, default) = prop else {
+            unreachable!("{name} is a word")
+        };
+        match self.value(name) {
+            None => Ok(*default),
+            Some("0") => Ok(false),
+            Some("1") => Ok(true),
+            Some(v) => Err(format!("{name} must be 0 or 1, found `{v}`")),
+        }
+    }
+
+    /// The op of this node, or `None` for the Output node.
+    fn op(&self, out: u16) -> Result<Option<Op>, String> {
+        let i = |name| self.input(name);
+        Ok(Some(match self.spec.kind {
+            NodeKind::Output => return Ok(None),
+            NodeKind::TexCoord => Op::TexCoord { out },
+            NodeKind::Value => Op::Constant {
+                value: constant_of(i("value")?),
+                out,
+            },
+            NodeKind::Rgb => Op::Constant {
+                value: constant_of(i("color")?),
+                out,
+            },
+            NodeKind::Math => Op::Math {
+                op: {
+                    let name = self.word("operation")?;
+                    MathOp::ALL.iter().find(|m| m.0 == name).map_or(MathOp::Add, |m| m.1)
+                },
+                clamp: self.flag("use_clamp")?,
+                a: i("a")?,
+                b: i("b")?,
+                c: i("c")?,
+                out,
+            },
+            NodeKind::Mix | NodeKind::MixRgb => self.mix(out)?,
+            NodeKind::Invert => Op::Invert {
+                factor: i("fac")?,
+                color: i("color")?,
+                out,
+            },
+            NodeKind::SeparateXyz | NodeKind::SeparateColor => Op::Separate {
+                value: i(if self.spec.kind == NodeKind::SeparateXyz {
+                    "vector"
+                } else {
+                    "color"
+                })?,
+                hsv: self.spec.kind == NodeKind::SeparateColor && self.word("mode")? == "HSV",
+                out,
+            },
+            NodeKind::CombineXyz => Op::Combine {
+                x: i("x")?,
+                y: i("y")?,
+                z: i("z")?,
+                hsv: false,
+                out,
+            },
+            NodeKind::CombineColor => Op::Combine {
+                x: i("red")?,
+                y: i("green")?,
+                z: i("blue")?,
+                hsv: self.word("mode")? == "HSV",
+                out,
+            },
+            NodeKind::RgbToBw => Op::RgbToBw {
+                color: i("color")?,
+                out,
+            },
+            NodeKind::Clamp => Op::Clamp {
+                range: self.word("clamp_type")? == "RANGE",
+                value: i("value")?,
+                min: i("min")?,
+                max: i("max")?,
+                out,
+            },
+            NodeKind::TexChecker => Op::Checker {
+                vector: i("vector")?,
+                color1: i("color1")?,
+                color2: i("color2")?,
+                scale: i("scale")?,
+                out,
+            },
+        }))
+    }
+
+    /// Mix (its data type picks colour blends or linear interpolation) and MixRGB.
+    fn mix(&self, out: u16) -> Result<Op, String> {
+        let i = |name| self.input(name);
+        if self.spec.kind == NodeKind::MixRgb {
+            let blend = self.word("blend_type")?;
+            return Ok(Op::MixColor {
+                blend: Blend::ALL.iter().find(|b| b.0 == blend).map_or(Blend::Mix, |b| b.1),
+                clamp_factor: true,
+                clamp_result: self.flag("use_clamp")?,
+                factor: i("fac")?,
+                a: i("color1")?,
+                b: i("color2")?,
+                out,
+            });
+        }
+        let clamp_factor = self.flag("clamp_factor")?;
+        match self.word("data_type")? {
+            "RGBA" => {
+                let blend = self.word("blend_type")?;
+                Ok(Op::MixColor {
+                    blend: Blend::ALL.iter().find(|b| b.0 == blend).map_or(Blend::Mix, |b| b.1),
+                    clamp_factor,
+                    clamp_result: self.flag("clamp_result")?,
+                    factor: i("factor")?,
+                    a: i("a")?,
+                    b: i("b")?,
+                    out,
+                })
+            }
+            _ => Ok(Op::MixLinear {
+                clamp_factor,
+                factor: i("factor")?,
+                a: i("a")?,
+                b: i("b")?,
+                out,
+            }),
+        }
+    }
+}
+
+fn constant_of(o: Operand) -> Vec3 {
+    match o {
+        Operand::Const(v) => v,
+        Operand::Reg(..) => Vec3::ZERO,
+    }
+}
+
+/// A constant written in a node line: one number (a float, or grey) or three (a colour or
+/// vector; a fourth, alpha, is dropped).
+fn constant(text: &str, kind: Kind) -> Result<Vec3, String> {
+    let parts: Result<Vec<f32>, _> = text.split(',').map(str::parse::<f32>).collect();
+    let parts = parts.map_err(|_| format!("expected a number or x,y,z, found `{text}`"))?;
+    if parts.iter().any(|v| !v.is_finite()) {
+        return Err(format!("expected finite numbers, found `{text}`"));
+    }
+    match (parts.as_slice(), kind) {
+        (&[v], _) => Ok(Vec3::splat(v)),
+        (&[x, y, z] | &[x, y, z, _], Kind::Color | Kind::Vector) => Ok(Vec3::new(x, y, z)),
+        _ => Err(format!("expected {}, found `{text}`", kind.noun())),
+    }
+}
+
+#[cfg(test)]
+mod tests;

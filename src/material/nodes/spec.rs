@@ -1,0 +1,295 @@
+//! The node types a `material_nodes` block may use: for each, its inputs (kind and
+//! Blender's default), its outputs in register order, and its settings.
+
+/// The kind of a socket, which decides the implicit conversions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Float,
+    Vector,
+    Color,
+}
+
+impl Kind {
+    pub fn noun(self) -> &'static str {
+        match self {
+            Kind::Float => "a number",
+            Kind::Vector => "a number or x,y,z",
+            Kind::Color => "a number or r,g,b",
+        }
+    }
+}
+
+/// An unlinked input's value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Default {
+    Value([f32; 3]),
+    /// Texture vectors read Generated coordinates.
+    Generated,
+}
+
+/// A setting: a word among choices (the first is the default), or a 0/1 flag.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Prop {
+    Word(&'static str, &'static [&'static str]),
+    Flag(&'static str, bool),
+}
+
+impl Prop {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Prop::Word(n, _) | Prop::Flag(n, _) => n,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeKind {
+    Output,
+    TexCoord,
+    Value,
+    Rgb,
+    Math,
+    Mix,
+    MixRgb,
+    Invert,
+    SeparateXyz,
+    CombineXyz,
+    SeparateColor,
+    CombineColor,
+    RgbToBw,
+    Clamp,
+    TexChecker,
+}
+
+pub struct NodeSpec {
+    /// Blender's type name without the `ShaderNode` prefix.
+    pub name: &'static str,
+    pub kind: NodeKind,
+    pub inputs: &'static [(&'static str, Kind, Default)],
+    pub outputs: &'static [(&'static str, Kind)],
+    pub props: &'static [Prop],
+}
+
+impl NodeSpec {
+    /// The names it takes, for error messages.
+    pub fn describe(&self) -> String {
+        let inputs = self.inputs.iter().map(|i| i.0);
+        let props = self.props.iter().map(Prop::name);
+        let names: Vec<_> = inputs.chain(props).collect();
+        if names.is_empty() {
+            "it takes none".into()
+        } else {
+            format!("it takes {}", names.join(", "))
+        }
+    }
+}
+
+const fn v(x: f32) -> Default {
+    Default::Value([x, x, x])
+}
+
+const fn c(r: f32, g: f32, b: f32) -> Default {
+    Default::Value([r, g, b])
+}
+
+use Kind::{Color, Float, Vector};
+
+const MATH_OPS: &[&str] = &[
+    "ADD",
+    "SUBTRACT",
+    "MULTIPLY",
+    "DIVIDE",
+    "MULTIPLY_ADD",
+    "POWER",
+    "LOGARITHM",
+    "SQRT",
+    "INVERSE_SQRT",
+    "ABSOLUTE",
+    "EXPONENT",
+    "MINIMUM",
+    "MAXIMUM",
+    "LESS_THAN",
+    "GREATER_THAN",
+    "SIGN",
+    "COMPARE",
+    "SMOOTH_MIN",
+    "SMOOTH_MAX",
+    "ROUND",
+    "FLOOR",
+    "CEIL",
+    "TRUNC",
+    "FRACT",
+    "MODULO",
+    "FLOORED_MODULO",
+    "WRAP",
+    "SNAP",
+    "PINGPONG",
+    "SINE",
+    "COSINE",
+    "TANGENT",
+    "ARCSINE",
+    "ARCCOSINE",
+    "ARCTANGENT",
+    "ARCTAN2",
+    "SINH",
+    "COSH",
+    "TANH",
+    "RADIANS",
+    "DEGREES",
+];
+
+const BLENDS: &[&str] = &[
+    "MIX",
+    "DARKEN",
+    "MULTIPLY",
+    "BURN",
+    "LIGHTEN",
+    "SCREEN",
+    "DODGE",
+    "ADD",
+    "OVERLAY",
+    "SOFT_LIGHT",
+    "LINEAR_LIGHT",
+    "DIFFERENCE",
+    "EXCLUSION",
+    "SUBTRACT",
+    "DIVIDE",
+    "HUE",
+    "SATURATION",
+    "COLOR",
+    "VALUE",
+];
+
+pub const NODES: &[NodeSpec] = &[
+    NodeSpec {
+        name: "Output",
+        kind: NodeKind::Output,
+        inputs: &[("color", Color, v(0.0))],
+        outputs: &[],
+        props: &[],
+    },
+    NodeSpec {
+        name: "TexCoord",
+        kind: NodeKind::TexCoord,
+        inputs: &[],
+        outputs: &[("UV", Vector), ("Generated", Vector), ("Object", Vector)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "Value",
+        kind: NodeKind::Value,
+        inputs: &[("value", Float, v(0.5))],
+        outputs: &[("Value", Float)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "RGB",
+        kind: NodeKind::Rgb,
+        inputs: &[("color", Color, v(0.5))],
+        outputs: &[("Color", Color)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "Math",
+        kind: NodeKind::Math,
+        inputs: &[("a", Float, v(0.5)), ("b", Float, v(0.5)), ("c", Float, v(0.5))],
+        outputs: &[("Value", Float)],
+        props: &[Prop::Word("operation", MATH_OPS), Prop::Flag("use_clamp", false)],
+    },
+    NodeSpec {
+        name: "Mix",
+        kind: NodeKind::Mix,
+        inputs: &[("factor", Float, v(0.5)), ("a", Color, v(0.5)), ("b", Color, v(0.5))],
+        outputs: &[("Result", Color)],
+        props: &[
+            Prop::Word("data_type", &["FLOAT", "VECTOR", "RGBA"]),
+            Prop::Word("blend_type", BLENDS),
+            Prop::Flag("clamp_factor", true),
+            Prop::Flag("clamp_result", false),
+        ],
+    },
+    NodeSpec {
+        name: "MixRGB",
+        kind: NodeKind::MixRgb,
+        inputs: &[
+            ("fac", Float, v(0.5)),
+            ("color1", Color, v(0.5)),
+            ("color2", Color, v(0.5)),
+        ],
+        outputs: &[("Color", Color)],
+        props: &[Prop::Word("blend_type", BLENDS), Prop::Flag("use_clamp", false)],
+    },
+    NodeSpec {
+        name: "Invert",
+        kind: NodeKind::Invert,
+        inputs: &[("fac", Float, v(1.0)), ("color", Color, v(0.0))],
+        outputs: &[("Color", Color)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "SeparateXYZ",
+        kind: NodeKind::SeparateXyz,
+        inputs: &[("vector", Vector, v(0.0))],
+        outputs: &[("X", Float), ("Y", Float), ("Z", Float)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "CombineXYZ",
+        kind: NodeKind::CombineXyz,
+        inputs: &[("x", Float, v(0.0)), ("y", Float, v(0.0)), ("z", Float, v(0.0))],
+        outputs: &[("Vector", Vector)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "SeparateColor",
+        kind: NodeKind::SeparateColor,
+        inputs: &[("color", Color, c(0.8, 0.8, 0.8))],
+        outputs: &[("Red", Float), ("Green", Float), ("Blue", Float)],
+        props: &[Prop::Word("mode", &["RGB", "HSV"])],
+    },
+    NodeSpec {
+        name: "CombineColor",
+        kind: NodeKind::CombineColor,
+        inputs: &[
+            ("red", Float, v(0.0)),
+            ("green", Float, v(0.0)),
+            ("blue", Float, v(0.0)),
+        ],
+        outputs: &[("Color", Color)],
+        props: &[Prop::Word("mode", &["RGB", "HSV"])],
+    },
+    NodeSpec {
+        name: "RGBToBW",
+        kind: NodeKind::RgbToBw,
+        inputs: &[("color", Color, v(0.5))],
+        outputs: &[("Val", Float)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "Clamp",
+        kind: NodeKind::Clamp,
+        inputs: &[("value", Float, v(1.0)), ("min", Float, v(0.0)), ("max", Float, v(1.0))],
+        outputs: &[("Result", Float)],
+        props: &[Prop::Word("clamp_type", &["MINMAX", "RANGE"])],
+    },
+    NodeSpec {
+        name: "TexChecker",
+        kind: NodeKind::TexChecker,
+        inputs: &[
+            ("vector", Vector, Default::Generated),
+            ("color1", Color, v(0.8)),
+            ("color2", Color, v(0.2)),
+            ("scale", Float, v(5.0)),
+        ],
+        outputs: &[("Color", Color), ("Fac", Float)],
+        props: &[],
+    },
+];
+
+/// The spec of node type `name`.
+pub fn find(name: &str) -> Result<&'static NodeSpec, String> {
+    NODES.iter().find(|s| s.name == name).ok_or_else(|| {
+        let names: Vec<_> = NODES.iter().map(|s| s.name).collect();
+        format!("unknown node type `{name}` (the types are {})", names.join(", "))
+    })
+}

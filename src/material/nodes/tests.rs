@@ -1,0 +1,73 @@
+use super::*;
+use crate::scene::desc::NodeLine;
+
+fn lines(text: &str) -> Vec<NodeLine> {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| NodeLine {
+            span: Span {
+                line: i as u32 + 1,
+                col: 1,
+            },
+            tokens: l.split_whitespace().map(|t| (t.to_string(), Span::default())).collect(),
+        })
+        .collect()
+}
+
+fn eval(text: &str, at: &ShadingPoint) -> Vec3 {
+    NodeProgram::compile(&lines(text))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .eval(at)
+}
+
+#[test]
+fn a_lighten_mixed_checker_is_white_where_blender_shows_white() {
+    let text = "0 TexCoord\n1 TexChecker vector=@0.UV color1=1,1,1 color2=0,0,0 scale=2\n\
+                2 Mix data_type=RGBA blend_type=LIGHTEN factor=1 a=@1.Color b=0.25,0.5,0.75\n3 Output color=@2.Result";
+    let at = |u: f32, v: f32| ShadingPoint {
+        uv: Vec3::new(u, v, 0.0),
+        ..Default::default()
+    };
+    // The first square of a scale-2 checker at the origin is colour 2 (black).
+    assert_eq!(eval(text, &at(0.1, 0.1)), Vec3::new(0.25, 0.5, 0.75));
+    assert_eq!(eval(text, &at(0.6, 0.1)), Vec3::ONE);
+}
+
+#[test]
+fn math_and_conversions_follow_blender() {
+    // A colour into a float input reads its luminance; a float into a colour is grey.
+    let text = "0 RGB color=1,0,0\n1 Math operation=MULTIPLY a=@0.Color b=2\n2 Output color=@1.Value";
+    let v = eval(text, &ShadingPoint::default());
+    assert!((v - Vec3::splat(2.0 * 0.2126729)).abs().max_element() < 1e-6, "{v}");
+    let text =
+        "0 Math operation=POWER use_clamp=1 a=3 b=2\n1 CombineXYZ x=@0.Value y=0.25 z=-1\n2 Output color=@1.Vector";
+    assert_eq!(eval(text, &ShadingPoint::default()), Vec3::new(1.0, 0.25, -1.0));
+}
+
+#[test]
+fn separate_combine_and_invert() {
+    let text = "0 TexCoord\n1 SeparateXYZ vector=@0.Object\n2 CombineColor red=@1.Z green=@1.Y blue=@1.X\n\
+                3 Invert fac=1 color=@2.Color\n4 Output color=@3.Color";
+    let at = ShadingPoint {
+        object: Vec3::new(0.1, 0.2, 0.3),
+        ..Default::default()
+    };
+    let v = eval(text, &at);
+    assert!((v - Vec3::new(0.7, 0.8, 0.9)).abs().max_element() < 1e-6, "{v}");
+}
+
+#[test]
+fn mistakes_are_named_with_their_line() {
+    let err = |text: &str| NodeProgram::compile(&lines(text)).unwrap_err();
+    assert_eq!(
+        err("0 Math operation=MULTIPLY a=@1.Value\n1 Value value=2\n2 Output color=@0.Value"),
+        "material_nodes line 1: `@1.Value` links to node 1, which is not an earlier line"
+    );
+    assert!(err("0 Blur\n1 Output").contains("unknown node type `Blur`"));
+    assert!(err("0 Math operation=MUL\n1 Output").contains("operation must be one of ADD"));
+    assert!(err("0 Math size=2\n1 Output").contains("Math has no input or setting `size`"));
+    assert!(err("0 RGB color=1,0\n1 Output").contains("expected a number or r,g,b, found `1,0`"));
+    assert!(err("0 TexChecker\n1 Output").contains("a Texture Coordinate node must come before it"));
+    assert!(err("0 RGB\n1 RGB").contains("no Output node"));
+    assert!(err("1 RGB\n0 Output").contains("expected the node number 0 first, found `1`"));
+}

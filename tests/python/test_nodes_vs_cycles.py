@@ -1,0 +1,215 @@
+"""Shader nodes against Cycles, node by node: a grid of planes seen from above, each plane's
+Emission colour made by a node graph (one Math operation or Mix blend mode per plane), in a
+black world. Cycles and the renderer each write a linear EXR of the same export; the values
+must agree per pixel.
+
+The pixel filter is 0.01 px wide in both, so a pixel is the colour at its centre, and the
+insides of the planes are compared pixel by pixel.
+"""
+import math
+import sys
+
+import bpy
+import numpy as np
+import pytest
+
+from conftest import ROOT, run
+from test_path_vs_cycles import exr_pixels
+
+SIZE = 40  # pixels per plane
+SPP = 16
+TOLERANCE = 1e-3
+
+MATH_OPS = [
+    "ADD", "SUBTRACT", "MULTIPLY", "DIVIDE", "MULTIPLY_ADD", "POWER", "LOGARITHM", "SQRT",
+    "INVERSE_SQRT", "ABSOLUTE", "EXPONENT", "MINIMUM", "MAXIMUM", "LESS_THAN", "GREATER_THAN",
+    "SIGN", "COMPARE", "SMOOTH_MIN", "SMOOTH_MAX", "ROUND", "FLOOR", "CEIL", "TRUNC", "FRACT",
+    "MODULO", "FLOORED_MODULO", "WRAP", "SNAP", "PINGPONG", "SINE", "COSINE", "TANGENT",
+    "ARCSINE", "ARCCOSINE", "ARCTANGENT", "ARCTAN2", "SINH", "COSH", "TANH", "RADIANS", "DEGREES",
+]
+BLENDS = [
+    "MIX", "DARKEN", "MULTIPLY", "BURN", "LIGHTEN", "SCREEN", "DODGE", "ADD", "OVERLAY",
+    "SOFT_LIGHT", "LINEAR_LIGHT", "DIFFERENCE", "EXCLUSION", "SUBTRACT", "DIVIDE", "HUE",
+    "SATURATION", "COLOR", "VALUE",
+]
+
+
+def grid_scene(count):
+    """A black world, a camera looking straight down at a grid of `count` unit planes."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    sc = bpy.context.scene
+    sc.render.engine = "CYCLES"
+    sc.cycles.device = "CPU"
+    sc.cycles.samples = SPP
+    sc.cycles.use_denoising = False
+    sc.cycles.use_adaptive_sampling = False
+    sc.cycles.filter_width = 0.01
+    cols = math.ceil(math.sqrt(count))
+    rows = math.ceil(count / cols)
+    sc.render.resolution_x, sc.render.resolution_y = cols * SIZE, rows * SIZE
+    sc.render.resolution_percentage = 100
+    sc.view_settings.view_transform = "Standard"
+    w = bpy.data.worlds.new("World")
+    w.use_nodes = True
+    w.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
+    sc.world = w
+    cam = bpy.data.cameras.new("Camera")
+    cam.type = "PERSP"
+    cam.sensor_fit = "HORIZONTAL"
+    cam.sensor_width = 36.0
+    distance = 20.0
+    cam.lens = 36.0 * distance / cols  # the grid's width fills the frame
+    obj = bpy.data.objects.new("Camera", cam)
+    obj.location = (cols / 2, -rows / 2, distance)
+    sc.collection.objects.link(obj)
+    sc.camera = obj
+    cells = []
+    for k in range(count):
+        x, y = k % cols, k // cols
+        # Planes of 0.8 in cells of 1: the gaps are black.
+        bpy.ops.mesh.primitive_plane_add(size=0.8, location=(x + 0.5, -(y + 0.5), 0))
+        cells.append(bpy.context.object)
+    return sc, cells
+
+
+def emission_material(name, build):
+    """A material whose Emission colour is what `build(nodes, links, coords)` returns."""
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    em = nt.nodes.new("ShaderNodeEmission")
+    coords = nt.nodes.new("ShaderNodeTexCoord")
+    color = build(nt.nodes, nt.links, coords)
+    nt.links.new(color, em.inputs["Color"])
+    nt.links.new(em.outputs[0], out.inputs["Surface"])
+    return mat
+
+
+def separate(nodes, links, socket):
+    sep = nodes.new("ShaderNodeSeparateXYZ")
+    links.new(socket, sep.inputs[0])
+    return sep
+
+
+def math_node(nodes, links, op, a, b=None, c=None):
+    m = nodes.new("ShaderNodeMath")
+    m.operation = op
+    for i, v in enumerate((a, b, c)):
+        if v is None:
+            continue
+        if isinstance(v, (int, float)):
+            m.inputs[i].default_value = v
+        else:
+            links.new(v, m.inputs[i])
+    return m.outputs[0]
+
+
+def math_graph(op):
+    def build(nodes, links, coords):
+        g = separate(nodes, links, coords.outputs["Generated"])
+        # a over [-2.5, 2.5] and b over [-1.5, 2.5]: every operation's interesting range
+        a = math_node(nodes, links, "MULTIPLY_ADD", g.outputs["X"], 5.0, -2.5)
+        b = math_node(nodes, links, "MULTIPLY_ADD", g.outputs["Y"], 4.0, -1.5)
+        r = math_node(nodes, links, op, a, b, 0.3)
+        # squashed into (0, 1), the same way by both: atan(r)/pi + 0.5
+        squash = math_node(nodes, links, "MULTIPLY_ADD", math_node(nodes, links, "ARCTANGENT", r), 1 / math.pi, 0.5)
+        comb = nodes.new("ShaderNodeCombineColor")
+        links.new(squash, comb.inputs["Red"])
+        links.new(g.outputs["X"], comb.inputs["Green"])
+        links.new(g.outputs["Y"], comb.inputs["Blue"])
+        return comb.outputs[0]
+    return build
+
+
+def blend_graph(blend):
+    def build(nodes, links, coords):
+        g = separate(nodes, links, coords.outputs["Generated"])
+        a = nodes.new("ShaderNodeCombineColor")
+        links.new(g.outputs["X"], a.inputs["Red"])
+        links.new(g.outputs["Y"], a.inputs["Green"])
+        a.inputs["Blue"].default_value = 0.3
+        checker = nodes.new("ShaderNodeTexChecker")
+        checker.inputs["Scale"].default_value = 2.0
+        checker.inputs["Color1"].default_value = (0.9, 0.2, 0.6, 1)
+        checker.inputs["Color2"].default_value = (0.1, 0.7, 0.4, 1)
+        mix = nodes.new("ShaderNodeMix")
+        mix.data_type = "RGBA"
+        mix.blend_type = blend
+        mix.inputs["Factor"].default_value = 0.7
+        links.new(a.outputs[0], mix.inputs[6])  # A (colour)
+        links.new(checker.outputs["Color"], mix.inputs[7])  # B (colour)
+        return mix.outputs[2]  # Result (colour)
+    return build
+
+
+def render_both(raytracer, tmp, names, builds):
+    sc, cells = grid_scene(len(builds))
+    for cell, name, build in zip(cells, names, builds):
+        cell.data.materials.append(emission_material(name, build))
+    blend = tmp / "nodes.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    sc.render.image_settings.file_format = "OPEN_EXR"
+    sc.render.image_settings.color_depth = "32"
+    sc.render.filepath = str(tmp / "cycles.exr")
+    bpy.ops.render.render(write_still=True)
+    cycles = exr_pixels(tmp / "cycles.exr")
+    text = tmp / "nodes.txt"
+    exported = run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text])
+    assert "not supported" not in exported.stderr and "not exported" not in exported.stderr, exported.stderr
+    run([raytracer, "render", text, "-o", tmp / "ours.exr", "--integrator", "path", "--spp", SPP, "--quiet"])
+    return cycles, exr_pixels(tmp / "ours.exr"), text.read_text(), int(math.ceil(math.sqrt(len(builds))))
+
+
+# Both renderers sample within a hundredth of a pixel of its centre: where the value changes
+# fast, that much of the change between neighbours is allowed on top of the tolerance.
+SAMPLE_SPREAD = 0.02
+# A sample may still fall on the other side of a step (a checker edge, MODULO, FLOOR...).
+STRADDLING = 0.01
+
+
+def local_step(img):
+    """Per pixel, the largest difference to one of its four neighbours."""
+    h, w = img.shape[:2]
+    step = np.zeros((h, w))
+    dx = np.abs(np.diff(img, axis=1)).max(axis=2)
+    dy = np.abs(np.diff(img, axis=0)).max(axis=2)
+    step[:, 1:] = np.maximum(step[:, 1:], dx)
+    step[:, :-1] = np.maximum(step[:, :-1], dx)
+    step[1:, :] = np.maximum(step[1:, :], dy)
+    step[:-1, :] = np.maximum(step[:-1, :], dy)
+    return step
+
+
+def check_cells(cycles, ours, names, cols):
+    """Each plane's inside (away from its edges) agrees pixel by pixel within TOLERANCE plus
+    SAMPLE_SPREAD of the local step, but for at most STRADDLING of its pixels."""
+    assert cycles.shape == ours.shape
+    rows = cycles.shape[0] // SIZE
+    inner = slice(SIZE // 2 - 14, SIZE // 2 + 14)  # the plane is 32 px wide, centred
+    allowed = TOLERANCE + SAMPLE_SPREAD * local_step(cycles)
+    bad = []
+    for k, name in enumerate(names):
+        y, x = k // cols, k % cols
+        # rows of bpy's pixels go bottom-up; cells were laid out top-down
+        cell = np.s_[(rows - 1 - y) * SIZE:(rows - y) * SIZE, x * SIZE:(x + 1) * SIZE]
+        c, o = cycles[cell][inner, inner], ours[cell][inner, inner]
+        assert c.max() > 0.0, f"{name}: Cycles' plane is black"
+        diff = np.abs(c - o).max(axis=2)
+        off = diff > allowed[cell][inner, inner]
+        if off.mean() > STRADDLING:
+            bad.append(f"{name}: {off.sum()} of {off.size} pixels off (worst {diff.max():.2e}, "
+                       f"median {np.median(diff):.1e})")
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.parametrize("kind", ["math", "mix"])
+def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
+    if kind == "math":
+        names, builds = MATH_OPS, [math_graph(op) for op in MATH_OPS]
+    else:
+        names, builds = BLENDS, [blend_graph(b) for b in BLENDS]
+    cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds)
+    assert text.count("material_nodes") == len(names)
+    check_cells(cycles, ours, names, cols)
