@@ -26,6 +26,7 @@ _OUTPUTS = {
     "ShaderNodeRGBToBW": ("Val",),
     "ShaderNodeClamp": ("Result",),
     "ShaderNodeTexChecker": ("Color", "Fac"),
+    "ShaderNodeValToRGB": ("Color", "Alpha"),
 }
 
 # The node types the renderer evaluates (a colour input fed by them is written as a graph).
@@ -57,6 +58,9 @@ def _supported_node(node):
         return False
     if idname in ("ShaderNodeSeparateColor", "ShaderNodeCombineColor") and node.mode == "HSL":
         return False
+    if idname == "ShaderNodeValToRGB":
+        ramp = node.color_ramp
+        return ramp.color_mode == "RGB" and ramp.interpolation in ("LINEAR", "EASE", "CONSTANT")
     return True
 
 
@@ -142,6 +146,10 @@ class GraphWriter:
             return _fmt(v)
         return ",".join(_fmt(x) for x in items)
 
+    @staticmethod
+    def constant_rgba(v):
+        return ",".join(_fmt(x) for x in list(v)[:4])
+
     def generated(self):
         """A Texture Coordinate node's Generated output (for an unlinked texture vector)."""
         if self.tex_coord is None:
@@ -205,4 +213,9 @@ class GraphWriter:
             v = self.value(vector) if follow(vector)[0] is not None else self.generated()
             return [f"vector={v}",
                     *self.inputs(node, (("color1", "Color1"), ("color2", "Color2"), ("scale", "Scale")))]
+        if idname == "ShaderNodeValToRGB":
+            ramp = node.color_ramp
+            stops = ";".join(f"{_fmt(e.position)}:{self.constant_rgba(e.color)}" for e in ramp.elements)
+            return [f"interpolation={ramp.interpolation}", f"stops={stops}",
+                    *self.inputs(node, (("fac", "Fac"),))]
         raise AssertionError(f"{idname} passed wanted() but has no writer")

@@ -29,10 +29,22 @@ def test_unsupported_node_warns_with_object_material_node(tmp_path):
     assert close(e["material_diffuse"], [0.3, 0.6, 0.9])  # the socket's own value
 
 
-def test_color_ramp_falls_back_to_average(tmp_path):
+def test_color_ramp_is_a_node_graph(tmp_path):
     empty_scene()
     mat, tree, out = node_material("Ramp")
     ramp = tree.nodes.new("ShaderNodeValToRGB")  # black -> white
+    _diffuse_fed_by(tree, out, ramp)
+    mesh_object("Thing", mat)
+    _, warnings = export(tmp_path / "r.txt")
+    assert not warnings
+    assert "ValToRGB interpolation=LINEAR stops=0:0,0,0,1;1:1,1,1,1 fac=0.5" in (tmp_path / "r.txt").read_text()
+
+
+def test_color_ramp_the_renderer_cannot_bake_falls_back_to_average(tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("Ramp")
+    ramp = tree.nodes.new("ShaderNodeValToRGB")  # black -> white
+    ramp.color_ramp.interpolation = "B_SPLINE"
     _diffuse_fed_by(tree, out, ramp)
     mesh_object("Thing", mat)
     f, warnings = export(tmp_path / "r.txt")

@@ -1,6 +1,6 @@
 """Shader nodes against Cycles, node by node: a grid of planes seen from above, each plane's
-Emission colour made by a node graph (one Math operation or Mix blend mode per plane), in a
-black world. Cycles and the renderer each write a linear EXR of the same export; the values
+Emission colour made by a node graph (one Math operation, Mix blend mode or ColorRamp per
+plane), in a black world. Cycles and the renderer each write a linear EXR of the same export; the values
 must agree per pixel.
 
 The pixel filter is 0.01 px wide in both, so a pixel is the colour at its centre, and the
@@ -144,6 +144,37 @@ def blend_graph(blend):
     return build
 
 
+RAMPS = [(interp, k) for interp in ("LINEAR", "EASE", "CONSTANT") for k in range(3)]
+
+
+def ramp_graph(interpolation, k):
+    """A ColorRamp of Generated x: two, three or four stops, with alpha, one out of order."""
+    stops = [
+        [(0.2, (1, 0, 0, 1)), (0.8, (0, 0, 1, 0.5))],
+        [(0.0, (0.1, 0.9, 0.2, 1)), (0.6, (0.9, 0.1, 0.7, 0.2)), (0.35, (1, 1, 0, 0.8))],
+        [(0.1, (0, 0, 0, 0)), (0.4, (0.5, 0.2, 0.9, 1)), (0.4001, (0.2, 0.8, 0.3, 1)), (0.9, (1, 1, 1, 1))],
+    ][k]
+
+    def build(nodes, links, coords):
+        g = separate(nodes, links, coords.outputs["Generated"])
+        ramp = nodes.new("ShaderNodeValToRGB")
+        ramp.color_ramp.interpolation = interpolation
+        elements = ramp.color_ramp.elements
+        while len(elements) < len(stops):
+            elements.new(0.5)
+        for e, (pos, color) in zip(elements, stops):
+            e.position, e.color = pos, color
+        links.new(g.outputs["X"], ramp.inputs["Fac"])
+        # the colour, with its alpha as a last mix towards white to show it
+        mix = nodes.new("ShaderNodeMix")
+        mix.data_type = "RGBA"
+        links.new(ramp.outputs["Alpha"], mix.inputs[0])
+        mix.inputs[6].default_value = (1, 1, 1, 1)
+        links.new(ramp.outputs["Color"], mix.inputs[7])
+        return mix.outputs[2]
+    return build
+
+
 def render_both(raytracer, tmp, names, builds):
     sc, cells = grid_scene(len(builds))
     for cell, name, build in zip(cells, names, builds):
@@ -204,12 +235,14 @@ def check_cells(cycles, ours, names, cols):
     assert not bad, "\n".join(bad)
 
 
-@pytest.mark.parametrize("kind", ["math", "mix"])
+@pytest.mark.parametrize("kind", ["math", "mix", "ramp"])
 def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
     if kind == "math":
         names, builds = MATH_OPS, [math_graph(op) for op in MATH_OPS]
-    else:
+    elif kind == "mix":
         names, builds = BLENDS, [blend_graph(b) for b in BLENDS]
+    else:
+        names, builds = [f"{i} {k}" for i, k in RAMPS], [ramp_graph(i, k) for i, k in RAMPS]
     cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds)
     assert text.count("material_nodes") == len(names)
     check_cells(cycles, ours, names, cols)

@@ -126,6 +126,15 @@ pub enum Op {
         scale: Operand,
         out: u16,
     },
+    /// ColorRamp, baked as Cycles bakes it: a table of [`RAMP_TABLE_SIZE`] colours and
+    /// alphas, looked up at `fac` (linearly between entries unless the ramp is constant).
+    /// Color to `out`, Alpha to `out + 1`.
+    Ramp {
+        fac: Operand,
+        table: Box<[[f32; 4]]>,
+        interpolate: bool,
+        out: u16,
+    },
     /// A constant output (RGB, Value), copied once per evaluation.
     Constant {
         value: Vec3,
@@ -274,8 +283,76 @@ fn run(op: &Op, at: &ShadingPoint, regs: &mut [Vec3]) {
             let o = *out as usize;
             regs[o..o + 2].copy_from_slice(&[c, Vec3::splat(fac)]);
         }
+        Op::Ramp {
+            fac,
+            table,
+            interpolate,
+            out,
+        } => {
+            let rgba = ramp_lookup(table, *interpolate, f(fac, regs));
+            let o = *out as usize;
+            regs[o..o + 2].copy_from_slice(&[Vec3::new(rgba[0], rgba[1], rgba[2]), Vec3::splat(rgba[3])]);
+        }
         Op::Constant { value, out } => regs[*out as usize] = *value,
     }
+}
+
+/// Entries of a baked ColorRamp (Cycles' `RAMP_TABLE_SIZE`).
+pub const RAMP_TABLE_SIZE: usize = 256;
+
+/// Cycles' `svm_ramp`: the table at `f` in [0, 1].
+fn ramp_lookup(table: &[[f32; 4]], interpolate: bool, f: f32) -> [f32; 4] {
+    let last = table.len() - 1;
+    let f = f.clamp(0.0, 1.0) * last as f32;
+    let i = (f as usize).min(last);
+    let t = f - i as f32;
+    let a = table[i];
+    if interpolate && t > 0.0 {
+        let b = table[(i + 1).min(last)];
+        std::array::from_fn(|k| (1.0 - t) * a[k] + t * b[k])
+    } else {
+        a
+    }
+}
+
+/// A ColorRamp's stops (position, RGBA), in the order written.
+fn ramp_stops(text: &str) -> Result<Vec<(f32, [f32; 4])>, String> {
+    let mut stops = Vec::new();
+    for stop in text.split(';') {
+        let parse = || -> Option<(f32, [f32; 4])> {
+            let (pos, color) = stop.split_once(':')?;
+            let c: Vec<f32> = color.split(',').map(|v| v.parse().ok()).collect::<Option<_>>()?;
+            let pos: f32 = pos.parse().ok()?;
+            (c.len() == 4 && pos.is_finite() && c.iter().all(|v| v.is_finite()))
+                .then(|| (pos, [c[0], c[1], c[2], c[3]]))
+        };
+        stops.push(parse().ok_or_else(|| format!("expected stops as pos:r,g,b,a;..., found `{stop}`"))?);
+    }
+    // Kept in the file's order: Blender evaluates its stops in the order it stores them
+    // (its editor keeps them sorted), and Cycles bakes what Blender evaluates.
+    Ok(stops)
+}
+
+/// Blender's colour band at `x` (BKE_colorband_evaluate for linear, ease and constant
+/// ramps): the first stop's colour up to it, the last one's past it, and between two
+/// stops their blend (smoothstepped for ease; the left stop's colour when constant).
+fn colorband(stops: &[(f32, [f32; 4])], interpolation: &str, x: f32) -> [f32; 4] {
+    let first = stops[0];
+    if stops.len() == 1 || x <= first.0 {
+        return first.1;
+    }
+    let Some(right) = stops.iter().position(|s| s.0 > x) else {
+        return stops[stops.len() - 1].1;
+    };
+    let (l, r) = (stops[right - 1], stops[right]);
+    if interpolation == "CONSTANT" {
+        return l.1;
+    }
+    let mut t = if r.0 != l.0 { (x - l.0) / (r.0 - l.0) } else { 1.0 };
+    if interpolation == "EASE" {
+        t = t * t * (3.0 - 2.0 * t);
+    }
+    std::array::from_fn(|k| (1.0 - t) * l.1[k] + t * r.1[k])
 }
 
 /// The state of compiling a block: the ops so far and where each node's outputs went.
@@ -429,7 +506,7 @@ impl NodeArgs<'_> {
             .find(|p| p.name() == name)
             .expect("a known setting");
         let Prop::Word(_, choices) = prop else {
-            unreachable!("{name} is a flag")
+            unreachable!("{name} is not a word")
         };
         match self.value(name) {
             None => Ok(choices[0]),
@@ -449,7 +526,7 @@ impl NodeArgs<'_> {
             .find(|p| p.name() == name)
             .expect("a known setting");
         let Prop::Flag(_, default) = prop else {
-            unreachable!("{name} is a word")
+            unreachable!("{name} is not a flag")
         };
         match self.value(name) {
             None => Ok(*default),
@@ -524,6 +601,19 @@ impl NodeArgs<'_> {
                 max: i("max")?,
                 out,
             },
+            NodeKind::ValToRgb => {
+                let interpolation = self.word("interpolation")?;
+                let stops = ramp_stops(self.value("stops").ok_or("ValToRGB needs its stops")?)?;
+                let table = (0..RAMP_TABLE_SIZE)
+                    .map(|k| colorband(&stops, interpolation, k as f32 / (RAMP_TABLE_SIZE - 1) as f32))
+                    .collect();
+                Op::Ramp {
+                    fac: i("fac")?,
+                    table,
+                    interpolate: interpolation != "CONSTANT",
+                    out,
+                }
+            }
             NodeKind::TexChecker => Op::Checker {
                 vector: i("vector")?,
                 color1: i("color1")?,

@@ -27,17 +27,19 @@ pub enum Default {
     Generated,
 }
 
-/// A setting: a word among choices (the first is the default), or a 0/1 flag.
+/// A setting: a word among choices (the first is the default), a 0/1 flag, or a list
+/// written in its own syntax (a ColorRamp's stops).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Prop {
     Word(&'static str, &'static [&'static str]),
     Flag(&'static str, bool),
+    List(&'static str),
 }
 
 impl Prop {
     pub fn name(&self) -> &'static str {
         match self {
-            Prop::Word(n, _) | Prop::Flag(n, _) => n,
+            Prop::Word(n, _) | Prop::Flag(n, _) | Prop::List(n) => n,
         }
     }
 }
@@ -59,6 +61,7 @@ pub enum NodeKind {
     RgbToBw,
     Clamp,
     TexChecker,
+    ValToRgb,
 }
 
 pub struct NodeSpec {
@@ -283,6 +286,16 @@ pub const NODES: &[NodeSpec] = &[
         ],
         outputs: &[("Color", Color), ("Fac", Float)],
         props: &[],
+    },
+    NodeSpec {
+        name: "ValToRGB",
+        kind: NodeKind::ValToRgb,
+        inputs: &[("fac", Float, v(0.5))],
+        outputs: &[("Color", Color), ("Alpha", Float)],
+        props: &[
+            Prop::Word("interpolation", &["LINEAR", "EASE", "CONSTANT"]),
+            Prop::List("stops"),
+        ],
     },
 ];
 

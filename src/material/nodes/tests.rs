@@ -71,3 +71,20 @@ fn mistakes_are_named_with_their_line() {
     assert!(err("0 RGB\n1 RGB").contains("no Output node"));
     assert!(err("1 RGB\n0 Output").contains("expected the node number 0 first, found `1`"));
 }
+
+#[test]
+fn a_color_ramp_is_baked_and_looked_up_as_cycles_does() {
+    let ramp = |interp: &str, fac: f32| {
+        let text = format!(
+            "0 ValToRGB fac={fac} interpolation={interp} stops=0.25:1,0,0,1;0.75:0,0,1,0\n1 Output color=@0.Color"
+        );
+        eval(&text, &ShadingPoint::default())
+    };
+    assert_eq!(ramp("LINEAR", 0.1), Vec3::new(1.0, 0.0, 0.0));
+    assert_eq!(ramp("LINEAR", 0.9), Vec3::new(0.0, 0.0, 1.0));
+    let mid = ramp("LINEAR", 0.5);
+    assert!((mid - Vec3::new(0.5, 0.0, 0.5)).abs().max_element() < 1e-6, "{mid}");
+    assert_eq!(ramp("CONSTANT", 0.7), Vec3::new(1.0, 0.0, 0.0));
+    let err = NodeProgram::compile(&lines("0 ValToRGB stops=0:1,0,0\n1 Output")).unwrap_err();
+    assert!(err.contains("expected stops as pos:r,g,b,a"), "{err}");
+}
