@@ -8,6 +8,7 @@ than Mix/Multiply/Add, a linked factor, two textures mixed...). Otherwise the ol
 kept, so the files it wrote stay as they were.
 """
 from .sockets import follow
+from .textures import Missing, export_image
 
 # Blender output socket names as the block names them (only Mix renames: Result_Color ->
 # Result); a node type's supported outputs.
@@ -27,6 +28,8 @@ _OUTPUTS = {
     "ShaderNodeClamp": ("Result",),
     "ShaderNodeTexChecker": ("Color", "Fac"),
     "ShaderNodeValToRGB": ("Color", "Alpha"),
+    "ShaderNodeTexImage": ("Color",),
+    "ShaderNodeMapping": ("Vector",),
 }
 
 # The node types the renderer evaluates (a colour input fed by them is written as a graph).
@@ -160,14 +163,43 @@ class GraphWriter:
     def node(self, node):
         if node.name in self.index:
             return self.index[node.name]
-        args = self.args(node)  # writes the inputs first
+        kind = node.bl_idname[len("ShaderNode"):]
+        if node.bl_idname == "ShaderNodeTexImage":
+            kind, args = self.image(node)
+        else:
+            args = self.args(node)  # writes the inputs first
         n = len(self.lines)
         self.index[node.name] = n
-        kind = node.bl_idname[len("ShaderNode"):]
         if kind == "TexCoord":
             self.tex_coord = n if self.tex_coord is None else self.tex_coord
         self.lines.append(" ".join([str(n), kind, *args]))
         return n
+
+    def image(self, node):
+        """An Image Texture's line (its file exported as the one-texture path exports it), or
+        where the image cannot be had, an RGB node of what Cycles shows instead."""
+        if node.projection != "FLAT":
+            self.mctx.warn(f"image projection {node.projection} is exported as FLAT", node)
+        if node.image is None:
+            self.mctx.warn("Image Texture has no image; Cycles renders it magenta, and so does "
+                           "this export", node)
+            return "RGB", ["color=1,0,1"]
+        path = export_image(self.mctx, node, node.image)
+        if path is Missing:
+            return "RGB", ["color=1,0,1"]
+        if path is None:
+            return "RGB", ["color=1,1,1"]
+        vector = self.mctx.input(node, "Vector")
+        v = self.value(vector) if follow(vector)[0] is not None else self.uv()
+        encode = lambda s: s.replace("%", "%25").replace(" ", "%20").replace("\t", "%09")  # noqa: E731
+        return "TexImage", [f"image={encode(path)}",
+                            f"colorspace={encode(node.image.colorspace_settings.name)}",
+                            f"extension={node.extension}", f"vector={v}"]
+
+    def uv(self):
+        """A Texture Coordinate node's UV output (an image's unlinked vector)."""
+        self.generated()
+        return f"@{self.tex_coord}.UV"
 
     def inputs(self, node, pairs):
         """``name=value`` for each (our name, Blender identifier) pair."""
@@ -213,6 +245,12 @@ class GraphWriter:
             v = self.value(vector) if follow(vector)[0] is not None else self.generated()
             return [f"vector={v}",
                     *self.inputs(node, (("color1", "Color1"), ("color2", "Color2"), ("scale", "Scale")))]
+        if idname == "ShaderNodeMapping":
+            pairs = [("vector", "Vector")]
+            if node.vector_type != "NORMAL" and node.vector_type != "VECTOR":
+                pairs.append(("location", "Location"))
+            pairs += [("rotation", "Rotation"), ("scale", "Scale")]
+            return [f"vector_type={node.vector_type}", *self.inputs(node, pairs)]
         if idname == "ShaderNodeValToRGB":
             ramp = node.color_ramp
             stops = ";".join(f"{_fmt(e.position)}:{self.constant_rgba(e.color)}" for e in ramp.elements)

@@ -22,6 +22,14 @@ def _image(tree, png):
     return node
 
 
+def _image_through_uv_map(tree, png):
+    """An image looked up through a UV Map node: not a node the renderer evaluates in a
+    graph, so the material takes the one-texture path and its warnings."""
+    node = _image(tree, png)
+    tree.links.new(tree.nodes.new("ShaderNodeUVMap").outputs[0], node.inputs["Vector"])
+    return node
+
+
 def _diffuse(tree, out):
     d = tree.nodes.new("ShaderNodeBsdfDiffuse")
     tree.links.new(d.outputs[0], out.inputs["Surface"])
@@ -102,7 +110,7 @@ def _mix_color(tree, out, blend, fac, a, b):
 
 
 def case_mix_two_textures(tree, out, png):
-    _mix_color(tree, out, "MULTIPLY", 1.0, _image(tree, png),
+    _mix_color(tree, out, "MULTIPLY", 1.0, _image_through_uv_map(tree, png),
                tree.nodes.new("ShaderNodeTexChecker"))
     return "Mix (Legacy)", "mixing two textures is not supported"
 
@@ -118,9 +126,9 @@ def case_multiply_second_partial(tree, out, png):
 
 
 def case_blend_type(tree, out, png):
-    # With constants or nodes the renderer evaluates, the graph is exported as nodes; with
-    # an image (not a node the renderer evaluates yet) the one-texture path warns.
-    _mix_color(tree, out, "SCREEN", 0.5, _image(tree, png), None)
+    # With nodes the renderer evaluates, the graph is exported as nodes; with one it does
+    # not (a UV Map node) the one-texture path warns.
+    _mix_color(tree, out, "SCREEN", 0.5, _image_through_uv_map(tree, png), None)
     return "Mix (Legacy)", "colour mix blend type SCREEN is not supported"
 
 

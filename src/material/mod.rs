@@ -108,7 +108,9 @@ impl Material {
             .transpose()?
             .unwrap_or_default();
         let source = match (&d.texture, d.checker, d.nodes.is_empty()) {
-            (_, _, false) => Some(TextureSource::Nodes(Arc::new(NodeProgram::compile(&d.nodes)?))),
+            (_, _, false) => Some(TextureSource::Nodes(Arc::new(NodeProgram::compile_with(
+                &d.nodes, &mut load,
+            )?))),
             (Some(t), _, _) => Some(TextureSource::Image {
                 image: load(t, srgb)?,
                 extension,
@@ -192,7 +194,7 @@ impl Material {
                 generated: generated(object, lo, hi),
                 object,
             };
-            return Some(program.eval(&at) * t.tint);
+            return Some(program.eval(&at, images) * t.tint);
         }
         let mut v = match t.coordinates {
             Coordinates::Uv => si.uv.extend(0.0),

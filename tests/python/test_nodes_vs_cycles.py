@@ -175,8 +175,58 @@ def ramp_graph(interpolation, k):
     return build
 
 
-def render_both(raytracer, tmp, names, builds):
+IMAGE_CASES = [("OVERLAY", None), ("LIGHTEN", None), ("SOFT_LIGHT", None), ("DIFFERENCE", None),
+               ("MIX", "POINT"), ("MIX", "TEXTURE"), ("MIX", "VECTOR"), ("MIX", "NORMAL")]
+
+
+def gradient_png(path, non_color):
+    """A smooth 64x64 image (8-bit): red across, green up, blue in waves."""
+    from PIL import Image
+
+    y, x = np.mgrid[0:64, 0:64] / 63.0
+    rgb = np.stack([x, y, 0.5 + 0.5 * np.sin(6 * x + 3 * y)], axis=-1)
+    Image.fromarray((rgb * 255 + 0.5).astype(np.uint8)).save(path)
+    img = bpy.data.images.load(str(path))
+    if non_color:
+        img.colorspace_settings.name = "Non-Color"
+    return img
+
+
+def image_graph(image, blend, mapping):
+    """An Image Texture blended over a colour of Generated coordinates, or looked up
+    through a Mapping node of each type (moved, turned and scaled)."""
+    def build(nodes, links, coords):
+        tex = nodes.new("ShaderNodeTexImage")
+        tex.image = image
+        tex.extension = "REPEAT"
+        if mapping is not None:
+            m = nodes.new("ShaderNodeMapping")
+            m.inputs["Location"].default_value = (0.2, -0.1, 0.0)
+            m.inputs["Rotation"].default_value = (0.0, 0.0, 0.6)
+            m.inputs["Scale"].default_value = (1.5, 0.8, 1.0)
+            m.vector_type = mapping  # after: VECTOR and NORMAL hide the Location socket
+            links.new(coords.outputs["UV"], m.inputs["Vector"])
+            links.new(m.outputs["Vector"], tex.inputs["Vector"])
+        g = separate(nodes, links, coords.outputs["Generated"])
+        a = nodes.new("ShaderNodeCombineColor")
+        links.new(g.outputs["Y"], a.inputs["Red"])
+        links.new(g.outputs["X"], a.inputs["Blue"])
+        a.inputs["Green"].default_value = 0.4
+        mix = nodes.new("ShaderNodeMix")
+        mix.data_type = "RGBA"
+        mix.blend_type = blend
+        mix.inputs[0].default_value = 0.8 if mapping is None else 1.0
+        links.new(a.outputs[0], mix.inputs[6])
+        links.new(tex.outputs["Color"], mix.inputs[7])
+        return mix.outputs[2]
+    return build
+
+
+def render_both(raytracer, tmp, names, builds, image=None):
     sc, cells = grid_scene(len(builds))
+    if image is not None:  # the image is loaded into the new scene, then the graphs made
+        img = gradient_png(tmp / "gradient.png", image == "non-color")
+        builds = [image_graph(img, b, m) for b, m in builds]
     for cell, name, build in zip(cells, names, builds):
         cell.data.materials.append(emission_material(name, build))
     blend = tmp / "nodes.blend"
@@ -235,14 +285,18 @@ def check_cells(cycles, ours, names, cols):
     assert not bad, "\n".join(bad)
 
 
-@pytest.mark.parametrize("kind", ["math", "mix", "ramp"])
+@pytest.mark.parametrize("kind", ["math", "mix", "ramp", "image", "image-non-color"])
 def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
     if kind == "math":
         names, builds = MATH_OPS, [math_graph(op) for op in MATH_OPS]
     elif kind == "mix":
         names, builds = BLENDS, [blend_graph(b) for b in BLENDS]
-    else:
+    elif kind == "ramp":
         names, builds = [f"{i} {k}" for i, k in RAMPS], [ramp_graph(i, k) for i, k in RAMPS]
-    cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds)
+    else:
+        names = [f"{b} {m}" for b, m in IMAGE_CASES]
+        builds = [(b, m) for b, m in IMAGE_CASES]
+    image = {"image": "srgb", "image-non-color": "non-color"}.get(kind)
+    cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds, image)
     assert text.count("material_nodes") == len(names)
     check_cells(cycles, ours, names, cols)

@@ -15,8 +15,8 @@ mod spec;
 pub use ops::{hsv_to_rgb, rgb_to_hsv, Blend, MathOp};
 use spec::{Kind, NodeKind, NodeSpec, Prop};
 
-use crate::material::texture::Checker;
-use crate::math::Vec3;
+use crate::material::texture::{Checker, Extension, ImageTexture};
+use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
 use crate::scene::desc::{NodeLine, Span};
 
 /// Most registers a program may use (a register per node output): evaluation keeps them
@@ -135,11 +135,36 @@ pub enum Op {
         interpolate: bool,
         out: u16,
     },
+    /// Image Texture (flat projection): Color to `out`.
+    Image {
+        vector: Operand,
+        image: u32,
+        extension: Extension,
+        out: u16,
+    },
+    /// Mapping: `vector` moved, turned (XYZ Euler) and scaled as its type says.
+    Mapping {
+        kind: MappingKind,
+        vector: Operand,
+        location: Operand,
+        rotation: Operand,
+        scale: Operand,
+        out: u16,
+    },
     /// A constant output (RGB, Value), copied once per evaluation.
     Constant {
         value: Vec3,
         out: u16,
     },
+}
+
+/// The Mapping node's types.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MappingKind {
+    Point,
+    Texture,
+    Vector,
+    Normal,
 }
 
 /// A material's compiled graph and the operand that is its colour.
@@ -151,9 +176,18 @@ pub struct NodeProgram {
 }
 
 impl NodeProgram {
-    /// Compiles the lines of a `material_nodes` block. Errors name the line.
+    /// Compiles the lines of a graph without images (tools and tests).
     pub fn compile(lines: &[NodeLine]) -> Result<NodeProgram, String> {
-        let mut c = Compiler::default();
+        NodeProgram::compile_with(lines, &mut |path, _| Err(format!("cannot load `{path}` here")))
+    }
+
+    /// Compiles the lines of a `material_nodes` block; `load` finds and loads an image
+    /// (sRGB or not) and gives its index. Errors name the line.
+    pub fn compile_with(lines: &[NodeLine], load: &mut ImageLoader) -> Result<NodeProgram, String> {
+        let mut c = Compiler {
+            load: Some(load),
+            ..Default::default()
+        };
         for (index, line) in lines.iter().enumerate() {
             c.node(index, line)
                 .map_err(|e| format!("material_nodes line {}: {e}", line.span.line))?;
@@ -166,12 +200,12 @@ impl NodeProgram {
         })
     }
 
-    /// The graph's colour at a shading point.
-    pub fn eval(&self, at: &ShadingPoint) -> Vec3 {
+    /// The graph's colour at a shading point; `images` are the scene's.
+    pub fn eval(&self, at: &ShadingPoint, images: &[ImageTexture]) -> Vec3 {
         let mut regs = [Vec3::ZERO; MAX_REGISTERS];
         let regs = &mut regs[..self.registers];
         for op in &self.ops {
-            run(op, at, regs);
+            run(op, at, images, regs);
         }
         read(self.output, regs)
     }
@@ -188,7 +222,7 @@ fn read(o: Operand, regs: &[Vec3]) -> Vec3 {
 }
 
 /// Runs one op: reads its operands, writes its outputs.
-fn run(op: &Op, at: &ShadingPoint, regs: &mut [Vec3]) {
+fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
     let f = |o: &Operand, regs: &[Vec3]| read(*o, regs).x;
     match op {
         Op::TexCoord { out } => {
@@ -293,8 +327,59 @@ fn run(op: &Op, at: &ShadingPoint, regs: &mut [Vec3]) {
             let o = *out as usize;
             regs[o..o + 2].copy_from_slice(&[Vec3::new(rgba[0], rgba[1], rgba[2]), Vec3::splat(rgba[3])]);
         }
+        Op::Image {
+            vector,
+            image,
+            extension,
+            out,
+        } => {
+            let v = read(*vector, regs);
+            regs[*out as usize] = images[*image as usize].sample(Vec2::new(v.x, v.y), *extension);
+        }
+        Op::Mapping {
+            kind,
+            vector,
+            location,
+            rotation,
+            scale,
+            out,
+        } => {
+            let (v, l, r, s) = (
+                read(*vector, regs),
+                read(*location, regs),
+                read(*rotation, regs),
+                read(*scale, regs),
+            );
+            regs[*out as usize] = mapping(*kind, v, l, r, s);
+        }
         Op::Constant { value, out } => regs[*out as usize] = *value,
     }
+}
+
+/// Cycles' `svm_mapping`: Blender's XYZ Euler rotation is `Rz·Ry·Rx`; divisions by a zero
+/// scale give 0.
+fn mapping(kind: MappingKind, v: Vec3, location: Vec3, rotation: Vec3, scale: Vec3) -> Vec3 {
+    let r = Mat3::from_euler(EulerRotation::ZYX, rotation.z, rotation.y, rotation.x);
+    let safe_div = |a: Vec3, b: Vec3| Vec3::select(b.cmpeq(Vec3::ZERO), Vec3::ZERO, a / b);
+    match kind {
+        MappingKind::Point => r * (v * scale) + location,
+        MappingKind::Texture => safe_div(r.transpose() * (v - location), scale),
+        MappingKind::Vector => r * (v * scale),
+        MappingKind::Normal => {
+            let n = r * safe_div(v, scale);
+            let len = n.length();
+            if len > 0.0 {
+                n / len
+            } else {
+                Vec3::ZERO
+            }
+        }
+    }
+}
+
+/// A path written in a node line, where `%20` stands for a space and `%25` for `%`.
+fn decode_path(text: &str) -> String {
+    text.replace("%20", " ").replace("%09", "\t").replace("%25", "%")
 }
 
 /// Entries of a baked ColorRamp (Cycles' `RAMP_TABLE_SIZE`).
@@ -355,9 +440,13 @@ fn colorband(stops: &[(f32, [f32; 4])], interpolation: &str, x: f32) -> [f32; 4]
     std::array::from_fn(|k| (1.0 - t) * l.1[k] + t * r.1[k])
 }
 
+/// Finds and loads an image (sRGB or not) and gives its index among the scene's images.
+pub type ImageLoader<'l> = dyn FnMut(&str, bool) -> Result<u32, String> + 'l;
+
 /// The state of compiling a block: the ops so far and where each node's outputs went.
 #[derive(Default)]
-struct Compiler {
+struct Compiler<'l> {
+    load: Option<&'l mut ImageLoader<'l>>,
     ops: Vec<Op>,
     registers: usize,
     /// Per node: its spec and its first register.
@@ -365,7 +454,7 @@ struct Compiler {
     output: Option<Operand>,
 }
 
-impl Compiler {
+impl Compiler<'_> {
     fn node(&mut self, index: usize, line: &NodeLine) -> Result<(), String> {
         let tokens = &line.tokens;
         let number = tokens.first().map(|t| t.0.as_str()).unwrap_or("");
@@ -400,10 +489,15 @@ impl Compiler {
         if out + spec.outputs.len() > MAX_REGISTERS {
             return Err(format!("the graph needs more than {MAX_REGISTERS} registers"));
         }
+        let image = match spec.kind {
+            NodeKind::TexImage => Some(self.load_image(&given)?),
+            _ => None,
+        };
         let node = NodeArgs {
             spec,
             given: &given,
             compiler: self,
+            image,
         };
         let op = node.op(out as u16)?;
         self.registers += spec.outputs.len();
@@ -416,11 +510,22 @@ impl Compiler {
                     spec,
                     given: &given,
                     compiler: self,
+                    image: None,
                 };
                 self.output = Some(args.input("color")?);
             }
         }
         Ok(())
+    }
+
+    /// The image an Image Texture line names, loaded (Blender reads it as sRGB unless its
+    /// colour space is Non-Color).
+    fn load_image(&mut self, given: &[(&str, &str, Span)]) -> Result<u32, String> {
+        let value = |name: &str| given.iter().find(|g| g.0 == name).map(|g| g.1);
+        let path = decode_path(value("image").ok_or("TexImage needs its image=<path>")?);
+        let srgb = !value("colorspace").is_some_and(|c| decode_path(c).eq_ignore_ascii_case("Non-Color"));
+        let load = self.load.as_mut().ok_or("images cannot be loaded here")?;
+        load(&path, srgb)
     }
 
     /// The register of `@node.Output` and the conversion into an input of kind `want`.
@@ -453,13 +558,15 @@ impl Compiler {
 }
 
 /// One node line being compiled: its spec and the name=value pairs it gave.
-struct NodeArgs<'a> {
+struct NodeArgs<'a, 'l> {
     spec: &'static NodeSpec,
     given: &'a [(&'a str, &'a str, Span)],
-    compiler: &'a Compiler,
+    compiler: &'a Compiler<'l>,
+    /// An Image Texture's image, loaded.
+    image: Option<u32>,
 }
 
-impl NodeArgs<'_> {
+impl NodeArgs<'_, '_> {
     fn value(&self, name: &str) -> Option<&str> {
         self.given.iter().find(|g| g.0 == name).map(|g| g.1)
     }
@@ -475,8 +582,10 @@ impl NodeArgs<'_> {
         match self.value(name) {
             None => match default {
                 spec::Default::Value(v) => Ok(Operand::Const(Vec3::from(v))),
-                // Textures read Generated coordinates when their Vector is not linked.
-                spec::Default::Generated => Ok(Operand::Reg(self.generated()?, Conversion::None)),
+                // Textures read Generated coordinates (images: UV) when their Vector is not
+                // linked.
+                spec::Default::Generated => Ok(Operand::Reg(self.tex_coord()? + 1, Conversion::None)),
+                spec::Default::Uv => Ok(Operand::Reg(self.tex_coord()?, Conversion::None)),
             },
             Some(v) if v.starts_with('@') => self.compiler.link(&v[1..], kind),
             Some(v) => constant(v, kind)
@@ -485,11 +594,11 @@ impl NodeArgs<'_> {
         }
     }
 
-    /// A register holding Generated coordinates (an unlinked texture vector): reuses a
-    /// Texture Coordinate node of the graph, so the exporter writes one when it needs it.
-    fn generated(&self) -> Result<u16, String> {
+    /// The first register of the graph's first Texture Coordinate node (for an unlinked
+    /// texture vector), so the exporter writes one when it needs it.
+    fn tex_coord(&self) -> Result<u16, String> {
         let tex_coord = self.compiler.nodes.iter().find(|(s, _)| s.kind == NodeKind::TexCoord);
-        tex_coord.map(|&(_, first)| first + 1).ok_or_else(|| {
+        tex_coord.map(|&(_, first)| first).ok_or_else(|| {
             format!(
                 "{}'s vector is not linked: a Texture Coordinate node must come before it",
                 self.spec.name
@@ -614,6 +723,25 @@ impl NodeArgs<'_> {
                     out,
                 }
             }
+            NodeKind::TexImage => Op::Image {
+                vector: i("vector")?,
+                image: self.image.ok_or("TexImage without its image")?,
+                extension: self.word("extension")?.parse()?,
+                out,
+            },
+            NodeKind::Mapping => Op::Mapping {
+                kind: match self.word("vector_type")? {
+                    "TEXTURE" => MappingKind::Texture,
+                    "VECTOR" => MappingKind::Vector,
+                    "NORMAL" => MappingKind::Normal,
+                    _ => MappingKind::Point,
+                },
+                vector: i("vector")?,
+                location: i("location")?,
+                rotation: i("rotation")?,
+                scale: i("scale")?,
+                out,
+            },
             NodeKind::TexChecker => Op::Checker {
                 vector: i("vector")?,
                 color1: i("color1")?,

@@ -23,8 +23,10 @@ impl Kind {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Default {
     Value([f32; 3]),
-    /// Texture vectors read Generated coordinates.
+    /// Procedural textures' vectors read Generated coordinates...
     Generated,
+    /// ... and images' read the UV.
+    Uv,
 }
 
 /// A setting: a word among choices (the first is the default), a 0/1 flag, or a list
@@ -62,6 +64,8 @@ pub enum NodeKind {
     Clamp,
     TexChecker,
     ValToRgb,
+    TexImage,
+    Mapping,
 }
 
 pub struct NodeSpec {
@@ -286,6 +290,29 @@ pub const NODES: &[NodeSpec] = &[
         ],
         outputs: &[("Color", Color), ("Fac", Float)],
         props: &[],
+    },
+    NodeSpec {
+        name: "TexImage",
+        kind: NodeKind::TexImage,
+        inputs: &[("vector", Vector, Default::Uv)],
+        outputs: &[("Color", Color)],
+        props: &[
+            Prop::List("image"),
+            Prop::List("colorspace"),
+            Prop::Word("extension", &["REPEAT", "EXTEND", "CLIP", "MIRROR"]),
+        ],
+    },
+    NodeSpec {
+        name: "Mapping",
+        kind: NodeKind::Mapping,
+        inputs: &[
+            ("vector", Vector, v(0.0)),
+            ("location", Vector, v(0.0)),
+            ("rotation", Vector, v(0.0)),
+            ("scale", Vector, v(1.0)),
+        ],
+        outputs: &[("Vector", Vector)],
+        props: &[Prop::Word("vector_type", &["POINT", "TEXTURE", "VECTOR", "NORMAL"])],
     },
     NodeSpec {
         name: "ValToRGB",

@@ -17,7 +17,7 @@ fn lines(text: &str) -> Vec<NodeLine> {
 fn eval(text: &str, at: &ShadingPoint) -> Vec3 {
     NodeProgram::compile(&lines(text))
         .unwrap_or_else(|e| panic!("{e}"))
-        .eval(at)
+        .eval(at, &[])
 }
 
 #[test]
