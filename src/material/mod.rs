@@ -97,46 +97,7 @@ impl Material {
         d: &MaterialDesc,
         mut load: impl FnMut(&str, bool) -> Result<u32, String>,
     ) -> Result<Self, String> {
-        let srgb = !d
-            .texture_colorspace
-            .as_deref()
-            .is_some_and(|c| c.eq_ignore_ascii_case("Non-Color"));
-        let extension = d
-            .texture_extension
-            .as_deref()
-            .map(str::parse)
-            .transpose()?
-            .unwrap_or_default();
-        let source = match (&d.texture, d.checker, d.nodes.is_empty()) {
-            (_, _, false) => Some(TextureSource::Nodes(Arc::new(NodeProgram::compile_with(
-                &d.nodes, &mut load,
-            )?))),
-            (Some(t), _, _) => Some(TextureSource::Image {
-                image: load(t, srgb)?,
-                extension,
-            }),
-            (None, Some((color1, color2, scale)), _) => Some(TextureSource::Checker(Checker { color1, color2, scale })),
-            (None, None, _) => None,
-        };
-        let coordinates = match d.texture_coordinates.as_deref().map(str::to_ascii_uppercase).as_deref() {
-            None | Some("UV") => Coordinates::Uv,
-            Some("GENERATED") => Coordinates::Generated,
-            Some("OBJECT") => Coordinates::Object,
-            Some(other) => {
-                return Err(format!(
-                    "unknown texture coordinates `{other}` (expected UV, GENERATED or OBJECT)"
-                ))
-            }
-        };
-        let mapping = d
-            .texture_mapping
-            .map(|(loc, rot, scale)| (Mat3::from_euler(EulerRotation::ZYX, rot.z, rot.y, rot.x), scale, loc));
-        let texture = source.map(|source| ColorTexture {
-            source,
-            coordinates,
-            mapping,
-            tint: d.texture_tint,
-        });
+        let texture = color_texture(d, &mut load)?;
         // Blender reads 8-bit images as sRGB unless told Non-Color, and the Bump node's
         // height is the decoded colour's luminance.
         let bump_srgb = !d
@@ -346,6 +307,55 @@ pub fn load_image(cache: &mut TextureCache, scene_file: &Path, written: &str, sr
         .image(&path, srgb)
         .map_err(|e| format!("texture `{written}`: {e}"))
 }
+/// The colour texture of a description: its node graph, else its image or checker, with
+/// coordinates, mapping and tint.
+fn color_texture(
+    d: &MaterialDesc,
+    load: &mut impl FnMut(&str, bool) -> Result<u32, String>,
+) -> Result<Option<ColorTexture>, String> {
+    let srgb = !d
+        .texture_colorspace
+        .as_deref()
+        .is_some_and(|c| c.eq_ignore_ascii_case("Non-Color"));
+    let extension = d
+        .texture_extension
+        .as_deref()
+        .map(str::parse)
+        .transpose()?
+        .unwrap_or_default();
+    let source = match (&d.texture, d.checker, d.nodes.is_empty()) {
+        (_, _, false) => Some(TextureSource::Nodes(Arc::new(NodeProgram::compile_with(
+            &d.nodes, load,
+        )?))),
+        (Some(t), _, _) => Some(TextureSource::Image {
+            image: load(t, srgb)?,
+            extension,
+        }),
+        (None, Some((color1, color2, scale)), _) => Some(TextureSource::Checker(Checker { color1, color2, scale })),
+        (None, None, _) => None,
+    };
+    let coordinates = match d.texture_coordinates.as_deref().map(str::to_ascii_uppercase).as_deref() {
+        None | Some("UV") => Coordinates::Uv,
+        Some("GENERATED") => Coordinates::Generated,
+        Some("OBJECT") => Coordinates::Object,
+        Some(other) => {
+            return Err(format!(
+                "unknown texture coordinates `{other}` (expected UV, GENERATED or OBJECT)"
+            ))
+        }
+    };
+    let mapping = d
+        .texture_mapping
+        .map(|(loc, rot, scale)| (Mat3::from_euler(EulerRotation::ZYX, rot.z, rot.y, rot.x), scale, loc));
+    let texture = source.map(|source| ColorTexture {
+        source,
+        coordinates,
+        mapping,
+        tint: d.texture_tint,
+    });
+    Ok(texture)
+}
+
 /// Blender's Generated coordinates: the object-space point over the object's bounds. A flat
 /// extent maps to the middle, as Blender's flat planes have z = 0.5.
 fn generated(p: Vec3, lo: Vec3, hi: Vec3) -> Vec3 {

@@ -221,7 +221,8 @@ fn read(o: Operand, regs: &[Vec3]) -> Vec3 {
     }
 }
 
-/// Runs one op: reads its operands, writes its outputs.
+/// Runs one op: reads its operands, writes its outputs. Longer than 80 lines: one short
+/// arm per op, the interpreter's whole instruction set in one place.
 fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
     let f = |o: &Operand, regs: &[Vec3]| read(*o, regs).x;
     match op {
@@ -645,7 +646,8 @@ impl NodeArgs<'_, '_> {
         }
     }
 
-    /// The op of this node, or `None` for the Output node.
+    /// The op of this node, or `None` for the Output node. Longer than 80 lines: one
+    /// short arm per node type, beside each other so that a new node is one more arm.
     fn op(&self, out: u16) -> Result<Option<Op>, String> {
         let i = |name| self.input(name);
         Ok(Some(match self.spec.kind {

@@ -96,7 +96,8 @@ impl MathOp {
         ("DEGREES", MathOp::Degrees),
     ];
 
-    /// `a op b` (and `c` where the operation has a third input).
+    /// `a op b` (and `c` where the operation has a third input). Longer than 80 lines:
+    /// one arm for each of the node's 41 operations.
     pub fn eval(self, a: f32, b: f32, c: f32) -> f32 {
         use MathOp::*;
         match self {

@@ -1,3 +1,6 @@
+//! Tests of the node compiler and evaluator: what the ops compute, the conversions between
+//! sockets, and the errors a bad line gives.
+
 use super::*;
 use crate::scene::desc::NodeLine;
 
