@@ -61,7 +61,7 @@ GRAPH = """material_nodes 10
 def render_ms(binary, scene, work):
     stats = work / "s.json"
     subprocess.run([binary, "render", scene, "-o", work / "o.exr", "--stats-json", stats, "--threads", "1",
-                    "--spp", str(SPP), "--quiet"], check=True)
+                    "--spp", str(SPP), "--integrator", "path", "--quiet"], check=True)
     return json.loads(stats.read_text())["render_ms"]
 
 
@@ -82,7 +82,7 @@ def main():
             times.append((t0, t1))
             diffs.append((t1 - t0) * 1e6 / rays)
     p, g = statistics.median(t[0] for t in times), statistics.median(t[1] for t in times)
-    print(f"{RES}x{RES}, {SPP} spp, 1 thread, {a.rounds} rounds: constant colour {p:.0f} ms, "
+    print(f"path tracer, {RES}x{RES}, {SPP} spp, 1 thread, {a.rounds} rounds: constant colour {p:.0f} ms, "
           f"10-node graph {g:.0f} ms (medians)")
     print(f"graph cost: {statistics.median(diffs):.1f} ns per shading point (median of the paired "
           f"differences; quartiles {statistics.quantiles(diffs, n=4)[0]:.1f}-{statistics.quantiles(diffs, n=4)[2]:.1f})")

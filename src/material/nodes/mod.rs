@@ -23,6 +23,9 @@ use crate::scene::desc::{NodeLine, Span};
 /// on the stack.
 pub const MAX_REGISTERS: usize = 256;
 
+/// Registers of the graphs that [`NodeProgram::eval`] keeps in a smaller array.
+const SMALL_REGISTERS: usize = 32;
+
 /// Where an op reads a value: a constant, or a register, converted as Blender converts
 /// between the kinds of sockets.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -202,7 +205,17 @@ impl NodeProgram {
 
     /// The graph's colour at a shading point; `images` are the scene's.
     pub fn eval(&self, at: &ShadingPoint, images: &[ImageTexture]) -> Vec3 {
-        let mut regs = [Vec3::ZERO; MAX_REGISTERS];
+        // The registers are zeroed on every evaluation: most graphs fit in a few, and
+        // zeroing all of them was most of a small graph's cost.
+        if self.registers <= SMALL_REGISTERS {
+            self.eval_in(at, images, &mut [Vec3::ZERO; SMALL_REGISTERS])
+        } else {
+            self.eval_in(at, images, &mut [Vec3::ZERO; MAX_REGISTERS])
+        }
+    }
+
+    #[inline(always)]
+    fn eval_in(&self, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) -> Vec3 {
         let regs = &mut regs[..self.registers];
         for op in &self.ops {
             run(op, at, images, regs);
