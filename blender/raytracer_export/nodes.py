@@ -30,6 +30,10 @@ _OUTPUTS = {
     "ShaderNodeValToRGB": ("Color", "Alpha"),
     "ShaderNodeTexImage": ("Color",),
     "ShaderNodeMapping": ("Vector",),
+    "ShaderNodeGamma": ("Color",),
+    "ShaderNodeBrightContrast": ("Color",),
+    "ShaderNodeHueSaturation": ("Color",),
+    "ShaderNodeMapRange": ("Result",),
 }
 
 # The node types the renderer evaluates (a colour input fed by them is written as a graph).
@@ -60,6 +64,8 @@ def _supported_node(node):
     if idname == "ShaderNodeMix" and node.data_type == "VECTOR" and node.factor_mode != "UNIFORM":
         return False
     if idname in ("ShaderNodeSeparateColor", "ShaderNodeCombineColor") and node.mode == "HSL":
+        return False
+    if idname == "ShaderNodeMapRange" and node.data_type != "FLOAT":
         return False
     if idname == "ShaderNodeValToRGB":
         ramp = node.color_ramp
@@ -245,6 +251,20 @@ class GraphWriter:
             v = self.value(vector) if follow(vector)[0] is not None else self.generated()
             return [f"vector={v}",
                     *self.inputs(node, (("color1", "Color1"), ("color2", "Color2"), ("scale", "Scale")))]
+        if idname == "ShaderNodeGamma":
+            return self.inputs(node, (("color", "Color"), ("gamma", "Gamma")))
+        if idname == "ShaderNodeBrightContrast":
+            return self.inputs(node, (("color", "Color"), ("bright", "Bright"), ("contrast", "Contrast")))
+        if idname == "ShaderNodeHueSaturation":
+            return self.inputs(node, (("hue", "Hue"), ("saturation", "Saturation"), ("value", "Value"),
+                                      ("fac", "Fac"), ("color", "Color")))
+        if idname == "ShaderNodeMapRange":
+            pairs = [("value", "Value"), ("from_min", "From Min"), ("from_max", "From Max"),
+                     ("to_min", "To Min"), ("to_max", "To Max")]
+            if node.interpolation_type == "STEPPED":
+                pairs.append(("steps", "Steps"))
+            return [f"interpolation_type={node.interpolation_type}", f"clamp={int(node.clamp)}",
+                    *self.inputs(node, pairs)]
         if idname == "ShaderNodeMapping":
             pairs = [("vector", "Vector")]
             if node.vector_type != "NORMAL" and node.vector_type != "VECTOR":

@@ -222,6 +222,57 @@ def image_graph(image, blend, mapping):
     return build
 
 
+COLOR_CASES = ["GAMMA 0.4", "GAMMA 2.2", "GAMMA 0", "BRIGHT_CONTRAST", "HSV", "HSV half",
+               "MAP LINEAR", "MAP STEPPED", "MAP SMOOTHSTEP", "MAP SMOOTHERSTEP", "MAP reversed clamp"]
+
+
+def color_graph(case):
+    """Gamma, Brightness/Contrast, Hue/Saturation/Value and Map Range on a colour (or value)
+    that varies over the plane."""
+    def build(nodes, links, coords):
+        g = separate(nodes, links, coords.outputs["Generated"])
+        base = nodes.new("ShaderNodeCombineColor")
+        links.new(g.outputs["X"], base.inputs["Red"])
+        links.new(g.outputs["Y"], base.inputs["Green"])
+        base.inputs["Blue"].default_value = 0.6
+        color = base.outputs[0]
+        if case.startswith("GAMMA"):
+            n = nodes.new("ShaderNodeGamma")
+            n.inputs["Gamma"].default_value = float(case.split()[1])
+            links.new(color, n.inputs["Color"])
+            return n.outputs[0]
+        if case == "BRIGHT_CONTRAST":
+            n = nodes.new("ShaderNodeBrightContrast")
+            n.inputs["Bright"].default_value = 0.1
+            n.inputs["Contrast"].default_value = 0.7
+            links.new(color, n.inputs["Color"])
+            return n.outputs[0]
+        if case.startswith("HSV"):
+            n = nodes.new("ShaderNodeHueSaturation")
+            n.inputs["Hue"].default_value = 0.8
+            n.inputs["Saturation"].default_value = 1.6
+            n.inputs["Value"].default_value = 0.7
+            n.inputs["Fac"].default_value = 0.5 if case == "HSV half" else 1.0
+            links.new(color, n.inputs["Color"])
+            return n.outputs[0]
+        n = nodes.new("ShaderNodeMapRange")
+        kind = case.split()[1]
+        n.interpolation_type = "LINEAR" if kind == "reversed" else kind
+        links.new(g.outputs["X"], n.inputs["Value"])
+        n.inputs["From Min"].default_value = 0.2 if kind != "reversed" else 0.8
+        n.inputs["From Max"].default_value = 0.8 if kind != "reversed" else 0.2
+        n.inputs["To Min"].default_value = 0.1
+        n.inputs["To Max"].default_value = 0.9 if kind != "reversed" else 1.4
+        if n.interpolation_type == "STEPPED":
+            n.inputs["Steps"].default_value = 3.0
+        n.clamp = True
+        out = nodes.new("ShaderNodeCombineColor")
+        links.new(n.outputs[0], out.inputs["Red"])
+        links.new(g.outputs["Y"], out.inputs["Green"])
+        return out.outputs[0]
+    return build
+
+
 def render_both(raytracer, tmp, names, builds, image=None):
     sc, cells = grid_scene(len(builds))
     if image is not None:  # the image is loaded into the new scene, then the graphs made
@@ -285,12 +336,14 @@ def check_cells(cycles, ours, names, cols):
     assert not bad, "\n".join(bad)
 
 
-@pytest.mark.parametrize("kind", ["math", "mix", "ramp", "image", "image-non-color"])
+@pytest.mark.parametrize("kind", ["math", "mix", "ramp", "image", "image-non-color", "color"])
 def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
     if kind == "math":
         names, builds = MATH_OPS, [math_graph(op) for op in MATH_OPS]
     elif kind == "mix":
         names, builds = BLENDS, [blend_graph(b) for b in BLENDS]
+    elif kind == "color":
+        names, builds = COLOR_CASES, [color_graph(c) for c in COLOR_CASES]
     elif kind == "ramp":
         names, builds = [f"{i} {k}" for i, k in RAMPS], [ramp_graph(i, k) for i, k in RAMPS]
     else:

@@ -154,11 +154,51 @@ pub enum Op {
         scale: Operand,
         out: u16,
     },
+    /// Gamma: each positive channel to the power `gamma` (all 1 for gamma 0).
+    Gamma {
+        color: Operand,
+        gamma: Operand,
+        out: u16,
+    },
+    /// Brightness/Contrast: `max((1 + contrast)·c + brightness − contrast/2, 0)`.
+    BrightContrast {
+        color: Operand,
+        bright: Operand,
+        contrast: Operand,
+        out: u16,
+    },
+    /// Hue/Saturation/Value: hue turned by `hue − 0.5`, saturation and value scaled, mixed
+    /// with the input by `fac`.
+    HueSaturation {
+        hue: Operand,
+        saturation: Operand,
+        value: Operand,
+        fac: Operand,
+        color: Operand,
+        out: u16,
+    },
+    /// Map Range (float).
+    MapRange {
+        kind: RangeKind,
+        clamp: bool,
+        /// value, from min, from max, to min, to max, steps.
+        inputs: [Operand; 6],
+        out: u16,
+    },
     /// A constant output (RGB, Value), copied once per evaluation.
     Constant {
         value: Vec3,
         out: u16,
     },
+}
+
+/// Map Range's interpolations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RangeKind {
+    Linear,
+    Stepped,
+    Smoothstep,
+    Smootherstep,
 }
 
 /// The Mapping node's types.
@@ -366,7 +406,114 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             );
             regs[*out as usize] = mapping(*kind, v, l, r, s);
         }
+        Op::Gamma { color, gamma, out } => {
+            let (c, g) = (read(*color, regs), f(gamma, regs));
+            regs[*out as usize] = if g == 0.0 {
+                Vec3::ONE
+            } else {
+                Vec3::select(c.cmpgt(Vec3::ZERO), c.powf(g), c)
+            };
+        }
+        Op::BrightContrast {
+            color,
+            bright,
+            contrast,
+            out,
+        } => {
+            let (c, b, k) = (read(*color, regs), f(bright, regs), f(contrast, regs));
+            regs[*out as usize] = ((1.0 + k) * c + Vec3::splat(b - k * 0.5)).max(Vec3::ZERO);
+        }
+        Op::HueSaturation {
+            hue,
+            saturation,
+            value,
+            fac,
+            color,
+            out,
+        } => {
+            let c = read(*color, regs);
+            let mut hsv = rgb_to_hsv(c);
+            let h = hsv.x + f(hue, regs) + 0.5;
+            hsv.x = h - h.floor();
+            hsv.y = (hsv.y * f(saturation, regs)).clamp(0.0, 1.0);
+            hsv.z *= f(value, regs);
+            let t = f(fac, regs);
+            regs[*out as usize] = (c + (hsv_to_rgb(hsv) - c) * t).max(Vec3::ZERO);
+        }
+        Op::MapRange {
+            kind,
+            clamp,
+            inputs,
+            out,
+        } => {
+            let [v, a, b, c, d, steps] = inputs.map(|o| read(o, regs).x);
+            regs[*out as usize] = Vec3::splat(map_range(*kind, *clamp, v, a, b, c, d, steps));
+        }
         Op::Constant { value, out } => regs[*out as usize] = *value,
+    }
+}
+
+/// Cycles' float Map Range: `value` from `[from_min, from_max]` to `[to_min, to_max]`.
+#[allow(clippy::too_many_arguments)] // the node's six inputs and its two settings
+fn map_range(
+    kind: RangeKind,
+    clamp: bool,
+    value: f32,
+    from_min: f32,
+    from_max: f32,
+    to_min: f32,
+    to_max: f32,
+    steps: f32,
+) -> f32 {
+    let safe_div = |a: f32, b: f32| if b != 0.0 { a / b } else { 0.0 };
+    let smoothstep = |e0: f32, e1: f32, x: f32| {
+        if x < e0 {
+            0.0
+        } else if x >= e1 {
+            1.0
+        } else {
+            let t = (x - e0) / (e1 - e0);
+            t * t * (3.0 - 2.0 * t)
+        }
+    };
+    let smootherstep = |e0: f32, e1: f32, x: f32| {
+        let t = safe_div(x - e0, e1 - e0).clamp(0.0, 1.0);
+        t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
+    };
+    let factor = match kind {
+        RangeKind::Linear => safe_div(value - from_min, from_max - from_min),
+        RangeKind::Stepped => {
+            let f = safe_div(value - from_min, from_max - from_min);
+            if steps > 0.0 {
+                (f * (steps + 1.0)).floor() / steps
+            } else {
+                0.0
+            }
+        }
+        RangeKind::Smoothstep | RangeKind::Smootherstep => {
+            let step = |e0, e1, x| {
+                if kind == RangeKind::Smoothstep {
+                    smoothstep(e0, e1, x)
+                } else {
+                    smootherstep(e0, e1, x)
+                }
+            };
+            if from_min > from_max {
+                1.0 - step(from_max, from_min, value)
+            } else {
+                step(from_min, from_max, value)
+            }
+        }
+    };
+    let result = to_min + factor * (to_max - to_min);
+    if clamp && matches!(kind, RangeKind::Linear | RangeKind::Stepped) {
+        if to_min > to_max {
+            result.clamp(to_max, to_min)
+        } else {
+            result.clamp(to_min, to_max)
+        }
+    } else {
+        result
     }
 }
 
@@ -755,6 +902,43 @@ impl NodeArgs<'_, '_> {
                 location: i("location")?,
                 rotation: i("rotation")?,
                 scale: i("scale")?,
+                out,
+            },
+            NodeKind::Gamma => Op::Gamma {
+                color: i("color")?,
+                gamma: i("gamma")?,
+                out,
+            },
+            NodeKind::BrightContrast => Op::BrightContrast {
+                color: i("color")?,
+                bright: i("bright")?,
+                contrast: i("contrast")?,
+                out,
+            },
+            NodeKind::HueSaturation => Op::HueSaturation {
+                hue: i("hue")?,
+                saturation: i("saturation")?,
+                value: i("value")?,
+                fac: i("fac")?,
+                color: i("color")?,
+                out,
+            },
+            NodeKind::MapRange => Op::MapRange {
+                kind: match self.word("interpolation_type")? {
+                    "STEPPED" => RangeKind::Stepped,
+                    "SMOOTHSTEP" => RangeKind::Smoothstep,
+                    "SMOOTHERSTEP" => RangeKind::Smootherstep,
+                    _ => RangeKind::Linear,
+                },
+                clamp: self.flag("clamp")?,
+                inputs: [
+                    i("value")?,
+                    i("from_min")?,
+                    i("from_max")?,
+                    i("to_min")?,
+                    i("to_max")?,
+                    i("steps")?,
+                ],
                 out,
             },
             NodeKind::TexChecker => Op::Checker {

@@ -66,6 +66,10 @@ pub enum NodeKind {
     ValToRgb,
     TexImage,
     Mapping,
+    Gamma,
+    BrightContrast,
+    HueSaturation,
+    MapRange,
 }
 
 pub struct NodeSpec {
@@ -313,6 +317,57 @@ pub const NODES: &[NodeSpec] = &[
         ],
         outputs: &[("Vector", Vector)],
         props: &[Prop::Word("vector_type", &["POINT", "TEXTURE", "VECTOR", "NORMAL"])],
+    },
+    NodeSpec {
+        name: "Gamma",
+        kind: NodeKind::Gamma,
+        inputs: &[("color", Color, v(1.0)), ("gamma", Float, v(1.0))],
+        outputs: &[("Color", Color)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "BrightContrast",
+        kind: NodeKind::BrightContrast,
+        inputs: &[
+            ("color", Color, v(1.0)),
+            ("bright", Float, v(0.0)),
+            ("contrast", Float, v(0.0)),
+        ],
+        outputs: &[("Color", Color)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "HueSaturation",
+        kind: NodeKind::HueSaturation,
+        inputs: &[
+            ("hue", Float, v(0.5)),
+            ("saturation", Float, v(1.0)),
+            ("value", Float, v(1.0)),
+            ("fac", Float, v(1.0)),
+            ("color", Color, c(0.8, 0.8, 0.8)),
+        ],
+        outputs: &[("Color", Color)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "MapRange",
+        kind: NodeKind::MapRange,
+        inputs: &[
+            ("value", Float, v(1.0)),
+            ("from_min", Float, v(0.0)),
+            ("from_max", Float, v(1.0)),
+            ("to_min", Float, v(0.0)),
+            ("to_max", Float, v(1.0)),
+            ("steps", Float, v(4.0)),
+        ],
+        outputs: &[("Result", Float)],
+        props: &[
+            Prop::Word(
+                "interpolation_type",
+                &["LINEAR", "STEPPED", "SMOOTHSTEP", "SMOOTHERSTEP"],
+            ),
+            Prop::Flag("clamp", true),
+        ],
     },
     NodeSpec {
         name: "ValToRGB",
