@@ -767,16 +767,19 @@ impl NodeArgs<'_, '_> {
         })
     }
 
-    /// Setting `name`: one of its words, or its default.
-    fn word(&self, name: &str) -> Result<&'static str, String> {
-        let prop = self
-            .spec
-            .props
+    /// The spec of setting `name` (the compiler asks only for its node type's settings).
+    fn prop(&self, name: &str) -> Result<&'static Prop, String> {
+        let spec = self.spec;
+        spec.props
             .iter()
             .find(|p| p.name() == name)
-            .expect("a known setting");
-        let Prop::Word(_, choices) = prop else {
-            unreachable!("{name} is not a word")
+            .ok_or_else(|| format!("{} has no setting `{name}`", spec.name))
+    }
+
+    /// Setting `name`: one of its words, or its default.
+    fn word(&self, name: &str) -> Result<&'static str, String> {
+        let &Prop::Word(_, choices) = self.prop(name)? else {
+            return Err(format!("{} setting `{name}` is not a word", self.spec.name));
         };
         match self.value(name) {
             None => Ok(choices[0]),
@@ -788,18 +791,13 @@ impl NodeArgs<'_, '_> {
         }
     }
 
+    /// Setting `name`: 0 or 1, or its default.
     fn flag(&self, name: &str) -> Result<bool, String> {
-        let prop = self
-            .spec
-            .props
-            .iter()
-            .find(|p| p.name() == name)
-            .expect("a known setting");
-        let Prop::Flag(_, default) = prop else {
-            unreachable!("{name} is not a flag")
+        let &Prop::Flag(_, default) = self.prop(name)? else {
+            return Err(format!("{} setting `{name}` is not a flag", self.spec.name));
         };
         match self.value(name) {
-            None => Ok(*default),
+            None => Ok(default),
             Some("0") => Ok(false),
             Some("1") => Ok(true),
             Some(v) => Err(format!("{name} must be 0 or 1, found `{v}`")),
