@@ -34,6 +34,7 @@ _OUTPUTS = {
     "ShaderNodeBrightContrast": ("Color",),
     "ShaderNodeHueSaturation": ("Color",),
     "ShaderNodeMapRange": ("Result",),
+    "ShaderNodeVectorMath": ("Vector", "Value"),
 }
 
 # The node types the renderer evaluates (a colour input fed by them is written as a graph).
@@ -251,6 +252,10 @@ class GraphWriter:
             v = self.value(vector) if follow(vector)[0] is not None else self.generated()
             return [f"vector={v}",
                     *self.inputs(node, (("color1", "Color1"), ("color2", "Color2"), ("scale", "Scale")))]
+        if idname == "ShaderNodeVectorMath":
+            return [f"operation={node.operation}",
+                    *self.inputs(node, (("a", "Vector"), ("b", "Vector_001"), ("c", "Vector_002"),
+                                        ("scale", "Scale")))]
         if idname == "ShaderNodeGamma":
             return self.inputs(node, (("color", "Color"), ("gamma", "Gamma")))
         if idname == "ShaderNodeBrightContrast":

@@ -27,6 +27,12 @@ MATH_OPS = [
     "MODULO", "FLOORED_MODULO", "WRAP", "SNAP", "PINGPONG", "SINE", "COSINE", "TANGENT",
     "ARCSINE", "ARCCOSINE", "ARCTANGENT", "ARCTAN2", "SINH", "COSH", "TANH", "RADIANS", "DEGREES",
 ]
+VECTOR_OPS = [
+    "ADD", "SUBTRACT", "MULTIPLY", "DIVIDE", "MULTIPLY_ADD", "CROSS_PRODUCT", "PROJECT", "REFLECT",
+    "REFRACT", "FACEFORWARD", "DOT_PRODUCT", "DISTANCE", "LENGTH", "SCALE", "NORMALIZE", "SNAP",
+    "FLOOR", "CEIL", "MODULO", "WRAP", "FRACTION", "ABSOLUTE", "MINIMUM", "MAXIMUM", "SINE",
+    "COSINE", "TANGENT",
+]
 BLENDS = [
     "MIX", "DARKEN", "MULTIPLY", "BURN", "LIGHTEN", "SCREEN", "DODGE", "ADD", "OVERLAY",
     "SOFT_LIGHT", "LINEAR_LIGHT", "DIFFERENCE", "EXCLUSION", "SUBTRACT", "DIVIDE", "HUE",
@@ -119,6 +125,40 @@ def math_graph(op):
         links.new(squash, comb.inputs["Red"])
         links.new(g.outputs["X"], comb.inputs["Green"])
         links.new(g.outputs["Y"], comb.inputs["Blue"])
+        return comb.outputs[0]
+    return build
+
+
+def sep_x(nodes, links, vector):
+    return separate(nodes, links, vector).outputs["X"]
+
+
+def vector_graph(op):
+    """Vector Math of a = Generated mapped to [-2, 2] and fixed b, c; both outputs squashed
+    into (0, 1) by atan as for Math (the Value output in the blue channel)."""
+    def build(nodes, links, coords):
+        a = nodes.new("ShaderNodeVectorMath")
+        a.operation = "MULTIPLY_ADD"
+        links.new(coords.outputs["Generated"], a.inputs[0])
+        a.inputs[1].default_value = (4.0, 3.0, 2.0)
+        a.inputs[2].default_value = (-2.0, -1.5, -0.5)
+        vm = nodes.new("ShaderNodeVectorMath")
+        vm.operation = op
+        links.new(a.outputs["Vector"], vm.inputs[0])
+        vm.inputs[1].default_value = (0.7, -1.3, 0.4)
+        vm.inputs[2].default_value = (0.3, 0.5, -0.9)
+        vm.inputs[3].default_value = 0.8
+        squash = lambda s: math_node(nodes, links, "MULTIPLY_ADD",  # noqa: E731
+                                     math_node(nodes, links, "ARCTANGENT", s), 1 / math.pi, 0.5)
+        comb = nodes.new("ShaderNodeCombineColor")
+        if op in ("DOT_PRODUCT", "DISTANCE", "LENGTH"):  # these hide the Vector output
+            links.new(squash(vm.outputs[1]), comb.inputs["Red"])
+            links.new(sep_x(nodes, links, a.outputs[0]), comb.inputs["Green"])
+        else:  # and the others the Value output
+            sep = separate(nodes, links, vm.outputs[0])
+            links.new(squash(math_node(nodes, links, "ADD", sep.outputs["X"], sep.outputs["Z"])),
+                      comb.inputs["Red"])
+            links.new(squash(sep.outputs["Y"]), comb.inputs["Green"])
         return comb.outputs[0]
     return build
 
@@ -336,12 +376,14 @@ def check_cells(cycles, ours, names, cols):
     assert not bad, "\n".join(bad)
 
 
-@pytest.mark.parametrize("kind", ["math", "mix", "ramp", "image", "image-non-color", "color"])
+@pytest.mark.parametrize("kind", ["math", "vector", "mix", "ramp", "image", "image-non-color", "color"])
 def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
     if kind == "math":
         names, builds = MATH_OPS, [math_graph(op) for op in MATH_OPS]
     elif kind == "mix":
         names, builds = BLENDS, [blend_graph(b) for b in BLENDS]
+    elif kind == "vector":
+        names, builds = VECTOR_OPS, [vector_graph(op) for op in VECTOR_OPS]
     elif kind == "color":
         names, builds = COLOR_CASES, [color_graph(c) for c in COLOR_CASES]
     elif kind == "ramp":

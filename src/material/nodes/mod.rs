@@ -12,7 +12,7 @@
 mod ops;
 mod spec;
 
-pub use ops::{hsv_to_rgb, rgb_to_hsv, Blend, MathOp};
+pub use ops::{hsv_to_rgb, rgb_to_hsv, Blend, MathOp, VectorOp};
 use spec::{Kind, NodeKind, NodeSpec, Prop};
 
 use crate::material::texture::{Checker, Extension, ImageTexture};
@@ -175,6 +175,15 @@ pub enum Op {
         value: Operand,
         fac: Operand,
         color: Operand,
+        out: u16,
+    },
+    /// Vector Math: Vector to `out`, Value to `out + 1`.
+    VectorMath {
+        op: VectorOp,
+        a: Operand,
+        b: Operand,
+        c: Operand,
+        scale: Operand,
         out: u16,
     },
     /// Map Range (float).
@@ -405,6 +414,18 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
                 read(*scale, regs),
             );
             regs[*out as usize] = mapping(*kind, v, l, r, s);
+        }
+        Op::VectorMath {
+            op,
+            a,
+            b,
+            c,
+            scale,
+            out,
+        } => {
+            let (v, x) = ops::vector_math(*op, read(*a, regs), read(*b, regs), read(*c, regs), f(scale, regs));
+            let o = *out as usize;
+            regs[o..o + 2].copy_from_slice(&[v, Vec3::splat(x)]);
         }
         Op::Gamma { color, gamma, out } => {
             let (c, g) = (read(*color, regs), f(gamma, regs));
@@ -899,6 +920,20 @@ impl NodeArgs<'_, '_> {
                 vector: i("vector")?,
                 location: i("location")?,
                 rotation: i("rotation")?,
+                scale: i("scale")?,
+                out,
+            },
+            NodeKind::VectorMath => Op::VectorMath {
+                op: {
+                    let name = self.word("operation")?;
+                    VectorOp::ALL
+                        .iter()
+                        .find(|o| o.0 == name)
+                        .map_or(VectorOp::Add, |o| o.1)
+                },
+                a: i("a")?,
+                b: i("b")?,
+                c: i("c")?,
                 scale: i("scale")?,
                 out,
             },

@@ -406,6 +406,125 @@ pub fn hsv_to_rgb(hsv: Vec3) -> Vec3 {
     }
 }
 
+/// The Vector Math node's operations, by Blender's names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VectorOp {
+    Add,
+    Subtract,
+    Multiply,
+    Divide,
+    MultiplyAdd,
+    CrossProduct,
+    Project,
+    Reflect,
+    Refract,
+    Faceforward,
+    DotProduct,
+    Distance,
+    Length,
+    Scale,
+    Normalize,
+    Snap,
+    Floor,
+    Ceil,
+    Modulo,
+    Wrap,
+    Fraction,
+    Absolute,
+    Minimum,
+    Maximum,
+    Sine,
+    Cosine,
+    Tangent,
+}
+
+impl VectorOp {
+    pub const ALL: [(&'static str, VectorOp); 27] = [
+        ("ADD", VectorOp::Add),
+        ("SUBTRACT", VectorOp::Subtract),
+        ("MULTIPLY", VectorOp::Multiply),
+        ("DIVIDE", VectorOp::Divide),
+        ("MULTIPLY_ADD", VectorOp::MultiplyAdd),
+        ("CROSS_PRODUCT", VectorOp::CrossProduct),
+        ("PROJECT", VectorOp::Project),
+        ("REFLECT", VectorOp::Reflect),
+        ("REFRACT", VectorOp::Refract),
+        ("FACEFORWARD", VectorOp::Faceforward),
+        ("DOT_PRODUCT", VectorOp::DotProduct),
+        ("DISTANCE", VectorOp::Distance),
+        ("LENGTH", VectorOp::Length),
+        ("SCALE", VectorOp::Scale),
+        ("NORMALIZE", VectorOp::Normalize),
+        ("SNAP", VectorOp::Snap),
+        ("FLOOR", VectorOp::Floor),
+        ("CEIL", VectorOp::Ceil),
+        ("MODULO", VectorOp::Modulo),
+        ("WRAP", VectorOp::Wrap),
+        ("FRACTION", VectorOp::Fraction),
+        ("ABSOLUTE", VectorOp::Absolute),
+        ("MINIMUM", VectorOp::Minimum),
+        ("MAXIMUM", VectorOp::Maximum),
+        ("SINE", VectorOp::Sine),
+        ("COSINE", VectorOp::Cosine),
+        ("TANGENT", VectorOp::Tangent),
+    ];
+}
+
+/// Cycles' `svm_vector_math`: the Vector output and the Value output (0 where the operation
+/// gives a vector, and the vector 0 where it gives a value).
+pub fn vector_math(op: VectorOp, a: Vec3, b: Vec3, c: Vec3, scale: f32) -> (Vec3, f32) {
+    let safe_div = |a: Vec3, b: Vec3| Vec3::select(b.cmpeq(Vec3::ZERO), Vec3::ZERO, a / b);
+    let per = |f: &dyn Fn(f32, f32, f32) -> f32| Vec3::new(f(a.x, b.x, c.x), f(a.y, b.y, c.y), f(a.z, b.z, c.z));
+    let v = |v: Vec3| (v, 0.0);
+    match op {
+        VectorOp::Add => v(a + b),
+        VectorOp::Subtract => v(a - b),
+        VectorOp::Multiply => v(a * b),
+        VectorOp::Divide => v(safe_div(a, b)),
+        VectorOp::MultiplyAdd => v(a * b + c),
+        VectorOp::CrossProduct => v(a.cross(b)),
+        VectorOp::Project => {
+            let l2 = b.dot(b);
+            v(if l2 != 0.0 { b * (a.dot(b) / l2) } else { Vec3::ZERO })
+        }
+        VectorOp::Reflect => {
+            let n = b.normalize_or_zero();
+            v(a - 2.0 * n * a.dot(n))
+        }
+        VectorOp::Refract => {
+            let n = b.normalize_or_zero();
+            let (d, eta) = (n.dot(a), scale);
+            let k = 1.0 - eta * eta * (1.0 - d * d);
+            v(if k < 0.0 {
+                Vec3::ZERO
+            } else {
+                eta * a - (eta * d + k.sqrt()) * n
+            })
+        }
+        VectorOp::Faceforward => v(if c.dot(b) < 0.0 { a } else { -a }),
+        VectorOp::DotProduct => (Vec3::ZERO, a.dot(b)),
+        VectorOp::Distance => (Vec3::ZERO, a.distance(b)),
+        VectorOp::Length => (Vec3::ZERO, a.length()),
+        VectorOp::Scale => v(a * scale),
+        VectorOp::Normalize => {
+            let l = a.length();
+            v(if l != 0.0 { a / l } else { a })
+        }
+        VectorOp::Snap => v(safe_div(a, b).floor() * b),
+        VectorOp::Floor => v(a.floor()),
+        VectorOp::Ceil => v(a.ceil()),
+        VectorOp::Modulo => v(per(&|a, b, _| MathOp::Modulo.eval(a, b, 0.0))),
+        VectorOp::Wrap => v(per(&|a, b, c| MathOp::Wrap.eval(a, b, c))),
+        VectorOp::Fraction => v(a - a.floor()),
+        VectorOp::Absolute => v(a.abs()),
+        VectorOp::Minimum => v(a.min(b)),
+        VectorOp::Maximum => v(a.max(b)),
+        VectorOp::Sine => v(per(&|a, _, _| a.sin())),
+        VectorOp::Cosine => v(per(&|a, _, _| a.cos())),
+        VectorOp::Tangent => v(per(&|a, _, _| a.tan())),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -70,6 +70,7 @@ pub enum NodeKind {
     BrightContrast,
     HueSaturation,
     MapRange,
+    VectorMath,
 }
 
 pub struct NodeSpec {
@@ -147,6 +148,36 @@ const MATH_OPS: &[&str] = &[
     "TANH",
     "RADIANS",
     "DEGREES",
+];
+
+const VECTOR_OPS: &[&str] = &[
+    "ADD",
+    "SUBTRACT",
+    "MULTIPLY",
+    "DIVIDE",
+    "MULTIPLY_ADD",
+    "CROSS_PRODUCT",
+    "PROJECT",
+    "REFLECT",
+    "REFRACT",
+    "FACEFORWARD",
+    "DOT_PRODUCT",
+    "DISTANCE",
+    "LENGTH",
+    "SCALE",
+    "NORMALIZE",
+    "SNAP",
+    "FLOOR",
+    "CEIL",
+    "MODULO",
+    "WRAP",
+    "FRACTION",
+    "ABSOLUTE",
+    "MINIMUM",
+    "MAXIMUM",
+    "SINE",
+    "COSINE",
+    "TANGENT",
 ];
 
 const BLENDS: &[&str] = &[
@@ -317,6 +348,18 @@ pub const NODES: &[NodeSpec] = &[
         ],
         outputs: &[("Vector", Vector)],
         props: &[Prop::Word("vector_type", &["POINT", "TEXTURE", "VECTOR", "NORMAL"])],
+    },
+    NodeSpec {
+        name: "VectorMath",
+        kind: NodeKind::VectorMath,
+        inputs: &[
+            ("a", Vector, v(0.0)),
+            ("b", Vector, v(0.0)),
+            ("c", Vector, v(0.0)),
+            ("scale", Float, v(1.0)),
+        ],
+        outputs: &[("Vector", Vector), ("Value", Float)],
+        props: &[Prop::Word("operation", VECTOR_OPS)],
     },
     NodeSpec {
         name: "Gamma",
