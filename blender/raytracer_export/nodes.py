@@ -160,12 +160,13 @@ class GraphWriter:
     def constant_rgba(v):
         return ",".join(_fmt(x) for x in list(v)[:4])
 
-    def generated(self):
-        """A Texture Coordinate node's Generated output (for an unlinked texture vector)."""
+    def coordinates(self, output):
+        """An output of the graph's Texture Coordinate node (written now if there is none
+        yet), for a texture whose vector is not linked: Generated, or an image's UV."""
         if self.tex_coord is None:
             self.tex_coord = len(self.lines)
             self.lines.append(f"{self.tex_coord} TexCoord")
-        return f"@{self.tex_coord}.Generated"
+        return f"@{self.tex_coord}.{output}"
 
     def node(self, node):
         if node.name in self.index:
@@ -197,16 +198,11 @@ class GraphWriter:
         if path is None:
             return "RGB", ["color=1,1,1"]
         vector = self.mctx.input(node, "Vector")
-        v = self.value(vector) if follow(vector)[0] is not None else self.uv()
+        v = self.value(vector) if follow(vector)[0] is not None else self.coordinates("UV")
         encode = lambda s: s.replace("%", "%25").replace(" ", "%20").replace("\t", "%09")  # noqa: E731
         return "TexImage", [f"image={encode(path)}",
                             f"colorspace={encode(node.image.colorspace_settings.name)}",
                             f"extension={node.extension}", f"vector={v}"]
-
-    def uv(self):
-        """A Texture Coordinate node's UV output (an image's unlinked vector)."""
-        self.generated()
-        return f"@{self.tex_coord}.UV"
 
     def inputs(self, node, pairs):
         """``name=value`` for each (our name, Blender identifier) pair."""
@@ -249,7 +245,7 @@ class GraphWriter:
                     *self.inputs(node, (("value", "Value"), ("min", "Min"), ("max", "Max")))]
         if idname == "ShaderNodeTexChecker":
             vector = self.mctx.input(node, "Vector")
-            v = self.value(vector) if follow(vector)[0] is not None else self.generated()
+            v = self.value(vector) if follow(vector)[0] is not None else self.coordinates("Generated")
             return [f"vector={v}",
                     *self.inputs(node, (("color1", "Color1"), ("color2", "Color2"), ("scale", "Scale")))]
         if idname == "ShaderNodeVectorMath":

@@ -149,10 +149,16 @@ impl Material {
     ) -> Option<Vec3> {
         let t = self.texture.as_ref()?;
         if let TextureSource::Nodes(program) = &t.source {
-            let (object, lo, hi) = object_point();
+            // The object-space point costs a transform: only graphs that read it get it.
+            let (generated, object) = if program.reads_object_space() {
+                let (object, lo, hi) = object_point();
+                (self::generated(object, lo, hi), object)
+            } else {
+                (Vec3::ZERO, Vec3::ZERO)
+            };
             let at = ShadingPoint {
                 uv: si.uv.extend(0.0),
-                generated: generated(object, lo, hi),
+                generated,
                 object,
             };
             return Some(program.eval(&at, images) * t.tint);

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, run
-from test_path_vs_cycles import exr_pixels
+from test_path_vs_cycles import exr_pixels, new_scene
 
 SIZE = 40  # pixels per plane
 SPP = 16
@@ -42,33 +42,21 @@ BLENDS = [
 
 def grid_scene(count):
     """A black world, a camera looking straight down at a grid of `count` unit planes."""
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    sc = bpy.context.scene
-    sc.render.engine = "CYCLES"
-    sc.cycles.device = "CPU"
+    sc = new_scene()  # Cycles on the CPU, no denoising or adaptive sampling, black world
     sc.cycles.samples = SPP
-    sc.cycles.use_denoising = False
-    sc.cycles.use_adaptive_sampling = False
     sc.cycles.filter_width = 0.01
     cols = math.ceil(math.sqrt(count))
     rows = math.ceil(count / cols)
     sc.render.resolution_x, sc.render.resolution_y = cols * SIZE, rows * SIZE
-    sc.render.resolution_percentage = 100
     sc.view_settings.view_transform = "Standard"
-    w = bpy.data.worlds.new("World")
-    w.use_nodes = True
-    w.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
-    sc.world = w
-    cam = bpy.data.cameras.new("Camera")
-    cam.type = "PERSP"
+    obj = sc.camera
+    cam = obj.data
     cam.sensor_fit = "HORIZONTAL"
     cam.sensor_width = 36.0
     distance = 20.0
     cam.lens = 36.0 * distance / cols  # the grid's width fills the frame
-    obj = bpy.data.objects.new("Camera", cam)
     obj.location = (cols / 2, -rows / 2, distance)
-    sc.collection.objects.link(obj)
-    sc.camera = obj
+    obj.rotation_euler = (0.0, 0.0, 0.0)
     cells = []
     for k in range(count):
         x, y = k % cols, k // cols

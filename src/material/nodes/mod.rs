@@ -225,6 +225,9 @@ pub struct NodeProgram {
     ops: Vec<Op>,
     registers: usize,
     output: Operand,
+    /// Whether it has a Texture Coordinate node (its Generated and Object outputs need the
+    /// object-space point, which costs a transform per evaluation).
+    reads_object_space: bool,
 }
 
 impl NodeProgram {
@@ -246,10 +249,17 @@ impl NodeProgram {
         }
         let output = c.output.ok_or("material_nodes has no Output node")?;
         Ok(NodeProgram {
+            reads_object_space: c.ops.iter().any(|op| matches!(op, Op::TexCoord { .. })),
             ops: c.ops,
             registers: c.registers,
             output,
         })
+    }
+
+    /// Whether [`ShadingPoint::generated`] and [`ShadingPoint::object`] are read (else
+    /// they may be left at zero).
+    pub fn reads_object_space(&self) -> bool {
+        self.reads_object_space
     }
 
     /// The graph's colour at a shading point; `images` are the scene's.
@@ -681,22 +691,15 @@ impl Compiler<'_> {
             compiler: self,
             image,
         };
-        let op = node.op(out as u16)?;
+        if spec.kind == NodeKind::Output {
+            // Its colour is the program's.
+            self.output = Some(node.input("color")?);
+        } else {
+            let op = node.op(out as u16)?;
+            self.ops.push(op);
+        }
         self.registers += spec.outputs.len();
         self.nodes.push((spec, out as u16));
-        match op {
-            Some(op) => self.ops.push(op),
-            None => {
-                // The Output node: its colour is the program's.
-                let args = NodeArgs {
-                    spec,
-                    given: &given,
-                    compiler: self,
-                    image: None,
-                };
-                self.output = Some(args.input("color")?);
-            }
-        }
         Ok(())
     }
 
@@ -797,6 +800,14 @@ impl NodeArgs<'_, '_> {
             .ok_or_else(|| format!("{} has no setting `{name}`", spec.name))
     }
 
+    /// Input `name` of a node that holds a constant (Value, RGB): a link is an error.
+    fn constant(&self, name: &str) -> Result<Vec3, String> {
+        match self.input(name)? {
+            Operand::Const(v) => Ok(v),
+            Operand::Reg(..) => Err(format!("{}'s {name} is a constant, not a link", self.spec.name)),
+        }
+    }
+
     /// Setting `name`: one of its words, or its default.
     fn word(&self, name: &str) -> Result<&'static str, String> {
         let &Prop::Word(_, choices) = self.prop(name)? else {
@@ -825,19 +836,19 @@ impl NodeArgs<'_, '_> {
         }
     }
 
-    /// The op of this node, or `None` for the Output node. Longer than 80 lines: one
-    /// short arm per node type, beside each other so that a new node is one more arm.
-    fn op(&self, out: u16) -> Result<Option<Op>, String> {
+    /// The op of this node (the Output node has none). Longer than 80 lines: one short
+    /// arm per node type, beside each other so that a new node is one more arm.
+    fn op(&self, out: u16) -> Result<Op, String> {
         let i = |name| self.input(name);
-        Ok(Some(match self.spec.kind {
-            NodeKind::Output => return Ok(None),
+        Ok(match self.spec.kind {
+            NodeKind::Output => return Err("the Output node has no op".into()),
             NodeKind::TexCoord => Op::TexCoord { out },
             NodeKind::Value => Op::Constant {
-                value: constant_of(i("value")?),
+                value: self.constant("value")?,
                 out,
             },
             NodeKind::Rgb => Op::Constant {
-                value: constant_of(i("color")?),
+                value: self.constant("color")?,
                 out,
             },
             NodeKind::Math => Op::Math {
@@ -981,7 +992,7 @@ impl NodeArgs<'_, '_> {
                 scale: i("scale")?,
                 out,
             },
-        }))
+        })
     }
 
     /// Mix (its data type picks colour blends or linear interpolation) and MixRGB.
@@ -1021,13 +1032,6 @@ impl NodeArgs<'_, '_> {
                 out,
             }),
         }
-    }
-}
-
-fn constant_of(o: Operand) -> Vec3 {
-    match o {
-        Operand::Const(v) => v,
-        Operand::Reg(..) => Vec3::ZERO,
     }
 }
 

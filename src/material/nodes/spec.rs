@@ -29,19 +29,19 @@ pub enum Default {
     Uv,
 }
 
-/// A setting: a word among choices (the first is the default), a 0/1 flag, or a list
-/// written in its own syntax (a ColorRamp's stops).
+/// A setting: a word among choices (the first is the default), a 0/1 flag, or a text in
+/// its own syntax (an image's path, a ColorRamp's stops).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Prop {
     Word(&'static str, &'static [&'static str]),
     Flag(&'static str, bool),
-    List(&'static str),
+    Text(&'static str),
 }
 
 impl Prop {
     pub fn name(&self) -> &'static str {
         match self {
-            Prop::Word(n, _) | Prop::Flag(n, _) | Prop::List(n) => n,
+            Prop::Word(n, _) | Prop::Flag(n, _) | Prop::Text(n) => n,
         }
     }
 }
@@ -332,8 +332,8 @@ pub const NODES: &[NodeSpec] = &[
         inputs: &[("vector", Vector, Default::Uv)],
         outputs: &[("Color", Color)],
         props: &[
-            Prop::List("image"),
-            Prop::List("colorspace"),
+            Prop::Text("image"),
+            Prop::Text("colorspace"),
             Prop::Word("extension", &["REPEAT", "EXTEND", "CLIP", "MIRROR"]),
         ],
     },
@@ -419,7 +419,7 @@ pub const NODES: &[NodeSpec] = &[
         outputs: &[("Color", Color), ("Alpha", Float)],
         props: &[
             Prop::Word("interpolation", &["LINEAR", "EASE", "CONSTANT"]),
-            Prop::List("stops"),
+            Prop::Text("stops"),
         ],
     },
 ];

@@ -73,6 +73,7 @@ fn mistakes_are_named_with_their_line() {
     assert!(err("0 TexChecker\n1 Output").contains("a Texture Coordinate node must come before it"));
     assert!(err("0 RGB\n1 RGB").contains("no Output node"));
     assert!(err("1 RGB\n0 Output").contains("expected the node number 0 first, found `1`"));
+    assert!(err("0 TexCoord\n1 Value value=@0.UV\n2 Output").contains("Value's value is a constant, not a link"));
 }
 
 #[test]
