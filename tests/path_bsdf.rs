@@ -67,6 +67,9 @@ fn white_furnace_diffuse_and_multiscatter_glossy() {
         let wo = wo_at(deg);
         let d = albedo(&single(Closure::Diffuse), wo, 20_000);
         assert!((d.x - 1.0).abs() < 1e-4, "diffuse {deg}: {d}");
+        // Translucent: the same, all of it to the other side.
+        let t = albedo(&single(Closure::Translucent), wo, 20_000);
+        assert!((t.x - 1.0).abs() < 1e-4, "translucent {deg}: {t}");
         // Glossy through the lobe builder, so the multiscatter factor is included.
         for roughness in [0.2, 0.5, 0.8] {
             let lobe = LobeDesc {
@@ -88,6 +91,7 @@ fn white_furnace_diffuse_and_multiscatter_glossy() {
                 front_face: true,
                 alpha_min: 0.0,
                 texture: None,
+                lobes: None,
             };
             let a = albedo(&shade(&m, &ctx).bsdf, wo, 200_000);
             println!("glossy r={roughness} θ={deg}: {}", a.x);
@@ -134,6 +138,7 @@ fn white_furnace_glass_and_principled() {
                 front_face: true,
                 alpha_min: 0.0,
                 texture: None,
+                lobes: None,
             };
             let a = albedo(&shade(&m, &ctx).bsdf, wo, 200_000);
             println!("principled {name} θ={deg}: {}", a.x);
@@ -203,6 +208,7 @@ fn chi2(b: &Bsdf, wo: Vec3) -> (f64, usize) {
 fn chi2_sampling_matches_pdf() {
     let cases = [
         ("diffuse", single(Closure::Diffuse)),
+        ("translucent", single(Closure::Translucent)),
         (
             "ggx 0.1",
             single(Closure::Reflect {

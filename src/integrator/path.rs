@@ -11,6 +11,8 @@ use crate::light::pick::{pick_weighted, LightSelection, LOCAL_SELECTION_MAX};
 use crate::light::LightSample;
 use crate::material::bsdf::{BounceKind, Bsdf};
 use crate::material::closures::{shade, shade_into, Recipe, RecipeInputs, Shading, ShadingContext};
+use crate::material::nodes::{GraphLobes, PathInfo};
+use crate::material::shading_point;
 use crate::math::lanes::{get as lane, Lanes, Lanes3};
 use crate::math::{shadow_ray_to, Frame, Ray, Vec2, Vec3};
 use crate::sampling::power_heuristic;
@@ -135,6 +137,8 @@ struct Round<'a> {
     scene: &'a Scene,
     shadows: &'a mut ShadowQueue,
     stats: &'a mut RayStats,
+    /// The lobes of the vertex being shaded when its material has a node graph.
+    graph: &'a mut GraphLobes,
 }
 
 /// A vertex on the scalar route with its BSDF built: its record, normals and frame
@@ -241,6 +245,8 @@ struct PathState {
     counts: Counts,
     /// Whether the bounce limits allow another scattering event.
     scatter_ok: bool,
+    /// The kind of the current ray, as the Light Path node reads it ([`PathInfo`] flags).
+    ray_flags: u8,
 }
 
 impl PathState {
@@ -255,6 +261,22 @@ impl PathState {
             vertex: Shaded { p: Vec3::ZERO, n: None },
             counts: Counts::default(),
             scatter_ok: true,
+            ray_flags: PathInfo::CAMERA,
+        }
+    }
+
+    /// What the Light Path node reads at the end of a ray of length `length`.
+    fn path_info(&self, length: f32) -> PathInfo {
+        let c = &self.counts;
+        let short = |n: u32| n.min(u16::MAX as u32) as u16;
+        PathInfo {
+            flags: self.ray_flags,
+            ray_length: length,
+            depth: short(c.total),
+            diffuse_depth: short(c.diffuse),
+            glossy_depth: short(c.glossy),
+            transparent_depth: short(c.transparent),
+            transmission_depth: short(c.transmission),
         }
     }
 }
@@ -276,8 +298,9 @@ pub struct PathBatch {
     pixels: Vec<u32>,
     randoms: Vec<VertexRandom>,
     scratch: CoherentScratch,
-    /// The surface record of the vertex being shaded.
+    /// The surface record of the vertex being shaded, and its graph's lobes.
     surface: SurfaceInteraction,
+    graph: GraphLobes,
     /// This round's vertices with a [`Recipe`], and what their second part needs (in the
     /// same order).
     lanes: LaneQueue,
@@ -332,11 +355,12 @@ impl PathTracer {
             (scene.lights.iter().map(|l| l.emitter.power(radius))).chain(emissive.emitters.iter().map(|e| e.power()));
         let lights = LightSelection::new(powers);
         let any_transparent = scene.materials.iter().any(|m| {
-            m.lobes.iter().any(|l| match &l.kind {
-                crate::scene::desc::LobeKind::Transparent => true,
-                crate::scene::desc::LobeKind::Principled(p) => p.alpha < 1.0,
-                _ => false,
-            })
+            m.graph.as_ref().is_some_and(|g| g.may_be_transparent())
+                || m.lobes.iter().any(|l| match &l.kind {
+                    crate::scene::desc::LobeKind::Transparent => true,
+                    crate::scene::desc::LobeKind::Principled(p) => p.alpha < 1.0,
+                    _ => false,
+                })
         });
         let world = scene.background();
         PathTracer {
@@ -472,6 +496,7 @@ impl PathTracer {
             scene,
             shadows: &mut work.shadows,
             stats,
+            graph: &mut work.graph,
         };
         for (k, (st, ray)) in work.paths.iter_mut().zip(&mut work.rays).enumerate() {
             // One record, rewritten for every vertex: what the lanes need of it goes
@@ -522,6 +547,7 @@ impl PathTracer {
             scene,
             shadows: &mut work.shadows,
             stats,
+            graph: &mut work.graph,
         };
         for (slot, p) in work.pending.iter().enumerate() {
             let k = p.path as usize;
@@ -570,8 +596,18 @@ impl PathTracer {
         let m = &scene.materials[si.material as usize];
         let wo = -ray.dir;
         let ng = if si.front_face { si.ng } else { -si.ng };
-        let mut n = m.shading_normal(si, &scene.images);
-        n = if si.front_face { n } else { -n };
+        let at = || {
+            shading_point(si, wo, st.path_info(hit.t), m.reads_object_space(), || {
+                scene.object_space(si)
+            })
+        };
+        let graph = m.graph_lobes(at, &scene.images, cx.graph).then_some(&*cx.graph);
+        // A graph's normal faces the ray already.
+        let mut n = match graph.and_then(|g| g.normal) {
+            Some(n) => n,
+            None if si.front_face => m.shading_normal(si, &scene.images),
+            None => -m.shading_normal(si, &scene.images),
+        };
         if n.dot(wo) <= 1e-4 {
             n = ng;
         }
@@ -593,6 +629,7 @@ impl PathTracer {
             front_face: si.front_face,
             alpha_min,
             texture,
+            lobes: graph.map(GraphLobes::lobes),
         };
         shade_into(m, &ctx, shading);
         // Any emission, also a negative one (a node graph can make it): Cycles adds it too.
@@ -628,7 +665,7 @@ impl PathTracer {
         };
         let wi = frame.to_world(s.wi);
         // The sampled side must agree with the geometry (no light leaks through bumps).
-        let transmit = s.kind == BounceKind::Transmission || s.kind == BounceKind::Transparent;
+        let transmit = s.wi.z < 0.0;
         if (wi.dot(ng) < 0.0) != transmit || s.weight.max_element() <= 0.0 {
             return false;
         }
@@ -657,6 +694,18 @@ impl PathTracer {
         } = step;
         st.throughput *= weight;
         st.scatter_ok = st.counts.bump(kind, &self.bounces);
+        // Cycles' `path_state_next`: a transparent bounce keeps the ray's kind.
+        if kind != BounceKind::Transparent {
+            let scatter = match kind {
+                BounceKind::Diffuse => PathInfo::DIFFUSE,
+                _ => PathInfo::GLOSSY,
+            };
+            let side = match kind {
+                BounceKind::Transmission => PathInfo::TRANSMIT,
+                _ => PathInfo::REFLECT,
+            };
+            st.ray_flags = scatter | side | if delta { PathInfo::SINGULAR } else { 0 };
+        }
         if kind != BounceKind::Transparent {
             st.depth += 1;
             st.ray_pdf = pdf;
@@ -974,17 +1023,26 @@ impl PathTracer {
         let mut remaining = ray.t_max;
         let wi = ray.dir;
         let mut t = Vec3::ONE;
+        let mut lobes = GraphLobes::default();
         for _ in 0..SHADOW_TRANSPARENT_HITS {
             let Some(hit) = scene.intersect(&ray, &mut stats.traversal) else {
                 return t;
             };
             let si = scene.surface(&ray, hit);
             let m = &scene.materials[si.material as usize];
+            let path = PathInfo {
+                flags: PathInfo::SHADOW,
+                ray_length: hit.t,
+                ..PathInfo::default()
+            };
+            let at = || shading_point(&si, -wi, path, m.reads_object_space(), || scene.object_space(&si));
+            let graph = m.graph_lobes(at, &scene.images, &mut lobes).then_some(&lobes);
             let ctx = ShadingContext {
                 mu_o: 1.0,
                 front_face: si.front_face,
                 alpha_min: 0.0,
                 texture: None,
+                lobes: graph.map(GraphLobes::lobes),
             };
             let pass: Vec3 = shade(m, &ctx)
                 .bsdf

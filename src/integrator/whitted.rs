@@ -73,7 +73,7 @@ impl Coefficients {
                 None => m.emission + m.ambient * ambient_light,
             },
             diffuse: m.diffuse,
-            plain: m.texture.is_none() && m.bump.is_none() && m.transparency <= 0.0,
+            plain: m.texture.is_none() && m.graph.is_none() && m.bump.is_none() && m.transparency <= 0.0,
         }
     }
 }

@@ -88,6 +88,8 @@ pub enum Closure {
     },
     /// Straight through, unchanged direction.
     Transparent,
+    /// Lambertian transmission: cosine-distributed on the side opposite `wo`.
+    Translucent,
 }
 
 /// What kind of bounce a sampled direction is, for Blender's per-type bounce limits.
@@ -170,9 +172,12 @@ impl Bsdf {
 
     /// Whether some lobe sends light through the surface (so light from below counts).
     pub fn transmits(&self) -> bool {
-        self.lobes()
-            .iter()
-            .any(|l| matches!(l.closure, Closure::Dielectric { .. } | Closure::Transparent))
+        self.lobes().iter().any(|l| {
+            matches!(
+                l.closure,
+                Closure::Dielectric { .. } | Closure::Transparent | Closure::Translucent
+            )
+        })
     }
 
     /// Fixes the lobe-selection probabilities: proportional to each lobe's weight.
@@ -353,7 +358,7 @@ fn half_cos(wo: Vec3, wi: Vec3) -> f32 {
 
 fn is_delta(c: &Closure) -> bool {
     match *c {
-        Closure::Diffuse => false,
+        Closure::Diffuse | Closure::Translucent => false,
         Closure::Reflect { alpha, .. } | Closure::Dielectric { alpha, .. } => alpha < SMOOTH_ALPHA,
         Closure::Transparent => true,
     }
@@ -393,6 +398,12 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
             eval_rough_dielectric(wo, wi, alpha, eta, refl, trans, fresnel)
         }
         Closure::Transparent => (Vec3::ZERO, 0.0),
+        Closure::Translucent => {
+            if wi.z >= 0.0 || wo.z <= 0.0 {
+                return (Vec3::ZERO, 0.0);
+            }
+            (Vec3::splat(FRAC_1_PI), cosine_hemisphere_pdf(-wi.z))
+        }
     }
 }
 
@@ -463,6 +474,8 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
     };
     match *c {
         Closure::Diffuse => Some(lobe(cosine_hemisphere(u), BounceKind::Diffuse)),
+        // Cycles counts it as a transmission bounce (its label is transmit and diffuse).
+        Closure::Translucent => Some(lobe(-cosine_hemisphere(u), BounceKind::Transmission)),
         Closure::Reflect { alpha, fresnel } => {
             if alpha < SMOOTH_ALPHA {
                 let wi = Vec3::new(-wo.x, -wo.y, wo.z);

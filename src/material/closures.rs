@@ -9,8 +9,8 @@ use crate::math::Vec3;
 use crate::scene::desc::{LobeDesc, LobeKind, PrincipledDesc};
 
 /// The shading point's view of the hit, as the lobe builder needs it.
-#[derive(Clone, Copy, Debug)]
-pub struct ShadingContext {
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ShadingContext<'a> {
     /// cos θo against the shading normal (on `wo`'s side).
     pub mu_o: f32,
     /// The ray arrived from the outward side.
@@ -19,6 +19,8 @@ pub struct ShadingContext {
     pub alpha_min: f32,
     /// The colour texture at the hit (tint included), when the material has one.
     pub texture: Option<Vec3>,
+    /// The lobes the material's node graph gives at the hit, in place of its own.
+    pub lobes: Option<&'a [LobeDesc]>,
 }
 
 /// Closures and emitted radiance of a surface.
@@ -42,7 +44,11 @@ pub fn shade(m: &Material, ctx: &ShadingContext) -> Shading {
 pub fn shade_into(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
     s.bsdf.clear();
     s.emission = Vec3::ZERO;
-    if m.lobes.is_empty() {
+    if let Some(lobes) = ctx.lobes {
+        for l in lobes {
+            push_lobe(l, ctx, false, s);
+        }
+    } else if m.lobes.is_empty() {
         s.emission = m.emission;
         whitted_lobes(m, ctx, s);
     } else {
@@ -132,6 +138,7 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
             s.bsdf.push(w, closure);
         }
         LobeKind::Transparent => s.bsdf.push(w, Closure::Transparent),
+        LobeKind::Translucent => s.bsdf.push(w, Closure::Translucent),
         LobeKind::Emission { strength } => s.emission += w * strength,
         LobeKind::Principled(p) => principled(&p, color, l.weight, ctx, s),
     }
@@ -302,6 +309,9 @@ pub struct RecipeInputs {
 impl Recipe {
     /// The recipe of `m`, when its closures are always [`Standard`].
     pub fn of(m: &Material) -> Option<Recipe> {
+        if m.graph.is_some() {
+            return None;
+        }
         let smooth = |r: f32| r * r < mf::SMOOTH_ALPHA;
         if m.lobes.is_empty() {
             // `whitted_lobes`: a Diffuse and, with some reflectivity, a Glossy lobe.
@@ -535,6 +545,7 @@ mod tests {
             texture: None,
             bump: None,
             lobes: Vec::new(),
+            graph: None,
         }
     }
 
@@ -554,6 +565,7 @@ mod tests {
                 front_face: true,
                 alpha_min: 0.0,
                 texture: None,
+                lobes: None,
             };
             let glossy = shade(&m, &ctx).bsdf.lobes().iter().find_map(|l| match l.closure {
                 Closure::Reflect { alpha, .. } => Some(alpha),
@@ -685,6 +697,7 @@ mod tests {
                         front_face,
                         alpha_min,
                         texture,
+                        lobes: None,
                     };
                     let mut s = Shading::default();
                     shade_into(&m, &ctx, &mut s);
@@ -741,6 +754,7 @@ mod tests {
             front_face: true,
             alpha_min: 0.0,
             texture: None,
+            lobes: None,
         };
         let mut s = Shading::default();
         principled(&p, Vec3::ONE, 1.0, &ctx, &mut s);

@@ -16,7 +16,7 @@ pub mod microfacet;
 pub mod nodes;
 pub mod texture;
 
-use crate::material::nodes::{NodeProgram, ShadingPoint};
+use crate::material::nodes::{GraphLobes, NodeProgram, PathInfo, ShadingPoint};
 use crate::material::texture::{Checker, Extension, ImageTexture, TextureCache};
 use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
 use crate::scene::desc::{LobeDesc, MaterialDesc};
@@ -89,6 +89,9 @@ pub struct Material {
     pub bump: Option<Bump>,
     /// The exact BSDFs when the file gives them (our exporter); the path tracer uses them.
     pub lobes: Vec<LobeDesc>,
+    /// A node graph that gives the lobes at each shading point, in place of `lobes` (a
+    /// graph whose values are the same everywhere is evaluated once into `lobes` instead).
+    pub graph: Option<Arc<NodeProgram>>,
 }
 
 impl Material {
@@ -97,6 +100,13 @@ impl Material {
         d: &MaterialDesc,
         mut load: impl FnMut(&str, bool) -> Result<u32, String>,
     ) -> Result<Self, String> {
+        let program = match d.nodes.is_empty() {
+            true => None,
+            false => Some(NodeProgram::compile_with(&d.nodes, &mut load)?),
+        };
+        if let Some(program) = program.filter(NodeProgram::has_surface) {
+            return Ok(Material::from_graph(d, program));
+        }
         let texture = color_texture(d, &mut load)?;
         // Blender reads 8-bit images as sRGB unless told Non-Color, and the Bump node's
         // height is the decoded colour's luminance.
@@ -135,7 +145,60 @@ impl Material {
             texture,
             bump,
             lobes: d.lobes.clone(),
+            graph: None,
         })
+    }
+
+    /// A material whose graph gives its surface. A graph that reads nothing of the shading
+    /// point is evaluated once into constant lobes, which render as the exporter's rows do
+    /// (on the fast routes); the Whitted summary comes from the lobes at a default point.
+    fn from_graph(d: &MaterialDesc, program: NodeProgram) -> Material {
+        let mut at_rest = GraphLobes::default();
+        program.shade(&ShadingPoint::default(), &[], &mut at_rest);
+        let constant = program.is_constant() && !program.reads_images() && at_rest.normal.is_none();
+        let summary = MaterialDesc {
+            lobes: at_rest.lobes().to_vec(),
+            nodes: Vec::new(),
+            ..d.clone()
+        };
+        let mut m = Material::from_desc(&summary, |_, _| Err(String::new()))
+            .expect("a description without images or nodes always resolves");
+        if !constant {
+            m.lobes.clear();
+            m.graph = Some(Arc::new(program));
+        }
+        m
+    }
+
+    /// The graph's lobes at a shading point, into `out`; false for a material without a
+    /// graph (its lobes are [`Material::lobes`]).
+    #[inline]
+    pub fn graph_lobes(
+        &self,
+        at: impl FnOnce() -> ShadingPoint,
+        images: &[ImageTexture],
+        out: &mut GraphLobes,
+    ) -> bool {
+        match &self.graph {
+            None => false,
+            Some(g) => {
+                g.shade(&at(), images, out);
+                true
+            }
+        }
+    }
+
+    /// Whether the object-space point (and the bounds) must be computed for this
+    /// material's graphs.
+    pub fn reads_object_space(&self) -> bool {
+        let colour = match &self.texture {
+            Some(ColorTexture {
+                source: TextureSource::Nodes(p),
+                ..
+            }) => p.reads_object_space(),
+            _ => false,
+        };
+        colour || self.graph.as_ref().is_some_and(|g| g.reads_object_space())
     }
 
     /// The colour texture's value at the hit (tint included), if there is one.
@@ -149,18 +212,8 @@ impl Material {
     ) -> Option<Vec3> {
         let t = self.texture.as_ref()?;
         if let TextureSource::Nodes(program) = &t.source {
-            // The object-space point costs a transform: only graphs that read it get it.
-            let (generated, object) = if program.reads_object_space() {
-                let (object, lo, hi) = object_point();
-                (self::generated(object, lo, hi), object)
-            } else {
-                (Vec3::ZERO, Vec3::ZERO)
-            };
-            let at = ShadingPoint {
-                uv: si.uv.extend(0.0),
-                generated,
-                object,
-            };
+            let wo = if si.front_face { si.ng } else { -si.ng };
+            let at = shading_point(si, wo, PathInfo::default(), program.reads_object_space(), object_point);
             return Some(program.eval(&at, images) * t.tint);
         }
         let mut v = match t.coordinates {
@@ -190,6 +243,7 @@ impl Material {
         match (&self.texture, &self.bump) {
             (_, Some(_)) => SurfaceNeeds::Tangents,
             (Some(_), None) => SurfaceNeeds::Uv,
+            (None, None) if self.graph.is_some() => SurfaceNeeds::Uv,
             (None, None) => SurfaceNeeds::Plain,
         }
     }
@@ -201,6 +255,14 @@ impl Material {
         images: &[ImageTexture],
         object_point: impl Fn() -> (Vec3, Vec3, Vec3),
     ) -> Vec3 {
+        if let Some(g) = &self.graph {
+            // Whitted reads the graph as seen along the normal.
+            let wo = if si.front_face { si.ns } else { -si.ns };
+            let at = shading_point(si, wo, PathInfo::camera(si.t), g.reads_object_space(), object_point);
+            let mut lobes = GraphLobes::default();
+            g.shade(&at, images, &mut lobes);
+            return diffuse_albedo(lobes.lobes());
+        }
         match self.texture_color(si, images, object_point) {
             Some(c) => c * self.diffuse,
             None => self.diffuse,
@@ -298,6 +360,58 @@ fn blinn_phong_exponent(d: &MaterialDesc) -> f32 {
     };
     let alpha = (roughness * roughness).max(1e-3);
     (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1e6)
+}
+
+/// What a graph reads of the hit `si` seen from direction `wo` (unit, towards the viewer)
+/// by a ray of kind `path`. The object-space point costs a transform: only graphs that read
+/// it get it.
+pub fn shading_point(
+    si: &SurfaceInteraction,
+    wo: Vec3,
+    path: PathInfo,
+    object_space: bool,
+    object_point: impl Fn() -> (Vec3, Vec3, Vec3),
+) -> ShadingPoint {
+    let (generated, object) = if object_space {
+        let (object, lo, hi) = object_point();
+        (generated(object, lo, hi), object)
+    } else {
+        (Vec3::ZERO, Vec3::ZERO)
+    };
+    // Cycles turns both normals to the side the ray came from.
+    let side = if si.front_face { 1.0 } else { -1.0 };
+    ShadingPoint {
+        uv: si.uv.extend(0.0),
+        generated,
+        object,
+        p: si.p,
+        n: si.ns * side,
+        ng: si.ng * side,
+        incoming: wo,
+        backfacing: !si.front_face,
+        path,
+    }
+}
+
+/// The diffuse colour of a set of lobes, weighted as the Whitted BRDF's diffuse weight
+/// counts them ([`lobe_weights`]): what Whitted shades a graph material with.
+fn diffuse_albedo(lobes: &[LobeDesc]) -> Vec3 {
+    use crate::scene::desc::LobeKind;
+    let (mut sum, mut weight) = (Vec3::ZERO, 0.0);
+    for l in lobes {
+        let w = match &l.kind {
+            LobeKind::Diffuse { .. } => l.weight,
+            LobeKind::Principled(p) => l.weight * (1.0 - p.metallic) * (1.0 - p.transmission),
+            _ => 0.0,
+        };
+        sum += l.color * w;
+        weight += w;
+    }
+    if weight > 0.0 {
+        sum / weight
+    } else {
+        Vec3::ZERO
+    }
 }
 
 /// Rec.709 luminance, Cycles' colour-to-float conversion.

@@ -304,7 +304,7 @@ pub struct NodeLine {
 }
 
 /// One BSDF of a material, with its weight in the flattened Mix/Add tree.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LobeDesc {
     pub weight: f32,
     /// The BSDF's colour (Principled: base colour; Emission: emission colour).
@@ -314,7 +314,7 @@ pub struct LobeDesc {
     pub kind: LobeKind,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LobeKind {
     Diffuse {
         roughness: f32,
@@ -332,6 +332,8 @@ pub enum LobeKind {
         ior: f32,
     },
     Transparent,
+    /// Diffuse transmission (Blender's Translucent BSDF).
+    Translucent,
     Emission {
         strength: f32,
     },

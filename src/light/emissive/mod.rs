@@ -62,10 +62,12 @@ pub struct EmissiveSurfaces {
 /// The radiance a material emits when it is the same everywhere on the surface: `None`
 /// for no emission, or emission that a texture drives.
 pub fn constant_emission(m: &Material) -> Option<Vec3> {
-    let textured = m.texture.is_some()
-        && m.lobes
-            .iter()
-            .any(|l| l.textured && matches!(l.kind, LobeKind::Emission { .. }));
+    // A graph that varies over the surface is not sampled as a light (BSDF rays find it).
+    let textured = m.graph.is_some()
+        || m.texture.is_some()
+            && m.lobes
+                .iter()
+                .any(|l| l.textured && matches!(l.kind, LobeKind::Emission { .. }));
     if textured {
         return None;
     }
@@ -75,6 +77,7 @@ pub fn constant_emission(m: &Material) -> Option<Vec3> {
         front_face: true,
         alpha_min: 0.0,
         texture: None,
+        lobes: None,
     };
     let e = shade(m, &ctx).emission;
     (e.max_element() > 0.0 && e.is_finite()).then_some(e)

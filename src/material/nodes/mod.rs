@@ -6,13 +6,17 @@
 //! kinds of sockets as Blender does, and writes its outputs to registers of its own. At a
 //! shading point [`NodeProgram::eval`] runs the ops in order; nothing is allocated there.
 //!
-//! Today the program gives the colour of the material's textured lobes (where an image or a
-//! checker used to be the only choice); the node evaluator issue extends it to every input.
+//! A graph gives either the colour of the material's textured lobes (its Output's `color`:
+//! where an image or a checker used to be the only choice) or the whole surface (its
+//! Output's `surface`: [`shader`] flattens the closure tree into weighted leaves whose
+//! every input is an operand), which [`NodeProgram::shade`] turns into lobes at a point.
 
 mod ops;
+mod shader;
 mod spec;
 
 pub use ops::{hsv_to_rgb, rgb_to_hsv, Blend, MathOp, VectorOp};
+pub use shader::{GraphLobes, MAX_GRAPH_LOBES};
 use spec::{Kind, NodeKind, NodeSpec, Prop};
 
 use crate::material::texture::{Checker, Extension, ImageTexture};
@@ -47,7 +51,8 @@ pub enum Conversion {
 /// Linear Rec.709 luminance weights, Blender's scene-linear default (`rgb_to_bw`).
 const LUMINANCE: Vec3 = Vec3::new(0.2126729, 0.7151522, 0.072175);
 
-/// What a program reads of the shading point.
+/// What a program reads of the shading point. Directions are Cycles': the normals face
+/// the side the ray came from, and `incoming` points back along the ray.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ShadingPoint {
     /// Texture Coordinate outputs: UV (z = 0), Generated (object space over its bounds),
@@ -55,13 +60,74 @@ pub struct ShadingPoint {
     pub uv: Vec3,
     pub generated: Vec3,
     pub object: Vec3,
+    /// World-space position, shading normal and true (geometric) normal.
+    pub p: Vec3,
+    pub n: Vec3,
+    pub ng: Vec3,
+    pub incoming: Vec3,
+    /// The ray met the surface from its inner side.
+    pub backfacing: bool,
+    pub path: PathInfo,
+}
+
+/// What the Light Path node reads: the kind of ray that found the point (Cycles'
+/// `PATH_RAY_*` flags), its length and the bounces before it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PathInfo {
+    pub flags: u8,
+    pub ray_length: f32,
+    pub depth: u16,
+    pub diffuse_depth: u16,
+    pub glossy_depth: u16,
+    pub transparent_depth: u16,
+    pub transmission_depth: u16,
+}
+
+impl PathInfo {
+    pub const CAMERA: u8 = 1;
+    pub const SHADOW: u8 = 2;
+    pub const DIFFUSE: u8 = 4;
+    pub const GLOSSY: u8 = 8;
+    pub const SINGULAR: u8 = 16;
+    pub const REFLECT: u8 = 32;
+    pub const TRANSMIT: u8 = 64;
+
+    /// A camera ray's first hit.
+    pub fn camera(ray_length: f32) -> PathInfo {
+        PathInfo {
+            flags: PathInfo::CAMERA,
+            ray_length,
+            ..PathInfo::default()
+        }
+    }
 }
 
 /// One compiled node.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Op {
-    /// Texture Coordinate: writes UV, Generated and Object to `out..out + 3`.
+    /// Texture Coordinate: writes UV, Generated, Object and Reflection from `out`.
     TexCoord {
+        out: u16,
+    },
+    /// Geometry: Position, Normal, True Normal, Incoming and Backfacing from `out`.
+    Geometry {
+        out: u16,
+    },
+    /// Fresnel: dielectric reflectance of index `ior` seen along Incoming (`None`: about
+    /// the shading normal).
+    Fresnel {
+        ior: Operand,
+        normal: Option<Operand>,
+        out: u16,
+    },
+    /// Layer Weight: Fresnel to `out`, Facing to `out + 1`.
+    LayerWeight {
+        blend: Operand,
+        normal: Option<Operand>,
+        out: u16,
+    },
+    /// Light Path: its thirteen outputs from `out`.
+    LightPath {
         out: u16,
     },
     Math {
@@ -219,15 +285,20 @@ pub enum MappingKind {
     Normal,
 }
 
-/// A material's compiled graph and the operand that is its colour.
+/// A material's compiled graph, the operand that is its colour and the terms of its surface.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NodeProgram {
     ops: Vec<Op>,
     registers: usize,
-    output: Operand,
+    output: Option<Operand>,
+    leaves: Vec<shader::Leaf>,
+    /// `None` for a graph that only gives a colour.
+    surface: Option<Vec<shader::Term>>,
     /// Whether it has a Texture Coordinate node (its Generated and Object outputs need the
     /// object-space point, which costs a transform per evaluation).
     reads_object_space: bool,
+    /// Whether any op reads the shading point (else every point gives the same values).
+    reads_point: bool,
 }
 
 impl NodeProgram {
@@ -247,13 +318,55 @@ impl NodeProgram {
             c.node(index, line)
                 .map_err(|e| format!("material_nodes line {}: {e}", line.span.line))?;
         }
-        let output = c.output.ok_or("material_nodes has no Output node")?;
+        if c.output.is_none() && c.surface.is_none() {
+            return Err("material_nodes has no Output node with a color or a surface".into());
+        }
+        let reads_point = c.ops.iter().any(|op| {
+            matches!(
+                op,
+                Op::TexCoord { .. }
+                    | Op::Geometry { .. }
+                    | Op::Fresnel { .. }
+                    | Op::LayerWeight { .. }
+                    | Op::LightPath { .. }
+            )
+        });
         Ok(NodeProgram {
             reads_object_space: c.ops.iter().any(|op| matches!(op, Op::TexCoord { .. })),
+            reads_point,
             ops: c.ops,
             registers: c.registers,
-            output,
+            output: c.output,
+            leaves: c.leaves,
+            surface: c.surface,
         })
+    }
+
+    /// Whether some point of the surface may let light straight through (shadow rays
+    /// then evaluate the graph).
+    pub fn may_be_transparent(&self) -> bool {
+        shader::may_be_transparent(&self.leaves)
+    }
+
+    /// Whether the graph gives the whole surface (its Output's `surface` is linked).
+    pub fn has_surface(&self) -> bool {
+        self.surface.is_some()
+    }
+
+    /// Whether every shading point gives the same values (no op reads the point).
+    pub fn is_constant(&self) -> bool {
+        !self.reads_point
+    }
+
+    /// The surface's lobes at a shading point (none for a colour-only graph).
+    pub fn shade(&self, at: &ShadingPoint, images: &[ImageTexture], out: &mut GraphLobes) {
+        let terms = self.surface.as_deref().unwrap_or_default();
+        let finish = |regs: &[Vec3]| shader::lobes(&self.leaves, terms, regs, out);
+        if self.registers <= SMALL_REGISTERS {
+            self.run_in(at, images, &mut [Vec3::ZERO; SMALL_REGISTERS], finish)
+        } else {
+            self.run_in(at, images, &mut [Vec3::ZERO; MAX_REGISTERS], finish)
+        }
     }
 
     /// Whether [`ShadingPoint::generated`] and [`ShadingPoint::object`] are read (else
@@ -262,24 +375,38 @@ impl NodeProgram {
         self.reads_object_space
     }
 
-    /// The graph's colour at a shading point; `images` are the scene's.
+    /// Whether it looks up images (a program evaluated without the scene's images gives
+    /// magenta for them, Cycles' colour of a missing image).
+    pub fn reads_images(&self) -> bool {
+        self.ops.iter().any(|op| matches!(op, Op::Image { .. }))
+    }
+
+    /// The graph's colour at a shading point (black for a surface graph without one);
+    /// `images` are the scene's.
     pub fn eval(&self, at: &ShadingPoint, images: &[ImageTexture]) -> Vec3 {
+        let output = self.output.unwrap_or(Operand::Const(Vec3::ZERO));
         // The registers are zeroed on every evaluation: most graphs fit in a few, and
         // zeroing all of them was most of a small graph's cost.
         if self.registers <= SMALL_REGISTERS {
-            self.eval_in(at, images, &mut [Vec3::ZERO; SMALL_REGISTERS])
+            self.run_in(at, images, &mut [Vec3::ZERO; SMALL_REGISTERS], |r| read(output, r))
         } else {
-            self.eval_in(at, images, &mut [Vec3::ZERO; MAX_REGISTERS])
+            self.run_in(at, images, &mut [Vec3::ZERO; MAX_REGISTERS], |r| read(output, r))
         }
     }
 
     #[inline(always)]
-    fn eval_in(&self, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) -> Vec3 {
+    fn run_in<R>(
+        &self,
+        at: &ShadingPoint,
+        images: &[ImageTexture],
+        regs: &mut [Vec3],
+        finish: impl FnOnce(&[Vec3]) -> R,
+    ) -> R {
         let regs = &mut regs[..self.registers];
         for op in &self.ops {
             run(op, at, images, regs);
         }
-        read(self.output, regs)
+        finish(regs)
     }
 }
 
@@ -300,7 +427,30 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
     match op {
         Op::TexCoord { out } => {
             let o = *out as usize;
-            regs[o..o + 3].copy_from_slice(&[at.uv, at.generated, at.object]);
+            // Cycles' Reflection: the incoming direction mirrored about the normal.
+            let reflection = 2.0 * at.n.dot(at.incoming) * at.n - at.incoming;
+            regs[o..o + 4].copy_from_slice(&[at.uv, at.generated, at.object, reflection]);
+        }
+        Op::Geometry { out } => {
+            let o = *out as usize;
+            let back = Vec3::splat(if at.backfacing { 1.0 } else { 0.0 });
+            regs[o..o + 5].copy_from_slice(&[at.p, at.n, at.ng, at.incoming, back]);
+        }
+        Op::Fresnel { ior, normal, out } => {
+            let n = normal.map_or(at.n, |n| read(n, regs));
+            let eta = f(ior, regs).max(1e-5);
+            let eta = if at.backfacing { 1.0 / eta } else { eta };
+            regs[*out as usize] = Vec3::splat(fresnel_dielectric_cos(at.incoming.dot(n), eta));
+        }
+        Op::LayerWeight { blend, normal, out } => {
+            let n = normal.map_or(at.n, |n| read(n, regs));
+            let (fresnel, facing) = layer_weight(f(blend, regs), at.incoming.dot(n), at.backfacing);
+            let o = *out as usize;
+            regs[o..o + 2].copy_from_slice(&[Vec3::splat(fresnel), Vec3::splat(facing)]);
+        }
+        Op::LightPath { out } => {
+            let o = *out as usize;
+            regs[o..o + 13].copy_from_slice(&light_path(&at.path));
         }
         Op::Math {
             op,
@@ -407,7 +557,10 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             out,
         } => {
             let v = read(*vector, regs);
-            regs[*out as usize] = images[*image as usize].sample(Vec2::new(v.x, v.y), *extension);
+            regs[*out as usize] = match images.get(*image as usize) {
+                Some(img) => img.sample(Vec2::new(v.x, v.y), *extension),
+                None => Vec3::new(1.0, 0.0, 1.0),
+            };
         }
         Op::Mapping {
             kind,
@@ -482,6 +635,58 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
         }
         Op::Constant { value, out } => regs[*out as usize] = *value,
     }
+}
+
+/// Cycles' `fresnel_dielectric_cos`: the reflectance of a dielectric of relative index
+/// `eta` at incidence cosine `cos_i` (of either sign); 1 under total internal reflection.
+fn fresnel_dielectric_cos(cos_i: f32, eta: f32) -> f32 {
+    let c = cos_i.abs();
+    let g = eta * eta - 1.0 + c * c;
+    if g <= 0.0 {
+        return 1.0;
+    }
+    let g = g.sqrt();
+    let a = (g - c) / (g + c);
+    let b = (c * (g + c) - 1.0) / (c * (g - c) + 1.0);
+    0.5 * a * a * (1.0 + b * b)
+}
+
+/// Cycles' `svm_node_layer_weight`: the Fresnel and Facing outputs for `blend` where the
+/// incoming direction makes the cosine `cos_i` with the normal.
+fn layer_weight(blend: f32, cos_i: f32, backfacing: bool) -> (f32, f32) {
+    let eta = (1.0 - blend).max(1e-5);
+    let eta = if backfacing { eta } else { 1.0 / eta };
+    let fresnel = fresnel_dielectric_cos(cos_i, eta);
+    let mut facing = cos_i.abs();
+    if blend != 0.5 {
+        let b = blend.clamp(0.0, 1.0 - 1e-5);
+        let b = if b < 0.5 { 2.0 * b } else { 0.5 / (1.0 - b) };
+        facing = facing.powf(b);
+    }
+    (fresnel, 1.0 - facing)
+}
+
+/// The Light Path node's outputs, in its order.
+fn light_path(p: &PathInfo) -> [Vec3; 13] {
+    let flag = |bit: u8| Vec3::splat(if p.flags & bit != 0 { 1.0 } else { 0.0 });
+    let count = |n: u16| Vec3::splat(n as f32);
+    // Cycles counts the bounce a shadow ray leaves from.
+    let depth = p.depth + u16::from(p.flags & PathInfo::SHADOW != 0);
+    [
+        flag(PathInfo::CAMERA),
+        flag(PathInfo::SHADOW),
+        flag(PathInfo::DIFFUSE),
+        flag(PathInfo::GLOSSY),
+        flag(PathInfo::SINGULAR),
+        flag(PathInfo::REFLECT),
+        flag(PathInfo::TRANSMIT),
+        Vec3::splat(p.ray_length),
+        count(depth),
+        count(p.diffuse_depth),
+        count(p.glossy_depth),
+        count(p.transparent_depth),
+        count(p.transmission_depth),
+    ]
 }
 
 /// Cycles' float Map Range: `value` from `[from_min, from_max]` to `[to_min, to_max]`.
@@ -644,6 +849,11 @@ struct Compiler<'l> {
     /// Per node: its spec and its first register.
     nodes: Vec<(&'static NodeSpec, u16)>,
     output: Option<Operand>,
+    /// The shader nodes' leaves, and per node the terms of its output (empty for nodes
+    /// that are not shaders).
+    leaves: Vec<shader::Leaf>,
+    shaders: Vec<Vec<shader::Term>>,
+    surface: Option<Vec<shader::Term>>,
 }
 
 impl Compiler<'_> {
@@ -691,16 +901,35 @@ impl Compiler<'_> {
             compiler: self,
             image,
         };
+        let mut terms = Vec::new();
         if spec.kind == NodeKind::Output {
-            // Its colour is the program's.
-            self.output = Some(node.input("color")?);
+            // Its colour and its surface are the program's.
+            let surface = node.value("surface").map(|_| node.shader("surface")).transpose()?;
+            let color = (node.value("color").is_some() || surface.is_none())
+                .then(|| node.input("color"))
+                .transpose()?;
+            self.output = color;
+            self.surface = surface;
+        } else if spec.kind.is_shader() {
+            terms = self.shader_node(spec, &given)?;
         } else {
             let op = node.op(out as u16)?;
             self.ops.push(op);
         }
+        // A shader's output register is never read: the terms stand for it.
         self.registers += spec.outputs.len();
         self.nodes.push((spec, out as u16));
+        self.shaders.push(terms);
         Ok(())
+    }
+
+    /// A register for an op the compiler adds (a Mix Shader's weights).
+    fn temp(&mut self) -> Result<u16, String> {
+        if self.registers >= MAX_REGISTERS {
+            return Err(format!("the graph needs more than {MAX_REGISTERS} registers"));
+        }
+        self.registers += 1;
+        Ok((self.registers - 1) as u16)
     }
 
     /// The image an Image Texture line names, loaded (Blender reads it as sRGB unless its
@@ -724,6 +953,8 @@ impl Compiler<'_> {
         let Some(&(spec, first)) = self.nodes.get(node) else {
             return Err(format!("`@{link}` links to node {node}, which is not an earlier line"));
         };
+        // Blender's output names have spaces, written %20.
+        let output = decode_path(output);
         let Some(k) = spec.outputs.iter().position(|o| o.0 == output) else {
             let names: Vec<_> = spec.outputs.iter().map(|o| o.0).collect();
             return Err(format!(
@@ -733,6 +964,13 @@ impl Compiler<'_> {
             ));
         };
         let from = spec.outputs[k].1;
+        if (from == Kind::Shader) != (want == Kind::Shader) {
+            return Err(if from == Kind::Shader {
+                format!("`@{link}` is a shader, which only a shader input takes")
+            } else {
+                format!("`@{link}` is a value, where a shader was expected")
+            });
+        }
         let conversion = match (from, want) {
             (Kind::Color, Kind::Float) => Conversion::Luminance,
             (Kind::Vector, Kind::Float) => Conversion::Average,
@@ -771,6 +1009,7 @@ impl NodeArgs<'_, '_> {
                 // linked.
                 spec::Default::Generated => Ok(Operand::Reg(self.tex_coord()? + 1, Conversion::None)),
                 spec::Default::Uv => Ok(Operand::Reg(self.tex_coord()?, Conversion::None)),
+                spec::Default::Unlinked => Err(format!("{} reads {name} only when it is linked", self.spec.name)),
             },
             Some(v) if v.starts_with('@') => self.compiler.link(&v[1..], kind),
             Some(v) => constant(v, kind)
@@ -842,7 +1081,29 @@ impl NodeArgs<'_, '_> {
         let i = |name| self.input(name);
         Ok(match self.spec.kind {
             NodeKind::Output => return Err("the Output node has no op".into()),
+            NodeKind::BsdfDiffuse
+            | NodeKind::BsdfGlossy
+            | NodeKind::BsdfGlass
+            | NodeKind::BsdfRefraction
+            | NodeKind::BsdfTransparent
+            | NodeKind::BsdfTranslucent
+            | NodeKind::Emission
+            | NodeKind::BsdfPrincipled
+            | NodeKind::MixShader
+            | NodeKind::AddShader => return Err(format!("{} is a shader, which has no op", self.spec.name)),
             NodeKind::TexCoord => Op::TexCoord { out },
+            NodeKind::Geometry => Op::Geometry { out },
+            NodeKind::LightPath => Op::LightPath { out },
+            NodeKind::Fresnel => Op::Fresnel {
+                ior: i("ior")?,
+                normal: self.value("normal").map(|_| i("normal")).transpose()?,
+                out,
+            },
+            NodeKind::LayerWeight => Op::LayerWeight {
+                blend: i("blend")?,
+                normal: self.value("normal").map(|_| i("normal")).transpose()?,
+                out,
+            },
             NodeKind::Value => Op::Constant {
                 value: self.constant("value")?,
                 out,

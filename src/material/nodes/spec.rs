@@ -7,6 +7,8 @@ pub enum Kind {
     Float,
     Vector,
     Color,
+    /// A closure: a BSDF, an emission, or a Mix/Add of them.
+    Shader,
 }
 
 impl Kind {
@@ -15,6 +17,7 @@ impl Kind {
             Kind::Float => "a number",
             Kind::Vector => "a number or x,y,z",
             Kind::Color => "a number or r,g,b",
+            Kind::Shader => "a link to a shader",
         }
     }
 }
@@ -27,6 +30,9 @@ pub enum Default {
     Generated,
     /// ... and images' read the UV.
     Uv,
+    /// Read only when linked (a shader's normal, a shader input): unlinked, the shading
+    /// point's own normal or no closure.
+    Unlinked,
 }
 
 /// A setting: a word among choices (the first is the default), a 0/1 flag, or a text in
@@ -71,6 +77,40 @@ pub enum NodeKind {
     HueSaturation,
     MapRange,
     VectorMath,
+    Geometry,
+    Fresnel,
+    LayerWeight,
+    LightPath,
+    BsdfDiffuse,
+    BsdfGlossy,
+    BsdfGlass,
+    BsdfRefraction,
+    BsdfTransparent,
+    BsdfTranslucent,
+    Emission,
+    BsdfPrincipled,
+    MixShader,
+    AddShader,
+}
+
+impl NodeKind {
+    /// Whether the node is a closure or combines closures (its output is a shader).
+    pub fn is_shader(self) -> bool {
+        use NodeKind::*;
+        matches!(
+            self,
+            BsdfDiffuse
+                | BsdfGlossy
+                | BsdfGlass
+                | BsdfRefraction
+                | BsdfTransparent
+                | BsdfTranslucent
+                | Emission
+                | BsdfPrincipled
+                | MixShader
+                | AddShader
+        )
+    }
 }
 
 pub struct NodeSpec {
@@ -104,7 +144,9 @@ const fn c(r: f32, g: f32, b: f32) -> Default {
     Default::Value([r, g, b])
 }
 
-use Kind::{Color, Float, Vector};
+use Kind::{Color, Float, Shader, Vector};
+
+const NORMAL: (&str, Kind, Default) = ("normal", Vector, Default::Unlinked);
 
 const MATH_OPS: &[&str] = &[
     "ADD",
@@ -206,7 +248,7 @@ pub const NODES: &[NodeSpec] = &[
     NodeSpec {
         name: "Output",
         kind: NodeKind::Output,
-        inputs: &[("color", Color, v(0.0))],
+        inputs: &[("color", Color, v(0.0)), ("surface", Shader, Default::Unlinked)],
         outputs: &[],
         props: &[],
     },
@@ -214,7 +256,12 @@ pub const NODES: &[NodeSpec] = &[
         name: "TexCoord",
         kind: NodeKind::TexCoord,
         inputs: &[],
-        outputs: &[("UV", Vector), ("Generated", Vector), ("Object", Vector)],
+        outputs: &[
+            ("UV", Vector),
+            ("Generated", Vector),
+            ("Object", Vector),
+            ("Reflection", Vector),
+        ],
         props: &[],
     },
     NodeSpec {
@@ -421,6 +468,155 @@ pub const NODES: &[NodeSpec] = &[
             Prop::Word("interpolation", &["LINEAR", "EASE", "CONSTANT"]),
             Prop::Text("stops"),
         ],
+    },
+    NodeSpec {
+        name: "NewGeometry",
+        kind: NodeKind::Geometry,
+        inputs: &[],
+        outputs: &[
+            ("Position", Vector),
+            ("Normal", Vector),
+            ("True Normal", Vector),
+            ("Incoming", Vector),
+            ("Backfacing", Float),
+        ],
+        props: &[],
+    },
+    NodeSpec {
+        name: "Fresnel",
+        kind: NodeKind::Fresnel,
+        inputs: &[("ior", Float, v(1.5)), NORMAL],
+        outputs: &[("Fac", Float)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "LayerWeight",
+        kind: NodeKind::LayerWeight,
+        inputs: &[("blend", Float, v(0.5)), NORMAL],
+        outputs: &[("Fresnel", Float), ("Facing", Float)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "LightPath",
+        kind: NodeKind::LightPath,
+        inputs: &[],
+        outputs: &[
+            ("Is Camera Ray", Float),
+            ("Is Shadow Ray", Float),
+            ("Is Diffuse Ray", Float),
+            ("Is Glossy Ray", Float),
+            ("Is Singular Ray", Float),
+            ("Is Reflection Ray", Float),
+            ("Is Transmission Ray", Float),
+            ("Ray Length", Float),
+            ("Ray Depth", Float),
+            ("Diffuse Depth", Float),
+            ("Glossy Depth", Float),
+            ("Transparent Depth", Float),
+            ("Transmission Depth", Float),
+        ],
+        props: &[],
+    },
+    NodeSpec {
+        name: "BsdfDiffuse",
+        kind: NodeKind::BsdfDiffuse,
+        inputs: &[("color", Color, v(0.8)), ("roughness", Float, v(0.0)), NORMAL],
+        outputs: &[("BSDF", Shader)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "BsdfGlossy",
+        kind: NodeKind::BsdfGlossy,
+        inputs: &[("color", Color, v(0.8)), ("roughness", Float, v(0.5)), NORMAL],
+        outputs: &[("BSDF", Shader)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "BsdfGlass",
+        kind: NodeKind::BsdfGlass,
+        inputs: &[
+            ("color", Color, v(1.0)),
+            ("roughness", Float, v(0.0)),
+            ("ior", Float, v(1.5)),
+            NORMAL,
+        ],
+        outputs: &[("BSDF", Shader)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "BsdfRefraction",
+        kind: NodeKind::BsdfRefraction,
+        inputs: &[
+            ("color", Color, v(1.0)),
+            ("roughness", Float, v(0.0)),
+            ("ior", Float, v(1.45)),
+            NORMAL,
+        ],
+        outputs: &[("BSDF", Shader)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "BsdfTransparent",
+        kind: NodeKind::BsdfTransparent,
+        inputs: &[("color", Color, v(1.0))],
+        outputs: &[("BSDF", Shader)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "BsdfTranslucent",
+        kind: NodeKind::BsdfTranslucent,
+        inputs: &[("color", Color, v(0.8)), NORMAL],
+        outputs: &[("BSDF", Shader)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "Emission",
+        kind: NodeKind::Emission,
+        inputs: &[("color", Color, v(1.0)), ("strength", Float, v(1.0))],
+        outputs: &[("Emission", Shader)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "BsdfPrincipled",
+        kind: NodeKind::BsdfPrincipled,
+        inputs: &[
+            ("base_color", Color, v(0.8)),
+            ("metallic", Float, v(0.0)),
+            ("roughness", Float, v(0.5)),
+            ("ior", Float, v(1.5)),
+            ("alpha", Float, v(1.0)),
+            NORMAL,
+            ("specular_ior_level", Float, v(0.5)),
+            ("transmission_weight", Float, v(0.0)),
+            ("coat_weight", Float, v(0.0)),
+            ("coat_roughness", Float, v(0.03)),
+            ("coat_ior", Float, v(1.5)),
+            ("emission_color", Color, v(1.0)),
+            ("emission_strength", Float, v(0.0)),
+        ],
+        outputs: &[("BSDF", Shader)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "MixShader",
+        kind: NodeKind::MixShader,
+        inputs: &[
+            ("fac", Float, v(0.5)),
+            ("shader1", Shader, Default::Unlinked),
+            ("shader2", Shader, Default::Unlinked),
+        ],
+        outputs: &[("Shader", Shader)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "AddShader",
+        kind: NodeKind::AddShader,
+        inputs: &[
+            ("shader1", Shader, Default::Unlinked),
+            ("shader2", Shader, Default::Unlinked),
+        ],
+        outputs: &[("Shader", Shader)],
+        props: &[],
     },
 ];
 

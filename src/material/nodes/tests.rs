@@ -92,3 +92,107 @@ fn a_color_ramp_is_baked_and_looked_up_as_cycles_does() {
     let err = NodeProgram::compile(&lines("0 ValToRGB stops=0:1,0,0\n1 Output")).unwrap_err();
     assert!(err.contains("expected stops as pos:r,g,b,a"), "{err}");
 }
+
+fn shade(text: &str, at: &ShadingPoint) -> Vec<crate::scene::desc::LobeDesc> {
+    let mut out = GraphLobes::default();
+    NodeProgram::compile(&lines(text))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .shade(at, &[], &mut out);
+    out.lobes().to_vec()
+}
+
+#[test]
+fn mix_shader_weights_follow_the_factor_and_add_shader_keeps_both() {
+    use crate::scene::desc::LobeKind;
+    // A checker factor: colour 1 squares (factor 1) take the second shader.
+    let text = "0 TexCoord\n1 TexChecker vector=@0.UV color1=1,1,1 color2=0,0,0 scale=2\n\
+                2 BsdfDiffuse color=1,0,0\n3 Emission color=0,1,0 strength=2\n\
+                4 BsdfGlossy roughness=@1.Fac\n5 AddShader shader1=@3.Emission shader2=@4.BSDF\n\
+                6 MixShader fac=@1.Fac shader1=@2.BSDF shader2=@5.Shader\n7 Output surface=@6.Shader";
+    let at = |u: f32| ShadingPoint {
+        uv: Vec3::new(u, 0.1, 0.0),
+        ..Default::default()
+    };
+    let black = shade(text, &at(0.1));
+    assert_eq!(black.len(), 1, "{black:?}");
+    assert_eq!((black[0].weight, black[0].color), (1.0, Vec3::X));
+    let white = shade(text, &at(0.6));
+    let kinds: Vec<_> = white.iter().map(|l| (l.weight, l.kind)).collect();
+    assert_eq!(
+        kinds,
+        [
+            (1.0, LobeKind::Emission { strength: 2.0 }),
+            (1.0, LobeKind::Glossy { roughness: 1.0 })
+        ]
+    );
+    // Factors outside [0, 1] are clamped, as Cycles clamps them.
+    let over = shade(
+        "0 BsdfDiffuse\n1 BsdfTransparent\n2 MixShader fac=1.7 shader1=@0.BSDF shader2=@1.BSDF\n3 Output surface=@2.Shader",
+        &ShadingPoint::default(),
+    );
+    assert_eq!(over.iter().map(|l| l.weight).collect::<Vec<_>>(), [1.0]);
+}
+
+#[test]
+fn fresnel_and_layer_weight_are_cycles_formulas() {
+    let at = |cos: f32, back: bool| ShadingPoint {
+        n: Vec3::Z,
+        incoming: Vec3::new((1.0 - cos * cos).sqrt(), 0.0, cos),
+        backfacing: back,
+        ..Default::default()
+    };
+    let fresnel = |cos, back| eval("0 Fresnel ior=1.5\n1 Output color=@0.Fac", &at(cos, back)).x;
+    // Normal incidence: ((η − 1)/(η + 1))² = 0.04; grazing: 1.
+    assert!((fresnel(1.0, false) - 0.04).abs() < 1e-6);
+    assert!((fresnel(1e-4, false) - 1.0).abs() < 1e-3);
+    // From inside, 1/1.5 past the critical angle reflects everything.
+    assert_eq!(fresnel(0.5, true), 1.0);
+    let facing = |blend: f32, cos| {
+        eval(
+            &format!("0 LayerWeight blend={blend}\n1 Output color=@0.Facing"),
+            &at(cos, false),
+        )
+        .x
+    };
+    assert!((facing(0.5, 0.8) - 0.2).abs() < 1e-6);
+    // blend 0.25: 1 − cos^(2·0.25).
+    assert!((facing(0.25, 0.64) - 0.2).abs() < 1e-6);
+}
+
+#[test]
+fn light_path_reads_the_ray() {
+    let at = ShadingPoint {
+        path: PathInfo {
+            flags: PathInfo::GLOSSY | PathInfo::REFLECT,
+            ray_length: 2.5,
+            depth: 3,
+            glossy_depth: 2,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let out = |name: &str| eval(&format!("0 LightPath\n1 Output color=@0.{name}"), &at).x;
+    let got = [
+        "Is%20Camera%20Ray",
+        "Is%20Glossy%20Ray",
+        "Is%20Reflection%20Ray",
+        "Ray%20Length",
+        "Ray%20Depth",
+        "Glossy%20Depth",
+    ];
+    // Output names with spaces are written with %20.
+    assert_eq!(got.map(out), [0.0, 1.0, 1.0, 2.5, 3.0, 2.0]);
+}
+
+#[test]
+fn shaders_and_values_do_not_mix() {
+    let err = |text: &str| NodeProgram::compile(&lines(text)).expect_err("an error");
+    assert_eq!(
+        err("0 BsdfDiffuse\n1 Math a=@0.BSDF\n2 Output color=@1.Value"),
+        "material_nodes line 2: `@0.BSDF` is a shader, which only a shader input takes"
+    );
+    assert_eq!(
+        err("0 Value value=1\n1 Output surface=@0.Value"),
+        "material_nodes line 2: `@0.Value` is a value, where a shader was expected"
+    );
+}

@@ -723,7 +723,7 @@ fn exporter_material_keys() {
     let p = ok(&src);
     assert!(p.warnings.is_empty(), "{:?}", p.warnings);
     let m = &p.desc.objects[0].material;
-    let kinds: Vec<(f32, LobeKind, bool)> = m.lobes.iter().map(|l| (l.weight, l.kind.clone(), l.textured)).collect();
+    let kinds: Vec<(f32, LobeKind, bool)> = m.lobes.iter().map(|l| (l.weight, l.kind, l.textured)).collect();
     let principled = PrincipledDesc {
         metallic: 0.9,
         roughness: 0.4,

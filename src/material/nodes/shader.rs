@@ -1,0 +1,362 @@
+//! Shader nodes in a graph: BSDFs, Emission, Mix and Add Shader. As Cycles' SVM does, the
+//! compiler flattens the closure tree behind the Output's `surface` into leaves, each with
+//! the operands of its inputs and a weight operand (the product of the Mix Shader factors on
+//! its way to the Output, computed by ops of its own), so that at a shading point the
+//! leaves become [`LobeDesc`]s with the inputs' values of that point.
+
+use super::{read, Compiler, Conversion, Kind, NodeArgs, NodeKind, NodeSpec, Op, Operand, Span};
+use crate::material::nodes::MathOp;
+use crate::math::Vec3;
+use crate::scene::desc::{LobeDesc, LobeKind, PrincipledDesc};
+
+/// Most lobes a graph gives a shading point (the BSDF keeps as many).
+pub const MAX_GRAPH_LOBES: usize = crate::material::bsdf::MAX_LOBES;
+
+/// One BSDF or emission of the graph, with its inputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Leaf {
+    kind: LeafKind,
+    /// A linked Normal input (unlinked: the shading point's normal).
+    normal: Option<Operand>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum LeafKind {
+    Diffuse {
+        color: Operand,
+        roughness: Operand,
+    },
+    Glossy {
+        color: Operand,
+        roughness: Operand,
+    },
+    Glass {
+        color: Operand,
+        roughness: Operand,
+        ior: Operand,
+    },
+    Refraction {
+        color: Operand,
+        roughness: Operand,
+        ior: Operand,
+    },
+    Transparent {
+        color: Operand,
+    },
+    Translucent {
+        color: Operand,
+    },
+    Emission {
+        color: Operand,
+        strength: Operand,
+    },
+    Principled(Box<PrincipledInputs>),
+}
+
+/// The Principled BSDF's inputs that the renderer reads.
+#[derive(Clone, Debug, PartialEq)]
+struct PrincipledInputs {
+    base_color: Operand,
+    metallic: Operand,
+    roughness: Operand,
+    ior: Operand,
+    alpha: Operand,
+    specular_ior_level: Operand,
+    transmission: Operand,
+    coat_weight: Operand,
+    coat_roughness: Operand,
+    coat_ior: Operand,
+    emission_color: Operand,
+    emission_strength: Operand,
+}
+
+/// A leaf as the Output sees it: which one, and its weight there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Term {
+    leaf: u16,
+    weight: Operand,
+}
+
+/// The lobes of a graph at one shading point, and the normal its first leaf with a linked
+/// Normal input gives (on the side the ray came from, as the graph's normals are).
+#[derive(Clone, Copy, Debug)]
+pub struct GraphLobes {
+    lobes: [LobeDesc; MAX_GRAPH_LOBES],
+    len: usize,
+    pub normal: Option<Vec3>,
+}
+
+impl Default for GraphLobes {
+    fn default() -> Self {
+        let empty = LobeDesc {
+            weight: 0.0,
+            color: Vec3::ZERO,
+            textured: false,
+            kind: LobeKind::Transparent,
+        };
+        GraphLobes {
+            lobes: [empty; MAX_GRAPH_LOBES],
+            len: 0,
+            normal: None,
+        }
+    }
+}
+
+impl GraphLobes {
+    pub fn lobes(&self) -> &[LobeDesc] {
+        &self.lobes[..self.len]
+    }
+
+    fn push(&mut self, lobe: LobeDesc) {
+        if self.len < MAX_GRAPH_LOBES {
+            self.lobes[self.len] = lobe;
+            self.len += 1;
+        }
+    }
+}
+
+/// Whether some leaf can let light straight through: a Transparent BSDF, or a Principled
+/// BSDF whose alpha is not a constant 1.
+pub(super) fn may_be_transparent(leaves: &[Leaf]) -> bool {
+    leaves.iter().any(|l| match &l.kind {
+        LeafKind::Transparent { .. } => true,
+        LeafKind::Principled(p) => p.alpha != Operand::Const(Vec3::ONE),
+        _ => false,
+    })
+}
+
+/// Fills `out` with the lobes of `terms` at the point whose registers are `regs`.
+pub(super) fn lobes(leaves: &[Leaf], terms: &[Term], regs: &[Vec3], out: &mut GraphLobes) {
+    out.len = 0;
+    out.normal = None;
+    for term in terms {
+        let weight = read(term.weight, regs).x;
+        // Cycles drops closures of zero weight (a Mix Shader at 0 or 1).
+        if weight == 0.0 {
+            continue;
+        }
+        let leaf = &leaves[term.leaf as usize];
+        if out.normal.is_none() {
+            if let Some(n) = leaf.normal {
+                out.normal = Some(read(n, regs).normalize_or_zero()).filter(|n| *n != Vec3::ZERO);
+            }
+        }
+        out.push(lobe(&leaf.kind, weight, regs));
+    }
+}
+
+fn lobe(kind: &LeafKind, weight: f32, regs: &[Vec3]) -> LobeDesc {
+    let c = |o: &Operand| read(*o, regs);
+    let f = |o: &Operand| read(*o, regs).x;
+    let (color, kind) = match kind {
+        LeafKind::Diffuse { color, roughness } => (
+            c(color),
+            LobeKind::Diffuse {
+                roughness: f(roughness),
+            },
+        ),
+        LeafKind::Glossy { color, roughness } => (
+            c(color),
+            LobeKind::Glossy {
+                roughness: f(roughness),
+            },
+        ),
+        LeafKind::Glass { color, roughness, ior } => (
+            c(color),
+            LobeKind::Glass {
+                roughness: f(roughness),
+                ior: f(ior),
+            },
+        ),
+        LeafKind::Refraction { color, roughness, ior } => (
+            c(color),
+            LobeKind::Refraction {
+                roughness: f(roughness),
+                ior: f(ior),
+            },
+        ),
+        LeafKind::Transparent { color } => (c(color), LobeKind::Transparent),
+        LeafKind::Translucent { color } => (c(color), LobeKind::Translucent),
+        LeafKind::Emission { color, strength } => (c(color), LobeKind::Emission { strength: f(strength) }),
+        LeafKind::Principled(p) => (
+            c(&p.base_color),
+            LobeKind::Principled(PrincipledDesc {
+                metallic: f(&p.metallic),
+                roughness: f(&p.roughness),
+                ior: f(&p.ior),
+                transmission: f(&p.transmission),
+                specular_ior_level: f(&p.specular_ior_level),
+                coat_weight: f(&p.coat_weight),
+                coat_roughness: f(&p.coat_roughness),
+                coat_ior: f(&p.coat_ior),
+                emission: c(&p.emission_color),
+                emission_strength: f(&p.emission_strength),
+                alpha: f(&p.alpha),
+            }),
+        ),
+    };
+    LobeDesc {
+        weight,
+        color,
+        textured: false,
+        kind,
+    }
+}
+
+impl Compiler<'_> {
+    /// The terms of a shader node's output: a leaf of weight 1, or the terms of a Mix or
+    /// Add Shader's inputs, weighted by ops written now.
+    pub(super) fn shader_node(
+        &mut self,
+        spec: &'static NodeSpec,
+        given: &[(&str, &str, Span)],
+    ) -> Result<Vec<Term>, String> {
+        let node = NodeArgs {
+            spec,
+            given,
+            compiler: self,
+            image: None,
+        };
+        match spec.kind {
+            NodeKind::AddShader => {
+                let mut terms = node.shader("shader1")?;
+                terms.extend(node.shader("shader2")?);
+                Ok(terms)
+            }
+            NodeKind::MixShader => {
+                let (fac, first, second) = (node.input("fac")?, node.shader("shader1")?, node.shader("shader2")?);
+                // Cycles clamps the factor to [0, 1].
+                let fac = self.math(MathOp::Add, true, fac, Operand::Const(Vec3::ZERO))?;
+                let rest = self.math(MathOp::Subtract, false, Operand::Const(Vec3::ONE), fac)?;
+                let mut terms = self.scaled(first, rest)?;
+                terms.extend(self.scaled(second, fac)?);
+                Ok(terms)
+            }
+            _ => {
+                let leaf = node.leaf()?;
+                let index = u16::try_from(self.leaves.len()).map_err(|_| "too many shader nodes")?;
+                self.leaves.push(leaf);
+                Ok(vec![Term {
+                    leaf: index,
+                    weight: Operand::Const(Vec3::ONE),
+                }])
+            }
+        }
+    }
+
+    /// The terms with their weights multiplied by `factor`.
+    fn scaled(&mut self, terms: Vec<Term>, factor: Operand) -> Result<Vec<Term>, String> {
+        terms
+            .into_iter()
+            .map(|t| {
+                Ok(Term {
+                    weight: self.math(MathOp::Multiply, false, t.weight, factor)?,
+                    ..t
+                })
+            })
+            .collect()
+    }
+
+    /// `op(a, b)` (clamped to [0, 1] if `clamp`): folded when both are constants, else an
+    /// op of its own with a fresh register.
+    fn math(&mut self, op: MathOp, clamp: bool, a: Operand, b: Operand) -> Result<Operand, String> {
+        if let (Operand::Const(x), Operand::Const(y)) = (a, b) {
+            let v = op.eval(x.x, y.x, 0.0);
+            return Ok(Operand::Const(Vec3::splat(if clamp { v.clamp(0.0, 1.0) } else { v })));
+        }
+        let out = self.temp()?;
+        let c = Operand::Const(Vec3::ZERO);
+        self.ops.push(Op::Math {
+            op,
+            clamp,
+            a,
+            b,
+            c,
+            out,
+        });
+        Ok(Operand::Reg(out, Conversion::None))
+    }
+}
+
+impl NodeArgs<'_, '_> {
+    /// The terms of shader input `name`: none when it is not linked.
+    pub(super) fn shader(&self, name: &str) -> Result<Vec<Term>, String> {
+        let Some(link) = self.value(name) else {
+            return Ok(Vec::new());
+        };
+        let link = link
+            .strip_prefix('@')
+            .ok_or_else(|| format!("{name} takes a link to a shader, found `{link}`"))?;
+        self.compiler.shader_link(link)
+    }
+
+    /// A linked Normal input, if there is one.
+    fn normal(&self) -> Result<Option<Operand>, String> {
+        self.value("normal").map(|_| self.input("normal")).transpose()
+    }
+
+    /// The leaf of a BSDF or Emission node.
+    fn leaf(&self) -> Result<Leaf, String> {
+        let i = |name| self.input(name);
+        let kind = match self.spec.kind {
+            NodeKind::BsdfDiffuse => LeafKind::Diffuse {
+                color: i("color")?,
+                roughness: i("roughness")?,
+            },
+            NodeKind::BsdfGlossy => LeafKind::Glossy {
+                color: i("color")?,
+                roughness: i("roughness")?,
+            },
+            NodeKind::BsdfGlass => LeafKind::Glass {
+                color: i("color")?,
+                roughness: i("roughness")?,
+                ior: i("ior")?,
+            },
+            NodeKind::BsdfRefraction => LeafKind::Refraction {
+                color: i("color")?,
+                roughness: i("roughness")?,
+                ior: i("ior")?,
+            },
+            NodeKind::BsdfTransparent => LeafKind::Transparent { color: i("color")? },
+            NodeKind::BsdfTranslucent => LeafKind::Translucent { color: i("color")? },
+            NodeKind::Emission => LeafKind::Emission {
+                color: i("color")?,
+                strength: i("strength")?,
+            },
+            NodeKind::BsdfPrincipled => LeafKind::Principled(Box::new(PrincipledInputs {
+                base_color: i("base_color")?,
+                metallic: i("metallic")?,
+                roughness: i("roughness")?,
+                ior: i("ior")?,
+                alpha: i("alpha")?,
+                specular_ior_level: i("specular_ior_level")?,
+                transmission: i("transmission_weight")?,
+                coat_weight: i("coat_weight")?,
+                coat_roughness: i("coat_roughness")?,
+                coat_ior: i("coat_ior")?,
+                emission_color: i("emission_color")?,
+                emission_strength: i("emission_strength")?,
+            })),
+            other => return Err(format!("{other:?} is not a BSDF")),
+        };
+        let normal = if self.spec.inputs.iter().any(|i| i.0 == "normal") {
+            self.normal()?
+        } else {
+            None
+        };
+        Ok(Leaf { kind, normal })
+    }
+}
+
+impl Compiler<'_> {
+    /// The terms of `@node.Output` when that output is a shader.
+    fn shader_link(&self, link: &str) -> Result<Vec<Term>, String> {
+        let node = link.split_once('.').map_or(link, |(n, _)| n);
+        let index: usize = node
+            .parse()
+            .map_err(|_| format!("expected a node number in `@{link}`"))?;
+        // Checks the output's name and that it is a shader.
+        self.link(link, Kind::Shader)?;
+        Ok(self.shaders.get(index).cloned().unwrap_or_default())
+    }
+}
