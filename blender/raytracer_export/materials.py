@@ -58,6 +58,9 @@ class MaterialDesc:
     lobes: list = field(default_factory=list)
     texture: Texture | None = None
     bump: dict | None = None
+    # The lines of a surface graph (material_nodes with Output surface=...), when the lobes
+    # cannot say the material exactly; the lobes then only give the Whitted keys.
+    graph: list | None = None
 
 
 class MaterialContext:
@@ -379,9 +382,37 @@ def _convert_tree(mctx, material):
             return
         mctx.warn(f"volume shader {volume.bl_idname} is not rendered (no volumes yet); "
                   "only the surface is exported", volume)
+    surface = mctx.input(output, "Surface")
+    trial = _TrialContext(mctx)
     lobes = []
-    flatten(mctx, mctx.input(output, "Surface"), 1.0, lobes)
+    flatten(trial, surface, 1.0, lobes)
+    trial.warn_unread_links()
+    if trial.warnings and nodes.surface_supported(surface):
+        # The lobes drop or approximate something: the graph is written when it drops less.
+        graph_trial = _TrialContext(mctx)
+        graph = nodes.GraphWriter(graph_trial).write_surface(surface)
+        graph_trial.warn_unread_links()
+        if len(graph_trial.warnings) < len(trial.warnings):
+            for message, node in graph_trial.warnings:
+                mctx.warn(message, node)
+            mctx.desc.lobes = lobes
+            mctx.desc.graph = graph
+            return
+    lobes = []
+    flatten(mctx, surface, 1.0, lobes)
     mctx.desc.lobes = lobes
+
+
+class _TrialContext(MaterialContext):
+    """A converter run that keeps its warnings instead of reporting them: whether the lobes
+    say a material exactly."""
+
+    def __init__(self, mctx):
+        super().__init__(mctx.ctx, mctx.object, mctx.material)
+        self.warnings = []
+
+    def warn(self, message, node=None):
+        self.warnings.append((message, node))
 
 
 # ---- the seed's Whitted keys ----
@@ -470,7 +501,10 @@ def write_material(ctx, desc):
         ctx.line("material_emission", *k["emission"])
         ctx.line("material_emission_strength", k["emission_strength"])
     tex = desc.texture
-    if tex is not None and tex.kind == "NODES":
+    if desc.graph is not None:
+        ctx.lines.append(f"material_nodes {len(desc.graph)}")
+        ctx.lines.extend(desc.graph)
+    elif tex is not None and tex.kind == "NODES":
         ctx.lines.append(f"material_nodes {len(tex.nodes)}")
         ctx.lines.extend(tex.nodes)
         ctx.line("material_texture_tint", *tex.tint)
@@ -497,6 +531,8 @@ def write_material(ctx, desc):
         ctx.text("material_bump_colorspace", desc.bump["colorspace"])
     if desc.name is not None:
         ctx.text("material_name", desc.name)
+    if desc.graph is not None:
+        return  # the graph gives the lobes
     for kind, _width in LOBE_BLOCKS:
         rows = [lobe.row() for lobe in desc.lobes if lobe.kind == kind]
         if rows:

@@ -13,7 +13,14 @@ from .textures import Missing, export_image
 # Blender output socket names as the block names them (only Mix renames: Result_Color ->
 # Result); a node type's supported outputs.
 _OUTPUTS = {
-    "ShaderNodeTexCoord": ("UV", "Generated", "Object"),
+    "ShaderNodeTexCoord": ("UV", "Generated", "Object", "Reflection"),
+    "ShaderNodeNewGeometry": ("Position", "Normal", "True Normal", "Incoming", "Backfacing"),
+    "ShaderNodeFresnel": ("Fac",),
+    "ShaderNodeLayerWeight": ("Fresnel", "Facing"),
+    "ShaderNodeLightPath": ("Is Camera Ray", "Is Shadow Ray", "Is Diffuse Ray", "Is Glossy Ray",
+                            "Is Singular Ray", "Is Reflection Ray", "Is Transmission Ray",
+                            "Ray Length", "Ray Depth", "Diffuse Depth", "Glossy Depth",
+                            "Transparent Depth", "Transmission Depth"),
     "ShaderNodeValue": ("Value",),
     "ShaderNodeRGB": ("Color",),
     "ShaderNodeMath": ("Value",),
@@ -40,6 +47,40 @@ _OUTPUTS = {
 # The node types the renderer evaluates (a colour input fed by them is written as a graph).
 EVALUATED = frozenset(_OUTPUTS)
 
+# Shader nodes a surface graph may hold: Blender's type -> the block's type and its inputs
+# (our name, Blender's identifier). Glossy is ShaderNodeBsdfAnisotropic since Blender 4.0.
+_SHADERS = {
+    "ShaderNodeBsdfDiffuse": ("BsdfDiffuse", (("color", "Color"), ("roughness", "Roughness"))),
+    "ShaderNodeBsdfAnisotropic": ("BsdfGlossy", (("color", "Color"), ("roughness", "Roughness"))),
+    "ShaderNodeBsdfGlossy": ("BsdfGlossy", (("color", "Color"), ("roughness", "Roughness"))),
+    "ShaderNodeBsdfGlass": ("BsdfGlass", (("color", "Color"), ("roughness", "Roughness"),
+                                          ("ior", "IOR"))),
+    "ShaderNodeBsdfRefraction": ("BsdfRefraction", (("color", "Color"), ("roughness", "Roughness"),
+                                                    ("ior", "IOR"))),
+    "ShaderNodeBsdfTransparent": ("BsdfTransparent", (("color", "Color"),)),
+    "ShaderNodeBsdfTranslucent": ("BsdfTranslucent", (("color", "Color"),)),
+    "ShaderNodeEmission": ("Emission", (("color", "Color"), ("strength", "Strength"))),
+    "ShaderNodeBsdfPrincipled": ("BsdfPrincipled", (
+        ("base_color", "Base Color"), ("metallic", "Metallic"), ("roughness", "Roughness"),
+        ("ior", "IOR"), ("alpha", "Alpha"), ("specular_ior_level", "Specular IOR Level"),
+        ("transmission_weight", "Transmission Weight"), ("coat_weight", "Coat Weight"),
+        ("coat_roughness", "Coat Roughness"), ("coat_ior", "Coat IOR"),
+        ("emission_color", "Emission Color"), ("emission_strength", "Emission Strength"))),
+    "ShaderNodeMixShader": ("MixShader", (("fac", "Fac"),)),
+    "ShaderNodeAddShader": ("AddShader", ()),
+}
+
+# Inputs of shader nodes the renderer does not read, and the value at which ignoring them
+# is exact (a warning names any other value, or a link).
+_IGNORED = {
+    "ShaderNodeBsdfAnisotropic": (("Anisotropy", 0.0),),
+    "ShaderNodeBsdfPrincipled": (("Subsurface Weight", 0.0), ("Sheen Weight", 0.0),
+                                 ("Anisotropic", 0.0), ("Coat Tint", (1.0, 1.0, 1.0)),
+                                 ("Specular Tint", (1.0, 1.0, 1.0)), ("Diffuse Roughness", 0.0),
+                                 ("Thin Film Thickness", 0.0)),
+    "ShaderNodeBsdfGlass": (("Thin Film Thickness", 0.0),),
+}
+
 # The older path is exact for these blends of constants and one texture.
 _SIMPLE_BLENDS = ("MIX", "MULTIPLY", "ADD")
 
@@ -49,7 +90,10 @@ def _fmt(v):
 
 
 def _output_name(node, out):
-    return "Result" if node.bl_idname == "ShaderNodeMix" else out.name
+    # Blender 5 names Fac outputs "Factor" (identifier Fac); Mix's are Result_<type>.
+    if node.bl_idname == "ShaderNodeMix":
+        return "Result"
+    return "Fac" if out.identifier == "Fac" else out.name
 
 
 def _mix_sockets(node):
@@ -60,6 +104,8 @@ def _mix_sockets(node):
 
 def _supported_node(node):
     idname = node.bl_idname
+    if idname in _SHADERS:
+        return True
     if idname not in _OUTPUTS:
         return False
     if idname == "ShaderNodeMix" and node.data_type == "VECTOR" and node.factor_mode != "UNIFORM":
@@ -125,6 +171,19 @@ def wanted(socket):
                for n, o in _upstream(socket))
 
 
+def surface_supported(socket):
+    """Whether every node behind a Material Output's Surface is one a surface graph holds."""
+    def ok(node, out):
+        if node.bl_idname in _SHADERS:
+            return True
+        return _supported_node(node) and _output_name(node, out) in _OUTPUTS[node.bl_idname]
+    return follow(socket)[0] is not None and all(ok(n, o) for n, o in _upstream(socket))
+
+
+def _encode(text):
+    return text.replace("%", "%25").replace(" ", "%20").replace("\t", "%09")
+
+
 class GraphWriter:
     """Writes the nodes behind one socket, each once, inputs first."""
 
@@ -140,13 +199,32 @@ class GraphWriter:
         self.lines.append(f"{len(self.lines)} Output color={value}")
         return self.lines
 
+    def write_surface(self, socket):
+        """The lines of the graph behind a Material Output's Surface, ending with its Output."""
+        value = self.shader_value(socket)
+        self.lines.append(f"{len(self.lines)} Output surface={value}")
+        return self.lines
+
+    def shader_value(self, socket):
+        """``@n.Output`` of the shader behind a shader socket. A value linked there becomes
+        an Emission, as Cycles converts it: a float gives the strength, a colour or vector
+        the colour."""
+        node, out = follow(socket)
+        if node.bl_idname in _SHADERS:
+            return self.value(socket)
+        source = self.value(socket)
+        given = "strength" if out.type == "VALUE" else "color"
+        n = len(self.lines)
+        self.lines.append(f"{n} Emission {given}={source}")
+        return f"@{n}.Emission"
+
     def value(self, socket):
         """``@n.Output`` for a linked socket (writing its node first), else its value."""
         node, out = follow(socket)
         if node is None:
             return self.constant(socket.default_value)
         n = self.node(node)
-        return f"@{n}.{_output_name(node, out)}"
+        return f"@{n}.{_encode(_output_name(node, out))}"
 
     @staticmethod
     def constant(v):
@@ -172,7 +250,11 @@ class GraphWriter:
         if node.name in self.index:
             return self.index[node.name]
         kind = node.bl_idname[len("ShaderNode"):]
-        if node.bl_idname == "ShaderNodeTexImage":
+        if node.bl_idname in _SHADERS:
+            kind, args = self.shader(node)
+        elif node.bl_idname == "ShaderNodeNewGeometry":
+            kind, args = "NewGeometry", []
+        elif node.bl_idname == "ShaderNodeTexImage":
             kind, args = self.image(node)
         else:
             args = self.args(node)  # writes the inputs first
@@ -191,12 +273,12 @@ class GraphWriter:
         if node.image is None:
             self.mctx.warn("Image Texture has no image; Cycles renders it magenta, and so does "
                            "this export", node)
-            return "RGB", ["color=1,0,1"]
+            return "RGB", ["color=1,0,1"] + self.unused_vector(node)
         path = export_image(self.mctx, node, node.image)
         if path is Missing:
-            return "RGB", ["color=1,0,1"]
+            return "RGB", ["color=1,0,1"] + self.unused_vector(node)
         if path is None:
-            return "RGB", ["color=1,1,1"]
+            return "RGB", ["color=1,1,1"] + self.unused_vector(node)
         vector = self.mctx.input(node, "Vector")
         v = self.value(vector) if follow(vector)[0] is not None else self.coordinates("UV")
         encode = lambda s: s.replace("%", "%25").replace(" ", "%20").replace("\t", "%09")  # noqa: E731
@@ -204,14 +286,53 @@ class GraphWriter:
                             f"colorspace={encode(node.image.colorspace_settings.name)}",
                             f"extension={node.extension}", f"vector={v}"]
 
+    def shader(self, node):
+        """A shader node's type and arguments; its linked shader inputs are written first."""
+        kind, pairs = _SHADERS[node.bl_idname]
+        args = self.inputs(node, pairs)
+        if node.bl_idname in ("ShaderNodeMixShader", "ShaderNodeAddShader"):
+            for name, ident in (("shader1", "Shader"), ("shader2", "Shader_001")):
+                sock = self.mctx.input(node, ident)
+                if follow(sock)[0] is not None:
+                    args.append(f"{name}={self.shader_value(sock)}")
+        normal = self.mctx.input_get(node, "Normal")
+        if normal is not None and follow(normal)[0] is not None:
+            args.append(f"normal={self.value(normal)}")
+        for ident, exact in _IGNORED.get(node.bl_idname, ()):
+            sock = self.mctx.input_get(node, ident)
+            if sock is None or not sock.enabled:
+                continue
+            value = sock.default_value
+            value = tuple(value)[:3] if isinstance(exact, tuple) else float(value)
+            if follow(sock)[0] is not None or value != exact:
+                self.mctx.warn(f"{node.name}'s {ident} is not rendered; it is left at {exact}", node)
+        return kind, args
+
+    def normal(self, node):
+        """``normal=...`` when the node's Normal is linked (unlinked, it is the surface's)."""
+        sock = self.mctx.input(node, "Normal")
+        return [f"normal={self.value(sock)}"] if follow(sock)[0] is not None else []
+
+    def unused_vector(self, node):
+        """Warns about each node behind an image's Vector when the image itself is not there
+        (its colour does not depend on them); no arguments."""
+        for src, _ in _upstream(self.mctx.input(node, "Vector")):
+            self.mctx.warn(f"{src.bl_idname} feeds {node.name}, whose image is not exported; "
+                           "it is dropped", src)
+        return []
+
     def inputs(self, node, pairs):
         """``name=value`` for each (our name, Blender identifier) pair."""
         return [f"{name}={self.value(self.mctx.input(node, ident))}" for name, ident in pairs]
 
     def args(self, node):
         idname = node.bl_idname
-        if idname == "ShaderNodeTexCoord":
+        if idname in ("ShaderNodeTexCoord", "ShaderNodeLightPath"):
             return []
+        if idname == "ShaderNodeFresnel":
+            return self.inputs(node, (("ior", "IOR"),)) + self.normal(node)
+        if idname == "ShaderNodeLayerWeight":
+            return self.inputs(node, (("blend", "Blend"),)) + self.normal(node)
         if idname == "ShaderNodeValue":
             return [f"value={_fmt(node.outputs[0].default_value)}"]
         if idname == "ShaderNodeRGB":

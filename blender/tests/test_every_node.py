@@ -7,7 +7,7 @@ of each node type is linked into each role, in turn, and the material (or world)
 A conversion passes when it
 - ends normally, without the catch-all fallback ("could not be converted"), and
 - either warns about the node by name, or writes it into the material's node graph
-  (``material_nodes``), or the link is one Blender itself ignores (an invalid link), or the
+  (``material_nodes``: a colour graph or a surface graph), or the link is one Blender itself ignores (an invalid link), or the
   node type is one the exporter reads in that kind of socket (KNOWN below).
 """
 import pytest
@@ -147,6 +147,7 @@ def _run_roles(new_idblock, output_idname, role_nodes, convert_one):
         desc = convert_one(ctx, idblock)
         tex = getattr(desc, "texture", None)
         lines = tex.nodes if tex is not None and tex.kind == "NODES" else []
+        lines = lines + (getattr(desc, "graph", None) or [])
         return ctx.warnings, "".join(f" {line} \n" for line in lines)
 
     failures, counts = [], {"conversions": 0}

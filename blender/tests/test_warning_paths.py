@@ -40,7 +40,9 @@ def case_mapping_type(tree, out, png):
     d, img = _diffuse(tree, out), _image(tree, png)
     mapping = tree.nodes.new("ShaderNodeMapping")
     mapping.vector_type = "TEXTURE"
-    tree.links.new(tree.nodes.new("ShaderNodeTexCoord").outputs["UV"], mapping.inputs["Vector"])
+    # Through a UV Map node, which a graph does not hold: the one-texture path (a graph
+    # would say TEXTURE exactly).
+    tree.links.new(tree.nodes.new("ShaderNodeUVMap").outputs["UV"], mapping.inputs["Vector"])
     tree.links.new(mapping.outputs[0], img.inputs["Vector"])
     tree.links.new(img.outputs["Color"], d.inputs["Color"])
     return "Mapping", "Mapping type TEXTURE is treated as POINT"
@@ -58,7 +60,8 @@ def case_uv_map_node(tree, out, png):
 def case_vector_from_other_node(tree, out, png):
     d, img = _diffuse(tree, out), _image(tree, png)
     geo = tree.nodes.new("ShaderNodeNewGeometry")
-    tree.links.new(geo.outputs["Position"], img.inputs["Vector"])
+    # Tangent: an output a graph does not hold (Position would be written as a graph).
+    tree.links.new(geo.outputs["Tangent"], img.inputs["Vector"])
     tree.links.new(img.outputs["Color"], d.inputs["Color"])
     return "Geometry", "as texture vector is not supported"
 
@@ -89,7 +92,7 @@ def case_two_textures(tree, out, png):
     mix = tree.nodes.new("ShaderNodeMixShader")
     d = tree.nodes.new("ShaderNodeBsdfDiffuse")
     g = tree.nodes.new("ShaderNodeBsdfAnisotropic")
-    tree.links.new(_image(tree, png).outputs["Color"], d.inputs["Color"])
+    tree.links.new(_image_through_uv_map(tree, png).outputs["Color"], d.inputs["Color"])
     tree.links.new(tree.nodes.new("ShaderNodeTexChecker").outputs["Color"], g.inputs["Color"])
     tree.links.new(d.outputs[0], mix.inputs[1])
     tree.links.new(g.outputs[0], mix.inputs[2])
@@ -116,12 +119,12 @@ def case_mix_two_textures(tree, out, png):
 
 
 def case_partial_mix(tree, out, png):
-    _mix_color(tree, out, "MIX", 0.5, _image(tree, png), None)
+    _mix_color(tree, out, "MIX", 0.5, _image_through_uv_map(tree, png), None)
     return "Mix (Legacy)", "exported as the texture alone"
 
 
 def case_multiply_second_partial(tree, out, png):
-    _mix_color(tree, out, "MULTIPLY", 0.5, None, _image(tree, png))
+    _mix_color(tree, out, "MULTIPLY", 0.5, None, _image_through_uv_map(tree, png))
     return "Mix (Legacy)", "second input of MULTIPLY at a factor below 1"
 
 
@@ -163,7 +166,7 @@ def case_subsurface(tree, out, png):
 
 def case_emission_texture(tree, out, png):
     p = tree.nodes.new("ShaderNodeBsdfPrincipled")
-    tree.links.new(_image(tree, png).outputs["Color"], p.inputs["Emission Color"])
+    tree.links.new(_image_through_uv_map(tree, png).outputs["Color"], p.inputs["Emission Color"])
     tree.links.new(p.outputs[0], out.inputs["Surface"])
     return "Image Texture", "ShaderNodeTexImage on Principled Emission Color is not exported"
 
@@ -177,7 +180,10 @@ def case_displacement(tree, out, png):
 
 def case_linked_float(tree, out, png):
     d = _diffuse(tree, out)
-    tree.links.new(tree.nodes.new("ShaderNodeMath").outputs[0], d.inputs["Roughness"])
+    math = tree.nodes.new("ShaderNodeMath")
+    # Fed by a UV Map node, which a graph does not hold: the lobes path and its warning.
+    tree.links.new(tree.nodes.new("ShaderNodeUVMap").outputs[0], math.inputs[0])
+    tree.links.new(math.outputs[0], d.inputs["Roughness"])
     return "Math", "connected to Diffuse BSDF.Roughness cannot be exported"
 
 
@@ -233,3 +239,53 @@ def test_light_camera_and_object_type_warnings(tmp_path):
         in warnings
     assert any(w.startswith("warning: object 'Ortho': camera type ORTHO") for w in warnings)
     assert "warning: object 'Fog': object type VOLUME is not exported" in warnings
+
+
+def graph_vector_from_geometry(tree, out, png):
+    d, img = _diffuse(tree, out), _image(tree, png)
+    tree.links.new(tree.nodes.new("ShaderNodeNewGeometry").outputs["Position"], img.inputs["Vector"])
+    tree.links.new(img.outputs["Color"], d.inputs["Color"])
+
+
+def graph_two_textures(tree, out, png):
+    mix = tree.nodes.new("ShaderNodeMixShader")
+    d = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    g = tree.nodes.new("ShaderNodeBsdfAnisotropic")
+    tree.links.new(_image(tree, png).outputs["Color"], d.inputs["Color"])
+    tree.links.new(tree.nodes.new("ShaderNodeTexChecker").outputs["Color"], g.inputs["Color"])
+    tree.links.new(d.outputs[0], mix.inputs[1])
+    tree.links.new(g.outputs[0], mix.inputs[2])
+    tree.links.new(mix.outputs[0], out.inputs["Surface"])
+
+
+def graph_emission_texture(tree, out, png):
+    p = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    tree.links.new(_image(tree, png).outputs["Color"], p.inputs["Emission Color"])
+    tree.links.new(p.outputs[0], out.inputs["Surface"])
+
+
+def graph_linked_float(tree, out, png):
+    d = _diffuse(tree, out)
+    tree.links.new(tree.nodes.new("ShaderNodeMath").outputs[0], d.inputs["Roughness"])
+
+
+def graph_value_into_surface(tree, out, png):
+    # Cycles makes a colour linked to a shader socket an Emission of that colour.
+    tree.links.new(tree.nodes.new("ShaderNodeRGB").outputs[0], out.inputs["Surface"])
+
+
+GRAPH_CASES = [graph_vector_from_geometry, graph_two_textures, graph_emission_texture,
+               graph_linked_float, graph_value_into_surface]
+
+
+@pytest.mark.parametrize("case", GRAPH_CASES, ids=[c.__name__[6:] for c in GRAPH_CASES])
+def test_what_the_lobes_would_drop_is_written_as_a_surface_graph(case, png, tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("M")
+    case(tree, out, png)
+    mesh_object("Thing", mat)
+    f, warnings = export(tmp_path / "w.txt")
+    assert not warnings
+    text = (tmp_path / "w.txt").read_text()
+    assert "Output surface=" in text
+    assert "material_bsdf_" not in text  # the graph gives the lobes

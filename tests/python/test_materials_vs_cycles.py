@@ -1,0 +1,188 @@
+"""Materials whose node graphs drive BSDF inputs, against Cycles: a ball on a floor under a
+sun and a grey world, the ball's material built here with bpy (roughness from a ColorRamp
+of a checker, a Mix Shader with a Fresnel or a textured factor, a cut-out alpha, Layer
+Weight, Light Path...). Each scene is exported (the exporter writes the material as a
+surface graph: the test checks it did) and rendered by both renderers at 256 spp; the PNGs
+through the same view must agree within FLIP 0.03, and the linear means within 3%.
+"""
+import math
+import re
+import sys
+
+import bpy
+import pytest
+
+from conftest import ROOT, run
+from test_path_vs_cycles import exr_pixels, new_scene
+
+SPP = 256
+RES = (96, 72)
+FLIP_MAX = 0.03
+
+
+def ball_scene():
+    scene = new_scene(world=(0.3, 0.35, 0.4), strength=1.0)
+    scene.render.resolution_x, scene.render.resolution_y = RES
+    scene.view_settings.view_transform = "Standard"
+    bpy.ops.mesh.primitive_plane_add(size=20, location=(0, 0, 0))
+    floor = bpy.data.materials.new("Floor")
+    floor.use_nodes = True
+    floor.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.6, 0.6, 0.6, 1)
+    bpy.context.object.data.materials.append(floor)
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=1, location=(0, 0, 1), segments=48, ring_count=24)
+    bpy.ops.object.shade_smooth()
+    ball = bpy.context.object
+    sun = bpy.data.lights.new("Sun", "SUN")
+    sun.energy = 3.0
+    sun.angle = math.radians(3)
+    obj = bpy.data.objects.new("Sun", sun)
+    obj.rotation_euler = (math.radians(35), math.radians(15), 0)
+    scene.collection.objects.link(obj)
+    return scene, ball
+
+
+def new_material(ball):
+    mat = bpy.data.materials.new("Ball")
+    mat.use_nodes = True
+    ball.data.materials.append(mat)
+    nt = mat.node_tree
+    return nt, nt.nodes["Principled BSDF"], nt.nodes["Material Output"]
+
+
+def checker(nt, scale=4.0):
+    tex = nt.nodes.new("ShaderNodeTexChecker")
+    tex.inputs["Scale"].default_value = scale
+    tex.inputs["Color1"].default_value = (0.9, 0.9, 0.9, 1)
+    tex.inputs["Color2"].default_value = (0.1, 0.1, 0.1, 1)
+    return tex
+
+
+def roughness_ramp(nt, bsdf, out):
+    tex = checker(nt)
+    ramp = nt.nodes.new("ShaderNodeValToRGB")
+    ramp.color_ramp.elements[0].color = (0.05, 0.05, 0.05, 1)
+    ramp.color_ramp.elements[1].color = (0.7, 0.7, 0.7, 1)
+    nt.links.new(tex.outputs["Fac"], ramp.inputs["Fac"])
+    nt.links.new(ramp.outputs["Color"], bsdf.inputs["Roughness"])
+    bsdf.inputs["Base Color"].default_value = (0.8, 0.2, 0.1, 1)
+
+
+def fresnel_mix(nt, bsdf, out):
+    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (0.1, 0.3, 0.8, 1)
+    glossy = nt.nodes.new("ShaderNodeBsdfAnisotropic")
+    glossy.inputs["Roughness"].default_value = 0.15
+    fresnel = nt.nodes.new("ShaderNodeFresnel")
+    fresnel.inputs["IOR"].default_value = 1.6
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    nt.links.new(fresnel.outputs["Fac"], mix.inputs["Fac"])
+    nt.links.new(diffuse.outputs[0], mix.inputs[1])
+    nt.links.new(glossy.outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out.inputs["Surface"])
+
+
+def textured_mix(nt, bsdf, out):
+    tex = checker(nt, 6.0)
+    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (0.8, 0.7, 0.1, 1)
+    glossy = nt.nodes.new("ShaderNodeBsdfAnisotropic")
+    glossy.inputs["Roughness"].default_value = 0.3
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    nt.links.new(tex.outputs["Fac"], mix.inputs["Fac"])
+    nt.links.new(diffuse.outputs[0], mix.inputs[1])
+    nt.links.new(glossy.outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out.inputs["Surface"])
+
+
+def alpha_cutout(nt, bsdf, out):
+    tex = checker(nt, 5.0)
+    nt.links.new(tex.outputs["Fac"], bsdf.inputs["Alpha"])
+    bsdf.inputs["Base Color"].default_value = (0.2, 0.8, 0.3, 1)
+
+
+def layer_weight(nt, bsdf, out):
+    lw = nt.nodes.new("ShaderNodeLayerWeight")
+    lw.inputs["Blend"].default_value = 0.3
+    emission = nt.nodes.new("ShaderNodeEmission")
+    emission.inputs["Color"].default_value = (1.0, 0.5, 0.1, 1)
+    emission.inputs["Strength"].default_value = 2.0
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    nt.links.new(lw.outputs["Facing"], mix.inputs["Fac"])
+    nt.links.new(bsdf.outputs[0], mix.inputs[1])
+    nt.links.new(emission.outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out.inputs["Surface"])
+
+
+def metallic_math(nt, bsdf, out):
+    tex = checker(nt, 3.0)
+    math_node = nt.nodes.new("ShaderNodeMath")
+    math_node.operation = "MULTIPLY"
+    math_node.inputs[1].default_value = 0.9
+    nt.links.new(tex.outputs["Fac"], math_node.inputs[0])
+    nt.links.new(math_node.outputs[0], bsdf.inputs["Metallic"])
+    bsdf.inputs["Base Color"].default_value = (0.9, 0.6, 0.3, 1)
+    bsdf.inputs["Roughness"].default_value = 0.25
+
+
+def light_path(nt, bsdf, out):
+    # The camera sees red emission; everything else sees (and is lit by) a blue diffuse.
+    lp = nt.nodes.new("ShaderNodeLightPath")
+    emission = nt.nodes.new("ShaderNodeEmission")
+    emission.inputs["Color"].default_value = (0.9, 0.1, 0.1, 1)
+    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (0.1, 0.2, 0.9, 1)
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    nt.links.new(lp.outputs["Is Camera Ray"], mix.inputs["Fac"])
+    nt.links.new(diffuse.outputs[0], mix.inputs[1])
+    nt.links.new(emission.outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out.inputs["Surface"])
+
+
+CASES = {
+    "roughness-ramp": roughness_ramp,
+    "fresnel-mix": fresnel_mix,
+    "textured-mix": textured_mix,
+    "alpha-cutout": alpha_cutout,
+    "layer-weight": layer_weight,
+    "metallic-math": metallic_math,
+    "light-path": light_path,
+}
+
+
+def flip(raytracer, ref_png, test_png):
+    out = run([raytracer, "compare", ref_png, test_png]).stdout
+    return float(re.search(r"^FLIP\s+([-+0-9.eE]+)", out, re.M).group(1))
+
+
+# Alpha blending matches Cycles in direct light only: with indirect bounces ours is 3-5%
+# brighter around the ball (also with a constant alpha and no graph, so the graph is not the
+# cause; see the issue's notes). Strict: the day it passes, this mark must go.
+KNOWN = {"alpha-cutout": "indirect light around alpha-blended surfaces is brighter than Cycles'"}
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(reason=KNOWN[c], strict=True))
+                                  if c in KNOWN else c for c in CASES])
+def test_graph_materials_match_cycles(raytracer, tmp_path, case):
+    scene, ball = ball_scene()
+    CASES[case](*new_material(ball))
+    blend = tmp_path / "scene.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    scene.render.image_settings.file_format = "OPEN_EXR"
+    scene.render.image_settings.color_depth = "32"
+    scene.render.filepath = str(tmp_path / "cycles.exr")
+    bpy.ops.render.render(write_still=True)
+    scene.render.image_settings.file_format = "PNG"
+    scene.render.image_settings.color_depth = "8"
+    bpy.data.images["Render Result"].save_render(str(tmp_path / "cycles.png"), scene=scene)
+    text = tmp_path / "scene.txt"
+    run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text])
+    assert "Output surface=" in text.read_text(), "the ball's material is written as a graph"
+    for ext in ("exr", "png"):
+        run([raytracer, "render", text, "-o", tmp_path / f"ours.{ext}", "--integrator", "path",
+             "--spp", SPP, "--quiet"])
+    cyc, ours = exr_pixels(tmp_path / "cycles.exr"), exr_pixels(tmp_path / "ours.exr")
+    f = flip(raytracer, tmp_path / "cycles.png", tmp_path / "ours.png")
+    c, o = cyc.mean(axis=(0, 1)), ours.mean(axis=(0, 1))
+    print(f"\n{case}: FLIP {f:.4f}; mean Cycles {c.round(4)}, ours {o.round(4)}")
+    assert f <= FLIP_MAX, f"{case}: FLIP {f:.4f}"
+    assert abs(o.mean() / c.mean() - 1.0) < 0.03, f"{case}: mean {o} vs {c}"
