@@ -369,8 +369,6 @@ def _convert_tree(mctx, material):
         mctx.warn("no Material Output node; the surface is black")
         return
     displacement, _ = follow(mctx.input(output, "Displacement"))
-    if displacement is not None:
-        mctx.warn("displacement is not exported", displacement)
     surface, _ = follow(mctx.input(output, "Surface"))
     volume, _ = follow(mctx.input(output, "Volume"))
     if volume is not None:
@@ -385,12 +383,16 @@ def _convert_tree(mctx, material):
     surface = mctx.input(output, "Surface")
     trial = _TrialContext(mctx)
     lobes = []
+    if displacement is not None:
+        trial.warn("displacement is not exported", displacement)
     flatten(trial, surface, 1.0, lobes)
     trial.warn_unread_links()
-    if trial.warnings and nodes.surface_supported(surface):
+    displacement_socket = mctx.input(output, "Displacement")
+    if trial.warnings and nodes.surface_supported(surface, displacement_socket):
         # The lobes drop or approximate something: the graph is written when it drops less.
         graph_trial = _TrialContext(mctx)
-        graph = nodes.GraphWriter(graph_trial).write_surface(surface)
+        method = getattr(material, "displacement_method", "BUMP")
+        graph = nodes.GraphWriter(graph_trial).write_surface(surface, displacement_socket, method)
         graph_trial.warn_unread_links()
         if len(graph_trial.warnings) < len(trial.warnings):
             for message, node in graph_trial.warnings:
@@ -398,6 +400,8 @@ def _convert_tree(mctx, material):
             mctx.desc.lobes = lobes
             mctx.desc.graph = graph
             return
+    if displacement is not None:
+        mctx.warn("displacement is not exported", displacement)
     lobes = []
     flatten(mctx, surface, 1.0, lobes)
     mctx.desc.lobes = lobes

@@ -16,6 +16,7 @@ _OUTPUTS = {
     "ShaderNodeTexCoord": ("UV", "Generated", "Object", "Reflection"),
     "ShaderNodeNewGeometry": ("Position", "Normal", "True Normal", "Incoming", "Backfacing"),
     "ShaderNodeFresnel": ("Fac",),
+    "ShaderNodeBump": ("Normal",),
     "ShaderNodeLayerWeight": ("Fresnel", "Facing"),
     "ShaderNodeLightPath": ("Is Camera Ray", "Is Shadow Ray", "Is Diffuse Ray", "Is Glossy Ray",
                             "Is Singular Ray", "Is Reflection Ray", "Is Transmission Ray",
@@ -171,13 +172,21 @@ def wanted(socket):
                for n, o in _upstream(socket))
 
 
-def surface_supported(socket):
-    """Whether every node behind a Material Output's Surface is one a surface graph holds."""
+def surface_supported(socket, displacement=None):
+    """Whether every node behind a Material Output's Surface (and its Displacement, when
+    given) is one a surface graph holds."""
     def ok(node, out):
         if node.bl_idname in _SHADERS:
             return True
         return _supported_node(node) and _output_name(node, out) in _OUTPUTS[node.bl_idname]
-    return follow(socket)[0] is not None and all(ok(n, o) for n, o in _upstream(socket))
+    behind = _upstream(socket)
+    if displacement is not None:
+        node, _ = follow(displacement)
+        if node is not None:
+            if node.bl_idname != "ShaderNodeDisplacement":
+                return False
+            behind += [x for sock in node.inputs if sock.enabled for x in _upstream(sock)]
+    return follow(socket)[0] is not None and all(ok(n, o) for n, o in behind)
 
 
 def _encode(text):
@@ -199,11 +208,38 @@ class GraphWriter:
         self.lines.append(f"{len(self.lines)} Output color={value}")
         return self.lines
 
-    def write_surface(self, socket):
-        """The lines of the graph behind a Material Output's Surface, ending with its Output."""
+    def write_surface(self, socket, displacement=None, method="BUMP"):
+        """The lines of the graph behind a Material Output's Surface, ending with its Output.
+        A Displacement node on the output becomes the normal of the shaders without one,
+        as Cycles' "Bump Only" makes it."""
         value = self.shader_value(socket)
-        self.lines.append(f"{len(self.lines)} Output surface={value}")
+        normal = self.displacement_bump(displacement, method) if displacement is not None else None
+        extra = f" normal={normal}" if normal is not None else ""
+        self.lines.append(f"{len(self.lines)} Output surface={value}{extra}")
         return self.lines
+
+    def displacement_bump(self, socket, method):
+        """``@n.Normal`` of the Bump a Displacement node makes (its height `(height −
+        midlevel)·scale` along the normal, distance 1), or None without one."""
+        node, _ = follow(socket)
+        if node is None:
+            return None
+        if method not in ("BUMP", "BOTH"):
+            self.mctx.warn(f"displacement method {method} is rendered as Bump Only", node)
+        if node.space != "OBJECT" and node.space != "WORLD":
+            self.mctx.warn(f"displacement space {node.space} is rendered as WORLD", node)
+        height = self.value(self.mctx.input(node, "Height"))
+        midlevel = self.value(self.mctx.input(node, "Midlevel"))
+        scale = self.value(self.mctx.input(node, "Scale"))
+        normal = self.mctx.input(node, "Normal")
+        n = len(self.lines)
+        self.lines.append(f"{n} Math operation=SUBTRACT a={height} b={midlevel}")
+        self.lines.append(f"{n + 1} Math operation=MULTIPLY a=@{n}.Value b={scale}")
+        bump = f"{n + 2} Bump height=@{n + 1}.Value distance=1 strength=1"
+        if follow(normal)[0] is not None:
+            bump += f" normal={self.value(normal)}"
+        self.lines.append(bump)
+        return f"@{n + 2}.Normal"
 
     def shader_value(self, socket):
         """``@n.Output`` of the shader behind a shader socket. A value linked there becomes
@@ -329,6 +365,9 @@ class GraphWriter:
         idname = node.bl_idname
         if idname in ("ShaderNodeTexCoord", "ShaderNodeLightPath"):
             return []
+        if idname == "ShaderNodeBump":
+            pairs = (("strength", "Strength"), ("distance", "Distance"), ("height", "Height"))
+            return [f"invert={int(node.invert)}", *self.inputs(node, pairs)] + self.normal(node)
         if idname == "ShaderNodeFresnel":
             return self.inputs(node, (("ior", "IOR"),)) + self.normal(node)
         if idname == "ShaderNodeLayerWeight":

@@ -173,7 +173,9 @@ def case_emission_texture(tree, out, png):
 
 def case_displacement(tree, out, png):
     _diffuse(tree, out)
-    disp = tree.nodes.new("ShaderNodeDisplacement")
+    # Vector displacement: not a node a graph turns into a bump (Displacement is).
+    disp = tree.nodes.new("ShaderNodeVectorDisplacement")
+    disp.name = "Displacement"
     tree.links.new(disp.outputs[0], out.inputs["Displacement"])
     return "Displacement", "displacement is not exported"
 
@@ -274,7 +276,24 @@ def graph_value_into_surface(tree, out, png):
     tree.links.new(tree.nodes.new("ShaderNodeRGB").outputs[0], out.inputs["Surface"])
 
 
-GRAPH_CASES = [graph_vector_from_geometry, graph_two_textures, graph_emission_texture,
+def graph_displacement_as_bump(tree, out, png):
+    _diffuse(tree, out)
+    disp = tree.nodes.new("ShaderNodeDisplacement")
+    checker = tree.nodes.new("ShaderNodeTexChecker")
+    tree.links.new(checker.outputs["Fac"], disp.inputs["Height"])
+    tree.links.new(disp.outputs[0], out.inputs["Displacement"])
+
+
+def graph_bump_from_a_ramp(tree, out, png):
+    d = _diffuse(tree, out)
+    bump = tree.nodes.new("ShaderNodeBump")
+    ramp = tree.nodes.new("ShaderNodeValToRGB")
+    tree.links.new(tree.nodes.new("ShaderNodeTexChecker").outputs["Fac"], ramp.inputs["Fac"])
+    tree.links.new(ramp.outputs["Color"], bump.inputs["Height"])
+    tree.links.new(bump.outputs[0], d.inputs["Normal"])
+
+
+GRAPH_CASES = [graph_displacement_as_bump, graph_bump_from_a_ramp, graph_vector_from_geometry, graph_two_textures, graph_emission_texture,
                graph_linked_float, graph_value_into_surface]
 
 

@@ -16,7 +16,7 @@ pub mod microfacet;
 pub mod nodes;
 pub mod texture;
 
-use crate::material::nodes::{GraphLobes, NodeProgram, PathInfo, ShadingPoint};
+use crate::material::nodes::{BumpPoint, GraphLobes, NodeProgram, PathInfo, PointNeeds, ShadingPoint};
 use crate::material::texture::{Checker, Extension, ImageTexture, TextureCache};
 use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
 use crate::scene::desc::{LobeDesc, MaterialDesc};
@@ -188,17 +188,20 @@ impl Material {
         }
     }
 
-    /// Whether the object-space point (and the bounds) must be computed for this
-    /// material's graphs.
-    pub fn reads_object_space(&self) -> bool {
+    /// What [`shading_point`] must compute for this material's graphs.
+    pub fn point_needs(&self) -> PointNeeds {
         let colour = match &self.texture {
             Some(ColorTexture {
                 source: TextureSource::Nodes(p),
                 ..
-            }) => p.reads_object_space(),
-            _ => false,
+            }) => p.point_needs(),
+            _ => PointNeeds::default(),
         };
-        colour || self.graph.as_ref().is_some_and(|g| g.reads_object_space())
+        let surface = self.graph.as_ref().map(|g| g.point_needs()).unwrap_or_default();
+        PointNeeds {
+            object_space: colour.object_space || surface.object_space,
+            offsets: colour.offsets || surface.offsets,
+        }
     }
 
     /// The colour texture's value at the hit (tint included), if there is one.
@@ -208,19 +211,19 @@ impl Material {
         &self,
         si: &SurfaceInteraction,
         images: &[ImageTexture],
-        object_point: impl Fn() -> (Vec3, Vec3, Vec3),
+        object_point: impl Fn(Vec3) -> (Vec3, Vec3, Vec3),
     ) -> Option<Vec3> {
         let t = self.texture.as_ref()?;
         if let TextureSource::Nodes(program) = &t.source {
             let wo = if si.front_face { si.ng } else { -si.ng };
-            let at = shading_point(si, wo, PathInfo::default(), program.reads_object_space(), object_point);
+            let at = shading_point(si, wo, PathInfo::default(), program.point_needs(), object_point);
             return Some(program.eval(&at, images) * t.tint);
         }
         let mut v = match t.coordinates {
             Coordinates::Uv => si.uv.extend(0.0),
-            Coordinates::Object => object_point().0,
+            Coordinates::Object => object_point(si.p).0,
             Coordinates::Generated => {
-                let (p, lo, hi) = object_point();
+                let (p, lo, hi) = object_point(si.p);
                 generated(p, lo, hi)
             }
         };
@@ -243,6 +246,8 @@ impl Material {
         match (&self.texture, &self.bump) {
             (_, Some(_)) => SurfaceNeeds::Tangents,
             (Some(_), None) => SurfaceNeeds::Uv,
+            // A Bump node's offsets follow the surface's tangents.
+            (None, None) if self.point_needs().offsets => SurfaceNeeds::Tangents,
             (None, None) if self.graph.is_some() => SurfaceNeeds::Uv,
             (None, None) => SurfaceNeeds::Plain,
         }
@@ -253,12 +258,12 @@ impl Material {
         &self,
         si: &SurfaceInteraction,
         images: &[ImageTexture],
-        object_point: impl Fn() -> (Vec3, Vec3, Vec3),
+        object_point: impl Fn(Vec3) -> (Vec3, Vec3, Vec3),
     ) -> Vec3 {
         if let Some(g) = &self.graph {
             // Whitted reads the graph as seen along the normal.
             let wo = if si.front_face { si.ns } else { -si.ns };
-            let at = shading_point(si, wo, PathInfo::camera(si.t), g.reads_object_space(), object_point);
+            let at = shading_point(si, wo, PathInfo::camera(si.t), g.point_needs(), object_point);
             let mut lobes = GraphLobes::default();
             g.shade(&at, images, &mut lobes);
             return diffuse_albedo(lobes.lobes());
@@ -363,34 +368,78 @@ fn blinn_phong_exponent(d: &MaterialDesc) -> f32 {
 }
 
 /// What a graph reads of the hit `si` seen from direction `wo` (unit, towards the viewer)
-/// by a ray of kind `path`. The object-space point costs a transform: only graphs that read
-/// it get it.
+/// by a ray of kind `path`; `object_point` maps a world point of the surface to object
+/// space (with the object's bounds). The object-space point costs a transform, and the
+/// Bump node's two points beside the hit two more: only graphs that read them get them.
 pub fn shading_point(
     si: &SurfaceInteraction,
     wo: Vec3,
     path: PathInfo,
-    object_space: bool,
-    object_point: impl Fn() -> (Vec3, Vec3, Vec3),
+    needs: PointNeeds,
+    object_point: impl Fn(Vec3) -> (Vec3, Vec3, Vec3),
 ) -> ShadingPoint {
-    let (generated, object) = if object_space {
-        let (object, lo, hi) = object_point();
-        (generated(object, lo, hi), object)
-    } else {
-        (Vec3::ZERO, Vec3::ZERO)
+    let coordinates = |p: Vec3, uv: Vec2| {
+        let (generated, object) = if needs.object_space {
+            let (object, lo, hi) = object_point(p);
+            (generated(object, lo, hi), object)
+        } else {
+            (Vec3::ZERO, Vec3::ZERO)
+        };
+        BumpPoint {
+            p,
+            uv: uv.extend(0.0),
+            generated,
+            object,
+        }
     };
     // Cycles turns both normals to the side the ray came from.
     let side = if si.front_face { 1.0 } else { -1.0 };
+    let n = si.ns * side;
+    let here = coordinates(si.p, si.uv);
+    let offsets = if needs.offsets {
+        bump_offsets(si, n).map(|(dp, duv)| coordinates(si.p + dp, si.uv + duv))
+    } else {
+        [here; 2]
+    };
     ShadingPoint {
-        uv: si.uv.extend(0.0),
-        generated,
-        object,
+        uv: here.uv,
+        generated: here.generated,
+        object: here.object,
         p: si.p,
-        n: si.ns * side,
+        n,
         ng: si.ng * side,
         incoming: wo,
         backfacing: !si.front_face,
         path,
+        offsets,
     }
+}
+
+/// The two steps beside the hit at which a Bump node evaluates its height, along the
+/// surface's tangents (orthogonal, in the tangent plane of `n`), and the UV change of each.
+///
+/// Cycles steps a tenth of the ray's footprint; without ray differentials, a step of
+/// 1/1000 of the ray's length (at least 2·10⁻⁴ of the point's scale, for float precision)
+/// gives the same derivative wherever the height is smooth at that scale.
+fn bump_offsets(si: &SurfaceInteraction, n: Vec3) -> [(Vec3, Vec2); 2] {
+    let scale = si.p.abs().max_element().max(1.0);
+    let step = (1e-3 * si.t).max(2e-4 * scale);
+    let (pu, pv) = (si.dpdu - n * n.dot(si.dpdu), si.dpdv - n * n.dot(si.dpdv));
+    let t = pu.try_normalize().unwrap_or_else(|| n.any_orthonormal_vector());
+    let b = n.cross(t);
+    // The UV change of a world step d in the tangent plane: the least-squares solution of
+    // d = ∂p/∂u·du + ∂p/∂v·dv.
+    let (a, bb, c) = (pu.dot(pu), pu.dot(pv), pv.dot(pv));
+    let det = a * c - bb * bb;
+    let duv = |d: Vec3| {
+        if det.abs() < 1e-20 {
+            return Vec2::ZERO;
+        }
+        let (x, y) = (d.dot(pu), d.dot(pv));
+        Vec2::new((x * c - y * bb) / det, (y * a - x * bb) / det)
+    };
+    let (dx, dy) = (t * step, b * step);
+    [(dx, duv(dx)), (dy, duv(dy))]
 }
 
 /// The diffuse colour of a set of lobes, weighted as the Whitted BRDF's diffuse weight

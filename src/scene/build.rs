@@ -238,26 +238,26 @@ impl Scene {
         self.accel.plain_point(ray, hit, &self.needs)
     }
 
-    /// The hit point in its object's space with that object's bounds (for Object and
-    /// Generated texture coordinates), at the hit's time for a moving object. Meshes are
-    /// stored in world space, so for them it is the world point and the mesh's world
-    /// bounds; for a moving mesh, the world point the hit has at the frame, so the texture
-    /// moves with the surface.
-    pub fn object_space(&self, si: &SurfaceInteraction) -> (Vec3, Vec3, Vec3) {
+    /// World point `p` of the hit's surface in its object's space with that object's bounds
+    /// (for Object and Generated texture coordinates; `p` is the hit point or one beside it,
+    /// for a Bump node), at the hit's time for a moving object. Meshes are stored in world
+    /// space, so for them it is the world point and the mesh's world bounds; for a moving
+    /// mesh, the world point the hit has at the frame, so the texture moves with the surface.
+    pub fn object_space(&self, si: &SurfaceInteraction, p: Vec3) -> (Vec3, Vec3, Vec3) {
         match si.owner {
             Owner::Object(i) => {
                 let o = &self.objects()[i as usize];
                 let b = o.shape.bounds();
-                (o.transform_at(si.time).point_to_object(si.p), b.min, b.max)
+                (o.transform_at(si.time).point_to_object(p), b.min, b.max)
             }
             Owner::Mesh { mesh, .. } => {
                 let m = &self.meshes()[mesh as usize];
                 let b = m.bounds;
                 let p = match &m.motion {
-                    None => si.p,
+                    None => p,
                     Some(mm) => mm
                         .frame
-                        .transform_point3(mm.motion.to_object_at(si.time).transform_point3(si.p)),
+                        .transform_point3(mm.motion.to_object_at(si.time).transform_point3(p)),
                 };
                 (p, b.min, b.max)
             }

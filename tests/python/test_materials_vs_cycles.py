@@ -138,6 +138,40 @@ def light_path(nt, bsdf, out):
     nt.links.new(mix.outputs[0], out.inputs["Surface"])
 
 
+def wavy_height(nt):
+    """sin(8·x) of the world position: a height smooth at the pixel scale."""
+    geo = nt.nodes.new("ShaderNodeNewGeometry")
+    sep = nt.nodes.new("ShaderNodeSeparateXYZ")
+    scale = nt.nodes.new("ShaderNodeMath")
+    scale.operation = "MULTIPLY"
+    scale.inputs[1].default_value = 8.0
+    sine = nt.nodes.new("ShaderNodeMath")
+    sine.operation = "SINE"
+    nt.links.new(geo.outputs["Position"], sep.inputs[0])
+    nt.links.new(sep.outputs["X"], scale.inputs[0])
+    nt.links.new(scale.outputs[0], sine.inputs[0])
+    return sine.outputs[0]
+
+
+def bump_wave(nt, bsdf, out):
+    bump = nt.nodes.new("ShaderNodeBump")
+    bump.inputs["Distance"].default_value = 0.05
+    nt.links.new(wavy_height(nt), bump.inputs["Height"])
+    nt.links.new(bump.outputs[0], bsdf.inputs["Normal"])
+    bsdf.inputs["Base Color"].default_value = (0.7, 0.5, 0.2, 1)
+    bsdf.inputs["Roughness"].default_value = 0.3
+
+
+def displacement_wave(nt, bsdf, out):
+    disp = nt.nodes.new("ShaderNodeDisplacement")
+    disp.inputs["Scale"].default_value = 0.05
+    disp.inputs["Midlevel"].default_value = 0.0
+    nt.links.new(wavy_height(nt), disp.inputs["Height"])
+    nt.links.new(disp.outputs[0], out.inputs["Displacement"])
+    bsdf.inputs["Base Color"].default_value = (0.3, 0.6, 0.7, 1)
+    bsdf.inputs["Roughness"].default_value = 0.3
+
+
 CASES = {
     "roughness-ramp": roughness_ramp,
     "fresnel-mix": fresnel_mix,
@@ -146,6 +180,8 @@ CASES = {
     "layer-weight": layer_weight,
     "metallic-math": metallic_math,
     "light-path": light_path,
+    "bump": bump_wave,
+    "displacement-as-bump": displacement_wave,
 }
 
 

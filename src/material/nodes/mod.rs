@@ -68,6 +68,39 @@ pub struct ShadingPoint {
     /// The ray met the surface from its inner side.
     pub backfacing: bool,
     pub path: PathInfo,
+    /// The two points beside this one where a Bump node reads its height (their
+    /// coordinates; only for graphs with a Bump node, see [`PointNeeds`]).
+    pub offsets: [BumpPoint; 2],
+}
+
+/// A point beside the shading point, as a Bump node's height reads it.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BumpPoint {
+    pub p: Vec3,
+    pub uv: Vec3,
+    pub generated: Vec3,
+    pub object: Vec3,
+}
+
+impl ShadingPoint {
+    /// The point moved to `to` (its normals and the ray stay).
+    fn moved(&self, to: &BumpPoint) -> ShadingPoint {
+        ShadingPoint {
+            p: to.p,
+            uv: to.uv,
+            generated: to.generated,
+            object: to.object,
+            ..*self
+        }
+    }
+}
+
+/// What a program needs of the shading point beyond its cheap parts: the object-space
+/// point (a transform), and the Bump node's points beside it (two more).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PointNeeds {
+    pub object_space: bool,
+    pub offsets: bool,
 }
 
 /// What the Light Path node reads: the kind of ray that found the point (Cycles'
@@ -128,6 +161,16 @@ pub enum Op {
     },
     /// Light Path: its thirteen outputs from `out`.
     LightPath {
+        out: u16,
+    },
+    /// Bump: the normal tilted by the gradient of `height`, which the program evaluates
+    /// again at the two points beside the shading point (the ops before this one).
+    Bump {
+        height: Operand,
+        strength: Operand,
+        distance: Operand,
+        invert: bool,
+        normal: Option<Operand>,
         out: u16,
     },
     Math {
@@ -294,6 +337,9 @@ pub struct NodeProgram {
     leaves: Vec<shader::Leaf>,
     /// `None` for a graph that only gives a colour.
     surface: Option<Vec<shader::Term>>,
+    /// The normal of the leaves without one of their own (the Output's `normal`: Cycles'
+    /// bump from a displacement).
+    default_normal: Option<Operand>,
     /// Whether it has a Texture Coordinate node (its Generated and Object outputs need the
     /// object-space point, which costs a transform per evaluation).
     reads_object_space: bool,
@@ -329,6 +375,7 @@ impl NodeProgram {
                     | Op::Fresnel { .. }
                     | Op::LayerWeight { .. }
                     | Op::LightPath { .. }
+                    | Op::Bump { .. }
             )
         });
         Ok(NodeProgram {
@@ -339,6 +386,7 @@ impl NodeProgram {
             output: c.output,
             leaves: c.leaves,
             surface: c.surface,
+            default_normal: c.default_normal,
         })
     }
 
@@ -361,7 +409,7 @@ impl NodeProgram {
     /// The surface's lobes at a shading point (none for a colour-only graph).
     pub fn shade(&self, at: &ShadingPoint, images: &[ImageTexture], out: &mut GraphLobes) {
         let terms = self.surface.as_deref().unwrap_or_default();
-        let finish = |regs: &[Vec3]| shader::lobes(&self.leaves, terms, regs, out);
+        let finish = |regs: &[Vec3]| shader::lobes(&self.leaves, terms, self.default_normal, regs, out);
         if self.registers <= SMALL_REGISTERS {
             self.run_in(at, images, &mut [Vec3::ZERO; SMALL_REGISTERS], finish)
         } else {
@@ -370,9 +418,12 @@ impl NodeProgram {
     }
 
     /// Whether [`ShadingPoint::generated`] and [`ShadingPoint::object`] are read (else
-    /// they may be left at zero).
-    pub fn reads_object_space(&self) -> bool {
-        self.reads_object_space
+    /// they may be left at zero), and [`ShadingPoint::offsets`].
+    pub fn point_needs(&self) -> PointNeeds {
+        PointNeeds {
+            object_space: self.reads_object_space,
+            offsets: self.ops.iter().any(|op| matches!(op, Op::Bump { .. })),
+        }
     }
 
     /// Whether it looks up images (a program evaluated without the scene's images gives
@@ -403,10 +454,55 @@ impl NodeProgram {
         finish: impl FnOnce(&[Vec3]) -> R,
     ) -> R {
         let regs = &mut regs[..self.registers];
-        for op in &self.ops {
-            run(op, at, images, regs);
+        for (i, op) in self.ops.iter().enumerate() {
+            match op {
+                Op::Bump { .. } => self.bump(i, at, images, regs),
+                _ => run(op, at, images, regs),
+            }
         }
         finish(regs)
+    }
+
+    /// Runs the Bump op `self.ops[index]`: its height at the two points beside `at` comes
+    /// from running the ops before it there (all of them: simple, and a graph's height is
+    /// most of what comes before its Bump), then again at `at` to restore their registers.
+    /// Cycles' `svm_node_set_bump` then tilts the normal.
+    #[inline(never)]
+    fn bump(&self, index: usize, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
+        let Op::Bump {
+            height,
+            strength,
+            distance,
+            invert,
+            normal,
+            out,
+        } = &self.ops[index]
+        else {
+            return;
+        };
+        let before = &self.ops[..index];
+        let height_at = |to: &ShadingPoint, regs: &mut [Vec3]| {
+            for op in before.iter().filter(|op| !matches!(op, Op::Bump { .. })) {
+                run(op, to, images, regs);
+            }
+            read(*height, regs).x
+        };
+        let h_x = height_at(&at.moved(&at.offsets[0]), regs);
+        let h_y = height_at(&at.moved(&at.offsets[1]), regs);
+        let h_c = height_at(at, regs);
+        let n = normal.map_or(at.n, |n| read(n, regs));
+        let (dx, dy) = (at.offsets[0].p - at.p, at.offsets[1].p - at.p);
+        let (rx, ry) = (dy.cross(n), n.cross(dx));
+        let det = dx.dot(rx);
+        let surfgrad = (h_x - h_c) * rx + (h_y - h_c) * ry;
+        let scale = read(*distance, regs).x * if *invert { -1.0 } else { 1.0 };
+        let strength = read(*strength, regs).x.max(0.0);
+        let tilted = (det.abs() * n - scale * det.signum() * surfgrad).normalize_or_zero();
+        regs[*out as usize] = if tilted == Vec3::ZERO {
+            n
+        } else {
+            (strength * tilted + (1.0 - strength) * n).normalize_or(n)
+        };
     }
 }
 
@@ -452,6 +548,8 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             let o = *out as usize;
             regs[o..o + 13].copy_from_slice(&light_path(&at.path));
         }
+        // Run by the program, which evaluates the height beside the point too.
+        Op::Bump { .. } => {}
         Op::Math {
             op,
             clamp,
@@ -854,6 +952,7 @@ struct Compiler<'l> {
     leaves: Vec<shader::Leaf>,
     shaders: Vec<Vec<shader::Term>>,
     surface: Option<Vec<shader::Term>>,
+    default_normal: Option<Operand>,
 }
 
 impl Compiler<'_> {
@@ -908,8 +1007,10 @@ impl Compiler<'_> {
             let color = (node.value("color").is_some() || surface.is_none())
                 .then(|| node.input("color"))
                 .transpose()?;
+            let normal = node.value("normal").map(|_| node.input("normal")).transpose()?;
             self.output = color;
             self.surface = surface;
+            self.default_normal = normal;
         } else if spec.kind.is_shader() {
             terms = self.shader_node(spec, &given)?;
         } else {
@@ -1096,6 +1197,14 @@ impl NodeArgs<'_, '_> {
             NodeKind::LightPath => Op::LightPath { out },
             NodeKind::Fresnel => Op::Fresnel {
                 ior: i("ior")?,
+                normal: self.value("normal").map(|_| i("normal")).transpose()?,
+                out,
+            },
+            NodeKind::Bump => Op::Bump {
+                height: i("height")?,
+                strength: i("strength")?,
+                distance: i("distance")?,
+                invert: self.flag("invert")?,
                 normal: self.value("normal").map(|_| i("normal")).transpose()?,
                 out,
             },

@@ -126,7 +126,13 @@ pub(super) fn may_be_transparent(leaves: &[Leaf]) -> bool {
 }
 
 /// Fills `out` with the lobes of `terms` at the point whose registers are `regs`.
-pub(super) fn lobes(leaves: &[Leaf], terms: &[Term], regs: &[Vec3], out: &mut GraphLobes) {
+pub(super) fn lobes(
+    leaves: &[Leaf],
+    terms: &[Term],
+    default_normal: Option<Operand>,
+    regs: &[Vec3],
+    out: &mut GraphLobes,
+) {
     out.len = 0;
     out.normal = None;
     for term in terms {
@@ -137,7 +143,7 @@ pub(super) fn lobes(leaves: &[Leaf], terms: &[Term], regs: &[Vec3], out: &mut Gr
         }
         let leaf = &leaves[term.leaf as usize];
         if out.normal.is_none() {
-            if let Some(n) = leaf.normal {
+            if let Some(n) = leaf.normal.or(default_normal) {
                 out.normal = Some(read(n, regs).normalize_or_zero()).filter(|n| *n != Vec3::ZERO);
             }
         }

@@ -81,6 +81,7 @@ pub enum NodeKind {
     Fresnel,
     LayerWeight,
     LightPath,
+    Bump,
     BsdfDiffuse,
     BsdfGlossy,
     BsdfGlass,
@@ -248,7 +249,11 @@ pub const NODES: &[NodeSpec] = &[
     NodeSpec {
         name: "Output",
         kind: NodeKind::Output,
-        inputs: &[("color", Color, v(0.0)), ("surface", Shader, Default::Unlinked)],
+        inputs: &[
+            ("color", Color, v(0.0)),
+            ("surface", Shader, Default::Unlinked),
+            ("normal", Vector, Default::Unlinked),
+        ],
         outputs: &[],
         props: &[],
     },
@@ -516,6 +521,19 @@ pub const NODES: &[NodeSpec] = &[
             ("Transmission Depth", Float),
         ],
         props: &[],
+    },
+    NodeSpec {
+        name: "Bump",
+        kind: NodeKind::Bump,
+        inputs: &[
+            ("strength", Float, v(1.0)),
+            ("distance", Float, v(0.001)),
+            ("filter_width", Float, v(0.1)),
+            ("height", Float, v(1.0)),
+            NORMAL,
+        ],
+        outputs: &[("Normal", Vector)],
+        props: &[Prop::Flag("invert", false)],
     },
     NodeSpec {
         name: "BsdfDiffuse",
