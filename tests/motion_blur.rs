@@ -263,7 +263,7 @@ fn texture_space_moves_with_the_object_and_equal_matrices_are_static() {
         let si = scene.surface(&ray, hit);
         assert_eq!(scene.owner_name(si.owner), "Ball");
         assert!((si.p.x - x).abs() < 1e-4 && (si.ns - Vec3::Z).length() < 1e-4, "{si:?}");
-        ball.push(scene.object_space(&si).0);
+        ball.push(scene.object_space(&si, si.p).0);
         // and onto the triangle's point (0.2, 0.1) in object space, which moves from x −2 to 2
         let ray = Ray::new(Vec3::new(0.2 - 2.0 + 4.0 * time, 0.1 - 3.0, 10.0), -Vec3::Z).at_time(time);
         let Some(hit) = scene.intersect(&ray, &mut st) else {
@@ -271,7 +271,7 @@ fn texture_space_moves_with_the_object_and_equal_matrices_are_static() {
         };
         let si = scene.surface(&ray, hit);
         assert_eq!(scene.owner_name(si.owner), "Tri");
-        tri.push(scene.object_space(&si).0);
+        tri.push(scene.object_space(&si, si.p).0);
     }
     for (b, t) in ball.iter().zip(&tri) {
         assert!((*b - Vec3::Z).length() < 1e-4, "{b}");

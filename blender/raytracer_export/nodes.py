@@ -17,6 +17,11 @@ _OUTPUTS = {
     "ShaderNodeNewGeometry": ("Position", "Normal", "True Normal", "Incoming", "Backfacing"),
     "ShaderNodeFresnel": ("Fac",),
     "ShaderNodeBump": ("Normal",),
+    "ShaderNodeRGBCurve": ("Color",),
+    "ShaderNodeBlackbody": ("Color",),
+    "ShaderNodeWavelength": ("Color",),
+    "ShaderNodeVectorCurve": ("Vector",),
+    "ShaderNodeFloatCurve": ("Value",),
     "ShaderNodeLayerWeight": ("Fresnel", "Facing"),
     "ShaderNodeLightPath": ("Is Camera Ray", "Is Shadow Ray", "Is Diffuse Ray", "Is Glossy Ray",
                             "Is Singular Ray", "Is Reflection Ray", "Is Transmission Ray",
@@ -115,9 +120,6 @@ def _supported_node(node):
         return False
     if idname == "ShaderNodeMapRange" and node.data_type != "FLOAT":
         return False
-    if idname == "ShaderNodeValToRGB":
-        ramp = node.color_ramp
-        return ramp.color_mode == "RGB" and ramp.interpolation in ("LINEAR", "EASE", "CONSTANT")
     return True
 
 
@@ -170,6 +172,18 @@ def wanted(socket):
         return False
     return all(_supported_node(n) and _output_name(n, o) in _OUTPUTS[n.bl_idname]
                for n, o in _upstream(socket))
+
+
+# The curve nodes: the block's type, their value input, and how many curves they bake.
+_CURVES = {
+    "ShaderNodeRGBCurve": ("RGBCurve", ("color", "Color"), 4),
+    "ShaderNodeVectorCurve": ("VectorCurve", ("vector", "Vector"), 3),
+    "ShaderNodeFloatCurve": ("FloatCurve", ("value", "Value"), 1),
+}
+
+
+def _fac_id(node):
+    return "Fac" if any(s.identifier == "Fac" for s in node.inputs) else "Factor"
 
 
 def surface_supported(socket, displacement=None):
@@ -344,6 +358,27 @@ class GraphWriter:
                 self.mctx.warn(f"{node.name}'s {ident} is not rendered; it is left at {exact}", node)
         return kind, args
 
+    def curve(self, node, curves):
+        """A curve node's settings: its curves baked as Cycles bakes them (RAMP_TABLE_SIZE
+        entries over the x range of its curves' end points, each evaluated by Blender)."""
+        mapping = node.mapping
+        mapping.initialize()
+        used = list(mapping.curves)[:curves]
+        lo = min(c.points[0].location[0] for c in used)
+        hi = max(c.points[len(c.points) - 1].location[0] for c in used)
+        size = 256
+        rows = []
+        for i in range(size):
+            t = lo + i / (size - 1) * (hi - lo)
+            if curves == 4:  # RGB: each channel's curve after the combined one
+                c = mapping.evaluate(used[3], t)
+                row = [mapping.evaluate(used[k], c) for k in range(3)]
+            else:
+                row = [mapping.evaluate(curve, t) for curve in used]
+            rows.append(",".join(_fmt(v) for v in row))
+        return [f"range={_fmt(lo)},{_fmt(hi)}", f"extrapolate={int(mapping.extend == 'EXTRAPOLATED')}",
+                f"table={';'.join(rows)}"]
+
     def normal(self, node):
         """``normal=...`` when the node's Normal is linked (unlinked, it is the surface's)."""
         sock = self.mctx.input(node, "Normal")
@@ -365,6 +400,13 @@ class GraphWriter:
         idname = node.bl_idname
         if idname in ("ShaderNodeTexCoord", "ShaderNodeLightPath"):
             return []
+        if idname == "ShaderNodeBlackbody":
+            return self.inputs(node, (("temperature", "Temperature"),))
+        if idname == "ShaderNodeWavelength":
+            return self.inputs(node, (("wavelength", "Wavelength"),))
+        if idname in _CURVES:
+            kind, value, curves = _CURVES[idname]
+            return self.curve(node, curves) + self.inputs(node, (("fac", _fac_id(node)), value))
         if idname == "ShaderNodeBump":
             pairs = (("strength", "Strength"), ("distance", "Distance"), ("height", "Height"))
             return [f"invert={int(node.invert)}", *self.inputs(node, pairs)] + self.normal(node)
@@ -434,7 +476,14 @@ class GraphWriter:
             return [f"vector_type={node.vector_type}", *self.inputs(node, pairs)]
         if idname == "ShaderNodeValToRGB":
             ramp = node.color_ramp
-            stops = ";".join(f"{_fmt(e.position)}:{self.constant_rgba(e.color)}" for e in ramp.elements)
-            return [f"interpolation={ramp.interpolation}", f"stops={stops}",
-                    *self.inputs(node, (("fac", "Fac"),))]
+            fac = self.inputs(node, (("fac", "Fac"),))
+            if ramp.color_mode == "RGB" and ramp.interpolation in ("LINEAR", "EASE", "CONSTANT"):
+                stops = ";".join(f"{_fmt(e.position)}:{self.constant_rgba(e.color)}" for e in ramp.elements)
+                return [f"interpolation={ramp.interpolation}", f"stops={stops}", *fac]
+            # Other interpolations and the HSV/HSL modes: baked as Cycles bakes it, by
+            # Blender's own evaluation at RAMP_TABLE_SIZE points.
+            size = 256
+            table = ";".join(self.constant_rgba(ramp.evaluate(i / (size - 1))) for i in range(size))
+            interpolation = "LINEAR" if ramp.interpolation != "CONSTANT" else "CONSTANT"
+            return [f"interpolation={interpolation}", f"table={table}", *fac]
         raise AssertionError(f"{idname} passed wanted() but has no writer")

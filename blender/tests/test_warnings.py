@@ -40,7 +40,9 @@ def test_color_ramp_is_a_node_graph(tmp_path):
     assert "ValToRGB interpolation=LINEAR stops=0:0,0,0,1;1:1,1,1,1 fac=0.5" in (tmp_path / "r.txt").read_text()
 
 
-def test_color_ramp_the_renderer_cannot_bake_falls_back_to_average(tmp_path):
+def test_a_b_spline_color_ramp_is_baked_by_blender(tmp_path):
+    """Interpolations the renderer does not compute from stops: Blender evaluates the ramp
+    and the file carries its table, as Cycles bakes it."""
     empty_scene()
     mat, tree, out = node_material("Ramp")
     ramp = tree.nodes.new("ShaderNodeValToRGB")  # black -> white
@@ -48,8 +50,12 @@ def test_color_ramp_the_renderer_cannot_bake_falls_back_to_average(tmp_path):
     _diffuse_fed_by(tree, out, ramp)
     mesh_object("Thing", mat)
     f, warnings = export(tmp_path / "r.txt")
-    assert len(warnings) == 1 and "ColorRamp" in warnings[0] and "node 'Color Ramp'" in warnings[0]
-    assert close(f.by_name("MESHES")["Thing"]["material_diffuse"], [0.5, 0.5, 0.5])
+    assert not warnings
+    line = next(l for l in (tmp_path / "r.txt").read_text().splitlines() if " ValToRGB " in l)
+    table = line.split("table=")[1].split()[0].split(";")
+    assert len(table) == 256
+    middle = [float(v) for v in table[128].split(",")]
+    assert close(middle, list(ramp.color_ramp.evaluate(128 / 255)), 1e-6)
 
 
 def test_unsupported_shader_and_linked_mix_factor(tmp_path):

@@ -172,7 +172,10 @@ def blend_graph(blend):
     return build
 
 
-RAMPS = [(interp, k) for interp in ("LINEAR", "EASE", "CONSTANT") for k in range(3)]
+RAMPS = [(interp, k) for interp in ("LINEAR", "EASE", "CONSTANT", "B_SPLINE", "CARDINAL")
+         for k in range(3)] + [(f"LINEAR {mode} {hue}", k) for mode, hue in
+                               (("HSV", "NEAR"), ("HSV", "FAR"), ("HSL", "CW"), ("HSL", "CCW"))
+                               for k in (0, 1)]
 
 
 def ramp_graph(interpolation, k):
@@ -186,7 +189,10 @@ def ramp_graph(interpolation, k):
     def build(nodes, links, coords):
         g = separate(nodes, links, coords.outputs["Generated"])
         ramp = nodes.new("ShaderNodeValToRGB")
-        ramp.color_ramp.interpolation = interpolation
+        interp, *mode = interpolation.split()
+        ramp.color_ramp.interpolation = interp
+        if mode:  # a colour mode: Blender bakes the table, the file carries it
+            ramp.color_ramp.color_mode, ramp.color_ramp.hue_interpolation = mode
         elements = ramp.color_ramp.elements
         while len(elements) < len(stops):
             elements.new(0.5)
@@ -301,6 +307,73 @@ def color_graph(case):
     return build
 
 
+CURVE_CASES = ["RGB", "RGB extended", "RGB half", "RGB vector-handle", "VECTOR", "FLOAT"]
+
+
+def _shape(curve, points):
+    """Sets a curve's points (the first two exist already)."""
+    while len(curve.points) < len(points):
+        curve.points.new(0.5, 0.5)
+    for p, (x, y) in zip(curve.points, points):
+        p.location = (x, y)
+
+
+def curve_graph(case):
+    """RGB, Vector and Float Curves on a colour that runs past the curves' x range (so that
+    extrapolation shows), with the shapes and settings `case` names."""
+    def build(nodes, links, coords):
+        span = nodes.new("ShaderNodeVectorMath")  # Generated·1.6 − 0.3: from −0.3 to 1.3
+        span.operation = "MULTIPLY_ADD"
+        links.new(coords.outputs["Generated"], span.inputs[0])
+        span.inputs[1].default_value = (1.6, 1.6, 0.0)
+        span.inputs[2].default_value = (-0.3, -0.3, 0.4)
+        if case == "FLOAT":
+            n = nodes.new("ShaderNodeFloatCurve")
+            _shape(n.mapping.curves[0], [(0.0, 1.0), (0.4, 0.2), (1.0, 0.7)])
+            sep = separate(nodes, links, span.outputs[0])
+            links.new(sep.outputs["X"], n.inputs["Value"])
+            return n.outputs[0]
+        if case == "VECTOR":
+            n = nodes.new("ShaderNodeVectorCurve")
+            _shape(n.mapping.curves[0], [(-1.0, -0.5), (0.2, 0.6), (1.0, 0.9)])
+            _shape(n.mapping.curves[1], [(-1.0, 0.0), (1.0, 1.0)])
+            links.new(span.outputs[0], n.inputs["Vector"])
+            return n.outputs[0]
+        n = nodes.new("ShaderNodeRGBCurve")
+        curves = n.mapping.curves
+        _shape(curves[3], [(0.0, 0.0), (0.3, 0.1), (0.7, 0.9), (1.0, 1.0)])
+        _shape(curves[0], [(0.0, 0.2), (1.0, 0.8)])
+        _shape(curves[2], [(0.0, 1.0), (0.5, 0.3), (1.0, 0.0)])
+        if case == "RGB extended":
+            n.mapping.extend = "HORIZONTAL"
+        if case == "RGB half":
+            n.inputs["Fac"].default_value = 0.5
+        if case == "RGB vector-handle":
+            curves[3].points[1].handle_type = "VECTOR"
+        n.mapping.update()
+        links.new(span.outputs[0], n.inputs["Color"])
+        return n.outputs[0]
+    return build
+
+
+LIGHT_CASES = ["BLACKBODY 500-4000", "BLACKBODY 3000-15000", "WAVELENGTH 350-575", "WAVELENGTH 560-800"]
+
+
+def light_graph(case):
+    """Blackbody or Wavelength over a range of its input across the plane (Generated x)."""
+    def build(nodes, links, coords):
+        kind, span = case.split()
+        lo, hi = (float(v) for v in span.split("-"))
+        g = separate(nodes, links, coords.outputs["Generated"])
+        value = nodes.new("ShaderNodeMapRange")
+        value.inputs["To Min"].default_value, value.inputs["To Max"].default_value = lo, hi
+        links.new(g.outputs["X"], value.inputs["Value"])
+        n = nodes.new("ShaderNodeBlackbody" if kind == "BLACKBODY" else "ShaderNodeWavelength")
+        links.new(value.outputs[0], n.inputs[0])
+        return n.outputs[0]
+    return build
+
+
 def render_both(raytracer, tmp, names, builds, image=None):
     sc, cells = grid_scene(len(builds))
     if image is not None:  # the image is loaded into the new scene, then the graphs made
@@ -364,7 +437,8 @@ def check_cells(cycles, ours, names, cols):
     assert not bad, "\n".join(bad)
 
 
-@pytest.mark.parametrize("kind", ["math", "vector", "mix", "ramp", "image", "image-non-color", "color"])
+@pytest.mark.parametrize("kind", ["math", "vector", "mix", "ramp", "image", "image-non-color", "color",
+                                  "curves", "light"])
 def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
     if kind == "math":
         names, builds = MATH_OPS, [math_graph(op) for op in MATH_OPS]
@@ -374,6 +448,10 @@ def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
         names, builds = VECTOR_OPS, [vector_graph(op) for op in VECTOR_OPS]
     elif kind == "color":
         names, builds = COLOR_CASES, [color_graph(c) for c in COLOR_CASES]
+    elif kind == "light":
+        names, builds = LIGHT_CASES, [light_graph(c) for c in LIGHT_CASES]
+    elif kind == "curves":
+        names, builds = CURVE_CASES, [curve_graph(c) for c in CURVE_CASES]
     elif kind == "ramp":
         names, builds = [f"{i} {k}" for i, k in RAMPS], [ramp_graph(i, k) for i, k in RAMPS]
     else:

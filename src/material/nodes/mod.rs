@@ -11,6 +11,7 @@
 //! Output's `surface`: [`shader`] flattens the closure tree into weighted leaves whose
 //! every input is an operand), which [`NodeProgram::shade`] turns into lobes at a point.
 
+mod light;
 mod ops;
 mod shader;
 mod spec;
@@ -161,6 +162,24 @@ pub enum Op {
     },
     /// Light Path: its thirteen outputs from `out`.
     LightPath {
+        out: u16,
+    },
+    /// Blackbody (`wavelength` false: `value` in kelvin) or Wavelength (in nanometres).
+    LightColor {
+        value: Operand,
+        wavelength: bool,
+        out: u16,
+    },
+    /// RGB, Vector and Float Curves, as Cycles' `svm_node_curves`: each channel of `input`
+    /// looked up in its column of the table over [min_x, max_x] (linearly past the ends
+    /// when `extrapolate`), mixed with the input by `fac`.
+    Curves {
+        fac: Operand,
+        input: Operand,
+        table: Box<[Vec3]>,
+        min_x: f32,
+        max_x: f32,
+        extrapolate: bool,
         out: u16,
     },
     /// Bump: the normal tilted by the gradient of `height`, which the program evaluates
@@ -550,6 +569,29 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
         }
         // Run by the program, which evaluates the height beside the point too.
         Op::Bump { .. } => {}
+        Op::LightColor { value, wavelength, out } => {
+            let x = f(value, regs);
+            regs[*out as usize] = if *wavelength {
+                light::wavelength(x)
+            } else {
+                light::blackbody(x)
+            };
+        }
+        Op::Curves {
+            fac,
+            input,
+            table,
+            min_x,
+            max_x,
+            extrapolate,
+            out,
+        } => {
+            let (t, v) = (f(fac, regs), read(*input, regs));
+            let rel = (v - Vec3::splat(*min_x)) / (*max_x - *min_x);
+            let channel = |x: f32, k: usize| curve_lookup(table, k, x, *extrapolate);
+            let c = Vec3::new(channel(rel.x, 0), channel(rel.y, 1), channel(rel.z, 2));
+            regs[*out as usize] = (1.0 - t) * v + t * c;
+        }
         Op::Math {
             op,
             clamp,
@@ -735,6 +777,49 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
     }
 }
 
+/// Cycles' `rgb_ramp_lookup` of column `k` at `f`: linear between entries, and past
+/// [0, 1] either the end entry or (`extrapolate`) the line through the last two.
+fn curve_lookup(table: &[Vec3], k: usize, f: f32, extrapolate: bool) -> f32 {
+    let n = table.len();
+    if extrapolate && !(0.0..=1.0).contains(&f) {
+        let (t0, t1, d) = if f < 0.0 {
+            (table[0][k], table[1][k], -f)
+        } else {
+            (table[n - 1][k], table[n - 2][k], f - 1.0)
+        };
+        return t0 + (t0 - t1) * d * (n - 1) as f32;
+    }
+    let x = f.clamp(0.0, 1.0) * (n - 1) as f32;
+    let i = (x as usize).min(n - 1);
+    let t = x - i as f32;
+    let a = table[i][k];
+    if t > 0.0 {
+        (1.0 - t) * a + t * table[(i + 1).min(n - 1)][k]
+    } else {
+        a
+    }
+}
+
+/// A curve node's table: entries `r,g,b` (or one value for a Float Curve, kept in every
+/// column) separated by `;`, at least two.
+fn curve_table(text: &str) -> Result<Box<[Vec3]>, String> {
+    let entry = |e: &str| -> Option<Vec3> {
+        let v: Vec<f32> = e.split(',').map(|x| x.parse().ok()).collect::<Option<_>>()?;
+        match *v.as_slice() {
+            [x] if x.is_finite() => Some(Vec3::splat(x)),
+            [x, y, z] if [x, y, z].iter().all(|c| c.is_finite()) => Some(Vec3::new(x, y, z)),
+            _ => None,
+        }
+    };
+    let table: Option<Vec<Vec3>> = text.split(';').map(entry).collect();
+    match table {
+        Some(t) if t.len() >= 2 => Ok(t.into_boxed_slice()),
+        _ => Err(format!(
+            "expected a table of at least two entries v or r,g,b separated by `;`, found `{text}`"
+        )),
+    }
+}
+
 /// Cycles' `fresnel_dielectric_cos`: the reflectance of a dielectric of relative index
 /// `eta` at incidence cosine `cos_i` (of either sign); 1 under total internal reflection.
 fn fresnel_dielectric_cos(cos_i: f32, eta: f32) -> f32 {
@@ -892,6 +977,20 @@ fn ramp_lookup(table: &[[f32; 4]], interpolate: bool, f: f32) -> [f32; 4] {
         std::array::from_fn(|k| (1.0 - t) * a[k] + t * b[k])
     } else {
         a
+    }
+}
+
+/// A ColorRamp baked by Blender: entries `r,g,b,a` separated by `;`, at least two.
+fn ramp_table(text: &str) -> Result<Box<[[f32; 4]]>, String> {
+    let entry = |e: &str| -> Option<[f32; 4]> {
+        let v: Vec<f32> = e.split(',').map(|x| x.parse().ok()).collect::<Option<_>>()?;
+        (v.len() == 4 && v.iter().all(|c| c.is_finite())).then(|| [v[0], v[1], v[2], v[3]])
+    };
+    match text.split(';').map(entry).collect::<Option<Vec<_>>>() {
+        Some(t) if t.len() >= 2 => Ok(t.into_boxed_slice()),
+        _ => Err(format!(
+            "expected a table of at least two entries r,g,b,a separated by `;`, found `{text}`"
+        )),
     }
 }
 
@@ -1200,6 +1299,42 @@ impl NodeArgs<'_, '_> {
                 normal: self.value("normal").map(|_| i("normal")).transpose()?,
                 out,
             },
+            NodeKind::Blackbody | NodeKind::Wavelength => Op::LightColor {
+                wavelength: self.spec.kind == NodeKind::Wavelength,
+                value: i(if self.spec.kind == NodeKind::Wavelength {
+                    "wavelength"
+                } else {
+                    "temperature"
+                })?,
+                out,
+            },
+            NodeKind::RgbCurve | NodeKind::VectorCurve | NodeKind::FloatCurve => {
+                let input = match self.spec.kind {
+                    NodeKind::RgbCurve => "color",
+                    NodeKind::VectorCurve => "vector",
+                    _ => "value",
+                };
+                let table = curve_table(self.value("table").ok_or("a curve needs its table")?)?;
+                let range = self.value("range").ok_or("a curve needs its range=min,max")?;
+                let bad = || format!("expected range=min,max with min < max, found `{range}`");
+                let (lo, hi) = range.split_once(',').ok_or_else(bad)?;
+                let (min_x, max_x) = (
+                    lo.parse::<f32>().map_err(|_| bad())?,
+                    hi.parse::<f32>().map_err(|_| bad())?,
+                );
+                if !(min_x.is_finite() && max_x.is_finite() && min_x < max_x) {
+                    return Err(bad());
+                }
+                Op::Curves {
+                    fac: i("fac")?,
+                    input: i(input)?,
+                    table,
+                    min_x,
+                    max_x,
+                    extrapolate: self.flag("extrapolate")?,
+                    out,
+                }
+            }
             NodeKind::Bump => Op::Bump {
                 height: i("height")?,
                 strength: i("strength")?,
@@ -1274,10 +1409,21 @@ impl NodeArgs<'_, '_> {
             },
             NodeKind::ValToRgb => {
                 let interpolation = self.word("interpolation")?;
-                let stops = ramp_stops(self.value("stops").ok_or("ValToRGB needs its stops")?)?;
-                let table = (0..RAMP_TABLE_SIZE)
-                    .map(|k| colorband(&stops, interpolation, k as f32 / (RAMP_TABLE_SIZE - 1) as f32))
-                    .collect();
+                let table = match (self.value("table"), self.value("stops")) {
+                    // Baked by Blender: any interpolation and colour mode.
+                    (Some(table), _) => ramp_table(table)?,
+                    (None, Some(stops)) if matches!(interpolation, "LINEAR" | "EASE" | "CONSTANT") => {
+                        let stops = ramp_stops(stops)?;
+                        (0..RAMP_TABLE_SIZE)
+                            .map(|k| colorband(&stops, interpolation, k as f32 / (RAMP_TABLE_SIZE - 1) as f32))
+                            .collect()
+                    }
+                    _ => {
+                        return Err(format!(
+                            "ValToRGB ({interpolation}) needs its table (or stops, for LINEAR, EASE or CONSTANT)"
+                        ))
+                    }
+                };
                 Op::Ramp {
                     fac: i("fac")?,
                     table,

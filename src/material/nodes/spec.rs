@@ -82,6 +82,11 @@ pub enum NodeKind {
     LayerWeight,
     LightPath,
     Bump,
+    RgbCurve,
+    VectorCurve,
+    FloatCurve,
+    Blackbody,
+    Wavelength,
     BsdfDiffuse,
     BsdfGlossy,
     BsdfGlass,
@@ -148,6 +153,14 @@ const fn c(r: f32, g: f32, b: f32) -> Default {
 use Kind::{Color, Float, Shader, Vector};
 
 const NORMAL: (&str, Kind, Default) = ("normal", Vector, Default::Unlinked);
+
+/// The curve nodes' settings: the curves baked over `range` (min,max of x) as Blender
+/// evaluates them, and whether they extend past it linearly.
+const CURVE_PROPS: &[Prop] = &[
+    Prop::Text("table"),
+    Prop::Text("range"),
+    Prop::Flag("extrapolate", true),
+];
 
 const MATH_OPS: &[&str] = &[
     "ADD",
@@ -470,8 +483,9 @@ pub const NODES: &[NodeSpec] = &[
         inputs: &[("fac", Float, v(0.5))],
         outputs: &[("Color", Color), ("Alpha", Float)],
         props: &[
-            Prop::Word("interpolation", &["LINEAR", "EASE", "CONSTANT"]),
+            Prop::Word("interpolation", &["LINEAR", "EASE", "CONSTANT", "B_SPLINE", "CARDINAL"]),
             Prop::Text("stops"),
+            Prop::Text("table"),
         ],
     },
     NodeSpec {
@@ -521,6 +535,41 @@ pub const NODES: &[NodeSpec] = &[
             ("Transmission Depth", Float),
         ],
         props: &[],
+    },
+    NodeSpec {
+        name: "Blackbody",
+        kind: NodeKind::Blackbody,
+        inputs: &[("temperature", Float, v(6500.0))],
+        outputs: &[("Color", Color)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "Wavelength",
+        kind: NodeKind::Wavelength,
+        inputs: &[("wavelength", Float, v(500.0))],
+        outputs: &[("Color", Color)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "RGBCurve",
+        kind: NodeKind::RgbCurve,
+        inputs: &[("fac", Float, v(1.0)), ("color", Color, v(1.0))],
+        outputs: &[("Color", Color)],
+        props: CURVE_PROPS,
+    },
+    NodeSpec {
+        name: "VectorCurve",
+        kind: NodeKind::VectorCurve,
+        inputs: &[("fac", Float, v(1.0)), ("vector", Vector, v(0.0))],
+        outputs: &[("Vector", Vector)],
+        props: CURVE_PROPS,
+    },
+    NodeSpec {
+        name: "FloatCurve",
+        kind: NodeKind::FloatCurve,
+        inputs: &[("fac", Float, v(1.0)), ("value", Float, v(1.0))],
+        outputs: &[("Value", Float)],
+        props: CURVE_PROPS,
     },
     NodeSpec {
         name: "Bump",
