@@ -10,6 +10,7 @@
 //! checker used to be the only choice); the node evaluator issue extends it to every input.
 
 mod ops;
+mod procedural;
 mod spec;
 
 pub use ops::{hsv_to_rgb, rgb_to_hsv, Blend, MathOp, VectorOp};
@@ -199,6 +200,8 @@ pub enum Op {
         value: Vec3,
         out: u16,
     },
+    /// A procedural texture (Noise, Voronoi, Wave...): `procedural/`.
+    Procedural(Box<procedural::Procedural>),
 }
 
 /// Map Range's interpolations.
@@ -481,6 +484,7 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             regs[*out as usize] = Vec3::splat(map_range(*kind, *clamp, v, a, b, c, d, steps));
         }
         Op::Constant { value, out } => regs[*out as usize] = *value,
+        Op::Procedural(tex) => tex.run(regs),
     }
 }
 
@@ -992,6 +996,13 @@ impl NodeArgs<'_, '_> {
                 scale: i("scale")?,
                 out,
             },
+            NodeKind::TexNoise
+            | NodeKind::TexWhiteNoise
+            | NodeKind::TexVoronoi
+            | NodeKind::TexGradient
+            | NodeKind::TexMagic
+            | NodeKind::TexWave
+            | NodeKind::TexBrick => procedural::compile(self, out)?,
         })
     }
 

@@ -71,6 +71,13 @@ pub enum NodeKind {
     HueSaturation,
     MapRange,
     VectorMath,
+    TexNoise,
+    TexWhiteNoise,
+    TexVoronoi,
+    TexGradient,
+    TexMagic,
+    TexWave,
+    TexBrick,
 }
 
 pub struct NodeSpec {
@@ -201,6 +208,9 @@ const BLENDS: &[&str] = &[
     "COLOR",
     "VALUE",
 ];
+
+/// Noise, White Noise and Voronoi's dimensions (3D first: Blender's default).
+const DIMENSIONS: &[&str] = &["3D", "1D", "2D", "4D"];
 
 pub const NODES: &[NodeSpec] = &[
     NodeSpec {
@@ -421,6 +431,150 @@ pub const NODES: &[NodeSpec] = &[
             Prop::Word("interpolation", &["LINEAR", "EASE", "CONSTANT"]),
             Prop::Text("stops"),
         ],
+    },
+    NodeSpec {
+        name: "TexNoise",
+        kind: NodeKind::TexNoise,
+        inputs: &[
+            ("vector", Vector, Default::Generated),
+            ("w", Float, v(0.0)),
+            ("scale", Float, v(5.0)),
+            ("detail", Float, v(2.0)),
+            ("roughness", Float, v(0.5)),
+            ("lacunarity", Float, v(2.0)),
+            ("offset", Float, v(0.0)),
+            ("gain", Float, v(1.0)),
+            ("distortion", Float, v(0.0)),
+        ],
+        outputs: &[("Fac", Float), ("Color", Color)],
+        props: &[
+            Prop::Word("noise_dimensions", DIMENSIONS),
+            Prop::Word(
+                "noise_type",
+                &[
+                    "FBM",
+                    "MULTIFRACTAL",
+                    "RIDGED_MULTIFRACTAL",
+                    "HYBRID_MULTIFRACTAL",
+                    "HETERO_TERRAIN",
+                ],
+            ),
+            Prop::Flag("normalize", true),
+        ],
+    },
+    NodeSpec {
+        name: "TexWhiteNoise",
+        kind: NodeKind::TexWhiteNoise,
+        // Cycles gives White Noise no texture coordinates: unlinked, its vector is 0.
+        inputs: &[("vector", Vector, v(0.0)), ("w", Float, v(0.0))],
+        outputs: &[("Value", Float), ("Color", Color)],
+        props: &[Prop::Word("noise_dimensions", DIMENSIONS)],
+    },
+    NodeSpec {
+        name: "TexVoronoi",
+        kind: NodeKind::TexVoronoi,
+        inputs: &[
+            ("vector", Vector, Default::Generated),
+            ("w", Float, v(0.0)),
+            ("scale", Float, v(5.0)),
+            ("detail", Float, v(0.0)),
+            ("roughness", Float, v(0.5)),
+            ("lacunarity", Float, v(2.0)),
+            ("smoothness", Float, v(1.0)),
+            ("exponent", Float, v(0.5)),
+            ("randomness", Float, v(1.0)),
+        ],
+        outputs: &[
+            ("Distance", Float),
+            ("Color", Color),
+            ("Position", Vector),
+            ("W", Float),
+            ("Radius", Float),
+        ],
+        props: &[
+            Prop::Word("voronoi_dimensions", DIMENSIONS),
+            Prop::Word(
+                "feature",
+                &["F1", "F2", "SMOOTH_F1", "DISTANCE_TO_EDGE", "N_SPHERE_RADIUS"],
+            ),
+            Prop::Word("distance", &["EUCLIDEAN", "MANHATTAN", "CHEBYCHEV", "MINKOWSKI"]),
+            Prop::Flag("normalize", false),
+        ],
+    },
+    NodeSpec {
+        name: "TexGradient",
+        kind: NodeKind::TexGradient,
+        inputs: &[("vector", Vector, Default::Generated)],
+        outputs: &[("Color", Color), ("Fac", Float)],
+        props: &[Prop::Word(
+            "gradient_type",
+            &[
+                "LINEAR",
+                "QUADRATIC",
+                "EASING",
+                "DIAGONAL",
+                "SPHERICAL",
+                "QUADRATIC_SPHERE",
+                "RADIAL",
+            ],
+        )],
+    },
+    NodeSpec {
+        name: "TexMagic",
+        kind: NodeKind::TexMagic,
+        // turbulence_depth is a setting in Blender; here a constant input.
+        inputs: &[
+            ("vector", Vector, Default::Generated),
+            ("scale", Float, v(5.0)),
+            ("distortion", Float, v(1.0)),
+            ("turbulence_depth", Float, v(2.0)),
+        ],
+        outputs: &[("Color", Color), ("Fac", Float)],
+        props: &[],
+    },
+    NodeSpec {
+        name: "TexWave",
+        kind: NodeKind::TexWave,
+        inputs: &[
+            ("vector", Vector, Default::Generated),
+            ("scale", Float, v(5.0)),
+            ("distortion", Float, v(0.0)),
+            ("detail", Float, v(2.0)),
+            ("detail_scale", Float, v(1.0)),
+            ("detail_roughness", Float, v(0.5)),
+            ("phase_offset", Float, v(0.0)),
+        ],
+        outputs: &[("Color", Color), ("Fac", Float)],
+        props: &[
+            Prop::Word("wave_type", &["BANDS", "RINGS"]),
+            Prop::Word("bands_direction", &["X", "Y", "Z", "DIAGONAL"]),
+            Prop::Word("rings_direction", &["X", "Y", "Z", "SPHERICAL"]),
+            Prop::Word("wave_profile", &["SIN", "SAW", "TRI"]),
+        ],
+    },
+    NodeSpec {
+        name: "TexBrick",
+        kind: NodeKind::TexBrick,
+        // offset, offset_frequency, squash and squash_frequency are settings in Blender;
+        // here constant inputs.
+        inputs: &[
+            ("vector", Vector, Default::Generated),
+            ("color1", Color, v(0.8)),
+            ("color2", Color, v(0.2)),
+            ("mortar", Color, v(0.0)),
+            ("scale", Float, v(5.0)),
+            ("mortar_size", Float, v(0.02)),
+            ("mortar_smooth", Float, v(0.1)),
+            ("bias", Float, v(0.0)),
+            ("brick_width", Float, v(0.5)),
+            ("row_height", Float, v(0.25)),
+            ("offset", Float, v(0.5)),
+            ("offset_frequency", Float, v(2.0)),
+            ("squash", Float, v(1.0)),
+            ("squash_frequency", Float, v(2.0)),
+        ],
+        outputs: &[("Color", Color), ("Fac", Float)],
+        props: &[],
     },
 ];
 

@@ -1,0 +1,1 @@
+//! Procedural textures against values read from Cycles renders.
