@@ -10,8 +10,8 @@ kept, so the files it wrote stay as they were.
 from .sockets import follow
 from .textures import Missing, export_image
 
-# Blender output socket names as the block names them (only Mix renames: Result_Color ->
-# Result); a node type's supported outputs.
+# Blender output socket identifiers as the block names them (only Mix renames: Result_Color
+# -> Result); a node type's supported outputs.
 _OUTPUTS = {
     "ShaderNodeTexCoord": ("UV", "Generated", "Object"),
     "ShaderNodeValue": ("Value",),
@@ -35,6 +35,45 @@ _OUTPUTS = {
     "ShaderNodeHueSaturation": ("Color",),
     "ShaderNodeMapRange": ("Result",),
     "ShaderNodeVectorMath": ("Vector", "Value"),
+    "ShaderNodeTexNoise": ("Fac", "Color"),
+    "ShaderNodeTexWhiteNoise": ("Value", "Color"),
+    "ShaderNodeTexVoronoi": ("Distance", "Color", "Position", "W", "Radius"),
+    "ShaderNodeTexGradient": ("Color", "Fac"),
+    "ShaderNodeTexMagic": ("Color", "Fac"),
+    "ShaderNodeTexWave": ("Color", "Fac"),
+    "ShaderNodeTexBrick": ("Color", "Fac"),
+}
+
+# The procedural textures' inputs: (our name, Blender identifier), the vector aside.
+_TEXTURE_INPUTS = {
+    "ShaderNodeTexNoise": [("w", "W"), ("scale", "Scale"), ("detail", "Detail"),
+                           ("roughness", "Roughness"), ("lacunarity", "Lacunarity"),
+                           ("offset", "Offset"), ("gain", "Gain"), ("distortion", "Distortion")],
+    "ShaderNodeTexWhiteNoise": [("w", "W")],
+    "ShaderNodeTexVoronoi": [("w", "W"), ("scale", "Scale"), ("detail", "Detail"),
+                             ("roughness", "Roughness"), ("lacunarity", "Lacunarity"),
+                             ("smoothness", "Smoothness"), ("exponent", "Exponent"),
+                             ("randomness", "Randomness")],
+    "ShaderNodeTexGradient": [],
+    "ShaderNodeTexMagic": [("scale", "Scale"), ("distortion", "Distortion")],
+    "ShaderNodeTexWave": [("scale", "Scale"), ("distortion", "Distortion"), ("detail", "Detail"),
+                          ("detail_scale", "Detail Scale"), ("detail_roughness", "Detail Roughness"),
+                          ("phase_offset", "Phase Offset")],
+    "ShaderNodeTexBrick": [("color1", "Color1"), ("color2", "Color2"), ("mortar", "Mortar"),
+                           ("scale", "Scale"), ("mortar_size", "Mortar Size"),
+                           ("mortar_smooth", "Mortar Smooth"), ("bias", "Bias"),
+                           ("brick_width", "Brick Width"), ("row_height", "Row Height")],
+}
+
+# Their settings as the block names them (Blender's property names).
+_TEXTURE_SETTINGS = {
+    "ShaderNodeTexNoise": ("noise_dimensions", "noise_type", "normalize"),
+    "ShaderNodeTexWhiteNoise": ("noise_dimensions",),
+    "ShaderNodeTexVoronoi": ("voronoi_dimensions", "feature", "distance", "normalize"),
+    "ShaderNodeTexGradient": ("gradient_type",),
+    "ShaderNodeTexMagic": ("turbulence_depth",),
+    "ShaderNodeTexWave": ("wave_type", "bands_direction", "rings_direction", "wave_profile"),
+    "ShaderNodeTexBrick": ("offset", "offset_frequency", "squash", "squash_frequency"),
 }
 
 # The node types the renderer evaluates (a colour input fed by them is written as a graph).
@@ -48,8 +87,16 @@ def _fmt(v):
     return f"{float(v):.9g}"
 
 
+def _setting(v):
+    """A node property as a line writes it: a flag 0/1, a number, or an enum's word."""
+    if isinstance(v, (bool, int)):
+        return str(int(v))
+    return _fmt(v) if isinstance(v, float) else v
+
+
 def _output_name(node, out):
-    return "Result" if node.bl_idname == "ShaderNodeMix" else out.name
+    # By identifier: Blender 5 names some outputs otherwise (a texture's Fac is "Factor").
+    return "Result" if node.bl_idname == "ShaderNodeMix" else out.identifier
 
 
 def _mix_sockets(node):
@@ -72,6 +119,16 @@ def _supported_node(node):
         ramp = node.color_ramp
         return ramp.color_mode == "RGB" and ramp.interpolation in ("LINEAR", "EASE", "CONSTANT")
     return True
+
+
+def _identity_mapping(node):
+    """Whether a texture node's own Texture Mapping (its sidebar's) leaves the vector as is."""
+    tm = getattr(node, "texture_mapping", None)
+    if tm is None:
+        return True
+    return (tuple(tm.translation) == (0, 0, 0) and tuple(tm.rotation) == (0, 0, 0)
+            and tuple(tm.scale) == (1, 1, 1) and not tm.use_min and not tm.use_max
+            and (tm.mapping_x, tm.mapping_y, tm.mapping_z) == ("X", "Y", "Z"))
 
 
 def _upstream(socket, seen=None):
@@ -208,8 +265,26 @@ class GraphWriter:
         """``name=value`` for each (our name, Blender identifier) pair."""
         return [f"{name}={self.value(self.mctx.input(node, ident))}" for name, ident in pairs]
 
+    def texture(self, node):
+        """A procedural texture's settings and enabled inputs; an unlinked vector reads
+        Generated coordinates (White Noise's, like Cycles', keeps its value)."""
+        idname = node.bl_idname
+        if not _identity_mapping(node):
+            self.mctx.warn("the texture's own Texture Mapping is not exported (left as identity)", node)
+        args = [f"{name}={_setting(getattr(node, name))}" for name in _TEXTURE_SETTINGS[idname]]
+        vector = self.mctx.input(node, "Vector")
+        if vector.enabled:
+            if follow(vector)[0] is None and idname != "ShaderNodeTexWhiteNoise":
+                args.append(f"vector={self.coordinates('Generated')}")
+            else:
+                args.append(f"vector={self.value(vector)}")
+        pairs = [(n, i) for n, i in _TEXTURE_INPUTS[idname] if self.mctx.input(node, i).enabled]
+        return args + self.inputs(node, pairs)
+
     def args(self, node):
         idname = node.bl_idname
+        if idname in _TEXTURE_INPUTS:
+            return self.texture(node)
         if idname == "ShaderNodeTexCoord":
             return []
         if idname == "ShaderNodeValue":
