@@ -383,3 +383,254 @@ def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
     cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds, image)
     assert text.count("material_nodes") == len(names)
     check_cells(cycles, ours, names, cols)
+
+
+# ---- Procedural textures ----
+
+def squash(nodes, links, s):
+    """atan(s)/pi + 0.5: any value into (0, 1), the same way by both."""
+    return math_node(nodes, links, "MULTIPLY_ADD", math_node(nodes, links, "ARCTANGENT", s), 1 / math.pi, 0.5)
+
+
+def combine(nodes, links, r, g, b):
+    comb = nodes.new("ShaderNodeCombineColor")
+    for socket, v in zip(("Red", "Green", "Blue"), (r, g, b)):
+        if isinstance(v, (int, float)):
+            comb.inputs[socket].default_value = v
+        else:
+            links.new(v, comb.inputs[socket])
+    return comb.outputs[0]
+
+
+def channel(nodes, links, color, name):
+    sep = nodes.new("ShaderNodeSeparateColor")
+    links.new(color, sep.inputs[0])
+    return sep.outputs[name]
+
+
+def set_inputs(node, values):
+    """Input default values by identifier (an input the node's settings hide included)."""
+    for sock in node.inputs:
+        if sock.identifier in values:
+            sock.default_value = values[sock.identifier]
+
+
+def tex_coords(nodes, links, coords, scale=3.0):
+    """A point that varies along all three axes over the plane, and a W that varies too."""
+    g = separate(nodes, links, coords.outputs["Generated"])
+    gx, gy = g.outputs["X"], g.outputs["Y"]
+    xyz = nodes.new("ShaderNodeCombineXYZ")
+    links.new(math_node(nodes, links, "MULTIPLY_ADD", gx, scale, -1.3), xyz.inputs["X"])
+    links.new(math_node(nodes, links, "MULTIPLY_ADD", gy, scale, 0.45), xyz.inputs["Y"])
+    z = math_node(nodes, links, "ADD", math_node(nodes, links, "MULTIPLY", gx, 0.8),
+                  math_node(nodes, links, "MULTIPLY", gy, -0.6))
+    links.new(math_node(nodes, links, "ADD", z, 0.35), xyz.inputs["Z"])
+    w = math_node(nodes, links, "MULTIPLY_ADD", math_node(nodes, links, "SUBTRACT", gx, gy), 2.0, 0.6)
+    return xyz.outputs[0], w
+
+
+def link_coords(nodes, links, coords, tex, dims, scale=3.0):
+    """Links the point into the texture's Vector and W where its dimensions read them."""
+    v, w = tex_coords(nodes, links, coords, scale)
+    if dims != "1D":
+        links.new(v, tex.inputs["Vector"])
+    if dims in ("1D", "4D"):
+        links.new(w, tex.inputs["W"])
+
+
+NOISE_TYPES = [("FBM", True, 0.0), ("FBM", False, 0.7), ("MULTIFRACTAL", True, 0.0),
+               ("RIDGED_MULTIFRACTAL", True, 0.5), ("HYBRID_MULTIFRACTAL", True, 0.0),
+               ("HETERO_TERRAIN", True, 0.4)]
+NOISE_CASES = [(d, t, n, dist) for d in ("1D", "2D", "3D", "4D") for t, n, dist in NOISE_TYPES]
+
+
+def noise_graph(dims, kind, normalize, distortion):
+    """A Noise Texture of each type: Fac in red, Color's green and blue (squashed but for
+    normalized fBM, whose values are in [0, 1] already)."""
+    def build(nodes, links, coords):
+        n = nodes.new("ShaderNodeTexNoise")
+        n.noise_dimensions, n.noise_type, n.normalize = dims, kind, normalize
+        link_coords(nodes, links, coords, n, dims)
+        values = {"Scale": 1.3, "Detail": 2.5, "Roughness": 0.6, "Lacunarity": 2.1,
+                  "Distortion": distortion, "Offset": {"HETERO_TERRAIN": 0.5}.get(kind, 0.8),
+                  "Gain": 1.5 if kind == "HYBRID_MULTIFRACTAL" else 2.0}
+        set_inputs(n, values)
+        fac, color = n.outputs[0], n.outputs[1]
+        keep = kind == "FBM" and normalize
+        f = (lambda s: s) if keep else (lambda s: squash(nodes, links, s))  # noqa: E731
+        return combine(nodes, links, f(fac), f(channel(nodes, links, color, "Green")),
+                       f(channel(nodes, links, color, "Blue")))
+    return build
+
+
+VORONOI_CASES = (
+    [(d, f, "EUCLIDEAN", 0.0, 1.0, False) for d in ("1D", "2D", "3D", "4D")
+     for f in ("F1", "F2", "SMOOTH_F1", "DISTANCE_TO_EDGE", "N_SPHERE_RADIUS")]
+    + [("2D", "F1", "MANHATTAN", 0.0, 0.8, False), ("3D", "F2", "CHEBYCHEV", 0.0, 1.0, False),
+       ("4D", "F1", "MINKOWSKI", 0.0, 0.7, False), ("3D", "SMOOTH_F1", "MINKOWSKI", 0.0, 1.0, False),
+       ("3D", "F1", "EUCLIDEAN", 1.5, 0.9, True), ("2D", "SMOOTH_F1", "EUCLIDEAN", 1.5, 1.0, True),
+       ("3D", "DISTANCE_TO_EDGE", "EUCLIDEAN", 2.0, 0.8, True), ("1D", "F2", "EUCLIDEAN", 1.3, 1.0, True),
+       ("4D", "F2", "MANHATTAN", 1.0, 1.0, True)]
+)
+
+
+def voronoi_graph(dims, feature, metric, detail, randomness, normalize):
+    """A Voronoi Texture: its Distance (or Radius) in red, Color's green, and Position and
+    W summed and squashed in blue."""
+    def build(nodes, links, coords):
+        n = nodes.new("ShaderNodeTexVoronoi")
+        n.voronoi_dimensions, n.feature, n.distance, n.normalize = dims, feature, metric, normalize
+        link_coords(nodes, links, coords, n, dims)
+        # Few cells per plane where Color and Position jump at the cells' edges (a pixel's
+        # samples may straddle one): fewer still with finer octaves.
+        scale = 0.7 if feature == "DISTANCE_TO_EDGE" else 0.35 if detail else 0.45
+        values = {"Scale": scale, "Detail": detail, "Roughness": 0.6, "Lacunarity": 1.8,
+                  "Smoothness": 0.8, "Exponent": 1.5, "Randomness": randomness}
+        set_inputs(n, values)
+        if feature == "N_SPHERE_RADIUS":
+            return combine(nodes, links, n.outputs[4], 0.3, 0.6)
+        if feature == "DISTANCE_TO_EDGE":
+            return combine(nodes, links, n.outputs[0], 0.6, 0.3)
+        p = separate(nodes, links, n.outputs[2])
+        s = math_node(nodes, links, "ADD", math_node(nodes, links, "ADD", p.outputs["X"], p.outputs["Y"]),
+                      math_node(nodes, links, "ADD", p.outputs["Z"], n.outputs[3]))
+        return combine(nodes, links, n.outputs[0], channel(nodes, links, n.outputs[1], "Green"),
+                       squash(nodes, links, s))
+    return build
+
+
+def white_noise_graph(dims, linked):
+    """White Noise of coordinates snapped to an 8x8 grid of cells (each sample of a pixel
+    then hashes the same point); unlinked, Cycles' vector is 0."""
+    def build(nodes, links, coords):
+        n = nodes.new("ShaderNodeTexWhiteNoise")
+        n.noise_dimensions = dims
+        if linked:
+            v, _ = tex_coords(nodes, links, coords, 8.0)
+            snap = nodes.new("ShaderNodeVectorMath")
+            snap.operation = "FLOOR"
+            links.new(v, snap.inputs[0])
+            sc = nodes.new("ShaderNodeVectorMath")
+            sc.operation = "SCALE"
+            links.new(snap.outputs[0], sc.inputs[0])
+            sc.inputs["Scale"].default_value = 0.37
+            p = separate(nodes, links, sc.outputs[0])
+            # exact arithmetic only: a rounding apart, the hash is another
+            w = math_node(nodes, links, "ADD", p.outputs["X"], math_node(nodes, links, "MULTIPLY", p.outputs["Y"], 2.0))
+            if dims != "1D":
+                links.new(sc.outputs[0], n.inputs["Vector"])
+            if dims in ("1D", "4D"):
+                links.new(w, n.inputs["W"])
+        return combine(nodes, links, n.outputs[0], channel(nodes, links, n.outputs[1], "Green"),
+                       channel(nodes, links, n.outputs[1], "Blue"))
+    return build
+
+
+def gradient_graph(kind):
+    def build(nodes, links, coords):
+        g = separate(nodes, links, coords.outputs["Generated"])
+        xyz = nodes.new("ShaderNodeCombineXYZ")
+        links.new(math_node(nodes, links, "MULTIPLY_ADD", g.outputs["X"], 2.4, -1.2), xyz.inputs["X"])
+        links.new(math_node(nodes, links, "MULTIPLY_ADD", g.outputs["Y"], 2.4, -1.0), xyz.inputs["Y"])
+        xyz.inputs["Z"].default_value = 0.2
+        n = nodes.new("ShaderNodeTexGradient")
+        n.gradient_type = kind
+        links.new(xyz.outputs[0], n.inputs["Vector"])
+        return combine(nodes, links, n.outputs[1], channel(nodes, links, n.outputs[0], "Green"), 0.5)
+    return build
+
+
+def magic_graph(depth, distortion):
+    def build(nodes, links, coords):
+        n = nodes.new("ShaderNodeTexMagic")
+        n.turbulence_depth = depth
+        link_coords(nodes, links, coords, n, "3D")
+        n.inputs["Scale"].default_value = 0.8
+        n.inputs["Distortion"].default_value = distortion
+        return combine(nodes, links, channel(nodes, links, n.outputs[0], "Red"), n.outputs[1],
+                       channel(nodes, links, n.outputs[0], "Blue"))
+    return build
+
+
+WAVE_CASES = [("BANDS", "X", "SIN", 0.0), ("BANDS", "Y", "SAW", 0.0), ("BANDS", "Z", "TRI", 0.0),
+              ("BANDS", "DIAGONAL", "SIN", 3.0), ("RINGS", "X", "SIN", 0.0), ("RINGS", "Y", "SAW", 2.0),
+              ("RINGS", "Z", "TRI", 0.0), ("RINGS", "SPHERICAL", "SIN", 5.0)]
+
+
+def wave_graph(kind, direction, profile, distortion):
+    def build(nodes, links, coords):
+        n = nodes.new("ShaderNodeTexWave")
+        n.wave_type, n.wave_profile = kind, profile
+        if kind == "BANDS":
+            n.bands_direction = direction
+        else:
+            n.rings_direction = direction
+        link_coords(nodes, links, coords, n, "3D")
+        values = {"Scale": 0.5, "Distortion": distortion, "Detail": 2.5, "Detail Scale": 1.5,
+                  "Detail Roughness": 0.7, "Phase Offset": 1.3 if distortion else 0.0}
+        set_inputs(n, values)
+        return combine(nodes, links, n.outputs[1], channel(nodes, links, n.outputs[0], "Green"), 0.4)
+    return build
+
+
+BRICK_CASES = [{}, {"offset": 0.3, "offset_frequency": 3, "squash": 0.6, "squash_frequency": 2},
+               {"Mortar Smooth": 0.0}, {"Bias": -0.3, "Mortar Size": 0.15, "Mortar Smooth": 0.5},
+               {"Brick Width": 0.3, "Row Height": 0.15}, {"offset": 0.0, "squash": 1.5, "Bias": 0.4}]
+
+
+def brick_graph(case):
+    def build(nodes, links, coords):
+        n = nodes.new("ShaderNodeTexBrick")
+        link_coords(nodes, links, coords, n, "3D")
+        # Bricks ten pixels wide and mortar two: its edges are not much sharper than a pixel.
+        n.inputs["Scale"].default_value = 0.5
+        n.inputs["Mortar Size"].default_value = 0.1
+        n.inputs["Mortar Smooth"].default_value = 0.7
+        n.inputs["Color1"].default_value = (0.9, 0.3, 0.1, 1)
+        n.inputs["Color2"].default_value = (0.2, 0.5, 0.8, 1)
+        n.inputs["Mortar"].default_value = (0.1, 0.1, 0.1, 1)
+        for k, v in case.items():
+            if k in n.inputs:
+                n.inputs[k].default_value = v
+            else:
+                setattr(n, k, v)
+        return combine(nodes, links, channel(nodes, links, n.outputs[0], "Red"), n.outputs[1],
+                       channel(nodes, links, n.outputs[0], "Blue"))
+    return build
+
+
+def procedural_cases(kind):
+    if kind == "noise":
+        return ([f"{d} {t} {int(n)} {dist}" for d, t, n, dist in NOISE_CASES],
+                [noise_graph(*c) for c in NOISE_CASES])
+    if kind == "voronoi":
+        return ([" ".join(str(x) for x in c) for c in VORONOI_CASES], [voronoi_graph(*c) for c in VORONOI_CASES])
+    names, builds = [], []
+    for d in ("1D", "2D", "3D", "4D"):
+        names.append(f"white {d}")
+        builds.append(white_noise_graph(d, True))
+    names.append("white unlinked")
+    builds.append(white_noise_graph("3D", False))
+    for g in ("LINEAR", "QUADRATIC", "EASING", "DIAGONAL", "SPHERICAL", "QUADRATIC_SPHERE", "RADIAL"):
+        names.append(f"gradient {g}")
+        builds.append(gradient_graph(g))
+    for depth, distortion in ((0, 1.0), (1, 1.3), (2, 2.0), (4, 0.8), (7, -0.7), (10, 0.9)):
+        names.append(f"magic {depth} {distortion}")
+        builds.append(magic_graph(depth, distortion))
+    for c in WAVE_CASES:
+        names.append("wave " + " ".join(str(x) for x in c))
+        builds.append(wave_graph(*c))
+    for k, c in enumerate(BRICK_CASES):
+        names.append(f"brick {k}")
+        builds.append(brick_graph(c))
+    return names, builds
+
+
+@pytest.mark.parametrize("kind", ["noise", "voronoi", "patterns"])
+def test_procedural_textures_match_cycles(raytracer, tmp_path, kind):
+    """Noise (every type in 1D-4D), Voronoi (every feature in 1D-4D, the metrics, fractal
+    octaves), and White Noise, Gradient, Magic, Wave and Brick: one render each."""
+    names, builds = procedural_cases(kind)
+    cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds)
+    assert text.count("material_nodes") == len(names)
+    check_cells(cycles, ours, names, cols)
