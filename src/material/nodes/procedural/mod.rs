@@ -145,12 +145,20 @@ const PROFILES: &[(&str, WaveProfile)] = &[
 pub(super) fn compile(node: &NodeArgs, out: u16) -> Result<Op, String> {
     let i = |name: &str| node.input(name);
     let inputs = |names: &[&str]| -> Result<Vec<Operand>, String> { names.iter().map(|n| node.input(n)).collect() };
+    // One dimension reads only W: its vector (hidden in Blender) needs no coordinates.
+    let vector = |dims: u8| {
+        if dims == 1 {
+            Ok(Operand::Const(Vec3::ZERO))
+        } else {
+            i("vector")
+        }
+    };
     let tex = match node.spec.kind {
         NodeKind::TexNoise => Procedural::Noise {
             dims: dimensions(node.word("noise_dimensions")?),
+            vector: vector(dimensions(node.word("noise_dimensions")?))?,
             kind: pick(node.word("noise_type")?, NOISE_TYPES),
             normalize: node.flag("normalize")?,
-            vector: i("vector")?,
             inputs: array(inputs(&[
                 "w",
                 "scale",
@@ -171,10 +179,10 @@ pub(super) fn compile(node: &NodeArgs, out: u16) -> Result<Op, String> {
         },
         NodeKind::TexVoronoi => Procedural::Voronoi {
             dims: dimensions(node.word("voronoi_dimensions")?),
+            vector: vector(dimensions(node.word("voronoi_dimensions")?))?,
             feature: pick(node.word("feature")?, FEATURES),
             metric: pick(node.word("distance")?, METRICS),
             normalize: node.flag("normalize")?,
-            vector: i("vector")?,
             inputs: array(inputs(&[
                 "w",
                 "scale",
