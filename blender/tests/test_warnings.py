@@ -17,7 +17,7 @@ def _diffuse_fed_by(tree, out, node, output="Color"):
 def test_unsupported_node_warns_with_object_material_node(tmp_path):
     empty_scene()
     mat, tree, out = node_material("Noisy")
-    noise = tree.nodes.new("ShaderNodeTexNoise")
+    noise = tree.nodes.new("ShaderNodeTexSky")  # a node the renderer does not evaluate
     noise.name = "My Noise"
     diffuse = _diffuse_fed_by(tree, out, noise)
     diffuse.inputs["Color"].default_value = (0.3, 0.6, 0.9, 1)
