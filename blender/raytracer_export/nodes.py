@@ -42,6 +42,7 @@ _OUTPUTS = {
     "ShaderNodeTexMagic": ("Color", "Fac"),
     "ShaderNodeTexWave": ("Color", "Fac"),
     "ShaderNodeTexBrick": ("Color", "Fac"),
+    "ShaderNodeTexGabor": ("Value", "Phase", "Intensity"),
 }
 
 # The procedural textures' inputs: (our name, Blender identifier), the vector aside.
@@ -63,6 +64,8 @@ _TEXTURE_INPUTS = {
                            ("scale", "Scale"), ("mortar_size", "Mortar Size"),
                            ("mortar_smooth", "Mortar Smooth"), ("bias", "Bias"),
                            ("brick_width", "Brick Width"), ("row_height", "Row Height")],
+    "ShaderNodeTexGabor": [("scale", "Scale"), ("frequency", "Frequency"), ("anisotropy", "Anisotropy"),
+                           ("orientation_2d", "Orientation 2D"), ("orientation_3d", "Orientation 3D")],
 }
 
 # Their settings as the block names them (Blender's property names).
@@ -74,6 +77,7 @@ _TEXTURE_SETTINGS = {
     "ShaderNodeTexMagic": ("turbulence_depth",),
     "ShaderNodeTexWave": ("wave_type", "bands_direction", "rings_direction", "wave_profile"),
     "ShaderNodeTexBrick": ("offset", "offset_frequency", "squash", "squash_frequency"),
+    "ShaderNodeTexGabor": ("gabor_type",),
 }
 
 # The node types the renderer evaluates (a colour input fed by them is written as a graph).

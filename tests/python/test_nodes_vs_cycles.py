@@ -599,6 +599,22 @@ def brick_graph(case):
     return build
 
 
+GABOR_CASES = [("2D", 0.0, 0.5), ("2D", 1.0, 0.5), ("2D", 0.6, 2.0), ("3D", 0.0, 0.0),
+               ("3D", 1.0, 0.0), ("3D", 0.5, 0.0)]
+
+
+def gabor_graph(kind, anisotropy, orientation):
+    """Gabor: Value in red, Phase in green, Intensity in blue."""
+    def build(nodes, links, coords):
+        n = nodes.new("ShaderNodeTexGabor")
+        n.gabor_type = kind
+        link_coords(nodes, links, coords, n, "3D")
+        set_inputs(n, {"Scale": 1.2, "Frequency": 1.5, "Anisotropy": anisotropy,
+                       "Orientation 2D": orientation, "Orientation 3D": (1.0, 0.5, 0.3)})
+        return combine(nodes, links, n.outputs[0], n.outputs[1], n.outputs[2])
+    return build
+
+
 def procedural_cases(kind):
     if kind == "noise":
         return ([f"{d} {t} {int(n)} {dist}" for d, t, n, dist in NOISE_CASES],
@@ -623,13 +639,16 @@ def procedural_cases(kind):
     for k, c in enumerate(BRICK_CASES):
         names.append(f"brick {k}")
         builds.append(brick_graph(c))
+    for c in GABOR_CASES:
+        names.append("gabor " + " ".join(str(x) for x in c))
+        builds.append(gabor_graph(*c))
     return names, builds
 
 
 @pytest.mark.parametrize("kind", ["noise", "voronoi", "patterns"])
 def test_procedural_textures_match_cycles(raytracer, tmp_path, kind):
     """Noise (every type in 1D-4D), Voronoi (every feature in 1D-4D, the metrics, fractal
-    octaves), and White Noise, Gradient, Magic, Wave and Brick: one render each."""
+    octaves), and White Noise, Gradient, Magic, Wave, Brick and Gabor: one render each."""
     names, builds = procedural_cases(kind)
     cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds)
     assert text.count("material_nodes") == len(names)

@@ -1002,7 +1002,8 @@ impl NodeArgs<'_, '_> {
             | NodeKind::TexGradient
             | NodeKind::TexMagic
             | NodeKind::TexWave
-            | NodeKind::TexBrick => procedural::compile(self, out)?,
+            | NodeKind::TexBrick
+            | NodeKind::TexGabor => procedural::compile(self, out)?,
         })
     }
 

@@ -78,6 +78,7 @@ pub enum NodeKind {
     TexMagic,
     TexWave,
     TexBrick,
+    TexGabor,
 }
 
 pub struct NodeSpec {
@@ -575,6 +576,24 @@ pub const NODES: &[NodeSpec] = &[
         ],
         outputs: &[("Color", Color), ("Fac", Float)],
         props: &[],
+    },
+    NodeSpec {
+        name: "TexGabor",
+        kind: NodeKind::TexGabor,
+        inputs: &[
+            ("vector", Vector, Default::Generated),
+            ("scale", Float, v(5.0)),
+            ("frequency", Float, v(2.0)),
+            ("anisotropy", Float, v(1.0)),
+            ("orientation_2d", Float, v(std::f32::consts::FRAC_PI_4)),
+            (
+                "orientation_3d",
+                Vector,
+                c(std::f32::consts::SQRT_2, std::f32::consts::SQRT_2, 0.0),
+            ),
+        ],
+        outputs: &[("Value", Float), ("Phase", Float), ("Intensity", Float)],
+        props: &[Prop::Word("gabor_type", &["2D", "3D"])],
     },
 ];
 

@@ -186,3 +186,11 @@ pub fn pcg4(v: [i32; 4]) -> [i32; 4] {
 pub fn pcg_unit<const N: usize>(h: [i32; N]) -> [f32; N] {
     h.map(|c| c as f32 * (1.0 / 0x7FFF_FFFFu32 as f32))
 }
+
+pub fn float3_to_float2(k: Vec3) -> [f32; 2] {
+    [float3_to_float(k.x, k.y, k.z), float3_to_float(k.z, k.x, k.y)]
+}
+
+pub fn float4_to_float2(k: Vec4) -> [f32; 2] {
+    [float4_to_float(k), float4_to_float(Vec4::new(k.z, k.x, k.w, k.y))]
+}

@@ -1,7 +1,8 @@
 //! Blender's procedural textures (Noise, White Noise, Voronoi, Gradient, Magic, Wave,
-//! Brick) as one op of the node program: their compile step and their evaluation, ported
+//! Brick, Gabor) as one op of the node program: their compile step and their evaluation, ported
 //! from Cycles' SVM kernels so that they give Cycles' values.
 
+mod gabor;
 mod hash;
 mod noise;
 mod patterns;
@@ -68,6 +69,15 @@ pub enum Procedural {
         wave: Wave,
         vector: Operand,
         inputs: [Operand; 6],
+        out: u16,
+    },
+    /// Value, Phase, Intensity from `out`. Inputs: scale, frequency, anisotropy,
+    /// orientation (2D).
+    Gabor {
+        three_d: bool,
+        vector: Operand,
+        inputs: [Operand; 4],
+        orientation_3d: Operand,
         out: u16,
     },
     /// Colors: color 1, color 2, mortar. Inputs: scale, mortar size, mortar smooth, bias,
@@ -205,6 +215,13 @@ pub(super) fn compile(node: &NodeArgs, out: u16) -> Result<Op, String> {
             vector: i("vector")?,
             scale: i("scale")?,
             distortion: i("distortion")?,
+            out,
+        },
+        NodeKind::TexGabor => Procedural::Gabor {
+            three_d: node.word("gabor_type")? == "3D",
+            vector: i("vector")?,
+            inputs: array(inputs(&["scale", "frequency", "anisotropy", "orientation_2d"])?),
+            orientation_3d: i("orientation_3d")?,
             out,
         },
         NodeKind::TexWave => compile_wave(node, out)?,
@@ -357,6 +374,19 @@ impl Procedural {
                 let p = read(*vector, regs) * scale;
                 let fac = patterns::wave(wave, p, [distortion, detail, dscale, droughness, phase]);
                 put(regs, *out, [Vec3::splat(fac), Vec3::splat(fac)]);
+            }
+            Procedural::Gabor {
+                three_d,
+                vector,
+                inputs,
+                orientation_3d,
+                out,
+            } => {
+                let [scale, frequency, anisotropy, orientation, ..] = floats(inputs, regs);
+                let v = read(*vector, regs);
+                let o = read(*orientation_3d, regs);
+                let out_values = gabor::gabor(*three_d, v, [scale, frequency, anisotropy, orientation], o);
+                put(regs, *out, out_values.map(Vec3::splat));
             }
             Procedural::Brick {
                 brick,

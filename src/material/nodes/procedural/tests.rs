@@ -47,7 +47,7 @@ fn noise_matches_cycles_in_every_dimension() {
     fac_and_color(
         &format!("TexNoise noise_dimensions=3D {P} scale=1.3 detail=2.5 roughness=0.6 lacunarity=2.1"),
         "Fac",
-        [0.4353169, 0.5163680, 0.6487468],
+        [0.4353169, 0.516368, 0.6487468],
     );
     fac_and_color(
         "TexNoise noise_dimensions=1D noise_type=RIDGED_MULTIFRACTAL w=0.77 scale=2 detail=3 offset=1 gain=2",
@@ -64,7 +64,7 @@ fn noise_matches_cycles_in_every_dimension() {
     fac_and_color(
         &format!("TexNoise noise_dimensions=4D noise_type=MULTIFRACTAL {P} w=1.3 scale=0.9 detail=4 roughness=0.4"),
         "Fac",
-        [0.5573863, 0.8057110, 1.4603614],
+        [0.5573863, 0.805711, 1.4603614],
     );
 }
 
@@ -78,7 +78,7 @@ fn white_noise_hashes_as_cycles() {
     fac_and_color(
         "TexWhiteNoise noise_dimensions=1D w=3",
         "Value",
-        [0.7937327, 0.6276821, 0.9340840],
+        [0.7937327, 0.6276821, 0.934084],
     );
 }
 
@@ -91,7 +91,7 @@ fn voronoi_features_match_cycles() {
     let smooth = format!("TexVoronoi voronoi_dimensions=2D feature=SMOOTH_F1 {P} scale=2 smoothness=0.7");
     close(eval(&smooth, "Distance").x, 0.3901349, "smooth F1 distance");
     close(eval(&smooth, "Color").x, 0.7359994, "smooth F1 colour");
-    close(eval(&smooth, "Position").y, 1.6058580, "smooth F1 position");
+    close(eval(&smooth, "Position").y, 1.605858, "smooth F1 position");
     let f2 = "TexVoronoi voronoi_dimensions=4D feature=F2 distance=MANHATTAN normalize=1 \
               vector=0.3,1.7,2.2 w=0.4 scale=1.5 detail=1.5";
     close(eval(f2, "Distance").x, 0.1483441, "fractal F2 distance");
@@ -133,4 +133,23 @@ fn one_dimensional_textures_need_no_coordinates() {
     // A 1D Noise or Voronoi reads W only: no Texture Coordinate node is needed.
     assert!(eval("TexNoise noise_dimensions=1D w=0.3", "Fac").x.is_finite());
     assert!(eval("TexVoronoi voronoi_dimensions=1D w=0.3", "Distance").x.is_finite());
+}
+
+#[test]
+fn gabor_matches_cycles_in_2d_and_3d() {
+    let cases = [
+        (
+            format!("TexGabor {P} scale=1.2 frequency=1.5 anisotropy=0.6 orientation_2d=2"),
+            [0.6207467, 0.9285935, 0.5567447],
+        ),
+        (
+            format!("TexGabor gabor_type=3D {P} scale=1.2 frequency=1.5 anisotropy=0.5 orientation_3d=1,0.5,0.3"),
+            [0.5248331, 0.9666479, 0.2387476],
+        ),
+    ];
+    for (node, cycles) in cases {
+        for (output, cycles) in ["Value", "Phase", "Intensity"].into_iter().zip(cycles) {
+            close(eval(&node, output).x, cycles, output);
+        }
+    }
 }
