@@ -251,6 +251,7 @@ impl NodeProgram {
                 .map_err(|e| format!("material_nodes line {}: {e}", line.span.line))?;
         }
         let output = c.output.ok_or("material_nodes has no Output node")?;
+        procedural::skip_unread_outputs(&mut c.ops, &c.nodes, lines);
         Ok(NodeProgram {
             reads_object_space: c.ops.iter().any(|op| matches!(op, Op::TexCoord { .. })),
             ops: c.ops,

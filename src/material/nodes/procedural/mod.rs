@@ -14,8 +14,9 @@ mod tests;
 
 use glam::{Vec2, Vec3};
 
-use super::spec::NodeKind;
+use super::spec::{NodeKind, NodeSpec};
 use super::{read, NodeArgs, Op, Operand};
+use crate::scene::desc::NodeLine;
 use noise::{Fractal, NoiseType};
 use patterns::{Brick, GradientType, Wave, WaveDirection, WaveProfile, WaveType};
 use voronoi::{Feature, Metric};
@@ -29,6 +30,8 @@ pub enum Procedural {
         dims: u8,
         kind: NoiseType,
         normalize: bool,
+        /// Whether a line reads Color (two more fractal sums): see [`skip_unread_outputs`].
+        color: bool,
         vector: Operand,
         inputs: [Operand; 8],
         out: u16,
@@ -169,6 +172,7 @@ pub(super) fn compile(node: &NodeArgs, out: u16) -> Result<Op, String> {
             vector: vector(dimensions(node.word("noise_dimensions")?))?,
             kind: pick(node.word("noise_type")?, NOISE_TYPES),
             normalize: node.flag("normalize")?,
+            color: true,
             inputs: array(inputs(&[
                 "w",
                 "scale",
@@ -229,6 +233,32 @@ pub(super) fn compile(node: &NodeArgs, out: u16) -> Result<Op, String> {
         _ => return Err(format!("{} is not a procedural texture", node.spec.name)),
     };
     Ok(Op::Procedural(Box::new(tex)))
+}
+
+/// Turns off what costs extra to compute for an output that no line links to: Noise's
+/// Color (two more fractal sums). `nodes` are the compiled lines' specs and first
+/// registers; runs once per material, after the last line.
+pub(super) fn skip_unread_outputs(ops: &mut [Op], nodes: &[(&'static NodeSpec, u16)], lines: &[NodeLine]) {
+    let read = |register: u16| {
+        lines.iter().flat_map(|l| l.tokens.iter()).any(|(token, _)| {
+            let link = token.split_once("=@").and_then(|(_, l)| l.split_once('.'));
+            let Some((node, output)) = link else {
+                return false;
+            };
+            let Some(&(spec, first)) = node.parse::<usize>().ok().and_then(|n| nodes.get(n)) else {
+                return false;
+            };
+            let k = spec.outputs.iter().position(|o| o.0 == output);
+            k.is_some_and(|k| first as usize + k == register as usize)
+        })
+    };
+    for op in ops {
+        if let Op::Procedural(tex) = op {
+            if let Procedural::Noise { color, out, .. } = tex.as_mut() {
+                *color = read(*out + 1);
+            }
+        }
+    }
 }
 
 /// The first N operands (the callers give exactly N).
@@ -311,12 +341,14 @@ impl Procedural {
                 dims,
                 kind,
                 normalize,
+                color,
                 vector,
                 inputs,
                 out,
             } => {
                 let v = read(*vector, regs);
-                let (fac, color) = noise_texture(*dims, *kind, *normalize, v, floats(inputs, regs));
+                let settings = (*dims, *kind, *normalize, *color);
+                let (fac, color) = noise_texture(settings, v, floats(inputs, regs));
                 put(regs, *out, [Vec3::splat(fac), color]);
             }
             Procedural::WhiteNoise { dims, vector, w, out } => {
@@ -408,9 +440,12 @@ impl Procedural {
     }
 }
 
-/// `svm_node_tex_noise`: Fac and Color. `inputs` are W, scale, detail, roughness,
-/// lacunarity, offset, gain, distortion.
-fn noise_texture(dims: u8, kind: NoiseType, normalize: bool, v: Vec3, inputs: [f32; 8]) -> (f32, Vec3) {
+/// `svm_node_tex_noise`: Fac and Color (its green and blue 0 unless `settings`' last,
+/// whether Color is read, says otherwise). `settings` are the dimensions, type, normalize
+/// and that flag; `inputs` are W, scale, detail, roughness, lacunarity, offset, gain,
+/// distortion.
+fn noise_texture(settings: (u8, NoiseType, bool, bool), v: Vec3, inputs: [f32; 8]) -> (f32, Vec3) {
+    let (dims, kind, normalize, color) = settings;
     let [w, scale, detail, roughness, lacunarity, offset, gain, distortion] = inputs;
     let fractal = Fractal {
         kind,
@@ -423,9 +458,9 @@ fn noise_texture(dims: u8, kind: NoiseType, normalize: bool, v: Vec3, inputs: [f
     };
     let (v, w) = (v * scale, w * scale);
     match dims {
-        1 => noise::texture(w, distortion, &fractal),
-        2 => noise::texture(Vec2::new(v.x, v.y), distortion, &fractal),
-        4 => noise::texture(v.extend(w), distortion, &fractal),
-        _ => noise::texture(v, distortion, &fractal),
+        1 => noise::texture(w, distortion, &fractal, color),
+        2 => noise::texture(Vec2::new(v.x, v.y), distortion, &fractal, color),
+        4 => noise::texture(v.extend(w), distortion, &fractal, color),
+        _ => noise::texture(v, distortion, &fractal, color),
     }
 }

@@ -328,13 +328,17 @@ fn random_offset<P: Point>(seed: f32) -> P {
     }
 }
 
-/// The Noise Texture at `co` (scaled already): Fac and Color (`noise_texture_*d`).
-pub fn texture<P: Point>(co: P, distortion: f32, f: &Fractal) -> (f32, Vec3) {
+/// The Noise Texture at `co` (scaled already): Fac and Color (`noise_texture_*d`; only
+/// its red, Fac, unless `color`).
+pub fn texture<P: Point>(co: P, distortion: f32, f: &Fractal, color: bool) -> (f32, Vec3) {
     let mut p = co;
     if distortion != 0.0 {
         p = p + P::from_fn(|i| (p + random_offset::<P>(i as f32)).snoise() * distortion);
     }
     let value = select(p, f);
+    if !color {
+        return (value, Vec3::new(value, 0.0, 0.0));
+    }
     let n = P::DIMS as f32;
     let g = select(p + random_offset::<P>(n), f);
     let b = select(p + random_offset::<P>(n + 1.0), f);

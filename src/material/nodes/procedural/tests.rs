@@ -153,3 +153,25 @@ fn gabor_matches_cycles_in_2d_and_3d() {
         }
     }
 }
+
+#[test]
+fn noise_skips_its_color_only_when_no_line_reads_it() {
+    let noise = format!("TexNoise {P} scale=1.3 detail=2.5 roughness=0.6 lacunarity=2.1");
+    // Fac alone (Color not computed) and Color (computed, its red Fac) agree.
+    assert_eq!(eval(&noise, "Fac").x, eval(&noise, "Color").x);
+    let lines = |text: &str| -> Vec<NodeLine> {
+        text.lines()
+            .map(|l| NodeLine {
+                span: Span::default(),
+                tokens: l.split_whitespace().map(|t| (t.to_string(), Span::default())).collect(),
+            })
+            .collect()
+    };
+    let program = |text: &str| NodeProgram::compile(&lines(text)).unwrap_or_else(|e| panic!("{e}"));
+    // Color read by a later node than the Output's: still computed.
+    let via_mix = program(&format!(
+        "0 {noise}\n1 Mix factor=1 a=0 b=@0.Color\n2 Output color=@1.Result"
+    ));
+    let color = via_mix.eval(&ShadingPoint::default(), &[]);
+    assert!((color.y - 0.516368).abs() < 1e-6 && (color.z - 0.6487468).abs() < 1e-6);
+}
