@@ -186,3 +186,42 @@ def test_primitive_word_in_mesh_name_with_modifier(tmp_path):
     f, warnings = export(tmp_path / "b.txt")
     assert [e["name"] for e in f.entries("MESHES")] == ["Thing"]
     assert len(warnings) == 1 and "the name says 'sphere'" in warnings[0]
+
+
+def test_procedural_textures_are_a_node_graph(tmp_path):
+    """A Noise into a Voronoi's vector, its Distance into a colour: written as lines with
+    Blender's settings and the textures' enabled inputs; a 1D Noise writes no vector."""
+    empty_scene()
+    mat, tree, out = node_material("Procedural")
+    noise = tree.nodes.new("ShaderNodeTexNoise")
+    noise.noise_type = "RIDGED_MULTIFRACTAL"
+    voronoi = tree.nodes.new("ShaderNodeTexVoronoi")
+    voronoi.feature = "F2"
+    tree.links.new(noise.outputs["Color"], voronoi.inputs["Vector"])
+    one_d = tree.nodes.new("ShaderNodeTexNoise")
+    one_d.noise_dimensions = "1D"
+    mix = tree.nodes.new("ShaderNodeMix")
+    mix.data_type = "RGBA"
+    tree.links.new(one_d.outputs[0], mix.inputs[0])  # Factor: Noise's Fac ("Factor" in 5.0)
+    tree.links.new(voronoi.outputs["Distance"], mix.inputs[6])
+    _diffuse_fed_by(tree, out, mix, 2)
+    mesh_object("Thing", mat)
+    _, warnings = export(tmp_path / "p.txt")
+    assert not warnings
+    text = (tmp_path / "p.txt").read_text()
+    assert "0 TexNoise noise_dimensions=1D noise_type=FBM normalize=1 w=0 scale=5 detail=2 " in text
+    assert "2 TexNoise noise_dimensions=3D noise_type=RIDGED_MULTIFRACTAL normalize=1 vector=@1.Generated" in text
+    assert "3 TexVoronoi voronoi_dimensions=3D feature=F2 distance=EUCLIDEAN normalize=0 vector=@2.Color" in text
+    assert "factor=@0.Fac a=@3.Distance" in text
+
+
+def test_a_textures_own_mapping_is_named_as_dropped(tmp_path):
+    empty_scene()
+    mat, tree, out = node_material("Moved")
+    wave = tree.nodes.new("ShaderNodeTexWave")
+    wave.texture_mapping.translation = (0.5, 0, 0)
+    _diffuse_fed_by(tree, out, wave)
+    mesh_object("Thing", mat)
+    _, warnings = export(tmp_path / "m.txt")
+    assert any("Texture Mapping is not exported" in w for w in warnings)
+    assert "TexWave wave_type=BANDS" in (tmp_path / "m.txt").read_text()
