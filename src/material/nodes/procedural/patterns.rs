@@ -151,6 +151,9 @@ pub fn wave(w: &Wave, p: Vec3, inputs: [f32; 5]) -> f32 {
     };
     n += phase;
     if distortion != 0.0 {
+        // Blender's Detail stops at 15; Cycles does not clamp a linked one, but octaves past
+        // 15 weigh roughness^16 and more, and a huge value would never end.
+        let detail = detail.min(15.0);
         n += distortion * (fbm(p * dscale, detail, droughness, 2.0, true) * 2.0 - 1.0);
     }
     match w.profile {

@@ -375,8 +375,8 @@ fn window<const N: usize>(r: i32) -> impl Iterator<Item = [i32; N]> {
     (0..side.pow(N as u32)).map(move |k| std::array::from_fn(|d| (k / side.pow(d as u32)) % side - r))
 }
 
-/// The cell, the position in it, and each neighbour's (offset, point) for a window of
-/// radius `r`.
+/// The cell a point is in (as integers, for the hashes, and floats) and the point's
+/// position in it.
 struct Cells<const N: usize> {
     cell: [i32; N],
     cell_f: [f32; N],
