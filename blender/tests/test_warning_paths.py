@@ -138,9 +138,10 @@ def case_blend_type(tree, out, png):
 def case_bump_not_image(tree, out, png):
     d = _diffuse(tree, out)
     bump = tree.nodes.new("ShaderNodeBump")
-    tree.links.new(tree.nodes.new("ShaderNodeTexNoise").outputs[0], bump.inputs["Height"])
+    # a node the renderer does not evaluate (a Noise would make a surface graph)
+    tree.links.new(tree.nodes.new("ShaderNodeTexSky").outputs[0], bump.inputs["Height"])
     tree.links.new(bump.outputs[0], d.inputs["Normal"])
-    return "Noise Texture", "as Bump height is not supported"
+    return "Sky Texture", "as Bump height is not supported"
 
 
 def case_normal_map(tree, out, png):

@@ -13,6 +13,7 @@
 
 mod light;
 mod ops;
+mod procedural;
 mod shader;
 mod spec;
 
@@ -327,6 +328,8 @@ pub enum Op {
         value: Vec3,
         out: u16,
     },
+    /// A procedural texture (Noise, Voronoi, Wave...): `procedural/`.
+    Procedural(Box<procedural::Procedural>),
 }
 
 /// Map Range's interpolations.
@@ -397,6 +400,7 @@ impl NodeProgram {
                     | Op::Bump { .. }
             )
         });
+        procedural::skip_unread_outputs(&mut c.ops, &c.nodes, lines);
         Ok(NodeProgram {
             reads_object_space: c.ops.iter().any(|op| matches!(op, Op::TexCoord { .. })),
             reads_point,
@@ -774,6 +778,7 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             regs[*out as usize] = Vec3::splat(map_range(*kind, *clamp, v, a, b, c, d, steps));
         }
         Op::Constant { value, out } => regs[*out as usize] = *value,
+        Op::Procedural(tex) => tex.run(regs),
     }
 }
 
@@ -1508,6 +1513,14 @@ impl NodeArgs<'_, '_> {
                 scale: i("scale")?,
                 out,
             },
+            NodeKind::TexNoise
+            | NodeKind::TexWhiteNoise
+            | NodeKind::TexVoronoi
+            | NodeKind::TexGradient
+            | NodeKind::TexMagic
+            | NodeKind::TexWave
+            | NodeKind::TexBrick
+            | NodeKind::TexGabor => procedural::compile(self, out)?,
         })
     }
 
