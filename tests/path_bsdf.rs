@@ -47,6 +47,8 @@ fn principled(metallic: f32, roughness: f32, transmission: f32, coat: f32) -> Ma
         emission: Vec3::ZERO,
         emission_strength: 0.0,
         alpha: 1.0,
+        specular_tint: Vec3::ONE,
+        coat_tint: Vec3::ONE,
     };
     let lobe = LobeDesc {
         weight: 1.0,

@@ -260,6 +260,9 @@ def flatten(mctx, socket, weight, lobes):
         mctx.warn(f"shader {idname} is not supported; replaced by a grey diffuse", node)
         lobes.append(Lobe("DIFFUSE", weight, DEFAULT_DIFFUSE, 0.0))
         return
+    if getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
+        mctx.warn(f"{node.name}'s distribution {node.distribution} is rendered as multiscatter GGX",
+                  node)
     lobe = converter(mctx, node, weight, len(lobes))
     tex = mctx.desc.texture
     lobe.textured = tex is not None and len(lobes) in tex.lobes
@@ -313,6 +316,14 @@ def _principled(mctx, node, w, i):
     for name in ("Subsurface Weight", "Sheen Weight"):
         if mctx.input_get(node, name) is not None and f(name) != 0.0:
             mctx.warn(f"Principled {name} is not exported", node)
+    for name in ("Coat Tint", "Specular Tint"):
+        sock = mctx.input_get(node, name)
+        src = follow(sock)[0] if sock is not None else None
+        if src is not None:
+            mctx.warn(f"{src.bl_idname} connected to {node.name}.{name} is not exported in the "
+                      "lobe rows", src)
+        elif sock is not None and tuple(sock.default_value)[:3] != (1, 1, 1):
+            mctx.warn(f"Principled {name} is not exported in the lobe rows", node)
     return Lobe("PRINCIPLED", w, _color_input(mctx, node, "Base Color", i),
                 f("Roughness"), f("IOR"), principled=p)
 

@@ -114,7 +114,11 @@ _SHADERS = {
         ("ior", "IOR"), ("alpha", "Alpha"), ("specular_ior_level", "Specular IOR Level"),
         ("transmission_weight", "Transmission Weight"), ("coat_weight", "Coat Weight"),
         ("coat_roughness", "Coat Roughness"), ("coat_ior", "Coat IOR"),
-        ("emission_color", "Emission Color"), ("emission_strength", "Emission Strength"))),
+        ("emission_color", "Emission Color"), ("emission_strength", "Emission Strength"),
+        ("specular_tint", "Specular Tint"), ("coat_tint", "Coat Tint"))),
+    "ShaderNodeBsdfMetallic": ("BsdfMetallic", (
+        ("base_color", "Base Color"), ("edge_tint", "Edge Tint"), ("ior", "IOR"),
+        ("extinction", "Extinction"), ("roughness", "Roughness"))),
     "ShaderNodeMixShader": ("MixShader", (("fac", "Fac"),)),
     "ShaderNodeAddShader": ("AddShader", ()),
 }
@@ -124,9 +128,9 @@ _SHADERS = {
 _IGNORED = {
     "ShaderNodeBsdfAnisotropic": (("Anisotropy", 0.0),),
     "ShaderNodeBsdfPrincipled": (("Subsurface Weight", 0.0), ("Sheen Weight", 0.0),
-                                 ("Anisotropic", 0.0), ("Coat Tint", (1.0, 1.0, 1.0)),
-                                 ("Specular Tint", (1.0, 1.0, 1.0)), ("Diffuse Roughness", 0.0),
+                                 ("Anisotropic", 0.0), ("Diffuse Roughness", 0.0),
                                  ("Thin Film Thickness", 0.0)),
+    "ShaderNodeBsdfMetallic": (("Anisotropy", 0.0), ("Thin Film Thickness", 0.0)),
     "ShaderNodeBsdfGlass": (("Thin Film Thickness", 0.0),),
 }
 
@@ -400,6 +404,13 @@ class GraphWriter:
         """A shader node's type and arguments; its linked shader inputs are written first."""
         kind, pairs = _SHADERS[node.bl_idname]
         args = self.inputs(node, pairs)
+        if node.bl_idname == "ShaderNodeBsdfMetallic":
+            args.insert(0, f"fresnel_type={node.fresnel_type}")
+        if getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
+            self.mctx.warn(f"{node.name}'s distribution {node.distribution} is rendered as "
+                           "multiscatter GGX", node)
+        if node.bl_idname == "ShaderNodeBsdfPrincipled":
+            self._dielectric_tint(node)
         if node.bl_idname in ("ShaderNodeMixShader", "ShaderNodeAddShader"):
             for name, ident in (("shader1", "Shader"), ("shader2", "Shader_001")):
                 sock = self.mctx.input(node, ident)
@@ -438,6 +449,16 @@ class GraphWriter:
             rows.append(",".join(_fmt(v) for v in row))
         return [f"range={_fmt(lo)},{_fmt(hi)}", f"extrapolate={int(mapping.extend == 'EXTRAPOLATED')}",
                 f"table={';'.join(rows)}"]
+
+    def _dielectric_tint(self, node):
+        """Principled's Specular Tint tints the metal (rendered) and the dielectric specular
+        (not rendered): a warning when a non-metal part sees a tint."""
+        tint, metallic = self.mctx.input(node, "Specular Tint"), self.mctx.input(node, "Metallic")
+        tinted = follow(tint)[0] is not None or tuple(tint.default_value)[:3] != (1.0, 1.0, 1.0)
+        all_metal = follow(metallic)[0] is None and metallic.default_value >= 1.0
+        if tinted and not all_metal:
+            self.mctx.warn(f"{node.name}'s Specular Tint is rendered on the metal only, not on "
+                           "the dielectric specular", node)
 
     def normal(self, node):
         """``normal=...`` when the node's Normal is linked (unlinked, it is the surface's)."""

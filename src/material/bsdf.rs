@@ -55,6 +55,17 @@ pub enum Fresnel {
     One,
     Schlick(Vec3),
     Dielectric(f32),
+    /// Cycles' F82-tint metal: Schlick less `b·cos·(1 − cos)⁶` (Kutz et al., "Novel aspects
+    /// of the Adobe Standard Material"), clamped to [0, 1].
+    F82 {
+        f0: Vec3,
+        b: Vec3,
+    },
+    /// A conductor of complex index `n + ik` per channel, from air.
+    Conductor {
+        n: Vec3,
+        k: Vec3,
+    },
 }
 
 impl Fresnel {
@@ -64,8 +75,64 @@ impl Fresnel {
             Fresnel::One => Vec3::ONE,
             Fresnel::Schlick(f0) => fresnel_schlick(f0, cos),
             Fresnel::Dielectric(eta) => Vec3::splat(fresnel_dielectric(cos, eta)),
+            Fresnel::F82 { f0, b } => fresnel_f82(f0, b, cos),
+            Fresnel::Conductor { n, k } => fresnel_conductor(cos, n, k),
         }
     }
+}
+
+/// Cycles' `fresnel_f82`.
+pub fn fresnel_f82(f0: Vec3, b: Vec3, cos: f32) -> Vec3 {
+    let s = (1.0 - cos).clamp(0.0, 1.0);
+    let s5 = (s * s) * (s * s) * s;
+    let schlick = f0 + (Vec3::ONE - f0) * s5;
+    (schlick - b * (cos * s5 * s)).clamp(Vec3::ZERO, Vec3::ONE)
+}
+
+/// Cycles' `fresnel_f82tint_B`: the `b` that makes F82 at cos = 1/7 the Schlick value
+/// times `tint`.
+pub fn fresnel_f82_tint_b(f0: Vec3, tint: Vec3) -> Vec3 {
+    let f = 6.0f32 / 7.0;
+    let f5 = (f * f) * (f * f) * f;
+    let schlick = f0 + (Vec3::ONE - f0) * f5;
+    schlick * (7.0 / (f5 * f)) * (Vec3::ONE - tint)
+}
+
+/// Cycles' `fresnel_f82_Fss`: the hemispherical average of F82.
+pub fn fresnel_f82_average(f0: Vec3, b: Vec3) -> Vec3 {
+    f0 + (Vec3::ONE - f0) / 21.0 - b / 126.0
+}
+
+/// Unpolarised reflectance of a conductor `n + ik` (per channel) seen from air at incidence
+/// cosine `cos` (Born and Wolf; what Cycles' `fresnel_conductor` gives without thin film).
+pub fn fresnel_conductor(cos: f32, n: Vec3, k: Vec3) -> Vec3 {
+    let c = cos.clamp(0.0, 1.0);
+    let one = |n: f32, k: f32| {
+        // r_s and r_p from the complex index η = n + ik: with a² + b² = |η² − sin²θ| and
+        // a² − b² = n² − k² − sin²θ (the textbook closed form).
+        let (c2, s2) = (c * c, 1.0 - c * c);
+        let t0 = n * n - k * k - s2;
+        let a2b2 = (t0 * t0 + 4.0 * n * n * k * k).sqrt();
+        let a = (0.5 * (a2b2 + t0)).max(0.0).sqrt();
+        let t1 = a2b2 + c2;
+        let t2 = 2.0 * c * a;
+        let rs = (t1 - t2) / (t1 + t2);
+        let t3 = c2 * a2b2 + s2 * s2;
+        let t4 = t2 * s2;
+        let rp = rs * (t3 - t4) / (t3 + t4);
+        0.5 * (rs + rp)
+    };
+    Vec3::new(one(n.x, k.x), one(n.y, k.y), one(n.z, k.z))
+}
+
+/// Cycles' `fresnel_conductor_Fss`: the average of the F82 curve fitted to the conductor at
+/// normal incidence and at cos = 1/7.
+pub fn fresnel_conductor_average(n: Vec3, k: Vec3) -> Vec3 {
+    let (f0, f82) = (fresnel_conductor(1.0, n, k), fresnel_conductor(1.0 / 7.0, n, k));
+    let f = 6.0f32 / 7.0;
+    let f5 = (f * f) * (f * f) * f;
+    let b = (7.0 / (f5 * f)) * (f0 + (Vec3::ONE - f0) * f5 - f82);
+    fresnel_f82_average(f0, b).clamp(Vec3::ZERO, Vec3::ONE)
 }
 
 /// One closure of a shading point, in the local frame (z = shading normal on `wo`'s side).
@@ -207,7 +274,7 @@ impl Bsdf {
                     s.eta = match fresnel {
                         Fresnel::One => 0.0,
                         Fresnel::Dielectric(eta) => eta,
-                        Fresnel::Schlick(_) => return None,
+                        Fresnel::Schlick(_) | Fresnel::F82 { .. } | Fresnel::Conductor { .. } => return None,
                     };
                     glossy = true;
                     s.glossy = l.weight;

@@ -2,11 +2,12 @@
 //! with their Mix/Add weights (`Material::lobes`), or, for files without them, lobes derived
 //! from the Whitted parameters. Principled v2 is layered as measured (conventions §7.5).
 
+use crate::material::bsdf;
 use crate::material::bsdf::{Bsdf, Closure, Fresnel, Standard};
 use crate::material::microfacet::{self as mf};
 use crate::material::Material;
 use crate::math::Vec3;
-use crate::scene::desc::{LobeDesc, LobeKind, PrincipledDesc};
+use crate::scene::desc::{LobeDesc, LobeKind, MetalFresnel, PrincipledDesc};
 
 /// The shading point's view of the hit, as the lobe builder needs it.
 #[derive(Clone, Copy, Debug, Default)]
@@ -141,16 +142,18 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
         LobeKind::Translucent => s.bsdf.push(w, Closure::Translucent),
         LobeKind::Emission { strength } => s.emission += w * strength,
         LobeKind::Principled(p) => principled(&p, color, l.weight, ctx, s),
+        LobeKind::Metallic { roughness, fresnel } => metallic(fresnel, l.weight, roughness, ctx, s),
     }
 }
 
 /// Principled v2 (§7.5): coat over a linear Metallic blend of Schlick metal and a
 /// dielectric that is part glass (Transmission) and part specular-over-diffuse.
 fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext, s: &mut Shading) {
-    s.emission += p.emission * (p.emission_strength * weight);
     let opacity = p.alpha.clamp(0.0, 1.0);
     s.bsdf.push(Vec3::splat(weight * (1.0 - opacity)), Closure::Transparent);
     let mut w = weight * opacity;
+    // The coat's tint on everything beneath it (1: untinted, and the products exact).
+    let mut tint = Vec3::ONE;
     if p.coat_weight > 0.0 {
         let a = alpha(p.coat_roughness, ctx);
         let e = eta(p.coat_ior, ctx);
@@ -165,47 +168,87 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
             },
         );
         w *= 1.0 - p.coat_weight * a_coat.min(1.0);
+        tint = coat_tint(p, ctx.mu_o);
     }
+    // Cycles: the emission lies under the alpha and the coat.
+    s.emission += p.emission * (p.emission_strength * w) * tint;
     let a = alpha(p.roughness, ctx);
     let metallic = p.metallic.clamp(0.0, 1.0);
     if metallic > 0.0 {
-        let f_avg = base + (Vec3::ONE - base) / 21.0;
+        let (fresnel, f_avg) = f82_metal(base, p.specular_tint);
         let ms = mf::multiscatter(ctx.mu_o, a, f_avg);
-        s.bsdf.push(
-            ms * (w * metallic),
-            Closure::Reflect {
-                alpha: a,
-                fresnel: Fresnel::Schlick(base),
-            },
-        );
+        s.bsdf
+            .push(ms * (w * metallic) * tint, Closure::Reflect { alpha: a, fresnel });
     }
     let dielectric = w * (1.0 - metallic);
     let transmission = p.transmission.clamp(0.0, 1.0);
     if transmission > 0.0 {
+        // Cycles tints the transmission by √base: light crosses the colour twice.
         let closure = Closure::Dielectric {
             alpha: a,
             eta: eta(p.ior, ctx),
             refl: Vec3::ONE,
-            trans: base,
+            trans: base.max(Vec3::ZERO).min(Vec3::ONE).powf(0.5),
             fresnel: true,
         };
-        s.bsdf.push(Vec3::splat(dielectric * transmission), closure);
+        s.bsdf.push(Vec3::splat(dielectric * transmission) * tint, closure);
     }
     let opaque = dielectric * (1.0 - transmission);
-    let a_spec = specular_layer(p, a, ctx, opaque, s);
-    s.bsdf.push(base * (opaque * (1.0 - a_spec)), Closure::Diffuse);
+    let a_spec = specular_layer(p, a, ctx, opaque, tint, s);
+    s.bsdf.push(base * (opaque * (1.0 - a_spec)) * tint, Closure::Diffuse);
+}
+
+/// Cycles' coat tint at the cosine `mu_o`: `tint^(1/cos θt)` (the coat's colour along the
+/// refracted path through a coat of unit thickness), mixed in by the coat's weight.
+fn coat_tint(p: &PrincipledDesc, mu_o: f32) -> Vec3 {
+    if p.coat_tint == Vec3::ONE {
+        return Vec3::ONE;
+    }
+    let ior = p.coat_ior.max(1.0);
+    let cos_t = (1.0 - (1.0 - mu_o * mu_o) / (ior * ior)).max(0.0).sqrt();
+    let t = p.coat_tint.max(Vec3::ZERO).powf(1.0 / cos_t.max(1e-4));
+    Vec3::ONE.lerp(t, p.coat_weight.clamp(0.0, 1.0))
+}
+
+/// The Fresnel of an F82-tint metal of colour `base` and edge tint `edge` (Schlick when the
+/// tint is white), and its hemispherical average for the multiscatter compensation.
+fn f82_metal(base: Vec3, edge: Vec3) -> (Fresnel, Vec3) {
+    if edge == Vec3::ONE {
+        return (Fresnel::Schlick(base), base + (Vec3::ONE - base) / 21.0);
+    }
+    let f0 = base.clamp(Vec3::ZERO, Vec3::ONE);
+    let b = bsdf::fresnel_f82_tint_b(f0, edge.clamp(Vec3::ZERO, Vec3::ONE));
+    (Fresnel::F82 { f0, b }, bsdf::fresnel_f82_average(f0, b))
+}
+
+/// Blender's Metallic BSDF: GGX with a metal's Fresnel, energy kept by the multiscatter
+/// term with the Fresnel's average.
+fn metallic(fresnel: MetalFresnel, weight: f32, roughness: f32, ctx: &ShadingContext, s: &mut Shading) {
+    let a = alpha(roughness.clamp(0.0, 1.0), ctx);
+    let (fresnel, f_avg) = match fresnel {
+        MetalFresnel::F82 { base, edge_tint } => {
+            let base = base.clamp(Vec3::ZERO, Vec3::ONE);
+            f82_metal(base, edge_tint.clamp(Vec3::ZERO, Vec3::ONE))
+        }
+        MetalFresnel::Conductor { ior, extinction } => {
+            let (n, k) = (ior.max(Vec3::ZERO), extinction.max(Vec3::ZERO));
+            (Fresnel::Conductor { n, k }, bsdf::fresnel_conductor_average(n, k))
+        }
+    };
+    let ms = mf::multiscatter(ctx.mu_o, a, f_avg);
+    s.bsdf.push(ms * weight, Closure::Reflect { alpha: a, fresnel });
 }
 
 /// Pushes the dielectric specular lobe with Specular IOR Level's F0 scaling and returns its
 /// directional albedo A_spec(μo), which the diffuse underneath loses.
-fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32, s: &mut Shading) -> f32 {
+fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32, tint: Vec3, s: &mut Shading) -> f32 {
     let Some(ior) = specular_ior(p).filter(|_| weight > 0.0) else {
         return 0.0;
     };
     let eta_eff = eta(ior, ctx);
     let ms = mf::multiscatter(ctx.mu_o, a, Vec3::splat(mf::fresnel_avg(eta_eff)));
     s.bsdf.push(
-        ms * weight,
+        ms * weight * tint,
         Closure::Reflect {
             alpha: a,
             fresnel: Fresnel::Dielectric(eta_eff),
@@ -593,6 +636,8 @@ mod tests {
             emission: Vec3::ONE,
             emission_strength: 0.0,
             alpha: 1.0,
+            specular_tint: Vec3::ONE,
+            coat_tint: Vec3::ONE,
         }
     }
 

@@ -338,6 +338,20 @@ pub enum LobeKind {
         strength: f32,
     },
     Principled(PrincipledDesc),
+    /// Blender's Metallic BSDF: GGX with α = roughness² and a metal's Fresnel.
+    Metallic {
+        roughness: f32,
+        fresnel: MetalFresnel,
+    },
+}
+
+/// The Metallic BSDF's Fresnel models.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MetalFresnel {
+    /// F82-tint: the colour at normal incidence and the tint near grazing.
+    F82 { base: Vec3, edge_tint: Vec3 },
+    /// A physical conductor of complex index `ior + i·extinction` per channel.
+    Conductor { ior: Vec3, extinction: Vec3 },
 }
 
 /// The Principled BSDF inputs the exporter writes (besides weight, base colour, textured).
@@ -354,6 +368,10 @@ pub struct PrincipledDesc {
     pub emission: Vec3,
     pub emission_strength: f32,
     pub alpha: f32,
+    /// The metal's edge colour (F82 tint; 1 = Schlick) and the coat's colour at normal
+    /// incidence (graphs only: the rows leave them at 1).
+    pub specular_tint: Vec3,
+    pub coat_tint: Vec3,
 }
 
 impl Default for MaterialDesc {

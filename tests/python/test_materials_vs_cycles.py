@@ -172,6 +172,32 @@ def displacement_wave(nt, bsdf, out):
     bsdf.inputs["Roughness"].default_value = 0.3
 
 
+def metallic_f82(nt, bsdf, out):
+    metal = nt.nodes.new("ShaderNodeBsdfMetallic")
+    metal.inputs["Base Color"].default_value = (0.95, 0.64, 0.54, 1)
+    metal.inputs["Edge Tint"].default_value = (0.5, 0.9, 0.6, 1)
+    metal.inputs["Roughness"].default_value = 0.3
+    nt.links.new(metal.outputs[0], out.inputs["Surface"])
+
+
+def metallic_conductor(nt, bsdf, out):
+    metal = nt.nodes.new("ShaderNodeBsdfMetallic")
+    metal.fresnel_type = "PHYSICAL_CONDUCTOR"
+    metal.inputs["IOR"].default_value = (0.18, 0.42, 1.37)  # gold
+    metal.inputs["Extinction"].default_value = (3.42, 2.35, 1.77)
+    metal.inputs["Roughness"].default_value = 0.25
+    nt.links.new(metal.outputs[0], out.inputs["Surface"])
+
+
+def coat_and_edge_tint(nt, bsdf, out):
+    bsdf.inputs["Base Color"].default_value = (0.8, 0.8, 0.8, 1)
+    bsdf.inputs["Metallic"].default_value = 1.0
+    bsdf.inputs["Roughness"].default_value = 0.35
+    bsdf.inputs["Specular Tint"].default_value = (1.0, 0.4, 0.2, 1)
+    bsdf.inputs["Coat Weight"].default_value = 0.8
+    bsdf.inputs["Coat Tint"].default_value = (0.3, 0.6, 1.0, 1)
+
+
 CASES = {
     "roughness-ramp": roughness_ramp,
     "fresnel-mix": fresnel_mix,
@@ -182,6 +208,9 @@ CASES = {
     "light-path": light_path,
     "bump": bump_wave,
     "displacement-as-bump": displacement_wave,
+    "metallic-f82": metallic_f82,
+    "metallic-conductor": metallic_conductor,
+    "coat-and-edge-tint": coat_and_edge_tint,
 }
 
 
@@ -193,7 +222,14 @@ def flip(raytracer, ref_png, test_png):
 # Alpha blending matches Cycles in direct light only: with indirect bounces ours is 3-5%
 # brighter around the ball (also with a constant alpha and no graph, so the graph is not the
 # cause; see the issue's notes). Strict: the day it passes, this mark must go.
-KNOWN = {"alpha-cutout": "indirect light around alpha-blended surfaces is brighter than Cycles'"}
+KNOWN = {
+    "alpha-cutout": "indirect light around alpha-blended surfaces is brighter than Cycles'",
+    # FLIP 0.032 and 0.039: the ball 1-5% bright in the channels whose F0 is near 1 (the
+    # conductor's Fresnel matches the exact formula to 1e-5; multiscatter at high Fss is the
+    # suspect, as the Principled metal of metallic-math is 0.7% bright too).
+    "metallic-f82": "metals with F0 near 1 render a few percent bright",
+    "metallic-conductor": "metals with F0 near 1 render a few percent bright",
+}
 
 
 @pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(reason=KNOWN[c], strict=True))

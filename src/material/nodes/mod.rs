@@ -8,7 +8,7 @@
 //!
 //! A graph gives either the colour of the material's textured lobes (its Output's `color`:
 //! where an image or a checker used to be the only choice) or the whole surface (its
-//! Output's `surface`: [`shader`] flattens the closure tree into weighted leaves whose
+//! Output's `surface`: `shader` flattens the closure tree into weighted leaves whose
 //! every input is an operand), which [`NodeProgram::shade`] turns into lobes at a point.
 
 mod light;
@@ -1295,7 +1295,8 @@ impl NodeArgs<'_, '_> {
             | NodeKind::Emission
             | NodeKind::BsdfPrincipled
             | NodeKind::MixShader
-            | NodeKind::AddShader => return Err(format!("{} is a shader, which has no op", self.spec.name)),
+            | NodeKind::AddShader
+            | NodeKind::BsdfMetallic => return Err(format!("{} is a shader, which has no op", self.spec.name)),
             NodeKind::TexCoord => Op::TexCoord { out },
             NodeKind::Geometry => Op::Geometry { out },
             NodeKind::LightPath => Op::LightPath { out },

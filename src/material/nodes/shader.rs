@@ -7,7 +7,7 @@
 use super::{read, Compiler, Conversion, Kind, NodeArgs, NodeKind, NodeSpec, Op, Operand, Span};
 use crate::material::nodes::MathOp;
 use crate::math::Vec3;
-use crate::scene::desc::{LobeDesc, LobeKind, PrincipledDesc};
+use crate::scene::desc::{LobeDesc, LobeKind, MetalFresnel, PrincipledDesc};
 
 /// Most lobes a graph gives a shading point (the BSDF keeps as many).
 pub const MAX_GRAPH_LOBES: usize = crate::material::bsdf::MAX_LOBES;
@@ -51,6 +51,13 @@ enum LeafKind {
         strength: Operand,
     },
     Principled(Box<PrincipledInputs>),
+    Metallic {
+        conductor: bool,
+        /// Base colour and edge tint (F82), or IOR and extinction (conductor).
+        a: Operand,
+        b: Operand,
+        roughness: Operand,
+    },
 }
 
 /// The Principled BSDF's inputs that the renderer reads.
@@ -68,6 +75,8 @@ struct PrincipledInputs {
     coat_ior: Operand,
     emission_color: Operand,
     emission_strength: Operand,
+    specular_tint: Operand,
+    coat_tint: Operand,
 }
 
 /// A leaf as the Output sees it: which one, and its weight there.
@@ -184,22 +193,13 @@ fn lobe(kind: &LeafKind, weight: f32, regs: &[Vec3]) -> LobeDesc {
         LeafKind::Transparent { color } => (c(color), LobeKind::Transparent),
         LeafKind::Translucent { color } => (c(color), LobeKind::Translucent),
         LeafKind::Emission { color, strength } => (c(color), LobeKind::Emission { strength: f(strength) }),
-        LeafKind::Principled(p) => (
-            c(&p.base_color),
-            LobeKind::Principled(PrincipledDesc {
-                metallic: f(&p.metallic),
-                roughness: f(&p.roughness),
-                ior: f(&p.ior),
-                transmission: f(&p.transmission),
-                specular_ior_level: f(&p.specular_ior_level),
-                coat_weight: f(&p.coat_weight),
-                coat_roughness: f(&p.coat_roughness),
-                coat_ior: f(&p.coat_ior),
-                emission: c(&p.emission_color),
-                emission_strength: f(&p.emission_strength),
-                alpha: f(&p.alpha),
-            }),
-        ),
+        LeafKind::Principled(p) => (c(&p.base_color), principled(p, regs)),
+        LeafKind::Metallic {
+            conductor,
+            a,
+            b,
+            roughness,
+        } => (Vec3::ONE, metallic(*conductor, c(a), c(b), f(roughness))),
     };
     LobeDesc {
         weight,
@@ -207,6 +207,36 @@ fn lobe(kind: &LeafKind, weight: f32, regs: &[Vec3]) -> LobeDesc {
         textured: false,
         kind,
     }
+}
+
+fn principled(p: &PrincipledInputs, regs: &[Vec3]) -> LobeKind {
+    let c = |o: &Operand| read(*o, regs);
+    let f = |o: &Operand| read(*o, regs).x;
+    LobeKind::Principled(PrincipledDesc {
+        metallic: f(&p.metallic),
+        roughness: f(&p.roughness),
+        ior: f(&p.ior),
+        transmission: f(&p.transmission),
+        specular_ior_level: f(&p.specular_ior_level),
+        coat_weight: f(&p.coat_weight),
+        coat_roughness: f(&p.coat_roughness),
+        coat_ior: f(&p.coat_ior),
+        emission: c(&p.emission_color),
+        emission_strength: f(&p.emission_strength),
+        alpha: f(&p.alpha),
+        specular_tint: c(&p.specular_tint),
+        coat_tint: c(&p.coat_tint),
+    })
+}
+
+/// A Metallic BSDF of F82 colour `a` and edge tint `b`, or of complex index `a + i·b`.
+fn metallic(conductor: bool, a: Vec3, b: Vec3, roughness: f32) -> LobeKind {
+    let fresnel = if conductor {
+        MetalFresnel::Conductor { ior: a, extinction: b }
+    } else {
+        MetalFresnel::F82 { base: a, edge_tint: b }
+    };
+    LobeKind::Metallic { roughness, fresnel }
 }
 
 impl Compiler<'_> {
@@ -342,7 +372,23 @@ impl NodeArgs<'_, '_> {
                 coat_ior: i("coat_ior")?,
                 emission_color: i("emission_color")?,
                 emission_strength: i("emission_strength")?,
+                specular_tint: i("specular_tint")?,
+                coat_tint: i("coat_tint")?,
             })),
+            NodeKind::BsdfMetallic => {
+                let conductor = self.word("fresnel_type")? == "PHYSICAL_CONDUCTOR";
+                let (a, b) = if conductor {
+                    ("ior", "extinction")
+                } else {
+                    ("base_color", "edge_tint")
+                };
+                LeafKind::Metallic {
+                    conductor,
+                    a: i(a)?,
+                    b: i(b)?,
+                    roughness: i("roughness")?,
+                }
+            }
             other => return Err(format!("{other:?} is not a BSDF")),
         };
         let normal = if self.spec.inputs.iter().any(|i| i.0 == "normal") {

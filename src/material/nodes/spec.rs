@@ -97,6 +97,7 @@ pub enum NodeKind {
     BsdfPrincipled,
     MixShader,
     AddShader,
+    BsdfMetallic,
     TexNoise,
     TexWhiteNoise,
     TexVoronoi,
@@ -123,6 +124,7 @@ impl NodeKind {
                 | BsdfPrincipled
                 | MixShader
                 | AddShader
+                | BsdfMetallic
         )
     }
 }
@@ -671,9 +673,25 @@ pub const NODES: &[NodeSpec] = &[
             ("coat_ior", Float, v(1.5)),
             ("emission_color", Color, v(1.0)),
             ("emission_strength", Float, v(0.0)),
+            ("specular_tint", Color, v(1.0)),
+            ("coat_tint", Color, v(1.0)),
         ],
         outputs: &[("BSDF", Shader)],
         props: &[],
+    },
+    NodeSpec {
+        name: "BsdfMetallic",
+        kind: NodeKind::BsdfMetallic,
+        inputs: &[
+            ("base_color", Color, c(0.617, 0.577, 0.540)),
+            ("edge_tint", Color, c(0.695, 0.726, 0.770)),
+            ("ior", Color, c(2.757, 2.513, 2.231)),
+            ("extinction", Color, c(3.867, 3.404, 3.009)),
+            ("roughness", Float, v(0.5)),
+            NORMAL,
+        ],
+        outputs: &[("BSDF", Shader)],
+        props: &[Prop::Word("fresnel_type", &["F82", "PHYSICAL_CONDUCTOR"])],
     },
     NodeSpec {
         name: "MixShader",

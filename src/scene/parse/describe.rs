@@ -305,6 +305,8 @@ pub(super) fn lobe(kind: &str, row: &[f32]) -> Option<LobeDesc> {
                 emission: rgb(er, eg, eb),
                 emission_strength,
                 alpha,
+                specular_tint: Vec3::ONE,
+                coat_tint: Vec3::ONE,
             };
             (w, rgb(r, g, b), t, LobeKind::Principled(p))
         }
