@@ -17,6 +17,7 @@ use crate::math::lanes::{get as lane, Lanes, Lanes3};
 use crate::math::{shadow_ray_to, Frame, Ray, Vec2, Vec3};
 use crate::sampling::power_heuristic;
 use crate::sampling::sampler::{PathRandom, VertexRandom};
+use crate::scene::desc::LobeDesc;
 use crate::scene::Scene;
 use crate::shape::SurfaceInteraction;
 
@@ -1023,34 +1024,16 @@ impl PathTracer {
         let mut remaining = ray.t_max;
         let wi = ray.dir;
         let mut t = Vec3::ONE;
-        let mut lobes = GraphLobes::default();
         for _ in 0..SHADOW_TRANSPARENT_HITS {
             let Some(hit) = scene.intersect(&ray, &mut stats.traversal) else {
                 return t;
             };
             let si = scene.surface(&ray, hit);
             let m = &scene.materials[si.material as usize];
-            let path = PathInfo {
-                flags: PathInfo::SHADOW,
-                ray_length: hit.t,
-                ..PathInfo::default()
+            let pass = match m.graph.is_some() {
+                true => graph_transparency(scene, &si, -wi, hit.t),
+                false => transparency(m, si.front_face, None),
             };
-            let at = || shading_point(&si, -wi, path, m.point_needs(), |p| scene.object_space(&si, p));
-            let graph = m.graph_lobes(at, &scene.images, &mut lobes).then_some(&lobes);
-            let ctx = ShadingContext {
-                mu_o: 1.0,
-                front_face: si.front_face,
-                alpha_min: 0.0,
-                texture: None,
-                lobes: graph.map(GraphLobes::lobes),
-            };
-            let pass: Vec3 = shade(m, &ctx)
-                .bsdf
-                .lobes()
-                .iter()
-                .filter(|l| l.closure == crate::material::bsdf::Closure::Transparent)
-                .map(|l| l.weight)
-                .sum();
             t *= pass;
             if t.max_element() <= 0.0 {
                 return Vec3::ZERO;
@@ -1060,6 +1043,41 @@ impl PathTracer {
         }
         Vec3::ZERO
     }
+}
+
+/// What a surface lets straight through: its Transparent lobes' weight (with `lobes`, a
+/// graph's lobes at the point, in place of the material's).
+fn transparency(m: &crate::material::Material, front_face: bool, lobes: Option<&[LobeDesc]>) -> Vec3 {
+    let ctx = ShadingContext {
+        mu_o: 1.0,
+        front_face,
+        alpha_min: 0.0,
+        texture: None,
+        lobes,
+    };
+    shade(m, &ctx)
+        .bsdf
+        .lobes()
+        .iter()
+        .filter(|l| l.closure == crate::material::bsdf::Closure::Transparent)
+        .map(|l| l.weight)
+        .sum()
+}
+
+/// [`transparency`] of a material with a graph, which a shadow ray evaluates at the point it
+/// crosses (out of line: its lobes buffer is filled only for such materials).
+#[inline(never)]
+fn graph_transparency(scene: &Scene, si: &SurfaceInteraction, wo: Vec3, length: f32) -> Vec3 {
+    let m = &scene.materials[si.material as usize];
+    let path = PathInfo {
+        flags: PathInfo::SHADOW,
+        ray_length: length,
+        ..PathInfo::default()
+    };
+    let at = || shading_point(si, wo, path, m.point_needs(), |p| scene.object_space(si, p));
+    let mut lobes = GraphLobes::default();
+    m.graph_lobes(at, &scene.images, &mut lobes);
+    transparency(m, si.front_face, Some(lobes.lobes()))
 }
 
 /// A point light without a cone as [`LightChoice::points`] gives it.
