@@ -4,7 +4,8 @@
 use super::*;
 use crate::scene::desc::NodeLine;
 
-fn lines(text: &str) -> Vec<NodeLine> {
+/// A block's lines as the parser gives them (also the procedural textures' tests').
+pub(super) fn lines(text: &str) -> Vec<NodeLine> {
     text.lines()
         .enumerate()
         .map(|(i, l)| NodeLine {

@@ -5,25 +5,14 @@
 //! constant Combine XYZ (so the plane is uniform and the pixel is the texture's value at
 //! that point, free of sampling jitter). The lines are what the exporter wrote for them.
 
+use crate::material::nodes::tests::lines;
 use crate::material::nodes::{NodeProgram, ShadingPoint};
 use crate::math::Vec3;
-use crate::scene::desc::{NodeLine, Span};
 
 /// Output `output` of the one-node graph `node`.
 fn eval(node: &str, output: &str) -> Vec3 {
     let text = format!("0 {node}\n1 Output color=@0.{output}");
-    let lines: Vec<NodeLine> = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| NodeLine {
-            span: Span {
-                line: i as u32 + 1,
-                col: 1,
-            },
-            tokens: l.split_whitespace().map(|t| (t.to_string(), Span::default())).collect(),
-        })
-        .collect();
-    let program = NodeProgram::compile(&lines).unwrap_or_else(|e| panic!("{e}"));
+    let program = NodeProgram::compile(&lines(&text)).unwrap_or_else(|e| panic!("{e}"));
     program.eval(&ShadingPoint::default(), &[])
 }
 
@@ -159,14 +148,6 @@ fn noise_skips_its_color_only_when_no_line_reads_it() {
     let noise = format!("TexNoise {P} scale=1.3 detail=2.5 roughness=0.6 lacunarity=2.1");
     // Fac alone (Color not computed) and Color (computed, its red Fac) agree.
     assert_eq!(eval(&noise, "Fac").x, eval(&noise, "Color").x);
-    let lines = |text: &str| -> Vec<NodeLine> {
-        text.lines()
-            .map(|l| NodeLine {
-                span: Span::default(),
-                tokens: l.split_whitespace().map(|t| (t.to_string(), Span::default())).collect(),
-            })
-            .collect()
-    };
     let program = |text: &str| NodeProgram::compile(&lines(text)).unwrap_or_else(|e| panic!("{e}"));
     // Color read by a later node than the Output's: still computed.
     let via_mix = program(&format!(
