@@ -17,6 +17,7 @@ _OUTPUTS = {
     "ShaderNodeNewGeometry": ("Position", "Normal", "True Normal", "Incoming", "Backfacing"),
     "ShaderNodeFresnel": ("Fac",),
     "ShaderNodeBump": ("Normal",),
+    "ShaderNodeNormalMap": ("Normal",),
     "ShaderNodeRGBCurve": ("Color",),
     "ShaderNodeBlackbody": ("Color",),
     "ShaderNodeWavelength": ("Color",),
@@ -444,6 +445,12 @@ class GraphWriter:
         sock = self.mctx.input(node, "Normal")
         return [f"normal={self.value(sock)}"] if follow(sock)[0] is not None else []
 
+    def normal_map(self, node):
+        """A Normal Map: its space, strength and colour. Tangent space reads the tangents of
+        the UV map the mesh is written with (its active one), whatever ``uv_map`` names."""
+        return [f"space={node.space}",
+                *self.inputs(node, (("strength", "Strength"), ("color", "Color")))]
+
     def unused_vector(self, node):
         """Warns about each node behind an image's Vector when the image itself is not there
         (its colour does not depend on them); no arguments."""
@@ -488,6 +495,8 @@ class GraphWriter:
         if idname == "ShaderNodeBump":
             pairs = (("strength", "Strength"), ("distance", "Distance"), ("height", "Height"))
             return [f"invert={int(node.invert)}", *self.inputs(node, pairs)] + self.normal(node)
+        if idname == "ShaderNodeNormalMap":
+            return self.normal_map(node)
         if idname == "ShaderNodeFresnel":
             return self.inputs(node, (("ior", "IOR"),)) + self.normal(node)
         if idname == "ShaderNodeLayerWeight":

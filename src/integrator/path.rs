@@ -596,11 +596,7 @@ impl PathTracer {
         let m = &scene.materials[si.material as usize];
         let wo = -ray.dir;
         let ng = if si.front_face { si.ng } else { -si.ng };
-        let at = || {
-            shading_point(si, wo, st.path_info(hit.t), m.point_needs(), |p| {
-                scene.object_space(si, p)
-            })
-        };
+        let at = || shading_point(si, wo, st.path_info(hit.t), m.point_needs(), scene.hit_space(si));
         let graph = m.graph_lobes(at, &scene.images, cx.graph).then_some(&*cx.graph);
         // A graph's normal faces the ray already.
         let mut n = match graph.and_then(|g| g.normal) {
@@ -612,7 +608,7 @@ impl PathTracer {
             n = ng;
         }
         let alpha_min = self.blur_alpha(st.min_ray_pdf);
-        let texture = m.texture_color(si, &scene.images, |p| scene.object_space(si, p));
+        let texture = m.texture_color(si, &scene.images, scene.hit_space(si));
         if let Some(recipe) = self.recipes[si.material as usize].as_ref().filter(|_| self.lanes) {
             // No emission, and the frame and the BSDF are built in the lanes.
             let facing = LaneHit { n, ng, wo };
@@ -1035,7 +1031,7 @@ impl PathTracer {
                 ray_length: hit.t,
                 ..PathInfo::default()
             };
-            let at = || shading_point(&si, -wi, path, m.point_needs(), |p| scene.object_space(&si, p));
+            let at = || shading_point(&si, -wi, path, m.point_needs(), scene.hit_space(&si));
             let graph = m.graph_lobes(at, &scene.images, &mut lobes).then_some(&lobes);
             let ctx = ShadingContext {
                 mu_o: 1.0,

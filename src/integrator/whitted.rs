@@ -139,7 +139,7 @@ impl WhittedBatch {
         self.albedos.clear();
         self.albedos.extend(self.surfaces[..count].iter().map(|si| {
             let m = &scene.materials[si.material as usize];
-            m.base_color(si, &scene.images, |p| scene.object_space(si, p))
+            m.base_color(si, &scene.images, scene.hit_space(si))
         }));
     }
 }
@@ -506,7 +506,7 @@ impl Whitted {
             };
             let si = &surfaces[at.record];
             let m = &scene.materials[si.material as usize];
-            let albedo = m.base_color(si, &scene.images, |p| scene.object_space(si, p));
+            let albedo = m.base_color(si, &scene.images, scene.hit_space(si));
             self.record_lane(scene, lanes, level, at, si, albedo);
         }
         lanes.lit.len = hits.segments.len();

@@ -201,6 +201,7 @@ impl Material {
         PointNeeds {
             object_space: colour.object_space || surface.object_space,
             offsets: colour.offsets || surface.offsets,
+            tangents: colour.tangents || surface.tangents,
         }
     }
 
@@ -211,19 +212,19 @@ impl Material {
         &self,
         si: &SurfaceInteraction,
         images: &[ImageTexture],
-        object_point: impl Fn(Vec3) -> (Vec3, Vec3, Vec3),
+        space: impl HitSpace,
     ) -> Option<Vec3> {
         let t = self.texture.as_ref()?;
         if let TextureSource::Nodes(program) = &t.source {
             let wo = if si.front_face { si.ng } else { -si.ng };
-            let at = shading_point(si, wo, PathInfo::default(), program.point_needs(), object_point);
+            let at = shading_point(si, wo, PathInfo::default(), program.point_needs(), space);
             return Some(program.eval(&at, images) * t.tint);
         }
         let mut v = match t.coordinates {
             Coordinates::Uv => si.uv.extend(0.0),
-            Coordinates::Object => object_point(si.p).0,
+            Coordinates::Object => space.object_point(si.p).0,
             Coordinates::Generated => {
-                let (p, lo, hi) = object_point(si.p);
+                let (p, lo, hi) = space.object_point(si.p);
                 generated(p, lo, hi)
             }
         };
@@ -245,6 +246,8 @@ impl Material {
     pub fn surface_needs(&self) -> SurfaceNeeds {
         match (&self.texture, &self.bump) {
             (_, Some(_)) => SurfaceNeeds::Tangents,
+            // A Normal Map on an analytic object reads ∂p/∂u.
+            (_, None) if self.point_needs().tangents => SurfaceNeeds::Tangents,
             (Some(_), None) => SurfaceNeeds::Uv,
             // A Bump node's offsets follow the surface's tangents.
             (None, None) if self.point_needs().offsets => SurfaceNeeds::Tangents,
@@ -254,21 +257,16 @@ impl Material {
     }
 
     /// Diffuse albedo at the hit: the texture (times its tint) times the diffuse colour.
-    pub fn base_color(
-        &self,
-        si: &SurfaceInteraction,
-        images: &[ImageTexture],
-        object_point: impl Fn(Vec3) -> (Vec3, Vec3, Vec3),
-    ) -> Vec3 {
+    pub fn base_color(&self, si: &SurfaceInteraction, images: &[ImageTexture], space: impl HitSpace) -> Vec3 {
         if let Some(g) = &self.graph {
             // Whitted reads the graph as seen along the normal.
             let wo = if si.front_face { si.ns } else { -si.ns };
-            let at = shading_point(si, wo, PathInfo::camera(si.t), g.point_needs(), object_point);
+            let at = shading_point(si, wo, PathInfo::camera(si.t), g.point_needs(), space);
             let mut lobes = GraphLobes::default();
             g.shade(&at, images, &mut lobes);
             return diffuse_albedo(lobes.lobes());
         }
-        match self.texture_color(si, images, object_point) {
+        match self.texture_color(si, images, space) {
             Some(c) => c * self.diffuse,
             None => self.diffuse,
         }
@@ -367,6 +365,23 @@ fn blinn_phong_exponent(d: &MaterialDesc) -> f32 {
     (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1e6)
 }
 
+/// What shading reads of a hit's object beyond its surface record: a world point of the
+/// surface in object space with the object's bounds (Object and Generated coordinates),
+/// and what a Normal Map reads (its tangent frame and normal-to-world matrix; a bare
+/// closure has none, and tangent-space maps then keep the unperturbed normal).
+pub trait HitSpace {
+    fn object_point(&self, p: Vec3) -> (Vec3, Vec3, Vec3);
+    fn tangents(&self) -> (Option<crate::shape::TangentFrame>, Mat3) {
+        (None, Mat3::IDENTITY)
+    }
+}
+
+impl<F: Fn(Vec3) -> (Vec3, Vec3, Vec3)> HitSpace for F {
+    fn object_point(&self, p: Vec3) -> (Vec3, Vec3, Vec3) {
+        self(p)
+    }
+}
+
 /// What a graph reads of the hit `si` seen from direction `wo` (unit, towards the viewer)
 /// by a ray of kind `path`; `object_point` maps a world point of the surface to object
 /// space (with the object's bounds). The object-space point costs a transform, and the
@@ -376,11 +391,11 @@ pub fn shading_point(
     wo: Vec3,
     path: PathInfo,
     needs: PointNeeds,
-    object_point: impl Fn(Vec3) -> (Vec3, Vec3, Vec3),
+    space: impl HitSpace,
 ) -> ShadingPoint {
     let coordinates = |p: Vec3, uv: Vec2| {
         let (generated, object) = if needs.object_space {
-            let (object, lo, hi) = object_point(p);
+            let (object, lo, hi) = space.object_point(p);
             (generated(object, lo, hi), object)
         } else {
             (Vec3::ZERO, Vec3::ZERO)
@@ -396,6 +411,11 @@ pub fn shading_point(
     let side = if si.front_face { 1.0 } else { -1.0 };
     let n = si.ns * side;
     let here = coordinates(si.p, si.uv);
+    let (tangent, object_to_world_normal) = if needs.tangents {
+        space.tangents()
+    } else {
+        (None, Mat3::IDENTITY)
+    };
     let offsets = if needs.offsets {
         bump_offsets(si, n).map(|(dp, duv)| coordinates(si.p + dp, si.uv + duv))
     } else {
@@ -412,6 +432,8 @@ pub fn shading_point(
         backfacing: !si.front_face,
         path,
         offsets,
+        tangent,
+        object_to_world_normal,
     }
 }
 

@@ -9,12 +9,12 @@ use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, TraversalStats};
 use crate::light::SceneLight;
 use crate::material::texture::{ImageTexture, TextureCache};
-use crate::material::{load_image, Material};
+use crate::material::{load_image, HitSpace, Material};
 use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Region, Transform, Vec2, Vec3};
 use crate::sampling::ShutterCurve;
 use crate::shape::{
-    Cone, Cube, Cylinder, Mesh, MeshMotion, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, SurfaceNeeds,
-    Torus,
+    Cone, Cube, Cylinder, Mesh, MeshMotion, MeshTangents, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction,
+    SurfaceNeeds, TangentFrame, Torus,
 };
 use std::path::{Path, PathBuf};
 
@@ -76,6 +76,10 @@ impl Scene {
                 }
                 Ok(Geometry::Mesh(mut mesh)) => {
                     mesh.material = material;
+                    if materials.list[material as usize].point_needs().tangents {
+                        let (p, n, uv, t) = (&mesh.positions, &mesh.normals, &mesh.uvs, &mesh.triangles);
+                        mesh.tangents = Some(Box::new(MeshTangents::compute(p, n, uv, t, Mat3::IDENTITY)));
+                    }
                     meshes.push(mesh);
                 }
                 Err(msg) => return Err(SceneError::at(&desc.source, o.span, msg)),
@@ -85,7 +89,8 @@ impl Scene {
             let material = materials
                 .push(&m.material)
                 .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
-            let mut mesh = load_mesh(desc, m, m.motion.as_deref().filter(|_| blur))?;
+            let tangents = materials.list[material as usize].point_needs().tangents;
+            let mut mesh = load_mesh(desc, m, m.motion.as_deref().filter(|_| blur), tangents)?;
             mesh.material = material;
             meshes.push(mesh);
         }
@@ -264,12 +269,58 @@ impl Scene {
         }
     }
 
+    /// What shading reads of the object of hit `si` (see [`HitSpace`]).
+    pub fn hit_space<'s>(&'s self, si: &'s SurfaceInteraction) -> SceneHit<'s> {
+        SceneHit { scene: self, si }
+    }
+
+    /// What a Normal Map reads at the hit: the tangent-space frame (a mesh's MikkTSpace
+    /// tangents, `None` for a mesh without UVs; an analytic object's ∂p/∂u made orthogonal
+    /// to its normal, with the bitangent `cross(normal, tangent)`), and the object's
+    /// normal-to-world matrix (for object-space maps).
+    pub fn tangent_frame(&self, si: &SurfaceInteraction) -> (Option<TangentFrame>, Mat3) {
+        match si.owner {
+            Owner::Object(i) => {
+                let n = si.ns;
+                let frame =
+                    (si.dpdu - n * n.dot(si.dpdu))
+                        .try_normalize()
+                        .map(|t| TangentFrame { t, b: n.cross(t), n });
+                (frame, self.objects()[i as usize].transform_at(si.time).normal)
+            }
+            Owner::Mesh { mesh, triangle } => {
+                let m = &self.meshes()[mesh as usize];
+                let placement = m.motion.as_ref().map(|mm| mm.motion.transform_at(si.time));
+                let Some(t) = m.tangents.as_ref() else {
+                    return (None, Mat3::IDENTITY);
+                };
+                let frame = t.frame(m, triangle as usize, si.p, placement.as_ref());
+                (frame, placement.map_or(t.normal_to_world, |xf| xf.normal))
+            }
+        }
+    }
+
     /// The name of the object or mesh a hit belongs to.
     pub fn owner_name(&self, owner: Owner) -> &str {
         match owner {
             Owner::Object(i) => &self.objects()[i as usize].name,
             Owner::Mesh { mesh, .. } => &self.meshes()[mesh as usize].name,
         }
+    }
+}
+
+/// A hit of a scene, for what shading reads of its object.
+pub struct SceneHit<'s> {
+    scene: &'s Scene,
+    si: &'s SurfaceInteraction,
+}
+
+impl HitSpace for SceneHit<'_> {
+    fn object_point(&self, p: Vec3) -> (Vec3, Vec3, Vec3) {
+        self.scene.object_space(self.si, p)
+    }
+    fn tangents(&self) -> (Option<TangentFrame>, Mat3) {
+        self.scene.tangent_frame(self.si)
     }
 }
 
@@ -434,12 +485,14 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
         mirrored: false,
         bounds: crate::math::Aabb::from_points(&c),
         motion: None,
+        tangents: None,
     }))
 }
 
 /// `motion`: the shutter matrices when the mesh moves (motion blur on); the mesh then keeps
-/// its vertices in object space.
-fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<Mesh, SceneError> {
+/// its vertices in object space. `tangents`: the material has a tangent-space Normal Map,
+/// so the mesh gets its MikkTSpace tangents (from the object-space triangles, as Cycles).
+fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>, tangents: bool) -> Result<Mesh, SceneError> {
     let err = |msg: String| SceneError::at(&desc.source, m.span, msg);
     let (positions, normals, uvs, triangles) = match &m.data {
         MeshData::Inline {
@@ -476,13 +529,27 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<
         },
     };
     let world: Vec<Vec3> = positions.iter().map(|&p| m.matrix.transform_point3(p)).collect();
+    let object_normals: Vec<Vec3> = normals.iter().map(|&n| n.normalize_or_zero()).collect();
+    let normal_matrix = Mat3::from_mat4(matrix).inverse().transpose();
+    let tangents = |to_world: Mat3| {
+        tangents.then(|| {
+            Box::new(MeshTangents::compute(
+                &positions,
+                &object_normals,
+                &uvs,
+                &triangles,
+                to_world,
+            ))
+        })
+    };
     if let Some(motion) = motion {
         return Ok(Mesh {
             name: m.name.clone(),
             // at the frame, like a static mesh's (Generated texture coordinates)
             bounds: crate::math::Aabb::from_points(&world),
+            tangents: tangents(Mat3::IDENTITY),
             positions,
-            normals: normals.iter().map(|&n| n.normalize_or_zero()).collect(),
+            normals: object_normals,
             uvs,
             triangles,
             material: 0,
@@ -498,9 +565,9 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<
     } else {
         positions.iter().map(|&p| matrix.transform_point3(p)).collect()
     };
-    let normal_matrix = Mat3::from_mat4(matrix).inverse().transpose();
     Ok(Mesh {
         name: m.name.clone(),
+        tangents: tangents(normal_matrix),
         bounds: crate::math::Aabb::from_points(&world),
         positions: world,
         normals: normals

@@ -7,6 +7,6 @@ mod lexer;
 mod parse;
 pub mod schema;
 
-pub use build::{not_found, resolve_path, BuildOptions, Scene};
+pub use build::{not_found, resolve_path, BuildOptions, Scene, SceneHit};
 pub use error::{error_at, Diagnostic, SceneError};
 pub use parse::{load, parse_str, Parsed, FORMAT_VERSION, MAX_ERRORS};

@@ -25,6 +25,8 @@ pub struct Mesh {
     pub bounds: Aabb,
     /// Set for a mesh that moves during the shutter (motion blur).
     pub motion: Option<Box<MeshMotion>>,
+    /// MikkTSpace tangents, for a mesh whose material has a tangent-space Normal Map.
+    pub tangents: Option<Box<super::MeshTangents>>,
 }
 
 /// How a moving mesh is placed.

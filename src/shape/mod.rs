@@ -15,6 +15,7 @@ mod object;
 mod plane;
 mod sphere;
 pub mod surface;
+mod tangents;
 mod torus;
 mod triangle;
 
@@ -27,6 +28,7 @@ pub use mesh::{Mesh, MeshMotion};
 pub use object::{AffineNormal, Object};
 pub use plane::Plane;
 pub use sphere::Sphere;
+pub use tangents::{MeshTangents, TangentFrame};
 pub use torus::Torus;
 pub use triangle::{intersect_triangle, TriangleHit};
 

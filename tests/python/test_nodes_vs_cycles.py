@@ -374,12 +374,52 @@ def light_graph(case):
     return build
 
 
+# Normal Map: (space, strength, plane rotation about z in degrees, y scale, U mirrored).
+NORMAL_MAP_CASES = [
+    ("TANGENT", 1.0, 0, 1.0, False), ("TANGENT", 0.6, 35, 0.8, False), ("TANGENT", 2.0, -70, 1.0, True),
+    ("TANGENT", -0.5, 120, 0.7, False), ("OBJECT", 1.0, 0, 1.0, False), ("OBJECT", 0.5, 35, 0.8, False),
+    ("WORLD", 1.0, 0, 1.0, False), ("WORLD", 0.3, 20, 1.0, False), ("BLENDER_OBJECT", 1.0, 50, 0.9, False),
+    ("BLENDER_WORLD", 0.8, 0, 1.0, False),
+]
+
+
+def normal_map_graph(case):
+    """A Normal Map of a colour that varies over the plane (UV x, y; blue 0.75), its
+    normal shown as n·0.5 + 0.5; the plane turned, squashed or its U mirrored first."""
+    space, strength, angle, sy, mirror = case
+
+    def build(nodes, links, coords):
+        # UV, not Generated: the renderer's Generated on a turned mesh is in world space.
+        g = separate(nodes, links, coords.outputs["UV"])
+        nm = nodes.new("ShaderNodeNormalMap")
+        nm.space = space
+        nm.inputs["Strength"].default_value = strength
+        links.new(combine(nodes, links, g.outputs["X"], g.outputs["Y"], 0.75), nm.inputs["Color"])
+        show = nodes.new("ShaderNodeVectorMath")
+        show.operation = "MULTIPLY_ADD"
+        links.new(nm.outputs[0], show.inputs[0])
+        show.inputs[1].default_value = (0.5, 0.5, 0.5)
+        show.inputs[2].default_value = (0.5, 0.5, 0.5)
+        return show.outputs[0]
+
+    def prepare(cell):
+        cell.rotation_euler = (0.0, 0.0, math.radians(angle))
+        cell.scale = (1.0, sy, 1.0)
+        if mirror:
+            for loop in cell.data.uv_layers.active.data:
+                loop.uv = (1.0 - loop.uv[0], loop.uv[1])
+    build.prepare = prepare
+    return build
+
+
 def render_both(raytracer, tmp, names, builds, image=None):
     sc, cells = grid_scene(len(builds))
     if image is not None:  # the image is loaded into the new scene, then the graphs made
         img = gradient_png(tmp / "gradient.png", image == "non-color")
         builds = [image_graph(img, b, m) for b, m in builds]
     for cell, name, build in zip(cells, names, builds):
+        if hasattr(build, "prepare"):
+            build.prepare(cell)
         cell.data.materials.append(emission_material(name, build))
     blend = tmp / "nodes.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
@@ -438,7 +478,7 @@ def check_cells(cycles, ours, names, cols):
 
 
 @pytest.mark.parametrize("kind", ["math", "vector", "mix", "ramp", "image", "image-non-color", "color",
-                                  "curves", "light"])
+                                  "curves", "light", "normalmap"])
 def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
     if kind == "math":
         names, builds = MATH_OPS, [math_graph(op) for op in MATH_OPS]
@@ -450,6 +490,9 @@ def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
         names, builds = COLOR_CASES, [color_graph(c) for c in COLOR_CASES]
     elif kind == "light":
         names, builds = LIGHT_CASES, [light_graph(c) for c in LIGHT_CASES]
+    elif kind == "normalmap":
+        names = [" ".join(str(x) for x in c) for c in NORMAL_MAP_CASES]
+        builds = [normal_map_graph(c) for c in NORMAL_MAP_CASES]
     elif kind == "curves":
         names, builds = CURVE_CASES, [curve_graph(c) for c in CURVE_CASES]
     elif kind == "ramp":

@@ -12,6 +12,7 @@
 //! every input is an operand), which [`NodeProgram::shade`] turns into lobes at a point.
 
 mod light;
+mod normal_map;
 mod ops;
 mod procedural;
 mod shader;
@@ -73,6 +74,11 @@ pub struct ShadingPoint {
     /// The two points beside this one where a Bump node reads its height (their
     /// coordinates; only for graphs with a Bump node, see [`PointNeeds`]).
     pub offsets: [BumpPoint; 2],
+    /// What a Normal Map reads (only for graphs with one, see [`PointNeeds`]): the
+    /// tangent-space frame (`None`: Cycles' fallback to the unperturbed normal) and the
+    /// object's normal-to-world matrix.
+    pub tangent: Option<crate::shape::TangentFrame>,
+    pub object_to_world_normal: Mat3,
 }
 
 /// A point beside the shading point, as a Bump node's height reads it.
@@ -103,6 +109,8 @@ impl ShadingPoint {
 pub struct PointNeeds {
     pub object_space: bool,
     pub offsets: bool,
+    /// A Normal Map's [`ShadingPoint::tangent`] and [`ShadingPoint::object_to_world_normal`].
+    pub tangents: bool,
 }
 
 /// What the Light Path node reads: the kind of ray that found the point (Cycles'
@@ -330,6 +338,13 @@ pub enum Op {
     },
     /// A procedural texture (Noise, Voronoi, Wave...): `procedural/`.
     Procedural(Box<procedural::Procedural>),
+    /// Normal Map: `normal_map.rs`.
+    NormalMap {
+        space: normal_map::NormalMapSpace,
+        color: Operand,
+        strength: Operand,
+        out: u16,
+    },
 }
 
 /// Map Range's interpolations.
@@ -398,6 +413,7 @@ impl NodeProgram {
                     | Op::LayerWeight { .. }
                     | Op::LightPath { .. }
                     | Op::Bump { .. }
+                    | Op::NormalMap { .. }
             )
         });
         procedural::skip_unread_outputs(&mut c.ops, &c.nodes, lines);
@@ -432,7 +448,14 @@ impl NodeProgram {
     /// The surface's lobes at a shading point (none for a colour-only graph).
     pub fn shade(&self, at: &ShadingPoint, images: &[ImageTexture], out: &mut GraphLobes) {
         let terms = self.surface.as_deref().unwrap_or_default();
-        let finish = |regs: &[Vec3]| shader::lobes(&self.leaves, terms, self.default_normal, regs, out);
+        let finish = |regs: &[Vec3]| {
+            shader::lobes(&self.leaves, terms, self.default_normal, regs, out);
+            // Cycles' closures lift a normal from the graph that would reflect below the
+            // surface.
+            out.normal = out
+                .normal
+                .map(|n| normal_map::ensure_valid_specular_reflection(at.ng, at.incoming, n));
+        };
         if self.registers <= SMALL_REGISTERS {
             self.run_in(at, images, &mut [Vec3::ZERO; SMALL_REGISTERS], finish)
         } else {
@@ -446,6 +469,7 @@ impl NodeProgram {
         PointNeeds {
             object_space: self.reads_object_space,
             offsets: self.ops.iter().any(|op| matches!(op, Op::Bump { .. })),
+            tangents: self.ops.iter().any(|op| matches!(op, Op::NormalMap { .. })),
         }
     }
 
@@ -779,6 +803,12 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
         }
         Op::Constant { value, out } => regs[*out as usize] = *value,
         Op::Procedural(tex) => tex.run(regs),
+        Op::NormalMap {
+            space,
+            color,
+            strength,
+            out,
+        } => regs[*out as usize] = normal_map::normal_map(*space, read(*color, regs), f(strength, regs), at),
     }
 }
 
@@ -1521,6 +1551,12 @@ impl NodeArgs<'_, '_> {
             | NodeKind::TexWave
             | NodeKind::TexBrick
             | NodeKind::TexGabor => procedural::compile(self, out)?,
+            NodeKind::NormalMap => Op::NormalMap {
+                space: normal_map::NormalMapSpace::from_word(self.word("space")?),
+                color: i("color")?,
+                strength: i("strength")?,
+                out,
+            },
         })
     }
 

@@ -105,6 +105,7 @@ pub enum NodeKind {
     TexWave,
     TexBrick,
     TexGabor,
+    NormalMap,
 }
 
 impl NodeKind {
@@ -857,6 +858,16 @@ pub const NODES: &[NodeSpec] = &[
         ],
         outputs: &[("Value", Float), ("Phase", Float), ("Intensity", Float)],
         props: &[Prop::Word("gabor_type", &["2D", "3D"])],
+    },
+    NodeSpec {
+        name: "NormalMap",
+        kind: NodeKind::NormalMap,
+        inputs: &[("strength", Float, v(1.0)), ("color", Color, c(0.5, 0.5, 1.0))],
+        outputs: &[("Normal", Vector)],
+        props: &[Prop::Word(
+            "space",
+            &["TANGENT", "OBJECT", "WORLD", "BLENDER_OBJECT", "BLENDER_WORLD"],
+        )],
     },
 ];
 
