@@ -11,6 +11,7 @@ use raytracer::job::{unrendered_settings, Bounces, JobError, RenderJob, RenderOp
 use raytracer::math::{Ray, Vec3};
 use raytracer::render::{PixelRegion, RenderReport};
 use raytracer::scene::{self, BuildOptions, Parsed, Scene};
+use raytracer::shape::Owner;
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -628,7 +629,12 @@ fn probe_command(path: &Path, rays: &Path, accel: AccelKind) -> Result<()> {
         let record = match scene.intersect(&ray, &mut stats) {
             Some(hit) => {
                 let si = scene.surface(&ray, hit);
-                serde_json::json!({"hit": true, "object": scene.owner_name(si.owner), "t": si.t, "point": si.p.to_array(), "normal": si.ng.to_array()})
+                let mut record = serde_json::json!({"hit": true, "object": scene.owner_name(si.owner), "t": si.t, "point": si.p.to_array(), "normal": si.ng.to_array()});
+                // A mesh's MikkTSpace frame there, when its material has a Normal Map.
+                if let (Owner::Mesh { .. }, (Some(f), _)) = (si.owner, scene.tangent_frame(&si)) {
+                    record["tangent"] = serde_json::json!([f.t.to_array(), f.b.to_array(), f.n.to_array()]);
+                }
+                record
             }
             None => serde_json::json!({"hit": false}),
         };
