@@ -172,6 +172,47 @@ def displacement_wave(nt, bsdf, out):
     bsdf.inputs["Roughness"].default_value = 0.3
 
 
+def bumps_normal_png(width=256, height=128):
+    """A tangent-space normal map of egg-crate bumps (8 x 4 over the UV square, slopes up
+    to 0.4, tilts up to 29 degrees), 8-bit, written to a temporary PNG: its path.
+
+    Steeper maps differ more from Cycles at the ball's limb, where the mapped normal leans
+    far from the smooth one: slopes up to 0.6 give FLIP 0.0305, domes with vertical rims
+    0.035 (a Normal Map of strength 0 0.021, the plain ball). Cycles' closures there
+    soften and cut the light by `bump_shadowing_term` (closure/bsdf.h), which the renderer's
+    BSDFs do not do (a Bump node's normal has the same difference)."""
+    import tempfile
+
+    import numpy as np
+
+    u, v = np.meshgrid((np.arange(width) + 0.5) / width, (np.arange(height) + 0.5) / height)
+    a, b = 2 * np.pi * 8 * u, 2 * np.pi * 4 * v
+    # h = sin(a) sin(b) / k: its slopes along the tangent and bitangent, times 0.4.
+    du, dv = 0.4 * np.cos(a) * np.sin(b), 0.4 * np.sin(a) * np.cos(b)
+    n = np.stack([-du, -dv, np.ones_like(du)], axis=-1)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    rgba = np.concatenate([n * 0.5 + 0.5, np.ones((height, width, 1))], axis=-1)
+    img = bpy.data.images.new("bumps", width, height, alpha=False)
+    img.pixels.foreach_set(rgba.astype(np.float32).ravel())
+    path = tempfile.mkdtemp() + "/bumps_normal.png"
+    img.filepath_raw = path
+    img.file_format = "PNG"
+    img.save()
+    return path
+
+
+def normal_map_bumps(nt, bsdf, out):
+    tex = nt.nodes.new("ShaderNodeTexImage")
+    tex.image = bpy.data.images.load(bumps_normal_png())
+    tex.image.colorspace_settings.name = "Non-Color"
+    nm = nt.nodes.new("ShaderNodeNormalMap")
+    nm.inputs["Strength"].default_value = 1.0
+    nt.links.new(tex.outputs["Color"], nm.inputs["Color"])
+    nt.links.new(nm.outputs[0], bsdf.inputs["Normal"])
+    bsdf.inputs["Base Color"].default_value = (0.7, 0.4, 0.25, 1)
+    bsdf.inputs["Roughness"].default_value = 0.25
+
+
 CASES = {
     "roughness-ramp": roughness_ramp,
     "fresnel-mix": fresnel_mix,
@@ -182,6 +223,7 @@ CASES = {
     "light-path": light_path,
     "bump": bump_wave,
     "displacement-as-bump": displacement_wave,
+    "normal-map": normal_map_bumps,
 }
 
 
