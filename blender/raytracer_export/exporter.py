@@ -5,7 +5,7 @@ import os
 import bpy
 import numpy as np
 
-from . import camera, compat, geometry, lights, materials, world
+from . import camera, compat, geometry, lights, materials, nodes, world
 from .context import FORMAT_LINE, ExportContext, ExportOptions, summarize
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD"}
@@ -243,12 +243,36 @@ class SceneExporter:
             else:
                 name = f"{item.name}.{material.name if material is not None else idx}"
             desc = self.material(item.name, material)
+            attributes = self.mesh_attributes(item.name, mesh, desc, material)
             sub = self.ctx.sub()
             if not geometry.write_mesh(sub, name, item.matrix, mesh,
-                                       None if len(used) == 1 else (mat_index == idx)):
+                                       None if len(used) == 1 else (mat_index == idx), attributes):
                 continue
             geometry.write_motion(sub, motion)
             self.meshes.append((name, sub.lines, desc))
+
+    def mesh_attributes(self, object_name, mesh, desc, material):
+        """The (name, per-corner RGBA) attributes the material's graphs read, with the
+        mesh's default colour attribute under its own name; one the mesh cannot give is
+        warned about (Cycles renders it black, and so does the renderer)."""
+        lines = list(desc.graph or []) + list(getattr(desc.texture, "nodes", None) or [])
+        names = nodes.attribute_names(lines)
+        if not names:
+            return []
+        loop_vert = np.empty(len(mesh.loops), dtype=np.int64)
+        mesh.loops.foreach_get("vertex_index", loop_vert)
+        out = []
+        for name in names:
+            real = geometry.default_color_name(mesh) if name == "" else name
+            values, why = (None, "the mesh has no colour attribute") if real is None else \
+                geometry.corner_attribute(mesh, real, loop_vert)
+            if values is None:
+                label = f"'{real}'" if real else "the default colour attribute"
+                self.ctx.warn(f"attribute {label} is not exported ({why}); it renders black",
+                              object=object_name, material=material.name if material else None)
+            elif all(n != real for n, _ in out):
+                out.append((real, values))
+        return out
 
     def write(self, frame):
         ctx = self.ctx

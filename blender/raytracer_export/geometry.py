@@ -271,8 +271,47 @@ def _vec(p):
     return Vector((float(p[0]), float(p[1]), float(p[2])))
 
 
-def triangulated_arrays(mesh, tri_mask=None):
-    """Split-vertex triangle arrays: positions, normals, uvs (or None), faces.
+def default_color_name(mesh):
+    """The name of the mesh's colour attribute for rendering (Cycles' default), or None."""
+    attrs = getattr(mesh, "color_attributes", None)
+    if attrs is None or len(attrs) == 0:
+        return None
+    index = getattr(attrs, "render_color_index", -1)
+    return attrs[index].name if 0 <= index < len(attrs) else None
+
+
+def corner_attribute(mesh, name, loop_vert):
+    """Attribute ``name`` per corner as RGBA (colours as Blender stores them, linear: a byte
+    colour's ``color`` is decoded from sRGB; a float (v, v, v, 1), a vector (x, y, z, 1)),
+    or (None, why) when it cannot be read."""
+    attr = mesh.attributes.get(name)
+    if attr is None:
+        return None, "the mesh has no such attribute"
+    if attr.domain not in ("POINT", "CORNER"):
+        return None, f"its domain {attr.domain} is not exported (only point and corner)"
+    n = len(attr.data)
+    kind = attr.data_type
+    if kind in ("FLOAT_COLOR", "BYTE_COLOR"):
+        v = np.empty(n * 4)
+        attr.data.foreach_get("color", v)
+        v = v.reshape(n, 4)
+    elif kind in ("FLOAT_VECTOR", "FLOAT2", "FLOAT"):
+        width = {"FLOAT_VECTOR": 3, "FLOAT2": 2, "FLOAT": 1}[kind]
+        raw = np.empty(n * width)
+        attr.data.foreach_get("value" if kind == "FLOAT" else "vector", raw)
+        raw = raw.reshape(n, width)
+        v = np.ones((n, 4))
+        v[:, :3] = raw if width == 3 else (np.repeat(raw, 3, axis=1) if width == 1 else 0.0)
+        if width == 2:
+            v[:, :2], v[:, 2] = raw, 0.0
+    else:
+        return None, f"its type {kind} is not exported"
+    return (v[loop_vert] if attr.domain == "POINT" else v), None
+
+
+def triangulated_arrays(mesh, tri_mask=None, attributes=()):
+    """Split-vertex triangle arrays: positions, normals, uvs (or None), faces, and the
+    named ``attributes`` (per corner RGBA arrays) per vertex.
 
     ``tri_mask`` (bool per loop triangle) keeps a subset, e.g. one material's faces.
     """
@@ -302,6 +341,8 @@ def triangulated_arrays(mesh, tri_mask=None):
     key_cols = [loop_vert[:, None].astype(np.float64), np.round(normals, 6)]
     if uvs is not None:
         key_cols.append(np.round(uvs, 6))
+    # Corners of one vertex with different attribute values are split too.
+    key_cols += [np.round(values, 6) for _, values in attributes]
     keys = np.hstack(key_cols)[tri_loops]
     uniq, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     corner = tri_loops[first]
@@ -309,14 +350,20 @@ def triangulated_arrays(mesh, tri_mask=None):
     out_nrm = normals[corner]
     out_uv = uvs[corner] if uvs is not None else None
     faces = np.asarray(inverse).reshape(ntri, 3)
-    return out_pos, out_nrm, out_uv, faces
+    colors = [(n, values[corner]) for n, values in attributes]
+    return out_pos, out_nrm, out_uv, faces, colors
 
 
-def write_mesh(ctx, name, matrix_world, mesh, tri_mask=None):
-    arrays = triangulated_arrays(mesh, tri_mask)
+def _encode(text):
+    return text.replace("%", "%25").replace(" ", "%20").replace("\t", "%09")
+
+
+def write_mesh(ctx, name, matrix_world, mesh, tri_mask=None, attributes=()):
+    """``attributes``: (name, per-corner RGBA) pairs to write as the mesh's colours."""
+    arrays = triangulated_arrays(mesh, tri_mask, attributes)
     if arrays is None:
         return False
-    pos, nrm, uv, faces = arrays
+    pos, nrm, uv, faces, colors = arrays
     ctx.text("name", name)
     ctx.matrix("matrix", matrix_world)
     ctx.line("visible", True)
@@ -324,5 +371,11 @@ def write_mesh(ctx, name, matrix_world, mesh, tri_mask=None):
     ctx.array_block("normals", nrm)
     if uv is not None:
         ctx.array_block("uvs", uv)
+    if colors:
+        ctx.text("color_names", " ".join(_encode(n) for n, _ in colors))
+        ctx.array_block("colors", np.vstack([v for _, v in colors]))
+        default = default_color_name(mesh)
+        if default is not None and any(n == default for n, _ in colors):
+            ctx.text("color_default", _encode(default))
     ctx.array_block("faces", faces.astype(np.int64))
     return True

@@ -18,6 +18,8 @@ _OUTPUTS = {
     "ShaderNodeFresnel": ("Fac",),
     "ShaderNodeBump": ("Normal",),
     "ShaderNodeNormalMap": ("Normal",),
+    "ShaderNodeAttribute": ("Color", "Vector", "Fac", "Alpha"),
+    "ShaderNodeVertexColor": ("Color", "Alpha"),
     "ShaderNodeRGBCurve": ("Color",),
     "ShaderNodeBlackbody": ("Color",),
     "ShaderNodeWavelength": ("Color",),
@@ -171,6 +173,8 @@ def _supported_node(node):
         return False
     if idname == "ShaderNodeMapRange" and node.data_type != "FLOAT":
         return False
+    if idname == "ShaderNodeAttribute" and node.attribute_type != "GEOMETRY":
+        return False
     return True
 
 
@@ -266,6 +270,24 @@ def surface_supported(socket, displacement=None):
 
 def _encode(text):
     return text.replace("%", "%25").replace(" ", "%20").replace("\t", "%09")
+
+
+def _decode(text):
+    return text.replace("%20", " ").replace("%09", "\t").replace("%25", "%")
+
+
+def attribute_names(lines):
+    """The mesh attributes the ``material_nodes`` lines read, by name ("": the mesh's
+    default colour attribute, a Color Attribute node with no layer named)."""
+    names = []
+    for line in lines or ():
+        parts = line.split(" ")
+        if len(parts) > 1 and parts[1] in ("Attribute", "VertexColor"):
+            for p in parts[2:]:
+                key, _, value = p.partition("=")
+                if key in ("name", "layer_name") and _decode(value) not in names:
+                    names.append(_decode(value))
+    return names
 
 
 class GraphWriter:
@@ -497,6 +519,11 @@ class GraphWriter:
             return [f"invert={int(node.invert)}", *self.inputs(node, pairs)] + self.normal(node)
         if idname == "ShaderNodeNormalMap":
             return self.normal_map(node)
+        if idname == "ShaderNodeAttribute":
+            # An empty name reads nothing (black in Cycles): a name no mesh writes.
+            return [f"name={_encode(node.attribute_name) or '%00'}"]
+        if idname == "ShaderNodeVertexColor":
+            return [f"layer_name={_encode(node.layer_name)}"]
         if idname == "ShaderNodeFresnel":
             return self.inputs(node, (("ior", "IOR"),)) + self.normal(node)
         if idname == "ShaderNodeLayerWeight":

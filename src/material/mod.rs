@@ -16,7 +16,7 @@ pub mod microfacet;
 pub mod nodes;
 pub mod texture;
 
-use crate::material::nodes::{BumpPoint, GraphLobes, NodeProgram, PathInfo, PointNeeds, ShadingPoint};
+use crate::material::nodes::{BumpPoint, GraphLobes, NodeProgram, PathInfo, PointNeeds, ShadingPoint, MAX_ATTRIBUTES};
 use crate::material::texture::{Checker, Extension, ImageTexture, TextureCache};
 use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
 use crate::scene::desc::{LobeDesc, MaterialDesc};
@@ -202,6 +202,23 @@ impl Material {
             object_space: colour.object_space || surface.object_space,
             offsets: colour.offsets || surface.offsets,
             tangents: colour.tangents || surface.tangents,
+            attributes: colour.attributes || surface.attributes,
+        }
+    }
+
+    /// The mesh attributes its graph reads, in the order of [`ShadingPoint::attributes`]:
+    /// the surface graph's, or else the colour graph's (a material with both reads the
+    /// surface graph's names in both).
+    pub fn attribute_names(&self) -> &[String] {
+        if let Some(g) = &self.graph {
+            return g.attribute_names();
+        }
+        match &self.texture {
+            Some(ColorTexture {
+                source: TextureSource::Nodes(p),
+                ..
+            }) => p.attribute_names(),
+            _ => &[],
         }
     }
 
@@ -374,6 +391,8 @@ pub trait HitSpace {
     fn tangents(&self) -> (Option<crate::shape::TangentFrame>, Mat3) {
         (None, Mat3::IDENTITY)
     }
+    /// The material's attributes at the hit (left at zero where the surface has none).
+    fn attributes(&self, _out: &mut [[f32; 4]; MAX_ATTRIBUTES]) {}
 }
 
 impl<F: Fn(Vec3) -> (Vec3, Vec3, Vec3)> HitSpace for F {
@@ -416,6 +435,10 @@ pub fn shading_point(
     } else {
         (None, Mat3::IDENTITY)
     };
+    let mut attributes = [[0.0; 4]; MAX_ATTRIBUTES];
+    if needs.attributes {
+        space.attributes(&mut attributes);
+    }
     let offsets = if needs.offsets {
         bump_offsets(si, n).map(|(dp, duv)| coordinates(si.p + dp, si.uv + duv))
     } else {
@@ -434,6 +457,7 @@ pub fn shading_point(
         offsets,
         tangent,
         object_to_world_normal,
+        attributes,
     }
 }
 

@@ -8,6 +8,7 @@ use super::desc::{
 use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, TraversalStats};
 use crate::light::SceneLight;
+use crate::material::nodes::MAX_ATTRIBUTES;
 use crate::material::texture::{ImageTexture, TextureCache};
 use crate::material::{load_image, HitSpace, Material};
 use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Region, Transform, Vec2, Vec3};
@@ -92,6 +93,12 @@ impl Scene {
             let tangents = materials.list[material as usize].point_needs().tangents;
             let mut mesh = load_mesh(desc, m, m.motion.as_deref().filter(|_| blur), tangents)?;
             mesh.material = material;
+            mesh.attributes = mesh_attributes(
+                m,
+                materials.list[material as usize].attribute_names(),
+                mesh.positions.len(),
+            )
+            .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
             meshes.push(mesh);
         }
         if desc.cameras.is_empty() {
@@ -322,6 +329,13 @@ impl HitSpace for SceneHit<'_> {
     fn tangents(&self) -> (Option<TangentFrame>, Mat3) {
         self.scene.tangent_frame(self.si)
     }
+    fn attributes(&self, out: &mut [[f32; 4]; MAX_ATTRIBUTES]) {
+        if let Owner::Mesh { mesh, triangle } = self.si.owner {
+            let m = &self.scene.meshes()[mesh as usize];
+            let placement = m.motion.as_ref().map(|mm| mm.motion.transform_at(self.si.time));
+            m.attributes_at(triangle as usize, self.si.p, placement.as_ref(), out);
+        }
+    }
 }
 
 /// The materials being built, with the images they load.
@@ -486,6 +500,7 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
         bounds: crate::math::Aabb::from_points(&c),
         motion: None,
         tangents: None,
+        attributes: Vec::new(),
     }))
 }
 
@@ -554,6 +569,7 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>, tangents: 
             triangles,
             material: 0,
             mirrored: matrix.determinant() < 0.0,
+            attributes: Vec::new(),
             motion: Some(Box::new(MeshMotion {
                 motion,
                 frame: m.matrix,
@@ -579,7 +595,34 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>, tangents: 
         material: 0,
         mirrored: matrix.determinant() < 0.0,
         motion: None,
+        attributes: Vec::new(),
     })
+}
+
+/// The mesh's colour attributes that a material reads, by its names (`""`: the mesh's
+/// default one), one value per vertex; empty for a name the mesh lacks.
+fn mesh_attributes(m: &MeshDesc, names: &[String], vertices: usize) -> Result<Vec<Vec<[f32; 4]>>, String> {
+    if let Some((name, v)) = m.colors.iter().find(|(_, v)| v.len() != vertices) {
+        return Err(format!(
+            "colour attribute `{name}` has {} values for {vertices} vertices",
+            v.len()
+        ));
+    }
+    Ok(names
+        .iter()
+        .map(|n| {
+            let n = if n.is_empty() {
+                m.color_default.as_deref().unwrap_or("")
+            } else {
+                n
+            };
+            m.colors
+                .iter()
+                .find(|(c, _)| c == n)
+                .map(|(_, v)| v.clone())
+                .unwrap_or_default()
+        })
+        .collect())
 }
 
 type MeshArrays = (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<[u32; 3]>);

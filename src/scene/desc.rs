@@ -447,6 +447,10 @@ pub struct MeshDesc {
     pub material: MaterialDesc,
     /// As [`ObjectDesc::motion`].
     pub motion: Option<Vec<Mat4>>,
+    /// Colour attributes (`color_names`, `colors`): per name, RGBA (linear) per vertex.
+    pub colors: Vec<(String, Vec<[f32; 4]>)>,
+    /// The name of the mesh's default colour attribute (`color_default`), if any.
+    pub color_default: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]

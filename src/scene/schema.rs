@@ -297,6 +297,16 @@ const MESH_KEYS: &[KeySpec] = &[
             count: None,
         },
     ),
+    key("color_names", Text),
+    key("color_default", Text),
+    key(
+        "colors",
+        Rows {
+            width: 4,
+            integers: false,
+            count: None,
+        },
+    ),
     key(
         "faces",
         Rows {

@@ -27,6 +27,9 @@ pub struct Mesh {
     pub motion: Option<Box<MeshMotion>>,
     /// MikkTSpace tangents, for a mesh whose material has a tangent-space Normal Map.
     pub tangents: Option<Box<super::MeshTangents>>,
+    /// Per vertex, the attributes its material reads (RGBA), in the order of the
+    /// material's attribute names; empty for one the mesh lacks (it reads as zero).
+    pub attributes: Vec<Vec<[f32; 4]>>,
 }
 
 /// How a moving mesh is placed.
@@ -48,6 +51,23 @@ impl Mesh {
             self.positions[b as usize],
             self.positions[c as usize],
         ]
+    }
+
+    /// The attributes at world point `p` of triangle `i` (placed by `placement` when the
+    /// mesh moves), interpolated linearly with the barycentrics, as Cycles does.
+    pub fn attributes_at(&self, i: usize, p: Vec3, placement: Option<&crate::math::Transform>, out: &mut [[f32; 4]]) {
+        let [a, b, c] = self.triangle(i);
+        let q = placement.map_or(p, |xf| xf.point_to_object(p));
+        let (b1, b2) = super::tangents::barycentrics(a, b, c, q);
+        let b0 = 1.0 - b1 - b2;
+        let [ia, ib, ic] = self.triangles[i].map(|k| k as usize);
+        for (o, values) in out.iter_mut().zip(&self.attributes) {
+            if values.is_empty() {
+                continue;
+            }
+            let (va, vb, vc) = (values[ia], values[ib], values[ic]);
+            *o = std::array::from_fn(|k| va[k] * b0 + vb[k] * b1 + vc[k] * b2);
+        }
     }
 
     pub fn triangle_bounds(&self, i: usize) -> Aabb {

@@ -147,7 +147,7 @@ impl MeshTangents {
 
 /// Barycentrics (of the second and third corners) of point `p` in the plane of triangle
 /// `a b c`.
-fn barycentrics(a: Vec3, b: Vec3, c: Vec3, p: Vec3) -> (f32, f32) {
+pub(super) fn barycentrics(a: Vec3, b: Vec3, c: Vec3, p: Vec3) -> (f32, f32) {
     let (e1, e2, d) = (b - a, c - a, p - a);
     let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
     let (d1, d2) = (d.dot(e1), d.dot(e2));

@@ -412,6 +412,53 @@ def normal_map_graph(case):
     return build
 
 
+# Attributes: (node, output, attribute type, domain, name); "" is the render colour.
+ATTRIBUTE_CASES = [
+    ("VertexColor", "Color", "BYTE_COLOR", "CORNER", ""), ("VertexColor", "Alpha", "BYTE_COLOR", "CORNER", ""),
+    ("VertexColor", "Color", "FLOAT_COLOR", "POINT", "Paint"), ("Attribute", "Color", "FLOAT_COLOR", "CORNER", "Col"),
+    ("Attribute", "Fac", "BYTE_COLOR", "POINT", "Col"), ("Attribute", "Alpha", "FLOAT_COLOR", "CORNER", "Col"),
+    ("Attribute", "Vector", "FLOAT_VECTOR", "POINT", "Offset"), ("Attribute", "Fac", "FLOAT", "CORNER", "Weight"),
+]
+# Per corner of the plane (RGBA): strongly different, so the interpolation shows.
+CORNER_VALUES = [(0.9, 0.1, 0.2, 0.3), (0.1, 0.8, 0.3, 0.9), (0.2, 0.3, 0.95, 0.6), (0.7, 0.6, 0.05, 0.1)]
+
+
+def attribute_graph(case):
+    """An attribute of the plane read by an Attribute or Color Attribute node, shown as its
+    colour (0.1 added, so that no plane is black)."""
+    node_type, output, kind, domain, name = case
+
+    def build(nodes, links, coords):
+        n = nodes.new(f"ShaderNode{node_type}")
+        if node_type == "Attribute":
+            n.attribute_name = name
+        else:
+            n.layer_name = name
+        add = nodes.new("ShaderNodeVectorMath")
+        links.new(n.outputs[output], add.inputs[0])
+        add.inputs[1].default_value = (0.1, 0.1, 0.1)
+        return add.outputs[0]
+
+    def prepare(cell):
+        mesh = cell.data
+        if kind in ("FLOAT_COLOR", "BYTE_COLOR"):
+            attr = mesh.color_attributes.new(name or "Render", kind, domain)
+            if not name:
+                mesh.color_attributes.render_color_index = mesh.color_attributes.find(attr.name)
+        else:
+            attr = mesh.attributes.new(name, kind, domain)
+        for i, item in enumerate(attr.data):
+            r, g, b, a = CORNER_VALUES[i % 4]
+            if kind in ("FLOAT_COLOR", "BYTE_COLOR"):
+                item.color = (r, g, b, a)
+            elif kind == "FLOAT_VECTOR":
+                item.vector = (r, g, b)
+            else:
+                item.value = r
+    build.prepare = prepare
+    return build
+
+
 def render_both(raytracer, tmp, names, builds, image=None):
     sc, cells = grid_scene(len(builds))
     if image is not None:  # the image is loaded into the new scene, then the graphs made
@@ -478,7 +525,7 @@ def check_cells(cycles, ours, names, cols):
 
 
 @pytest.mark.parametrize("kind", ["math", "vector", "mix", "ramp", "image", "image-non-color", "color",
-                                  "curves", "light", "normalmap"])
+                                  "curves", "light", "normalmap", "attribute"])
 def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
     if kind == "math":
         names, builds = MATH_OPS, [math_graph(op) for op in MATH_OPS]
@@ -490,6 +537,9 @@ def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
         names, builds = COLOR_CASES, [color_graph(c) for c in COLOR_CASES]
     elif kind == "light":
         names, builds = LIGHT_CASES, [light_graph(c) for c in LIGHT_CASES]
+    elif kind == "attribute":
+        names = [" ".join(c) for c in ATTRIBUTE_CASES]
+        builds = [attribute_graph(c) for c in ATTRIBUTE_CASES]
     elif kind == "normalmap":
         names = [" ".join(str(x) for x in c) for c in NORMAL_MAP_CASES]
         builds = [normal_map_graph(c) for c in NORMAL_MAP_CASES]

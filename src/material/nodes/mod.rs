@@ -30,6 +30,9 @@ use crate::scene::desc::{NodeLine, Span};
 /// on the stack.
 pub const MAX_REGISTERS: usize = 256;
 
+/// Most mesh attributes (Attribute and Color Attribute nodes' names) a program reads.
+pub const MAX_ATTRIBUTES: usize = 4;
+
 /// Registers of the graphs that [`NodeProgram::eval`] keeps in a smaller array.
 const SMALL_REGISTERS: usize = 32;
 
@@ -79,6 +82,9 @@ pub struct ShadingPoint {
     /// object's normal-to-world matrix.
     pub tangent: Option<crate::shape::TangentFrame>,
     pub object_to_world_normal: Mat3,
+    /// The mesh attributes the program reads ([`NodeProgram::attribute_names`], in that
+    /// order), RGBA, interpolated at the point; zero where the surface has none.
+    pub attributes: [[f32; 4]; MAX_ATTRIBUTES],
 }
 
 /// A point beside the shading point, as a Bump node's height reads it.
@@ -111,6 +117,8 @@ pub struct PointNeeds {
     pub offsets: bool,
     /// A Normal Map's [`ShadingPoint::tangent`] and [`ShadingPoint::object_to_world_normal`].
     pub tangents: bool,
+    /// [`ShadingPoint::attributes`].
+    pub attributes: bool,
 }
 
 /// What the Light Path node reads: the kind of ray that found the point (Cycles'
@@ -345,6 +353,13 @@ pub enum Op {
         strength: Operand,
         out: u16,
     },
+    /// Attribute (Color, Vector, Fac, Alpha from `out`) or Color Attribute (`vertex_color`:
+    /// Color, Alpha) of the attribute in `slot` of [`ShadingPoint::attributes`].
+    Attribute {
+        slot: u8,
+        vertex_color: bool,
+        out: u16,
+    },
 }
 
 /// Map Range's interpolations.
@@ -382,6 +397,8 @@ pub struct NodeProgram {
     reads_object_space: bool,
     /// Whether any op reads the shading point (else every point gives the same values).
     reads_point: bool,
+    /// The names of the mesh attributes it reads, by slot.
+    attributes: Vec<String>,
 }
 
 impl NodeProgram {
@@ -414,6 +431,7 @@ impl NodeProgram {
                     | Op::LightPath { .. }
                     | Op::Bump { .. }
                     | Op::NormalMap { .. }
+                    | Op::Attribute { .. }
             )
         });
         procedural::skip_unread_outputs(&mut c.ops, &c.nodes, lines);
@@ -426,7 +444,14 @@ impl NodeProgram {
             leaves: c.leaves,
             surface: c.surface,
             default_normal: c.default_normal,
+            attributes: c.attributes,
         })
+    }
+
+    /// The names of the mesh attributes it reads, in the order of
+    /// [`ShadingPoint::attributes`].
+    pub fn attribute_names(&self) -> &[String] {
+        &self.attributes
     }
 
     /// Whether some point of the surface may let light straight through (shadow rays
@@ -470,6 +495,7 @@ impl NodeProgram {
             object_space: self.reads_object_space,
             offsets: self.ops.iter().any(|op| matches!(op, Op::Bump { .. })),
             tangents: self.ops.iter().any(|op| matches!(op, Op::NormalMap { .. })),
+            attributes: !self.attributes.is_empty(),
         }
     }
 
@@ -809,6 +835,20 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             strength,
             out,
         } => regs[*out as usize] = normal_map::normal_map(*space, read(*color, regs), f(strength, regs), at),
+        Op::Attribute {
+            slot,
+            vertex_color,
+            out,
+        } => {
+            let [r, g, b, a] = at.attributes[*slot as usize];
+            let (o, c) = (*out as usize, Vec3::new(r, g, b));
+            if *vertex_color {
+                regs[o..o + 2].copy_from_slice(&[c, Vec3::splat(a)]);
+            } else {
+                // Cycles' svm_node_attr: Fac is the colour's average.
+                regs[o..o + 4].copy_from_slice(&[c, c, Vec3::splat((r + g + b) / 3.0), Vec3::splat(a)]);
+            }
+        }
     }
 }
 
@@ -1087,6 +1127,7 @@ struct Compiler<'l> {
     shaders: Vec<Vec<shader::Term>>,
     surface: Option<Vec<shader::Term>>,
     default_normal: Option<Operand>,
+    attributes: Vec<String>,
 }
 
 impl Compiler<'_> {
@@ -1126,6 +1167,7 @@ impl Compiler<'_> {
         }
         let image = match spec.kind {
             NodeKind::TexImage => Some(self.load_image(&given)?),
+            NodeKind::Attribute | NodeKind::VertexColor => Some(self.attribute_slot(spec, &given)?),
             _ => None,
         };
         let node = NodeArgs {
@@ -1177,6 +1219,25 @@ impl Compiler<'_> {
         load(&path, srgb)
     }
 
+    /// The slot of the attribute an Attribute (`name`) or Color Attribute (`layer_name`;
+    /// empty: the mesh's default colour attribute, slot name "") line reads.
+    fn attribute_slot(&mut self, spec: &NodeSpec, given: &[(&str, &str, Span)]) -> Result<u32, String> {
+        let key = if spec.kind == NodeKind::Attribute {
+            "name"
+        } else {
+            "layer_name"
+        };
+        let name = decode_path(given.iter().find(|g| g.0 == key).map_or("", |g| g.1));
+        if let Some(k) = self.attributes.iter().position(|a| *a == name) {
+            return Ok(k as u32);
+        }
+        if self.attributes.len() == MAX_ATTRIBUTES {
+            return Err(format!("the graph reads more than {MAX_ATTRIBUTES} attributes"));
+        }
+        self.attributes.push(name);
+        Ok(self.attributes.len() as u32 - 1)
+    }
+
     /// The register of `@node.Output` and the conversion into an input of kind `want`.
     fn link(&self, link: &str, want: Kind) -> Result<Operand, String> {
         let (node, output) = link
@@ -1220,7 +1281,7 @@ struct NodeArgs<'a, 'l> {
     spec: &'static NodeSpec,
     given: &'a [(&'a str, &'a str, Span)],
     compiler: &'a Compiler<'l>,
-    /// An Image Texture's image, loaded.
+    /// An Image Texture's image, loaded; an attribute's slot.
     image: Option<u32>,
 }
 
@@ -1551,6 +1612,11 @@ impl NodeArgs<'_, '_> {
             | NodeKind::TexWave
             | NodeKind::TexBrick
             | NodeKind::TexGabor => procedural::compile(self, out)?,
+            NodeKind::Attribute | NodeKind::VertexColor => Op::Attribute {
+                slot: self.image.ok_or("an attribute without its slot")? as u8,
+                vertex_color: self.spec.kind == NodeKind::VertexColor,
+                out,
+            },
             NodeKind::NormalMap => Op::NormalMap {
                 space: normal_map::NormalMapSpace::from_word(self.word("space")?),
                 color: i("color")?,

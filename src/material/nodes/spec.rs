@@ -106,6 +106,8 @@ pub enum NodeKind {
     TexBrick,
     TexGabor,
     NormalMap,
+    Attribute,
+    VertexColor,
 }
 
 impl NodeKind {
@@ -868,6 +870,20 @@ pub const NODES: &[NodeSpec] = &[
             "space",
             &["TANGENT", "OBJECT", "WORLD", "BLENDER_OBJECT", "BLENDER_WORLD"],
         )],
+    },
+    NodeSpec {
+        name: "Attribute",
+        kind: NodeKind::Attribute,
+        inputs: &[],
+        outputs: &[("Color", Color), ("Vector", Vector), ("Fac", Float), ("Alpha", Float)],
+        props: &[Prop::Text("name"), Prop::Word("attribute_type", &["GEOMETRY"])],
+    },
+    NodeSpec {
+        name: "VertexColor",
+        kind: NodeKind::VertexColor,
+        inputs: &[],
+        outputs: &[("Color", Color), ("Alpha", Float)],
+        props: &[Prop::Text("layer_name")],
     },
 ];
 

@@ -390,6 +390,7 @@ pub(super) fn mesh(e: &mut Entry) -> Res<MeshDesc> {
     let normals = e.rows("normals");
     let uvs = e.rows("uvs");
     let faces = e.indices("faces");
+    let colors = mesh_colors(e)?;
     let data = match (obj, vertices) {
         (Some((path, obj_span)), None) => {
             let inline = [
@@ -461,6 +462,43 @@ pub(super) fn mesh(e: &mut Entry) -> Res<MeshDesc> {
         matrix: e.matrix("matrix").unwrap_or(Mat4::IDENTITY),
         visible: e.flag("visible", true),
         motion: motion(e)?,
+        color_default: e.text("color_default").map(|n| decode_name(&n)),
         material: material(e),
+        colors,
     })
+}
+
+/// A name as the exporter writes it: `%20` for a space, `%25` for `%`.
+fn decode_name(text: &str) -> String {
+    text.replace("%20", " ").replace("%09", "\t").replace("%25", "%")
+}
+
+/// `color_names a b ...` and `colors n`: the attributes' rows one after the other, the
+/// same count for each (checked against the vertex count when the mesh is built).
+fn mesh_colors(e: &mut Entry) -> Res<Vec<(String, Vec<[f32; 4]>)>> {
+    let names: Vec<String> = e
+        .text("color_names")
+        .map(|t| t.split_whitespace().map(decode_name).collect())
+        .unwrap_or_default();
+    let Some((rows, span)) = e.rows("colors") else {
+        return match names.is_empty() {
+            true => Ok(Vec::new()),
+            false => Err(problem(e.span, "`color_names` needs its `colors`".to_string())),
+        };
+    };
+    let per = rows.len() / 4 / names.len().max(1);
+    if names.is_empty() || per * names.len() * 4 != rows.len() {
+        return Err(problem(
+            span,
+            format!(
+                "expected the same number of rows for each of the {} color_names",
+                names.len()
+            ),
+        ));
+    }
+    let values: Vec<[f32; 4]> = rows.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+    Ok(names
+        .into_iter()
+        .zip(values.chunks(per.max(1)).map(<[_]>::to_vec))
+        .collect())
 }
