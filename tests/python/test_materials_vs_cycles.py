@@ -213,6 +213,22 @@ def normal_map_bumps(nt, bsdf, out):
     bsdf.inputs["Roughness"].default_value = 0.25
 
 
+def vertex_colors(nt, bsdf, out):
+    """A byte corner colour attribute painted from the ball's vertex positions (bands of
+    colour around it), into Base Color through a Color Attribute node."""
+    import numpy as np
+
+    mesh = bpy.data.objects["Sphere"].data
+    attr = mesh.color_attributes.new("Paint", "BYTE_COLOR", "CORNER")
+    mesh.color_attributes.render_color_index = mesh.color_attributes.find("Paint")
+    for loop, item in zip(mesh.loops, attr.data):
+        x, y, z = mesh.vertices[loop.vertex_index].co
+        item.color = (0.5 + 0.45 * np.sin(3 * x), 0.5 + 0.45 * np.cos(4 * z), 0.5 + 0.45 * y, 1.0)
+    vc = nt.nodes.new("ShaderNodeVertexColor")
+    nt.links.new(vc.outputs["Color"], bsdf.inputs["Base Color"])
+    bsdf.inputs["Roughness"].default_value = 0.4
+
+
 CASES = {
     "roughness-ramp": roughness_ramp,
     "fresnel-mix": fresnel_mix,
@@ -224,7 +240,11 @@ CASES = {
     "bump": bump_wave,
     "displacement-as-bump": displacement_wave,
     "normal-map": normal_map_bumps,
+    "vertex-colors": vertex_colors,
 }
+
+
+COLOR_GRAPH_CASES = ("vertex-colors",)
 
 
 def flip(raytracer, ref_png, test_png):
@@ -254,7 +274,9 @@ def test_graph_materials_match_cycles(raytracer, tmp_path, case):
     bpy.data.images["Render Result"].save_render(str(tmp_path / "cycles.png"), scene=scene)
     text = tmp_path / "scene.txt"
     run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text])
-    assert "Output surface=" in text.read_text(), "the ball's material is written as a graph"
+    # A colour from nodes alone (vertex colours) is the textured rows' colour graph.
+    written = "Output color=" if case in COLOR_GRAPH_CASES else "Output surface="
+    assert written in text.read_text(), "the ball's material is written as a graph"
     for ext in ("exr", "png"):
         run([raytracer, "render", text, "-o", tmp_path / f"ours.{ext}", "--integrator", "path",
              "--spp", SPP, "--quiet"])
