@@ -10,11 +10,11 @@ SECTIONS = ("SCENE_SETTINGS", "CAMERAS", "LIGHTS", "SPHERES", "CUBES", "PLANES",
 MATRIX_KEYS = ("matrix", "matrix_t0", "matrix_t1")
 LOBE_KINDS = ("diffuse", "glossy", "glass", "refraction", "transparent", "emission",
               "principled")
-COUNTED_BLOCKS = ("points", "vertices", "normals", "uvs", "faces", "face_uvs") + tuple(
+COUNTED_BLOCKS = ("points", "vertices", "normals", "uvs", "faces", "face_uvs", "colors") + tuple(
     f"material_bsdf_{k}" for k in LOBE_KINDS)
 TEXT_KEYS = ("name", "view_transform", "look", "material_texture", "material_bump_map",
              "material_name", "material_texture_colorspace", "material_bump_colorspace", "obj",
-             "motion_blur_position")
+             "motion_blur_position", "color_names", "color_default")
 
 
 class SceneFile:

@@ -145,10 +145,20 @@ def case_bump_not_image(tree, out, png):
 
 
 def case_normal_map(tree, out, png):
+    # A Normal Map is a graph node now; a Tangent node into Normal is not.
     d = _diffuse(tree, out)
-    nm = tree.nodes.new("ShaderNodeNormalMap")
+    nm = tree.nodes.new("ShaderNodeTangent")
+    nm.name = "Normal Map"
     tree.links.new(nm.outputs[0], d.inputs["Normal"])
     return "Normal Map", "connected to Normal is not supported"
+
+
+def case_unknown_attribute(tree, out, png):
+    d = _diffuse(tree, out)
+    attr = tree.nodes.new("ShaderNodeAttribute")
+    attr.attribute_name = "Nope"
+    tree.links.new(attr.outputs["Color"], d.inputs["Color"])
+    return None, "attribute 'Nope' is not exported (the mesh has no such attribute); it renders black"
 
 
 def case_anisotropy(tree, out, png):
@@ -198,7 +208,7 @@ def case_no_output(tree, out, png):
 CASES = [case_mapping_type, case_uv_map_node, case_vector_from_other_node, case_projection,
          case_no_image, case_generated_image, case_two_textures, case_mix_two_textures,
          case_partial_mix, case_multiply_second_partial, case_blend_type,
-         case_bump_not_image, case_normal_map, case_anisotropy, case_subsurface, case_emission_texture, case_displacement,
+         case_bump_not_image, case_normal_map, case_unknown_attribute, case_anisotropy, case_subsurface, case_emission_texture, case_displacement,
          case_linked_float, case_no_output]
 
 
@@ -294,7 +304,28 @@ def graph_bump_from_a_ramp(tree, out, png):
     tree.links.new(bump.outputs[0], d.inputs["Normal"])
 
 
-GRAPH_CASES = [graph_displacement_as_bump, graph_bump_from_a_ramp, graph_vector_from_geometry, graph_two_textures, graph_emission_texture,
+def graph_normal_map(tree, out, png):
+    d = _diffuse(tree, out)
+    nm = tree.nodes.new("ShaderNodeNormalMap")
+    tex = tree.nodes.new("ShaderNodeTexImage")
+    tex.image = bpy.data.images.load(png)
+    tree.links.new(tex.outputs["Color"], nm.inputs["Color"])
+    tree.links.new(nm.outputs[0], d.inputs["Normal"])
+
+
+def graph_vertex_color_into_color(tree, out, png):
+    d = _diffuse(tree, out)
+    vc = tree.nodes.new("ShaderNodeAttribute")
+    vc.attribute_name = "UVMap"  # the plane's UV map: an attribute every mesh_object has
+    mix = tree.nodes.new("ShaderNodeMix")
+    mix.data_type = "RGBA"
+    mix.blend_type = "SCREEN"
+    tree.links.new(vc.outputs["Color"], mix.inputs[6])
+    tree.links.new(mix.outputs[2], d.inputs["Color"])
+    tree.links.new(vc.outputs["Fac"], d.inputs["Roughness"])
+
+
+GRAPH_CASES = [graph_normal_map, graph_vertex_color_into_color, graph_displacement_as_bump, graph_bump_from_a_ramp, graph_vector_from_geometry, graph_two_textures, graph_emission_texture,
                graph_linked_float, graph_value_into_surface]
 
 
