@@ -77,10 +77,7 @@ impl Scene {
                 }
                 Ok(Geometry::Mesh(mut mesh)) => {
                     mesh.material = material;
-                    if materials.list[material as usize].point_needs().tangents {
-                        let (p, n, uv, t) = (&mesh.positions, &mesh.normals, &mesh.uvs, &mesh.triangles);
-                        mesh.tangents = Some(Box::new(MeshTangents::compute(p, n, uv, t, Mat3::IDENTITY)));
-                    }
+                    mesh.tangents = object_mesh_tangents(&mesh, &materials.list[material as usize]);
                     meshes.push(mesh);
                 }
                 Err(msg) => return Err(SceneError::at(&desc.source, o.span, msg)),
@@ -90,16 +87,8 @@ impl Scene {
             let material = materials
                 .push(&m.material)
                 .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
-            let tangents = materials.list[material as usize].point_needs().tangents;
-            let mut mesh = load_mesh(desc, m, m.motion.as_deref().filter(|_| blur), tangents)?;
-            mesh.material = material;
-            mesh.attributes = mesh_attributes(
-                m,
-                materials.list[material as usize].attribute_names(),
-                mesh.positions.len(),
-            )
-            .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
-            meshes.push(mesh);
+            let (motion, mat) = (m.motion.as_deref().filter(|_| blur), &materials.list[material as usize]);
+            meshes.push(load_mesh(desc, m, motion, mat, material)?);
         }
         if desc.cameras.is_empty() {
             return Err(SceneError::at(
@@ -504,10 +493,59 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
     }))
 }
 
+/// A mesh entry loaded for its material: the tangents of a Normal Map (MikkTSpace from the
+/// object-space triangles, as Cycles computes them) and the attributes the graphs read.
+fn load_mesh(
+    desc: &SceneDesc,
+    m: &MeshDesc,
+    motion: Option<&[Mat4]>,
+    material: &Material,
+    index: u32,
+) -> Result<Mesh, SceneError> {
+    let mut mesh = read_mesh(desc, m, motion)?;
+    mesh.material = index;
+    if material.point_needs().tangents {
+        // Static meshes are in world space; a moving one is placed at the hit.
+        let matrix = motion.map_or(m.matrix, |steps| steps[0]);
+        let to_world = match mesh.motion {
+            Some(_) => Mat3::IDENTITY,
+            None => Mat3::from_mat4(matrix).inverse().transpose(),
+        };
+        mesh.tangents = Some(Box::new(match &m.data {
+            MeshData::Inline {
+                positions,
+                normals,
+                uvs,
+                triangles,
+            } => {
+                let normals: Vec<Vec3> = normals.iter().map(|&n| n.normalize_or_zero()).collect();
+                MeshTangents::compute(positions, &normals, uvs, triangles, to_world)
+            }
+            // An OBJ's object-space data is not kept: its world triangles (exact unless
+            // the matrix scales non-uniformly).
+            MeshData::Obj { .. } => MeshTangents::compute(
+                &mesh.positions,
+                &mesh.normals,
+                &mesh.uvs,
+                &mesh.triangles,
+                Mat3::IDENTITY,
+            ),
+        }));
+    }
+    mesh.attributes = mesh_attributes(desc, m, material.attribute_names(), mesh.positions.len())?;
+    Ok(mesh)
+}
+
+/// The tangents of an object that became a mesh (a plane given by its corners), from its
+/// world triangles, when its material has a Normal Map.
+fn object_mesh_tangents(mesh: &Mesh, material: &Material) -> Option<Box<MeshTangents>> {
+    let (p, n, uv, t) = (&mesh.positions, &mesh.normals, &mesh.uvs, &mesh.triangles);
+    (material.point_needs().tangents).then(|| Box::new(MeshTangents::compute(p, n, uv, t, Mat3::IDENTITY)))
+}
+
 /// `motion`: the shutter matrices when the mesh moves (motion blur on); the mesh then keeps
-/// its vertices in object space. `tangents`: the material has a tangent-space Normal Map,
-/// so the mesh gets its MikkTSpace tangents (from the object-space triangles, as Cycles).
-fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>, tangents: bool) -> Result<Mesh, SceneError> {
+/// its vertices in object space.
+fn read_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<Mesh, SceneError> {
     let err = |msg: String| SceneError::at(&desc.source, m.span, msg);
     let (positions, normals, uvs, triangles) = match &m.data {
         MeshData::Inline {
@@ -544,31 +582,18 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>, tangents: 
         },
     };
     let world: Vec<Vec3> = positions.iter().map(|&p| m.matrix.transform_point3(p)).collect();
-    let object_normals: Vec<Vec3> = normals.iter().map(|&n| n.normalize_or_zero()).collect();
-    let normal_matrix = Mat3::from_mat4(matrix).inverse().transpose();
-    let tangents = |to_world: Mat3| {
-        tangents.then(|| {
-            Box::new(MeshTangents::compute(
-                &positions,
-                &object_normals,
-                &uvs,
-                &triangles,
-                to_world,
-            ))
-        })
-    };
     if let Some(motion) = motion {
         return Ok(Mesh {
             name: m.name.clone(),
             // at the frame, like a static mesh's (Generated texture coordinates)
             bounds: crate::math::Aabb::from_points(&world),
-            tangents: tangents(Mat3::IDENTITY),
             positions,
-            normals: object_normals,
+            normals: normals.iter().map(|&n| n.normalize_or_zero()).collect(),
             uvs,
             triangles,
             material: 0,
             mirrored: matrix.determinant() < 0.0,
+            tangents: None,
             attributes: Vec::new(),
             motion: Some(Box::new(MeshMotion {
                 motion,
@@ -581,9 +606,9 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>, tangents: 
     } else {
         positions.iter().map(|&p| matrix.transform_point3(p)).collect()
     };
+    let normal_matrix = Mat3::from_mat4(matrix).inverse().transpose();
     Ok(Mesh {
         name: m.name.clone(),
-        tangents: tangents(normal_matrix),
         bounds: crate::math::Aabb::from_points(&world),
         positions: world,
         normals: normals
@@ -595,28 +620,37 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>, tangents: 
         material: 0,
         mirrored: matrix.determinant() < 0.0,
         motion: None,
+        tangents: None,
         attributes: Vec::new(),
     })
 }
 
 /// The mesh's colour attributes that a material reads, by its names (`""`: the mesh's
 /// default one), one value per vertex; empty for a name the mesh lacks.
-fn mesh_attributes(m: &MeshDesc, names: &[String], vertices: usize) -> Result<Vec<Vec<[f32; 4]>>, String> {
-    if let Some((name, v)) = m.colors.iter().find(|(_, v)| v.len() != vertices) {
-        return Err(format!(
-            "colour attribute `{name}` has {} values for {vertices} vertices",
+fn mesh_attributes(
+    desc: &SceneDesc,
+    m: &MeshDesc,
+    names: &[String],
+    vertices: usize,
+) -> Result<Vec<Vec<[f32; 4]>>, SceneError> {
+    if let Some((name, v)) = m.colors.layers.iter().find(|(_, v)| v.len() != vertices) {
+        let msg = format!(
+            "mesh `{}`: colour attribute `{name}` has {} values for {vertices} vertices",
+            m.name,
             v.len()
-        ));
+        );
+        return Err(SceneError::at(&desc.source, m.span, msg));
     }
     Ok(names
         .iter()
         .map(|n| {
             let n = if n.is_empty() {
-                m.color_default.as_deref().unwrap_or("")
+                m.colors.default.as_deref().unwrap_or("")
             } else {
                 n
             };
             m.colors
+                .layers
                 .iter()
                 .find(|(c, _)| c == n)
                 .map(|(_, v)| v.clone())

@@ -447,10 +447,17 @@ pub struct MeshDesc {
     pub material: MaterialDesc,
     /// As [`ObjectDesc::motion`].
     pub motion: Option<Vec<Mat4>>,
-    /// Colour attributes (`color_names`, `colors`): per name, RGBA (linear) per vertex.
-    pub colors: Vec<(String, Vec<[f32; 4]>)>,
+    /// Colour attributes (`color_names`, `colors`, `color_default`).
+    pub colors: MeshColors,
+}
+
+/// A mesh's attributes for Attribute and Color Attribute nodes.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeshColors {
+    /// Per name, RGBA (linear) per vertex.
+    pub layers: Vec<(String, Vec<[f32; 4]>)>,
     /// The name of the mesh's default colour attribute (`color_default`), if any.
-    pub color_default: Option<String>,
+    pub default: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -139,7 +139,8 @@ mod tests {
         let n = normal_map(NormalMapSpace::Tangent, c, 1.0, &at);
         assert!((n - Vec3::X).length() < 1e-6, "{n}");
         let n = normal_map(NormalMapSpace::Tangent, c, 0.5, &at);
-        assert!((n - Vec3::new(0.5, 0.0, 1.0).normalize()).length() < 1e-6, "{n}");
+        // x scaled to 0.5, z mixed from 1 to 0.5.
+        assert!((n - Vec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-6, "{n}");
         // No tangents: the unperturbed normal.
         let at = ShadingPoint { tangent: None, ..at };
         assert_eq!(normal_map(NormalMapSpace::Tangent, c, 1.0, &at), Vec3::Z);

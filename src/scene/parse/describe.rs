@@ -387,10 +387,8 @@ pub(super) fn face_uvs(e: &mut Entry) -> Option<[[Vec2; 4]; 6]> {
 pub(super) fn mesh(e: &mut Entry) -> Res<MeshDesc> {
     let obj = e.text_at("obj");
     let vertices = e.rows("vertices");
-    let normals = e.rows("normals");
-    let uvs = e.rows("uvs");
+    let (normals, uvs) = (e.rows("normals"), e.rows("uvs"));
     let faces = e.indices("faces");
-    let colors = mesh_colors(e)?;
     let data = match (obj, vertices) {
         (Some((path, obj_span)), None) => {
             let inline = [
@@ -462,9 +460,8 @@ pub(super) fn mesh(e: &mut Entry) -> Res<MeshDesc> {
         matrix: e.matrix("matrix").unwrap_or(Mat4::IDENTITY),
         visible: e.flag("visible", true),
         motion: motion(e)?,
-        color_default: e.text("color_default").map(|n| decode_name(&n)),
         material: material(e),
-        colors,
+        colors: mesh_colors(e)?,
     })
 }
 
@@ -475,14 +472,18 @@ fn decode_name(text: &str) -> String {
 
 /// `color_names a b ...` and `colors n`: the attributes' rows one after the other, the
 /// same count for each (checked against the vertex count when the mesh is built).
-fn mesh_colors(e: &mut Entry) -> Res<Vec<(String, Vec<[f32; 4]>)>> {
+fn mesh_colors(e: &mut Entry) -> Res<MeshColors> {
+    let default = e.text("color_default").map(|n| decode_name(&n));
     let names: Vec<String> = e
         .text("color_names")
         .map(|t| t.split_whitespace().map(decode_name).collect())
         .unwrap_or_default();
     let Some((rows, span)) = e.rows("colors") else {
         return match names.is_empty() {
-            true => Ok(Vec::new()),
+            true => Ok(MeshColors {
+                layers: Vec::new(),
+                default,
+            }),
             false => Err(problem(e.span, "`color_names` needs its `colors`".to_string())),
         };
     };
@@ -497,8 +498,9 @@ fn mesh_colors(e: &mut Entry) -> Res<Vec<(String, Vec<[f32; 4]>)>> {
         ));
     }
     let values: Vec<[f32; 4]> = rows.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
-    Ok(names
+    let layers = names
         .into_iter()
         .zip(values.chunks(per.max(1)).map(<[_]>::to_vec))
-        .collect())
+        .collect();
+    Ok(MeshColors { layers, default })
 }
