@@ -8,13 +8,14 @@ use super::desc::{
 use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, TraversalStats};
 use crate::light::SceneLight;
+use crate::material::nodes::MAX_ATTRIBUTES;
 use crate::material::texture::{ImageTexture, TextureCache};
-use crate::material::{load_image, Material};
+use crate::material::{load_image, HitSpace, Material};
 use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Region, Transform, Vec2, Vec3};
 use crate::sampling::ShutterCurve;
 use crate::shape::{
-    Cone, Cube, Cylinder, Mesh, MeshMotion, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction, SurfaceNeeds,
-    Torus,
+    Cone, Cube, Cylinder, Mesh, MeshMotion, MeshTangents, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction,
+    SurfaceNeeds, TangentFrame, Torus,
 };
 use std::path::{Path, PathBuf};
 
@@ -76,6 +77,7 @@ impl Scene {
                 }
                 Ok(Geometry::Mesh(mut mesh)) => {
                     mesh.material = material;
+                    mesh.tangents = object_mesh_tangents(&mesh, &materials.list[material as usize]);
                     meshes.push(mesh);
                 }
                 Err(msg) => return Err(SceneError::at(&desc.source, o.span, msg)),
@@ -85,9 +87,8 @@ impl Scene {
             let material = materials
                 .push(&m.material)
                 .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
-            let mut mesh = load_mesh(desc, m, m.motion.as_deref().filter(|_| blur))?;
-            mesh.material = material;
-            meshes.push(mesh);
+            let (motion, mat) = (m.motion.as_deref().filter(|_| blur), &materials.list[material as usize]);
+            meshes.push(load_mesh(desc, m, motion, mat, material)?);
         }
         if desc.cameras.is_empty() {
             return Err(SceneError::at(
@@ -264,11 +265,64 @@ impl Scene {
         }
     }
 
+    /// What shading reads of the object of hit `si` (see [`HitSpace`]).
+    pub fn hit_space<'s>(&'s self, si: &'s SurfaceInteraction) -> SceneHit<'s> {
+        SceneHit { scene: self, si }
+    }
+
+    /// What a Normal Map reads at the hit: the tangent-space frame (a mesh's MikkTSpace
+    /// tangents, `None` for a mesh without UVs; an analytic object's ∂p/∂u made orthogonal
+    /// to its normal, with the bitangent `cross(normal, tangent)`), and the object's
+    /// normal-to-world matrix (for object-space maps).
+    pub fn tangent_frame(&self, si: &SurfaceInteraction) -> (Option<TangentFrame>, Mat3) {
+        match si.owner {
+            Owner::Object(i) => {
+                let n = si.ns;
+                let frame =
+                    (si.dpdu - n * n.dot(si.dpdu))
+                        .try_normalize()
+                        .map(|t| TangentFrame { t, b: n.cross(t), n });
+                (frame, self.objects()[i as usize].transform_at(si.time).normal)
+            }
+            Owner::Mesh { mesh, triangle } => {
+                let m = &self.meshes()[mesh as usize];
+                let placement = m.motion.as_ref().map(|mm| mm.motion.transform_at(si.time));
+                let Some(t) = m.tangents.as_ref() else {
+                    return (None, Mat3::IDENTITY);
+                };
+                let frame = t.frame(m, triangle as usize, si.p, placement.as_ref());
+                (frame, placement.map_or(t.normal_to_world, |xf| xf.normal))
+            }
+        }
+    }
+
     /// The name of the object or mesh a hit belongs to.
     pub fn owner_name(&self, owner: Owner) -> &str {
         match owner {
             Owner::Object(i) => &self.objects()[i as usize].name,
             Owner::Mesh { mesh, .. } => &self.meshes()[mesh as usize].name,
+        }
+    }
+}
+
+/// A hit of a scene, for what shading reads of its object.
+pub struct SceneHit<'s> {
+    scene: &'s Scene,
+    si: &'s SurfaceInteraction,
+}
+
+impl HitSpace for SceneHit<'_> {
+    fn object_point(&self, p: Vec3) -> (Vec3, Vec3, Vec3) {
+        self.scene.object_space(self.si, p)
+    }
+    fn tangents(&self) -> (Option<TangentFrame>, Mat3) {
+        self.scene.tangent_frame(self.si)
+    }
+    fn attributes(&self, out: &mut [[f32; 4]; MAX_ATTRIBUTES]) {
+        if let Owner::Mesh { mesh, triangle } = self.si.owner {
+            let m = &self.scene.meshes()[mesh as usize];
+            let placement = m.motion.as_ref().map(|mm| mm.motion.transform_at(self.si.time));
+            m.attributes_at(triangle as usize, self.si.p, placement.as_ref(), out);
         }
     }
 }
@@ -434,12 +488,64 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
         mirrored: false,
         bounds: crate::math::Aabb::from_points(&c),
         motion: None,
+        tangents: None,
+        attributes: Vec::new(),
     }))
+}
+
+/// A mesh entry loaded for its material: the tangents of a Normal Map (MikkTSpace from the
+/// object-space triangles, as Cycles computes them) and the attributes the graphs read.
+fn load_mesh(
+    desc: &SceneDesc,
+    m: &MeshDesc,
+    motion: Option<&[Mat4]>,
+    material: &Material,
+    index: u32,
+) -> Result<Mesh, SceneError> {
+    let mut mesh = read_mesh(desc, m, motion)?;
+    mesh.material = index;
+    if material.point_needs().tangents {
+        // Static meshes are in world space; a moving one is placed at the hit.
+        let matrix = motion.map_or(m.matrix, |steps| steps[0]);
+        let to_world = match mesh.motion {
+            Some(_) => Mat3::IDENTITY,
+            None => Mat3::from_mat4(matrix).inverse().transpose(),
+        };
+        mesh.tangents = Some(Box::new(match &m.data {
+            MeshData::Inline {
+                positions,
+                normals,
+                uvs,
+                triangles,
+            } => {
+                let normals: Vec<Vec3> = normals.iter().map(|&n| n.normalize_or_zero()).collect();
+                MeshTangents::compute(positions, &normals, uvs, triangles, to_world)
+            }
+            // An OBJ's object-space data is not kept: its world triangles (exact unless
+            // the matrix scales non-uniformly).
+            MeshData::Obj { .. } => MeshTangents::compute(
+                &mesh.positions,
+                &mesh.normals,
+                &mesh.uvs,
+                &mesh.triangles,
+                Mat3::IDENTITY,
+            ),
+        }));
+    }
+    mesh.attributes = mesh_attributes(desc, m, material.attribute_names(), mesh.positions.len())?;
+    Ok(mesh)
+}
+
+/// The tangents of an object that became a mesh (a plane given by its corners), from its
+/// world triangles, when its material has a Normal Map.
+fn object_mesh_tangents(mesh: &Mesh, material: &Material) -> Option<Box<MeshTangents>> {
+    let (p, n, uv, t) = (&mesh.positions, &mesh.normals, &mesh.uvs, &mesh.triangles);
+    (material.point_needs().tangents).then(|| Box::new(MeshTangents::compute(p, n, uv, t, Mat3::IDENTITY)))
 }
 
 /// `motion`: the shutter matrices when the mesh moves (motion blur on); the mesh then keeps
 /// its vertices in object space.
-fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<Mesh, SceneError> {
+fn read_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<Mesh, SceneError> {
     let err = |msg: String| SceneError::at(&desc.source, m.span, msg);
     let (positions, normals, uvs, triangles) = match &m.data {
         MeshData::Inline {
@@ -487,6 +593,8 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<
             triangles,
             material: 0,
             mirrored: matrix.determinant() < 0.0,
+            tangents: None,
+            attributes: Vec::new(),
             motion: Some(Box::new(MeshMotion {
                 motion,
                 frame: m.matrix,
@@ -512,7 +620,43 @@ fn load_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<
         material: 0,
         mirrored: matrix.determinant() < 0.0,
         motion: None,
+        tangents: None,
+        attributes: Vec::new(),
     })
+}
+
+/// The mesh's colour attributes that a material reads, by its names (`""`: the mesh's
+/// default one), one value per vertex; empty for a name the mesh lacks.
+fn mesh_attributes(
+    desc: &SceneDesc,
+    m: &MeshDesc,
+    names: &[String],
+    vertices: usize,
+) -> Result<Vec<Vec<[f32; 4]>>, SceneError> {
+    if let Some((name, v)) = m.colors.layers.iter().find(|(_, v)| v.len() != vertices) {
+        let msg = format!(
+            "mesh `{}`: colour attribute `{name}` has {} values for {vertices} vertices",
+            m.name,
+            v.len()
+        );
+        return Err(SceneError::at(&desc.source, m.span, msg));
+    }
+    Ok(names
+        .iter()
+        .map(|n| {
+            let n = if n.is_empty() {
+                m.colors.default.as_deref().unwrap_or("")
+            } else {
+                n
+            };
+            m.colors
+                .layers
+                .iter()
+                .find(|(c, _)| c == n)
+                .map(|(_, v)| v.clone())
+                .unwrap_or_default()
+        })
+        .collect())
 }
 
 type MeshArrays = (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<[u32; 3]>);

@@ -198,6 +198,63 @@ def coat_and_edge_tint(nt, bsdf, out):
     bsdf.inputs["Coat Tint"].default_value = (0.3, 0.6, 1.0, 1)
 
 
+def bumps_normal_png(width=256, height=128):
+    """A tangent-space normal map of egg-crate bumps (8 x 4 over the UV square, slopes up
+    to 0.4, tilts up to 29 degrees), 8-bit, written to a temporary PNG: its path.
+
+    Steeper maps differ more from Cycles at the ball's limb, where the mapped normal leans
+    far from the smooth one: slopes up to 0.6 give FLIP 0.0305, domes with vertical rims
+    0.035 (a Normal Map of strength 0 0.021, the plain ball). Cycles' closures there
+    soften and cut the light by `bump_shadowing_term` (closure/bsdf.h), which the renderer's
+    BSDFs do not do (a Bump node's normal has the same difference)."""
+    import tempfile
+
+    import numpy as np
+
+    u, v = np.meshgrid((np.arange(width) + 0.5) / width, (np.arange(height) + 0.5) / height)
+    a, b = 2 * np.pi * 8 * u, 2 * np.pi * 4 * v
+    # h = sin(a) sin(b) / k: its slopes along the tangent and bitangent, times 0.4.
+    du, dv = 0.4 * np.cos(a) * np.sin(b), 0.4 * np.sin(a) * np.cos(b)
+    n = np.stack([-du, -dv, np.ones_like(du)], axis=-1)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    rgba = np.concatenate([n * 0.5 + 0.5, np.ones((height, width, 1))], axis=-1)
+    img = bpy.data.images.new("bumps", width, height, alpha=False)
+    img.pixels.foreach_set(rgba.astype(np.float32).ravel())
+    path = tempfile.mkdtemp() + "/bumps_normal.png"
+    img.filepath_raw = path
+    img.file_format = "PNG"
+    img.save()
+    return path
+
+
+def normal_map_bumps(nt, bsdf, out):
+    tex = nt.nodes.new("ShaderNodeTexImage")
+    tex.image = bpy.data.images.load(bumps_normal_png())
+    tex.image.colorspace_settings.name = "Non-Color"
+    nm = nt.nodes.new("ShaderNodeNormalMap")
+    nm.inputs["Strength"].default_value = 1.0
+    nt.links.new(tex.outputs["Color"], nm.inputs["Color"])
+    nt.links.new(nm.outputs[0], bsdf.inputs["Normal"])
+    bsdf.inputs["Base Color"].default_value = (0.7, 0.4, 0.25, 1)
+    bsdf.inputs["Roughness"].default_value = 0.25
+
+
+def vertex_colors(nt, bsdf, out):
+    """A byte corner colour attribute painted from the ball's vertex positions (bands of
+    colour around it), into Base Color through a Color Attribute node."""
+    import numpy as np
+
+    mesh = bpy.data.objects["Sphere"].data
+    attr = mesh.color_attributes.new("Paint", "BYTE_COLOR", "CORNER")
+    mesh.color_attributes.render_color_index = mesh.color_attributes.find("Paint")
+    for loop, item in zip(mesh.loops, attr.data):
+        x, y, z = mesh.vertices[loop.vertex_index].co
+        item.color = (0.5 + 0.45 * np.sin(3 * x), 0.5 + 0.45 * np.cos(4 * z), 0.5 + 0.45 * y, 1.0)
+    vc = nt.nodes.new("ShaderNodeVertexColor")
+    nt.links.new(vc.outputs["Color"], bsdf.inputs["Base Color"])
+    bsdf.inputs["Roughness"].default_value = 0.4
+
+
 CASES = {
     "roughness-ramp": roughness_ramp,
     "fresnel-mix": fresnel_mix,
@@ -211,7 +268,14 @@ CASES = {
     "metallic-f82": metallic_f82,
     "metallic-conductor": metallic_conductor,
     "coat-and-edge-tint": coat_and_edge_tint,
+
+
+    "normal-map": normal_map_bumps,
+    "vertex-colors": vertex_colors,
 }
+
+
+COLOR_GRAPH_CASES = ("vertex-colors",)
 
 
 def flip(raytracer, ref_png, test_png):
@@ -248,7 +312,9 @@ def test_graph_materials_match_cycles(raytracer, tmp_path, case):
     bpy.data.images["Render Result"].save_render(str(tmp_path / "cycles.png"), scene=scene)
     text = tmp_path / "scene.txt"
     run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text])
-    assert "Output surface=" in text.read_text(), "the ball's material is written as a graph"
+    # A colour from nodes alone (vertex colours) is the textured rows' colour graph.
+    written = "Output color=" if case in COLOR_GRAPH_CASES else "Output surface="
+    assert written in text.read_text(), "the ball's material is written as a graph"
     for ext in ("exr", "png"):
         run([raytracer, "render", text, "-o", tmp_path / f"ours.{ext}", "--integrator", "path",
              "--spp", SPP, "--quiet"])

@@ -374,12 +374,99 @@ def light_graph(case):
     return build
 
 
+# Normal Map: (space, strength, plane rotation about z in degrees, y scale, U mirrored).
+NORMAL_MAP_CASES = [
+    ("TANGENT", 1.0, 0, 1.0, False), ("TANGENT", 0.6, 35, 0.8, False), ("TANGENT", 2.0, -70, 1.0, True),
+    ("TANGENT", -0.5, 120, 0.7, False), ("OBJECT", 1.0, 0, 1.0, False), ("OBJECT", 0.5, 35, 0.8, False),
+    ("WORLD", 1.0, 0, 1.0, False), ("WORLD", 0.3, 20, 1.0, False), ("BLENDER_OBJECT", 1.0, 50, 0.9, False),
+    ("BLENDER_WORLD", 0.8, 0, 1.0, False),
+]
+
+
+def normal_map_graph(case):
+    """A Normal Map of a colour that varies over the plane (UV x, y; blue 0.75), its
+    normal shown as n·0.5 + 0.5; the plane turned, squashed or its U mirrored first."""
+    space, strength, angle, sy, mirror = case
+
+    def build(nodes, links, coords):
+        # UV, not Generated: the renderer's Generated on a turned mesh is in world space.
+        g = separate(nodes, links, coords.outputs["UV"])
+        nm = nodes.new("ShaderNodeNormalMap")
+        nm.space = space
+        nm.inputs["Strength"].default_value = strength
+        links.new(combine(nodes, links, g.outputs["X"], g.outputs["Y"], 0.75), nm.inputs["Color"])
+        show = nodes.new("ShaderNodeVectorMath")
+        show.operation = "MULTIPLY_ADD"
+        links.new(nm.outputs[0], show.inputs[0])
+        show.inputs[1].default_value = (0.5, 0.5, 0.5)
+        show.inputs[2].default_value = (0.5, 0.5, 0.5)
+        return show.outputs[0]
+
+    def prepare(cell):
+        cell.rotation_euler = (0.0, 0.0, math.radians(angle))
+        cell.scale = (1.0, sy, 1.0)
+        if mirror:
+            for loop in cell.data.uv_layers.active.data:
+                loop.uv = (1.0 - loop.uv[0], loop.uv[1])
+    build.prepare = prepare
+    return build
+
+
+# Attributes: (node, output, attribute type, domain, name); "" is the render colour.
+ATTRIBUTE_CASES = [
+    ("VertexColor", "Color", "BYTE_COLOR", "CORNER", ""), ("VertexColor", "Alpha", "BYTE_COLOR", "CORNER", ""),
+    ("VertexColor", "Color", "FLOAT_COLOR", "POINT", "Paint"), ("Attribute", "Color", "FLOAT_COLOR", "CORNER", "Col"),
+    ("Attribute", "Fac", "BYTE_COLOR", "POINT", "Col"), ("Attribute", "Alpha", "FLOAT_COLOR", "CORNER", "Col"),
+    ("Attribute", "Vector", "FLOAT_VECTOR", "POINT", "Offset"), ("Attribute", "Fac", "FLOAT", "CORNER", "Weight"),
+]
+# Per corner of the plane (RGBA): strongly different, so the interpolation shows.
+CORNER_VALUES = [(0.9, 0.1, 0.2, 0.3), (0.1, 0.8, 0.3, 0.9), (0.2, 0.3, 0.95, 0.6), (0.7, 0.6, 0.05, 0.1)]
+
+
+def attribute_graph(case):
+    """An attribute of the plane read by an Attribute or Color Attribute node, shown as its
+    colour (0.1 added, so that no plane is black)."""
+    node_type, output, kind, domain, name = case
+
+    def build(nodes, links, coords):
+        n = nodes.new(f"ShaderNode{node_type}")
+        if node_type == "Attribute":
+            n.attribute_name = name
+        else:
+            n.layer_name = name
+        add = nodes.new("ShaderNodeVectorMath")
+        links.new(n.outputs[output], add.inputs[0])
+        add.inputs[1].default_value = (0.1, 0.1, 0.1)
+        return add.outputs[0]
+
+    def prepare(cell):
+        mesh = cell.data
+        if kind in ("FLOAT_COLOR", "BYTE_COLOR"):
+            attr = mesh.color_attributes.new(name or "Render", kind, domain)
+            if not name:
+                mesh.color_attributes.render_color_index = mesh.color_attributes.find(attr.name)
+        else:
+            attr = mesh.attributes.new(name, kind, domain)
+        for i, item in enumerate(attr.data):
+            r, g, b, a = CORNER_VALUES[i % 4]
+            if kind in ("FLOAT_COLOR", "BYTE_COLOR"):
+                item.color = (r, g, b, a)
+            elif kind == "FLOAT_VECTOR":
+                item.vector = (r, g, b)
+            else:
+                item.value = r
+    build.prepare = prepare
+    return build
+
+
 def render_both(raytracer, tmp, names, builds, image=None):
     sc, cells = grid_scene(len(builds))
     if image is not None:  # the image is loaded into the new scene, then the graphs made
         img = gradient_png(tmp / "gradient.png", image == "non-color")
         builds = [image_graph(img, b, m) for b, m in builds]
     for cell, name, build in zip(cells, names, builds):
+        if hasattr(build, "prepare"):
+            build.prepare(cell)
         cell.data.materials.append(emission_material(name, build))
     blend = tmp / "nodes.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
@@ -438,7 +525,7 @@ def check_cells(cycles, ours, names, cols):
 
 
 @pytest.mark.parametrize("kind", ["math", "vector", "mix", "ramp", "image", "image-non-color", "color",
-                                  "curves", "light"])
+                                  "curves", "light", "normalmap", "attribute"])
 def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
     if kind == "math":
         names, builds = MATH_OPS, [math_graph(op) for op in MATH_OPS]
@@ -450,6 +537,12 @@ def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
         names, builds = COLOR_CASES, [color_graph(c) for c in COLOR_CASES]
     elif kind == "light":
         names, builds = LIGHT_CASES, [light_graph(c) for c in LIGHT_CASES]
+    elif kind == "attribute":
+        names = [" ".join(c) for c in ATTRIBUTE_CASES]
+        builds = [attribute_graph(c) for c in ATTRIBUTE_CASES]
+    elif kind == "normalmap":
+        names = [" ".join(str(x) for x in c) for c in NORMAL_MAP_CASES]
+        builds = [normal_map_graph(c) for c in NORMAL_MAP_CASES]
     elif kind == "curves":
         names, builds = CURVE_CASES, [curve_graph(c) for c in CURVE_CASES]
     elif kind == "ramp":

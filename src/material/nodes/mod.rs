@@ -12,6 +12,7 @@
 //! every input is an operand), which [`NodeProgram::shade`] turns into lobes at a point.
 
 mod light;
+mod normal_map;
 mod ops;
 mod procedural;
 mod shader;
@@ -28,6 +29,9 @@ use crate::scene::desc::{NodeLine, Span};
 /// Most registers a program may use (a register per node output): evaluation keeps them
 /// on the stack.
 pub const MAX_REGISTERS: usize = 256;
+
+/// Most mesh attributes (Attribute and Color Attribute nodes' names) a program reads.
+pub const MAX_ATTRIBUTES: usize = 4;
 
 /// Registers of the graphs that [`NodeProgram::eval`] keeps in a smaller array.
 const SMALL_REGISTERS: usize = 32;
@@ -73,6 +77,14 @@ pub struct ShadingPoint {
     /// The two points beside this one where a Bump node reads its height (their
     /// coordinates; only for graphs with a Bump node, see [`PointNeeds`]).
     pub offsets: [BumpPoint; 2],
+    /// What a Normal Map reads (only for graphs with one, see [`PointNeeds`]): the
+    /// tangent-space frame (`None`: Cycles' fallback to the unperturbed normal) and the
+    /// object's normal-to-world matrix.
+    pub tangent: Option<crate::shape::TangentFrame>,
+    pub object_to_world_normal: Mat3,
+    /// The mesh attributes the program reads ([`NodeProgram::attribute_names`], in that
+    /// order), RGBA, interpolated at the point; zero where the surface has none.
+    pub attributes: [[f32; 4]; MAX_ATTRIBUTES],
 }
 
 /// A point beside the shading point, as a Bump node's height reads it.
@@ -103,6 +115,10 @@ impl ShadingPoint {
 pub struct PointNeeds {
     pub object_space: bool,
     pub offsets: bool,
+    /// A Normal Map's [`ShadingPoint::tangent`] and [`ShadingPoint::object_to_world_normal`].
+    pub tangents: bool,
+    /// [`ShadingPoint::attributes`].
+    pub attributes: bool,
 }
 
 /// What the Light Path node reads: the kind of ray that found the point (Cycles'
@@ -330,6 +346,20 @@ pub enum Op {
     },
     /// A procedural texture (Noise, Voronoi, Wave...): `procedural/`.
     Procedural(Box<procedural::Procedural>),
+    /// Normal Map: `normal_map.rs`.
+    NormalMap {
+        space: normal_map::NormalMapSpace,
+        color: Operand,
+        strength: Operand,
+        out: u16,
+    },
+    /// Attribute (Color, Vector, Fac, Alpha from `out`) or Color Attribute (`vertex_color`:
+    /// Color, Alpha) of the attribute in `slot` of [`ShadingPoint::attributes`].
+    Attribute {
+        slot: u8,
+        vertex_color: bool,
+        out: u16,
+    },
 }
 
 /// Map Range's interpolations.
@@ -367,6 +397,8 @@ pub struct NodeProgram {
     reads_object_space: bool,
     /// Whether any op reads the shading point (else every point gives the same values).
     reads_point: bool,
+    /// The names of the mesh attributes it reads, by slot.
+    attributes: Vec<String>,
 }
 
 impl NodeProgram {
@@ -398,6 +430,8 @@ impl NodeProgram {
                     | Op::LayerWeight { .. }
                     | Op::LightPath { .. }
                     | Op::Bump { .. }
+                    | Op::NormalMap { .. }
+                    | Op::Attribute { .. }
             )
         });
         procedural::skip_unread_outputs(&mut c.ops, &c.nodes, lines);
@@ -410,7 +444,14 @@ impl NodeProgram {
             leaves: c.leaves,
             surface: c.surface,
             default_normal: c.default_normal,
+            attributes: c.attributes,
         })
+    }
+
+    /// The names of the mesh attributes it reads, in the order of
+    /// [`ShadingPoint::attributes`].
+    pub fn attribute_names(&self) -> &[String] {
+        &self.attributes
     }
 
     /// Whether some point of the surface may let light straight through (shadow rays
@@ -432,7 +473,14 @@ impl NodeProgram {
     /// The surface's lobes at a shading point (none for a colour-only graph).
     pub fn shade(&self, at: &ShadingPoint, images: &[ImageTexture], out: &mut GraphLobes) {
         let terms = self.surface.as_deref().unwrap_or_default();
-        let finish = |regs: &[Vec3]| shader::lobes(&self.leaves, terms, self.default_normal, regs, out);
+        let finish = |regs: &[Vec3]| {
+            shader::lobes(&self.leaves, terms, self.default_normal, regs, out);
+            // Cycles' closures lift a normal from the graph that would reflect below the
+            // surface.
+            out.normal = out
+                .normal
+                .map(|n| normal_map::ensure_valid_specular_reflection(at.ng, at.incoming, n));
+        };
         if self.registers <= SMALL_REGISTERS {
             self.run_in(at, images, &mut [Vec3::ZERO; SMALL_REGISTERS], finish)
         } else {
@@ -446,6 +494,8 @@ impl NodeProgram {
         PointNeeds {
             object_space: self.reads_object_space,
             offsets: self.ops.iter().any(|op| matches!(op, Op::Bump { .. })),
+            tangents: self.ops.iter().any(|op| matches!(op, Op::NormalMap { .. })),
+            attributes: !self.attributes.is_empty(),
         }
     }
 
@@ -779,6 +829,26 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
         }
         Op::Constant { value, out } => regs[*out as usize] = *value,
         Op::Procedural(tex) => tex.run(regs),
+        Op::NormalMap {
+            space,
+            color,
+            strength,
+            out,
+        } => regs[*out as usize] = normal_map::normal_map(*space, read(*color, regs), f(strength, regs), at),
+        Op::Attribute {
+            slot,
+            vertex_color,
+            out,
+        } => {
+            let [r, g, b, a] = at.attributes[*slot as usize];
+            let (o, c) = (*out as usize, Vec3::new(r, g, b));
+            if *vertex_color {
+                regs[o..o + 2].copy_from_slice(&[c, Vec3::splat(a)]);
+            } else {
+                // Cycles' svm_node_attr: Fac is the colour's average.
+                regs[o..o + 4].copy_from_slice(&[c, c, Vec3::splat((r + g + b) / 3.0), Vec3::splat(a)]);
+            }
+        }
     }
 }
 
@@ -1057,6 +1127,7 @@ struct Compiler<'l> {
     shaders: Vec<Vec<shader::Term>>,
     surface: Option<Vec<shader::Term>>,
     default_normal: Option<Operand>,
+    attributes: Vec<String>,
 }
 
 impl Compiler<'_> {
@@ -1096,6 +1167,7 @@ impl Compiler<'_> {
         }
         let image = match spec.kind {
             NodeKind::TexImage => Some(self.load_image(&given)?),
+            NodeKind::Attribute | NodeKind::VertexColor => Some(self.attribute_slot(spec, &given)?),
             _ => None,
         };
         let node = NodeArgs {
@@ -1147,6 +1219,25 @@ impl Compiler<'_> {
         load(&path, srgb)
     }
 
+    /// The slot of the attribute an Attribute (`name`) or Color Attribute (`layer_name`;
+    /// empty: the mesh's default colour attribute, slot name "") line reads.
+    fn attribute_slot(&mut self, spec: &NodeSpec, given: &[(&str, &str, Span)]) -> Result<u32, String> {
+        let key = if spec.kind == NodeKind::Attribute {
+            "name"
+        } else {
+            "layer_name"
+        };
+        let name = decode_path(given.iter().find(|g| g.0 == key).map_or("", |g| g.1));
+        if let Some(k) = self.attributes.iter().position(|a| *a == name) {
+            return Ok(k as u32);
+        }
+        if self.attributes.len() == MAX_ATTRIBUTES {
+            return Err(format!("the graph reads more than {MAX_ATTRIBUTES} attributes"));
+        }
+        self.attributes.push(name);
+        Ok(self.attributes.len() as u32 - 1)
+    }
+
     /// The register of `@node.Output` and the conversion into an input of kind `want`.
     fn link(&self, link: &str, want: Kind) -> Result<Operand, String> {
         let (node, output) = link
@@ -1190,7 +1281,7 @@ struct NodeArgs<'a, 'l> {
     spec: &'static NodeSpec,
     given: &'a [(&'a str, &'a str, Span)],
     compiler: &'a Compiler<'l>,
-    /// An Image Texture's image, loaded.
+    /// An Image Texture's image, loaded; an attribute's slot.
     image: Option<u32>,
 }
 
@@ -1522,6 +1613,17 @@ impl NodeArgs<'_, '_> {
             | NodeKind::TexWave
             | NodeKind::TexBrick
             | NodeKind::TexGabor => procedural::compile(self, out)?,
+            NodeKind::Attribute | NodeKind::VertexColor => Op::Attribute {
+                slot: self.image.ok_or("an attribute without its slot")? as u8,
+                vertex_color: self.spec.kind == NodeKind::VertexColor,
+                out,
+            },
+            NodeKind::NormalMap => Op::NormalMap {
+                space: normal_map::NormalMapSpace::from_word(self.word("space")?),
+                color: i("color")?,
+                strength: i("strength")?,
+                out,
+            },
         })
     }
 

@@ -106,6 +106,9 @@ pub enum NodeKind {
     TexWave,
     TexBrick,
     TexGabor,
+    NormalMap,
+    Attribute,
+    VertexColor,
 }
 
 impl NodeKind {
@@ -875,6 +878,30 @@ pub const NODES: &[NodeSpec] = &[
         ],
         outputs: &[("Value", Float), ("Phase", Float), ("Intensity", Float)],
         props: &[Prop::Word("gabor_type", &["2D", "3D"])],
+    },
+    NodeSpec {
+        name: "NormalMap",
+        kind: NodeKind::NormalMap,
+        inputs: &[("strength", Float, v(1.0)), ("color", Color, c(0.5, 0.5, 1.0))],
+        outputs: &[("Normal", Vector)],
+        props: &[Prop::Word(
+            "space",
+            &["TANGENT", "OBJECT", "WORLD", "BLENDER_OBJECT", "BLENDER_WORLD"],
+        )],
+    },
+    NodeSpec {
+        name: "Attribute",
+        kind: NodeKind::Attribute,
+        inputs: &[],
+        outputs: &[("Color", Color), ("Vector", Vector), ("Fac", Float), ("Alpha", Float)],
+        props: &[Prop::Text("name"), Prop::Word("attribute_type", &["GEOMETRY"])],
+    },
+    NodeSpec {
+        name: "VertexColor",
+        kind: NodeKind::VertexColor,
+        inputs: &[],
+        outputs: &[("Color", Color), ("Alpha", Float)],
+        props: &[Prop::Text("layer_name")],
     },
 ];
 
