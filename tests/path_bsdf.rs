@@ -6,7 +6,7 @@ use raytracer::material::closures::{shade, ShadingContext};
 use raytracer::material::Material;
 use raytracer::math::{Vec2, Vec3};
 use raytracer::sampling::sampler::Rng;
-use raytracer::scene::desc::{LobeDesc, LobeKind, MaterialDesc, PrincipledDesc};
+use raytracer::scene::desc::{Distribution, LobeDesc, LobeKind, MaterialDesc, PrincipledDesc};
 use std::f32::consts::PI;
 
 fn wo_at(deg: f32) -> Vec3 {
@@ -34,6 +34,13 @@ fn albedo(b: &Bsdf, wo: Vec3, n: u32) -> Vec3 {
     sum / n as f32
 }
 
+/// The microfiber sheen lobe at cos θo = `mu_o` (sampled and evaluated in any frame whose
+/// `wo` has that cosine: the lobe turns with `wo`).
+fn sheen(mu_o: f32, roughness: f32) -> Bsdf {
+    let (a, b, _) = raytracer::material::sheen::microfiber(mu_o, roughness).unwrap();
+    single(Closure::Sheen { a, b })
+}
+
 fn principled(metallic: f32, roughness: f32, transmission: f32, coat: f32) -> Material {
     let p = PrincipledDesc {
         metallic,
@@ -49,6 +56,10 @@ fn principled(metallic: f32, roughness: f32, transmission: f32, coat: f32) -> Ma
         alpha: 1.0,
         specular_tint: Vec3::ONE,
         coat_tint: Vec3::ONE,
+        sheen_weight: 0.0,
+        sheen_roughness: 0.5,
+        sheen_tint: Vec3::ONE,
+        distribution: Distribution::MultiGgx,
     };
     let lobe = LobeDesc {
         weight: 1.0,
@@ -78,7 +89,10 @@ fn white_furnace_diffuse_and_multiscatter_glossy() {
                 weight: 1.0,
                 color: Vec3::ONE,
                 textured: false,
-                kind: LobeKind::Glossy { roughness },
+                kind: LobeKind::Glossy {
+                    roughness,
+                    distribution: Distribution::MultiGgx,
+                },
             };
             let m = Material::from_desc(
                 &MaterialDesc {
@@ -113,6 +127,7 @@ fn white_furnace_glass_and_principled() {
                 refl: Vec3::ONE,
                 trans: Vec3::ONE,
                 fresnel: true,
+                beckmann: false,
             };
             let a = albedo(&single(smooth), wo, 20_000);
             assert!((a.x - 1.0).abs() < 1e-4, "smooth glass η={eta} θ={deg}: {a}");
@@ -122,6 +137,7 @@ fn white_furnace_glass_and_principled() {
                 refl: Vec3::ONE,
                 trans: Vec3::ONE,
                 fresnel: true,
+                beckmann: false,
             };
             let a = albedo(&single(rough), wo, 200_000);
             println!("rough glass η={eta} θ={deg}: {}", a.x);
@@ -129,6 +145,18 @@ fn white_furnace_glass_and_principled() {
             // rough glass has no multiscatter compensation here.
             let floor = if eta > 1.0 { 0.9 } else { 0.75 };
             assert!(a.x < 1.01 && a.x > floor, "rough glass η={eta} θ={deg}: {a}");
+            // Beckmann facets of the same α: energy within the same bounds.
+            let beckmann = Closure::Dielectric {
+                alpha: 0.25,
+                eta,
+                refl: Vec3::ONE,
+                trans: Vec3::ONE,
+                fresnel: true,
+                beckmann: true,
+            };
+            let a = albedo(&single(beckmann), wo, 200_000);
+            println!("rough Beckmann glass η={eta} θ={deg}: {}", a.x);
+            assert!(a.x < 1.01 && a.x > floor, "rough Beckmann glass η={eta} θ={deg}: {a}");
         }
         for (name, m) in [
             ("dielectric", principled(0.0, 0.5, 0.0, 0.0)),
@@ -216,6 +244,7 @@ fn chi2_sampling_matches_pdf() {
             single(Closure::Reflect {
                 alpha: 0.1,
                 fresnel: Fresnel::One,
+                beckmann: false,
             }),
         ),
         (
@@ -223,6 +252,7 @@ fn chi2_sampling_matches_pdf() {
             single(Closure::Reflect {
                 alpha: 0.5,
                 fresnel: Fresnel::One,
+                beckmann: false,
             }),
         ),
         (
@@ -233,6 +263,7 @@ fn chi2_sampling_matches_pdf() {
                 refl: Vec3::ONE,
                 trans: Vec3::ONE,
                 fresnel: true,
+                beckmann: false,
             }),
         ),
         (
@@ -243,8 +274,42 @@ fn chi2_sampling_matches_pdf() {
                 refl: Vec3::ONE,
                 trans: Vec3::ONE,
                 fresnel: true,
+                beckmann: false,
             }),
         ),
+        (
+            "beckmann 0.3",
+            single(Closure::Reflect {
+                alpha: 0.3,
+                fresnel: Fresnel::One,
+                beckmann: true,
+            }),
+        ),
+        (
+            "rough beckmann glass",
+            single(Closure::Dielectric {
+                alpha: 0.3,
+                eta: 1.5,
+                refl: Vec3::ONE,
+                trans: Vec3::ONE,
+                fresnel: true,
+                beckmann: true,
+            }),
+        ),
+        (
+            "rough beckmann glass inside",
+            single(Closure::Dielectric {
+                alpha: 0.3,
+                eta: 1.0 / 1.5,
+                refl: Vec3::ONE,
+                trans: Vec3::ONE,
+                fresnel: true,
+                beckmann: true,
+            }),
+        ),
+        ("sheen", sheen(0.6, 0.5)),
+        ("sheen grazing", sheen(0.15, 0.2)),
+        ("velvet", single(Closure::Velvet { inv_sigma2: 1.0 / 0.25 })),
     ];
     for (name, b) in cases {
         for deg in [10.0, 60.0] {
@@ -264,14 +329,17 @@ fn reflection_closures_are_reciprocal() {
         Closure::Reflect {
             alpha: 0.3,
             fresnel: Fresnel::One,
+            beckmann: false,
         },
         Closure::Reflect {
             alpha: 0.3,
             fresnel: Fresnel::Schlick(Vec3::new(0.9, 0.5, 0.2)),
+            beckmann: false,
         },
         Closure::Reflect {
             alpha: 0.6,
             fresnel: Fresnel::Dielectric(1.5),
+            beckmann: false,
         },
         Closure::Dielectric {
             alpha: 0.4,
@@ -279,7 +347,22 @@ fn reflection_closures_are_reciprocal() {
             refl: Vec3::ONE,
             trans: Vec3::ONE,
             fresnel: true,
+            beckmann: false,
         },
+        Closure::Reflect {
+            alpha: 0.4,
+            fresnel: Fresnel::One,
+            beckmann: true,
+        },
+        Closure::Dielectric {
+            alpha: 0.4,
+            eta: 1.5,
+            refl: Vec3::ONE,
+            trans: Vec3::ONE,
+            fresnel: true,
+            beckmann: true,
+        },
+        Closure::Velvet { inv_sigma2: 1.0 / 0.16 },
     ];
     let mut rng = Rng::for_sample(9, 9, 9, 9);
     for c in closures {

@@ -260,7 +260,8 @@ def flatten(mctx, socket, weight, lobes):
         mctx.warn(f"shader {idname} is not supported; replaced by a grey diffuse", node)
         lobes.append(Lobe("DIFFUSE", weight, DEFAULT_DIFFUSE, 0.0))
         return
-    if getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
+    if getattr(node, "distribution", "MULTI_GGX") != "MULTI_GGX":
+        # The rows are Multiscatter GGX; the node graph carries the others.
         mctx.warn(f"{node.name}'s distribution {node.distribution} is rendered as multiscatter GGX",
                   node)
     lobe = converter(mctx, node, weight, len(lobes))

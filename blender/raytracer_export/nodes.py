@@ -118,10 +118,13 @@ _SHADERS = {
         ("transmission_weight", "Transmission Weight"), ("coat_weight", "Coat Weight"),
         ("coat_roughness", "Coat Roughness"), ("coat_ior", "Coat IOR"),
         ("emission_color", "Emission Color"), ("emission_strength", "Emission Strength"),
-        ("specular_tint", "Specular Tint"), ("coat_tint", "Coat Tint"))),
+        ("specular_tint", "Specular Tint"), ("coat_tint", "Coat Tint"),
+        ("sheen_weight", "Sheen Weight"), ("sheen_roughness", "Sheen Roughness"),
+        ("sheen_tint", "Sheen Tint"))),
     "ShaderNodeBsdfMetallic": ("BsdfMetallic", (
         ("base_color", "Base Color"), ("edge_tint", "Edge Tint"), ("ior", "IOR"),
         ("extinction", "Extinction"), ("roughness", "Roughness"))),
+    "ShaderNodeBsdfSheen": ("BsdfSheen", (("color", "Color"), ("roughness", "Roughness"))),
     "ShaderNodeMixShader": ("MixShader", (("fac", "Fac"),)),
     "ShaderNodeAddShader": ("AddShader", ()),
 }
@@ -130,8 +133,7 @@ _SHADERS = {
 # is exact (a warning names any other value, or a link).
 _IGNORED = {
     "ShaderNodeBsdfAnisotropic": (("Anisotropy", 0.0),),
-    "ShaderNodeBsdfPrincipled": (("Subsurface Weight", 0.0), ("Sheen Weight", 0.0),
-                                 ("Anisotropic", 0.0), ("Diffuse Roughness", 0.0),
+    "ShaderNodeBsdfPrincipled": (("Subsurface Weight", 0.0), ("Anisotropic", 0.0), ("Diffuse Roughness", 0.0),
                                  ("Thin Film Thickness", 0.0)),
     "ShaderNodeBsdfMetallic": (("Anisotropy", 0.0), ("Thin Film Thickness", 0.0)),
     "ShaderNodeBsdfGlass": (("Thin Film Thickness", 0.0),),
@@ -429,9 +431,13 @@ class GraphWriter:
         args = self.inputs(node, pairs)
         if node.bl_idname == "ShaderNodeBsdfMetallic":
             args.insert(0, f"fresnel_type={node.fresnel_type}")
-        if getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
-            self.mctx.warn(f"{node.name}'s distribution {node.distribution} is rendered as "
+        distribution = getattr(node, "distribution", None)
+        if distribution == "ASHIKHMIN_SHIRLEY":
+            self.mctx.warn(f"{node.name}'s distribution {distribution} is rendered as "
                            "multiscatter GGX", node)
+            distribution = "MULTI_GGX"
+        if distribution is not None:
+            args.insert(0, f"distribution={distribution}")
         if node.bl_idname == "ShaderNodeBsdfPrincipled":
             self._dielectric_tint(node)
         if node.bl_idname in ("ShaderNodeMixShader", "ShaderNodeAddShader"):

@@ -3,6 +3,7 @@
 //! the side of `wo`. Closures work in the local frame where z is the shading normal.
 
 use crate::material::microfacet::{self as mf, SMOOTH_ALPHA};
+use crate::material::sheen;
 use crate::math::{Vec2, Vec3};
 use crate::sampling::{cosine_hemisphere, cosine_hemisphere_pdf};
 use std::f32::consts::FRAC_1_PI;
@@ -139,10 +140,11 @@ pub fn fresnel_conductor_average(n: Vec3, k: Vec3) -> Vec3 {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Closure {
     Diffuse,
-    /// GGX reflection, α = roughness².
+    /// GGX reflection, α = roughness² (Beckmann's distribution when `beckmann`).
     Reflect {
         alpha: f32,
         fresnel: Fresnel,
+        beckmann: bool,
     },
     /// A dielectric interface of relative index `eta` (other side over `wo`'s side). `refl`
     /// and `trans` tint the two parts; without `fresnel` (Refraction BSDF) all is transmitted.
@@ -152,11 +154,21 @@ pub enum Closure {
         refl: Vec3,
         trans: Vec3,
         fresnel: bool,
+        beckmann: bool,
     },
     /// Straight through, unchanged direction.
     Transparent,
     /// Lambertian transmission: cosine-distributed on the side opposite `wo`.
     Translucent,
+    /// Microfiber sheen: the transformed cosine `(a, b)` of [`sheen::microfiber`].
+    Sheen {
+        a: f32,
+        b: f32,
+    },
+    /// Ashikhmin velvet of `1/σ²`.
+    Velvet {
+        inv_sigma2: f32,
+    },
 }
 
 /// What kind of bounce a sampled direction is, for Blender's per-type bounce limits.
@@ -270,7 +282,11 @@ impl Bsdf {
                     s.select_diffuse = self.select[i];
                     false
                 }
-                Closure::Reflect { alpha, fresnel } if !glossy && alpha >= SMOOTH_ALPHA => {
+                Closure::Reflect {
+                    alpha,
+                    fresnel,
+                    beckmann: false,
+                } if !glossy && alpha >= SMOOTH_ALPHA => {
                     s.eta = match fresnel {
                         Fresnel::One => 0.0,
                         Fresnel::Dielectric(eta) => eta,
@@ -425,7 +441,7 @@ fn half_cos(wo: Vec3, wi: Vec3) -> f32 {
 
 fn is_delta(c: &Closure) -> bool {
     match *c {
-        Closure::Diffuse | Closure::Translucent => false,
+        Closure::Diffuse | Closure::Translucent | Closure::Sheen { .. } | Closure::Velvet { .. } => false,
         Closure::Reflect { alpha, .. } | Closure::Dielectric { alpha, .. } => alpha < SMOOTH_ALPHA,
         Closure::Transparent => true,
     }
@@ -440,11 +456,19 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
             }
             (Vec3::splat(FRAC_1_PI), cosine_hemisphere_pdf(wi.z))
         }
-        Closure::Reflect { alpha, fresnel } => {
+        Closure::Reflect {
+            alpha,
+            fresnel,
+            beckmann,
+        } => {
             if alpha < SMOOTH_ALPHA || wi.z <= 0.0 || wo.z <= 0.0 {
                 return (Vec3::ZERO, 0.0);
             }
-            let (f, pdf) = mf::reflection_eval(wi, wo, alpha);
+            let (f, pdf) = if beckmann {
+                mf::beckmann::reflection_eval(wi, wo, alpha)
+            } else {
+                mf::reflection_eval(wi, wo, alpha)
+            };
             let fr = if fresnel == Fresnel::One {
                 Vec3::ONE
             } else {
@@ -458,11 +482,13 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
             refl,
             trans,
             fresnel,
+            beckmann,
         } => {
             if alpha < SMOOTH_ALPHA || wo.z <= 0.0 || wi.z == 0.0 {
                 return (Vec3::ZERO, 0.0);
             }
-            eval_rough_dielectric(wo, wi, alpha, eta, refl, trans, fresnel)
+            let facets = Facets { alpha, beckmann };
+            eval_rough_dielectric(wo, wi, facets, eta, refl, trans, fresnel)
         }
         Closure::Transparent => (Vec3::ZERO, 0.0),
         Closure::Translucent => {
@@ -470,6 +496,14 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
                 return (Vec3::ZERO, 0.0);
             }
             (Vec3::splat(FRAC_1_PI), cosine_hemisphere_pdf(-wi.z))
+        }
+        Closure::Sheen { a, b } => {
+            let (f, pdf) = sheen::microfiber_eval(wo, wi, a, b);
+            (Vec3::splat(f), pdf)
+        }
+        Closure::Velvet { inv_sigma2 } => {
+            let (f, pdf) = sheen::velvet_eval(wo, wi, inv_sigma2);
+            (Vec3::splat(f), pdf)
         }
     }
 }
@@ -499,18 +533,23 @@ fn facet_fresnel(cos: f32, eta: f32, fresnel: bool) -> f32 {
 fn eval_rough_dielectric(
     wo: Vec3,
     wi: Vec3,
-    alpha: f32,
+    facets: Facets,
     eta: f32,
     refl: Vec3,
     trans: Vec3,
     fresnel: bool,
 ) -> (Vec3, f32) {
+    let alpha = facets.alpha;
     if wi.z > 0.0 {
         let h = (wi + wo).normalize();
         let f = facet_fresnel(wo.dot(h), eta, fresnel);
         let pr = reflect_probability(f, refl, trans);
-        let value = refl * (f * mf::reflection(wi, wo, alpha));
-        return (value, pr * mf::reflection_pdf(wi, wo, alpha));
+        let (r, pdf) = if facets.beckmann {
+            mf::beckmann::reflection_eval(wi, wo, alpha)
+        } else {
+            (mf::reflection(wi, wo, alpha), mf::reflection_pdf(wi, wo, alpha))
+        };
+        return (refl * (f * r), pr * pdf);
     }
     let mut h = (wo + eta * wi).normalize();
     if h.z < 0.0 {
@@ -525,9 +564,39 @@ fn eval_rough_dielectric(
     let pt = 1.0 - reflect_probability(f, refl, trans);
     let denom = (oh + eta * ih) * (oh + eta * ih);
     let jacobian = eta * eta * ih.abs() / denom;
-    let dg = mf::d(h, alpha) * mf::g2(wi, wo, alpha);
+    let (dg, pdf_h) = facets.d_g2_pdf(wo, wi, h);
     let value = trans * ((1.0 - f) * dg * oh * ih.abs() * eta * eta / (wo.z * wi.z.abs() * denom));
-    (value, pt * mf::pdf_vndf(wo, h, alpha) * jacobian)
+    (value, pt * pdf_h * jacobian)
+}
+
+/// A rough interface's facets: GGX (sampled by visible normals) or Beckmann (by `D·cos θh`).
+#[derive(Clone, Copy)]
+struct Facets {
+    alpha: f32,
+    beckmann: bool,
+}
+
+impl Facets {
+    /// `D(h)·G2(wi, wo)` and the density of `h` under [`Facets::sample`].
+    #[inline]
+    fn d_g2_pdf(self, wo: Vec3, wi: Vec3, h: Vec3) -> (f32, f32) {
+        let a = self.alpha;
+        if self.beckmann {
+            let d = mf::beckmann::d(h, a);
+            (d * mf::beckmann::g2(wi, wo, a), d * h.z.max(0.0))
+        } else {
+            (mf::d(h, a) * mf::g2(wi, wo, a), mf::pdf_vndf(wo, h, a))
+        }
+    }
+
+    #[inline]
+    fn sample(self, wo: Vec3, u: Vec2) -> Vec3 {
+        if self.beckmann {
+            mf::beckmann::sample_h(self.alpha, u)
+        } else {
+            mf::sample_vndf(wo, self.alpha, u)
+        }
+    }
 }
 
 /// Samples one closure. For delta closures `weight` is `f·cos/pdf` of the closure alone.
@@ -543,7 +612,14 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
         Closure::Diffuse => Some(lobe(cosine_hemisphere(u), BounceKind::Diffuse)),
         // Cycles counts it as a transmission bounce (its label is transmit and diffuse).
         Closure::Translucent => Some(lobe(-cosine_hemisphere(u), BounceKind::Transmission)),
-        Closure::Reflect { alpha, fresnel } => {
+        // Cycles labels both sheens diffuse reflection.
+        Closure::Sheen { a, b } => sheen::microfiber_sample(wo, a, b, u).map(|wi| lobe(wi, BounceKind::Diffuse)),
+        Closure::Velvet { .. } => Some(lobe(sheen::velvet_sample(u), BounceKind::Diffuse)),
+        Closure::Reflect {
+            alpha,
+            fresnel,
+            beckmann,
+        } => {
             if alpha < SMOOTH_ALPHA {
                 let wi = Vec3::new(-wo.x, -wo.y, wo.z);
                 return Some(BsdfSample {
@@ -552,7 +628,7 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
                     ..lobe(wi, BounceKind::Glossy)
                 });
             }
-            let h = mf::sample_vndf(wo, alpha, u);
+            let h = Facets { alpha, beckmann }.sample(wo, u);
             let wi = reflect(wo, h);
             (wi.z > 0.0).then(|| lobe(wi, BounceKind::Glossy))
         }
@@ -562,36 +638,10 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
             refl,
             trans,
             fresnel,
+            beckmann,
         } => {
-            let h = if alpha < SMOOTH_ALPHA {
-                Vec3::Z
-            } else {
-                mf::sample_vndf(wo, alpha, u)
-            };
-            let f = facet_fresnel(wo.dot(h), eta, fresnel);
-            let pr = reflect_probability(f, refl, trans);
-            let (wi, kind, w) = if u_rt < pr {
-                (reflect(wo, h), BounceKind::Glossy, refl * (f / pr))
-            } else {
-                (
-                    refract(wo, h, eta)?,
-                    BounceKind::Transmission,
-                    trans * ((1.0 - f) / (1.0 - pr)),
-                )
-            };
-            if alpha < SMOOTH_ALPHA {
-                return Some(BsdfSample {
-                    weight: w,
-                    delta: true,
-                    ..lobe(wi, kind)
-                });
-            }
-            let ok = if kind == BounceKind::Glossy {
-                wi.z > 0.0
-            } else {
-                wi.z < 0.0
-            };
-            ok.then(|| lobe(wi, kind))
+            let facets = Facets { alpha, beckmann };
+            sample_dielectric(wo, facets, eta, (refl, trans), fresnel, u_rt, u)
         }
         Closure::Transparent => Some(BsdfSample {
             weight: Vec3::ONE,
@@ -599,6 +649,56 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
             ..lobe(-wo, BounceKind::Transparent)
         }),
     }
+}
+
+/// Samples a dielectric interface: a facet, then reflection or refraction by `u_rt`
+/// against the tinted Fresnel weights.
+fn sample_dielectric(
+    wo: Vec3,
+    facets: Facets,
+    eta: f32,
+    (refl, trans): (Vec3, Vec3),
+    fresnel: bool,
+    u_rt: f32,
+    u: Vec2,
+) -> Option<BsdfSample> {
+    let smooth = facets.alpha < SMOOTH_ALPHA;
+    let h = if smooth { Vec3::Z } else { facets.sample(wo, u) };
+    // Facets drawn by D·cos θh (Beckmann) may face away from `wo`; visible ones do not.
+    if facets.beckmann && wo.dot(h) <= 0.0 {
+        return None;
+    }
+    let f = facet_fresnel(wo.dot(h), eta, fresnel);
+    let pr = reflect_probability(f, refl, trans);
+    let (wi, kind, w) = if u_rt < pr {
+        (reflect(wo, h), BounceKind::Glossy, refl * (f / pr))
+    } else {
+        (
+            refract(wo, h, eta)?,
+            BounceKind::Transmission,
+            trans * ((1.0 - f) / (1.0 - pr)),
+        )
+    };
+    let sample = BsdfSample {
+        wi,
+        weight: Vec3::ZERO,
+        pdf: 0.0,
+        delta: false,
+        kind,
+    };
+    if smooth {
+        return Some(BsdfSample {
+            weight: w,
+            delta: true,
+            ..sample
+        });
+    }
+    let ok = if kind == BounceKind::Glossy {
+        wi.z > 0.0
+    } else {
+        wi.z < 0.0
+    };
+    ok.then_some(sample)
 }
 
 #[cfg(test)]
@@ -613,10 +713,12 @@ mod tests {
         let glossy = Closure::Reflect {
             alpha: 0.09,
             fresnel: Fresnel::One,
+            beckmann: false,
         };
         let layer = |eta| Closure::Reflect {
             alpha: 0.16,
             fresnel: Fresnel::Dielectric(eta),
+            beckmann: false,
         };
         let (wd, wg) = (Vec3::new(0.5, 0.3, 0.2), Vec3::new(0.2, 0.25, 0.3));
         let lobe_sets: [&[(Vec3, Closure)]; 7] = [
@@ -657,10 +759,17 @@ mod tests {
             Closure::Reflect {
                 alpha: 1e-5,
                 fresnel: Fresnel::One,
+                beckmann: false,
             },
             Closure::Reflect {
                 alpha: 0.09,
                 fresnel: Fresnel::Schlick(Vec3::splat(0.9)),
+                beckmann: false,
+            },
+            Closure::Reflect {
+                alpha: 0.09,
+                fresnel: Fresnel::One,
+                beckmann: true,
             },
             Closure::Transparent,
         ];

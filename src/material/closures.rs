@@ -5,9 +5,10 @@
 use crate::material::bsdf;
 use crate::material::bsdf::{Bsdf, Closure, Fresnel, Standard};
 use crate::material::microfacet::{self as mf};
+use crate::material::sheen;
 use crate::material::Material;
 use crate::math::Vec3;
-use crate::scene::desc::{LobeDesc, LobeKind, MetalFresnel, PrincipledDesc};
+use crate::scene::desc::{Distribution, LobeDesc, LobeKind, MetalFresnel, PrincipledDesc, SheenModel};
 
 /// The shading point's view of the hit, as the lobe builder needs it.
 #[derive(Clone, Copy, Debug, Default)]
@@ -75,14 +76,24 @@ fn eta(ior: f32, ctx: &ShadingContext) -> f32 {
     }
 }
 
-/// A Glossy BSDF: GGX with F = colour and multiscatter compensation with F_avg = colour.
-fn glossy(s: &mut Shading, weight: Vec3, roughness: f32, ctx: &ShadingContext) {
+/// Cycles' multiscatter energy compensation for mean Fresnel `f_avg`: only Multiscatter GGX
+/// has it.
+fn multiscatter(d: Distribution, mu_o: f32, a: f32, f_avg: Vec3) -> Vec3 {
+    match d {
+        Distribution::MultiGgx => mf::multiscatter(mu_o, a, f_avg),
+        Distribution::Ggx | Distribution::Beckmann => Vec3::ONE,
+    }
+}
+
+/// A Glossy BSDF: F = colour, and with Multiscatter GGX compensation with F_avg = colour.
+fn glossy(s: &mut Shading, weight: Vec3, roughness: f32, distribution: Distribution, ctx: &ShadingContext) {
     let a = alpha(roughness, ctx);
     s.bsdf.push(
-        weight * mf::multiscatter(ctx.mu_o, a, weight),
+        weight * multiscatter(distribution, ctx.mu_o, a, weight),
         Closure::Reflect {
             alpha: a,
             fresnel: Fresnel::One,
+            beckmann: distribution == Distribution::Beckmann,
         },
     );
 }
@@ -92,7 +103,7 @@ fn whitted_lobes(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
     let (k_diffuse, k_glossy, roughness) = seed_lobes(m);
     s.bsdf.push(albedo * k_diffuse, Closure::Diffuse);
     if k_glossy > 0.0 {
-        glossy(s, m.specular * k_glossy, roughness, ctx);
+        glossy(s, m.specular * k_glossy, roughness, Distribution::MultiGgx, ctx);
     }
     if m.transparency > 0.0 {
         let w = Vec3::splat(m.transparency);
@@ -102,6 +113,7 @@ fn whitted_lobes(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
             refl: Vec3::ONE,
             trans: Vec3::ONE,
             fresnel: true,
+            beckmann: false,
         };
         s.bsdf.push(w, closure);
     }
@@ -126,8 +138,20 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
     let w = color * l.weight;
     match l.kind {
         LobeKind::Diffuse { .. } => s.bsdf.push(w, Closure::Diffuse),
-        LobeKind::Glossy { roughness } => glossy(s, w, roughness, ctx),
-        LobeKind::Glass { roughness, ior } | LobeKind::Refraction { roughness, ior } => {
+        LobeKind::Glossy {
+            roughness,
+            distribution,
+        } => glossy(s, w, roughness, distribution, ctx),
+        LobeKind::Glass {
+            roughness,
+            ior,
+            distribution,
+        }
+        | LobeKind::Refraction {
+            roughness,
+            ior,
+            distribution,
+        } => {
             let fresnel = matches!(l.kind, LobeKind::Glass { .. });
             let closure = Closure::Dielectric {
                 alpha: alpha(roughness, ctx),
@@ -135,6 +159,7 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
                 refl: Vec3::ONE,
                 trans: Vec3::ONE,
                 fresnel,
+                beckmann: distribution == Distribution::Beckmann,
             };
             s.bsdf.push(w, closure);
         }
@@ -142,7 +167,30 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
         LobeKind::Translucent => s.bsdf.push(w, Closure::Translucent),
         LobeKind::Emission { strength } => s.emission += w * strength,
         LobeKind::Principled(p) => principled(&p, color, l.weight, ctx, s),
-        LobeKind::Metallic { roughness, fresnel } => metallic(fresnel, l.weight, roughness, ctx, s),
+        LobeKind::Metallic {
+            roughness,
+            fresnel,
+            distribution,
+        } => metallic(fresnel, l.weight, roughness, distribution, ctx, s),
+        LobeKind::Sheen { roughness, model } => sheen_lobe(s, w, roughness, model, ctx),
+    }
+}
+
+/// A Sheen BSDF of weight `w` (its colour included). The microfiber lobe carries its albedo
+/// in its weight; the closure is dropped where Cycles' fit is degenerate.
+fn sheen_lobe(s: &mut Shading, w: Vec3, roughness: f32, model: SheenModel, ctx: &ShadingContext) {
+    match model {
+        SheenModel::Microfiber => {
+            if let Some((a, b, albedo)) = sheen::microfiber(ctx.mu_o, roughness.clamp(0.0, 1.0)) {
+                s.bsdf.push(w * albedo, Closure::Sheen { a, b });
+            }
+        }
+        SheenModel::Ashikhmin => s.bsdf.push(
+            w,
+            Closure::Velvet {
+                inv_sigma2: sheen::velvet_inv_sigma2(roughness),
+            },
+        ),
     }
 }
 
@@ -152,6 +200,16 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
     let opacity = p.alpha.clamp(0.0, 1.0);
     s.bsdf.push(Vec3::splat(weight * (1.0 - opacity)), Closure::Transparent);
     let mut w = weight * opacity;
+    // Cycles' first layer: the microfiber sheen, which takes its albedo's share (its
+    // largest channel) from all beneath.
+    if p.sheen_weight > 0.0 {
+        let r = p.sheen_roughness.clamp(0.0, 1.0);
+        if let Some((a, b, albedo)) = sheen::microfiber(ctx.mu_o, r) {
+            let sheen = p.sheen_tint.max(Vec3::ZERO) * (p.sheen_weight * albedo);
+            s.bsdf.push(sheen * w, Closure::Sheen { a, b });
+            w *= (1.0 - sheen.max_element()).clamp(0.0, 1.0);
+        }
+    }
     // The coat's tint on everything beneath it (1: untinted, and the products exact).
     let mut tint = Vec3::ONE;
     if p.coat_weight > 0.0 {
@@ -165,6 +223,7 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
             Closure::Reflect {
                 alpha: a,
                 fresnel: Fresnel::Dielectric(e),
+                beckmann: false,
             },
         );
         w *= 1.0 - p.coat_weight * a_coat.min(1.0);
@@ -176,9 +235,13 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
     let metallic = p.metallic.clamp(0.0, 1.0);
     if metallic > 0.0 {
         let (fresnel, f_avg) = f82_metal(base, p.specular_tint);
-        let ms = mf::multiscatter(ctx.mu_o, a, f_avg);
-        s.bsdf
-            .push(ms * (w * metallic) * tint, Closure::Reflect { alpha: a, fresnel });
+        let ms = multiscatter(p.distribution, ctx.mu_o, a, f_avg);
+        let closure = Closure::Reflect {
+            alpha: a,
+            fresnel,
+            beckmann: false,
+        };
+        s.bsdf.push(ms * (w * metallic) * tint, closure);
     }
     let dielectric = w * (1.0 - metallic);
     let transmission = p.transmission.clamp(0.0, 1.0);
@@ -190,6 +253,7 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
             refl: Vec3::ONE,
             trans: base.max(Vec3::ZERO).min(Vec3::ONE).powf(0.5),
             fresnel: true,
+            beckmann: false,
         };
         s.bsdf.push(Vec3::splat(dielectric * transmission) * tint, closure);
     }
@@ -223,7 +287,14 @@ fn f82_metal(base: Vec3, edge: Vec3) -> (Fresnel, Vec3) {
 
 /// Blender's Metallic BSDF: GGX with a metal's Fresnel, energy kept by the multiscatter
 /// term with the Fresnel's average.
-fn metallic(fresnel: MetalFresnel, weight: f32, roughness: f32, ctx: &ShadingContext, s: &mut Shading) {
+fn metallic(
+    fresnel: MetalFresnel,
+    weight: f32,
+    roughness: f32,
+    distribution: Distribution,
+    ctx: &ShadingContext,
+    s: &mut Shading,
+) {
     let a = alpha(roughness.clamp(0.0, 1.0), ctx);
     let (fresnel, f_avg) = match fresnel {
         MetalFresnel::F82 { base, edge_tint } => {
@@ -235,8 +306,13 @@ fn metallic(fresnel: MetalFresnel, weight: f32, roughness: f32, ctx: &ShadingCon
             (Fresnel::Conductor { n, k }, bsdf::fresnel_conductor_average(n, k))
         }
     };
-    let ms = mf::multiscatter(ctx.mu_o, a, f_avg);
-    s.bsdf.push(ms * weight, Closure::Reflect { alpha: a, fresnel });
+    let ms = multiscatter(distribution, ctx.mu_o, a, f_avg);
+    let closure = Closure::Reflect {
+        alpha: a,
+        fresnel,
+        beckmann: distribution == Distribution::Beckmann,
+    };
+    s.bsdf.push(ms * weight, closure);
 }
 
 /// Pushes the dielectric specular lobe with Specular IOR Level's F0 scaling and returns its
@@ -246,12 +322,13 @@ fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32,
         return 0.0;
     };
     let eta_eff = eta(ior, ctx);
-    let ms = mf::multiscatter(ctx.mu_o, a, Vec3::splat(mf::fresnel_avg(eta_eff)));
+    let ms = multiscatter(p.distribution, ctx.mu_o, a, Vec3::splat(mf::fresnel_avg(eta_eff)));
     s.bsdf.push(
         ms * weight * tint,
         Closure::Reflect {
             alpha: a,
             fresnel: Fresnel::Dielectric(eta_eff),
+            beckmann: false,
         },
     );
     let a_spec = if a < mf::SMOOTH_ALPHA {
@@ -404,7 +481,10 @@ impl Recipe {
             };
             match l.kind {
                 LobeKind::Diffuse { .. } if r.diffuse.is_none() => r.diffuse = Some(lobe),
-                LobeKind::Glossy { roughness } if r.glossy.is_none() && !smooth(roughness) => {
+                LobeKind::Glossy {
+                    roughness,
+                    distribution: Distribution::MultiGgx,
+                } if r.glossy.is_none() && !smooth(roughness) => {
                     r.glossy_first = r.diffuse.is_none();
                     r.glossy = Some((lobe, roughness));
                 }
@@ -523,7 +603,8 @@ fn principled_recipe(p: &PrincipledDesc, l: &LobeDesc, has_texture: bool) -> Opt
     let (metallic, transmission) = (p.metallic.clamp(0.0, 1.0), p.transmission.clamp(0.0, 1.0));
     let emits = (p.emission * (p.emission_strength * l.weight)).max_element() > 0.0;
     let smooth = p.roughness * p.roughness < mf::SMOOTH_ALPHA;
-    if opacity < 1.0 || metallic > 0.0 || transmission > 0.0 || p.coat_weight > 0.0 || emits || smooth {
+    let plain = p.distribution == Distribution::MultiGgx && p.sheen_weight <= 0.0;
+    if opacity < 1.0 || metallic > 0.0 || transmission > 0.0 || p.coat_weight > 0.0 || emits || smooth || !plain {
         return None;
     }
     // `principled`'s `weight · opacity · (1 − metallic) · (1 − transmission)`, each factor
@@ -638,6 +719,10 @@ mod tests {
             alpha: 1.0,
             specular_tint: Vec3::ONE,
             coat_tint: Vec3::ONE,
+            sheen_weight: 0.0,
+            sheen_roughness: 0.5,
+            sheen_tint: Vec3::ONE,
+            distribution: Distribution::MultiGgx,
         }
     }
 
@@ -664,7 +749,10 @@ mod tests {
         let mut nodes = plain();
         nodes.lobes = vec![
             lobe(
-                LobeKind::Glossy { roughness: 0.3 },
+                LobeKind::Glossy {
+                    roughness: 0.3,
+                    distribution: Distribution::MultiGgx,
+                },
                 Vec3::new(0.8, 0.7, 0.6),
                 0.25,
                 false,
@@ -767,7 +855,15 @@ mod tests {
         let mut lamp = plain();
         lamp.emission = Vec3::ONE;
         let mut mirror = plain();
-        mirror.lobes = vec![lobe(LobeKind::Glossy { roughness: 0.0 }, Vec3::ONE, 1.0, false)];
+        mirror.lobes = vec![lobe(
+            LobeKind::Glossy {
+                roughness: 0.0,
+                distribution: Distribution::MultiGgx,
+            },
+            Vec3::ONE,
+            1.0,
+            false,
+        )];
         let d = default_principled();
         let principled_others = [
             PrincipledDesc { metallic: 0.5, ..d },

@@ -127,6 +127,71 @@ pub fn reflection_eval(wi: Vec3, wo: Vec3, alpha: f32) -> (f32, f32) {
     (half_dh / (wo.z * si + wi.z * so), half_dh / (wo.z + so))
 }
 
+/// The Beckmann distribution as Cycles evaluates it (its "Beckmann" choice on Glossy, Glass,
+/// Refraction and Metallic): the same α = roughness², Smith masking with Walter et al.'s
+/// rational approximation of Λ (Cycles' `bsdf_lambda`), and no multiscatter compensation.
+/// Sampled by `D·cos θh` (not by visible normals): simpler, and its pdf is exact for it.
+pub mod beckmann {
+    use crate::math::{Vec2, Vec3};
+    use std::f32::consts::PI;
+
+    #[inline]
+    pub fn d(h: Vec3, alpha: f32) -> f32 {
+        let a2 = alpha * alpha;
+        let c2 = (h.z * h.z).min(1.0);
+        if c2 <= 0.0 {
+            return 0.0;
+        }
+        (-(1.0 - c2) / (c2 * a2)).exp() / (PI * a2 * c2 * c2)
+    }
+
+    /// Cycles' Λ: 0 where `a = 1/(α tan θ) ≥ 1.6`, a rational fit below.
+    #[inline]
+    pub fn lambda(w: Vec3, alpha: f32) -> f32 {
+        let c2 = w.z * w.z;
+        if c2 <= 0.0 {
+            return f32::INFINITY;
+        }
+        let x = alpha * alpha * (1.0 / c2 - 1.0).max(0.0);
+        if x < 0.39 {
+            return 0.0;
+        }
+        let a = x.sqrt().recip();
+        ((0.396 * a - 1.259) * a + 1.0) / ((2.181 * a + 3.535) * a)
+    }
+
+    /// Height-correlated Smith G2, as for GGX.
+    #[inline]
+    pub fn g2(wi: Vec3, wo: Vec3, alpha: f32) -> f32 {
+        1.0 / (1.0 + lambda(wi, alpha) + lambda(wo, alpha))
+    }
+
+    /// A facet normal drawn with density [`pdf_h`] (`tan²θ = −α² ln(1 − u)`).
+    pub fn sample_h(alpha: f32, u: Vec2) -> Vec3 {
+        let tan2 = -alpha * alpha * (1.0 - u.x).max(1e-12).ln();
+        let cos = (1.0 + tan2).sqrt().recip();
+        let sin = (1.0 - cos * cos).max(0.0).sqrt();
+        let (s, c) = (2.0 * PI * u.y).sin_cos();
+        Vec3::new(sin * c, sin * s, cos)
+    }
+
+    /// Density of [`sample_h`] over facet normals: `D(h)·cos θh`.
+    #[inline]
+    pub fn pdf_h(h: Vec3, alpha: f32) -> f32 {
+        d(h, alpha) * h.z.max(0.0)
+    }
+
+    /// Reflection without Fresnel, `D·G2/(4 cos θi cos θo)`, and the pdf of `wi`.
+    pub fn reflection_eval(wi: Vec3, wo: Vec3, alpha: f32) -> (f32, f32) {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let h = (wi + wo).normalize();
+        let f = d(h, alpha) * g2(wi, wo, alpha) / (4.0 * wi.z * wo.z);
+        (f, pdf_h(h, alpha) / (4.0 * wo.dot(h).abs().max(1e-8)))
+    }
+}
+
 const N_MU: usize = 32;
 const N_ALPHA: usize = 32;
 const N_F0: usize = 8;

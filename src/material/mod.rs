@@ -14,6 +14,7 @@ pub mod bsdf;
 pub mod closures;
 pub mod microfacet;
 pub mod nodes;
+pub mod sheen;
 pub mod texture;
 
 use crate::material::nodes::{BumpPoint, GraphLobes, NodeProgram, PathInfo, PointNeeds, ShadingPoint, MAX_ATTRIBUTES};
@@ -364,7 +365,7 @@ fn blinn_phong_exponent(d: &MaterialDesc) -> f32 {
     use crate::scene::desc::LobeKind;
     let (mut sum, mut weight) = (0.0, 0.0);
     for l in &d.lobes {
-        if let LobeKind::Glossy { roughness }
+        if let LobeKind::Glossy { roughness, .. }
         | LobeKind::Principled(crate::scene::desc::PrincipledDesc { roughness, .. }) = l.kind
         {
             sum += l.weight * roughness;

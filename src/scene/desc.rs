@@ -319,17 +319,20 @@ pub enum LobeKind {
     Diffuse {
         roughness: f32,
     },
-    /// GGX with α = roughness², F = colour.
+    /// A microfacet reflection with α = roughness², F = colour.
     Glossy {
         roughness: f32,
+        distribution: Distribution,
     },
     Glass {
         roughness: f32,
         ior: f32,
+        distribution: Distribution,
     },
     Refraction {
         roughness: f32,
         ior: f32,
+        distribution: Distribution,
     },
     Transparent,
     /// Diffuse transmission (Blender's Translucent BSDF).
@@ -342,7 +345,34 @@ pub enum LobeKind {
     Metallic {
         roughness: f32,
         fresnel: MetalFresnel,
+        distribution: Distribution,
     },
+    /// Blender's Sheen BSDF.
+    Sheen {
+        roughness: f32,
+        model: SheenModel,
+    },
+}
+
+/// A microfacet lobe's distribution, as Blender names them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Distribution {
+    /// GGX with Cycles' multiple-scattering energy compensation (Blender 4's default).
+    #[default]
+    MultiGgx,
+    /// Single-scattering GGX: rough surfaces lose the energy of the bounces between facets.
+    Ggx,
+    /// Single-scattering Beckmann.
+    Beckmann,
+}
+
+/// The Sheen BSDF's models.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SheenModel {
+    /// Zeltner, Burley and Chiang's microfiber sheen (Blender's default).
+    Microfiber,
+    /// Ashikhmin velvet.
+    Ashikhmin,
 }
 
 /// The Metallic BSDF's Fresnel models.
@@ -372,6 +402,12 @@ pub struct PrincipledDesc {
     /// incidence (graphs only: the rows leave them at 1).
     pub specular_tint: Vec3,
     pub coat_tint: Vec3,
+    /// The microfiber sheen on top: its weight, roughness and tint (graphs only).
+    pub sheen_weight: f32,
+    pub sheen_roughness: f32,
+    pub sheen_tint: Vec3,
+    /// Multiscatter GGX or GGX (Principled offers no other).
+    pub distribution: Distribution,
 }
 
 impl Default for MaterialDesc {

@@ -255,6 +255,60 @@ def vertex_colors(nt, bsdf, out):
     bsdf.inputs["Roughness"].default_value = 0.4
 
 
+def cloth(nt, out, distribution, roughness):
+    """A dark diffuse plus a Sheen BSDF (Add Shader): velvet's bright rim."""
+    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (0.15, 0.05, 0.3, 1)
+    sheen = nt.nodes.new("ShaderNodeBsdfSheen")
+    sheen.distribution = distribution
+    sheen.inputs["Color"].default_value = (1.0, 0.8, 0.9, 1)
+    sheen.inputs["Roughness"].default_value = roughness
+    add = nt.nodes.new("ShaderNodeAddShader")
+    nt.links.new(diffuse.outputs[0], add.inputs[0])
+    nt.links.new(sheen.outputs[0], add.inputs[1])
+    nt.links.new(add.outputs[0], out.inputs["Surface"])
+
+
+def sheen_microfiber(nt, bsdf, out):
+    cloth(nt, out, "MICROFIBER", 0.3)
+
+
+def sheen_velvet(nt, bsdf, out):
+    cloth(nt, out, "ASHIKHMIN", 0.5)
+
+
+def principled_sheen(nt, bsdf, out):
+    bsdf.inputs["Base Color"].default_value = (0.05, 0.1, 0.35, 1)
+    bsdf.inputs["Sheen Weight"].default_value = 1.0
+    bsdf.inputs["Sheen Roughness"].default_value = 0.4
+    bsdf.inputs["Sheen Tint"].default_value = (1.0, 0.9, 0.8, 1)
+
+
+def principled_single_ggx(nt, bsdf, out):
+    """Single-scattering GGX (older files' default): a rough metal loses the energy that
+    Multiscatter GGX keeps."""
+    bsdf.distribution = "GGX"
+    bsdf.inputs["Base Color"].default_value = (0.9, 0.6, 0.3, 1)
+    bsdf.inputs["Metallic"].default_value = 1.0
+    bsdf.inputs["Roughness"].default_value = 0.8
+
+
+def beckmann_glossy(nt, bsdf, out):
+    glossy = nt.nodes.new("ShaderNodeBsdfAnisotropic")
+    glossy.distribution = "BECKMANN"
+    glossy.inputs["Color"].default_value = (0.8, 0.7, 0.5, 1)
+    glossy.inputs["Roughness"].default_value = 0.4
+    nt.links.new(glossy.outputs[0], out.inputs["Surface"])
+
+
+def beckmann_glass(nt, bsdf, out):
+    glass = nt.nodes.new("ShaderNodeBsdfGlass")
+    glass.distribution = "BECKMANN"
+    glass.inputs["Color"].default_value = (0.9, 0.95, 1.0, 1)
+    glass.inputs["Roughness"].default_value = 0.3
+    nt.links.new(glass.outputs[0], out.inputs["Surface"])
+
+
 CASES = {
     "roughness-ramp": roughness_ramp,
     "fresnel-mix": fresnel_mix,
@@ -268,10 +322,14 @@ CASES = {
     "metallic-f82": metallic_f82,
     "metallic-conductor": metallic_conductor,
     "coat-and-edge-tint": coat_and_edge_tint,
-
-
     "normal-map": normal_map_bumps,
     "vertex-colors": vertex_colors,
+    "sheen-microfiber": sheen_microfiber,
+    "sheen-velvet": sheen_velvet,
+    "principled-sheen": principled_sheen,
+    "principled-single-ggx": principled_single_ggx,
+    "beckmann-glossy": beckmann_glossy,
+    "beckmann-glass": beckmann_glass,
 }
 
 

@@ -1387,7 +1387,8 @@ impl NodeArgs<'_, '_> {
             | NodeKind::BsdfPrincipled
             | NodeKind::MixShader
             | NodeKind::AddShader
-            | NodeKind::BsdfMetallic => return Err(format!("{} is a shader, which has no op", self.spec.name)),
+            | NodeKind::BsdfMetallic
+            | NodeKind::BsdfSheen => return Err(format!("{} is a shader, which has no op", self.spec.name)),
             NodeKind::TexCoord => Op::TexCoord { out },
             NodeKind::Geometry => Op::Geometry { out },
             NodeKind::LightPath => Op::LightPath { out },

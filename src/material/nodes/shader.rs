@@ -7,7 +7,7 @@
 use super::{read, Compiler, Conversion, Kind, NodeArgs, NodeKind, NodeSpec, Op, Operand, Span};
 use crate::material::nodes::MathOp;
 use crate::math::Vec3;
-use crate::scene::desc::{LobeDesc, LobeKind, MetalFresnel, PrincipledDesc};
+use crate::scene::desc::{Distribution, LobeDesc, LobeKind, MetalFresnel, PrincipledDesc, SheenModel};
 
 /// Most lobes a graph gives a shading point (the BSDF keeps as many).
 pub const MAX_GRAPH_LOBES: usize = crate::material::bsdf::MAX_LOBES;
@@ -29,16 +29,19 @@ enum LeafKind {
     Glossy {
         color: Operand,
         roughness: Operand,
+        distribution: Distribution,
     },
     Glass {
         color: Operand,
         roughness: Operand,
         ior: Operand,
+        distribution: Distribution,
     },
     Refraction {
         color: Operand,
         roughness: Operand,
         ior: Operand,
+        distribution: Distribution,
     },
     Transparent {
         color: Operand,
@@ -57,6 +60,12 @@ enum LeafKind {
         a: Operand,
         b: Operand,
         roughness: Operand,
+        distribution: Distribution,
+    },
+    Sheen {
+        color: Operand,
+        roughness: Operand,
+        model: SheenModel,
     },
 }
 
@@ -77,6 +86,10 @@ struct PrincipledInputs {
     emission_strength: Operand,
     specular_tint: Operand,
     coat_tint: Operand,
+    sheen_weight: Operand,
+    sheen_roughness: Operand,
+    sheen_tint: Operand,
+    distribution: Distribution,
 }
 
 /// A leaf as the Output sees it: which one, and its weight there.
@@ -170,24 +183,41 @@ fn lobe(kind: &LeafKind, weight: f32, regs: &[Vec3]) -> LobeDesc {
                 roughness: f(roughness),
             },
         ),
-        LeafKind::Glossy { color, roughness } => (
+        &LeafKind::Glossy {
+            ref color,
+            ref roughness,
+            distribution,
+        } => (
             c(color),
             LobeKind::Glossy {
                 roughness: f(roughness),
+                distribution,
             },
         ),
-        LeafKind::Glass { color, roughness, ior } => (
+        &LeafKind::Glass {
+            ref color,
+            ref roughness,
+            ref ior,
+            distribution,
+        } => (
             c(color),
             LobeKind::Glass {
                 roughness: f(roughness),
                 ior: f(ior),
+                distribution,
             },
         ),
-        LeafKind::Refraction { color, roughness, ior } => (
+        &LeafKind::Refraction {
+            ref color,
+            ref roughness,
+            ref ior,
+            distribution,
+        } => (
             c(color),
             LobeKind::Refraction {
                 roughness: f(roughness),
                 ior: f(ior),
+                distribution,
             },
         ),
         LeafKind::Transparent { color } => (c(color), LobeKind::Transparent),
@@ -199,7 +229,19 @@ fn lobe(kind: &LeafKind, weight: f32, regs: &[Vec3]) -> LobeDesc {
             a,
             b,
             roughness,
-        } => (Vec3::ONE, metallic(*conductor, c(a), c(b), f(roughness))),
+            distribution,
+        } => (Vec3::ONE, metallic(*conductor, c(a), c(b), f(roughness), *distribution)),
+        LeafKind::Sheen {
+            color,
+            roughness,
+            model,
+        } => (
+            c(color),
+            LobeKind::Sheen {
+                roughness: f(roughness),
+                model: *model,
+            },
+        ),
     };
     LobeDesc {
         weight,
@@ -226,17 +268,25 @@ fn principled(p: &PrincipledInputs, regs: &[Vec3]) -> LobeKind {
         alpha: f(&p.alpha),
         specular_tint: c(&p.specular_tint),
         coat_tint: c(&p.coat_tint),
+        sheen_weight: f(&p.sheen_weight),
+        sheen_roughness: f(&p.sheen_roughness),
+        sheen_tint: c(&p.sheen_tint),
+        distribution: p.distribution,
     })
 }
 
 /// A Metallic BSDF of F82 colour `a` and edge tint `b`, or of complex index `a + i·b`.
-fn metallic(conductor: bool, a: Vec3, b: Vec3, roughness: f32) -> LobeKind {
+fn metallic(conductor: bool, a: Vec3, b: Vec3, roughness: f32, distribution: Distribution) -> LobeKind {
     let fresnel = if conductor {
         MetalFresnel::Conductor { ior: a, extinction: b }
     } else {
         MetalFresnel::F82 { base: a, edge_tint: b }
     };
-    LobeKind::Metallic { roughness, fresnel }
+    LobeKind::Metallic {
+        roughness,
+        fresnel,
+        distribution,
+    }
 }
 
 impl Compiler<'_> {
@@ -327,11 +377,21 @@ impl NodeArgs<'_, '_> {
     }
 
     /// A linked Normal input, if there is one.
+    /// A microfacet node's `distribution` setting.
+    fn distribution(&self) -> Result<Distribution, String> {
+        Ok(match self.word("distribution")? {
+            "GGX" => Distribution::Ggx,
+            "BECKMANN" => Distribution::Beckmann,
+            _ => Distribution::MultiGgx,
+        })
+    }
+
     fn normal(&self) -> Result<Option<Operand>, String> {
         self.value("normal").map(|_| self.input("normal")).transpose()
     }
 
-    /// The leaf of a BSDF or Emission node.
+    /// The leaf of a BSDF or Emission node. Longer than 80 lines: one short arm per shader
+    /// node type, beside each other so that a new shader is one more arm.
     fn leaf(&self) -> Result<Leaf, String> {
         let i = |name| self.input(name);
         let kind = match self.spec.kind {
@@ -342,16 +402,19 @@ impl NodeArgs<'_, '_> {
             NodeKind::BsdfGlossy => LeafKind::Glossy {
                 color: i("color")?,
                 roughness: i("roughness")?,
+                distribution: self.distribution()?,
             },
             NodeKind::BsdfGlass => LeafKind::Glass {
                 color: i("color")?,
                 roughness: i("roughness")?,
                 ior: i("ior")?,
+                distribution: self.distribution()?,
             },
             NodeKind::BsdfRefraction => LeafKind::Refraction {
                 color: i("color")?,
                 roughness: i("roughness")?,
                 ior: i("ior")?,
+                distribution: self.distribution()?,
             },
             NodeKind::BsdfTransparent => LeafKind::Transparent { color: i("color")? },
             NodeKind::BsdfTranslucent => LeafKind::Translucent { color: i("color")? },
@@ -374,6 +437,10 @@ impl NodeArgs<'_, '_> {
                 emission_strength: i("emission_strength")?,
                 specular_tint: i("specular_tint")?,
                 coat_tint: i("coat_tint")?,
+                sheen_weight: i("sheen_weight")?,
+                sheen_roughness: i("sheen_roughness")?,
+                sheen_tint: i("sheen_tint")?,
+                distribution: self.distribution()?,
             })),
             NodeKind::BsdfMetallic => {
                 let conductor = self.word("fresnel_type")? == "PHYSICAL_CONDUCTOR";
@@ -387,8 +454,17 @@ impl NodeArgs<'_, '_> {
                     a: i(a)?,
                     b: i(b)?,
                     roughness: i("roughness")?,
+                    distribution: self.distribution()?,
                 }
             }
+            NodeKind::BsdfSheen => LeafKind::Sheen {
+                color: i("color")?,
+                roughness: i("roughness")?,
+                model: match self.word("distribution")? {
+                    "ASHIKHMIN" => SheenModel::Ashikhmin,
+                    _ => SheenModel::Microfiber,
+                },
+            },
             other => return Err(format!("{other:?} is not a BSDF")),
         };
         let normal = if self.spec.inputs.iter().any(|i| i.0 == "normal") {

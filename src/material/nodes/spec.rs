@@ -109,6 +109,7 @@ pub enum NodeKind {
     NormalMap,
     Attribute,
     VertexColor,
+    BsdfSheen,
 }
 
 impl NodeKind {
@@ -128,6 +129,7 @@ impl NodeKind {
                 | MixShader
                 | AddShader
                 | BsdfMetallic
+                | BsdfSheen
         )
     }
 }
@@ -612,7 +614,7 @@ pub const NODES: &[NodeSpec] = &[
         kind: NodeKind::BsdfGlossy,
         inputs: &[("color", Color, v(0.8)), ("roughness", Float, v(0.5)), NORMAL],
         outputs: &[("BSDF", Shader)],
-        props: &[],
+        props: &[Prop::Word("distribution", MICROFACETS)],
     },
     NodeSpec {
         name: "BsdfGlass",
@@ -624,7 +626,7 @@ pub const NODES: &[NodeSpec] = &[
             NORMAL,
         ],
         outputs: &[("BSDF", Shader)],
-        props: &[],
+        props: &[Prop::Word("distribution", MICROFACETS)],
     },
     NodeSpec {
         name: "BsdfRefraction",
@@ -636,7 +638,7 @@ pub const NODES: &[NodeSpec] = &[
             NORMAL,
         ],
         outputs: &[("BSDF", Shader)],
-        props: &[],
+        props: &[Prop::Word("distribution", MICROFACETS)],
     },
     NodeSpec {
         name: "BsdfTransparent",
@@ -678,9 +680,12 @@ pub const NODES: &[NodeSpec] = &[
             ("emission_strength", Float, v(0.0)),
             ("specular_tint", Color, v(1.0)),
             ("coat_tint", Color, v(1.0)),
+            ("sheen_weight", Float, v(0.0)),
+            ("sheen_roughness", Float, v(0.5)),
+            ("sheen_tint", Color, v(1.0)),
         ],
         outputs: &[("BSDF", Shader)],
-        props: &[],
+        props: &[Prop::Word("distribution", &["MULTI_GGX", "GGX"])],
     },
     NodeSpec {
         name: "BsdfMetallic",
@@ -694,7 +699,10 @@ pub const NODES: &[NodeSpec] = &[
             NORMAL,
         ],
         outputs: &[("BSDF", Shader)],
-        props: &[Prop::Word("fresnel_type", &["F82", "PHYSICAL_CONDUCTOR"])],
+        props: &[
+            Prop::Word("fresnel_type", &["F82", "PHYSICAL_CONDUCTOR"]),
+            Prop::Word("distribution", MICROFACETS),
+        ],
     },
     NodeSpec {
         name: "MixShader",
@@ -903,7 +911,17 @@ pub const NODES: &[NodeSpec] = &[
         outputs: &[("Color", Color), ("Alpha", Float)],
         props: &[Prop::Text("layer_name")],
     },
+    NodeSpec {
+        name: "BsdfSheen",
+        kind: NodeKind::BsdfSheen,
+        inputs: &[("color", Color, v(0.8)), ("roughness", Float, v(0.5)), NORMAL],
+        outputs: &[("BSDF", Shader)],
+        props: &[Prop::Word("distribution", &["MICROFIBER", "ASHIKHMIN"])],
+    },
 ];
+
+/// The microfacet distributions of Glossy, Glass, Refraction and Metallic, the default first.
+const MICROFACETS: &[&str] = &["MULTI_GGX", "GGX", "BECKMANN"];
 
 /// The spec of node type `name`.
 pub fn find(name: &str) -> Result<&'static NodeSpec, String> {

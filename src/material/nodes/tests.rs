@@ -123,7 +123,13 @@ fn mix_shader_weights_follow_the_factor_and_add_shader_keeps_both() {
         kinds,
         [
             (1.0, LobeKind::Emission { strength: 2.0 }),
-            (1.0, LobeKind::Glossy { roughness: 1.0 })
+            (
+                1.0,
+                LobeKind::Glossy {
+                    roughness: 1.0,
+                    distribution: crate::scene::desc::Distribution::MultiGgx,
+                }
+            )
         ]
     );
     // Factors outside [0, 1] are clamped, as Cycles clamps them.

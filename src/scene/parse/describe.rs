@@ -282,10 +282,44 @@ pub(super) fn lobe(kind: &str, row: &[f32]) -> Option<LobeDesc> {
     let rgb = |r, g, b| Vec3::new(r, g, b);
     let (weight, color, textured, kind) = match (kind, row) {
         ("diffuse", &[w, r, g, b, roughness, t]) => (w, rgb(r, g, b), t, LobeKind::Diffuse { roughness }),
-        ("glossy", &[w, r, g, b, roughness, t]) => (w, rgb(r, g, b), t, LobeKind::Glossy { roughness }),
-        ("glass", &[w, r, g, b, roughness, ior, t]) => (w, rgb(r, g, b), t, LobeKind::Glass { roughness, ior }),
+        // The rows are Multiscatter GGX: the exporter writes other distributions as graphs.
+        ("glossy", &[w, r, g, b, roughness, t]) => {
+            let distribution = Distribution::MultiGgx;
+            (
+                w,
+                rgb(r, g, b),
+                t,
+                LobeKind::Glossy {
+                    roughness,
+                    distribution,
+                },
+            )
+        }
+        ("glass", &[w, r, g, b, roughness, ior, t]) => {
+            let distribution = Distribution::MultiGgx;
+            (
+                w,
+                rgb(r, g, b),
+                t,
+                LobeKind::Glass {
+                    roughness,
+                    ior,
+                    distribution,
+                },
+            )
+        }
         ("refraction", &[w, r, g, b, roughness, ior, t]) => {
-            (w, rgb(r, g, b), t, LobeKind::Refraction { roughness, ior })
+            let distribution = Distribution::MultiGgx;
+            (
+                w,
+                rgb(r, g, b),
+                t,
+                LobeKind::Refraction {
+                    roughness,
+                    ior,
+                    distribution,
+                },
+            )
         }
         ("transparent", &[w, r, g, b, t]) => (w, rgb(r, g, b), t, LobeKind::Transparent),
         ("emission", &[w, r, g, b, strength, t]) => (w, rgb(r, g, b), t, LobeKind::Emission { strength }),
@@ -307,6 +341,10 @@ pub(super) fn lobe(kind: &str, row: &[f32]) -> Option<LobeDesc> {
                 alpha,
                 specular_tint: Vec3::ONE,
                 coat_tint: Vec3::ONE,
+                sheen_weight: 0.0,
+                sheen_roughness: 0.5,
+                sheen_tint: Vec3::ONE,
+                distribution: Distribution::MultiGgx,
             };
             (w, rgb(r, g, b), t, LobeKind::Principled(p))
         }

@@ -18,8 +18,8 @@
 //! (`Mat4::from_cols_array(rows).transpose()`), so `matrix.transform_point3` applies them.
 
 use super::desc::{
-    AreaShape, CameraDesc, Dialect, LightDesc, LightKind, LobeDesc, LobeKind, MaterialDesc, MeshColors, MeshData,
-    MeshDesc, NodeLine, ObjectDesc, PrimitiveKind, PrincipledDesc, SceneDesc, SensorFit, SettingsDesc, Span,
+    AreaShape, CameraDesc, Dialect, Distribution, LightDesc, LightKind, LobeDesc, LobeKind, MaterialDesc, MeshColors,
+    MeshData, MeshDesc, NodeLine, ObjectDesc, PrimitiveKind, PrincipledDesc, SceneDesc, SensorFit, SettingsDesc, Span,
 };
 use super::error::{Diagnostic, SceneError};
 use super::lexer::{is_header_word, is_word, Lexer, Line, Token};

@@ -738,6 +738,10 @@ fn exporter_material_keys() {
         alpha: 1.0,
         specular_tint: Vec3::ONE,
         coat_tint: Vec3::ONE,
+        sheen_weight: 0.0,
+        sheen_roughness: 0.5,
+        sheen_tint: Vec3::ONE,
+        distribution: Distribution::MultiGgx,
     };
     // Kind by kind in the exporter's order, whatever the order in the file.
     assert_eq!(
@@ -749,7 +753,8 @@ fn exporter_material_keys() {
                 0.25,
                 LobeKind::Glass {
                     roughness: 0.0,
-                    ior: 1.45
+                    ior: 1.45,
+                    distribution: Distribution::MultiGgx,
                 },
                 false
             ),
