@@ -314,9 +314,9 @@ def _principled(mctx, node, w, i):
              coat_roughness=f("Coat Roughness"), coat_ior=f("Coat IOR"),
              emission=tuple(emission), emission_strength=f("Emission Strength"),
              alpha=f("Alpha"))
-    for name in ("Subsurface Weight", "Sheen Weight"):
-        if mctx.input_get(node, name) is not None and f(name) != 0.0:
-            mctx.warn(f"Principled {name} is not exported", node)
+    if mctx.input_get(node, "Sheen Weight") is not None and f("Sheen Weight") != 0.0:
+        mctx.warn("Principled Sheen Weight is not exported in the lobe rows", node)
+    nodes.warn_subsurface(mctx, node)
     for name in ("Coat Tint", "Specular Tint"):
         sock = mctx.input_get(node, name)
         src = follow(sock)[0] if sock is not None else None

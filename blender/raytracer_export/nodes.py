@@ -133,7 +133,7 @@ _SHADERS = {
 # is exact (a warning names any other value, or a link).
 _IGNORED = {
     "ShaderNodeBsdfAnisotropic": (("Anisotropy", 0.0),),
-    "ShaderNodeBsdfPrincipled": (("Subsurface Weight", 0.0), ("Anisotropic", 0.0), ("Diffuse Roughness", 0.0),
+    "ShaderNodeBsdfPrincipled": (("Anisotropic", 0.0), ("Diffuse Roughness", 0.0),
                                  ("Thin Film Thickness", 0.0)),
     "ShaderNodeBsdfMetallic": (("Anisotropy", 0.0), ("Thin Film Thickness", 0.0)),
     "ShaderNodeBsdfGlass": (("Thin Film Thickness", 0.0),),
@@ -141,6 +141,17 @@ _IGNORED = {
 
 # The older path is exact for these blends of constants and one texture.
 _SIMPLE_BLENDS = ("MIX", "MULTIPLY", "ADD")
+
+
+def warn_subsurface(mctx, node):
+    """Subsurface is rendered as the diffuse of the base colour (docs/scene-format.md): a
+    warning says so, as the light carried beneath the surface is missing."""
+    sock = mctx.input_get(node, "Subsurface Weight")
+    if sock is None:
+        return
+    if follow(sock)[0] is not None or float(sock.default_value) != 0.0:
+        mctx.warn(f"{node.name}'s subsurface scattering is rendered as diffuse of the base "
+                  "colour (no light travels beneath the surface)", node)
 
 
 def _fmt(v):
@@ -440,6 +451,7 @@ class GraphWriter:
             args.insert(0, f"distribution={distribution}")
         if node.bl_idname == "ShaderNodeBsdfPrincipled":
             self._dielectric_tint(node)
+            warn_subsurface(self.mctx, node)
         if node.bl_idname in ("ShaderNodeMixShader", "ShaderNodeAddShader"):
             for name, ident in (("shader1", "Shader"), ("shader2", "Shader_001")):
                 sock = self.mctx.input(node, ident)

@@ -172,7 +172,7 @@ def case_subsurface(tree, out, png):
     p = tree.nodes.new("ShaderNodeBsdfPrincipled")
     p.inputs["Subsurface Weight"].default_value = 0.5
     tree.links.new(p.outputs[0], out.inputs["Surface"])
-    return "Principled BSDF", "Principled Subsurface Weight is not exported"
+    return "Principled BSDF", "subsurface scattering is rendered as diffuse of the base colour"
 
 
 def case_emission_texture(tree, out, png):

@@ -357,8 +357,39 @@ KNOWN = {
 @pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(reason=KNOWN[c], strict=True))
                                   if c in KNOWN else c for c in CASES])
 def test_graph_materials_match_cycles(raytracer, tmp_path, case):
+    # A colour from nodes alone (vertex colours) is the textured rows' colour graph.
+    written = "Output color=" if case in COLOR_GRAPH_CASES else "Output surface="
+    f, c, o = render_both(raytracer, tmp_path, CASES[case], written)
+    print(f"\n{case}: FLIP {f:.4f}; mean Cycles {c.round(4)}, ours {o.round(4)}")
+    assert f <= FLIP_MAX, f"{case}: FLIP {f:.4f}"
+    assert abs(o.mean() / c.mean() - 1.0) < 0.03, f"{case}: mean {o} vs {c}"
+
+
+def subsurface(weight, scale):
+    def build(nt, bsdf, out):
+        bsdf.inputs["Base Color"].default_value = (0.8, 0.5, 0.4, 1)
+        bsdf.inputs["Subsurface Weight"].default_value = weight
+        bsdf.inputs["Subsurface Scale"].default_value = scale
+    return build
+
+
+@pytest.mark.parametrize("weight,scale,flip_max", [(1.0, 0.05, 0.045), (0.3, 0.05, 0.032)])
+def test_subsurface_is_approximated_by_diffuse(raytracer, tmp_path, weight, scale, flip_max):
+    """Principled subsurface is rendered as the diffuse of its base colour, which the
+    random walk's albedo inversion makes the colour of thick parts: what is missing is the
+    light carried beneath the surface (soft shadow edges, glowing thin parts). Measured:
+    FLIP 0.038 at full weight (mean within 1%), 0.027 at weight 0.3."""
+    f, c, o = render_both(raytracer, tmp_path, subsurface(weight, scale), "material_bsdf_principled")
+    print(f"\nsubsurface {weight} {scale}: FLIP {f:.4f}; mean Cycles {c.round(4)}, ours {o.round(4)}")
+    assert f <= flip_max, f"FLIP {f:.4f}"
+    assert abs(o.mean() / c.mean() - 1.0) < 0.015, f"mean {o} vs {c}"
+
+
+def render_both(raytracer, tmp_path, build, written):
+    """The ball scene with the material `build` makes, rendered by Cycles and by the
+    renderer from its export (which must contain `written`): FLIP and both linear means."""
     scene, ball = ball_scene()
-    CASES[case](*new_material(ball))
+    build(*new_material(ball))
     blend = tmp_path / "scene.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     scene.render.image_settings.file_format = "OPEN_EXR"
@@ -370,15 +401,10 @@ def test_graph_materials_match_cycles(raytracer, tmp_path, case):
     bpy.data.images["Render Result"].save_render(str(tmp_path / "cycles.png"), scene=scene)
     text = tmp_path / "scene.txt"
     run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text])
-    # A colour from nodes alone (vertex colours) is the textured rows' colour graph.
-    written = "Output color=" if case in COLOR_GRAPH_CASES else "Output surface="
-    assert written in text.read_text(), "the ball's material is written as a graph"
+    assert written in text.read_text(), f"the ball's material is written with {written}"
     for ext in ("exr", "png"):
         run([raytracer, "render", text, "-o", tmp_path / f"ours.{ext}", "--integrator", "path",
              "--spp", SPP, "--quiet"])
     cyc, ours = exr_pixels(tmp_path / "cycles.exr"), exr_pixels(tmp_path / "ours.exr")
     f = flip(raytracer, tmp_path / "cycles.png", tmp_path / "ours.png")
-    c, o = cyc.mean(axis=(0, 1)), ours.mean(axis=(0, 1))
-    print(f"\n{case}: FLIP {f:.4f}; mean Cycles {c.round(4)}, ours {o.round(4)}")
-    assert f <= FLIP_MAX, f"{case}: FLIP {f:.4f}"
-    assert abs(o.mean() / c.mean() - 1.0) < 0.03, f"{case}: mean {o} vs {c}"
+    return f, cyc.mean(axis=(0, 1)), ours.mean(axis=(0, 1))
