@@ -412,11 +412,12 @@ def _convert_tree(mctx, material):
             mctx.desc.lobes = lobes
             mctx.desc.graph = graph
             return
-    if displacement is not None:
-        mctx.warn("displacement is not exported", displacement)
-    lobes = []
-    flatten(mctx, surface, 1.0, lobes)
-    mctx.desc.lobes = lobes
+    # The rows win: the trial's conversion is the export (its images already written), and
+    # its warnings, unread links included, are reported in the order they were found.
+    for message, node in trial.warnings:
+        mctx.warn(message, node)
+    trial.desc.lobes = lobes
+    mctx.desc = trial.desc
 
 
 class _TrialContext(MaterialContext):

@@ -149,9 +149,11 @@ def warn_subsurface(mctx, node):
     sock = mctx.input_get(node, "Subsurface Weight")
     if sock is None:
         return
-    if follow(sock)[0] is not None or float(sock.default_value) != 0.0:
+    src = follow(sock)[0]
+    if src is not None or float(sock.default_value) != 0.0:
+        # A linked weight names what feeds it: that is what the export drops.
         mctx.warn(f"{node.name}'s subsurface scattering is rendered as diffuse of the base "
-                  "colour (no light travels beneath the surface)", node)
+                  "colour (no light travels beneath the surface)", src or node)
 
 
 def _fmt(v):
