@@ -399,6 +399,9 @@ pub struct NodeProgram {
     reads_point: bool,
     /// The names of the mesh attributes it reads, by slot.
     attributes: Vec<String>,
+    /// Per Bump op (by op index): the ops before it that its height depends on, which it
+    /// runs again beside the shading point.
+    bump_cones: Vec<(usize, Box<[u16]>)>,
 }
 
 impl NodeProgram {
@@ -435,7 +438,9 @@ impl NodeProgram {
             )
         });
         procedural::skip_unread_outputs(&mut c.ops, &c.nodes, lines);
+        let bump_cones = bump_cones(&c.ops, &c.op_nodes, &c.nodes, lines);
         Ok(NodeProgram {
+            bump_cones,
             reads_object_space: c.ops.iter().any(|op| matches!(op, Op::TexCoord { .. })),
             reads_point,
             ops: c.ops,
@@ -537,9 +542,9 @@ impl NodeProgram {
     }
 
     /// Runs the Bump op `self.ops[index]`: its height at the two points beside `at` comes
-    /// from running the ops before it there (all of them: simple, and a graph's height is
-    /// most of what comes before its Bump), then again at `at` to restore their registers.
-    /// Cycles' `svm_node_set_bump` then tilts the normal.
+    /// from running the ops its height depends on there (its cone: a colour branch beside
+    /// the height is left alone), then again at `at` to restore their registers. Cycles'
+    /// `svm_node_set_bump` then tilts the normal.
     #[inline(never)]
     fn bump(&self, index: usize, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
         let Op::Bump {
@@ -553,10 +558,14 @@ impl NodeProgram {
         else {
             return;
         };
-        let before = &self.ops[..index];
+        let cone = self
+            .bump_cones
+            .iter()
+            .find(|(i, _)| *i == index)
+            .map_or(&[][..], |c| &c.1);
         let height_at = |to: &ShadingPoint, regs: &mut [Vec3]| {
-            for op in before.iter().filter(|op| !matches!(op, Op::Bump { .. })) {
-                run(op, to, images, regs);
+            for &k in cone {
+                run(&self.ops[k as usize], to, images, regs);
             }
             read(*height, regs).x
         };
@@ -1128,6 +1137,60 @@ struct Compiler<'l> {
     surface: Option<Vec<shader::Term>>,
     default_normal: Option<Operand>,
     attributes: Vec<String>,
+    /// Per op: the node (line) that wrote it.
+    op_nodes: Vec<usize>,
+}
+
+/// Per Bump op: the indices of the ops before it that its `height` depends on, found from
+/// the lines' links back from the Bump's `height` (other Bumps excluded: their normals
+/// are read as computed at the shading point).
+fn bump_cones(
+    ops: &[Op],
+    op_nodes: &[usize],
+    nodes: &[(&'static NodeSpec, u16)],
+    lines: &[NodeLine],
+) -> Vec<(usize, Box<[u16]>)> {
+    let first_tex_coord = nodes.iter().position(|(s, _)| s.kind == NodeKind::TexCoord);
+    // The nodes that line `l`'s input `only` (or all its inputs) link to, and for a texture
+    // whose vector is not given, the Texture Coordinate node it reads instead.
+    let links = |l: usize, only: Option<&str>| -> Vec<usize> {
+        let given = |name: &str| {
+            lines[l].tokens[2..]
+                .iter()
+                .any(|(t, _)| t.split_once('=').is_some_and(|(n, _)| n == name))
+        };
+        let implicit =
+            nodes[l].0.inputs.iter().any(|&(name, _, default)| {
+                matches!(default, spec::Default::Generated | spec::Default::Uv) && !given(name)
+            });
+        lines[l].tokens[2..]
+            .iter()
+            .filter_map(|(t, _)| t.split_once("=@"))
+            .filter(|(name, _)| only.is_none_or(|o| *name == o))
+            .filter_map(|(_, link)| link.split_once('.').map_or(link, |(n, _)| n).parse().ok())
+            .chain(first_tex_coord.filter(|_| implicit && only.is_none()))
+            .collect()
+    };
+    let mut cones = Vec::new();
+    for (i, op) in ops.iter().enumerate() {
+        if !matches!(op, Op::Bump { .. }) {
+            continue;
+        }
+        let mut wanted = vec![false; lines.len()];
+        let mut stack = links(op_nodes[i], Some("height"));
+        while let Some(n) = stack.pop() {
+            if n < wanted.len() && !wanted[n] {
+                wanted[n] = true;
+                stack.extend(links(n, None));
+            }
+        }
+        let cone = (0..i)
+            .filter(|&k| wanted[op_nodes[k]] && !matches!(ops[k], Op::Bump { .. }))
+            .map(|k| k as u16)
+            .collect();
+        cones.push((i, cone));
+    }
+    cones
 }
 
 impl Compiler<'_> {
@@ -1193,6 +1256,7 @@ impl Compiler<'_> {
             let op = node.op(out as u16)?;
             self.ops.push(op);
         }
+        self.op_nodes.resize(self.ops.len(), index);
         // A shader's output register is never read: the terms stand for it.
         self.registers += spec.outputs.len();
         self.nodes.push((spec, out as u16));

@@ -203,3 +203,49 @@ fn shaders_and_values_do_not_mix() {
         "material_nodes line 2: `@0.Value` is a value, where a shader was expected"
     );
 }
+
+/// A Bump runs again, beside the point, only what its height depends on: a texture whose
+/// vector is the implicit Generated coordinates (the first Texture Coordinate node, with no
+/// link in its line) still sees the moved point, and a colour branch beside the height
+/// neither changes the normal nor is run.
+#[test]
+fn bump_heights_run_their_cone_only() {
+    let bumped = || {
+        let text = "0 TexCoord\n1 TexGradient gradient_type=LINEAR\n2 Bump height=@1.Fac distance=1\n\
+                    3 Output color=@2.Normal";
+        let program = NodeProgram::compile(&lines(text)).unwrap_or_else(|e| panic!("{e}"));
+        let at = ShadingPoint {
+            n: Vec3::Z,
+            ng: Vec3::Z,
+            generated: Vec3::new(0.3, 0.5, 0.5),
+            offsets: [
+                BumpPoint {
+                    p: Vec3::X * 0.01,
+                    generated: Vec3::new(0.31, 0.5, 0.5),
+                    ..Default::default()
+                },
+                BumpPoint {
+                    p: Vec3::Y * 0.01,
+                    generated: Vec3::new(0.3, 0.51, 0.5),
+                    ..Default::default()
+                },
+            ],
+            ..Default::default()
+        };
+        (program.eval(&at, &[]), program)
+    };
+    let (n, program) = bumped();
+    // A linear gradient along x: dh/dx = 1 over the step of 0.01, so the normal leans
+    // back along −x at 45°.
+    assert!((n - Vec3::new(-1.0, 0.0, 1.0).normalize()).length() < 1e-4, "{n}");
+    assert_eq!(program.bump_cones[0].1.as_ref(), &[0, 1]);
+    // Renumbered with a colour branch (a Math of the gradient's Color) before the Bump.
+    let text = "0 TexCoord\n1 TexGradient gradient_type=LINEAR\n2 TexChecker vector=@0.UV\n\
+                3 Bump height=@1.Fac distance=1\n4 Output color=@3.Normal";
+    let program = NodeProgram::compile(&lines(text)).unwrap();
+    assert_eq!(
+        program.bump_cones[0].1.as_ref(),
+        &[0, 1],
+        "the checker is not in the cone"
+    );
+}
