@@ -156,6 +156,7 @@ impl RenderJob {
                 _ => JobError::NoCamera,
             })?;
         let camera = Camera::new(cam_desc, options.resolution);
+        scene.set_shading_camera(camera.shading_space());
         let integrator = match Integrator::new(options.integrator, &scene, options.max_depth) {
             Ok(Integrator::Whitted(w)) if options.min_weight.is_some() => {
                 Integrator::Whitted(w.with_min_weight(options.min_weight.unwrap_or_default()))

@@ -224,6 +224,24 @@ impl Camera {
         })
     }
 
+    /// The camera as shading nodes read it (Texture Coordinate's Camera and Window, Camera
+    /// Data, Vector Transform): Cycles' camera space has x right, y up and z along the view.
+    pub fn shading_space(&self) -> crate::material::nodes::CameraSpace {
+        let to_world = Mat4::from_cols(
+            self.right.extend(0.0),
+            self.up.extend(0.0),
+            self.forward.extend(0.0),
+            self.position.extend(1.0),
+        );
+        crate::material::nodes::CameraSpace {
+            to_camera: to_world.inverse(),
+            to_world,
+            scale: self.scale,
+            shift: self.shift,
+            size: Vec2::new(self.width as f32, self.height as f32),
+        }
+    }
+
     /// Projects a world point to film coordinates (pixels from the top-left), or `None` when
     /// it is behind the camera. The inverse of [`Camera::ray`]; used by tests.
     pub fn project(&self, p: Vec3) -> Option<Vec2> {

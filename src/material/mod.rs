@@ -16,9 +16,11 @@ pub mod microfacet;
 pub mod nodes;
 pub mod texture;
 
-use crate::material::nodes::{BumpPoint, GraphLobes, NodeProgram, PathInfo, PointNeeds, ShadingPoint, MAX_ATTRIBUTES};
+use crate::material::nodes::{
+    BumpPoint, CameraSpace, GraphLobes, NodeProgram, ObjectInfo, PathInfo, PointNeeds, ShadingPoint, MAX_ATTRIBUTES,
+};
 use crate::material::texture::{Checker, Extension, ImageTexture, TextureCache};
-use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
+use crate::math::{EulerRotation, Mat3, Transform, Vec2, Vec3};
 use crate::scene::desc::{LobeDesc, MaterialDesc};
 use crate::shape::{SurfaceInteraction, SurfaceNeeds};
 use std::path::Path;
@@ -203,6 +205,10 @@ impl Material {
             offsets: colour.offsets || surface.offsets,
             tangents: colour.tangents || surface.tangents,
             attributes: colour.attributes || surface.attributes,
+            object_info: colour.object_info || surface.object_info,
+            transform: colour.transform || surface.transform,
+            camera: colour.camera || surface.camera,
+            parametric: colour.parametric || surface.parametric,
         }
     }
 
@@ -393,6 +399,20 @@ pub trait HitSpace {
     }
     /// The material's attributes at the hit (left at zero where the surface has none).
     fn attributes(&self, _out: &mut [[f32; 4]; MAX_ATTRIBUTES]) {}
+    /// The hit object's Object Info values, its object-to-world transform at the hit's
+    /// time, the render camera, and Cycles' barycentrics of the hit (Geometry's Parametric).
+    fn object_info(&self) -> ObjectInfo {
+        ObjectInfo::default()
+    }
+    fn object_transform(&self) -> Transform {
+        Transform::IDENTITY
+    }
+    fn camera(&self) -> CameraSpace {
+        CameraSpace::default()
+    }
+    fn parametric(&self) -> Vec3 {
+        Vec3::ZERO
+    }
 }
 
 impl<F: Fn(Vec3) -> (Vec3, Vec3, Vec3)> HitSpace for F {
@@ -444,6 +464,26 @@ pub fn shading_point(
     } else {
         [here; 2]
     };
+    let info = if needs.object_info {
+        space.object_info()
+    } else {
+        ObjectInfo::default()
+    };
+    let transform = if needs.transform {
+        space.object_transform()
+    } else {
+        Transform::IDENTITY
+    };
+    let camera = if needs.camera {
+        space.camera()
+    } else {
+        CameraSpace::default()
+    };
+    let parametric = if needs.parametric {
+        space.parametric()
+    } else {
+        Vec3::ZERO
+    };
     ShadingPoint {
         uv: here.uv,
         generated: here.generated,
@@ -458,6 +498,10 @@ pub fn shading_point(
         tangent,
         object_to_world_normal,
         attributes,
+        info,
+        transform,
+        camera,
+        parametric,
     }
 }
 

@@ -8,7 +8,7 @@ use super::desc::{
 use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, TraversalStats};
 use crate::light::SceneLight;
-use crate::material::nodes::MAX_ATTRIBUTES;
+use crate::material::nodes::{CameraSpace, ObjectInfo, MAX_ATTRIBUTES};
 use crate::material::texture::{ImageTexture, TextureCache};
 use crate::material::{load_image, HitSpace, Material};
 use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Region, Transform, Vec2, Vec3};
@@ -44,6 +44,13 @@ pub struct Scene {
     /// Per material: what shading reads of a surface record beyond its point and normals;
     /// hits on it skip computing the rest.
     needs: Vec<SurfaceNeeds>,
+    /// Per object, and per mesh with its static object-to-world transform (meshes are
+    /// stored in world space): what Object Info and the object-space nodes read.
+    object_infos: Vec<ObjectInfo>,
+    mesh_spaces: Vec<(ObjectInfo, Transform)>,
+    /// The render camera as shading nodes read it: the scene's first camera at its own
+    /// resolution, until a render sets its own ([`Scene::set_shading_camera`]).
+    shading_camera: CameraSpace,
 }
 
 impl Scene {
@@ -55,6 +62,7 @@ impl Scene {
         };
         let mut objects = Vec::new();
         let mut meshes = Vec::new();
+        let (mut object_infos, mut mesh_spaces) = (Vec::new(), Vec::new());
         // Objects move only when the scene renders motion blur (Blender's render setting);
         // otherwise they stay where they are at the frame.
         let blur = desc.settings.motion_blur;
@@ -73,12 +81,14 @@ impl Scene {
                         motion,
                         material,
                         face_uvs,
-                    })
+                    });
+                    object_infos.push(o.info);
                 }
                 Ok(Geometry::Mesh(mut mesh)) => {
                     mesh.material = material;
                     mesh.tangents = object_mesh_tangents(&mesh, &materials.list[material as usize]);
                     meshes.push(mesh);
+                    mesh_spaces.push((o.info, Transform::IDENTITY));
                 }
                 Err(msg) => return Err(SceneError::at(&desc.source, o.span, msg)),
             }
@@ -89,6 +99,8 @@ impl Scene {
                 .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
             let (motion, mat) = (m.motion.as_deref().filter(|_| blur), &materials.list[material as usize]);
             meshes.push(load_mesh(desc, m, motion, mat, material)?);
+            // A singular matrix flattens the mesh: its object space is then the world's.
+            mesh_spaces.push((m.info, Transform::from_matrix(m.matrix).unwrap_or_default()));
         }
         if desc.cameras.is_empty() {
             return Err(SceneError::at(
@@ -113,6 +125,9 @@ impl Scene {
                 .collect(),
             lights: desc.lights.iter().map(SceneLight::from_desc).collect(),
             needs: materials.list.iter().map(Material::surface_needs).collect(),
+            object_infos,
+            mesh_spaces,
+            shading_camera: crate::camera::Camera::new(&desc.cameras[0], None).shading_space(),
             materials: materials.list,
             images: materials.cache.images,
             accel,
@@ -241,9 +256,8 @@ impl Scene {
 
     /// World point `p` of the hit's surface in its object's space with that object's bounds
     /// (for Object and Generated texture coordinates; `p` is the hit point or one beside it,
-    /// for a Bump node), at the hit's time for a moving object. Meshes are stored in world
-    /// space, so for them it is the world point and the mesh's world bounds; for a moving
-    /// mesh, the world point the hit has at the frame, so the texture moves with the surface.
+    /// for a Bump node), at the hit's time for a moving object. A mesh's object space is its
+    /// `matrix`'s, as Blender's (its bounds are the object-space vertices').
     pub fn object_space(&self, si: &SurfaceInteraction, p: Vec3) -> (Vec3, Vec3, Vec3) {
         match si.owner {
             Owner::Object(i) => {
@@ -255,14 +269,29 @@ impl Scene {
                 let m = &self.meshes()[mesh as usize];
                 let b = m.bounds;
                 let p = match &m.motion {
-                    None => p,
-                    Some(mm) => mm
-                        .frame
-                        .transform_point3(mm.motion.to_object_at(si.time).transform_point3(p)),
+                    None => self.mesh_spaces[mesh as usize].1.point_to_object(p),
+                    Some(mm) => mm.motion.to_object_at(si.time).transform_point3(p),
                 };
                 (p, b.min, b.max)
             }
         }
+    }
+
+    /// The object-to-world transform of the hit's object at the hit's time.
+    pub fn object_transform(&self, si: &SurfaceInteraction) -> Transform {
+        match si.owner {
+            Owner::Object(i) => self.objects()[i as usize].transform_at(si.time).into_owned(),
+            Owner::Mesh { mesh, .. } => match &self.meshes()[mesh as usize].motion {
+                None => self.mesh_spaces[mesh as usize].1,
+                Some(mm) => mm.motion.transform_at(si.time),
+            },
+        }
+    }
+
+    /// The render camera for shading nodes (set by the render, which knows which camera
+    /// and resolution it renders).
+    pub fn set_shading_camera(&mut self, camera: CameraSpace) {
+        self.shading_camera = camera;
     }
 
     /// What shading reads of the object of hit `si` (see [`HitSpace`]).
@@ -324,6 +353,27 @@ impl HitSpace for SceneHit<'_> {
             let placement = m.motion.as_ref().map(|mm| mm.motion.transform_at(self.si.time));
             m.attributes_at(triangle as usize, self.si.p, placement.as_ref(), out);
         }
+    }
+    fn object_info(&self) -> ObjectInfo {
+        match self.si.owner {
+            Owner::Object(i) => self.scene.object_infos[i as usize],
+            Owner::Mesh { mesh, .. } => self.scene.mesh_spaces[mesh as usize].0,
+        }
+    }
+    fn object_transform(&self) -> Transform {
+        self.scene.object_transform(self.si)
+    }
+    fn camera(&self) -> CameraSpace {
+        self.scene.shading_camera
+    }
+    fn parametric(&self) -> Vec3 {
+        let Owner::Mesh { mesh, triangle } = self.si.owner else {
+            return Vec3::ZERO;
+        };
+        let m = &self.scene.meshes()[mesh as usize];
+        let placement = m.motion.as_ref().map(|mm| mm.motion.transform_at(self.si.time));
+        let (u, v) = m.barycentrics_at(triangle as usize, self.si.p, placement.as_ref());
+        Vec3::new(1.0 - u - v, u, 0.0)
     }
 }
 
@@ -586,7 +636,7 @@ fn read_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<
         return Ok(Mesh {
             name: m.name.clone(),
             // at the frame, like a static mesh's (Generated texture coordinates)
-            bounds: crate::math::Aabb::from_points(&world),
+            bounds: crate::math::Aabb::from_points(&positions),
             positions,
             normals: normals.iter().map(|&n| n.normalize_or_zero()).collect(),
             uvs,
@@ -609,7 +659,7 @@ fn read_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<
     let normal_matrix = Mat3::from_mat4(matrix).inverse().transpose();
     Ok(Mesh {
         name: m.name.clone(),
-        bounds: crate::math::Aabb::from_points(&world),
+        bounds: crate::math::Aabb::from_points(&positions),
         positions: world,
         normals: normals
             .iter()

@@ -451,7 +451,13 @@ pub struct ObjectDesc {
     /// Cubes only: a UV map other than Blender's default unwrap, as the UVs of each face's
     /// corners (`face_uvs`).
     pub face_uvs: Option<[[glam::Vec2; 4]; 6]>,
+    /// What the Object Info node reads (`object_color`, `pass_index`, ...).
+    pub info: ObjectInfo,
 }
+
+/// An entry's Object Info values; the random number defaults to Cycles' hash of the
+/// entry's name.
+pub type ObjectInfo = crate::material::nodes::ObjectInfo;
 
 /// One entry of `MESHES`.
 #[derive(Clone, Debug, PartialEq)]
@@ -467,6 +473,8 @@ pub struct MeshDesc {
     pub motion: Option<Vec<Mat4>>,
     /// Colour attributes (`color_names`, `colors`, `color_default`).
     pub colors: MeshColors,
+    /// As [`ObjectDesc::info`].
+    pub info: ObjectInfo,
 }
 
 /// A mesh's attributes for Attribute and Color Attribute nodes.

@@ -318,6 +318,14 @@ const MESH_KEYS: &[KeySpec] = &[
 ];
 
 /// `material_*`: shared by every object section and `MESHES`.
+/// What the Object Info node reads of an object or mesh (ext.).
+const OBJECT_INFO_KEYS: &[KeySpec] = &[
+    key("object_color", Numbers(4)),
+    key("pass_index", COUNT),
+    key("material_pass_index", COUNT),
+    key("object_random", NUMBER),
+];
+
 const MATERIAL_KEYS: &[KeySpec] = &[
     key("material_diffuse", VEC3),
     key("material_specular", VEC3),
@@ -434,12 +442,12 @@ impl Section {
             Section::Settings => &[SETTINGS_KEYS],
             Section::Cameras => &[CAMERA_KEYS],
             Section::Lights => &[LIGHT_KEYS],
-            Section::Spheres => &[OBJECT_KEYS, MATERIAL_KEYS],
-            Section::Cubes => &[OBJECT_KEYS, CUBE_KEYS, MATERIAL_KEYS],
-            Section::Planes => &[OBJECT_KEYS, PLANE_KEYS, MATERIAL_KEYS],
-            Section::Toruses => &[OBJECT_KEYS, TORUS_KEYS, MATERIAL_KEYS],
-            Section::Cylinders | Section::Cones => &[OBJECT_KEYS, ROUND_KEYS, MATERIAL_KEYS],
-            Section::Meshes => &[MESH_KEYS, MATERIAL_KEYS],
+            Section::Spheres => &[OBJECT_KEYS, MATERIAL_KEYS, OBJECT_INFO_KEYS],
+            Section::Cubes => &[OBJECT_KEYS, CUBE_KEYS, MATERIAL_KEYS, OBJECT_INFO_KEYS],
+            Section::Planes => &[OBJECT_KEYS, PLANE_KEYS, MATERIAL_KEYS, OBJECT_INFO_KEYS],
+            Section::Toruses => &[OBJECT_KEYS, TORUS_KEYS, MATERIAL_KEYS, OBJECT_INFO_KEYS],
+            Section::Cylinders | Section::Cones => &[OBJECT_KEYS, ROUND_KEYS, MATERIAL_KEYS, OBJECT_INFO_KEYS],
+            Section::Meshes => &[MESH_KEYS, MATERIAL_KEYS, OBJECT_INFO_KEYS],
         }
     }
 

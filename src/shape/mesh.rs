@@ -20,7 +20,7 @@ pub struct Mesh {
     /// The object matrix mirrored space: the winding of the faces is reversed relative to
     /// their outward side.
     pub mirrored: bool,
-    /// World bounds of the vertices (at the frame for a moving mesh); Generated texture
+    /// Bounds of the vertices in object space (the entry's `matrix`'s); Generated texture
     /// coordinates are relative to them.
     pub bounds: Aabb,
     /// Set for a mesh that moves during the shutter (motion blur).
@@ -68,6 +68,14 @@ impl Mesh {
             let (va, vb, vc) = (values[ia], values[ib], values[ic]);
             *o = std::array::from_fn(|k| va[k] * b0 + vb[k] * b1 + vc[k] * b2);
         }
+    }
+
+    /// Cycles' barycentrics (u, v) of point `p` of triangle `i`: the weights of its second
+    /// and third corners.
+    pub fn barycentrics_at(&self, i: usize, p: Vec3, placement: Option<&crate::math::Transform>) -> (f32, f32) {
+        let [a, b, c] = self.triangle(i);
+        let q = placement.map_or(p, |xf| xf.point_to_object(p));
+        super::tangents::barycentrics(a, b, c, q)
     }
 
     pub fn triangle_bounds(&self, i: usize) -> Aabb {

@@ -11,6 +11,7 @@
 //! Output's `surface`: `shader` flattens the closure tree into weighted leaves whose
 //! every input is an operand), which [`NodeProgram::shade`] turns into lobes at a point.
 
+mod input;
 mod light;
 mod normal_map;
 mod ops;
@@ -18,12 +19,13 @@ mod procedural;
 mod shader;
 mod spec;
 
+pub use input::{object_random, CameraSpace, ObjectInfo};
 pub use ops::{hsv_to_rgb, rgb_to_hsv, Blend, MathOp, VectorOp};
 pub use shader::{GraphLobes, MAX_GRAPH_LOBES};
 use spec::{Kind, NodeKind, NodeSpec, Prop};
 
 use crate::material::texture::{Checker, Extension, ImageTexture};
-use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
+use crate::math::{EulerRotation, Mat3, Mat4, Transform, Vec2, Vec3};
 use crate::scene::desc::{NodeLine, Span};
 
 /// Most registers a program may use (a register per node output): evaluation keeps them
@@ -32,6 +34,13 @@ pub const MAX_REGISTERS: usize = 256;
 
 /// Most mesh attributes (Attribute and Color Attribute nodes' names) a program reads.
 pub const MAX_ATTRIBUTES: usize = 4;
+
+/// The settings of a Geometry node that read the attributes its Pointiness and Random Per
+/// Island outputs come from, and the attributes' names (the exporter writes them so).
+const GEOMETRY_ATTRIBUTES: [(&str, &str); 2] = [
+    ("pointiness", ".pointiness"),
+    ("random_per_island", ".random_per_island"),
+];
 
 /// Registers of the graphs that [`NodeProgram::eval`] keeps in a smaller array.
 const SMALL_REGISTERS: usize = 32;
@@ -85,6 +94,13 @@ pub struct ShadingPoint {
     /// The mesh attributes the program reads ([`NodeProgram::attribute_names`], in that
     /// order), RGBA, interpolated at the point; zero where the surface has none.
     pub attributes: [[f32; 4]; MAX_ATTRIBUTES],
+    /// The hit's object (only for graphs that read it, see [`PointNeeds`]): its Object
+    /// Info values, its object-to-world transform at the hit's time, and the render camera.
+    pub info: ObjectInfo,
+    pub transform: Transform,
+    pub camera: CameraSpace,
+    /// Geometry's Parametric: Cycles' barycentrics (1 − u − v, u, 0) on a mesh's triangle.
+    pub parametric: Vec3,
 }
 
 /// A point beside the shading point, as a Bump node's height reads it.
@@ -119,6 +135,12 @@ pub struct PointNeeds {
     pub tangents: bool,
     /// [`ShadingPoint::attributes`].
     pub attributes: bool,
+    /// [`ShadingPoint::info`], [`ShadingPoint::transform`], [`ShadingPoint::camera`] and
+    /// [`ShadingPoint::parametric`].
+    pub object_info: bool,
+    pub transform: bool,
+    pub camera: bool,
+    pub parametric: bool,
 }
 
 /// What the Light Path node reads: the kind of ray that found the point (Cycles'
@@ -156,13 +178,22 @@ impl PathInfo {
 /// One compiled node.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Op {
-    /// Texture Coordinate: writes UV, Generated, Object and Reflection from `out`.
+    /// Texture Coordinate: writes UV, Generated, Object and Reflection from `out`, and
+    /// Normal, Camera and Window after them when `extra` (some link reads them). With
+    /// `object` (its world-to-object matrix), Object is in that object's space.
     TexCoord {
         out: u16,
+        extra: bool,
+        object: Option<Mat4>,
     },
-    /// Geometry: Position, Normal, True Normal, Incoming and Backfacing from `out`.
+    /// Geometry: Position, Normal, True Normal, Incoming, Backfacing, Tangent (computed when
+    /// `tangent`), Parametric, and Pointiness and Random Per Island (from the attributes in
+    /// those slots, else 0) from `out`.
     Geometry {
         out: u16,
+        tangent: bool,
+        pointiness: Option<u8>,
+        island: Option<u8>,
     },
     /// Fresnel: dielectric reflectance of index `ior` seen along Incoming (`None`: about
     /// the shading normal).
@@ -240,10 +271,10 @@ pub enum Op {
         color: Operand,
         out: u16,
     },
-    /// Separate XYZ and Separate Color (RGB, or HSV when `hsv`): three outputs.
+    /// Separate XYZ and Separate Color (RGB, HSV or HSL): three outputs.
     Separate {
         value: Operand,
-        hsv: bool,
+        model: ColorModel,
         out: u16,
     },
     /// Combine XYZ and Combine Color.
@@ -251,7 +282,7 @@ pub enum Op {
         x: Operand,
         y: Operand,
         z: Operand,
-        hsv: bool,
+        model: ColorModel,
         out: u16,
     },
     RgbToBw {
@@ -360,6 +391,67 @@ pub enum Op {
         vertex_color: bool,
         out: u16,
     },
+    /// Object Info: Location, Color, Alpha, Object Index, Material Index, Random from `out`.
+    ObjectInfo {
+        out: u16,
+    },
+    /// UV Map: the named UV layer, the attribute in `slot` (`None`: the render UV).
+    UvMap {
+        slot: Option<u8>,
+        out: u16,
+    },
+    /// Camera Data: View Vector, View Z Depth, View Distance from `out`.
+    CameraData {
+        out: u16,
+    },
+    /// Vector Rotate; inputs vector, center, axis, angle, rotation.
+    VectorRotate {
+        kind: input::RotateKind,
+        invert: bool,
+        inputs: [Operand; 5],
+        out: u16,
+    },
+    /// Vector Transform between world, object and camera space.
+    VectorTransform {
+        kind: input::TransformKind,
+        from: input::Space,
+        to: input::Space,
+        vector: Operand,
+        out: u16,
+    },
+    /// Map Range (vector); inputs as [`Op::MapRange`]'s, per component.
+    MapRangeVector {
+        kind: RangeKind,
+        clamp: bool,
+        inputs: [Operand; 6],
+        out: u16,
+    },
+    /// Mix (vector, non-uniform): each component by its own factor.
+    MixVector {
+        clamp_factor: bool,
+        factor: Operand,
+        a: Operand,
+        b: Operand,
+        out: u16,
+    },
+}
+
+/// Separate and Combine Color's modes (XYZ is RGB).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColorModel {
+    Rgb,
+    Hsv,
+    Hsl,
+}
+
+impl ColorModel {
+    fn from_word(word: &str) -> ColorModel {
+        match word {
+            "HSV" => ColorModel::Hsv,
+            "HSL" => ColorModel::Hsl,
+            _ => ColorModel::Rgb,
+        }
+    }
 }
 
 /// Map Range's interpolations.
@@ -432,11 +524,19 @@ impl NodeProgram {
                     | Op::Bump { .. }
                     | Op::NormalMap { .. }
                     | Op::Attribute { .. }
+                    | Op::ObjectInfo { .. }
+                    | Op::UvMap { .. }
+                    | Op::CameraData { .. }
+                    | Op::VectorTransform { .. }
             )
         });
         procedural::skip_unread_outputs(&mut c.ops, &c.nodes, lines);
+        skip_unread_inputs(&mut c.ops, &c.nodes, lines);
         Ok(NodeProgram {
-            reads_object_space: c.ops.iter().any(|op| matches!(op, Op::TexCoord { .. })),
+            reads_object_space: c
+                .ops
+                .iter()
+                .any(|op| matches!(op, Op::TexCoord { .. } | Op::Geometry { tangent: true, .. })),
             reads_point,
             ops: c.ops,
             registers: c.registers,
@@ -496,6 +596,23 @@ impl NodeProgram {
             offsets: self.ops.iter().any(|op| matches!(op, Op::Bump { .. })),
             tangents: self.ops.iter().any(|op| matches!(op, Op::NormalMap { .. })),
             attributes: !self.attributes.is_empty(),
+            object_info: self.ops.iter().any(|op| matches!(op, Op::ObjectInfo { .. })),
+            transform: self.ops.iter().any(|op| {
+                matches!(
+                    op,
+                    Op::TexCoord { extra: true, .. }
+                        | Op::Geometry { tangent: true, .. }
+                        | Op::ObjectInfo { .. }
+                        | Op::VectorTransform { .. }
+                )
+            }),
+            camera: self.ops.iter().any(|op| {
+                matches!(
+                    op,
+                    Op::TexCoord { extra: true, .. } | Op::CameraData { .. } | Op::VectorTransform { .. }
+                )
+            }),
+            parametric: self.ops.iter().any(|op| matches!(op, Op::Geometry { .. })),
         }
     }
 
@@ -594,16 +711,32 @@ fn read(o: Operand, regs: &[Vec3]) -> Vec3 {
 fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
     let f = |o: &Operand, regs: &[Vec3]| read(*o, regs).x;
     match op {
-        Op::TexCoord { out } => {
+        Op::TexCoord { out, extra, object } => {
             let o = *out as usize;
             // Cycles' Reflection: the incoming direction mirrored about the normal.
             let reflection = 2.0 * at.n.dot(at.incoming) * at.n - at.incoming;
-            regs[o..o + 4].copy_from_slice(&[at.uv, at.generated, at.object, reflection]);
+            let in_object = object.map_or(at.object, |m| m.transform_point3(at.p));
+            regs[o..o + 4].copy_from_slice(&[at.uv, at.generated, in_object, reflection]);
+            if *extra {
+                regs[o + 4..o + 7].copy_from_slice(&input::tex_coord_extra(at));
+            }
         }
-        Op::Geometry { out } => {
+        Op::Geometry {
+            out,
+            tangent,
+            pointiness,
+            island,
+        } => {
             let o = *out as usize;
             let back = Vec3::splat(if at.backfacing { 1.0 } else { 0.0 });
             regs[o..o + 5].copy_from_slice(&[at.p, at.n, at.ng, at.incoming, back]);
+            let attribute = |slot: &Option<u8>| Vec3::splat(slot.map_or(0.0, |k| at.attributes[k as usize][0]));
+            let t = if *tangent {
+                input::geometry_tangent(at)
+            } else {
+                Vec3::ZERO
+            };
+            regs[o + 5..o + 9].copy_from_slice(&[t, at.parametric, attribute(pointiness), attribute(island)]);
         }
         Op::Fresnel { ior, normal, out } => {
             let n = normal.map_or(at.n, |n| read(n, regs));
@@ -691,15 +824,23 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             let (t, c) = (f(factor, regs), read(*color, regs));
             regs[*out as usize] = c + (Vec3::ONE - c - c) * t;
         }
-        Op::Separate { value, hsv, out } => {
+        Op::Separate { value, model, out } => {
             let v = read(*value, regs);
-            let v = if *hsv { rgb_to_hsv(v) } else { v };
+            let v = match model {
+                ColorModel::Rgb => v,
+                ColorModel::Hsv => rgb_to_hsv(v),
+                ColorModel::Hsl => input::rgb_to_hsl(v),
+            };
             let o = *out as usize;
             regs[o..o + 3].copy_from_slice(&[Vec3::splat(v.x), Vec3::splat(v.y), Vec3::splat(v.z)]);
         }
-        Op::Combine { x, y, z, hsv, out } => {
+        Op::Combine { x, y, z, model, out } => {
             let v = Vec3::new(f(x, regs), f(y, regs), f(z, regs));
-            regs[*out as usize] = if *hsv { hsv_to_rgb(v) } else { v };
+            regs[*out as usize] = match model {
+                ColorModel::Rgb => v,
+                ColorModel::Hsv => hsv_to_rgb(v),
+                ColorModel::Hsl => input::hsl_to_rgb(v),
+            };
         }
         Op::RgbToBw { color, out } => regs[*out as usize] = Vec3::splat(read(*color, regs).dot(LUMINANCE)),
         Op::Clamp {
@@ -848,6 +989,84 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
                 // Cycles' svm_node_attr: Fac is the colour's average.
                 regs[o..o + 4].copy_from_slice(&[c, c, Vec3::splat((r + g + b) / 3.0), Vec3::splat(a)]);
             }
+        }
+        Op::ObjectInfo { out } => {
+            let o = *out as usize;
+            regs[o..o + 6].copy_from_slice(&input::object_info(at));
+        }
+        Op::UvMap { slot, out } => {
+            regs[*out as usize] = match slot {
+                None => at.uv,
+                Some(k) => {
+                    let [u, v, ..] = at.attributes[*k as usize];
+                    Vec3::new(u, v, 0.0)
+                }
+            }
+        }
+        Op::CameraData { out } => {
+            let o = *out as usize;
+            regs[o..o + 3].copy_from_slice(&input::camera_data(at));
+        }
+        Op::VectorRotate {
+            kind,
+            invert,
+            inputs,
+            out,
+        } => {
+            let [v, center, axis, angle, rotation] = inputs.map(|o| read(o, regs));
+            regs[*out as usize] = input::vector_rotate(*kind, *invert, v, center, axis, angle.x, rotation);
+        }
+        Op::VectorTransform {
+            kind,
+            from,
+            to,
+            vector,
+            out,
+        } => regs[*out as usize] = input::vector_transform(*kind, *from, *to, read(*vector, regs), at),
+        Op::MapRangeVector {
+            kind,
+            clamp,
+            inputs,
+            out,
+        } => regs[*out as usize] = input::map_range_vector(*kind, *clamp, inputs.map(|o| read(o, regs))),
+        Op::MixVector {
+            clamp_factor,
+            factor,
+            a,
+            b,
+            out,
+        } => {
+            let t = read(*factor, regs);
+            let t = if *clamp_factor {
+                t.clamp(Vec3::ZERO, Vec3::ONE)
+            } else {
+                t
+            };
+            let (a, b) = (read(*a, regs), read(*b, regs));
+            regs[*out as usize] = a * (Vec3::ONE - t) + b * t;
+        }
+    }
+}
+
+/// Marks the Texture Coordinate and Geometry outputs that cost more than a copy (Normal,
+/// Camera, Window; Tangent) as computed only where a link reads them.
+fn skip_unread_inputs(ops: &mut [Op], nodes: &[(&'static NodeSpec, u16)], lines: &[NodeLine]) {
+    let read: Vec<u16> = lines
+        .iter()
+        .flat_map(|l| l.tokens.iter())
+        .filter_map(|(token, _)| {
+            let (node, output) = token.split_once("=@")?.1.split_once('.')?;
+            let &(spec, first) = nodes.get(node.parse::<usize>().ok()?)?;
+            let output = decode_path(output);
+            let k = spec.outputs.iter().position(|o| o.0 == output)?;
+            Some(first + k as u16)
+        })
+        .collect();
+    for op in ops {
+        match op {
+            Op::TexCoord { out, extra, .. } => *extra = (4..7).any(|k| read.contains(&(*out + k))),
+            Op::Geometry { out, tangent, .. } => *tangent = read.contains(&(*out + 5)),
+            _ => {}
         }
     }
 }
@@ -999,7 +1218,12 @@ fn map_range(
             }
         }
     };
-    let result = to_min + factor * (to_max - to_min);
+    // Cycles gives 0 for an empty range (before its clamp).
+    let result = if from_max != from_min {
+        to_min + factor * (to_max - to_min)
+    } else {
+        0.0
+    };
     if clamp && matches!(kind, RangeKind::Linear | RangeKind::Stepped) {
         if to_min > to_max {
             result.clamp(to_max, to_min)
@@ -1168,13 +1392,28 @@ impl Compiler<'_> {
         let image = match spec.kind {
             NodeKind::TexImage => Some(self.load_image(&given)?),
             NodeKind::Attribute | NodeKind::VertexColor => Some(self.attribute_slot(spec, &given)?),
+            NodeKind::UvMap => match given.iter().find(|g| g.0 == "uv_map").map(|g| decode_path(g.1)) {
+                Some(name) if !name.is_empty() => Some(self.named_slot(name)?),
+                _ => None,
+            },
             _ => None,
         };
+        // Geometry's Pointiness and Random Per Island: attributes the exporter computed, as
+        // Cycles computes them when the scene loads.
+        let mut slots = [None; 2];
+        if spec.kind == NodeKind::Geometry {
+            for (slot, (flag, name)) in slots.iter_mut().zip(GEOMETRY_ATTRIBUTES) {
+                if given.iter().any(|g| g.0 == flag && g.1 == "1") {
+                    *slot = Some(self.named_slot(name.to_string())? as u8);
+                }
+            }
+        }
         let node = NodeArgs {
             spec,
             given: &given,
             compiler: self,
             image,
+            slots,
         };
         let mut terms = Vec::new();
         if spec.kind == NodeKind::Output {
@@ -1228,6 +1467,11 @@ impl Compiler<'_> {
             "layer_name"
         };
         let name = decode_path(given.iter().find(|g| g.0 == key).map_or("", |g| g.1));
+        self.named_slot(name)
+    }
+
+    /// The slot of the mesh attribute `name`, added if new.
+    fn named_slot(&mut self, name: String) -> Result<u32, String> {
         if let Some(k) = self.attributes.iter().position(|a| *a == name) {
             return Ok(k as u32);
         }
@@ -1283,6 +1527,8 @@ struct NodeArgs<'a, 'l> {
     compiler: &'a Compiler<'l>,
     /// An Image Texture's image, loaded; an attribute's slot.
     image: Option<u32>,
+    /// A Geometry node's Pointiness and Random Per Island attribute slots.
+    slots: [Option<u8>; 2],
 }
 
 impl NodeArgs<'_, '_> {
@@ -1388,8 +1634,17 @@ impl NodeArgs<'_, '_> {
             | NodeKind::MixShader
             | NodeKind::AddShader
             | NodeKind::BsdfMetallic => return Err(format!("{} is a shader, which has no op", self.spec.name)),
-            NodeKind::TexCoord => Op::TexCoord { out },
-            NodeKind::Geometry => Op::Geometry { out },
+            NodeKind::TexCoord => Op::TexCoord {
+                out,
+                extra: true,
+                object: self.value("object_matrix").map(object_matrix).transpose()?,
+            },
+            NodeKind::Geometry => Op::Geometry {
+                out,
+                tangent: true,
+                pointiness: self.slots[0],
+                island: self.slots[1],
+            },
             NodeKind::LightPath => Op::LightPath { out },
             NodeKind::Fresnel => Op::Fresnel {
                 ior: i("ior")?,
@@ -1476,21 +1731,24 @@ impl NodeArgs<'_, '_> {
                 } else {
                     "color"
                 })?,
-                hsv: self.spec.kind == NodeKind::SeparateColor && self.word("mode")? == "HSV",
+                model: match self.spec.kind {
+                    NodeKind::SeparateColor => ColorModel::from_word(self.word("mode")?),
+                    _ => ColorModel::Rgb,
+                },
                 out,
             },
             NodeKind::CombineXyz => Op::Combine {
                 x: i("x")?,
                 y: i("y")?,
                 z: i("z")?,
-                hsv: false,
+                model: ColorModel::Rgb,
                 out,
             },
             NodeKind::CombineColor => Op::Combine {
                 x: i("red")?,
                 y: i("green")?,
                 z: i("blue")?,
-                hsv: self.word("mode")? == "HSV",
+                model: ColorModel::from_word(self.word("mode")?),
                 out,
             },
             NodeKind::RgbToBw => Op::RgbToBw {
@@ -1624,6 +1882,42 @@ impl NodeArgs<'_, '_> {
                 strength: i("strength")?,
                 out,
             },
+            NodeKind::ObjectInfo => Op::ObjectInfo { out },
+            NodeKind::UvMap => Op::UvMap {
+                slot: self.image.map(|k| k as u8),
+                out,
+            },
+            NodeKind::CameraData => Op::CameraData { out },
+            NodeKind::VectorRotate => Op::VectorRotate {
+                kind: input::RotateKind::from_word(self.word("rotation_type")?),
+                invert: self.flag("invert")?,
+                inputs: [i("vector")?, i("center")?, i("axis")?, i("angle")?, i("rotation")?],
+                out,
+            },
+            NodeKind::VectorTransform => Op::VectorTransform {
+                kind: match self.word("vector_type")? {
+                    "POINT" => input::TransformKind::Point,
+                    "NORMAL" => input::TransformKind::Normal,
+                    _ => input::TransformKind::Vector,
+                },
+                from: input::Space::from_word(self.word("convert_from")?),
+                to: input::Space::from_word(self.word("convert_to")?),
+                vector: i("vector")?,
+                out,
+            },
+            NodeKind::MapRangeVector => Op::MapRangeVector {
+                kind: range_kind(self.word("interpolation_type")?),
+                clamp: self.flag("clamp")?,
+                inputs: [
+                    i("vector")?,
+                    i("from_min")?,
+                    i("from_max")?,
+                    i("to_min")?,
+                    i("to_max")?,
+                    i("steps")?,
+                ],
+                out,
+            },
         })
     }
 
@@ -1656,6 +1950,13 @@ impl NodeArgs<'_, '_> {
                     out,
                 })
             }
+            "VECTOR" if self.word("factor_mode")? == "NON_UNIFORM" => Ok(Op::MixVector {
+                clamp_factor,
+                factor: i("factor_vector")?,
+                a: i("a")?,
+                b: i("b")?,
+                out,
+            }),
             _ => Ok(Op::MixLinear {
                 clamp_factor,
                 factor: i("factor")?,
@@ -1664,6 +1965,33 @@ impl NodeArgs<'_, '_> {
                 out,
             }),
         }
+    }
+}
+
+/// Map Range's interpolation by Blender's name.
+fn range_kind(word: &str) -> RangeKind {
+    match word {
+        "STEPPED" => RangeKind::Stepped,
+        "SMOOTHSTEP" => RangeKind::Smoothstep,
+        "SMOOTHERSTEP" => RangeKind::Smootherstep,
+        _ => RangeKind::Linear,
+    }
+}
+
+/// A Texture Coordinate's `object_matrix`: the first three rows of the world-to-object
+/// matrix of its object, 12 numbers separated by commas, row by row.
+fn object_matrix(text: &str) -> Result<Mat4, String> {
+    let v: Option<Vec<f32>> = text.split(',').map(|x| x.parse().ok()).collect();
+    match v {
+        Some(v) if v.len() == 12 && v.iter().all(|x| x.is_finite()) => {
+            let mut rows = [0.0; 16];
+            rows[..12].copy_from_slice(&v);
+            rows[15] = 1.0;
+            Ok(Mat4::from_cols_array(&rows).transpose())
+        }
+        _ => Err(format!(
+            "expected object_matrix=12 numbers (3 rows of 4) separated by `,`, found `{text}`"
+        )),
     }
 }
 

@@ -252,6 +252,7 @@ impl Compiler<'_> {
             given,
             compiler: self,
             image: None,
+            slots: [None; 2],
         };
         match spec.kind {
             NodeKind::AddShader => {

@@ -109,6 +109,12 @@ pub enum NodeKind {
     NormalMap,
     Attribute,
     VertexColor,
+    ObjectInfo,
+    UvMap,
+    CameraData,
+    VectorRotate,
+    VectorTransform,
+    MapRangeVector,
 }
 
 impl NodeKind {
@@ -295,8 +301,11 @@ pub const NODES: &[NodeSpec] = &[
             ("Generated", Vector),
             ("Object", Vector),
             ("Reflection", Vector),
+            ("Normal", Vector),
+            ("Camera", Vector),
+            ("Window", Vector),
         ],
-        props: &[],
+        props: &[Prop::Text("object_matrix")],
     },
     NodeSpec {
         name: "Value",
@@ -322,13 +331,19 @@ pub const NODES: &[NodeSpec] = &[
     NodeSpec {
         name: "Mix",
         kind: NodeKind::Mix,
-        inputs: &[("factor", Float, v(0.5)), ("a", Color, v(0.5)), ("b", Color, v(0.5))],
+        inputs: &[
+            ("factor", Float, v(0.5)),
+            ("a", Color, v(0.5)),
+            ("b", Color, v(0.5)),
+            ("factor_vector", Vector, v(0.5)),
+        ],
         outputs: &[("Result", Color)],
         props: &[
             Prop::Word("data_type", &["FLOAT", "VECTOR", "RGBA"]),
             Prop::Word("blend_type", BLENDS),
             Prop::Flag("clamp_factor", true),
             Prop::Flag("clamp_result", false),
+            Prop::Word("factor_mode", &["UNIFORM", "NON_UNIFORM"]),
         ],
     },
     NodeSpec {
@@ -368,7 +383,7 @@ pub const NODES: &[NodeSpec] = &[
         kind: NodeKind::SeparateColor,
         inputs: &[("color", Color, c(0.8, 0.8, 0.8))],
         outputs: &[("Red", Float), ("Green", Float), ("Blue", Float)],
-        props: &[Prop::Word("mode", &["RGB", "HSV"])],
+        props: &[Prop::Word("mode", &["RGB", "HSV", "HSL"])],
     },
     NodeSpec {
         name: "CombineColor",
@@ -379,7 +394,7 @@ pub const NODES: &[NodeSpec] = &[
             ("blue", Float, v(0.0)),
         ],
         outputs: &[("Color", Color)],
-        props: &[Prop::Word("mode", &["RGB", "HSV"])],
+        props: &[Prop::Word("mode", &["RGB", "HSV", "HSL"])],
     },
     NodeSpec {
         name: "RGBToBW",
@@ -514,8 +529,12 @@ pub const NODES: &[NodeSpec] = &[
             ("True Normal", Vector),
             ("Incoming", Vector),
             ("Backfacing", Float),
+            ("Tangent", Vector),
+            ("Parametric", Vector),
+            ("Pointiness", Float),
+            ("Random Per Island", Float),
         ],
-        props: &[],
+        props: &[Prop::Flag("pointiness", false), Prop::Flag("random_per_island", false)],
     },
     NodeSpec {
         name: "Fresnel",
@@ -902,6 +921,88 @@ pub const NODES: &[NodeSpec] = &[
         inputs: &[],
         outputs: &[("Color", Color), ("Alpha", Float)],
         props: &[Prop::Text("layer_name")],
+    },
+    NodeSpec {
+        name: "ObjectInfo",
+        kind: NodeKind::ObjectInfo,
+        inputs: &[],
+        outputs: &[
+            ("Location", Vector),
+            ("Color", Color),
+            ("Alpha", Float),
+            ("Object Index", Float),
+            ("Material Index", Float),
+            ("Random", Float),
+        ],
+        props: &[],
+    },
+    NodeSpec {
+        name: "UVMap",
+        kind: NodeKind::UvMap,
+        inputs: &[],
+        outputs: &[("UV", Vector)],
+        props: &[Prop::Text("uv_map")],
+    },
+    NodeSpec {
+        name: "CameraData",
+        kind: NodeKind::CameraData,
+        inputs: &[],
+        outputs: &[
+            ("View Vector", Vector),
+            ("View Z Depth", Float),
+            ("View Distance", Float),
+        ],
+        props: &[],
+    },
+    NodeSpec {
+        name: "VectorRotate",
+        kind: NodeKind::VectorRotate,
+        inputs: &[
+            ("vector", Vector, v(0.0)),
+            ("center", Vector, v(0.0)),
+            ("axis", Vector, c(0.0, 0.0, 1.0)),
+            ("angle", Float, v(0.0)),
+            ("rotation", Vector, v(0.0)),
+        ],
+        outputs: &[("Vector", Vector)],
+        props: &[
+            Prop::Word(
+                "rotation_type",
+                &["AXIS_ANGLE", "X_AXIS", "Y_AXIS", "Z_AXIS", "EULER_XYZ"],
+            ),
+            Prop::Flag("invert", false),
+        ],
+    },
+    NodeSpec {
+        name: "VectorTransform",
+        kind: NodeKind::VectorTransform,
+        inputs: &[("vector", Vector, v(0.5))],
+        outputs: &[("Vector", Vector)],
+        props: &[
+            Prop::Word("vector_type", &["VECTOR", "POINT", "NORMAL"]),
+            Prop::Word("convert_from", &["WORLD", "OBJECT", "CAMERA"]),
+            Prop::Word("convert_to", &["OBJECT", "WORLD", "CAMERA"]),
+        ],
+    },
+    NodeSpec {
+        name: "MapRangeVector",
+        kind: NodeKind::MapRangeVector,
+        inputs: &[
+            ("vector", Vector, v(0.0)),
+            ("from_min", Vector, v(0.0)),
+            ("from_max", Vector, v(1.0)),
+            ("to_min", Vector, v(0.0)),
+            ("to_max", Vector, v(1.0)),
+            ("steps", Vector, v(4.0)),
+        ],
+        outputs: &[("Vector", Vector)],
+        props: &[
+            Prop::Word(
+                "interpolation_type",
+                &["LINEAR", "STEPPED", "SMOOTHSTEP", "SMOOTHERSTEP"],
+            ),
+            Prop::Flag("clamp", true),
+        ],
     },
 ];
 

@@ -371,7 +371,23 @@ pub(super) fn object(e: &mut Entry, kind: PrimitiveKind) -> Res<ObjectDesc> {
         motion: motion(e)?,
         material: material(e),
         face_uvs: face_uvs(e),
+        info: object_info(e),
     })
+}
+
+/// The Object Info keys; without `object_random`, Cycles' random number of an object of
+/// the entry's name.
+fn object_info(e: &mut Entry) -> ObjectInfo {
+    let color = match e.numbers("object_color") {
+        Some((v, _)) if v.len() == 4 => [v[0], v[1], v[2], v[3]],
+        _ => [1.0; 4],
+    };
+    ObjectInfo {
+        color,
+        pass_index: e.count("pass_index", 0) as f32,
+        material_index: e.count("material_pass_index", 0) as f32,
+        random: e.number("object_random", crate::material::nodes::object_random(&e.name)),
+    }
 }
 
 /// `face_uvs 6`: per face (−X, +X, −Y, +Y, −Z, +Z) the UVs of its corners.
@@ -464,6 +480,7 @@ pub(super) fn mesh(e: &mut Entry) -> Res<MeshDesc> {
         motion: motion(e)?,
         material: material(e),
         colors: mesh_colors(e)?,
+        info: object_info(e),
     })
 }
 

@@ -19,7 +19,8 @@
 
 use super::desc::{
     AreaShape, CameraDesc, Dialect, LightDesc, LightKind, LobeDesc, LobeKind, MaterialDesc, MeshColors, MeshData,
-    MeshDesc, NodeLine, ObjectDesc, PrimitiveKind, PrincipledDesc, SceneDesc, SensorFit, SettingsDesc, Span,
+    MeshDesc, NodeLine, ObjectDesc, ObjectInfo, PrimitiveKind, PrincipledDesc, SceneDesc, SensorFit, SettingsDesc,
+    Span,
 };
 use super::error::{Diagnostic, SceneError};
 use super::lexer::{is_header_word, is_word, Lexer, Line, Token};
