@@ -18,11 +18,12 @@ IGNORED_TYPES = {"EMPTY", "ARMATURE", "LATTICE", "SPEAKER", "LIGHT_PROBE", "CAME
 class Item:
     """One thing to export: an object or an instance, with its world matrix."""
 
-    __slots__ = ("name", "key", "ob", "matrix", "original", "data_name")
+    __slots__ = ("name", "key", "ob", "matrix", "original", "data_name", "random_id")
 
-    def __init__(self, name, key, ob, matrix, original, data_name):
+    def __init__(self, name, key, ob, matrix, original, data_name, random_id=None):
         self.name, self.key, self.ob, self.matrix, self.original = name, key, ob, matrix, original
         self.data_name = data_name  # the name of the object's own data, for primitive words
+        self.random_id = random_id  # an instance's (Cycles' Object Info Random), else None
 
 
 def _visible(ob, view_layer):
@@ -73,7 +74,8 @@ def collect(depsgraph, view_layer, options):
         # data name from the original object, except for geometry-nodes geometry.
         data = ob.data if geometry_instance else ob.original.data
         yield Item(name, key, ob, inst.matrix_world.copy(), ob.original,
-                   data.name if data is not None else "")
+                   data.name if data is not None else "",
+                   inst.random_id if inst.is_instance else None)
 
 
 def _set_time(scene, t):
@@ -126,6 +128,22 @@ def shutter_matrices(scene, view_layer, options, frame):
 def _blurs(ob):
     """Cycles' per-object switch (Object > Visibility > Motion Blur)."""
     return bool(getattr(getattr(ob, "cycles", None), "use_motion_blur", True))
+
+
+def object_info(item, entry_name, material):
+    """What the Object Info node reads of an entry: the object's colour and pass index,
+    its material's pass index, and Cycles' random number (an instance's from the
+    depsgraph, an object's from its name: written only where the entry's name differs)."""
+    ob = item.original
+    if item.random_id is not None:
+        random = geometry.instance_random(item.random_id)
+    elif entry_name != ob.name:
+        random = geometry.object_random(ob.name)
+    else:
+        random = None
+    return {"color": tuple(float(c) for c in ob.color), "pass_index": ob.pass_index,
+            "material_pass_index": material.pass_index if material is not None else 0,
+            "random": random}
 
 
 def _first_material(ob):
@@ -215,9 +233,11 @@ class SceneExporter:
                 if word == "cube" and params is not None:
                     params["face_uvs"] = geometry.cube_face_uvs(mesh, params["half"])
                 if params is not None:
-                    mat = self.material(item.name, _first_material(ob))
+                    first = _first_material(ob)
+                    mat = self.material(item.name, first)
+                    info = object_info(item, item.name, first)
                     self.primitives[word].append((item.name, item.matrix, params, verts, mat,
-                                                  motion))
+                                                  motion, info))
                     return
                 self.ctx.warn(f"the name says '{word}' but the mesh is not Blender's {word} "
                               f"primitive ({reason}); exported as a mesh", object=item.name)
@@ -246,7 +266,8 @@ class SceneExporter:
             attributes = self.mesh_attributes(item.name, mesh, desc, material)
             sub = self.ctx.sub()
             if not geometry.write_mesh(sub, name, item.matrix, mesh,
-                                       None if len(used) == 1 else (mat_index == idx), attributes):
+                                       None if len(used) == 1 else (mat_index == idx), attributes,
+                                       object_info(item, name, material)):
                 continue
             geometry.write_motion(sub, motion)
             self.meshes.append((name, sub.lines, desc))
@@ -283,8 +304,8 @@ class SceneExporter:
         for word in geometry.PRIMITIVE_WORDS:
             entries = sorted(self.primitives[word], key=lambda e: e[0])
             ctx.line(f"{geometry.SECTIONS[word]} {len(entries)}")
-            for name, matrix, params, verts, desc, motion in entries:
-                geometry.write_primitive(ctx, word, name, matrix, params, verts)
+            for name, matrix, params, verts, desc, motion, info in entries:
+                geometry.write_primitive(ctx, word, name, matrix, params, verts, info)
                 geometry.write_motion(ctx, motion, geometry.primitive_fold(word, params, verts))
                 materials.write_material(ctx, desc)
         meshes = sorted(self.meshes, key=lambda e: e[0])

@@ -140,7 +140,7 @@ def cube_face_uvs(mesh, half):
     (0,1), (1,1), s and t along the face's other two axes in x, y, z order (the `face_uvs`
     key), or None when the mesh has no UV map or uses Blender's default cube unwrap, which
     the renderer's analytic cube already has."""
-    uv_layer = mesh.uv_layers.active
+    uv_layer = render_uv_layer(mesh)
     if uv_layer is None:
         return None
     h = np.asarray(half)
@@ -240,13 +240,14 @@ def primitive_fold(word, params, vertices_obj):
     return Matrix.Identity(4)
 
 
-def write_primitive(ctx, word, name, matrix_world, params, vertices_obj):
+def write_primitive(ctx, word, name, matrix_world, params, vertices_obj, info=None):
     """One analytic object: the seed's keys plus ``matrix``."""
     ctx.text("name", name)
     if word == "plane":
         corners = [matrix_world @ _vec(p) for p in vertices_obj]
         ctx.block("points", [tuple(c) for c in corners])
         ctx.line("visible", True)
+        write_object_info(ctx, info)
         return
     # Fold the primitive's size into the transform where the canonical shape is unit sized.
     m = matrix_world @ primitive_fold(word, params, vertices_obj)
@@ -264,11 +265,180 @@ def write_primitive(ctx, word, name, matrix_world, params, vertices_obj):
     elif word == "cube" and params.get("face_uvs") is not None:
         ctx.block("face_uvs", [tuple(c for corner in face for c in corner) for face in params["face_uvs"]])
     ctx.line("visible", True)
+    write_object_info(ctx, info)
 
 
 def _vec(p):
     from mathutils import Vector
     return Vector((float(p[0]), float(p[1]), float(p[2])))
+
+
+def render_uv_layer(mesh):
+    """The UV map Cycles renders with (Texture Coordinate UV, Normal Map tangents): the one
+    active for rendering, which need not be the one active in the editor."""
+    for layer in mesh.uv_layers:
+        if layer.active_render:
+            return layer
+    return mesh.uv_layers.active
+
+
+def write_object_info(ctx, info):
+    """What the Object Info node reads, where it is not the default (white, pass indices 0,
+    Cycles' random number of an object of the entry's name)."""
+    if info is None:
+        return
+    if tuple(info["color"]) != (1.0, 1.0, 1.0, 1.0):
+        ctx.line("object_color", *info["color"])
+    if info["pass_index"]:
+        ctx.line("pass_index", int(info["pass_index"]))
+    if info.get("material_pass_index"):
+        ctx.line("material_pass_index", int(info["material_pass_index"]))
+    if info.get("random") is not None:
+        ctx.line("object_random", info["random"])
+
+
+def _hash_uint2(kx, ky):
+    """Bob Jenkins' lookup3 of two words, Cycles' hash_uint2."""
+    m = 0xFFFFFFFF
+    rot = lambda x, k: ((x << k) | (x >> (32 - k))) & m  # noqa: E731
+    a = b = c = (0xDEADBEEF + (2 << 2) + 13) & m
+    b = (b + ky) & m
+    a = (a + kx) & m
+    c ^= b; c = (c - rot(b, 14)) & m  # noqa: E702
+    a ^= c; a = (a - rot(c, 11)) & m  # noqa: E702
+    b ^= a; b = (b - rot(a, 25)) & m  # noqa: E702
+    c ^= b; c = (c - rot(b, 16)) & m  # noqa: E702
+    a ^= c; a = (a - rot(c, 4)) & m  # noqa: E702
+    b ^= a; b = (b - rot(a, 14)) & m  # noqa: E702
+    c ^= b; c = (c - rot(b, 24)) & m  # noqa: E702
+    return c
+
+
+def _hash_uint(kx):
+    """Cycles' hash_uint (lookup3 of one word)."""
+    m = 0xFFFFFFFF
+    rot = lambda x, k: ((x << k) | (x >> (32 - k))) & m  # noqa: E731
+    a = b = c = (0xDEADBEEF + (1 << 2) + 13) & m
+    a = (a + kx) & m
+    c ^= b; c = (c - rot(b, 14)) & m  # noqa: E702
+    a ^= c; a = (a - rot(c, 11)) & m  # noqa: E702
+    b ^= a; b = (b - rot(a, 25)) & m  # noqa: E702
+    c ^= b; c = (c - rot(b, 16)) & m  # noqa: E702
+    a ^= c; a = (a - rot(c, 4)) & m  # noqa: E702
+    b ^= a; b = (b - rot(a, 14)) & m  # noqa: E702
+    c ^= b; c = (c - rot(b, 24)) & m  # noqa: E702
+    return c
+
+
+def object_random(name):
+    """Cycles' random number of an object (not an instance): hash_uint2(hash_string(name),
+    0) / 0xFFFFFFFF in float32, over the name's UTF-8 bytes read unsigned."""
+    h = 0
+    for byte in name.encode("utf-8"):
+        h = (h * 37 + byte) & 0xFFFFFFFF
+    return float(np.float32(_hash_uint2(h, 0)) * np.float32(1.0 / 0xFFFFFFFF))
+
+
+def instance_random(random_id):
+    """Cycles' random number of an instance, from the depsgraph's random_id."""
+    return float(np.float32(random_id & 0xFFFFFFFF) * np.float32(1.0 / 0xFFFFFFFF))
+
+
+def pointiness(mesh):
+    """Cycles' Pointiness per vertex (its attr_create_pointiness): vertices at one place
+    welded, the angle between each vertex's normal and the mean of its edges' directions
+    over pi, then averaged with the neighbours' once."""
+    co = mesh_vertices(mesh).astype(np.float32)
+    n = len(co)
+    normals = np.empty(n * 3)
+    mesh.vertices.foreach_get("normal", normals)
+    normals = normals.reshape(n, 3).astype(np.float32)
+    edges = np.empty(len(mesh.edges) * 2, dtype=np.int64)
+    mesh.edges.foreach_get("vertices", edges)
+    edges = edges.reshape(-1, 2)
+    eps = np.float32(np.finfo(np.float32).eps)
+    # Step 1: duplicates, found in the order of the coordinates' sums, as Cycles sorts them.
+    sums = co.sum(axis=1)
+    order = sorted(range(n), key=lambda i: (sums[i], i))
+    orig = list(range(n))
+    for k, i in enumerate(order):
+        for j in order[k + 1:]:
+            if sums[j] - sums[i] > 3 * eps:
+                break
+            d = co[j] - co[i]
+            if float(np.dot(d, d)) < eps:
+                orig[i] = j
+                break
+    for i in range(n):
+        o = orig[i]
+        while o != orig[o]:
+            o = orig[o]
+        orig[i] = o
+    orig = np.array(orig, dtype=np.int64)
+    # Step 2: welded vertex normals.
+    acc = np.zeros((n, 3), dtype=np.float32)
+    np.add.at(acc, orig, normals)
+    vn = acc[orig]
+    vn = vn / np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-30)
+    # Step 3: the angle to the mean edge direction, each welded edge once.
+    e = orig[edges]
+    seen, unique = set(), []
+    for a, b in e:
+        key = (min(a, b), max(a, b))
+        if key not in seen:
+            seen.add(key)
+            unique.append((a, b))
+    unique = np.array(unique, dtype=np.int64).reshape(-1, 2)
+    counter = np.zeros(n)
+    edge_acc = np.zeros((n, 3), dtype=np.float32)
+    if len(unique):
+        d = co[unique[:, 1]] - co[unique[:, 0]]
+        d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-30)
+        np.add.at(edge_acc, unique[:, 0], d)
+        np.add.at(edge_acc, unique[:, 1], -d)
+        np.add.at(counter, unique[:, 0], 1)
+        np.add.at(counter, unique[:, 1], 1)
+    raw = np.zeros(n, dtype=np.float32)
+    own = (orig == np.arange(n)) & (counter > 0)
+    mean = edge_acc[own] / counter[own, None].astype(np.float32)
+    dots = np.clip(np.sum(vn[own] * mean, axis=1), -1.0, 1.0)
+    raw[own] = np.arccos(dots) / np.pi
+    # Step 4: blurred over the one-ring, then copied to the duplicates.
+    data = raw.copy()
+    if len(unique):
+        np.add.at(data, unique[:, 0], raw[unique[:, 1]])
+        np.add.at(data, unique[:, 1], raw[unique[:, 0]])
+    data = data / (counter + 1)
+    return data[orig].astype(np.float64)
+
+
+def random_per_island(mesh):
+    """Cycles' Random Per Island per vertex: hash_uint_to_float of the root of the vertex's
+    set in Cycles' disjoint set (union by rank with path compression) over the edges."""
+    n = len(mesh.vertices)
+    edges = np.empty(len(mesh.edges) * 2, dtype=np.int64)
+    mesh.edges.foreach_get("vertices", edges)
+    parents, ranks = list(range(n)), [0] * n
+
+    def find(x):
+        root = x
+        while parents[root] != root:
+            root = parents[root]
+        while parents[x] != root:
+            parents[x], x = root, parents[x]
+        return root
+
+    for a, b in edges.reshape(-1, 2).tolist():
+        ra, rb = find(a), find(b)
+        if ra == rb:
+            continue
+        if ranks[ra] < ranks[rb]:
+            ra, rb = rb, ra
+        parents[rb] = ra
+        if ranks[ra] == ranks[rb]:
+            ranks[ra] += 1
+    return np.array([float(np.float32(_hash_uint(find(v))) * np.float32(1.0 / 0xFFFFFFFF))
+                     for v in range(n)])
 
 
 def default_color_name(mesh):
@@ -281,6 +451,17 @@ def default_color_name(mesh):
 
 
 def corner_attribute(mesh, name, loop_vert):
+    """Attribute ``name`` per corner (see :func:`_corner_attribute`); Geometry's Pointiness
+    and Random Per Island are computed here, as Cycles computes them."""
+    if name in (".pointiness", ".random_per_island"):
+        v = pointiness(mesh) if name == ".pointiness" else random_per_island(mesh)
+        rgba = np.ones((len(v), 4))
+        rgba[:, :3] = v[:, None]
+        return rgba[loop_vert], None
+    return _corner_attribute(mesh, name, loop_vert)
+
+
+def _corner_attribute(mesh, name, loop_vert):
     """Attribute ``name`` per corner as RGBA (colours as Blender stores them, linear: a byte
     colour's ``color`` is decoded from sRGB; a float (v, v, v, 1), a vector (x, y, z, 1)),
     or (None, why) when it cannot be read."""
@@ -330,7 +511,7 @@ def triangulated_arrays(mesh, tri_mask=None, attributes=()):
     loop_vert = np.empty(nloops, dtype=np.int64)
     mesh.loops.foreach_get("vertex_index", loop_vert)
     normals = compat.corner_normals(mesh)
-    uv_layer = mesh.uv_layers.active
+    uv_layer = render_uv_layer(mesh)
     uvs = None
     if uv_layer is not None:
         uvs = np.empty(nloops * 2, dtype=np.float64)
@@ -358,7 +539,7 @@ def _encode(text):
     return text.replace("%", "%25").replace(" ", "%20").replace("\t", "%09")
 
 
-def write_mesh(ctx, name, matrix_world, mesh, tri_mask=None, attributes=()):
+def write_mesh(ctx, name, matrix_world, mesh, tri_mask=None, attributes=(), info=None):
     """``attributes``: (name, per-corner RGBA) pairs to write as the mesh's colours."""
     arrays = triangulated_arrays(mesh, tri_mask, attributes)
     if arrays is None:
@@ -367,6 +548,7 @@ def write_mesh(ctx, name, matrix_world, mesh, tri_mask=None, attributes=()):
     ctx.text("name", name)
     ctx.matrix("matrix", matrix_world)
     ctx.line("visible", True)
+    write_object_info(ctx, info)
     ctx.array_block("vertices", pos)
     ctx.array_block("normals", nrm)
     if uv is not None:

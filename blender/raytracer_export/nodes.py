@@ -13,8 +13,9 @@ from .textures import Missing, export_image
 # Blender output socket identifiers as the block names them (only Mix renames: Result_Color
 # -> Result); a node type's supported outputs.
 _OUTPUTS = {
-    "ShaderNodeTexCoord": ("UV", "Generated", "Object", "Reflection"),
-    "ShaderNodeNewGeometry": ("Position", "Normal", "True Normal", "Incoming", "Backfacing"),
+    "ShaderNodeTexCoord": ("UV", "Generated", "Object", "Reflection", "Normal", "Camera", "Window"),
+    "ShaderNodeNewGeometry": ("Position", "Normal", "True Normal", "Incoming", "Backfacing", "Tangent",
+                              "Parametric", "Pointiness", "Random Per Island"),
     "ShaderNodeFresnel": ("Fac",),
     "ShaderNodeBump": ("Normal",),
     "ShaderNodeNormalMap": ("Normal",),
@@ -49,7 +50,7 @@ _OUTPUTS = {
     "ShaderNodeGamma": ("Color",),
     "ShaderNodeBrightContrast": ("Color",),
     "ShaderNodeHueSaturation": ("Color",),
-    "ShaderNodeMapRange": ("Result",),
+    "ShaderNodeMapRange": ("Result", "Vector"),
     "ShaderNodeVectorMath": ("Vector", "Value"),
     "ShaderNodeTexNoise": ("Fac", "Color"),
     "ShaderNodeTexWhiteNoise": ("Value", "Color"),
@@ -59,7 +60,18 @@ _OUTPUTS = {
     "ShaderNodeTexWave": ("Color", "Fac"),
     "ShaderNodeTexBrick": ("Color", "Fac"),
     "ShaderNodeTexGabor": ("Value", "Phase", "Intensity"),
+    "ShaderNodeObjectInfo": ("Location", "Color", "Alpha", "Object Index", "Material Index", "Random"),
+    "ShaderNodeUVMap": ("UV",),
+    "ShaderNodeCameraData": ("View Vector", "View Z Depth", "View Distance"),
+    "ShaderNodeVectorRotate": ("Vector",),
+    "ShaderNodeVectorTransform": ("Vector",),
+    # Not rendered: written as 0, with a warning, so that the rest of the graph is.
+    "ShaderNodeWireframe": ("Fac",),
 }
+
+# The mesh attributes a Geometry node's Pointiness and Random Per Island read (the
+# exporter computes them as Cycles does), by the node's setting that asks for them.
+GEOMETRY_ATTRIBUTES = {"pointiness": ".pointiness", "random_per_island": ".random_per_island"}
 
 # The procedural textures' inputs: (our name, Blender identifier), the vector aside.
 _TEXTURE_INPUTS = {
@@ -165,17 +177,18 @@ def _mix_sockets(node):
     return "Factor_Float", f"A_{kind}", f"B_{kind}"
 
 
+def _matrix_rows(m, rows=4):
+    """The first ``rows`` rows of a matrix, row by row, separated by commas."""
+    return ",".join(_fmt(m[r][c]) for r in range(rows) for c in range(4))
+
+
 def _supported_node(node):
     idname = node.bl_idname
     if idname in _SHADERS:
         return True
     if idname not in _OUTPUTS:
         return False
-    if idname == "ShaderNodeMix" and node.data_type == "VECTOR" and node.factor_mode != "UNIFORM":
-        return False
-    if idname in ("ShaderNodeSeparateColor", "ShaderNodeCombineColor") and node.mode == "HSL":
-        return False
-    if idname == "ShaderNodeMapRange" and node.data_type != "FLOAT":
+    if idname == "ShaderNodeMapRange" and node.data_type not in ("FLOAT", "FLOAT_VECTOR"):
         return False
     if idname == "ShaderNodeAttribute" and node.attribute_type != "GEOMETRY":
         return False
@@ -286,11 +299,17 @@ def attribute_names(lines):
     names = []
     for line in lines or ():
         parts = line.split(" ")
-        if len(parts) > 1 and parts[1] in ("Attribute", "VertexColor"):
+        if len(parts) > 1 and parts[1] in ("Attribute", "VertexColor", "UVMap", "NewGeometry"):
             for p in parts[2:]:
                 key, _, value = p.partition("=")
-                if key in ("name", "layer_name") and _decode(value) not in names:
-                    names.append(_decode(value))
+                if key in ("name", "layer_name", "uv_map"):
+                    name = _decode(value)
+                elif key in GEOMETRY_ATTRIBUTES and value == "1":
+                    name = GEOMETRY_ATTRIBUTES[key]
+                else:
+                    continue
+                if name not in names:
+                    names.append(name)
     return names
 
 
@@ -360,6 +379,9 @@ class GraphWriter:
         node, out = follow(socket)
         if node is None:
             return self.constant(socket.default_value)
+        if node.bl_idname == "ShaderNodeWireframe":
+            self.mctx.warn("Wireframe is not rendered; its Fac reads 0", node)
+            return "0"
         n = self.node(node)
         return f"@{n}.{_encode(_output_name(node, out))}"
 
@@ -390,7 +412,9 @@ class GraphWriter:
         if node.bl_idname in _SHADERS:
             kind, args = self.shader(node)
         elif node.bl_idname == "ShaderNodeNewGeometry":
-            kind, args = "NewGeometry", []
+            kind, args = "NewGeometry", self.geometry(node)
+        elif node.bl_idname == "ShaderNodeMapRange" and node.data_type == "FLOAT_VECTOR":
+            kind, args = "MapRangeVector", self.map_range_vector(node)
         elif node.bl_idname == "ShaderNodeTexImage":
             kind, args = self.image(node)
         else:
@@ -401,6 +425,31 @@ class GraphWriter:
             self.tex_coord = n if self.tex_coord is None else self.tex_coord
         self.lines.append(" ".join([str(n), kind, *args]))
         return n
+
+    def geometry(self, node):
+        """A Geometry node: the attributes its linked Pointiness and Random Per Island read."""
+        return [f"{key}=1" for key, output in (("pointiness", "Pointiness"),
+                                               ("random_per_island", "Random Per Island"))
+                if any(o.name == output and getattr(o, "is_linked", True) for o in node.outputs)]
+
+    def tex_coord_args(self, node):
+        """A Texture Coordinate node: its Object output in the space of its object, when it
+        names one (that object's world-to-object matrix, as Cycles takes it)."""
+        if node.from_instancer:
+            self.mctx.warn("Texture Coordinate From Instancer is not exported; the instance's "
+                           "own coordinates are used", node)
+        if node.object is None:
+            return []
+        return [f"object_matrix={_matrix_rows(node.object.matrix_world.inverted_safe(), 3)}"]
+
+    def map_range_vector(self, node):
+        """A vector Map Range (its steps only when stepped)."""
+        pairs = [("vector", "Vector"), ("from_min", "From_Min_FLOAT3"), ("from_max", "From_Max_FLOAT3"),
+                 ("to_min", "To_Min_FLOAT3"), ("to_max", "To_Max_FLOAT3")]
+        if node.interpolation_type == "STEPPED":
+            pairs.append(("steps", "Steps_FLOAT3"))
+        return [f"interpolation_type={node.interpolation_type}", f"clamp={int(node.clamp)}",
+                *self.inputs(node, pairs)]
 
     def image(self, node):
         """An Image Texture's line (its file exported as the one-texture path exports it), or
@@ -526,8 +575,22 @@ class GraphWriter:
         idname = node.bl_idname
         if idname in _TEXTURE_INPUTS:
             return self.texture(node)
-        if idname in ("ShaderNodeTexCoord", "ShaderNodeLightPath"):
+        if idname == "ShaderNodeTexCoord":
+            return self.tex_coord_args(node)
+        if idname in ("ShaderNodeLightPath", "ShaderNodeObjectInfo", "ShaderNodeCameraData"):
             return []
+        if idname == "ShaderNodeUVMap":
+            if node.from_instancer:
+                self.mctx.warn("UV Map From Instancer is not exported; the instance's own UV "
+                               "map is used", node)
+            return [f"uv_map={_encode(node.uv_map)}"] if node.uv_map else []
+        if idname == "ShaderNodeVectorRotate":
+            return [f"rotation_type={node.rotation_type}", f"invert={int(node.invert)}",
+                    *self.inputs(node, (("vector", "Vector"), ("center", "Center"), ("axis", "Axis"),
+                                        ("angle", "Angle"), ("rotation", "Rotation")))]
+        if idname == "ShaderNodeVectorTransform":
+            return [f"vector_type={node.vector_type}", f"convert_from={node.convert_from}",
+                    f"convert_to={node.convert_to}", *self.inputs(node, (("vector", "Vector"),))]
         if idname == "ShaderNodeBlackbody":
             return self.inputs(node, (("temperature", "Temperature"),))
         if idname == "ShaderNodeWavelength":
@@ -558,9 +621,14 @@ class GraphWriter:
                     *self.inputs(node, (("a", "Value"), ("b", "Value_001"), ("c", "Value_002")))]
         if idname == "ShaderNodeMix":
             fac, a, b = _mix_sockets(node)
+            if node.data_type == "VECTOR" and node.factor_mode == "NON_UNIFORM":
+                fac = ("factor_vector", "Factor_Vector")
+                extra = ["factor_mode=NON_UNIFORM"]
+            else:
+                fac, extra = ("factor", fac), []
             return [f"data_type={node.data_type}", f"blend_type={node.blend_type}",
                     f"clamp_factor={int(node.clamp_factor)}", f"clamp_result={int(node.clamp_result)}",
-                    *self.inputs(node, (("factor", fac), ("a", a), ("b", b)))]
+                    *extra, *self.inputs(node, (fac, ("a", a), ("b", b)))]
         if idname == "ShaderNodeMixRGB":
             return [f"blend_type={node.blend_type}", f"use_clamp={int(node.use_clamp)}",
                     *self.inputs(node, (("fac", "Fac"), ("color1", "Color1"), ("color2", "Color2")))]
