@@ -459,15 +459,309 @@ def attribute_graph(case):
     return build
 
 
+def show(nodes, links, v, scale=0.5, offset=0.5):
+    """A vector shown as a colour: v·scale + offset."""
+    n = nodes.new("ShaderNodeVectorMath")
+    n.operation = "MULTIPLY_ADD"
+    links.new(v, n.inputs[0])
+    n.inputs[1].default_value = (scale,) * 3 if isinstance(scale, (int, float)) else scale
+    n.inputs[2].default_value = (offset,) * 3 if isinstance(offset, (int, float)) else offset
+    return n.outputs[0]
+
+
+def squash_vector(nodes, links, v):
+    """Each component of v into (0, 1) by atan(x)/pi + 0.5."""
+    sep = separate(nodes, links, v)
+    return combine(nodes, links, *(squash(nodes, links, sep.outputs[k]) for k in ("X", "Y", "Z")))
+
+
+def placed(rotation=(0.0, 0.0, 0.0), scale=(1.0, 1.0, 1.0)):
+    """A `prepare` that turns and scales the plane (its location stays)."""
+    def prepare(cell):
+        cell.rotation_euler = rotation
+        cell.scale = scale
+    return prepare
+
+
+def with_prepare(build, prepare):
+    build.prepare = prepare
+    return build
+
+
+# Object Info: (output, object name); the planes get colours, pass indices and names.
+OBJECT_INFO_CASES = [("Location", "Plane"), ("Color", "Tinted"), ("Alpha", "Tinted"),
+                     ("Object Index", "Indexed"), ("Material Index", "Indexed")] + [
+    ("Random", name) for name in ("Cube", "Cube.001", "Suzanne", "Tree ö", "a", "Plane.123")]
+
+
+def object_info_graph(case, k):
+    output, name = case
+
+    def build(nodes, links, coords):
+        info = nodes.new("ShaderNodeObjectInfo")
+        out = info.outputs[output]
+        if output == "Location":
+            return show(nodes, links, out, 0.2, 0.3)
+        if output == "Color":
+            return out
+        if output in ("Object Index", "Material Index"):
+            return combine(nodes, links, math_node(nodes, links, "DIVIDE", out, 10.0), 0.2, 0.4)
+        return combine(nodes, links, out, 0.3, 0.6)
+
+    def prepare(cell):
+        cell.name = f"{name} {k}" if name in ("Tinted", "Indexed", "Plane") else name
+        cell.color = (0.9, 0.3 + 0.05 * k, 0.2, 0.35 + 0.05 * k)
+        cell.pass_index = 3 + k
+        cell.data.materials[0].pass_index = 7 - k if cell.data.materials else 0
+    build.prepare = prepare
+    build.late = True  # after the material is on the mesh
+    return build
+
+
+# Texture Coordinate: (output, prepare).
+TEXCOORD_CASES = [
+    ("Normal", (0.3, 0.0, 0.5), (1.0, 0.7, 1.0)), ("Normal", (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)),
+    ("Camera", (0.0, 0.0, 0.3), (1.0, 1.0, 1.0)), ("Window", (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)),
+    ("Window", (0.4, 0.0, 0.0), (1.0, 1.0, 1.0)), ("Object", (0.0, 0.0, 0.6), (1.3, 0.8, 1.0)),
+    ("Generated", (0.0, 0.0, 0.6), (1.3, 0.8, 1.0)), ("Object other", (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)),
+    ("Object other", (0.2, 0.0, 0.9), (1.0, 1.0, 1.0)),
+]
+
+
+def texcoord_graph(case):
+    output, rotation, scale = case
+
+    def build(nodes, links, coords):
+        if output == "Object other":
+            coords.object = bpy.data.objects["Frame"]
+            return show(nodes, links, coords.outputs["Object"], 0.25, 0.5)
+        out = coords.outputs[output]
+        if output == "Camera":
+            return show(nodes, links, out, (0.08, 0.08, 0.03), (0.5, 0.5, 0.0))
+        if output == "Object":
+            return show(nodes, links, out, 1.0, 0.5)
+        return show(nodes, links, out) if output == "Normal" else out
+    build.prepare = placed(rotation, scale)
+    return build
+
+
+# Geometry: (output, mesh).
+GEOMETRY_CASES = [("Parametric", "plane"), ("Parametric", "grid"), ("Tangent", "plane"),
+                  ("Tangent", "turned"), ("Pointiness", "bumpy"), ("Pointiness", "grid"),
+                  ("Random Per Island", "islands"), ("Random Per Island", "plane")]
+
+
+def _grid_mesh(name, bumpy=False, islands=False):
+    """A 0.8 wide grid of 4x4 quads (bumpy: heights that vary; islands: four loose 2x2
+    patches)."""
+    import bmesh
+
+    bm = bmesh.new()
+    if islands:
+        for dx, dy in ((-0.2, -0.2), (0.2, -0.2), (-0.2, 0.2), (0.2, 0.2)):
+            made = bmesh.ops.create_grid(bm, x_segments=2, y_segments=2, size=0.18, calc_uvs=True)
+            bmesh.ops.translate(bm, vec=(dx, dy, 0.0), verts=made["verts"])
+    else:
+        bmesh.ops.create_grid(bm, x_segments=4, y_segments=4, size=0.4, calc_uvs=True)
+    if bumpy:
+        for v in bm.verts:
+            v.co.z = 0.15 * math.sin(7 * v.co.x + 1) * math.cos(5 * v.co.y)
+    mesh = bpy.data.meshes.new(name)
+    bm.to_mesh(mesh)
+    bm.free()
+    return mesh
+
+
+def geometry_graph(case):
+    output, shape = case
+
+    def build(nodes, links, coords):
+        geo = nodes.new("ShaderNodeNewGeometry")
+        out = geo.outputs[output]
+        if output == "Tangent":
+            return show(nodes, links, out)
+        if output in ("Pointiness", "Random Per Island"):
+            return combine(nodes, links, out, 0.3, 0.6)
+        return out
+
+    def prepare(cell):
+        if shape in ("grid", "bumpy", "islands"):
+            mats = list(cell.data.materials)
+            cell.data = _grid_mesh(f"{shape}-{cell.name}", shape == "bumpy", shape == "islands")
+            for m in mats:
+                cell.data.materials.append(m)
+        if shape == "turned":
+            cell.rotation_euler = (0.0, 0.0, 0.7)
+    build.prepare = prepare
+    build.late = True
+    return build
+
+
+CAMERA_CASES = ["View Vector", "View Z Depth", "View Distance"]
+
+
+def camera_graph(output):
+    def build(nodes, links, coords):
+        cam = nodes.new("ShaderNodeCameraData")
+        out = cam.outputs[output]
+        if output == "View Vector":
+            return show(nodes, links, out)
+        return combine(nodes, links, math_node(nodes, links, "MULTIPLY", out, 0.04), 0.2, 0.4)
+    return build
+
+
+ROTATE_CASES = [(k, inv) for k in ("AXIS_ANGLE", "X_AXIS", "Y_AXIS", "Z_AXIS", "EULER_XYZ") for inv in (False, True)]
+
+
+def rotate_graph(case):
+    kind, invert = case
+
+    def build(nodes, links, coords):
+        v = show(nodes, links, coords.outputs["Generated"], (2.0, 1.6, 1.0), (-1.0, -0.5, 0.3))
+        r = nodes.new("ShaderNodeVectorRotate")
+        r.rotation_type, r.invert = kind, invert
+        links.new(v, r.inputs["Vector"])
+        set_inputs(r, {"Center": (0.2, -0.1, 0.3), "Axis": (0.3, 1.0, 0.6), "Angle": 0.9,
+                       "Rotation": (0.4, -0.7, 1.1)})
+        return squash_vector(nodes, links, r.outputs[0])
+    return build
+
+
+TRANSFORM_CASES = [(t, a, b) for t in ("POINT", "VECTOR", "NORMAL")
+                   for a, b in (("WORLD", "OBJECT"), ("OBJECT", "WORLD"), ("WORLD", "CAMERA"),
+                                ("CAMERA", "WORLD"), ("OBJECT", "CAMERA"), ("CAMERA", "OBJECT"))]
+
+
+def transform_graph(case):
+    kind, src, dst = case
+
+    def build(nodes, links, coords):
+        v = show(nodes, links, coords.outputs["Generated"], (2.0, 1.6, 1.0), (-1.0, -0.5, 0.3))
+        t = nodes.new("ShaderNodeVectorTransform")
+        t.vector_type, t.convert_from, t.convert_to = kind, src, dst
+        links.new(v, t.inputs[0])
+        sc = nodes.new("ShaderNodeVectorMath")  # points far from the origin, brought near
+        sc.operation = "SCALE"
+        links.new(t.outputs[0], sc.inputs[0])
+        sc.inputs["Scale"].default_value = 0.3 if kind == "POINT" else 1.0
+        return squash_vector(nodes, links, sc.outputs[0])
+    build.prepare = placed((0.3, -0.2, 0.8), (1.4, 0.7, 1.1))
+    return build
+
+
+CONVERT_CASES = ["SEPARATE HSL", "COMBINE HSL", "MAPV LINEAR", "MAPV STEPPED", "MAPV SMOOTHSTEP",
+                 "MAPV SMOOTHERSTEP", "MAPV reversed", "MAPV noclamp", "MIX non-uniform",
+                 "MIX non-uniform noclamp", "MAP empty range"]
+
+
+def convert_graph(case):
+    def build(nodes, links, coords):
+        g = coords.outputs["Generated"]
+        gs = separate(nodes, links, g)
+        if case == "SEPARATE HSL":
+            sep = nodes.new("ShaderNodeSeparateColor")
+            sep.mode = "HSL"
+            links.new(combine(nodes, links, gs.outputs["X"], gs.outputs["Y"], 0.35), sep.inputs[0])
+            return combine(nodes, links, sep.outputs[0], sep.outputs[1], sep.outputs[2])
+        if case == "COMBINE HSL":
+            comb = nodes.new("ShaderNodeCombineColor")
+            comb.mode = "HSL"
+            links.new(gs.outputs["X"], comb.inputs[0])
+            links.new(gs.outputs["Y"], comb.inputs[1])
+            comb.inputs[2].default_value = 0.45
+            return comb.outputs[0]
+        if case.startswith("MAPV"):
+            kind = case.split()[1]
+            n = nodes.new("ShaderNodeMapRange")
+            n.data_type = "FLOAT_VECTOR"
+            n.interpolation_type = kind if kind not in ("reversed", "noclamp") else "LINEAR"
+            n.clamp = kind != "noclamp"
+            links.new(g, n.inputs["Vector"])
+            ins = {s.identifier: s for s in n.inputs}
+            ins["From_Min_FLOAT3"].default_value = (0.2, 0.8, 0.1) if kind != "reversed" else (0.8, 0.2, 0.0)
+            ins["From_Max_FLOAT3"].default_value = (0.8, 0.1, 0.9) if kind != "reversed" else (0.2, 0.9, 1.0)
+            ins["To_Min_FLOAT3"].default_value = (0.1, 0.0, 0.2)
+            ins["To_Max_FLOAT3"].default_value = (0.9, 1.2, -0.3) if kind != "noclamp" else (0.6, 0.5, 0.4)
+            ins["Steps_FLOAT3"].default_value = (3.0, 5.0, 2.0)
+            return squash_vector(nodes, links, show(nodes, links, n.outputs["Vector"], 2.0, -1.0))
+        if case.startswith("MIX"):
+            mix = nodes.new("ShaderNodeMix")
+            mix.data_type, mix.factor_mode = "VECTOR", "NON_UNIFORM"
+            mix.clamp_factor = "noclamp" not in case
+            ins = {s.identifier: s for s in mix.inputs}
+            links.new(show(nodes, links, g, 1.6, -0.3), ins["Factor_Vector"])
+            ins["A_Vector"].default_value = (0.1, 0.8, 0.3)
+            ins["B_Vector"].default_value = (0.9, 0.2, 0.6)
+            return mix.outputs[1]
+        n = nodes.new("ShaderNodeMapRange")
+        links.new(gs.outputs["X"], n.inputs["Value"])
+        n.inputs["From Min"].default_value = n.inputs["From Max"].default_value = 0.5
+        n.inputs["To Min"].default_value, n.inputs["To Max"].default_value = 0.3, 0.8
+        return combine(nodes, links, n.outputs[0], gs.outputs["Y"], 0.5)
+    return build
+
+
+UVMAP_CASES = ["named second", "named first", "TexCoord render", "unnamed render"]
+
+
+def uvmap_graph(case):
+    """Planes with two UV maps (the second flipped and shrunk), the second active for
+    rendering and the first in the editor."""
+    def build(nodes, links, coords):
+        if case == "TexCoord render":
+            uv = coords.outputs["UV"]
+        else:
+            n = nodes.new("ShaderNodeUVMap")
+            n.uv_map = {"named second": "Second", "named first": "UVMap"}.get(case, "")
+            uv = n.outputs[0]
+        return combine(nodes, links, sep_x(nodes, links, uv), separate(nodes, links, uv).outputs["Y"], 0.4)
+
+    def prepare(cell):
+        mesh = cell.data
+        second = mesh.uv_layers.new(name="Second")
+        for loop in second.data:
+            loop.uv = (0.8 - 0.6 * loop.uv[1], 0.1 + 0.7 * loop.uv[0])
+        second.active_render = True
+        mesh.uv_layers.active = mesh.uv_layers["UVMap"]
+    build.prepare = prepare
+    return build
+
+
+def input_cases(kind):
+    """The names and graphs of the input, vector and converter kinds."""
+    if kind == "objectinfo":
+        return ([" ".join(c) for c in OBJECT_INFO_CASES],
+                [object_info_graph(c, k) for k, c in enumerate(OBJECT_INFO_CASES)])
+    if kind == "texcoord":
+        return ([" ".join(str(x) for x in c) for c in TEXCOORD_CASES], [texcoord_graph(c) for c in TEXCOORD_CASES])
+    if kind == "geometry":
+        return [" ".join(c) for c in GEOMETRY_CASES], [geometry_graph(c) for c in GEOMETRY_CASES]
+    if kind == "camera":
+        return CAMERA_CASES, [camera_graph(c) for c in CAMERA_CASES]
+    if kind == "rotate":
+        return [f"{k} {int(i)}" for k, i in ROTATE_CASES], [rotate_graph(c) for c in ROTATE_CASES]
+    if kind == "transform":
+        return [" ".join(c) for c in TRANSFORM_CASES], [transform_graph(c) for c in TRANSFORM_CASES]
+    if kind == "uvmap":
+        return UVMAP_CASES, [uvmap_graph(c) for c in UVMAP_CASES]
+    return CONVERT_CASES, [convert_graph(c) for c in CONVERT_CASES]
+
+
 def render_both(raytracer, tmp, names, builds, image=None):
     sc, cells = grid_scene(len(builds))
     if image is not None:  # the image is loaded into the new scene, then the graphs made
         img = gradient_png(tmp / "gradient.png", image == "non-color")
         builds = [image_graph(img, b, m) for b, m in builds]
+    # An object other Texture Coordinate nodes may name (turned, scaled, moved).
+    frame = bpy.data.objects.new("Frame", None)
+    frame.location, frame.rotation_euler, frame.scale = (1.0, -0.5, 0.3), (0.2, 0.4, 0.7), (1.5, 0.8, 1.2)
+    sc.collection.objects.link(frame)
     for cell, name, build in zip(cells, names, builds):
-        if hasattr(build, "prepare"):
+        if hasattr(build, "prepare") and not getattr(build, "late", False):
             build.prepare(cell)
         cell.data.materials.append(emission_material(name, build))
+        if getattr(build, "late", False):
+            build.prepare(cell)
     blend = tmp / "nodes.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     sc.render.image_settings.file_format = "OPEN_EXR"
@@ -502,9 +796,16 @@ def local_step(img):
     return step
 
 
+# Geometry's Parametric jumps across every triangle's edges, which cross the planes: more of
+# their pixels straddle a step (the values agree elsewhere; the median is checked).
+EDGY = ("Parametric",)
+EDGY_STRADDLING = 0.12
+
+
 def check_cells(cycles, ours, names, cols):
     """Each plane's inside (away from its edges) agrees pixel by pixel within TOLERANCE plus
-    SAMPLE_SPREAD of the local step, but for at most STRADDLING of its pixels."""
+    SAMPLE_SPREAD of the local step, but for at most STRADDLING of its pixels (EDGY_STRADDLING
+    for the EDGY cases, whose median difference must be within TOLERANCE too)."""
     assert cycles.shape == ours.shape
     rows = cycles.shape[0] // SIZE
     inner = slice(SIZE // 2 - 14, SIZE // 2 + 14)  # the plane is 32 px wide, centred
@@ -518,7 +819,10 @@ def check_cells(cycles, ours, names, cols):
         assert c.max() > 0.0, f"{name}: Cycles' plane is black"
         diff = np.abs(c - o).max(axis=2)
         off = diff > allowed[cell][inner, inner]
-        if off.mean() > STRADDLING:
+        edgy = name.startswith(EDGY)
+        if edgy and np.median(diff) > TOLERANCE:
+            bad.append(f"{name}: median difference {np.median(diff):.1e}")
+        if off.mean() > (EDGY_STRADDLING if edgy else STRADDLING):
             bad.append(f"{name}: {off.sum()} of {off.size} pixels off (worst {diff.max():.2e}, "
                        f"median {np.median(diff):.1e})")
     assert not bad, "\n".join(bad)
@@ -552,6 +856,18 @@ def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
         builds = [(b, m) for b, m in IMAGE_CASES]
     image = {"image": "srgb", "image-non-color": "non-color"}.get(kind)
     cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds, image)
+    assert text.count("material_nodes") == len(names)
+    check_cells(cycles, ours, names, cols)
+
+
+@pytest.mark.parametrize("kind", ["objectinfo", "texcoord", "geometry", "camera", "rotate", "transform",
+                                  "convert", "uvmap"])
+def test_input_nodes_match_cycles(raytracer, tmp_path, kind):
+    """Object Info, Texture Coordinate's Normal/Camera/Window/Object of another object, UV
+    Map, Geometry's Parametric/Tangent/Pointiness/Random Per Island, Camera Data, Vector
+    Rotate, Vector Transform, Separate/Combine HSL, vector Map Range, non-uniform Mix."""
+    names, builds = input_cases(kind)
+    cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds)
     assert text.count("material_nodes") == len(names)
     check_cells(cycles, ours, names, cols)
 
