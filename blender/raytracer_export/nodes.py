@@ -221,11 +221,32 @@ def _upstream(socket, seen=None):
     return found
 
 
+def _coordinates_exact(socket):
+    """Whether the one-texture path reads a texture's Vector exactly: unlinked, a Texture
+    Coordinate's UV, Generated or own Object, the render UV map, or a POINT Mapping of
+    one of those with constant location, rotation and scale."""
+    node, out = follow(socket)
+    if node is None:
+        return True
+    idname = node.bl_idname
+    if idname == "ShaderNodeTexCoord":
+        return (out.name in ("UV", "Generated", "Object") and node.object is None
+                and not node.from_instancer)
+    if idname == "ShaderNodeUVMap":
+        return not node.uv_map and not node.from_instancer
+    if idname == "ShaderNodeMapping" and node.vector_type == "POINT":
+        fixed = all(follow(sock)[0] is None for sock in node.inputs
+                    if sock.enabled and sock.identifier != "Vector")
+        return fixed and _coordinates_exact(next(s for s in node.inputs if s.identifier == "Vector"))
+    return False
+
+
 def _old_path_exact(socket):
     """Whether the one-texture path renders this colour exactly (see the module's text)."""
     node, _ = follow(socket)
-    leaf = lambda n: n is None or n.bl_idname in (  # noqa: E731
-        "ShaderNodeRGB", "ShaderNodeTexImage", "ShaderNodeTexChecker")
+    leaf = lambda n: n is None or n.bl_idname == "ShaderNodeRGB" or (  # noqa: E731
+        n.bl_idname in ("ShaderNodeTexImage", "ShaderNodeTexChecker")
+        and _coordinates_exact(next(s for s in n.inputs if s.identifier == "Vector")))
     if leaf(node):
         return True
     if node.bl_idname not in ("ShaderNodeMix", "ShaderNodeMixRGB"):

@@ -22,11 +22,17 @@ def _image(tree, png):
     return node
 
 
+def _unheld(tree):
+    """The output of a node a graph does not hold (the Tangent node), so that a material
+    using it takes the one-texture or lobes path and its warnings."""
+    return tree.nodes.new("ShaderNodeTangent").outputs[0]
+
+
 def _image_through_uv_map(tree, png):
-    """An image looked up through a UV Map node: not a node the renderer evaluates in a
-    graph, so the material takes the one-texture path and its warnings."""
+    """An image looked up through a node the renderer does not evaluate in a graph, so the
+    material takes the one-texture path and its warnings."""
     node = _image(tree, png)
-    tree.links.new(tree.nodes.new("ShaderNodeUVMap").outputs[0], node.inputs["Vector"])
+    tree.links.new(_unheld(tree), node.inputs["Vector"])
     return node
 
 
@@ -40,9 +46,9 @@ def case_mapping_type(tree, out, png):
     d, img = _diffuse(tree, out), _image(tree, png)
     mapping = tree.nodes.new("ShaderNodeMapping")
     mapping.vector_type = "TEXTURE"
-    # Through a UV Map node, which a graph does not hold: the one-texture path (a graph
-    # would say TEXTURE exactly).
-    tree.links.new(tree.nodes.new("ShaderNodeUVMap").outputs["UV"], mapping.inputs["Vector"])
+    # Through a node a graph does not hold: the one-texture path (a graph would say TEXTURE
+    # exactly).
+    tree.links.new(_unheld(tree), mapping.inputs["Vector"])
     tree.links.new(mapping.outputs[0], img.inputs["Vector"])
     tree.links.new(img.outputs["Color"], d.inputs["Color"])
     return "Mapping", "Mapping type TEXTURE is treated as POINT"
@@ -52,18 +58,22 @@ def case_uv_map_node(tree, out, png):
     d, img = _diffuse(tree, out), _image(tree, png)
     uv = tree.nodes.new("ShaderNodeUVMap")
     uv.uv_map = "Second"
-    tree.links.new(uv.outputs[0], img.inputs["Vector"])
+    # Through a Mapping whose scale a graph does not hold: the one-texture path, which
+    # reads one UV map.
+    mapping = tree.nodes.new("ShaderNodeMapping")
+    tree.links.new(uv.outputs[0], mapping.inputs["Vector"])
+    tree.links.new(_unheld(tree), mapping.inputs["Scale"])
+    tree.links.new(mapping.outputs[0], img.inputs["Vector"])
     tree.links.new(img.outputs["Color"], d.inputs["Color"])
     return "UV Map", "is exported as the active UV map"
 
 
 def case_vector_from_other_node(tree, out, png):
     d, img = _diffuse(tree, out), _image(tree, png)
-    geo = tree.nodes.new("ShaderNodeNewGeometry")
-    # Tangent: an output a graph does not hold (Position would be written as a graph).
-    tree.links.new(geo.outputs["Tangent"], img.inputs["Vector"])
+    # The Tangent node: a node a graph does not hold (Geometry would be written as a graph).
+    tree.links.new(_unheld(tree), img.inputs["Vector"])
     tree.links.new(img.outputs["Color"], d.inputs["Color"])
-    return "Geometry", "as texture vector is not supported"
+    return "Tangent", "as texture vector is not supported"
 
 
 def case_projection(tree, out, png):
@@ -194,8 +204,8 @@ def case_displacement(tree, out, png):
 def case_linked_float(tree, out, png):
     d = _diffuse(tree, out)
     math = tree.nodes.new("ShaderNodeMath")
-    # Fed by a UV Map node, which a graph does not hold: the lobes path and its warning.
-    tree.links.new(tree.nodes.new("ShaderNodeUVMap").outputs[0], math.inputs[0])
+    # Fed by a node a graph does not hold: the lobes path and its warning.
+    tree.links.new(_unheld(tree), math.inputs[0])
     tree.links.new(math.outputs[0], d.inputs["Roughness"])
     return "Math", "connected to Diffuse BSDF.Roughness cannot be exported"
 
@@ -255,6 +265,7 @@ def test_light_camera_and_object_type_warnings(tmp_path):
 
 
 def graph_vector_from_geometry(tree, out, png):
+    """An image through Geometry's Position: a colour graph (the colour alone needs one)."""
     d, img = _diffuse(tree, out), _image(tree, png)
     tree.links.new(tree.nodes.new("ShaderNodeNewGeometry").outputs["Position"], img.inputs["Vector"])
     tree.links.new(img.outputs["Color"], d.inputs["Color"])
@@ -338,5 +349,8 @@ def test_what_the_lobes_would_drop_is_written_as_a_surface_graph(case, png, tmp_
     f, warnings = export(tmp_path / "w.txt")
     assert not warnings
     text = (tmp_path / "w.txt").read_text()
+    if case is graph_vector_from_geometry:
+        assert "Output color=" in text
+        return
     assert "Output surface=" in text
     assert "material_bsdf_" not in text  # the graph gives the lobes
