@@ -275,7 +275,7 @@ fn texture_space_moves_with_the_object_and_equal_matrices_are_static() {
     }
     for (b, t) in ball.iter().zip(&tri) {
         assert!((*b - Vec3::Z).length() < 1e-4, "{b}");
-        // the frame pose: the matrix puts the point at (0.2, 0.1 − 3, −3)
-        assert!((*t - Vec3::new(0.2, -2.9, -3.0)).length() < 1e-4, "{t}");
+        // the mesh's own space, as Cycles' Object coordinates: the point stays (0.2, 0.1, 0)
+        assert!((*t - Vec3::new(0.2, 0.1, 0.0)).length() < 1e-4, "{t}");
     }
 }

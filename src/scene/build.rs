@@ -114,15 +114,7 @@ impl Scene {
         Ok(Scene {
             source: desc.source.clone(),
             settings: desc.settings.clone(),
-            // Cameras move only when the scene renders motion blur, as objects.
-            cameras: desc
-                .cameras
-                .iter()
-                .map(|c| CameraDesc {
-                    motion: c.motion.clone().filter(|_| blur),
-                    ..c.clone()
-                })
-                .collect(),
+            cameras: scene_cameras(desc),
             lights: desc.lights.iter().map(SceneLight::from_desc).collect(),
             needs: materials.list.iter().map(Material::surface_needs).collect(),
             object_infos,
@@ -392,6 +384,16 @@ impl Materials<'_> {
         })?);
         Ok((self.list.len() - 1) as u32)
     }
+}
+
+/// The scene's cameras: they move only when the scene renders motion blur, as objects.
+fn scene_cameras(desc: &SceneDesc) -> Vec<CameraDesc> {
+    let blur = desc.settings.motion_blur;
+    let still = |c: &CameraDesc| CameraDesc {
+        motion: c.motion.clone().filter(|_| blur),
+        ..c.clone()
+    };
+    desc.cameras.iter().map(still).collect()
 }
 
 enum Geometry {

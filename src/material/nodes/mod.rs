@@ -1389,25 +1389,7 @@ impl Compiler<'_> {
         if out + spec.outputs.len() > MAX_REGISTERS {
             return Err(format!("the graph needs more than {MAX_REGISTERS} registers"));
         }
-        let image = match spec.kind {
-            NodeKind::TexImage => Some(self.load_image(&given)?),
-            NodeKind::Attribute | NodeKind::VertexColor => Some(self.attribute_slot(spec, &given)?),
-            NodeKind::UvMap => match given.iter().find(|g| g.0 == "uv_map").map(|g| decode_path(g.1)) {
-                Some(name) if !name.is_empty() => Some(self.named_slot(name)?),
-                _ => None,
-            },
-            _ => None,
-        };
-        // Geometry's Pointiness and Random Per Island: attributes the exporter computed, as
-        // Cycles computes them when the scene loads.
-        let mut slots = [None; 2];
-        if spec.kind == NodeKind::Geometry {
-            for (slot, (flag, name)) in slots.iter_mut().zip(GEOMETRY_ATTRIBUTES) {
-                if given.iter().any(|g| g.0 == flag && g.1 == "1") {
-                    *slot = Some(self.named_slot(name.to_string())? as u8);
-                }
-            }
-        }
+        let (image, slots) = self.resources(spec, &given)?;
         let node = NodeArgs {
             spec,
             given: &given,
@@ -1437,6 +1419,36 @@ impl Compiler<'_> {
         self.nodes.push((spec, out as u16));
         self.shaders.push(terms);
         Ok(())
+    }
+
+    /// What a node line loads or reads besides its operands: an Image Texture's image, an
+    /// attribute's slot (Attribute, Color Attribute, a named UV Map), and a Geometry node's
+    /// Pointiness and Random Per Island slots (attributes the exporter computed, as Cycles
+    /// computes them when the scene loads).
+    #[allow(clippy::type_complexity)] // the two kinds of resources a node line may have
+    fn resources(
+        &mut self,
+        spec: &NodeSpec,
+        given: &[(&str, &str, Span)],
+    ) -> Result<(Option<u32>, [Option<u8>; 2]), String> {
+        let image = match spec.kind {
+            NodeKind::TexImage => Some(self.load_image(given)?),
+            NodeKind::Attribute | NodeKind::VertexColor => Some(self.attribute_slot(spec, given)?),
+            NodeKind::UvMap => match given.iter().find(|g| g.0 == "uv_map").map(|g| decode_path(g.1)) {
+                Some(name) if !name.is_empty() => Some(self.named_slot(name)?),
+                _ => None,
+            },
+            _ => None,
+        };
+        let mut slots = [None; 2];
+        if spec.kind == NodeKind::Geometry {
+            for (slot, (flag, name)) in slots.iter_mut().zip(GEOMETRY_ATTRIBUTES) {
+                if given.iter().any(|g| g.0 == flag && g.1 == "1") {
+                    *slot = Some(self.named_slot(name.to_string())? as u8);
+                }
+            }
+        }
+        Ok((image, slots))
     }
 
     /// A register for an op the compiler adds (a Mix Shader's weights).

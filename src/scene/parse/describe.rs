@@ -471,6 +471,11 @@ pub(super) fn mesh(e: &mut Entry) -> Res<MeshDesc> {
             }
         }
     };
+    mesh_desc(e, data)
+}
+
+/// A mesh entry's keys besides its data.
+fn mesh_desc(e: &mut Entry, data: MeshData) -> Res<MeshDesc> {
     Ok(MeshDesc {
         span: e.span,
         name: e.name.clone(),
