@@ -261,6 +261,85 @@ pub fn read_rgb8(path: &Path) -> Result<RgbImage, ImageIoError> {
     Ok(img.to_rgb8())
 }
 
+/// An image file's pixels as a texture reads them, rows from the top: 8-bit files as their
+/// RGB or RGBA codes, 16-bit ones (PNG) as RGBA codes, float ones (OpenEXR, Radiance .hdr)
+/// as floats (without an alpha channel, alpha is 1).
+#[derive(Clone, Debug, PartialEq)]
+pub enum TextureFile {
+    Rgb8(RgbImage),
+    Rgba8(image::RgbaImage),
+    Rgba16(image::ImageBuffer<image::Rgba<u16>, Vec<u16>>),
+    Float {
+        width: u32,
+        height: u32,
+        pixels: Vec<[f32; 4]>,
+    },
+}
+
+/// Reads an image file for a texture: its format from its first bytes (OpenEXR, else what
+/// the `image` crate recognises: PNG, JPEG, PPM, Radiance .hdr), whatever its extension
+/// says, since a packed image may be written under its Blender name.
+pub fn read_texture(path: &Path) -> Result<TextureFile, ImageIoError> {
+    let io = |error| ImageIoError::Io {
+        path: path.to_path_buf(),
+        error,
+    };
+    let bytes = fs::read(path).map_err(io)?;
+    if bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
+        return read_exr_rgba(path, &bytes);
+    }
+    let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+        .with_guessed_format()
+        .map_err(io)?;
+    let img = reader.decode().map_err(|error| ImageIoError::Image {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    use image::DynamicImage as D;
+    Ok(match img {
+        D::ImageLuma8(_) | D::ImageRgb8(_) => TextureFile::Rgb8(img.into_rgb8()),
+        D::ImageLumaA8(_) | D::ImageRgba8(_) => TextureFile::Rgba8(img.into_rgba8()),
+        D::ImageLuma16(_) | D::ImageLumaA16(_) | D::ImageRgb16(_) | D::ImageRgba16(_) => {
+            TextureFile::Rgba16(img.into_rgba16())
+        }
+        _ => {
+            let f = img.to_rgba32f();
+            let (width, height) = f.dimensions();
+            TextureFile::Float {
+                width,
+                height,
+                pixels: f.pixels().map(|p| p.0).collect(),
+            }
+        }
+    })
+}
+
+/// The first RGB(A) layer of an OpenEXR file's bytes (alpha 1 where it has none).
+fn read_exr_rgba(path: &Path, bytes: &[u8]) -> Result<TextureFile, ImageIoError> {
+    use exr::prelude::*;
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgba_channels(
+            |resolution, _| (resolution.width(), vec![[0.0f32; 4]; resolution.area()]),
+            |(w, pixels), p, (r, g, b, a): (f32, f32, f32, f32)| pixels[p.y() * *w + p.x()] = [r, g, b, a],
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| ImageIoError::Exr {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    let size = image.layer_data.size;
+    let (_, pixels) = image.layer_data.channel_data.pixels;
+    Ok(TextureFile::Float {
+        width: size.width() as u32,
+        height: size.height() as u32,
+        pixels,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

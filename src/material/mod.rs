@@ -17,7 +17,7 @@ pub mod nodes;
 pub mod texture;
 
 use crate::material::nodes::{BumpPoint, GraphLobes, NodeProgram, PathInfo, PointNeeds, ShadingPoint, MAX_ATTRIBUTES};
-use crate::material::texture::{Checker, Extension, ImageTexture, TextureCache};
+use crate::material::texture::{Checker, ColorSpace, Extension, ImageParams, ImageTexture, TextureCache};
 use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
 use crate::scene::desc::{LobeDesc, MaterialDesc};
 use crate::shape::{SurfaceInteraction, SurfaceNeeds};
@@ -98,7 +98,7 @@ impl Material {
     /// Resolves a description; `load` finds and loads an image named in the file.
     pub fn from_desc(
         d: &MaterialDesc,
-        mut load: impl FnMut(&str, bool) -> Result<u32, String>,
+        mut load: impl FnMut(&str, ImageParams) -> Result<u32, String>,
     ) -> Result<Self, String> {
         let program = match d.nodes.is_empty() {
             true => None,
@@ -108,15 +108,19 @@ impl Material {
             return Ok(Material::from_graph(d, program));
         }
         let texture = color_texture(d, &mut load)?;
-        // Blender reads 8-bit images as sRGB unless told Non-Color, and the Bump node's
+        // Blender reads 8-bit images as sRGB unless told otherwise, and the Bump node's
         // height is the decoded colour's luminance.
-        let bump_srgb = !d
-            .extra
-            .iter()
-            .any(|(k, v)| k == "material_bump_colorspace" && v.join(" ").eq_ignore_ascii_case("Non-Color"));
+        let bump_params = ImageParams {
+            colorspace: d
+                .extra
+                .iter()
+                .find(|(k, _)| k == "material_bump_colorspace")
+                .map_or(ColorSpace::Srgb, |(_, v)| ColorSpace::from_blender(&v.join(" "))),
+            ..ImageParams::default()
+        };
         let bump = match d.bump_map.as_deref() {
             Some(b) => Some(Bump {
-                image: load(b, bump_srgb)?,
+                image: load(b, bump_params)?,
                 strength: d.bump_strength,
                 distance: if d.bump_invert {
                     -d.bump_distance
@@ -203,6 +207,7 @@ impl Material {
             offsets: colour.offsets || surface.offsets,
             tangents: colour.tangents || surface.tangents,
             attributes: colour.attributes || surface.attributes,
+            object_normal: colour.object_normal || surface.object_normal,
         }
     }
 
@@ -393,6 +398,11 @@ pub trait HitSpace {
     }
     /// The material's attributes at the hit (left at zero where the surface has none).
     fn attributes(&self, _out: &mut [[f32; 4]; MAX_ATTRIBUTES]) {}
+    /// A world-space normal at the hit in the object's space (the space of
+    /// [`HitSpace::object_point`]), unit.
+    fn object_normal(&self, n: Vec3) -> Vec3 {
+        n
+    }
 }
 
 impl<F: Fn(Vec3) -> (Vec3, Vec3, Vec3)> HitSpace for F {
@@ -439,6 +449,7 @@ pub fn shading_point(
     if needs.attributes {
         space.attributes(&mut attributes);
     }
+    let object_normal = if needs.object_normal { space.object_normal(n) } else { n };
     let offsets = if needs.offsets {
         bump_offsets(si, n).map(|(dp, duv)| coordinates(si.p + dp, si.uv + duv))
     } else {
@@ -458,6 +469,7 @@ pub fn shading_point(
         tangent,
         object_to_world_normal,
         attributes,
+        object_normal,
     }
 }
 
@@ -515,23 +527,31 @@ pub fn luminance(c: Vec3) -> f32 {
 }
 
 /// Loads the images a scene's materials name, resolving paths against the scene file.
-pub fn load_image(cache: &mut TextureCache, scene_file: &Path, written: &str, srgb: bool) -> Result<u32, String> {
+pub fn load_image(
+    cache: &mut TextureCache,
+    scene_file: &Path,
+    written: &str,
+    params: ImageParams,
+) -> Result<u32, String> {
     let path = crate::scene::resolve_path(scene_file, written)
         .map_err(|tried| crate::scene::not_found("texture", written, &tried))?;
     cache
-        .image(&path, srgb)
+        .image(&path, params)
         .map_err(|e| format!("texture `{written}`: {e}"))
 }
 /// The colour texture of a description: its node graph, else its image or checker, with
 /// coordinates, mapping and tint.
 fn color_texture(
     d: &MaterialDesc,
-    load: &mut impl FnMut(&str, bool) -> Result<u32, String>,
+    load: &mut impl FnMut(&str, ImageParams) -> Result<u32, String>,
 ) -> Result<Option<ColorTexture>, String> {
-    let srgb = !d
-        .texture_colorspace
-        .as_deref()
-        .is_some_and(|c| c.eq_ignore_ascii_case("Non-Color"));
+    let params = ImageParams {
+        colorspace: d
+            .texture_colorspace
+            .as_deref()
+            .map_or(ColorSpace::Srgb, ColorSpace::from_blender),
+        ..ImageParams::default()
+    };
     let extension = d
         .texture_extension
         .as_deref()
@@ -543,7 +563,7 @@ fn color_texture(
             &d.nodes, load,
         )?))),
         (Some(t), _, _) => Some(TextureSource::Image {
-            image: load(t, srgb)?,
+            image: load(t, params)?,
             extension,
         }),
         (None, Some((color1, color2, scale)), _) => Some(TextureSource::Checker(Checker { color1, color2, scale })),

@@ -1,9 +1,10 @@
-//! Textures: images (PPM, PNG, JPEG) and Blender's Checker, evaluated at a surface point.
+//! Textures: images (PPM, PNG, JPEG, OpenEXR, Radiance .hdr) and Blender's Checker, evaluated at a surface point.
 //!
-//! Image lookups follow Blender (conventions doc §8): UV (0,0) is the bottom-left of the
-//! picture, texel centres are at ((i+½)/W, (j+½)/H), bilinear filtering, REPEAT wrapping by
-//! default, and 8-bit sRGB images are interpolated on their *encoded* values and decoded
-//! afterwards.
+//! Image lookups follow Blender (conventions doc §8) and Cycles' CPU kernels: UV (0,0) is
+//! the bottom-left of the picture, texel centres are at ((i+½)/W, (j+½)/H), closest,
+//! bilinear or bicubic B-spline filtering, REPEAT wrapping by default, and 8-bit sRGB
+//! images are interpolated on their *encoded* values and decoded afterwards. 8-bit files
+//! are kept as their codes, high-bit-depth ones (EXR, .hdr, 16-bit PNG) as floats.
 
 use crate::color::srgb_to_linear_interpolated3;
 use crate::math::{Vec2, Vec3};
@@ -36,101 +37,513 @@ impl std::str::FromStr for Extension {
     }
 }
 
-/// An 8-bit image kept as its stored codes (a quarter of the memory of floats, which
-/// matters for the cache), rows from the bottom; lookups scale them to [0, 1].
-///
-/// The texels are stored in blocks of 4×4 (see `Block`), so that the four texels of a
-/// bilinear lookup are usually in one cache line, and lookups of neighbouring pixels that
-/// step over a heavily minified texture land in few lines; row by row, every lookup
-/// touched two lines a row apart, and large textures missed the cache on most lookups.
+/// Blender's image interpolation (`Smart` is Cubic, as Cycles renders it on the CPU).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Interpolation {
+    #[default]
+    Linear,
+    Closest,
+    Cubic,
+}
+
+impl std::str::FromStr for Interpolation {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_uppercase().as_str() {
+            "LINEAR" => Ok(Interpolation::Linear),
+            "CLOSEST" => Ok(Interpolation::Closest),
+            "CUBIC" | "SMART" => Ok(Interpolation::Cubic),
+            _ => Err(format!(
+                "unknown interpolation `{s}` (expected Linear, Closest, Cubic or Smart)"
+            )),
+        }
+    }
+}
+
+/// What an image's values are, as Cycles handles Blender's colour spaces: sRGB-encoded
+/// colour, scene-linear colour (Linear Rec.709), or data (Non-Color), which is linear too
+/// but never has its alpha associated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ColorSpace {
+    #[default]
+    Srgb,
+    Linear,
+    NonColor,
+}
+
+impl ColorSpace {
+    /// A Blender colour space by name or by one of its aliases in Blender's OCIO config
+    /// (`Raw` is Non-Color's, `Linear` Linear Rec.709's). Other spaces (ACEScg, Filmic
+    /// Log...) are not converted: they read as sRGB, as this renderer always read them.
+    pub fn from_blender(name: &str) -> ColorSpace {
+        let n = name.trim();
+        let any = |names: &[&str]| names.iter().any(|a| a.eq_ignore_ascii_case(n));
+        if any(&["Non-Color", "Non-Colour Data", "Generic Data", "Raw", "Utility - Raw"]) {
+            ColorSpace::NonColor
+        } else if any(&[
+            "Linear Rec.709",
+            "Linear",
+            "scene_linear",
+            "lin_rec709_scene",
+            "Linear BT.709",
+            "Linear BT.709 I-D65",
+            "Linear Tristimulus",
+            "linrec709",
+            "lin_rec709",
+            "lin_srgb",
+            "Linear Rec.709 (sRGB)",
+            "Utility - Linear - sRGB",
+            "Utility - Linear - Rec.709",
+        ]) {
+            ColorSpace::Linear
+        } else {
+            ColorSpace::Srgb
+        }
+    }
+}
+
+/// Blender's image alpha modes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum AlphaMode {
+    #[default]
+    Straight,
+    Premultiplied,
+    ChannelPacked,
+    /// Alpha ignored: 1 everywhere.
+    None,
+}
+
+impl std::str::FromStr for AlphaMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "STRAIGHT" => Ok(AlphaMode::Straight),
+            "PREMUL" => Ok(AlphaMode::Premultiplied),
+            "CHANNEL_PACKED" => Ok(AlphaMode::ChannelPacked),
+            "NONE" => Ok(AlphaMode::None),
+            _ => Err(format!(
+                "unknown alpha mode `{s}` (expected STRAIGHT, PREMUL, CHANNEL_PACKED or NONE)"
+            )),
+        }
+    }
+}
+
+/// How an image file becomes texels: its colour space and alpha mode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct ImageParams {
+    pub colorspace: ColorSpace,
+    pub alpha: AlphaMode,
+}
+
+impl ImageParams {
+    /// sRGB (`srgb`) or Non-Color, straight alpha: what the older keys say.
+    pub fn srgb(srgb: bool) -> ImageParams {
+        ImageParams {
+            colorspace: if srgb { ColorSpace::Srgb } else { ColorSpace::NonColor },
+            alpha: AlphaMode::Straight,
+        }
+    }
+
+    /// Cycles' "associate alpha": the colour is stored premultiplied, and an Image node
+    /// whose Alpha output is used divides it back (not for data, channel-packed or
+    /// ignored alpha).
+    pub fn associates(self) -> bool {
+        !(self.colorspace == ColorSpace::NonColor || matches!(self.alpha, AlphaMode::ChannelPacked | AlphaMode::None))
+    }
+}
+
+/// An image as Cycles keeps it for its kernels, rows from the bottom: 8-bit files as their
+/// codes ([`ByteTexels`], a quarter of the memory of floats, which matters for the cache),
+/// high-bit-depth ones as floats ([`FloatTexels`]). Lookups ([`ImageTexture::eval`]) filter
+/// the stored values; images in the sRGB colour space are filtered on their *encoded*
+/// values and decoded afterwards, as Cycles does (for float files too, as Cycles reads
+/// them: a float image is linear unless tagged sRGB).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ImageTexture {
     pub width: u32,
     pub height: u32,
-    /// Blocks row by row, `blocks_per_row` of them to a row of blocks.
-    blocks: Vec<Block>,
-    blocks_per_row: usize,
-    /// Decode with the sRGB EOTF after interpolation (Blender's `sRGB` colour space);
-    /// `false` is `Non-Color`.
+    texels: Texels,
+    /// Decode with the sRGB EOTF after filtering (Cycles' `compress_as_srgb`: an image in
+    /// the sRGB colour space).
     pub srgb: bool,
+    pub params: ImageParams,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Texels {
+    Byte(ByteTexels),
+    Float(FloatTexels),
 }
 
 impl ImageTexture {
-    pub fn load(path: &Path, srgb: bool) -> Result<Self, String> {
-        let img = crate::film::image_io::read_rgb8(path).map_err(|e| e.to_string())?;
-        Ok(Self::from_rgb8(&img, srgb))
+    pub fn load(path: &Path, params: ImageParams) -> Result<Self, String> {
+        use crate::film::image_io::{read_texture, TextureFile};
+        Ok(match read_texture(path).map_err(|e| e.to_string())? {
+            TextureFile::Rgb8(img) => Self::from_rgb8_with(&img, params),
+            TextureFile::Rgba8(img) => Self::from_rgba8(&img, params),
+            TextureFile::Rgba16(img) => Self::from_rgba16(&img, params),
+            TextureFile::Float { width, height, pixels } => Self::from_float(width, height, &pixels, params),
+        })
     }
 
+    /// An 8-bit RGB image (alpha 1), sRGB or Non-Color.
     pub fn from_rgb8(img: &image::RgbImage, srgb: bool) -> Self {
+        Self::from_rgb8_with(img, ImageParams::srgb(srgb))
+    }
+
+    /// An 8-bit RGB image (PNG rows, top first; alpha 1, so every alpha mode keeps the
+    /// codes).
+    pub fn from_rgb8_with(img: &image::RgbImage, params: ImageParams) -> Self {
         let (width, height) = img.dimensions();
-        let blocks_per_row = (width as usize).div_ceil(BLOCK);
-        let rows = (height as usize).div_ceil(BLOCK);
-        let mut blocks = vec![Block::default(); blocks_per_row * rows];
+        Self::from_bytes(width, height, params, |x, y| {
+            let [r, g, b] = img.get_pixel(x, y).0;
+            [r, g, b, 255]
+        })
+    }
+
+    /// An 8-bit RGBA image (PNG rows, top first), its alpha handled as Blender loads it
+    /// and Cycles then stores it: Blender keeps 8-bit colour as the file has it (for
+    /// Straight and Premultiplied alike, as measured), Cycles multiplies it by alpha
+    /// (`c·a/255`, truncated) unless the alpha is data or channel-packed; ignored alpha is
+    /// 255.
+    pub fn from_rgba8(img: &image::RgbaImage, params: ImageParams) -> Self {
+        let (width, height) = img.dimensions();
+        let associate = params.associates();
+        let texel = |p: [u8; 4]| -> [u8; 4] {
+            let [r, g, b, a] = p;
+            if params.alpha == AlphaMode::None {
+                return [r, g, b, 255];
+            }
+            if !associate {
+                return p;
+            }
+            let [r, g, b] = [r, g, b].map(|c| ((c as u32 * a as u32) / 255) as u8);
+            [r, g, b, a]
+        };
+        Self::from_bytes(width, height, params, |x, y| texel(img.get_pixel(x, y).0))
+    }
+
+    /// The texels of an 8-bit image whose pixel `(x, y)` (rows top first) is `pixel(x, y)`.
+    fn from_bytes(width: u32, height: u32, params: ImageParams, pixel: impl Fn(u32, u32) -> [u8; 4]) -> Self {
+        let mut texels = ByteTexels::new(width as usize, height as usize);
         for y in 0..height {
             // Row 0 of the texture is the bottom of the picture.
             let j = (height - 1 - y) as usize;
             for x in 0..width {
-                let p = img.get_pixel(x, y).0;
-                let (block, k) = block_index(x as usize, j, blocks_per_row);
-                blocks[block].0[k] = [p[0], p[1], p[2], 0];
+                texels.set(x as usize, j, pixel(x, y));
             }
         }
         ImageTexture {
             width,
             height,
-            blocks,
-            blocks_per_row,
-            srgb,
+            texels: Texels::Byte(texels),
+            srgb: params.colorspace == ColorSpace::Srgb,
+            params,
         }
     }
 
-    /// Texel `(i, j)` (column, row from the bottom), both inside the image, with 0 in the
-    /// fourth lane: the filter's lerps then take one vector operation each.
-    #[inline(always)]
-    fn texel(&self, i: usize, j: usize) -> Vec4 {
-        let (block, k) = block_index(i, j, self.blocks_per_row);
-        let [r, g, b, _] = self.blocks[block].0[k];
-        Vec4::new(r as f32, g as f32, b as f32, 0.0)
+    /// A 16-bit RGBA image (PNG rows, top first), as Cycles reads one: its straight colour
+    /// multiplied by alpha in 16-bit integers (`c·a/65535`, truncated) unless the alpha is
+    /// data, channel-packed or ignored (then 1), kept as floats; sRGB decoded after
+    /// filtering, as for 8-bit images.
+    pub fn from_rgba16(img: &image::ImageBuffer<image::Rgba<u16>, Vec<u16>>, params: ImageParams) -> Self {
+        let (width, height) = img.dimensions();
+        let associate = params.associates();
+        let pixels: Vec<[f32; 4]> = img
+            .pixels()
+            .map(|p| {
+                let [r, g, b, a] = p.0;
+                let a = if params.alpha == AlphaMode::None { 65535 } else { a };
+                let c = [r, g, b].map(|c| {
+                    if associate {
+                        (c as u32 * a as u32 / 65535) as u16
+                    } else {
+                        c
+                    }
+                });
+                [c[0], c[1], c[2], a].map(|v| v as f32 * (1.0 / 65535.0))
+            })
+            .collect();
+        Self::from_texels(width, height, &pixels, params)
     }
 
-    /// Bilinearly filtered colour (linear RGB) at `uv`.
-    pub fn sample(&self, uv: Vec2, ext: Extension) -> Vec3 {
-        if ext == Extension::Clip && !((0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)) {
-            return Vec3::ZERO;
+    /// A float image (OpenEXR, Radiance .hdr; rows top first), as Cycles reads one: the
+    /// file's colour as it is (OpenEXR colour is premultiplied already), ignored alpha 1,
+    /// non-finite texels transparent black; an image in the sRGB colour space is decoded
+    /// after filtering, as 8-bit ones are.
+    pub fn from_float(width: u32, height: u32, pixels: &[[f32; 4]], params: ImageParams) -> Self {
+        let pixels: Vec<[f32; 4]> = pixels
+            .iter()
+            .map(|&[r, g, b, a]| {
+                let a = if params.alpha == AlphaMode::None { 1.0 } else { a };
+                let v = [r, g, b, a];
+                if v.iter().all(|c| c.is_finite()) {
+                    v
+                } else {
+                    [0.0; 4]
+                }
+            })
+            .collect();
+        Self::from_texels(width, height, &pixels, params)
+    }
+
+    /// A float texture of these texels (rows top first).
+    fn from_texels(width: u32, height: u32, pixels: &[[f32; 4]], params: ImageParams) -> Self {
+        let mut texels = FloatTexels::new(width as usize, height as usize);
+        for y in 0..height as usize {
+            for x in 0..width as usize {
+                let p = pixels[y * width as usize + x];
+                texels.set(x, height as usize - 1 - y, Vec4::from(p));
+            }
         }
+        ImageTexture {
+            width,
+            height,
+            texels: Texels::Float(texels),
+            srgb: params.colorspace == ColorSpace::Srgb,
+            params,
+        }
+    }
+
+    /// Whether the texels are floats (a high-bit-depth file).
+    pub fn is_float(&self) -> bool {
+        matches!(self.texels, Texels::Float(_))
+    }
+
+    /// The filtered texels at `uv` (Cycles' `kernel_tex_image_interp`): RGBA as stored,
+    /// premultiplied where the alpha is associated, and for 8-bit sRGB images still
+    /// encoded.
+    #[inline]
+    pub fn lookup(&self, uv: Vec2, interpolation: Interpolation, ext: Extension) -> Vec4 {
         let (w, h) = (self.width as i64, self.height as i64);
-        let x = uv.x * w as f32 - 0.5;
-        let y = uv.y * h as f32 - 0.5;
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let (x0, x1) = wrap_pair(x0 as i64, w, ext);
-        let (y0, y1) = wrap_pair(y0 as i64, h, ext);
-        let texel = |i: i64, j: i64| self.texel(i as usize, j as usize);
-        let top = texel(x0, y1).lerp(texel(x1, y1), fx);
-        let bottom = texel(x0, y0).lerp(texel(x1, y0), fx);
-        let v = (bottom.lerp(top, fy) * (1.0 / 255.0)).truncate();
+        let (x, y) = (uv.x * w as f32, uv.y * h as f32);
+        match &self.texels {
+            Texels::Byte(t) => filter(t, w, h, x, y, interpolation, ext) * (1.0 / 255.0),
+            Texels::Float(t) => filter(t, w, h, x, y, interpolation, ext),
+        }
+    }
+
+    /// The Image Texture node's colour and alpha at `uv` (Cycles' `svm_image_texture`):
+    /// the filtered texels, divided by their alpha when `unassociate` (the node's Alpha
+    /// output is used, and [`ImageParams::associates`]), then sRGB-decoded.
+    #[inline]
+    pub fn eval(&self, uv: Vec2, interpolation: Interpolation, ext: Extension, unassociate: bool) -> Vec4 {
+        let mut v = self.lookup(uv, interpolation, ext);
+        let a = v.w;
+        if unassociate && a != 1.0 && a != 0.0 {
+            v = (v.truncate() / a).extend(a);
+        }
         if self.srgb {
-            srgb_to_linear_interpolated3(v)
+            // Cycles' `color_srgb_to_linear`: negative values are 0.
+            srgb_to_linear_interpolated3(v.truncate().max(Vec3::ZERO)).extend(a)
         } else {
             v
         }
     }
+
+    /// Bilinearly filtered colour (linear RGB) at `uv`, as the Color output of a Linear
+    /// Image node whose Alpha is not used.
+    #[inline]
+    pub fn sample(&self, uv: Vec2, ext: Extension) -> Vec3 {
+        self.eval(uv, Interpolation::Linear, ext, false).truncate()
+    }
 }
 
-/// Side of a block of texels.
+/// Texel storage a filter reads: texel `(i, j)` (column, row from the bottom), both
+/// inside the image.
+trait Fetch {
+    fn fetch(&self, i: usize, j: usize) -> Vec4;
+}
+
+/// Side of a block of 8-bit texels.
 const BLOCK: usize = 4;
 
-/// 4×4 texels, row by row within the block, as RGB plus a pad byte: 64 bytes, one cache
-/// line.
+/// 4×4 texels, row by row within the block, as RGBA bytes: 64 bytes, one cache line.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(align(64))]
 struct Block([[u8; 4]; BLOCK * BLOCK]);
 
-/// The block of texel `(i, j)` and its place in the block.
+/// 8-bit RGBA texels in blocks of 4×4, so that the four texels of a bilinear lookup are
+/// usually in one cache line, and lookups of neighbouring pixels that step over a heavily
+/// minified texture land in few lines; row by row, every lookup touched two lines a row
+/// apart, and large textures missed the cache on most lookups.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ByteTexels {
+    /// Blocks row by row, `blocks_per_row` of them to a row of blocks.
+    blocks: Vec<Block>,
+    blocks_per_row: usize,
+}
+
+impl ByteTexels {
+    fn new(width: usize, height: usize) -> Self {
+        let blocks_per_row = width.div_ceil(BLOCK);
+        ByteTexels {
+            blocks: vec![Block::default(); blocks_per_row * height.div_ceil(BLOCK)],
+            blocks_per_row,
+        }
+    }
+
+    fn set(&mut self, i: usize, j: usize, v: [u8; 4]) {
+        let (block, k) = block_index::<BLOCK>(i, j, self.blocks_per_row);
+        self.blocks[block].0[k] = v;
+    }
+}
+
+impl Fetch for ByteTexels {
+    /// The codes (0-255) as floats: the filter's lerps then take one vector operation each.
+    #[inline(always)]
+    fn fetch(&self, i: usize, j: usize) -> Vec4 {
+        let (block, k) = block_index::<BLOCK>(i, j, self.blocks_per_row);
+        let [r, g, b, a] = self.blocks[block].0[k];
+        Vec4::new(r as f32, g as f32, b as f32, a as f32)
+    }
+}
+
+/// Side of a block of float texels.
+const FLOAT_BLOCK: usize = 2;
+
+/// 2×2 float RGBA texels: 64 bytes, one cache line.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(align(64))]
+struct FloatBlock([Vec4; FLOAT_BLOCK * FLOAT_BLOCK]);
+
+/// Float RGBA texels in blocks of 2×2 (one cache line each, as [`ByteTexels`]' blocks).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FloatTexels {
+    blocks: Vec<FloatBlock>,
+    blocks_per_row: usize,
+}
+
+impl FloatTexels {
+    fn new(width: usize, height: usize) -> Self {
+        let blocks_per_row = width.div_ceil(FLOAT_BLOCK);
+        FloatTexels {
+            blocks: vec![FloatBlock::default(); blocks_per_row * height.div_ceil(FLOAT_BLOCK)],
+            blocks_per_row,
+        }
+    }
+
+    fn set(&mut self, i: usize, j: usize, v: Vec4) {
+        let (block, k) = block_index::<FLOAT_BLOCK>(i, j, self.blocks_per_row);
+        self.blocks[block].0[k] = v;
+    }
+}
+
+impl Fetch for FloatTexels {
+    #[inline(always)]
+    fn fetch(&self, i: usize, j: usize) -> Vec4 {
+        let (block, k) = block_index::<FLOAT_BLOCK>(i, j, self.blocks_per_row);
+        self.blocks[block].0[k]
+    }
+}
+
+/// The block of texel `(i, j)` and its place in the block, for blocks of `SIDE`².
 #[inline(always)]
-fn block_index(i: usize, j: usize, blocks_per_row: usize) -> (usize, usize) {
-    let block = (j / BLOCK) * blocks_per_row + i / BLOCK;
-    (block, (j % BLOCK) * BLOCK + i % BLOCK)
+fn block_index<const SIDE: usize>(i: usize, j: usize, blocks_per_row: usize) -> (usize, usize) {
+    let block = (j / SIDE) * blocks_per_row + i / SIDE;
+    (block, (j % SIDE) * SIDE + i % SIDE)
+}
+
+/// Cycles' `frac`: the integer part by truncation, one less for negative `x` (so for a
+/// negative whole number it is one below `floor`), and what is left.
+#[inline(always)]
+fn split(x: f32) -> (i64, f32) {
+    let i = x as i64 - (x < 0.0) as i64;
+    (i, x - i as f32)
+}
+
+/// The image of `w`×`h` texels filtered at texel coordinates `(x, y)` (`uv` times the
+/// size), as Cycles' CPU `TextureInterpolator` filters it for each extension.
+#[inline(always)]
+fn filter<T: Fetch>(t: &T, w: i64, h: i64, x: f32, y: f32, interpolation: Interpolation, ext: Extension) -> Vec4 {
+    match interpolation {
+        Interpolation::Linear => linear(t, w, h, x, y, ext),
+        Interpolation::Closest => closest(t, w, h, x, y, ext),
+        Interpolation::Cubic => cubic(t, w, h, x, y, ext),
+    }
+}
+
+#[inline(always)]
+fn closest<T: Fetch>(t: &T, w: i64, h: i64, x: f32, y: f32, ext: Extension) -> Vec4 {
+    let (i, j) = (split(x).0, split(y).0);
+    if ext == Extension::Clip && !(0..w).contains(&i) || ext == Extension::Clip && !(0..h).contains(&j) {
+        return Vec4::ZERO;
+    }
+    t.fetch(wrap(i, w, ext) as usize, wrap(j, h, ext) as usize)
+}
+
+#[inline(always)]
+fn linear<T: Fetch>(t: &T, w: i64, h: i64, x: f32, y: f32, ext: Extension) -> Vec4 {
+    let (x0, fx) = split(x - 0.5);
+    let (y0, fy) = split(y - 0.5);
+    if ext == Extension::Clip {
+        // Texels outside the image are transparent black.
+        if x0 < -1 || x0 >= w || y0 < -1 || y0 >= h {
+            return Vec4::ZERO;
+        }
+        let texel = |i: i64, j: i64| {
+            if (0..w).contains(&i) && (0..h).contains(&j) {
+                t.fetch(i as usize, j as usize)
+            } else {
+                Vec4::ZERO
+            }
+        };
+        let top = texel(x0, y0 + 1).lerp(texel(x0 + 1, y0 + 1), fx);
+        let bottom = texel(x0, y0).lerp(texel(x0 + 1, y0), fx);
+        return bottom.lerp(top, fy);
+    }
+    let (x0, x1) = wrap_pair(x0, w, ext);
+    let (y0, y1) = wrap_pair(y0, h, ext);
+    let texel = |i: i64, j: i64| t.fetch(i as usize, j as usize);
+    let top = texel(x0, y1).lerp(texel(x1, y1), fx);
+    let bottom = texel(x0, y0).lerp(texel(x1, y0), fx);
+    bottom.lerp(top, fy)
+}
+
+/// Cycles' bicubic B-spline: 4×4 texels around the point, weighted by the uniform cubic
+/// B-spline (which smooths: at a texel centre it gives (1, 4, 1)/6 of the texel and its
+/// neighbours, not the texel).
+#[inline(never)]
+fn cubic<T: Fetch>(t: &T, w: i64, h: i64, x: f32, y: f32, ext: Extension) -> Vec4 {
+    let (x0, fx) = split(x - 0.5);
+    let (y0, fy) = split(y - 0.5);
+    if ext == Extension::Clip && (x0 < -2 || x0 > w || y0 < -2 || y0 > h) {
+        return Vec4::ZERO;
+    }
+    let (u, v) = (cubic_weights(fx), cubic_weights(fy));
+    let index = |i: i64, n: i64| -> Option<usize> {
+        if ext == Extension::Clip {
+            (0..n).contains(&i).then_some(i as usize)
+        } else {
+            Some(wrap(i, n, ext) as usize)
+        }
+    };
+    let mut sum = Vec4::ZERO;
+    for (b, &vb) in v.iter().enumerate() {
+        let Some(j) = index(y0 - 1 + b as i64, h) else {
+            continue;
+        };
+        let mut row = Vec4::ZERO;
+        for (a, &ua) in u.iter().enumerate() {
+            if let Some(i) = index(x0 - 1 + a as i64, w) {
+                row += ua * t.fetch(i, j);
+            }
+        }
+        sum += vb * row;
+    }
+    sum
+}
+
+/// The uniform cubic B-spline's weights of the four texels around a point `t` of the way
+/// from the second to the third.
+#[inline(always)]
+fn cubic_weights(t: f32) -> [f32; 4] {
+    [
+        (((-1.0 / 6.0) * t + 0.5) * t - 0.5) * t + 1.0 / 6.0,
+        ((0.5 * t - 1.0) * t) * t + 2.0 / 3.0,
+        ((-0.5 * t + 0.5) * t + 0.5) * t + 1.0 / 6.0,
+        (1.0 / 6.0) * t * t * t,
+    ]
 }
 
 /// The texels `i` and `i + 1` of a row or column of `n` under `ext`; without a division
@@ -185,21 +598,22 @@ impl Checker {
     }
 }
 
-/// Images loaded once per (file, colour space), shared by all materials that use them.
+/// Images loaded once per (file, colour space, alpha mode), shared by all materials that
+/// use them.
 #[derive(Debug, Default)]
 pub struct TextureCache {
-    index: HashMap<(PathBuf, bool), u32>,
+    index: HashMap<(PathBuf, ImageParams), u32>,
     pub images: Vec<ImageTexture>,
 }
 
 impl TextureCache {
     /// Loads (or reuses) the image at `path`; returns its index in `images`.
-    pub fn image(&mut self, path: &Path, srgb: bool) -> Result<u32, String> {
-        let key = (path.to_path_buf(), srgb);
+    pub fn image(&mut self, path: &Path, params: ImageParams) -> Result<u32, String> {
+        let key = (path.to_path_buf(), params);
         if let Some(&i) = self.index.get(&key) {
             return Ok(i);
         }
-        let img = ImageTexture::load(path, srgb)?;
+        let img = ImageTexture::load(path, params)?;
         self.images.push(img);
         let i = (self.images.len() - 1) as u32;
         self.index.insert(key, i);

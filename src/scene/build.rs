@@ -265,6 +265,24 @@ impl Scene {
         }
     }
 
+    /// World normal `n` at hit `si` in the space [`Scene::object_space`] maps points to
+    /// (normals go by the inverse transpose of its linear part), unit: Cycles'
+    /// `object_inverse_normal_transform`. A static mesh's space is the world, as for its
+    /// points.
+    pub fn object_normal(&self, si: &SurfaceInteraction, n: Vec3) -> Vec3 {
+        let to_object = match si.owner {
+            Owner::Object(i) => Mat3::from_mat4(self.objects()[i as usize].transform_at(si.time).to_world).transpose(),
+            Owner::Mesh { mesh, .. } => match &self.meshes()[mesh as usize].motion {
+                None => return n,
+                Some(mm) => {
+                    let points = Mat3::from_mat4(mm.frame) * Mat3::from_mat4(mm.motion.to_object_at(si.time));
+                    points.inverse().transpose()
+                }
+            },
+        };
+        (to_object * n).normalize_or(n)
+    }
+
     /// What shading reads of the object of hit `si` (see [`HitSpace`]).
     pub fn hit_space<'s>(&'s self, si: &'s SurfaceInteraction) -> SceneHit<'s> {
         SceneHit { scene: self, si }
@@ -325,6 +343,9 @@ impl HitSpace for SceneHit<'_> {
             m.attributes_at(triangle as usize, self.si.p, placement.as_ref(), out);
         }
     }
+    fn object_normal(&self, n: Vec3) -> Vec3 {
+        self.scene.object_normal(self.si, n)
+    }
 }
 
 /// The materials being built, with the images they load.
@@ -337,8 +358,8 @@ struct Materials<'a> {
 impl Materials<'_> {
     fn push(&mut self, d: &MaterialDesc) -> Result<u32, String> {
         let (cache, source) = (&mut self.cache, self.source);
-        self.list.push(Material::from_desc(d, |path, srgb| {
-            load_image(cache, source, path, srgb)
+        self.list.push(Material::from_desc(d, |path, params| {
+            load_image(cache, source, path, params)
         })?);
         Ok((self.list.len() - 1) as u32)
     }

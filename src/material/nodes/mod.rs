@@ -11,6 +11,7 @@
 //! Output's `surface`: `shader` flattens the closure tree into weighted leaves whose
 //! every input is an operand), which [`NodeProgram::shade`] turns into lobes at a point.
 
+mod image;
 mod light;
 mod normal_map;
 mod ops;
@@ -22,9 +23,10 @@ pub use ops::{hsv_to_rgb, rgb_to_hsv, Blend, MathOp, VectorOp};
 pub use shader::{GraphLobes, MAX_GRAPH_LOBES};
 use spec::{Kind, NodeKind, NodeSpec, Prop};
 
-use crate::material::texture::{Checker, Extension, ImageTexture};
-use crate::math::{EulerRotation, Mat3, Vec2, Vec3};
+use crate::material::texture::{Checker, Extension, ImageParams, ImageTexture, Interpolation};
+use crate::math::{EulerRotation, Mat3, Vec3};
 use crate::scene::desc::{NodeLine, Span};
+pub use image::Projection;
 
 /// Most registers a program may use (a register per node output): evaluation keeps them
 /// on the stack.
@@ -85,6 +87,9 @@ pub struct ShadingPoint {
     /// The mesh attributes the program reads ([`NodeProgram::attribute_names`], in that
     /// order), RGBA, interpolated at the point; zero where the surface has none.
     pub attributes: [[f32; 4]; MAX_ATTRIBUTES],
+    /// The shading normal `n` in the object's space (Cycles' `object_inverse_normal_transform`),
+    /// unit; only for graphs that read it, see [`PointNeeds`].
+    pub object_normal: Vec3,
 }
 
 /// A point beside the shading point, as a Bump node's height reads it.
@@ -119,6 +124,8 @@ pub struct PointNeeds {
     pub tangents: bool,
     /// [`ShadingPoint::attributes`].
     pub attributes: bool,
+    /// [`ShadingPoint::object_normal`] (a Box-projected image).
+    pub object_normal: bool,
 }
 
 /// What the Light Path node reads: the kind of ray that found the point (Cycles'
@@ -283,12 +290,16 @@ pub enum Op {
         interpolate: bool,
         out: u16,
     },
-    /// Image Texture (flat projection): Color to `out`.
+    /// Image Texture: Color to `out`, Alpha to `out + 1`; `unassociate` divides the colour
+    /// by alpha (its Alpha output is read, and the image's alpha is associated).
     Image {
         vector: Operand,
         image: u32,
         extension: Extension,
         out: u16,
+        interpolation: Interpolation,
+        projection: Projection,
+        unassociate: bool,
     },
     /// Mapping: `vector` moved, turned (XYZ Euler) and scaled as its type says.
     Mapping {
@@ -435,6 +446,7 @@ impl NodeProgram {
             )
         });
         procedural::skip_unread_outputs(&mut c.ops, &c.nodes, lines);
+        image::mark_alpha_reads(&mut c.ops, &c.nodes, lines);
         Ok(NodeProgram {
             reads_object_space: c.ops.iter().any(|op| matches!(op, Op::TexCoord { .. })),
             reads_point,
@@ -496,6 +508,15 @@ impl NodeProgram {
             offsets: self.ops.iter().any(|op| matches!(op, Op::Bump { .. })),
             tangents: self.ops.iter().any(|op| matches!(op, Op::NormalMap { .. })),
             attributes: !self.attributes.is_empty(),
+            object_normal: self.ops.iter().any(|op| {
+                matches!(
+                    op,
+                    Op::Image {
+                        projection: Projection::Box { .. },
+                        ..
+                    }
+                )
+            }),
         }
     }
 
@@ -749,12 +770,15 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             image,
             extension,
             out,
+            interpolation,
+            projection,
+            unassociate,
         } => {
-            let v = read(*vector, regs);
-            regs[*out as usize] = match images.get(*image as usize) {
-                Some(img) => img.sample(Vec2::new(v.x, v.y), *extension),
-                None => Vec3::new(1.0, 0.0, 1.0),
-            };
+            let img = images.get(*image as usize);
+            let co = read(*vector, regs);
+            let c = image::eval(img, co, at, *interpolation, *extension, *projection, *unassociate);
+            let o = *out as usize;
+            regs[o..o + 2].copy_from_slice(&[c.truncate(), Vec3::splat(c.w)]);
         }
         Op::Mapping {
             kind,
@@ -1109,8 +1133,9 @@ fn colorband(stops: &[(f32, [f32; 4])], interpolation: &str, x: f32) -> [f32; 4]
     std::array::from_fn(|k| (1.0 - t) * l.1[k] + t * r.1[k])
 }
 
-/// Finds and loads an image (sRGB or not) and gives its index among the scene's images.
-pub type ImageLoader<'l> = dyn FnMut(&str, bool) -> Result<u32, String> + 'l;
+/// Finds and loads an image (read as its colour space and alpha mode say) and gives its
+/// index among the scene's images.
+pub type ImageLoader<'l> = dyn FnMut(&str, ImageParams) -> Result<u32, String> + 'l;
 
 /// The state of compiling a block: the ops so far and where each node's outputs went.
 #[derive(Default)]
@@ -1209,14 +1234,14 @@ impl Compiler<'_> {
         Ok((self.registers - 1) as u16)
     }
 
-    /// The image an Image Texture line names, loaded (Blender reads it as sRGB unless its
-    /// colour space is Non-Color).
+    /// The image an Image Texture line names, loaded as its colour space and alpha mode
+    /// say.
     fn load_image(&mut self, given: &[(&str, &str, Span)]) -> Result<u32, String> {
-        let value = |name: &str| given.iter().find(|g| g.0 == name).map(|g| g.1);
-        let path = decode_path(value("image").ok_or("TexImage needs its image=<path>")?);
-        let srgb = !value("colorspace").is_some_and(|c| decode_path(c).eq_ignore_ascii_case("Non-Color"));
+        let value = |name: &str| given.iter().find(|g| g.0 == name).map(|g| decode_path(g.1));
+        let path = value("image").ok_or("TexImage needs its image=<path>")?;
+        let params = image::params(value)?;
         let load = self.load.as_mut().ok_or("images cannot be loaded here")?;
-        load(&path, srgb)
+        load(&path, params)
     }
 
     /// The slot of the attribute an Attribute (`name`) or Color Attribute (`layer_name`;
@@ -1528,12 +1553,7 @@ impl NodeArgs<'_, '_> {
                     out,
                 }
             }
-            NodeKind::TexImage => Op::Image {
-                vector: i("vector")?,
-                image: self.image.ok_or("TexImage without its image")?,
-                extension: self.word("extension")?.parse()?,
-                out,
-            },
+            NodeKind::TexImage => image::compile(self, self.image.ok_or("TexImage without its image")?, out)?,
             NodeKind::Mapping => Op::Mapping {
                 kind: match self.word("vector_type")? {
                     "TEXTURE" => MappingKind::Texture,

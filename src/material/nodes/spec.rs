@@ -411,11 +411,15 @@ pub const NODES: &[NodeSpec] = &[
         name: "TexImage",
         kind: NodeKind::TexImage,
         inputs: &[("vector", Vector, Default::Uv)],
-        outputs: &[("Color", Color)],
+        outputs: &[("Color", Color), ("Alpha", Float)],
         props: &[
             Prop::Text("image"),
             Prop::Text("colorspace"),
             Prop::Word("extension", &["REPEAT", "EXTEND", "CLIP", "MIRROR"]),
+            Prop::Word("interpolation", &["Linear", "Closest", "Cubic", "Smart"]),
+            Prop::Word("projection", &["FLAT", "BOX", "SPHERE", "TUBE"]),
+            Prop::Text("projection_blend"),
+            Prop::Word("alpha_mode", &["STRAIGHT", "PREMUL", "CHANNEL_PACKED", "NONE"]),
         ],
     },
     NodeSpec {
