@@ -44,7 +44,7 @@ _OUTPUTS = {
     "ShaderNodeClamp": ("Result",),
     "ShaderNodeTexChecker": ("Color", "Fac"),
     "ShaderNodeValToRGB": ("Color", "Alpha"),
-    "ShaderNodeTexImage": ("Color",),
+    "ShaderNodeTexImage": ("Color", "Alpha"),
     "ShaderNodeMapping": ("Vector",),
     "ShaderNodeGamma": ("Color",),
     "ShaderNodeBrightContrast": ("Color",),
@@ -137,6 +137,11 @@ _IGNORED = {
     "ShaderNodeBsdfGlass": (("Thin Film Thickness", 0.0),),
 }
 
+# The colour spaces the renderer converts as Cycles does (their names and the aliases
+# Blender's config gives them); any other is read as sRGB, with a warning.
+_IMAGE_COLORSPACES = ("sRGB", "Non-Color", "Linear Rec.709", "Raw", "Linear", "Generic Data",
+                      "Non-Colour Data", "scene_linear")
+
 # The older path is exact for these blends of constants and one texture.
 _SIMPLE_BLENDS = ("MIX", "MULTIPLY", "ADD")
 
@@ -208,12 +213,23 @@ def _upstream(socket, seen=None):
     return found
 
 
+def _image_old_path_exact(node, out=None):
+    """Whether the one-texture keys say this Image Texture (its Color) exactly: a flat,
+    linearly filtered image whose alpha is straight, without a mapping of its own."""
+    return ((out is None or out.identifier == "Color") and node.projection == "FLAT"
+            and node.interpolation == "Linear" and _identity_mapping(node)
+            and (node.image is None or node.image.alpha_mode == "STRAIGHT"))
+
+
 def _old_path_exact(socket):
     """Whether the one-texture path renders this colour exactly (see the module's text)."""
-    node, _ = follow(socket)
-    leaf = lambda n: n is None or n.bl_idname in (  # noqa: E731
-        "ShaderNodeRGB", "ShaderNodeTexImage", "ShaderNodeTexChecker")
-    if leaf(node):
+    node, out = follow(socket)
+
+    def leaf(n, o=None):
+        if n is not None and n.bl_idname == "ShaderNodeTexImage":
+            return _image_old_path_exact(n, o)
+        return n is None or n.bl_idname in ("ShaderNodeRGB", "ShaderNodeTexChecker")
+    if leaf(node, out):
         return True
     if node.bl_idname not in ("ShaderNodeMix", "ShaderNodeMixRGB"):
         return False
@@ -225,9 +241,9 @@ def _old_path_exact(socket):
         fac, a, b = (node.inputs[i] for i in _ids(node, ("Fac", "Color1", "Color2")))
     if node.blend_type not in _SIMPLE_BLENDS or follow(fac)[0] is not None:
         return False
-    (na, _), (nb, _) = follow(a), follow(b)
+    (na, oa), (nb, ob) = follow(a), follow(b)
     textures = [n for n in (na, nb) if n is not None and n.bl_idname != "ShaderNodeRGB"]
-    return leaf(na) and leaf(nb) and len(textures) <= 1
+    return leaf(na, oa) and leaf(nb, ob) and len(textures) <= 1
 
 
 def _ids(node, identifiers):
@@ -302,6 +318,9 @@ class GraphWriter:
         self.lines = []
         self.index = {}  # node name -> line number
         self.tex_coord = None  # the line of a Texture Coordinate node, once there is one
+        # Outputs of nodes written as a constant instead (an image that cannot be had is an
+        # RGB line): node name -> {output: value}.
+        self.constant_outputs = {}
 
     def write(self, socket):
         """The lines of the graph that gives ``socket``'s colour, ending with its Output."""
@@ -361,7 +380,11 @@ class GraphWriter:
         if node is None:
             return self.constant(socket.default_value)
         n = self.node(node)
-        return f"@{n}.{_encode(_output_name(node, out))}"
+        name = _output_name(node, out)
+        constant = self.constant_outputs.get(node.name, {}).get(name)
+        if constant is not None:
+            return constant
+        return f"@{n}.{_encode(name)}"
 
     @staticmethod
     def constant(v):
@@ -404,24 +427,36 @@ class GraphWriter:
 
     def image(self, node):
         """An Image Texture's line (its file exported as the one-texture path exports it), or
-        where the image cannot be had, an RGB node of what Cycles shows instead."""
-        if node.projection != "FLAT":
-            self.mctx.warn(f"image projection {node.projection} is exported as FLAT", node)
+        where the image cannot be had, an RGB node of what Cycles shows instead (its Alpha
+        then 1, written where it is read)."""
         if node.image is None:
             self.mctx.warn("Image Texture has no image; Cycles renders it magenta, and so does "
                            "this export", node)
-            return "RGB", ["color=1,0,1"] + self.unused_vector(node)
+            return self.image_fallback(node, "1,0,1")
         path = export_image(self.mctx, node, node.image)
         if path is Missing:
-            return "RGB", ["color=1,0,1"] + self.unused_vector(node)
+            return self.image_fallback(node, "1,0,1")
         if path is None:
-            return "RGB", ["color=1,1,1"] + self.unused_vector(node)
+            return self.image_fallback(node, "1,1,1")
+        if not _identity_mapping(node):
+            self.mctx.warn("the texture's own Texture Mapping is not exported (left as identity)", node)
+        image = node.image
+        if image.colorspace_settings.name not in _IMAGE_COLORSPACES:
+            self.mctx.warn(f"image colour space {image.colorspace_settings.name} is read as sRGB "
+                           "(only sRGB, Linear Rec.709 and Non-Color are converted)", node)
         vector = self.mctx.input(node, "Vector")
         v = self.value(vector) if follow(vector)[0] is not None else self.coordinates("UV")
-        encode = lambda s: s.replace("%", "%25").replace(" ", "%20").replace("\t", "%09")  # noqa: E731
-        return "TexImage", [f"image={encode(path)}",
-                            f"colorspace={encode(node.image.colorspace_settings.name)}",
-                            f"extension={node.extension}", f"vector={v}"]
+        args = [f"image={_encode(path)}", f"colorspace={_encode(image.colorspace_settings.name)}",
+                f"extension={node.extension}", f"interpolation={node.interpolation}",
+                f"projection={node.projection}", f"alpha_mode={image.alpha_mode}"]
+        if node.projection == "BOX":
+            args.append(f"projection_blend={_fmt(node.projection_blend)}")
+        return "TexImage", args + [f"vector={v}"]
+
+    def image_fallback(self, node, color):
+        """An RGB line of ``color`` for an image that cannot be had; its Alpha reads 1."""
+        self.constant_outputs[node.name] = {"Alpha": "1"}
+        return "RGB", [f"color={color}"] + self.unused_vector(node)
 
     def shader(self, node):
         """A shader node's type and arguments; its linked shader inputs are written first."""

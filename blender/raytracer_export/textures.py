@@ -96,6 +96,8 @@ def image_texture(mctx, node):
     tex.extension = node.extension
     if node.projection != "FLAT":
         mctx.warn(f"image projection {node.projection} is exported as FLAT", node)
+    if node.interpolation != "Linear":
+        mctx.warn(f"image interpolation {node.interpolation} is exported as Linear", node)
     image = node.image
     if image is None:
         mctx.warn("Image Texture has no image; Cycles renders it magenta, and so does this "
@@ -151,17 +153,18 @@ def export_image(mctx, node, image):
     """The name to write for ``image`` (copying it when asked); None when missing."""
     ctx = mctx.ctx
     out_dir = os.path.dirname(os.path.abspath(ctx.out_path))
-    if image.source not in ("FILE",):
+    if image.source not in ("FILE", "GENERATED"):
         mctx.warn(f"image '{image.name}' has source {image.source}; only single image files "
                   "are exported", node)
         return None
-    if image.packed_file is not None:
+    if image.packed_file is not None or image.source == "GENERATED":
+        # Packed (its file's bytes) or generated (packed now, on a copy): written out.
         key = ("packed", image.name)
         if key not in ctx.textures:
-            name = os.path.basename((image.filepath_raw or image.name).replace("\\", "/"))
-            name = _unique_name(ctx, name or image.name)
+            data = _packed_data(image)
+            name = _unique_name(ctx, packed_file_name(image), out_dir, data)
             with open(os.path.join(out_dir, name), "wb") as f:
-                f.write(image.packed_file.data)
+                f.write(data)
             ctx.textures[key] = name
         return ctx.textures[key]
     src = resolve_image_path(image, ctx.blend_dir)
@@ -195,11 +198,64 @@ def _portable_path(src, out_dir):
         return os.path.abspath(src)
 
 
-def _unique_name(ctx, name):
+# File extensions of Blender's image formats, for a packed image whose name has none.
+_FORMAT_EXTENSIONS = {"PNG": ".png", "JPEG": ".jpg", "OPEN_EXR": ".exr", "OPEN_EXR_MULTILAYER": ".exr",
+                      "HDR": ".hdr", "TARGA": ".tga", "TARGA_RAW": ".tga", "BMP": ".bmp", "TIFF": ".tif",
+                      "WEBP": ".webp", "JPEG2000": ".jp2", "CINEON": ".cin", "DPX": ".dpx"}
+
+
+def _packed_data(image):
+    """The bytes of a packed image's file; a generated image's pixels as Blender saves
+    them (a PNG, or an EXR for a float image), saved from a copy so that the scene is left
+    as it is."""
+    if image.packed_file is not None:
+        return bytes(image.packed_file.data)
+    import tempfile
+    copy = image.copy()
+    copy.file_format = "OPEN_EXR" if image.is_float else "PNG"
+    fd, path = tempfile.mkstemp(suffix=".exr" if image.is_float else ".png")
+    os.close(fd)
+    try:
+        copy.save(filepath=path)
+        with open(path, "rb") as f:
+            return f.read()
+    finally:
+        os.remove(path)
+        bpy.data.images.remove(copy)
+
+
+def packed_file_name(image):
+    """A portable file name for a packed image: the base name it was packed from (else the
+    image's name), every character but letters, digits, ``-``, ``_`` and ``.`` replaced
+    by ``_``, with its format's extension when it has none."""
+    import re
+    raw = (image.filepath_raw or "").replace("\\", "/")
+    name = os.path.basename(raw) or image.name
+    name = re.sub(r"[^A-Za-z0-9._-]", "_", name).strip(".") or "image"
+    if not os.path.splitext(name)[1]:
+        name += _FORMAT_EXTENSIONS.get(image.file_format, ".png")
+    return name
+
+
+def _unique_name(ctx, name, out_dir=None, data=None):
+    """``name``, numbered when this export wrote it already, or (with ``data``) when a
+    different file of that name is in ``out_dir``."""
     used = set(ctx.textures.values())
+
+    def taken(candidate):
+        if candidate in used:
+            return True
+        if data is None or out_dir is None:
+            return False
+        path = os.path.join(out_dir, candidate)
+        if not os.path.exists(path):
+            return False
+        with open(path, "rb") as f:
+            return f.read() != data
+
     stem, ext = os.path.splitext(name)
     candidate, i = name, 1
-    while candidate in used:
+    while taken(candidate):
         candidate = f"{stem}_{i}{ext}"
         i += 1
     return candidate

@@ -67,7 +67,8 @@ def case_vector_from_other_node(tree, out, png):
 
 
 def case_projection(tree, out, png):
-    d, img = _diffuse(tree, out), _image(tree, png)
+    # On the one-texture path (a graph says every projection exactly).
+    d, img = _diffuse(tree, out), _image_through_uv_map(tree, png)
     img.projection = "BOX"
     tree.links.new(img.outputs["Color"], d.inputs["Color"])
     return "Image Texture", "image projection BOX is exported as FLAT"
@@ -80,12 +81,14 @@ def case_no_image(tree, out, png):
     return "Image Texture", "Image Texture has no image"
 
 
-def case_generated_image(tree, out, png):
+def case_image_sequence(tree, out, png):
+    # (Generated images are written out as files, as packed ones are.)
     d = _diffuse(tree, out)
     img = tree.nodes.new("ShaderNodeTexImage")
-    img.image = bpy.data.images.new("gen", 4, 4)
+    img.image = bpy.data.images.load(png, check_existing=False)
+    img.image.source = "SEQUENCE"
     tree.links.new(img.outputs["Color"], d.inputs["Color"])
-    return "Image Texture", "has source GENERATED"
+    return "Image Texture", "has source SEQUENCE"
 
 
 def case_two_textures(tree, out, png):
@@ -206,7 +209,7 @@ def case_no_output(tree, out, png):
 
 
 CASES = [case_mapping_type, case_uv_map_node, case_vector_from_other_node, case_projection,
-         case_no_image, case_generated_image, case_two_textures, case_mix_two_textures,
+         case_no_image, case_image_sequence, case_two_textures, case_mix_two_textures,
          case_partial_mix, case_multiply_second_partial, case_blend_type,
          case_bump_not_image, case_normal_map, case_unknown_attribute, case_anisotropy, case_subsurface, case_emission_texture, case_displacement,
          case_linked_float, case_no_output]

@@ -430,4 +430,40 @@ mod tests {
             .collect();
         assert!(bytes.windows(2).all(|b| b[0] == b[1]));
     }
+
+    /// Texture files by their contents: an EXR under a PNG's name, 16-bit PNGs as codes,
+    /// 8-bit ones as RGB or RGBA.
+    #[test]
+    fn texture_files_are_read_by_their_contents() {
+        let d = tmpdir("texture");
+        let exr = d.join("looks-like.png");
+        let px = [glam::Vec3::new(2.5, 0.5, -1.0), glam::Vec3::ONE];
+        write_exr(&exr, 2, 1, &px, Some(&[0.25, 1.0])).unwrap();
+        match read_texture(&exr).unwrap() {
+            TextureFile::Float {
+                width: 2,
+                height: 1,
+                pixels,
+            } => assert_eq!(pixels[0], [2.5, 0.5, -1.0, 0.25]),
+            other => panic!("{other:?}"),
+        }
+        let png16 = d.join("deep.png");
+        image::ImageBuffer::<image::Rgb<u16>, _>::from_fn(1, 1, |_, _| image::Rgb([1, 40000, 65535]))
+            .save(&png16)
+            .unwrap();
+        match read_texture(&png16).unwrap() {
+            TextureFile::Rgba16(img) => assert_eq!(img.get_pixel(0, 0).0, [1, 40000, 65535, 65535]),
+            other => panic!("{other:?}"),
+        }
+        let png8 = d.join("rgba.png");
+        image::RgbaImage::from_fn(1, 1, |_, _| image::Rgba([1, 2, 3, 4]))
+            .save(&png8)
+            .unwrap();
+        assert!(matches!(read_texture(&png8).unwrap(), TextureFile::Rgba8(_)));
+        assert!(matches!(
+            read_texture(&d.join("none.png")),
+            Err(ImageIoError::Io { .. })
+        ));
+        fs::remove_dir_all(d).unwrap();
+    }
 }

@@ -698,6 +698,191 @@ mod tests {
         assert!((mid - crate::color::srgb_to_linear(0.5)).abs() < 1e-6);
     }
 
+    /// A 3×2 RGBA image (PNG rows, top first) of distinct codes.
+    fn rgba3x2(params: ImageParams) -> ImageTexture {
+        let img = image::RgbaImage::from_fn(3, 2, |x, y| {
+            image::Rgba([40 * x as u8 + 10, 100 * y as u8 + 20, 200, 255 - 60 * x as u8])
+        });
+        ImageTexture::from_rgba8(&img, params)
+    }
+
+    fn centre(t: &ImageTexture, i: u32, j: u32) -> Vec2 {
+        Vec2::new((i as f32 + 0.5) / t.width as f32, (j as f32 + 0.5) / t.height as f32)
+    }
+
+    fn close(a: Vec4, b: Vec4) -> bool {
+        (a - b).abs().max_element() < 1e-5
+    }
+
+    /// Closest gives the texel the point falls in (its centre or anywhere inside), under
+    /// every extension; outside the image each extension picks its own.
+    #[test]
+    fn closest_gives_the_texel_back() {
+        let t = rgba3x2(ImageParams::srgb(false));
+        let raw = |i: u32, j: u32| t.lookup(centre(&t, i, j), Interpolation::Linear, Extension::Extend);
+        for ext in [Extension::Repeat, Extension::Extend, Extension::Clip, Extension::Mirror] {
+            for j in 0..2 {
+                for i in 0..3 {
+                    let c = centre(&t, i, j);
+                    assert_eq!(t.lookup(c, Interpolation::Closest, ext), raw(i, j));
+                    let corner = c + Vec2::new(0.16, 0.24); // still inside the texel
+                    assert_eq!(t.lookup(corner, Interpolation::Closest, ext), raw(i, j));
+                }
+            }
+        }
+        let left = Vec2::new(-0.1, 0.25); // just left of texel (0, 0)
+        assert_eq!(t.lookup(left, Interpolation::Closest, Extension::Repeat), raw(2, 0));
+        assert_eq!(t.lookup(left, Interpolation::Closest, Extension::Extend), raw(0, 0));
+        assert_eq!(t.lookup(left, Interpolation::Closest, Extension::Mirror), raw(0, 0));
+        assert_eq!(t.lookup(left, Interpolation::Closest, Extension::Clip), Vec4::ZERO);
+        // the first texel's row starts at v = 0, the bottom of the picture
+        assert!((raw(1, 0).y - 120.0 / 255.0).abs() < 1e-7);
+    }
+
+    /// The B-spline reproduces constants and linear ramps exactly (at texel centres too)
+    /// and otherwise smooths: at a centre, (1, 4, 1)/6 of the texel and its neighbours.
+    #[test]
+    fn cubic_is_cycles_b_spline() {
+        let ramp = image::RgbImage::from_fn(8, 8, |x, y| image::Rgb([20 * x as u8 + 30, 200, 10 * y as u8]));
+        let t = ImageTexture::from_rgb8(&ramp, false);
+        for (u, v) in [(0.3, 0.4), (0.5, 0.5), (0.45, 0.6), (0.31, 0.37)] {
+            let uv = Vec2::new(u, v);
+            let linear = t.lookup(uv, Interpolation::Linear, Extension::Extend);
+            let cubic = t.lookup(uv, Interpolation::Cubic, Extension::Extend);
+            assert!(close(linear, cubic), "{uv}: {linear} vs {cubic}");
+        }
+        let t = rgba3x2(ImageParams::srgb(false));
+        let raw = |i: u32, j: u32| t.lookup(centre(&t, i, j), Interpolation::Closest, Extension::Repeat);
+        let got = t.lookup(centre(&t, 1, 0), Interpolation::Cubic, Extension::Repeat);
+        let mut expect = Vec4::ZERO;
+        for (dj, wj) in [(-1i32, 1.0), (0, 4.0), (1, 1.0)] {
+            for (di, wi) in [(-1i32, 1.0), (0, 4.0), (1, 1.0)] {
+                let (i, j) = ((1 + di).rem_euclid(3) as u32, dj.rem_euclid(2) as u32);
+                expect += wi * wj / 36.0 * raw(i, j);
+            }
+        }
+        assert!(close(got, expect), "{got} vs {expect}");
+        let weights = cubic_weights(0.37);
+        assert!((weights.iter().sum::<f32>() - 1.0).abs() < 1e-6);
+    }
+
+    /// Clip reads transparent black outside: the bilinear filter fades to half at the
+    /// edge and to nothing half a texel out; Mirror reflects.
+    #[test]
+    fn clip_fades_and_mirror_reflects() {
+        let t = rgba3x2(ImageParams::srgb(false));
+        let inside = t.lookup(centre(&t, 0, 0), Interpolation::Linear, Extension::Clip);
+        let edge = t.lookup(Vec2::new(0.0, 0.25), Interpolation::Linear, Extension::Clip);
+        assert!(close(edge, inside * 0.5), "{edge} vs {inside}");
+        let out = Vec2::new(-0.5 / 3.0, 0.25);
+        assert_eq!(t.lookup(out, Interpolation::Linear, Extension::Clip), Vec4::ZERO);
+        assert_eq!(t.lookup(out, Interpolation::Cubic, Extension::Clip).w > 0.0, true);
+        assert_eq!(
+            t.lookup(Vec2::new(-1.0, 0.25), Interpolation::Cubic, Extension::Clip),
+            Vec4::ZERO
+        );
+        let mirrored = t.lookup(Vec2::new(-0.5 / 3.0, 0.25), Interpolation::Linear, Extension::Mirror);
+        assert!(close(mirrored, inside));
+        let mirrored = t.lookup(Vec2::new(-1.1, 0.25), Interpolation::Closest, Extension::Mirror);
+        assert_eq!(
+            mirrored,
+            t.lookup(Vec2::new(0.9, 0.25), Interpolation::Closest, Extension::Repeat)
+        );
+    }
+
+    /// A PNG's straight alpha is associated when it loads (`c·a/255`, truncated) unless
+    /// the image is data, channel-packed or ignores its alpha; the node's Alpha output
+    /// divides it back.
+    #[test]
+    fn png_alpha_is_associated_as_cycles_does() {
+        let img = image::RgbaImage::from_fn(1, 1, |_, _| image::Rgba([200, 100, 7, 128]));
+        let at = Vec2::splat(0.5);
+        let code = |v: f32| (v * 255.0).round() as u32;
+        for alpha in [AlphaMode::Straight, AlphaMode::Premultiplied] {
+            let t = ImageTexture::from_rgba8(
+                &img,
+                ImageParams {
+                    colorspace: ColorSpace::Linear,
+                    alpha,
+                },
+            );
+            let v = t.lookup(at, Interpolation::Linear, Extension::Repeat);
+            assert_eq!([code(v.x), code(v.y), code(v.z), code(v.w)], [100, 50, 3, 128]);
+            let straight = t.eval(at, Interpolation::Linear, Extension::Repeat, true);
+            assert!((straight.x - 100.0 / 128.0).abs() < 1e-6, "{straight}");
+        }
+        let packed = ImageParams {
+            colorspace: ColorSpace::Linear,
+            alpha: AlphaMode::ChannelPacked,
+        };
+        let data = ImageParams {
+            colorspace: ColorSpace::NonColor,
+            alpha: AlphaMode::Straight,
+        };
+        for params in [packed, data] {
+            let v = ImageTexture::from_rgba8(&img, params).lookup(at, Interpolation::Linear, Extension::Repeat);
+            assert_eq!([code(v.x), code(v.w)], [200, 128]);
+        }
+        let ignored = ImageParams {
+            colorspace: ColorSpace::Linear,
+            alpha: AlphaMode::None,
+        };
+        let v = ImageTexture::from_rgba8(&img, ignored).lookup(at, Interpolation::Linear, Extension::Repeat);
+        assert_eq!([code(v.x), code(v.w)], [200, 255]);
+        assert!(!packed.associates() && !data.associates() && !ignored.associates());
+    }
+
+    /// 16-bit PNGs associate in 16-bit integers; float files keep their values (EXR is
+    /// premultiplied already), an sRGB-tagged one is decoded after filtering, non-finite
+    /// texels are transparent black.
+    #[test]
+    fn high_bit_depth_images_are_floats() {
+        let img = image::ImageBuffer::from_fn(1, 1, |_, _| image::Rgba([60000u16, 1000, 0, 32768]));
+        let t = ImageTexture::from_rgba16(
+            &img,
+            ImageParams {
+                colorspace: ColorSpace::Linear,
+                ..Default::default()
+            },
+        );
+        assert!(t.is_float());
+        let v = t.lookup(Vec2::splat(0.5), Interpolation::Closest, Extension::Repeat);
+        assert_eq!(v.x, (60000u32 * 32768 / 65535) as f32 / 65535.0);
+        let pixels = [[2.0, 0.5, 0.25, 0.5], [f32::NAN, 1.0, 1.0, 1.0]];
+        let linear = ImageParams {
+            colorspace: ColorSpace::Linear,
+            ..Default::default()
+        };
+        let t = ImageTexture::from_float(2, 1, &pixels, linear);
+        let at = |u: f32| Vec2::new(u, 0.5);
+        assert_eq!(
+            t.lookup(at(0.25), Interpolation::Linear, Extension::Extend),
+            Vec4::new(2.0, 0.5, 0.25, 0.5)
+        );
+        assert_eq!(t.lookup(at(0.75), Interpolation::Linear, Extension::Extend), Vec4::ZERO);
+        assert_eq!(t.eval(at(0.25), Interpolation::Linear, Extension::Extend, true).x, 4.0);
+        let srgb = ImageTexture::from_float(2, 1, &pixels, ImageParams::srgb(true));
+        let mid = srgb.eval(at(0.5), Interpolation::Linear, Extension::Extend, false);
+        assert!((mid.y - crate::color::srgb_to_linear(0.25)).abs() < 1e-6, "{mid}");
+    }
+
+    #[test]
+    fn colour_spaces_by_blenders_names_and_aliases() {
+        for (name, space) in [
+            ("sRGB", ColorSpace::Srgb),
+            ("Non-Color", ColorSpace::NonColor),
+            ("Raw", ColorSpace::NonColor),
+            ("Linear Rec.709", ColorSpace::Linear),
+            ("Linear", ColorSpace::Linear),
+            ("ACEScg", ColorSpace::Srgb),
+        ] {
+            assert_eq!(ColorSpace::from_blender(name), space, "{name}");
+        }
+        assert_eq!("Smart".parse::<Interpolation>(), Ok(Interpolation::Cubic));
+        assert!("Bilinear".parse::<Interpolation>().is_err());
+        assert!("premul".parse::<AlphaMode>().is_err());
+    }
+
     #[test]
     fn checker_parity_matches_blender() {
         let c = Checker {

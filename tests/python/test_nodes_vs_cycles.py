@@ -824,3 +824,198 @@ def test_procedural_textures_match_cycles(raytracer, tmp_path, kind):
     cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds)
     assert text.count("material_nodes") == len(names)
     check_cells(cycles, ours, names, cols)
+
+
+# ---- Image Texture: projections, interpolations, extensions, alpha, colour spaces, files ----
+
+def write_png16(path, rgba):
+    """A 16-bit RGBA PNG of `rgba` (rows top first, values in [0, 1]), written by hand: PIL
+    writes no 16-bit colour PNGs."""
+    import struct
+    import zlib
+    h, w, _ = rgba.shape
+    codes = np.round(np.clip(rgba, 0, 1) * 65535).astype(">u2")
+    raw = b"".join(b"\0" + codes[y].tobytes() for y in range(h))
+
+    def chunk(kind, data):
+        body = kind + data
+        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body) & 0xFFFFFFFF)
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 6, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b"")
+    path.write_bytes(png)
+
+
+def test_rgba():
+    """A 12x10 picture: smooth colours, random texels, alpha from 0 to 1 with fully
+    transparent and opaque corners (rows top first, values in [0, 1])."""
+    rng = np.random.default_rng(7)
+    h, w = 10, 12
+    y, x = np.mgrid[0:h, 0:w]
+    rgba = np.empty((h, w, 4))
+    rgba[..., 0] = x / (w - 1)
+    rgba[..., 1] = rng.uniform(0, 1, (h, w))
+    rgba[..., 2] = 0.5 + 0.5 * np.sin(x + 2 * y)
+    rgba[..., 3] = np.clip((x + y) / (w + h - 4) + rng.uniform(-0.1, 0.1, (h, w)), 0, 1)
+    rgba[:2, :2, 3] = 0.0
+    rgba[-2:, -2:, 3] = 1.0
+    return rgba
+
+
+class ImageSet:
+    """The images of one render, made and loaded after `grid_scene` (which resets the file),
+    by key, once each."""
+
+    def __init__(self, tmp):
+        self.tmp, self.loaded = tmp, {}
+
+    def get(self, key):
+        if key in self.loaded:
+            return self.loaded[key]
+        from PIL import Image
+        kind, _, setting = key.partition(" ")
+        rgba = test_rgba()
+        if kind == "rgb8":  # a bigger 8-bit RGB picture, random texels
+            rng = np.random.default_rng(3)
+            px = (rng.uniform(0, 1, (10, 10, 3)) * 255 + 0.5).astype(np.uint8)
+            path = self.tmp / "rgb8.png"
+            Image.fromarray(px).save(path)
+        elif kind in ("rgba8", "packed"):
+            path = self.tmp / f"{kind}.png"
+            Image.fromarray((rgba * 255 + 0.5).astype(np.uint8), "RGBA").save(path)
+        elif kind == "png16":
+            path = self.tmp / "png16.png"
+            write_png16(path, rgba)
+        else:  # float files Blender writes: EXR (half and full float) and Radiance .hdr
+            img = bpy.data.images.new(kind, rgba.shape[1], rgba.shape[0], alpha=True, float_buffer=True)
+            img.colorspace_settings.name = "Linear Rec.709"  # written as they are
+            hdr = rgba.copy()
+            hdr[..., :3] = hdr[..., :3] ** 2 * 3.0  # values above 1
+            if kind == "hdr":
+                hdr[..., 3] = 1.0
+            img.pixels = hdr[::-1].ravel()  # bpy rows bottom first
+            path = self.tmp / f"{kind}.{'hdr' if kind == 'hdr' else 'exr'}"
+            img.filepath_raw = str(path)
+            img.file_format = "HDR" if kind == "hdr" else "OPEN_EXR"
+            bpy.context.scene.render.image_settings.exr_codec = "ZIP"
+            img.save()
+            bpy.data.images.remove(img)
+        img = bpy.data.images.load(str(path), check_existing=False)
+        mode, _, space = setting.partition(" ")
+        if mode:
+            img.alpha_mode = mode
+        if space:
+            img.colorspace_settings.name = space.replace("_", " ")
+        elif kind in ("exr", "hdr"):
+            img.colorspace_settings.name = "Linear Rec.709"
+        if kind == "packed":
+            img.pack()
+            path.unlink()  # only the .blend has it now
+        self.loaded[key] = img
+        return img
+
+
+def image_case_graph(images, key, show="color", interpolation="Linear", extension="REPEAT",
+                     projection="FLAT", blend=0.0, coords="UV", span=(1.0, 0.0)):
+    """An Image Texture of the picture `key` names, its vector `coords` scaled by span[0]
+    and moved by span[1]; shown as `show`: its Color, its Alpha (grey), or "mix" (the
+    Color over a dark blue by Alpha: both outputs used, Cycles then unpremultiplies)."""
+    def build(nodes, links, coords_node):
+        tex = nodes.new("ShaderNodeTexImage")
+        tex.image = images.get(key)
+        tex.interpolation, tex.extension, tex.projection = interpolation, extension, projection
+        tex.projection_blend = blend
+        v = nodes.new("ShaderNodeVectorMath")
+        v.operation = "MULTIPLY_ADD"
+        links.new(coords_node.outputs[coords], v.inputs[0])
+        v.inputs[1].default_value = (span[0],) * 3
+        v.inputs[2].default_value = (span[1], span[1], 0.0 if coords == "UV" else span[1])
+        links.new(v.outputs[0], tex.inputs["Vector"])
+        if show == "alpha":
+            return tex.outputs["Alpha"]
+        if show == "color":
+            return tex.outputs["Color"]
+        mix = nodes.new("ShaderNodeMix")
+        mix.data_type = "RGBA"
+        links.new(tex.outputs["Alpha"], mix.inputs[0])
+        mix.inputs[6].default_value = (0.05, 0.1, 0.3, 1.0)
+        links.new(tex.outputs["Color"], mix.inputs[7])
+        return mix.outputs[2]
+    return build
+
+
+def uv_sphere(cell):
+    """Turns a grid cell into a smooth UV sphere of radius 0.4 (its mesh: object space is
+    world space moved, for both renderers)."""
+    import bmesh
+    bm = bmesh.new()
+    bmesh.ops.create_uvsphere(bm, u_segments=48, v_segments=24, radius=0.4)
+    for f in bm.faces:
+        f.smooth = True
+    mesh = bpy.data.meshes.new(f"sphere-{cell.name}")
+    bm.to_mesh(mesh)
+    bm.free()
+    cell.data = mesh
+
+
+IMAGE_INTERPOLATIONS = [(i, e) for i in ("Closest", "Linear", "Cubic", "Smart")
+                        for e in ("REPEAT", "EXTEND", "CLIP", "MIRROR")]
+IMAGE_PROJECTIONS = [("FLAT", 0.0), ("BOX", 0.0), ("BOX", 0.3), ("BOX", 1.0), ("SPHERE", 0.0), ("TUBE", 0.0)]
+# (image key, what is shown): alpha modes, colour spaces and files.
+IMAGE_ALPHA_CASES = [
+    ("rgba8 STRAIGHT", "color"), ("rgba8 STRAIGHT", "alpha"), ("rgba8 STRAIGHT", "mix"),
+    ("rgba8 PREMUL", "color"), ("rgba8 PREMUL", "mix"), ("rgba8 CHANNEL_PACKED", "mix"),
+    ("rgba8 NONE", "mix"), ("rgba8 STRAIGHT Non-Color", "mix"), ("rgba8 STRAIGHT Linear_Rec.709", "color"),
+    ("rgba8 STRAIGHT Linear_Rec.709", "mix"), ("packed", "mix"),
+]
+IMAGE_FILE_CASES = [
+    ("png16", "color"), ("png16", "mix"), ("png16 STRAIGHT Non-Color", "mix"), ("exr", "color"),
+    ("exr", "mix"), ("exr STRAIGHT", "mix"), ("exr CHANNEL_PACKED", "mix"), ("hdr", "color"),
+    ("exr PREMUL sRGB", "color"),
+]
+
+
+def image_cases(kind, images):
+    if kind == "interpolation":
+        # a small picture magnified, its vector past [0, 1] on every side
+        names = [f"{i} {e}" for i, e in IMAGE_INTERPOLATIONS]
+        builds = [image_case_graph(images, "rgb8", interpolation=i, extension=e, span=(1.6, -0.3))
+                  for i, e in IMAGE_INTERPOLATIONS]
+        return names, builds
+    if kind == "projection":
+        names = [f"{p} {b}" for p, b in IMAGE_PROJECTIONS]
+        builds = []
+        for p, b in IMAGE_PROJECTIONS:
+            build = image_case_graph(images, "rgb8", projection=p, blend=b, coords="Generated")
+            build.prepare = uv_sphere
+            builds.append(build)
+        return names, builds
+    cases = IMAGE_ALPHA_CASES if kind == "alpha" else IMAGE_FILE_CASES
+    return ([f"{k} {s}" for k, s in cases], [image_case_graph(images, k, show=s) for k, s in cases])
+
+
+def cell_errors(cycles, ours, names, cols):
+    """Per cell: the largest and the mean per-pixel difference inside it."""
+    rows = cycles.shape[0] // SIZE
+    inner = slice(SIZE // 2 - 14, SIZE // 2 + 14)
+    out = {}
+    for k, name in enumerate(names):
+        y, x = k // cols, k % cols
+        cell = np.s_[(rows - 1 - y) * SIZE:(rows - y) * SIZE, x * SIZE:(x + 1) * SIZE]
+        diff = np.abs(cycles[cell][inner, inner] - ours[cell][inner, inner]).max(axis=2)
+        out[name] = (float(diff.max()), float(diff.mean()))
+    return out
+
+
+@pytest.mark.parametrize("kind", ["interpolation", "projection", "alpha", "files"])
+def test_image_texture_matches_cycles(raytracer, tmp_path, kind):
+    """Image Texture against Cycles: every interpolation with every extension (a small
+    picture magnified, looked up past its edges), every projection (on spheres, Box with
+    three blends), the alpha modes and the Alpha output, the colour spaces, a packed image,
+    and the high-bit-depth files (16-bit PNG, half-float EXR, Radiance .hdr)."""
+    images = ImageSet(tmp_path)
+    names, builds = image_cases(kind, images)
+    cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds)
+    assert text.count("material_nodes") == len(names)
+    for name, (worst, mean) in cell_errors(cycles, ours, names, cols).items():
+        print(f"{kind}: {name}: max {worst:.2e} mean {mean:.2e}")
+    check_cells(cycles, ours, names, cols)

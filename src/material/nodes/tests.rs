@@ -197,3 +197,44 @@ fn shaders_and_values_do_not_mix() {
         "material_nodes line 2: `@0.Value` is a value, where a shader was expected"
     );
 }
+
+/// The Image Texture node: Color and Alpha, the colour divided by alpha only when a line
+/// reads the Alpha output (as Cycles' compiler decides), its settings checked.
+#[test]
+fn image_alpha_is_unassociated_only_when_read() {
+    use crate::material::texture::{ColorSpace, ImageParams, ImageTexture};
+    let img = ::image::RgbaImage::from_fn(1, 1, |_, _| ::image::Rgba([200, 100, 50, 102]));
+    let images = [ImageTexture::from_rgba8(
+        &img,
+        ImageParams {
+            colorspace: ColorSpace::Linear,
+            ..Default::default()
+        },
+    )];
+    let compile = |text: &str| {
+        NodeProgram::compile_with(&lines(text), &mut |path, params| {
+            assert_eq!((path, params.colorspace), ("a b.png", ColorSpace::Linear));
+            Ok(0)
+        })
+    };
+    let image = "0 TexCoord\n1 TexImage image=a%20b.png colorspace=Linear%20Rec.709 interpolation=Closest vector=@0.UV";
+    let at = ShadingPoint::default();
+    let colour = compile(&format!("{image}\n2 Output color=@1.Color")).unwrap();
+    assert!((colour.eval(&at, &images).x - 200.0 * 102.0 / 255.0 / 255.0).abs() < 1e-3);
+    let mixed = compile(&format!(
+        "{image}\n2 Mix data_type=RGBA factor=@1.Alpha a=0 b=@1.Color\n3 Output color=@2.Result"
+    ))
+    .unwrap();
+    let v = mixed.eval(&at, &images);
+    assert!((v.x - 0.4 * 200.0 / 255.0).abs() < 3e-3, "{v}");
+    let err = compile(&format!(
+        "{image} projection=BOX projection_blend=x\n2 Output color=@1.Color"
+    ))
+    .unwrap_err();
+    assert!(err.contains("projection_blend") && err.contains("line 2"), "{err}");
+    let err = compile(&format!("{image} alpha_mode=premul\n2 Output color=@1.Color")).unwrap_err();
+    assert!(err.contains("alpha mode `premul`") && err.contains("line 2"), "{err}");
+    // Without the scene's images, Cycles' missing-image magenta with alpha 1.
+    let v = mixed.eval(&at, &[]);
+    assert_eq!(v, Vec3::new(1.0, 0.0, 1.0));
+}
