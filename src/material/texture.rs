@@ -466,7 +466,8 @@ fn filter<T: Fetch>(t: &T, w: i64, h: i64, x: f32, y: f32, interpolation: Interp
 #[inline(always)]
 fn closest<T: Fetch>(t: &T, w: i64, h: i64, x: f32, y: f32, ext: Extension) -> Vec4 {
     let (i, j) = (split(x).0, split(y).0);
-    if ext == Extension::Clip && !(0..w).contains(&i) || ext == Extension::Clip && !(0..h).contains(&j) {
+    let inside = (0..w).contains(&i) && (0..h).contains(&j);
+    if ext == Extension::Clip && !inside {
         return Vec4::ZERO;
     }
     t.fetch(wrap(i, w, ext) as usize, wrap(j, h, ext) as usize)
@@ -776,7 +777,7 @@ mod tests {
         assert!(close(edge, inside * 0.5), "{edge} vs {inside}");
         let out = Vec2::new(-0.5 / 3.0, 0.25);
         assert_eq!(t.lookup(out, Interpolation::Linear, Extension::Clip), Vec4::ZERO);
-        assert_eq!(t.lookup(out, Interpolation::Cubic, Extension::Clip).w > 0.0, true);
+        assert!(t.lookup(out, Interpolation::Cubic, Extension::Clip).w > 0.0);
         assert_eq!(
             t.lookup(Vec2::new(-1.0, 0.25), Interpolation::Cubic, Extension::Clip),
             Vec4::ZERO
