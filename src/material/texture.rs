@@ -445,9 +445,12 @@ fn block_index<const SIDE: usize>(i: usize, j: usize, blocks_per_row: usize) -> 
 }
 
 /// Cycles' `frac`: the integer part by truncation, one less for negative `x` (so for a
-/// negative whole number it is one below `floor`), and what is left.
+/// negative whole number it is one below `floor`), and what is left. Coordinates beyond
+/// ±2³⁰ texels (an infinite vector) are held there, so that the texel arithmetic cannot
+/// overflow.
 #[inline(always)]
 fn split(x: f32) -> (i64, f32) {
+    let x = x.clamp(-1.0e9, 1.0e9);
     let i = x as i64 - (x < 0.0) as i64;
     (i, x - i as f32)
 }
@@ -865,6 +868,21 @@ mod tests {
         let srgb = ImageTexture::from_float(2, 1, &pixels, ImageParams::srgb(true));
         let mid = srgb.eval(at(0.5), Interpolation::Linear, Extension::Extend, false);
         assert!((mid.y - crate::color::srgb_to_linear(0.25)).abs() < 1e-6, "{mid}");
+    }
+
+    /// Infinite or NaN coordinates (a graph's division by zero) give some value, never a
+    /// panic.
+    #[test]
+    fn any_coordinate_is_looked_up() {
+        let t = rgba3x2(ImageParams::default());
+        for x in [f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 3e30, -3e30] {
+            for interpolation in [Interpolation::Closest, Interpolation::Linear, Interpolation::Cubic] {
+                for ext in [Extension::Repeat, Extension::Extend, Extension::Clip, Extension::Mirror] {
+                    let _ = t.eval(Vec2::new(x, 0.5), interpolation, ext, true);
+                    let _ = t.eval(Vec2::new(0.5, x), interpolation, ext, true);
+                }
+            }
+        }
     }
 
     #[test]
