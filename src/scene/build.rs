@@ -286,6 +286,14 @@ impl Scene {
         self.shading_camera = camera;
     }
 
+    /// World normal `n` at hit `si` in the space [`Scene::object_space`] maps points to
+    /// (normals go by the inverse transpose of the linear part of its inverse: the transpose
+    /// of the object-to-world one), unit: Cycles' `object_inverse_normal_transform`.
+    pub fn object_normal(&self, si: &SurfaceInteraction, n: Vec3) -> Vec3 {
+        let to_world = self.object_transform(si).to_world;
+        (Mat3::from_mat4(to_world).transpose() * n).normalize_or(n)
+    }
+
     /// What shading reads of the object of hit `si` (see [`HitSpace`]).
     pub fn hit_space<'s>(&'s self, si: &'s SurfaceInteraction) -> SceneHit<'s> {
         SceneHit { scene: self, si }
@@ -367,6 +375,9 @@ impl HitSpace for SceneHit<'_> {
         let (u, v) = m.barycentrics_at(triangle as usize, self.si.p, placement.as_ref());
         Vec3::new(1.0 - u - v, u, 0.0)
     }
+    fn object_normal(&self, n: Vec3) -> Vec3 {
+        self.scene.object_normal(self.si, n)
+    }
 }
 
 /// The materials being built, with the images they load.
@@ -379,8 +390,8 @@ struct Materials<'a> {
 impl Materials<'_> {
     fn push(&mut self, d: &MaterialDesc) -> Result<u32, String> {
         let (cache, source) = (&mut self.cache, self.source);
-        self.list.push(Material::from_desc(d, |path, srgb| {
-            load_image(cache, source, path, srgb)
+        self.list.push(Material::from_desc(d, |path, params| {
+            load_image(cache, source, path, params)
         })?);
         Ok((self.list.len() - 1) as u32)
     }
