@@ -131,32 +131,26 @@ fn white_furnace_glass_and_principled() {
             };
             let a = albedo(&single(smooth), wo, 20_000);
             assert!((a.x - 1.0).abs() < 1e-4, "smooth glass η={eta} θ={deg}: {a}");
-            let rough = Closure::Dielectric {
-                alpha: 0.25,
-                eta,
-                refl: Vec3::ONE,
-                trans: Vec3::ONE,
-                fresnel: true,
-                beckmann: false,
-            };
-            let a = albedo(&single(rough), wo, 200_000);
-            println!("rough glass η={eta} θ={deg}: {}", a.x);
-            // Single scattering loses energy (most at grazing TIR from inside), never gains;
-            // rough glass has no multiscatter compensation here.
-            let floor = if eta > 1.0 { 0.9 } else { 0.75 };
-            assert!(a.x < 1.01 && a.x > floor, "rough glass η={eta} θ={deg}: {a}");
-            // Beckmann facets of the same α: energy within the same bounds.
-            let beckmann = Closure::Dielectric {
-                alpha: 0.25,
-                eta,
-                refl: Vec3::ONE,
-                trans: Vec3::ONE,
-                fresnel: true,
-                beckmann: true,
-            };
-            let a = albedo(&single(beckmann), wo, 200_000);
-            println!("rough Beckmann glass η={eta} θ={deg}: {}", a.x);
-            assert!(a.x < 1.01 && a.x > floor, "rough Beckmann glass η={eta} θ={deg}: {a}");
+            // GGX facets, then Beckmann's of the same α: energy within the same bounds.
+            for beckmann in [false, true] {
+                let rough = Closure::Dielectric {
+                    alpha: 0.25,
+                    eta,
+                    refl: Vec3::ONE,
+                    trans: Vec3::ONE,
+                    fresnel: true,
+                    beckmann,
+                };
+                let a = albedo(&single(rough), wo, 200_000);
+                println!("rough glass (Beckmann {beckmann}) η={eta} θ={deg}: {}", a.x);
+                // Single scattering loses energy (most at grazing TIR from inside), never
+                // gains; rough glass has no multiscatter compensation here.
+                let floor = if eta > 1.0 { 0.9 } else { 0.75 };
+                assert!(
+                    a.x < 1.01 && a.x > floor,
+                    "rough glass (Beckmann {beckmann}) η={eta} θ={deg}: {a}"
+                );
+            }
         }
         for (name, m) in [
             ("dielectric", principled(0.0, 0.5, 0.0, 0.0)),

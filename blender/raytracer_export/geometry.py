@@ -297,13 +297,10 @@ def write_object_info(ctx, info):
         ctx.line("object_random", info["random"])
 
 
-def _hash_uint2(kx, ky):
-    """Bob Jenkins' lookup3 of two words, Cycles' hash_uint2."""
+def _lookup3_final(a, b, c):
+    """Bob Jenkins' lookup3 final mix of three words (Cycles' hash functions end with it)."""
     m = 0xFFFFFFFF
     rot = lambda x, k: ((x << k) | (x >> (32 - k))) & m  # noqa: E731
-    a = b = c = (0xDEADBEEF + (2 << 2) + 13) & m
-    b = (b + ky) & m
-    a = (a + kx) & m
     c ^= b; c = (c - rot(b, 14)) & m  # noqa: E702
     a ^= c; a = (a - rot(c, 11)) & m  # noqa: E702
     b ^= a; b = (b - rot(a, 25)) & m  # noqa: E702
@@ -312,22 +309,20 @@ def _hash_uint2(kx, ky):
     b ^= a; b = (b - rot(a, 14)) & m  # noqa: E702
     c ^= b; c = (c - rot(b, 24)) & m  # noqa: E702
     return c
+
+
+def _hash_uint2(kx, ky):
+    """Bob Jenkins' lookup3 of two words, Cycles' hash_uint2."""
+    m = 0xFFFFFFFF
+    a = b = c = (0xDEADBEEF + (2 << 2) + 13) & m
+    return _lookup3_final((a + kx) & m, (b + ky) & m, c)
 
 
 def _hash_uint(kx):
     """Cycles' hash_uint (lookup3 of one word)."""
     m = 0xFFFFFFFF
-    rot = lambda x, k: ((x << k) | (x >> (32 - k))) & m  # noqa: E731
     a = b = c = (0xDEADBEEF + (1 << 2) + 13) & m
-    a = (a + kx) & m
-    c ^= b; c = (c - rot(b, 14)) & m  # noqa: E702
-    a ^= c; a = (a - rot(c, 11)) & m  # noqa: E702
-    b ^= a; b = (b - rot(a, 25)) & m  # noqa: E702
-    c ^= b; c = (c - rot(b, 16)) & m  # noqa: E702
-    a ^= c; a = (a - rot(c, 4)) & m  # noqa: E702
-    b ^= a; b = (b - rot(a, 14)) & m  # noqa: E702
-    c ^= b; c = (c - rot(b, 24)) & m  # noqa: E702
-    return c
+    return _lookup3_final((a + kx) & m, b, c)
 
 
 def object_random(name):
