@@ -255,6 +255,79 @@ def vertex_colors(nt, bsdf, out):
     bsdf.inputs["Roughness"].default_value = 0.4
 
 
+def noise_ramp_roughness(nt, bsdf, out):
+    """The issue's textured Principled: roughness from a ColorRamp of Noise, over a checker
+    base colour."""
+    noise = nt.nodes.new("ShaderNodeTexNoise")
+    noise.inputs["Scale"].default_value = 3.0
+    noise.inputs["Detail"].default_value = 4.0
+    ramp = nt.nodes.new("ShaderNodeValToRGB")
+    ramp.color_ramp.elements[0].position = 0.35
+    ramp.color_ramp.elements[0].color = (0.05, 0.05, 0.05, 1)
+    ramp.color_ramp.elements[1].position = 0.65
+    ramp.color_ramp.elements[1].color = (0.8, 0.8, 0.8, 1)
+    nt.links.new(noise.outputs["Fac"], ramp.inputs["Fac"])
+    nt.links.new(ramp.outputs["Color"], bsdf.inputs["Roughness"])
+    nt.links.new(checker(nt, 5.0).outputs["Color"], bsdf.inputs["Base Color"])
+
+
+def bumped_bricks(nt, bsdf, out):
+    """Bricks whose mortar is a Bump of the Brick texture's Fac, their colour its Color."""
+    bricks = nt.nodes.new("ShaderNodeTexBrick")
+    bricks.inputs["Scale"].default_value = 4.0
+    bricks.inputs["Mortar Size"].default_value = 0.03
+    bump = nt.nodes.new("ShaderNodeBump")
+    bump.inputs["Strength"].default_value = 0.6
+    bump.inputs["Distance"].default_value = 0.05
+    nt.links.new(bricks.outputs["Fac"], bump.inputs["Height"])
+    nt.links.new(bump.outputs["Normal"], bsdf.inputs["Normal"])
+    nt.links.new(bricks.outputs["Color"], bsdf.inputs["Base Color"])
+    bsdf.inputs["Roughness"].default_value = 0.6
+
+
+def lighten_checker(nt, bsdf, out):
+    """A checker LIGHTEN-mixed over a colour (it rendered black where Blender shows white
+    before graphs)."""
+    mix = nt.nodes.new("ShaderNodeMix")
+    mix.data_type = "RGBA"
+    mix.blend_type = "LIGHTEN"
+    mix.inputs["Factor"].default_value = 1.0
+    nt.links.new(checker(nt, 4.0).outputs["Color"], mix.inputs["A"])
+    mix.inputs["B"].default_value = (0.25, 0.5, 0.75, 1)
+    nt.links.new(mix.outputs["Result"], bsdf.inputs["Base Color"])
+
+
+def node_group(nt, bsdf, out):
+    """A node group (a Fresnel-weighted Mix of a colour input and white, and a Math on a
+    value input) between the texture and the BSDF."""
+    group = bpy.data.node_groups.new("Tint", "ShaderNodeTree")
+    group.interface.new_socket("Color", in_out="INPUT", socket_type="NodeSocketColor")
+    group.interface.new_socket("Rough", in_out="INPUT", socket_type="NodeSocketFloat")
+    group.interface.new_socket("Color", in_out="OUTPUT", socket_type="NodeSocketColor")
+    group.interface.new_socket("Rough", in_out="OUTPUT", socket_type="NodeSocketFloat")
+    gin, gout = group.nodes.new("NodeGroupInput"), group.nodes.new("NodeGroupOutput")
+    fresnel = group.nodes.new("ShaderNodeFresnel")
+    mix = group.nodes.new("ShaderNodeMix")
+    mix.data_type = "RGBA"
+    mix.inputs["B"].default_value = (1, 1, 1, 1)
+    math = group.nodes.new("ShaderNodeMath")
+    math.operation = "MULTIPLY_ADD"
+    math.inputs[1].default_value = 0.5
+    math.inputs[2].default_value = 0.1
+    group.links.new(fresnel.outputs["Fac"], mix.inputs["Factor"])
+    group.links.new(gin.outputs[0], mix.inputs["A"])
+    group.links.new(mix.outputs["Result"], gout.inputs[0])
+    group.links.new(gin.outputs[1], math.inputs[0])
+    group.links.new(math.outputs[0], gout.inputs[1])
+    node = nt.nodes.new("ShaderNodeGroup")
+    node.node_tree = group
+    tex = checker(nt, 4.0)
+    nt.links.new(tex.outputs["Color"], node.inputs[0])
+    nt.links.new(tex.outputs["Fac"], node.inputs[1])
+    nt.links.new(node.outputs[0], bsdf.inputs["Base Color"])
+    nt.links.new(node.outputs[1], bsdf.inputs["Roughness"])
+
+
 def cloth(nt, out, distribution, roughness):
     """A dark diffuse plus a Sheen BSDF (Add Shader): velvet's bright rim."""
     diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
@@ -330,10 +403,14 @@ CASES = {
     "principled-single-ggx": principled_single_ggx,
     "beckmann-glossy": beckmann_glossy,
     "beckmann-glass": beckmann_glass,
+    "noise-ramp-roughness": noise_ramp_roughness,
+    "bumped-bricks": bumped_bricks,
+    "lighten-checker": lighten_checker,
+    "node-group": node_group,
 }
 
 
-COLOR_GRAPH_CASES = ("vertex-colors",)
+COLOR_GRAPH_CASES = ("vertex-colors", "lighten-checker")
 
 
 def flip(raytracer, ref_png, test_png):
