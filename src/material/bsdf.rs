@@ -67,6 +67,19 @@ pub enum Fresnel {
         n: Vec3,
         k: Vec3,
     },
+    /// Principled's tinted dielectric specular (Cycles' generalized Schlick with a negative
+    /// exponent): the real Fresnel of `eta` remapped from [F0, 1] to [`f0`, 1].
+    DielectricTinted {
+        eta: f32,
+        f0: Vec3,
+    },
+}
+
+/// The share `s` of the way from F0 to 1 that the real Fresnel `f` of `eta` has gone
+/// (Cycles' `inverse_lerp(F0_real, 1, F_real)`, saturated).
+pub fn fresnel_remap_share(f: f32, eta: f32) -> f32 {
+    let f0 = ((eta - 1.0) / (eta + 1.0)).powi(2);
+    ((f - f0) / (1.0 - f0)).clamp(0.0, 1.0)
 }
 
 impl Fresnel {
@@ -78,6 +91,10 @@ impl Fresnel {
             Fresnel::Dielectric(eta) => Vec3::splat(fresnel_dielectric(cos, eta)),
             Fresnel::F82 { f0, b } => fresnel_f82(f0, b, cos),
             Fresnel::Conductor { n, k } => fresnel_conductor(cos, n, k),
+            Fresnel::DielectricTinted { eta, f0 } => {
+                let s = fresnel_remap_share(fresnel_dielectric(cos, eta), eta);
+                f0 + (Vec3::ONE - f0) * s
+            }
         }
     }
 }
@@ -290,7 +307,10 @@ impl Bsdf {
                     s.eta = match fresnel {
                         Fresnel::One => 0.0,
                         Fresnel::Dielectric(eta) => eta,
-                        Fresnel::Schlick(_) | Fresnel::F82 { .. } | Fresnel::Conductor { .. } => return None,
+                        Fresnel::Schlick(_)
+                        | Fresnel::F82 { .. }
+                        | Fresnel::Conductor { .. }
+                        | Fresnel::DielectricTinted { .. } => return None,
                     };
                     glossy = true;
                     s.glossy = l.weight;

@@ -316,27 +316,63 @@ fn metallic(
 }
 
 /// Pushes the dielectric specular lobe with Specular IOR Level's F0 scaling and returns its
-/// directional albedo A_spec(μo), which the diffuse underneath loses.
+/// directional albedo A_spec(μo), whose largest channel the diffuse underneath loses.
+/// Specular Tint (when the metal does not take all of it) tints its F0, the real Fresnel
+/// remapped to [F0·tint, 1] as Cycles does; F stays linear in the real Fresnel, so the
+/// albedo follows from the untinted one.
 fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32, tint: Vec3, s: &mut Shading) -> f32 {
     let Some(ior) = specular_ior(p).filter(|_| weight > 0.0) else {
         return 0.0;
     };
     let eta_eff = eta(ior, ctx);
-    let ms = multiscatter(p.distribution, ctx.mu_o, a, Vec3::splat(mf::fresnel_avg(eta_eff)));
+    let smooth = a < mf::SMOOTH_ALPHA;
+    let f_avg = mf::fresnel_avg(eta_eff);
+    if p.specular_tint == Vec3::ONE {
+        let ms = multiscatter(p.distribution, ctx.mu_o, a, Vec3::splat(f_avg));
+        s.bsdf.push(
+            ms * weight * tint,
+            Closure::Reflect {
+                alpha: a,
+                fresnel: Fresnel::Dielectric(eta_eff),
+                beckmann: false,
+            },
+        );
+        let a_spec = if smooth {
+            bsdf::fresnel_dielectric(ctx.mu_o, eta_eff)
+        } else {
+            mf::albedo_dielectric(ctx.mu_o, a, eta_eff) * ms.x
+        };
+        return a_spec.clamp(0.0, 1.0);
+    }
+    let f0 = (p.specular_tint.max(Vec3::ZERO) * ((eta_eff - 1.0) / (eta_eff + 1.0)).powi(2)).min(Vec3::ONE);
+    let remap = |share: f32| f0 + (Vec3::ONE - f0) * share;
+    let ms = multiscatter(
+        p.distribution,
+        ctx.mu_o,
+        a,
+        remap(bsdf::fresnel_remap_share(f_avg, eta_eff)),
+    );
     s.bsdf.push(
         ms * weight * tint,
         Closure::Reflect {
             alpha: a,
-            fresnel: Fresnel::Dielectric(eta_eff),
+            fresnel: Fresnel::DielectricTinted { eta: eta_eff, f0 },
             beckmann: false,
         },
     );
-    let a_spec = if a < mf::SMOOTH_ALPHA {
-        crate::material::bsdf::fresnel_dielectric(ctx.mu_o, eta_eff)
+    let a_spec = if smooth {
+        remap(bsdf::fresnel_remap_share(
+            bsdf::fresnel_dielectric(ctx.mu_o, eta_eff),
+            eta_eff,
+        ))
     } else {
-        mf::albedo_dielectric(ctx.mu_o, a, eta_eff) * ms.x
+        // ∫ (f0 + (1 − f0)·(F − F0)/(1 − F0)) over the lobe: f0·E + (1 − f0)·(A_F − F0·E)/(1 − F0).
+        let e = mf::albedo_e(ctx.mu_o, a);
+        let real_f0 = ((eta_eff - 1.0) / (eta_eff + 1.0)).powi(2);
+        let share = (mf::albedo_dielectric(ctx.mu_o, a, eta_eff) - real_f0 * e) / (1.0 - real_f0);
+        (f0 * e + (Vec3::ONE - f0) * share) * ms
     };
-    a_spec.clamp(0.0, 1.0)
+    a_spec.max_element().clamp(0.0, 1.0)
 }
 
 /// The IOR of the dielectric whose F0 is Principled's: the IOR's F0 scaled by
@@ -603,7 +639,7 @@ fn principled_recipe(p: &PrincipledDesc, l: &LobeDesc, has_texture: bool) -> Opt
     let (metallic, transmission) = (p.metallic.clamp(0.0, 1.0), p.transmission.clamp(0.0, 1.0));
     let emits = (p.emission * (p.emission_strength * l.weight)).max_element() > 0.0;
     let smooth = p.roughness * p.roughness < mf::SMOOTH_ALPHA;
-    let plain = p.distribution == Distribution::MultiGgx && p.sheen_weight <= 0.0;
+    let plain = p.distribution == Distribution::MultiGgx && p.sheen_weight <= 0.0 && p.specular_tint == Vec3::ONE;
     if opacity < 1.0 || metallic > 0.0 || transmission > 0.0 || p.coat_weight > 0.0 || emits || smooth || !plain {
         return None;
     }

@@ -255,6 +255,15 @@ def vertex_colors(nt, bsdf, out):
     bsdf.inputs["Roughness"].default_value = 0.4
 
 
+def tinted_specular(nt, bsdf, out):
+    """Principled's Specular Tint on the dielectric: a coloured sheen of reflection over a
+    dark base, at two Specular IOR Levels' worth of F0."""
+    bsdf.inputs["Base Color"].default_value = (0.05, 0.05, 0.08, 1)
+    bsdf.inputs["Roughness"].default_value = 0.25
+    bsdf.inputs["Specular IOR Level"].default_value = 0.9
+    bsdf.inputs["Specular Tint"].default_value = (1.0, 0.3, 0.1, 1)
+
+
 def noise_ramp_roughness(nt, bsdf, out):
     """The issue's textured Principled: roughness from a ColorRamp of Noise, over a checker
     base colour."""
@@ -407,6 +416,7 @@ CASES = {
     "bumped-bricks": bumped_bricks,
     "lighten-checker": lighten_checker,
     "node-group": node_group,
+    "tinted-specular": tinted_specular,
 }
 
 
