@@ -34,6 +34,18 @@ fn albedo(b: &Bsdf, wo: Vec3, n: u32) -> Vec3 {
     sum / n as f32
 }
 
+/// A rough (α 0.3) glass interface of relative index `eta`, GGX or Beckmann.
+fn rough_glass(eta: f32, beckmann: bool) -> Bsdf {
+    single(Closure::Dielectric {
+        alpha: 0.3,
+        eta,
+        refl: Vec3::ONE,
+        trans: Vec3::ONE,
+        fresnel: true,
+        beckmann,
+    })
+}
+
 /// The microfiber sheen lobe at cos θo = `mu_o` (sampled and evaluated in any frame whose
 /// `wo` has that cosine: the lobe turns with `wo`).
 fn sheen(mu_o: f32, roughness: f32) -> Bsdf {
@@ -249,28 +261,8 @@ fn chi2_sampling_matches_pdf() {
                 beckmann: false,
             }),
         ),
-        (
-            "rough glass",
-            single(Closure::Dielectric {
-                alpha: 0.3,
-                eta: 1.5,
-                refl: Vec3::ONE,
-                trans: Vec3::ONE,
-                fresnel: true,
-                beckmann: false,
-            }),
-        ),
-        (
-            "rough glass inside",
-            single(Closure::Dielectric {
-                alpha: 0.3,
-                eta: 1.0 / 1.5,
-                refl: Vec3::ONE,
-                trans: Vec3::ONE,
-                fresnel: true,
-                beckmann: false,
-            }),
-        ),
+        ("rough glass", rough_glass(1.5, false)),
+        ("rough glass inside", rough_glass(1.0 / 1.5, false)),
         (
             "beckmann 0.3",
             single(Closure::Reflect {
@@ -279,28 +271,8 @@ fn chi2_sampling_matches_pdf() {
                 beckmann: true,
             }),
         ),
-        (
-            "rough beckmann glass",
-            single(Closure::Dielectric {
-                alpha: 0.3,
-                eta: 1.5,
-                refl: Vec3::ONE,
-                trans: Vec3::ONE,
-                fresnel: true,
-                beckmann: true,
-            }),
-        ),
-        (
-            "rough beckmann glass inside",
-            single(Closure::Dielectric {
-                alpha: 0.3,
-                eta: 1.0 / 1.5,
-                refl: Vec3::ONE,
-                trans: Vec3::ONE,
-                fresnel: true,
-                beckmann: true,
-            }),
-        ),
+        ("rough beckmann glass", rough_glass(1.5, true)),
+        ("rough beckmann glass inside", rough_glass(1.0 / 1.5, true)),
         ("sheen", sheen(0.6, 0.5)),
         ("sheen grazing", sheen(0.15, 0.2)),
         ("velvet", single(Closure::Velvet { inv_sigma2: 1.0 / 0.25 })),

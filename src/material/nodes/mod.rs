@@ -1936,12 +1936,7 @@ impl NodeArgs<'_, '_> {
                 out,
             },
             NodeKind::MapRange => Op::MapRange {
-                kind: match self.word("interpolation_type")? {
-                    "STEPPED" => RangeKind::Stepped,
-                    "SMOOTHSTEP" => RangeKind::Smoothstep,
-                    "SMOOTHERSTEP" => RangeKind::Smootherstep,
-                    _ => RangeKind::Linear,
-                },
+                kind: range_kind(self.word("interpolation_type")?),
                 clamp: self.flag("clamp")?,
                 inputs: [
                     i("value")?,
