@@ -6,6 +6,7 @@
 //! Map Range (`svm_node_vector_map_range`) and the HSL conversions (`rgb_to_hsl`,
 //! `hsl_to_rgb`).
 
+use super::procedural::hash::hash_uint2;
 use super::{RangeKind, ShadingPoint};
 use crate::math::{EulerRotation, Mat3, Mat4, Vec2, Vec3};
 
@@ -42,29 +43,6 @@ pub fn object_random(name: &str) -> f32 {
         .bytes()
         .fold(0u32, |i, c| i.wrapping_mul(37).wrapping_add(c as u32));
     (hash_uint2(h, 0) as f32) * (1.0 / u32::MAX as f32)
-}
-
-/// Bob Jenkins' lookup3 of two words, Cycles' `hash_uint2`.
-fn hash_uint2(kx: u32, ky: u32) -> u32 {
-    let mut a = 0xdeadbeef_u32.wrapping_add(2 << 2).wrapping_add(13);
-    let (mut b, mut c) = (a, a);
-    b = b.wrapping_add(ky);
-    a = a.wrapping_add(kx);
-    // final(a, b, c)
-    c ^= b;
-    c = c.wrapping_sub(b.rotate_left(14));
-    a ^= c;
-    a = a.wrapping_sub(c.rotate_left(11));
-    b ^= a;
-    b = b.wrapping_sub(a.rotate_left(25));
-    c ^= b;
-    c = c.wrapping_sub(b.rotate_left(16));
-    a ^= c;
-    a = a.wrapping_sub(c.rotate_left(4));
-    b ^= a;
-    b = b.wrapping_sub(a.rotate_left(14));
-    c ^= b;
-    c.wrapping_sub(b.rotate_left(24))
 }
 
 /// The render camera as shading reads it: Cycles' camera space (x right, y up, z along

@@ -3,7 +3,7 @@
 //! from Cycles' SVM kernels so that they give Cycles' values.
 
 mod gabor;
-mod hash;
+pub(super) mod hash;
 mod noise;
 mod patterns;
 mod voronoi;
