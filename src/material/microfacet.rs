@@ -279,8 +279,10 @@ fn cell(x: f32, n: usize) -> (usize, f32) {
     fast::table_cell(x.clamp(0.0, 1.0) * (n - 1) as f32, n as u32 - 2)
 }
 
+/// A 32 × 32 table (rows of α, each of μ, both over [0, 1]) at `(mu, alpha)`: Cycles'
+/// `lookup_table_read_2D` (the sheen's table is laid out the same).
 #[inline]
-fn bilinear(t: &[f32], mu: f32, alpha: f32) -> f32 {
+pub(crate) fn bilinear(t: &[f32], mu: f32, alpha: f32) -> f32 {
     let (m, fm) = cell(mu, N_MU);
     let (a, fa) = cell(alpha, N_ALPHA);
     let at = |a: usize, m: usize| t[a * N_MU + m];

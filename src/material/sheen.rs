@@ -11,6 +11,7 @@
 //!   microfacet velvet, `D = exp(−cot²θh/σ²)/(π σ² sin⁴θh)` with a min-based shadowing,
 //!   sampled uniformly over the hemisphere, as Cycles does.
 
+use crate::material::microfacet::bilinear;
 use crate::math::{Vec2, Vec3};
 use crate::sampling::concentric_disk;
 use std::f32::consts::FRAC_1_PI;
@@ -21,39 +22,14 @@ use std::f32::consts::FRAC_1_PI;
 const LTC: [f32; 3 * 32 * 32] = include!("sheen_ltc.in");
 const N: usize = 32;
 
-/// Cycles' `lookup_table_read`: linear along a row of `N` values of `x ∈ [0, 1]`.
-fn row(t: &[f32], x: f32) -> f32 {
-    let x = x.clamp(0.0, 1.0) * (N - 1) as f32;
-    let i = (x as usize).min(N - 1);
-    let j = (i + 1).min(N - 1);
-    let f = x - i as f32;
-    if f == 0.0 {
-        t[i]
-    } else {
-        (1.0 - f) * t[i] + f * t[j]
-    }
-}
-
-/// Cycles' `lookup_table_read_2D`: rows of `y`, each a row of `x`.
-fn table(t: &[f32], x: f32, y: f32) -> f32 {
-    let y = y.clamp(0.0, 1.0) * (N - 1) as f32;
-    let i = (y as usize).min(N - 1);
-    let j = (i + 1).min(N - 1);
-    let f = y - i as f32;
-    let lo = row(&t[i * N..(i + 1) * N], x);
-    if f == 0.0 {
-        return lo;
-    }
-    (1.0 - f) * lo + f * row(&t[j * N..(j + 1) * N], x)
-}
-
 /// The microfiber sheen lobe at cos θo = `mu_o`: its transform `(a, b)` and its albedo, or
 /// `None` where the fit is degenerate (Cycles then drops the closure).
 pub fn microfiber(mu_o: f32, roughness: f32) -> Option<(f32, f32, f32)> {
     let r = roughness.clamp(1e-3, 1.0);
-    let a = table(&LTC[..N * N], mu_o, r);
-    let b = table(&LTC[N * N..2 * N * N], mu_o, r);
-    let albedo = table(&LTC[2 * N * N..], mu_o, r);
+    // Cycles' `lookup_table_read_2D`, as the GGX albedo tables are read.
+    let a = bilinear(&LTC[..N * N], mu_o, r);
+    let b = bilinear(&LTC[N * N..2 * N * N], mu_o, r);
+    let albedo = bilinear(&LTC[2 * N * N..], mu_o, r);
     (a.abs() >= 1e-5 && albedo >= 1e-5).then_some((a, b, albedo))
 }
 
@@ -141,8 +117,8 @@ mod tests {
     /// albedo row of the roughest sheen rises towards grazing.
     #[test]
     fn lookups_read_the_table_at_its_nodes() {
-        assert_eq!(table(&LTC[..N * N], 0.0, 0.0), 0.01415);
-        assert_eq!(table(&LTC[..N * N], 1.0 / 31.0, 1.0 / 31.0), 0.01741);
+        assert_eq!(bilinear(&LTC[..N * N], 0.0, 0.0), 0.01415);
+        assert_eq!(bilinear(&LTC[..N * N], 1.0 / 31.0, 1.0 / 31.0), 0.01741);
         let albedo = |mu| microfiber(mu, 1.0).unwrap().2;
         assert!(albedo(0.1) > albedo(0.9), "{} {}", albedo(0.1), albedo(0.9));
     }
