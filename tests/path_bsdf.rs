@@ -66,12 +66,7 @@ fn principled(metallic: f32, roughness: f32, transmission: f32, coat: f32) -> Ma
         emission: Vec3::ZERO,
         emission_strength: 0.0,
         alpha: 1.0,
-        specular_tint: Vec3::ONE,
-        coat_tint: Vec3::ONE,
-        sheen_weight: 0.0,
-        sheen_roughness: 0.5,
-        sheen_tint: Vec3::ONE,
-        distribution: Distribution::MultiGgx,
+        ..PrincipledDesc::default()
     };
     let lobe = LobeDesc {
         weight: 1.0,

@@ -739,29 +739,6 @@ mod tests {
         }
     }
 
-    /// Blender's default Principled BSDF (its base colour is the lobe's).
-    fn default_principled() -> PrincipledDesc {
-        PrincipledDesc {
-            metallic: 0.0,
-            roughness: 0.5,
-            ior: 1.5,
-            transmission: 0.0,
-            specular_ior_level: 0.5,
-            coat_weight: 0.0,
-            coat_roughness: 0.03,
-            coat_ior: 1.5,
-            emission: Vec3::ONE,
-            emission_strength: 0.0,
-            alpha: 1.0,
-            specular_tint: Vec3::ONE,
-            coat_tint: Vec3::ONE,
-            sheen_weight: 0.0,
-            sheen_roughness: 0.5,
-            sheen_tint: Vec3::ONE,
-            distribution: Distribution::MultiGgx,
-        }
-    }
-
     /// A recipe builds the BSDF `shade_into` builds, field for field, for seed-style,
     /// node-style and Principled materials, textured or not, over the hit's angle, both
     /// faces and Filter Glossy.
@@ -823,14 +800,14 @@ mod tests {
             m.texture = checker.clone().filter(|_| textured);
             m
         };
-        let plastic = principled(default_principled(), 1.0, false);
-        let mixed_in = principled(default_principled(), 0.6, true);
+        let plastic = principled(PrincipledDesc::default(), 1.0, false);
+        let mixed_in = principled(PrincipledDesc::default(), 0.6, true);
         let rough_ior = principled(
             PrincipledDesc {
                 roughness: 0.8,
                 ior: 1.33,
                 specular_ior_level: 0.9,
-                ..default_principled()
+                ..PrincipledDesc::default()
             },
             1.0,
             false,
@@ -839,7 +816,7 @@ mod tests {
         let no_layer = principled(
             PrincipledDesc {
                 specular_ior_level: 0.0,
-                ..default_principled()
+                ..PrincipledDesc::default()
             },
             0.7,
             false,
@@ -900,7 +877,7 @@ mod tests {
             1.0,
             false,
         )];
-        let d = default_principled();
+        let d = PrincipledDesc::default();
         let principled_others = [
             PrincipledDesc { metallic: 0.5, ..d },
             PrincipledDesc { transmission: 1.0, ..d },
@@ -925,7 +902,7 @@ mod tests {
     fn white_principled_loses_the_measured_specular_albedo() {
         // §7.5: white, Metallic 0, Roughness 0.5, IOR 1.5, level 0.5, normal incidence:
         // A_spec = 0.0374, so the diffuse weight is 0.9626.
-        let p = default_principled();
+        let p = PrincipledDesc::default();
         let ctx = ShadingContext {
             mu_o: 1.0,
             front_face: true,

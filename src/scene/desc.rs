@@ -410,6 +410,31 @@ pub struct PrincipledDesc {
     pub distribution: Distribution,
 }
 
+/// Blender's default Principled BSDF (the base colour is the lobe's).
+impl Default for PrincipledDesc {
+    fn default() -> Self {
+        PrincipledDesc {
+            metallic: 0.0,
+            roughness: 0.5,
+            ior: 1.5,
+            transmission: 0.0,
+            specular_ior_level: 0.5,
+            coat_weight: 0.0,
+            coat_roughness: 0.03,
+            coat_ior: 1.5,
+            emission: Vec3::ONE,
+            emission_strength: 0.0,
+            alpha: 1.0,
+            specular_tint: Vec3::ONE,
+            coat_tint: Vec3::ONE,
+            sheen_weight: 0.0,
+            sheen_roughness: 0.5,
+            sheen_tint: Vec3::ONE,
+            distribution: Distribution::MultiGgx,
+        }
+    }
+}
+
 impl Default for MaterialDesc {
     fn default() -> Self {
         MaterialDesc {

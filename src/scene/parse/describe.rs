@@ -339,12 +339,8 @@ pub(super) fn lobe(kind: &str, row: &[f32]) -> Option<LobeDesc> {
                 emission: rgb(er, eg, eb),
                 emission_strength,
                 alpha,
-                specular_tint: Vec3::ONE,
-                coat_tint: Vec3::ONE,
-                sheen_weight: 0.0,
-                sheen_roughness: 0.5,
-                sheen_tint: Vec3::ONE,
-                distribution: Distribution::MultiGgx,
+                // The rest (tints, sheen, distribution) only graphs give.
+                ..PrincipledDesc::default()
             };
             (w, rgb(r, g, b), t, LobeKind::Principled(p))
         }

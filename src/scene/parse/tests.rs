@@ -736,12 +736,7 @@ fn exporter_material_keys() {
         emission: Vec3::new(1.0, 1.0, 0.0),
         emission_strength: 2.0,
         alpha: 1.0,
-        specular_tint: Vec3::ONE,
-        coat_tint: Vec3::ONE,
-        sheen_weight: 0.0,
-        sheen_roughness: 0.5,
-        sheen_tint: Vec3::ONE,
-        distribution: Distribution::MultiGgx,
+        ..PrincipledDesc::default()
     };
     // Kind by kind in the exporter's order, whatever the order in the file.
     assert_eq!(
