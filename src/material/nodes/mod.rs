@@ -1690,6 +1690,16 @@ impl NodeArgs<'_, '_> {
         }
     }
 
+    /// A Map Range's inputs: the one it maps (`first`), the two ranges and the steps.
+    fn range_inputs(&self, first: &str) -> Result<[Operand; 6], String> {
+        let names = [first, "from_min", "from_max", "to_min", "to_max", "steps"];
+        let mut inputs = [Operand::Const(Vec3::ZERO); 6];
+        for (input, name) in inputs.iter_mut().zip(names) {
+            *input = self.input(name)?;
+        }
+        Ok(inputs)
+    }
+
     /// Setting `name`: one of its words, or its default.
     fn word(&self, name: &str) -> Result<&'static str, String> {
         let &Prop::Word(_, choices) = self.prop(name)? else {
@@ -1938,14 +1948,7 @@ impl NodeArgs<'_, '_> {
             NodeKind::MapRange => Op::MapRange {
                 kind: range_kind(self.word("interpolation_type")?),
                 clamp: self.flag("clamp")?,
-                inputs: [
-                    i("value")?,
-                    i("from_min")?,
-                    i("from_max")?,
-                    i("to_min")?,
-                    i("to_max")?,
-                    i("steps")?,
-                ],
+                inputs: self.range_inputs("value")?,
                 out,
             },
             NodeKind::TexChecker => Op::Checker {
@@ -2000,14 +2003,7 @@ impl NodeArgs<'_, '_> {
             NodeKind::MapRangeVector => Op::MapRangeVector {
                 kind: range_kind(self.word("interpolation_type")?),
                 clamp: self.flag("clamp")?,
-                inputs: [
-                    i("vector")?,
-                    i("from_min")?,
-                    i("from_max")?,
-                    i("to_min")?,
-                    i("to_max")?,
-                    i("steps")?,
-                ],
+                inputs: self.range_inputs("vector")?,
                 out,
             },
         })
