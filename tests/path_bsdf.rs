@@ -1,7 +1,8 @@
 //! The path tracer's closures: white furnace (energy), χ² of sampled directions against
 //! the pdf, and reciprocity. All in the local frame (z = normal).
 
-use raytracer::material::bsdf::{Bsdf, Closure, Fresnel};
+use raytracer::material::anisotropic::Aniso;
+use raytracer::material::bsdf::{Bsdf, Closure, Fresnel, LobeFrame};
 use raytracer::material::closures::{shade, ShadingContext};
 use raytracer::material::Material;
 use raytracer::math::{Vec2, Vec3};
@@ -17,6 +18,28 @@ fn wo_at(deg: f32) -> Vec3 {
 fn single(c: Closure) -> Bsdf {
     let mut b = Bsdf::default();
     b.push(Vec3::ONE, c);
+    b.finish();
+    b
+}
+
+/// An anisotropic lobe (αx 0.4 along its tangent, αy 0.1) in a frame of its own: its
+/// normal tilted 20° from the shading normal, its tangent turned 30° about it; with a
+/// diffuse lobe in the shading frame beside it when `diffuse`.
+fn tilted_anisotropic(beckmann: bool, diffuse: bool) -> Bsdf {
+    let mut b = Bsdf::default();
+    if diffuse {
+        b.push(Vec3::splat(0.5), Closure::Diffuse);
+    }
+    let n = Vec3::new(20f32.to_radians().sin(), 0.0, 20f32.to_radians().cos());
+    let t = Vec3::new(30f32.to_radians().cos(), 30f32.to_radians().sin(), 0.0);
+    b.enter(Some(LobeFrame::new(n, Some(t))));
+    let facets = Aniso {
+        ax: 0.4,
+        ay: 0.1,
+        beckmann,
+    };
+    let fresnel = Fresnel::Schlick(Vec3::splat(0.5));
+    b.push(Vec3::ONE, Closure::Anisotropic { facets, fresnel });
     b.finish();
     b
 }
@@ -115,6 +138,7 @@ fn white_furnace_diffuse_and_multiscatter_glossy() {
                 alpha_min: 0.0,
                 texture: None,
                 lobes: None,
+                ..Default::default()
             };
             let a = albedo(&shade(&m, &ctx).bsdf, wo, 200_000);
             println!("glossy r={roughness} θ={deg}: {}", a.x);
@@ -170,6 +194,7 @@ fn white_furnace_glass_and_principled() {
                 alpha_min: 0.0,
                 texture: None,
                 lobes: None,
+                ..Default::default()
             };
             let a = albedo(&shade(&m, &ctx).bsdf, wo, 200_000);
             println!("principled {name} θ={deg}: {}", a.x);
@@ -271,6 +296,9 @@ fn chi2_sampling_matches_pdf() {
         ("sheen", sheen(0.6, 0.5)),
         ("sheen grazing", sheen(0.15, 0.2)),
         ("velvet", single(Closure::Velvet { inv_sigma2: 1.0 / 0.25 })),
+        ("anisotropic ggx, tilted", tilted_anisotropic(false, false)),
+        ("anisotropic beckmann, tilted", tilted_anisotropic(true, false)),
+        ("diffuse and tilted anisotropic", tilted_anisotropic(false, true)),
     ];
     for (name, b) in cases {
         for deg in [10.0, 60.0] {
@@ -326,8 +354,12 @@ fn reflection_closures_are_reciprocal() {
         Closure::Velvet { inv_sigma2: 1.0 / 0.16 },
     ];
     let mut rng = Rng::for_sample(9, 9, 9, 9);
-    for c in closures {
-        let b = single(c);
+    let bsdfs = closures
+        .into_iter()
+        .map(single)
+        .chain([tilted_anisotropic(false, false)]);
+    for b in bsdfs {
+        let c = b.lobes()[0].closure;
         for _ in 0..200 {
             let a = raytracer::sampling::cosine_hemisphere(rng.next_2d());
             let w = raytracer::sampling::cosine_hemisphere(Vec2::new(rng.next_f32(), rng.next_f32()));

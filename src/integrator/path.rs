@@ -627,6 +627,10 @@ impl PathTracer {
             alpha_min,
             texture,
             lobes: graph.map(GraphLobes::lobes),
+            geometry: graph.map_or(&[], GraphLobes::geometry),
+            frame,
+            wo: wo_l,
+            ..Default::default()
         };
         shade_into(m, &ctx, shading);
         // Any emission, also a negative one (a node graph can make it): Cycles adds it too.
@@ -1050,6 +1054,7 @@ fn transparency(m: &crate::material::Material, front_face: bool, lobes: Option<&
         alpha_min: 0.0,
         texture: None,
         lobes,
+        ..Default::default()
     };
     shade(m, &ctx)
         .bsdf

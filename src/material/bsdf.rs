@@ -2,6 +2,7 @@
 //! samples and evaluates (conventions §7). Directions point away from the surface; `n` is on
 //! the side of `wo`. Closures work in the local frame where z is the shading normal.
 
+use crate::material::anisotropic::Aniso;
 use crate::material::microfacet::{self as mf, SMOOTH_ALPHA};
 use crate::material::sheen;
 use crate::math::{Vec2, Vec3};
@@ -186,6 +187,50 @@ pub enum Closure {
     Velvet {
         inv_sigma2: f32,
     },
+    /// Anisotropic reflection, in a lobe frame whose x is the tangent ([`LobeFrame`]).
+    Anisotropic {
+        facets: Aniso,
+        fresnel: Fresnel,
+    },
+}
+
+/// A lobe's own frame, as rows in the shading frame: `z` its normal (a BSDF's Normal input,
+/// Principled's Coat Normal), `x` its tangent (anisotropy). Directions go into it with
+/// [`LobeFrame::to_lobe`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LobeFrame {
+    pub x: Vec3,
+    pub y: Vec3,
+    pub z: Vec3,
+}
+
+impl LobeFrame {
+    /// The frame of normal `n` and tangent `t` (both in the shading frame; `t` is made
+    /// orthogonal to `n` as Cycles' `make_orthonormals_tangent` does, and any tangent
+    /// serves when it has none).
+    pub fn new(n: Vec3, t: Option<Vec3>) -> Self {
+        let y = t.map(|t| n.cross(t)).filter(|y| y.length_squared() > 1e-12);
+        match y {
+            Some(y) => {
+                let y = y.normalize();
+                LobeFrame { x: y.cross(n), y, z: n }
+            }
+            None => {
+                let f = crate::math::Frame::from_normal(n);
+                LobeFrame { x: f.x, y: f.y, z: n }
+            }
+        }
+    }
+
+    #[inline]
+    pub fn to_lobe(&self, v: Vec3) -> Vec3 {
+        Vec3::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
+    }
+
+    #[inline]
+    pub fn from_lobe(&self, v: Vec3) -> Vec3 {
+        self.x * v.x + self.y * v.y + self.z * v.z
+    }
 }
 
 /// What kind of bounce a sampled direction is, for Blender's per-type bounce limits.
@@ -201,6 +246,8 @@ pub enum BounceKind {
 pub struct Lobe {
     pub weight: Vec3,
     pub closure: Closure,
+    /// 0: the closure works in the shading frame; `k`: in [`Bsdf`]'s frame `k − 1`.
+    frame: u8,
 }
 
 /// A sampled direction with `weight = f·|cos θi|/pdf`.
@@ -215,6 +262,8 @@ pub struct BsdfSample {
 }
 
 pub const MAX_LOBES: usize = 8;
+/// Lobe frames a BSDF holds (a Principled BSDF needs two: its tangent, its coat's normal).
+pub const MAX_FRAMES: usize = 4;
 
 /// The closures of one shading point: a fixed array, so building one never allocates.
 #[derive(Clone, Copy, Debug)]
@@ -223,6 +272,10 @@ pub struct Bsdf {
     /// Selection probability of each lobe for sampling (sums to 1 when `n > 0`).
     select: [f32; MAX_LOBES],
     n: usize,
+    frames: [LobeFrame; MAX_FRAMES],
+    n_frames: usize,
+    /// The frame [`Bsdf::push`] gives lobes (a `Lobe::frame` index).
+    current: u8,
 }
 
 impl Default for Bsdf {
@@ -230,11 +283,20 @@ impl Default for Bsdf {
         let empty = Lobe {
             weight: Vec3::ZERO,
             closure: Closure::Diffuse,
+            frame: 0,
+        };
+        let identity = LobeFrame {
+            x: Vec3::X,
+            y: Vec3::Y,
+            z: Vec3::Z,
         };
         Bsdf {
             lobes: [empty; MAX_LOBES],
             select: [0.0; MAX_LOBES],
             n: 0,
+            frames: [identity; MAX_FRAMES],
+            n_frames: 0,
+            current: 0,
         }
     }
 }
@@ -243,14 +305,40 @@ impl Bsdf {
     /// Adds a lobe (ignored when black or when the array is full).
     pub fn push(&mut self, weight: Vec3, closure: Closure) {
         if self.n < MAX_LOBES && weight.max_element() > 0.0 {
-            self.lobes[self.n] = Lobe { weight, closure };
+            self.lobes[self.n] = Lobe {
+                weight,
+                closure,
+                frame: self.current,
+            };
             self.n += 1;
         }
+    }
+
+    /// Lobes pushed from now on work in `frame` (`None`: the shading frame). Lobes in the
+    /// same frame share it; past [`MAX_FRAMES`] frames they keep the shading frame.
+    pub fn enter(&mut self, frame: Option<LobeFrame>) {
+        self.current = frame.map_or(0, |f| match self.frames[..self.n_frames].iter().position(|g| *g == f) {
+            Some(k) => k as u8 + 1,
+            None if self.n_frames < MAX_FRAMES => {
+                self.frames[self.n_frames] = f;
+                self.n_frames += 1;
+                self.n_frames as u8
+            }
+            None => 0,
+        });
     }
 
     /// No lobes (what the slots beyond the count hold is never read).
     pub fn clear(&mut self) {
         self.n = 0;
+        self.n_frames = 0;
+        self.current = 0;
+    }
+
+    /// The frame lobe `l` works in (`None`: the shading frame).
+    #[inline]
+    fn frame_of(&self, l: &Lobe) -> Option<&LobeFrame> {
+        (l.frame > 0).then(|| &self.frames[l.frame as usize - 1])
     }
 
     pub fn lobes(&self) -> &[Lobe] {
@@ -291,6 +379,9 @@ impl Bsdf {
     pub fn standard(&self) -> Option<Standard> {
         let mut s = Standard::BLACK;
         let (mut diffuse, mut glossy) = (false, false);
+        if self.n_frames > 0 {
+            return None;
+        }
         for (i, l) in self.lobes().iter().enumerate() {
             let is_glossy = match l.closure {
                 Closure::Diffuse if !diffuse => {
@@ -336,7 +427,10 @@ impl Bsdf {
         let (mut f, mut pdf) = (Vec3::ZERO, 0.0);
         for i in 0..self.n {
             let l = &self.lobes[i];
-            let (fl, pl) = eval_closure(&l.closure, wo, wi);
+            let (fl, pl) = match self.frame_of(l) {
+                None => eval_closure(&l.closure, wo, wi),
+                Some(fr) => eval_closure(&l.closure, fr.to_lobe(wo), fr.to_lobe(wi)),
+            };
             f += l.weight * fl;
             pdf += self.select[i] * pl;
         }
@@ -357,7 +451,16 @@ impl Bsdf {
         let lobe = &self.lobes[i];
         // Reuse the part of `u_lobe` inside the chosen interval for the R/T choice.
         let u_rt = ((u_lobe - (acc - self.select[i])) / self.select[i]).clamp(0.0, 0.999_999);
-        let s = sample_closure(&lobe.closure, wo, u_rt, u)?;
+        let s = match self.frame_of(lobe) {
+            None => sample_closure(&lobe.closure, wo, u_rt, u)?,
+            Some(fr) => {
+                let s = sample_closure(&lobe.closure, fr.to_lobe(wo), u_rt, u)?;
+                BsdfSample {
+                    wi: fr.from_lobe(s.wi),
+                    ..s
+                }
+            }
+        };
         if s.delta {
             return Some(BsdfSample {
                 weight: lobe.weight * s.weight / self.select[i],
@@ -463,6 +566,7 @@ fn is_delta(c: &Closure) -> bool {
     match *c {
         Closure::Diffuse | Closure::Translucent | Closure::Sheen { .. } | Closure::Velvet { .. } => false,
         Closure::Reflect { alpha, .. } | Closure::Dielectric { alpha, .. } => alpha < SMOOTH_ALPHA,
+        Closure::Anisotropic { facets, .. } => facets.mean_alpha() < SMOOTH_ALPHA,
         Closure::Transparent => true,
     }
 }
@@ -524,6 +628,13 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
         Closure::Velvet { inv_sigma2 } => {
             let (f, pdf) = sheen::velvet_eval(wo, wi, inv_sigma2);
             (Vec3::splat(f), pdf)
+        }
+        Closure::Anisotropic { facets, fresnel } => {
+            if is_delta(c) {
+                return (Vec3::ZERO, 0.0);
+            }
+            let (f, pdf) = facets.reflection_eval(wi, wo);
+            (fresnel.eval(half_cos(wo, wi)) * f, pdf)
         }
     }
 }
@@ -668,6 +779,26 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
             delta: true,
             ..lobe(-wo, BounceKind::Transparent)
         }),
+        Closure::Anisotropic { facets, fresnel } => {
+            if is_delta(c) {
+                // Cycles makes such a lobe a mirror (its eval flag is off below its α).
+                let wi = Vec3::new(-wo.x, -wo.y, wo.z);
+                return Some(BsdfSample {
+                    weight: fresnel.eval(wo.z),
+                    delta: true,
+                    ..lobe(wi, BounceKind::Glossy)
+                });
+            }
+            if wo.z <= 0.0 {
+                return None;
+            }
+            let h = facets.sample_h(wo, u);
+            if wo.dot(h) <= 0.0 {
+                return None;
+            }
+            let wi = reflect(wo, h);
+            (wi.z > 0.0).then(|| lobe(wi, BounceKind::Glossy))
+        }
     }
 }
 

@@ -2,12 +2,14 @@
 //! with their Mix/Add weights (`Material::lobes`), or, for files without them, lobes derived
 //! from the Whitted parameters. Principled v2 is layered as measured (conventions §7.5).
 
+use crate::material::anisotropic::{self, Aniso};
 use crate::material::bsdf;
-use crate::material::bsdf::{Bsdf, Closure, Fresnel, Standard};
+use crate::material::bsdf::{Bsdf, Closure, Fresnel, LobeFrame, Standard};
 use crate::material::microfacet::{self as mf};
+use crate::material::nodes::LobeGeometry;
 use crate::material::sheen;
 use crate::material::Material;
-use crate::math::Vec3;
+use crate::math::{Frame, Vec3};
 use crate::scene::desc::{Distribution, LobeDesc, LobeKind, MetalFresnel, PrincipledDesc, SheenModel};
 
 /// The shading point's view of the hit, as the lobe builder needs it.
@@ -23,6 +25,84 @@ pub struct ShadingContext<'a> {
     pub texture: Option<Vec3>,
     /// The lobes the material's node graph gives at the hit, in place of its own.
     pub lobes: Option<&'a [LobeDesc]>,
+    /// Per graph lobe, its own normal and tangent (empty: all in the shading frame), with
+    /// the shading frame (world to local) and `wo` in it, which they need.
+    pub geometry: &'a [LobeGeometry],
+    pub frame: Frame,
+    pub wo: Vec3,
+    /// The axes of the lobe being built, in the shading frame (from `geometry`; the
+    /// default is the shading frame's).
+    pub axes: LobeAxes,
+}
+
+/// A lobe's normal, the tangent and amount of its anisotropy, and a coat's normal, in the
+/// shading frame.
+#[derive(Clone, Copy, Debug)]
+pub struct LobeAxes {
+    pub n: Vec3,
+    pub tangent: Vec3,
+    pub anisotropy: f32,
+    pub coat_n: Option<Vec3>,
+}
+
+impl Default for LobeAxes {
+    fn default() -> Self {
+        LobeAxes {
+            n: Vec3::Z,
+            tangent: Vec3::ZERO,
+            anisotropy: 0.0,
+            coat_n: None,
+        }
+    }
+}
+
+impl ShadingContext<'_> {
+    /// The context of a lobe of geometry `g`: its axes, and μo about its own normal.
+    fn about(&self, g: &LobeGeometry) -> Self {
+        let n = self.frame.to_local(g.normal);
+        let axes = LobeAxes {
+            n,
+            tangent: self.frame.to_local(g.tangent),
+            anisotropy: g.anisotropy,
+            coat_n: g.coat_normal.map(|c| self.frame.to_local(c)),
+        };
+        ShadingContext {
+            mu_o: self.wo.dot(n).clamp(0.0, 1.0),
+            axes,
+            ..*self
+        }
+    }
+
+    /// This context about normal `n` (in the shading frame), without anisotropy.
+    fn about_normal(&self, n: Vec3) -> Self {
+        ShadingContext {
+            mu_o: self.wo.dot(n).clamp(0.0, 1.0),
+            axes: LobeAxes {
+                n,
+                ..LobeAxes::default()
+            },
+            ..*self
+        }
+    }
+
+    /// The frame of normal `n` (and `tangent`), unless it is the shading frame.
+    fn lobe_frame(&self, n: Vec3, tangent: Option<Vec3>) -> Option<LobeFrame> {
+        (n.z < 1.0 - 1e-6 || tangent.is_some()).then(|| LobeFrame::new(n, tangent))
+    }
+
+    /// The frame of the lobe's normal, without its tangent.
+    fn base_frame(&self) -> Option<LobeFrame> {
+        self.lobe_frame(self.axes.n, None)
+    }
+
+    /// An anisotropic lobe's facets and frame, for αx, αy from `alphas`; `None` when the
+    /// lobe is isotropic (no anisotropy, or no tangent).
+    fn anisotropic(&self, alphas: Option<(f32, f32)>, beckmann: bool) -> Option<(Aniso, Option<LobeFrame>)> {
+        let (ax, ay) = alphas?;
+        let t = Some(self.axes.tangent).filter(|t| t.length_squared() > 0.0)?;
+        let facets = Aniso { ax, ay, beckmann };
+        Some((facets, self.lobe_frame(self.axes.n, Some(t))))
+    }
 }
 
 /// Closures and emitted radiance of a surface.
@@ -47,8 +127,15 @@ pub fn shade_into(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
     s.bsdf.clear();
     s.emission = Vec3::ZERO;
     if let Some(lobes) = ctx.lobes {
-        for l in lobes {
-            push_lobe(l, ctx, false, s);
+        if ctx.geometry.is_empty() {
+            for l in lobes {
+                push_lobe(l, ctx, false, s);
+            }
+        } else {
+            for (l, g) in lobes.iter().zip(ctx.geometry) {
+                push_lobe(l, &ctx.about(g), false, s);
+            }
+            s.bsdf.enter(None);
         }
     } else if m.lobes.is_empty() {
         s.emission = m.emission;
@@ -88,14 +175,69 @@ fn multiscatter(d: Distribution, mu_o: f32, a: f32, f_avg: Vec3) -> Vec3 {
 /// A Glossy BSDF: F = colour, and with Multiscatter GGX compensation with F_avg = colour.
 fn glossy(s: &mut Shading, weight: Vec3, roughness: f32, distribution: Distribution, ctx: &ShadingContext) {
     let a = alpha(roughness, ctx);
-    s.bsdf.push(
-        weight * multiscatter(distribution, ctx.mu_o, a, weight),
-        Closure::Reflect {
+    let stretch = (ctx.axes.anisotropy.abs() > 1e-4).then(|| anisotropic::glossy_alphas(a, ctx.axes.anisotropy));
+    let facets = Facets {
+        alpha: a,
+        stretch,
+        distribution,
+    };
+    reflect(s, ctx, facets, Fresnel::One, weight, weight);
+}
+
+/// A reflection lobe's facets: α, and αx, αy when anisotropic.
+#[derive(Clone, Copy)]
+struct Facets {
+    alpha: f32,
+    stretch: Option<(f32, f32)>,
+    distribution: Distribution,
+}
+
+impl Facets {
+    /// The facets of α `a` with Principled's (and the Metallic BSDF's) anisotropy.
+    fn principled(a: f32, distribution: Distribution, ctx: &ShadingContext) -> Self {
+        let amount = ctx.axes.anisotropy.clamp(0.0, 1.0);
+        Facets {
             alpha: a,
-            fresnel: Fresnel::One,
-            beckmann: distribution == Distribution::Beckmann,
-        },
-    );
+            stretch: (amount > 0.0).then(|| anisotropic::principled_alphas(a, amount)),
+            distribution,
+        }
+    }
+
+    /// The α of the isotropic lobe with the same albedo (the one anisotropic lobes look
+    /// their multiscatter terms up with, as Cycles does).
+    fn mean_alpha(&self, ctx: &ShadingContext) -> f32 {
+        match ctx.anisotropic(self.stretch, false) {
+            Some((a, _)) => a.mean_alpha(),
+            None => self.alpha,
+        }
+    }
+}
+
+/// Pushes a microfacet reflection of `facets` (anisotropic when they have αx, αy and the
+/// lobe a tangent) and Fresnel `fresnel`, of weight `weight` times the multiscatter
+/// compensation for mean Fresnel `f_avg`, and gives that compensation.
+fn reflect(s: &mut Shading, ctx: &ShadingContext, facets: Facets, fresnel: Fresnel, f_avg: Vec3, weight: Vec3) -> Vec3 {
+    let beckmann = facets.distribution == Distribution::Beckmann;
+    match ctx.anisotropic(facets.stretch, beckmann) {
+        Some((aniso, frame)) => {
+            let ms = multiscatter(facets.distribution, ctx.mu_o, aniso.mean_alpha(), f_avg);
+            s.bsdf.enter(frame);
+            s.bsdf
+                .push(ms * weight, Closure::Anisotropic { facets: aniso, fresnel });
+            s.bsdf.enter(ctx.base_frame());
+            ms
+        }
+        None => {
+            let ms = multiscatter(facets.distribution, ctx.mu_o, facets.alpha, f_avg);
+            let closure = Closure::Reflect {
+                alpha: facets.alpha,
+                fresnel,
+                beckmann,
+            };
+            s.bsdf.push(ms * weight, closure);
+            ms
+        }
+    }
 }
 
 fn whitted_lobes(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
@@ -136,6 +278,7 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
         _ => l.color,
     };
     let w = color * l.weight;
+    s.bsdf.enter(ctx.base_frame());
     match l.kind {
         LobeKind::Diffuse { .. } => s.bsdf.push(w, Closure::Diffuse),
         LobeKind::Glossy {
@@ -202,22 +345,33 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
     let mut w = weight * opacity;
     // Cycles' first layer: the microfiber sheen, which takes its albedo's share (its
     // largest channel) from all beneath.
+    // A Coat Normal turns the coat, and the sheen by the coat's weight.
+    let coat_ctx = ctx.axes.coat_n.map(|c| ctx.about_normal(c));
     if p.sheen_weight > 0.0 {
         let r = p.sheen_roughness.clamp(0.0, 1.0);
-        if let Some((a, b, albedo)) = sheen::microfiber(ctx.mu_o, r) {
+        let sheen_ctx = ctx.axes.coat_n.map(|c| {
+            let n = ctx.axes.n.lerp(c, p.coat_weight.clamp(0.0, 1.0)).normalize_or_zero();
+            ctx.about_normal(if n == Vec3::ZERO { ctx.axes.n } else { n })
+        });
+        let sheen_ctx = sheen_ctx.as_ref().unwrap_or(ctx);
+        if let Some((a, b, albedo)) = sheen::microfiber(sheen_ctx.mu_o, r) {
             let sheen = p.sheen_tint.max(Vec3::ZERO) * (p.sheen_weight * albedo);
+            s.bsdf.enter(sheen_ctx.base_frame());
             s.bsdf.push(sheen * w, Closure::Sheen { a, b });
+            s.bsdf.enter(ctx.base_frame());
             w *= (1.0 - sheen.max_element()).clamp(0.0, 1.0);
         }
     }
     // The coat's tint on everything beneath it (1: untinted, and the products exact).
     let mut tint = Vec3::ONE;
     if p.coat_weight > 0.0 {
-        let a = alpha(p.coat_roughness, ctx);
-        let e = eta(p.coat_ior, ctx);
+        let cctx = coat_ctx.as_ref().unwrap_or(ctx);
+        let a = alpha(p.coat_roughness, cctx);
+        let e = eta(p.coat_ior, cctx);
         let f_avg = Vec3::splat(mf::fresnel_avg(e));
-        let ms = mf::multiscatter(ctx.mu_o, a, f_avg);
-        let a_coat = mf::albedo_dielectric(ctx.mu_o, a, e) * ms.x;
+        let ms = mf::multiscatter(cctx.mu_o, a, f_avg);
+        let a_coat = mf::albedo_dielectric(cctx.mu_o, a, e) * ms.x;
+        s.bsdf.enter(cctx.base_frame());
         s.bsdf.push(
             ms * (w * p.coat_weight),
             Closure::Reflect {
@@ -226,22 +380,18 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
                 beckmann: false,
             },
         );
+        s.bsdf.enter(ctx.base_frame());
         w *= 1.0 - p.coat_weight * a_coat.min(1.0);
-        tint = coat_tint(p, ctx.mu_o);
+        tint = coat_tint(p, cctx.mu_o);
     }
     // Cycles: the emission lies under the alpha and the coat.
     s.emission += p.emission * (p.emission_strength * w) * tint;
     let a = alpha(p.roughness, ctx);
     let metallic = p.metallic.clamp(0.0, 1.0);
+    let facets = Facets::principled(a, p.distribution, ctx);
     if metallic > 0.0 {
         let (fresnel, f_avg) = f82_metal(base, p.specular_tint);
-        let ms = multiscatter(p.distribution, ctx.mu_o, a, f_avg);
-        let closure = Closure::Reflect {
-            alpha: a,
-            fresnel,
-            beckmann: false,
-        };
-        s.bsdf.push(ms * (w * metallic) * tint, closure);
+        reflect(s, ctx, facets, fresnel, f_avg, (w * metallic) * tint);
     }
     let dielectric = w * (1.0 - metallic);
     let transmission = p.transmission.clamp(0.0, 1.0);
@@ -258,7 +408,7 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
         s.bsdf.push(Vec3::splat(dielectric * transmission) * tint, closure);
     }
     let opaque = dielectric * (1.0 - transmission);
-    let a_spec = specular_layer(p, a, ctx, opaque, tint, s);
+    let a_spec = specular_layer(p, facets, ctx, opaque, tint, s);
     s.bsdf.push(base * (opaque * (1.0 - a_spec)) * tint, Closure::Diffuse);
 }
 
@@ -306,13 +456,8 @@ fn metallic(
             (Fresnel::Conductor { n, k }, bsdf::fresnel_conductor_average(n, k))
         }
     };
-    let ms = multiscatter(distribution, ctx.mu_o, a, f_avg);
-    let closure = Closure::Reflect {
-        alpha: a,
-        fresnel,
-        beckmann: distribution == Distribution::Beckmann,
-    };
-    s.bsdf.push(ms * weight, closure);
+    let facets = Facets::principled(a, distribution, ctx);
+    reflect(s, ctx, facets, fresnel, f_avg, Vec3::splat(weight));
 }
 
 /// Pushes the dielectric specular lobe with Specular IOR Level's F0 scaling and returns its
@@ -320,23 +465,25 @@ fn metallic(
 /// Specular Tint (when the metal does not take all of it) tints its F0, the real Fresnel
 /// remapped to [F0·tint, 1] as Cycles does; F stays linear in the real Fresnel, so the
 /// albedo follows from the untinted one.
-fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32, tint: Vec3, s: &mut Shading) -> f32 {
+fn specular_layer(
+    p: &PrincipledDesc,
+    facets: Facets,
+    ctx: &ShadingContext,
+    weight: f32,
+    tint: Vec3,
+    s: &mut Shading,
+) -> f32 {
     let Some(ior) = specular_ior(p).filter(|_| weight > 0.0) else {
         return 0.0;
     };
     let eta_eff = eta(ior, ctx);
+    // Anisotropic facets' albedo is the isotropic one of their mean α.
+    let a = facets.mean_alpha(ctx);
     let smooth = a < mf::SMOOTH_ALPHA;
     let f_avg = mf::fresnel_avg(eta_eff);
     if p.specular_tint == Vec3::ONE {
-        let ms = multiscatter(p.distribution, ctx.mu_o, a, Vec3::splat(f_avg));
-        s.bsdf.push(
-            ms * weight * tint,
-            Closure::Reflect {
-                alpha: a,
-                fresnel: Fresnel::Dielectric(eta_eff),
-                beckmann: false,
-            },
-        );
+        let fresnel = Fresnel::Dielectric(eta_eff);
+        let ms = reflect(s, ctx, facets, fresnel, Vec3::splat(f_avg), weight * tint);
         let a_spec = if smooth {
             bsdf::fresnel_dielectric(ctx.mu_o, eta_eff)
         } else {
@@ -346,20 +493,9 @@ fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32,
     }
     let f0 = (p.specular_tint.max(Vec3::ZERO) * ((eta_eff - 1.0) / (eta_eff + 1.0)).powi(2)).min(Vec3::ONE);
     let remap = |share: f32| f0 + (Vec3::ONE - f0) * share;
-    let ms = multiscatter(
-        p.distribution,
-        ctx.mu_o,
-        a,
-        remap(bsdf::fresnel_remap_share(f_avg, eta_eff)),
-    );
-    s.bsdf.push(
-        ms * weight * tint,
-        Closure::Reflect {
-            alpha: a,
-            fresnel: Fresnel::DielectricTinted { eta: eta_eff, f0 },
-            beckmann: false,
-        },
-    );
+    let fresnel = Fresnel::DielectricTinted { eta: eta_eff, f0 };
+    let f_avg = remap(bsdf::fresnel_remap_share(f_avg, eta_eff));
+    let ms = reflect(s, ctx, facets, fresnel, f_avg, weight * tint);
     let a_spec = if smooth {
         remap(bsdf::fresnel_remap_share(
             bsdf::fresnel_dielectric(ctx.mu_o, eta_eff),
@@ -726,6 +862,7 @@ mod tests {
                 alpha_min: 0.0,
                 texture: None,
                 lobes: None,
+                ..Default::default()
             };
             let glossy = shade(&m, &ctx).bsdf.lobes().iter().find_map(|l| match l.closure {
                 Closure::Reflect { alpha, .. } => Some(alpha),
@@ -844,6 +981,7 @@ mod tests {
                         alpha_min,
                         texture,
                         lobes: None,
+                        ..Default::default()
                     };
                     let mut s = Shading::default();
                     shade_into(&m, &ctx, &mut s);
@@ -909,6 +1047,7 @@ mod tests {
             alpha_min: 0.0,
             texture: None,
             lobes: None,
+            ..Default::default()
         };
         let mut s = Shading::default();
         principled(&p, Vec3::ONE, 1.0, &ctx, &mut s);

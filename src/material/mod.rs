@@ -10,6 +10,7 @@
 //! * [`nodes`]: Blender's shader nodes, compiled once per material and evaluated at each
 //!   shading point.
 
+pub mod anisotropic;
 pub mod bsdf;
 pub mod closures;
 pub mod microfacet;

@@ -11,6 +11,17 @@ pub struct Frame {
     pub z: Vec3,
 }
 
+impl Default for Frame {
+    /// The world's axes.
+    fn default() -> Self {
+        Frame {
+            x: Vec3::X,
+            y: Vec3::Y,
+            z: Vec3::Z,
+        }
+    }
+}
+
 impl Frame {
     /// Duff et al., "Building an Orthonormal Basis, Revisited" (JCGT 2017): branch-free and
     /// continuous except at one point.

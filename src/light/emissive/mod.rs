@@ -78,6 +78,7 @@ pub fn constant_emission(m: &Material) -> Option<Vec3> {
         alpha_min: 0.0,
         texture: None,
         lobes: None,
+        ..Default::default()
     };
     let e = shade(m, &ctx).emission;
     (e.max_element() > 0.0 && e.is_finite()).then_some(e)

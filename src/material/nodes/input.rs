@@ -94,10 +94,35 @@ pub fn tex_coord_extra(at: &ShadingPoint) -> [Vec3; 3] {
 /// Geometry's Tangent: Cycles' radial tangent around the object's Z axis, from the
 /// Generated coordinates taken to world space as a normal, made orthogonal to the normal.
 pub fn geometry_tangent(at: &ShadingPoint) -> Vec3 {
-    let g = at.generated;
-    let radial = Vec3::new(-(g.y - 0.5), g.x - 0.5, 0.0);
-    let radial = (at.transform.normal * radial).normalize_or_zero();
-    at.n.cross(radial.cross(at.n).normalize_or_zero())
+    tangent(TangentKind::RadialZ, at)
+}
+
+/// The Tangent node's directions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TangentKind {
+    RadialX,
+    RadialY,
+    RadialZ,
+    /// The render UV map's MikkTSpace tangent (zero where the mesh has none).
+    UvMap,
+}
+
+/// Cycles' `svm_node_tangent`: the direction in object space (around an axis through the
+/// bounds' centre, from the Generated coordinates), taken to world space as a normal is,
+/// then made orthogonal to the shading normal.
+pub fn tangent(kind: TangentKind, at: &ShadingPoint) -> Vec3 {
+    let g = at.generated - Vec3::splat(0.5);
+    let t = match kind {
+        TangentKind::RadialX => at.transform.normal * Vec3::new(0.0, -g.z, g.y),
+        TangentKind::RadialY => at.transform.normal * Vec3::new(-g.z, 0.0, g.x),
+        TangentKind::RadialZ => at.transform.normal * Vec3::new(-g.y, g.x, 0.0),
+        // The frame is in world space already.
+        TangentKind::UvMap => match at.tangent {
+            Some(f) => f.t,
+            None => return Vec3::ZERO,
+        },
+    };
+    at.n.cross(t.normalize_or_zero().cross(at.n).normalize_or_zero())
 }
 
 /// Object Info's six outputs.

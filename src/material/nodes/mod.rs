@@ -22,7 +22,7 @@ mod spec;
 
 pub use input::{object_random, CameraSpace, ObjectInfo};
 pub use ops::{hsv_to_rgb, rgb_to_hsv, Blend, MathOp, VectorOp};
-pub use shader::{GraphLobes, MAX_GRAPH_LOBES};
+pub use shader::{GraphLobes, LobeGeometry, MAX_GRAPH_LOBES};
 use spec::{Kind, NodeKind, NodeSpec, Prop};
 
 use crate::material::texture::{Checker, Extension, ImageParams, ImageTexture, Interpolation};
@@ -445,6 +445,13 @@ pub enum Op {
         b: Operand,
         out: u16,
     },
+    /// Tangent: radial around an object axis, or the UV map's (MikkTSpace) tangent, made
+    /// orthogonal to the normal. An anisotropic BSDF without a linked Tangent reads one
+    /// of these around Z, as Cycles links its default.
+    Tangent {
+        kind: input::TangentKind,
+        out: u16,
+    },
 }
 
 /// Separate and Combine Color's modes (XYZ is RGB).
@@ -505,6 +512,8 @@ pub struct NodeProgram {
     /// Per Bump op (by op index): the ops before it that its height depends on, which it
     /// runs again beside the shading point.
     bump_cones: Vec<(usize, Box<[u16]>)>,
+    /// Whether its lobes may need frames of their own ([`shader::lobe_frames`]).
+    lobe_frames: bool,
 }
 
 impl NodeProgram {
@@ -542,6 +551,7 @@ impl NodeProgram {
                     | Op::UvMap { .. }
                     | Op::CameraData { .. }
                     | Op::VectorTransform { .. }
+                    | Op::Tangent { .. }
             )
         });
         procedural::skip_unread_outputs(&mut c.ops, &c.nodes, lines);
@@ -550,10 +560,13 @@ impl NodeProgram {
         let bump_cones = bump_cones(&c.ops, &c.op_nodes, &c.nodes, lines);
         Ok(NodeProgram {
             bump_cones,
-            reads_object_space: c
-                .ops
-                .iter()
-                .any(|op| matches!(op, Op::TexCoord { .. } | Op::Geometry { tangent: true, .. })),
+            lobe_frames: shader::lobe_frames(&c.leaves, c.default_normal),
+            reads_object_space: c.ops.iter().any(|op| {
+                matches!(
+                    op,
+                    Op::TexCoord { .. } | Op::Geometry { tangent: true, .. } | Op::Tangent { .. }
+                )
+            }),
             reads_point,
             ops: c.ops,
             registers: c.registers,
@@ -591,12 +604,11 @@ impl NodeProgram {
     pub fn shade(&self, at: &ShadingPoint, images: &[ImageTexture], out: &mut GraphLobes) {
         let terms = self.surface.as_deref().unwrap_or_default();
         let finish = |regs: &[Vec3]| {
-            shader::lobes(&self.leaves, terms, self.default_normal, regs, out);
+            let point = (regs, at.n, self.lobe_frames);
+            shader::lobes(&self.leaves, terms, self.default_normal, point, out);
             // Cycles' closures lift a normal from the graph that would reflect below the
             // surface.
-            out.normal = out
-                .normal
-                .map(|n| normal_map::ensure_valid_specular_reflection(at.ng, at.incoming, n));
+            out.fix_normals(|n| normal_map::ensure_valid_specular_reflection(at.ng, at.incoming, n));
         };
         if self.registers <= SMALL_REGISTERS {
             self.run_in(at, images, &mut [Vec3::ZERO; SMALL_REGISTERS], finish)
@@ -611,7 +623,16 @@ impl NodeProgram {
         PointNeeds {
             object_space: self.reads_object_space,
             offsets: self.ops.iter().any(|op| matches!(op, Op::Bump { .. })),
-            tangents: self.ops.iter().any(|op| matches!(op, Op::NormalMap { .. })),
+            tangents: self.ops.iter().any(|op| {
+                matches!(
+                    op,
+                    Op::NormalMap { .. }
+                        | Op::Tangent {
+                            kind: input::TangentKind::UvMap,
+                            ..
+                        }
+                )
+            }),
             attributes: !self.attributes.is_empty(),
             object_info: self.ops.iter().any(|op| matches!(op, Op::ObjectInfo { .. })),
             transform: self.ops.iter().any(|op| {
@@ -621,6 +642,7 @@ impl NodeProgram {
                         | Op::Geometry { tangent: true, .. }
                         | Op::ObjectInfo { .. }
                         | Op::VectorTransform { .. }
+                        | Op::Tangent { .. }
                 )
             }),
             camera: self.ops.iter().any(|op| {
@@ -1027,6 +1049,7 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             let o = *out as usize;
             regs[o..o + 6].copy_from_slice(&input::object_info(at));
         }
+        Op::Tangent { kind, out } => regs[*out as usize] = input::tangent(*kind, at),
         Op::UvMap { slot, out } => {
             regs[*out as usize] = match slot {
                 None => at.uv,
@@ -1388,6 +1411,8 @@ struct Compiler<'l> {
     attributes: Vec<String>,
     /// Per op: the node (line) that wrote it.
     op_nodes: Vec<usize>,
+    /// The Tangent op that anisotropic BSDFs without a linked tangent read.
+    default_tangent: Option<Operand>,
 }
 
 /// Per Bump op: the indices of the ops before it that its `height` depends on, found from
@@ -1978,6 +2003,15 @@ impl NodeArgs<'_, '_> {
                 out,
             },
             NodeKind::ObjectInfo => Op::ObjectInfo { out },
+            NodeKind::Tangent => Op::Tangent {
+                kind: match (self.word("direction_type")?, self.word("axis")?) {
+                    ("UV_MAP", _) => input::TangentKind::UvMap,
+                    (_, "X") => input::TangentKind::RadialX,
+                    (_, "Y") => input::TangentKind::RadialY,
+                    _ => input::TangentKind::RadialZ,
+                },
+                out,
+            },
             NodeKind::UvMap => Op::UvMap {
                 slot: self.image.map(|k| k as u8),
                 out,

@@ -18,6 +18,30 @@ pub struct Leaf {
     kind: LeafKind,
     /// A linked Normal input (unlinked: the shading point's normal).
     normal: Option<Operand>,
+    /// Anisotropy that is not a constant 0 (Glossy, Metallic, Principled).
+    aniso: Option<AnisoInputs>,
+    /// Principled's linked Coat Normal.
+    coat_normal: Option<Operand>,
+}
+
+/// An anisotropic BSDF's amount, its rotation (in turns) and its tangent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct AnisoInputs {
+    amount: Operand,
+    rotation: Operand,
+    /// `None` until the compiler links the default (radial) tangent.
+    tangent: Option<Operand>,
+}
+
+/// Where one of a graph's lobes points and how its facets stretch, in world space: its
+/// normal (facing the ray), the tangent its anisotropy follows (rotated already), and
+/// Principled's coat normal. The path tracer turns them into [`crate::material::bsdf::LobeFrame`]s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LobeGeometry {
+    pub normal: Vec3,
+    pub anisotropy: f32,
+    pub tangent: Vec3,
+    pub coat_normal: Option<Vec3>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -106,6 +130,9 @@ pub struct GraphLobes {
     lobes: [LobeDesc; MAX_GRAPH_LOBES],
     len: usize,
     pub normal: Option<Vec3>,
+    /// Per lobe, when some lobe has a geometry of its own ([`lobe_frames`]).
+    geometry: [LobeGeometry; MAX_GRAPH_LOBES],
+    has_geometry: bool,
 }
 
 impl Default for GraphLobes {
@@ -116,10 +143,18 @@ impl Default for GraphLobes {
             textured: false,
             kind: LobeKind::Transparent,
         };
+        let flat = LobeGeometry {
+            normal: Vec3::Z,
+            anisotropy: 0.0,
+            tangent: Vec3::ZERO,
+            coat_normal: None,
+        };
         GraphLobes {
             lobes: [empty; MAX_GRAPH_LOBES],
             len: 0,
             normal: None,
+            geometry: [flat; MAX_GRAPH_LOBES],
+            has_geometry: false,
         }
     }
 }
@@ -129,12 +164,42 @@ impl GraphLobes {
         &self.lobes[..self.len]
     }
 
-    fn push(&mut self, lobe: LobeDesc) {
+    /// Each lobe's [`LobeGeometry`], or none when all lobes share the shading frame.
+    pub fn geometry(&self) -> &[LobeGeometry] {
+        if self.has_geometry {
+            &self.geometry[..self.len]
+        } else {
+            &[]
+        }
+    }
+
+    fn push(&mut self, lobe: LobeDesc, geometry: LobeGeometry) {
         if self.len < MAX_GRAPH_LOBES {
             self.lobes[self.len] = lobe;
+            self.geometry[self.len] = geometry;
             self.len += 1;
         }
     }
+
+    /// Makes every lobe's normal face the ray as Cycles' closures do (lifting one that
+    /// would reflect below the surface), with `fix`.
+    pub(super) fn fix_normals(&mut self, fix: impl Fn(Vec3) -> Vec3) {
+        self.normal = self.normal.map(&fix);
+        if self.has_geometry {
+            for g in &mut self.geometry[..self.len] {
+                g.normal = fix(g.normal);
+                g.coat_normal = g.coat_normal.map(&fix);
+            }
+        }
+    }
+}
+
+/// Whether some lobe of these leaves may need a frame of its own: anisotropy, a coat
+/// normal, or leaves whose normals differ.
+pub(super) fn lobe_frames(leaves: &[Leaf], default_normal: Option<Operand>) -> bool {
+    let normal = |l: &Leaf| l.normal.or(default_normal);
+    leaves.iter().any(|l| l.aniso.is_some() || l.coat_normal.is_some())
+        || leaves.iter().any(|l| normal(l) != leaves.first().and_then(normal))
 }
 
 /// Whether some leaf can let light straight through: a Transparent BSDF, or a Principled
@@ -147,16 +212,19 @@ pub(super) fn may_be_transparent(leaves: &[Leaf]) -> bool {
     })
 }
 
-/// Fills `out` with the lobes of `terms` at the point whose registers are `regs`.
+/// Fills `out` with the lobes of `terms` at the point whose registers are `regs` and
+/// whose own normal is `n`; `frames` ([`lobe_frames`]) asks for each lobe's geometry.
 pub(super) fn lobes(
     leaves: &[Leaf],
     terms: &[Term],
     default_normal: Option<Operand>,
-    regs: &[Vec3],
+    (regs, n, frames): (&[Vec3], Vec3, bool),
     out: &mut GraphLobes,
 ) {
     out.len = 0;
     out.normal = None;
+    out.has_geometry = frames;
+    let unit = |o: Operand| Some(read(o, regs).normalize_or_zero()).filter(|n| *n != Vec3::ZERO);
     for term in terms {
         let weight = read(term.weight, regs).x;
         // Cycles drops closures of zero weight (a Mix Shader at 0 or 1).
@@ -164,12 +232,45 @@ pub(super) fn lobes(
             continue;
         }
         let leaf = &leaves[term.leaf as usize];
+        let normal = leaf.normal.or(default_normal).and_then(unit);
         if out.normal.is_none() {
-            if let Some(n) = leaf.normal.or(default_normal) {
-                out.normal = Some(read(n, regs).normalize_or_zero()).filter(|n| *n != Vec3::ZERO);
-            }
+            out.normal = normal;
         }
-        out.push(lobe(&leaf.kind, weight, regs));
+        let geometry = if frames {
+            geometry(leaf, normal.unwrap_or(n), regs)
+        } else {
+            GraphLobes::default().geometry[0]
+        };
+        out.push(lobe(&leaf.kind, weight, regs), geometry);
+    }
+}
+
+/// A leaf's [`LobeGeometry`] about its normal `n`: the tangent turned about `n` by the
+/// rotation (Cycles' `rotate_around_axis`, in turns).
+fn geometry(leaf: &Leaf, n: Vec3, regs: &[Vec3]) -> LobeGeometry {
+    let (anisotropy, tangent) = match leaf.aniso {
+        Some(a) => {
+            let t = a.tangent.map_or(Vec3::ZERO, |t| read(t, regs));
+            let turns = read(a.rotation, regs).x;
+            let t = if turns != 0.0 {
+                glam::Quat::from_axis_angle(n, turns * std::f32::consts::TAU) * t
+            } else {
+                t
+            };
+            (read(a.amount, regs).x, t)
+        }
+        None => (0.0, Vec3::ZERO),
+    };
+    let coat_normal = leaf.coat_normal.map(|c| {
+        Some(read(c, regs).normalize_or_zero())
+            .filter(|c| *c != Vec3::ZERO)
+            .unwrap_or(n)
+    });
+    LobeGeometry {
+        normal: n,
+        anisotropy,
+        tangent,
+        coat_normal,
     }
 }
 
@@ -320,7 +421,10 @@ impl Compiler<'_> {
                 Ok(terms)
             }
             _ => {
-                let leaf = node.leaf()?;
+                let mut leaf = node.leaf()?;
+                if let Some(a) = leaf.aniso.as_mut().filter(|a| a.tangent.is_none()) {
+                    a.tangent = Some(self.default_tangent()?);
+                }
                 let index = u16::try_from(self.leaves.len()).map_err(|_| "too many shader nodes")?;
                 self.leaves.push(leaf);
                 Ok(vec![Term {
@@ -329,6 +433,21 @@ impl Compiler<'_> {
                 }])
             }
         }
+    }
+
+    /// The radial tangent around Z that an unlinked Tangent input reads (one op per graph).
+    fn default_tangent(&mut self) -> Result<Operand, String> {
+        if let Some(t) = self.default_tangent {
+            return Ok(t);
+        }
+        let out = self.temp()?;
+        self.ops.push(Op::Tangent {
+            kind: super::input::TangentKind::RadialZ,
+            out,
+        });
+        let t = Operand::Reg(out, Conversion::None);
+        self.default_tangent = Some(t);
+        Ok(t)
     }
 
     /// The terms with their weights multiplied by `factor`.
@@ -473,7 +592,36 @@ impl NodeArgs<'_, '_> {
         } else {
             None
         };
-        Ok(Leaf { kind, normal })
+        let coat_normal = if self.spec.kind == NodeKind::BsdfPrincipled {
+            self.value("coat_normal").map(|_| i("coat_normal")).transpose()?
+        } else {
+            None
+        };
+        Ok(Leaf {
+            kind,
+            normal,
+            aniso: self.aniso()?,
+            coat_normal,
+        })
+    }
+
+    /// The anisotropy inputs of a Glossy, Metallic or Principled node, unless its amount is
+    /// a constant 0 (then the lobe is isotropic, as in Cycles).
+    fn aniso(&self) -> Result<Option<AnisoInputs>, String> {
+        let (amount, rotation) = match self.spec.kind {
+            NodeKind::BsdfGlossy | NodeKind::BsdfMetallic => ("anisotropy", "rotation"),
+            NodeKind::BsdfPrincipled => ("anisotropic", "anisotropic_rotation"),
+            _ => return Ok(None),
+        };
+        let amount = self.input(amount)?;
+        if amount == Operand::Const(Vec3::ZERO) {
+            return Ok(None);
+        }
+        Ok(Some(AnisoInputs {
+            amount,
+            rotation: self.input(rotation)?,
+            tangent: self.value("tangent").map(|_| self.input("tangent")).transpose()?,
+        }))
     }
 }
 

@@ -116,6 +116,7 @@ pub enum NodeKind {
     VectorRotate,
     VectorTransform,
     MapRangeVector,
+    Tangent,
 }
 
 impl NodeKind {
@@ -174,6 +175,9 @@ const fn c(r: f32, g: f32, b: f32) -> Default {
 use Kind::{Color, Float, Shader, Vector};
 
 const NORMAL: (&str, Kind, Default) = ("normal", Vector, Default::Unlinked);
+/// An anisotropic BSDF's tangent: unlinked, Cycles' default, the radial tangent around the
+/// object's Z axis (a Tangent node's).
+const TANGENT: (&str, Kind, Default) = ("tangent", Vector, Default::Unlinked);
 
 /// The curve nodes' settings: the curves baked over `range` (min,max of x) as Blender
 /// evaluates them, and whether they extend past it linearly.
@@ -635,7 +639,14 @@ pub const NODES: &[NodeSpec] = &[
     NodeSpec {
         name: "BsdfGlossy",
         kind: NodeKind::BsdfGlossy,
-        inputs: &[("color", Color, v(0.8)), ("roughness", Float, v(0.5)), NORMAL],
+        inputs: &[
+            ("color", Color, v(0.8)),
+            ("roughness", Float, v(0.5)),
+            NORMAL,
+            ("anisotropy", Float, v(0.0)),
+            ("rotation", Float, v(0.0)),
+            TANGENT,
+        ],
         outputs: &[("BSDF", Shader)],
         props: &[Prop::Word("distribution", MICROFACETS)],
     },
@@ -706,6 +717,10 @@ pub const NODES: &[NodeSpec] = &[
             ("sheen_weight", Float, v(0.0)),
             ("sheen_roughness", Float, v(0.5)),
             ("sheen_tint", Color, v(1.0)),
+            ("anisotropic", Float, v(0.0)),
+            ("anisotropic_rotation", Float, v(0.0)),
+            TANGENT,
+            ("coat_normal", Vector, Default::Unlinked),
         ],
         outputs: &[("BSDF", Shader)],
         props: &[Prop::Word("distribution", &["MULTI_GGX", "GGX"])],
@@ -720,6 +735,9 @@ pub const NODES: &[NodeSpec] = &[
             ("extinction", Color, c(3.867, 3.404, 3.009)),
             ("roughness", Float, v(0.5)),
             NORMAL,
+            ("anisotropy", Float, v(0.0)),
+            ("rotation", Float, v(0.0)),
+            TANGENT,
         ],
         outputs: &[("BSDF", Shader)],
         props: &[
@@ -954,6 +972,17 @@ pub const NODES: &[NodeSpec] = &[
             ("Random", Float),
         ],
         props: &[],
+    },
+    NodeSpec {
+        name: "Tangent",
+        kind: NodeKind::Tangent,
+        inputs: &[],
+        outputs: &[("Tangent", Vector)],
+        props: &[
+            Prop::Word("direction_type", &["RADIAL", "UV_MAP"]),
+            Prop::Word("axis", &["Z", "X", "Y"]),
+            Prop::Text("uv_map"),
+        ],
     },
     NodeSpec {
         name: "UVMap",
