@@ -497,36 +497,48 @@ def triangulated_arrays(mesh, tri_mask=None, attributes=()):
         return None
     tri_loops = np.empty(ntri * 3, dtype=np.int64)
     mesh.loop_triangles.foreach_get("loops", tri_loops)
+    # Cycles shades a flat face's triangles with each triangle's own normal (a non-planar
+    # quad's two differ from the face's normal).
+    tri_normals = np.empty(ntri * 3, dtype=np.float64)
+    mesh.loop_triangles.foreach_get("normal", tri_normals)
+    tri_smooth = np.empty(ntri, dtype=bool)
+    mesh.loop_triangles.foreach_get("use_smooth", tri_smooth)
+    tri_normals = tri_normals.reshape(ntri, 3)
     if tri_mask is not None:
         tri_loops = tri_loops.reshape(ntri, 3)[tri_mask].reshape(-1)
+        tri_normals, tri_smooth = tri_normals[tri_mask], tri_smooth[tri_mask]
         ntri = len(tri_loops) // 3
         if ntri == 0:
             return None
     nloops = len(mesh.loops)
     loop_vert = np.empty(nloops, dtype=np.int64)
     mesh.loops.foreach_get("vertex_index", loop_vert)
-    normals = compat.corner_normals(mesh)
+    # Per triangle corner from here on.
+    normals = compat.corner_normals(mesh)[tri_loops]
+    flat = np.repeat(~tri_smooth, 3)
+    normals[flat] = np.repeat(tri_normals, 3, axis=0)[flat]
     uv_layer = render_uv_layer(mesh)
     uvs = None
     if uv_layer is not None:
         uvs = np.empty(nloops * 2, dtype=np.float64)
         uv_layer.data.foreach_get("uv", uvs)
-        uvs = uvs.reshape(nloops, 2)
+        uvs = uvs.reshape(nloops, 2)[tri_loops]
     positions = mesh_vertices(mesh)
+    corner_vert = loop_vert[tri_loops]
     # A corner's identity: its vertex, its normal and its UV (rounded to float32 precision).
-    key_cols = [loop_vert[:, None].astype(np.float64), np.round(normals, 6)]
+    key_cols = [corner_vert[:, None].astype(np.float64), np.round(normals, 6)]
     if uvs is not None:
         key_cols.append(np.round(uvs, 6))
     # Corners of one vertex with different attribute values are split too.
+    attributes = [(n, values[tri_loops]) for n, values in attributes]
     key_cols += [np.round(values, 6) for _, values in attributes]
-    keys = np.hstack(key_cols)[tri_loops]
+    keys = np.hstack(key_cols)
     uniq, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    corner = tri_loops[first]
-    out_pos = positions[loop_vert[corner]]
-    out_nrm = normals[corner]
-    out_uv = uvs[corner] if uvs is not None else None
+    out_pos = positions[corner_vert[first]]
+    out_nrm = normals[first]
+    out_uv = uvs[first] if uvs is not None else None
     faces = np.asarray(inverse).reshape(ntri, 3)
-    colors = [(n, values[corner]) for n, values in attributes]
+    colors = [(n, values[first]) for n, values in attributes]
     return out_pos, out_nrm, out_uv, faces, colors
 
 

@@ -279,7 +279,7 @@ def _diffuse(mctx, node, w, i):
 def _glossy(mctx, node, w, i):
     aniso = mctx.input_get(node, "Anisotropy")
     if aniso is not None and eval_float(mctx, aniso) != 0.0:
-        mctx.warn("glossy anisotropy is not exported", node)
+        mctx.warn("glossy anisotropy is not exported in the lobe rows", node)
     return Lobe("GLOSSY", w, _color_input(mctx, node, "Color", i),
                 eval_float(mctx, mctx.input(node, "Roughness")))
 
@@ -314,8 +314,9 @@ def _principled(mctx, node, w, i):
              coat_roughness=f("Coat Roughness"), coat_ior=f("Coat IOR"),
              emission=tuple(emission), emission_strength=f("Emission Strength"),
              alpha=f("Alpha"))
-    if mctx.input_get(node, "Sheen Weight") is not None and f("Sheen Weight") != 0.0:
-        mctx.warn("Principled Sheen Weight is not exported in the lobe rows", node)
+    for name in ("Sheen Weight", "Anisotropic"):
+        if mctx.input_get(node, name) is not None and f(name) != 0.0:
+            mctx.warn(f"Principled {name} is not exported in the lobe rows", node)
     nodes.warn_subsurface(mctx, node)
     for name in ("Coat Tint", "Specular Tint"):
         sock = mctx.input_get(node, name)

@@ -17,6 +17,7 @@ _OUTPUTS = {
     "ShaderNodeNewGeometry": ("Position", "Normal", "True Normal", "Incoming", "Backfacing", "Tangent",
                               "Parametric", "Pointiness", "Random Per Island"),
     "ShaderNodeFresnel": ("Fac",),
+    "ShaderNodeTangent": ("Tangent",),
     "ShaderNodeBump": ("Normal",),
     "ShaderNodeNormalMap": ("Normal",),
     "ShaderNodeAttribute": ("Color", "Vector", "Fac", "Alpha"),
@@ -115,8 +116,10 @@ EVALUATED = frozenset(_OUTPUTS)
 # (our name, Blender's identifier). Glossy is ShaderNodeBsdfAnisotropic since Blender 4.0.
 _SHADERS = {
     "ShaderNodeBsdfDiffuse": ("BsdfDiffuse", (("color", "Color"), ("roughness", "Roughness"))),
-    "ShaderNodeBsdfAnisotropic": ("BsdfGlossy", (("color", "Color"), ("roughness", "Roughness"))),
-    "ShaderNodeBsdfGlossy": ("BsdfGlossy", (("color", "Color"), ("roughness", "Roughness"))),
+    "ShaderNodeBsdfAnisotropic": ("BsdfGlossy", (("color", "Color"), ("roughness", "Roughness"),
+                                                 ("anisotropy", "Anisotropy"), ("rotation", "Rotation"))),
+    "ShaderNodeBsdfGlossy": ("BsdfGlossy", (("color", "Color"), ("roughness", "Roughness"),
+                                            ("anisotropy", "Anisotropy"), ("rotation", "Rotation"))),
     "ShaderNodeBsdfGlass": ("BsdfGlass", (("color", "Color"), ("roughness", "Roughness"),
                                           ("ior", "IOR"))),
     "ShaderNodeBsdfRefraction": ("BsdfRefraction", (("color", "Color"), ("roughness", "Roughness"),
@@ -132,10 +135,12 @@ _SHADERS = {
         ("emission_color", "Emission Color"), ("emission_strength", "Emission Strength"),
         ("specular_tint", "Specular Tint"), ("coat_tint", "Coat Tint"),
         ("sheen_weight", "Sheen Weight"), ("sheen_roughness", "Sheen Roughness"),
-        ("sheen_tint", "Sheen Tint"))),
+        ("sheen_tint", "Sheen Tint"), ("anisotropic", "Anisotropic"),
+        ("anisotropic_rotation", "Anisotropic Rotation"))),
     "ShaderNodeBsdfMetallic": ("BsdfMetallic", (
         ("base_color", "Base Color"), ("edge_tint", "Edge Tint"), ("ior", "IOR"),
-        ("extinction", "Extinction"), ("roughness", "Roughness"))),
+        ("extinction", "Extinction"), ("roughness", "Roughness"), ("anisotropy", "Anisotropy"),
+        ("rotation", "Rotation"))),
     "ShaderNodeBsdfSheen": ("BsdfSheen", (("color", "Color"), ("roughness", "Roughness"))),
     "ShaderNodeMixShader": ("MixShader", (("fac", "Fac"),)),
     "ShaderNodeAddShader": ("AddShader", ()),
@@ -144,10 +149,8 @@ _SHADERS = {
 # Inputs of shader nodes the renderer does not read, and the value at which ignoring them
 # is exact (a warning names any other value, or a link).
 _IGNORED = {
-    "ShaderNodeBsdfAnisotropic": (("Anisotropy", 0.0),),
-    "ShaderNodeBsdfPrincipled": (("Anisotropic", 0.0), ("Diffuse Roughness", 0.0),
-                                 ("Thin Film Thickness", 0.0)),
-    "ShaderNodeBsdfMetallic": (("Anisotropy", 0.0), ("Thin Film Thickness", 0.0)),
+    "ShaderNodeBsdfPrincipled": (("Diffuse Roughness", 0.0), ("Thin Film Thickness", 0.0)),
+    "ShaderNodeBsdfMetallic": (("Thin Film Thickness", 0.0),),
     "ShaderNodeBsdfGlass": (("Thin Film Thickness", 0.0),),
 }
 
@@ -568,9 +571,12 @@ class GraphWriter:
                 sock = self.mctx.input(node, ident)
                 if follow(sock)[0] is not None:
                     args.append(f"{name}={self.shader_value(sock)}")
-        normal = self.mctx.input_get(node, "Normal")
-        if normal is not None and follow(normal)[0] is not None:
-            args.append(f"normal={self.value(normal)}")
+        # Vectors read only when linked (unlinked: the surface's normal, Cycles' default
+        # tangent).
+        for name, ident in (("normal", "Normal"), ("tangent", "Tangent"), ("coat_normal", "Coat Normal")):
+            sock = self.mctx.input_get(node, ident)
+            if sock is not None and follow(sock)[0] is not None:
+                args.append(f"{name}={self.value(sock)}")
         for ident, exact in _IGNORED.get(node.bl_idname, ()):
             sock = self.mctx.input_get(node, ident)
             if sock is None or not sock.enabled:
@@ -625,6 +631,11 @@ class GraphWriter:
         the UV map the mesh is written with (its active one), whatever ``uv_map`` names."""
         return [f"space={node.space}",
                 *self.inputs(node, (("strength", "Strength"), ("color", "Color")))]
+
+    def tangent(self, node):
+        """A Tangent node: radial around an axis, or the UV map's tangent, which is the UV
+        map the mesh is written with (its render one), whatever ``uv_map`` names."""
+        return [f"direction_type={node.direction_type}", f"axis={node.axis}"]
 
     def unused_vector(self, node):
         """Warns about each node behind an image's Vector when the image itself is not there
@@ -686,6 +697,8 @@ class GraphWriter:
             return [f"invert={int(node.invert)}", *self.inputs(node, pairs)] + self.normal(node)
         if idname == "ShaderNodeNormalMap":
             return self.normal_map(node)
+        if idname == "ShaderNodeTangent":
+            return self.tangent(node)
         if idname == "ShaderNodeAttribute":
             # An empty name reads nothing (black in Cycles): a name no mesh writes.
             return [f"name={_encode(node.attribute_name) or '%00'}"]

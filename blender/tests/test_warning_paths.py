@@ -23,9 +23,9 @@ def _image(tree, png):
 
 
 def _unheld(tree):
-    """The output of a node a graph does not hold (the Tangent node), so that a material
+    """The output of a node a graph does not hold (Particle Info), so that a material
     using it takes the one-texture or lobes path and its warnings."""
-    return tree.nodes.new("ShaderNodeTangent").outputs[0]
+    return tree.nodes.new("ShaderNodeParticleInfo").outputs["Location"]
 
 
 def _image_through_uv_map(tree, png):
@@ -70,10 +70,10 @@ def case_uv_map_node(tree, out, png):
 
 def case_vector_from_other_node(tree, out, png):
     d, img = _diffuse(tree, out), _image(tree, png)
-    # The Tangent node: a node a graph does not hold (Geometry would be written as a graph).
+    # Particle Info: a node a graph does not hold (Geometry would be written as a graph).
     tree.links.new(_unheld(tree), img.inputs["Vector"])
     tree.links.new(img.outputs["Color"], d.inputs["Color"])
-    return "Tangent", "as texture vector is not supported"
+    return "Particle Info", "as texture vector is not supported"
 
 
 def case_projection(tree, out, png):
@@ -158,11 +158,11 @@ def case_bump_not_image(tree, out, png):
 
 
 def case_normal_map(tree, out, png):
-    # A Normal Map is a graph node now; a Tangent node into Normal is not.
+    # A Normal Map is a graph node now; a Particle Info into Normal is not.
     d = _diffuse(tree, out)
-    nm = tree.nodes.new("ShaderNodeTangent")
+    nm = tree.nodes.new("ShaderNodeParticleInfo")
     nm.name = "Normal Map"
-    tree.links.new(nm.outputs[0], d.inputs["Normal"])
+    tree.links.new(nm.outputs["Location"], d.inputs["Normal"])
     return "Normal Map", "connected to Normal is not supported"
 
 
@@ -175,10 +175,13 @@ def case_unknown_attribute(tree, out, png):
 
 
 def case_anisotropy(tree, out, png):
+    # The graph renders anisotropy; the rows do not, so with a node the graph cannot hold
+    # beside it (into the colour) the rows are written and say so.
     g = tree.nodes.new("ShaderNodeBsdfAnisotropic")
     g.inputs["Anisotropy"].default_value = 0.5
+    tree.links.new(_unheld(tree), g.inputs["Color"])
     tree.links.new(g.outputs[0], out.inputs["Surface"])
-    return "Glossy BSDF", "glossy anisotropy is not exported"
+    return "Glossy BSDF", "glossy anisotropy is not exported in the lobe rows"
 
 
 def case_subsurface(tree, out, png):

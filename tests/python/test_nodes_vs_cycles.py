@@ -545,9 +545,10 @@ def texcoord_graph(case):
     return build
 
 
-# Geometry: (output, mesh).
-GEOMETRY_CASES = [("Parametric", "plane"), ("Parametric", "grid"), ("Tangent", "plane"),
-                  ("Tangent", "turned"), ("Pointiness", "bumpy"), ("Pointiness", "grid"),
+# Geometry: (output, mesh). The bumpy grid's faces are flat and not planar: their triangles
+# are shaded with their own normals.
+GEOMETRY_CASES = [("Normal", "bumpy"), ("Parametric", "plane"), ("Parametric", "grid"), ("Tangent", "plane"),
+                  ("Tangent", "turned"), ("Tangent", "bumpy"), ("Pointiness", "bumpy"), ("Pointiness", "grid"),
                   ("Random Per Island", "islands"), ("Random Per Island", "plane")]
 
 
@@ -578,7 +579,7 @@ def geometry_graph(case):
     def build(nodes, links, coords):
         geo = nodes.new("ShaderNodeNewGeometry")
         out = geo.outputs[output]
-        if output == "Tangent":
+        if output in ("Tangent", "Normal"):
             return show(nodes, links, out)
         if output in ("Pointiness", "Random Per Island"):
             return combine(nodes, links, out, 0.3, 0.6)
@@ -593,6 +594,27 @@ def geometry_graph(case):
         if shape == "turned":
             cell.rotation_euler = (0.0, 0.0, 0.7)
     build.prepare = prepare
+    build.late = True
+    return build
+
+
+# The Tangent node: (direction, axis, mesh). Radial X on these meshes flips where the
+# surface crosses the axis' plane (the tangent is then parallel to the normal).
+TANGENT_CASES = [("RADIAL", "Z", "plane"), ("RADIAL", "Z", "turned"), ("RADIAL", "Z", "bumpy"),
+                 ("RADIAL", "Y", "bumpy"), ("UV_MAP", "Z", "plane"), ("UV_MAP", "Z", "turned")]
+
+
+def tangent_graph(case):
+    direction, axis, shape = case
+    mesh = geometry_graph(("Tangent", shape))
+
+    def build(nodes, links, coords):
+        t = nodes.new("ShaderNodeTangent")
+        t.direction_type, t.axis = direction, axis
+        if direction == "UV_MAP":
+            t.uv_map = "UVMap"
+        return show(nodes, links, t.outputs["Tangent"])
+    build.prepare = mesh.prepare
     build.late = True
     return build
 
@@ -736,6 +758,8 @@ def input_cases(kind):
         return ([" ".join(str(x) for x in c) for c in TEXCOORD_CASES], [texcoord_graph(c) for c in TEXCOORD_CASES])
     if kind == "geometry":
         return [" ".join(c) for c in GEOMETRY_CASES], [geometry_graph(c) for c in GEOMETRY_CASES]
+    if kind == "tangent":
+        return [" ".join(c) for c in TANGENT_CASES], [tangent_graph(c) for c in TANGENT_CASES]
     if kind == "camera":
         return CAMERA_CASES, [camera_graph(c) for c in CAMERA_CASES]
     if kind == "rotate":
@@ -797,8 +821,9 @@ def local_step(img):
 
 
 # Geometry's Parametric jumps across every triangle's edges, which cross the planes: more of
-# their pixels straddle a step (the values agree elsewhere; the median is checked).
-EDGY = ("Parametric",)
+# their pixels straddle a step (the values agree elsewhere; the median is checked). So do
+# tangents on the bumpy grid, whose flat triangles' normals jump there.
+EDGY = ("Parametric", "Tangent bumpy", "RADIAL Z bumpy", "RADIAL Y bumpy")
 EDGY_STRADDLING = 0.12
 
 
@@ -860,11 +885,12 @@ def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
     check_cells(cycles, ours, names, cols)
 
 
-@pytest.mark.parametrize("kind", ["objectinfo", "texcoord", "geometry", "camera", "rotate", "transform",
-                                  "convert", "uvmap"])
+@pytest.mark.parametrize("kind", ["objectinfo", "texcoord", "geometry", "tangent", "camera", "rotate",
+                                  "transform", "convert", "uvmap"])
 def test_input_nodes_match_cycles(raytracer, tmp_path, kind):
     """Object Info, Texture Coordinate's Normal/Camera/Window/Object of another object, UV
-    Map, Geometry's Parametric/Tangent/Pointiness/Random Per Island, Camera Data, Vector
+    Map, Geometry's Parametric/Tangent/Pointiness/Random Per Island, the Tangent node,
+    Camera Data, Vector
     Rotate, Vector Transform, Separate/Combine HSL, vector Map Range, non-uniform Mix."""
     names, builds = input_cases(kind)
     cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds)
