@@ -23,14 +23,14 @@ fn single(c: Closure) -> Bsdf {
 }
 
 /// An anisotropic lobe (αx 0.4 along its tangent, αy 0.1) in a frame of its own: its
-/// normal tilted 20° from the shading normal, its tangent turned 30° about it; with a
+/// normal tilted `tilt`° from the shading normal, its tangent turned 30° about it; with a
 /// diffuse lobe in the shading frame beside it when `diffuse`.
-fn tilted_anisotropic(beckmann: bool, diffuse: bool) -> Bsdf {
+fn tilted_anisotropic(beckmann: bool, diffuse: bool, tilt: f32) -> Bsdf {
     let mut b = Bsdf::default();
     if diffuse {
         b.push(Vec3::splat(0.5), Closure::Diffuse);
     }
-    let n = Vec3::new(20f32.to_radians().sin(), 0.0, 20f32.to_radians().cos());
+    let n = Vec3::new(tilt.to_radians().sin(), 0.0, tilt.to_radians().cos());
     let t = Vec3::new(30f32.to_radians().cos(), 30f32.to_radians().sin(), 0.0);
     b.enter(Some(LobeFrame::new(n, Some(t))));
     let facets = Aniso {
@@ -296,9 +296,9 @@ fn chi2_sampling_matches_pdf() {
         ("sheen", sheen(0.6, 0.5)),
         ("sheen grazing", sheen(0.15, 0.2)),
         ("velvet", single(Closure::Velvet { inv_sigma2: 1.0 / 0.25 })),
-        ("anisotropic ggx, tilted", tilted_anisotropic(false, false)),
-        ("anisotropic beckmann, tilted", tilted_anisotropic(true, false)),
-        ("diffuse and tilted anisotropic", tilted_anisotropic(false, true)),
+        ("anisotropic ggx, tilted", tilted_anisotropic(false, false, 20.0)),
+        ("anisotropic beckmann, tilted", tilted_anisotropic(true, false, 20.0)),
+        ("diffuse and tilted anisotropic", tilted_anisotropic(false, true, 20.0)),
     ];
     for (name, b) in cases {
         for deg in [10.0, 60.0] {

@@ -429,7 +429,18 @@ impl Bsdf {
             let l = &self.lobes[i];
             let (fl, pl) = match self.frame_of(l) {
                 None => eval_closure(&l.closure, wo, wi),
-                Some(fr) => eval_closure(&l.closure, fr.to_lobe(wo), fr.to_lobe(wi)),
+                Some(fr) => {
+                    // The caller weighs by the shading frame's cosine; a lobe of its own
+                    // normal is weighed by its own (each Cycles closure by its N).
+                    let wi_f = fr.to_lobe(wi);
+                    let (fl, pl) = eval_closure(&l.closure, fr.to_lobe(wo), wi_f);
+                    let ratio = if wi.z.abs() > 1e-7 {
+                        wi_f.z.abs() / wi.z.abs()
+                    } else {
+                        0.0
+                    };
+                    (fl * ratio, pl)
+                }
             };
             f += l.weight * fl;
             pdf += self.select[i] * pl;

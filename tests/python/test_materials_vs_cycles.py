@@ -391,6 +391,66 @@ def beckmann_glass(nt, bsdf, out):
     nt.links.new(glass.outputs[0], out.inputs["Surface"])
 
 
+def anisotropic_glossy(nt, bsdf, out):
+    """Brushed around the ball's axis (Cycles' default radial tangent), turned a little."""
+    glossy = nt.nodes.new("ShaderNodeBsdfAnisotropic")
+    glossy.inputs["Color"].default_value = (0.9, 0.8, 0.6, 1)
+    glossy.inputs["Roughness"].default_value = 0.4
+    glossy.inputs["Anisotropy"].default_value = 0.8
+    glossy.inputs["Rotation"].default_value = 0.15
+    nt.links.new(glossy.outputs[0], out.inputs["Surface"])
+
+
+def anisotropic_principled(nt, bsdf, out):
+    """A metal and a dielectric layer, anisotropic along the UV map's tangent."""
+    bsdf.inputs["Base Color"].default_value = (0.8, 0.5, 0.3, 1)
+    bsdf.inputs["Metallic"].default_value = 0.6
+    bsdf.inputs["Roughness"].default_value = 0.35
+    bsdf.inputs["Anisotropic"].default_value = 0.9
+    bsdf.inputs["Anisotropic Rotation"].default_value = 0.3
+    tangent = nt.nodes.new("ShaderNodeTangent")
+    tangent.direction_type = "UV_MAP"
+    tangent.uv_map = "UVMap"
+    nt.links.new(tangent.outputs[0], bsdf.inputs["Tangent"])
+
+
+def anisotropic_beckmann_metal(nt, bsdf, out):
+    metal = nt.nodes.new("ShaderNodeBsdfMetallic")
+    metal.distribution = "BECKMANN"
+    metal.inputs["Roughness"].default_value = 0.45
+    metal.inputs["Anisotropy"].default_value = 0.7
+    nt.links.new(metal.outputs[0], out.inputs["Surface"])
+
+
+def coat_normal(nt, bsdf, out):
+    """Ripples in the coat only: a bumped Coat Normal over a smooth red base."""
+    bsdf.inputs["Base Color"].default_value = (0.1, 0.01, 0.01, 1)
+    bsdf.inputs["Roughness"].default_value = 0.6
+    bsdf.inputs["Coat Weight"].default_value = 1.0
+    bsdf.inputs["Coat Roughness"].default_value = 0.1
+    bump = nt.nodes.new("ShaderNodeBump")
+    bump.inputs["Strength"].default_value = 1.0
+    bump.inputs["Distance"].default_value = 0.1
+    nt.links.new(wavy_height(nt), bump.inputs["Height"])
+    nt.links.new(bump.outputs[0], bsdf.inputs["Coat Normal"])
+
+
+def two_normals(nt, bsdf, out):
+    """A bumped Glossy mixed with a smooth Diffuse: each keeps its own normal."""
+    glossy = nt.nodes.new("ShaderNodeBsdfAnisotropic")
+    glossy.inputs["Roughness"].default_value = 0.15
+    bump = nt.nodes.new("ShaderNodeBump")
+    nt.links.new(wavy_height(nt), bump.inputs["Height"])
+    nt.links.new(bump.outputs[0], glossy.inputs["Normal"])
+    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (0.2, 0.5, 0.3, 1)
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    mix.inputs["Fac"].default_value = 0.3
+    nt.links.new(diffuse.outputs[0], mix.inputs[1])
+    nt.links.new(glossy.outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out.inputs["Surface"])
+
+
 CASES = {
     "roughness-ramp": roughness_ramp,
     "fresnel-mix": fresnel_mix,
@@ -417,6 +477,11 @@ CASES = {
     "lighten-checker": lighten_checker,
     "node-group": node_group,
     "tinted-specular": tinted_specular,
+    "anisotropic-glossy": anisotropic_glossy,
+    "anisotropic-principled": anisotropic_principled,
+    "anisotropic-beckmann-metal": anisotropic_beckmann_metal,
+    "coat-normal": coat_normal,
+    "two-normals": two_normals,
 }
 
 
