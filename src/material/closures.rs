@@ -30,6 +30,9 @@ pub struct ShadingContext<'a> {
 pub struct Shading {
     pub bsdf: Bsdf,
     pub emission: Vec3,
+    /// The Holdout closures' summed weight: not a BSDF, it only matters where a camera
+    /// ray meets it (elsewhere it absorbs).
+    pub holdout: Vec3,
 }
 
 /// The seed exporter wrote `reflectivity = 0.15 × mix factor` (docs/exporter.md).
@@ -46,6 +49,7 @@ pub fn shade(m: &Material, ctx: &ShadingContext) -> Shading {
 pub fn shade_into(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
     s.bsdf.clear();
     s.emission = Vec3::ZERO;
+    s.holdout = Vec3::ZERO;
     if let Some(lobes) = ctx.lobes {
         for l in lobes {
             push_lobe(l, ctx, false, s);
@@ -173,6 +177,7 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
             distribution,
         } => metallic(fresnel, l.weight, roughness, distribution, ctx, s),
         LobeKind::Sheen { roughness, model } => sheen_lobe(s, w, roughness, model, ctx),
+        LobeKind::Holdout => s.holdout += w,
     }
 }
 
@@ -465,7 +470,9 @@ pub struct RecipeInputs {
 impl Recipe {
     /// The recipe of `m`, when its closures are always [`Standard`].
     pub fn of(m: &Material) -> Option<Recipe> {
-        if m.graph.is_some() {
+        // A holdout object's camera hits are not a BSDF's (its holdout lobes, any
+        // material's, fall to the last arm below).
+        if m.graph.is_some() || m.object_holdout {
             return None;
         }
         let smooth = |r: f32| r * r < mf::SMOOTH_ALPHA;
@@ -706,7 +713,44 @@ mod tests {
             bump: None,
             lobes: Vec::new(),
             graph: None,
+            shader_holdout: None,
+            object_holdout: false,
         }
+    }
+
+    /// A Holdout lobe is no BSDF: its weight is the shading's holdout, and a material with
+    /// one, or a holdout object, never takes the lanes' route.
+    #[test]
+    fn a_holdout_is_a_weight_beside_the_bsdf() {
+        let lobe = |weight, kind| LobeDesc {
+            weight,
+            color: Vec3::ONE,
+            textured: false,
+            kind,
+        };
+        let diffuse = lobe(0.75, LobeKind::Diffuse { roughness: 0.0 });
+        let m = Material {
+            lobes: vec![lobe(0.25, LobeKind::Holdout), diffuse],
+            shader_holdout: Some(0.25),
+            ..plain()
+        };
+        let s = shade(&m, &ShadingContext::default());
+        assert_eq!(s.holdout, Vec3::splat(0.25));
+        assert_eq!(s.bsdf.lobes().len(), 1);
+        assert_eq!(s.bsdf.lobes()[0].weight, Vec3::splat(0.75));
+        assert!(Recipe::of(&m).is_none());
+        let object = Material {
+            lobes: vec![diffuse],
+            object_holdout: true,
+            ..plain()
+        };
+        assert!(Recipe::of(&Material {
+            object_holdout: false,
+            ..object.clone()
+        })
+        .is_some());
+        assert!(Recipe::of(&object).is_none() && object.may_hold_out());
+        assert_eq!((object.holdout_at_rest(), m.holdout_at_rest()), (1.0, 0.25));
     }
 
     /// A seed file's glossy lobe (glossiness = 1 − roughness) keeps its roughness in the

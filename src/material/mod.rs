@@ -95,6 +95,12 @@ pub struct Material {
     /// A node graph that gives the lobes at each shading point, in place of `lobes` (a
     /// graph whose values are the same everywhere is evaluated once into `lobes` instead).
     pub graph: Option<Arc<NodeProgram>>,
+    /// Some point of the surface is a Holdout: the holdout lobes' weight (a graph's at a
+    /// default point), which the Whitted integrator reads everywhere.
+    pub shader_holdout: Option<f32>,
+    /// The object is a holdout (Object > Visibility > Holdout, or a collection set to
+    /// Holdout): every object has a material of its own, which carries it.
+    pub object_holdout: bool,
 }
 
 impl Material {
@@ -153,6 +159,8 @@ impl Material {
             bump,
             lobes: d.lobes.clone(),
             graph: None,
+            shader_holdout: holdout_weight(&d.lobes),
+            object_holdout: false,
         })
     }
 
@@ -170,11 +178,30 @@ impl Material {
         };
         let mut m = Material::from_desc(&summary, |_, _| Err(String::new()))
             .expect("a description without images or nodes always resolves");
+        if program.may_hold_out() {
+            m.shader_holdout.get_or_insert(0.0);
+        }
         if !constant {
             m.lobes.clear();
             m.graph = Some(Arc::new(program));
         }
         m
+    }
+
+    /// Whether a camera ray may find a holdout on it.
+    #[inline]
+    pub fn may_hold_out(&self) -> bool {
+        self.object_holdout || self.shader_holdout.is_some()
+    }
+
+    /// The holdout weight the Whitted integrator gives the whole surface: all of it for a
+    /// holdout object, else its holdout lobes' (0 without).
+    pub fn holdout_at_rest(&self) -> f32 {
+        if self.object_holdout {
+            1.0
+        } else {
+            self.shader_holdout.unwrap_or(0.0)
+        }
     }
 
     /// The graph's lobes at a shading point, into `out`; false for a material without a
@@ -337,6 +364,15 @@ fn bumped_normal(si: &SurfaceInteraction, images: &[ImageTexture], b: &Bump) -> 
     let grad = pu * gu + pv * gv;
     let bumped = (n - b.distance * grad).normalize_or(n);
     n.lerp(bumped, b.strength.clamp(0.0, 1.0)).normalize_or(n)
+}
+
+/// The summed weight of the Holdout lobes (their colour's average: Cycles averages the
+/// holdout's transparency), `None` without any.
+fn holdout_weight(lobes: &[LobeDesc]) -> Option<f32> {
+    use crate::scene::desc::LobeKind;
+    let mut holdouts = lobes.iter().filter(|l| l.kind == LobeKind::Holdout).peekable();
+    holdouts.peek()?;
+    Some(holdouts.map(|l| l.weight * l.color.element_sum() / 3.0).sum())
 }
 
 /// Diffuse and specular weights of the Whitted BRDF. With lobes: the summed weights of

@@ -68,7 +68,7 @@ impl Scene {
         let blur = desc.settings.motion_blur;
         for o in desc.objects.iter().filter(|o| o.visible) {
             let material = materials
-                .push(&o.material)
+                .push(&o.material, o.holdout)
                 .map_err(|e| SceneError::at(&desc.source, o.span, format!("object `{}`: {e}", o.name)))?;
             let motion = o.motion.as_deref().filter(|_| blur);
             match object_geometry(o, motion) {
@@ -95,7 +95,7 @@ impl Scene {
         }
         for m in desc.meshes.iter().filter(|m| m.visible) {
             let material = materials
-                .push(&m.material)
+                .push(&m.material, m.holdout)
                 .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
             let (motion, mat) = (m.motion.as_deref().filter(|_| blur), &materials.list[material as usize]);
             meshes.push(load_mesh(desc, m, motion, mat, material)?);
@@ -131,6 +131,12 @@ impl Scene {
                 .filter(|_| blur)
                 .and_then(ShutterCurve::new),
         })
+    }
+
+    /// Whether a camera ray may meet a holdout (a Holdout shader or a holdout object): the
+    /// film then has an alpha channel.
+    pub fn has_holdout(&self) -> bool {
+        self.materials.iter().any(Material::may_hold_out)
     }
 
     /// Whether anything moves during the shutter (motion blur on and an object with motion).
@@ -388,11 +394,12 @@ struct Materials<'a> {
 }
 
 impl Materials<'_> {
-    fn push(&mut self, d: &MaterialDesc) -> Result<u32, String> {
+    /// The material of an entry (each has its own), with the entry's holdout flag.
+    fn push(&mut self, d: &MaterialDesc, holdout: bool) -> Result<u32, String> {
         let (cache, source) = (&mut self.cache, self.source);
-        self.list.push(Material::from_desc(d, |path, params| {
-            load_image(cache, source, path, params)
-        })?);
+        let mut m = Material::from_desc(d, |path, params| load_image(cache, source, path, params))?;
+        m.object_holdout = holdout;
+        self.list.push(m);
         Ok((self.list.len() - 1) as u32)
     }
 }

@@ -352,6 +352,9 @@ pub enum LobeKind {
         roughness: f32,
         model: SheenModel,
     },
+    /// Blender's Holdout: a hole in the image where a camera ray (through transparent
+    /// surfaces only) meets it, weighted by `colour × weight`; to other rays it absorbs.
+    Holdout,
 }
 
 /// A microfacet lobe's distribution, as Blender names them.
@@ -514,6 +517,8 @@ pub struct ObjectDesc {
     pub face_uvs: Option<[[glam::Vec2; 4]; 6]>,
     /// What the Object Info node reads (`object_color`, `pass_index`, ...).
     pub info: ObjectInfo,
+    /// The object is a holdout (`holdout`): camera rays that meet it leave a hole.
+    pub holdout: bool,
 }
 
 /// An entry's Object Info values; the random number defaults to Cycles' hash of the
@@ -536,6 +541,8 @@ pub struct MeshDesc {
     pub colors: MeshColors,
     /// As [`ObjectDesc::info`].
     pub info: ObjectInfo,
+    /// As [`ObjectDesc::holdout`].
+    pub holdout: bool,
 }
 
 /// A mesh's attributes for Attribute and Color Attribute nodes.

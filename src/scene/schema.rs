@@ -324,6 +324,7 @@ const OBJECT_INFO_KEYS: &[KeySpec] = &[
     key("pass_index", COUNT),
     key("material_pass_index", COUNT),
     key("object_random", NUMBER),
+    key("holdout", Bool),
 ];
 
 const MATERIAL_KEYS: &[KeySpec] = &[

@@ -577,6 +577,12 @@ impl NodeProgram {
         shader::may_be_transparent(&self.leaves)
     }
 
+    /// Whether some point of the surface may be a holdout (a Holdout node behind the
+    /// Output).
+    pub fn may_hold_out(&self) -> bool {
+        shader::may_hold_out(&self.leaves)
+    }
+
     /// Whether the graph gives the whole surface (its Output's `surface` is linked).
     pub fn has_surface(&self) -> bool {
         self.surface.is_some()
@@ -1745,7 +1751,8 @@ impl NodeArgs<'_, '_> {
             | NodeKind::MixShader
             | NodeKind::AddShader
             | NodeKind::BsdfMetallic
-            | NodeKind::BsdfSheen => return Err(format!("{} is a shader, which has no op", self.spec.name)),
+            | NodeKind::BsdfSheen
+            | NodeKind::Holdout => return Err(format!("{} is a shader, which has no op", self.spec.name)),
             NodeKind::TexCoord => Op::TexCoord {
                 out,
                 extra: true,

@@ -67,6 +67,7 @@ enum LeafKind {
         roughness: Operand,
         model: SheenModel,
     },
+    Holdout,
 }
 
 /// The Principled BSDF's inputs that the renderer reads.
@@ -145,6 +146,11 @@ pub(super) fn may_be_transparent(leaves: &[Leaf]) -> bool {
         LeafKind::Principled(p) => p.alpha != Operand::Const(Vec3::ONE),
         _ => false,
     })
+}
+
+/// Whether some leaf is a Holdout.
+pub(super) fn may_hold_out(leaves: &[Leaf]) -> bool {
+    leaves.iter().any(|l| l.kind == LeafKind::Holdout)
 }
 
 /// Fills `out` with the lobes of `terms` at the point whose registers are `regs`.
@@ -242,6 +248,8 @@ fn lobe(kind: &LeafKind, weight: f32, regs: &[Vec3]) -> LobeDesc {
                 model: *model,
             },
         ),
+        // Cycles' holdout closure weight is white: only the Mix weights scale it.
+        LeafKind::Holdout => (Vec3::ONE, LobeKind::Holdout),
     };
     LobeDesc {
         weight,
@@ -466,6 +474,7 @@ impl NodeArgs<'_, '_> {
                     _ => SheenModel::Microfiber,
                 },
             },
+            NodeKind::Holdout => LeafKind::Holdout,
             other => return Err(format!("{other:?} is not a BSDF")),
         };
         let normal = if self.spec.inputs.iter().any(|i| i.0 == "normal") {

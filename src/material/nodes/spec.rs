@@ -116,6 +116,7 @@ pub enum NodeKind {
     VectorRotate,
     VectorTransform,
     MapRangeVector,
+    Holdout,
 }
 
 impl NodeKind {
@@ -136,6 +137,7 @@ impl NodeKind {
                 | AddShader
                 | BsdfMetallic
                 | BsdfSheen
+                | Holdout
         )
     }
 }
@@ -1022,6 +1024,15 @@ pub const NODES: &[NodeSpec] = &[
             ),
             Prop::Flag("clamp", true),
         ],
+    },
+    // Cycles' holdout closure has no inputs of its own: its weight is the Mix Shader
+    // weights on its way to the Output.
+    NodeSpec {
+        name: "Holdout",
+        kind: NodeKind::Holdout,
+        inputs: &[],
+        outputs: &[("Holdout", Shader)],
+        props: &[],
     },
 ];
 

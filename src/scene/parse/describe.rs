@@ -406,6 +406,7 @@ pub(super) fn object(e: &mut Entry, kind: PrimitiveKind) -> Res<ObjectDesc> {
         material: material(e),
         face_uvs: face_uvs(e),
         info: object_info(e),
+        holdout: e.flag("holdout", false),
     })
 }
 
@@ -520,6 +521,7 @@ fn mesh_desc(e: &mut Entry, data: MeshData) -> Res<MeshDesc> {
         material: material(e),
         colors: mesh_colors(e)?,
         info: object_info(e),
+        holdout: e.flag("holdout", false),
     })
 }
 
