@@ -7,7 +7,7 @@
 use crate::accel::{CoherentScratch, Hit};
 use crate::camera::Camera;
 use crate::film::Film;
-use crate::integrator::{BatchBuffers, CameraRays, Integrator, RayStats, SampleSequence};
+use crate::integrator::{BatchBuffers, CameraRays, Integrator, RayStats, SampleSequence, Transparency};
 use crate::math::{Aabb, Ray, Vec2, Vec3};
 use crate::sampling::sampler::{jitter, shutter_time, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
 use crate::sampling::BlackmanHarrisWarp;
@@ -36,7 +36,7 @@ pub struct RenderSettings {
     pub time_limit: Option<Duration>,
     /// Blender's Film > Transparent: what camera rays that meet nothing would add from the
     /// world is left out, and the film gets an alpha channel (the share of samples that
-    /// met something).
+    /// met something). A scene with holdouts has one anyway.
     pub transparent: bool,
     /// Render only these pixels (Blender's render region); the rest of the film stays 0.
     /// The pixels are exactly those of a render of the whole frame.
@@ -113,7 +113,7 @@ pub fn render(
     let spp = settings.spp.max(1);
     let mut film = Film::new(w, h);
     film.display_referred = integrator.display_referred();
-    if settings.transparent {
+    if settings.transparent || scene.has_holdout() {
         film.alpha = Some(vec![0.0; film.pixels.len()]);
     }
     let mut stats = RayStats::default();
@@ -188,7 +188,7 @@ fn render_pass(
         // A moving camera's rays leave the frame's frustum, which the culling of tiles
         // that see nothing relies on.
         miss: integrator.camera_miss(scene).filter(|_| !camera.moves()),
-        world: integrator.camera_world(),
+        alpha: film.alpha.is_some(),
         bounds: scene.bounds(),
         filter: BlackmanHarrisWarp::new(),
     };
@@ -253,10 +253,11 @@ struct Pass<'a> {
     /// one sample per pixel of a static scene is the pixel centre).
     draws: bool,
     /// What a camera ray that meets nothing adds, when that does not depend on the ray
-    /// ([`Integrator::camera_miss`]).
+    /// ([`Integrator::camera_miss`]): then only the world, which a transparent film leaves
+    /// out.
     miss: Option<Vec3>,
-    /// What such a ray adds from the world, which a transparent film leaves out.
-    world: Vec3,
+    /// The film has an alpha channel.
+    alpha: bool,
     /// The scene's bounds, where tile frusta end.
     bounds: Aabb,
     filter: BlackmanHarrisWarp,
@@ -278,8 +279,8 @@ struct Batch {
     /// The sums of the pass's samples of each pixel of the tile, row by row, one copy per
     /// sample of a batch (the batch's rays are sample by sample).
     sums: Vec<Vec3>,
-    /// With a transparent film: how many of those samples' camera rays met nothing.
-    misses: Vec<u32>,
+    /// With an alpha channel: the transparency of those samples, in the same order.
+    transparent: Vec<f32>,
     buffers: BatchBuffers,
 }
 
@@ -296,8 +297,8 @@ struct CameraSamples {
 
 impl Pass<'_> {
     /// Adds the sum of the pass's samples of the pixels `xs × ys` (in index order) to
-    /// `rows`, the band of the film that starts at row `band_y`, and with a transparent film
-    /// the count of samples that met something to `alpha`, the same band of the alpha.
+    /// `rows`, the band of the film that starts at row `band_y`, and with an alpha channel
+    /// the sum of their opacities to `alpha`, the same band of the alpha.
     #[allow(clippy::too_many_arguments)] // the tile, its band of the film, and the buffers
     fn tile(
         &self,
@@ -310,26 +311,29 @@ impl Pass<'_> {
         stats: &mut RayStats,
     ) {
         let w = self.camera.width as usize;
-        let transparent = self.settings.transparent;
         batch.sums.clear();
-        batch.misses.clear();
+        batch.transparent.clear();
         self.pixel_keys(&xs, &ys, &mut batch.keys);
         // Several samples of the tile make one batch: their rays have the same bounds as
         // one sample's, so each coherent query's fixed cost is shared by more rays.
         let pixels = xs.len() * ys.len();
         let per_batch = self.samples.len().min(SAMPLES_PER_BATCH as usize);
         batch.sums.resize(pixels * per_batch, Vec3::ZERO);
-        if transparent {
-            batch.misses.resize(pixels * per_batch, 0);
+        if self.alpha {
+            batch.transparent.resize(pixels * per_batch, 0.0);
         }
         let miss = self.miss.filter(|_| self.sees_nothing(&xs, &ys));
+        let world_left_out = self.settings.transparent;
         for first in self.samples.clone().step_by(per_batch) {
             if let Some(miss) = miss {
                 // The sums the batch's rays would have made, each of them missing.
                 let rays = (first + per_batch as u32).min(self.samples.end) - first;
                 let rays = rays as usize * pixels;
-                batch.sums[..rays].iter_mut().for_each(|sum| *sum += miss);
-                batch.misses.iter_mut().take(rays).for_each(|m| *m += 1);
+                if world_left_out {
+                    batch.transparent[..rays].iter_mut().for_each(|t| *t += 1.0);
+                } else {
+                    batch.sums[..rays].iter_mut().for_each(|sum| *sum += miss);
+                }
                 stats.rays += rays as u64;
                 continue;
             }
@@ -357,8 +361,8 @@ impl Pass<'_> {
                 *p += s;
             }
         }
-        if transparent {
-            self.leave_out_the_world(&xs, pixels, first_row, rows, alpha, &mut batch.misses);
+        if self.alpha {
+            self.add_alpha(&xs, pixels, first_row, alpha, &mut batch.transparent);
         }
     }
 
@@ -383,7 +387,7 @@ impl Pass<'_> {
 
     /// Traces the samples `samples_of_batch` of the tile `xs × ys` as one batch: their
     /// camera rays, the rays' closest hits found together, and the integrator, which adds
-    /// to the batch's sums (and, for a transparent film, counts the rays that met nothing).
+    /// to the batch's sums (and, with an alpha channel, to its transparencies).
     fn trace(
         &self,
         xs: &Range<u32>,
@@ -410,52 +414,38 @@ impl Pass<'_> {
             hits,
             scratch,
             sums,
-            misses,
+            transparent,
             buffers,
             ..
         } = batch;
         self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
-        for (m, hit) in misses.iter_mut().zip(hits.iter()) {
-            *m += hit.is_none() as u32;
-        }
         let camera = CameraRays { rays, hits };
         let sobols = &mut samples.sobols;
+        let alpha = Transparency {
+            out: transparent,
+            world: self.settings.transparent,
+        };
         self.integrator
-            .li_batch(self.scene, camera, sobols, sums, buffers, stats);
+            .li_batch(self.scene, camera, sobols, sums, alpha, buffers, stats);
     }
 
-    /// For a transparent film: takes out of the tile's pixels what their camera rays that
-    /// met nothing added from the world, and adds the samples that met something to the
-    /// alpha. A pixel none of whose samples met anything stays exactly 0.
-    fn leave_out_the_world(
-        &self,
-        xs: &Range<u32>,
-        pixels: usize,
-        first_row: usize,
-        rows: &mut [Vec3],
-        alpha: &mut [f32],
-        misses: &mut [u32],
-    ) {
+    /// Adds the opacities of the tile's samples (one minus their transparencies, summed
+    /// over the copies of a batch) to `alpha`. A sample without holdouts is transparent
+    /// exactly 0 or 1, so such pixels count their covered samples exactly, as integers.
+    fn add_alpha(&self, xs: &Range<u32>, pixels: usize, first_row: usize, alpha: &mut [f32], transparent: &mut [f32]) {
         let w = self.camera.width as usize;
-        let (tile, rest) = misses.split_at_mut(pixels);
+        let (tile, rest) = transparent.split_at_mut(pixels);
         for copy in rest.chunks_exact(pixels) {
-            for (m, &c) in tile.iter_mut().zip(copy) {
-                *m += c;
+            for (t, &c) in tile.iter_mut().zip(copy) {
+                *t += c;
             }
         }
-        let n = self.samples.len() as u32;
+        let n = self.samples.len() as f32;
         let x0 = xs.start as usize;
-        for (j, ms) in tile.chunks_exact(xs.len()).enumerate() {
-            let at = (first_row + j) * w + x0;
-            let row = &mut rows[at..][..xs.len()];
-            let a = &mut alpha[at..][..xs.len()];
-            for ((p, a), &m) in row.iter_mut().zip(a.iter_mut()).zip(ms) {
-                *p = if m == n && *a == 0.0 {
-                    Vec3::ZERO
-                } else {
-                    (*p - self.world * m as f32).max(Vec3::ZERO)
-                };
-                *a += (n - m) as f32;
+        for (j, ts) in tile.chunks_exact(xs.len()).enumerate() {
+            let a = &mut alpha[(first_row + j) * w + x0..][..xs.len()];
+            for (a, &t) in a.iter_mut().zip(ts) {
+                *a += n - t;
             }
         }
     }

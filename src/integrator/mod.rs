@@ -61,6 +61,36 @@ pub struct CameraRays<'a> {
     pub hits: &'a mut Vec<Option<Hit>>,
 }
 
+/// What the camera rays of a batch leave transparent: Cycles' `transparent`, the share of
+/// each sample that is a hole in the image (the film's alpha is 1 minus its mean).
+pub struct Transparency<'a> {
+    /// Per camera ray of the batch, added to: the throughput-weighted holdouts that the
+    /// ray meets through transparent surfaces only and, with `world`, the world it sees
+    /// that way. Empty when the film has no alpha.
+    pub out: &'a mut [f32],
+    /// Film > Transparent: the world those rays see is left out of the image and counts
+    /// as transparent instead.
+    pub world: bool,
+}
+
+impl Transparency<'_> {
+    /// Nothing is transparent, and nothing is recorded.
+    pub fn none() -> Transparency<'static> {
+        Transparency {
+            out: &mut [],
+            world: false,
+        }
+    }
+
+    /// Adds `t` to camera ray `i`'s transparency.
+    #[inline]
+    pub fn add(&mut self, i: u32, t: f32) {
+        if let Some(x) = self.out.get_mut(i as usize) {
+            *x += t;
+        }
+    }
+}
+
 /// The integrators' buffers for batches of camera rays, kept by the caller from batch to
 /// batch so that rendering allocates nothing per tile.
 #[derive(Default)]
@@ -133,26 +163,24 @@ impl Integrator {
         }
     }
 
-    /// Adds to `sums[i]` the radiance along camera ray `i` of the batch. `sobols` are the
-    /// samples' streams past the camera's dimensions ([`SampleSequence::Sobol`] only).
+    /// Adds to `sums[i]` the radiance along camera ray `i` of the batch, and to
+    /// `alpha.out[i]` what of it is transparent. `sobols` are the samples' streams past the
+    /// camera's dimensions ([`SampleSequence::Sobol`] only).
+    #[allow(clippy::too_many_arguments)] // the batch, what it adds to, and the buffers
     pub fn li_batch(
         &self,
         scene: &Scene,
         camera: CameraRays,
         sobols: &mut [Sobol],
         sums: &mut [Vec3],
+        alpha: Transparency,
         buffers: &mut BatchBuffers,
         stats: &mut RayStats,
     ) {
         match self {
-            Integrator::Path(p) => p.li_batch(scene, camera, sobols, sums, &mut buffers.path, stats),
-            Integrator::Whitted(w) => w.li_batch(scene, camera, sums, &mut buffers.whitted, stats),
-            Integrator::Normals(normals) => {
-                let rays = camera.rays.iter().zip(camera.hits.iter());
-                for ((ray, &hit), sum) in rays.zip(sums.iter_mut()) {
-                    *sum += normals.li_hit(scene, ray, hit, stats);
-                }
-            }
+            Integrator::Path(p) => p.li_batch(scene, camera, sobols, sums, alpha, &mut buffers.path, stats),
+            Integrator::Whitted(w) => w.li_batch(scene, camera, sums, alpha, &mut buffers.whitted, stats),
+            Integrator::Normals(normals) => normals.li_batch(scene, camera, sums, alpha, stats),
         }
     }
 

@@ -1,6 +1,6 @@
 //! The normals integrator: the shading normal as a colour (a debugging view, display-referred).
 
-use super::RayStats;
+use super::{CameraRays, RayStats, Transparency};
 use crate::accel::Hit;
 use crate::math::{Ray, Vec3};
 use crate::sampling::sampler::Rng;
@@ -31,6 +31,28 @@ impl Normals {
     /// [`Normals::li_hit`] of a ray that meets nothing.
     pub fn camera_miss(&self) -> Vec3 {
         self.background
+    }
+
+    /// Adds [`Normals::li_hit`] of each camera ray to its sum; with a transparent film a
+    /// ray that meets nothing adds nothing but its transparency (a debugging view: holdouts
+    /// show their normals).
+    pub fn li_batch(
+        &self,
+        scene: &Scene,
+        camera: CameraRays,
+        sums: &mut [Vec3],
+        mut alpha: Transparency,
+        stats: &mut RayStats,
+    ) {
+        let rays = camera.rays.iter().zip(camera.hits.iter());
+        for (i, ((ray, &hit), sum)) in rays.zip(sums.iter_mut()).enumerate() {
+            if hit.is_none() && alpha.world {
+                stats.rays += 1;
+                alpha.add(i as u32, 1.0);
+            } else {
+                *sum += self.li_hit(scene, ray, hit, stats);
+            }
+        }
     }
 
     /// [`Normals::li`] for a ray whose closest hit is already known.

@@ -4,12 +4,12 @@
 
 use super::path_lanes::{LaneQueue, LaneResult, LaneSample, LaneVertex, LightChoice, LitTerm, PointLight};
 use super::shadows::ShadowQueue;
-use super::{CameraRays, RayStats};
+use super::{CameraRays, RayStats, Transparency};
 use crate::accel::{CoherentScratch, Hit};
 use crate::light::emissive::EmissiveSurfaces;
 use crate::light::pick::{pick_weighted, LightSelection, LOCAL_SELECTION_MAX};
 use crate::light::LightSample;
-use crate::material::bsdf::{BounceKind, Bsdf};
+use crate::material::bsdf::{BounceKind, Bsdf, Closure};
 use crate::material::closures::{shade, shade_into, Recipe, RecipeInputs, Shading, ShadingContext};
 use crate::material::nodes::{GraphLobes, PathInfo};
 use crate::material::shading_point;
@@ -134,12 +134,14 @@ struct ScalarVertex {
 
 /// What the steps of a vertex share within a round: the scene, the round's next-event
 /// terms that wait for an opaque shadow test, and the counters.
-struct Round<'a> {
+struct Round<'a, 'b> {
     scene: &'a Scene,
     shadows: &'a mut ShadowQueue,
     stats: &'a mut RayStats,
     /// The lobes of the vertex being shaded when its material has a node graph.
     graph: &'a mut GraphLobes,
+    /// Where the paths' transparency goes.
+    alpha: &'a mut Transparency<'b>,
 }
 
 /// A vertex on the scalar route with its BSDF built: its record, normals and frame
@@ -434,24 +436,27 @@ impl PathTracer {
             hits: &mut vec![hit],
         };
         let rngs = std::slice::from_mut(rng);
-        self.li_batch(scene, camera, rngs, &mut l, &mut PathBatch::default(), stats);
+        let work = &mut PathBatch::default();
+        self.li_batch(scene, camera, rngs, &mut l, Transparency::none(), work, stats);
         l[0]
     }
 
-    /// Adds to `out[i]` the radiance of a path from the camera ray `i` of `camera`,
-    /// drawing from `rngs[i]`. The camera's buffers are taken over as the first round's,
-    /// not copied.
+    /// Adds to `out[i]` the radiance of a path from the camera ray `i` of `camera`, and to
+    /// `alpha.out[i]` its transparency, drawing from `rngs[i]`. The camera's buffers are
+    /// taken over as the first round's, not copied.
     ///
     /// The paths advance together, one vertex per round: each round's shadow rays and
     /// then its continuation rays are traced by the scene's coherent queries. A path draws
     /// the same numbers in the same order as it would alone (a shadow ray's outcome only
     /// decides whether its term is added), so only the order of the additions differs.
+    #[allow(clippy::too_many_arguments)] // the batch, what it adds to, and the buffers
     pub fn li_batch<R: PathRandom>(
         &self,
         scene: &Scene,
         camera: CameraRays,
         rngs: &mut [R],
         out: &mut [Vec3],
+        mut alpha: Transparency,
         work: &mut PathBatch,
         stats: &mut RayStats,
     ) {
@@ -468,8 +473,8 @@ impl PathTracer {
             work.shadows.clear();
             work.going_on.clear();
             work.draw(rngs);
-            self.advance(scene, work, rngs, out, stats);
-            self.finish_pending(scene, work, rngs, out, stats);
+            self.advance(scene, work, rngs, out, &mut alpha, stats);
+            self.finish_pending(scene, work, rngs, out, &mut alpha, stats);
             work.compact();
             work.shadows.resolve(scene, out, &mut work.scratch, stats);
             if work.paths.is_empty() {
@@ -488,6 +493,7 @@ impl PathTracer {
         work: &mut PathBatch,
         rngs: &mut [R],
         out: &mut [Vec3],
+        alpha: &mut Transparency,
         stats: &mut RayStats,
     ) {
         let mut drawn = 0;
@@ -498,6 +504,7 @@ impl PathTracer {
             shadows: &mut work.shadows,
             stats,
             graph: &mut work.graph,
+            alpha,
         };
         for (k, (st, ray)) in work.paths.iter_mut().zip(&mut work.rays).enumerate() {
             // One record, rewritten for every vertex: what the lanes need of it goes
@@ -541,6 +548,7 @@ impl PathTracer {
         work: &mut PathBatch,
         rngs: &mut [R],
         out: &mut [Vec3],
+        alpha: &mut Transparency,
         stats: &mut RayStats,
     ) {
         work.lanes.run(&Lights { tracer: self, scene });
@@ -549,6 +557,7 @@ impl PathTracer {
             shadows: &mut work.shadows,
             stats,
             graph: &mut work.graph,
+            alpha,
         };
         for (slot, p) in work.pending.iter().enumerate() {
             let k = p.path as usize;
@@ -583,6 +592,11 @@ impl PathTracer {
         // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
         self.light_hits(scene, ray, t_hit, st);
         let Some(hit) = hit else {
+            if st.depth == 0 && cx.alpha.world {
+                // Cycles' transparent background: what the world would add is a hole.
+                cx.alpha.add(st.pixel, st.throughput.element_sum() / 3.0);
+                return None;
+            }
             // A constant world gets no next-event estimation (Cycles disables its
             // background light unless the shader varies over directions), so BSDF rays
             // carry all of it: cosine sampling is close to ideal for it.
@@ -629,6 +643,11 @@ impl PathTracer {
             lobes: graph.map(GraphLobes::lobes),
         };
         shade_into(m, &ctx, shading);
+        // Only paths that have crossed transparent surfaces alone (depth 0) hold out, as
+        // Cycles' PATH_RAY_TRANSPARENT_BACKGROUND.
+        if st.depth == 0 && m.may_hold_out() && !self.hold_out(cx, st, m.object_holdout, shading) {
+            return None;
+        }
         // Any emission, also a negative one (a node graph can make it): Cycles adds it too.
         if shading.emission != Vec3::ZERO {
             let arrival = st.depth as i32 - 1;
@@ -636,6 +655,35 @@ impl PathTracer {
             self.add(st, shading.emission * w, arrival);
         }
         st.scatter_ok.then_some(Scattering::Shaded(at))
+    }
+
+    /// Cycles' `integrate_surface_holdout` at a camera path's vertex: the holdout weight
+    /// times the throughput becomes transparency, and the path goes on with the other
+    /// closures unless it was all holdout (false). A holdout object is all holdout but
+    /// what its Transparent closures let through, which alone it keeps.
+    #[cold]
+    #[inline(never)]
+    fn hold_out(&self, cx: &mut Round, st: &PathState, object: bool, shading: &mut Shading) -> bool {
+        let weight = if object {
+            let lobes = shading.bsdf.lobes().iter();
+            let through: Vec3 = lobes
+                .filter(|l| l.closure == Closure::Transparent)
+                .map(|l| l.weight)
+                .sum();
+            shading.bsdf.clear();
+            shading.emission = Vec3::ZERO;
+            if through != Vec3::ZERO {
+                shading.bsdf.push(through, Closure::Transparent);
+            }
+            shading.bsdf.finish();
+            Vec3::ONE - through
+        } else {
+            shading.holdout
+        };
+        if weight != Vec3::ZERO {
+            cx.alpha.add(st.pixel, (weight * st.throughput).element_sum() / 3.0);
+        }
+        weight != Vec3::ONE
     }
 
     /// The rest of a vertex for any BSDF: next-event estimation, then the next ray.

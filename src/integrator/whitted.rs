@@ -3,7 +3,7 @@
 //! in lanes, Russian roulette below a weight.
 
 use super::shadows::ShadowQueue;
-use super::{CameraRays, RayStats};
+use super::{CameraRays, RayStats, Transparency};
 use crate::accel::{CoherentScratch, Hit};
 use crate::light::{IncidentLanes, SceneLight};
 use crate::material::bsdf::{fresnel_dielectric, reflect, refract};
@@ -38,6 +38,8 @@ pub struct Whitted {
     textured: bool,
     /// What shading reads of each material, by material index.
     coefficients: Vec<Coefficients>,
+    /// Some material may be a holdout.
+    holdouts: bool,
 }
 
 /// The constants of one material's shading, found once per scene rather than at every hit.
@@ -334,6 +336,7 @@ impl Whitted {
             coefficients: (scene.materials.iter())
                 .map(|m| Coefficients::new(m, world_ambient, ambient_light))
                 .collect(),
+            holdouts: scene.has_holdout(),
         }
     }
 
@@ -358,12 +361,14 @@ impl Whitted {
             rays: &mut vec![*ray],
             hits: &mut vec![hit],
         };
-        self.li_batch(scene, camera, &mut l, &mut WhittedBatch::default(), stats);
+        let work = &mut WhittedBatch::default();
+        self.li_batch(scene, camera, &mut l, Transparency::none(), work, stats);
         l[0]
     }
 
-    /// Adds to `out[i]` the radiance along the camera ray `i` of `camera`. Its buffers are
-    /// taken over as the first level's, not copied.
+    /// Adds to `out[i]` the radiance along the camera ray `i` of `camera`, and to
+    /// `alpha.out[i]` its transparency. Its buffers are taken over as the first level's,
+    /// not copied.
     ///
     /// The ray tree is walked level by level rather than depth first: every radiance term
     /// is a product of weights down the tree, so the terms can be summed in any order.
@@ -374,6 +379,7 @@ impl Whitted {
         scene: &Scene,
         camera: CameraRays,
         out: &mut [Vec3],
+        mut alpha: Transparency,
         work: &mut WhittedBatch,
         stats: &mut RayStats,
     ) {
@@ -413,12 +419,11 @@ impl Whitted {
                 work.records(scene, count);
             }
             work.lights.shadows.iter_mut().for_each(ShadowQueue::clear);
-            let level = &work.level;
-            for (seg, hit) in level.segments.iter().zip(&work.hits) {
-                if hit.is_none() {
-                    out[seg.pixel as usize] += seg.weight * self.background;
-                }
+            if depth == 0 && self.holdouts {
+                self.hold_out(scene, &mut work.level, &work.hits, &mut alpha);
             }
+            let level = &work.level;
+            self.misses(level, &work.hits, depth == 0 && alpha.world, out, &mut alpha);
             // The hits in groups of [`LANES`]: each is gathered and shaded, then every light
             // shines on it before the next one starts. The group stays in the L1 cache, and
             // the shadow rays still reach each light's queue in the order of the points.
@@ -440,6 +445,41 @@ impl Whitted {
             }
             for shadows in &mut work.lights.shadows {
                 shadows.resolve(scene, out, &mut work.scratch, stats);
+            }
+        }
+    }
+
+    /// What the segments of `level` that meet nothing add: the background, or with
+    /// `transparent` (camera rays on a transparent film) their weight to the transparency.
+    fn misses(
+        &self,
+        level: &Level,
+        hits: &[Option<Hit>],
+        transparent: bool,
+        out: &mut [Vec3],
+        alpha: &mut Transparency,
+    ) {
+        for (seg, hit) in level.segments.iter().zip(hits) {
+            match hit {
+                Some(_) => {}
+                None if transparent => alpha.add(seg.pixel, seg.weight),
+                None => out[seg.pixel as usize] += seg.weight * self.background,
+            }
+        }
+    }
+
+    /// The camera rays of `level` that meet a holdout: its weight (the material's
+    /// [`Material::holdout_at_rest`], Whitted's summary of the surface) is transparent, and
+    /// the rest of the ray's weight is shaded.
+    #[cold]
+    fn hold_out(&self, scene: &Scene, level: &mut Level, hits: &[Option<Hit>], alpha: &mut Transparency) {
+        for ((seg, ray), hit) in level.segments.iter_mut().zip(&level.rays).zip(hits) {
+            let Some(hit) = *hit else { continue };
+            let m = &scene.materials[scene.surface(ray, hit).material as usize];
+            let h = m.holdout_at_rest();
+            if h != 0.0 {
+                alpha.add(seg.pixel, h * seg.weight);
+                seg.weight *= 1.0 - h;
             }
         }
     }
