@@ -1,13 +1,14 @@
-//! A render region gives exactly the pixels of the whole-frame render, and a transparent
-//! film leaves out exactly what the world adds to camera rays that meet nothing, for every
-//! integrator and any thread count.
+//! A render region gives exactly the pixels of the whole-frame render, a transparent
+//! film leaves out exactly what the world adds to camera rays that meet nothing, and a
+//! holdout leaves a hole in the alpha, for every integrator and any thread count.
 
 mod common;
 
-use common::seed_job;
+use common::{seed_job, text_job};
 use raytracer::film::Film;
 use raytracer::integrator::IntegratorKind;
 use raytracer::job::RenderOptions;
+use raytracer::math::Vec3;
 use raytracer::render::PixelRegion;
 
 /// Test1 at 96x54, 4 spp, with `threads` threads and the rest of `options`.
@@ -124,4 +125,112 @@ fn a_transparent_film_leaves_out_the_world_seen_by_the_camera() {
         assert_eq!(again.pixels, transparent.pixels);
         assert_eq!(again.alpha, transparent.alpha);
     }
+}
+
+/// A ball on a floor under a point light, the ball's keys `ball`, the world grey.
+fn ball_scene(ball: &str) -> String {
+    format!(
+        "FORMAT raytracer 1\nSCENE_SETTINGS\nbackground_color 0.2 0.3 0.4\nbackground_strength 1\n\
+         CAMERAS 1\nname Camera\nlocation 0 -6 3\ngaze 0 0.9 -0.45\nup 0 0.45 0.9\nfocal 35\nsensor 36 24\n\
+         resolution 48 32\nclip_start 0.1\nclip_end 100\n\
+         LIGHTS 1\nname Light\nlocation 2 -2 5\nintensity 300\ncolor 1 1 1\nlight_type POINT\n\
+         PLANES 1\nname Floor\npoints 4\n-5 -5 0\n5 -5 0\n-5 5 0\n5 5 0\n\
+         material_bsdf_diffuse 1\n1 0.8 0.8 0.8 0 0\n\
+         SPHERES 1\nname Ball\nlocation 0 0 1\nscale 1 1 1\n{ball}\n"
+    )
+}
+
+/// A Holdout shader alone, and mixed half and half with a diffuse.
+const HOLDOUT: &str = "material_nodes 2\n0 Holdout\n1 Output surface=@0.Holdout";
+const HALF_HOLDOUT: &str = "material_nodes 4\n0 Holdout\n1 BsdfDiffuse color=0.8,0.2,0.1\n\
+    2 MixShader fac=0.5 shader1=@0.Holdout shader2=@1.BSDF\n3 Output surface=@2.Shader";
+const DIFFUSE: &str = "material_bsdf_diffuse 1\n1 0.8 0.2 0.1 0 0";
+
+fn render_text(text: &str, kind: IntegratorKind, transparent: bool, threads: usize) -> Film {
+    let options = RenderOptions {
+        integrator: kind,
+        spp: Some(4),
+        seed: Some(1),
+        threads: Some(threads),
+        transparent,
+        ..Default::default()
+    };
+    common::film(&text_job(text, options))
+}
+
+/// The film's alpha, which it must have, each value in [0, 1].
+fn alpha_of(film: &Film) -> &[f32] {
+    let alpha = film.alpha.as_deref().expect("the film has an alpha channel");
+    assert!(alpha.iter().all(|a| (0.0..=1.0).contains(a)));
+    alpha
+}
+
+#[test]
+fn a_holdout_is_a_black_hole_in_the_alpha_with_or_without_a_transparent_film() {
+    for kind in [IntegratorKind::Whitted, IntegratorKind::Path] {
+        for transparent in [false, true] {
+            let film = render_text(&ball_scene(HOLDOUT), kind, transparent, 2);
+            let alpha = alpha_of(&film);
+            let holes = alpha.iter().zip(&film.pixels).filter(|(&a, _)| a == 0.0);
+            let (mut n, mut opaque) = (0, 0);
+            for (_, &p) in holes {
+                n += 1;
+                opaque += (p != Vec3::ZERO) as u32;
+            }
+            // The ball covers a good part of the frame; what it covers shows nothing.
+            assert!(n > 150, "{kind:?}: {n} holes");
+            assert_eq!(opaque, 0, "{kind:?}: holes with a colour");
+            if !transparent {
+                assert!(alpha.iter().filter(|&&a| a == 1.0).count() > 600, "{kind:?}");
+            }
+            let again = render_text(&ball_scene(HOLDOUT), kind, transparent, 1);
+            assert_eq!((again.pixels, again.alpha), (film.pixels.clone(), film.alpha.clone()));
+        }
+    }
+}
+
+#[test]
+fn a_holdout_object_leaves_the_holdout_shaders_hole_and_half_a_holdout_half_of_it() {
+    for kind in [IntegratorKind::Whitted, IntegratorKind::Path] {
+        let shader = render_text(&ball_scene(HOLDOUT), kind, false, 2);
+        let object = render_text(&ball_scene(&format!("{DIFFUSE}\nholdout 1")), kind, false, 2);
+        assert_eq!(alpha_of(&object), alpha_of(&shader), "{kind:?}");
+        let half = render_text(&ball_scene(HALF_HOLDOUT), kind, false, 2);
+        // Where the whole pixel is the ball, its every sample is half transparent.
+        for (i, (&h, &s)) in alpha_of(&half).iter().zip(alpha_of(&shader)).enumerate() {
+            if s == 0.0 {
+                assert_eq!(h, 0.5, "{kind:?} pixel {i}");
+                assert!(half.pixels[i].max_element() > 0.0, "{kind:?} pixel {i} is lit");
+            } else {
+                assert!(h >= s, "{kind:?} pixel {i}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_scene_without_holdouts_has_no_alpha_unless_the_film_is_transparent() {
+    let text = ball_scene(DIFFUSE);
+    assert!(render_text(&text, IntegratorKind::Path, false, 2).alpha.is_none());
+    assert!(render_text(&text, IntegratorKind::Path, true, 2).alpha.is_some());
+}
+
+#[test]
+fn a_transparent_film_leaves_out_the_world_seen_through_transparent_surfaces() {
+    // A half-transparent plane over the whole view, nothing behind it: half of every
+    // sample is the world, which the film leaves out.
+    let text = "FORMAT raytracer 1\nSCENE_SETTINGS\nbackground_color 0.2 0.3 0.4\nbackground_strength 1\n\
+        CAMERAS 1\nname Camera\nlocation 0 0 5\ngaze 0 0 -1\nup 0 1 0\nfocal 35\nsensor 36 24\n\
+        resolution 24 16\nclip_start 0.1\nclip_end 100\n\
+        PLANES 1\nname Veil\npoints 4\n-50 -50 0\n50 -50 0\n-50 50 0\n50 50 0\n\
+        material_bsdf_transparent 1\n1 0.5 0.5 0.5 0\n";
+    let film = render_text(text, IntegratorKind::Path, true, 2);
+    assert!(alpha_of(&film).iter().all(|&a| a == 0.5));
+    assert!(film.pixels.iter().all(|&p| p == Vec3::ZERO));
+    let opaque = render_text(text, IntegratorKind::Path, false, 2);
+    let half_world = Vec3::new(0.1, 0.15, 0.2);
+    assert!(opaque
+        .pixels
+        .iter()
+        .all(|&p| (p - half_world).abs().max_element() < 1e-6));
 }
