@@ -18,12 +18,13 @@ IGNORED_TYPES = {"EMPTY", "ARMATURE", "LATTICE", "SPEAKER", "LIGHT_PROBE", "CAME
 class Item:
     """One thing to export: an object or an instance, with its world matrix."""
 
-    __slots__ = ("name", "key", "ob", "matrix", "original", "data_name", "random_id")
+    __slots__ = ("name", "key", "ob", "matrix", "original", "data_name", "random_id", "holdout")
 
-    def __init__(self, name, key, ob, matrix, original, data_name, random_id=None):
+    def __init__(self, name, key, ob, matrix, original, data_name, random_id=None, holdout=False):
         self.name, self.key, self.ob, self.matrix, self.original = name, key, ob, matrix, original
         self.data_name = data_name  # the name of the object's own data, for primitive words
         self.random_id = random_id  # an instance's (Cycles' Object Info Random), else None
+        self.holdout = holdout  # Cycles' use_holdout (see _holdout)
 
 
 def _visible(ob, view_layer):
@@ -33,6 +34,15 @@ def _visible(ob, view_layer):
         return ob.visible_get(view_layer=view_layer)
     except (TypeError, RuntimeError):
         return not ob.hide_get()
+
+
+def _holdout(ob, view_layer):
+    """Cycles' object holdout: the object's Holdout switch or its collection's Holdout in the
+    view layer (an instance takes its instancer's, as Cycles does)."""
+    try:
+        return bool(ob.holdout_get(view_layer=view_layer))
+    except (TypeError, RuntimeError):
+        return bool(getattr(ob, "is_holdout", False))
 
 
 def collect(depsgraph, view_layer, options):
@@ -75,7 +85,7 @@ def collect(depsgraph, view_layer, options):
         data = ob.data if geometry_instance else ob.original.data
         yield Item(name, key, ob, inst.matrix_world.copy(), ob.original,
                    data.name if data is not None else "",
-                   inst.random_id if inst.is_instance else None)
+                   inst.random_id if inst.is_instance else None, _holdout(owner, view_layer))
 
 
 def _set_time(scene, t):
@@ -143,7 +153,7 @@ def object_info(item, entry_name, material):
         random = None
     return {"color": tuple(float(c) for c in ob.color), "pass_index": ob.pass_index,
             "material_pass_index": material.pass_index if material is not None else 0,
-            "random": random}
+            "random": random, "holdout": item.holdout}
 
 
 def _first_material(ob):

@@ -284,7 +284,7 @@ def render_uv_layer(mesh):
 
 def write_object_info(ctx, info):
     """What the Object Info node reads, where it is not the default (white, pass indices 0,
-    Cycles' random number of an object of the entry's name)."""
+    Cycles' random number of an object of the entry's name), and the object's holdout."""
     if info is None:
         return
     if tuple(info["color"]) != (1.0, 1.0, 1.0, 1.0):
@@ -295,6 +295,8 @@ def write_object_info(ctx, info):
         ctx.line("material_pass_index", int(info["material_pass_index"]))
     if info.get("random") is not None:
         ctx.line("object_random", info["random"])
+    if info.get("holdout"):
+        ctx.line("holdout", True)
 
 
 def _lookup3_final(a, b, c):

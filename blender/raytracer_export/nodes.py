@@ -139,6 +139,8 @@ _SHADERS = {
     "ShaderNodeBsdfSheen": ("BsdfSheen", (("color", "Color"), ("roughness", "Roughness"))),
     "ShaderNodeMixShader": ("MixShader", (("fac", "Fac"),)),
     "ShaderNodeAddShader": ("AddShader", ()),
+    # Its hidden Weight socket is not Cycles' holdout weight: the Mix Shaders give that.
+    "ShaderNodeHoldout": ("Holdout", ()),
 }
 
 # Inputs of shader nodes the renderer does not read, and the value at which ignoring them
