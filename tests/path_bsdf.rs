@@ -354,10 +354,12 @@ fn reflection_closures_are_reciprocal() {
         Closure::Velvet { inv_sigma2: 1.0 / 0.16 },
     ];
     let mut rng = Rng::for_sample(9, 9, 9, 9);
+    // A lobe tilted away from the shading normal is weighed by its own cosine (as in
+    // Cycles), which is not reciprocal in the shading frame: this one is only turned.
     let bsdfs = closures
         .into_iter()
         .map(single)
-        .chain([tilted_anisotropic(false, false)]);
+        .chain([tilted_anisotropic(false, false, 0.0)]);
     for b in bsdfs {
         let c = b.lobes()[0].closure;
         for _ in 0..200 {

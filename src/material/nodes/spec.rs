@@ -117,6 +117,7 @@ pub enum NodeKind {
     VectorTransform,
     MapRangeVector,
     Tangent,
+    Holdout,
 }
 
 impl NodeKind {
@@ -137,6 +138,7 @@ impl NodeKind {
                 | AddShader
                 | BsdfMetallic
                 | BsdfSheen
+                | Holdout
         )
     }
 }
@@ -1051,6 +1053,15 @@ pub const NODES: &[NodeSpec] = &[
             ),
             Prop::Flag("clamp", true),
         ],
+    },
+    // Cycles' holdout closure has no inputs of its own: its weight is the Mix Shader
+    // weights on its way to the Output.
+    NodeSpec {
+        name: "Holdout",
+        kind: NodeKind::Holdout,
+        inputs: &[],
+        outputs: &[("Holdout", Shader)],
+        props: &[],
     },
 ];
 
