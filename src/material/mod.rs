@@ -16,6 +16,7 @@ pub mod microfacet;
 pub mod nodes;
 pub mod sheen;
 pub mod texture;
+pub mod thin_film;
 
 use crate::material::nodes::{
     BumpPoint, CameraSpace, GraphLobes, NodeProgram, ObjectInfo, PathInfo, PointNeeds, ShadingPoint, MAX_ATTRIBUTES,
