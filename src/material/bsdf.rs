@@ -4,6 +4,7 @@
 
 use crate::material::microfacet::{self as mf, SMOOTH_ALPHA};
 use crate::material::sheen;
+use crate::material::thin_film::{self, Substrate, ThinFilm};
 use crate::math::{Vec2, Vec3};
 use crate::sampling::{cosine_hemisphere, cosine_hemisphere_pdf};
 use std::f32::consts::FRAC_1_PI;
@@ -73,6 +74,25 @@ pub enum Fresnel {
         eta: f32,
         f0: Vec3,
     },
+    /// [`Fresnel::DielectricTinted`] under a thin film (Cycles scales each channel of the
+    /// film's reflectance towards `f0 / F0` instead).
+    FilmTinted {
+        eta: f32,
+        f0: Vec3,
+        film: ThinFilm,
+    },
+    /// [`Fresnel::Conductor`] under a thin film.
+    FilmConductor {
+        n: Vec3,
+        k: Vec3,
+        film: ThinFilm,
+    },
+    /// [`Fresnel::F82`] under a thin film: a conductor estimated from F0 and F82.
+    FilmF82 {
+        f0: Vec3,
+        b: Vec3,
+        film: ThinFilm,
+    },
 }
 
 /// The share `s` of the way from F0 to 1 that the real Fresnel `f` of `eta` has gone
@@ -95,6 +115,11 @@ impl Fresnel {
                 let s = fresnel_remap_share(fresnel_dielectric(cos, eta), eta);
                 f0 + (Vec3::ONE - f0) * s
             }
+            Fresnel::FilmTinted { eta, f0, film } => thin_film::tinted_reflectance(film, eta, f0, cos),
+            Fresnel::FilmConductor { n, k, film } => {
+                thin_film::reflectance(film, Substrate::Conductor { n, k, f82: None }, cos)
+            }
+            Fresnel::FilmF82 { f0, b, film } => thin_film::f82_reflectance(film, f0, b, cos),
         }
     }
 }
@@ -186,6 +211,16 @@ pub enum Closure {
     Velvet {
         inv_sigma2: f32,
     },
+    /// A Glass BSDF (or Principled's transmission) under a thin film: [`Closure::Dielectric`]
+    /// with Fresnel, reflection untinted, whose facets' Fresnel is the film's RGB reflectance
+    /// over the dielectric `eta` (the film's IOR relative to `wo`'s side too).
+    DielectricFilm {
+        alpha: f32,
+        eta: f32,
+        trans: Vec3,
+        film: ThinFilm,
+        beckmann: bool,
+    },
 }
 
 /// What kind of bounce a sampled direction is, for Blender's per-type bounce limits.
@@ -271,7 +306,10 @@ impl Bsdf {
         self.lobes().iter().any(|l| {
             matches!(
                 l.closure,
-                Closure::Dielectric { .. } | Closure::Transparent | Closure::Translucent
+                Closure::Dielectric { .. }
+                    | Closure::Transparent
+                    | Closure::Translucent
+                    | Closure::DielectricFilm { .. }
             )
         })
     }
@@ -310,7 +348,10 @@ impl Bsdf {
                         Fresnel::Schlick(_)
                         | Fresnel::F82 { .. }
                         | Fresnel::Conductor { .. }
-                        | Fresnel::DielectricTinted { .. } => return None,
+                        | Fresnel::DielectricTinted { .. }
+                        | Fresnel::FilmTinted { .. }
+                        | Fresnel::FilmConductor { .. }
+                        | Fresnel::FilmF82 { .. } => return None,
                     };
                     glossy = true;
                     s.glossy = l.weight;
@@ -462,7 +503,9 @@ fn half_cos(wo: Vec3, wi: Vec3) -> f32 {
 fn is_delta(c: &Closure) -> bool {
     match *c {
         Closure::Diffuse | Closure::Translucent | Closure::Sheen { .. } | Closure::Velvet { .. } => false,
-        Closure::Reflect { alpha, .. } | Closure::Dielectric { alpha, .. } => alpha < SMOOTH_ALPHA,
+        Closure::Reflect { alpha, .. } | Closure::Dielectric { alpha, .. } | Closure::DielectricFilm { alpha, .. } => {
+            alpha < SMOOTH_ALPHA
+        }
         Closure::Transparent => true,
     }
 }
@@ -525,7 +568,63 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
             let (f, pdf) = sheen::velvet_eval(wo, wi, inv_sigma2);
             (Vec3::splat(f), pdf)
         }
+        Closure::DielectricFilm {
+            alpha,
+            eta,
+            trans,
+            film,
+            beckmann,
+        } => {
+            if alpha < SMOOTH_ALPHA || wo.z <= 0.0 || wi.z == 0.0 {
+                return (Vec3::ZERO, 0.0);
+            }
+            eval_film_dielectric(wo, wi, Facets { alpha, beckmann }, eta, trans, film)
+        }
     }
+}
+
+/// Cycles' choice between a glass's reflection and refraction at a facet with RGB Fresnel
+/// `f`: the average reflectance over the average of both.
+#[inline]
+fn film_reflect_probability(f: Vec3, trans: Vec3) -> f32 {
+    let (r, t) = (f.element_sum(), ((Vec3::ONE - f) * trans).element_sum());
+    if r + t <= 0.0 {
+        0.0
+    } else {
+        r / (r + t)
+    }
+}
+
+/// [`eval_rough_dielectric`] with the thin film's RGB Fresnel.
+fn eval_film_dielectric(wo: Vec3, wi: Vec3, facets: Facets, eta: f32, trans: Vec3, film: ThinFilm) -> (Vec3, f32) {
+    let alpha = facets.alpha;
+    let fresnel = |cos: f32| thin_film::reflectance(film, Substrate::Dielectric(eta), cos);
+    if wi.z > 0.0 {
+        let h = (wi + wo).normalize();
+        let f = fresnel(wo.dot(h));
+        let pr = film_reflect_probability(f, trans);
+        let (r, pdf) = if facets.beckmann {
+            mf::beckmann::reflection_eval(wi, wo, alpha)
+        } else {
+            (mf::reflection(wi, wo, alpha), mf::reflection_pdf(wi, wo, alpha))
+        };
+        return (f * r, pr * pdf);
+    }
+    let mut h = (wo + eta * wi).normalize();
+    if h.z < 0.0 {
+        h = -h;
+    }
+    let (oh, ih) = (wo.dot(h), wi.dot(h));
+    if oh <= 0.0 || ih >= 0.0 {
+        return (Vec3::ZERO, 0.0);
+    }
+    let f = fresnel(oh);
+    let pt = 1.0 - film_reflect_probability(f, trans);
+    let denom = (oh + eta * ih) * (oh + eta * ih);
+    let jacobian = eta * eta * ih.abs() / denom;
+    let (dg, pdf_h) = facets.d_g2_pdf(wo, wi, h);
+    let value = trans * (Vec3::ONE - f) * (dg * oh * ih.abs() * eta * eta / (wo.z * wi.z.abs() * denom));
+    (value, pt * pdf_h * jacobian)
 }
 
 /// Probability of choosing reflection at a facet with Fresnel `f`.
@@ -668,7 +767,55 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
             delta: true,
             ..lobe(-wo, BounceKind::Transparent)
         }),
+        Closure::DielectricFilm {
+            alpha,
+            eta,
+            trans,
+            film,
+            beckmann,
+        } => sample_film_dielectric(wo, Facets { alpha, beckmann }, eta, trans, film, u_rt, u),
     }
+}
+
+/// [`sample_dielectric`] with the thin film's RGB Fresnel.
+fn sample_film_dielectric(
+    wo: Vec3,
+    facets: Facets,
+    eta: f32,
+    trans: Vec3,
+    film: ThinFilm,
+    u_rt: f32,
+    u: Vec2,
+) -> Option<BsdfSample> {
+    let smooth = facets.alpha < SMOOTH_ALPHA;
+    let h = if smooth { Vec3::Z } else { facets.sample(wo, u) };
+    if facets.beckmann && wo.dot(h) <= 0.0 {
+        return None;
+    }
+    let f = thin_film::reflectance(film, Substrate::Dielectric(eta), wo.dot(h));
+    let pr = film_reflect_probability(f, trans);
+    let (wi, kind, w) = if u_rt < pr {
+        (reflect(wo, h), BounceKind::Glossy, f / pr)
+    } else {
+        (
+            refract(wo, h, eta)?,
+            BounceKind::Transmission,
+            trans * (Vec3::ONE - f) / (1.0 - pr),
+        )
+    };
+    let ok = if kind == BounceKind::Glossy {
+        wi.z > 0.0
+    } else {
+        wi.z < 0.0
+    };
+    let sample = BsdfSample {
+        wi,
+        weight: if smooth { w } else { Vec3::ZERO },
+        pdf: 0.0,
+        delta: smooth,
+        kind,
+    };
+    (smooth || ok).then_some(sample)
 }
 
 /// Samples a dielectric interface: a facet, then reflection or refraction by `u_rt`
@@ -830,4 +977,8 @@ mod tests {
         assert!(refract(steep, n, 1.0 / 1.5).is_none());
         assert!((reflect(wo, n) - Vec3::new(-wo.x, 0.0, wo.z)).length() < 1e-6);
     }
+}
+#[test]
+fn tmp_sizes() {
+    eprintln!("SIZES fresnel {} closure {} lobe {} bsdf {}", std::mem::size_of::<Fresnel>(), std::mem::size_of::<Closure>(), std::mem::size_of::<Lobe>(), std::mem::size_of::<Bsdf>());
 }
