@@ -6,9 +6,10 @@ use crate::material::bsdf;
 use crate::material::bsdf::{Bsdf, Closure, Fresnel, Standard};
 use crate::material::microfacet::{self as mf};
 use crate::material::sheen;
+use crate::material::thin_film::{self, ThinFilm};
 use crate::material::Material;
 use crate::math::Vec3;
-use crate::scene::desc::{Distribution, LobeDesc, LobeKind, MetalFresnel, PrincipledDesc, SheenModel};
+use crate::scene::desc::{Distribution, LobeDesc, LobeKind, MetalFresnel, PrincipledDesc, SheenModel, ThinFilmDesc};
 
 /// The shading point's view of the hit, as the lobe builder needs it.
 #[derive(Clone, Copy, Debug, Default)]
@@ -65,6 +66,21 @@ pub fn shade_into(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
 
 fn alpha(roughness: f32, ctx: &ShadingContext) -> f32 {
     (roughness * roughness).max(ctx.alpha_min)
+}
+
+/// The film of `d`, when it is one (thicker than Cycles' cutoff), its IOR relative to the
+/// medium on `wo`'s side: over a dielectric of IOR `ior` seen from inside (a glass's back
+/// face), Cycles divides it by that IOR as it inverts the dielectric's.
+fn film(d: ThinFilmDesc, ior: Option<f32>, ctx: &ShadingContext) -> Option<ThinFilm> {
+    let ior_film = d.ior.max(1e-5);
+    let ior_film = match ior {
+        Some(ior) if !ctx.front_face => ior_film / ior.max(1.0 + 1e-4),
+        _ => ior_film,
+    };
+    (d.thickness > thin_film::THICKNESS_CUTOFF).then_some(ThinFilm {
+        thickness: d.thickness,
+        ior: ior_film,
+    })
 }
 
 fn eta(ior: f32, ctx: &ShadingContext) -> f32 {
@@ -146,20 +162,38 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
             roughness,
             ior,
             distribution,
+            ..
         }
         | LobeKind::Refraction {
             roughness,
             ior,
             distribution,
         } => {
-            let fresnel = matches!(l.kind, LobeKind::Glass { .. });
-            let closure = Closure::Dielectric {
-                alpha: alpha(roughness, ctx),
-                eta: eta(ior, ctx),
-                refl: Vec3::ONE,
-                trans: Vec3::ONE,
-                fresnel,
-                beckmann: distribution == Distribution::Beckmann,
+            let glass_film = match l.kind {
+                LobeKind::Glass { thin_film, .. } => film(thin_film, Some(ior), ctx),
+                _ => None,
+            };
+            let (alpha, eta, beckmann) = (
+                alpha(roughness, ctx),
+                eta(ior, ctx),
+                distribution == Distribution::Beckmann,
+            );
+            let closure = match glass_film {
+                Some(film) => Closure::DielectricFilm {
+                    alpha,
+                    eta,
+                    trans: Vec3::ONE,
+                    film,
+                    beckmann,
+                },
+                None => Closure::Dielectric {
+                    alpha,
+                    eta,
+                    refl: Vec3::ONE,
+                    trans: Vec3::ONE,
+                    fresnel: matches!(l.kind, LobeKind::Glass { .. }),
+                    beckmann,
+                },
             };
             s.bsdf.push(w, closure);
         }
@@ -171,7 +205,11 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
             roughness,
             fresnel,
             distribution,
-        } => metallic(fresnel, l.weight, roughness, distribution, ctx, s),
+            thin_film,
+        } => {
+            let film = film(thin_film, None, ctx);
+            metallic(fresnel, l.weight, roughness, distribution, film, ctx, s)
+        }
         LobeKind::Sheen { roughness, model } => sheen_lobe(s, w, roughness, model, ctx),
     }
 }
@@ -235,6 +273,7 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
     let metallic = p.metallic.clamp(0.0, 1.0);
     if metallic > 0.0 {
         let (fresnel, f_avg) = f82_metal(base, p.specular_tint);
+        let fresnel = film(p.thin_film, None, ctx).map_or(fresnel, |film| filmed_f82(fresnel, film));
         let ms = multiscatter(p.distribution, ctx.mu_o, a, f_avg);
         let closure = Closure::Reflect {
             alpha: a,
@@ -247,13 +286,23 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
     let transmission = p.transmission.clamp(0.0, 1.0);
     if transmission > 0.0 {
         // Cycles tints the transmission by √base: light crosses the colour twice.
-        let closure = Closure::Dielectric {
-            alpha: a,
-            eta: eta(p.ior, ctx),
-            refl: Vec3::ONE,
-            trans: base.max(Vec3::ZERO).min(Vec3::ONE).powf(0.5),
-            fresnel: true,
-            beckmann: false,
+        let trans = base.max(Vec3::ZERO).min(Vec3::ONE).powf(0.5);
+        let closure = match film(p.thin_film, Some(p.ior), ctx) {
+            Some(film) => Closure::DielectricFilm {
+                alpha: a,
+                eta: eta(p.ior, ctx),
+                trans,
+                film,
+                beckmann: false,
+            },
+            None => Closure::Dielectric {
+                alpha: a,
+                eta: eta(p.ior, ctx),
+                refl: Vec3::ONE,
+                trans,
+                fresnel: true,
+                beckmann: false,
+            },
         };
         s.bsdf.push(Vec3::splat(dielectric * transmission) * tint, closure);
     }
@@ -285,13 +334,29 @@ fn f82_metal(base: Vec3, edge: Vec3) -> (Fresnel, Vec3) {
     (Fresnel::F82 { f0, b }, bsdf::fresnel_f82_average(f0, b))
 }
 
+/// An F82-tint metal's Fresnel ([`f82_metal`]) under `film` (Cycles' F82-tint model,
+/// whose untinted case is Schlick's).
+fn filmed_f82(fresnel: Fresnel, film: ThinFilm) -> Fresnel {
+    match fresnel {
+        Fresnel::Schlick(f0) => Fresnel::FilmF82 {
+            f0: f0.clamp(Vec3::ZERO, Vec3::ONE),
+            b: Vec3::ZERO,
+            film,
+        },
+        Fresnel::F82 { f0, b } => Fresnel::FilmF82 { f0, b, film },
+        other => other,
+    }
+}
+
 /// Blender's Metallic BSDF: GGX with a metal's Fresnel, energy kept by the multiscatter
-/// term with the Fresnel's average.
+/// term with the Fresnel's average. A film changes the Fresnel but not that average:
+/// Cycles keeps the filmless one for the compensation.
 fn metallic(
     fresnel: MetalFresnel,
     weight: f32,
     roughness: f32,
     distribution: Distribution,
+    film: Option<ThinFilm>,
     ctx: &ShadingContext,
     s: &mut Shading,
 ) {
@@ -305,6 +370,11 @@ fn metallic(
             let (n, k) = (ior.max(Vec3::ZERO), extinction.max(Vec3::ZERO));
             (Fresnel::Conductor { n, k }, bsdf::fresnel_conductor_average(n, k))
         }
+    };
+    let fresnel = match (fresnel, film) {
+        (Fresnel::Conductor { n, k }, Some(film)) => Fresnel::FilmConductor { n, k, film },
+        (fresnel, Some(film)) => filmed_f82(fresnel, film),
+        (fresnel, None) => fresnel,
     };
     let ms = multiscatter(distribution, ctx.mu_o, a, f_avg);
     let closure = Closure::Reflect {
@@ -321,6 +391,9 @@ fn metallic(
 /// remapped to [F0·tint, 1] as Cycles does; F stays linear in the real Fresnel, so the
 /// albedo follows from the untinted one.
 fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32, tint: Vec3, s: &mut Shading) -> f32 {
+    if let Some(film) = film(p.thin_film, Some(specular_ior(p).unwrap_or(1.0)), ctx) {
+        return filmed_specular_layer(p, a, ctx, weight * tint, film, s);
+    }
     let Some(ior) = specular_ior(p).filter(|_| weight > 0.0) else {
         return 0.0;
     };
@@ -373,6 +446,46 @@ fn specular_layer(p: &PrincipledDesc, a: f32, ctx: &ShadingContext, weight: f32,
         (f0 * e + (Vec3::ONE - f0) * share) * ms
     };
     a_spec.max_element().clamp(0.0, 1.0)
+}
+
+/// [`specular_layer`] under a film, of weight `weight`. Cycles keeps the layer where the
+/// film alone reflects (an IOR of 1, or Specular IOR Level 0: a dielectric of IOR 1) and
+/// its multiscatter compensation as without the film. Lacking a table of the film's
+/// albedo, it estimates the layer's albedo by the film's reflectance at `wo` times the
+/// compensation's darkening (`bsdf_microfacet_estimate_albedo`'s fallback), which is what
+/// the diffuse loses.
+fn filmed_specular_layer(
+    p: &PrincipledDesc,
+    a: f32,
+    ctx: &ShadingContext,
+    weight: Vec3,
+    film: ThinFilm,
+    s: &mut Shading,
+) -> f32 {
+    if weight.max_element() <= 0.0 {
+        return 0.0;
+    }
+    let eta_eff = eta(specular_ior(p).unwrap_or(1.0), ctx);
+    let real_f0 = ((eta_eff - 1.0) / (eta_eff + 1.0)).powi(2);
+    let f0 = (p.specular_tint.max(Vec3::ZERO) * real_f0).min(Vec3::ONE);
+    let share = bsdf::fresnel_remap_share(mf::fresnel_avg(eta_eff), eta_eff);
+    let ms = multiscatter(p.distribution, ctx.mu_o, a, f0 + (Vec3::ONE - f0) * share);
+    s.bsdf.push(
+        ms * weight,
+        Closure::Reflect {
+            alpha: a,
+            fresnel: Fresnel::FilmTinted { eta: eta_eff, f0, film },
+            beckmann: false,
+        },
+    );
+    // Cycles' darkening is the compensation over its energy scale 1/E.
+    let darkening = if p.distribution == Distribution::MultiGgx && a >= mf::SMOOTH_ALPHA {
+        ms * mf::albedo_e(ctx.mu_o, a)
+    } else {
+        Vec3::ONE
+    };
+    let f = thin_film::tinted_reflectance(film, eta_eff, f0, ctx.mu_o);
+    (f * darkening).max_element().clamp(0.0, 1.0)
 }
 
 /// The IOR of the dielectric whose F0 is Principled's: the IOR's F0 scaled by
@@ -639,7 +752,10 @@ fn principled_recipe(p: &PrincipledDesc, l: &LobeDesc, has_texture: bool) -> Opt
     let (metallic, transmission) = (p.metallic.clamp(0.0, 1.0), p.transmission.clamp(0.0, 1.0));
     let emits = (p.emission * (p.emission_strength * l.weight)).max_element() > 0.0;
     let smooth = p.roughness * p.roughness < mf::SMOOTH_ALPHA;
-    let plain = p.distribution == Distribution::MultiGgx && p.sheen_weight <= 0.0 && p.specular_tint == Vec3::ONE;
+    let plain = p.distribution == Distribution::MultiGgx
+        && p.sheen_weight <= 0.0
+        && p.specular_tint == Vec3::ONE
+        && p.thin_film.thickness <= thin_film::THICKNESS_CUTOFF;
     if opacity < 1.0 || metallic > 0.0 || transmission > 0.0 || p.coat_weight > 0.0 || emits || smooth || !plain {
         return None;
     }

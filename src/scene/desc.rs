@@ -328,6 +328,7 @@ pub enum LobeKind {
         roughness: f32,
         ior: f32,
         distribution: Distribution,
+        thin_film: ThinFilmDesc,
     },
     Refraction {
         roughness: f32,
@@ -346,6 +347,7 @@ pub enum LobeKind {
         roughness: f32,
         fresnel: MetalFresnel,
         distribution: Distribution,
+        thin_film: ThinFilmDesc,
     },
     /// Blender's Sheen BSDF.
     Sheen {
@@ -373,6 +375,22 @@ pub enum SheenModel {
     Microfiber,
     /// Ashikhmin velvet.
     Ashikhmin,
+}
+
+/// A thin film on a BSDF (Blender's Thin Film Thickness and IOR inputs): its thickness in
+/// nanometres (none at all up to 0.1 nm) and its IOR.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThinFilmDesc {
+    pub thickness: f32,
+    pub ior: f32,
+}
+
+impl ThinFilmDesc {
+    /// Blender's defaults: no film.
+    pub const NONE: ThinFilmDesc = ThinFilmDesc {
+        thickness: 0.0,
+        ior: 1.33,
+    };
 }
 
 /// The Metallic BSDF's Fresnel models.
@@ -408,6 +426,8 @@ pub struct PrincipledDesc {
     pub sheen_tint: Vec3,
     /// Multiscatter GGX or GGX (Principled offers no other).
     pub distribution: Distribution,
+    /// On the metal, the specular layer and the transmission (graphs only).
+    pub thin_film: ThinFilmDesc,
 }
 
 /// Blender's default Principled BSDF (the base colour is the lobe's).
@@ -431,6 +451,7 @@ impl Default for PrincipledDesc {
             sheen_roughness: 0.5,
             sheen_tint: Vec3::ONE,
             distribution: Distribution::MultiGgx,
+            thin_film: ThinFilmDesc::NONE,
         }
     }
 }

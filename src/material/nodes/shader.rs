@@ -7,7 +7,7 @@
 use super::{read, Compiler, Conversion, Kind, NodeArgs, NodeKind, NodeSpec, Op, Operand, Span};
 use crate::material::nodes::MathOp;
 use crate::math::Vec3;
-use crate::scene::desc::{Distribution, LobeDesc, LobeKind, MetalFresnel, PrincipledDesc, SheenModel};
+use crate::scene::desc::{Distribution, LobeDesc, LobeKind, MetalFresnel, PrincipledDesc, SheenModel, ThinFilmDesc};
 
 /// Most lobes a graph gives a shading point (the BSDF keeps as many).
 pub const MAX_GRAPH_LOBES: usize = crate::material::bsdf::MAX_LOBES;
@@ -36,6 +36,7 @@ enum LeafKind {
         roughness: Operand,
         ior: Operand,
         distribution: Distribution,
+        thin_film: FilmInputs,
     },
     Refraction {
         color: Operand,
@@ -61,6 +62,7 @@ enum LeafKind {
         b: Operand,
         roughness: Operand,
         distribution: Distribution,
+        thin_film: FilmInputs,
     },
     Sheen {
         color: Operand,
@@ -90,6 +92,23 @@ struct PrincipledInputs {
     sheen_roughness: Operand,
     sheen_tint: Operand,
     distribution: Distribution,
+    thin_film: FilmInputs,
+}
+
+/// A BSDF's Thin Film Thickness and IOR.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct FilmInputs {
+    thickness: Operand,
+    ior: Operand,
+}
+
+impl FilmInputs {
+    fn read(&self, regs: &[Vec3]) -> ThinFilmDesc {
+        ThinFilmDesc {
+            thickness: read(self.thickness, regs).x,
+            ior: read(self.ior, regs).x,
+        }
+    }
 }
 
 /// A leaf as the Output sees it: which one, and its weight there.
@@ -199,12 +218,14 @@ fn lobe(kind: &LeafKind, weight: f32, regs: &[Vec3]) -> LobeDesc {
             ref roughness,
             ref ior,
             distribution,
+            thin_film,
         } => (
             c(color),
             LobeKind::Glass {
                 roughness: f(roughness),
                 ior: f(ior),
                 distribution,
+                thin_film: thin_film.read(regs),
             },
         ),
         &LeafKind::Refraction {
@@ -230,7 +251,14 @@ fn lobe(kind: &LeafKind, weight: f32, regs: &[Vec3]) -> LobeDesc {
             b,
             roughness,
             distribution,
-        } => (Vec3::ONE, metallic(*conductor, c(a), c(b), f(roughness), *distribution)),
+            thin_film,
+        } => {
+            let film = thin_film.read(regs);
+            (
+                Vec3::ONE,
+                metallic(*conductor, c(a), c(b), f(roughness), *distribution, film),
+            )
+        }
         LeafKind::Sheen {
             color,
             roughness,
@@ -272,11 +300,19 @@ fn principled(p: &PrincipledInputs, regs: &[Vec3]) -> LobeKind {
         sheen_roughness: f(&p.sheen_roughness),
         sheen_tint: c(&p.sheen_tint),
         distribution: p.distribution,
+        thin_film: p.thin_film.read(regs),
     })
 }
 
 /// A Metallic BSDF of F82 colour `a` and edge tint `b`, or of complex index `a + i·b`.
-fn metallic(conductor: bool, a: Vec3, b: Vec3, roughness: f32, distribution: Distribution) -> LobeKind {
+fn metallic(
+    conductor: bool,
+    a: Vec3,
+    b: Vec3,
+    roughness: f32,
+    distribution: Distribution,
+    thin_film: ThinFilmDesc,
+) -> LobeKind {
     let fresnel = if conductor {
         MetalFresnel::Conductor { ior: a, extinction: b }
     } else {
@@ -286,6 +322,7 @@ fn metallic(conductor: bool, a: Vec3, b: Vec3, roughness: f32, distribution: Dis
         roughness,
         fresnel,
         distribution,
+        thin_film,
     }
 }
 
@@ -387,6 +424,13 @@ impl NodeArgs<'_, '_> {
         })
     }
 
+    fn thin_film(&self) -> Result<FilmInputs, String> {
+        Ok(FilmInputs {
+            thickness: self.input("thin_film_thickness")?,
+            ior: self.input("thin_film_ior")?,
+        })
+    }
+
     fn normal(&self) -> Result<Option<Operand>, String> {
         self.value("normal").map(|_| self.input("normal")).transpose()
     }
@@ -410,6 +454,7 @@ impl NodeArgs<'_, '_> {
                 roughness: i("roughness")?,
                 ior: i("ior")?,
                 distribution: self.distribution()?,
+                thin_film: self.thin_film()?,
             },
             NodeKind::BsdfRefraction => LeafKind::Refraction {
                 color: i("color")?,
@@ -442,6 +487,7 @@ impl NodeArgs<'_, '_> {
                 sheen_roughness: i("sheen_roughness")?,
                 sheen_tint: i("sheen_tint")?,
                 distribution: self.distribution()?,
+                thin_film: self.thin_film()?,
             })),
             NodeKind::BsdfMetallic => {
                 let conductor = self.word("fresnel_type")? == "PHYSICAL_CONDUCTOR";
@@ -456,6 +502,7 @@ impl NodeArgs<'_, '_> {
                     b: i(b)?,
                     roughness: i("roughness")?,
                     distribution: self.distribution()?,
+                    thin_film: self.thin_film()?,
                 }
             }
             NodeKind::BsdfSheen => LeafKind::Sheen {

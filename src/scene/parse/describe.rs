@@ -305,6 +305,7 @@ pub(super) fn lobe(kind: &str, row: &[f32]) -> Option<LobeDesc> {
                     roughness,
                     ior,
                     distribution,
+                    thin_film: ThinFilmDesc::NONE,
                 },
             )
         }

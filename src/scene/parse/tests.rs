@@ -750,6 +750,7 @@ fn exporter_material_keys() {
                     roughness: 0.0,
                     ior: 1.45,
                     distribution: Distribution::MultiGgx,
+                    thin_film: ThinFilmDesc::NONE,
                 },
                 false
             ),
