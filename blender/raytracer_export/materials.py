@@ -284,8 +284,17 @@ def _glossy(mctx, node, w, i):
                 eval_float(mctx, mctx.input(node, "Roughness")))
 
 
+def _warn_thin_film(mctx, node):
+    """The rows carry no thin film (Cycles has none up to 0.1 nm); a linked thickness is an
+    unread link, warned as such."""
+    sock = inp_get(node, "Thin Film Thickness")
+    if sock is not None and follow(sock)[0] is None and sock.default_value > 0.1:
+        mctx.warn(f"{node.name}'s thin film is not exported in the lobe rows", node)
+
+
 def _glass(kind):
     def convert(mctx, node, w, i):
+        _warn_thin_film(mctx, node)
         return Lobe(kind, w, _color_input(mctx, node, "Color", i),
                     eval_float(mctx, mctx.input(node, "Roughness")),
                     eval_float(mctx, mctx.input(node, "IOR")))
@@ -325,6 +334,7 @@ def _principled(mctx, node, w, i):
                       "lobe rows", src)
         elif sock is not None and tuple(sock.default_value)[:3] != (1, 1, 1):
             mctx.warn(f"Principled {name} is not exported in the lobe rows", node)
+    _warn_thin_film(mctx, node)
     return Lobe("PRINCIPLED", w, _color_input(mctx, node, "Base Color", i),
                 f("Roughness"), f("IOR"), principled=p)
 

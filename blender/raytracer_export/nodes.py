@@ -113,12 +113,13 @@ EVALUATED = frozenset(_OUTPUTS)
 
 # Shader nodes a surface graph may hold: Blender's type -> the block's type and its inputs
 # (our name, Blender's identifier). Glossy is ShaderNodeBsdfAnisotropic since Blender 4.0.
+_THIN_FILM = (("thin_film_thickness", "Thin Film Thickness"), ("thin_film_ior", "Thin Film IOR"))
 _SHADERS = {
     "ShaderNodeBsdfDiffuse": ("BsdfDiffuse", (("color", "Color"), ("roughness", "Roughness"))),
     "ShaderNodeBsdfAnisotropic": ("BsdfGlossy", (("color", "Color"), ("roughness", "Roughness"))),
     "ShaderNodeBsdfGlossy": ("BsdfGlossy", (("color", "Color"), ("roughness", "Roughness"))),
     "ShaderNodeBsdfGlass": ("BsdfGlass", (("color", "Color"), ("roughness", "Roughness"),
-                                          ("ior", "IOR"))),
+                                          ("ior", "IOR")) + _THIN_FILM),
     "ShaderNodeBsdfRefraction": ("BsdfRefraction", (("color", "Color"), ("roughness", "Roughness"),
                                                     ("ior", "IOR"))),
     "ShaderNodeBsdfTransparent": ("BsdfTransparent", (("color", "Color"),)),
@@ -132,10 +133,10 @@ _SHADERS = {
         ("emission_color", "Emission Color"), ("emission_strength", "Emission Strength"),
         ("specular_tint", "Specular Tint"), ("coat_tint", "Coat Tint"),
         ("sheen_weight", "Sheen Weight"), ("sheen_roughness", "Sheen Roughness"),
-        ("sheen_tint", "Sheen Tint"))),
+        ("sheen_tint", "Sheen Tint")) + _THIN_FILM),
     "ShaderNodeBsdfMetallic": ("BsdfMetallic", (
         ("base_color", "Base Color"), ("edge_tint", "Edge Tint"), ("ior", "IOR"),
-        ("extinction", "Extinction"), ("roughness", "Roughness"))),
+        ("extinction", "Extinction"), ("roughness", "Roughness")) + _THIN_FILM),
     "ShaderNodeBsdfSheen": ("BsdfSheen", (("color", "Color"), ("roughness", "Roughness"))),
     "ShaderNodeMixShader": ("MixShader", (("fac", "Fac"),)),
     "ShaderNodeAddShader": ("AddShader", ()),
@@ -145,10 +146,8 @@ _SHADERS = {
 # is exact (a warning names any other value, or a link).
 _IGNORED = {
     "ShaderNodeBsdfAnisotropic": (("Anisotropy", 0.0),),
-    "ShaderNodeBsdfPrincipled": (("Anisotropic", 0.0), ("Diffuse Roughness", 0.0),
-                                 ("Thin Film Thickness", 0.0)),
-    "ShaderNodeBsdfMetallic": (("Anisotropy", 0.0), ("Thin Film Thickness", 0.0)),
-    "ShaderNodeBsdfGlass": (("Thin Film Thickness", 0.0),),
+    "ShaderNodeBsdfPrincipled": (("Anisotropic", 0.0), ("Diffuse Roughness", 0.0)),
+    "ShaderNodeBsdfMetallic": (("Anisotropy", 0.0),),
 }
 
 # The colour spaces the renderer converts as Cycles does (their names and the aliases

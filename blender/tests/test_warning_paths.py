@@ -188,6 +188,15 @@ def case_subsurface(tree, out, png):
     return "Principled BSDF", "subsurface scattering is rendered as diffuse of the base colour"
 
 
+def case_thin_film_in_rows(tree, out, png):
+    p = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    p.inputs["Thin Film Thickness"].default_value = 400.0
+    # Fed by a node a graph does not hold: the lobes path, which has no film.
+    tree.links.new(_unheld(tree), p.inputs["Roughness"])
+    tree.links.new(p.outputs[0], out.inputs["Surface"])
+    return "Principled BSDF", "Principled BSDF's thin film is not exported in the lobe rows"
+
+
 def case_emission_texture(tree, out, png):
     p = tree.nodes.new("ShaderNodeBsdfPrincipled")
     tree.links.new(_image_through_uv_map(tree, png).outputs["Color"], p.inputs["Emission Color"])
@@ -221,7 +230,7 @@ def case_no_output(tree, out, png):
 CASES = [case_mapping_type, case_uv_map_node, case_vector_from_other_node, case_projection,
          case_no_image, case_image_sequence, case_two_textures, case_mix_two_textures,
          case_partial_mix, case_multiply_second_partial, case_blend_type,
-         case_bump_not_image, case_normal_map, case_unknown_attribute, case_anisotropy, case_subsurface, case_emission_texture, case_displacement,
+         case_bump_not_image, case_normal_map, case_unknown_attribute, case_anisotropy, case_subsurface, case_thin_film_in_rows, case_emission_texture, case_displacement,
          case_linked_float, case_no_output]
 
 
@@ -291,6 +300,22 @@ def graph_emission_texture(tree, out, png):
     tree.links.new(p.outputs[0], out.inputs["Surface"])
 
 
+def graph_thin_films(tree, out, png):
+    # Principled, Metallic and Glass with films: the lobe rows carry none.
+    p = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    metal = tree.nodes.new("ShaderNodeBsdfMetallic")
+    glass = tree.nodes.new("ShaderNodeBsdfGlass")
+    for node, thickness in ((p, 500.0), (metal, 300.0), (glass, 250.0)):
+        node.inputs["Thin Film Thickness"].default_value = thickness
+        node.inputs["Thin Film IOR"].default_value = 1.4
+    mix, add = tree.nodes.new("ShaderNodeMixShader"), tree.nodes.new("ShaderNodeAddShader")
+    tree.links.new(p.outputs[0], mix.inputs[1])
+    tree.links.new(metal.outputs[0], mix.inputs[2])
+    tree.links.new(mix.outputs[0], add.inputs[0])
+    tree.links.new(glass.outputs[0], add.inputs[1])
+    tree.links.new(add.outputs[0], out.inputs["Surface"])
+
+
 def graph_linked_float(tree, out, png):
     d = _diffuse(tree, out)
     tree.links.new(tree.nodes.new("ShaderNodeMath").outputs[0], d.inputs["Roughness"])
@@ -340,7 +365,7 @@ def graph_vertex_color_into_color(tree, out, png):
 
 
 GRAPH_CASES = [graph_normal_map, graph_vertex_color_into_color, graph_displacement_as_bump, graph_bump_from_a_ramp, graph_vector_from_geometry, graph_two_textures, graph_emission_texture,
-               graph_linked_float, graph_value_into_surface]
+               graph_thin_films, graph_linked_float, graph_value_into_surface]
 
 
 @pytest.mark.parametrize("case", GRAPH_CASES, ids=[c.__name__[6:] for c in GRAPH_CASES])
@@ -357,3 +382,6 @@ def test_what_the_lobes_would_drop_is_written_as_a_surface_graph(case, png, tmp_
         return
     assert "Output surface=" in text
     assert "material_bsdf_" not in text  # the graph gives the lobes
+    if case is graph_thin_films:
+        for thickness in ("500", "300", "250"):
+            assert f"thin_film_thickness={thickness}" in text, text
