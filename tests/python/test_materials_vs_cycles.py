@@ -391,6 +391,32 @@ def beckmann_glass(nt, bsdf, out):
     nt.links.new(glass.outputs[0], out.inputs["Surface"])
 
 
+def thin_film(roughness):
+    def build(nt, bsdf, out):
+        bsdf.inputs["Base Color"].default_value = (0.1, 0.1, 0.15, 1)
+        bsdf.inputs["Roughness"].default_value = roughness
+        bsdf.inputs["Thin Film Thickness"].default_value = 500.0
+        bsdf.inputs["Thin Film IOR"].default_value = 1.33
+    return build
+
+
+def thin_film_metallic(nt, bsdf, out):
+    metal = nt.nodes.new("ShaderNodeBsdfMetallic")
+    metal.inputs["Base Color"].default_value = (0.6, 0.6, 0.6, 1)
+    metal.inputs["Roughness"].default_value = 0.2
+    metal.inputs["Thin Film Thickness"].default_value = 400.0
+    metal.inputs["Thin Film IOR"].default_value = 1.5
+    nt.links.new(metal.outputs[0], out.inputs["Surface"])
+
+
+def thin_film_glass(nt, bsdf, out):
+    glass = nt.nodes.new("ShaderNodeBsdfGlass")
+    glass.inputs["Roughness"].default_value = 0.1
+    glass.inputs["Thin Film Thickness"].default_value = 300.0
+    glass.inputs["Thin Film IOR"].default_value = 1.4
+    nt.links.new(glass.outputs[0], out.inputs["Surface"])
+
+
 CASES = {
     "roughness-ramp": roughness_ramp,
     "fresnel-mix": fresnel_mix,
@@ -417,6 +443,10 @@ CASES = {
     "lighten-checker": lighten_checker,
     "node-group": node_group,
     "tinted-specular": tinted_specular,
+    "thin-film-principled": thin_film(0.0),
+    "thin-film-principled-rough": thin_film(0.3),
+    "thin-film-metallic": thin_film_metallic,
+    "thin-film-glass": thin_film_glass,
 }
 
 
