@@ -3,6 +3,7 @@
 
 use raytracer::material::bsdf::{Bsdf, Closure, Fresnel};
 use raytracer::material::closures::{shade, ShadingContext};
+use raytracer::material::thin_film::ThinFilm;
 use raytracer::material::Material;
 use raytracer::math::{Vec2, Vec3};
 use raytracer::sampling::sampler::Rng;
@@ -279,6 +280,45 @@ fn chi2_sampling_matches_pdf() {
             let crit = dof as f64 + 3.1 * (2.0 * dof as f64).sqrt() + 10.0;
             println!("{name} θ={deg}: χ² {stat:.1} dof {dof} (critical {crit:.1})");
             assert!(stat < crit, "{name} θ={deg}: χ² {stat:.1} with {dof} dof");
+        }
+    }
+}
+
+/// A glass under a thin film: each channel's energy is kept (reflected or transmitted)
+/// smooth and lost only as rough glass loses it, and the directions sampled by its RGB
+/// Fresnel's average follow its pdf, from outside and inside.
+#[test]
+fn thin_film_glass_keeps_energy_and_samples_its_pdf() {
+    let film = |eta: f32, alpha: f32| {
+        single(Closure::DielectricFilm {
+            alpha,
+            eta,
+            trans: Vec3::ONE,
+            film: ThinFilm {
+                thickness: 400.0,
+                ior: if eta > 1.0 { 1.33 } else { 1.33 / 1.5 },
+            },
+            beckmann: false,
+        })
+    };
+    for eta in [1.5, 1.0 / 1.5] {
+        for deg in [10.0, 60.0] {
+            let wo = wo_at(deg);
+            let a = albedo(&film(eta, 0.0), wo, 50_000);
+            assert!(
+                (a - Vec3::ONE).abs().max_element() < 0.02,
+                "smooth film η={eta} θ={deg}: {a}"
+            );
+            let rough = albedo(&film(eta, 0.25), wo, 200_000);
+            let plain = albedo(&rough_glass(eta, false), wo, 200_000);
+            println!("film glass η={eta} θ={deg}: {rough} (without the film {})", plain.x);
+            assert!(
+                rough.max_element() < 1.01 && rough.min_element() > plain.x - 0.05,
+                "{rough}"
+            );
+            let (stat, dof) = chi2(&film(eta, 0.3), wo);
+            let crit = dof as f64 + 3.1 * (2.0 * dof as f64).sqrt() + 10.0;
+            assert!(stat < crit, "film glass η={eta} θ={deg}: χ² {stat:.1} with {dof} dof");
         }
     }
 }

@@ -980,5 +980,11 @@ mod tests {
 }
 #[test]
 fn tmp_sizes() {
-    eprintln!("SIZES fresnel {} closure {} lobe {} bsdf {}", std::mem::size_of::<Fresnel>(), std::mem::size_of::<Closure>(), std::mem::size_of::<Lobe>(), std::mem::size_of::<Bsdf>());
+    eprintln!(
+        "SIZES fresnel {} closure {} lobe {} bsdf {}",
+        std::mem::size_of::<Fresnel>(),
+        std::mem::size_of::<Closure>(),
+        std::mem::size_of::<Lobe>(),
+        std::mem::size_of::<Bsdf>()
+    );
 }

@@ -1014,6 +1014,56 @@ mod tests {
         }
     }
 
+    /// A film on Principled reaches its metal, specular and transmission (relative to the
+    /// glass on a back face), and takes the material off the recipe path; thinner than
+    /// Cycles' cutoff, it is no film.
+    #[test]
+    fn principled_films_reach_every_lobe_cycles_puts_them_on() {
+        let with = |thickness: f32, metallic: f32, transmission: f32| {
+            let p = PrincipledDesc {
+                metallic,
+                transmission,
+                thin_film: ThinFilmDesc { thickness, ior: 1.4 },
+                ..PrincipledDesc::default()
+            };
+            let mut m = plain();
+            m.lobes = vec![LobeDesc {
+                weight: 1.0,
+                color: Vec3::splat(0.5),
+                textured: false,
+                kind: LobeKind::Principled(p),
+            }];
+            m
+        };
+        assert!(Recipe::of(&with(0.1, 0.0, 0.0)).is_some());
+        assert!(Recipe::of(&with(300.0, 0.0, 0.0)).is_none());
+        for front_face in [true, false] {
+            let ctx = ShadingContext {
+                mu_o: 0.7,
+                front_face,
+                ..ShadingContext::default()
+            };
+            let films: Vec<_> = shade(&with(300.0, 0.5, 0.5), &ctx)
+                .bsdf
+                .lobes()
+                .iter()
+                .filter_map(|l| match l.closure {
+                    Closure::Reflect {
+                        fresnel: Fresnel::FilmF82 { film, .. } | Fresnel::FilmTinted { film, .. },
+                        ..
+                    }
+                    | Closure::DielectricFilm { film, .. } => Some(film),
+                    _ => None,
+                })
+                .collect();
+            assert_eq!(films.len(), 3, "{front_face}");
+            let glass = if front_face { 1.4 } else { 1.4 / 1.5 };
+            assert_eq!(films.iter().map(|f| f.ior).collect::<Vec<_>>(), [1.4, glass, glass]);
+            let none = shade(&with(0.1, 0.5, 0.5), &ctx);
+            assert!(!format!("{:?}", none.bsdf.lobes()).contains("Film"));
+        }
+    }
+
     #[test]
     fn white_principled_loses_the_measured_specular_albedo() {
         // §7.5: white, Metallic 0, Roughness 0.5, IOR 1.5, level 0.5, normal incidence:
