@@ -192,6 +192,8 @@ pub(super) fn lobes(
     }
 }
 
+/// The lobe of leaf `kind` with its inputs' values. Longer than 80 lines: one short arm per
+/// leaf kind, beside each other as in [`NodeArgs::leaf`].
 fn lobe(kind: &LeafKind, weight: f32, regs: &[Vec3]) -> LobeDesc {
     let c = |o: &Operand| read(*o, regs);
     let f = |o: &Operand| read(*o, regs).x;
