@@ -324,7 +324,8 @@ mod tests {
     }
     /// Cycles' own reflectances: a plane at 0°, 30°, 50°, 65° and 80° to an orthographic
     /// camera, smooth (a mirror of the white world, so a pixel is the Fresnel at the angle),
-    /// rendered by Blender 5.0.1 (`cos` is the plane's normal as Blender gives it).
+    /// rendered by Blender 5.0.1 with scripts/thin_film_probe.py (`cos` is the plane's normal
+    /// as Blender gives it).
     const COS: [f32; 5] = [1.0, 0.866_025_4, 0.642_787_64, 0.422_618_24, 0.173_648_21];
 
     fn assert_cycles(what: &str, cycles: [[f32; 3]; 5], ours: impl Fn(f32) -> Vec3) {
