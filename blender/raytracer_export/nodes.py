@@ -114,6 +114,7 @@ EVALUATED = frozenset(_OUTPUTS)
 
 # Shader nodes a surface graph may hold: Blender's type -> the block's type and its inputs
 # (our name, Blender's identifier). Glossy is ShaderNodeBsdfAnisotropic since Blender 4.0.
+_THIN_FILM = (("thin_film_thickness", "Thin Film Thickness"), ("thin_film_ior", "Thin Film IOR"))
 _SHADERS = {
     "ShaderNodeBsdfDiffuse": ("BsdfDiffuse", (("color", "Color"), ("roughness", "Roughness"))),
     "ShaderNodeBsdfAnisotropic": ("BsdfGlossy", (("color", "Color"), ("roughness", "Roughness"),
@@ -121,7 +122,7 @@ _SHADERS = {
     "ShaderNodeBsdfGlossy": ("BsdfGlossy", (("color", "Color"), ("roughness", "Roughness"),
                                             ("anisotropy", "Anisotropy"), ("rotation", "Rotation"))),
     "ShaderNodeBsdfGlass": ("BsdfGlass", (("color", "Color"), ("roughness", "Roughness"),
-                                          ("ior", "IOR"))),
+                                          ("ior", "IOR")) + _THIN_FILM),
     "ShaderNodeBsdfRefraction": ("BsdfRefraction", (("color", "Color"), ("roughness", "Roughness"),
                                                     ("ior", "IOR"))),
     "ShaderNodeBsdfTransparent": ("BsdfTransparent", (("color", "Color"),)),
@@ -136,11 +137,11 @@ _SHADERS = {
         ("specular_tint", "Specular Tint"), ("coat_tint", "Coat Tint"),
         ("sheen_weight", "Sheen Weight"), ("sheen_roughness", "Sheen Roughness"),
         ("sheen_tint", "Sheen Tint"), ("anisotropic", "Anisotropic"),
-        ("anisotropic_rotation", "Anisotropic Rotation"))),
+        ("anisotropic_rotation", "Anisotropic Rotation")) + _THIN_FILM),
     "ShaderNodeBsdfMetallic": ("BsdfMetallic", (
         ("base_color", "Base Color"), ("edge_tint", "Edge Tint"), ("ior", "IOR"),
         ("extinction", "Extinction"), ("roughness", "Roughness"), ("anisotropy", "Anisotropy"),
-        ("rotation", "Rotation"))),
+        ("rotation", "Rotation")) + _THIN_FILM),
     "ShaderNodeBsdfSheen": ("BsdfSheen", (("color", "Color"), ("roughness", "Roughness"))),
     "ShaderNodeMixShader": ("MixShader", (("fac", "Fac"),)),
     "ShaderNodeAddShader": ("AddShader", ()),
@@ -151,9 +152,7 @@ _SHADERS = {
 # Inputs of shader nodes the renderer does not read, and the value at which ignoring them
 # is exact (a warning names any other value, or a link).
 _IGNORED = {
-    "ShaderNodeBsdfPrincipled": (("Diffuse Roughness", 0.0), ("Thin Film Thickness", 0.0)),
-    "ShaderNodeBsdfMetallic": (("Thin Film Thickness", 0.0),),
-    "ShaderNodeBsdfGlass": (("Thin Film Thickness", 0.0),),
+    "ShaderNodeBsdfPrincipled": (("Diffuse Roughness", 0.0),),
 }
 
 # The colour spaces the renderer converts as Cycles does (their names and the aliases
