@@ -385,48 +385,8 @@ fn sheen_lobe(s: &mut Shading, w: Vec3, roughness: f32, model: SheenModel, ctx: 
 fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext, s: &mut Shading) {
     let opacity = p.alpha.clamp(0.0, 1.0);
     s.bsdf.push(Vec3::splat(weight * (1.0 - opacity)), Closure::Transparent);
-    let mut w = weight * opacity;
-    // Cycles' first layer: the microfiber sheen, which takes its albedo's share (its
-    // largest channel) from all beneath.
-    // A Coat Normal turns the coat, and the sheen by the coat's weight.
-    let coat_ctx = ctx.axes.coat_n.map(|c| ctx.about_normal(c));
-    if p.sheen_weight > 0.0 {
-        let r = p.sheen_roughness.clamp(0.0, 1.0);
-        let sheen_ctx = ctx.axes.coat_n.map(|c| {
-            let n = ctx.axes.n.lerp(c, p.coat_weight.clamp(0.0, 1.0)).normalize_or_zero();
-            ctx.about_normal(if n == Vec3::ZERO { ctx.axes.n } else { n })
-        });
-        let sheen_ctx = sheen_ctx.as_ref().unwrap_or(ctx);
-        if let Some((a, b, albedo)) = sheen::microfiber(sheen_ctx.mu_o, r) {
-            let sheen = p.sheen_tint.max(Vec3::ZERO) * (p.sheen_weight * albedo);
-            s.bsdf.enter(sheen_ctx.base_frame());
-            s.bsdf.push(sheen * w, Closure::Sheen { a, b });
-            s.bsdf.enter(ctx.base_frame());
-            w *= (1.0 - sheen.max_element()).clamp(0.0, 1.0);
-        }
-    }
-    // The coat's tint on everything beneath it (1: untinted, and the products exact).
-    let mut tint = Vec3::ONE;
-    if p.coat_weight > 0.0 {
-        let cctx = coat_ctx.as_ref().unwrap_or(ctx);
-        let a = alpha(p.coat_roughness, cctx);
-        let e = eta(p.coat_ior, cctx);
-        let f_avg = Vec3::splat(mf::fresnel_avg(e));
-        let ms = mf::multiscatter(cctx.mu_o, a, f_avg);
-        let a_coat = mf::albedo_dielectric(cctx.mu_o, a, e) * ms.x;
-        s.bsdf.enter(cctx.base_frame());
-        s.bsdf.push(
-            ms * (w * p.coat_weight),
-            Closure::Reflect {
-                alpha: a,
-                fresnel: Fresnel::Dielectric(e),
-                beckmann: false,
-            },
-        );
-        s.bsdf.enter(ctx.base_frame());
-        w *= 1.0 - p.coat_weight * a_coat.min(1.0);
-        tint = coat_tint(p, cctx.mu_o);
-    }
+    let w = sheen_layer(p, ctx, weight * opacity, s);
+    let (w, tint) = coat_layer(p, ctx, w, s);
     // Cycles: the emission lies under the alpha and the coat.
     s.emission += p.emission * (p.emission_strength * w) * tint;
     let a = alpha(p.roughness, ctx);
@@ -464,6 +424,55 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
     let opaque = dielectric * (1.0 - transmission);
     let a_spec = specular_layer(p, facets, ctx, opaque, tint, s);
     s.bsdf.push(base * (opaque * (1.0 - a_spec)) * tint, Closure::Diffuse);
+}
+
+/// Cycles' first Principled layer, the microfiber sheen (about the normal turned towards the
+/// coat's by the coat weight): it takes its albedo's largest channel from the weight `w`
+/// of all beneath, which it gives back.
+fn sheen_layer(p: &PrincipledDesc, ctx: &ShadingContext, w: f32, s: &mut Shading) -> f32 {
+    if p.sheen_weight <= 0.0 {
+        return w;
+    }
+    let r = p.sheen_roughness.clamp(0.0, 1.0);
+    let sheen_ctx = ctx.axes.coat_n.map(|c| {
+        let n = ctx.axes.n.lerp(c, p.coat_weight.clamp(0.0, 1.0)).normalize_or_zero();
+        ctx.about_normal(if n == Vec3::ZERO { ctx.axes.n } else { n })
+    });
+    let sheen_ctx = sheen_ctx.as_ref().unwrap_or(ctx);
+    let Some((a, b, albedo)) = sheen::microfiber(sheen_ctx.mu_o, r) else {
+        return w;
+    };
+    let sheen = p.sheen_tint.max(Vec3::ZERO) * (p.sheen_weight * albedo);
+    s.bsdf.enter(sheen_ctx.base_frame());
+    s.bsdf.push(sheen * w, Closure::Sheen { a, b });
+    s.bsdf.enter(ctx.base_frame());
+    w * (1.0 - sheen.max_element()).clamp(0.0, 1.0)
+}
+
+/// Principled's coat (about its Coat Normal) over the weight `w` beneath: the weight it
+/// leaves, and its tint on everything beneath (1: untinted, and the products exact).
+fn coat_layer(p: &PrincipledDesc, ctx: &ShadingContext, w: f32, s: &mut Shading) -> (f32, Vec3) {
+    if p.coat_weight <= 0.0 {
+        return (w, Vec3::ONE);
+    }
+    let coat_ctx = ctx.axes.coat_n.map(|c| ctx.about_normal(c));
+    let cctx = coat_ctx.as_ref().unwrap_or(ctx);
+    let a = alpha(p.coat_roughness, cctx);
+    let e = eta(p.coat_ior, cctx);
+    let f_avg = Vec3::splat(mf::fresnel_avg(e));
+    let ms = mf::multiscatter(cctx.mu_o, a, f_avg);
+    let a_coat = mf::albedo_dielectric(cctx.mu_o, a, e) * ms.x;
+    s.bsdf.enter(cctx.base_frame());
+    s.bsdf.push(
+        ms * (w * p.coat_weight),
+        Closure::Reflect {
+            alpha: a,
+            fresnel: Fresnel::Dielectric(e),
+            beckmann: false,
+        },
+    );
+    s.bsdf.enter(ctx.base_frame());
+    (w * (1.0 - p.coat_weight * a_coat.min(1.0)), coat_tint(p, cctx.mu_o))
 }
 
 /// Cycles' coat tint at the cosine `mu_o`: `tint^(1/cos θt)` (the coat's colour along the
