@@ -4,6 +4,7 @@
 use raytracer::material::anisotropic::Aniso;
 use raytracer::material::bsdf::{Bsdf, Closure, Fresnel, LobeFrame};
 use raytracer::material::closures::{shade, ShadingContext};
+use raytracer::material::oren_nayar::OrenNayar;
 use raytracer::material::thin_film::ThinFilm;
 use raytracer::material::Material;
 use raytracer::math::{Vec2, Vec3};
@@ -297,6 +298,10 @@ fn chi2_sampling_matches_pdf() {
         ("sheen", sheen(0.6, 0.5)),
         ("sheen grazing", sheen(0.15, 0.2)),
         ("velvet", single(Closure::Velvet { inv_sigma2: 1.0 / 0.25 })),
+        (
+            "oren-nayar",
+            single(Closure::OrenNayar(OrenNayar::new(0.8, Vec3::splat(0.6), 0.7))),
+        ),
         ("anisotropic ggx, tilted", tilted_anisotropic(false, false, 20.0)),
         ("anisotropic beckmann, tilted", tilted_anisotropic(true, false, 20.0)),
         ("diffuse and tilted anisotropic", tilted_anisotropic(false, true, 20.0)),

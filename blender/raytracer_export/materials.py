@@ -323,7 +323,7 @@ def _principled(mctx, node, w, i):
              coat_roughness=f("Coat Roughness"), coat_ior=f("Coat IOR"),
              emission=tuple(emission), emission_strength=f("Emission Strength"),
              alpha=f("Alpha"))
-    for name in ("Sheen Weight", "Anisotropic"):
+    for name in ("Sheen Weight", "Anisotropic", "Diffuse Roughness"):
         if mctx.input_get(node, name) is not None and f(name) != 0.0:
             mctx.warn(f"Principled {name} is not exported in the lobe rows", node)
     nodes.warn_subsurface(mctx, node)

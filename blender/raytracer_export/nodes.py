@@ -137,7 +137,8 @@ _SHADERS = {
         ("specular_tint", "Specular Tint"), ("coat_tint", "Coat Tint"),
         ("sheen_weight", "Sheen Weight"), ("sheen_roughness", "Sheen Roughness"),
         ("sheen_tint", "Sheen Tint"), ("anisotropic", "Anisotropic"),
-        ("anisotropic_rotation", "Anisotropic Rotation")) + _THIN_FILM),
+        ("anisotropic_rotation", "Anisotropic Rotation"), ("diffuse_roughness", "Diffuse Roughness"))
+        + _THIN_FILM),
     "ShaderNodeBsdfMetallic": ("BsdfMetallic", (
         ("base_color", "Base Color"), ("edge_tint", "Edge Tint"), ("ior", "IOR"),
         ("extinction", "Extinction"), ("roughness", "Roughness"), ("anisotropy", "Anisotropy"),
@@ -147,12 +148,6 @@ _SHADERS = {
     "ShaderNodeAddShader": ("AddShader", ()),
     # Its hidden Weight socket is not Cycles' holdout weight: the Mix Shaders give that.
     "ShaderNodeHoldout": ("Holdout", ()),
-}
-
-# Inputs of shader nodes the renderer does not read, and the value at which ignoring them
-# is exact (a warning names any other value, or a link).
-_IGNORED = {
-    "ShaderNodeBsdfPrincipled": (("Diffuse Roughness", 0.0),),
 }
 
 # The colour spaces the renderer converts as Cycles does (their names and the aliases
@@ -578,14 +573,6 @@ class GraphWriter:
             sock = self.mctx.input_get(node, ident)
             if sock is not None and follow(sock)[0] is not None:
                 args.append(f"{name}={self.value(sock)}")
-        for ident, exact in _IGNORED.get(node.bl_idname, ()):
-            sock = self.mctx.input_get(node, ident)
-            if sock is None or not sock.enabled:
-                continue
-            value = sock.default_value
-            value = tuple(value)[:3] if isinstance(exact, tuple) else float(value)
-            if follow(sock)[0] is not None or value != exact:
-                self.mctx.warn(f"{node.name}'s {ident} is not rendered; it is left at {exact}", node)
         return kind, args
 
     def curve(self, node, curves):

@@ -4,6 +4,7 @@
 
 use crate::material::anisotropic::Aniso;
 use crate::material::microfacet::{self as mf, SMOOTH_ALPHA};
+use crate::material::oren_nayar::OrenNayar;
 use crate::material::sheen;
 use crate::material::thin_film::{self, Substrate, ThinFilm};
 use crate::math::{Vec2, Vec3};
@@ -227,6 +228,8 @@ pub enum Closure {
         film: ThinFilm,
         beckmann: bool,
     },
+    /// Rough diffuse: Cycles' energy-preserving Oren-Nayar.
+    OrenNayar(OrenNayar),
 }
 
 /// A lobe's own frame, as rows in the shading frame: `z` its normal (a BSDF's Normal input,
@@ -616,7 +619,11 @@ fn half_cos(wo: Vec3, wi: Vec3) -> f32 {
 
 fn is_delta(c: &Closure) -> bool {
     match *c {
-        Closure::Diffuse | Closure::Translucent | Closure::Sheen { .. } | Closure::Velvet { .. } => false,
+        Closure::Diffuse
+        | Closure::Translucent
+        | Closure::Sheen { .. }
+        | Closure::Velvet { .. }
+        | Closure::OrenNayar(_) => false,
         Closure::Reflect { alpha, .. } | Closure::Dielectric { alpha, .. } | Closure::DielectricFilm { alpha, .. } => {
             alpha < SMOOTH_ALPHA
         }
@@ -701,6 +708,12 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
                 return (Vec3::ZERO, 0.0);
             }
             eval_film_dielectric(wo, wi, Facets { alpha, beckmann }, eta, trans, film)
+        }
+        Closure::OrenNayar(on) => {
+            if wi.z <= 0.0 || wo.z <= 0.0 {
+                return (Vec3::ZERO, 0.0);
+            }
+            (on.eval(wo, wi), cosine_hemisphere_pdf(wi.z))
         }
     }
 }
@@ -856,6 +869,7 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
         // Cycles labels both sheens diffuse reflection.
         Closure::Sheen { a, b } => sheen::microfiber_sample(wo, a, b, u).map(|wi| lobe(wi, BounceKind::Diffuse)),
         Closure::Velvet { .. } => Some(lobe(sheen::velvet_sample(u), BounceKind::Diffuse)),
+        Closure::OrenNayar(_) => Some(lobe(cosine_hemisphere(u), BounceKind::Diffuse)),
         Closure::Reflect {
             alpha,
             fresnel,

@@ -7,6 +7,7 @@ use crate::material::bsdf;
 use crate::material::bsdf::{Bsdf, Closure, Fresnel, LobeFrame, Standard};
 use crate::material::microfacet::{self as mf};
 use crate::material::nodes::LobeGeometry;
+use crate::material::oren_nayar::OrenNayar;
 use crate::material::sheen;
 use crate::material::thin_film::{self, ThinFilm};
 use crate::material::Material;
@@ -300,7 +301,7 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
     let w = color * l.weight;
     s.bsdf.enter(ctx.base_frame());
     match l.kind {
-        LobeKind::Diffuse { .. } => s.bsdf.push(w, Closure::Diffuse),
+        LobeKind::Diffuse { roughness } => s.bsdf.push(w, diffuse(roughness, color, ctx)),
         LobeKind::Glossy {
             roughness,
             distribution,
@@ -423,7 +424,18 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
     }
     let opaque = dielectric * (1.0 - transmission);
     let a_spec = specular_layer(p, facets, ctx, opaque, tint, s);
-    s.bsdf.push(base * (opaque * (1.0 - a_spec)) * tint, Closure::Diffuse);
+    let diffuse = diffuse(p.diffuse_roughness, base, ctx);
+    s.bsdf.push(base * (opaque * (1.0 - a_spec)) * tint, diffuse);
+}
+
+/// A diffuse closure of roughness `roughness` and albedo `albedo`: Lambert, or Cycles'
+/// Oren-Nayar from its threshold up.
+fn diffuse(roughness: f32, albedo: Vec3, ctx: &ShadingContext) -> Closure {
+    if roughness < 1e-5 {
+        Closure::Diffuse
+    } else {
+        Closure::OrenNayar(OrenNayar::new(roughness, albedo, ctx.mu_o))
+    }
 }
 
 /// Cycles' first Principled layer, the microfiber sheen (about the normal turned towards the
@@ -782,7 +794,8 @@ impl Recipe {
                 },
             };
             match l.kind {
-                LobeKind::Diffuse { .. } if r.diffuse.is_none() => r.diffuse = Some(lobe),
+                // Lambert only: a rough one is Oren-Nayar.
+                LobeKind::Diffuse { roughness } if r.diffuse.is_none() && roughness < 1e-5 => r.diffuse = Some(lobe),
                 LobeKind::Glossy {
                     roughness,
                     distribution: Distribution::MultiGgx,
@@ -907,6 +920,7 @@ fn principled_recipe(p: &PrincipledDesc, l: &LobeDesc, has_texture: bool) -> Opt
     let smooth = p.roughness * p.roughness < mf::SMOOTH_ALPHA;
     let plain = p.distribution == Distribution::MultiGgx
         && p.sheen_weight <= 0.0
+        && p.diffuse_roughness < 1e-5
         && p.specular_tint == Vec3::ONE
         && p.thin_film.thickness <= thin_film::THICKNESS_CUTOFF;
     if opacity < 1.0 || metallic > 0.0 || transmission > 0.0 || p.coat_weight > 0.0 || emits || smooth || !plain {

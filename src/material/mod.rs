@@ -15,6 +15,7 @@ pub mod bsdf;
 pub mod closures;
 pub mod microfacet;
 pub mod nodes;
+pub mod oren_nayar;
 pub mod sheen;
 pub mod texture;
 pub mod thin_film;

@@ -431,6 +431,8 @@ pub struct PrincipledDesc {
     pub distribution: Distribution,
     /// On the metal, the specular layer and the transmission (graphs only).
     pub thin_film: ThinFilmDesc,
+    /// The diffuse's Oren-Nayar roughness (graphs only).
+    pub diffuse_roughness: f32,
 }
 
 /// Blender's default Principled BSDF (the base colour is the lobe's).
@@ -455,6 +457,7 @@ impl Default for PrincipledDesc {
             sheen_tint: Vec3::ONE,
             distribution: Distribution::MultiGgx,
             thin_film: ThinFilmDesc::NONE,
+            diffuse_roughness: 0.0,
         }
     }
 }

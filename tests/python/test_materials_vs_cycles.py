@@ -451,6 +451,19 @@ def two_normals(nt, bsdf, out):
     nt.links.new(mix.outputs[0], out.inputs["Surface"])
 
 
+def rough_diffuse(nt, bsdf, out):
+    """Oren-Nayar: a Diffuse BSDF at roughness 1 (flatter, brighter towards the sun)."""
+    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (0.7, 0.5, 0.3, 1)
+    diffuse.inputs["Roughness"].default_value = 1.0
+    nt.links.new(diffuse.outputs[0], out.inputs["Surface"])
+
+
+def principled_diffuse_roughness(nt, bsdf, out):
+    bsdf.inputs["Base Color"].default_value = (0.3, 0.6, 0.8, 1)
+    bsdf.inputs["Diffuse Roughness"].default_value = 0.8
+
+
 def thin_film(roughness):
     def build(nt, bsdf, out):
         bsdf.inputs["Base Color"].default_value = (0.1, 0.1, 0.15, 1)
@@ -508,6 +521,8 @@ CASES = {
     "anisotropic-beckmann-metal": anisotropic_beckmann_metal,
     "coat-normal": coat_normal,
     "two-normals": two_normals,
+    "rough-diffuse": rough_diffuse,
+    "principled-diffuse-roughness": principled_diffuse_roughness,
     "thin-film-principled": thin_film(0.0),
     "thin-film-principled-rough": thin_film(0.3),
     "thin-film-metallic": thin_film_metallic,
@@ -516,6 +531,8 @@ CASES = {
 
 
 COLOR_GRAPH_CASES = ("vertex-colors", "lighten-checker")
+# Materials the lobe rows say exactly (the Diffuse row carries its roughness).
+ROW_CASES = {"rough-diffuse": "material_bsdf_diffuse 1"}
 
 
 def flip(raytracer, ref_png, test_png):
@@ -540,7 +557,7 @@ KNOWN = {
                                   if c in KNOWN else c for c in CASES])
 def test_graph_materials_match_cycles(raytracer, tmp_path, case):
     # A colour from nodes alone (vertex colours) is the textured rows' colour graph.
-    written = "Output color=" if case in COLOR_GRAPH_CASES else "Output surface="
+    written = "Output color=" if case in COLOR_GRAPH_CASES else ROW_CASES.get(case, "Output surface=")
     f, c, o = render_both(raytracer, tmp_path, CASES[case], written)
     print(f"\n{case}: FLIP {f:.4f}; mean Cycles {c.round(4)}, ours {o.round(4)}")
     assert f <= FLIP_MAX, f"{case}: FLIP {f:.4f}"

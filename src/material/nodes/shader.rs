@@ -118,6 +118,7 @@ struct PrincipledInputs {
     sheen_tint: Operand,
     distribution: Distribution,
     thin_film: FilmInputs,
+    diffuse_roughness: Operand,
 }
 
 /// A BSDF's Thin Film Thickness and IOR.
@@ -412,6 +413,7 @@ fn principled(p: &PrincipledInputs, regs: &[Vec3]) -> LobeKind {
         sheen_tint: c(&p.sheen_tint),
         distribution: p.distribution,
         thin_film: p.thin_film.read(regs),
+        diffuse_roughness: f(&p.diffuse_roughness),
     })
 }
 
@@ -615,6 +617,7 @@ impl NodeArgs<'_, '_> {
                 sheen_weight: i("sheen_weight")?,
                 sheen_roughness: i("sheen_roughness")?,
                 sheen_tint: i("sheen_tint")?,
+                diffuse_roughness: i("diffuse_roughness")?,
                 distribution: self.distribution()?,
                 thin_film: self.thin_film()?,
             })),

@@ -725,6 +725,7 @@ pub const NODES: &[NodeSpec] = &[
             ("anisotropic_rotation", Float, v(0.0)),
             TANGENT,
             ("coat_normal", Vector, Default::Unlinked),
+            ("diffuse_roughness", Float, v(0.0)),
             ("thin_film_thickness", Float, v(0.0)),
             ("thin_film_ior", Float, v(1.33)),
         ],
