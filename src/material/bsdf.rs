@@ -632,9 +632,9 @@ fn is_delta(c: &Closure) -> bool {
     }
 }
 
-/// Value (without cos) and pdf of one closure; 0 for delta closures. Longer than 80
-/// lines: one short arm per closure kind, beside each other so that a new closure is one
-/// more arm.
+/// Value (without cos) and pdf of one closure; 0 for delta closures.
+/// Longer than 80 lines: one short arm per closure kind, beside each other so that a new
+/// closure is one more arm.
 fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
     match *c {
         Closure::Diffuse => {
