@@ -323,14 +323,16 @@ fn chi2_sampling_matches_pdf() {
 #[test]
 fn thin_film_glass_keeps_energy_and_samples_its_pdf() {
     let film = |eta: f32, alpha: f32| {
-        single(Closure::DielectricFilm {
+        let film = ThinFilm {
+            thickness: 400.0,
+            ior: if eta > 1.0 { 1.33 } else { 1.33 / 1.5 },
+        };
+        let f0 = Vec3::splat(((eta - 1.0) / (eta + 1.0)).powi(2));
+        single(Closure::DielectricRgb {
             alpha,
             eta,
             trans: Vec3::ONE,
-            film: ThinFilm {
-                thickness: 400.0,
-                ior: if eta > 1.0 { 1.33 } else { 1.33 / 1.5 },
-            },
+            fresnel: Fresnel::FilmTinted { eta, f0, film },
             beckmann: false,
         })
     };

@@ -560,7 +560,6 @@ class GraphWriter:
         if distribution is not None:
             args.insert(0, f"distribution={distribution}")
         if node.bl_idname == "ShaderNodeBsdfPrincipled":
-            self._dielectric_tint(node)
             warn_subsurface(self.mctx, node)
         if node.bl_idname in ("ShaderNodeMixShader", "ShaderNodeAddShader"):
             for name, ident in (("shader1", "Shader"), ("shader2", "Shader_001")):
@@ -595,19 +594,6 @@ class GraphWriter:
             rows.append(",".join(_fmt(v) for v in row))
         return [f"range={_fmt(lo)},{_fmt(hi)}", f"extrapolate={int(mapping.extend == 'EXTRAPOLATED')}",
                 f"table={';'.join(rows)}"]
-
-    def _dielectric_tint(self, node):
-        """Principled's Specular Tint tints the metal and the dielectric specular (both
-        rendered) and the transmission's Fresnel (not rendered): a warning when a tinted
-        Principled transmits."""
-        tint, metallic = self.mctx.input(node, "Specular Tint"), self.mctx.input(node, "Metallic")
-        transmission = self.mctx.input(node, "Transmission Weight")
-        tinted = follow(tint)[0] is not None or tuple(tint.default_value)[:3] != (1.0, 1.0, 1.0)
-        all_metal = follow(metallic)[0] is None and metallic.default_value >= 1.0
-        transmits = follow(transmission)[0] is not None or transmission.default_value > 0.0
-        if tinted and transmits and not all_metal:
-            self.mctx.warn(f"{node.name}'s Specular Tint is not rendered on the transmission's "
-                           "Fresnel", node)
 
     def normal(self, node):
         """``normal=...`` when the node's Normal is linked (unlinked, it is the surface's)."""

@@ -218,14 +218,15 @@ pub enum Closure {
         facets: Aniso,
         fresnel: Fresnel,
     },
-    /// A Glass BSDF (or Principled's transmission) under a thin film: [`Closure::Dielectric`]
-    /// with Fresnel, reflection untinted, whose facets' Fresnel is the film's RGB reflectance
-    /// over the dielectric `eta` (the film's IOR relative to `wo`'s side too).
-    DielectricFilm {
+    /// [`Closure::Dielectric`] with Fresnel and reflection untinted, whose facets' Fresnel
+    /// is RGB: a Glass BSDF (or Principled's transmission) under a thin film over the
+    /// dielectric `eta` (the film's IOR relative to `wo`'s side too), or Principled's
+    /// transmission with its Specular Tint (Cycles' generalized Schlick there too).
+    DielectricRgb {
         alpha: f32,
         eta: f32,
         trans: Vec3,
-        film: ThinFilm,
+        fresnel: Fresnel,
         beckmann: bool,
     },
     /// Rough diffuse: Cycles' energy-preserving Oren-Nayar.
@@ -400,7 +401,7 @@ impl Bsdf {
                 Closure::Dielectric { .. }
                     | Closure::Transparent
                     | Closure::Translucent
-                    | Closure::DielectricFilm { .. }
+                    | Closure::DielectricRgb { .. }
             )
         })
     }
@@ -624,7 +625,7 @@ fn is_delta(c: &Closure) -> bool {
         | Closure::Sheen { .. }
         | Closure::Velvet { .. }
         | Closure::OrenNayar(_) => false,
-        Closure::Reflect { alpha, .. } | Closure::Dielectric { alpha, .. } | Closure::DielectricFilm { alpha, .. } => {
+        Closure::Reflect { alpha, .. } | Closure::Dielectric { alpha, .. } | Closure::DielectricRgb { alpha, .. } => {
             alpha < SMOOTH_ALPHA
         }
         Closure::Anisotropic { facets, .. } => facets.mean_alpha() < SMOOTH_ALPHA,
@@ -699,17 +700,17 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
             let (f, pdf) = facets.reflection_eval(wi, wo);
             (fresnel.eval(half_cos(wo, wi)) * f, pdf)
         }
-        Closure::DielectricFilm {
+        Closure::DielectricRgb {
             alpha,
             eta,
             trans,
-            film,
+            fresnel,
             beckmann,
         } => {
             if alpha < SMOOTH_ALPHA || wo.z <= 0.0 || wi.z == 0.0 {
                 return (Vec3::ZERO, 0.0);
             }
-            eval_film_dielectric(wo, wi, Facets { alpha, beckmann }, eta, trans, film)
+            eval_rgb_dielectric(wo, wi, Facets { alpha, beckmann }, eta, trans, fresnel)
         }
         Closure::OrenNayar(on) => {
             if wi.z <= 0.0 || wo.z <= 0.0 {
@@ -723,7 +724,7 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
 /// Cycles' choice between a glass's reflection and refraction at a facet with RGB Fresnel
 /// `f`: the average reflectance over the average of both.
 #[inline]
-fn film_reflect_probability(f: Vec3, trans: Vec3) -> f32 {
+fn rgb_reflect_probability(f: Vec3, trans: Vec3) -> f32 {
     let (r, t) = (f.element_sum(), ((Vec3::ONE - f) * trans).element_sum());
     if r + t <= 0.0 {
         0.0
@@ -732,14 +733,14 @@ fn film_reflect_probability(f: Vec3, trans: Vec3) -> f32 {
     }
 }
 
-/// [`eval_rough_dielectric`] with the thin film's RGB Fresnel.
-fn eval_film_dielectric(wo: Vec3, wi: Vec3, facets: Facets, eta: f32, trans: Vec3, film: ThinFilm) -> (Vec3, f32) {
+/// [`eval_rough_dielectric`] with an RGB facet Fresnel.
+fn eval_rgb_dielectric(wo: Vec3, wi: Vec3, facets: Facets, eta: f32, trans: Vec3, fresnel: Fresnel) -> (Vec3, f32) {
     let alpha = facets.alpha;
-    let fresnel = |cos: f32| thin_film::reflectance(film, Substrate::Dielectric(eta), cos);
+    let fresnel = |cos: f32| fresnel.eval(cos);
     if wi.z > 0.0 {
         let h = (wi + wo).normalize();
         let f = fresnel(wo.dot(h));
-        let pr = film_reflect_probability(f, trans);
+        let pr = rgb_reflect_probability(f, trans);
         let (r, pdf) = if facets.beckmann {
             mf::beckmann::reflection_eval(wi, wo, alpha)
         } else {
@@ -756,7 +757,7 @@ fn eval_film_dielectric(wo: Vec3, wi: Vec3, facets: Facets, eta: f32, trans: Vec
         return (Vec3::ZERO, 0.0);
     }
     let f = fresnel(oh);
-    let pt = 1.0 - film_reflect_probability(f, trans);
+    let pt = 1.0 - rgb_reflect_probability(f, trans);
     let denom = (oh + eta * ih) * (oh + eta * ih);
     let jacobian = eta * eta * ih.abs() / denom;
     let (dg, pdf_h) = facets.d_g2_pdf(wo, wi, h);
@@ -925,23 +926,23 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
             let wi = reflect(wo, h);
             (wi.z > 0.0).then(|| lobe(wi, BounceKind::Glossy))
         }
-        Closure::DielectricFilm {
+        Closure::DielectricRgb {
             alpha,
             eta,
             trans,
-            film,
+            fresnel,
             beckmann,
-        } => sample_film_dielectric(wo, Facets { alpha, beckmann }, eta, trans, film, u_rt, u),
+        } => sample_rgb_dielectric(wo, Facets { alpha, beckmann }, eta, trans, fresnel, u_rt, u),
     }
 }
 
-/// [`sample_dielectric`] with the thin film's RGB Fresnel.
-fn sample_film_dielectric(
+/// [`sample_dielectric`] with an RGB facet Fresnel.
+fn sample_rgb_dielectric(
     wo: Vec3,
     facets: Facets,
     eta: f32,
     trans: Vec3,
-    film: ThinFilm,
+    fresnel: Fresnel,
     u_rt: f32,
     u: Vec2,
 ) -> Option<BsdfSample> {
@@ -950,8 +951,8 @@ fn sample_film_dielectric(
     if facets.beckmann && wo.dot(h) <= 0.0 {
         return None;
     }
-    let f = thin_film::reflectance(film, Substrate::Dielectric(eta), wo.dot(h));
-    let pr = film_reflect_probability(f, trans);
+    let f = fresnel.eval(wo.dot(h));
+    let pr = rgb_reflect_probability(f, trans);
     let (wi, kind, w) = if u_rt < pr {
         (reflect(wo, h), BounceKind::Glossy, f / pr)
     } else {

@@ -327,11 +327,11 @@ fn push_lobe(l: &LobeDesc, ctx: &ShadingContext, has_texture: bool, s: &mut Shad
                 distribution == Distribution::Beckmann,
             );
             let closure = match glass_film {
-                Some(film) => Closure::DielectricFilm {
+                Some(film) => Closure::DielectricRgb {
                     alpha,
                     eta,
                     trans: Vec3::ONE,
-                    film,
+                    fresnel: filmed_dielectric(eta, Vec3::ONE, film),
                     beckmann,
                 },
                 None => Closure::Dielectric {
@@ -403,12 +403,23 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
     if transmission > 0.0 {
         // Cycles tints the transmission by √base: light crosses the colour twice.
         let trans = base.max(Vec3::ZERO).min(Vec3::ONE).powf(0.5);
-        let closure = match film(p.thin_film, Some(p.ior), ctx) {
-            Some(film) => Closure::DielectricFilm {
+        let e = eta(p.ior, ctx);
+        // Cycles' generalized Schlick with F0 = F0(IOR)·Specular Tint (the IOR's own F0,
+        // not Specular IOR Level's).
+        let fresnel = match film(p.thin_film, Some(p.ior), ctx) {
+            Some(film) => Some(filmed_dielectric(e, p.specular_tint, film)),
+            None if p.specular_tint != Vec3::ONE => Some(Fresnel::DielectricTinted {
+                eta: e,
+                f0: (f0_of(e) * p.specular_tint.max(Vec3::ZERO)).min(Vec3::ONE),
+            }),
+            None => None,
+        };
+        let closure = match fresnel {
+            Some(fresnel) => Closure::DielectricRgb {
                 alpha: a,
-                eta: eta(p.ior, ctx),
+                eta: e,
                 trans,
-                film,
+                fresnel,
                 beckmann: false,
             },
             None => Closure::Dielectric {
@@ -485,6 +496,18 @@ fn coat_layer(p: &PrincipledDesc, ctx: &ShadingContext, w: f32, s: &mut Shading)
     );
     s.bsdf.enter(ctx.base_frame());
     (w * (1.0 - p.coat_weight * a_coat.min(1.0)), coat_tint(p, cctx.mu_o))
+}
+
+/// F0 of a dielectric of relative index `eta`.
+fn f0_of(eta: f32) -> Vec3 {
+    Vec3::splat(((eta - 1.0) / (eta + 1.0)).powi(2))
+}
+
+/// The RGB facet Fresnel of a dielectric `eta` under `film`, its F0 tinted by `tint`
+/// (Cycles' film branch of the generalized Schlick).
+fn filmed_dielectric(eta: f32, tint: Vec3, film: ThinFilm) -> Fresnel {
+    let f0 = (f0_of(eta) * tint.max(Vec3::ZERO)).min(Vec3::ONE);
+    Fresnel::FilmTinted { eta, f0, film }
 }
 
 /// Cycles' coat tint at the cosine `mu_o`: `tint^(1/cos θt)` (the coat's colour along the
@@ -1258,7 +1281,10 @@ mod tests {
                         fresnel: Fresnel::FilmF82 { film, .. } | Fresnel::FilmTinted { film, .. },
                         ..
                     }
-                    | Closure::DielectricFilm { film, .. } => Some(film),
+                    | Closure::DielectricRgb {
+                        fresnel: Fresnel::FilmTinted { film, .. },
+                        ..
+                    } => Some(film),
                     _ => None,
                 })
                 .collect();

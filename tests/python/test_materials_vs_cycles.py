@@ -261,7 +261,8 @@ def tinted_specular(nt, bsdf, out):
     bsdf.inputs["Base Color"].default_value = (0.05, 0.05, 0.08, 1)
     bsdf.inputs["Roughness"].default_value = 0.25
     bsdf.inputs["Specular IOR Level"].default_value = 0.9
-    bsdf.inputs["Specular Tint"].default_value = (1.0, 0.3, 0.1, 1)
+    bsdf.inputs["IOR"].default_value = 2.2
+    bsdf.inputs["Specular Tint"].default_value = (1.0, 0.2, 0.0, 1)
 
 
 def noise_ramp_roughness(nt, bsdf, out):
@@ -451,6 +452,15 @@ def two_normals(nt, bsdf, out):
     nt.links.new(mix.outputs[0], out.inputs["Surface"])
 
 
+def tinted_transmission(nt, bsdf, out):
+    """Specular Tint on a glassy Principled: its reflection and what it lets through."""
+    bsdf.inputs["Base Color"].default_value = (0.9, 0.95, 1.0, 1)
+    bsdf.inputs["Transmission Weight"].default_value = 1.0
+    bsdf.inputs["Roughness"].default_value = 0.15
+    bsdf.inputs["IOR"].default_value = 2.2
+    bsdf.inputs["Specular Tint"].default_value = (1.0, 0.2, 0.0, 1)
+
+
 def rough_diffuse(nt, bsdf, out):
     """Oren-Nayar: a Diffuse BSDF at roughness 1 (flatter, brighter towards the sun)."""
     diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
@@ -521,6 +531,7 @@ CASES = {
     "anisotropic-beckmann-metal": anisotropic_beckmann_metal,
     "coat-normal": coat_normal,
     "two-normals": two_normals,
+    "tinted-transmission": tinted_transmission,
     "rough-diffuse": rough_diffuse,
     "principled-diffuse-roughness": principled_diffuse_roughness,
     "thin-film-principled": thin_film(0.0),
