@@ -169,6 +169,21 @@ mod tests {
         }
     }
 
+    /// Calls `f(h, dω)` over a grid of the upper hemisphere, denser near the pole where
+    /// narrow lobes live (`z = 1 − t²`).
+    fn hemisphere(n: usize, mut f: impl FnMut(Vec3, f32)) {
+        for i in 0..n {
+            for j in 0..n {
+                let t = (i as f32 + 0.5) / n as f32;
+                let z = 1.0 - t * t;
+                let phi = 2.0 * PI * (j as f32 + 0.5) / n as f32;
+                let r = (1.0 - z * z).max(0.0).sqrt();
+                let h = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+                f(h, (2.0 * t / n as f32) * 2.0 * PI / n as f32);
+            }
+        }
+    }
+
     /// The normal distribution projects to unit area, `∫D(h) cos θh dω = 1`, and the
     /// sampling density integrates to 1, for stretched lobes too.
     #[test]
@@ -180,22 +195,11 @@ mod tests {
                 ay: 0.12,
                 beckmann,
             };
-            let n = 600;
             let (mut projected, mut pdf) = (0.0, 0.0);
-            for i in 0..n {
-                for j in 0..n {
-                    // Denser near the pole, where the narrow lobe lives: z = 1 − t².
-                    let t = (i as f32 + 0.5) / n as f32;
-                    let z = 1.0 - t * t;
-                    let phi = 2.0 * PI * (j as f32 + 0.5) / n as f32;
-                    let r = (1.0 - z * z).max(0.0).sqrt();
-                    let h = Vec3::new(r * phi.cos(), r * phi.sin(), z);
-                    let dz = 2.0 * t / n as f32;
-                    let dw = dz * 2.0 * PI / n as f32;
-                    projected += a.d(h) * z * dw;
-                    pdf += a.pdf_h(wo, h) * dw;
-                }
-            }
+            hemisphere(600, |h, dw| {
+                projected += a.d(h) * h.z * dw;
+                pdf += a.pdf_h(wo, h) * dw;
+            });
             assert!(
                 (projected - 1.0).abs() < 0.01,
                 "beckmann {beckmann}: ∫D cos = {projected}"
@@ -225,20 +229,11 @@ mod tests {
             }
             // By the pdf: ∫ h.x² pdf dω, ∫ h.y² pdf dω on a grid.
             let (mut ex2, mut ey2) = (0.0f64, 0.0f64);
-            let m = 500;
-            for i in 0..m {
-                for j in 0..m {
-                    let t = (i as f32 + 0.5) / m as f32;
-                    let z = 1.0 - t * t;
-                    let phi = 2.0 * PI * (j as f32 + 0.5) / m as f32;
-                    let r = (1.0 - z * z).max(0.0).sqrt();
-                    let h = Vec3::new(r * phi.cos(), r * phi.sin(), z);
-                    let dw = (2.0 * t / m as f32) * 2.0 * PI / m as f32;
-                    let p = (a.pdf_h(wo, h) * dw) as f64;
-                    ex2 += p * (h.x * h.x) as f64;
-                    ey2 += p * (h.y * h.y) as f64;
-                }
-            }
+            hemisphere(500, |h, dw| {
+                let p = (a.pdf_h(wo, h) * dw) as f64;
+                ex2 += p * (h.x * h.x) as f64;
+                ey2 += p * (h.y * h.y) as f64;
+            });
             let (x2, y2) = (x2 / n as f64, y2 / n as f64);
             assert!(
                 (x2 / ex2 - 1.0).abs() < 0.02,

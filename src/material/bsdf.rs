@@ -676,7 +676,13 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
                 return (Vec3::ZERO, 0.0);
             }
             let facets = Facets { alpha, beckmann };
-            eval_rough_dielectric(wo, wi, facets, eta, refl, trans, fresnel)
+            eval_rough_dielectric(
+                (wo, wi),
+                facets,
+                eta,
+                (refl, trans),
+                scalar_facets(eta, refl, trans, fresnel),
+            )
         }
         Closure::Transparent => (Vec3::ZERO, 0.0),
         Closure::Translucent => {
@@ -710,7 +716,8 @@ fn eval_closure(c: &Closure, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
             if alpha < SMOOTH_ALPHA || wo.z <= 0.0 || wi.z == 0.0 {
                 return (Vec3::ZERO, 0.0);
             }
-            eval_rgb_dielectric(wo, wi, Facets { alpha, beckmann }, eta, trans, fresnel)
+            let facet = rgb_facets(fresnel, trans);
+            eval_rough_dielectric((wo, wi), Facets { alpha, beckmann }, eta, (Vec3::ONE, trans), facet)
         }
         Closure::OrenNayar(on) => {
             if wi.z <= 0.0 || wo.z <= 0.0 {
@@ -733,38 +740,6 @@ fn rgb_reflect_probability(f: Vec3, trans: Vec3) -> f32 {
     }
 }
 
-/// [`eval_rough_dielectric`] with an RGB facet Fresnel.
-fn eval_rgb_dielectric(wo: Vec3, wi: Vec3, facets: Facets, eta: f32, trans: Vec3, fresnel: Fresnel) -> (Vec3, f32) {
-    let alpha = facets.alpha;
-    let fresnel = |cos: f32| fresnel.eval(cos);
-    if wi.z > 0.0 {
-        let h = (wi + wo).normalize();
-        let f = fresnel(wo.dot(h));
-        let pr = rgb_reflect_probability(f, trans);
-        let (r, pdf) = if facets.beckmann {
-            mf::beckmann::reflection_eval(wi, wo, alpha)
-        } else {
-            (mf::reflection(wi, wo, alpha), mf::reflection_pdf(wi, wo, alpha))
-        };
-        return (f * r, pr * pdf);
-    }
-    let mut h = (wo + eta * wi).normalize();
-    if h.z < 0.0 {
-        h = -h;
-    }
-    let (oh, ih) = (wo.dot(h), wi.dot(h));
-    if oh <= 0.0 || ih >= 0.0 {
-        return (Vec3::ZERO, 0.0);
-    }
-    let f = fresnel(oh);
-    let pt = 1.0 - rgb_reflect_probability(f, trans);
-    let denom = (oh + eta * ih) * (oh + eta * ih);
-    let jacobian = eta * eta * ih.abs() / denom;
-    let (dg, pdf_h) = facets.d_g2_pdf(wo, wi, h);
-    let value = trans * (Vec3::ONE - f) * (dg * oh * ih.abs() * eta * eta / (wo.z * wi.z.abs() * denom));
-    (value, pt * pdf_h * jacobian)
-}
-
 /// Probability of choosing reflection at a facet with Fresnel `f`.
 #[inline]
 fn reflect_probability(f: f32, refl: Vec3, trans: Vec3) -> f32 {
@@ -785,22 +760,37 @@ fn facet_fresnel(cos: f32, eta: f32, fresnel: bool) -> f32 {
     }
 }
 
+/// A dielectric's facet Fresnel (one for all channels) and its reflection probability,
+/// at the cosine a facet is seen at.
+fn scalar_facets(eta: f32, refl: Vec3, trans: Vec3, fresnel: bool) -> impl Fn(f32) -> (Vec3, f32) {
+    move |cos| {
+        let f = facet_fresnel(cos, eta, fresnel);
+        (Vec3::splat(f), reflect_probability(f, refl, trans))
+    }
+}
+
+/// The same for an RGB facet Fresnel.
+fn rgb_facets(fresnel: Fresnel, trans: Vec3) -> impl Fn(f32) -> (Vec3, f32) {
+    move |cos| {
+        let f = fresnel.eval(cos);
+        (f, rgb_reflect_probability(f, trans))
+    }
+}
+
 /// Rough dielectric (Walter et al. 2007) without the 1/η² radiance scaling (§7.6): the
 /// transmission term is written so that `f·|cos θi|/pdf = (1−F)·G2/G1` under VNDF sampling.
+/// `facet` gives the Fresnel and the reflection probability at a facet's cosine.
 fn eval_rough_dielectric(
-    wo: Vec3,
-    wi: Vec3,
+    (wo, wi): (Vec3, Vec3),
     facets: Facets,
     eta: f32,
-    refl: Vec3,
-    trans: Vec3,
-    fresnel: bool,
+    (refl, trans): (Vec3, Vec3),
+    facet: impl Fn(f32) -> (Vec3, f32),
 ) -> (Vec3, f32) {
     let alpha = facets.alpha;
     if wi.z > 0.0 {
         let h = (wi + wo).normalize();
-        let f = facet_fresnel(wo.dot(h), eta, fresnel);
-        let pr = reflect_probability(f, refl, trans);
+        let (f, pr) = facet(wo.dot(h));
         let (r, pdf) = if facets.beckmann {
             mf::beckmann::reflection_eval(wi, wo, alpha)
         } else {
@@ -817,12 +807,12 @@ fn eval_rough_dielectric(
     if oh <= 0.0 || ih >= 0.0 {
         return (Vec3::ZERO, 0.0);
     }
-    let f = facet_fresnel(oh, eta, fresnel);
-    let pt = 1.0 - reflect_probability(f, refl, trans);
+    let (f, pr) = facet(oh);
+    let pt = 1.0 - pr;
     let denom = (oh + eta * ih) * (oh + eta * ih);
     let jacobian = eta * eta * ih.abs() / denom;
     let (dg, pdf_h) = facets.d_g2_pdf(wo, wi, h);
-    let value = trans * ((1.0 - f) * dg * oh * ih.abs() * eta * eta / (wo.z * wi.z.abs() * denom));
+    let value = trans * ((Vec3::ONE - f) * dg * oh * ih.abs() * eta * eta / (wo.z * wi.z.abs() * denom));
     (value, pt * pdf_h * jacobian)
 }
 
@@ -899,7 +889,8 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
             beckmann,
         } => {
             let facets = Facets { alpha, beckmann };
-            sample_dielectric(wo, facets, eta, (refl, trans), fresnel, u_rt, u)
+            let facet = scalar_facets(eta, refl, trans, fresnel);
+            sample_dielectric(wo, facets, eta, (refl, trans), facet, (u_rt, u))
         }
         Closure::Transparent => Some(BsdfSample {
             weight: Vec3::ONE,
@@ -932,61 +923,29 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
             trans,
             fresnel,
             beckmann,
-        } => sample_rgb_dielectric(wo, Facets { alpha, beckmann }, eta, trans, fresnel, u_rt, u),
+        } => {
+            let facet = rgb_facets(fresnel, trans);
+            sample_dielectric(
+                wo,
+                Facets { alpha, beckmann },
+                eta,
+                (Vec3::ONE, trans),
+                facet,
+                (u_rt, u),
+            )
+        }
     }
-}
-
-/// [`sample_dielectric`] with an RGB facet Fresnel.
-fn sample_rgb_dielectric(
-    wo: Vec3,
-    facets: Facets,
-    eta: f32,
-    trans: Vec3,
-    fresnel: Fresnel,
-    u_rt: f32,
-    u: Vec2,
-) -> Option<BsdfSample> {
-    let smooth = facets.alpha < SMOOTH_ALPHA;
-    let h = if smooth { Vec3::Z } else { facets.sample(wo, u) };
-    if facets.beckmann && wo.dot(h) <= 0.0 {
-        return None;
-    }
-    let f = fresnel.eval(wo.dot(h));
-    let pr = rgb_reflect_probability(f, trans);
-    let (wi, kind, w) = if u_rt < pr {
-        (reflect(wo, h), BounceKind::Glossy, f / pr)
-    } else {
-        (
-            refract(wo, h, eta)?,
-            BounceKind::Transmission,
-            trans * (Vec3::ONE - f) / (1.0 - pr),
-        )
-    };
-    let ok = if kind == BounceKind::Glossy {
-        wi.z > 0.0
-    } else {
-        wi.z < 0.0
-    };
-    let sample = BsdfSample {
-        wi,
-        weight: if smooth { w } else { Vec3::ZERO },
-        pdf: 0.0,
-        delta: smooth,
-        kind,
-    };
-    (smooth || ok).then_some(sample)
 }
 
 /// Samples a dielectric interface: a facet, then reflection or refraction by `u_rt`
-/// against the tinted Fresnel weights.
+/// against the tinted Fresnel weights (`facet` as for [`eval_rough_dielectric`]).
 fn sample_dielectric(
     wo: Vec3,
     facets: Facets,
     eta: f32,
     (refl, trans): (Vec3, Vec3),
-    fresnel: bool,
-    u_rt: f32,
-    u: Vec2,
+    facet: impl Fn(f32) -> (Vec3, f32),
+    (u_rt, u): (f32, Vec2),
 ) -> Option<BsdfSample> {
     let smooth = facets.alpha < SMOOTH_ALPHA;
     let h = if smooth { Vec3::Z } else { facets.sample(wo, u) };
@@ -994,15 +953,14 @@ fn sample_dielectric(
     if facets.beckmann && wo.dot(h) <= 0.0 {
         return None;
     }
-    let f = facet_fresnel(wo.dot(h), eta, fresnel);
-    let pr = reflect_probability(f, refl, trans);
+    let (f, pr) = facet(wo.dot(h));
     let (wi, kind, w) = if u_rt < pr {
         (reflect(wo, h), BounceKind::Glossy, refl * (f / pr))
     } else {
         (
             refract(wo, h, eta)?,
             BounceKind::Transmission,
-            trans * ((1.0 - f) / (1.0 - pr)),
+            trans * ((Vec3::ONE - f) / (1.0 - pr)),
         )
     };
     let sample = BsdfSample {
