@@ -847,6 +847,7 @@ impl Facets {
 }
 
 /// Samples one closure. For delta closures `weight` is `f·cos/pdf` of the closure alone.
+/// Longer than 80 lines: one arm per closure kind, as in [`eval_closure`].
 fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSample> {
     let lobe = |wi: Vec3, kind| BsdfSample {
         wi,
