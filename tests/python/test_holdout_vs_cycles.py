@@ -5,14 +5,11 @@ and a holdout object whose material lets half the light through. Both renderers 
 RGBA: our alpha must match Cycles' per pixel (mean absolute error at most 0.01), and the
 images within FLIP 0.03 (the PNGs through the same view, their straight colours).
 """
-import sys
-
 import bpy
 import numpy as np
 import pytest
 
-from conftest import ROOT, run
-from test_materials_vs_cycles import FLIP_MAX, SPP, ball_scene, checker, flip, new_material
+from test_materials_vs_cycles import FLIP_MAX, ball_scene, checker, new_material, render_pair
 
 ALPHA_MAX = 0.01
 
@@ -79,30 +76,13 @@ CASES = {
 
 
 def render_both(raytracer, tmp_path, build, written):
-    """The ball scene as `build` makes it, rendered by Cycles and by the renderer from its
-    export (which must contain `written`): FLIP, the mean absolute alpha error, and both
-    images' RGBA means."""
+    """The ball scene as `build` makes it, through `render_pair` in RGBA: FLIP, the mean
+    absolute alpha error, and both images' RGBA means."""
     scene, ball = ball_scene()
     build(scene, ball)
-    blend = tmp_path / "scene.blend"
-    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-    scene.render.image_settings.file_format = "OPEN_EXR"
-    scene.render.image_settings.color_mode = "RGBA"
-    scene.render.image_settings.color_depth = "32"
-    scene.render.filepath = str(tmp_path / "cycles.exr")
-    bpy.ops.render.render(write_still=True)
-    scene.render.image_settings.file_format = "PNG"
-    scene.render.image_settings.color_depth = "8"
-    bpy.data.images["Render Result"].save_render(str(tmp_path / "cycles.png"), scene=scene)
-    text = tmp_path / "scene.txt"
-    run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text])
-    assert written in text.read_text(), f"the export holds {written}"
-    for ext in ("exr", "png"):
-        run([raytracer, "render", text, "-o", tmp_path / f"ours.{ext}", "--integrator", "path",
-             "--spp", SPP, "--quiet"])
-    cyc, ours = rgba_pixels(tmp_path / "cycles.exr"), rgba_pixels(tmp_path / "ours.exr")
+    f, cycles, ours = render_pair(raytracer, tmp_path, scene, written, rgba=True)
+    cyc, ours = rgba_pixels(cycles), rgba_pixels(ours)
     alpha_error = float(np.abs(cyc[:, :, 3] - ours[:, :, 3]).mean())
-    f = flip(raytracer, tmp_path / "cycles.png", tmp_path / "ours.png")
     return f, alpha_error, cyc.mean(axis=(0, 1)), ours.mean(axis=(0, 1))
 
 

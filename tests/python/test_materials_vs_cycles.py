@@ -595,14 +595,15 @@ def test_subsurface_is_approximated_by_diffuse(raytracer, tmp_path, weight, scal
     assert abs(o.mean() / c.mean() - 1.0) < 0.015, f"mean {o} vs {c}"
 
 
-def render_both(raytracer, tmp_path, build, written):
-    """The ball scene with the material `build` makes, rendered by Cycles and by the
-    renderer from its export (which must contain `written`): FLIP and both linear means."""
-    scene, ball = ball_scene()
-    build(*new_material(ball))
+def render_pair(raytracer, tmp_path, scene, written, rgba=False):
+    """`scene` saved and rendered by Cycles and by the renderer from its export (which must
+    contain `written`), each as a linear EXR (RGBA when `rgba`) and a PNG through the view:
+    the PNGs' FLIP and the two EXRs' paths."""
     blend = tmp_path / "scene.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     scene.render.image_settings.file_format = "OPEN_EXR"
+    if rgba:
+        scene.render.image_settings.color_mode = "RGBA"
     scene.render.image_settings.color_depth = "32"
     scene.render.filepath = str(tmp_path / "cycles.exr")
     bpy.ops.render.render(write_still=True)
@@ -611,10 +612,19 @@ def render_both(raytracer, tmp_path, build, written):
     bpy.data.images["Render Result"].save_render(str(tmp_path / "cycles.png"), scene=scene)
     text = tmp_path / "scene.txt"
     run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text])
-    assert written in text.read_text(), f"the ball's material is written with {written}"
+    assert written in text.read_text(), f"the export holds {written}"
     for ext in ("exr", "png"):
         run([raytracer, "render", text, "-o", tmp_path / f"ours.{ext}", "--integrator", "path",
              "--spp", SPP, "--quiet"])
-    cyc, ours = exr_pixels(tmp_path / "cycles.exr"), exr_pixels(tmp_path / "ours.exr")
     f = flip(raytracer, tmp_path / "cycles.png", tmp_path / "ours.png")
+    return f, tmp_path / "cycles.exr", tmp_path / "ours.exr"
+
+
+def render_both(raytracer, tmp_path, build, written):
+    """The ball scene with the material `build` makes, through [`render_pair`]: FLIP and
+    both linear means."""
+    scene, ball = ball_scene()
+    build(*new_material(ball))
+    f, cycles, ours = render_pair(raytracer, tmp_path, scene, written)
+    cyc, ours = exr_pixels(cycles), exr_pixels(ours)
     return f, cyc.mean(axis=(0, 1)), ours.mean(axis=(0, 1))
