@@ -846,6 +846,17 @@ impl Facets {
     }
 }
 
+/// A smooth reflection lobe's sample: the mirror direction, weighed by its Fresnel.
+fn mirror(wo: Vec3, fresnel: Fresnel) -> BsdfSample {
+    BsdfSample {
+        wi: Vec3::new(-wo.x, -wo.y, wo.z),
+        weight: fresnel.eval(wo.z),
+        pdf: 0.0,
+        delta: true,
+        kind: BounceKind::Glossy,
+    }
+}
+
 /// Samples one closure. For delta closures `weight` is `f·cos/pdf` of the closure alone.
 /// Longer than 80 lines: one arm per closure kind, as in [`eval_closure`].
 fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSample> {
@@ -870,12 +881,7 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
             beckmann,
         } => {
             if alpha < SMOOTH_ALPHA {
-                let wi = Vec3::new(-wo.x, -wo.y, wo.z);
-                return Some(BsdfSample {
-                    weight: fresnel.eval(wo.z),
-                    delta: true,
-                    ..lobe(wi, BounceKind::Glossy)
-                });
+                return Some(mirror(wo, fresnel));
             }
             let h = Facets { alpha, beckmann }.sample(wo, u);
             let wi = reflect(wo, h);
@@ -901,12 +907,7 @@ fn sample_closure(c: &Closure, wo: Vec3, u_rt: f32, u: Vec2) -> Option<BsdfSampl
         Closure::Anisotropic { facets, fresnel } => {
             if is_delta(c) {
                 // Cycles makes such a lobe a mirror (its eval flag is off below its α).
-                let wi = Vec3::new(-wo.x, -wo.y, wo.z);
-                return Some(BsdfSample {
-                    weight: fresnel.eval(wo.z),
-                    delta: true,
-                    ..lobe(wi, BounceKind::Glossy)
-                });
+                return Some(mirror(wo, fresnel));
             }
             if wo.z <= 0.0 {
                 return None;

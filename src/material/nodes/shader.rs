@@ -146,6 +146,16 @@ pub struct Term {
 
 /// The lobes of a graph at one shading point, and the normal its first leaf with a linked
 /// Normal input gives (on the side the ray came from, as the graph's normals are).
+impl LobeGeometry {
+    /// The shading frame's own (what lobes hold when the program needs no frames).
+    const FLAT: LobeGeometry = LobeGeometry {
+        normal: Vec3::Z,
+        anisotropy: 0.0,
+        tangent: Vec3::ZERO,
+        coat_normal: None,
+    };
+}
+
 #[derive(Clone, Copy, Debug)]
 pub struct GraphLobes {
     lobes: [LobeDesc; MAX_GRAPH_LOBES],
@@ -164,17 +174,11 @@ impl Default for GraphLobes {
             textured: false,
             kind: LobeKind::Transparent,
         };
-        let flat = LobeGeometry {
-            normal: Vec3::Z,
-            anisotropy: 0.0,
-            tangent: Vec3::ZERO,
-            coat_normal: None,
-        };
         GraphLobes {
             lobes: [empty; MAX_GRAPH_LOBES],
             len: 0,
             normal: None,
-            geometry: [flat; MAX_GRAPH_LOBES],
+            geometry: [LobeGeometry::FLAT; MAX_GRAPH_LOBES],
             has_geometry: false,
         }
     }
@@ -258,14 +262,19 @@ pub(super) fn lobes(
             continue;
         }
         let leaf = &leaves[term.leaf as usize];
-        let normal = leaf.normal.or(default_normal).and_then(unit);
+        // Without frames only the first normal is read: the others are not normalised.
+        let normal = if frames || out.normal.is_none() {
+            leaf.normal.or(default_normal).and_then(unit)
+        } else {
+            None
+        };
         if out.normal.is_none() {
             out.normal = normal;
         }
         let geometry = if frames {
             geometry(leaf, normal.unwrap_or(n), regs)
         } else {
-            GraphLobes::default().geometry[0]
+            LobeGeometry::FLAT
         };
         out.push(lobe(&leaf.kind, weight, regs), geometry);
     }
