@@ -3,6 +3,7 @@
 //! pixel filter's warp, the shutter curve, and in [`sampler`] the deterministic random
 //! numbers every pixel sample draws them with.
 
+pub mod distribution;
 pub mod sampler;
 
 use crate::math::{fast, Vec2, Vec3};
