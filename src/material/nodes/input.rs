@@ -87,8 +87,14 @@ impl CameraSpace {
 pub fn tex_coord_extra(at: &ShadingPoint) -> [Vec3; 3] {
     // object_inverse_normal_transform: the transposed object-to-world, normalised.
     let normal = safe_normalize(Mat3::from_mat4(at.transform.to_world).transpose() * at.n);
-    let camera = at.camera.to_camera.transform_point3(at.p);
-    [normal, camera, at.camera.window(at.p)]
+    // The world's point is its direction: Cycles places it at the camera for these two.
+    let p = if at.background {
+        at.p + at.camera.to_world.w_axis.truncate()
+    } else {
+        at.p
+    };
+    let camera = at.camera.to_camera.transform_point3(p);
+    [normal, camera, at.camera.window(p)]
 }
 
 /// Geometry's Tangent: Cycles' radial tangent around the object's Z axis, from the

@@ -106,6 +106,9 @@ pub struct ShadingPoint {
     /// The shading normal `n` in the object's space (Cycles' `object_inverse_normal_transform`),
     /// unit; only for graphs that read it, see [`PointNeeds`].
     pub object_normal: Vec3,
+    /// The point is the world's, seen along `p` (a direction), as
+    /// [`ShadingPoint::background`] makes it.
+    pub background: bool,
 }
 
 /// A point beside the shading point, as a Bump node's height reads it.
@@ -118,6 +121,25 @@ pub struct BumpPoint {
 }
 
 impl ShadingPoint {
+    /// The world seen along the unit direction `dir`, as Cycles' `shader_setup_from_background`
+    /// sets it up: the point is the direction (so Generated, Object and Position are too),
+    /// the normals and the incoming direction point back along it, and there is no UV.
+    pub fn background(dir: Vec3, path: PathInfo, camera: CameraSpace) -> ShadingPoint {
+        ShadingPoint {
+            p: dir,
+            generated: dir,
+            object: dir,
+            n: -dir,
+            ng: -dir,
+            incoming: -dir,
+            object_normal: -dir,
+            path,
+            camera,
+            background: true,
+            ..ShadingPoint::default()
+        }
+    }
+
     /// The point moved to `to` (its normals and the ray stay).
     fn moved(&self, to: &BumpPoint) -> ShadingPoint {
         ShadingPoint {
@@ -623,6 +645,19 @@ impl NodeProgram {
         }
     }
 
+    /// The light the graph emits at a shading point: its Emission and Background shaders,
+    /// each times its Mix Shader weights (what Cycles sums into one emission closure). A
+    /// world's graph is read by this alone.
+    pub fn emission(&self, at: &ShadingPoint, images: &[ImageTexture]) -> Vec3 {
+        let terms = self.surface.as_deref().unwrap_or_default();
+        let finish = |regs: &[Vec3]| shader::emission(&self.leaves, terms, regs);
+        if self.registers <= SMALL_REGISTERS {
+            self.run_in(at, images, &mut [Vec3::ZERO; SMALL_REGISTERS], finish)
+        } else {
+            self.run_in(at, images, &mut [Vec3::ZERO; MAX_REGISTERS], finish)
+        }
+    }
+
     /// Whether [`ShadingPoint::generated`] and [`ShadingPoint::object`] are read (else
     /// they may be left at zero), and [`ShadingPoint::offsets`].
     pub fn point_needs(&self) -> PointNeeds {
@@ -668,6 +703,16 @@ impl NodeProgram {
                 )
             }),
         }
+    }
+
+    /// The size of the largest image an Environment Texture of the graph reads (Cycles sizes
+    /// the world's importance map by it).
+    pub fn largest_image(&self, images: &[ImageTexture]) -> Option<(u32, u32)> {
+        let sizes = self.ops.iter().filter_map(|op| match op {
+            Op::Image { image, .. } => images.get(*image as usize).map(|t| (t.width, t.height)),
+            _ => None,
+        });
+        sizes.max_by_key(|&(w, h)| w as u64 * h as u64)
     }
 
     /// Whether it looks up images (a program evaluated without the scene's images gives
@@ -1777,7 +1822,8 @@ impl NodeArgs<'_, '_> {
             | NodeKind::AddShader
             | NodeKind::BsdfMetallic
             | NodeKind::BsdfSheen
-            | NodeKind::Holdout => return Err(format!("{} is a shader, which has no op", self.spec.name)),
+            | NodeKind::Holdout
+            | NodeKind::Background => return Err(format!("{} is a shader, which has no op", self.spec.name)),
             NodeKind::TexCoord => Op::TexCoord {
                 out,
                 extra: true,

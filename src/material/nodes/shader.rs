@@ -280,6 +280,24 @@ pub(super) fn lobes(
     }
 }
 
+/// The emission of `terms` at the point whose registers are `regs`: the Emission (and
+/// Background) leaves' colour × strength × weight. BSDFs emit nothing here: in a world
+/// Cycles ignores them.
+pub(super) fn emission(leaves: &[Leaf], terms: &[Term], regs: &[Vec3]) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    for term in terms {
+        let weight = read(term.weight, regs).x;
+        let light = match &leaves[term.leaf as usize].kind {
+            LeafKind::Emission { color, strength } => read(*color, regs) * read(*strength, regs).x,
+            _ => continue,
+        };
+        if weight != 0.0 {
+            sum += light * weight;
+        }
+    }
+    sum
+}
+
 /// A leaf's [`LobeGeometry`] about its normal `n`: the tangent turned about `n` by the
 /// rotation (Cycles' `rotate_around_axis`, in turns).
 fn geometry(leaf: &Leaf, n: Vec3, regs: &[Vec3]) -> LobeGeometry {
@@ -604,7 +622,7 @@ impl NodeArgs<'_, '_> {
             },
             NodeKind::BsdfTransparent => LeafKind::Transparent { color: i("color")? },
             NodeKind::BsdfTranslucent => LeafKind::Translucent { color: i("color")? },
-            NodeKind::Emission => LeafKind::Emission {
+            NodeKind::Emission | NodeKind::Background => LeafKind::Emission {
                 color: i("color")?,
                 strength: i("strength")?,
             },

@@ -118,6 +118,7 @@ pub enum NodeKind {
     MapRangeVector,
     Tangent,
     Holdout,
+    Background,
 }
 
 impl NodeKind {
@@ -139,6 +140,7 @@ impl NodeKind {
                 | BsdfMetallic
                 | BsdfSheen
                 | Holdout
+                | Background
         )
     }
 }
@@ -1068,6 +1070,14 @@ pub const NODES: &[NodeSpec] = &[
         kind: NodeKind::Holdout,
         inputs: &[],
         outputs: &[("Holdout", Shader)],
+        props: &[],
+    },
+    // The world's shader; Cycles adds its weight to the same emission as Emission's.
+    NodeSpec {
+        name: "Background",
+        kind: NodeKind::Background,
+        inputs: &[("color", Color, v(0.8)), ("strength", Float, v(1.0))],
+        outputs: &[("Background", Shader)],
         props: &[],
     },
 ];
