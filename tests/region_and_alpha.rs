@@ -88,15 +88,17 @@ fn a_transparent_film_leaves_out_the_world_seen_by_the_camera() {
         };
         let transparent = film(kind, &clear, 2);
         let alpha = transparent.alpha.as_ref().expect("a transparent film has alpha");
-        let world = seed_job(
+        let job = seed_job(
             "Test1",
             RenderOptions {
                 integrator: kind,
                 ..Default::default()
             },
-        )
-        .integrator
-        .camera_world();
+        );
+        let world = job
+            .integrator
+            .camera_world(&job.scene)
+            .expect("Test1's world is constant");
         let (mut empty, mut full) = (0, 0);
         for (i, (&a, (&t, &o))) in alpha
             .iter()

@@ -135,18 +135,18 @@ impl Integrator {
     pub fn camera_miss(&self, scene: &Scene) -> Option<Vec3> {
         match self {
             Integrator::Normals(n) => Some(n.camera_miss()),
-            Integrator::Whitted(w) => Some(w.camera_miss()),
+            Integrator::Whitted(w) => w.camera_miss(),
             Integrator::Path(p) => p.camera_miss(scene),
         }
     }
 
     /// What a camera ray that meets nothing adds from the world alone (a transparent film
     /// leaves it out; lights that camera rays may meet are not part of it).
-    pub fn camera_world(&self) -> Vec3 {
+    pub fn camera_world(&self, scene: &Scene) -> Option<Vec3> {
         match self {
-            Integrator::Normals(n) => n.camera_miss(),
+            Integrator::Normals(n) => Some(n.camera_miss()),
             Integrator::Whitted(w) => w.camera_miss(),
-            Integrator::Path(p) => p.camera_world(),
+            Integrator::Path(p) => p.camera_world(scene),
         }
     }
 

@@ -71,10 +71,11 @@ pub struct PathTracer {
     clamp_direct: f32,
     clamp_indirect: f32,
     blur_glossy: f32,
-    world: Vec3,
     /// How next-event estimation picks an emitter: the scene lights, then the emissive
-    /// surfaces.
+    /// surfaces, then the world when it is sampled as a light ([`PathTracer::world_light`]).
     lights: LightSelection,
+    /// The world's emitter index, when next-event estimation samples it.
+    world_light: Option<usize>,
     /// Emissive objects and meshes sampled as lights; emitter `scene.lights.len() + k` is
     /// `emissive.emitters[k]`.
     emissive: EmissiveSurfaces,
@@ -206,6 +207,7 @@ impl LightChoice for Lights<'_> {
         let lights = &self.scene.lights;
         match lights.get(k) {
             Some(l) => l.emitter.importance_lanes(p, n, out),
+            None if Some(k) == self.tracer.world_light => out.fill(self.scene.world.importance()),
             None => {
                 let e = &self.tracer.emissive.emitters[k - lights.len()];
                 for (i, w) in out.iter_mut().enumerate() {
@@ -350,12 +352,16 @@ impl PathTracer {
         };
         let radius = scene_radius(scene);
         let emissive = EmissiveSurfaces::new(scene);
-        let points = emissive
-            .is_empty()
+        let world_light = scene
+            .world
+            .is_light()
+            .then_some(scene.lights.len() + emissive.emitters.len());
+        let points = (emissive.is_empty() && world_light.is_none())
             .then(|| scene.lights.iter().map(spotless_point).collect())
             .flatten();
-        let powers =
-            (scene.lights.iter().map(|l| l.emitter.power(radius))).chain(emissive.emitters.iter().map(|e| e.power()));
+        let powers = (scene.lights.iter().map(|l| l.emitter.power(radius)))
+            .chain(emissive.emitters.iter().map(|e| e.power()))
+            .chain(world_light.map(|_| scene.world.power(radius)));
         let lights = LightSelection::new(powers);
         let any_transparent = scene.materials.iter().any(|m| {
             m.graph.as_ref().is_some_and(|g| g.may_be_transparent())
@@ -365,13 +371,12 @@ impl PathTracer {
                     _ => false,
                 })
         });
-        let world = scene.background();
         PathTracer {
             bounces,
             clamp_direct: s.clamp_direct,
             clamp_indirect: s.clamp_indirect,
             blur_glossy: s.blur_glossy,
-            world,
+            world_light,
             lights,
             emissive,
             any_transparent,
@@ -400,13 +405,15 @@ impl PathTracer {
         if scene.lights.iter().any(seen) {
             return None;
         }
-        Some(self.camera_world())
+        self.camera_world(scene)
     }
 
-    /// What the world adds to a camera ray that meets nothing, clamped as direct light.
-    pub fn camera_world(&self) -> Vec3 {
+    /// What the world adds to a camera ray that meets nothing, clamped as direct light,
+    /// when that is the same for every ray.
+    pub fn camera_world(&self, scene: &Scene) -> Option<Vec3> {
         let st = PathState::new(0);
-        Vec3::ZERO + self.clamped(&st, self.world, -1)
+        let world = scene.world.camera_constant()?;
+        Some(Vec3::ZERO + self.clamped(&st, world, -1))
     }
 
     /// Adds light arriving at vertex `arrival` (−1 for the camera) with clamping.
@@ -592,7 +599,7 @@ impl PathTracer {
         // Lights are invisible to camera rays (Blender's default) but not to BSDF rays.
         self.light_hits(scene, ray, t_hit, st);
         let Some(hit) = hit else {
-            self.miss(cx, st);
+            self.miss(cx, st, ray.dir);
             return None;
         };
         stats.hits += 1;
@@ -652,18 +659,28 @@ impl PathTracer {
         st.scatter_ok.then_some(Scattering::Shaded(at))
     }
 
-    /// A ray that leaves the scene: it meets the world.
-    fn miss(&self, cx: &mut Round, st: &mut PathState) {
+    /// A ray along `dir` that leaves the scene: it meets the world.
+    fn miss(&self, cx: &mut Round, st: &mut PathState, dir: Vec3) {
         if st.depth == 0 && cx.alpha.world {
             // Cycles' transparent background: what the world would add is a hole.
             cx.alpha.add(st.pixel, st.throughput.element_sum() / 3.0);
             return;
         }
+        let scene = cx.scene;
+        let radiance = scene.world_radiance(dir, st.path_info(f32::MAX));
         // A constant world gets no next-event estimation (Cycles disables its background
         // light unless the shader varies over directions), so BSDF rays carry all of it:
-        // cosine sampling is close to ideal for it.
+        // cosine sampling is close to ideal for it. A sampled one is weighed against the
+        // chance that next-event estimation drew this direction.
+        let w = match self.world_light {
+            Some(k) if st.ray_pdf.is_finite() && radiance != Vec3::ZERO => {
+                let light_pdf = self.selection_pdf(scene, k, st.vertex) * scene.world.pdf(dir);
+                power_heuristic(st.ray_pdf, light_pdf)
+            }
+            _ => 1.0,
+        };
         let arrival = st.depth as i32 - 1;
-        self.add(st, self.world, arrival);
+        self.add(st, radiance * w, arrival);
     }
 
     /// Cycles' `integrate_surface_holdout` at a camera path's vertex: the holdout weight
@@ -950,6 +967,7 @@ impl PathTracer {
     fn sample_light(&self, scene: &Scene, i: usize, p: Vec3, u: Vec2) -> Option<(LightSample, bool)> {
         let (ls, casts) = match scene.lights.get(i) {
             Some(light) => (light.emitter.sample(p, u), light.cast_shadows),
+            None if Some(i) == self.world_light => (world_sample(scene, u), true),
             None => (self.emissive.sample(scene, i - scene.lights.len(), p, u), true),
         };
         ls.map(|ls| (ls, casts))
@@ -973,6 +991,7 @@ impl PathTracer {
     fn importance(&self, scene: &Scene, k: usize, at: Shaded) -> f32 {
         match scene.lights.get(k) {
             Some(l) => l.emitter.importance(at.p, at.n),
+            None if Some(k) == self.world_light => scene.world.importance(),
             None => self.emissive.emitters[k - scene.lights.len()].importance(at.p, at.n),
         }
     }
@@ -1135,6 +1154,20 @@ fn graph_transparency(scene: &Scene, si: &SurfaceInteraction, wo: Vec3, length: 
 }
 
 /// A point light without a cone as [`LightChoice::points`] gives it.
+/// Next-event estimation's sample of the world, placed by `u`: a direction from its
+/// importance map, at infinity.
+fn world_sample(scene: &Scene, u: Vec2) -> Option<LightSample> {
+    let (wi, pdf) = scene.world.sample(u)?;
+    let radiance = scene.world_light(wi);
+    (radiance != Vec3::ZERO).then_some(LightSample {
+        wi,
+        distance: f32::INFINITY,
+        radiance,
+        pdf,
+        delta: false,
+    })
+}
+
 fn spotless_point(l: &crate::light::SceneLight) -> Option<PointLight> {
     match l.emitter {
         crate::light::Emitter::Point {

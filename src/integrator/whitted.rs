@@ -7,6 +7,7 @@ use super::{CameraRays, RayStats, Transparency};
 use crate::accel::{CoherentScratch, Hit};
 use crate::light::{IncidentLanes, SceneLight};
 use crate::material::bsdf::{fresnel_dielectric, reflect, refract};
+use crate::material::nodes::PathInfo;
 use crate::material::Material;
 use crate::math::{fast, offset_ray_origin, ray_offset, Ray, Vec3};
 use crate::sampling::sampler::hash_to_unit;
@@ -25,7 +26,9 @@ pub struct Whitted {
     /// Reflected and refracted rays whose weight in their pixel is below this go on by
     /// Russian roulette ([`Whitted::roulette`]).
     min_weight: f32,
-    background: Vec3,
+    /// What rays that leave the scene meet when it is the same for all (else the world is
+    /// evaluated along each).
+    background: Option<Vec3>,
     /// Light of a uniform world on an unoccluded diffuse surface is `albedo × world`;
     /// with a black world the file's ambient colours stand in for it (in
     /// [`Coefficients::glow`]).
@@ -329,7 +332,7 @@ impl Whitted {
         Whitted {
             max_depth,
             min_weight: DEFAULT_MIN_WEIGHT,
-            background: bg,
+            background: scene.world.constant(),
             world_ambient,
             any_transparent: scene.materials.iter().any(|m| m.transparency > 0.0),
             textured: scene.materials.iter().any(|m| m.texture.is_some()),
@@ -346,9 +349,10 @@ impl Whitted {
         Whitted { min_weight, ..self }
     }
 
-    /// What [`Whitted::li_batch`] adds for a camera ray that meets nothing: the background
-    /// (at the camera ray's weight of 1, which leaves it as it is).
-    pub fn camera_miss(&self) -> Vec3 {
+    /// What [`Whitted::li_batch`] adds for a camera ray that meets nothing, when it is the
+    /// same for all: the background (at the camera ray's weight of 1, which leaves it as it
+    /// is).
+    pub fn camera_miss(&self) -> Option<Vec3> {
         self.background
     }
 
@@ -423,7 +427,14 @@ impl Whitted {
                 self.hold_out(scene, &mut work.level, &work.hits, &mut alpha);
             }
             let level = &work.level;
-            self.misses(level, &work.hits, depth == 0 && alpha.world, out, &mut alpha);
+            self.misses(
+                scene,
+                (level, depth),
+                &work.hits,
+                depth == 0 && alpha.world,
+                out,
+                &mut alpha,
+            );
             // The hits in groups of [`LANES`]: each is gathered and shaded, then every light
             // shines on it before the next one starts. The group stays in the L1 cache, and
             // the shadow rays still reach each light's queue in the order of the points.
@@ -453,17 +464,32 @@ impl Whitted {
     /// `transparent` (camera rays on a transparent film) their weight to the transparency.
     fn misses(
         &self,
-        level: &Level,
+        scene: &Scene,
+        (level, depth): (&Level, u32),
         hits: &[Option<Hit>],
         transparent: bool,
         out: &mut [Vec3],
         alpha: &mut Transparency,
     ) {
-        for (seg, hit) in level.segments.iter().zip(hits) {
+        // The world's Light Path reads camera rays first, then mirror-like bounces.
+        let path = PathInfo {
+            flags: if depth == 0 {
+                PathInfo::CAMERA
+            } else {
+                PathInfo::GLOSSY | PathInfo::REFLECT | PathInfo::SINGULAR
+            },
+            ray_length: f32::MAX,
+            depth: depth.min(u16::MAX as u32) as u16,
+            ..PathInfo::default()
+        };
+        for ((seg, hit), ray) in level.segments.iter().zip(hits).zip(&level.rays) {
             match hit {
                 Some(_) => {}
                 None if transparent => alpha.add(seg.pixel, seg.weight),
-                None => out[seg.pixel as usize] += seg.weight * self.background,
+                None => {
+                    let world = self.background.unwrap_or_else(|| scene.world_radiance(ray.dir, path));
+                    out[seg.pixel as usize] += seg.weight * world
+                }
             }
         }
     }

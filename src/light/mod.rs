@@ -5,6 +5,7 @@
 
 pub mod emissive;
 pub mod pick;
+pub mod world;
 
 use crate::math::{Frame, Vec2, Vec3};
 use crate::sampling::{area_to_solid_angle, concentric_disk, uniform_cone, uniform_cone_pdf};

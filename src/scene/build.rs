@@ -7,8 +7,9 @@ use super::desc::{
 };
 use super::error::SceneError;
 use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, TraversalStats};
+use crate::light::world::World;
 use crate::light::SceneLight;
-use crate::material::nodes::{CameraSpace, ObjectInfo, MAX_ATTRIBUTES};
+use crate::material::nodes::{CameraSpace, ObjectInfo, PathInfo, MAX_ATTRIBUTES};
 use crate::material::texture::{ImageTexture, TextureCache};
 use crate::material::{load_image, HitSpace, Material};
 use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Region, Transform, Vec2, Vec3};
@@ -36,6 +37,8 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// Images the materials refer to by index.
     pub images: Vec<ImageTexture>,
+    /// The light from rays that leave the scene.
+    pub world: World,
     accel: Accel,
     /// Some object or mesh moves during the shutter: camera rays then draw a time.
     moving: bool,
@@ -109,9 +112,23 @@ impl Scene {
                 "the scene has no camera (a `CAMERAS 1` section with one entry is needed)".to_string(),
             ));
         }
+        let world_nodes = &desc.settings.world.nodes;
+        let mut world = {
+            let (cache, source) = (&mut materials.cache, materials.source);
+            World::new(&desc.settings, &mut |path: &str, params| {
+                load_image(cache, source, path, params)
+            })
+        }
+        .map_err(|e| {
+            let at = world_nodes.first().map_or(Span { line: 1, col: 1 }, |l| l.span);
+            SceneError::at(&desc.source, at, format!("world_nodes: {e}"))
+        })?;
+        let shading_camera = crate::camera::Camera::new(&desc.cameras[0], None).shading_space();
+        world.prepare(&materials.cache.images, shading_camera);
         let moving = objects.iter().any(|o| o.motion.is_some()) || meshes.iter().any(|m| m.motion.is_some());
         let accel = Accel::build(objects, meshes, options.accel);
         Ok(Scene {
+            world,
             source: desc.source.clone(),
             settings: desc.settings.clone(),
             cameras: scene_cameras(desc),
@@ -119,7 +136,7 @@ impl Scene {
             needs: materials.list.iter().map(Material::surface_needs).collect(),
             object_infos,
             mesh_spaces,
-            shading_camera: crate::camera::Camera::new(&desc.cameras[0], None).shading_space(),
+            shading_camera,
             materials: materials.list,
             images: materials.cache.images,
             accel,
@@ -172,9 +189,23 @@ impl Scene {
         }
     }
 
-    /// Light seen by rays that leave the scene: the world colour times its strength.
+    /// The world as one colour (its mean radiance when it varies over directions), for
+    /// what reads it so: Whitted's ambient term, the normals view's background.
     pub fn background(&self) -> Vec3 {
-        self.settings.background_color * self.settings.background_strength
+        self.world.average(&self.images, self.shading_camera)
+    }
+
+    /// The world's radiance along the unit direction `dir` for a ray of kind `path`.
+    #[inline]
+    pub fn world_radiance(&self, dir: Vec3, path: PathInfo) -> Vec3 {
+        self.world.radiance(dir, path, &self.images, self.shading_camera)
+    }
+
+    /// The world's radiance along `dir` as next-event estimation reads it.
+    #[inline]
+    pub fn world_light(&self, dir: Vec3) -> Vec3 {
+        self.world
+            .eval(dir, PathInfo::default(), &self.images, self.shading_camera)
     }
 
     #[inline]

@@ -108,8 +108,50 @@ pub struct SettingsDesc {
     pub denoising: bool,
     /// Cycles' pixel filter: `BLACKMAN_HARRIS` (rendered), `GAUSSIAN` or `BOX` (reported).
     pub pixel_filter_type: Option<String>,
+    /// The world's shader graph, visibility and sampling (`world_*` keys).
+    pub world: WorldDesc,
     /// Keys the renderer does not interpret yet but keeps (name, numbers or words).
     pub extra: Vec<(String, Vec<String>)>,
+}
+
+/// The world as Blender's World datablock gives it: a shader graph evaluated per direction
+/// (absent: `background_color` × `background_strength` everywhere), which rays see it, and
+/// how next-event estimation samples it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorldDesc {
+    /// `world_nodes`: the graph, whose Output's `surface` is the world's shader.
+    pub nodes: Vec<NodeLine>,
+    /// Ray visibility (World > Settings > Ray Visibility): a ray of a hidden kind that
+    /// leaves the scene meets black.
+    pub camera: bool,
+    pub diffuse: bool,
+    pub glossy: bool,
+    pub transmission: bool,
+    pub sampling: WorldSampling,
+}
+
+impl Default for WorldDesc {
+    fn default() -> Self {
+        WorldDesc {
+            nodes: Vec::new(),
+            camera: true,
+            diffuse: true,
+            glossy: true,
+            transmission: true,
+            sampling: WorldSampling::Automatic,
+        }
+    }
+}
+
+/// Cycles' World > Settings > Sampling: how the world is sampled as a light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WorldSampling {
+    /// An importance map as large as the biggest environment image (1024 × 512 without one).
+    Automatic,
+    /// An importance map `resolution` wide and half as high.
+    Manual(u32),
+    /// Not sampled as a light: only rays that leave the scene find it.
+    None,
 }
 
 impl Default for SettingsDesc {
@@ -128,6 +170,7 @@ impl Default for SettingsDesc {
             glossy_bounces: 4,
             transmission_bounces: 12,
             transparent_bounces: 8,
+            world: WorldDesc::default(),
             view_transform: None,
             look: None,
             display_device: None,

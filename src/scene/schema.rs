@@ -166,6 +166,13 @@ const SETTINGS_KEYS: &[KeySpec] = &[
     key("adaptive_threshold", NUMBER),
     key("denoising", Bool),
     key("pixel_filter_type", Word(&["BLACKMAN_HARRIS", "GAUSSIAN", "BOX"])),
+    key("world_nodes", Lines),
+    key("world_visible_camera", Bool),
+    key("world_visible_diffuse", Bool),
+    key("world_visible_glossy", Bool),
+    key("world_visible_transmission", Bool),
+    key("world_sampling", Word(&["AUTOMATIC", "MANUAL", "NONE"])),
+    key("world_map_resolution", COUNT),
 ];
 
 const CAMERA_KEYS: &[KeySpec] = &[

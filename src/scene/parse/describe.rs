@@ -54,11 +54,30 @@ pub(super) fn settings(e: &mut Entry) -> SettingsDesc {
         motion_blur_shutter: e.number("motion_blur_shutter", d.motion_blur_shutter),
         film_exposure: e.number("film_exposure", d.film_exposure),
         dither: e.number("dither_intensity", d.dither),
+        world: world(e),
         extra: e
             .text("motion_blur_position")
             .map(|p| ("motion_blur_position".to_string(), vec![p]))
             .into_iter()
             .collect(),
+    }
+}
+
+/// The `world_*` keys.
+fn world(e: &mut Entry) -> WorldDesc {
+    let d = WorldDesc::default();
+    let resolution = e.count("world_map_resolution", 1024);
+    WorldDesc {
+        nodes: e.lines("world_nodes").unwrap_or_default(),
+        camera: e.flag("world_visible_camera", d.camera),
+        diffuse: e.flag("world_visible_diffuse", d.diffuse),
+        glossy: e.flag("world_visible_glossy", d.glossy),
+        transmission: e.flag("world_visible_transmission", d.transmission),
+        sampling: match e.text("world_sampling").as_deref() {
+            Some("MANUAL") => WorldSampling::Manual(resolution),
+            Some("NONE") => WorldSampling::None,
+            _ => d.sampling,
+        },
     }
 }
 

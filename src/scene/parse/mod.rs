@@ -20,7 +20,7 @@
 use super::desc::{
     AreaShape, CameraDesc, Dialect, Distribution, LightDesc, LightKind, LobeDesc, LobeKind, MaterialDesc, MeshColors,
     MeshData, MeshDesc, NodeLine, ObjectDesc, ObjectInfo, PrimitiveKind, PrincipledDesc, SceneDesc, SensorFit,
-    SettingsDesc, Span, ThinFilmDesc,
+    SettingsDesc, Span, ThinFilmDesc, WorldDesc, WorldSampling,
 };
 use super::error::{Diagnostic, SceneError};
 use super::lexer::{is_header_word, is_word, Lexer, Line, Token};
