@@ -535,6 +535,7 @@ pub fn shading_point(
         camera,
         parametric,
         object_normal,
+        background: false,
     }
 }
 
