@@ -148,6 +148,8 @@ _SHADERS = {
     "ShaderNodeAddShader": ("AddShader", ()),
     # Its hidden Weight socket is not Cycles' holdout weight: the Mix Shaders give that.
     "ShaderNodeHoldout": ("Holdout", ()),
+    # The world's shader (in a material Cycles emits it as an Emission).
+    "ShaderNodeBackground": ("Background", (("color", "Color"), ("strength", "Strength"))),
 }
 
 # The colour spaces the renderer converts as Cycles does (their names and the aliases

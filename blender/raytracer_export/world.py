@@ -3,7 +3,8 @@ import os
 
 import bpy
 
-from . import compat
+from . import compat, nodes
+from .materials import MaterialContext
 from .sockets import follow, inp
 from .textures import MISSING_COLOR, resolve_image_path
 
@@ -12,24 +13,68 @@ AMBIENT_LIGHT = (0.1, 0.1, 0.1)
 DEFAULT_BACKGROUND = (0.05087608844041824,) * 3
 
 
+class WorldExport:
+    """What the export writes of a world: the constant colour and strength that the
+    ``background_*`` keys hold (the whole world when ``graph`` is None), and the lines of
+    its node graph (``world_nodes``) when it is evaluated per direction."""
+
+    def __init__(self, color, strength, graph=None):
+        self.color, self.strength, self.graph = color, strength, graph
+
+
+class _WorldContext(MaterialContext):
+    """The node writer's context for a world graph: warnings name the world."""
+
+    def __init__(self, ctx, world_name):
+        super().__init__(ctx, None, None)
+        self.world = world_name
+
+    def warn(self, message, node=None):
+        self.ctx.warn(message, world=self.world, node=node.name if node is not None else None)
+
+
+class _QuietContext:
+    """Swallows the warnings of the constant fallback when a graph says the world exactly."""
+
+    def warn(self, *args, **kwargs):
+        pass
+
+
 def world_background(ctx, world):
-    """(colour, strength) of the world as Cycles sees it, warning about the rest."""
+    """The world as Cycles sees it (a :class:`WorldExport`), warning about what is lost. A
+    Background of constant inputs is the ``background_*`` keys alone; any other graph
+    whose nodes the renderer evaluates is written whole."""
     if world is None:
-        return (0.0, 0.0, 0.0), 0.0
+        return WorldExport((0.0, 0.0, 0.0), 0.0)
     tree = compat.node_tree(world)
     if tree is None:
-        return tuple(world.color), 1.0
+        return WorldExport(tuple(world.color), 1.0)
     output = _active_output(tree)
     if output is None:
         ctx.warn("no World Output node; the background is black", world=world.name)
-        return (0.0, 0.0, 0.0), 0.0
+        return WorldExport((0.0, 0.0, 0.0), 0.0)
     volume, _ = follow(inp(output, "Volume"))
     if volume is not None:
         ctx.warn(f"world volume {volume.bl_idname} is not rendered (no volumes yet)",
                  world=world.name, node=volume.name)
-    node, _ = follow(inp(output, "Surface"))
+    surface = inp(output, "Surface")
+    node, _ = follow(surface)
     if node is None:
-        return (0.0, 0.0, 0.0), 0.0
+        return WorldExport((0.0, 0.0, 0.0), 0.0)
+    constant = node.bl_idname == "ShaderNodeBackground" and all(
+        follow(inp(node, name))[0] is None for name in ("Color", "Strength"))
+    if not constant and nodes.surface_supported(surface):
+        wctx = _WorldContext(ctx, world.name)
+        graph = nodes.GraphWriter(wctx).write_surface(surface)
+        wctx.warn_unread_links()
+        color, strength = _constant_background(_QuietContext(), world, node)
+        return WorldExport(color, strength, graph)
+    color, strength = _constant_background(ctx, world, node)
+    return WorldExport(color, strength)
+
+
+def _constant_background(ctx, world, node):
+    """(colour, strength) of the Surface's shader ``node`` read as one constant Background."""
     if node.bl_idname != "ShaderNodeBackground":
         ctx.warn(f"{node.bl_idname} drives the world surface; only a Background node is "
                  "exported, the background falls back to the world colour",
@@ -54,6 +99,25 @@ def world_background(ctx, world):
                  f"exported; using the socket's value instead",
                  world=world.name, node=src.name)
     return color, strength
+
+
+def write_world(ctx, world, export):
+    """The ``world_*`` keys: the graph, the ray visibility and how Cycles samples it."""
+    if export.graph is not None:
+        ctx.lines.append(f"world_nodes {len(export.graph)}")
+        ctx.lines.extend(export.graph)
+    if world is None:
+        return
+    vis = getattr(world, "visibility", None) or getattr(world, "cycles_visibility", None)
+    if vis is not None:
+        for kind in ("camera", "diffuse", "glossy", "transmission"):
+            ctx.line(f"world_visible_{kind}", bool(getattr(vis, kind, True)))
+    cycles = getattr(world, "cycles", None)
+    if cycles is not None:
+        method = getattr(cycles, "sampling_method", "AUTOMATIC")
+        ctx.text("world_sampling", method)
+        if method == "MANUAL":
+            ctx.line("world_map_resolution", int(cycles.sample_map_resolution))
 
 
 def _missing_image(ctx, node):
@@ -104,7 +168,8 @@ def write_shutter_curve(ctx, render):
 
 
 def write_scene_settings(ctx, scene, frame):
-    color, strength = world_background(ctx, scene.world)
+    export = world_background(ctx, scene.world)
+    color, strength = export.color, export.strength
     r = scene.render
     cycles = getattr(scene, "cycles", None)
 
@@ -162,4 +227,5 @@ def write_scene_settings(ctx, scene, frame):
     ctx.line("adaptive_threshold", float(cy("adaptive_threshold", 0.01)))
     ctx.line("denoising", bool(cy("use_denoising", False)))
     ctx.line("pixel_filter_type", str(cy("pixel_filter_type", "BLACKMAN_HARRIS")))
+    write_world(ctx, scene.world, export)
     ctx.lines.append("")
