@@ -11,6 +11,7 @@
 //! Output's `surface`: `shader` flattens the closure tree into weighted leaves whose
 //! every input is an operand), which [`NodeProgram::shade`] turns into lobes at a point.
 
+mod environment;
 mod image;
 mod input;
 mod light;
@@ -28,6 +29,10 @@ use spec::{Kind, NodeKind, NodeSpec, Prop};
 use crate::material::texture::{Checker, Extension, ImageParams, ImageTexture, Interpolation};
 use crate::math::{EulerRotation, Mat3, Mat4, Transform, Vec3};
 use crate::scene::desc::{NodeLine, Span};
+pub use environment::{
+    direction_to_equirectangular, direction_to_mirrorball, equirectangular_to_direction, mirrorball_to_direction,
+    EnvProjection,
+};
 pub use image::Projection;
 
 /// Most registers a program may use (a register per node output): evaluation keeps them
@@ -452,6 +457,15 @@ pub enum Op {
         kind: input::TangentKind,
         out: u16,
     },
+    /// Environment Texture: Color to `out`, Alpha to `out + 1`, the image looked up along
+    /// `vector` (`None`: the shading point's position, a world graph's ray direction).
+    Environment {
+        vector: Option<Operand>,
+        image: u32,
+        out: u16,
+        interpolation: Interpolation,
+        projection: EnvProjection,
+    },
 }
 
 /// Separate and Combine Color's modes (XYZ is RGB).
@@ -552,6 +566,7 @@ impl NodeProgram {
                     | Op::CameraData { .. }
                     | Op::VectorTransform { .. }
                     | Op::Tangent { .. }
+                    | Op::Environment { vector: None, .. }
             )
         });
         procedural::skip_unread_outputs(&mut c.ops, &c.nodes, lines);
@@ -673,7 +688,9 @@ impl NodeProgram {
     /// Whether it looks up images (a program evaluated without the scene's images gives
     /// magenta for them, Cycles' colour of a missing image).
     pub fn reads_images(&self) -> bool {
-        self.ops.iter().any(|op| matches!(op, Op::Image { .. }))
+        self.ops
+            .iter()
+            .any(|op| matches!(op, Op::Image { .. } | Op::Environment { .. }))
     }
 
     /// The graph's colour at a shading point (black for a surface graph without one);
@@ -1106,6 +1123,18 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             };
             let (a, b) = (read(*a, regs), read(*b, regs));
             regs[*out as usize] = a * (Vec3::ONE - t) + b * t;
+        }
+        Op::Environment {
+            vector,
+            image,
+            out,
+            interpolation,
+            projection,
+        } => {
+            let co = vector.map_or(at.p, |v| read(v, regs));
+            let c = environment::eval(images.get(*image as usize), co, *interpolation, *projection);
+            let o = *out as usize;
+            regs[o..o + 2].copy_from_slice(&[c.truncate(), Vec3::splat(c.w)]);
         }
     }
 }
@@ -1541,7 +1570,8 @@ impl Compiler<'_> {
         Ok(())
     }
 
-    /// What a node line loads or reads besides its operands: an Image Texture's image, an
+    /// What a node line loads or reads besides its operands: an Image or Environment
+    /// Texture's image, an
     /// attribute's slot (Attribute, Color Attribute, a named UV Map), and a Geometry node's
     /// Pointiness and Random Per Island slots (attributes the exporter computed, as Cycles
     /// computes them when the scene loads).
@@ -1552,7 +1582,7 @@ impl Compiler<'_> {
         given: &[(&str, &str, Span)],
     ) -> Result<(Option<u32>, [Option<u8>; 2]), String> {
         let image = match spec.kind {
-            NodeKind::TexImage => Some(self.load_image(given)?),
+            NodeKind::TexImage | NodeKind::TexEnvironment => Some(self.load_image(spec, given)?),
             NodeKind::Attribute | NodeKind::VertexColor => Some(self.attribute_slot(spec, given)?),
             NodeKind::UvMap => match given.iter().find(|g| g.0 == "uv_map").map(|g| decode_path(g.1)) {
                 Some(name) if !name.is_empty() => Some(self.named_slot(name)?),
@@ -1580,11 +1610,11 @@ impl Compiler<'_> {
         Ok((self.registers - 1) as u16)
     }
 
-    /// The image an Image Texture line names, loaded as its colour space and alpha mode
-    /// say.
-    fn load_image(&mut self, given: &[(&str, &str, Span)]) -> Result<u32, String> {
+    /// The image an Image or Environment Texture line names, loaded as its colour space
+    /// and alpha mode say.
+    fn load_image(&mut self, spec: &NodeSpec, given: &[(&str, &str, Span)]) -> Result<u32, String> {
         let value = |name: &str| given.iter().find(|g| g.0 == name).map(|g| decode_path(g.1));
-        let path = value("image").ok_or("TexImage needs its image=<path>")?;
+        let path = value("image").ok_or_else(|| format!("{} needs its image=<path>", spec.name))?;
         let params = image::params(value)?;
         let load = self.load.as_mut().ok_or("images cannot be loaded here")?;
         load(&path, params)
@@ -1657,7 +1687,7 @@ struct NodeArgs<'a, 'l> {
     spec: &'static NodeSpec,
     given: &'a [(&'a str, &'a str, Span)],
     compiler: &'a Compiler<'l>,
-    /// An Image Texture's image, loaded; an attribute's slot.
+    /// An Image or Environment Texture's image, loaded; an attribute's slot.
     image: Option<u32>,
     /// A Geometry node's Pointiness and Random Per Island attribute slots.
     slots: [Option<u8>; 2],
@@ -1683,7 +1713,9 @@ impl NodeArgs<'_, '_> {
                 // linked.
                 spec::Default::Generated => Ok(Operand::Reg(self.tex_coord()? + 1, Conversion::None)),
                 spec::Default::Uv => Ok(Operand::Reg(self.tex_coord()?, Conversion::None)),
-                spec::Default::Unlinked => Err(format!("{} reads {name} only when it is linked", self.spec.name)),
+                spec::Default::Unlinked | spec::Default::Position => {
+                    Err(format!("{} reads {name} only when it is linked", self.spec.name))
+                }
             },
             Some(v) if v.starts_with('@') => self.compiler.link(&v[1..], kind),
             Some(v) => constant(v, kind)
@@ -2047,6 +2079,9 @@ impl NodeArgs<'_, '_> {
                 inputs: self.range_inputs("vector")?,
                 out,
             },
+            NodeKind::TexEnvironment => {
+                environment::compile(self, self.image.ok_or("TexEnvironment without its image")?, out)?
+            }
         })
     }
 

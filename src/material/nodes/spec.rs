@@ -33,6 +33,9 @@ pub enum Default {
     /// Read only when linked (a shader's normal, a shader input): unlinked, the shading
     /// point's own normal or no closure.
     Unlinked,
+    /// Unlinked, the shading point's position (Cycles' `LINK_POSITION`; for the world
+    /// background, the ray's direction): the op reads it itself.
+    Position,
 }
 
 /// A setting: a word among choices (the first is the default), a 0/1 flag, or a text in
@@ -118,6 +121,7 @@ pub enum NodeKind {
     MapRangeVector,
     Tangent,
     Holdout,
+    TexEnvironment,
 }
 
 impl NodeKind {
@@ -1069,6 +1073,20 @@ pub const NODES: &[NodeSpec] = &[
         inputs: &[],
         outputs: &[("Holdout", Shader)],
         props: &[],
+    },
+    // Cycles always wraps an environment's image (REPEAT): it has no extension setting.
+    NodeSpec {
+        name: "TexEnvironment",
+        kind: NodeKind::TexEnvironment,
+        inputs: &[("vector", Vector, Default::Position)],
+        outputs: &[("Color", Color), ("Alpha", Float)],
+        props: &[
+            Prop::Text("image"),
+            Prop::Text("colorspace"),
+            Prop::Word("interpolation", &["Linear", "Closest", "Cubic", "Smart"]),
+            Prop::Word("projection", &["EQUIRECTANGULAR", "MIRROR_BALL"]),
+            Prop::Word("alpha_mode", &["STRAIGHT", "PREMUL", "CHANNEL_PACKED", "NONE"]),
+        ],
     },
 ];
 

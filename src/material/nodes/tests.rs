@@ -290,3 +290,76 @@ fn image_alpha_is_unassociated_only_when_read() {
     let v = mixed.eval(&at, &[]);
     assert_eq!(v, Vec3::new(1.0, 0.0, 1.0));
 }
+
+/// The Environment Texture node: its unlinked vector is the point's position, a linked one
+/// is normalised, Cycles' projections pick the texels, the image wraps around the seam and
+/// over the poles, and the colour is never divided by alpha.
+#[test]
+fn environment_reads_directions_as_cycles() {
+    use crate::material::texture::{ColorSpace, ImageParams, ImageTexture};
+    // 4×2 texels, rows top first; alpha 0.5 everywhere.
+    let texel = |x: usize, y: usize| [x as f32 * 0.25, y as f32, 0.125, 0.5];
+    let pixels: Vec<[f32; 4]> = (0..8).map(|k| texel(k % 4, k / 4)).collect();
+    let params = ImageParams {
+        colorspace: ColorSpace::Linear,
+        ..Default::default()
+    };
+    let images = [ImageTexture::from_float(4, 2, &pixels, params)];
+    let compile = |text: &str| {
+        NodeProgram::compile_with(&lines(text), &mut |path, p| {
+            assert_eq!((path, p.colorspace), ("sky.exr", ColorSpace::Linear));
+            Ok(0)
+        })
+        .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let env = "0 TexEnvironment image=sky.exr colorspace=Linear%20Rec.709";
+    let at = |p: Vec3| ShadingPoint {
+        p,
+        ..Default::default()
+    };
+    let closest = compile(&format!("{env} interpolation=Closest\n1 Output color=@0.Color"));
+    assert!(!closest.is_constant() && closest.reads_images());
+    // u = 0.625 (column 2), v = 0.75 (the top row): 45° above the horizon, −45° about z.
+    let dir = Vec3::new(0.5, -0.5, std::f32::consts::FRAC_1_SQRT_2);
+    assert_eq!(closest.eval(&at(dir * 3.0), &images), Vec3::new(0.5, 0.0, 0.125));
+    // The same through a linked vector (a Geometry node's position), and the mirror ball.
+    let linked = compile(
+        "0 NewGeometry\n1 TexEnvironment image=sky.exr colorspace=Linear%20Rec.709 interpolation=Closest \
+         vector=@0.Position projection=MIRROR_BALL\n2 Output color=@1.Color",
+    );
+    // −y is the ball's middle: u = v = 0.5, texel (2, 0) from the top.
+    assert_eq!(linked.eval(&at(-Vec3::Y), &images), Vec3::new(0.5, 0.0, 0.125));
+    let linear = compile(&format!("{env}\n1 Output color=@0.Color"));
+    // At −x (u = 0) the seam blends the first and last columns...
+    let seam = linear.eval(&at(Vec3::new(-1.0, 0.0, 0.1)), &images);
+    assert!((seam.x - 0.5 * (0.0 + 0.75)).abs() < 1e-4, "{seam}");
+    // ... and at the pole (v = 1) REPEAT blends the top row with the bottom one, as Cycles.
+    let pole = linear.eval(&at(Vec3::Z), &images);
+    assert!(
+        (pole - Vec3::new(0.375, 0.5, 0.125)).abs().max_element() < 1e-5,
+        "{pole}"
+    );
+    // Alpha read, and the colour still premultiplied (Cycles has no unassociate flag here).
+    let alpha = compile(&format!(
+        "{env} interpolation=Closest\n1 Mix data_type=RGBA factor=1 a=@0.Alpha b=@0.Color\n2 Output color=@1.Result"
+    ));
+    assert_eq!(alpha.eval(&at(dir), &images), Vec3::new(0.5, 0.0, 0.125));
+    let just_alpha = compile(&format!("{env}\n1 Output color=@0.Alpha"));
+    assert_eq!(just_alpha.eval(&at(dir), &images), Vec3::splat(0.5));
+    // Without the scene's images, Cycles' missing-image magenta.
+    assert_eq!(closest.eval(&at(dir), &[]), Vec3::new(1.0, 0.0, 1.0));
+    for (bad, want) in [
+        (
+            "projection=SPHERE",
+            "projection must be one of EQUIRECTANGULAR, MIRROR_BALL",
+        ),
+        ("extension=CLIP", "has no input or setting `extension`"),
+        ("alpha_mode=premul", "alpha mode `premul`"),
+    ] {
+        let text = format!("{env} {bad}\n1 Output color=@0.Color");
+        let err = NodeProgram::compile_with(&lines(&text), &mut |_, _| Ok(0)).unwrap_err();
+        assert!(err.contains(want) && err.contains("line 1"), "{err}");
+    }
+    let err = NodeProgram::compile(&lines("0 TexEnvironment\n1 Output color=@0.Color")).unwrap_err();
+    assert!(err.contains("TexEnvironment needs its image"), "{err}");
+}
