@@ -68,6 +68,8 @@ _OUTPUTS = {
     "ShaderNodeVectorTransform": ("Vector",),
     # Not rendered: written as 0, with a warning, so that the rest of the graph is.
     "ShaderNodeWireframe": ("Fac",),
+    # Blender 5.0's node shows only Color; Cycles' has an Alpha too, which the block keeps.
+    "ShaderNodeTexEnvironment": ("Color", "Alpha"),
 }
 
 # The mesh attributes a Geometry node's Pointiness and Random Per Island read (the
@@ -479,6 +481,8 @@ class GraphWriter:
             kind, args = "MapRangeVector", self.map_range_vector(node)
         elif node.bl_idname == "ShaderNodeTexImage":
             kind, args = self.image(node)
+        elif node.bl_idname == "ShaderNodeTexEnvironment":
+            kind, args = self.environment(node)
         else:
             args = self.args(node)  # writes the inputs first
         n = len(self.lines)
@@ -513,25 +517,34 @@ class GraphWriter:
         return [f"interpolation_type={node.interpolation_type}", f"clamp={int(node.clamp)}",
                 *self.inputs(node, pairs)]
 
-    def image(self, node):
-        """An Image Texture's line (its file exported as the one-texture path exports it), or
-        where the image cannot be had, an RGB node of what Cycles shows instead (its Alpha
-        then 1, written where it is read)."""
+    def image_file(self, node, label):
+        """``(path, None)``: the name to write for an image node's file (exported as the
+        one-texture path exports it), with warnings for what the line cannot say; or
+        ``(None, colour)`` of what Cycles shows where the image cannot be had."""
         if node.image is None:
-            self.mctx.warn("Image Texture has no image; Cycles renders it magenta, and so does "
+            self.mctx.warn(f"{label} has no image; Cycles renders it magenta, and so does "
                            "this export", node)
-            return self.image_fallback(node, "1,0,1")
+            return None, "1,0,1"
         path = export_image(self.mctx, node, node.image)
         if path is Missing:
-            return self.image_fallback(node, "1,0,1")
+            return None, "1,0,1"
         if path is None:
-            return self.image_fallback(node, "1,1,1")
+            return None, "1,1,1"
         if not _identity_mapping(node):
             self.mctx.warn("the texture's own Texture Mapping is not exported (left as identity)", node)
-        image = node.image
-        if image.colorspace_settings.name not in _IMAGE_COLORSPACES:
-            self.mctx.warn(f"image colour space {image.colorspace_settings.name} is read as sRGB "
+        name = node.image.colorspace_settings.name
+        if name not in _IMAGE_COLORSPACES:
+            self.mctx.warn(f"image colour space {name} is read as sRGB "
                            "(only sRGB, Linear Rec.709 and Non-Color are converted)", node)
+        return path, None
+
+    def image(self, node):
+        """An Image Texture's line, or where the image cannot be had, an RGB node of what
+        Cycles shows instead (its Alpha then 1, written where it is read)."""
+        path, fallback = self.image_file(node, "Image Texture")
+        if path is None:
+            return self.image_fallback(node, fallback)
+        image = node.image
         vector = self.mctx.input(node, "Vector")
         v = self.value(vector) if follow(vector)[0] is not None else self.coordinates("UV")
         args = [f"image={_encode(path)}", f"colorspace={_encode(image.colorspace_settings.name)}",
@@ -540,6 +553,22 @@ class GraphWriter:
         if node.projection == "BOX":
             args.append(f"projection_blend={_fmt(node.projection_blend)}")
         return "TexImage", args + [f"vector={v}"]
+
+    def environment(self, node):
+        """An Environment Texture's line, as an Image Texture's (without an extension:
+        Cycles always wraps it); an unlinked vector is left out, the renderer then reading
+        the point's position as Cycles does."""
+        path, fallback = self.image_file(node, "Environment Texture")
+        if path is None:
+            return self.image_fallback(node, fallback)
+        image = node.image
+        args = [f"image={_encode(path)}", f"colorspace={_encode(image.colorspace_settings.name)}",
+                f"interpolation={node.interpolation}", f"projection={node.projection}",
+                f"alpha_mode={image.alpha_mode}"]
+        vector = self.mctx.input(node, "Vector")
+        if follow(vector)[0] is not None:
+            args.append(f"vector={self.value(vector)}")
+        return "TexEnvironment", args
 
     def image_fallback(self, node, color):
         """An RGB line of ``color`` for an image that cannot be had; its Alpha reads 1."""
