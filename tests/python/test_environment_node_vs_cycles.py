@@ -62,6 +62,8 @@ def ball_scene():
     scene.view_settings.view_transform = "Standard"
     scene.cycles.samples = SPP
     scene.camera.data.lens = 50
+    # Aimed at the ball's centre, which frames all of it.
+    scene.camera.rotation_euler = (math.pi / 2 - math.atan2(2.0, 6.0), 0.0, 0.0)
     bpy.ops.mesh.primitive_uv_sphere_add(radius=1.3, location=(0, 0, 1), segments=64, ring_count=32)
     bpy.ops.object.shade_smooth()
     return scene, bpy.context.object
@@ -144,3 +146,29 @@ def test_environment_node_matches_cycles(raytracer, tmp_path, monkeypatch, kind,
           f"ours {o.round(4)}, ratio {(o / c).round(4)}")
     assert f <= FLIP_MAX, f"FLIP {f:.4f}"
     assert np.all(np.abs(o / c - 1.0) < MEAN_TOL), f"mean {o} vs {c}"
+
+
+def test_the_pole_blends_the_top_and_bottom_rows(raytracer, tmp_path, monkeypatch):
+    """The +z pole turned to face the camera: Cycles wraps an environment's image in v too
+    (REPEAT), so at the pole Linear mixes the top row (green 0.96) with the bottom one
+    (0.04), and so must ours."""
+    from bpy_extras.object_utils import world_to_camera_view
+    from mathutils import Vector
+
+    monkeypatch.setattr(test_materials_vs_cycles, "SPP", SPP)
+    scene, ball = ball_scene()
+    cam = scene.camera
+    # The normal that faces the camera, turned onto +z about x.
+    n = (cam.location - Vector((0, 0, 1))).normalized()
+    turn = math.atan2(n.y, n.z)
+    env_material(ball, write_image(tmp_path, "exr"), "EQUIRECTANGULAR", "Linear",
+                 mapped(geometry("Normal"), rotation=(turn, 0.0, 0.0)))
+    # The ray through the ball's centre meets the point whose normal faces the camera.
+    at = world_to_camera_view(scene, cam, Vector((0, 0, 1)))
+    x, y = int(at.x * RES[0]), int(at.y * RES[1])  # y from the bottom, as Blender's rows
+    f, cycles, ours = render_pair(raytracer, tmp_path, scene, " TexEnvironment ")
+    pole = [exr_pixels(p)[y - 1:y + 2, x - 1:x + 2].mean(axis=(0, 1)) for p in (cycles, ours)]
+    print(f"\npole: FLIP {f:.4f}; Cycles {pole[0].round(4)}, ours {pole[1].round(4)}")
+    assert f <= FLIP_MAX, f"FLIP {f:.4f}"
+    assert pole[0][1] < 0.75, f"Cycles' pole is not wrapped: {pole[0]}"
+    assert np.all(np.abs(pole[1] - pole[0]) < 0.02), f"pole {pole[1]} vs Cycles' {pole[0]}"
