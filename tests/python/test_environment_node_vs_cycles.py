@@ -37,20 +37,21 @@ def pattern():
 
 
 def write_image(tmp_path, kind):
-    """The pattern as a file (`exr`: float, linear; `png`: 8-bit sRGB codes with straight
-    alpha), loaded into Blender as a file image."""
+    """The pattern as a file (`exr`, `hdr`: float, linear; `png`: 8-bit sRGB codes with
+    straight alpha), loaded into Blender as a file image."""
     rgba = pattern()
     if kind == "png":
         from PIL import Image
         path = tmp_path / "env.png"
         Image.fromarray(np.round(rgba * 255).astype(np.uint8), "RGBA").save(path)
     else:
-        path = tmp_path / "env.exr"
+        # Float files: OpenEXR, or Radiance .hdr (RGBE, no alpha), the usual world maps.
+        path = tmp_path / f"env.{kind}"
         img = bpy.data.images.new("envgen", W, H, alpha=True, float_buffer=True)
         # Blender's rows start at the bottom.
         img.pixels.foreach_set(rgba[::-1].ravel())
         img.filepath_raw = str(path)
-        img.file_format = "OPEN_EXR"
+        img.file_format = "OPEN_EXR" if kind == "exr" else "HDR"
         img.save()
         bpy.data.images.remove(img)
     return bpy.data.images.load(str(path))
@@ -116,6 +117,8 @@ CASES = [
     # The seam (−x) turned to face the camera, the +z pole tipped towards it.
     ("normal-equirect-linear-exr", "exr", "EQUIRECTANGULAR", "Linear",
      mapped(geometry("Normal"), rotation=(0.5, 0.0, -math.pi / 2))),
+    ("normal-equirect-linear-hdr", "hdr", "EQUIRECTANGULAR", "Linear",
+     mapped(geometry("Normal"), kind="NORMAL", rotation=(0.2, 0.3, 1.0), scale=(1, 2, 1))),
     ("normal-equirect-closest-png", "png", "EQUIRECTANGULAR", "Closest",
      mapped(geometry("Normal"), rotation=(0.5, 0.0, -math.pi / 2))),
     ("texcoord-normal-mirrorball-closest-png", "png", "MIRROR_BALL", "Closest",
