@@ -1571,10 +1571,9 @@ impl Compiler<'_> {
     }
 
     /// What a node line loads or reads besides its operands: an Image or Environment
-    /// Texture's image, an
-    /// attribute's slot (Attribute, Color Attribute, a named UV Map), and a Geometry node's
-    /// Pointiness and Random Per Island slots (attributes the exporter computed, as Cycles
-    /// computes them when the scene loads).
+    /// Texture's image, an attribute's slot (Attribute, Color Attribute, a named UV Map),
+    /// and a Geometry node's Pointiness and Random Per Island slots (attributes the
+    /// exporter computed, as Cycles computes them when the scene loads).
     #[allow(clippy::type_complexity)] // the two kinds of resources a node line may have
     fn resources(
         &mut self,
