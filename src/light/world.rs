@@ -14,7 +14,8 @@ use rayon::prelude::*;
 use std::f32::consts::PI;
 use std::sync::Arc;
 
-/// Cycles' map size when no environment image sets it (`Sampling Method: Auto`).
+/// Cycles' map width when no environment image sets its size (`Sampling Method: Auto`);
+/// the height is half.
 const DEFAULT_MAP_WIDTH: u32 = 1024;
 
 #[derive(Clone, Debug)]
@@ -75,15 +76,18 @@ impl World {
         let Some(graph) = self.graph.as_deref() else {
             return;
         };
-        let width = match self.sampling {
+        let (w, h) = match self.sampling {
             WorldSampling::None => return,
-            WorldSampling::Manual(w) => w.max(2),
-            WorldSampling::Automatic => graph.largest_image(images).map_or(DEFAULT_MAP_WIDTH, |(w, _)| w.max(2)),
+            WorldSampling::Manual(w) => (w.max(2), (w / 2).max(1)),
+            WorldSampling::Automatic => graph
+                .environment_size(images)
+                .filter(|&(w, h)| w > 0 && h > 0)
+                .unwrap_or((DEFAULT_MAP_WIDTH, DEFAULT_MAP_WIDTH / 2)),
         };
         if !(self.diffuse && self.glossy && self.transmission) {
             return;
         }
-        let (w, h) = (width as usize, (width / 2).max(1) as usize);
+        let (w, h) = (w as usize, h as usize);
         let values: Vec<f32> = (0..h)
             .into_par_iter()
             .flat_map_iter(|y| {
