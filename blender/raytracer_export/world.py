@@ -33,13 +33,6 @@ class _WorldContext(MaterialContext):
         self.ctx.warn(message, world=self.world, node=node.name if node is not None else None)
 
 
-class _QuietContext:
-    """Swallows the warnings of the constant fallback when a graph says the world exactly."""
-
-    def warn(self, *args, **kwargs):
-        pass
-
-
 def world_background(ctx, world):
     """The world as Cycles sees it (a :class:`WorldExport`), warning about what is lost. A
     Background of constant inputs is the ``background_*`` keys alone; any other graph
@@ -67,16 +60,21 @@ def world_background(ctx, world):
         wctx = _WorldContext(ctx, world.name)
         graph = nodes.GraphWriter(wctx).write_surface(surface)
         wctx.warn_unread_links()
-        color, strength = _constant_background(_QuietContext(), world, node)
+        color, strength = _constant_background(ctx, world, node, quiet=True)
         return WorldExport(color, strength, graph)
     color, strength = _constant_background(ctx, world, node)
     return WorldExport(color, strength)
 
 
-def _constant_background(ctx, world, node):
-    """(colour, strength) of the Surface's shader ``node`` read as one constant Background."""
+def _constant_background(ctx, world, node, quiet=False):
+    """(colour, strength) of the Surface's shader ``node`` read as one constant Background;
+    ``quiet`` when a graph says the world exactly (what this drops is then not lost)."""
+    def warn(*args, **kwargs):
+        if not quiet:
+            ctx.warn(*args, **kwargs)
+
     if node.bl_idname != "ShaderNodeBackground":
-        ctx.warn(f"{node.bl_idname} drives the world surface; only a Background node is "
+        warn(f"{node.bl_idname} drives the world surface; only a Background node is "
                  "exported, the background falls back to the world colour",
                  world=world.name, node=node.name)
         return tuple(world.color), 1.0
@@ -89,13 +87,13 @@ def _constant_background(ctx, world, node):
             continue
         missing = _missing_image(ctx, src)
         if missing is not None:
-            ctx.warn(f"environment texture file not found: '{missing}'; Cycles renders the "
+            warn(f"environment texture file not found: '{missing}'; Cycles renders the "
                      "world magenta, its missing-image colour, and so does this export",
                      world=world.name, node=src.name)
             if sock is color_in:
                 color = MISSING_COLOR
             continue
-        ctx.warn(f"{src.bl_idname} connected to Background {sock.name} cannot be "
+        warn(f"{src.bl_idname} connected to Background {sock.name} cannot be "
                  f"exported; using the socket's value instead",
                  world=world.name, node=src.name)
     return color, strength
