@@ -149,7 +149,7 @@ const CIE: [[f32; 3]; 81] = [
 /// XYZ to linear Rec.709, from the Rec.709 primaries and the D65 white point (0.3127,
 /// 0.3290): the matrix Blender's colour management gives Cycles (measured: Wavelength at
 /// 620 nm matches to 1e-6 with it, 1.4e-4 off with the rounded textbook one).
-const XYZ_TO_REC709: [[f32; 3]; 3] = [
+pub(super) const XYZ_TO_REC709: [[f32; 3]; 3] = [
     [3.240_97, -1.537_383_2, -0.498_610_76],
     [-0.969_243_6, 1.875_967_5, 0.041_555_06],
     [0.055_630_08, -0.203_976_96, 1.056_971_5],

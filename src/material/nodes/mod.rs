@@ -18,6 +18,7 @@ mod normal_map;
 mod ops;
 mod procedural;
 mod shader;
+mod sky;
 mod spec;
 
 pub use input::{object_random, CameraSpace, ObjectInfo};
@@ -452,6 +453,8 @@ pub enum Op {
         kind: input::TangentKind,
         out: u16,
     },
+    /// Sky Texture: `sky/`, its precomputed sky kept with it.
+    Sky(Box<sky::Sky>),
 }
 
 /// Separate and Combine Color's modes (XYZ is RGB).
@@ -1107,6 +1110,7 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             let (a, b) = (read(*a, regs), read(*b, regs));
             regs[*out as usize] = a * (Vec3::ONE - t) + b * t;
         }
+        Op::Sky(sky) => regs[sky.out as usize] = sky.eval(read(sky.vector, regs)),
     }
 }
 
@@ -2047,6 +2051,7 @@ impl NodeArgs<'_, '_> {
                 inputs: self.range_inputs("vector")?,
                 out,
             },
+            NodeKind::TexSky => sky::compile(self, out)?,
         })
     }
 

@@ -118,6 +118,7 @@ pub enum NodeKind {
     MapRangeVector,
     Tangent,
     Holdout,
+    TexSky,
 }
 
 impl NodeKind {
@@ -1069,6 +1070,31 @@ pub const NODES: &[NodeSpec] = &[
         inputs: &[],
         outputs: &[("Holdout", Shader)],
         props: &[],
+    },
+    // The Sky Texture's numbers are settings in Blender; here constant inputs. Cycles'
+    // defaults; the vector, as Cycles links it, Generated coordinates.
+    NodeSpec {
+        name: "TexSky",
+        kind: NodeKind::TexSky,
+        inputs: &[
+            ("vector", Vector, Default::Generated),
+            ("sun_size", Float, v(0.009512)),
+            ("sun_intensity", Float, v(1.0)),
+            ("sun_elevation", Float, v(15.0 * std::f32::consts::PI / 180.0)),
+            ("sun_rotation", Float, v(0.0)),
+            ("altitude", Float, v(100.0)),
+            ("air_density", Float, v(1.0)),
+            ("aerosol_density", Float, v(1.0)),
+            ("ozone_density", Float, v(1.0)),
+            ("sun_direction", Vector, c(0.0, 0.0, 1.0)),
+            ("turbidity", Float, v(2.2)),
+            ("ground_albedo", Float, v(0.3)),
+        ],
+        outputs: &[("Color", Color)],
+        props: &[
+            Prop::Word("sky_type", super::sky::SKY_TYPES),
+            Prop::Flag("sun_disc", true),
+        ],
     },
 ];
 
