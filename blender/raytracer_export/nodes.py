@@ -66,6 +66,7 @@ _OUTPUTS = {
     "ShaderNodeCameraData": ("View Vector", "View Z Depth", "View Distance"),
     "ShaderNodeVectorRotate": ("Vector",),
     "ShaderNodeVectorTransform": ("Vector",),
+    "ShaderNodeTexSky": ("Color",),
     # Not rendered: written as 0, with a warning, so that the rest of the graph is.
     "ShaderNodeWireframe": ("Fac",),
 }
@@ -95,6 +96,7 @@ _TEXTURE_INPUTS = {
                            ("brick_width", "Brick Width"), ("row_height", "Row Height")],
     "ShaderNodeTexGabor": [("scale", "Scale"), ("frequency", "Frequency"), ("anisotropy", "Anisotropy"),
                            ("orientation_2d", "Orientation 2D"), ("orientation_3d", "Orientation 3D")],
+    "ShaderNodeTexSky": [],
 }
 
 # Their settings as the block names them (Blender's property names).
@@ -107,6 +109,10 @@ _TEXTURE_SETTINGS = {
     "ShaderNodeTexWave": ("wave_type", "bands_direction", "rings_direction", "wave_profile"),
     "ShaderNodeTexBrick": ("offset", "offset_frequency", "squash", "squash_frequency"),
     "ShaderNodeTexGabor": ("gabor_type",),
+    # Every model's settings are written, whichever the model reads.
+    "ShaderNodeTexSky": ("sky_type", "sun_disc", "sun_size", "sun_intensity", "sun_elevation",
+                         "sun_rotation", "altitude", "air_density", "aerosol_density", "ozone_density",
+                         "sun_direction", "turbidity", "ground_albedo"),
 }
 
 # The node types the renderer evaluates (a colour input fed by them is written as a graph).
@@ -177,10 +183,15 @@ def _fmt(v):
 
 
 def _setting(v):
-    """A node property as a line writes it: a flag 0/1, a number, or an enum's word."""
+    """A node property as a line writes it: a flag 0/1, a number, an enum's word, or a
+    vector's numbers with commas."""
     if isinstance(v, (bool, int)):
         return str(int(v))
-    return _fmt(v) if isinstance(v, float) else v
+    if isinstance(v, float):
+        return _fmt(v)
+    if isinstance(v, str):
+        return v
+    return ",".join(_fmt(x) for x in v)
 
 
 def _output_name(node, out):
@@ -631,7 +642,11 @@ class GraphWriter:
             self.mctx.warn("the texture's own Texture Mapping is not exported (left as identity)", node)
         args = [f"{name}={_setting(getattr(node, name))}" for name in _TEXTURE_SETTINGS[idname]]
         vector = self.mctx.input(node, "Vector")
-        if vector.enabled:
+        if not vector.enabled and idname == "ShaderNodeTexSky":
+            # Blender 5.0 hides the Sky's Vector while its Sun disc is on; Cycles then reads
+            # its default, Generated (a world's: the ray direction), whatever is linked.
+            args.append(f"vector={self.coordinates('Generated')}")
+        elif vector.enabled:
             if follow(vector)[0] is None and idname != "ShaderNodeTexWhiteNoise":
                 args.append(f"vector={self.coordinates('Generated')}")
             else:
