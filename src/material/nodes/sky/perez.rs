@@ -130,8 +130,12 @@ fn cook(dataset: &[f64], n: usize, turbidity: f64, albedo: f64, elevation: f64, 
 /// angle clamped to the horizon), a turbidity (1 to 10) and a ground albedo.
 pub(super) fn hosek(sun_direction: Vec3, turbidity: f32, ground_albedo: f32) -> Perez {
     let (theta, phi) = sun_spherical(sun_direction.normalize_or(Vec3::Z));
-    // Cycles clamps to 0..10; below 1 its tables have no row (Blender's minimum is 1).
-    let turbidity = turbidity.clamp(1.0, 10.0) as f64;
+    // Cycles clamps to 0..10; below 1 (or NaN) its tables have no row (Blender's minimum is 1).
+    let turbidity = if turbidity.is_nan() {
+        1.0
+    } else {
+        turbidity.clamp(1.0, 10.0) as f64
+    };
     let albedo = ground_albedo.clamp(0.0, 1.0) as f64;
     let theta = theta.clamp(0.0, FRAC_PI_2);
     let elevation = (FRAC_PI_2 - theta) as f64;

@@ -223,3 +223,32 @@ fn bad_directions_do_not_panic() {
         let _ = at(&p, dir);
     }
 }
+
+#[test]
+fn degenerate_settings_do_not_panic() {
+    for kind in SKY_TYPES {
+        // (The parser refuses NaN and infinities.)
+        for v in ["0", "1e30", "-3e38"] {
+            let settings: Vec<String> = [
+                "sun_size",
+                "sun_intensity",
+                "sun_elevation",
+                "sun_rotation",
+                "altitude",
+                "air_density",
+                "aerosol_density",
+                "ozone_density",
+                "turbidity",
+                "ground_albedo",
+            ]
+            .iter()
+            .map(|n| format!("{n}={v}"))
+            .collect();
+            let p = sky(&format!(
+                "sky_type={kind} sun_direction={v},{v},{v} {}",
+                settings.join(" ")
+            ));
+            let _ = at(&p, direction(10.0, 30.0));
+        }
+    }
+}
