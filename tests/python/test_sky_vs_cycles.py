@@ -94,6 +94,9 @@ WIDE = {
     "multiple-atmosphere": ({"sky_type": "MULTIPLE_SCATTERING", "sun_disc": False, "sun_elevation": 25 * DEG,
                              "sun_rotation": 30 * DEG, "altitude": 2000.0, "air_density": 2.0,
                              "aerosol_density": 0.4, "ozone_density": 3.0}, 20, 18, -3),
+    # Past the zenith: Cycles wraps it to 10° with the Sun turned half round.
+    "multiple-wrapped": ({"sky_type": "MULTIPLE_SCATTERING", "sun_disc": False, "sun_elevation": 170 * DEG,
+                          "sun_rotation": 200 * DEG}, 20, 18, -2),
     "single-15": ({"sky_type": "SINGLE_SCATTERING", "sun_disc": False, "sun_elevation": 15 * DEG}, 20, 18, -3),
     "single-4": ({"sky_type": "SINGLE_SCATTERING", "sun_disc": False, "sun_elevation": 4 * DEG,
                   "sun_rotation": -20 * DEG}, 20, 18, -2),
