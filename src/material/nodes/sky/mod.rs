@@ -67,6 +67,8 @@ struct Scattering {
     sun: SunPixels,
     sun_elevation: f32,
     sun_rotation: f32,
+    /// The Sun's direction, from its elevation and rotation.
+    sun_dir: Vec3,
     /// The disc's angular diameter, negative without a disc.
     angular_diameter: f32,
     sun_intensity: f32,
@@ -129,6 +131,7 @@ pub(super) fn compile(node: &NodeArgs, out: u16) -> Result<Op, String> {
                 sun,
                 sun_elevation,
                 sun_rotation,
+                sun_dir: spherical_to_direction(sun_elevation - FRAC_PI_2, sun_rotation - FRAC_PI_2),
                 angular_diameter: if node.flag("sun_disc")? { sun_size } else { -1.0 },
                 sun_intensity: number("sun_intensity")?,
                 lowest_elevation: -multiple::earth_intersection_angle(altitude),
@@ -180,9 +183,8 @@ impl Scattering {
     /// ground, plus the sky image.
     fn eval(&self, dir: Vec3) -> Vec3 {
         let (theta, phi) = direction_to_spherical(dir);
-        let sun_dir = spherical_to_direction(self.sun_elevation - FRAC_PI_2, self.sun_rotation - FRAC_PI_2);
         // Cycles' `precise_angle`, exact near the Sun where acos of a dot is not.
-        let sun_angle = 2.0 * (dir - sun_dir).length().atan2((dir + sun_dir).length());
+        let sun_angle = 2.0 * (dir - self.sun_dir).length().atan2((dir + self.sun_dir).length());
         let half = self.angular_diameter * 0.5;
         let elevation = FRAC_PI_2 - theta;
         let mut xyz = Vec3::ZERO;
