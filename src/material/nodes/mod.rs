@@ -19,6 +19,7 @@ mod normal_map;
 mod ops;
 mod procedural;
 mod shader;
+mod sky;
 mod spec;
 
 pub use input::{object_random, CameraSpace, ObjectInfo};
@@ -488,6 +489,8 @@ pub enum Op {
         interpolation: Interpolation,
         projection: EnvProjection,
     },
+    /// Sky Texture: `sky/`, its precomputed sky kept with it.
+    Sky(Box<sky::Sky>),
 }
 
 /// Separate and Combine Color's modes (XYZ is RGB).
@@ -1181,6 +1184,7 @@ fn run(op: &Op, at: &ShadingPoint, images: &[ImageTexture], regs: &mut [Vec3]) {
             let o = *out as usize;
             regs[o..o + 2].copy_from_slice(&[c.truncate(), Vec3::splat(c.w)]);
         }
+        Op::Sky(sky) => regs[sky.out as usize] = sky.eval(read(sky.vector, regs)),
     }
 }
 
@@ -2127,6 +2131,7 @@ impl NodeArgs<'_, '_> {
             NodeKind::TexEnvironment => {
                 environment::compile(self, self.image.ok_or("TexEnvironment without its image")?, out)?
             }
+            NodeKind::TexSky => sky::compile(self, out)?,
         })
     }
 
