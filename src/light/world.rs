@@ -7,7 +7,7 @@
 
 use crate::material::nodes::{CameraSpace, NodeProgram, PathInfo, ShadingPoint};
 use crate::material::texture::ImageTexture;
-use crate::math::{Vec2, Vec3};
+use crate::math::{Frame, Vec2, Vec3};
 use crate::sampling::distribution::Distribution2D;
 use crate::scene::desc::{SettingsDesc, WorldSampling};
 use rayon::prelude::*;
@@ -33,12 +33,73 @@ pub struct World {
     map: Option<ImportanceMap>,
 }
 
-/// The world's radiance tabulated over the equirectangular grid, as a distribution.
+/// How next-event estimation draws the world: the importance map (the world's radiance
+/// tabulated over the equirectangular grid) and, for a Sky Texture's Sun disc, the disc's
+/// cone, each chosen in proportion to the light it holds.
 #[derive(Clone, Debug)]
 struct ImportanceMap {
-    distribution: Distribution2D,
+    /// `None` when the Sun holds all the light.
+    distribution: Option<Distribution2D>,
+    sun: Option<SunCone>,
+    /// The probability of drawing from the Sun's cone rather than the map.
+    p_sun: f32,
     /// The mean radiance over the sphere (of the channels' average).
     mean: f32,
+}
+
+/// The Sun disc as a cone of directions: the frame about its axis and its angular radius.
+/// The map leaves its texels out, so that each holds light once. The disc is a fraction of
+/// a degree across, where `1 − cos` loses most of an f32's digits: the cone is sampled and
+/// tested by half-angle sines instead, so that every direction it draws is inside it.
+#[derive(Clone, Copy, Debug)]
+struct SunCone {
+    frame: Frame,
+    radius: f32,
+    /// sin(radius / 2).
+    sin_half: f32,
+}
+
+impl SunCone {
+    fn new(axis: Vec3, radius: f32) -> SunCone {
+        SunCone {
+            frame: Frame::from_normal(axis),
+            radius,
+            sin_half: (0.5 * radius).sin(),
+        }
+    }
+
+    /// Whether `dir` is inside, by Cycles' `precise_angle`.
+    #[inline]
+    fn contains(&self, dir: Vec3) -> bool {
+        let c = self.frame.z;
+        2.0 * (dir - c).length().atan2((dir + c).length()) < self.radius
+    }
+
+    /// Uniform over the cone's solid angle: 1 − cos θ = u·(1 − cos r), as sin²(θ/2).
+    #[inline]
+    fn sample(&self, u: Vec2) -> Vec3 {
+        let s = u.x.sqrt() * self.sin_half;
+        let (cos_t, sin_t) = (1.0 - 2.0 * s * s, 2.0 * s * (1.0 - s * s).max(0.0).sqrt());
+        let (sin_p, cos_p) = (2.0 * PI * u.y).sin_cos();
+        // Rounding may put a rim sample a hair outside, where `pdf` would not count it: the
+        // axis stands in for it.
+        let d = self.frame.to_world(Vec3::new(sin_t * cos_p, sin_t * sin_p, cos_t));
+        if self.contains(d) {
+            d
+        } else {
+            self.frame.z
+        }
+    }
+
+    /// 1 / solid angle, the solid angle being 2π(1 − cos r) = 4π sin²(r/2).
+    #[inline]
+    fn pdf(&self) -> f32 {
+        1.0 / (4.0 * PI * self.sin_half * self.sin_half)
+    }
+
+    fn solid_angle(&self) -> f32 {
+        4.0 * PI * self.sin_half * self.sin_half
+    }
 }
 
 impl World {
@@ -88,6 +149,8 @@ impl World {
             return;
         }
         let (w, h) = (w as usize, h as usize);
+        let sun = graph.sun_disc().map(|(dir, radius)| SunCone::new(dir, radius));
+        let in_sun = |d: Vec3| sun.is_some_and(|s| s.contains(d));
         let values: Vec<f32> = (0..h)
             .into_par_iter()
             .flat_map_iter(|y| {
@@ -95,7 +158,11 @@ impl World {
                 let sin_theta = (PI * v).sin();
                 (0..w).map(move |x| {
                     let u = (x as f32 + 0.5) / w as f32;
-                    let at = ShadingPoint::background(equirectangular_to_direction(u, v), PathInfo::default(), camera);
+                    let d = equirectangular_to_direction(u, v);
+                    if in_sun(d) {
+                        return 0.0;
+                    }
+                    let at = ShadingPoint::background(d, PathInfo::default(), camera);
                     // Cycles weighs by the channels' average, so coloured maps keep their hues'
                     // share of the samples.
                     graph.emission(&at, images).element_sum() / 3.0 * sin_theta
@@ -103,15 +170,27 @@ impl World {
             })
             .collect();
         let distribution = Distribution2D::new(&values, w, h);
+        // ∫ L dω = 2π² ∫∫ L sin θ du dv.
+        let map_power = 2.0 * PI * PI * distribution.integral();
+        // The Sun's light: its centre's radiance over its solid angle.
+        let sun_power = sun.map_or(0.0, |s| {
+            let at = ShadingPoint::background(s.frame.z, PathInfo::default(), camera);
+            graph.emission(&at, images).element_sum() / 3.0 * s.solid_angle()
+        });
         // A map of one value everywhere (a Light Path mix: the map sees no camera ray)
         // would only sample uniformly, which BSDF sampling already does better; Cycles keeps
         // its background light off for worlds that do not vary over space.
-        if distribution.integral() <= 0.0 || uniform_rows(&values, w, h) {
+        let map_useful = distribution.integral() > 0.0 && !uniform_rows(&values, w, h);
+        if !map_useful && sun_power <= 0.0 {
             return;
         }
-        // ∫ L dω = 2π² ∫∫ L sin θ du dv.
-        let mean = 2.0 * PI * PI * distribution.integral() / (4.0 * PI);
-        self.map = Some(ImportanceMap { distribution, mean });
+        let sun_power = sun_power.max(0.0);
+        self.map = Some(ImportanceMap {
+            p_sun: sun_power / (sun_power + map_power),
+            sun: sun.filter(|_| sun_power > 0.0),
+            distribution: (distribution.integral() > 0.0).then_some(distribution),
+            mean: (map_power + sun_power) / (4.0 * PI),
+        });
     }
 
     /// Whether next-event estimation samples the world.
@@ -187,34 +266,32 @@ impl World {
             || (!self.transmission && has(PathInfo::TRANSMIT)))
     }
 
-    /// A direction drawn by `u` in proportion to the importance map, and its solid-angle
-    /// pdf; `None` when the world is not a light or the sample falls where the map is 0.
+    /// A direction drawn by `u` (from the Sun's cone or the importance map) and its
+    /// solid-angle pdf, which counts both ways of drawing it; `None` when the world is not
+    /// a light or the sample falls where it has no light.
     #[inline]
     pub fn sample(&self, u: Vec2) -> Option<(Vec3, f32)> {
-        let map = self.map.as_ref()?;
-        let (uv, pdf) = map.distribution.sample(u);
-        let sin_theta = (PI * uv.y).sin();
-        if pdf <= 0.0 || sin_theta <= 0.0 {
-            return None;
-        }
-        Some((
-            equirectangular_to_direction(uv.x, uv.y),
-            pdf / (2.0 * PI * PI * sin_theta),
-        ))
+        let m = self.map.as_ref()?;
+        let dir = match (m.sun, &m.distribution) {
+            (Some(sun), _) if u.x < m.p_sun => {
+                let u = Vec2::new((u.x / m.p_sun).min(1.0 - f32::EPSILON), u.y);
+                sun.sample(u)
+            }
+            (_, Some(d)) => {
+                let u = Vec2::new(((u.x - m.p_sun) / (1.0 - m.p_sun)).clamp(0.0, 1.0 - f32::EPSILON), u.y);
+                let (uv, _) = d.sample(u);
+                equirectangular_to_direction(uv.x, uv.y)
+            }
+            _ => return None,
+        };
+        let pdf = m.pdf(dir);
+        (pdf > 0.0).then_some((dir, pdf))
     }
 
     /// The solid-angle pdf of [`World::sample`] drawing `dir`.
     #[inline]
     pub fn pdf(&self, dir: Vec3) -> f32 {
-        let Some(map) = self.map.as_ref() else {
-            return 0.0;
-        };
-        let uv = direction_to_equirectangular(dir);
-        let sin_theta = (PI * uv.y).sin();
-        if sin_theta <= 0.0 {
-            return 0.0;
-        }
-        map.distribution.pdf(uv) / (2.0 * PI * PI * sin_theta)
+        self.map.as_ref().map_or(0.0, |m| m.pdf(dir))
     }
 
     /// How much light the world gives a surface, for light selection: the irradiance a
@@ -227,6 +304,27 @@ impl World {
     /// cross-section, as the sun's is.
     pub fn power(&self, scene_radius: f32) -> f32 {
         self.importance() * PI * scene_radius * scene_radius
+    }
+}
+
+impl ImportanceMap {
+    /// The mixture of the Sun's uniform cone and the map's density at `dir`.
+    #[inline]
+    fn pdf(&self, dir: Vec3) -> f32 {
+        let sun = match self.sun {
+            Some(s) if s.contains(dir) => self.p_sun * s.pdf(),
+            _ => 0.0,
+        };
+        let map = self.distribution.as_ref().map_or(0.0, |d| {
+            let uv = direction_to_equirectangular(dir);
+            let sin_theta = (PI * uv.y).sin();
+            if sin_theta > 0.0 {
+                d.pdf(uv) / (2.0 * PI * PI * sin_theta)
+            } else {
+                0.0
+            }
+        });
+        sun + (1.0 - self.p_sun) * map
     }
 }
 

@@ -166,3 +166,41 @@ def test_world_graph_lights_as_in_cycles(raytracer, tmp_path, case):
     print(f"\n{case}: FLIP {f:.4f}; mean Cycles {c.round(4)}, ours {o.round(4)}")
     assert f <= FLIP_MAX, f"{case}: FLIP {f:.4f}"
     assert abs(o.mean() / c.mean() - 1.0) < MEAN_TOLERANCE, f"{case}: mean {o} vs {c}"
+
+
+def sky_world(sky_type, elevation, disc=True, strength=1.0):
+    """A Sky Texture world (Blender 5.0's default model is Multiple Scattering), the Sun
+    `elevation` degrees up, with or without its disc; the sky is far brighter than the
+    other worlds, so the view's exposure brings it down."""
+    def build(scene):
+        nt, out = world_tree(scene)
+        sky = nt.nodes.new("ShaderNodeTexSky")
+        sky.sky_type = sky_type
+        sky.sun_disc = disc
+        sky.sun_elevation = math.radians(elevation)
+        sky.sun_rotation = math.radians(30)
+        bg = background(nt, strength=strength)
+        nt.links.new(sky.outputs["Color"], bg.inputs["Color"])
+        nt.links.new(bg.outputs[0], out.inputs["Surface"])
+        scene.view_settings.exposure = -3.0
+    return build
+
+
+SKY_CASES = {
+    "multiple-scattering-sun": sky_world("MULTIPLE_SCATTERING", 35.0),
+    "single-scattering-low-sun": sky_world("SINGLE_SCATTERING", 12.0),
+    "multiple-scattering-no-disc": sky_world("MULTIPLE_SCATTERING", 35.0, disc=False),
+    "preetham": sky_world("PREETHAM", 35.0),
+    "hosek-wilkie": sky_world("HOSEK_WILKIE", 35.0),
+}
+
+
+@pytest.mark.parametrize("case", list(SKY_CASES))
+def test_sky_world_lights_as_in_cycles(raytracer, tmp_path, case):
+    scene = balls_scene()
+    SKY_CASES[case](scene)
+    f, cycles, ours = render_pair(raytracer, tmp_path, scene, " TexSky ")
+    c, o = exr_pixels(cycles).mean(axis=(0, 1)), exr_pixels(ours).mean(axis=(0, 1))
+    print(f"\n{case}: FLIP {f:.4f}; mean Cycles {c.round(4)}, ours {o.round(4)}")
+    assert f <= FLIP_MAX, f"{case}: FLIP {f:.4f}"
+    assert abs(o.mean() / c.mean() - 1.0) < MEAN_TOLERANCE, f"{case}: mean {o} vs {c}"

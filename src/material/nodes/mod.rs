@@ -733,6 +733,26 @@ impl NodeProgram {
         sizes.reduce(|a, b| (a.0.max(b.0), a.1.max(b.1)))
     }
 
+    /// The Sun disc of the graph's Sky Texture (its direction and angular radius), when
+    /// there is one Sky with a disc and it reads the direction as it comes (Texture
+    /// Coordinate's Generated, as Cycles requires before it samples the Sun on its own: a
+    /// transformed vector moves the disc away from where the sampling would look).
+    pub fn sun_disc(&self) -> Option<(Vec3, f32)> {
+        let mut skies = self.ops.iter().filter_map(|op| match op {
+            Op::Sky(s) => Some(s),
+            _ => None,
+        });
+        let sky = skies.next()?;
+        if skies.next().is_some() {
+            return None;
+        }
+        let Operand::Reg(r, Conversion::None) = sky.vector else {
+            return None;
+        };
+        let generated = |op: &Op| matches!(op, Op::TexCoord { out, .. } if r == out + 1);
+        self.ops.iter().any(generated).then(|| sky.sun_disc()).flatten()
+    }
+
     /// Whether it looks up images (a program evaluated without the scene's images gives
     /// magenta for them, Cycles' colour of a missing image).
     pub fn reads_images(&self) -> bool {

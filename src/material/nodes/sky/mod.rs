@@ -167,6 +167,15 @@ fn xyz_to_rgb(xyz: Vec3) -> Vec3 {
 }
 
 impl Sky {
+    /// The Sun disc's direction and angular radius, when the model draws one (the world
+    /// samples it as a light of its own, as Cycles' sun-in-sky sampling does).
+    pub fn sun_disc(&self) -> Option<(Vec3, f32)> {
+        match &self.model {
+            Model::Scattering(s) if s.angular_diameter > 0.0 => Some((s.sun_dir, 0.5 * s.angular_diameter)),
+            _ => None,
+        }
+    }
+
     /// The sky's colour in direction `dir`.
     #[inline]
     pub fn eval(&self, dir: Vec3) -> Vec3 {
