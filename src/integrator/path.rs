@@ -9,7 +9,7 @@ use crate::accel::{CoherentScratch, Hit};
 use crate::light::emissive::EmissiveSurfaces;
 use crate::light::pick::{pick_weighted, LightSelection, LOCAL_SELECTION_MAX};
 use crate::light::LightSample;
-use crate::material::bsdf::{BounceKind, Bsdf, Closure};
+use crate::material::bsdf::{BounceKind, Bsdf, Closure, Excluded};
 use crate::material::closures::{shade, shade_into, Recipe, RecipeInputs, Shading, ShadingContext};
 use crate::material::nodes::{GraphLobes, PathInfo};
 use crate::material::shading_point;
@@ -74,8 +74,10 @@ pub struct PathTracer {
     /// How next-event estimation picks an emitter: the scene lights, then the emissive
     /// surfaces, then the world when it is sampled as a light ([`PathTracer::world_light`]).
     lights: LightSelection,
-    /// The world's emitter index, when next-event estimation samples it.
+    /// The world's emitter index, when next-event estimation samples it, and the kinds of
+    /// closures it is hidden from there.
     world_light: Option<usize>,
+    world_excluded: Excluded,
     /// Emissive objects and meshes sampled as lights; emitter `scene.lights.len() + k` is
     /// `emissive.emitters[k]`.
     emissive: EmissiveSurfaces,
@@ -377,13 +379,15 @@ impl PathTracer {
             clamp_indirect: s.clamp_indirect,
             blur_glossy: s.blur_glossy,
             world_light,
+            world_excluded: scene.world.excluded(),
             lights,
             emissive,
             any_transparent,
             hittable_lights: scene.lights.iter().any(|l| l.emitter.can_be_hit()),
             recipes: scene.materials.iter().map(Recipe::of).collect(),
             points,
-            lanes: true,
+            // The lanes' BSDFs cannot leave out some of their closures for one light.
+            lanes: !(world_light.is_some() && scene.world.excluded().any()),
         }
     }
 
@@ -933,10 +937,15 @@ impl PathTracer {
     /// Next-event estimation at a vertex: the lights and the world, MIS-weighted.
     fn direct(&self, cx: &mut Round, v: Surface, here: Shaded, u_pick: f32, u: Vec2, st: &mut PathState) {
         let arrival = st.depth as i32;
-        let Some((ls, casts, p)) = self.choose_light(cx.scene, here, u_pick, u) else {
+        let Some((ls, casts, p, i)) = self.choose_light(cx.scene, here, u_pick, u) else {
             return;
         };
-        match self.light_sample(cx, v, &ls, casts, p) {
+        let excluded = if Some(i) == self.world_light {
+            self.world_excluded
+        } else {
+            Excluded::default()
+        };
+        match self.light_sample(cx, v, (&ls, excluded), casts, p) {
             Some((c, false)) => self.add(st, c, arrival),
             // The ray is built where it is queued: one built inside and returned was
             // copied through the stack, and the copy stalled on its narrow stores.
@@ -951,15 +960,21 @@ impl PathTracer {
 
     /// Next-event estimation's light sample at `here`: one light picked by `u_pick`
     /// (none when no light can reach the point), a point on it placed by `u`, whether it
-    /// casts shadows, and the probability of having picked it.
-    fn choose_light(&self, scene: &Scene, here: Shaded, u_pick: f32, u: Vec2) -> Option<(LightSample, bool, f32)> {
+    /// casts shadows, the probability of having picked it, and which it is.
+    fn choose_light(
+        &self,
+        scene: &Scene,
+        here: Shaded,
+        u_pick: f32,
+        u: Vec2,
+    ) -> Option<(LightSample, bool, f32, usize)> {
         let (i, p) = if self.lights.local() {
             self.pick_local(scene, here, u_pick)?
         } else {
             self.lights.by_power(u_pick)?
         };
         let (ls, casts) = self.sample_light(scene, i, here.p, u)?;
-        Some((ls, casts, p))
+        Some((ls, casts, p, i))
     }
 
     /// A sample of emitter `i` seen from `p`, placed by `u`, and whether it casts shadows.
@@ -1041,15 +1056,16 @@ impl PathTracer {
 
     /// One light sample's contribution `f·cos·L/pdf·w_MIS` (before the path throughput),
     /// and whether it still waits for an opaque shadow test ([`PathTracer::shadow_ray`]).
+    /// The closures the light is hidden from add nothing.
     fn light_sample(
         &self,
         cx: &mut Round,
         v: Surface,
-        ls: &LightSample,
+        (ls, excluded): (&LightSample, Excluded),
         shadows: bool,
         select: f32,
     ) -> Option<(Vec3, bool)> {
-        let (f, bsdf_pdf, test) = self.unoccluded(cx, v, ls.wi, ls.distance, shadows)?;
+        let (f, bsdf_pdf, test) = self.unoccluded(cx, v, (ls.wi, excluded), ls.distance, shadows)?;
         let light_pdf = select * ls.pdf;
         let w = if ls.delta {
             1.0
@@ -1062,14 +1078,25 @@ impl PathTracer {
     /// `f·|cos|` and the BSDF pdf towards `wi`, or `None` when it is black or blocked;
     /// with only opaque occluders in the scene the shadow test is left to the caller (the
     /// flag: true when it must still trace [`PathTracer::shadow_ray`]).
-    fn unoccluded(&self, cx: &mut Round, v: Surface, wi: Vec3, dist: f32, shadows: bool) -> Option<(Vec3, f32, bool)> {
+    fn unoccluded(
+        &self,
+        cx: &mut Round,
+        v: Surface,
+        (wi, excluded): (Vec3, Excluded),
+        dist: f32,
+        shadows: bool,
+    ) -> Option<(Vec3, f32, bool)> {
         let ScalarVertex { ng, frame, wo_l, .. } = *v.at;
         let wi_l = frame.to_local(wi);
         // Shading and geometric normals must agree on the side of `wi`.
         if (wi_l.z > 0.0) != (wi.dot(ng) > 0.0) {
             return None;
         }
-        let (f, pdf) = v.bsdf.eval(wo_l, wi_l);
+        let (f, pdf) = if excluded.any() {
+            v.bsdf.eval_excluding(wo_l, wi_l, excluded)
+        } else {
+            v.bsdf.eval(wo_l, wi_l)
+        };
         let fc = f * wi_l.z.abs();
         if fc.max_element() <= 0.0 {
             return None;

@@ -5,6 +5,7 @@
 //! the graph evaluated at the centres of an equirectangular grid, weighted by the rows'
 //! solid angle, sampled as a piecewise-constant distribution.
 
+use crate::material::bsdf::Excluded;
 use crate::material::nodes::{CameraSpace, NodeProgram, PathInfo, ShadingPoint};
 use crate::material::texture::ImageTexture;
 use crate::math::{Frame, Vec2, Vec3};
@@ -131,8 +132,7 @@ impl World {
     }
 
     /// Builds the importance map once the scene's images are loaded, when the world varies
-    /// over directions, is sampled, and every ray kind sees it. A world hidden from some
-    /// rays is left to the rays that leave the scene, where the visibility test is exact.
+    /// over directions and is sampled.
     pub fn prepare(&mut self, images: &[ImageTexture], camera: CameraSpace) {
         let Some(graph) = self.graph.as_deref() else {
             return;
@@ -145,9 +145,6 @@ impl World {
                 .filter(|&(w, h)| w > 0 && h > 0)
                 .unwrap_or((DEFAULT_MAP_WIDTH, DEFAULT_MAP_WIDTH / 2)),
         };
-        if !(self.diffuse && self.glossy && self.transmission) {
-            return;
-        }
         let (w, h) = (w as usize, h as usize);
         let sun = graph.sun_disc().map(|(dir, radius)| SunCone::new(dir, radius));
         let in_sun = |d: Vec3| sun.is_some_and(|s| s.contains(d));
@@ -191,6 +188,16 @@ impl World {
             distribution: (distribution.integral() > 0.0).then_some(distribution),
             mean: (map_power + sun_power) / (4.0 * PI),
         });
+    }
+
+    /// The kinds of closures next-event estimation of the world leaves out: those of the
+    /// rays it is hidden from.
+    pub fn excluded(&self) -> Excluded {
+        Excluded {
+            diffuse: !self.diffuse,
+            glossy: !self.glossy,
+            transmission: !self.transmission,
+        }
     }
 
     /// Whether next-event estimation samples the world.

@@ -233,6 +233,37 @@ pub enum Closure {
     OrenNayar(OrenNayar),
 }
 
+/// The kinds of closures a light leaves out of next-event estimation: those of the rays it
+/// is hidden from (Cycles' `SHADER_EXCLUDE_DIFFUSE`, `_GLOSSY`, `_TRANSMIT`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Excluded {
+    pub diffuse: bool,
+    pub glossy: bool,
+    pub transmission: bool,
+}
+
+impl Excluded {
+    pub fn any(self) -> bool {
+        self.diffuse || self.glossy || self.transmission
+    }
+}
+
+impl Closure {
+    /// Whether `excluded` leaves this closure out, by Cycles' `_surface_shader_exclude`:
+    /// diffuse are Diffuse, Oren-Nayar, microfiber Sheen and Translucent; glossy the
+    /// microfacet reflections and Ashikhmin velvet; a Refraction BSDF is transmission; a
+    /// glass is both, and only left out when both are.
+    pub fn excluded_by(&self, excluded: Excluded) -> bool {
+        match self {
+            Closure::Diffuse | Closure::OrenNayar(_) | Closure::Sheen { .. } | Closure::Translucent => excluded.diffuse,
+            Closure::Reflect { .. } | Closure::Anisotropic { .. } | Closure::Velvet { .. } => excluded.glossy,
+            Closure::Dielectric { fresnel: false, .. } => excluded.transmission,
+            Closure::Dielectric { .. } | Closure::DielectricRgb { .. } => excluded.glossy && excluded.transmission,
+            Closure::Transparent => false,
+        }
+    }
+}
+
 /// A lobe's own frame, as rows in the shading frame: `z` its normal (a BSDF's Normal input,
 /// Principled's Coat Normal), `x` its tangent (anisotropy). Directions go into it with
 /// [`LobeFrame::to_lobe`].
@@ -469,6 +500,18 @@ impl Bsdf {
     /// `f(wo, wi)` summed over non-delta lobes, and the pdf of sampling `wi` with
     /// [`Bsdf::sample`] (delta lobes excluded).
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        self.eval_kept(wo, wi, |_| true)
+    }
+
+    /// [`Bsdf::eval`] for a light hidden from some kinds of rays: the lobes of those kinds
+    /// add nothing to `f`, but their pdf still counts (Cycles' `surface_shader_bsdf_eval`
+    /// with the light's exclusion flags, which keeps MIS with the BSDF's own samples).
+    pub fn eval_excluding(&self, wo: Vec3, wi: Vec3, excluded: Excluded) -> (Vec3, f32) {
+        self.eval_kept(wo, wi, |c| !c.excluded_by(excluded))
+    }
+
+    #[inline(always)]
+    fn eval_kept(&self, wo: Vec3, wi: Vec3, keep: impl Fn(&Closure) -> bool) -> (Vec3, f32) {
         let (mut f, mut pdf) = (Vec3::ZERO, 0.0);
         for i in 0..self.n {
             let l = &self.lobes[i];
@@ -487,7 +530,9 @@ impl Bsdf {
                     (fl * ratio, pl)
                 }
             };
-            f += l.weight * fl;
+            if keep(&l.closure) {
+                f += l.weight * fl;
+            }
             pdf += self.select[i] * pl;
         }
         (f, pdf)
@@ -990,6 +1035,54 @@ fn sample_dielectric(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A light hidden from diffuse rays sees a diffuse-and-glossy BSDF as its glossy part
+    /// alone, with the pdf of the whole (what MIS against the BSDF's own samples needs).
+    #[test]
+    fn excluded_closures_add_nothing_but_keep_their_pdf() {
+        let glossy = Closure::Reflect {
+            alpha: 0.3,
+            fresnel: Fresnel::One,
+            beckmann: false,
+        };
+        let mut both = Bsdf::default();
+        both.push(Vec3::splat(0.5), Closure::Diffuse);
+        both.push(Vec3::splat(0.5), glossy);
+        both.finish();
+        let mut alone = Bsdf::default();
+        alone.push(Vec3::splat(0.5), glossy);
+        alone.finish();
+        let (wo, wi) = (
+            Vec3::new(0.3, 0.1, 0.9).normalize(),
+            Vec3::new(-0.2, 0.3, 0.8).normalize(),
+        );
+        let hidden = Excluded {
+            diffuse: true,
+            ..Excluded::default()
+        };
+        let (f, pdf) = both.eval_excluding(wo, wi, hidden);
+        assert_eq!(f, alone.eval(wo, wi).0);
+        assert_eq!(pdf, both.eval(wo, wi).1);
+        // A glass goes only when both of its kinds are hidden.
+        let glass = Closure::Dielectric {
+            alpha: 0.1,
+            eta: 1.5,
+            refl: Vec3::ONE,
+            trans: Vec3::ONE,
+            fresnel: true,
+            beckmann: false,
+        };
+        let glossy_only = Excluded {
+            glossy: true,
+            ..Excluded::default()
+        };
+        assert!(!glass.excluded_by(glossy_only));
+        assert!(glass.excluded_by(Excluded {
+            glossy: true,
+            transmission: true,
+            diffuse: false
+        }));
+    }
 
     /// A Diffuse + rough Glossy BSDF (with dielectric Fresnel or without), in either
     /// order or alone, is [`Standard`], whose eval and lobe choice give the bits of

@@ -146,13 +146,14 @@ CASES = {
 }
 
 
-# Cycles' next-event estimation leaves out only the hidden kinds' closures (a Principled
-# ball's diffuse part) while its BSDF rays, tagged by the closure sampled, carry the whole
-# BSDF: ours leaves a partly hidden world to BSDF rays alone, which then count the
-# Principled ball's diffuse part along its glossy samples (floor and matte ball bluish,
-# FLIP 0.070, mean 1.6% bright in blue). Strict: the day it passes, this mark must go.
+# A world hidden from some rays is not a physical light: what Cycles renders then depends
+# on how each BSDF picks its closures. Its next-event estimation leaves the hidden kinds'
+# closures out (so does ours), while its BSDF rays, tagged by the closure sampled, carry the
+# whole BSDF; the share of the Principled ball's diffuse part that rides on its glossy
+# samples is set by the closures' sampling weights, which are not Cycles' (FLIP 0.046,
+# blue 0.8% bright). Strict: the day it passes, this mark must go.
 KNOWN = {
-    "hidden-from-diffuse": "a world hidden from diffuse rays is not sampled by next-event estimation",
+    "hidden-from-diffuse": "a world hidden from diffuse rays weighs the BSDF's closures by our sampling weights",
 }
 
 
