@@ -427,14 +427,7 @@ impl Whitted {
                 self.hold_out(scene, &mut work.level, &work.hits, &mut alpha);
             }
             let level = &work.level;
-            self.misses(
-                scene,
-                (level, depth),
-                &work.hits,
-                depth == 0 && alpha.world,
-                out,
-                &mut alpha,
-            );
+            self.misses(scene, (level, depth), &work.hits, out, &mut alpha);
             // The hits in groups of [`LANES`]: each is gathered and shaded, then every light
             // shines on it before the next one starts. The group stays in the L1 cache, and
             // the shadow rays still reach each light's queue in the order of the points.
@@ -467,10 +460,10 @@ impl Whitted {
         scene: &Scene,
         (level, depth): (&Level, u32),
         hits: &[Option<Hit>],
-        transparent: bool,
         out: &mut [Vec3],
         alpha: &mut Transparency,
     ) {
+        let transparent = depth == 0 && alpha.world;
         // The world's Light Path reads camera rays first, then mirror-like bounces.
         let path = PathInfo {
             flags: if depth == 0 {

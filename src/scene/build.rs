@@ -112,23 +112,11 @@ impl Scene {
                 "the scene has no camera (a `CAMERAS 1` section with one entry is needed)".to_string(),
             ));
         }
-        let world_nodes = &desc.settings.world.nodes;
-        let mut world = {
-            let (cache, source) = (&mut materials.cache, materials.source);
-            World::new(&desc.settings, &mut |path: &str, params| {
-                load_image(cache, source, path, params)
-            })
-        }
-        .map_err(|e| {
-            let at = world_nodes.first().map_or(Span { line: 1, col: 1 }, |l| l.span);
-            SceneError::at(&desc.source, at, format!("world_nodes: {e}"))
-        })?;
         let shading_camera = crate::camera::Camera::new(&desc.cameras[0], None).shading_space();
-        world.prepare(&materials.cache.images, shading_camera);
         let moving = objects.iter().any(|o| o.motion.is_some()) || meshes.iter().any(|m| m.motion.is_some());
         let accel = Accel::build(objects, meshes, options.accel);
         Ok(Scene {
-            world,
+            world: scene_world(desc, &mut materials, shading_camera)?,
             source: desc.source.clone(),
             settings: desc.settings.clone(),
             cameras: scene_cameras(desc),
@@ -433,6 +421,26 @@ impl Materials<'_> {
         self.list.push(m);
         Ok((self.list.len() - 1) as u32)
     }
+}
+
+/// The scene's world, its graph's images loaded with the materials' and its importance map
+/// built; an error in its graph is reported at the graph's first line.
+fn scene_world(desc: &SceneDesc, materials: &mut Materials, camera: CameraSpace) -> Result<World, SceneError> {
+    let (cache, source) = (&mut materials.cache, materials.source);
+    let mut world = World::new(&desc.settings, &mut |path: &str, params| {
+        load_image(cache, source, path, params)
+    })
+    .map_err(|e| {
+        let at = desc
+            .settings
+            .world
+            .nodes
+            .first()
+            .map_or(Span { line: 1, col: 1 }, |l| l.span);
+        SceneError::at(&desc.source, at, format!("world_nodes: {e}"))
+    })?;
+    world.prepare(&materials.cache.images, camera);
+    Ok(world)
 }
 
 /// The scene's cameras: they move only when the scene renders motion blur, as objects.
