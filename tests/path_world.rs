@@ -1,11 +1,13 @@
 //! World lighting against closed forms: a white diffuse sphere inside a constant world
 //! stays at the world's value (the furnace), inside a world that grows linearly with
 //! height it shows the analytic irradiance, and under a world with a small hot spot the
-//! importance map finds the spot (same mean as BSDF rays alone, far less variance).
+//! importance map finds the spot (same mean as BSDF rays alone, far less variance); inside
+//! a checker HDRI of values from 0.01 to 1000 it shows the exact irradiance of the cells.
 
 mod common;
 
 use common::render_path;
+use std::f64::consts::PI;
 
 const RES: u32 = 16;
 
@@ -131,4 +133,52 @@ fn the_importance_map_finds_a_small_hot_spot() {
     // BSDF rays alone converge too, slowly: 4096 spp leave a few percent of noise.
     let b = mean(&run("NONE", 4096, 5));
     assert!((b / SPOT_TOP - 1.0).abs() < 0.12, "bsdf {b} vs {SPOT_TOP}");
+}
+
+/// The values of a checker HDRI of 16 × 8 cells, row by row from the top: 0.01 to 1000,
+/// log-spaced.
+fn checker_cells() -> Vec<f64> {
+    // Log-spaced values, visited in a scrambled order so bright and dark cells mix.
+    (0..128)
+        .map(|k| 0.01 * 1e5f64.powf(((k * 37) % 128) as f64 / 127.0))
+        .collect()
+}
+
+/// The checker as a 128 × 64 OpenEXR, each cell 8 × 8 texels.
+fn write_checker(path: &std::path::Path) {
+    let cells = checker_cells();
+    exr::prelude::write_rgb_file(path, 128, 64, |x, y| {
+        let v = cells[(y / 8) * 16 + x / 8] as f32;
+        (v, v, v)
+    })
+    .unwrap();
+}
+
+/// Under a world made of lat-long cells a surface facing +Z receives, exactly,
+/// `E = Σ L·Δφ·(sin²θ₁ − sin²θ₀)/2` over the cells of the upper hemisphere (θ polar, from
+/// the zenith): ∫ cos θ sin θ dθ = sin²θ/2. A white sphere's top shows E/π.
+#[test]
+fn a_white_sphere_in_a_checker_hdri_shows_the_exact_irradiance() {
+    let dir = common::out_dir("path_world");
+    let image = dir.join("checker.exr");
+    write_checker(&image);
+    let cells = checker_cells();
+    let mut e = 0.0;
+    // Rows 0..4 (from the top) are the upper hemisphere; each spans π/8 of θ.
+    for j in 0..4 {
+        let (t0, t1) = (j as f64 * PI / 8.0, (j + 1) as f64 * PI / 8.0);
+        let band = (t1.sin().powi(2) - t0.sin().powi(2)) / 2.0;
+        for i in 0..16 {
+            e += cells[j * 16 + i] * (2.0 * PI / 16.0) * band;
+        }
+    }
+    let want = e / PI;
+    let world = format!(
+        "world_nodes 3\n0 TexEnvironment image={} interpolation=Closest colorspace=Linear%20Rec.709\n\
+         1 Background color=@0.Color strength=1\n2 Output surface=@1.Background\n",
+        image.display().to_string().replace(' ', "%20")
+    );
+    let m = mean(&red(&render(&scene(&world, [0.0, 0.0, 1.0]), 256, 6)));
+    println!("checker HDRI: the top shows {m:.4}, exactly {want:.4}");
+    assert!((m / want - 1.0).abs() < 0.01, "{m} vs {want}");
 }

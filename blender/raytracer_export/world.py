@@ -226,4 +226,7 @@ def write_scene_settings(ctx, scene, frame):
     ctx.line("denoising", bool(cy("use_denoising", False)))
     ctx.line("pixel_filter_type", str(cy("pixel_filter_type", "BLACKMAN_HARRIS")))
     write_world(ctx, scene.world, export)
+    if cy("use_fast_gi", False):
+        ctx.warn("Fast GI Approximation (the world's ambient occlusion) is not rendered; "
+                 "light bounces in full, as with it off")
     ctx.lines.append("")

@@ -175,6 +175,28 @@ def test_world_background_and_colour_management(tmp_path):
     assert s["caustics_refractive"] == 0 and s["caustics_reflective"] == 1
 
 
+def test_world_graph_visibility_and_sampling(tmp_path):
+    """A world whose Background reads a texture is written whole as a graph, with its ray
+    visibility and Cycles' sampling method; Fast GI, which is not rendered, is reported."""
+    scene = empty_scene()
+    world = bpy.data.worlds.new("W")
+    scene.world = world
+    tree = world.node_tree
+    grad = tree.nodes.new("ShaderNodeTexGradient")
+    tree.links.new(grad.outputs["Color"], tree.nodes["Background"].inputs["Color"])
+    world.cycles_visibility.glossy = False
+    world.cycles.sampling_method = "MANUAL"
+    world.cycles.sample_map_resolution = 512
+    scene.cycles.use_fast_gi = True
+    f, warnings = export(tmp_path / "w.txt")
+    text = (tmp_path / "w.txt").read_text()
+    assert "world_nodes 4" in text and " TexGradient " in text and " Background color=@" in text
+    assert "world_visible_glossy 0" in text and "world_visible_diffuse 1" in text
+    assert "world_sampling MANUAL" in text and "world_map_resolution 512" in text
+    assert [w for w in warnings if "Fast GI" in w], warnings
+    assert len(warnings) == 1, warnings
+
+
 def _animated_scene():
     scene = empty_scene()
     ob = mesh_object("Cube_moving")

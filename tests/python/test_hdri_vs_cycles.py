@@ -106,3 +106,28 @@ def test_hdri_world_lights_as_in_cycles(raytracer, tmp_path, case):
     assert "world_nodes" in (tmp_path / "scene.txt").read_text()
     assert f <= FLIP_MAX, f"{case}: FLIP {f:.4f}"
     assert abs(o.mean() / c.mean() - 1.0) < MEAN_TOLERANCE, f"{case}: mean {o} vs {c}"
+
+
+def test_a_transparent_film_hides_the_hdri_but_keeps_its_light(raytracer, tmp_path):
+    """Film > Transparent: camera rays that meet the world leave alpha 0, while the world
+    still lights the scene, as in Cycles (RGBA compared, alpha within 0.005)."""
+    scene = balls_scene()
+    hdri_world(scene, write_exr(tmp_path, gradient_map()))
+    scene.render.film_transparent = True
+    f, cycles, ours = render_pair(raytracer, tmp_path, scene, " TexEnvironment ", rgba=True)
+    c, o = exr_rgba(cycles), exr_rgba(ours)
+    alpha = np.abs(c[..., 3] - o[..., 3]).mean()
+    print(f"\ntransparent film: FLIP {f:.4f}; mean Cycles {c.mean(axis=(0, 1)).round(4)}, "
+          f"ours {o.mean(axis=(0, 1)).round(4)}, alpha error {alpha:.4f}")
+    assert (c[..., 3] < 0.01).mean() > 0.2, "the world fills part of the frame"
+    assert alpha < 0.005
+    assert f <= FLIP_MAX, f"FLIP {f:.4f}"
+    assert abs(o[..., :3].mean() / c[..., :3].mean() - 1.0) < MEAN_TOLERANCE
+
+
+def exr_rgba(path):
+    img = bpy.data.images.load(str(path))
+    w, h = img.size
+    px = np.array(img.pixels[:]).reshape(h, w, 4)
+    bpy.data.images.remove(img)
+    return px
