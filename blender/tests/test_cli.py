@@ -206,7 +206,7 @@ def test_info_shows_what_the_export_lost(tmp_path):
     bpy.ops.mesh.primitive_cube_add()
     mat = bpy.data.materials.new("Noisy")
     tree = mat.node_tree
-    noise = tree.nodes.new("ShaderNodeTexSky")  # a node the renderer does not evaluate
+    noise = tree.nodes.new("ShaderNodeAmbientOcclusion")  # a node the renderer does not evaluate
     tree.links.new(noise.outputs["Color"], tree.nodes["Principled BSDF"].inputs["Base Color"])
     bpy.context.active_object.data.materials.append(mat)
     bpy.context.scene.cycles.use_denoising = True
@@ -221,5 +221,5 @@ def test_info_shows_what_the_export_lost(tmp_path):
     info = subprocess.run([RAYTRACER, "info", str(out), "--json"], capture_output=True, text=True)
     assert info.returncode == 0, info.stderr
     doc = json.loads(info.stdout)
-    assert any("ShaderNodeTexSky" in w for w in doc["export_warnings"])
+    assert any("ShaderNodeAmbientOcclusion" in w for w in doc["export_warnings"])
     assert any("denoising" in w for w in doc["not_rendered"])

@@ -152,9 +152,9 @@ def case_bump_not_image(tree, out, png):
     d = _diffuse(tree, out)
     bump = tree.nodes.new("ShaderNodeBump")
     # a node the renderer does not evaluate (a Noise would make a surface graph)
-    tree.links.new(tree.nodes.new("ShaderNodeTexSky").outputs[0], bump.inputs["Height"])
+    tree.links.new(tree.nodes.new("ShaderNodeAmbientOcclusion").outputs[0], bump.inputs["Height"])
     tree.links.new(bump.outputs[0], d.inputs["Normal"])
-    return "Sky Texture", "as Bump height is not supported"
+    return "Ambient Occlusion", "as Bump height is not supported"
 
 
 def case_normal_map(tree, out, png):
@@ -252,6 +252,9 @@ def test_material_warning(case, png, tmp_path):
 
 
 def test_world_surface_not_background(tmp_path):
+    """An Emission drives the world as a Background does (Cycles sums both into one
+    emission), so it is written as a graph; a node the renderer does not evaluate behind the
+    world's Surface is reported, naming the world and the node."""
     scene = empty_scene()
     scene.world = world = bpy.data.worlds.new("W")
     if bpy.app.version < (5, 0, 0):
@@ -260,6 +263,10 @@ def test_world_surface_not_background(tmp_path):
     emission = tree.nodes.new("ShaderNodeEmission")
     tree.links.new(emission.outputs[0], tree.nodes["World Output"].inputs["Surface"])
     _, warnings = export(tmp_path / "w.txt")
+    assert warnings == [] and " Emission " in (tmp_path / "w.txt").read_text()
+    ao = tree.nodes.new("ShaderNodeAmbientOcclusion")
+    tree.links.new(ao.outputs["Color"], emission.inputs["Color"])
+    _, warnings = export(tmp_path / "w2.txt")
     assert warnings and warnings[0].startswith("warning: world 'W', node 'Emission': ")
 
 

@@ -17,7 +17,7 @@ def _diffuse_fed_by(tree, out, node, output="Color"):
 def test_unsupported_node_warns_with_object_material_node(tmp_path):
     empty_scene()
     mat, tree, out = node_material("Noisy")
-    noise = tree.nodes.new("ShaderNodeTexSky")  # a node the renderer does not evaluate
+    noise = tree.nodes.new("ShaderNodeAmbientOcclusion")  # a node the renderer does not evaluate
     noise.name = "My Noise"
     diffuse = _diffuse_fed_by(tree, out, noise)
     diffuse.inputs["Color"].default_value = (0.3, 0.6, 0.9, 1)
@@ -161,18 +161,20 @@ def test_world_environment_texture_warns(tmp_path):
     tree = world.node_tree
     env = tree.nodes.new("ShaderNodeTexEnvironment")
     tree.links.new(env.outputs["Color"], tree.nodes["Background"].inputs["Color"])
-    # No image: Cycles shows its missing-image magenta, and so does the export.
+    # No image: Cycles shows its missing-image magenta, and so does the export's graph.
     f, warnings = export(tmp_path / "w.txt")
     assert len(warnings) == 1
     assert warnings[0].startswith("warning: world 'Sky', node 'Environment Texture': ")
     assert "magenta" in warnings[0]
-    assert close(f.settings["background_color"], [1.0, 0.0, 1.0])
-    # An image that exists but cannot be exported yet: the Background colour stands in.
+    assert "RGB color=1,0,1" in (tmp_path / "w.txt").read_text()
+    # An image that exists: the world is its graph, the image written beside the scene.
     from PIL import Image
     Image.new("RGB", (4, 2), (10, 20, 30)).save(tmp_path / "sky.png")
     env.image = bpy.data.images.load(str(tmp_path / "sky.png"))
     f, warnings = export(tmp_path / "w2.txt")
-    assert len(warnings) == 1 and "cannot be exported" in warnings[0]
+    text = (tmp_path / "w2.txt").read_text()
+    assert warnings == [] and " TexEnvironment image=" in text and "world_nodes" in text
+    # The background keys keep the Background's own colour, for the seed's readers.
     assert close(f.settings["background_color"],
                  list(tree.nodes["Background"].inputs["Color"].default_value)[:3])
 
