@@ -78,6 +78,9 @@ pub struct PathTracer {
     /// closures it is hidden from there.
     world_light: Option<usize>,
     world_excluded: Excluded,
+    /// The world's radiance when it is the same along every ray (most scenes): a miss then
+    /// evaluates nothing.
+    world_constant: Option<Vec3>,
     /// Emissive objects and meshes sampled as lights; emitter `scene.lights.len() + k` is
     /// `emissive.emitters[k]`.
     emissive: EmissiveSurfaces,
@@ -380,6 +383,7 @@ impl PathTracer {
             blur_glossy: s.blur_glossy,
             world_light,
             world_excluded: scene.world.excluded(),
+            world_constant: scene.world.constant(),
             lights,
             emissive,
             any_transparent,
@@ -671,7 +675,10 @@ impl PathTracer {
             return;
         }
         let scene = cx.scene;
-        let radiance = scene.world_radiance(dir, st.path_info(f32::MAX));
+        let radiance = match self.world_constant {
+            Some(c) => c,
+            None => scene.world_radiance(dir, st.path_info(f32::MAX)),
+        };
         // A constant world gets no next-event estimation (Cycles disables its background
         // light unless the shader varies over directions), so BSDF rays carry all of it:
         // cosine sampling is close to ideal for it. A sampled one is weighed against the
