@@ -97,8 +97,11 @@ def build():
     return scene, text
 
 
-def cycles(scene, out, spp):
+def cycles(scene, out, spp, seed=0):
+    """Cycles' render of `spp` samples; the reference takes another seed, or its first
+    samples would be the curve's own and flatter Cycles."""
     scene.cycles.samples = spp
+    scene.cycles.seed = seed
     start = time.perf_counter()
     bpy.ops.render.render()
     t = time.perf_counter() - start
@@ -129,7 +132,7 @@ def main():
     WORK.mkdir(parents=True, exist_ok=True)
     scene, text = build()
     ref = WORK / "reference.png"
-    ref_time = cycles(scene, ref, a.ref_spp)
+    ref_time = cycles(scene, ref, a.ref_spp, seed=1)
     curves = {"cycles": [], "ours": []}
     for spp in (4, 8, 16, 32, 64, 128):
         img = WORK / f"cycles-{spp}.png"
@@ -141,7 +144,7 @@ def main():
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     load = " ".join(f"{x:.1f}" for x in os.getloadavg())
     lines = [f"## {stamp} speed to quality under an HDRI world (issue 28), {RES[0]}x{RES[1]} (load {load}); "
-             f"reference: Cycles {a.ref_spp} spp ({ref_time:.1f} s), no denoising", "",
+             f"reference: Cycles {a.ref_spp} spp ({ref_time:.1f} s, another seed), no denoising", "",
              "| renderer | spp | wall s | FLIP vs reference |", "|---|---|---|---|"]
     for name, curve in curves.items():
         lines += [f"| {name} | {spp} | {t:.2f} | {f:.4f} |" for spp, t, f in curve]
