@@ -10,6 +10,7 @@ import bpy
 import numpy as np
 import pytest
 
+from test_holdout_vs_cycles import rgba_pixels
 from test_materials_vs_cycles import render_pair
 from test_path_vs_cycles import exr_pixels
 from test_world_vs_cycles import FLIP_MAX, MEAN_TOLERANCE, background, balls_scene, world_tree
@@ -115,7 +116,7 @@ def test_a_transparent_film_hides_the_hdri_but_keeps_its_light(raytracer, tmp_pa
     hdri_world(scene, write_exr(tmp_path, gradient_map()))
     scene.render.film_transparent = True
     f, cycles, ours = render_pair(raytracer, tmp_path, scene, " TexEnvironment ", rgba=True)
-    c, o = exr_rgba(cycles), exr_rgba(ours)
+    c, o = rgba_pixels(cycles), rgba_pixels(ours)
     alpha = np.abs(c[..., 3] - o[..., 3]).mean()
     print(f"\ntransparent film: FLIP {f:.4f}; mean Cycles {c.mean(axis=(0, 1)).round(4)}, "
           f"ours {o.mean(axis=(0, 1)).round(4)}, alpha error {alpha:.4f}")
@@ -124,10 +125,3 @@ def test_a_transparent_film_hides_the_hdri_but_keeps_its_light(raytracer, tmp_pa
     assert f <= FLIP_MAX, f"FLIP {f:.4f}"
     assert abs(o[..., :3].mean() / c[..., :3].mean() - 1.0) < MEAN_TOLERANCE
 
-
-def exr_rgba(path):
-    img = bpy.data.images.load(str(path))
-    w, h = img.size
-    px = np.array(img.pixels[:]).reshape(h, w, 4)
-    bpy.data.images.remove(img)
-    return px

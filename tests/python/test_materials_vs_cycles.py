@@ -595,10 +595,10 @@ def test_subsurface_is_approximated_by_diffuse(raytracer, tmp_path, weight, scal
     assert abs(o.mean() / c.mean() - 1.0) < 0.015, f"mean {o} vs {c}"
 
 
-def render_pair(raytracer, tmp_path, scene, written, rgba=False):
+def render_pair(raytracer, tmp_path, scene, written, rgba=False, spp=None):
     """`scene` saved and rendered by Cycles and by the renderer from its export (which must
     contain `written`), each as a linear EXR (RGBA when `rgba`) and a PNG through the view:
-    the PNGs' FLIP and the two EXRs' paths."""
+    the PNGs' FLIP and the two EXRs' paths. Ours takes `spp` samples (default SPP)."""
     blend = tmp_path / "scene.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     scene.render.image_settings.file_format = "OPEN_EXR"
@@ -615,7 +615,7 @@ def render_pair(raytracer, tmp_path, scene, written, rgba=False):
     assert written in text.read_text(), f"the export holds {written}"
     for ext in ("exr", "png"):
         run([raytracer, "render", text, "-o", tmp_path / f"ours.{ext}", "--integrator", "path",
-             "--spp", SPP, "--quiet"])
+             "--spp", spp or SPP, "--quiet"])
     f = flip(raytracer, tmp_path / "cycles.png", tmp_path / "ours.png")
     return f, tmp_path / "cycles.exr", tmp_path / "ours.exr"
 

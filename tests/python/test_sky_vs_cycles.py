@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, run
+from test_materials_vs_cycles import render_pair as materials_pair
 from test_path_vs_cycles import exr_pixels, new_scene
 
 SPP = 32
@@ -66,24 +67,9 @@ def sky_scene(settings, look_elevation, look_rotation=0.0, lens=18.0, exposure=0
 
 
 def render_pair(raytracer, tmp_path, scene):
-    """FLIP of the two PNGs and both linear EXRs' pixels."""
-    blend = tmp_path / "scene.blend"
-    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-    scene.render.image_settings.file_format = "OPEN_EXR"
-    scene.render.image_settings.color_depth = "32"
-    scene.render.filepath = str(tmp_path / "cycles.exr")
-    bpy.ops.render.render(write_still=True)
-    scene.render.image_settings.file_format = "PNG"
-    scene.render.image_settings.color_depth = "8"
-    bpy.data.images["Render Result"].save_render(str(tmp_path / "cycles.png"), scene=scene)
-    text = tmp_path / "scene.txt"
-    run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text])
-    assert "TexSky" in text.read_text(), "the export holds the sky node"
-    for ext in ("exr", "png"):
-        run([raytracer, "render", text, "-o", tmp_path / f"ours.{ext}", "--integrator", "path",
-             "--spp", SPP, "--quiet"])
-    f = flip(raytracer, tmp_path / "cycles.png", tmp_path / "ours.png")
-    return f, exr_pixels(tmp_path / "cycles.exr"), exr_pixels(tmp_path / "ours.exr")
+    """FLIP of the two PNGs and both linear EXRs' pixels, at this file's SPP."""
+    f, cycles, ours = materials_pair(raytracer, tmp_path, scene, "TexSky", spp=SPP)
+    return f, exr_pixels(cycles), exr_pixels(ours)
 
 
 DEG = math.pi / 180.0

@@ -157,18 +157,6 @@ KNOWN = {
 }
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(reason=KNOWN[c], strict=True))
-                                  if c in KNOWN else c for c in CASES])
-def test_world_graph_lights_as_in_cycles(raytracer, tmp_path, case):
-    scene = balls_scene()
-    CASES[case](scene)
-    f, cycles, ours = render_pair(raytracer, tmp_path, scene, "world_nodes")
-    c, o = exr_pixels(cycles).mean(axis=(0, 1)), exr_pixels(ours).mean(axis=(0, 1))
-    print(f"\n{case}: FLIP {f:.4f}; mean Cycles {c.round(4)}, ours {o.round(4)}")
-    assert f <= FLIP_MAX, f"{case}: FLIP {f:.4f}"
-    assert abs(o.mean() / c.mean() - 1.0) < MEAN_TOLERANCE, f"{case}: mean {o} vs {c}"
-
-
 def sky_world(sky_type, elevation, disc=True, strength=1.0):
     """A Sky Texture world (Blender 5.0's default model is Multiple Scattering), the Sun
     `elevation` degrees up, with or without its disc; the sky is far brighter than the
@@ -196,11 +184,17 @@ SKY_CASES = {
 }
 
 
-@pytest.mark.parametrize("case", list(SKY_CASES))
-def test_sky_world_lights_as_in_cycles(raytracer, tmp_path, case):
+ALL = {**{c: (build, "world_nodes") for c, build in CASES.items()},
+       **{c: (build, " TexSky ") for c, build in SKY_CASES.items()}}
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(reason=KNOWN[c], strict=True))
+                                  if c in KNOWN else c for c in ALL])
+def test_world_lights_as_in_cycles(raytracer, tmp_path, case):
+    build, written = ALL[case]
     scene = balls_scene()
-    SKY_CASES[case](scene)
-    f, cycles, ours = render_pair(raytracer, tmp_path, scene, " TexSky ")
+    build(scene)
+    f, cycles, ours = render_pair(raytracer, tmp_path, scene, written)
     c, o = exr_pixels(cycles).mean(axis=(0, 1)), exr_pixels(ours).mean(axis=(0, 1))
     print(f"\n{case}: FLIP {f:.4f}; mean Cycles {c.round(4)}, ours {o.round(4)}")
     assert f <= FLIP_MAX, f"{case}: FLIP {f:.4f}"
