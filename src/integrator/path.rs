@@ -629,7 +629,7 @@ impl PathTracer {
             n = ng;
         }
         let alpha_min = self.blur_alpha(st.min_ray_pdf);
-        let texture = m.texture_color(si, &scene.images, scene.hit_space(si));
+        let texture = m.texture_color(si, &scene.images, scene.hit_space(si), (wo, st.path_info(hit.t)));
         if let Some(recipe) = self.recipes[si.material as usize].as_ref().filter(|_| self.lanes) {
             // No emission, and the frame and the BSDF are built in the lanes.
             let facing = LaneHit { n, ng, wo };

@@ -266,17 +266,19 @@ impl Material {
 
     /// The colour texture's value at the hit (tint included), if there is one.
     /// `object_point` maps the hit to object space and gives the object's bounds, for
-    /// Object and Generated coordinates.
+    /// Object and Generated coordinates; `(wo, path)`, the direction back along the ray
+    /// and its kind, are what a colour graph's Incoming, Fresnel, Layer Weight and Light
+    /// Path read.
     pub fn texture_color(
         &self,
         si: &SurfaceInteraction,
         images: &[ImageTexture],
         space: impl HitSpace,
+        (wo, path): (Vec3, PathInfo),
     ) -> Option<Vec3> {
         let t = self.texture.as_ref()?;
         if let TextureSource::Nodes(program) = &t.source {
-            let wo = if si.front_face { si.ng } else { -si.ng };
-            let at = shading_point(si, wo, PathInfo::default(), program.point_needs(), space);
+            let at = shading_point(si, wo, path, program.point_needs(), space);
             return Some(program.eval(&at, images) * t.tint);
         }
         let mut v = match t.coordinates {
@@ -325,7 +327,8 @@ impl Material {
             g.shade(&at, images, &mut lobes);
             return diffuse_albedo(lobes.lobes());
         }
-        match self.texture_color(si, images, space) {
+        let wo = if si.front_face { si.ns } else { -si.ns };
+        match self.texture_color(si, images, space, (wo, PathInfo::camera(si.t))) {
             Some(c) => c * self.diffuse,
             None => self.diffuse,
         }

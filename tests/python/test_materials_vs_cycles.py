@@ -500,6 +500,18 @@ def thin_film_glass(nt, bsdf, out):
     nt.links.new(glass.outputs[0], out.inputs["Surface"])
 
 
+def facing_color(nt, bsdf, out):
+    """A colour from Layer Weight's Facing through a ColorRamp into Base Color: a colour
+    graph that reads the direction back along the ray (smooth over the ball, not faceted)."""
+    lw = nt.nodes.new("ShaderNodeLayerWeight")
+    lw.inputs["Blend"].default_value = 0.4
+    ramp = nt.nodes.new("ShaderNodeValToRGB")
+    ramp.color_ramp.elements[0].color = (0.9, 0.2, 0.1, 1)
+    ramp.color_ramp.elements[1].color = (0.1, 0.3, 0.9, 1)
+    nt.links.new(lw.outputs["Facing"], ramp.inputs["Fac"])
+    nt.links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
+
+
 CASES = {
     "roughness-ramp": roughness_ramp,
     "fresnel-mix": fresnel_mix,
@@ -538,10 +550,11 @@ CASES = {
     "thin-film-principled-rough": thin_film(0.3),
     "thin-film-metallic": thin_film_metallic,
     "thin-film-glass": thin_film_glass,
+    "facing-color": facing_color,
 }
 
 
-COLOR_GRAPH_CASES = ("vertex-colors", "lighten-checker")
+COLOR_GRAPH_CASES = ("vertex-colors", "lighten-checker", "facing-color")
 # Materials the lobe rows say exactly (the Diffuse row carries its roughness).
 ROW_CASES = {"rough-diffuse": "material_bsdf_diffuse 1"}
 
