@@ -361,6 +361,7 @@ impl PathTracer {
             .world
             .is_light()
             .then_some(scene.lights.len() + emissive.emitters.len());
+        let world_excluded = scene.world.excluded();
         let points = (emissive.is_empty() && world_light.is_none())
             .then(|| scene.lights.iter().map(spotless_point).collect())
             .flatten();
@@ -382,7 +383,7 @@ impl PathTracer {
             clamp_indirect: s.clamp_indirect,
             blur_glossy: s.blur_glossy,
             world_light,
-            world_excluded: scene.world.excluded(),
+            world_excluded,
             world_constant: scene.world.constant(),
             lights,
             emissive,
@@ -391,7 +392,7 @@ impl PathTracer {
             recipes: scene.materials.iter().map(Recipe::of).collect(),
             points,
             // The lanes' BSDFs cannot leave out some of their closures for one light.
-            lanes: !(world_light.is_some() && scene.world.excluded().any()),
+            lanes: !(world_light.is_some() && world_excluded.any()),
         }
     }
 
@@ -1187,7 +1188,6 @@ fn graph_transparency(scene: &Scene, si: &SurfaceInteraction, wo: Vec3, length: 
     transparency(m, si.front_face, Some(lobes.lobes()))
 }
 
-/// A point light without a cone as [`LightChoice::points`] gives it.
 /// Next-event estimation's sample of the world, placed by `u`: a direction from its
 /// importance map, at infinity.
 fn world_sample(scene: &Scene, u: Vec2) -> Option<LightSample> {
@@ -1202,6 +1202,7 @@ fn world_sample(scene: &Scene, u: Vec2) -> Option<LightSample> {
     })
 }
 
+/// A point light without a cone as [`LightChoice::points`] gives it.
 fn spotless_point(l: &crate::light::SceneLight) -> Option<PointLight> {
     match l.emitter {
         crate::light::Emitter::Point {

@@ -6,7 +6,9 @@
 //! solid angle, sampled as a piecewise-constant distribution.
 
 use crate::material::bsdf::Excluded;
-use crate::material::nodes::{CameraSpace, NodeProgram, PathInfo, ShadingPoint};
+use crate::material::nodes::{
+    direction_to_equirectangular, equirectangular_to_direction, CameraSpace, NodeProgram, PathInfo, ShadingPoint,
+};
 use crate::material::texture::ImageTexture;
 use crate::math::{Frame, Vec2, Vec3};
 use crate::sampling::distribution::Distribution2D;
@@ -92,12 +94,8 @@ impl SunCone {
         }
     }
 
-    /// 1 / solid angle, the solid angle being 2π(1 − cos r) = 4π sin²(r/2).
+    /// 2π(1 − cos r) = 4π sin²(r/2).
     #[inline]
-    fn pdf(&self) -> f32 {
-        1.0 / (4.0 * PI * self.sin_half * self.sin_half)
-    }
-
     fn solid_angle(&self) -> f32 {
         4.0 * PI * self.sin_half * self.sin_half
     }
@@ -151,11 +149,8 @@ impl World {
         let values: Vec<f32> = (0..h)
             .into_par_iter()
             .flat_map_iter(|y| {
-                let v = (y as f32 + 0.5) / h as f32;
-                let sin_theta = (PI * v).sin();
                 (0..w).map(move |x| {
-                    let u = (x as f32 + 0.5) / w as f32;
-                    let d = equirectangular_to_direction(u, v);
+                    let (d, sin_theta) = cell_centre(x, y, w, h);
                     if in_sun(d) {
                         return 0.0;
                     }
@@ -230,13 +225,10 @@ impl World {
         let (w, h) = (64, 32);
         let (mut sum, mut weight) = (Vec3::ZERO, 0.0);
         for y in 0..h {
-            let v = (y as f32 + 0.5) / h as f32;
-            let s = (PI * v).sin();
             for x in 0..w {
-                let u = (x as f32 + 0.5) / w as f32;
-                let at = ShadingPoint::background(equirectangular_to_direction(u, v), PathInfo::default(), camera);
-                sum += graph.emission(&at, images) * s;
-                weight += s;
+                let (d, sin_theta) = cell_centre(x, y, w, h);
+                sum += graph.emission(&ShadingPoint::background(d, PathInfo::default(), camera), images) * sin_theta;
+                weight += sin_theta;
             }
         }
         sum / weight
@@ -279,19 +271,21 @@ impl World {
     #[inline]
     pub fn sample(&self, u: Vec2) -> Option<(Vec3, f32)> {
         let m = self.map.as_ref()?;
-        let dir = match (m.sun, &m.distribution) {
+        let (dir, pdf) = match (m.sun, &m.distribution) {
             (Some(sun), _) if u.x < m.p_sun => {
                 let u = Vec2::new((u.x / m.p_sun).min(1.0 - f32::EPSILON), u.y);
-                sun.sample(u)
+                let dir = sun.sample(u);
+                (dir, m.pdf(dir))
             }
             (_, Some(d)) => {
                 let u = Vec2::new(((u.x - m.p_sun) / (1.0 - m.p_sun)).clamp(0.0, 1.0 - f32::EPSILON), u.y);
-                let (uv, _) = d.sample(u);
-                equirectangular_to_direction(uv.x, uv.y)
+                // The map's density comes with its sample: no trip back through atan2 and acos.
+                let (uv, pdf_uv) = d.sample(u);
+                let dir = equirectangular_to_direction(uv);
+                (dir, m.sun_pdf(dir) + (1.0 - m.p_sun) * map_density(pdf_uv, uv.y))
             }
             _ => return None,
         };
-        let pdf = m.pdf(dir);
         (pdf > 0.0).then_some((dir, pdf))
     }
 
@@ -318,68 +312,53 @@ impl ImportanceMap {
     /// The mixture of the Sun's uniform cone and the map's density at `dir`.
     #[inline]
     fn pdf(&self, dir: Vec3) -> f32 {
-        let sun = match self.sun {
-            Some(s) if s.contains(dir) => self.p_sun * s.pdf(),
-            _ => 0.0,
-        };
         let map = self.distribution.as_ref().map_or(0.0, |d| {
             let uv = direction_to_equirectangular(dir);
-            let sin_theta = (PI * uv.y).sin();
-            if sin_theta > 0.0 {
-                d.pdf(uv) / (2.0 * PI * PI * sin_theta)
-            } else {
-                0.0
-            }
+            map_density(d.pdf(uv), uv.y)
         });
-        sun + (1.0 - self.p_sun) * map
+        self.sun_pdf(dir) + (1.0 - self.p_sun) * map
     }
+
+    /// The Sun's share of the mixture's density at `dir`.
+    #[inline]
+    fn sun_pdf(&self, dir: Vec3) -> f32 {
+        match self.sun {
+            Some(s) if s.contains(dir) => self.p_sun / s.solid_angle(),
+            _ => 0.0,
+        }
+    }
+}
+
+/// The solid-angle density of the map's density `pdf_uv` over the unit square at height
+/// `v`: dω = 2π² sin θ du dv.
+#[inline]
+fn map_density(pdf_uv: f32, v: f32) -> f32 {
+    let sin_theta = (PI * v).sin();
+    if sin_theta > 0.0 {
+        pdf_uv / (2.0 * PI * PI * sin_theta)
+    } else {
+        0.0
+    }
+}
+
+/// The direction through the centre of cell `(x, y)` of a `w` × `h` equirectangular grid
+/// (rows from v = 0, the nadir), and sin θ there, the cell's share of solid angle.
+#[inline]
+fn cell_centre(x: usize, y: usize, w: usize, h: usize) -> (Vec3, f32) {
+    let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+    (equirectangular_to_direction(uv), row_sin(y, h))
+}
+
+/// sin θ at the centre of row `y` of `h`.
+#[inline]
+fn row_sin(y: usize, h: usize) -> f32 {
+    (PI * ((y as f32 + 0.5) / h as f32)).sin()
 }
 
 /// Whether every row of the grid holds one value (the sin θ weights aside, which differ
 /// between rows): a world that is the same in every direction.
 fn uniform_rows(values: &[f32], w: usize, h: usize) -> bool {
-    let unweighted = |y: usize, x: usize| values[y * w + x] / (PI * (y as f32 + 0.5) / h as f32).sin();
+    let unweighted = |y: usize, x: usize| values[y * w + x] / row_sin(y, h);
     let first = unweighted(0, 0);
     (0..h).all(|y| (0..w).all(|x| (unweighted(y, x) - first).abs() <= 1e-6 * first.abs()))
-}
-
-/// Cycles' `equirectangular_to_direction`: u = 0 and 1 look along −X, 0.25 along +Y and
-/// 0.5 along +X; v = 0 at −Z and 1 at +Z.
-#[inline]
-pub fn equirectangular_to_direction(u: f32, v: f32) -> Vec3 {
-    let phi = PI - 2.0 * PI * u;
-    let theta = PI - PI * v;
-    let (sin_t, cos_t) = theta.sin_cos();
-    let (sin_p, cos_p) = phi.sin_cos();
-    Vec3::new(sin_t * cos_p, sin_t * sin_p, cos_t)
-}
-
-/// Cycles' `direction_to_equirectangular`, the inverse of [`equirectangular_to_direction`].
-#[inline]
-pub fn direction_to_equirectangular(dir: Vec3) -> Vec2 {
-    let len = dir.length();
-    if len == 0.0 {
-        return Vec2::ZERO;
-    }
-    let u = (dir.y.atan2(dir.x) - PI) / (-2.0 * PI);
-    let v = ((dir.z / len).clamp(-1.0, 1.0).acos() - PI) / -PI;
-    Vec2::new(u, v)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn equirectangular_round_trips_and_matches_cycles_axes() {
-        // The image's centre looks along +X.
-        let d = equirectangular_to_direction(0.5, 0.5);
-        assert!((d - Vec3::X).length() < 1e-6, "{d}");
-        assert!((equirectangular_to_direction(0.25, 0.5) - Vec3::Y).length() < 1e-6);
-        assert!((equirectangular_to_direction(0.3, 1.0) - Vec3::Z).length() < 1e-6);
-        for (u, v) in [(0.1, 0.2), (0.7, 0.9), (0.45, 0.5)] {
-            let uv = direction_to_equirectangular(equirectangular_to_direction(u, v));
-            assert!((uv - Vec2::new(u, v)).length() < 1e-5, "{uv}");
-        }
-    }
 }
