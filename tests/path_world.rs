@@ -182,3 +182,28 @@ fn a_white_sphere_in_a_checker_hdri_shows_the_exact_irradiance() {
     println!("checker HDRI: the top shows {m:.4}, exactly {want:.4}");
     assert!((m / want - 1.0).abs() < 0.01, "{m} vs {want}");
 }
+
+/// A world graph that is the same in every direction but looks an image up (an Environment
+/// Texture read along a constant vector) is the texel there, not the missing-image magenta
+/// a constant folded without the scene's images would give.
+#[test]
+fn a_constant_world_that_reads_an_image_shows_its_texel() {
+    let dir = common::out_dir("path_world");
+    let image = dir.join("checker-constant.exr");
+    write_checker(&image);
+    let v = raytracer::math::Vec3::new(1.0, 0.2, 0.3);
+    let uv = raytracer::material::nodes::direction_to_equirectangular(v);
+    // Closest: the texel under uv (image rows from the top), then its cell.
+    let (x, y) = ((uv.x * 128.0) as usize, ((1.0 - uv.y) * 64.0) as usize);
+    let want = checker_cells()[(y / 8) * 16 + x / 8];
+    let world = format!(
+        "world_nodes 3\n0 TexEnvironment image={} interpolation=Closest colorspace=Linear%20Rec.709 vector=1,0.2,0.3\n\
+         1 Background color=@0.Color strength=1\n2 Output surface=@1.Background\n",
+        image.display().to_string().replace(' ', "%20")
+    );
+    let px = render(&scene(&world, [0.0, 0.0, 1.0]), 16, 7);
+    for c in 0..3 {
+        let m = mean(&px.iter().map(|p| p[c]).collect::<Vec<_>>());
+        assert!((m / want - 1.0).abs() < 0.01, "channel {c}: {m} (want {want})");
+    }
+}

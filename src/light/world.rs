@@ -103,7 +103,7 @@ impl SunCone {
 
 impl World {
     /// The world of the settings; `load` loads an image a graph names (into the scene's
-    /// list). Errors are the graph compiler's.
+    /// list). Errors are the graph compiler's. [`World::prepare`] must follow.
     pub fn new(settings: &SettingsDesc, load: &mut crate::material::nodes::ImageLoader) -> Result<World, String> {
         let d = &settings.world;
         let mut world = World {
@@ -117,24 +117,25 @@ impl World {
             map: None,
         };
         if !d.nodes.is_empty() {
-            let program = NodeProgram::compile_with(&d.nodes, load)?;
-            if program.is_constant() {
-                let at = ShadingPoint::background(Vec3::Z, PathInfo::default(), CameraSpace::default());
-                world.constant = Some(program.emission(&at, &[]));
-            } else {
-                world.constant = None;
-                world.graph = Some(Arc::new(program));
-            }
+            world.constant = None;
+            world.graph = Some(Arc::new(NodeProgram::compile_with(&d.nodes, load)?));
         }
         Ok(world)
     }
 
-    /// Builds the importance map once the scene's images are loaded, when the world varies
-    /// over directions and is sampled.
+    /// Once the scene's images are loaded: folds a graph that is the same in every
+    /// direction into its constant (with its images: a constant vector may look one up),
+    /// and builds the importance map when the world varies over directions and is sampled.
     pub fn prepare(&mut self, images: &[ImageTexture], camera: CameraSpace) {
         let Some(graph) = self.graph.as_deref() else {
             return;
         };
+        if graph.is_constant() {
+            let at = ShadingPoint::background(Vec3::Z, PathInfo::default(), camera);
+            self.constant = Some(graph.emission(&at, images));
+            self.graph = None;
+            return;
+        }
         let (w, h) = match self.sampling {
             WorldSampling::None => return,
             WorldSampling::Manual(w) => (w.max(2), (w / 2).max(1)),
