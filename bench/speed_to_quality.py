@@ -63,22 +63,28 @@ def main():
         img = WORK / f"ours-{spp}.png"
         t = ours(scene, img, spp)
         curves["ours"].append((spp, t, flip(ref, img)))
+    report(f"speed to quality, Test1 960x540; reference: Cycles {a.ref_spp} spp ({ref_time:.1f} s), no denoising",
+           curves, "parse, BVH, render, PNG")
+
+
+def report(what, curves, ours_is):
+    """Appends to bench/RESULTS.md (and prints) the curves' table and the time each
+    renderer takes to FLIP 0.05; `ours_is` says what our time covers."""
     tc, to = first_below(curves["cycles"], 0.05), first_below(curves["ours"], 0.05)
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     load = " ".join(f"{x:.1f}" for x in os.getloadavg())
-    lines = [f"## {stamp} speed to quality, Test1 960x540 (load {load}); reference: Cycles {a.ref_spp} spp "
-             f"({ref_time:.1f} s), no denoising", "", "| renderer | spp | wall s | FLIP vs reference |", "|---|---|---|---|"]
+    lines = [f"## {stamp} {what} (load {load})", "", "| renderer | spp | wall s | FLIP vs reference |",
+             "|---|---|---|---|"]
     for name, curve in curves.items():
         lines += [f"| {name} | {spp} | {t:.2f} | {f:.4f} |" for spp, t, f in curve]
     ratio = f"{to / tc:.2f}" if tc and to else "n/a"
     show = lambda t: "not reached" if t is None else f"{t:.2f} s"  # noqa: E731
     lines += ["", f"Time to FLIP <= 0.05: Cycles {show(tc)}, ours {show(to)}, ours/Cycles {ratio} (target <= 0.33). "
-              "Ours is the whole process (parse, BVH, render, PNG); Cycles' is its render call.", ""]
+              f"Ours is the whole process ({ours_is}); Cycles' is its render call.", ""]
     text = "\n".join(lines)
     print(text)
     with (ROOT / "bench" / "RESULTS.md").open("a") as f:
         f.write(text + "\n")
-
 
 if __name__ == "__main__":
     main()

@@ -9,17 +9,17 @@ Appends the table to bench/RESULTS.md.
     cargo build --release && $(bash scripts/venv.sh) bench/world_speed.py [--ref-spp 1024]
 """
 import argparse
-import datetime
 import math
-import os
 import pathlib
-import re
 import subprocess
 import sys
 import time
 
 import bpy
 import numpy as np
+
+# The table and FLIP of the Test1 benchmark (this script's folder is on sys.path).
+from speed_to_quality import flip, report
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 BIN = ROOT / "target" / "release" / "raytracer"
@@ -116,15 +116,6 @@ def ours(text, out, spp):
     return time.perf_counter() - start
 
 
-def flip(ref, test):
-    out = subprocess.run([str(BIN), "compare", str(ref), str(test)], check=True, capture_output=True, text=True).stdout
-    return float(re.search(r"^FLIP\s+([-+0-9.eE]+)", out, re.M).group(1))
-
-
-def first_below(curve, level):
-    return next((t for spp, t, f in curve if f <= level), None)
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--ref-spp", type=int, default=1024)
@@ -140,23 +131,9 @@ def main():
     for spp in (4, 8, 16, 32, 64, 128, 256):
         img = WORK / f"ours-{spp}.png"
         curves["ours"].append((spp, ours(text, img, spp), flip(ref, img)))
-    tc, to = first_below(curves["cycles"], 0.05), first_below(curves["ours"], 0.05)
-    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    load = " ".join(f"{x:.1f}" for x in os.getloadavg())
-    lines = [f"## {stamp} speed to quality under an HDRI world (issue 28), {RES[0]}x{RES[1]} (load {load}); "
-             f"reference: Cycles {a.ref_spp} spp ({ref_time:.1f} s, another seed), no denoising", "",
-             "| renderer | spp | wall s | FLIP vs reference |", "|---|---|---|---|"]
-    for name, curve in curves.items():
-        lines += [f"| {name} | {spp} | {t:.2f} | {f:.4f} |" for spp, t, f in curve]
-    ratio = f"{to / tc:.2f}" if tc and to else "n/a"
-    show = lambda t: "not reached" if t is None else f"{t:.2f} s"  # noqa: E731
-    lines += ["", f"Time to FLIP <= 0.05: Cycles {show(tc)}, ours {show(to)}, ours/Cycles {ratio} (target <= 0.33). "
-              "Ours is the whole process (parse, importance map, BVH, render, PNG); Cycles' is its render call.", ""]
-    report = "\n".join(lines)
-    print(report)
-    with (ROOT / "bench" / "RESULTS.md").open("a") as f:
-        f.write(report + "\n")
-
+    report(f"speed to quality under an HDRI world (issue 28), {RES[0]}x{RES[1]}; reference: Cycles "
+           f"{a.ref_spp} spp ({ref_time:.1f} s, another seed), no denoising", curves,
+           "parse, importance map, BVH, render, PNG")
 
 if __name__ == "__main__":
     main()
