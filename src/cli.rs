@@ -209,6 +209,19 @@ struct RenderArgs {
     glossy_bounces: Option<u32>,
     #[arg(long)]
     transmission_bounces: Option<u32>,
+    /// Path tracer: denoise with Intel Open Image Denoise as Cycles does, guided by albedo
+    /// and normal passes (default: the scene's Render > Denoise; an error in a build
+    /// without the denoiser).
+    #[arg(long, overrides_with = "no_denoise")]
+    denoise: bool,
+    /// Do not denoise, whatever the scene says.
+    #[arg(long, overrides_with = "denoise")]
+    no_denoise: bool,
+    /// Path tracer: write the passes besides the colour into the EXR output, named as in
+    /// Blender's multilayer EXRs (Combined, Noisy Image, Denoising Albedo, Denoising
+    /// Normal, Depth, Normal, Object Index). Needs `-o NAME.exr`.
+    #[arg(long)]
+    passes: bool,
 }
 
 fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -358,6 +371,12 @@ impl RenderArgs {
             display: self.display.clone(),
             exposure: self.exposure,
             dither: self.dither,
+            passes: self.passes,
+            denoise: match (self.denoise, self.no_denoise) {
+                (true, _) => Some(true),
+                (_, true) => Some(false),
+                _ => None,
+            },
         }
     }
 }
@@ -372,6 +391,12 @@ fn job_failure(e: JobError) -> Failure {
 
 fn render_command(args: RenderArgs) -> Result<()> {
     let format = Format::from_path(&args.output, args.ppm_ascii).map_err(bad)?;
+    if args.passes && (format != Format::Exr || args.integrator != IntegratorKind::Path) {
+        return Err(bad(anyhow::anyhow!(
+            "--passes writes the path tracer's passes into an EXR: give --integrator path and -o NAME.exr (found {})",
+            args.output.display()
+        )));
+    }
     // Outputs that cannot be written are refused before the render, not after it.
     for path in std::iter::once(&args.output).chain(&args.stats_json) {
         image_io::check_writable(path).map_err(bad)?;
@@ -396,6 +421,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
     }
     let encode_start = std::time::Instant::now();
     match (format, &film.alpha) {
+        (Format::Exr, _) if args.passes => image_io::write_exr_passes(&args.output, &film),
         (Format::Exr, alpha) => {
             image_io::write_exr(&args.output, film.width, film.height, &film.pixels, alpha.as_deref())
         }
@@ -462,6 +488,7 @@ fn write_statistics(args: &RenderArgs, job: &RenderJob, report: &RenderReport, e
         "build_ms": build_ms,
         "render_ms": render_ms,
         "encode_ms": encode.as_secs_f64() * 1e3,
+        "denoise_ms": report.denoise_time.map(|t| t.as_secs_f64() * 1e3),
         "mrays_per_s": if render_ms > 0.0 { s.rays as f64 / render_ms / 1e3 } else { 0.0 },
     });
     if args.stats {

@@ -9,10 +9,10 @@
 use crate::accel::AccelKind;
 use crate::camera::Camera;
 use crate::color::{select_view, Display, SelectViewError};
-use crate::film::Film;
+use crate::film::{denoise, Film};
 use crate::integrator::{Integrator, IntegratorKind};
 use crate::render::{render, PixelRegion, RenderReport, RenderSettings};
-use crate::scene::desc::SceneDesc;
+use crate::scene::desc::{DenoiseDesc, DenoiseGuides, SceneDesc};
 use crate::scene::{BuildOptions, Scene, SceneError};
 use std::time::Duration;
 
@@ -54,6 +54,12 @@ pub struct RenderOptions {
     pub display: Option<String>,
     pub exposure: Option<f32>,
     pub dither: Option<f32>,
+    /// Path tracer: make the passes besides the colour (the film's
+    /// [`crate::film::PixelPasses`]), which the denoiser's guides are part of.
+    pub passes: bool,
+    /// Path tracer: denoise the image (`Some(true)`: it is an error when this build has no
+    /// denoiser), or not (default: the scene's Render > Denoise).
+    pub denoise: Option<bool>,
 }
 
 impl Default for RenderOptions {
@@ -78,6 +84,8 @@ impl Default for RenderOptions {
             display: None,
             exposure: None,
             dither: None,
+            passes: false,
+            denoise: None,
         }
     }
 }
@@ -112,6 +120,8 @@ pub enum JobError {
     EmptySceneRegion { file: String, width: u32, height: u32 },
     #[error("{file}: {error}")]
     View { file: String, error: SelectViewError },
+    #[error("{0}")]
+    Denoise(#[from] crate::film::denoise::DenoiseError),
     #[error("cannot start {threads} worker threads: {error}")]
     Threads {
         threads: usize,
@@ -128,6 +138,8 @@ pub struct RenderJob {
     options: RenderOptions,
     /// The region to crop the film to once rendered.
     crop: Option<PixelRegion>,
+    /// Denoise the film once rendered, with these settings.
+    denoise: Option<DenoiseDesc>,
 }
 
 /// A finished render: the linear film (cropped if the job asked) and what it took.
@@ -164,7 +176,9 @@ impl RenderJob {
             Ok(other) => other,
             Err(e) => return Err(JobError::Integrator(e)),
         };
-        let settings = render_settings(&scene, &camera, &options)?;
+        let denoise = denoising(&scene, &options)?;
+        let mut settings = render_settings(&scene, &camera, &options)?;
+        settings.passes = options.passes || denoise.is_some_and(|d| d.guides != DenoiseGuides::None);
         let crop = settings
             .region
             .filter(|_| options.crop || (options.region.is_none() && scene.settings.crop_to_region));
@@ -175,12 +189,18 @@ impl RenderJob {
             settings,
             options,
             crop,
+            denoise,
         })
     }
 
     /// What the scene asks for that this render will not do, one line each.
     pub fn warnings(&self) -> Vec<String> {
-        unrendered_settings(&self.scene, Some(self.options.integrator), self.options.spp.is_some())
+        let o = &self.options;
+        let mut out = unrendered_settings(&self.scene, Some(o.integrator), o.spp.is_some());
+        if o.denoise.unwrap_or(self.scene.settings.denoising.enabled) && o.integrator != IntegratorKind::Path {
+            out.push("denoising applies to the path tracer (as in Cycles): this image is not denoised".into());
+        }
+        out
     }
 
     /// The view transform, exposure, gamma and dither that turn the film into a picture.
@@ -225,12 +245,35 @@ impl RenderJob {
                 .map_err(|error| JobError::Threads { threads, error })?
                 .install(go),
         };
+        let (mut film, mut report) = (film, report);
+        if let Some(settings) = &self.denoise {
+            let start = std::time::Instant::now();
+            if self.options.passes {
+                film.noisy = Some(film.pixels.clone());
+            }
+            crate::film::denoise::denoise(&mut film, settings)?;
+            report.denoise_time = Some(start.elapsed());
+        }
         let film = match self.crop {
             Some(r) => film.crop(r.x0, r.y0, r.width(), r.height()),
             None => film,
         };
         Ok(Rendered { film, report })
     }
+}
+
+/// Whether and how the render is denoised: the option, else the scene's Render > Denoise,
+/// for the path tracer only (as in Cycles). A denoiser this build lacks is an error when the
+/// option asks for it; when only the scene does, the image is rendered without (and
+/// [`RenderJob::warnings`] says so).
+fn denoising(scene: &Scene, options: &RenderOptions) -> Result<Option<DenoiseDesc>, JobError> {
+    let settings = scene.settings.denoising;
+    if options.denoise == Some(true) && !denoise::AVAILABLE {
+        return Err(denoise::DenoiseError::NotBuilt.into());
+    }
+    let wanted = options.denoise.unwrap_or(settings.enabled);
+    let path = options.integrator == IntegratorKind::Path;
+    Ok((wanted && path && denoise::AVAILABLE).then_some(settings))
 }
 
 /// The bounce flags replace the scene's Light Paths settings.
@@ -273,6 +316,7 @@ fn render_settings(scene: &Scene, camera: &Camera, options: &RenderOptions) -> R
         time_limit,
         transparent: options.transparent || s.film_transparent,
         region: region(scene, camera, options.region)?,
+        passes: false,
     })
 }
 
@@ -311,8 +355,11 @@ pub fn unrendered_settings(scene: &Scene, integrator: Option<IntegratorKind>, sp
             s.samples.unwrap_or(1)
         ));
     }
-    if s.denoising {
-        out.push("denoising is not implemented: the image is rendered without it".into());
+    if path && s.denoising.enabled && !denoise::AVAILABLE {
+        out.push(format!(
+            "the scene asks for denoising, and {}",
+            denoise::DenoiseError::NotBuilt
+        ));
     }
     if path && !(s.caustics_reflective && s.caustics_refractive) {
         out.push("Light Paths > Caustics off is not implemented: caustic paths are rendered".into());

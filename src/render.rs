@@ -6,7 +6,7 @@
 
 use crate::accel::{CoherentScratch, Hit};
 use crate::camera::Camera;
-use crate::film::Film;
+use crate::film::{Film, PixelPasses};
 use crate::integrator::{BatchBuffers, CameraRays, Integrator, RayStats, SampleSequence, Transparency};
 use crate::math::{Aabb, Ray, Vec2, Vec3};
 use crate::sampling::sampler::{jitter, shutter_time, JitterKeys, PathRandom, PixelStratum, Rng, Sobol};
@@ -19,6 +19,9 @@ use std::time::{Duration, Instant};
 
 /// Tile side in pixels; a band is this many rows.
 const TILE: u32 = 16;
+
+/// Mixed into the pixel keys of the passes' streams, so that they differ from the render's.
+const PASS_STREAMS: u64 = 0x6775_6964_6573_0001;
 
 /// Most samples of a tile traced as one batch.
 const SAMPLES_PER_BATCH: u32 = 4;
@@ -41,6 +44,9 @@ pub struct RenderSettings {
     /// Render only these pixels (Blender's render region); the rest of the film stays 0.
     /// The pixels are exactly those of a render of the whole frame.
     pub region: Option<PixelRegion>,
+    /// Make the passes besides the colour too (the film's [`PixelPasses`]), when the
+    /// integrator has them ([`Integrator::has_passes`]).
+    pub passes: bool,
 }
 
 /// Pixel bounds `[x0, x1) × [y0, y1)` of the film, rows from the top.
@@ -86,6 +92,7 @@ impl Default for RenderSettings {
             time_limit: None,
             transparent: false,
             region: None,
+            passes: false,
         }
     }
 }
@@ -97,6 +104,8 @@ pub struct RenderReport {
     pub render_time: Duration,
     /// Samples per pixel actually taken (less than asked when a time limit stopped it).
     pub samples: u32,
+    /// How long denoising took, when the film was denoised.
+    pub denoise_time: Option<Duration>,
 }
 
 /// Renders the whole image. `progress` is called from worker threads with the number of
@@ -115,6 +124,9 @@ pub fn render(
     film.display_referred = integrator.display_referred();
     if settings.transparent || scene.has_holdout() {
         film.alpha = Some(vec![0.0; film.pixels.len()]);
+    }
+    if settings.passes && integrator.has_passes() {
+        film.passes = Some(vec![PixelPasses::default(); film.pixels.len()]);
     }
     let mut stats = RayStats::default();
     let mut done = 0;
@@ -149,6 +161,9 @@ pub fn render(
         if let Some(alpha) = &mut film.alpha {
             alpha.par_iter_mut().for_each(|a| *a /= n);
         }
+        if let Some(passes) = &mut film.passes {
+            passes.par_iter_mut().for_each(|p| *p = p.mean_of(n));
+        }
     }
     (
         film,
@@ -156,6 +171,7 @@ pub fn render(
             stats,
             render_time: start.elapsed(),
             samples: done,
+            denoise_time: None,
         },
     )
 }
@@ -189,6 +205,7 @@ fn render_pass(
         // that see nothing relies on.
         miss: integrator.camera_miss(scene).filter(|_| !camera.moves()),
         alpha: film.alpha.is_some(),
+        passes: film.passes.is_some(),
         bounds: scene.bounds(),
         filter: BlackmanHarrisWarp::new(),
     };
@@ -199,7 +216,7 @@ fn render_pass(
         y1: h,
     });
     let band = (w * TILE) as usize;
-    let band_job = |batch: &mut Batch, index: usize, rows: &mut [Vec3], alpha: &mut [f32]| {
+    let band_job = |batch: &mut Batch, index: usize, mut rows: Band| {
         let ys = index as u32 * TILE..((index as u32 + 1) * TILE).min(h);
         let ys = ys.start.max(region.y0)..ys.end.min(region.y1);
         let mut stats = RayStats::default();
@@ -209,7 +226,7 @@ fn render_pass(
         for x0 in (region.x0..region.x1).step_by(TILE as usize) {
             let xs = x0..(x0 + TILE).min(region.x1);
             let pixels = xs.len() as u64 * ys.len() as u64;
-            pass.tile(xs, ys.clone(), index as u32 * TILE, rows, alpha, batch, &mut stats);
+            pass.tile(xs, ys.clone(), index as u32 * TILE, &mut rows, batch, &mut stats);
             let finished = done.fetch_add(pixels, Ordering::Relaxed) + pixels;
             progress(base + finished * per_pixel);
         }
@@ -222,20 +239,39 @@ fn render_pass(
     // One batch for each of rayon's jobs rather than one per band: every band's fresh
     // buffers grew again through all their sizes (1.5k reallocations in a 480x270 path
     // render). A tile overwrites what it reads of them, so the image does not change.
-    match &mut film.alpha {
-        Some(alpha) => film
-            .pixels
-            .par_chunks_mut(band)
-            .zip(alpha.par_chunks_mut(band))
-            .enumerate()
-            .map_init(Batch::default, |batch, (i, (rows, a))| band_job(batch, i, rows, a))
-            .reduce(RayStats::default, sum),
-        None => film
-            .pixels
-            .par_chunks_mut(band)
-            .enumerate()
-            .map_init(Batch::default, |batch, (i, rows)| band_job(batch, i, rows, &mut []))
-            .reduce(RayStats::default, sum),
+    Band::split(film, band)
+        .into_par_iter()
+        .enumerate()
+        .map_init(Batch::default, |batch, (i, rows)| band_job(batch, i, rows))
+        .reduce(RayStats::default, sum)
+}
+
+/// The rows of one band of the film: its pixels, and its part of each pass the film has
+/// (empty where it has none).
+struct Band<'a> {
+    pixels: &'a mut [Vec3],
+    alpha: &'a mut [f32],
+    passes: &'a mut [PixelPasses],
+}
+
+impl<'a> Band<'a> {
+    /// The film cut into bands of `band` pixels.
+    fn split(film: &'a mut Film, band: usize) -> Vec<Band<'a>> {
+        fn cut<T>(v: Option<&mut Vec<T>>, band: usize, n: usize) -> Vec<&mut [T]> {
+            match v {
+                Some(v) => v.chunks_mut(band).collect(),
+                None => (0..n).map(|_| Default::default()).collect(),
+            }
+        }
+        let n = film.pixels.len().div_ceil(band);
+        let alpha = cut(film.alpha.as_mut(), band, n);
+        let passes = cut(film.passes.as_mut(), band, n);
+        film.pixels
+            .chunks_mut(band)
+            .zip(alpha)
+            .zip(passes)
+            .map(|((pixels, alpha), passes)| Band { pixels, alpha, passes })
+            .collect()
     }
 }
 
@@ -256,8 +292,9 @@ struct Pass<'a> {
     /// ([`Integrator::camera_miss`]): then only the world, which a transparent film leaves
     /// out.
     miss: Option<Vec3>,
-    /// The film has an alpha channel.
+    /// The film has an alpha channel, and other passes.
     alpha: bool,
+    passes: bool,
     /// The scene's bounds, where tile frusta end.
     bounds: Aabb,
     filter: BlackmanHarrisWarp,
@@ -281,6 +318,8 @@ struct Batch {
     sums: Vec<Vec3>,
     /// With an alpha channel: the transparency of those samples, in the same order.
     transparent: Vec<f32>,
+    /// With passes: the samples' passes, in the same order.
+    passes: Vec<PixelPasses>,
     buffers: BatchBuffers,
 }
 
@@ -297,22 +336,20 @@ struct CameraSamples {
 
 impl Pass<'_> {
     /// Adds the sum of the pass's samples of the pixels `xs × ys` (in index order) to
-    /// `rows`, the band of the film that starts at row `band_y`, and with an alpha channel
-    /// the sum of their opacities to `alpha`, the same band of the alpha.
-    #[allow(clippy::too_many_arguments)] // the tile, its band of the film, and the buffers
+    /// `rows`, the band of the film that starts at row `band_y`: their radiance to its
+    /// pixels, and to each pass the film has their part of it (opacity, guides).
     fn tile(
         &self,
         xs: Range<u32>,
         ys: Range<u32>,
         band_y: u32,
-        rows: &mut [Vec3],
-        alpha: &mut [f32],
+        rows: &mut Band,
         batch: &mut Batch,
         stats: &mut RayStats,
     ) {
-        let w = self.camera.width as usize;
         batch.sums.clear();
         batch.transparent.clear();
+        batch.passes.clear();
         self.pixel_keys(&xs, &ys, &mut batch.keys);
         // Several samples of the tile make one batch: their rays have the same bounds as
         // one sample's, so each coherent query's fixed cost is shared by more rays.
@@ -321,6 +358,9 @@ impl Pass<'_> {
         batch.sums.resize(pixels * per_batch, Vec3::ZERO);
         if self.alpha {
             batch.transparent.resize(pixels * per_batch, 0.0);
+        }
+        if self.passes {
+            batch.passes.resize(pixels * per_batch, PixelPasses::default());
         }
         let miss = self.miss.filter(|_| self.sees_nothing(&xs, &ys));
         let world_left_out = self.settings.transparent;
@@ -333,6 +373,10 @@ impl Pass<'_> {
                     batch.transparent[..rays].iter_mut().for_each(|t| *t += 1.0);
                 } else {
                     batch.sums[..rays].iter_mut().for_each(|sum| *sum += miss);
+                    // The world a camera ray meets is its albedo too.
+                    if self.passes {
+                        batch.passes[..rays].iter_mut().for_each(|p| p.albedo += miss);
+                    }
                 }
                 stats.rays += rays as u64;
                 continue;
@@ -345,24 +389,23 @@ impl Pass<'_> {
                 stats,
             );
         }
-        // Each sample of a batch added to its own copy of the tile's sums.
-        let (tile_sums, rest) = batch.sums.split_at_mut(pixels);
-        for copy in rest.chunks_exact(pixels) {
-            for (sum, &s) in tile_sums.iter_mut().zip(copy) {
-                *sum += s;
-            }
-        }
         // The film is written once per tile: its lines are far from the cache by now.
-        let x0 = xs.start as usize;
-        let first_row = (ys.start - band_y) as usize;
-        for (j, sums) in batch.sums[..pixels].chunks_exact(xs.len()).enumerate() {
-            let row = &mut rows[(first_row + j) * w + x0..][..xs.len()];
-            for (p, &s) in row.iter_mut().zip(sums) {
-                *p += s;
-            }
-        }
+        let at = TileRows {
+            xs: xs.start as usize..xs.end as usize,
+            first_row: (ys.start - band_y) as usize,
+            width: self.camera.width as usize,
+            pixels,
+        };
+        at.add(&mut batch.sums, rows.pixels);
         if self.alpha {
-            self.add_alpha(&xs, pixels, first_row, alpha, &mut batch.transparent);
+            // Opacities: the samples less their transparencies. A sample without holdouts
+            // is transparent exactly 0 or 1, so such pixels count their covered samples
+            // exactly, as integers.
+            let n = self.samples.len() as f32;
+            at.add_with(&mut batch.transparent, rows.alpha, |a, t| *a += n - t);
+        }
+        if self.passes {
+            at.add(&mut batch.passes, rows.passes);
         }
     }
 
@@ -401,7 +444,7 @@ impl Pass<'_> {
         samples.lens.clear();
         samples.times.clear();
         samples.sobols.clear();
-        for s in samples_of_batch {
+        for s in samples_of_batch.clone() {
             let stream = SampleStream::new(self.settings, s);
             for (y, keys) in ys.clone().zip(batch.keys.chunks_exact(xs.len())) {
                 self.camera_samples(xs.clone(), y, s, keys, &stream, samples);
@@ -416,9 +459,21 @@ impl Pass<'_> {
             sums,
             transparent,
             buffers,
-            ..
+            keys,
+            passes,
         } = batch;
         self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
+        if self.passes {
+            // Ray `i` is sample `first + i / pixels` of pixel `i % pixels`; its pass path
+            // draws from a stream of its own.
+            let (first, pixels) = (samples_of_batch.start, keys.len());
+            let seed = self.settings.seed;
+            let sample_of = |i: usize| first + (i / pixels) as u32;
+            let rng = |i: usize| Rng::from_keys(keys[i % pixels] ^ PASS_STREAMS, Rng::sample_key(sample_of(i), seed));
+            let transparent = self.settings.transparent;
+            self.integrator
+                .passes(self.scene, rays, hits, (rng, sample_of), transparent, passes, buffers);
+        }
         let camera = CameraRays { rays, hits };
         let sobols = &mut samples.sobols;
         let alpha = Transparency {
@@ -427,27 +482,6 @@ impl Pass<'_> {
         };
         self.integrator
             .li_batch(self.scene, camera, sobols, sums, alpha, buffers, stats);
-    }
-
-    /// Adds the opacities of the tile's samples (one minus their transparencies, summed
-    /// over the copies of a batch) to `alpha`. A sample without holdouts is transparent
-    /// exactly 0 or 1, so such pixels count their covered samples exactly, as integers.
-    fn add_alpha(&self, xs: &Range<u32>, pixels: usize, first_row: usize, alpha: &mut [f32], transparent: &mut [f32]) {
-        let w = self.camera.width as usize;
-        let (tile, rest) = transparent.split_at_mut(pixels);
-        for copy in rest.chunks_exact(pixels) {
-            for (t, &c) in tile.iter_mut().zip(copy) {
-                *t += c;
-            }
-        }
-        let n = self.samples.len() as f32;
-        let x0 = xs.start as usize;
-        for (j, ts) in tile.chunks_exact(xs.len()).enumerate() {
-            let a = &mut alpha[(first_row + j) * w + x0..][..xs.len()];
-            for (a, &t) in a.iter_mut().zip(ts) {
-                *a += n - t;
-            }
-        }
     }
 
     /// Whether no camera ray of the pixels `xs × ys` can meet anything: the frustum of the
@@ -586,6 +620,41 @@ impl Pass<'_> {
         }
         if self.camera.moves() {
             rays.iter_mut().for_each(|ray| self.camera.move_ray(ray));
+        }
+    }
+}
+
+/// Where a tile's pixels are in its band of the film.
+struct TileRows {
+    xs: Range<usize>,
+    /// The tile's first row, counted from the band's.
+    first_row: usize,
+    /// The film's width, and the tile's pixel count.
+    width: usize,
+    pixels: usize,
+}
+
+impl TileRows {
+    /// Adds to the band `rows` the tile's sums in `copies`: one copy of the tile per
+    /// sample of a batch, each sample having added to its own (summed here in place).
+    fn add<T: Copy + std::ops::AddAssign>(&self, copies: &mut [T], rows: &mut [T]) {
+        self.add_with(copies, rows, |p, s| *p += s);
+    }
+
+    /// [`TileRows::add`], each pixel's sum taken into its pixel of `rows` by `take`.
+    fn add_with<T: Copy + std::ops::AddAssign>(&self, copies: &mut [T], rows: &mut [T], take: impl Fn(&mut T, T)) {
+        let n = self.xs.len();
+        let (tile, others) = copies.split_at_mut(self.pixels);
+        for copy in others.chunks_exact(self.pixels) {
+            for (sum, &s) in tile.iter_mut().zip(copy) {
+                *sum += s;
+            }
+        }
+        for (j, sums) in tile.chunks_exact(n).enumerate() {
+            let row = &mut rows[(self.first_row + j) * self.width + self.xs.start..][..n];
+            for (p, &s) in row.iter_mut().zip(sums) {
+                take(p, s);
+            }
         }
     }
 }

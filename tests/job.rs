@@ -29,7 +29,9 @@ fn the_scene_gives_the_defaults_and_options_override_them() {
     assert_eq!(path.settings.spp, 12, "the path tracer takes the scene's samples");
     assert_ne!(path.settings.seed, 5, "an animated seed changes with the frame");
     assert_eq!((path.camera.width, path.camera.height), (64, 36));
-    assert!(path.warnings().iter().any(|w| w.contains("denoising")));
+    // The scene asks for denoising, which only a build without a denoiser leaves out.
+    let denoise_warned = path.warnings().iter().any(|w| w.contains("denoising"));
+    assert_eq!(denoise_warned, !raytracer::film::denoise::AVAILABLE);
     let whitted = job(RenderOptions {
         integrator: IntegratorKind::Whitted,
         camera: Some("Side".into()),
@@ -41,6 +43,10 @@ fn the_scene_gives_the_defaults_and_options_override_them() {
     assert_eq!(whitted.settings.seed, 9);
     assert_eq!((whitted.camera.width, whitted.camera.height), (32, 18));
     assert!(whitted.warnings().iter().any(|w| w.contains("path-tracer samples")));
+    assert!(whitted
+        .warnings()
+        .iter()
+        .any(|w| w.contains("denoising applies to the path tracer")));
     assert_eq!(whitted.total_samples(), 32 * 18);
 }
 

@@ -224,6 +224,11 @@ def write_scene_settings(ctx, scene, frame):
     ctx.line("adaptive_sampling", bool(cy("use_adaptive_sampling", False)))
     ctx.line("adaptive_threshold", float(cy("adaptive_threshold", 0.01)))
     ctx.line("denoising", bool(cy("use_denoising", False)))
+    ctx.text("denoising_input_passes", str(cy("denoising_input_passes", "RGB_ALBEDO_NORMAL")))
+    ctx.text("denoising_prefilter", str(cy("denoising_prefilter", "ACCURATE")))
+    ctx.text("denoising_quality", str(cy("denoising_quality", "HIGH")))
+    if cy("use_denoising", False) and cy("denoiser", "OPENIMAGEDENOISE") == "OPTIX":
+        ctx.warn("the OptiX denoiser is not available (it runs on NVIDIA GPUs): Open Image Denoise is used")
     ctx.line("pixel_filter_type", str(cy("pixel_filter_type", "BLACKMAN_HARRIS")))
     write_world(ctx, scene.world, export)
     if cy("use_fast_gi", False):

@@ -233,3 +233,21 @@ def test_a_textures_own_mapping_is_named_as_dropped(tmp_path):
     _, warnings = export(tmp_path / "m.txt")
     assert any("Texture Mapping is not exported" in w for w in warnings)
     assert "TexWave wave_type=BANDS" in (tmp_path / "m.txt").read_text()
+
+
+def test_denoising_settings_are_written(tmp_path):
+    """Render > Denoise travels with its passes, prefilter and quality. (Files that name the
+    OptiX denoiser get a warning that Open Image Denoise is used; this Blender, without an
+    NVIDIA GPU, cannot set it.)"""
+    empty_scene()
+    cycles = bpy.context.scene.cycles
+    cycles.use_denoising = True
+    cycles.denoising_input_passes = "RGB_ALBEDO"
+    cycles.denoising_prefilter = "FAST"
+    cycles.denoising_quality = "BALANCED"
+    _, warnings = export(tmp_path / "d.txt")
+    lines = (tmp_path / "d.txt").read_text().splitlines()
+    for line in ("denoising 1", "denoising_input_passes RGB_ALBEDO", "denoising_prefilter FAST",
+                 "denoising_quality BALANCED"):
+        assert line in lines
+    assert not warnings

@@ -224,6 +224,75 @@ pub fn write_exr(
     })
 }
 
+/// Writes the film and its passes as one EXR with Blender's multilayer channel names
+/// ("ViewLayer.Combined.R", "ViewLayer.Denoising Albedo.R", "ViewLayer.Depth.Z", ...), so
+/// that compositors read it as they read a Cycles render: Combined (RGBA; alpha 1 for an
+/// opaque film), Noisy Image (the colour before denoising, when it was denoised), Denoising
+/// Albedo, Denoising Normal, Denoising Depth, Depth (10¹⁰ where a pixel's first sample met nothing, as
+/// Blender writes it), Normal and Object Index.
+pub fn write_exr_passes(path: &Path, film: &crate::film::Film) -> Result<(), ImageIoError> {
+    use exr::prelude::*;
+    let exr_err = |e: exr::error::Error| ImageIoError::Exr {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let passes = film.passes.as_deref().unwrap_or_default();
+    let mut channels: Vec<AnyChannel<FlatSamples>> = Vec::new();
+    let mut add = |name: &str, values: Vec<f32>| {
+        channels.push(AnyChannel::new(
+            format!("ViewLayer.{name}").as_str(),
+            FlatSamples::F32(values),
+        ));
+    };
+    let rgb = |add: &mut dyn FnMut(&str, Vec<f32>), pass: &str, names: [&str; 3], v: &[glam::Vec3]| {
+        for (c, name) in names.iter().enumerate() {
+            add(&format!("{pass}.{name}"), v.iter().map(|p| p[c]).collect());
+        }
+    };
+    rgb(&mut add, "Combined", ["R", "G", "B"], &film.pixels);
+    let alpha = match &film.alpha {
+        Some(a) => a.clone(),
+        None => vec![1.0; film.pixels.len()],
+    };
+    if let Some(noisy) = &film.noisy {
+        rgb(&mut add, "Noisy Image", ["R", "G", "B"], noisy);
+        add("Noisy Image.A", alpha.clone());
+    }
+    add("Combined.A", alpha);
+    if !passes.is_empty() {
+        let of = |f: fn(&crate::film::PixelPasses) -> glam::Vec3| passes.iter().map(f).collect::<Vec<_>>();
+        rgb(&mut add, "Denoising Albedo", ["R", "G", "B"], &of(|p| p.albedo));
+        rgb(&mut add, "Denoising Normal", ["X", "Y", "Z"], &of(|p| p.guide_normal));
+        add("Denoising Depth.Z", passes.iter().map(|p| p.guide_depth).collect());
+        rgb(&mut add, "Normal", ["X", "Y", "Z"], &of(|p| p.normal));
+        let depth = passes.iter().map(|p| if p.depth == 0.0 { 1e10 } else { p.depth });
+        add("Depth.Z", depth.collect());
+        add("Object Index.X", passes.iter().map(|p| p.object).collect());
+    }
+    let size = (film.width as usize, film.height as usize);
+    let encoding = Encoding {
+        line_order: LineOrder::Increasing,
+        ..Encoding::FAST_LOSSLESS
+    };
+    let layer = Layer::new(
+        size,
+        LayerAttributes::default(),
+        encoding,
+        AnyChannels::sort(channels.into()),
+    );
+    let mut buf = std::io::Cursor::new(Vec::new());
+    Image::from_layer(layer)
+        .write()
+        .to_buffered(&mut buf)
+        .map_err(exr_err)?;
+    write_atomically(path, |out| {
+        out.write_all(buf.get_ref()).map_err(|error| ImageIoError::Io {
+            path: path.to_path_buf(),
+            error,
+        })
+    })
+}
+
 /// Reads the first RGB(A) layer of an OpenEXR file as linear floats (row-major from the
 /// top-left of its data window): `(width, height, pixels)`.
 pub fn read_exr(path: &Path) -> Result<(u32, u32, Vec<glam::Vec3>), ImageIoError> {

@@ -1,6 +1,7 @@
 //! The image being rendered: linear radiance (and, for a transparent film, coverage) per
 //! pixel in f32, encoded only when written, through [`image_io`] to files.
 
+pub mod denoise;
 pub mod image_io;
 
 use crate::math::Vec3;
@@ -18,6 +19,55 @@ pub struct Film {
     /// Coverage of each pixel (a transparent film only): the share of its samples whose
     /// camera ray met something. The pixels are then premultiplied by it, as Cycles'.
     pub alpha: Option<Vec<f32>>,
+    /// The passes besides the colour, when the render made them ([`PixelPasses`]).
+    pub passes: Option<Vec<PixelPasses>>,
+    /// The colour before denoising, kept beside the passes of a denoised film (Cycles'
+    /// "Noisy Image").
+    pub noisy: Option<Vec<Vec3>>,
+}
+
+/// What one pixel holds besides its colour, as Cycles' passes define it. While the render
+/// runs these are sums over the pixel's samples; the film holds the means.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PixelPasses {
+    /// "Denoising Albedo" and "Denoising Normal" (camera space): the denoiser's guides,
+    /// taken at the first surface that is not mostly specular.
+    pub albedo: Vec3,
+    pub guide_normal: Vec3,
+    /// "Denoising Depth": the length of the path up to where the guides were taken, each
+    /// segment weighted by the mean albedo carried along it.
+    pub guide_depth: f32,
+    /// "Normal": the mean closure normal of the first visible surface, in world space.
+    pub normal: Vec3,
+    /// "Depth" (the camera-space z of the first visible surface, 0 where there is none) and
+    /// "Object Index" (its object's pass index): of the pixel's first sample only, as
+    /// Cycles writes them, so the sums of the other samples' are 0.
+    pub depth: f32,
+    pub object: f32,
+}
+
+impl std::ops::AddAssign for PixelPasses {
+    fn add_assign(&mut self, o: PixelPasses) {
+        self.albedo += o.albedo;
+        self.guide_normal += o.guide_normal;
+        self.guide_depth += o.guide_depth;
+        self.normal += o.normal;
+        self.depth += o.depth;
+        self.object += o.object;
+    }
+}
+
+impl PixelPasses {
+    /// The means of `n` samples' sums (the first-sample passes stay as they are).
+    pub fn mean_of(self, n: f32) -> PixelPasses {
+        PixelPasses {
+            albedo: self.albedo / n,
+            guide_normal: self.guide_normal / n,
+            guide_depth: self.guide_depth / n,
+            normal: self.normal / n,
+            ..self
+        }
+    }
 }
 
 impl Film {
@@ -31,6 +81,8 @@ impl Film {
             pixels: (0..n).into_par_iter().map(|_| Vec3::ZERO).collect(),
             display_referred: false,
             alpha: None,
+            passes: None,
+            noisy: None,
         }
     }
 
@@ -48,6 +100,8 @@ impl Film {
             pixels: rows(&self.pixels, self.width, x0, y0, w, h),
             display_referred: self.display_referred,
             alpha: self.alpha.as_ref().map(|a| rows(a, self.width, x0, y0, w, h)),
+            passes: self.passes.as_ref().map(|p| rows(p, self.width, x0, y0, w, h)),
+            noisy: self.noisy.as_ref().map(|n| rows(n, self.width, x0, y0, w, h)),
         }
     }
 

@@ -7,11 +7,13 @@ mod shadows;
 mod whitted;
 
 pub use normals::Normals;
+pub use path::PassScratch;
 pub use path::PathBatch;
 pub use path::{Bounces, PathTracer};
 pub use whitted::{Whitted, WhittedBatch, DEFAULT_MIN_WEIGHT};
 
 use crate::accel::{Hit, TraversalStats};
+use crate::film::PixelPasses;
 use crate::math::{Ray, Vec3};
 use crate::sampling::sampler::{Rng, Sobol};
 use crate::scene::Scene;
@@ -97,6 +99,7 @@ impl Transparency<'_> {
 pub struct BatchBuffers {
     whitted: WhittedBatch,
     path: PathBatch,
+    passes: PassScratch,
 }
 
 /// Where an integrator's samples draw their random numbers from.
@@ -181,6 +184,42 @@ impl Integrator {
             Integrator::Path(p) => p.li_batch(scene, camera, sobols, sums, alpha, &mut buffers.path, stats),
             Integrator::Whitted(w) => w.li_batch(scene, camera, sums, alpha, &mut buffers.whitted, stats),
             Integrator::Normals(normals) => normals.li_batch(scene, camera, sums, alpha, stats),
+        }
+    }
+
+    /// Whether the integrator makes the passes besides the colour ([`Integrator::passes`]):
+    /// the path tracer only, as in Cycles.
+    pub fn has_passes(&self) -> bool {
+        matches!(self, Integrator::Path(_))
+    }
+
+    /// Adds to `out[i]` the passes of camera ray `i` of the batch (`rays`, with their
+    /// closest `hits`): it draws its choices from `rng(i)` and is its pixel's sample
+    /// `sample(i)`. Nothing for integrators without passes.
+    #[allow(clippy::too_many_arguments)] // the batch, what it adds to, and the buffers
+    pub fn passes(
+        &self,
+        scene: &Scene,
+        rays: &[Ray],
+        hits: &[Option<Hit>],
+        (rng, sample): (impl Fn(usize) -> Rng, impl Fn(usize) -> u32),
+        transparent_film: bool,
+        out: &mut [PixelPasses],
+        buffers: &mut BatchBuffers,
+    ) {
+        let Integrator::Path(p) = self else {
+            return;
+        };
+        for (i, (ray, &hit)) in rays.iter().zip(hits).enumerate() {
+            let first = sample(i) == 0;
+            out[i] += p.passes(
+                scene,
+                ray,
+                hit,
+                &mut rng(i),
+                (first, transparent_film),
+                &mut buffers.passes,
+            );
         }
     }
 

@@ -2,6 +2,10 @@
 //! next-event estimation at every vertex, MIS (power heuristic) against BSDF sampling,
 //! Blender's bounce semantics and limits, sample clamping and Filter Glossy (conventions §10).
 
+mod passes;
+
+pub use passes::PassScratch;
+
 use super::path_lanes::{LaneQueue, LaneResult, LaneSample, LaneVertex, LightChoice, LitTerm, PointLight};
 use super::shadows::ShadowQueue;
 use super::{CameraRays, RayStats, Transparency};
@@ -131,11 +135,58 @@ struct Shaded {
 /// shading normal and the geometric one (both on the side of `wo`), the shading frame, and
 /// `wo` in it.
 #[derive(Clone, Copy, Debug)]
-struct ScalarVertex {
+pub(super) struct ScalarVertex {
     n: Vec3,
     ng: Vec3,
     frame: Frame,
     wo_l: Vec3,
+}
+
+/// A hit as [`PathTracer::meet`] leaves it, before its BSDF: the shading normal and the
+/// geometric one (both on the side of `wo`), `wo`, the texture colour, and whether the
+/// material's node graph filled the round's [`GraphLobes`].
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Met {
+    n: Vec3,
+    ng: Vec3,
+    wo: Vec3,
+    texture: Option<Vec3>,
+    graph: bool,
+}
+
+/// The BSDF and emission of a hit that [`PathTracer::meet`] prepared, built in full into
+/// `shading` (the scalar route), and the vertex it scatters from. `alpha_min` is Filter
+/// Glossy's least roughness.
+pub(super) fn shade_met(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    met: &Met,
+    alpha_min: f32,
+    graph: &GraphLobes,
+    shading: &mut Shading,
+) -> ScalarVertex {
+    let m = &scene.materials[si.material as usize];
+    let graph = met.graph.then_some(graph);
+    let frame = Frame::from_normal(met.n);
+    let wo_l = frame.to_local(met.wo);
+    let ctx = ShadingContext {
+        mu_o: wo_l.z.clamp(0.0, 1.0),
+        front_face: si.front_face,
+        alpha_min,
+        texture: met.texture,
+        lobes: graph.map(GraphLobes::lobes),
+        geometry: graph.map_or(&[], GraphLobes::geometry),
+        frame,
+        wo: wo_l,
+        ..Default::default()
+    };
+    shade_into(m, &ctx, shading);
+    ScalarVertex {
+        n: met.n,
+        ng: met.ng,
+        frame,
+        wo_l,
+    }
 }
 
 /// What the steps of a vertex share within a round: the scene, the round's next-event
@@ -612,48 +663,21 @@ impl PathTracer {
             return None;
         };
         stats.hits += 1;
-        // Filled in place: a record returned by value was copied, stalling (see
-        // `Accel::surface_for`).
-        scene.surface_into(ray, hit, si);
-        let m = &scene.materials[si.material as usize];
-        let wo = -ray.dir;
-        let ng = if si.front_face { si.ng } else { -si.ng };
-        let at = || shading_point(si, wo, st.path_info(hit.t), m.point_needs(), scene.hit_space(si));
-        let graph = m.graph_lobes(at, &scene.images, cx.graph).then_some(&*cx.graph);
-        // A graph's normal faces the ray already.
-        let mut n = match graph.and_then(|g| g.normal) {
-            Some(n) => n,
-            None if si.front_face => m.shading_normal(si, &scene.images),
-            None => -m.shading_normal(si, &scene.images),
-        };
-        if n.dot(wo) <= 1e-4 {
-            n = ng;
-        }
+        let met = self.meet(scene, ray, hit, st.path_info(hit.t), si, cx.graph);
         let alpha_min = self.blur_alpha(st.min_ray_pdf);
-        let texture = m.texture_color(si, &scene.images, scene.hit_space(si), (wo, st.path_info(hit.t)));
         if let Some(recipe) = self.recipes[si.material as usize].as_ref().filter(|_| self.lanes) {
             // No emission, and the frame and the BSDF are built in the lanes.
-            let facing = LaneHit { n, ng, wo };
+            let facing = LaneHit {
+                n: met.n,
+                ng: met.ng,
+                wo: met.wo,
+            };
             return st
                 .scatter_ok
-                .then(|| Scattering::Lanes(facing, recipe.inputs(texture, alpha_min, si.front_face)));
+                .then(|| Scattering::Lanes(facing, recipe.inputs(met.texture, alpha_min, si.front_face)));
         }
-        let frame = Frame::from_normal(n);
-        let wo_l = frame.to_local(wo);
-        let mu_o = wo_l.z.clamp(0.0, 1.0);
-        let at = ScalarVertex { n, ng, frame, wo_l };
-        let ctx = ShadingContext {
-            mu_o,
-            front_face: si.front_face,
-            alpha_min,
-            texture,
-            lobes: graph.map(GraphLobes::lobes),
-            geometry: graph.map_or(&[], GraphLobes::geometry),
-            frame,
-            wo: wo_l,
-            ..Default::default()
-        };
-        shade_into(m, &ctx, shading);
+        let at = shade_met(scene, si, &met, alpha_min, cx.graph, shading);
+        let m = &scene.materials[si.material as usize];
         // Only paths that have crossed transparent surfaces alone (depth 0) hold out, as
         // Cycles' PATH_RAY_TRANSPARENT_BACKGROUND.
         if st.depth == 0 && m.may_hold_out() && !self.hold_out(cx, st, m.object_holdout, shading) {
@@ -668,6 +692,45 @@ impl PathTracer {
         st.scatter_ok.then_some(Scattering::Shaded(at))
     }
 
+    /// The surface record of `hit` in `si`, and what its material makes of it before a BSDF
+    /// is built: the normals facing the ray, the texture colour, and the node graph's lobes
+    /// in `graph` (for a material with a graph). `info` is the path as the graph reads it.
+    pub(super) fn meet(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        hit: Hit,
+        info: PathInfo,
+        si: &mut SurfaceInteraction,
+        graph: &mut GraphLobes,
+    ) -> Met {
+        // Filled in place: a record returned by value was copied, stalling (see
+        // `Accel::surface_for`).
+        scene.surface_into(ray, hit, si);
+        let m = &scene.materials[si.material as usize];
+        let wo = -ray.dir;
+        let ng = if si.front_face { si.ng } else { -si.ng };
+        let at = || shading_point(si, wo, info, m.point_needs(), scene.hit_space(si));
+        let has_graph = m.graph_lobes(at, &scene.images, graph);
+        // A graph's normal faces the ray already.
+        let mut n = match graph.normal.filter(|_| has_graph) {
+            Some(n) => n,
+            None if si.front_face => m.shading_normal(si, &scene.images),
+            None => -m.shading_normal(si, &scene.images),
+        };
+        if n.dot(wo) <= 1e-4 {
+            n = ng;
+        }
+        let texture = m.texture_color(si, &scene.images, scene.hit_space(si), (wo, info));
+        Met {
+            n,
+            ng,
+            wo,
+            texture,
+            graph: has_graph,
+        }
+    }
+
     /// A ray along `dir` that leaves the scene: it meets the world.
     fn miss(&self, cx: &mut Round, st: &mut PathState, dir: Vec3) {
         if st.depth == 0 && cx.alpha.world {
@@ -675,7 +738,11 @@ impl PathTracer {
             cx.alpha.add(st.pixel, st.throughput.element_sum() / 3.0);
             return;
         }
-        let scene = cx.scene;
+        self.add_world(cx.scene, st, dir);
+    }
+
+    /// Adds to the path the world it meets along `dir`.
+    fn add_world(&self, scene: &Scene, st: &mut PathState, dir: Vec3) {
         let radiance = match self.world_constant {
             Some(c) => c,
             None => scene.world_radiance(dir, st.path_info(f32::MAX)),

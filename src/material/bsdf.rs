@@ -105,6 +105,22 @@ pub fn fresnel_remap_share(f: f32, eta: f32) -> f32 {
 }
 
 impl Fresnel {
+    /// Cycles' `bsdf_microfacet_estimate_albedo` of a GGX lobe of roughness `alpha` seen at
+    /// `cos` under this Fresnel: tabulated for Schlick-like and dielectric terms (above 1),
+    /// the smooth surface's Fresnel for the others.
+    pub fn albedo(self, cos: f32, alpha: f32) -> Vec3 {
+        let share = |f0: Vec3, s: f32| f0 + (Vec3::ONE - f0) * s;
+        match self {
+            Fresnel::Schlick(f0) | Fresnel::F82 { f0, .. } => share(f0, mf::schlick_share(cos, alpha)),
+            Fresnel::Dielectric(eta) if eta > 1.0 => Vec3::splat(mf::dielectric_reflectance(cos, alpha, eta)),
+            Fresnel::DielectricTinted { eta, f0 } if eta > 1.0 => {
+                let real = mf::dielectric_reflectance(cos, alpha, eta);
+                share(f0, fresnel_remap_share(real, eta))
+            }
+            _ => self.eval(cos),
+        }
+    }
+
     #[inline]
     fn eval(self, cos: f32) -> Vec3 {
         match self {
@@ -318,6 +334,23 @@ pub struct Lobe {
     pub closure: Closure,
     /// 0: the closure works in the shading frame; `k`: in [`Bsdf`]'s frame `k − 1`.
     frame: u8,
+}
+
+/// Roughness (√(α_x·α_y)) above which the denoiser's guides count a lobe as diffuse.
+const GUIDE_ROUGHNESS: f32 = 0.075;
+
+/// One lobe as the denoiser's guide passes see it (Cycles' `film_write_denoising_features`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GuideLobe {
+    /// Cycles' `bsdf_albedo`: the share of a uniform white background the lobe would send
+    /// back, estimated as its weight times its Fresnel at the lobe's normal (the smooth
+    /// surface's, which is what Cycles takes for all but its tabulated Schlick lobes).
+    pub albedo: Vec3,
+    /// The lobe's normal, in the shading frame.
+    pub normal: Vec3,
+    /// Rough enough to count as diffuse: the guides stop at it rather than looking
+    /// through it.
+    pub diffuse: bool,
 }
 
 /// A sampled direction with `weight = f·|cos θi|/pdf`.
@@ -536,6 +569,64 @@ impl Bsdf {
             pdf += self.select[i] * pl;
         }
         (f, pdf)
+    }
+
+    /// The normal of lobe `i`, in the shading frame.
+    pub fn lobe_normal(&self, i: usize) -> Vec3 {
+        self.frame_of(&self.lobes[i]).map_or(Vec3::Z, |f| f.z)
+    }
+
+    /// What the denoiser's guide passes take of lobe `i` seen from `wo`: see [`GuideLobe`].
+    pub fn guide_lobe(&self, i: usize, wo: Vec3) -> GuideLobe {
+        let lobe = &self.lobes[i];
+        let frame = self.frame_of(lobe);
+        let wo = frame.map_or(wo, |f| f.to_lobe(wo));
+        let cos = wo.z.clamp(0.0, 1.0);
+        // Cycles' `bsdf_get_specular_roughness_squared`: α_x·α_y, 0 for a delta lobe, 1 for
+        // lobes without facets.
+        let (rough2, fresnel) = match lobe.closure {
+            Closure::Diffuse
+            | Closure::Translucent
+            | Closure::Sheen { .. }
+            | Closure::Velvet { .. }
+            | Closure::OrenNayar(_) => (1.0, Vec3::ONE),
+            Closure::Transparent => (0.0, Vec3::ONE),
+            Closure::Reflect { alpha, fresnel, .. } => (alpha * alpha, fresnel.albedo(cos, alpha)),
+            Closure::Anisotropic { facets, fresnel } => {
+                (facets.ax * facets.ay, fresnel.albedo(cos, facets.mean_alpha()))
+            }
+            Closure::Dielectric {
+                alpha,
+                eta,
+                refl,
+                trans,
+                fresnel,
+                ..
+            } => {
+                let (r, t) = match fresnel {
+                    // Cycles takes the reflection from its table, the transmission as the
+                    // smooth surface's.
+                    true => (
+                        Fresnel::Dielectric(eta).albedo(cos, alpha).x,
+                        1.0 - fresnel_dielectric(cos, eta),
+                    ),
+                    false => (0.0, 1.0),
+                };
+                // The weight of a dielectric lobe is 1; its tints are its own.
+                (alpha * alpha, refl * r + trans * t)
+            }
+            Closure::DielectricRgb {
+                alpha, trans, fresnel, ..
+            } => {
+                let f = fresnel.eval(cos);
+                (alpha * alpha, f + trans * (Vec3::ONE - f))
+            }
+        };
+        GuideLobe {
+            albedo: lobe.weight * fresnel,
+            normal: self.lobe_normal(i),
+            diffuse: rough2 > GUIDE_ROUGHNESS * GUIDE_ROUGHNESS,
+        }
     }
 
     /// Samples a direction: a lobe by `u_lobe`, a direction in it by `u`.

@@ -209,6 +209,11 @@ fn eta_from_sqrt_f0(s: f32) -> f32 {
 
 /// Monte Carlo directional albedo with `n×n` stratified VNDF samples (f·cos/pdf = F·G2/G1).
 fn albedo(mu: f32, alpha: f32, eta: Option<f32>, n: usize) -> f32 {
+    albedo_with(mu, alpha, |c| eta.map_or(1.0, |e| fresnel_dielectric(c, e)), n)
+}
+
+/// [`albedo`] under the Fresnel term `fresnel` of the cosine to the microfacet normal.
+fn albedo_with(mu: f32, alpha: f32, fresnel: impl Fn(f32) -> f32, n: usize) -> f32 {
     let mu = mu.max(1e-3);
     let alpha = alpha.max(SMOOTH_ALPHA);
     let wo = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
@@ -221,8 +226,7 @@ fn albedo(mu: f32, alpha: f32, eta: Option<f32>, n: usize) -> f32 {
         if wi.z <= 0.0 {
             continue;
         }
-        let f = eta.map_or(1.0, |e| fresnel_dielectric(wo.dot(h), e));
-        sum += f * g2(wi, wo, alpha) / g1o;
+        sum += fresnel(wo.dot(h)) * g2(wi, wo, alpha) / g1o;
     }
     sum / (n * n) as f32
 }
@@ -311,6 +315,28 @@ pub fn albedo_dielectric(mu: f32, alpha: f32, eta: f32) -> f32 {
     let lo = bilinear(&t[i * stride..(i + 1) * stride], mu, alpha);
     let hi = bilinear(&t[(i + 1) * stride..(i + 2) * stride], mu, alpha);
     lo * (1.0 - fs) + hi * fs
+}
+
+/// Cycles' `ggx_gen_schlick_s` at Schlick's exponent 5: how far from F0 towards 1 the
+/// directional albedo of an energy-preserving GGX lobe under Schlick's Fresnel has gone,
+/// so that its albedo is `F0 + (1 − F0)·s` (what Cycles estimates a metal's albedo by).
+pub fn schlick_share(mu: f32, alpha: f32) -> f32 {
+    static T: OnceLock<Vec<f32>> = OnceLock::new();
+    let t = T.get_or_init(|| {
+        table(N_ALPHA, |r, mu| {
+            let alpha = axis(r, N_ALPHA);
+            let schlick = albedo_with(mu, alpha, |c| (1.0 - c.clamp(0.0, 1.0)).powi(5), 16);
+            schlick / albedo(mu, alpha, None, 16).max(1e-6)
+        })
+    });
+    bilinear(t, mu, alpha).clamp(0.0, 1.0)
+}
+
+/// Cycles' `ggx_gen_schlick_ior_s` estimate: the directional albedo of an energy-preserving
+/// GGX lobe under the dielectric Fresnel of `eta` (single scattering with Fresnel over
+/// single scattering without).
+pub fn dielectric_reflectance(mu: f32, alpha: f32, eta: f32) -> f32 {
+    (albedo_dielectric(mu, alpha, eta) / albedo_e(mu, alpha)).clamp(0.0, 1.0)
 }
 
 /// Cycles' multiscatter factor `1 + F_ms·(1 − E(μo))/E(μo)` (§7.3) for mean Fresnel `f_avg`.

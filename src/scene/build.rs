@@ -311,6 +311,11 @@ impl Scene {
         self.shading_camera = camera;
     }
 
+    /// The camera that shading reads ([`Scene::set_shading_camera`]).
+    pub fn camera_space(&self) -> &CameraSpace {
+        &self.shading_camera
+    }
+
     /// World normal `n` at hit `si` in the space [`Scene::object_space`] maps points to
     /// (normals go by the inverse transpose of the linear part of its inverse: the transpose
     /// of the object-to-world one), unit: Cycles' `object_inverse_normal_transform`.

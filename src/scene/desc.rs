@@ -104,8 +104,8 @@ pub struct SettingsDesc {
     /// Cycles' adaptive sampling and its noise threshold (not implemented yet; reported).
     pub adaptive_sampling: bool,
     pub adaptive_threshold: f32,
-    /// Render > Denoise (not implemented yet; reported).
-    pub denoising: bool,
+    /// Render > Sampling > Denoise and its settings (`denoising*` keys).
+    pub denoising: DenoiseDesc,
     /// Cycles' pixel filter: `BLACKMAN_HARRIS` (rendered), `GAUSSIAN` or `BOX` (reported).
     pub pixel_filter_type: Option<String>,
     /// The world's shader graph, visibility and sampling (`world_*` keys).
@@ -141,6 +141,47 @@ impl Default for WorldDesc {
             sampling: WorldSampling::Automatic,
         }
     }
+}
+
+/// Render > Sampling > Denoise, as Cycles' Open Image Denoise runs it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DenoiseDesc {
+    /// `denoising`: denoise the final image.
+    pub enabled: bool,
+    /// `denoising_input_passes`: the guide passes the denoiser reads beside the colour.
+    pub guides: DenoiseGuides,
+    /// `denoising_prefilter`: how the guide passes' own noise is treated.
+    pub prefilter: DenoisePrefilter,
+    /// `denoising_quality`.
+    pub quality: DenoiseQuality,
+}
+
+/// Cycles' Denoise > Passes (`RGB`, `RGB_ALBEDO`, `RGB_ALBEDO_NORMAL`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DenoiseGuides {
+    None,
+    Albedo,
+    #[default]
+    AlbedoNormal,
+}
+
+/// Cycles' Denoise > Prefilter (`NONE`, `FAST`, `ACCURATE`): the guides are taken as noise
+/// free, given to the denoiser as noisy, or denoised first on their own.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DenoisePrefilter {
+    None,
+    Fast,
+    #[default]
+    Accurate,
+}
+
+/// Cycles' Denoise > Quality (`HIGH`, `BALANCED`, `FAST`), Open Image Denoise's own.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DenoiseQuality {
+    #[default]
+    High,
+    Balanced,
+    Fast,
 }
 
 /// Cycles' World > Settings > Sampling: how the world is sampled as a light.
@@ -188,7 +229,7 @@ impl Default for SettingsDesc {
             time_limit: 0.0,
             adaptive_sampling: false,
             adaptive_threshold: 0.0,
-            denoising: false,
+            denoising: DenoiseDesc::default(),
             pixel_filter_type: None,
             clamp_direct: 0.0,
             clamp_indirect: 10.0,

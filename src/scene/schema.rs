@@ -165,6 +165,12 @@ const SETTINGS_KEYS: &[KeySpec] = &[
     key("adaptive_sampling", Bool),
     key("adaptive_threshold", NUMBER),
     key("denoising", Bool),
+    key(
+        "denoising_input_passes",
+        Word(&["RGB", "RGB_ALBEDO", "RGB_ALBEDO_NORMAL"]),
+    ),
+    key("denoising_prefilter", Word(&["NONE", "FAST", "ACCURATE"])),
+    key("denoising_quality", Word(&["HIGH", "BALANCED", "FAST"])),
     key("pixel_filter_type", Word(&["BLACKMAN_HARRIS", "GAUSSIAN", "BOX"])),
     key("world_nodes", Lines),
     key("world_visible_camera", Bool),

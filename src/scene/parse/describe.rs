@@ -42,7 +42,7 @@ pub(super) fn settings(e: &mut Entry) -> SettingsDesc {
         time_limit: e.number("time_limit", d.time_limit),
         adaptive_sampling: e.flag("adaptive_sampling", d.adaptive_sampling),
         adaptive_threshold: e.number("adaptive_threshold", d.adaptive_threshold),
-        denoising: e.flag("denoising", d.denoising),
+        denoising: denoising(e),
         pixel_filter_type: e.text("pixel_filter_type").or(d.pixel_filter_type),
         clamp_direct: e.number("clamp_direct", d.clamp_direct),
         clamp_indirect: e.number("clamp_indirect", d.clamp_indirect),
@@ -60,6 +60,29 @@ pub(super) fn settings(e: &mut Entry) -> SettingsDesc {
             .map(|p| ("motion_blur_position".to_string(), vec![p]))
             .into_iter()
             .collect(),
+    }
+}
+
+/// The `denoising*` keys.
+fn denoising(e: &mut Entry) -> DenoiseDesc {
+    let d = DenoiseDesc::default();
+    DenoiseDesc {
+        enabled: e.flag("denoising", d.enabled),
+        guides: match e.text("denoising_input_passes").as_deref() {
+            Some("RGB") => DenoiseGuides::None,
+            Some("RGB_ALBEDO") => DenoiseGuides::Albedo,
+            _ => d.guides,
+        },
+        prefilter: match e.text("denoising_prefilter").as_deref() {
+            Some("NONE") => DenoisePrefilter::None,
+            Some("FAST") => DenoisePrefilter::Fast,
+            _ => d.prefilter,
+        },
+        quality: match e.text("denoising_quality").as_deref() {
+            Some("BALANCED") => DenoiseQuality::Balanced,
+            Some("FAST") => DenoiseQuality::Fast,
+            _ => d.quality,
+        },
     }
 }
 
