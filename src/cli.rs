@@ -217,6 +217,13 @@ struct RenderArgs {
     /// Do not denoise, whatever the scene says.
     #[arg(long, overrides_with = "denoise")]
     no_denoise: bool,
+    /// Path tracer: sample adaptively as Cycles does (pixels stop once their error is below
+    /// the scene's Noise Threshold; default: the scene's setting).
+    #[arg(long, overrides_with = "no_adaptive")]
+    adaptive: bool,
+    /// Take every sample in every pixel, whatever the scene says.
+    #[arg(long, overrides_with = "adaptive")]
+    no_adaptive: bool,
     /// Path tracer: write the passes besides the colour into the EXR output, named as in
     /// Blender's multilayer EXRs (Combined, Noisy Image, Denoising Albedo, Denoising
     /// Normal, Depth, Normal, Object Index). Needs `-o NAME.exr`.
@@ -372,6 +379,11 @@ impl RenderArgs {
             exposure: self.exposure,
             dither: self.dither,
             passes: self.passes,
+            adaptive: match (self.adaptive, self.no_adaptive) {
+                (true, _) => Some(true),
+                (_, true) => Some(false),
+                _ => None,
+            },
             denoise: match (self.denoise, self.no_denoise) {
                 (true, _) => Some(true),
                 (_, true) => Some(false),

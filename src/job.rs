@@ -11,7 +11,7 @@ use crate::camera::Camera;
 use crate::color::{select_view, Display, SelectViewError};
 use crate::film::{denoise, Film};
 use crate::integrator::{Integrator, IntegratorKind};
-use crate::render::{render, PixelRegion, RenderReport, RenderSettings};
+use crate::render::{render, AdaptiveSampling, PixelRegion, RenderReport, RenderSettings};
 use crate::scene::desc::{DenoiseDesc, DenoiseGuides, SceneDesc};
 use crate::scene::{BuildOptions, Scene, SceneError};
 use std::time::Duration;
@@ -54,6 +54,9 @@ pub struct RenderOptions {
     pub display: Option<String>,
     pub exposure: Option<f32>,
     pub dither: Option<f32>,
+    /// Path tracer: sample adaptively (`Some(true)`), or not (default: the scene's Render >
+    /// Sampling > Noise Threshold).
+    pub adaptive: Option<bool>,
     /// Path tracer: make the passes besides the colour (the film's
     /// [`crate::film::PixelPasses`]), which the denoiser's guides are part of.
     pub passes: bool,
@@ -84,6 +87,7 @@ impl Default for RenderOptions {
             display: None,
             exposure: None,
             dither: None,
+            adaptive: None,
             passes: false,
             denoise: None,
         }
@@ -317,6 +321,8 @@ fn render_settings(scene: &Scene, camera: &Camera, options: &RenderOptions) -> R
         transparent: options.transparent || s.film_transparent,
         region: region(scene, camera, options.region)?,
         passes: false,
+        adaptive: (path && options.adaptive.unwrap_or(s.adaptive_sampling))
+            .then(|| AdaptiveSampling::new(s.adaptive_threshold, s.adaptive_min_samples, spp, s.film_exposure)),
     })
 }
 
@@ -348,12 +354,8 @@ pub fn unrendered_settings(scene: &Scene, integrator: Option<IntegratorKind>, sp
     let s = &scene.settings;
     let path = integrator.is_none_or(|k| k == IntegratorKind::Path);
     let mut out = Vec::new();
-    if path && s.adaptive_sampling && !spp_given {
-        out.push(format!(
-            "adaptive sampling (noise threshold {}) is not implemented: all {} samples are taken (--spp to take fewer)",
-            s.adaptive_threshold,
-            s.samples.unwrap_or(1)
-        ));
+    if path && s.adaptive_sampling && s.time_limit > 0.0 {
+        out.push("adaptive sampling under a time limit is not implemented: every pixel takes the same samples".into());
     }
     if path && s.denoising.enabled && !denoise::AVAILABLE {
         out.push(format!(

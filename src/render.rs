@@ -14,6 +14,10 @@ use crate::sampling::BlackmanHarrisWarp;
 use crate::scene::Scene;
 use rayon::prelude::*;
 use std::ops::Range;
+
+mod adaptive;
+
+pub use adaptive::AdaptiveSampling;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
@@ -47,6 +51,8 @@ pub struct RenderSettings {
     /// Make the passes besides the colour too (the film's [`PixelPasses`]), when the
     /// integrator has them ([`Integrator::has_passes`]).
     pub passes: bool,
+    /// Stop sampling pixels that have converged (the path tracer, without a time limit).
+    pub adaptive: Option<AdaptiveSampling>,
 }
 
 /// Pixel bounds `[x0, x1) × [y0, y1)` of the film, rows from the top.
@@ -93,6 +99,7 @@ impl Default for RenderSettings {
             transparent: false,
             region: None,
             passes: false,
+            adaptive: None,
         }
     }
 }
@@ -119,7 +126,6 @@ pub fn render(
 ) -> (Film, RenderReport) {
     let start = Instant::now();
     let (w, h) = (camera.width, camera.height);
-    let spp = settings.spp.max(1);
     let mut film = Film::new(w, h);
     film.display_referred = integrator.display_referred();
     if settings.transparent || scene.has_holdout() {
@@ -129,42 +135,28 @@ pub fn render(
         film.passes = Some(vec![PixelPasses::default(); film.pixels.len()]);
     }
     let mut stats = RayStats::default();
-    let mut done = 0;
-    let mut pass = 1;
-    while done < spp {
-        let samples = match settings.time_limit {
-            None => done..spp,
-            Some(_) => done..(done + pass).min(spp),
-        };
-        let pass_start = Instant::now();
-        stats.add(&render_pass(
-            scene,
-            camera,
-            integrator,
-            settings,
-            samples.clone(),
-            &mut film,
-            progress,
-        ));
-        done = samples.end;
-        pass *= 2;
-        if let Some(limit) = settings.time_limit {
-            // The next pass doubles the samples, so it takes about twice as long.
-            if start.elapsed() + 2 * pass_start.elapsed() > limit {
-                break;
-            }
-        }
-    }
+    let adaptive = settings
+        .adaptive
+        .filter(|_| settings.time_limit.is_none() && integrator.has_passes());
+    let done = match adaptive {
+        Some(a) => render_adaptive(scene, camera, integrator, settings, &a, &mut film, &mut stats, progress),
+        None => render_progressive(scene, camera, integrator, settings, &mut film, &mut stats, progress),
+    };
+    let counts = film.samples.take();
+    let count = |i: usize| counts.as_ref().map_or(done, |c| c[i]).max(1) as f32;
     if done > 1 {
-        let n = done as f32;
-        film.pixels.par_iter_mut().for_each(|p| *p /= n);
+        film.pixels.par_iter_mut().enumerate().for_each(|(i, p)| *p /= count(i));
         if let Some(alpha) = &mut film.alpha {
-            alpha.par_iter_mut().for_each(|a| *a /= n);
+            alpha.par_iter_mut().enumerate().for_each(|(i, a)| *a /= count(i));
         }
         if let Some(passes) = &mut film.passes {
-            passes.par_iter_mut().for_each(|p| *p = p.mean_of(n));
+            passes
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, p)| *p = p.mean_of(count(i)));
         }
     }
+    film.samples = counts;
     (
         film,
         RenderReport {
@@ -176,6 +168,93 @@ pub fn render(
     )
 }
 
+/// All samples in one pass, or without a final count (a time limit) in passes of doubling
+/// sample counts until the next would end after the limit. The samples taken.
+fn render_progressive(
+    scene: &Scene,
+    camera: &Camera,
+    integrator: &Integrator,
+    settings: &RenderSettings,
+    film: &mut Film,
+    stats: &mut RayStats,
+    progress: &(dyn Fn(u64) + Sync),
+) -> u32 {
+    let start = Instant::now();
+    let spp = settings.spp.max(1);
+    let (mut done, mut pass) = (0, 1);
+    while done < spp {
+        let samples = match settings.time_limit {
+            None => done..spp,
+            Some(_) => done..(done + pass).min(spp),
+        };
+        let pass_start = Instant::now();
+        let job = Job {
+            samples: samples.clone(),
+            adaptive: None,
+        };
+        stats.add(&render_pass(scene, camera, integrator, settings, job, film, progress));
+        done = samples.end;
+        pass *= 2;
+        if let Some(limit) = settings.time_limit {
+            // The next pass doubles the samples, so it takes about twice as long.
+            if start.elapsed() + 2 * pass_start.elapsed() > limit {
+                break;
+            }
+        }
+    }
+    done
+}
+
+/// Adaptive sampling: passes up to each convergence check, the pixels that converged left
+/// out of the passes after it. The film's `samples` get each pixel's count; the largest
+/// count is returned.
+#[allow(clippy::too_many_arguments)] // the render's inputs and what it adds to
+fn render_adaptive(
+    scene: &Scene,
+    camera: &Camera,
+    integrator: &Integrator,
+    settings: &RenderSettings,
+    adaptive: &AdaptiveSampling,
+    film: &mut Film,
+    stats: &mut RayStats,
+    progress: &(dyn Fn(u64) + Sync),
+) -> u32 {
+    let spp = settings.spp.max(1);
+    let n = film.pixels.len();
+    let mut active = vec![true; n];
+    let mut class_a = vec![Vec3::ZERO; n];
+    film.samples = Some(vec![0; n]);
+    let mut done = 0;
+    while done < spp && active.contains(&true) {
+        let end = adaptive.next_check(done, spp);
+        let job = Job {
+            samples: done..end,
+            adaptive: Some((&active, &mut class_a)),
+        };
+        stats.add(&render_pass(scene, camera, integrator, settings, job, film, progress));
+        done = end;
+        if done < spp {
+            let counts = film.samples.as_deref().unwrap_or_default();
+            adaptive::check(
+                adaptive,
+                &film.pixels,
+                &class_a,
+                counts,
+                &mut active,
+                camera.width as usize,
+            );
+        }
+    }
+    done
+}
+
+/// The samples a pass adds, and for adaptive sampling which pixels take them and where
+/// twice their class-A samples are summed ([`adaptive::class_a`]).
+struct Job<'a> {
+    samples: Range<u32>,
+    adaptive: Option<(&'a [bool], &'a mut [Vec3])>,
+}
+
 /// Adds samples `samples` of every pixel to `film`: bands of [`TILE`] rows in parallel,
 /// each written in place tile by tile.
 fn render_pass(
@@ -183,10 +262,11 @@ fn render_pass(
     camera: &Camera,
     integrator: &Integrator,
     settings: &RenderSettings,
-    samples: Range<u32>,
+    job: Job,
     film: &mut Film,
     progress: &(dyn Fn(u64) + Sync),
 ) -> RayStats {
+    let Job { samples, adaptive } = job;
     let (w, h) = (camera.width, camera.height);
     let done = AtomicU64::new(0);
     // Samples of earlier passes, and samples per pixel in this one.
@@ -206,6 +286,7 @@ fn render_pass(
         miss: integrator.camera_miss(scene).filter(|_| !camera.moves()),
         alpha: film.alpha.is_some(),
         passes: film.passes.is_some(),
+        adaptive: adaptive.is_some(),
         bounds: scene.bounds(),
         filter: BlackmanHarrisWarp::new(),
     };
@@ -239,7 +320,7 @@ fn render_pass(
     // One batch for each of rayon's jobs rather than one per band: every band's fresh
     // buffers grew again through all their sizes (1.5k reallocations in a 480x270 path
     // render). A tile overwrites what it reads of them, so the image does not change.
-    Band::split(film, band)
+    Band::split(film, band, adaptive)
         .into_par_iter()
         .enumerate()
         .map_init(Batch::default, |batch, (i, rows)| band_job(batch, i, rows))
@@ -252,25 +333,41 @@ struct Band<'a> {
     pixels: &'a mut [Vec3],
     alpha: &'a mut [f32],
     passes: &'a mut [PixelPasses],
+    /// Adaptive sampling: which pixels take samples, twice their class-A samples' sums and
+    /// their sample counts.
+    active: &'a [bool],
+    class_a: &'a mut [Vec3],
+    counts: &'a mut [u32],
 }
 
 impl<'a> Band<'a> {
-    /// The film cut into bands of `band` pixels.
-    fn split(film: &'a mut Film, band: usize) -> Vec<Band<'a>> {
-        fn cut<T>(v: Option<&mut Vec<T>>, band: usize, n: usize) -> Vec<&mut [T]> {
+    /// The film cut into bands of `band` pixels, with the adaptive sampling state.
+    fn split(film: &'a mut Film, band: usize, adaptive: Option<(&'a [bool], &'a mut [Vec3])>) -> Vec<Band<'a>> {
+        fn cut<T>(v: Option<&mut [T]>, band: usize, n: usize) -> Vec<&mut [T]> {
             match v {
                 Some(v) => v.chunks_mut(band).collect(),
                 None => (0..n).map(|_| Default::default()).collect(),
             }
         }
         let n = film.pixels.len().div_ceil(band);
-        let alpha = cut(film.alpha.as_mut(), band, n);
-        let passes = cut(film.passes.as_mut(), band, n);
+        let mut alpha = cut(film.alpha.as_deref_mut(), band, n).into_iter();
+        let mut passes = cut(film.passes.as_deref_mut(), band, n).into_iter();
+        let mut counts = cut(film.samples.as_deref_mut().filter(|_| adaptive.is_some()), band, n).into_iter();
+        let (active, class_a) = adaptive.map_or((None, None), |(a, c)| (Some(a), Some(c)));
+        let mut active = active
+            .map_or_else(|| vec![&[][..]; n], |a| a.chunks(band).collect())
+            .into_iter();
+        let mut class_a = cut(class_a, band, n).into_iter();
         film.pixels
             .chunks_mut(band)
-            .zip(alpha)
-            .zip(passes)
-            .map(|((pixels, alpha), passes)| Band { pixels, alpha, passes })
+            .map(|pixels| Band {
+                pixels,
+                alpha: alpha.next().unwrap_or_default(),
+                passes: passes.next().unwrap_or_default(),
+                active: active.next().unwrap_or_default(),
+                class_a: class_a.next().unwrap_or_default(),
+                counts: counts.next().unwrap_or_default(),
+            })
             .collect()
     }
 }
@@ -292,9 +389,10 @@ struct Pass<'a> {
     /// ([`Integrator::camera_miss`]): then only the world, which a transparent film leaves
     /// out.
     miss: Option<Vec3>,
-    /// The film has an alpha channel, and other passes.
+    /// The film has an alpha channel, and other passes; the pass samples adaptively.
     alpha: bool,
     passes: bool,
+    adaptive: bool,
     /// The scene's bounds, where tile frusta end.
     bounds: Aabb,
     filter: BlackmanHarrisWarp,
@@ -347,13 +445,22 @@ impl Pass<'_> {
         batch: &mut Batch,
         stats: &mut RayStats,
     ) {
+        let pixels = xs.len() * ys.len();
+        let at = TileRows {
+            xs: xs.start as usize..xs.end as usize,
+            first_row: (ys.start - band_y) as usize,
+            width: self.camera.width as usize,
+            pixels,
+        };
+        if self.adaptive && !at.any(rows.active) {
+            return;
+        }
         batch.sums.clear();
         batch.transparent.clear();
         batch.passes.clear();
         self.pixel_keys(&xs, &ys, &mut batch.keys);
         // Several samples of the tile make one batch: their rays have the same bounds as
         // one sample's, so each coherent query's fixed cost is shared by more rays.
-        let pixels = xs.len() * ys.len();
         let per_batch = self.samples.len().min(SAMPLES_PER_BATCH as usize);
         batch.sums.resize(pixels * per_batch, Vec3::ZERO);
         if self.alpha {
@@ -365,37 +472,39 @@ impl Pass<'_> {
         let miss = self.miss.filter(|_| self.sees_nothing(&xs, &ys));
         let world_left_out = self.settings.transparent;
         for first in self.samples.clone().step_by(per_batch) {
-            if let Some(miss) = miss {
-                // The sums the batch's rays would have made, each of them missing.
-                let rays = (first + per_batch as u32).min(self.samples.end) - first;
-                let rays = rays as usize * pixels;
-                if world_left_out {
-                    batch.transparent[..rays].iter_mut().for_each(|t| *t += 1.0);
-                } else {
-                    batch.sums[..rays].iter_mut().for_each(|sum| *sum += miss);
-                    // The world a camera ray meets is its albedo too.
-                    if self.passes {
-                        batch.passes[..rays].iter_mut().for_each(|p| p.albedo += miss);
-                    }
-                }
-                stats.rays += rays as u64;
-                continue;
+            let these = first..(first + per_batch as u32).min(self.samples.end);
+            if self.adaptive {
+                // Each batch's samples go to the film on their own: a pixel takes those of
+                // its samples it is active for, and the class-A ones count twice apart.
+                batch.sums.fill(Vec3::ZERO);
+                batch.transparent.fill(0.0);
+                batch.passes.fill(PixelPasses::default());
             }
-            self.trace(
-                &xs,
-                &ys,
-                first..(first + per_batch as u32).min(self.samples.end),
-                batch,
-                stats,
-            );
+            match miss {
+                Some(miss) => {
+                    // The sums the batch's rays would have made, each of them missing.
+                    let rays = these.len() * pixels;
+                    if world_left_out {
+                        batch.transparent[..rays].iter_mut().for_each(|t| *t += 1.0);
+                    } else {
+                        batch.sums[..rays].iter_mut().for_each(|sum| *sum += miss);
+                        // The world a camera ray meets is its albedo too.
+                        if self.passes {
+                            batch.passes[..rays].iter_mut().for_each(|p| p.albedo += miss);
+                        }
+                    }
+                    stats.rays += rays as u64;
+                }
+                None => self.trace(&xs, &ys, these.clone(), batch, stats),
+            }
+            if self.adaptive {
+                at.add_samples(batch, these, rows);
+            }
+        }
+        if self.adaptive {
+            return;
         }
         // The film is written once per tile: its lines are far from the cache by now.
-        let at = TileRows {
-            xs: xs.start as usize..xs.end as usize,
-            first_row: (ys.start - band_y) as usize,
-            width: self.camera.width as usize,
-            pixels,
-        };
         at.add(&mut batch.sums, rows.pixels);
         if self.alpha {
             // Opacities: the samples less their transparencies. A sample without holdouts
@@ -639,6 +748,46 @@ impl TileRows {
     /// sample of a batch, each sample having added to its own (summed here in place).
     fn add<T: Copy + std::ops::AddAssign>(&self, copies: &mut [T], rows: &mut [T]) {
         self.add_with(copies, rows, |p, s| *p += s);
+    }
+
+    /// The index in the band of the tile's pixel `p`.
+    #[inline]
+    fn index(&self, p: usize) -> usize {
+        let n = self.xs.len();
+        (self.first_row + p / n) * self.width + self.xs.start + p % n
+    }
+
+    /// Whether any of the tile's pixels is set in the band `active`.
+    fn any(&self, active: &[bool]) -> bool {
+        (0..self.pixels).any(|p| active[self.index(p)])
+    }
+
+    /// Adaptive sampling: adds the batch's samples `samples` (one copy of the tile each) to
+    /// the pixels of the band `rows` that are active, counting them, the class-A ones twice
+    /// into the band's class-A sums too.
+    fn add_samples(&self, batch: &Batch, samples: Range<u32>, rows: &mut Band) {
+        for (k, s) in samples.enumerate() {
+            let class_a = adaptive::class_a(s);
+            for p in 0..self.pixels {
+                let i = self.index(p);
+                if !rows.active[i] {
+                    continue;
+                }
+                let ray = k * self.pixels + p;
+                let v = batch.sums[ray];
+                rows.pixels[i] += v;
+                if class_a {
+                    rows.class_a[i] += 2.0 * v;
+                }
+                rows.counts[i] += 1;
+                if !rows.alpha.is_empty() {
+                    rows.alpha[i] += 1.0 - batch.transparent[ray];
+                }
+                if !rows.passes.is_empty() {
+                    rows.passes[i] += batch.passes[ray];
+                }
+            }
+        }
     }
 
     /// [`TileRows::add`], each pixel's sum taken into its pixel of `rows` by `take`.

@@ -223,6 +223,7 @@ def write_scene_settings(ctx, scene, frame):
     ctx.line("time_limit", float(cy("time_limit", 0.0)))
     ctx.line("adaptive_sampling", bool(cy("use_adaptive_sampling", False)))
     ctx.line("adaptive_threshold", float(cy("adaptive_threshold", 0.01)))
+    ctx.line("adaptive_min_samples", int(cy("adaptive_min_samples", 0)))
     ctx.line("denoising", bool(cy("use_denoising", False)))
     ctx.text("denoising_input_passes", str(cy("denoising_input_passes", "RGB_ALBEDO_NORMAL")))
     ctx.text("denoising_prefilter", str(cy("denoising_prefilter", "ACCURATE")))

@@ -209,7 +209,7 @@ def test_info_shows_what_the_export_lost(tmp_path):
     noise = tree.nodes.new("ShaderNodeAmbientOcclusion")  # a node the renderer does not evaluate
     tree.links.new(noise.outputs["Color"], tree.nodes["Principled BSDF"].inputs["Base Color"])
     bpy.context.active_object.data.materials.append(mat)
-    bpy.context.scene.cycles.use_adaptive_sampling = True
+    bpy.context.scene.cycles.pixel_filter_type = "GAUSSIAN"
     cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
     bpy.context.scene.collection.objects.link(cam)
     bpy.context.scene.camera = cam
@@ -222,4 +222,4 @@ def test_info_shows_what_the_export_lost(tmp_path):
     assert info.returncode == 0, info.stderr
     doc = json.loads(info.stdout)
     assert any("ShaderNodeAmbientOcclusion" in w for w in doc["export_warnings"])
-    assert any("adaptive sampling" in w for w in doc["not_rendered"])
+    assert any("pixel filter GAUSSIAN" in w for w in doc["not_rendered"])

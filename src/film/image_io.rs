@@ -229,7 +229,7 @@ pub fn write_exr(
 /// that compositors read it as they read a Cycles render: Combined (RGBA; alpha 1 for an
 /// opaque film), Noisy Image (the colour before denoising, when it was denoised), Denoising
 /// Albedo, Denoising Normal, Denoising Depth, Depth (10¹⁰ where a pixel's first sample met nothing, as
-/// Blender writes it), Normal and Object Index.
+/// Blender writes it), Normal, Object Index, and with adaptive sampling Debug Sample Count.
 pub fn write_exr_passes(path: &Path, film: &crate::film::Film) -> Result<(), ImageIoError> {
     use exr::prelude::*;
     let exr_err = |e: exr::error::Error| ImageIoError::Exr {
@@ -268,6 +268,9 @@ pub fn write_exr_passes(path: &Path, film: &crate::film::Film) -> Result<(), Ima
         let depth = passes.iter().map(|p| if p.depth == 0.0 { 1e10 } else { p.depth });
         add("Depth.Z", depth.collect());
         add("Object Index.X", passes.iter().map(|p| p.object).collect());
+    }
+    if let Some(counts) = &film.samples {
+        add("Debug Sample Count.X", counts.iter().map(|&n| n as f32).collect());
     }
     let size = (film.width as usize, film.height as usize);
     let encoding = Encoding {

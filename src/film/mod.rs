@@ -24,6 +24,8 @@ pub struct Film {
     /// The colour before denoising, kept beside the passes of a denoised film (Cycles'
     /// "Noisy Image").
     pub noisy: Option<Vec<Vec3>>,
+    /// Each pixel's sample count, when adaptive sampling made them differ.
+    pub samples: Option<Vec<u32>>,
 }
 
 /// What one pixel holds besides its colour, as Cycles' passes define it. While the render
@@ -83,6 +85,7 @@ impl Film {
             alpha: None,
             passes: None,
             noisy: None,
+            samples: None,
         }
     }
 
@@ -102,6 +105,7 @@ impl Film {
             alpha: self.alpha.as_ref().map(|a| rows(a, self.width, x0, y0, w, h)),
             passes: self.passes.as_ref().map(|p| rows(p, self.width, x0, y0, w, h)),
             noisy: self.noisy.as_ref().map(|n| rows(n, self.width, x0, y0, w, h)),
+            samples: self.samples.as_ref().map(|n| rows(n, self.width, x0, y0, w, h)),
         }
     }
 

@@ -101,9 +101,10 @@ pub struct SettingsDesc {
     pub animated_seed: bool,
     /// Cycles' time limit in seconds (0: none).
     pub time_limit: f32,
-    /// Cycles' adaptive sampling and its noise threshold (not implemented yet; reported).
+    /// Cycles' adaptive sampling: on, its Noise Threshold and Min Samples (0: automatic).
     pub adaptive_sampling: bool,
     pub adaptive_threshold: f32,
+    pub adaptive_min_samples: u32,
     /// Render > Sampling > Denoise and its settings (`denoising*` keys).
     pub denoising: DenoiseDesc,
     /// Cycles' pixel filter: `BLACKMAN_HARRIS` (rendered), `GAUSSIAN` or `BOX` (reported).
@@ -229,6 +230,7 @@ impl Default for SettingsDesc {
             time_limit: 0.0,
             adaptive_sampling: false,
             adaptive_threshold: 0.0,
+            adaptive_min_samples: 0,
             denoising: DenoiseDesc::default(),
             pixel_filter_type: None,
             clamp_direct: 0.0,

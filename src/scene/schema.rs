@@ -164,6 +164,7 @@ const SETTINGS_KEYS: &[KeySpec] = &[
     key("time_limit", NUMBER),
     key("adaptive_sampling", Bool),
     key("adaptive_threshold", NUMBER),
+    key("adaptive_min_samples", COUNT),
     key("denoising", Bool),
     key(
         "denoising_input_passes",

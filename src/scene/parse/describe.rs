@@ -42,6 +42,7 @@ pub(super) fn settings(e: &mut Entry) -> SettingsDesc {
         time_limit: e.number("time_limit", d.time_limit),
         adaptive_sampling: e.flag("adaptive_sampling", d.adaptive_sampling),
         adaptive_threshold: e.number("adaptive_threshold", d.adaptive_threshold),
+        adaptive_min_samples: e.count("adaptive_min_samples", d.adaptive_min_samples),
         denoising: denoising(e),
         pixel_filter_type: e.text("pixel_filter_type").or(d.pixel_filter_type),
         clamp_direct: e.number("clamp_direct", d.clamp_direct),
