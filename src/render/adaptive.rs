@@ -45,7 +45,7 @@ impl AdaptiveSampling {
 
     /// The sample count at which the render next checks convergence, after `done` samples
     /// of `total`: Cycles filters after the 0-based sample `s` when `s > min_samples` and
-    /// `s` is one less than a multiple of [`STEP`].
+    /// `s` is one less than a multiple of `STEP` (16).
     pub fn next_check(&self, done: u32, total: u32) -> u32 {
         let first = ((self.min_samples + 1) | (STEP - 1)) + 1;
         let next = if done < first { first } else { (done | (STEP - 1)) + 1 };
