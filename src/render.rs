@@ -470,7 +470,6 @@ impl Pass<'_> {
             batch.passes.resize(pixels * per_batch, PixelPasses::default());
         }
         let miss = self.miss.filter(|_| self.sees_nothing(&xs, &ys));
-        let world_left_out = self.settings.transparent;
         for first in self.samples.clone().step_by(per_batch) {
             let these = first..(first + per_batch as u32).min(self.samples.end);
             if self.adaptive {
@@ -481,20 +480,7 @@ impl Pass<'_> {
                 batch.passes.fill(PixelPasses::default());
             }
             match miss {
-                Some(miss) => {
-                    // The sums the batch's rays would have made, each of them missing.
-                    let rays = these.len() * pixels;
-                    if world_left_out {
-                        batch.transparent[..rays].iter_mut().for_each(|t| *t += 1.0);
-                    } else {
-                        batch.sums[..rays].iter_mut().for_each(|sum| *sum += miss);
-                        // The world a camera ray meets is its albedo too.
-                        if self.passes {
-                            batch.passes[..rays].iter_mut().for_each(|p| p.albedo += miss);
-                        }
-                    }
-                    stats.rays += rays as u64;
-                }
+                Some(miss) => self.add_misses(batch, these.len() * pixels, miss, stats),
                 None => self.trace(&xs, &ys, these.clone(), batch, stats),
             }
             if self.adaptive {
@@ -516,6 +502,20 @@ impl Pass<'_> {
         if self.passes {
             at.add(&mut batch.passes, rows.passes);
         }
+    }
+
+    /// Adds to the first `rays` of the batch's sums what a camera ray that meets nothing adds
+    /// (`miss`, which is also its albedo), or with a transparent film its transparency.
+    fn add_misses(&self, batch: &mut Batch, rays: usize, miss: Vec3, stats: &mut RayStats) {
+        if self.settings.transparent {
+            batch.transparent[..rays].iter_mut().for_each(|t| *t += 1.0);
+        } else {
+            batch.sums[..rays].iter_mut().for_each(|sum| *sum += miss);
+            if self.passes {
+                batch.passes[..rays].iter_mut().for_each(|p| p.albedo += miss);
+            }
+        }
+        stats.rays += rays as u64;
     }
 
     /// Each pixel's part of its samples' random streams, for the tile `xs × ys`.
