@@ -55,20 +55,37 @@ def prepare(scene):
     layer.cycles.denoising_store_passes = True
 
 
-def mirror_glass():
+def empty_world(color, location, tilt):
+    """A new scene with a world of one colour and a camera at `location` looking `tilt`
+    degrees down from the zenith."""
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     world = bpy.data.worlds.new("World")
     world.use_nodes = True
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.2, 0.25, 0.3, 1)
+    world.node_tree.nodes["Background"].inputs["Color"].default_value = (*color, 1)
     scene.world = world
-    camera(scene, (0, -7, 2.5), 75)
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.location, cam.rotation_euler = location, (math.radians(tilt), 0, 0)
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    return scene
+
+
+def checker_floor(shader, socket, scale, **inputs):
+    """A 12 m floor of `shader` whose `socket` a checker of `scale` feeds."""
     bpy.ops.mesh.primitive_plane_add(size=12)
-    floor = material("Floor", "ShaderNodeBsdfDiffuse")
-    checker = floor.node_tree.nodes.new("ShaderNodeTexChecker")
-    checker.inputs["Scale"].default_value = 12.0
-    floor.node_tree.links.new(checker.outputs["Color"], floor.node_tree.nodes["Diffuse BSDF"].inputs["Color"])
+    floor = material("Floor", shader, **inputs)
+    nodes = floor.node_tree.nodes
+    checker = nodes.new("ShaderNodeTexChecker")
+    checker.inputs["Scale"].default_value = scale
+    shader_node = next(n for n in nodes if n.type not in ("OUTPUT_MATERIAL", "TEX_CHECKER"))
+    floor.node_tree.links.new(checker.outputs["Color"], shader_node.inputs[socket])
     bpy.context.object.data.materials.append(floor)
+
+
+def mirror_glass():
+    scene = empty_world((0.2, 0.25, 0.3), (0, -7, 2.5), 75)
+    checker_floor("ShaderNodeBsdfDiffuse", "Color", 12.0)
     for x, mat in ((-1.6, material("Mirror", "ShaderNodeBsdfGlossy", Roughness=0.0)),
                    (0.0, material("Glass", "ShaderNodeBsdfGlass", Roughness=0.0, IOR=1.45)),
                    (1.6, material("Plastic", "ShaderNodeBsdfPrincipled",
@@ -86,19 +103,8 @@ def mirror_glass():
 
 
 def metal_sun():
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    scene = bpy.context.scene
-    world = bpy.data.worlds.new("World")
-    world.use_nodes = True
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.05, 0.06, 0.08, 1)
-    scene.world = world
-    camera(scene, (0, -6, 3), 65)
-    bpy.ops.mesh.primitive_plane_add(size=12)
-    floor = material("Floor", "ShaderNodeBsdfPrincipled", Roughness=0.6)
-    checker = floor.node_tree.nodes.new("ShaderNodeTexChecker")
-    checker.inputs["Scale"].default_value = 8.0
-    floor.node_tree.links.new(checker.outputs["Color"], floor.node_tree.nodes["Principled BSDF"].inputs["Base Color"])
-    bpy.context.object.data.materials.append(floor)
+    scene = empty_world((0.05, 0.06, 0.08), (0, -6, 3), 65)
+    checker_floor("ShaderNodeBsdfPrincipled", "Base Color", 8.0, Roughness=0.6)
     bpy.ops.mesh.primitive_torus_add(location=(0, 0, 0.6), major_radius=1.2, minor_radius=0.45)
     bpy.ops.object.shade_smooth()
     bpy.context.object.data.materials.append(material("Gold", "ShaderNodeBsdfPrincipled", Metallic=1.0,
@@ -109,13 +115,6 @@ def metal_sun():
     obj.rotation_euler = (math.radians(40), 0, math.radians(-30))
     scene.collection.objects.link(obj)
     return scene
-
-
-def camera(scene, location, tilt):
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.location, cam.rotation_euler = location, (math.radians(tilt), 0, 0)
-    scene.collection.objects.link(cam)
-    scene.camera = cam
 
 
 def course(name):
