@@ -418,6 +418,10 @@ struct Batch {
     transparent: Vec<f32>,
     /// With passes: the samples' passes, in the same order.
     passes: Vec<PixelPasses>,
+    /// Adaptive sampling in a tile some of whose pixels have converged: the tile's pixels
+    /// (row-major indices) that still take samples, the only ones traced; `keys` are then
+    /// theirs alone. Empty: the whole tile.
+    subset: Vec<u32>,
     buffers: BatchBuffers,
 }
 
@@ -459,6 +463,18 @@ impl Pass<'_> {
         batch.transparent.clear();
         batch.passes.clear();
         self.pixel_keys(&xs, &ys, &mut batch.keys);
+        batch.subset.clear();
+        if self.adaptive && !at.all(rows.active) {
+            batch
+                .subset
+                .extend((0..pixels as u32).filter(|&p| rows.active[at.index(p as usize)]));
+            let keys = &mut batch.keys;
+            for (j, &p) in batch.subset.iter().enumerate() {
+                keys[j] = keys[p as usize];
+            }
+            keys.truncate(batch.subset.len());
+        }
+        let pixels = batch.keys.len();
         // Several samples of the tile make one batch: their rays have the same bounds as
         // one sample's, so each coherent query's fixed cost is shared by more rays.
         let per_batch = self.samples.len().min(SAMPLES_PER_BATCH as usize);
@@ -553,10 +569,18 @@ impl Pass<'_> {
         samples.lens.clear();
         samples.times.clear();
         samples.sobols.clear();
+        let n = xs.len() as u32;
         for s in samples_of_batch.clone() {
             let stream = SampleStream::new(self.settings, s);
-            for (y, keys) in ys.clone().zip(batch.keys.chunks_exact(xs.len())) {
-                self.camera_samples(xs.clone(), y, s, keys, &stream, samples);
+            if batch.subset.is_empty() {
+                for (y, keys) in ys.clone().zip(batch.keys.chunks_exact(xs.len())) {
+                    self.camera_samples(xs.clone(), y, s, keys, &stream, samples);
+                }
+            } else {
+                for (&p, key) in batch.subset.iter().zip(batch.keys.chunks_exact(1)) {
+                    let (x, y) = (xs.start + p % n, ys.start + p / n);
+                    self.camera_samples(x..x + 1, y, s, key, &stream, samples);
+                }
             }
         }
         self.camera_rays(batch);
@@ -570,6 +594,7 @@ impl Pass<'_> {
             buffers,
             keys,
             passes,
+            ..
         } = batch;
         self.scene.intersect_coherent(rays, hits, scratch, &mut stats.traversal);
         if self.passes {
@@ -762,18 +787,25 @@ impl TileRows {
         (0..self.pixels).any(|p| active[self.index(p)])
     }
 
-    /// Adaptive sampling: adds the batch's samples `samples` (one copy of the tile each) to
-    /// the pixels of the band `rows` that are active, counting them, the class-A ones twice
-    /// into the band's class-A sums too.
+    /// Whether all of the tile's pixels are set in the band `active`.
+    fn all(&self, active: &[bool]) -> bool {
+        (0..self.pixels).all(|p| active[self.index(p)])
+    }
+
+    /// Adaptive sampling: adds the batch's samples `samples` (one copy each of the pixels
+    /// traced: the tile's, or its `batch.subset`) to the pixels of the band `rows` that are
+    /// active, counting them, the class-A ones twice into the band's class-A sums too.
     fn add_samples(&self, batch: &Batch, samples: Range<u32>, rows: &mut Band) {
+        let traced = batch.keys.len();
+        let pixel = |j: usize| batch.subset.get(j).map_or(j, |&p| p as usize);
         for (k, s) in samples.enumerate() {
             let class_a = adaptive::class_a(s);
-            for p in 0..self.pixels {
-                let i = self.index(p);
+            for j in 0..traced {
+                let i = self.index(pixel(j));
                 if !rows.active[i] {
                     continue;
                 }
-                let ray = k * self.pixels + p;
+                let ray = k * traced + j;
                 let v = batch.sums[ray];
                 rows.pixels[i] += v;
                 if class_a {
