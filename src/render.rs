@@ -637,7 +637,7 @@ impl Pass<'_> {
     /// path tracer the stream that the rest of the sample draws from (the other
     /// integrators are deterministic once the ray is chosen). `keys` are the pixels' parts
     /// of their streams.
-    #[inline]
+    #[inline(always)]
     fn camera_samples(
         &self,
         xs: Range<u32>,

@@ -157,6 +157,7 @@ pub(super) struct Met {
 /// The BSDF and emission of a hit that [`PathTracer::meet`] prepared, built in full into
 /// `shading` (the scalar route), and the vertex it scatters from. `alpha_min` is Filter
 /// Glossy's least roughness.
+#[inline(always)]
 pub(super) fn shade_met(
     scene: &Scene,
     si: &SurfaceInteraction,
@@ -695,6 +696,9 @@ impl PathTracer {
     /// The surface record of `hit` in `si`, and what its material makes of it before a BSDF
     /// is built: the normals facing the ray, the texture colour, and the node graph's lobes
     /// in `graph` (for a material with a graph). `info` is the path as the graph reads it.
+    // Always inlined: `begin` was one function with it, and called from two places it was
+    // left out of line, which cost the path tracer 3% more instructions (callgrind).
+    #[inline(always)]
     pub(super) fn meet(
         &self,
         scene: &Scene,
@@ -742,6 +746,7 @@ impl PathTracer {
     }
 
     /// Adds to the path the world it meets along `dir`.
+    #[inline(always)]
     fn add_world(&self, scene: &Scene, st: &mut PathState, dir: Vec3) {
         let radiance = match self.world_constant {
             Some(c) => c,
@@ -983,6 +988,7 @@ impl PathTracer {
     }
 
     /// Emission of light surfaces in front of the closest hit, MIS-weighted against NEE.
+    #[inline(always)]
     fn light_hits(&self, scene: &Scene, ray: &Ray, t_hit: f32, st: &mut PathState) {
         if !self.hittable_lights {
             return;
