@@ -124,7 +124,7 @@ pub enum JobError {
     EmptySceneRegion { file: String, width: u32, height: u32 },
     #[error("{file}: {error}")]
     View { file: String, error: SelectViewError },
-    #[error("{0}")]
+    #[error(transparent)]
     Denoise(#[from] crate::film::denoise::DenoiseError),
     #[error("cannot start {threads} worker threads: {error}")]
     Threads {
