@@ -131,6 +131,17 @@ struct Shaded {
     n: Option<Vec3>,
 }
 
+impl Shaded {
+    /// The vertex of `si` with shading normal `n` and BSDF `bsdf`.
+    #[inline]
+    fn of(si: &SurfaceInteraction, n: Vec3, bsdf: &Bsdf) -> Self {
+        Shaded {
+            p: si.p,
+            n: (!bsdf.transmits()).then_some(n),
+        }
+    }
+}
+
 /// A hit that scatters on the scalar route, as [`PathTracer::begin`] leaves it: the
 /// shading normal and the geometric one (both on the side of `wo`), the shading frame, and
 /// `wo` in it.
@@ -696,8 +707,9 @@ impl PathTracer {
     /// The surface record of `hit` in `si`, and what its material makes of it before a BSDF
     /// is built: the normals facing the ray, the texture colour, and the node graph's lobes
     /// in `graph` (for a material with a graph). `info` is the path as the graph reads it.
-    // Always inlined: `begin` was one function with it, and called from two places it was
-    // left out of line, which cost the path tracer 3% more instructions (callgrind).
+    // Always inlined: `begin` was one function with it. Called from the passes too, it
+    // was left out of line (with `add_world` and `light_hits`), and the path tracer ran
+    // 4.4% more instructions (callgrind, the seed's Test1).
     #[inline(always)]
     pub(super) fn meet(
         &self,
@@ -807,22 +819,36 @@ impl PathTracer {
         rng: &mut R,
     ) -> bool {
         let (si, bsdf) = (v.si, v.bsdf);
-        let ScalarVertex { n, ng, frame, wo_l } = *v.at;
-        let here = Shaded {
-            p: si.p,
-            n: (!bsdf.transmits()).then_some(n),
-        };
+        let here = Shaded::of(si, v.at.n, bsdf);
         if !bsdf.all_delta() {
             self.direct(cx, v, here, u.pick_lobe.x, u.light, st);
         }
-        let Some(s) = bsdf.sample(wo_l, u.pick_lobe.y, u.bsdf) else {
-            return false;
-        };
-        let wi = frame.to_world(s.wi);
+        match self.next_ray(st, rng, (si, v.at, bsdf, here), (u.pick_lobe.y, u.bsdf)) {
+            Some(next) => {
+                *ray = next;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The ray that goes on from the scalar vertex `at` of `si`, placed `here` (for MIS):
+    /// a direction of `bsdf` drawn by `u_lobe` and `u`, with the path's state moved past it
+    /// ([`PathTracer::bounce`]); `None` when the path ends there.
+    #[inline(always)]
+    fn next_ray<R: PathRandom>(
+        &self,
+        st: &mut PathState,
+        rng: &mut R,
+        (si, at, bsdf, here): (&SurfaceInteraction, &ScalarVertex, &Bsdf, Shaded),
+        (u_lobe, u): (f32, Vec2),
+    ) -> Option<Ray> {
+        let s = bsdf.sample(at.wo_l, u_lobe, u)?;
+        let wi = at.frame.to_world(s.wi);
         // The sampled side must agree with the geometry (no light leaks through bumps).
         let transmit = s.wi.z < 0.0;
-        if (wi.dot(ng) < 0.0) != transmit || s.weight.max_element() <= 0.0 {
-            return false;
+        if (wi.dot(at.ng) < 0.0) != transmit || s.weight.max_element() <= 0.0 {
+            return None;
         }
         let step = Step {
             weight: s.weight,
@@ -830,11 +856,7 @@ impl PathTracer {
             delta: s.delta,
             kind: s.kind,
         };
-        if !self.bounce(st, rng, here, step) {
-            return false;
-        }
-        *ray = si.spawn_ray(wi);
-        true
+        self.bounce(st, rng, here, step).then(|| si.spawn_ray(wi))
     }
 
     /// Moves the path's state past a BSDF sample taken at `here`; false when Russian

@@ -11,14 +11,15 @@
 //! The data passes ("Depth", "Normal", "Object Index") are those of the first surface that
 //! is less than half transparent.
 //!
-//! Traced as a pass of its own over the render's camera rays and hits: the paths choose
-//! their directions as the render's do (by sampling the BSDF), so the passes have the same
-//! expected value as Cycles', and the render's hot loop carries nothing for them.
+//! Traced as a pass of its own over the render's camera rays and hits: the paths go on as
+//! the render's do (the BSDF sampled, the bounce limits and Russian roulette, through the
+//! path tracer's own `next_ray`), so the passes have the same expected value as Cycles',
+//! and the render's hot loop carries nothing for them.
 
 use super::{shade_met, PathState, PathTracer, ScalarVertex, Shaded};
 use crate::accel::{Hit, TraversalStats};
 use crate::film::PixelPasses;
-use crate::material::bsdf::{BounceKind, Bsdf, Closure};
+use crate::material::bsdf::{Bsdf, Closure};
 use crate::material::closures::Shading;
 use crate::material::nodes::GraphLobes;
 use crate::material::HitSpace;
@@ -111,47 +112,15 @@ impl PathTracer {
             if !(guides || data && st.depth == 0) || !st.scatter_ok {
                 break;
             }
-            let Some(next) = self.continue_path(&mut st, bsdf, &at, si, rng) else {
+            let here = Shaded::of(si, at.n, bsdf);
+            let u = (rng.next_f32(), rng.next_2d());
+            let Some(next) = self.next_ray(&mut st, rng, (si, &at, bsdf, here), u) else {
                 break;
             };
             ray = next;
             hit = scene.intersect(&ray, &mut stats);
         }
         out
-    }
-
-    /// The next ray of a pass path from the vertex `at` of `si` with BSDF `bsdf`, sampled as
-    /// the render samples it, with the path's state moved past it; `None` when the path
-    /// ends there.
-    fn continue_path(
-        &self,
-        st: &mut PathState,
-        bsdf: &Bsdf,
-        at: &ScalarVertex,
-        si: &SurfaceInteraction,
-        rng: &mut Rng,
-    ) -> Option<Ray> {
-        let (u_lobe, u) = (rng.next_f32(), rng.next_2d());
-        let s = bsdf.sample(at.wo_l, u_lobe, u)?;
-        let wi = at.frame.to_world(s.wi);
-        if (wi.dot(at.ng) < 0.0) != (s.wi.z < 0.0) || s.weight.max_element() <= 0.0 {
-            return None;
-        }
-        st.throughput *= s.weight;
-        st.scatter_ok = st.counts.bump(s.kind, &self.bounces);
-        if s.kind != BounceKind::Transparent {
-            st.depth += 1;
-            // What MIS weighs the light the next ray meets by.
-            st.ray_pdf = s.pdf;
-            st.vertex = Shaded {
-                p: si.p,
-                n: (!bsdf.transmits()).then_some(at.n),
-            };
-            if !s.delta {
-                st.min_ray_pdf = st.min_ray_pdf.min(s.pdf);
-            }
-        }
-        Some(si.spawn_ray(wi))
     }
 
     /// Cycles' `film_write_denoising_features_surface` at a vertex: when no more than
