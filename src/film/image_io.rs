@@ -182,29 +182,17 @@ pub fn write_exr(
     alpha: Option<&[f32]>,
 ) -> Result<(), ImageIoError> {
     use exr::prelude::*;
-    let exr_err = |e: exr::error::Error| ImageIoError::Exr {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
     let w = width as usize;
-    // Blocks are compressed in parallel; written in the order they finish, two runs of
-    // the same render gave different files. Increasing order makes the file a function
-    // of the pixels.
-    let encoding = Encoding {
-        line_order: LineOrder::Increasing,
-        ..Encoding::FAST_LOSSLESS
-    };
     let size = (width as usize, height as usize);
-    // The exr crate wants a seekable writer; encode into memory, then write atomically.
-    let mut buf = std::io::Cursor::new(Vec::new());
-    match alpha {
+    write_exr_with(path, |buf| match alpha {
         None => {
             let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
                 let v = pixels[p.y() * w + p.x()];
                 (v.x, v.y, v.z)
             });
-            let image = Image::from_encoded_channels(size, encoding, channels);
-            image.write().to_buffered(&mut buf).map_err(exr_err)?;
+            Image::from_encoded_channels(size, exr_encoding(), channels)
+                .write()
+                .to_buffered(buf)
         }
         Some(alpha) => {
             let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
@@ -212,10 +200,34 @@ pub fn write_exr(
                 let v = pixels[i];
                 (v.x, v.y, v.z, alpha[i])
             });
-            let image = Image::from_encoded_channels(size, encoding, channels);
-            image.write().to_buffered(&mut buf).map_err(exr_err)?;
+            Image::from_encoded_channels(size, exr_encoding(), channels)
+                .write()
+                .to_buffered(buf)
         }
+    })
+}
+
+/// How our EXRs are encoded. Blocks are compressed in parallel; written in the order they
+/// finish, two runs of the same render gave different files. Increasing order makes the
+/// file a function of the pixels.
+fn exr_encoding() -> exr::prelude::Encoding {
+    exr::prelude::Encoding {
+        line_order: exr::prelude::LineOrder::Increasing,
+        ..exr::prelude::Encoding::FAST_LOSSLESS
     }
+}
+
+/// Encodes an EXR with `encode` into memory (the exr crate wants a seekable writer), then
+/// writes it to `path` atomically.
+fn write_exr_with(
+    path: &Path,
+    encode: impl FnOnce(&mut std::io::Cursor<Vec<u8>>) -> exr::error::UnitResult,
+) -> Result<(), ImageIoError> {
+    let mut buf = std::io::Cursor::new(Vec::new());
+    encode(&mut buf).map_err(|e| ImageIoError::Exr {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
     write_atomically(path, |out| {
         out.write_all(buf.get_ref()).map_err(|error| ImageIoError::Io {
             path: path.to_path_buf(),
@@ -232,10 +244,6 @@ pub fn write_exr(
 /// Blender writes it), Normal, Object Index, and with adaptive sampling Debug Sample Count.
 pub fn write_exr_passes(path: &Path, film: &crate::film::Film) -> Result<(), ImageIoError> {
     use exr::prelude::*;
-    let exr_err = |e: exr::error::Error| ImageIoError::Exr {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
     let passes = film.passes.as_deref().unwrap_or_default();
     let mut channels: Vec<AnyChannel<FlatSamples>> = Vec::new();
     let mut add = |name: &str, values: Vec<f32>| {
@@ -273,27 +281,9 @@ pub fn write_exr_passes(path: &Path, film: &crate::film::Film) -> Result<(), Ima
         add("Debug Sample Count.X", counts.iter().map(|&n| n as f32).collect());
     }
     let size = (film.width as usize, film.height as usize);
-    let encoding = Encoding {
-        line_order: LineOrder::Increasing,
-        ..Encoding::FAST_LOSSLESS
-    };
-    let layer = Layer::new(
-        size,
-        LayerAttributes::default(),
-        encoding,
-        AnyChannels::sort(channels.into()),
-    );
-    let mut buf = std::io::Cursor::new(Vec::new());
-    Image::from_layer(layer)
-        .write()
-        .to_buffered(&mut buf)
-        .map_err(exr_err)?;
-    write_atomically(path, |out| {
-        out.write_all(buf.get_ref()).map_err(|error| ImageIoError::Io {
-            path: path.to_path_buf(),
-            error,
-        })
-    })
+    let channels = AnyChannels::sort(channels.into());
+    let layer = Layer::new(size, LayerAttributes::default(), exr_encoding(), channels);
+    write_exr_with(path, |buf| Image::from_layer(layer).write().to_buffered(buf))
 }
 
 /// Reads the first RGB(A) layer of an OpenEXR file as linear floats (row-major from the
