@@ -125,7 +125,7 @@ pub enum JobError {
     #[error("{file}: {error}")]
     View { file: String, error: SelectViewError },
     #[error(transparent)]
-    Denoise(#[from] crate::film::denoise::DenoiseError),
+    Denoise(#[from] denoise::DenoiseError),
     #[error("cannot start {threads} worker threads: {error}")]
     Threads {
         threads: usize,
@@ -201,7 +201,15 @@ impl RenderJob {
     pub fn warnings(&self) -> Vec<String> {
         let o = &self.options;
         let mut out = unrendered_settings(&self.scene, Some(o.integrator), o.spp.is_some());
-        if o.denoise.unwrap_or(self.scene.settings.denoising.enabled) && o.integrator != IntegratorKind::Path {
+        // Any time limit leaves adaptive sampling out; `unrendered_settings` said so already
+        // when both came from the scene.
+        let s = &self.scene.settings;
+        let adaptive = o.integrator == IntegratorKind::Path && o.adaptive.unwrap_or(s.adaptive_sampling);
+        let said = s.adaptive_sampling && s.time_limit > 0.0;
+        if adaptive && self.settings.time_limit.is_some() && !said {
+            out.push(ADAPTIVE_UNDER_TIME_LIMIT.into());
+        }
+        if o.denoise.unwrap_or(s.denoising.enabled) && o.integrator != IntegratorKind::Path {
             out.push("denoising applies to the path tracer (as in Cycles): this image is not denoised".into());
         }
         out
@@ -241,7 +249,7 @@ impl RenderJob {
     /// Renders. `progress` is called from worker threads with the pixel samples done.
     pub fn run(&self, progress: &(dyn Fn(u64) + Sync)) -> Result<Rendered, JobError> {
         let go = || render(&self.scene, &self.camera, &self.integrator, &self.settings, progress);
-        let (film, report) = match self.options.threads {
+        let (mut film, mut report) = match self.options.threads {
             None => go(),
             Some(threads) => rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -249,13 +257,12 @@ impl RenderJob {
                 .map_err(|error| JobError::Threads { threads, error })?
                 .install(go),
         };
-        let (mut film, mut report) = (film, report);
         if let Some(settings) = &self.denoise {
             let start = std::time::Instant::now();
             if self.options.passes {
                 film.noisy = Some(film.pixels.clone());
             }
-            crate::film::denoise::denoise(&mut film, settings)?;
+            denoise::denoise(&mut film, settings)?;
             report.denoise_time = Some(start.elapsed());
         }
         let film = match self.crop {
@@ -321,7 +328,8 @@ fn render_settings(scene: &Scene, camera: &Camera, options: &RenderOptions) -> R
         transparent: options.transparent || s.film_transparent,
         region: region(scene, camera, options.region)?,
         passes: false,
-        adaptive: (path && options.adaptive.unwrap_or(s.adaptive_sampling))
+        // Not with a time limit, whose passes double their samples ([`RenderJob::warnings`]).
+        adaptive: (path && options.adaptive.unwrap_or(s.adaptive_sampling) && time_limit.is_none())
             .then(|| AdaptiveSampling::new(s.adaptive_threshold, s.adaptive_min_samples, spp, s.film_exposure)),
     })
 }
@@ -347,6 +355,9 @@ fn region(scene: &Scene, camera: &Camera, asked: Option<PixelRegion>) -> Result<
     }
 }
 
+const ADAPTIVE_UNDER_TIME_LIMIT: &str =
+    "adaptive sampling under a time limit is not implemented: every pixel takes the same samples";
+
 /// What the scene asks for that a render will not do, one line each. `integrator` is the
 /// render's (None: any, as `info` reports), `spp_given` whether the caller overrides the
 /// scene's samples.
@@ -355,7 +366,7 @@ pub fn unrendered_settings(scene: &Scene, integrator: Option<IntegratorKind>, sp
     let path = integrator.is_none_or(|k| k == IntegratorKind::Path);
     let mut out = Vec::new();
     if path && s.adaptive_sampling && s.time_limit > 0.0 {
-        out.push("adaptive sampling under a time limit is not implemented: every pixel takes the same samples".into());
+        out.push(ADAPTIVE_UNDER_TIME_LIMIT.into());
     }
     if path && s.denoising.enabled && !denoise::AVAILABLE {
         out.push(format!(

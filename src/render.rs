@@ -14,12 +14,12 @@ use crate::sampling::BlackmanHarrisWarp;
 use crate::scene::Scene;
 use rayon::prelude::*;
 use std::ops::Range;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 mod adaptive;
 
 pub use adaptive::AdaptiveSampling;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::{Duration, Instant};
 
 /// Tile side in pixels; a band is this many rows.
 const TILE: u32 = 16;
@@ -793,8 +793,8 @@ impl TileRows {
     }
 
     /// Adaptive sampling: adds the batch's samples `samples` (one copy each of the pixels
-    /// traced: the tile's, or its `batch.subset`) to the pixels of the band `rows` that are
-    /// active, counting them, the class-A ones twice into the band's class-A sums too.
+    /// traced, all active: the tile's, or its `batch.subset`) to their pixels of the band
+    /// `rows`, counting them, the class-A ones twice into the band's class-A sums too.
     fn add_samples(&self, batch: &Batch, samples: Range<u32>, rows: &mut Band) {
         let traced = batch.keys.len();
         let pixel = |j: usize| batch.subset.get(j).map_or(j, |&p| p as usize);
@@ -802,9 +802,6 @@ impl TileRows {
             let class_a = adaptive::class_a(s);
             for j in 0..traced {
                 let i = self.index(pixel(j));
-                if !rows.active[i] {
-                    continue;
-                }
                 let ray = k * traced + j;
                 let v = batch.sums[ray];
                 rows.pixels[i] += v;

@@ -74,3 +74,26 @@ fn adaptive_sampling_does_not_depend_on_the_threads() {
     assert_eq!(one.pixels, two.pixels);
     assert_eq!(one.samples, two.samples);
 }
+
+#[test]
+fn a_time_limit_leaves_adaptive_sampling_out_and_says_so() {
+    let options = RenderOptions {
+        resolution: Some((RES, RES)),
+        time_limit: Some(std::time::Duration::from_secs(5)),
+        ..Default::default()
+    };
+    let job = text_job(SCENE, options);
+    assert!(job.settings.adaptive.is_none());
+    let warned = job.warnings();
+    assert_eq!(
+        warned
+            .iter()
+            .filter(|w| w.contains("adaptive sampling under a time limit"))
+            .count(),
+        1,
+        "{warned:?}"
+    );
+    let without = text_job(SCENE, RenderOptions::default());
+    assert!(without.settings.adaptive.is_some());
+    assert!(!without.warnings().iter().any(|w| w.contains("adaptive")));
+}
