@@ -6,10 +6,12 @@ use clap::{Args, Parser, Subcommand};
 use raytracer::accel::{AccelKind, SplitMethod};
 use raytracer::color::{select_view, Display};
 use raytracer::film::image_io::{self, Format};
+use raytracer::film::Film;
 use raytracer::integrator::IntegratorKind;
 use raytracer::job::{unrendered_settings, Bounces, JobError, RenderJob, RenderOptions, Rendered};
 use raytracer::math::{Ray, Vec3};
-use raytracer::render::{PixelRegion, RenderReport};
+use raytracer::render::{PixelRegion, Preview, RenderReport};
+use raytracer::scene::desc::SettingsDesc;
 use raytracer::scene::{self, BuildOptions, Parsed, Scene};
 use raytracer::shape::Owner;
 use std::io::{BufRead, IsTerminal, Write};
@@ -47,7 +49,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene to an image (.png, .ppm, .jpg, .exr).
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
     /// Print what a scene contains.
     Info {
         scene: PathBuf,
@@ -130,8 +132,9 @@ struct RenderArgs {
     /// other integrators 1).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     spp: Option<u32>,
-    #[arg(long, value_parser = parse_integrator, default_value = "whitted")]
-    integrator: IntegratorKind,
+    /// Integrator: whitted, path or normals (default: the scene's `integrator`, else whitted).
+    #[arg(long, value_parser = parse_integrator)]
+    integrator: Option<IntegratorKind>,
     /// View transform: agx, standard, raw, gamma (the report's 2.2 power), or any other
     /// view of Blender's config ("Filmic", "Khronos PBR Neutral", "False Color", ...).
     /// Default: the scene's, else AgX (Blender's default).
@@ -158,7 +161,8 @@ struct RenderArgs {
     /// Camera name (default: the first camera).
     #[arg(long)]
     camera: Option<String>,
-    /// Worker threads (default: all cores). The image does not depend on it.
+    /// Worker threads (default: the scene's `threads`, else all cores). The image does not
+    /// depend on it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     threads: Option<u32>,
     /// Seed of the sample streams (default: the scene's Cycles seed, changing with the frame
@@ -229,6 +233,30 @@ struct RenderArgs {
     /// Normal, Depth, Normal, Object Index). Needs `-o NAME.exr`.
     #[arg(long)]
     passes: bool,
+    /// Write the EXR output as a Blender multilayer EXR of this view layer
+    /// (`NAME.Combined.R`, ..., with --passes the passes too), the layout Blender's render
+    /// results load (default with --passes: `ViewLayer`).
+    #[arg(long)]
+    layer: Option<String>,
+    /// Write the image so far to this EXR (atomically, laid out as the output) after each
+    /// pass, at most every --preview-interval seconds: for a program that shows the render
+    /// as it refines. The samples are then taken in passes of doubling size.
+    #[arg(long)]
+    preview: Option<PathBuf>,
+    #[arg(long, default_value_t = 1.0, value_parser = parse_seconds)]
+    preview_interval: f64,
+    /// Report progress on stderr as lines for a program that drives the renderer:
+    /// `progress DONE TOTAL` (pixel samples, at most ten lines a second) and `preview
+    /// SAMPLES` after each --preview write.
+    #[arg(long)]
+    progress_lines: bool,
+}
+
+fn parse_seconds(s: &str) -> std::result::Result<f64, String> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|t| t.is_finite() && *t >= 0.0)
+        .ok_or_else(|| format!("expected seconds (0 or more), found `{s}`"))
 }
 
 fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -300,7 +328,7 @@ pub fn run() -> Result<()> {
     })?;
     match cli.command {
         None => render_command(DefaultRender::parse_from(["raytracer"]).args),
-        Some(Command::Render(args)) => render_command(args),
+        Some(Command::Render(args)) => render_command(*args),
         Some(Command::Info { scene, json }) => info_command(&scene, json),
         Some(Command::Probe { scene, rays, accel }) => probe_command(&scene, &rays, accel),
         Some(Command::Compare {
@@ -351,10 +379,16 @@ fn load(path: Option<&Path>, quiet: bool) -> Result<Parsed> {
 }
 
 impl RenderArgs {
-    /// The flags as the library's render options.
-    fn options(&self) -> RenderOptions {
+    /// The flags as the library's render options; what they leave out comes from the
+    /// scene's settings where it has them.
+    fn integrator(&self, scene: &SettingsDesc) -> IntegratorKind {
+        let named = scene.integrator.as_deref().and_then(|name| name.parse().ok());
+        self.integrator.or(named).unwrap_or(IntegratorKind::Whitted)
+    }
+
+    fn options(&self, scene: &SettingsDesc) -> RenderOptions {
         RenderOptions {
-            integrator: self.integrator,
+            integrator: self.integrator(scene),
             accel: self.accel,
             camera: self.camera.clone(),
             resolution: self.resolution,
@@ -372,7 +406,10 @@ impl RenderArgs {
             transparent: self.transparent,
             region: self.region,
             crop: self.crop,
-            threads: self.threads.map(|t| t as usize),
+            threads: self
+                .threads
+                .or((scene.threads > 0).then_some(scene.threads))
+                .map(|t| t as usize),
             view: self.view.clone(),
             look: self.look.clone(),
             display: self.display.clone(),
@@ -401,42 +438,86 @@ fn job_failure(e: JobError) -> Failure {
     }
 }
 
-fn render_command(args: RenderArgs) -> Result<()> {
+/// The output formats the flags ask for, and the outputs they name writable (refused
+/// before the render, not after it).
+fn check_outputs(args: &RenderArgs) -> Result<Format> {
     let format = Format::from_path(&args.output, args.ppm_ascii).map_err(bad)?;
-    if args.passes && (format != Format::Exr || args.integrator != IntegratorKind::Path) {
+    let preview_format = args
+        .preview
+        .as_deref()
+        .map(|p| Format::from_path(p, false))
+        .transpose()
+        .map_err(bad)?;
+    if preview_format.is_some_and(|f| f != Format::Exr) || (args.layer.is_some() && format != Format::Exr) {
+        return Err(bad(anyhow::anyhow!(
+            "--preview and --layer write EXR: give NAME.exr (found {})",
+            args.preview
+                .as_ref()
+                .filter(|_| preview_format != Some(Format::Exr))
+                .unwrap_or(&args.output)
+                .display()
+        )));
+    }
+    for path in std::iter::once(&args.output)
+        .chain(&args.stats_json)
+        .chain(&args.preview)
+    {
+        image_io::check_writable(path).map_err(bad)?;
+    }
+    Ok(format)
+}
+
+fn render_command(args: RenderArgs) -> Result<()> {
+    let format = check_outputs(&args)?;
+    let parsed = load(args.scene.as_deref(), args.quiet)?;
+    let options = args.options(&parsed.desc.settings);
+    if args.passes && (format != Format::Exr || options.integrator != IntegratorKind::Path) {
         return Err(bad(anyhow::anyhow!(
             "--passes writes the path tracer's passes into an EXR: give --integrator path and -o NAME.exr (found {})",
             args.output.display()
         )));
     }
-    // Outputs that cannot be written are refused before the render, not after it.
-    for path in std::iter::once(&args.output).chain(&args.stats_json) {
-        image_io::check_writable(path).map_err(bad)?;
-    }
-    let parsed = load(args.scene.as_deref(), args.quiet)?;
-    let job = RenderJob::new(&parsed.desc, args.options()).map_err(job_failure)?;
+    let job = RenderJob::new(&parsed.desc, options).map_err(job_failure)?;
     let display = job.display().map_err(job_failure)?;
     if !args.quiet {
         for w in job.warnings() {
             eprintln!("warning: {}: {w}", job.scene.source.display());
         }
     }
-    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| progress_bar(job.total_samples()));
+    let bar = (!args.quiet && !args.progress_lines && std::io::stderr().is_terminal())
+        .then(|| progress_bar(job.total_samples()));
+    let lines = args.progress_lines.then(|| ProgressLines::new(job.total_samples()));
     let progress = |done: u64| {
         if let Some(b) = &bar {
             b.set_position(done);
         }
+        if let Some(l) = &lines {
+            l.report(done);
+        }
     };
-    let Rendered { film, report } = job.run(&progress).map_err(job_failure)?;
+    let layer = args.layer.as_deref().or(args.passes.then_some("ViewLayer"));
+    let previews = args.preview.as_deref().map(|path| Previews {
+        path,
+        layer,
+        args: &args,
+        last: std::sync::Mutex::new(None),
+    });
+    let preview = |film: &Film, samples: u32| {
+        if let Some(p) = &previews {
+            p.write(film, samples);
+        }
+    };
+    let watch = previews.is_some().then_some(&preview as Preview);
+    let Rendered { film, report } = job.run_watched(&progress, watch).map_err(job_failure)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
+    if let Some(l) = &lines {
+        l.finish();
+    }
     let encode_start = std::time::Instant::now();
     match (format, &film.alpha) {
-        (Format::Exr, _) if args.passes => image_io::write_exr_passes(&args.output, &film),
-        (Format::Exr, alpha) => {
-            image_io::write_exr(&args.output, film.width, film.height, &film.pixels, alpha.as_deref())
-        }
+        (Format::Exr, _) => write_linear(&args.output, &film, layer),
         (Format::Png, Some(_)) => image_io::write_rgba8(&args.output, &raytracer::film::encode_rgba(&film, &display)),
         _ => image_io::write_rgb8(&args.output, &raytracer::film::encode(&film, &display), format),
     }
@@ -454,6 +535,69 @@ fn render_command(args: RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The film in linear light as an EXR: Blender's multilayer layout under `layer` (with the
+/// passes the film has), else plain RGB(A).
+fn write_linear(path: &Path, film: &Film, layer: Option<&str>) -> std::result::Result<(), image_io::ImageIoError> {
+    match layer {
+        Some(layer) => image_io::write_exr_passes(path, film, layer),
+        None => image_io::write_exr(path, film.width, film.height, &film.pixels, film.alpha.as_deref()),
+    }
+}
+
+/// `--preview`: the image so far, written at most every `--preview-interval` seconds.
+struct Previews<'a> {
+    path: &'a Path,
+    layer: Option<&'a str>,
+    args: &'a RenderArgs,
+    last: std::sync::Mutex<Option<std::time::Instant>>,
+}
+
+impl Previews<'_> {
+    fn write(&self, film: &Film, samples: u32) {
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if last.is_some_and(|t| t.elapsed().as_secs_f64() < self.args.preview_interval) {
+            return;
+        }
+        // A preview that cannot be written is not worth stopping the render for.
+        match write_linear(self.path, film, self.layer) {
+            Ok(()) if self.args.progress_lines => eprintln!("preview {samples}"),
+            Ok(()) => {}
+            Err(e) if !self.args.quiet => eprintln!("warning: preview not written: {e}"),
+            Err(_) => {}
+        }
+        *last = Some(std::time::Instant::now());
+    }
+}
+
+/// `--progress-lines`: `progress DONE TOTAL` on stderr, at most ten lines a second and
+/// always the last.
+struct ProgressLines {
+    total: u64,
+    last: std::sync::Mutex<Option<std::time::Instant>>,
+}
+
+impl ProgressLines {
+    fn new(total: u64) -> Self {
+        eprintln!("progress 0 {total}");
+        Self {
+            total,
+            last: std::sync::Mutex::new(Some(std::time::Instant::now())),
+        }
+    }
+
+    fn report(&self, done: u64) {
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if last.is_none_or(|t| t.elapsed().as_millis() >= 100) {
+            eprintln!("progress {done} {}", self.total);
+            *last = Some(std::time::Instant::now());
+        }
+    }
+
+    fn finish(&self) {
+        eprintln!("progress {} {}", self.total, self.total);
+    }
 }
 
 /// The progress bar on a terminal, counted in pixel samples so that the rate reads as

@@ -11,7 +11,7 @@ use crate::camera::Camera;
 use crate::color::{select_view, Display, SelectViewError};
 use crate::film::{denoise, Film};
 use crate::integrator::{Integrator, IntegratorKind};
-use crate::render::{render, AdaptiveSampling, PixelRegion, RenderReport, RenderSettings};
+use crate::render::{render_watched, AdaptiveSampling, PixelRegion, Preview, RenderReport, RenderSettings, Watch};
 use crate::scene::desc::{DenoiseDesc, DenoiseGuides, SceneDesc};
 use crate::scene::{BuildOptions, Scene, SceneError};
 use std::time::Duration;
@@ -248,7 +248,22 @@ impl RenderJob {
 
     /// Renders. `progress` is called from worker threads with the pixel samples done.
     pub fn run(&self, progress: &(dyn Fn(u64) + Sync)) -> Result<Rendered, JobError> {
-        let go = || render(&self.scene, &self.camera, &self.integrator, &self.settings, progress);
+        self.run_watched(progress, None)
+    }
+
+    /// [`RenderJob::run`], calling `preview` after each pass but the last with the image so
+    /// far (cropped as the result will be, not denoised) and its samples per pixel.
+    pub fn run_watched(&self, progress: &(dyn Fn(u64) + Sync), preview: Option<Preview>) -> Result<Rendered, JobError> {
+        let cropped = |film: &Film, samples: u32| match (preview, self.crop) {
+            (Some(show), Some(r)) => show(&film.crop(r.x0, r.y0, r.width(), r.height()), samples),
+            (Some(show), None) => show(film, samples),
+            (None, _) => {}
+        };
+        let watch = Watch {
+            progress,
+            preview: preview.map(|_| &cropped as Preview),
+        };
+        let go = || render_watched(&self.scene, &self.camera, &self.integrator, &self.settings, watch);
         let (mut film, mut report) = match self.options.threads {
             None => go(),
             Some(threads) => rayon::ThreadPoolBuilder::new()
@@ -307,7 +322,10 @@ fn override_bounces(scene: &mut Scene, bounces: &Bounces) {
 fn render_settings(scene: &Scene, camera: &Camera, options: &RenderOptions) -> Result<RenderSettings, JobError> {
     let s = &scene.settings;
     let path = options.integrator == IntegratorKind::Path;
-    let spp = options.spp.or(if path { s.samples } else { None }).unwrap_or(1).max(1);
+    // Cycles' samples are path-tracer samples; a file that names its integrator (the
+    // add-on's engine settings) gives that integrator's samples.
+    let own = path || s.integrator.is_some();
+    let spp = options.spp.or(if own { s.samples } else { None }).unwrap_or(1).max(1);
     let seed = options.seed.unwrap_or_else(|| {
         let seed = s.seed.unwrap_or(0);
         // Cycles' animated seed: a different noise pattern on every frame.
@@ -387,7 +405,8 @@ pub fn unrendered_settings(scene: &Scene, integrator: Option<IntegratorKind>, sp
         )),
         _ => {}
     }
-    if integrator.is_some() && !path && !spp_given && s.samples.is_some_and(|n| n > 1) {
+    let cycles_samples = s.integrator.is_none() && s.samples.is_some_and(|n| n > 1);
+    if integrator.is_some() && !path && !spp_given && cycles_samples {
         out.push(format!(
             "the scene's {} samples are path-tracer samples; this integrator takes 1 (--spp N for more)",
             s.samples.unwrap_or(1)

@@ -115,6 +115,21 @@ pub struct RenderReport {
     pub denoise_time: Option<Duration>,
 }
 
+/// Shown the image so far (the mean of the samples taken) and its samples per pixel.
+pub type Preview<'a> = &'a (dyn Fn(&Film, u32) + Sync);
+
+/// What a caller watches of a render while it runs.
+#[derive(Clone, Copy)]
+pub struct Watch<'a> {
+    /// Called from worker threads with the pixel samples finished so far, over all passes.
+    pub progress: &'a (dyn Fn(u64) + Sync),
+    /// Called after each pass but the last with the image so far (the mean of the samples
+    /// taken, not denoised) and the samples per pixel taken. A render watched this way
+    /// takes its samples in passes of doubling size, as under a time limit, so that the
+    /// image refines from the first sample on.
+    pub preview: Option<Preview<'a>>,
+}
+
 /// Renders the whole image. `progress` is called from worker threads with the number of
 /// pixel samples finished so far, over all passes.
 pub fn render(
@@ -123,6 +138,21 @@ pub fn render(
     integrator: &Integrator,
     settings: &RenderSettings,
     progress: &(dyn Fn(u64) + Sync),
+) -> (Film, RenderReport) {
+    let watch = Watch {
+        progress,
+        preview: None,
+    };
+    render_watched(scene, camera, integrator, settings, watch)
+}
+
+/// [`render`], showing the image to `watch` as it refines.
+pub fn render_watched(
+    scene: &Scene,
+    camera: &Camera,
+    integrator: &Integrator,
+    settings: &RenderSettings,
+    watch: Watch,
 ) -> (Film, RenderReport) {
     let start = Instant::now();
     let (w, h) = (camera.width, camera.height);
@@ -138,10 +168,32 @@ pub fn render(
     let adaptive = settings
         .adaptive
         .filter(|_| settings.time_limit.is_none() && integrator.has_passes());
-    let done = match adaptive {
-        Some(a) => render_adaptive(scene, camera, integrator, settings, &a, &mut film, &mut stats, progress),
-        None => render_progressive(scene, camera, integrator, settings, &mut film, &mut stats, progress),
+    let run = Run {
+        scene,
+        camera,
+        integrator,
+        settings,
+        watch,
     };
+    let done = match adaptive {
+        Some(a) => run.adaptive(&a, &mut film, &mut stats),
+        None => run.progressive(&mut film, &mut stats),
+    };
+    to_mean(&mut film, done);
+    (
+        film,
+        RenderReport {
+            stats,
+            render_time: start.elapsed(),
+            samples: done,
+            denoise_time: None,
+        },
+    )
+}
+
+/// Divides the film's sums by each pixel's sample count (`done`, or the film's own counts
+/// under adaptive sampling).
+fn to_mean(film: &mut Film, done: u32) {
     let counts = film.samples.take();
     let count = |i: usize| counts.as_ref().map_or(done, |c| c[i]).max(1) as f32;
     if done > 1 {
@@ -157,95 +209,107 @@ pub fn render(
         }
     }
     film.samples = counts;
-    (
-        film,
-        RenderReport {
-            stats,
-            render_time: start.elapsed(),
-            samples: done,
-            denoise_time: None,
-        },
-    )
 }
 
-/// All samples in one pass, or without a final count (a time limit) in passes of doubling
-/// sample counts until the next would end after the limit. The samples taken.
-fn render_progressive(
-    scene: &Scene,
-    camera: &Camera,
-    integrator: &Integrator,
-    settings: &RenderSettings,
-    film: &mut Film,
-    stats: &mut RayStats,
-    progress: &(dyn Fn(u64) + Sync),
-) -> u32 {
-    let start = Instant::now();
-    let spp = settings.spp.max(1);
-    let (mut done, mut pass) = (0, 1);
-    while done < spp {
-        let samples = match settings.time_limit {
-            None => done..spp,
-            Some(_) => done..(done + pass).min(spp),
-        };
-        let pass_start = Instant::now();
-        let job = Job {
-            samples: samples.clone(),
-            adaptive: None,
-        };
-        stats.add(&render_pass(scene, camera, integrator, settings, job, film, progress));
-        done = samples.end;
-        pass *= 2;
-        if let Some(limit) = settings.time_limit {
+/// One render's inputs, for the sample schedules.
+struct Run<'a> {
+    scene: &'a Scene,
+    camera: &'a Camera,
+    integrator: &'a Integrator,
+    settings: &'a RenderSettings,
+    watch: Watch<'a>,
+}
+
+impl Run<'_> {
+    fn pass(&self, job: Job, film: &mut Film) -> RayStats {
+        render_pass(
+            self.scene,
+            self.camera,
+            self.integrator,
+            self.settings,
+            job,
+            film,
+            self.watch.progress,
+        )
+    }
+
+    /// Shows the watcher the image after `done` samples, unless the render is over.
+    fn show(&self, film: &Film, done: u32, last: bool) {
+        if let (Some(preview), false) = (self.watch.preview, last) {
+            let mut mean = film.clone();
+            to_mean(&mut mean, done);
+            preview(&mean, done);
+        }
+    }
+    /// All samples in one pass; under a time limit in passes of doubling sample counts until
+    /// the next would end after the limit; for a watcher of previews in passes that double
+    /// the samples taken. The samples taken.
+    fn progressive(&self, film: &mut Film, stats: &mut RayStats) -> u32 {
+        let start = Instant::now();
+        let settings = self.settings;
+        let spp = settings.spp.max(1);
+        let previews = self.watch.preview.is_some();
+        let (mut done, mut pass) = (0, 1);
+        while done < spp {
+            let samples = match (settings.time_limit, previews) {
+                (Some(_), _) => done..(done + pass).min(spp),
+                // The image after 1, 2, 4, ... samples.
+                (None, true) => done..(2 * done).clamp(1, spp),
+                (None, false) => done..spp,
+            };
+            let pass_start = Instant::now();
+            let job = Job {
+                samples: samples.clone(),
+                adaptive: None,
+            };
+            stats.add(&self.pass(job, film));
+            done = samples.end;
+            pass *= 2;
             // The next pass doubles the samples, so it takes about twice as long.
-            if start.elapsed() + 2 * pass_start.elapsed() > limit {
+            let out_of_time = settings
+                .time_limit
+                .is_some_and(|limit| start.elapsed() + 2 * pass_start.elapsed() > limit);
+            self.show(film, done, done >= spp || out_of_time);
+            if out_of_time {
                 break;
             }
         }
+        done
     }
-    done
-}
 
-/// Adaptive sampling: passes up to each convergence check, the pixels that converged left
-/// out of the passes after it. The film's `samples` get each pixel's count; the largest
-/// count is returned.
-#[allow(clippy::too_many_arguments)] // the render's inputs and what it adds to
-fn render_adaptive(
-    scene: &Scene,
-    camera: &Camera,
-    integrator: &Integrator,
-    settings: &RenderSettings,
-    adaptive: &AdaptiveSampling,
-    film: &mut Film,
-    stats: &mut RayStats,
-    progress: &(dyn Fn(u64) + Sync),
-) -> u32 {
-    let spp = settings.spp.max(1);
-    let n = film.pixels.len();
-    let mut active = vec![true; n];
-    let mut class_a = vec![Vec3::ZERO; n];
-    film.samples = Some(vec![0; n]);
-    let mut done = 0;
-    while done < spp && active.contains(&true) {
-        let end = adaptive.next_check(done, spp);
-        let job = Job {
-            samples: done..end,
-            adaptive: Some((&active, &mut class_a)),
-        };
-        stats.add(&render_pass(scene, camera, integrator, settings, job, film, progress));
-        done = end;
-        if done < spp {
-            let counts = film.samples.as_deref().unwrap_or_default();
-            adaptive::check(
-                adaptive,
-                &film.pixels,
-                &class_a,
-                counts,
-                &mut active,
-                camera.width as usize,
-            );
+    /// Adaptive sampling: passes up to each convergence check, the pixels that converged
+    /// left out of the passes after it. The film's `samples` get each pixel's count; the
+    /// largest count is returned.
+    fn adaptive(&self, adaptive: &AdaptiveSampling, film: &mut Film, stats: &mut RayStats) -> u32 {
+        let spp = self.settings.spp.max(1);
+        let n = film.pixels.len();
+        let mut active = vec![true; n];
+        let mut class_a = vec![Vec3::ZERO; n];
+        film.samples = Some(vec![0; n]);
+        let mut done = 0;
+        while done < spp && active.contains(&true) {
+            let end = adaptive.next_check(done, spp);
+            let job = Job {
+                samples: done..end,
+                adaptive: Some((&active, &mut class_a)),
+            };
+            stats.add(&self.pass(job, film));
+            done = end;
+            if done < spp {
+                let counts = film.samples.as_deref().unwrap_or_default();
+                adaptive::check(
+                    adaptive,
+                    &film.pixels,
+                    &class_a,
+                    counts,
+                    &mut active,
+                    self.camera.width as usize,
+                );
+            }
+            self.show(film, done, done >= spp || !active.contains(&true));
         }
+        done
     }
-    done
 }
 
 /// The samples a pass adds, and for adaptive sampling which pixels take them and where

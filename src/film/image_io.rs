@@ -242,13 +242,14 @@ fn write_exr_with(
 /// opaque film), Noisy Image (the colour before denoising, when it was denoised), Denoising
 /// Albedo, Denoising Normal, Denoising Depth, Depth (10¹⁰ where a pixel's first sample met nothing, as
 /// Blender writes it), Normal, Object Index, and with adaptive sampling Debug Sample Count.
-pub fn write_exr_passes(path: &Path, film: &crate::film::Film) -> Result<(), ImageIoError> {
+/// `layer` names the view layer the channels belong to.
+pub fn write_exr_passes(path: &Path, film: &crate::film::Film, layer: &str) -> Result<(), ImageIoError> {
     use exr::prelude::*;
     let passes = film.passes.as_deref().unwrap_or_default();
     let mut channels: Vec<AnyChannel<FlatSamples>> = Vec::new();
     let mut add = |name: &str, values: Vec<f32>| {
         channels.push(AnyChannel::new(
-            format!("ViewLayer.{name}").as_str(),
+            format!("{layer}.{name}").as_str(),
             FlatSamples::F32(values),
         ));
     };

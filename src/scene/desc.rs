@@ -67,6 +67,11 @@ pub struct SettingsDesc {
     pub gamma: f32,
     /// Samples per pixel (Cycles' Render > Samples); `None` when the file does not say.
     pub samples: Option<u32>,
+    /// The integrator the file asks for (`path`, `whitted`, `normals`: the engine settings
+    /// of the Blender add-on), the default of `render --integrator`.
+    pub integrator: Option<String>,
+    /// Worker threads the file asks for (0: all cores), the default of `render --threads`.
+    pub threads: u32,
     /// Cycles sample clamps; 0 disables a clamp.
     pub clamp_direct: f32,
     pub clamp_indirect: f32,
@@ -220,6 +225,8 @@ impl Default for SettingsDesc {
             exposure: 0.0,
             gamma: 1.0,
             samples: None,
+            integrator: None,
+            threads: 0,
             shutter_curve: None,
             film_transparent: false,
             film_transparent_glass: false,

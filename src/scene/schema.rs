@@ -136,6 +136,8 @@ const SETTINGS_KEYS: &[KeySpec] = &[
     key("exposure", NUMBER),
     key("gamma", NUMBER),
     key("samples", COUNT),
+    key("integrator", Word(&["path", "whitted", "normals"])),
+    key("threads", COUNT),
     key("clamp_direct", NUMBER),
     key("clamp_indirect", NUMBER),
     key("filter_width", NUMBER),

@@ -26,6 +26,8 @@ pub(super) fn settings(e: &mut Entry) -> SettingsDesc {
         exposure: e.number("exposure", d.exposure),
         gamma: e.number("gamma", d.gamma),
         samples: e.has("samples").then(|| e.count("samples", 1)).or(d.samples),
+        integrator: e.text("integrator").or(d.integrator),
+        threads: e.count("threads", d.threads),
         shutter_curve: e.rows("shutter_curve").map(|(v, _)| v).or(d.shutter_curve),
         film_transparent: e.flag("film_transparent", d.film_transparent),
         film_transparent_glass: e.flag("film_transparent_glass", d.film_transparent_glass),
