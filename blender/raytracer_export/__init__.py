@@ -1,21 +1,28 @@
-"""Raytracer scene exporter: File > Export > Raytracer scene (.txt)."""
+"""Raytracer for Blender: a render engine (Render Properties > Render Engine > Raytracer)
+and File > Export > Raytracer scene (.txt)."""
 
 bl_info = {
-    "name": "Raytracer scene exporter",
+    "name": "Raytracer",
     "author": "Raytracer project",
-    "version": (1, 0, 0),
+    "version": (1, 1, 0),
     "blender": (4, 2, 0),
-    "location": "File > Export > Raytracer scene (.txt)",
-    "description": "Export the scene to the raytracer's text scene format",
-    "category": "Import-Export",
+    "location": "Render Properties > Render Engine; File > Export > Raytracer scene (.txt)",
+    "description": "Render with the raytracer from Blender, or export the scene to its "
+                   "text scene format",
+    "category": "Render",
 }
 
 
+def _modules():
+    from . import engine, export_operator, properties, ui
+    return (properties, engine, ui, export_operator)
+
+
 def register():
-    from . import export_operator as operator
-    operator.register()
+    for module in _modules():
+        module.register()
 
 
 def unregister():
-    from . import export_operator as operator
-    operator.unregister()
+    for module in reversed(_modules()):
+        module.unregister()

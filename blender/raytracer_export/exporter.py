@@ -88,9 +88,9 @@ def collect(depsgraph, view_layer, options):
                    inst.random_id if inst.is_instance else None, _holdout(owner, view_layer))
 
 
-def _set_time(scene, t):
+def _split_time(t):
     frame = math.floor(t)
-    scene.frame_set(int(frame), subframe=float(t - frame))
+    return int(frame), float(t - frame)
 
 
 def motion_samples(ob):
@@ -109,21 +109,21 @@ def shutter_times(scene, frame, count):
     return [t0 + shutter * i / (count - 1) for i in range(count)]
 
 
-def shutter_matrices(scene, view_layer, options, frame):
+def shutter_matrices(scene, view_layer, options, frame, at_time):
     """{key: [matrix at each motion step]} for the items (and the scene camera, under the
     key ``("camera",)``) that move during the shutter. Every item is sampled at the finest
-    steps any object asks for, then keeps the subset of its own steps (the times nest)."""
+    steps any object asks for, then keeps the subset of its own steps (the times nest).
+    ``at_time(frame, subframe)`` moves the scene there and returns its evaluated depsgraph."""
     finest = max([motion_samples(ob) for ob in scene.objects] + [3])
     mats = []
     for t in shutter_times(scene, frame, finest):
-        _set_time(scene, t)
-        dg = bpy.context.evaluated_depsgraph_get()
+        dg = at_time(*_split_time(t))
         at = {it.key: (it.matrix, it.original) for it in collect(dg, view_layer, options)}
         if scene.camera is not None:
             cam = scene.camera.evaluated_get(dg)
             at[("camera",)] = (cam.matrix_world.copy(), scene.camera)
         mats.append(at)
-    scene.frame_set(int(frame))
+    at_time(int(frame), 0.0)
     moving = {}
     for key, (m0, original) in mats[0].items():
         stride = (finest - 1) // (motion_samples(original) - 1)
@@ -331,26 +331,56 @@ class SceneExporter:
 def export_scene(context, filepath, options=None):
     """Convert the context's scene; returns the ExportContext (lines and warnings)."""
     options = options or ExportOptions()
-    scene, view_layer = context.scene, context.view_layer
-    blend_dir = os.path.dirname(bpy.data.filepath) if bpy.data.filepath else ""
-    ctx = ExportContext(options, filepath, blend_dir)
+    scene = context.scene
     frame = scene.frame_current if options.frame is None else int(options.frame)
     original_frame = (scene.frame_current, scene.frame_subframe)
+
+    def at_time(f, subframe):
+        scene.frame_set(f, subframe=subframe)
+        return context.evaluated_depsgraph_get()
+
     try:
-        motion = {}
-        if scene.render.use_motion_blur:
-            motion = shutter_matrices(scene, view_layer, options, frame)
-        scene.frame_set(frame)
-        depsgraph = context.evaluated_depsgraph_get()
-        exporter = SceneExporter(ctx, scene, view_layer)
-        for item in collect(depsgraph, view_layer, options):
-            exporter.add(item, motion.get(item.key) if _blurs(item.original) else None)
-        exporter.add_scene_camera(depsgraph)
-        exporter.add_camera_motion(motion.get(("camera",)))
-        exporter.write(frame)
+        return _export(scene, context.view_layer, at_time, frame, filepath, options)
     finally:
         if (scene.frame_current, scene.frame_subframe) != original_frame:
             scene.frame_set(original_frame[0], subframe=original_frame[1])
+
+
+def export_depsgraph(depsgraph, filepath, options=None, frame_set=None):
+    """Convert the scene of an evaluated depsgraph, at its frame, for one view layer: what a
+    render engine is given. ``frame_set(frame, subframe=)`` (the engine's) re-evaluates the
+    depsgraph at other times for motion blur; without it motion blur is not exported."""
+    options = options or ExportOptions()
+    scene = depsgraph.scene
+    frame = scene.frame_current
+
+    at = [(frame, 0.0)]  # where the depsgraph stands
+
+    def at_time(f, subframe):
+        if (f, subframe) != at[0]:
+            frame_set(f, subframe=subframe)
+            at[0] = (f, subframe)
+        return depsgraph
+
+    return _export(scene, depsgraph.view_layer, at_time, frame, filepath, options,
+                   blur=frame_set is not None)
+
+
+def _export(scene, view_layer, at_time, frame, filepath, options, blur=True):
+    """The scene at ``frame``; ``at_time(frame, subframe)`` moves the scene to a time and
+    gives its evaluated depsgraph (for the shutter's times when ``blur``)."""
+    blend_dir = os.path.dirname(bpy.data.filepath) if bpy.data.filepath else ""
+    ctx = ExportContext(options, filepath, blend_dir)
+    motion = {}
+    if scene.render.use_motion_blur and blur:
+        motion = shutter_matrices(scene, view_layer, options, frame, at_time)
+    depsgraph = at_time(frame, 0.0)
+    exporter = SceneExporter(ctx, scene, view_layer)
+    for item in collect(depsgraph, view_layer, options):
+        exporter.add(item, motion.get(item.key) if _blurs(item.original) else None)
+    exporter.add_scene_camera(depsgraph)
+    exporter.add_camera_motion(motion.get(("camera",)))
+    exporter.write(frame)
     return ctx
 
 

@@ -3,7 +3,7 @@ import os
 
 import bpy
 
-from . import compat, nodes
+from . import compat, nodes, properties
 from .materials import MaterialContext
 from .sockets import follow, inp
 from .textures import MISSING_COLOR, resolve_image_path
@@ -174,6 +174,19 @@ def write_scene_settings(ctx, scene, frame):
     def cy(name, default):
         return getattr(cycles, name, default) if cycles is not None else default
 
+    # With this engine chosen, its own settings replace Cycles' sampling settings.
+    engine = properties.engine_settings(scene)
+    ours = {} if engine is None else {
+        "samples": engine.samples, "seed": engine.seed,
+        "use_animated_seed": engine.use_animated_seed, "time_limit": engine.time_limit,
+        "use_adaptive_sampling": engine.use_adaptive_sampling,
+        "adaptive_threshold": engine.adaptive_threshold,
+        "adaptive_min_samples": engine.adaptive_min_samples,
+        "use_denoising": engine.use_denoising}
+
+    def setting(name, default):
+        return ours[name] if name in ours else cy(name, default)
+
     vs = scene.view_settings
     ctx.line("SCENE_SETTINGS")
     ctx.line("background_color", *color)
@@ -196,7 +209,10 @@ def write_scene_settings(ctx, scene, frame):
         ctx.text("ocio_config", config)
     ctx.line("exposure", float(vs.exposure))
     ctx.line("gamma", float(vs.gamma))
-    ctx.line("samples", int(cy("samples", 64)))
+    ctx.line("samples", int(setting("samples", 64)))
+    if engine is not None:
+        ctx.text("integrator", engine.integrator.lower())
+        ctx.line("threads", int(engine.threads))
     ctx.line("clamp_direct", float(cy("sample_clamp_direct", 0.0)))
     ctx.line("clamp_indirect", float(cy("sample_clamp_indirect", 10.0)))
     ctx.line("filter_width", float(cy("filter_width", 1.5)))
@@ -218,17 +234,17 @@ def write_scene_settings(ctx, scene, frame):
         ctx.line("render_region", float(r.border_min_x), float(r.border_min_y),
                  float(r.border_max_x), float(r.border_max_y))
         ctx.line("crop_to_region", bool(r.use_crop_to_border))
-    ctx.line("seed", int(cy("seed", 0)))
-    ctx.line("animated_seed", bool(cy("use_animated_seed", False)))
-    ctx.line("time_limit", float(cy("time_limit", 0.0)))
-    ctx.line("adaptive_sampling", bool(cy("use_adaptive_sampling", False)))
-    ctx.line("adaptive_threshold", float(cy("adaptive_threshold", 0.01)))
-    ctx.line("adaptive_min_samples", int(cy("adaptive_min_samples", 0)))
-    ctx.line("denoising", bool(cy("use_denoising", False)))
+    ctx.line("seed", int(setting("seed", 0)))
+    ctx.line("animated_seed", bool(setting("use_animated_seed", False)))
+    ctx.line("time_limit", float(setting("time_limit", 0.0)))
+    ctx.line("adaptive_sampling", bool(setting("use_adaptive_sampling", False)))
+    ctx.line("adaptive_threshold", float(setting("adaptive_threshold", 0.01)))
+    ctx.line("adaptive_min_samples", int(setting("adaptive_min_samples", 0)))
+    ctx.line("denoising", bool(setting("use_denoising", False)))
     ctx.text("denoising_input_passes", str(cy("denoising_input_passes", "RGB_ALBEDO_NORMAL")))
     ctx.text("denoising_prefilter", str(cy("denoising_prefilter", "ACCURATE")))
     ctx.text("denoising_quality", str(cy("denoising_quality", "HIGH")))
-    if cy("use_denoising", False) and cy("denoiser", "OPENIMAGEDENOISE") == "OPTIX":
+    if engine is None and cy("use_denoising", False) and cy("denoiser", "OPENIMAGEDENOISE") == "OPTIX":
         ctx.warn("the OptiX denoiser is not available (it runs on NVIDIA GPUs): Open Image Denoise is used")
     ctx.line("pixel_filter_type", str(cy("pixel_filter_type", "BLACKMAN_HARRIS")))
     write_world(ctx, scene.world, export)

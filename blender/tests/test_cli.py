@@ -1,5 +1,6 @@
 """The headless CLI (`python blender/export_cli.py ...`), its exit codes, the zip."""
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -90,24 +91,30 @@ def test_build_zip(tmp_path):
                            tmp_path], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
     path = proc.stdout.strip()
-    assert os.path.basename(path) == "raytracer_export-1.0.0.zip"
+    assert os.path.basename(path) == "raytracer_export-1.1.0.zip"
     names = zipfile.ZipFile(path).namelist()
-    for required in ("blender_manifest.toml", "__init__.py", "export_operator.py", "camera.py",
+    for required in ("blender_manifest.toml", "__init__.py", "export_operator.py", "engine.py",
+                     "properties.py", "ui.py", "camera.py",
                      "lights.py", "world.py", "materials.py", "geometry.py", "context.py"):
         assert required in names
     assert not any("__pycache__" in n for n in names)
 
 
 def test_addon_registers():
-    """The package registers its operator and File > Export entry (bpy as a module)."""
+    """The package registers its operator, File > Export entry and render engine (bpy as a
+    module), and unregisters them all."""
     sys.path.insert(0, BLENDER_DIR)
     import raytracer_export
     raytracer_export.register()
     try:
         assert hasattr(bpy.ops.export_scene, "raytracer")
         assert raytracer_export.bl_info["blender"] == (4, 2, 0)
+        assert hasattr(bpy.types.Scene, "raytracer")
+        assert "RAYTRACER" in bpy.types.RENDER_PT_color_management.COMPAT_ENGINES
     finally:
         raytracer_export.unregister()
+    assert not hasattr(bpy.types.Scene, "raytracer")
+    assert "RAYTRACER" not in bpy.types.RENDER_PT_color_management.COMPAT_ENGINES
 
 
 def test_operator_exports(tmp_path):
@@ -189,11 +196,45 @@ def test_zip_validates_and_installs_for_4_2_and_5_0(tmp_path):
     # the installed copy imports as a package and registers File > Export
     code = ("import sys; sys.path.insert(0, sys.argv[1]); import bpy, raytracer_export as r; "
             "r.register(); assert hasattr(bpy.ops.export_scene, 'raytracer'); "
+            "s = bpy.context.scene; s.render.engine = 'RAYTRACER'; "
+            "assert s.render.engine == 'RAYTRACER' and s.raytracer.integrator == 'PATH'; "
             "r.unregister(); print(r.__file__)")
     proc = subprocess.run([sys.executable, "-c", code, str(tmp_path / "ext-5.0.1")],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().startswith(str(tmp_path / "ext-5.0.1"))
+
+
+def test_zip_with_the_renderer_inside(tmp_path):
+    """build_zip.py --binary bundles the program: the zip names its platform, installs, and
+    the installed engine finds the program there without any setting."""
+    from conftest import RAYTRACER
+    if not os.path.isfile(RAYTRACER):
+        pytest.skip("target/release/raytracer is not built")
+    tool = _blender_ext()
+    zip_path = subprocess.run([sys.executable, os.path.join(BLENDER_DIR, "build_zip.py"),
+                               tmp_path, "--binary", RAYTRACER], capture_output=True, text=True,
+                              check=True).stdout.strip()
+    assert re.search(r"raytracer_export-[0-9.]+-(linux|macos|windows)_(x64|arm64)\.zip$", zip_path)
+    proc = subprocess.run([sys.executable, tool, "validate", zip_path], capture_output=True,
+                          text=True)
+    assert proc.returncode == 0 and "Success" in proc.stdout, proc.stdout + proc.stderr
+    local = tmp_path / "ext"
+    local.mkdir()
+    proc = subprocess.run([sys.executable, tool, "install-files", "--local-dir", local,
+                           "--blender-version", "5.0.1", zip_path], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import raytracer_export.engine as e; "
+            "print(e.find_binary())")
+    env = {k: v for k, v in os.environ.items() if k != "RAYTRACER"}
+    env["PATH"] = "/nonexistent"
+    proc = subprocess.run([sys.executable, "-c", code, str(local)], capture_output=True,
+                          text=True, timeout=120, env=env)
+    assert proc.returncode == 0, proc.stderr
+    found = proc.stdout.strip().splitlines()[-1]
+    assert found == str(local / "raytracer_export" / "bin" / "raytracer")
+    version = subprocess.run([found, "--version"], capture_output=True, text=True)
+    assert version.returncode == 0 and version.stdout.startswith("raytracer")
 
 
 def test_info_shows_what_the_export_lost(tmp_path):
