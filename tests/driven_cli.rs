@@ -6,18 +6,11 @@ mod common;
 
 use common::*;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
+/// (exit code, stderr): what a driving program reads.
 fn raytracer(args: &[&str], dir: &Path) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_raytracer"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let (code, _, err) = run_raytracer(args, dir);
+    (code, err)
 }
 
 /// Channel name -> values of every channel of an EXR's first layer.

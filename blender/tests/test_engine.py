@@ -296,14 +296,19 @@ def test_view_layers_render_each(engine, tmp_path, monkeypatch):
     assert sorted(c > 0 for c in counts) == [False, True]
 
 
+def move_first_mesh(scene, keys):
+    """Keyframes the x location of the scene's first mesh: (frame, x) pairs."""
+    ob = next(o for o in scene.objects if o.type == "MESH")
+    for frame, x in keys:
+        ob.location.x = x
+        ob.keyframe_insert("location", index=0, frame=frame)
+
+
 def test_animation_writes_blenders_frames(engine, tmp_path):
     scene = open_scene(os.path.join(COURSE, "def_scene.blend"))
     small(scene, 64)
     scene.raytracer.samples = 2
-    ob = next(o for o in scene.objects if o.type == "MESH")
-    for frame, x in ((1, 0.0), (3, 2.0)):
-        ob.location.x = x
-        ob.keyframe_insert("location", index=0, frame=frame)
+    move_first_mesh(scene, ((1, 0.0), (3, 2.0)))
     scene.frame_start, scene.frame_end = 1, 3
     scene.render.filepath = str(tmp_path / "frames" / "f_####")
     scene.render.image_settings.file_format = "PNG"
@@ -319,10 +324,7 @@ def test_motion_blur_is_exported_through_the_engine(engine, tmp_path):
     scene = open_scene(os.path.join(COURSE, "def_scene.blend"))
     small(scene, 64)
     scene.raytracer.samples = 4
-    ob = next(o for o in scene.objects if o.type == "MESH")
-    for frame, x in ((1, 0.0), (2, 1.0)):
-        ob.location.x = x
-        ob.keyframe_insert("location", index=0, frame=frame)
+    move_first_mesh(scene, ((1, 0.0), (2, 1.0)))
     scene.frame_set(1)
     scene.render.use_motion_blur = True
     assert_matches_cli(engine, scene, tmp_path, "blur")

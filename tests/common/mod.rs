@@ -5,7 +5,7 @@ use raytracer::accel::AccelKind;
 use raytracer::film::Film;
 use raytracer::job::{RenderJob, RenderOptions};
 use raytracer::scene::{self, BuildOptions, Scene};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// `../shared` beside the checkout: the course scenes, their seed exports and references.
 pub fn shared() -> PathBuf {
@@ -68,4 +68,18 @@ pub fn render_path(text: &str, res: u32, spp: u32, seed: u64) -> Film {
             ..Default::default()
         },
     ))
+}
+
+/// Runs the `raytracer` binary in `dir` as a user would: (exit code, stdout, stderr).
+pub fn run_raytracer(args: &[&str], dir: &Path) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_raytracer"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
