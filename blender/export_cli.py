@@ -91,6 +91,7 @@ def run(argv):
             raise CliError(f"error: cannot open {args.scene}: {exc}", 2)
     if HERE not in sys.path:
         sys.path.insert(0, HERE)
+    from raytracer_export import engine, properties
     from raytracer_export.context import ExportOptions, summarize
     from raytracer_export.exporter import export_scene, write_file
 
@@ -98,7 +99,19 @@ def run(argv):
                             apply_modifiers=args.apply_modifiers,
                             copy_textures=args.copy_textures, frame=args.frame,
                             primitives=args.primitives)
-    ctx = export_scene(bpy.context, os.path.abspath(args.output), options)
+    # Without the add-on, Blender reads a scene rendered by it as an EEVEE scene and hides
+    # its settings (they stay in the file): the engine and its settings are registered for
+    # the export, and only for it (a script may enable the add-on afterwards).
+    borrowed = not hasattr(bpy.types.Scene, "raytracer")
+    if borrowed:
+        properties.register_settings()
+        engine.register()
+    try:
+        ctx = export_scene(bpy.context, os.path.abspath(args.output), options)
+    finally:
+        if borrowed:
+            engine.unregister()
+            properties.unregister_settings()
     try:
         write_file(args.output, ctx)
     except OSError as exc:

@@ -94,16 +94,24 @@ def keep_directory(scene, view_layer):
     return path
 
 
-classes = (RaytracerRenderSettings, RaytracerPreferences)
-
-
-def register():
-    for cls in classes:
-        bpy.utils.register_class(cls)
+def register_settings():
+    """Makes ``scene.raytracer`` readable: what the .blend stores for it stays in the file
+    while the add-on is not registered, and reappears with the class (export_cli.py, which
+    runs without the add-on enabled, reads it this way)."""
+    bpy.utils.register_class(RaytracerRenderSettings)
     bpy.types.Scene.raytracer = bpy.props.PointerProperty(type=RaytracerRenderSettings)
 
 
-def unregister():
+def unregister_settings():
     del bpy.types.Scene.raytracer
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
+    bpy.utils.unregister_class(RaytracerRenderSettings)
+
+
+def register():
+    register_settings()
+    bpy.utils.register_class(RaytracerPreferences)
+
+
+def unregister():
+    bpy.utils.unregister_class(RaytracerPreferences)
+    unregister_settings()

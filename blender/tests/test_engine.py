@@ -10,6 +10,7 @@ import glob
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 
@@ -190,6 +191,16 @@ def test_settings_travel_in_the_scene_file(engine, tmp_path):
     lines = open(scene_txt, encoding="utf-8").read().splitlines()
     for line in ("integrator whitted", "samples 3", "seed 7", "threads 1", "denoising 0"):
         assert line in lines, line
+    # They are stored in the .blend, and the exporter's CLI (without the add-on) reads them.
+    blend = tmp_path / "saved.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    out = tmp_path / "cli.txt"
+    proc = subprocess.run([sys.executable, os.path.join(PROJECT, "blender", "export_cli.py"),
+                           str(blend), str(out)], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    text = out.read_text().splitlines()
+    for line in ("integrator whitted", "samples 3", "seed 7", "threads 1", "denoising 0"):
+        assert line in text, line
     # With another engine chosen, Cycles' settings are written, as before.
     scene.render.engine = "CYCLES"
     from raytracer_export.exporter import export_scene, write_file
