@@ -182,7 +182,8 @@ def write_scene_settings(ctx, scene, frame):
         "use_adaptive_sampling": engine.use_adaptive_sampling,
         "adaptive_threshold": engine.adaptive_threshold,
         "adaptive_min_samples": engine.adaptive_min_samples,
-        "use_denoising": engine.use_denoising}
+        # Only the path tracer is denoised (as in Cycles); the panel greys it out otherwise.
+        "use_denoising": engine.use_denoising and engine.integrator == "PATH"}
 
     def setting(name, default):
         return ours[name] if name in ours else cy(name, default)

@@ -185,7 +185,7 @@ def test_settings_travel_in_the_scene_file(engine, tmp_path):
     scene = open_scene(os.path.join(COURSE, "Test2.blend"), percentage=5)
     rt = scene.raytracer
     rt.integrator, rt.samples, rt.seed, rt.threads, rt.time_limit = "WHITTED", 3, 7, 1, 0.0
-    rt.use_denoising = False
+    rt.use_denoising = True  # written off: only the path tracer is denoised
     bpy.ops.render.render()
     (scene_txt,) = kept_scenes(tmp_path)
     lines = open(scene_txt, encoding="utf-8").read().splitlines()
