@@ -5,7 +5,8 @@ Inside Blender:
 With Blender as a Python module (bpy):
     python blender/export_cli.py SCENE.blend OUT.txt [options]
 
-Options: --selection-only, --no-apply-modifiers, --copy-textures, --frame N,
+Options: --selection-only, --no-apply-modifiers, --copy-textures, --frame N (or
+--frames 1-250 with a #### in OUT),
 --primitives analytic|mesh, --verbose.
 Warnings go to stderr as `warning: object 'X', material 'Y', node 'Z': ...`, one line per
 kind of problem with a count and a few names (``--verbose``: one line per warning).
@@ -41,7 +42,13 @@ def make_parser(with_scene):
                    help="export meshes without their modifiers")
     p.add_argument("--copy-textures", action="store_true",
                    help="copy image textures next to the output and refer to them by name")
-    p.add_argument("--frame", type=int, default=None, help="frame to export (default: current)")
+    frames = p.add_mutually_exclusive_group()
+    frames.add_argument("--frame", type=int, default=None,
+                        help="frame to export (default: current)")
+    frames.add_argument("--frames", type=parse_frames, default=None,
+                        help="frames to export, one file each, e.g. 1-250 or 1-5,8: the output "
+                             "names a run of # that each frame's number replaces "
+                             "(scene_####.txt), as Blender names frames")
     p.add_argument("--primitives", choices=("analytic", "mesh"), default="mesh",
                    help="analytic: meshes that are exactly a named primitive become that "
                         "shape (the seed's format); mesh: every mesh as its triangles, as "
@@ -49,6 +56,31 @@ def make_parser(with_scene):
     p.add_argument("--verbose", action="store_true",
                    help="print every warning, not one line per kind of problem")
     return p
+
+
+def parse_frames(text):
+    """``1-5,8`` -> [1, 2, 3, 4, 5, 8] (what the renderer's --frames takes)."""
+    frames = []
+    for part in text.split(","):
+        low, sep, high = part.strip().partition("-")
+        try:
+            a, b = (int(low), int(high)) if sep and low else (int(part), int(part))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected frames like 1-5,8, found '{part}'")
+        if a > b:
+            raise argparse.ArgumentTypeError(f"expected a range low-high, found '{part}'")
+        frames.extend(range(a, b + 1))
+    return frames
+
+
+def frame_path(path, frame):
+    """``path`` with its last run of ``#`` replaced by the zero-padded frame number; None
+    when it has none."""
+    end = path.rfind("#") + 1
+    if not end:
+        return None
+    start = len(path[:end].rstrip("#"))
+    return f"{path[:start]}{frame:0{end - start}d}{path[end:]}"
 
 
 def split_argv(argv):
@@ -78,7 +110,13 @@ def run(argv):
     if not inside:
         if not os.path.isfile(args.scene):
             raise CliError(f"error: scene file not found: {args.scene}", 2)
-    check_output(args.output)
+    if args.frames is not None and frame_path(args.output, 0) is None:
+        raise CliError(f"error: --frames writes one file per frame: give the output a run of # "
+                       f"for the frame number (scene_####.txt), found {args.output}", 2)
+    outputs = ([(args.output, args.frame)] if args.frames is None else
+               [(frame_path(args.output, f), f) for f in args.frames])
+    for output, _ in outputs:
+        check_output(output)
     try:
         import bpy
     except ImportError:
@@ -91,13 +129,20 @@ def run(argv):
             raise CliError(f"error: cannot open {args.scene}: {exc}", 2)
     if HERE not in sys.path:
         sys.path.insert(0, HERE)
+    for output, frame in outputs:
+        export_one(args, output, frame)
+    return 0
+
+
+def export_one(args, output, frame):
+    import bpy
     from raytracer_export import engine, properties
     from raytracer_export.context import ExportOptions, summarize
     from raytracer_export.exporter import export_scene, write_file
 
     options = ExportOptions(selection_only=args.selection_only,
                             apply_modifiers=args.apply_modifiers,
-                            copy_textures=args.copy_textures, frame=args.frame,
+                            copy_textures=args.copy_textures, frame=frame,
                             primitives=args.primitives)
     # Without the add-on, Blender reads a scene rendered by it as an EEVEE scene and hides
     # its settings (they stay in the file): the engine and its settings are registered for
@@ -107,21 +152,20 @@ def run(argv):
         properties.register_settings()
         engine.register()
     try:
-        ctx = export_scene(bpy.context, os.path.abspath(args.output), options)
+        ctx = export_scene(bpy.context, os.path.abspath(output), options)
     finally:
         if borrowed:
             engine.unregister()
             properties.unregister_settings()
     try:
-        write_file(args.output, ctx)
+        write_file(output, ctx)
     except OSError as exc:
-        raise CliError(f"error: cannot write {args.output}: {exc}", 1)
+        raise CliError(f"error: cannot write {output}: {exc}", 1)
     lines = [str(w) for w in ctx.warnings] if args.verbose else summarize(ctx.warnings)
     for line in lines:
         print(line, file=sys.stderr)
     kinds = "" if args.verbose else f" of {len(lines)} kinds"
-    print(f"exported {args.output} ({len(ctx.warnings)} warnings{kinds})")
-    return 0
+    print(f"exported {output} ({len(ctx.warnings)} warnings{kinds})")
 
 
 def main(argv=None):

@@ -118,9 +118,10 @@ struct DefaultRender {
     args: RenderArgs,
 }
 
-#[derive(Args)]
+#[derive(Args, Clone)]
 struct RenderArgs {
-    /// Scene file; the built-in default scene when absent.
+    /// Scene file; the built-in default scene when absent. With --frames, a name with a run
+    /// of `#` that each frame's number replaces (zero-padded to the run's length).
     scene: Option<PathBuf>,
     /// Output image; the format follows the extension.
     #[arg(short, long, default_value = "render.png")]
@@ -245,11 +246,74 @@ struct RenderArgs {
     preview: Option<PathBuf>,
     #[arg(long, default_value_t = 1.0, value_parser = parse_seconds)]
     preview_interval: f64,
+    /// Render these frames, one scene file each: a list of frames and ranges, e.g.
+    /// `1-5,8,10-20`; the scene and the output name a `####` that the frame's number
+    /// replaces, as Blender names animation frames.
+    #[arg(long, value_parser = parse_frames)]
+    frames: Option<FrameList>,
     /// Report progress on stderr as lines for a program that drives the renderer:
     /// `progress DONE TOTAL` (pixel samples, at most ten lines a second) and `preview
     /// SAMPLES` after each --preview write.
     #[arg(long)]
     progress_lines: bool,
+}
+
+/// The frames of `--frames`, in the order given.
+#[derive(Clone, Debug)]
+struct FrameList(Vec<i32>);
+
+fn parse_frames(s: &str) -> std::result::Result<FrameList, String> {
+    let mut frames = Vec::new();
+    for part in s.split(',') {
+        let bad = || format!("expected frames like 1-5,8 (whole numbers, ranges low-high), found `{part}`");
+        let (a, b) = match part.trim().split_once('-').filter(|(a, _)| !a.is_empty()) {
+            Some((a, b)) => (a.trim().parse::<i32>(), b.trim().parse::<i32>()),
+            None => (part.trim().parse::<i32>(), part.trim().parse::<i32>()),
+        };
+        match (a, b) {
+            (Ok(a), Ok(b)) if a <= b => frames.extend(a..=b),
+            _ => return Err(bad()),
+        }
+    }
+    Ok(FrameList(frames))
+}
+
+/// `path` with its last run of `#` replaced by `frame`, zero-padded to the run's length (as
+/// Blender names frames); None when it has no `#`.
+fn frame_path(path: &Path, frame: i32) -> Option<PathBuf> {
+    let text = path.to_str()?;
+    let end = text.rfind('#')? + 1;
+    let start = text[..end].trim_end_matches('#').len();
+    let width = end - start;
+    let number = if frame < 0 {
+        format!("-{:0width$}", -frame, width = width.saturating_sub(1))
+    } else {
+        format!("{frame:0width$}")
+    };
+    Some(PathBuf::from(format!("{}{number}{}", &text[..start], &text[end..])))
+}
+
+/// `--frames`: each frame's scene rendered to its own output, in order; the first failure
+/// stops the list (its message names the frame's files).
+fn render_frames(args: RenderArgs, frames: &[i32]) -> Result<()> {
+    let pattern = |p: Option<&Path>, what: &str| {
+        p.filter(|p| frame_path(p, 0).is_some()).map(Path::to_path_buf).ok_or_else(|| {
+            bad(anyhow!(
+                "--frames renders one scene per frame: give the {what} a run of # for the frame number (scene_####.txt, out_####.png), found {}",
+                p.map_or("the default scene".into(), |p| p.display().to_string())
+            ))
+        })
+    };
+    let scene = pattern(args.scene.as_deref(), "scene")?;
+    let output = pattern(Some(&args.output), "output")?;
+    for &frame in frames {
+        let mut one = args.clone();
+        one.frames = None;
+        one.scene = frame_path(&scene, frame);
+        one.output = frame_path(&output, frame).unwrap_or_default();
+        render_command(one)?;
+    }
+    Ok(())
 }
 
 fn parse_seconds(s: &str) -> std::result::Result<f64, String> {
@@ -468,6 +532,9 @@ fn check_outputs(args: &RenderArgs) -> Result<Format> {
 }
 
 fn render_command(args: RenderArgs) -> Result<()> {
+    if let Some(FrameList(frames)) = args.frames.clone() {
+        return render_frames(args, &frames);
+    }
     let format = check_outputs(&args)?;
     let parsed = load(args.scene.as_deref(), args.quiet)?;
     let options = args.options(&parsed.desc.settings);
@@ -830,5 +897,24 @@ fn probe_command(path: &Path, rays: &Path, accel: AccelKind) -> Result<()> {
     match out.flush() {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         r => r.map_err(other),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_lists_and_names() {
+        assert_eq!(parse_frames("1-3,8").unwrap().0, [1, 2, 3, 8]);
+        assert_eq!(parse_frames("-2").unwrap().0, [-2]);
+        assert!(parse_frames("3-1").is_err() && parse_frames("a").is_err() && parse_frames("1,").is_err());
+        assert_eq!(
+            frame_path(Path::new("out/f_####.png"), 7),
+            Some(PathBuf::from("out/f_0007.png"))
+        );
+        assert_eq!(frame_path(Path::new("f_#.png"), 12), Some(PathBuf::from("f_12.png")));
+        assert_eq!(frame_path(Path::new("f_###.png"), -4), Some(PathBuf::from("f_-04.png")));
+        assert_eq!(frame_path(Path::new("f.png"), 1), None);
     }
 }

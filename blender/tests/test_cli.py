@@ -237,6 +237,47 @@ def test_zip_with_the_renderer_inside(tmp_path):
     assert version.returncode == 0 and version.stdout.startswith("raytracer")
 
 
+def test_frames_export_and_render_as_one_by_one(tmp_path):
+    """A 5-frame animation (a moving object, motion blur on): `--frames 1-5` exports five
+    files equal to the frames exported one by one, and the renderer's `--frames 1-5` writes
+    five images equal to the frames rendered one by one."""
+    from conftest import RAYTRACER
+    if not os.path.isfile(RAYTRACER):
+        pytest.skip("target/release/raytracer is not built")
+    bpy.ops.wm.open_mainfile(filepath=os.path.join(COURSE, "def_scene.blend"))
+    scene = bpy.context.scene
+    ob = next(o for o in scene.objects if o.type == "MESH")
+    for frame, x in ((1, -1.0), (5, 1.0)):
+        ob.location.x = x
+        ob.keyframe_insert("location", index=0, frame=frame)
+    scene.render.use_motion_blur = True
+    blend = tmp_path / "anim.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    proc = run_cli(blend, tmp_path / "all_####.txt", "--frames", "1-5")
+    assert proc.returncode == 0, proc.stderr
+    texts = []
+    for f in range(1, 6):
+        one = tmp_path / f"one_{f}.txt"
+        assert run_cli(blend, one, "--frame", f).returncode == 0
+        texts.append((tmp_path / f"all_{f:04d}.txt").read_text())
+        assert texts[-1] == one.read_text(), f
+    assert texts[0] != texts[4]
+    render = [RAYTRACER, "render", "--integrator", "path", "--spp", "4", "--resolution", "64x36"]
+    proc = subprocess.run(render + [str(tmp_path / "all_####.txt"), "--frames", "1-5", "-o",
+                                    str(tmp_path / "img_##.png")], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    for f in range(1, 6):
+        single = tmp_path / f"single_{f}.png"
+        subprocess.run(render + [str(tmp_path / f"one_{f}.txt"), "-o", str(single)], check=True,
+                       capture_output=True)
+        assert (tmp_path / f"img_{f:02d}.png").read_bytes() == single.read_bytes(), f
+    # A pattern is needed to write several files.
+    proc = run_cli(blend, tmp_path / "flat.txt", "--frames", "1-2")
+    assert proc.returncode == 2 and "run of #" in proc.stderr
+    proc = run_cli(blend, tmp_path / "x_#.txt", "--frames", "3-1")
+    assert proc.returncode == 2 and "low-high" in proc.stderr
+
+
 def test_info_shows_what_the_export_lost(tmp_path):
     """The exporter's warnings travel in the file as comment lines; `raytracer info` lists
     them with what the renderer itself will not do."""
