@@ -5,7 +5,7 @@ use anyhow::{anyhow, Context};
 use clap::{Args, Parser, Subcommand};
 use raytracer::accel::{AccelKind, SplitMethod};
 use raytracer::color::{select_view, Display};
-use raytracer::film::image_io::{self, Format};
+use raytracer::film::image_io::{self, Format, SampleCount};
 use raytracer::film::Film;
 use raytracer::integrator::IntegratorKind;
 use raytracer::job::{unrendered_settings, Bounces, JobError, RenderJob, RenderOptions, Rendered};
@@ -246,6 +246,12 @@ struct RenderArgs {
     preview: Option<PathBuf>,
     #[arg(long, default_value_t = 1.0, value_parser = parse_seconds)]
     preview_interval: f64,
+    /// Take only samples A..B (from 0, B excluded) of the --spp N render, e.g. 0..32 and
+    /// 32..64 of 64 (Cycles' sample subset): the sample sequence is the N-sample render's,
+    /// so the parts' means, weighted by their sample counts, make the whole render. EXR
+    /// output records the samples in its header (`raytracer/samples`, `first_sample`, `spp`).
+    #[arg(long, value_parser = parse_sample_range)]
+    samples: Option<[u32; 2]>,
     /// Render these frames, one scene file each: a list of frames and ranges, e.g.
     /// `1-5,8,10-20`; the scene and the output name a `####` that the frame's number
     /// replaces, as Blender names animation frames.
@@ -314,6 +320,15 @@ fn render_frames(args: RenderArgs, frames: &[i32]) -> Result<()> {
         render_command(one)?;
     }
     Ok(())
+}
+
+fn parse_sample_range(s: &str) -> std::result::Result<[u32; 2], String> {
+    let bad = || format!("expected samples A..B (whole numbers, A below B), found `{s}`");
+    let (a, b) = s.split_once("..").ok_or_else(bad)?;
+    match (a.trim().parse::<u32>(), b.trim().parse::<u32>()) {
+        (Ok(a), Ok(b)) if a < b => Ok([a, b]),
+        _ => Err(bad()),
+    }
 }
 
 fn parse_seconds(s: &str) -> std::result::Result<f64, String> {
@@ -459,6 +474,7 @@ impl RenderArgs {
             spp: self.spp,
             seed: self.seed,
             time_limit: self.time_limit.map(Duration::from_secs_f64),
+            samples: self.samples,
             max_depth: self.max_depth,
             min_weight: self.min_weight,
             bounces: Bounces {
@@ -565,6 +581,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
     let layer = args.layer.as_deref().or(args.passes.then_some("ViewLayer"));
     let previews = args.preview.as_deref().map(|path| Previews {
         path,
+        job: &job,
         layer,
         args: &args,
         last: std::sync::Mutex::new(None),
@@ -584,7 +601,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
     }
     let encode_start = std::time::Instant::now();
     match (format, &film.alpha) {
-        (Format::Exr, _) => write_linear(&args.output, &film, layer),
+        (Format::Exr, _) => write_linear(&args.output, &film, layer, sample_count(&job, report.samples)),
         (Format::Png, Some(_)) => image_io::write_rgba8(&args.output, &raytracer::film::encode_rgba(&film, &display)),
         _ => image_io::write_rgb8(&args.output, &raytracer::film::encode(&film, &display), format),
     }
@@ -606,16 +623,30 @@ fn render_command(args: RenderArgs) -> Result<()> {
 
 /// The film in linear light as an EXR: Blender's multilayer layout under `layer` (with the
 /// passes the film has), else plain RGB(A).
-fn write_linear(path: &Path, film: &Film, layer: Option<&str>) -> std::result::Result<(), image_io::ImageIoError> {
+fn write_linear(
+    path: &Path,
+    film: &Film,
+    layer: Option<&str>,
+    samples: SampleCount,
+) -> std::result::Result<(), image_io::ImageIoError> {
+    let samples = Some(samples);
     match layer {
-        Some(layer) => image_io::write_exr_passes(path, film, layer),
-        None => image_io::write_exr(path, film.width, film.height, &film.pixels, film.alpha.as_deref()),
+        Some(layer) => image_io::write_exr_passes(path, film, layer, samples),
+        None => image_io::write_exr(
+            path,
+            film.width,
+            film.height,
+            &film.pixels,
+            film.alpha.as_deref(),
+            samples,
+        ),
     }
 }
 
 /// `--preview`: the image so far, written at most every `--preview-interval` seconds.
 struct Previews<'a> {
     path: &'a Path,
+    job: &'a RenderJob,
     layer: Option<&'a str>,
     args: &'a RenderArgs,
     last: std::sync::Mutex<Option<std::time::Instant>>,
@@ -628,13 +659,22 @@ impl Previews<'_> {
             return;
         }
         // A preview that cannot be written is not worth stopping the render for.
-        match write_linear(self.path, film, self.layer) {
+        match write_linear(self.path, film, self.layer, sample_count(self.job, samples)) {
             Ok(()) if self.args.progress_lines => eprintln!("preview {samples}"),
             Ok(()) => {}
             Err(e) if !self.args.quiet => eprintln!("warning: preview not written: {e}"),
             Err(_) => {}
         }
         *last = Some(std::time::Instant::now());
+    }
+}
+
+/// Which samples of the sequence a film of `taken` samples holds.
+fn sample_count(job: &RenderJob, taken: u32) -> SampleCount {
+    SampleCount {
+        taken,
+        first: job.settings.sample_range().start,
+        spp: job.settings.spp,
     }
 }
 

@@ -32,6 +32,9 @@ pub struct RenderOptions {
     pub seed: Option<u64>,
     /// Path tracer: stop adding samples after this long (default: the scene's limit).
     pub time_limit: Option<Duration>,
+    /// Take only samples `[first, end)` of the `spp`-sample sequence (Cycles' sample
+    /// subset): renders of disjoint subsets combine into the whole render.
+    pub samples: Option<[u32; 2]>,
     /// Whitted and normals: the recursion depth of secondary rays.
     pub max_depth: u32,
     /// Whitted: the weight below which rays go on by Russian roulette.
@@ -73,6 +76,7 @@ impl Default for RenderOptions {
             camera: None,
             resolution: None,
             spp: None,
+            samples: None,
             seed: None,
             time_limit: None,
             max_depth: 5,
@@ -120,6 +124,8 @@ pub enum JobError {
         width: u32,
         height: u32,
     },
+    #[error("--samples {}..{} is not a range of samples of a {spp}-sample render (0 <= first < end <= spp)", range[0], range[1])]
+    SampleRange { range: [u32; 2], spp: u32 },
     #[error("{file}: the scene's render region is empty at {width}x{height}")]
     EmptySceneRegion { file: String, width: u32, height: u32 },
     #[error("{file}: {error}")]
@@ -209,6 +215,12 @@ impl RenderJob {
         if adaptive && self.settings.time_limit.is_some() && !said {
             out.push(ADAPTIVE_UNDER_TIME_LIMIT.into());
         }
+        if adaptive && self.settings.subset.is_some() && self.settings.time_limit.is_none() {
+            out.push(
+                "adaptive sampling of a sample subset is not implemented: every pixel takes the subset's samples"
+                    .into(),
+            );
+        }
         if o.denoise.unwrap_or(s.denoising.enabled) && o.integrator != IntegratorKind::Path {
             out.push("denoising applies to the path tracer (as in Cycles): this image is not denoised".into());
         }
@@ -243,7 +255,7 @@ impl RenderJob {
             .settings
             .region
             .map_or((self.camera.width, self.camera.height), |r| (r.width(), r.height()));
-        w as u64 * h as u64 * self.settings.spp as u64
+        w as u64 * h as u64 * self.settings.sample_range().len() as u64
     }
 
     /// Renders. `progress` is called from worker threads with the pixel samples done.
@@ -346,9 +358,22 @@ fn render_settings(scene: &Scene, camera: &Camera, options: &RenderOptions) -> R
         transparent: options.transparent || s.film_transparent,
         region: region(scene, camera, options.region)?,
         passes: false,
-        // Not with a time limit, whose passes double their samples ([`RenderJob::warnings`]).
-        adaptive: (path && options.adaptive.unwrap_or(s.adaptive_sampling) && time_limit.is_none())
-            .then(|| AdaptiveSampling::new(s.adaptive_threshold, s.adaptive_min_samples, spp, s.film_exposure)),
+        // Not with a time limit, whose passes double their samples, nor with a sample
+        // subset ([`RenderJob::warnings`]).
+        adaptive: (path
+            && options.adaptive.unwrap_or(s.adaptive_sampling)
+            && time_limit.is_none()
+            && options.samples.is_none())
+        .then(|| AdaptiveSampling::new(s.adaptive_threshold, s.adaptive_min_samples, spp, s.film_exposure)),
+        subset: match options.samples {
+            Some([first, end]) if first >= end || end > spp => {
+                return Err(JobError::SampleRange {
+                    range: [first, end],
+                    spp,
+                })
+            }
+            subset => subset,
+        },
     })
 }
 

@@ -53,6 +53,21 @@ pub struct RenderSettings {
     pub passes: bool,
     /// Stop sampling pixels that have converged (the path tracer, without a time limit).
     pub adaptive: Option<AdaptiveSampling>,
+    /// Cycles' sample subset `[first, end)`: only these samples of the `spp`-sample
+    /// sequence are taken (the film is their mean), so that renders of disjoint subsets
+    /// combine into the `spp`-sample render. Not with adaptive sampling.
+    pub subset: Option<[u32; 2]>,
+}
+
+impl RenderSettings {
+    /// The samples of the sequence this render takes.
+    pub fn sample_range(&self) -> Range<u32> {
+        let spp = self.spp.max(1);
+        match self.subset {
+            Some([first, end]) => first.min(spp)..end.clamp(first.min(spp), spp),
+            None => 0..spp,
+        }
+    }
 }
 
 /// Pixel bounds `[x0, x1) × [y0, y1)` of the film, rows from the top.
@@ -100,6 +115,7 @@ impl Default for RenderSettings {
             region: None,
             passes: false,
             adaptive: None,
+            subset: None,
         }
     }
 }
@@ -167,7 +183,7 @@ pub fn render_watched(
     let mut stats = RayStats::default();
     let adaptive = settings
         .adaptive
-        .filter(|_| settings.time_limit.is_none() && integrator.has_passes());
+        .filter(|_| settings.time_limit.is_none() && settings.subset.is_none() && integrator.has_passes());
     let run = Run {
         scene,
         camera,
@@ -247,15 +263,15 @@ impl Run<'_> {
     fn progressive(&self, film: &mut Film, stats: &mut RayStats) -> u32 {
         let start = Instant::now();
         let settings = self.settings;
-        let spp = settings.spp.max(1);
+        let Range { start: first, end } = settings.sample_range();
         let previews = self.watch.preview.is_some();
-        let (mut done, mut pass) = (0, 1);
-        while done < spp {
+        let (mut done, mut pass) = (first, 1);
+        while done < end {
             let samples = match (settings.time_limit, previews) {
-                (Some(_), _) => done..(done + pass).min(spp),
+                (Some(_), _) => done..(done + pass).min(end),
                 // The image after 1, 2, 4, ... samples.
-                (None, true) => done..(2 * done).clamp(1, spp),
-                (None, false) => done..spp,
+                (None, true) => done..(first + 2 * (done - first)).clamp(first + 1, end),
+                (None, false) => done..end,
             };
             let pass_start = Instant::now();
             let job = Job {
@@ -269,12 +285,12 @@ impl Run<'_> {
             let out_of_time = settings
                 .time_limit
                 .is_some_and(|limit| start.elapsed() + 2 * pass_start.elapsed() > limit);
-            self.show(film, done, done >= spp || out_of_time);
+            self.show(film, done - first, done >= end || out_of_time);
             if out_of_time {
                 break;
             }
         }
-        done
+        done - first
     }
 
     /// Adaptive sampling: passes up to each convergence check, the pixels that converged
@@ -334,7 +350,7 @@ fn render_pass(
     let (w, h) = (camera.width, camera.height);
     let done = AtomicU64::new(0);
     // Samples of earlier passes, and samples per pixel in this one.
-    let base = samples.start as u64 * w as u64 * h as u64;
+    let base = (samples.start - settings.sample_range().start) as u64 * w as u64 * h as u64;
     let per_pixel = samples.len() as u64;
     let pass = Pass {
         scene,

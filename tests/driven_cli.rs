@@ -141,3 +141,51 @@ fn the_scene_names_its_integrator_samples_and_threads() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("integrator"), "{err}");
 }
+
+#[test]
+fn sample_subsets_combine_into_the_whole_render() {
+    let dir = out_dir("driven-samples");
+    for integrator in ["path", "whitted"] {
+        let run = |extra: &[&str], out: &str| {
+            let mut args = vec![
+                "render",
+                "--integrator",
+                integrator,
+                "--spp",
+                "8",
+                "--resolution",
+                "40x24",
+                "-o",
+                out,
+            ];
+            args.extend(extra);
+            let (code, err) = raytracer(&args, &dir);
+            assert_eq!(code, 0, "{err}");
+            (
+                channels(&dir.join(out)),
+                raytracer::film::image_io::SampleCount::read(&dir.join(out)).unwrap(),
+            )
+        };
+        let (whole, count) = run(&[], "whole.exr");
+        let (a, count_a) = run(&["--samples", "0..3"], "a.exr");
+        let (b, count_b) = run(&["--samples", "3..8", "--preview", "p.exr"], "b.exr");
+        let sample_count = |taken, first| Some(raytracer::film::image_io::SampleCount { taken, first, spp: 8 });
+        assert_eq!(
+            (count, count_a, count_b),
+            (sample_count(8, 0), sample_count(3, 0), sample_count(5, 3))
+        );
+        for ((name, w), ((_, a), (_, b))) in whole.iter().zip(a.iter().zip(&b)) {
+            for ((w, a), b) in w.iter().zip(a).zip(b) {
+                let merged = (3.0 * *a as f64 + 5.0 * *b as f64) / 8.0;
+                let err = (merged - *w as f64).abs() / (w.abs() as f64).max(1e-3);
+                assert!(err < 1e-6, "{integrator} {name}: {merged} vs {w}");
+            }
+        }
+    }
+    let (code, err) = raytracer(&["render", "--spp", "4", "--samples", "2..6", "-o", "x.exr"], &dir);
+    assert_eq!(code, 2);
+    assert!(err.contains("not a range of samples of a 4-sample render"), "{err}");
+    let (code, err) = raytracer(&["render", "--samples", "3..3"], &dir);
+    assert_eq!(code, 2);
+    assert!(err.contains("expected samples A..B"), "{err}");
+}

@@ -171,15 +171,83 @@ pub fn write_rgba8(path: &Path, img: &image::RgbaImage) -> Result<(), ImageIoErr
     })
 }
 
+/// Which samples of a render an EXR holds, written into its header so that parts of one
+/// render can be told apart and combined: `raytracer/samples` (the samples per pixel taken,
+/// the mean's weight), `raytracer/first_sample` and `raytracer/spp` (of the sequence).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SampleCount {
+    pub taken: u32,
+    pub first: u32,
+    pub spp: u32,
+}
+
+impl SampleCount {
+    fn attributes(&self) -> [(&'static str, i32); 3] {
+        let i = |v: u32| v.min(i32::MAX as u32) as i32;
+        [
+            ("raytracer/samples", i(self.taken)),
+            ("raytracer/first_sample", i(self.first)),
+            ("raytracer/spp", i(self.spp)),
+        ]
+    }
+
+    /// The header attributes of an EXR this project wrote, if it has them.
+    pub fn read(path: &Path) -> Result<Option<SampleCount>, ImageIoError> {
+        use exr::meta::attribute::{AttributeValue, Text};
+        let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| ImageIoError::Exr {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let Some(header) = meta.headers.first() else {
+            return Ok(None);
+        };
+        let get = |name: &str| {
+            let name = Text::from(name);
+            let value = header
+                .shared_attributes
+                .other
+                .get(&name)
+                .or(header.own_attributes.other.get(&name));
+            match value {
+                Some(AttributeValue::I32(v)) => u32::try_from(*v).ok(),
+                _ => None,
+            }
+        };
+        Ok(
+            match (
+                get("raytracer/samples"),
+                get("raytracer/first_sample"),
+                get("raytracer/spp"),
+            ) {
+                (Some(taken), Some(first), Some(spp)) => Some(SampleCount { taken, first, spp }),
+                _ => None,
+            },
+        )
+    }
+}
+
+/// Puts `samples` into an image's header.
+fn with_samples<L>(mut image: exr::image::Image<L>, samples: Option<SampleCount>) -> exr::image::Image<L> {
+    use exr::meta::attribute::{AttributeValue, Text};
+    for (name, value) in samples.iter().flat_map(SampleCount::attributes) {
+        image
+            .attributes
+            .other
+            .insert(Text::from(name), AttributeValue::I32(value));
+    }
+    image
+}
+
 /// Writes linear RGB floats (row-major from the top-left) as an OpenEXR file, with an
 /// alpha channel when `alpha` is given (the colours are then premultiplied by it, as
-/// Cycles writes them).
+/// Cycles writes them), and which samples they are in the header.
 pub fn write_exr(
     path: &Path,
     width: u32,
     height: u32,
     pixels: &[glam::Vec3],
     alpha: Option<&[f32]>,
+    samples: Option<SampleCount>,
 ) -> Result<(), ImageIoError> {
     use exr::prelude::*;
     let w = width as usize;
@@ -190,7 +258,7 @@ pub fn write_exr(
                 let v = pixels[p.y() * w + p.x()];
                 (v.x, v.y, v.z)
             });
-            Image::from_encoded_channels(size, exr_encoding(), channels)
+            with_samples(Image::from_encoded_channels(size, exr_encoding(), channels), samples)
                 .write()
                 .to_buffered(buf)
         }
@@ -200,7 +268,7 @@ pub fn write_exr(
                 let v = pixels[i];
                 (v.x, v.y, v.z, alpha[i])
             });
-            Image::from_encoded_channels(size, exr_encoding(), channels)
+            with_samples(Image::from_encoded_channels(size, exr_encoding(), channels), samples)
                 .write()
                 .to_buffered(buf)
         }
@@ -243,7 +311,12 @@ fn write_exr_with(
 /// Albedo, Denoising Normal, Denoising Depth, Depth (10¹⁰ where a pixel's first sample met nothing, as
 /// Blender writes it), Normal, Object Index, and with adaptive sampling Debug Sample Count.
 /// `layer` names the view layer the channels belong to.
-pub fn write_exr_passes(path: &Path, film: &crate::film::Film, layer: &str) -> Result<(), ImageIoError> {
+pub fn write_exr_passes(
+    path: &Path,
+    film: &crate::film::Film,
+    layer: &str,
+    samples: Option<SampleCount>,
+) -> Result<(), ImageIoError> {
     use exr::prelude::*;
     let passes = film.passes.as_deref().unwrap_or_default();
     let mut channels: Vec<AnyChannel<FlatSamples>> = Vec::new();
@@ -284,7 +357,9 @@ pub fn write_exr_passes(path: &Path, film: &crate::film::Film, layer: &str) -> R
     let size = (film.width as usize, film.height as usize);
     let channels = AnyChannels::sort(channels.into());
     let layer = Layer::new(size, LayerAttributes::default(), exr_encoding(), channels);
-    write_exr_with(path, |buf| Image::from_layer(layer).write().to_buffered(buf))
+    write_exr_with(path, |buf| {
+        with_samples(Image::from_layer(layer), samples).write().to_buffered(buf)
+    })
 }
 
 /// Reads the first RGB(A) layer of an OpenEXR file as linear floats (row-major from the
@@ -463,7 +538,7 @@ mod tests {
     fn exr_writes() {
         let d = tmpdir("exr");
         let p = d.join("x.exr");
-        write_exr(&p, 2, 2, &[glam::Vec3::new(0.5, 2.0, 100.0); 4], None).unwrap();
+        write_exr(&p, 2, 2, &[glam::Vec3::new(0.5, 2.0, 100.0); 4], None, None).unwrap();
         let img = exr::prelude::read_first_rgba_layer_from_file(
             &p,
             |r, _| vec![(0.0f32, 0.0f32, 0.0f32); r.area()],
@@ -487,7 +562,7 @@ mod tests {
         let bytes: Vec<Vec<u8>> = (0..4)
             .map(|k| {
                 let p = d.join(format!("x{k}.exr"));
-                write_exr(&p, w as u32, h as u32, &pixels, None).unwrap();
+                write_exr(&p, w as u32, h as u32, &pixels, None, None).unwrap();
                 fs::read(&p).unwrap()
             })
             .collect();
@@ -501,7 +576,7 @@ mod tests {
         let d = tmpdir("texture");
         let exr = d.join("looks-like.png");
         let px = [glam::Vec3::new(2.5, 0.5, -1.0), glam::Vec3::ONE];
-        write_exr(&exr, 2, 1, &px, Some(&[0.25, 1.0])).unwrap();
+        write_exr(&exr, 2, 1, &px, Some(&[0.25, 1.0]), None).unwrap();
         match read_texture(&exr).unwrap() {
             TextureFile::Float {
                 width: 2,
