@@ -129,21 +129,8 @@ def run(argv):
             raise CliError(f"error: cannot open {args.scene}: {exc}", 2)
     if HERE not in sys.path:
         sys.path.insert(0, HERE)
-    for output, frame in outputs:
-        export_one(args, output, frame)
-    return 0
-
-
-def export_one(args, output, frame):
-    import bpy
     from raytracer_export import engine, properties
-    from raytracer_export.context import ExportOptions, summarize
-    from raytracer_export.exporter import export_scene, write_file
 
-    options = ExportOptions(selection_only=args.selection_only,
-                            apply_modifiers=args.apply_modifiers,
-                            copy_textures=args.copy_textures, frame=frame,
-                            primitives=args.primitives)
     # Without the add-on, Blender reads a scene rendered by it as an EEVEE scene and hides
     # its settings (they stay in the file): the engine and its settings are registered for
     # the export, and only for it (a script may enable the add-on afterwards).
@@ -152,11 +139,25 @@ def export_one(args, output, frame):
         properties.register_settings()
         engine.register()
     try:
-        ctx = export_scene(bpy.context, os.path.abspath(output), options)
+        for output, frame in outputs:
+            export_one(args, output, frame)
     finally:
         if borrowed:
             engine.unregister()
             properties.unregister_settings()
+    return 0
+
+
+def export_one(args, output, frame):
+    import bpy
+    from raytracer_export.context import ExportOptions, summarize
+    from raytracer_export.exporter import export_scene, write_file
+
+    options = ExportOptions(selection_only=args.selection_only,
+                            apply_modifiers=args.apply_modifiers,
+                            copy_textures=args.copy_textures, frame=frame,
+                            primitives=args.primitives)
+    ctx = export_scene(bpy.context, os.path.abspath(output), options)
     try:
         write_file(output, ctx)
     except OSError as exc:

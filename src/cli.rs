@@ -458,13 +458,14 @@ fn load(path: Option<&Path>, quiet: bool) -> Result<Parsed> {
 }
 
 impl RenderArgs {
-    /// The flags as the library's render options; what they leave out comes from the
-    /// scene's settings where it has them.
+    /// `--integrator`, else the scene's `integrator`, else Whitted.
     fn integrator(&self, scene: &SettingsDesc) -> IntegratorKind {
         let named = scene.integrator.as_deref().and_then(|name| name.parse().ok());
         self.integrator.or(named).unwrap_or(IntegratorKind::Whitted)
     }
 
+    /// The flags as the library's render options; what they leave out comes from the
+    /// scene's settings where it has them.
     fn options(&self, scene: &SettingsDesc) -> RenderOptions {
         RenderOptions {
             integrator: self.integrator(scene),
@@ -584,7 +585,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
         job: &job,
         layer,
         args: &args,
-        last: std::sync::Mutex::new(None),
+        every: Throttle::new(Duration::from_secs_f64(args.preview_interval)),
     });
     let preview = |film: &Film, samples: u32| {
         if let Some(p) = &previews {
@@ -643,19 +644,43 @@ fn write_linear(
     }
 }
 
+/// Lets something happen at most once every `every`, from any thread; the first time always.
+struct Throttle {
+    every: Duration,
+    last: std::sync::Mutex<Option<std::time::Instant>>,
+}
+
+impl Throttle {
+    fn new(every: Duration) -> Self {
+        Throttle {
+            every,
+            last: std::sync::Mutex::new(None),
+        }
+    }
+
+    /// Whether it may happen now (and then it counts as having happened).
+    fn ready(&self) -> bool {
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if last.is_some_and(|t| t.elapsed() < self.every) {
+            return false;
+        }
+        *last = Some(std::time::Instant::now());
+        true
+    }
+}
+
 /// `--preview`: the image so far, written at most every `--preview-interval` seconds.
 struct Previews<'a> {
     path: &'a Path,
     job: &'a RenderJob,
     layer: Option<&'a str>,
     args: &'a RenderArgs,
-    last: std::sync::Mutex<Option<std::time::Instant>>,
+    every: Throttle,
 }
 
 impl Previews<'_> {
     fn write(&self, film: &Film, samples: u32) {
-        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
-        if last.is_some_and(|t| t.elapsed().as_secs_f64() < self.args.preview_interval) {
+        if !self.every.ready() {
             return;
         }
         // A preview that cannot be written is not worth stopping the render for.
@@ -665,7 +690,6 @@ impl Previews<'_> {
             Err(e) if !self.args.quiet => eprintln!("warning: preview not written: {e}"),
             Err(_) => {}
         }
-        *last = Some(std::time::Instant::now());
     }
 }
 
@@ -682,23 +706,23 @@ fn sample_count(job: &RenderJob, taken: u32) -> SampleCount {
 /// always the last.
 struct ProgressLines {
     total: u64,
-    last: std::sync::Mutex<Option<std::time::Instant>>,
+    every: Throttle,
 }
 
 impl ProgressLines {
     fn new(total: u64) -> Self {
-        eprintln!("progress 0 {total}");
-        Self {
+        let lines = Self {
             total,
-            last: std::sync::Mutex::new(Some(std::time::Instant::now())),
-        }
+            every: Throttle::new(Duration::from_millis(100)),
+        };
+        lines.every.ready(); // the first line, now
+        eprintln!("progress 0 {total}");
+        lines
     }
 
     fn report(&self, done: u64) {
-        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
-        if last.is_none_or(|t| t.elapsed().as_millis() >= 100) {
+        if self.every.ready() {
             eprintln!("progress {done} {}", self.total);
-            *last = Some(std::time::Instant::now());
         }
     }
 

@@ -257,6 +257,7 @@ impl Run<'_> {
             preview(&mean, done);
         }
     }
+
     /// All samples in one pass; under a time limit in passes of doubling sample counts until
     /// the next would end after the limit; for a watcher of previews in passes that double
     /// the samples taken. The samples taken.

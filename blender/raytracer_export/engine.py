@@ -155,10 +155,9 @@ class RaytracerRenderEngine(bpy.types.RenderEngine):
         output = os.path.join(tmp, "render.exr")
         preview = os.path.join(tmp, "preview.exr")
         args = render_arguments(scene, view_layer, scene_path, output, preview)
-        r = scene.render
-        size = (int(r.resolution_x * r.resolution_percentage / 100),
-                int(r.resolution_y * r.resolution_percentage / 100))
-        result = self.begin_result(0, 0, size[0], size[1], layer=view_layer.name)
+        # The final size (percentage applied); Blender clips it to the render region.
+        result = self.begin_result(0, 0, self.resolution_x, self.resolution_y,
+                                   layer=view_layer.name)
         shown = self._run([binary] + args, result, preview)
         if shown == "done" and os.path.isfile(output):
             result.load_from_file(output)

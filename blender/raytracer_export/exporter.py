@@ -113,7 +113,8 @@ def shutter_matrices(scene, view_layer, options, frame, at_time):
     """{key: [matrix at each motion step]} for the items (and the scene camera, under the
     key ``("camera",)``) that move during the shutter. Every item is sampled at the finest
     steps any object asks for, then keeps the subset of its own steps (the times nest).
-    ``at_time(frame, subframe)`` moves the scene there and returns its evaluated depsgraph."""
+    ``at_time(frame, subframe)`` moves the scene there and returns its evaluated depsgraph;
+    the scene is left at the shutter's close (the caller moves it back to the frame)."""
     finest = max([motion_samples(ob) for ob in scene.objects] + [3])
     mats = []
     for t in shutter_times(scene, frame, finest):
@@ -123,7 +124,6 @@ def shutter_matrices(scene, view_layer, options, frame, at_time):
             cam = scene.camera.evaluated_get(dg)
             at[("camera",)] = (cam.matrix_world.copy(), scene.camera)
         mats.append(at)
-    at_time(int(frame), 0.0)
     moving = {}
     for key, (m0, original) in mats[0].items():
         stride = (finest - 1) // (motion_samples(original) - 1)
