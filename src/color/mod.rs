@@ -23,7 +23,7 @@ mod select;
 pub mod srgb;
 pub mod view;
 
-pub use select::{select_view, SelectViewError};
+pub use select::{select_view, DisplaySettings, SelectViewError};
 pub use srgb::{
     linear_to_srgb, linear_to_srgb8, quantize_u8, srgb8_to_linear, srgb_to_linear, srgb_to_linear_interpolated,
     srgb_to_linear_interpolated3,

@@ -56,3 +56,37 @@ pub fn select_view(
         .map_err(|source| SelectViewError::Config { what, source })?;
     Ok(ViewTransform::Config(Arc::new(processor)))
 }
+
+/// Everything that turns a linear film into a picture, by Blender's names: what a render
+/// records in its EXR so that parts rendered apart are encoded once merged, as the whole
+/// render would have been.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DisplaySettings {
+    pub view: String,
+    /// `None`: no look.
+    pub look: Option<String>,
+    /// `None`: sRGB.
+    pub device: Option<String>,
+    /// The exporter's `ocio_config` (`$OCIO` wins over it).
+    pub ocio_config: Option<String>,
+    /// Stops, before the view transform.
+    pub exposure: f32,
+    pub gamma: f32,
+    pub dither: f32,
+}
+
+impl DisplaySettings {
+    /// The display these name; compiling a view of Blender's config reads it from disk.
+    pub fn compile(&self) -> Result<super::Display, SelectViewError> {
+        let view = select_view(
+            self.device.as_deref(),
+            &self.view,
+            self.look.as_deref(),
+            self.ocio_config.as_deref(),
+        )?;
+        Ok(super::Display::new(view)
+            .with_exposure(self.exposure)
+            .with_gamma(self.gamma)
+            .with_dither(self.dither))
+    }
+}

@@ -162,6 +162,54 @@ pub struct DenoiseDesc {
     pub quality: DenoiseQuality,
 }
 
+impl DenoiseDesc {
+    /// The settings from Blender's names of guides, prefilter and quality (`None` or an
+    /// unknown name: Blender's default); `enabled` stays false.
+    pub fn from_names(guides: Option<&str>, prefilter: Option<&str>, quality: Option<&str>) -> DenoiseDesc {
+        let d = DenoiseDesc::default();
+        DenoiseDesc {
+            enabled: false,
+            guides: match guides {
+                Some("RGB") => DenoiseGuides::None,
+                Some("RGB_ALBEDO") => DenoiseGuides::Albedo,
+                _ => d.guides,
+            },
+            prefilter: match prefilter {
+                Some("NONE") => DenoisePrefilter::None,
+                Some("FAST") => DenoisePrefilter::Fast,
+                _ => d.prefilter,
+            },
+            quality: match quality {
+                Some("BALANCED") => DenoiseQuality::Balanced,
+                Some("FAST") => DenoiseQuality::Fast,
+                _ => d.quality,
+            },
+        }
+    }
+
+    /// Blender's names of the guides, prefilter and quality, as [`DenoiseDesc::from_names`]
+    /// reads them.
+    pub fn names(&self) -> [&'static str; 3] {
+        [
+            match self.guides {
+                DenoiseGuides::None => "RGB",
+                DenoiseGuides::Albedo => "RGB_ALBEDO",
+                DenoiseGuides::AlbedoNormal => "RGB_ALBEDO_NORMAL",
+            },
+            match self.prefilter {
+                DenoisePrefilter::None => "NONE",
+                DenoisePrefilter::Fast => "FAST",
+                DenoisePrefilter::Accurate => "ACCURATE",
+            },
+            match self.quality {
+                DenoiseQuality::High => "HIGH",
+                DenoiseQuality::Balanced => "BALANCED",
+                DenoiseQuality::Fast => "FAST",
+            },
+        ]
+    }
+}
+
 /// Cycles' Denoise > Passes (`RGB`, `RGB_ALBEDO`, `RGB_ALBEDO_NORMAL`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum DenoiseGuides {

@@ -68,24 +68,13 @@ pub(super) fn settings(e: &mut Entry) -> SettingsDesc {
 
 /// The `denoising*` keys.
 fn denoising(e: &mut Entry) -> DenoiseDesc {
-    let d = DenoiseDesc::default();
+    let enabled = e.flag("denoising", DenoiseDesc::default().enabled);
+    let guides = e.text("denoising_input_passes");
+    let prefilter = e.text("denoising_prefilter");
+    let quality = e.text("denoising_quality");
     DenoiseDesc {
-        enabled: e.flag("denoising", d.enabled),
-        guides: match e.text("denoising_input_passes").as_deref() {
-            Some("RGB") => DenoiseGuides::None,
-            Some("RGB_ALBEDO") => DenoiseGuides::Albedo,
-            _ => d.guides,
-        },
-        prefilter: match e.text("denoising_prefilter").as_deref() {
-            Some("NONE") => DenoisePrefilter::None,
-            Some("FAST") => DenoisePrefilter::Fast,
-            _ => d.prefilter,
-        },
-        quality: match e.text("denoising_quality").as_deref() {
-            Some("BALANCED") => DenoiseQuality::Balanced,
-            Some("FAST") => DenoiseQuality::Fast,
-            _ => d.quality,
-        },
+        enabled,
+        ..DenoiseDesc::from_names(guides.as_deref(), prefilter.as_deref(), quality.as_deref())
     }
 }
 

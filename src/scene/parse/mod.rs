@@ -18,10 +18,9 @@
 //! (`Mat4::from_cols_array(rows).transpose()`), so `matrix.transform_point3` applies them.
 
 use super::desc::{
-    AreaShape, CameraDesc, DenoiseDesc, DenoiseGuides, DenoisePrefilter, DenoiseQuality, Dialect, Distribution,
-    LightDesc, LightKind, LobeDesc, LobeKind, MaterialDesc, MeshColors, MeshData, MeshDesc, NodeLine, ObjectDesc,
-    ObjectInfo, PrimitiveKind, PrincipledDesc, SceneDesc, SensorFit, SettingsDesc, Span, ThinFilmDesc, WorldDesc,
-    WorldSampling,
+    AreaShape, CameraDesc, DenoiseDesc, Dialect, Distribution, LightDesc, LightKind, LobeDesc, LobeKind, MaterialDesc,
+    MeshColors, MeshData, MeshDesc, NodeLine, ObjectDesc, ObjectInfo, PrimitiveKind, PrincipledDesc, SceneDesc,
+    SensorFit, SettingsDesc, Span, ThinFilmDesc, WorldDesc, WorldSampling,
 };
 use super::error::{Diagnostic, SceneError};
 use super::lexer::{is_header_word, is_word, Lexer, Line, Token};
