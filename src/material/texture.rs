@@ -623,6 +623,19 @@ impl TextureCache {
         self.index.insert(key, i);
         Ok(i)
     }
+
+    /// The image files loaded, in the order first loaded.
+    pub fn files(&self) -> Vec<PathBuf> {
+        let mut by_index: Vec<(&u32, &PathBuf)> = self.index.iter().map(|((p, _), i)| (i, p)).collect();
+        by_index.sort();
+        let mut out: Vec<PathBuf> = Vec::new();
+        for (_, p) in by_index {
+            if !out.contains(p) {
+                out.push(p.clone());
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]

@@ -39,6 +39,9 @@ pub struct Scene {
     pub images: Vec<ImageTexture>,
     /// The light from rays that leave the scene.
     pub world: World,
+    /// The files besides the scene file it read (images, OBJ meshes), as found: what a
+    /// copy of the scene on another machine needs.
+    pub files: Vec<PathBuf>,
     accel: Accel,
     /// Some object or mesh moves during the shutter: camera rays then draw a time.
     moving: bool,
@@ -63,8 +66,7 @@ impl Scene {
             cache: TextureCache::default(),
             source: &desc.source,
         };
-        let mut objects = Vec::new();
-        let mut meshes = Vec::new();
+        let (mut objects, mut meshes) = (Vec::new(), Vec::new());
         let (mut object_infos, mut mesh_spaces) = (Vec::new(), Vec::new());
         // Objects move only when the scene renders motion blur (Blender's render setting);
         // otherwise they stay where they are at the frame.
@@ -117,6 +119,7 @@ impl Scene {
         let accel = Accel::build(objects, meshes, options.accel);
         Ok(Scene {
             world: scene_world(desc, &mut materials, shading_camera)?,
+            files: files_read(desc, &materials.cache),
             source: desc.source.clone(),
             settings: desc.settings.clone(),
             cameras: scene_cameras(desc),
@@ -408,6 +411,17 @@ impl HitSpace for SceneHit<'_> {
     fn object_normal(&self, n: Vec3) -> Vec3 {
         self.scene.object_normal(self.si, n)
     }
+}
+
+/// The images loaded and the OBJ files named: [`Scene::files`].
+fn files_read(desc: &SceneDesc, cache: &TextureCache) -> Vec<PathBuf> {
+    let mut files = cache.files();
+    for m in &desc.meshes {
+        if let MeshData::Obj { path } = &m.data {
+            files.extend(resolve_path(&desc.source, path).ok().filter(|f| !files.contains(f)));
+        }
+    }
+    files
 }
 
 /// The materials being built, with the images they load.
