@@ -60,6 +60,24 @@ pub struct RenderSettings {
 }
 
 impl RenderSettings {
+    /// The pixels a render of a `width × height` frame traces: the region, and with
+    /// adaptive sampling a margin around it as wide as the render has convergence checks,
+    /// so that the region's pixels converge as they do in the whole frame (each check
+    /// reaches one pixel further, [`AdaptiveSampling::checks`]). `None`: the whole frame.
+    pub fn traced_region(&self, width: u32, height: u32) -> Option<PixelRegion> {
+        let r = self.region?;
+        let Some(adaptive) = &self.adaptive else {
+            return Some(r);
+        };
+        let m = adaptive.checks(self.spp.max(1));
+        Some(PixelRegion {
+            x0: r.x0.saturating_sub(m),
+            y0: r.y0.saturating_sub(m),
+            x1: r.x1.saturating_add(m).min(width),
+            y1: r.y1.saturating_add(m).min(height),
+        })
+    }
+
     /// The samples of the sequence this render takes.
     pub fn sample_range(&self) -> Range<u32> {
         let spp = self.spp.max(1);
@@ -184,11 +202,16 @@ pub fn render_watched(
     let adaptive = settings
         .adaptive
         .filter(|_| settings.time_limit.is_none() && settings.subset.is_none() && integrator.has_passes());
+    let traced = RenderSettings {
+        region: settings.traced_region(w, h),
+        adaptive,
+        ..*settings
+    };
     let run = Run {
         scene,
         camera,
         integrator,
-        settings,
+        settings: &traced,
         watch,
     };
     let done = match adaptive {
@@ -196,6 +219,9 @@ pub fn render_watched(
         None => run.progressive(&mut film, &mut stats),
     };
     to_mean(&mut film, done);
+    if let Some(region) = settings.region.filter(|&r| traced.region != Some(r)) {
+        film.keep_only(region);
+    }
     (
         film,
         RenderReport {
@@ -300,7 +326,14 @@ impl Run<'_> {
     fn adaptive(&self, adaptive: &AdaptiveSampling, film: &mut Film, stats: &mut RayStats) -> u32 {
         let spp = self.settings.spp.max(1);
         let n = film.pixels.len();
-        let mut active = vec![true; n];
+        // Pixels outside the traced region take no samples, and wake none.
+        let width = self.camera.width;
+        let mut active: Vec<bool> = match self.settings.region {
+            Some(r) => (0..n as u32)
+                .map(|i| (r.x0..r.x1).contains(&(i % width)) && (r.y0..r.y1).contains(&(i / width)))
+                .collect(),
+            None => vec![true; n],
+        };
         let mut class_a = vec![Vec3::ZERO; n];
         film.samples = Some(vec![0; n]);
         let mut done = 0;

@@ -51,6 +51,18 @@ impl AdaptiveSampling {
         let next = if done < first { first } else { (done | (STEP - 1)) + 1 };
         next.min(total)
     }
+
+    /// How many convergence checks a render of `total` samples makes. Each check lets a
+    /// pixel's state reach its neighbours one pixel further (the 3×3 wake-up), so a pixel's
+    /// final value depends on the pixels up to this many away.
+    pub fn checks(&self, total: u32) -> u32 {
+        let (mut done, mut checks) = (0, 0);
+        while done < total {
+            done = self.next_check(done, total);
+            checks += u32::from(done < total);
+        }
+        checks
+    }
 }
 
 /// Cycles' `sample_is_class_A`: the half of the samples whose error estimate is compared
@@ -156,6 +168,15 @@ mod tests {
         assert_eq!(a.next_check(96, 100), 100);
         let b = AdaptiveSampling::new(0.01, 4, 64, 1.0);
         assert_eq!(b.next_check(0, 64), 16);
+    }
+
+    #[test]
+    fn checks_are_counted() {
+        let a = AdaptiveSampling::new(0.01, 4, 64, 1.0);
+        // After 16, 32 and 48 samples; not after the last.
+        assert_eq!(a.checks(64), 3);
+        assert_eq!(a.checks(16), 0);
+        assert_eq!(a.checks(17), 1);
     }
 
     #[test]
