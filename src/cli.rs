@@ -5,7 +5,7 @@ use anyhow::{anyhow, Context};
 use clap::{Args, Parser, Subcommand};
 use raytracer::accel::{AccelKind, SplitMethod};
 use raytracer::color::{select_view, Display};
-use raytracer::film::image_io::{self, Format, SampleCount};
+use raytracer::film::image_io::{self, ExrLayout, Format};
 use raytracer::film::Film;
 use raytracer::integrator::IntegratorKind;
 use raytracer::job::{unrendered_settings, Bounces, JobError, RenderJob, RenderOptions, Rendered};
@@ -72,6 +72,16 @@ enum Command {
     /// Encode a linear EXR (a render's `.exr` output) for display with any view transform,
     /// look and display of Blender's, as Blender saves a render: no re-render needed.
     Encode(EncodeArgs),
+    /// Combine the parts of one render (its regions and sample ranges, the EXRs `render -o
+    /// PART.exr --region ... --samples ...` wrote) into the whole: checked to be one
+    /// scene with one set of settings, regions tiling the frame, sample ranges apart; each
+    /// pixel the parts' mean weighted by their samples. The view transform, exposure,
+    /// dither and denoising are applied only to the whole, as the render would have.
+    Merge(MergeArgs),
+    /// Print, as JSON, the parts a render splits into for several machines: a grid of
+    /// regions times ranges of samples, for each frame, with the `render` arguments of each
+    /// (what a farm driver hands out; `merge` puts each frame back together).
+    Plan(PlanArgs),
     /// Cast the rays listed in a file and print the hits as JSON lines.
     Probe {
         scene: PathBuf,
@@ -109,6 +119,62 @@ struct EncodeArgs {
     /// Dither intensity (Blender's default is 1; 0 = off).
     #[arg(long, value_parser = parse_dither, default_value_t = 0.0)]
     dither: f32,
+}
+
+#[derive(Args)]
+struct MergeArgs {
+    /// The whole render: .exr (linear, laid out as the parts), or .png, .jpg, .ppm (through
+    /// the view the parts recorded).
+    output: PathBuf,
+    /// The parts, EXRs written by `raytracer render`.
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// Denoise the whole (default: as the scene asks; the parts need the guide passes,
+    /// `render --passes`).
+    #[arg(long, overrides_with = "no_denoise")]
+    denoise: bool,
+    /// Do not denoise, whatever the scene asks.
+    #[arg(long, overrides_with = "denoise")]
+    no_denoise: bool,
+    /// Write PPM as ASCII (P3) instead of binary (P6).
+    #[arg(long)]
+    ppm_ascii: bool,
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct PlanArgs {
+    /// Scene file; with --frames, a name with a run of `#` for the frame number.
+    scene: PathBuf,
+    /// Regions: COLUMNSxROWS of the frame (default 1x1, the whole frame).
+    #[arg(long, value_parser = parse_tiles, default_value = "1x1")]
+    tiles: (u32, u32),
+    /// Ranges of the sample sequence each region is split into (default 1).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..), default_value_t = 1)]
+    sample_parts: u32,
+    /// Frames, as `render --frames`; the first frame's scene gives the frame size and samples.
+    #[arg(long, value_parser = parse_frames)]
+    frames: Option<FrameList>,
+    /// As `render`: they change the frame size and samples the parts are cut from.
+    #[arg(long, value_parser = parse_resolution)]
+    resolution: Option<(u32, u32)>,
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    spp: Option<u32>,
+    #[arg(long, value_parser = parse_integrator)]
+    integrator: Option<IntegratorKind>,
+    #[arg(long)]
+    camera: Option<String>,
+}
+
+fn parse_tiles(s: &str) -> std::result::Result<(u32, u32), String> {
+    let bad = || format!("expected COLUMNSxROWS (whole numbers from 1), found `{s}`");
+    let (c, r) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    match (c.trim().parse::<u32>(), r.trim().parse::<u32>()) {
+        (Ok(c), Ok(r)) if c > 0 && r > 0 => Ok((c, r)),
+        _ => Err(bad()),
+    }
 }
 
 /// `raytracer` with no subcommand: `render` with every default.
@@ -417,6 +483,8 @@ pub fn run() -> Result<()> {
             width,
         }) => compare_command(&reference, &test, diff.as_deref(), width),
         Some(Command::Encode(args)) => encode_command(&args),
+        Some(Command::Merge(args)) => merge_command(&args),
+        Some(Command::Plan(args)) => plan_command(&args),
     }
 }
 
@@ -440,6 +508,138 @@ fn encode_command(args: &EncodeArgs) -> Result<()> {
         .with_dither(args.dither);
     let img = display.encode_image(&pixels, w, h);
     image_io::write_rgb8(&args.output, &img, format).map_err(other)
+}
+
+fn plan_command(args: &PlanArgs) -> Result<()> {
+    use raytracer::plan::{plan, Split};
+    let frames: Vec<Option<i32>> = match &args.frames {
+        Some(FrameList(f)) => f.iter().copied().map(Some).collect(),
+        None => vec![None],
+    };
+    let scene_of = |frame: Option<i32>| match frame {
+        Some(f) => frame_path(&args.scene, f).ok_or_else(|| {
+            bad(anyhow!(
+                "--frames plans one scene per frame: give the scene a run of # for the frame number, found {}",
+                args.scene.display()
+            ))
+        }),
+        None => Ok(args.scene.clone()),
+    };
+    let first = scene_of(frames[0])?;
+    let parsed = load(Some(&first), true)?;
+    let options = RenderOptions {
+        integrator: args.integrator.unwrap_or_else(|| {
+            let named = parsed.desc.settings.integrator.as_deref().and_then(|n| n.parse().ok());
+            named.unwrap_or(IntegratorKind::Whitted)
+        }),
+        resolution: args.resolution,
+        spp: args.spp,
+        camera: args.camera.clone(),
+        ..RenderOptions::default()
+    };
+    let (width, height, spp) = raytracer::job::frame_and_samples(&parsed.desc, &options).map_err(job_failure)?;
+    let split = Split {
+        columns: args.tiles.0,
+        rows: args.tiles.1,
+        sample_parts: args.sample_parts,
+    };
+    let parts = plan(width, height, spp, split).map_err(bad)?;
+    let mut tasks = Vec::new();
+    for &frame in &frames {
+        let scene = scene_of(frame)?;
+        for (index, part) in parts.iter().enumerate() {
+            let stem = frame.map_or(String::new(), |f| format!("frame{f:04}_"));
+            tasks.push(serde_json::json!({
+                "frame": frame,
+                "scene": scene.display().to_string(),
+                "region": part.region.map(|r| [r.x0, r.y0, r.x1, r.y1]),
+                "samples": part.samples,
+                "args": part.args(),
+                "part": format!("{stem}part{index:04}.exr"),
+            }));
+        }
+    }
+    let out = serde_json::json!({
+        "width": width,
+        "height": height,
+        "spp": spp,
+        "integrator": format!("{:?}", options.integrator).to_lowercase(),
+        "frames": frames,
+        "parts_per_frame": parts.len(),
+        "tasks": tasks,
+    });
+    say(&serde_json::to_string_pretty(&out).map_err(other)?)
+}
+
+fn merge_command(args: &MergeArgs) -> Result<()> {
+    use raytracer::film::{denoise, merge, part};
+    let format = Format::from_path(&args.output, args.ppm_ascii).map_err(bad)?;
+    image_io::check_writable(&args.output).map_err(bad)?;
+    let parts = args
+        .parts
+        .iter()
+        .map(|p| part::read_part(p).map(|part| (p.clone(), part)))
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .map_err(bad)?;
+    let merged = merge::merge(&parts).map_err(bad)?;
+    let mut film = merged.to_film().ok_or_else(|| {
+        bad(anyhow!(
+            "{}: the parts have no colour channels (R, G, B or LAYER.Combined.R, ...)",
+            args.parts[0].display()
+        ))
+    })?;
+    let mut stamp = merged.stamp.clone();
+    let scene = stamp.denoise.filter(|d| d.enabled);
+    let wanted = !args.no_denoise && (args.denoise || scene.is_some());
+    if wanted && !denoise::AVAILABLE {
+        let e = denoise::DenoiseError::NotBuilt;
+        if args.denoise {
+            return Err(bad(e));
+        }
+        if !args.quiet {
+            eprintln!("warning: the scene asks for denoising, and {e}");
+        }
+    } else if wanted {
+        let settings = stamp.denoise.unwrap_or_default();
+        if film.passes.is_none() && settings.guides != raytracer::scene::desc::DenoiseGuides::None {
+            return Err(bad(anyhow!(
+                "{}: denoising needs the albedo and normal passes: render the parts with --passes (or merge with --no-denoise)",
+                args.parts[0].display()
+            )));
+        }
+        if film.passes.is_some() {
+            film.noisy = Some(film.pixels.clone());
+        }
+        denoise::denoise(&mut film, &settings).map_err(other)?;
+        stamp.denoised = true;
+    }
+    let display = match &stamp.display {
+        Some(d) => d.compile().map_err(bad)?,
+        None => Display::default(),
+    };
+    match format {
+        Format::Exr => {
+            let layout = ExrLayout {
+                layer: merged.layer(),
+                window: None,
+                stamp: Some(&stamp),
+            };
+            image_io::write_film_exr(&args.output, &film, &layout)
+        }
+        _ => write_picture(&args.output, &film, &display, format),
+    }
+    .map_err(other)?;
+    if !args.quiet {
+        let samples = stamp.samples.map_or(0, |s| s.taken);
+        eprintln!(
+            "wrote {} ({}x{}, {samples} spp, {} parts)",
+            args.output.display(),
+            film.width,
+            film.height,
+            parts.len()
+        );
+    }
+    Ok(())
 }
 
 /// Loads a scene file (or the built-in one) and prints its warnings unless `quiet`.
@@ -548,6 +748,17 @@ fn check_outputs(args: &RenderArgs) -> Result<Format> {
     Ok(format)
 }
 
+/// `--passes` needs the path tracer (the passes are its) and an EXR to hold them.
+fn check_passes(args: &RenderArgs, format: Format, options: &RenderOptions) -> Result<()> {
+    if args.passes && (format != Format::Exr || options.integrator != IntegratorKind::Path) {
+        return Err(bad(anyhow::anyhow!(
+            "--passes writes the path tracer's passes into an EXR: give --integrator path and -o NAME.exr (found {})",
+            args.output.display()
+        )));
+    }
+    Ok(())
+}
+
 fn render_command(args: RenderArgs) -> Result<()> {
     if let Some(FrameList(frames)) = args.frames.clone() {
         return render_frames(args, &frames);
@@ -555,14 +766,14 @@ fn render_command(args: RenderArgs) -> Result<()> {
     let format = check_outputs(&args)?;
     let parsed = load(args.scene.as_deref(), args.quiet)?;
     let options = args.options(&parsed.desc.settings);
-    if args.passes && (format != Format::Exr || options.integrator != IntegratorKind::Path) {
-        return Err(bad(anyhow::anyhow!(
-            "--passes writes the path tracer's passes into an EXR: give --integrator path and -o NAME.exr (found {})",
-            args.output.display()
-        )));
-    }
+    check_passes(&args, format, &options)?;
     let job = RenderJob::new(&parsed.desc, options).map_err(job_failure)?;
-    let display = job.display().map_err(job_failure)?;
+    // A linear EXR carries the view's names, not the view: a farm's workers need no OCIO
+    // config (`merge` applies the view to the whole).
+    let display = match format {
+        Format::Exr => Display::default(),
+        _ => job.display().map_err(job_failure)?,
+    };
     if !args.quiet {
         for w in job.warnings() {
             eprintln!("warning: {}: {w}", job.scene.source.display());
@@ -580,10 +791,15 @@ fn render_command(args: RenderArgs) -> Result<()> {
         }
     };
     let layer = args.layer.as_deref().or(args.passes.then_some("ViewLayer"));
-    let previews = args.preview.as_deref().map(|path| Previews {
-        path,
+    let scene_file = scene_bytes(args.scene.as_deref())?;
+    let linear = LinearOutput {
         job: &job,
         layer,
+        scene_file: &scene_file,
+    };
+    let previews = args.preview.as_deref().map(|path| Previews {
+        path,
+        output: &linear,
         args: &args,
         every: Throttle::new(Duration::from_secs_f64(args.preview_interval)),
     });
@@ -601,10 +817,9 @@ fn render_command(args: RenderArgs) -> Result<()> {
         l.finish();
     }
     let encode_start = std::time::Instant::now();
-    match (format, &film.alpha) {
-        (Format::Exr, _) => write_linear(&args.output, &film, layer, sample_count(&job, report.samples)),
-        (Format::Png, Some(_)) => image_io::write_rgba8(&args.output, &raytracer::film::encode_rgba(&film, &display)),
-        _ => image_io::write_rgb8(&args.output, &raytracer::film::encode(&film, &display), format),
+    match format {
+        Format::Exr => linear.write(&args.output, &film, report.samples),
+        _ => write_picture(&args.output, &film, &display, format),
     }
     .map_err(other)?;
     let encode = encode_start.elapsed();
@@ -622,25 +837,49 @@ fn render_command(args: RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// The film in linear light as an EXR: Blender's multilayer layout under `layer` (with the
-/// passes the film has), else plain RGB(A).
-fn write_linear(
+/// The film through `display` as an 8-bit picture: RGBA for a transparent film in a PNG.
+fn write_picture(
     path: &Path,
     film: &Film,
-    layer: Option<&str>,
-    samples: SampleCount,
+    display: &Display,
+    format: Format,
 ) -> std::result::Result<(), image_io::ImageIoError> {
-    let samples = Some(samples);
-    match layer {
-        Some(layer) => image_io::write_exr_passes(path, film, layer, samples),
-        None => image_io::write_exr(
-            path,
-            film.width,
-            film.height,
-            &film.pixels,
-            film.alpha.as_deref(),
-            samples,
-        ),
+    match (format, &film.alpha) {
+        (Format::Png, Some(_)) => image_io::write_rgba8(path, &raytracer::film::encode_rgba(film, display)),
+        _ => image_io::write_rgb8(path, &raytracer::film::encode(film, display), format),
+    }
+}
+
+/// The scene file's bytes (the built-in scene's without one), for the fingerprint.
+fn scene_bytes(path: Option<&Path>) -> Result<Vec<u8>> {
+    match path {
+        Some(p) => std::fs::read(p).map_err(|e| bad(anyhow!("{}: {e}", p.display()))),
+        None => Ok(DEFAULT_SCENE.as_bytes().to_vec()),
+    }
+}
+
+/// How a render's EXRs (the output and the previews) are written: Blender's multilayer
+/// layout under `layer` (with the passes the film has), else plain RGB(A); a region of the
+/// frame alone, placed by the data window; the render's stamp in the header.
+struct LinearOutput<'a> {
+    job: &'a RenderJob,
+    layer: Option<&'a str>,
+    /// The scene file's bytes, for the fingerprint.
+    scene_file: &'a [u8],
+}
+
+impl LinearOutput<'_> {
+    fn write(&self, path: &Path, film: &Film, taken: u32) -> std::result::Result<(), image_io::ImageIoError> {
+        let stamp = self.job.stamp(self.scene_file, taken);
+        let window = self.job.window();
+        let region = window.and(self.job.settings.region);
+        let cropped = region.map(|r| film.crop(r.x0, r.y0, r.width(), r.height()));
+        let layout = ExrLayout {
+            layer: self.layer,
+            window,
+            stamp: Some(&stamp),
+        };
+        image_io::write_film_exr(path, cropped.as_ref().unwrap_or(film), &layout)
     }
 }
 
@@ -672,8 +911,7 @@ impl Throttle {
 /// `--preview`: the image so far, written at most every `--preview-interval` seconds.
 struct Previews<'a> {
     path: &'a Path,
-    job: &'a RenderJob,
-    layer: Option<&'a str>,
+    output: &'a LinearOutput<'a>,
     args: &'a RenderArgs,
     every: Throttle,
 }
@@ -684,21 +922,12 @@ impl Previews<'_> {
             return;
         }
         // A preview that cannot be written is not worth stopping the render for.
-        match write_linear(self.path, film, self.layer, sample_count(self.job, samples)) {
+        match self.output.write(self.path, film, samples) {
             Ok(()) if self.args.progress_lines => eprintln!("preview {samples}"),
             Ok(()) => {}
             Err(e) if !self.args.quiet => eprintln!("warning: preview not written: {e}"),
             Err(_) => {}
         }
-    }
-}
-
-/// Which samples of the sequence a film of `taken` samples holds.
-fn sample_count(job: &RenderJob, taken: u32) -> SampleCount {
-    SampleCount {
-        taken,
-        first: job.settings.sample_range().start,
-        spp: job.settings.spp,
     }
 }
 
@@ -832,6 +1061,26 @@ fn export_warnings(path: &Path) -> Vec<String> {
         .collect()
 }
 
+/// The files the scene reads besides itself: where they were found, and where a copy of the
+/// scene needs them (relative to the scene file; beside it, by name, for a file elsewhere,
+/// where the renderer looks when the path as written is not there).
+fn scene_files(scene: &Scene) -> Vec<serde_json::Value> {
+    let dir = scene.source.parent().unwrap_or(Path::new(""));
+    let dir = dir.canonicalize().unwrap_or(dir.to_path_buf());
+    scene
+        .files
+        .iter()
+        .map(|f| {
+            let found = f.canonicalize().unwrap_or(f.clone());
+            let relative = match found.strip_prefix(&dir) {
+                Ok(r) => r.to_path_buf(),
+                Err(_) => PathBuf::from(found.file_name().unwrap_or_default()),
+            };
+            serde_json::json!({"path": found.display().to_string(), "relative": relative.display().to_string()})
+        })
+        .collect()
+}
+
 fn info_command(path: &Path, json: bool) -> Result<()> {
     let parsed = load(Some(path), json)?;
     let scene = Scene::build(&parsed.desc, BuildOptions::default()).map_err(bad)?;
@@ -852,6 +1101,7 @@ fn info_command(path: &Path, json: bool) -> Result<()> {
         "warnings": parsed.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
         "not_rendered": not_rendered,
         "export_warnings": lost,
+        "files": scene_files(&scene),
     });
     if json {
         say(&serde_json::to_string_pretty(&info).map_err(other)?)?;

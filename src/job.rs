@@ -8,11 +8,13 @@
 
 use crate::accel::AccelKind;
 use crate::camera::Camera;
-use crate::color::{select_view, Display, SelectViewError};
+use crate::color::{Display, DisplaySettings, SelectViewError};
+use crate::film::image_io::SampleCount;
+use crate::film::part::{self, Stamp, Window};
 use crate::film::{denoise, Film};
 use crate::integrator::{Integrator, IntegratorKind};
 use crate::render::{render_watched, AdaptiveSampling, PixelRegion, Preview, RenderReport, RenderSettings, Watch};
-use crate::scene::desc::{DenoiseDesc, DenoiseGuides, SceneDesc};
+use crate::scene::desc::{DenoiseDesc, DenoiseGuides, SceneDesc, SettingsDesc};
 use crate::scene::{BuildOptions, Scene, SceneError};
 use std::time::Duration;
 
@@ -227,33 +229,98 @@ impl RenderJob {
         out
     }
 
-    /// The view transform, exposure, gamma and dither that turn the film into a picture.
-    /// Compiling a view of Blender's OCIO config reads it from disk, so callers that
-    /// encode ask for this before rendering, to fail early.
-    pub fn display(&self) -> Result<Display, JobError> {
+    /// The view transform, exposure, gamma and dither that turn the film into a picture, by
+    /// name: options first, then the scene's.
+    pub fn display_settings(&self) -> DisplaySettings {
         let s = &self.scene.settings;
         let o = &self.options;
-        let view = o.view.as_deref().or(s.view_transform.as_deref()).unwrap_or("AgX");
-        let look = o.look.as_deref().or(s.look.as_deref());
-        let device = o.display.as_deref().or(s.display_device.as_deref());
-        let view = select_view(device, view, look, s.ocio_config.as_deref()).map_err(|error| JobError::View {
+        DisplaySettings {
+            view: o
+                .view
+                .clone()
+                .or(s.view_transform.clone())
+                .unwrap_or_else(|| "AgX".into()),
+            look: o.look.clone().or(s.look.clone()),
+            device: o.display.clone().or(s.display_device.clone()),
+            ocio_config: s.ocio_config.clone(),
+            // Cycles' film exposure is a linear multiplier that reaches EXR too; fold it into
+            // the view exposure for 8-bit output.
+            exposure: o.exposure.unwrap_or(s.exposure) + s.film_exposure.max(1e-30).log2(),
+            gamma: if s.gamma > 0.0 { s.gamma } else { 1.0 },
+            dither: o.dither.unwrap_or(s.dither),
+        }
+    }
+
+    /// [`RenderJob::display_settings`] compiled. Compiling a view of Blender's OCIO config
+    /// reads it from disk, so callers that encode ask for this before rendering, to fail
+    /// early.
+    pub fn display(&self) -> Result<Display, JobError> {
+        self.display_settings().compile().map_err(|error| JobError::View {
             file: self.scene.source.display().to_string(),
             error,
-        })?;
-        // Cycles' film exposure is a linear multiplier that reaches EXR too; fold it into
-        // the view exposure for 8-bit output.
-        let ev = o.exposure.unwrap_or(s.exposure) + s.film_exposure.max(1e-30).log2();
-        Ok(Display::new(view)
-            .with_exposure(ev)
-            .with_gamma(if s.gamma > 0.0 { s.gamma } else { 1.0 })
-            .with_dither(o.dither.unwrap_or(s.dither)))
+        })
+    }
+
+    /// The fingerprint of this render for [`Stamp::scene`]: of the scene file's bytes and
+    /// of every setting that shapes the pixels, but the region and the samples taken
+    /// (what parts of one render differ in) and the thread count and time limit (which do
+    /// not change a sample). Textures are named by the scene file, not hashed.
+    pub fn fingerprint(&self, scene_file: &[u8]) -> String {
+        let o = &self.options;
+        let r = &self.settings;
+        let settings = format!(
+            "{:?}|{:?}|{}x{}|spp {} seed {} filter {} transparent {} adaptive {:?} passes {} depth {} weight {:?}|{:?}",
+            o.integrator,
+            o.camera,
+            self.camera.width,
+            self.camera.height,
+            r.spp,
+            r.seed,
+            r.filter_width,
+            r.transparent,
+            o.adaptive,
+            r.passes,
+            o.max_depth,
+            o.min_weight,
+            self.scene.settings,
+        );
+        part::fingerprint(&[scene_file, settings.as_bytes()])
+    }
+
+    /// What an EXR of this render says about it: the fingerprint of `scene_file`'s bytes,
+    /// the display, the denoising the scene asks for and whether it was done, and `taken`
+    /// samples of the sequence.
+    pub fn stamp(&self, scene_file: &[u8], taken: u32) -> Stamp {
+        let path = self.options.integrator == IntegratorKind::Path;
+        Stamp {
+            samples: Some(SampleCount {
+                taken,
+                first: self.settings.sample_range().start,
+                spp: self.settings.spp,
+            }),
+            scene: Some(self.fingerprint(scene_file)),
+            display: Some(self.display_settings()),
+            display_referred: self.integrator.display_referred(),
+            denoise: path.then_some(self.scene.settings.denoising),
+            denoised: self.denoise.is_some(),
+        }
+    }
+
+    /// Where the result lies in the frame when it holds a region of it: the region,
+    /// unless the result is cropped to it (then it is a picture of its own).
+    pub fn window(&self) -> Option<Window> {
+        let region = self.settings.region.filter(|_| self.crop.is_none())?;
+        Some(Window {
+            frame: (self.camera.width, self.camera.height),
+            origin: (region.x0, region.y0),
+        })
     }
 
     /// The pixel samples the render takes in all (its progress counts up to this).
     pub fn total_samples(&self) -> u64 {
         let (w, h) = self
             .settings
-            .region
+            .traced_region(self.camera.width, self.camera.height)
             .map_or((self.camera.width, self.camera.height), |r| (r.width(), r.height()));
         w as u64 * h as u64 * self.settings.sample_range().len() as u64
     }
@@ -334,10 +401,7 @@ fn override_bounces(scene: &mut Scene, bounces: &Bounces) {
 fn render_settings(scene: &Scene, camera: &Camera, options: &RenderOptions) -> Result<RenderSettings, JobError> {
     let s = &scene.settings;
     let path = options.integrator == IntegratorKind::Path;
-    // Cycles' samples are path-tracer samples; a file that names its integrator (the
-    // add-on's engine settings) gives that integrator's samples.
-    let own = path || s.integrator.is_some();
-    let spp = options.spp.or(if own { s.samples } else { None }).unwrap_or(1).max(1);
+    let spp = samples_per_pixel(s, options);
     let seed = options.seed.unwrap_or_else(|| {
         let seed = s.seed.unwrap_or(0);
         // Cycles' animated seed: a different noise pattern on every frame.
@@ -375,6 +439,32 @@ fn render_settings(scene: &Scene, camera: &Camera, options: &RenderOptions) -> R
             subset => subset,
         },
     })
+}
+
+/// The samples per pixel: the option's, else the scene's. Cycles' samples are path-tracer
+/// samples; a file that names its integrator (the add-on's engine settings) gives that
+/// integrator's samples.
+fn samples_per_pixel(s: &SettingsDesc, options: &RenderOptions) -> u32 {
+    let own = options.integrator == IntegratorKind::Path || s.integrator.is_some();
+    options.spp.or(if own { s.samples } else { None }).unwrap_or(1).max(1)
+}
+
+/// The frame size and samples per pixel a render of `desc` with `options` has, without
+/// building the scene: what a plan of its parts needs.
+pub fn frame_and_samples(desc: &SceneDesc, options: &RenderOptions) -> Result<(u32, u32, u32), JobError> {
+    let camera = match &options.camera {
+        Some(wanted) => desc.cameras.iter().find(|c| &c.name == wanted),
+        None => desc.cameras.first(),
+    };
+    let camera = camera.ok_or_else(|| match &options.camera {
+        Some(wanted) if !desc.cameras.is_empty() => JobError::UnknownCamera {
+            wanted: wanted.clone(),
+            available: desc.cameras.iter().map(|c| c.name.clone()).collect(),
+        },
+        _ => JobError::NoCamera,
+    })?;
+    let (width, height) = options.resolution.unwrap_or(camera.resolution);
+    Ok((width, height, samples_per_pixel(&desc.settings, options)))
 }
 
 /// The pixels to render: the option's region, else the scene's render region.

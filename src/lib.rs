@@ -25,6 +25,7 @@ pub mod light;
 pub mod material;
 pub mod math;
 pub mod metrics;
+pub mod plan;
 pub mod render;
 pub mod sampling;
 pub mod scene;

@@ -8,6 +8,8 @@ use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use super::part::{Stamp, Window};
+
 /// What went wrong reading or writing an image. Each message is whole: the underlying
 /// error is part of it rather than a `source`, which reporters that print the chain
 /// (`anyhow`'s `{:#}`) would print a second time.
@@ -171,9 +173,9 @@ pub fn write_rgba8(path: &Path, img: &image::RgbaImage) -> Result<(), ImageIoErr
     })
 }
 
-/// Which samples of a render an EXR holds, written into its header so that parts of one
-/// render can be told apart and combined: `raytracer/samples` (the samples per pixel taken,
-/// the mean's weight), `raytracer/first_sample` and `raytracer/spp` (of the sequence).
+/// Which samples of a render an EXR holds, written into its header (see
+/// [`super::part::Stamp`]) so that parts of one render can be told apart and combined: the
+/// samples per pixel taken (the mean's weight), the first of them and the sequence's length.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SampleCount {
     pub taken: u32,
@@ -182,97 +184,39 @@ pub struct SampleCount {
 }
 
 impl SampleCount {
-    fn attributes(&self) -> [(&'static str, i32); 3] {
-        let i = |v: u32| v.min(i32::MAX as u32) as i32;
-        [
-            ("raytracer/samples", i(self.taken)),
-            ("raytracer/first_sample", i(self.first)),
-            ("raytracer/spp", i(self.spp)),
-        ]
-    }
-
-    /// The header attributes of an EXR this project wrote, if it has them.
+    /// The sample count in the header of an EXR this project wrote, if it has one.
     pub fn read(path: &Path) -> Result<Option<SampleCount>, ImageIoError> {
-        use exr::meta::attribute::{AttributeValue, Text};
-        let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| ImageIoError::Exr {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        let Some(header) = meta.headers.first() else {
-            return Ok(None);
-        };
-        let get = |name: &str| {
-            let name = Text::from(name);
-            let value = header
-                .shared_attributes
-                .other
-                .get(&name)
-                .or(header.own_attributes.other.get(&name));
-            match value {
-                Some(AttributeValue::I32(v)) => u32::try_from(*v).ok(),
-                _ => None,
-            }
-        };
-        Ok(
-            match (
-                get("raytracer/samples"),
-                get("raytracer/first_sample"),
-                get("raytracer/spp"),
-            ) {
-                (Some(taken), Some(first), Some(spp)) => Some(SampleCount { taken, first, spp }),
-                _ => None,
-            },
-        )
+        Ok(super::part::Stamp::read(path)?.samples)
     }
 }
 
-/// Puts `samples` into an image's header.
-fn with_samples<L>(mut image: exr::image::Image<L>, samples: Option<SampleCount>) -> exr::image::Image<L> {
-    use exr::meta::attribute::{AttributeValue, Text};
-    for (name, value) in samples.iter().flat_map(SampleCount::attributes) {
-        image
-            .attributes
-            .other
-            .insert(Text::from(name), AttributeValue::I32(value));
-    }
-    image
-}
-
-/// Writes linear RGB floats (row-major from the top-left) as an OpenEXR file, with an
+/// Writes linear RGB floats (row-major from the top-left) as a plain OpenEXR file, with an
 /// alpha channel when `alpha` is given (the colours are then premultiplied by it, as
-/// Cycles writes them), and which samples they are in the header.
+/// Cycles writes them).
 pub fn write_exr(
     path: &Path,
     width: u32,
     height: u32,
     pixels: &[glam::Vec3],
     alpha: Option<&[f32]>,
-    samples: Option<SampleCount>,
 ) -> Result<(), ImageIoError> {
-    use exr::prelude::*;
-    let w = width as usize;
-    let size = (width as usize, height as usize);
-    write_exr_with(path, |buf| match alpha {
-        None => {
-            let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
-                let v = pixels[p.y() * w + p.x()];
-                (v.x, v.y, v.z)
-            });
-            with_samples(Image::from_encoded_channels(size, exr_encoding(), channels), samples)
-                .write()
-                .to_buffered(buf)
-        }
-        Some(alpha) => {
-            let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
-                let i = p.y() * w + p.x();
-                let v = pixels[i];
-                (v.x, v.y, v.z, alpha[i])
-            });
-            with_samples(Image::from_encoded_channels(size, exr_encoding(), channels), samples)
-                .write()
-                .to_buffered(buf)
-        }
-    })
+    let mut film = crate::film::Film::new(width, height);
+    film.pixels = pixels.to_vec();
+    film.alpha = alpha.map(<[f32]>::to_vec);
+    write_film_exr(path, &film, &ExrLayout::default())
+}
+
+/// How a film is laid out in an EXR.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ExrLayout<'a> {
+    /// Blender's multilayer channel names under this view layer, with the film's passes
+    /// ([`write_film_exr`]); `None`: plain `R`, `G`, `B` (and `A`), the colour alone.
+    pub layer: Option<&'a str>,
+    /// Where the film lies in its frame (the data window in the display window); `None`:
+    /// the film is the frame.
+    pub window: Option<Window>,
+    /// What the header says about the render.
+    pub stamp: Option<&'a Stamp>,
 }
 
 /// How our EXRs are encoded. Blocks are compressed in parallel; written in the order they
@@ -304,28 +248,26 @@ fn write_exr_with(
     })
 }
 
-/// Writes the film and its passes as one EXR with Blender's multilayer channel names
-/// ("ViewLayer.Combined.R", "ViewLayer.Denoising Albedo.R", "ViewLayer.Depth.Z", ...), so
-/// that compositors read it as they read a Cycles render: Combined (RGBA; alpha 1 for an
-/// opaque film), Noisy Image (the colour before denoising, when it was denoised), Denoising
-/// Albedo, Denoising Normal, Denoising Depth, Depth (10¹⁰ where a pixel's first sample met nothing, as
-/// Blender writes it), Normal, Object Index, and with adaptive sampling Debug Sample Count.
-/// `layer` names the view layer the channels belong to.
-pub fn write_exr_passes(
-    path: &Path,
-    film: &crate::film::Film,
-    layer: &str,
-    samples: Option<SampleCount>,
-) -> Result<(), ImageIoError> {
-    use exr::prelude::*;
-    let passes = film.passes.as_deref().unwrap_or_default();
-    let mut channels: Vec<AnyChannel<FlatSamples>> = Vec::new();
-    let mut add = |name: &str, values: Vec<f32>| {
-        channels.push(AnyChannel::new(
-            format!("{layer}.{name}").as_str(),
-            FlatSamples::F32(values),
-        ));
+/// The channels of a film by name: plain `R`, `G`, `B` (`A`), or under `layer` Blender's
+/// multilayer names ("ViewLayer.Combined.R", "ViewLayer.Denoising Albedo.R",
+/// "ViewLayer.Depth.Z", ...), so that compositors read it as they read a Cycles render:
+/// Combined (RGBA; alpha 1 for an opaque film), Noisy Image (the colour before denoising,
+/// when it was denoised), Denoising Albedo, Denoising Normal, Denoising Depth, Depth (10¹⁰
+/// where a pixel's first sample met nothing, as Blender writes it), Normal, Object Index,
+/// and with adaptive sampling Debug Sample Count.
+pub fn film_channels(film: &crate::film::Film, layer: Option<&str>) -> Vec<(String, Vec<f32>)> {
+    let mut channels = Vec::new();
+    let Some(layer) = layer else {
+        for (c, name) in ["R", "G", "B"].iter().enumerate() {
+            channels.push((name.to_string(), film.pixels.iter().map(|p| p[c]).collect()));
+        }
+        if let Some(alpha) = &film.alpha {
+            channels.push(("A".into(), alpha.clone()));
+        }
+        return channels;
     };
+    let passes = film.passes.as_deref().unwrap_or_default();
+    let mut add = |name: &str, values: Vec<f32>| channels.push((format!("{layer}.{name}"), values));
     let rgb = |add: &mut dyn FnMut(&str, Vec<f32>), pass: &str, names: [&str; 3], v: &[glam::Vec3]| {
         for (c, name) in names.iter().enumerate() {
             add(&format!("{pass}.{name}"), v.iter().map(|p| p[c]).collect());
@@ -354,12 +296,55 @@ pub fn write_exr_passes(
     if let Some(counts) = &film.samples {
         add("Debug Sample Count.X", counts.iter().map(|&n| n as f32).collect());
     }
-    let size = (film.width as usize, film.height as usize);
-    let channels = AnyChannels::sort(channels.into());
-    let layer = Layer::new(size, LayerAttributes::default(), exr_encoding(), channels);
-    write_exr_with(path, |buf| {
-        with_samples(Image::from_layer(layer), samples).write().to_buffered(buf)
-    })
+    channels
+}
+
+/// Writes a film as an OpenEXR file laid out as `layout` says: its channels
+/// ([`film_channels`]), its place in the frame and its stamp.
+pub fn write_film_exr(path: &Path, film: &crate::film::Film, layout: &ExrLayout) -> Result<(), ImageIoError> {
+    write_channels_exr(
+        path,
+        (film.width, film.height),
+        film_channels(film, layout.layer),
+        layout.window,
+        layout.stamp,
+    )
+}
+
+/// Writes named channels of `size` pixels (row-major) as one EXR layer, placed in its frame
+/// by `window`, with `stamp` in the header.
+pub fn write_channels_exr(
+    path: &Path,
+    size: (u32, u32),
+    channels: Vec<(String, Vec<f32>)>,
+    window: Option<Window>,
+    stamp: Option<&Stamp>,
+) -> Result<(), ImageIoError> {
+    use exr::prelude::*;
+    let list: Vec<AnyChannel<FlatSamples>> = channels
+        .into_iter()
+        .map(|(name, values)| AnyChannel::new(Text::from_slice_unchecked(name.as_bytes()), FlatSamples::F32(values)))
+        .collect();
+    let window = window.unwrap_or(Window {
+        frame: size,
+        origin: (0, 0),
+    });
+    let attributes = LayerAttributes {
+        layer_position: Vec2(window.origin.0 as i32, window.origin.1 as i32),
+        ..LayerAttributes::default()
+    };
+    let layer = Layer::new(
+        (size.0 as usize, size.1 as usize),
+        attributes,
+        exr_encoding(),
+        AnyChannels::sort(list.into()),
+    );
+    let mut image = Image::from_layer(layer);
+    image.attributes.display_window = IntegerBounds::new((0, 0), (window.frame.0 as usize, window.frame.1 as usize));
+    for (name, value) in stamp.map(Stamp::attributes).unwrap_or_default() {
+        image.attributes.other.insert(Text::from(name), value);
+    }
+    write_exr_with(path, |buf| image.write().to_buffered(buf))
 }
 
 /// Reads the first RGB(A) layer of an OpenEXR file as linear floats (row-major from the
@@ -538,7 +523,7 @@ mod tests {
     fn exr_writes() {
         let d = tmpdir("exr");
         let p = d.join("x.exr");
-        write_exr(&p, 2, 2, &[glam::Vec3::new(0.5, 2.0, 100.0); 4], None, None).unwrap();
+        write_exr(&p, 2, 2, &[glam::Vec3::new(0.5, 2.0, 100.0); 4], None).unwrap();
         let img = exr::prelude::read_first_rgba_layer_from_file(
             &p,
             |r, _| vec![(0.0f32, 0.0f32, 0.0f32); r.area()],
@@ -562,7 +547,7 @@ mod tests {
         let bytes: Vec<Vec<u8>> = (0..4)
             .map(|k| {
                 let p = d.join(format!("x{k}.exr"));
-                write_exr(&p, w as u32, h as u32, &pixels, None, None).unwrap();
+                write_exr(&p, w as u32, h as u32, &pixels, None).unwrap();
                 fs::read(&p).unwrap()
             })
             .collect();
@@ -576,7 +561,7 @@ mod tests {
         let d = tmpdir("texture");
         let exr = d.join("looks-like.png");
         let px = [glam::Vec3::new(2.5, 0.5, -1.0), glam::Vec3::ONE];
-        write_exr(&exr, 2, 1, &px, Some(&[0.25, 1.0]), None).unwrap();
+        write_exr(&exr, 2, 1, &px, Some(&[0.25, 1.0])).unwrap();
         match read_texture(&exr).unwrap() {
             TextureFile::Float {
                 width: 2,

@@ -3,6 +3,8 @@
 
 pub mod denoise;
 pub mod image_io;
+pub mod merge;
+pub mod part;
 
 use crate::math::Vec3;
 use rayon::prelude::*;
@@ -107,6 +109,27 @@ impl Film {
             noisy: self.noisy.as_ref().map(|n| rows(n, self.width, x0, y0, w, h)),
             samples: self.samples.as_ref().map(|n| rows(n, self.width, x0, y0, w, h)),
         }
+    }
+
+    /// Clears everything outside `region` to what an unrendered pixel holds (0).
+    pub fn keep_only(&mut self, region: crate::render::PixelRegion) {
+        let width = self.width;
+        let outside = |i: usize| {
+            let (x, y) = (i as u32 % width, i as u32 / width);
+            !((region.x0..region.x1).contains(&x) && (region.y0..region.y1).contains(&y))
+        };
+        fn clear<T: Default>(v: Option<&mut [T]>, outside: &dyn Fn(usize) -> bool) {
+            for (i, p) in v.into_iter().flatten().enumerate() {
+                if outside(i) {
+                    *p = T::default();
+                }
+            }
+        }
+        clear(Some(&mut self.pixels), &outside);
+        clear(self.alpha.as_deref_mut(), &outside);
+        clear(self.passes.as_deref_mut(), &outside);
+        clear(self.noisy.as_deref_mut(), &outside);
+        clear(self.samples.as_deref_mut(), &outside);
     }
 
     #[inline]
