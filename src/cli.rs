@@ -544,17 +544,19 @@ fn plan_command(args: &PlanArgs) -> Result<()> {
         sample_parts: args.sample_parts,
     };
     let parts = plan(width, height, spp, split).map_err(bad)?;
+    let common = part_options(args, &parsed.desc.settings, options.integrator);
     let mut tasks = Vec::new();
     for &frame in &frames {
         let scene = scene_of(frame)?;
         for (index, part) in parts.iter().enumerate() {
             let stem = frame.map_or(String::new(), |f| format!("frame{f:04}_"));
+            let render_args = [common.clone(), part.args()].concat();
             tasks.push(serde_json::json!({
                 "frame": frame,
                 "scene": scene.display().to_string(),
                 "region": part.region.map(|r| [r.x0, r.y0, r.x1, r.y1]),
                 "samples": part.samples,
-                "args": part.args(),
+                "args": render_args,
                 "part": format!("{stem}part{index:04}.exr"),
             }));
         }
@@ -569,6 +571,29 @@ fn plan_command(args: &PlanArgs) -> Result<()> {
         "tasks": tasks,
     });
     say(&serde_json::to_string_pretty(&out).map_err(other)?)
+}
+
+/// The `render` arguments every part of a planned job shares: the options `plan` was given
+/// (they change the render, not only its split), and the denoiser kept for the whole (`merge`
+/// denoises; a part is never denoised alone) with the guide passes it will need.
+fn part_options(args: &PlanArgs, scene: &SettingsDesc, integrator: IntegratorKind) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut pass = |flag: &str, value: Option<String>| {
+        if let Some(v) = value {
+            out.extend([flag.to_string(), v]);
+        }
+    };
+    pass("--integrator", args.integrator.map(|i| format!("{i:?}").to_lowercase()));
+    pass("--spp", args.spp.map(|n| n.to_string()));
+    pass("--resolution", args.resolution.map(|(w, h)| format!("{w}x{h}")));
+    pass("--camera", args.camera.clone());
+    if integrator == IntegratorKind::Path && scene.denoising.enabled {
+        out.push("--no-denoise".into());
+        if scene.denoising.guides != raytracer::scene::desc::DenoiseGuides::None {
+            out.push("--passes".into());
+        }
+    }
+    out
 }
 
 fn merge_command(args: &MergeArgs) -> Result<()> {
