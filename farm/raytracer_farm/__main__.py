@@ -82,7 +82,7 @@ def client_for(a):
     import os
     workers = a.workers or max(1, (os.cpu_count() or 1) // 2)
     cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=a.threads_per_worker or 1,
-                                       processes=True, dashboard_address=None)
+                                       processes=True, dashboard_address=":0")
     return distributed.Client(cluster), cluster
 
 

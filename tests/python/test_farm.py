@@ -33,7 +33,7 @@ OPTIONS = ["--integrator", "path", "--resolution", "96x54"]
 @pytest.fixture(scope="module")
 def cluster():
     c = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                 dashboard_address=None, host="127.0.0.1")
+                                 dashboard_address=":0", host="127.0.0.1")
     client = distributed.Client(c)
     yield client
     client.close()
