@@ -16,6 +16,7 @@ use raytracer::scene::{self, BuildOptions, Parsed, Scene};
 use raytracer::shape::Owner;
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 /// The scene rendered when `raytracer` runs without arguments.
@@ -25,6 +26,9 @@ const DEFAULT_SCENE_NAME: &str = "<built-in default scene>";
 pub enum Failure {
     /// The user's input (arguments, scene file) is wrong: exit code 2.
     BadInput(anyhow::Error),
+    /// A render stopped by SIGINT or SIGTERM, which wrote what it had: exit code 130 (as a
+    /// shell reports a process ended by Ctrl-C), the message says where and how to go on.
+    Interrupted(String),
     /// Anything else (an output file cannot be written): exit code 1.
     Other(anyhow::Error),
 }
@@ -310,6 +314,11 @@ struct RenderArgs {
     /// as it refines. The samples are then taken in passes of doubling size.
     #[arg(long)]
     preview: Option<PathBuf>,
+    /// Go on with the render that was interrupted (Ctrl-C, SIGTERM) into this EXR, with the
+    /// same scene and arguments: the samples it had are kept, the others taken as the
+    /// uninterrupted render would have.
+    #[arg(long, conflicts_with = "frames")]
+    resume: Option<PathBuf>,
     #[arg(long, default_value_t = 1.0, value_parser = parse_seconds)]
     preview_interval: f64,
     /// Take only samples A..B (from 0, B excluded) of the --spp N render, e.g. 0..32 and
@@ -799,22 +808,9 @@ fn render_command(args: RenderArgs) -> Result<()> {
         Format::Exr => Display::default(),
         _ => job.display().map_err(job_failure)?,
     };
-    if !args.quiet {
-        for w in job.warnings() {
-            eprintln!("warning: {}: {w}", job.scene.source.display());
-        }
-    }
-    let bar = (!args.quiet && !args.progress_lines && std::io::stderr().is_terminal())
-        .then(|| progress_bar(job.total_samples()));
-    let lines = args.progress_lines.then(|| ProgressLines::new(job.total_samples()));
-    let progress = |done: u64| {
-        if let Some(b) = &bar {
-            b.set_position(done);
-        }
-        if let Some(l) = &lines {
-            l.report(done);
-        }
-    };
+    print_warnings(&args, &job);
+    let shown = Progress::new(&args, job.total_samples());
+    let progress = |done: u64| shown.report(done);
     let layer = args.layer.as_deref().or(args.passes.then_some("ViewLayer"));
     let scene_file = scene_bytes(args.scene.as_deref())?;
     let linear = LinearOutput {
@@ -834,13 +830,26 @@ fn render_command(args: RenderArgs) -> Result<()> {
         }
     };
     let watch = previews.is_some().then_some(&preview as Preview);
-    let Rendered { film, report } = job.run_watched(&progress, watch).map_err(job_failure)?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
+    let from = args
+        .resume
+        .as_deref()
+        .map(|p| resume_from(p, &job, &scene_file))
+        .transpose()?;
+    let rendered = job
+        .resume(&progress, watch, Some(stop_on_signals()), from)
+        .map_err(job_failure)?;
+    shown.finish();
+    if rendered.report.interrupted {
+        let output = Interrupted {
+            args: &args,
+            job: &job,
+            scene_file: &scene_file,
+            format,
+            display: &display,
+        };
+        return output.write(&rendered, previews.as_ref());
     }
-    if let Some(l) = &lines {
-        l.finish();
-    }
+    let Rendered { film, report, .. } = rendered;
     let encode_start = std::time::Instant::now();
     match format {
         Format::Exr => linear.write(&args.output, &film, report.samples),
@@ -860,6 +869,146 @@ fn render_command(args: RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+fn print_warnings(args: &RenderArgs, job: &RenderJob) {
+    if !args.quiet {
+        for w in job.warnings() {
+            eprintln!("warning: {}: {w}", job.scene.source.display());
+        }
+    }
+}
+
+/// A render's progress on stderr: a bar on a terminal, or `--progress-lines` for programs.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    lines: Option<ProgressLines>,
+}
+
+impl Progress {
+    fn new(args: &RenderArgs, total: u64) -> Self {
+        let terminal = !args.quiet && !args.progress_lines && std::io::stderr().is_terminal();
+        Progress {
+            bar: terminal.then(|| progress_bar(total)),
+            lines: args.progress_lines.then(|| ProgressLines::new(total)),
+        }
+    }
+
+    fn report(&self, done: u64) {
+        if let Some(b) = &self.bar {
+            b.set_position(done);
+        }
+        if let Some(l) = &self.lines {
+            l.report(done);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+        if let Some(l) = &self.lines {
+            l.finish();
+        }
+    }
+}
+
+/// SIGINT and SIGTERM stop the render (see [`Interrupted`]); a second one ends the process
+/// at once (outputs are written atomically: nothing torn is left).
+fn stop_on_signals() -> &'static AtomicBool {
+    static STOP: AtomicBool = AtomicBool::new(false);
+    static HANDLER: std::sync::Once = std::sync::Once::new();
+    HANDLER.call_once(|| {
+        let installed = ctrlc::set_handler(|| {
+            if STOP.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+        if let Err(e) = installed {
+            eprintln!("warning: Ctrl-C will not keep the render's work: {e}");
+        }
+    });
+    &STOP
+}
+
+/// `--resume`: the interrupted render of this job that `path` holds.
+fn resume_from(path: &Path, job: &RenderJob, scene_file: &[u8]) -> Result<raytracer::render::Resume> {
+    let (stamp, resume) = raytracer::film::unfinished::read_unfinished(path).map_err(bad)?;
+    let here = job.stamp(scene_file, 0);
+    let differs = |what: &str, found: String, expected: String| {
+        bad(anyhow!(
+            "{}: {what} is {found}, this render's is {expected}: resume with the scene and arguments of the interrupted render",
+            path.display()
+        ))
+    };
+    if stamp.scene != here.scene {
+        let fp = |s: Option<String>| s.unwrap_or_else(|| "missing".into());
+        return Err(differs("the scene's fingerprint", fp(stamp.scene), fp(here.scene)));
+    }
+    let run =
+        |s: Option<image_io::SampleCount>| s.map_or("missing".into(), |s| format!("{} from sample {}", s.spp, s.first));
+    if stamp.samples.map(|s| (s.spp, s.first)) != here.samples.map(|s| (s.spp, s.first)) {
+        return Err(differs("the samples per pixel", run(stamp.samples), run(here.samples)));
+    }
+    let size = (resume.film.width, resume.film.height);
+    if size != (job.camera.width, job.camera.height) {
+        let wh = |(w, h): (u32, u32)| format!("{w}x{h}");
+        return Err(differs(
+            "the frame",
+            wh(size),
+            wh((job.camera.width, job.camera.height)),
+        ));
+    }
+    Ok(resume)
+}
+
+/// What an interrupted render writes: the file to resume from (the output itself when it
+/// is an EXR, else NAME.resume.exr beside it), the picture of what it has in the output's
+/// format, and the preview if asked.
+struct Interrupted<'a> {
+    args: &'a RenderArgs,
+    job: &'a RenderJob,
+    scene_file: &'a [u8],
+    format: Format,
+    display: &'a Display,
+}
+
+impl Interrupted<'_> {
+    fn write(&self, rendered: &Rendered, previews: Option<&Previews>) -> Result<()> {
+        let Rendered { film, report, stopped } = rendered;
+        let out = &self.args.output;
+        let resume = match self.format {
+            Format::Exr => out.clone(),
+            _ => out.with_extension("resume.exr"),
+        };
+        let stamp = self.job.stamp(self.scene_file, report.samples);
+        let stopped = stopped
+            .as_ref()
+            .ok_or_else(|| other(anyhow!("an interrupted render says where it stopped")))?;
+        raytracer::film::unfinished::write_unfinished(&resume, film, stopped, &stamp).map_err(other)?;
+        if self.format != Format::Exr {
+            write_picture(out, film, self.display, self.format).map_err(other)?;
+        }
+        if let Some(p) = previews {
+            p.write_now(film, report.samples);
+        }
+        let counts = film.samples.as_deref().unwrap_or_default();
+        let (least, most) = (counts.iter().min(), counts.iter().max());
+        let range = match (least, most) {
+            (Some(a), Some(b)) if a != b => format!("{a} to {b}"),
+            (Some(a), _) => a.to_string(),
+            _ => report.samples.to_string(),
+        };
+        let wrote = match self.format {
+            Format::Exr => resume.display().to_string(),
+            _ => format!("{} and {}", out.display(), resume.display()),
+        };
+        Err(Failure::Interrupted(format!(
+            "interrupted with {range} of {} samples per pixel: wrote {wrote}; go on with the same command and --resume {}",
+            self.job.settings.sample_range().len(),
+            resume.display()
+        )))
+    }
 }
 
 /// The film through `display` as an 8-bit picture: RGBA for a transparent film in a PNG.
@@ -943,9 +1092,12 @@ struct Previews<'a> {
 
 impl Previews<'_> {
     fn write(&self, film: &Film, samples: u32) {
-        if !self.every.ready() {
-            return;
+        if self.every.ready() {
+            self.write_now(film, samples);
         }
+    }
+
+    fn write_now(&self, film: &Film, samples: u32) {
         // A preview that cannot be written is not worth stopping the render for.
         match self.output.write(self.path, film, samples) {
             Ok(()) if self.args.progress_lines => eprintln!("preview {samples}"),

@@ -13,7 +13,9 @@ use crate::film::image_io::SampleCount;
 use crate::film::part::{self, Stamp, Window};
 use crate::film::{denoise, Film};
 use crate::integrator::{Integrator, IntegratorKind};
-use crate::render::{render_watched, AdaptiveSampling, PixelRegion, Preview, RenderReport, RenderSettings, Watch};
+use crate::render::{
+    render_resumable, AdaptiveSampling, PixelRegion, Preview, RenderReport, RenderSettings, Resume, Stopped, Watch,
+};
 use crate::scene::desc::{DenoiseDesc, DenoiseGuides, SceneDesc, SettingsDesc};
 use crate::scene::{BuildOptions, Scene, SceneError};
 use std::time::Duration;
@@ -154,10 +156,14 @@ pub struct RenderJob {
     denoise: Option<DenoiseDesc>,
 }
 
-/// A finished render: the linear film (cropped if the job asked) and what it took.
+/// A finished render: the linear film (cropped if the job asked) and what it took. An
+/// interrupted one ([`RenderReport::interrupted`]): the whole frame's film as it stood,
+/// neither cropped nor denoised, with what [`RenderJob::resume`] needs to go on.
 pub struct Rendered {
     pub film: Film,
     pub report: RenderReport,
+    /// Where an interrupted render was stopped.
+    pub stopped: Option<Stopped>,
 }
 
 impl RenderJob {
@@ -303,6 +309,7 @@ impl RenderJob {
             display_referred: self.integrator.display_referred(),
             denoise: path.then_some(self.scene.settings.denoising),
             denoised: self.denoise.is_some(),
+            interrupted: None,
         }
     }
 
@@ -333,6 +340,19 @@ impl RenderJob {
     /// [`RenderJob::run`], calling `preview` after each pass but the last with the image so
     /// far (cropped as the result will be, not denoised) and its samples per pixel.
     pub fn run_watched(&self, progress: &(dyn Fn(u64) + Sync), preview: Option<Preview>) -> Result<Rendered, JobError> {
+        self.resume(progress, preview, None, None)
+    }
+
+    /// [`RenderJob::run_watched`] that `stop` can interrupt (then the result holds what the
+    /// render had), going on from `from` when given: the film and state of an interrupted
+    /// render of this job ([`Rendered`]), whose samples are not taken again.
+    pub fn resume(
+        &self,
+        progress: &(dyn Fn(u64) + Sync),
+        preview: Option<Preview>,
+        stop: Option<&std::sync::atomic::AtomicBool>,
+        from: Option<Resume>,
+    ) -> Result<Rendered, JobError> {
         let cropped = |film: &Film, samples: u32| match (preview, self.crop) {
             (Some(show), Some(r)) => show(&film.crop(r.x0, r.y0, r.width(), r.height()), samples),
             (Some(show), None) => show(film, samples),
@@ -341,9 +361,10 @@ impl RenderJob {
         let watch = Watch {
             progress,
             preview: preview.map(|_| &cropped as Preview),
+            stop,
         };
-        let go = || render_watched(&self.scene, &self.camera, &self.integrator, &self.settings, watch);
-        let (mut film, mut report) = match self.options.threads {
+        let go = || render_resumable(&self.scene, &self.camera, &self.integrator, &self.settings, watch, from);
+        let (mut film, mut report, stopped) = match self.options.threads {
             None => go(),
             Some(threads) => rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -351,6 +372,9 @@ impl RenderJob {
                 .map_err(|error| JobError::Threads { threads, error })?
                 .install(go),
         };
+        if report.interrupted {
+            return Ok(Rendered { film, report, stopped });
+        }
         if let Some(settings) = &self.denoise {
             let start = std::time::Instant::now();
             if self.options.passes {
@@ -363,7 +387,7 @@ impl RenderJob {
             Some(r) => film.crop(r.x0, r.y0, r.width(), r.height()),
             None => film,
         };
-        Ok(Rendered { film, report })
+        Ok(Rendered { film, report, stopped })
     }
 }
 

@@ -14,12 +14,14 @@ use crate::sampling::BlackmanHarrisWarp;
 use crate::scene::Scene;
 use rayon::prelude::*;
 use std::ops::Range;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 mod adaptive;
+mod resume;
 
 pub use adaptive::AdaptiveSampling;
+pub use resume::{AdaptiveState, Resume, Stopped};
 
 /// Tile side in pixels; a band is this many rows.
 const TILE: u32 = 16;
@@ -147,6 +149,9 @@ pub struct RenderReport {
     pub samples: u32,
     /// How long denoising took, when the film was denoised.
     pub denoise_time: Option<Duration>,
+    /// The render was stopped ([`Watch::stop`]) before it took all its samples: the film
+    /// holds each pixel's count in `samples`.
+    pub interrupted: bool,
 }
 
 /// Shown the image so far (the mean of the samples taken) and its samples per pixel.
@@ -162,6 +167,10 @@ pub struct Watch<'a> {
     /// takes its samples in passes of doubling size, as under a time limit, so that the
     /// image refines from the first sample on.
     pub preview: Option<Preview<'a>>,
+    /// Set (from a signal handler, another thread) to stop the render: the tiles in flight
+    /// finish, the others keep the samples they had, and the render returns what it has,
+    /// each pixel's sample count in the film's `samples`, to [`Resume`] from.
+    pub stop: Option<&'a AtomicBool>,
 }
 
 /// Renders the whole image. `progress` is called from worker threads with the number of
@@ -176,6 +185,7 @@ pub fn render(
     let watch = Watch {
         progress,
         preview: None,
+        stop: None,
     };
     render_watched(scene, camera, integrator, settings, watch)
 }
@@ -188,14 +198,40 @@ pub fn render_watched(
     settings: &RenderSettings,
     watch: Watch,
 ) -> (Film, RenderReport) {
+    let (film, report, _) = render_resumable(scene, camera, integrator, settings, watch, None);
+    (film, report)
+}
+
+/// [`render_watched`], going on from where an interrupted render of the same scene and
+/// settings stopped (`from`), and returning with an interrupted render's film where it
+/// stopped, for a later [`Resume`]. The samples each pixel takes are those of the
+/// uninterrupted render, so the result equals it up to the rounding of the means `from`
+/// held (and bit for bit where a pixel had none).
+pub fn render_resumable(
+    scene: &Scene,
+    camera: &Camera,
+    integrator: &Integrator,
+    settings: &RenderSettings,
+    watch: Watch,
+    from: Option<Resume>,
+) -> (Film, RenderReport, Option<Stopped>) {
     let start = Instant::now();
     let (w, h) = (camera.width, camera.height);
-    let mut film = Film::new(w, h);
+    let (mut film, from) = match from {
+        Some(r) => {
+            let (film, stopped) = r.into_sums();
+            (film, Some(stopped))
+        }
+        None => (Film::new(w, h), None),
+    };
     film.display_referred = integrator.display_referred();
-    if settings.transparent || scene.has_holdout() {
-        film.alpha = Some(vec![0.0; film.pixels.len()]);
+    match settings.transparent || scene.has_holdout() {
+        true if film.alpha.is_none() => film.alpha = Some(vec![0.0; film.pixels.len()]),
+        true => {}
+        // A resumed film read back from a file has the alpha the file had.
+        false => film.alpha = None,
     }
-    if settings.passes && integrator.has_passes() {
+    if settings.passes && integrator.has_passes() && film.passes.is_none() {
         film.passes = Some(vec![PixelPasses::default(); film.pixels.len()]);
     }
     let mut stats = RayStats::default();
@@ -214,23 +250,28 @@ pub fn render_watched(
         settings: &traced,
         watch,
     };
-    let done = match adaptive {
-        Some(a) => run.adaptive(&a, &mut film, &mut stats),
-        None => run.progressive(&mut film, &mut stats),
+    if adaptive.is_none() {
+        // Outside adaptive sampling a pixel's count follows from its tile being pending or
+        // not in the pass a render stopped in (`stopped_at`).
+        film.samples = None;
+    }
+    let (done, stopped) = match adaptive {
+        Some(a) => run.adaptive(&a, &mut film, &mut stats, from),
+        None => run.progressive(&mut film, &mut stats, from),
     };
+    let interrupted = stopped.is_some();
     to_mean(&mut film, done);
-    if let Some(region) = settings.region.filter(|&r| traced.region != Some(r)) {
+    if let Some(region) = settings.region.filter(|&r| traced.region != Some(r) && !interrupted) {
         film.keep_only(region);
     }
-    (
-        film,
-        RenderReport {
-            stats,
-            render_time: start.elapsed(),
-            samples: done,
-            denoise_time: None,
-        },
-    )
+    let report = RenderReport {
+        stats,
+        render_time: start.elapsed(),
+        samples: done,
+        denoise_time: None,
+        interrupted,
+    };
+    (film, report, stopped)
 }
 
 /// Divides the film's sums by each pixel's sample count (`done`, or the film's own counts
@@ -263,16 +304,28 @@ struct Run<'a> {
 }
 
 impl Run<'_> {
-    fn pass(&self, job: Job, film: &mut Film) -> RayStats {
-        render_pass(
+    /// Which pixels' tiles have yet to take a pass: all of them, when the render may stop
+    /// (empty, when it cannot).
+    fn pending(&self, n: usize) -> Vec<bool> {
+        match self.watch.stop {
+            Some(_) => vec![true; n],
+            None => Vec::new(),
+        }
+    }
+
+    /// One pass; whether it was stopped before all its tiles were done.
+    fn pass(&self, job: Job, film: &mut Film) -> (RayStats, bool) {
+        let stopped = AtomicBool::new(false);
+        let stats = render_pass(
             self.scene,
             self.camera,
             self.integrator,
             self.settings,
             job,
             film,
-            self.watch.progress,
-        )
+            (self.watch.progress, self.watch.stop, &stopped),
+        );
+        (stats, stopped.load(Ordering::Relaxed))
     }
 
     /// Shows the watcher the image after `done` samples, unless the render is over.
@@ -286,13 +339,34 @@ impl Run<'_> {
 
     /// All samples in one pass; under a time limit in passes of doubling sample counts until
     /// the next would end after the limit; for a watcher of previews in passes that double
-    /// the samples taken. The samples taken.
-    fn progressive(&self, film: &mut Film, stats: &mut RayStats) -> u32 {
+    /// the samples taken. The samples taken, and whether the render was stopped. A film
+    /// with sample counts (a resumed render) takes in each pass only the tiles that do not
+    /// have its samples yet.
+    fn progressive(&self, film: &mut Film, stats: &mut RayStats, from: Option<Stopped>) -> (u32, Option<Stopped>) {
         let start = Instant::now();
         let settings = self.settings;
         let Range { start: first, end } = settings.sample_range();
         let previews = self.watch.preview.is_some();
         let (mut done, mut pass) = (first, 1);
+        if let Some(Stopped {
+            pass: [a, b],
+            mut pending,
+            ..
+        }) = from
+        {
+            // The pass it was stopped in, for the tiles that had not taken it.
+            let job = Job {
+                samples: a..b,
+                adaptive: None,
+                pending: Some(&mut pending),
+            };
+            let (pass_stats, stopped) = self.pass(job, film);
+            stats.add(&pass_stats);
+            if stopped {
+                return (b - first, Some(stopped_at([a, b], first, pending, film)));
+            }
+            done = b;
+        }
         while done < end {
             let samples = match (settings.time_limit, previews) {
                 (Some(_), _) => done..(done + pass).min(end),
@@ -301,12 +375,19 @@ impl Run<'_> {
                 (None, false) => done..end,
             };
             let pass_start = Instant::now();
+            let mut pending = self.pending(film.pixels.len());
             let job = Job {
                 samples: samples.clone(),
                 adaptive: None,
+                pending: (!pending.is_empty()).then_some(&mut pending),
             };
-            stats.add(&self.pass(job, film));
+            let (pass_stats, stopped) = self.pass(job, film);
+            stats.add(&pass_stats);
             done = samples.end;
+            if stopped {
+                let pass = [samples.start, samples.end];
+                return (done - first, Some(stopped_at(pass, first, pending, film)));
+            }
             pass *= 2;
             // The next pass doubles the samples, so it takes about twice as long.
             let out_of_time = settings
@@ -317,34 +398,69 @@ impl Run<'_> {
                 break;
             }
         }
-        done - first
+        (done - first, None)
     }
 
     /// Adaptive sampling: passes up to each convergence check, the pixels that converged
     /// left out of the passes after it. The film's `samples` get each pixel's count; the
-    /// largest count is returned.
-    fn adaptive(&self, adaptive: &AdaptiveSampling, film: &mut Film, stats: &mut RayStats) -> u32 {
+    /// largest count is returned, and whether the render was stopped (then `state` holds
+    /// which pixels still take samples). A resumed render starts from `state` and the
+    /// film's counts, at the pass it was stopped in.
+    fn adaptive(
+        &self,
+        adaptive: &AdaptiveSampling,
+        film: &mut Film,
+        stats: &mut RayStats,
+        from: Option<Stopped>,
+    ) -> (u32, Option<Stopped>) {
         let spp = self.settings.spp.max(1);
         let n = film.pixels.len();
         // Pixels outside the traced region take no samples, and wake none.
         let width = self.camera.width;
-        let mut active: Vec<bool> = match self.settings.region {
-            Some(r) => (0..n as u32)
-                .map(|i| (r.x0..r.x1).contains(&(i % width)) && (r.y0..r.y1).contains(&(i / width)))
-                .collect(),
-            None => vec![true; n],
+        let (mut resumed, state) = match from {
+            Some(s) => (Some((s.pass, s.pending)), s.adaptive),
+            None => (None, None),
         };
-        let mut class_a = vec![Vec3::ZERO; n];
-        film.samples = Some(vec![0; n]);
+        let AdaptiveState {
+            mut active,
+            mut class_a,
+        } = state.unwrap_or_else(|| AdaptiveState {
+            active: match self.settings.region {
+                Some(r) => (0..n as u32)
+                    .map(|i| (r.x0..r.x1).contains(&(i % width)) && (r.y0..r.y1).contains(&(i / width)))
+                    .collect(),
+                None => vec![true; n],
+            },
+            class_a: vec![Vec3::ZERO; n],
+        });
+        film.samples.get_or_insert_with(|| vec![0; n]);
         let mut done = 0;
         while done < spp && active.contains(&true) {
-            let end = adaptive.next_check(done, spp);
-            let job = Job {
-                samples: done..end,
-                adaptive: Some((&active, &mut class_a)),
+            // A resumed render first finishes the pass it was stopped in.
+            let (samples, mut pending) = match resumed.take() {
+                Some(([a, b], pending)) => (a..b, pending),
+                None => (done..adaptive.next_check(done, spp), self.pending(n)),
             };
-            stats.add(&self.pass(job, film));
-            done = end;
+            let job = Job {
+                samples: samples.clone(),
+                adaptive: Some((&active, &mut class_a)),
+                pending: (!pending.is_empty()).then_some(&mut pending),
+            };
+            let (pass_stats, stopped) = self.pass(job, film);
+            stats.add(&pass_stats);
+            if stopped {
+                let pass = [samples.start, samples.end];
+                let adaptive = Some(AdaptiveState { active, class_a });
+                return (
+                    samples.end,
+                    Some(Stopped {
+                        pass,
+                        pending,
+                        adaptive,
+                    }),
+                );
+            }
+            done = samples.end;
             if done < spp {
                 let counts = film.samples.as_deref().unwrap_or_default();
                 adaptive::check(
@@ -358,15 +474,29 @@ impl Run<'_> {
             }
             self.show(film, done, done >= spp || !active.contains(&true));
         }
-        done
+        (done, None)
     }
 }
 
-/// The samples a pass adds, and for adaptive sampling which pixels take them and where
-/// twice their class-A samples are summed ([`adaptive::class_a`]).
+/// Where a render outside adaptive sampling was stopped, in the pass of samples `a..b` of
+/// those from `first`: the film gets each pixel's count (`a - first` where its tile was
+/// still pending, else `b - first`).
+fn stopped_at([a, b]: [u32; 2], first: u32, pending: Vec<bool>, film: &mut Film) -> Stopped {
+    film.samples = Some(pending.iter().map(|&p| if p { a - first } else { b - first }).collect());
+    Stopped {
+        pass: [a, b],
+        pending,
+        adaptive: None,
+    }
+}
+
+/// The samples a pass adds, for adaptive sampling which pixels take them and where twice
+/// their class-A samples are summed ([`adaptive::class_a`]), and for a render that may stop
+/// which pixels' tiles are still to take them (cleared as tiles finish).
 struct Job<'a> {
     samples: Range<u32>,
     adaptive: Option<(&'a [bool], &'a mut [Vec3])>,
+    pending: Option<&'a mut [bool]>,
 }
 
 /// Adds samples `samples` of every pixel to `film`: bands of [`TILE`] rows in parallel,
@@ -378,31 +508,23 @@ fn render_pass(
     settings: &RenderSettings,
     job: Job,
     film: &mut Film,
-    progress: &(dyn Fn(u64) + Sync),
+    (progress, stop, stopped): (&(dyn Fn(u64) + Sync), Option<&AtomicBool>, &AtomicBool),
 ) -> RayStats {
-    let Job { samples, adaptive } = job;
+    let Job {
+        samples,
+        adaptive,
+        pending,
+    } = job;
     let (w, h) = (camera.width, camera.height);
     let done = AtomicU64::new(0);
     // Samples of earlier passes, and samples per pixel in this one.
     let base = (samples.start - settings.sample_range().start) as u64 * w as u64 * h as u64;
     let per_pixel = samples.len() as u64;
     let pass = Pass {
-        scene,
-        camera,
-        integrator,
-        settings,
-        samples,
-        sequence: integrator.sequence(),
-        moving: scene.has_motion() || camera.moves(),
-        draws: settings.spp > 1 || camera.lens_radius > 0.0 || scene.has_motion() || camera.moves(),
-        // A moving camera's rays leave the frame's frustum, which the culling of tiles
-        // that see nothing relies on.
-        miss: integrator.camera_miss(scene).filter(|_| !camera.moves()),
         alpha: film.alpha.is_some(),
         passes: film.passes.is_some(),
         adaptive: adaptive.is_some(),
-        bounds: scene.bounds(),
-        filter: BlackmanHarrisWarp::new(),
+        ..Pass::new(scene, camera, integrator, settings, samples)
     };
     let region = settings.region.unwrap_or(PixelRegion {
         x0: 0,
@@ -421,7 +543,21 @@ fn render_pass(
         for x0 in (region.x0..region.x1).step_by(TILE as usize) {
             let xs = x0..(x0 + TILE).min(region.x1);
             let pixels = xs.len() as u64 * ys.len() as u64;
+            let at = TileRows {
+                xs: xs.start as usize..xs.end as usize,
+                first_row: (ys.start - index as u32 * TILE) as usize,
+                width: w as usize,
+                pixels: pixels as usize,
+            };
+            if !pass.wants(&at, &rows) {
+                continue;
+            }
+            if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                stopped.store(true, Ordering::Relaxed);
+                continue;
+            }
             pass.tile(xs, ys.clone(), index as u32 * TILE, &mut rows, batch, &mut stats);
+            pass.took(&at, &mut rows);
             let finished = done.fetch_add(pixels, Ordering::Relaxed) + pixels;
             progress(base + finished * per_pixel);
         }
@@ -434,7 +570,7 @@ fn render_pass(
     // One batch for each of rayon's jobs rather than one per band: every band's fresh
     // buffers grew again through all their sizes (1.5k reallocations in a 480x270 path
     // render). A tile overwrites what it reads of them, so the image does not change.
-    Band::split(film, band, adaptive)
+    Band::split(film, band, adaptive, pending)
         .into_par_iter()
         .enumerate()
         .map_init(Batch::default, |batch, (i, rows)| band_job(batch, i, rows))
@@ -452,11 +588,18 @@ struct Band<'a> {
     active: &'a [bool],
     class_a: &'a mut [Vec3],
     counts: &'a mut [u32],
+    /// A render that may stop: which pixels' tiles are still to take the pass.
+    pending: &'a mut [bool],
 }
 
 impl<'a> Band<'a> {
     /// The film cut into bands of `band` pixels, with the adaptive sampling state.
-    fn split(film: &'a mut Film, band: usize, adaptive: Option<(&'a [bool], &'a mut [Vec3])>) -> Vec<Band<'a>> {
+    fn split(
+        film: &'a mut Film,
+        band: usize,
+        adaptive: Option<(&'a [bool], &'a mut [Vec3])>,
+        pending: Option<&'a mut [bool]>,
+    ) -> Vec<Band<'a>> {
         fn cut<T>(v: Option<&mut [T]>, band: usize, n: usize) -> Vec<&mut [T]> {
             match v {
                 Some(v) => v.chunks_mut(band).collect(),
@@ -466,12 +609,13 @@ impl<'a> Band<'a> {
         let n = film.pixels.len().div_ceil(band);
         let mut alpha = cut(film.alpha.as_deref_mut(), band, n).into_iter();
         let mut passes = cut(film.passes.as_deref_mut(), band, n).into_iter();
-        let mut counts = cut(film.samples.as_deref_mut().filter(|_| adaptive.is_some()), band, n).into_iter();
+        let mut counts = cut(film.samples.as_deref_mut(), band, n).into_iter();
         let (active, class_a) = adaptive.map_or((None, None), |(a, c)| (Some(a), Some(c)));
         let mut active = active
             .map_or_else(|| vec![&[][..]; n], |a| a.chunks(band).collect())
             .into_iter();
         let mut class_a = cut(class_a, band, n).into_iter();
+        let mut pending = cut(pending, band, n).into_iter();
         film.pixels
             .chunks_mut(band)
             .map(|pixels| Band {
@@ -481,6 +625,7 @@ impl<'a> Band<'a> {
                 active: active.next().unwrap_or_default(),
                 class_a: class_a.next().unwrap_or_default(),
                 counts: counts.next().unwrap_or_default(),
+                pending: pending.next().unwrap_or_default(),
             })
             .collect()
     }
@@ -550,7 +695,52 @@ struct CameraSamples {
     sobols: Vec<Sobol>,
 }
 
-impl Pass<'_> {
+impl<'a> Pass<'a> {
+    /// The pass of `samples` over a film without alpha or passes, not adaptive.
+    fn new(
+        scene: &'a Scene,
+        camera: &'a Camera,
+        integrator: &'a Integrator,
+        settings: &'a RenderSettings,
+        samples: Range<u32>,
+    ) -> Self {
+        Pass {
+            scene,
+            camera,
+            integrator,
+            settings,
+            samples,
+            sequence: integrator.sequence(),
+            moving: scene.has_motion() || camera.moves(),
+            draws: settings.spp > 1 || camera.lens_radius > 0.0 || scene.has_motion() || camera.moves(),
+            // A moving camera's rays leave the frame's frustum, which the culling of tiles
+            // that see nothing relies on.
+            miss: integrator.camera_miss(scene).filter(|_| !camera.moves()),
+            alpha: false,
+            passes: false,
+            adaptive: false,
+            bounds: scene.bounds(),
+            filter: BlackmanHarrisWarp::new(),
+        }
+    }
+
+    /// Whether the tile at `at` takes this pass's samples: not when it has them already
+    /// (a resumed render's pass it was stopped in), nor when adaptive sampling left none
+    /// of its pixels active.
+    fn wants(&self, at: &TileRows, rows: &Band) -> bool {
+        let done = rows.pending.get(at.index(0)).is_some_and(|&p| !p);
+        !done && (!self.adaptive || at.any(rows.active))
+    }
+
+    /// Marks the tile at `at` as having taken the pass (a render that may stop).
+    fn took(&self, at: &TileRows, rows: &mut Band) {
+        if !rows.pending.is_empty() {
+            for p in 0..at.pixels {
+                rows.pending[at.index(p)] = false;
+            }
+        }
+    }
+
     /// Adds the sum of the pass's samples of the pixels `xs × ys` (in index order) to
     /// `rows`, the band of the film that starts at row `band_y`: their radiance to its
     /// pixels, and to each pass the film has their part of it (opacity, guides).

@@ -24,7 +24,7 @@ fn render_with(name: &str, max_depth: u32, min_weight: f32) -> (Film, RayStats) 
             ..Default::default()
         },
     );
-    let Rendered { film, report } = job.run(&|_| {}).unwrap();
+    let Rendered { film, report, .. } = job.run(&|_| {}).unwrap();
     (film, report.stats)
 }
 

@@ -33,6 +33,11 @@ pub enum MergeError {
          with --no-denoise; merge denoises the whole as the scene asks"
     )]
     Denoised { path: PathBuf },
+    #[error(
+        "{path} is an interrupted render: it has fewer samples than planned. Finish it with \
+         `raytracer render ... --resume {path}` (the same arguments), then merge"
+    )]
+    Interrupted { path: PathBuf },
     #[error("{a} and {b} overlap: {what}")]
     Overlap { a: PathBuf, b: PathBuf, what: String },
     #[error("the parts leave {missing} pixels of the {width}x{height} frame uncovered, the first at ({x}, {y})")]
@@ -185,6 +190,9 @@ fn check_stamps(parts: &[(PathBuf, Part)]) -> Result<(), MergeError> {
         }
         if s.denoised {
             return Err(MergeError::Denoised { path: path.clone() });
+        }
+        if s.interrupted.is_some() {
+            return Err(MergeError::Interrupted { path: path.clone() });
         }
         let names = |p: &Part| p.channels.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(" ");
         let f = &first.stamp;

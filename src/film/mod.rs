@@ -5,6 +5,7 @@ pub mod denoise;
 pub mod image_io;
 pub mod merge;
 pub mod part;
+pub mod unfinished;
 
 use crate::math::Vec3;
 use rayon::prelude::*;

@@ -32,6 +32,10 @@ pub struct Stamp {
     /// whether these pixels had it.
     pub denoise: Option<DenoiseDesc>,
     pub denoised: bool,
+    /// `raytracer/interrupted`: the render was stopped before it took all its samples, in
+    /// the pass of these samples; the file holds the whole frame, each pixel's count, and
+    /// what `render --resume` needs.
+    pub interrupted: Option<[u32; 2]>,
 }
 
 /// FNV-1a, 64 bits: a hash whose value is fixed by its definition (std's `DefaultHasher`
@@ -90,6 +94,9 @@ impl Stamp {
         }
         if self.denoised {
             out.push(("raytracer/denoised", AttributeValue::I32(1)));
+        }
+        if let Some([a, b]) = self.interrupted {
+            out.push(("raytracer/interrupted", text(&format!("{a}..{b}"))));
         }
         out
     }
@@ -155,6 +162,10 @@ impl Stamp {
             display_referred: int("raytracer/display_referred") == Some(1),
             denoise,
             denoised: int("raytracer/denoised") == Some(1),
+            interrupted: string("raytracer/interrupted").and_then(|t| {
+                let (a, b) = t.split_once("..")?;
+                Some([a.trim().parse().ok()?, b.trim().parse().ok()?])
+            }),
         }
     }
 }
