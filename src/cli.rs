@@ -162,14 +162,56 @@ struct PlanArgs {
     #[arg(long, value_parser = parse_frames)]
     frames: Option<FrameList>,
     /// As `render`: they change the frame size and samples the parts are cut from.
+    #[command(flatten)]
+    frame: FrameArgs,
+}
+
+/// The options that decide a render's frame and samples, which `render` and `plan` share.
+#[derive(Args, Clone)]
+struct FrameArgs {
+    /// Override the camera's resolution, e.g. 960x540.
     #[arg(long, value_parser = parse_resolution)]
     resolution: Option<(u32, u32)>,
+    /// Samples per pixel (default: the path tracer takes the scene's Render > Samples, the
+    /// other integrators 1).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     spp: Option<u32>,
+    /// Integrator: whitted, path or normals (default: the scene's `integrator`, else whitted).
     #[arg(long, value_parser = parse_integrator)]
     integrator: Option<IntegratorKind>,
+    /// Camera name (default: the first camera).
     #[arg(long)]
     camera: Option<String>,
+}
+
+impl FrameArgs {
+    /// The render options they set (`--integrator`, else the scene's `integrator`, else
+    /// Whitted), every other one its default.
+    fn options(&self, scene: &SettingsDesc) -> RenderOptions {
+        let named = scene.integrator.as_deref().and_then(|name| name.parse().ok());
+        RenderOptions {
+            integrator: self.integrator.or(named).unwrap_or(IntegratorKind::Whitted),
+            camera: self.camera.clone(),
+            resolution: self.resolution,
+            spp: self.spp,
+            ..RenderOptions::default()
+        }
+    }
+
+    /// The `render` arguments that say the same, for the parts of a plan.
+    fn args(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut pass = |flag: &str, value: Option<String>| {
+            if let Some(v) = value {
+                out.extend([flag.to_string(), v]);
+            }
+        };
+        pass("--integrator", self.integrator.map(|i| format!("{i:?}").to_lowercase()));
+        pass("--spp", self.spp.map(|n| n.to_string()));
+        pass("--resolution", self.resolution.map(|(w, h)| format!("{w}x{h}")));
+        pass("--camera", self.camera.clone());
+        out
+    }
 }
 
 fn parse_tiles(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -196,16 +238,8 @@ struct RenderArgs {
     /// Output image; the format follows the extension.
     #[arg(short, long, default_value = "render.png")]
     output: PathBuf,
-    /// Override the camera's resolution, e.g. 960x540.
-    #[arg(long, value_parser = parse_resolution)]
-    resolution: Option<(u32, u32)>,
-    /// Samples per pixel (default: the path tracer takes the scene's Render > Samples, the
-    /// other integrators 1).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    spp: Option<u32>,
-    /// Integrator: whitted, path or normals (default: the scene's `integrator`, else whitted).
-    #[arg(long, value_parser = parse_integrator)]
-    integrator: Option<IntegratorKind>,
+    #[command(flatten)]
+    frame: FrameArgs,
     /// View transform: agx, standard, raw, gamma (the report's 2.2 power), or any other
     /// view of Blender's config ("Filmic", "Khronos PBR Neutral", "False Color", ...).
     /// Default: the scene's, else AgX (Blender's default).
@@ -229,9 +263,6 @@ struct RenderArgs {
     /// Acceleration structure: bvh (SAH), median (the report's median split) or none.
     #[arg(long, value_parser = parse_accel, default_value = "bvh")]
     accel: AccelKind,
-    /// Camera name (default: the first camera).
-    #[arg(long)]
-    camera: Option<String>,
     /// Worker threads (default: the scene's `threads`, else all cores). The image does not
     /// depend on it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
@@ -536,16 +567,7 @@ fn plan_command(args: &PlanArgs) -> Result<()> {
     };
     let first = scene_of(frames[0])?;
     let parsed = load(Some(&first), true)?;
-    let options = RenderOptions {
-        integrator: args.integrator.unwrap_or_else(|| {
-            let named = parsed.desc.settings.integrator.as_deref().and_then(|n| n.parse().ok());
-            named.unwrap_or(IntegratorKind::Whitted)
-        }),
-        resolution: args.resolution,
-        spp: args.spp,
-        camera: args.camera.clone(),
-        ..RenderOptions::default()
-    };
+    let options = args.frame.options(&parsed.desc.settings);
     let (width, height, spp) = raytracer::job::frame_and_samples(&parsed.desc, &options).map_err(job_failure)?;
     let split = Split {
         columns: args.tiles.0,
@@ -586,16 +608,7 @@ fn plan_command(args: &PlanArgs) -> Result<()> {
 /// (they change the render, not only its split), and the denoiser kept for the whole (`merge`
 /// denoises; a part is never denoised alone) with the guide passes it will need.
 fn part_options(args: &PlanArgs, scene: &SettingsDesc, integrator: IntegratorKind) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut pass = |flag: &str, value: Option<String>| {
-        if let Some(v) = value {
-            out.extend([flag.to_string(), v]);
-        }
-    };
-    pass("--integrator", args.integrator.map(|i| format!("{i:?}").to_lowercase()));
-    pass("--spp", args.spp.map(|n| n.to_string()));
-    pass("--resolution", args.resolution.map(|(w, h)| format!("{w}x{h}")));
-    pass("--camera", args.camera.clone());
+    let mut out = args.frame.args();
     if integrator == IntegratorKind::Path && scene.denoising.enabled {
         out.push("--no-denoise".into());
         if scene.denoising.guides != raytracer::scene::desc::DenoiseGuides::None {
@@ -692,21 +705,11 @@ fn load(path: Option<&Path>, quiet: bool) -> Result<Parsed> {
 }
 
 impl RenderArgs {
-    /// `--integrator`, else the scene's `integrator`, else Whitted.
-    fn integrator(&self, scene: &SettingsDesc) -> IntegratorKind {
-        let named = scene.integrator.as_deref().and_then(|name| name.parse().ok());
-        self.integrator.or(named).unwrap_or(IntegratorKind::Whitted)
-    }
-
     /// The flags as the library's render options; what they leave out comes from the
     /// scene's settings where it has them.
     fn options(&self, scene: &SettingsDesc) -> RenderOptions {
         RenderOptions {
-            integrator: self.integrator(scene),
             accel: self.accel,
-            camera: self.camera.clone(),
-            resolution: self.resolution,
-            spp: self.spp,
             seed: self.seed,
             time_limit: self.time_limit.map(Duration::from_secs_f64),
             samples: self.samples,
@@ -741,6 +744,7 @@ impl RenderArgs {
                 (_, true) => Some(false),
                 _ => None,
             },
+            ..self.frame.options(scene)
         }
     }
 }

@@ -19,11 +19,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// def_scene with `extra` lines added to its SCENE_SETTINGS, written into `dir`.
 fn scene_file(dir: &Path, extra: &str) -> PathBuf {
-    let text = std::fs::read_to_string(seed_scene("def_scene")).unwrap();
-    let text = text.replacen("SCENE_SETTINGS\n", &format!("SCENE_SETTINGS\n{extra}"), 1);
-    let path = dir.join("scene.txt");
-    std::fs::write(&path, text).unwrap();
-    path
+    seed_scene_with("def_scene", extra, dir)
 }
 
 const ADAPTIVE: &str = "adaptive_sampling 1\nadaptive_threshold 0.003\nadaptive_min_samples 4\n";

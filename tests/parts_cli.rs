@@ -16,11 +16,7 @@ fn raytracer(args: &[&str], dir: &Path) {
 
 /// def_scene (path tracer) at 64x36 with `extra` lines added to its SCENE_SETTINGS.
 fn scene(dir: &Path, extra: &str) -> PathBuf {
-    let text = std::fs::read_to_string(seed_scene("def_scene")).unwrap();
-    let text = text.replacen("SCENE_SETTINGS\n", &format!("SCENE_SETTINGS\n{extra}"), 1);
-    let path = dir.join("scene.txt");
-    std::fs::write(&path, text).unwrap();
-    path
+    seed_scene_with("def_scene", extra, dir)
 }
 
 const BASE: [&str; 8] = [

@@ -6,7 +6,7 @@ use crate::film::Film;
 use crate::math::Vec3;
 
 /// Adaptive sampling's state between passes: which pixels still take samples, and twice the
-/// sums of their class-A samples ([`super::adaptive::class_a`]), from which their error is
+/// sums of their class-A samples (the half of the samples Cycles sets apart), from which their error is
 /// estimated at the next check.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AdaptiveState {

@@ -22,6 +22,16 @@ pub fn seed_scene(name: &str) -> PathBuf {
     shared().join("scenes/seed-ascii").join(format!("{name}.txt"))
 }
 
+/// A course scene's seed export with `extra` lines added to its SCENE_SETTINGS, written into
+/// `dir` as scene.txt (for scenes without textures beside them, such as def_scene).
+pub fn seed_scene_with(name: &str, extra: &str, dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(seed_scene(name)).unwrap();
+    let text = text.replacen("SCENE_SETTINGS\n", &format!("SCENE_SETTINGS\n{extra}"), 1);
+    let path = dir.join("scene.txt");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 pub fn load_scene(name: &str, accel: AccelKind) -> Scene {
     let parsed = scene::load(&seed_scene(name)).unwrap_or_else(|e| panic!("{e}"));
     Scene::build(&parsed.desc, BuildOptions { accel }).unwrap_or_else(|e| panic!("{e}"))
