@@ -46,13 +46,15 @@ class Binary:
     def find(given: str | None) -> "Binary":
         """The given path, else ``$RAYTRACER_BIN``, else ``raytracer`` on ``PATH``, else this
         checkout's release build."""
-        candidates = [given, os.environ.get("RAYTRACER_BIN"), shutil.which("raytracer"),
+        if given:
+            if not pathlib.Path(given).is_file():
+                raise FarmError(f"{given}: no such raytracer binary")
+            return Binary(str(pathlib.Path(given).resolve()))
+        candidates = [os.environ.get("RAYTRACER_BIN"), shutil.which("raytracer"),
                       str(ROOT / "target" / "release" / "raytracer")]
         for c in candidates:
             if c and pathlib.Path(c).is_file():
                 return Binary(str(pathlib.Path(c).resolve()))
-        if given:
-            raise FarmError(f"{given}: no such raytracer binary")
         raise FarmError("no raytracer binary: give --raytracer PATH, set RAYTRACER_BIN, put "
                         "`raytracer` on PATH, or build this checkout (cargo build --release)")
 

@@ -239,3 +239,6 @@ def test_bad_input_is_exit_2_with_the_reason(raytracer, tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 2 and "run of #" in p.stderr, p.stderr
     assert not (tmp_path / "o.png").exists()
+    p = subprocess.run([sys.executable, "-m", "raytracer_farm", SCENE, "-o", tmp_path / "o.png",
+                        "--raytracer", tmp_path / "no-such-raytracer"], capture_output=True, text=True)
+    assert p.returncode == 2 and "no-such-raytracer: no such raytracer binary" in p.stderr, p.stderr
