@@ -280,7 +280,9 @@ def main():
         )
     else:
         erow = "Embree n/a"
-    rows.append((f"mesh {ours[0]['primitives']} tris 1920x1080 1 thread", f"build {med(ours, 'build_ms'):.0f} ms", f"{mr:.2f} Mrays/s", erow + " (targets: build <= 1 s, >= 50% of Embree)"))
+    per_tri = ours[0].get("bytes_per_triangle")
+    memory = f"; {per_tri:.0f} bytes/triangle (geometry + BVH)" if per_tri else ""
+    rows.append((f"mesh {ours[0]['primitives']} tris 1920x1080 1 thread", f"build {med(ours, 'build_ms'):.0f} ms", f"{mr:.2f} Mrays/s", erow + memory + " (targets: build <= 1 s, >= 50% of Embree)"))
 
     lit = lit_mesh_scene()
     for integrator in ("whitted", "path"):

@@ -1164,6 +1164,7 @@ fn write_statistics(args: &RenderArgs, job: &RenderJob, report: &RenderReport, e
     }
     let s = report.stats;
     let accel = job.scene.accel();
+    let memory = accel.memory();
     let build_ms = accel.build_time.as_secs_f64() * 1e3;
     let render_ms = report.render_time.as_secs_f64() * 1e3;
     let per_ray = |v: u64| if s.rays > 0 { v as f64 / s.rays as f64 } else { 0.0 };
@@ -1176,6 +1177,10 @@ fn write_statistics(args: &RenderArgs, job: &RenderJob, report: &RenderReport, e
         "accel": format!("{:?}", args.accel),
         "primitives": accel.primitive_count(),
         "bvh_nodes": accel.bvh().map_or(0, |b| b.node_count()),
+        "triangles": memory.triangles,
+        "geometry_bytes": memory.geometry,
+        "accel_bytes": memory.accel,
+        "bytes_per_triangle": memory.bytes_per_triangle(),
         "rays": s.rays,
         "hits": s.hits,
         "intersection_tests": s.traversal.intersection_tests,

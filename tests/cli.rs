@@ -163,10 +163,18 @@ fn info_json_counts_and_stats_json() {
         "tests_per_ray",
         "build_ms",
         "render_ms",
+        "geometry_bytes",
+        "accel_bytes",
     ] {
         assert!(s.get(key).is_some(), "{key}");
     }
     assert_eq!(s["rays"], 96 * 54);
+    // Test2 is analytic cubes and a plane: no triangles, no bytes per triangle.
+    assert_eq!(
+        (s["triangles"].clone(), s["bytes_per_triangle"].clone()),
+        (0.into(), serde_json::Value::Null)
+    );
+    assert!(s["accel_bytes"].as_u64().unwrap() > 0);
     assert_eq!(&std::fs::read(dir.join("t2.ppm")).unwrap()[..2], b"P6");
 }
 

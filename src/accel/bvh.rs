@@ -178,6 +178,11 @@ impl Bvh {
         self.nodes.len()
     }
 
+    /// Bytes its nodes hold.
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of_val(self.nodes.as_slice())
+    }
+
     pub fn bounds(&self) -> Aabb {
         self.bounds
     }

@@ -43,6 +43,11 @@ pub(super) struct PlacedTriangle {
 }
 
 impl MeshInstance {
+    /// Bytes its tree and its triangles (stored for the test) hold.
+    pub fn bytes(&self) -> usize {
+        self.bvh.as_ref().map_or(0, Bvh::bytes) + std::mem::size_of_val(self.tris.as_slice())
+    }
+
     /// `mesh` must be a moving mesh (object-space vertices).
     pub fn build(mesh: &Mesh, index: u32, motion: &Motion, kind: AccelKind) -> MeshInstance {
         let mut tris: Vec<LocalTriangle> = (0..mesh.triangles.len())

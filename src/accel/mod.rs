@@ -72,6 +72,23 @@ pub struct CoherentScratch {
     subs: Vec<u32>,
 }
 
+/// Bytes a scene's geometry holds ([`Accel::memory`]), as `--stats` reports them: the
+/// meshes' vertex data and triangles, the objects; the trees and the primitives in their leaf
+/// order (a static mesh's triangles stored again there, with edges precomputed for the test).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MemoryUse {
+    pub geometry: usize,
+    pub accel: usize,
+    pub triangles: usize,
+}
+
+impl MemoryUse {
+    /// Geometry and acceleration bytes per triangle (`None` without triangles).
+    pub fn bytes_per_triangle(&self) -> Option<f64> {
+        (self.triangles > 0).then(|| (self.geometry + self.accel) as f64 / self.triangles as f64)
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Accel {
     /// The analytic objects and the meshes the tree is over (primitives refer to them by
@@ -167,6 +184,17 @@ impl Accel {
 
     pub fn primitive_count(&self) -> usize {
         self.prims.len()
+    }
+
+    /// What the scene's geometry and its acceleration structures hold in memory.
+    pub fn memory(&self) -> MemoryUse {
+        let instances: usize = self.instances.iter().map(MeshInstance::bytes).sum();
+        MemoryUse {
+            geometry: self.meshes.iter().map(Mesh::bytes).sum::<usize>()
+                + std::mem::size_of_val(self.objects.as_slice()),
+            accel: self.bvh.as_ref().map_or(0, Bvh::bytes) + std::mem::size_of_val(self.prims.as_slice()) + instances,
+            triangles: self.meshes.iter().map(|m| m.triangles.len()).sum(),
+        }
     }
 
     /// Whether `region` may hold part of a primitive: the tree's boxes by
@@ -471,6 +499,50 @@ mod tests {
             material: 0,
             face_uvs: None,
         }
+    }
+
+    /// The memory count adds up what the meshes and the tree hold: for a grid of 2·n²
+    /// triangles, the vertices and index triples, then the tree's nodes and one stored
+    /// triangle per primitive.
+    #[test]
+    fn memory_counts_the_geometry_and_the_tree() {
+        let n = 20;
+        let positions: Vec<Vec3> = (0..=n)
+            .flat_map(|y| (0..=n).map(move |x| Vec3::new(x as f32, y as f32, 0.0)))
+            .collect();
+        let at = |x: u32, y: u32| y * (n + 1) + x;
+        let triangles: Vec<[u32; 3]> = (0..n)
+            .flat_map(|y| {
+                (0..n).flat_map(move |x| {
+                    [
+                        [at(x, y), at(x + 1, y), at(x, y + 1)],
+                        [at(x + 1, y), at(x + 1, y + 1), at(x, y + 1)],
+                    ]
+                })
+            })
+            .collect();
+        let mesh = Mesh {
+            name: "grid".into(),
+            positions,
+            triangles,
+            ..Default::default()
+        };
+        let accel = Accel::build(Vec::new(), vec![mesh], AccelKind::Bvh(SplitMethod::Sah));
+        let m = accel.memory();
+        let (vertices, tris) = (((n + 1) * (n + 1)) as usize, (2 * n * n) as usize);
+        assert_eq!(m.triangles, tris);
+        assert_eq!(m.geometry, vertices * 12 + tris * 12);
+        let tree = accel.bvh().expect("a tree").bytes();
+        assert!(tree > 0);
+        assert_eq!(m.accel, tree + tris * std::mem::size_of::<Primitive>());
+        let per = m.bytes_per_triangle().expect("triangles");
+        assert!((per - (m.geometry + m.accel) as f64 / tris as f64).abs() < 1e-9);
+        let none = Accel::build(
+            vec![sphere(Vec3::ZERO, 1.0)],
+            Vec::new(),
+            AccelKind::Bvh(SplitMethod::Sah),
+        );
+        assert_eq!(none.memory().bytes_per_triangle(), None);
     }
 
     /// The shortcut for flat triangles gives the normal of the full surface record.

@@ -44,6 +44,21 @@ pub struct MeshMotion {
 }
 
 impl Mesh {
+    /// Bytes its vertex data, triangles, tangents and attributes hold.
+    pub fn bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        let tangents = self.tangents.as_ref().map_or(0, |t| {
+            size_of_val(t.tangents.as_slice()) + size_of_val(t.normals.as_slice())
+        });
+        let attributes: usize = self.attributes.iter().map(|a| size_of_val(a.as_slice())).sum();
+        size_of_val(self.positions.as_slice())
+            + size_of_val(self.normals.as_slice())
+            + size_of_val(self.uvs.as_slice())
+            + size_of_val(self.triangles.as_slice())
+            + tangents
+            + attributes
+    }
+
     pub fn triangle(&self, i: usize) -> [Vec3; 3] {
         let [a, b, c] = self.triangles[i];
         [
