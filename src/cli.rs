@@ -691,17 +691,29 @@ fn merge_command(args: &MergeArgs) -> Result<()> {
 
 /// Loads a scene file (or the built-in one) and prints its warnings unless `quiet`.
 fn load(path: Option<&Path>, quiet: bool) -> Result<Parsed> {
-    let parsed = match path {
-        Some(p) => scene::load(p),
-        None => scene::parse_str(DEFAULT_SCENE, Path::new(DEFAULT_SCENE_NAME)),
-    }
-    .map_err(|e| bad(anyhow!(e.all().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))))?;
+    Ok(load_with_bytes(path, quiet)?.0)
+}
+
+/// [`load`], with the scene file's bytes (the built-in scene's without one), which the
+/// render's fingerprint hashes: the file is read once.
+fn load_with_bytes(path: Option<&Path>, quiet: bool) -> Result<(Parsed, Vec<u8>)> {
+    let report = |e: scene::SceneError| bad(anyhow!(e.all().map(|e| e.to_string()).collect::<Vec<_>>().join("\n")));
+    let (parsed, bytes) = match path {
+        Some(p) => {
+            let bytes = scene::read(p).map_err(report)?;
+            (scene::parse_bytes(&bytes, p).map_err(report)?, bytes)
+        }
+        None => {
+            let parsed = scene::parse_str(DEFAULT_SCENE, Path::new(DEFAULT_SCENE_NAME)).map_err(report)?;
+            (parsed, DEFAULT_SCENE.as_bytes().to_vec())
+        }
+    };
     if !quiet {
         for w in &parsed.warnings {
             eprintln!("{w}");
         }
     }
-    Ok(parsed)
+    Ok((parsed, bytes))
 }
 
 impl RenderArgs {
@@ -802,7 +814,7 @@ fn render_command(args: RenderArgs) -> Result<()> {
         return render_frames(args, &frames);
     }
     let format = check_outputs(&args)?;
-    let parsed = load(args.scene.as_deref(), args.quiet)?;
+    let (parsed, scene_file) = load_with_bytes(args.scene.as_deref(), args.quiet)?;
     let options = args.options(&parsed.desc.settings);
     check_passes(&args, format, &options)?;
     let job = RenderJob::new(&parsed.desc, options).map_err(job_failure)?;
@@ -816,7 +828,6 @@ fn render_command(args: RenderArgs) -> Result<()> {
     let shown = Progress::new(&args, job.total_samples());
     let progress = |done: u64| shown.report(done);
     let layer = args.layer.as_deref().or(args.passes.then_some("ViewLayer"));
-    let scene_file = scene_bytes(args.scene.as_deref())?;
     let linear = LinearOutput {
         job: &job,
         layer,
@@ -1025,14 +1036,6 @@ fn write_picture(
     match (format, &film.alpha) {
         (Format::Png, Some(_)) => image_io::write_rgba8(path, &raytracer::film::encode_rgba(film, display)),
         _ => image_io::write_rgb8(path, &raytracer::film::encode(film, display), format),
-    }
-}
-
-/// The scene file's bytes (the built-in scene's without one), for the fingerprint.
-fn scene_bytes(path: Option<&Path>) -> Result<Vec<u8>> {
-    match path {
-        Some(p) => std::fs::read(p).map_err(|e| bad(anyhow!("{}: {e}", p.display()))),
-        None => Ok(DEFAULT_SCENE.as_bytes().to_vec()),
     }
 }
 

@@ -16,7 +16,7 @@ use crate::integrator::{Integrator, IntegratorKind};
 use crate::render::{
     render_resumable, AdaptiveSampling, PixelRegion, Preview, RenderReport, RenderSettings, Resume, Stopped, Watch,
 };
-use crate::scene::desc::{DenoiseDesc, DenoiseGuides, SceneDesc, SettingsDesc};
+use crate::scene::desc::{CameraDesc, DenoiseDesc, DenoiseGuides, SceneDesc, SettingsDesc};
 use crate::scene::{BuildOptions, Scene, SceneError};
 use std::time::Duration;
 
@@ -176,16 +176,7 @@ impl RenderJob {
     /// The job for a scene already built.
     pub fn for_scene(mut scene: Scene, options: RenderOptions) -> Result<RenderJob, JobError> {
         override_bounces(&mut scene, &options.bounces);
-        let cam_desc = scene
-            .camera(options.camera.as_deref())
-            .ok_or_else(|| match &options.camera {
-                Some(wanted) if !scene.cameras.is_empty() => JobError::UnknownCamera {
-                    wanted: wanted.clone(),
-                    available: scene.cameras.iter().map(|c| c.name.clone()).collect(),
-                },
-                _ => JobError::NoCamera,
-            })?;
-        let camera = Camera::new(cam_desc, options.resolution);
+        let camera = Camera::new(pick_camera(&scene.cameras, &options.camera)?, options.resolution);
         scene.set_shading_camera(camera.shading_space());
         let integrator = match Integrator::new(options.integrator, &scene, options.max_depth) {
             Ok(Integrator::Whitted(w)) if options.min_weight.is_some() => {
@@ -476,19 +467,24 @@ fn samples_per_pixel(s: &SettingsDesc, options: &RenderOptions) -> u32 {
 /// The frame size and samples per pixel a render of `desc` with `options` has, without
 /// building the scene: what a plan of its parts needs.
 pub fn frame_and_samples(desc: &SceneDesc, options: &RenderOptions) -> Result<(u32, u32, u32), JobError> {
-    let camera = match &options.camera {
-        Some(wanted) => desc.cameras.iter().find(|c| &c.name == wanted),
-        None => desc.cameras.first(),
-    };
-    let camera = camera.ok_or_else(|| match &options.camera {
-        Some(wanted) if !desc.cameras.is_empty() => JobError::UnknownCamera {
-            wanted: wanted.clone(),
-            available: desc.cameras.iter().map(|c| c.name.clone()).collect(),
-        },
-        _ => JobError::NoCamera,
-    })?;
+    let camera = pick_camera(&desc.cameras, &options.camera)?;
     let (width, height) = options.resolution.unwrap_or(camera.resolution);
     Ok((width, height, samples_per_pixel(&desc.settings, options)))
+}
+
+/// The camera named `wanted`, else the first.
+fn pick_camera<'a>(cameras: &'a [CameraDesc], wanted: &Option<String>) -> Result<&'a CameraDesc, JobError> {
+    let found = match wanted {
+        Some(name) => cameras.iter().find(|c| &c.name == name),
+        None => cameras.first(),
+    };
+    found.ok_or_else(|| match wanted {
+        Some(wanted) if !cameras.is_empty() => JobError::UnknownCamera {
+            wanted: wanted.clone(),
+            available: cameras.iter().map(|c| c.name.clone()).collect(),
+        },
+        _ => JobError::NoCamera,
+    })
 }
 
 /// The pixels to render: the option's region, else the scene's render region.

@@ -339,9 +339,9 @@ impl Run<'_> {
 
     /// All samples in one pass; under a time limit in passes of doubling sample counts until
     /// the next would end after the limit; for a watcher of previews in passes that double
-    /// the samples taken. The samples taken, and whether the render was stopped. A film
-    /// with sample counts (a resumed render) takes in each pass only the tiles that do not
-    /// have its samples yet.
+    /// the samples taken. The samples taken, and where the render was stopped if it was. A
+    /// resumed render (`from`) first finishes the pass it was stopped in on the tiles still
+    /// pending, then goes on with the same schedule.
     fn progressive(&self, film: &mut Film, stats: &mut RayStats, from: Option<Stopped>) -> (u32, Option<Stopped>) {
         let start = Instant::now();
         let settings = self.settings;
@@ -403,9 +403,9 @@ impl Run<'_> {
 
     /// Adaptive sampling: passes up to each convergence check, the pixels that converged
     /// left out of the passes after it. The film's `samples` get each pixel's count; the
-    /// largest count is returned, and whether the render was stopped (then `state` holds
-    /// which pixels still take samples). A resumed render starts from `state` and the
-    /// film's counts, at the pass it was stopped in.
+    /// largest count is returned, and where the render was stopped if it was (with which
+    /// pixels still take samples). A resumed render (`from`) starts from that state, with
+    /// the pass it was stopped in.
     fn adaptive(
         &self,
         adaptive: &AdaptiveSampling,

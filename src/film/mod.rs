@@ -63,6 +63,17 @@ impl std::ops::AddAssign for PixelPasses {
 }
 
 impl PixelPasses {
+    /// The sums of `n` samples of these means, the inverse of [`PixelPasses::mean_of`].
+    pub fn sum_of(self, n: f32) -> PixelPasses {
+        PixelPasses {
+            albedo: self.albedo * n,
+            guide_normal: self.guide_normal * n,
+            guide_depth: self.guide_depth * n,
+            normal: self.normal * n,
+            ..self
+        }
+    }
+
     /// The means of `n` samples' sums (the first-sample passes stay as they are).
     pub fn mean_of(self, n: f32) -> PixelPasses {
         PixelPasses {

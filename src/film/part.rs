@@ -261,7 +261,8 @@ impl Part {
             .find_map(|(name, _)| name.strip_suffix(".Combined.R"))
     }
 
-    fn channel(&self, name: &str) -> Option<&[f32]> {
+    /// The values of the channel named `name`.
+    pub fn channel(&self, name: &str) -> Option<&[f32]> {
         self.channels.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice())
     }
 

@@ -3,8 +3,8 @@
 //! Sample Count, under adaptive sampling its state in two channels of ours, and the stamp
 //! marked interrupted.
 
-use super::image_io::{self, ExrLayout, ImageIoError};
-use super::part::{read_part, Stamp, Window};
+use super::image_io::{self, ImageIoError};
+use super::part::{read_part, Stamp};
 use super::Film;
 use crate::math::Vec3;
 use crate::render::{AdaptiveState, Resume, Stopped};
@@ -36,15 +36,8 @@ pub fn write_unfinished(path: &Path, film: &Film, stopped: &Stopped, stamp: &Sta
         denoised: false,
         ..stamp.clone()
     };
-    let layout = ExrLayout {
-        layer: Some(LAYER),
-        window: Some(Window {
-            frame: (film.width, film.height),
-            origin: (0, 0),
-        }),
-        stamp: Some(&stamp),
-    };
-    image_io::write_channels_exr(path, (film.width, film.height), channels, layout.window, layout.stamp)
+    // The film is the whole frame: no window.
+    image_io::write_channels_exr(path, (film.width, film.height), channels, None, Some(&stamp))
 }
 
 /// Why a file is not an interrupted render to go on from.
@@ -77,13 +70,7 @@ pub fn read_unfinished(path: &Path) -> Result<(Stamp, Resume), UnfinishedError> 
     let mut film = part
         .to_film()
         .ok_or_else(|| incomplete("the colour channels are missing"))?;
-    let channel = |n: &str| {
-        let wanted = format!("{LAYER}.{n}");
-        part.channels
-            .iter()
-            .find(|(c, _)| *c == wanted)
-            .map(|(_, v)| v.as_slice())
-    };
+    let channel = |n: &str| part.channel(&format!("{LAYER}.{n}"));
     // Its alpha as written, even an opaque 1 (a transparent render's coverage so far).
     film.alpha = channel("Combined.A").map(<[f32]>::to_vec);
     if film.samples.is_none() {

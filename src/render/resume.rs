@@ -6,8 +6,8 @@ use crate::film::Film;
 use crate::math::Vec3;
 
 /// Adaptive sampling's state between passes: which pixels still take samples, and twice the
-/// sums of their class-A samples (the half of the samples Cycles sets apart), from which their error is
-/// estimated at the next check.
+/// sums of their class-A samples (the half of the samples Cycles sets apart), from which
+/// their error is estimated at the next check.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AdaptiveState {
     pub active: Vec<bool>,
@@ -44,15 +44,7 @@ impl Resume {
                 a[i] *= n;
             }
             if let Some(p) = &mut film.passes {
-                let mean = p[i];
-                // The first-sample passes (depth, object index) are not means.
-                p[i] = crate::film::PixelPasses {
-                    albedo: mean.albedo * n,
-                    guide_normal: mean.guide_normal * n,
-                    guide_depth: mean.guide_depth * n,
-                    normal: mean.normal * n,
-                    ..mean
-                };
+                p[i] = p[i].sum_of(n);
             }
         }
         film.samples = Some(counts);

@@ -50,9 +50,18 @@ pub fn parse_str(src: &str, path: &Path) -> Result<Parsed, SceneError> {
 
 /// Reads and parses a scene file.
 pub fn load(path: &Path) -> Result<Parsed, SceneError> {
-    let bytes =
-        std::fs::read(path).map_err(|e| SceneError::whole_file(path, format!("cannot read the scene file: {e}")))?;
-    match std::str::from_utf8(&bytes) {
+    parse_bytes(&read(path)?, path)
+}
+
+/// The bytes of a scene file, for [`parse_bytes`] (a caller that also hashes them reads the
+/// file once).
+pub fn read(path: &Path) -> Result<Vec<u8>, SceneError> {
+    std::fs::read(path).map_err(|e| SceneError::whole_file(path, format!("cannot read the scene file: {e}")))
+}
+
+/// Parses the bytes of the scene file at `path`, which must be UTF-8 text.
+pub fn parse_bytes(bytes: &[u8], path: &Path) -> Result<Parsed, SceneError> {
+    match std::str::from_utf8(bytes) {
         Ok(src) => parse_str(src, path),
         Err(e) => {
             let good = &bytes[..e.valid_up_to()];
