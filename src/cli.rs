@@ -1181,6 +1181,7 @@ fn write_statistics(args: &RenderArgs, job: &RenderJob, report: &RenderReport, e
         "primitives": accel.primitive_count(),
         "bvh_nodes": accel.bvh().map_or(0, |b| b.node_count()),
         "triangles": memory.triangles,
+        "placed_triangles": memory.placed_triangles,
         "geometry_bytes": memory.geometry,
         "accel_bytes": memory.accel,
         "bytes_per_triangle": memory.bytes_per_triangle(),

@@ -165,6 +165,7 @@ fn info_json_counts_and_stats_json() {
         "render_ms",
         "geometry_bytes",
         "accel_bytes",
+        "placed_triangles",
     ] {
         assert!(s.get(key).is_some(), "{key}");
     }

@@ -247,7 +247,7 @@ fn texture_space_moves_with_the_object_and_equal_matrices_are_static() {
     );
     let scene = build(&text);
     assert!(scene.has_motion());
-    assert!(scene.objects()[0].motion.is_some() && scene.meshes()[0].motion.is_some());
+    assert!(scene.objects()[0].motion.is_some() && scene.meshes()[0].moves());
     // equal matrices: static at matrix_t0 (x = 7, radius 2), not at location (0, 5, 0)
     let still = &scene.objects()[1];
     assert!(still.motion.is_none());

@@ -168,6 +168,11 @@ class SceneExporter:
         self.ctx, self.scene, self.view_layer = ctx, scene, view_layer
         self.material_cache = {}
         self.cameras, self.lights, self.meshes = [], [], []
+        # {geometry key: {material index: name of the entry with the data}}: the first user
+        # of a mesh data-block writes it, the others are instances of that entry.
+        self.written_meshes = {}
+        # entry name: (its Blender material, its converted material, its name's suffix)
+        self.mesh_entries = {}
         self.camera_objects = set()  # names of the original camera objects exported
         self.primitives = {word: [] for word in geometry.PRIMITIVE_WORDS}
 
@@ -227,6 +232,10 @@ class SceneExporter:
         ob, opts = item.ob, self.ctx.options
         use_original = (not opts.apply_modifiers and ob.type == "MESH"
                         and item.original.type == "MESH")
+        key = self.geometry_key(item, use_original)
+        if key in self.written_meshes:
+            self.add_instance(item, self.written_meshes[key], motion)
+            return
         if use_original:
             mesh, owner = item.original.data, None
         else:
@@ -251,27 +260,60 @@ class SceneExporter:
                     return
                 self.ctx.warn(f"the name says '{word}' but the mesh is not Blender's {word} "
                               f"primitive ({reason}); exported as a mesh", object=item.name)
-            self.add_mesh(item, mesh, ob, motion)
+            written = self.add_mesh(item, mesh, ob, motion)
+            if key is not None:
+                self.written_meshes[key] = written
         finally:
             if owner is not None:
                 owner.to_mesh_clear()
 
+    def geometry_key(self, item, use_original):
+        """What makes two items show the same geometry: the same (evaluated) data-block,
+        read the same way, with the same materials in their slots. Items of one object's
+        collection instances, linked duplicates without modifiers and Geometry Nodes
+        instances of one geometry share their evaluated data. ``None`` (never shared) for
+        analytic primitives, which are written as shapes."""
+        ob = item.ob
+        data = item.original.data if use_original else ob.data
+        if data is None:
+            return None
+        if (self.ctx.options.primitives == "analytic" and ob.type == "MESH"
+                and geometry.named_primitive(item.original.name, item.data_name) is not None):
+            return None
+        slots = tuple(s.material.name if s.material is not None else None for s in ob.material_slots)
+        return (ob.type, data.as_pointer(), use_original, slots)
+
+    def add_instance(self, item, written, motion):
+        """Entries showing the data of the entries ``written`` ({material index: name}) at
+        the item's own place, with its own object info."""
+        for data_name in written.values():
+            material, desc, suffix = self.mesh_entries[data_name]
+            name = item.name if len(written) == 1 else f"{item.name}.{suffix}"
+            sub = self.ctx.sub()
+            sub.text("name", name)
+            sub.text("instance_of", data_name)
+            sub.matrix("matrix", item.matrix)
+            sub.line("visible", True)
+            geometry.write_object_info(sub, object_info(item, name, material))
+            geometry.write_motion(sub, motion)
+            self.meshes.append((name, sub.lines, desc))
+
     def add_mesh(self, item, mesh, ob, motion):
-        """Store the mesh's text now (the mesh is freed after this call)."""
+        """Store the mesh's text now (the mesh is freed after this call); returns the
+        entries written, {material index: entry name}."""
         slots = [s.material for s in ob.material_slots]
         mesh.calc_loop_triangles()
         ntri = len(mesh.loop_triangles)
+        written = {}
         if ntri == 0:
-            return
+            return written
         mat_index = np.zeros(ntri, dtype=np.int64)
         mesh.loop_triangles.foreach_get("material_index", mat_index)
         used = sorted(set(int(i) for i in mat_index)) if slots else [0]
         for idx in used:
             material = slots[idx] if idx < len(slots) else None
-            if len(used) == 1:
-                name = item.name
-            else:
-                name = f"{item.name}.{material.name if material is not None else idx}"
+            suffix = material.name if material is not None else idx
+            name = item.name if len(used) == 1 else f"{item.name}.{suffix}"
             desc = self.material(item.name, material)
             attributes = self.mesh_attributes(item.name, mesh, desc, material)
             sub = self.ctx.sub()
@@ -281,6 +323,9 @@ class SceneExporter:
                 continue
             geometry.write_motion(sub, motion)
             self.meshes.append((name, sub.lines, desc))
+            self.mesh_entries[name] = (material, desc, suffix)
+            written[idx] = name
+        return written
 
     def mesh_attributes(self, object_name, mesh, desc, material):
         """The (name, per-corner RGBA) attributes the material's graphs read, with the

@@ -1,11 +1,14 @@
-//! A moving mesh as one primitive of the scene's BVH (a two-level structure): its triangles
-//! stay in object space under a BVH of their own, and a ray is brought into object space
-//! with the inverse of the mesh's transform at the ray's time. Static meshes do not come
-//! here; their world-space triangles sit directly in the top-level BVH.
+//! A mesh with object-space vertices as one primitive of the scene's BVH (a two-level
+//! structure): an instance of geometry that several meshes share, or a moving mesh. Its
+//! triangles stay in object space under a tree of their own, built once per geometry and
+//! shared by every instance of it (a [`Prototype`]); a ray is brought into object space with
+//! the inverse of the mesh's transform at the ray's time. Static meshes used once do not
+//! come here; their world-space triangles sit directly in the top-level BVH.
 
 use super::{AccelKind, Bvh, TraversalStats};
-use crate::math::{Aabb, Motion, Ray, Transform, Vec3};
-use crate::shape::{intersect_triangle, Mesh, TriangleHit};
+use crate::math::{Aabb, Ray, Transform, Vec3};
+use crate::shape::{intersect_triangle, Mesh, MeshGeometry, MeshPlacement, TriangleHit};
+use std::sync::Arc;
 
 /// An object-space triangle with its edges precomputed, as in the top level.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,17 +20,57 @@ struct LocalTriangle {
     triangle: u32,
 }
 
+/// The object-space tree and test triangles of one geometry.
 #[derive(Clone, Debug)]
-pub(super) struct MeshInstance {
-    /// Index of the mesh in the scene's mesh list.
-    pub mesh: u32,
-    /// A copy of the mesh's motion: the ray test has no access to the meshes.
-    pub motion: Motion,
+pub(super) struct Prototype {
     /// `None` for the brute-force accelerator (every triangle tested).
     bvh: Option<Bvh>,
     /// In the BVH's leaf order.
     tris: Vec<LocalTriangle>,
-    object_bounds: Aabb,
+    bounds: Aabb,
+}
+
+impl Prototype {
+    pub fn build(geometry: &MeshGeometry, kind: AccelKind) -> Prototype {
+        let mut tris: Vec<LocalTriangle> = (0..geometry.triangles.len())
+            .map(|ti| {
+                let [a, b, c] = geometry.triangle(ti);
+                LocalTriangle {
+                    v0: a,
+                    e1: b - a,
+                    e2: c - a,
+                    triangle: ti as u32,
+                }
+            })
+            .collect();
+        let boxes: Vec<Aabb> = (0..geometry.triangles.len())
+            .map(|ti| geometry.triangle_bounds(ti))
+            .collect();
+        let bounds = boxes.iter().fold(Aabb::EMPTY, |acc, b| acc.union(*b));
+        let bvh = match kind {
+            AccelKind::Bvh(method) => {
+                let (bvh, order) = Bvh::build(&boxes, method);
+                tris = order.iter().map(|&i| tris[i as usize]).collect();
+                Some(bvh)
+            }
+            AccelKind::BruteForce => None,
+        };
+        Prototype { bvh, tris, bounds }
+    }
+
+    /// Bytes its tree and its triangles (stored for the test) hold.
+    pub fn bytes(&self) -> usize {
+        self.bvh.as_ref().map_or(0, Bvh::bytes) + std::mem::size_of_val(self.tris.as_slice())
+    }
+}
+
+#[derive(Clone, Debug)]
+pub(super) struct MeshInstance {
+    /// Index of the mesh in the scene's mesh list.
+    pub mesh: u32,
+    /// A copy of the mesh's placement: the ray test has no access to the meshes.
+    pub placement: MeshPlacement,
+    proto: Arc<Prototype>,
 }
 
 /// A triangle of an instance in world space at a ray's time, for the surface record.
@@ -43,56 +86,34 @@ pub(super) struct PlacedTriangle {
 }
 
 impl MeshInstance {
-    /// Bytes its tree and its triangles (stored for the test) hold.
-    pub fn bytes(&self) -> usize {
-        self.bvh.as_ref().map_or(0, Bvh::bytes) + std::mem::size_of_val(self.tris.as_slice())
-    }
-
-    /// `mesh` must be a moving mesh (object-space vertices).
-    pub fn build(mesh: &Mesh, index: u32, motion: &Motion, kind: AccelKind) -> MeshInstance {
-        let mut tris: Vec<LocalTriangle> = (0..mesh.triangles.len())
-            .map(|ti| {
-                let [a, b, c] = mesh.triangle(ti);
-                LocalTriangle {
-                    v0: a,
-                    e1: b - a,
-                    e2: c - a,
-                    triangle: ti as u32,
-                }
-            })
-            .collect();
-        let bounds: Vec<Aabb> = (0..mesh.triangles.len()).map(|ti| mesh.triangle_bounds(ti)).collect();
-        let object_bounds = bounds.iter().fold(Aabb::EMPTY, |acc, b| acc.union(*b));
-        let bvh = match kind {
-            AccelKind::Bvh(method) => {
-                let (bvh, order) = Bvh::build(&bounds, method);
-                tris = order.iter().map(|&i| tris[i as usize]).collect();
-                Some(bvh)
-            }
-            AccelKind::BruteForce => None,
-        };
+    /// `mesh` (number `index`) must have a placement; `proto` is its geometry's.
+    pub fn new(mesh: &Mesh, index: u32, proto: Arc<Prototype>) -> MeshInstance {
+        let placement = mesh.placement.as_deref().expect("an instance has a placement").clone();
         MeshInstance {
             mesh: index,
-            motion: motion.clone(),
-            bvh,
-            tris,
-            object_bounds,
+            placement,
+            proto,
         }
     }
 
-    /// Everything the mesh covers during the shutter (see [`Motion::swept_bounds`]).
+    /// The shared tree this instance shows.
+    pub fn prototype(&self) -> &Arc<Prototype> {
+        &self.proto
+    }
+
+    /// Everything the mesh covers during the shutter (see [`crate::math::Motion::swept_bounds`]).
     pub fn world_bounds(&self) -> Aabb {
-        if self.object_bounds.is_empty() {
+        if self.proto.bounds.is_empty() {
             return Aabb::EMPTY;
         }
-        self.motion.swept_bounds(self.object_bounds)
+        self.placement.world_bounds(self.proto.bounds)
     }
 
     /// The ray in object space at its time, limited to `t_max`. The direction is not
     /// renormalised, so distances along it are world distances.
     #[inline]
     fn to_object(&self, ray: &Ray, t_max: f32) -> Ray {
-        let to_object = self.motion.to_object_at(ray.time);
+        let to_object = self.placement.to_object_at(ray.time);
         Ray {
             origin: to_object.transform_point3(ray.origin),
             dir: to_object.transform_vector3(ray.dir),
@@ -103,7 +124,7 @@ impl MeshInstance {
 
     #[inline(always)]
     fn test(&self, o: Vec3, d: Vec3, i: u32, t_max: f32) -> Option<TriangleHit> {
-        let tri = &self.tris[i as usize];
+        let tri = &self.proto.tris[i as usize];
         intersect_triangle(o, d, t_max, tri.v0, tri.e1, tri.e2)
     }
 
@@ -115,7 +136,7 @@ impl MeshInstance {
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, u32)> {
         let local = self.to_object(ray, t_max);
         let (o, d) = (local.origin, local.dir);
-        match &self.bvh {
+        match &self.proto.bvh {
             Some(bvh) => {
                 // Node visits inside an instance are not counted in the render's statistics.
                 let mut stats = TraversalStats::default();
@@ -124,7 +145,7 @@ impl MeshInstance {
             None => {
                 let mut best = None;
                 let mut t_best = t_max;
-                for i in 0..self.tris.len() as u32 {
+                for i in 0..self.proto.tris.len() as u32 {
                     if let Some(h) = self.test(o, d, i, t_best) {
                         t_best = h.t;
                         best = Some((h.t, i));
@@ -141,11 +162,11 @@ impl MeshInstance {
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
         let local = self.to_object(ray, t_max);
         let (o, d) = (local.origin, local.dir);
-        match &self.bvh {
+        match &self.proto.bvh {
             Some(bvh) => bvh.any(&local, &mut TraversalStats::default(), |i, t_max| {
                 self.test(o, d, i, t_max).is_some()
             }),
-            None => (0..self.tris.len() as u32).any(|i| self.test(o, d, i, t_max).is_some()),
+            None => (0..self.proto.tris.len() as u32).any(|i| self.test(o, d, i, t_max).is_some()),
         }
     }
 
@@ -154,7 +175,7 @@ impl MeshInstance {
     pub fn placed(&self, ray: &Ray, local: u32, xf: &Transform) -> PlacedTriangle {
         let (o, d) = (xf.point_to_object(ray.origin), xf.vector_to_object(ray.dir));
         let h = self.test(o, d, local, f32::INFINITY);
-        let tri = &self.tris[local as usize];
+        let tri = &self.proto.tris[local as usize];
         PlacedTriangle {
             b1: h.map_or(0.0, |h| h.b1),
             b2: h.map_or(0.0, |h| h.b2),
@@ -170,7 +191,8 @@ mod tests {
     use super::super::{Accel, SplitMethod};
     use super::*;
     use crate::math::Mat4;
-    use crate::shape::{MeshMotion, Object, Owner, Shape, Sphere};
+    use crate::math::Motion;
+    use crate::shape::{Object, Owner, Shape, Sphere};
     use glam::Quat;
 
     struct Rnd(u32);
@@ -225,22 +247,23 @@ mod tests {
             let (positions, triangles) = soup(&mut r, 150);
             let at = Vec3::new(3.0 + 3.0 * k as f32, 3.0, 0.5);
             let (m0, m1) = (r.pose(at), r.pose(at));
-            let mut mesh = Mesh {
-                name: format!("m{k}"),
+            let mut geometry = MeshGeometry {
                 normals: positions.iter().map(|p| p.normalize_or(Vec3::Z)).collect(),
                 positions,
                 triangles,
                 ..Default::default()
             };
-            if k < 2 {
-                mesh.motion = Some(Box::new(MeshMotion {
-                    motion: Motion::new(m0, m1).unwrap(),
-                    frame: m0,
-                }));
-            } else {
-                mesh.positions = mesh.positions.iter().map(|&p| m0.transform_point3(p)).collect();
+            let placement = (k < 2).then(|| MeshPlacement {
+                frame: Transform::from_matrix(m0).unwrap(),
+                motion: Motion::new(m0, m1),
+            });
+            if placement.is_none() {
+                geometry.positions = geometry.positions.iter().map(|&p| m0.transform_point3(p)).collect();
             }
-            meshes.push(mesh);
+            meshes.push(Mesh {
+                placement: placement.map(Box::new),
+                ..Mesh::new(format!("m{k}"), geometry)
+            });
         }
         let bvh = Accel::build(objects.clone(), meshes.clone(), AccelKind::Bvh(SplitMethod::Sah));
         let brute = Accel::build(objects.clone(), meshes.clone(), AccelKind::BruteForce);
@@ -283,9 +306,10 @@ mod tests {
             let placed = match s2.owner {
                 Owner::Object(i) => objects[i as usize].motion.as_ref().map(|m| m.matrix_at(ray.time)),
                 Owner::Mesh { mesh, .. } => meshes[mesh as usize]
-                    .motion
+                    .placement
                     .as_ref()
-                    .map(|m| m.motion.matrix_at(ray.time)),
+                    .and_then(|p| p.motion.as_ref())
+                    .map(|m| m.matrix_at(ray.time)),
             };
             let Some(matrix) = placed else {
                 continue;
@@ -312,12 +336,10 @@ mod tests {
                     (t, xf.normal_to_world(p))
                 }
                 Owner::Mesh { mesh, triangle } => {
-                    let [a, b, c] = meshes[mesh as usize]
-                        .triangle(triangle as usize)
-                        .map(|v| xf.point_to_world(v));
+                    let g = &meshes[mesh as usize].geometry;
+                    let [a, b, c] = g.triangle(triangle as usize).map(|v| xf.point_to_world(v));
                     let h = intersect_triangle(ray.origin, ray.dir, f32::INFINITY, a, b - a, c - a).expect("hit");
-                    let [na, nb, nc] = meshes[mesh as usize].triangles[triangle as usize]
-                        .map(|v| meshes[mesh as usize].normals[v as usize]);
+                    let [na, nb, nc] = g.triangles[triangle as usize].map(|v| g.normals[v as usize]);
                     (
                         h.t,
                         xf.normal_to_world(na * (1.0 - h.b1 - h.b2) + nb * h.b1 + nc * h.b2),

@@ -6,7 +6,9 @@
 //! Moving geometry (motion blur) is found at each ray's time: a moving analytic object is
 //! an ordinary [`Primitive::Object`] whose test uses its transform at that time; a moving
 //! mesh is one [`Primitive::Instance`] over its own object-space BVH. Both are bounded in
-//! the top level by everything they cover during the shutter.
+//! the top level by everything they cover during the shutter. Instances of shared geometry
+//! are [`Primitive::Instance`]s too, each with its own transform over one tree per geometry
+//! (as Cycles and Embree store instances).
 
 mod build;
 mod bvh;
@@ -19,9 +21,11 @@ pub use coherent::{PrimitiveTests, RayLanes};
 
 use crate::math::{Aabb, Ray, Region, Vec3};
 use crate::shape::surface::{need, object_surface, triangle_surface, write_plain, TrianglePoint};
-use crate::shape::{intersect_triangle, AffineNormal, Mesh, Object, SurfaceInteraction, SurfaceNeeds};
-use instance::MeshInstance;
+use crate::shape::{intersect_triangle, AffineNormal, Mesh, MeshGeometry, Object, SurfaceInteraction, SurfaceNeeds};
+use instance::{MeshInstance, Prototype};
 use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Which acceleration structure to use (`--accel`).
@@ -50,7 +54,8 @@ pub enum Primitive {
         triangle: u32,
     },
     Object(u32),
-    /// A moving mesh: index into the accelerator's instances.
+    /// A mesh with object-space vertices (an instance or a moving mesh): index into the
+    /// accelerator's instances.
     Instance(u32),
 }
 
@@ -59,7 +64,7 @@ pub enum Primitive {
 pub struct Hit {
     pub t: f32,
     pub prim: u32,
-    /// For a moving mesh ([`Primitive::Instance`]), which of its triangles (the instance's
+    /// For an instance ([`Primitive::Instance`]), which of its triangles (the instance's
     /// own numbering); 0 otherwise.
     pub sub: u32,
 }
@@ -79,11 +84,14 @@ pub struct CoherentScratch {
 pub struct MemoryUse {
     pub geometry: usize,
     pub accel: usize,
+    /// Triangles stored: a geometry shared by instances counts once.
     pub triangles: usize,
+    /// Triangles in the scene: each instance counts its geometry's.
+    pub placed_triangles: usize,
 }
 
 impl MemoryUse {
-    /// Geometry and acceleration bytes per triangle (`None` without triangles).
+    /// Geometry and acceleration bytes per stored triangle (`None` without triangles).
     pub fn bytes_per_triangle(&self) -> Option<f64> {
         (self.triangles > 0).then(|| (self.geometry + self.accel) as f64 / self.triangles as f64)
     }
@@ -110,19 +118,25 @@ impl Accel {
         let mut prims: Vec<Primitive> = (0..objects.len() as u32).map(Primitive::Object).collect();
         let mut bounds: Vec<Aabb> = objects.iter().map(Object::world_bounds).collect();
         let mut instances = Vec::new();
+        // One object-space tree per geometry, whatever the number of its instances.
+        let mut prototypes: HashMap<*const MeshGeometry, Arc<Prototype>> = HashMap::new();
         for (mi, m) in meshes.iter().enumerate() {
-            if let Some(mm) = &m.motion {
-                let inst = MeshInstance::build(m, mi as u32, &mm.motion, kind);
+            if m.placement.is_some() {
+                let proto = prototypes
+                    .entry(Arc::as_ptr(&m.geometry))
+                    .or_insert_with(|| Arc::new(Prototype::build(&m.geometry, kind)));
+                let inst = MeshInstance::new(m, mi as u32, Arc::clone(proto));
                 bounds.push(inst.world_bounds());
                 prims.push(Primitive::Instance(instances.len() as u32));
                 instances.push(inst);
                 continue;
             }
-            let (p, b): (Vec<Primitive>, Vec<Aabb>) = (0..m.triangles.len())
+            let g = &m.geometry;
+            let (p, b): (Vec<Primitive>, Vec<Aabb>) = (0..g.triangles.len())
                 .into_par_iter()
                 .with_min_len(4096)
                 .map(|ti| {
-                    let [a, b, c] = m.triangle(ti);
+                    let [a, b, c] = g.triangle(ti);
                     (
                         Primitive::Triangle {
                             v0: a,
@@ -186,14 +200,25 @@ impl Accel {
         self.prims.len()
     }
 
-    /// What the scene's geometry and its acceleration structures hold in memory.
+    /// What the scene's geometry and its acceleration structures hold in memory: shared
+    /// geometry and its tree counted once.
     pub fn memory(&self) -> MemoryUse {
-        let instances: usize = self.instances.iter().map(MeshInstance::bytes).sum();
+        let mut geometries: HashMap<*const MeshGeometry, &MeshGeometry> = HashMap::new();
+        for m in &self.meshes {
+            geometries.insert(Arc::as_ptr(&m.geometry), &m.geometry);
+        }
+        let mut prototypes: HashMap<*const Prototype, &Prototype> = HashMap::new();
+        for inst in &self.instances {
+            prototypes.insert(Arc::as_ptr(inst.prototype()), inst.prototype());
+        }
+        let instances =
+            std::mem::size_of_val(self.instances.as_slice()) + prototypes.values().map(|p| p.bytes()).sum::<usize>();
         MemoryUse {
-            geometry: self.meshes.iter().map(Mesh::bytes).sum::<usize>()
+            geometry: geometries.values().map(|g| g.bytes()).sum::<usize>()
                 + std::mem::size_of_val(self.objects.as_slice()),
             accel: self.bvh.as_ref().map_or(0, Bvh::bytes) + std::mem::size_of_val(self.prims.as_slice()) + instances,
-            triangles: self.meshes.iter().map(|m| m.triangles.len()).sum(),
+            triangles: geometries.values().map(|g| g.triangles.len()).sum(),
+            placed_triangles: self.meshes.iter().map(|m| m.geometry.triangles.len()).sum(),
         }
     }
 
@@ -220,7 +245,7 @@ impl Accel {
         self.bvh.as_ref().map_or(Aabb::EMPTY, Bvh::bounds)
     }
 
-    /// The primitive's hit distance below `t_max`; a moving mesh's hit also sets `sub` to
+    /// The primitive's hit distance below `t_max`; an instance's hit also sets `sub` to
     /// its triangle (a later, closer hit of another primitive leaves a stale value, which
     /// only an instance's hit reads).
     #[inline(always)]
@@ -248,7 +273,7 @@ impl Accel {
     }
 
     /// The hit record of primitive `prim` at `t`; `sub` is the triangle that the last
-    /// successful test of a moving mesh reported, which belongs to the hit only when the
+    /// successful test of an instance reported, which belongs to the hit only when the
     /// mesh is the winner.
     #[inline]
     fn hit(&self, t: f32, prim: u32, sub: u32) -> Hit {
@@ -298,7 +323,7 @@ impl Accel {
         };
         let mut tests = CoherentTests::new(self, rays, &mut scratch.subs);
         bvh.closest_coherent(rays, stats, &mut scratch.lanes, &mut scratch.closest, &mut tests);
-        // Without moving meshes no hit has a triangle of its own to report.
+        // Without instances no hit has a triangle of its own to report.
         if self.instances.is_empty() {
             hits.extend(
                 scratch
@@ -356,7 +381,7 @@ impl Accel {
         match self.prims[hit.prim as usize] {
             Primitive::Object(i) => self.objects[i as usize].world_normal(ray, hit.t),
             // A flat triangle's normal needs neither the hit's barycentrics nor the mesh.
-            Primitive::Triangle { e1, e2, mesh, .. } if self.meshes[mesh as usize].normals.is_empty() => {
+            Primitive::Triangle { e1, e2, mesh, .. } if self.meshes[mesh as usize].geometry.normals.is_empty() => {
                 let n = e1.cross(e2).normalize();
                 if self.meshes[mesh as usize].mirrored {
                     -n
@@ -455,12 +480,12 @@ impl Accel {
 }
 
 impl Accel {
-    /// The surface record of a hit on a moving mesh (out of line, to keep it out of the
+    /// The surface record of a hit on an instance or a moving mesh (out of line, to keep it out of the
     /// static meshes' path).
     #[inline(never)]
     fn instance_surface(&self, i: u32, ray: &Ray, hit: Hit) -> SurfaceInteraction {
         let inst = &self.instances[i as usize];
-        let xf = inst.motion.transform_at(ray.time);
+        let xf = inst.placement.transform_at(ray.time);
         let tri = inst.placed(ray, hit.sub, &xf);
         let at = TrianglePoint {
             b1: tri.b1,
@@ -521,13 +546,15 @@ mod tests {
                 })
             })
             .collect();
-        let mesh = Mesh {
-            name: "grid".into(),
-            positions,
-            triangles,
-            ..Default::default()
-        };
-        let accel = Accel::build(Vec::new(), vec![mesh], AccelKind::Bvh(SplitMethod::Sah));
+        let mesh = Mesh::new(
+            "grid",
+            MeshGeometry {
+                positions,
+                triangles,
+                ..Default::default()
+            },
+        );
+        let accel = Accel::build(Vec::new(), vec![mesh.clone()], AccelKind::Bvh(SplitMethod::Sah));
         let m = accel.memory();
         let (vertices, tris) = (((n + 1) * (n + 1)) as usize, (2 * n * n) as usize);
         assert_eq!(m.triangles, tris);
@@ -543,22 +570,48 @@ mod tests {
             AccelKind::Bvh(SplitMethod::Sah),
         );
         assert_eq!(none.memory().bytes_per_triangle(), None);
+
+        // Three instances of the grid's geometry: it and its tree are counted once.
+        let placed = |x: f32| Mesh {
+            placement: Some(Box::new(crate::shape::MeshPlacement {
+                frame: Transform::from_trs(Vec3::new(x, 0.0, 0.0), Vec3::ZERO, Vec3::ONE).unwrap(),
+                motion: None,
+            })),
+            ..mesh.clone()
+        };
+        let three = Accel::build(
+            Vec::new(),
+            vec![placed(0.0), placed(30.0), placed(60.0)],
+            AccelKind::Bvh(SplitMethod::Sah),
+        );
+        let m3 = three.memory();
+        assert_eq!((m3.triangles, m3.placed_triangles), (tris, 3 * tris));
+        assert_eq!(m3.geometry, m.geometry);
+        let proto = three.instances[0].prototype().bytes();
+        assert!(proto >= tree);
+        let top = three.bvh().expect("a tree").bytes() + 3 * std::mem::size_of::<Primitive>();
+        assert_eq!(
+            m3.accel,
+            top + proto + 3 * std::mem::size_of::<instance::MeshInstance>()
+        );
     }
 
     /// The shortcut for flat triangles gives the normal of the full surface record.
     #[test]
     fn flat_triangle_shading_normal_matches_the_surface() {
         for mirrored in [false, true] {
-            let mesh = Mesh {
-                name: "tri".into(),
+            let geometry = MeshGeometry {
                 positions: vec![
                     Vec3::new(-1.0, -1.0, 0.5),
                     Vec3::new(2.0, -1.0, 0.0),
                     Vec3::new(-1.0, 2.0, 0.2),
                 ],
                 triangles: vec![[0, 1, 2]],
-                mirrored,
                 ..Default::default()
+            };
+            let mesh = Mesh {
+                mirrored,
+                ..Mesh::new("tri", geometry)
             };
             let meshes = vec![mesh];
             let accel = Accel::build(Vec::new(), meshes.clone(), AccelKind::Bvh(SplitMethod::Sah));
@@ -642,16 +695,18 @@ mod tests {
         let objects: Vec<Object> = (0..50)
             .map(|i| sphere(Vec3::new(i as f32 * 0.7, (i % 7) as f32, (i % 3) as f32), 0.4))
             .collect();
-        let mesh = Mesh {
-            name: "tri".into(),
-            positions: vec![
-                Vec3::new(-5.0, -5.0, -2.0),
-                Vec3::new(50.0, -5.0, -2.0),
-                Vec3::new(-5.0, 50.0, -2.0),
-            ],
-            triangles: vec![[0, 1, 2]],
-            ..Default::default()
-        };
+        let mesh = Mesh::new(
+            "tri",
+            MeshGeometry {
+                positions: vec![
+                    Vec3::new(-5.0, -5.0, -2.0),
+                    Vec3::new(50.0, -5.0, -2.0),
+                    Vec3::new(-5.0, 50.0, -2.0),
+                ],
+                triangles: vec![[0, 1, 2]],
+                ..Default::default()
+            },
+        );
         let meshes = vec![mesh];
         let bvh = Accel::build(objects.clone(), meshes.clone(), AccelKind::Bvh(SplitMethod::Sah));
         let brute = Accel::build(objects.clone(), meshes.clone(), AccelKind::BruteForce);

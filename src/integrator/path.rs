@@ -1323,8 +1323,9 @@ fn scene_radius(scene: &Scene) -> f32 {
         hi = hi.max(b.max);
     }
     for m in scene.meshes() {
-        lo = lo.min(m.bounds.min);
-        hi = hi.max(m.bounds.max);
+        let b = m.world_bounds();
+        lo = lo.min(b.min);
+        hi = hi.max(b.max);
     }
     if lo.x > hi.x {
         return 1.0;

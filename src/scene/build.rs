@@ -6,6 +6,7 @@ use super::desc::{
     CameraDesc, MaterialDesc, MeshData, MeshDesc, ObjectDesc, PrimitiveKind, SceneDesc, SettingsDesc, Span,
 };
 use super::error::SceneError;
+use super::meshes::MeshBuilder;
 use crate::accel::{Accel, AccelKind, CoherentScratch, Hit, TraversalStats};
 use crate::light::world::World;
 use crate::light::SceneLight;
@@ -15,10 +16,12 @@ use crate::material::{load_image, HitSpace, Material};
 use crate::math::{Aabb, Mat3, Mat4, Motion, Ray, Region, Transform, Vec2, Vec3};
 use crate::sampling::ShutterCurve;
 use crate::shape::{
-    Cone, Cube, Cylinder, Mesh, MeshMotion, MeshTangents, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction,
+    Cone, Cube, Cylinder, Mesh, MeshGeometry, MeshTangents, Object, Owner, Plane, Shape, Sphere, SurfaceInteraction,
     SurfaceNeeds, TangentFrame, Torus,
 };
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Choices made when building, independent of the file.
 #[derive(Clone, Copy, Debug, Default)]
@@ -91,19 +94,35 @@ impl Scene {
                 }
                 Ok(Geometry::Mesh(mut mesh)) => {
                     mesh.material = material;
-                    mesh.tangents = object_mesh_tangents(&mesh, &materials.list[material as usize]);
+                    let g = Arc::get_mut(&mut mesh.geometry).expect("a new mesh");
+                    g.tangents = object_mesh_tangents(g, &materials.list[material as usize]);
                     meshes.push(mesh);
                     mesh_spaces.push((o.info, Transform::IDENTITY));
                 }
                 Err(msg) => return Err(SceneError::at(&desc.source, o.span, msg)),
             }
         }
-        for m in desc.meshes.iter().filter(|m| m.visible) {
-            let material = materials
-                .push(&m.material, m.holdout)
-                .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
-            let (motion, mat) = (m.motion.as_deref().filter(|_| blur), &materials.list[material as usize]);
-            meshes.push(load_mesh(desc, m, motion, mat, material)?);
+        let mut builder = MeshBuilder::new(desc);
+        // Instances with their source's material share its compiled material.
+        let mut source_material: HashMap<usize, (usize, u32)> = HashMap::new();
+        for (i, m) in desc.meshes.iter().enumerate().filter(|(_, m)| m.visible) {
+            let src = builder.source(i);
+            let same = |&(j, _): &(usize, u32)| {
+                let other: &MeshDesc = &desc.meshes[j];
+                other.material == m.material && other.holdout == m.holdout
+            };
+            let material = match source_material.get(&src).filter(|k| same(k)) {
+                Some(&(_, index)) => index,
+                None => {
+                    let index = materials
+                        .push(&m.material, m.holdout)
+                        .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
+                    source_material.entry(src).or_insert((i, index));
+                    index
+                }
+            };
+            let motion = m.motion.as_deref().filter(|_| blur);
+            meshes.push(builder.mesh(i, motion, &materials.list[material as usize], material)?);
             // A singular matrix flattens the mesh: its object space is then the world's.
             mesh_spaces.push((m.info, Transform::from_matrix(m.matrix).unwrap_or_default()));
         }
@@ -115,7 +134,7 @@ impl Scene {
             ));
         }
         let shading_camera = crate::camera::Camera::new(&desc.cameras[0], None).shading_space();
-        let moving = objects.iter().any(|o| o.motion.is_some()) || meshes.iter().any(|m| m.motion.is_some());
+        let moving = objects.iter().any(|o| o.motion.is_some()) || meshes.iter().any(Mesh::moves);
         let accel = Accel::build(objects, meshes, options.accel);
         Ok(Scene {
             world: scene_world(desc, &mut materials, shading_camera)?,
@@ -169,7 +188,7 @@ impl Scene {
 
     /// Number of triangles over all meshes.
     pub fn triangle_count(&self) -> usize {
-        self.meshes().iter().map(|m| m.triangles.len()).sum()
+        self.meshes().iter().map(|m| m.geometry.triangles.len()).sum()
     }
 
     /// The camera called `name`, or the first one.
@@ -287,10 +306,10 @@ impl Scene {
             }
             Owner::Mesh { mesh, .. } => {
                 let m = &self.meshes()[mesh as usize];
-                let b = m.bounds;
-                let p = match &m.motion {
-                    None => self.mesh_spaces[mesh as usize].1.point_to_object(p),
-                    Some(mm) => mm.motion.to_object_at(si.time).transform_point3(p),
+                let b = m.geometry.bounds;
+                let p = match &m.placement {
+                    Some(placed) if placed.motion.is_some() => placed.to_object_at(si.time).transform_point3(p),
+                    _ => self.mesh_spaces[mesh as usize].1.point_to_object(p),
                 };
                 (p, b.min, b.max)
             }
@@ -301,9 +320,9 @@ impl Scene {
     pub fn object_transform(&self, si: &SurfaceInteraction) -> Transform {
         match si.owner {
             Owner::Object(i) => self.objects()[i as usize].transform_at(si.time).into_owned(),
-            Owner::Mesh { mesh, .. } => match &self.meshes()[mesh as usize].motion {
-                None => self.mesh_spaces[mesh as usize].1,
-                Some(mm) => mm.motion.transform_at(si.time),
+            Owner::Mesh { mesh, .. } => match &self.meshes()[mesh as usize].placement {
+                Some(placed) if placed.motion.is_some() => placed.transform_at(si.time),
+                _ => self.mesh_spaces[mesh as usize].1,
             },
         }
     }
@@ -348,11 +367,11 @@ impl Scene {
             }
             Owner::Mesh { mesh, triangle } => {
                 let m = &self.meshes()[mesh as usize];
-                let placement = m.motion.as_ref().map(|mm| mm.motion.transform_at(si.time));
-                let Some(t) = m.tangents.as_ref() else {
+                let placement = m.transform_at(si.time);
+                let Some(t) = m.geometry.tangents.as_ref() else {
                     return (None, Mat3::IDENTITY);
                 };
-                let frame = t.frame(m, triangle as usize, si.p, placement.as_ref());
+                let frame = t.frame(&m.geometry, triangle as usize, si.p, placement.as_ref());
                 (frame, placement.map_or(t.normal_to_world, |xf| xf.normal))
             }
         }
@@ -383,8 +402,9 @@ impl HitSpace for SceneHit<'_> {
     fn attributes(&self, out: &mut [[f32; 4]; MAX_ATTRIBUTES]) {
         if let Owner::Mesh { mesh, triangle } = self.si.owner {
             let m = &self.scene.meshes()[mesh as usize];
-            let placement = m.motion.as_ref().map(|mm| mm.motion.transform_at(self.si.time));
-            m.attributes_at(triangle as usize, self.si.p, placement.as_ref(), out);
+            let placement = m.transform_at(self.si.time);
+            m.geometry
+                .attributes_at(triangle as usize, self.si.p, placement.as_ref(), out);
         }
     }
     fn object_info(&self) -> ObjectInfo {
@@ -404,8 +424,10 @@ impl HitSpace for SceneHit<'_> {
             return Vec3::ZERO;
         };
         let m = &self.scene.meshes()[mesh as usize];
-        let placement = m.motion.as_ref().map(|mm| mm.motion.transform_at(self.si.time));
-        let (u, v) = m.barycentrics_at(triangle as usize, self.si.p, placement.as_ref());
+        let placement = m.transform_at(self.si.time);
+        let (u, v) = m
+            .geometry
+            .barycentrics_at(triangle as usize, self.si.p, placement.as_ref());
         Vec3::new(1.0 - u - v, u, 0.0)
     }
     fn object_normal(&self, n: Vec3) -> Vec3 {
@@ -490,7 +512,7 @@ fn shutter_matrix(name: &str, key: &str, m: Mat4) -> Result<Mat4, String> {
 
 /// The motion of an entry with `matrix_t0`, `matrix_steps`, `matrix_t1`; `None` when they
 /// are all equal.
-fn shutter_motion(name: &str, steps: &[Mat4]) -> Result<Option<Motion>, String> {
+pub(super) fn shutter_motion(name: &str, steps: &[Mat4]) -> Result<Option<Motion>, String> {
     let last = steps.len() - 1;
     let checked = steps
         .iter()
@@ -601,10 +623,8 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
         let t = Transform::from_matrix(m).map_err(|e| format!("plane `{name}`: {e}"))?;
         return Ok(Geometry::Shape(Shape::Plane(Plane), t, None));
     }
-    Ok(Geometry::Mesh(Mesh {
-        name: name.to_string(),
+    let geometry = MeshGeometry {
         positions: c.to_vec(),
-        normals: Vec::new(),
         uvs: vec![
             Vec2::new(0.0, 0.0),
             Vec2::new(1.0, 0.0),
@@ -612,214 +632,21 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
             Vec2::new(1.0, 1.0),
         ],
         triangles: vec![[0, 1, 3], [0, 3, 2]],
-        material: 0,
-        mirrored: false,
         bounds: crate::math::Aabb::from_points(&c),
-        motion: None,
-        tangents: None,
-        attributes: Vec::new(),
+        ..Default::default()
+    };
+    Ok(Geometry::Mesh(Mesh {
+        name: name.to_string(),
+        geometry: Arc::new(geometry),
+        ..Default::default()
     }))
-}
-
-/// A mesh entry loaded for its material: the tangents of a Normal Map (MikkTSpace from the
-/// object-space triangles, as Cycles computes them) and the attributes the graphs read.
-fn load_mesh(
-    desc: &SceneDesc,
-    m: &MeshDesc,
-    motion: Option<&[Mat4]>,
-    material: &Material,
-    index: u32,
-) -> Result<Mesh, SceneError> {
-    let mut mesh = read_mesh(desc, m, motion)?;
-    mesh.material = index;
-    if material.point_needs().tangents {
-        // Static meshes are in world space; a moving one is placed at the hit.
-        let matrix = motion.map_or(m.matrix, |steps| steps[0]);
-        let to_world = match mesh.motion {
-            Some(_) => Mat3::IDENTITY,
-            None => Mat3::from_mat4(matrix).inverse().transpose(),
-        };
-        mesh.tangents = Some(Box::new(match &m.data {
-            MeshData::Inline {
-                positions,
-                normals,
-                uvs,
-                triangles,
-            } => {
-                let normals: Vec<Vec3> = normals.iter().map(|&n| n.normalize_or_zero()).collect();
-                MeshTangents::compute(positions, &normals, uvs, triangles, to_world)
-            }
-            // An OBJ's object-space data is not kept: its world triangles (exact unless
-            // the matrix scales non-uniformly).
-            MeshData::Obj { .. } => MeshTangents::compute(
-                &mesh.positions,
-                &mesh.normals,
-                &mesh.uvs,
-                &mesh.triangles,
-                Mat3::IDENTITY,
-            ),
-        }));
-    }
-    mesh.attributes = mesh_attributes(desc, m, material.attribute_names(), mesh.positions.len())?;
-    Ok(mesh)
 }
 
 /// The tangents of an object that became a mesh (a plane given by its corners), from its
 /// world triangles, when its material has a Normal Map.
-fn object_mesh_tangents(mesh: &Mesh, material: &Material) -> Option<Box<MeshTangents>> {
+fn object_mesh_tangents(mesh: &MeshGeometry, material: &Material) -> Option<Box<MeshTangents>> {
     let (p, n, uv, t) = (&mesh.positions, &mesh.normals, &mesh.uvs, &mesh.triangles);
     (material.point_needs().tangents).then(|| Box::new(MeshTangents::compute(p, n, uv, t, Mat3::IDENTITY)))
-}
-
-/// `motion`: the shutter matrices when the mesh moves (motion blur on); the mesh then keeps
-/// its vertices in object space.
-fn read_mesh(desc: &SceneDesc, m: &MeshDesc, motion: Option<&[Mat4]>) -> Result<Mesh, SceneError> {
-    let err = |msg: String| SceneError::at(&desc.source, m.span, msg);
-    let (positions, normals, uvs, triangles) = match &m.data {
-        MeshData::Inline {
-            positions,
-            normals,
-            uvs,
-            triangles,
-        } => (positions.clone(), normals.clone(), uvs.clone(), triangles.clone()),
-        MeshData::Obj { path } => {
-            let file = resolve_path(&desc.source, path).map_err(|tried| err(not_found("mesh file", path, &tried)))?;
-            read_obj(&file).map_err(|e| {
-                err(format!(
-                    "mesh `{}`: cannot read OBJ file {}: {e}",
-                    m.name,
-                    file.display()
-                ))
-            })?
-        }
-    };
-    if let Some(bad) = triangles.iter().flatten().find(|&&i| i as usize >= positions.len()) {
-        return Err(err(format!(
-            "mesh `{}`: face index {bad} is out of range ({} vertices)",
-            m.name,
-            positions.len()
-        )));
-    }
-    // Where the mesh is when it does not move: at the frame, or where it stays during the
-    // shutter when both shutter matrices are equal.
-    let (matrix, motion) = match motion {
-        None => (m.matrix, None),
-        Some(steps) => match shutter_motion(&format!("mesh `{}`", m.name), steps).map_err(err)? {
-            None => (steps[0], None),
-            Some(motion) => (steps[0], Some(motion)),
-        },
-    };
-    let world: Vec<Vec3> = positions.iter().map(|&p| m.matrix.transform_point3(p)).collect();
-    if let Some(motion) = motion {
-        return Ok(Mesh {
-            name: m.name.clone(),
-            // at the frame, like a static mesh's (Generated texture coordinates)
-            bounds: crate::math::Aabb::from_points(&positions),
-            positions,
-            normals: normals.iter().map(|&n| n.normalize_or_zero()).collect(),
-            uvs,
-            triangles,
-            material: 0,
-            mirrored: matrix.determinant() < 0.0,
-            tangents: None,
-            attributes: Vec::new(),
-            motion: Some(Box::new(MeshMotion {
-                motion,
-                frame: m.matrix,
-            })),
-        });
-    }
-    let world: Vec<Vec3> = if matrix == m.matrix {
-        world
-    } else {
-        positions.iter().map(|&p| matrix.transform_point3(p)).collect()
-    };
-    let normal_matrix = Mat3::from_mat4(matrix).inverse().transpose();
-    Ok(Mesh {
-        name: m.name.clone(),
-        bounds: crate::math::Aabb::from_points(&positions),
-        positions: world,
-        normals: normals
-            .iter()
-            .map(|&n| (normal_matrix * n).normalize_or_zero())
-            .collect(),
-        uvs,
-        triangles,
-        material: 0,
-        mirrored: matrix.determinant() < 0.0,
-        motion: None,
-        tangents: None,
-        attributes: Vec::new(),
-    })
-}
-
-/// The mesh's colour attributes that a material reads, by its names (`""`: the mesh's
-/// default one), one value per vertex; empty for a name the mesh lacks.
-fn mesh_attributes(
-    desc: &SceneDesc,
-    m: &MeshDesc,
-    names: &[String],
-    vertices: usize,
-) -> Result<Vec<Vec<[f32; 4]>>, SceneError> {
-    if let Some((name, v)) = m.colors.layers.iter().find(|(_, v)| v.len() != vertices) {
-        let msg = format!(
-            "mesh `{}`: colour attribute `{name}` has {} values for {vertices} vertices",
-            m.name,
-            v.len()
-        );
-        return Err(SceneError::at(&desc.source, m.span, msg));
-    }
-    Ok(names
-        .iter()
-        .map(|n| {
-            let n = if n.is_empty() {
-                m.colors.default.as_deref().unwrap_or("")
-            } else {
-                n
-            };
-            m.colors
-                .layers
-                .iter()
-                .find(|(c, _)| c == n)
-                .map(|(_, v)| v.clone())
-                .unwrap_or_default()
-        })
-        .collect())
-}
-
-type MeshArrays = (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<[u32; 3]>);
-
-/// Reads all models of an OBJ file into one vertex-indexed mesh (tobj's single-index mode
-/// splits vertices where normals or UVs differ).
-fn read_obj(path: &Path) -> Result<MeshArrays, String> {
-    let opts = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ..Default::default()
-    };
-    let (models, _) = tobj::load_obj(path, &opts).map_err(|e| e.to_string())?;
-    let (mut p, mut n, mut uv, mut tris) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let all_normals = models.iter().all(|m| m.mesh.normals.len() == m.mesh.positions.len());
-    let all_uvs = models
-        .iter()
-        .all(|m| m.mesh.texcoords.len() / 2 == m.mesh.positions.len() / 3);
-    for model in &models {
-        let mesh = &model.mesh;
-        let base = p.len() as u32;
-        p.extend(mesh.positions.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
-        if all_normals {
-            n.extend(mesh.normals.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
-        }
-        if all_uvs {
-            uv.extend(mesh.texcoords.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])));
-        }
-        tris.extend(
-            mesh.indices
-                .chunks_exact(3)
-                .map(|c| [base + c[0], base + c[1], base + c[2]]),
-        );
-    }
-    Ok((p, n, uv, tris))
 }
 
 /// Finds a file named in a scene: as written (relative to the scene file's directory), then

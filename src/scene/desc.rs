@@ -732,4 +732,8 @@ pub enum MeshData {
     },
     /// A Wavefront OBJ file, path as written in the scene file.
     Obj { path: String },
+    /// `instance_of NAME`: the data (and colour attributes) of the entry of MESHES called
+    /// `name`, shared: `of` is its index in [`SceneDesc::meshes`], an entry with data of its
+    /// own (resolved once the whole file is read).
+    Instance { name: String, of: usize, span: Span },
 }

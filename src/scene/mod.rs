@@ -4,6 +4,7 @@ mod build;
 pub mod desc;
 pub mod error;
 mod lexer;
+mod meshes;
 mod parse;
 pub mod schema;
 

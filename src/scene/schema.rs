@@ -289,6 +289,7 @@ const MESH_KEYS: &[KeySpec] = &[
     key("matrix_t1", Matrix),
     key("matrix_steps", MATRIX_ROWS),
     key("obj", Text),
+    key("instance_of", Text),
     key(
         "vertices",
         Rows {

@@ -24,7 +24,7 @@ pub use cube::Cube;
 pub use cylinder::Cylinder;
 pub use interaction::{Owner, SurfaceInteraction, SurfaceNeeds};
 pub use lanes::RayArrays;
-pub use mesh::{Mesh, MeshMotion};
+pub use mesh::{Mesh, MeshGeometry, MeshPlacement};
 pub use object::{AffineNormal, Object};
 pub use plane::Plane;
 pub use sphere::Sphere;

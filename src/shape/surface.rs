@@ -95,18 +95,19 @@ pub fn triangle_surface(
         triangle,
     } = at;
     let b0 = 1.0 - b1 - b2;
+    let g = &*m.geometry;
     // Only smooth or UV-mapped meshes need the vertex indices: on a large flat mesh this
     // load is a cache miss per hit.
-    let corners = || m.triangles[triangle as usize].map(|i| i as usize);
+    let corners = || g.triangles[triangle as usize].map(|i| i as usize);
     let mut ng = e1.cross(e2).normalize();
     if m.mirrored {
         ng = -ng;
     }
-    let ns = if m.normals.is_empty() {
+    let ns = if g.normals.is_empty() {
         ng
     } else {
         let [ia, ib, ic] = corners();
-        let n = m.normals[ia] * b0 + m.normals[ib] * b1 + m.normals[ic] * b2;
+        let n = g.normals[ia] * b0 + g.normals[ib] * b1 + g.normals[ic] * b2;
         let n = match placement {
             None => n,
             Some(xf) => xf.normal * n,
@@ -118,11 +119,11 @@ pub fn triangle_surface(
         }
         n
     };
-    let (uv, (dpdu, dpdv)) = if m.uvs.is_empty() {
+    let (uv, (dpdu, dpdv)) = if g.uvs.is_empty() {
         (Vec2::new(b1, b2), (e1, e2))
     } else {
         let [ia, ib, ic] = corners();
-        let (ua, ub, uc) = (m.uvs[ia], m.uvs[ib], m.uvs[ic]);
+        let (ua, ub, uc) = (g.uvs[ia], g.uvs[ib], g.uvs[ic]);
         (ua * b0 + ub * b1 + uc * b2, triangle_tangents(e1, e2, ub - ua, uc - ua))
     };
     SurfaceInteraction {

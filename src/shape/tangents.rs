@@ -2,7 +2,7 @@
 //! load from the object-space triangles as Cycles computes them on its triangulated mesh,
 //! and the tangent frame at a point of a triangle, interpolated as Cycles interpolates it.
 
-use super::Mesh;
+use super::MeshGeometry;
 use crate::math::{Mat3, Transform, Vec2, Vec3};
 
 /// What a Normal Map reads of a mesh, per corner of each triangle (three per triangle, in
@@ -111,11 +111,17 @@ impl MeshTangents {
     }
 
     /// The frame at world point `p` of triangle `triangle` of `mesh` (placed by
-    /// `placement` when it moves). As Cycles: the tangent, its sign and the normal are
+    /// `placement` when its vertices are in object space). As Cycles: the tangent, its sign and the normal are
     /// interpolated with the barycentrics and not normalised; the bitangent is
     /// `sign·cross(normal, tangent)`. A flat mesh's normal is its face normal. `None`
     /// without tangents.
-    pub fn frame(&self, mesh: &Mesh, triangle: usize, p: Vec3, placement: Option<&Transform>) -> Option<TangentFrame> {
+    pub fn frame(
+        &self,
+        mesh: &MeshGeometry,
+        triangle: usize,
+        p: Vec3,
+        placement: Option<&Transform>,
+    ) -> Option<TangentFrame> {
         if self.tangents.is_empty() {
             return None;
         }
@@ -183,7 +189,7 @@ mod tests {
             assert!((Vec3::new(x[0], x[1], x[2]) - Vec3::X).length() < 1e-5, "{x:?}");
             assert_eq!(x[3], 1.0);
         }
-        let mesh = Mesh {
+        let mesh = MeshGeometry {
             positions,
             uvs,
             triangles,

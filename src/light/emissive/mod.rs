@@ -127,13 +127,13 @@ impl EmissiveSurfaces {
             let Some(radiance) = emission[m.material as usize] else {
                 continue;
             };
-            if m.motion.is_some() {
+            if m.moves() {
                 continue;
             }
-            let mut cdf = Vec::with_capacity(m.triangles.len());
+            let mut cdf = Vec::with_capacity(m.geometry.triangles.len());
             let mut acc = 0.0f64;
-            for t in 0..m.triangles.len() {
-                let [a, b, c] = m.triangle(t);
+            for t in 0..m.geometry.triangles.len() {
+                let [a, b, c] = m.world_triangle(t);
                 acc += 0.5 * (b - a).cross(c - a).length() as f64;
                 cdf.push(acc as f32);
             }
@@ -142,7 +142,7 @@ impl EmissiveSurfaces {
                 continue;
             }
             let plane_normal = planar_normal(m);
-            let (center, radius) = bounding_sphere(m.bounds);
+            let (center, radius) = bounding_sphere(m.world_bounds());
             set.mesh_map[i] = set.emitters.len() as u32;
             set.emitters.push(SurfaceEmitter {
                 radiance,
@@ -276,7 +276,7 @@ fn sample_mesh(m: &Mesh, cdf: &[f32], u: Vec2) -> Option<(Vec3, Vec3, f32)> {
     } else {
         0.5
     };
-    let [a, b, c] = m.triangle(i);
+    let [a, b, c] = m.world_triangle(i);
     let su = ux.sqrt();
     let (b0, b1) = (1.0 - su, u.y * su);
     let q = a * b0 + b * b1 + c * (1.0 - b0 - b1);
@@ -287,8 +287,9 @@ fn sample_mesh(m: &Mesh, cdf: &[f32], u: Vec2) -> Option<(Vec3, Vec3, f32)> {
 /// The common normal of a mesh whose triangles all lie in one plane.
 fn planar_normal(m: &Mesh) -> Option<Vec3> {
     let mut normal: Option<(Vec3, Vec3)> = None;
-    for t in 0..m.triangles.len() {
-        let [a, b, c] = m.triangle(t);
+    let scale = m.world_bounds().extent().length().max(1e-20);
+    for t in 0..m.geometry.triangles.len() {
+        let [a, b, c] = m.world_triangle(t);
         let n = (b - a).cross(c - a);
         if n.length_squared() <= 0.0 {
             continue;
@@ -297,7 +298,6 @@ fn planar_normal(m: &Mesh) -> Option<Vec3> {
         match normal {
             None => normal = Some((n, a)),
             Some((n0, p0)) => {
-                let scale = (m.bounds.max - m.bounds.min).length().max(1e-20);
                 let off = [a, b, c].iter().map(|&q| (q - p0).dot(n0).abs()).fold(0.0f32, f32::max);
                 if n.dot(n0).abs() < 0.9999 || off > 1e-5 * scale {
                     return None;
@@ -317,6 +317,7 @@ fn bounding_sphere(b: Aabb) -> (Vec3, f32) {
 mod tests {
     use super::*;
     use crate::scene::{self, BuildOptions};
+    use crate::shape::MeshGeometry;
 
     fn build(text: &str) -> Scene {
         let parsed = scene::parse_str(text, std::path::Path::new("t.txt")).unwrap();
@@ -374,17 +375,20 @@ mod tests {
     #[test]
     fn mesh_sampler_is_uniform_by_area() {
         // Two triangles of areas 1 and 3 (a planar mesh).
-        let m = Mesh {
-            positions: vec![
-                Vec3::ZERO,
-                Vec3::new(2.0, 0.0, 0.0),
-                Vec3::new(0.0, 1.0, 0.0),
-                Vec3::new(2.0, 3.0, 0.0),
-            ],
-            triangles: vec![[0, 1, 2], [1, 3, 2]],
-            bounds: Aabb::new(Vec3::ZERO, Vec3::new(2.0, 3.0, 0.0)),
-            ..Default::default()
-        };
+        let m = Mesh::new(
+            "m",
+            MeshGeometry {
+                positions: vec![
+                    Vec3::ZERO,
+                    Vec3::new(2.0, 0.0, 0.0),
+                    Vec3::new(0.0, 1.0, 0.0),
+                    Vec3::new(2.0, 3.0, 0.0),
+                ],
+                triangles: vec![[0, 1, 2], [1, 3, 2]],
+                bounds: Aabb::new(Vec3::ZERO, Vec3::new(2.0, 3.0, 0.0)),
+                ..Default::default()
+            },
+        );
         let areas = [1.0f32, 2.0];
         let cdf = vec![areas[0], areas[0] + areas[1]];
         assert_eq!(planar_normal(&m).map(|n| n.z.abs()), Some(1.0));

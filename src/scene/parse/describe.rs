@@ -473,6 +473,9 @@ pub(super) fn face_uvs(e: &mut Entry) -> Option<[[Vec2; 4]; 6]> {
 }
 
 pub(super) fn mesh(e: &mut Entry) -> Res<MeshDesc> {
+    if let Some((name, span)) = e.text_at("instance_of") {
+        return instance(e, name, span);
+    }
     let obj = e.text_at("obj");
     let vertices = e.rows("vertices");
     let (normals, uvs) = (e.rows("normals"), e.rows("uvs"));
@@ -542,6 +545,79 @@ pub(super) fn mesh(e: &mut Entry) -> Res<MeshDesc> {
         }
     };
     mesh_desc(e, data)
+}
+
+/// An entry that shows another's data (`instance_of`): it gives none of its own.
+fn instance(e: &mut Entry, name: String, span: Span) -> Res<MeshDesc> {
+    const DATA: [&str; 8] = [
+        "obj",
+        "vertices",
+        "normals",
+        "uvs",
+        "faces",
+        "color_names",
+        "colors",
+        "color_default",
+    ];
+    if let Some((key, at)) = DATA
+        .iter()
+        .filter_map(|k| e.take(k).map(|f| (k, f.span)))
+        .min_by_key(|(_, s)| *s)
+    {
+        return Err(problem(
+            at,
+            format!(
+                "`{key}` cannot be combined with `instance_of` (line {}): an instance shows the data of the entry it names",
+                span.line
+            ),
+        ));
+    }
+    let data = MeshData::Instance {
+        name,
+        of: usize::MAX,
+        span,
+    };
+    mesh_desc(e, data)
+}
+
+/// Points each `instance_of` at the entry it names: one with data of its own, in the same
+/// section (before or after the instance).
+pub(super) fn resolve_instances(meshes: &mut [MeshDesc]) -> Vec<Problem> {
+    let mut with_data: std::collections::HashMap<&str, usize> = std::collections::HashMap::new();
+    for (i, m) in meshes.iter().enumerate() {
+        if !matches!(m.data, MeshData::Instance { .. }) {
+            with_data.entry(m.name.as_str()).or_insert(i);
+        }
+    }
+    let is_instance: std::collections::HashSet<&str> = meshes
+        .iter()
+        .filter(|m| matches!(m.data, MeshData::Instance { .. }))
+        .map(|m| m.name.as_str())
+        .collect();
+    let mut resolved = Vec::new();
+    let mut problems = Vec::new();
+    for (i, m) in meshes.iter().enumerate() {
+        let MeshData::Instance { name, span, .. } = &m.data else {
+            continue;
+        };
+        match with_data.get(name.as_str()) {
+            Some(&of) => resolved.push((i, of)),
+            None if is_instance.contains(name.as_str()) => problems.push(problem(
+                *span,
+                format!("`instance_of` names `{name}`, which is itself an instance: name the entry that has the data"),
+            )),
+            None => problems.push(problem(
+                *span,
+                format!("`instance_of` names `{name}`, but MESHES has no entry of that name with data"),
+            )),
+        }
+    }
+    for (i, target) in resolved {
+        if let MeshData::Instance { of, .. } = &mut meshes[i].data {
+            *of = target;
+        }
+    }
+    problems
 }
 
 /// A mesh entry's keys besides its data.

@@ -468,6 +468,9 @@ impl<'a> Parser<'a> {
                 }
             }
         }
+        for p in resolve_instances(&mut self.desc.meshes) {
+            self.error(p);
+        }
         let Parser {
             path,
             desc,
@@ -907,4 +910,4 @@ mod describe;
 #[cfg(test)]
 mod tests;
 
-use describe::{camera, light, mesh, object, plane_corners, settings};
+use describe::{camera, light, mesh, object, plane_corners, resolve_instances, settings};

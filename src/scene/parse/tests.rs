@@ -822,7 +822,8 @@ fn every_schema_key_is_used_by_the_description() {
             src.push_str(" 1\nname E");
         }
         for k in section.keys().filter(|k| k.name != "name" && k.alias_of.is_none()) {
-            if section == Section::Meshes && k.name == "obj" {
+            // The entry gives its data inline: `obj` and `instance_of` are the other ways.
+            if section == Section::Meshes && (k.name == "obj" || k.name == "instance_of") {
                 continue;
             }
             src.push_str(&format!("\n{} {}", k.name, sample(k)));
