@@ -86,3 +86,17 @@ def iou(a, b):
     assert a.shape == b.shape, (a.shape, b.shape)
     union = np.logical_or(a, b).sum()
     return float(np.logical_and(a, b).sum() / max(union, 1))
+
+
+def camera_rays(scene, grid):
+    """World-space rays through the pixel centres of a grid over the camera's frame."""
+    cam = scene.camera
+    tr, br, bl, tl = [cam.matrix_world @ v for v in cam.data.view_frame(scene=scene)]
+    origin = cam.matrix_world.translation
+    rays = []
+    for j in range(grid[1]):
+        for i in range(grid[0]):
+            u, v = (i + 0.5) / grid[0], (j + 0.5) / grid[1]
+            p = tl.lerp(tr, u).lerp(bl.lerp(br, u), v)
+            rays.append((origin.copy(), (p - origin).normalized()))
+    return rays

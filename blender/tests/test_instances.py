@@ -91,19 +91,6 @@ def build_scene():
     return scene
 
 
-def camera_rays(scene, grid):
-    cam = scene.camera
-    tr, br, bl, tl = [cam.matrix_world @ v for v in cam.data.view_frame(scene=scene)]
-    origin = cam.matrix_world.translation
-    rays = []
-    for j in range(grid[1]):
-        for i in range(grid[0]):
-            u, v = (i + 0.5) / grid[0], (j + 0.5) / grid[1]
-            p = tl.lerp(tr, u).lerp(bl.lerp(br, u), v)
-            rays.append((origin.copy(), (p - origin).normalized()))
-    return rays
-
-
 def random_rays(n, seed):
     rng = random.Random(seed)
     rays = []
@@ -150,7 +137,7 @@ def test_each_mesh_data_block_is_written_once(exported):
 @pytest.mark.parametrize("label", ["camera", "random"])
 def test_instances_are_hit_where_blender_hits_them(exported, label):
     scene = exported["scene"]
-    rays = camera_rays(scene, (96, 54)) if label == "camera" else random_rays(3000, SEED)
+    rays = ru.camera_rays(scene, (96, 54)) if label == "camera" else random_rays(3000, SEED)
     depsgraph = bpy.context.evaluated_depsgraph_get()
     theirs = [scene.ray_cast(depsgraph, o, d) for o, d in rays]
     path = exported["tmp"] / f"{label}.rays"

@@ -176,20 +176,6 @@ def build_scene():
     return scene, scales
 
 
-def camera_rays(scene, grid):
-    """World-space rays through the pixel centres of a grid over the camera's frame."""
-    cam = scene.camera
-    tr, br, bl, tl = [cam.matrix_world @ v for v in cam.data.view_frame(scene=scene)]
-    origin = cam.matrix_world.translation
-    rays = []
-    for j in range(grid[1]):
-        for i in range(grid[0]):
-            u, v = (i + 0.5) / grid[0], (j + 0.5) / grid[1]
-            p = tl.lerp(tr, u).lerp(bl.lerp(br, u), v)
-            rays.append((origin.copy(), (p - origin).normalized()))
-    return rays
-
-
 def random_rays(n, seed):
     """Rays from random points on a sphere of radius 12 around the scene towards random
     points inside the scene's box."""
@@ -271,7 +257,7 @@ def probed(tmp_path_factory):
     warnings = ru.export_blend(blend, txt, "--primitives", "analytic")
     bpy.ops.wm.open_mainfile(filepath=blend)
     scene = bpy.context.scene
-    sets = {"camera": camera_rays(scene, GRID), "random": random_rays(N_RANDOM, SEED)}
+    sets = {"camera": ru.camera_rays(scene, GRID), "random": random_rays(N_RANDOM, SEED)}
     results = {}
     for label, rays in sets.items():
         theirs = blender_hits(scene, rays)
