@@ -150,3 +150,43 @@ fn builder_errors_use_the_same_format() {
     );
     assert_eq!(e.to_string(), "scenes/a.txt:7:1: error: cannot read texture `wood.png`");
 }
+
+/// `instance_of` errors point at the value that is wrong: a name no entry with data has, the
+/// name of another instance, or data given beside it.
+#[test]
+fn instance_of_mistakes() {
+    let s = Scratch::new("instances");
+    let scene = |extra: &str| {
+        format!(
+            "FORMAT raytracer 1\nSCENE_SETTINGS\nCAMERAS 1\nname Cam\nlocation 0 -5 0\ngaze 0 1 0\nup 0 0 1\n\
+             focal 50\nsensor 36 24\nresolution 32 18\nclip_start 0.1\nclip_end 100\nMESHES 3\n\
+             name Tri\nvertices 3\n0 0 0\n1 0 0\n0 1 0\nfaces 1\n0 1 2\n\
+             name Copy\ninstance_of Tri\n{extra}"
+        )
+    };
+    let cases = [
+        ("name Other\ninstance_of Tree\n", "FILE:24:1: error: `instance_of` names `Tree`, but MESHES has no entry of that name with data"),
+        ("name Other\ninstance_of Copy\n", "FILE:24:1: error: `instance_of` names `Copy`, which is itself an instance: name the entry that has the data"),
+        ("name Other\ninstance_of Tri\nfaces 1\n0 1 2\n", "FILE:25:1: error: `faces` cannot be combined with `instance_of` (line 24): an instance shows the data of the entry it names"),
+    ];
+    for (extra, want) in cases {
+        let (path, parsed) = s.load("inst.txt", &scene(extra));
+        let got = parsed
+            .err()
+            .map(|e| e.to_string().replace(&path.display().to_string(), "FILE"));
+        assert_eq!(got.as_deref(), Some(want), "{extra}");
+    }
+    // A valid one loads and shares the data, even when it comes before its source.
+    let early = scene("").replace("MESHES 3\n", "MESHES 3\nname Early\ninstance_of Tri\n");
+    let (_, parsed) = s.load("ok.txt", &early);
+    let desc = parsed.expect("loads").desc;
+    let of: Vec<Option<usize>> = desc
+        .meshes
+        .iter()
+        .map(|m| match m.data {
+            raytracer::scene::desc::MeshData::Instance { of, .. } => Some(of),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(of, [Some(1), None, Some(1)]);
+}

@@ -292,9 +292,9 @@ impl Bins {
         let mut b = Bins::empty();
         for r in refs {
             let (rb, bins) = (r.bounds(), binner.bins(r.centroid2()));
-            for axis in 0..3 {
-                b.boxes[axis][bins[axis]] = b.boxes[axis][bins[axis]].union(rb);
-                b.counts[axis][bins[axis]] += 1;
+            for (axis, &bin) in bins.iter().enumerate() {
+                b.boxes[axis][bin] = b.boxes[axis][bin].union(rb);
+                b.counts[axis][bin] += 1;
             }
         }
         b
