@@ -14,6 +14,8 @@ Cases (issue numbers in the table):
   test1-principled  the same with Blender's default Principled BSDF for every material
   mesh            a 1.3M-triangle icosphere (bench/icosphere.py): BVH build time, and primary
                   rays at 1920x1080 on one thread next to Embree (embreex) on the same rays
+                  (bench/mesh_vs_embree.py is the fuller comparison: Embree from C, 1 and 2
+                  threads, 16-ray packets, more meshes, incoherent rays, and Cycles)
 
 The issues' time targets were set on one machine, where Cycles renders Test1 at 1920x1080,
 16 spp in 12.8 s. Machines here differ by up to 1.8x, so the path case also runs Cycles
