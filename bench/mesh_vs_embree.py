@@ -383,10 +383,15 @@ def cycles_row(rounds, width, height):
 # ---------------------------------------------------------------- the table
 
 def cpu_model():
-    for line in open("/proc/cpuinfo"):
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return platform.processor() or "unknown CPU"
+    """The processor's name, family and model, as bench/run.py gives them."""
+    info = {}
+    try:
+        for line in open("/proc/cpuinfo"):
+            key, _, value = line.partition(":")
+            info.setdefault(key.strip(), value.strip())
+    except OSError:
+        return platform.processor() or "unknown CPU"
+    return f"{info.get('model name', '?')} family {info.get('cpu family', '?')} model {info.get('model', '?')}"
 
 
 def main():
