@@ -8,7 +8,6 @@
 use super::bvh::SplitMethod;
 use crate::math::Aabb;
 use glam::Vec4;
-use rayon::prelude::*;
 
 pub(super) const BINS: usize = 16;
 /// The builder never makes larger leaves (the 4-wide nodes store `count - 1` in two bits).
@@ -19,9 +18,6 @@ pub(super) const MAX_LEAF: usize = 4;
 const SAH_DEPTH: usize = 40;
 /// Subtrees with fewer references are built on the current thread.
 const PARALLEL_MIN: usize = 4096;
-/// Nodes with more references bin them on several threads: near the root, where the
-/// subtrees are still too few to keep every core busy.
-const PARALLEL_BINNING: usize = 1 << 18;
 
 /// A box as two SIMD vectors (the fourth lane is ignored).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -274,55 +270,19 @@ impl Binner {
     }
 }
 
-/// The boxes and reference counts of the bins along each axis.
-struct Bins {
-    boxes: [[Box4; BINS]; 3],
-    counts: [[u32; BINS]; 3],
-}
-
-impl Bins {
-    fn empty() -> Bins {
-        Bins {
-            boxes: [[Box4::EMPTY; BINS]; 3],
-            counts: [[0; BINS]; 3],
-        }
-    }
-
-    fn of(refs: &[Ref], binner: &Binner) -> Bins {
-        let mut b = Bins::empty();
-        for r in refs {
-            let (rb, bins) = (r.bounds(), binner.bins(r.centroid2()));
-            for (axis, &bin) in bins.iter().enumerate() {
-                b.boxes[axis][bin] = b.boxes[axis][bin].union(rb);
-                b.counts[axis][bin] += 1;
-            }
-        }
-        b
-    }
-
-    fn merge(mut self, o: Bins) -> Bins {
-        for axis in 0..3 {
-            for i in 0..BINS {
-                self.boxes[axis][i] = self.boxes[axis][i].union(o.boxes[axis][i]);
-                self.counts[axis][i] += o.counts[axis][i];
-            }
-        }
-        self
-    }
-}
-
 /// Binned SAH, all three axes from one pass over the references.
 fn sah_split(refs: &mut [Ref], bounds: Box4, cbounds: Box4, traversal_cost: f32) -> SahChoice {
     let binner = Binner::new(cbounds, refs.len());
     let nb = binner.count;
-    let Bins { boxes, counts } = if refs.len() >= PARALLEL_BINNING {
-        // Unions and counts do not depend on the order: the same bins whatever the chunks.
-        refs.par_chunks(PARALLEL_BINNING / 4)
-            .map(|chunk| Bins::of(chunk, &binner))
-            .reduce(Bins::empty, Bins::merge)
-    } else {
-        Bins::of(refs, &binner)
-    };
+    let mut boxes = [[Box4::EMPTY; BINS]; 3];
+    let mut counts = [[0u32; BINS]; 3];
+    for r in refs.iter() {
+        let (rb, bins) = (r.bounds(), binner.bins(r.centroid2()));
+        for axis in 0..3 {
+            boxes[axis][bins[axis]] = boxes[axis][bins[axis]].union(rb);
+            counts[axis][bins[axis]] += 1;
+        }
+    }
 
     let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, first bin on the right)
     for axis in 0..3 {
@@ -400,34 +360,4 @@ fn median_split(refs: &mut [Ref], cbounds: Box4) -> Split {
     let mid = refs.len() / 2;
     refs.select_nth_unstable_by(mid, |a, b| a.centroid2()[axis].total_cmp(&b.centroid2()[axis]));
     halves(refs, mid)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::math::Vec3;
-    use crate::sampling::sampler::Rng;
-
-    /// Binning on several threads gives the bins of one pass, so the tree does not depend
-    /// on the thread count.
-    #[test]
-    fn parallel_binning_equals_one_pass() {
-        let mut rng = Rng::for_sample(9, 8, 7, 6);
-        let refs: Vec<Ref> = (0..PARALLEL_BINNING + 12_345)
-            .map(|i| {
-                let p = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 100.0;
-                Ref::new(&Aabb::new(p, p + Vec3::splat(rng.next_f32())), i as u32)
-            })
-            .collect();
-        let (_, cbounds) = bounds_of(&refs);
-        let binner = Binner::new(cbounds, refs.len());
-        let one = Bins::of(&refs, &binner);
-        let many = refs
-            .par_chunks(PARALLEL_BINNING / 4)
-            .map(|c| Bins::of(c, &binner))
-            .reduce(Bins::empty, Bins::merge);
-        assert_eq!(one.counts, many.counts);
-        assert_eq!(one.counts[0].iter().sum::<u32>() as usize, refs.len());
-        assert_eq!(one.boxes, many.boxes);
-    }
 }
