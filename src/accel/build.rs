@@ -7,7 +7,7 @@
 
 use super::bvh::SplitMethod;
 use crate::math::Aabb;
-use glam::Vec4;
+use glam::{BVec4A, Vec4};
 
 pub(super) const BINS: usize = 16;
 /// The builder never makes larger leaves (the 4-wide nodes store `count - 1` in two bits).
@@ -337,21 +337,29 @@ fn sah_split(refs: &mut [Ref], bounds: Box4, cbounds: Box4, traversal_cost: f32)
 }
 
 /// In-place partition; returns the number of references for which `left` holds and the
-/// centroid bounds of both sides (each reference is settled exactly once).
+/// centroid bounds of both sides. Branch-free: near the root a reference's side is as good
+/// as random, and a mispredicted branch per reference cost more than moving every one.
 fn partition(refs: &mut [Ref], left: impl Fn(&Ref) -> bool) -> (usize, Box4, Box4) {
     let (mut lc, mut rc) = (Box4::EMPTY, Box4::EMPTY);
-    let (mut i, mut j) = (0, refs.len());
-    while i < j {
-        if left(&refs[i]) {
-            lc = lc.grow(refs[i].centroid2());
-            i += 1;
-        } else {
-            j -= 1;
-            refs.swap(i, j);
-            rc = rc.grow(refs[j].centroid2());
-        }
+    let mut mid = 0;
+    for i in 0..refs.len() {
+        let r = refs[i];
+        let goes_left = left(&r);
+        let c = r.centroid2();
+        let (to_left, to_right) = (BVec4A::splat(goes_left), BVec4A::splat(!goes_left));
+        lc = Box4 {
+            lo: Vec4::select(to_left, lc.lo.min(c), lc.lo),
+            hi: Vec4::select(to_left, lc.hi.max(c), lc.hi),
+        };
+        rc = Box4 {
+            lo: Vec4::select(to_right, rc.lo.min(c), rc.lo),
+            hi: Vec4::select(to_right, rc.hi.max(c), rc.hi),
+        };
+        refs[i] = refs[mid];
+        refs[mid] = r;
+        mid += usize::from(goes_left);
     }
-    (i, lc, rc)
+    (mid, lc, rc)
 }
 
 /// Median of the centroids along the largest axis of their bounds.
