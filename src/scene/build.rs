@@ -102,30 +102,7 @@ impl Scene {
                 Err(msg) => return Err(SceneError::at(&desc.source, o.span, msg)),
             }
         }
-        let mut builder = MeshBuilder::new(desc);
-        // Instances with their source's material share its compiled material.
-        let mut source_material: HashMap<usize, (usize, u32)> = HashMap::new();
-        for (i, m) in desc.meshes.iter().enumerate().filter(|(_, m)| m.visible) {
-            let src = builder.source(i);
-            let same = |&(j, _): &(usize, u32)| {
-                let other: &MeshDesc = &desc.meshes[j];
-                other.material == m.material && other.holdout == m.holdout
-            };
-            let material = match source_material.get(&src).filter(|k| same(k)) {
-                Some(&(_, index)) => index,
-                None => {
-                    let index = materials
-                        .push(&m.material, m.holdout)
-                        .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
-                    source_material.entry(src).or_insert((i, index));
-                    index
-                }
-            };
-            let motion = m.motion.as_deref().filter(|_| blur);
-            meshes.push(builder.mesh(i, motion, &materials.list[material as usize], material)?);
-            // A singular matrix flattens the mesh: its object space is then the world's.
-            mesh_spaces.push((m.info, Transform::from_matrix(m.matrix).unwrap_or_default()));
-        }
+        entry_meshes(desc, &mut materials, &mut meshes, &mut mesh_spaces)?;
         if desc.cameras.is_empty() {
             return Err(SceneError::at(
                 &desc.source,
@@ -433,6 +410,42 @@ impl HitSpace for SceneHit<'_> {
     fn object_normal(&self, n: Vec3) -> Vec3 {
         self.scene.object_normal(self.si, n)
     }
+}
+
+/// Adds the visible MESHES entries to `meshes`, with what Object Info reads of each and its
+/// static object-to-world transform to `spaces`.
+fn entry_meshes(
+    desc: &SceneDesc,
+    materials: &mut Materials,
+    meshes: &mut Vec<Mesh>,
+    spaces: &mut Vec<(ObjectInfo, Transform)>,
+) -> Result<(), SceneError> {
+    let blur = desc.settings.motion_blur;
+    let mut builder = MeshBuilder::new(desc);
+    // Instances with their source's material share its compiled material.
+    let mut source_material: HashMap<usize, (usize, u32)> = HashMap::new();
+    for (i, m) in desc.meshes.iter().enumerate().filter(|(_, m)| m.visible) {
+        let src = builder.source(i);
+        let same = |&(j, _): &(usize, u32)| {
+            let other: &MeshDesc = &desc.meshes[j];
+            other.material == m.material && other.holdout == m.holdout
+        };
+        let material = match source_material.get(&src).filter(|k| same(k)) {
+            Some(&(_, index)) => index,
+            None => {
+                let index = materials
+                    .push(&m.material, m.holdout)
+                    .map_err(|e| SceneError::at(&desc.source, m.span, format!("mesh `{}`: {e}", m.name)))?;
+                source_material.entry(src).or_insert((i, index));
+                index
+            }
+        };
+        let motion = m.motion.as_deref().filter(|_| blur);
+        meshes.push(builder.mesh(i, motion, &materials.list[material as usize], material)?);
+        // A singular matrix flattens the mesh: its object space is then the world's.
+        spaces.push((m.info, Transform::from_matrix(m.matrix).unwrap_or_default()));
+    }
+    Ok(())
 }
 
 /// The images loaded and the OBJ files named: [`Scene::files`].
