@@ -73,6 +73,11 @@ enum Copies {
 /// floor under a sun, some of another colour: 102,400 triangles in all, past the
 /// flattening limit.
 fn spheres_scene(copies: Copies) -> String {
+    spheres_scene_lit(copies, false)
+}
+
+/// [`spheres_scene`], with the red balls glowing when `emissive`.
+fn spheres_scene_lit(copies: Copies, emissive: bool) -> String {
     let (p, uv, f) = uv_sphere(40, 64);
     let mut s = String::from(
         "FORMAT raytracer 1\nSCENE_SETTINGS\nbackground_color 0.3 0.35 0.4\nbackground_strength 1\n\
@@ -110,6 +115,9 @@ fn spheres_scene(copies: Copies) -> String {
         }
         let colour = if i % 3 == 0 { "0.8 0.2 0.1" } else { "0.2 0.5 0.8" };
         writeln!(s, "material_diffuse {colour}").unwrap();
+        if emissive && i % 3 == 0 {
+            writeln!(s, "material_emission 1 0.5 0.2\nmaterial_emission_strength 4").unwrap();
+        }
     }
     s
 }
@@ -188,6 +196,50 @@ fn instances_are_hit_where_flattened_copies_are() {
     }
     assert!(hits > 10_000, "{hits} mesh hits");
     assert!(differ * 2_000 < n, "{differ} of {n} rays differ");
+}
+
+/// Glowing instances are lights placed where they are: next-event estimation draws its
+/// points on their world-space surfaces (a point drawn in object space would lie around the
+/// origin), and the glow lights the scene.
+#[test]
+fn glowing_instances_are_sampled_where_they_are() {
+    use raytracer::light::emissive::EmissiveSurfaces;
+    let scene = scene_from_text(&spheres_scene_lit(Copies::Instanced, true));
+    let lights = EmissiveSurfaces::new(&scene);
+    let mut rng = Rng::for_sample(5, 4, 3, 2);
+    let p = Vec3::new(0.5, -9.0, 6.0);
+    let mut glowing = 0;
+    for (i, mesh) in scene.meshes().iter().enumerate() {
+        let Some(k) = lights.index_of(Owner::Mesh {
+            mesh: i as u32,
+            triangle: 0,
+        }) else {
+            continue;
+        };
+        assert!(mesh.placement.is_some(), "{} is an instance", mesh.name);
+        glowing += 1;
+        let b = mesh.world_bounds();
+        for _ in 0..200 {
+            let u = raytracer::math::Vec2::new(rng.next_f32(), rng.next_f32());
+            let s = lights.sample(&scene, k, p, u).expect("a sample");
+            let q = p + s.wi * s.distance;
+            let inside = q.cmpge(b.min - 1e-3).all() && q.cmple(b.max + 1e-3).all();
+            assert!(inside, "{}: sampled {q} outside {b:?}", mesh.name);
+        }
+    }
+    assert_eq!(glowing, 7, "balls 0, 3, ..., 18 glow");
+    let mean = |text: &str| {
+        let f = render_path(text, 32, 8, 9);
+        (0..32)
+            .flat_map(|y| (0..32).map(move |x| (x, y)))
+            .map(|(x, y)| f.get(x, y))
+            .sum::<Vec3>()
+    };
+    let (lit, unlit) = (
+        mean(&spheres_scene_lit(Copies::Instanced, true)),
+        mean(&spheres_scene(Copies::Instanced)),
+    );
+    assert!(lit.x > unlit.x * 1.1, "the glow shows: {lit} vs {unlit}");
 }
 
 /// Issue 32's instance scene: 10,000 instances of a 100,352-triangle mesh (a billion
