@@ -62,6 +62,7 @@ TILE, BLOCK = 16, 4
 
 sys.path.insert(0, str(ROOT / "bench"))
 from icosphere import icosphere  # noqa: E402
+from run import cpu_model  # noqa: E402
 
 
 # ---------------------------------------------------------------- files both tracers read
@@ -381,18 +382,6 @@ def cycles_row(rounds, width, height):
 
 
 # ---------------------------------------------------------------- the table
-
-def cpu_model():
-    """The processor's name, family and model, as bench/run.py gives them."""
-    info = {}
-    try:
-        for line in open("/proc/cpuinfo"):
-            key, _, value = line.partition(":")
-            info.setdefault(key.strip(), value.strip())
-    except OSError:
-        return platform.processor() or "unknown CPU"
-    return f"{info.get('model name', '?')} family {info.get('cpu family', '?')} model {info.get('model', '?')}"
-
 
 def main():
     if len(sys.argv) > 1 and sys.argv[1] == "--bpy-dump":
