@@ -7,7 +7,7 @@
 
 use super::{AccelKind, Bvh, TraversalStats};
 use crate::math::{Aabb, Ray, Transform, Vec3};
-use crate::shape::{intersect_triangle, Mesh, MeshGeometry, MeshPlacement, TriangleHit};
+use crate::shape::{intersect_triangle, MeshGeometry, MeshPlacement, TriangleHit};
 use std::sync::Arc;
 
 /// An object-space triangle with its edges precomputed, as in the top level.
@@ -86,12 +86,11 @@ pub(super) struct PlacedTriangle {
 }
 
 impl MeshInstance {
-    /// `mesh` (number `index`) must have a placement; `proto` is its geometry's.
-    pub fn new(mesh: &Mesh, index: u32, proto: Arc<Prototype>) -> MeshInstance {
-        let placement = mesh.placement.as_deref().expect("an instance has a placement").clone();
+    /// Mesh number `index`, placed by `placement` over its geometry's `proto`.
+    pub fn new(placement: &MeshPlacement, index: u32, proto: Arc<Prototype>) -> MeshInstance {
         MeshInstance {
             mesh: index,
-            placement,
+            placement: placement.clone(),
             proto,
         }
     }
@@ -192,7 +191,7 @@ mod tests {
     use super::*;
     use crate::math::Mat4;
     use crate::math::Motion;
-    use crate::shape::{Object, Owner, Shape, Sphere};
+    use crate::shape::{Mesh, Object, Owner, Shape, Sphere};
     use glam::Quat;
 
     struct Rnd(u32);

@@ -121,11 +121,11 @@ impl Accel {
         // One object-space tree per geometry, whatever the number of its instances.
         let mut prototypes: HashMap<*const MeshGeometry, Arc<Prototype>> = HashMap::new();
         for (mi, m) in meshes.iter().enumerate() {
-            if m.placement.is_some() {
+            if let Some(placement) = &m.placement {
                 let proto = prototypes
                     .entry(Arc::as_ptr(&m.geometry))
                     .or_insert_with(|| Arc::new(Prototype::build(&m.geometry, kind)));
-                let inst = MeshInstance::new(m, mi as u32, Arc::clone(proto));
+                let inst = MeshInstance::new(placement, mi as u32, Arc::clone(proto));
                 bounds.push(inst.world_bounds());
                 prims.push(Primitive::Instance(instances.len() as u32));
                 instances.push(inst);

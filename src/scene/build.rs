@@ -21,7 +21,6 @@ use crate::shape::{
 };
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 /// Choices made when building, independent of the file.
 #[derive(Clone, Copy, Debug, Default)]
@@ -92,11 +91,12 @@ impl Scene {
                     });
                     object_infos.push(o.info);
                 }
-                Ok(Geometry::Mesh(mut mesh)) => {
-                    mesh.material = material;
-                    let g = Arc::get_mut(&mut mesh.geometry).expect("a new mesh");
-                    g.tangents = object_mesh_tangents(g, &materials.list[material as usize]);
-                    meshes.push(mesh);
+                Ok(Geometry::Mesh(mut geometry)) => {
+                    geometry.tangents = object_mesh_tangents(&geometry, &materials.list[material as usize]);
+                    meshes.push(Mesh {
+                        material,
+                        ..Mesh::new(o.name.clone(), geometry)
+                    });
                     mesh_spaces.push((o.info, Transform::IDENTITY));
                 }
                 Err(msg) => return Err(SceneError::at(&desc.source, o.span, msg)),
@@ -510,7 +510,8 @@ fn scene_cameras(desc: &SceneDesc) -> Vec<CameraDesc> {
 enum Geometry {
     /// A shape, its static transform (at the frame) and its motion over the shutter.
     Shape(Shape, Transform, Option<Box<Motion>>),
-    Mesh(Mesh),
+    /// A plane whose corners are no parallelogram: two world-space triangles.
+    Mesh(MeshGeometry),
 }
 
 /// Checks a shutter matrix: finite (a zero scale is allowed, the object then has no size
@@ -636,7 +637,7 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
         let t = Transform::from_matrix(m).map_err(|e| format!("plane `{name}`: {e}"))?;
         return Ok(Geometry::Shape(Shape::Plane(Plane), t, None));
     }
-    let geometry = MeshGeometry {
+    Ok(Geometry::Mesh(MeshGeometry {
         positions: c.to_vec(),
         uvs: vec![
             Vec2::new(0.0, 0.0),
@@ -646,11 +647,6 @@ fn plane_geometry(name: &str, c: [Vec3; 4]) -> Result<Geometry, String> {
         ],
         triangles: vec![[0, 1, 3], [0, 3, 2]],
         bounds: crate::math::Aabb::from_points(&c),
-        ..Default::default()
-    };
-    Ok(Geometry::Mesh(Mesh {
-        name: name.to_string(),
-        geometry: Arc::new(geometry),
         ..Default::default()
     }))
 }

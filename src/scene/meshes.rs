@@ -9,6 +9,7 @@ use super::error::SceneError;
 use crate::material::Material;
 use crate::math::{Aabb, Mat3, Mat4, Transform, Vec2, Vec3};
 use crate::shape::{Mesh, MeshGeometry, MeshPlacement, MeshTangents};
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
 use std::path::Path;
@@ -19,12 +20,13 @@ use std::sync::Arc;
 /// instance), and that many cost little memory (about 100 bytes each with their tree).
 pub const FLATTEN_LIMIT: usize = 1 << 16;
 
-/// A geometry's arrays as the file gives them, in object space.
-struct Arrays {
-    positions: Vec<Vec3>,
-    normals: Vec<Vec3>,
-    uvs: Vec<Vec2>,
-    triangles: Vec<[u32; 3]>,
+/// A geometry's arrays as the file gives them, in object space: borrowed from the
+/// description for inline data, read once for an OBJ file.
+struct Arrays<'d> {
+    positions: Cow<'d, [Vec3]>,
+    normals: Cow<'d, [Vec3]>,
+    uvs: Cow<'d, [Vec2]>,
+    triangles: Cow<'d, [[u32; 3]]>,
 }
 
 /// What a material asks of its geometry beyond the file's arrays: tangents for a Normal
@@ -44,7 +46,7 @@ pub(super) struct MeshBuilder<'d> {
     source: Vec<usize>,
     /// Per source entry, how many visible entries show its data.
     users: Vec<usize>,
-    arrays: HashMap<usize, Arc<Arrays>>,
+    arrays: HashMap<usize, Arc<Arrays<'d>>>,
     shared: HashMap<(usize, Asks), Arc<MeshGeometry>>,
 }
 
@@ -129,7 +131,7 @@ impl<'d> MeshBuilder<'d> {
     }
 
     /// The arrays of source entry `src`, read once.
-    fn arrays(&mut self, src: usize) -> Result<Arc<Arrays>, SceneError> {
+    fn arrays(&mut self, src: usize) -> Result<Arc<Arrays<'d>>, SceneError> {
         if let Some(a) = self.arrays.get(&src) {
             return Ok(Arc::clone(a));
         }
@@ -155,7 +157,7 @@ impl<'d> MeshBuilder<'d> {
             ))
         });
         let (positions, normals) = match matrix {
-            None => (a.positions.clone(), unit),
+            None => (a.positions.to_vec(), unit),
             Some(matrix) => (
                 a.positions.iter().map(|&p| matrix.transform_point3(p)).collect(),
                 a.normals
@@ -168,8 +170,8 @@ impl<'d> MeshBuilder<'d> {
             bounds: Aabb::from_points(&a.positions),
             positions,
             normals,
-            uvs: a.uvs.clone(),
-            triangles: a.triangles.clone(),
+            uvs: a.uvs.to_vec(),
+            triangles: a.triangles.to_vec(),
             tangents,
             attributes: mesh_attributes(self.desc, m, &asks.attributes, a.positions.len())?,
         })
@@ -231,7 +233,7 @@ fn content_hash(m: &MeshDesc) -> u64 {
 }
 
 /// The arrays of an entry with data of its own, checked.
-fn read_arrays(desc: &SceneDesc, m: &MeshDesc) -> Result<Arrays, SceneError> {
+fn read_arrays<'d>(desc: &SceneDesc, m: &'d MeshDesc) -> Result<Arrays<'d>, SceneError> {
     let err = |msg: String| SceneError::at(&desc.source, m.span, msg);
     let (positions, normals, uvs, triangles) = match &m.data {
         MeshData::Inline {
@@ -239,16 +241,22 @@ fn read_arrays(desc: &SceneDesc, m: &MeshDesc) -> Result<Arrays, SceneError> {
             normals,
             uvs,
             triangles,
-        } => (positions.clone(), normals.clone(), uvs.clone(), triangles.clone()),
+        } => (
+            Cow::Borrowed(positions.as_slice()),
+            Cow::Borrowed(normals.as_slice()),
+            Cow::Borrowed(uvs.as_slice()),
+            Cow::Borrowed(triangles.as_slice()),
+        ),
         MeshData::Obj { path } => {
             let file = resolve_path(&desc.source, path).map_err(|tried| err(not_found("mesh file", path, &tried)))?;
-            read_obj(&file).map_err(|e| {
+            let (p, n, uv, t) = read_obj(&file).map_err(|e| {
                 err(format!(
                     "mesh `{}`: cannot read OBJ file {}: {e}",
                     m.name,
                     file.display()
                 ))
-            })?
+            })?;
+            (Cow::Owned(p), Cow::Owned(n), Cow::Owned(uv), Cow::Owned(t))
         }
         MeshData::Instance { name, .. } => {
             return Err(err(format!("mesh `{}`: `{name}` is an instance, not data", m.name)))
