@@ -290,11 +290,8 @@ class SceneExporter:
             material, desc, suffix = self.mesh_entries[data_name]
             name = item.name if len(written) == 1 else f"{item.name}.{suffix}"
             sub = self.ctx.sub()
-            sub.text("name", name)
-            sub.text("instance_of", data_name)
-            sub.matrix("matrix", item.matrix)
-            sub.line("visible", True)
-            geometry.write_object_info(sub, object_info(item, name, material))
+            geometry.write_mesh_entry(sub, name, item.matrix, object_info(item, name, material),
+                                      instance_of=data_name)
             geometry.write_motion(sub, motion)
             self.meshes.append((name, sub.lines, desc))
 

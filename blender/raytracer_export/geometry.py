@@ -548,16 +548,24 @@ def _encode(text):
     return text.replace("%", "%25").replace(" ", "%20").replace("\t", "%09")
 
 
+def write_mesh_entry(ctx, name, matrix_world, info, instance_of=None):
+    """The keys of a MESHES entry besides its data: an instance names the entry whose data
+    it shows."""
+    ctx.text("name", name)
+    if instance_of is not None:
+        ctx.text("instance_of", instance_of)
+    ctx.matrix("matrix", matrix_world)
+    ctx.line("visible", True)
+    write_object_info(ctx, info)
+
+
 def write_mesh(ctx, name, matrix_world, mesh, tri_mask=None, attributes=(), info=None):
     """``attributes``: (name, per-corner RGBA) pairs to write as the mesh's colours."""
     arrays = triangulated_arrays(mesh, tri_mask, attributes)
     if arrays is None:
         return False
     pos, nrm, uv, faces, colors = arrays
-    ctx.text("name", name)
-    ctx.matrix("matrix", matrix_world)
-    ctx.line("visible", True)
-    write_object_info(ctx, info)
+    write_mesh_entry(ctx, name, matrix_world, info)
     ctx.array_block("vertices", pos)
     ctx.array_block("normals", nrm)
     if uv is not None:
