@@ -1,15 +1,18 @@
-//! A 4-wide bounding volume hierarchy over anything with a bounding box.
+//! An 8-wide bounding volume hierarchy over anything with a bounding box.
 //!
 //! `build.rs` makes a binary tree (binned SAH, or the report's median split for
-//! comparison); here it is collapsed into nodes of up to four children whose boxes are
-//! stored plane by plane, so one SIMD slab test checks all four. Traversal is iterative;
-//! the closest-hit query visits hit children nearest first and skips stacked nodes that
-//! start beyond the closest hit so far.
+//! comparison); here it is collapsed into nodes of up to eight children whose boxes are
+//! stored plane by plane, so one 8-lane slab test (one AVX instruction per step) checks
+//! all eight, as Embree's BVH8 does. Eight children rather than four halve the number of
+//! dependent node fetches on the way to a leaf, which is what a ray through a large mesh
+//! waits for. Traversal is iterative; the closest-hit query visits hit children nearest
+//! first, skips stacked nodes that start beyond the closest hit so far, and prefetches the
+//! nodes it stacks.
 
 use super::build::{self, BinNode, Box4, Ref, MAX_LEAF};
 use crate::math::{Aabb, Ray};
-use glam::Vec4;
 use rayon::prelude::*;
+use wide::f32x8;
 
 /// How the builder chooses splits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,19 +23,25 @@ pub enum SplitMethod {
     Median,
 }
 
+/// Children per node: the lanes of one AVX register.
+pub(super) const WIDTH: usize = 8;
+
+/// One value per child of a node.
+pub(super) type Lanes = f32x8;
+
 /// A child reference: an interior child is its node index; a leaf is
 /// `LEAF | first << 2 | (count − 1)` (leaves hold at most [`MAX_LEAF`] = 4 primitives).
 pub(super) const LEAF: u32 = 1 << 31;
 /// Primitive indices must fit the 29 bits a leaf reference leaves for them.
 const MAX_PRIMS: usize = 1 << 29;
-/// Traversal stack entries. A visit pushes at most three more entries than it pops, so a
-/// tree of depth `d` needs at most `3d + 1`; the builder bounds the depth by 40 SAH levels
-/// plus log2(2^29 / 4) median levels.
-const STACK: usize = 256;
-/// The stack that almost every tree fits (depth up to 21). Traversal zeroes its stack on
-/// every ray, and 2 KB of zeroes cost more than a whole node visit, so trees that fit use
-/// this one.
-const SMALL_STACK: usize = 64;
+/// Traversal stack entries. A visit pushes at most seven more entries than it pops, so a
+/// tree of depth `d` needs at most `7d + 1`; the builder bounds the binary depth, and so
+/// this one, by 40 SAH levels plus log2(2^29 / 4) median levels.
+const STACK: usize = 512;
+/// The stack that almost every tree fits (depth up to 13: a balanced 8-wide tree of that
+/// depth holds 2^39 leaves). Traversal zeroes its stack on every ray, and 4 KB of zeroes
+/// cost more than a whole node visit, so trees that fit use this one.
+const SMALL_STACK: usize = 92;
 
 const _: () = assert!(MAX_LEAF <= 4);
 
@@ -47,15 +56,15 @@ pub(super) fn leaf_range(r: u32) -> std::ops::Range<u32> {
     first..first + (r & 3) + 1
 }
 
-/// Four children, 128 bytes: two cache lines, aligned to the pair that the L2 spatial
-/// prefetcher fetches together.
+/// Eight children, 256 bytes: four cache lines, aligned to pairs of them, which the L2
+/// spatial prefetcher fetches together.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(128))]
 pub(super) struct Node {
     /// The children's boxes by plane: min x, min y, min z, max x, max y, max z; lane `i`
     /// is child `i`. Unused lanes hold an inverted box, which the slab test never hits.
-    pub(super) planes: [Vec4; 6],
-    pub(super) child: [u32; 4],
+    pub(super) planes: [Lanes; 6],
+    pub(super) child: [u32; WIDTH],
     /// Number of used lanes.
     pub(super) len: u32,
 }
@@ -63,27 +72,27 @@ pub(super) struct Node {
 impl Node {
     pub(super) const EMPTY: Node = Node {
         planes: [
-            Vec4::INFINITY,
-            Vec4::INFINITY,
-            Vec4::INFINITY,
-            Vec4::NEG_INFINITY,
-            Vec4::NEG_INFINITY,
-            Vec4::NEG_INFINITY,
+            Lanes::splat(f32::INFINITY),
+            Lanes::splat(f32::INFINITY),
+            Lanes::splat(f32::INFINITY),
+            Lanes::splat(f32::NEG_INFINITY),
+            Lanes::splat(f32::NEG_INFINITY),
+            Lanes::splat(f32::NEG_INFINITY),
         ],
-        child: [0; 4],
+        child: [0; WIDTH],
         len: 0,
     };
 
     fn set(&mut self, lane: usize, b: Box4, child: u32) {
         for axis in 0..3 {
-            self.planes[axis][lane] = b.lo[axis];
-            self.planes[axis + 3][lane] = b.hi[axis];
+            self.planes[axis].as_mut_array()[lane] = b.lo[axis];
+            self.planes[axis + 3].as_mut_array()[lane] = b.hi[axis];
         }
         self.child[lane] = child;
     }
 
     fn child_bounds(&self, lane: usize) -> Aabb {
-        let p = |i: usize| self.planes[i][lane];
+        let p = |i: usize| self.planes[i].as_array()[lane];
         Aabb::new(
             crate::math::Vec3::new(p(0), p(1), p(2)),
             crate::math::Vec3::new(p(3), p(4), p(5)),
@@ -94,7 +103,7 @@ impl Node {
 /// Counters of one traversal; summed over a render by the caller.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct TraversalStats {
-    /// Node boxes tested (four per full 4-wide node).
+    /// Node boxes tested (eight per full node).
     pub node_visits: u64,
     /// Ray–primitive tests.
     pub intersection_tests: u64,
@@ -165,6 +174,24 @@ impl Bvh {
         (bvh, order)
     }
 
+    /// Starts fetching the node of `child` (an interior child) into the cache, for a
+    /// stacked child that is visited later: by then its lines have mostly arrived, where
+    /// fetched at the visit they would stall it.
+    #[inline(always)]
+    fn prefetch(&self, child: u32) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(n) = self.nodes.get(child as usize) {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let p = (n as *const Node).cast::<i8>();
+            // SAFETY: prefetching has no effect on memory; every address is inside `n`.
+            unsafe {
+                for line in 0..std::mem::size_of::<Node>() / 64 {
+                    _mm_prefetch::<_MM_HINT_T0>(p.add(64 * line));
+                }
+            }
+        }
+    }
+
     #[inline]
     pub(super) fn node(&self, i: usize) -> &Node {
         &self.nodes[i]
@@ -218,7 +245,7 @@ impl Bvh {
         false
     }
 
-    /// Depth of the deepest leaf in 4-wide nodes (a root holding only leaves = 1).
+    /// Depth of the deepest leaf in nodes (a root holding only leaves = 1).
     pub fn depth(&self) -> usize {
         fn rec(b: &Bvh, i: usize) -> usize {
             let n = &b.nodes[i];
@@ -280,6 +307,9 @@ impl Bvh {
                         let i = m.trailing_zeros() as usize;
                         m &= m - 1;
                         stack[sp] = (n.child[i], t_near[i]);
+                        if n.child[i] & LEAF == 0 {
+                            self.prefetch(n.child[i]);
+                        }
                         sp += 1;
                     }
                     sort_farthest_first(&mut stack[base..sp]);
@@ -371,12 +401,13 @@ impl Bvh {
 }
 
 /// Fills node `at` from binary interior node `slot`: its two children are opened, widest
-/// (largest surface, so most likely hit) first, until there are four or only leaves. The
+/// (largest surface, so most likely hit) first, until there are eight or only leaves. The
 /// interior children get consecutive nodes, so that siblings sit next to each other.
 fn collapse(bin: &[BinNode], slot: usize, nodes: &mut Vec<Node>, at: usize) {
-    let mut kids = [slot + 1, bin[slot].offset as usize, 0, 0];
+    let mut kids = [0; WIDTH];
+    kids[..2].copy_from_slice(&[slot + 1, bin[slot].offset as usize]);
     let mut k = 2;
-    while k < 4 {
+    while k < WIDTH {
         let area = |i: usize| bin[kids[i]].bounds.half_area();
         let Some(i) = (0..k)
             .filter(|&i| bin[kids[i]].count == 0)
@@ -390,7 +421,7 @@ fn collapse(bin: &[BinNode], slot: usize, nodes: &mut Vec<Node>, at: usize) {
         k += 1;
     }
     nodes[at].len = k as u32;
-    let mut interior = Vec::with_capacity(4);
+    let mut interior = Vec::with_capacity(WIDTH);
     for (lane, &s) in kids[..k].iter().enumerate() {
         let b = &bin[s];
         let child = if b.count > 0 {
@@ -419,13 +450,13 @@ fn sort_farthest_first(entries: &mut [(u32, f32)]) {
     }
 }
 
-/// A ray set up for the 4-wide slab test: origin and reciprocal direction splatted per
+/// A ray set up for the 8-wide slab test: origin and reciprocal direction splatted per
 /// axis, and per axis which plane the ray enters through (the min plane when the direction
 /// is positive), so that each slab costs a subtract and a multiply and an inverted box
 /// gives entry > exit.
 struct SlabRay {
-    org: [Vec4; 3],
-    inv: [Vec4; 3],
+    org: [Lanes; 3],
+    inv: [Lanes; 3],
     near: [usize; 3],
     far: [usize; 3],
 }
@@ -437,24 +468,28 @@ impl SlabRay {
         let near = |axis: usize| if inv[axis] < 0.0 { axis + 3 } else { axis };
         SlabRay {
             org: [
-                Vec4::splat(ray.origin.x),
-                Vec4::splat(ray.origin.y),
-                Vec4::splat(ray.origin.z),
+                Lanes::splat(ray.origin.x),
+                Lanes::splat(ray.origin.y),
+                Lanes::splat(ray.origin.z),
             ],
-            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            inv: [Lanes::splat(inv.x), Lanes::splat(inv.y), Lanes::splat(inv.z)],
             near: [near(0), near(1), near(2)],
             far: [(near(0) + 3) % 6, (near(1) + 3) % 6, (near(2) + 3) % 6],
         }
     }
 
     /// The lanes whose box the ray crosses within `(0, t_max)`, and the entry distances.
+    /// A NaN product (a ray in a box's plane) is replaced by the other operand of its
+    /// min or max: `fast_min`/`fast_max` return the second one, as the SSE instructions do.
     #[inline(always)]
-    fn hit(&self, n: &Node, t_max: f32) -> (u32, Vec4) {
+    fn hit(&self, n: &Node, t_max: f32) -> (u32, Lanes) {
         let t = |plane: usize, axis: usize| (n.planes[plane] - self.org[axis]) * self.inv[axis];
         let ([nx, ny, nz], [fx, fy, fz]) = (self.near, self.far);
-        let t_near = t(nx, 0).max(t(ny, 1)).max(t(nz, 2).max(Vec4::ZERO));
-        let t_far = t(fx, 0).min(t(fy, 1)).min(t(fz, 2).min(Vec4::splat(t_max)));
-        (t_near.cmple(t_far).bitmask(), t_near)
+        let t_near = t(nx, 0).fast_max(t(ny, 1)).fast_max(t(nz, 2).fast_max(Lanes::ZERO));
+        let t_far = t(fx, 0)
+            .fast_min(t(fy, 1))
+            .fast_min(t(fz, 2).fast_min(Lanes::splat(t_max)));
+        (t_near.simd_le(t_far).to_bitmask(), t_near)
     }
 }
 

@@ -7,11 +7,10 @@
 //! [`Bvh::any`] (the same primitive tests on the same rays); what is saved is every ray
 //! walking the tree on its own.
 
-use super::bvh::{leaf_range, Bvh, Node, TraversalStats, LEAF};
+use super::bvh::{leaf_range, Bvh, Lanes, Node, TraversalStats, LEAF};
 use super::{Accel, Primitive};
 use crate::math::Ray;
 use crate::shape::RayArrays;
-use glam::Vec4;
 
 /// Most leaves a set of rays may share before [`Bvh::closest_coherent`] gives up and
 /// traverses ray by ray (scattered rays, or a tile that sees many small triangles).
@@ -72,30 +71,33 @@ impl RayInterval {
         self.inv.iter().any(Option::is_some)
     }
 
-    /// For each of the node's four boxes: a lower bound on the distance at which any of
-    /// the rays enters it, and whether some ray may cross it within `(0, t_max)`.
-    fn cull(&self, n: &Node) -> (u32, Vec4) {
-        let mut enter = Vec4::ZERO;
-        let mut exit = Vec4::splat(self.t_max);
+    /// For each of the node's boxes: a lower bound on the distance at which any of the
+    /// rays enters it, and whether some ray may cross it within `(0, t_max)`.
+    fn cull(&self, n: &Node) -> (u32, Lanes) {
+        let mut enter = Lanes::ZERO;
+        let mut exit = Lanes::splat(self.t_max);
         for k in 0..3 {
             let Some((i0, i1)) = self.inv[k] else { continue };
             let (o0, o1) = self.org[k];
-            let (i0, i1) = (Vec4::splat(i0), Vec4::splat(i1));
+            let (i0, i1) = (Lanes::splat(i0), Lanes::splat(i1));
             // (plane − origin) · inverse direction over both intervals.
-            let span = |plane: Vec4| {
-                let (a, b) = (plane - Vec4::splat(o1), plane - Vec4::splat(o0));
+            let span = |plane: Lanes| {
+                let (a, b) = (plane - Lanes::splat(o1), plane - Lanes::splat(o0));
                 let (p, q, r, s) = (a * i0, a * i1, b * i0, b * i1);
-                (p.min(q).min(r.min(s)), p.max(q).max(r.max(s)))
+                (
+                    p.fast_min(q).fast_min(r.fast_min(s)),
+                    p.fast_max(q).fast_max(r.fast_max(s)),
+                )
             };
             let (lo_a, hi_a) = span(n.planes[k]);
             let (lo_b, hi_b) = span(n.planes[k + 3]);
             // Rays enter a slab at its nearer plane and leave at the farther one.
-            enter = enter.max(lo_a.min(lo_b));
-            exit = exit.min(hi_a.max(hi_b));
+            enter = enter.fast_max(lo_a.fast_min(lo_b));
+            exit = exit.fast_min(hi_a.fast_max(hi_b));
         }
         // `!(enter > exit)` keeps a box whose bounds came out NaN.
         let lanes = (1u32 << n.len) - 1;
-        (!enter.cmpgt(exit).bitmask() & lanes, enter)
+        (!enter.simd_gt(exit).to_bitmask() & lanes, enter)
     }
 }
 
@@ -523,12 +525,12 @@ impl Bvh {
                     if leaves.len() == MAX_LEAVES {
                         return false;
                     }
-                    let plane = |i: usize| n.planes[i][lane];
+                    let plane = |i: usize| n.planes[i].as_array()[lane];
                     leaves.push(SharedLeaf {
                         lo: [plane(0), plane(1), plane(2)],
                         hi: [plane(3), plane(4), plane(5)],
                         child,
-                        enter: enter[lane],
+                        enter: enter.as_array()[lane],
                     });
                 } else {
                     if sp == stack.len() {

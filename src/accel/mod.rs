@@ -499,7 +499,7 @@ impl Accel {
     }
 }
 
-/// A 4-wide node visit measured against the scene's average primitive test: a triangle
+/// A node visit measured against the scene's average primitive test: a triangle
 /// test costs about one visit, a shape (ray transform plus quadric or slab test) about four.
 /// Leaves of single shapes cut Test2's tests per ray from 3.6 to 2.1 and its render time by
 /// a third, while leaves that small slow the triangle mesh down.
