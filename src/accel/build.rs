@@ -1,4 +1,4 @@
-//! Top-down construction of the binary tree that `bvh.rs` collapses into a 4-wide one.
+//! Top-down construction of the binary tree that `bvh.rs` collapses into an 8-wide one.
 //!
 //! Binned SAH over all three axes in a single pass, the centroid bounds carried down from
 //! the partition, and large subtrees built in parallel. Every subtree over the references
@@ -10,8 +10,9 @@ use crate::math::Aabb;
 use glam::{BVec4A, Vec4};
 
 pub(super) const BINS: usize = 16;
-/// The builder never makes larger leaves (the 4-wide nodes store `count - 1` in two bits).
-/// Leaves of up to 8 triangles were measured no faster on the icosphere.
+/// The builder never makes larger leaves: leaf references store `count - 1` in two bits,
+/// and a leaf fills one block of four slots (one 4-lane triangle test). Leaves of up to 8
+/// triangles were measured no faster on the icosphere (with triangles tested one by one).
 pub(super) const MAX_LEAF: usize = 4;
 /// Below this depth SAH may leave a tree unbalanced; past it, median splits (always
 /// balanced) finish the subtree, which bounds the depth by `SAH_DEPTH + log2(n)`.
@@ -125,22 +126,49 @@ impl BinNode {
     };
 }
 
+/// How a leaf's primitives are tested, which decides what the SAH charges for a leaf.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LeafTest {
+    /// One after another: a leaf costs one test per primitive.
+    OneByOne,
+    /// Up to four in one 4-lane test (triangles): a leaf of one to four costs one test,
+    /// so the SAH fills leaves rather than splitting them (Embree's SAH block size).
+    FourAtOnce,
+}
+
+impl LeafTest {
+    /// The tests that `n` primitives cost.
+    #[inline(always)]
+    fn tests(self, n: u32) -> u32 {
+        match self {
+            LeafTest::OneByOne => n,
+            LeafTest::FourAtOnce => n.div_ceil(4),
+        }
+    }
+}
+
 /// Builds the binary tree over `refs`, reordering them into leaf order. Slot 0 is the root.
-/// `traversal_cost` is the SAH's cost of a node visit in units of one primitive test.
-pub(super) fn build(refs: &mut [Ref], method: SplitMethod, traversal_cost: f32) -> Vec<BinNode> {
+/// `traversal_cost` is the SAH's cost of a node visit in units of one leaf test.
+pub(super) fn build(refs: &mut [Ref], method: SplitMethod, traversal_cost: f32, leaf_test: LeafTest) -> Vec<BinNode> {
     let mut nodes = vec![BinNode::HOLE; (2 * refs.len()).saturating_sub(1)];
     if refs.is_empty() {
         return nodes;
     }
     let (bounds, cbounds) = bounds_of(refs);
-    Builder { method, traversal_cost }.node(refs, &mut nodes, 0, 0, bounds, cbounds, 0);
+    let builder = Builder {
+        method,
+        traversal_cost,
+        leaf_test,
+    };
+    builder.node(refs, &mut nodes, 0, 0, bounds, cbounds, 0);
     nodes
 }
 
 struct Builder {
     method: SplitMethod,
-    /// The cost of visiting a node in units of one primitive test.
+    /// The cost of visiting a node in units of one leaf test.
     traversal_cost: f32,
+    leaf_test: LeafTest,
 }
 
 /// A chosen split: references `[0, mid)` go left.
@@ -202,7 +230,7 @@ impl Builder {
         if self.method == SplitMethod::Median || depth >= SAH_DEPTH {
             return (refs.len() > MAX_LEAF).then(|| median_split(refs, cbounds));
         }
-        match sah_split(refs, bounds, cbounds, self.traversal_cost) {
+        match sah_split(refs, bounds, cbounds, self.traversal_cost, self.leaf_test) {
             SahChoice::Leaf => None,
             SahChoice::Split(s) => Some(s),
             // All centroids coincide: only splitting the list in half keeps leaves small.
@@ -271,7 +299,7 @@ impl Binner {
 }
 
 /// Binned SAH, all three axes from one pass over the references.
-fn sah_split(refs: &mut [Ref], bounds: Box4, cbounds: Box4, traversal_cost: f32) -> SahChoice {
+fn sah_split(refs: &mut [Ref], bounds: Box4, cbounds: Box4, traversal_cost: f32, leaf_test: LeafTest) -> SahChoice {
     let binner = Binner::new(cbounds, refs.len());
     let nb = binner.count;
     let mut boxes = [[Box4::EMPTY; BINS]; 3];
@@ -306,7 +334,8 @@ fn sah_split(refs: &mut [Ref], bounds: Box4, cbounds: Box4, traversal_cost: f32)
             if n == 0 || right_count[i] == 0 {
                 continue;
             }
-            let cost = acc.half_area() * n as f32 + right_area[i] * right_count[i] as f32;
+            let cost =
+                acc.half_area() * leaf_test.tests(n) as f32 + right_area[i] * leaf_test.tests(right_count[i]) as f32;
             if best.is_none_or(|(c, _, _)| cost < c) {
                 best = Some((cost, axis, i));
             }
@@ -316,7 +345,7 @@ fn sah_split(refs: &mut [Ref], bounds: Box4, cbounds: Box4, traversal_cost: f32)
         return SahChoice::NoPlane;
     };
     let parent_area = bounds.half_area();
-    let leaf_cost = refs.len() as f32;
+    let leaf_cost = leaf_test.tests(refs.len() as u32) as f32;
     let split_cost = traversal_cost
         + if parent_area > 0.0 {
             cost / parent_area

@@ -9,6 +9,7 @@
 //! first, skips stacked nodes that start beyond the closest hit so far, and prefetches the
 //! nodes it stacks.
 
+pub use super::build::LeafTest;
 use super::build::{self, BinNode, Box4, Ref, MAX_LEAF};
 use crate::math::{Aabb, Ray};
 use rayon::prelude::*;
@@ -30,10 +31,18 @@ pub(super) const WIDTH: usize = 8;
 pub(super) type Lanes = f32x8;
 
 /// A child reference: an interior child is its node index; a leaf is
-/// `LEAF | first << 2 | (count − 1)` (leaves hold at most [`MAX_LEAF`] = 4 primitives).
+/// `LEAF | block << 2 | (count − 1)`: its primitives fill the first `count` of the four
+/// slots `4·block..4·block + 4` of the caller's array (leaves hold at most [`MAX_LEAF`] = 4
+/// primitives, and each starts a block of four so that the caller can store a leaf's
+/// triangles for a 4-lane test, `triangles.rs`).
 pub(super) const LEAF: u32 = 1 << 31;
-/// Primitive indices must fit the 29 bits a leaf reference leaves for them.
+/// Slots per leaf.
+pub(super) const SLOTS: usize = 4;
+/// Block numbers must fit the 29 bits a leaf reference leaves for them; every leaf holds a
+/// primitive, so there are no more blocks than primitives.
 const MAX_PRIMS: usize = 1 << 29;
+/// [`Bvh::build`]'s order entry of a slot that no primitive fills.
+pub const EMPTY_SLOT: u32 = u32::MAX;
 /// Traversal stack entries. A visit pushes at most seven more entries than it pops, so a
 /// tree of depth `d` needs at most `7d + 1`; the builder bounds the binary depth, and so
 /// this one, by 40 SAH levels plus log2(2^29 / 4) median levels.
@@ -43,16 +52,17 @@ const STACK: usize = 512;
 /// cost more than a whole node visit, so trees that fit use this one.
 const SMALL_STACK: usize = 92;
 
-const _: () = assert!(MAX_LEAF <= 4);
+const _: () = assert!(MAX_LEAF <= SLOTS);
 
 #[inline]
-fn leaf_ref(first: u32, count: u32) -> u32 {
-    LEAF | first << 2 | (count - 1)
+fn leaf_ref(block: u32, count: u32) -> u32 {
+    LEAF | block << 2 | (count - 1)
 }
 
+/// The slots of a leaf's primitives.
 #[inline(always)]
 pub(super) fn leaf_range(r: u32) -> std::ops::Range<u32> {
-    let first = (r & !LEAF) >> 2;
+    let first = ((r & !LEAF) >> 2) * SLOTS as u32;
     first..first + (r & 3) + 1
 }
 
@@ -111,7 +121,7 @@ pub struct TraversalStats {
 
 /// The node array. Leaves refer to ranges of the caller's primitive array, which the
 /// caller stores in the order [`Bvh::build`] returns, so that a leaf's primitives sit
-/// next to each other in memory.
+/// next to each other in memory, each leaf at the start of a block of [`SLOTS`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bvh {
     /// Node 0 is the root.
@@ -126,16 +136,23 @@ pub struct Bvh {
 
 impl Bvh {
     /// Builds over the primitives' bounding boxes (primitive `i` has `bounds[i]`). Returns
-    /// the tree and the leaf order: position `k` of the reordered primitive array must hold
-    /// primitive `order[k]`. The result does not depend on the number of threads.
+    /// the tree and the leaf order: slot `k` of the reordered primitive array must hold
+    /// primitive `order[k]`, or nothing for [`EMPTY_SLOT`] (the rest of a leaf's block,
+    /// which no query visits). The result does not depend on the number of threads.
     pub fn build(bounds: &[Aabb], method: SplitMethod) -> (Self, Vec<u32>) {
-        Self::build_for_cost(bounds, method, 1.0)
+        Self::build_for_cost(bounds, method, 1.0, LeafTest::OneByOne)
     }
 
     /// [`Bvh::build`] for primitives whose test costs `1 / traversal_cost` node visits: the
     /// SAH then stops splitting small nodes later for expensive primitives (a shape behind
     /// a transform) than for cheap ones (triangles), whose leaves may hold up to four.
-    pub fn build_for_cost(bounds: &[Aabb], method: SplitMethod, traversal_cost: f32) -> (Self, Vec<u32>) {
+    /// The SAH charges a leaf as `leaf_test` tests it.
+    pub fn build_for_cost(
+        bounds: &[Aabb],
+        method: SplitMethod,
+        traversal_cost: f32,
+        leaf_test: LeafTest,
+    ) -> (Self, Vec<u32>) {
         assert!(
             bounds.len() < MAX_PRIMS,
             "a BVH holds fewer than {MAX_PRIMS} primitives"
@@ -146,8 +163,9 @@ impl Bvh {
             .enumerate()
             .map(|(i, b)| Ref::new(b, i as u32))
             .collect();
-        let bin = build::build(&mut refs, method, traversal_cost);
-        let order = refs.par_iter().with_min_len(4096).map(Ref::index).collect();
+        let bin = build::build(&mut refs, method, traversal_cost, leaf_test);
+        let sorted: Vec<u32> = refs.par_iter().with_min_len(4096).map(Ref::index).collect();
+        let mut order = Vec::with_capacity(sorted.len() + sorted.len() / 2);
         let mut bvh = Bvh {
             nodes: Vec::with_capacity(bin.len() / 4 + 1),
             prim_count: bounds.len(),
@@ -159,10 +177,10 @@ impl Bvh {
         if let Some(root) = bin.first() {
             bvh.bounds = root.bounds.to_aabb();
             if root.count > 0 {
-                bvh.nodes[0].set(0, root.bounds, leaf_ref(root.offset, root.count));
+                bvh.nodes[0].set(0, root.bounds, place_leaf(root, &sorted, &mut order));
                 bvh.nodes[0].len = 1;
             } else {
-                collapse(&bin, 0, &mut bvh.nodes, 0);
+                collapse(&bin, &sorted, 0, &mut bvh.nodes, &mut order, 0);
             }
         }
         bvh.small_stack = 3 * bvh.depth() < SMALL_STACK;
@@ -264,21 +282,40 @@ impl Bvh {
     /// Closest hit: `test(prim, t_max)` returns the primitive's hit distance below `t_max`.
     /// Returns the winning distance and primitive.
     #[inline]
-    pub fn closest<F>(&self, ray: &Ray, stats: &mut TraversalStats, test: F) -> Option<(f32, u32)>
+    pub fn closest<F>(&self, ray: &Ray, stats: &mut TraversalStats, mut test: F) -> Option<(f32, u32)>
     where
         F: FnMut(u32, f32) -> Option<f32>,
     {
+        self.closest_leaf(ray, stats, |prims, mut t_max| {
+            let mut best = None;
+            for prim in prims {
+                if let Some(t) = test(prim, t_max) {
+                    t_max = t;
+                    best = Some((t, prim));
+                }
+            }
+            best
+        })
+    }
+
+    /// Closest hit, a leaf at a time: `leaf(prims, t_max)` returns the nearest hit below
+    /// `t_max` among the leaf's primitives (slots `prims`), its distance and slot.
+    #[inline]
+    pub fn closest_leaf<F>(&self, ray: &Ray, stats: &mut TraversalStats, leaf: F) -> Option<(f32, u32)>
+    where
+        F: FnMut(std::ops::Range<u32>, f32) -> Option<(f32, u32)>,
+    {
         if self.small_stack {
-            self.closest_with::<SMALL_STACK, F>(ray, stats, test)
+            self.closest_with::<SMALL_STACK, F>(ray, stats, leaf)
         } else {
-            self.closest_with::<STACK, F>(ray, stats, test)
+            self.closest_with::<STACK, F>(ray, stats, leaf)
         }
     }
 
     #[inline(always)]
-    fn closest_with<const N: usize, F>(&self, ray: &Ray, stats: &mut TraversalStats, mut test: F) -> Option<(f32, u32)>
+    fn closest_with<const N: usize, F>(&self, ray: &Ray, stats: &mut TraversalStats, mut leaf: F) -> Option<(f32, u32)>
     where
-        F: FnMut(u32, f32) -> Option<f32>,
+        F: FnMut(std::ops::Range<u32>, f32) -> Option<(f32, u32)>,
     {
         let slab = SlabRay::new(ray);
         let mut t_max = ray.t_max;
@@ -318,12 +355,11 @@ impl Bvh {
                     continue;
                 }
             } else {
-                for prim in leaf_range(cur) {
-                    tests += 1;
-                    if let Some(t) = test(prim, t_max) {
-                        t_max = t;
-                        best = Some((t, prim));
-                    }
+                let prims = leaf_range(cur);
+                tests += prims.len() as u64;
+                if let Some((t, prim)) = leaf(prims, t_max) {
+                    t_max = t;
+                    best = Some((t, prim));
                 }
             }
             // Pop, skipping children that start beyond the closest hit so far.
@@ -344,21 +380,31 @@ impl Bvh {
 
     /// Any hit (shadow rays): stops at the first primitive for which `test` returns true.
     #[inline]
-    pub fn any<F>(&self, ray: &Ray, stats: &mut TraversalStats, test: F) -> bool
+    pub fn any<F>(&self, ray: &Ray, stats: &mut TraversalStats, mut test: F) -> bool
     where
         F: FnMut(u32, f32) -> bool,
     {
+        self.any_leaf_hit(ray, stats, |mut prims, t_max| prims.any(|p| test(p, t_max)))
+    }
+
+    /// Any hit, a leaf at a time: stops at the first leaf for which `leaf(prims, t_max)`
+    /// (the leaf's slots) returns true.
+    #[inline]
+    pub fn any_leaf_hit<F>(&self, ray: &Ray, stats: &mut TraversalStats, leaf: F) -> bool
+    where
+        F: FnMut(std::ops::Range<u32>, f32) -> bool,
+    {
         if self.small_stack {
-            self.any_with::<SMALL_STACK, F>(ray, stats, test)
+            self.any_with::<SMALL_STACK, F>(ray, stats, leaf)
         } else {
-            self.any_with::<STACK, F>(ray, stats, test)
+            self.any_with::<STACK, F>(ray, stats, leaf)
         }
     }
 
     #[inline(always)]
-    fn any_with<const N: usize, F>(&self, ray: &Ray, stats: &mut TraversalStats, mut test: F) -> bool
+    fn any_with<const N: usize, F>(&self, ray: &Ray, stats: &mut TraversalStats, mut leaf: F) -> bool
     where
-        F: FnMut(u32, f32) -> bool,
+        F: FnMut(std::ops::Range<u32>, f32) -> bool,
     {
         let slab = SlabRay::new(ray);
         let (mut visits, mut tests) = (0u64, 0u64);
@@ -381,11 +427,10 @@ impl Bvh {
                     continue;
                 }
             } else {
-                for prim in leaf_range(cur) {
-                    tests += 1;
-                    if test(prim, ray.t_max) {
-                        break 'walk true;
-                    }
+                let prims = leaf_range(cur);
+                tests += prims.len() as u64;
+                if leaf(prims, ray.t_max) {
+                    break 'walk true;
                 }
             }
             if sp == 0 {
@@ -402,8 +447,9 @@ impl Bvh {
 
 /// Fills node `at` from binary interior node `slot`: its two children are opened, widest
 /// (largest surface, so most likely hit) first, until there are eight or only leaves. The
-/// interior children get consecutive nodes, so that siblings sit next to each other.
-fn collapse(bin: &[BinNode], slot: usize, nodes: &mut Vec<Node>, at: usize) {
+/// interior children get consecutive nodes, so that siblings sit next to each other, and
+/// the leaves consecutive blocks of `order` (`sorted` is the binary tree's leaf order).
+fn collapse(bin: &[BinNode], sorted: &[u32], slot: usize, nodes: &mut Vec<Node>, order: &mut Vec<u32>, at: usize) {
     let mut kids = [0; WIDTH];
     kids[..2].copy_from_slice(&[slot + 1, bin[slot].offset as usize]);
     let mut k = 2;
@@ -425,7 +471,7 @@ fn collapse(bin: &[BinNode], slot: usize, nodes: &mut Vec<Node>, at: usize) {
     for (lane, &s) in kids[..k].iter().enumerate() {
         let b = &bin[s];
         let child = if b.count > 0 {
-            leaf_ref(b.offset, b.count)
+            place_leaf(b, sorted, order)
         } else {
             interior.push((nodes.len(), s));
             nodes.push(Node::EMPTY);
@@ -434,8 +480,17 @@ fn collapse(bin: &[BinNode], slot: usize, nodes: &mut Vec<Node>, at: usize) {
         nodes[at].set(lane, b.bounds, child);
     }
     for (node, s) in interior {
-        collapse(bin, s, nodes, node);
+        collapse(bin, sorted, s, nodes, order, node);
     }
+}
+
+/// Appends the primitives of binary leaf `b` to `order` as a new block (filled up with
+/// [`EMPTY_SLOT`]) and returns its leaf reference.
+fn place_leaf(b: &BinNode, sorted: &[u32], order: &mut Vec<u32>) -> u32 {
+    let block = (order.len() / SLOTS) as u32;
+    order.extend_from_slice(&sorted[b.offset as usize..(b.offset + b.count) as usize]);
+    order.resize(order.len().next_multiple_of(SLOTS), EMPTY_SLOT);
+    leaf_ref(block, b.count)
 }
 
 /// Insertion sort of a few stack entries by decreasing entry distance.
@@ -494,7 +549,7 @@ impl SlabRay {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::math::Vec3;
 
@@ -550,7 +605,7 @@ mod tests {
         }
         for method in [SplitMethod::Sah, SplitMethod::Median] {
             let (bvh, order) = Bvh::build(&boxes, method);
-            let sorted: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
+            let sorted: Vec<Aabb> = order.iter().map(|&i| slot_box(&boxes, i)).collect();
             for _ in 0..2000 {
                 let o = Vec3::new(rnd(), rnd(), rnd()) * 30.0 - Vec3::splat(5.0);
                 let d = (Vec3::new(rnd(), rnd(), rnd()) - Vec3::splat(0.5)).normalize();
@@ -558,6 +613,7 @@ mod tests {
                 let inv = d.recip();
                 let test = |p: u32, t_max: f32| sorted[p as usize].hit(o, inv, t_max).filter(|&t| t > 0.0);
                 let brute = (0..sorted.len() as u32)
+                    .filter(|&p| !sorted[p as usize].is_empty())
                     .filter_map(|p| test(p, f32::INFINITY).map(|t| (t, p)))
                     .min_by(|a, b| a.0.total_cmp(&b.0));
                 let mut st = TraversalStats::default();
@@ -565,6 +621,16 @@ mod tests {
                 assert_eq!(got.map(|g| g.0), brute.map(|b| b.0), "{method:?}");
                 assert_eq!(bvh.any(&ray, &mut st, |p, t| test(p, t).is_some()), brute.is_some());
             }
+        }
+    }
+
+    /// The box of a slot of a tree's order: an empty box for an empty slot, which
+    /// brute-force loops skip (`Aabb::hit` does not miss an empty box).
+    pub(in crate::accel) fn slot_box(boxes: &[Aabb], i: u32) -> Aabb {
+        if i == EMPTY_SLOT {
+            Aabb::EMPTY
+        } else {
+            boxes[i as usize]
         }
     }
 
@@ -584,7 +650,8 @@ mod tests {
     }
 
     /// The same boxes give the same tree on 1, 2 and 3 threads; every primitive lands in
-    /// exactly one leaf, and leaves stay within `MAX_LEAF`.
+    /// exactly one leaf, leaves stay within `MAX_LEAF` and each starts a block whose other
+    /// slots are empty.
     #[test]
     fn deterministic_and_complete() {
         let mut seed = 777u32;
@@ -611,16 +678,20 @@ mod tests {
             let (one, order) = on(1);
             assert_eq!(on(2), (one.clone(), order.clone()));
             assert_eq!(on(3), (one.clone(), order.clone()));
-            let mut seen = order.clone();
+            let mut seen: Vec<u32> = order.iter().copied().filter(|&p| p != EMPTY_SLOT).collect();
             seen.sort_unstable();
             assert!(seen.iter().enumerate().all(|(i, &p)| p == i as u32));
+            assert_eq!(order.len() % SLOTS, 0);
             let mut covered = vec![0u32; boxes.len()];
+            let mut filled = vec![false; order.len()];
             for n in &one.nodes {
                 for (lane, &c) in n.child[..n.len as usize].iter().enumerate() {
                     if c & LEAF != 0 {
                         assert!(leaf_range(c).len() <= MAX_LEAF);
+                        assert_eq!(leaf_range(c).start as usize % SLOTS, 0);
                         for p in leaf_range(c) {
-                            covered[p as usize] += 1;
+                            filled[p as usize] = true;
+                            covered[order[p as usize] as usize] += 1;
                             let b = boxes[order[p as usize] as usize];
                             assert_eq!(
                                 n.child_bounds(lane).union(b),
@@ -632,6 +703,7 @@ mod tests {
                 }
             }
             assert!(covered.iter().all(|&c| c == 1));
+            assert!(filled.iter().zip(&order).all(|(&f, &p)| f == (p != EMPTY_SLOT)));
             assert!(one.depth() < 40, "{method:?}: depth {}", one.depth());
         }
     }
@@ -641,6 +713,6 @@ mod tests {
         let boxes = vec![Aabb::new(Vec3::ZERO, Vec3::ONE); 1000];
         let (bvh, order) = Bvh::build(&boxes, SplitMethod::Sah);
         assert!(bvh.depth() < STACK);
-        assert_eq!(order.len(), 1000);
+        assert_eq!(order.iter().filter(|&&p| p != EMPTY_SLOT).count(), 1000);
     }
 }

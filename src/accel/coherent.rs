@@ -7,6 +7,7 @@
 //! [`Bvh::any`] (the same primitive tests on the same rays); what is saved is every ray
 //! walking the tree on its own.
 
+use super::bvh::SLOTS;
 use super::bvh::{leaf_range, Bvh, Lanes, Node, TraversalStats, LEAF};
 use super::{Accel, Primitive};
 use crate::math::Ray;
@@ -309,6 +310,20 @@ pub trait PrimitiveTests {
     fn listed(&mut self, _prim: u32, _rays: &RayArrays, _ids: &[u32], _t: &mut [f32]) -> bool {
         false
     }
+
+    /// Which of the leaf slots `first..first + 4` one 4-lane test covers (bit `k` for
+    /// slot `first + k`): the leaf's triangles, which [`PrimitiveTests::block`] then tests
+    /// ray by ray. None by default.
+    fn block_lanes(&mut self, _first: u32) -> u32 {
+        0
+    }
+
+    /// Ray `i` against the slots `lanes` of the leaf at `first` in one 4-lane test: the
+    /// nearest hit below `t_max`, its distance and slot, the same as
+    /// [`PrimitiveTests::one`] slot by slot.
+    fn block(&mut self, _i: usize, _first: u32, _lanes: u32, _t_max: f32) -> Option<(f32, u32)> {
+        None
+    }
 }
 
 impl Bvh {
@@ -477,7 +492,19 @@ impl Bvh {
             // triangles of a dense mesh), testing only those is cheaper.
             let dense = crossing * SPARSE_FRACTION >= n as u64;
             let mut listed = None;
+            let first = leaf_range(leaf.child).start;
+            // Few rays: each tests the leaf's triangles in one 4-lane test, as on its own.
+            let block = if dense { 0 } else { tests.block_lanes(first) };
+            if block != 0 {
+                let count = *listed.get_or_insert_with(|| lanes.list_crossing());
+                let (t_max, best) = (&mut lanes.t_max[..n], &mut lanes.best[..n]);
+                test_block::<T, ANY>(tests, first, block, &lanes.crossing[..count], ids, t_max, best);
+                counted += crossing * u64::from(block.count_ones());
+            }
             for prim in leaf_range(leaf.child) {
+                if block & 1 << (prim - first) != 0 {
+                    continue;
+                }
                 counted += crossing;
                 let mut t = std::mem::take(&mut lanes.t);
                 if dense && tests.all(prim, &lanes.arrays(), &mut t[..n]) {
@@ -612,6 +639,31 @@ fn test_one_by_one<T: PrimitiveTests, const ANY: bool>(
     }
 }
 
+/// The slots `block` of the leaf at `first` tested in one 4-lane test ray by ray, for the
+/// rays `crossing`, which `ids` maps to the query's.
+#[inline(always)]
+fn test_block<T: PrimitiveTests, const ANY: bool>(
+    tests: &mut T,
+    first: u32,
+    block: u32,
+    crossing: &[u32],
+    ids: Option<&[u32]>,
+    t_max: &mut [f32],
+    best: &mut [u32],
+) {
+    for &i in crossing {
+        let i = i as usize;
+        if ANY && best[i] != NO_HIT {
+            continue;
+        }
+        let id = ids.map_or(i, |ids| ids[i] as usize);
+        if let Some((t, slot)) = tests.block(id, first, block, t_max[i]) {
+            t_max[i] = found::<ANY>(t);
+            best[i] = slot;
+        }
+    }
+}
+
 /// The primitive tests of [`Accel::intersect_coherent`].
 pub(super) struct CoherentTests<'a> {
     accel: &'a Accel,
@@ -654,12 +706,23 @@ impl PrimitiveTests for CoherentTests<'_> {
                 let o = &self.accel.objects[i as usize];
                 o.motion.is_none() && crate::shape::lanes::intersect(&o.shape, &o.transform.to_object, rays, t)
             }
-            Primitive::Triangle { v0, e1, e2, .. } => {
+            Primitive::Triangle { .. } => {
+                let (v0, e1, e2) = self.accel.triangle_at(prim);
                 crate::shape::lanes::triangle(v0, e1, e2, rays, t);
                 true
             }
-            Primitive::Instance(_) => false,
+            Primitive::Instance(_) | Primitive::Empty => false,
         }
+    }
+
+    fn block_lanes(&mut self, first: u32) -> u32 {
+        self.accel.blocks.get(first as usize / SLOTS).map_or(0, |b| b.lanes)
+    }
+
+    fn block(&mut self, i: usize, first: u32, lanes: u32, t_max: f32) -> Option<(f32, u32)> {
+        let (block, ray) = (&self.accel.blocks[first as usize / SLOTS], &self.rays[i]);
+        let (t, lane) = block.closest(ray.origin, ray.dir, t_max, lanes)?;
+        Some((t, first + lane as u32))
     }
 
     fn listed(&mut self, prim: u32, rays: &RayArrays, ids: &[u32], t: &mut [f32]) -> bool {
@@ -713,7 +776,10 @@ mod tests {
     fn tree_of_boxes(rng: &mut Rng, n: usize) -> (Bvh, Vec<Aabb>) {
         let boxes = boxes(rng, n);
         let (bvh, order) = Bvh::build(&boxes, crate::accel::SplitMethod::Sah);
-        let sorted = order.iter().map(|&i| boxes[i as usize]).collect();
+        let sorted = order
+            .iter()
+            .map(|&i| super::super::bvh::tests::slot_box(&boxes, i))
+            .collect();
         (bvh, sorted)
     }
 
@@ -745,12 +811,12 @@ mod tests {
             }
             shared += 1;
             let listed: Vec<u32> = leaves.iter().flat_map(|l| leaf_range(l.child)).collect();
-            if listed.len() < sorted.len() {
+            if listed.len() < sorted.iter().filter(|b| !b.is_empty()).count() {
                 culled_some += 1;
             }
             for r in &rays {
                 let inv = r.dir.recip();
-                for (p, b) in sorted.iter().enumerate() {
+                for (p, b) in sorted.iter().enumerate().filter(|(_, b)| !b.is_empty()) {
                     if b.hit(r.origin, inv, r.t_max).is_some() {
                         assert!(listed.contains(&(p as u32)), "bundle {k}: box {p} reached but culled");
                     }

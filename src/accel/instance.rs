@@ -5,62 +5,69 @@
 //! the inverse of the mesh's transform at the ray's time. Static meshes used once do not
 //! come here; their world-space triangles sit directly in the top-level BVH.
 
-use super::{AccelKind, Bvh, TraversalStats};
+use super::bvh::{EMPTY_SLOT, SLOTS};
+use super::triangles::TriangleBlock;
+use super::{AccelKind, Bvh, LeafTest, TraversalStats};
 use crate::math::{Aabb, Ray, Transform, Vec3};
 use crate::shape::{intersect_triangle, MeshGeometry, MeshPlacement, TriangleHit};
 use std::sync::Arc;
-
-/// An object-space triangle with its edges precomputed, as in the top level.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct LocalTriangle {
-    v0: Vec3,
-    e1: Vec3,
-    e2: Vec3,
-    /// Index in the mesh's triangle list.
-    triangle: u32,
-}
 
 /// The object-space tree and test triangles of one geometry.
 #[derive(Clone, Debug)]
 pub(super) struct Prototype {
     /// `None` for the brute-force accelerator (every triangle tested).
     bvh: Option<Bvh>,
-    /// In the BVH's leaf order.
-    tris: Vec<LocalTriangle>,
+    /// The triangles with their edges precomputed, as in the top level: block `k` holds
+    /// slots `4k..4k + 4` of the BVH's leaf order.
+    blocks: Vec<TriangleBlock>,
     bounds: Aabb,
 }
 
 impl Prototype {
     pub fn build(geometry: &MeshGeometry, kind: AccelKind) -> Prototype {
-        let mut tris: Vec<LocalTriangle> = (0..geometry.triangles.len())
-            .map(|ti| {
-                let [a, b, c] = geometry.triangle(ti);
-                LocalTriangle {
-                    v0: a,
-                    e1: b - a,
-                    e2: c - a,
-                    triangle: ti as u32,
-                }
-            })
-            .collect();
         let boxes: Vec<Aabb> = (0..geometry.triangles.len())
             .map(|ti| geometry.triangle_bounds(ti))
             .collect();
         let bounds = boxes.iter().fold(Aabb::EMPTY, |acc, b| acc.union(*b));
-        let bvh = match kind {
+        let (bvh, order) = match kind {
             AccelKind::Bvh(method) => {
-                let (bvh, order) = Bvh::build(&boxes, method);
-                tris = order.iter().map(|&i| tris[i as usize]).collect();
-                Some(bvh)
+                let (bvh, order) = Bvh::build_for_cost(&boxes, method, 1.0, LeafTest::FourAtOnce);
+                (Some(bvh), order)
             }
-            AccelKind::BruteForce => None,
+            AccelKind::BruteForce => (None, (0..boxes.len() as u32).collect()),
         };
-        Prototype { bvh, tris, bounds }
+        let blocks = order
+            .chunks(SLOTS)
+            .map(|slots| {
+                let mut block = TriangleBlock::EMPTY;
+                for (lane, &ti) in slots.iter().enumerate().filter(|(_, &ti)| ti != EMPTY_SLOT) {
+                    let [a, b, c] = geometry.triangle(ti as usize);
+                    block.set(lane, (0, ti), a, b - a, c - a);
+                }
+                block
+            })
+            .collect();
+        Prototype { bvh, blocks, bounds }
     }
 
     /// Bytes its tree and its triangles (stored for the test) hold.
     pub fn bytes(&self) -> usize {
-        self.bvh.as_ref().map_or(0, Bvh::bytes) + std::mem::size_of_val(self.tris.as_slice())
+        self.bvh.as_ref().map_or(0, Bvh::bytes) + std::mem::size_of_val(self.blocks.as_slice())
+    }
+
+    /// The nearest hit below `t_max` in block `k`: distance and slot.
+    #[inline(always)]
+    fn block_closest(&self, k: usize, o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, u32)> {
+        let block = &self.blocks[k];
+        let (t, lane) = block.closest(o, d, t_max, block.lanes)?;
+        Some((t, (k * SLOTS + lane) as u32))
+    }
+
+    /// Whether a triangle of block `k` blocks the ray below `t_max`.
+    #[inline(always)]
+    fn block_occludes(&self, k: usize, o: Vec3, d: Vec3, t_max: f32) -> bool {
+        let block = &self.blocks[k];
+        block.hits(o, d, t_max, block.lanes).0 != 0
     }
 }
 
@@ -121,10 +128,17 @@ impl MeshInstance {
         }
     }
 
+    /// The triangle of slot `i`: vertex 0 and the two edges.
+    #[inline(always)]
+    fn triangle(&self, i: u32) -> (Vec3, Vec3, Vec3) {
+        let i = i as usize;
+        self.proto.blocks[i / SLOTS].triangle(i % SLOTS)
+    }
+
     #[inline(always)]
     fn test(&self, o: Vec3, d: Vec3, i: u32, t_max: f32) -> Option<TriangleHit> {
-        let tri = &self.proto.tris[i as usize];
-        intersect_triangle(o, d, t_max, tri.v0, tri.e1, tri.e2)
+        let (v0, e1, e2) = self.triangle(i);
+        intersect_triangle(o, d, t_max, v0, e1, e2)
     }
 
     /// The nearest hit below `t_max` of the world ray at its time: the distance and the
@@ -135,19 +149,22 @@ impl MeshInstance {
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, u32)> {
         let local = self.to_object(ray, t_max);
         let (o, d) = (local.origin, local.dir);
-        match &self.proto.bvh {
+        let proto = &*self.proto;
+        match &proto.bvh {
             Some(bvh) => {
                 // Node visits inside an instance are not counted in the render's statistics.
                 let mut stats = TraversalStats::default();
-                bvh.closest(&local, &mut stats, |i, t_max| self.test(o, d, i, t_max).map(|h| h.t))
+                bvh.closest_leaf(&local, &mut stats, |prims, t_max| {
+                    proto.block_closest(prims.start as usize / SLOTS, o, d, t_max)
+                })
             }
             None => {
                 let mut best = None;
                 let mut t_best = t_max;
-                for i in 0..self.proto.tris.len() as u32 {
-                    if let Some(h) = self.test(o, d, i, t_best) {
-                        t_best = h.t;
-                        best = Some((h.t, i));
+                for k in 0..proto.blocks.len() {
+                    if let Some((t, slot)) = proto.block_closest(k, o, d, t_best) {
+                        t_best = t;
+                        best = Some((t, slot));
                     }
                 }
                 best
@@ -161,11 +178,12 @@ impl MeshInstance {
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
         let local = self.to_object(ray, t_max);
         let (o, d) = (local.origin, local.dir);
-        match &self.proto.bvh {
-            Some(bvh) => bvh.any(&local, &mut TraversalStats::default(), |i, t_max| {
-                self.test(o, d, i, t_max).is_some()
+        let proto = &*self.proto;
+        match &proto.bvh {
+            Some(bvh) => bvh.any_leaf_hit(&local, &mut TraversalStats::default(), |prims, t_max| {
+                proto.block_occludes(prims.start as usize / SLOTS, o, d, t_max)
             }),
-            None => (0..self.proto.tris.len() as u32).any(|i| self.test(o, d, i, t_max).is_some()),
+            None => (0..proto.blocks.len()).any(|k| proto.block_occludes(k, o, d, t_max)),
         }
     }
 
@@ -174,13 +192,15 @@ impl MeshInstance {
     pub fn placed(&self, ray: &Ray, local: u32, xf: &Transform) -> PlacedTriangle {
         let (o, d) = (xf.point_to_object(ray.origin), xf.vector_to_object(ray.dir));
         let h = self.test(o, d, local, f32::INFINITY);
-        let tri = &self.proto.tris[local as usize];
+        let (_, e1, e2) = self.triangle(local);
         PlacedTriangle {
             b1: h.map_or(0.0, |h| h.b1),
             b2: h.map_or(0.0, |h| h.b2),
-            e1: xf.vector_to_world(tri.e1),
-            e2: xf.vector_to_world(tri.e2),
-            triangle: tri.triangle,
+            e1: xf.vector_to_world(e1),
+            e2: xf.vector_to_world(e2),
+            triangle: self.proto.blocks[local as usize / SLOTS]
+                .ids(local as usize % SLOTS)
+                .map_or(0, |(_, triangle)| triangle),
         }
     }
 }

@@ -14,19 +14,22 @@ mod build;
 mod bvh;
 mod coherent;
 mod instance;
+mod triangles;
 
-pub use bvh::{Bvh, SplitMethod, TraversalStats};
+pub use bvh::{Bvh, LeafTest, SplitMethod, TraversalStats};
 use coherent::CoherentTests;
 pub use coherent::{PrimitiveTests, RayLanes};
 
 use crate::math::{Aabb, Ray, Region, Vec3};
 use crate::shape::surface::{need, object_surface, triangle_surface, write_plain, TrianglePoint};
 use crate::shape::{intersect_triangle, AffineNormal, Mesh, MeshGeometry, Object, SurfaceInteraction, SurfaceNeeds};
+use bvh::{EMPTY_SLOT, SLOTS};
 use instance::{MeshInstance, Prototype};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+use triangles::TriangleBlock;
 
 /// Which acceleration structure to use (`--accel`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,14 +45,12 @@ impl Default for AccelKind {
     }
 }
 
-/// One element of the acceleration structure. Triangles carry their vertex data inline so
-/// the inner loop touches one cache line per test.
+/// One slot of the acceleration structure's primitive array. A triangle's vertices are in
+/// the [`TriangleBlock`] of its slot's block of four, stored for the 4-lane test.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Primitive {
+    /// Triangle `triangle` of mesh `mesh`.
     Triangle {
-        v0: Vec3,
-        e1: Vec3,
-        e2: Vec3,
         mesh: u32,
         triangle: u32,
     },
@@ -57,6 +58,8 @@ pub enum Primitive {
     /// A mesh with object-space vertices (an instance or a moving mesh): index into the
     /// accelerator's instances.
     Instance(u32),
+    /// The rest of a leaf's block of four slots, which no query visits.
+    Empty,
 }
 
 /// The cheap result of the traversal phase.
@@ -79,7 +82,8 @@ pub struct CoherentScratch {
 
 /// Bytes a scene's geometry holds ([`Accel::memory`]), as `--stats` reports them: the
 /// meshes' vertex data and triangles, the objects; the trees and the primitives in their leaf
-/// order (a static mesh's triangles stored again there, with edges precomputed for the test).
+/// order (a static mesh's triangles stored again there, four to a block, with edges
+/// precomputed for the test).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MemoryUse {
     pub geometry: usize,
@@ -105,7 +109,11 @@ pub struct Accel {
     meshes: Vec<Mesh>,
     kind: AccelKind,
     bvh: Option<Bvh>,
+    /// In the tree's leaf order, blocks of four slots.
     prims: Vec<Primitive>,
+    /// The triangles of `prims`, block `k` holding those of slots `4k..4k + 4`; empty when
+    /// no slot holds a triangle.
+    blocks: Vec<TriangleBlock>,
     instances: Vec<MeshInstance>,
     /// Each object's [`Object::affine_normal`].
     affine_normals: Vec<Option<AffineNormal>>,
@@ -136,17 +144,11 @@ impl Accel {
                 .into_par_iter()
                 .with_min_len(4096)
                 .map(|ti| {
-                    let [a, b, c] = g.triangle(ti);
-                    (
-                        Primitive::Triangle {
-                            v0: a,
-                            e1: b - a,
-                            e2: c - a,
-                            mesh: mi as u32,
-                            triangle: ti as u32,
-                        },
-                        Aabb::from_points(&[a, b, c]),
-                    )
+                    let triangle = Primitive::Triangle {
+                        mesh: mi as u32,
+                        triangle: ti as u32,
+                    };
+                    (triangle, Aabb::from_points(&g.triangle(ti)))
                 })
                 .unzip();
             prims.extend(p);
@@ -156,16 +158,32 @@ impl Accel {
         let shapes = objects.len() + instances.len();
         let bvh = match kind {
             AccelKind::Bvh(method) => {
-                let (bvh, order) = Bvh::build_for_cost(&bounds, method, traversal_cost(shapes, prims.len() - shapes));
+                let triangles = prims.len() - shapes;
+                // Leaves are charged by blocks of four where triangles, tested four at a
+                // time, are most of the work.
+                let leaf_test = if triangles >= shapes * 4 {
+                    LeafTest::FourAtOnce
+                } else {
+                    LeafTest::OneByOne
+                };
+                let cost = traversal_cost(shapes, triangles);
+                let (bvh, order) = Bvh::build_for_cost(&bounds, method, cost, leaf_test);
                 prims = order
                     .par_iter()
                     .with_min_len(4096)
-                    .map(|&i| prims[i as usize])
+                    .map(|&i| {
+                        if i == EMPTY_SLOT {
+                            Primitive::Empty
+                        } else {
+                            prims[i as usize]
+                        }
+                    })
                     .collect();
                 Some(bvh)
             }
             AccelKind::BruteForce => None,
         };
+        let blocks = triangle_blocks(&prims, &meshes);
         Accel {
             affine_normals: objects.iter().map(Object::affine_normal).collect(),
             objects,
@@ -173,6 +191,7 @@ impl Accel {
             kind,
             bvh,
             prims,
+            blocks,
             instances,
             build_time: start.elapsed(),
         }
@@ -196,8 +215,9 @@ impl Accel {
         self.bvh.as_ref()
     }
 
+    /// Number of primitives (the slots that hold one).
     pub fn primitive_count(&self) -> usize {
-        self.prims.len()
+        self.prims.iter().filter(|p| **p != Primitive::Empty).count()
     }
 
     /// What the scene's geometry and its acceleration structures hold in memory: shared
@@ -216,7 +236,10 @@ impl Accel {
         MemoryUse {
             geometry: geometries.values().map(|g| g.bytes()).sum::<usize>()
                 + std::mem::size_of_val(self.objects.as_slice()),
-            accel: self.bvh.as_ref().map_or(0, Bvh::bytes) + std::mem::size_of_val(self.prims.as_slice()) + instances,
+            accel: self.bvh.as_ref().map_or(0, Bvh::bytes)
+                + std::mem::size_of_val(self.prims.as_slice())
+                + std::mem::size_of_val(self.blocks.as_slice())
+                + instances,
             triangles: geometries.values().map(|g| g.triangles.len()).sum(),
             placed_triangles: self.meshes.iter().map(|m| m.geometry.triangles.len()).sum(),
         }
@@ -228,15 +251,16 @@ impl Accel {
     /// tighter than its world box). Without a tree every region may.
     pub fn may_meet(&self, region: &impl Region) -> bool {
         let Some(bvh) = &self.bvh else { return true };
-        let solid = |p: &Primitive| match *p {
-            Primitive::Triangle { v0, e1, e2, .. } => Aabb::from_points(&[v0, v0 + e1, v0 + e2]).as_solid(),
-            Primitive::Object(i) => self.objects[i as usize].solid(),
-            Primitive::Instance(i) => self.instances[i as usize].world_bounds().as_solid(),
+        let solid = |p: u32| match self.prims[p as usize] {
+            Primitive::Triangle { .. } => {
+                let (v0, e1, e2) = self.triangle_at(p);
+                Some(Aabb::from_points(&[v0, v0 + e1, v0 + e2]).as_solid())
+            }
+            Primitive::Object(i) => Some(self.objects[i as usize].solid()),
+            Primitive::Instance(i) => Some(self.instances[i as usize].world_bounds().as_solid()),
+            Primitive::Empty => None,
         };
-        let meets = |p: u32| {
-            let (centre, half) = solid(&self.prims[p as usize]);
-            region.may_meet_solid(centre, half)
-        };
+        let meets = |p: u32| solid(p).is_some_and(|(centre, half)| region.may_meet_solid(centre, half));
         bvh.any_leaf(|b| region.may_meet_box(b), |prims| prims.into_iter().any(meets))
     }
 
@@ -245,13 +269,29 @@ impl Accel {
         self.bvh.as_ref().map_or(Aabb::EMPTY, Bvh::bounds)
     }
 
+    /// The triangle of slot `prim` (which holds one): vertex 0 and the two edges.
+    #[inline]
+    fn triangle_at(&self, prim: u32) -> (Vec3, Vec3, Vec3) {
+        let p = prim as usize;
+        self.blocks[p / SLOTS].triangle(p % SLOTS)
+    }
+
+    /// The mesh and triangle numbers of slot `prim` if it holds a triangle, read from its
+    /// block (which the ray test has just brought into the cache) rather than `prims`.
+    #[inline(always)]
+    fn triangle_ids(&self, prim: u32) -> Option<(u32, u32)> {
+        let p = prim as usize;
+        self.blocks.get(p / SLOTS)?.ids(p % SLOTS)
+    }
+
     /// The primitive's hit distance below `t_max`; an instance's hit also sets `sub` to
     /// its triangle (a later, closer hit of another primitive leaves a stale value, which
     /// only an instance's hit reads).
     #[inline(always)]
     fn test(&self, prim: u32, ray: &Ray, t_max: f32, sub: &mut u32) -> Option<f32> {
         match self.prims[prim as usize] {
-            Primitive::Triangle { v0, e1, e2, .. } => {
+            Primitive::Triangle { .. } => {
+                let (v0, e1, e2) = self.triangle_at(prim);
                 intersect_triangle(ray.origin, ray.dir, t_max, v0, e1, e2).map(|h| h.t)
             }
             Primitive::Object(i) => self.objects[i as usize].intersect(ray, t_max),
@@ -259,7 +299,65 @@ impl Accel {
                 *sub = local;
                 t
             }),
+            Primitive::Empty => None,
         }
+    }
+
+    /// The nearest hit below `t_max` among a leaf's slots `prims`: its triangles in one
+    /// 4-lane test, then the other primitives one by one (so of a triangle and a shape at
+    /// exactly the same distance, the triangle wins). A hit sets `sub` to what
+    /// [`Hit::sub`] of the hit is, so that the caller need not look the winner up.
+    #[inline(always)]
+    fn leaf_closest(
+        &self,
+        prims: std::ops::Range<u32>,
+        ray: &Ray,
+        mut t_max: f32,
+        sub: &mut u32,
+    ) -> Option<(f32, u32)> {
+        let first = prims.start;
+        let mut rest = (1u32 << prims.len()) - 1;
+        let mut best = None;
+        if let Some(block) = self.blocks.get(first as usize / SLOTS) {
+            if let Some((t, lane)) = block.closest(ray.origin, ray.dir, t_max, block.lanes) {
+                t_max = t;
+                best = Some((t, first + lane as u32));
+                *sub = 0;
+            }
+            rest &= !block.lanes;
+        }
+        while rest != 0 {
+            let prim = first + rest.trailing_zeros();
+            rest &= rest - 1;
+            let mut local = 0;
+            if let Some(t) = self.test(prim, ray, t_max, &mut local) {
+                t_max = t;
+                best = Some((t, prim));
+                *sub = local;
+            }
+        }
+        best
+    }
+
+    /// Whether something among a leaf's slots `prims` blocks the ray below `t_max`.
+    #[inline(always)]
+    fn leaf_occludes(&self, prims: std::ops::Range<u32>, ray: &Ray, t_max: f32) -> bool {
+        let first = prims.start;
+        let mut rest = (1u32 << prims.len()) - 1;
+        if let Some(block) = self.blocks.get(first as usize / SLOTS) {
+            if block.hits(ray.origin, ray.dir, t_max, block.lanes).0 != 0 {
+                return true;
+            }
+            rest &= !block.lanes;
+        }
+        while rest != 0 {
+            let prim = first + rest.trailing_zeros();
+            rest &= rest - 1;
+            if self.occludes(prim, ray, t_max) {
+                return true;
+            }
+        }
+        false
     }
 
     /// Whether the primitive blocks the ray below `t_max` (an any-hit query inside a moving
@@ -289,8 +387,10 @@ impl Accel {
         let mut sub = 0;
         match &self.bvh {
             Some(bvh) => bvh
-                .closest(ray, stats, |p, t_max| self.test(p, ray, t_max, &mut sub))
-                .map(|(t, prim)| self.hit(t, prim, sub)),
+                .closest_leaf(ray, stats, |prims, t_max| {
+                    self.leaf_closest(prims, ray, t_max, &mut sub)
+                })
+                .map(|(t, prim)| Hit { t, prim, sub }),
             None => {
                 let mut best: Option<Hit> = None;
                 let mut t_max = ray.t_max;
@@ -367,7 +467,7 @@ impl Accel {
     /// Whether anything blocks `ray` within `(0, ray.t_max)`.
     pub fn occluded(&self, ray: &Ray, stats: &mut TraversalStats) -> bool {
         match &self.bvh {
-            Some(bvh) => bvh.any(ray, stats, |p, t_max| self.occludes(p, ray, t_max)),
+            Some(bvh) => bvh.any_leaf_hit(ray, stats, |prims, t_max| self.leaf_occludes(prims, ray, t_max)),
             None => (0..self.prims.len() as u32).any(|p| {
                 stats.intersection_tests += 1;
                 self.occludes(p, ray, ray.t_max)
@@ -378,18 +478,19 @@ impl Accel {
     /// The unit shading normal of a hit (outward), for callers that need nothing else;
     /// cheaper than [`Accel::surface`] for analytic shapes.
     pub fn shading_normal(&self, ray: &Ray, hit: Hit) -> Vec3 {
+        if let Some((mesh, _)) = self.triangle_ids(hit.prim) {
+            let mesh = &self.meshes[mesh as usize];
+            // A flat triangle's normal needs neither the hit's barycentrics nor the mesh data.
+            if !mesh.geometry.normals.is_empty() {
+                return self.surface(ray, hit).ns;
+            }
+            let (_, e1, e2) = self.triangle_at(hit.prim);
+            let n = e1.cross(e2).normalize();
+            return if mesh.mirrored { -n } else { n };
+        }
         match self.prims[hit.prim as usize] {
             Primitive::Object(i) => self.objects[i as usize].world_normal(ray, hit.t),
-            // A flat triangle's normal needs neither the hit's barycentrics nor the mesh.
-            Primitive::Triangle { e1, e2, mesh, .. } if self.meshes[mesh as usize].geometry.normals.is_empty() => {
-                let n = e1.cross(e2).normalize();
-                if self.meshes[mesh as usize].mirrored {
-                    -n
-                } else {
-                    n
-                }
-            }
-            Primitive::Triangle { .. } | Primitive::Instance(_) => self.surface(ray, hit).ns,
+            Primitive::Triangle { .. } | Primitive::Instance(_) | Primitive::Empty => self.surface(ray, hit).ns,
         }
     }
 
@@ -425,6 +526,9 @@ impl Accel {
     /// the object.
     #[inline(always)]
     fn plain(&self, hit: Hit, needs: &[SurfaceNeeds]) -> Option<(&AffineNormal, u32, u32)> {
+        if self.triangle_ids(hit.prim).is_some() {
+            return None;
+        }
         let Primitive::Object(i) = self.prims[hit.prim as usize] else {
             return None;
         };
@@ -450,33 +554,54 @@ impl Accel {
     fn general_surface(&self, ray: &Ray, hit: Hit, needs: &[SurfaceNeeds], out: &mut SurfaceInteraction) {
         // Each arm stores its record into `out` itself: a record chosen by the `match` was
         // built on the stack and copied, stalling as above.
+        if let Some((mesh, triangle)) = self.triangle_ids(hit.prim) {
+            let (v0, e1, e2) = self.triangle_at(hit.prim);
+            let h = intersect_triangle(ray.origin, ray.dir, f32::INFINITY, v0, e1, e2);
+            let (b1, b2) = h.map_or((0.0, 0.0), |h| (h.b1, h.b2));
+            let at = TrianglePoint {
+                b1,
+                b2,
+                e1,
+                e2,
+                mesh,
+                triangle,
+            };
+            *out = triangle_surface(&self.meshes[mesh as usize], ray, hit.t, at, None);
+            return;
+        }
         match self.prims[hit.prim as usize] {
             Primitive::Object(i) => {
                 let o = &self.objects[i as usize];
                 object_surface(o, i, ray, hit.t, need(needs, o.material), out);
             }
-            Primitive::Triangle {
-                v0,
-                e1,
-                e2,
-                mesh,
-                triangle,
-            } => {
-                let h = intersect_triangle(ray.origin, ray.dir, f32::INFINITY, v0, e1, e2);
-                let (b1, b2) = h.map_or((0.0, 0.0), |h| (h.b1, h.b2));
-                let at = TrianglePoint {
-                    b1,
-                    b2,
-                    e1,
-                    e2,
-                    mesh,
-                    triangle,
-                };
-                *out = triangle_surface(&self.meshes[mesh as usize], ray, hit.t, at, None);
-            }
+            Primitive::Triangle { .. } => unreachable!("a triangle's block holds its ids"),
             Primitive::Instance(i) => *out = self.instance_surface(i, ray, hit),
+            Primitive::Empty => unreachable!("no query reports an empty slot's hit"),
         }
     }
+}
+
+/// The triangles of `prims` (in their final order) by blocks of four slots, for the
+/// 4-lane test; none when no slot holds a triangle, so that the leaves of analytic scenes
+/// do not look for any.
+fn triangle_blocks(prims: &[Primitive], meshes: &[Mesh]) -> Vec<TriangleBlock> {
+    if !prims.iter().any(|p| matches!(p, Primitive::Triangle { .. })) {
+        return Vec::new();
+    }
+    prims
+        .par_chunks(SLOTS)
+        .with_min_len(1024)
+        .map(|slots| {
+            let mut block = TriangleBlock::EMPTY;
+            for (lane, p) in slots.iter().enumerate() {
+                if let Primitive::Triangle { mesh, triangle } = *p {
+                    let [a, b, c] = meshes[mesh as usize].geometry.triangle(triangle as usize);
+                    block.set(lane, (mesh, triangle), a, b - a, c - a);
+                }
+            }
+            block
+        })
+        .collect()
 }
 
 impl Accel {
@@ -561,7 +686,10 @@ mod tests {
         assert_eq!(m.geometry, vertices * 12 + tris * 12);
         let tree = accel.bvh().expect("a tree").bytes();
         assert!(tree > 0);
-        assert_eq!(m.accel, tree + tris * std::mem::size_of::<Primitive>());
+        let slots = accel.prims.len();
+        assert!(slots >= tris && slots.is_multiple_of(SLOTS));
+        let blocks = slots / SLOTS * std::mem::size_of::<TriangleBlock>();
+        assert_eq!(m.accel, tree + slots * std::mem::size_of::<Primitive>() + blocks);
         let per = m.bytes_per_triangle().expect("triangles");
         assert!((per - (m.geometry + m.accel) as f64 / tris as f64).abs() < 1e-9);
         let none = Accel::build(
@@ -589,7 +717,7 @@ mod tests {
         assert_eq!(m3.geometry, m.geometry);
         let proto = three.instances[0].prototype().bytes();
         assert!(proto >= tree);
-        let top = three.bvh().expect("a tree").bytes() + 3 * std::mem::size_of::<Primitive>();
+        let top = three.bvh().expect("a tree").bytes() + three.prims.len() * std::mem::size_of::<Primitive>();
         assert_eq!(
             m3.accel,
             top + proto + 3 * std::mem::size_of::<instance::MeshInstance>()
