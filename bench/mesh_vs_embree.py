@@ -377,7 +377,8 @@ def cycles_row(rounds, width, height):
         wall.append(time.perf_counter() - t0)
         s = json.loads(js.read_text())
         ours.append((s["build_ms"] + s["render_ms"]) / 1e3)
-        tris = s["triangles"]
+        # Placed, not stored: the spheres are instances of one mesh since issue 32.
+        tris = s.get("placed_triangles", s["triangles"])
     return cyc, ours, wall, tris
 
 

@@ -304,6 +304,26 @@ pub trait PrimitiveTests {
         self.one(i, prim, t_max).is_some()
     }
 
+    /// Ray `i` against the leaf slots `prims`, for a ray that traverses on its own: the
+    /// nearest hit below `t_max`, its distance and slot. By default slot by slot with
+    /// [`PrimitiveTests::one`].
+    fn leaf(&mut self, i: usize, prims: std::ops::Range<u32>, mut t_max: f32) -> Option<(f32, u32)> {
+        let mut best = None;
+        for prim in prims {
+            if let Some(t) = self.one(i, prim, t_max) {
+                t_max = t;
+                best = Some((t, prim));
+            }
+        }
+        best
+    }
+
+    /// Whether something among the leaf slots `prims` blocks ray `i` below `t_max`, for a
+    /// ray that traverses on its own. By default slot by slot with [`PrimitiveTests::any`].
+    fn leaf_any(&mut self, i: usize, mut prims: std::ops::Range<u32>, t_max: f32) -> bool {
+        prims.any(|prim| self.any(i, prim, t_max))
+    }
+
     /// [`PrimitiveTests::all`] of the rays `ids` only: sets `t[i]` for `i` in `ids` to ray
     /// `i`'s hit distance, where it is below `rays.t_max[i]`, or to something at or above
     /// that (infinity for no hit). False for primitives without such a test.
@@ -443,9 +463,10 @@ impl Bvh {
         tests: &mut T,
     ) -> Option<(f32, u32)> {
         if ANY {
-            self.any(r, stats, |p, t| tests.any(i, p, t)).then_some((0.0, u32::MAX))
+            self.any_leaf_hit(r, stats, |prims, t| tests.leaf_any(i, prims, t))
+                .then_some((0.0, u32::MAX))
         } else {
-            self.closest(r, stats, |p, t| tests.one(i, p, t))
+            self.closest_leaf(r, stats, |prims, t| tests.leaf(i, prims, t))
         }
     }
 
@@ -698,6 +719,22 @@ impl PrimitiveTests for CoherentTests<'_> {
     #[inline]
     fn any(&mut self, i: usize, prim: u32, t_max: f32) -> bool {
         self.accel.occludes(prim, &self.rays[i], t_max)
+    }
+
+    /// The leaf test of [`Accel::intersect`], triangles four at a time.
+    #[inline]
+    fn leaf(&mut self, i: usize, prims: std::ops::Range<u32>, t_max: f32) -> Option<(f32, u32)> {
+        let mut sub = 0;
+        let hit = self.accel.leaf_closest(prims, &self.rays[i], t_max, &mut sub);
+        if let (Some(_), Some(slot)) = (hit, self.subs.get_mut(i)) {
+            *slot = sub;
+        }
+        hit
+    }
+
+    #[inline]
+    fn leaf_any(&mut self, i: usize, prims: std::ops::Range<u32>, t_max: f32) -> bool {
+        self.accel.leaf_occludes(prims, &self.rays[i], t_max)
     }
 
     fn all(&mut self, prim: u32, rays: &RayArrays, t: &mut [f32]) -> bool {
