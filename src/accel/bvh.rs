@@ -37,7 +37,7 @@ pub(super) type Lanes = f32x8;
 /// triangles for a 4-lane test, `triangles.rs`).
 pub(super) const LEAF: u32 = 1 << 31;
 /// Slots per leaf.
-pub(super) const SLOTS: usize = 4;
+pub const SLOTS: usize = 4;
 /// Block numbers must fit the 29 bits a leaf reference leaves for them; every leaf holds a
 /// primitive, so there are no more blocks than primitives.
 const MAX_PRIMS: usize = 1 << 29;

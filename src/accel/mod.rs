@@ -16,14 +16,13 @@ mod coherent;
 mod instance;
 mod triangles;
 
-pub use bvh::{Bvh, LeafTest, SplitMethod, TraversalStats};
+pub use bvh::{Bvh, LeafTest, SplitMethod, TraversalStats, EMPTY_SLOT, SLOTS};
 use coherent::CoherentTests;
 pub use coherent::{PrimitiveTests, RayLanes};
 
 use crate::math::{Aabb, Ray, Region, Vec3};
 use crate::shape::surface::{need, object_surface, triangle_surface, write_plain, TrianglePoint};
 use crate::shape::{intersect_triangle, AffineNormal, Mesh, MeshGeometry, Object, SurfaceInteraction, SurfaceNeeds};
-use bvh::{EMPTY_SLOT, SLOTS};
 use instance::{MeshInstance, Prototype};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -46,7 +45,7 @@ impl Default for AccelKind {
 }
 
 /// One slot of the acceleration structure's primitive array. A triangle's vertices are in
-/// the [`TriangleBlock`] of its slot's block of four, stored for the 4-lane test.
+/// triangle block of its slot's block of four (`triangles.rs`), stored for the 4-lane test.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Primitive {
     /// Triangle `triangle` of mesh `mesh`.
