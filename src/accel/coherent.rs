@@ -641,23 +641,13 @@ fn test_one_by_one<T: PrimitiveTests, const ANY: bool>(
     t_max: &mut [f32],
     best: &mut [u32],
 ) {
-    for &i in crossing {
-        let i = i as usize;
-        // A ray stopped by an earlier primitive of this leaf is done.
-        if ANY && best[i] != NO_HIT {
-            continue;
-        }
-        let id = ids.map_or(i, |ids| ids[i] as usize);
-        let hit = if ANY {
-            tests.any(id, prim, t_max[i]).then_some(0.0)
+    ray_by_ray::<ANY>(crossing, ids, t_max, best, |id, t| {
+        if ANY {
+            tests.any(id, prim, t).then_some((0.0, prim))
         } else {
-            tests.one(id, prim, t_max[i])
-        };
-        if let Some(t) = hit {
-            t_max[i] = found::<ANY>(t);
-            best[i] = prim;
+            tests.one(id, prim, t).map(|t| (t, prim))
         }
-    }
+    });
 }
 
 /// The slots `block` of the leaf at `first` tested in one 4-lane test ray by ray, for the
@@ -672,13 +662,27 @@ fn test_block<T: PrimitiveTests, const ANY: bool>(
     t_max: &mut [f32],
     best: &mut [u32],
 ) {
+    ray_by_ray::<ANY>(crossing, ids, t_max, best, |id, t| tests.block(id, first, block, t));
+}
+
+/// For each ray of `crossing` (which `ids` maps to the query's) still going: `test(id,
+/// t_max)` is its hit, a distance and a slot, which becomes its `t_max` and best.
+#[inline(always)]
+fn ray_by_ray<const ANY: bool>(
+    crossing: &[u32],
+    ids: Option<&[u32]>,
+    t_max: &mut [f32],
+    best: &mut [u32],
+    mut test: impl FnMut(usize, f32) -> Option<(f32, u32)>,
+) {
     for &i in crossing {
         let i = i as usize;
+        // A ray stopped by an earlier primitive of this leaf is done.
         if ANY && best[i] != NO_HIT {
             continue;
         }
         let id = ids.map_or(i, |ids| ids[i] as usize);
-        if let Some((t, slot)) = tests.block(id, first, block, t_max[i]) {
+        if let Some((t, slot)) = test(id, t_max[i]) {
             t_max[i] = found::<ANY>(t);
             best[i] = slot;
         }
