@@ -183,7 +183,7 @@ impl Bvh {
                 collapse(&bin, &sorted, 0, &mut bvh.nodes, &mut order, 0);
             }
         }
-        bvh.small_stack = 3 * bvh.depth() < SMALL_STACK;
+        bvh.small_stack = 7 * bvh.depth() < SMALL_STACK;
         bvh.leaves = bvh
             .nodes
             .iter()
