@@ -513,7 +513,8 @@ impl Bvh {
             // triangles of a dense mesh), testing only those is cheaper.
             let dense = crossing * SPARSE_FRACTION >= n as u64;
             let mut listed = None;
-            let first = leaf_range(leaf.child).start;
+            let prims = leaf_range(leaf.child);
+            let first = prims.start;
             // Few rays: each tests the leaf's triangles in one 4-lane test, as on its own.
             let block = if dense { 0 } else { tests.block_lanes(first) };
             if block != 0 {
@@ -522,7 +523,7 @@ impl Bvh {
                 test_block::<T, ANY>(tests, first, block, &lanes.crossing[..count], ids, t_max, best);
                 counted += crossing * u64::from(block.count_ones());
             }
-            for prim in leaf_range(leaf.child) {
+            for prim in prims {
                 if block & 1 << (prim - first) != 0 {
                     continue;
                 }

@@ -36,17 +36,9 @@ impl Prototype {
             }
             AccelKind::BruteForce => (None, (0..boxes.len() as u32).collect()),
         };
-        let blocks = order
-            .chunks(SLOTS)
-            .map(|slots| {
-                let mut block = TriangleBlock::EMPTY;
-                for (lane, &ti) in slots.iter().enumerate().filter(|(_, &ti)| ti != EMPTY_SLOT) {
-                    let [a, b, c] = geometry.triangle(ti as usize);
-                    block.set(lane, (0, ti), a, b - a, c - a);
-                }
-                block
-            })
-            .collect();
+        let blocks = TriangleBlock::fill(&order, |&ti| {
+            (ti != EMPTY_SLOT).then(|| ((0, ti), geometry.triangle(ti as usize)))
+        });
         Prototype { bvh, blocks, bounds }
     }
 

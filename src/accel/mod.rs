@@ -587,20 +587,13 @@ fn triangle_blocks(prims: &[Primitive], meshes: &[Mesh]) -> Vec<TriangleBlock> {
     if !prims.iter().any(|p| matches!(p, Primitive::Triangle { .. })) {
         return Vec::new();
     }
-    prims
-        .par_chunks(SLOTS)
-        .with_min_len(1024)
-        .map(|slots| {
-            let mut block = TriangleBlock::EMPTY;
-            for (lane, p) in slots.iter().enumerate() {
-                if let Primitive::Triangle { mesh, triangle } = *p {
-                    let [a, b, c] = meshes[mesh as usize].geometry.triangle(triangle as usize);
-                    block.set(lane, (mesh, triangle), a, b - a, c - a);
-                }
-            }
-            block
-        })
-        .collect()
+    TriangleBlock::fill(prims, |p| match *p {
+        Primitive::Triangle { mesh, triangle } => {
+            let vertices = meshes[mesh as usize].geometry.triangle(triangle as usize);
+            Some(((mesh, triangle), vertices))
+        }
+        _ => None,
+    })
 }
 
 impl Accel {

@@ -11,6 +11,7 @@
 use super::bvh::SLOTS;
 use crate::math::Vec3;
 use glam::Vec4;
+use rayon::prelude::*;
 
 // A block's lanes are the slots of one BVH leaf.
 const _: () = assert!(SLOTS == 4);
@@ -43,9 +44,32 @@ impl TriangleBlock {
         lanes: 0,
     };
 
-    /// Puts triangle `triangle` of mesh `mesh`, with vertex `v0` and edges `e1`, `e2`, into
-    /// `lane`.
-    pub fn set(&mut self, lane: usize, (mesh, triangle): (u32, u32), v0: Vec3, e1: Vec3, e2: Vec3) {
+    /// The blocks of a primitive array, block `k` holding slots `4k..4k + 4`:
+    /// `triangle(slot)` is a slot's triangle (its mesh and triangle numbers and its three
+    /// vertices), or `None` for a slot that holds something else or nothing.
+    pub fn fill<T: Sync>(
+        slots: &[T],
+        triangle: impl Fn(&T) -> Option<((u32, u32), [Vec3; 3])> + Sync,
+    ) -> Vec<TriangleBlock> {
+        slots
+            .par_chunks(SLOTS)
+            .with_min_len(1024)
+            .map(|slots| {
+                let mut block = TriangleBlock::EMPTY;
+                for (lane, slot) in slots.iter().enumerate() {
+                    if let Some((ids, vertices)) = triangle(slot) {
+                        block.set(lane, ids, vertices);
+                    }
+                }
+                block
+            })
+            .collect()
+    }
+
+    /// Puts triangle `ids` (mesh and triangle numbers) with vertices `[a, b, c]` into
+    /// `lane`, as vertex `a` and the edges `b − a`, `c − a` that the test reads.
+    pub fn set(&mut self, lane: usize, (mesh, triangle): (u32, u32), [a, b, c]: [Vec3; 3]) {
+        let (v0, e1, e2) = (a, b - a, c - a);
         for k in 0..3 {
             self.v0[k][lane] = v0[k];
             self.e1[k][lane] = e1[k];
@@ -155,7 +179,7 @@ mod tests {
                 .collect();
             let mut block = TriangleBlock::EMPTY;
             for (lane, [a, b, c]) in tris.iter().enumerate() {
-                block.set(lane, (0, lane as u32), *a, *b - *a, *c - *a);
+                block.set(lane, (0, lane as u32), [*a, *b, *c]);
             }
             for k in 0..8 {
                 // Aimed at a point near one of the triangles, often just past an edge.
@@ -192,9 +216,10 @@ mod tests {
     #[test]
     fn set_and_read_back() {
         let mut block = TriangleBlock::EMPTY;
-        block.set(2, (7, 9), Vec3::new(1.0, 2.0, 3.0), Vec3::X, Vec3::Y);
+        let v0 = Vec3::new(1.0, 2.0, 3.0);
+        block.set(2, (7, 9), [v0, v0 + Vec3::X, v0 + Vec3::Y]);
         assert_eq!(block.lanes, 0b100);
-        assert_eq!(block.triangle(2), (Vec3::new(1.0, 2.0, 3.0), Vec3::X, Vec3::Y));
+        assert_eq!(block.triangle(2), (v0, Vec3::X, Vec3::Y));
         assert_eq!((block.ids(2), block.ids(1)), (Some((7, 9)), None));
         assert_eq!(std::mem::size_of::<TriangleBlock>(), 192);
     }
