@@ -686,7 +686,7 @@ impl PathTracer {
             };
             return st
                 .scatter_ok
-                .then(|| Scattering::Lanes(facing, recipe.inputs(met.texture, alpha_min, si.front_face)));
+                .then(|| Scattering::Lanes(facing, recipe.inputs(met.texture, alpha_min)));
         }
         let at = shade_met(scene, si, &met, alpha_min, cx.graph, shading);
         let m = &scene.materials[si.material as usize];

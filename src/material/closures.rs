@@ -481,7 +481,8 @@ fn coat_layer(p: &PrincipledDesc, ctx: &ShadingContext, w: f32, s: &mut Shading)
     let coat_ctx = ctx.axes.coat_n.map(|c| ctx.about_normal(c));
     let cctx = coat_ctx.as_ref().unwrap_or(ctx);
     let a = alpha(p.coat_roughness, cctx);
-    let e = eta(p.coat_ior, cctx);
+    // Like the specular layer, the coat is not inverted on a back face.
+    let e = p.coat_ior.max(1.0 + 1e-4);
     let f_avg = Vec3::splat(mf::fresnel_avg(e));
     let ms = mf::multiscatter(cctx.mu_o, a, f_avg);
     let a_coat = mf::albedo_dielectric(cctx.mu_o, a, e) * ms.x;
@@ -592,14 +593,15 @@ fn specular_layer(
     tint: Vec3,
     s: &mut Shading,
 ) -> f32 {
-    if let Some(film) = film(p.thin_film, Some(specular_ior(p).unwrap_or(1.0)), ctx) {
+    // Unlike a glass, the layer is the same seen from either face: Cycles inverts neither
+    // its IOR nor its film's on a back face (a ray inside a cut-out ball meets it there).
+    if let Some(film) = film(p.thin_film, None, ctx) {
         // A film's specular layer is isotropic (anisotropy and a film together are rare).
         return filmed_specular_layer(p, facets.alpha, ctx, weight * tint, film, s);
     }
-    let Some(ior) = specular_ior(p).filter(|_| weight > 0.0) else {
+    let Some(eta_eff) = specular_eta(p).filter(|_| weight > 0.0) else {
         return 0.0;
     };
-    let eta_eff = eta(ior, ctx);
     // Anisotropic facets' albedo is the isotropic one of their mean α.
     let a = facets.mean_alpha(ctx);
     let smooth = a < mf::SMOOTH_ALPHA;
@@ -651,7 +653,7 @@ fn filmed_specular_layer(
     if weight.max_element() <= 0.0 {
         return 0.0;
     }
-    let eta_eff = eta(specular_ior(p).unwrap_or(1.0), ctx);
+    let eta_eff = specular_eta(p).unwrap_or(1.0);
     let real_f0 = ((eta_eff - 1.0) / (eta_eff + 1.0)).powi(2);
     let f0 = (p.specular_tint.max(Vec3::ZERO) * real_f0).min(Vec3::ONE);
     let share = bsdf::fresnel_remap_share(mf::fresnel_avg(eta_eff), eta_eff);
@@ -674,15 +676,25 @@ fn filmed_specular_layer(
     (f * darkening).max_element().clamp(0.0, 1.0)
 }
 
-/// The IOR of the dielectric whose F0 is Principled's: the IOR's F0 scaled by
-/// `2 × Specular IOR Level`; `None` when that F0 is 0 (no specular layer).
-fn specular_ior(p: &PrincipledDesc) -> Option<f32> {
-    let f0 = ((p.ior - 1.0) / (p.ior + 1.0)).powi(2) * 2.0 * p.specular_ior_level.max(0.0);
-    if f0 <= 0.0 {
-        return None;
-    }
-    let sf0 = f0.sqrt().min(0.99);
-    Some((1.0 + sf0) / (1.0 - sf0))
+/// The relative IOR of Principled's specular layer, on either face, as Cycles derives it:
+/// the IOR, or at a Specular IOR Level other than 0.5 the IOR whose F0 is the IOR's scaled
+/// by `2 × level` (kept below 1 for an IOR below 1); `None` when it is 1 (no layer).
+fn specular_eta(p: &PrincipledDesc) -> Option<f32> {
+    let ior = p.ior.max(1e-5);
+    let level = p.specular_ior_level.max(0.0);
+    let eta = if level == 0.5 {
+        ior
+    } else {
+        let f0 = ((ior - 1.0) / (ior + 1.0)).powi(2) * 2.0 * level;
+        let sf0 = f0.clamp(0.0, 0.99).sqrt();
+        let eta = (1.0 + sf0) / (1.0 - sf0);
+        if ior < 1.0 {
+            1.0 / eta
+        } else {
+            eta
+        }
+    };
+    (eta != 1.0).then_some(eta)
 }
 
 /// How a material whose closures are always one Diffuse and one rough Glossy lobe (or
@@ -706,12 +718,12 @@ pub struct Recipe {
     pub diffuse_scale: f32,
 }
 
-/// A dielectric specular layer's relative index and its hemispherical average Fresnel,
-/// seen from the front face and from the back.
+/// A dielectric specular layer's relative index and its hemispherical average Fresnel
+/// (the same from either face).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpecularLayer {
-    pub eta: [f32; 2],
-    pub f_avg: [f32; 2],
+    pub eta: f32,
+    pub f_avg: f32,
 }
 
 /// A lobe's weight before the hit's texture: `colour × weight`, where the colour is
@@ -833,15 +845,14 @@ impl Recipe {
     }
 
     /// The inputs of [`Recipe::build`] at a hit with colour texture `texture` and Filter
-    /// Glossy's `alpha_min`, seen from the front face or not ([`ShadingContext`]).
+    /// Glossy's `alpha_min` (the same on either face).
     #[inline]
-    pub fn inputs(&self, texture: Option<Vec3>, alpha_min: f32, front_face: bool) -> RecipeInputs {
+    pub fn inputs(&self, texture: Option<Vec3>, alpha_min: f32) -> RecipeInputs {
         let (glossy, roughness) = match self.glossy {
             Some((l, r)) => (l.weight(texture), r),
             None => (Vec3::ZERO, 1.0),
         };
-        let side = if front_face { 0 } else { 1 };
-        let (eta, f_avg) = self.specular.map_or((0.0, 0.0), |l| (l.eta[side], l.f_avg[side]));
+        let (eta, f_avg) = self.specular.map_or((0.0, 0.0), |l| (l.eta, l.f_avg));
         RecipeInputs {
             diffuse: self.diffuse.map_or(Vec3::ZERO, |l| l.weight(texture)),
             glossy,
@@ -957,14 +968,9 @@ fn principled_recipe(p: &PrincipledDesc, l: &LobeDesc, has_texture: bool) -> Opt
     } else {
         TextureUse::Ignore
     };
-    let specular = specular_ior(p).filter(|_| opaque > 0.0).map(|ior| {
-        // `eta`, seen from either side.
-        let front = ior.max(1.0 + 1e-4);
-        let eta = [front, 1.0 / front];
-        SpecularLayer {
-            eta,
-            f_avg: eta.map(mf::fresnel_avg),
-        }
+    let specular = specular_eta(p).filter(|_| opaque > 0.0).map(|eta| SpecularLayer {
+        eta,
+        f_avg: mf::fresnel_avg(eta),
     });
     let white = RecipeLobe {
         color: Vec3::ONE,
@@ -1192,14 +1198,13 @@ mod tests {
                     };
                     let mut s = Shading::default();
                     shade_into(&m, &ctx, &mut s);
-                    let built = Recipe::build(&recipe.inputs(texture, alpha_min, front_face), mu_o);
+                    let built = Recipe::build(&recipe.inputs(texture, alpha_min), mu_o);
                     let what = format!("{m:?} mu {mu_o} alpha_min {alpha_min} front {front_face}");
                     assert_eq!(built, s.bsdf.standard(), "{what}");
                     // The Principled layer's Fresnel and its albedo's toll on the diffuse.
                     if let Some(layer) = recipe.specular {
-                        let side = if front_face { 0 } else { 1 };
                         let built = built.unwrap();
-                        assert_eq!(built.eta, layer.eta[side], "{what}");
+                        assert_eq!(built.eta, layer.eta, "{what}");
                         let unlayered = texture.unwrap_or(base).x * m.lobes[0].weight;
                         assert!(built.diffuse.x < unlayered, "{what}: {}", built.diffuse);
                     }
@@ -1289,11 +1294,59 @@ mod tests {
                 })
                 .collect();
             assert_eq!(films.len(), 3, "{front_face}");
+            // Only the transmission's film is seen relative to the glass from inside; the
+            // metal's and the specular layer's are the same on both faces, as in Cycles.
             let glass = if front_face { 1.4 } else { 1.4 / 1.5 };
-            assert_eq!(films.iter().map(|f| f.ior).collect::<Vec<_>>(), [1.4, glass, glass]);
+            assert_eq!(films.iter().map(|f| f.ior).collect::<Vec<_>>(), [1.4, glass, 1.4]);
             let none = shade(&with(0.1, 0.5, 0.5), &ctx);
             assert!(!format!("{:?}", none.bsdf.lobes()).contains("Film"));
         }
+    }
+
+    #[test]
+    fn an_opaque_principled_is_the_same_seen_from_either_face() {
+        // Cycles inverts the IOR on a back face for the transmission lobe only: the
+        // specular layer and the coat keep theirs (seen from inside a cut-out ball, an
+        // inverted layer has total internal reflection, and the ball glowed 2% bright).
+        let p = PrincipledDesc {
+            coat_weight: 0.5,
+            coat_roughness: 0.3,
+            coat_ior: 1.6,
+            ..PrincipledDesc::default()
+        };
+        let mut m = plain();
+        m.lobes = vec![LobeDesc {
+            weight: 1.0,
+            color: Vec3::new(0.2, 0.8, 0.3),
+            textured: false,
+            kind: LobeKind::Principled(p),
+        }];
+        for mu_o in [0.1, 0.5, 1.0] {
+            let side = |front_face| {
+                let ctx = ShadingContext {
+                    mu_o,
+                    front_face,
+                    ..ShadingContext::default()
+                };
+                format!("{:?}", shade(&m, &ctx).bsdf.lobes())
+            };
+            assert_eq!(side(true), side(false), "mu_o {mu_o}");
+        }
+        // A glass is not: its lobe is relative to the medium on either side.
+        let glass = PrincipledDesc {
+            transmission: 1.0,
+            ..PrincipledDesc::default()
+        };
+        m.lobes[0].kind = LobeKind::Principled(glass);
+        let lobes = |front_face| {
+            let ctx = ShadingContext {
+                mu_o: 0.5,
+                front_face,
+                ..ShadingContext::default()
+            };
+            format!("{:?}", shade(&m, &ctx).bsdf.lobes())
+        };
+        assert_ne!(lobes(true), lobes(false));
     }
 
     #[test]

@@ -86,12 +86,6 @@ def render_both(raytracer, tmp_path, build, written):
     return f, alpha_error, cyc.mean(axis=(0, 1)), ours.mean(axis=(0, 1))
 
 
-# The ball lets half the light through: ours is 1% bright all over, as for any
-# alpha-blended surface (alpha-cutout in test_materials_vs_cycles), holdout or not.
-KNOWN = {
-    "holdout-object-see-through": "indirect light around alpha-blended surfaces is brighter than Cycles'",
-}
-
 _RENDERS = {}
 
 
@@ -112,8 +106,7 @@ def test_holdout_alpha_matches_cycles(raytracer, tmp_path_factory, case):
     assert alpha_error <= ALPHA_MAX, f"{case}: alpha error {alpha_error:.4f}"
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(reason=KNOWN[c], strict=True))
-                                  if c in KNOWN else c for c in CASES])
+@pytest.mark.parametrize("case", list(CASES))
 def test_holdout_image_matches_cycles(raytracer, tmp_path_factory, case):
     f, _, c, o = rendered(raytracer, tmp_path_factory, case)
     assert f <= FLIP_MAX, f"{case}: FLIP {f:.4f}"

@@ -564,11 +564,8 @@ def flip(raytracer, ref_png, test_png):
     return float(re.search(r"^FLIP\s+([-+0-9.eE]+)", out, re.M).group(1))
 
 
-# Alpha blending matches Cycles in direct light only: with indirect bounces ours is 3-5%
-# brighter around the ball (also with a constant alpha and no graph, so the graph is not the
-# cause; see the issue's notes). Strict: the day it passes, this mark must go.
+# Strict: the day one passes, its mark must go.
 KNOWN = {
-    "alpha-cutout": "indirect light around alpha-blended surfaces is brighter than Cycles'",
     # FLIP 0.032 and 0.039: the ball 1-5% bright in the channels whose F0 is near 1 (the
     # conductor's Fresnel matches the exact formula to 1e-5; multiscatter at high Fss is the
     # suspect, as the Principled metal of metallic-math is 0.7% bright too).
