@@ -156,6 +156,7 @@ pub fn shade_into(m: &Material, ctx: &ShadingContext, s: &mut Shading) {
     s.bsdf.finish();
 }
 
+/// A lobe's α: roughness², at least Filter Glossy's `alpha_min`.
 fn alpha(roughness: f32, ctx: &ShadingContext) -> f32 {
     (roughness * roughness).max(ctx.alpha_min)
 }
@@ -195,22 +196,28 @@ fn multiscatter(d: Distribution, mu_o: f32, a: f32, f_avg: Vec3) -> Vec3 {
 
 /// A Glossy BSDF: F = colour, and with Multiscatter GGX compensation with F_avg = colour.
 fn glossy(s: &mut Shading, weight: Vec3, roughness: f32, distribution: Distribution, ctx: &ShadingContext) {
-    let a = alpha(roughness, ctx);
+    let a = roughness * roughness;
     let stretch = (ctx.axes.anisotropy.abs() > 1e-4).then(|| anisotropic::glossy_alphas(a, ctx.axes.anisotropy));
     let facets = Facets {
         alpha: a,
         stretch,
         distribution,
+        alpha_min: ctx.alpha_min,
     };
     reflect(s, ctx, facets, Fresnel::One, weight, weight);
 }
 
-/// A reflection lobe's facets: α, and αx, αy when anisotropic.
+/// A reflection lobe's facets: α, and αx, αy when anisotropic, as the material sets them,
+/// and Filter Glossy's least α. The lobe itself is blurred to `alpha_min`, but its energy
+/// compensation and the albedo it takes from the layers beneath keep the material's α:
+/// Cycles sets those up with the closure and blurs the closure afterwards
+/// (`surface_shader_prepare_closures`), without recomputing them.
 #[derive(Clone, Copy)]
 struct Facets {
     alpha: f32,
     stretch: Option<(f32, f32)>,
     distribution: Distribution,
+    alpha_min: f32,
 }
 
 impl Facets {
@@ -221,7 +228,13 @@ impl Facets {
             alpha: a,
             stretch: (amount > 0.0).then(|| anisotropic::principled_alphas(a, amount)),
             distribution,
+            alpha_min: ctx.alpha_min,
         }
+    }
+
+    /// The blurred lobe's α (Cycles' `bsdf_microfacet_blur`: each α at least `alpha_min`).
+    fn lobe_alpha(&self) -> f32 {
+        self.alpha.max(self.alpha_min)
     }
 
     /// The α of the isotropic lobe with the same albedo (the one anisotropic lobes look
@@ -242,16 +255,26 @@ fn reflect(s: &mut Shading, ctx: &ShadingContext, facets: Facets, fresnel: Fresn
     match ctx.anisotropic(facets.stretch, beckmann) {
         Some((aniso, frame)) => {
             let ms = multiscatter(facets.distribution, ctx.mu_o, aniso.mean_alpha(), f_avg);
+            let blurred = Aniso {
+                ax: aniso.ax.max(facets.alpha_min),
+                ay: aniso.ay.max(facets.alpha_min),
+                ..aniso
+            };
             s.bsdf.enter(frame);
-            s.bsdf
-                .push(ms * weight, Closure::Anisotropic { facets: aniso, fresnel });
+            s.bsdf.push(
+                ms * weight,
+                Closure::Anisotropic {
+                    facets: blurred,
+                    fresnel,
+                },
+            );
             s.bsdf.enter(ctx.base_frame());
             ms
         }
         None => {
             let ms = multiscatter(facets.distribution, ctx.mu_o, facets.alpha, f_avg);
             let closure = Closure::Reflect {
-                alpha: facets.alpha,
+                alpha: facets.lobe_alpha(),
                 fresnel,
                 beckmann,
             };
@@ -390,7 +413,7 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
     let (w, tint) = coat_layer(p, ctx, w, s);
     // Cycles: the emission lies under the alpha and the coat.
     s.emission += p.emission * (p.emission_strength * w) * tint;
-    let a = alpha(p.roughness, ctx);
+    let a = p.roughness * p.roughness;
     let metallic = p.metallic.clamp(0.0, 1.0);
     let facets = Facets::principled(a, p.distribution, ctx);
     if metallic > 0.0 {
@@ -416,14 +439,14 @@ fn principled(p: &PrincipledDesc, base: Vec3, weight: f32, ctx: &ShadingContext,
         };
         let closure = match fresnel {
             Some(fresnel) => Closure::DielectricRgb {
-                alpha: a,
+                alpha: facets.lobe_alpha(),
                 eta: e,
                 trans,
                 fresnel,
                 beckmann: false,
             },
             None => Closure::Dielectric {
-                alpha: a,
+                alpha: facets.lobe_alpha(),
                 eta: eta(p.ior, ctx),
                 refl: Vec3::ONE,
                 trans,
@@ -480,7 +503,8 @@ fn coat_layer(p: &PrincipledDesc, ctx: &ShadingContext, w: f32, s: &mut Shading)
     }
     let coat_ctx = ctx.axes.coat_n.map(|c| ctx.about_normal(c));
     let cctx = coat_ctx.as_ref().unwrap_or(ctx);
-    let a = alpha(p.coat_roughness, cctx);
+    // The compensation and albedo take the coat's own α, the lobe Filter Glossy's (`Facets`).
+    let a = p.coat_roughness * p.coat_roughness;
     // Like the specular layer, the coat is not inverted on a back face.
     let e = p.coat_ior.max(1.0 + 1e-4);
     let f_avg = Vec3::splat(mf::fresnel_avg(e));
@@ -490,7 +514,7 @@ fn coat_layer(p: &PrincipledDesc, ctx: &ShadingContext, w: f32, s: &mut Shading)
     s.bsdf.push(
         ms * (w * p.coat_weight),
         Closure::Reflect {
-            alpha: a,
+            alpha: a.max(cctx.alpha_min),
             fresnel: Fresnel::Dielectric(e),
             beckmann: false,
         },
@@ -560,7 +584,7 @@ fn metallic(
     ctx: &ShadingContext,
     s: &mut Shading,
 ) {
-    let a = alpha(roughness.clamp(0.0, 1.0), ctx);
+    let a = roughness.clamp(0.0, 1.0).powi(2);
     let (fresnel, f_avg) = match fresnel {
         MetalFresnel::F82 { base, edge_tint } => {
             let base = base.clamp(Vec3::ZERO, Vec3::ONE);
@@ -661,7 +685,8 @@ fn filmed_specular_layer(
     s.bsdf.push(
         ms * weight,
         Closure::Reflect {
-            alpha: a,
+            // Blurred, while the compensation keeps the layer's own α (`Facets`).
+            alpha: a.max(ctx.alpha_min),
             fresnel: Fresnel::FilmTinted { eta: eta_eff, f0, film },
             beckmann: false,
         },
@@ -871,15 +896,10 @@ impl Recipe {
     #[inline(always)]
     pub fn layer_albedo(x: &RecipeInputs, mu_o: f32) -> f32 {
         if x.eta > 0.0 {
-            mf::albedo_dielectric(mu_o, Self::alpha(x), x.eta)
+            mf::albedo_dielectric(mu_o, x.roughness * x.roughness, x.eta)
         } else {
             0.0
         }
-    }
-
-    #[inline(always)]
-    fn alpha(x: &RecipeInputs) -> f32 {
-        (x.roughness * x.roughness).max(x.alpha_min)
     }
 
     /// The BSDF [`shade_into`] builds (as [`Bsdf::standard`] gives it) where `wo` makes
@@ -899,12 +919,14 @@ impl Recipe {
     /// layer's arithmetic out. Branch-free, for loops over many hits.
     #[inline(always)]
     pub fn build_with<const LAYERED: bool>(x: &RecipeInputs, mu_o: f32, layer_albedo: f32) -> Option<Standard> {
-        let a = Self::alpha(x);
+        // The compensation keeps the material's α, the lobe takes Filter Glossy's (`Facets`).
+        let a_energy = x.roughness * x.roughness;
+        let a = a_energy.max(x.alpha_min);
         // Cycles' multiscatter takes the lobe colour as F_avg for Glossy, the dielectric's
         // average Fresnel for Principled (`specular_layer`).
         let layered = LAYERED && x.eta > 0.0;
         let f_avg = if layered { Vec3::splat(x.f_avg) } else { x.glossy };
-        let ms = mf::multiscatter(mu_o, a, f_avg);
+        let ms = mf::multiscatter(mu_o, a_energy, f_avg);
         let g = x.glossy * ms;
         let diffuse = if LAYERED {
             // Without a layer, `diffuse_scale` is 1 and `a_spec` 0, which leave the bits.
@@ -1301,6 +1323,45 @@ mod tests {
             let none = shade(&with(0.1, 0.5, 0.5), &ctx);
             assert!(!format!("{:?}", none.bsdf.lobes()).contains("Film"));
         }
+    }
+
+    #[test]
+    fn filter_glossy_blurs_lobes_but_not_their_energy_terms() {
+        // Cycles blurs a closure after its setup has fixed its multiscatter compensation
+        // and the albedo the layers beneath lose, and does not recompute them. Recomputed
+        // at the blurred α, a metal seen after a diffuse bounce came out a few percent bright.
+        let p = PrincipledDesc {
+            roughness: 0.3,
+            coat_weight: 0.5,
+            coat_roughness: 0.2,
+            ..PrincipledDesc::default()
+        };
+        let mut m = plain();
+        m.lobes = vec![LobeDesc {
+            weight: 1.0,
+            color: Vec3::new(0.2, 0.8, 0.3),
+            textured: false,
+            kind: LobeKind::Principled(p),
+        }];
+        let lobes = |alpha_min| {
+            let ctx = ShadingContext {
+                mu_o: 0.6,
+                alpha_min,
+                ..ShadingContext::default()
+            };
+            shade(&m, &ctx).bsdf.lobes().to_vec()
+        };
+        let (sharp, blurred) = (lobes(0.0), lobes(0.45));
+        assert_eq!(sharp.len(), blurred.len());
+        let mut reflections = 0;
+        for (a, b) in sharp.iter().zip(&blurred) {
+            assert_eq!(a.weight, b.weight, "{a:?} / {b:?}");
+            if let (Closure::Reflect { alpha: sa, .. }, Closure::Reflect { alpha: ba, .. }) = (a.closure, b.closure) {
+                assert!(sa < 0.1 && ba == 0.45, "{sa} -> {ba}");
+                reflections += 1;
+            }
+        }
+        assert_eq!(reflections, 2, "the coat and the specular layer");
     }
 
     #[test]

@@ -564,18 +564,7 @@ def flip(raytracer, ref_png, test_png):
     return float(re.search(r"^FLIP\s+([-+0-9.eE]+)", out, re.M).group(1))
 
 
-# Strict: the day one passes, its mark must go.
-KNOWN = {
-    # FLIP 0.032 and 0.039: the ball 1-5% bright in the channels whose F0 is near 1 (the
-    # conductor's Fresnel matches the exact formula to 1e-5; multiscatter at high Fss is the
-    # suspect, as the Principled metal of metallic-math is 0.7% bright too).
-    "metallic-f82": "metals with F0 near 1 render a few percent bright",
-    "metallic-conductor": "metals with F0 near 1 render a few percent bright",
-}
-
-
-@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(reason=KNOWN[c], strict=True))
-                                  if c in KNOWN else c for c in CASES])
+@pytest.mark.parametrize("case", list(CASES))
 def test_graph_materials_match_cycles(raytracer, tmp_path, case):
     # A colour from nodes alone (vertex colours) is the textured rows' colour graph.
     written = "Output color=" if case in COLOR_GRAPH_CASES else ROW_CASES.get(case, "Output surface=")
@@ -638,3 +627,43 @@ def render_both(raytracer, tmp_path, build, written):
     f, cycles, ours = render_pair(raytracer, tmp_path, scene, written)
     cyc, ours = exr_pixels(cycles), exr_pixels(ours)
     return f, cyc.mean(axis=(0, 1)), ours.mean(axis=(0, 1))
+
+
+@pytest.mark.parametrize("normals_inward", [False, True])
+def test_principled_sphere_seen_from_inside_matches_cycles(raytracer, tmp_path, normals_inward):
+    """A closed Principled sphere (green, roughness 0.5) lit by a point light inside it and
+    seen from inside: light bounces many times off the specular layer over the diffuse, on
+    the sphere's back faces (or, with the normals turned inward, its front faces), and
+    Filter Glossy blurs every bounce after the first. Cycles keeps the layer's IOR on back
+    faces and the energy terms of the unblurred lobe; inverted or recomputed, green (the
+    channel that bounces most) came out 120% or 7% bright. The bounce limits are raised so
+    that the lobe-sampling weights (which are not Cycles') do not decide where paths stop.
+    Measured: every channel's mean within 0.4%."""
+    scene = new_scene()
+    scene.render.resolution_x, scene.render.resolution_y = 64, 48
+    scene.view_settings.view_transform = "Standard"
+    scene.cycles.samples = SPP
+    cycles = scene.cycles
+    cycles.max_bounces = cycles.diffuse_bounces = cycles.glossy_bounces = 64
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=5, segments=48, ring_count=24)
+    bpy.ops.object.shade_smooth()
+    ball = bpy.context.object
+    if normals_inward:
+        bpy.ops.object.mode_set(mode="EDIT")
+        bpy.ops.mesh.flip_normals()
+        bpy.ops.object.mode_set(mode="OBJECT")
+    nt, bsdf, _ = new_material(ball)
+    bsdf.inputs["Base Color"].default_value = (0.2, 0.8, 0.3, 1)
+    bsdf.inputs["Roughness"].default_value = 0.5
+    scene.camera.location = (0, -3, 0)
+    scene.camera.rotation_euler = (math.radians(80), 0, 0)
+    light = bpy.data.lights.new("Lamp", "POINT")
+    light.energy = 500
+    light.shadow_soft_size = 0.2
+    lamp = bpy.data.objects.new("Lamp", light)
+    lamp.location = (1, 1, 1)
+    scene.collection.objects.link(lamp)
+    _, cycles_exr, ours_exr = render_pair(raytracer, tmp_path, scene, "material_bsdf_principled")
+    c, o = exr_pixels(cycles_exr).mean(axis=(0, 1)), exr_pixels(ours_exr).mean(axis=(0, 1))
+    print(f"\ninside, normals inward {normals_inward}: mean Cycles {c.round(4)}, ours {o.round(4)}")
+    assert all(abs(o / c - 1.0) < 0.01), f"mean {o} vs {c}"

@@ -22,9 +22,8 @@ MEAN_TOLERANCE = 0.01
 
 def balls_scene():
     """A floor, a diffuse ball and a glossy one, seen from above the horizon so that the
-    world fills the top of the frame. The glossy ball is a dielectric: a Glossy BSDF of
-    colour near 1 renders ~1% bright in its multiscatter term (issue 27's metal xfails),
-    which is not what this test measures."""
+    world fills the top of the frame. The glossy ball is a dielectric, so that its
+    multiscatter term stays small: this test measures the world, not the BSDFs."""
     scene = new_scene()
     scene.cycles.samples = SPP
     scene.render.resolution_x, scene.render.resolution_y = RES
