@@ -1325,6 +1325,18 @@ mod tests {
         }
     }
 
+    /// A material of one green Principled lobe.
+    fn green_principled(p: PrincipledDesc) -> Material {
+        let mut m = plain();
+        m.lobes = vec![LobeDesc {
+            weight: 1.0,
+            color: Vec3::new(0.2, 0.8, 0.3),
+            textured: false,
+            kind: LobeKind::Principled(p),
+        }];
+        m
+    }
+
     #[test]
     fn filter_glossy_blurs_lobes_but_not_their_energy_terms() {
         // Cycles blurs a closure after its setup has fixed its multiscatter compensation
@@ -1336,13 +1348,7 @@ mod tests {
             coat_roughness: 0.2,
             ..PrincipledDesc::default()
         };
-        let mut m = plain();
-        m.lobes = vec![LobeDesc {
-            weight: 1.0,
-            color: Vec3::new(0.2, 0.8, 0.3),
-            textured: false,
-            kind: LobeKind::Principled(p),
-        }];
+        let m = green_principled(p);
         let lobes = |alpha_min| {
             let ctx = ShadingContext {
                 mu_o: 0.6,
@@ -1375,13 +1381,7 @@ mod tests {
             coat_ior: 1.6,
             ..PrincipledDesc::default()
         };
-        let mut m = plain();
-        m.lobes = vec![LobeDesc {
-            weight: 1.0,
-            color: Vec3::new(0.2, 0.8, 0.3),
-            textured: false,
-            kind: LobeKind::Principled(p),
-        }];
+        let mut m = green_principled(p);
         for mu_o in [0.1, 0.5, 1.0] {
             let side = |front_face| {
                 let ctx = ShadingContext {
@@ -1398,7 +1398,7 @@ mod tests {
             transmission: 1.0,
             ..PrincipledDesc::default()
         };
-        m.lobes[0].kind = LobeKind::Principled(glass);
+        m = green_principled(glass);
         let lobes = |front_face| {
             let ctx = ShadingContext {
                 mu_o: 0.5,
