@@ -35,12 +35,18 @@ def write_camera(ctx, scene, name, cam, matrix_world, focus_matrix=None):
     ctx.line("focus_distance", focus_distance(cam, location, gaze, focus_matrix))
     ctx.line("aperture_fstop", float(cam.dof.aperture_fstop))
     ctx.line("aperture_blades", int(cam.dof.aperture_blades))
-    ctx.line("camera_type", cam.type)
+    if cam.type == "PANO":
+        # The renderer has no panoramic projections: the camera is written as the
+        # perspective one Blender shows in the viewport.
+        ctx.warn("camera type PANO is not supported by the renderer (PERSP or ORTHO); "
+                 "written as PERSP", object=name)
+        ctx.line("camera_type", "PERSP")
+    else:
+        ctx.line("camera_type", cam.type)
+    if cam.type == "ORTHO":
+        ctx.line("ortho_scale", float(cam.ortho_scale))
     ctx.line("clip_start", float(cam.clip_start))
     ctx.line("clip_end", float(cam.clip_end))
-    if cam.type != "PERSP":
-        ctx.warn(f"camera type {cam.type} is not supported by the renderer (PERSP only)",
-                 object=name)
 
 
 def write_cameras(ctx, scene, entries):

@@ -275,14 +275,18 @@ def test_light_camera_and_object_type_warnings(tmp_path):
     area = bpy.data.lights.new("Panel", "AREA")
     area.spread = 1.0
     scene.collection.objects.link(bpy.data.objects.new("Panel", area))
-    cam = bpy.data.cameras.new("Ortho")
-    cam.type = "ORTHO"
-    scene.collection.objects.link(bpy.data.objects.new("Ortho", cam))
+    cam = bpy.data.cameras.new("Pano")
+    cam.type = "PANO"
+    scene.collection.objects.link(bpy.data.objects.new("Pano", cam))
+    ortho = bpy.data.cameras.new("Ortho")
+    ortho.type = "ORTHO"
+    scene.collection.objects.link(bpy.data.objects.new("Ortho", ortho))
     scene.collection.objects.link(bpy.data.objects.new("Fog", bpy.data.volumes.new("Fog")))
     _, warnings = export(tmp_path / "w.txt")
     assert "warning: object 'Panel': area light spread below 180 degrees is not exported" \
         in warnings
-    assert any(w.startswith("warning: object 'Ortho': camera type ORTHO") for w in warnings)
+    assert any(w.startswith("warning: object 'Pano': camera type PANO") for w in warnings)
+    assert not any("'Ortho'" in w for w in warnings), warnings
     assert "warning: object 'Fog': object type VOLUME is not exported" in warnings
 
 

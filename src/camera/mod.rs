@@ -1,12 +1,14 @@
-//! Blender's perspective camera.
+//! Blender's perspective and orthographic cameras.
 //!
 //! The projection is the one measured in `shared/docs/blender-conventions.md` §6 (to 0.02 px):
 //! the sensor's fitted dimension spans `F` pixels (`AUTO` fits `sensor_width` to the larger
 //! image dimension), shift is in units of that dimension, and the camera looks along its
-//! local −Z with +Y up. `frustum` bounds the rays of a film rectangle.
+//! local −Z with +Y up. An orthographic camera's fitted dimension is `ortho_scale` world
+//! units wide instead, and its rays are parallel (Cycles' `camera_sample_orthographic`).
+//! `frustum` bounds the rays of a film rectangle.
 
 use crate::math::{Aabb, Motion, Ray, Vec2, Vec3};
-use crate::scene::desc::{CameraDesc, SensorFit};
+use crate::scene::desc::{CameraDesc, Projection, SensorFit};
 use glam::Mat4;
 
 mod frustum;
@@ -23,13 +25,16 @@ pub struct Camera {
     forward: Vec3,
     pub width: u32,
     pub height: u32,
-    /// Image-plane units (tan of the angle) per pixel.
+    /// Parallel rays (orthographic) rather than rays from the position.
+    ortho: bool,
+    /// Image-plane units per pixel: the tan of the angle, or world units when `ortho`.
     scale: f32,
     /// Lens shift already converted to image-plane units.
     shift: Vec2,
     pub clip_start: f32,
     pub clip_end: f32,
-    /// Thin-lens aperture radius in metres (0 = pinhole), §6: `focal_mm·1e-3/(2·fstop)`.
+    /// Thin-lens aperture radius in metres (0 = pinhole), §6: `focal_mm·1e-3/(2·fstop)`,
+    /// and `1/(2·fstop)` for an orthographic camera (Cycles' `aperturesize`).
     pub lens_radius: f32,
     /// Distance of the sharp plane along the view axis.
     pub focus_distance: f32,
@@ -60,7 +65,13 @@ impl Camera {
             _ => desc.sensor_mm.0,
         };
         let fitted_px = if fit_horizontal { width } else { height } as f32;
-        let tan_per_fitted = sensor / desc.focal_mm; // image-plane extent of the fitted dimension
+        let ortho = desc.projection == Projection::Orthographic;
+        // The image-plane extent of the fitted dimension.
+        let tan_per_fitted = if ortho {
+            desc.ortho_scale
+        } else {
+            sensor / desc.focal_mm
+        };
         let forward = desc.gaze.normalize();
         let right = forward.cross(desc.up).normalize();
         let up = right.cross(forward);
@@ -72,12 +83,14 @@ impl Camera {
             forward,
             width,
             height,
+            ortho,
             scale: tan_per_fitted / fitted_px,
             shift: Vec2::new(desc.shift.0, desc.shift.1) * tan_per_fitted,
             clip_start: desc.clip_start,
             clip_end: desc.clip_end,
             lens_radius: if desc.dof_enabled && desc.aperture_fstop > 0.0 {
-                desc.focal_mm * 1e-3 / (2.0 * desc.aperture_fstop)
+                let size = if ortho { 1.0 } else { desc.focal_mm * 1e-3 };
+                size / (2.0 * desc.aperture_fstop)
             } else {
                 0.0
             },
@@ -120,9 +133,16 @@ impl Camera {
         if self.lens_radius <= 0.0 {
             return pinhole;
         }
+        let q = crate::sampling::concentric_disk(lens) * self.lens_radius;
+        if self.ortho {
+            // Cycles: the lens point moves the ray's start on the near plane, and the ray
+            // aims at the focus distance beyond the pinhole ray's start.
+            let offset = self.right * q.x + self.up * q.y;
+            let d = (self.forward * self.focus_distance - offset).normalize();
+            return Ray::segment(pinhole.origin + offset, d, self.clip_end - self.clip_start);
+        }
         let cos = pinhole.dir.dot(self.forward);
         let focus = self.position + pinhole.dir * (self.focus_distance / cos);
-        let q = crate::sampling::concentric_disk(lens) * self.lens_radius;
         let origin = self.position + self.right * q.x + self.up * q.y;
         let d = (focus - origin).normalize();
         let cos = d.dot(self.forward);
@@ -135,6 +155,13 @@ impl Camera {
     /// view axis, so the ray's range is scaled by its obliquity.
     #[inline]
     pub fn ray(&self, film: Vec2) -> Ray {
+        if self.ortho {
+            // Parallel rays from the near clipping plane (Cycles' orthographic rays start
+            // there and run the clipping range).
+            let v = self.through(film) - self.forward;
+            let origin = self.position + v + self.forward * self.clip_start;
+            return Ray::segment(origin, self.forward, self.clip_end - self.clip_start);
+        }
         // `right` and `up` are orthogonal to the unit `forward`, so the unnormalised
         // direction has length 1/cos of its angle to the view axis: one square root and one
         // division serve both the normalisation and the obliquity.
@@ -160,6 +187,10 @@ impl Camera {
     /// [`Camera::ray`] of each film position, appended to `out`: the same numbers, computed
     /// sixteen at a time so that the square roots and divisions overlap.
     pub fn rays(&self, films: &[Vec2], out: &mut Vec<Ray>) {
+        if self.ortho {
+            out.extend(films.iter().map(|&f| self.ray(f)));
+            return;
+        }
         const N: usize = 16;
         let (r, u, f, pos) = (self.right, self.up, self.forward, self.position);
         let (half_w, half_h) = (0.5 * self.width as f32, 0.5 * self.height as f32);
@@ -186,9 +217,10 @@ impl Camera {
     /// The frustum that holds every pinhole ray through the film rectangle `lo`..`hi`
     /// (pixels from the top-left) between the clipping distances, cut off beyond the
     /// farthest point of `within` (the scene's bounds). `None` for a thin lens, whose rays
-    /// start anywhere on the lens, and for empty bounds, which leave no depth to cut at.
+    /// start anywhere on the lens, for an orthographic camera, whose rays share no apex,
+    /// and for empty bounds, which leave no depth to cut at.
     pub fn frustum(&self, lo: Vec2, hi: Vec2, within: &Aabb) -> Option<Frustum> {
-        if within.is_empty() || self.lens_radius > 0.0 {
+        if within.is_empty() || self.lens_radius > 0.0 || self.ortho {
             return None;
         }
         // The unnormalised direction of [`Camera::ray`] is affine in the film point, so the
@@ -239,6 +271,7 @@ impl Camera {
             scale: self.scale,
             shift: self.shift,
             size: Vec2::new(self.width as f32, self.height as f32),
+            ortho: self.ortho,
         }
     }
 
@@ -250,6 +283,7 @@ impl Camera {
         if z <= 0.0 {
             return None;
         }
+        let z = if self.ortho { 1.0 } else { z };
         let x = (v.dot(self.right) / z - self.shift.x) / self.scale + 0.5 * self.width as f32;
         let y = 0.5 * self.height as f32 - (v.dot(self.up) / z - self.shift.y) / self.scale;
         Some(Vec2::new(x, y))
@@ -279,7 +313,8 @@ mod tests {
             focus_distance: 10.0,
             aperture_fstop: 2.8,
             aperture_blades: 0,
-            camera_type: "PERSP".into(),
+            projection: Projection::Perspective,
+            ortho_scale: 6.0,
             matrix: None,
             motion: None,
         }
@@ -388,6 +423,67 @@ mod tests {
         let q = cam.ray_lens(film, Vec2::new(0.1, 0.9));
         let at_focus = q.origin + q.dir * ((10.0 - (q.origin - cam.position).dot(-Vec3::Z)) / q.dir.dot(-Vec3::Z));
         assert!((cam.project(at_focus).unwrap() - film).length() < 1e-3);
+    }
+
+    /// Blender's orthographic camera: the fitted dimension is `ortho_scale` wide, shift is
+    /// in units of it, every ray runs along the view axis from the near clipping plane.
+    #[test]
+    fn orthographic_rays_are_parallel_and_span_ortho_scale() {
+        let mut d = desc((160, 90), 50.0, SensorFit::Auto, (0.1, -0.05));
+        d.projection = Projection::Orthographic;
+        d.ortho_scale = 4.0;
+        let cam = Camera::new(&d, None);
+        // 4 units over 160 px; shift 0.1 × 4 = 0.4 right, −0.05 × 4 = 0.2 down.
+        for (film, x, y) in [
+            (Vec2::new(0.0, 0.0), -2.0 + 0.4, 1.125 - 0.2),
+            (Vec2::new(160.0, 90.0), 2.0 + 0.4, -1.125 - 0.2),
+            (Vec2::new(80.0, 45.0), 0.4, -0.2),
+        ] {
+            let r = cam.ray(film);
+            assert_eq!(r.dir, -Vec3::Z);
+            let want = Vec3::new(x, y, -0.1);
+            assert!((r.origin - want).length() < 1e-5, "{film}: {}", r.origin);
+            assert!((r.t_max - 99.9).abs() < 1e-4);
+            assert!((cam.project(r.origin + r.dir * 7.0).unwrap() - film).length() < 1e-3);
+        }
+        let films: Vec<Vec2> = (0..40).map(|i| Vec2::new(i as f32 * 3.7, i as f32 * 2.1)).collect();
+        let mut rays = Vec::new();
+        cam.rays(&films, &mut rays);
+        assert!(films.iter().zip(&rays).all(|(f, r)| *r == cam.ray(*f)));
+        assert!(cam
+            .frustum(Vec2::ZERO, Vec2::ONE, &Aabb::new(-Vec3::ONE, Vec3::ONE))
+            .is_none());
+        // Window coordinates do not divide by depth: a point's are those of its pixel.
+        let space = cam.shading_space();
+        let p = Vec3::new(1.0, 0.5, -10.0);
+        let film = cam.project(p).unwrap();
+        let window = space.window(p);
+        let want = Vec2::new(film.x / 160.0, 1.0 - film.y / 90.0);
+        assert!((window.truncate() - want).length() < 1e-5, "{window}");
+    }
+
+    /// Cycles' orthographic depth of field: an aperture of radius `1/(2·fstop)` (not scaled
+    /// by the focal length), every lens ray through the film point meeting the pinhole ray
+    /// the focus distance beyond its start.
+    #[test]
+    fn orthographic_lens_rays_meet_on_the_focus_plane() {
+        let mut d = desc((64, 64), 50.0, SensorFit::Auto, (0.0, 0.0));
+        d.projection = Projection::Orthographic;
+        d.dof_enabled = true;
+        d.aperture_fstop = 2.0;
+        d.focus_distance = 5.0;
+        let cam = Camera::new(&d, None);
+        assert_eq!(cam.lens_radius, 0.25);
+        let film = Vec2::new(20.0, 40.0);
+        let pinhole = cam.ray(film);
+        let focus = pinhole.origin + pinhole.dir * 5.0;
+        for lens in [Vec2::new(0.1, 0.9), Vec2::new(0.99, 0.5), Vec2::new(0.5, 0.5)] {
+            let r = cam.ray_lens(film, lens);
+            let offset = r.origin - pinhole.origin;
+            assert!(offset.z.abs() < 1e-6 && offset.length() <= 0.25 + 1e-6, "{offset}");
+            let t = (focus - r.origin).dot(r.dir);
+            assert!((r.origin + r.dir * t - focus).length() < 1e-5, "{lens}");
+        }
     }
 
     #[test]

@@ -304,6 +304,16 @@ impl Default for SettingsDesc {
     }
 }
 
+/// How a camera maps the film to rays: Blender's camera types but the panoramic ones.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Projection {
+    /// `PERSP`: rays from the camera's position through the image plane.
+    Perspective,
+    /// `ORTHO`: parallel rays along the view axis from a rectangle `ortho_scale` wide (in
+    /// the fitted dimension).
+    Orthographic,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SensorFit {
     Auto,
@@ -335,8 +345,10 @@ pub struct CameraDesc {
     pub focus_distance: f32,
     pub aperture_fstop: f32,
     pub aperture_blades: u32,
-    /// `PERSP` for the seed's files; kept for `ORTHO`/`PANO` which are refused at build.
-    pub camera_type: String,
+    /// `camera_type`: `PERSP` (the seed's files) or `ORTHO`.
+    pub projection: Projection,
+    /// Orthographic Scale: the film's fitted dimension in world units.
+    pub ortho_scale: f32,
     /// Camera motion blur: the camera object's world matrix at the frame (what `location`,
     /// `gaze` and `up` describe) and its matrices over the shutter, as for objects.
     pub matrix: Option<Mat4>,

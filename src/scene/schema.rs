@@ -198,8 +198,9 @@ const CAMERA_KEYS: &[KeySpec] = &[
     key("focus_distance", NUMBER),
     key("aperture_fstop", NUMBER),
     key("aperture_blades", COUNT),
-    // Any word: `ORTHO` and `PANO` are kept so the builder can refuse them by name.
-    key("camera_type", Word(&[])),
+    // `PANO` is read so that the camera's entry can refuse it by name.
+    key("camera_type", Word(&["PERSP", "ORTHO", "PANO"])),
+    key("ortho_scale", NUMBER),
     key("clip_start", NUMBER),
     key("clip_end", NUMBER),
     // Camera motion blur: the camera object's world matrix at the frame and over the shutter.

@@ -667,3 +667,26 @@ def test_principled_sphere_seen_from_inside_matches_cycles(raytracer, tmp_path, 
     c, o = exr_pixels(cycles_exr).mean(axis=(0, 1)), exr_pixels(ours_exr).mean(axis=(0, 1))
     print(f"\ninside, normals inward {normals_inward}: mean Cycles {c.round(4)}, ours {o.round(4)}")
     assert all(abs(o / c - 1.0) < 0.01), f"mean {o} vs {c}"
+
+
+@pytest.mark.parametrize("dof", [False, True])
+def test_orthographic_camera_matches_cycles(raytracer, tmp_path, dof):
+    """The ball scene through an orthographic camera (Orthographic Scale 7, lens shift), and
+    with depth of field: Cycles' orthographic aperture is 1/(2·fstop) wide whatever the
+    focal length, and the focus plane lies the focus distance beyond the near clip plane."""
+    scene, ball = ball_scene()
+    new_material(ball)
+    cam = scene.camera.data
+    cam.type = "ORTHO"
+    cam.ortho_scale = 7.0
+    cam.shift_x, cam.shift_y = 0.05, -0.08
+    if dof:
+        cam.dof.use_dof = True
+        # An aperture 0.5 wide: the floor's far edge blurs by about 10 pixels.
+        cam.dof.aperture_fstop = 1.0
+        cam.dof.focus_distance = 5.0
+    f, cycles_exr, ours_exr = render_pair(raytracer, tmp_path, scene, "camera_type ORTHO")
+    c, o = exr_pixels(cycles_exr).mean(axis=(0, 1)), exr_pixels(ours_exr).mean(axis=(0, 1))
+    print(f"\northographic, dof {dof}: FLIP {f:.4f}; mean Cycles {c.round(4)}, ours {o.round(4)}")
+    assert f <= FLIP_MAX, f"FLIP {f:.4f}"
+    assert abs(o.mean() / c.mean() - 1.0) < 0.03, f"mean {o} vs {c}"

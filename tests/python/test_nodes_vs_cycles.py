@@ -40,8 +40,9 @@ BLENDS = [
 ]
 
 
-def grid_scene(count):
-    """A black world, a camera looking straight down at a grid of `count` unit planes."""
+def grid_scene(count, ortho=False):
+    """A black world, a camera looking straight down at a grid of `count` unit planes
+    (through an orthographic camera when `ortho`)."""
     sc = new_scene()  # Cycles on the CPU, no denoising or adaptive sampling, black world
     sc.cycles.samples = SPP
     sc.cycles.filter_width = 0.01
@@ -55,6 +56,9 @@ def grid_scene(count):
     cam.sensor_width = 36.0
     distance = 20.0
     cam.lens = 36.0 * distance / cols  # the grid's width fills the frame
+    if ortho:
+        cam.type = "ORTHO"
+        cam.ortho_scale = cols
     obj.location = (cols / 2, -rows / 2, distance)
     obj.rotation_euler = (0.0, 0.0, 0.0)
     cells = []
@@ -771,8 +775,8 @@ def input_cases(kind):
     return CONVERT_CASES, [convert_graph(c) for c in CONVERT_CASES]
 
 
-def render_both(raytracer, tmp, names, builds, image=None):
-    sc, cells = grid_scene(len(builds))
+def render_both(raytracer, tmp, names, builds, image=None, ortho=False):
+    sc, cells = grid_scene(len(builds), ortho)
     if image is not None:  # the image is loaded into the new scene, then the graphs made
         img = gradient_png(tmp / "gradient.png", image == "non-color")
         builds = [image_graph(img, b, m) for b, m in builds]
@@ -886,14 +890,17 @@ def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
 
 
 @pytest.mark.parametrize("kind", ["objectinfo", "texcoord", "geometry", "tangent", "camera", "rotate",
-                                  "transform", "convert", "uvmap"])
+                                  "transform", "convert", "uvmap", "texcoord-ortho", "camera-ortho"])
 def test_input_nodes_match_cycles(raytracer, tmp_path, kind):
     """Object Info, Texture Coordinate's Normal/Camera/Window/Object of another object, UV
     Map, Geometry's Parametric/Tangent/Pointiness/Random Per Island, the Tangent node,
     Camera Data, Vector
-    Rotate, Vector Transform, Separate/Combine HSL, vector Map Range, non-uniform Mix."""
-    names, builds = input_cases(kind)
-    cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds)
+    Rotate, Vector Transform, Separate/Combine HSL, vector Map Range, non-uniform Mix.
+    The `-ortho` kinds look through an orthographic camera (Window, Camera Data)."""
+    ortho = kind.endswith("-ortho")
+    names, builds = input_cases(kind.removesuffix("-ortho"))
+    cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds, ortho=ortho)
+    assert ("camera_type ORTHO" in text) == ortho
     assert text.count("material_nodes") == len(names)
     check_cells(cycles, ours, names, cols)
 

@@ -56,6 +56,9 @@ pub struct CameraSpace {
     pub scale: f32,
     pub shift: Vec2,
     pub size: Vec2,
+    /// An orthographic camera: `scale` and `shift` are in world units, and the image does
+    /// not divide by depth.
+    pub ortho: bool,
 }
 
 impl Default for CameraSpace {
@@ -66,19 +69,21 @@ impl Default for CameraSpace {
             scale: 1.0,
             shift: Vec2::ZERO,
             size: Vec2::ONE,
+            ortho: false,
         }
     }
 }
 
 impl CameraSpace {
-    /// Cycles' `camera_world_to_ndc` of a perspective camera (z = 0): the frame from
-    /// (0, 0) at its bottom left to (1, 1) at its top right.
+    /// Cycles' `camera_world_to_ndc` (z = 0): the frame from (0, 0) at its bottom left to
+    /// (1, 1) at its top right.
     pub fn window(&self, p: Vec3) -> Vec3 {
         let c = self.to_camera.transform_point3(p);
-        if c.z == 0.0 {
+        let depth = if self.ortho { 1.0 } else { c.z };
+        if depth == 0.0 {
             return Vec3::ZERO;
         }
-        let film = (Vec2::new(c.x, c.y) / c.z - self.shift) / self.scale + 0.5 * self.size;
+        let film = (Vec2::new(c.x, c.y) / depth - self.shift) / self.scale + 0.5 * self.size;
         (film / self.size).extend(0.0)
     }
 }
@@ -87,14 +92,20 @@ impl CameraSpace {
 pub fn tex_coord_extra(at: &ShadingPoint) -> [Vec3; 3] {
     // object_inverse_normal_transform: the transposed object-to-world, normalised.
     let normal = safe_normalize(Mat3::from_mat4(at.transform.to_world).transpose() * at.n);
-    // The world's point is its direction: Cycles places it at the camera for these two.
+    // The world's point is its direction: Cycles places it at the camera for these two,
+    // but for an orthographic camera's Window.
     let p = if at.background {
         at.p + at.camera.to_world.w_axis.truncate()
     } else {
         at.p
     };
     let camera = at.camera.to_camera.transform_point3(p);
-    [normal, camera, at.camera.window(p)]
+    let window = if at.background && at.camera.ortho {
+        at.camera.window(at.p)
+    } else {
+        at.camera.window(p)
+    };
+    [normal, camera, window]
 }
 
 /// Geometry's Tangent: Cycles' radial tangent around the object's Z axis, from the

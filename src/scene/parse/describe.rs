@@ -136,6 +136,17 @@ pub(super) fn camera(e: &mut Entry) -> Res<CameraDesc> {
         },
         None => (1920, 1080),
     };
+    let projection = match e.text_at("camera_type") {
+        None => Projection::Perspective,
+        Some((t, _)) if t == "PERSP" => Projection::Perspective,
+        Some((t, _)) if t == "ORTHO" => Projection::Orthographic,
+        Some((t, span)) => {
+            return Err(problem(
+                span,
+                format!("expected a camera_type of PERSP or ORTHO, found `{t}` (panoramic cameras are not supported)"),
+            ))
+        }
+    };
     let sensor_fit = match e.text("sensor_fit").as_deref() {
         Some("HORIZONTAL") => SensorFit::Horizontal,
         Some("VERTICAL") => SensorFit::Vertical,
@@ -158,7 +169,8 @@ pub(super) fn camera(e: &mut Entry) -> Res<CameraDesc> {
         focus_distance: e.number("focus_distance", 10.0),
         aperture_fstop: e.number("aperture_fstop", 2.8),
         aperture_blades: e.count("aperture_blades", 0),
-        camera_type: e.text("camera_type").unwrap_or_else(|| "PERSP".to_string()),
+        projection,
+        ortho_scale: e.number("ortho_scale", 6.0),
         matrix: e.matrix("matrix"),
         motion: motion(e)?,
     })

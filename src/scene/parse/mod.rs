@@ -19,8 +19,8 @@
 
 use super::desc::{
     AreaShape, CameraDesc, DenoiseDesc, Dialect, Distribution, LightDesc, LightKind, LobeDesc, LobeKind, MaterialDesc,
-    MeshColors, MeshData, MeshDesc, NodeLine, ObjectDesc, ObjectInfo, PrimitiveKind, PrincipledDesc, SceneDesc,
-    SensorFit, SettingsDesc, Span, ThinFilmDesc, WorldDesc, WorldSampling,
+    MeshColors, MeshData, MeshDesc, NodeLine, ObjectDesc, ObjectInfo, PrimitiveKind, PrincipledDesc, Projection,
+    SceneDesc, SensorFit, SettingsDesc, Span, ThinFilmDesc, WorldDesc, WorldSampling,
 };
 use super::error::{Diagnostic, SceneError};
 use super::lexer::{is_header_word, is_word, Lexer, Line, Token};

@@ -371,7 +371,7 @@ fn camera_defaults() {
         (c.dof_enabled, c.focus_distance, c.aperture_fstop, c.aperture_blades),
         (false, 10.0, 2.8, 0)
     );
-    assert_eq!(c.camera_type, "PERSP");
+    assert_eq!(c.projection, Projection::Perspective);
 }
 
 #[test]
@@ -955,4 +955,18 @@ fn load_reports_io_and_encoding_errors() {
     assert_eq!(e.span, Some(Span { line: 2, col: 7 }));
     assert!(e.message.ends_with("(byte 0xfc)"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn camera_types() {
+    let with = |v: &str| CAM.replace("up 0 0 1\n", &format!("up 0 0 1\n{v}\n"));
+    let c = &ok(&with("camera_type ORTHO\northo_scale 3.5")).desc.cameras[0];
+    assert_eq!((c.projection, c.ortho_scale), (Projection::Orthographic, 3.5));
+    let c = &ok(&with("camera_type PERSP")).desc.cameras[0];
+    assert_eq!((c.projection, c.ortho_scale), (Projection::Perspective, 6.0));
+    assert_eq!(
+        err(&with("camera_type PANO")),
+        "t.txt:6:1: error: expected a camera_type of PERSP or ORTHO, found `PANO` (panoramic cameras are not supported)"
+    );
+    assert!(err(&with("camera_type FISHEYE")).starts_with("t.txt:6:13: error: "));
 }
