@@ -279,3 +279,45 @@ fn texture_space_moves_with_the_object_and_equal_matrices_are_static() {
         assert!((*t - Vec3::new(0.2, 0.1, 0.0)).length() < 1e-4, "{t}");
     }
 }
+
+/// An analytic object with `object_matrix` (the exporter's, where it folds the primitive's
+/// size into `matrix`): object space is the Blender object's, here a ball of radius R at
+/// scale 1, and moves with the shape.
+#[test]
+fn an_analytic_objects_space_is_its_blender_objects() {
+    let text = format!(
+        "FORMAT raytracer 1\nSCENE_SETTINGS\nmotion_blur 1\n\
+         CAMERAS 1\nname Camera\nlocation 0 0 10\ngaze 0 0 -1\nup 0 1 0\nresolution 8 8\n\
+         LIGHTS 0\nSPHERES 1\nname Ball\nmatrix\n{}object_matrix\n{}motion_blur 1\nmatrix_t0\n{}matrix_t1\n{}",
+        translate_scale(0.0, R),
+        translate_scale(0.0, 1.0),
+        translate_scale(X0, R),
+        translate_scale(X1, R),
+    );
+    let scene = build(&text);
+    let mut st = TraversalStats::default();
+    for k in 0..5 {
+        let time = k as f32 / 4.0;
+        let x = X0 + (X1 - X0) * time;
+        let ray = Ray::new(Vec3::new(x, 0.0, 10.0), -Vec3::Z).at_time(time);
+        let hit = scene.intersect(&ray, &mut st).expect("the ball's top");
+        let si = scene.surface(&ray, hit);
+        let (p, lo, hi) = scene.object_space(&si, si.p);
+        assert!((p - Vec3::new(0.0, 0.0, R)).length() < 1e-4, "{time}: {p}");
+        assert!((lo + Vec3::splat(R)).length() < 1e-5 && (hi - Vec3::splat(R)).length() < 1e-5);
+        let to_world = scene.object_transform(&si).to_world;
+        assert!((to_world.transform_point3(p) - si.p).length() < 1e-4);
+        // Object to world at the frame is the object matrix, so scale 1 along every axis.
+        assert!((to_world.transform_vector3(Vec3::X).length() - 1.0).abs() < 1e-5);
+    }
+    let singular = text.replacen(
+        &format!("object_matrix\n{}", translate_scale(0.0, 1.0)),
+        &format!("object_matrix\n{}", translate_scale(0.0, 0.0)),
+        1,
+    );
+    let parsed = scene::parse_str(&singular, Path::new("motion.txt")).unwrap();
+    let err = Scene::build(&parsed.desc, BuildOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("expected an invertible `object_matrix`"), "{err}");
+}

@@ -241,21 +241,29 @@ def primitive_fold(word, params, vertices_obj):
 
 
 def write_primitive(ctx, word, name, matrix_world, params, vertices_obj, info=None):
-    """One analytic object: the seed's keys plus ``matrix``."""
+    """One analytic object: the seed's keys plus ``matrix``, and ``object_matrix`` (the
+    object's own world matrix) where the canonical shape is not the object: the nodes that
+    read object space (Texture Coordinate Object, Generated, Normal; Vector Transform;
+    object-space normal maps) then see Blender's object, not the unit shape."""
     ctx.text("name", name)
+    fold = primitive_fold(word, params, vertices_obj)
     if word == "plane":
         corners = [matrix_world @ _vec(p) for p in vertices_obj]
         ctx.block("points", [tuple(c) for c in corners])
+        # The plane's frame is made of its corners (a unit normal): never the object's.
+        ctx.matrix("object_matrix", matrix_world)
         ctx.line("visible", True)
         write_object_info(ctx, info)
         return
     # Fold the primitive's size into the transform where the canonical shape is unit sized.
-    m = matrix_world @ primitive_fold(word, params, vertices_obj)
+    m = matrix_world @ fold
     loc, rot, scale = _trs(m)
     ctx.line("translation" if word == "cube" else "location", *loc)
     ctx.line("rotation", *rot)
     ctx.line("scale", *scale)
     ctx.matrix("matrix", m)
+    if any(abs(fold[r][c] - (1.0 if r == c else 0.0)) > 1e-7 for r in range(4) for c in range(4)):
+        ctx.matrix("object_matrix", matrix_world)
     if word == "torus":
         ctx.line("major_radius", params["major_radius"])
         ctx.line("minor_radius", params["minor_radius"])

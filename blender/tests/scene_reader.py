@@ -7,7 +7,7 @@ N-line blocks (``points n``, ``vertices n``, ``normals n``, ``uvs n``, ``faces n
 
 SECTIONS = ("SCENE_SETTINGS", "CAMERAS", "LIGHTS", "SPHERES", "CUBES", "PLANES", "TORUSES",
             "CYLINDERS", "CONES", "MESHES")
-MATRIX_KEYS = ("matrix", "matrix_t0", "matrix_t1")
+MATRIX_KEYS = ("matrix", "matrix_t0", "matrix_t1", "object_matrix")
 LOBE_KINDS = ("diffuse", "glossy", "glass", "refraction", "transparent", "emission",
               "principled")
 COUNTED_BLOCKS = ("points", "vertices", "normals", "uvs", "faces", "face_uvs", "colors") + tuple(

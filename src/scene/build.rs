@@ -53,8 +53,10 @@ pub struct Scene {
     /// hits on it skip computing the rest.
     needs: Vec<SurfaceNeeds>,
     /// Per object, and per mesh with its static object-to-world transform (meshes are
-    /// stored in world space): what Object Info and the object-space nodes read.
-    object_infos: Vec<ObjectInfo>,
+    /// stored in world space): what Object Info and the object-space nodes read. An
+    /// object's transform, when it has one, maps its canonical shape into its Blender
+    /// object's space (`object_matrix`); it moves with the shape.
+    object_infos: Vec<(ObjectInfo, Option<Transform>)>,
     mesh_spaces: Vec<(ObjectInfo, Transform)>,
     /// The render camera as shading nodes read it: the scene's first camera at its own
     /// resolution, until a render sets its own ([`Scene::set_shading_camera`]).
@@ -89,7 +91,9 @@ impl Scene {
                         material,
                         face_uvs,
                     });
-                    object_infos.push(o.info);
+                    let space = blender_object_space(o, &transform)
+                        .map_err(|what| SceneError::at(&desc.source, o.span, what))?;
+                    object_infos.push((o.info, space));
                 }
                 Ok(Geometry::Mesh(mut geometry)) => {
                     geometry.tangents = object_mesh_tangents(&geometry, &materials.list[material as usize]);
@@ -279,7 +283,19 @@ impl Scene {
             Owner::Object(i) => {
                 let o = &self.objects()[i as usize];
                 let b = o.shape.bounds();
-                (o.transform_at(si.time).point_to_object(p), b.min, b.max)
+                let p = o.transform_at(si.time).point_to_object(p);
+                match &self.object_infos[i as usize].1 {
+                    None => (p, b.min, b.max),
+                    Some(space) => {
+                        let b = Aabb::from_points(&b.corners().map(|c| space.to_world.transform_point3(c)));
+                        // A flat shape (a plane) is flat in object space too: its rounding
+                        // must not become a sliver that Generated divides by.
+                        let flat = b.extent().cmple(Vec3::splat(1e-6 * b.extent().max_element()));
+                        let c = b.centroid();
+                        let (lo, hi) = (Vec3::select(flat, c, b.min), Vec3::select(flat, c, b.max));
+                        (space.to_world.transform_point3(p), lo, hi)
+                    }
+                }
             }
             Owner::Mesh { mesh, .. } => {
                 let m = &self.meshes()[mesh as usize];
@@ -296,7 +312,14 @@ impl Scene {
     /// The object-to-world transform of the hit's object at the hit's time.
     pub fn object_transform(&self, si: &SurfaceInteraction) -> Transform {
         match si.owner {
-            Owner::Object(i) => self.objects()[i as usize].transform_at(si.time).into_owned(),
+            Owner::Object(i) => {
+                let shape = self.objects()[i as usize].transform_at(si.time);
+                match &self.object_infos[i as usize].1 {
+                    None => shape.into_owned(),
+                    // Object to world: out of object space to the canonical shape, then out.
+                    Some(space) => Transform::from_matrix(shape.to_world * space.to_object).unwrap_or(*shape),
+                }
+            }
             Owner::Mesh { mesh, .. } => match &self.meshes()[mesh as usize].placement {
                 Some(placed) if placed.motion.is_some() => placed.transform_at(si.time),
                 _ => self.mesh_spaces[mesh as usize].1,
@@ -334,13 +357,13 @@ impl Scene {
     /// normal-to-world matrix (for object-space maps).
     pub fn tangent_frame(&self, si: &SurfaceInteraction) -> (Option<TangentFrame>, Mat3) {
         match si.owner {
-            Owner::Object(i) => {
+            Owner::Object(_) => {
                 let n = si.ns;
                 let frame =
                     (si.dpdu - n * n.dot(si.dpdu))
                         .try_normalize()
                         .map(|t| TangentFrame { t, b: n.cross(t), n });
-                (frame, self.objects()[i as usize].transform_at(si.time).normal)
+                (frame, self.object_transform(si).normal)
             }
             Owner::Mesh { mesh, triangle } => {
                 let m = &self.meshes()[mesh as usize];
@@ -386,7 +409,7 @@ impl HitSpace for SceneHit<'_> {
     }
     fn object_info(&self) -> ObjectInfo {
         match self.si.owner {
-            Owner::Object(i) => self.scene.object_infos[i as usize],
+            Owner::Object(i) => self.scene.object_infos[i as usize].0,
             Owner::Mesh { mesh, .. } => self.scene.mesh_spaces[mesh as usize].0,
         }
     }
@@ -409,6 +432,16 @@ impl HitSpace for SceneHit<'_> {
     }
     fn object_normal(&self, n: Vec3) -> Vec3 {
         self.scene.object_normal(self.si, n)
+    }
+}
+
+/// The map from an analytic object's canonical shape, placed by `transform` at the frame,
+/// into its Blender object's space (`object_matrix`), when the file gives that object.
+fn blender_object_space(o: &ObjectDesc, transform: &Transform) -> Result<Option<Transform>, String> {
+    match o.object_matrix {
+        None => Ok(None),
+        Some(m) if m.determinant().abs() > 0.0 => Ok(Transform::from_matrix(m.inverse() * transform.to_world).ok()),
+        Some(_) => Err(format!("object `{}`: expected an invertible `object_matrix`", o.name)),
     }
 }
 

@@ -684,6 +684,11 @@ pub struct ObjectDesc {
     pub scale: Vec3,
     /// The full world matrix when the file gives one; overrides location/rotation/scale.
     pub matrix: Option<Mat4>,
+    /// `object_matrix`: the Blender object's world matrix at the frame, where the canonical
+    /// shape is not the object (the exporter folds a primitive's size into `matrix`; a
+    /// plane's frame is its corners'), for the shading nodes that read object space.
+    /// Absent: object space is the canonical shape's.
+    pub object_matrix: Option<Mat4>,
     pub visible: bool,
     pub material: MaterialDesc,
     /// World matrices at evenly spaced times from shutter open to close (`motion_blur 1`):

@@ -247,6 +247,8 @@ const OBJECT_KEYS: &[KeySpec] = &[
     key("rotation", VEC3),
     key("scale", VEC3),
     key("matrix", Matrix),
+    // The Blender object's world matrix, where the canonical shape is not the object.
+    key("object_matrix", Matrix),
     key("visible", Bool),
     key("motion_blur", Bool),
     key("matrix_t0", Matrix),

@@ -775,7 +775,7 @@ def input_cases(kind):
     return CONVERT_CASES, [convert_graph(c) for c in CONVERT_CASES]
 
 
-def render_both(raytracer, tmp, names, builds, image=None, ortho=False):
+def render_both(raytracer, tmp, names, builds, image=None, ortho=False, analytic=False):
     sc, cells = grid_scene(len(builds), ortho)
     if image is not None:  # the image is loaded into the new scene, then the graphs made
         img = gradient_png(tmp / "gradient.png", image == "non-color")
@@ -798,7 +798,8 @@ def render_both(raytracer, tmp, names, builds, image=None, ortho=False):
     bpy.ops.render.render(write_still=True)
     cycles = exr_pixels(tmp / "cycles.exr")
     text = tmp / "nodes.txt"
-    exported = run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text])
+    primitives = ["--primitives", "analytic"] if analytic else []
+    exported = run([sys.executable, ROOT / "blender" / "export_cli.py", blend, text, *primitives])
     assert "not supported" not in exported.stderr and "not exported" not in exported.stderr, exported.stderr
     run([raytracer, "render", text, "-o", tmp / "ours.exr", "--integrator", "path", "--spp", SPP, "--quiet"])
     return cycles, exr_pixels(tmp / "ours.exr"), text.read_text(), int(math.ceil(math.sqrt(len(builds))))
@@ -890,17 +891,21 @@ def test_value_nodes_match_cycles(raytracer, tmp_path, kind):
 
 
 @pytest.mark.parametrize("kind", ["objectinfo", "texcoord", "geometry", "tangent", "camera", "rotate",
-                                  "transform", "convert", "uvmap", "texcoord-ortho", "camera-ortho"])
+                                  "transform", "convert", "uvmap", "texcoord-ortho", "camera-ortho",
+                                  "texcoord-analytic", "transform-analytic"])
 def test_input_nodes_match_cycles(raytracer, tmp_path, kind):
     """Object Info, Texture Coordinate's Normal/Camera/Window/Object of another object, UV
     Map, Geometry's Parametric/Tangent/Pointiness/Random Per Island, the Tangent node,
     Camera Data, Vector
     Rotate, Vector Transform, Separate/Combine HSL, vector Map Range, non-uniform Mix.
-    The `-ortho` kinds look through an orthographic camera (Window, Camera Data)."""
-    ortho = kind.endswith("-ortho")
-    names, builds = input_cases(kind.removesuffix("-ortho"))
-    cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds, ortho=ortho)
+    The `-ortho` kinds look through an orthographic camera (Window, Camera Data); the
+    `-analytic` ones export the planes as analytic planes, whose canonical square the
+    exporter writes with their Blender object matrices (`object_matrix`)."""
+    ortho, analytic = kind.endswith("-ortho"), kind.endswith("-analytic")
+    names, builds = input_cases(kind.removesuffix("-ortho").removesuffix("-analytic"))
+    cycles, ours, text, cols = render_both(raytracer, tmp_path, names, builds, ortho=ortho, analytic=analytic)
     assert ("camera_type ORTHO" in text) == ortho
+    assert (text.count("\nobject_matrix\n") == len(names)) == analytic
     assert text.count("material_nodes") == len(names)
     check_cells(cycles, ours, names, cols)
 

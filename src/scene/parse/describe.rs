@@ -448,6 +448,7 @@ pub(super) fn object(e: &mut Entry, kind: PrimitiveKind) -> Res<ObjectDesc> {
         rotation: e.vec3("rotation", Vec3::ZERO),
         scale: e.vec3("scale", Vec3::ONE),
         matrix: e.matrix("matrix"),
+        object_matrix: e.matrix("object_matrix"),
         visible: e.flag("visible", true),
         motion: motion(e)?,
         material: material(e),
