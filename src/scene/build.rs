@@ -287,13 +287,13 @@ impl Scene {
                 match &self.object_infos[i as usize].1 {
                     None => (p, b.min, b.max),
                     Some(space) => {
-                        let b = Aabb::from_points(&b.corners().map(|c| space.to_world.transform_point3(c)));
+                        let b = space.bounds_to_world(b);
                         // A flat shape (a plane) is flat in object space too: its rounding
                         // must not become a sliver that Generated divides by.
                         let flat = b.extent().cmple(Vec3::splat(1e-6 * b.extent().max_element()));
                         let c = b.centroid();
                         let (lo, hi) = (Vec3::select(flat, c, b.min), Vec3::select(flat, c, b.max));
-                        (space.to_world.transform_point3(p), lo, hi)
+                        (space.point_to_world(p), lo, hi)
                     }
                 }
             }
